@@ -1,0 +1,261 @@
+//! The safe command recorder: what a closure passed to
+//! [`Context::submit`](crate::Context::submit) may record.
+
+use std::ffi::CString;
+
+use ash::vk;
+
+use crate::context::Shared;
+use crate::error::{Error, Result};
+use crate::memory::{Buffer, Image};
+use crate::pipeline::GraphicsPipeline;
+
+/// Where an image stands for synchronization: its layout and the last stage
+/// and access that touched it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ImageState {
+    /// The current layout.
+    pub layout: vk::ImageLayout,
+    /// The pipeline stages of the last access.
+    pub stage: vk::PipelineStageFlags2,
+    /// The last access.
+    pub access: vk::AccessFlags2,
+}
+
+impl ImageState {
+    /// Contents undefined (freshly created, or about to be overwritten).
+    pub const UNDEFINED: ImageState = ImageState {
+        layout: vk::ImageLayout::UNDEFINED,
+        stage: vk::PipelineStageFlags2::NONE,
+        access: vk::AccessFlags2::NONE,
+    };
+
+    /// Written as a color attachment.
+    pub const COLOR_ATTACHMENT: ImageState = ImageState {
+        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        stage: vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+        access: vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+    };
+
+    /// Read and written as a depth attachment.
+    pub const DEPTH_ATTACHMENT: ImageState = ImageState {
+        layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+        stage: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
+                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),
+        ),
+        access: vk::AccessFlags2::from_raw(
+            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
+                | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
+        ),
+    };
+
+    /// Source of a copy.
+    pub const TRANSFER_SRC: ImageState = ImageState {
+        layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        stage: vk::PipelineStageFlags2::COPY,
+        access: vk::AccessFlags2::TRANSFER_READ,
+    };
+}
+
+/// Records commands into one command buffer. Obtained from
+/// [`Context::submit`](crate::Context::submit); everything it references is
+/// borrowed for the recording, and the submission completes before the
+/// borrows end.
+pub struct Recorder<'a> {
+    shared: &'a Shared,
+    cmd: vk::CommandBuffer,
+    open_labels: u32,
+}
+
+impl<'a> Recorder<'a> {
+    pub(crate) fn new(shared: &'a Shared, cmd: vk::CommandBuffer) -> Self {
+        Recorder {
+            shared,
+            cmd,
+            open_labels: 0,
+        }
+    }
+
+    pub(crate) fn device(&self) -> &ash::Device {
+        self.shared.device()
+    }
+
+    pub(crate) fn raw(&self) -> vk::CommandBuffer {
+        self.cmd
+    }
+
+    /// Closes labels left open; called before the buffer ends.
+    pub(crate) fn finish(&mut self) {
+        while self.open_labels > 0 {
+            self.end_label();
+        }
+    }
+
+    /// Opens a debug-utils label (shown by RenderDoc and in validation
+    /// messages). Does nothing without VK_EXT_debug_utils.
+    pub fn begin_label(&mut self, name: &str) {
+        if let Some(du) = &self.shared.debug_device {
+            let name = CString::new(name.replace('\0', " ")).unwrap_or_default();
+            let label = vk::DebugUtilsLabelEXT::default().label_name(&name);
+            // SAFETY: `cmd` is recording; the label string outlives the call.
+            unsafe { du.cmd_begin_debug_utils_label(self.cmd, &label) };
+            self.open_labels += 1;
+        }
+    }
+
+    /// Closes the innermost label opened by [`Recorder::begin_label`].
+    pub fn end_label(&mut self) {
+        if self.open_labels == 0 {
+            return;
+        }
+        if let Some(du) = &self.shared.debug_device {
+            // SAFETY: a label is open on this command buffer.
+            unsafe { du.cmd_end_debug_utils_label(self.cmd) };
+            self.open_labels -= 1;
+        }
+    }
+
+    /// Moves `image` (all of its mips and layers) from `from` to `to`: one
+    /// synchronization2 barrier with the layout transition.
+    pub fn transition(&mut self, image: &Image, from: ImageState, to: ImageState) {
+        let barrier = vk::ImageMemoryBarrier2::default()
+            .src_stage_mask(from.stage)
+            .src_access_mask(from.access)
+            .dst_stage_mask(to.stage)
+            .dst_access_mask(to.access)
+            .old_layout(from.layout)
+            .new_layout(to.layout)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .image(image.raw())
+            .subresource_range(image.full_range());
+        let barriers = [barrier];
+        let dep = vk::DependencyInfo::default().image_memory_barriers(&barriers);
+        // SAFETY: `cmd` is recording outside a render pass instance; the image
+        // is borrowed for the recording.
+        unsafe { self.device().cmd_pipeline_barrier2(self.cmd, &dep) };
+    }
+
+    /// Begins dynamic rendering into `color` (cleared to `clear`) and,
+    /// optionally, `depth` (cleared to 1.0). The viewport and scissor cover
+    /// the color image. Rendering ends when the returned scope is dropped.
+    ///
+    /// Both images must already be in their attachment layouts
+    /// ([`ImageState::COLOR_ATTACHMENT`], [`ImageState::DEPTH_ATTACHMENT`]).
+    pub fn begin_rendering<'r>(
+        &'r mut self,
+        color: &'r Image,
+        clear: [f32; 4],
+        depth: Option<&'r Image>,
+    ) -> Rendering<'r, 'a> {
+        let extent = color.extent_2d();
+        let color_att = [vk::RenderingAttachmentInfo::default()
+            .image_view(color.view())
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue {
+                color: vk::ClearColorValue { float32: clear },
+            })];
+        let depth_att = depth.map(|d| {
+            vk::RenderingAttachmentInfo::default()
+                .image_view(d.view())
+                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .clear_value(vk::ClearValue {
+                    depth_stencil: vk::ClearDepthStencilValue {
+                        depth: 1.0,
+                        stencil: 0,
+                    },
+                })
+        });
+        let area = vk::Rect2D {
+            offset: vk::Offset2D { x: 0, y: 0 },
+            extent,
+        };
+        let mut info = vk::RenderingInfo::default()
+            .render_area(area)
+            .layer_count(1)
+            .color_attachments(&color_att);
+        if let Some(d) = depth_att.as_ref() {
+            info = info.depth_attachment(d);
+        }
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: extent.width as f32,
+            height: extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: `cmd` is recording; the attachments are borrowed for the
+        // scope's lifetime and were transitioned by the caller.
+        unsafe {
+            self.device().cmd_begin_rendering(self.cmd, &info);
+            self.device().cmd_set_viewport(self.cmd, 0, &[viewport]);
+            self.device().cmd_set_scissor(self.cmd, 0, &[area]);
+        }
+        Rendering {
+            rec: self,
+            pipeline_bound: false,
+        }
+    }
+}
+
+/// An open dynamic-rendering scope; ends rendering when dropped.
+pub struct Rendering<'r, 'a> {
+    rec: &'r mut Recorder<'a>,
+    pipeline_bound: bool,
+}
+
+impl Rendering<'_, '_> {
+    /// Binds a graphics pipeline.
+    pub fn bind_pipeline(&mut self, pipeline: &GraphicsPipeline) {
+        // SAFETY: inside a rendering scope; the pipeline outlives the recording.
+        unsafe {
+            self.rec.device().cmd_bind_pipeline(
+                self.rec.raw(),
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline.raw(),
+            )
+        };
+        self.pipeline_bound = true;
+    }
+
+    /// Binds `buffer` as vertex binding `binding`.
+    pub fn bind_vertex_buffer(&mut self, binding: u32, buffer: &Buffer) {
+        // SAFETY: the buffer outlives the recording.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_bind_vertex_buffers(self.rec.raw(), binding, &[buffer.raw()], &[0])
+        };
+    }
+
+    /// Draws `vertex_count` vertices, `instance_count` times. Fails when no
+    /// pipeline is bound.
+    pub fn draw(&mut self, vertex_count: u32, instance_count: u32) -> Result<()> {
+        if !self.pipeline_bound {
+            return Err(Error::InvalidInput {
+                what: "draw".to_string(),
+                why: "no pipeline is bound: call bind_pipeline first".to_string(),
+            });
+        }
+        // SAFETY: inside a rendering scope with a bound pipeline.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_draw(self.rec.raw(), vertex_count, instance_count, 0, 0)
+        };
+        Ok(())
+    }
+}
+
+impl Drop for Rendering<'_, '_> {
+    fn drop(&mut self) {
+        // SAFETY: this scope began rendering on this command buffer.
+        unsafe { self.rec.device().cmd_end_rendering(self.rec.raw()) };
+    }
+}

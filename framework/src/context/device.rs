@@ -1,0 +1,155 @@
+//! Choosing a physical device and creating the logical device.
+
+use ash::vk;
+
+use super::instance::version_string;
+use crate::error::{Error, Result, VkContext};
+
+/// What Lanterna learned about the device it chose.
+#[derive(Debug, Clone)]
+pub struct DeviceInfo {
+    /// The driver's device name, e.g. `llvmpipe (LLVM 15.0.6, 256 bits)`.
+    pub name: String,
+    /// Discrete, integrated, virtual or CPU.
+    pub device_type: vk::PhysicalDeviceType,
+    /// The Vulkan version the device supports.
+    pub api_version: u32,
+    /// The device's limits.
+    pub limits: vk::PhysicalDeviceLimits,
+}
+
+/// A physical device that fits, with its graphics+compute queue family.
+pub(crate) struct Candidate {
+    pub physical: vk::PhysicalDevice,
+    pub queue_family: u32,
+    pub info: DeviceInfo,
+}
+
+fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
+    match t {
+        vk::PhysicalDeviceType::DISCRETE_GPU => 0,
+        vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
+        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+        vk::PhysicalDeviceType::CPU => 3,
+        _ => 4,
+    }
+}
+
+/// Picks the best device: discrete, then integrated, virtual, CPU. With a
+/// `name_filter`, only devices whose name contains it (case-insensitive).
+pub(crate) fn pick(instance: &ash::Instance, name_filter: Option<&str>) -> Result<Candidate> {
+    // SAFETY: the instance is live.
+    let physicals = match unsafe { instance.enumerate_physical_devices() } {
+        Ok(p) => p,
+        Err(vk::Result::ERROR_INITIALIZATION_FAILED) => Vec::new(),
+        Err(result) => {
+            return Err(Error::Vulkan {
+                call: "vkEnumeratePhysicalDevices",
+                result,
+            })
+        }
+    };
+    if physicals.is_empty() {
+        return Err(Error::NoDevice {
+            details: "the Vulkan loader reports no physical device".to_string(),
+        });
+    }
+
+    let mut rejected = Vec::new();
+    let mut fits = Vec::new();
+    for physical in physicals {
+        match check(instance, physical) {
+            Ok(c) => {
+                let wanted = name_filter
+                    .is_none_or(|f| c.info.name.to_lowercase().contains(&f.to_lowercase()));
+                if wanted {
+                    fits.push(c);
+                } else {
+                    rejected.push(format!(
+                        "'{}' (name does not contain LANTERNA_DEVICE='{}')",
+                        c.info.name,
+                        name_filter.unwrap_or_default()
+                    ));
+                }
+            }
+            Err(why) => rejected.push(why),
+        }
+    }
+    fits.sort_by_key(|c| type_rank(c.info.device_type));
+    fits.into_iter().next().ok_or_else(|| Error::NoDevice {
+        details: format!("passed over {}", rejected.join("; ")),
+    })
+}
+
+/// Whether a device has Vulkan 1.3, dynamic rendering, synchronization2 and a
+/// graphics+compute queue; `Err` says which is missing.
+fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candidate, String> {
+    // SAFETY: `physical` was enumerated from this instance.
+    let props = unsafe { instance.get_physical_device_properties(physical) };
+    let name = props
+        .device_name_as_c_str()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|_| "<unnamed>".to_string());
+    if props.api_version < vk::API_VERSION_1_3 {
+        return Err(format!(
+            "'{name}' (Vulkan {}, needs 1.3)",
+            version_string(props.api_version)
+        ));
+    }
+    let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+    // SAFETY: as above; `f2` chains a valid 1.3 feature struct.
+    unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+    if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
+        return Err(format!("'{name}' (no dynamicRendering or synchronization2)"));
+    }
+    // SAFETY: as above.
+    let families = unsafe { instance.get_physical_device_queue_family_properties(physical) };
+    let wanted = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
+    let queue_family = families
+        .iter()
+        .position(|f| f.queue_flags.contains(wanted) && f.queue_count > 0)
+        .ok_or_else(|| format!("'{name}' (no graphics+compute queue)"))?;
+    Ok(Candidate {
+        physical,
+        queue_family: queue_family as u32,
+        info: DeviceInfo {
+            name,
+            device_type: props.device_type,
+            api_version: props.api_version,
+            limits: props.limits,
+        },
+    })
+}
+
+/// Owns the logical device; destroys it when dropped.
+pub(crate) struct DeviceOwner {
+    pub device: ash::Device,
+}
+
+impl DeviceOwner {
+    pub fn new(instance: &ash::Instance, candidate: &Candidate) -> Result<Self> {
+        let priorities = [1.0f32];
+        let queues = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(candidate.queue_family)
+            .queue_priorities(&priorities)];
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(true)
+            .synchronization2(true);
+        let info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queues)
+            .push_next(&mut f13);
+        // SAFETY: `candidate` was checked to support these features and queue.
+        let device = unsafe { instance.create_device(candidate.physical, &info, None) }
+            .vk("vkCreateDevice")?;
+        Ok(DeviceOwner { device })
+    }
+}
+
+impl Drop for DeviceOwner {
+    fn drop(&mut self) {
+        // SAFETY: every object created from this device was destroyed by the
+        // owners dropped before this one, and the device is idle.
+        unsafe { self.device.destroy_device(None) };
+    }
+}

@@ -1,0 +1,303 @@
+//! The Vulkan context: instance, validation, device, queue, allocator and the
+//! one-shot submission every other part records through.
+
+mod debug;
+mod device;
+mod instance;
+
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+
+pub use debug::{Severity, ValidationFailure, ValidationLog, ValidationMessage};
+pub use device::DeviceInfo;
+
+use crate::commands::Recorder;
+use crate::error::{Error, Result, VkContext};
+use device::DeviceOwner;
+use instance::InstanceOwner;
+
+/// Whether the Khronos validation layer runs under this context.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Validation {
+    /// No layer: the release default.
+    Off,
+    /// `VK_LAYER_KHRONOS_validation` with its default checks: the debug-build
+    /// default.
+    On,
+    /// The layer plus synchronization validation (VK_EXT_validation_features).
+    Sync,
+}
+
+impl Validation {
+    /// The level from `LANTERNA_VALIDATION` (`0`, `1` or `sync`), if set;
+    /// otherwise on in debug builds and off in release builds.
+    pub fn from_env() -> Self {
+        match std::env::var("LANTERNA_VALIDATION").ok().as_deref() {
+            Some("0") | Some("off") => Validation::Off,
+            Some("sync") => Validation::Sync,
+            Some(_) => Validation::On,
+            None if cfg!(debug_assertions) => Validation::On,
+            None => Validation::Off,
+        }
+    }
+}
+
+/// How to create a [`Context`]. `ContextDesc::default()` reads the
+/// environment: `LANTERNA_VALIDATION`, `LANTERNA_DEVICE` (a substring of the
+/// device name) and `LANTERNA_VULKAN_LIBRARY` (a path to the loader).
+#[derive(Debug, Clone)]
+pub struct ContextDesc {
+    /// Validation level.
+    pub validation: Validation,
+    /// Only devices whose name contains this (case-insensitive) are chosen.
+    pub device_name: Option<String>,
+    /// Load the Vulkan loader from this path instead of `libvulkan.so.1`.
+    pub vulkan_library: Option<String>,
+}
+
+impl Default for ContextDesc {
+    fn default() -> Self {
+        ContextDesc {
+            validation: Validation::from_env(),
+            device_name: std::env::var("LANTERNA_DEVICE").ok().filter(|s| !s.is_empty()),
+            vulkan_library: std::env::var("LANTERNA_VULKAN_LIBRARY")
+                .ok()
+                .filter(|s| !s.is_empty()),
+        }
+    }
+}
+
+impl ContextDesc {
+    /// Sets the validation level.
+    pub fn validation(mut self, validation: Validation) -> Self {
+        self.validation = validation;
+        self
+    }
+}
+
+/// Everything a live device needs, shared by the context and every object
+/// created from it. Fields drop in order: allocator, device, instance.
+pub(crate) struct Shared {
+    pub command_pool: Mutex<vk::CommandPool>,
+    pub queue: Mutex<vk::Queue>,
+    pub info: DeviceInfo,
+    pub debug_device: Option<ash::ext::debug_utils::Device>,
+    pub allocator: Mutex<Allocator>,
+    pub device: DeviceOwner,
+    pub instance: InstanceOwner,
+}
+
+impl Shared {
+    /// The logical device.
+    pub fn device(&self) -> &ash::Device {
+        &self.device.device
+    }
+
+    /// The allocator, locked. A poisoned lock is recovered: the allocator's
+    /// state is consistent between calls.
+    pub fn allocator(&self) -> MutexGuard<'_, Allocator> {
+        self.allocator.lock().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+impl Drop for Shared {
+    fn drop(&mut self) {
+        let pool = *self.command_pool.get_mut().unwrap_or_else(|p| p.into_inner());
+        // SAFETY: no other owner of `Shared` remains, so nothing else records
+        // or submits; waiting for idle makes destroying the pool valid.
+        unsafe {
+            let _ = self.device().device_wait_idle();
+            self.device().destroy_command_pool(pool, None);
+        }
+        let live = self.allocator().generate_report().allocations.len();
+        if live > 0 {
+            log::error!("{live} allocation(s) still live when the context was destroyed");
+        }
+    }
+}
+
+/// A Vulkan 1.3 device with one graphics+compute queue, validation and a
+/// memory allocator. Cheap to clone: clones share the device.
+///
+/// Objects created from a context keep it alive, so it is destroyed (the
+/// allocator, then the device, then the instance) when the last of them is
+/// dropped.
+#[derive(Clone)]
+pub struct Context {
+    pub(crate) shared: Arc<Shared>,
+}
+
+impl std::fmt::Debug for Context {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Context")
+            .field("device", &self.shared.info.name)
+            .field("validation", &self.shared.instance.validation)
+            .finish()
+    }
+}
+
+impl Context {
+    /// A context configured from the environment (see [`ContextDesc`]).
+    pub fn new() -> Result<Self> {
+        Self::with_desc(ContextDesc::default())
+    }
+
+    /// A context as `desc` says.
+    pub fn with_desc(desc: ContextDesc) -> Result<Self> {
+        Self::with_log(desc, Arc::new(ValidationLog::default()))
+    }
+
+    /// Like [`Context::with_desc`], with messages going to `log`: the caller
+    /// keeps its own handle, which outlives the context and so also sees the
+    /// messages sent while the device and instance are destroyed (leaks).
+    pub fn with_log(desc: ContextDesc, log: Arc<ValidationLog>) -> Result<Self> {
+        let instance = InstanceOwner::new(desc.vulkan_library.as_deref(), desc.validation, log)?;
+        let candidate = device::pick(&instance.instance, desc.device_name.as_deref())?;
+        let device = DeviceOwner::new(&instance.instance, &candidate)?;
+        let raw = &device.device;
+
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.instance.clone(),
+            device: raw.clone(),
+            physical_device: candidate.physical,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        })
+        .map_err(|source| Error::Allocation {
+            name: "allocator".to_string(),
+            size: 0,
+            source,
+        })?;
+
+        let pool_info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(candidate.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        // SAFETY: the device is live and the family index valid.
+        let pool = unsafe { raw.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
+        // SAFETY: queue 0 of this family was requested at device creation.
+        let queue = unsafe { raw.get_device_queue(candidate.queue_family, 0) };
+        let debug_device = instance
+            .debug_utils
+            .as_ref()
+            .map(|_| ash::ext::debug_utils::Device::new(&instance.instance, raw));
+
+        log::info!(
+            "lanterna: device '{}' ({:?}), validation {:?}",
+            candidate.info.name,
+            candidate.info.device_type,
+            desc.validation
+        );
+        Ok(Context {
+            shared: Arc::new(Shared {
+                command_pool: Mutex::new(pool),
+                queue: Mutex::new(queue),
+                info: candidate.info,
+                debug_device,
+                allocator: Mutex::new(allocator),
+                device,
+                instance,
+            }),
+        })
+    }
+
+    /// The chosen device.
+    pub fn device_info(&self) -> &DeviceInfo {
+        &self.shared.info
+    }
+
+    /// The validation level in effect.
+    pub fn validation(&self) -> Validation {
+        self.shared.instance.validation
+    }
+
+    /// The log of validation messages; keep a clone to read it after the
+    /// context is gone.
+    pub fn validation_log(&self) -> Arc<ValidationLog> {
+        self.shared.instance.log.clone()
+    }
+
+    /// How many memory allocations are live (buffers and images not yet
+    /// dropped).
+    pub fn live_allocations(&self) -> usize {
+        self.shared.allocator().generate_report().allocations.len()
+    }
+
+    /// Records commands into a fresh command buffer, submits it to the queue
+    /// and waits until the device has finished it. Everything `record`
+    /// borrows stays alive until then.
+    pub fn submit<R>(&self, record: impl FnOnce(&mut Recorder<'_>) -> Result<R>) -> Result<R> {
+        let shared = &*self.shared;
+        let device = shared.device();
+        let pool = shared
+            .command_pool
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        let alloc_info = vk::CommandBufferAllocateInfo::default()
+            .command_pool(*pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the pool is locked for the whole recording and submission.
+        let cmd = unsafe { device.allocate_command_buffers(&alloc_info) }
+            .vk("vkAllocateCommandBuffers")?[0];
+        let guard = OneShot {
+            device,
+            pool: *pool,
+            cmd,
+            fence: vk::Fence::null(),
+        };
+        let begin = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: `cmd` is a fresh primary command buffer.
+        unsafe { device.begin_command_buffer(cmd, &begin) }.vk("vkBeginCommandBuffer")?;
+        let mut recorder = Recorder::new(shared, cmd);
+        let value = record(&mut recorder)?;
+        recorder.finish();
+        // SAFETY: recording has ended without error.
+        unsafe { device.end_command_buffer(cmd) }.vk("vkEndCommandBuffer")?;
+        let mut guard = guard;
+        // SAFETY: plain fence creation.
+        guard.fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
+            .vk("vkCreateFence")?;
+        let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
+        {
+            let queue = shared.queue.lock().unwrap_or_else(|p| p.into_inner());
+            // SAFETY: the queue is locked; `cmd` is fully recorded.
+            unsafe { device.queue_submit2(*queue, &submit, guard.fence) }.vk("vkQueueSubmit2")?;
+        }
+        // SAFETY: the fence was just submitted with the work.
+        unsafe { device.wait_for_fences(&[guard.fence], true, u64::MAX) }
+            .vk("vkWaitForFences")?;
+        drop(guard);
+        drop(pool);
+        Ok(value)
+    }
+}
+
+/// Frees a one-shot command buffer and its fence, on success and error paths.
+struct OneShot<'a> {
+    device: &'a ash::Device,
+    pool: vk::CommandPool,
+    cmd: vk::CommandBuffer,
+    fence: vk::Fence,
+}
+
+impl Drop for OneShot<'_> {
+    fn drop(&mut self) {
+        // SAFETY: either the fence was waited for, or the buffer was never
+        // submitted (or the submit failed); in the rare case of a failed
+        // wait, idle the device first so nothing in flight is freed.
+        unsafe {
+            if self.fence != vk::Fence::null() {
+                if self.device.get_fence_status(self.fence) != Ok(true) {
+                    let _ = self.device.device_wait_idle();
+                }
+                self.device.destroy_fence(self.fence, None);
+            }
+            self.device.free_command_buffers(self.pool, &[self.cmd]);
+        }
+    }
+}

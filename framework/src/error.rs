@@ -1,0 +1,111 @@
+//! The one error type of the `lanterna` crate.
+
+use ash::vk;
+
+/// Everything that can go wrong in `lanterna`, with the context a person needs
+/// to act on it.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The Vulkan loader (`libvulkan.so.1`) could not be loaded.
+    #[error(
+        "could not load the Vulkan loader from {path}: {reason}. \
+         Install it with `apt-get install libvulkan1` (Debian/Ubuntu), \
+         or point LANTERNA_VULKAN_LIBRARY at a libvulkan.so.1"
+    )]
+    LoaderMissing {
+        /// The library that was tried.
+        path: String,
+        /// What the dynamic loader said.
+        reason: String,
+    },
+
+    /// The loader works but offers no Vulkan 1.3 instance.
+    #[error(
+        "the Vulkan loader supports only Vulkan {found}, Lanterna needs 1.3; \
+         update libvulkan1"
+    )]
+    InstanceVersionTooOld {
+        /// The version the loader reported, as `major.minor.patch`.
+        found: String,
+    },
+
+    /// A layer that was asked for is not installed.
+    #[error(
+        "the Vulkan layer {layer} is not installed: install `{package}` \
+         (apt-get install {package}), or set LANTERNA_VALIDATION=0"
+    )]
+    LayerMissing {
+        /// The layer name.
+        layer: String,
+        /// The Debian package that provides it.
+        package: &'static str,
+    },
+
+    /// No physical device fits Lanterna's needs.
+    #[error(
+        "no usable Vulkan device: {details}. Install a Vulkan driver: \
+         `apt-get install mesa-vulkan-drivers` gives lavapipe, a CPU device \
+         that always works"
+    )]
+    NoDevice {
+        /// Every device that was seen and why it was passed over, or that
+        /// none was seen at all.
+        details: String,
+    },
+
+    /// A Vulkan call failed.
+    #[error("{call} failed: {result:?}")]
+    Vulkan {
+        /// The Vulkan function that failed.
+        call: &'static str,
+        /// Its result code.
+        result: vk::Result,
+    },
+
+    /// The memory allocator refused an allocation.
+    #[error("could not allocate {size} bytes for '{name}': {source}")]
+    Allocation {
+        /// The name given to the allocation.
+        name: String,
+        /// The size asked for, in bytes.
+        size: u64,
+        /// What gpu-allocator said.
+        #[source]
+        source: gpu_allocator::AllocationError,
+    },
+
+    /// A value passed to the library is not valid.
+    #[error("invalid {what}: {why}")]
+    InvalidInput {
+        /// What was invalid (a buffer size, an image extent, a SPIR-V module).
+        what: String,
+        /// Why, and what would be valid.
+        why: String,
+    },
+
+    /// A data size does not match what it is written into or read from.
+    #[error("{what}: {given} bytes given, {expected} bytes expected")]
+    SizeMismatch {
+        /// What was written or read.
+        what: String,
+        /// Bytes given.
+        given: u64,
+        /// Bytes the destination holds.
+        expected: u64,
+    },
+}
+
+/// `Result` with [`enum@Error`] as its error.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Turns a `vk::Result` error into [`Error::Vulkan`] naming the call.
+pub(crate) trait VkContext<T> {
+    /// Attaches the name of the Vulkan function that produced this result.
+    fn vk(self, call: &'static str) -> Result<T>;
+}
+
+impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
+    fn vk(self, call: &'static str) -> Result<T> {
+        self.map_err(|result| Error::Vulkan { call, result })
+    }
+}

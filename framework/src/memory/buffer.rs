@@ -1,0 +1,211 @@
+//! Buffers and their memory.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+
+use crate::context::{Context, Shared};
+use crate::error::{Error, Result, VkContext};
+
+/// Where a resource's memory lives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MemoryLocation {
+    /// Device-local; the host cannot map it.
+    GpuOnly,
+    /// Host-visible, written by the host and read by the device (staging,
+    /// per-frame uniforms).
+    CpuToGpu,
+    /// Host-visible and cached, written by the device and read by the host
+    /// (readback).
+    GpuToCpu,
+}
+
+impl MemoryLocation {
+    fn to_allocator(self) -> gpu_allocator::MemoryLocation {
+        match self {
+            MemoryLocation::GpuOnly => gpu_allocator::MemoryLocation::GpuOnly,
+            MemoryLocation::CpuToGpu => gpu_allocator::MemoryLocation::CpuToGpu,
+            MemoryLocation::GpuToCpu => gpu_allocator::MemoryLocation::GpuToCpu,
+        }
+    }
+}
+
+/// How to create a [`Buffer`].
+#[derive(Debug, Clone)]
+pub struct BufferDesc<'a> {
+    /// A name for the allocator's reports and for error messages.
+    pub name: &'a str,
+    /// Size in bytes; at least 1.
+    pub size: u64,
+    /// How the buffer is used.
+    pub usage: vk::BufferUsageFlags,
+    /// Where its memory lives.
+    pub location: MemoryLocation,
+}
+
+/// A Vulkan buffer with its memory. Destroyed, and its memory freed, when
+/// dropped.
+pub struct Buffer {
+    shared: Arc<Shared>,
+    raw: vk::Buffer,
+    allocation: Option<Allocation>,
+    size: u64,
+    name: String,
+}
+
+impl std::fmt::Debug for Buffer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Buffer")
+            .field("name", &self.name)
+            .field("size", &self.size)
+            .finish()
+    }
+}
+
+impl Buffer {
+    /// Creates a buffer and binds fresh memory to it.
+    pub fn new(ctx: &Context, desc: &BufferDesc<'_>) -> Result<Self> {
+        if desc.size == 0 {
+            return Err(Error::InvalidInput {
+                what: format!("buffer '{}'", desc.name),
+                why: "size is 0; a buffer holds at least one byte".to_string(),
+            });
+        }
+        let shared = ctx.shared.clone();
+        let device = shared.device();
+        let info = vk::BufferCreateInfo::default()
+            .size(desc.size)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: valid create info on a live device.
+        let raw = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
+        // From here on, dropping `buffer` cleans up whatever was made.
+        let mut buffer = Buffer {
+            shared: shared.clone(),
+            raw,
+            allocation: None,
+            size: desc.size,
+            name: desc.name.to_string(),
+        };
+        // SAFETY: `raw` is a live buffer of this device.
+        let requirements = unsafe { device.get_buffer_memory_requirements(raw) };
+        let allocation = shared
+            .allocator()
+            .allocate(&AllocationCreateDesc {
+                name: desc.name,
+                requirements,
+                location: desc.location.to_allocator(),
+                linear: true,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .map_err(|source| Error::Allocation {
+                name: desc.name.to_string(),
+                size: requirements.size,
+                source,
+            })?;
+        // SAFETY: the allocation satisfies the buffer's requirements and
+        // neither is bound yet.
+        let bound =
+            unsafe { device.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) };
+        buffer.allocation = Some(allocation);
+        bound.vk("vkBindBufferMemory")?;
+        Ok(buffer)
+    }
+
+    /// The Vulkan handle, for code inside the framework.
+    pub(crate) fn raw(&self) -> vk::Buffer {
+        self.raw
+    }
+
+    /// Size in bytes.
+    pub fn size(&self) -> u64 {
+        self.size
+    }
+
+    /// The name given at creation.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Writes `data` at `offset` into a host-visible buffer.
+    pub fn write(&mut self, offset: u64, data: &[u8]) -> Result<()> {
+        let end = offset.saturating_add(data.len() as u64);
+        if end > self.size {
+            return Err(Error::SizeMismatch {
+                what: format!("write into buffer '{}' at offset {offset}", self.name),
+                given: data.len() as u64,
+                expected: self.size.saturating_sub(offset),
+            });
+        }
+        let name = self.name.clone();
+        let allocation = self.allocation.as_mut().ok_or_else(|| not_mapped(&name))?;
+        let slice = allocation
+            .mapped_slice_mut()
+            .ok_or_else(|| not_mapped(&name))?;
+        slice[offset as usize..end as usize].copy_from_slice(data);
+        self.sync_host(false)
+    }
+
+    /// The contents of a host-visible buffer.
+    pub fn read(&self) -> Result<Vec<u8>> {
+        self.sync_host(true)?;
+        let allocation = self.allocation.as_ref().ok_or_else(|| not_mapped(&self.name))?;
+        let slice = allocation.mapped_slice().ok_or_else(|| not_mapped(&self.name))?;
+        Ok(slice[..self.size as usize].to_vec())
+    }
+
+    /// Flushes host writes (`invalidate == false`) or invalidates host
+    /// caches before a read, when the memory is not host-coherent.
+    fn sync_host(&self, invalidate: bool) -> Result<()> {
+        let Some(allocation) = &self.allocation else {
+            return Ok(());
+        };
+        if allocation
+            .memory_properties()
+            .contains(vk::MemoryPropertyFlags::HOST_COHERENT)
+        {
+            return Ok(());
+        }
+        let atom = self.shared.info.limits.non_coherent_atom_size.max(1);
+        // SAFETY: the allocation is live and persistently mapped by the
+        // allocator, which maps whole blocks, so the rounded range is mapped.
+        unsafe {
+            let range = vk::MappedMemoryRange::default()
+                .memory(allocation.memory())
+                .offset(allocation.offset() / atom * atom)
+                .size(vk::WHOLE_SIZE);
+            let device = self.shared.device();
+            if invalidate {
+                device
+                    .invalidate_mapped_memory_ranges(&[range])
+                    .vk("vkInvalidateMappedMemoryRanges")
+            } else {
+                device
+                    .flush_mapped_memory_ranges(&[range])
+                    .vk("vkFlushMappedMemoryRanges")
+            }
+        }
+    }
+}
+
+fn not_mapped(name: &str) -> Error {
+    Error::InvalidInput {
+        what: format!("buffer '{name}'"),
+        why: "its memory is not host-visible; create it with MemoryLocation::CpuToGpu or GpuToCpu"
+            .to_string(),
+    }
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        // SAFETY: submissions are waited for before `submit` returns, so the
+        // device no longer uses the buffer.
+        unsafe { self.shared.device().destroy_buffer(self.raw, None) };
+        if let Some(allocation) = self.allocation.take() {
+            if let Err(e) = self.shared.allocator().free(allocation) {
+                log::error!("freeing buffer '{}': {e}", self.name);
+            }
+        }
+    }
+}

@@ -1,0 +1,231 @@
+//! Images, their memory and their default view.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+
+use super::format::aspect_of;
+use crate::context::{Context, Shared};
+use crate::error::{Error, Result, VkContext};
+
+/// How to create an [`Image`]: a 2D image (array) with its mip chain.
+#[derive(Debug, Clone)]
+pub struct ImageDesc<'a> {
+    /// A name for the allocator's reports and for error messages.
+    pub name: &'a str,
+    /// Texel format.
+    pub format: vk::Format,
+    /// Width in texels; at least 1.
+    pub width: u32,
+    /// Height in texels; at least 1.
+    pub height: u32,
+    /// Mip levels; at least 1.
+    pub mip_levels: u32,
+    /// Array layers; at least 1.
+    pub array_layers: u32,
+    /// How the image is used.
+    pub usage: vk::ImageUsageFlags,
+}
+
+impl<'a> ImageDesc<'a> {
+    /// A single-level, single-layer 2D image.
+    pub fn new_2d(
+        name: &'a str,
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        usage: vk::ImageUsageFlags,
+    ) -> Self {
+        ImageDesc {
+            name,
+            format,
+            width,
+            height,
+            mip_levels: 1,
+            array_layers: 1,
+            usage,
+        }
+    }
+}
+
+/// A device-local image with a view of all its levels and layers. Destroyed,
+/// and its memory freed, when dropped.
+pub struct Image {
+    shared: Arc<Shared>,
+    raw: vk::Image,
+    view: vk::ImageView,
+    allocation: Option<Allocation>,
+    format: vk::Format,
+    width: u32,
+    height: u32,
+    mip_levels: u32,
+    array_layers: u32,
+    name: String,
+}
+
+impl std::fmt::Debug for Image {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Image")
+            .field("name", &self.name)
+            .field("format", &self.format)
+            .field("extent", &(self.width, self.height))
+            .finish()
+    }
+}
+
+impl Image {
+    /// Creates an image, binds fresh device-local memory and makes its view.
+    pub fn new(ctx: &Context, desc: &ImageDesc<'_>) -> Result<Self> {
+        let limits = &ctx.shared.info.limits;
+        let max = limits.max_image_dimension2_d;
+        if desc.width == 0 || desc.height == 0 || desc.width > max || desc.height > max {
+            return Err(Error::InvalidInput {
+                what: format!("image '{}' extent {}x{}", desc.name, desc.width, desc.height),
+                why: format!("width and height must be between 1 and {max}"),
+            });
+        }
+        let max_mips = 32 - desc.width.max(desc.height).leading_zeros();
+        if desc.mip_levels == 0 || desc.mip_levels > max_mips {
+            return Err(Error::InvalidInput {
+                what: format!("image '{}' mip levels {}", desc.name, desc.mip_levels),
+                why: format!("a {}x{} image has 1 to {max_mips} levels", desc.width, desc.height),
+            });
+        }
+        if desc.array_layers == 0 || desc.array_layers > limits.max_image_array_layers {
+            return Err(Error::InvalidInput {
+                what: format!("image '{}' array layers {}", desc.name, desc.array_layers),
+                why: format!("1 to {} layers", limits.max_image_array_layers),
+            });
+        }
+        let shared = ctx.shared.clone();
+        let device = shared.device();
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(desc.format)
+            .extent(vk::Extent3D {
+                width: desc.width,
+                height: desc.height,
+                depth: 1,
+            })
+            .mip_levels(desc.mip_levels)
+            .array_layers(desc.array_layers)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid create info on a live device.
+        let raw = unsafe { device.create_image(&info, None) }.vk("vkCreateImage")?;
+        let mut image = Image {
+            shared: shared.clone(),
+            raw,
+            view: vk::ImageView::null(),
+            allocation: None,
+            format: desc.format,
+            width: desc.width,
+            height: desc.height,
+            mip_levels: desc.mip_levels,
+            array_layers: desc.array_layers,
+            name: desc.name.to_string(),
+        };
+        // SAFETY: `raw` is a live image of this device.
+        let requirements = unsafe { device.get_image_memory_requirements(raw) };
+        let allocation = shared
+            .allocator()
+            .allocate(&AllocationCreateDesc {
+                name: desc.name,
+                requirements,
+                location: gpu_allocator::MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .map_err(|source| Error::Allocation {
+                name: desc.name.to_string(),
+                size: requirements.size,
+                source,
+            })?;
+        // SAFETY: the allocation satisfies the image's requirements.
+        let bound =
+            unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset()) };
+        image.allocation = Some(allocation);
+        bound.vk("vkBindImageMemory")?;
+
+        let view_type = if desc.array_layers > 1 {
+            vk::ImageViewType::TYPE_2D_ARRAY
+        } else {
+            vk::ImageViewType::TYPE_2D
+        };
+        let mut range = image.full_range();
+        // A view of a depth/stencil image shows its depth aspect.
+        if range.aspect_mask.contains(vk::ImageAspectFlags::DEPTH) {
+            range.aspect_mask = vk::ImageAspectFlags::DEPTH;
+        }
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(view_type)
+            .format(desc.format)
+            .subresource_range(range);
+        // SAFETY: the image is bound to memory; the range lies within it.
+        image.view =
+            unsafe { device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        Ok(image)
+    }
+
+    /// The Vulkan handle, for code inside the framework.
+    pub(crate) fn raw(&self) -> vk::Image {
+        self.raw
+    }
+
+    /// The view of all levels and layers, for code inside the framework.
+    pub(crate) fn view(&self) -> vk::ImageView {
+        self.view
+    }
+
+    /// Every mip level and layer of every aspect.
+    pub fn full_range(&self) -> vk::ImageSubresourceRange {
+        vk::ImageSubresourceRange {
+            aspect_mask: aspect_of(self.format),
+            base_mip_level: 0,
+            level_count: self.mip_levels,
+            base_array_layer: 0,
+            layer_count: self.array_layers,
+        }
+    }
+
+    /// Texel format.
+    pub fn format(&self) -> vk::Format {
+        self.format
+    }
+
+    /// Width and height of level 0.
+    pub fn extent_2d(&self) -> vk::Extent2D {
+        vk::Extent2D {
+            width: self.width,
+            height: self.height,
+        }
+    }
+
+    /// The name given at creation.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        // SAFETY: submissions are waited for before `submit` returns, so the
+        // device no longer uses the image or its view.
+        unsafe {
+            if self.view != vk::ImageView::null() {
+                self.shared.device().destroy_image_view(self.view, None);
+            }
+            self.shared.device().destroy_image(self.raw, None);
+        }
+        if let Some(allocation) = self.allocation.take() {
+            if let Err(e) = self.shared.allocator().free(allocation) {
+                log::error!("freeing image '{}': {e}", self.name);
+            }
+        }
+    }
+}

@@ -1,0 +1,11 @@
+//! Device memory: buffers and images allocated through gpu-allocator, uploads
+//! through a staging buffer and readback to the host.
+
+mod buffer;
+mod format;
+mod image;
+mod transfer;
+
+pub use buffer::{Buffer, BufferDesc, MemoryLocation};
+pub use format::{aspect_of, texel_size};
+pub use image::{Image, ImageDesc};

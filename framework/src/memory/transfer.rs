@@ -1,0 +1,171 @@
+//! Moving data between host and device: uploads through a staging buffer,
+//! readback of images into host memory.
+
+use ash::vk;
+
+use super::buffer::{Buffer, BufferDesc, MemoryLocation};
+use super::format::texel_size;
+use super::image::Image;
+use crate::commands::ImageState;
+use crate::context::Context;
+use crate::error::{Error, Result};
+
+impl Context {
+    /// A device-local buffer holding `data`, copied through a staging buffer.
+    /// `usage` gets `TRANSFER_DST` added. When this returns, the copy is
+    /// complete and visible to every later command.
+    pub fn upload_buffer(
+        &self,
+        name: &str,
+        data: &[u8],
+        usage: vk::BufferUsageFlags,
+    ) -> Result<Buffer> {
+        let size = data.len() as u64;
+        let staging_name = format!("{name} (staging)");
+        let mut staging = Buffer::new(
+            self,
+            &BufferDesc {
+                name: &staging_name,
+                size,
+                usage: vk::BufferUsageFlags::TRANSFER_SRC,
+                location: MemoryLocation::CpuToGpu,
+            },
+        )?;
+        staging.write(0, data)?;
+        let buffer = Buffer::new(
+            self,
+            &BufferDesc {
+                name,
+                size,
+                usage: usage | vk::BufferUsageFlags::TRANSFER_DST,
+                location: MemoryLocation::GpuOnly,
+            },
+        )?;
+        self.submit(|rec| {
+            let region = vk::BufferCopy {
+                src_offset: 0,
+                dst_offset: 0,
+                size,
+            };
+            // SAFETY: both buffers are live, `size` fits both, and they are
+            // borrowed until the submission has completed.
+            unsafe {
+                rec.device()
+                    .cmd_copy_buffer(rec.raw(), staging.raw(), buffer.raw(), &[region])
+            };
+            // The copy's writes become visible to whatever reads next.
+            let barrier = [vk::MemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)
+                .dst_access_mask(vk::AccessFlags2::MEMORY_READ | vk::AccessFlags2::MEMORY_WRITE)];
+            let dep = vk::DependencyInfo::default().memory_barriers(&barrier);
+            // SAFETY: recording outside a render pass.
+            unsafe { rec.device().cmd_pipeline_barrier2(rec.raw(), &dep) };
+            Ok(())
+        })?;
+        Ok(buffer)
+    }
+
+    /// The texels of level 0, layer 0 of `image`, tightly packed row by row.
+    /// `state` is where the image stands now; it is back in that layout when
+    /// this returns.
+    pub fn read_image_bytes(&self, image: &Image, state: ImageState) -> Result<Vec<u8>> {
+        let texel = texel_size(image.format()).ok_or_else(|| Error::InvalidInput {
+            what: format!("readback of image '{}'", image.name()),
+            why: format!("format {:?} cannot be read back", image.format()),
+        })?;
+        if state.layout == vk::ImageLayout::UNDEFINED {
+            return Err(Error::InvalidInput {
+                what: format!("readback of image '{}'", image.name()),
+                why: "its contents are undefined (nothing has written it)".to_string(),
+            });
+        }
+        let extent = image.extent_2d();
+        let size = extent.width as u64 * extent.height as u64 * texel as u64;
+        let name = format!("{} (readback)", image.name());
+        let readback = Buffer::new(
+            self,
+            &BufferDesc {
+                name: &name,
+                size,
+                usage: vk::BufferUsageFlags::TRANSFER_DST,
+                location: MemoryLocation::GpuToCpu,
+            },
+        )?;
+        self.submit(|rec| {
+            rec.transition(image, state, ImageState::TRANSFER_SRC);
+            let region = vk::BufferImageCopy {
+                buffer_offset: 0,
+                buffer_row_length: 0,
+                buffer_image_height: 0,
+                image_subresource: vk::ImageSubresourceLayers {
+                    aspect_mask: image.full_range().aspect_mask,
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: 1,
+                },
+                image_offset: vk::Offset3D::default(),
+                image_extent: vk::Extent3D {
+                    width: extent.width,
+                    height: extent.height,
+                    depth: 1,
+                },
+            };
+            // SAFETY: the image is in TRANSFER_SRC_OPTIMAL and the buffer
+            // holds exactly one level-0 layer; both outlive the submission.
+            unsafe {
+                rec.device().cmd_copy_image_to_buffer(
+                    rec.raw(),
+                    image.raw(),
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    readback.raw(),
+                    &[region],
+                )
+            };
+            let to_host = [vk::MemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+                .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+            let dep = vk::DependencyInfo::default().memory_barriers(&to_host);
+            // SAFETY: recording outside a render pass.
+            unsafe { rec.device().cmd_pipeline_barrier2(rec.raw(), &dep) };
+            rec.transition(image, ImageState::TRANSFER_SRC, state);
+            Ok(())
+        })?;
+        readback.read()
+    }
+
+    /// Level 0 of an `R8G8B8A8` (or `B8G8R8A8`) image as an
+    /// [`image::RgbaImage`]. See [`Context::read_image_bytes`] for `state`.
+    pub fn read_rgba8(&self, image: &Image, state: ImageState) -> Result<image::RgbaImage> {
+        let swap_rb = match image.format() {
+            vk::Format::R8G8B8A8_UNORM | vk::Format::R8G8B8A8_SRGB => false,
+            vk::Format::B8G8R8A8_UNORM | vk::Format::B8G8R8A8_SRGB => true,
+            other => {
+                return Err(Error::InvalidInput {
+                    what: format!("readback of image '{}' as RGBA8", image.name()),
+                    why: format!(
+                        "its format is {other:?}; use read_image_bytes for non-8-bit formats"
+                    ),
+                })
+            }
+        };
+        let mut bytes = self.read_image_bytes(image, state)?;
+        if swap_rb {
+            for px in bytes.chunks_exact_mut(4) {
+                px.swap(0, 2);
+            }
+        }
+        let extent = image.extent_2d();
+        let expected = bytes.len() as u64;
+        image::RgbaImage::from_raw(extent.width, extent.height, bytes).ok_or_else(|| {
+            Error::SizeMismatch {
+                what: format!("readback of image '{}'", image.name()),
+                given: expected,
+                expected: extent.width as u64 * extent.height as u64 * 4,
+            }
+        })
+    }
+}

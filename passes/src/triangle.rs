@@ -1,0 +1,105 @@
+//! The debug triangle: three vertices with a color each, interpolated.
+
+use lanterna::vk;
+use lanterna::{
+    Buffer, Context, GraphicsPipeline, GraphicsPipelineDesc, Rendering, Result, ShaderModule,
+    Stage, Topology, VertexLayout, COLOR_FORMAT, DEPTH_FORMAT,
+};
+
+/// A vertex with a 2D clip-space position and an RGB color.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ColorVertex {
+    /// Clip-space x and y (Vulkan: y points down).
+    pub position: [f32; 2],
+    /// Linear RGB, 0 to 1.
+    pub color: [f32; 3],
+}
+
+/// The triangle: red at the top, green bottom left, blue bottom right.
+pub const TRIANGLE_VERTICES: [ColorVertex; 3] = [
+    ColorVertex {
+        position: [0.0, -0.8],
+        color: [1.0, 0.0, 0.0],
+    },
+    ColorVertex {
+        position: [-0.8, 0.8],
+        color: [0.0, 1.0, 0.0],
+    },
+    ColorVertex {
+        position: [0.8, 0.8],
+        color: [0.0, 0.0, 1.0],
+    },
+];
+
+/// Draws [`TRIANGLE_VERTICES`] into an offscreen target.
+#[derive(Debug)]
+pub struct TrianglePass {
+    pipeline: GraphicsPipeline,
+    vertices: Buffer,
+}
+
+impl TrianglePass {
+    /// Builds the pipeline and uploads the vertices.
+    pub fn new(ctx: &Context) -> Result<Self> {
+        let vs = ShaderModule::new(
+            ctx,
+            "triangle.vert",
+            Stage::Vertex,
+            lanterna_shaders::TRIANGLE_VERT,
+        )?;
+        let fs = ShaderModule::new(
+            ctx,
+            "triangle.frag",
+            Stage::Fragment,
+            lanterna_shaders::TRIANGLE_FRAG,
+        )?;
+        let layout = VertexLayout {
+            bindings: vec![vk::VertexInputBindingDescription {
+                binding: 0,
+                stride: std::mem::size_of::<ColorVertex>() as u32,
+                input_rate: vk::VertexInputRate::VERTEX,
+            }],
+            attributes: vec![
+                vk::VertexInputAttributeDescription {
+                    location: 0,
+                    binding: 0,
+                    format: vk::Format::R32G32_SFLOAT,
+                    offset: std::mem::offset_of!(ColorVertex, position) as u32,
+                },
+                vk::VertexInputAttributeDescription {
+                    location: 1,
+                    binding: 0,
+                    format: vk::Format::R32G32B32_SFLOAT,
+                    offset: std::mem::offset_of!(ColorVertex, color) as u32,
+                },
+            ],
+        };
+        let pipeline = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc {
+                name: "triangle",
+                vertex: &vs,
+                fragment: &fs,
+                vertex_layout: layout,
+                topology: Topology::TriangleList,
+                color_formats: &[COLOR_FORMAT],
+                depth_format: Some(DEPTH_FORMAT),
+                cull_mode: vk::CullModeFlags::NONE,
+            },
+        )?;
+        let vertices = ctx.upload_buffer(
+            "triangle vertices",
+            bytemuck::cast_slice(&TRIANGLE_VERTICES),
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+        )?;
+        Ok(TrianglePass { pipeline, vertices })
+    }
+
+    /// Records the draw into an open rendering scope.
+    pub fn draw(&self, rendering: &mut Rendering<'_, '_>) -> Result<()> {
+        rendering.bind_pipeline(&self.pipeline);
+        rendering.bind_vertex_buffer(0, &self.vertices);
+        rendering.draw(3, 1)
+    }
+}

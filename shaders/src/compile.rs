@@ -1,0 +1,183 @@
+//! GLSL → SPIR-V through naga, shared by the build script and the run-time
+//! [`compile_glsl`]. Depends on naga and std only, so that `build.rs` can
+//! include it with `#[path]`.
+
+use std::fmt;
+
+/// A shader stage GLSL can be compiled for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ShaderStage {
+    /// Vertex shader (`.vert`).
+    Vertex,
+    /// Fragment shader (`.frag`).
+    Fragment,
+    /// Compute shader (`.comp`).
+    Compute,
+}
+
+impl ShaderStage {
+    /// The stage a file extension names: `vert`, `frag` or `comp`.
+    pub fn from_extension(ext: &str) -> Option<Self> {
+        match ext {
+            "vert" => Some(ShaderStage::Vertex),
+            "frag" => Some(ShaderStage::Fragment),
+            "comp" => Some(ShaderStage::Compute),
+            _ => None,
+        }
+    }
+
+    fn to_naga(self) -> naga::ShaderStage {
+        match self {
+            ShaderStage::Vertex => naga::ShaderStage::Vertex,
+            ShaderStage::Fragment => naga::ShaderStage::Fragment,
+            ShaderStage::Compute => naga::ShaderStage::Compute,
+        }
+    }
+}
+
+/// Which step of the compilation failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CompilePhase {
+    /// Parsing the GLSL (syntax, unknown names, unsupported constructs).
+    Parse,
+    /// naga's validation of the parsed module (types, uniformity, limits).
+    Validate,
+    /// Writing SPIR-V.
+    Write,
+}
+
+/// A GLSL shader that did not compile, with the file and position.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CompileError {
+    /// The name given to the shader, usually its file name.
+    pub name: String,
+    /// The stage it was compiled for.
+    pub stage: ShaderStage,
+    /// Which step failed.
+    pub phase: CompilePhase,
+    /// 1-based line of the first error, when naga gave one.
+    pub line: Option<u32>,
+    /// 1-based column of the first error, when naga gave one.
+    pub column: Option<u32>,
+    /// naga's message, with the source excerpt it points at.
+    pub message: String,
+}
+
+impl fmt::Display for CompileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.name)?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+            if let Some(column) = self.column {
+                write!(f, ":{column}")?;
+            }
+        }
+        write!(
+            f,
+            ": {:?} shader failed to {}: {}",
+            self.stage,
+            match self.phase {
+                CompilePhase::Parse => "parse",
+                CompilePhase::Validate => "validate",
+                CompilePhase::Write => "write as SPIR-V",
+            },
+            self.message.trim_end()
+        )
+    }
+}
+
+impl std::error::Error for CompileError {}
+
+/// The SPIR-V version Lanterna's shaders are written as.
+pub const SPIRV_VERSION: (u8, u8) = (1, 3);
+
+/// Compiles GLSL 450 `source` for `stage` to SPIR-V 1.3 words. `name` (a file
+/// name, usually) appears in errors with the line and column.
+///
+/// The options suit Vulkan GLSL: no Y flip (naga's default
+/// `ADJUST_COORDINATE_SPACE` is off), and debug names (`OpName`) are always
+/// written, so reflection sees every variable and block by name.
+pub fn compile_glsl(
+    source: &str,
+    stage: ShaderStage,
+    name: &str,
+) -> Result<Vec<u32>, CompileError> {
+    let fail = |phase, line: Option<u32>, column: Option<u32>, message: String| CompileError {
+        name: name.to_string(),
+        stage,
+        phase,
+        line,
+        column,
+        message,
+    };
+    let mut frontend = naga::front::glsl::Frontend::default();
+    let options = naga::front::glsl::Options::from(stage.to_naga());
+    let module = frontend.parse(&options, source).map_err(|errors| {
+        let first = errors.errors.first();
+        let loc = first.and_then(|e| {
+            let span = e.meta;
+            // Spans that fall outside the source carry no position.
+            span.to_range()
+                .filter(|r| r.start <= source.len() && source.is_char_boundary(r.start))
+                .map(|_| span.location(source))
+        });
+        let message = errors
+            .errors
+            .iter()
+            .map(|e| e.kind.to_string())
+            .collect::<Vec<_>>()
+            .join("; ");
+        fail(
+            CompilePhase::Parse,
+            loc.map(|l| l.line_number),
+            loc.map(|l| l.line_position),
+            message,
+        )
+    })?;
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .map_err(|e| {
+        let loc = e
+            .spans()
+            .next()
+            .map(|(span, _)| *span)
+            .filter(|s| {
+                s.to_range()
+                    .is_some_and(|r| r.start <= source.len() && source.is_char_boundary(r.start))
+            })
+            .map(|s| s.location(source));
+        fail(
+            CompilePhase::Validate,
+            loc.map(|l| l.line_number),
+            loc.map(|l| l.line_position),
+            error_chain(&e),
+        )
+    })?;
+    let mut spv_options = naga::back::spv::Options {
+        lang_version: SPIRV_VERSION,
+        ..Default::default()
+    };
+    spv_options.flags.remove(naga::back::spv::WriterFlags::ADJUST_COORDINATE_SPACE);
+    spv_options.flags.insert(naga::back::spv::WriterFlags::DEBUG);
+    let pipeline = naga::back::spv::PipelineOptions {
+        shader_stage: stage.to_naga(),
+        entry_point: "main".to_string(),
+    };
+    naga::back::spv::write_vec(&module, &info, &spv_options, Some(&pipeline))
+        .map_err(|e| fail(CompilePhase::Write, None, None, e.to_string()))
+}
+
+/// The error and its sources, joined with ": ".
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut source = e.source();
+    while let Some(inner) = source {
+        s.push_str(": ");
+        s.push_str(&inner.to_string());
+        source = inner.source();
+    }
+    s
+}

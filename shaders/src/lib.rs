@@ -1,0 +1,48 @@
+//! Lanterna's shaders: the GLSL 450 sources under `shaders/glsl/`, compiled
+//! to SPIR-V 1.3 by naga when the crate builds and embedded as
+//! `&'static [u32]`, plus [`compile_glsl`] for GLSL that downstream code
+//! brings at run time.
+//!
+//! ```
+//! use lanterna_shaders::{compile_glsl, ShaderStage, TRIANGLE_VERT};
+//!
+//! // Embedded at build time:
+//! assert_eq!(TRIANGLE_VERT[0], 0x0723_0203); // the SPIR-V magic number
+//!
+//! // Compiled at run time, with errors that name the file and the line:
+//! let words = compile_glsl(
+//!     "#version 450\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(1.0); }",
+//!     ShaderStage::Fragment,
+//!     "white.frag",
+//! )
+//! .unwrap();
+//! assert_eq!(words[1], 0x0001_0300); // SPIR-V 1.3
+//!
+//! let err = compile_glsl("#version 450\nvoid main() { oops }", ShaderStage::Fragment, "bad.frag")
+//!     .unwrap_err();
+//! assert!(err.to_string().starts_with("bad.frag:2:"), "{err}");
+//! ```
+//!
+//! What naga's GLSL front end accepts differs from glslang: it rejects
+//! combined `uniform sampler2D` (declare a `texture2D` and a `sampler`),
+//! `in mat4` vertex inputs, `#include` and `gl_VertexID`, and
+//! `gl_VertexIndex` is a `uint`.
+
+#![warn(missing_docs)]
+
+mod compile;
+
+pub use compile::{compile_glsl, CompileError, CompilePhase, ShaderStage, SPIRV_VERSION};
+
+/// A shader compiled into the crate.
+#[derive(Debug, Clone, Copy)]
+pub struct EmbeddedShader {
+    /// Its file name under `shaders/glsl/`.
+    pub file: &'static str,
+    /// Its stage, from the file extension.
+    pub stage: ShaderStage,
+    /// The SPIR-V words.
+    pub words: &'static [u32],
+}
+
+include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
