@@ -27,3 +27,60 @@ pub fn provoke_validation_error(ctx: &Context) {
 
 /// The VUID that [`provoke_validation_error`] breaks.
 pub const PROVOKED_VUID: &str = "VUID-VkBufferCreateInfo-size-00912";
+
+/// Records two clears of one image with no barrier between them, a
+/// write-after-write hazard that synchronization validation reports as
+/// `SYNC-HAZARD-WRITE-AFTER-WRITE`. The commands themselves are valid, so
+/// without synchronization validation nothing is reported.
+pub fn provoke_sync_hazard(ctx: &Context) -> crate::Result<()> {
+    use crate::commands::ImageState;
+    use crate::memory::{Image, ImageDesc};
+
+    let image = Image::new(
+        ctx,
+        &ImageDesc::new_2d(
+            "sync hazard",
+            vk::Format::R8G8B8A8_UNORM,
+            4,
+            4,
+            vk::ImageUsageFlags::TRANSFER_DST,
+        ),
+    )?;
+    let general = ImageState {
+        layout: vk::ImageLayout::GENERAL,
+        stage: vk::PipelineStageFlags2::CLEAR,
+        access: vk::AccessFlags2::TRANSFER_WRITE,
+    };
+    ctx.submit(|rec| {
+        rec.transition(&image, ImageState::UNDEFINED, general);
+        let color = vk::ClearColorValue { float32: [1.0; 4] };
+        let range = [image.full_range()];
+        // SAFETY: valid commands on a live image in GENERAL layout; only the
+        // missing barrier between them is wrong, on purpose.
+        unsafe {
+            rec.device()
+                .cmd_clear_color_image(rec.raw(), image.raw(), vk::ImageLayout::GENERAL, &color, &range);
+            rec.device()
+                .cmd_clear_color_image(rec.raw(), image.raw(), vk::ImageLayout::GENERAL, &color, &range);
+        }
+        Ok(())
+    })
+}
+
+/// Creates a raw `VkBuffer` and never destroys it. The validation layer's
+/// object tracker reports it when the device is destroyed
+/// ([`LEAK_VUID`]); this proves teardown leaks are caught.
+pub fn leak_a_buffer(ctx: &Context) -> crate::Result<()> {
+    use crate::error::VkContext;
+    let info = vk::BufferCreateInfo::default()
+        .size(256)
+        .usage(vk::BufferUsageFlags::VERTEX_BUFFER)
+        .sharing_mode(vk::SharingMode::EXCLUSIVE);
+    // SAFETY: a valid buffer; leaking it is the point, and the device's
+    // destruction reclaims it.
+    unsafe { ctx.shared.device().create_buffer(&info, None) }.vk("vkCreateBuffer")?;
+    Ok(())
+}
+
+/// The VUID the layer reports for an object left alive at vkDestroyDevice.
+pub const LEAK_VUID: &str = "VUID-vkDestroyDevice-device-00378";

@@ -219,6 +219,14 @@ impl Context {
         self.shared.instance.log.clone()
     }
 
+    /// How many handles to the device are live besides this one: clones of
+    /// the context and every buffer, image, shader module and pipeline made
+    /// from it. The device is destroyed when the count reaches zero and the
+    /// last handle is dropped.
+    pub fn live_handles(&self) -> usize {
+        Arc::strong_count(&self.shared) - 1
+    }
+
     /// How many memory allocations are live (buffers and images not yet
     /// dropped).
     pub fn live_allocations(&self) -> usize {

@@ -49,7 +49,8 @@ impl<'a> ImageDesc<'a> {
     }
 }
 
-/// A device-local image with a view of all its levels and layers. Destroyed,
+/// A device-local image with a view of all its levels and layers (when its
+/// usage allows views). Destroyed,
 /// and its memory freed, when dropped.
 pub struct Image {
     shared: Arc<Shared>,
@@ -151,6 +152,16 @@ impl Image {
         image.allocation = Some(allocation);
         bound.vk("vkBindImageMemory")?;
 
+        // Only these usages may be viewed; a transfer-only image gets no view.
+        let viewable = vk::ImageUsageFlags::SAMPLED
+            | vk::ImageUsageFlags::STORAGE
+            | vk::ImageUsageFlags::COLOR_ATTACHMENT
+            | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+            | vk::ImageUsageFlags::INPUT_ATTACHMENT
+            | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT;
+        if !desc.usage.intersects(viewable) {
+            return Ok(image);
+        }
         let view_type = if desc.array_layers > 1 {
             vk::ImageViewType::TYPE_2D_ARRAY
         } else {
@@ -177,7 +188,8 @@ impl Image {
         self.raw
     }
 
-    /// The view of all levels and layers, for code inside the framework.
+    /// The view of all levels and layers, for code inside the framework;
+    /// null for an image whose usage allows no view (transfer only).
     pub(crate) fn view(&self) -> vk::ImageView {
         self.view
     }
