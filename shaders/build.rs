@@ -15,7 +15,12 @@ fn main() {
     let mut files: Vec<_> = std::fs::read_dir(glsl_dir)
         .expect("shaders/glsl/ must exist")
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().and_then(|e| e.to_str()).and_then(compile::ShaderStage::from_extension).is_some())
+        .filter(|p| {
+            p.extension()
+                .and_then(|e| e.to_str())
+                .and_then(compile::ShaderStage::from_extension)
+                .is_some()
+        })
         .collect();
     files.sort();
 
@@ -32,7 +37,12 @@ fn main() {
         match compile::compile_glsl(&source, stage, &shown) {
             Ok(words) => {
                 let ident = file.replace(['.', '-'], "_").to_uppercase();
-                writeln!(out, "/// `glsl/{file}` compiled to SPIR-V 1.3 ({} words).", words.len()).unwrap();
+                writeln!(
+                    out,
+                    "/// `glsl/{file}` compiled to SPIR-V 1.3 ({} words).",
+                    words.len()
+                )
+                .unwrap();
                 write!(out, "pub static {ident}: &[u32] = &[").unwrap();
                 for (i, w) in words.iter().enumerate() {
                     if i % 8 == 0 {

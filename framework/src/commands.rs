@@ -228,9 +228,12 @@ impl Rendering<'_, '_> {
     pub fn bind_vertex_buffer(&mut self, binding: u32, buffer: &Buffer) {
         // SAFETY: the buffer outlives the recording.
         unsafe {
-            self.rec
-                .device()
-                .cmd_bind_vertex_buffers(self.rec.raw(), binding, &[buffer.raw()], &[0])
+            self.rec.device().cmd_bind_vertex_buffers(
+                self.rec.raw(),
+                binding,
+                &[buffer.raw()],
+                &[0],
+            )
         };
     }
 

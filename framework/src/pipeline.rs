@@ -66,7 +66,10 @@ impl std::fmt::Debug for GraphicsPipeline {
 impl GraphicsPipeline {
     /// Builds the pipeline.
     pub fn new(ctx: &Context, desc: &GraphicsPipelineDesc<'_>) -> Result<Self> {
-        for (module, stage) in [(desc.vertex, Stage::Vertex), (desc.fragment, Stage::Fragment)] {
+        for (module, stage) in [
+            (desc.vertex, Stage::Vertex),
+            (desc.fragment, Stage::Fragment),
+        ] {
             if module.stage() != stage {
                 return Err(Error::InvalidInput {
                     what: format!("pipeline '{}'", desc.name),
@@ -81,9 +84,10 @@ impl GraphicsPipeline {
         let shared = ctx.shared.clone();
         let device = shared.device();
         // SAFETY: an empty layout on a live device.
-        let layout =
-            unsafe { device.create_pipeline_layout(&vk::PipelineLayoutCreateInfo::default(), None) }
-                .vk("vkCreatePipelineLayout")?;
+        let layout = unsafe {
+            device.create_pipeline_layout(&vk::PipelineLayoutCreateInfo::default(), None)
+        }
+        .vk("vkCreatePipelineLayout")?;
         // Owns the layout from here, so an error below frees it.
         let mut pipeline = GraphicsPipeline {
             shared: shared.clone(),
@@ -108,8 +112,7 @@ impl GraphicsPipeline {
             Topology::TriangleList => vk::PrimitiveTopology::TRIANGLE_LIST,
             Topology::TriangleStrip => vk::PrimitiveTopology::TRIANGLE_STRIP,
         };
-        let input_assembly =
-            vk::PipelineInputAssemblyStateCreateInfo::default().topology(topology);
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(topology);
         let viewport = vk::PipelineViewportStateCreateInfo::default()
             .viewport_count(1)
             .scissor_count(1);
@@ -153,9 +156,8 @@ impl GraphicsPipeline {
             .push_next(&mut rendering);
         // SAFETY: every pointer in `info` refers to locals alive for the call;
         // the modules and layout are live objects of this device.
-        let result = unsafe {
-            device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
-        };
+        let result =
+            unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
         pipeline.raw = match result {
             Ok(p) => p[0],
             Err((_, result)) => {

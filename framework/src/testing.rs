@@ -58,10 +58,20 @@ pub fn provoke_sync_hazard(ctx: &Context) -> crate::Result<()> {
         // SAFETY: valid commands on a live image in GENERAL layout; only the
         // missing barrier between them is wrong, on purpose.
         unsafe {
-            rec.device()
-                .cmd_clear_color_image(rec.raw(), image.raw(), vk::ImageLayout::GENERAL, &color, &range);
-            rec.device()
-                .cmd_clear_color_image(rec.raw(), image.raw(), vk::ImageLayout::GENERAL, &color, &range);
+            rec.device().cmd_clear_color_image(
+                rec.raw(),
+                image.raw(),
+                vk::ImageLayout::GENERAL,
+                &color,
+                &range,
+            );
+            rec.device().cmd_clear_color_image(
+                rec.raw(),
+                image.raw(),
+                vk::ImageLayout::GENERAL,
+                &color,
+                &range,
+            );
         }
         Ok(())
     })

@@ -160,8 +160,12 @@ pub fn compile_glsl(
         lang_version: SPIRV_VERSION,
         ..Default::default()
     };
-    spv_options.flags.remove(naga::back::spv::WriterFlags::ADJUST_COORDINATE_SPACE);
-    spv_options.flags.insert(naga::back::spv::WriterFlags::DEBUG);
+    spv_options
+        .flags
+        .remove(naga::back::spv::WriterFlags::ADJUST_COORDINATE_SPACE);
+    spv_options
+        .flags
+        .insert(naga::back::spv::WriterFlags::DEBUG);
     let pipeline = naga::back::spv::PipelineOptions {
         shader_stage: stage.to_naga(),
         entry_point: "main".to_string(),

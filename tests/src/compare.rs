@@ -69,7 +69,11 @@ pub fn compare(
     mask: Option<&[bool]>,
     tolerance: Tolerance,
 ) -> Comparison {
-    assert_eq!(expected.dimensions(), actual.dimensions(), "compare: sizes differ");
+    assert_eq!(
+        expected.dimensions(),
+        actual.dimensions(),
+        "compare: sizes differ"
+    );
     let lut = magma();
     let (w, h) = actual.dimensions();
     let mut diff = RgbaImage::new(w, h);
@@ -97,7 +101,11 @@ pub fn compare(
             over += 1;
         }
         // Small differences show: 1/255 is already a visible red.
-        let heat = if px == 0 { 0 } else { (64 + px as u32 * 8).min(255) } as usize;
+        let heat = if px == 0 {
+            0
+        } else {
+            (64 + px as u32 * 8).min(255)
+        } as usize;
         *d = Rgba([lut[heat][0], lut[heat][1], lut[heat][2], 255]);
     }
     let fraction = if compared == 0 {
@@ -154,10 +162,17 @@ pub fn compare(
 fn flip(expected: &RgbaImage, actual: &RgbaImage, percentile: f32) -> (f32, f32, RgbaImage) {
     let (w, h) = expected.dimensions();
     let rgb = |img: &RgbaImage| {
-        let data: Vec<u8> = img.pixels().flat_map(|p| [p.0[0], p.0[1], p.0[2]]).collect();
+        let data: Vec<u8> = img
+            .pixels()
+            .flat_map(|p| [p.0[0], p.0[1], p.0[2]])
+            .collect();
         nv_flip::FlipImageRgb8::with_data(w, h, &data)
     };
-    let error = nv_flip::flip(rgb(expected), rgb(actual), nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    let error = nv_flip::flip(
+        rgb(expected),
+        rgb(actual),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
     let mut pool = nv_flip::FlipPool::from_image(&error);
     let mean = pool.mean();
     let p = pool.get_percentile(percentile, true);
@@ -228,7 +243,9 @@ mod tests {
 
     #[test]
     fn flip_separates_near_from_far() {
-        let a = RgbaImage::from_fn(64, 64, |x, y| Rgba([(x * 4) as u8, (y * 4) as u8, 128, 255]));
+        let a = RgbaImage::from_fn(64, 64, |x, y| {
+            Rgba([(x * 4) as u8, (y * 4) as u8, 128, 255])
+        });
         let mut near = a.clone();
         near.put_pixel(10, 10, Rgba([41, 40, 128, 255]));
         let far = solid(64, 64, [255, 255, 255, 255]);

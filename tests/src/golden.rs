@@ -36,7 +36,9 @@ pub enum GoldenFailure {
         path: PathBuf,
     },
     /// The images differ by more than the tolerance.
-    #[error("'{name}' differs from its expectation: {summary}\n  actual: {actual}\n  diff:   {diff}")]
+    #[error(
+        "'{name}' differs from its expectation: {summary}\n  actual: {actual}\n  diff:   {diff}"
+    )]
     Mismatch {
         /// Test image name.
         name: String,
@@ -81,7 +83,7 @@ impl Goldens {
         let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
         let target = std::env::var_os("CARGO_TARGET_DIR")
             .map(PathBuf::from)
-            .unwrap_or_else(|| manifest.join("..").join("target"));
+            .unwrap_or_else(|| manifest.parent().unwrap_or(manifest).join("target"));
         Goldens {
             dir: manifest.join("goldens"),
             diff_dir: target.join("golden-diffs"),
@@ -91,7 +93,12 @@ impl Goldens {
     }
 
     /// Compares `image` with the golden `NAME.png`.
-    pub fn check(&self, name: &str, image: &RgbaImage, tolerance: Tolerance) -> Result<(), GoldenFailure> {
+    pub fn check(
+        &self,
+        name: &str,
+        image: &RgbaImage,
+        tolerance: Tolerance,
+    ) -> Result<(), GoldenFailure> {
         check_name(name)?;
         let golden_path = self.dir.join(format!("{name}.png"));
         if self.update {
@@ -169,7 +176,10 @@ impl Goldens {
         let diff_path = self.diff_dir.join(format!("{name}-diff.png"));
         save(actual, &actual_path)?;
         save(&result.diff, &diff_path)?;
-        save(expected, &self.diff_dir.join(format!("{name}-expected.png")))?;
+        save(
+            expected,
+            &self.diff_dir.join(format!("{name}-expected.png")),
+        )?;
         self.note(name, &result.summary);
         Err(GoldenFailure::Mismatch {
             name: name.to_string(),
@@ -247,7 +257,13 @@ fn test_name() -> String {
     let raw = thread.name().unwrap_or("pixels");
     let cleaned: String = raw
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     format!("pixels-{cleaned}")
 }
@@ -258,7 +274,8 @@ mod tests {
     use image::Rgba;
 
     fn temp_goldens(tag: &str) -> Goldens {
-        let root = std::env::temp_dir().join(format!("lanterna-golden-{tag}-{}", std::process::id()));
+        let root =
+            std::env::temp_dir().join(format!("lanterna-golden-{tag}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         Goldens {
             dir: root.join("goldens"),
@@ -269,7 +286,9 @@ mod tests {
     }
 
     fn gradient() -> RgbaImage {
-        RgbaImage::from_fn(16, 16, |x, y| Rgba([(x * 16) as u8, (y * 16) as u8, 0, 255]))
+        RgbaImage::from_fn(16, 16, |x, y| {
+            Rgba([(x * 16) as u8, (y * 16) as u8, 0, 255])
+        })
     }
 
     #[test]
@@ -295,7 +314,10 @@ mod tests {
         off.put_pixel(5, 5, Rgba([0, 0, 255, 255]));
         let err = g.check("grad", &off, Tolerance::channel(2)).unwrap_err();
         let text = err.to_string();
-        assert!(text.contains("grad-actual.png") && text.contains("grad-diff.png"), "{text}");
+        assert!(
+            text.contains("grad-actual.png") && text.contains("grad-diff.png"),
+            "{text}"
+        );
         assert!(g.diff_dir.join("grad-actual.png").exists());
         assert!(g.diff_dir.join("grad-diff.png").exists());
         let html = std::fs::read_to_string(&g.report).unwrap();
@@ -308,7 +330,9 @@ mod tests {
         g.update = true;
         g.check("s", &gradient(), Tolerance::EXACT).unwrap();
         g.update = false;
-        let err = g.check("s", &RgbaImage::new(4, 4), Tolerance::EXACT).unwrap_err();
+        let err = g
+            .check("s", &RgbaImage::new(4, 4), Tolerance::EXACT)
+            .unwrap_err();
         assert!(matches!(err, GoldenFailure::SizeMismatch { .. }), "{err}");
     }
 
@@ -316,11 +340,21 @@ mod tests {
     fn pixel_expectations_check_only_what_they_name() {
         let g = temp_goldens("pixels");
         let img = gradient();
-        g.check_pixels("ok", &img, |x, y| Some([(x * 16) as u8, (y * 16) as u8, 0, 255]), Tolerance::EXACT)
-            .unwrap();
+        g.check_pixels(
+            "ok",
+            &img,
+            |x, y| Some([(x * 16) as u8, (y * 16) as u8, 0, 255]),
+            Tolerance::EXACT,
+        )
+        .unwrap();
         // Wrong everywhere except where it does not care.
         let err = g
-            .check_pixels("bad", &img, |x, _| (x > 8).then_some([1, 2, 3, 255]), Tolerance::channel(1))
+            .check_pixels(
+                "bad",
+                &img,
+                |x, _| (x > 8).then_some([1, 2, 3, 255]),
+                Tolerance::channel(1),
+            )
             .unwrap_err();
         assert!(err.to_string().contains("112 of 112 pixels"), "{err}");
         assert!(matches!(

@@ -26,11 +26,25 @@ pub fn write(diff_dir: &Path, report: &Path) -> std::io::Result<()> {
          border:1px solid #555}h2{margin-top:2em}code{color:#fc6}</style>\n\
          <h1>Failed image comparisons</h1>\n",
     );
-    let _ = writeln!(html, "<p>{} failure(s), written by the golden harness.</p>", names.len());
+    let _ = writeln!(
+        html,
+        "<p>{} failure(s), written by the golden harness.</p>",
+        names.len()
+    );
     for name in &names {
-        let summary = std::fs::read_to_string(diff_dir.join(format!("{name}.txt"))).unwrap_or_default();
-        let _ = writeln!(html, "<h2>{}</h2>\n<p><code>{}</code></p>", escape(name), escape(&summary));
-        for (label, suffix) in [("expected", "expected"), ("actual", "actual"), ("difference", "diff")] {
+        let summary =
+            std::fs::read_to_string(diff_dir.join(format!("{name}.txt"))).unwrap_or_default();
+        let _ = writeln!(
+            html,
+            "<h2>{}</h2>\n<p><code>{}</code></p>",
+            escape(name),
+            escape(&summary)
+        );
+        for (label, suffix) in [
+            ("expected", "expected"),
+            ("actual", "actual"),
+            ("difference", "diff"),
+        ] {
             let file = format!("{name}-{suffix}.png");
             if diff_dir.join(&file).exists() {
                 let _ = writeln!(
@@ -58,5 +72,8 @@ fn relative_dir(diff_dir: &Path, report: &Path) -> String {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }

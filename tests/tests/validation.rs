@@ -25,7 +25,10 @@ fn a_validation_error_is_caught_and_named() {
         panic!("expected a validation failure, got {err}");
     };
     assert!(
-        failure.messages.iter().any(|m| m.id.contains(PROVOKED_VUID)),
+        failure
+            .messages
+            .iter()
+            .any(|m| m.id.contains(PROVOKED_VUID)),
         "{err}"
     );
     assert!(err.to_string().contains(PROVOKED_VUID));
@@ -34,7 +37,10 @@ fn a_validation_error_is_caught_and_named() {
 #[test]
 fn a_synchronization_hazard_is_caught_with_sync_validation() {
     let err = try_with_context(Validation::Sync, provoke_sync_hazard).unwrap_err();
-    assert!(err.to_string().contains("SYNC-HAZARD-WRITE-AFTER-WRITE"), "{err}");
+    assert!(
+        err.to_string().contains("SYNC-HAZARD-WRITE-AFTER-WRITE"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -58,7 +64,13 @@ fn an_object_that_outlives_the_test_is_a_leak() {
     })
     .unwrap_err();
     assert!(
-        matches!(err, HarnessFailure::Leaked { handles: 1, allocations: 1 }),
+        matches!(
+            err,
+            HarnessFailure::Leaked {
+                handles: 1,
+                allocations: 1
+            }
+        ),
         "{err}"
     );
 }
@@ -68,5 +80,8 @@ fn a_vulkan_object_left_at_device_destruction_is_caught() {
     // Reported by the layer's object tracker while the device is destroyed,
     // after the test body: the harness keeps listening until then.
     let err = try_with_context(Validation::On, lanterna::testing::leak_a_buffer).unwrap_err();
-    assert!(err.to_string().contains(lanterna::testing::LEAK_VUID), "{err}");
+    assert!(
+        err.to_string().contains(lanterna::testing::LEAK_VUID),
+        "{err}"
+    );
 }

@@ -188,6 +188,8 @@ fn cstr_or_empty(ptr: *const std::ffi::c_char) -> String {
         String::new()
     } else {
         // SAFETY: the layer's strings are NUL-terminated and live for the call.
-        unsafe { CStr::from_ptr(ptr) }.to_string_lossy().into_owned()
+        unsafe { CStr::from_ptr(ptr) }
+            .to_string_lossy()
+            .into_owned()
     }
 }

@@ -101,7 +101,9 @@ fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candi
     // SAFETY: as above; `f2` chains a valid 1.3 feature struct.
     unsafe { instance.get_physical_device_features2(physical, &mut f2) };
     if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
-        return Err(format!("'{name}' (no dynamicRendering or synchronization2)"));
+        return Err(format!(
+            "'{name}' (no dynamicRendering or synchronization2)"
+        ));
     }
     // SAFETY: as above.
     let families = unsafe { instance.get_physical_device_queue_family_properties(physical) };

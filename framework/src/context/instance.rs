@@ -132,7 +132,8 @@ impl InstanceOwner {
         })?;
 
         let mut owner = InstanceOwner {
-            debug_utils: debug_utils.then(|| ash::ext::debug_utils::Instance::new(&entry, &instance)),
+            debug_utils: debug_utils
+                .then(|| ash::ext::debug_utils::Instance::new(&entry, &instance)),
             entry,
             instance,
             messenger: vk::DebugUtilsMessengerEXT::null(),
@@ -167,7 +168,9 @@ impl Drop for InstanceOwner {
     }
 }
 
-fn messenger_create_info(log: &Arc<ValidationLog>) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+fn messenger_create_info(
+    log: &Arc<ValidationLog>,
+) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
     vk::DebugUtilsMessengerCreateInfoEXT::default()
         .message_severity(debug::severities())
         .message_type(debug::message_types())

@@ -61,7 +61,9 @@ impl Default for ContextDesc {
     fn default() -> Self {
         ContextDesc {
             validation: Validation::from_env(),
-            device_name: std::env::var("LANTERNA_DEVICE").ok().filter(|s| !s.is_empty()),
+            device_name: std::env::var("LANTERNA_DEVICE")
+                .ok()
+                .filter(|s| !s.is_empty()),
             vulkan_library: std::env::var("LANTERNA_VULKAN_LIBRARY")
                 .ok()
                 .filter(|s| !s.is_empty()),
@@ -104,7 +106,10 @@ impl Shared {
 
 impl Drop for Shared {
     fn drop(&mut self) {
-        let pool = *self.command_pool.get_mut().unwrap_or_else(|p| p.into_inner());
+        let pool = *self
+            .command_pool
+            .get_mut()
+            .unwrap_or_else(|p| p.into_inner());
         // SAFETY: no other owner of `Shared` remains, so nothing else records
         // or submits; waiting for idle makes destroying the pool valid.
         unsafe {
@@ -176,7 +181,8 @@ impl Context {
             .queue_family_index(candidate.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
         // SAFETY: the device is live and the family index valid.
-        let pool = unsafe { raw.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
+        let pool =
+            unsafe { raw.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
         // SAFETY: queue 0 of this family was requested at device creation.
         let queue = unsafe { raw.get_device_queue(candidate.queue_family, 0) };
         let debug_device = instance
@@ -277,8 +283,7 @@ impl Context {
             unsafe { device.queue_submit2(*queue, &submit, guard.fence) }.vk("vkQueueSubmit2")?;
         }
         // SAFETY: the fence was just submitted with the work.
-        unsafe { device.wait_for_fences(&[guard.fence], true, u64::MAX) }
-            .vk("vkWaitForFences")?;
+        unsafe { device.wait_for_fences(&[guard.fence], true, u64::MAX) }.vk("vkWaitForFences")?;
         drop(guard);
         drop(pool);
         Ok(value)

@@ -51,6 +51,7 @@ pub struct Buffer {
     raw: vk::Buffer,
     allocation: Option<Allocation>,
     size: u64,
+    location: MemoryLocation,
     name: String,
 }
 
@@ -86,6 +87,7 @@ impl Buffer {
             raw,
             allocation: None,
             size: desc.size,
+            location: desc.location,
             name: desc.name.to_string(),
         };
         // SAFETY: `raw` is a live buffer of this device.
@@ -130,6 +132,7 @@ impl Buffer {
 
     /// Writes `data` at `offset` into a host-visible buffer.
     pub fn write(&mut self, offset: u64, data: &[u8]) -> Result<()> {
+        self.check_host_access()?;
         let end = offset.saturating_add(data.len() as u64);
         if end > self.size {
             return Err(Error::SizeMismatch {
@@ -149,10 +152,31 @@ impl Buffer {
 
     /// The contents of a host-visible buffer.
     pub fn read(&self) -> Result<Vec<u8>> {
+        self.check_host_access()?;
         self.sync_host(true)?;
-        let allocation = self.allocation.as_ref().ok_or_else(|| not_mapped(&self.name))?;
-        let slice = allocation.mapped_slice().ok_or_else(|| not_mapped(&self.name))?;
+        let allocation = self
+            .allocation
+            .as_ref()
+            .ok_or_else(|| not_mapped(&self.name))?;
+        let slice = allocation
+            .mapped_slice()
+            .ok_or_else(|| not_mapped(&self.name))?;
         Ok(slice[..self.size as usize].to_vec())
+    }
+
+    /// Host access follows the location asked for, not what the device
+    /// happens to give (on lavapipe all memory is host-visible): code that
+    /// maps a `GpuOnly` buffer would break on a discrete GPU.
+    fn check_host_access(&self) -> Result<()> {
+        match self.location {
+            MemoryLocation::GpuOnly => Err(not_mapped(&self.name)),
+            MemoryLocation::CpuToGpu | MemoryLocation::GpuToCpu => Ok(()),
+        }
+    }
+
+    /// Where the buffer's memory lives.
+    pub fn location(&self) -> MemoryLocation {
+        self.location
     }
 
     /// Flushes host writes (`invalidate == false`) or invalidates host

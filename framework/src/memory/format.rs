@@ -11,7 +11,9 @@ pub fn aspect_of(format: vk::Format) -> vk::ImageAspectFlags {
         }
         vk::Format::D16_UNORM_S8_UINT
         | vk::Format::D24_UNORM_S8_UINT
-        | vk::Format::D32_SFLOAT_S8_UINT => vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL,
+        | vk::Format::D32_SFLOAT_S8_UINT => {
+            vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
+        }
         vk::Format::S8_UINT => vk::ImageAspectFlags::STENCIL,
         _ => vk::ImageAspectFlags::COLOR,
     }
@@ -47,12 +49,18 @@ mod tests {
 
     #[test]
     fn depth_formats_have_depth_aspect() {
-        assert_eq!(aspect_of(vk::Format::D32_SFLOAT), vk::ImageAspectFlags::DEPTH);
+        assert_eq!(
+            aspect_of(vk::Format::D32_SFLOAT),
+            vk::ImageAspectFlags::DEPTH
+        );
         assert_eq!(
             aspect_of(vk::Format::D24_UNORM_S8_UINT),
             vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
         );
-        assert_eq!(aspect_of(vk::Format::R8G8B8A8_UNORM), vk::ImageAspectFlags::COLOR);
+        assert_eq!(
+            aspect_of(vk::Format::R8G8B8A8_UNORM),
+            vk::ImageAspectFlags::COLOR
+        );
     }
 
     #[test]

@@ -82,7 +82,10 @@ impl Image {
         let max = limits.max_image_dimension2_d;
         if desc.width == 0 || desc.height == 0 || desc.width > max || desc.height > max {
             return Err(Error::InvalidInput {
-                what: format!("image '{}' extent {}x{}", desc.name, desc.width, desc.height),
+                what: format!(
+                    "image '{}' extent {}x{}",
+                    desc.name, desc.width, desc.height
+                ),
                 why: format!("width and height must be between 1 and {max}"),
             });
         }
@@ -90,7 +93,10 @@ impl Image {
         if desc.mip_levels == 0 || desc.mip_levels > max_mips {
             return Err(Error::InvalidInput {
                 what: format!("image '{}' mip levels {}", desc.name, desc.mip_levels),
-                why: format!("a {}x{} image has 1 to {max_mips} levels", desc.width, desc.height),
+                why: format!(
+                    "a {}x{} image has 1 to {max_mips} levels",
+                    desc.width, desc.height
+                ),
             });
         }
         if desc.array_layers == 0 || desc.array_layers > limits.max_image_array_layers {

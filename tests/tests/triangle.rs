@@ -1,0 +1,129 @@
+//! The first vertical slice: the debug triangle rendered on the device, read
+//! back, and compared with its golden image and with a CPU evaluation of
+//! the barycentric interpolation.
+
+use lanterna::RenderTarget;
+use lanterna_passes::{TrianglePass, TRIANGLE_VERTICES};
+use lanterna_tests::{assert_golden, assert_pixels, with_context, with_context_sync, Tolerance};
+
+const CLEAR: [f32; 4] = [0.05, 0.05, 0.05, 1.0];
+
+fn render(width: u32, height: u32, sync: bool) -> image::RgbaImage {
+    let body = |ctx: &lanterna::Context| {
+        let triangle = TrianglePass::new(ctx)?;
+        let mut target = RenderTarget::new(ctx, width, height)?;
+        target.render(ctx, CLEAR, |r| triangle.draw(r))?;
+        target.read_color(ctx)
+    };
+    if sync {
+        with_context_sync(body)
+    } else {
+        with_context(body)
+    }
+}
+
+fn unorm(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// The expected color at pixel (x, y): the clear color outside, the
+/// barycentric blend of the vertex colors inside, `None` within 1.5 px of an
+/// edge, where coverage decides.
+fn expected(x: u32, y: u32, w: u32, h: u32) -> Option<[u8; 4]> {
+    let p = [x as f32 + 0.5, y as f32 + 0.5];
+    let v: Vec<[f32; 2]> = TRIANGLE_VERTICES
+        .iter()
+        .map(|v| {
+            [
+                (v.position[0] + 1.0) * 0.5 * w as f32,
+                (v.position[1] + 1.0) * 0.5 * h as f32,
+            ]
+        })
+        .collect();
+    // Signed distance from p to the edge opposite vertex i, positive inside.
+    let mut bary = [0.0f32; 3];
+    let mut min_dist = f32::MAX;
+    for i in 0..3 {
+        let (a, b, c) = (v[(i + 1) % 3], v[(i + 2) % 3], v[i]);
+        let edge = [b[0] - a[0], b[1] - a[1]];
+        let len = (edge[0] * edge[0] + edge[1] * edge[1]).sqrt();
+        let side = |q: [f32; 2]| (edge[0] * (q[1] - a[1]) - edge[1] * (q[0] - a[0])) / len;
+        let (dp, dc) = (side(p), side(c));
+        bary[i] = dp / dc;
+        min_dist = min_dist.min(dp * dc.signum());
+    }
+    if min_dist.abs() < 1.5 {
+        return None;
+    }
+    if min_dist < 0.0 {
+        return Some([unorm(CLEAR[0]), unorm(CLEAR[1]), unorm(CLEAR[2]), 255]);
+    }
+    let mut rgb = [0.0f32; 3];
+    for (b, vertex) in bary.iter().zip(&TRIANGLE_VERTICES) {
+        for (out, c) in rgb.iter_mut().zip(vertex.color) {
+            *out += b * c;
+        }
+    }
+    Some([unorm(rgb[0]), unorm(rgb[1]), unorm(rgb[2]), 255])
+}
+
+#[test]
+fn triangle_matches_its_golden_image() {
+    let image = render(512, 512, false);
+    assert_golden(
+        "triangle",
+        &image,
+        Tolerance::PerChannel {
+            max_diff: 2,
+            fraction: 0.001,
+        },
+    );
+}
+
+#[test]
+fn triangle_matches_its_golden_image_perceptually() {
+    // The same image judged by FLIP, as a real GPU's slightly different
+    // rasterization would be.
+    let image = render(512, 512, false);
+    assert_golden(
+        "triangle",
+        &image,
+        Tolerance::Flip {
+            mean: 0.005,
+            percentile: 0.99,
+            at_percentile: 0.05,
+        },
+    );
+}
+
+#[test]
+fn every_interior_pixel_is_the_barycentric_blend() {
+    let (w, h) = (256, 192);
+    let image = render(w, h, false);
+    let checked = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| expected(x, y, w, h).is_some())
+        .count();
+    assert!(
+        checked > (w * h) as usize * 9 / 10,
+        "only {checked} pixels checked"
+    );
+    assert_pixels(&image, |x, y| expected(x, y, w, h), Tolerance::channel(1));
+}
+
+#[test]
+fn y_points_down_as_in_vulkan_clip_space() {
+    // naga's default would flip Y; with it removed, the red vertex at
+    // clip-space y = -0.8 lands near the top of the image.
+    let image = render(64, 64, false);
+    let top = image.get_pixel(32, 10).0;
+    let bottom = image.get_pixel(32, 54).0;
+    assert!(top[0] > 200 && top[1] < 60 && top[2] < 60, "top {top:?}");
+    assert!(bottom[0] < 60, "bottom {bottom:?}");
+}
+
+#[test]
+fn the_frame_is_clean_under_synchronization_validation() {
+    let image = render(128, 128, true);
+    assert_eq!(image.get_pixel(0, 0).0, [13, 13, 13, 255]);
+}
