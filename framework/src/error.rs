@@ -83,6 +83,15 @@ pub enum Error {
         why: String,
     },
 
+    /// A SPIR-V module could not be reflected.
+    #[error("SPIR-V module '{module}': {reason}")]
+    Reflect {
+        /// The module's name (its file, usually).
+        module: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+
     /// A data size does not match what it is written into or read from.
     #[error("{what}: {given} bytes given, {expected} bytes expected")]
     SizeMismatch {

@@ -34,6 +34,7 @@ pub mod context;
 mod error;
 pub mod memory;
 pub mod pipeline;
+pub mod reflect;
 pub mod shader;
 pub mod target;
 #[cfg(feature = "testing")]

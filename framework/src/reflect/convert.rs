@@ -1,0 +1,224 @@
+//! Reflection through spirq, turned into Lanterna's own plain types.
+
+use spirq::prelude::*;
+use spirq::ty::{ScalarType, Type};
+
+use super::types::{
+    Descriptor, DescriptorKind, InterfaceVar, Member, PushConstants, Reflection, Scalar,
+    ScalarKind, ShaderType, SpecConstant,
+};
+use crate::shader::Stage;
+
+/// Reflects every entry point with spirq. The caller has run the structural
+/// scan and catches panics.
+pub(crate) fn reflect_with_spirq(words: &[u32]) -> Result<Vec<Reflection>, String> {
+    let entry_points = ReflectConfig::new()
+        .spv(words)
+        // Every declared resource, used or not, as other reflectors
+        // (spirv-cross) list them and as a pipeline layout needs them.
+        .ref_all_rscs(true)
+        .combine_img_samplers(true)
+        .gen_unique_names(false)
+        .reflect()
+        .map_err(|e| e.to_string())?;
+    entry_points.into_iter().map(convert_entry_point).collect()
+}
+
+fn stage_of(model: spirq::spirv::ExecutionModel) -> Result<Stage, String> {
+    use spirq::spirv::ExecutionModel as M;
+    Ok(match model {
+        M::Vertex => Stage::Vertex,
+        M::TessellationControl => Stage::TessellationControl,
+        M::TessellationEvaluation => Stage::TessellationEvaluation,
+        M::Geometry => Stage::Geometry,
+        M::Fragment => Stage::Fragment,
+        M::GLCompute => Stage::Compute,
+        M::TaskNV | M::TaskEXT => Stage::Task,
+        M::MeshNV | M::MeshEXT => Stage::Mesh,
+        M::RayGenerationNV => Stage::RayGeneration,
+        M::IntersectionNV => Stage::Intersection,
+        M::AnyHitNV => Stage::AnyHit,
+        M::ClosestHitNV => Stage::ClosestHit,
+        M::MissNV => Stage::Miss,
+        M::CallableNV => Stage::Callable,
+        M::Kernel => return Err("OpenCL kernels are not Vulkan shaders".to_string()),
+    })
+}
+
+fn convert_entry_point(ep: EntryPoint) -> Result<Reflection, String> {
+    let stage = stage_of(ep.exec_model)?;
+    let mut r = Reflection {
+        stage,
+        entry_point: ep.name.clone(),
+        inputs: Vec::new(),
+        outputs: Vec::new(),
+        descriptors: Vec::new(),
+        push_constants: Vec::new(),
+        spec_constants: Vec::new(),
+    };
+    for var in ep.vars {
+        match var {
+            Variable::Input { name, location, ty } => r.inputs.push(InterfaceVar {
+                location: location.loc(),
+                component: location.comp(),
+                name: non_empty(name),
+                ty: convert_type(&ty),
+            }),
+            Variable::Output { name, location, ty } => r.outputs.push(InterfaceVar {
+                location: location.loc(),
+                component: location.comp(),
+                name: non_empty(name),
+                ty: convert_type(&ty),
+            }),
+            Variable::Descriptor {
+                name,
+                desc_bind,
+                desc_ty,
+                ty,
+                nbind,
+            } => {
+                let block_name = match &ty {
+                    Type::Struct(s) => s.name.clone(),
+                    _ => None,
+                };
+                let converted = convert_type(&ty);
+                let members = match converted {
+                    ShaderType::Struct { members, .. } => members,
+                    _ => Vec::new(),
+                };
+                r.descriptors.push(Descriptor {
+                    set: desc_bind.set(),
+                    binding: desc_bind.bind(),
+                    name: non_empty(name).or(non_empty(block_name)),
+                    kind: convert_descriptor(&desc_ty),
+                    count: nbind,
+                    block_size: ty
+                        .nbyte()
+                        .and_then(|n| u32::try_from(n).ok())
+                        .filter(|&n| n > 0),
+                    members,
+                });
+            }
+            Variable::PushConstant { name, ty } => {
+                let (offset, end) = match &ty {
+                    Type::Struct(s) => s.members.iter().fold((u32::MAX, 0u32), |(lo, hi), m| {
+                        let off = m.offset.unwrap_or(0) as u32;
+                        let size = m.ty.nbyte().unwrap_or(0) as u32;
+                        (lo.min(off), hi.max(off.saturating_add(size)))
+                    }),
+                    _ => (0, 0),
+                };
+                let offset = if offset == u32::MAX { 0 } else { offset };
+                let members = match convert_type(&ty) {
+                    ShaderType::Struct { members, .. } => members,
+                    _ => Vec::new(),
+                };
+                let block_name = match &ty {
+                    Type::Struct(s) => s.name.clone(),
+                    _ => None,
+                };
+                r.push_constants.push(PushConstants {
+                    name: non_empty(name).or(non_empty(block_name)),
+                    offset,
+                    size: end.saturating_sub(offset),
+                    members,
+                });
+            }
+            Variable::SpecConstant { name, spec_id, ty } => r.spec_constants.push(SpecConstant {
+                id: spec_id,
+                name: non_empty(name),
+                ty: convert_type(&ty),
+            }),
+        }
+    }
+    r.inputs.sort_by_key(|v| (v.location, v.component));
+    r.outputs.sort_by_key(|v| (v.location, v.component));
+    r.descriptors.sort_by_key(|d| (d.set, d.binding));
+    r.spec_constants.sort_by_key(|s| s.id);
+    r.spec_constants.dedup_by_key(|s| s.id);
+    Ok(r)
+}
+
+fn non_empty(name: Option<String>) -> Option<String> {
+    name.filter(|n| !n.is_empty())
+}
+
+fn convert_scalar(s: &ScalarType) -> Option<Scalar> {
+    Some(match s {
+        ScalarType::Integer { bits, is_signed } => Scalar {
+            kind: if *is_signed {
+                ScalarKind::SInt
+            } else {
+                ScalarKind::UInt
+            },
+            bits: *bits,
+        },
+        ScalarType::Float { bits } => Scalar {
+            kind: ScalarKind::Float,
+            bits: *bits,
+        },
+        ScalarType::Boolean => Scalar {
+            kind: ScalarKind::Bool,
+            bits: 32,
+        },
+        ScalarType::Void => return None,
+    })
+}
+
+fn convert_type(ty: &Type) -> ShaderType {
+    let opaque = || ShaderType::Opaque(ty.to_string());
+    match ty {
+        Type::Scalar(s) => convert_scalar(s)
+            .map(ShaderType::Scalar)
+            .unwrap_or_else(opaque),
+        Type::Vector(v) => match convert_scalar(&v.scalar_ty) {
+            Some(scalar) => ShaderType::Vector {
+                scalar,
+                count: v.nscalar,
+            },
+            None => opaque(),
+        },
+        Type::Matrix(m) => match convert_scalar(&m.vector_ty.scalar_ty) {
+            Some(scalar) => ShaderType::Matrix {
+                scalar,
+                columns: m.nvector,
+                rows: m.vector_ty.nscalar,
+                stride: m.stride.map(|s| s as u32),
+            },
+            None => opaque(),
+        },
+        Type::Array(a) => ShaderType::Array {
+            element: Box::new(convert_type(&a.element_ty)),
+            count: a.nelement,
+            stride: a.stride.map(|s| s as u32),
+        },
+        Type::Struct(s) => ShaderType::Struct {
+            name: non_empty(s.name.clone()),
+            members: s
+                .members
+                .iter()
+                .map(|m| Member {
+                    name: non_empty(m.name.clone()),
+                    offset: m.offset.map(|o| o as u32),
+                    ty: convert_type(&m.ty),
+                })
+                .collect(),
+        },
+        _ => opaque(),
+    }
+}
+
+fn convert_descriptor(d: &DescriptorType) -> DescriptorKind {
+    match d {
+        DescriptorType::Sampler() => DescriptorKind::Sampler,
+        DescriptorType::CombinedImageSampler() => DescriptorKind::CombinedImageSampler,
+        DescriptorType::SampledImage() => DescriptorKind::SampledImage,
+        DescriptorType::StorageImage(_) => DescriptorKind::StorageImage,
+        DescriptorType::UniformTexelBuffer() => DescriptorKind::UniformTexelBuffer,
+        DescriptorType::StorageTexelBuffer(_) => DescriptorKind::StorageTexelBuffer,
+        DescriptorType::UniformBuffer() => DescriptorKind::UniformBuffer,
+        DescriptorType::StorageBuffer(_) => DescriptorKind::StorageBuffer,
+        DescriptorType::InputAttachment(_) => DescriptorKind::InputAttachment,
+        DescriptorType::AccelStruct() => DescriptorKind::AccelerationStructure,
+    }
+}

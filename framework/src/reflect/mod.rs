@@ -1,0 +1,78 @@
+//! SPIR-V reflection: what a module's entry points take and give.
+//!
+//! Any SPIR-V 1.0–1.6 module is accepted, whichever compiler made it. A
+//! structural scan runs first (header, version, id bound, instruction
+//! lengths), then spirq reflects it, and whatever it finds is turned into
+//! Lanterna's plain types ([`Reflection`]). A malformed, truncated or
+//! unsupported module is an [`Error::Reflect`]: reflection never panics and
+//! never aborts the process (spirq's rare panics are caught).
+//!
+//! ```
+//! let r = lanterna::reflect::reflect_entry(lanterna_shaders::TRIANGLE_VERT, "triangle.vert").unwrap();
+//! assert_eq!(r.stage, lanterna::Stage::Vertex);
+//! assert_eq!(r.inputs[0].name.as_deref(), Some("inPosition"));
+//! assert_eq!(r.inputs[0].ty.glsl_name(), "vec2");
+//! ```
+
+mod convert;
+mod scan;
+mod types;
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+pub use scan::MAX_ID_BOUND;
+pub use types::{
+    vertex_format, Descriptor, DescriptorKind, InterfaceVar, Member, PushConstants, Reflection,
+    Scalar, ScalarKind, ShaderType, SpecConstant,
+};
+
+use crate::error::{Error, Result};
+
+/// Reflects every entry point of a module. `name` (a file name, usually)
+/// appears in errors.
+pub fn reflect(words: &[u32], name: &str) -> Result<Vec<Reflection>> {
+    let fail = |reason: String| Error::Reflect {
+        module: name.to_string(),
+        reason,
+    };
+    scan::scan(words).map_err(fail)?;
+    match catch_unwind(AssertUnwindSafe(|| convert::reflect_with_spirq(words))) {
+        Ok(Ok(reflections)) if reflections.is_empty() => Err(fail("no entry point".to_string())),
+        Ok(Ok(reflections)) => Ok(reflections),
+        Ok(Err(reason)) => Err(fail(reason)),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".to_string());
+            Err(fail(format!(
+                "the reflector could not make sense of it ({what})"
+            )))
+        }
+    }
+}
+
+/// Reflects a module that has one entry point (as every GLSL module does);
+/// with several, the first.
+pub fn reflect_entry(words: &[u32], name: &str) -> Result<Reflection> {
+    let mut all = reflect(words, name)?;
+    Ok(all.swap_remove(0))
+}
+
+/// [`reflect`] for the bytes of a `.spv` file (either byte order).
+pub fn reflect_bytes(bytes: &[u8], name: &str) -> Result<Vec<Reflection>> {
+    let words = scan::words_from_bytes(bytes).map_err(|reason| Error::Reflect {
+        module: name.to_string(),
+        reason,
+    })?;
+    reflect(&words, name)
+}
+
+/// The words of a `.spv` file's bytes (either byte order).
+pub fn words_from_bytes(bytes: &[u8], name: &str) -> Result<Vec<u32>> {
+    scan::words_from_bytes(bytes).map_err(|reason| Error::Reflect {
+        module: name.to_string(),
+        reason,
+    })
+}
