@@ -16,7 +16,7 @@ pub(crate) type ScanError = String;
 /// Words of a module given as bytes (a `.spv` file), in host order. Accepts
 /// both byte orders, as the SPIR-V specification asks.
 pub(crate) fn words_from_bytes(bytes: &[u8]) -> Result<Vec<u32>, ScanError> {
-    if bytes.len() % 4 != 0 {
+    if !bytes.len().is_multiple_of(4) {
         return Err(format!(
             "{} bytes is not a whole number of 32-bit words",
             bytes.len()
