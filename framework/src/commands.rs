@@ -199,7 +199,8 @@ impl<'a> Recorder<'a> {
         }
         Rendering {
             rec: self,
-            pipeline_bound: false,
+            bound: None,
+            index_bound: false,
         }
     }
 }
@@ -207,7 +208,9 @@ impl<'a> Recorder<'a> {
 /// An open dynamic-rendering scope; ends rendering when dropped.
 pub struct Rendering<'r, 'a> {
     rec: &'r mut Recorder<'a>,
-    pipeline_bound: bool,
+    /// The bound pipeline's layout and push-constant range.
+    bound: Option<(vk::PipelineLayout, Option<(u32, u32, vk::ShaderStageFlags)>)>,
+    index_bound: bool,
 }
 
 impl Rendering<'_, '_> {
@@ -221,7 +224,67 @@ impl Rendering<'_, '_> {
                 pipeline.raw(),
             )
         };
-        self.pipeline_bound = true;
+        self.bound = Some((pipeline.raw_layout(), pipeline.resources().push_constants));
+    }
+
+    /// Binds `buffer` as the index buffer (`UINT16` or `UINT32`).
+    pub fn bind_index_buffer(&mut self, buffer: &Buffer, index_type: vk::IndexType) {
+        // SAFETY: the buffer outlives the recording.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_bind_index_buffer(self.rec.raw(), buffer.raw(), 0, index_type)
+        };
+        self.index_bound = true;
+    }
+
+    /// Sets push constants `data` at `offset` for every stage of the bound
+    /// pipeline's range. Fails without a pipeline, or outside its range.
+    pub fn push_constants(&mut self, offset: u32, data: &[u8]) -> Result<()> {
+        let (layout, range) = self.bound.ok_or_else(no_pipeline)?;
+        let end = offset as u64 + data.len() as u64;
+        let Some((lo, size, stages)) = range.filter(|&(lo, size, _)| {
+            offset >= lo && end <= (lo + size) as u64 && offset % 4 == 0 && data.len() % 4 == 0
+        }) else {
+            return Err(Error::InvalidInput {
+                what: format!("push constants at {offset}..{end}"),
+                why: match range {
+                    Some((lo, size, _)) => format!(
+                        "the pipeline's push-constant range is {lo}..{} (offsets and sizes are \
+                         multiples of 4)",
+                        lo + size
+                    ),
+                    None => "the pipeline's shaders declare no push constants".to_string(),
+                },
+            });
+        };
+        let _ = (lo, size);
+        // SAFETY: the range lies within the bound layout's push-constant range.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_push_constants(self.rec.raw(), layout, stages, offset, data)
+        };
+        Ok(())
+    }
+
+    /// Draws `index_count` indices, `instance_count` times. Fails without a
+    /// pipeline or an index buffer.
+    pub fn draw_indexed(&mut self, index_count: u32, instance_count: u32) -> Result<()> {
+        self.bound.ok_or_else(no_pipeline)?;
+        if !self.index_bound {
+            return Err(Error::InvalidInput {
+                what: "draw_indexed".to_string(),
+                why: "no index buffer is bound: call bind_index_buffer first".to_string(),
+            });
+        }
+        // SAFETY: inside a rendering scope with a bound pipeline and indices.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_draw_indexed(self.rec.raw(), index_count, instance_count, 0, 0, 0)
+        };
+        Ok(())
     }
 
     /// Binds `buffer` as vertex binding `binding`.
@@ -240,12 +303,7 @@ impl Rendering<'_, '_> {
     /// Draws `vertex_count` vertices, `instance_count` times. Fails when no
     /// pipeline is bound.
     pub fn draw(&mut self, vertex_count: u32, instance_count: u32) -> Result<()> {
-        if !self.pipeline_bound {
-            return Err(Error::InvalidInput {
-                what: "draw".to_string(),
-                why: "no pipeline is bound: call bind_pipeline first".to_string(),
-            });
-        }
+        self.bound.ok_or_else(no_pipeline)?;
         // SAFETY: inside a rendering scope with a bound pipeline.
         unsafe {
             self.rec
@@ -253,6 +311,13 @@ impl Rendering<'_, '_> {
                 .cmd_draw(self.rec.raw(), vertex_count, instance_count, 0, 0)
         };
         Ok(())
+    }
+}
+
+fn no_pipeline() -> Error {
+    Error::InvalidInput {
+        what: "draw".to_string(),
+        why: "no pipeline is bound: call bind_pipeline first".to_string(),
     }
 }
 

@@ -92,6 +92,24 @@ pub enum Error {
         reason: String,
     },
 
+    /// The vertex shader's inputs and the vertex types do not fit.
+    #[error("vertex input of shader '{shader}': {reason}")]
+    VertexLayout {
+        /// The vertex shader (module name or entry point).
+        shader: String,
+        /// What does not fit, naming the input and the field.
+        reason: String,
+    },
+
+    /// Two shader stages, or a shader and its attachments, disagree.
+    #[error("pipeline '{pipeline}': {reason}")]
+    Interface {
+        /// The pipeline.
+        pipeline: String,
+        /// What disagrees, naming both sides, the location and the types.
+        reason: String,
+    },
+
     /// A data size does not match what it is written into or read from.
     #[error("{what}: {given} bytes given, {expected} bytes expected")]
     SizeMismatch {

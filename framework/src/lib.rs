@@ -33,12 +33,14 @@ pub mod commands;
 pub mod context;
 mod error;
 pub mod memory;
+pub mod mesh;
 pub mod pipeline;
 pub mod reflect;
 pub mod shader;
 pub mod target;
 #[cfg(feature = "testing")]
 pub mod testing;
+pub mod vertex;
 
 pub use ash::vk;
 pub use commands::{ImageState, Recorder, Rendering};
@@ -48,6 +50,8 @@ pub use context::{
 };
 pub use error::{Error, Result};
 pub use memory::{Buffer, BufferDesc, Image, ImageDesc, MemoryLocation};
-pub use pipeline::{GraphicsPipeline, GraphicsPipelineDesc, Topology, VertexLayout};
+pub use mesh::{Indices, Primitive, Topology};
+pub use pipeline::{GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};
 pub use shader::{ShaderModule, Stage};
 pub use target::{RenderTarget, COLOR_FORMAT, DEPTH_FORMAT};
+pub use vertex::{Vertex, VertexBinding, VertexLayout};

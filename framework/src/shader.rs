@@ -5,7 +5,10 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result, VkContext};
+use std::hash::{Hash, Hasher};
+
+use crate::error::{Result, VkContext};
+use crate::reflect::{self, Reflection};
 
 /// The SPIR-V magic number, first word of every module.
 pub const SPIRV_MAGIC: u32 = 0x0723_0203;
@@ -98,45 +101,50 @@ pub struct ShaderModule {
     shared: Arc<Shared>,
     raw: vk::ShaderModule,
     name: String,
-    stage: Stage,
+    reflection: Reflection,
+    content_hash: u64,
 }
 
 impl std::fmt::Debug for ShaderModule {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ShaderModule")
             .field("name", &self.name)
-            .field("stage", &self.stage)
+            .field("stage", &self.reflection.stage)
             .finish()
     }
 }
 
 impl ShaderModule {
-    /// Creates a module from SPIR-V words. The words must start with the
-    /// SPIR-V header (magic number and four more words).
-    pub fn new(ctx: &Context, name: &str, stage: Stage, words: &[u32]) -> Result<Self> {
-        if words.len() < 5 || words[0] != SPIRV_MAGIC {
-            return Err(Error::InvalidInput {
-                what: format!("SPIR-V module '{name}'"),
-                why: format!(
-                    "{} words, first word {:#010x}: a module starts with the magic \
-                     number 0x07230203 and a five-word header",
-                    words.len(),
-                    words.first().copied().unwrap_or(0)
-                ),
-            });
-        }
+    /// Creates a module from SPIR-V words and reflects it. A malformed,
+    /// truncated or unsupported module is an [`Error::Reflect`] naming
+    /// `name`; nothing reaches the driver then.
+    pub fn new(ctx: &Context, name: &str, words: &[u32]) -> Result<Self> {
+        let reflection = reflect::reflect_entry(words, name)?;
         let info = vk::ShaderModuleCreateInfo::default().code(words);
         let shared = ctx.shared.clone();
-        // SAFETY: `words` is a SPIR-V module with a valid header; the device
-        // copies it before returning.
+        // SAFETY: `words` passed the structural scan and reflection; the
+        // device copies them before returning.
         let raw = unsafe { shared.device().create_shader_module(&info, None) }
             .vk("vkCreateShaderModule")?;
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        words.hash(&mut h);
         Ok(ShaderModule {
             shared,
             raw,
             name: name.to_string(),
-            stage,
+            reflection,
+            content_hash: h.finish(),
         })
+    }
+
+    /// What reflection found in the module (its first entry point).
+    pub fn reflection(&self) -> &Reflection {
+        &self.reflection
+    }
+
+    /// A hash of the SPIR-V words, for caches.
+    pub fn content_hash(&self) -> u64 {
+        self.content_hash
     }
 
     pub(crate) fn raw(&self) -> vk::ShaderModule {
@@ -150,7 +158,7 @@ impl ShaderModule {
 
     /// The stage the module runs in.
     pub fn stage(&self) -> Stage {
-        self.stage
+        self.reflection.stage
     }
 }
 

@@ -3,16 +3,16 @@
 use lanterna::vk;
 use lanterna::{
     Buffer, Context, GraphicsPipeline, GraphicsPipelineDesc, Rendering, Result, ShaderModule,
-    Stage, Topology, VertexLayout, COLOR_FORMAT, DEPTH_FORMAT,
+    Topology, Vertex, COLOR_FORMAT, DEPTH_FORMAT,
 };
 
 /// A vertex with a 2D clip-space position and an RGB color.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable, Vertex)]
 pub struct ColorVertex {
-    /// Clip-space x and y (Vulkan: y points down).
+    /// Clip-space x and y (Vulkan: y points down); feeds `inPosition`.
     pub position: [f32; 2],
-    /// Linear RGB, 0 to 1.
+    /// Linear RGB, 0 to 1; feeds `inColor`.
     pub color: [f32; 3],
 }
 
@@ -42,52 +42,15 @@ pub struct TrianglePass {
 impl TrianglePass {
     /// Builds the pipeline and uploads the vertices.
     pub fn new(ctx: &Context) -> Result<Self> {
-        let vs = ShaderModule::new(
-            ctx,
-            "triangle.vert",
-            Stage::Vertex,
-            lanterna_shaders::TRIANGLE_VERT,
-        )?;
-        let fs = ShaderModule::new(
-            ctx,
-            "triangle.frag",
-            Stage::Fragment,
-            lanterna_shaders::TRIANGLE_FRAG,
-        )?;
-        let layout = VertexLayout {
-            bindings: vec![vk::VertexInputBindingDescription {
-                binding: 0,
-                stride: std::mem::size_of::<ColorVertex>() as u32,
-                input_rate: vk::VertexInputRate::VERTEX,
-            }],
-            attributes: vec![
-                vk::VertexInputAttributeDescription {
-                    location: 0,
-                    binding: 0,
-                    format: vk::Format::R32G32_SFLOAT,
-                    offset: std::mem::offset_of!(ColorVertex, position) as u32,
-                },
-                vk::VertexInputAttributeDescription {
-                    location: 1,
-                    binding: 0,
-                    format: vk::Format::R32G32B32_SFLOAT,
-                    offset: std::mem::offset_of!(ColorVertex, color) as u32,
-                },
-            ],
-        };
-        let pipeline = GraphicsPipeline::new(
-            ctx,
-            &GraphicsPipelineDesc {
-                name: "triangle",
-                vertex: &vs,
-                fragment: &fs,
-                vertex_layout: layout,
-                topology: Topology::TriangleList,
-                color_formats: &[COLOR_FORMAT],
-                depth_format: Some(DEPTH_FORMAT),
-                cull_mode: vk::CullModeFlags::NONE,
-            },
-        )?;
+        let vs = ShaderModule::new(ctx, "triangle.vert", lanterna_shaders::TRIANGLE_VERT)?;
+        let fs = ShaderModule::new(ctx, "triangle.frag", lanterna_shaders::TRIANGLE_FRAG)?;
+        // The vertex input state comes from the shader and `ColorVertex`.
+        let desc = GraphicsPipelineDesc::new("triangle", &vs, &fs)
+            .vertex::<ColorVertex>()
+            .topology(Topology::TRIANGLE_LIST)
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        let pipeline = GraphicsPipeline::new(ctx, &desc)?;
         let vertices = ctx.upload_buffer(
             "triangle vertices",
             bytemuck::cast_slice(&TRIANGLE_VERTICES),

@@ -4,7 +4,7 @@
 use lanterna::vk;
 use lanterna::{
     Buffer, BufferDesc, Error, Image, ImageDesc, ImageState, MemoryLocation, RenderTarget,
-    ShaderModule, Stage,
+    ShaderModule,
 };
 use lanterna_tests::with_context;
 
@@ -102,9 +102,12 @@ fn bad_sizes_are_errors_not_vulkan_calls() {
 fn malformed_spirv_is_an_error() {
     with_context(|ctx| {
         for words in [&[][..], &[0xdead_beef, 0, 0, 0, 0][..], &[0x0723_0203][..]] {
-            let err = ShaderModule::new(ctx, "broken.spv", Stage::Vertex, words).unwrap_err();
+            let err = ShaderModule::new(ctx, "broken.spv", words).unwrap_err();
             assert!(err.to_string().contains("broken.spv"), "{err}");
-            assert!(err.to_string().contains("magic number"), "{err}");
+            assert!(
+                err.to_string().contains("header") || err.to_string().contains("magic number"),
+                "{err}"
+            );
         }
         Ok(())
     });

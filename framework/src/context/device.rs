@@ -16,6 +16,12 @@ pub struct DeviceInfo {
     pub api_version: u32,
     /// The device's limits.
     pub limits: vk::PhysicalDeviceLimits,
+    /// PCI vendor id.
+    pub vendor_id: u32,
+    /// Device id.
+    pub device_id: u32,
+    /// The UUID pipeline cache data must carry to be reused.
+    pub pipeline_cache_uuid: [u8; 16],
 }
 
 /// A physical device that fits, with its graphics+compute queue family.
@@ -120,6 +126,9 @@ fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candi
             device_type: props.device_type,
             api_version: props.api_version,
             limits: props.limits,
+            vendor_id: props.vendor_id,
+            device_id: props.device_id,
+            pipeline_cache_uuid: props.pipeline_cache_uuid,
         },
     })
 }

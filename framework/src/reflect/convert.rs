@@ -11,7 +11,7 @@ use crate::shader::Stage;
 
 /// Reflects every entry point with spirq. The caller has run the structural
 /// scan and catches panics.
-pub(crate) fn reflect_with_spirq(words: &[u32]) -> Result<Vec<Reflection>, String> {
+pub(crate) fn reflect_with_spirq(words: &[u32], module: &str) -> Result<Vec<Reflection>, String> {
     let entry_points = ReflectConfig::new()
         .spv(words)
         // Every declared resource, used or not, as other reflectors
@@ -21,7 +21,10 @@ pub(crate) fn reflect_with_spirq(words: &[u32]) -> Result<Vec<Reflection>, Strin
         .gen_unique_names(false)
         .reflect()
         .map_err(|e| e.to_string())?;
-    entry_points.into_iter().map(convert_entry_point).collect()
+    entry_points
+        .into_iter()
+        .map(|ep| convert_entry_point(ep, module))
+        .collect()
 }
 
 fn stage_of(model: spirq::spirv::ExecutionModel) -> Result<Stage, String> {
@@ -45,9 +48,10 @@ fn stage_of(model: spirq::spirv::ExecutionModel) -> Result<Stage, String> {
     })
 }
 
-fn convert_entry_point(ep: EntryPoint) -> Result<Reflection, String> {
+fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, String> {
     let stage = stage_of(ep.exec_model)?;
     let mut r = Reflection {
+        module: module.to_string(),
         stage,
         entry_point: ep.name.clone(),
         inputs: Vec::new(),

@@ -36,7 +36,9 @@ pub fn reflect(words: &[u32], name: &str) -> Result<Vec<Reflection>> {
         reason,
     };
     scan::scan(words).map_err(fail)?;
-    match catch_unwind(AssertUnwindSafe(|| convert::reflect_with_spirq(words))) {
+    match catch_unwind(AssertUnwindSafe(|| {
+        convert::reflect_with_spirq(words, name)
+    })) {
         Ok(Ok(reflections)) if reflections.is_empty() => Err(fail("no entry point".to_string())),
         Ok(Ok(reflections)) => Ok(reflections),
         Ok(Err(reason)) => Err(fail(reason)),

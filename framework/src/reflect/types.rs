@@ -412,6 +412,8 @@ pub struct SpecConstant {
 /// Everything reflection learns about one entry point of a module.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Reflection {
+    /// The module's name as given to reflection (its file, usually).
+    pub module: String,
     /// The entry point's stage.
     pub stage: Stage,
     /// The entry point's name (usually `main`).

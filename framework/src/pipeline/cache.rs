@@ -1,0 +1,196 @@
+//! Pipelines cached by their description, in memory, with a
+//! `VkPipelineCache` that can be saved to a file and loaded from it.
+
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use ash::vk;
+
+use super::{GraphicsPipeline, GraphicsPipelineDesc};
+use crate::context::{Context, Shared};
+use crate::error::{Error, Result, VkContext};
+
+/// A cache of graphics pipelines keyed by their description (shader
+/// contents, vertex types, topology, formats, culling), backed by a
+/// `VkPipelineCache`.
+pub struct PipelineCache {
+    shared: Arc<Shared>,
+    ctx: Context,
+    raw: vk::PipelineCache,
+    pipelines: Mutex<HashMap<u64, Arc<GraphicsPipeline>>>,
+    hits: std::sync::atomic::AtomicU64,
+    misses: std::sync::atomic::AtomicU64,
+    path: Option<PathBuf>,
+}
+
+impl std::fmt::Debug for PipelineCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PipelineCache")
+            .field("path", &self.path)
+            .field("hits", &self.hits())
+            .field("misses", &self.misses())
+            .finish()
+    }
+}
+
+impl PipelineCache {
+    /// An empty cache kept in memory.
+    pub fn new(ctx: &Context) -> Result<Self> {
+        Self::with_data(ctx, &[], None)
+    }
+
+    /// A cache backed by the file at `path`: its contents seed the Vulkan
+    /// cache when the file exists (data from another device or driver is
+    /// ignored by the driver, as Vulkan specifies), and
+    /// [`PipelineCache::save`] writes it back.
+    pub fn open(ctx: &Context, path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref().to_path_buf();
+        let data = match std::fs::read(&path) {
+            Ok(d) => d,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+            Err(e) => {
+                return Err(Error::InvalidInput {
+                    what: format!("pipeline cache file {}", path.display()),
+                    why: e.to_string(),
+                })
+            }
+        };
+        Self::with_data(ctx, &data, Some(path))
+    }
+
+    fn with_data(ctx: &Context, data: &[u8], path: Option<PathBuf>) -> Result<Self> {
+        let shared = ctx.shared.clone();
+        // Only data this device wrote is handed to the driver.
+        let data = if header_matches(&shared, data) {
+            data
+        } else {
+            &[]
+        };
+        let info = vk::PipelineCacheCreateInfo::default().initial_data(data);
+        // SAFETY: the initial data is empty or was checked to carry this
+        // device's header; the driver validates the rest.
+        let raw = unsafe { shared.device().create_pipeline_cache(&info, None) }
+            .vk("vkCreatePipelineCache")?;
+        Ok(PipelineCache {
+            shared,
+            ctx: ctx.clone(),
+            raw,
+            pipelines: Mutex::new(HashMap::new()),
+            hits: Default::default(),
+            misses: Default::default(),
+            path,
+        })
+    }
+
+    /// The pipeline for `desc`: the cached one when an equal description
+    /// was built before, otherwise a new one (through the Vulkan cache).
+    pub fn graphics(&self, desc: &GraphicsPipelineDesc<'_>) -> Result<Arc<GraphicsPipeline>> {
+        use std::sync::atomic::Ordering::Relaxed;
+        let key = key_of(desc);
+        let mut map = self.pipelines.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(p) = map.get(&key) {
+            self.hits.fetch_add(1, Relaxed);
+            return Ok(p.clone());
+        }
+        self.misses.fetch_add(1, Relaxed);
+        let pipeline = Arc::new(GraphicsPipeline::build(&self.ctx, desc, self.raw)?);
+        map.insert(key, pipeline.clone());
+        Ok(pipeline)
+    }
+
+    /// Lookups answered from memory.
+    pub fn hits(&self) -> u64 {
+        self.hits.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Lookups that built a pipeline.
+    pub fn misses(&self) -> u64 {
+        self.misses.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Pipelines held.
+    pub fn len(&self) -> usize {
+        self.pipelines.lock().map(|m| m.len()).unwrap_or(0)
+    }
+
+    /// Whether no pipeline is held.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The Vulkan cache's data.
+    pub fn data(&self) -> Result<Vec<u8>> {
+        // SAFETY: the cache is a live object of this device.
+        unsafe { self.shared.device().get_pipeline_cache_data(self.raw) }
+            .vk("vkGetPipelineCacheData")
+    }
+
+    /// Writes the Vulkan cache's data to the file given to
+    /// [`PipelineCache::open`].
+    pub fn save(&self) -> Result<()> {
+        let Some(path) = &self.path else {
+            return Err(Error::InvalidInput {
+                what: "pipeline cache save".to_string(),
+                why: "this cache has no file; create it with PipelineCache::open".to_string(),
+            });
+        };
+        let data = self.data()?;
+        std::fs::write(path, data).map_err(|e| Error::InvalidInput {
+            what: format!("pipeline cache file {}", path.display()),
+            why: e.to_string(),
+        })
+    }
+}
+
+impl Drop for PipelineCache {
+    fn drop(&mut self) {
+        if let Ok(mut map) = self.pipelines.lock() {
+            map.clear();
+        }
+        // SAFETY: pipeline creation through the cache has returned.
+        unsafe { self.shared.device().destroy_pipeline_cache(self.raw, None) };
+    }
+}
+
+/// Whether `data` starts with a version-one cache header of this device
+/// (vendor, device and pipeline-cache UUID).
+fn header_matches(shared: &Shared, data: &[u8]) -> bool {
+    if data.len() < 32 {
+        return false;
+    }
+    let word = |i: usize| u32::from_le_bytes([data[i], data[i + 1], data[i + 2], data[i + 3]]);
+    let info = &shared.info;
+    word(4) == 1
+        && word(8) == info.vendor_id
+        && word(12) == info.device_id
+        && data[16..32] == info.pipeline_cache_uuid
+}
+
+fn key_of(desc: &GraphicsPipelineDesc<'_>) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    desc.vertex.content_hash().hash(&mut h);
+    desc.fragment.content_hash().hash(&mut h);
+    for b in &desc.vertex_bindings {
+        (b.binding, b.stride, b.input_rate.as_raw()).hash(&mut h);
+        for f in &b.fields {
+            (
+                f.name,
+                f.location,
+                f.offset,
+                f.components,
+                f.columns,
+                f.scalar,
+            )
+                .hash(&mut h);
+        }
+    }
+    desc.topology.hash(&mut h);
+    for f in &desc.color_formats {
+        f.as_raw().hash(&mut h);
+    }
+    desc.depth_format.map(|f| f.as_raw()).hash(&mut h);
+    desc.cull_mode.as_raw().hash(&mut h);
+    h.finish()
+}

@@ -1,0 +1,126 @@
+//! The pipeline layout derived from reflection: descriptor bindings and
+//! push-constant ranges merged over every stage, as plain data.
+
+use ash::vk;
+
+use crate::error::{Error, Result};
+use crate::reflect::{DescriptorKind, Reflection};
+use crate::shader::Stage;
+
+/// One binding of a descriptor set, merged over stages.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LayoutBinding {
+    /// `layout(binding = N)`.
+    pub binding: u32,
+    /// The descriptor type.
+    pub kind: DescriptorKind,
+    /// Array count.
+    pub count: u32,
+    /// Every stage that declares it.
+    pub stages: vk::ShaderStageFlags,
+    /// The name stages know it by (variable or block name).
+    pub name: Option<String>,
+    /// Block size in bytes, for buffers.
+    pub block_size: Option<u32>,
+}
+
+/// The merged layout: sets 0..N (gaps are empty sets) and one push-constant
+/// range covering every stage's block.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct ResourceLayout {
+    /// `sets[s]` lists set s's bindings by binding number.
+    pub sets: Vec<Vec<LayoutBinding>>,
+    /// Offset, size and stages of the push constants, if any stage has them.
+    pub push_constants: Option<(u32, u32, vk::ShaderStageFlags)>,
+}
+
+impl ResourceLayout {
+    /// Merges the resources of every stage. A binding declared with
+    /// different types (or counts) in two stages is an error naming both.
+    pub fn merge(pipeline: &str, stages: &[&Reflection]) -> Result<Self> {
+        let fail = |reason: String| Error::Interface {
+            pipeline: pipeline.to_string(),
+            reason,
+        };
+        let mut layout = ResourceLayout::default();
+        // Which stage (and module) first declared each (set, binding).
+        let mut first: Vec<((u32, u32), Stage, String)> = Vec::new();
+        for r in stages {
+            for d in &r.descriptors {
+                let set = d.set as usize;
+                if layout.sets.len() <= set {
+                    layout.sets.resize(set + 1, Vec::new());
+                }
+                let bindings = &mut layout.sets[set];
+                match bindings.iter_mut().find(|b| b.binding == d.binding) {
+                    Some(b) => {
+                        let (_, other_stage, other_module) = first
+                            .iter()
+                            .find(|(k, _, _)| *k == (d.set, d.binding))
+                            .cloned()
+                            .unwrap_or(((0, 0), r.stage, String::new()));
+                        if b.kind != d.kind || b.count != d.count {
+                            return Err(fail(format!(
+                                "set {} binding {} is a {} [{}] in the {other_stage} shader \
+                                 '{other_module}' but a {} [{}] in the {} shader '{}'",
+                                d.set,
+                                d.binding,
+                                b.kind.name(),
+                                b.count,
+                                d.kind.name(),
+                                d.count,
+                                r.stage,
+                                r.module
+                            )));
+                        }
+                        b.stages |= r.stage.to_vk();
+                        if b.name.is_none() {
+                            b.name = d.name.clone();
+                        }
+                        b.block_size = b.block_size.max(d.block_size);
+                    }
+                    None => {
+                        first.push(((d.set, d.binding), r.stage, r.module.clone()));
+                        bindings.push(LayoutBinding {
+                            binding: d.binding,
+                            kind: d.kind,
+                            count: d.count,
+                            stages: r.stage.to_vk(),
+                            name: d.name.clone(),
+                            block_size: d.block_size,
+                        });
+                    }
+                }
+            }
+            for pc in &r.push_constants {
+                let (lo, hi, stages) =
+                    layout
+                        .push_constants
+                        .unwrap_or((u32::MAX, 0, vk::ShaderStageFlags::empty()));
+                let lo = lo.min(pc.offset);
+                let hi = hi.max(pc.offset + pc.size);
+                layout.push_constants = Some((lo, hi, stages | r.stage.to_vk()));
+            }
+        }
+        if let Some((lo, hi, stages)) = layout.push_constants {
+            // Vulkan wants 4-byte multiples: round the range outwards.
+            let lo = lo / 4 * 4;
+            let hi = hi.div_ceil(4) * 4;
+            layout.push_constants = Some((lo, hi - lo, stages));
+        }
+        for set in &mut layout.sets {
+            set.sort_by_key(|b| b.binding);
+        }
+        Ok(layout)
+    }
+
+    /// The set and binding of the resource named `name`.
+    pub fn find(&self, name: &str) -> Option<(u32, &LayoutBinding)> {
+        self.sets.iter().enumerate().find_map(|(s, bindings)| {
+            bindings
+                .iter()
+                .find(|b| b.name.as_deref() == Some(name))
+                .map(|b| (s as u32, b))
+        })
+    }
+}

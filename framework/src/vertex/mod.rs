@@ -1,0 +1,96 @@
+//! Vertex input state derived from the vertex shader and, when given, the
+//! Rust vertex types that feed it.
+//!
+//! `#[derive(Vertex)]` on a `#[repr(C)]` struct records each field's real
+//! offset (`offset_of!`), format and size; [`VertexLayout::derive`] matches
+//! the fields to the shader's inputs by name or by `#[vertex(location = N)]`
+//! and produces the exact Vulkan binding and attribute descriptions. Without
+//! a Rust type, [`VertexLayout::packed`] lays the inputs out tightly in
+//! location order.
+//!
+//! ```
+//! use lanterna::vertex::{Vertex, VertexBinding, VertexLayout};
+//! use lanterna::reflect::reflect_entry;
+//!
+//! #[derive(Clone, Copy, Vertex)]
+//! #[repr(C)]
+//! struct ColorVertex {
+//!     position: [f32; 2],
+//!     #[vertex(location = 1)]
+//!     rgb: [f32; 3],
+//! }
+//!
+//! let vs = reflect_entry(lanterna_shaders::TRIANGLE_VERT, "triangle.vert").unwrap();
+//! let layout = VertexLayout::derive(&vs, &[VertexBinding::per_vertex::<ColorVertex>(0)]).unwrap();
+//! assert_eq!(layout.bindings[0].stride, 20);
+//! assert_eq!(layout.attributes[1].offset, 8);
+//! ```
+
+mod attribute;
+mod layout;
+
+pub use attribute::VertexAttribute;
+pub use lanterna_derive::Vertex;
+pub use layout::{VertexBinding, VertexLayout};
+
+use crate::reflect::Scalar;
+
+/// One field of a vertex type, as `#[derive(Vertex)]` records it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct VertexField {
+    /// The field's name.
+    pub name: &'static str,
+    /// The location given with `#[vertex(location = N)]`, if any.
+    pub location: Option<u32>,
+    /// Byte offset in the struct (`offset_of!`).
+    pub offset: u32,
+    /// Component type.
+    pub scalar: Scalar,
+    /// Components per column.
+    pub components: u32,
+    /// Columns (locations) it spans.
+    pub columns: u32,
+    /// The field type in GLSL words, for messages.
+    pub glsl: &'static str,
+}
+
+impl VertexField {
+    /// The record of a field of type `T` at `offset`.
+    pub fn of<T: VertexAttribute>(
+        name: &'static str,
+        location: Option<u32>,
+        offset: usize,
+    ) -> Self {
+        VertexField {
+            name,
+            location,
+            offset: offset as u32,
+            scalar: T::SCALAR,
+            components: T::COMPONENTS,
+            columns: T::COLUMNS,
+            glsl: T::GLSL,
+        }
+    }
+
+    /// Bytes one column takes.
+    pub fn column_size(&self) -> u32 {
+        self.scalar.bytes() * self.components
+    }
+
+    /// Bytes the whole field takes.
+    pub fn size(&self) -> u32 {
+        self.column_size() * self.columns
+    }
+}
+
+/// A `#[repr(C)]` struct whose fields feed vertex shader inputs. Derive it:
+/// `#[derive(Vertex)]`.
+pub trait Vertex: Copy + 'static {
+    /// Every field, in declaration order.
+    fn fields() -> Vec<VertexField>;
+
+    /// `size_of::<Self>()`, the binding stride.
+    fn stride() -> u32 {
+        std::mem::size_of::<Self>() as u32
+    }
+}
