@@ -8,7 +8,7 @@ use ash::vk;
 use crate::context::Shared;
 use crate::error::{Error, Result};
 use crate::memory::{Buffer, Image};
-use crate::pipeline::GraphicsPipeline;
+use crate::pipeline::{GraphicsPipeline, PushRange};
 
 /// Where an image stands for synchronization: its layout and the last stage
 /// and access that touched it.
@@ -209,7 +209,7 @@ impl<'a> Recorder<'a> {
 pub struct Rendering<'r, 'a> {
     rec: &'r mut Recorder<'a>,
     /// The bound pipeline's layout and push-constant range.
-    bound: Option<(vk::PipelineLayout, Option<(u32, u32, vk::ShaderStageFlags)>)>,
+    bound: Option<(vk::PipelineLayout, Option<PushRange>)>,
     index_bound: bool,
 }
 
@@ -244,7 +244,10 @@ impl Rendering<'_, '_> {
         let (layout, range) = self.bound.ok_or_else(no_pipeline)?;
         let end = offset as u64 + data.len() as u64;
         let Some((lo, size, stages)) = range.filter(|&(lo, size, _)| {
-            offset >= lo && end <= (lo + size) as u64 && offset % 4 == 0 && data.len() % 4 == 0
+            offset >= lo
+                && end <= (lo + size) as u64
+                && offset.is_multiple_of(4)
+                && data.len().is_multiple_of(4)
         }) else {
             return Err(Error::InvalidInput {
                 what: format!("push constants at {offset}..{end}"),

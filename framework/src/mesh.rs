@@ -167,7 +167,7 @@ pub fn strip_to_list(strip: &Indices) -> Indices {
 /// with the winding the strip needs, and starts a new strip otherwise.
 pub fn list_to_strip(list: &Indices) -> Result<Indices> {
     let values = list.values();
-    if values.len() % 3 != 0 || values.iter().any(|v| v.is_none()) {
+    if !values.len().is_multiple_of(3) || values.iter().any(|v| v.is_none()) {
         return Err(Error::InvalidInput {
             what: "triangle list".to_string(),
             why: format!(

@@ -58,7 +58,8 @@ pub(crate) fn check_stage_interface(
                         .collect::<Vec<_>>()
                 ))
             }
-            Some(o) if !fits(&o.ty, &input.ty) => return Err(format!(
+            Some(o) if !fits(&o.ty, &input.ty) => {
+                return Err(format!(
                 "Location[{}]: the vertex shader '{}' writes {} {} but the fragment shader '{}' \
                      reads {} {}",
                 input.location,
@@ -68,7 +69,8 @@ pub(crate) fn check_stage_interface(
                 fragment.module,
                 input.ty.glsl_name(),
                 named(input)
-            )),
+            ))
+            }
             Some(_) => {}
         }
     }

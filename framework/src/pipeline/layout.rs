@@ -24,6 +24,9 @@ pub struct LayoutBinding {
     pub block_size: Option<u32>,
 }
 
+/// A push-constant range: offset, size and the stages that see it.
+pub type PushRange = (u32, u32, vk::ShaderStageFlags);
+
 /// The merged layout: sets 0..N (gaps are empty sets) and one push-constant
 /// range covering every stage's block.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -31,7 +34,7 @@ pub struct ResourceLayout {
     /// `sets[s]` lists set s's bindings by binding number.
     pub sets: Vec<Vec<LayoutBinding>>,
     /// Offset, size and stages of the push constants, if any stage has them.
-    pub push_constants: Option<(u32, u32, vk::ShaderStageFlags)>,
+    pub push_constants: Option<PushRange>,
 }
 
 impl ResourceLayout {

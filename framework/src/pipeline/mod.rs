@@ -29,7 +29,7 @@ use std::sync::Arc;
 use ash::vk;
 
 pub use cache::PipelineCache;
-pub use layout::{LayoutBinding, ResourceLayout};
+pub use layout::{LayoutBinding, PushRange, ResourceLayout};
 
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
