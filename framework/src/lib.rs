@@ -43,6 +43,7 @@ pub mod testing;
 pub mod vertex;
 
 pub use ash::vk;
+pub use glam;
 pub use commands::{ImageState, Recorder, Rendering};
 pub use context::{
     Context, ContextDesc, DeviceInfo, Severity, Validation, ValidationFailure, ValidationLog,
