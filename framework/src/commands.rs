@@ -201,6 +201,8 @@ impl<'a> Recorder<'a> {
             rec: self,
             bound: None,
             index_bound: false,
+            color_formats: vec![color.format()],
+            depth_format: depth.map(|d| d.format()),
         }
     }
 }
@@ -211,11 +213,25 @@ pub struct Rendering<'r, 'a> {
     /// The bound pipeline's layout and push-constant range.
     bound: Option<(vk::PipelineLayout, Option<PushRange>)>,
     index_bound: bool,
+    color_formats: Vec<vk::Format>,
+    depth_format: Option<vk::Format>,
 }
 
 impl Rendering<'_, '_> {
-    /// Binds a graphics pipeline.
-    pub fn bind_pipeline(&mut self, pipeline: &GraphicsPipeline) {
+    /// Binds a graphics pipeline. Fails when it was built for other
+    /// attachment formats than this rendering's.
+    pub fn bind_pipeline(&mut self, pipeline: &GraphicsPipeline) -> Result<()> {
+        let (colors, depth) = pipeline.attachment_formats();
+        if colors != self.color_formats.as_slice() || depth != self.depth_format {
+            return Err(Error::InvalidInput {
+                what: format!("pipeline '{}'", pipeline.name()),
+                why: format!(
+                    "it was built for color {colors:?} and depth {depth:?}, but this rendering \
+                     has color {:?} and depth {:?}",
+                    self.color_formats, self.depth_format
+                ),
+            });
+        }
         // SAFETY: inside a rendering scope; the pipeline outlives the recording.
         unsafe {
             self.rec.device().cmd_bind_pipeline(
@@ -225,6 +241,7 @@ impl Rendering<'_, '_> {
             )
         };
         self.bound = Some((pipeline.raw_layout(), pipeline.resources().push_constants));
+        Ok(())
     }
 
     /// Binds `buffer` as the index buffer (`UINT16` or `UINT32`).

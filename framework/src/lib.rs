@@ -43,13 +43,13 @@ pub mod testing;
 pub mod vertex;
 
 pub use ash::vk;
-pub use glam;
 pub use commands::{ImageState, Recorder, Rendering};
 pub use context::{
     Context, ContextDesc, DeviceInfo, Severity, Validation, ValidationFailure, ValidationLog,
     ValidationMessage,
 };
 pub use error::{Error, Result};
+pub use glam;
 pub use memory::{Buffer, BufferDesc, Image, ImageDesc, MemoryLocation};
 pub use mesh::{Indices, Primitive, Topology};
 pub use pipeline::{GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};

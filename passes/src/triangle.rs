@@ -61,7 +61,7 @@ impl TrianglePass {
 
     /// Records the draw into an open rendering scope.
     pub fn draw(&self, rendering: &mut Rendering<'_, '_>) -> Result<()> {
-        rendering.bind_pipeline(&self.pipeline);
+        rendering.bind_pipeline(&self.pipeline)?;
         rendering.bind_vertex_buffer(0, &self.vertices);
         rendering.draw(3, 1)
     }

@@ -250,6 +250,18 @@ pub fn assert_pixels(
     }
 }
 
+/// With `LANTERNA_SAVE_IMAGES=1`, writes `image` to
+/// target/test-images/NAME.png so a person can look at what a test drew.
+pub fn save_for_inspection(name: &str, image: &RgbaImage) {
+    if std::env::var("LANTERNA_SAVE_IMAGES").as_deref() != Ok("1") {
+        return;
+    }
+    let dir = Goldens::workspace().diff_dir.with_file_name("test-images");
+    if let Err(e) = save(image, &dir.join(format!("{name}.png"))) {
+        eprintln!("could not save {name}: {e}");
+    }
+}
+
 /// The running test's name (libtest names each test's thread after it), made
 /// into a file name.
 fn test_name() -> String {

@@ -19,8 +19,9 @@
 pub mod compare;
 pub mod golden;
 pub mod harness;
+pub mod raster;
 pub mod report;
 
 pub use compare::{Comparison, Tolerance};
-pub use golden::{assert_golden, assert_pixels, GoldenFailure, Goldens};
+pub use golden::{assert_golden, assert_pixels, save_for_inspection, GoldenFailure, Goldens};
 pub use harness::{try_with_context, with_context, with_context_sync, HarnessFailure};

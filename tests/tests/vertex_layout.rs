@@ -13,7 +13,12 @@ fn vertex_shader(inputs: &str) -> Reflection {
     reflect_entry(&words, "test.vert").unwrap()
 }
 
-fn attr(location: u32, binding: u32, format: vk::Format, offset: u32) -> (u32, u32, vk::Format, u32) {
+fn attr(
+    location: u32,
+    binding: u32,
+    format: vk::Format,
+    offset: u32,
+) -> (u32, u32, vk::Format, u32) {
     (location, binding, format, offset)
 }
 
@@ -49,8 +54,15 @@ struct GlamVertex {
 #[test]
 fn the_specs_glam_vertex_is_64_bytes_with_tangent_at_32() {
     assert_eq!(std::mem::size_of::<GlamVertex>(), 64);
-    let layout = VertexLayout::derive(&vertex_shader(PNTU), &[VertexBinding::per_vertex::<GlamVertex>(0)]).unwrap();
-    assert_eq!(bindings(&layout), vec![(0, 64, vk::VertexInputRate::VERTEX)]);
+    let layout = VertexLayout::derive(
+        &vertex_shader(PNTU),
+        &[VertexBinding::per_vertex::<GlamVertex>(0)],
+    )
+    .unwrap();
+    assert_eq!(
+        bindings(&layout),
+        vec![(0, 64, vk::VertexInputRate::VERTEX)]
+    );
     assert_eq!(
         attrs(&layout),
         vec![
@@ -66,7 +78,10 @@ fn the_specs_glam_vertex_is_64_bytes_with_tangent_at_32() {
 fn without_a_rust_type_inputs_are_packed_in_location_order() {
     // The C++ course's 48-byte layout: tangent at 24.
     let layout = VertexLayout::packed(&vertex_shader(PNTU)).unwrap();
-    assert_eq!(bindings(&layout), vec![(0, 48, vk::VertexInputRate::VERTEX)]);
+    assert_eq!(
+        bindings(&layout),
+        vec![(0, 48, vk::VertexInputRate::VERTEX)]
+    );
     assert_eq!(
         attrs(&layout),
         vec![
@@ -120,10 +135,37 @@ fn doubles_matrices_and_arrays_span_locations() {
         stage: Stage::Vertex,
         entry_point: "main".into(),
         inputs: vec![
-            var(0, ShaderType::Vector { scalar: F64, count: 3 }),
-            var(2, ShaderType::Vector { scalar: F64, count: 2 }),
-            var(3, ShaderType::Matrix { scalar: Scalar::F32, columns: 4, rows: 4, stride: None }),
-            var(7, ShaderType::Array { element: Box::new(ShaderType::Scalar(Scalar::F32)), count: Some(3), stride: None }),
+            var(
+                0,
+                ShaderType::Vector {
+                    scalar: F64,
+                    count: 3,
+                },
+            ),
+            var(
+                2,
+                ShaderType::Vector {
+                    scalar: F64,
+                    count: 2,
+                },
+            ),
+            var(
+                3,
+                ShaderType::Matrix {
+                    scalar: Scalar::F32,
+                    columns: 4,
+                    rows: 4,
+                    stride: None,
+                },
+            ),
+            var(
+                7,
+                ShaderType::Array {
+                    element: Box::new(ShaderType::Scalar(Scalar::F32)),
+                    count: Some(3),
+                    stride: None,
+                },
+            ),
         ],
         outputs: vec![],
         descriptors: vec![],
@@ -160,14 +202,27 @@ fn doubles_matrices_and_arrays_span_locations() {
         #[vertex(location = 3)]
         m: lanterna::glam::Mat4,
     }
-    let r2 = Reflection { inputs: r.inputs[..3].to_vec(), ..r };
+    let r2 = Reflection {
+        inputs: r.inputs[..3].to_vec(),
+        ..r
+    };
     let derived = VertexLayout::derive(&r2, &[VertexBinding::per_vertex::<Wide>(0)]).unwrap();
     let m = std::mem::offset_of!(Wide, m) as u32;
     assert_eq!(
         attrs(&derived),
         vec![
-            attr(0, 0, vk::Format::R64G64B64_SFLOAT, std::mem::offset_of!(Wide, a) as u32),
-            attr(2, 0, vk::Format::R64G64_SFLOAT, std::mem::offset_of!(Wide, b) as u32),
+            attr(
+                0,
+                0,
+                vk::Format::R64G64B64_SFLOAT,
+                std::mem::offset_of!(Wide, a) as u32
+            ),
+            attr(
+                2,
+                0,
+                vk::Format::R64G64_SFLOAT,
+                std::mem::offset_of!(Wide, b) as u32
+            ),
             attr(3, 0, vk::Format::R32G32B32A32_SFLOAT, m),
             attr(4, 0, vk::Format::R32G32B32A32_SFLOAT, m + 16),
             attr(5, 0, vk::Format::R32G32B32A32_SFLOAT, m + 32),
@@ -236,17 +291,28 @@ fn derive_err<T: Vertex>(inputs: &str) -> String {
 
 #[test]
 fn an_input_no_field_provides_is_named() {
-    let err = derive_err::<Positions>("layout(location = 0) in vec3 inPosition;\nlayout(location = 1) in vec3 inNormal;");
+    let err = derive_err::<Positions>(
+        "layout(location = 0) in vec3 inPosition;\nlayout(location = 1) in vec3 inNormal;",
+    );
     assert!(err.contains("test.vert"), "{err}");
-    assert!(err.contains("'inNormal' (location 1, vec3) is provided by no field of Positions"), "{err}");
+    assert!(
+        err.contains("'inNormal' (location 1, vec3) is provided by no field of Positions"),
+        "{err}"
+    );
     assert!(err.contains("#[vertex(location = 1)]"), "{err}");
 }
 
 #[test]
 fn float_against_int_is_an_error() {
     let err = derive_err::<Positions>("layout(location = 0) in ivec3 inPosition;");
-    assert!(err.contains("field 'position' of Positions (vec3)"), "{err}");
-    assert!(err.contains("floating-point against signed integer"), "{err}");
+    assert!(
+        err.contains("field 'position' of Positions (vec3)"),
+        "{err}"
+    );
+    assert!(
+        err.contains("floating-point against signed integer"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -282,11 +348,19 @@ fn an_offset_past_the_stride_is_an_error() {
     let mut binding = VertexBinding::per_vertex::<Instance>(0);
     binding.stride = 16; // `tint` spans 8..24
     let r = vertex_shader("layout(location = 0) in vec2 inOffset;");
-    let err = VertexLayout::derive(&r, &[binding]).unwrap_err().to_string();
-    assert!(err.contains("field 'tint' of Instance ends at byte 24, past the stride 16"), "{err}");
+    let err = VertexLayout::derive(&r, &[binding])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("field 'tint' of Instance ends at byte 24, past the stride 16"),
+        "{err}"
+    );
     let twice = VertexLayout::derive(
         &r,
-        &[VertexBinding::per_vertex::<Instance>(0), VertexBinding::per_vertex::<Colors>(0)],
+        &[
+            VertexBinding::per_vertex::<Instance>(0),
+            VertexBinding::per_vertex::<Colors>(0),
+        ],
     )
     .unwrap_err()
     .to_string();
@@ -307,6 +381,9 @@ fn explicit_locations_beat_names() {
     let layout = VertexLayout::derive(&r, &[VertexBinding::per_vertex::<Renamed>(0)]).unwrap();
     assert_eq!(
         attrs(&layout),
-        vec![attr(0, 0, vk::Format::R32G32_SFLOAT, 12), attr(1, 0, vk::Format::R32G32B32_SFLOAT, 0)]
+        vec![
+            attr(0, 0, vk::Format::R32G32_SFLOAT, 12),
+            attr(1, 0, vk::Format::R32G32B32_SFLOAT, 0)
+        ]
     );
 }

@@ -80,7 +80,9 @@ fn expand(input: &DeriveInput) -> syn::Result<proc_macro2::TokenStream> {
         });
     }
     Ok(quote! {
-        impl #impl_generics ::lanterna::vertex::Vertex for #name #ty_generics #where_clause {
+        // SAFETY: every listed field is a field of this #[repr(C)] struct at
+        // its offset_of! offset, and its type implements VertexAttribute.
+        unsafe impl #impl_generics ::lanterna::vertex::Vertex for #name #ty_generics #where_clause {
             fn fields() -> ::std::vec::Vec<::lanterna::vertex::VertexField> {
                 ::std::vec![#(#records),*]
             }

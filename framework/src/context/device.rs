@@ -28,6 +28,9 @@ pub struct DeviceInfo {
 pub(crate) struct Candidate {
     pub physical: vk::PhysicalDevice,
     pub queue_family: u32,
+    /// Vulkan 1.3's maintenance4 (relaxed stage interface matching), enabled
+    /// when offered.
+    pub maintenance4: bool,
     pub info: DeviceInfo,
 }
 
@@ -106,6 +109,7 @@ fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candi
     let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
     // SAFETY: as above; `f2` chains a valid 1.3 feature struct.
     unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+    let maintenance4 = f13.maintenance4 == vk::TRUE;
     if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
         return Err(format!(
             "'{name}' (no dynamicRendering or synchronization2)"
@@ -121,6 +125,7 @@ fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candi
     Ok(Candidate {
         physical,
         queue_family: queue_family as u32,
+        maintenance4,
         info: DeviceInfo {
             name,
             device_type: props.device_type,
@@ -146,7 +151,8 @@ impl DeviceOwner {
             .queue_priorities(&priorities)];
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
-            .synchronization2(true);
+            .synchronization2(true)
+            .maintenance4(candidate.maintenance4);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
             .push_next(&mut f13);

@@ -67,6 +67,20 @@ impl Context {
         Ok(buffer)
     }
 
+    /// A device-local vertex buffer holding `vertices` (see
+    /// [`vertex_bytes`](crate::vertex::vertex_bytes)).
+    pub fn upload_vertices<T: crate::vertex::Vertex>(
+        &self,
+        name: &str,
+        vertices: &[T],
+    ) -> Result<Buffer> {
+        self.upload_buffer(
+            name,
+            &crate::vertex::vertex_bytes(vertices),
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+        )
+    }
+
     /// The texels of level 0, layer 0 of `image`, tightly packed row by row.
     /// `state` is where the image stands now; it is back in that layout when
     /// this returns.

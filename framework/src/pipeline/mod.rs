@@ -126,6 +126,9 @@ pub struct GraphicsPipeline {
     vertex_layout: VertexLayout,
     resources: ResourceLayout,
     topology: Topology,
+    name: String,
+    color_formats: Vec<vk::Format>,
+    depth_format: Option<vk::Format>,
 }
 
 impl std::fmt::Debug for GraphicsPipeline {
@@ -212,6 +215,9 @@ impl GraphicsPipeline {
             vertex_layout: derived.vertex_layout,
             resources: derived.resources,
             topology: desc.topology,
+            name: desc.name.to_string(),
+            color_formats: desc.color_formats.clone(),
+            depth_format: desc.depth_format,
         };
         for set in &pipeline.resources.sets {
             let bindings: Vec<_> = set
@@ -340,6 +346,16 @@ impl GraphicsPipeline {
     /// The descriptor sets and push constants, merged over its stages.
     pub fn resources(&self) -> &ResourceLayout {
         &self.resources
+    }
+
+    /// Its name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The attachment formats it renders to: colors, then depth.
+    pub fn attachment_formats(&self) -> (&[vk::Format], Option<vk::Format>) {
+        (&self.color_formats, self.depth_format)
     }
 
     /// The topology it draws.

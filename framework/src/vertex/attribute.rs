@@ -5,7 +5,13 @@ use crate::reflect::{Scalar, ScalarKind};
 
 /// A type that can be a field of a [`Vertex`](super::Vertex): scalars,
 /// arrays of 1–4 scalars, glam vectors and glam matrices.
-pub trait VertexAttribute {
+///
+/// # Safety
+///
+/// An implementing type must be exactly `COLUMNS * COMPONENTS` values of
+/// `SCALAR`, with no padding and no invalid bit patterns: its bytes are read
+/// directly when vertices are uploaded.
+pub unsafe trait VertexAttribute {
     /// The component type.
     const SCALAR: Scalar;
     /// Components per column (per location).
@@ -22,7 +28,9 @@ const fn scalar(kind: ScalarKind, bits: u32) -> Scalar {
 
 macro_rules! attribute {
     ($($ty:ty => ($kind:ident, $bits:expr, $n:expr, $cols:expr, $glsl:expr)),* $(,)?) => {
-        $(impl VertexAttribute for $ty {
+        // SAFETY: each listed type is a plain array of its scalars, without
+        // padding (glam's vectors and matrices are #[repr(C)] arrays).
+        $(unsafe impl VertexAttribute for $ty {
             const SCALAR: Scalar = scalar(ScalarKind::$kind, $bits);
             const COMPONENTS: u32 = $n;
             const COLUMNS: u32 = $cols;

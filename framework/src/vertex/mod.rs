@@ -30,6 +30,7 @@ mod attribute;
 mod layout;
 
 pub use attribute::VertexAttribute;
+
 pub use lanterna_derive::Vertex;
 pub use layout::{VertexBinding, VertexLayout};
 
@@ -85,7 +86,13 @@ impl VertexField {
 
 /// A `#[repr(C)]` struct whose fields feed vertex shader inputs. Derive it:
 /// `#[derive(Vertex)]`.
-pub trait Vertex: Copy + 'static {
+///
+/// # Safety
+///
+/// [`Vertex::fields`] must list fields of `Self` that lie within it, each of
+/// a [`VertexAttribute`] type at its real offset. The derive guarantees
+/// this.
+pub unsafe trait Vertex: Copy + 'static {
     /// Every field, in declaration order.
     fn fields() -> Vec<VertexField>;
 
@@ -93,4 +100,33 @@ pub trait Vertex: Copy + 'static {
     fn stride() -> u32 {
         std::mem::size_of::<Self>() as u32
     }
+}
+
+// SAFETY: a lone attribute value is its only field, at offset 0.
+unsafe impl<T: VertexAttribute + Copy + 'static> Vertex for T {
+    /// A bare attribute (`[f32; 3]`, `Vec2`, ...) is a vertex of one field
+    /// that feeds location 0.
+    fn fields() -> Vec<VertexField> {
+        vec![VertexField::of::<T>("value", Some(0), 0)]
+    }
+}
+
+/// The bytes of `vertices` as the GPU reads them: each field copied to its
+/// offset, padding between fields zeroed (never read from the Rust value).
+pub fn vertex_bytes<T: Vertex>(vertices: &[T]) -> Vec<u8> {
+    let stride = std::mem::size_of::<T>();
+    let fields = T::fields();
+    let mut out = vec![0u8; stride * vertices.len()];
+    for (v, chunk) in vertices.iter().zip(out.chunks_exact_mut(stride.max(1))) {
+        let base = v as *const T as *const u8;
+        for f in &fields {
+            let (offset, size) = (f.offset as usize, f.size() as usize);
+            // SAFETY: `Vertex`'s contract puts each field of a padding-free
+            // attribute type at `offset` within `T`, so these `size` bytes
+            // are initialized and inside the value.
+            let src = unsafe { std::slice::from_raw_parts(base.add(offset), size) };
+            chunk[offset..offset + size].copy_from_slice(src);
+        }
+    }
+    out
 }

@@ -1,0 +1,463 @@
+//! Pipelines built by reflection, drawn on lavapipe for the seed's vertex
+//! formats and checked against CPU expectations; and every pipeline error,
+//! returned validation-clean.
+
+use lanterna::glam::{Vec2, Vec3, Vec4};
+use lanterna::mesh::{join_strips, Indices};
+use lanterna::vertex::vertex_bytes;
+use lanterna::vk;
+use lanterna::{
+    Context, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, RenderTarget, ShaderModule,
+    Topology, Vertex, COLOR_FORMAT, DEPTH_FORMAT,
+};
+use lanterna_shaders::{compile_glsl, ShaderStage};
+use lanterna_tests::raster::{classify, unorm};
+use lanterna_tests::{assert_pixels, save_for_inspection, with_context, Tolerance};
+
+const W: u32 = 96;
+const H: u32 = 96;
+const BLACK: [u8; 4] = [0, 0, 0, 255];
+
+fn module(
+    ctx: &Context,
+    name: &str,
+    stage: ShaderStage,
+    body: &str,
+) -> lanterna::Result<ShaderModule> {
+    let source = format!("#version 450\n{body}\n");
+    let words = compile_glsl(&source, stage, name).unwrap_or_else(|e| panic!("{e}"));
+    ShaderModule::new(ctx, name, &words)
+}
+
+/// Draws `vertices` (and `indices`) with `desc` into a fresh target.
+fn render(
+    ctx: &Context,
+    desc: &GraphicsPipelineDesc<'_>,
+    vertices: &[u8],
+    indices: Option<&Indices>,
+    count: u32,
+) -> lanterna::Result<image::RgbaImage> {
+    let pipeline = GraphicsPipeline::new(ctx, desc)?;
+    let vb = ctx.upload_buffer("vertices", vertices, vk::BufferUsageFlags::VERTEX_BUFFER)?;
+    let ib = match indices {
+        Some(i) => {
+            Some(ctx.upload_buffer("indices", &i.as_bytes(), vk::BufferUsageFlags::INDEX_BUFFER)?)
+        }
+        None => None,
+    };
+    let mut target = RenderTarget::new(ctx, W, H)?;
+    target.render(ctx, [0.0, 0.0, 0.0, 1.0], |r| {
+        r.bind_pipeline(&pipeline)?;
+        r.bind_vertex_buffer(0, &vb);
+        match (&ib, indices) {
+            (Some(buffer), Some(i)) => {
+                r.bind_index_buffer(buffer, i.index_type());
+                r.draw_indexed(i.len() as u32, 1)
+            }
+            _ => r.draw(count, 1),
+        }
+    })?;
+    let image = target.read_color(ctx)?;
+    save_for_inspection(desc.name, &image);
+    Ok(image)
+}
+
+const TRI: [[f32; 2]; 3] = [[0.0, -0.8], [-0.8, 0.8], [0.8, 0.8]];
+const SOLID_FS: &str = "layout(location = 0) out vec4 outColor;\nvoid main() { outColor = vec4(1.0, 0.5, 0.25, 1.0); }";
+
+fn solid_expectation(x: u32, y: u32) -> Option<[u8; 4]> {
+    classify(TRI, W, H, x, y, 1.5).map(|inside| match inside {
+        Some(_) => [255, 128, 64, 255],
+        None => BLACK,
+    })
+}
+
+#[test]
+fn vec2_positions_in_2d() {
+    #[derive(Clone, Copy, Vertex)]
+    #[repr(C)]
+    struct P2 {
+        position: Vec2,
+    }
+    let image = with_context(|ctx| {
+        let vs = module(ctx, "p2.vert", ShaderStage::Vertex, "layout(location = 0) in vec2 inPosition;\nvoid main() { gl_Position = vec4(inPosition, 0.0, 1.0); }")?;
+        let fs = module(ctx, "solid.frag", ShaderStage::Fragment, SOLID_FS)?;
+        let desc = GraphicsPipelineDesc::new("vec2", &vs, &fs)
+            .vertex::<P2>()
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        let verts = TRI.map(|p| P2 {
+            position: Vec2::from(p),
+        });
+        render(ctx, &desc, &vertex_bytes(&verts), None, 3)
+    });
+    assert_pixels(&image, solid_expectation, Tolerance::EXACT);
+}
+
+#[test]
+fn vec3_positions_with_the_layout_from_the_shader_alone() {
+    let image = with_context(|ctx| {
+        let vs = module(ctx, "p3.vert", ShaderStage::Vertex, "layout(location = 0) in vec3 inPosition;\nvoid main() { gl_Position = vec4(inPosition, 1.0); }")?;
+        let fs = module(ctx, "solid.frag", ShaderStage::Fragment, SOLID_FS)?;
+        // No vertex type: tightly packed vec3, stride 12.
+        let desc = GraphicsPipelineDesc::new("vec3", &vs, &fs)
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        let verts: Vec<[f32; 3]> = TRI.iter().map(|p| [p[0], p[1], 0.5]).collect();
+        render(ctx, &desc, &vertex_bytes(&verts), None, 3)
+    });
+    assert_pixels(&image, solid_expectation, Tolerance::EXACT);
+}
+
+#[test]
+fn position_and_color_interpolate() {
+    #[derive(Clone, Copy, Vertex)]
+    #[repr(C)]
+    struct PC {
+        position: [f32; 3],
+        color: [f32; 3],
+    }
+    const COLORS: [[f32; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let image = with_context(|ctx| {
+        let vs = module(ctx, "pc.vert", ShaderStage::Vertex, "layout(location = 0) in vec3 inPosition;\nlayout(location = 1) in vec3 inColor;\nlayout(location = 0) out vec3 color;\nvoid main() { gl_Position = vec4(inPosition, 1.0); color = inColor; }")?;
+        let fs = module(ctx, "pc.frag", ShaderStage::Fragment, "layout(location = 0) in vec3 color;\nlayout(location = 0) out vec4 outColor;\nvoid main() { outColor = vec4(color, 1.0); }")?;
+        let desc = GraphicsPipelineDesc::new("pc", &vs, &fs)
+            .vertex::<PC>()
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        let verts: Vec<PC> = (0..3)
+            .map(|i| PC {
+                position: [TRI[i][0], TRI[i][1], 0.0],
+                color: COLORS[i],
+            })
+            .collect();
+        render(ctx, &desc, &vertex_bytes(&verts), None, 3)
+    });
+    assert_pixels(
+        &image,
+        |x, y| {
+            classify(TRI, W, H, x, y, 1.5).map(|inside| match inside {
+                Some(b) => {
+                    let c = |k: usize| {
+                        unorm(b[0] * COLORS[0][k] + b[1] * COLORS[1][k] + b[2] * COLORS[2][k])
+                    };
+                    [c(0), c(1), c(2), 255]
+                }
+                None => BLACK,
+            })
+        },
+        Tolerance::channel(1),
+    );
+}
+
+/// The SPEC's glam vertex (64 bytes, tangent at 32): every attribute is read
+/// from its real offset, or the color comes out wrong.
+#[test]
+fn position_normal_tangent_uv_with_the_glam_struct() {
+    #[derive(Clone, Copy, Vertex)]
+    #[repr(C)]
+    struct Pntu {
+        position: Vec3,
+        normal: Vec3,
+        tangent: Vec4,
+        uv: Vec2,
+    }
+    let image = with_context(|ctx| {
+        let vs = module(ctx, "pntu.vert", ShaderStage::Vertex, "layout(location = 0) in vec3 inPosition;\nlayout(location = 1) in vec3 inNormal;\nlayout(location = 2) in vec4 inTangent;\nlayout(location = 3) in vec2 inUV;\nlayout(location = 0) out vec4 v;\nvoid main() { gl_Position = vec4(inPosition, 1.0); v = vec4(inNormal.y, inTangent.z, inUV.x, inTangent.w * inUV.y); }")?;
+        let fs = module(ctx, "pntu.frag", ShaderStage::Fragment, "layout(location = 0) in vec4 v;\nlayout(location = 0) out vec4 outColor;\nvoid main() { outColor = v; }")?;
+        let desc = GraphicsPipelineDesc::new("pntu", &vs, &fs)
+            .vertex::<Pntu>()
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        assert_eq!(std::mem::size_of::<Pntu>(), 64);
+        let verts: Vec<Pntu> = TRI
+            .iter()
+            .map(|p| Pntu {
+                position: Vec3::new(p[0], p[1], 0.0),
+                normal: Vec3::new(0.9, 0.25, 0.9),
+                tangent: Vec4::new(0.9, 0.9, 0.5, 1.0),
+                uv: Vec2::new(0.75, 0.6),
+            })
+            .collect();
+        render(ctx, &desc, &vertex_bytes(&verts), None, 3)
+    });
+    assert_pixels(
+        &image,
+        |x, y| {
+            classify(TRI, W, H, x, y, 1.5).map(|inside| match inside {
+                Some(_) => [unorm(0.25), unorm(0.5), unorm(0.75), unorm(0.6)],
+                None => BLACK,
+            })
+        },
+        Tolerance::EXACT,
+    );
+}
+
+/// Two quads in one indexed strip, separated by a restart index: the space
+/// between them stays empty. Without restart, the joining triangles fill it.
+#[test]
+fn a_strip_with_restart() {
+    let quad = |x0: f32, x1: f32| [[x0, -0.5], [x0, 0.5], [x1, -0.5], [x1, 0.5]];
+    let mut verts: Vec<[f32; 2]> = quad(-0.9, -0.3).to_vec();
+    verts.extend(quad(0.3, 0.9));
+    let strip = join_strips(&[
+        Indices::U16(vec![0, 1, 2, 3]),
+        Indices::U16(vec![4, 5, 6, 7]),
+    ]);
+    assert_eq!(strip, Indices::U16(vec![0, 1, 2, 3, 0xFFFF, 4, 5, 6, 7]));
+    let draw = |topology: Topology| {
+        with_context(|ctx| {
+            let vs = module(ctx, "p2.vert", ShaderStage::Vertex, "layout(location = 0) in vec2 inPosition;\nvoid main() { gl_Position = vec4(inPosition, 0.0, 1.0); }")?;
+            let fs = module(ctx, "solid.frag", ShaderStage::Fragment, SOLID_FS)?;
+            let desc = GraphicsPipelineDesc::new("strip", &vs, &fs)
+                .topology(topology)
+                .color(COLOR_FORMAT)
+                .depth(DEPTH_FORMAT);
+            render(ctx, &desc, &vertex_bytes(&verts), Some(&strip), 0)
+        })
+    };
+    let restarted = draw(Topology::TRIANGLE_STRIP_RESTART);
+    let in_quad = |x: f32, y: f32, x0: f32, x1: f32| x > x0 && x < x1 && y > -0.5 && y < 0.5;
+    assert_pixels(
+        &restarted,
+        |x, y| {
+            let (fx, fy) = (
+                (x as f32 + 0.5) / W as f32 * 2.0 - 1.0,
+                (y as f32 + 0.5) / H as f32 * 2.0 - 1.0,
+            );
+            let near = |a: f32, b: f32| (a - b).abs() < 2.5 / W as f32 * 2.0;
+            if [-0.9, -0.3, 0.3, 0.9].iter().any(|&e| near(fx, e))
+                || near(fy, -0.5)
+                || near(fy, 0.5)
+            {
+                return None;
+            }
+            Some(
+                if in_quad(fx, fy, -0.9, -0.3) || in_quad(fx, fy, 0.3, 0.9) {
+                    [255, 128, 64, 255]
+                } else {
+                    BLACK
+                },
+            )
+        },
+        Tolerance::EXACT,
+    );
+    // Restart disabled: 0xFFFF is no longer special... it is an invalid
+    // vertex index, so draw the strip without the restart index instead:
+    // the triangles joining the quads cover the gap.
+    let joined = with_context(|ctx| {
+        let vs = module(ctx, "p2.vert", ShaderStage::Vertex, "layout(location = 0) in vec2 inPosition;\nvoid main() { gl_Position = vec4(inPosition, 0.0, 1.0); }")?;
+        let fs = module(ctx, "solid.frag", ShaderStage::Fragment, SOLID_FS)?;
+        let desc = GraphicsPipelineDesc::new("strip-joined", &vs, &fs)
+            .topology(Topology::TRIANGLE_STRIP)
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        render(
+            ctx,
+            &desc,
+            &vertex_bytes(&verts),
+            Some(&Indices::U16(vec![0, 1, 2, 3, 4, 5, 6, 7])),
+            0,
+        )
+    });
+    assert_eq!(restarted.get_pixel(W / 2, H / 2).0, BLACK);
+    assert_ne!(joined.get_pixel(W / 2, H / 2).0, BLACK);
+}
+
+#[test]
+fn push_constants_reach_the_fragment_shader() {
+    let image = with_context(|ctx| {
+        let vs = module(ctx, "p2.vert", ShaderStage::Vertex, "layout(location = 0) in vec2 inPosition;\nvoid main() { gl_Position = vec4(inPosition, 0.0, 1.0); }")?;
+        let fs = module(ctx, "push.frag", ShaderStage::Fragment, "layout(push_constant) uniform Push { vec4 color; } pc;\nlayout(location = 0) out vec4 outColor;\nvoid main() { outColor = pc.color; }")?;
+        let desc = GraphicsPipelineDesc::new("push", &vs, &fs)
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        let pipeline = GraphicsPipeline::new(ctx, &desc)?;
+        assert_eq!(
+            pipeline.resources().push_constants,
+            Some((0, 16, vk::ShaderStageFlags::FRAGMENT))
+        );
+        let vb = ctx.upload_buffer(
+            "v",
+            &vertex_bytes(&TRI),
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+        )?;
+        let mut target = RenderTarget::new(ctx, W, H)?;
+        let color: Vec<u8> = [0.2f32, 0.4, 0.6, 1.0]
+            .iter()
+            .flat_map(|f| f.to_le_bytes())
+            .collect();
+        target.render(ctx, [0.0, 0.0, 0.0, 1.0], |r| {
+            r.bind_pipeline(&pipeline)?;
+            let err = r.push_constants(16, &color).unwrap_err().to_string();
+            assert!(err.contains("0..16"), "{err}");
+            r.push_constants(0, &color)?;
+            r.bind_vertex_buffer(0, &vb);
+            r.draw(3, 1)
+        })?;
+        target.read_color(ctx)
+    });
+    assert_pixels(
+        &image,
+        |x, y| {
+            classify(TRI, W, H, x, y, 1.5).map(|i| {
+                if i.is_some() {
+                    [51, 102, 153, 255]
+                } else {
+                    BLACK
+                }
+            })
+        },
+        Tolerance::EXACT,
+    );
+}
+
+/// Builds a pipeline from GLSL bodies and returns its error text.
+fn pipeline_error(vs: &str, fs: &str, formats: &[vk::Format]) -> String {
+    with_context(|ctx| {
+        let vs = module(ctx, "a.vert", ShaderStage::Vertex, vs)?;
+        let fs = module(ctx, "b.frag", ShaderStage::Fragment, fs)?;
+        let mut desc = GraphicsPipelineDesc::new("broken", &vs, &fs);
+        desc.color_formats = formats.to_vec();
+        Ok(GraphicsPipeline::new(ctx, &desc).unwrap_err().to_string())
+    })
+}
+
+const VS_UV: &str = "layout(location = 0) in vec2 p;\nlayout(location = 0) out vec2 uv;\nvoid main() { gl_Position = vec4(p, 0.0, 1.0); uv = p; }";
+
+#[test]
+fn a_fragment_input_no_vertex_output_provides() {
+    let err = pipeline_error(VS_UV, "layout(location = 1) in vec3 normal;\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(normal, 1.0); }", &[COLOR_FORMAT]);
+    assert!(err.contains("Location[1] 'normal' (vec3) of the fragment shader 'b.frag' is not provided by the previous stage outputs"), "{err}");
+    assert!(err.contains("vertex shader 'a.vert'"), "{err}");
+}
+
+#[test]
+fn a_type_mismatch_at_a_location_names_both_types() {
+    let err = pipeline_error(VS_UV, "layout(location = 0) in vec3 color;\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(color, 1.0); }", &[COLOR_FORMAT]);
+    assert!(err.contains("Location[0]: the vertex shader 'a.vert' writes vec2 'uv' (vec2) but the fragment shader 'b.frag' reads vec3 'color' (vec3)"), "{err}");
+}
+
+#[test]
+fn a_pipeline_for_other_attachments_is_refused_at_bind() {
+    with_context(|ctx| {
+        let vs = module(ctx, "p2.vert", ShaderStage::Vertex, "layout(location = 0) in vec2 inPosition;\nvoid main() { gl_Position = vec4(inPosition, 0.0, 1.0); }")?;
+        let fs = module(ctx, "solid.frag", ShaderStage::Fragment, SOLID_FS)?;
+        // No depth format, but RenderTarget renders with depth.
+        let p = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc::new("no-depth", &vs, &fs).color(COLOR_FORMAT),
+        )?;
+        let mut target = RenderTarget::new(ctx, 8, 8)?;
+        let err = target
+            .render(ctx, [0.0; 4], |r| r.bind_pipeline(&p))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("pipeline 'no-depth'") && err.contains("depth None"),
+            "{err}"
+        );
+        Ok(())
+    });
+}
+
+#[test]
+fn unused_vertex_outputs_are_fine() {
+    with_context(|ctx| {
+        let vs = module(ctx, "a.vert", ShaderStage::Vertex, VS_UV)?;
+        let fs = module(ctx, "b.frag", ShaderStage::Fragment, SOLID_FS)?;
+        GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc::new("ok", &vs, &fs).color(COLOR_FORMAT),
+        )?;
+        Ok(())
+    });
+}
+
+#[test]
+fn fragment_outputs_must_fit_the_attachments() {
+    let two = "layout(location = 0) out vec4 a;\nlayout(location = 1) out vec4 b;\nvoid main() { a = vec4(1.0); b = vec4(1.0); }";
+    let err = pipeline_error(VS_UV, two, &[COLOR_FORMAT]);
+    assert!(
+        err.contains(
+            "writes output 'b' (vec4) at location 1, but the pipeline has 1 color attachment(s)"
+        ),
+        "{err}"
+    );
+    let err = pipeline_error(VS_UV, SOLID_FS, &[vk::Format::R32_UINT]);
+    assert!(
+        err.contains("color attachment 0 is R32_UINT, which holds unsigned integers"),
+        "{err}"
+    );
+}
+
+#[test]
+fn one_binding_with_two_types_names_both_stages() {
+    let vs = "layout(location = 0) in vec2 p;\nlayout(set = 0, binding = 0) uniform UBO { mat4 m; } ubo;\nvoid main() { gl_Position = ubo.m * vec4(p, 0.0, 1.0); }";
+    let fs = "layout(set = 0, binding = 0) buffer Data { vec4 c; } data;\nlayout(location = 0) out vec4 c;\nvoid main() { c = data.c; }";
+    let err = pipeline_error(vs, fs, &[COLOR_FORMAT]);
+    assert!(err.contains("set 0 binding 0 is a uniform_buffer [1] in the vertex shader 'a.vert' but a storage_buffer [1] in the fragment shader 'b.frag'"), "{err}");
+}
+
+#[test]
+fn stages_sharing_a_binding_are_merged_and_found_by_name() {
+    with_context(|ctx| {
+        let vs = module(ctx, "a.vert", ShaderStage::Vertex, "layout(location = 0) in vec2 p;\nlayout(set = 0, binding = 0) uniform Scene { mat4 m; vec4 tint; } scene;\nvoid main() { gl_Position = scene.m * vec4(p, 0.0, 1.0); }")?;
+        let fs = module(ctx, "b.frag", ShaderStage::Fragment, "layout(set = 0, binding = 0) uniform Scene { mat4 m; vec4 tint; } scene;\nlayout(set = 1, binding = 2) uniform texture2D albedo;\nlayout(set = 1, binding = 3) uniform sampler linear;\nlayout(location = 0) out vec4 c;\nvoid main() { c = scene.tint * texture(sampler2D(albedo, linear), vec2(0.5)); }")?;
+        let p = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc::new("merged", &vs, &fs).color(COLOR_FORMAT),
+        )?;
+        let r = p.resources();
+        assert_eq!(r.sets.len(), 2);
+        let (set, scene) = r.find("scene").expect("the uniform block by name");
+        assert_eq!((set, scene.binding, scene.block_size), (0, 0, Some(80)));
+        assert_eq!(
+            scene.stages,
+            vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT
+        );
+        let (set, albedo) = r.find("albedo").expect("the texture by name");
+        assert_eq!(
+            (set, albedo.binding, albedo.kind.to_vk()),
+            (1, 2, vk::DescriptorType::SAMPLED_IMAGE)
+        );
+        assert_eq!(r.find("linear").map(|(s, b)| (s, b.binding)), Some((1, 3)));
+        Ok(())
+    });
+}
+
+#[test]
+fn the_cache_hits_on_the_second_creation_and_saves_to_a_file() {
+    let path = std::env::temp_dir().join(format!(
+        "lanterna-pipeline-cache-{}.bin",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_file(&path);
+    with_context(|ctx| {
+        let vs = module(ctx, "p2.vert", ShaderStage::Vertex, "layout(location = 0) in vec2 inPosition;\nvoid main() { gl_Position = vec4(inPosition, 0.0, 1.0); }")?;
+        let fs = module(ctx, "solid.frag", ShaderStage::Fragment, SOLID_FS)?;
+        let desc = GraphicsPipelineDesc::new("cached", &vs, &fs).color(COLOR_FORMAT);
+        let cache = PipelineCache::open(ctx, &path)?;
+        let first = cache.graphics(&desc)?;
+        let second = cache.graphics(&desc)?;
+        assert!(std::sync::Arc::ptr_eq(&first, &second));
+        assert_eq!((cache.hits(), cache.misses(), cache.len()), (1, 1, 1));
+        // Another description is another pipeline.
+        let strip = desc.clone().topology(Topology::TRIANGLE_STRIP);
+        cache.graphics(&strip)?;
+        assert_eq!((cache.misses(), cache.len()), (2, 2));
+        cache.save()?;
+        drop((first, second));
+        drop(cache);
+        let saved = std::fs::read(&path).expect("the cache file");
+        assert!(saved.len() >= 32, "{} bytes", saved.len());
+        // Reopened from the file, it builds again without error.
+        let reopened = PipelineCache::open(ctx, &path)?;
+        reopened.graphics(&desc)?;
+        // A file of garbage is ignored, not trusted.
+        std::fs::write(&path, b"not a pipeline cache at all, not at all").unwrap();
+        PipelineCache::open(ctx, &path)?.graphics(&desc)?;
+        Ok(())
+    });
+    let _ = std::fs::remove_file(&path);
+}
