@@ -116,7 +116,7 @@ unsafe impl<T: VertexAttribute + Copy + 'static> Vertex for T {
 pub fn vertex_bytes<T: Vertex>(vertices: &[T]) -> Vec<u8> {
     let stride = std::mem::size_of::<T>();
     let fields = T::fields();
-    let mut out = vec![0u8; stride * vertices.len()];
+    let mut out = vec![0u8; std::mem::size_of_val(vertices)];
     for (v, chunk) in vertices.iter().zip(out.chunks_exact_mut(stride.max(1))) {
         let base = v as *const T as *const u8;
         for f in &fields {
