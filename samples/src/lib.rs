@@ -14,6 +14,8 @@
 
 #![warn(missing_docs)]
 
+pub mod reflect_cmd;
+
 use std::path::{Path, PathBuf};
 
 use lanterna::{Context, ValidationFailure};
