@@ -149,3 +149,104 @@ fn vertex_inputs_agree_with_spirv_cross() {
     assert!(compared >= 140, "only {compared} compared");
     eprintln!("{compared} vertex shaders agree with spirv-cross; skipped {skipped:?}");
 }
+
+/// (set, binding, type, count) of each descriptor and the ids of the
+/// specialization constants, as spirv-cross reports them.
+#[allow(clippy::type_complexity)]
+fn spirv_cross_resources(path: &Path) -> Option<(Vec<(u32, u32, String, u32)>, Vec<u32>)> {
+    let out = Command::new("spirv-cross")
+        .arg(path)
+        .arg("--reflect")
+        .output()
+        .ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).ok()?;
+    let mut descriptors = Vec::new();
+    let kinds = [
+        ("ubos", "uniform_buffer"),
+        ("ssbos", "storage_buffer"),
+        ("textures", "combined_image_sampler"),
+        ("separate_images", "sampled_image"),
+        ("separate_samplers", "sampler"),
+        ("images", "storage_image"),
+        ("subpass_inputs", "input_attachment"),
+        ("acceleration_structures", "acceleration_structure"),
+    ];
+    for (key, kind) in kinds {
+        for r in json[key]
+            .as_array()
+            .map(|a| a.as_slice())
+            .unwrap_or_default()
+        {
+            let ty = r["type"].as_str().unwrap_or("");
+            let kind = match (kind, ty.contains("Buffer")) {
+                ("combined_image_sampler" | "sampled_image", true) => "uniform_texel_buffer",
+                ("storage_image", true) => "storage_texel_buffer",
+                (k, _) => k,
+            };
+            let count = r["array"]
+                .as_array()
+                .and_then(|a| a.first())
+                .and_then(|n| n.as_u64())
+                .unwrap_or(1) as u32;
+            descriptors.push((
+                r["set"].as_u64().unwrap_or(0) as u32,
+                r["binding"].as_u64().unwrap_or(0) as u32,
+                kind.to_string(),
+                count,
+            ));
+        }
+    }
+    descriptors.sort();
+    let mut specs: Vec<u32> = json["specialization_constants"]
+        .as_array()
+        .map(|a| a.as_slice())
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|s| s["id"].as_u64().map(|i| i as u32))
+        .collect();
+    specs.sort();
+    Some((descriptors, specs))
+}
+
+#[test]
+fn descriptors_and_spec_constants_agree_with_spirv_cross() {
+    let mut compared = 0;
+    let mut disagreements = Vec::new();
+    for path in modules() {
+        let bytes = std::fs::read(&path).unwrap();
+        let Ok(reflection) = reflect_bytes(&bytes, &path.display().to_string()) else {
+            continue; // the two refused modules
+        };
+        let Some((theirs, their_specs)) = spirv_cross_resources(&path) else {
+            continue;
+        };
+        compared += 1;
+        let r = &reflection[0];
+        let mut ours: Vec<(u32, u32, String, u32)> = r
+            .descriptors
+            .iter()
+            .map(|d| (d.set, d.binding, d.kind.name().to_string(), d.count))
+            .collect();
+        ours.sort();
+        let our_specs: Vec<u32> = r.spec_constants.iter().map(|s| s.id).collect();
+        if ours != theirs || our_specs != their_specs {
+            disagreements.push(format!(
+                "{}:\n  ours   {ours:?} {our_specs:?}\n  theirs {theirs:?} {their_specs:?}",
+                path.display()
+            ));
+        }
+    }
+    assert!(
+        disagreements.is_empty(),
+        "{} disagree:\n{}",
+        disagreements.len(),
+        disagreements.join("\n")
+    );
+    assert!(compared >= 340, "only {compared} compared");
+    eprintln!(
+        "{compared} modules agree with spirv-cross on descriptors and specialization constants"
+    );
+}
