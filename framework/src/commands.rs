@@ -6,9 +6,10 @@ use std::ffi::CString;
 use ash::vk;
 
 use crate::context::Shared;
+use crate::descriptors::DescriptorSet;
 use crate::error::{Error, Result};
 use crate::memory::{Buffer, Image};
-use crate::pipeline::{GraphicsPipeline, PushRange};
+use crate::pipeline::{GraphicsPipeline, LayoutBinding, PushRange};
 
 /// Where an image stands for synchronization: its layout and the last stage
 /// and access that touched it.
@@ -48,6 +49,13 @@ impl ImageState {
             vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
                 | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
         ),
+    };
+
+    /// Sampled by fragment shaders.
+    pub const SHADER_READ: ImageState = ImageState {
+        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+        access: vk::AccessFlags2::SHADER_SAMPLED_READ,
     };
 
     /// Source of a copy.
@@ -200,6 +208,7 @@ impl<'a> Recorder<'a> {
         Rendering {
             rec: self,
             bound: None,
+            bound_sets: Vec::new(),
             index_bound: false,
             color_formats: vec![color.format()],
             depth_format: depth.map(|d| d.format()),
@@ -212,6 +221,8 @@ pub struct Rendering<'r, 'a> {
     rec: &'r mut Recorder<'a>,
     /// The bound pipeline's layout and push-constant range.
     bound: Option<(vk::PipelineLayout, Option<PushRange>)>,
+    /// The bound pipeline's descriptor sets, to check sets against.
+    bound_sets: Vec<Vec<LayoutBinding>>,
     index_bound: bool,
     color_formats: Vec<vk::Format>,
     depth_format: Option<vk::Format>,
@@ -241,6 +252,33 @@ impl Rendering<'_, '_> {
             )
         };
         self.bound = Some((pipeline.raw_layout(), pipeline.resources().push_constants));
+        self.bound_sets = pipeline.resources().sets.clone();
+        Ok(())
+    }
+
+    /// Binds `set` at its set number for the bound pipeline. Fails without a
+    /// pipeline, or when the set was written for another layout.
+    pub fn bind_descriptor_set(&mut self, set: &DescriptorSet<'_>) -> Result<()> {
+        let (layout, _) = self.bound.ok_or_else(no_pipeline)?;
+        let expected = self.bound_sets.get(set.index() as usize);
+        if expected.map(Vec::as_slice) != Some(set.bindings()) {
+            return Err(Error::InvalidInput {
+                what: format!("descriptor set {}", set.index()),
+                why: "it was written for a pipeline whose set has other bindings".to_string(),
+            });
+        }
+        // SAFETY: the set matches the bound layout at its index and borrows
+        // its resources for longer than the recording.
+        unsafe {
+            self.rec.device().cmd_bind_descriptor_sets(
+                self.rec.raw(),
+                vk::PipelineBindPoint::GRAPHICS,
+                layout,
+                set.index(),
+                &[set.raw()],
+                &[],
+            )
+        };
         Ok(())
     }
 

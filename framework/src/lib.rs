@@ -31,6 +31,7 @@
 
 pub mod commands;
 pub mod context;
+pub mod descriptors;
 mod error;
 pub mod memory;
 pub mod mesh;
@@ -48,9 +49,10 @@ pub use context::{
     Context, ContextDesc, DeviceInfo, Severity, Validation, ValidationFailure, ValidationLog,
     ValidationMessage,
 };
+pub use descriptors::{DescriptorSet, Slot};
 pub use error::{Error, Result};
 pub use glam;
-pub use memory::{Buffer, BufferDesc, Image, ImageDesc, MemoryLocation};
+pub use memory::{Buffer, BufferDesc, Image, ImageDesc, MemoryLocation, Sampler, SamplerDesc};
 pub use mesh::{Indices, Primitive, Topology};
 pub use pipeline::{GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};
 pub use shader::{ShaderModule, Stage};

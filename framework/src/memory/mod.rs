@@ -4,8 +4,10 @@
 mod buffer;
 mod format;
 mod image;
+mod sampler;
 mod transfer;
 
 pub use buffer::{Buffer, BufferDesc, MemoryLocation};
 pub use format::{aspect_of, texel_size};
 pub use image::{Image, ImageDesc};
+pub use sampler::{Sampler, SamplerDesc};

@@ -81,6 +81,100 @@ impl Context {
         )
     }
 
+    /// A sampled `R8G8B8A8_UNORM` image holding `pixels`, uploaded through a
+    /// staging buffer and left in `SHADER_READ_ONLY_OPTIMAL`, ready for
+    /// fragment shaders ([`ImageState::SHADER_READ`]).
+    pub fn upload_rgba8(&self, name: &str, pixels: &image::RgbaImage) -> Result<Image> {
+        self.upload_texels(
+            name,
+            vk::Format::R8G8B8A8_UNORM,
+            pixels.width(),
+            pixels.height(),
+            pixels.as_raw(),
+        )
+    }
+
+    /// A sampled image of `format` holding `texels` (level 0, tightly
+    /// packed), left in `SHADER_READ_ONLY_OPTIMAL`.
+    pub fn upload_texels(
+        &self,
+        name: &str,
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        texels: &[u8],
+    ) -> Result<Image> {
+        let texel = texel_size(format).ok_or_else(|| Error::InvalidInput {
+            what: format!("upload of image '{name}'"),
+            why: format!("format {format:?} cannot be uploaded"),
+        })?;
+        let expected = width as u64 * height as u64 * texel as u64;
+        if texels.len() as u64 != expected {
+            return Err(Error::SizeMismatch {
+                what: format!("texels of image '{name}' ({width}x{height} {format:?})"),
+                given: texels.len() as u64,
+                expected,
+            });
+        }
+        let image = Image::new(
+            self,
+            &super::image::ImageDesc::new_2d(
+                name,
+                format,
+                width,
+                height,
+                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+            ),
+        )?;
+        let staging_name = format!("{name} (staging)");
+        let mut staging = Buffer::new(
+            self,
+            &BufferDesc {
+                name: &staging_name,
+                size: expected,
+                usage: vk::BufferUsageFlags::TRANSFER_SRC,
+                location: MemoryLocation::CpuToGpu,
+            },
+        )?;
+        staging.write(0, texels)?;
+        let dst = ImageState {
+            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            stage: vk::PipelineStageFlags2::COPY,
+            access: vk::AccessFlags2::TRANSFER_WRITE,
+        };
+        self.submit(|rec| {
+            rec.transition(&image, ImageState::UNDEFINED, dst);
+            let region = vk::BufferImageCopy {
+                image_subresource: vk::ImageSubresourceLayers {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: 1,
+                },
+                image_extent: vk::Extent3D {
+                    width,
+                    height,
+                    depth: 1,
+                },
+                ..Default::default()
+            };
+            // SAFETY: the image is in TRANSFER_DST_OPTIMAL; the buffer holds
+            // exactly its level 0; both outlive the submission.
+            unsafe {
+                rec.device().cmd_copy_buffer_to_image(
+                    rec.raw(),
+                    staging.raw(),
+                    image.raw(),
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &[region],
+                )
+            };
+            rec.transition(&image, dst, ImageState::SHADER_READ);
+            Ok(())
+        })?;
+        Ok(image)
+    }
+
     /// The texels of level 0, layer 0 of `image`, tightly packed row by row.
     /// `state` is where the image stands now; it is back in that layout when
     /// this returns.

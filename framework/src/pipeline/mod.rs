@@ -338,6 +338,14 @@ impl GraphicsPipeline {
         self.layout
     }
 
+    /// The layout of descriptor set `set` (null past the last set).
+    pub(crate) fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout {
+        self.set_layouts
+            .get(set as usize)
+            .copied()
+            .unwrap_or(vk::DescriptorSetLayout::null())
+    }
+
     /// The vertex input state it was built with.
     pub fn vertex_layout(&self) -> &VertexLayout {
         &self.vertex_layout

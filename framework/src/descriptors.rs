@@ -1,0 +1,388 @@
+//! Descriptor sets written by resource name (or set and binding), checked
+//! against the pipeline's reflected layout.
+//!
+//! ```no_run
+//! # use lanterna::*;
+//! # fn f(ctx: &Context, pipeline: &GraphicsPipeline, ubo: &Buffer, albedo: &Image, s: &Sampler) -> Result<()> {
+//! let set = pipeline
+//!     .descriptor_set(ctx, 0)
+//!     .buffer("scene", ubo)?          // a uniform block, by name
+//!     .image("albedo", albedo)?       // a texture2D
+//!     .sampler((0, 3), s)?            // or by set and binding
+//!     .build()?;
+//! # Ok(()) }
+//! ```
+
+use std::marker::PhantomData;
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::context::{Context, Shared};
+use crate::error::{Error, Result, VkContext};
+use crate::memory::{Buffer, Image, Sampler};
+use crate::pipeline::{GraphicsPipeline, LayoutBinding};
+use crate::reflect::DescriptorKind;
+
+/// Where a resource goes: the name the shaders give it, or set and binding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot<'a> {
+    /// The variable (or block) name in the shaders.
+    Name(&'a str),
+    /// `layout(set = S, binding = B)`.
+    At {
+        /// The set.
+        set: u32,
+        /// The binding.
+        binding: u32,
+    },
+}
+
+impl<'a> From<&'a str> for Slot<'a> {
+    fn from(name: &'a str) -> Self {
+        Slot::Name(name)
+    }
+}
+
+impl<'a> From<(u32, u32)> for Slot<'a> {
+    fn from((set, binding): (u32, u32)) -> Self {
+        Slot::At { set, binding }
+    }
+}
+
+impl std::fmt::Display for Slot<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Slot::Name(n) => write!(f, "'{n}'"),
+            Slot::At { set, binding } => write!(f, "set {set} binding {binding}"),
+        }
+    }
+}
+
+enum Entry<'a> {
+    Buffer(&'a Buffer),
+    Image(&'a Image),
+    Sampler(&'a Sampler),
+    Combined(&'a Image, &'a Sampler),
+}
+
+/// Collects the resources of one descriptor set; see the module example.
+pub struct DescriptorSetBuilder<'a> {
+    ctx: &'a Context,
+    pipeline: &'a GraphicsPipeline,
+    set: u32,
+    entries: Vec<(LayoutBinding, Entry<'a>)>,
+}
+
+impl GraphicsPipeline {
+    /// Starts writing descriptor set `set` of this pipeline's layout.
+    pub fn descriptor_set<'a>(&'a self, ctx: &'a Context, set: u32) -> DescriptorSetBuilder<'a> {
+        DescriptorSetBuilder {
+            ctx,
+            pipeline: self,
+            set,
+            entries: Vec::new(),
+        }
+    }
+}
+
+impl<'a> DescriptorSetBuilder<'a> {
+    fn fail(&self, why: String) -> Error {
+        Error::InvalidInput {
+            what: format!(
+                "descriptor set {} of pipeline '{}'",
+                self.set,
+                self.pipeline.name()
+            ),
+            why,
+        }
+    }
+
+    /// The binding `slot` names, checked to be in this set and of one of
+    /// `kinds`.
+    fn resolve(
+        &self,
+        slot: Slot<'_>,
+        kinds: &[DescriptorKind],
+        what: &str,
+    ) -> Result<LayoutBinding> {
+        let layout = self.pipeline.resources();
+        let found = match slot {
+            Slot::Name(name) => layout.find(name).map(|(s, b)| (s, b.clone())),
+            Slot::At { set, binding } => layout
+                .sets
+                .get(set as usize)
+                .and_then(|bs| bs.iter().find(|b| b.binding == binding))
+                .map(|b| (set, b.clone())),
+        };
+        let Some((set, binding)) = found else {
+            let names: Vec<String> = layout
+                .sets
+                .iter()
+                .enumerate()
+                .flat_map(|(s, bs)| {
+                    bs.iter().map(move |b| {
+                        format!(
+                            "{} (set {s} binding {})",
+                            b.name.as_deref().unwrap_or("-"),
+                            b.binding
+                        )
+                    })
+                })
+                .collect();
+            return Err(self.fail(format!(
+                "no shader of the pipeline declares {slot}; it declares {}",
+                if names.is_empty() {
+                    "no resources".to_string()
+                } else {
+                    names.join(", ")
+                }
+            )));
+        };
+        if set != self.set {
+            return Err(self.fail(format!("{slot} is in set {set}, not set {}", self.set)));
+        }
+        if !kinds.contains(&binding.kind) {
+            return Err(self.fail(format!(
+                "{slot} is a {} in the shaders, but {what} was given",
+                binding.kind.name()
+            )));
+        }
+        if binding.count != 1 {
+            return Err(self.fail(format!(
+                "{slot} is an array of {}; arrays of descriptors are not supported yet",
+                binding.count
+            )));
+        }
+        if self
+            .entries
+            .iter()
+            .any(|(b, _)| b.binding == binding.binding)
+        {
+            return Err(self.fail(format!("{slot} is given twice")));
+        }
+        Ok(binding)
+    }
+
+    /// A uniform or storage buffer.
+    pub fn buffer(mut self, slot: impl Into<Slot<'a>>, buffer: &'a Buffer) -> Result<Self> {
+        let kinds = [DescriptorKind::UniformBuffer, DescriptorKind::StorageBuffer];
+        let b = self.resolve(slot.into(), &kinds, "a buffer")?;
+        if let Some(size) = b.block_size {
+            if buffer.size() < size as u64 {
+                return Err(self.fail(format!(
+                    "buffer '{}' holds {} bytes, the block needs {size}",
+                    buffer.name(),
+                    buffer.size()
+                )));
+            }
+        }
+        self.entries.push((b, Entry::Buffer(buffer)));
+        Ok(self)
+    }
+
+    /// A sampled image (`texture2D`, layout `SHADER_READ_ONLY_OPTIMAL`) or a
+    /// storage image (`image2D`, layout `GENERAL`).
+    pub fn image(mut self, slot: impl Into<Slot<'a>>, image: &'a Image) -> Result<Self> {
+        let kinds = [DescriptorKind::SampledImage, DescriptorKind::StorageImage];
+        let b = self.resolve(slot.into(), &kinds, "an image")?;
+        self.entries.push((b, Entry::Image(image)));
+        Ok(self)
+    }
+
+    /// A sampler.
+    pub fn sampler(mut self, slot: impl Into<Slot<'a>>, sampler: &'a Sampler) -> Result<Self> {
+        let b = self.resolve(slot.into(), &[DescriptorKind::Sampler], "a sampler")?;
+        self.entries.push((b, Entry::Sampler(sampler)));
+        Ok(self)
+    }
+
+    /// A combined image and sampler (`sampler2D`).
+    pub fn combined(
+        mut self,
+        slot: impl Into<Slot<'a>>,
+        image: &'a Image,
+        sampler: &'a Sampler,
+    ) -> Result<Self> {
+        let kinds = [DescriptorKind::CombinedImageSampler];
+        let b = self.resolve(slot.into(), &kinds, "an image with a sampler")?;
+        self.entries.push((b, Entry::Combined(image, sampler)));
+        Ok(self)
+    }
+
+    /// Allocates the set and writes every resource. Every binding of the set
+    /// must have been given.
+    pub fn build(self) -> Result<DescriptorSet<'a>> {
+        let layout = self.pipeline.resources();
+        let declared = layout
+            .sets
+            .get(self.set as usize)
+            .cloned()
+            .unwrap_or_default();
+        if declared.is_empty() {
+            return Err(self.fail("the pipeline's shaders declare nothing in this set".to_string()));
+        }
+        let missing: Vec<String> = declared
+            .iter()
+            .filter(|d| !self.entries.iter().any(|(b, _)| b.binding == d.binding))
+            .map(|d| {
+                format!(
+                    "{} (binding {}, {})",
+                    d.name.as_deref().unwrap_or("-"),
+                    d.binding,
+                    d.kind.name()
+                )
+            })
+            .collect();
+        if !missing.is_empty() {
+            return Err(self.fail(format!("nothing was given for {}", missing.join(", "))));
+        }
+        let shared = self.ctx.shared.clone();
+        let device = shared.device();
+        let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
+        for d in &declared {
+            match sizes.iter_mut().find(|s| s.ty == d.kind.to_vk()) {
+                Some(s) => s.descriptor_count += 1,
+                None => sizes.push(vk::DescriptorPoolSize {
+                    ty: d.kind.to_vk(),
+                    descriptor_count: 1,
+                }),
+            }
+        }
+        let pool_info = vk::DescriptorPoolCreateInfo::default()
+            .max_sets(1)
+            .pool_sizes(&sizes);
+        // SAFETY: valid pool sizes on a live device.
+        let pool = unsafe { device.create_descriptor_pool(&pool_info, None) }
+            .vk("vkCreateDescriptorPool")?;
+        let mut set = DescriptorSet {
+            shared: shared.clone(),
+            pool,
+            raw: vk::DescriptorSet::null(),
+            index: self.set,
+            bindings: declared,
+            _resources: PhantomData,
+        };
+        let set_layouts = [self.pipeline.set_layout(self.set)];
+        let alloc = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(pool)
+            .set_layouts(&set_layouts);
+        // SAFETY: the pool was sized for exactly this layout.
+        set.raw =
+            unsafe { device.allocate_descriptor_sets(&alloc) }.vk("vkAllocateDescriptorSets")?[0];
+
+        let mut buffer_infos = Vec::new();
+        let mut image_infos = Vec::new();
+        for (b, entry) in &self.entries {
+            match entry {
+                Entry::Buffer(buf) => buffer_infos.push((
+                    b,
+                    vk::DescriptorBufferInfo {
+                        buffer: buf.raw(),
+                        offset: 0,
+                        range: vk::WHOLE_SIZE,
+                    },
+                )),
+                Entry::Image(img) => image_infos.push((
+                    b,
+                    vk::DescriptorImageInfo {
+                        sampler: vk::Sampler::null(),
+                        image_view: img.view(),
+                        image_layout: if b.kind == DescriptorKind::StorageImage {
+                            vk::ImageLayout::GENERAL
+                        } else {
+                            vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL
+                        },
+                    },
+                )),
+                Entry::Sampler(s) => image_infos.push((
+                    b,
+                    vk::DescriptorImageInfo {
+                        sampler: s.raw(),
+                        image_view: vk::ImageView::null(),
+                        image_layout: vk::ImageLayout::UNDEFINED,
+                    },
+                )),
+                Entry::Combined(img, s) => image_infos.push((
+                    b,
+                    vk::DescriptorImageInfo {
+                        sampler: s.raw(),
+                        image_view: img.view(),
+                        image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                    },
+                )),
+            }
+        }
+        let mut writes = Vec::new();
+        for (b, info) in &buffer_infos {
+            writes.push(
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set.raw)
+                    .dst_binding(b.binding)
+                    .descriptor_type(b.kind.to_vk())
+                    .buffer_info(std::slice::from_ref(info)),
+            );
+        }
+        for (b, info) in &image_infos {
+            writes.push(
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set.raw)
+                    .dst_binding(b.binding)
+                    .descriptor_type(b.kind.to_vk())
+                    .image_info(std::slice::from_ref(info)),
+            );
+        }
+        // SAFETY: every write targets a binding of this set's layout with
+        // its declared type; the resources are borrowed for the set's life.
+        unsafe { device.update_descriptor_sets(&writes, &[]) };
+        Ok(set)
+    }
+}
+
+/// A written descriptor set; it borrows the resources written into it, so
+/// they outlive every use. Destroyed (with its pool) when dropped.
+pub struct DescriptorSet<'a> {
+    shared: Arc<Shared>,
+    pool: vk::DescriptorPool,
+    raw: vk::DescriptorSet,
+    index: u32,
+    bindings: Vec<LayoutBinding>,
+    _resources: PhantomData<&'a ()>,
+}
+
+impl std::fmt::Debug for DescriptorSet<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DescriptorSet")
+            .field("set", &self.index)
+            .field("bindings", &self.bindings)
+            .finish()
+    }
+}
+
+impl DescriptorSet<'_> {
+    /// The set number it fills.
+    pub fn index(&self) -> u32 {
+        self.index
+    }
+
+    pub(crate) fn raw(&self) -> vk::DescriptorSet {
+        self.raw
+    }
+
+    /// The bindings it was written for.
+    pub fn bindings(&self) -> &[LayoutBinding] {
+        &self.bindings
+    }
+}
+
+impl Drop for DescriptorSet<'_> {
+    fn drop(&mut self) {
+        // SAFETY: submissions complete before `submit` returns; destroying
+        // the pool frees the set.
+        unsafe {
+            self.shared
+                .device()
+                .destroy_descriptor_pool(self.pool, None)
+        };
+    }
+}
