@@ -53,16 +53,16 @@ impl Topology {
     };
 
     /// The Vulkan topology and `primitiveRestartEnable`. Restart on a list
-    /// needs VK_EXT_primitive_topology_list_restart, which Lanterna does not
-    /// enable, so it is an error.
-    pub fn to_vk(self) -> Result<(ash::vk::PrimitiveTopology, bool)> {
+    /// is an error unless the device has `primitiveTopologyListRestart`
+    /// (`list_restart`, from [`DeviceInfo`](crate::DeviceInfo)).
+    pub fn to_vk(self, list_restart: bool) -> Result<(ash::vk::PrimitiveTopology, bool)> {
         use ash::vk::PrimitiveTopology as T;
-        if self.restart && !self.primitive.is_strip() {
+        if self.restart && !self.primitive.is_strip() && !list_restart {
             return Err(Error::InvalidInput {
                 what: format!("topology {:?} with restart", self.primitive),
                 why: "primitive restart on a list needs the primitiveTopologyListRestart \
-                      feature (VK_EXT_primitive_topology_list_restart), which is not enabled; \
-                      use a strip, or draw the list without restart"
+                      feature (VK_EXT_primitive_topology_list_restart), which this device does \
+                      not offer; use a strip, or draw the list without restart"
                     .to_string(),
             });
         }
@@ -350,10 +350,14 @@ mod tests {
             primitive: Primitive::TriangleList,
             restart: true,
         };
-        let err = list_restart.to_vk().unwrap_err().to_string();
+        let err = list_restart.to_vk(false).unwrap_err().to_string();
         assert!(err.contains("primitiveTopologyListRestart"), "{err}");
         assert_eq!(
-            Topology::TRIANGLE_STRIP_RESTART.to_vk().unwrap(),
+            list_restart.to_vk(true).unwrap(),
+            (ash::vk::PrimitiveTopology::TRIANGLE_LIST, true)
+        );
+        assert_eq!(
+            Topology::TRIANGLE_STRIP_RESTART.to_vk(false).unwrap(),
             (ash::vk::PrimitiveTopology::TRIANGLE_STRIP, true)
         );
         assert!(list_to_strip(&Indices::U16(vec![0, 1])).is_err());

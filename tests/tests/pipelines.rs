@@ -461,3 +461,102 @@ fn the_cache_hits_on_the_second_creation_and_saves_to_a_file() {
     });
     let _ = std::fs::remove_file(&path);
 }
+
+/// Two instances of one triangle, offset by a per-instance binding.
+#[test]
+fn per_instance_bindings_offset_each_instance() {
+    #[derive(Clone, Copy, Vertex)]
+    #[repr(C)]
+    struct Corner {
+        position: [f32; 2],
+    }
+    #[derive(Clone, Copy, Vertex)]
+    #[repr(C)]
+    struct Placement {
+        offset: [f32; 2],
+        color: [f32; 3],
+    }
+    let small = [[0.0f32, -0.3], [-0.3, 0.3], [0.3, 0.3]];
+    let placements = [
+        Placement {
+            offset: [-0.5, 0.0],
+            color: [1.0, 0.0, 0.0],
+        },
+        Placement {
+            offset: [0.5, 0.0],
+            color: [0.0, 0.0, 1.0],
+        },
+    ];
+    let image = with_context(|ctx| {
+        let vs = module(ctx, "inst.vert", ShaderStage::Vertex, "layout(location = 0) in vec2 inPosition;\nlayout(location = 1) in vec2 inOffset;\nlayout(location = 2) in vec3 inColor;\nlayout(location = 0) out vec3 color;\nvoid main() { gl_Position = vec4(inPosition + inOffset, 0.0, 1.0); color = inColor; }")?;
+        let fs = module(ctx, "inst.frag", ShaderStage::Fragment, "layout(location = 0) in vec3 color;\nlayout(location = 0) out vec4 outColor;\nvoid main() { outColor = vec4(color, 1.0); }")?;
+        let desc = GraphicsPipelineDesc::new("instanced", &vs, &fs)
+            .vertex::<Corner>()
+            .instance::<Placement>()
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        let pipeline = GraphicsPipeline::new(ctx, &desc)?;
+        assert_eq!(
+            pipeline.vertex_layout().bindings[1].input_rate,
+            vk::VertexInputRate::INSTANCE
+        );
+        let corners: Vec<Corner> = small.iter().map(|&p| Corner { position: p }).collect();
+        let vb = ctx.upload_vertices("corners", &corners)?;
+        let ib = ctx.upload_vertices("placements", &placements)?;
+        let mut target = RenderTarget::new(ctx, W, H)?;
+        target.render(ctx, [0.0, 0.0, 0.0, 1.0], |r| {
+            r.bind_pipeline(&pipeline)?;
+            r.bind_vertex_buffer(0, &vb);
+            r.bind_vertex_buffer(1, &ib);
+            r.draw(3, 2)
+        })?;
+        target.read_color(ctx)
+    });
+    save_for_inspection("instanced", &image);
+    assert_pixels(
+        &image,
+        |x, y| {
+            for p in &placements {
+                let tri = small.map(|v| [v[0] + p.offset[0], v[1] + p.offset[1]]);
+                match classify(tri, W, H, x, y, 1.5) {
+                    None => return None,
+                    Some(Some(_)) => {
+                        return Some([unorm(p.color[0]), unorm(p.color[1]), unorm(p.color[2]), 255])
+                    }
+                    Some(None) => {}
+                }
+            }
+            Some(BLACK)
+        },
+        Tolerance::EXACT,
+    );
+}
+
+/// Restart on a list: drawn where the device has primitiveTopologyListRestart
+/// (lavapipe does), an error naming the feature where it does not.
+#[test]
+fn restart_on_a_list_follows_the_device_feature() {
+    with_context(|ctx| {
+        let vs = module(ctx, "p2.vert", ShaderStage::Vertex, "layout(location = 0) in vec2 inPosition;\nvoid main() { gl_Position = vec4(inPosition, 0.0, 1.0); }")?;
+        let fs = module(ctx, "solid.frag", ShaderStage::Fragment, SOLID_FS)?;
+        let list_restart = Topology {
+            primitive: lanterna::Primitive::TriangleList,
+            restart: true,
+        };
+        let desc = GraphicsPipelineDesc::new("list-restart", &vs, &fs)
+            .topology(list_restart)
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        match GraphicsPipeline::new(ctx, &desc) {
+            Ok(_) => assert!(ctx.device_info().list_restart),
+            Err(e) => {
+                assert!(!ctx.device_info().list_restart);
+                assert!(
+                    e.to_string().contains("primitiveTopologyListRestart"),
+                    "{e}"
+                );
+            }
+        }
+        Ok(())
+    });
+}

@@ -22,6 +22,9 @@ pub struct DeviceInfo {
     pub device_id: u32,
     /// The UUID pipeline cache data must carry to be reused.
     pub pipeline_cache_uuid: [u8; 16],
+    /// Whether primitive restart works on lists
+    /// (VK_EXT_primitive_topology_list_restart, enabled when offered).
+    pub list_restart: bool,
 }
 
 /// A physical device that fits, with its graphics+compute queue family.
@@ -110,6 +113,20 @@ fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candi
     // SAFETY: as above; `f2` chains a valid 1.3 feature struct.
     unsafe { instance.get_physical_device_features2(physical, &mut f2) };
     let maintenance4 = f13.maintenance4 == vk::TRUE;
+    // SAFETY: as above.
+    let extensions =
+        unsafe { instance.enumerate_device_extension_properties(physical) }.unwrap_or_default();
+    let list_restart_ext = extensions.iter().any(|e| {
+        e.extension_name_as_c_str()
+            .is_ok_and(|n| n == ash::ext::primitive_topology_list_restart::NAME)
+    });
+    let list_restart = list_restart_ext && {
+        let mut lr = vk::PhysicalDevicePrimitiveTopologyListRestartFeaturesEXT::default();
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut lr);
+        // SAFETY: the extension is offered, so its feature struct is known.
+        unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+        lr.primitive_topology_list_restart == vk::TRUE
+    };
     if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
         return Err(format!(
             "'{name}' (no dynamicRendering or synchronization2)"
@@ -134,6 +151,7 @@ fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candi
             vendor_id: props.vendor_id,
             device_id: props.device_id,
             pipeline_cache_uuid: props.pipeline_cache_uuid,
+            list_restart,
         },
     })
 }
@@ -153,9 +171,15 @@ impl DeviceOwner {
             .dynamic_rendering(true)
             .synchronization2(true)
             .maintenance4(candidate.maintenance4);
-        let info = vk::DeviceCreateInfo::default()
+        let mut lr = vk::PhysicalDevicePrimitiveTopologyListRestartFeaturesEXT::default()
+            .primitive_topology_list_restart(true);
+        let extensions = [ash::ext::primitive_topology_list_restart::NAME.as_ptr()];
+        let mut info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
             .push_next(&mut f13);
+        if candidate.info.list_restart {
+            info = info.enabled_extension_names(&extensions).push_next(&mut lr);
+        }
         // SAFETY: `candidate` was checked to support these features and queue.
         let device = unsafe { instance.create_device(candidate.physical, &info, None) }
             .vk("vkCreateDevice")?;

@@ -149,7 +149,7 @@ pub(crate) struct Derived {
 
 /// Derives and checks: vertex layout, stage interface, color outputs,
 /// resource layout, topology. Plain data; no device needed.
-pub(crate) fn derive(desc: &GraphicsPipelineDesc<'_>) -> Result<Derived> {
+pub(crate) fn derive(desc: &GraphicsPipelineDesc<'_>, list_restart: bool) -> Result<Derived> {
     let fail = |reason: String| Error::Interface {
         pipeline: desc.name.to_string(),
         reason,
@@ -172,7 +172,7 @@ pub(crate) fn derive(desc: &GraphicsPipelineDesc<'_>) -> Result<Derived> {
     interface::check_stage_interface(vs, fs).map_err(fail)?;
     interface::check_color_outputs(fs, &desc.color_formats).map_err(fail)?;
     let resources = ResourceLayout::merge(desc.name, &[vs, fs])?;
-    let topology = desc.topology.to_vk()?;
+    let topology = desc.topology.to_vk(list_restart)?;
     Ok(Derived {
         vertex_layout,
         resources,
@@ -191,7 +191,7 @@ impl GraphicsPipeline {
         desc: &GraphicsPipelineDesc<'_>,
         cache: vk::PipelineCache,
     ) -> Result<Self> {
-        let derived = derive(desc)?;
+        let derived = derive(desc, ctx.device_info().list_restart)?;
         let shared = ctx.shared.clone();
         let device = shared.device();
         let limit = shared.info.limits.max_push_constants_size;

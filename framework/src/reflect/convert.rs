@@ -85,11 +85,7 @@ fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, Strin
                     Type::Struct(s) => s.name.clone(),
                     _ => None,
                 };
-                let converted = convert_type(&ty);
-                let members = match converted {
-                    ShaderType::Struct { members, .. } => members,
-                    _ => Vec::new(),
-                };
+                let members = block_members(convert_type(&ty));
                 r.descriptors.push(Descriptor {
                     set: desc_bind.set(),
                     binding: desc_bind.bind(),
@@ -113,10 +109,7 @@ fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, Strin
                     _ => (0, 0),
                 };
                 let offset = if offset == u32::MAX { 0 } else { offset };
-                let members = match convert_type(&ty) {
-                    ShaderType::Struct { members, .. } => members,
-                    _ => Vec::new(),
-                };
+                let members = block_members(convert_type(&ty));
                 let block_name = match &ty {
                     Type::Struct(s) => s.name.clone(),
                     _ => None,
@@ -141,6 +134,26 @@ fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, Strin
     r.spec_constants.sort_by_key(|s| s.id);
     r.spec_constants.dedup_by_key(|s| s.id);
     Ok(r)
+}
+
+/// The members of a block. naga wraps a block in an unnamed struct with
+/// one unnamed member at offset 0; such a wrapper is looked through.
+fn block_members(ty: ShaderType) -> Vec<Member> {
+    match ty {
+        ShaderType::Struct { name, mut members } => {
+            let wrapped = name.is_none()
+                && members.len() == 1
+                && members[0].name.is_none()
+                && members[0].offset.unwrap_or(0) == 0
+                && matches!(members[0].ty, ShaderType::Struct { .. });
+            if wrapped {
+                block_members(members.remove(0).ty)
+            } else {
+                members
+            }
+        }
+        _ => Vec::new(),
+    }
 }
 
 fn non_empty(name: Option<String>) -> Option<String> {
