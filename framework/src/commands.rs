@@ -9,7 +9,7 @@ use crate::context::Shared;
 use crate::descriptors::DescriptorSet;
 use crate::error::{Error, Result};
 use crate::memory::{Buffer, Image};
-use crate::pipeline::{GraphicsPipeline, LayoutBinding, PushRange};
+use crate::pipeline::{ComputePipeline, GraphicsPipeline, LayoutBinding, LayoutSource, PushRange};
 
 /// Where an image stands for synchronization: its layout and the last stage
 /// and access that touched it.
@@ -145,6 +145,112 @@ impl<'a> Recorder<'a> {
         unsafe { self.device().cmd_pipeline_barrier2(self.cmd, &dep) };
     }
 
+    /// Binds `pipeline` for dispatches; the returned scope binds sets, sets
+    /// push constants and dispatches.
+    pub fn compute<'r>(&'r mut self, pipeline: &'r ComputePipeline) -> Compute<'r, 'a> {
+        // SAFETY: recording outside a render pass; the pipeline outlives it.
+        unsafe {
+            self.device().cmd_bind_pipeline(
+                self.cmd,
+                vk::PipelineBindPoint::COMPUTE,
+                pipeline.raw(),
+            )
+        };
+        Compute {
+            rec: self,
+            pipeline,
+        }
+    }
+
+    /// Clears every level and layer of a color image, which must be in
+    /// `TRANSFER_DST_OPTIMAL` (a transfer pass's `copy_dst`).
+    pub fn clear_color_image(&mut self, image: &Image, color: [f32; 4]) {
+        let value = vk::ClearColorValue { float32: color };
+        // SAFETY: the image is borrowed for the recording and, per the
+        // graph's barriers, in TRANSFER_DST_OPTIMAL.
+        unsafe {
+            self.device().cmd_clear_color_image(
+                self.cmd,
+                image.raw(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &value,
+                &[image.full_range()],
+            )
+        };
+    }
+
+    /// Copies all of `src` into `dst` (same size), both in transfer layouts.
+    pub fn copy_buffer(&mut self, src: &Buffer, dst: &Buffer) -> Result<()> {
+        if src.size() > dst.size() {
+            return Err(Error::SizeMismatch {
+                what: format!("copy of buffer '{}' into '{}'", src.name(), dst.name()),
+                given: src.size(),
+                expected: dst.size(),
+            });
+        }
+        let region = vk::BufferCopy {
+            src_offset: 0,
+            dst_offset: 0,
+            size: src.size(),
+        };
+        // SAFETY: both buffers are borrowed for the recording; sizes checked.
+        unsafe {
+            self.device()
+                .cmd_copy_buffer(self.cmd, src.raw(), dst.raw(), &[region])
+        };
+        Ok(())
+    }
+
+    /// Records one batch of barriers (the render graph's, per pass).
+    pub(crate) fn pipeline_barrier(
+        &mut self,
+        images: &[vk::ImageMemoryBarrier2<'_>],
+        buffers: &[vk::BufferMemoryBarrier2<'_>],
+        memory: &[vk::MemoryBarrier2<'_>],
+    ) {
+        if images.is_empty() && buffers.is_empty() && memory.is_empty() {
+            return;
+        }
+        let dep = vk::DependencyInfo::default()
+            .image_memory_barriers(images)
+            .buffer_memory_barriers(buffers)
+            .memory_barriers(memory);
+        // SAFETY: recording outside a render pass; the barriers name live
+        // resources borrowed for the recording.
+        unsafe { self.device().cmd_pipeline_barrier2(self.cmd, &dep) };
+    }
+
+    /// Copies level 0, layer 0 of `image` (in `TRANSFER_SRC_OPTIMAL`) into
+    /// `buffer`, tightly packed.
+    pub(crate) fn copy_image_to_buffer(&mut self, image: &Image, buffer: &Buffer) {
+        let extent = image.extent_2d();
+        let region = vk::BufferImageCopy {
+            image_subresource: vk::ImageSubresourceLayers {
+                aspect_mask: image.full_range().aspect_mask,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            },
+            image_extent: vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            },
+            ..Default::default()
+        };
+        // SAFETY: the image is in TRANSFER_SRC_OPTIMAL and the buffer holds a
+        // level-0 layer; both outlive the submission.
+        unsafe {
+            self.device().cmd_copy_image_to_buffer(
+                self.cmd,
+                image.raw(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer.raw(),
+                &[region],
+            )
+        };
+    }
+
     /// Begins dynamic rendering into `color` (cleared to `clear`) and,
     /// optionally, `depth` (cleared to 1.0). The viewport and scissor cover
     /// the color image. Rendering ends when the returned scope is dropped.
@@ -157,24 +263,64 @@ impl<'a> Recorder<'a> {
         clear: [f32; 4],
         depth: Option<&'r Image>,
     ) -> Rendering<'r, 'a> {
-        let extent = color.extent_2d();
-        let color_att = [vk::RenderingAttachmentInfo::default()
-            .image_view(color.view())
-            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                color: vk::ClearColorValue { float32: clear },
-            })];
+        let colors = [ColorTarget {
+            view: color.view(),
+            format: color.format(),
+            load: ColorLoad::Clear(clear),
+        }];
+        let depth = depth.map(|d| DepthTarget {
+            view: d.view(),
+            format: d.format(),
+            load: DepthLoadOp::Clear(1.0),
+            store: false,
+        });
+        self.begin_rendering_with(&colors, depth, color.extent_2d())
+    }
+
+    /// Begins dynamic rendering into any color attachments and a depth
+    /// attachment over `extent`; the render graph's entry point.
+    pub(crate) fn begin_rendering_with<'r>(
+        &'r mut self,
+        colors: &[ColorTarget],
+        depth: Option<DepthTarget>,
+        extent: vk::Extent2D,
+    ) -> Rendering<'r, 'a> {
+        let color_att: Vec<_> = colors
+            .iter()
+            .map(|c| {
+                let (load_op, clear) = match c.load {
+                    ColorLoad::Clear(v) => (vk::AttachmentLoadOp::CLEAR, v),
+                    ColorLoad::Load => (vk::AttachmentLoadOp::LOAD, [0.0; 4]),
+                    ColorLoad::DontCare => (vk::AttachmentLoadOp::DONT_CARE, [0.0; 4]),
+                };
+                vk::RenderingAttachmentInfo::default()
+                    .image_view(c.view)
+                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    .load_op(load_op)
+                    .store_op(vk::AttachmentStoreOp::STORE)
+                    .clear_value(vk::ClearValue {
+                        color: vk::ClearColorValue { float32: clear },
+                    })
+            })
+            .collect();
         let depth_att = depth.map(|d| {
+            let (load_op, value) = match d.load {
+                DepthLoadOp::Clear(v) => (vk::AttachmentLoadOp::CLEAR, v),
+                DepthLoadOp::Load => (vk::AttachmentLoadOp::LOAD, 1.0),
+                DepthLoadOp::DontCare => (vk::AttachmentLoadOp::DONT_CARE, 1.0),
+            };
             vk::RenderingAttachmentInfo::default()
-                .image_view(d.view())
+                .image_view(d.view)
                 .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .load_op(load_op)
+                .store_op(if d.store {
+                    vk::AttachmentStoreOp::STORE
+                } else {
+                    vk::AttachmentStoreOp::DONT_CARE
+                })
                 .clear_value(vk::ClearValue {
                     depth_stencil: vk::ClearDepthStencilValue {
-                        depth: 1.0,
+                        depth: value,
                         stencil: 0,
                     },
                 })
@@ -198,8 +344,9 @@ impl<'a> Recorder<'a> {
             min_depth: 0.0,
             max_depth: 1.0,
         };
-        // SAFETY: `cmd` is recording; the attachments are borrowed for the
-        // scope's lifetime and were transitioned by the caller.
+        // SAFETY: `cmd` is recording; the attachment views belong to images
+        // borrowed for longer than the recording, already in attachment
+        // layouts.
         unsafe {
             self.device().cmd_begin_rendering(self.cmd, &info);
             self.device().cmd_set_viewport(self.cmd, 0, &[viewport]);
@@ -210,10 +357,43 @@ impl<'a> Recorder<'a> {
             bound: None,
             bound_sets: Vec::new(),
             index_bound: false,
-            color_formats: vec![color.format()],
-            depth_format: depth.map(|d| d.format()),
+            color_formats: colors.iter().map(|c| c.format).collect(),
+            depth_format: depth.map(|d| d.format),
         }
     }
+}
+
+/// How a color attachment starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum ColorLoad {
+    Clear([f32; 4]),
+    Load,
+    DontCare,
+}
+
+/// How a depth attachment starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum DepthLoadOp {
+    Clear(f32),
+    Load,
+    DontCare,
+}
+
+/// A color attachment of a rendering scope.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ColorTarget {
+    pub view: vk::ImageView,
+    pub format: vk::Format,
+    pub load: ColorLoad,
+}
+
+/// The depth attachment of a rendering scope.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DepthTarget {
+    pub view: vk::ImageView,
+    pub format: vk::Format,
+    pub load: DepthLoadOp,
+    pub store: bool,
 }
 
 /// An open dynamic-rendering scope; ends rendering when dropped.
@@ -369,6 +549,73 @@ impl Rendering<'_, '_> {
                 .cmd_draw(self.rec.raw(), vertex_count, instance_count, 0, 0)
         };
         Ok(())
+    }
+}
+
+/// A bound compute pipeline: bind sets, push constants, dispatch.
+pub struct Compute<'r, 'a> {
+    rec: &'r mut Recorder<'a>,
+    pipeline: &'r ComputePipeline,
+}
+
+impl Compute<'_, '_> {
+    /// Binds `set` at its set number. Fails when it was written for another
+    /// layout.
+    pub fn bind_descriptor_set(&mut self, set: &DescriptorSet<'_>) -> Result<()> {
+        let expected = self.pipeline.resources().sets.get(set.index() as usize);
+        if expected.map(Vec::as_slice) != Some(set.bindings()) {
+            return Err(Error::InvalidInput {
+                what: format!("descriptor set {}", set.index()),
+                why: "it was written for a pipeline whose set has other bindings".to_string(),
+            });
+        }
+        // SAFETY: the set matches the bound layout and borrows its resources.
+        unsafe {
+            self.rec.device().cmd_bind_descriptor_sets(
+                self.rec.raw(),
+                vk::PipelineBindPoint::COMPUTE,
+                self.pipeline.raw_layout(),
+                set.index(),
+                &[set.raw()],
+                &[],
+            )
+        };
+        Ok(())
+    }
+
+    /// Sets push constants `data` at `offset`.
+    pub fn push_constants(&mut self, offset: u32, data: &[u8]) -> Result<()> {
+        let range = self.pipeline.resources().push_constants;
+        let end = offset as u64 + data.len() as u64;
+        let ok = range.is_some_and(|(lo, size, _)| {
+            offset >= lo
+                && end <= (lo + size) as u64
+                && offset.is_multiple_of(4)
+                && data.len().is_multiple_of(4)
+        });
+        let Some((_, _, stages)) = range.filter(|_| ok) else {
+            return Err(Error::InvalidInput {
+                what: format!("push constants at {offset}..{end}"),
+                why: format!("the compute shader's push-constant range is {range:?}"),
+            });
+        };
+        // SAFETY: the range lies within the layout's push-constant range.
+        unsafe {
+            self.rec.device().cmd_push_constants(
+                self.rec.raw(),
+                self.pipeline.raw_layout(),
+                stages,
+                offset,
+                data,
+            )
+        };
+        Ok(())
+    }
+
+    /// Dispatches `x`×`y`×`z` workgroups.
+    pub fn dispatch(&mut self, x: u32, y: u32, z: u32) {
+        // SAFETY: a compute pipeline is bound.
+        unsafe { self.rec.device().cmd_dispatch(self.rec.raw(), x, y, z) };
     }
 }
 

@@ -21,7 +21,7 @@ use ash::vk;
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
 use crate::memory::{Buffer, Image, Sampler};
-use crate::pipeline::{GraphicsPipeline, LayoutBinding};
+use crate::pipeline::{ComputePipeline, GraphicsPipeline, LayoutBinding, LayoutSource};
 use crate::reflect::DescriptorKind;
 
 /// Where a resource goes: the name the shaders give it, or set and binding.
@@ -69,7 +69,7 @@ enum Entry<'a> {
 /// Collects the resources of one descriptor set; see the module example.
 pub struct DescriptorSetBuilder<'a> {
     ctx: &'a Context,
-    pipeline: &'a GraphicsPipeline,
+    pipeline: &'a dyn LayoutSource,
     set: u32,
     entries: Vec<(LayoutBinding, Entry<'a>)>,
 }
@@ -77,22 +77,34 @@ pub struct DescriptorSetBuilder<'a> {
 impl GraphicsPipeline {
     /// Starts writing descriptor set `set` of this pipeline's layout.
     pub fn descriptor_set<'a>(&'a self, ctx: &'a Context, set: u32) -> DescriptorSetBuilder<'a> {
-        DescriptorSetBuilder {
-            ctx,
-            pipeline: self,
-            set,
-            entries: Vec::new(),
-        }
+        DescriptorSetBuilder::new(ctx, self, set)
+    }
+}
+
+impl ComputePipeline {
+    /// Starts writing descriptor set `set` of this pipeline's layout.
+    pub fn descriptor_set<'a>(&'a self, ctx: &'a Context, set: u32) -> DescriptorSetBuilder<'a> {
+        DescriptorSetBuilder::new(ctx, self, set)
     }
 }
 
 impl<'a> DescriptorSetBuilder<'a> {
+    /// Starts writing set `set` of `pipeline`'s layout.
+    pub fn new(ctx: &'a Context, pipeline: &'a dyn LayoutSource, set: u32) -> Self {
+        DescriptorSetBuilder {
+            ctx,
+            pipeline,
+            set,
+            entries: Vec::new(),
+        }
+    }
+
     fn fail(&self, why: String) -> Error {
         Error::InvalidInput {
             what: format!(
                 "descriptor set {} of pipeline '{}'",
                 self.set,
-                self.pipeline.name()
+                self.pipeline.pipeline_name()
             ),
             why,
         }

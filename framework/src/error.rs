@@ -110,6 +110,13 @@ pub enum Error {
         reason: String,
     },
 
+    /// A render graph could not be compiled or executed.
+    #[error("render graph: {reason}")]
+    Graph {
+        /// What is wrong, naming the passes and resources.
+        reason: String,
+    },
+
     /// A data size does not match what it is written into or read from.
     #[error("{what}: {given} bytes given, {expected} bytes expected")]
     SizeMismatch {

@@ -33,6 +33,7 @@ pub mod commands;
 pub mod context;
 pub mod descriptors;
 mod error;
+pub mod graph;
 pub mod memory;
 pub mod mesh;
 pub mod pipeline;
@@ -44,7 +45,7 @@ pub mod testing;
 pub mod vertex;
 
 pub use ash::vk;
-pub use commands::{ImageState, Recorder, Rendering};
+pub use commands::{Compute, ImageState, Recorder, Rendering};
 pub use context::{
     Context, ContextDesc, DeviceInfo, Severity, Validation, ValidationFailure, ValidationLog,
     ValidationMessage,
@@ -52,9 +53,11 @@ pub use context::{
 pub use descriptors::{DescriptorSet, Slot};
 pub use error::{Error, Result};
 pub use glam;
-pub use memory::{Buffer, BufferDesc, Image, ImageDesc, MemoryLocation, Sampler, SamplerDesc};
+pub use memory::{
+    Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation, Sampler, SamplerDesc,
+};
 pub use mesh::{Indices, Primitive, Topology};
-pub use pipeline::{GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};
+pub use pipeline::{ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};
 pub use shader::{ShaderModule, Stage};
 pub use target::{RenderTarget, COLOR_FORMAT, DEPTH_FORMAT};
 pub use vertex::{Vertex, VertexBinding, VertexLayout};

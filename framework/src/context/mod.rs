@@ -84,6 +84,7 @@ impl ContextDesc {
 pub(crate) struct Shared {
     pub command_pool: Mutex<vk::CommandPool>,
     pub queue: Mutex<vk::Queue>,
+    pub queue_family: u32,
     pub info: DeviceInfo,
     pub debug_device: Option<ash::ext::debug_utils::Device>,
     pub allocator: Mutex<Allocator>,
@@ -200,6 +201,7 @@ impl Context {
             shared: Arc::new(Shared {
                 command_pool: Mutex::new(pool),
                 queue: Mutex::new(queue),
+                queue_family: candidate.queue_family,
                 info: candidate.info,
                 debug_device,
                 allocator: Mutex::new(allocator),

@@ -5,6 +5,7 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
+use super::block::MemoryBlock;
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
 
@@ -53,6 +54,7 @@ pub struct Buffer {
     size: u64,
     location: MemoryLocation,
     name: String,
+    _block: Option<Arc<MemoryBlock>>,
 }
 
 impl std::fmt::Debug for Buffer {
@@ -67,6 +69,31 @@ impl std::fmt::Debug for Buffer {
 impl Buffer {
     /// Creates a buffer and binds fresh memory to it.
     pub fn new(ctx: &Context, desc: &BufferDesc<'_>) -> Result<Self> {
+        Self::create(ctx, desc, None)
+    }
+
+    /// Creates a device-local buffer bound into `block` at `offset`
+    /// (aliasing). `desc.location` must be `GpuOnly`.
+    pub fn new_in_block(
+        ctx: &Context,
+        desc: &BufferDesc<'_>,
+        block: &Arc<MemoryBlock>,
+        offset: u64,
+    ) -> Result<Self> {
+        if desc.location != MemoryLocation::GpuOnly {
+            return Err(Error::InvalidInput {
+                what: format!("buffer '{}'", desc.name),
+                why: "only GpuOnly buffers live in memory blocks".to_string(),
+            });
+        }
+        Self::create(ctx, desc, Some((block, offset)))
+    }
+
+    fn create(
+        ctx: &Context,
+        desc: &BufferDesc<'_>,
+        block: Option<(&Arc<MemoryBlock>, u64)>,
+    ) -> Result<Self> {
         if desc.size == 0 {
             return Err(Error::InvalidInput {
                 what: format!("buffer '{}'", desc.name),
@@ -89,9 +116,17 @@ impl Buffer {
             size: desc.size,
             location: desc.location,
             name: desc.name.to_string(),
+            _block: block.map(|(b, _)| b.clone()),
         };
         // SAFETY: `raw` is a live buffer of this device.
         let requirements = unsafe { device.get_buffer_memory_requirements(raw) };
+        if let Some((block, offset)) = block {
+            let (memory, at) =
+                block.bind_point(offset, &requirements, &format!("buffer '{}'", desc.name))?;
+            // SAFETY: `bind_point` checked size, alignment and memory type.
+            unsafe { device.bind_buffer_memory(raw, memory, at) }.vk("vkBindBufferMemory")?;
+            return Ok(buffer);
+        }
         let allocation = shared
             .allocator()
             .allocate(&AllocationCreateDesc {

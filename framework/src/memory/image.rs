@@ -5,9 +5,13 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
+use super::block::MemoryBlock;
 use super::format::aspect_of;
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
+
+/// A subresource range as a comparable key: aspect, mips, layers.
+type RangeKey = (u32, u32, u32, u32, u32);
 
 /// How to create an [`Image`]: a 2D image (array) with its mip chain.
 #[derive(Debug, Clone)]
@@ -63,6 +67,10 @@ pub struct Image {
     mip_levels: u32,
     array_layers: u32,
     name: String,
+    /// Views of subresource ranges, made on demand (render graph attachments).
+    range_views: std::sync::Mutex<Vec<(RangeKey, vk::ImageView)>>,
+    /// The block it is bound into, when aliased; kept alive with it.
+    _block: Option<Arc<MemoryBlock>>,
 }
 
 impl std::fmt::Debug for Image {
@@ -78,6 +86,25 @@ impl std::fmt::Debug for Image {
 impl Image {
     /// Creates an image, binds fresh device-local memory and makes its view.
     pub fn new(ctx: &Context, desc: &ImageDesc<'_>) -> Result<Self> {
+        Self::create(ctx, desc, None)
+    }
+
+    /// Creates an image bound into `block` at `offset` (aliasing: other
+    /// resources may share those bytes at other times).
+    pub fn new_in_block(
+        ctx: &Context,
+        desc: &ImageDesc<'_>,
+        block: &Arc<MemoryBlock>,
+        offset: u64,
+    ) -> Result<Self> {
+        Self::create(ctx, desc, Some((block, offset)))
+    }
+
+    fn create(
+        ctx: &Context,
+        desc: &ImageDesc<'_>,
+        block: Option<(&Arc<MemoryBlock>, u64)>,
+    ) -> Result<Self> {
         let limits = &ctx.shared.info.limits;
         let max = limits.max_image_dimension2_d;
         if desc.width == 0 || desc.height == 0 || desc.width > max || desc.height > max {
@@ -135,28 +162,37 @@ impl Image {
             mip_levels: desc.mip_levels,
             array_layers: desc.array_layers,
             name: desc.name.to_string(),
+            range_views: Default::default(),
+            _block: block.map(|(b, _)| b.clone()),
         };
         // SAFETY: `raw` is a live image of this device.
         let requirements = unsafe { device.get_image_memory_requirements(raw) };
-        let allocation = shared
-            .allocator()
-            .allocate(&AllocationCreateDesc {
-                name: desc.name,
-                requirements,
-                location: gpu_allocator::MemoryLocation::GpuOnly,
-                linear: false,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|source| Error::Allocation {
-                name: desc.name.to_string(),
-                size: requirements.size,
-                source,
-            })?;
-        // SAFETY: the allocation satisfies the image's requirements.
-        let bound =
-            unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset()) };
-        image.allocation = Some(allocation);
-        bound.vk("vkBindImageMemory")?;
+        if let Some((block, offset)) = block {
+            let (memory, at) =
+                block.bind_point(offset, &requirements, &format!("image '{}'", desc.name))?;
+            // SAFETY: `bind_point` checked size, alignment and memory type.
+            unsafe { device.bind_image_memory(raw, memory, at) }.vk("vkBindImageMemory")?;
+        } else {
+            let allocation = shared
+                .allocator()
+                .allocate(&AllocationCreateDesc {
+                    name: desc.name,
+                    requirements,
+                    location: gpu_allocator::MemoryLocation::GpuOnly,
+                    linear: false,
+                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+                })
+                .map_err(|source| Error::Allocation {
+                    name: desc.name.to_string(),
+                    size: requirements.size,
+                    source,
+                })?;
+            // SAFETY: the allocation satisfies the image's requirements.
+            let bound =
+                unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset()) };
+            image.allocation = Some(allocation);
+            bound.vk("vkBindImageMemory")?;
+        }
 
         // Only these usages may be viewed; a transfer-only image gets no view.
         let viewable = vk::ImageUsageFlags::SAMPLED
@@ -200,6 +236,52 @@ impl Image {
         self.view
     }
 
+    /// A view of `range` (2D, or 2D array for several layers), made once and
+    /// kept with the image.
+    pub(crate) fn range_view(&self, range: vk::ImageSubresourceRange) -> Result<vk::ImageView> {
+        let key = (
+            range.aspect_mask.as_raw(),
+            range.base_mip_level,
+            range.level_count,
+            range.base_array_layer,
+            range.layer_count,
+        );
+        let mut views = self.range_views.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((_, v)) = views.iter().find(|(k, _)| *k == key) {
+            return Ok(*v);
+        }
+        let mut view_range = range;
+        if view_range.aspect_mask.contains(vk::ImageAspectFlags::DEPTH) {
+            view_range.aspect_mask = vk::ImageAspectFlags::DEPTH;
+        }
+        let info = vk::ImageViewCreateInfo::default()
+            .image(self.raw)
+            .view_type(if range.layer_count > 1 {
+                vk::ImageViewType::TYPE_2D_ARRAY
+            } else {
+                vk::ImageViewType::TYPE_2D
+            })
+            .format(self.format)
+            .subresource_range(view_range);
+        // SAFETY: the range lies within the image, which is bound to memory.
+        let view = unsafe { self.shared.device().create_image_view(&info, None) }
+            .vk("vkCreateImageView")?;
+        views.push((key, view));
+        Ok(view)
+    }
+
+    /// The render graph's description of this image.
+    pub fn graph_info(&self) -> crate::graph::ImageInfo {
+        crate::graph::ImageInfo {
+            format: self.format,
+            width: self.width,
+            height: self.height,
+            mip_levels: self.mip_levels,
+            layers: self.array_layers,
+            samples: 1,
+        }
+    }
+
     /// Every mip level and layer of every aspect.
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
         vk::ImageSubresourceRange {
@@ -235,6 +317,13 @@ impl Drop for Image {
         // SAFETY: submissions are waited for before `submit` returns, so the
         // device no longer uses the image or its view.
         unsafe {
+            let views = self
+                .range_views
+                .get_mut()
+                .unwrap_or_else(|p| p.into_inner());
+            for (_, v) in views.drain(..) {
+                self.shared.device().destroy_image_view(v, None);
+            }
             if self.view != vk::ImageView::null() {
                 self.shared.device().destroy_image_view(self.view, None);
             }

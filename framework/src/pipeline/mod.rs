@@ -21,6 +21,7 @@
 //! ```
 
 mod cache;
+mod compute;
 mod interface;
 mod layout;
 
@@ -29,10 +30,11 @@ use std::sync::Arc;
 use ash::vk;
 
 pub use cache::PipelineCache;
+pub use compute::ComputePipeline;
 pub use layout::{LayoutBinding, PushRange, ResourceLayout};
 
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result, VkContext};
+use crate::error::{Error, Result};
 use crate::mesh::Topology;
 use crate::shader::{ShaderModule, Stage};
 use crate::vertex::{Vertex, VertexBinding, VertexLayout};
@@ -140,6 +142,101 @@ impl std::fmt::Debug for GraphicsPipeline {
     }
 }
 
+/// What descriptor sets are written against: a pipeline's reflected layout.
+pub trait LayoutSource {
+    /// The merged descriptor sets and push constants.
+    fn resources(&self) -> &ResourceLayout;
+    /// The Vulkan layout of set `set` (null past the last).
+    #[doc(hidden)]
+    fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout;
+    /// The pipeline's name, for messages.
+    fn pipeline_name(&self) -> &str;
+    /// The Vulkan pipeline layout.
+    #[doc(hidden)]
+    fn raw_layout(&self) -> vk::PipelineLayout;
+}
+
+impl LayoutSource for GraphicsPipeline {
+    fn resources(&self) -> &ResourceLayout {
+        &self.resources
+    }
+    fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout {
+        self.set_layouts
+            .get(set as usize)
+            .copied()
+            .unwrap_or(vk::DescriptorSetLayout::null())
+    }
+    fn pipeline_name(&self) -> &str {
+        &self.name
+    }
+    fn raw_layout(&self) -> vk::PipelineLayout {
+        self.layout
+    }
+}
+
+/// Descriptor set layouts (one per set, gaps empty) and the pipeline
+/// layout for `resources`. On error, whatever was made is destroyed.
+pub(crate) fn create_layouts(
+    shared: &Shared,
+    resources: &ResourceLayout,
+) -> Result<(Vec<vk::DescriptorSetLayout>, vk::PipelineLayout)> {
+    let device = shared.device();
+    let mut set_layouts = Vec::new();
+    let destroy = |sets: &[vk::DescriptorSetLayout]| {
+        for &s in sets {
+            // SAFETY: made just above and not yet used by anything.
+            unsafe { device.destroy_descriptor_set_layout(s, None) };
+        }
+    };
+    for set in &resources.sets {
+        let bindings: Vec<_> = set
+            .iter()
+            .map(|b| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(b.binding)
+                    .descriptor_type(b.kind.to_vk())
+                    .descriptor_count(b.count.max(1))
+                    .stage_flags(b.stages)
+            })
+            .collect();
+        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+        // SAFETY: valid bindings on a live device.
+        match unsafe { device.create_descriptor_set_layout(&info, None) } {
+            Ok(l) => set_layouts.push(l),
+            Err(result) => {
+                destroy(&set_layouts);
+                return Err(Error::Vulkan {
+                    call: "vkCreateDescriptorSetLayout",
+                    result,
+                });
+            }
+        }
+    }
+    let ranges: Vec<_> = resources
+        .push_constants
+        .iter()
+        .map(|&(offset, size, stages)| vk::PushConstantRange {
+            stage_flags: stages,
+            offset,
+            size,
+        })
+        .collect();
+    let layout_info = vk::PipelineLayoutCreateInfo::default()
+        .set_layouts(&set_layouts)
+        .push_constant_ranges(&ranges);
+    // SAFETY: the set layouts are live objects of this device.
+    match unsafe { device.create_pipeline_layout(&layout_info, None) } {
+        Ok(layout) => Ok((set_layouts, layout)),
+        Err(result) => {
+            destroy(&set_layouts);
+            Err(Error::Vulkan {
+                call: "vkCreatePipelineLayout",
+                result,
+            })
+        }
+    }
+}
+
 /// Everything derived from a description before any Vulkan object is made.
 pub(crate) struct Derived {
     pub vertex_layout: VertexLayout,
@@ -219,39 +316,9 @@ impl GraphicsPipeline {
             color_formats: desc.color_formats.clone(),
             depth_format: desc.depth_format,
         };
-        for set in &pipeline.resources.sets {
-            let bindings: Vec<_> = set
-                .iter()
-                .map(|b| {
-                    vk::DescriptorSetLayoutBinding::default()
-                        .binding(b.binding)
-                        .descriptor_type(b.kind.to_vk())
-                        .descriptor_count(b.count.max(1))
-                        .stage_flags(b.stages)
-                })
-                .collect();
-            let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-            // SAFETY: valid bindings on a live device.
-            let set_layout = unsafe { device.create_descriptor_set_layout(&info, None) }
-                .vk("vkCreateDescriptorSetLayout")?;
-            pipeline.set_layouts.push(set_layout);
-        }
-        let ranges: Vec<_> = pipeline
-            .resources
-            .push_constants
-            .iter()
-            .map(|&(offset, size, stages)| vk::PushConstantRange {
-                stage_flags: stages,
-                offset,
-                size,
-            })
-            .collect();
-        let layout_info = vk::PipelineLayoutCreateInfo::default()
-            .set_layouts(&pipeline.set_layouts)
-            .push_constant_ranges(&ranges);
-        // SAFETY: the set layouts are live objects of this device.
-        pipeline.layout = unsafe { device.create_pipeline_layout(&layout_info, None) }
-            .vk("vkCreatePipelineLayout")?;
+        let (set_layouts, layout) = create_layouts(&shared, &pipeline.resources)?;
+        pipeline.set_layouts = set_layouts;
+        pipeline.layout = layout;
 
         let entry = |m: &ShaderModule| {
             std::ffi::CString::new(m.reflection().entry_point.as_str()).unwrap_or_default()
@@ -332,18 +399,6 @@ impl GraphicsPipeline {
 
     pub(crate) fn raw(&self) -> vk::Pipeline {
         self.raw
-    }
-
-    pub(crate) fn raw_layout(&self) -> vk::PipelineLayout {
-        self.layout
-    }
-
-    /// The layout of descriptor set `set` (null past the last set).
-    pub(crate) fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout {
-        self.set_layouts
-            .get(set as usize)
-            .copied()
-            .unwrap_or(vk::DescriptorSetLayout::null())
     }
 
     /// The vertex input state it was built with.

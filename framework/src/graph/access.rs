@@ -1,0 +1,225 @@
+//! How a pass uses a resource, and what that means for synchronization:
+//! pipeline stage, access mask, image layout, read or write.
+
+use ash::vk;
+
+/// What a color attachment starts with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LoadOp {
+    /// Cleared to this color.
+    Clear([f32; 4]),
+    /// The previous contents, kept.
+    Load,
+    /// Undefined: every pixel will be overwritten.
+    DontCare,
+}
+
+/// What a depth attachment starts with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DepthLoad {
+    /// Cleared to this depth.
+    Clear(f32),
+    /// The previous contents, kept.
+    Load,
+    /// Undefined.
+    DontCare,
+}
+
+/// The shader stage that reads or writes a resource.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ShaderUse {
+    /// The vertex shader.
+    Vertex,
+    /// The fragment shader.
+    Fragment,
+    /// A compute shader.
+    Compute,
+}
+
+impl ShaderUse {
+    fn stage(self) -> vk::PipelineStageFlags2 {
+        match self {
+            ShaderUse::Vertex => vk::PipelineStageFlags2::VERTEX_SHADER,
+            ShaderUse::Fragment => vk::PipelineStageFlags2::FRAGMENT_SHADER,
+            ShaderUse::Compute => vk::PipelineStageFlags2::COMPUTE_SHADER,
+        }
+    }
+}
+
+/// One use of a resource by a pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Access {
+    /// Rendered to as a color attachment.
+    ColorAttachment(LoadOp),
+    /// Depth-tested and written.
+    DepthAttachment(DepthLoad),
+    /// Depth-tested, not written.
+    DepthRead,
+    /// Sampled (a texture).
+    Sampled(ShaderUse),
+    /// A storage image or buffer, read.
+    StorageRead(ShaderUse),
+    /// A storage image or buffer, written.
+    StorageWrite(ShaderUse),
+    /// A storage image or buffer, read and written.
+    StorageReadWrite(ShaderUse),
+    /// A uniform buffer.
+    Uniform(ShaderUse),
+    /// A vertex buffer.
+    VertexBuffer,
+    /// An index buffer.
+    IndexBuffer,
+    /// Source of a copy or blit.
+    TransferSrc,
+    /// Destination of a copy, blit or clear.
+    TransferDst,
+}
+
+const DEPTH_STAGES: vk::PipelineStageFlags2 = vk::PipelineStageFlags2::from_raw(
+    vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
+        | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),
+);
+
+impl Access {
+    /// Whether the use reads the previous contents.
+    pub fn reads(self) -> bool {
+        !matches!(
+            self,
+            Access::ColorAttachment(LoadOp::Clear(_) | LoadOp::DontCare)
+                | Access::DepthAttachment(DepthLoad::Clear(_) | DepthLoad::DontCare)
+                | Access::StorageWrite(_)
+                | Access::TransferDst
+        )
+    }
+
+    /// Whether the use writes.
+    pub fn writes(self) -> bool {
+        matches!(
+            self,
+            Access::ColorAttachment(_)
+                | Access::DepthAttachment(_)
+                | Access::StorageWrite(_)
+                | Access::StorageReadWrite(_)
+                | Access::TransferDst
+        )
+    }
+
+    /// Whether the use replaces every texel of its range without reading
+    /// (so earlier writes to it are dead).
+    pub fn overwrites(self) -> bool {
+        matches!(
+            self,
+            Access::ColorAttachment(LoadOp::Clear(_) | LoadOp::DontCare)
+                | Access::DepthAttachment(DepthLoad::Clear(_) | DepthLoad::DontCare)
+        )
+    }
+
+    /// The pipeline stages of the use.
+    pub fn stage(self) -> vk::PipelineStageFlags2 {
+        use vk::PipelineStageFlags2 as S;
+        match self {
+            Access::ColorAttachment(_) => S::COLOR_ATTACHMENT_OUTPUT,
+            Access::DepthAttachment(_) | Access::DepthRead => DEPTH_STAGES,
+            Access::Sampled(s)
+            | Access::StorageRead(s)
+            | Access::StorageWrite(s)
+            | Access::StorageReadWrite(s)
+            | Access::Uniform(s) => s.stage(),
+            Access::VertexBuffer => S::VERTEX_ATTRIBUTE_INPUT,
+            Access::IndexBuffer => S::INDEX_INPUT,
+            Access::TransferSrc | Access::TransferDst => S::ALL_TRANSFER,
+        }
+    }
+
+    /// The access mask of the use.
+    pub fn access(self) -> vk::AccessFlags2 {
+        use vk::AccessFlags2 as A;
+        match self {
+            Access::ColorAttachment(LoadOp::Load) => {
+                A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE
+            }
+            Access::ColorAttachment(_) => A::COLOR_ATTACHMENT_WRITE,
+            Access::DepthAttachment(_) => {
+                A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE
+            }
+            Access::DepthRead => A::DEPTH_STENCIL_ATTACHMENT_READ,
+            Access::Sampled(_) => A::SHADER_SAMPLED_READ,
+            Access::StorageRead(_) => A::SHADER_STORAGE_READ,
+            Access::StorageWrite(_) => A::SHADER_STORAGE_WRITE,
+            Access::StorageReadWrite(_) => A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE,
+            Access::Uniform(_) => A::UNIFORM_READ,
+            Access::VertexBuffer => A::VERTEX_ATTRIBUTE_READ,
+            Access::IndexBuffer => A::INDEX_READ,
+            Access::TransferSrc => A::TRANSFER_READ,
+            Access::TransferDst => A::TRANSFER_WRITE,
+        }
+    }
+
+    /// The image layout the use needs.
+    pub fn layout(self) -> vk::ImageLayout {
+        use vk::ImageLayout as L;
+        match self {
+            Access::ColorAttachment(_) => L::COLOR_ATTACHMENT_OPTIMAL,
+            Access::DepthAttachment(_) => L::DEPTH_ATTACHMENT_OPTIMAL,
+            Access::DepthRead => L::DEPTH_READ_ONLY_OPTIMAL,
+            Access::Sampled(_) => L::SHADER_READ_ONLY_OPTIMAL,
+            Access::StorageRead(_) | Access::StorageWrite(_) | Access::StorageReadWrite(_) => {
+                L::GENERAL
+            }
+            Access::TransferSrc => L::TRANSFER_SRC_OPTIMAL,
+            Access::TransferDst => L::TRANSFER_DST_OPTIMAL,
+            Access::Uniform(_) | Access::VertexBuffer | Access::IndexBuffer => L::UNDEFINED,
+        }
+    }
+
+    /// The image usage flag the use needs.
+    pub fn image_usage(self) -> vk::ImageUsageFlags {
+        use vk::ImageUsageFlags as U;
+        match self {
+            Access::ColorAttachment(_) => U::COLOR_ATTACHMENT,
+            Access::DepthAttachment(_) | Access::DepthRead => U::DEPTH_STENCIL_ATTACHMENT,
+            Access::Sampled(_) => U::SAMPLED,
+            Access::StorageRead(_) | Access::StorageWrite(_) | Access::StorageReadWrite(_) => {
+                U::STORAGE
+            }
+            Access::TransferSrc => U::TRANSFER_SRC,
+            Access::TransferDst => U::TRANSFER_DST,
+            _ => U::empty(),
+        }
+    }
+
+    /// The buffer usage flag the use needs.
+    pub fn buffer_usage(self) -> vk::BufferUsageFlags {
+        use vk::BufferUsageFlags as U;
+        match self {
+            Access::StorageRead(_) | Access::StorageWrite(_) | Access::StorageReadWrite(_) => {
+                U::STORAGE_BUFFER
+            }
+            Access::Uniform(_) => U::UNIFORM_BUFFER,
+            Access::VertexBuffer => U::VERTEX_BUFFER,
+            Access::IndexBuffer => U::INDEX_BUFFER,
+            Access::TransferSrc => U::TRANSFER_SRC,
+            Access::TransferDst => U::TRANSFER_DST,
+            _ => U::empty(),
+        }
+    }
+
+    /// Whether the use makes sense on an image.
+    pub fn fits_image(self) -> bool {
+        !matches!(
+            self,
+            Access::Uniform(_) | Access::VertexBuffer | Access::IndexBuffer
+        )
+    }
+
+    /// Whether the use makes sense on a buffer.
+    pub fn fits_buffer(self) -> bool {
+        !matches!(
+            self,
+            Access::ColorAttachment(_)
+                | Access::DepthAttachment(_)
+                | Access::DepthRead
+                | Access::Sampled(_)
+        )
+    }
+}

@@ -1,0 +1,402 @@
+//! The synchronization2 barriers between uses: per resource, and per
+//! subresource range for images, batched into one list per pass.
+//!
+//! Rules: a layout change, or anything after a write, needs a barrier from
+//! the last write (or, for a layout change, also the reads since) to the new
+//! use; two reads in the same layout need none (unless the write before
+//! them was not yet made visible to the second reader's stage); a write
+//! after reads needs an execution dependency only. A transient's first use
+//! starts from `UNDEFINED`; when it reuses another transient's bytes, its
+//! barrier waits for that one's last use (the aliasing barrier).
+
+use ash::vk;
+
+use super::declare::{GraphDesc, ImageRange, Origin, Output, PassId, ResourceKind, ResourceState};
+use super::memory::{previous_occupants, Lifetime, Placement};
+use super::order::fail;
+use crate::error::Result;
+
+/// One barrier, exactly as it will be recorded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Barrier {
+    /// The resource.
+    pub resource: usize,
+    /// The subresources (mip levels and layers); the whole buffer for buffers.
+    pub range: ImageRange,
+    /// Stages that must finish first.
+    pub src_stage: vk::PipelineStageFlags2,
+    /// Writes to make available.
+    pub src_access: vk::AccessFlags2,
+    /// Stages that wait.
+    pub dst_stage: vk::PipelineStageFlags2,
+    /// Accesses the writes become visible to.
+    pub dst_access: vk::AccessFlags2,
+    /// Layout before (images).
+    pub old_layout: vk::ImageLayout,
+    /// Layout after (images).
+    pub new_layout: vk::ImageLayout,
+}
+
+/// The tracked state of one subresource.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct SubState {
+    layout: vk::ImageLayout,
+    write_stage: vk::PipelineStageFlags2,
+    write_access: vk::AccessFlags2,
+    read_stages: vk::PipelineStageFlags2,
+    /// Stages the last write has been made visible to.
+    visible: vk::PipelineStageFlags2,
+    defined: bool,
+}
+
+/// What a pass needs of one subresource, all its uses of it combined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Need {
+    stage: vk::PipelineStageFlags2,
+    access: vk::AccessFlags2,
+    layout: vk::ImageLayout,
+    reads: bool,
+    writes: bool,
+}
+
+type Key = (
+    vk::PipelineStageFlags2,
+    vk::AccessFlags2,
+    vk::PipelineStageFlags2,
+    vk::AccessFlags2,
+    vk::ImageLayout,
+    vk::ImageLayout,
+);
+
+const WRITE_BITS: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
+    vk::AccessFlags2::SHADER_WRITE.as_raw()
+        | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw()
+        | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw()
+        | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw()
+        | vk::AccessFlags2::TRANSFER_WRITE.as_raw()
+        | vk::AccessFlags2::HOST_WRITE.as_raw()
+        | vk::AccessFlags2::MEMORY_WRITE.as_raw(),
+);
+
+fn initial(origin: Origin) -> SubState {
+    match origin {
+        Origin::Transient => SubState {
+            layout: vk::ImageLayout::UNDEFINED,
+            write_stage: vk::PipelineStageFlags2::NONE,
+            write_access: vk::AccessFlags2::NONE,
+            read_stages: vk::PipelineStageFlags2::NONE,
+            visible: vk::PipelineStageFlags2::NONE,
+            defined: false,
+        },
+        Origin::Imported(s) => {
+            let writes = s.access.intersects(WRITE_BITS);
+            SubState {
+                layout: s.layout,
+                write_stage: if writes {
+                    s.stage
+                } else {
+                    vk::PipelineStageFlags2::NONE
+                },
+                write_access: s.access & WRITE_BITS,
+                read_stages: if writes {
+                    vk::PipelineStageFlags2::NONE
+                } else {
+                    s.stage
+                },
+                visible: vk::PipelineStageFlags2::NONE,
+                defined: true,
+            }
+        }
+    }
+}
+
+/// The barrier one subresource needs before `need`, if any.
+fn barrier_for(s: &SubState, need: &Need, is_image: bool) -> Option<Key> {
+    let layout_change = is_image && s.layout != need.layout;
+    let written =
+        s.write_access != vk::AccessFlags2::NONE || s.write_stage != vk::PipelineStageFlags2::NONE;
+    if layout_change {
+        return Some((
+            s.write_stage | s.read_stages,
+            s.write_access,
+            need.stage,
+            need.access,
+            s.layout,
+            need.layout,
+        ));
+    }
+    let layout = if is_image {
+        need.layout
+    } else {
+        vk::ImageLayout::UNDEFINED
+    };
+    if need.writes {
+        if s.read_stages != vk::PipelineStageFlags2::NONE {
+            // Write after read: an execution dependency is enough.
+            return Some((
+                s.read_stages,
+                vk::AccessFlags2::NONE,
+                need.stage,
+                vk::AccessFlags2::NONE,
+                layout,
+                layout,
+            ));
+        }
+        if written {
+            return Some((
+                s.write_stage,
+                s.write_access,
+                need.stage,
+                need.access,
+                layout,
+                layout,
+            ));
+        }
+        return None;
+    }
+    if written && !s.visible.contains(need.stage) {
+        return Some((
+            s.write_stage,
+            s.write_access,
+            need.stage,
+            need.access,
+            layout,
+            layout,
+        ));
+    }
+    None
+}
+
+fn apply(s: &mut SubState, need: &Need, is_image: bool) {
+    let layout_changed = is_image && s.layout != need.layout;
+    if is_image {
+        s.layout = need.layout;
+    }
+    s.defined = true;
+    if need.writes {
+        s.write_stage = need.stage;
+        s.write_access = need.access & WRITE_BITS;
+        s.read_stages = vk::PipelineStageFlags2::NONE;
+        s.visible = vk::PipelineStageFlags2::NONE;
+    } else {
+        if layout_changed {
+            // The transition is a write, made visible to this reader only.
+            s.visible = need.stage;
+        } else {
+            s.visible |= need.stage;
+        }
+        s.read_stages |= need.stage;
+    }
+}
+
+/// Per pass (in `order`), the barriers recorded before it; then the barriers
+/// that leave outputs where they go (readback, present, export).
+pub fn compute(
+    desc: &GraphDesc,
+    order: &[PassId],
+    lifetimes: &[Option<Lifetime>],
+    placements: &[Option<Placement>],
+) -> Result<(Vec<Vec<Barrier>>, Vec<Barrier>)> {
+    let dims: Vec<(u32, u32, bool)> = desc
+        .resources
+        .iter()
+        .map(|r| match r.kind {
+            ResourceKind::Image(i) => (i.mip_levels, i.layers, true),
+            ResourceKind::Buffer(_) => (1, 1, false),
+        })
+        .collect();
+    let mut states: Vec<Vec<SubState>> = desc
+        .resources
+        .iter()
+        .zip(&dims)
+        .map(|(r, &(m, l, _))| vec![initial(r.origin); (m * l) as usize])
+        .collect();
+    // The last use of each resource: its stages and the writes among them.
+    let mut last_use: Vec<(vk::PipelineStageFlags2, vk::AccessFlags2)> =
+        vec![(vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE); desc.resources.len()];
+    let mut per_pass = Vec::with_capacity(order.len());
+    for &p in order {
+        let pass = &desc.passes[p];
+        // Combine this pass's uses per subresource.
+        let mut needs: Vec<(usize, usize, Need)> = Vec::new();
+        for u in &pass.uses {
+            let (mips, _, _) = dims[u.resource];
+            for layer in u.range.base_layer..u.range.base_layer + u.range.layer_count {
+                for mip in u.range.base_mip..u.range.base_mip + u.range.mip_count {
+                    let sub = (layer * mips + mip) as usize;
+                    let n = Need {
+                        stage: u.access.stage(),
+                        access: u.access.access(),
+                        layout: u.access.layout(),
+                        reads: u.access.reads(),
+                        writes: u.access.writes(),
+                    };
+                    match needs
+                        .iter_mut()
+                        .find(|(r, s, _)| *r == u.resource && *s == sub)
+                    {
+                        Some((_, _, m)) => {
+                            if dims[u.resource].2 && m.layout != n.layout {
+                                return Err(fail(format!(
+                                    "pass '{}' uses '{}' (mip {mip}, layer {layer}) in two layouts at once \
+                                     ({:?} and {:?}): a pass cannot read and render to the same subresource",
+                                    pass.name, desc.resources[u.resource].name, m.layout, n.layout
+                                )));
+                            }
+                            m.stage |= n.stage;
+                            m.access |= n.access;
+                            m.reads |= n.reads;
+                            m.writes |= n.writes;
+                        }
+                        None => needs.push((u.resource, sub, n)),
+                    }
+                }
+            }
+        }
+        let mut keyed: Vec<(usize, usize, Key)> = Vec::new();
+        for (r, sub, need) in &needs {
+            let is_image = dims[*r].2;
+            let state = &mut states[*r][*sub];
+            let mut key = barrier_for(state, need, is_image);
+            // First use of a transient that reuses another's bytes.
+            if !state.defined && desc.resources[*r].origin == Origin::Transient {
+                let occupants = previous_occupants(*r, placements, lifetimes);
+                if !occupants.is_empty() {
+                    let (stage, access) = occupants.iter().fold(
+                        (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE),
+                        |(s, a), &q| (s | last_use[q].0, a | last_use[q].1),
+                    );
+                    let layout = if is_image {
+                        need.layout
+                    } else {
+                        vk::ImageLayout::UNDEFINED
+                    };
+                    key = Some((
+                        stage,
+                        access,
+                        need.stage,
+                        need.access,
+                        vk::ImageLayout::UNDEFINED,
+                        layout,
+                    ));
+                }
+            }
+            if let Some(k) = key {
+                keyed.push((*r, *sub, k));
+            }
+            apply(state, need, is_image);
+            last_use[*r] = (
+                need.stage,
+                if need.writes {
+                    need.access & WRITE_BITS
+                } else {
+                    vk::AccessFlags2::NONE
+                },
+            );
+        }
+        per_pass.push(merge(&keyed, &dims));
+    }
+    // Outputs.
+    let mut keyed = Vec::new();
+    for (r, res) in desc.resources.iter().enumerate() {
+        let Some(out) = res.output else { continue };
+        if lifetimes[r].is_none() {
+            continue;
+        }
+        let target = match out {
+            Output::Readback => Some(ResourceState {
+                layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                stage: vk::PipelineStageFlags2::COPY,
+                access: vk::AccessFlags2::TRANSFER_READ,
+            }),
+            Output::Present => Some(ResourceState {
+                layout: vk::ImageLayout::PRESENT_SRC_KHR,
+                stage: vk::PipelineStageFlags2::NONE,
+                access: vk::AccessFlags2::NONE,
+            }),
+            Output::Export(s) => s,
+        };
+        let Some(t) = target else { continue };
+        let is_image = dims[r].2;
+        for (sub, state) in states[r].iter_mut().enumerate() {
+            let need = Need {
+                stage: t.stage,
+                access: t.access,
+                layout: if is_image {
+                    t.layout
+                } else {
+                    vk::ImageLayout::UNDEFINED
+                },
+                reads: true,
+                writes: t.access.intersects(WRITE_BITS),
+            };
+            if let Some(k) = barrier_for(state, &need, is_image) {
+                keyed.push((r, sub, k));
+            }
+            apply(state, &need, is_image);
+        }
+    }
+    Ok((per_pass, merge(&keyed, &dims)))
+}
+
+/// Merges per-subresource barriers into ranges: runs of mips per layer,
+/// then equal runs over consecutive layers.
+fn merge(keyed: &[(usize, usize, Key)], dims: &[(u32, u32, bool)]) -> Vec<Barrier> {
+    let mut resources: Vec<usize> = keyed.iter().map(|k| k.0).collect();
+    resources.sort();
+    resources.dedup();
+    let mut out = Vec::new();
+    for r in resources {
+        let (mips, layers, _) = dims[r];
+        let at = |mip: u32, layer: u32| {
+            let sub = (layer * mips + mip) as usize;
+            keyed.iter().find(|k| k.0 == r && k.1 == sub).map(|k| k.2)
+        };
+        // (base_mip, count, key) runs per layer.
+        let mut runs: Vec<Vec<(u32, u32, Key)>> = Vec::new();
+        for layer in 0..layers {
+            let mut row: Vec<(u32, u32, Key)> = Vec::new();
+            for mip in 0..mips {
+                if let Some(k) = at(mip, layer) {
+                    match row.last_mut() {
+                        Some((base, count, key)) if *key == k && *base + *count == mip => {
+                            *count += 1
+                        }
+                        _ => row.push((mip, 1, k)),
+                    }
+                }
+            }
+            runs.push(row);
+        }
+        let mut open: Vec<(u32, u32, u32, u32, Key)> = Vec::new(); // base_layer, layers, base_mip, mips, key
+        for (layer, row) in runs.iter().enumerate() {
+            for &(base, count, key) in row {
+                match open.iter_mut().find(|o| {
+                    o.2 == base && o.3 == count && o.4 == key && o.0 + o.1 == layer as u32
+                }) {
+                    Some(o) => o.1 += 1,
+                    None => open.push((layer as u32, 1, base, count, key)),
+                }
+            }
+        }
+        open.sort_by_key(|o| (o.0, o.2));
+        for (base_layer, layer_count, base_mip, mip_count, k) in open {
+            out.push(Barrier {
+                resource: r,
+                range: ImageRange {
+                    base_mip,
+                    mip_count,
+                    base_layer,
+                    layer_count,
+                },
+                src_stage: k.0,
+                src_access: k.1,
+                dst_stage: k.2,
+                dst_access: k.3,
+                old_layout: k.4,
+                new_layout: k.5,
+            });
+        }
+    }
+    out
+}

@@ -1,0 +1,409 @@
+//! The declaration API: a graph that reads like the frame.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use super::access::{Access, DepthLoad, LoadOp, ShaderUse};
+use super::declare::{
+    BufferHandle, GraphDesc, ImageHandle, ImageInfo, ImageRange, Origin, Output, PassDesc,
+    PassKind, ResourceDesc, ResourceId, ResourceKind, ResourceState, Use,
+};
+use super::execute::{Imported, RecordFn};
+use super::plan::{self, Plan};
+use crate::error::{Error, Result};
+use crate::memory::{Buffer, Image};
+
+static NEXT_GRAPH: AtomicU64 = AtomicU64::new(1);
+
+/// A render graph being declared: resources, passes and outputs. Compile it
+/// to a [`Plan`] (plain data), or hand it to a
+/// [`GraphRunner`](super::GraphRunner) to compile (cached by shape) and
+/// execute.
+pub struct RenderGraph<'a> {
+    pub(crate) id: u64,
+    pub(crate) desc: GraphDesc,
+    pub(crate) records: Vec<Option<RecordFn<'a>>>,
+    pub(crate) imported: Vec<Option<Imported<'a>>>,
+    after_names: Vec<(usize, String)>,
+    errors: Vec<String>,
+}
+
+impl Default for RenderGraph<'_> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Either kind of handle, for calls that take both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Handle {
+    /// An image.
+    Image(ImageHandle),
+    /// A buffer.
+    Buffer(BufferHandle),
+}
+
+impl From<ImageHandle> for Handle {
+    fn from(h: ImageHandle) -> Self {
+        Handle::Image(h)
+    }
+}
+
+impl From<BufferHandle> for Handle {
+    fn from(h: BufferHandle) -> Self {
+        Handle::Buffer(h)
+    }
+}
+
+impl Handle {
+    fn parts(self) -> (u64, ResourceId) {
+        match self {
+            Handle::Image(h) => (h.graph, h.id),
+            Handle::Buffer(h) => (h.graph, h.id),
+        }
+    }
+}
+
+impl<'a> RenderGraph<'a> {
+    /// An empty graph.
+    pub fn new() -> Self {
+        RenderGraph {
+            id: NEXT_GRAPH.fetch_add(1, Ordering::Relaxed),
+            desc: GraphDesc::default(),
+            records: Vec::new(),
+            imported: Vec::new(),
+            after_names: Vec::new(),
+            errors: Vec::new(),
+        }
+    }
+
+    fn add_resource(
+        &mut self,
+        name: &str,
+        kind: ResourceKind,
+        origin: Origin,
+        imported: Option<Imported<'a>>,
+    ) -> ResourceId {
+        self.desc.resources.push(ResourceDesc {
+            name: name.to_string(),
+            kind,
+            origin,
+            output: None,
+        });
+        self.imported.push(imported);
+        self.desc.resources.len() - 1
+    }
+
+    /// A transient image, created (and perhaps aliased) by the graph.
+    pub fn image(&mut self, name: &str, info: ImageInfo) -> ImageHandle {
+        if info.width == 0 || info.height == 0 || info.mip_levels == 0 || info.layers == 0 {
+            self.errors.push(format!(
+                "image '{name}' has an empty extent, level or layer count: {info:?}"
+            ));
+        }
+        let id = self.add_resource(name, ResourceKind::Image(info), Origin::Transient, None);
+        ImageHandle { graph: self.id, id }
+    }
+
+    /// A transient buffer of `size` bytes.
+    pub fn buffer(&mut self, name: &str, size: u64) -> BufferHandle {
+        if size == 0 {
+            self.errors.push(format!("buffer '{name}' has size 0"));
+        }
+        let id = self.add_resource(name, ResourceKind::Buffer(size), Origin::Transient, None);
+        BufferHandle { graph: self.id, id }
+    }
+
+    /// An existing image, in `state` when the frame starts.
+    pub fn import_image(
+        &mut self,
+        name: &str,
+        image: &'a Image,
+        state: ResourceState,
+    ) -> ImageHandle {
+        let info = image.graph_info();
+        let id = self.add_resource(
+            name,
+            ResourceKind::Image(info),
+            Origin::Imported(state),
+            Some(Imported::Image(image)),
+        );
+        ImageHandle { graph: self.id, id }
+    }
+
+    /// An existing buffer, in `state` when the frame starts.
+    pub fn import_buffer(
+        &mut self,
+        name: &str,
+        buffer: &'a Buffer,
+        state: ResourceState,
+    ) -> BufferHandle {
+        let id = self.add_resource(
+            name,
+            ResourceKind::Buffer(buffer.size()),
+            Origin::Imported(state),
+            Some(Imported::Buffer(buffer)),
+        );
+        BufferHandle { graph: self.id, id }
+    }
+
+    fn check(&mut self, handle: Handle, what: &str) -> Option<ResourceId> {
+        let (graph, id) = handle.parts();
+        if graph != self.id || id >= self.desc.resources.len() {
+            self.errors
+                .push(format!("{what}: the handle belongs to another graph"));
+            None
+        } else {
+            Some(id)
+        }
+    }
+
+    /// Marks a resource as an output: what the frame is for.
+    pub fn output(&mut self, handle: impl Into<Handle>, output: Output) {
+        if let Some(id) = self.check(handle.into(), "output") {
+            self.desc.resources[id].output = Some(output);
+        }
+    }
+
+    /// Declares a graphics pass.
+    pub fn add_pass(&mut self, name: &str) -> PassBuilder<'_, 'a> {
+        self.new_pass(name, PassKind::Graphics)
+    }
+
+    /// Declares a compute pass.
+    pub fn add_compute_pass(&mut self, name: &str) -> PassBuilder<'_, 'a> {
+        self.new_pass(name, PassKind::Compute)
+    }
+
+    /// Declares a transfer pass (copies, blits, clears).
+    pub fn add_transfer_pass(&mut self, name: &str) -> PassBuilder<'_, 'a> {
+        self.new_pass(name, PassKind::Transfer)
+    }
+
+    fn new_pass(&mut self, name: &str, kind: PassKind) -> PassBuilder<'_, 'a> {
+        if self.desc.passes.iter().any(|p| p.name == name) {
+            self.errors.push(format!("two passes are named '{name}'"));
+        }
+        self.desc.passes.push(PassDesc {
+            name: name.to_string(),
+            kind,
+            uses: Vec::new(),
+            after: Vec::new(),
+        });
+        self.records.push(None);
+        let index = self.desc.passes.len() - 1;
+        PassBuilder { graph: self, index }
+    }
+
+    /// The declared graph as plain data.
+    pub fn desc(&self) -> &GraphDesc {
+        &self.desc
+    }
+
+    /// Resolves `after` names and reports declaration errors.
+    pub(crate) fn finish_declaration(&mut self) -> Result<()> {
+        for (p, name) in std::mem::take(&mut self.after_names) {
+            match self.desc.passes.iter().position(|q| q.name == name) {
+                Some(q) => self.desc.passes[p].after.push(q),
+                None => self.errors.push(format!(
+                    "pass '{}' is declared after '{name}', which is no pass of this graph",
+                    self.desc.passes[p].name
+                )),
+            }
+        }
+        if self.errors.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::Graph {
+                reason: self.errors.join("; "),
+            })
+        }
+    }
+
+    /// Compiles the graph to a plan with the CPU memory estimate.
+    pub fn compile(&mut self) -> Result<Plan> {
+        self.finish_declaration()?;
+        plan::compile(&self.desc)
+    }
+
+    /// The dot graph of `plan`.
+    pub fn to_dot(&self, plan: &Plan) -> String {
+        super::dot::to_dot(&self.desc, plan)
+    }
+}
+
+/// Declares one pass's uses; ends with [`PassBuilder::record`] (or is
+/// dropped, for a pass whose commands the graph needs none of).
+pub struct PassBuilder<'g, 'a> {
+    graph: &'g mut RenderGraph<'a>,
+    index: usize,
+}
+
+impl<'a> PassBuilder<'_, 'a> {
+    fn kind(&self) -> PassKind {
+        self.graph.desc.passes[self.index].kind
+    }
+
+    fn shader_use(&self) -> ShaderUse {
+        match self.kind() {
+            PassKind::Compute => ShaderUse::Compute,
+            _ => ShaderUse::Fragment,
+        }
+    }
+
+    fn push(self, handle: Handle, access: Access, range: Option<ImageRange>) -> Self {
+        let pass_name = self.graph.desc.passes[self.index].name.clone();
+        let Some(id) = self.graph.check(handle, &format!("pass '{pass_name}'")) else {
+            return self;
+        };
+        let resource = &self.graph.desc.resources[id];
+        let ok = match (resource.kind, handle) {
+            (ResourceKind::Image(_), Handle::Image(_)) => access.fits_image(),
+            (ResourceKind::Buffer(_), Handle::Buffer(_)) => access.fits_buffer(),
+            _ => false,
+        };
+        let kind = self.kind();
+        let fits_pass = match access {
+            Access::ColorAttachment(_) | Access::DepthAttachment(_) | Access::DepthRead => {
+                kind == PassKind::Graphics
+            }
+            Access::TransferSrc | Access::TransferDst => kind == PassKind::Transfer,
+            _ => kind != PassKind::Transfer,
+        };
+        if !ok || !fits_pass {
+            let name = resource.name.clone();
+            self.graph.errors.push(format!(
+                "pass '{pass_name}' ({kind:?}) cannot use '{name}' as {access:?}"
+            ));
+            return self;
+        }
+        let range = range.unwrap_or_else(|| self.graph.desc.full_range(id));
+        if let ResourceKind::Image(info) = resource.kind {
+            if !range.fits(&info) {
+                let name = resource.name.clone();
+                self.graph.errors.push(format!(
+                    "pass '{pass_name}': {range:?} lies outside image '{name}' ({info:?})"
+                ));
+                return self;
+            }
+        }
+        self.graph.desc.passes[self.index].uses.push(Use {
+            resource: id,
+            access,
+            range,
+        });
+        self
+    }
+
+    /// Samples `image` (all of it) in the pass's shader stage.
+    pub fn read(self, image: ImageHandle) -> Self {
+        let s = self.shader_use();
+        self.push(image.into(), Access::Sampled(s), None)
+    }
+
+    /// Samples one mip level of `image`.
+    pub fn read_mip(self, image: ImageHandle, level: u32) -> Self {
+        let range = self.mip_range(image, level);
+        let s = self.shader_use();
+        self.push(image.into(), Access::Sampled(s), range)
+    }
+
+    fn mip_range(&self, image: ImageHandle, level: u32) -> Option<ImageRange> {
+        match self.graph.desc.resources.get(image.id).map(|r| r.kind) {
+            Some(ResourceKind::Image(info)) if image.graph == self.graph.id => {
+                Some(ImageRange::mip(level, &info))
+            }
+            _ => None,
+        }
+    }
+
+    /// Renders to `image` as the next color attachment.
+    pub fn write_color(self, image: ImageHandle, load: LoadOp) -> Self {
+        self.push(image.into(), Access::ColorAttachment(load), None)
+    }
+
+    /// Renders to one mip level of `image` as the next color attachment.
+    pub fn write_color_mip(self, image: ImageHandle, level: u32, load: LoadOp) -> Self {
+        let range = self.mip_range(image, level);
+        self.push(image.into(), Access::ColorAttachment(load), range)
+    }
+
+    /// Depth-tests against and writes `image`.
+    pub fn depth(self, image: ImageHandle, load: DepthLoad) -> Self {
+        self.push(image.into(), Access::DepthAttachment(load), None)
+    }
+
+    /// Reads a storage image or buffer.
+    pub fn storage_read(self, resource: impl Into<Handle>) -> Self {
+        let s = self.shader_use();
+        self.push(resource.into(), Access::StorageRead(s), None)
+    }
+
+    /// Writes a storage image or buffer.
+    pub fn storage_write(self, resource: impl Into<Handle>) -> Self {
+        let s = self.shader_use();
+        self.push(resource.into(), Access::StorageWrite(s), None)
+    }
+
+    /// Writes one mip level of a storage image.
+    pub fn storage_write_mip(self, image: ImageHandle, level: u32) -> Self {
+        let range = self.mip_range(image, level);
+        let s = self.shader_use();
+        self.push(image.into(), Access::StorageWrite(s), range)
+    }
+
+    /// Reads and writes a storage image or buffer.
+    pub fn storage_read_write(self, resource: impl Into<Handle>) -> Self {
+        let s = self.shader_use();
+        self.push(resource.into(), Access::StorageReadWrite(s), None)
+    }
+
+    /// Reads a uniform buffer.
+    pub fn uniform(self, buffer: BufferHandle) -> Self {
+        let s = self.shader_use();
+        self.push(buffer.into(), Access::Uniform(s), None)
+    }
+
+    /// Reads a vertex buffer.
+    pub fn vertex_buffer(self, buffer: BufferHandle) -> Self {
+        self.push(buffer.into(), Access::VertexBuffer, None)
+    }
+
+    /// Reads an index buffer.
+    pub fn index_buffer(self, buffer: BufferHandle) -> Self {
+        self.push(buffer.into(), Access::IndexBuffer, None)
+    }
+
+    /// The source of a copy or blit (transfer passes).
+    pub fn copy_src(self, resource: impl Into<Handle>) -> Self {
+        self.push(resource.into(), Access::TransferSrc, None)
+    }
+
+    /// The destination of a copy, blit or clear (transfer passes).
+    pub fn copy_dst(self, resource: impl Into<Handle>) -> Self {
+        self.push(resource.into(), Access::TransferDst, None)
+    }
+
+    /// Any use, with an explicit range (`None`: all of it).
+    pub fn access(
+        self,
+        resource: impl Into<Handle>,
+        access: Access,
+        range: Option<ImageRange>,
+    ) -> Self {
+        self.push(resource.into(), access, range)
+    }
+
+    /// Runs after the pass named `name`, besides the data dependencies.
+    pub fn after(self, name: &str) -> Self {
+        self.graph.after_names.push((self.index, name.to_string()));
+        self
+    }
+
+    /// The commands of the pass, recorded when the graph executes.
+    pub fn record(
+        self,
+        record: impl FnOnce(&mut super::PassContext<'_, '_, '_>) -> Result<()> + 'a,
+    ) {
+        self.graph.records[self.index] = Some(Box::new(record));
+    }
+}

@@ -1,0 +1,195 @@
+//! Lifetimes of transient resources and their placement in memory: those
+//! whose lifetimes do not overlap share bytes of one allocation.
+
+use super::declare::{GraphDesc, Origin, PassId, ResourceDesc, ResourceId, ResourceKind};
+use crate::memory::texel_size;
+
+/// The first and last position (in execution order) a resource is used at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Lifetime {
+    /// Position of the first pass that uses it.
+    pub first: usize,
+    /// Position of the last pass that uses it (the end of the frame for
+    /// outputs).
+    pub last: usize,
+}
+
+impl Lifetime {
+    /// Whether two lifetimes share a pass.
+    pub fn overlaps(&self, other: &Lifetime) -> bool {
+        self.first <= other.last && other.first <= self.last
+    }
+}
+
+/// What a resource needs of memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct MemoryNeed {
+    /// Bytes.
+    pub size: u64,
+    /// Alignment of its offset.
+    pub alignment: u64,
+    /// Memory types it can live in (`memoryTypeBits`); only resources with
+    /// equal bits share an allocation.
+    pub type_bits: u32,
+    /// A buffer (linear) rather than an image: the two never share an
+    /// allocation, so buffer-image granularity never matters.
+    pub linear: bool,
+}
+
+/// A CPU estimate of a resource's memory: tightly packed texels of every
+/// level and layer (or the buffer's size), 256-byte aligned. The executor
+/// uses the device's real requirements instead.
+pub fn estimate(resource: &ResourceDesc) -> MemoryNeed {
+    let size = match resource.kind {
+        ResourceKind::Buffer(bytes) => bytes,
+        ResourceKind::Image(info) => {
+            let texel = texel_size(info.format).unwrap_or(4) as u64;
+            let mut total = 0;
+            for m in 0..info.mip_levels {
+                let w = (info.width >> m).max(1) as u64;
+                let h = (info.height >> m).max(1) as u64;
+                total += w * h * texel;
+            }
+            total * info.layers as u64 * info.samples.max(1) as u64
+        }
+    };
+    MemoryNeed {
+        size: size.div_ceil(256) * 256,
+        alignment: 256,
+        type_bits: 1,
+        linear: matches!(resource.kind, ResourceKind::Buffer(_)),
+    }
+}
+
+/// Where a transient lives: an allocation group and a byte offset in it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Placement {
+    /// Which allocation (one per memory-type set).
+    pub group: usize,
+    /// Byte offset in it.
+    pub offset: u64,
+    /// Bytes it takes.
+    pub size: u64,
+}
+
+/// The transient memory of a plan.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct MemoryReport {
+    /// Bytes of every allocation, with aliasing.
+    pub aliased_bytes: u64,
+    /// Bytes every transient would take on its own.
+    pub unaliased_bytes: u64,
+    /// Each allocation group: memory-type bits, linear (buffers) or not,
+    /// and size in bytes.
+    pub groups: Vec<(u32, bool, u64)>,
+}
+
+/// Lifetimes of every resource used by the ordered passes (`None` when
+/// unused). Outputs live to the end of the frame.
+pub fn lifetimes(desc: &GraphDesc, order: &[PassId]) -> Vec<Option<Lifetime>> {
+    let mut life: Vec<Option<Lifetime>> = vec![None; desc.resources.len()];
+    for (pos, &p) in order.iter().enumerate() {
+        for u in &desc.passes[p].uses {
+            let l = life[u.resource].get_or_insert(Lifetime {
+                first: pos,
+                last: pos,
+            });
+            l.last = pos;
+        }
+    }
+    let end = order.len().saturating_sub(1);
+    for (r, res) in desc.resources.iter().enumerate() {
+        if res.output.is_some() {
+            if let Some(l) = &mut life[r] {
+                l.last = end;
+            }
+        }
+    }
+    life
+}
+
+/// Places every used transient: first fit by decreasing size, at the lowest
+/// aligned offset that overlaps no resource of overlapping lifetime in the
+/// same group.
+pub fn place(
+    desc: &GraphDesc,
+    lifetimes: &[Option<Lifetime>],
+    need: &dyn Fn(ResourceId) -> MemoryNeed,
+) -> (Vec<Option<Placement>>, MemoryReport) {
+    let mut placements: Vec<Option<Placement>> = vec![None; desc.resources.len()];
+    let mut candidates: Vec<(ResourceId, MemoryNeed, Lifetime)> = desc
+        .resources
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.origin == Origin::Transient)
+        .filter_map(|(i, _)| lifetimes[i].map(|l| (i, need(i), l)))
+        .collect();
+    // Largest first; ties by first use, then id, for a stable result.
+    candidates.sort_by_key(|(i, n, l)| (std::cmp::Reverse(n.size), l.first, *i));
+    let mut groups: Vec<(u32, bool, u64)> = Vec::new();
+    let mut placed: Vec<(ResourceId, MemoryNeed, Lifetime, Placement)> = Vec::new();
+    let mut report = MemoryReport::default();
+    for (r, n, life) in candidates {
+        report.unaliased_bytes += n.size;
+        let group = match groups
+            .iter()
+            .position(|g| g.0 == n.type_bits && g.1 == n.linear)
+        {
+            Some(g) => g,
+            None => {
+                groups.push((n.type_bits, n.linear, 0));
+                groups.len() - 1
+            }
+        };
+        // Busy byte ranges in this group during this lifetime, by offset.
+        let mut busy: Vec<(u64, u64)> = placed
+            .iter()
+            .filter(|(_, _, l, p)| p.group == group && l.overlaps(&life))
+            .map(|(_, _, _, p)| (p.offset, p.offset + p.size))
+            .collect();
+        busy.sort();
+        let align = n.alignment.max(1);
+        let mut offset = 0u64;
+        for (start, end) in busy {
+            if offset + n.size <= start {
+                break;
+            }
+            offset = offset.max(end.div_ceil(align) * align);
+        }
+        let p = Placement {
+            group,
+            offset,
+            size: n.size,
+        };
+        groups[group].2 = groups[group].2.max(offset + n.size);
+        placements[r] = Some(p);
+        placed.push((r, n, life, p));
+    }
+    report.aliased_bytes = groups.iter().map(|g| g.2).sum();
+    report.groups = groups;
+    (placements, report)
+}
+
+/// The transients whose bytes `r` reuses: placed in the same group at
+/// overlapping bytes, with lifetimes that ended before `r`'s began.
+pub fn previous_occupants(
+    r: ResourceId,
+    placements: &[Option<Placement>],
+    lifetimes: &[Option<Lifetime>],
+) -> Vec<ResourceId> {
+    let (Some(p), Some(l)) = (placements[r], lifetimes[r]) else {
+        return Vec::new();
+    };
+    (0..placements.len())
+        .filter(|&q| q != r)
+        .filter(|&q| match (placements[q], lifetimes[q]) {
+            (Some(pq), Some(lq)) => {
+                pq.group == p.group
+                    && pq.offset < p.offset + p.size
+                    && p.offset < pq.offset + pq.size
+                    && lq.last < l.first
+            }
+            _ => false,
+        })
+        .collect()
+}

@@ -1,0 +1,128 @@
+//! Compute pipelines built from reflection.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::layout::ResourceLayout;
+use super::LayoutSource;
+use crate::context::{Context, Shared};
+use crate::error::{Error, Result};
+use crate::shader::{ShaderModule, Stage};
+
+/// A compute pipeline; its layout is derived from the shader.
+pub struct ComputePipeline {
+    shared: Arc<Shared>,
+    raw: vk::Pipeline,
+    layout: vk::PipelineLayout,
+    set_layouts: Vec<vk::DescriptorSetLayout>,
+    resources: ResourceLayout,
+    name: String,
+}
+
+impl std::fmt::Debug for ComputePipeline {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ComputePipeline")
+            .field("name", &self.name)
+            .field("resources", &self.resources)
+            .finish()
+    }
+}
+
+impl ComputePipeline {
+    /// Builds a compute pipeline from `shader` (its first entry point).
+    pub fn new(ctx: &Context, name: &str, shader: &ShaderModule) -> Result<Self> {
+        let r = shader.reflection();
+        if r.stage != Stage::Compute {
+            return Err(Error::Interface {
+                pipeline: name.to_string(),
+                reason: format!(
+                    "shader '{}' is a {} shader, not a compute shader",
+                    r.module, r.stage
+                ),
+            });
+        }
+        let resources = ResourceLayout::merge(name, &[r])?;
+        let shared = ctx.shared.clone();
+        let mut p = ComputePipeline {
+            shared: shared.clone(),
+            raw: vk::Pipeline::null(),
+            layout: vk::PipelineLayout::null(),
+            set_layouts: Vec::new(),
+            resources,
+            name: name.to_string(),
+        };
+        let (set_layouts, layout) = super::create_layouts(&shared, &p.resources)?;
+        p.set_layouts = set_layouts;
+        p.layout = layout;
+        let entry = std::ffi::CString::new(r.entry_point.as_str()).unwrap_or_default();
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(shader.raw())
+            .name(&entry);
+        let info = vk::ComputePipelineCreateInfo::default()
+            .stage(stage)
+            .layout(p.layout);
+        // SAFETY: the module and layout are live objects of this device.
+        let result = unsafe {
+            shared
+                .device()
+                .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
+        };
+        p.raw = match result {
+            Ok(v) => v[0],
+            Err((_, result)) => {
+                return Err(Error::Vulkan {
+                    call: "vkCreateComputePipelines",
+                    result,
+                })
+            }
+        };
+        Ok(p)
+    }
+
+    pub(crate) fn raw(&self) -> vk::Pipeline {
+        self.raw
+    }
+
+    /// The descriptor sets and push constants of its shader.
+    pub fn resources(&self) -> &ResourceLayout {
+        &self.resources
+    }
+}
+
+impl LayoutSource for ComputePipeline {
+    fn resources(&self) -> &ResourceLayout {
+        &self.resources
+    }
+    fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout {
+        self.set_layouts
+            .get(set as usize)
+            .copied()
+            .unwrap_or(vk::DescriptorSetLayout::null())
+    }
+    fn pipeline_name(&self) -> &str {
+        &self.name
+    }
+    fn raw_layout(&self) -> vk::PipelineLayout {
+        self.layout
+    }
+}
+
+impl Drop for ComputePipeline {
+    fn drop(&mut self) {
+        // SAFETY: submissions complete before their frame's resources go.
+        unsafe {
+            let device = self.shared.device();
+            if self.raw != vk::Pipeline::null() {
+                device.destroy_pipeline(self.raw, None);
+            }
+            if self.layout != vk::PipelineLayout::null() {
+                device.destroy_pipeline_layout(self.layout, None);
+            }
+            for &s in &self.set_layouts {
+                device.destroy_descriptor_set_layout(s, None);
+            }
+        }
+    }
+}
