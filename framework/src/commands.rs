@@ -6,7 +6,7 @@ use std::ffi::CString;
 use ash::vk;
 
 use crate::context::Shared;
-use crate::descriptors::DescriptorSet;
+use crate::descriptors::BindableSet;
 use crate::error::{Error, Result};
 use crate::memory::{Buffer, Image};
 use crate::pipeline::{ComputePipeline, GraphicsPipeline, LayoutBinding, LayoutSource, PushRange};
@@ -438,7 +438,7 @@ impl Rendering<'_, '_> {
 
     /// Binds `set` at its set number for the bound pipeline. Fails without a
     /// pipeline, or when the set was written for another layout.
-    pub fn bind_descriptor_set(&mut self, set: &DescriptorSet<'_>) -> Result<()> {
+    pub fn bind_descriptor_set(&mut self, set: &impl BindableSet) -> Result<()> {
         let (layout, _) = self.bound.ok_or_else(no_pipeline)?;
         let expected = self.bound_sets.get(set.index() as usize);
         if expected.map(Vec::as_slice) != Some(set.bindings()) {
@@ -561,7 +561,7 @@ pub struct Compute<'r, 'a> {
 impl Compute<'_, '_> {
     /// Binds `set` at its set number. Fails when it was written for another
     /// layout.
-    pub fn bind_descriptor_set(&mut self, set: &DescriptorSet<'_>) -> Result<()> {
+    pub fn bind_descriptor_set(&mut self, set: &impl BindableSet) -> Result<()> {
         let expected = self.pipeline.resources().sets.get(set.index() as usize);
         if expected.map(Vec::as_slice) != Some(set.bindings()) {
             return Err(Error::InvalidInput {

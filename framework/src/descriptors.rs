@@ -62,6 +62,7 @@ impl std::fmt::Display for Slot<'_> {
 enum Entry<'a> {
     Buffer(&'a Buffer),
     Image(&'a Image),
+    View(vk::ImageView),
     Sampler(&'a Sampler),
     Combined(&'a Image, &'a Sampler),
 }
@@ -202,6 +203,32 @@ impl<'a> DescriptorSetBuilder<'a> {
         Ok(self)
     }
 
+    /// One mip level of a sampled image (layout `SHADER_READ_ONLY_OPTIMAL`):
+    /// what a pass that reads level k while rendering level k+1 binds.
+    pub fn image_level(
+        mut self,
+        slot: impl Into<Slot<'a>>,
+        image: &'a Image,
+        level: u32,
+    ) -> Result<Self> {
+        let b = self.resolve(
+            slot.into(),
+            &[DescriptorKind::SampledImage],
+            "an image level",
+        )?;
+        let range = vk::ImageSubresourceRange {
+            base_mip_level: level,
+            level_count: 1,
+            ..image.full_range()
+        };
+        if level >= image.full_range().level_count {
+            return Err(self.fail(format!("image '{}' has no mip level {level}", image.name())));
+        }
+        let view = image.range_view(range)?;
+        self.entries.push((b, Entry::View(view)));
+        Ok(self)
+    }
+
     /// A sampler.
     pub fn sampler(mut self, slot: impl Into<Slot<'a>>, sampler: &'a Sampler) -> Result<Self> {
         let b = self.resolve(slot.into(), &[DescriptorKind::Sampler], "a sampler")?;
@@ -307,6 +334,14 @@ impl<'a> DescriptorSetBuilder<'a> {
                         },
                     },
                 )),
+                Entry::View(view) => image_infos.push((
+                    b,
+                    vk::DescriptorImageInfo {
+                        sampler: vk::Sampler::null(),
+                        image_view: *view,
+                        image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                    },
+                )),
                 Entry::Sampler(s) => image_infos.push((
                     b,
                     vk::DescriptorImageInfo {
@@ -371,14 +406,67 @@ impl std::fmt::Debug for DescriptorSet<'_> {
     }
 }
 
+/// A descriptor set that can be bound: a [`DescriptorSet`], or a
+/// [`FrameSet`] the render graph keeps until its frame completes.
+pub trait BindableSet {
+    /// The set number it fills.
+    fn index(&self) -> u32;
+    /// The bindings it was written for.
+    fn bindings(&self) -> &[LayoutBinding];
+    #[doc(hidden)]
+    fn raw(&self) -> vk::DescriptorSet;
+}
+
+impl BindableSet for DescriptorSet<'_> {
+    fn index(&self) -> u32 {
+        self.index
+    }
+    fn bindings(&self) -> &[LayoutBinding] {
+        &self.bindings
+    }
+    fn raw(&self) -> vk::DescriptorSet {
+        self.raw
+    }
+}
+
+/// A descriptor set handed to the render graph with
+/// [`PassContext::retain`](crate::graph::PassContext::retain): the graph
+/// frees it once its frame has finished on the device.
+#[derive(Debug, Clone)]
+pub struct FrameSet {
+    raw: vk::DescriptorSet,
+    index: u32,
+    bindings: Vec<LayoutBinding>,
+}
+
+impl BindableSet for FrameSet {
+    fn index(&self) -> u32 {
+        self.index
+    }
+    fn bindings(&self) -> &[LayoutBinding] {
+        &self.bindings
+    }
+    fn raw(&self) -> vk::DescriptorSet {
+        self.raw
+    }
+}
+
 impl DescriptorSet<'_> {
+    /// Splits off the pool (to be destroyed later by its new owner) and a
+    /// handle to bind the set with.
+    pub(crate) fn detach(mut self) -> (vk::DescriptorPool, FrameSet) {
+        let pool = std::mem::replace(&mut self.pool, vk::DescriptorPool::null());
+        let set = FrameSet {
+            raw: self.raw,
+            index: self.index,
+            bindings: std::mem::take(&mut self.bindings),
+        };
+        (pool, set)
+    }
+
     /// The set number it fills.
     pub fn index(&self) -> u32 {
         self.index
-    }
-
-    pub(crate) fn raw(&self) -> vk::DescriptorSet {
-        self.raw
     }
 
     /// The bindings it was written for.

@@ -50,7 +50,7 @@ pub use context::{
     Context, ContextDesc, DeviceInfo, Severity, Validation, ValidationFailure, ValidationLog,
     ValidationMessage,
 };
-pub use descriptors::{DescriptorSet, Slot};
+pub use descriptors::{BindableSet, DescriptorSet, FrameSet, Slot};
 pub use error::{Error, Result};
 pub use glam;
 pub use memory::{

@@ -18,6 +18,7 @@ use super::memory::MemoryNeed;
 use super::plan::{compile_with, shape_hash, Plan};
 use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder, Rendering};
 use crate::context::{Context, Shared};
+use crate::descriptors::{DescriptorSet, FrameSet};
 use crate::error::{Error, Result, VkContext};
 use crate::memory::{Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation};
 
@@ -51,6 +52,7 @@ pub struct PassContext<'p, 'r, 'a> {
     name: &'p str,
     physical: &'p [Physical<'p>],
     target: Target<'r, 'a>,
+    retained: &'p mut Vec<vk::DescriptorPool>,
 }
 
 impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
@@ -80,6 +82,15 @@ impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
                 reason: format!("pass '{}' is a graphics pass: use rendering()", self.name),
             }),
         }
+    }
+
+    /// Keeps `set` alive until this frame has finished on the device, and
+    /// returns what binds it. Descriptor sets made inside a pass must go
+    /// through here: the pass's commands run after the closure returns.
+    pub fn retain(&mut self, set: DescriptorSet<'_>) -> FrameSet {
+        let (pool, frame_set) = set.detach();
+        self.retained.push(pool);
+        frame_set
     }
 
     /// The image behind `handle`.
@@ -187,6 +198,8 @@ struct FrameSlot {
     pending: bool,
     transients: Option<Transients>,
     readbacks: Vec<(ResourceId, Buffer)>,
+    /// Descriptor pools of sets retained by the slot's frame.
+    retained: Vec<vk::DescriptorPool>,
 }
 
 /// Compiles graphs (cached by shape) and executes them, with `frames`
@@ -248,6 +261,7 @@ impl<'a> GraphRunner<'a> {
                 pending: false,
                 transients: None,
                 readbacks: Vec::new(),
+                retained: Vec::new(),
             });
             let slot = runner.slots.last_mut().expect("just pushed");
             let alloc = vk::CommandBufferAllocateInfo::default()
@@ -305,9 +319,35 @@ impl<'a> GraphRunner<'a> {
     }
 
     /// Compiles (cached by shape) and executes `graph` as one frame.
-    pub fn run(&mut self, mut graph: RenderGraph<'a>) -> Result<FrameOutput> {
+    pub fn run(&mut self, graph: RenderGraph<'a>) -> Result<FrameOutput> {
+        self.run_edited(graph, |_| {})
+    }
+
+    /// Like [`GraphRunner::run`], with the plan changed by `edit` first
+    /// (tests remove barriers to prove the validator notices).
+    #[cfg(feature = "testing")]
+    pub fn run_with_plan_edit(
+        &mut self,
+        graph: RenderGraph<'a>,
+        edit: impl FnOnce(&mut Plan),
+    ) -> Result<FrameOutput> {
+        self.run_edited(graph, edit)
+    }
+
+    fn run_edited(
+        &mut self,
+        mut graph: RenderGraph<'a>,
+        edit: impl FnOnce(&mut Plan),
+    ) -> Result<FrameOutput> {
         graph.finish_declaration()?;
-        let plan = self.plan_for(&graph.desc)?;
+        let mut plan = self.plan_for(&graph.desc)?;
+        {
+            let mut edited = (*plan).clone();
+            edit(&mut edited);
+            if edited != *plan {
+                plan = Arc::new(edited);
+            }
+        }
         let shape = shape_hash(&graph.desc);
         let device = self.shared.device().clone();
         let index = (self.frame % self.slots.len() as u64) as usize;
@@ -370,6 +410,7 @@ impl<'a> GraphRunner<'a> {
         unsafe { device.begin_command_buffer(slot.cmd, &begin) }.vk("vkBeginCommandBuffer")?;
         let mut rec = Recorder::new(&shared, slot.cmd);
         let mut records = std::mem::take(&mut graph.records);
+        let mut retained: Vec<vk::DescriptorPool> = Vec::new();
         let recorded = (|| -> Result<()> {
             for (i, &p) in plan.order.iter().enumerate() {
                 let pass = &desc.passes[p];
@@ -377,9 +418,15 @@ impl<'a> GraphRunner<'a> {
                 record_barriers(&mut rec, &plan.barriers[i], &physical, desc)?;
                 let record = records[p].take();
                 let result = match pass.kind {
-                    PassKind::Graphics => {
-                        record_graphics(&mut rec, graph.id, pass, &physical, desc, record)
-                    }
+                    PassKind::Graphics => record_graphics(
+                        &mut rec,
+                        graph.id,
+                        pass,
+                        &physical,
+                        desc,
+                        record,
+                        &mut retained,
+                    ),
                     _ => match record {
                         Some(f) => {
                             let mut cx = PassContext {
@@ -387,6 +434,7 @@ impl<'a> GraphRunner<'a> {
                                 name: &pass.name,
                                 physical: &physical,
                                 target: Target::Commands(&mut rec),
+                                retained: &mut retained,
                             };
                             f(&mut cx)
                         }
@@ -420,6 +468,9 @@ impl<'a> GraphRunner<'a> {
             Ok(())
         })();
         rec.finish();
+        // Whatever happens below, the slot frees these after its next wait
+        // (or when the runner is dropped).
+        slot.retained.append(&mut retained);
         // SAFETY: recording is over (also after an error, to reset later).
         let ended = unsafe { device.end_command_buffer(slot.cmd) }.vk("vkEndCommandBuffer");
         recorded?;
@@ -463,6 +514,9 @@ impl Drop for GraphRunner<'_> {
             slot.readbacks.clear();
             // SAFETY: nothing of this slot is pending any more.
             unsafe {
+                for pool in slot.retained.drain(..) {
+                    device.destroy_descriptor_pool(pool, None);
+                }
                 if slot.fence != vk::Fence::null() {
                     device.destroy_fence(slot.fence, None);
                 }
@@ -479,6 +533,10 @@ fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
         // SAFETY: the fence is signaled and no longer in use.
         unsafe { device.reset_fences(&[slot.fence]) }.vk("vkResetFences")?;
         slot.pending = false;
+    }
+    for pool in slot.retained.drain(..) {
+        // SAFETY: the frame that used the pool's set has finished.
+        unsafe { device.destroy_descriptor_pool(pool, None) };
     }
     Ok(())
 }
@@ -690,6 +748,7 @@ fn record_graphics(
     physical: &[Physical<'_>],
     desc: &GraphDesc,
     record: Option<RecordFn<'_>>,
+    retained: &mut Vec<vk::DescriptorPool>,
 ) -> Result<()> {
     let mut colors = Vec::new();
     let mut depth = None;
@@ -758,6 +817,7 @@ fn record_graphics(
         name: &pass.name,
         physical,
         target: Target::Rendering(rendering),
+        retained,
     };
     match record {
         Some(f) => f(&mut cx),

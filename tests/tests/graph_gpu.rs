@@ -1,0 +1,272 @@
+//! Render graphs executed on lavapipe under synchronization validation,
+//! read back and checked against CPU expectations.
+
+use lanterna::graph::{GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
+use lanterna::{
+    vk, ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, Sampler, SamplerDesc,
+    ShaderModule, Validation,
+};
+use lanterna_shaders::{compile_glsl, ShaderStage};
+use lanterna_tests::graph_scenes::{expected_ldr, Deferred, FULLSCREEN_VS, SCENE_TRIANGLE};
+use lanterna_tests::raster::{classify, unorm};
+use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
+
+fn sync<T>(body: impl FnOnce(&lanterna::Context) -> lanterna::Result<T>) -> T {
+    // Always synchronization validation for graph tests.
+    try_with_context(Validation::Sync, body).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn gbuffer_lighting_tonemap_readback_runs_clean_and_matches_the_cpu() {
+    let (w, h) = (64, 64);
+    let image = sync(|ctx| {
+        let deferred = Deferred::new(ctx)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let (graph, ldr) = deferred.frame(ctx, w, h);
+        let frame = runner.run(graph)?;
+        frame.rgba8(ldr)
+    });
+    save_for_inspection("graph-deferred", &image);
+    let tri = SCENE_TRIANGLE.map(|v| v.position);
+    assert_pixels(
+        &image,
+        |x, y| {
+            classify(tri, w, h, x, y, 1.5).map(|inside| match inside {
+                Some(bary) => {
+                    let mut c = [0.0f32; 3];
+                    for (b, v) in bary.iter().zip(&SCENE_TRIANGLE) {
+                        for (o, k) in c.iter_mut().zip(v.color) {
+                            *o += b * k;
+                        }
+                    }
+                    // The G-buffer stores albedo as UNORM8: quantize first.
+                    let c = c.map(|v| unorm(v) as f32 / 255.0);
+                    let l = expected_ldr(c);
+                    [unorm(l[0]), unorm(l[1]), unorm(l[2]), 255]
+                }
+                None => [0, 0, 0, 255],
+            })
+        },
+        Tolerance::channel(2),
+    );
+}
+
+#[test]
+fn a_graph_rebuilt_each_frame_reuses_its_plan_and_frames_overlap() {
+    sync(|ctx| {
+        let deferred = Deferred::new(ctx)?;
+        let mut runner = GraphRunner::with_frames(ctx, 2)?;
+        let mut last = None;
+        for i in 0..6 {
+            let (mut graph, ldr) = deferred.frame(ctx, 32, 32);
+            if i < 5 {
+                // No readback: the frame stays in flight while the next is
+                // recorded (two slots).
+                graph.output(ldr, Output::Export(None));
+            }
+            let plan = runner.plan(&mut graph)?;
+            assert!(plan.memory.aliased_bytes < plan.memory.unaliased_bytes);
+            let out = runner.run(graph)?;
+            if i == 5 {
+                last = Some(out.rgba8(ldr)?);
+            }
+        }
+        // Five frames of one shape, one of another (readback): two compiles.
+        let (hits, misses) = runner.plan_cache_stats();
+        assert_eq!(misses, 2, "hits {hits}");
+        assert_eq!(runner.frames(), 6);
+        let img = last.expect("the last frame read back");
+        assert_eq!(img.get_pixel(0, 0).0, [0, 0, 0, 255]);
+        assert_ne!(img.get_pixel(16, 20).0, [0, 0, 0, 255]);
+        Ok(())
+    });
+}
+
+const COMPUTE_CS: &str = "#version 450
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 0, rgba32f) uniform writeonly image2D field;
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    imageStore(field, p, vec4(float(p.x) / 32.0, float(p.y) / 32.0, 0.25, 1.0));
+}";
+
+const SAMPLE_FS: &str = "#version 450
+layout(location = 0) in vec2 uv;
+layout(location = 0) out vec4 color;
+layout(set = 0, binding = 0) uniform texture2D field;
+layout(set = 0, binding = 1) uniform sampler nearest;
+void main() { color = texture(sampler2D(field, nearest), uv); }";
+
+fn module(
+    ctx: &lanterna::Context,
+    name: &str,
+    stage: ShaderStage,
+    src: &str,
+) -> lanterna::Result<ShaderModule> {
+    ShaderModule::new(
+        ctx,
+        name,
+        &compile_glsl(src, stage, name).unwrap_or_else(|e| panic!("{e}")),
+    )
+}
+
+#[test]
+fn compute_writes_a_storage_image_that_a_fragment_pass_samples() {
+    let image = sync(|ctx| {
+        let cs = module(ctx, "field.comp", ShaderStage::Compute, COMPUTE_CS)?;
+        let compute = ComputePipeline::new(ctx, "field", &cs)?;
+        let vs = module(ctx, "fullscreen.vert", ShaderStage::Vertex, FULLSCREEN_VS)?;
+        let fs = module(ctx, "sample.frag", ShaderStage::Fragment, SAMPLE_FS)?;
+        let show = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc::new("show", &vs, &fs).color(vk::Format::R8G8B8A8_UNORM),
+        )?;
+        let sampler = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let field = g.image(
+            "field",
+            ImageInfo::new_2d(vk::Format::R32G32B32A32_SFLOAT, 32, 32),
+        );
+        let out = g.image("out", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 32, 32));
+        let (compute, show, sampler) = (&compute, &show, &sampler);
+        g.add_compute_pass("simulate")
+            .storage_write(field)
+            .record(move |cx| {
+                let set = compute
+                    .descriptor_set(ctx, 0)
+                    .image("field", cx.image(field)?)?
+                    .build()?;
+                let set = cx.retain(set);
+                let mut c = cx.commands()?.compute(compute);
+                c.bind_descriptor_set(&set)?;
+                c.dispatch(4, 4, 1);
+                Ok(())
+            });
+        g.add_pass("shade")
+            .read(field)
+            .write_color(out, LoadOp::DontCare)
+            .record(move |cx| {
+                let set = show
+                    .descriptor_set(ctx, 0)
+                    .image("field", cx.image(field)?)?
+                    .sampler("nearest", sampler)?
+                    .build()?;
+                let set = cx.retain(set);
+                let r = cx.rendering()?;
+                r.bind_pipeline(show)?;
+                r.bind_descriptor_set(&set)?;
+                r.draw(3, 1)
+            });
+        g.output(out, Output::Readback);
+        runner.run(g)?.rgba8(out)
+    });
+    save_for_inspection("graph-compute", &image);
+    assert_pixels(
+        &image,
+        |x, y| {
+            Some([
+                unorm(x as f32 / 32.0),
+                unorm(y as f32 / 32.0),
+                unorm(0.25),
+                255,
+            ])
+        },
+        Tolerance::channel(1),
+    );
+}
+
+const DOWN_FS: &str = "#version 450
+layout(location = 0) in vec2 uv;
+layout(location = 0) out vec4 color;
+layout(set = 0, binding = 0) uniform texture2D previous;
+layout(set = 0, binding = 1) uniform sampler linear;
+void main() { color = texture(sampler2D(previous, linear), uv) * vec4(0.5, 1.0, 1.0, 1.0); }";
+
+#[test]
+fn a_mip_chain_where_each_pass_reads_level_k_and_writes_level_k_plus_1() {
+    let image = sync(|ctx| {
+        let vs = module(ctx, "fullscreen.vert", ShaderStage::Vertex, FULLSCREEN_VS)?;
+        let down_fs = module(ctx, "down.frag", ShaderStage::Fragment, DOWN_FS)?;
+        let fmt = vk::Format::R8G8B8A8_UNORM;
+        let down = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc::new("down", &vs, &down_fs).color(fmt),
+        )?;
+        let sampler = Sampler::new(ctx, SamplerDesc::LINEAR_CLAMP)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let pyramid = g.image("pyramid", ImageInfo::new_2d(fmt, 32, 32).mips(4));
+        let out = g.image("top", ImageInfo::new_2d(fmt, 4, 4));
+        let (down, sampler) = (&down, &sampler);
+        g.add_pass("level0")
+            .write_color_mip(pyramid, 0, LoadOp::Clear([0.8, 0.6, 0.4, 1.0]));
+        for k in 1..4u32 {
+            g.add_pass(&format!("down{k}"))
+                .read_mip(pyramid, k - 1)
+                .write_color_mip(pyramid, k, LoadOp::DontCare)
+                .record(move |cx| {
+                    let set = down
+                        .descriptor_set(ctx, 0)
+                        .image_level("previous", cx.image(pyramid)?, k - 1)?
+                        .sampler("linear", sampler)?
+                        .build()?;
+                    let set = cx.retain(set);
+                    let r = cx.rendering()?;
+                    r.bind_pipeline(down)?;
+                    r.bind_descriptor_set(&set)?;
+                    r.draw(3, 1)
+                });
+        }
+        // Level 3 (4x4) copied out through one more pass.
+        g.add_pass("show")
+            .read_mip(pyramid, 3)
+            .write_color(out, LoadOp::DontCare)
+            .record(move |cx| {
+                let set = down
+                    .descriptor_set(ctx, 0)
+                    .image_level("previous", cx.image(pyramid)?, 3)?
+                    .sampler("linear", sampler)?
+                    .build()?;
+                let set = cx.retain(set);
+                let r = cx.rendering()?;
+                r.bind_pipeline(down)?;
+                r.bind_descriptor_set(&set)?;
+                r.draw(3, 1)
+            });
+        g.output(out, Output::Readback);
+        runner.run(g)?.rgba8(out)
+    });
+    // Four halvings of red: 0.8 / 16 = 0.05; green and blue kept.
+    assert_pixels(
+        &image,
+        |_, _| Some([unorm(0.05), unorm(0.6), unorm(0.4), 255]),
+        Tolerance::channel(2),
+    );
+}
+
+/// The check above can fail: the same deferred frame with the barrier
+/// before the tonemap pass removed is a hazard that synchronization
+/// validation reports.
+#[test]
+fn a_missing_barrier_is_caught_by_synchronization_validation() {
+    let err = try_with_context(Validation::Sync, |ctx| {
+        let deferred = Deferred::new(ctx)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let (graph, ldr) = deferred.frame(ctx, 32, 32);
+        let out = runner.run_with_plan_edit(graph, |plan| {
+            let tonemap = plan
+                .order
+                .iter()
+                .position(|&p| p == 2)
+                .expect("tonemap runs");
+            plan.barriers[tonemap].retain(|b| b.resource != 3); // hdr: write → sampled
+        })?;
+        out.rgba8(ldr)
+    })
+    .unwrap_err();
+    assert!(
+        err.to_string().contains("SYNC-HAZARD-READ-AFTER-WRITE"),
+        "{err}"
+    );
+}
