@@ -22,6 +22,8 @@
 
 #![warn(missing_docs)]
 
+pub mod deferred;
 pub mod triangle;
 
+pub use deferred::Deferred;
 pub use triangle::{ColorVertex, TrianglePass, TRIANGLE_VERTICES};

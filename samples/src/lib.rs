@@ -43,6 +43,15 @@ pub enum SampleError {
     /// The validation layer complained: a sample must run clean.
     #[error(transparent)]
     Validation(#[from] ValidationFailure),
+    /// A file could not be written.
+    #[error("could not write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
     /// The image could not be written.
     #[error("could not write {path}: {source}")]
     Save {
@@ -62,6 +71,23 @@ pub fn start(_args: &SampleArgs) -> Result<Context, SampleError> {
     let ctx = Context::new()?;
     log::info!("rendering on {}", ctx.device_info().name);
     Ok(ctx)
+}
+
+/// Writes a graph's dot source to `path`, and an SVG beside it when
+/// Graphviz's `dot` is installed.
+pub fn write_dot(dot: &str, path: &Path) -> Result<(), SampleError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| SampleError::Io { path: dir.to_path_buf(), source: e })?;
+    }
+    std::fs::write(path, dot).map_err(|e| SampleError::Io { path: path.to_path_buf(), source: e })?;
+    println!("wrote {}", path.display());
+    let svg = path.with_extension("svg");
+    match std::process::Command::new("dot").arg("-Tsvg").arg(path).arg("-o").arg(&svg).status() {
+        Ok(s) if s.success() => println!("wrote {}", svg.display()),
+        Ok(s) => log::warn!("dot failed ({s}); {} not written", svg.display()),
+        Err(_) => log::info!("Graphviz's dot is not installed; no SVG"),
+    }
+    Ok(())
 }
 
 /// Saves `image` to `out` (creating its folder) and fails if the validation

@@ -18,7 +18,6 @@
 
 pub mod compare;
 pub mod golden;
-pub mod graph_scenes;
 pub mod harness;
 pub mod raster;
 pub mod report;

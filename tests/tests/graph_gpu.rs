@@ -7,7 +7,9 @@ use lanterna::{
     ShaderModule, Validation,
 };
 use lanterna_shaders::{compile_glsl, ShaderStage};
-use lanterna_tests::graph_scenes::{expected_ldr, Deferred, FULLSCREEN_VS, SCENE_TRIANGLE};
+use lanterna_passes::deferred::{expected_ldr, Deferred, SCENE_TRIANGLE};
+
+const FULLSCREEN_VS: &str = include_str!("../../shaders/glsl/fullscreen.vert");
 use lanterna_tests::raster::{classify, unorm};
 use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
 

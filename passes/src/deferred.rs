@@ -1,5 +1,6 @@
-//! Graphs the GPU tests and the deferred sample share: a G-buffer →
-//! lighting → tonemap → readback frame with simple shading.
+//! A small deferred frame on the render graph: G-buffer → lighting →
+//! tonemap → readback, with simple shading (the real lighting passes are
+//! their own module). The `deferred` sample and the graph tests use it.
 
 use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::vertex::Vertex;
@@ -7,48 +8,6 @@ use lanterna::{
     vk, Buffer, Context, GraphicsPipeline, GraphicsPipelineDesc, Result, Sampler, SamplerDesc,
     ShaderModule, Topology,
 };
-use lanterna_shaders::{compile_glsl, ShaderStage};
-
-/// A fullscreen triangle from `gl_VertexIndex` alone, with `uv` 0..1.
-pub const FULLSCREEN_VS: &str = "#version 450
-layout(location = 0) out vec2 uv;
-void main() {
-    uint i = gl_VertexIndex;
-    vec2 p = vec2(float((i << 1u) & 2u), float(i & 2u));
-    uv = p;
-    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}";
-
-const GBUFFER_VS: &str = "#version 450
-layout(location = 0) in vec2 inPosition;
-layout(location = 1) in vec3 inColor;
-layout(location = 0) out vec3 color;
-void main() { gl_Position = vec4(inPosition, 0.5, 1.0); color = inColor; }";
-
-const GBUFFER_FS: &str = "#version 450
-layout(location = 0) in vec3 color;
-layout(location = 0) out vec4 albedo;
-layout(location = 1) out vec4 normal;
-void main() { albedo = vec4(color, 1.0); normal = vec4(0.5, 0.5, 1.0, 1.0); }";
-
-const LIGHTING_FS: &str = "#version 450
-layout(location = 0) in vec2 uv;
-layout(location = 0) out vec4 hdr;
-layout(set = 0, binding = 0) uniform texture2D albedo;
-layout(set = 0, binding = 1) uniform texture2D normal;
-layout(set = 0, binding = 2) uniform sampler nearest;
-void main() {
-    vec3 n = texture(sampler2D(normal, nearest), uv).xyz * 2.0 - 1.0;
-    vec3 a = texture(sampler2D(albedo, nearest), uv).rgb;
-    hdr = vec4(a * 2.0 * max(dot(n, vec3(0.0, 0.0, 1.0)), 0.0), 1.0);
-}";
-
-const TONEMAP_FS: &str = "#version 450
-layout(location = 0) in vec2 uv;
-layout(location = 0) out vec4 ldr;
-layout(set = 0, binding = 0) uniform texture2D hdr;
-layout(set = 0, binding = 1) uniform sampler nearest;
-void main() { vec3 c = texture(sampler2D(hdr, nearest), uv).rgb; ldr = vec4(c / (1.0 + c), 1.0); }";
 
 /// The G-buffer's vertex: position and color.
 #[derive(Debug, Clone, Copy, Vertex)]
@@ -83,6 +42,7 @@ pub const HDR: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 
 /// Pipelines, sampler and mesh of the deferred frame: made once, used by
 /// every frame.
+#[derive(Debug)]
 pub struct Deferred {
     gbuffer: GraphicsPipeline,
     lighting: GraphicsPipeline,
@@ -91,23 +51,16 @@ pub struct Deferred {
     vertices: Buffer,
 }
 
-fn module(ctx: &Context, name: &str, stage: ShaderStage, source: &str) -> Result<ShaderModule> {
-    let words = compile_glsl(source, stage, name).map_err(|e| lanterna::Error::InvalidInput {
-        what: name.to_string(),
-        why: e.to_string(),
-    })?;
-    ShaderModule::new(ctx, name, &words)
-}
-
 impl Deferred {
     /// Builds the three pipelines (formats from the attachments they draw
     /// to) and uploads the triangle.
     pub fn new(ctx: &Context) -> Result<Self> {
-        let gvs = module(ctx, "gbuffer.vert", ShaderStage::Vertex, GBUFFER_VS)?;
-        let gfs = module(ctx, "gbuffer.frag", ShaderStage::Fragment, GBUFFER_FS)?;
-        let fvs = module(ctx, "fullscreen.vert", ShaderStage::Vertex, FULLSCREEN_VS)?;
-        let lfs = module(ctx, "lighting.frag", ShaderStage::Fragment, LIGHTING_FS)?;
-        let tfs = module(ctx, "tonemap.frag", ShaderStage::Fragment, TONEMAP_FS)?;
+        use lanterna_shaders as s;
+        let gvs = ShaderModule::new(ctx, "gbuffer.vert", s::GBUFFER_VERT)?;
+        let gfs = ShaderModule::new(ctx, "gbuffer.frag", s::GBUFFER_FRAG)?;
+        let fvs = ShaderModule::new(ctx, "fullscreen.vert", s::FULLSCREEN_VERT)?;
+        let lfs = ShaderModule::new(ctx, "deferred_lighting.frag", s::DEFERRED_LIGHTING_FRAG)?;
+        let tfs = ShaderModule::new(ctx, "tonemap.frag", s::TONEMAP_FRAG)?;
         let gbuffer = GraphicsPipeline::new(
             ctx,
             &GraphicsPipelineDesc::new("gbuffer", &gvs, &gfs)

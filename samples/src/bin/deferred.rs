@@ -1,0 +1,50 @@
+//! Lesson: a frame as a render graph. A G-buffer pass draws albedo, normals
+//! and depth; a lighting pass shades them into an HDR target; a tonemap pass
+//! maps that to 8 bits, which is read back. The graph orders the passes,
+//! places every barrier, and lets transients whose lifetimes do not overlap
+//! share memory.
+//!
+//! `cargo run -p lanterna-samples --bin deferred -- --out out/deferred.png`
+//! also writes out/deferred.dot (and out/deferred.svg when Graphviz's `dot`
+//! is installed).
+
+use clap::Parser;
+use lanterna::graph::GraphRunner;
+use lanterna_passes::Deferred;
+use lanterna_samples::{finish, start, SampleArgs, SampleError};
+
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("deferred: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), SampleError> {
+    let args = SampleArgs::parse();
+    let ctx = start(&args)?;
+    // Pipelines and the mesh are made once; each frame is a fresh graph.
+    let deferred = Deferred::new(&ctx)?;
+    let mut runner = GraphRunner::new(&ctx)?;
+    let (mut graph, ldr) = deferred.frame(&ctx, args.width, args.height);
+
+    // Compiling is plain data: look at the plan before running it.
+    let plan = runner.plan(&mut graph)?;
+    let m = &plan.memory;
+    println!(
+        "transient memory: {} KiB aliased, {} KiB without aliasing ({:.0} % saved)",
+        m.aliased_bytes / 1024,
+        m.unaliased_bytes / 1024,
+        100.0 * (1.0 - m.aliased_bytes as f64 / m.unaliased_bytes.max(1) as f64)
+    );
+    let dot_path = args.out.with_extension("dot");
+    lanterna_samples::write_dot(&graph.to_dot(&plan), &dot_path)?;
+
+    let frame = runner.run(graph)?;
+    let image = frame.rgba8(ldr)?;
+    drop(runner);
+    finish(&ctx, &image, &args.out)
+}
