@@ -77,12 +77,24 @@ pub fn start(_args: &SampleArgs) -> Result<Context, SampleError> {
 /// Graphviz's `dot` is installed.
 pub fn write_dot(dot: &str, path: &Path) -> Result<(), SampleError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| SampleError::Io { path: dir.to_path_buf(), source: e })?;
+        std::fs::create_dir_all(dir).map_err(|e| SampleError::Io {
+            path: dir.to_path_buf(),
+            source: e,
+        })?;
     }
-    std::fs::write(path, dot).map_err(|e| SampleError::Io { path: path.to_path_buf(), source: e })?;
+    std::fs::write(path, dot).map_err(|e| SampleError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
     println!("wrote {}", path.display());
     let svg = path.with_extension("svg");
-    match std::process::Command::new("dot").arg("-Tsvg").arg(path).arg("-o").arg(&svg).status() {
+    match std::process::Command::new("dot")
+        .arg("-Tsvg")
+        .arg(path)
+        .arg("-o")
+        .arg(&svg)
+        .status()
+    {
         Ok(s) if s.success() => println!("wrote {}", svg.display()),
         Ok(s) => log::warn!("dot failed ({s}); {} not written", svg.display()),
         Err(_) => log::info!("Graphviz's dot is not installed; no SVG"),

@@ -6,8 +6,8 @@ use lanterna::{
     vk, ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, Sampler, SamplerDesc,
     ShaderModule, Validation,
 };
-use lanterna_shaders::{compile_glsl, ShaderStage};
 use lanterna_passes::deferred::{expected_ldr, Deferred, SCENE_TRIANGLE};
+use lanterna_shaders::{compile_glsl, ShaderStage};
 
 const FULLSCREEN_VS: &str = include_str!("../../shaders/glsl/fullscreen.vert");
 use lanterna_tests::raster::{classify, unorm};

@@ -299,22 +299,25 @@ pub fn compute(
     // Outputs.
     let mut keyed = Vec::new();
     for (r, res) in desc.resources.iter().enumerate() {
-        let Some(out) = res.output else { continue };
         if lifetimes[r].is_none() {
             continue;
         }
-        let target = match out {
-            Output::Readback => Some(ResourceState {
+        let target = match (res.output, res.origin) {
+            (Some(Output::Readback), _) => Some(ResourceState {
                 layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                 stage: vk::PipelineStageFlags2::COPY,
                 access: vk::AccessFlags2::TRANSFER_READ,
             }),
-            Output::Present => Some(ResourceState {
+            (Some(Output::Present), _) => Some(ResourceState {
                 layout: vk::ImageLayout::PRESENT_SRC_KHR,
                 stage: vk::PipelineStageFlags2::NONE,
                 access: vk::AccessFlags2::NONE,
             }),
-            Output::Export(s) => s,
+            (Some(Output::Export(s)), _) => s,
+            // An imported resource ends the frame as it was imported, so
+            // the next frame can import it the same way.
+            (None, Origin::Imported(s)) => Some(s),
+            (None, Origin::Transient) => None,
         };
         let Some(t) = target else { continue };
         let is_image = dims[r].2;
