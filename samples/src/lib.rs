@@ -14,6 +14,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bench_graph;
 pub mod reflect_cmd;
 
 use std::path::{Path, PathBuf};

@@ -12,7 +12,7 @@
 use ash::vk;
 
 use super::declare::{GraphDesc, ImageRange, Origin, Output, PassId, ResourceKind, ResourceState};
-use super::memory::{previous_occupants, Lifetime, Placement};
+use super::memory::{Lifetime, Occupancy, Placement};
 use super::order::fail;
 use crate::error::Result;
 
@@ -214,6 +214,11 @@ pub fn compute(
     // The last use of each resource: its stages and the writes among them.
     let mut last_use: Vec<(vk::PipelineStageFlags2, vk::AccessFlags2)> =
         vec![(vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE); desc.resources.len()];
+    let mut occupancy = Occupancy::default();
+    let mut started = vec![false; desc.resources.len()];
+    // Per transient, whose bytes it reuses: every subresource's first use
+    // waits for them.
+    let mut occupants_of: Vec<Vec<usize>> = vec![Vec::new(); desc.resources.len()];
     let mut per_pass = Vec::with_capacity(order.len());
     for &p in order {
         let pass = &desc.passes[p];
@@ -259,8 +264,13 @@ pub fn compute(
             let state = &mut states[*r][*sub];
             let mut key = barrier_for(state, need, is_image);
             // First use of a transient that reuses another's bytes.
+            let first_use = !started[*r] && desc.resources[*r].origin == Origin::Transient;
+            if let (true, Some(place)) = (first_use, placements[*r]) {
+                started[*r] = true;
+                occupants_of[*r] = occupancy.take_over(*r, place);
+            }
+            let occupants = &occupants_of[*r];
             if !state.defined && desc.resources[*r].origin == Origin::Transient {
-                let occupants = previous_occupants(*r, placements, lifetimes);
                 if !occupants.is_empty() {
                     let (stage, access) = occupants.iter().fold(
                         (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE),

@@ -110,7 +110,8 @@ pub fn lifetimes(desc: &GraphDesc, order: &[PassId]) -> Vec<Option<Lifetime>> {
 
 /// Places every used transient: first fit by decreasing size, at the lowest
 /// aligned offset that overlaps no resource of overlapping lifetime in the
-/// same group.
+/// same group. Overlapping lifetimes are found through an interval index
+/// over pass positions, so a long chain costs O(n log n).
 pub fn place(
     desc: &GraphDesc,
     lifetimes: &[Option<Lifetime>],
@@ -126,8 +127,14 @@ pub fn place(
         .collect();
     // Largest first; ties by first use, then id, for a stable result.
     candidates.sort_by_key(|(i, n, l)| (std::cmp::Reverse(n.size), l.first, *i));
+    let positions = lifetimes
+        .iter()
+        .flatten()
+        .map(|l| l.last + 1)
+        .max()
+        .unwrap_or(1);
     let mut groups: Vec<(u32, bool, u64)> = Vec::new();
-    let mut placed: Vec<(ResourceId, MemoryNeed, Lifetime, Placement)> = Vec::new();
+    let mut index: Vec<LifetimeIndex> = Vec::new();
     let mut report = MemoryReport::default();
     for (r, n, life) in candidates {
         report.unaliased_bytes += n.size;
@@ -138,16 +145,18 @@ pub fn place(
             Some(g) => g,
             None => {
                 groups.push((n.type_bits, n.linear, 0));
+                index.push(LifetimeIndex::new(positions));
                 groups.len() - 1
             }
         };
         // Busy byte ranges in this group during this lifetime, by offset.
-        let mut busy: Vec<(u64, u64)> = placed
-            .iter()
-            .filter(|(_, _, l, p)| p.group == group && l.overlaps(&life))
-            .map(|(_, _, _, p)| (p.offset, p.offset + p.size))
-            .collect();
-        busy.sort();
+        let mut busy: Vec<(u64, u64)> = Vec::new();
+        index[group].overlapping(life, &mut |q| {
+            if let Some(p) = placements[q] {
+                busy.push((p.offset, p.offset + p.size));
+            }
+        });
+        busy.sort_unstable();
         let align = n.alignment.max(1);
         let mut offset = 0u64;
         for (start, end) in busy {
@@ -163,33 +172,108 @@ pub fn place(
         };
         groups[group].2 = groups[group].2.max(offset + n.size);
         placements[r] = Some(p);
-        placed.push((r, n, life, p));
+        index[group].insert(life, r);
     }
     report.aliased_bytes = groups.iter().map(|g| g.2).sum();
     report.groups = groups;
     (placements, report)
 }
 
-/// The transients whose bytes `r` reuses: placed in the same group at
-/// overlapping bytes, with lifetimes that ended before `r`'s began.
-pub fn previous_occupants(
-    r: ResourceId,
-    placements: &[Option<Placement>],
-    lifetimes: &[Option<Lifetime>],
-) -> Vec<ResourceId> {
-    let (Some(p), Some(l)) = (placements[r], lifetimes[r]) else {
-        return Vec::new();
-    };
-    (0..placements.len())
-        .filter(|&q| q != r)
-        .filter(|&q| match (placements[q], lifetimes[q]) {
-            (Some(pq), Some(lq)) => {
-                pq.group == p.group
-                    && pq.offset < p.offset + p.size
-                    && p.offset < pq.offset + pq.size
-                    && lq.last < l.first
+/// Lifetimes indexed by first position, with the latest `last` of every
+/// subtree, to list those overlapping a query without visiting the rest.
+struct LifetimeIndex {
+    size: usize,
+    /// Per leaf (first position): (last, resource) of the lifetimes there.
+    leaves: Vec<Vec<(usize, ResourceId)>>,
+    /// Segment tree of the latest `last` below each node (`None`: empty).
+    max_last: Vec<Option<usize>>,
+}
+
+impl LifetimeIndex {
+    fn new(positions: usize) -> Self {
+        let size = positions.next_power_of_two().max(1);
+        LifetimeIndex {
+            size,
+            leaves: vec![Vec::new(); size],
+            max_last: vec![None; 2 * size],
+        }
+    }
+
+    fn insert(&mut self, life: Lifetime, r: ResourceId) {
+        self.leaves[life.first].push((life.last, r));
+        let mut node = life.first + self.size;
+        while node > 0 {
+            self.max_last[node] = Some(self.max_last[node].map_or(life.last, |m| m.max(life.last)));
+            node /= 2;
+        }
+    }
+
+    /// Calls `f` with every indexed resource whose lifetime overlaps `life`.
+    fn overlapping(&self, life: Lifetime, f: &mut dyn FnMut(ResourceId)) {
+        // Lifetimes with first <= life.last and last >= life.first.
+        let mut stack = vec![(1usize, 0usize, self.size - 1)];
+        while let Some((node, lo, hi)) = stack.pop() {
+            if lo > life.last || self.max_last[node].is_none_or(|m| m < life.first) {
+                continue;
             }
-            _ => false,
-        })
-        .collect()
+            if lo == hi {
+                for &(last, r) in &self.leaves[lo] {
+                    if last >= life.first {
+                        f(r);
+                    }
+                }
+                continue;
+            }
+            let mid = (lo + hi) / 2;
+            stack.push((2 * node, lo, mid));
+            stack.push((2 * node + 1, mid + 1, hi));
+        }
+    }
+}
+
+/// Who last used each byte range of each group, swept in execution order:
+/// the transients a newly starting one reuses the bytes of.
+#[derive(Debug, Default)]
+pub struct Occupancy {
+    /// Per group: start offset → (end offset, resource).
+    groups: Vec<std::collections::BTreeMap<u64, (u64, ResourceId)>>,
+}
+
+impl Occupancy {
+    /// Records that `r` (placed at `p`) now owns its bytes, and returns the
+    /// resources that owned any of them before.
+    pub fn take_over(&mut self, r: ResourceId, p: Placement) -> Vec<ResourceId> {
+        if self.groups.len() <= p.group {
+            self.groups.resize_with(p.group + 1, Default::default);
+        }
+        let map = &mut self.groups[p.group];
+        let (start, end) = (p.offset, p.offset + p.size);
+        let mut previous = Vec::new();
+        // Intervals overlapping [start, end): the one starting before, and
+        // those starting inside.
+        let mut keys: Vec<u64> = map
+            .range(..start)
+            .next_back()
+            .filter(|(_, v)| v.0 > start)
+            .map(|(k, _)| *k)
+            .into_iter()
+            .collect();
+        keys.extend(map.range(start..end).map(|(k, _)| *k));
+        for k in keys {
+            let Some((e, q)) = map.remove(&k) else {
+                continue;
+            };
+            if !previous.contains(&q) {
+                previous.push(q);
+            }
+            if k < start {
+                map.insert(k, (start, q));
+            }
+            if e > end {
+                map.insert(end, (e, q));
+            }
+        }
+        map.insert(start, (end, r));
+        previous
+    }
 }

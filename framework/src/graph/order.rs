@@ -47,83 +47,85 @@ pub(crate) fn fail(reason: String) -> Error {
 /// before and nothing imported.
 pub fn dependencies(desc: &GraphDesc) -> Result<Vec<Edge>> {
     let mut edges = Vec::new();
-    // Per resource: (pass, use index) of every use so far.
-    let mut history: Vec<Vec<(PassId, usize)>> = vec![Vec::new(); desc.resources.len()];
+    // Per resource: the writes not yet covered by a later write, and the
+    // reads since the last write that covered everything.
+    let mut writes: Vec<Vec<(PassId, usize)>> = vec![Vec::new(); desc.resources.len()];
+    let mut reads: Vec<Vec<(PassId, usize)>> = vec![Vec::new(); desc.resources.len()];
     for (p, pass) in desc.passes.iter().enumerate() {
         for (u, this) in pass.uses.iter().enumerate() {
             let r = this.resource;
-            let res = &desc.resources[r];
+            let (tw, tr) = (this.access.writes(), this.access.reads());
             let mut written_before = false;
-            // Walk back until an earlier write that fully covers this range.
-            for &(q, v) in history[r].iter().rev() {
+            for &(q, v) in writes[r].iter().rev() {
                 let other = desc.passes[q].uses[v];
                 if q == p || !other.range.overlaps(&this.range) {
                     continue;
                 }
-                let (ow, tw, tr) = (
-                    other.access.writes(),
-                    this.access.writes(),
-                    this.access.reads(),
-                );
-                if ow {
-                    written_before = true;
-                    if tr {
-                        edges.push(Edge {
-                            from: q,
-                            to: p,
-                            kind: EdgeKind::ReadAfterWrite,
-                            resource: Some(r),
-                            needs: true,
-                        });
-                    } else if tw {
-                        edges.push(Edge {
-                            from: q,
-                            to: p,
-                            kind: EdgeKind::WriteAfterWrite,
-                            resource: Some(r),
-                            needs: !this.access.overwrites(),
-                        });
-                    }
-                    // Earlier uses are ordered before this write already.
-                    let covers = other.range.base_mip <= this.range.base_mip
-                        && other.range.base_mip + other.range.mip_count
-                            >= this.range.base_mip + this.range.mip_count
-                        && other.range.base_layer <= this.range.base_layer
-                        && other.range.base_layer + other.range.layer_count
-                            >= this.range.base_layer + this.range.layer_count;
-                    if covers {
-                        break;
-                    }
+                written_before = true;
+                if tr {
+                    edges.push(Edge {
+                        from: q,
+                        to: p,
+                        kind: EdgeKind::ReadAfterWrite,
+                        resource: Some(r),
+                        needs: true,
+                    });
                 } else if tw {
                     edges.push(Edge {
                         from: q,
                         to: p,
-                        kind: EdgeKind::WriteAfterRead,
+                        kind: EdgeKind::WriteAfterWrite,
                         resource: Some(r),
-                        needs: false,
+                        needs: !this.access.overwrites(),
                     });
                 }
+                if covers(&other.range, &this.range) {
+                    break;
+                }
             }
-            let imported = matches!(res.origin, Origin::Imported(_));
-            if this.access.reads() && !written_before && !imported {
+            if tw {
+                for &(q, v) in &reads[r] {
+                    if q != p && desc.passes[q].uses[v].range.overlaps(&this.range) {
+                        edges.push(Edge {
+                            from: q,
+                            to: p,
+                            kind: EdgeKind::WriteAfterRead,
+                            resource: Some(r),
+                            needs: false,
+                        });
+                    }
+                }
+            }
+            let imported = matches!(desc.resources[r].origin, Origin::Imported(_));
+            if tr && !written_before && !imported {
                 let later = desc
                     .passes
                     .iter()
-                    .enumerate()
                     .skip(p + 1)
-                    .find(|(_, lp)| {
+                    .find(|lp| {
                         lp.uses
                             .iter()
                             .any(|lu| lu.resource == r && lu.access.writes())
                     })
-                    .map(|(_, lp)| format!(" ('{}' writes it, but is declared after)", lp.name))
+                    .map(|lp| format!(" ('{}' writes it, but is declared after)", lp.name))
                     .unwrap_or_default();
                 return Err(fail(format!(
                     "pass '{}' reads '{}', which nothing writes before it and nothing imports{later}",
-                    pass.name, res.name
+                    pass.name, desc.resources[r].name
                 )));
             }
-            history[r].push((p, u));
+            if tw {
+                // Writes this one covers need no edges from later uses.
+                let this_range = this.range;
+                writes[r].retain(|&(q, v)| !covers(&this_range, &desc.passes[q].uses[v].range));
+                writes[r].push((p, u));
+                let full = this_range == desc.full_range(r);
+                if full {
+                    reads[r].clear();
+                }
+            } else if tr {
+                reads[r].push((p, u));
+            }
         }
         for &a in &pass.after {
             if a >= desc.passes.len() {
@@ -144,6 +146,14 @@ pub fn dependencies(desc: &GraphDesc) -> Result<Vec<Edge>> {
     edges.sort_by_key(|e| (e.from, e.to, e.kind as u8));
     edges.dedup_by_key(|e| (e.from, e.to, e.kind as u8, e.resource));
     Ok(edges)
+}
+
+/// Whether `outer` contains every subresource of `inner`.
+fn covers(outer: &super::declare::ImageRange, inner: &super::declare::ImageRange) -> bool {
+    outer.base_mip <= inner.base_mip
+        && outer.base_mip + outer.mip_count >= inner.base_mip + inner.mip_count
+        && outer.base_layer <= inner.base_layer
+        && outer.base_layer + outer.layer_count >= inner.base_layer + inner.layer_count
 }
 
 /// A topological order of `passes` (those in `keep`) under `edges`,

@@ -4,6 +4,9 @@
 //! gives: inputs, the derived vertex input state, descriptors, push
 //! constants and outputs. A file that is not SPIR-V, or is truncated, exits
 //! with status 2 and one line on stderr.
+//!
+//! `lanterna bench graph` prints the render graph's compile and execute
+//! costs.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -27,6 +30,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run a benchmark: `graph` (render-graph compile and execute costs).
+    Bench {
+        /// Which benchmark.
+        which: String,
+    },
 }
 
 fn main() -> ExitCode {
@@ -39,6 +47,27 @@ fn main() -> ExitCode {
             }
             Err(e) => {
                 eprintln!("lanterna reflect: {}", e.replace('\n', " "));
+                ExitCode::from(2)
+            }
+        },
+        Command::Bench { which } => match which.as_str() {
+            "graph" => {
+                let ctx = lanterna::Context::new()
+                    .map_err(|e| eprintln!("no device, compile only: {e}"))
+                    .ok();
+                match lanterna_samples::bench_graph::run(ctx.as_ref()) {
+                    Ok(table) => {
+                        println!("{table}");
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("lanterna bench graph: {e}");
+                        ExitCode::FAILURE
+                    }
+                }
+            }
+            other => {
+                eprintln!("lanterna bench: unknown benchmark '{other}' (known: graph)");
                 ExitCode::from(2)
             }
         },
