@@ -270,26 +270,25 @@ pub fn compute(
                 occupants_of[*r] = occupancy.take_over(*r, place);
             }
             let occupants = &occupants_of[*r];
-            if !state.defined && desc.resources[*r].origin == Origin::Transient {
-                if !occupants.is_empty() {
-                    let (stage, access) = occupants.iter().fold(
-                        (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE),
-                        |(s, a), &q| (s | last_use[q].0, a | last_use[q].1),
-                    );
-                    let layout = if is_image {
-                        need.layout
-                    } else {
-                        vk::ImageLayout::UNDEFINED
-                    };
-                    key = Some((
-                        stage,
-                        access,
-                        need.stage,
-                        need.access,
-                        vk::ImageLayout::UNDEFINED,
-                        layout,
-                    ));
-                }
+            let transient = desc.resources[*r].origin == Origin::Transient;
+            if !state.defined && transient && !occupants.is_empty() {
+                let (stage, access) = occupants.iter().fold(
+                    (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE),
+                    |(s, a), &q| (s | last_use[q].0, a | last_use[q].1),
+                );
+                let layout = if is_image {
+                    need.layout
+                } else {
+                    vk::ImageLayout::UNDEFINED
+                };
+                key = Some((
+                    stage,
+                    access,
+                    need.stage,
+                    need.access,
+                    vk::ImageLayout::UNDEFINED,
+                    layout,
+                ));
             }
             if let Some(k) = key {
                 keyed.push((*r, *sub, k));
