@@ -272,3 +272,126 @@ fn a_missing_barrier_is_caught_by_synchronization_validation() {
         "{err}"
     );
 }
+
+/// The same deferred frame with declared draws: no application code makes
+/// a pipeline; the graph builds each by reflection with its pass's
+/// attachment formats, caches it, and binds the textures by name. The image
+/// equals the hand-recorded frame's, and later frames hit the cache.
+#[test]
+fn declared_draws_build_and_cache_their_pipelines() {
+    use lanterna::graph::{DepthLoad, Draw, Mesh};
+    use lanterna_shaders as s;
+    let (w, h) = (48, 48);
+    let (declared, recorded, stats) = sync(|ctx| {
+        let m = |name: &str, words: &[u32]| ShaderModule::new(ctx, name, words);
+        let (gvs, gfs) = (
+            m("gbuffer.vert", s::GBUFFER_VERT)?,
+            m("gbuffer.frag", s::GBUFFER_FRAG)?,
+        );
+        let fvs = m("fullscreen.vert", s::FULLSCREEN_VERT)?;
+        let (lfs, tfs) = (
+            m("deferred_lighting.frag", s::DEFERRED_LIGHTING_FRAG)?,
+            m("tonemap.frag", s::TONEMAP_FRAG)?,
+        );
+        let triangle = Mesh::new(
+            ctx,
+            "triangle",
+            &SCENE_TRIANGLE,
+            None,
+            lanterna::Topology::TRIANGLE_LIST,
+        )?;
+        let fullscreen = Mesh::procedural(3, lanterna::Topology::TRIANGLE_LIST);
+        let nearest = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
+        let deferred = Deferred::new(ctx)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut declared = None;
+        for _ in 0..3 {
+            let mut g = RenderGraph::new();
+            let albedo = g.image(
+                "albedo",
+                ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, w, h),
+            );
+            let normal = g.image(
+                "normal",
+                ImageInfo::new_2d(vk::Format::R16G16B16A16_SFLOAT, w, h),
+            );
+            let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
+            let hdr = g.image(
+                "hdr",
+                ImageInfo::new_2d(vk::Format::R16G16B16A16_SFLOAT, w, h),
+            );
+            let ldr = g.image("ldr", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, w, h));
+            g.add_pass("gbuffer")
+                .write_color(albedo, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+                .write_color(normal, LoadOp::Clear([0.5, 0.5, 1.0, 1.0]))
+                .depth(depth, DepthLoad::Clear(1.0))
+                .draw(Draw::new(&gvs, &gfs, &triangle));
+            g.add_pass("lighting")
+                .write_color(hdr, LoadOp::DontCare)
+                .draw(
+                    Draw::new(&fvs, &lfs, &fullscreen)
+                        .texture("albedo", albedo)
+                        .texture("normal", normal)
+                        .sampler("nearest", &nearest),
+                );
+            g.add_pass("tonemap")
+                .write_color(ldr, LoadOp::DontCare)
+                .draw(
+                    Draw::new(&fvs, &tfs, &fullscreen)
+                        .texture("hdr", hdr)
+                        .sampler("nearest", &nearest),
+                );
+            g.output(ldr, Output::Readback);
+            declared = Some(runner.run(g)?.rgba8(ldr)?);
+        }
+        let c = runner.pipeline_cache();
+        let stats = (c.misses(), c.hits(), c.len());
+        let (graph, ldr) = deferred.frame(ctx, w, h);
+        let recorded = runner.run(graph)?.rgba8(ldr)?;
+        Ok((declared.unwrap(), recorded, stats))
+    });
+    assert_eq!(stats, (3, 6, 3), "three pipelines built once, then found");
+    assert!(
+        declared == recorded,
+        "declared and hand-recorded frames differ"
+    );
+    assert_ne!(declared.get_pixel(w / 2, h * 2 / 3).0, [0, 0, 0, 255]);
+}
+
+#[test]
+fn a_declared_draw_binding_an_unknown_name_is_an_error() {
+    use lanterna::graph::{Draw, Mesh};
+    use lanterna_shaders as s;
+    sync(|ctx| {
+        let fvs = ShaderModule::new(ctx, "fullscreen.vert", s::FULLSCREEN_VERT)?;
+        let tfs = ShaderModule::new(ctx, "tonemap.frag", s::TONEMAP_FRAG)?;
+        let fullscreen = Mesh::procedural(3, lanterna::Topology::TRIANGLE_LIST);
+        let nearest = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let out = g.image("out", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 8, 8));
+        g.add_pass("tonemap")
+            .write_color(out, LoadOp::DontCare)
+            .draw(Draw::new(&fvs, &tfs, &fullscreen).sampler("linear", &nearest));
+        g.output(out, Output::Readback);
+        let err = runner.run(g).unwrap_err().to_string();
+        assert!(
+            err.contains(
+                "pass 'tonemap': the draw binds 'linear', which its shaders do not declare"
+            ),
+            "{err}"
+        );
+
+        let mut g = RenderGraph::new();
+        let b = g.buffer("b", 16);
+        g.add_compute_pass("c")
+            .storage_write(b)
+            .draw(Draw::new(&fvs, &tfs, &fullscreen));
+        let err = runner.run(g).unwrap_err().to_string();
+        assert!(
+            err.contains("pass 'c' is not a graphics pass: it cannot draw"),
+            "{err}"
+        );
+        Ok(())
+    });
+}

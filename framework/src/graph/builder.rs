@@ -22,6 +22,7 @@ pub struct RenderGraph<'a> {
     pub(crate) id: u64,
     pub(crate) desc: GraphDesc,
     pub(crate) records: Vec<Option<RecordFn<'a>>>,
+    pub(crate) draws: Vec<Vec<super::draw::Draw<'a>>>,
     pub(crate) imported: Vec<Option<Imported<'a>>>,
     after_names: Vec<(usize, String)>,
     errors: Vec<String>,
@@ -70,6 +71,7 @@ impl<'a> RenderGraph<'a> {
             id: NEXT_GRAPH.fetch_add(1, Ordering::Relaxed),
             desc: GraphDesc::default(),
             records: Vec::new(),
+            draws: Vec::new(),
             imported: Vec::new(),
             after_names: Vec::new(),
             errors: Vec::new(),
@@ -190,6 +192,7 @@ impl<'a> RenderGraph<'a> {
             after: Vec::new(),
         });
         self.records.push(None);
+        self.draws.push(Vec::new());
         let index = self.desc.passes.len() - 1;
         PassBuilder { graph: self, index }
     }
@@ -391,6 +394,30 @@ impl<'a> PassBuilder<'_, 'a> {
         range: Option<ImageRange>,
     ) -> Self {
         self.push(resource.into(), access, range)
+    }
+
+    /// Adds a declared draw: the graph builds its pipeline by reflection
+    /// (attachment formats from this pass, vertex layout and topology from
+    /// the mesh), caches it, writes its bindings by name and draws; graph
+    /// textures and storage buffers it names become reads of this pass.
+    /// Draws run in order, before the record closure if there is one.
+    pub fn draw(mut self, draw: super::draw::Draw<'a>) -> Self {
+        if self.kind() != PassKind::Graphics {
+            let name = self.graph.desc.passes[self.index].name.clone();
+            self.graph.errors.push(format!(
+                "pass '{name}' is not a graphics pass: it cannot draw"
+            ));
+            return self;
+        }
+        for (_, bound) in &draw.bindings {
+            self = match *bound {
+                super::draw::Bound::GraphImage(h) => self.read(h),
+                super::draw::Bound::GraphBuffer(h) => self.storage_read(h),
+                _ => self,
+            };
+        }
+        self.graph.draws[self.index].push(draw);
+        self
     }
 
     /// Runs after the pass named `name`, besides the data dependencies.

@@ -14,6 +14,7 @@ use super::builder::RenderGraph;
 use super::declare::{
     BufferHandle, GraphDesc, ImageHandle, Origin, Output, PassKind, ResourceId, ResourceKind,
 };
+use super::draw::{Bound, Draw};
 use super::memory::MemoryNeed;
 use super::plan::{compile_with, shape_hash, Plan};
 use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder, Rendering};
@@ -21,6 +22,7 @@ use crate::context::{Context, Shared};
 use crate::descriptors::{DescriptorSet, FrameSet};
 use crate::error::{Error, Result, VkContext};
 use crate::memory::{Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation};
+use crate::pipeline::{GraphicsPipelineDesc, PipelineCache};
 
 /// A resource the application gave the graph.
 pub(crate) enum Imported<'a> {
@@ -214,6 +216,7 @@ pub struct GraphRunner<'a> {
     plans: HashMap<u64, Arc<Plan>>,
     plan_hits: u64,
     plan_misses: u64,
+    pipelines: PipelineCache,
     _borrows: PhantomData<&'a ()>,
 }
 
@@ -243,6 +246,7 @@ impl<'a> GraphRunner<'a> {
             plans: HashMap::new(),
             plan_hits: 0,
             plan_misses: 0,
+            pipelines: PipelineCache::new(ctx)?,
             _borrows: PhantomData,
         };
         let device = runner.shared.device().clone();
@@ -281,6 +285,11 @@ impl<'a> GraphRunner<'a> {
     /// Plans answered from the shape cache, and plans compiled.
     pub fn plan_cache_stats(&self) -> (u64, u64) {
         (self.plan_hits, self.plan_misses)
+    }
+
+    /// The cache of the pipelines of declared draws.
+    pub fn pipeline_cache(&self) -> &PipelineCache {
+        &self.pipelines
     }
 
     /// Frames run so far.
@@ -410,6 +419,8 @@ impl<'a> GraphRunner<'a> {
         unsafe { device.begin_command_buffer(slot.cmd, &begin) }.vk("vkBeginCommandBuffer")?;
         let mut rec = Recorder::new(&shared, slot.cmd);
         let mut records = std::mem::take(&mut graph.records);
+        let mut draws = std::mem::take(&mut graph.draws);
+        let pipelines = &self.pipelines;
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
         let recorded = (|| -> Result<()> {
             for (i, &p) in plan.order.iter().enumerate() {
@@ -418,15 +429,23 @@ impl<'a> GraphRunner<'a> {
                 record_barriers(&mut rec, &plan.barriers[i], &physical, desc)?;
                 let record = records[p].take();
                 let result = match pass.kind {
-                    PassKind::Graphics => record_graphics(
-                        &mut rec,
-                        graph.id,
-                        pass,
-                        &physical,
-                        desc,
-                        record,
-                        &mut retained,
-                    ),
+                    PassKind::Graphics => {
+                        let env = DrawEnv {
+                            ctx: &ctx,
+                            cache: pipelines,
+                            draws: std::mem::take(&mut draws[p]),
+                        };
+                        record_graphics(
+                            &mut rec,
+                            graph.id,
+                            pass,
+                            &physical,
+                            desc,
+                            record,
+                            &mut retained,
+                            env,
+                        )
+                    }
                     _ => match record {
                         Some(f) => {
                             let mut cx = PassContext {
@@ -740,7 +759,106 @@ fn record_barriers(
     Ok(())
 }
 
+/// What declared draws need while a pass records.
+struct DrawEnv<'e, 'd> {
+    ctx: &'e Context,
+    cache: &'e PipelineCache,
+    draws: Vec<Draw<'d>>,
+}
+
+/// Builds (or finds) a declared draw's pipeline, writes its bindings by
+/// name, and draws.
+#[allow(clippy::too_many_arguments)]
+fn record_draw(
+    r: &mut Rendering<'_, '_>,
+    pass: &super::declare::PassDesc,
+    draw: &Draw<'_>,
+    colors: &[vk::Format],
+    depth: Option<vk::Format>,
+    physical: &[Physical<'_>],
+    graph: u64,
+    retained: &mut Vec<vk::DescriptorPool>,
+    env: &DrawEnv<'_, '_>,
+) -> Result<()> {
+    let mut desc = GraphicsPipelineDesc::new(&pass.name, draw.vertex, draw.fragment)
+        .topology(draw.mesh.topology)
+        .cull(draw.cull);
+    desc.vertex_bindings = draw.mesh.bindings.clone();
+    desc.color_formats = colors.to_vec();
+    desc.depth_format = depth;
+    let pipeline = env.cache.graphics(&desc)?;
+    r.bind_pipeline(&pipeline)?;
+    let layout = pipeline.resources();
+    let mut sets: Vec<u32> = Vec::new();
+    for (name, _) in &draw.bindings {
+        let (set, _) = layout.find(name).ok_or_else(|| Error::Graph {
+            reason: format!(
+                "pass '{}': the draw binds '{name}', which its shaders do not declare",
+                pass.name
+            ),
+        })?;
+        if !sets.contains(&set) {
+            sets.push(set);
+        }
+    }
+    let lookup = |h_graph: u64, id: ResourceId| {
+        if h_graph == graph {
+            physical.get(id).copied()
+        } else {
+            None
+        }
+    };
+    for set in sets {
+        let mut builder = crate::descriptors::DescriptorSetBuilder::new(env.ctx, &*pipeline, set);
+        for (name, bound) in &draw.bindings {
+            if layout.find(name).map(|(s, _)| s) != Some(set) {
+                continue;
+            }
+            let name = name.as_str();
+            builder = match *bound {
+                Bound::GraphImage(h) => match lookup(h.graph, h.id) {
+                    Some(Physical::Image(img)) => builder.image(name, img)?,
+                    _ => return Err(foreign(pass, name)),
+                },
+                Bound::GraphBuffer(h) => match lookup(h.graph, h.id) {
+                    Some(Physical::Buffer(b)) => builder.buffer(name, b)?,
+                    _ => return Err(foreign(pass, name)),
+                },
+                Bound::Image(img) => builder.image(name, img)?,
+                Bound::Buffer(b) => builder.buffer(name, b)?,
+                Bound::Sampler(s) => builder.sampler(name, s)?,
+            };
+        }
+        let (pool, frame_set) = builder.build()?.detach();
+        retained.push(pool);
+        r.bind_descriptor_set(&frame_set)?;
+    }
+    if !draw.push.is_empty() {
+        r.push_constants(0, &draw.push)?;
+    }
+    for (binding, buffer) in draw.mesh.buffers.iter().enumerate() {
+        r.bind_vertex_buffer(binding as u32, buffer);
+    }
+    match &draw.mesh.indices {
+        Some((buffer, ty, count)) => {
+            r.bind_index_buffer(buffer, *ty);
+            r.draw_indexed(*count, draw.instances)
+        }
+        None => r.draw(draw.mesh.vertex_count, draw.instances),
+    }
+}
+
+fn foreign(pass: &super::declare::PassDesc, name: &str) -> Error {
+    Error::Graph {
+        reason: format!(
+            "pass '{}': '{name}' is bound to a handle of another graph",
+            pass.name
+        ),
+    }
+}
+
 /// Begins rendering over the pass's attachments, runs its closure, ends.
+#[allow(clippy::too_many_arguments)]
 fn record_graphics(
     rec: &mut Recorder<'_>,
     graph: u64,
@@ -749,6 +867,7 @@ fn record_graphics(
     desc: &GraphDesc,
     record: Option<RecordFn<'_>>,
     retained: &mut Vec<vk::DescriptorPool>,
+    env: DrawEnv<'_, '_>,
 ) -> Result<()> {
     let mut colors = Vec::new();
     let mut depth = None;
@@ -811,7 +930,21 @@ fn record_graphics(
             pass.name
         ),
     })?;
-    let rendering = rec.begin_rendering_with(&colors, depth, extent);
+    let mut rendering = rec.begin_rendering_with(&colors, depth, extent);
+    let formats: Vec<vk::Format> = colors.iter().map(|c| c.format).collect();
+    for draw in &env.draws {
+        record_draw(
+            &mut rendering,
+            pass,
+            draw,
+            &formats,
+            depth.map(|d| d.format),
+            physical,
+            graph,
+            retained,
+            &env,
+        )?;
+    }
     let mut cx = PassContext {
         graph,
         name: &pass.name,

@@ -30,6 +30,7 @@ mod builder;
 pub mod cull;
 pub mod declare;
 mod dot;
+mod draw;
 mod execute;
 pub mod memory;
 pub mod order;
@@ -43,6 +44,7 @@ pub use declare::{
     PassKind, ResourceDesc, ResourceId, ResourceKind, ResourceState, Use,
 };
 pub use dot::to_dot;
+pub use draw::{Draw, Mesh};
 pub use execute::{FrameOutput, GraphRunner, PassContext};
 pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
 pub use plan::{compile, compile_with, shape_hash, Plan};
