@@ -395,3 +395,72 @@ fn a_declared_draw_binding_an_unknown_name_is_an_error() {
         Ok(())
     });
 }
+
+/// A transfer pass clears an image that a graphics pass then samples, and
+/// a second transfer pass copies a buffer that a compute pass filled.
+#[test]
+fn transfer_passes_clear_and_copy() {
+    let (image, bytes) = sync(|ctx| {
+        let vs = ShaderModule::new(ctx, "fullscreen.vert", lanterna_shaders::FULLSCREEN_VERT)?;
+        let fs = module(ctx, "sample.frag", ShaderStage::Fragment, SAMPLE_FS)?;
+        let show = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc::new("show", &vs, &fs).color(vk::Format::R8G8B8A8_UNORM),
+        )?;
+        let sampler = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
+        let source = ctx.upload_buffer("source", &[7u8; 64], vk::BufferUsageFlags::TRANSFER_SRC)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let cleared = g.image(
+            "cleared",
+            ImageInfo::new_2d(vk::Format::R32G32B32A32_SFLOAT, 8, 8),
+        );
+        let out = g.image("out", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 8, 8));
+        let src = g.import_buffer("source", &source, lanterna::graph::ResourceState::UNDEFINED);
+        let copy = g.buffer("copy", 64);
+        g.add_transfer_pass("clear")
+            .copy_dst(cleared)
+            .record(move |cx| {
+                let img = cx.image(cleared)?;
+                cx.commands()?
+                    .clear_color_image(img, [0.25, 0.5, 0.75, 1.0]);
+                Ok(())
+            });
+        let (show, sampler) = (&show, &sampler);
+        g.add_pass("shade")
+            .read(cleared)
+            .write_color(out, LoadOp::DontCare)
+            .record(move |cx| {
+                let set = show
+                    .descriptor_set(ctx, 0)
+                    .image("field", cx.image(cleared)?)?
+                    .sampler("nearest", sampler)?
+                    .build()?;
+                let set = cx.retain(set);
+                let r = cx.rendering()?;
+                r.bind_pipeline(show)?;
+                r.bind_descriptor_set(&set)?;
+                r.draw(3, 1)
+            });
+        g.add_transfer_pass("copy")
+            .copy_src(src)
+            .copy_dst(copy)
+            .record(move |cx| {
+                let (s, d) = (cx.buffer(src)?, cx.buffer(copy)?);
+                cx.commands()?.copy_buffer(s, d)
+            });
+        g.output(out, Output::Readback);
+        g.output(copy, Output::Readback);
+        let frame = runner.run(g)?;
+        Ok((
+            frame.rgba8(out)?,
+            frame.buffer_bytes(copy).map(|b| b.to_vec()),
+        ))
+    });
+    assert_pixels(
+        &image,
+        |_, _| Some([unorm(0.25), unorm(0.5), unorm(0.75), 255]),
+        Tolerance::EXACT,
+    );
+    assert_eq!(bytes, Some(vec![7u8; 64]));
+}
