@@ -23,6 +23,8 @@
 #![warn(missing_docs)]
 
 pub mod deferred;
+pub mod lighting;
+pub mod shapes;
 pub mod triangle;
 
 pub use deferred::Deferred;

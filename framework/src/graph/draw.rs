@@ -20,6 +20,7 @@ pub struct Mesh {
     pub(crate) bindings: Vec<VertexBinding>,
     pub(crate) indices: Option<(Buffer, vk::IndexType, u32)>,
     pub(crate) vertex_count: u32,
+    pub(crate) instance_count: u32,
     pub(crate) topology: Topology,
 }
 
@@ -50,8 +51,26 @@ impl Mesh {
             bindings: vec![VertexBinding::per_vertex::<V>(0)],
             indices,
             vertex_count: vertices.len() as u32,
+            instance_count: 1,
             topology,
         })
+    }
+
+    /// Adds a per-instance binding fed from `instances` (the next binding
+    /// number); draws then default to one instance per element.
+    pub fn with_instances<I: Vertex>(
+        mut self,
+        ctx: &Context,
+        name: &str,
+        instances: &[I],
+    ) -> Result<Self> {
+        let binding = self.bindings.len() as u32;
+        self.buffers
+            .push(ctx.upload_vertices(&format!("{name} instances"), instances)?);
+        self.bindings
+            .push(VertexBinding::per_instance::<I>(binding));
+        self.instance_count = instances.len() as u32;
+        Ok(self)
     }
 
     /// A mesh without vertex buffers: the vertex shader makes `count`
@@ -62,6 +81,7 @@ impl Mesh {
             bindings: Vec::new(),
             indices: None,
             vertex_count: count,
+            instance_count: 1,
             topology,
         }
     }
@@ -109,7 +129,7 @@ impl<'a> Draw<'a> {
             mesh,
             bindings: Vec::new(),
             push: Vec::new(),
-            instances: 1,
+            instances: mesh.instance_count,
             cull: vk::CullModeFlags::NONE,
         }
     }

@@ -1,0 +1,201 @@
+//! The forward lighting pass: every light, the scene's ambient model and
+//! the material's emission, per fragment, as SPEC.md writes them.
+
+use bytemuck::{Pod, Zeroable};
+use lanterna::glam::{Mat4, Vec3};
+use lanterna::graph::{Draw, Mesh};
+use lanterna::{vk, Buffer, BufferDesc, Context, MemoryLocation, Result, ShaderModule, Vertex};
+
+use super::spec::{Ambient, Light, Material, Specular};
+
+/// Lights one scene uniform holds.
+pub const MAX_LIGHTS: usize = 8;
+
+/// One light as the shader reads it (std140).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuLight {
+    /// xyz: position, or the unit vector toward a directional light; w: type
+    /// (0 directional, 1 point, 2 spot).
+    pub position: [f32; 4],
+    /// rgb: color; a: range.
+    pub color: [f32; 4],
+    /// xyz: spot direction; w: cos of the inner cone.
+    pub direction: [f32; 4],
+    /// x: cos of the outer cone.
+    pub params: [f32; 4],
+}
+
+/// The scene uniform block `Scene` (std140, 752 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct SceneUniform {
+    /// World to clip space (Vulkan: y down, depth 0..1).
+    pub view_proj: [[f32; 4]; 4],
+    /// Eye position (xyz).
+    pub eye: [f32; 4],
+    /// Ambient parameters, by model (see [`SceneUniform::new`]).
+    pub ambient: [[f32; 4]; 9],
+    /// x: light count; y: ambient model (0 constant, 1 hemispheric, 2 SH1, 3 SH2).
+    pub counts: [u32; 4],
+    /// The lights.
+    pub lights: [GpuLight; MAX_LIGHTS],
+}
+
+fn v4(v: Vec3, w: f32) -> [f32; 4] {
+    [v.x, v.y, v.z, w]
+}
+
+impl SceneUniform {
+    /// Packs a camera, up to [`MAX_LIGHTS`] lights and an ambient model.
+    pub fn new(view_proj: Mat4, eye: Vec3, lights: &[Light], ambient: &Ambient) -> Result<Self> {
+        if lights.len() > MAX_LIGHTS {
+            return Err(lanterna::Error::InvalidInput {
+                what: format!("{} lights", lights.len()),
+                why: format!("the forward pass takes at most {MAX_LIGHTS}"),
+            });
+        }
+        let mut u = SceneUniform::zeroed();
+        u.view_proj = view_proj.to_cols_array_2d();
+        u.eye = v4(eye, 1.0);
+        u.counts = [lights.len() as u32, 0, 0, 0];
+        let (model, params): (u32, Vec<Vec3>) = match *ambient {
+            Ambient::Constant(c) => (0, vec![c]),
+            Ambient::Hemispheric {
+                up,
+                down,
+                direction,
+            } => (1, vec![up, down, direction.normalize()]),
+            Ambient::Sh1 { base, delta } => (2, vec![base, delta[0], delta[1], delta[2]]),
+            Ambient::Sh2(l) => (3, l.to_vec()),
+        };
+        u.counts[1] = model;
+        for (slot, p) in u.ambient.iter_mut().zip(params) {
+            *slot = v4(p, 0.0);
+        }
+        for (slot, light) in u.lights.iter_mut().zip(lights) {
+            *slot = match *light {
+                Light::Directional { toward, color } => GpuLight {
+                    position: v4(toward.normalize(), 0.0),
+                    color: v4(color, 0.0),
+                    ..GpuLight::zeroed()
+                },
+                Light::Point {
+                    position,
+                    color,
+                    range,
+                } => GpuLight {
+                    position: v4(position, 1.0),
+                    color: v4(color, range),
+                    ..GpuLight::zeroed()
+                },
+                Light::Spot {
+                    position,
+                    direction,
+                    color,
+                    range,
+                    cos_inner,
+                    cos_outer,
+                } => GpuLight {
+                    position: v4(position, 2.0),
+                    color: v4(color, range),
+                    direction: v4(direction.normalize(), cos_inner),
+                    params: [cos_outer, 0.0, 0.0, 0.0],
+                },
+            };
+        }
+        Ok(u)
+    }
+}
+
+/// The material uniform block `Material` (std140, 80 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct MaterialUniform {
+    /// `m_D`.
+    pub diffuse: [f32; 4],
+    /// `m_S`; a: `γ`.
+    pub specular: [f32; 4],
+    /// `m_A`.
+    pub ambient: [f32; 4],
+    /// `m_E`.
+    pub emission: [f32; 4],
+    /// x: 1 for Blinn–Phong.
+    pub flags: [u32; 4],
+}
+
+impl From<&Material> for MaterialUniform {
+    fn from(m: &Material) -> Self {
+        MaterialUniform {
+            diffuse: v4(m.diffuse, 1.0),
+            specular: v4(m.specular, m.exponent),
+            ambient: v4(m.ambient, 1.0),
+            emission: v4(m.emission, 1.0),
+            flags: [(m.model == Specular::BlinnPhong) as u32, 0, 0, 0],
+        }
+    }
+}
+
+/// A per-instance translation; feeds `inOffset`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Vertex)]
+pub struct Instance {
+    /// World-space offset of the instance.
+    pub offset: Vec3,
+}
+
+/// The forward lighting pass: its shaders, and uniform buffers for scenes
+/// and materials.
+#[derive(Debug)]
+pub struct ForwardLighting {
+    vertex: ShaderModule,
+    fragment: ShaderModule,
+}
+
+fn uniform(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
+    let mut b = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name,
+            size: bytes.len() as u64,
+            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )?;
+    b.write(0, bytes)?;
+    Ok(b)
+}
+
+impl ForwardLighting {
+    /// Loads the shaders.
+    pub fn new(ctx: &Context) -> Result<Self> {
+        Ok(ForwardLighting {
+            vertex: ShaderModule::new(ctx, "forward.vert", lanterna_shaders::FORWARD_VERT)?,
+            fragment: ShaderModule::new(ctx, "forward.frag", lanterna_shaders::FORWARD_FRAG)?,
+        })
+    }
+
+    /// A uniform buffer holding `scene`.
+    pub fn scene_buffer(&self, ctx: &Context, scene: &SceneUniform) -> Result<Buffer> {
+        uniform(ctx, "scene", bytemuck::bytes_of(scene))
+    }
+
+    /// A uniform buffer holding `material`.
+    pub fn material_buffer(&self, ctx: &Context, material: &Material) -> Result<Buffer> {
+        uniform(
+            ctx,
+            "material",
+            bytemuck::bytes_of(&MaterialUniform::from(material)),
+        )
+    }
+
+    /// The declared draw of `mesh` (position/normal/uv vertices with an
+    /// [`Instance`] binding) lit by `scene` with `material`. Add it to a
+    /// graphics pass with `PassBuilder::draw`.
+    pub fn draw<'a>(&'a self, mesh: &'a Mesh, scene: &'a Buffer, material: &'a Buffer) -> Draw<'a> {
+        Draw::new(&self.vertex, &self.fragment, mesh)
+            .buffer("scene", scene)
+            .buffer("material", material)
+            .cull(vk::CullModeFlags::BACK)
+    }
+}

@@ -1,0 +1,231 @@
+//! The forward lighting pass against SPEC.md evaluated on the CPU: an
+//! orthographic unit sphere, whose normal is known at every pixel, rendered
+//! on lavapipe and compared pixel by pixel (2/255) for every ambient model,
+//! both specular models, every light type and emission.
+
+use lanterna::glam::{Mat4, Vec3, Vec4};
+use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::{vk, Topology};
+use lanterna_passes::lighting::spec::shade;
+use lanterna_passes::lighting::{
+    Ambient, ForwardLighting, Instance, Light, Material, SceneUniform, Specular,
+};
+use lanterna_passes::shapes::uv_sphere;
+use lanterna_tests::raster::unorm;
+use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
+
+const W: u32 = 96;
+const EYE: Vec3 = Vec3::new(0.0, 0.0, 100.0);
+
+/// World to clip: x right, y up (flipped for Vulkan), z toward the viewer
+/// mapped to depth 0.5 − z/4.
+fn ortho() -> Mat4 {
+    Mat4::from_cols(
+        Vec4::X,
+        -Vec4::Y,
+        Vec4::new(0.0, 0.0, -0.25, 0.0),
+        Vec4::new(0.0, 0.0, 0.5, 1.0),
+    )
+}
+
+fn render(lights: &[Light], material: &Material, ambient: &Ambient) -> image::RgbaImage {
+    try_with_context(lanterna::Validation::Sync, |ctx| {
+        let forward = ForwardLighting::new(ctx)?;
+        let (v, i) = uv_sphere(1.0, 256, 128);
+        let mesh = Mesh::new(
+            ctx,
+            "sphere",
+            &v,
+            Some(&lanterna::Indices::U32(i)),
+            Topology::TRIANGLE_LIST,
+        )?
+        .with_instances(ctx, "origin", &[Instance { offset: Vec3::ZERO }])?;
+        let scene =
+            forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, lights, ambient)?)?;
+        let mat = forward.material_buffer(ctx, material)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, W, W));
+        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, W, W));
+        g.add_pass("forward")
+            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .depth(depth, DepthLoad::Clear(1.0))
+            .draw(forward.draw(&mesh, &scene, &mat));
+        g.output(color, Output::Readback);
+        runner.run(g)?.rgba8(color)
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The sphere's point and normal under pixel (x, y), away from the
+/// silhouette.
+fn surface(x: u32, y: u32) -> Option<Vec3> {
+    let nx = (x as f32 + 0.5) / W as f32 * 2.0 - 1.0;
+    let ny = -((y as f32 + 0.5) / W as f32 * 2.0 - 1.0);
+    let r2 = nx * nx + ny * ny;
+    let margin = 1.0 - 2.5 / W as f32;
+    (r2 < margin * margin).then(|| Vec3::new(nx, ny, (1.0 - r2).sqrt()))
+}
+
+fn check(name: &str, lights: &[Light], material: Material, ambient: Ambient) {
+    let image = render(lights, &material, &ambient);
+    save_for_inspection(name, &image);
+    let mut inside = 0;
+    assert_pixels(
+        &image,
+        |x, y| {
+            let n = surface(x, y)?;
+            let c = shade(n, n, EYE, lights, &material, &ambient);
+            Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
+        },
+        Tolerance::channel(2),
+    );
+    for y in 0..W {
+        for x in 0..W {
+            inside += surface(x, y).is_some() as u32;
+        }
+    }
+    assert!(inside > W * W / 2, "only {inside} pixels compared");
+}
+
+const ALBEDO: Vec3 = Vec3::new(0.8, 0.6, 0.4);
+
+#[test]
+fn constant_ambient() {
+    check(
+        "ambient-constant",
+        &[],
+        Material::diffuse(ALBEDO),
+        Ambient::Constant(Vec3::new(0.5, 0.6, 0.7)),
+    );
+}
+
+#[test]
+fn hemispheric_ambient() {
+    let ambient = Ambient::Hemispheric {
+        up: Vec3::new(0.9, 0.8, 0.7),
+        down: Vec3::new(0.1, 0.2, 0.3),
+        direction: Vec3::new(0.2, 1.0, 0.3).normalize(),
+    };
+    check(
+        "ambient-hemispheric",
+        &[],
+        Material::diffuse(Vec3::ONE),
+        ambient,
+    );
+}
+
+#[test]
+fn spherical_harmonics_order_1() {
+    let ambient = Ambient::Sh1 {
+        base: Vec3::new(0.4, 0.4, 0.4),
+        delta: [
+            Vec3::new(0.2, 0.0, 0.0),
+            Vec3::new(0.0, 0.2, 0.0),
+            Vec3::new(0.0, 0.0, 0.3),
+        ],
+    };
+    check("ambient-sh1", &[], Material::diffuse(Vec3::ONE), ambient);
+}
+
+#[test]
+fn spherical_harmonics_order_2() {
+    let mut l = [Vec3::ZERO; 9];
+    l[0] = Vec3::new(1.6, 1.5, 1.4);
+    l[1] = Vec3::new(0.3, 0.2, 0.1);
+    l[2] = Vec3::new(0.2, 0.3, 0.1);
+    l[3] = Vec3::new(-0.1, 0.0, 0.2);
+    l[4] = Vec3::new(0.05, 0.1, 0.0);
+    l[6] = Vec3::new(0.1, -0.05, 0.1);
+    l[8] = Vec3::new(-0.1, 0.1, 0.05);
+    check(
+        "ambient-sh2",
+        &[],
+        Material::diffuse(Vec3::ONE),
+        Ambient::Sh2(l),
+    );
+}
+
+#[test]
+fn the_full_equation_with_phong() {
+    let material = Material {
+        diffuse: ALBEDO,
+        specular: Vec3::splat(0.5),
+        exponent: 32.0,
+        ambient: ALBEDO,
+        emission: Vec3::new(0.02, 0.02, 0.05),
+        model: Specular::Phong,
+    };
+    let sun = Light::Directional {
+        toward: Vec3::new(0.3, 0.8, 0.5).normalize(),
+        color: Vec3::new(1.0, 0.95, 0.9),
+    };
+    let ambient = Ambient::Hemispheric {
+        up: Vec3::new(0.3, 0.35, 0.5),
+        down: Vec3::new(0.15, 0.1, 0.05),
+        direction: Vec3::Y,
+    };
+    check("phong-ambient-emission", &[sun], material, ambient);
+}
+
+#[test]
+fn blinn_phong_with_point_and_spot_lights() {
+    let material = Material {
+        diffuse: Vec3::new(0.5, 0.7, 0.9),
+        specular: Vec3::splat(0.6),
+        exponent: 16.0,
+        ambient: Vec3::new(0.5, 0.7, 0.9),
+        emission: Vec3::ZERO,
+        model: Specular::BlinnPhong,
+    };
+    let lights = [
+        Light::Point {
+            position: Vec3::new(-1.5, 1.0, 2.0),
+            color: Vec3::new(4.0, 3.0, 2.0),
+            range: 8.0,
+        },
+        Light::Spot {
+            position: Vec3::new(1.5, -0.5, 2.5),
+            direction: Vec3::new(-0.5, 0.2, -1.0).normalize(),
+            color: Vec3::new(2.0, 4.0, 6.0),
+            range: 10.0,
+            cos_inner: 0.97,
+            cos_outer: 0.9,
+        },
+    ];
+    check(
+        "blinn-point-spot",
+        &lights,
+        material,
+        Ambient::Constant(Vec3::splat(0.05)),
+    );
+}
+
+#[test]
+fn emission_only_renders_exactly_m_e() {
+    let material = Material {
+        emission: Vec3::new(0.2, 0.4, 0.6),
+        ..Material::diffuse(Vec3::ONE)
+    };
+    let image = render(&[], &material, &Ambient::Constant(Vec3::ZERO));
+    assert_pixels(
+        &image,
+        |x, y| surface(x, y).map(|_| [51, 102, 153, 255]),
+        Tolerance::channel(1),
+    );
+}
+
+#[test]
+fn sh1_with_only_the_base_equals_the_constant_model() {
+    let c = Vec3::new(0.3, 0.5, 0.7);
+    let a = render(
+        &[],
+        &Material::diffuse(ALBEDO),
+        &Ambient::Sh1 {
+            base: c,
+            delta: [Vec3::ZERO; 3],
+        },
+    );
+    let b = render(&[], &Material::diffuse(ALBEDO), &Ambient::Constant(c));
+    assert!(a == b, "SH1 with only l_C differs from the constant model");
+}
