@@ -24,6 +24,7 @@
 
 pub mod deferred;
 pub mod lighting;
+pub mod lit_spheres;
 pub mod shapes;
 pub mod triangle;
 

@@ -15,6 +15,7 @@
 #![warn(missing_docs)]
 
 pub mod bench_graph;
+pub mod bench_lit;
 pub mod reflect_cmd;
 
 use std::path::{Path, PathBuf};

@@ -6,7 +6,8 @@
 //! with status 2 and one line on stderr.
 //!
 //! `lanterna bench graph` prints the render graph's compile and execute
-//! costs.
+//! costs; `lanterna bench lit-spheres [--frames 60] [--out PNG] [--json]`
+//! times SCENES.md's standard scene.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,14 +31,25 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Run a benchmark: `graph` (render-graph compile and execute costs).
+    /// Run a benchmark: `graph` (render-graph compile and execute costs) or
+    /// `lit-spheres` (SCENES.md's standard scene).
     Bench {
         /// Which benchmark.
         which: String,
+        /// Frames to time after the warm-up (lit-spheres).
+        #[arg(long, default_value_t = 60)]
+        frames: usize,
+        /// Write the last frame here (lit-spheres).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print JSON (lit-spheres).
+        #[arg(long)]
+        json: bool,
     },
 }
 
 fn main() -> ExitCode {
+    let started = std::time::Instant::now();
     let cli = Cli::parse();
     match cli.command {
         Command::Reflect { file, json } => match lanterna_samples::reflect_cmd::run(&file, json) {
@@ -50,7 +62,22 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Bench { which } => match which.as_str() {
+        Command::Bench { which, frames, out, json } => match which.as_str() {
+            "lit-spheres" => {
+                let result = lanterna::Context::new()
+                    .map_err(|e| e.to_string())
+                    .and_then(|ctx| lanterna_samples::bench_lit::run(&ctx, started, frames, out.as_deref()));
+                match result {
+                    Ok(report) => {
+                        println!("{}", if json { report.json() } else { report.text() });
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("lanterna bench lit-spheres: {e}");
+                        ExitCode::FAILURE
+                    }
+                }
+            }
             "graph" => {
                 let ctx = lanterna::Context::new()
                     .map_err(|e| eprintln!("no device, compile only: {e}"))
@@ -67,7 +94,7 @@ fn main() -> ExitCode {
                 }
             }
             other => {
-                eprintln!("lanterna bench: unknown benchmark '{other}' (known: graph)");
+                eprintln!("lanterna bench: unknown benchmark '{other}' (known: graph, lit-spheres)");
                 ExitCode::from(2)
             }
         },
