@@ -6,7 +6,9 @@ use lanterna::glam::{Mat4, Vec3};
 use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
 use lanterna::{vk, Buffer, Context, Indices, Result, Topology};
 
-use crate::lighting::{Ambient, ForwardLighting, Instance, Light, Material, SceneUniform, Specular};
+use crate::lighting::{
+    Ambient, ForwardLighting, Instance, Light, Material, SceneUniform, Specular,
+};
 use crate::shapes::uv_sphere;
 
 /// Eye position.
@@ -19,7 +21,11 @@ pub fn offsets() -> Vec<Vec3> {
     let mut v = Vec::with_capacity(100);
     for j in 0..10 {
         for i in 0..10 {
-            v.push(Vec3::new((i as f32 - 4.5) * 1.2, (j as f32 - 4.5) * 1.2, 0.0));
+            v.push(Vec3::new(
+                (i as f32 - 4.5) * 1.2,
+                (j as f32 - 4.5) * 1.2,
+                0.0,
+            ));
         }
     }
     v
@@ -35,18 +41,32 @@ pub fn view_proj(width: u32, height: u32) -> Mat4 {
 
 /// The light.
 pub fn light() -> Light {
-    Light::Directional { toward: Vec3::new(0.3, 0.8, 0.5).normalize(), color: Vec3::new(1.0, 0.95, 0.9) }
+    Light::Directional {
+        toward: Vec3::new(0.3, 0.8, 0.5).normalize(),
+        color: Vec3::new(1.0, 0.95, 0.9),
+    }
 }
 
 /// The material.
 pub fn material() -> Material {
     let d = Vec3::new(0.8, 0.3, 0.2);
-    Material { diffuse: d, specular: Vec3::splat(0.5), exponent: 32.0, ambient: d, emission: Vec3::new(0.02, 0.02, 0.05), model: Specular::Phong }
+    Material {
+        diffuse: d,
+        specular: Vec3::splat(0.5),
+        exponent: 32.0,
+        ambient: d,
+        emission: Vec3::new(0.02, 0.02, 0.05),
+        model: Specular::Phong,
+    }
 }
 
 /// The ambient model.
 pub fn ambient() -> Ambient {
-    Ambient::Hemispheric { up: Vec3::new(0.3, 0.35, 0.5), down: Vec3::new(0.15, 0.1, 0.05), direction: Vec3::Y }
+    Ambient::Hemispheric {
+        up: Vec3::new(0.3, 0.35, 0.5),
+        down: Vec3::new(0.15, 0.1, 0.05),
+        direction: Vec3::Y,
+    }
 }
 
 /// Everything a lit-spheres frame needs on the device, made once.
@@ -66,24 +86,57 @@ impl LitSpheres {
     pub fn new(ctx: &Context, width: u32, height: u32) -> Result<Self> {
         let forward = ForwardLighting::new(ctx)?;
         let (v, i) = uv_sphere(RADIUS, 64, 32);
-        let instances: Vec<Instance> = offsets().into_iter().map(|offset| Instance { offset }).collect();
-        let mesh = Mesh::new(ctx, "sphere", &v, Some(&Indices::U32(i)), Topology::TRIANGLE_LIST)?.with_instances(ctx, "grid", &instances)?;
-        let scene = forward.scene_buffer(ctx, &SceneUniform::new(view_proj(width, height), EYE, &[light()], &ambient())?)?;
+        let instances: Vec<Instance> = offsets()
+            .into_iter()
+            .map(|offset| Instance { offset })
+            .collect();
+        let mesh = Mesh::new(
+            ctx,
+            "sphere",
+            &v,
+            Some(&Indices::U32(i)),
+            Topology::TRIANGLE_LIST,
+        )?
+        .with_instances(ctx, "grid", &instances)?;
+        let scene = forward.scene_buffer(
+            ctx,
+            &SceneUniform::new(view_proj(width, height), EYE, &[light()], &ambient())?,
+        )?;
         let material = forward.material_buffer(ctx, &material())?;
-        Ok(LitSpheres { forward, mesh, scene, material, width, height })
+        Ok(LitSpheres {
+            forward,
+            mesh,
+            scene,
+            material,
+            width,
+            height,
+        })
     }
 
     /// One frame: clear (0, 0, 0, 1), depth 1.0, the instanced draw. With
     /// `readback`, the color target is read back.
     pub fn frame(&self, readback: bool) -> (RenderGraph<'_>, ImageHandle) {
         let mut g = RenderGraph::new();
-        let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, self.width, self.height));
-        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, self.width, self.height));
+        let color = g.image(
+            "color",
+            ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, self.width, self.height),
+        );
+        let depth = g.image(
+            "depth",
+            ImageInfo::new_2d(vk::Format::D32_SFLOAT, self.width, self.height),
+        );
         g.add_pass("lit-spheres")
             .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
             .depth(depth, DepthLoad::Clear(1.0))
             .draw(self.forward.draw(&self.mesh, &self.scene, &self.material));
-        g.output(color, if readback { Output::Readback } else { Output::Export(None) });
+        g.output(
+            color,
+            if readback {
+                Output::Readback
+            } else {
+                Output::Export(None)
+            },
+        );
         (g, color)
     }
 }

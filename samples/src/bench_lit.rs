@@ -77,7 +77,12 @@ pub fn peak_kib() -> Option<u64> {
 
 /// Renders lit-spheres `frames` times after a warm-up; writes the last
 /// frame to `out` when given.
-pub fn run(ctx: &Context, started: Instant, frames: usize, out: Option<&Path>) -> Result<LitSpheresReport, String> {
+pub fn run(
+    ctx: &Context,
+    started: Instant,
+    frames: usize,
+    out: Option<&Path>,
+) -> Result<LitSpheresReport, String> {
     let e = |e: lanterna::Error| e.to_string();
     let scene = LitSpheres::new(ctx, 1920, 1080).map_err(e)?;
     let mut runner = GraphRunner::new(ctx).map_err(e)?;
@@ -99,7 +104,14 @@ pub fn run(ctx: &Context, started: Instant, frames: usize, out: Option<&Path>) -
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
         }
-        image.save(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        image
+            .save(path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    Ok(LitSpheresReport { device: ctx.device_info().name.clone(), first_frame, frames: times, peak_kib: peak_kib() })
+    Ok(LitSpheresReport {
+        device: ctx.device_info().name.clone(),
+        first_frame,
+        frames: times,
+        peak_kib: peak_kib(),
+    })
 }

@@ -72,7 +72,8 @@ fn ray_cast(x: u32, y: u32, vertices: &[LitVertex]) -> Option<(Vec3, Vec3, f32)>
                     continue;
                 }
                 if hit.is_none_or(|(bt, _, _)| tt < bt) {
-                    let n = (v[0].normal * (1.0 - u - w) + v[1].normal * u + v[2].normal * w).normalize();
+                    let n = (v[0].normal * (1.0 - u - w) + v[1].normal * u + v[2].normal * w)
+                        .normalize();
                     hit = Some((tt, EYE + dir * tt, n));
                 }
             }
@@ -92,7 +93,11 @@ fn lit_spheres_matches_a_cpu_ray_cast() {
     })
     .unwrap_or_else(|e| panic!("{e}"));
     save_for_inspection("lit-spheres-small", &image);
-    let (light, material, ambient) = (lit_spheres::light(), lit_spheres::material(), lit_spheres::ambient());
+    let (light, material, ambient) = (
+        lit_spheres::light(),
+        lit_spheres::material(),
+        lit_spheres::ambient(),
+    );
     let (vertices, _) = uv_sphere(RADIUS, 64, 32);
     let vertices = &vertices;
     assert_pixels(
@@ -106,10 +111,16 @@ fn lit_spheres_matches_a_cpu_ray_cast() {
             Some(_) => None,
             None => {
                 // Background, unless a neighbour is a sphere (edge pixel).
-                let near_edge = [(-1i32, 0i32), (1, 0), (0, -1), (0, 1)].iter().any(|(dx, dy)| {
-                    let (nx, ny) = (x as i32 + dx, y as i32 + dy);
-                    nx >= 0 && ny >= 0 && (nx as u32) < W && (ny as u32) < H && ray_cast(nx as u32, ny as u32, vertices).is_some()
-                });
+                let near_edge = [(-1i32, 0i32), (1, 0), (0, -1), (0, 1)]
+                    .iter()
+                    .any(|(dx, dy)| {
+                        let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+                        nx >= 0
+                            && ny >= 0
+                            && (nx as u32) < W
+                            && (ny as u32) < H
+                            && ray_cast(nx as u32, ny as u32, vertices).is_some()
+                    });
                 (!near_edge).then_some([0, 0, 0, 255])
             }
         },

@@ -62,11 +62,18 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Bench { which, frames, out, json } => match which.as_str() {
+        Command::Bench {
+            which,
+            frames,
+            out,
+            json,
+        } => match which.as_str() {
             "lit-spheres" => {
                 let result = lanterna::Context::new()
                     .map_err(|e| e.to_string())
-                    .and_then(|ctx| lanterna_samples::bench_lit::run(&ctx, started, frames, out.as_deref()));
+                    .and_then(|ctx| {
+                        lanterna_samples::bench_lit::run(&ctx, started, frames, out.as_deref())
+                    });
                 match result {
                     Ok(report) => {
                         println!("{}", if json { report.json() } else { report.text() });
@@ -94,7 +101,9 @@ fn main() -> ExitCode {
                 }
             }
             other => {
-                eprintln!("lanterna bench: unknown benchmark '{other}' (known: graph, lit-spheres)");
+                eprintln!(
+                    "lanterna bench: unknown benchmark '{other}' (known: graph, lit-spheres)"
+                );
                 ExitCode::from(2)
             }
         },
