@@ -201,6 +201,24 @@ impl<'a> Recorder<'a> {
         Ok(())
     }
 
+    /// A global memory barrier: `src` work and writes finish and become
+    /// visible to `dst` (for work outside the render graph, such as a
+    /// compute result read by the host).
+    pub fn memory_barrier(
+        &mut self,
+        src_stage: vk::PipelineStageFlags2,
+        src_access: vk::AccessFlags2,
+        dst_stage: vk::PipelineStageFlags2,
+        dst_access: vk::AccessFlags2,
+    ) {
+        let barrier = [vk::MemoryBarrier2::default()
+            .src_stage_mask(src_stage)
+            .src_access_mask(src_access)
+            .dst_stage_mask(dst_stage)
+            .dst_access_mask(dst_access)];
+        self.pipeline_barrier(&[], &[], &barrier);
+    }
+
     /// Records one batch of barriers (the render graph's, per pass).
     pub(crate) fn pipeline_barrier(
         &mut self,

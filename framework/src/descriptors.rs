@@ -326,7 +326,12 @@ impl<'a> DescriptorSetBuilder<'a> {
                     b,
                     vk::DescriptorImageInfo {
                         sampler: vk::Sampler::null(),
-                        image_view: img.view(),
+                        // A storage cubemap is written as a 2D array.
+                        image_view: if b.kind == DescriptorKind::StorageImage && img.is_cube() {
+                            img.range_view(img.full_range())?
+                        } else {
+                            img.view()
+                        },
                         image_layout: if b.kind == DescriptorKind::StorageImage {
                             vk::ImageLayout::GENERAL
                         } else {

@@ -23,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod deferred;
+pub mod ibl;
 pub mod lighting;
 pub mod lit_spheres;
 pub mod shapes;

@@ -676,6 +676,7 @@ fn allocate(ctx: &Context, desc: &GraphDesc, plan: &Plan, shape: u64) -> Result<
                             mip_levels: info.mip_levels,
                             array_layers: info.layers,
                             usage: image_usage(desc, r),
+                            cube: false,
                         },
                         block,
                         place.offset,

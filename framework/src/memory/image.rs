@@ -30,9 +30,30 @@ pub struct ImageDesc<'a> {
     pub array_layers: u32,
     /// How the image is used.
     pub usage: vk::ImageUsageFlags,
+    /// A cubemap: six layers, square, viewed as a cube.
+    pub cube: bool,
 }
 
 impl<'a> ImageDesc<'a> {
+    /// A square cubemap of `size`×`size` faces, one level.
+    pub fn new_cube(
+        name: &'a str,
+        format: vk::Format,
+        size: u32,
+        usage: vk::ImageUsageFlags,
+    ) -> Self {
+        ImageDesc {
+            name,
+            format,
+            width: size,
+            height: size,
+            mip_levels: 1,
+            array_layers: 6,
+            usage,
+            cube: true,
+        }
+    }
+
     /// A single-level, single-layer 2D image.
     pub fn new_2d(
         name: &'a str,
@@ -49,6 +70,7 @@ impl<'a> ImageDesc<'a> {
             mip_levels: 1,
             array_layers: 1,
             usage,
+            cube: false,
         }
     }
 }
@@ -67,6 +89,7 @@ pub struct Image {
     mip_levels: u32,
     array_layers: u32,
     name: String,
+    cube: bool,
     /// Views of subresource ranges, made on demand (render graph attachments).
     range_views: std::sync::Mutex<Vec<(RangeKey, vk::ImageView)>>,
     /// The block it is bound into, when aliased; kept alive with it.
@@ -132,9 +155,23 @@ impl Image {
                 why: format!("1 to {} layers", limits.max_image_array_layers),
             });
         }
+        if desc.cube && (desc.array_layers != 6 || desc.width != desc.height) {
+            return Err(Error::InvalidInput {
+                what: format!("cubemap '{}'", desc.name),
+                why: format!(
+                    "a cubemap has 6 square layers, not {} of {}x{}",
+                    desc.array_layers, desc.width, desc.height
+                ),
+            });
+        }
         let shared = ctx.shared.clone();
         let device = shared.device();
         let info = vk::ImageCreateInfo::default()
+            .flags(if desc.cube {
+                vk::ImageCreateFlags::CUBE_COMPATIBLE
+            } else {
+                vk::ImageCreateFlags::empty()
+            })
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
             .extent(vk::Extent3D {
@@ -162,6 +199,7 @@ impl Image {
             mip_levels: desc.mip_levels,
             array_layers: desc.array_layers,
             name: desc.name.to_string(),
+            cube: desc.cube,
             range_views: Default::default(),
             _block: block.map(|(b, _)| b.clone()),
         };
@@ -204,7 +242,9 @@ impl Image {
         if !desc.usage.intersects(viewable) {
             return Ok(image);
         }
-        let view_type = if desc.array_layers > 1 {
+        let view_type = if desc.cube {
+            vk::ImageViewType::CUBE
+        } else if desc.array_layers > 1 {
             vk::ImageViewType::TYPE_2D_ARRAY
         } else {
             vk::ImageViewType::TYPE_2D
@@ -268,6 +308,11 @@ impl Image {
             .vk("vkCreateImageView")?;
         views.push((key, view));
         Ok(view)
+    }
+
+    /// Whether it is a cubemap (its default view is a cube).
+    pub fn is_cube(&self) -> bool {
+        self.cube
     }
 
     /// The render graph's description of this image.

@@ -179,6 +179,23 @@ impl Context {
     /// `state` is where the image stands now; it is back in that layout when
     /// this returns.
     pub fn read_image_bytes(&self, image: &Image, state: ImageState) -> Result<Vec<u8>> {
+        self.read_image_layer_bytes(image, state, 0)
+    }
+
+    /// Like [`Context::read_image_bytes`], for array layer `layer` (a cube
+    /// face, say).
+    pub fn read_image_layer_bytes(
+        &self,
+        image: &Image,
+        state: ImageState,
+        layer: u32,
+    ) -> Result<Vec<u8>> {
+        if layer >= image.full_range().layer_count {
+            return Err(Error::InvalidInput {
+                what: format!("readback of image '{}' layer {layer}", image.name()),
+                why: format!("it has {} layer(s)", image.full_range().layer_count),
+            });
+        }
         let texel = texel_size(image.format()).ok_or_else(|| Error::InvalidInput {
             what: format!("readback of image '{}'", image.name()),
             why: format!("format {:?} cannot be read back", image.format()),
@@ -210,7 +227,7 @@ impl Context {
                 image_subresource: vk::ImageSubresourceLayers {
                     aspect_mask: image.full_range().aspect_mask,
                     mip_level: 0,
-                    base_array_layer: 0,
+                    base_array_layer: layer,
                     layer_count: 1,
                 },
                 image_offset: vk::Offset3D::default(),

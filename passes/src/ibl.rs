@@ -1,0 +1,347 @@
+//! Image-based lighting: environments (equirectangular HDR images, loaded
+//! or procedural), their projection onto spherical harmonics of order 2
+//! (on the GPU, with a CPU twin for tests), and the irradiance cubemap
+//! `E(n) = (1/π) ∫ L(ω) max(0, n·ω) dω` filtered on the GPU.
+//!
+//! Directions: texel (i, j) of a `w`×`h` equirectangular image looks along
+//! `(sin θ cos φ, cos θ, −sin θ sin φ)` with `φ = 2π (i + ½)/w`,
+//! `θ = π (j + ½)/h` (+Y up, θ from the zenith).
+
+use std::f32::consts::PI;
+use std::path::Path;
+
+use lanterna::glam::Vec3;
+use lanterna::{
+    vk, Buffer, BufferDesc, ComputePipeline, Context, Error, Image, ImageDesc, ImageState,
+    MemoryLocation, Result, Sampler, SamplerDesc, ShaderModule,
+};
+
+/// An equirectangular environment of linear RGB radiance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Environment {
+    /// Width (φ) in texels.
+    pub width: u32,
+    /// Height (θ) in texels.
+    pub height: u32,
+    /// Radiance per texel, row by row from the zenith.
+    pub texels: Vec<Vec3>,
+}
+
+/// The direction of texel (i, j) and its solid angle.
+pub fn texel_direction(i: u32, j: u32, width: u32, height: u32) -> (Vec3, f32) {
+    let phi = 2.0 * PI * (i as f32 + 0.5) / width as f32;
+    let theta = PI * (j as f32 + 0.5) / height as f32;
+    let w = Vec3::new(
+        theta.sin() * phi.cos(),
+        theta.cos(),
+        -theta.sin() * phi.sin(),
+    );
+    (
+        w,
+        (2.0 * PI / width as f32) * (PI / height as f32) * theta.sin(),
+    )
+}
+
+impl Environment {
+    /// Radiance `f(direction)` sampled at every texel.
+    pub fn from_fn(width: u32, height: u32, f: impl Fn(Vec3) -> Vec3) -> Self {
+        let mut texels = Vec::with_capacity((width * height) as usize);
+        for j in 0..height {
+            for i in 0..width {
+                texels.push(f(texel_direction(i, j, width, height).0));
+            }
+        }
+        Environment {
+            width,
+            height,
+            texels,
+        }
+    }
+
+    /// The same radiance everywhere.
+    pub fn constant(color: Vec3) -> Self {
+        Self::from_fn(64, 32, |_| color)
+    }
+
+    /// Sky above the horizon, ground below.
+    pub fn sky_ground(sky: Vec3, ground: Vec3) -> Self {
+        Self::from_fn(128, 64, |w| if w.y >= 0.0 { sky } else { ground })
+    }
+
+    /// A procedural sky: a vertical gradient and a sun disk of
+    /// `sun_radiance` within `sun_radius` radians of `sun_direction`.
+    pub fn sunny_sky(sun_direction: Vec3, sun_radiance: Vec3, sun_radius: f32) -> Self {
+        let sun = sun_direction.normalize();
+        Self::from_fn(256, 128, |w| {
+            let sky = Vec3::new(0.25, 0.45, 0.85)
+                .lerp(Vec3::new(0.8, 0.85, 0.9), (1.0 - w.y.max(0.0)).powi(3));
+            let base = if w.y >= 0.0 {
+                sky
+            } else {
+                Vec3::new(0.2, 0.17, 0.12)
+            };
+            if w.dot(sun) > sun_radius.cos() {
+                base + sun_radiance
+            } else {
+                base
+            }
+        })
+    }
+
+    /// Loads a Radiance `.hdr` (or any image the `image` crate reads) as an
+    /// equirectangular environment.
+    pub fn load(path: &Path) -> Result<Self> {
+        let img = image::open(path).map_err(|e| Error::InvalidInput {
+            what: format!("environment {}", path.display()),
+            why: e.to_string(),
+        })?;
+        let rgb = img.into_rgb32f();
+        Ok(Environment {
+            width: rgb.width(),
+            height: rgb.height(),
+            texels: rgb
+                .pixels()
+                .map(|p| Vec3::new(p.0[0], p.0[1], p.0[2]))
+                .collect(),
+        })
+    }
+
+    /// `R32G32B32A32_SFLOAT` texel bytes.
+    pub fn rgba32f_bytes(&self) -> Vec<u8> {
+        self.texels
+            .iter()
+            .flat_map(|t| [t.x, t.y, t.z, 1.0])
+            .flat_map(|f| f.to_le_bytes())
+            .collect()
+    }
+
+    /// The nine SH coefficients (L00, L1−1, L10, L11, L2−2, L2−1, L20, L21,
+    /// L22), on the CPU.
+    pub fn project_sh(&self) -> [Vec3; 9] {
+        let mut l = [Vec3::ZERO; 9];
+        for j in 0..self.height {
+            for i in 0..self.width {
+                let (w, dw) = texel_direction(i, j, self.width, self.height);
+                let c = self.texels[(j * self.width + i) as usize] * dw;
+                let y = sh_basis(w);
+                for (acc, b) in l.iter_mut().zip(y) {
+                    *acc += c * b;
+                }
+            }
+        }
+        l
+    }
+
+    /// `E(n) = (1/π) Σ L(ω) max(0, n·ω) dω` over every texel, on the CPU.
+    pub fn irradiance(&self, n: Vec3) -> Vec3 {
+        let n = n.normalize();
+        let mut sum = Vec3::ZERO;
+        for j in 0..self.height {
+            for i in 0..self.width {
+                let (w, dw) = texel_direction(i, j, self.width, self.height);
+                sum += self.texels[(j * self.width + i) as usize] * (n.dot(w).max(0.0) * dw);
+            }
+        }
+        sum / PI
+    }
+}
+
+/// The nine real SH basis functions at `w`.
+pub fn sh_basis(w: Vec3) -> [f32; 9] {
+    [
+        0.282095,
+        0.488603 * w.y,
+        0.488603 * w.z,
+        0.488603 * w.x,
+        1.092548 * w.x * w.y,
+        1.092548 * w.y * w.z,
+        0.315392 * (3.0 * w.z * w.z - 1.0),
+        1.092548 * w.x * w.z,
+        0.546274 * (w.x * w.x - w.y * w.y),
+    ]
+}
+
+/// Cube face `face` (Vulkan order +X, −X, +Y, −Y, +Z, −Z) direction at face
+/// coordinates `s, t` in −1..1.
+pub fn cube_direction(face: u32, s: f32, t: f32) -> Vec3 {
+    match face {
+        0 => Vec3::new(1.0, -t, -s),
+        1 => Vec3::new(-1.0, -t, s),
+        2 => Vec3::new(s, 1.0, t),
+        3 => Vec3::new(s, -1.0, -t),
+        4 => Vec3::new(s, -t, 1.0),
+        _ => Vec3::new(-s, -t, -1.0),
+    }
+    .normalize()
+}
+
+/// The IBL compute pipelines.
+#[derive(Debug)]
+pub struct Ibl {
+    project: ComputePipeline,
+    to_cube: ComputePipeline,
+    filter: ComputePipeline,
+    linear: Sampler,
+}
+
+/// The cubemap resolution environments are resampled to before filtering.
+pub const SOURCE_FACE: u32 = 32;
+
+fn general() -> ImageState {
+    ImageState {
+        layout: vk::ImageLayout::GENERAL,
+        stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
+        access: vk::AccessFlags2::from_raw(
+            vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw()
+                | vk::AccessFlags2::SHADER_STORAGE_READ.as_raw(),
+        ),
+    }
+}
+
+impl Ibl {
+    /// Builds the three compute pipelines.
+    pub fn new(ctx: &Context) -> Result<Self> {
+        let m = |name: &str, words: &[u32]| ShaderModule::new(ctx, name, words);
+        Ok(Ibl {
+            project: ComputePipeline::new(
+                ctx,
+                "sh projection",
+                &m("sh_project.comp", lanterna_shaders::SH_PROJECT_COMP)?,
+            )?,
+            to_cube: ComputePipeline::new(
+                ctx,
+                "equirect to cube",
+                &m(
+                    "equirect_to_cube.comp",
+                    lanterna_shaders::EQUIRECT_TO_CUBE_COMP,
+                )?,
+            )?,
+            filter: ComputePipeline::new(
+                ctx,
+                "irradiance",
+                &m("irradiance.comp", lanterna_shaders::IRRADIANCE_COMP)?,
+            )?,
+            linear: Sampler::new(
+                ctx,
+                SamplerDesc {
+                    filter: vk::Filter::LINEAR,
+                    address_mode: vk::SamplerAddressMode::REPEAT,
+                },
+            )?,
+        })
+    }
+
+    /// Uploads an environment as a sampled `R32G32B32A32_SFLOAT` image.
+    pub fn upload(&self, ctx: &Context, env: &Environment) -> Result<Image> {
+        ctx.upload_texels(
+            "environment",
+            vk::Format::R32G32B32A32_SFLOAT,
+            env.width,
+            env.height,
+            &env.rgba32f_bytes(),
+        )
+    }
+
+    /// Projects the environment onto SH order 2 on the GPU (one workgroup's
+    /// reduction); the coefficients in the order of [`sh_basis`].
+    pub fn project_sh(&self, ctx: &Context, env: &Environment) -> Result<[Vec3; 9]> {
+        let image = self.upload(ctx, env)?;
+        let mut out = Buffer::new(
+            ctx,
+            &BufferDesc {
+                name: "sh coefficients",
+                size: 9 * 16,
+                usage: vk::BufferUsageFlags::STORAGE_BUFFER,
+                location: MemoryLocation::GpuToCpu,
+            },
+        )?;
+        out.write(0, &[0u8; 144])?;
+        let set = self
+            .project
+            .descriptor_set(ctx, 0)
+            .image("environment", &image)?
+            .buffer("result", &out)?
+            .build()?;
+        let push: Vec<u8> = [env.width, env.height]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        ctx.submit(|rec| {
+            let mut c = rec.compute(&self.project);
+            c.bind_descriptor_set(&set)?;
+            c.push_constants(0, &push)?;
+            c.dispatch(1, 1, 1);
+            rec.memory_barrier(
+                vk::PipelineStageFlags2::COMPUTE_SHADER,
+                vk::AccessFlags2::SHADER_STORAGE_WRITE,
+                vk::PipelineStageFlags2::HOST,
+                vk::AccessFlags2::HOST_READ,
+            );
+            Ok(())
+        })?;
+        drop(set);
+        let bytes = out.read()?;
+        let f = |k: usize| f32::from_le_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+        Ok(std::array::from_fn(|i| {
+            Vec3::new(f(i * 16), f(i * 16 + 4), f(i * 16 + 8))
+        }))
+    }
+
+    /// The irradiance cubemap (`face`×`face`, `R32G32B32A32_SFLOAT`) of the
+    /// environment: resampled into a [`SOURCE_FACE`] cubemap by one compute
+    /// pass, filtered by another. Left in `GENERAL` for compute reads.
+    pub fn irradiance_cubemap(&self, ctx: &Context, env: &Environment, face: u32) -> Result<Image> {
+        let image = self.upload(ctx, env)?;
+        let usage = vk::ImageUsageFlags::STORAGE
+            | vk::ImageUsageFlags::SAMPLED
+            | vk::ImageUsageFlags::TRANSFER_SRC;
+        let fmt = vk::Format::R32G32B32A32_SFLOAT;
+        let source = Image::new(
+            ctx,
+            &ImageDesc::new_cube("environment cube", fmt, SOURCE_FACE, usage),
+        )?;
+        let irradiance = Image::new(ctx, &ImageDesc::new_cube("irradiance", fmt, face, usage))?;
+        let to_cube = self
+            .to_cube
+            .descriptor_set(ctx, 0)
+            .image("environment", &image)?
+            .sampler("linear", &self.linear)?
+            .image("cube", &source)?
+            .build()?;
+        let filter = self
+            .filter
+            .descriptor_set(ctx, 0)
+            .image("source", &source)?
+            .image("irradiance", &irradiance)?
+            .build()?;
+        ctx.submit(|rec| {
+            rec.transition(&source, ImageState::UNDEFINED, general());
+            rec.transition(&irradiance, ImageState::UNDEFINED, general());
+            {
+                let mut c = rec.compute(&self.to_cube);
+                c.bind_descriptor_set(&to_cube)?;
+                c.push_constants(0, &SOURCE_FACE.to_le_bytes())?;
+                c.dispatch(SOURCE_FACE.div_ceil(8), SOURCE_FACE.div_ceil(8), 6);
+            }
+            rec.transition(&source, general(), general());
+            {
+                let mut c = rec.compute(&self.filter);
+                c.bind_descriptor_set(&filter)?;
+                let push: Vec<u8> = [SOURCE_FACE, face]
+                    .iter()
+                    .flat_map(|v| v.to_le_bytes())
+                    .collect();
+                c.push_constants(0, &push)?;
+                c.dispatch(face.div_ceil(8), face.div_ceil(8), 6);
+            }
+            Ok(())
+        })?;
+        drop((to_cube, filter));
+        Ok(irradiance)
+    }
+
+    /// The state [`Ibl::irradiance_cubemap`] leaves its image in.
+    pub fn cubemap_state() -> ImageState {
+        general()
+    }
+}

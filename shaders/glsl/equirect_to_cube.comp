@@ -1,0 +1,32 @@
+#version 450
+// Resamples an equirectangular environment (bilinear) into the six faces
+// of a cubemap (Vulkan face order +X, -X, +Y, -Y, +Z, -Z).
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 0) uniform texture2D environment;
+layout(set = 0, binding = 1) uniform sampler linear;
+layout(set = 0, binding = 2, rgba32f) uniform writeonly image2DArray cube;
+layout(push_constant) uniform Size { uint faceSize; } size;
+
+vec3 faceDirection(uint face, vec2 st) {
+    float s = st.x;
+    float t = st.y;
+    if (face == 0u) { return vec3(1.0, -t, -s); }
+    if (face == 1u) { return vec3(-1.0, -t, s); }
+    if (face == 2u) { return vec3(s, 1.0, t); }
+    if (face == 3u) { return vec3(s, -1.0, -t); }
+    if (face == 4u) { return vec3(s, -t, 1.0); }
+    return vec3(-s, -t, -1.0);
+}
+
+void main() {
+    uvec3 id = gl_GlobalInvocationID;
+    if (id.x >= size.faceSize || id.y >= size.faceSize) { return; }
+    vec2 st = (vec2(id.xy) + 0.5) / float(size.faceSize) * 2.0 - 1.0;
+    vec3 w = normalize(faceDirection(id.z, st));
+    float theta = acos(clamp(w.y, -1.0, 1.0));
+    float phi = atan(-w.z, w.x);
+    if (phi < 0.0) { phi = phi + 6.28318530718; }
+    vec2 uv = vec2(phi / 6.28318530718, theta / 3.14159265359);
+    vec4 c = textureLod(sampler2D(environment, linear), uv, 0.0);
+    imageStore(cube, ivec3(int(id.x), int(id.y), int(id.z)), c);
+}
