@@ -289,7 +289,8 @@ impl Ibl {
 
     /// The irradiance cubemap (`face`×`face`, `R32G32B32A32_SFLOAT`) of the
     /// environment: resampled into a [`SOURCE_FACE`] cubemap by one compute
-    /// pass, filtered by another. Left in `GENERAL` for compute reads.
+    /// pass, filtered by another. Left in `SHADER_READ_ONLY_OPTIMAL` for
+    /// fragment shaders ([`Ibl::cubemap_state`]).
     pub fn irradiance_cubemap(&self, ctx: &Context, env: &Environment, face: u32) -> Result<Image> {
         let image = self.upload(ctx, env)?;
         let usage = vk::ImageUsageFlags::STORAGE
@@ -334,6 +335,7 @@ impl Ibl {
                 c.push_constants(0, &push)?;
                 c.dispatch(face.div_ceil(8), face.div_ceil(8), 6);
             }
+            rec.transition(&irradiance, general(), ImageState::SHADER_READ);
             Ok(())
         })?;
         drop((to_cube, filter));
@@ -342,6 +344,6 @@ impl Ibl {
 
     /// The state [`Ibl::irradiance_cubemap`] leaves its image in.
     pub fn cubemap_state() -> ImageState {
-        general()
+        ImageState::SHADER_READ
     }
 }

@@ -7,7 +7,8 @@
 // 1 point, 2 spot; range attenuation clamp(1 - (d/range)^4)^2 / d^2; spot cone
 // clamp((cos - cosOuter) / (cosInner - cosOuter))^2.
 // Ambient models: 0 constant, 1 hemispheric, 2 SH order 1, 3 SH order 2
-// (Ramamoorthi-Hanrahan irradiance / pi).
+// (Ramamoorthi-Hanrahan irradiance / pi), 4 irradiance cubemap
+// (sample(E, n), E filtered from an environment by lanterna_passes::ibl).
 
 struct Light { vec4 position; vec4 color; vec4 direction; vec4 params; };
 layout(set = 0, binding = 0) uniform Scene {
@@ -25,6 +26,9 @@ layout(set = 0, binding = 1) uniform Material {
     uvec4 flags;
 } material;
 
+layout(set = 0, binding = 2) uniform textureCube irradiance;
+layout(set = 0, binding = 3) uniform sampler linear;
+
 layout(location = 0) in vec3 worldPos;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in vec2 uv;
@@ -38,6 +42,9 @@ vec3 ambientLight(vec3 n) {
     if (model == 1u) {
         float t = dot(n, scene.ambient[2].xyz);
         return (t + 1.0) * 0.5 * scene.ambient[0].rgb + (1.0 - t) * 0.5 * scene.ambient[1].rgb;
+    }
+    if (model == 4u) {
+        return texture(samplerCube(irradiance, linear), n).rgb;
     }
     if (model == 2u) {
         return scene.ambient[0].rgb + n.x * scene.ambient[1].rgb + n.y * scene.ambient[2].rgb + n.z * scene.ambient[3].rgb;

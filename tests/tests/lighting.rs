@@ -229,3 +229,57 @@ fn sh1_with_only_the_base_equals_the_constant_model() {
     let b = render(&[], &Material::diffuse(ALBEDO), &Ambient::Constant(c));
     assert!(a == b, "SH1 with only l_C differs from the constant model");
 }
+
+/// The irradiance-cubemap ambient model: the cubemap filtered on the GPU
+/// from a sky/ground environment, sampled by the forward pass, against the
+/// analytic irradiance of that environment.
+#[test]
+fn irradiance_cubemap_ambient_of_a_sky_ground_environment() {
+    use lanterna_passes::ibl::{Environment, Ibl};
+    const SKY: Vec3 = Vec3::new(0.9, 0.95, 1.0);
+    const GROUND: Vec3 = Vec3::new(0.3, 0.2, 0.1);
+    fn analytic(n: Vec3) -> Vec3 {
+        (1.0 + n.y) / 2.0 * SKY + (1.0 - n.y) / 2.0 * GROUND
+    }
+    let material = Material::diffuse(Vec3::new(0.9, 0.8, 0.7));
+    let image = try_with_context(lanterna::Validation::Sync, |ctx| {
+        let ibl = Ibl::new(ctx)?;
+        let irradiance = ibl.irradiance_cubemap(ctx, &Environment::sky_ground(SKY, GROUND), 16)?;
+        let forward = ForwardLighting::new(ctx)?;
+        let (v, i) = uv_sphere(1.0, 256, 128);
+        let mesh = Mesh::new(
+            ctx,
+            "sphere",
+            &v,
+            Some(&lanterna::Indices::U32(i)),
+            Topology::TRIANGLE_LIST,
+        )?
+        .with_instances(ctx, "origin", &[Instance { offset: Vec3::ZERO }])?;
+        let scene = forward.scene_buffer(
+            ctx,
+            &SceneUniform::new(ortho(), EYE, &[], &Ambient::Cubemap(analytic))?,
+        )?;
+        let mat = forward.material_buffer(ctx, &material)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, W, W));
+        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, W, W));
+        g.add_pass("forward")
+            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .depth(depth, DepthLoad::Clear(1.0))
+            .draw(forward.draw_with_irradiance(&mesh, &scene, &mat, &irradiance));
+        g.output(color, Output::Readback);
+        runner.run(g)?.rgba8(color)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    save_for_inspection("ambient-cubemap", &image);
+    assert_pixels(
+        &image,
+        |x, y| {
+            let n = surface(x, y)?;
+            let c = shade(n, n, EYE, &[], &material, &Ambient::Cubemap(analytic));
+            Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
+        },
+        Tolerance::channel(2),
+    );
+}

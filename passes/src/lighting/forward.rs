@@ -4,7 +4,10 @@
 use bytemuck::{Pod, Zeroable};
 use lanterna::glam::{Mat4, Vec3};
 use lanterna::graph::{Draw, Mesh};
-use lanterna::{vk, Buffer, BufferDesc, Context, MemoryLocation, Result, ShaderModule, Vertex};
+use lanterna::{
+    vk, Buffer, BufferDesc, Context, Image, ImageDesc, ImageState, MemoryLocation, Result, Sampler,
+    SamplerDesc, ShaderModule, Vertex,
+};
 
 use super::spec::{Ambient, Light, Material, Specular};
 
@@ -68,6 +71,7 @@ impl SceneUniform {
             } => (1, vec![up, down, direction.normalize()]),
             Ambient::Sh1 { base, delta } => (2, vec![base, delta[0], delta[1], delta[2]]),
             Ambient::Sh2(l) => (3, l.to_vec()),
+            Ambient::Cubemap(_) => (4, Vec::new()),
         };
         u.counts[1] = model;
         for (slot, p) in u.ambient.iter_mut().zip(params) {
@@ -145,11 +149,15 @@ pub struct Instance {
 }
 
 /// The forward lighting pass: its shaders, and uniform buffers for scenes
-/// and materials.
+/// and materials. Scenes with the cubemap ambient model draw with
+/// [`ForwardLighting::draw_with_irradiance`]; the others bind a 1×1 black
+/// cubemap in its place.
 #[derive(Debug)]
 pub struct ForwardLighting {
     vertex: ShaderModule,
     fragment: ShaderModule,
+    black_cube: Image,
+    linear: Sampler,
 }
 
 fn uniform(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
@@ -169,9 +177,31 @@ fn uniform(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
 impl ForwardLighting {
     /// Loads the shaders.
     pub fn new(ctx: &Context) -> Result<Self> {
+        let black_cube = Image::new(
+            ctx,
+            &ImageDesc::new_cube(
+                "black cube",
+                vk::Format::R8G8B8A8_UNORM,
+                1,
+                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+            ),
+        )?;
+        ctx.submit(|rec| {
+            let dst = ImageState {
+                layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                stage: vk::PipelineStageFlags2::CLEAR,
+                access: vk::AccessFlags2::TRANSFER_WRITE,
+            };
+            rec.transition(&black_cube, ImageState::UNDEFINED, dst);
+            rec.clear_color_image(&black_cube, [0.0, 0.0, 0.0, 1.0]);
+            rec.transition(&black_cube, dst, ImageState::SHADER_READ);
+            Ok(())
+        })?;
         Ok(ForwardLighting {
             vertex: ShaderModule::new(ctx, "forward.vert", lanterna_shaders::FORWARD_VERT)?,
             fragment: ShaderModule::new(ctx, "forward.frag", lanterna_shaders::FORWARD_FRAG)?,
+            black_cube,
+            linear: Sampler::new(ctx, SamplerDesc::LINEAR_CLAMP)?,
         })
     }
 
@@ -193,9 +223,23 @@ impl ForwardLighting {
     /// [`Instance`] binding) lit by `scene` with `material`. Add it to a
     /// graphics pass with `PassBuilder::draw`.
     pub fn draw<'a>(&'a self, mesh: &'a Mesh, scene: &'a Buffer, material: &'a Buffer) -> Draw<'a> {
+        self.draw_with_irradiance(mesh, scene, material, &self.black_cube)
+    }
+
+    /// Like [`ForwardLighting::draw`], with an irradiance cubemap (in
+    /// `SHADER_READ_ONLY_OPTIMAL`) for the cubemap ambient model.
+    pub fn draw_with_irradiance<'a>(
+        &'a self,
+        mesh: &'a Mesh,
+        scene: &'a Buffer,
+        material: &'a Buffer,
+        irradiance: &'a Image,
+    ) -> Draw<'a> {
         Draw::new(&self.vertex, &self.fragment, mesh)
             .buffer("scene", scene)
             .buffer("material", material)
+            .external_image("irradiance", irradiance)
+            .sampler("linear", &self.linear)
             .cull(vk::CullModeFlags::BACK)
     }
 }

@@ -130,7 +130,7 @@ impl Material {
 }
 
 /// The ambient model of a scene, with its parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub enum Ambient {
     /// `l_A`.
     Constant(Vec3),
@@ -155,6 +155,10 @@ pub enum Ambient {
     /// Hanrahan's irradiance divided by π (a constant environment `c` gives
     /// `c`, matching `E(n) = (1/π) ∫ L max(0, n·ω) dω`).
     Sh2([Vec3; 9]),
+    /// `sample(E, n)` from an irradiance cubemap (made by
+    /// [`Ibl::irradiance_cubemap`](crate::ibl::Ibl::irradiance_cubemap));
+    /// on the CPU, `E` is evaluated by the function given.
+    Cubemap(fn(Vec3) -> Vec3),
 }
 
 /// Ramamoorthi & Hanrahan (2001), equation 13.
@@ -185,6 +189,7 @@ impl Ambient {
             }
             Ambient::Sh1 { base, delta } => base + n.x * delta[0] + n.y * delta[1] + n.z * delta[2],
             Ambient::Sh2(l) => sh2_irradiance(&l, n),
+            Ambient::Cubemap(e) => e(n),
         }
     }
 }
