@@ -8,6 +8,28 @@ mod compile;
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// Replaces each `#include "name.glsl"` line with that file of `dir` (one
+/// level; naga's front end has no #include). The included text keeps a
+/// marker comment so errors can be traced.
+fn expand_includes(source: &str, dir: &Path, shown: &str) -> Result<String, String> {
+    let mut out = String::new();
+    for (i, line) in source.lines().enumerate() {
+        let trimmed = line.trim();
+        if let Some(rest) = trimmed.strip_prefix("#include") {
+            let name = rest.trim().trim_matches('"');
+            let path = dir.join(name);
+            println!("cargo:rerun-if-changed={}", path.display());
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| format!("{shown}:{}: cannot include \"{name}\": {e}", i + 1))?;
+            out.push_str(&format!("// begin {name}\n{text}\n// end {name}\n"));
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    Ok(out)
+}
+
 fn main() {
     let glsl_dir = Path::new("glsl");
     println!("cargo:rerun-if-changed=glsl");
@@ -34,6 +56,13 @@ fn main() {
         let stage = compile::ShaderStage::from_extension(&ext).unwrap();
         let source = std::fs::read_to_string(path).expect("readable GLSL file");
         let shown = format!("shaders/glsl/{file}");
+        let source = match expand_includes(&source, glsl_dir, &shown) {
+            Ok(s) => s,
+            Err(e) => {
+                failures.push(e);
+                continue;
+            }
+        };
         match compile::compile_glsl(&source, stage, &shown) {
             Ok(words) => {
                 let ident = file.replace(['.', '-'], "_").to_uppercase();

@@ -23,6 +23,11 @@
 //! assert!(err.to_string().starts_with("bad.frag:2:"), "{err}");
 //! ```
 //!
+//! naga has no `#include`; the build script expands `#include "name.glsl"`
+//! lines itself (one level, from `shaders/glsl/`), so the lighting equation
+//! lives once in `lighting.glsl` for the forward and deferred passes. Line
+//! numbers in errors after an include count the included lines.
+//!
 //! What naga's GLSL front end accepts differs from glslang: it rejects
 //! combined `uniform sampler2D` (declare a `texture2D` and a `sampler`),
 //! `in mat4` vertex inputs, `#include` and `gl_VertexID`, and

@@ -283,3 +283,66 @@ fn irradiance_cubemap_ambient_of_a_sky_ground_environment() {
         Tolerance::channel(2),
     );
 }
+
+/// The deferred pass evaluates the same equation from the G-buffer: the full
+/// Phong equation on the orthographic sphere against the CPU, and the
+/// forward pass's image of the same scene.
+#[test]
+fn the_deferred_pass_matches_the_cpu_and_the_forward_pass() {
+    use lanterna_passes::lighting::DeferredLighting;
+    let material = Material {
+        diffuse: ALBEDO,
+        specular: Vec3::splat(0.5),
+        exponent: 32.0,
+        ambient: ALBEDO,
+        emission: Vec3::new(0.02, 0.02, 0.05),
+        model: Specular::Phong,
+    };
+    let sun = Light::Directional {
+        toward: Vec3::new(0.3, 0.8, 0.5).normalize(),
+        color: Vec3::new(1.0, 0.95, 0.9),
+    };
+    let ambient = Ambient::Hemispheric {
+        up: Vec3::new(0.3, 0.35, 0.5),
+        down: Vec3::new(0.15, 0.1, 0.05),
+        direction: Vec3::Y,
+    };
+    let deferred_image = try_with_context(lanterna::Validation::Sync, |ctx| {
+        let deferred = DeferredLighting::new(ctx)?;
+        let forward = ForwardLighting::new(ctx)?;
+        let (v, i) = uv_sphere(1.0, 256, 128);
+        let mesh = Mesh::new(
+            ctx,
+            "sphere",
+            &v,
+            Some(&lanterna::Indices::U32(i)),
+            Topology::TRIANGLE_LIST,
+        )?
+        .with_instances(ctx, "origin", &[Instance { offset: Vec3::ZERO }])?;
+        let scene =
+            forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, &[sun], &ambient)?)?;
+        let mat = forward.material_buffer(ctx, &material)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let lit = deferred.declare(&mut g, (W, W), &scene, &[(&mesh, &mat)], None);
+        g.output(lit, Output::Readback);
+        runner.run(g)?.rgba8(lit)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    save_for_inspection("deferred-phong", &deferred_image);
+    assert_pixels(
+        &deferred_image,
+        |x, y| {
+            let n = surface(x, y)?;
+            let c = shade(n, n, EYE, &[sun], &material, &ambient);
+            Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
+        },
+        Tolerance::channel(2),
+    );
+    let forward_image = render(&[sun], &material, &ambient);
+    assert_pixels(
+        &deferred_image,
+        |x, y| surface(x, y).map(|_| forward_image.get_pixel(x, y).0),
+        Tolerance::channel(2),
+    );
+}

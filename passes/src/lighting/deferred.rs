@@ -1,0 +1,131 @@
+//! The deferred lighting pass: a geometry pass writes position, normal and
+//! every material term to a G-buffer; a fullscreen pass evaluates the same
+//! equation as the forward pass (shaders/glsl/lighting.glsl) per pixel.
+
+use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, Mesh, RenderGraph};
+use lanterna::{
+    vk, Buffer, Context, Image, ImageDesc, ImageState, Result, Sampler, SamplerDesc, ShaderModule,
+    Topology,
+};
+
+/// G-buffer formats: position, normal, diffuse (+ Blinn flag), specular
+/// (+ γ), ambient, emission.
+pub const GBUFFER_FORMATS: [vk::Format; 6] = [
+    vk::Format::R16G16B16A16_SFLOAT,
+    vk::Format::R16G16B16A16_SFLOAT,
+    vk::Format::R8G8B8A8_UNORM,
+    vk::Format::R16G16B16A16_SFLOAT,
+    vk::Format::R16G16B16A16_SFLOAT,
+    vk::Format::R16G16B16A16_SFLOAT,
+];
+
+const NAMES: [&str; 6] = [
+    "gPosition",
+    "gNormal",
+    "gDiffuse",
+    "gSpecular",
+    "gAmbient",
+    "gEmission",
+];
+
+/// Shaders and fixed resources of the deferred lighting pass.
+#[derive(Debug)]
+pub struct DeferredLighting {
+    geometry_vs: ShaderModule,
+    geometry_fs: ShaderModule,
+    fullscreen_vs: ShaderModule,
+    shade_fs: ShaderModule,
+    fullscreen: Mesh,
+    black_cube: Image,
+    linear: Sampler,
+}
+
+impl DeferredLighting {
+    /// Loads the shaders.
+    pub fn new(ctx: &Context) -> Result<Self> {
+        use lanterna_shaders as s;
+        let black_cube = Image::new(
+            ctx,
+            &ImageDesc::new_cube(
+                "black cube",
+                vk::Format::R8G8B8A8_UNORM,
+                1,
+                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+            ),
+        )?;
+        ctx.submit(|rec| {
+            let dst = ImageState {
+                layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                stage: vk::PipelineStageFlags2::CLEAR,
+                access: vk::AccessFlags2::TRANSFER_WRITE,
+            };
+            rec.transition(&black_cube, ImageState::UNDEFINED, dst);
+            rec.clear_color_image(&black_cube, [0.0, 0.0, 0.0, 1.0]);
+            rec.transition(&black_cube, dst, ImageState::SHADER_READ);
+            Ok(())
+        })?;
+        Ok(DeferredLighting {
+            geometry_vs: ShaderModule::new(ctx, "forward.vert", s::FORWARD_VERT)?,
+            geometry_fs: ShaderModule::new(ctx, "gbuffer_lit.frag", s::GBUFFER_LIT_FRAG)?,
+            fullscreen_vs: ShaderModule::new(ctx, "fullscreen.vert", s::FULLSCREEN_VERT)?,
+            shade_fs: ShaderModule::new(ctx, "deferred_shade.frag", s::DEFERRED_SHADE_FRAG)?,
+            fullscreen: Mesh::procedural(3, Topology::TRIANGLE_LIST),
+            black_cube,
+            linear: Sampler::new(ctx, SamplerDesc::LINEAR_CLAMP)?,
+        })
+    }
+
+    /// Declares the geometry pass (every `(mesh, material)` of `objects`,
+    /// meshes with an [`Instance`](super::Instance) binding) and the shading
+    /// pass into `graph`; returns the lit `R8G8B8A8_UNORM` image. `scene` is
+    /// a [`SceneUniform`](super::SceneUniform) buffer; `irradiance` serves the
+    /// cubemap ambient model.
+    pub fn declare<'a>(
+        &'a self,
+        graph: &mut RenderGraph<'a>,
+        (width, height): (u32, u32),
+        scene: &'a Buffer,
+        objects: &[(&'a Mesh, &'a Buffer)],
+        irradiance: Option<&'a Image>,
+    ) -> ImageHandle {
+        let targets: Vec<ImageHandle> = NAMES
+            .iter()
+            .zip(GBUFFER_FORMATS)
+            .map(|(name, format)| graph.image(name, ImageInfo::new_2d(format, width, height)))
+            .collect();
+        let depth = graph.image(
+            "gDepth",
+            ImageInfo::new_2d(vk::Format::D32_SFLOAT, width, height),
+        );
+        let lit = graph.image(
+            "lit",
+            ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, width, height),
+        );
+        let mut pass = graph.add_pass("deferred geometry");
+        for &t in &targets {
+            pass = pass.write_color(t, LoadOp::Clear([0.0; 4]));
+        }
+        pass = pass.depth(depth, DepthLoad::Clear(1.0));
+        for &(mesh, material) in objects {
+            pass = pass.draw(
+                lanterna::graph::Draw::new(&self.geometry_vs, &self.geometry_fs, mesh)
+                    .buffer("scene", scene)
+                    .buffer("material", material)
+                    .cull(vk::CullModeFlags::BACK),
+            );
+        }
+        let mut draw =
+            lanterna::graph::Draw::new(&self.fullscreen_vs, &self.shade_fs, &self.fullscreen)
+                .buffer("scene", scene)
+                .external_image("irradiance", irradiance.unwrap_or(&self.black_cube))
+                .sampler("linear", &self.linear);
+        for (name, &t) in NAMES.iter().zip(&targets) {
+            draw = draw.texture(name, t);
+        }
+        graph
+            .add_pass("deferred shading")
+            .write_color(lit, LoadOp::DontCare)
+            .draw(draw);
+        lit
+    }
+}
