@@ -156,8 +156,42 @@ pub struct Instance {
 pub struct ForwardLighting {
     vertex: ShaderModule,
     fragment: ShaderModule,
+    textured_vertex: ShaderModule,
+    textured_fragment: ShaderModule,
     black_cube: Image,
+    white: Image,
+    flat_normal: Image,
     linear: Sampler,
+}
+
+/// The SPEC's vertex with a tangent, for normal mapping: 64 bytes with
+/// `tangent` at offset 32 (glam's `Vec4` is 16-byte aligned).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Vertex)]
+pub struct TangentVertex {
+    /// Position; feeds `inPosition`.
+    pub position: Vec3,
+    /// Unit normal; feeds `inNormal`.
+    pub normal: Vec3,
+    /// Unit tangent along +u, w = ±1 handedness; feeds `inTangent`.
+    pub tangent: lanterna::glam::Vec4,
+    /// Texture coordinates; feeds `inUV`.
+    pub uv: lanterna::glam::Vec2,
+}
+
+/// The textures of a material (each optional) and the sampler that reads
+/// them. The images are in `SHADER_READ_ONLY_OPTIMAL` (as
+/// `Context::upload_rgba8` leaves them).
+#[derive(Debug, Clone, Copy)]
+pub struct MaterialTextures<'a> {
+    /// Multiplies `m_D` and `m_A`.
+    pub diffuse: Option<&'a Image>,
+    /// Multiplies `m_E`.
+    pub emission: Option<&'a Image>,
+    /// Tangent-space normals (`rgb = n * 0.5 + 0.5`).
+    pub normal: Option<&'a Image>,
+    /// How they are sampled.
+    pub sampler: &'a Sampler,
 }
 
 fn uniform(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
@@ -197,9 +231,22 @@ impl ForwardLighting {
             rec.transition(&black_cube, dst, ImageState::SHADER_READ);
             Ok(())
         })?;
+        let pixel = |c: [u8; 4]| image::RgbaImage::from_pixel(1, 1, image::Rgba(c));
         Ok(ForwardLighting {
             vertex: ShaderModule::new(ctx, "forward.vert", lanterna_shaders::FORWARD_VERT)?,
             fragment: ShaderModule::new(ctx, "forward.frag", lanterna_shaders::FORWARD_FRAG)?,
+            textured_vertex: ShaderModule::new(
+                ctx,
+                "forward_textured.vert",
+                lanterna_shaders::FORWARD_TEXTURED_VERT,
+            )?,
+            textured_fragment: ShaderModule::new(
+                ctx,
+                "forward_textured.frag",
+                lanterna_shaders::FORWARD_TEXTURED_FRAG,
+            )?,
+            white: ctx.upload_rgba8("white", &pixel([255, 255, 255, 255]))?,
+            flat_normal: ctx.upload_rgba8("flat normal", &pixel([128, 128, 255, 255]))?,
             black_cube,
             linear: Sampler::new(ctx, SamplerDesc::LINEAR_CLAMP)?,
         })
@@ -224,6 +271,30 @@ impl ForwardLighting {
     /// graphics pass with `PassBuilder::draw`.
     pub fn draw<'a>(&'a self, mesh: &'a Mesh, scene: &'a Buffer, material: &'a Buffer) -> Draw<'a> {
         self.draw_with_irradiance(mesh, scene, material, &self.black_cube)
+    }
+
+    /// The declared draw of a mesh of [`TangentVertex`] vertices (with an
+    /// [`Instance`] binding) whose material has textures.
+    pub fn draw_textured<'a>(
+        &'a self,
+        mesh: &'a Mesh,
+        scene: &'a Buffer,
+        material: &'a Buffer,
+        textures: MaterialTextures<'a>,
+    ) -> Draw<'a> {
+        Draw::new(&self.textured_vertex, &self.textured_fragment, mesh)
+            .buffer("scene", scene)
+            .buffer("material", material)
+            .external_image("irradiance", &self.black_cube)
+            .sampler("linear", &self.linear)
+            .external_image("diffuseTexture", textures.diffuse.unwrap_or(&self.white))
+            .external_image("emissionTexture", textures.emission.unwrap_or(&self.white))
+            .external_image(
+                "normalTexture",
+                textures.normal.unwrap_or(&self.flat_normal),
+            )
+            .sampler("materialSampler", textures.sampler)
+            .cull(vk::CullModeFlags::BACK)
     }
 
     /// Like [`ForwardLighting::draw`], with an irradiance cubemap (in

@@ -8,5 +8,8 @@ pub mod forward;
 pub mod spec;
 
 pub use deferred::DeferredLighting;
-pub use forward::{ForwardLighting, Instance, MaterialUniform, SceneUniform, MAX_LIGHTS};
+pub use forward::{
+    ForwardLighting, Instance, MaterialTextures, MaterialUniform, SceneUniform, TangentVertex,
+    MAX_LIGHTS,
+};
 pub use spec::{Ambient, Light, Material, Specular};
