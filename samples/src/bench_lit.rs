@@ -12,6 +12,8 @@ use lanterna_passes::lit_spheres::LitSpheres;
 /// What one run measured.
 #[derive(Debug, Clone)]
 pub struct LitSpheresReport {
+    /// `lanterna` or `raw-ash`.
+    pub renderer: &'static str,
     /// Device name.
     pub device: String,
     /// From process start to the end of the warm-up frame.
@@ -39,7 +41,8 @@ impl LitSpheresReport {
     pub fn text(&self) -> String {
         let v = self.sorted();
         format!(
-            "lit-spheres 1920x1080 on {}: first frame {:.1} ms after start; {} frames: median {:.2} ms, min {:.2} ms, max {:.2} ms; peak memory {}",
+            "lit-spheres 1920x1080, {} on {}: first frame {:.1} ms after start; {} frames: median {:.2} ms, min {:.2} ms, max {:.2} ms; peak memory {}",
+            self.renderer,
             self.device,
             self.first_frame.as_secs_f64() * 1e3,
             v.len(),
@@ -55,7 +58,7 @@ impl LitSpheresReport {
         let v = self.sorted();
         serde_json::json!({
             "scene": "lit-spheres",
-            "renderer": "lanterna",
+            "renderer": self.renderer,
             "device": self.device,
             "first_frame_ms": self.first_frame.as_secs_f64() * 1e3,
             "frames": v.len(),
@@ -109,9 +112,31 @@ pub fn run(
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(LitSpheresReport {
+        renderer: "lanterna",
         device: ctx.device_info().name.clone(),
         first_frame,
         frames: times,
+        peak_kib: peak_kib(),
+    })
+}
+
+/// The same scene hand-written against ash (the `lanterna-baseline` crate).
+pub fn run_baseline(
+    started: Instant,
+    frames: usize,
+    out: Option<&Path>,
+) -> Result<LitSpheresReport, String> {
+    let m = lanterna_baseline::run_lit_spheres(started, frames, out.is_some())?;
+    if let (Some(path), Some(image)) = (out, &m.image) {
+        image
+            .save(path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(LitSpheresReport {
+        renderer: "raw-ash",
+        device: m.device,
+        first_frame: m.first_frame,
+        frames: m.frames,
         peak_kib: peak_kib(),
     })
 }

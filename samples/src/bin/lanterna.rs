@@ -45,6 +45,9 @@ enum Command {
         /// Print JSON (lit-spheres).
         #[arg(long)]
         json: bool,
+        /// Run the hand-written baseline instead: `raw-ash` (lit-spheres).
+        #[arg(long)]
+        baseline: Option<String>,
     },
 }
 
@@ -67,13 +70,20 @@ fn main() -> ExitCode {
             frames,
             out,
             json,
+            baseline,
         } => match which.as_str() {
             "lit-spheres" => {
-                let result = lanterna::Context::new()
-                    .map_err(|e| e.to_string())
-                    .and_then(|ctx| {
-                        lanterna_samples::bench_lit::run(&ctx, started, frames, out.as_deref())
-                    });
+                let result = match baseline.as_deref() {
+                    Some("raw-ash") => {
+                        lanterna_samples::bench_lit::run_baseline(started, frames, out.as_deref())
+                    }
+                    Some(other) => Err(format!("unknown baseline '{other}' (known: raw-ash)")),
+                    None => lanterna::Context::new()
+                        .map_err(|e| e.to_string())
+                        .and_then(|ctx| {
+                            lanterna_samples::bench_lit::run(&ctx, started, frames, out.as_deref())
+                        }),
+                };
                 match result {
                     Ok(report) => {
                         println!("{}", if json { report.json() } else { report.text() });

@@ -1,0 +1,843 @@
+//! The benchmark baseline: SCENES.md's lit-spheres written directly against
+//! ash — the same SPIR-V, the same vertex, index, instance and uniform
+//! bytes as Lanterna's path, and nothing of Lanterna's Vulkan layer in
+//! between (its crates only supply the CPU-side data). `lanterna bench
+//! lit-spheres --baseline raw-ash` runs it; `ci/bench lit-spheres` compares.
+//!
+//! Every `unsafe` block here is a raw Vulkan call, as in any hand-written
+//! renderer; this crate exists only to measure against.
+
+use std::ffi::CStr;
+use std::time::{Duration, Instant};
+
+use ash::vk;
+use lanterna_passes::lighting::{MaterialUniform, SceneUniform};
+use lanterna_passes::lit_spheres;
+use lanterna_passes::shapes::uv_sphere;
+
+const W: u32 = 1920;
+const H: u32 = 1080;
+
+/// What a baseline run measured.
+#[derive(Debug, Clone)]
+pub struct Measured {
+    /// Device name.
+    pub device: String,
+    /// From `started` to the end of the warm-up frame.
+    pub first_frame: Duration,
+    /// Per-frame wall times.
+    pub frames: Vec<Duration>,
+    /// The last frame, when asked for.
+    pub image: Option<image::RgbaImage>,
+}
+
+type R<T> = Result<T, String>;
+
+fn vkr(call: &str) -> impl Fn(vk::Result) -> String + '_ {
+    move |e| format!("{call}: {e:?}")
+}
+
+struct Gpu {
+    _entry: ash::Entry,
+    instance: ash::Instance,
+    physical: vk::PhysicalDevice,
+    device: ash::Device,
+    queue: vk::Queue,
+    family: u32,
+    memory: vk::PhysicalDeviceMemoryProperties,
+}
+
+impl Gpu {
+    fn new() -> R<Self> {
+        // SAFETY: loading the system loader and creating an instance and a
+        // device with valid create infos; every handle is destroyed in Drop.
+        unsafe {
+            let entry = ash::Entry::load().map_err(|e| e.to_string())?;
+            let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
+            let instance = entry
+                .create_instance(
+                    &vk::InstanceCreateInfo::default().application_info(&app),
+                    None,
+                )
+                .map_err(vkr("vkCreateInstance"))?;
+            let physicals = instance
+                .enumerate_physical_devices()
+                .map_err(vkr("vkEnumeratePhysicalDevices"))?;
+            let physical = *physicals.first().ok_or("no Vulkan device")?;
+            let family = instance
+                .get_physical_device_queue_family_properties(physical)
+                .iter()
+                .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+                .ok_or("no graphics queue")? as u32;
+            let prio = [1.0];
+            let queues = [vk::DeviceQueueCreateInfo::default()
+                .queue_family_index(family)
+                .queue_priorities(&prio)];
+            let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
+                .dynamic_rendering(true)
+                .synchronization2(true);
+            let device = instance
+                .create_device(
+                    physical,
+                    &vk::DeviceCreateInfo::default()
+                        .queue_create_infos(&queues)
+                        .push_next(&mut f13),
+                    None,
+                )
+                .map_err(vkr("vkCreateDevice"))?;
+            let queue = device.get_device_queue(family, 0);
+            let memory = instance.get_physical_device_memory_properties(physical);
+            Ok(Gpu {
+                _entry: entry,
+                instance,
+                physical,
+                device,
+                queue,
+                family,
+                memory,
+            })
+        }
+    }
+
+    fn memory_type(&self, bits: u32, flags: vk::MemoryPropertyFlags) -> R<u32> {
+        (0..self.memory.memory_type_count)
+            .find(|&i| {
+                bits & (1 << i) != 0
+                    && self.memory.memory_types[i as usize]
+                        .property_flags
+                        .contains(flags)
+            })
+            .ok_or_else(|| format!("no memory type for {flags:?}"))
+    }
+
+    /// A host-visible, coherent buffer holding `data` (or `size` zeroes).
+    fn buffer(
+        &self,
+        usage: vk::BufferUsageFlags,
+        data: &[u8],
+        size: u64,
+    ) -> R<(vk::Buffer, vk::DeviceMemory)> {
+        let size = size.max(data.len() as u64);
+        // SAFETY: plain buffer creation, allocation and mapping; the mapped
+        // range covers `data`.
+        unsafe {
+            let buffer = self
+                .device
+                .create_buffer(
+                    &vk::BufferCreateInfo::default().size(size).usage(usage),
+                    None,
+                )
+                .map_err(vkr("vkCreateBuffer"))?;
+            let req = self.device.get_buffer_memory_requirements(buffer);
+            let flags =
+                vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
+            let info = vk::MemoryAllocateInfo::default()
+                .allocation_size(req.size)
+                .memory_type_index(self.memory_type(req.memory_type_bits, flags)?);
+            let memory = self
+                .device
+                .allocate_memory(&info, None)
+                .map_err(vkr("vkAllocateMemory"))?;
+            self.device
+                .bind_buffer_memory(buffer, memory, 0)
+                .map_err(vkr("vkBindBufferMemory"))?;
+            if !data.is_empty() {
+                let ptr = self
+                    .device
+                    .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+                    .map_err(vkr("vkMapMemory"))?;
+                std::ptr::copy_nonoverlapping(data.as_ptr(), ptr as *mut u8, data.len());
+                self.device.unmap_memory(memory);
+            }
+            Ok((buffer, memory))
+        }
+    }
+
+    fn image(
+        &self,
+        format: vk::Format,
+        w: u32,
+        h: u32,
+        layers: u32,
+        usage: vk::ImageUsageFlags,
+        cube: bool,
+    ) -> R<(vk::Image, vk::DeviceMemory, vk::ImageView)> {
+        let aspect = if format == vk::Format::D32_SFLOAT {
+            vk::ImageAspectFlags::DEPTH
+        } else {
+            vk::ImageAspectFlags::COLOR
+        };
+        // SAFETY: plain image, memory and view creation.
+        unsafe {
+            let info = vk::ImageCreateInfo::default()
+                .flags(if cube {
+                    vk::ImageCreateFlags::CUBE_COMPATIBLE
+                } else {
+                    vk::ImageCreateFlags::empty()
+                })
+                .image_type(vk::ImageType::TYPE_2D)
+                .format(format)
+                .extent(vk::Extent3D {
+                    width: w,
+                    height: h,
+                    depth: 1,
+                })
+                .mip_levels(1)
+                .array_layers(layers)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .usage(usage);
+            let image = self
+                .device
+                .create_image(&info, None)
+                .map_err(vkr("vkCreateImage"))?;
+            let req = self.device.get_image_memory_requirements(image);
+            let alloc = vk::MemoryAllocateInfo::default()
+                .allocation_size(req.size)
+                .memory_type_index(
+                    self.memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::DEVICE_LOCAL)?,
+                );
+            let memory = self
+                .device
+                .allocate_memory(&alloc, None)
+                .map_err(vkr("vkAllocateMemory"))?;
+            self.device
+                .bind_image_memory(image, memory, 0)
+                .map_err(vkr("vkBindImageMemory"))?;
+            let view = self
+                .device
+                .create_image_view(
+                    &vk::ImageViewCreateInfo::default()
+                        .image(image)
+                        .view_type(if cube {
+                            vk::ImageViewType::CUBE
+                        } else {
+                            vk::ImageViewType::TYPE_2D
+                        })
+                        .format(format)
+                        .subresource_range(range(aspect, layers)),
+                    None,
+                )
+                .map_err(vkr("vkCreateImageView"))?;
+            Ok((image, memory, view))
+        }
+    }
+}
+
+fn range(aspect: vk::ImageAspectFlags, layers: u32) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: layers,
+    }
+}
+
+fn barrier(
+    image: vk::Image,
+    aspect: vk::ImageAspectFlags,
+    layers: u32,
+    from: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
+    to: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
+) -> vk::ImageMemoryBarrier2<'static> {
+    vk::ImageMemoryBarrier2::default()
+        .old_layout(from.0)
+        .src_stage_mask(from.1)
+        .src_access_mask(from.2)
+        .new_layout(to.0)
+        .dst_stage_mask(to.1)
+        .dst_access_mask(to.2)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(range(aspect, layers))
+}
+
+/// Renders lit-spheres `frames` times after one warm-up frame, each frame
+/// submitted and waited for; reads the last one back when `readback`.
+pub fn run_lit_spheres(started: Instant, frames: usize, readback: bool) -> R<Measured> {
+    let gpu = Gpu::new()?;
+    let d = &gpu.device;
+    // Data: exactly the bytes Lanterna's path uploads.
+    let (vertices, indices) = uv_sphere(lit_spheres::RADIUS, 64, 32);
+    let vbytes: Vec<u8> = vertices
+        .iter()
+        .flat_map(|v| {
+            [
+                v.position.x,
+                v.position.y,
+                v.position.z,
+                v.normal.x,
+                v.normal.y,
+                v.normal.z,
+                v.uv.x,
+                v.uv.y,
+            ]
+        })
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    let ibytes: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+    let inst: Vec<u8> = lit_spheres::offsets()
+        .iter()
+        .flat_map(|o| [o.x, o.y, o.z])
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    let scene = SceneUniform::new(
+        lit_spheres::view_proj(W, H),
+        lit_spheres::EYE,
+        &[lit_spheres::light()],
+        &lit_spheres::ambient(),
+    )
+    .map_err(|e| e.to_string())?;
+    let material = MaterialUniform::from(&lit_spheres::material());
+    let mut owned_buffers = Vec::new();
+    let mut make = |usage, data: &[u8], size| -> R<vk::Buffer> {
+        let (b, m) = gpu.buffer(usage, data, size)?;
+        owned_buffers.push((b, m));
+        Ok(b)
+    };
+    let vb = make(vk::BufferUsageFlags::VERTEX_BUFFER, &vbytes, 0)?;
+    let ib = make(vk::BufferUsageFlags::INDEX_BUFFER, &ibytes, 0)?;
+    let instb = make(vk::BufferUsageFlags::VERTEX_BUFFER, &inst, 0)?;
+    let sceneb = make(
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+        bytemuck::bytes_of(&scene),
+        0,
+    )?;
+    let matb = make(
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+        bytemuck::bytes_of(&material),
+        0,
+    )?;
+    let readb = make(vk::BufferUsageFlags::TRANSFER_DST, &[], (W * H * 4) as u64)?;
+    let color = gpu.image(
+        vk::Format::R8G8B8A8_UNORM,
+        W,
+        H,
+        1,
+        vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+        false,
+    )?;
+    let depth = gpu.image(
+        vk::Format::D32_SFLOAT,
+        W,
+        H,
+        1,
+        vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+        false,
+    )?;
+    let cube = gpu.image(
+        vk::Format::R8G8B8A8_UNORM,
+        1,
+        1,
+        6,
+        vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+        true,
+    )?;
+    let color_aspect = vk::ImageAspectFlags::COLOR;
+    let depth_aspect = vk::ImageAspectFlags::DEPTH;
+
+    // SAFETY: every call below is a plain Vulkan call on handles created
+    // above, with create infos that outlive the calls; all work is waited
+    // for before anything is destroyed.
+    unsafe {
+        let sampler = d
+            .create_sampler(
+                &vk::SamplerCreateInfo::default()
+                    .mag_filter(vk::Filter::LINEAR)
+                    .min_filter(vk::Filter::LINEAR)
+                    .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+                    .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+                    .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE),
+                None,
+            )
+            .map_err(vkr("vkCreateSampler"))?;
+        let stage = |s| {
+            vk::DescriptorSetLayoutBinding::default()
+                .descriptor_count(1)
+                .stage_flags(s)
+        };
+        let bindings = [
+            stage(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
+                .binding(0)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER),
+            stage(vk::ShaderStageFlags::FRAGMENT)
+                .binding(1)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER),
+            stage(vk::ShaderStageFlags::FRAGMENT)
+                .binding(2)
+                .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE),
+            stage(vk::ShaderStageFlags::FRAGMENT)
+                .binding(3)
+                .descriptor_type(vk::DescriptorType::SAMPLER),
+        ];
+        let set_layout = d
+            .create_descriptor_set_layout(
+                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
+                None,
+            )
+            .map_err(vkr("vkCreateDescriptorSetLayout"))?;
+        let layouts = [set_layout];
+        let layout = d
+            .create_pipeline_layout(
+                &vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts),
+                None,
+            )
+            .map_err(vkr("vkCreatePipelineLayout"))?;
+        let sizes = [
+            vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::UNIFORM_BUFFER,
+                descriptor_count: 2,
+            },
+            vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::SAMPLED_IMAGE,
+                descriptor_count: 1,
+            },
+            vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::SAMPLER,
+                descriptor_count: 1,
+            },
+        ];
+        let pool = d
+            .create_descriptor_pool(
+                &vk::DescriptorPoolCreateInfo::default()
+                    .max_sets(1)
+                    .pool_sizes(&sizes),
+                None,
+            )
+            .map_err(vkr("vkCreateDescriptorPool"))?;
+        let set = d
+            .allocate_descriptor_sets(
+                &vk::DescriptorSetAllocateInfo::default()
+                    .descriptor_pool(pool)
+                    .set_layouts(&layouts),
+            )
+            .map_err(vkr("vkAllocateDescriptorSets"))?[0];
+        let scene_info = [vk::DescriptorBufferInfo {
+            buffer: sceneb,
+            offset: 0,
+            range: vk::WHOLE_SIZE,
+        }];
+        let mat_info = [vk::DescriptorBufferInfo {
+            buffer: matb,
+            offset: 0,
+            range: vk::WHOLE_SIZE,
+        }];
+        let cube_info = [vk::DescriptorImageInfo {
+            sampler: vk::Sampler::null(),
+            image_view: cube.2,
+            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        }];
+        let sampler_info = [vk::DescriptorImageInfo {
+            sampler,
+            image_view: vk::ImageView::null(),
+            image_layout: vk::ImageLayout::UNDEFINED,
+        }];
+        let writes = [
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(0)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .buffer_info(&scene_info),
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(1)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .buffer_info(&mat_info),
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(2)
+                .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
+                .image_info(&cube_info),
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(3)
+                .descriptor_type(vk::DescriptorType::SAMPLER)
+                .image_info(&sampler_info),
+        ];
+        d.update_descriptor_sets(&writes, &[]);
+
+        let vs = d
+            .create_shader_module(
+                &vk::ShaderModuleCreateInfo::default().code(lanterna_shaders::FORWARD_VERT),
+                None,
+            )
+            .map_err(vkr("vkCreateShaderModule"))?;
+        let fs = d
+            .create_shader_module(
+                &vk::ShaderModuleCreateInfo::default().code(lanterna_shaders::FORWARD_FRAG),
+                None,
+            )
+            .map_err(vkr("vkCreateShaderModule"))?;
+        let main: &CStr = c"main";
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vs)
+                .name(main),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fs)
+                .name(main),
+        ];
+        let vbind = [
+            vk::VertexInputBindingDescription {
+                binding: 0,
+                stride: 32,
+                input_rate: vk::VertexInputRate::VERTEX,
+            },
+            vk::VertexInputBindingDescription {
+                binding: 1,
+                stride: 12,
+                input_rate: vk::VertexInputRate::INSTANCE,
+            },
+        ];
+        let vattr = [
+            vk::VertexInputAttributeDescription {
+                location: 0,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: 0,
+            },
+            vk::VertexInputAttributeDescription {
+                location: 1,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: 12,
+            },
+            vk::VertexInputAttributeDescription {
+                location: 2,
+                binding: 0,
+                format: vk::Format::R32G32_SFLOAT,
+                offset: 24,
+            },
+            vk::VertexInputAttributeDescription {
+                location: 3,
+                binding: 1,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: 0,
+            },
+        ];
+        let vinput = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&vbind)
+            .vertex_attribute_descriptions(&vattr);
+        let ia = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let vp = vk::PipelineViewportStateCreateInfo::default()
+            .viewport_count(1)
+            .scissor_count(1);
+        let rs = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(vk::CullModeFlags::BACK)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let ms = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let ds = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(true)
+            .depth_write_enable(true)
+            .depth_compare_op(vk::CompareOp::LESS);
+        let att = [vk::PipelineColorBlendAttachmentState::default()
+            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let cb = vk::PipelineColorBlendStateCreateInfo::default().attachments(&att);
+        let dyn_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dyn_states);
+        let formats = [vk::Format::R8G8B8A8_UNORM];
+        let mut rendering = vk::PipelineRenderingCreateInfo::default()
+            .color_attachment_formats(&formats)
+            .depth_attachment_format(vk::Format::D32_SFLOAT);
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vinput)
+            .input_assembly_state(&ia)
+            .viewport_state(&vp)
+            .rasterization_state(&rs)
+            .multisample_state(&ms)
+            .depth_stencil_state(&ds)
+            .color_blend_state(&cb)
+            .dynamic_state(&dynamic)
+            .layout(layout)
+            .push_next(&mut rendering);
+        let pipeline = d
+            .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+            .map_err(|(_, e)| format!("vkCreateGraphicsPipelines: {e:?}"))?[0];
+
+        let cmd_pool = d
+            .create_command_pool(
+                &vk::CommandPoolCreateInfo::default()
+                    .queue_family_index(gpu.family)
+                    .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
+                None,
+            )
+            .map_err(vkr("vkCreateCommandPool"))?;
+        let cmd = d
+            .allocate_command_buffers(
+                &vk::CommandBufferAllocateInfo::default()
+                    .command_pool(cmd_pool)
+                    .command_buffer_count(1),
+            )
+            .map_err(vkr("vkAllocateCommandBuffers"))?[0];
+        let fence = d
+            .create_fence(&vk::FenceCreateInfo::default(), None)
+            .map_err(vkr("vkCreateFence"))?;
+
+        let submit_wait = || -> R<()> {
+            let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+            let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
+            d.queue_submit2(gpu.queue, &submit, fence)
+                .map_err(vkr("vkQueueSubmit2"))?;
+            d.wait_for_fences(&[fence], true, u64::MAX)
+                .map_err(vkr("vkWaitForFences"))?;
+            d.reset_fences(&[fence]).map_err(vkr("vkResetFences"))
+        };
+        let none = (
+            vk::ImageLayout::UNDEFINED,
+            vk::PipelineStageFlags2::NONE,
+            vk::AccessFlags2::NONE,
+        );
+
+        // The black cube, once.
+        d.begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
+            .map_err(vkr("vkBeginCommandBuffer"))?;
+        let dst = (
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            vk::PipelineStageFlags2::CLEAR,
+            vk::AccessFlags2::TRANSFER_WRITE,
+        );
+        let read = (
+            vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            vk::PipelineStageFlags2::FRAGMENT_SHADER,
+            vk::AccessFlags2::SHADER_SAMPLED_READ,
+        );
+        d.cmd_pipeline_barrier2(
+            cmd,
+            &vk::DependencyInfo::default().image_memory_barriers(&[barrier(
+                cube.0,
+                color_aspect,
+                6,
+                none,
+                dst,
+            )]),
+        );
+        d.cmd_clear_color_image(
+            cmd,
+            cube.0,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &vk::ClearColorValue {
+                float32: [0.0, 0.0, 0.0, 1.0],
+            },
+            &[range(color_aspect, 6)],
+        );
+        d.cmd_pipeline_barrier2(
+            cmd,
+            &vk::DependencyInfo::default().image_memory_barriers(&[barrier(
+                cube.0,
+                color_aspect,
+                6,
+                dst,
+                read,
+            )]),
+        );
+        d.end_command_buffer(cmd)
+            .map_err(vkr("vkEndCommandBuffer"))?;
+        submit_wait()?;
+
+        let color_out = (
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+        );
+        let depth_rw = (
+            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
+                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
+                | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+        );
+        let frame = |copy: bool| -> R<()> {
+            d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
+                .map_err(vkr("vkResetCommandBuffer"))?;
+            d.begin_command_buffer(
+                cmd,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .map_err(vkr("vkBeginCommandBuffer"))?;
+            let before = [
+                barrier(color.0, color_aspect, 1, none, color_out),
+                barrier(depth.0, depth_aspect, 1, none, depth_rw),
+            ];
+            d.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&before),
+            );
+            let color_att = [vk::RenderingAttachmentInfo::default()
+                .image_view(color.2)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(vk::ClearValue {
+                    color: vk::ClearColorValue {
+                        float32: [0.0, 0.0, 0.0, 1.0],
+                    },
+                })];
+            let depth_att = vk::RenderingAttachmentInfo::default()
+                .image_view(depth.2)
+                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .clear_value(vk::ClearValue {
+                    depth_stencil: vk::ClearDepthStencilValue {
+                        depth: 1.0,
+                        stencil: 0,
+                    },
+                });
+            let area = vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent: vk::Extent2D {
+                    width: W,
+                    height: H,
+                },
+            };
+            d.cmd_begin_rendering(
+                cmd,
+                &vk::RenderingInfo::default()
+                    .render_area(area)
+                    .layer_count(1)
+                    .color_attachments(&color_att)
+                    .depth_attachment(&depth_att),
+            );
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+            d.cmd_set_viewport(
+                cmd,
+                0,
+                &[vk::Viewport {
+                    x: 0.0,
+                    y: 0.0,
+                    width: W as f32,
+                    height: H as f32,
+                    min_depth: 0.0,
+                    max_depth: 1.0,
+                }],
+            );
+            d.cmd_set_scissor(cmd, 0, &[area]);
+            d.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                layout,
+                0,
+                &[set],
+                &[],
+            );
+            d.cmd_bind_vertex_buffers(cmd, 0, &[vb, instb], &[0, 0]);
+            d.cmd_bind_index_buffer(cmd, ib, 0, vk::IndexType::UINT32);
+            d.cmd_draw_indexed(cmd, indices.len() as u32, 100, 0, 0, 0);
+            d.cmd_end_rendering(cmd);
+            if copy {
+                let src = (
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    vk::PipelineStageFlags2::COPY,
+                    vk::AccessFlags2::TRANSFER_READ,
+                );
+                d.cmd_pipeline_barrier2(
+                    cmd,
+                    &vk::DependencyInfo::default().image_memory_barriers(&[barrier(
+                        color.0,
+                        color_aspect,
+                        1,
+                        color_out,
+                        src,
+                    )]),
+                );
+                let region = vk::BufferImageCopy {
+                    image_subresource: vk::ImageSubresourceLayers {
+                        aspect_mask: color_aspect,
+                        mip_level: 0,
+                        base_array_layer: 0,
+                        layer_count: 1,
+                    },
+                    image_extent: vk::Extent3D {
+                        width: W,
+                        height: H,
+                        depth: 1,
+                    },
+                    ..Default::default()
+                };
+                d.cmd_copy_image_to_buffer(
+                    cmd,
+                    color.0,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    readb,
+                    &[region],
+                );
+                let host = [vk::MemoryBarrier2::default()
+                    .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                    .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                    .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+                    .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+                d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&host));
+            }
+            d.end_command_buffer(cmd)
+                .map_err(vkr("vkEndCommandBuffer"))?;
+            submit_wait()
+        };
+
+        frame(false)?;
+        let first_frame = started.elapsed();
+        let mut times = Vec::with_capacity(frames);
+        for _ in 0..frames {
+            let t = Instant::now();
+            frame(false)?;
+            times.push(t.elapsed());
+        }
+        let image = if readback {
+            frame(true)?;
+            let mem = owned_buffers
+                .iter()
+                .find(|(b, _)| *b == readb)
+                .map(|(_, m)| *m)
+                .ok_or("readback buffer")?;
+            let ptr = d
+                .map_memory(mem, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+                .map_err(vkr("vkMapMemory"))?;
+            let bytes = std::slice::from_raw_parts(ptr as *const u8, (W * H * 4) as usize).to_vec();
+            d.unmap_memory(mem);
+            image::RgbaImage::from_raw(W, H, bytes)
+        } else {
+            None
+        };
+        let props = gpu.instance.get_physical_device_properties(gpu.physical);
+        let device_name = props
+            .device_name_as_c_str()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+
+        d.device_wait_idle().map_err(vkr("vkDeviceWaitIdle"))?;
+        d.destroy_fence(fence, None);
+        d.destroy_command_pool(cmd_pool, None);
+        d.destroy_pipeline(pipeline, None);
+        d.destroy_shader_module(vs, None);
+        d.destroy_shader_module(fs, None);
+        d.destroy_descriptor_pool(pool, None);
+        d.destroy_pipeline_layout(layout, None);
+        d.destroy_descriptor_set_layout(set_layout, None);
+        d.destroy_sampler(sampler, None);
+        for (img, mem, view) in [color, depth, cube] {
+            d.destroy_image_view(view, None);
+            d.destroy_image(img, None);
+            d.free_memory(mem, None);
+        }
+        for (b, m) in owned_buffers {
+            d.destroy_buffer(b, None);
+            d.free_memory(m, None);
+        }
+        d.destroy_device(None);
+        gpu.instance.destroy_instance(None);
+        Ok(Measured {
+            device: device_name,
+            first_frame,
+            frames: times,
+            image,
+        })
+    }
+}

@@ -1,0 +1,22 @@
+//! The raw-ash baseline draws the very image Lanterna's path draws, so the
+//! benchmark compares equal work.
+
+use std::time::Instant;
+
+#[test]
+fn the_raw_ash_baseline_renders_the_same_lit_spheres_image() {
+    let dir = std::env::temp_dir().join(format!("lanterna-baseline-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (fw, raw) = (dir.join("fw.png"), dir.join("raw.png"));
+    let ctx = lanterna::Context::new().unwrap();
+    let report = lanterna_samples::bench_lit::run(&ctx, Instant::now(), 1, Some(&fw)).unwrap();
+    assert_eq!(report.frames.len(), 1);
+    ctx.validation_log().check_clean().unwrap();
+    drop(ctx);
+    lanterna_samples::bench_lit::run_baseline(Instant::now(), 1, Some(&raw)).unwrap();
+    let a = image::open(&fw).unwrap().into_rgba8();
+    let b = image::open(&raw).unwrap().into_rgba8();
+    assert_eq!(a.dimensions(), (1920, 1080));
+    assert!(a == b, "the baseline's image differs from Lanterna's");
+    assert_ne!(a.get_pixel(960, 540).0, [0, 0, 0, 255], "spheres are drawn");
+}
