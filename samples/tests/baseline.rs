@@ -18,5 +18,6 @@ fn the_raw_ash_baseline_renders_the_same_lit_spheres_image() {
     let b = image::open(&raw).unwrap().into_rgba8();
     assert_eq!(a.dimensions(), (1920, 1080));
     assert!(a == b, "the baseline's image differs from Lanterna's");
-    assert_ne!(a.get_pixel(960, 540).0, [0, 0, 0, 255], "spheres are drawn");
+    let lit = a.pixels().filter(|p| p.0 != [0, 0, 0, 255]).count();
+    assert!(lit > (1920 * 1080) / 10, "spheres are drawn ({lit} lit pixels)");
 }
