@@ -106,6 +106,47 @@ impl Environment {
         })
     }
 
+    /// An environment from six cube faces (Vulkan order +X, −X, +Y, −Y, +Z,
+    /// −Z, each square and of one size; [`cube_direction`] gives their
+    /// orientation), resampled (nearest) into a `4n`×`2n` equirectangular
+    /// image.
+    pub fn from_faces(faces: &[image::Rgb32FImage; 6]) -> Result<Self> {
+        let n = faces[0].width();
+        if faces.iter().any(|f| f.width() != n || f.height() != n) || n == 0 {
+            return Err(Error::InvalidInput {
+                what: "cube faces".to_string(),
+                why: "six square faces of one size are needed".to_string(),
+            });
+        }
+        Ok(Self::from_fn(4 * n, 2 * n, |w| {
+            let (face, s, t) = face_coordinates(w);
+            let x = (((s + 1.0) / 2.0 * n as f32) as u32).min(n - 1);
+            let y = (((t + 1.0) / 2.0 * n as f32) as u32).min(n - 1);
+            let p = faces[face as usize].get_pixel(x, y).0;
+            Vec3::new(p[0], p[1], p[2])
+        }))
+    }
+
+    /// Loads six face images (any format the `image` crate reads).
+    pub fn load_faces(paths: &[&Path; 6]) -> Result<Self> {
+        let mut faces = Vec::with_capacity(6);
+        for p in paths {
+            faces.push(
+                image::open(p)
+                    .map_err(|e| Error::InvalidInput {
+                        what: format!("cube face {}", p.display()),
+                        why: e.to_string(),
+                    })?
+                    .into_rgb32f(),
+            );
+        }
+        let faces: [image::Rgb32FImage; 6] = faces.try_into().map_err(|_| Error::InvalidInput {
+            what: "cube faces".to_string(),
+            why: "six faces are needed".to_string(),
+        })?;
+        Self::from_faces(&faces)
+    }
+
     /// `R32G32B32A32_SFLOAT` texel bytes.
     pub fn rgba32f_bytes(&self) -> Vec<u8> {
         self.texels
@@ -173,6 +214,29 @@ pub fn cube_direction(face: u32, s: f32, t: f32) -> Vec3 {
         _ => Vec3::new(-s, -t, -1.0),
     }
     .normalize()
+}
+
+/// The cube face and face coordinates (`s`, `t` in −1..1) that direction
+/// `w` falls on: the inverse of [`cube_direction`].
+pub fn face_coordinates(w: Vec3) -> (u32, f32, f32) {
+    let a = w.abs();
+    if a.x >= a.y && a.x >= a.z {
+        if w.x > 0.0 {
+            (0, -w.z / a.x, -w.y / a.x)
+        } else {
+            (1, w.z / a.x, -w.y / a.x)
+        }
+    } else if a.y >= a.z {
+        if w.y > 0.0 {
+            (2, w.x / a.y, w.z / a.y)
+        } else {
+            (3, w.x / a.y, -w.z / a.y)
+        }
+    } else if w.z > 0.0 {
+        (4, w.x / a.z, -w.y / a.z)
+    } else {
+        (5, -w.x / a.z, -w.y / a.z)
+    }
 }
 
 /// The IBL compute pipelines.

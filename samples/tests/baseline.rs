@@ -19,5 +19,8 @@ fn the_raw_ash_baseline_renders_the_same_lit_spheres_image() {
     assert_eq!(a.dimensions(), (1920, 1080));
     assert!(a == b, "the baseline's image differs from Lanterna's");
     let lit = a.pixels().filter(|p| p.0 != [0, 0, 0, 255]).count();
-    assert!(lit > (1920 * 1080) / 10, "spheres are drawn ({lit} lit pixels)");
+    assert!(
+        lit > (1920 * 1080) / 10,
+        "spheres are drawn ({lit} lit pixels)"
+    );
 }

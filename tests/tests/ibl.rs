@@ -129,3 +129,88 @@ fn the_irradiance_of_sky_and_ground_matches_its_analytic_integral() {
     }
     assert!(worst < 0.02, "worst absolute error {worst}");
 }
+
+#[test]
+fn face_coordinates_invert_cube_directions() {
+    use lanterna_passes::ibl::face_coordinates;
+    for face in 0..6 {
+        for (s, t) in [(0.0, 0.0), (0.5, -0.25), (-0.9, 0.7)] {
+            let (f, s2, t2) = face_coordinates(cube_direction(face, s, t));
+            assert_eq!(f, face);
+            assert!(
+                (s - s2).abs() < 1e-5 && (t - t2).abs() < 1e-5,
+                "face {face}: ({s}, {t}) -> ({s2}, {t2})"
+            );
+        }
+    }
+}
+
+#[test]
+fn six_faces_and_radiance_hdr_files_load() {
+    let colors = [
+        Vec3::X,
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::Z,
+        Vec3::splat(0.5),
+        Vec3::splat(2.0),
+        Vec3::new(1.0, 1.0, 0.0),
+    ];
+    let faces: [image::Rgb32FImage; 6] = std::array::from_fn(|i| {
+        image::Rgb32FImage::from_pixel(8, 8, image::Rgb([colors[i].x, colors[i].y, colors[i].z]))
+    });
+    let env = Environment::from_faces(&faces).unwrap();
+    assert_eq!((env.width, env.height), (32, 16));
+    let lookup = |w: Vec3| {
+        // The texel whose direction is closest to w.
+        let mut best = (f32::MIN, Vec3::ZERO);
+        for j in 0..env.height {
+            for i in 0..env.width {
+                let d = lanterna_passes::ibl::texel_direction(i, j, env.width, env.height).0;
+                if d.dot(w) > best.0 {
+                    best = (d.dot(w), env.texels[(j * env.width + i) as usize]);
+                }
+            }
+        }
+        best.1
+    };
+    assert_eq!(lookup(Vec3::X), colors[0]);
+    assert_eq!(lookup(-Vec3::X), colors[1]);
+    assert_eq!(lookup(Vec3::Y), colors[2]);
+    assert_eq!(lookup(-Vec3::Z), colors[5]);
+    let bad = image::Rgb32FImage::new(4, 8);
+    let mut broken = faces.clone();
+    broken[3] = bad;
+    assert!(Environment::from_faces(&broken)
+        .unwrap_err()
+        .to_string()
+        .contains("six square faces"));
+
+    // A Radiance .hdr written and loaded back (RGBE keeps ~1 % precision).
+    let sky = Environment::sunny_sky(Vec3::new(0.3, 0.8, 0.2), Vec3::splat(10.0), 0.1);
+    let path = std::env::temp_dir().join(format!("lanterna-sky-{}.hdr", std::process::id()));
+    let pixels: Vec<image::Rgb<f32>> = sky
+        .texels
+        .iter()
+        .map(|t| image::Rgb([t.x, t.y, t.z]))
+        .collect();
+    let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    image::codecs::hdr::HdrEncoder::new(file)
+        .encode(&pixels, sky.width as usize, sky.height as usize)
+        .unwrap();
+    let loaded = Environment::load(&path).unwrap();
+    assert_eq!((loaded.width, loaded.height), (sky.width, sky.height));
+    let worst = sky
+        .texels
+        .iter()
+        .zip(&loaded.texels)
+        .map(|(a, b)| ((*a - *b).abs() / a.max(Vec3::splat(1e-3))).max_element())
+        .fold(0.0, f32::max);
+    assert!(worst < 0.02, "worst relative error {worst}");
+    assert!(
+        Environment::load(std::path::Path::new("/nonexistent/sky.hdr"))
+            .unwrap_err()
+            .to_string()
+            .contains("/nonexistent/sky.hdr")
+    );
+    let _ = std::fs::remove_file(&path);
+}

@@ -14,7 +14,20 @@ const W: u32 = 256;
 const H: u32 = 192;
 
 fn render(lights: &[Light], ambient: Ambient, sphere_material: Material) -> image::RgbaImage {
+    render_ibl(lights, ambient, sphere_material, None)
+}
+
+fn render_ibl(
+    lights: &[Light],
+    ambient: Ambient,
+    sphere_material: Material,
+    env: Option<lanterna_passes::ibl::Environment>,
+) -> image::RgbaImage {
     try_with_context(lanterna::Validation::Sync, |ctx| {
+        let irradiance = match &env {
+            Some(e) => Some(lanterna_passes::ibl::Ibl::new(ctx)?.irradiance_cubemap(ctx, e, 16)?),
+            None => None,
+        };
         use lanterna::glam::camera::rh::{proj::vulkan, view};
         let eye = Vec3::new(0.0, 2.0, 5.0);
         let view_proj = vulkan::perspective(45f32.to_radians(), W as f32 / H as f32, 0.1, 50.0)
@@ -56,8 +69,14 @@ fn render(lights: &[Light], ambient: Ambient, sphere_material: Material) -> imag
         g.add_pass("forward")
             .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
             .depth(depth, DepthLoad::Clear(1.0))
-            .draw(forward.draw(&floor, &scene, &floor_mat))
-            .draw(forward.draw(&spheres, &scene, &sphere_mat));
+            .draw(match &irradiance {
+                Some(i) => forward.draw_with_irradiance(&floor, &scene, &floor_mat, i),
+                None => forward.draw(&floor, &scene, &floor_mat),
+            })
+            .draw(match &irradiance {
+                Some(i) => forward.draw_with_irradiance(&spheres, &scene, &sphere_mat, i),
+                None => forward.draw(&spheres, &scene, &sphere_mat),
+            });
         g.output(color, Output::Readback);
         runner.run(g)?.rgba8(color)
     })
@@ -169,4 +188,20 @@ fn golden_phong_ambient_emission() {
         &render(&[sun()], a, m),
         GOLDEN,
     );
+}
+
+#[test]
+fn golden_irradiance_cubemap() {
+    let env = lanterna_passes::ibl::Environment::sunny_sky(
+        Vec3::new(-0.5, 0.7, 0.4),
+        Vec3::splat(30.0),
+        0.1,
+    );
+    let image = render_ibl(
+        &[],
+        Ambient::Cubemap(|_| Vec3::ZERO),
+        Material::diffuse(Vec3::new(0.9, 0.9, 0.9)),
+        Some(env),
+    );
+    assert_golden("lighting-irradiance-cubemap", &image, GOLDEN);
 }
