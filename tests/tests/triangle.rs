@@ -4,6 +4,7 @@
 
 use lanterna::RenderTarget;
 use lanterna_passes::{TrianglePass, TRIANGLE_VERTICES};
+use lanterna_tests::raster::{classify, unorm};
 use lanterna_tests::{assert_golden, assert_pixels, with_context, with_context_sync, Tolerance};
 
 const CLEAR: [f32; 4] = [0.05, 0.05, 0.05, 1.0];
@@ -22,49 +23,23 @@ fn render(width: u32, height: u32, sync: bool) -> image::RgbaImage {
     }
 }
 
-fn unorm(v: f32) -> u8 {
-    (v.clamp(0.0, 1.0) * 255.0).round() as u8
-}
-
 /// The expected color at pixel (x, y): the clear color outside, the
 /// barycentric blend of the vertex colors inside, `None` within 1.5 px of an
 /// edge, where coverage decides.
 fn expected(x: u32, y: u32, w: u32, h: u32) -> Option<[u8; 4]> {
-    let p = [x as f32 + 0.5, y as f32 + 0.5];
-    let v: Vec<[f32; 2]> = TRIANGLE_VERTICES
-        .iter()
-        .map(|v| {
-            [
-                (v.position[0] + 1.0) * 0.5 * w as f32,
-                (v.position[1] + 1.0) * 0.5 * h as f32,
-            ]
-        })
-        .collect();
-    // Signed distance from p to the edge opposite vertex i, positive inside.
-    let mut bary = [0.0f32; 3];
-    let mut min_dist = f32::MAX;
-    for i in 0..3 {
-        let (a, b, c) = (v[(i + 1) % 3], v[(i + 2) % 3], v[i]);
-        let edge = [b[0] - a[0], b[1] - a[1]];
-        let len = (edge[0] * edge[0] + edge[1] * edge[1]).sqrt();
-        let side = |q: [f32; 2]| (edge[0] * (q[1] - a[1]) - edge[1] * (q[0] - a[0])) / len;
-        let (dp, dc) = (side(p), side(c));
-        bary[i] = dp / dc;
-        min_dist = min_dist.min(dp * dc.signum());
-    }
-    if min_dist.abs() < 1.5 {
-        return None;
-    }
-    if min_dist < 0.0 {
-        return Some([unorm(CLEAR[0]), unorm(CLEAR[1]), unorm(CLEAR[2]), 255]);
-    }
-    let mut rgb = [0.0f32; 3];
-    for (b, vertex) in bary.iter().zip(&TRIANGLE_VERTICES) {
-        for (out, c) in rgb.iter_mut().zip(vertex.color) {
-            *out += b * c;
+    let tri = TRIANGLE_VERTICES.map(|v| v.position);
+    classify(tri, w, h, x, y, 1.5).map(|inside| match inside {
+        None => [unorm(CLEAR[0]), unorm(CLEAR[1]), unorm(CLEAR[2]), 255],
+        Some(bary) => {
+            let mut rgb = [0.0f32; 3];
+            for (b, vertex) in bary.iter().zip(&TRIANGLE_VERTICES) {
+                for (out, c) in rgb.iter_mut().zip(vertex.color) {
+                    *out += b * c;
+                }
+            }
+            [unorm(rgb[0]), unorm(rgb[1]), unorm(rgb[2]), 255]
         }
-    }
-    Some([unorm(rgb[0]), unorm(rgb[1]), unorm(rgb[2]), 255])
+    })
 }
 
 #[test]

@@ -9,189 +9,17 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::access::{Access, DepthLoad, LoadOp};
 use super::builder::RenderGraph;
-use super::declare::{
-    BufferHandle, GraphDesc, ImageHandle, Origin, Output, PassKind, ResourceId, ResourceKind,
-};
-use super::draw::{Bound, Draw};
-use super::memory::MemoryNeed;
+use super::declare::{GraphDesc, Output, PassKind, ResourceId, ResourceKind};
+use super::pass_context::{FrameOutput, PassContext, Physical, Target};
 use super::plan::{compile_with, shape_hash, Plan};
-use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder, Rendering};
+use super::record::{record_barriers, record_graphics, DrawEnv};
+use super::transients::{allocate, requirements, Owned, Transients};
+use crate::commands::Recorder;
 use crate::context::{Context, Shared};
-use crate::descriptors::{DescriptorSet, FrameSet};
 use crate::error::{Error, Result, VkContext};
-use crate::memory::{Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation};
-use crate::pipeline::{GraphicsPipelineDesc, PipelineCache};
-
-/// A resource the application gave the graph.
-pub(crate) enum Imported<'a> {
-    Image(&'a Image),
-    Buffer(&'a Buffer),
-}
-
-/// A pass's record closure.
-pub(crate) type RecordFn<'a> = Box<dyn FnOnce(&mut PassContext<'_, '_, '_>) -> Result<()> + 'a>;
-
-/// The physical resource behind a handle, during recording.
-#[derive(Clone, Copy)]
-enum Physical<'p> {
-    Image(&'p Image),
-    Buffer(&'p Buffer),
-    Unused,
-}
-
-enum Target<'r, 'a> {
-    Rendering(Rendering<'r, 'a>),
-    Commands(&'r mut Recorder<'a>),
-}
-
-/// What a pass's record closure receives: the physical resources behind its
-/// handles, and the open rendering scope (graphics passes) or the command
-/// recorder (compute and transfer passes).
-pub struct PassContext<'p, 'r, 'a> {
-    graph: u64,
-    name: &'p str,
-    physical: &'p [Physical<'p>],
-    target: Target<'r, 'a>,
-    retained: &'p mut Vec<vk::DescriptorPool>,
-}
-
-impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
-    /// The pass's name.
-    pub fn pass_name(&self) -> &str {
-        self.name
-    }
-
-    /// The rendering scope over the pass's attachments (graphics passes).
-    pub fn rendering(&mut self) -> Result<&mut Rendering<'r, 'a>> {
-        match &mut self.target {
-            Target::Rendering(r) => Ok(r),
-            Target::Commands(_) => Err(Error::Graph {
-                reason: format!(
-                    "pass '{}' is not a graphics pass: use commands()",
-                    self.name
-                ),
-            }),
-        }
-    }
-
-    /// The command recorder (compute and transfer passes).
-    pub fn commands(&mut self) -> Result<&mut Recorder<'a>> {
-        match &mut self.target {
-            Target::Commands(r) => Ok(r),
-            Target::Rendering(_) => Err(Error::Graph {
-                reason: format!("pass '{}' is a graphics pass: use rendering()", self.name),
-            }),
-        }
-    }
-
-    /// Keeps `set` alive until this frame has finished on the device, and
-    /// returns what binds it. Descriptor sets made inside a pass must go
-    /// through here: the pass's commands run after the closure returns.
-    pub fn retain(&mut self, set: DescriptorSet<'_>) -> FrameSet {
-        let (pool, frame_set) = set.detach();
-        self.retained.push(pool);
-        frame_set
-    }
-
-    /// The image behind `handle`.
-    pub fn image(&self, handle: ImageHandle) -> Result<&'p Image> {
-        match self.lookup(handle.graph, handle.id) {
-            Physical::Image(i) => Ok(i),
-            _ => Err(self.not_here("image")),
-        }
-    }
-
-    /// The buffer behind `handle`.
-    pub fn buffer(&self, handle: BufferHandle) -> Result<&'p Buffer> {
-        match self.lookup(handle.graph, handle.id) {
-            Physical::Buffer(b) => Ok(b),
-            _ => Err(self.not_here("buffer")),
-        }
-    }
-
-    fn lookup(&self, graph: u64, id: ResourceId) -> Physical<'p> {
-        if graph != self.graph {
-            return Physical::Unused;
-        }
-        self.physical.get(id).copied().unwrap_or(Physical::Unused)
-    }
-
-    fn not_here(&self, what: &str) -> Error {
-        Error::Graph {
-            reason: format!(
-                "pass '{}' asked for a{} {what} of another graph, or one no running pass uses",
-                self.name,
-                if what == "image" { "n" } else { "" }
-            ),
-        }
-    }
-}
-
-/// What a frame read back: the bytes of every `Readback` output.
-#[derive(Debug, Default)]
-pub struct FrameOutput {
-    graph: u64,
-    data: HashMap<ResourceId, (ResourceKind, Vec<u8>)>,
-}
-
-impl FrameOutput {
-    /// The bytes of a read-back image (level 0, layer 0, tightly packed).
-    pub fn image_bytes(&self, handle: ImageHandle) -> Option<&[u8]> {
-        (handle.graph == self.graph)
-            .then(|| self.data.get(&handle.id).map(|d| d.1.as_slice()))
-            .flatten()
-    }
-
-    /// The bytes of a read-back buffer.
-    pub fn buffer_bytes(&self, handle: BufferHandle) -> Option<&[u8]> {
-        (handle.graph == self.graph)
-            .then(|| self.data.get(&handle.id).map(|d| d.1.as_slice()))
-            .flatten()
-    }
-
-    /// A read-back `R8G8B8A8` or `B8G8R8A8` image.
-    pub fn rgba8(&self, handle: ImageHandle) -> Result<image::RgbaImage> {
-        let missing = || Error::Graph {
-            reason: "no such read-back image in this frame (mark it Output::Readback)".to_string(),
-        };
-        if handle.graph != self.graph {
-            return Err(missing());
-        }
-        let (kind, bytes) = self.data.get(&handle.id).ok_or_else(missing)?;
-        let ResourceKind::Image(info) = kind else {
-            return Err(missing());
-        };
-        let mut bytes = bytes.clone();
-        match info.format {
-            vk::Format::R8G8B8A8_UNORM | vk::Format::R8G8B8A8_SRGB => {}
-            vk::Format::B8G8R8A8_UNORM | vk::Format::B8G8R8A8_SRGB => {
-                for px in bytes.chunks_exact_mut(4) {
-                    px.swap(0, 2);
-                }
-            }
-            other => {
-                return Err(Error::Graph {
-                    reason: format!("image is {other:?}, not RGBA8: use image_bytes"),
-                })
-            }
-        }
-        image::RgbaImage::from_raw(info.width, info.height, bytes).ok_or_else(missing)
-    }
-}
-
-/// Transients of one shape, in one frame slot.
-struct Transients {
-    shape: u64,
-    _blocks: Vec<Arc<MemoryBlock>>,
-    resources: Vec<Option<Owned>>,
-}
-
-enum Owned {
-    Image(Image),
-    Buffer(Buffer),
-}
+use crate::memory::{Buffer, BufferDesc, MemoryLocation};
+use crate::pipeline::PipelineCache;
 
 struct FrameSlot {
     pool: vk::CommandPool,
@@ -258,7 +86,7 @@ impl<'a> GraphRunner<'a> {
             let pool = unsafe { device.create_command_pool(&pool_info, None) }
                 .vk("vkCreateCommandPool")?;
             // Owned by the runner from here, so an error below frees it.
-            runner.slots.push(FrameSlot {
+            let mut slot = FrameSlot {
                 pool,
                 cmd: vk::CommandBuffer::null(),
                 fence: vk::Fence::null(),
@@ -266,8 +94,18 @@ impl<'a> GraphRunner<'a> {
                 transients: None,
                 readbacks: Vec::new(),
                 retained: Vec::new(),
-            });
-            let slot = runner.slots.last_mut().expect("just pushed");
+            };
+            let made = Self::fill_slot(&device, &mut slot);
+            runner.slots.push(slot);
+            made?;
+        }
+        Ok(runner)
+    }
+
+    /// The slot's command buffer and fence.
+    fn fill_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
+        {
+            let pool = slot.pool;
             let alloc = vk::CommandBufferAllocateInfo::default()
                 .command_pool(pool)
                 .level(vk::CommandBufferLevel::PRIMARY)
@@ -279,7 +117,7 @@ impl<'a> GraphRunner<'a> {
             slot.fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
                 .vk("vkCreateFence")?;
         }
-        Ok(runner)
+        Ok(())
     }
 
     /// Plans answered from the shape cache, and plans compiled.
@@ -367,9 +205,13 @@ impl<'a> GraphRunner<'a> {
         wait_slot(&device, slot)?;
         slot.readbacks.clear();
         if slot.transients.as_ref().map(|t| t.shape) != Some(shape) {
+            // The old shape's transients go first, so their memory is free.
             slot.transients = None;
-            slot.transients = Some(allocate(&ctx, &graph.desc, &plan, shape)?);
         }
+        let transients: &Transients = match &mut slot.transients {
+            Some(t) => t,
+            empty => empty.insert(allocate(&ctx, &graph.desc, &plan, shape)?),
+        };
         let desc = &graph.desc;
         // Readback buffers for this frame.
         let mut readbacks = Vec::new();
@@ -399,7 +241,6 @@ impl<'a> GraphRunner<'a> {
                 )?,
             ));
         }
-        let transients = slot.transients.as_ref().expect("allocated above");
         let physical: Vec<Physical<'_>> = (0..desc.resources.len())
             .map(|r| match (&graph.imported[r], &transients.resources[r]) {
                 (Some(Imported::Image(i)), _) => Physical::Image(i),
@@ -560,401 +401,4 @@ fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
     Ok(())
 }
 
-/// Usage flags of a resource: every use's, plus readback's copy source.
-fn image_usage(desc: &GraphDesc, r: ResourceId) -> vk::ImageUsageFlags {
-    let mut usage = vk::ImageUsageFlags::empty();
-    for p in &desc.passes {
-        for u in p.uses.iter().filter(|u| u.resource == r) {
-            usage |= u.access.image_usage();
-        }
-    }
-    if desc.resources[r].output == Some(Output::Readback) {
-        usage |= vk::ImageUsageFlags::TRANSFER_SRC;
-    }
-    usage
-}
-
-fn buffer_usage(desc: &GraphDesc, r: ResourceId) -> vk::BufferUsageFlags {
-    let mut usage = vk::BufferUsageFlags::empty();
-    for p in &desc.passes {
-        for u in p.uses.iter().filter(|u| u.resource == r) {
-            usage |= u.access.buffer_usage();
-        }
-    }
-    if desc.resources[r].output == Some(Output::Readback) {
-        usage |= vk::BufferUsageFlags::TRANSFER_SRC;
-    }
-    usage
-}
-
-fn image_create_info(desc: &GraphDesc, r: ResourceId) -> Option<vk::ImageCreateInfo<'static>> {
-    let ResourceKind::Image(info) = desc.resources[r].kind else {
-        return None;
-    };
-    Some(
-        vk::ImageCreateInfo::default()
-            .image_type(vk::ImageType::TYPE_2D)
-            .format(info.format)
-            .extent(vk::Extent3D {
-                width: info.width,
-                height: info.height,
-                depth: 1,
-            })
-            .mip_levels(info.mip_levels)
-            .array_layers(info.layers)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .tiling(vk::ImageTiling::OPTIMAL)
-            .usage(image_usage(desc, r))
-            .sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .initial_layout(vk::ImageLayout::UNDEFINED),
-    )
-}
-
-/// The device's memory requirements of a transient, without creating it.
-fn requirements(device: &ash::Device, desc: &GraphDesc, r: ResourceId) -> MemoryNeed {
-    let mut req = vk::MemoryRequirements2::default();
-    match desc.resources[r].kind {
-        ResourceKind::Image(_) => {
-            let info = image_create_info(desc, r).expect("an image");
-            let query = vk::DeviceImageMemoryRequirements::default().create_info(&info);
-            // SAFETY: a valid create info; Vulkan 1.3 core.
-            unsafe { device.get_device_image_memory_requirements(&query, &mut req) };
-        }
-        ResourceKind::Buffer(size) => {
-            let info = vk::BufferCreateInfo::default()
-                .size(size)
-                .usage(buffer_usage(desc, r))
-                .sharing_mode(vk::SharingMode::EXCLUSIVE);
-            let query = vk::DeviceBufferMemoryRequirements::default().create_info(&info);
-            // SAFETY: a valid create info; Vulkan 1.3 core.
-            unsafe { device.get_device_buffer_memory_requirements(&query, &mut req) };
-        }
-    }
-    let m = req.memory_requirements;
-    MemoryNeed {
-        size: m.size,
-        alignment: m.alignment,
-        type_bits: m.memory_type_bits,
-        linear: matches!(desc.resources[r].kind, ResourceKind::Buffer(_)),
-    }
-}
-
-/// Memory blocks for every aliasing group and the transients bound into
-/// them.
-fn allocate(ctx: &Context, desc: &GraphDesc, plan: &Plan, shape: u64) -> Result<Transients> {
-    let mut blocks = Vec::new();
-    for (g, &(type_bits, _, size)) in plan.memory.groups.iter().enumerate() {
-        let alignment = desc
-            .resources
-            .iter()
-            .enumerate()
-            .filter(|(r, _)| plan.placements[*r].is_some_and(|p| p.group == g))
-            .map(|(r, _)| requirements(ctx.shared.device(), desc, r).alignment)
-            .max()
-            .unwrap_or(256);
-        blocks.push(MemoryBlock::new(
-            ctx,
-            &format!("graph transients, group {g}"),
-            size,
-            alignment,
-            type_bits,
-        )?);
-    }
-    let mut resources = Vec::with_capacity(desc.resources.len());
-    for (r, res) in desc.resources.iter().enumerate() {
-        let owned = match (res.origin, plan.placements[r]) {
-            (Origin::Transient, Some(place)) => {
-                let block = &blocks[place.group];
-                Some(match res.kind {
-                    ResourceKind::Image(info) => Owned::Image(Image::new_in_block(
-                        ctx,
-                        &ImageDesc {
-                            name: &res.name,
-                            format: info.format,
-                            width: info.width,
-                            height: info.height,
-                            mip_levels: info.mip_levels,
-                            array_layers: info.layers,
-                            usage: image_usage(desc, r),
-                            cube: false,
-                        },
-                        block,
-                        place.offset,
-                    )?),
-                    ResourceKind::Buffer(size) => Owned::Buffer(Buffer::new_in_block(
-                        ctx,
-                        &BufferDesc {
-                            name: &res.name,
-                            size,
-                            usage: buffer_usage(desc, r),
-                            location: MemoryLocation::GpuOnly,
-                        },
-                        block,
-                        place.offset,
-                    )?),
-                })
-            }
-            _ => None,
-        };
-        resources.push(owned);
-    }
-    Ok(Transients {
-        shape,
-        _blocks: blocks,
-        resources,
-    })
-}
-
-fn record_barriers(
-    rec: &mut Recorder<'_>,
-    barriers: &[super::barriers::Barrier],
-    physical: &[Physical<'_>],
-    desc: &GraphDesc,
-) -> Result<()> {
-    let mut images = Vec::new();
-    let mut buffers = Vec::new();
-    for b in barriers {
-        match physical[b.resource] {
-            Physical::Image(img) => images.push(
-                vk::ImageMemoryBarrier2::default()
-                    .src_stage_mask(b.src_stage)
-                    .src_access_mask(b.src_access)
-                    .dst_stage_mask(b.dst_stage)
-                    .dst_access_mask(b.dst_access)
-                    .old_layout(b.old_layout)
-                    .new_layout(b.new_layout)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .image(img.raw())
-                    .subresource_range(vk::ImageSubresourceRange {
-                        aspect_mask: img.full_range().aspect_mask,
-                        base_mip_level: b.range.base_mip,
-                        level_count: b.range.mip_count,
-                        base_array_layer: b.range.base_layer,
-                        layer_count: b.range.layer_count,
-                    }),
-            ),
-            Physical::Buffer(buf) => buffers.push(
-                vk::BufferMemoryBarrier2::default()
-                    .src_stage_mask(b.src_stage)
-                    .src_access_mask(b.src_access)
-                    .dst_stage_mask(b.dst_stage)
-                    .dst_access_mask(b.dst_access)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .buffer(buf.raw())
-                    .offset(0)
-                    .size(vk::WHOLE_SIZE),
-            ),
-            Physical::Unused => {
-                return Err(Error::Graph {
-                    reason: format!(
-                        "barrier for '{}', which has no physical resource",
-                        desc.resources[b.resource].name
-                    ),
-                })
-            }
-        }
-    }
-    rec.pipeline_barrier(&images, &buffers, &[]);
-    Ok(())
-}
-
-/// What declared draws need while a pass records.
-struct DrawEnv<'e, 'd> {
-    ctx: &'e Context,
-    cache: &'e PipelineCache,
-    draws: Vec<Draw<'d>>,
-}
-
-/// Builds (or finds) a declared draw's pipeline, writes its bindings by
-/// name, and draws.
-#[allow(clippy::too_many_arguments)]
-fn record_draw(
-    r: &mut Rendering<'_, '_>,
-    pass: &super::declare::PassDesc,
-    draw: &Draw<'_>,
-    colors: &[vk::Format],
-    depth: Option<vk::Format>,
-    physical: &[Physical<'_>],
-    graph: u64,
-    retained: &mut Vec<vk::DescriptorPool>,
-    env: &DrawEnv<'_, '_>,
-) -> Result<()> {
-    let mut desc = GraphicsPipelineDesc::new(&pass.name, draw.vertex, draw.fragment)
-        .topology(draw.mesh.topology)
-        .cull(draw.cull);
-    desc.vertex_bindings = draw.mesh.bindings.clone();
-    desc.color_formats = colors.to_vec();
-    desc.depth_format = depth;
-    let pipeline = env.cache.graphics(&desc)?;
-    r.bind_pipeline(&pipeline)?;
-    let layout = pipeline.resources();
-    let mut sets: Vec<u32> = Vec::new();
-    for (name, _) in &draw.bindings {
-        let (set, _) = layout.find(name).ok_or_else(|| Error::Graph {
-            reason: format!(
-                "pass '{}': the draw binds '{name}', which its shaders do not declare",
-                pass.name
-            ),
-        })?;
-        if !sets.contains(&set) {
-            sets.push(set);
-        }
-    }
-    let lookup = |h_graph: u64, id: ResourceId| {
-        if h_graph == graph {
-            physical.get(id).copied()
-        } else {
-            None
-        }
-    };
-    for set in sets {
-        let mut builder = crate::descriptors::DescriptorSetBuilder::new(env.ctx, &*pipeline, set);
-        for (name, bound) in &draw.bindings {
-            if layout.find(name).map(|(s, _)| s) != Some(set) {
-                continue;
-            }
-            let name = name.as_str();
-            builder = match *bound {
-                Bound::GraphImage(h) => match lookup(h.graph, h.id) {
-                    Some(Physical::Image(img)) => builder.image(name, img)?,
-                    _ => return Err(foreign(pass, name)),
-                },
-                Bound::GraphBuffer(h) => match lookup(h.graph, h.id) {
-                    Some(Physical::Buffer(b)) => builder.buffer(name, b)?,
-                    _ => return Err(foreign(pass, name)),
-                },
-                Bound::Image(img) => builder.image(name, img)?,
-                Bound::Buffer(b) => builder.buffer(name, b)?,
-                Bound::Sampler(s) => builder.sampler(name, s)?,
-            };
-        }
-        let (pool, frame_set) = builder.build()?.detach();
-        retained.push(pool);
-        r.bind_descriptor_set(&frame_set)?;
-    }
-    if !draw.push.is_empty() {
-        r.push_constants(0, &draw.push)?;
-    }
-    for (binding, buffer) in draw.mesh.buffers.iter().enumerate() {
-        r.bind_vertex_buffer(binding as u32, buffer);
-    }
-    match &draw.mesh.indices {
-        Some((buffer, ty, count)) => {
-            r.bind_index_buffer(buffer, *ty);
-            r.draw_indexed(*count, draw.instances)
-        }
-        None => r.draw(draw.mesh.vertex_count, draw.instances),
-    }
-}
-
-fn foreign(pass: &super::declare::PassDesc, name: &str) -> Error {
-    Error::Graph {
-        reason: format!(
-            "pass '{}': '{name}' is bound to a handle of another graph",
-            pass.name
-        ),
-    }
-}
-
-/// Begins rendering over the pass's attachments, runs its closure, ends.
-#[allow(clippy::too_many_arguments)]
-fn record_graphics(
-    rec: &mut Recorder<'_>,
-    graph: u64,
-    pass: &super::declare::PassDesc,
-    physical: &[Physical<'_>],
-    desc: &GraphDesc,
-    record: Option<RecordFn<'_>>,
-    retained: &mut Vec<vk::DescriptorPool>,
-    env: DrawEnv<'_, '_>,
-) -> Result<()> {
-    let mut colors = Vec::new();
-    let mut depth = None;
-    let mut extent = None;
-    for u in &pass.uses {
-        let Physical::Image(img) = physical[u.resource] else {
-            continue;
-        };
-        let range = vk::ImageSubresourceRange {
-            aspect_mask: img.full_range().aspect_mask,
-            base_mip_level: u.range.base_mip,
-            level_count: u.range.mip_count,
-            base_array_layer: u.range.base_layer,
-            layer_count: u.range.layer_count,
-        };
-        let size = img.extent_2d();
-        let mip_extent = vk::Extent2D {
-            width: (size.width >> u.range.base_mip).max(1),
-            height: (size.height >> u.range.base_mip).max(1),
-        };
-        match u.access {
-            Access::ColorAttachment(load) => {
-                colors.push(ColorTarget {
-                    view: img.range_view(range)?,
-                    format: img.format(),
-                    load: match load {
-                        LoadOp::Clear(c) => ColorLoad::Clear(c),
-                        LoadOp::Load => ColorLoad::Load,
-                        LoadOp::DontCare => ColorLoad::DontCare,
-                    },
-                });
-                extent.get_or_insert(mip_extent);
-            }
-            Access::DepthAttachment(_) | Access::DepthRead if depth.is_none() => {
-                let load = match u.access {
-                    Access::DepthAttachment(DepthLoad::Clear(v)) => DepthLoadOp::Clear(v),
-                    Access::DepthAttachment(DepthLoad::DontCare) => DepthLoadOp::DontCare,
-                    _ => DepthLoadOp::Load,
-                };
-                // Stored when a later pass uses it.
-                let store = desc.passes.iter().any(|q| {
-                    q.uses
-                        .iter()
-                        .any(|v| v.resource == u.resource && !std::ptr::eq(q, pass))
-                }) || desc.resources[u.resource].output.is_some();
-                depth = Some(DepthTarget {
-                    view: img.range_view(range)?,
-                    format: img.format(),
-                    load,
-                    store,
-                });
-                extent.get_or_insert(mip_extent);
-            }
-            _ => {}
-        }
-    }
-    let extent = extent.ok_or_else(|| Error::Graph {
-        reason: format!(
-            "graphics pass '{}' has no color or depth attachment",
-            pass.name
-        ),
-    })?;
-    let mut rendering = rec.begin_rendering_with(&colors, depth, extent);
-    let formats: Vec<vk::Format> = colors.iter().map(|c| c.format).collect();
-    for draw in &env.draws {
-        record_draw(
-            &mut rendering,
-            pass,
-            draw,
-            &formats,
-            depth.map(|d| d.format),
-            physical,
-            graph,
-            retained,
-            &env,
-        )?;
-    }
-    let mut cx = PassContext {
-        graph,
-        name: &pass.name,
-        physical,
-        target: Target::Rendering(rendering),
-        retained,
-    };
-    match record {
-        Some(f) => f(&mut cx),
-        None => Ok(()),
-    }
-}
+pub(crate) use super::pass_context::{Imported, RecordFn};

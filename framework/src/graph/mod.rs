@@ -34,7 +34,10 @@ mod draw;
 mod execute;
 pub mod memory;
 pub mod order;
+mod pass_context;
 pub mod plan;
+mod record;
+mod transients;
 
 pub use access::{Access, DepthLoad, LoadOp, ShaderUse};
 pub use barriers::Barrier;
@@ -45,6 +48,7 @@ pub use declare::{
 };
 pub use dot::to_dot;
 pub use draw::{Draw, Mesh};
-pub use execute::{FrameOutput, GraphRunner, PassContext};
+pub use execute::GraphRunner;
 pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
+pub use pass_context::{FrameOutput, PassContext};
 pub use plan::{compile, compile_with, shape_hash, Plan};

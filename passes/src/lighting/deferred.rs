@@ -3,10 +3,7 @@
 //! equation as the forward pass (shaders/glsl/lighting.glsl) per pixel.
 
 use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, Mesh, RenderGraph};
-use lanterna::{
-    vk, Buffer, Context, Image, ImageDesc, ImageState, Result, Sampler, SamplerDesc, ShaderModule,
-    Topology,
-};
+use lanterna::{vk, Buffer, Context, Image, Result, Sampler, SamplerDesc, ShaderModule, Topology};
 
 /// G-buffer formats: position, normal, diffuse (+ Blinn flag), specular
 /// (+ γ), ambient, emission.
@@ -44,26 +41,7 @@ impl DeferredLighting {
     /// Loads the shaders.
     pub fn new(ctx: &Context) -> Result<Self> {
         use lanterna_shaders as s;
-        let black_cube = Image::new(
-            ctx,
-            &ImageDesc::new_cube(
-                "black cube",
-                vk::Format::R8G8B8A8_UNORM,
-                1,
-                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
-            ),
-        )?;
-        ctx.submit(|rec| {
-            let dst = ImageState {
-                layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                stage: vk::PipelineStageFlags2::CLEAR,
-                access: vk::AccessFlags2::TRANSFER_WRITE,
-            };
-            rec.transition(&black_cube, ImageState::UNDEFINED, dst);
-            rec.clear_color_image(&black_cube, [0.0, 0.0, 0.0, 1.0]);
-            rec.transition(&black_cube, dst, ImageState::SHADER_READ);
-            Ok(())
-        })?;
+        let black_cube = super::black_cube(ctx)?;
         Ok(DeferredLighting {
             geometry_vs: ShaderModule::new(ctx, "forward.vert", s::FORWARD_VERT)?,
             geometry_fs: ShaderModule::new(ctx, "gbuffer_lit.frag", s::GBUFFER_LIT_FRAG)?,

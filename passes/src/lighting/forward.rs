@@ -5,8 +5,8 @@ use bytemuck::{Pod, Zeroable};
 use lanterna::glam::{Mat4, Vec3};
 use lanterna::graph::{Draw, Mesh};
 use lanterna::{
-    vk, Buffer, BufferDesc, Context, Image, ImageDesc, ImageState, MemoryLocation, Result, Sampler,
-    SamplerDesc, ShaderModule, Vertex,
+    vk, Buffer, BufferDesc, Context, Image, MemoryLocation, Result, Sampler, SamplerDesc,
+    ShaderModule, Vertex,
 };
 
 use super::spec::{Ambient, Light, Material, Specular};
@@ -211,26 +211,7 @@ fn uniform(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
 impl ForwardLighting {
     /// Loads the shaders.
     pub fn new(ctx: &Context) -> Result<Self> {
-        let black_cube = Image::new(
-            ctx,
-            &ImageDesc::new_cube(
-                "black cube",
-                vk::Format::R8G8B8A8_UNORM,
-                1,
-                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
-            ),
-        )?;
-        ctx.submit(|rec| {
-            let dst = ImageState {
-                layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                stage: vk::PipelineStageFlags2::CLEAR,
-                access: vk::AccessFlags2::TRANSFER_WRITE,
-            };
-            rec.transition(&black_cube, ImageState::UNDEFINED, dst);
-            rec.clear_color_image(&black_cube, [0.0, 0.0, 0.0, 1.0]);
-            rec.transition(&black_cube, dst, ImageState::SHADER_READ);
-            Ok(())
-        })?;
+        let black_cube = super::black_cube(ctx)?;
         let pixel = |c: [u8; 4]| image::RgbaImage::from_pixel(1, 1, image::Rgba(c));
         Ok(ForwardLighting {
             vertex: ShaderModule::new(ctx, "forward.vert", lanterna_shaders::FORWARD_VERT)?,

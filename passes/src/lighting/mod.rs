@@ -13,3 +13,31 @@ pub use forward::{
     MAX_LIGHTS,
 };
 pub use spec::{Ambient, Light, Material, Specular};
+
+/// A 1×1 black cubemap in `SHADER_READ_ONLY_OPTIMAL`: what the lighting
+/// shaders sample when the scene's ambient model is not the cubemap (their
+/// cubemap binding is statically used, so something must be bound).
+pub(crate) fn black_cube(ctx: &lanterna::Context) -> lanterna::Result<lanterna::Image> {
+    use lanterna::{vk, Image, ImageDesc, ImageState};
+    let cube = Image::new(
+        ctx,
+        &ImageDesc::new_cube(
+            "black cube",
+            vk::Format::R8G8B8A8_UNORM,
+            1,
+            vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+        ),
+    )?;
+    ctx.submit(|rec| {
+        let dst = ImageState {
+            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            stage: vk::PipelineStageFlags2::CLEAR,
+            access: vk::AccessFlags2::TRANSFER_WRITE,
+        };
+        rec.transition(&cube, ImageState::UNDEFINED, dst);
+        rec.clear_color_image(&cube, [0.0, 0.0, 0.0, 1.0]);
+        rec.transition(&cube, dst, ImageState::SHADER_READ);
+        Ok(())
+    })?;
+    Ok(cube)
+}

@@ -1,0 +1,226 @@
+//! Instance, device and plain allocations: the ash boilerplate every
+//! hand-written Vulkan program repeats.
+
+use ash::vk;
+
+pub(crate) type R<T> = Result<T, String>;
+
+pub(crate) fn vkr(call: &str) -> impl Fn(vk::Result) -> String + '_ {
+    move |e| format!("{call}: {e:?}")
+}
+
+pub(crate) struct Gpu {
+    _entry: ash::Entry,
+    pub(crate) instance: ash::Instance,
+    pub(crate) physical: vk::PhysicalDevice,
+    pub(crate) device: ash::Device,
+    pub(crate) queue: vk::Queue,
+    pub(crate) family: u32,
+    memory: vk::PhysicalDeviceMemoryProperties,
+}
+
+impl Gpu {
+    pub(crate) fn new() -> R<Self> {
+        // SAFETY: loading the system loader and creating an instance and a
+        // device with valid create infos; every handle is destroyed in Drop.
+        unsafe {
+            let entry = ash::Entry::load().map_err(|e| e.to_string())?;
+            let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
+            let instance = entry
+                .create_instance(
+                    &vk::InstanceCreateInfo::default().application_info(&app),
+                    None,
+                )
+                .map_err(vkr("vkCreateInstance"))?;
+            let physicals = instance
+                .enumerate_physical_devices()
+                .map_err(vkr("vkEnumeratePhysicalDevices"))?;
+            let physical = *physicals.first().ok_or("no Vulkan device")?;
+            let family = instance
+                .get_physical_device_queue_family_properties(physical)
+                .iter()
+                .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+                .ok_or("no graphics queue")? as u32;
+            let prio = [1.0];
+            let queues = [vk::DeviceQueueCreateInfo::default()
+                .queue_family_index(family)
+                .queue_priorities(&prio)];
+            let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
+                .dynamic_rendering(true)
+                .synchronization2(true);
+            let device = instance
+                .create_device(
+                    physical,
+                    &vk::DeviceCreateInfo::default()
+                        .queue_create_infos(&queues)
+                        .push_next(&mut f13),
+                    None,
+                )
+                .map_err(vkr("vkCreateDevice"))?;
+            let queue = device.get_device_queue(family, 0);
+            let memory = instance.get_physical_device_memory_properties(physical);
+            Ok(Gpu {
+                _entry: entry,
+                instance,
+                physical,
+                device,
+                queue,
+                family,
+                memory,
+            })
+        }
+    }
+
+    fn memory_type(&self, bits: u32, flags: vk::MemoryPropertyFlags) -> R<u32> {
+        (0..self.memory.memory_type_count)
+            .find(|&i| {
+                bits & (1 << i) != 0
+                    && self.memory.memory_types[i as usize]
+                        .property_flags
+                        .contains(flags)
+            })
+            .ok_or_else(|| format!("no memory type for {flags:?}"))
+    }
+
+    /// A host-visible, coherent buffer holding `data` (or `size` zeroes).
+    pub(crate) fn buffer(
+        &self,
+        usage: vk::BufferUsageFlags,
+        data: &[u8],
+        size: u64,
+    ) -> R<(vk::Buffer, vk::DeviceMemory)> {
+        let size = size.max(data.len() as u64);
+        // SAFETY: plain buffer creation, allocation and mapping; the mapped
+        // range covers `data`.
+        unsafe {
+            let buffer = self
+                .device
+                .create_buffer(
+                    &vk::BufferCreateInfo::default().size(size).usage(usage),
+                    None,
+                )
+                .map_err(vkr("vkCreateBuffer"))?;
+            let req = self.device.get_buffer_memory_requirements(buffer);
+            let flags =
+                vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
+            let info = vk::MemoryAllocateInfo::default()
+                .allocation_size(req.size)
+                .memory_type_index(self.memory_type(req.memory_type_bits, flags)?);
+            let memory = self
+                .device
+                .allocate_memory(&info, None)
+                .map_err(vkr("vkAllocateMemory"))?;
+            self.device
+                .bind_buffer_memory(buffer, memory, 0)
+                .map_err(vkr("vkBindBufferMemory"))?;
+            if !data.is_empty() {
+                let ptr = self
+                    .device
+                    .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+                    .map_err(vkr("vkMapMemory"))?;
+                std::ptr::copy_nonoverlapping(data.as_ptr(), ptr as *mut u8, data.len());
+                self.device.unmap_memory(memory);
+            }
+            Ok((buffer, memory))
+        }
+    }
+
+    pub(crate) fn image(
+        &self,
+        format: vk::Format,
+        w: u32,
+        h: u32,
+        layers: u32,
+        usage: vk::ImageUsageFlags,
+        cube: bool,
+    ) -> R<(vk::Image, vk::DeviceMemory, vk::ImageView)> {
+        let aspect = if format == vk::Format::D32_SFLOAT {
+            vk::ImageAspectFlags::DEPTH
+        } else {
+            vk::ImageAspectFlags::COLOR
+        };
+        // SAFETY: plain image, memory and view creation.
+        unsafe {
+            let info = vk::ImageCreateInfo::default()
+                .flags(if cube {
+                    vk::ImageCreateFlags::CUBE_COMPATIBLE
+                } else {
+                    vk::ImageCreateFlags::empty()
+                })
+                .image_type(vk::ImageType::TYPE_2D)
+                .format(format)
+                .extent(vk::Extent3D {
+                    width: w,
+                    height: h,
+                    depth: 1,
+                })
+                .mip_levels(1)
+                .array_layers(layers)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .usage(usage);
+            let image = self
+                .device
+                .create_image(&info, None)
+                .map_err(vkr("vkCreateImage"))?;
+            let req = self.device.get_image_memory_requirements(image);
+            let alloc = vk::MemoryAllocateInfo::default()
+                .allocation_size(req.size)
+                .memory_type_index(
+                    self.memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::DEVICE_LOCAL)?,
+                );
+            let memory = self
+                .device
+                .allocate_memory(&alloc, None)
+                .map_err(vkr("vkAllocateMemory"))?;
+            self.device
+                .bind_image_memory(image, memory, 0)
+                .map_err(vkr("vkBindImageMemory"))?;
+            let view = self
+                .device
+                .create_image_view(
+                    &vk::ImageViewCreateInfo::default()
+                        .image(image)
+                        .view_type(if cube {
+                            vk::ImageViewType::CUBE
+                        } else {
+                            vk::ImageViewType::TYPE_2D
+                        })
+                        .format(format)
+                        .subresource_range(range(aspect, layers)),
+                    None,
+                )
+                .map_err(vkr("vkCreateImageView"))?;
+            Ok((image, memory, view))
+        }
+    }
+}
+
+pub(crate) fn range(aspect: vk::ImageAspectFlags, layers: u32) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: layers,
+    }
+}
+
+pub(crate) fn barrier(
+    image: vk::Image,
+    aspect: vk::ImageAspectFlags,
+    layers: u32,
+    from: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
+    to: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
+) -> vk::ImageMemoryBarrier2<'static> {
+    vk::ImageMemoryBarrier2::default()
+        .old_layout(from.0)
+        .src_stage_mask(from.1)
+        .src_access_mask(from.2)
+        .new_layout(to.0)
+        .dst_stage_mask(to.1)
+        .dst_access_mask(to.2)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(range(aspect, layers))
+}

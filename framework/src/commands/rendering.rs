@@ -1,0 +1,213 @@
+//! The dynamic-rendering scope: what may be recorded between
+//! vkCmdBeginRendering and vkCmdEndRendering.
+
+use ash::vk;
+
+use super::Recorder;
+use crate::descriptors::BindableSet;
+use crate::error::{Error, Result};
+use crate::memory::Buffer;
+use crate::pipeline::{GraphicsPipeline, LayoutBinding, LayoutSource, PushRange};
+
+/// How a color attachment starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum ColorLoad {
+    Clear([f32; 4]),
+    Load,
+    DontCare,
+}
+
+/// How a depth attachment starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum DepthLoadOp {
+    Clear(f32),
+    Load,
+    DontCare,
+}
+
+/// A color attachment of a rendering scope.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ColorTarget {
+    pub view: vk::ImageView,
+    pub format: vk::Format,
+    pub load: ColorLoad,
+}
+
+/// The depth attachment of a rendering scope.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DepthTarget {
+    pub view: vk::ImageView,
+    pub format: vk::Format,
+    pub load: DepthLoadOp,
+    pub store: bool,
+}
+
+/// An open dynamic-rendering scope; ends rendering when dropped.
+pub struct Rendering<'r, 'a> {
+    pub(super) rec: &'r mut Recorder<'a>,
+    /// The bound pipeline's layout and push-constant range.
+    pub(super) bound: Option<(vk::PipelineLayout, Option<PushRange>)>,
+    /// The bound pipeline's descriptor sets, to check sets against.
+    pub(super) bound_sets: Vec<Vec<LayoutBinding>>,
+    pub(super) index_bound: bool,
+    pub(super) color_formats: Vec<vk::Format>,
+    pub(super) depth_format: Option<vk::Format>,
+}
+
+impl Rendering<'_, '_> {
+    /// Binds a graphics pipeline. Fails when it was built for other
+    /// attachment formats than this rendering's.
+    pub fn bind_pipeline(&mut self, pipeline: &GraphicsPipeline) -> Result<()> {
+        let (colors, depth) = pipeline.attachment_formats();
+        if colors != self.color_formats.as_slice() || depth != self.depth_format {
+            return Err(Error::InvalidInput {
+                what: format!("pipeline '{}'", pipeline.name()),
+                why: format!(
+                    "it was built for color {colors:?} and depth {depth:?}, but this rendering \
+                     has color {:?} and depth {:?}",
+                    self.color_formats, self.depth_format
+                ),
+            });
+        }
+        // SAFETY: inside a rendering scope; the pipeline outlives the recording.
+        unsafe {
+            self.rec.device().cmd_bind_pipeline(
+                self.rec.raw(),
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline.raw(),
+            )
+        };
+        self.bound = Some((pipeline.raw_layout(), pipeline.resources().push_constants));
+        self.bound_sets = pipeline.resources().sets.clone();
+        Ok(())
+    }
+
+    /// Binds `set` at its set number for the bound pipeline. Fails without a
+    /// pipeline, or when the set was written for another layout.
+    pub fn bind_descriptor_set(&mut self, set: &impl BindableSet) -> Result<()> {
+        let (layout, _) = self.bound.ok_or_else(no_pipeline)?;
+        let expected = self.bound_sets.get(set.index() as usize);
+        if expected.map(Vec::as_slice) != Some(set.bindings()) {
+            return Err(Error::InvalidInput {
+                what: format!("descriptor set {}", set.index()),
+                why: "it was written for a pipeline whose set has other bindings".to_string(),
+            });
+        }
+        // SAFETY: the set matches the bound layout at its index and borrows
+        // its resources for longer than the recording.
+        unsafe {
+            self.rec.device().cmd_bind_descriptor_sets(
+                self.rec.raw(),
+                vk::PipelineBindPoint::GRAPHICS,
+                layout,
+                set.index(),
+                &[set.raw()],
+                &[],
+            )
+        };
+        Ok(())
+    }
+
+    /// Binds `buffer` as the index buffer (`UINT16` or `UINT32`).
+    pub fn bind_index_buffer(&mut self, buffer: &Buffer, index_type: vk::IndexType) {
+        // SAFETY: the buffer outlives the recording.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_bind_index_buffer(self.rec.raw(), buffer.raw(), 0, index_type)
+        };
+        self.index_bound = true;
+    }
+
+    /// Sets push constants `data` at `offset` for every stage of the bound
+    /// pipeline's range. Fails without a pipeline, or outside its range.
+    pub fn push_constants(&mut self, offset: u32, data: &[u8]) -> Result<()> {
+        let (layout, range) = self.bound.ok_or_else(no_pipeline)?;
+        let end = offset as u64 + data.len() as u64;
+        let Some((lo, size, stages)) = range.filter(|&(lo, size, _)| {
+            offset >= lo
+                && end <= (lo + size) as u64
+                && offset.is_multiple_of(4)
+                && data.len().is_multiple_of(4)
+        }) else {
+            return Err(Error::InvalidInput {
+                what: format!("push constants at {offset}..{end}"),
+                why: match range {
+                    Some((lo, size, _)) => format!(
+                        "the pipeline's push-constant range is {lo}..{} (offsets and sizes are \
+                         multiples of 4)",
+                        lo + size
+                    ),
+                    None => "the pipeline's shaders declare no push constants".to_string(),
+                },
+            });
+        };
+        let _ = (lo, size);
+        // SAFETY: the range lies within the bound layout's push-constant range.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_push_constants(self.rec.raw(), layout, stages, offset, data)
+        };
+        Ok(())
+    }
+
+    /// Draws `index_count` indices, `instance_count` times. Fails without a
+    /// pipeline or an index buffer.
+    pub fn draw_indexed(&mut self, index_count: u32, instance_count: u32) -> Result<()> {
+        self.bound.ok_or_else(no_pipeline)?;
+        if !self.index_bound {
+            return Err(Error::InvalidInput {
+                what: "draw_indexed".to_string(),
+                why: "no index buffer is bound: call bind_index_buffer first".to_string(),
+            });
+        }
+        // SAFETY: inside a rendering scope with a bound pipeline and indices.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_draw_indexed(self.rec.raw(), index_count, instance_count, 0, 0, 0)
+        };
+        Ok(())
+    }
+
+    /// Binds `buffer` as vertex binding `binding`.
+    pub fn bind_vertex_buffer(&mut self, binding: u32, buffer: &Buffer) {
+        // SAFETY: the buffer outlives the recording.
+        unsafe {
+            self.rec.device().cmd_bind_vertex_buffers(
+                self.rec.raw(),
+                binding,
+                &[buffer.raw()],
+                &[0],
+            )
+        };
+    }
+
+    /// Draws `vertex_count` vertices, `instance_count` times. Fails when no
+    /// pipeline is bound.
+    pub fn draw(&mut self, vertex_count: u32, instance_count: u32) -> Result<()> {
+        self.bound.ok_or_else(no_pipeline)?;
+        // SAFETY: inside a rendering scope with a bound pipeline.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_draw(self.rec.raw(), vertex_count, instance_count, 0, 0)
+        };
+        Ok(())
+    }
+}
+
+fn no_pipeline() -> Error {
+    Error::InvalidInput {
+        what: "draw".to_string(),
+        why: "no pipeline is bound: call bind_pipeline first".to_string(),
+    }
+}
+
+impl Drop for Rendering<'_, '_> {
+    fn drop(&mut self) {
+        // SAFETY: this scope began rendering on this command buffer.
+        unsafe { self.rec.device().cmd_end_rendering(self.rec.raw()) };
+    }
+}

@@ -1,0 +1,269 @@
+//! Recording one pass: its barriers, the rendering scope over its
+//! attachments, its declared draws (pipelines by reflection, cached) and its
+//! record closure.
+
+use ash::vk;
+
+use super::access::{Access, DepthLoad, LoadOp};
+use super::declare::{GraphDesc, ResourceId};
+use super::draw::{Bound, Draw};
+use super::execute::RecordFn;
+use super::pass_context::{PassContext, Physical, Target};
+use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder, Rendering};
+use crate::context::Context;
+use crate::error::{Error, Result};
+use crate::pipeline::{GraphicsPipelineDesc, PipelineCache};
+
+pub(crate) fn record_barriers(
+    rec: &mut Recorder<'_>,
+    barriers: &[super::barriers::Barrier],
+    physical: &[Physical<'_>],
+    desc: &GraphDesc,
+) -> Result<()> {
+    let mut images = Vec::new();
+    let mut buffers = Vec::new();
+    for b in barriers {
+        match physical[b.resource] {
+            Physical::Image(img) => images.push(
+                vk::ImageMemoryBarrier2::default()
+                    .src_stage_mask(b.src_stage)
+                    .src_access_mask(b.src_access)
+                    .dst_stage_mask(b.dst_stage)
+                    .dst_access_mask(b.dst_access)
+                    .old_layout(b.old_layout)
+                    .new_layout(b.new_layout)
+                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .image(img.raw())
+                    .subresource_range(vk::ImageSubresourceRange {
+                        aspect_mask: img.full_range().aspect_mask,
+                        base_mip_level: b.range.base_mip,
+                        level_count: b.range.mip_count,
+                        base_array_layer: b.range.base_layer,
+                        layer_count: b.range.layer_count,
+                    }),
+            ),
+            Physical::Buffer(buf) => buffers.push(
+                vk::BufferMemoryBarrier2::default()
+                    .src_stage_mask(b.src_stage)
+                    .src_access_mask(b.src_access)
+                    .dst_stage_mask(b.dst_stage)
+                    .dst_access_mask(b.dst_access)
+                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .buffer(buf.raw())
+                    .offset(0)
+                    .size(vk::WHOLE_SIZE),
+            ),
+            Physical::Unused => {
+                return Err(Error::Graph {
+                    reason: format!(
+                        "barrier for '{}', which has no physical resource",
+                        desc.resources[b.resource].name
+                    ),
+                })
+            }
+        }
+    }
+    rec.pipeline_barrier(&images, &buffers, &[]);
+    Ok(())
+}
+
+/// What declared draws need while a pass records.
+pub(crate) struct DrawEnv<'e, 'd> {
+    pub(crate) ctx: &'e Context,
+    pub(crate) cache: &'e PipelineCache,
+    pub(crate) draws: Vec<Draw<'d>>,
+}
+
+/// Builds (or finds) a declared draw's pipeline, writes its bindings by
+/// name, and draws.
+#[allow(clippy::too_many_arguments)]
+fn record_draw(
+    r: &mut Rendering<'_, '_>,
+    pass: &super::declare::PassDesc,
+    draw: &Draw<'_>,
+    colors: &[vk::Format],
+    depth: Option<vk::Format>,
+    physical: &[Physical<'_>],
+    graph: u64,
+    retained: &mut Vec<vk::DescriptorPool>,
+    env: &DrawEnv<'_, '_>,
+) -> Result<()> {
+    let mut desc = GraphicsPipelineDesc::new(&pass.name, draw.vertex, draw.fragment)
+        .topology(draw.mesh.topology)
+        .cull(draw.cull);
+    desc.vertex_bindings = draw.mesh.bindings.clone();
+    desc.color_formats = colors.to_vec();
+    desc.depth_format = depth;
+    let pipeline = env.cache.graphics(&desc)?;
+    r.bind_pipeline(&pipeline)?;
+    let layout = pipeline.resources();
+    let mut sets: Vec<u32> = Vec::new();
+    for (name, _) in &draw.bindings {
+        let (set, _) = layout.find(name).ok_or_else(|| Error::Graph {
+            reason: format!(
+                "pass '{}': the draw binds '{name}', which its shaders do not declare",
+                pass.name
+            ),
+        })?;
+        if !sets.contains(&set) {
+            sets.push(set);
+        }
+    }
+    let lookup = |h_graph: u64, id: ResourceId| {
+        if h_graph == graph {
+            physical.get(id).copied()
+        } else {
+            None
+        }
+    };
+    for set in sets {
+        let mut builder = crate::descriptors::DescriptorSetBuilder::new(env.ctx, &*pipeline, set);
+        for (name, bound) in &draw.bindings {
+            if layout.find(name).map(|(s, _)| s) != Some(set) {
+                continue;
+            }
+            let name = name.as_str();
+            builder = match *bound {
+                Bound::GraphImage(h) => match lookup(h.graph, h.id) {
+                    Some(Physical::Image(img)) => builder.image(name, img)?,
+                    _ => return Err(foreign(pass, name)),
+                },
+                Bound::GraphBuffer(h) => match lookup(h.graph, h.id) {
+                    Some(Physical::Buffer(b)) => builder.buffer(name, b)?,
+                    _ => return Err(foreign(pass, name)),
+                },
+                Bound::Image(img) => builder.image(name, img)?,
+                Bound::Buffer(b) => builder.buffer(name, b)?,
+                Bound::Sampler(s) => builder.sampler(name, s)?,
+            };
+        }
+        let (pool, frame_set) = builder.build()?.detach();
+        retained.push(pool);
+        r.bind_descriptor_set(&frame_set)?;
+    }
+    if !draw.push.is_empty() {
+        r.push_constants(0, &draw.push)?;
+    }
+    for (binding, buffer) in draw.mesh.buffers.iter().enumerate() {
+        r.bind_vertex_buffer(binding as u32, buffer);
+    }
+    match &draw.mesh.indices {
+        Some((buffer, ty, count)) => {
+            r.bind_index_buffer(buffer, *ty);
+            r.draw_indexed(*count, draw.instances)
+        }
+        None => r.draw(draw.mesh.vertex_count, draw.instances),
+    }
+}
+
+fn foreign(pass: &super::declare::PassDesc, name: &str) -> Error {
+    Error::Graph {
+        reason: format!(
+            "pass '{}': '{name}' is bound to a handle of another graph",
+            pass.name
+        ),
+    }
+}
+
+/// Begins rendering over the pass's attachments, runs its closure, ends.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn record_graphics(
+    rec: &mut Recorder<'_>,
+    graph: u64,
+    pass: &super::declare::PassDesc,
+    physical: &[Physical<'_>],
+    desc: &GraphDesc,
+    record: Option<RecordFn<'_>>,
+    retained: &mut Vec<vk::DescriptorPool>,
+    env: DrawEnv<'_, '_>,
+) -> Result<()> {
+    let mut colors = Vec::new();
+    let mut depth = None;
+    let mut extent = None;
+    for u in &pass.uses {
+        let Physical::Image(img) = physical[u.resource] else {
+            continue;
+        };
+        let range = vk::ImageSubresourceRange {
+            aspect_mask: img.full_range().aspect_mask,
+            base_mip_level: u.range.base_mip,
+            level_count: u.range.mip_count,
+            base_array_layer: u.range.base_layer,
+            layer_count: u.range.layer_count,
+        };
+        let size = img.extent_2d();
+        let mip_extent = vk::Extent2D {
+            width: (size.width >> u.range.base_mip).max(1),
+            height: (size.height >> u.range.base_mip).max(1),
+        };
+        match u.access {
+            Access::ColorAttachment(load) => {
+                colors.push(ColorTarget {
+                    view: img.range_view(range)?,
+                    format: img.format(),
+                    load: match load {
+                        LoadOp::Clear(c) => ColorLoad::Clear(c),
+                        LoadOp::Load => ColorLoad::Load,
+                        LoadOp::DontCare => ColorLoad::DontCare,
+                    },
+                });
+                extent.get_or_insert(mip_extent);
+            }
+            Access::DepthAttachment(_) | Access::DepthRead if depth.is_none() => {
+                let load = match u.access {
+                    Access::DepthAttachment(DepthLoad::Clear(v)) => DepthLoadOp::Clear(v),
+                    Access::DepthAttachment(DepthLoad::DontCare) => DepthLoadOp::DontCare,
+                    _ => DepthLoadOp::Load,
+                };
+                // Stored when a later pass uses it.
+                let store = desc.passes.iter().any(|q| {
+                    q.uses
+                        .iter()
+                        .any(|v| v.resource == u.resource && !std::ptr::eq(q, pass))
+                }) || desc.resources[u.resource].output.is_some();
+                depth = Some(DepthTarget {
+                    view: img.range_view(range)?,
+                    format: img.format(),
+                    load,
+                    store,
+                });
+                extent.get_or_insert(mip_extent);
+            }
+            _ => {}
+        }
+    }
+    let extent = extent.ok_or_else(|| Error::Graph {
+        reason: format!(
+            "graphics pass '{}' has no color or depth attachment",
+            pass.name
+        ),
+    })?;
+    let mut rendering = rec.begin_rendering_with(&colors, depth, extent);
+    let formats: Vec<vk::Format> = colors.iter().map(|c| c.format).collect();
+    for draw in &env.draws {
+        record_draw(
+            &mut rendering,
+            pass,
+            draw,
+            &formats,
+            depth.map(|d| d.format),
+            physical,
+            graph,
+            retained,
+            &env,
+        )?;
+    }
+    let mut cx = PassContext {
+        graph,
+        name: &pass.name,
+        physical,
+        target: Target::Rendering(rendering),
+        retained,
+    };
+    match record {
+        Some(f) => f(&mut cx),
+        None => Ok(()),
+    }
+}
