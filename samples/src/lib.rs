@@ -17,6 +17,7 @@
 pub mod bench_graph;
 pub mod bench_lit;
 pub mod reflect_cmd;
+pub mod scene;
 
 use std::path::{Path, PathBuf};
 
@@ -73,6 +74,52 @@ pub fn start(_args: &SampleArgs) -> Result<Context, SampleError> {
     let ctx = Context::new()?;
     log::info!("rendering on {}", ctx.device_info().name);
     Ok(ctx)
+}
+
+/// Options of the scene samples: the output, and an optional size that
+/// overrides the scene file's.
+#[derive(Debug, Clone, clap::Parser)]
+pub struct SceneSampleArgs {
+    /// Where to write the rendered image (PNG).
+    #[arg(long, short = 'o')]
+    pub out: PathBuf,
+    /// Width, instead of the scene's.
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Height, instead of the scene's.
+    #[arg(long)]
+    pub height: Option<u32>,
+}
+
+/// The whole of a scene sample: load `scene`, render it headless with
+/// validation, write the PNG. Exit status 1 with a message on failure.
+pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
+    use clap::Parser;
+    let args = SceneSampleArgs::parse();
+    let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
+        .try_init();
+    let run = || -> Result<(), String> {
+        let path = Path::new(scene);
+        let mut s = scene::load(path).map_err(|e| e.to_string())?;
+        if args.width.is_some() || args.height.is_some() {
+            let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+            let size = (
+                args.width.unwrap_or(s.size.0),
+                args.height.unwrap_or(s.size.1),
+            );
+            s = scene::parse_with_size(path, &text, size).map_err(|e| e.to_string())?;
+        }
+        let ctx = Context::new().map_err(|e| e.to_string())?;
+        let image = scene::render(&ctx, &s).map_err(|e| e.to_string())?;
+        finish(&ctx, &image, &args.out).map_err(|e| e.to_string())
+    };
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
 }
 
 /// Writes a graph's dot source to `path`, and an SVG beside it when

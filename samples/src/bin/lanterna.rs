@@ -5,6 +5,9 @@
 //! constants and outputs. A file that is not SPIR-V, or is truncated, exits
 //! with status 2 and one line on stderr.
 //!
+//! `lanterna render SCENE.toml -o out.png [--width W --height H]` renders a
+//! scene file headless.
+//!
 //! `lanterna bench graph` prints the render graph's compile and execute
 //! costs; `lanterna bench lit-spheres [--frames 60] [--out PNG] [--json]`
 //! times SCENES.md's standard scene.
@@ -30,6 +33,20 @@ enum Command {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
+    },
+    /// Render a scene file headless to a PNG.
+    Render {
+        /// The scene (TOML).
+        scene: PathBuf,
+        /// The PNG to write.
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+        /// Override the scene's width.
+        #[arg(long)]
+        width: Option<u32>,
+        /// Override the scene's height.
+        #[arg(long)]
+        height: Option<u32>,
     },
     /// Run a benchmark: `graph` (render-graph compile and execute costs) or
     /// `lit-spheres` (SCENES.md's standard scene).
@@ -62,6 +79,18 @@ fn main() -> ExitCode {
             }
             Err(e) => {
                 eprintln!("lanterna reflect: {}", e.replace('\n', " "));
+                ExitCode::from(2)
+            }
+        },
+        Command::Render {
+            scene,
+            out,
+            width,
+            height,
+        } => match render_scene(&scene, &out, width, height) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("lanterna render: {e}");
                 ExitCode::from(2)
             }
         },
@@ -118,4 +147,23 @@ fn main() -> ExitCode {
             }
         },
     }
+}
+
+fn render_scene(
+    scene: &std::path::Path,
+    out: &std::path::Path,
+    width: Option<u32>,
+    height: Option<u32>,
+) -> Result<(), String> {
+    let mut s = lanterna_samples::scene::load(scene).map_err(|e| e.to_string())?;
+    if width.is_some() || height.is_some() {
+        // Keep the camera's aspect in step with the new size.
+        let text = std::fs::read_to_string(scene).map_err(|e| e.to_string())?;
+        let (w, h) = (width.unwrap_or(s.size.0), height.unwrap_or(s.size.1));
+        s = lanterna_samples::scene::parse_with_size(scene, &text, (w, h))
+            .map_err(|e| e.to_string())?;
+    }
+    let ctx = lanterna::Context::new().map_err(|e| e.to_string())?;
+    let image = lanterna_samples::scene::render(&ctx, &s).map_err(|e| e.to_string())?;
+    lanterna_samples::finish(&ctx, &image, out).map_err(|e| e.to_string())
 }

@@ -1,0 +1,8 @@
+//! Lesson: see samples/scenes/ambient.toml, whose comments carry the lesson;
+//! this program only renders it. Change the file and run again:
+//!
+//! `cargo run -p lanterna-samples --bin ambient -- --out out/ambient.png`
+
+fn main() -> std::process::ExitCode {
+    lanterna_samples::run_scene_sample(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/ambient.toml"))
+}

@@ -1,0 +1,8 @@
+//! Lesson: see samples/scenes/emission.toml, whose comments carry the lesson;
+//! this program only renders it. Change the file and run again:
+//!
+//! `cargo run -p lanterna-samples --bin emission -- --out out/emission.png`
+
+fn main() -> std::process::ExitCode {
+    lanterna_samples::run_scene_sample(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/emission.toml"))
+}

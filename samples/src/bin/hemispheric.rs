@@ -1,0 +1,11 @@
+//! Lesson: see samples/scenes/hemispheric.toml, whose comments carry the lesson;
+//! this program only renders it. Change the file and run again:
+//!
+//! `cargo run -p lanterna-samples --bin hemispheric -- --out out/hemispheric.png`
+
+fn main() -> std::process::ExitCode {
+    lanterna_samples::run_scene_sample(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/hemispheric.toml"
+    ))
+}

@@ -1,0 +1,11 @@
+//! Lesson: see samples/scenes/phong-ambient-emission.toml, whose comments carry the lesson;
+//! this program only renders it. Change the file and run again:
+//!
+//! `cargo run -p lanterna-samples --bin phong-ambient-emission -- --out out/phong-ambient-emission.png`
+
+fn main() -> std::process::ExitCode {
+    lanterna_samples::run_scene_sample(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/phong-ambient-emission.toml"
+    ))
+}

@@ -1,0 +1,11 @@
+//! Lesson: see samples/scenes/spherical-harmonics.toml, whose comments carry the lesson;
+//! this program only renders it. Change the file and run again:
+//!
+//! `cargo run -p lanterna-samples --bin spherical-harmonics -- --out out/spherical-harmonics.png`
+
+fn main() -> std::process::ExitCode {
+    lanterna_samples::run_scene_sample(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/spherical-harmonics.toml"
+    ))
+}

@@ -1,0 +1,225 @@
+//! The scene file format (TOML, read with serde): what each field means and
+//! what values it takes. Unknown fields are errors.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+/// A whole scene file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Image size.
+    #[serde(default)]
+    pub output: OutputDesc,
+    /// The camera.
+    pub camera: CameraDesc,
+    /// Lights (at most 8).
+    #[serde(default)]
+    pub lights: Vec<LightDesc>,
+    /// The ambient model.
+    pub ambient: AmbientDesc,
+    /// Materials by name.
+    #[serde(default)]
+    pub materials: std::collections::BTreeMap<String, MaterialDesc>,
+    /// Meshes by name.
+    #[serde(default)]
+    pub meshes: std::collections::BTreeMap<String, MeshDesc>,
+    /// What is drawn: a mesh with a material, translated.
+    #[serde(default)]
+    pub instances: Vec<InstanceDesc>,
+}
+
+/// `[output]`: width and height in pixels (1 to 8192).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputDesc {
+    /// Width.
+    pub width: Spanned<u32>,
+    /// Height.
+    pub height: Spanned<u32>,
+}
+
+impl Default for OutputDesc {
+    fn default() -> Self {
+        OutputDesc {
+            width: Spanned::new(0..0, 512),
+            height: Spanned::new(0..0, 512),
+        }
+    }
+}
+
+/// `[camera]`: a right-handed perspective camera (Vulkan clip space).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDesc {
+    /// Eye position.
+    pub eye: [f32; 3],
+    /// Point looked at.
+    pub target: [f32; 3],
+    /// Up vector (default +Y).
+    #[serde(default = "up")]
+    pub up: [f32; 3],
+    /// Vertical field of view in degrees, 1 to 179 (default 45).
+    #[serde(default = "fov")]
+    pub fov: Spanned<f32>,
+    /// Near plane (default 0.1).
+    #[serde(default = "near")]
+    pub near: Spanned<f32>,
+    /// Far plane (default 100).
+    #[serde(default = "far")]
+    pub far: Spanned<f32>,
+}
+
+fn up() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+fn fov() -> Spanned<f32> {
+    Spanned::new(0..0, 45.0)
+}
+fn near() -> Spanned<f32> {
+    Spanned::new(0..0, 0.1)
+}
+fn far() -> Spanned<f32> {
+    Spanned::new(0..0, 100.0)
+}
+
+/// `[[lights]]`: `type` is `directional` (toward, color), `point`
+/// (position, color, range) or `spot` (position, direction, color, range,
+/// inner, outer in degrees).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightDesc {
+    /// `directional`, `point` or `spot`.
+    #[serde(rename = "type")]
+    pub kind: Spanned<String>,
+    /// Toward the light (directional).
+    pub toward: Option<[f32; 3]>,
+    /// Position (point, spot).
+    pub position: Option<[f32; 3]>,
+    /// Direction the spot points along.
+    pub direction: Option<[f32; 3]>,
+    /// Color.
+    pub color: [f32; 3],
+    /// Range, > 0 (point, spot).
+    pub range: Option<Spanned<f32>>,
+    /// Inner cone angle, degrees (spot).
+    pub inner: Option<Spanned<f32>>,
+    /// Outer cone angle, degrees (spot; more than inner, under 90).
+    pub outer: Option<Spanned<f32>>,
+}
+
+/// `[ambient]`: `model` is `constant` (color), `hemispheric` (up, down,
+/// direction), `sh1` (base, dx, dy, dz), `sh2` or `cubemap` (environment).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AmbientDesc {
+    /// The model.
+    pub model: Spanned<String>,
+    /// `l_A` (constant).
+    pub color: Option<[f32; 3]>,
+    /// `l_U` (hemispheric).
+    pub up: Option<[f32; 3]>,
+    /// `l_D` (hemispheric).
+    pub down: Option<[f32; 3]>,
+    /// `d` (hemispheric; default +Y).
+    pub direction: Option<[f32; 3]>,
+    /// `l_C` (sh1).
+    pub base: Option<[f32; 3]>,
+    /// `Δl_x` (sh1).
+    pub dx: Option<[f32; 3]>,
+    /// `Δl_y` (sh1).
+    pub dy: Option<[f32; 3]>,
+    /// `Δl_z` (sh1).
+    pub dz: Option<[f32; 3]>,
+    /// The environment (sh2, cubemap).
+    pub environment: Option<EnvironmentDesc>,
+}
+
+/// An environment: `kind` is `file` (path, relative to the scene file;
+/// equirectangular, e.g. Radiance .hdr), `sky_ground` (sky, ground) or
+/// `sunny_sky` (sun, radiance, radius in degrees).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentDesc {
+    /// The kind.
+    pub kind: Spanned<String>,
+    /// Image path (file).
+    pub path: Option<Spanned<String>>,
+    /// Sky radiance (sky_ground).
+    pub sky: Option<[f32; 3]>,
+    /// Ground radiance (sky_ground).
+    pub ground: Option<[f32; 3]>,
+    /// Toward the sun (sunny_sky).
+    pub sun: Option<[f32; 3]>,
+    /// Sun radiance (sunny_sky).
+    pub radiance: Option<[f32; 3]>,
+    /// Sun angular radius, degrees (sunny_sky; default 5).
+    pub radius: Option<f32>,
+}
+
+/// `[materials.NAME]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDesc {
+    /// `m_D`.
+    pub diffuse: [f32; 3],
+    /// `m_S` (default 0).
+    #[serde(default)]
+    pub specular: [f32; 3],
+    /// `γ` (default 32; ≥ 1).
+    #[serde(default = "exponent")]
+    pub exponent: Spanned<f32>,
+    /// `m_A` (default `m_D`).
+    pub ambient: Option<[f32; 3]>,
+    /// `m_E` (default 0).
+    #[serde(default)]
+    pub emission: [f32; 3],
+    /// `phong` (default) or `blinn_phong`.
+    #[serde(default)]
+    pub specular_model: SpecularModel,
+}
+
+fn exponent() -> Spanned<f32> {
+    Spanned::new(0..0, 32.0)
+}
+
+/// The specular model.
+#[derive(Debug, Default, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SpecularModel {
+    /// Phong.
+    #[default]
+    Phong,
+    /// Blinn–Phong.
+    BlinnPhong,
+}
+
+/// `[meshes.NAME]`: `shape` is `sphere` (radius, segments, rings) or
+/// `plane` (size).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshDesc {
+    /// `sphere` or `plane`.
+    pub shape: Spanned<String>,
+    /// Sphere radius (> 0, default 0.5).
+    pub radius: Option<Spanned<f32>>,
+    /// Sphere longitude segments (3 to 1024, default 64).
+    pub segments: Option<Spanned<u32>>,
+    /// Sphere latitude rings (2 to 1024, default 32).
+    pub rings: Option<Spanned<u32>>,
+    /// Plane side length (> 0).
+    pub size: Option<Spanned<f32>>,
+}
+
+/// `[[instances]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InstanceDesc {
+    /// A mesh name.
+    pub mesh: Spanned<String>,
+    /// A material name.
+    pub material: Spanned<String>,
+    /// Translation (default 0).
+    #[serde(default)]
+    pub translation: [f32; 3],
+}

@@ -1,0 +1,480 @@
+//! Scene files: a TOML description of camera, lights, ambient model,
+//! environment, materials, meshes and instances, checked whole before
+//! anything is rendered. Every error names the file, the line and the
+//! column, and says what was expected.
+//!
+//! ```toml
+//! [output]
+//! width = 256
+//! height = 192
+//!
+//! [camera]
+//! eye = [0, 2, 5]
+//! target = [0, 0.4, 0]
+//!
+//! [ambient]
+//! model = "hemispheric"
+//! up = [0.6, 0.7, 1.0]
+//! down = [0.3, 0.2, 0.1]
+//!
+//! [materials.red]
+//! diffuse = [0.8, 0.3, 0.2]
+//!
+//! [meshes.ball]
+//! shape = "sphere"
+//!
+//! [[instances]]
+//! mesh = "ball"
+//! material = "red"
+//! ```
+
+pub mod format;
+mod render;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use lanterna::glam::{Mat4, Vec3};
+use lanterna_passes::ibl::Environment;
+use lanterna_passes::lighting::{Ambient, Light, Material, Specular};
+use toml::Spanned;
+
+pub use render::render;
+
+use format::{AmbientDesc, EnvironmentDesc, SceneFile, SpecularModel};
+
+/// A scene file that cannot be used, with where and why.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}", self.describe())]
+pub struct SceneError {
+    /// The file.
+    pub file: PathBuf,
+    /// 1-based line (0 when the error has no position, e.g. a missing file).
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+impl SceneError {
+    fn describe(&self) -> String {
+        if self.line == 0 {
+            format!("{}: {}", self.file.display(), self.message)
+        } else {
+            format!(
+                "{}:{}:{}: {}",
+                self.file.display(),
+                self.line,
+                self.column,
+                self.message
+            )
+        }
+    }
+}
+
+/// The ambient model with its environment work done.
+#[derive(Debug, Clone)]
+pub enum AmbientModel {
+    /// Constant, hemispheric or SH1: the plain model.
+    Plain(Ambient),
+    /// SH order 2 from this environment (projected on the GPU at render).
+    Sh2(Environment),
+    /// The irradiance cubemap of this environment (filtered at render).
+    Cubemap(Environment),
+}
+
+/// A mesh to build.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MeshShape {
+    /// `uv_sphere(radius, segments, rings)`.
+    Sphere {
+        /// Radius.
+        radius: f32,
+        /// Segments.
+        segments: u32,
+        /// Rings.
+        rings: u32,
+    },
+    /// `plane(size, 0)`.
+    Plane {
+        /// Side.
+        size: f32,
+    },
+}
+
+/// A checked scene, ready to render.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// Width and height.
+    pub size: (u32, u32),
+    /// Eye position.
+    pub eye: Vec3,
+    /// World to clip.
+    pub view_proj: Mat4,
+    /// Lights.
+    pub lights: Vec<Light>,
+    /// Ambient model.
+    pub ambient: AmbientModel,
+    /// Materials by name.
+    pub materials: BTreeMap<String, Material>,
+    /// Meshes by name.
+    pub meshes: BTreeMap<String, MeshShape>,
+    /// (mesh, material, translation) of every instance.
+    pub instances: Vec<(String, String, Vec3)>,
+}
+
+/// 1-based line and column of byte `offset` in `text`.
+fn position(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, column)
+}
+
+struct Checker<'a> {
+    file: &'a Path,
+    text: &'a str,
+}
+
+impl Checker<'_> {
+    fn error_at(&self, span: std::ops::Range<usize>, message: String) -> SceneError {
+        let (line, column) = if span.is_empty() && span.start == 0 {
+            (0, 0)
+        } else {
+            position(self.text, span.start)
+        };
+        SceneError {
+            file: self.file.to_path_buf(),
+            line,
+            column,
+            message,
+        }
+    }
+
+    fn range<T: PartialOrd + Copy + std::fmt::Display>(
+        &self,
+        v: &Spanned<T>,
+        lo: T,
+        hi: T,
+        what: &str,
+    ) -> Result<T, SceneError> {
+        let x = *v.get_ref();
+        if x < lo || x > hi {
+            return Err(self.error_at(v.span(), format!("{what} is {x}, expected {lo} to {hi}")));
+        }
+        Ok(x)
+    }
+
+    fn need<T: Copy>(
+        &self,
+        v: Option<T>,
+        at: &Spanned<String>,
+        field: &str,
+    ) -> Result<T, SceneError> {
+        v.ok_or_else(|| {
+            self.error_at(
+                at.span(),
+                format!("'{}' needs the field '{field}'", at.get_ref()),
+            )
+        })
+    }
+
+    fn environment(&self, env: &EnvironmentDesc) -> Result<Environment, SceneError> {
+        let k = &env.kind;
+        Ok(match k.get_ref().as_str() {
+            "file" => {
+                let path = env.path.as_ref().ok_or_else(|| {
+                    self.error_at(k.span(), "'file' needs the field 'path'".to_string())
+                })?;
+                let p = self
+                    .file
+                    .parent()
+                    .unwrap_or(Path::new("."))
+                    .join(path.get_ref());
+                if !p.exists() {
+                    return Err(self.error_at(
+                        path.span(),
+                        format!("environment file {} does not exist", p.display()),
+                    ));
+                }
+                Environment::load(&p).map_err(|e| self.error_at(path.span(), e.to_string()))?
+            }
+            "sky_ground" => Environment::sky_ground(
+                Vec3::from(self.need(env.sky, k, "sky")?),
+                Vec3::from(self.need(env.ground, k, "ground")?),
+            ),
+            "sunny_sky" => Environment::sunny_sky(
+                Vec3::from(self.need(env.sun, k, "sun")?),
+                Vec3::from(self.need(env.radiance, k, "radiance")?),
+                env.radius.unwrap_or(5.0).to_radians(),
+            ),
+            other => return Err(self.error_at(
+                k.span(),
+                format!(
+                    "unknown environment kind '{other}', expected file, sky_ground or sunny_sky"
+                ),
+            )),
+        })
+    }
+
+    fn ambient(&self, a: &AmbientDesc) -> Result<AmbientModel, SceneError> {
+        let m = &a.model;
+        let env = |c: &Self| -> Result<Environment, SceneError> {
+            let e = a.environment.as_ref().ok_or_else(|| {
+                c.error_at(
+                    m.span(),
+                    format!("'{}' needs the field 'environment'", m.get_ref()),
+                )
+            })?;
+            c.environment(e)
+        };
+        Ok(match m.get_ref().as_str() {
+            "constant" => AmbientModel::Plain(Ambient::Constant(Vec3::from(self.need(a.color, m, "color")?))),
+            "hemispheric" => AmbientModel::Plain(Ambient::Hemispheric {
+                up: Vec3::from(self.need(a.up, m, "up")?),
+                down: Vec3::from(self.need(a.down, m, "down")?),
+                direction: Vec3::from(a.direction.unwrap_or([0.0, 1.0, 0.0])).normalize(),
+            }),
+            "sh1" => AmbientModel::Plain(Ambient::Sh1 {
+                base: Vec3::from(self.need(a.base, m, "base")?),
+                delta: [
+                    Vec3::from(self.need(a.dx, m, "dx")?),
+                    Vec3::from(self.need(a.dy, m, "dy")?),
+                    Vec3::from(self.need(a.dz, m, "dz")?),
+                ],
+            }),
+            "sh2" => AmbientModel::Sh2(env(self)?),
+            "cubemap" => AmbientModel::Cubemap(env(self)?),
+            other => {
+                return Err(self.error_at(
+                    m.span(),
+                    format!("unknown ambient model '{other}', expected constant, hemispheric, sh1, sh2 or cubemap"),
+                ))
+            }
+        })
+    }
+}
+
+/// Reads and checks a scene file.
+pub fn load(file: &Path) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(file).map_err(|e| SceneError {
+        file: file.to_path_buf(),
+        line: 0,
+        column: 0,
+        message: format!("cannot read the scene: {e}"),
+    })?;
+    parse(file, &text)
+}
+
+/// Checks a scene given as text; `file` names it in errors and anchors
+/// relative paths.
+pub fn parse(file: &Path, text: &str) -> Result<Scene, SceneError> {
+    parse_sized(file, text, None)
+}
+
+/// Like [`parse`], with the output size replaced (the camera's aspect
+/// follows).
+pub fn parse_with_size(file: &Path, text: &str, size: (u32, u32)) -> Result<Scene, SceneError> {
+    parse_sized(file, text, Some(size))
+}
+
+fn parse_sized(file: &Path, text: &str, size: Option<(u32, u32)>) -> Result<Scene, SceneError> {
+    let c = Checker { file, text };
+    let desc: SceneFile = toml::from_str(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        let (line, column) = position(text, span.start);
+        SceneError {
+            file: file.to_path_buf(),
+            line,
+            column,
+            message: e.message().trim().to_string(),
+        }
+    })?;
+    let mut width = c.range(&desc.output.width, 1, 8192, "output.width")?;
+    let mut height = c.range(&desc.output.height, 1, 8192, "output.height")?;
+    if let Some((w, h)) = size {
+        if w == 0 || h == 0 || w > 8192 || h > 8192 {
+            return Err(c.error_at(0..0, format!("size {w}x{h}, expected 1 to 8192 each")));
+        }
+        (width, height) = (w, h);
+    }
+    let fov = c.range(&desc.camera.fov, 1.0, 179.0, "camera.fov")?;
+    let near = c.range(&desc.camera.near, 1e-4, 1e6, "camera.near")?;
+    let far = *desc.camera.far.get_ref();
+    if far <= near {
+        return Err(c.error_at(
+            desc.camera.far.span(),
+            format!("camera.far is {far}, expected more than near ({near})"),
+        ));
+    }
+    let eye = Vec3::from(desc.camera.eye);
+    use lanterna::glam::camera::rh::{proj::vulkan, view};
+    let view_proj = vulkan::perspective(fov.to_radians(), width as f32 / height as f32, near, far)
+        * view::look_at_mat4(
+            eye,
+            Vec3::from(desc.camera.target),
+            Vec3::from(desc.camera.up),
+        );
+    if desc.lights.len() > lanterna_passes::lighting::MAX_LIGHTS {
+        return Err(c.error_at(
+            0..0,
+            format!(
+                "{} lights, expected at most {}",
+                desc.lights.len(),
+                lanterna_passes::lighting::MAX_LIGHTS
+            ),
+        ));
+    }
+    let mut lights = Vec::new();
+    for l in &desc.lights {
+        let k = &l.kind;
+        let color = Vec3::from(l.color);
+        let range = |c: &Checker| -> Result<f32, SceneError> {
+            let r = l.range.as_ref().ok_or_else(|| {
+                c.error_at(
+                    k.span(),
+                    format!("'{}' needs the field 'range'", k.get_ref()),
+                )
+            })?;
+            c.range(r, 1e-4, 1e9, "light range")
+        };
+        lights.push(match k.get_ref().as_str() {
+            "directional" => Light::Directional {
+                toward: Vec3::from(c.need(l.toward, k, "toward")?).normalize(),
+                color,
+            },
+            "point" => Light::Point {
+                position: Vec3::from(c.need(l.position, k, "position")?),
+                color,
+                range: range(&c)?,
+            },
+            "spot" => {
+                let inner = l.inner.as_ref().ok_or_else(|| {
+                    c.error_at(k.span(), "'spot' needs the field 'inner'".to_string())
+                })?;
+                let outer = l.outer.as_ref().ok_or_else(|| {
+                    c.error_at(k.span(), "'spot' needs the field 'outer'".to_string())
+                })?;
+                let i = c.range(inner, 0.0, 89.0, "spot inner angle")?;
+                let o = c.range(outer, i, 89.9, "spot outer angle")?;
+                Light::Spot {
+                    position: Vec3::from(c.need(l.position, k, "position")?),
+                    direction: Vec3::from(c.need(l.direction, k, "direction")?).normalize(),
+                    color,
+                    range: range(&c)?,
+                    cos_inner: i.to_radians().cos(),
+                    cos_outer: o.to_radians().cos(),
+                }
+            }
+            other => {
+                return Err(c.error_at(
+                    k.span(),
+                    format!("unknown light type '{other}', expected directional, point or spot"),
+                ))
+            }
+        });
+    }
+    let ambient = c.ambient(&desc.ambient)?;
+    let mut materials = BTreeMap::new();
+    for (name, m) in &desc.materials {
+        let exponent = c.range(
+            &m.exponent,
+            1.0,
+            10000.0,
+            &format!("materials.{name}.exponent"),
+        )?;
+        let diffuse = Vec3::from(m.diffuse);
+        materials.insert(
+            name.clone(),
+            Material {
+                diffuse,
+                specular: Vec3::from(m.specular),
+                exponent,
+                ambient: m.ambient.map(Vec3::from).unwrap_or(diffuse),
+                emission: Vec3::from(m.emission),
+                model: match m.specular_model {
+                    SpecularModel::Phong => Specular::Phong,
+                    SpecularModel::BlinnPhong => Specular::BlinnPhong,
+                },
+            },
+        );
+    }
+    let mut meshes = BTreeMap::new();
+    for (name, m) in &desc.meshes {
+        let s = &m.shape;
+        let shape = match s.get_ref().as_str() {
+            "sphere" => MeshShape::Sphere {
+                radius: match &m.radius {
+                    Some(r) => c.range(r, 1e-6, 1e6, &format!("meshes.{name}.radius"))?,
+                    None => 0.5,
+                },
+                segments: match &m.segments {
+                    Some(v) => c.range(v, 3, 1024, &format!("meshes.{name}.segments"))?,
+                    None => 64,
+                },
+                rings: match &m.rings {
+                    Some(v) => c.range(v, 2, 1024, &format!("meshes.{name}.rings"))?,
+                    None => 32,
+                },
+            },
+            "plane" => {
+                let size = m.size.as_ref().ok_or_else(|| {
+                    c.error_at(
+                        s.span(),
+                        format!("meshes.{name}: 'plane' needs the field 'size'"),
+                    )
+                })?;
+                MeshShape::Plane {
+                    size: c.range(size, 1e-6, 1e6, &format!("meshes.{name}.size"))?,
+                }
+            }
+            other => {
+                return Err(c.error_at(
+                    s.span(),
+                    format!("meshes.{name}: unknown shape '{other}', expected sphere or plane"),
+                ))
+            }
+        };
+        meshes.insert(name.clone(), shape);
+    }
+    let mut instances = Vec::new();
+    for i in &desc.instances {
+        if !meshes.contains_key(i.mesh.get_ref()) {
+            let known: Vec<_> = meshes.keys().cloned().collect();
+            return Err(c.error_at(
+                i.mesh.span(),
+                format!(
+                    "no mesh named '{}' (the scene has {known:?})",
+                    i.mesh.get_ref()
+                ),
+            ));
+        }
+        if !materials.contains_key(i.material.get_ref()) {
+            let known: Vec<_> = materials.keys().cloned().collect();
+            return Err(c.error_at(
+                i.material.span(),
+                format!(
+                    "no material named '{}' (the scene has {known:?})",
+                    i.material.get_ref()
+                ),
+            ));
+        }
+        instances.push((
+            i.mesh.get_ref().clone(),
+            i.material.get_ref().clone(),
+            Vec3::from(i.translation),
+        ));
+    }
+    Ok(Scene {
+        size: (width, height),
+        eye,
+        view_proj,
+        lights,
+        ambient,
+        materials,
+        meshes,
+        instances,
+    })
+}
