@@ -210,12 +210,14 @@ impl Checker<'_> {
                 Vec3::from(self.need(env.radiance, k, "radiance")?),
                 env.radius.unwrap_or(5.0).to_radians(),
             ),
-            other => return Err(self.error_at(
-                k.span(),
-                format!(
+            other => {
+                return Err(self.error_at(
+                    k.span(),
+                    format!(
                     "unknown environment kind '{other}', expected file, sky_ground or sunny_sky"
                 ),
-            )),
+                ))
+            }
         })
     }
 

@@ -1,0 +1,210 @@
+//! Scene files: every kind of broken file is an error with file:line:column
+//! and what was expected, and nothing is rendered; a good file renders.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use lanterna_samples::scene::{parse, SceneError};
+
+const GOOD: &str = r#"[output]
+width = 64
+height = 48
+
+[camera]
+eye = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+
+[ambient]
+model = "constant"
+color = [0.0, 0.0, 0.0]
+
+[materials.glow]
+diffuse = [0.5, 0.5, 0.5]
+emission = [0.2, 0.4, 0.6]
+
+[meshes.ball]
+shape = "sphere"
+radius = 1.0
+
+[[instances]]
+mesh = "ball"
+material = "glow"
+"#;
+
+fn err(text: &str) -> SceneError {
+    parse(Path::new("scene.toml"), text).unwrap_err()
+}
+
+fn at(e: &SceneError) -> (usize, usize) {
+    (e.line, e.column)
+}
+
+#[test]
+fn the_good_scene_parses() {
+    let s = parse(Path::new("scene.toml"), GOOD).unwrap();
+    assert_eq!(s.size, (64, 48));
+    assert_eq!(s.instances.len(), 1);
+}
+
+#[test]
+fn a_syntax_error_has_its_position() {
+    let e = err("[camera]\neye = [0.0, 1.0\n");
+    assert_eq!(e.line, 2, "{e}");
+    assert!(e.to_string().starts_with("scene.toml:2:"), "{e}");
+}
+
+#[test]
+fn an_unknown_field_is_named_with_what_is_expected() {
+    let e = err(&GOOD.replace("eye = [0.0, 0.0, 5.0]", "eye = [0.0, 0.0, 5.0]\nzoom = 2.0"));
+    assert_eq!(at(&e), (7, 1), "{e}");
+    assert!(
+        e.message.contains("unknown field `zoom`") && e.message.contains("`eye`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_wrong_type_says_what_was_expected() {
+    let e = err(&GOOD.replace("eye = [0.0, 0.0, 5.0]", "eye = \"above\""));
+    assert_eq!(e.line, 6, "{e}");
+    assert!(e.message.contains("invalid type: string"), "{e}");
+}
+
+#[test]
+fn an_out_of_range_value_points_at_the_value() {
+    let e = err(&GOOD.replace("[camera]\n", "[camera]\nfov = 500.0\n"));
+    assert_eq!(at(&e), (6, 7), "{e}");
+    assert!(
+        e.message.contains("camera.fov is 500, expected 1 to 179"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace("radius = 1.0", "radius = 1.0\nsegments = 2"));
+    assert!(
+        e.message
+            .contains("meshes.ball.segments is 2, expected 3 to 1024"),
+        "{e}"
+    );
+    assert_eq!(e.line, 20, "{e}");
+}
+
+#[test]
+fn a_missing_environment_file_is_named() {
+    let e = err(&GOOD.replace(
+        "model = \"constant\"\ncolor = [0.0, 0.0, 0.0]",
+        "model = \"cubemap\"\nenvironment = { kind = \"file\", path = \"missing.hdr\" }",
+    ));
+    assert_eq!(e.line, 11, "{e}");
+    assert!(e.message.contains("missing.hdr does not exist"), "{e}");
+}
+
+#[test]
+fn unknown_kinds_and_names_list_the_choices() {
+    let e = err(&GOOD.replace("shape = \"sphere\"", "shape = \"teapot\""));
+    assert!(
+        e.message
+            .contains("unknown shape 'teapot', expected sphere or plane"),
+        "{e}"
+    );
+    assert_eq!(at(&e), (18, 9), "{e}");
+    let e = err(&GOOD.replace("material = \"glow\"", "material = \"gold\""));
+    assert!(
+        e.message.contains("no material named 'gold'") && e.message.contains("glow"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace("model = \"constant\"", "model = \"ambient-occlusion\""));
+    assert!(
+        e.message
+            .contains("expected constant, hemispheric, sh1, sh2 or cubemap"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace("color = [0.0, 0.0, 0.0]", ""));
+    assert!(
+        e.message.contains("'constant' needs the field 'color'"),
+        "{e}"
+    );
+}
+
+fn temp(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lanterna-scenes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn lanterna_render_renders_a_good_scene_and_refuses_a_broken_one() {
+    let good = temp("good.toml", GOOD);
+    let out = good.with_extension("png");
+    let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .arg("render")
+        .arg(&good)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let image = image::open(&out).unwrap().into_rgba8();
+    assert_eq!(image.dimensions(), (64, 48));
+    // Emission alone: exactly m_E at the sphere's centre, black around.
+    assert_eq!(image.get_pixel(32, 24).0, [51, 102, 153, 255]);
+    assert_eq!(image.get_pixel(1, 1).0, [0, 0, 0, 255]);
+
+    let bad = temp("bad.toml", &GOOD.replace("radius = 1.0", "radius = -1.0"));
+    let bad_out = bad.with_extension("png");
+    let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .arg("render")
+        .arg(&bad)
+        .arg("-o")
+        .arg(&bad_out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("bad.toml:19:10: meshes.ball.radius is -1"),
+        "{stderr}"
+    );
+    assert!(!bad_out.exists(), "nothing is rendered half");
+
+    let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .args(["render", "/nonexistent/scene.toml", "-o", "/tmp/x.png"])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr)
+        .contains("/nonexistent/scene.toml: cannot read the scene"));
+
+    // The size can be overridden.
+    let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .arg("render")
+        .arg(&good)
+        .arg("-o")
+        .arg(&out)
+        .args(["--width", "40", "--height", "30"])
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    assert_eq!(
+        image::open(&out).unwrap().into_rgba8().dimensions(),
+        (40, 30)
+    );
+}
+
+#[test]
+fn every_sample_scene_parses() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            lanterna_samples::scene::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert_eq!(n, 6);
+}
