@@ -16,6 +16,7 @@
 
 pub mod bench_graph;
 pub mod bench_lit;
+pub mod gltf_model;
 pub mod reflect_cmd;
 pub mod scene;
 

@@ -1,0 +1,411 @@
+//! glTF 2.0 models (the gltf crate): meshes with positions, normals,
+//! tangents and uvs, indices of every width, triangle lists and strips,
+//! node transforms (baked into the vertices), and materials mapped onto
+//! SPEC.md's.
+//!
+//! Material mapping: base color factor → `m_D` and `m_A`; base color
+//! texture → the diffuse texture; emissive factor → `m_E`; emissive texture
+//! → the emission texture. Metal-roughness has no exact Phong equivalent;
+//! the documented choice is `m_S = 0.5 (1 − roughness)` and
+//! `γ = clamp(2 / roughness⁴ − 2, 1, 1024)` (the Blinn–Phong exponent of
+//! the same highlight width), with Blinn–Phong specular.
+//!
+//! Primitives with tangents or textures use the tangent vertex (64 bytes);
+//! the others the 32-byte position/normal/uv vertex: different vertex
+//! formats, so different pipelines, each derived by reflection. Missing
+//! normals are computed (area-weighted), missing uvs are zero.
+
+use std::path::{Path, PathBuf};
+
+use lanterna::glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use lanterna::mesh::{strip_to_list, Indices};
+use lanterna::Topology;
+use lanterna_passes::lighting::{Material, Specular, TangentVertex};
+use lanterna_passes::shapes::LitVertex;
+
+/// A glTF file that cannot be used.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{}: {message}", file.display())]
+pub struct GltfError {
+    /// The file.
+    pub file: PathBuf,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Vertices in one of the two formats.
+#[derive(Debug, Clone)]
+pub enum Geometry {
+    /// Position, normal, uv.
+    Lit(Vec<LitVertex>),
+    /// Position, normal, tangent, uv.
+    Tangent(Vec<TangentVertex>),
+}
+
+/// One drawable primitive, in world space.
+#[derive(Debug, Clone)]
+pub struct Primitive {
+    /// Its vertices.
+    pub geometry: Geometry,
+    /// Its indices (u8 indices become u16).
+    pub indices: Option<Indices>,
+    /// List or strip.
+    pub topology: Topology,
+    /// The mapped material.
+    pub material: Material,
+    /// Base color texture.
+    pub diffuse_texture: Option<image::RgbaImage>,
+    /// Emissive texture.
+    pub emission_texture: Option<image::RgbaImage>,
+}
+
+/// A loaded model: every primitive of the default scene.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// The primitives.
+    pub primitives: Vec<Primitive>,
+}
+
+impl Model {
+    /// The bounding box of every vertex: (min, max).
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::MAX);
+        let mut hi = Vec3::splat(f32::MIN);
+        for p in &self.primitives {
+            let positions: Vec<Vec3> = match &p.geometry {
+                Geometry::Lit(v) => v.iter().map(|v| v.position).collect(),
+                Geometry::Tangent(v) => v.iter().map(|v| v.position).collect(),
+            };
+            for q in positions {
+                lo = lo.min(q);
+                hi = hi.max(q);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+fn to_rgba(data: &gltf::image::Data) -> Option<image::RgbaImage> {
+    use gltf::image::Format;
+    let px: Vec<u8> = match data.format {
+        Format::R8G8B8A8 => data.pixels.clone(),
+        Format::R8G8B8 => data
+            .pixels
+            .chunks_exact(3)
+            .flat_map(|c| [c[0], c[1], c[2], 255])
+            .collect(),
+        Format::R8 => data.pixels.iter().flat_map(|&v| [v, v, v, 255]).collect(),
+        Format::R8G8 => data
+            .pixels
+            .chunks_exact(2)
+            .flat_map(|c| [c[0], c[1], 0, 255])
+            .collect(),
+        _ => return None,
+    };
+    image::RgbaImage::from_raw(data.width, data.height, px)
+}
+
+/// Loads `path` (`.gltf` with its buffers, or `.glb`).
+pub fn load(path: &Path) -> Result<Model, GltfError> {
+    let fail = |message: String| GltfError {
+        file: path.to_path_buf(),
+        message,
+    };
+    let (doc, buffers, images) = gltf::import(path).map_err(|e| fail(e.to_string()))?;
+    let scene = doc
+        .default_scene()
+        .or_else(|| doc.scenes().next())
+        .ok_or_else(|| fail("the file has no scene".into()))?;
+    let mut primitives = Vec::new();
+    let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    while let Some((node, parent)) = stack.pop() {
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        for child in node.children() {
+            stack.push((child, world));
+        }
+        let Some(mesh) = node.mesh() else { continue };
+        for prim in mesh.primitives() {
+            let topology = match prim.mode() {
+                gltf::mesh::Mode::Triangles => Topology::TRIANGLE_LIST,
+                gltf::mesh::Mode::TriangleStrip => Topology::TRIANGLE_STRIP,
+                other => return Err(fail(format!("mesh '{}': primitive mode {other:?} is not supported (triangles and strips are)", mesh.name().unwrap_or("?")))),
+            };
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let positions: Vec<Vec3> = reader
+                .read_positions()
+                .ok_or_else(|| {
+                    fail(format!(
+                        "mesh '{}' has a primitive without positions",
+                        mesh.name().unwrap_or("?")
+                    ))
+                })?
+                .map(Vec3::from)
+                .collect();
+            let indices = reader.read_indices().map(|i| match i {
+                gltf::mesh::util::ReadIndices::U8(it) => Indices::U16(it.map(u16::from).collect()),
+                gltf::mesh::util::ReadIndices::U16(it) => Indices::U16(it.collect()),
+                gltf::mesh::util::ReadIndices::U32(it) => Indices::U32(it.collect()),
+            });
+            if let Some(i) = &indices {
+                let max = match i {
+                    Indices::U16(v) => v.iter().map(|&x| x as usize).max(),
+                    Indices::U32(v) => v.iter().map(|&x| x as usize).max(),
+                };
+                if max.is_some_and(|m| m >= positions.len()) {
+                    return Err(fail(format!(
+                        "mesh '{}': an index is past its {} vertices",
+                        mesh.name().unwrap_or("?"),
+                        positions.len()
+                    )));
+                }
+            }
+            let uvs: Vec<Vec2> = match reader.read_tex_coords(0) {
+                Some(t) => t.into_f32().map(Vec2::from).collect(),
+                None => vec![Vec2::ZERO; positions.len()],
+            };
+            let normals: Vec<Vec3> = match reader.read_normals() {
+                Some(n) => n.map(Vec3::from).collect(),
+                None => computed_normals(&positions, indices.as_ref(), topology),
+            };
+            let tangents: Option<Vec<Vec4>> =
+                reader.read_tangents().map(|t| t.map(Vec4::from).collect());
+            if normals.len() != positions.len() || uvs.len() != positions.len() {
+                return Err(fail(format!(
+                    "mesh '{}': attribute counts differ",
+                    mesh.name().unwrap_or("?")
+                )));
+            }
+            // Bake the node transform.
+            let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
+            let p: Vec<Vec3> = positions
+                .iter()
+                .map(|&q| world.transform_point3(q))
+                .collect();
+            let n: Vec<Vec3> = normals
+                .iter()
+                .map(|&q| (normal_matrix * q).normalize_or_zero())
+                .collect();
+
+            let pbr = prim.material().pbr_metallic_roughness();
+            let base = Vec4::from(pbr.base_color_factor()).truncate();
+            let roughness = pbr.roughness_factor().clamp(0.05, 1.0);
+            let material = Material {
+                diffuse: base,
+                specular: Vec3::splat(0.5 * (1.0 - roughness)),
+                exponent: (2.0 / roughness.powi(4) - 2.0).clamp(1.0, 1024.0),
+                ambient: base,
+                emission: Vec3::from(prim.material().emissive_factor()),
+                model: Specular::BlinnPhong,
+            };
+            let texture = |t: Option<gltf::texture::Texture>| {
+                t.and_then(|t| images.get(t.source().index()))
+                    .and_then(to_rgba)
+            };
+            let diffuse_texture = texture(pbr.base_color_texture().map(|i| i.texture()));
+            let emission_texture = texture(prim.material().emissive_texture().map(|i| i.texture()));
+            let geometry =
+                if tangents.is_some() || diffuse_texture.is_some() || emission_texture.is_some() {
+                    let t =
+                        tangents.unwrap_or_else(|| vec![Vec4::new(1.0, 0.0, 0.0, 1.0); p.len()]);
+                    let m3 = Mat3::from_mat4(world);
+                    Geometry::Tangent(
+                        (0..p.len())
+                            .map(|i| TangentVertex {
+                                position: p[i],
+                                normal: n[i],
+                                tangent: (m3 * t[i].truncate()).normalize_or_zero().extend(t[i].w),
+                                uv: uvs[i],
+                            })
+                            .collect(),
+                    )
+                } else {
+                    Geometry::Lit(
+                        (0..p.len())
+                            .map(|i| LitVertex {
+                                position: p[i],
+                                normal: n[i],
+                                uv: uvs[i],
+                            })
+                            .collect(),
+                    )
+                };
+            primitives.push(Primitive {
+                geometry,
+                indices,
+                topology,
+                material,
+                diffuse_texture,
+                emission_texture,
+            });
+        }
+    }
+    if primitives.is_empty() {
+        return Err(fail("the scene has no mesh".into()));
+    }
+    Ok(Model { primitives })
+}
+
+/// Area-weighted vertex normals of a triangle list or strip.
+fn computed_normals(p: &[Vec3], indices: Option<&Indices>, topology: Topology) -> Vec<Vec3> {
+    let idx: Vec<u32> = match indices {
+        Some(Indices::U16(v)) => v.iter().map(|&x| x as u32).collect(),
+        Some(Indices::U32(v)) => v.clone(),
+        None => (0..p.len() as u32).collect(),
+    };
+    let list = if topology.primitive == lanterna::Primitive::TriangleStrip {
+        match strip_to_list(&Indices::U32(idx)) {
+            Indices::U32(v) => v,
+            Indices::U16(v) => v.into_iter().map(u32::from).collect(),
+        }
+    } else {
+        idx
+    };
+    let mut n = vec![Vec3::ZERO; p.len()];
+    for t in list.chunks_exact(3) {
+        let (a, b, c) = (t[0] as usize, t[1] as usize, t[2] as usize);
+        let face = (p[b] - p[a]).cross(p[c] - p[a]);
+        for v in [a, b, c] {
+            n[v] += face;
+        }
+    }
+    n.into_iter().map(|v| v.normalize_or_zero()).collect()
+}
+
+/// The camera, lights and ambient a model is shown with.
+#[derive(Debug, Clone)]
+pub struct View {
+    /// World to clip.
+    pub view_proj: Mat4,
+    /// Eye position.
+    pub eye: Vec3,
+    /// Lights.
+    pub lights: Vec<lanterna_passes::lighting::Light>,
+    /// Ambient model.
+    pub ambient: lanterna_passes::lighting::Ambient,
+}
+
+impl View {
+    /// Frames the model's bounds from the front, with a key light from the
+    /// upper right and hemispheric ambient.
+    pub fn framing(model: &Model, width: u32, height: u32) -> Self {
+        let (lo, hi) = model.bounds();
+        let center = (lo + hi) / 2.0;
+        let radius = ((hi - lo).length() / 2.0).max(1e-3);
+        let eye = center + Vec3::new(0.0, radius * 0.6, radius * 2.8);
+        use lanterna::glam::camera::rh::{proj::vulkan, view};
+        let view_proj = vulkan::perspective(
+            45f32.to_radians(),
+            width as f32 / height as f32,
+            radius * 0.05,
+            radius * 20.0,
+        ) * view::look_at_mat4(eye, center, Vec3::Y);
+        View {
+            view_proj,
+            eye,
+            lights: vec![lanterna_passes::lighting::Light::Directional {
+                toward: Vec3::new(0.4, 0.8, 0.6).normalize(),
+                color: Vec3::splat(0.9),
+            }],
+            ambient: lanterna_passes::lighting::Ambient::Hemispheric {
+                up: Vec3::new(0.35, 0.4, 0.5),
+                down: Vec3::new(0.15, 0.12, 0.1),
+                direction: Vec3::Y,
+            },
+        }
+    }
+}
+
+/// Renders every primitive of `model` with the forward pass, one pipeline
+/// per vertex format (found again in the graph's cache for equal ones).
+pub fn render(
+    ctx: &lanterna::Context,
+    model: &Model,
+    view: &View,
+    (width, height): (u32, u32),
+) -> lanterna::Result<image::RgbaImage> {
+    use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+    use lanterna_passes::lighting::{ForwardLighting, Instance, MaterialTextures, SceneUniform};
+    let forward = ForwardLighting::new(ctx)?;
+    let sampler = lanterna::Sampler::new(ctx, lanterna::SamplerDesc::LINEAR_REPEAT)?;
+    let scene = forward.scene_buffer(
+        ctx,
+        &SceneUniform::new(view.view_proj, view.eye, &view.lights, &view.ambient)?,
+    )?;
+    let origin = [Instance { offset: Vec3::ZERO }];
+    struct Prepared {
+        mesh: Mesh,
+        material: lanterna::Buffer,
+        textures: Option<(Option<lanterna::Image>, Option<lanterna::Image>)>,
+    }
+    let mut prepared = Vec::new();
+    for (k, p) in model.primitives.iter().enumerate() {
+        let name = format!("primitive {k}");
+        let (mesh, textured) = match &p.geometry {
+            Geometry::Lit(v) => (
+                Mesh::new(ctx, &name, v, p.indices.as_ref(), p.topology)?,
+                false,
+            ),
+            Geometry::Tangent(v) => (
+                Mesh::new(ctx, &name, v, p.indices.as_ref(), p.topology)?,
+                true,
+            ),
+        };
+        let mesh = mesh.with_instances(ctx, &name, &origin)?;
+        let upload = |i: &Option<image::RgbaImage>| {
+            i.as_ref()
+                .map(|img| ctx.upload_rgba8(&name, img))
+                .transpose()
+        };
+        let textures = if textured {
+            Some((upload(&p.diffuse_texture)?, upload(&p.emission_texture)?))
+        } else {
+            None
+        };
+        prepared.push(Prepared {
+            mesh,
+            material: forward.material_buffer(ctx, &p.material)?,
+            textures,
+        });
+    }
+    let mut runner = GraphRunner::new(ctx)?;
+    let mut g = RenderGraph::new();
+    let color = g.image(
+        "color",
+        ImageInfo::new_2d(lanterna::vk::Format::R8G8B8A8_UNORM, width, height),
+    );
+    let depth = g.image(
+        "depth",
+        ImageInfo::new_2d(lanterna::vk::Format::D32_SFLOAT, width, height),
+    );
+    let mut pass = g
+        .add_pass("gltf")
+        .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+        .depth(depth, DepthLoad::Clear(1.0));
+    for p in &prepared {
+        pass = pass.draw(match &p.textures {
+            None => forward.draw(&p.mesh, &scene, &p.material),
+            Some((d, e)) => forward.draw_textured(
+                &p.mesh,
+                &scene,
+                &p.material,
+                MaterialTextures {
+                    diffuse: d.as_ref(),
+                    emission: e.as_ref(),
+                    normal: None,
+                    sampler: &sampler,
+                },
+            ),
+        });
+    }
+    g.output(color, Output::Readback);
+    let image = runner.run(g)?.rgba8(color)?;
+    let (misses, hits) = (
+        runner.pipeline_cache().misses(),
+        runner.pipeline_cache().hits(),
+    );
+    log::info!(
+        "gltf: {} primitives, {misses} pipelines built, {hits} found in the cache",
+        model.primitives.len()
+    );
+    Ok(image)
+}

@@ -1,0 +1,324 @@
+//! glTF models the tests write themselves, one per feature: no normals and
+//! no uvs, u8/u16/u32 indices, strips, an emissive texture, node transforms,
+//! and malformed files.
+
+use std::path::PathBuf;
+
+use lanterna::glam::{Mat4, Vec3, Vec4};
+use lanterna_passes::lighting::{Ambient, Light};
+use lanterna_samples::gltf_model::{load, render, Geometry, View};
+use serde_json::json;
+
+fn base64(data: &[u8]) -> String {
+    const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in data.chunks(3) {
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(T[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+/// The corners of a 2×2 quad at z = 0 facing +Z, with uvs.
+const QUAD: [[f32; 3]; 4] = [
+    [-1.0, -1.0, 0.0],
+    [1.0, -1.0, 0.0],
+    [1.0, 1.0, 0.0],
+    [-1.0, 1.0, 0.0],
+];
+const UV: [[f32; 2]; 4] = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+
+struct Spec {
+    positions: Vec<[f32; 3]>,
+    uvs: bool,
+    /// (component type, indices)
+    indices: Option<(u32, Vec<u32>)>,
+    mode: u32,
+    node: serde_json::Value,
+    emissive_png: Option<Vec<u8>>,
+}
+
+fn write(name: &str, spec: &Spec) -> PathBuf {
+    let mut bin: Vec<u8> = spec
+        .positions
+        .iter()
+        .flatten()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    let mut views = vec![json!({"buffer": 0, "byteOffset": 0, "byteLength": bin.len()})];
+    let (lo, hi) =
+        spec.positions
+            .iter()
+            .fold(([f32::MAX; 3], [f32::MIN; 3]), |(mut lo, mut hi), p| {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+                (lo, hi)
+            });
+    let mut accessors = vec![
+        json!({"bufferView": 0, "componentType": 5126, "count": spec.positions.len(), "type": "VEC3", "min": lo, "max": hi}),
+    ];
+    let mut attributes = json!({"POSITION": 0});
+    if spec.uvs {
+        let off = bin.len();
+        bin.extend(UV.iter().flatten().flat_map(|f| f.to_le_bytes()));
+        views.push(json!({"buffer": 0, "byteOffset": off, "byteLength": 32}));
+        accessors.push(json!({"bufferView": views.len() - 1, "componentType": 5126, "count": 4, "type": "VEC2"}));
+        attributes["TEXCOORD_0"] = json!(accessors.len() - 1);
+    }
+    let mut primitive = json!({"attributes": attributes, "mode": spec.mode, "material": 0});
+    if let Some((ty, idx)) = &spec.indices {
+        while bin.len() % 4 != 0 {
+            bin.push(0);
+        }
+        let off = bin.len();
+        for &i in idx {
+            match ty {
+                5121 => bin.push(i as u8),
+                5123 => bin.extend((i as u16).to_le_bytes()),
+                _ => bin.extend(i.to_le_bytes()),
+            }
+        }
+        views.push(json!({"buffer": 0, "byteOffset": off, "byteLength": bin.len() - off}));
+        accessors.push(json!({"bufferView": views.len() - 1, "componentType": ty, "count": idx.len(), "type": "SCALAR"}));
+        primitive["indices"] = json!(accessors.len() - 1);
+    }
+    let mut material = json!({"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.3, 0.2, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0}});
+    let mut doc = json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [spec.node.clone()],
+        "meshes": [{"name": "quad", "primitives": [primitive]}],
+        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&bin))}],
+        "bufferViews": views,
+        "accessors": accessors,
+    });
+    if let Some(png) = &spec.emissive_png {
+        material = json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0},
+            "emissiveFactor": [1.0, 1.0, 1.0],
+            "emissiveTexture": {"index": 0}
+        });
+        doc["textures"] = json!([{"source": 0}]);
+        doc["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(png))}]);
+    }
+    doc["materials"] = json!([material]);
+    let dir = std::env::temp_dir().join(format!("lanterna-gltf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    path
+}
+
+fn quad(indices: Option<(u32, Vec<u32>)>) -> Spec {
+    Spec {
+        positions: QUAD.to_vec(),
+        uvs: false,
+        indices,
+        mode: 4,
+        node: json!({"mesh": 0}),
+        emissive_png: None,
+    }
+}
+
+const W: u32 = 32;
+
+/// Orthographic, looking down −Z; a white light along +Z; no ambient.
+fn view() -> View {
+    View {
+        view_proj: Mat4::from_cols(
+            Vec4::X,
+            -Vec4::Y,
+            Vec4::new(0.0, 0.0, -0.25, 0.0),
+            Vec4::new(0.0, 0.0, 0.5, 1.0),
+        ),
+        eye: Vec3::new(0.0, 0.0, 100.0),
+        lights: vec![Light::Directional {
+            toward: Vec3::Z,
+            color: Vec3::ONE,
+        }],
+        ambient: Ambient::Constant(Vec3::ZERO),
+    }
+}
+
+fn draw(path: &std::path::Path) -> image::RgbaImage {
+    let ctx = lanterna::Context::with_desc(
+        lanterna::ContextDesc::default().validation(lanterna::Validation::Sync),
+    )
+    .unwrap();
+    let log = ctx.validation_log();
+    let model = load(path).unwrap_or_else(|e| panic!("{e}"));
+    let image = render(&ctx, &model, &view(), (W, W)).unwrap();
+    drop(ctx);
+    log.check_clean().unwrap_or_else(|e| panic!("{e}"));
+    image
+}
+
+const RED: [u8; 4] = [204, 77, 51, 255];
+
+/// Equal within 1/255 per channel (0.3 · 255 = 76.5 rounds either way).
+fn close(got: [u8; 4], want: [u8; 4]) -> bool {
+    got.iter().zip(want).all(|(a, b)| a.abs_diff(b) <= 1)
+}
+
+#[test]
+fn no_normals_no_uvs_and_u8_indices() {
+    let path = write("u8.gltf", &quad(Some((5121, vec![0, 1, 2, 0, 2, 3]))));
+    let model = load(&path).unwrap();
+    let Geometry::Lit(v) = &model.primitives[0].geometry else {
+        panic!("no textures, no tangents: the 32-byte vertex")
+    };
+    assert!(
+        v.iter().all(|v| (v.normal - Vec3::Z).length() < 1e-6),
+        "computed normals face +Z"
+    );
+    let image = draw(&path);
+    assert!(
+        close(image.get_pixel(W / 2, W / 2).0, RED),
+        "{:?}",
+        image.get_pixel(W / 2, W / 2)
+    );
+    assert!(close(image.get_pixel(3, 3).0, RED));
+}
+
+#[test]
+fn u16_u32_and_no_indices_and_strips_draw_the_same_quad() {
+    let reference = draw(&write(
+        "u8b.gltf",
+        &quad(Some((5121, vec![0, 1, 2, 0, 2, 3]))),
+    ));
+    for (name, spec) in [
+        ("u16.gltf", quad(Some((5123, vec![0, 1, 2, 0, 2, 3])))),
+        ("u32.gltf", quad(Some((5125, vec![0, 1, 2, 0, 2, 3])))),
+        (
+            "plain.gltf",
+            Spec {
+                positions: vec![QUAD[0], QUAD[1], QUAD[2], QUAD[0], QUAD[2], QUAD[3]],
+                ..quad(None)
+            },
+        ),
+        (
+            "strip.gltf",
+            Spec {
+                positions: vec![QUAD[0], QUAD[1], QUAD[3], QUAD[2]],
+                mode: 5,
+                ..quad(None)
+            },
+        ),
+    ] {
+        assert!(draw(&write(name, &spec)) == reference, "{name} differs");
+    }
+}
+
+#[test]
+fn node_transforms_are_baked_in() {
+    let spec = Spec {
+        node: json!({"mesh": 0, "translation": [0.5, 0.0, 0.0], "scale": [0.5, 0.5, 0.5]}),
+        ..quad(Some((5121, vec![0, 1, 2, 0, 2, 3])))
+    };
+    let image = draw(&write("moved.gltf", &spec));
+    assert_eq!(
+        image.get_pixel(W / 4, W / 2).0,
+        [0, 0, 0, 255],
+        "left half is empty"
+    );
+    assert!(
+        close(image.get_pixel(3 * W / 4, W / 2).0, RED),
+        "the quad moved right"
+    );
+}
+
+#[test]
+fn an_emissive_texture_is_the_emission() {
+    let tex = image::RgbaImage::from_fn(2, 2, |x, y| {
+        image::Rgba([
+            if x == 0 { 250 } else { 10 },
+            if y == 0 { 200 } else { 20 },
+            100,
+            255,
+        ])
+    });
+    let mut png = Vec::new();
+    tex.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let spec = Spec {
+        uvs: true,
+        emissive_png: Some(png),
+        ..quad(Some((5123, vec![0, 1, 2, 0, 2, 3])))
+    };
+    let path = write("emissive.gltf", &spec);
+    assert!(
+        matches!(
+            load(&path).unwrap().primitives[0].geometry,
+            Geometry::Tangent(_)
+        ),
+        "textured: the tangent vertex"
+    );
+    let image = draw(&path);
+    // The sampler filters linearly and repeats: the CPU does the same.
+    let bilinear = |u: f32, v: f32| -> [f32; 3] {
+        let (fx, fy) = (u * 2.0 - 0.5, v * 2.0 - 0.5);
+        let (x0, y0) = (fx.floor(), fy.floor());
+        let (tx, ty) = (fx - x0, fy - y0);
+        let at = |x: f32, y: f32| {
+            tex.get_pixel(
+                (x as i32).rem_euclid(2) as u32,
+                (y as i32).rem_euclid(2) as u32,
+            )
+            .0
+        };
+        let mut out = [0.0; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let f = |x: f32, y: f32| at(x, y)[c] as f32;
+            *o = (1.0 - ty) * ((1.0 - tx) * f(x0, y0) + tx * f(x0 + 1.0, y0))
+                + ty * ((1.0 - tx) * f(x0, y0 + 1.0) + tx * f(x0 + 1.0, y0 + 1.0));
+        }
+        out
+    };
+    for y in (1..W - 1).step_by(3) {
+        for x in (1..W - 1).step_by(3) {
+            let got = image.get_pixel(x, y).0;
+            let want = bilinear((x as f32 + 0.5) / W as f32, (y as f32 + 0.5) / W as f32);
+            for c in 0..3 {
+                assert!(
+                    (got[c] as f32 - want[c]).abs() <= 2.0,
+                    "pixel ({x}, {y}): {got:?} vs {want:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn malformed_files_are_errors() {
+    let dir = std::env::temp_dir().join(format!("lanterna-gltf-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let garbage = dir.join("garbage.gltf");
+    std::fs::write(&garbage, "{ this is not json").unwrap();
+    let e = load(&garbage).unwrap_err().to_string();
+    assert!(e.contains("garbage.gltf"), "{e}");
+    let e = load(&dir.join("missing.gltf")).unwrap_err().to_string();
+    assert!(e.contains("missing.gltf"), "{e}");
+    let out_of_range = write("oob.gltf", &quad(Some((5121, vec![0, 1, 9]))));
+    let e = load(&out_of_range).unwrap_err().to_string();
+    assert!(e.contains("past its 4 vertices"), "{e}");
+    let points = write(
+        "points.gltf",
+        &Spec {
+            mode: 0,
+            ..quad(None)
+        },
+    );
+    let e = load(&points).unwrap_err().to_string();
+    assert!(e.contains("Points is not supported"), "{e}");
+}
