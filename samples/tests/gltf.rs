@@ -77,7 +77,7 @@ fn write(name: &str, spec: &Spec) -> PathBuf {
     }
     let mut primitive = json!({"attributes": attributes, "mode": spec.mode, "material": 0});
     if let Some((ty, idx)) = &spec.indices {
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let off = bin.len();
