@@ -6,26 +6,8 @@ use std::path::PathBuf;
 
 use lanterna::glam::{Mat4, Vec3, Vec4};
 use lanterna_passes::lighting::{Ambient, Light};
-use lanterna_samples::gltf_model::{load, render, Geometry, View};
+use lanterna_samples::gltf_model::{base64, load, render, write_demo_model, Geometry, View};
 use serde_json::json;
-
-fn base64(data: &[u8]) -> String {
-    const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::new();
-    for c in data.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for k in 0..4 {
-            if k <= c.len() {
-                s.push(T[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
-}
 
 /// The corners of a 2×2 quad at z = 0 facing +Z, with uvs.
 const QUAD: [[f32; 3]; 4] = [
@@ -321,4 +303,18 @@ fn malformed_files_are_errors() {
     );
     let e = load(&points).unwrap_err().to_string();
     assert!(e.contains("Points is not supported"), "{e}");
+}
+
+#[test]
+fn the_viewers_demo_model_loads_with_its_transforms() {
+    let path = std::env::temp_dir().join(format!("lanterna-demo-{}.gltf", std::process::id()));
+    write_demo_model(&path).unwrap();
+    let model = load(&path).unwrap();
+    assert_eq!(model.primitives.len(), 2);
+    let (lo, hi) = model.bounds();
+    assert!(
+        (lo.x + 2.1).abs() < 1e-4 && (hi.x - 2.0).abs() < 1e-4,
+        "{lo} {hi}"
+    );
+    assert!(model.primitives.iter().any(|p| p.material.emission.z > 0.0));
 }
