@@ -1,4 +1,5 @@
-//! Procedural meshes: UV spheres (as SCENES.md defines them) and planes.
+//! Procedural meshes: UV spheres (as SCENES.md defines them), planes,
+//! cubes and tori.
 
 use lanterna::glam::{Vec2, Vec3};
 use lanterna::Vertex;
@@ -70,6 +71,62 @@ pub fn plane(size: f32, y: f32) -> (Vec<LitVertex>, Vec<u32>) {
         corner(h, -h, 1.0, 0.0),
     ];
     (vertices, vec![0, 1, 2, 0, 2, 3])
+}
+
+/// An axis-aligned cube of side `size` centred on the origin: 24 vertices
+/// (four a face, for flat normals), 36 indices.
+pub fn cube(size: f32) -> (Vec<LitVertex>, Vec<u32>) {
+    let h = size / 2.0;
+    let faces = [
+        (Vec3::X, Vec3::NEG_Z, Vec3::Y),
+        (Vec3::NEG_X, Vec3::Z, Vec3::Y),
+        (Vec3::Y, Vec3::X, Vec3::NEG_Z),
+        (Vec3::NEG_Y, Vec3::X, Vec3::Z),
+        (Vec3::Z, Vec3::X, Vec3::Y),
+        (Vec3::NEG_Z, Vec3::NEG_X, Vec3::Y),
+    ];
+    let mut vertices = Vec::with_capacity(24);
+    let mut indices = Vec::with_capacity(36);
+    for (n, u, v) in faces {
+        let base = vertices.len() as u32;
+        for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            vertices.push(LitVertex {
+                position: (n + u * a + v * b) * h,
+                normal: n,
+                uv: Vec2::new((a + 1.0) / 2.0, (1.0 - b) / 2.0),
+            });
+        }
+        indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    (vertices, indices)
+}
+
+/// A torus around +Y: ring radius `major`, tube radius `minor`, with
+/// `segments` around the ring and `sides` around the tube.
+pub fn torus(major: f32, minor: f32, segments: u32, sides: u32) -> (Vec<LitVertex>, Vec<u32>) {
+    let mut vertices = Vec::with_capacity(((segments + 1) * (sides + 1)) as usize);
+    for i in 0..=segments {
+        let a = 2.0 * std::f32::consts::PI * i as f32 / segments as f32;
+        let ring = Vec3::new(a.cos(), 0.0, -a.sin());
+        for j in 0..=sides {
+            let b = 2.0 * std::f32::consts::PI * j as f32 / sides as f32;
+            let n = ring * b.cos() + Vec3::Y * b.sin();
+            vertices.push(LitVertex {
+                position: ring * major + n * minor,
+                normal: n,
+                uv: Vec2::new(i as f32 / segments as f32, j as f32 / sides as f32),
+            });
+        }
+    }
+    let row = sides + 1;
+    let mut indices = Vec::with_capacity((6 * segments * sides) as usize);
+    for i in 0..segments {
+        for j in 0..sides {
+            let (a, b) = (i * row + j, (i + 1) * row + j);
+            indices.extend([a, b, a + 1, a + 1, b, b + 1]);
+        }
+    }
+    (vertices, indices)
 }
 
 #[cfg(test)]

@@ -102,7 +102,7 @@ fn unknown_kinds_and_names_list_the_choices() {
     let e = err(&GOOD.replace("shape = \"sphere\"", "shape = \"teapot\""));
     assert!(
         e.message
-            .contains("unknown shape 'teapot', expected sphere or plane"),
+            .contains("unknown shape 'teapot', expected sphere, plane, cube, torus or gltf"),
         "{e}"
     );
     assert_eq!(at(&e), (18, 9), "{e}");
@@ -207,4 +207,102 @@ fn every_sample_scene_parses() {
         }
     }
     assert_eq!(n, 6);
+}
+
+#[test]
+fn cubes_tori_and_gltf_meshes_with_frames_and_a_dot_file() {
+    let dir = std::env::temp_dir().join(format!("lanterna-scenes-more-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    lanterna_samples::gltf_model::write_demo_model(&dir.join("demo.gltf")).unwrap();
+    let text = r#"[output]
+width = 96
+height = 64
+
+[camera]
+eye = [0.0, 3.0, 8.0]
+target = [0.0, 0.0, 0.0]
+
+[[lights]]
+type = "directional"
+toward = [0.3, 0.8, 0.5]
+color = [1.0, 1.0, 1.0]
+
+[ambient]
+model = "constant"
+color = [0.1, 0.1, 0.1]
+
+[materials.white]
+diffuse = [0.8, 0.8, 0.8]
+
+[meshes.box]
+shape = "cube"
+size = 1.0
+
+[meshes.ring]
+shape = "torus"
+major = 1.0
+minor = 0.25
+
+[meshes.spheres]
+shape = "gltf"
+path = "demo.gltf"
+
+[[instances]]
+mesh = "box"
+material = "white"
+translation = [-2.5, 0.0, 0.0]
+
+[[instances]]
+mesh = "ring"
+material = "white"
+translation = [2.5, 0.0, 0.0]
+
+[[instances]]
+mesh = "spheres"
+"#;
+    let scene = dir.join("more.toml");
+    std::fs::write(&scene, text).unwrap();
+    let (out, dot) = (dir.join("more.png"), dir.join("more.dot"));
+    let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .args(["--frames", "4", "--dot"])
+        .arg(&dot)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(stdout.contains("3 frames: median"), "{stdout}");
+    assert!(std::fs::read_to_string(&dot)
+        .unwrap()
+        .starts_with("digraph lanterna"));
+    let image = image::open(&out).unwrap().into_rgba8();
+    let lit = |x0: u32, x1: u32| {
+        (x0..x1)
+            .flat_map(|x| (0..64).map(move |y| (x, y)))
+            .filter(|&(x, y)| image.get_pixel(x, y).0 != [0, 0, 0, 255])
+            .count()
+    };
+    assert!(
+        lit(0, 30) > 20 && lit(66, 96) > 20 && lit(36, 60) > 20,
+        "cube, torus and spheres are drawn"
+    );
+    // A glTF instance without a material uses the file's; a procedural one must name one.
+    let e = parse(
+        &scene,
+        &text.replace("mesh = \"box\"\nmaterial = \"white\"", "mesh = \"box\""),
+    )
+    .unwrap_err();
+    assert!(
+        e.message.contains("the instance of 'box' needs a material"),
+        "{e}"
+    );
+    let e = parse(&scene, &text.replace("demo.gltf", "nope.gltf")).unwrap_err();
+    assert!(e.message.contains("nope.gltf does not exist"), "{e}");
 }

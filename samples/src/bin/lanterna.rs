@@ -47,6 +47,12 @@ enum Command {
         /// Override the scene's height.
         #[arg(long)]
         height: Option<u32>,
+        /// Render this many frames and report their times.
+        #[arg(long, default_value_t = 1)]
+        frames: usize,
+        /// Write the frame's render graph (Graphviz dot) here.
+        #[arg(long)]
+        dot: Option<PathBuf>,
     },
     /// Run a benchmark: `graph` (render-graph compile and execute costs) or
     /// `lit-spheres` (SCENES.md's standard scene).
@@ -87,7 +93,9 @@ fn main() -> ExitCode {
             out,
             width,
             height,
-        } => match render_scene(&scene, &out, width, height) {
+            frames,
+            dot,
+        } => match render_scene(&scene, &out, width, height, frames, dot.as_deref()) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("lanterna render: {e}");
@@ -154,6 +162,8 @@ fn render_scene(
     out: &std::path::Path,
     width: Option<u32>,
     height: Option<u32>,
+    frames: usize,
+    dot: Option<&std::path::Path>,
 ) -> Result<(), String> {
     let mut s = lanterna_samples::scene::load(scene).map_err(|e| e.to_string())?;
     if width.is_some() || height.is_some() {
@@ -164,6 +174,21 @@ fn render_scene(
             .map_err(|e| e.to_string())?;
     }
     let ctx = lanterna::Context::new().map_err(|e| e.to_string())?;
-    let image = lanterna_samples::scene::render(&ctx, &s).map_err(|e| e.to_string())?;
+    let (image, stats) =
+        lanterna_samples::scene::render_frames(&ctx, &s, frames, dot).map_err(|e| e.to_string())?;
+    if !stats.frames.is_empty() {
+        let mut ms: Vec<f64> = stats.frames.iter().map(|d| d.as_secs_f64() * 1e3).collect();
+        ms.sort_by(|a, b| a.total_cmp(b));
+        println!(
+            "{} frames: median {:.2} ms, min {:.2} ms, max {:.2} ms",
+            ms.len(),
+            ms[ms.len() / 2],
+            ms[0],
+            ms[ms.len() - 1]
+        );
+    }
+    if let Some(d) = dot {
+        println!("wrote {}", d.display());
+    }
     lanterna_samples::finish(&ctx, &image, out).map_err(|e| e.to_string())
 }

@@ -194,8 +194,10 @@ pub enum SpecularModel {
     BlinnPhong,
 }
 
-/// `[meshes.NAME]`: `shape` is `sphere` (radius, segments, rings) or
-/// `plane` (size).
+/// `[meshes.NAME]`: `shape` is `sphere` (radius, segments, rings),
+/// `plane` (size), `cube` (size), `torus` (major, minor, segments, sides)
+/// or `gltf` (path, relative to the scene file; the file's materials are
+/// used unless the instance names one).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshDesc {
@@ -207,8 +209,16 @@ pub struct MeshDesc {
     pub segments: Option<Spanned<u32>>,
     /// Sphere latitude rings (2 to 1024, default 32).
     pub rings: Option<Spanned<u32>>,
-    /// Plane side length (> 0).
+    /// Plane or cube side length (> 0).
     pub size: Option<Spanned<f32>>,
+    /// Torus ring radius (> 0, default 1).
+    pub major: Option<Spanned<f32>>,
+    /// Torus tube radius (> 0, less than major; default 0.3).
+    pub minor: Option<Spanned<f32>>,
+    /// Torus sides around the tube (3 to 1024, default 16).
+    pub sides: Option<Spanned<u32>>,
+    /// glTF file.
+    pub path: Option<Spanned<String>>,
 }
 
 /// `[[instances]]`.
@@ -217,8 +227,9 @@ pub struct MeshDesc {
 pub struct InstanceDesc {
     /// A mesh name.
     pub mesh: Spanned<String>,
-    /// A material name.
-    pub material: Spanned<String>,
+    /// A material name (required for procedural meshes; for glTF meshes it
+    /// replaces the file's materials).
+    pub material: Option<Spanned<String>>,
     /// Translation (default 0).
     #[serde(default)]
     pub translation: [f32; 3],

@@ -39,7 +39,7 @@ use lanterna_passes::ibl::Environment;
 use lanterna_passes::lighting::{Ambient, Light, Material, Specular};
 use toml::Spanned;
 
-pub use render::render;
+pub use render::{render, render_frames, RenderStats};
 
 use format::{AmbientDesc, EnvironmentDesc, SceneFile, SpecularModel};
 
@@ -101,6 +101,31 @@ pub enum MeshShape {
         /// Side.
         size: f32,
     },
+    /// `cube(size)`.
+    Cube {
+        /// Side.
+        size: f32,
+    },
+    /// `torus(major, minor, segments, sides)`.
+    Torus {
+        /// Ring radius.
+        major: f32,
+        /// Tube radius.
+        minor: f32,
+        /// Around the ring.
+        segments: u32,
+        /// Around the tube.
+        sides: u32,
+    },
+}
+
+/// A scene mesh: procedural, or a loaded glTF model.
+#[derive(Debug, Clone)]
+pub enum SceneMesh {
+    /// Generated at render.
+    Shape(MeshShape),
+    /// Loaded (and checked) when the scene was read.
+    Gltf(crate::gltf_model::Model),
 }
 
 /// A checked scene, ready to render.
@@ -119,9 +144,10 @@ pub struct Scene {
     /// Materials by name.
     pub materials: BTreeMap<String, Material>,
     /// Meshes by name.
-    pub meshes: BTreeMap<String, MeshShape>,
-    /// (mesh, material, translation) of every instance.
-    pub instances: Vec<(String, String, Vec3)>,
+    pub meshes: BTreeMap<String, SceneMesh>,
+    /// (mesh, material, translation) of every instance; no material: the
+    /// glTF file's own.
+    pub instances: Vec<(String, Option<String>, Vec3)>,
 }
 
 /// 1-based line and column of byte `offset` in `text`.
@@ -421,25 +447,59 @@ fn parse_sized(file: &Path, text: &str, size: Option<(u32, u32)>) -> Result<Scen
                     None => 32,
                 },
             },
-            "plane" => {
+            "plane" | "cube" => {
                 let size = m.size.as_ref().ok_or_else(|| {
-                    c.error_at(
-                        s.span(),
-                        format!("meshes.{name}: 'plane' needs the field 'size'"),
-                    )
+                    c.error_at(s.span(), format!("meshes.{name}: '{}' needs the field 'size'", s.get_ref()))
                 })?;
-                MeshShape::Plane {
-                    size: c.range(size, 1e-6, 1e6, &format!("meshes.{name}.size"))?,
+                let size = c.range(size, 1e-6, 1e6, &format!("meshes.{name}.size"))?;
+                if s.get_ref() == "plane" {
+                    MeshShape::Plane { size }
+                } else {
+                    MeshShape::Cube { size }
                 }
+            }
+            "torus" => {
+                let major = match &m.major {
+                    Some(v) => c.range(v, 1e-6, 1e6, &format!("meshes.{name}.major"))?,
+                    None => 1.0,
+                };
+                let minor = match &m.minor {
+                    Some(v) => c.range(v, 1e-6, major, &format!("meshes.{name}.minor"))?,
+                    None => 0.3 * major,
+                };
+                MeshShape::Torus {
+                    major,
+                    minor,
+                    segments: match &m.segments {
+                        Some(v) => c.range(v, 3, 1024, &format!("meshes.{name}.segments"))?,
+                        None => 48,
+                    },
+                    sides: match &m.sides {
+                        Some(v) => c.range(v, 3, 1024, &format!("meshes.{name}.sides"))?,
+                        None => 16,
+                    },
+                }
+            }
+            "gltf" => {
+                let path = m.path.as_ref().ok_or_else(|| {
+                    c.error_at(s.span(), format!("meshes.{name}: 'gltf' needs the field 'path'"))
+                })?;
+                let p = c.file.parent().unwrap_or(Path::new(".")).join(path.get_ref());
+                if !p.exists() {
+                    return Err(c.error_at(path.span(), format!("glTF file {} does not exist", p.display())));
+                }
+                let model = crate::gltf_model::load(&p).map_err(|e| c.error_at(path.span(), e.to_string()))?;
+                meshes.insert(name.clone(), SceneMesh::Gltf(model));
+                continue;
             }
             other => {
                 return Err(c.error_at(
                     s.span(),
-                    format!("meshes.{name}: unknown shape '{other}', expected sphere or plane"),
+                    format!("meshes.{name}: unknown shape '{other}', expected sphere, plane, cube, torus or gltf"),
                 ))
             }
         };
-        meshes.insert(name.clone(), shape);
+        meshes.insert(name.clone(), SceneMesh::Shape(shape));
     }
     let mut instances = Vec::new();
     for i in &desc.instances {
@@ -453,19 +513,31 @@ fn parse_sized(file: &Path, text: &str, size: Option<(u32, u32)>) -> Result<Scen
                 ),
             ));
         }
-        if !materials.contains_key(i.material.get_ref()) {
-            let known: Vec<_> = materials.keys().cloned().collect();
-            return Err(c.error_at(
-                i.material.span(),
-                format!(
-                    "no material named '{}' (the scene has {known:?})",
-                    i.material.get_ref()
-                ),
-            ));
-        }
+        let material = match &i.material {
+            Some(m) => {
+                if !materials.contains_key(m.get_ref()) {
+                    let known: Vec<_> = materials.keys().cloned().collect();
+                    return Err(c.error_at(
+                        m.span(),
+                        format!(
+                            "no material named '{}' (the scene has {known:?})",
+                            m.get_ref()
+                        ),
+                    ));
+                }
+                Some(m.get_ref().clone())
+            }
+            None if matches!(meshes[i.mesh.get_ref()], SceneMesh::Gltf(_)) => None,
+            None => {
+                return Err(c.error_at(
+                    i.mesh.span(),
+                    format!("the instance of '{}' needs a material", i.mesh.get_ref()),
+                ))
+            }
+        };
         instances.push((
             i.mesh.get_ref().clone(),
-            i.material.get_ref().clone(),
+            material,
             Vec3::from(i.translation),
         ));
     }

@@ -2,76 +2,216 @@
 //! graph.
 
 use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::{Duration, Instant};
 
 use lanterna::glam::Vec3;
 use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
-use lanterna::{vk, Context, Indices, Result, Topology};
+use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc, Topology};
 use lanterna_passes::ibl::Ibl;
-use lanterna_passes::lighting::{Ambient, ForwardLighting, Instance, SceneUniform};
-use lanterna_passes::shapes::{plane, uv_sphere};
+use lanterna_passes::lighting::{
+    Ambient, ForwardLighting, Instance, MaterialTextures, SceneUniform,
+};
+use lanterna_passes::shapes::{cube, plane, torus, uv_sphere};
 
-use super::{AmbientModel, MeshShape, Scene};
+use super::{AmbientModel, MeshShape, Scene, SceneMesh};
+use crate::gltf_model::Geometry;
+
+/// What a render measured besides the image.
+#[derive(Debug, Clone, Default)]
+pub struct RenderStats {
+    /// Wall time of each frame after the first, when several were asked for.
+    pub frames: Vec<Duration>,
+}
+
+struct Prepared {
+    mesh: Mesh,
+    material: Buffer,
+    textures: Option<(Option<Image>, Option<Image>)>,
+}
 
 /// Renders `scene` headless and reads it back.
 pub fn render(ctx: &Context, scene: &Scene) -> Result<image::RgbaImage> {
+    Ok(render_frames(ctx, scene, 1, None)?.0)
+}
+
+/// Renders `scene` `frames` times (the graph rebuilt each frame), timing
+/// every frame after the first, writes the frame's graph to `dot` when
+/// given, and reads the last frame back. Slow steps print progress on
+/// stderr.
+pub fn render_frames(
+    ctx: &Context,
+    scene: &Scene,
+    frames: usize,
+    dot: Option<&Path>,
+) -> Result<(image::RgbaImage, RenderStats)> {
     let forward = ForwardLighting::new(ctx)?;
     let ibl = Ibl::new(ctx)?;
+    let progress = |what: &str| eprintln!("lanterna: {what}");
     let (ambient, irradiance) = match &scene.ambient {
         AmbientModel::Plain(a) => (*a, None),
-        AmbientModel::Sh2(env) => (Ambient::Sh2(ibl.project_sh(ctx, env)?), None),
-        AmbientModel::Cubemap(env) => (
-            Ambient::Cubemap(|_| Vec3::ZERO),
-            Some(ibl.irradiance_cubemap(ctx, env, 16)?),
-        ),
+        AmbientModel::Sh2(env) => {
+            progress("projecting the environment onto spherical harmonics");
+            (Ambient::Sh2(ibl.project_sh(ctx, env)?), None)
+        }
+        AmbientModel::Cubemap(env) => {
+            progress("filtering the environment into an irradiance cubemap");
+            (
+                Ambient::Cubemap(|_| Vec3::ZERO),
+                Some(ibl.irradiance_cubemap(ctx, env, 16)?),
+            )
+        }
     };
     let uniform = forward.scene_buffer(
         ctx,
         &SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?,
     )?;
+    let sampler = Sampler::new(ctx, SamplerDesc::LINEAR_REPEAT)?;
     // One mesh (with its instances) per (mesh, material) pair.
-    let mut groups: BTreeMap<(String, String), Vec<Instance>> = BTreeMap::new();
+    let mut groups: BTreeMap<(String, Option<String>), Vec<Instance>> = BTreeMap::new();
     for (mesh, material, t) in &scene.instances {
         groups
             .entry((mesh.clone(), material.clone()))
             .or_default()
             .push(Instance { offset: *t });
     }
-    let mut draws = Vec::new();
+    let mut prepared = Vec::new();
     for ((mesh_name, material_name), instances) in &groups {
-        let (v, i) = match scene.meshes[mesh_name] {
-            MeshShape::Sphere {
-                radius,
-                segments,
-                rings,
-            } => uv_sphere(radius, segments, rings),
-            MeshShape::Plane { size } => plane(size, 0.0),
-        };
-        let mesh = Mesh::new(
-            ctx,
-            mesh_name,
-            &v,
-            Some(&Indices::U32(i)),
-            Topology::TRIANGLE_LIST,
-        )?
-        .with_instances(ctx, mesh_name, instances)?;
-        let material = forward.material_buffer(ctx, &scene.materials[material_name])?;
-        draws.push((mesh, material));
+        let override_material = material_name.as_ref().map(|m| &scene.materials[m]);
+        match &scene.meshes[mesh_name] {
+            SceneMesh::Shape(shape) => {
+                let (v, i) = match *shape {
+                    MeshShape::Sphere {
+                        radius,
+                        segments,
+                        rings,
+                    } => uv_sphere(radius, segments, rings),
+                    MeshShape::Plane { size } => plane(size, 0.0),
+                    MeshShape::Cube { size } => cube(size),
+                    MeshShape::Torus {
+                        major,
+                        minor,
+                        segments,
+                        sides,
+                    } => torus(major, minor, segments, sides),
+                };
+                let mesh = Mesh::new(
+                    ctx,
+                    mesh_name,
+                    &v,
+                    Some(&Indices::U32(i)),
+                    Topology::TRIANGLE_LIST,
+                )?
+                .with_instances(ctx, mesh_name, instances)?;
+                let material = forward.material_buffer(
+                    ctx,
+                    override_material
+                        .expect("procedural instances have a material (checked at load)"),
+                )?;
+                prepared.push(Prepared {
+                    mesh,
+                    material,
+                    textures: None,
+                });
+            }
+            SceneMesh::Gltf(model) => {
+                for p in &model.primitives {
+                    let (mesh, textured) = match &p.geometry {
+                        Geometry::Lit(v) => (
+                            Mesh::new(ctx, mesh_name, v, p.indices.as_ref(), p.topology)?,
+                            false,
+                        ),
+                        Geometry::Tangent(v) => (
+                            Mesh::new(ctx, mesh_name, v, p.indices.as_ref(), p.topology)?,
+                            true,
+                        ),
+                    };
+                    let mesh = mesh.with_instances(ctx, mesh_name, instances)?;
+                    let upload = |i: &Option<image::RgbaImage>| {
+                        i.as_ref()
+                            .map(|img| ctx.upload_rgba8(mesh_name, img))
+                            .transpose()
+                    };
+                    let textures = if textured {
+                        Some((upload(&p.diffuse_texture)?, upload(&p.emission_texture)?))
+                    } else {
+                        None
+                    };
+                    let material =
+                        forward.material_buffer(ctx, override_material.unwrap_or(&p.material))?;
+                    prepared.push(Prepared {
+                        mesh,
+                        material,
+                        textures,
+                    });
+                }
+            }
+        }
     }
     let (w, h) = scene.size;
     let mut runner = GraphRunner::new(ctx)?;
-    let mut g = RenderGraph::new();
-    let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, w, h));
-    let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
-    let mut pass = g
-        .add_pass("forward")
-        .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
-        .depth(depth, DepthLoad::Clear(1.0));
-    for (mesh, material) in &draws {
-        pass = pass.draw(match &irradiance {
-            Some(cube) => forward.draw_with_irradiance(mesh, &uniform, material, cube),
-            None => forward.draw(mesh, &uniform, material),
-        });
+    let frame = |readback: bool| {
+        let mut g = RenderGraph::new();
+        let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, w, h));
+        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
+        let mut pass = g
+            .add_pass("forward")
+            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .depth(depth, DepthLoad::Clear(1.0));
+        for p in &prepared {
+            pass = pass.draw(match (&p.textures, &irradiance) {
+                (Some((d, e)), _) => forward.draw_textured(
+                    &p.mesh,
+                    &uniform,
+                    &p.material,
+                    MaterialTextures {
+                        diffuse: d.as_ref(),
+                        emission: e.as_ref(),
+                        normal: None,
+                        sampler: &sampler,
+                    },
+                ),
+                (None, Some(cube)) => {
+                    forward.draw_with_irradiance(&p.mesh, &uniform, &p.material, cube)
+                }
+                (None, None) => forward.draw(&p.mesh, &uniform, &p.material),
+            });
+        }
+        g.output(
+            color,
+            if readback {
+                Output::Readback
+            } else {
+                Output::Export(None)
+            },
+        );
+        (g, color)
+    };
+    let mut stats = RenderStats::default();
+    for k in 1..frames.max(1) {
+        let t = Instant::now();
+        let (g, _) = frame(false);
+        runner.run(g)?;
+        runner.wait_idle()?;
+        if k > 1 {
+            stats.frames.push(t.elapsed());
+        }
+        if k % 10 == 0 {
+            progress(&format!("frame {k} of {frames}"));
+        }
     }
-    g.output(color, Output::Readback);
-    runner.run(g)?.rgba8(color)
+    let (mut g, color) = frame(true);
+    if let Some(path) = dot {
+        let plan = runner.plan(&mut g)?;
+        std::fs::write(path, g.to_dot(&plan)).map_err(|e| lanterna::Error::InvalidInput {
+            what: path.display().to_string(),
+            why: e.to_string(),
+        })?;
+    }
+    let t = Instant::now();
+    let image = runner.run(g)?.rgba8(color)?;
+    if frames > 1 {
+        stats.frames.push(t.elapsed());
+    }
+    Ok((image, stats))
 }
