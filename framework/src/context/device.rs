@@ -180,15 +180,18 @@ impl DeviceOwner {
         if candidate.info.list_restart {
             info = info.enabled_extension_names(&extensions).push_next(&mut lr);
         }
+        let guard = super::instance::lifecycle();
         // SAFETY: `candidate` was checked to support these features and queue.
         let device = unsafe { instance.create_device(candidate.physical, &info, None) }
             .vk("vkCreateDevice")?;
+        drop(guard);
         Ok(DeviceOwner { device })
     }
 }
 
 impl Drop for DeviceOwner {
     fn drop(&mut self) {
+        let _guard = super::instance::lifecycle();
         // SAFETY: every object created from this device was destroyed by the
         // owners dropped before this one, and the device is idle.
         unsafe { self.device.destroy_device(None) };

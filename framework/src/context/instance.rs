@@ -11,6 +11,16 @@ use crate::error::{Error, Result, VkContext};
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
+/// Held while instances and devices are created and destroyed. Some layer
+/// and loader versions keep process-global tables that these calls modify,
+/// and contexts may be created on several threads at once (tests do):
+/// serialising the four calls costs nothing measurable and removes the race.
+pub(crate) static LIFECYCLE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+pub(crate) fn lifecycle() -> std::sync::MutexGuard<'static, ()> {
+    LIFECYCLE.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 /// Owns the loader, the instance and the debug messenger; destroys the
 /// messenger, then the instance, when dropped.
 pub(crate) struct InstanceOwner {
@@ -117,6 +127,7 @@ impl InstanceOwner {
             info = info.push_next(&mut features);
         }
 
+        let guard = lifecycle();
         // SAFETY: every pointer in `info` refers to locals that outlive the call.
         let instance = unsafe { entry.create_instance(&info, None) }.map_err(|result| {
             if result == vk::Result::ERROR_INCOMPATIBLE_DRIVER {
@@ -131,6 +142,7 @@ impl InstanceOwner {
             }
         })?;
 
+        drop(guard);
         let mut owner = InstanceOwner {
             debug_utils: debug_utils
                 .then(|| ash::ext::debug_utils::Instance::new(&entry, &instance)),
@@ -163,6 +175,7 @@ impl Drop for InstanceOwner {
                     du.destroy_debug_utils_messenger(self.messenger, None);
                 }
             }
+            let _guard = lifecycle();
             self.instance.destroy_instance(None);
         }
     }
