@@ -5,6 +5,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::layout::ResourceLayout;
+use super::objects::LayoutObjects;
 use super::LayoutSource;
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result};
@@ -14,8 +15,7 @@ use crate::shader::{ShaderModule, Stage};
 pub struct ComputePipeline {
     shared: Arc<Shared>,
     raw: vk::Pipeline,
-    layout: vk::PipelineLayout,
-    set_layouts: Vec<vk::DescriptorSetLayout>,
+    objects: LayoutObjects,
     resources: ResourceLayout,
     name: String,
 }
@@ -47,14 +47,10 @@ impl ComputePipeline {
         let mut p = ComputePipeline {
             shared: shared.clone(),
             raw: vk::Pipeline::null(),
-            layout: vk::PipelineLayout::null(),
-            set_layouts: Vec::new(),
+            objects: LayoutObjects::new(&shared, &resources)?,
             resources,
             name: name.to_string(),
         };
-        let (set_layouts, layout) = super::create_layouts(&shared, &p.resources)?;
-        p.set_layouts = set_layouts;
-        p.layout = layout;
         let entry = std::ffi::CString::new(r.entry_point.as_str()).unwrap_or_default();
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
@@ -62,7 +58,7 @@ impl ComputePipeline {
             .name(&entry);
         let info = vk::ComputePipelineCreateInfo::default()
             .stage(stage)
-            .layout(p.layout);
+            .layout(p.objects.layout);
         // SAFETY: the module and layout are live objects of this device.
         let result = unsafe {
             shared
@@ -96,33 +92,22 @@ impl LayoutSource for ComputePipeline {
         &self.resources
     }
     fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout {
-        self.set_layouts
-            .get(set as usize)
-            .copied()
-            .unwrap_or(vk::DescriptorSetLayout::null())
+        self.objects.set_layout(set)
     }
     fn pipeline_name(&self) -> &str {
         &self.name
     }
     fn raw_layout(&self) -> vk::PipelineLayout {
-        self.layout
+        self.objects.layout
     }
 }
 
 impl Drop for ComputePipeline {
     fn drop(&mut self) {
-        // SAFETY: submissions complete before their frame's resources go.
-        unsafe {
-            let device = self.shared.device();
-            if self.raw != vk::Pipeline::null() {
-                device.destroy_pipeline(self.raw, None);
-            }
-            if self.layout != vk::PipelineLayout::null() {
-                device.destroy_pipeline_layout(self.layout, None);
-            }
-            for &s in &self.set_layouts {
-                device.destroy_descriptor_set_layout(s, None);
-            }
+        if self.raw != vk::Pipeline::null() {
+            // SAFETY: submissions complete before their frame's resources go;
+            // the layouts go with `objects`.
+            unsafe { self.shared.device().destroy_pipeline(self.raw, None) };
         }
     }
 }

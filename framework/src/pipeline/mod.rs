@@ -24,6 +24,7 @@ mod cache;
 mod compute;
 mod interface;
 mod layout;
+mod objects;
 
 use std::sync::Arc;
 
@@ -123,8 +124,7 @@ impl<'a> GraphicsPipelineDesc<'a> {
 pub struct GraphicsPipeline {
     shared: Arc<Shared>,
     raw: vk::Pipeline,
-    layout: vk::PipelineLayout,
-    set_layouts: Vec<vk::DescriptorSetLayout>,
+    objects: objects::LayoutObjects,
     vertex_layout: VertexLayout,
     resources: ResourceLayout,
     topology: Topology,
@@ -161,79 +161,13 @@ impl LayoutSource for GraphicsPipeline {
         &self.resources
     }
     fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout {
-        self.set_layouts
-            .get(set as usize)
-            .copied()
-            .unwrap_or(vk::DescriptorSetLayout::null())
+        self.objects.set_layout(set)
     }
     fn pipeline_name(&self) -> &str {
         &self.name
     }
     fn raw_layout(&self) -> vk::PipelineLayout {
-        self.layout
-    }
-}
-
-/// Descriptor set layouts (one per set, gaps empty) and the pipeline
-/// layout for `resources`. On error, whatever was made is destroyed.
-pub(crate) fn create_layouts(
-    shared: &Shared,
-    resources: &ResourceLayout,
-) -> Result<(Vec<vk::DescriptorSetLayout>, vk::PipelineLayout)> {
-    let device = shared.device();
-    let mut set_layouts = Vec::new();
-    let destroy = |sets: &[vk::DescriptorSetLayout]| {
-        for &s in sets {
-            // SAFETY: made just above and not yet used by anything.
-            unsafe { device.destroy_descriptor_set_layout(s, None) };
-        }
-    };
-    for set in &resources.sets {
-        let bindings: Vec<_> = set
-            .iter()
-            .map(|b| {
-                vk::DescriptorSetLayoutBinding::default()
-                    .binding(b.binding)
-                    .descriptor_type(b.kind.to_vk())
-                    .descriptor_count(b.count.max(1))
-                    .stage_flags(b.stages)
-            })
-            .collect();
-        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-        // SAFETY: valid bindings on a live device.
-        match unsafe { device.create_descriptor_set_layout(&info, None) } {
-            Ok(l) => set_layouts.push(l),
-            Err(result) => {
-                destroy(&set_layouts);
-                return Err(Error::Vulkan {
-                    call: "vkCreateDescriptorSetLayout",
-                    result,
-                });
-            }
-        }
-    }
-    let ranges: Vec<_> = resources
-        .push_constants
-        .iter()
-        .map(|&(offset, size, stages)| vk::PushConstantRange {
-            stage_flags: stages,
-            offset,
-            size,
-        })
-        .collect();
-    let layout_info = vk::PipelineLayoutCreateInfo::default()
-        .set_layouts(&set_layouts)
-        .push_constant_ranges(&ranges);
-    // SAFETY: the set layouts are live objects of this device.
-    match unsafe { device.create_pipeline_layout(&layout_info, None) } {
-        Ok(layout) => Ok((set_layouts, layout)),
-        Err(result) => {
-            destroy(&set_layouts);
-            Err(Error::Vulkan {
-                call: "vkCreatePipelineLayout",
-                result,
-            })
-        }
+        self.objects.layout
     }
 }
 
@@ -307,8 +241,7 @@ impl GraphicsPipeline {
         let mut pipeline = GraphicsPipeline {
             shared: shared.clone(),
             raw: vk::Pipeline::null(),
-            layout: vk::PipelineLayout::null(),
-            set_layouts: Vec::new(),
+            objects: objects::LayoutObjects::new(&shared, &derived.resources)?,
             vertex_layout: derived.vertex_layout,
             resources: derived.resources,
             topology: desc.topology,
@@ -316,9 +249,6 @@ impl GraphicsPipeline {
             color_formats: desc.color_formats.clone(),
             depth_format: desc.depth_format,
         };
-        let (set_layouts, layout) = create_layouts(&shared, &pipeline.resources)?;
-        pipeline.set_layouts = set_layouts;
-        pipeline.layout = layout;
 
         let entry = |m: &ShaderModule| {
             std::ffi::CString::new(m.reflection().entry_point.as_str()).unwrap_or_default()
@@ -380,7 +310,7 @@ impl GraphicsPipeline {
             .depth_stencil_state(&depth)
             .color_blend_state(&blend)
             .dynamic_state(&dynamic)
-            .layout(pipeline.layout)
+            .layout(pipeline.objects.layout)
             .push_next(&mut rendering);
         // SAFETY: every pointer in `info` refers to locals alive for the call;
         // modules, layout and cache are live objects of this device.
@@ -430,17 +360,10 @@ impl GraphicsPipeline {
 impl Drop for GraphicsPipeline {
     fn drop(&mut self) {
         // SAFETY: submissions complete before `submit` returns, so no command
-        // buffer in flight uses the pipeline or its layouts.
+        // buffer in flight uses the pipeline (its layouts go with `objects`).
         unsafe {
-            let device = self.shared.device();
             if self.raw != vk::Pipeline::null() {
-                device.destroy_pipeline(self.raw, None);
-            }
-            if self.layout != vk::PipelineLayout::null() {
-                device.destroy_pipeline_layout(self.layout, None);
-            }
-            for &set_layout in &self.set_layouts {
-                device.destroy_descriptor_set_layout(set_layout, None);
+                self.shared.device().destroy_pipeline(self.raw, None);
             }
         }
     }
