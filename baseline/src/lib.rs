@@ -7,7 +7,6 @@
 //! Every `unsafe` block here is a raw Vulkan call, as in any hand-written
 //! renderer; this crate exists only to measure against.
 
-use std::ffi::CStr;
 use std::time::{Duration, Instant};
 
 use ash::vk;
@@ -32,8 +31,10 @@ pub struct Measured {
 }
 
 mod gpu;
+mod pipeline;
 
 use gpu::{barrier, range, vkr, Gpu, R};
+use pipeline::Objects;
 
 /// Renders lit-spheres `frames` times after one warm-up frame, each frame
 /// submitted and waited for; reads the last one back when `readback`.
@@ -119,230 +120,12 @@ pub fn run_lit_spheres(started: Instant, frames: usize, readback: bool) -> R<Mea
     let color_aspect = vk::ImageAspectFlags::COLOR;
     let depth_aspect = vk::ImageAspectFlags::DEPTH;
 
+    let objects = Objects::new(d, sceneb, matb, cube.2)?;
     // SAFETY: every call below is a plain Vulkan call on handles created
     // above, with create infos that outlive the calls; all work is waited
     // for before anything is destroyed.
     unsafe {
-        let sampler = d
-            .create_sampler(
-                &vk::SamplerCreateInfo::default()
-                    .mag_filter(vk::Filter::LINEAR)
-                    .min_filter(vk::Filter::LINEAR)
-                    .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-                    .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-                    .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE),
-                None,
-            )
-            .map_err(vkr("vkCreateSampler"))?;
-        let stage = |s| {
-            vk::DescriptorSetLayoutBinding::default()
-                .descriptor_count(1)
-                .stage_flags(s)
-        };
-        let bindings = [
-            stage(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
-                .binding(0)
-                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER),
-            stage(vk::ShaderStageFlags::FRAGMENT)
-                .binding(1)
-                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER),
-            stage(vk::ShaderStageFlags::FRAGMENT)
-                .binding(2)
-                .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE),
-            stage(vk::ShaderStageFlags::FRAGMENT)
-                .binding(3)
-                .descriptor_type(vk::DescriptorType::SAMPLER),
-        ];
-        let set_layout = d
-            .create_descriptor_set_layout(
-                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
-                None,
-            )
-            .map_err(vkr("vkCreateDescriptorSetLayout"))?;
-        let layouts = [set_layout];
-        let layout = d
-            .create_pipeline_layout(
-                &vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts),
-                None,
-            )
-            .map_err(vkr("vkCreatePipelineLayout"))?;
-        let sizes = [
-            vk::DescriptorPoolSize {
-                ty: vk::DescriptorType::UNIFORM_BUFFER,
-                descriptor_count: 2,
-            },
-            vk::DescriptorPoolSize {
-                ty: vk::DescriptorType::SAMPLED_IMAGE,
-                descriptor_count: 1,
-            },
-            vk::DescriptorPoolSize {
-                ty: vk::DescriptorType::SAMPLER,
-                descriptor_count: 1,
-            },
-        ];
-        let pool = d
-            .create_descriptor_pool(
-                &vk::DescriptorPoolCreateInfo::default()
-                    .max_sets(1)
-                    .pool_sizes(&sizes),
-                None,
-            )
-            .map_err(vkr("vkCreateDescriptorPool"))?;
-        let set = d
-            .allocate_descriptor_sets(
-                &vk::DescriptorSetAllocateInfo::default()
-                    .descriptor_pool(pool)
-                    .set_layouts(&layouts),
-            )
-            .map_err(vkr("vkAllocateDescriptorSets"))?[0];
-        let scene_info = [vk::DescriptorBufferInfo {
-            buffer: sceneb,
-            offset: 0,
-            range: vk::WHOLE_SIZE,
-        }];
-        let mat_info = [vk::DescriptorBufferInfo {
-            buffer: matb,
-            offset: 0,
-            range: vk::WHOLE_SIZE,
-        }];
-        let cube_info = [vk::DescriptorImageInfo {
-            sampler: vk::Sampler::null(),
-            image_view: cube.2,
-            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        }];
-        let sampler_info = [vk::DescriptorImageInfo {
-            sampler,
-            image_view: vk::ImageView::null(),
-            image_layout: vk::ImageLayout::UNDEFINED,
-        }];
-        let writes = [
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(0)
-                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
-                .buffer_info(&scene_info),
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(1)
-                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
-                .buffer_info(&mat_info),
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(2)
-                .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
-                .image_info(&cube_info),
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(3)
-                .descriptor_type(vk::DescriptorType::SAMPLER)
-                .image_info(&sampler_info),
-        ];
-        d.update_descriptor_sets(&writes, &[]);
-
-        let vs = d
-            .create_shader_module(
-                &vk::ShaderModuleCreateInfo::default().code(lanterna_shaders::FORWARD_VERT),
-                None,
-            )
-            .map_err(vkr("vkCreateShaderModule"))?;
-        let fs = d
-            .create_shader_module(
-                &vk::ShaderModuleCreateInfo::default().code(lanterna_shaders::FORWARD_FRAG),
-                None,
-            )
-            .map_err(vkr("vkCreateShaderModule"))?;
-        let main: &CStr = c"main";
-        let stages = [
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::VERTEX)
-                .module(vs)
-                .name(main),
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(fs)
-                .name(main),
-        ];
-        let vbind = [
-            vk::VertexInputBindingDescription {
-                binding: 0,
-                stride: 32,
-                input_rate: vk::VertexInputRate::VERTEX,
-            },
-            vk::VertexInputBindingDescription {
-                binding: 1,
-                stride: 12,
-                input_rate: vk::VertexInputRate::INSTANCE,
-            },
-        ];
-        let vattr = [
-            vk::VertexInputAttributeDescription {
-                location: 0,
-                binding: 0,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: 0,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 1,
-                binding: 0,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: 12,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 2,
-                binding: 0,
-                format: vk::Format::R32G32_SFLOAT,
-                offset: 24,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 3,
-                binding: 1,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: 0,
-            },
-        ];
-        let vinput = vk::PipelineVertexInputStateCreateInfo::default()
-            .vertex_binding_descriptions(&vbind)
-            .vertex_attribute_descriptions(&vattr);
-        let ia = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-        let vp = vk::PipelineViewportStateCreateInfo::default()
-            .viewport_count(1)
-            .scissor_count(1);
-        let rs = vk::PipelineRasterizationStateCreateInfo::default()
-            .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(vk::CullModeFlags::BACK)
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-            .line_width(1.0);
-        let ms = vk::PipelineMultisampleStateCreateInfo::default()
-            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
-        let ds = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(true)
-            .depth_write_enable(true)
-            .depth_compare_op(vk::CompareOp::LESS);
-        let att = [vk::PipelineColorBlendAttachmentState::default()
-            .color_write_mask(vk::ColorComponentFlags::RGBA)];
-        let cb = vk::PipelineColorBlendStateCreateInfo::default().attachments(&att);
-        let dyn_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dyn_states);
-        let formats = [vk::Format::R8G8B8A8_UNORM];
-        let mut rendering = vk::PipelineRenderingCreateInfo::default()
-            .color_attachment_formats(&formats)
-            .depth_attachment_format(vk::Format::D32_SFLOAT);
-        let info = vk::GraphicsPipelineCreateInfo::default()
-            .stages(&stages)
-            .vertex_input_state(&vinput)
-            .input_assembly_state(&ia)
-            .viewport_state(&vp)
-            .rasterization_state(&rs)
-            .multisample_state(&ms)
-            .depth_stencil_state(&ds)
-            .color_blend_state(&cb)
-            .dynamic_state(&dynamic)
-            .layout(layout)
-            .push_next(&mut rendering);
-        let pipeline = d
-            .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
-            .map_err(|(_, e)| format!("vkCreateGraphicsPipelines: {e:?}"))?[0];
+        let (layout, set, pipeline) = (objects.layout, objects.set, objects.pipeline);
 
         let cmd_pool = d
             .create_command_pool(
@@ -597,13 +380,7 @@ pub fn run_lit_spheres(started: Instant, frames: usize, readback: bool) -> R<Mea
         d.device_wait_idle().map_err(vkr("vkDeviceWaitIdle"))?;
         d.destroy_fence(fence, None);
         d.destroy_command_pool(cmd_pool, None);
-        d.destroy_pipeline(pipeline, None);
-        d.destroy_shader_module(vs, None);
-        d.destroy_shader_module(fs, None);
-        d.destroy_descriptor_pool(pool, None);
-        d.destroy_pipeline_layout(layout, None);
-        d.destroy_descriptor_set_layout(set_layout, None);
-        d.destroy_sampler(sampler, None);
+        objects.destroy(d);
         for (img, mem, view) in [color, depth, cube] {
             d.destroy_image_view(view, None);
             d.destroy_image(img, None);
