@@ -8,7 +8,9 @@ mod instance;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use ash::vk;
-use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use gpu_allocator::vulkan::{
+    Allocation, AllocationCreateDesc, AllocationScheme, Allocator, AllocatorCreateDesc,
+};
 
 pub use debug::{Severity, ValidationFailure, ValidationLog, ValidationMessage};
 pub use device::DeviceInfo;
@@ -102,6 +104,30 @@ impl Shared {
     /// state is consistent between calls.
     pub fn allocator(&self) -> MutexGuard<'_, Allocator> {
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Allocates memory for `requirements` from the allocator; a failure
+    /// names the resource and the size asked for.
+    pub fn allocate(
+        &self,
+        name: &str,
+        requirements: vk::MemoryRequirements,
+        location: gpu_allocator::MemoryLocation,
+        linear: bool,
+    ) -> Result<Allocation> {
+        self.allocator()
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location,
+                linear,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .map_err(|source| Error::Allocation {
+                name: name.to_string(),
+                size: requirements.size,
+                source,
+            })
     }
 }
 

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use ash::vk;
-use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::vulkan::Allocation;
 
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result};
@@ -43,21 +43,12 @@ impl MemoryBlock {
             alignment: alignment.max(1),
             memory_type_bits: type_bits,
         };
-        let allocation = ctx
-            .shared
-            .allocator()
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location: gpu_allocator::MemoryLocation::GpuOnly,
-                linear: false,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|source| Error::Allocation {
-                name: name.to_string(),
-                size,
-                source,
-            })?;
+        let allocation = ctx.shared.allocate(
+            name,
+            requirements,
+            gpu_allocator::MemoryLocation::GpuOnly,
+            false,
+        )?;
         Ok(Arc::new(MemoryBlock {
             shared: ctx.shared.clone(),
             allocation: Some(allocation),

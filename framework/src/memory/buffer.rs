@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use ash::vk;
-use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::vulkan::Allocation;
 
 use super::block::MemoryBlock;
 use crate::context::{Context, Shared};
@@ -127,20 +127,8 @@ impl Buffer {
             unsafe { device.bind_buffer_memory(raw, memory, at) }.vk("vkBindBufferMemory")?;
             return Ok(buffer);
         }
-        let allocation = shared
-            .allocator()
-            .allocate(&AllocationCreateDesc {
-                name: desc.name,
-                requirements,
-                location: desc.location.to_allocator(),
-                linear: true,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|source| Error::Allocation {
-                name: desc.name.to_string(),
-                size: requirements.size,
-                source,
-            })?;
+        let allocation =
+            shared.allocate(desc.name, requirements, desc.location.to_allocator(), true)?;
         // SAFETY: the allocation satisfies the buffer's requirements and
         // neither is bound yet.
         let bound =

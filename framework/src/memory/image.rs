@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use ash::vk;
-use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::vulkan::Allocation;
 
 use super::block::MemoryBlock;
 use super::format::aspect_of;
@@ -211,20 +211,12 @@ impl Image {
             // SAFETY: `bind_point` checked size, alignment and memory type.
             unsafe { device.bind_image_memory(raw, memory, at) }.vk("vkBindImageMemory")?;
         } else {
-            let allocation = shared
-                .allocator()
-                .allocate(&AllocationCreateDesc {
-                    name: desc.name,
-                    requirements,
-                    location: gpu_allocator::MemoryLocation::GpuOnly,
-                    linear: false,
-                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-                })
-                .map_err(|source| Error::Allocation {
-                    name: desc.name.to_string(),
-                    size: requirements.size,
-                    source,
-                })?;
+            let allocation = shared.allocate(
+                desc.name,
+                requirements,
+                gpu_allocator::MemoryLocation::GpuOnly,
+                false,
+            )?;
             // SAFETY: the allocation satisfies the image's requirements.
             let bound =
                 unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset()) };
