@@ -8,10 +8,11 @@
 //! never aborts the process (spirq's rare panics are caught).
 //!
 //! ```
-//! let r = lanterna::reflect::reflect_entry(lanterna_shaders::TRIANGLE_VERT, "triangle.vert").unwrap();
+//! let r = lanterna::reflect::reflect_entry(lanterna_shaders::TRIANGLE_VERT, "triangle.vert")?;
 //! assert_eq!(r.stage, lanterna::Stage::Vertex);
 //! assert_eq!(r.inputs[0].name.as_deref(), Some("inPosition"));
 //! assert_eq!(r.inputs[0].ty.glsl_name(), "vec2");
+//! # Ok::<(), lanterna::Error>(())
 //! ```
 
 mod convert;

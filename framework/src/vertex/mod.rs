@@ -20,10 +20,11 @@
 //!     rgb: [f32; 3],
 //! }
 //!
-//! let vs = reflect_entry(lanterna_shaders::TRIANGLE_VERT, "triangle.vert").unwrap();
-//! let layout = VertexLayout::derive(&vs, &[VertexBinding::per_vertex::<ColorVertex>(0)]).unwrap();
+//! let vs = reflect_entry(lanterna_shaders::TRIANGLE_VERT, "triangle.vert")?;
+//! let layout = VertexLayout::derive(&vs, &[VertexBinding::per_vertex::<ColorVertex>(0)])?;
 //! assert_eq!(layout.bindings[0].stride, 20);
 //! assert_eq!(layout.attributes[1].offset, 8);
+//! # Ok::<(), lanterna::Error>(())
 //! ```
 
 mod attribute;
