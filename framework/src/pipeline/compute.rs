@@ -8,7 +8,7 @@ use super::layout::ResourceLayout;
 use super::objects::LayoutObjects;
 use super::LayoutSource;
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, VkContext};
 use crate::shader::{ShaderModule, Stage};
 
 /// A compute pipeline; its layout is derived from the shader.
@@ -65,15 +65,8 @@ impl ComputePipeline {
                 .device()
                 .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
         };
-        p.raw = match result {
-            Ok(v) => v[0],
-            Err((_, result)) => {
-                return Err(Error::Vulkan {
-                    call: "vkCreateComputePipelines",
-                    result,
-                })
-            }
-        };
+        // One create info, so on failure nothing was made.
+        p.raw = result.map_err(|(_, r)| r).vk("vkCreateComputePipelines")?[0];
         Ok(p)
     }
 

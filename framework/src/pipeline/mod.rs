@@ -35,7 +35,7 @@ pub use compute::ComputePipeline;
 pub use layout::{LayoutBinding, PushRange, ResourceLayout};
 
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, VkContext};
 use crate::mesh::Topology;
 use crate::shader::{ShaderModule, Stage};
 use crate::vertex::{Vertex, VertexBinding, VertexLayout};
@@ -315,15 +315,8 @@ impl GraphicsPipeline {
         // SAFETY: every pointer in `info` refers to locals alive for the call;
         // modules, layout and cache are live objects of this device.
         let result = unsafe { device.create_graphics_pipelines(cache, &[info], None) };
-        pipeline.raw = match result {
-            Ok(p) => p[0],
-            Err((_, result)) => {
-                return Err(Error::Vulkan {
-                    call: "vkCreateGraphicsPipelines",
-                    result,
-                })
-            }
-        };
+        // One create info, so on failure nothing was made.
+        pipeline.raw = result.map_err(|(_, r)| r).vk("vkCreateGraphicsPipelines")?[0];
         Ok(pipeline)
     }
 
