@@ -117,6 +117,13 @@ pub enum Error {
         reason: String,
     },
 
+    /// A window surface or swapchain cannot be made or used.
+    #[error("presenting to a window: {reason}")]
+    Presentation {
+        /// What is missing or failed, and what to do about it.
+        reason: String,
+    },
+
     /// A data size does not match what it is written into or read from.
     #[error("{what}: {given} bytes given, {expected} bytes expected")]
     SizeMismatch {

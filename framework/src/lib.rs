@@ -37,6 +37,7 @@ pub mod graph;
 pub mod memory;
 pub mod mesh;
 pub mod pipeline;
+pub mod present;
 pub mod reflect;
 pub mod shader;
 pub mod target;

@@ -19,6 +19,7 @@ pub mod bench_lit;
 pub mod gltf_model;
 pub mod reflect_cmd;
 pub mod scene;
+pub mod window;
 
 use std::path::{Path, PathBuf};
 
@@ -55,6 +56,12 @@ pub enum SampleError {
         /// Why.
         #[source]
         source: std::io::Error,
+    },
+    /// The window could not be opened or run.
+    #[error("window: {reason}")]
+    Window {
+        /// What failed, and what to do.
+        reason: String,
     },
     /// The image could not be written.
     #[error("could not write {path}: {source}")]
@@ -155,6 +162,14 @@ pub fn write_dot(dot: &str, path: &Path) -> Result<(), SampleError> {
 /// Saves `image` to `out` (creating its folder) and fails if the validation
 /// layer reported anything.
 pub fn finish(ctx: &Context, image: &image::RgbaImage, out: &Path) -> Result<(), SampleError> {
+    save_png(image, out)?;
+    ctx.validation_log().check_clean()?;
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+/// Saves `image` as a PNG at `out`, creating its folder.
+pub fn save_png(image: &image::RgbaImage, out: &Path) -> Result<(), SampleError> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| SampleError::Save {
             path: out.to_path_buf(),
@@ -164,8 +179,5 @@ pub fn finish(ctx: &Context, image: &image::RgbaImage, out: &Path) -> Result<(),
     image.save(out).map_err(|source| SampleError::Save {
         path: out.to_path_buf(),
         source,
-    })?;
-    ctx.validation_log().check_clean()?;
-    println!("wrote {}", out.display());
-    Ok(())
+    })
 }

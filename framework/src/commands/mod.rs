@@ -237,6 +237,77 @@ impl<'a> Recorder<'a> {
         unsafe { self.device().cmd_pipeline_barrier2(self.cmd, &dep) };
     }
 
+    /// Scales level 0 of `src` (in `TRANSFER_SRC_OPTIMAL`) onto all of
+    /// level 0 of `dst` (in `TRANSFER_DST_OPTIMAL`) with linear filtering,
+    /// converting between color formats: what a graph transfer pass that
+    /// declares `copy_src(src)` and `copy_dst(dst)` may record.
+    pub fn blit_image(&mut self, src: &Image, dst: &Image) -> Result<()> {
+        let color = vk::ImageAspectFlags::COLOR;
+        if src.full_range().aspect_mask != color || dst.full_range().aspect_mask != color {
+            return Err(Error::InvalidInput {
+                what: format!("blit from '{}' to '{}'", src.name(), dst.name()),
+                why: "both images must be color images".to_string(),
+            });
+        }
+        let corner = |e: vk::Extent2D| vk::Offset3D {
+            x: e.width as i32,
+            y: e.height as i32,
+            z: 1,
+        };
+        let layers = vk::ImageSubresourceLayers {
+            aspect_mask: color,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let region = vk::ImageBlit {
+            src_subresource: layers,
+            src_offsets: [vk::Offset3D::default(), corner(src.extent_2d())],
+            dst_subresource: layers,
+            dst_offsets: [vk::Offset3D::default(), corner(dst.extent_2d())],
+        };
+        // SAFETY: both are color images in the layouts named, alive for the
+        // submission; the regions lie within level 0 of each.
+        unsafe {
+            self.device().cmd_blit_image(
+                self.cmd,
+                src.raw(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                dst.raw(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+                vk::Filter::LINEAR,
+            )
+        };
+        Ok(())
+    }
+
+    /// Copies level 0, layer 0 of `image` (in `TRANSFER_SRC_OPTIMAL`, as a
+    /// graph pass that declares `copy_src(image)` leaves it) into `buffer`,
+    /// tightly packed: a screenshot or a readback. The buffer must hold it.
+    pub fn copy_image_into(&mut self, image: &Image, buffer: &Buffer) -> Result<()> {
+        let extent = image.extent_2d();
+        let texel =
+            crate::memory::texel_size(image.format()).ok_or_else(|| Error::InvalidInput {
+                what: format!("copy of image '{}'", image.name()),
+                why: format!("{:?} has no fixed texel size", image.format()),
+            })? as u64;
+        let need = extent.width as u64 * extent.height as u64 * texel;
+        if buffer.size() < need {
+            return Err(Error::SizeMismatch {
+                what: format!(
+                    "copy of image '{}' into buffer '{}'",
+                    image.name(),
+                    buffer.name()
+                ),
+                given: buffer.size(),
+                expected: need,
+            });
+        }
+        self.copy_image_to_buffer(image, buffer);
+        Ok(())
+    }
+
     /// Copies level 0, layer 0 of `image` (in `TRANSFER_SRC_OPTIMAL`) into
     /// `buffer`, tightly packed.
     pub(crate) fn copy_image_to_buffer(&mut self, image: &Image, buffer: &Buffer) {

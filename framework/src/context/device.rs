@@ -34,6 +34,8 @@ pub(crate) struct Candidate {
     /// Vulkan 1.3's maintenance4 (relaxed stage interface matching), enabled
     /// when offered.
     pub maintenance4: bool,
+    /// VK_KHR_swapchain is enabled (a presenting context).
+    pub swapchain: bool,
     pub info: DeviceInfo,
 }
 
@@ -49,7 +51,12 @@ fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
 
 /// Picks the best device: discrete, then integrated, virtual, CPU. With a
 /// `name_filter`, only devices whose name contains it (case-insensitive).
-pub(crate) fn pick(instance: &ash::Instance, name_filter: Option<&str>) -> Result<Candidate> {
+/// With `presenting`, only devices that offer VK_KHR_swapchain.
+pub(crate) fn pick(
+    instance: &ash::Instance,
+    name_filter: Option<&str>,
+    presenting: bool,
+) -> Result<Candidate> {
     // SAFETY: the instance is live.
     let physicals = match unsafe { instance.enumerate_physical_devices() } {
         Ok(p) => p,
@@ -70,7 +77,7 @@ pub(crate) fn pick(instance: &ash::Instance, name_filter: Option<&str>) -> Resul
     let mut rejected = Vec::new();
     let mut fits = Vec::new();
     for physical in physicals {
-        match check(instance, physical) {
+        match check(instance, physical, presenting) {
             Ok(c) => {
                 let wanted = name_filter
                     .is_none_or(|f| c.info.name.to_lowercase().contains(&f.to_lowercase()));
@@ -95,7 +102,11 @@ pub(crate) fn pick(instance: &ash::Instance, name_filter: Option<&str>) -> Resul
 
 /// Whether a device has Vulkan 1.3, dynamic rendering, synchronization2 and a
 /// graphics+compute queue; `Err` says which is missing.
-fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candidate, String> {
+fn check(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    presenting: bool,
+) -> Result<Candidate, String> {
     // SAFETY: `physical` was enumerated from this instance.
     let props = unsafe { instance.get_physical_device_properties(physical) };
     let name = props
@@ -127,6 +138,13 @@ fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candi
         unsafe { instance.get_physical_device_features2(physical, &mut f2) };
         lr.primitive_topology_list_restart == vk::TRUE
     };
+    let has_swapchain = extensions.iter().any(|e| {
+        e.extension_name_as_c_str()
+            .is_ok_and(|n| n == ash::khr::swapchain::NAME)
+    });
+    if presenting && !has_swapchain {
+        return Err(format!("'{name}' (no VK_KHR_swapchain, cannot present)"));
+    }
     if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
         return Err(format!(
             "'{name}' (no dynamicRendering or synchronization2)"
@@ -143,6 +161,7 @@ fn check(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<Candi
         physical,
         queue_family: queue_family as u32,
         maintenance4,
+        swapchain: presenting,
         info: DeviceInfo {
             name,
             device_type: props.device_type,
@@ -173,13 +192,18 @@ impl DeviceOwner {
             .maintenance4(candidate.maintenance4);
         let mut lr = vk::PhysicalDevicePrimitiveTopologyListRestartFeaturesEXT::default()
             .primitive_topology_list_restart(true);
-        let extensions = [ash::ext::primitive_topology_list_restart::NAME.as_ptr()];
+        let mut extensions = Vec::new();
+        if candidate.swapchain {
+            extensions.push(ash::khr::swapchain::NAME.as_ptr());
+        }
         let mut info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
             .push_next(&mut f13);
         if candidate.info.list_restart {
-            info = info.enabled_extension_names(&extensions).push_next(&mut lr);
+            extensions.push(ash::ext::primitive_topology_list_restart::NAME.as_ptr());
+            info = info.push_next(&mut lr);
         }
+        info = info.enabled_extension_names(&extensions);
         let guard = super::instance::lifecycle();
         // SAFETY: `candidate` was checked to support these features and queue.
         let device = unsafe { instance.create_device(candidate.physical, &info, None) }

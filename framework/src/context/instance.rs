@@ -24,13 +24,13 @@ pub(crate) fn lifecycle() -> std::sync::MutexGuard<'static, ()> {
 /// Owns the loader, the instance and the debug messenger; destroys the
 /// messenger, then the instance, when dropped.
 pub(crate) struct InstanceOwner {
-    /// Never read, but kept: the loader library must stay loaded as long as
-    /// the instance lives.
-    #[allow(dead_code)]
+    /// The loader library, loaded as long as the instance lives.
     pub entry: ash::Entry,
     pub instance: ash::Instance,
     /// Present when VK_EXT_debug_utils is enabled (labels, object names).
     pub debug_utils: Option<ash::ext::debug_utils::Instance>,
+    /// VK_KHR_surface's functions, when the instance can present.
+    pub surface: Option<ash::khr::surface::Instance>,
     messenger: vk::DebugUtilsMessengerEXT,
     /// Kept alive here: the messenger's user data points into it.
     pub log: Arc<ValidationLog>,
@@ -41,6 +41,7 @@ impl InstanceOwner {
     pub fn new(
         library: Option<&str>,
         validation: Validation,
+        surface_extensions: &[&'static CStr],
         log: Arc<ValidationLog>,
     ) -> Result<Self> {
         let entry = load_entry(library)?;
@@ -106,6 +107,18 @@ impl InstanceOwner {
         if debug_utils {
             extensions.push(ash::ext::debug_utils::NAME.as_ptr());
         }
+        for &name in surface_extensions {
+            if !has_ext(name, &available_ext) {
+                return Err(Error::Presentation {
+                    reason: format!(
+                        "the Vulkan loader offers no {} (install libvulkan1 and \
+                         mesa-vulkan-drivers, or render headless)",
+                        name.to_string_lossy()
+                    ),
+                });
+            }
+            extensions.push(name.as_ptr());
+        }
 
         let app = vk::ApplicationInfo::default()
             .application_name(c"lanterna")
@@ -144,6 +157,8 @@ impl InstanceOwner {
 
         drop(guard);
         let mut owner = InstanceOwner {
+            surface: (!surface_extensions.is_empty())
+                .then(|| ash::khr::surface::Instance::new(&entry, &instance)),
             debug_utils: debug_utils
                 .then(|| ash::ext::debug_utils::Instance::new(&entry, &instance)),
             entry,

@@ -5,12 +5,14 @@ mod debug;
 mod device;
 mod instance;
 
+use std::ffi::CStr;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use ash::vk;
 use gpu_allocator::vulkan::{
     Allocation, AllocationCreateDesc, AllocationScheme, Allocator, AllocatorCreateDesc,
 };
+use raw_window_handle::HasDisplayHandle;
 
 pub use debug::{Severity, ValidationFailure, ValidationLog, ValidationMessage};
 pub use device::DeviceInfo;
@@ -57,6 +59,9 @@ pub struct ContextDesc {
     pub device_name: Option<String>,
     /// Load the Vulkan loader from this path instead of `libvulkan.so.1`.
     pub vulkan_library: Option<String>,
+    /// The instance extensions a window surface on one display needs; set
+    /// by [`ContextDesc::presenting_to`]. Empty: a headless context.
+    pub surface_extensions: Vec<&'static CStr>,
 }
 
 impl Default for ContextDesc {
@@ -69,6 +74,7 @@ impl Default for ContextDesc {
             vulkan_library: std::env::var("LANTERNA_VULKAN_LIBRARY")
                 .ok()
                 .filter(|s| !s.is_empty()),
+            surface_extensions: Vec::new(),
         }
     }
 }
@@ -79,6 +85,30 @@ impl ContextDesc {
         self.validation = validation;
         self
     }
+
+    /// Makes the context able to present to windows of `display` (a winit
+    /// event loop or window): the instance gets the surface extensions of
+    /// that kind of display, and only devices that offer VK_KHR_swapchain
+    /// are chosen.
+    pub fn presenting_to(mut self, display: &impl HasDisplayHandle) -> Result<Self> {
+        let handle = display.display_handle().map_err(|e| Error::Presentation {
+            reason: format!("the display gives no handle: {e}"),
+        })?;
+        let names = ash_window::enumerate_required_extensions(handle.as_raw()).map_err(|_| {
+            Error::Presentation {
+                reason: "Vulkan has no surface extension for this kind of display \
+                         (Lanterna presents to X11 and Wayland windows)"
+                    .to_string(),
+            }
+        })?;
+        self.surface_extensions = names
+            .iter()
+            // SAFETY: ash-window returns pointers to ash's static,
+            // NUL-terminated extension names.
+            .map(|&p| unsafe { CStr::from_ptr(p) })
+            .collect();
+        Ok(self)
+    }
 }
 
 /// Everything a live device needs, shared by the context and every object
@@ -87,8 +117,11 @@ pub(crate) struct Shared {
     pub command_pool: Mutex<vk::CommandPool>,
     pub queue: Mutex<vk::Queue>,
     pub queue_family: u32,
+    pub physical: vk::PhysicalDevice,
     pub info: DeviceInfo,
     pub debug_device: Option<ash::ext::debug_utils::Device>,
+    /// VK_KHR_swapchain's functions, on a presenting context.
+    pub swapchain_device: Option<ash::khr::swapchain::Device>,
     pub allocator: Mutex<Allocator>,
     pub device: DeviceOwner,
     pub instance: InstanceOwner,
@@ -104,6 +137,14 @@ impl Shared {
     /// state is consistent between calls.
     pub fn allocator(&self) -> MutexGuard<'_, Allocator> {
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Waits until the device is idle, holding the queue (which
+    /// vkDeviceWaitIdle must not race with a submission on).
+    pub fn wait_idle(&self) -> Result<()> {
+        let _queue = self.queue.lock().unwrap_or_else(|p| p.into_inner());
+        // SAFETY: the queue is locked, so nothing is submitted meanwhile.
+        unsafe { self.device().device_wait_idle() }.vk("vkDeviceWaitIdle")
     }
 
     /// Allocates memory for `requirements` from the allocator; a failure
@@ -185,8 +226,14 @@ impl Context {
     /// keeps its own handle, which outlives the context and so also sees the
     /// messages sent while the device and instance are destroyed (leaks).
     pub fn with_log(desc: ContextDesc, log: Arc<ValidationLog>) -> Result<Self> {
-        let instance = InstanceOwner::new(desc.vulkan_library.as_deref(), desc.validation, log)?;
-        let candidate = device::pick(&instance.instance, desc.device_name.as_deref())?;
+        let instance = InstanceOwner::new(
+            desc.vulkan_library.as_deref(),
+            desc.validation,
+            &desc.surface_extensions,
+            log,
+        )?;
+        let presenting = !desc.surface_extensions.is_empty();
+        let candidate = device::pick(&instance.instance, desc.device_name.as_deref(), presenting)?;
         let device = DeviceOwner::new(&instance.instance, &candidate)?;
         let raw = &device.device;
 
@@ -216,6 +263,8 @@ impl Context {
             .debug_utils
             .as_ref()
             .map(|_| ash::ext::debug_utils::Device::new(&instance.instance, raw));
+        let swapchain_device =
+            presenting.then(|| ash::khr::swapchain::Device::new(&instance.instance, raw));
 
         log::info!(
             "lanterna: device '{}' ({:?}), validation {:?}",
@@ -228,8 +277,10 @@ impl Context {
                 command_pool: Mutex::new(pool),
                 queue: Mutex::new(queue),
                 queue_family: candidate.queue_family,
+                physical: candidate.physical,
                 info: candidate.info,
                 debug_device,
+                swapchain_device,
                 allocator: Mutex::new(allocator),
                 device,
                 instance,

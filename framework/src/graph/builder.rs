@@ -2,6 +2,8 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use ash::vk;
+
 use super::access::{Access, DepthLoad, LoadOp, ShaderUse};
 use super::declare::{
     BufferHandle, GraphDesc, ImageHandle, ImageInfo, ImageRange, Origin, Output, PassDesc,
@@ -130,6 +132,40 @@ impl<'a> RenderGraph<'a> {
             Some(Imported::Image(image)),
         );
         ImageHandle { graph: self.id, id }
+    }
+
+    /// The image of an acquired swapchain frame, to be presented: passes
+    /// write it like any color attachment; the frame leaves it in
+    /// `PRESENT_SRC_KHR`. Its old contents are discarded.
+    pub fn import_swapchain(&mut self, frame: &crate::present::SwapchainFrame) -> ImageHandle {
+        let info = frame.image.graph_info();
+        // The acquire semaphore is waited for at ALL_COMMANDS, so the first
+        // barrier (from this stage) is ordered after it.
+        let state = ResourceState {
+            layout: vk::ImageLayout::UNDEFINED,
+            stage: vk::PipelineStageFlags2::ALL_COMMANDS,
+            access: vk::AccessFlags2::NONE,
+        };
+        let id = self.add_resource(
+            "swapchain",
+            ResourceKind::Image(info),
+            Origin::Imported(state),
+            Some(Imported::Swapchain(frame.image.clone())),
+        );
+        self.desc.resources[id].output = Some(Output::Present);
+        ImageHandle { graph: self.id, id }
+    }
+
+    /// Width and height of a declared image (0×0 for a handle of another
+    /// graph).
+    pub fn image_extent(&self, image: ImageHandle) -> (u32, u32) {
+        match self.desc.resources.get(image.id) {
+            Some(ResourceDesc {
+                kind: ResourceKind::Image(info),
+                ..
+            }) if image.graph == self.id => (info.width, info.height),
+            _ => (0, 0),
+        }
     }
 
     /// An existing buffer, in `state` when the frame starts.

@@ -20,6 +20,7 @@ use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
 use crate::memory::{Buffer, BufferDesc, MemoryLocation};
 use crate::pipeline::PipelineCache;
+use crate::present::{Swapchain, SwapchainFrame};
 
 struct FrameSlot {
     pool: vk::CommandPool,
@@ -30,6 +31,17 @@ struct FrameSlot {
     readbacks: Vec<(ResourceId, Buffer)>,
     /// Descriptor pools of sets retained by the slot's frame.
     retained: Vec<vk::DescriptorPool>,
+    /// Signalled by the swapchain acquire of this slot's frame (made on the
+    /// first acquire).
+    acquired: vk::Semaphore,
+    /// Swapchain images the slot's frame renders to, held until it ends.
+    held: Vec<Arc<crate::memory::Image>>,
+}
+
+/// The semaphores of a presented frame's submission.
+struct PresentSync {
+    wait: vk::Semaphore,
+    signal: vk::Semaphore,
 }
 
 /// Compiles graphs (cached by shape) and executes them, with `frames`
@@ -94,6 +106,8 @@ impl<'a> GraphRunner<'a> {
                 transients: None,
                 readbacks: Vec::new(),
                 retained: Vec::new(),
+                acquired: vk::Semaphore::null(),
+                held: Vec::new(),
             };
             let made = Self::fill_slot(&device, &mut slot);
             runner.slots.push(slot);
@@ -128,6 +142,26 @@ impl<'a> GraphRunner<'a> {
     /// The cache of the pipelines of declared draws.
     pub fn pipeline_cache(&self) -> &PipelineCache {
         &self.pipelines
+    }
+
+    /// The frame slot the next frame runs in (0 to frames in flight − 1):
+    /// the index of the per-frame buffers it may use.
+    pub fn next_slot(&self) -> usize {
+        (self.frame % self.slots.len() as u64) as usize
+    }
+
+    /// How many frames may be in flight at once.
+    pub fn frames_in_flight(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Waits until the frame that last ran in [`GraphRunner::next_slot`] has
+    /// finished, so its per-frame buffers may be updated (acquire does this
+    /// too).
+    pub fn wait_next_slot(&mut self) -> Result<()> {
+        let device = self.shared.device().clone();
+        let index = self.next_slot();
+        wait_slot(&device, &mut self.slots[index])
     }
 
     /// Frames run so far.
@@ -167,7 +201,82 @@ impl<'a> GraphRunner<'a> {
 
     /// Compiles (cached by shape) and executes `graph` as one frame.
     pub fn run(&mut self, graph: RenderGraph<'a>) -> Result<FrameOutput> {
-        self.run_edited(graph, |_| {})
+        self.run_edited(graph, |_| {}, None)
+    }
+
+    /// Acquires the next image of `swapchain` for the frame this runner
+    /// runs next, after waiting for the frame that last used its slot. A
+    /// swapchain that was resized, or that the driver reported out of date
+    /// or suboptimal, is first recreated (after every frame in flight has
+    /// finished). `None`: the window has no area (minimized); skip the frame.
+    ///
+    /// The frame must be handed to [`GraphRunner::present`] before the next
+    /// acquire.
+    pub fn acquire(&mut self, swapchain: &mut Swapchain) -> Result<Option<SwapchainFrame>> {
+        let device = self.shared.device().clone();
+        let index = (self.frame % self.slots.len() as u64) as usize;
+        wait_slot(&device, &mut self.slots[index])?;
+        if self.slots[index].acquired == vk::Semaphore::null() {
+            // SAFETY: plain semaphore creation.
+            self.slots[index].acquired =
+                unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+                    .vk("vkCreateSemaphore")?;
+        }
+        // Out of date twice in a row (a window being dragged) is possible;
+        // a third time is reported.
+        for _ in 0..3 {
+            if swapchain.is_stale() {
+                self.wait_idle()?;
+                swapchain.rebuild()?;
+            }
+            if !swapchain.has_images() {
+                return Ok(None);
+            }
+            if let Some(frame) = swapchain.acquire_raw(self.slots[index].acquired)? {
+                return Ok(Some(frame));
+            }
+        }
+        Err(Error::Presentation {
+            reason: "the swapchain stayed out of date after being recreated three times"
+                .to_string(),
+        })
+    }
+
+    /// Executes `graph`, which renders into `frame` (imported with
+    /// [`RenderGraph::import_swapchain`]), and presents it. A present that
+    /// finds the swapchain out of date or suboptimal marks it to be
+    /// recreated at the next [`GraphRunner::acquire`].
+    pub fn present(
+        &mut self,
+        graph: RenderGraph<'a>,
+        frame: SwapchainFrame,
+        swapchain: &mut Swapchain,
+    ) -> Result<FrameOutput> {
+        if frame.swapchain != swapchain.raw() {
+            return Err(Error::Presentation {
+                reason: "the frame was acquired from another swapchain, or before it was \
+                         recreated"
+                    .to_string(),
+            });
+        }
+        let imports_frame = graph.imported.iter().any(|i| match i {
+            Some(Imported::Swapchain(image)) => Arc::ptr_eq(image, &frame.image),
+            _ => false,
+        });
+        if !imports_frame {
+            return Err(Error::Graph {
+                reason: "the graph presented does not import the frame \
+                         (RenderGraph::import_swapchain)"
+                    .to_string(),
+            });
+        }
+        let sync = PresentSync {
+            wait: frame.acquired,
+            signal: frame.render_done,
+        };
+        let output = self.run_edited(graph, |_| {}, Some(sync))?;
+        swapchain.present_raw(&frame)?;
+        Ok(output)
     }
 
     /// Like [`GraphRunner::run`], with the plan changed by `edit` first
@@ -178,13 +287,14 @@ impl<'a> GraphRunner<'a> {
         graph: RenderGraph<'a>,
         edit: impl FnOnce(&mut Plan),
     ) -> Result<FrameOutput> {
-        self.run_edited(graph, edit)
+        self.run_edited(graph, edit, None)
     }
 
     fn run_edited(
         &mut self,
         mut graph: RenderGraph<'a>,
         edit: impl FnOnce(&mut Plan),
+        present: Option<PresentSync>,
     ) -> Result<FrameOutput> {
         graph.finish_declaration()?;
         let mut plan = self.plan_for(&graph.desc)?;
@@ -245,6 +355,7 @@ impl<'a> GraphRunner<'a> {
             .map(|r| match (&graph.imported[r], &transients.resources[r]) {
                 (Some(Imported::Image(i)), _) => Physical::Image(i),
                 (Some(Imported::Buffer(b)), _) => Physical::Buffer(b),
+                (Some(Imported::Swapchain(i)), _) => Physical::Image(i),
                 (None, Some(Owned::Image(i))) => Physical::Image(i),
                 (None, Some(Owned::Buffer(b))) => Physical::Buffer(b),
                 (None, None) => Physical::Unused,
@@ -336,7 +447,24 @@ impl<'a> GraphRunner<'a> {
         recorded?;
         ended?;
         let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(slot.cmd)];
-        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
+        let mut waits = Vec::new();
+        let mut signals = Vec::new();
+        if let Some(sync) = &present {
+            waits.push(
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(sync.wait)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
+            );
+            signals.push(
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(sync.signal)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
+            );
+        }
+        let submit = [vk::SubmitInfo2::default()
+            .command_buffer_infos(&cmds)
+            .wait_semaphore_infos(&waits)
+            .signal_semaphore_infos(&signals)];
         {
             let queue = shared.queue.lock().unwrap_or_else(|p| p.into_inner());
             // SAFETY: the queue is locked; the buffer is fully recorded; the
@@ -344,6 +472,14 @@ impl<'a> GraphRunner<'a> {
             unsafe { device.queue_submit2(*queue, &submit, slot.fence) }.vk("vkQueueSubmit2")?;
         }
         slot.pending = true;
+        slot.held = graph
+            .imported
+            .iter()
+            .filter_map(|i| match i {
+                Some(Imported::Swapchain(image)) => Some(image.clone()),
+                _ => None,
+            })
+            .collect();
         let mut output = FrameOutput {
             graph: graph.id,
             data: HashMap::new(),
@@ -380,6 +516,9 @@ impl Drop for GraphRunner<'_> {
                 if slot.fence != vk::Fence::null() {
                     device.destroy_fence(slot.fence, None);
                 }
+                if slot.acquired != vk::Semaphore::null() {
+                    device.destroy_semaphore(slot.acquired, None);
+                }
                 device.destroy_command_pool(slot.pool, None);
             }
         }
@@ -394,6 +533,7 @@ fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
         unsafe { device.reset_fences(&[slot.fence]) }.vk("vkResetFences")?;
         slot.pending = false;
     }
+    slot.held.clear();
     for pool in slot.retained.drain(..) {
         // SAFETY: the frame that used the pool's set has finished.
         unsafe { device.destroy_descriptor_pool(pool, None) };

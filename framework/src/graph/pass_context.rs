@@ -14,6 +14,8 @@ use crate::memory::{Buffer, Image};
 pub(crate) enum Imported<'a> {
     Image(&'a Image),
     Buffer(&'a Buffer),
+    /// A swapchain image: the frame holds it until it has finished.
+    Swapchain(std::sync::Arc<Image>),
 }
 
 /// A pass's record closure.

@@ -55,6 +55,9 @@ pub struct Buffer {
     location: MemoryLocation,
     name: String,
     _block: Option<Arc<MemoryBlock>>,
+    /// Serialises host writes through `&self` ([`Buffer::update`]) with
+    /// each other and with reads.
+    host: std::sync::Mutex<()>,
 }
 
 impl std::fmt::Debug for Buffer {
@@ -117,6 +120,7 @@ impl Buffer {
             location: desc.location,
             name: desc.name.to_string(),
             _block: block.map(|(b, _)| b.clone()),
+            host: std::sync::Mutex::new(()),
         };
         // SAFETY: `raw` is a live buffer of this device.
         let requirements = unsafe { device.get_buffer_memory_requirements(raw) };
@@ -173,9 +177,45 @@ impl Buffer {
         self.sync_host(false)
     }
 
+    /// Writes `data` at `offset` into a host-visible buffer that frames
+    /// borrow (a per-frame uniform buffer). No frame the device is still
+    /// running may read these bytes: keep one buffer per frame in flight and
+    /// update the one of [`GraphRunner::next_slot`](crate::graph::GraphRunner::next_slot)
+    /// after [`GraphRunner::acquire`](crate::graph::GraphRunner::acquire) or
+    /// [`GraphRunner::wait_next_slot`](crate::graph::GraphRunner::wait_next_slot).
+    pub fn update(&self, offset: u64, data: &[u8]) -> Result<()> {
+        self.check_host_access()?;
+        let end = offset.saturating_add(data.len() as u64);
+        if end > self.size {
+            return Err(Error::SizeMismatch {
+                what: format!("update of buffer '{}' at offset {offset}", self.name),
+                given: data.len() as u64,
+                expected: self.size.saturating_sub(offset),
+            });
+        }
+        let ptr = self
+            .allocation
+            .as_ref()
+            .and_then(|a| a.mapped_ptr())
+            .ok_or_else(|| not_mapped(&self.name))?;
+        let _host = self.host.lock().unwrap_or_else(|p| p.into_inner());
+        // SAFETY: the mapping covers `size` bytes and `offset..end` lies in
+        // it; no Rust reference into the mapping exists while `self` is
+        // borrowed shared (reads copy out under the same lock).
+        unsafe {
+            std::ptr::copy_nonoverlapping(
+                data.as_ptr(),
+                (ptr.as_ptr() as *mut u8).add(offset as usize),
+                data.len(),
+            );
+        }
+        self.sync_host(false)
+    }
+
     /// The contents of a host-visible buffer.
     pub fn read(&self) -> Result<Vec<u8>> {
         self.check_host_access()?;
+        let _host = self.host.lock().unwrap_or_else(|p| p.into_inner());
         self.sync_host(true)?;
         let allocation = self
             .allocation

@@ -94,6 +94,8 @@ pub struct Image {
     range_views: std::sync::Mutex<Vec<(RangeKey, vk::ImageView)>>,
     /// The block it is bound into, when aliased; kept alive with it.
     _block: Option<Arc<MemoryBlock>>,
+    /// Owned by a swapchain: only the views are destroyed here.
+    swapchain_owned: bool,
 }
 
 impl std::fmt::Debug for Image {
@@ -202,6 +204,7 @@ impl Image {
             cube: desc.cube,
             range_views: Default::default(),
             _block: block.map(|(b, _)| b.clone()),
+            swapchain_owned: false,
         };
         // SAFETY: `raw` is a live image of this device.
         let requirements = unsafe { device.get_image_memory_requirements(raw) };
@@ -254,6 +257,42 @@ impl Image {
         // SAFETY: the image is bound to memory; the range lies within it.
         image.view =
             unsafe { device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        Ok(image)
+    }
+
+    /// Wraps an image of a swapchain (which owns it and its memory) with a
+    /// 2D view of it.
+    pub(crate) fn from_swapchain(
+        shared: &Arc<Shared>,
+        raw: vk::Image,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        name: String,
+    ) -> Result<Self> {
+        let mut image = Image {
+            shared: shared.clone(),
+            raw,
+            view: vk::ImageView::null(),
+            allocation: None,
+            format,
+            width: extent.width,
+            height: extent.height,
+            mip_levels: 1,
+            array_layers: 1,
+            name,
+            cube: false,
+            range_views: Default::default(),
+            _block: None,
+            swapchain_owned: true,
+        };
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(format)
+            .subresource_range(image.full_range());
+        // SAFETY: `raw` is a live swapchain image of this device.
+        image.view = unsafe { shared.device().create_image_view(&view_info, None) }
+            .vk("vkCreateImageView")?;
         Ok(image)
     }
 
@@ -364,7 +403,9 @@ impl Drop for Image {
             if self.view != vk::ImageView::null() {
                 self.shared.device().destroy_image_view(self.view, None);
             }
-            self.shared.device().destroy_image(self.raw, None);
+            if !self.swapchain_owned {
+                self.shared.device().destroy_image(self.raw, None);
+            }
         }
         if let Some(allocation) = self.allocation.take() {
             if let Err(e) = self.shared.allocator().free(allocation) {

@@ -85,12 +85,23 @@ impl Context {
     /// staging buffer and left in `SHADER_READ_ONLY_OPTIMAL`, ready for
     /// fragment shaders ([`ImageState::SHADER_READ`]).
     pub fn upload_rgba8(&self, name: &str, pixels: &image::RgbaImage) -> Result<Image> {
-        self.upload_texels(
+        self.upload_rgba8_with_usage(name, pixels, vk::ImageUsageFlags::SAMPLED)
+    }
+
+    /// Like [`Context::upload_rgba8`], with `usage` besides the transfer
+    /// destination the upload needs (`TRANSFER_SRC` to blit from it).
+    pub fn upload_rgba8_with_usage(
+        &self,
+        name: &str,
+        pixels: &image::RgbaImage,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Image> {
+        self.upload(
             name,
             vk::Format::R8G8B8A8_UNORM,
-            pixels.width(),
-            pixels.height(),
+            (pixels.width(), pixels.height()),
             pixels.as_raw(),
+            usage,
         )
     }
 
@@ -103,6 +114,23 @@ impl Context {
         width: u32,
         height: u32,
         texels: &[u8],
+    ) -> Result<Image> {
+        self.upload(
+            name,
+            format,
+            (width, height),
+            texels,
+            vk::ImageUsageFlags::SAMPLED,
+        )
+    }
+
+    fn upload(
+        &self,
+        name: &str,
+        format: vk::Format,
+        (width, height): (u32, u32),
+        texels: &[u8],
+        usage: vk::ImageUsageFlags,
     ) -> Result<Image> {
         let texel = texel_size(format).ok_or_else(|| Error::InvalidInput {
             what: format!("upload of image '{name}'"),
@@ -123,7 +151,7 @@ impl Context {
                 format,
                 width,
                 height,
-                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+                usage | vk::ImageUsageFlags::TRANSFER_DST,
             ),
         )?;
         let staging_name = format!("{name} (staging)");

@@ -6,7 +6,9 @@
 //! with status 2 and one line on stderr.
 //!
 //! `lanterna render SCENE.toml -o out.png [--width W --height H]` renders a
-//! scene file headless.
+//! scene file headless; `--window` shows it in a window instead (drag to
+//! orbit, wheel to zoom, Esc to quit; `--vsync off`, `--exit-after N`,
+//! `--screenshot PNG`).
 //!
 //! `lanterna bench graph` prints the render graph's compile and execute
 //! costs; `lanterna bench lit-spheres [--frames 60] [--out PNG] [--json]`
@@ -38,9 +40,9 @@ enum Command {
     Render {
         /// The scene (TOML).
         scene: PathBuf,
-        /// The PNG to write.
-        #[arg(short = 'o', long = "out")]
-        out: PathBuf,
+        /// The PNG to write (headless; required without --window).
+        #[arg(short = 'o', long = "out", required_unless_present = "window")]
+        out: Option<PathBuf>,
         /// Override the scene's width.
         #[arg(long)]
         width: Option<u32>,
@@ -53,6 +55,8 @@ enum Command {
         /// Write the frame's render graph (Graphviz dot) here.
         #[arg(long)]
         dot: Option<PathBuf>,
+        #[command(flatten)]
+        window: lanterna_samples::window::WindowArgs,
     },
     /// Run a benchmark: `graph` (render-graph compile and execute costs) or
     /// `lit-spheres` (SCENES.md's standard scene).
@@ -95,7 +99,13 @@ fn main() -> ExitCode {
             height,
             frames,
             dot,
-        } => match render_scene(&scene, &out, width, height, frames, dot.as_deref()) {
+            window,
+        } => match if window.window {
+            window_scene(&scene, width, height, frames, &window)
+        } else {
+            let out = out.unwrap_or_default();
+            render_scene(&scene, &out, width, height, frames, dot.as_deref())
+        } {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("lanterna render: {e}");
@@ -157,14 +167,11 @@ fn main() -> ExitCode {
     }
 }
 
-fn render_scene(
+fn load_scene(
     scene: &std::path::Path,
-    out: &std::path::Path,
     width: Option<u32>,
     height: Option<u32>,
-    frames: usize,
-    dot: Option<&std::path::Path>,
-) -> Result<(), String> {
+) -> Result<lanterna_samples::scene::Scene, String> {
     let mut s = lanterna_samples::scene::load(scene).map_err(|e| e.to_string())?;
     if width.is_some() || height.is_some() {
         // Keep the camera's aspect in step with the new size.
@@ -173,6 +180,49 @@ fn render_scene(
         s = lanterna_samples::scene::parse_with_size(scene, &text, (w, h))
             .map_err(|e| e.to_string())?;
     }
+    Ok(s)
+}
+
+/// `render --window`: the scene in a window with an orbit camera.
+fn window_scene(
+    scene: &std::path::Path,
+    width: Option<u32>,
+    height: Option<u32>,
+    frames: usize,
+    args: &lanterna_samples::window::WindowArgs,
+) -> Result<(), String> {
+    use lanterna_samples::{scene, window};
+    let s = load_scene(scene, width, height)?;
+    let event_loop = window::event_loop().map_err(|e| e.to_string())?;
+    let ctx = window::context(&event_loop).map_err(|e| e.to_string())?;
+    let renderer =
+        scene::SceneRenderer::new(&ctx, &s, scene::FRAMES_IN_FLIGHT).map_err(|e| e.to_string())?;
+    let mut options = args.options(
+        &format!("lanterna: {}", scene.display()),
+        s.size.0,
+        s.size.1,
+    );
+    if options.exit_after.is_none() && frames > 1 {
+        options.exit_after = Some(frames as u64);
+    }
+    let shown = window::OrbitScene {
+        renderer: &renderer,
+        camera: s.camera,
+    };
+    let report = window::run(&ctx, event_loop, &shown, &options).map_err(|e| e.to_string())?;
+    println!("{}", report.summary());
+    Ok(())
+}
+
+fn render_scene(
+    scene: &std::path::Path,
+    out: &std::path::Path,
+    width: Option<u32>,
+    height: Option<u32>,
+    frames: usize,
+    dot: Option<&std::path::Path>,
+) -> Result<(), String> {
+    let s = load_scene(scene, width, height)?;
     let ctx = lanterna::Context::new().map_err(|e| e.to_string())?;
     let (image, stats) =
         lanterna_samples::scene::render_frames(&ctx, &s, frames, dot).map_err(|e| e.to_string())?;

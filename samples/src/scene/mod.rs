@@ -39,7 +39,7 @@ use lanterna_passes::ibl::Environment;
 use lanterna_passes::lighting::{Ambient, Light, Material, Specular};
 use toml::Spanned;
 
-pub use render::{render, render_frames, RenderStats};
+pub use render::{render, render_frames, RenderStats, SceneRenderer, FRAMES_IN_FLIGHT};
 
 use format::{AmbientDesc, EnvironmentDesc, SceneFile, SpecularModel};
 
@@ -133,6 +133,8 @@ pub enum SceneMesh {
 pub struct Scene {
     /// Width and height.
     pub size: (u32, u32),
+    /// The camera the view comes from (a window's orbit camera starts here).
+    pub camera: Camera,
     /// Eye position.
     pub eye: Vec3,
     /// World to clip.
@@ -148,6 +150,32 @@ pub struct Scene {
     /// (mesh, material, translation) of every instance; no material: the
     /// glTF file's own.
     pub instances: Vec<(String, Option<String>, Vec3)>,
+}
+
+/// A right-handed perspective camera in Vulkan clip space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Eye position.
+    pub eye: Vec3,
+    /// Point looked at.
+    pub target: Vec3,
+    /// Up vector.
+    pub up: Vec3,
+    /// Vertical field of view, degrees.
+    pub fov_degrees: f32,
+    /// Near plane distance.
+    pub near: f32,
+    /// Far plane distance.
+    pub far: f32,
+}
+
+impl Camera {
+    /// World to clip for an image of this width/height ratio.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        use lanterna::glam::camera::rh::{proj::vulkan, view};
+        vulkan::perspective(self.fov_degrees.to_radians(), aspect, self.near, self.far)
+            * view::look_at_mat4(self.eye, self.target, self.up)
+    }
 }
 
 /// 1-based line and column of byte `offset` in `text`.
@@ -338,13 +366,15 @@ fn parse_sized(file: &Path, text: &str, size: Option<(u32, u32)>) -> Result<Scen
         ));
     }
     let eye = Vec3::from(desc.camera.eye);
-    use lanterna::glam::camera::rh::{proj::vulkan, view};
-    let view_proj = vulkan::perspective(fov.to_radians(), width as f32 / height as f32, near, far)
-        * view::look_at_mat4(
-            eye,
-            Vec3::from(desc.camera.target),
-            Vec3::from(desc.camera.up),
-        );
+    let camera = Camera {
+        eye,
+        target: Vec3::from(desc.camera.target),
+        up: Vec3::from(desc.camera.up),
+        fov_degrees: fov,
+        near,
+        far,
+    };
+    let view_proj = camera.view_proj(width as f32 / height as f32);
     if desc.lights.len() > lanterna_passes::lighting::MAX_LIGHTS {
         return Err(c.error_at(
             0..0,
@@ -543,6 +573,7 @@ fn parse_sized(file: &Path, text: &str, size: Option<(u32, u32)>) -> Result<Scen
     }
     Ok(Scene {
         size: (width, height),
+        camera,
         eye,
         view_proj,
         lights,

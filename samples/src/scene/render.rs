@@ -5,8 +5,10 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use lanterna::glam::Vec3;
-use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::glam::{Mat4, Vec3};
+use lanterna::graph::{
+    DepthLoad, GraphRunner, ImageHandle, ImageInfo, LoadOp, Mesh, Output, RenderGraph,
+};
 use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc, Topology};
 use lanterna_passes::ibl::Ibl;
 use lanterna_passes::lighting::{
@@ -30,6 +32,183 @@ struct Prepared {
     textures: Option<(Option<Image>, Option<Image>)>,
 }
 
+/// Frames in flight of the scene renders (headless and windowed).
+pub const FRAMES_IN_FLIGHT: usize = 2;
+
+/// A scene's GPU resources, ready to be declared into frames: meshes,
+/// materials, textures, the environment's filtered ambient, and one scene
+/// uniform buffer per frame in flight (so a moving camera never writes the
+/// bytes a running frame reads).
+pub struct SceneRenderer {
+    forward: ForwardLighting,
+    uniforms: Vec<Buffer>,
+    sampler: Sampler,
+    prepared: Vec<Prepared>,
+    irradiance: Option<Image>,
+    lights: Vec<lanterna_passes::lighting::Light>,
+    ambient: Ambient,
+}
+
+impl SceneRenderer {
+    /// Uploads `scene` for a runner with `slots` frames in flight. Slow
+    /// steps (environment filtering) print progress on stderr.
+    pub fn new(ctx: &Context, scene: &Scene, slots: usize) -> Result<Self> {
+        let forward = ForwardLighting::new(ctx)?;
+        let ibl = Ibl::new(ctx)?;
+        let progress = |what: &str| eprintln!("lanterna: {what}");
+        let (ambient, irradiance) = match &scene.ambient {
+            AmbientModel::Plain(a) => (*a, None),
+            AmbientModel::Sh2(env) => {
+                progress("projecting the environment onto spherical harmonics");
+                (Ambient::Sh2(ibl.project_sh(ctx, env)?), None)
+            }
+            AmbientModel::Cubemap(env) => {
+                progress("filtering the environment into an irradiance cubemap");
+                (
+                    Ambient::Cubemap(|_| Vec3::ZERO),
+                    Some(ibl.irradiance_cubemap(ctx, env, 16)?),
+                )
+            }
+        };
+        let uniform = SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?;
+        let uniforms = (0..slots.max(1))
+            .map(|_| forward.scene_buffer(ctx, &uniform))
+            .collect::<Result<Vec<_>>>()?;
+        let sampler = Sampler::new(ctx, SamplerDesc::LINEAR_REPEAT)?;
+        // One mesh (with its instances) per (mesh, material) pair.
+        let mut groups: BTreeMap<(String, Option<String>), Vec<Instance>> = BTreeMap::new();
+        for (mesh, material, t) in &scene.instances {
+            groups
+                .entry((mesh.clone(), material.clone()))
+                .or_default()
+                .push(Instance { offset: *t });
+        }
+        let mut prepared = Vec::new();
+        for ((mesh_name, material_name), instances) in &groups {
+            let override_material = material_name.as_ref().map(|m| &scene.materials[m]);
+            match &scene.meshes[mesh_name] {
+                SceneMesh::Shape(shape) => {
+                    let (v, i) = match *shape {
+                        MeshShape::Sphere {
+                            radius,
+                            segments,
+                            rings,
+                        } => uv_sphere(radius, segments, rings),
+                        MeshShape::Plane { size } => plane(size, 0.0),
+                        MeshShape::Cube { size } => cube(size),
+                        MeshShape::Torus {
+                            major,
+                            minor,
+                            segments,
+                            sides,
+                        } => torus(major, minor, segments, sides),
+                    };
+                    let mesh = Mesh::new(
+                        ctx,
+                        mesh_name,
+                        &v,
+                        Some(&Indices::U32(i)),
+                        Topology::TRIANGLE_LIST,
+                    )?
+                    .with_instances(ctx, mesh_name, instances)?;
+                    let material = forward.material_buffer(
+                        ctx,
+                        override_material
+                            .expect("procedural instances have a material (checked at load)"),
+                    )?;
+                    prepared.push(Prepared {
+                        mesh,
+                        material,
+                        textures: None,
+                    });
+                }
+                SceneMesh::Gltf(model) => {
+                    for p in &model.primitives {
+                        let (mesh, textured) = match &p.geometry {
+                            Geometry::Lit(v) => (
+                                Mesh::new(ctx, mesh_name, v, p.indices.as_ref(), p.topology)?,
+                                false,
+                            ),
+                            Geometry::Tangent(v) => (
+                                Mesh::new(ctx, mesh_name, v, p.indices.as_ref(), p.topology)?,
+                                true,
+                            ),
+                        };
+                        let mesh = mesh.with_instances(ctx, mesh_name, instances)?;
+                        let upload = |i: &Option<image::RgbaImage>| {
+                            i.as_ref()
+                                .map(|img| ctx.upload_rgba8(mesh_name, img))
+                                .transpose()
+                        };
+                        let textures = if textured {
+                            Some((upload(&p.diffuse_texture)?, upload(&p.emission_texture)?))
+                        } else {
+                            None
+                        };
+                        let material = forward
+                            .material_buffer(ctx, override_material.unwrap_or(&p.material))?;
+                        prepared.push(Prepared {
+                            mesh,
+                            material,
+                            textures,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(SceneRenderer {
+            forward,
+            uniforms,
+            sampler,
+            prepared,
+            irradiance,
+            lights: scene.lights.clone(),
+            ambient,
+        })
+    }
+
+    /// Writes a new camera into the uniform buffer of frame slot `slot`,
+    /// whose last frame must have finished (see `GraphRunner::acquire`).
+    pub fn set_camera(&self, slot: usize, view_proj: Mat4, eye: Vec3) -> Result<()> {
+        let uniform = SceneUniform::new(view_proj, eye, &self.lights, &self.ambient)?;
+        let buffer = &self.uniforms[slot % self.uniforms.len()];
+        buffer.update(0, bytemuck::bytes_of(&uniform))
+    }
+
+    /// Declares the forward pass of frame slot `slot` into `g`: it clears
+    /// `color` (any 8-bit UNORM color image, a swapchain image included)
+    /// and a depth buffer of the same size, and draws every mesh.
+    pub fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, color: ImageHandle) {
+        let (w, h) = g.image_extent(color);
+        let uniform = &self.uniforms[slot % self.uniforms.len()];
+        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
+        let mut pass = g
+            .add_pass("forward")
+            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .depth(depth, DepthLoad::Clear(1.0));
+        let forward = &self.forward;
+        for p in &self.prepared {
+            pass = pass.draw(match (&p.textures, &self.irradiance) {
+                (Some((d, e)), _) => forward.draw_textured(
+                    &p.mesh,
+                    uniform,
+                    &p.material,
+                    MaterialTextures {
+                        diffuse: d.as_ref(),
+                        emission: e.as_ref(),
+                        normal: None,
+                        sampler: &self.sampler,
+                    },
+                ),
+                (None, Some(cube)) => {
+                    forward.draw_with_irradiance(&p.mesh, uniform, &p.material, cube)
+                }
+                (None, None) => forward.draw(&p.mesh, uniform, &p.material),
+            });
+        }
+    }
+}
+
 /// Renders `scene` headless and reads it back.
 pub fn render(ctx: &Context, scene: &Scene) -> Result<image::RgbaImage> {
     Ok(render_frames(ctx, scene, 1, None)?.0)
@@ -45,138 +224,15 @@ pub fn render_frames(
     frames: usize,
     dot: Option<&Path>,
 ) -> Result<(image::RgbaImage, RenderStats)> {
-    let forward = ForwardLighting::new(ctx)?;
-    let ibl = Ibl::new(ctx)?;
     let progress = |what: &str| eprintln!("lanterna: {what}");
-    let (ambient, irradiance) = match &scene.ambient {
-        AmbientModel::Plain(a) => (*a, None),
-        AmbientModel::Sh2(env) => {
-            progress("projecting the environment onto spherical harmonics");
-            (Ambient::Sh2(ibl.project_sh(ctx, env)?), None)
-        }
-        AmbientModel::Cubemap(env) => {
-            progress("filtering the environment into an irradiance cubemap");
-            (
-                Ambient::Cubemap(|_| Vec3::ZERO),
-                Some(ibl.irradiance_cubemap(ctx, env, 16)?),
-            )
-        }
-    };
-    let uniform = forward.scene_buffer(
-        ctx,
-        &SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?,
-    )?;
-    let sampler = Sampler::new(ctx, SamplerDesc::LINEAR_REPEAT)?;
-    // One mesh (with its instances) per (mesh, material) pair.
-    let mut groups: BTreeMap<(String, Option<String>), Vec<Instance>> = BTreeMap::new();
-    for (mesh, material, t) in &scene.instances {
-        groups
-            .entry((mesh.clone(), material.clone()))
-            .or_default()
-            .push(Instance { offset: *t });
-    }
-    let mut prepared = Vec::new();
-    for ((mesh_name, material_name), instances) in &groups {
-        let override_material = material_name.as_ref().map(|m| &scene.materials[m]);
-        match &scene.meshes[mesh_name] {
-            SceneMesh::Shape(shape) => {
-                let (v, i) = match *shape {
-                    MeshShape::Sphere {
-                        radius,
-                        segments,
-                        rings,
-                    } => uv_sphere(radius, segments, rings),
-                    MeshShape::Plane { size } => plane(size, 0.0),
-                    MeshShape::Cube { size } => cube(size),
-                    MeshShape::Torus {
-                        major,
-                        minor,
-                        segments,
-                        sides,
-                    } => torus(major, minor, segments, sides),
-                };
-                let mesh = Mesh::new(
-                    ctx,
-                    mesh_name,
-                    &v,
-                    Some(&Indices::U32(i)),
-                    Topology::TRIANGLE_LIST,
-                )?
-                .with_instances(ctx, mesh_name, instances)?;
-                let material = forward.material_buffer(
-                    ctx,
-                    override_material
-                        .expect("procedural instances have a material (checked at load)"),
-                )?;
-                prepared.push(Prepared {
-                    mesh,
-                    material,
-                    textures: None,
-                });
-            }
-            SceneMesh::Gltf(model) => {
-                for p in &model.primitives {
-                    let (mesh, textured) = match &p.geometry {
-                        Geometry::Lit(v) => (
-                            Mesh::new(ctx, mesh_name, v, p.indices.as_ref(), p.topology)?,
-                            false,
-                        ),
-                        Geometry::Tangent(v) => (
-                            Mesh::new(ctx, mesh_name, v, p.indices.as_ref(), p.topology)?,
-                            true,
-                        ),
-                    };
-                    let mesh = mesh.with_instances(ctx, mesh_name, instances)?;
-                    let upload = |i: &Option<image::RgbaImage>| {
-                        i.as_ref()
-                            .map(|img| ctx.upload_rgba8(mesh_name, img))
-                            .transpose()
-                    };
-                    let textures = if textured {
-                        Some((upload(&p.diffuse_texture)?, upload(&p.emission_texture)?))
-                    } else {
-                        None
-                    };
-                    let material =
-                        forward.material_buffer(ctx, override_material.unwrap_or(&p.material))?;
-                    prepared.push(Prepared {
-                        mesh,
-                        material,
-                        textures,
-                    });
-                }
-            }
-        }
-    }
+    // The renderer outlives the runner, whose frames borrow it.
+    let renderer = SceneRenderer::new(ctx, scene, FRAMES_IN_FLIGHT)?;
+    let mut runner = GraphRunner::with_frames(ctx, FRAMES_IN_FLIGHT)?;
     let (w, h) = scene.size;
-    let mut runner = GraphRunner::new(ctx)?;
-    let frame = |readback: bool| {
+    let frame = |readback: bool, slot: usize| {
         let mut g = RenderGraph::new();
         let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, w, h));
-        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
-        let mut pass = g
-            .add_pass("forward")
-            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
-            .depth(depth, DepthLoad::Clear(1.0));
-        for p in &prepared {
-            pass = pass.draw(match (&p.textures, &irradiance) {
-                (Some((d, e)), _) => forward.draw_textured(
-                    &p.mesh,
-                    &uniform,
-                    &p.material,
-                    MaterialTextures {
-                        diffuse: d.as_ref(),
-                        emission: e.as_ref(),
-                        normal: None,
-                        sampler: &sampler,
-                    },
-                ),
-                (None, Some(cube)) => {
-                    forward.draw_with_irradiance(&p.mesh, &uniform, &p.material, cube)
-                }
-                (None, None) => forward.draw(&p.mesh, &uniform, &p.material),
-            });
-        }
+        renderer.declare(&mut g, slot, color);
         g.output(
             color,
             if readback {
@@ -190,7 +246,7 @@ pub fn render_frames(
     let mut stats = RenderStats::default();
     for k in 1..frames.max(1) {
         let t = Instant::now();
-        let (g, _) = frame(false);
+        let (g, _) = frame(false, runner.next_slot());
         runner.run(g)?;
         runner.wait_idle()?;
         if k > 1 {
@@ -200,7 +256,7 @@ pub fn render_frames(
             progress(&format!("frame {k} of {frames}"));
         }
     }
-    let (mut g, color) = frame(true);
+    let (mut g, color) = frame(true, runner.next_slot());
     if let Some(path) = dot {
         let plan = runner.plan(&mut g)?;
         std::fs::write(path, g.to_dot(&plan)).map_err(|e| lanterna::Error::InvalidInput {

@@ -1,0 +1,575 @@
+//! Running a sample in a real window (`--window`): a winit window, a
+//! swapchain on it that is recreated when the window changes size, vsync on
+//! or off, an orbit camera on the mouse (drag to turn, wheel to zoom) and
+//! Esc to quit. The frame is the same render graph the headless run uses,
+//! rendering into the swapchain image instead of an offscreen one.
+//!
+//! ```no_run
+//! use lanterna_samples::window::{self, WindowOptions, ShowImage};
+//!
+//! let event_loop = window::event_loop().unwrap();
+//! let ctx = window::context(&event_loop).unwrap();
+//! let picture = image::RgbaImage::new(64, 64);
+//! let scene = ShowImage::new(&ctx, &picture).unwrap();
+//! let report = window::run(&ctx, event_loop, &scene, &WindowOptions::new("demo", 640, 480)).unwrap();
+//! println!("{}", report.summary());
+//! ```
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use lanterna::glam::Vec3;
+use lanterna::graph::{GraphRunner, ImageHandle, Output, RenderGraph};
+use lanterna::present::{PresentMode, Surface, Swapchain, SwapchainDesc};
+use lanterna::{vk, Context, ContextDesc, Image};
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::keyboard::{Key, NamedKey};
+use winit::window::{Window, WindowId};
+
+use crate::scene::{Camera, SceneRenderer};
+use crate::SampleError;
+
+/// The window options every sample takes (flattened into its arguments).
+#[derive(Debug, Clone, clap::Args)]
+pub struct WindowArgs {
+    /// Open a window instead of writing a PNG.
+    #[arg(long)]
+    pub window: bool,
+    /// Vsync in the window: `on` (FIFO) or `off` (mailbox or immediate).
+    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+    pub vsync: String,
+    /// Close the window after this many frames (default: when closed).
+    #[arg(long)]
+    pub exit_after: Option<u64>,
+    /// Resize the window this many times while it runs (a self-test of
+    /// swapchain recreation).
+    #[arg(long, default_value_t = 0)]
+    pub resize_test: u32,
+    /// Save the last frame presented (read from the swapchain image) here.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+}
+
+impl WindowArgs {
+    /// The options for a window titled `title` of `width`×`height`.
+    pub fn options(&self, title: &str, width: u32, height: u32) -> WindowOptions {
+        WindowOptions {
+            title: title.to_string(),
+            width,
+            height,
+            vsync: self.vsync != "off",
+            exit_after: self.exit_after,
+            resize_test: self.resize_test,
+            screenshot: self.screenshot.clone(),
+        }
+    }
+}
+
+/// How to run a window.
+#[derive(Debug, Clone)]
+pub struct WindowOptions {
+    /// Title.
+    pub title: String,
+    /// Initial width in pixels.
+    pub width: u32,
+    /// Initial height in pixels.
+    pub height: u32,
+    /// Vsync on (FIFO) or off.
+    pub vsync: bool,
+    /// Close after this many frames.
+    pub exit_after: Option<u64>,
+    /// Resize the window this many times (every other frame).
+    pub resize_test: u32,
+    /// Save the last presented frame here.
+    pub screenshot: Option<PathBuf>,
+}
+
+impl WindowOptions {
+    /// A window that runs until closed, vsync on.
+    pub fn new(title: &str, width: u32, height: u32) -> Self {
+        WindowOptions {
+            title: title.to_string(),
+            width,
+            height,
+            vsync: true,
+            exit_after: None,
+            resize_test: 0,
+            screenshot: None,
+        }
+    }
+}
+
+/// What a window shows: a frame declared into a render graph around the
+/// swapchain image.
+pub trait WindowScene {
+    /// Called before each frame with the orbit camera, for frame slot
+    /// `slot` (whose last frame has finished).
+    fn set_camera(&self, _slot: usize, _camera: &Camera, _aspect: f32) -> lanterna::Result<()> {
+        Ok(())
+    }
+
+    /// The camera the orbit starts from, if the scene has one.
+    fn camera(&self) -> Option<Camera> {
+        None
+    }
+
+    /// Declares the frame: passes that write `target`, the swapchain image
+    /// (B8G8R8A8 or R8G8B8A8 UNORM, the window's size).
+    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, target: ImageHandle);
+}
+
+/// A scene renderer with its starting camera.
+pub struct OrbitScene<'s> {
+    /// The renderer.
+    pub renderer: &'s SceneRenderer,
+    /// Where the orbit starts.
+    pub camera: Camera,
+}
+
+impl WindowScene for OrbitScene<'_> {
+    fn set_camera(&self, slot: usize, camera: &Camera, aspect: f32) -> lanterna::Result<()> {
+        self.renderer
+            .set_camera(slot, camera.view_proj(aspect), camera.eye)
+    }
+
+    fn camera(&self) -> Option<Camera> {
+        Some(self.camera)
+    }
+
+    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, target: ImageHandle) {
+        self.renderer.declare(g, slot, target)
+    }
+}
+
+/// A picture a sample rendered headless, shown scaled to the window (the
+/// 2D lessons, whose point is the image itself).
+pub struct ShowImage {
+    image: Image,
+}
+
+impl ShowImage {
+    /// Uploads `picture`.
+    pub fn new(ctx: &Context, picture: &image::RgbaImage) -> lanterna::Result<Self> {
+        Ok(ShowImage {
+            image: ctx.upload_rgba8_with_usage(
+                "picture",
+                picture,
+                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
+            )?,
+        })
+    }
+}
+
+impl WindowScene for ShowImage {
+    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, _slot: usize, target: ImageHandle) {
+        let picture = g.import_image(
+            "picture",
+            &self.image,
+            lanterna::graph::ResourceState {
+                layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                stage: vk::PipelineStageFlags2::ALL_COMMANDS,
+                access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+            },
+        );
+        g.add_transfer_pass("show picture")
+            .copy_src(picture)
+            .copy_dst(target)
+            .record(move |cx| {
+                let (src, dst) = (cx.image(picture)?, cx.image(target)?);
+                cx.commands()?.blit_image(src, dst)
+            });
+    }
+}
+
+/// What a window run measured.
+#[derive(Debug, Clone)]
+pub struct WindowReport {
+    /// Frames presented.
+    pub frames: u64,
+    /// Times the swapchain was recreated after its creation.
+    pub recreations: u64,
+    /// Resizes the run asked for (`resize_test`).
+    pub resizes_requested: u32,
+    /// The swapchain's last size.
+    pub extent: (u32, u32),
+    /// Its present mode.
+    pub present_mode: PresentMode,
+    /// Wall time between consecutive presents.
+    pub frame_times: Vec<Duration>,
+}
+
+impl WindowReport {
+    /// One line: frames, recreations, size, mode and frame times.
+    pub fn summary(&self) -> String {
+        let mut ms: Vec<f64> = self
+            .frame_times
+            .iter()
+            .map(|d| d.as_secs_f64() * 1e3)
+            .collect();
+        ms.sort_by(|a, b| a.total_cmp(b));
+        let times = if ms.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", frame time median {:.2} ms, min {:.2} ms, max {:.2} ms",
+                ms[ms.len() / 2],
+                ms[0],
+                ms[ms.len() - 1]
+            )
+        };
+        format!(
+            "window: {} frames, {} swapchain recreations, {} resizes requested, final {}x{}, {:?}{times}",
+            self.frames,
+            self.recreations,
+            self.resizes_requested,
+            self.extent.0,
+            self.extent.1,
+            self.present_mode
+        )
+    }
+}
+
+/// The event loop (one per process). Fails with a readable message when
+/// there is no display.
+pub fn event_loop() -> Result<EventLoop<()>, SampleError> {
+    EventLoop::new().map_err(|e| SampleError::Window {
+        reason: format!(
+            "cannot open the display ({e}); set DISPLAY, or run under Xvfb \
+             (xvfb-run), or leave out --window to render a PNG"
+        ),
+    })
+}
+
+/// A context (validation from the environment) that can present to the
+/// event loop's display.
+pub fn context(event_loop: &EventLoop<()>) -> Result<Context, SampleError> {
+    let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
+        .try_init();
+    Ok(Context::with_desc(
+        ContextDesc::default().presenting_to(event_loop)?,
+    )?)
+}
+
+/// Opens the window and shows `scene` until it is closed (or `exit_after`
+/// frames), then checks the validation log.
+pub fn run<S: WindowScene>(
+    ctx: &Context,
+    event_loop: EventLoop<()>,
+    scene: &S,
+    options: &WindowOptions,
+) -> Result<WindowReport, SampleError> {
+    let mut app = App {
+        ctx,
+        scene,
+        options,
+        runner: GraphRunner::new(ctx)?,
+        window: None,
+        orbit: Orbit::new(scene.camera()),
+        drag: None,
+        cursor: (0.0, 0.0),
+        frames: 0,
+        resizes: 0,
+        last_present: None,
+        times: Vec::new(),
+        error: None,
+        closing: false,
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| SampleError::Window {
+            reason: format!("the event loop failed: {e}"),
+        })?;
+    let report = app.report();
+    let error = app.error.take();
+    // Frames in flight finish, then the swapchain, surface and window go.
+    app.runner.wait_idle()?;
+    drop(app);
+    if let Some(e) = error {
+        return Err(e);
+    }
+    ctx.validation_log().check_clean()?;
+    Ok(report)
+}
+
+/// An orbit around the camera's target.
+struct Orbit {
+    base: Option<Camera>,
+    yaw: f32,
+    pitch: f32,
+    distance: f32,
+}
+
+impl Orbit {
+    fn new(base: Option<Camera>) -> Self {
+        let (yaw, pitch, distance) = match base {
+            Some(c) => {
+                let d = c.eye - c.target;
+                let distance = d.length().max(1e-3);
+                (
+                    d.x.atan2(d.z),
+                    (d.y / distance).clamp(-1.0, 1.0).asin(),
+                    distance,
+                )
+            }
+            None => (0.0, 0.0, 1.0),
+        };
+        Orbit {
+            base,
+            yaw,
+            pitch,
+            distance,
+        }
+    }
+
+    fn camera(&self) -> Option<Camera> {
+        self.base.map(|c| {
+            let dir = Vec3::new(
+                self.pitch.cos() * self.yaw.sin(),
+                self.pitch.sin(),
+                self.pitch.cos() * self.yaw.cos(),
+            );
+            Camera {
+                eye: c.target + dir * self.distance,
+                ..c
+            }
+        })
+    }
+
+    fn drag(&mut self, dx: f32, dy: f32) {
+        self.yaw -= dx * 0.01;
+        self.pitch = (self.pitch + dy * 0.01).clamp(-1.5, 1.5);
+    }
+
+    fn zoom(&mut self, lines: f32) {
+        self.distance = (self.distance * 0.9f32.powf(lines)).max(1e-3);
+    }
+}
+
+struct Open {
+    // Dropped first: the swapchain (and its surface) before the window.
+    swapchain: Swapchain,
+    window: Arc<Window>,
+}
+
+struct App<'a, S> {
+    ctx: &'a Context,
+    scene: &'a S,
+    options: &'a WindowOptions,
+    runner: GraphRunner<'a>,
+    window: Option<Open>,
+    orbit: Orbit,
+    drag: Option<(f64, f64)>,
+    cursor: (f64, f64),
+    frames: u64,
+    resizes: u32,
+    last_present: Option<Instant>,
+    times: Vec<Duration>,
+    error: Option<SampleError>,
+    closing: bool,
+}
+
+impl<S: WindowScene> App<'_, S> {
+    fn report(&self) -> WindowReport {
+        let (extent, mode, recreations) = match &self.window {
+            Some(o) => (
+                o.swapchain.extent(),
+                o.swapchain.present_mode(),
+                o.swapchain.recreations(),
+            ),
+            None => (vk::Extent2D::default(), PresentMode::Fifo, 0),
+        };
+        WindowReport {
+            frames: self.frames,
+            recreations,
+            resizes_requested: self.resizes,
+            extent: (extent.width, extent.height),
+            present_mode: mode,
+            frame_times: self.times.clone(),
+        }
+    }
+
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), SampleError> {
+        let attributes = Window::default_attributes()
+            .with_title(self.options.title.clone())
+            .with_inner_size(PhysicalSize::new(self.options.width, self.options.height));
+        let window =
+            Arc::new(
+                event_loop
+                    .create_window(attributes)
+                    .map_err(|e| SampleError::Window {
+                        reason: format!("cannot create the window: {e}"),
+                    })?,
+            );
+        let surface = Surface::new(self.ctx, window.clone())?;
+        let size = window.inner_size();
+        let swapchain = Swapchain::new(
+            self.ctx,
+            surface,
+            SwapchainDesc {
+                width: size.width,
+                height: size.height,
+                vsync: self.options.vsync,
+            },
+        )?;
+        window.request_redraw();
+        self.window = Some(Open { swapchain, window });
+        Ok(())
+    }
+
+    /// Whether the frame about to be drawn is the last one.
+    fn last_frame(&self) -> bool {
+        let Some(n) = self.options.exit_after else {
+            return false;
+        };
+        self.frames + 1 >= n && self.resizes >= self.options.resize_test
+    }
+
+    fn frame(&mut self) -> Result<(), SampleError> {
+        let last = self.last_frame();
+        let Some(open) = self.window.as_mut() else {
+            return Ok(());
+        };
+        // The resize self-test: a new size every other frame.
+        if self.resizes < self.options.resize_test && self.frames >= 2 && self.frames % 2 == 0 {
+            let k = self.resizes + 1;
+            let size = PhysicalSize::new(160 + (k * 37) % 400, 120 + (k * 53) % 300);
+            let _ = open.window.request_inner_size(size);
+            self.resizes += 1;
+        }
+        let size = open.window.inner_size();
+        open.swapchain.resize(size.width, size.height);
+        let Some(frame) = self.runner.acquire(&mut open.swapchain)? else {
+            return Ok(()); // minimized: nothing to draw
+        };
+        let extent = frame.extent();
+        let slot = self.runner.next_slot();
+        if let Some(camera) = self.orbit.camera() {
+            self.scene
+                .set_camera(slot, &camera, extent.width as f32 / extent.height as f32)?;
+        }
+        let mut g = RenderGraph::new();
+        let target = g.import_swapchain(&frame);
+        self.scene.declare(&mut g, slot, target);
+        let shot = match &self.options.screenshot {
+            Some(_) if last && open.swapchain.can_copy_from() => {
+                let bytes = extent.width as u64 * extent.height as u64 * 4;
+                let buffer = g.buffer("screenshot", bytes);
+                g.add_transfer_pass("screenshot")
+                    .copy_src(target)
+                    .copy_dst(buffer)
+                    .record(move |cx| {
+                        let (image, buf) = (cx.image(target)?, cx.buffer(buffer)?);
+                        cx.commands()?.copy_image_into(image, buf)
+                    });
+                g.output(buffer, Output::Readback);
+                Some(buffer)
+            }
+            Some(_) if last => {
+                return Err(SampleError::Window {
+                    reason: "the surface does not allow copying from its images: no screenshot"
+                        .to_string(),
+                })
+            }
+            _ => None,
+        };
+        let format = frame.format();
+        let output = self.runner.present(g, frame, &mut open.swapchain)?;
+        let now = Instant::now();
+        if let Some(t) = self.last_present.replace(now) {
+            self.times.push(now - t);
+        }
+        self.frames += 1;
+        if let (Some(buffer), Some(path)) = (shot, &self.options.screenshot) {
+            let mut bytes = output
+                .buffer_bytes(buffer)
+                .ok_or_else(|| SampleError::Window {
+                    reason: "the screenshot was not read back".to_string(),
+                })?
+                .to_vec();
+            if format == vk::Format::B8G8R8A8_UNORM || format == vk::Format::B8G8R8A8_SRGB {
+                for px in bytes.chunks_exact_mut(4) {
+                    px.swap(0, 2);
+                }
+            }
+            let image = image::RgbaImage::from_raw(extent.width, extent.height, bytes).ok_or_else(
+                || SampleError::Window {
+                    reason: "the screenshot has the wrong size".to_string(),
+                },
+            )?;
+            crate::save_png(&image, path)?;
+            println!("wrote {}", path.display());
+        }
+        if last {
+            self.closing = true;
+        }
+        Ok(())
+    }
+}
+
+impl<S: WindowScene> ApplicationHandler for App<'_, S> {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_none() {
+            if let Err(e) = self.open(event_loop) {
+                self.error = Some(e);
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::KeyboardInput { event, .. }
+                if event.state == ElementState::Pressed
+                    && event.logical_key == Key::Named(NamedKey::Escape) =>
+            {
+                event_loop.exit()
+            }
+            WindowEvent::Resized(size) => {
+                if let Some(open) = self.window.as_mut() {
+                    open.swapchain.resize(size.width, size.height);
+                }
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => {
+                self.drag = (state == ElementState::Pressed).then_some(self.cursor);
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                self.cursor = (position.x, position.y);
+                if let Some((x, y)) = self.drag.replace(self.cursor) {
+                    self.orbit
+                        .drag((position.x - x) as f32, (position.y - y) as f32);
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                self.orbit.zoom(lines);
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.frame() {
+                    self.error = Some(e);
+                    event_loop.exit();
+                } else if self.closing {
+                    event_loop.exit();
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+        if let Some(open) = &self.window {
+            open.window.request_redraw();
+        }
+    }
+}
