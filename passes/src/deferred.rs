@@ -97,6 +97,20 @@ impl Deferred {
         height: u32,
     ) -> (RenderGraph<'a>, ImageHandle) {
         let mut g = RenderGraph::new();
+        let ldr = self.declare(ctx, &mut g, width, height);
+        g.output(ldr, Output::Readback);
+        (g, ldr)
+    }
+
+    /// Declares the frame's passes into `g`; returns the tonemapped
+    /// `R8G8B8A8_UNORM` image, for the caller to read back, present or use.
+    pub fn declare<'a>(
+        &'a self,
+        ctx: &'a Context,
+        g: &mut RenderGraph<'a>,
+        width: u32,
+        height: u32,
+    ) -> ImageHandle {
         let albedo = g.image("albedo", ImageInfo::new_2d(ALBEDO, width, height));
         let normal = g.image("normal", ImageInfo::new_2d(HDR, width, height));
         let depth = g.image(
@@ -149,8 +163,7 @@ impl Deferred {
                 r.bind_descriptor_set(&set)?;
                 r.draw(3, 1)
             });
-        g.output(ldr, Output::Readback);
-        (g, ldr)
+        ldr
     }
 }
 

@@ -274,6 +274,8 @@ fn computed_normals(p: &[Vec3], indices: Option<&Indices>, topology: Topology) -
 /// The camera, lights and ambient a model is shown with.
 #[derive(Debug, Clone)]
 pub struct View {
+    /// The camera.
+    pub camera: crate::scene::Camera,
     /// World to clip.
     pub view_proj: Mat4,
     /// Eye position.
@@ -285,6 +287,23 @@ pub struct View {
 }
 
 impl View {
+    /// `model` under this view as a scene (one instance at the origin,
+    /// the file's own materials): what a window shows with an orbit camera.
+    pub fn scene(&self, model: &Model, size: (u32, u32)) -> crate::scene::Scene {
+        use crate::scene::{AmbientModel, Scene, SceneMesh};
+        Scene {
+            size,
+            camera: self.camera,
+            eye: self.eye,
+            view_proj: self.view_proj,
+            lights: self.lights.clone(),
+            ambient: AmbientModel::Plain(self.ambient),
+            materials: Default::default(),
+            meshes: [("model".to_string(), SceneMesh::Gltf(model.clone()))].into(),
+            instances: vec![("model".to_string(), None, Vec3::ZERO)],
+        }
+    }
+
     /// Frames the model's bounds from the front, with a key light from the
     /// upper right and hemispheric ambient.
     pub fn framing(model: &Model, width: u32, height: u32) -> Self {
@@ -292,15 +311,17 @@ impl View {
         let center = (lo + hi) / 2.0;
         let radius = ((hi - lo).length() / 2.0).max(1e-3);
         let eye = center + Vec3::new(0.0, radius * 0.6, radius * 2.8);
-        use lanterna::glam::camera::rh::{proj::vulkan, view};
-        let view_proj = vulkan::perspective(
-            45f32.to_radians(),
-            width as f32 / height as f32,
-            radius * 0.05,
-            radius * 20.0,
-        ) * view::look_at_mat4(eye, center, Vec3::Y);
+        let camera = crate::scene::Camera {
+            eye,
+            target: center,
+            up: Vec3::Y,
+            fov_degrees: 45.0,
+            near: radius * 0.05,
+            far: radius * 20.0,
+        };
         View {
-            view_proj,
+            camera,
+            view_proj: camera.view_proj(width as f32 / height as f32),
             eye,
             lights: vec![lanterna_passes::lighting::Light::Directional {
                 toward: Vec3::new(0.4, 0.8, 0.6).normalize(),

@@ -28,15 +28,35 @@ use lanterna::{Context, ValidationFailure};
 /// Options every sample takes.
 #[derive(Debug, Clone, clap::Parser)]
 pub struct SampleArgs {
-    /// Where to write the rendered image (PNG).
-    #[arg(long, short = 'o')]
-    pub out: PathBuf,
+    /// Where to write the rendered image (PNG); required without --window.
+    #[arg(long, short = 'o', required_unless_present = "window")]
+    pub out: Option<PathBuf>,
     /// Width of the image, in pixels.
     #[arg(long, default_value_t = 512)]
     pub width: u32,
     /// Height of the image, in pixels.
     #[arg(long, default_value_t = 512)]
     pub height: u32,
+    /// The window options (`--window` and what goes with it).
+    #[command(flatten)]
+    pub window: window::WindowArgs,
+}
+
+impl SampleArgs {
+    /// Where files that go with the image are written: next to `--out`, or
+    /// under `out/` in a window run.
+    pub fn out_or(&self, default: &str) -> PathBuf {
+        self.out
+            .clone()
+            .unwrap_or_else(|| Path::new("out").join(default))
+    }
+}
+
+thread_local! {
+    /// The event loop of a `--window` run, made by [`start`] (before the
+    /// context, which must know the display) and run by [`finish_sample`].
+    static EVENT_LOOP: std::cell::RefCell<Option<winit::event_loop::EventLoop<()>>> =
+        const { std::cell::RefCell::new(None) };
 }
 
 /// Why a sample failed.
@@ -75,11 +95,19 @@ pub enum SampleError {
 }
 
 /// Starts logging (`RUST_LOG`, warnings by default) and creates the context
-/// from the environment (validation on in debug builds).
-pub fn start(_args: &SampleArgs) -> Result<Context, SampleError> {
+/// from the environment (validation on in debug builds); with `--window`,
+/// one that can present to the display.
+pub fn start(args: &SampleArgs) -> Result<Context, SampleError> {
     let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
         .try_init();
-    let ctx = Context::new()?;
+    let ctx = if args.window.window {
+        let event_loop = window::event_loop()?;
+        let ctx = window::context(&event_loop)?;
+        EVENT_LOOP.with(|e| *e.borrow_mut() = Some(event_loop));
+        ctx
+    } else {
+        Context::new()?
+    };
     log::info!("rendering on {}", ctx.device_info().name);
     Ok(ctx)
 }
@@ -88,15 +116,18 @@ pub fn start(_args: &SampleArgs) -> Result<Context, SampleError> {
 /// overrides the scene file's.
 #[derive(Debug, Clone, clap::Parser)]
 pub struct SceneSampleArgs {
-    /// Where to write the rendered image (PNG).
-    #[arg(long, short = 'o')]
-    pub out: PathBuf,
+    /// Where to write the rendered image (PNG); required without --window.
+    #[arg(long, short = 'o', required_unless_present = "window")]
+    pub out: Option<PathBuf>,
     /// Width, instead of the scene's.
     #[arg(long)]
     pub width: Option<u32>,
     /// Height, instead of the scene's.
     #[arg(long)]
     pub height: Option<u32>,
+    /// The window options.
+    #[command(flatten)]
+    pub window: window::WindowArgs,
 }
 
 /// The whole of a scene sample: load `scene`, render it headless with
@@ -117,9 +148,26 @@ pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
             );
             s = scene::parse_with_size(path, &text, size).map_err(|e| e.to_string())?;
         }
+        if args.window.window {
+            // The same scene in a window, orbited with the mouse.
+            let event_loop = window::event_loop().map_err(|e| e.to_string())?;
+            let ctx = window::context(&event_loop).map_err(|e| e.to_string())?;
+            let renderer = scene::SceneRenderer::new(&ctx, &s, scene::FRAMES_IN_FLIGHT)
+                .map_err(|e| e.to_string())?;
+            let shown = window::OrbitScene {
+                renderer: &renderer,
+                camera: s.camera,
+            };
+            let title = path.file_stem().unwrap_or_default().to_string_lossy();
+            let options = args.window.options(&title, s.size.0, s.size.1);
+            let report =
+                window::run(&ctx, event_loop, &shown, &options).map_err(|e| e.to_string())?;
+            println!("{}", report.summary());
+            return Ok(());
+        }
         let ctx = Context::new().map_err(|e| e.to_string())?;
         let image = scene::render(&ctx, &s).map_err(|e| e.to_string())?;
-        finish(&ctx, &image, &args.out).map_err(|e| e.to_string())
+        finish(&ctx, &image, &args.out.clone().unwrap_or_default()).map_err(|e| e.to_string())
     };
     match run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -128,6 +176,39 @@ pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// The end of a sample: with `--window`, shows `scene` in a window until it
+/// is closed; otherwise writes `image` (the headless render) to `--out`.
+/// Either way, fails if the validation layer reported anything.
+pub fn finish_sample(
+    ctx: &Context,
+    image: &image::RgbaImage,
+    scene: Option<&dyn window::WindowScene>,
+    args: &SampleArgs,
+    title: &str,
+) -> Result<(), SampleError> {
+    if !args.window.window {
+        return finish(ctx, image, &args.out_or(&format!("{title}.png")));
+    }
+    let event_loop =
+        EVENT_LOOP
+            .with(|e| e.borrow_mut().take())
+            .ok_or_else(|| SampleError::Window {
+                reason: "start() did not open the display".to_string(),
+            })?;
+    let options = args.window.options(title, args.width, args.height);
+    let report = match scene {
+        Some(scene) => window::run(ctx, event_loop, scene, &options)?,
+        None => window::run(
+            ctx,
+            event_loop,
+            &window::ShowImage::new(ctx, image)?,
+            &options,
+        )?,
+    };
+    println!("{}", report.summary());
+    Ok(())
 }
 
 /// Writes a graph's dot source to `path`, and an SVG beside it when

@@ -175,14 +175,20 @@ impl WindowScene for ShowImage {
                 access: vk::AccessFlags2::SHADER_SAMPLED_READ,
             },
         );
-        g.add_transfer_pass("show picture")
-            .copy_src(picture)
-            .copy_dst(target)
-            .record(move |cx| {
-                let (src, dst) = (cx.image(picture)?, cx.image(target)?);
-                cx.commands()?.blit_image(src, dst)
-            });
+        blit_to_window(g, picture, target);
     }
+}
+
+/// Declares a blit of `src` scaled onto `target` (a swapchain image): how
+/// a sample that renders offscreen shows its result every frame.
+pub fn blit_to_window<'a>(g: &mut RenderGraph<'a>, src: ImageHandle, target: ImageHandle) {
+    g.add_transfer_pass("to window")
+        .copy_src(src)
+        .copy_dst(target)
+        .record(move |cx| {
+            let (from, to) = (cx.image(src)?, cx.image(target)?);
+            cx.commands()?.blit_image(from, to)
+        });
 }
 
 /// What a window run measured.
@@ -256,7 +262,7 @@ pub fn context(event_loop: &EventLoop<()>) -> Result<Context, SampleError> {
 
 /// Opens the window and shows `scene` until it is closed (or `exit_after`
 /// frames), then checks the validation log.
-pub fn run<S: WindowScene>(
+pub fn run<S: WindowScene + ?Sized>(
     ctx: &Context,
     event_loop: EventLoop<()>,
     scene: &S,
@@ -269,13 +275,14 @@ pub fn run<S: WindowScene>(
         runner: GraphRunner::new(ctx)?,
         window: None,
         orbit: Orbit::new(scene.camera()),
+        dragging: false,
         drag: None,
-        cursor: (0.0, 0.0),
         frames: 0,
         resizes: 0,
         last_present: None,
         times: Vec::new(),
         error: None,
+        close_requested: false,
         closing: false,
     };
     event_loop
@@ -355,24 +362,29 @@ struct Open {
     window: Arc<Window>,
 }
 
-struct App<'a, S> {
+struct App<'a, S: ?Sized> {
     ctx: &'a Context,
     scene: &'a S,
     options: &'a WindowOptions,
     runner: GraphRunner<'a>,
     window: Option<Open>,
     orbit: Orbit,
+    /// The left button is down.
+    dragging: bool,
+    /// The pointer's last position while dragging.
     drag: Option<(f64, f64)>,
-    cursor: (f64, f64),
     frames: u64,
     resizes: u32,
     last_present: Option<Instant>,
     times: Vec<Duration>,
     error: Option<SampleError>,
+    /// Esc or the close button: one more frame (for the screenshot), then
+    /// the loop ends.
+    close_requested: bool,
     closing: bool,
 }
 
-impl<S: WindowScene> App<'_, S> {
+impl<S: WindowScene + ?Sized> App<'_, S> {
     fn report(&self) -> WindowReport {
         let (extent, mode, recreations) = match &self.window {
             Some(o) => (
@@ -422,6 +434,9 @@ impl<S: WindowScene> App<'_, S> {
 
     /// Whether the frame about to be drawn is the last one.
     fn last_frame(&self) -> bool {
+        if self.close_requested {
+            return true;
+        }
         let Some(n) = self.options.exit_after else {
             return false;
         };
@@ -510,7 +525,20 @@ impl<S: WindowScene> App<'_, S> {
     }
 }
 
-impl<S: WindowScene> ApplicationHandler for App<'_, S> {
+impl<S: WindowScene + ?Sized> App<'_, S> {
+    /// Ends the loop: after one more frame when a screenshot is wanted.
+    fn request_close(&mut self, event_loop: &ActiveEventLoop) {
+        match (&self.options.screenshot, &self.window) {
+            (Some(_), Some(open)) if !self.close_requested => {
+                self.close_requested = true;
+                open.window.request_redraw();
+            }
+            _ => event_loop.exit(),
+        }
+    }
+}
+
+impl<S: WindowScene + ?Sized> ApplicationHandler for App<'_, S> {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.window.is_none() {
             if let Err(e) = self.open(event_loop) {
@@ -522,12 +550,12 @@ impl<S: WindowScene> ApplicationHandler for App<'_, S> {
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::CloseRequested => self.request_close(event_loop),
             WindowEvent::KeyboardInput { event, .. }
                 if event.state == ElementState::Pressed
                     && event.logical_key == Key::Named(NamedKey::Escape) =>
             {
-                event_loop.exit()
+                self.request_close(event_loop)
             }
             WindowEvent::Resized(size) => {
                 if let Some(open) = self.window.as_mut() {
@@ -539,11 +567,17 @@ impl<S: WindowScene> ApplicationHandler for App<'_, S> {
                 button: MouseButton::Left,
                 ..
             } => {
-                self.drag = (state == ElementState::Pressed).then_some(self.cursor);
+                // The anchor is the first position seen after the press:
+                // a pointer warped just before it may report its move late.
+                self.dragging = state == ElementState::Pressed;
+                self.drag = None;
             }
             WindowEvent::CursorMoved { position, .. } => {
-                self.cursor = (position.x, position.y);
-                if let Some((x, y)) = self.drag.replace(self.cursor) {
+                let at = (position.x, position.y);
+                if !self.dragging {
+                    return;
+                }
+                if let Some((x, y)) = self.drag.replace(at) {
                     self.orbit
                         .drag((position.x - x) as f32, (position.y - y) as f32);
                 }
@@ -571,5 +605,51 @@ impl<S: WindowScene> ApplicationHandler for App<'_, S> {
         if let Some(open) = &self.window {
             open.window.request_redraw();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn camera() -> Camera {
+        Camera {
+            eye: Vec3::new(1.0, 2.0, 5.0),
+            target: Vec3::new(0.0, 0.5, 0.0),
+            up: Vec3::Y,
+            fov_degrees: 45.0,
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+
+    #[test]
+    fn orbit_starts_at_the_scene_camera() {
+        let c = Orbit::new(Some(camera())).camera().unwrap();
+        assert!((c.eye - camera().eye).length() < 1e-4, "{:?}", c.eye);
+        assert_eq!(c.target, camera().target);
+    }
+
+    #[test]
+    fn dragging_turns_around_the_target_and_the_wheel_zooms() {
+        let mut orbit = Orbit::new(Some(camera()));
+        let start = camera();
+        let radius = (start.eye - start.target).length();
+        orbit.drag(100.0, 0.0);
+        let turned = orbit.camera().unwrap();
+        assert!((turned.eye - start.eye).length() > 0.5);
+        assert!(((turned.eye - start.target).length() - radius).abs() < 1e-4);
+        // Height is kept by a horizontal drag.
+        assert!((turned.eye.y - start.eye.y).abs() < 1e-4);
+        orbit.drag(0.0, 10_000.0);
+        let top = orbit.camera().unwrap();
+        assert!(
+            top.eye.y < start.target.y + radius,
+            "pitch is clamped short of the pole"
+        );
+        orbit.zoom(3.0);
+        let zoomed = orbit.camera().unwrap();
+        let d = (zoomed.eye - start.target).length();
+        assert!((d - radius * 0.9f32.powi(3)).abs() < 1e-3, "{d}");
     }
 }

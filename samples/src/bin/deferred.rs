@@ -9,9 +9,26 @@
 //! is installed).
 
 use clap::Parser;
-use lanterna::graph::GraphRunner;
+use lanterna::graph::{GraphRunner, ImageHandle, RenderGraph};
+use lanterna::Context;
 use lanterna_passes::Deferred;
-use lanterna_samples::{finish, start, SampleArgs, SampleError};
+use lanterna_samples::window::{blit_to_window, WindowScene};
+use lanterna_samples::{finish_sample, start, SampleArgs, SampleError};
+
+/// In a window, every frame is the same graph at the window's size, its
+/// tonemapped result blitted onto the swapchain image.
+struct InWindow<'s> {
+    deferred: &'s Deferred,
+    ctx: &'s Context,
+}
+
+impl WindowScene for InWindow<'_> {
+    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, _slot: usize, target: ImageHandle) {
+        let (w, h) = g.image_extent(target);
+        let ldr = self.deferred.declare(self.ctx, g, w, h);
+        blit_to_window(g, ldr, target);
+    }
+}
 
 fn main() -> std::process::ExitCode {
     match run() {
@@ -40,11 +57,15 @@ fn run() -> Result<(), SampleError> {
         m.unaliased_bytes / 1024,
         100.0 * (1.0 - m.aliased_bytes as f64 / m.unaliased_bytes.max(1) as f64)
     );
-    let dot_path = args.out.with_extension("dot");
+    let dot_path = args.out_or("deferred.png").with_extension("dot");
     lanterna_samples::write_dot(&graph.to_dot(&plan), &dot_path)?;
 
     let frame = runner.run(graph)?;
     let image = frame.rgba8(ldr)?;
     drop(runner);
-    finish(&ctx, &image, &args.out)
+    let window = InWindow {
+        deferred: &deferred,
+        ctx: &ctx,
+    };
+    finish_sample(&ctx, &image, Some(&window), &args, "deferred")
 }

@@ -10,12 +10,14 @@ use std::path::PathBuf;
 
 use clap::Parser;
 use lanterna_samples::gltf_model::{load, render, write_demo_model, View};
+use lanterna_samples::scene::{SceneRenderer, FRAMES_IN_FLIGHT};
+use lanterna_samples::window::{self, OrbitScene, WindowArgs};
 
 #[derive(Parser)]
 struct Args {
-    /// Where to write the PNG.
-    #[arg(long, short = 'o')]
-    out: PathBuf,
+    /// Where to write the PNG (required without --window).
+    #[arg(long, short = 'o', required_unless_present = "window")]
+    out: Option<PathBuf>,
     /// The glTF (.gltf or .glb) to show.
     #[arg(long)]
     model: Option<PathBuf>,
@@ -25,6 +27,8 @@ struct Args {
     /// Height.
     #[arg(long, default_value_t = 400)]
     height: u32,
+    #[command(flatten)]
+    window: WindowArgs,
 }
 
 fn main() -> std::process::ExitCode {
@@ -35,18 +39,37 @@ fn main() -> std::process::ExitCode {
         let path = match &args.model {
             Some(p) => p.clone(),
             None => {
-                let p = args.out.with_extension("gltf");
+                let out = args.out.clone().unwrap_or("out/gltf-viewer.png".into());
+                let p = out.with_extension("gltf");
                 write_demo_model(&p).map_err(|e| format!("{}: {e}", p.display()))?;
                 p
             }
         };
         // Loading checks the whole file before anything touches the device.
         let model = load(&path).map_err(|e| e.to_string())?;
-        let ctx = lanterna::Context::new().map_err(|e| e.to_string())?;
         let view = View::framing(&model, args.width, args.height);
+        if args.window.window {
+            // The model as a one-instance scene, orbited in a window.
+            let event_loop = window::event_loop().map_err(|e| e.to_string())?;
+            let ctx = window::context(&event_loop).map_err(|e| e.to_string())?;
+            let scene = view.scene(&model, (args.width, args.height));
+            let renderer =
+                SceneRenderer::new(&ctx, &scene, FRAMES_IN_FLIGHT).map_err(|e| e.to_string())?;
+            let shown = OrbitScene {
+                renderer: &renderer,
+                camera: view.camera,
+            };
+            let options = args.window.options("gltf-viewer", args.width, args.height);
+            let report =
+                window::run(&ctx, event_loop, &shown, &options).map_err(|e| e.to_string())?;
+            println!("{}", report.summary());
+            return Ok(());
+        }
+        let ctx = lanterna::Context::new().map_err(|e| e.to_string())?;
         let image =
             render(&ctx, &model, &view, (args.width, args.height)).map_err(|e| e.to_string())?;
-        lanterna_samples::finish(&ctx, &image, &args.out).map_err(|e| e.to_string())
+        let out = args.out.clone().unwrap_or_default();
+        lanterna_samples::finish(&ctx, &image, &out).map_err(|e| e.to_string())
     };
     match run() {
         Ok(()) => std::process::ExitCode::SUCCESS,

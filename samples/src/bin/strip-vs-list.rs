@@ -12,7 +12,7 @@ use lanterna::{
     vk, Context, GraphicsPipeline, GraphicsPipelineDesc, RenderTarget, ShaderModule, Topology,
     COLOR_FORMAT, DEPTH_FORMAT,
 };
-use lanterna_samples::{finish, start, SampleArgs, SampleError};
+use lanterna_samples::{finish_sample, start, SampleArgs, SampleError};
 
 /// The seed's strip: {(0,0,0), (1,2,0), (4,0,0), (3,2,0), (7,2,0), (5,3,0)}.
 const SEED_STRIP: [[f32; 3]; 6] = [
@@ -128,5 +128,5 @@ fn run() -> Result<(), SampleError> {
     for (k, p) in panels.iter().enumerate() {
         image::imageops::replace(&mut out, p, (k as u32 * size) as i64, 0);
     }
-    finish(&ctx, &out, &args.out)
+    finish_sample(&ctx, &out, None, &args, "strip-vs-list")
 }

@@ -5,7 +5,7 @@
 use clap::Parser;
 use lanterna::RenderTarget;
 use lanterna_passes::TrianglePass;
-use lanterna_samples::{finish, start, SampleArgs, SampleError};
+use lanterna_samples::{finish_sample, start, SampleArgs, SampleError};
 
 fn main() -> std::process::ExitCode {
     match run() {
@@ -29,5 +29,5 @@ fn run() -> Result<(), SampleError> {
     target.render(&ctx, [0.05, 0.05, 0.05, 1.0], |r| triangle.draw(r))?;
     // Copy the color image back to the host and write it out.
     let image = target.read_color(&ctx)?;
-    finish(&ctx, &image, &args.out)
+    finish_sample(&ctx, &image, None, &args, "triangle")
 }

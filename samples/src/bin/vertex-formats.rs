@@ -12,7 +12,7 @@ use lanterna::{
     Context, GraphicsPipeline, GraphicsPipelineDesc, RenderTarget, ShaderModule, Vertex,
     COLOR_FORMAT, DEPTH_FORMAT,
 };
-use lanterna_samples::{finish, start, SampleArgs, SampleError};
+use lanterna_samples::{finish_sample, start, SampleArgs, SampleError};
 
 #[derive(Clone, Copy, Vertex)]
 #[repr(C)]
@@ -142,5 +142,5 @@ fn run() -> Result<(), SampleError> {
     for (k, p) in panels.iter().enumerate() {
         image::imageops::replace(&mut out, p, (k as u32 * size) as i64, 0);
     }
-    finish(&ctx, &out, &args.out)
+    finish_sample(&ctx, &out, None, &args, "vertex-formats")
 }

@@ -1,0 +1,345 @@
+//! The window, tested for real: an X server (Xvfb, which ci/setup installs)
+//! per test, the `lanterna` command and the samples opening windows on it
+//! with lavapipe presenting, resizes, the keyboard and the mouse driven
+//! through XTEST (xdotool), and the swapchain image read back as the
+//! screenshot. Every run is validation-clean: the programs exit non-zero
+//! when the layer reports anything.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const SCENE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/scenes/phong-ambient-emission.toml"
+);
+
+/// An Xvfb server on a free display, killed when dropped.
+struct XServer {
+    child: Child,
+    display: String,
+}
+
+impl XServer {
+    fn start() -> XServer {
+        // Xvfb picks a free display itself and writes its number to stdout.
+        let mut child = Command::new("Xvfb")
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1024x768x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("Xvfb is not installed: apt-get install xvfb (ci/setup installs it)");
+        let mut line = String::new();
+        let mut reader = std::io::BufReader::new(child.stdout.take().unwrap());
+        std::io::BufRead::read_line(&mut reader, &mut line).unwrap();
+        let n: u32 = line
+            .trim()
+            .parse()
+            .unwrap_or_else(|_| panic!("Xvfb did not start (it printed '{line}')"));
+        XServer {
+            child,
+            display: format!(":{n}"),
+        }
+    }
+
+    fn command(&self, program: &str) -> Command {
+        let mut cmd = Command::new(program);
+        cmd.env("DISPLAY", &self.display);
+        cmd
+    }
+}
+
+impl Drop for XServer {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn images_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("window");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn check_clean(out: &Output, what: &str) -> String {
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "{what} failed ({}):\n{stdout}\n{stderr}",
+        out.status
+    );
+    for bad in ["VUID", "Validation", "SYNC-HAZARD", "ERROR", "WARN"] {
+        assert!(!stderr.contains(bad), "{what} printed '{bad}':\n{stderr}");
+    }
+    stdout
+}
+
+/// The numbers of the run's `window: ...` summary line.
+fn summary(stdout: &str) -> (u64, u64, u64, (u32, u32), String) {
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("window: "))
+        .unwrap_or_else(|| panic!("no summary line in:\n{stdout}"));
+    let words: Vec<&str> = line.split([' ', ',']).filter(|w| !w.is_empty()).collect();
+    let num = |after: &str| -> u64 {
+        let i = words.iter().position(|w| *w == after).unwrap();
+        words[i - 1].parse().unwrap()
+    };
+    let size = words[words.iter().position(|w| *w == "final").unwrap() + 1];
+    let (w, h) = size.split_once('x').unwrap();
+    let mode = words[words.iter().position(|w| *w == "final").unwrap() + 2].to_string();
+    (
+        num("frames"),
+        num("swapchain"),
+        num("resizes"),
+        (w.parse().unwrap(), h.parse().unwrap()),
+        mode,
+    )
+}
+
+/// A screenshot shows the lit scene: sphere red, floor grey, black sky, and
+/// plenty of shading in between.
+fn assert_scene_visible(path: &Path, size: (u32, u32)) -> image::RgbaImage {
+    let img = image::open(path).unwrap().to_rgba8();
+    assert_eq!(
+        img.dimensions(),
+        size,
+        "screenshot size = final window size"
+    );
+    let mut colors = std::collections::HashSet::new();
+    let (mut red, mut dark) = (0usize, 0usize);
+    for p in img.pixels() {
+        colors.insert(p.0);
+        let [r, g, b, _] = p.0.map(|c| c as i32);
+        if r > g + 60 && r > b + 60 {
+            red += 1;
+        }
+        if r + g + b < 30 {
+            dark += 1;
+        }
+    }
+    let n = (size.0 * size.1) as usize;
+    assert!(colors.len() > 200, "only {} colours: blank?", colors.len());
+    assert!(red > n / 50, "no red sphere: {red} of {n} pixels");
+    assert!(dark > n / 20, "no black sky: {dark} of {n} pixels");
+    img
+}
+
+#[test]
+fn a_scene_window_renders_survives_resizes_and_closes_clean() {
+    let x = XServer::start();
+    let shot = images_dir().join("resizes.png");
+    let out = x
+        .command(env!("CARGO_BIN_EXE_lanterna"))
+        .args(["render", SCENE, "--window", "--exit-after", "30"])
+        .args(["--resize-test", "20", "--screenshot"])
+        .arg(&shot)
+        .output()
+        .unwrap();
+    let stdout = check_clean(&out, "lanterna render --window");
+    let (frames, recreations, resizes, size, mode) = summary(&stdout);
+    assert!(frames >= 30, "{stdout}");
+    assert_eq!(resizes, 20, "{stdout}");
+    // Every resize made a new swapchain (on X11 the surface's extent is the
+    // window's, so each one is seen).
+    assert!(recreations >= 20, "{stdout}");
+    assert_eq!(mode, "Fifo", "vsync is on by default");
+    assert_scene_visible(&shot, size);
+}
+
+#[test]
+fn vsync_off_presents_without_waiting() {
+    let x = XServer::start();
+    let out = x
+        .command(env!("CARGO_BIN_EXE_lanterna"))
+        .args(["render", SCENE, "--window", "--exit-after", "5"])
+        .args(["--vsync", "off"])
+        .output()
+        .unwrap();
+    let stdout = check_clean(&out, "lanterna render --window --vsync off");
+    let (.., mode) = summary(&stdout);
+    assert!(mode == "Mailbox" || mode == "Immediate", "{stdout}");
+}
+
+/// Runs `args` in a window with no frame limit, waits until its window
+/// exists, drives it with xdotool (`drive`), presses Esc and returns the
+/// output.
+fn run_and_press_escape(
+    x: &XServer,
+    program: &str,
+    args: &[&str],
+    title: &str,
+    drive: &[&[&str]],
+) -> Output {
+    let child = x
+        .command(program)
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let xdotool = |a: &[&str]| {
+        let s = x
+            .command("xdotool")
+            .args(a)
+            .output()
+            .expect("xdotool is not installed: apt-get install xdotool (ci/setup installs it)");
+        assert!(s.status.success(), "xdotool {a:?}: {s:?}");
+        String::from_utf8_lossy(&s.stdout).trim().to_string()
+    };
+    let id = xdotool(&["search", "--sync", "--name", title]);
+    let id = id.lines().next().unwrap().to_string();
+    // Let a few frames render first.
+    std::thread::sleep(Duration::from_millis(800));
+    xdotool(&["windowfocus", "--sync", &id]);
+    for step in drive {
+        let step: Vec<&str> = step
+            .iter()
+            .map(|a| if *a == "ID" { id.as_str() } else { a })
+            .collect();
+        xdotool(&step);
+        std::thread::sleep(Duration::from_millis(60));
+    }
+    xdotool(&["key", "Escape"]);
+    let start = Instant::now();
+    let mut child = child;
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        if start.elapsed() > Duration::from_secs(60) {
+            let _ = child.kill();
+            panic!("Esc did not close the window within 60 s");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn esc_closes_and_the_mouse_orbits_the_camera() {
+    let x = XServer::start();
+    let still = images_dir().join("still.png");
+    let turned = images_dir().join("turned.png");
+    let lanterna = env!("CARGO_BIN_EXE_lanterna");
+    let title = "phong-ambient-emission.toml";
+    let out = run_and_press_escape(
+        &x,
+        lanterna,
+        &[
+            "render",
+            SCENE,
+            "--window",
+            "--screenshot",
+            still.to_str().unwrap(),
+        ],
+        title,
+        &[],
+    );
+    let stdout = check_clean(&out, "lanterna render --window (Esc)");
+    let (.., size, _) = summary(&stdout);
+    let a = assert_scene_visible(&still, size);
+    // Drag from the middle a third of the window to the left: the camera
+    // turns around the spheres.
+    let out = run_and_press_escape(
+        &x,
+        lanterna,
+        &[
+            "render",
+            SCENE,
+            "--window",
+            "--screenshot",
+            turned.to_str().unwrap(),
+        ],
+        title,
+        &[
+            &["mousemove", "--window", "ID", "200", "150"],
+            &["mousedown", "1"],
+            &["mousemove_relative", "--", "-60", "0"],
+            &["mousemove_relative", "--", "-60", "0"],
+            &["mousemove_relative", "--", "-60", "0"],
+            &["mouseup", "1"],
+        ],
+    );
+    let stdout = check_clean(&out, "lanterna render --window (drag, Esc)");
+    let (.., size2, _) = summary(&stdout);
+    assert_eq!(size, size2);
+    let b = assert_scene_visible(&turned, size2);
+    let changed = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(u, v)| u.abs_diff(v) > 24))
+        .count();
+    assert!(
+        changed > (size.0 * size.1) as usize / 20,
+        "dragging changed only {changed} pixels"
+    );
+}
+
+#[test]
+fn every_sample_opens_a_window() {
+    let x = XServer::start();
+    let bins: [(&str, &str); 4] = [
+        ("triangle", env!("CARGO_BIN_EXE_triangle")),
+        ("deferred", env!("CARGO_BIN_EXE_deferred")),
+        ("emission", env!("CARGO_BIN_EXE_emission")),
+        ("gltf-viewer", env!("CARGO_BIN_EXE_gltf-viewer")),
+    ];
+    for (name, bin) in bins {
+        let shot = images_dir().join(format!("{name}.png"));
+        let out = x
+            .command(bin)
+            .args([
+                "--window",
+                "--exit-after",
+                "4",
+                "--resize-test",
+                "1",
+                "--screenshot",
+            ])
+            .arg(&shot)
+            .current_dir(env!("CARGO_TARGET_TMPDIR"))
+            .output()
+            .unwrap();
+        let stdout = check_clean(&out, name);
+        let (frames, recreations, ..) = summary(&stdout);
+        assert!(frames >= 4 && recreations >= 1, "{name}: {stdout}");
+        let img = image::open(&shot).unwrap().to_rgba8();
+        let mut counts = std::collections::HashMap::new();
+        for p in img.pixels() {
+            *counts.entry(p.0).or_insert(0usize) += 1;
+        }
+        let most = counts.values().max().copied().unwrap_or(0);
+        let n = img.pixels().len();
+        assert!(
+            most < n * 19 / 20,
+            "{name}: one colour covers {most} of {n} pixels: blank?"
+        );
+    }
+}
+
+#[test]
+fn no_display_is_an_error_with_advice() {
+    let out = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .args(["render", SCENE, "--window"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("DISPLAY") && stderr.contains("Xvfb"),
+        "{stderr}"
+    );
+}
