@@ -86,10 +86,7 @@ impl LitSpheres {
     pub fn new(ctx: &Context, width: u32, height: u32) -> Result<Self> {
         let forward = ForwardLighting::new(ctx)?;
         let (v, i) = uv_sphere(RADIUS, 64, 32);
-        let instances: Vec<Instance> = offsets()
-            .into_iter()
-            .map(|offset| Instance { offset })
-            .collect();
+        let instances: Vec<Instance> = offsets().into_iter().map(Instance::at).collect();
         let mesh = Mesh::new(
             ctx,
             "sphere",

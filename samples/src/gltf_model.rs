@@ -300,7 +300,11 @@ impl View {
             ambient: AmbientModel::Plain(self.ambient),
             materials: Default::default(),
             meshes: [("model".to_string(), SceneMesh::Gltf(model.clone()))].into(),
-            instances: vec![("model".to_string(), None, Vec3::ZERO)],
+            instances: vec![(
+                "model".to_string(),
+                None,
+                lanterna_passes::lighting::Instance::at(Vec3::ZERO),
+            )],
         }
     }
 
@@ -352,7 +356,7 @@ pub fn render(
         ctx,
         &SceneUniform::new(view.view_proj, view.eye, &view.lights, &view.ambient)?,
     )?;
-    let origin = [Instance { offset: Vec3::ZERO }];
+    let origin = [Instance::at(Vec3::ZERO)];
     struct Prepared {
         mesh: Mesh,
         material: lanterna::Buffer,

@@ -118,6 +118,15 @@ const W: u32 = 32;
 /// Orthographic, looking down −Z; a white light along +Z; no ambient.
 fn view() -> View {
     View {
+        // Only a window's orbit starts from it; the image uses view_proj.
+        camera: lanterna_samples::scene::Camera {
+            eye: Vec3::new(0.0, 0.0, 100.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_degrees: 45.0,
+            near: 0.1,
+            far: 200.0,
+        },
         view_proj: Mat4::from_cols(
             Vec4::X,
             -Vec4::Y,

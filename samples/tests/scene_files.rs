@@ -306,3 +306,123 @@ mesh = "spheres"
     let e = parse(&scene, &text.replace("demo.gltf", "nope.gltf")).unwrap_err();
     assert!(e.message.contains("nope.gltf does not exist"), "{e}");
 }
+
+/// A scene of `instances` (TOML) under a light shining straight at the
+/// camera, rendered headless.
+fn render_instances(instances: &str) -> image::RgbaImage {
+    let text = format!(
+        r#"[output]
+width = 96
+height = 64
+
+[camera]
+eye = [0.0, 0.0, 8.0]
+target = [0.0, 0.0, 0.0]
+
+[[lights]]
+type = "directional"
+toward = [0.0, 0.0, 1.0]
+color = [1.0, 1.0, 1.0]
+
+[ambient]
+model = "constant"
+color = [0.0, 0.0, 0.0]
+
+[materials.white]
+diffuse = [1.0, 1.0, 1.0]
+specular = [0.0, 0.0, 0.0]
+
+[meshes.floor]
+shape = "plane"
+size = 2.0
+
+[meshes.box]
+shape = "cube"
+size = 1.0
+{instances}"#
+    );
+    let scene = parse(Path::new("instances.toml"), &text).unwrap();
+    let ctx = lanterna::Context::new().unwrap();
+    let image = lanterna_samples::scene::render(&ctx, &scene).unwrap();
+    ctx.validation_log().check_clean().unwrap();
+    image
+}
+
+fn lit_in(image: &image::RgbaImage, xs: std::ops::Range<u32>) -> (usize, u8) {
+    let mut count = 0;
+    let mut brightest = 0;
+    for x in xs {
+        for y in 0..image.height() {
+            let v = image.get_pixel(x, y).0[0];
+            brightest = brightest.max(v);
+            if v > 8 {
+                count += 1;
+            }
+        }
+    }
+    (count, brightest)
+}
+
+#[test]
+fn instances_are_rotated_and_scaled_with_their_normals() {
+    // The same plane twice: as declared (edge-on to the camera) and turned
+    // 90° about X so that it faces the camera and the light.
+    let image = render_instances(
+        r#"
+[[instances]]
+mesh = "floor"
+material = "white"
+translation = [-2.0, 0.0, 0.0]
+
+[[instances]]
+mesh = "floor"
+material = "white"
+translation = [2.0, 0.0, 0.0]
+rotation = [90.0, 0.0, 0.0]
+"#,
+    );
+    let (edge_on, _) = lit_in(&image, 0..48);
+    let (facing, brightest) = lit_in(&image, 48..96);
+    assert!(
+        edge_on < 40,
+        "the unrotated plane is edge-on: {edge_on} pixels"
+    );
+    // A 2×2 square 8 away under a 45° field of view: about 20×20 pixels.
+    assert!(
+        facing > 250,
+        "the rotated plane faces the camera: {facing} pixels"
+    );
+    // Its normal was rotated too: N·L = 1, full diffuse (an unrotated
+    // normal would be perpendicular to the light, and black).
+    assert!(brightest > 240, "brightest {brightest}");
+    // Scale: the facing plane twice the size covers four times the area.
+    let facing =
+        "[[instances]]\nmesh = \"floor\"\nmaterial = \"white\"\nrotation = [90.0, 0.0, 0.0]\n";
+    let one = lit_in(&render_instances(facing), 0..96).0;
+    let two = lit_in(&render_instances(&format!("{facing}scale = 2.0\n")), 0..96).0;
+    let ratio = two as f64 / one as f64;
+    assert!(
+        (3.6..4.4).contains(&ratio),
+        "{one} → {two} pixels: ratio {ratio}"
+    );
+    // A cube turned 45° about Y shows two faces: wider than one face.
+    let cube = "[[instances]]\nmesh = \"box\"\nmaterial = \"white\"\n";
+    let square = lit_in(&render_instances(cube), 0..96).0;
+    let turned = lit_in(
+        &render_instances(&format!("{cube}rotation = [0.0, 45.0, 0.0]\n")),
+        0..96,
+    )
+    .0;
+    assert!(turned > square * 11 / 10, "{square} → {turned} pixels");
+}
+
+#[test]
+fn a_zero_scale_is_refused_where_it_stands() {
+    let e = err(&format!("{GOOD}scale = 0.0\n"));
+    assert_eq!(e.line, GOOD.lines().count() + 1, "{e}");
+    assert!(
+        e.to_string()
+            .contains("instances.scale is 0, expected 0.0001 to 10000"),
+        "{e}"
+    );
+}

@@ -1,6 +1,7 @@
 #version 450
-// Forward lighting, vertex stage: instances are translated by inOffset
-// (normals are unchanged by a translation).
+// Forward lighting, vertex stage: each instance is scaled by inScale,
+// rotated by inRotation and moved by inOffset; a uniform scale leaves
+// normals' directions alone, so they are only rotated.
 
 struct Light { vec4 position; vec4 color; vec4 direction; vec4 params; };
 layout(set = 0, binding = 0) uniform Scene {
@@ -15,15 +16,23 @@ layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUV;
 layout(location = 3) in vec3 inOffset;
+layout(location = 4) in float inScale;
+layout(location = 5) in vec4 inRotation;
 
 layout(location = 0) out vec3 worldPos;
 layout(location = 1) out vec3 normal;
 layout(location = 2) out vec2 uv;
 
+// Instances: uniform scale, rotation (a quaternion), translation.
+vec3 rotate(vec4 q, vec3 v) {
+    vec3 t = 2.0 * cross(q.xyz, v);
+    return v + q.w * t + cross(q.xyz, t);
+}
+
 void main() {
-    vec3 p = inPosition + inOffset;
+    vec3 p = rotate(inRotation, inPosition * inScale) + inOffset;
     worldPos = p;
-    normal = inNormal;
+    normal = rotate(inRotation, inNormal);
     uv = inUV;
     gl_Position = scene.viewProj * vec4(p, 1.0);
 }

@@ -39,7 +39,7 @@ fn render(lights: &[Light], material: &Material, ambient: &Ambient) -> image::Rg
             Some(&lanterna::Indices::U32(i)),
             Topology::TRIANGLE_LIST,
         )?
-        .with_instances(ctx, "origin", &[Instance { offset: Vec3::ZERO }])?;
+        .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])?;
         let scene =
             forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, lights, ambient)?)?;
         let mat = forward.material_buffer(ctx, material)?;
@@ -254,7 +254,7 @@ fn irradiance_cubemap_ambient_of_a_sky_ground_environment() {
             Some(&lanterna::Indices::U32(i)),
             Topology::TRIANGLE_LIST,
         )?
-        .with_instances(ctx, "origin", &[Instance { offset: Vec3::ZERO }])?;
+        .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])?;
         let scene = forward.scene_buffer(
             ctx,
             &SceneUniform::new(ortho(), EYE, &[], &Ambient::Cubemap(analytic))?,
@@ -318,7 +318,7 @@ fn the_deferred_pass_matches_the_cpu_and_the_forward_pass() {
             Some(&lanterna::Indices::U32(i)),
             Topology::TRIANGLE_LIST,
         )?
-        .with_instances(ctx, "origin", &[Instance { offset: Vec3::ZERO }])?;
+        .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])?;
         let scene =
             forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, &[sun], &ambient)?)?;
         let mat = forward.material_buffer(ctx, &material)?;

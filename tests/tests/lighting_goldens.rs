@@ -44,9 +44,7 @@ fn render_ibl(
         .with_instances(
             ctx,
             "spheres",
-            &[-1.2f32, 0.0, 1.2].map(|x| Instance {
-                offset: Vec3::new(x, 0.5, 0.0),
-            }),
+            &[-1.2f32, 0.0, 1.2].map(|x| Instance::at(Vec3::new(x, 0.5, 0.0))),
         )?;
         let (pv, pi) = plane(6.0, 0.0);
         let floor = Mesh::new(
@@ -56,7 +54,7 @@ fn render_ibl(
             Some(&Indices::U32(pi)),
             Topology::TRIANGLE_LIST,
         )?
-        .with_instances(ctx, "floor", &[Instance { offset: Vec3::ZERO }])?;
+        .with_instances(ctx, "floor", &[Instance::at(Vec3::ZERO)])?;
         let scene =
             forward.scene_buffer(ctx, &SceneUniform::new(view_proj, eye, lights, &ambient)?)?;
         let sphere_mat = forward.material_buffer(ctx, &sphere_material)?;

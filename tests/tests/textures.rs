@@ -70,7 +70,7 @@ fn render(
             Some(&Indices::U16(vec![0, 3, 2, 0, 2, 1])),
             Topology::TRIANGLE_LIST,
         )?
-        .with_instances(ctx, "origin", &[Instance { offset: Vec3::ZERO }])?;
+        .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])?;
         let upload = |name: &str, m: &Option<image::RgbaImage>| {
             m.as_ref().map(|i| ctx.upload_rgba8(name, i)).transpose()
         };

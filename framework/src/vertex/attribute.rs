@@ -60,6 +60,7 @@ attribute! {
     glam::Vec2 => (Float, 32, 2, 1, "vec2"),
     glam::Vec3 => (Float, 32, 3, 1, "vec3"),
     glam::Vec4 => (Float, 32, 4, 1, "vec4"),
+    glam::Quat => (Float, 32, 4, 1, "vec4"),
     glam::IVec2 => (SInt, 32, 2, 1, "ivec2"),
     glam::IVec3 => (SInt, 32, 3, 1, "ivec3"),
     glam::IVec4 => (SInt, 32, 4, 1, "ivec4"),

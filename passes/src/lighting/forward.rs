@@ -2,7 +2,7 @@
 //! the material's emission, per fragment, as SPEC.md writes them.
 
 use bytemuck::{Pod, Zeroable};
-use lanterna::glam::{Mat4, Vec3};
+use lanterna::glam::{Mat4, Quat, Vec3};
 use lanterna::graph::{Draw, Mesh};
 use lanterna::{
     vk, Buffer, BufferDesc, Context, Image, MemoryLocation, Result, Sampler, SamplerDesc,
@@ -140,12 +140,44 @@ impl From<&Material> for MaterialUniform {
     }
 }
 
-/// A per-instance translation; feeds `inOffset`.
+/// A per-instance transform: uniform scale, then rotation, then
+/// translation (feeds `inOffset`, `inScale` and `inRotation`). The scale is
+/// uniform so that rotating the normals is all their transform needs.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Vertex)]
 pub struct Instance {
     /// World-space offset of the instance.
     pub offset: Vec3,
+    /// Uniform scale.
+    pub scale: f32,
+    /// Rotation (a unit quaternion).
+    pub rotation: Quat,
+}
+
+impl Instance {
+    /// An instance moved to `offset`, unrotated and unscaled.
+    pub fn at(offset: Vec3) -> Self {
+        Instance {
+            offset,
+            scale: 1.0,
+            rotation: Quat::IDENTITY,
+        }
+    }
+
+    /// An instance scaled by `scale`, rotated by `rotation`, then moved to
+    /// `offset`.
+    pub fn new(offset: Vec3, rotation: Quat, scale: f32) -> Self {
+        Instance {
+            offset,
+            scale,
+            rotation,
+        }
+    }
+
+    /// The instance's transform as a matrix (what the vertex shader does).
+    pub fn matrix(&self) -> glam::Mat4 {
+        Mat4::from_scale_rotation_translation(Vec3::splat(self.scale), self.rotation, self.offset)
+    }
 }
 
 /// The forward lighting pass: its shaders, and uniform buffers for scenes

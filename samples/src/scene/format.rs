@@ -233,4 +233,14 @@ pub struct InstanceDesc {
     /// Translation (default 0).
     #[serde(default)]
     pub translation: [f32; 3],
+    /// Rotation in degrees about X, then Y, then Z (default 0).
+    #[serde(default)]
+    pub rotation: [f32; 3],
+    /// Uniform scale, 0.0001 to 10000 (default 1).
+    #[serde(default = "one")]
+    pub scale: Spanned<f32>,
+}
+
+fn one() -> Spanned<f32> {
+    Spanned::new(0..0, 1.0)
 }

@@ -26,6 +26,9 @@
 //! [[instances]]
 //! mesh = "ball"
 //! material = "red"
+//! translation = [0, 0.5, 0]   # default 0
+//! rotation = [0, 30, 0]       # degrees about X, then Y, then Z; default 0
+//! scale = 1.5                 # uniform; default 1
 //! ```
 
 pub mod format;
@@ -36,7 +39,7 @@ use std::path::{Path, PathBuf};
 
 use lanterna::glam::{Mat4, Vec3};
 use lanterna_passes::ibl::Environment;
-use lanterna_passes::lighting::{Ambient, Light, Material, Specular};
+use lanterna_passes::lighting::{Ambient, Instance, Light, Material, Specular};
 use toml::Spanned;
 
 pub use render::{render, render_frames, RenderStats, SceneRenderer, FRAMES_IN_FLIGHT};
@@ -147,9 +150,9 @@ pub struct Scene {
     pub materials: BTreeMap<String, Material>,
     /// Meshes by name.
     pub meshes: BTreeMap<String, SceneMesh>,
-    /// (mesh, material, translation) of every instance; no material: the
+    /// (mesh, material, transform) of every instance; no material: the
     /// glTF file's own.
-    pub instances: Vec<(String, Option<String>, Vec3)>,
+    pub instances: Vec<(String, Option<String>, Instance)>,
 }
 
 /// A right-handed perspective camera in Vulkan clip space.
@@ -565,10 +568,14 @@ fn parse_sized(file: &Path, text: &str, size: Option<(u32, u32)>) -> Result<Scen
                 ))
             }
         };
+        let scale = c.range(&i.scale, 1e-4, 1e4, "instances.scale")?;
+        let [rx, ry, rz] = i.rotation.map(f32::to_radians);
+        // X first, then Y, then Z: Z·Y·X applied to the vertex.
+        let rotation = lanterna::glam::Quat::from_euler(lanterna::glam::EulerRot::ZYX, rz, ry, rx);
         instances.push((
             i.mesh.get_ref().clone(),
             material,
-            Vec3::from(i.translation),
+            Instance::new(Vec3::from(i.translation), rotation, scale),
         ));
     }
     Ok(Scene {

@@ -81,7 +81,7 @@ impl SceneRenderer {
             groups
                 .entry((mesh.clone(), material.clone()))
                 .or_default()
-                .push(Instance { offset: *t });
+                .push(*t);
         }
         let mut prepared = Vec::new();
         for ((mesh_name, material_name), instances) in &groups {
