@@ -62,7 +62,8 @@ pub fn run_lit_spheres(started: Instant, frames: usize, readback: bool) -> R<Mea
     let ibytes: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
     let inst: Vec<u8> = lit_spheres::offsets()
         .iter()
-        .flat_map(|o| [o.x, o.y, o.z])
+        // offset, scale 1, the identity rotation (x, y, z, w)
+        .flat_map(|o| [o.x, o.y, o.z, 1.0, 0.0, 0.0, 0.0, 1.0])
         .flat_map(f32::to_le_bytes)
         .collect();
     let scene = SceneUniform::new(

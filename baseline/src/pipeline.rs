@@ -178,7 +178,7 @@ impl Objects {
                 },
                 vk::VertexInputBindingDescription {
                     binding: 1,
-                    stride: 12,
+                    stride: 32,
                     input_rate: vk::VertexInputRate::INSTANCE,
                 },
             ];
@@ -206,6 +206,18 @@ impl Objects {
                     binding: 1,
                     format: vk::Format::R32G32B32_SFLOAT,
                     offset: 0,
+                },
+                vk::VertexInputAttributeDescription {
+                    location: 4,
+                    binding: 1,
+                    format: vk::Format::R32_SFLOAT,
+                    offset: 12,
+                },
+                vk::VertexInputAttributeDescription {
+                    location: 5,
+                    binding: 1,
+                    format: vk::Format::R32G32B32A32_SFLOAT,
+                    offset: 16,
                 },
             ];
             let vinput = vk::PipelineVertexInputStateCreateInfo::default()

@@ -2,14 +2,16 @@
 //! headless run (saving the PNG and checking the validation log).
 //!
 //! ```no_run
-//! use lanterna_samples::{SampleArgs, finish};
+//! use lanterna_samples::{SampleArgs, finish_sample};
 //! use clap::Parser;
 //!
 //! let args = SampleArgs::parse();
+//! // With --window, a context that can present to the display.
 //! let ctx = lanterna_samples::start(&args).unwrap();
 //! // ... render into `image` ...
 //! # let image = image::RgbaImage::new(1, 1);
-//! finish(&ctx, &image, &args.out).unwrap();
+//! // Writes the PNG, or shows the image in a window; checks validation.
+//! finish_sample(&ctx, &image, None, &args, "my-sample").unwrap();
 //! ```
 
 #![warn(missing_docs)]

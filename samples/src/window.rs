@@ -449,7 +449,10 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
             return Ok(());
         };
         // The resize self-test: a new size every other frame.
-        if self.resizes < self.options.resize_test && self.frames >= 2 && self.frames % 2 == 0 {
+        if self.resizes < self.options.resize_test
+            && self.frames >= 2
+            && self.frames.is_multiple_of(2)
+        {
             let k = self.resizes + 1;
             let size = PhysicalSize::new(160 + (k * 37) % 400, 120 + (k * 53) % 300);
             let _ = open.window.request_inner_size(size);

@@ -1,6 +1,7 @@
 //! Lesson 1: a colored triangle, rendered offscreen and saved as PNG.
 //!
 //! `cargo run -p lanterna-samples --bin triangle -- --out out/triangle.png`
+//! (or `-- --window` to see it in a window)
 
 use clap::Parser;
 use lanterna::RenderTarget;
@@ -27,7 +28,8 @@ fn run() -> Result<(), SampleError> {
     let mut target = RenderTarget::new(&ctx, args.width, args.height)?;
     // One frame: clear to dark grey, draw, submit and wait.
     target.render(&ctx, [0.05, 0.05, 0.05, 1.0], |r| triangle.draw(r))?;
-    // Copy the color image back to the host and write it out.
+    // Copy the color image back to the host.
     let image = target.read_color(&ctx)?;
+    // Write the PNG; with --window, show the image in a window instead.
     finish_sample(&ctx, &image, None, &args, "triangle")
 }

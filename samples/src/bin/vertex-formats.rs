@@ -142,5 +142,6 @@ fn run() -> Result<(), SampleError> {
     for (k, p) in panels.iter().enumerate() {
         image::imageops::replace(&mut out, p, (k as u32 * size) as i64, 0);
     }
+    // Write the PNG; with --window, show the image in a window instead.
     finish_sample(&ctx, &out, None, &args, "vertex-formats")
 }
