@@ -34,6 +34,7 @@ pub mod context;
 pub mod descriptors;
 mod error;
 pub mod graph;
+mod lru;
 pub mod memory;
 pub mod mesh;
 pub mod pipeline;

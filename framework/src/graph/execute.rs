@@ -18,9 +18,13 @@ use super::transients::{allocate, requirements, Owned, Transients};
 use crate::commands::Recorder;
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
+use crate::lru::Lru;
 use crate::memory::{Buffer, BufferDesc, MemoryLocation};
 use crate::pipeline::PipelineCache;
 use crate::present::{Swapchain, SwapchainFrame};
+
+/// Plans a runner keeps unless told otherwise.
+pub const DEFAULT_PLAN_LIMIT: usize = 64;
 
 struct FrameSlot {
     pool: vk::CommandPool,
@@ -36,6 +40,8 @@ struct FrameSlot {
     acquired: vk::Semaphore,
     /// Swapchain images the slot's frame renders to, held until it ends.
     held: Vec<Arc<crate::memory::Image>>,
+    /// Pipelines the slot's frame binds, held until it ends.
+    pipelines: Vec<Arc<crate::pipeline::GraphicsPipeline>>,
 }
 
 /// The semaphores of a presented frame's submission.
@@ -53,7 +59,7 @@ pub struct GraphRunner<'a> {
     shared: Arc<Shared>,
     slots: Vec<FrameSlot>,
     frame: u64,
-    plans: HashMap<u64, Arc<Plan>>,
+    plans: Lru<u64, Arc<Plan>>,
     plan_hits: u64,
     plan_misses: u64,
     pipelines: PipelineCache,
@@ -83,7 +89,7 @@ impl<'a> GraphRunner<'a> {
             shared: ctx.shared.clone(),
             slots: Vec::new(),
             frame: 0,
-            plans: HashMap::new(),
+            plans: Lru::new(DEFAULT_PLAN_LIMIT),
             plan_hits: 0,
             plan_misses: 0,
             pipelines: PipelineCache::new(ctx)?,
@@ -108,6 +114,7 @@ impl<'a> GraphRunner<'a> {
                 retained: Vec::new(),
                 acquired: vk::Semaphore::null(),
                 held: Vec::new(),
+                pipelines: Vec::new(),
             };
             let made = Self::fill_slot(&device, &mut slot);
             runner.slots.push(slot);
@@ -137,6 +144,17 @@ impl<'a> GraphRunner<'a> {
     /// Plans answered from the shape cache, and plans compiled.
     pub fn plan_cache_stats(&self) -> (u64, u64) {
         (self.plan_hits, self.plan_misses)
+    }
+
+    /// Keeps at most `limit` compiled plans (at least 1), evicting the least
+    /// recently used (default [`DEFAULT_PLAN_LIMIT`]).
+    pub fn set_plan_limit(&mut self, limit: usize) {
+        drop(self.plans.set_limit(limit));
+    }
+
+    /// Plans held, and plans evicted so far.
+    pub fn plan_cache_size(&self) -> (usize, u64) {
+        (self.plans.len(), self.plans.evictions())
     }
 
     /// The cache of the pipelines of declared draws.
@@ -374,6 +392,7 @@ impl<'a> GraphRunner<'a> {
         let mut draws = std::mem::take(&mut graph.draws);
         let pipelines = &self.pipelines;
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
+        let used = std::cell::RefCell::new(Vec::new());
         let recorded = (|| -> Result<()> {
             for (i, &p) in plan.order.iter().enumerate() {
                 let pass = &desc.passes[p];
@@ -386,6 +405,7 @@ impl<'a> GraphRunner<'a> {
                             ctx: &ctx,
                             cache: pipelines,
                             draws: std::mem::take(&mut draws[p]),
+                            used: &used,
                         };
                         record_graphics(
                             &mut rec,
@@ -472,6 +492,7 @@ impl<'a> GraphRunner<'a> {
             unsafe { device.queue_submit2(*queue, &submit, slot.fence) }.vk("vkQueueSubmit2")?;
         }
         slot.pending = true;
+        slot.pipelines = used.into_inner();
         slot.held = graph
             .imported
             .iter()
@@ -534,6 +555,7 @@ fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
         slot.pending = false;
     }
     slot.held.clear();
+    slot.pipelines.clear();
     for pool in slot.retained.drain(..) {
         // SAFETY: the frame that used the pool's set has finished.
         unsafe { device.destroy_descriptor_pool(pool, None) };

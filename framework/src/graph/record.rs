@@ -74,6 +74,9 @@ pub(crate) struct DrawEnv<'e, 'd> {
     pub(crate) ctx: &'e Context,
     pub(crate) cache: &'e PipelineCache,
     pub(crate) draws: Vec<Draw<'d>>,
+    /// The pipelines the frame binds, held by its slot until it ends (the
+    /// cache may evict them meanwhile).
+    pub(crate) used: &'e std::cell::RefCell<Vec<std::sync::Arc<crate::pipeline::GraphicsPipeline>>>,
 }
 
 /// Builds (or finds) a declared draw's pipeline, writes its bindings by
@@ -98,6 +101,7 @@ fn record_draw(
     desc.depth_format = depth;
     let pipeline = env.cache.graphics(&desc)?;
     r.bind_pipeline(&pipeline)?;
+    env.used.borrow_mut().push(pipeline.clone());
     let layout = pipeline.resources();
     let mut sets: Vec<u32> = Vec::new();
     for (name, _) in &draw.bindings {

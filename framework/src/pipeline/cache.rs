@@ -1,7 +1,6 @@
 //! Pipelines cached by their description, in memory, with a
 //! `VkPipelineCache` that can be saved to a file and loaded from it.
 
-use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -11,6 +10,10 @@ use ash::vk;
 use super::{GraphicsPipeline, GraphicsPipelineDesc};
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
+use crate::lru::Lru;
+
+/// Pipelines a cache holds unless told otherwise.
+pub const DEFAULT_PIPELINE_LIMIT: usize = 256;
 
 /// A cache of graphics pipelines keyed by their description (shader
 /// contents, vertex types, topology, formats, culling), backed by a
@@ -19,7 +22,7 @@ pub struct PipelineCache {
     shared: Arc<Shared>,
     ctx: Context,
     raw: vk::PipelineCache,
-    pipelines: Mutex<HashMap<u64, Arc<GraphicsPipeline>>>,
+    pipelines: Mutex<Lru<u64, Arc<GraphicsPipeline>>>,
     hits: std::sync::atomic::AtomicU64,
     misses: std::sync::atomic::AtomicU64,
     path: Option<PathBuf>,
@@ -77,7 +80,7 @@ impl PipelineCache {
             shared,
             ctx: ctx.clone(),
             raw,
-            pipelines: Mutex::new(HashMap::new()),
+            pipelines: Mutex::new(Lru::new(DEFAULT_PIPELINE_LIMIT)),
             hits: Default::default(),
             misses: Default::default(),
             path,
@@ -96,8 +99,27 @@ impl PipelineCache {
         }
         self.misses.fetch_add(1, Relaxed);
         let pipeline = Arc::new(GraphicsPipeline::build(&self.ctx, desc, self.raw)?);
-        map.insert(key, pipeline.clone());
+        // An evicted pipeline lives on in the frames that still hold it.
+        drop(map.insert(key, pipeline.clone()));
         Ok(pipeline)
+    }
+
+    /// Holds at most `limit` pipelines (at least 1), evicting the least
+    /// recently used (default [`DEFAULT_PIPELINE_LIMIT`]). A frame that
+    /// still uses an evicted pipeline keeps it alive until it finishes.
+    pub fn set_limit(&self, limit: usize) {
+        let mut map = self.pipelines.lock().unwrap_or_else(|p| p.into_inner());
+        drop(map.set_limit(limit));
+    }
+
+    /// The most pipelines held at once.
+    pub fn limit(&self) -> usize {
+        self.pipelines.lock().map(|m| m.limit()).unwrap_or(0)
+    }
+
+    /// Pipelines evicted so far.
+    pub fn evictions(&self) -> u64 {
+        self.pipelines.lock().map(|m| m.evictions()).unwrap_or(0)
     }
 
     /// Lookups answered from memory.
