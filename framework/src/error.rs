@@ -117,6 +117,36 @@ pub enum Error {
         reason: String,
     },
 
+    /// The device was lost (a driver reset, a hang, a removed GPU): nothing
+    /// made from its context works any more.
+    #[error(
+        "the Vulkan device was lost during {call}: drop everything made from \
+         the context (it tears down cleanly) and create a new one"
+    )]
+    DeviceLost {
+        /// The call that reported it.
+        call: &'static str,
+    },
+
+    /// Device memory ran out.
+    #[error(
+        "out of device memory: {size} bytes asked for '{what}', about {available} bytes \
+         left in the largest heap that fits"
+    )]
+    OutOfMemory {
+        /// What the memory was for.
+        what: String,
+        /// Bytes asked for.
+        size: u64,
+        /// Bytes the heap still had (its size less what this context holds).
+        available: u64,
+    },
+
+    /// The window's surface is gone (the window was closed or its display
+    /// went away): make a new surface and swapchain, or stop presenting.
+    #[error("the window's surface was lost (the window closed, or its display went away)")]
+    SurfaceLost,
+
     /// A window surface or swapchain cannot be made or used.
     #[error("presenting to a window: {reason}")]
     Presentation {
@@ -147,6 +177,9 @@ pub(crate) trait VkContext<T> {
 
 impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
     fn vk(self, call: &'static str) -> Result<T> {
-        self.map_err(|result| Error::Vulkan { call, result })
+        self.map_err(|result| match result {
+            vk::Result::ERROR_DEVICE_LOST => Error::DeviceLost { call },
+            result => Error::Vulkan { call, result },
+        })
     }
 }

@@ -33,6 +33,7 @@ pub mod commands;
 pub mod context;
 pub mod descriptors;
 mod error;
+pub mod fault;
 pub mod graph;
 mod lru;
 pub mod memory;

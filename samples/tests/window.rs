@@ -343,3 +343,44 @@ fn no_display_is_an_error_with_advice() {
         "{stderr}"
     );
 }
+
+/// `lanterna render --window` with a fault injected through LANTERNA_FAULT.
+fn with_fault(x: &XServer, fault: &str) -> Output {
+    x.command(env!("CARGO_BIN_EXE_lanterna"))
+        .args(["render", SCENE, "--window", "--exit-after", "10"])
+        .env("LANTERNA_FAULT", fault)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn swapchain_and_device_faults_end_in_typed_errors_and_a_clean_teardown() {
+    let x = XServer::start();
+    // Out of date at the 5th acquire: recreated, and the run goes on.
+    let out = with_fault(&x, "acquire:out-of-date@5");
+    let stdout = check_clean(&out, "out-of-date acquire");
+    let (frames, recreations, ..) = summary(&stdout);
+    assert_eq!((frames, recreations), (10, 1), "{stdout}");
+    // Out of date at a present: recreated before the next acquire.
+    let out = with_fault(&x, "present:out-of-date@3");
+    let stdout = check_clean(&out, "out-of-date present");
+    assert_eq!(summary(&stdout).1, 1, "{stdout}");
+    // A lost surface and a lost device are errors that say so; nothing
+    // else is reported on the way out (no validation message, no leak).
+    for (fault, says) in [
+        ("present:surface-lost@4", "surface was lost"),
+        ("acquire:surface-lost@4", "surface was lost"),
+        (
+            "submit:device-lost@4",
+            "device was lost during vkQueueSubmit2",
+        ),
+    ] {
+        let out = with_fault(&x, fault);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{fault}: {stderr}");
+        assert!(stderr.contains(says), "{fault}: {stderr}");
+        for bad in ["VUID", "Validation", "still live", "panicked"] {
+            assert!(!stderr.contains(bad), "{fault}: {stderr}");
+        }
+    }
+}

@@ -81,3 +81,16 @@ fn lanterna_device_picks_by_name_and_lists_what_it_passed_over() {
     assert!(ok, "{text}");
     assert_eq!(text.trim().trim_start_matches("ok: "), name);
 }
+
+#[test]
+fn faults_from_the_environment_are_checked_and_fire() {
+    let (ok, text) = probe(&[("LANTERNA_FAULT", "submit:explode@1")]);
+    assert!(!ok, "{text}");
+    assert!(
+        text.contains("LANTERNA_FAULT item 'submit:explode@1'"),
+        "{text}"
+    );
+    let (ok, text) = probe(&[("LANTERNA_FAULT", "allocate:out-of-device-memory@1")]);
+    assert!(!ok, "the probe's first allocation fails: {text}");
+    assert!(text.contains("out of device memory"), "{text}");
+}

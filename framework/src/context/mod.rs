@@ -120,6 +120,10 @@ pub(crate) struct Shared {
     pub physical: vk::PhysicalDevice,
     pub info: DeviceInfo,
     pub debug_device: Option<ash::ext::debug_utils::Device>,
+    /// Faults armed for testing error paths.
+    pub faults: crate::fault::Faults,
+    /// The device's memory heaps (for out-of-memory reports).
+    pub memory: vk::PhysicalDeviceMemoryProperties,
     /// VK_KHR_swapchain's functions, on a presenting context.
     pub swapchain_device: Option<ash::khr::swapchain::Device>,
     pub allocator: Mutex<Allocator>,
@@ -156,19 +160,54 @@ impl Shared {
         location: gpu_allocator::MemoryLocation,
         linear: bool,
     ) -> Result<Allocation> {
-        self.allocator()
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location,
-                linear,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|source| Error::Allocation {
+        let out_of_memory = || Error::OutOfMemory {
+            what: name.to_string(),
+            size: requirements.size,
+            available: self.available_bytes(requirements.memory_type_bits),
+        };
+        if self
+            .faults
+            .check(crate::fault::FaultPoint::Allocate)
+            .is_some()
+        {
+            return Err(out_of_memory());
+        }
+        let result = self.allocator().allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location,
+            linear,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        });
+        result.map_err(|source| match source {
+            gpu_allocator::AllocationError::OutOfMemory => out_of_memory(),
+            source => Error::Allocation {
                 name: name.to_string(),
                 size: requirements.size,
                 source,
-            })
+            },
+        })
+    }
+
+    /// The largest heap among `type_bits`' memory types, less what this
+    /// context's allocator holds: roughly what another allocation may get.
+    fn available_bytes(&self, type_bits: u32) -> u64 {
+        let m = &self.memory;
+        let largest = (0..m.memory_type_count as usize)
+            .filter(|&i| type_bits & (1 << i) != 0)
+            .map(|i| m.memory_heaps[m.memory_types[i].heap_index as usize].size)
+            .max()
+            .unwrap_or(0);
+        let held = self.allocator().generate_report().total_capacity_bytes;
+        largest.saturating_sub(held)
+    }
+
+    /// Fails with an injected fault due at a submission.
+    pub fn submit_fault(&self, call: &'static str) -> Result<()> {
+        match self.faults.check(crate::fault::FaultPoint::Submit) {
+            None => Ok(()),
+            Some(result) => Err(result).vk(call),
+        }
     }
 }
 
@@ -263,6 +302,13 @@ impl Context {
             .debug_utils
             .as_ref()
             .map(|_| ash::ext::debug_utils::Device::new(&instance.instance, raw));
+        // SAFETY: the physical device was enumerated from this instance.
+        let memory = unsafe {
+            instance
+                .instance
+                .get_physical_device_memory_properties(candidate.physical)
+        };
+        let faults = crate::fault::Faults::from_env()?;
         let swapchain_device =
             presenting.then(|| ash::khr::swapchain::Device::new(&instance.instance, raw));
 
@@ -280,6 +326,8 @@ impl Context {
                 physical: candidate.physical,
                 info: candidate.info,
                 debug_device,
+                faults,
+                memory,
                 swapchain_device,
                 allocator: Mutex::new(allocator),
                 device,
@@ -310,6 +358,16 @@ impl Context {
     /// last handle is dropped.
     pub fn live_handles(&self) -> usize {
         Arc::strong_count(&self.shared) - 1
+    }
+
+    /// Makes the `nth` call (1: the next) at `point` fail with `result`
+    /// (see [`fault`](crate::fault)): for tests of an application's error
+    /// paths. Submissions report [`Error::DeviceLost`] for
+    /// `ERROR_DEVICE_LOST`, allocations [`Error::OutOfMemory`], swapchains
+    /// recreate themselves on `ERROR_OUT_OF_DATE_KHR` and report
+    /// [`Error::SurfaceLost`].
+    pub fn inject_fault(&self, point: crate::fault::FaultPoint, nth: u32, result: vk::Result) {
+        self.shared.faults.inject(point, nth, result);
     }
 
     /// How many memory allocations are live (buffers and images not yet
@@ -356,6 +414,7 @@ impl Context {
             .vk("vkCreateFence")?;
         let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
+        shared.submit_fault("vkQueueSubmit2")?;
         {
             let queue = shared.queue.lock().unwrap_or_else(|p| p.into_inner());
             // SAFETY: the queue is locked; `cmd` is fully recorded.

@@ -485,6 +485,7 @@ impl<'a> GraphRunner<'a> {
             .command_buffer_infos(&cmds)
             .wait_semaphore_infos(&waits)
             .signal_semaphore_infos(&signals)];
+        shared.submit_fault("vkQueueSubmit2")?;
         {
             let queue = shared.queue.lock().unwrap_or_else(|p| p.into_inner());
             // SAFETY: the queue is locked; the buffer is fully recorded; the

@@ -392,9 +392,12 @@ impl Swapchain {
     ) -> Result<Option<SwapchainFrame>> {
         // SAFETY: the swapchain is live; `acquired` is unsignalled (its last
         // signal was waited for by a finished frame).
-        let result = unsafe {
-            self.functions()
-                .acquire_next_image(self.raw, u64::MAX, acquired, vk::Fence::null())
+        let result = match self.shared.faults.check(crate::fault::FaultPoint::Acquire) {
+            Some(fault) => Err(fault),
+            None => unsafe {
+                self.functions()
+                    .acquire_next_image(self.raw, u64::MAX, acquired, vk::Fence::null())
+            },
         };
         match result {
             Ok((index, suboptimal)) => {
@@ -415,13 +418,8 @@ impl Swapchain {
                 self.stale = true;
                 Ok(None)
             }
-            Err(vk::Result::ERROR_SURFACE_LOST_KHR) => Err(Error::Presentation {
-                reason: "the window's surface was lost (the window was closed?)".to_string(),
-            }),
-            Err(result) => Err(Error::Vulkan {
-                call: "vkAcquireNextImageKHR",
-                result,
-            }),
+            Err(vk::Result::ERROR_SURFACE_LOST_KHR) => Err(Error::SurfaceLost),
+            Err(result) => Err(result).vk("vkAcquireNextImageKHR"),
         }
     }
 
@@ -434,11 +432,18 @@ impl Swapchain {
             .wait_semaphores(&waits)
             .swapchains(&chains)
             .image_indices(&indices);
+        let fault = self.shared.faults.check(crate::fault::FaultPoint::Present);
         let result = {
             let queue = self.shared.queue.lock().unwrap_or_else(|p| p.into_inner());
             // SAFETY: the queue is locked; the image was acquired and the
             // submission that renders it signals `render_done`.
-            unsafe { self.functions().queue_present(*queue, &info) }
+            let presented = unsafe { self.functions().queue_present(*queue, &info) };
+            // An injected fault replaces the result of a real present, so
+            // the semaphore is still waited for.
+            match fault {
+                Some(f) => presented.and(Err(f)),
+                None => presented,
+            }
         };
         match result {
             Ok(false) => Ok(()),
@@ -446,13 +451,8 @@ impl Swapchain {
                 self.stale = true;
                 Ok(())
             }
-            Err(vk::Result::ERROR_SURFACE_LOST_KHR) => Err(Error::Presentation {
-                reason: "the window's surface was lost (the window was closed?)".to_string(),
-            }),
-            Err(result) => Err(Error::Vulkan {
-                call: "vkQueuePresentKHR",
-                result,
-            }),
+            Err(vk::Result::ERROR_SURFACE_LOST_KHR) => Err(Error::SurfaceLost),
+            Err(result) => Err(result).vk("vkQueuePresentKHR"),
         }
     }
 

@@ -1,11 +1,25 @@
-//! Creates a context from the environment and says what happened: `ok:
-//! DEVICE` and exit 0, or `error: MESSAGE` and exit 1. The environment tests
-//! run it with a broken environment (no driver, no loader, no such device).
+//! Creates a context from the environment, allocates one small buffer, and
+//! says what happened: `ok: DEVICE` and exit 0, or `error: MESSAGE` and exit
+//! 1. The environment tests run it with a broken environment (no driver, no
+//! loader, no such device, injected faults).
 
 fn main() -> std::process::ExitCode {
-    match lanterna::Context::new() {
-        Ok(ctx) => {
-            println!("ok: {}", ctx.device_info().name);
+    let run = || -> lanterna::Result<String> {
+        let ctx = lanterna::Context::new()?;
+        let _buffer = lanterna::Buffer::new(
+            &ctx,
+            &lanterna::BufferDesc {
+                name: "probe",
+                size: 16,
+                usage: lanterna::vk::BufferUsageFlags::TRANSFER_DST,
+                location: lanterna::MemoryLocation::CpuToGpu,
+            },
+        )?;
+        Ok(ctx.device_info().name.clone())
+    };
+    match run() {
+        Ok(name) => {
+            println!("ok: {name}");
             std::process::ExitCode::SUCCESS
         }
         Err(e) => {
