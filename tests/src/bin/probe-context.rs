@@ -1,7 +1,7 @@
 //! Creates a context from the environment, allocates one small buffer, and
-//! says what happened: `ok: DEVICE` and exit 0, or `error: MESSAGE` and exit
-//! 1. The environment tests run it with a broken environment (no driver, no
-//! loader, no such device, injected faults).
+//! says what happened: `ok: DEVICE` and exit status 0, or `error: MESSAGE`
+//! and exit status 1. The environment tests run it with a broken
+//! environment (no driver, no loader, no such device, injected faults).
 
 fn main() -> std::process::ExitCode {
     let run = || -> lanterna::Result<String> {
