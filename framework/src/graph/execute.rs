@@ -182,6 +182,12 @@ impl<'a> GraphRunner<'a> {
         wait_slot(&device, &mut self.slots[index])
     }
 
+    /// Descriptor pools held by frames in flight (one per descriptor set a
+    /// pass made and retained), freed as their frames end.
+    pub fn retained_descriptor_pools(&self) -> usize {
+        self.slots.iter().map(|s| s.retained.len()).sum()
+    }
+
     /// Frames run so far.
     pub fn frames(&self) -> u64 {
         self.frame
