@@ -1,10 +1,10 @@
 //! Reflection details: block members and offsets, push constants,
-//! specialization constants, components, built-ins; and mutated modules
-//! that must come back as errors, never as panics.
+//! specialization constants, components, built-ins. (Mutated modules are
+//! in fuzz_cases.rs.)
 
 use std::path::Path;
 
-use lanterna::reflect::{reflect, reflect_bytes, reflect_entry, DescriptorKind, ShaderType};
+use lanterna::reflect::{reflect_bytes, reflect_entry, DescriptorKind, ShaderType};
 use lanterna::Stage;
 use lanterna_shaders::{compile_glsl, ShaderStage};
 
@@ -115,65 +115,4 @@ fn specialization_constants_from_glslang() {
         frag[0].descriptor("samplerColor").map(|d| d.kind),
         Some(DescriptorKind::CombinedImageSampler)
     );
-}
-
-/// A tiny deterministic generator, so a failure names the case.
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        self.0 >> 33
-    }
-}
-
-#[test]
-fn mutated_modules_are_errors_or_reflections_never_panics() {
-    let seeds = [
-        "bloom/phongpass.vert.spv",
-        "bloom/gaussblur.frag.spv",
-        "computeheadless/headless.comp.spv",
-        "base/uioverlay.vert.spv",
-    ];
-    let mut rng = Lcg(0x5eed);
-    let mut cases = 0;
-    for seed in seeds {
-        let words: Vec<u32> = corpus(seed)
-            .chunks_exact(4)
-            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect();
-        for case in 0..250 {
-            let mut w = words.clone();
-            match case % 5 {
-                0 => {
-                    let i = rng.next() as usize % w.len();
-                    w[i] ^= 1 << (rng.next() % 32);
-                }
-                1 => w.truncate(rng.next() as usize % w.len()),
-                2 => {
-                    // An instruction's word count set to something wild.
-                    let i = 5 + rng.next() as usize % (w.len() - 5);
-                    w[i] = (w[i] & 0xffff) | (((rng.next() % 0xffff) as u32) << 16);
-                }
-                3 => {
-                    // An id operand out of range.
-                    let i = 5 + rng.next() as usize % (w.len() - 5);
-                    w[i] = 0x7fff_0000 | (rng.next() as u32 & 0xffff);
-                }
-                _ => {
-                    for _ in 0..8 {
-                        let i = rng.next() as usize % w.len();
-                        w[i] = rng.next() as u32;
-                    }
-                }
-            }
-            let name = format!("{seed}#{case}");
-            // Ok or Err are both fine; a panic fails the test.
-            let _ = reflect(&w, &name);
-            cases += 1;
-        }
-    }
-    assert_eq!(cases, 1000);
 }
