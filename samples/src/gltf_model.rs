@@ -107,11 +107,82 @@ fn to_rgba(data: &gltf::image::Data) -> Option<image::RgbaImage> {
 
 /// Loads `path` (`.gltf` with its buffers, or `.glb`).
 pub fn load(path: &Path) -> Result<Model, GltfError> {
+    let bytes = std::fs::read(path).map_err(|e| GltfError {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    precheck(path, &bytes)?;
+    let imported = catch(path, || gltf::import(path))?;
+    from_import(path, imported)
+}
+
+/// What the gltf crate (1.4) does not check before it indexes: a
+/// primitive's POSITION accessor out of range panics inside its validation
+/// (found by fuzzing: fuzz_inputs.rs). Such files are refused here first.
+fn precheck(path: &Path, bytes: &[u8]) -> Result<(), GltfError> {
     let fail = |message: String| GltfError {
         file: path.to_path_buf(),
         message,
     };
-    let (doc, buffers, images) = gltf::import(path).map_err(|e| fail(e.to_string()))?;
+    let unchecked =
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
+    let root = unchecked.document.as_json();
+    let count = root.accessors.len();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let accessors = prim
+                .attributes
+                .values()
+                .chain(prim.indices.iter())
+                .map(|i| i.value());
+            for a in accessors {
+                if a >= count {
+                    return Err(fail(format!(
+                        "meshes[{m}].primitives[{p}] uses accessor {a}, but the file has {count}"
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Loads a `.glb`, or a `.gltf` whose buffers and images are data URIs,
+/// from memory; `name` names it in errors.
+pub fn load_bytes(name: &Path, bytes: &[u8]) -> Result<Model, GltfError> {
+    precheck(name, bytes)?;
+    let imported = catch(name, || gltf::import_slice(bytes))?;
+    from_import(name, imported)
+}
+
+type Imported = (
+    gltf::Document,
+    Vec<gltf::buffer::Data>,
+    Vec<gltf::image::Data>,
+);
+
+/// Runs the gltf crate's import, turning its errors, and any panic inside
+/// it, into a [`GltfError`]: a broken file never takes the program down.
+fn catch(
+    path: &Path,
+    import: impl FnOnce() -> gltf::Result<Imported> + std::panic::UnwindSafe,
+) -> Result<Imported, GltfError> {
+    let fail = |message: String| GltfError {
+        file: path.to_path_buf(),
+        message,
+    };
+    match std::panic::catch_unwind(import) {
+        Ok(Ok(imported)) => Ok(imported),
+        Ok(Err(e)) => Err(fail(e.to_string())),
+        Err(_) => Err(fail("the glTF importer failed on this file".to_string())),
+    }
+}
+
+fn from_import(path: &Path, (doc, buffers, images): Imported) -> Result<Model, GltfError> {
+    let fail = |message: String| GltfError {
+        file: path.to_path_buf(),
+        message,
+    };
     let scene = doc
         .default_scene()
         .or_else(|| doc.scenes().next())
