@@ -52,7 +52,7 @@ fuzz_target!(|data: &[u8]| {
         if next() % 4 == 0 {
             b = b.after(&format!("p{}", next() % (passes + 2)));
         }
-        drop(b);
+        let _ = b;
     }
     for _ in 0..1 + next() % 3 {
         let img = images[next() % images.len()];

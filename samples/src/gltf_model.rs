@@ -127,6 +127,22 @@ fn precheck(path: &Path, bytes: &[u8]) -> Result<(), GltfError> {
     let unchecked =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
     let root = unchecked.document.as_json();
+    // A relative URI whose percent-escapes decode to invalid UTF-8 panics
+    // in the importer (an unwrap; found by cargo fuzz).
+    let uris = root
+        .buffers
+        .iter()
+        .map(|b| ("buffer", b.uri.as_deref()))
+        .chain(root.images.iter().map(|i| ("image", i.uri.as_deref())));
+    for (k, (what, uri)) in uris.enumerate() {
+        if let Some(uri) = uri.filter(|u| !u.contains(':')) {
+            if !percent_decodes_to_utf8(uri) {
+                return Err(fail(format!(
+                    "{what} uri '{uri}' (entry {k}) is not valid percent-encoded UTF-8"
+                )));
+            }
+        }
+    }
     let count = root.accessors.len();
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, prim) in mesh.primitives.iter().enumerate() {
@@ -153,6 +169,31 @@ pub fn load_bytes(name: &Path, bytes: &[u8]) -> Result<Model, GltfError> {
     precheck(name, bytes)?;
     let imported = catch(name, || gltf::import_slice(bytes))?;
     from_import(name, imported)
+}
+
+/// Whether `%XX` escapes in `uri` decode to valid UTF-8.
+fn percent_decodes_to_utf8(uri: &str) -> bool {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        match (
+            b[i],
+            b.get(i + 1).copied().and_then(hex),
+            b.get(i + 2).copied().and_then(hex),
+        ) {
+            (b'%', Some(h), Some(l)) => {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+            }
+            (c, ..) => {
+                out.push(c);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8(out).is_ok()
 }
 
 type Imported = (

@@ -495,7 +495,7 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
             _ => None,
         };
         let format = frame.format();
-        let output = self.runner.present(g, frame, &mut open.swapchain)?;
+        let output = self.runner.present(g, &frame, &mut open.swapchain)?;
         let now = Instant::now();
         if let Some(t) = self.last_present.replace(now) {
             self.times.push(now - t);

@@ -11,8 +11,9 @@ fn the_raw_ash_baseline_renders_the_same_lit_spheres_image() {
     let ctx = lanterna::Context::new().unwrap();
     let report = lanterna_samples::bench_lit::run(&ctx, Instant::now(), 1, Some(&fw)).unwrap();
     assert_eq!(report.frames.len(), 1);
-    ctx.validation_log().check_clean().unwrap();
+    let log = ctx.validation_log();
     drop(ctx);
+    log.check_clean().unwrap();
     lanterna_samples::bench_lit::run_baseline(Instant::now(), 1, Some(&raw)).unwrap();
     let a = image::open(&fw).unwrap().into_rgba8();
     let b = image::open(&raw).unwrap().into_rgba8();

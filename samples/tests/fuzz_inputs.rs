@@ -234,3 +234,29 @@ fn a_position_accessor_out_of_range_is_an_error_not_a_panic() {
         "{e}"
     );
 }
+
+/// The bug cargo fuzz found next: a relative URI whose escapes are not
+/// UTF-8 made the gltf crate unwrap an error.
+#[test]
+fn a_uri_with_bad_escapes_is_an_error_not_a_panic() {
+    let text = br#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"a%AA.bin"}]}"#;
+    let e = load_bytes(Path::new("bad.gltf"), text).unwrap_err();
+    assert!(
+        e.to_string().contains("is not valid percent-encoded UTF-8"),
+        "{e}"
+    );
+    // Valid escapes are fine (and then the file is simply missing).
+    let text = br#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"a%20b.bin"}]}"#;
+    let e = load_bytes(Path::new("ok.gltf"), text).unwrap_err();
+    assert!(!e.to_string().contains("percent"), "{e}");
+}
+
+/// The glTF input cargo fuzz found, kept as a regression.
+#[test]
+fn the_fuzzed_gltf_crash_stays_fixed() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fuzz-regressions/gltf-bad-uri-escape.gltf");
+    let bytes = std::fs::read(&path).unwrap();
+    assert!(load_bytes(&path, &bytes).is_err());
+    assert!(lanterna_samples::gltf_model::load(&path).is_err());
+}

@@ -343,8 +343,16 @@ size = 1.0
     );
     let scene = parse(Path::new("instances.toml"), &text).unwrap();
     let ctx = lanterna::Context::new().unwrap();
+    let log = ctx.validation_log();
     let image = lanterna_samples::scene::render(&ctx, &scene).unwrap();
-    ctx.validation_log().check_clean().unwrap();
+    assert_eq!(
+        ctx.live_allocations(),
+        0,
+        "everything the render made is freed"
+    );
+    // Teardown (leaked objects are reported then) is checked too.
+    drop(ctx);
+    log.check_clean().unwrap();
     image
 }
 

@@ -225,7 +225,7 @@ fn random_graph_declarations_compile_or_are_refused_never_panic() {
                 };
                 b = b.after(&format!("p{to}"));
             }
-            drop(b);
+            let _ = b;
         }
         let images: Vec<_> = images.into_iter().map(|(h, _)| h).collect();
         for _ in 0..1 + rng.below(2) {
@@ -261,5 +261,24 @@ fn random_graph_declarations_compile_or_are_refused_never_panic() {
     assert!(
         compiled > 0 && refused > 0,
         "{compiled} compiled, {refused} refused"
+    );
+}
+
+/// Inputs cargo fuzz found (tests/fuzz-regressions/): each is refused with
+/// an error at once.
+#[test]
+fn what_cargo_fuzz_found_stays_fixed() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz-regressions");
+    // A mutated tessellation shader whose access chains form a cycle: the
+    // reflector followed it forever.
+    let bytes = std::fs::read(dir.join("reflect-access-chain-cycle.spv")).unwrap();
+    let words: Vec<u32> = bytes
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    let e = reflect(&words, "cycle.tesc").unwrap_err();
+    assert!(
+        e.to_string().contains("through access chains, on itself"),
+        "{e}"
     );
 }

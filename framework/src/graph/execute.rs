@@ -63,6 +63,8 @@ pub struct GraphRunner<'a> {
     plan_hits: u64,
     plan_misses: u64,
     pipelines: PipelineCache,
+    /// A swapchain frame was acquired and not yet presented.
+    outstanding: bool,
     _borrows: PhantomData<&'a ()>,
 }
 
@@ -93,6 +95,7 @@ impl<'a> GraphRunner<'a> {
             plan_hits: 0,
             plan_misses: 0,
             pipelines: PipelineCache::new(ctx)?,
+            outstanding: false,
             _borrows: PhantomData,
         };
         let device = runner.shared.device().clone();
@@ -235,8 +238,16 @@ impl<'a> GraphRunner<'a> {
     /// finished). `None`: the window has no area (minimized); skip the frame.
     ///
     /// The frame must be handed to [`GraphRunner::present`] before the next
-    /// acquire.
+    /// acquire (an acquire before that is an error); a present that failed
+    /// may be retried with the same frame.
     pub fn acquire(&mut self, swapchain: &mut Swapchain) -> Result<Option<SwapchainFrame>> {
+        if self.outstanding {
+            return Err(Error::Presentation {
+                reason: "the frame acquired before was not presented: present it (again, \
+                         after an error) before acquiring the next"
+                    .to_string(),
+            });
+        }
         let device = self.shared.device().clone();
         let index = (self.frame % self.slots.len() as u64) as usize;
         wait_slot(&device, &mut self.slots[index])?;
@@ -257,6 +268,7 @@ impl<'a> GraphRunner<'a> {
                 return Ok(None);
             }
             if let Some(frame) = swapchain.acquire_raw(self.slots[index].acquired)? {
+                self.outstanding = true;
                 return Ok(Some(frame));
             }
         }
@@ -273,9 +285,14 @@ impl<'a> GraphRunner<'a> {
     pub fn present(
         &mut self,
         graph: RenderGraph<'a>,
-        frame: SwapchainFrame,
+        frame: &SwapchainFrame,
         swapchain: &mut Swapchain,
     ) -> Result<FrameOutput> {
+        if frame.presented.get() {
+            return Err(Error::Presentation {
+                reason: "this frame was presented already: acquire the next one".to_string(),
+            });
+        }
         if frame.swapchain != swapchain.raw() {
             return Err(Error::Presentation {
                 reason: "the frame was acquired from another swapchain, or before it was \
@@ -299,7 +316,11 @@ impl<'a> GraphRunner<'a> {
             signal: frame.render_done,
         };
         let output = self.run_edited(graph, |_| {}, Some(sync))?;
-        swapchain.present_raw(&frame)?;
+        // Submitted: the acquire semaphore will be waited for, whatever the
+        // present below says.
+        frame.presented.set(true);
+        self.outstanding = false;
+        swapchain.present_raw(frame)?;
         Ok(output)
     }
 

@@ -22,7 +22,7 @@
 //!     let mut g = RenderGraph::new();
 //!     let target = g.import_swapchain(&frame);
 //!     g.add_pass("clear").write_color(target, LoadOp::Clear([0.1, 0.2, 0.3, 1.0]));
-//!     runner.present(g, frame, &mut swapchain)?;
+//!     runner.present(g, &frame, &mut swapchain)?;
 //! }
 //! # Ok(()) }
 //! ```

@@ -99,6 +99,8 @@ impl std::fmt::Debug for Swapchain {
 #[derive(Debug)]
 #[must_use = "an acquired frame must be presented"]
 pub struct SwapchainFrame {
+    /// Set once a present of it was submitted: it cannot be presented twice.
+    pub(crate) presented: std::cell::Cell<bool>,
     pub(crate) image: Arc<Image>,
     pub(crate) index: u32,
     pub(crate) acquired: vk::Semaphore,
@@ -407,6 +409,7 @@ impl Swapchain {
                 }
                 let i = index as usize;
                 Ok(Some(SwapchainFrame {
+                    presented: std::cell::Cell::new(false),
                     image: self.images[i].clone(),
                     index,
                     acquired,

@@ -65,6 +65,9 @@ pub(crate) fn scan(words: &[u32]) -> Result<(u8, u8), ScanError> {
     }
     let mut i = 5;
     let mut entry_points = 0;
+    // OpAccessChain result → base: the reflector follows these to the
+    // variable, so a cycle would never end (found by cargo fuzz).
+    let mut chains: std::collections::HashMap<u32, u32> = Default::default();
     while i < words.len() {
         let count = (words[i] >> 16) as usize;
         let opcode = words[i] & 0xffff;
@@ -87,17 +90,59 @@ pub(crate) fn scan(words: &[u32]) -> Result<(u8, u8), ScanError> {
         if opcode == 15 {
             entry_points += 1;
         }
+        if opcode == OP_ACCESS_CHAIN && count >= 4 {
+            chains.insert(words[i + 2], words[i + 3]);
+        }
         i += count;
     }
     if entry_points == 0 {
         return Err("the module has no OpEntryPoint".to_string());
     }
+    check_access_chains(&chains)?;
     Ok((major as u8, minor as u8))
+}
+
+const OP_ACCESS_CHAIN: u32 = 65;
+
+/// Refuses access chains that lead back to themselves. Each chain is walked
+/// at most once: ids already known to reach a variable end a walk early.
+fn check_access_chains(chains: &std::collections::HashMap<u32, u32>) -> Result<(), ScanError> {
+    let mut reaches_base = std::collections::HashSet::new();
+    for &start in chains.keys() {
+        let mut seen = std::collections::HashSet::new();
+        let mut id = start;
+        while let Some(&base) = chains.get(&id) {
+            if reaches_base.contains(&id) {
+                break;
+            }
+            if !seen.insert(id) {
+                return Err(format!(
+                    "OpAccessChain %{start} is based, through access chains, on itself (%{id})"
+                ));
+            }
+            id = base;
+        }
+        reaches_base.extend(seen);
+    }
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn refuses_access_chains_in_a_cycle() {
+        let mut w = header();
+        w.extend([(2 << 16) | 15, 0]); // an OpEntryPoint (shape only)
+        w.extend([(4 << 16) | 65, 1, 10, 11]); // %10 = chain of %11
+        w.extend([(4 << 16) | 65, 1, 11, 12]); // %11 = chain of %12
+        w.extend([(4 << 16) | 65, 1, 12, 13]); // %12 = chain of %13 (a variable)
+        assert!(scan(&w).is_ok());
+        w.extend([(4 << 16) | 65, 1, 13, 10]); // %13 = chain of %10: a cycle
+        let e = scan(&w).unwrap_err();
+        assert!(e.contains("based, through access chains, on itself"), "{e}");
+    }
 
     fn header() -> Vec<u32> {
         vec![MAGIC, 0x0001_0300, 0, 10, 0]
