@@ -3,7 +3,8 @@
 //! surface, a swapchain and a graph runner. One test: winit allows one event
 //! loop per process.
 
-use std::process::{Command, Stdio};
+mod common;
+
 use std::sync::Arc;
 
 use lanterna::graph::{GraphRunner, LoadOp, RenderGraph};
@@ -22,29 +23,10 @@ fn clear<'a>(frame: &lanterna::present::SwapchainFrame) -> RenderGraph<'a> {
 
 #[test]
 fn misuse_is_refused_and_use_is_clean() {
-    let mut xvfb = Command::new("Xvfb")
-        .args([
-            "-displayfd",
-            "1",
-            "-screen",
-            "0",
-            "640x480x24",
-            "-nolisten",
-            "tcp",
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("Xvfb is not installed: apt-get install xvfb (ci/setup installs it)");
-    let mut line = String::new();
-    std::io::BufRead::read_line(
-        &mut std::io::BufReader::new(xvfb.stdout.take().unwrap()),
-        &mut line,
-    )
-    .unwrap();
+    let x = common::XServer::start();
     // SAFETY (of set_var): the only test of this binary, set before any
     // thread that reads the environment starts.
-    std::env::set_var("DISPLAY", format!(":{}", line.trim()));
+    std::env::set_var("DISPLAY", &x.display);
     std::env::remove_var("WAYLAND_DISPLAY");
 
     let event_loop = EventLoop::builder().with_any_thread(true).build().unwrap();
@@ -126,6 +108,5 @@ fn misuse_is_refused_and_use_is_clean() {
     drop(ctx);
     log.check_clean().unwrap_or_else(|e| panic!("{e}"));
     drop(window);
-    let _ = xvfb.kill();
-    let _ = xvfb.wait();
+    drop(x);
 }

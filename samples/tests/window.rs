@@ -6,7 +6,7 @@
 //! when the layer reports anything.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 const SCENE: &str = concat!(
@@ -14,55 +14,8 @@ const SCENE: &str = concat!(
     "/scenes/phong-ambient-emission.toml"
 );
 
-/// An Xvfb server on a free display, killed when dropped.
-struct XServer {
-    child: Child,
-    display: String,
-}
-
-impl XServer {
-    fn start() -> XServer {
-        // Xvfb picks a free display itself and writes its number to stdout.
-        let mut child = Command::new("Xvfb")
-            .args([
-                "-displayfd",
-                "1",
-                "-screen",
-                "0",
-                "1024x768x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("Xvfb is not installed: apt-get install xvfb (ci/setup installs it)");
-        let mut line = String::new();
-        let mut reader = std::io::BufReader::new(child.stdout.take().unwrap());
-        std::io::BufRead::read_line(&mut reader, &mut line).unwrap();
-        let n: u32 = line
-            .trim()
-            .parse()
-            .unwrap_or_else(|_| panic!("Xvfb did not start (it printed '{line}')"));
-        XServer {
-            child,
-            display: format!(":{n}"),
-        }
-    }
-
-    fn command(&self, program: &str) -> Command {
-        let mut cmd = Command::new(program);
-        cmd.env("DISPLAY", &self.display);
-        cmd
-    }
-}
-
-impl Drop for XServer {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
+mod common;
+use common::XServer;
 
 fn images_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("window");

@@ -159,22 +159,8 @@ impl Buffer {
 
     /// Writes `data` at `offset` into a host-visible buffer.
     pub fn write(&mut self, offset: u64, data: &[u8]) -> Result<()> {
-        self.check_host_access()?;
-        let end = offset.saturating_add(data.len() as u64);
-        if end > self.size {
-            return Err(Error::SizeMismatch {
-                what: format!("write into buffer '{}' at offset {offset}", self.name),
-                given: data.len() as u64,
-                expected: self.size.saturating_sub(offset),
-            });
-        }
-        let name = self.name.clone();
-        let allocation = self.allocation.as_mut().ok_or_else(|| not_mapped(&name))?;
-        let slice = allocation
-            .mapped_slice_mut()
-            .ok_or_else(|| not_mapped(&name))?;
-        slice[offset as usize..end as usize].copy_from_slice(data);
-        self.sync_host(false)
+        // Exclusive access makes the frame rule of `update` moot here.
+        self.update(offset, data)
     }
 
     /// Writes `data` at `offset` into a host-visible buffer that frames
@@ -188,7 +174,7 @@ impl Buffer {
         let end = offset.saturating_add(data.len() as u64);
         if end > self.size {
             return Err(Error::SizeMismatch {
-                what: format!("update of buffer '{}' at offset {offset}", self.name),
+                what: format!("write into buffer '{}' at offset {offset}", self.name),
                 given: data.len() as u64,
                 expected: self.size.saturating_sub(offset),
             });
