@@ -19,10 +19,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use lanterna::glam::Vec3;
-use lanterna::graph::{GraphRunner, ImageHandle, Output, RenderGraph};
+use lanterna::graph::{GraphRunner, Output, RenderGraph};
 use lanterna::present::{PresentMode, Surface, Swapchain, SwapchainDesc};
-use lanterna::{vk, Context, ContextDesc, Image};
+use lanterna::{vk, Context, ContextDesc};
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -30,8 +29,13 @@ use winit::event_loop::{ActiveEventLoop, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
-use crate::scene::{Camera, SceneRenderer};
 use crate::SampleError;
+
+mod orbit;
+mod scenes;
+
+use orbit::Orbit;
+pub use scenes::{blit_to_window, OrbitScene, ShowImage, WindowScene};
 
 /// The window options every sample takes (flattened into its arguments).
 #[derive(Debug, Clone, clap::Args)]
@@ -101,94 +105,6 @@ impl WindowOptions {
             screenshot: None,
         }
     }
-}
-
-/// What a window shows: a frame declared into a render graph around the
-/// swapchain image.
-pub trait WindowScene {
-    /// Called before each frame with the orbit camera, for frame slot
-    /// `slot` (whose last frame has finished).
-    fn set_camera(&self, _slot: usize, _camera: &Camera, _aspect: f32) -> lanterna::Result<()> {
-        Ok(())
-    }
-
-    /// The camera the orbit starts from, if the scene has one.
-    fn camera(&self) -> Option<Camera> {
-        None
-    }
-
-    /// Declares the frame: passes that write `target`, the swapchain image
-    /// (B8G8R8A8 or R8G8B8A8 UNORM, the window's size).
-    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, target: ImageHandle);
-}
-
-/// A scene renderer with its starting camera.
-pub struct OrbitScene<'s> {
-    /// The renderer.
-    pub renderer: &'s SceneRenderer,
-    /// Where the orbit starts.
-    pub camera: Camera,
-}
-
-impl WindowScene for OrbitScene<'_> {
-    fn set_camera(&self, slot: usize, camera: &Camera, aspect: f32) -> lanterna::Result<()> {
-        self.renderer
-            .set_camera(slot, camera.view_proj(aspect), camera.eye)
-    }
-
-    fn camera(&self) -> Option<Camera> {
-        Some(self.camera)
-    }
-
-    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, target: ImageHandle) {
-        self.renderer.declare(g, slot, target)
-    }
-}
-
-/// A picture a sample rendered headless, shown scaled to the window (the
-/// 2D lessons, whose point is the image itself).
-pub struct ShowImage {
-    image: Image,
-}
-
-impl ShowImage {
-    /// Uploads `picture`.
-    pub fn new(ctx: &Context, picture: &image::RgbaImage) -> lanterna::Result<Self> {
-        Ok(ShowImage {
-            image: ctx.upload_rgba8_with_usage(
-                "picture",
-                picture,
-                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
-            )?,
-        })
-    }
-}
-
-impl WindowScene for ShowImage {
-    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, _slot: usize, target: ImageHandle) {
-        let picture = g.import_image(
-            "picture",
-            &self.image,
-            lanterna::graph::ResourceState {
-                layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                stage: vk::PipelineStageFlags2::ALL_COMMANDS,
-                access: vk::AccessFlags2::SHADER_SAMPLED_READ,
-            },
-        );
-        blit_to_window(g, picture, target);
-    }
-}
-
-/// Declares a blit of `src` scaled onto `target` (a swapchain image): how
-/// a sample that renders offscreen shows its result every frame.
-pub fn blit_to_window<'a>(g: &mut RenderGraph<'a>, src: ImageHandle, target: ImageHandle) {
-    g.add_transfer_pass("to window")
-        .copy_src(src)
-        .copy_dst(target)
-        .record(move |cx| {
-            let (from, to) = (cx.image(src)?, cx.image(target)?);
-            cx.commands()?.blit_image(from, to)
-        });
 }
 
 /// What a window run measured.
@@ -300,60 +216,6 @@ pub fn run<S: WindowScene + ?Sized>(
     }
     ctx.validation_log().check_clean()?;
     Ok(report)
-}
-
-/// An orbit around the camera's target.
-struct Orbit {
-    base: Option<Camera>,
-    yaw: f32,
-    pitch: f32,
-    distance: f32,
-}
-
-impl Orbit {
-    fn new(base: Option<Camera>) -> Self {
-        let (yaw, pitch, distance) = match base {
-            Some(c) => {
-                let d = c.eye - c.target;
-                let distance = d.length().max(1e-3);
-                (
-                    d.x.atan2(d.z),
-                    (d.y / distance).clamp(-1.0, 1.0).asin(),
-                    distance,
-                )
-            }
-            None => (0.0, 0.0, 1.0),
-        };
-        Orbit {
-            base,
-            yaw,
-            pitch,
-            distance,
-        }
-    }
-
-    fn camera(&self) -> Option<Camera> {
-        self.base.map(|c| {
-            let dir = Vec3::new(
-                self.pitch.cos() * self.yaw.sin(),
-                self.pitch.sin(),
-                self.pitch.cos() * self.yaw.cos(),
-            );
-            Camera {
-                eye: c.target + dir * self.distance,
-                ..c
-            }
-        })
-    }
-
-    fn drag(&mut self, dx: f32, dy: f32) {
-        self.yaw -= dx * 0.01;
-        self.pitch = (self.pitch + dy * 0.01).clamp(-1.5, 1.5);
-    }
-
-    fn zoom(&mut self, lines: f32) {
-        self.distance = (self.distance * 0.9f32.powf(lines)).max(1e-3);
-    }
 }
 
 struct Open {
@@ -608,51 +470,5 @@ impl<S: WindowScene + ?Sized> ApplicationHandler for App<'_, S> {
         if let Some(open) = &self.window {
             open.window.request_redraw();
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn camera() -> Camera {
-        Camera {
-            eye: Vec3::new(1.0, 2.0, 5.0),
-            target: Vec3::new(0.0, 0.5, 0.0),
-            up: Vec3::Y,
-            fov_degrees: 45.0,
-            near: 0.1,
-            far: 100.0,
-        }
-    }
-
-    #[test]
-    fn orbit_starts_at_the_scene_camera() {
-        let c = Orbit::new(Some(camera())).camera().unwrap();
-        assert!((c.eye - camera().eye).length() < 1e-4, "{:?}", c.eye);
-        assert_eq!(c.target, camera().target);
-    }
-
-    #[test]
-    fn dragging_turns_around_the_target_and_the_wheel_zooms() {
-        let mut orbit = Orbit::new(Some(camera()));
-        let start = camera();
-        let radius = (start.eye - start.target).length();
-        orbit.drag(100.0, 0.0);
-        let turned = orbit.camera().unwrap();
-        assert!((turned.eye - start.eye).length() > 0.5);
-        assert!(((turned.eye - start.target).length() - radius).abs() < 1e-4);
-        // Height is kept by a horizontal drag.
-        assert!((turned.eye.y - start.eye.y).abs() < 1e-4);
-        orbit.drag(0.0, 10_000.0);
-        let top = orbit.camera().unwrap();
-        assert!(
-            top.eye.y < start.target.y + radius,
-            "pitch is clamped short of the pole"
-        );
-        orbit.zoom(3.0);
-        let zoomed = orbit.camera().unwrap();
-        let d = (zoomed.eye - start.target).length();
-        assert!((d - radius * 0.9f32.powi(3)).abs() < 1e-3, "{d}");
     }
 }

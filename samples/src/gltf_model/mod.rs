@@ -23,6 +23,10 @@ use lanterna::Topology;
 use lanterna_passes::lighting::{Material, Specular, TangentVertex};
 use lanterna_passes::shapes::LitVertex;
 
+mod guard;
+
+use guard::{catch, precheck, Imported};
+
 /// A glTF file that cannot be used.
 #[derive(Debug, Clone, thiserror::Error)]
 #[error("{}: {message}", file.display())]
@@ -116,107 +120,12 @@ pub fn load(path: &Path) -> Result<Model, GltfError> {
     from_import(path, imported)
 }
 
-/// What the gltf crate (1.4) does not check before it indexes: a
-/// primitive's POSITION accessor out of range panics inside its validation
-/// (found by fuzzing: fuzz_inputs.rs). Such files are refused here first.
-fn precheck(path: &Path, bytes: &[u8]) -> Result<(), GltfError> {
-    let fail = |message: String| GltfError {
-        file: path.to_path_buf(),
-        message,
-    };
-    let unchecked =
-        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
-    let root = unchecked.document.as_json();
-    // A relative URI whose percent-escapes decode to invalid UTF-8 panics
-    // in the importer (an unwrap; found by cargo fuzz).
-    let uris = root
-        .buffers
-        .iter()
-        .map(|b| ("buffer", b.uri.as_deref()))
-        .chain(root.images.iter().map(|i| ("image", i.uri.as_deref())));
-    for (k, (what, uri)) in uris.enumerate() {
-        if let Some(uri) = uri.filter(|u| !u.contains(':')) {
-            if !percent_decodes_to_utf8(uri) {
-                return Err(fail(format!(
-                    "{what} uri '{uri}' (entry {k}) is not valid percent-encoded UTF-8"
-                )));
-            }
-        }
-    }
-    let count = root.accessors.len();
-    for (m, mesh) in root.meshes.iter().enumerate() {
-        for (p, prim) in mesh.primitives.iter().enumerate() {
-            let accessors = prim
-                .attributes
-                .values()
-                .chain(prim.indices.iter())
-                .map(|i| i.value());
-            for a in accessors {
-                if a >= count {
-                    return Err(fail(format!(
-                        "meshes[{m}].primitives[{p}] uses accessor {a}, but the file has {count}"
-                    )));
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
 /// Loads a `.glb`, or a `.gltf` whose buffers and images are data URIs,
 /// from memory; `name` names it in errors.
 pub fn load_bytes(name: &Path, bytes: &[u8]) -> Result<Model, GltfError> {
     precheck(name, bytes)?;
     let imported = catch(name, || gltf::import_slice(bytes))?;
     from_import(name, imported)
-}
-
-/// Whether `%XX` escapes in `uri` decode to valid UTF-8.
-fn percent_decodes_to_utf8(uri: &str) -> bool {
-    let b = uri.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        let hex = |c: u8| (c as char).to_digit(16);
-        match (
-            b[i],
-            b.get(i + 1).copied().and_then(hex),
-            b.get(i + 2).copied().and_then(hex),
-        ) {
-            (b'%', Some(h), Some(l)) => {
-                out.push((h * 16 + l) as u8);
-                i += 3;
-            }
-            (c, ..) => {
-                out.push(c);
-                i += 1;
-            }
-        }
-    }
-    String::from_utf8(out).is_ok()
-}
-
-type Imported = (
-    gltf::Document,
-    Vec<gltf::buffer::Data>,
-    Vec<gltf::image::Data>,
-);
-
-/// Runs the gltf crate's import, turning its errors, and any panic inside
-/// it, into a [`GltfError`]: a broken file never takes the program down.
-fn catch(
-    path: &Path,
-    import: impl FnOnce() -> gltf::Result<Imported> + std::panic::UnwindSafe,
-) -> Result<Imported, GltfError> {
-    let fail = |message: String| GltfError {
-        file: path.to_path_buf(),
-        message,
-    };
-    match std::panic::catch_unwind(import) {
-        Ok(Ok(imported)) => Ok(imported),
-        Ok(Err(e)) => Err(fail(e.to_string())),
-        Err(_) => Err(fail("the glTF importer failed on this file".to_string())),
-    }
 }
 
 fn from_import(path: &Path, (doc, buffers, images): Imported) -> Result<Model, GltfError> {

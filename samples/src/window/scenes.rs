@@ -1,0 +1,96 @@
+//! What a window shows: the [`WindowScene`] trait and its three kinds — a
+//! scene orbited live, a picture, and any offscreen frame blitted onto the
+//! swapchain image.
+
+use lanterna::graph::{ImageHandle, RenderGraph};
+use lanterna::{vk, Context, Image};
+
+use crate::scene::{Camera, SceneRenderer};
+
+/// What a window shows: a frame declared into a render graph around the
+/// swapchain image.
+pub trait WindowScene {
+    /// Called before each frame with the orbit camera, for frame slot
+    /// `slot` (whose last frame has finished).
+    fn set_camera(&self, _slot: usize, _camera: &Camera, _aspect: f32) -> lanterna::Result<()> {
+        Ok(())
+    }
+
+    /// The camera the orbit starts from, if the scene has one.
+    fn camera(&self) -> Option<Camera> {
+        None
+    }
+
+    /// Declares the frame: passes that write `target`, the swapchain image
+    /// (B8G8R8A8 or R8G8B8A8 UNORM, the window's size).
+    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, target: ImageHandle);
+}
+
+/// A scene renderer with its starting camera.
+pub struct OrbitScene<'s> {
+    /// The renderer.
+    pub renderer: &'s SceneRenderer,
+    /// Where the orbit starts.
+    pub camera: Camera,
+}
+
+impl WindowScene for OrbitScene<'_> {
+    fn set_camera(&self, slot: usize, camera: &Camera, aspect: f32) -> lanterna::Result<()> {
+        self.renderer
+            .set_camera(slot, camera.view_proj(aspect), camera.eye)
+    }
+
+    fn camera(&self) -> Option<Camera> {
+        Some(self.camera)
+    }
+
+    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, target: ImageHandle) {
+        self.renderer.declare(g, slot, target)
+    }
+}
+
+/// A picture a sample rendered headless, shown scaled to the window (the
+/// 2D lessons, whose point is the image itself).
+pub struct ShowImage {
+    image: Image,
+}
+
+impl ShowImage {
+    /// Uploads `picture`.
+    pub fn new(ctx: &Context, picture: &image::RgbaImage) -> lanterna::Result<Self> {
+        Ok(ShowImage {
+            image: ctx.upload_rgba8_with_usage(
+                "picture",
+                picture,
+                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
+            )?,
+        })
+    }
+}
+
+impl WindowScene for ShowImage {
+    fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, _slot: usize, target: ImageHandle) {
+        let picture = g.import_image(
+            "picture",
+            &self.image,
+            lanterna::graph::ResourceState {
+                layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                stage: vk::PipelineStageFlags2::ALL_COMMANDS,
+                access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+            },
+        );
+        blit_to_window(g, picture, target);
+    }
+}
+
+/// Declares a blit of `src` scaled onto `target` (a swapchain image): how
+/// a sample that renders offscreen shows its result every frame.
+pub fn blit_to_window<'a>(g: &mut RenderGraph<'a>, src: ImageHandle, target: ImageHandle) {
+    g.add_transfer_pass("to window")
+        .copy_src(src)
+        .copy_dst(target)
+        .record(move |cx| {
+            let (from, to) = (cx.image(src)?, cx.image(target)?);
+            cx.commands()?.blit_image(from, to)
+        });
+}
