@@ -111,17 +111,26 @@ fn a_scene_window_renders_survives_resizes_and_closes_clean() {
 }
 
 #[test]
-fn vsync_off_presents_without_waiting() {
+fn vsync_off_presents_without_waiting_and_dot_writes_the_window_graph() {
     let x = XServer::start();
+    let dot = images_dir().join("window.dot");
     let out = x
         .command(env!("CARGO_BIN_EXE_lanterna"))
         .args(["render", SCENE, "--window", "--exit-after", "5"])
-        .args(["--vsync", "off"])
+        .args(["--vsync", "off", "--dot"])
+        .arg(&dot)
         .output()
         .unwrap();
     let stdout = check_clean(&out, "lanterna render --window --vsync off");
     let (.., mode) = summary(&stdout);
     assert!(mode == "Mailbox" || mode == "Immediate", "{stdout}");
+    // The first frame's graph: the forward pass into the swapchain image.
+    let text = std::fs::read_to_string(&dot).unwrap();
+    assert!(text.starts_with("digraph lanterna"), "{text}");
+    assert!(
+        text.contains("swapchain") && text.contains("forward"),
+        "{text}"
+    );
 }
 
 /// Runs `args` in a window with no frame limit, waits until its window

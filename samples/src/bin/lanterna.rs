@@ -101,7 +101,7 @@ fn main() -> ExitCode {
             dot,
             window,
         } => match if window.window {
-            window_scene(&scene, width, height, frames, &window)
+            window_scene(&scene, width, height, frames, dot, &window)
         } else {
             let out = out.unwrap_or_default();
             render_scene(&scene, &out, width, height, frames, dot.as_deref())
@@ -189,6 +189,7 @@ fn window_scene(
     width: Option<u32>,
     height: Option<u32>,
     frames: usize,
+    dot: Option<PathBuf>,
     args: &lanterna_samples::window::WindowArgs,
 ) -> Result<(), String> {
     use lanterna_samples::{scene, window};
@@ -202,6 +203,7 @@ fn window_scene(
         s.size.0,
         s.size.1,
     );
+    options.dot = dot;
     if options.exit_after.is_none() && frames > 1 {
         options.exit_after = Some(frames as u64);
     }

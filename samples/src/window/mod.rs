@@ -69,6 +69,7 @@ impl WindowArgs {
             exit_after: self.exit_after,
             resize_test: self.resize_test,
             screenshot: self.screenshot.clone(),
+            dot: None,
         }
     }
 }
@@ -90,6 +91,8 @@ pub struct WindowOptions {
     pub resize_test: u32,
     /// Save the last presented frame here.
     pub screenshot: Option<PathBuf>,
+    /// Write the first frame's render graph (Graphviz dot) here.
+    pub dot: Option<PathBuf>,
 }
 
 impl WindowOptions {
@@ -103,6 +106,7 @@ impl WindowOptions {
             exit_after: None,
             resize_test: 0,
             screenshot: None,
+            dot: None,
         }
     }
 }
@@ -356,6 +360,10 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
             }
             _ => None,
         };
+        if let (0, Some(path)) = (self.frames, &self.options.dot) {
+            let plan = self.runner.plan(&mut g)?;
+            crate::write_dot(&g.to_dot(&plan), path)?;
+        }
         let format = frame.format();
         let output = self.runner.present(g, &frame, &mut open.swapchain)?;
         let now = Instant::now();
