@@ -7,17 +7,38 @@ use std::path::Path;
 
 use super::GltfError;
 
-/// What the gltf crate (1.4) does not check before it indexes: a
-/// primitive's POSITION accessor out of range panics inside its validation
-/// (found by fuzzing: fuzz_inputs.rs). Such files are refused here first.
-pub(super) fn precheck(path: &Path, bytes: &[u8]) -> Result<(), GltfError> {
+/// Imports a glTF held in `bytes` (external files resolved against `base`;
+/// none: data URIs and the GLB chunk only): parsed once without
+/// validation, pre-checked, then validated and its buffers and images
+/// loaded by the gltf crate under `catch_unwind`.
+pub(super) fn import(
+    path: &Path,
+    bytes: &[u8],
+    base: Option<&Path>,
+) -> Result<Imported, GltfError> {
     let fail = |message: String| GltfError {
         file: path.to_path_buf(),
         message,
     };
     let unchecked =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
-    let root = unchecked.document.as_json();
+    precheck(path, unchecked.document.as_json())?;
+    catch(path, move || {
+        let document = gltf::Document::from_json(unchecked.document.into_json())?;
+        let buffers = gltf::import_buffers(&document, base, unchecked.blob)?;
+        let images = gltf::import_images(&document, base, &buffers)?;
+        Ok((document, buffers, images))
+    })
+}
+
+/// What the gltf crate (1.4) does not check before it indexes: a
+/// primitive's POSITION accessor out of range panics inside its validation
+/// (found by fuzzing: fuzz_inputs.rs). Such files are refused here first.
+fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
+    let fail = |message: String| GltfError {
+        file: path.to_path_buf(),
+        message,
+    };
     // A relative URI whose percent-escapes decode to invalid UTF-8 panics
     // in the importer (an unwrap; found by cargo fuzz).
     let uris = root
@@ -87,7 +108,7 @@ pub(super) type Imported = (
 
 /// Runs the gltf crate's import, turning its errors, and any panic inside
 /// it, into a [`GltfError`]: a broken file never takes the program down.
-pub(super) fn catch(
+fn catch(
     path: &Path,
     import: impl FnOnce() -> gltf::Result<Imported> + std::panic::UnwindSafe,
 ) -> Result<Imported, GltfError> {

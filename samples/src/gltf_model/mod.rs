@@ -25,7 +25,7 @@ use lanterna_passes::shapes::LitVertex;
 
 mod guard;
 
-use guard::{catch, precheck, Imported};
+use guard::Imported;
 
 /// A glTF file that cannot be used.
 #[derive(Debug, Clone, thiserror::Error)]
@@ -115,17 +115,14 @@ pub fn load(path: &Path) -> Result<Model, GltfError> {
         file: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    precheck(path, &bytes)?;
-    let imported = catch(path, || gltf::import(path))?;
-    from_import(path, imported)
+    let base = path.parent().unwrap_or(Path::new("./"));
+    from_import(path, guard::import(path, &bytes, Some(base))?)
 }
 
 /// Loads a `.glb`, or a `.gltf` whose buffers and images are data URIs,
 /// from memory; `name` names it in errors.
 pub fn load_bytes(name: &Path, bytes: &[u8]) -> Result<Model, GltfError> {
-    precheck(name, bytes)?;
-    let imported = catch(name, || gltf::import_slice(bytes))?;
-    from_import(name, imported)
+    from_import(name, guard::import(name, bytes, None)?)
 }
 
 fn from_import(path: &Path, (doc, buffers, images): Imported) -> Result<Model, GltfError> {
