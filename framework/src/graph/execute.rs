@@ -248,9 +248,9 @@ impl<'a> GraphRunner<'a> {
                     .to_string(),
             });
         }
+        self.wait_next_slot()?;
         let device = self.shared.device().clone();
-        let index = (self.frame % self.slots.len() as u64) as usize;
-        wait_slot(&device, &mut self.slots[index])?;
+        let index = self.next_slot();
         if self.slots[index].acquired == vk::Semaphore::null() {
             // SAFETY: plain semaphore creation.
             self.slots[index].acquired =
@@ -352,7 +352,7 @@ impl<'a> GraphRunner<'a> {
         }
         let shape = shape_hash(&graph.desc);
         let device = self.shared.device().clone();
-        let index = (self.frame % self.slots.len() as u64) as usize;
+        let index = self.next_slot();
         self.frame += 1;
         let ctx = self.ctx.clone();
         let shared = self.shared.clone();
@@ -419,7 +419,8 @@ impl<'a> GraphRunner<'a> {
         let mut draws = std::mem::take(&mut graph.draws);
         let pipelines = &self.pipelines;
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
-        let used = std::cell::RefCell::new(Vec::new());
+        // The slot's list (emptied by the wait above) keeps its capacity.
+        let used = std::cell::RefCell::new(std::mem::take(&mut slot.pipelines));
         let recorded = (|| -> Result<()> {
             for (i, &p) in plan.order.iter().enumerate() {
                 let pass = &desc.passes[p];

@@ -16,8 +16,11 @@ impl<T: HasWindowHandle + HasDisplayHandle + Send + Sync> WindowSource for T {}
 
 /// A `VkSurfaceKHR` on a window; the window lives at least as long.
 pub struct Surface {
-    pub(crate) shared: Arc<Shared>,
+    /// Keeps the instance alive until the surface is destroyed.
+    _shared: Arc<Shared>,
     pub(crate) raw: vk::SurfaceKHR,
+    /// VK_KHR_surface's functions (the instance's, cloned).
+    loader: ash::khr::surface::Instance,
     /// Kept alive: the surface refers to the window's native handles.
     _window: Arc<dyn WindowSource>,
 }
@@ -34,7 +37,7 @@ impl Surface {
     /// the window's display, and its queue must be able to present there.
     pub fn new<W: WindowSource + 'static>(ctx: &Context, window: Arc<W>) -> Result<Self> {
         let shared = ctx.shared.clone();
-        let Some(loader) = shared.instance.surface.as_ref() else {
+        let Some(loader) = shared.instance.surface.clone() else {
             return Err(Error::Presentation {
                 reason: "the context was made without surface extensions: create it with \
                          ContextDesc::default().presenting_to(&window)"
@@ -60,13 +63,14 @@ impl Surface {
         }
         .vk("vkCreate*SurfaceKHR")?;
         let surface = Surface {
-            shared: shared.clone(),
+            _shared: shared.clone(),
             raw,
+            loader,
             _window: window,
         };
         // SAFETY: the physical device, family and surface are live.
         let supported = unsafe {
-            loader.get_physical_device_surface_support(
+            surface.loader.get_physical_device_surface_support(
                 shared.physical,
                 shared.queue_family,
                 surface.raw,
@@ -85,11 +89,7 @@ impl Surface {
     }
 
     pub(crate) fn loader(&self) -> &ash::khr::surface::Instance {
-        self.shared
-            .instance
-            .surface
-            .as_ref()
-            .expect("a surface exists only on a presenting instance")
+        &self.loader
     }
 }
 

@@ -62,6 +62,8 @@ impl SwapchainDesc {
 /// (screenshots) and destinations.
 pub struct Swapchain {
     shared: Arc<Shared>,
+    /// VK_KHR_swapchain's functions (the device's, cloned).
+    functions: ash::khr::swapchain::Device,
     raw: vk::SwapchainKHR,
     images: Vec<Arc<Image>>,
     /// Signalled by the frame rendering into image i, waited for by its
@@ -130,15 +132,16 @@ impl Swapchain {
     /// minimized one) makes no images yet: acquiring gives no frame until it
     /// is resized.
     pub fn new(ctx: &Context, surface: Surface, desc: SwapchainDesc) -> Result<Self> {
-        if ctx.shared.swapchain_device.is_none() {
+        let Some(functions) = ctx.shared.swapchain_device.clone() else {
             return Err(Error::Presentation {
                 reason: "the context was made without VK_KHR_swapchain: create it with \
                          ContextDesc::default().presenting_to(&window)"
                     .to_string(),
             });
-        }
+        };
         let mut swapchain = Swapchain {
             shared: ctx.shared.clone(),
+            functions,
             raw: vk::SwapchainKHR::null(),
             images: Vec::new(),
             render_done: Vec::new(),
@@ -216,10 +219,7 @@ impl Swapchain {
     }
 
     fn functions(&self) -> &ash::khr::swapchain::Device {
-        self.shared
-            .swapchain_device
-            .as_ref()
-            .expect("checked in Swapchain::new")
+        &self.functions
     }
 
     /// Whether the next acquire must recreate it first.
