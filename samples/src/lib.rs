@@ -141,30 +141,12 @@ pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
         .try_init();
     let run = || -> Result<(), String> {
         let path = Path::new(scene);
-        let mut s = scene::load(path).map_err(|e| e.to_string())?;
-        if args.width.is_some() || args.height.is_some() {
-            let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
-            let size = (
-                args.width.unwrap_or(s.size.0),
-                args.height.unwrap_or(s.size.1),
-            );
-            s = scene::parse_with_size(path, &text, size).map_err(|e| e.to_string())?;
-        }
+        let s = scene::load_sized(path, args.width, args.height).map_err(|e| e.to_string())?;
         if args.window.window {
             // The same scene in a window, orbited with the mouse.
-            let event_loop = window::event_loop().map_err(|e| e.to_string())?;
-            let ctx = window::context(&event_loop).map_err(|e| e.to_string())?;
-            let renderer = scene::SceneRenderer::new(&ctx, &s, scene::FRAMES_IN_FLIGHT)
-                .map_err(|e| e.to_string())?;
-            let shown = window::OrbitScene {
-                renderer: &renderer,
-                camera: s.camera,
-            };
             let title = path.file_stem().unwrap_or_default().to_string_lossy();
             let options = args.window.options(&title, s.size.0, s.size.1);
-            let report =
-                window::run(&ctx, event_loop, &shown, &options).map_err(|e| e.to_string())?;
-            println!("{}", report.summary());
+            window::show_scene(&s, &options).map_err(|e| e.to_string())?;
             return Ok(());
         }
         let ctx = Context::new().map_err(|e| e.to_string())?;

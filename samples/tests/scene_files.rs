@@ -434,3 +434,23 @@ fn a_zero_scale_is_refused_where_it_stands() {
         "{e}"
     );
 }
+
+#[test]
+fn one_size_override_keeps_the_other_and_the_aspect_follows() {
+    let path = temp("sized.toml", GOOD);
+    let s = lanterna_samples::scene::load_sized(&path, Some(128), None).unwrap();
+    assert_eq!(s.size, (128, 48));
+    let e = lanterna_samples::scene::load_sized(&path, Some(0), None).unwrap_err();
+    assert!(
+        e.to_string().contains("size 0x48, expected 1 to 8192 each"),
+        "{e}"
+    );
+    // The projection's x scale follows the new aspect: 128/48 instead of 64/48.
+    let wide = s.view_proj.x_axis.x;
+    let base = parse(Path::new("scene.toml"), GOOD)
+        .unwrap()
+        .view_proj
+        .x_axis
+        .x;
+    assert!((base / wide - 2.0).abs() < 1e-4, "{base} / {wide}");
+}

@@ -10,8 +10,7 @@ use std::path::PathBuf;
 
 use clap::Parser;
 use lanterna_samples::gltf_model::{load, render, write_demo_model, View};
-use lanterna_samples::scene::{SceneRenderer, FRAMES_IN_FLIGHT};
-use lanterna_samples::window::{self, OrbitScene, WindowArgs};
+use lanterna_samples::window::{self, WindowArgs};
 
 #[derive(Parser)]
 struct Args {
@@ -50,19 +49,9 @@ fn main() -> std::process::ExitCode {
         let view = View::framing(&model, args.width, args.height);
         if args.window.window {
             // The model as a one-instance scene, orbited in a window.
-            let event_loop = window::event_loop().map_err(|e| e.to_string())?;
-            let ctx = window::context(&event_loop).map_err(|e| e.to_string())?;
             let scene = view.scene(&model, (args.width, args.height));
-            let renderer =
-                SceneRenderer::new(&ctx, &scene, FRAMES_IN_FLIGHT).map_err(|e| e.to_string())?;
-            let shown = OrbitScene {
-                renderer: &renderer,
-                camera: view.camera,
-            };
             let options = args.window.options("gltf-viewer", args.width, args.height);
-            let report =
-                window::run(&ctx, event_loop, &shown, &options).map_err(|e| e.to_string())?;
-            println!("{}", report.summary());
+            window::show_scene(&scene, &options).map_err(|e| e.to_string())?;
             return Ok(());
         }
         let ctx = lanterna::Context::new().map_err(|e| e.to_string())?;

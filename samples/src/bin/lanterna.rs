@@ -172,15 +172,7 @@ fn load_scene(
     width: Option<u32>,
     height: Option<u32>,
 ) -> Result<lanterna_samples::scene::Scene, String> {
-    let mut s = lanterna_samples::scene::load(scene).map_err(|e| e.to_string())?;
-    if width.is_some() || height.is_some() {
-        // Keep the camera's aspect in step with the new size.
-        let text = std::fs::read_to_string(scene).map_err(|e| e.to_string())?;
-        let (w, h) = (width.unwrap_or(s.size.0), height.unwrap_or(s.size.1));
-        s = lanterna_samples::scene::parse_with_size(scene, &text, (w, h))
-            .map_err(|e| e.to_string())?;
-    }
-    Ok(s)
+    lanterna_samples::scene::load_sized(scene, width, height).map_err(|e| e.to_string())
 }
 
 /// `render --window`: the scene in a window with an orbit camera.
@@ -192,12 +184,7 @@ fn window_scene(
     dot: Option<PathBuf>,
     args: &lanterna_samples::window::WindowArgs,
 ) -> Result<(), String> {
-    use lanterna_samples::{scene, window};
     let s = load_scene(scene, width, height)?;
-    let event_loop = window::event_loop().map_err(|e| e.to_string())?;
-    let ctx = window::context(&event_loop).map_err(|e| e.to_string())?;
-    let renderer =
-        scene::SceneRenderer::new(&ctx, &s, scene::FRAMES_IN_FLIGHT).map_err(|e| e.to_string())?;
     let mut options = args.options(
         &format!("lanterna: {}", scene.display()),
         s.size.0,
@@ -207,12 +194,7 @@ fn window_scene(
     if options.exit_after.is_none() && frames > 1 {
         options.exit_after = Some(frames as u64);
     }
-    let shown = window::OrbitScene {
-        renderer: &renderer,
-        camera: s.camera,
-    };
-    let report = window::run(&ctx, event_loop, &shown, &options).map_err(|e| e.to_string())?;
-    println!("{}", report.summary());
+    lanterna_samples::window::show_scene(&s, &options).map_err(|e| e.to_string())?;
     Ok(())
 }
 

@@ -318,28 +318,37 @@ impl Checker<'_> {
 
 /// Reads and checks a scene file.
 pub fn load(file: &Path) -> Result<Scene, SceneError> {
+    load_sized(file, None, None)
+}
+
+/// Like [`load`], with the output width and/or height replaced (the
+/// camera's aspect follows): the file is read and checked once.
+pub fn load_sized(
+    file: &Path,
+    width: Option<u32>,
+    height: Option<u32>,
+) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(file).map_err(|e| SceneError {
         file: file.to_path_buf(),
         line: 0,
         column: 0,
         message: format!("cannot read the scene: {e}"),
     })?;
-    parse(file, &text)
+    parse_sized(file, &text, (width, height))
 }
 
 /// Checks a scene given as text; `file` names it in errors and anchors
 /// relative paths.
 pub fn parse(file: &Path, text: &str) -> Result<Scene, SceneError> {
-    parse_sized(file, text, None)
+    parse_sized(file, text, (None, None))
 }
 
-/// Like [`parse`], with the output size replaced (the camera's aspect
-/// follows).
-pub fn parse_with_size(file: &Path, text: &str, size: (u32, u32)) -> Result<Scene, SceneError> {
-    parse_sized(file, text, Some(size))
-}
-
-fn parse_sized(file: &Path, text: &str, size: Option<(u32, u32)>) -> Result<Scene, SceneError> {
+/// Parses and checks; `width` and `height`, when given, replace the file's.
+fn parse_sized(
+    file: &Path,
+    text: &str,
+    (new_width, new_height): (Option<u32>, Option<u32>),
+) -> Result<Scene, SceneError> {
     let c = Checker { file, text };
     let desc: SceneFile = toml::from_str(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
@@ -353,7 +362,8 @@ fn parse_sized(file: &Path, text: &str, size: Option<(u32, u32)>) -> Result<Scen
     })?;
     let mut width = c.range(&desc.output.width, 1, 8192, "output.width")?;
     let mut height = c.range(&desc.output.height, 1, 8192, "output.height")?;
-    if let Some((w, h)) = size {
+    if new_width.is_some() || new_height.is_some() {
+        let (w, h) = (new_width.unwrap_or(width), new_height.unwrap_or(height));
         if w == 0 || h == 0 || w > 8192 || h > 8192 {
             return Err(c.error_at(0..0, format!("size {w}x{h}, expected 1 to 8192 each")));
         }

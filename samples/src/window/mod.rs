@@ -180,6 +180,25 @@ pub fn context(event_loop: &EventLoop<()>) -> Result<Context, SampleError> {
     )?)
 }
 
+/// The whole of a windowed scene: the display, a presenting context, the
+/// scene's resources and an orbit camera starting at the scene's; prints
+/// the run's summary.
+pub fn show_scene(
+    scene: &crate::scene::Scene,
+    options: &WindowOptions,
+) -> Result<WindowReport, SampleError> {
+    let event_loop = event_loop()?;
+    let ctx = context(&event_loop)?;
+    let renderer = crate::scene::SceneRenderer::new(&ctx, scene, crate::scene::FRAMES_IN_FLIGHT)?;
+    let shown = OrbitScene {
+        renderer: &renderer,
+        camera: scene.camera,
+    };
+    let report = run(&ctx, event_loop, &shown, options)?;
+    println!("{}", report.summary());
+    Ok(report)
+}
+
 /// Opens the window and shows `scene` until it is closed (or `exit_after`
 /// frames), then checks the validation log.
 pub fn run<S: WindowScene + ?Sized>(
