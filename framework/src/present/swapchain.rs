@@ -72,6 +72,8 @@ pub struct Swapchain {
     render_done: Vec<vk::Semaphore>,
     format: vk::Format,
     extent: vk::Extent2D,
+    /// The images' usage: color attachment, plus copies where allowed.
+    usage: vk::ImageUsageFlags,
     mode: PresentMode,
     desc: SwapchainDesc,
     /// Must be recreated before the next acquire.
@@ -147,6 +149,7 @@ impl Swapchain {
             render_done: Vec::new(),
             format: vk::Format::UNDEFINED,
             extent: vk::Extent2D::default(),
+            usage: vk::ImageUsageFlags::empty(),
             mode: PresentMode::Fifo,
             desc,
             stale: true,
@@ -203,19 +206,7 @@ impl Swapchain {
 
     /// Whether its images can be copied from (screenshots).
     pub fn can_copy_from(&self) -> bool {
-        self.usage().contains(vk::ImageUsageFlags::TRANSFER_SRC)
-    }
-
-    fn usage(&self) -> vk::ImageUsageFlags {
-        // SAFETY: live physical device and surface.
-        let caps = unsafe {
-            self.surface
-                .loader()
-                .get_physical_device_surface_capabilities(self.shared.physical, self.surface.raw)
-        };
-        let supported = caps.map(|c| c.supported_usage_flags).unwrap_or_default();
-        vk::ImageUsageFlags::COLOR_ATTACHMENT
-            | (supported & (vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST))
+        self.usage.contains(vk::ImageUsageFlags::TRANSFER_SRC)
     }
 
     fn functions(&self) -> &ash::khr::swapchain::Device {
@@ -289,6 +280,8 @@ impl Swapchain {
             .into_iter()
             .find(|m| modes.contains(&m.raw()))
             .unwrap_or(PresentMode::Fifo);
+        let copies = vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST;
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | (caps.supported_usage_flags & copies);
         let mut count = caps.min_image_count + 1;
         if caps.max_image_count > 0 {
             count = count.min(caps.max_image_count);
@@ -321,7 +314,7 @@ impl Swapchain {
             .image_color_space(chosen.color_space)
             .image_extent(extent)
             .image_array_layers(1)
-            .image_usage(self.usage())
+            .image_usage(usage)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
             .pre_transform(caps.current_transform)
             .composite_alpha(alpha)
@@ -356,6 +349,7 @@ impl Swapchain {
         }
         self.format = chosen.format;
         self.extent = extent;
+        self.usage = usage;
         self.mode = mode;
         self.stale = false;
         self.generation += 1;
