@@ -359,98 +359,16 @@ impl View {
 }
 
 /// Renders every primitive of `model` with the forward pass, one pipeline
-/// per vertex format (found again in the graph's cache for equal ones).
+/// per vertex format (found again in the graph's cache for equal ones): the
+/// model as a one-instance scene ([`View::scene`]) through
+/// [`crate::scene::render`].
 pub fn render(
     ctx: &lanterna::Context,
     model: &Model,
     view: &View,
-    (width, height): (u32, u32),
+    size: (u32, u32),
 ) -> lanterna::Result<image::RgbaImage> {
-    use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
-    use lanterna_passes::lighting::{ForwardLighting, Instance, MaterialTextures, SceneUniform};
-    let forward = ForwardLighting::new(ctx)?;
-    let sampler = lanterna::Sampler::new(ctx, lanterna::SamplerDesc::LINEAR_REPEAT)?;
-    let scene = forward.scene_buffer(
-        ctx,
-        &SceneUniform::new(view.view_proj, view.eye, &view.lights, &view.ambient)?,
-    )?;
-    let origin = [Instance::at(Vec3::ZERO)];
-    struct Prepared {
-        mesh: Mesh,
-        material: lanterna::Buffer,
-        textures: Option<(Option<lanterna::Image>, Option<lanterna::Image>)>,
-    }
-    let mut prepared = Vec::new();
-    for (k, p) in model.primitives.iter().enumerate() {
-        let name = format!("primitive {k}");
-        let (mesh, textured) = match &p.geometry {
-            Geometry::Lit(v) => (
-                Mesh::new(ctx, &name, v, p.indices.as_ref(), p.topology)?,
-                false,
-            ),
-            Geometry::Tangent(v) => (
-                Mesh::new(ctx, &name, v, p.indices.as_ref(), p.topology)?,
-                true,
-            ),
-        };
-        let mesh = mesh.with_instances(ctx, &name, &origin)?;
-        let upload = |i: &Option<image::RgbaImage>| {
-            i.as_ref()
-                .map(|img| ctx.upload_rgba8(&name, img))
-                .transpose()
-        };
-        let textures = if textured {
-            Some((upload(&p.diffuse_texture)?, upload(&p.emission_texture)?))
-        } else {
-            None
-        };
-        prepared.push(Prepared {
-            mesh,
-            material: forward.material_buffer(ctx, &p.material)?,
-            textures,
-        });
-    }
-    let mut runner = GraphRunner::new(ctx)?;
-    let mut g = RenderGraph::new();
-    let color = g.image(
-        "color",
-        ImageInfo::new_2d(lanterna::vk::Format::R8G8B8A8_UNORM, width, height),
-    );
-    let depth = g.image(
-        "depth",
-        ImageInfo::new_2d(lanterna::vk::Format::D32_SFLOAT, width, height),
-    );
-    let mut pass = g
-        .add_pass("gltf")
-        .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
-        .depth(depth, DepthLoad::Clear(1.0));
-    for p in &prepared {
-        pass = pass.draw(match &p.textures {
-            None => forward.draw(&p.mesh, &scene, &p.material),
-            Some((d, e)) => forward.draw_textured(
-                &p.mesh,
-                &scene,
-                &p.material,
-                MaterialTextures {
-                    diffuse: d.as_ref(),
-                    emission: e.as_ref(),
-                    normal: None,
-                    sampler: &sampler,
-                },
-            ),
-        });
-    }
-    g.output(color, Output::Readback);
-    let image = runner.run(g)?.rgba8(color)?;
-    let (misses, hits) = (
-        runner.pipeline_cache().misses(),
-        runner.pipeline_cache().hits(),
-    );
-    log::info!(
-        "gltf: {} primitives, {misses} pipelines built, {hits} found in the cache",
-        model.primitives.len()
-    );
-    Ok(image)
+    crate::scene::render(ctx, &view.scene(model, size))
 }
 
 /// Standard base64 (with padding), for data URIs in written glTF files.
