@@ -154,6 +154,10 @@ pub enum Error {
         reason: String,
     },
 
+    /// Specialization values that do not fit the pipeline's shaders.
+    #[error(transparent)]
+    Specialize(Box<crate::pipeline::SpecializeError>),
+
     /// A data size does not match what it is written into or read from.
     #[error("{what}: {given} bytes given, {expected} bytes expected")]
     SizeMismatch {
@@ -164,6 +168,12 @@ pub enum Error {
         /// Bytes the destination holds.
         expected: u64,
     },
+}
+
+impl From<Box<crate::pipeline::SpecializeError>> for Error {
+    fn from(e: Box<crate::pipeline::SpecializeError>) -> Self {
+        Error::Specialize(e)
+    }
 }
 
 /// `Result` with [`enum@Error`] as its error.

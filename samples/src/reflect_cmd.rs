@@ -103,7 +103,14 @@ fn to_json(r: &Reflection, layout: Option<&VertexLayout>) -> Value {
         o["spec_constants"] = r
             .spec_constants
             .iter()
-            .map(|s| json!({ "id": s.id, "name": s.name, "type": s.ty.glsl_name() }))
+            .map(|s| {
+                json!({
+                    "id": s.id,
+                    "name": s.name,
+                    "type": s.ty.glsl_name(),
+                    "default": s.default.map(|d| d.to_string()),
+                })
+            })
             .collect();
     }
     o

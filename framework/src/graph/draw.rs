@@ -9,6 +9,7 @@ use crate::context::Context;
 use crate::error::Result;
 use crate::memory::{Buffer, Image, Sampler};
 use crate::mesh::{Indices, Topology};
+use crate::pipeline::{SpecKey, SpecValue, Specialization};
 use crate::shader::ShaderModule;
 use crate::vertex::{Vertex, VertexBinding};
 
@@ -118,6 +119,7 @@ pub struct Draw<'a> {
     pub(crate) push: Vec<u8>,
     pub(crate) instances: u32,
     pub(crate) cull: vk::CullModeFlags,
+    pub(crate) specialization: Specialization,
 }
 
 impl<'a> Draw<'a> {
@@ -131,7 +133,15 @@ impl<'a> Draw<'a> {
             push: Vec::new(),
             instances: mesh.instance_count,
             cull: vk::CullModeFlags::NONE,
+            specialization: Specialization::new(),
         }
+    }
+
+    /// Sets a specialization constant of its shaders, by name (`&str`) or
+    /// constant_id (`u32`); the value is part of the pipeline's cache key.
+    pub fn specialize(mut self, key: impl Into<SpecKey>, value: impl Into<SpecValue>) -> Self {
+        self.specialization.insert(key, value);
+        self
     }
 
     /// Samples graph image `image` as the texture named `name`.

@@ -99,6 +99,7 @@ fn record_draw(
     desc.vertex_bindings = draw.mesh.bindings.clone();
     desc.color_formats = colors.to_vec();
     desc.depth_format = depth;
+    desc.specialization = draw.specialization.clone();
     let pipeline = env.cache.graphics(&desc)?;
     r.bind_pipeline(&pipeline)?;
     env.used.borrow_mut().push(pipeline.clone());

@@ -6,6 +6,7 @@ use ash::vk;
 
 use super::layout::ResourceLayout;
 use super::objects::LayoutObjects;
+use super::specialize::{resolve, Specialization};
 use super::LayoutSource;
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
@@ -32,6 +33,18 @@ impl std::fmt::Debug for ComputePipeline {
 impl ComputePipeline {
     /// Builds a compute pipeline from `shader` (its first entry point).
     pub fn new(ctx: &Context, name: &str, shader: &ShaderModule) -> Result<Self> {
+        Self::specialized(ctx, name, shader, &Specialization::new())
+    }
+
+    /// Builds a compute pipeline from `shader` with its specialization
+    /// constants set by `spec` (by name or constant_id, checked against the
+    /// shader: see [`SpecializeError`](super::SpecializeError)).
+    pub fn specialized(
+        ctx: &Context,
+        name: &str,
+        shader: &ShaderModule,
+        spec: &Specialization,
+    ) -> Result<Self> {
         let r = shader.reflection();
         if r.stage != Stage::Compute {
             return Err(Error::Interface {
@@ -43,6 +56,11 @@ impl ComputePipeline {
             });
         }
         let resources = ResourceLayout::merge(name, &[r])?;
+        let resolved = resolve(name, spec, &[r])?.pop().unwrap_or_default();
+        let (entries, data) = resolved.info_parts();
+        let info = vk::SpecializationInfo::default()
+            .map_entries(&entries)
+            .data(&data);
         let shared = ctx.shared.clone();
         let mut p = ComputePipeline {
             shared: shared.clone(),
@@ -52,10 +70,13 @@ impl ComputePipeline {
             name: name.to_string(),
         };
         let entry = std::ffi::CString::new(r.entry_point.as_str()).unwrap_or_default();
-        let stage = vk::PipelineShaderStageCreateInfo::default()
+        let mut stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(shader.raw())
             .name(&entry);
+        if !entries.is_empty() {
+            stage = stage.specialization_info(&info);
+        }
         let info = vk::ComputePipelineCreateInfo::default()
             .stage(stage)
             .layout(p.objects.layout);

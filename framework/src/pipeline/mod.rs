@@ -25,14 +25,17 @@ mod compute;
 mod interface;
 mod layout;
 mod objects;
+mod specialize;
 
 use std::sync::Arc;
 
 use ash::vk;
 
+pub use crate::reflect::SpecValue;
 pub use cache::PipelineCache;
 pub use compute::ComputePipeline;
 pub use layout::{LayoutBinding, PushRange, ResourceLayout};
+pub use specialize::{SpecKey, Specialization, SpecializeError};
 
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
@@ -61,6 +64,9 @@ pub struct GraphicsPipelineDesc<'a> {
     pub depth_format: Option<vk::Format>,
     /// Face culling (counter-clockwise faces are front faces).
     pub cull_mode: vk::CullModeFlags,
+    /// Values of the shaders' specialization constants (by name or id);
+    /// the others keep their defaults.
+    pub specialization: Specialization,
 }
 
 impl<'a> GraphicsPipelineDesc<'a> {
@@ -75,7 +81,16 @@ impl<'a> GraphicsPipelineDesc<'a> {
             color_formats: Vec::new(),
             depth_format: None,
             cull_mode: vk::CullModeFlags::NONE,
+            specialization: Specialization::new(),
         }
+    }
+
+    /// Sets the specialization constant named `key` (a `&str`) or numbered
+    /// `key` (a `u32` constant_id) in either shader to `value`. Checked when
+    /// the pipeline is built: see [`SpecializeError`].
+    pub fn specialize(mut self, key: impl Into<SpecKey>, value: impl Into<SpecValue>) -> Self {
+        self.specialization.insert(key, value);
+        self
     }
 
     /// Feeds the next binding from `T`, per vertex.
@@ -176,6 +191,8 @@ pub(crate) struct Derived {
     pub vertex_layout: VertexLayout,
     pub resources: ResourceLayout,
     pub topology: (vk::PrimitiveTopology, bool),
+    /// Specialization of the vertex and the fragment stage.
+    pub specialization: [specialize::StageSpecialization; 2],
 }
 
 /// Derives and checks: vertex layout, stage interface, color outputs,
@@ -204,10 +221,14 @@ pub(crate) fn derive(desc: &GraphicsPipelineDesc<'_>, list_restart: bool) -> Res
     interface::check_color_outputs(fs, &desc.color_formats).map_err(fail)?;
     let resources = ResourceLayout::merge(desc.name, &[vs, fs])?;
     let topology = desc.topology.to_vk(list_restart)?;
+    let mut stages = specialize::resolve(desc.name, &desc.specialization, &[vs, fs])?;
+    let fs_spec = stages.pop().unwrap_or_default();
+    let vs_spec = stages.pop().unwrap_or_default();
     Ok(Derived {
         vertex_layout,
         resources,
         topology,
+        specialization: [vs_spec, fs_spec],
     })
 }
 
@@ -254,7 +275,13 @@ impl GraphicsPipeline {
             std::ffi::CString::new(m.reflection().entry_point.as_str()).unwrap_or_default()
         };
         let (vs_entry, fs_entry) = (entry(desc.vertex), entry(desc.fragment));
-        let stages = [
+        let [vs_parts, fs_parts] = derived.specialization.each_ref().map(|s| s.info_parts());
+        let infos = [&vs_parts, &fs_parts].map(|(entries, data)| {
+            vk::SpecializationInfo::default()
+                .map_entries(entries)
+                .data(data)
+        });
+        let mut stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
                 .module(desc.vertex.raw())
@@ -264,6 +291,14 @@ impl GraphicsPipeline {
                 .module(desc.fragment.raw())
                 .name(&fs_entry),
         ];
+        for (stage, (info, (entries, _))) in stages
+            .iter_mut()
+            .zip(infos.iter().zip([&vs_parts, &fs_parts]))
+        {
+            if !entries.is_empty() {
+                *stage = stage.specialization_info(info);
+            }
+        }
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&pipeline.vertex_layout.bindings)
             .vertex_attribute_descriptions(&pipeline.vertex_layout.attributes);

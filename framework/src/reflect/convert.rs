@@ -21,9 +21,16 @@ pub(crate) fn reflect_with_spirq(words: &[u32], module: &str) -> Result<Vec<Refl
         .gen_unique_names(false)
         .reflect()
         .map_err(|e| e.to_string())?;
+    let defaults = super::scan::spec_defaults(words);
     entry_points
         .into_iter()
-        .map(|ep| convert_entry_point(ep, module))
+        .map(|ep| {
+            let mut r = convert_entry_point(ep, module)?;
+            for s in &mut r.spec_constants {
+                s.default = defaults.get(&s.id).copied();
+            }
+            Ok(r)
+        })
         .collect()
 }
 
@@ -125,6 +132,7 @@ fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, Strin
                 id: spec_id,
                 name: non_empty(name),
                 ty: convert_type(&ty),
+                default: None,
             }),
         }
     }

@@ -24,7 +24,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub use scan::MAX_ID_BOUND;
 pub use types::{
     vertex_format, Descriptor, DescriptorKind, InterfaceVar, Member, PushConstants, Reflection,
-    Scalar, ScalarKind, ShaderType, SpecConstant,
+    Scalar, ScalarKind, ShaderType, SpecConstant, SpecValue,
 };
 
 use crate::error::{Error, Result};
@@ -37,9 +37,24 @@ pub fn reflect(words: &[u32], name: &str) -> Result<Vec<Reflection>> {
         reason,
     };
     scan::scan(words).map_err(fail)?;
-    match catch_unwind(AssertUnwindSafe(|| {
-        convert::reflect_with_spirq(words, name)
-    })) {
+    let attempt = |words: &[u32]| {
+        catch_unwind(AssertUnwindSafe(|| {
+            convert::reflect_with_spirq(words, name)
+        }))
+    };
+    let mut result = attempt(words);
+    // spirq evaluates specialization-constant expressions and gives up on
+    // some it cannot (glslc writes `B ? 1.0 : 0.0` as OpSpecConstantOp
+    // Select). Their values matter to reflection only as array lengths, so
+    // the module is reflected again with them undefined.
+    if matches!(&result, Ok(Err(reason)) if reason.starts_with("cannot evaluate")) {
+        if let Some(plain) = scan::without_spec_constant_ops(words) {
+            if let Ok(Ok(r)) = attempt(&plain) {
+                result = Ok(Ok(r));
+            }
+        }
+    }
+    match result {
         Ok(Ok(reflections)) if reflections.is_empty() => Err(fail("no entry point".to_string())),
         Ok(Ok(reflections)) => Ok(reflections),
         Ok(Err(reason)) => Err(fail(reason)),

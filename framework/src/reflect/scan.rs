@@ -104,6 +104,98 @@ pub(crate) fn scan(words: &[u32]) -> Result<(u8, u8), ScanError> {
 
 const OP_ACCESS_CHAIN: u32 = 65;
 
+/// A copy of the module with every `OpSpecConstantOp` replaced by an
+/// `OpUndef` of the same type and id; `None` when it has none. The module
+/// has passed [`scan`].
+pub(crate) fn without_spec_constant_ops(words: &[u32]) -> Option<Vec<u32>> {
+    const OP_UNDEF: u32 = 1;
+    const OP_SPEC_CONSTANT_OP: u32 = 52;
+    let mut out = words[..5.min(words.len())].to_vec();
+    let mut changed = false;
+    let mut i = 5;
+    while i < words.len() {
+        let count = ((words[i] >> 16) as usize).max(1);
+        let end = (i + count).min(words.len());
+        if words[i] & 0xffff == OP_SPEC_CONSTANT_OP && count >= 3 {
+            out.extend_from_slice(&[3 << 16 | OP_UNDEF, words[i + 1], words[i + 2]]);
+            changed = true;
+        } else {
+            out.extend_from_slice(&words[i..end]);
+        }
+        i = end;
+    }
+    changed.then_some(out)
+}
+
+/// The default value of each specialization constant, by its `SpecId`:
+/// `OpSpecConstantTrue`/`False`/`OpSpecConstant` decorated with `SpecId`,
+/// whose type is a bool, a 32- or 64-bit integer or float. The module has
+/// passed [`scan`], so every instruction's length is in range.
+pub(crate) fn spec_defaults(
+    words: &[u32],
+) -> std::collections::HashMap<u32, super::types::SpecValue> {
+    use super::types::SpecValue;
+    use std::collections::HashMap;
+    const OP_DECORATE: u32 = 71;
+    const DECORATION_SPEC_ID: u32 = 1;
+    // type id → (kind: 0 bool, 1 int, 2 float; width; signed)
+    let mut types: HashMap<u32, (u8, u32, bool)> = HashMap::new();
+    let mut spec_ids: HashMap<u32, u32> = HashMap::new();
+    // result id → (type id, value words)
+    let mut constants: HashMap<u32, (u32, Vec<u32>)> = HashMap::new();
+    let mut i = 5;
+    while i < words.len() {
+        let count = ((words[i] >> 16) as usize).max(1);
+        let op = words[i] & 0xffff;
+        let args = &words[(i + 1).min(words.len())..(i + count).min(words.len())];
+        match (op, args) {
+            (OP_DECORATE, [target, DECORATION_SPEC_ID, id, ..]) => {
+                spec_ids.insert(*target, *id);
+            }
+            (20, [result, ..]) => {
+                types.insert(*result, (0, 32, false));
+            }
+            (21, [result, width, signed, ..]) => {
+                types.insert(*result, (1, *width, *signed != 0));
+            }
+            (22, [result, width, ..]) => {
+                types.insert(*result, (2, *width, true));
+            }
+            (48, [ty, result, ..]) => {
+                constants.insert(*result, (*ty, vec![1]));
+            }
+            (49, [ty, result, ..]) => {
+                constants.insert(*result, (*ty, vec![0]));
+            }
+            (50, [ty, result, value @ ..]) => {
+                constants.insert(*result, (*ty, value.to_vec()));
+            }
+            _ => {}
+        }
+        i += count;
+    }
+    let mut out = HashMap::new();
+    for (result, spec_id) in spec_ids {
+        let Some((ty, value)) = constants.get(&result) else {
+            continue;
+        };
+        let low = value.first().copied().unwrap_or(0);
+        let wide = low as u64 | (value.get(1).copied().unwrap_or(0) as u64) << 32;
+        let v = match types.get(ty) {
+            Some((0, _, _)) => SpecValue::Bool(low != 0),
+            Some((1, 32, true)) => SpecValue::I32(low as i32),
+            Some((1, 32, false)) => SpecValue::U32(low),
+            Some((1, 64, true)) => SpecValue::I64(wide as i64),
+            Some((1, 64, false)) => SpecValue::U64(wide),
+            Some((2, 32, _)) => SpecValue::F32(f32::from_bits(low)),
+            Some((2, 64, _)) => SpecValue::F64(f64::from_bits(wide)),
+            _ => continue,
+        };
+        out.insert(spec_id, v);
+    }
+    out
+}
+
 /// Refuses access chains that lead back to themselves. Each chain is walked
 /// at most once: ids already known to reach a variable end a walk early.
 fn check_access_chains(chains: &std::collections::HashMap<u32, u32>) -> Result<(), ScanError> {

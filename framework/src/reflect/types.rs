@@ -407,7 +407,118 @@ pub struct SpecConstant {
     pub name: Option<String>,
     /// Its type.
     pub ty: ShaderType,
+    /// The value the module gives it (used when a pipeline sets none).
+    pub default: Option<SpecValue>,
 }
+
+/// The value of a specialization constant: a scalar of one of the types
+/// SPIR-V allows (`bool`, 32- and 64-bit integers and floats).
+#[derive(Debug, Clone, Copy)]
+pub enum SpecValue {
+    /// `bool` (a `VkBool32` in the specialization data).
+    Bool(bool),
+    /// `int`.
+    I32(i32),
+    /// `uint`.
+    U32(u32),
+    /// `float`.
+    F32(f32),
+    /// `int64_t`.
+    I64(i64),
+    /// `uint64_t`.
+    U64(u64),
+    /// `double`.
+    F64(f64),
+}
+
+impl SpecValue {
+    /// The scalar type this value has.
+    pub fn scalar(self) -> Scalar {
+        let (kind, bits) = match self {
+            SpecValue::Bool(_) => (ScalarKind::Bool, 32),
+            SpecValue::I32(_) => (ScalarKind::SInt, 32),
+            SpecValue::U32(_) => (ScalarKind::UInt, 32),
+            SpecValue::F32(_) => (ScalarKind::Float, 32),
+            SpecValue::I64(_) => (ScalarKind::SInt, 64),
+            SpecValue::U64(_) => (ScalarKind::UInt, 64),
+            SpecValue::F64(_) => (ScalarKind::Float, 64),
+        };
+        Scalar { kind, bits }
+    }
+
+    /// Its GLSL type name (`bool`, `int`, `uint`, `float`, `int64_t`,
+    /// `uint64_t`, `double`).
+    pub fn type_name(self) -> String {
+        self.scalar().glsl_name()
+    }
+
+    /// The bytes the specialization data holds for it (4 or 8, little
+    /// endian as the host; a bool is a `VkBool32`).
+    pub fn to_bytes(self) -> Vec<u8> {
+        match self {
+            SpecValue::Bool(b) => (b as u32).to_ne_bytes().to_vec(),
+            SpecValue::I32(v) => v.to_ne_bytes().to_vec(),
+            SpecValue::U32(v) => v.to_ne_bytes().to_vec(),
+            SpecValue::F32(v) => v.to_ne_bytes().to_vec(),
+            SpecValue::I64(v) => v.to_ne_bytes().to_vec(),
+            SpecValue::U64(v) => v.to_ne_bytes().to_vec(),
+            SpecValue::F64(v) => v.to_ne_bytes().to_vec(),
+        }
+    }
+
+    /// The value's bits, zero-extended (what equality and hashing compare).
+    pub fn bits(self) -> u64 {
+        match self {
+            SpecValue::Bool(b) => b as u64,
+            SpecValue::I32(v) => v as u32 as u64,
+            SpecValue::U32(v) => v as u64,
+            SpecValue::F32(v) => v.to_bits() as u64,
+            SpecValue::I64(v) => v as u64,
+            SpecValue::U64(v) => v,
+            SpecValue::F64(v) => v.to_bits(),
+        }
+    }
+}
+
+impl PartialEq for SpecValue {
+    fn eq(&self, other: &Self) -> bool {
+        self.scalar() == other.scalar() && self.bits() == other.bits()
+    }
+}
+
+impl Eq for SpecValue {}
+
+impl std::hash::Hash for SpecValue {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.scalar().hash(state);
+        self.bits().hash(state);
+    }
+}
+
+impl std::fmt::Display for SpecValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SpecValue::Bool(v) => write!(f, "{v}"),
+            SpecValue::I32(v) => write!(f, "{v}"),
+            SpecValue::U32(v) => write!(f, "{v}u"),
+            SpecValue::F32(v) => write!(f, "{v:?}"),
+            SpecValue::I64(v) => write!(f, "{v}l"),
+            SpecValue::U64(v) => write!(f, "{v}ul"),
+            SpecValue::F64(v) => write!(f, "{v:?}lf"),
+        }
+    }
+}
+
+macro_rules! spec_from {
+    ($($t:ty => $v:ident),*) => {$(
+        impl From<$t> for SpecValue {
+            fn from(v: $t) -> Self {
+                SpecValue::$v(v)
+            }
+        }
+    )*};
+}
+spec_from!(bool => Bool, i32 => I32, u32 => U32, f32 => F32, i64 => I64, u64 => U64, f64 => F64);
 
 /// Everything reflection learns about one entry point of a module.
 #[derive(Debug, Clone, PartialEq, Eq)]
