@@ -81,8 +81,13 @@ fn main() {
                 }
                 out.push_str("\n];\n\n");
                 writeln!(
+                    out,
+                    "/// The source of `glsl/{file}`, `#include`s expanded.\npub static {ident}_GLSL: &str = {source:?};\n"
+                )
+                .unwrap();
+                writeln!(
                     all,
-                    "    EmbeddedShader {{ file: {file:?}, stage: ShaderStage::{stage:?}, words: {ident} }},"
+                    "    EmbeddedShader {{ file: {file:?}, stage: ShaderStage::{stage:?}, words: {ident}, source: {ident}_GLSL }},"
                 )
                 .unwrap();
             }

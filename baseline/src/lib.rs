@@ -37,8 +37,36 @@ use gpu::{barrier, range, vkr, Gpu, R};
 use pipeline::Objects;
 
 /// Renders lit-spheres `frames` times after one warm-up frame, each frame
-/// submitted and waited for; reads the last one back when `readback`.
-pub fn run_lit_spheres(started: Instant, frames: usize, readback: bool) -> R<Measured> {
+/// submitted and waited for; reads the last one back when `readback`. With
+/// `specialized`, it draws with the variant Lanterna compiles for the scene
+/// (lanterna-passes' `forward_spirv`, the same SPIR-V), else with the
+/// generic forward shaders.
+pub fn run_lit_spheres(
+    started: Instant,
+    frames: usize,
+    readback: bool,
+    specialized: bool,
+) -> R<Measured> {
+    let shaders: (Vec<u32>, Vec<u32>) = if specialized {
+        let (light, ambient, material) = (
+            lit_spheres::light(),
+            lit_spheres::ambient(),
+            lit_spheres::material(),
+        );
+        lanterna_passes::lighting::variant::forward_spirv(
+            &lanterna_passes::lighting::variant::VariantDesc::forward(
+                &[light],
+                &ambient,
+                &material,
+            ),
+        )
+        .map_err(|e| e.to_string())?
+    } else {
+        (
+            lanterna_shaders::FORWARD_VERT.to_vec(),
+            lanterna_shaders::FORWARD_FRAG.to_vec(),
+        )
+    };
     let gpu = Gpu::new()?;
     let d = &gpu.device;
     // Data: exactly the bytes Lanterna's path uploads.
@@ -121,7 +149,7 @@ pub fn run_lit_spheres(started: Instant, frames: usize, readback: bool) -> R<Mea
     let color_aspect = vk::ImageAspectFlags::COLOR;
     let depth_aspect = vk::ImageAspectFlags::DEPTH;
 
-    let objects = Objects::new(d, sceneb, matb, cube.2)?;
+    let objects = Objects::new(d, sceneb, matb, cube.2, (&shaders.0, &shaders.1))?;
     // SAFETY: every call below is a plain Vulkan call on handles created
     // above, with create infos that outlive the calls; all work is waited
     // for before anything is destroyed.

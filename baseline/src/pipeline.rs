@@ -27,6 +27,7 @@ impl Objects {
         sceneb: vk::Buffer,
         matb: vk::Buffer,
         cube_view: vk::ImageView,
+        (vs_words, fs_words): (&[u32], &[u32]),
     ) -> R<Self> {
         // SAFETY: plain Vulkan creation calls with create infos that outlive
         // them; the handles are destroyed by `destroy` after the device idles.
@@ -148,16 +149,10 @@ impl Objects {
             d.update_descriptor_sets(&writes, &[]);
 
             let vs = d
-                .create_shader_module(
-                    &vk::ShaderModuleCreateInfo::default().code(lanterna_shaders::FORWARD_VERT),
-                    None,
-                )
+                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(vs_words), None)
                 .map_err(vkr("vkCreateShaderModule"))?;
             let fs = d
-                .create_shader_module(
-                    &vk::ShaderModuleCreateInfo::default().code(lanterna_shaders::FORWARD_FRAG),
-                    None,
-                )
+                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(fs_words), None)
                 .map_err(vkr("vkCreateShaderModule"))?;
             let main: &CStr = c"main";
             let stages = [

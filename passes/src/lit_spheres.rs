@@ -7,7 +7,8 @@ use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, Mesh, Output, R
 use lanterna::{vk, Buffer, Context, Indices, Result, Topology};
 
 use crate::lighting::{
-    Ambient, ForwardLighting, Instance, Light, Material, SceneUniform, Specular,
+    Ambient, ForwardLighting, ForwardVariant, Instance, Light, Material, SceneUniform, Shading,
+    Specular,
 };
 use crate::shapes::uv_sphere;
 
@@ -73,6 +74,7 @@ pub fn ambient() -> Ambient {
 #[derive(Debug)]
 pub struct LitSpheres {
     forward: ForwardLighting,
+    variant: Option<ForwardVariant>,
     mesh: Mesh,
     scene: Buffer,
     material: Buffer,
@@ -82,9 +84,22 @@ pub struct LitSpheres {
 
 impl LitSpheres {
     /// Uploads the sphere, the instances and the uniforms for a
-    /// `width`×`height` target.
+    /// `width`×`height` target; shaded by the variant specialized for the
+    /// scene.
     pub fn new(ctx: &Context, width: u32, height: u32) -> Result<Self> {
+        Self::with_shading(ctx, width, height, Shading::Specialized)
+    }
+
+    /// Like [`LitSpheres::new`], with the generic or the specialized
+    /// shaders.
+    pub fn with_shading(ctx: &Context, width: u32, height: u32, shading: Shading) -> Result<Self> {
         let forward = ForwardLighting::new(ctx)?;
+        let variant = match shading {
+            Shading::Generic => None,
+            Shading::Specialized => {
+                Some(forward.specialize(ctx, &[light()], &ambient(), &material(), None)?)
+            }
+        };
         let (v, i) = uv_sphere(RADIUS, 64, 32);
         let instances: Vec<Instance> = offsets().into_iter().map(Instance::at).collect();
         let mesh = Mesh::new(
@@ -102,6 +117,7 @@ impl LitSpheres {
         let material = forward.material_buffer(ctx, &material())?;
         Ok(LitSpheres {
             forward,
+            variant,
             mesh,
             scene,
             material,
@@ -125,7 +141,17 @@ impl LitSpheres {
         g.add_pass("lit-spheres")
             .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
             .depth(depth, DepthLoad::Clear(1.0))
-            .draw(self.forward.draw(&self.mesh, &self.scene, &self.material));
+            .draw(match &self.variant {
+                Some(v) => self.forward.draw_variant(
+                    v,
+                    &self.mesh,
+                    &self.scene,
+                    &self.material,
+                    None,
+                    None,
+                ),
+                None => self.forward.draw(&self.mesh, &self.scene, &self.material),
+            });
         g.output(
             color,
             if readback {

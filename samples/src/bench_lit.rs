@@ -7,12 +7,13 @@ use std::time::{Duration, Instant};
 
 use lanterna::graph::GraphRunner;
 use lanterna::Context;
+use lanterna_passes::lighting::Shading;
 use lanterna_passes::lit_spheres::LitSpheres;
 
 /// What one run measured.
 #[derive(Debug, Clone)]
 pub struct LitSpheresReport {
-    /// `lanterna` or `raw-ash`.
+    /// `lanterna` or `raw-ash`, with `-generic` for the generic shaders.
     pub renderer: &'static str,
     /// Device name.
     pub device: String,
@@ -85,9 +86,10 @@ pub fn run(
     started: Instant,
     frames: usize,
     out: Option<&Path>,
+    shading: Shading,
 ) -> Result<LitSpheresReport, String> {
     let e = |e: lanterna::Error| e.to_string();
-    let scene = LitSpheres::new(ctx, 1920, 1080).map_err(e)?;
+    let scene = LitSpheres::with_shading(ctx, 1920, 1080, shading).map_err(e)?;
     let mut runner = GraphRunner::new(ctx).map_err(e)?;
     let (warm, _) = scene.frame(false);
     runner.run(warm).map_err(e)?;
@@ -112,7 +114,10 @@ pub fn run(
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(LitSpheresReport {
-        renderer: "lanterna",
+        renderer: match shading {
+            Shading::Specialized => "lanterna",
+            Shading::Generic => "lanterna-generic",
+        },
         device: ctx.device_info().name.clone(),
         first_frame,
         frames: times,
@@ -125,15 +130,21 @@ pub fn run_baseline(
     started: Instant,
     frames: usize,
     out: Option<&Path>,
+    shading: Shading,
 ) -> Result<LitSpheresReport, String> {
-    let m = lanterna_baseline::run_lit_spheres(started, frames, out.is_some())?;
+    let specialized = shading == Shading::Specialized;
+    let m = lanterna_baseline::run_lit_spheres(started, frames, out.is_some(), specialized)?;
     if let (Some(path), Some(image)) = (out, &m.image) {
         image
             .save(path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(LitSpheresReport {
-        renderer: "raw-ash",
+        renderer: if specialized {
+            "raw-ash"
+        } else {
+            "raw-ash-generic"
+        },
         device: m.device,
         first_frame: m.first_frame,
         frames: m.frames,

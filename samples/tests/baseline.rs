@@ -1,27 +1,51 @@
 //! The raw-ash baseline draws the very image Lanterna's path draws, so the
-//! benchmark compares equal work.
+//! benchmark compares equal work: with the generic shaders and with the
+//! variant specialized for the scene, which agree within 1/255.
 
 use std::time::Instant;
 
-#[test]
-fn the_raw_ash_baseline_renders_the_same_lit_spheres_image() {
-    let dir = std::env::temp_dir().join(format!("lanterna-baseline-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let (fw, raw) = (dir.join("fw.png"), dir.join("raw.png"));
+use lanterna_passes::lighting::Shading;
+
+fn render(dir: &std::path::Path, shading: Shading) -> image::RgbaImage {
+    let (fw, raw) = (
+        dir.join(format!("fw-{shading:?}.png")),
+        dir.join(format!("raw-{shading:?}.png")),
+    );
     let ctx = lanterna::Context::new().unwrap();
-    let report = lanterna_samples::bench_lit::run(&ctx, Instant::now(), 1, Some(&fw)).unwrap();
+    let report =
+        lanterna_samples::bench_lit::run(&ctx, Instant::now(), 1, Some(&fw), shading).unwrap();
     assert_eq!(report.frames.len(), 1);
     let log = ctx.validation_log();
     drop(ctx);
     log.check_clean().unwrap();
-    lanterna_samples::bench_lit::run_baseline(Instant::now(), 1, Some(&raw)).unwrap();
+    lanterna_samples::bench_lit::run_baseline(Instant::now(), 1, Some(&raw), shading).unwrap();
     let a = image::open(&fw).unwrap().into_rgba8();
     let b = image::open(&raw).unwrap().into_rgba8();
     assert_eq!(a.dimensions(), (1920, 1080));
-    assert!(a == b, "the baseline's image differs from Lanterna's");
+    assert!(
+        a == b,
+        "the baseline's image differs from Lanterna's ({shading:?})"
+    );
     let lit = a.pixels().filter(|p| p.0 != [0, 0, 0, 255]).count();
     assert!(
         lit > (1920 * 1080) / 10,
         "spheres are drawn ({lit} lit pixels)"
     );
+    a
+}
+
+#[test]
+fn the_raw_ash_baseline_renders_the_same_lit_spheres_image() {
+    let dir = std::env::temp_dir().join(format!("lanterna-baseline-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let specialized = render(&dir, Shading::Specialized);
+    let generic = render(&dir, Shading::Generic);
+    let worst = specialized
+        .pixels()
+        .zip(generic.pixels())
+        .flat_map(|(a, b)| (0..4).map(move |c| a.0[c].abs_diff(b.0[c])))
+        .max()
+        .unwrap();
+    assert!(worst <= 1, "specialized and generic differ by {worst}/255");
+    let _ = std::fs::remove_dir_all(&dir);
 }

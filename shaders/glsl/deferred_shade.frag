@@ -1,6 +1,8 @@
 #version 450
 // Deferred lighting, shading stage: the equation of lighting.glsl per pixel
 // of the G-buffer; uncovered pixels (position.w = 0) keep the clear color.
+// A specialized variant (LANTERNA_SPECIALIZED) has the scene's lights and
+// ambient model as constants; the material comes from the G-buffer.
 
 #include "lighting.glsl"
 
@@ -27,6 +29,6 @@ void main() {
     vec4 specular = texelFetch(sampler2D(gSpecular, gSampler), p, 0);
     vec3 ambient = texelFetch(sampler2D(gAmbient, gSampler), p, 0).rgb;
     vec3 emission = texelFetch(sampler2D(gEmission, gSampler), p, 0).rgb;
-    vec3 c = shade(position.xyz, n, diffuse.rgb, specular.rgb, specular.a, ambient, emission, diffuse.a > 0.5);
+    vec3 c = shade(position.xyz, scene.eye.xyz - position.xyz, n, diffuse.rgb, specular.rgb, specular.a, ambient, emission, diffuse.a > 0.5);
     outColor = vec4(c, 1.0);
 }

@@ -1,7 +1,9 @@
 #version 450
 // Forward lighting, vertex stage: each instance is scaled by inScale,
 // rotated by inRotation and moved by inOffset; a uniform scale leaves
-// normals' directions alone, so they are only rotated.
+// normals' directions alone, so they are only rotated. With
+// LANTERNA_CAMERA_RELATIVE (specialized variants) worldPos is given relative
+// to the eye.
 
 struct Light { vec4 position; vec4 color; vec4 direction; vec4 params; };
 layout(set = 0, binding = 0) uniform Scene {
@@ -31,7 +33,11 @@ vec3 rotate(vec4 q, vec3 v) {
 
 void main() {
     vec3 p = rotate(inRotation, inPosition * inScale) + inOffset;
+#ifdef LANTERNA_CAMERA_RELATIVE
+    worldPos = p - scene.eye.xyz;
+#else
     worldPos = p;
+#endif
     normal = rotate(inRotation, inNormal);
     uv = inUV;
     gl_Position = scene.viewProj * vec4(p, 1.0);

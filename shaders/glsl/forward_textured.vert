@@ -1,7 +1,7 @@
 #version 450
 // Forward lighting with textures, vertex stage: position, normal, tangent
 // (w: handedness) and uv; instances scaled, rotated and moved as in
-// forward.vert.
+// forward.vert (LANTERNA_CAMERA_RELATIVE: worldPos relative to the eye).
 
 #include "lighting.glsl"
 
@@ -26,7 +26,11 @@ vec3 rotate(vec4 q, vec3 v) {
 
 void main() {
     vec3 p = rotate(inRotation, inPosition * inScale) + inOffset;
+#ifdef LANTERNA_CAMERA_RELATIVE
+    worldPos = p - scene.eye.xyz;
+#else
     worldPos = p;
+#endif
     normal = rotate(inRotation, inNormal);
     tangent = vec4(rotate(inRotation, inTangent.xyz), inTangent.w);
     uv = inUV;

@@ -102,6 +102,17 @@ pub fn compile_glsl(
     stage: ShaderStage,
     name: &str,
 ) -> Result<Vec<u32>, CompileError> {
+    compile_glsl_with(source, stage, name, &[])
+}
+
+/// [`compile_glsl`] with preprocessor macros defined before the source's
+/// first line, as `#define NAME VALUE` would (`VALUE` may be empty).
+pub fn compile_glsl_with(
+    source: &str,
+    stage: ShaderStage,
+    name: &str,
+    defines: &[(&str, &str)],
+) -> Result<Vec<u32>, CompileError> {
     let fail = |phase, line: Option<u32>, column: Option<u32>, message: String| CompileError {
         name: name.to_string(),
         stage,
@@ -111,7 +122,10 @@ pub fn compile_glsl(
         message,
     };
     let mut frontend = naga::front::glsl::Frontend::default();
-    let options = naga::front::glsl::Options::from(stage.to_naga());
+    let mut options = naga::front::glsl::Options::from(stage.to_naga());
+    for (k, v) in defines {
+        options.defines.insert(k.to_string(), v.to_string());
+    }
     let module = frontend.parse(&options, source).map_err(|errors| {
         let first = errors.errors.first();
         let loc = first.and_then(|e| {

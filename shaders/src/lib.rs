@@ -23,6 +23,12 @@
 //! assert!(err.to_string().starts_with("bad.frag:2:"), "{err}");
 //! ```
 //!
+//! Each shader's source (includes expanded) is embedded too, as
+//! `NAME_GLSL`, for variants compiled at run time with preprocessor macros
+//! ([`compile_glsl_with`]): lanterna-passes specializes its lighting shaders
+//! so, since naga cannot write `layout(constant_id)` as specialization
+//! constants.
+//!
 //! naga has no `#include`; the build script expands `#include "name.glsl"`
 //! lines itself (one level, from `shaders/glsl/`), so the lighting equation
 //! lives once in `lighting.glsl` for the forward and deferred passes. Line
@@ -37,7 +43,9 @@
 
 mod compile;
 
-pub use compile::{compile_glsl, CompileError, CompilePhase, ShaderStage, SPIRV_VERSION};
+pub use compile::{
+    compile_glsl, compile_glsl_with, CompileError, CompilePhase, ShaderStage, SPIRV_VERSION,
+};
 
 /// A shader compiled into the crate.
 #[derive(Debug, Clone, Copy)]
@@ -48,6 +56,9 @@ pub struct EmbeddedShader {
     pub stage: ShaderStage,
     /// The SPIR-V words.
     pub words: &'static [u32],
+    /// The GLSL source, `#include`s expanded: what run-time variants
+    /// compile with [`compile_glsl_with`].
+    pub source: &'static str,
 }
 
 include!(concat!(env!("OUT_DIR"), "/shaders.rs"));

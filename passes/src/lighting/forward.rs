@@ -9,7 +9,11 @@ use lanterna::{
     ShaderModule, Vertex,
 };
 
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
 use super::spec::{Ambient, Light, Material, Specular};
+use super::variant::{self, TextureSet, VariantDesc};
 
 /// Lights one scene uniform holds.
 pub const MAX_LIGHTS: usize = 8;
@@ -184,16 +188,46 @@ impl Instance {
 /// and materials. Scenes with the cubemap ambient model draw with
 /// [`ForwardLighting::draw_with_irradiance`]; the others bind a 1×1 black
 /// cubemap in its place.
+///
+/// Two kinds of shaders draw the same equation: the generic ones read the
+/// lights, the ambient model and the material from the uniform buffers
+/// (any scene, changed every frame if need be), and the variants of
+/// [`ForwardLighting::specialize`] have them as constants (one compiled
+/// shader per scene and material; only the camera is read from `scene`),
+/// several times cheaper per pixel.
 #[derive(Debug)]
 pub struct ForwardLighting {
     vertex: ShaderModule,
     fragment: ShaderModule,
     textured_vertex: ShaderModule,
     textured_fragment: ShaderModule,
+    relative_vertex: Mutex<[Option<Arc<ShaderModule>>; 2]>,
+    variants: Mutex<HashMap<Vec<(&'static str, String)>, Arc<ShaderModule>>>,
     black_cube: Image,
     white: Image,
     flat_normal: Image,
     linear: Sampler,
+}
+
+/// A forward variant: shaders compiled for one scene (lights, ambient
+/// model) and one material; see [`ForwardLighting::specialize`].
+#[derive(Debug, Clone)]
+pub struct ForwardVariant {
+    vertex: Arc<ShaderModule>,
+    fragment: Arc<ShaderModule>,
+    textured: bool,
+}
+
+impl ForwardVariant {
+    /// Whether it draws meshes of [`TangentVertex`] with textures.
+    pub fn is_textured(&self) -> bool {
+        self.textured
+    }
+
+    /// Its fragment shader.
+    pub fn fragment(&self) -> &ShaderModule {
+        &self.fragment
+    }
 }
 
 /// The SPEC's vertex with a tangent, for normal mapping: 64 bytes with
@@ -258,11 +292,147 @@ impl ForwardLighting {
                 "forward_textured.frag",
                 lanterna_shaders::FORWARD_TEXTURED_FRAG,
             )?,
+            relative_vertex: Mutex::new([None, None]),
+            variants: Mutex::new(HashMap::new()),
             white: ctx.upload_rgba8("white", &pixel([255, 255, 255, 255]))?,
             flat_normal: ctx.upload_rgba8("flat normal", &pixel([128, 128, 255, 255]))?,
             black_cube,
             linear: Sampler::new(ctx, SamplerDesc::LINEAR_CLAMP)?,
         })
+    }
+
+    /// Compiles (once per distinct scene and material; cached) the variant
+    /// for `lights`, `ambient` and `material`, sampling the textures in
+    /// `textures` (`None`: the untextured shaders). Only the camera of the
+    /// scene buffer a variant draws with is read: a change of lights or
+    /// material needs a new variant (or the generic shaders). Fails on more
+    /// than [`MAX_LIGHTS`] lights or values that are not finite.
+    pub fn specialize(
+        &self,
+        ctx: &Context,
+        lights: &[Light],
+        ambient: &Ambient,
+        material: &Material,
+        textures: Option<TextureSet>,
+    ) -> Result<ForwardVariant> {
+        let desc = VariantDesc {
+            textures,
+            ..VariantDesc::forward(lights, ambient, material)
+        };
+        let key = variant::defines(&desc)?;
+        let textured = textures.is_some();
+        let vertex = {
+            let mut vs = self
+                .relative_vertex
+                .lock()
+                .unwrap_or_else(|p| p.into_inner());
+            match &vs[textured as usize] {
+                Some(v) => v.clone(),
+                None => {
+                    let name = if textured {
+                        "forward_textured.vert (specialized)"
+                    } else {
+                        "forward.vert (specialized)"
+                    };
+                    let v = Arc::new(ShaderModule::new(
+                        ctx,
+                        name,
+                        &variant::vertex_spirv(textured)?,
+                    )?);
+                    vs[textured as usize] = Some(v.clone());
+                    v
+                }
+            }
+        };
+        let mut variants = self.variants.lock().unwrap_or_else(|p| p.into_inner());
+        let fragment = match variants.get(&key) {
+            Some(f) => f.clone(),
+            None => {
+                let name = if textured {
+                    "forward_textured.frag (specialized)"
+                } else {
+                    "forward.frag (specialized)"
+                };
+                let f = Arc::new(ShaderModule::new(
+                    ctx,
+                    name,
+                    &variant::fragment_spirv(&desc)?,
+                )?);
+                variants.insert(key, f.clone());
+                f
+            }
+        };
+        Ok(ForwardVariant {
+            vertex,
+            fragment,
+            textured,
+        })
+    }
+
+    /// Specialized fragment shaders compiled so far.
+    pub fn variant_count(&self) -> usize {
+        self.variants.lock().map(|v| v.len()).unwrap_or(0)
+    }
+
+    /// The declared draw of `mesh` with a [`ForwardVariant`]: what the
+    /// generic draws bind, less what the variant does not read (`scene`
+    /// supplies the camera; the material's and the lights' values are the
+    /// variant's own). `irradiance` serves the cubemap ambient model,
+    /// `textures` a textured variant.
+    pub fn draw_variant<'a>(
+        &'a self,
+        variant: &'a ForwardVariant,
+        mesh: &'a Mesh,
+        scene: &'a Buffer,
+        material: &'a Buffer,
+        irradiance: Option<&'a Image>,
+        textures: Option<MaterialTextures<'a>>,
+    ) -> Draw<'a> {
+        let declared = |name: &str| {
+            variant.vertex.reflection().descriptor(name).is_some()
+                || variant.fragment.reflection().descriptor(name).is_some()
+        };
+        let t = textures;
+        let images = [
+            ("irradiance", irradiance.unwrap_or(&self.black_cube)),
+            (
+                "diffuseTexture",
+                t.and_then(|t| t.diffuse).unwrap_or(&self.white),
+            ),
+            (
+                "emissionTexture",
+                t.and_then(|t| t.emission).unwrap_or(&self.white),
+            ),
+            (
+                "normalTexture",
+                t.and_then(|t| t.normal).unwrap_or(&self.flat_normal),
+            ),
+        ];
+        let mut draw =
+            Draw::new(&variant.vertex, &variant.fragment, mesh).cull(vk::CullModeFlags::BACK);
+        for (name, buffer) in [("scene", scene), ("material", material)] {
+            if declared(name) {
+                draw = draw.buffer(name, buffer);
+            }
+        }
+        for (name, image) in images {
+            if declared(name) {
+                draw = draw.external_image(name, image);
+            }
+        }
+        let samplers = [
+            ("linear", &self.linear),
+            (
+                "materialSampler",
+                t.map(|t| t.sampler).unwrap_or(&self.linear),
+            ),
+        ];
+        for (name, sampler) in samplers {
+            if declared(name) {
+                draw = draw.sampler(name, sampler);
+            }
+        }
+        draw
     }
 
     /// A uniform buffer holding `scene`.

@@ -6,12 +6,28 @@
 pub mod deferred;
 pub mod forward;
 pub mod spec;
+pub mod variant;
 
 pub use deferred::DeferredLighting;
 pub use forward::{
-    ForwardLighting, Instance, MaterialTextures, MaterialUniform, SceneUniform, TangentVertex,
-    MAX_LIGHTS,
+    ForwardLighting, ForwardVariant, Instance, MaterialTextures, MaterialUniform, SceneUniform,
+    TangentVertex, MAX_LIGHTS,
 };
+pub use variant::TextureSet;
+
+/// Which shaders a lighting pass draws with: both compute SPEC.md's
+/// equation (tests hold them within 1/255 of each other).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Shading {
+    /// One shader for every scene: lights, ambient model and material read
+    /// from uniform buffers, so they may change every frame.
+    Generic,
+    /// Shaders compiled for the scene's lights, ambient model and (forward)
+    /// material, which they hold as constants; several times cheaper per
+    /// pixel. A change of lights or material needs another variant.
+    #[default]
+    Specialized,
+}
 pub use spec::{Ambient, Light, Material, Specular};
 
 /// A 1×1 black cubemap in `SHADER_READ_ONLY_OPTIMAL`: what the lighting

@@ -75,6 +75,10 @@ enum Command {
         /// Run the hand-written baseline instead: `raw-ash` (lit-spheres).
         #[arg(long)]
         baseline: Option<String>,
+        /// Draw with the generic lighting shaders instead of the variant
+        /// specialized for the scene (lit-spheres, either renderer).
+        #[arg(long)]
+        generic: bool,
     },
 }
 
@@ -118,17 +122,32 @@ fn main() -> ExitCode {
             out,
             json,
             baseline,
+            generic,
         } => match which.as_str() {
             "lit-spheres" => {
+                let shading = if generic {
+                    lanterna_passes::lighting::Shading::Generic
+                } else {
+                    lanterna_passes::lighting::Shading::Specialized
+                };
                 let result = match baseline.as_deref() {
-                    Some("raw-ash") => {
-                        lanterna_samples::bench_lit::run_baseline(started, frames, out.as_deref())
-                    }
+                    Some("raw-ash") => lanterna_samples::bench_lit::run_baseline(
+                        started,
+                        frames,
+                        out.as_deref(),
+                        shading,
+                    ),
                     Some(other) => Err(format!("unknown baseline '{other}' (known: raw-ash)")),
                     None => lanterna::Context::new()
                         .map_err(|e| e.to_string())
                         .and_then(|ctx| {
-                            lanterna_samples::bench_lit::run(&ctx, started, frames, out.as_deref())
+                            lanterna_samples::bench_lit::run(
+                                &ctx,
+                                started,
+                                frames,
+                                out.as_deref(),
+                                shading,
+                            )
                         }),
                 };
                 match result {
