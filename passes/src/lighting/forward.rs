@@ -184,6 +184,9 @@ impl Instance {
     }
 }
 
+/// A variant's preprocessor macros: its cache key.
+type VariantKey = Vec<(&'static str, String)>;
+
 /// The forward lighting pass: its shaders, and uniform buffers for scenes
 /// and materials. Scenes with the cubemap ambient model draw with
 /// [`ForwardLighting::draw_with_irradiance`]; the others bind a 1×1 black
@@ -202,7 +205,7 @@ pub struct ForwardLighting {
     textured_vertex: ShaderModule,
     textured_fragment: ShaderModule,
     relative_vertex: Mutex<[Option<Arc<ShaderModule>>; 2]>,
-    variants: Mutex<HashMap<Vec<(&'static str, String)>, Arc<ShaderModule>>>,
+    variants: Mutex<HashMap<VariantKey, Arc<ShaderModule>>>,
     black_cube: Image,
     white: Image,
     flat_normal: Image,
