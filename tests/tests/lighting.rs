@@ -1,14 +1,16 @@
 //! The forward lighting pass against SPEC.md evaluated on the CPU: an
 //! orthographic unit sphere, whose normal is known at every pixel, rendered
 //! on lavapipe and compared pixel by pixel (2/255) for every ambient model,
-//! both specular models, every light type and emission.
+//! both specular models, every light type and emission; each with the
+//! generic shaders and with the variant specialized for the scene, which
+//! agree within 1/255 at every pixel.
 
 use lanterna::glam::{Mat4, Vec3, Vec4};
 use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
 use lanterna::{vk, Topology};
 use lanterna_passes::lighting::spec::shade;
 use lanterna_passes::lighting::{
-    Ambient, ForwardLighting, Instance, Light, Material, SceneUniform, Specular,
+    Ambient, ForwardLighting, Instance, Light, Material, SceneUniform, Shading, Specular,
 };
 use lanterna_passes::shapes::uv_sphere;
 use lanterna_tests::raster::unorm;
@@ -28,9 +30,18 @@ fn ortho() -> Mat4 {
     )
 }
 
-fn render(lights: &[Light], material: &Material, ambient: &Ambient) -> image::RgbaImage {
+fn render(
+    lights: &[Light],
+    material: &Material,
+    ambient: &Ambient,
+    shading: Shading,
+) -> image::RgbaImage {
     try_with_context(lanterna::Validation::Sync, |ctx| {
         let forward = ForwardLighting::new(ctx)?;
+        let variant = match shading {
+            Shading::Generic => None,
+            Shading::Specialized => Some(forward.specialize(ctx, lights, ambient, material, None)?),
+        };
         let (v, i) = uv_sphere(1.0, 256, 128);
         let mesh = Mesh::new(
             ctx,
@@ -50,11 +61,27 @@ fn render(lights: &[Light], material: &Material, ambient: &Ambient) -> image::Rg
         g.add_pass("forward")
             .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
             .depth(depth, DepthLoad::Clear(1.0))
-            .draw(forward.draw(&mesh, &scene, &mat));
+            .draw(match &variant {
+                Some(v) => forward.draw_variant(v, &mesh, &scene, &mat, None, None),
+                None => forward.draw(&mesh, &scene, &mat),
+            });
         g.output(color, Output::Readback);
         runner.run(g)?.rgba8(color)
     })
     .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Both shadings of a scene, held within 1/255 of each other everywhere
+/// (silhouettes included: they rasterize the same triangles).
+fn render_both(lights: &[Light], material: &Material, ambient: &Ambient) -> [image::RgbaImage; 2] {
+    let generic = render(lights, material, ambient, Shading::Generic);
+    let specialized = render(lights, material, ambient, Shading::Specialized);
+    assert_close(&generic, &specialized);
+    [generic, specialized]
+}
+
+fn assert_close(a: &image::RgbaImage, b: &image::RgbaImage) {
+    assert_pixels(b, |x, y| Some(a.get_pixel(x, y).0), Tolerance::channel(1));
 }
 
 /// The sphere's point and normal under pixel (x, y), away from the
@@ -68,18 +95,21 @@ fn surface(x: u32, y: u32) -> Option<Vec3> {
 }
 
 fn check(name: &str, lights: &[Light], material: Material, ambient: Ambient) {
-    let image = render(lights, &material, &ambient);
-    save_for_inspection(name, &image);
+    let [generic, specialized] = render_both(lights, &material, &ambient);
+    save_for_inspection(name, &generic);
+    save_for_inspection(&format!("{name}-specialized"), &specialized);
     let mut inside = 0;
-    assert_pixels(
-        &image,
-        |x, y| {
-            let n = surface(x, y)?;
-            let c = shade(n, n, EYE, lights, &material, &ambient);
-            Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
-        },
-        Tolerance::channel(2),
-    );
+    for image in [&generic, &specialized] {
+        assert_pixels(
+            image,
+            |x, y| {
+                let n = surface(x, y)?;
+                let c = shade(n, n, EYE, lights, &material, &ambient);
+                Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
+            },
+            Tolerance::channel(2),
+        );
+    }
     for y in 0..W {
         for x in 0..W {
             inside += surface(x, y).is_some() as u32;
@@ -207,27 +237,39 @@ fn emission_only_renders_exactly_m_e() {
         emission: Vec3::new(0.2, 0.4, 0.6),
         ..Material::diffuse(Vec3::ONE)
     };
-    let image = render(&[], &material, &Ambient::Constant(Vec3::ZERO));
-    assert_pixels(
-        &image,
-        |x, y| surface(x, y).map(|_| [51, 102, 153, 255]),
-        Tolerance::channel(1),
-    );
+    for image in render_both(&[], &material, &Ambient::Constant(Vec3::ZERO)) {
+        assert_pixels(
+            &image,
+            |x, y| surface(x, y).map(|_| [51, 102, 153, 255]),
+            Tolerance::channel(1),
+        );
+    }
 }
 
 #[test]
 fn sh1_with_only_the_base_equals_the_constant_model() {
     let c = Vec3::new(0.3, 0.5, 0.7);
-    let a = render(
-        &[],
-        &Material::diffuse(ALBEDO),
-        &Ambient::Sh1 {
-            base: c,
-            delta: [Vec3::ZERO; 3],
-        },
-    );
-    let b = render(&[], &Material::diffuse(ALBEDO), &Ambient::Constant(c));
-    assert!(a == b, "SH1 with only l_C differs from the constant model");
+    for shading in [Shading::Generic, Shading::Specialized] {
+        let a = render(
+            &[],
+            &Material::diffuse(ALBEDO),
+            &Ambient::Sh1 {
+                base: c,
+                delta: [Vec3::ZERO; 3],
+            },
+            shading,
+        );
+        let b = render(
+            &[],
+            &Material::diffuse(ALBEDO),
+            &Ambient::Constant(c),
+            shading,
+        );
+        assert!(
+            a == b,
+            "SH1 with only l_C differs from the constant model ({shading:?})"
+        );
+    }
 }
 
 /// The irradiance-cubemap ambient model: the cubemap filtered on the GPU
@@ -242,7 +284,7 @@ fn irradiance_cubemap_ambient_of_a_sky_ground_environment() {
         (1.0 + n.y) / 2.0 * SKY + (1.0 - n.y) / 2.0 * GROUND
     }
     let material = Material::diffuse(Vec3::new(0.9, 0.8, 0.7));
-    let image = try_with_context(lanterna::Validation::Sync, |ctx| {
+    let images = try_with_context(lanterna::Validation::Sync, |ctx| {
         let ibl = Ibl::new(ctx)?;
         let irradiance = ibl.irradiance_cubemap(ctx, &Environment::sky_ground(SKY, GROUND), 16)?;
         let forward = ForwardLighting::new(ctx)?;
@@ -255,33 +297,45 @@ fn irradiance_cubemap_ambient_of_a_sky_ground_environment() {
             Topology::TRIANGLE_LIST,
         )?
         .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])?;
-        let scene = forward.scene_buffer(
-            ctx,
-            &SceneUniform::new(ortho(), EYE, &[], &Ambient::Cubemap(analytic))?,
-        )?;
+        let ambient = Ambient::Cubemap(analytic);
+        let scene = forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, &[], &ambient)?)?;
         let mat = forward.material_buffer(ctx, &material)?;
+        let variant = forward.specialize(ctx, &[], &ambient, &material, None)?;
         let mut runner = GraphRunner::new(ctx)?;
-        let mut g = RenderGraph::new();
-        let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, W, W));
-        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, W, W));
-        g.add_pass("forward")
-            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
-            .depth(depth, DepthLoad::Clear(1.0))
-            .draw(forward.draw_with_irradiance(&mesh, &scene, &mat, &irradiance));
-        g.output(color, Output::Readback);
-        runner.run(g)?.rgba8(color)
+        let mut images = Vec::new();
+        for specialized in [false, true] {
+            let mut g = RenderGraph::new();
+            let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, W, W));
+            let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, W, W));
+            let draw = if specialized {
+                forward.draw_variant(&variant, &mesh, &scene, &mat, Some(&irradiance), None)
+            } else {
+                forward.draw_with_irradiance(&mesh, &scene, &mat, &irradiance)
+            };
+            g.add_pass("forward")
+                .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+                .depth(depth, DepthLoad::Clear(1.0))
+                .draw(draw);
+            g.output(color, Output::Readback);
+            images.push(runner.run(g)?.rgba8(color)?);
+        }
+        Ok(images)
     })
     .unwrap_or_else(|e| panic!("{e}"));
-    save_for_inspection("ambient-cubemap", &image);
-    assert_pixels(
-        &image,
-        |x, y| {
-            let n = surface(x, y)?;
-            let c = shade(n, n, EYE, &[], &material, &Ambient::Cubemap(analytic));
-            Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
-        },
-        Tolerance::channel(2),
-    );
+    save_for_inspection("ambient-cubemap", &images[0]);
+    save_for_inspection("ambient-cubemap-specialized", &images[1]);
+    assert_close(&images[0], &images[1]);
+    for image in &images {
+        assert_pixels(
+            image,
+            |x, y| {
+                let n = surface(x, y)?;
+                let c = shade(n, n, EYE, &[], &material, &Ambient::Cubemap(analytic));
+                Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
+            },
+            Tolerance::channel(2),
+        );
+    }
 }
 
 /// The deferred pass evaluates the same equation from the G-buffer: the full
@@ -307,7 +361,7 @@ fn the_deferred_pass_matches_the_cpu_and_the_forward_pass() {
         down: Vec3::new(0.15, 0.1, 0.05),
         direction: Vec3::Y,
     };
-    let deferred_image = try_with_context(lanterna::Validation::Sync, |ctx| {
+    let deferred_images = try_with_context(lanterna::Validation::Sync, |ctx| {
         let deferred = DeferredLighting::new(ctx)?;
         let forward = ForwardLighting::new(ctx)?;
         let (v, i) = uv_sphere(1.0, 256, 128);
@@ -322,27 +376,36 @@ fn the_deferred_pass_matches_the_cpu_and_the_forward_pass() {
         let scene =
             forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, &[sun], &ambient)?)?;
         let mat = forward.material_buffer(ctx, &material)?;
+        let variant = deferred.specialize(ctx, &[sun], &ambient)?;
         let mut runner = GraphRunner::new(ctx)?;
-        let mut g = RenderGraph::new();
-        let lit = deferred.declare(&mut g, (W, W), &scene, &[(&mesh, &mat)], None);
-        g.output(lit, Output::Readback);
-        runner.run(g)?.rgba8(lit)
+        let mut images = Vec::new();
+        for v in [None, Some(&variant)] {
+            let mut g = RenderGraph::new();
+            let lit = deferred.declare_with(v, &mut g, (W, W), &scene, &[(&mesh, &mat)], None);
+            g.output(lit, Output::Readback);
+            images.push(runner.run(g)?.rgba8(lit)?);
+        }
+        Ok(images)
     })
     .unwrap_or_else(|e| panic!("{e}"));
-    save_for_inspection("deferred-phong", &deferred_image);
-    assert_pixels(
-        &deferred_image,
-        |x, y| {
-            let n = surface(x, y)?;
-            let c = shade(n, n, EYE, &[sun], &material, &ambient);
-            Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
-        },
-        Tolerance::channel(2),
-    );
-    let forward_image = render(&[sun], &material, &ambient);
-    assert_pixels(
-        &deferred_image,
-        |x, y| surface(x, y).map(|_| forward_image.get_pixel(x, y).0),
-        Tolerance::channel(2),
-    );
+    save_for_inspection("deferred-phong", &deferred_images[0]);
+    save_for_inspection("deferred-phong-specialized", &deferred_images[1]);
+    assert_close(&deferred_images[0], &deferred_images[1]);
+    let forward_image = render(&[sun], &material, &ambient, Shading::Specialized);
+    for deferred_image in &deferred_images {
+        assert_pixels(
+            deferred_image,
+            |x, y| {
+                let n = surface(x, y)?;
+                let c = shade(n, n, EYE, &[sun], &material, &ambient);
+                Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
+            },
+            Tolerance::channel(2),
+        );
+        assert_pixels(
+            deferred_image,
+            |x, y| surface(x, y).map(|_| forward_image.get_pixel(x, y).0),
+            Tolerance::channel(2),
+        );
+    }
 }

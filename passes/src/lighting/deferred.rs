@@ -25,6 +25,13 @@ const NAMES: [&str; 6] = [
     "gEmission",
 ];
 
+/// A deferred shading shader compiled for one scene's lights and ambient
+/// model; see [`DeferredLighting::specialize`].
+#[derive(Debug, Clone)]
+pub struct DeferredVariant {
+    fragment: std::sync::Arc<ShaderModule>,
+}
+
 /// Shaders and fixed resources of the deferred lighting pass.
 #[derive(Debug)]
 pub struct DeferredLighting {
@@ -53,6 +60,27 @@ impl DeferredLighting {
         })
     }
 
+    /// The shading pass's fragment shader compiled for `lights` and
+    /// `ambient` (as constants; the material still comes from the
+    /// G-buffer). Declare with [`DeferredLighting::declare_with`].
+    pub fn specialize(
+        &self,
+        ctx: &Context,
+        lights: &[super::Light],
+        ambient: &super::Ambient,
+    ) -> Result<DeferredVariant> {
+        let words = super::variant::fragment_spirv(&super::variant::VariantDesc::deferred(
+            lights, ambient,
+        ))?;
+        Ok(DeferredVariant {
+            fragment: std::sync::Arc::new(ShaderModule::new(
+                ctx,
+                "deferred_shade.frag (specialized)",
+                &words,
+            )?),
+        })
+    }
+
     /// Declares the geometry pass (every `(mesh, material)` of `objects`,
     /// meshes with an [`Instance`](super::Instance) binding) and the shading
     /// pass into `graph`; returns the lit `R8G8B8A8_UNORM` image. `scene` is
@@ -60,6 +88,20 @@ impl DeferredLighting {
     /// cubemap ambient model.
     pub fn declare<'a>(
         &'a self,
+        graph: &mut RenderGraph<'a>,
+        size: (u32, u32),
+        scene: &'a Buffer,
+        objects: &[(&'a Mesh, &'a Buffer)],
+        irradiance: Option<&'a Image>,
+    ) -> ImageHandle {
+        self.declare_with(None, graph, size, scene, objects, irradiance)
+    }
+
+    /// [`DeferredLighting::declare`], shading with `variant` (from
+    /// [`DeferredLighting::specialize`]) or, with `None`, the generic shader.
+    pub fn declare_with<'a>(
+        &'a self,
+        variant: Option<&'a DeferredVariant>,
         graph: &mut RenderGraph<'a>,
         (width, height): (u32, u32),
         scene: &'a Buffer,
@@ -92,11 +134,15 @@ impl DeferredLighting {
                     .cull(vk::CullModeFlags::BACK),
             );
         }
-        let mut draw =
-            lanterna::graph::Draw::new(&self.fullscreen_vs, &self.shade_fs, &self.fullscreen)
-                .buffer("scene", scene)
+        let shade_fs = variant.map_or(&self.shade_fs, |v| &*v.fragment);
+        let declared = |name: &str| shade_fs.reflection().descriptor(name).is_some();
+        let mut draw = lanterna::graph::Draw::new(&self.fullscreen_vs, shade_fs, &self.fullscreen)
+            .buffer("scene", scene);
+        if declared("irradiance") {
+            draw = draw
                 .external_image("irradiance", irradiance.unwrap_or(&self.black_cube))
                 .sampler("linear", &self.linear);
+        }
         for (name, &t) in NAMES.iter().zip(&targets) {
             draw = draw.texture(name, t);
         }

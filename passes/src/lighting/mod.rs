@@ -8,7 +8,7 @@ pub mod forward;
 pub mod spec;
 pub mod variant;
 
-pub use deferred::DeferredLighting;
+pub use deferred::{DeferredLighting, DeferredVariant};
 pub use forward::{
     ForwardLighting, ForwardVariant, Instance, MaterialTextures, MaterialUniform, SceneUniform,
     TangentVertex, MAX_LIGHTS,
