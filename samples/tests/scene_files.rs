@@ -454,3 +454,52 @@ fn one_size_override_keeps_the_other_and_the_aspect_follows() {
         .x;
     assert!((base / wide - 2.0).abs() < 1e-4, "{base} / {wide}");
 }
+
+/// Every sample scene renders alike with the generic shaders and with the
+/// variants specialized for it (within 1/255 at every pixel), validation
+/// clean.
+#[test]
+fn sample_scenes_render_alike_generic_and_specialized() {
+    use lanterna_passes::lighting::Shading;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 6, "{files:?}");
+    let ctx = lanterna::Context::with_desc(
+        lanterna::ContextDesc::default().validation(lanterna::Validation::Sync),
+    )
+    .unwrap();
+    let log = ctx.validation_log();
+    for file in &files {
+        let scene = lanterna_samples::scene::load_sized(file, Some(96), Some(64))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let generic = lanterna_samples::scene::render_shaded(&ctx, &scene, Shading::Generic)
+            .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let specialized =
+            lanterna_samples::scene::render_shaded(&ctx, &scene, Shading::Specialized)
+                .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let worst = generic
+            .pixels()
+            .zip(specialized.pixels())
+            .flat_map(|(a, b)| (0..4).map(move |c| a.0[c].abs_diff(b.0[c])))
+            .max()
+            .unwrap();
+        assert!(
+            worst <= 1,
+            "{}: shadings differ by {worst}/255",
+            file.display()
+        );
+        let lit = generic.pixels().filter(|p| p.0 != [0, 0, 0, 255]).count();
+        assert!(
+            lit > 96 * 64 / 10,
+            "{}: only {lit} lit pixels",
+            file.display()
+        );
+    }
+    drop(ctx);
+    log.check_clean().unwrap_or_else(|e| panic!("{e}"));
+}

@@ -42,7 +42,10 @@ use lanterna_passes::ibl::Environment;
 use lanterna_passes::lighting::{Ambient, Instance, Light, Material, Specular};
 use toml::Spanned;
 
-pub use render::{render, render_frames, RenderStats, SceneRenderer, FRAMES_IN_FLIGHT};
+pub use render::{
+    render, render_frames, render_frames_with, render_shaded, RenderStats, SceneRenderer,
+    FRAMES_IN_FLIGHT, MAX_VARIANTS,
+};
 
 use format::{AmbientDesc, EnvironmentDesc, SceneFile, SpecularModel};
 

@@ -11,8 +11,10 @@ use lanterna::graph::{
 };
 use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc, Topology};
 use lanterna_passes::ibl::Ibl;
+use lanterna_passes::lighting::variant::{self, VariantDesc};
 use lanterna_passes::lighting::{
-    Ambient, ForwardLighting, Instance, MaterialTextures, SceneUniform,
+    Ambient, ForwardLighting, ForwardVariant, Instance, Material, MaterialTextures, SceneUniform,
+    Shading, TextureSet,
 };
 use lanterna_passes::shapes::{cube, plane, torus, uv_sphere};
 
@@ -29,8 +31,16 @@ pub struct RenderStats {
 struct Prepared {
     mesh: Mesh,
     material: Buffer,
+    /// Its values, which a specialized variant holds as constants.
+    values: Material,
     textures: Option<(Option<Image>, Option<Image>)>,
+    variant: Option<ForwardVariant>,
 }
+
+/// The most specialized variants a scene compiles; a scene that would need
+/// more (many materials) draws with the generic shaders, which start faster
+/// than that many pipelines.
+pub const MAX_VARIANTS: usize = 16;
 
 /// Frames in flight of the scene renders (headless and windowed).
 pub const FRAMES_IN_FLIGHT: usize = 2;
@@ -50,9 +60,20 @@ pub struct SceneRenderer {
 }
 
 impl SceneRenderer {
-    /// Uploads `scene` for a runner with `slots` frames in flight. Slow
+    /// Uploads `scene` for a runner with `slots` frames in flight, drawn
+    /// with the variants specialized for it (up to [`MAX_VARIANTS`]). Slow
     /// steps (environment filtering) print progress on stderr.
     pub fn new(ctx: &Context, scene: &Scene, slots: usize) -> Result<Self> {
+        Self::with_shading(ctx, scene, slots, Shading::Specialized)
+    }
+
+    /// [`SceneRenderer::new`] with the generic or the specialized shaders.
+    pub fn with_shading(
+        ctx: &Context,
+        scene: &Scene,
+        slots: usize,
+        shading: Shading,
+    ) -> Result<Self> {
         let forward = ForwardLighting::new(ctx)?;
         let ibl = Ibl::new(ctx)?;
         let progress = |what: &str| eprintln!("lanterna: {what}");
@@ -111,15 +132,15 @@ impl SceneRenderer {
                         Topology::TRIANGLE_LIST,
                     )?
                     .with_instances(ctx, mesh_name, instances)?;
-                    let material = forward.material_buffer(
-                        ctx,
-                        override_material
-                            .expect("procedural instances have a material (checked at load)"),
-                    )?;
+                    let values = *override_material
+                        .expect("procedural instances have a material (checked at load)");
+                    let material = forward.material_buffer(ctx, &values)?;
                     prepared.push(Prepared {
                         mesh,
                         material,
+                        values,
                         textures: None,
+                        variant: None,
                     });
                 }
                 SceneMesh::Gltf(model) => {
@@ -145,15 +166,52 @@ impl SceneRenderer {
                         } else {
                             None
                         };
-                        let material = forward
-                            .material_buffer(ctx, override_material.unwrap_or(&p.material))?;
+                        let values = *override_material.unwrap_or(&p.material);
+                        let material = forward.material_buffer(ctx, &values)?;
                         prepared.push(Prepared {
                             mesh,
                             material,
+                            values,
                             textures,
+                            variant: None,
                         });
                     }
                 }
+            }
+        }
+        if shading == Shading::Specialized {
+            let texture_set = |p: &Prepared| {
+                p.textures.as_ref().map(|(d, e)| TextureSet {
+                    diffuse: d.is_some(),
+                    emission: e.is_some(),
+                    normal: false,
+                })
+            };
+            let mut keys = std::collections::HashSet::new();
+            for p in &prepared {
+                let desc = VariantDesc {
+                    textures: texture_set(p),
+                    ..VariantDesc::forward(&scene.lights, &ambient, &p.values)
+                };
+                keys.insert(variant::defines(&desc)?);
+            }
+            if keys.len() <= MAX_VARIANTS {
+                for p in &mut prepared {
+                    let textures = texture_set(p);
+                    p.variant = Some(forward.specialize(
+                        ctx,
+                        &scene.lights,
+                        &ambient,
+                        &p.values,
+                        textures,
+                    )?);
+                }
+            } else {
+                progress(&format!(
+                    "{} distinct materials, more than {MAX_VARIANTS} specialized variants: \
+                     drawing with the generic shaders",
+                    keys.len()
+                ));
             }
         }
         Ok(SceneRenderer {
@@ -188,6 +246,23 @@ impl SceneRenderer {
             .depth(depth, DepthLoad::Clear(1.0));
         let forward = &self.forward;
         for p in &self.prepared {
+            let textures = p.textures.as_ref().map(|(d, e)| MaterialTextures {
+                diffuse: d.as_ref(),
+                emission: e.as_ref(),
+                normal: None,
+                sampler: &self.sampler,
+            });
+            if let Some(v) = &p.variant {
+                pass = pass.draw(forward.draw_variant(
+                    v,
+                    &p.mesh,
+                    uniform,
+                    &p.material,
+                    self.irradiance.as_ref(),
+                    textures,
+                ));
+                continue;
+            }
             pass = pass.draw(match (&p.textures, &self.irradiance) {
                 (Some((d, e)), _) => forward.draw_textured(
                     &p.mesh,
@@ -214,6 +289,11 @@ pub fn render(ctx: &Context, scene: &Scene) -> Result<image::RgbaImage> {
     Ok(render_frames(ctx, scene, 1, None)?.0)
 }
 
+/// Renders `scene` headless with the generic or the specialized shaders.
+pub fn render_shaded(ctx: &Context, scene: &Scene, shading: Shading) -> Result<image::RgbaImage> {
+    Ok(render_frames_with(ctx, scene, 1, None, shading)?.0)
+}
+
 /// Renders `scene` `frames` times (the graph rebuilt each frame), timing
 /// every frame after the first, writes the frame's graph to `dot` when
 /// given, and reads the last frame back. Slow steps print progress on
@@ -224,9 +304,20 @@ pub fn render_frames(
     frames: usize,
     dot: Option<&Path>,
 ) -> Result<(image::RgbaImage, RenderStats)> {
+    render_frames_with(ctx, scene, frames, dot, Shading::Specialized)
+}
+
+/// [`render_frames`] with the generic or the specialized shaders.
+pub fn render_frames_with(
+    ctx: &Context,
+    scene: &Scene,
+    frames: usize,
+    dot: Option<&Path>,
+    shading: Shading,
+) -> Result<(image::RgbaImage, RenderStats)> {
     let progress = |what: &str| eprintln!("lanterna: {what}");
     // The renderer outlives the runner, whose frames borrow it.
-    let renderer = SceneRenderer::new(ctx, scene, FRAMES_IN_FLIGHT)?;
+    let renderer = SceneRenderer::with_shading(ctx, scene, FRAMES_IN_FLIGHT, shading)?;
     let mut runner = GraphRunner::with_frames(ctx, FRAMES_IN_FLIGHT)?;
     let (w, h) = scene.size;
     let frame = |readback: bool, slot: usize| {
