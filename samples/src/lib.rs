@@ -96,10 +96,24 @@ pub enum SampleError {
     },
 }
 
+/// Keeps library errors from capturing backtraces unless asked for with
+/// `RUST_LIB_BACKTRACE`: spirq (reflection) builds an `anyhow` error for
+/// every string it reads, even when the read succeeds, and with
+/// `RUST_BACKTRACE=1` each one captures a backtrace — about 20 M
+/// instructions a shader module. Panics still print backtraces as
+/// `RUST_BACKTRACE` says. Call first thing in `main`, before any thread
+/// starts (the programs here do).
+pub fn quiet_library_backtraces() {
+    if std::env::var_os("RUST_LIB_BACKTRACE").is_none() {
+        std::env::set_var("RUST_LIB_BACKTRACE", "0");
+    }
+}
+
 /// Starts logging (`RUST_LOG`, warnings by default) and creates the context
 /// from the environment (validation on in debug builds); with `--window`,
 /// one that can present to the display.
 pub fn start(args: &SampleArgs) -> Result<Context, SampleError> {
+    quiet_library_backtraces();
     let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
         .try_init();
     let ctx = if args.window.window {

@@ -84,6 +84,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let started = std::time::Instant::now();
+    lanterna_samples::quiet_library_backtraces();
     let cli = Cli::parse();
     match cli.command {
         Command::Reflect { file, json } => match lanterna_samples::reflect_cmd::run(&file, json) {
