@@ -42,6 +42,9 @@ pub struct SampleArgs {
     /// The window options (`--window` and what goes with it).
     #[command(flatten)]
     pub window: window::WindowArgs,
+    /// The pipeline cache.
+    #[command(flatten)]
+    pub cache: CacheArgs,
 }
 
 impl SampleArgs {
@@ -96,6 +99,36 @@ pub enum SampleError {
     },
 }
 
+static NO_PIPELINE_CACHE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// `--no-pipeline-cache`: the programs keep their pipeline cache in
+/// [`lanterna::context::default_pipeline_cache_dir`] unless given this.
+#[derive(Debug, Clone, Copy, Default, clap::Args)]
+pub struct CacheArgs {
+    /// Do not read or write the pipeline cache file (under
+    /// $XDG_CACHE_HOME/lanterna or ~/.cache/lanterna).
+    #[arg(long, global = true)]
+    pub no_pipeline_cache: bool,
+}
+
+impl CacheArgs {
+    /// Makes [`program_context_desc`] follow these options.
+    pub fn apply(self) {
+        NO_PIPELINE_CACHE.store(self.no_pipeline_cache, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+/// How the programs create their context: from the environment, with the
+/// pipeline cache in its file unless `--no-pipeline-cache` was given.
+pub fn program_context_desc() -> lanterna::ContextDesc {
+    let off = NO_PIPELINE_CACHE.load(std::sync::atomic::Ordering::Relaxed);
+    lanterna::ContextDesc::default().pipeline_cache_dir(if off {
+        None
+    } else {
+        lanterna::context::default_pipeline_cache_dir()
+    })
+}
+
 /// Keeps library errors from capturing backtraces unless asked for with
 /// `RUST_LIB_BACKTRACE`: spirq (reflection) builds an `anyhow` error for
 /// every string it reads, even when the read succeeds, and with
@@ -114,6 +147,7 @@ pub fn quiet_library_backtraces() {
 /// one that can present to the display.
 pub fn start(args: &SampleArgs) -> Result<Context, SampleError> {
     quiet_library_backtraces();
+    args.cache.apply();
     let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
         .try_init();
     let ctx = if args.window.window {
@@ -122,7 +156,7 @@ pub fn start(args: &SampleArgs) -> Result<Context, SampleError> {
         EVENT_LOOP.with(|e| *e.borrow_mut() = Some(event_loop));
         ctx
     } else {
-        Context::new()?
+        Context::with_desc(program_context_desc())?
     };
     log::info!("rendering on {}", ctx.device_info().name);
     Ok(ctx)
@@ -144,13 +178,18 @@ pub struct SceneSampleArgs {
     /// The window options.
     #[command(flatten)]
     pub window: window::WindowArgs,
+    /// The pipeline cache.
+    #[command(flatten)]
+    pub cache: CacheArgs,
 }
 
 /// The whole of a scene sample: load `scene`, render it headless with
 /// validation, write the PNG. Exit status 1 with a message on failure.
 pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
     use clap::Parser;
+    quiet_library_backtraces();
     let args = SceneSampleArgs::parse();
+    args.cache.apply();
     let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
         .try_init();
     let run = || -> Result<(), String> {
@@ -163,7 +202,7 @@ pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
             window::show_scene(&s, &options).map_err(|e| e.to_string())?;
             return Ok(());
         }
-        let ctx = Context::new().map_err(|e| e.to_string())?;
+        let ctx = Context::with_desc(program_context_desc()).map_err(|e| e.to_string())?;
         let image = scene::render(&ctx, &s).map_err(|e| e.to_string())?;
         finish(&ctx, &image, &args.out.clone().unwrap_or_default()).map_err(|e| e.to_string())
     };

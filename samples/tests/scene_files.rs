@@ -503,3 +503,55 @@ fn sample_scenes_render_alike_generic_and_specialized() {
     drop(ctx);
     log.check_clean().unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// `lanterna render` keeps its pipeline cache under `$XDG_CACHE_HOME/lanterna`
+/// (one whole file), and `--no-pipeline-cache` writes none.
+#[test]
+fn lanterna_render_keeps_a_pipeline_cache_unless_told_not_to() {
+    let good = temp("cached.toml", GOOD);
+    let out = good.with_extension("png");
+    let cache_home = good.with_file_name("cache-home");
+    let _ = std::fs::remove_dir_all(&cache_home);
+    let render = |extra: &[&str]| {
+        let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+            .env("XDG_CACHE_HOME", &cache_home)
+            .arg("render")
+            .arg(&good)
+            .arg("-o")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    };
+    render(&["--no-pipeline-cache"]);
+    // (Mesa may keep its own shader cache there too.)
+    assert!(
+        !cache_home.join("lanterna").exists(),
+        "--no-pipeline-cache wrote a cache"
+    );
+    render(&[]);
+    let files: Vec<_> = std::fs::read_dir(cache_home.join("lanterna"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let data = std::fs::read(&files[0]).unwrap();
+    assert!(
+        data.len() >= 32 && data[4..8] == 1u32.to_le_bytes(),
+        "a cache header"
+    );
+    // The second run reads it and rewrites it, still one file.
+    render(&[]);
+    assert_eq!(
+        std::fs::read_dir(cache_home.join("lanterna"))
+            .unwrap()
+            .count(),
+        1
+    );
+    let _ = std::fs::remove_dir_all(&cache_home);
+}

@@ -3,6 +3,7 @@
 
 mod debug;
 mod device;
+mod disk_cache;
 mod instance;
 
 use std::ffi::CStr;
@@ -16,6 +17,8 @@ use raw_window_handle::HasDisplayHandle;
 
 pub use debug::{Severity, ValidationFailure, ValidationLog, ValidationMessage};
 pub use device::DeviceInfo;
+pub use disk_cache::default_pipeline_cache_dir;
+pub(crate) use disk_cache::header_matches;
 
 use crate::commands::Recorder;
 use crate::error::{Error, Result, VkContext};
@@ -62,6 +65,11 @@ pub struct ContextDesc {
     /// The instance extensions a window surface on one display needs; set
     /// by [`ContextDesc::presenting_to`]. Empty: a headless context.
     pub surface_extensions: Vec<&'static CStr>,
+    /// Keep the pipeline cache in a file of this directory (one file per
+    /// device and driver), read at start and written when the context
+    /// ends; `None` (the default): in memory only. Programs pass
+    /// [`default_pipeline_cache_dir`].
+    pub pipeline_cache_dir: Option<std::path::PathBuf>,
 }
 
 impl Default for ContextDesc {
@@ -75,6 +83,7 @@ impl Default for ContextDesc {
                 .ok()
                 .filter(|s| !s.is_empty()),
             surface_extensions: Vec::new(),
+            pipeline_cache_dir: None,
         }
     }
 }
@@ -83,6 +92,13 @@ impl ContextDesc {
     /// Sets the validation level.
     pub fn validation(mut self, validation: Validation) -> Self {
         self.validation = validation;
+        self
+    }
+
+    /// Keeps the pipeline cache in `dir` (see
+    /// [`ContextDesc::pipeline_cache_dir`]), or in memory with `None`.
+    pub fn pipeline_cache_dir(mut self, dir: Option<std::path::PathBuf>) -> Self {
+        self.pipeline_cache_dir = dir;
         self
     }
 
@@ -126,6 +142,12 @@ pub(crate) struct Shared {
     pub memory: vk::PhysicalDeviceMemoryProperties,
     /// VK_KHR_swapchain's functions, on a presenting context.
     pub swapchain_device: Option<ash::khr::swapchain::Device>,
+    /// The cache every pipeline of the context is created through.
+    pub pipeline_cache: vk::PipelineCache,
+    /// Where it is written when the context ends.
+    pub pipeline_cache_file: Option<std::path::PathBuf>,
+    /// How long each step of creating the context took.
+    pub startup: Vec<(&'static str, std::time::Duration)>,
     pub allocator: Mutex<Allocator>,
     pub device: DeviceOwner,
     pub instance: InstanceOwner,
@@ -223,6 +245,16 @@ impl Drop for Shared {
             let _ = self.device().device_wait_idle();
             self.device().destroy_command_pool(pool, None);
         }
+        if let Some(file) = &self.pipeline_cache_file {
+            if let Err(e) = disk_cache::save(self.device(), self.pipeline_cache, file) {
+                log::warn!("lanterna: the pipeline cache was not saved: {e}");
+            }
+        }
+        // SAFETY: every pipeline made through the cache has been created.
+        unsafe {
+            self.device()
+                .destroy_pipeline_cache(self.pipeline_cache, None)
+        };
         let live = self.allocator().generate_report().allocations.len();
         if live > 0 {
             log::error!("{live} allocation(s) still live when the context was destroyed");
@@ -265,6 +297,13 @@ impl Context {
     /// keeps its own handle, which outlives the context and so also sees the
     /// messages sent while the device and instance are destroyed (leaks).
     pub fn with_log(desc: ContextDesc, log: Arc<ValidationLog>) -> Result<Self> {
+        let mut clock = std::time::Instant::now();
+        let mut startup = Vec::new();
+        let mut lap = |what: &'static str| {
+            let now = std::time::Instant::now();
+            startup.push((what, now - clock));
+            clock = now;
+        };
         let instance = InstanceOwner::new(
             desc.vulkan_library.as_deref(),
             desc.validation,
@@ -275,6 +314,7 @@ impl Context {
         let candidate = device::pick(&instance.instance, desc.device_name.as_deref(), presenting)?;
         let device = DeviceOwner::new(&instance.instance, &candidate)?;
         let raw = &device.device;
+        lap("instance and device");
 
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.instance.clone(),
@@ -289,6 +329,7 @@ impl Context {
             size: 0,
             source,
         })?;
+        lap("allocator");
 
         let pool_info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(candidate.queue_family)
@@ -311,6 +352,20 @@ impl Context {
         let faults = crate::fault::Faults::from_env()?;
         let swapchain_device =
             presenting.then(|| ash::khr::swapchain::Device::new(&instance.instance, raw));
+        let pipeline_cache_file = desc
+            .pipeline_cache_dir
+            .as_deref()
+            .map(|dir| disk_cache::file_for(dir, &candidate.info));
+        let pipeline_cache =
+            match disk_cache::create(raw, &candidate.info, pipeline_cache_file.as_deref()) {
+                Ok(c) => c,
+                Err(e) => {
+                    // SAFETY: nothing was made from the pool yet.
+                    unsafe { raw.destroy_command_pool(pool, None) };
+                    return Err(e);
+                }
+            };
+        lap("pipeline cache");
 
         log::info!(
             "lanterna: device '{}' ({:?}), validation {:?}",
@@ -329,6 +384,9 @@ impl Context {
                 faults,
                 memory,
                 swapchain_device,
+                pipeline_cache,
+                pipeline_cache_file,
+                startup,
                 allocator: Mutex::new(allocator),
                 device,
                 instance,
@@ -339,6 +397,25 @@ impl Context {
     /// The chosen device.
     pub fn device_info(&self) -> &DeviceInfo {
         &self.shared.info
+    }
+
+    /// How long each step of creating the context took, in order.
+    pub fn startup_timings(&self) -> &[(&'static str, std::time::Duration)] {
+        &self.shared.startup
+    }
+
+    /// The file the pipeline cache is kept in, when it is kept in one.
+    pub fn pipeline_cache_file(&self) -> Option<&std::path::Path> {
+        self.shared.pipeline_cache_file.as_deref()
+    }
+
+    /// Writes the pipeline cache to its file now (it is also written when
+    /// the context ends); without a file, does nothing.
+    pub fn save_pipeline_cache(&self) -> Result<()> {
+        match &self.shared.pipeline_cache_file {
+            Some(file) => disk_cache::save(self.shared.device(), self.shared.pipeline_cache, file),
+            None => Ok(()),
+        }
     }
 
     /// The validation level in effect.

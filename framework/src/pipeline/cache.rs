@@ -22,6 +22,8 @@ pub struct PipelineCache {
     shared: Arc<Shared>,
     ctx: Context,
     raw: vk::PipelineCache,
+    /// Whether `raw` is this cache's own (else the context's).
+    owns_raw: bool,
     pipelines: Mutex<Lru<u64, Arc<GraphicsPipeline>>>,
     hits: std::sync::atomic::AtomicU64,
     misses: std::sync::atomic::AtomicU64,
@@ -39,9 +41,20 @@ impl std::fmt::Debug for PipelineCache {
 }
 
 impl PipelineCache {
-    /// An empty cache kept in memory.
+    /// An empty cache of pipelines, created through the context's
+    /// `VkPipelineCache` (kept in a file when the context was made with
+    /// [`ContextDesc::pipeline_cache_dir`](crate::ContextDesc::pipeline_cache_dir)).
     pub fn new(ctx: &Context) -> Result<Self> {
-        Self::with_data(ctx, &[], None)
+        Ok(PipelineCache {
+            shared: ctx.shared.clone(),
+            ctx: ctx.clone(),
+            raw: ctx.shared.pipeline_cache,
+            owns_raw: false,
+            pipelines: Mutex::new(Lru::new(DEFAULT_PIPELINE_LIMIT)),
+            hits: Default::default(),
+            misses: Default::default(),
+            path: None,
+        })
     }
 
     /// A cache backed by the file at `path`: its contents seed the Vulkan
@@ -66,7 +79,7 @@ impl PipelineCache {
     fn with_data(ctx: &Context, data: &[u8], path: Option<PathBuf>) -> Result<Self> {
         let shared = ctx.shared.clone();
         // Only data this device wrote is handed to the driver.
-        let data = if header_matches(&shared, data) {
+        let data = if crate::context::header_matches(&shared.info, data) {
             data
         } else {
             &[]
@@ -80,6 +93,7 @@ impl PipelineCache {
             shared,
             ctx: ctx.clone(),
             raw,
+            owns_raw: true,
             pipelines: Mutex::new(Lru::new(DEFAULT_PIPELINE_LIMIT)),
             hits: Default::default(),
             misses: Default::default(),
@@ -171,23 +185,11 @@ impl Drop for PipelineCache {
         if let Ok(mut map) = self.pipelines.lock() {
             map.clear();
         }
-        // SAFETY: pipeline creation through the cache has returned.
-        unsafe { self.shared.device().destroy_pipeline_cache(self.raw, None) };
+        if self.owns_raw {
+            // SAFETY: pipeline creation through the cache has returned.
+            unsafe { self.shared.device().destroy_pipeline_cache(self.raw, None) };
+        }
     }
-}
-
-/// Whether `data` starts with a version-one cache header of this device
-/// (vendor, device and pipeline-cache UUID).
-fn header_matches(shared: &Shared, data: &[u8]) -> bool {
-    if data.len() < 32 {
-        return false;
-    }
-    let word = |i: usize| u32::from_le_bytes([data[i], data[i + 1], data[i + 2], data[i + 3]]);
-    let info = &shared.info;
-    word(4) == 1
-        && word(8) == info.vendor_id
-        && word(12) == info.device_id
-        && data[16..32] == info.pipeline_cache_uuid
 }
 
 fn key_of(desc: &GraphicsPipelineDesc<'_>) -> u64 {

@@ -84,7 +84,7 @@ impl ComputePipeline {
         let result = unsafe {
             shared
                 .device()
-                .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
+                .create_compute_pipelines(shared.pipeline_cache, &[info], None)
         };
         // One create info, so on failure nothing was made.
         p.raw = result.map_err(|(_, r)| r).vk("vkCreateComputePipelines")?[0];

@@ -235,7 +235,7 @@ pub(crate) fn derive(desc: &GraphicsPipelineDesc<'_>, list_restart: bool) -> Res
 impl GraphicsPipeline {
     /// Builds the pipeline, deriving everything it can from reflection.
     pub fn new(ctx: &Context, desc: &GraphicsPipelineDesc<'_>) -> Result<Self> {
-        Self::build(ctx, desc, vk::PipelineCache::null())
+        Self::build(ctx, desc, ctx.shared.pipeline_cache)
     }
 
     pub(crate) fn build(

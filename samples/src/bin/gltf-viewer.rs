@@ -28,10 +28,14 @@ struct Args {
     height: u32,
     #[command(flatten)]
     window: WindowArgs,
+    #[command(flatten)]
+    cache: lanterna_samples::CacheArgs,
 }
 
 fn main() -> std::process::ExitCode {
+    lanterna_samples::quiet_library_backtraces();
     let args = Args::parse();
+    args.cache.apply();
     let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
         .try_init();
     let run = || -> Result<(), String> {
@@ -54,7 +58,8 @@ fn main() -> std::process::ExitCode {
             window::show_scene(&scene, &options).map_err(|e| e.to_string())?;
             return Ok(());
         }
-        let ctx = lanterna::Context::new().map_err(|e| e.to_string())?;
+        let ctx = lanterna::Context::with_desc(lanterna_samples::program_context_desc())
+            .map_err(|e| e.to_string())?;
         let image =
             render(&ctx, &model, &view, (args.width, args.height)).map_err(|e| e.to_string())?;
         let out = args.out.clone().unwrap_or_default();

@@ -24,6 +24,8 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    #[command(flatten)]
+    cache: lanterna_samples::CacheArgs,
 }
 
 #[derive(Subcommand)]
@@ -86,6 +88,7 @@ fn main() -> ExitCode {
     let started = std::time::Instant::now();
     lanterna_samples::quiet_library_backtraces();
     let cli = Cli::parse();
+    cli.cache.apply();
     match cli.command {
         Command::Reflect { file, json } => match lanterna_samples::reflect_cmd::run(&file, json) {
             Ok(out) => {
@@ -139,7 +142,7 @@ fn main() -> ExitCode {
                         shading,
                     ),
                     Some(other) => Err(format!("unknown baseline '{other}' (known: raw-ash)")),
-                    None => lanterna::Context::new()
+                    None => lanterna::Context::with_desc(lanterna_samples::program_context_desc())
                         .map_err(|e| e.to_string())
                         .and_then(|ctx| {
                             lanterna_samples::bench_lit::run(
@@ -163,7 +166,7 @@ fn main() -> ExitCode {
                 }
             }
             "graph" => {
-                let ctx = lanterna::Context::new()
+                let ctx = lanterna::Context::with_desc(lanterna_samples::program_context_desc())
                     .map_err(|e| eprintln!("no device, compile only: {e}"))
                     .ok();
                 match lanterna_samples::bench_graph::run(ctx.as_ref()) {
@@ -227,7 +230,8 @@ fn render_scene(
     dot: Option<&std::path::Path>,
 ) -> Result<(), String> {
     let s = load_scene(scene, width, height)?;
-    let ctx = lanterna::Context::new().map_err(|e| e.to_string())?;
+    let ctx = lanterna::Context::with_desc(lanterna_samples::program_context_desc())
+        .map_err(|e| e.to_string())?;
     let (image, stats) =
         lanterna_samples::scene::render_frames(&ctx, &s, frames, dot).map_err(|e| e.to_string())?;
     if !stats.frames.is_empty() {

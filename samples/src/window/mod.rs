@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 
 use lanterna::graph::{GraphRunner, Output, RenderGraph};
 use lanterna::present::{PresentMode, Surface, Swapchain, SwapchainDesc};
-use lanterna::{vk, Context, ContextDesc};
+use lanterna::{vk, Context};
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -176,7 +176,7 @@ pub fn context(event_loop: &EventLoop<()>) -> Result<Context, SampleError> {
     let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
         .try_init();
     Ok(Context::with_desc(
-        ContextDesc::default().presenting_to(event_loop)?,
+        crate::program_context_desc().presenting_to(event_loop)?,
     )?)
 }
 
