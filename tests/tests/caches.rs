@@ -102,3 +102,65 @@ fn an_evicted_pipeline_outlives_the_frames_that_use_it() {
         Ok(())
     });
 }
+
+/// A frame's new pipelines are created together before it records, in one
+/// call: the runner's cache has them all once the first frame ran, and
+/// later frames create none.
+#[test]
+fn a_frames_pipelines_are_created_together() {
+    let fs_src = |c: f32| {
+        format!(
+            "#version 450\nlayout(location = 0) out vec4 color;\nvoid main() {{ color = vec4({c:?}, 0.0, 0.0, 1.0); }}\n"
+        )
+    };
+    sync(|ctx| {
+        let vs = ShaderModule::new(ctx, "fullscreen.vert", lanterna_shaders::FULLSCREEN_VERT)?;
+        let shaders: Vec<ShaderModule> = (0..4)
+            .map(|i| {
+                let words =
+                    compile_glsl(&fs_src(i as f32 / 4.0), ShaderStage::Fragment, "c.frag").unwrap();
+                ShaderModule::new(ctx, "c.frag", &words)
+            })
+            .collect::<lanterna::Result<_>>()?;
+        let mesh = Mesh::procedural(3, Topology::TRIANGLE_LIST);
+        let mut runner = GraphRunner::new(ctx)?;
+        let batch = |descs: &[lanterna::GraphicsPipelineDesc<'_>]| {
+            runner.pipeline_cache().graphics_batch(descs)
+        };
+        // The batch call itself: two new, then none.
+        let descs: Vec<_> = shaders[..2]
+            .iter()
+            .map(|fs| {
+                lanterna::GraphicsPipelineDesc::new("direct", &vs, fs)
+                    .color(vk::Format::R8G8B8A8_UNORM)
+            })
+            .collect();
+        assert_eq!(batch(&descs)?, 2);
+        assert_eq!(batch(&descs)?, 0);
+        for frame in 0..2 {
+            let mut g = RenderGraph::new();
+            let mut outputs = Vec::new();
+            for (i, fs) in shaders.iter().enumerate() {
+                let img = g.image(
+                    &format!("img{i}"),
+                    ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 4, 4),
+                );
+                g.add_pass(&format!("pass{i}"))
+                    .write_color(img, LoadOp::DontCare)
+                    .draw(Draw::new(&vs, fs, &mesh));
+                g.output(img, Output::Readback);
+                outputs.push(img);
+            }
+            let out = runner.run(g)?;
+            for (i, img) in outputs.iter().enumerate() {
+                let want = (i as f32 / 4.0 * 255.0).round() as u8;
+                assert_eq!(out.rgba8(*img)?.get_pixel(1, 1).0, [want, 0, 0, 255]);
+            }
+            let c = runner.pipeline_cache();
+            // Four passes' pipelines (two differ from the direct ones only by
+            // name, which the key leaves out): built by the first frame.
+            assert_eq!((frame, c.len()), (frame, 4));
+        }
+        Ok(())
+    });
+}

@@ -350,7 +350,9 @@ fn declared_draws_build_and_cache_their_pipelines() {
         let recorded = runner.run(graph)?.rgba8(ldr)?;
         Ok((declared.unwrap(), recorded, stats))
     });
-    assert_eq!(stats, (3, 6, 3), "three pipelines built once, then found");
+    // Built once, together before the first frame recorded; then every
+    // draw of the three frames finds its pipeline.
+    assert_eq!(stats, (3, 9, 3), "three pipelines built once, then found");
     assert!(
         declared == recorded,
         "declared and hand-recorded frames differ"

@@ -247,8 +247,9 @@ fn declared_draws_specialize_and_the_values_are_part_of_the_cache_key() {
         let cache = runner.pipeline_cache();
         Ok((last.unwrap(), cache.misses(), cache.hits()))
     });
-    // Two values, two pipelines; the second frame finds both.
-    assert_eq!((misses, hits), (2, 2));
+    // Two values, two pipelines, built together before the first frame;
+    // each draw of both frames finds its own.
+    assert_eq!((misses, hits), (2, 4));
     assert_pixels(&image.0, |_, _| Some([128, 0, 32, 255]), Tolerance::EXACT);
     assert_pixels(&image.1, |_, _| Some([255, 0, 32, 255]), Tolerance::EXACT);
 }

@@ -13,7 +13,7 @@ use super::builder::RenderGraph;
 use super::declare::{GraphDesc, Output, PassKind, ResourceId, ResourceKind};
 use super::pass_context::{FrameOutput, PassContext, Physical, Target};
 use super::plan::{compile_with, shape_hash, Plan};
-use super::record::{record_barriers, record_graphics, DrawEnv};
+use super::record::{prepare_pipelines, record_barriers, record_graphics, DrawEnv};
 use super::transients::{allocate, requirements, Owned, Transients};
 use crate::commands::Recorder;
 use crate::context::{Context, Shared};
@@ -418,6 +418,15 @@ impl<'a> GraphRunner<'a> {
         let mut records = std::mem::take(&mut graph.records);
         let mut draws = std::mem::take(&mut graph.draws);
         let pipelines = &self.pipelines;
+        // The frame's new pipelines, created together before recording. A
+        // failure here creates none; each draw then builds its own and
+        // reports its error with its pass.
+        {
+            let passes: Vec<_> = plan.order.iter().map(|&p| &desc.passes[p]).collect();
+            let pass_draws: Vec<&[super::draw::Draw<'_>]> =
+                plan.order.iter().map(|&p| draws[p].as_slice()).collect();
+            let _ = prepare_pipelines(pipelines, &passes, &pass_draws, &physical);
+        }
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
         // The slot's list (emptied by the wait above) keeps its capacity.
         let used = std::cell::RefCell::new(std::mem::take(&mut slot.pipelines));

@@ -79,6 +79,68 @@ pub(crate) struct DrawEnv<'e, 'd> {
     pub(crate) used: &'e std::cell::RefCell<Vec<std::sync::Arc<crate::pipeline::GraphicsPipeline>>>,
 }
 
+/// The pipeline a declared draw of `pass` needs, given the pass's
+/// attachment formats.
+fn draw_desc<'d>(
+    pass: &'d super::declare::PassDesc,
+    draw: &Draw<'d>,
+    colors: &[vk::Format],
+    depth: Option<vk::Format>,
+) -> GraphicsPipelineDesc<'d> {
+    let mut desc = GraphicsPipelineDesc::new(&pass.name, draw.vertex, draw.fragment)
+        .topology(draw.mesh.topology)
+        .cull(draw.cull);
+    desc.vertex_bindings = draw.mesh.bindings.clone();
+    desc.color_formats = colors.to_vec();
+    desc.depth_format = depth;
+    desc.specialization = draw.specialization.clone();
+    desc
+}
+
+/// The color formats (in order) and the depth format a graphics pass
+/// renders to, as [`record_graphics`] binds them.
+fn attachment_formats(
+    pass: &super::declare::PassDesc,
+    physical: &[Physical<'_>],
+) -> (Vec<vk::Format>, Option<vk::Format>) {
+    let mut colors = Vec::new();
+    let mut depth = None;
+    for u in &pass.uses {
+        let Physical::Image(img) = physical[u.resource] else {
+            continue;
+        };
+        match u.access {
+            Access::ColorAttachment(_) => colors.push(img.format()),
+            Access::DepthAttachment(_) | Access::DepthRead if depth.is_none() => {
+                depth = Some(img.format())
+            }
+            _ => {}
+        }
+    }
+    (colors, depth)
+}
+
+/// Creates, in one call, every pipeline the declared draws of `passes`
+/// need that `cache` does not hold yet.
+pub(crate) fn prepare_pipelines(
+    cache: &PipelineCache,
+    passes: &[&super::declare::PassDesc],
+    draws: &[&[Draw<'_>]],
+    physical: &[Physical<'_>],
+) -> Result<usize> {
+    let mut descs = Vec::new();
+    for (pass, draws) in passes.iter().zip(draws) {
+        if draws.is_empty() {
+            continue;
+        }
+        let (colors, depth) = attachment_formats(pass, physical);
+        for draw in draws.iter() {
+            descs.push(draw_desc(pass, draw, &colors, depth));
+        }
+    }
+    cache.graphics_batch(&descs)
+}
+
 /// Builds (or finds) a declared draw's pipeline, writes its bindings by
 /// name, and draws.
 #[allow(clippy::too_many_arguments)]
@@ -93,13 +155,7 @@ fn record_draw(
     retained: &mut Vec<vk::DescriptorPool>,
     env: &DrawEnv<'_, '_>,
 ) -> Result<()> {
-    let mut desc = GraphicsPipelineDesc::new(&pass.name, draw.vertex, draw.fragment)
-        .topology(draw.mesh.topology)
-        .cull(draw.cull);
-    desc.vertex_bindings = draw.mesh.bindings.clone();
-    desc.color_formats = colors.to_vec();
-    desc.depth_format = depth;
-    desc.specialization = draw.specialization.clone();
+    let desc = draw_desc(pass, draw, colors, depth);
     let pipeline = env.cache.graphics(&desc)?;
     r.bind_pipeline(&pipeline)?;
     env.used.borrow_mut().push(pipeline.clone());

@@ -118,6 +118,32 @@ impl PipelineCache {
         Ok(pipeline)
     }
 
+    /// The pipelines of `descs`, in order: those built before from the
+    /// cache, the others created together in one `vkCreateGraphicsPipelines`
+    /// call (a frame's pipelines compiled at once, which a driver may do in
+    /// parallel). Returns how many were created.
+    pub fn graphics_batch(&self, descs: &[GraphicsPipelineDesc<'_>]) -> Result<usize> {
+        use std::sync::atomic::Ordering::Relaxed;
+        let mut map = self.pipelines.lock().unwrap_or_else(|p| p.into_inner());
+        let mut keys = Vec::new();
+        let mut todo = Vec::new();
+        for desc in descs {
+            let key = key_of(desc);
+            if map.get(&key).is_some() || keys.contains(&key) {
+                continue;
+            }
+            keys.push(key);
+            todo.push(super::create::Parts::new(&self.ctx, desc)?);
+        }
+        super::create::create_all(&self.shared, self.raw, &mut todo)?;
+        self.misses.fetch_add(todo.len() as u64, Relaxed);
+        let created = todo.len();
+        for (key, parts) in keys.into_iter().zip(todo) {
+            drop(map.insert(key, Arc::new(parts.pipeline)));
+        }
+        Ok(created)
+    }
+
     /// Holds at most `limit` pipelines (at least 1), evicting the least
     /// recently used (default [`DEFAULT_PIPELINE_LIMIT`]). A frame that
     /// still uses an evicted pipeline keeps it alive until it finishes.

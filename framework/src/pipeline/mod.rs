@@ -22,6 +22,7 @@
 
 mod cache;
 mod compute;
+mod create;
 mod interface;
 mod layout;
 mod objects;
@@ -38,7 +39,7 @@ pub use layout::{LayoutBinding, PushRange, ResourceLayout};
 pub use specialize::{SpecKey, Specialization, SpecializeError};
 
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result, VkContext};
+use crate::error::{Error, Result};
 use crate::mesh::Topology;
 use crate::shader::{ShaderModule, Stage};
 use crate::vertex::{Vertex, VertexBinding, VertexLayout};
@@ -243,116 +244,10 @@ impl GraphicsPipeline {
         desc: &GraphicsPipelineDesc<'_>,
         cache: vk::PipelineCache,
     ) -> Result<Self> {
-        let derived = derive(desc, ctx.device_info().list_restart)?;
-        let shared = ctx.shared.clone();
-        let device = shared.device();
-        let limit = shared.info.limits.max_push_constants_size;
-        if let Some((offset, size, _)) = derived.resources.push_constants {
-            if offset + size > limit {
-                return Err(Error::Interface {
-                    pipeline: desc.name.to_string(),
-                    reason: format!(
-                        "push constants take bytes {offset}..{} but the device allows {limit}",
-                        offset + size
-                    ),
-                });
-            }
-        }
-        // Owns whatever is created from here, so an error frees it.
-        let mut pipeline = GraphicsPipeline {
-            shared: shared.clone(),
-            raw: vk::Pipeline::null(),
-            objects: objects::LayoutObjects::new(&shared, &derived.resources)?,
-            vertex_layout: derived.vertex_layout,
-            resources: derived.resources,
-            topology: desc.topology,
-            name: desc.name.to_string(),
-            color_formats: desc.color_formats.clone(),
-            depth_format: desc.depth_format,
-        };
-
-        let entry = |m: &ShaderModule| {
-            std::ffi::CString::new(m.reflection().entry_point.as_str()).unwrap_or_default()
-        };
-        let (vs_entry, fs_entry) = (entry(desc.vertex), entry(desc.fragment));
-        let [vs_parts, fs_parts] = derived.specialization.each_ref().map(|s| s.info_parts());
-        let infos = [&vs_parts, &fs_parts].map(|(entries, data)| {
-            vk::SpecializationInfo::default()
-                .map_entries(entries)
-                .data(data)
-        });
-        let mut stages = [
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::VERTEX)
-                .module(desc.vertex.raw())
-                .name(&vs_entry),
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(desc.fragment.raw())
-                .name(&fs_entry),
-        ];
-        for (stage, (info, (entries, _))) in stages
-            .iter_mut()
-            .zip(infos.iter().zip([&vs_parts, &fs_parts]))
-        {
-            if !entries.is_empty() {
-                *stage = stage.specialization_info(info);
-            }
-        }
-        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-            .vertex_binding_descriptions(&pipeline.vertex_layout.bindings)
-            .vertex_attribute_descriptions(&pipeline.vertex_layout.attributes);
-        let (topology, restart) = derived.topology;
-        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(topology)
-            .primitive_restart_enable(restart);
-        let viewport = vk::PipelineViewportStateCreateInfo::default()
-            .viewport_count(1)
-            .scissor_count(1);
-        let raster = vk::PipelineRasterizationStateCreateInfo::default()
-            .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(desc.cull_mode)
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-            .line_width(1.0);
-        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
-        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(desc.depth_format.is_some())
-            .depth_write_enable(desc.depth_format.is_some())
-            .depth_compare_op(vk::CompareOp::LESS);
-        let blend_attachments: Vec<_> = desc
-            .color_formats
-            .iter()
-            .map(|_| {
-                vk::PipelineColorBlendAttachmentState::default()
-                    .color_write_mask(vk::ColorComponentFlags::RGBA)
-            })
-            .collect();
-        let blend =
-            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-        let mut rendering = vk::PipelineRenderingCreateInfo::default()
-            .color_attachment_formats(&desc.color_formats)
-            .depth_attachment_format(desc.depth_format.unwrap_or(vk::Format::UNDEFINED));
-        let info = vk::GraphicsPipelineCreateInfo::default()
-            .stages(&stages)
-            .vertex_input_state(&vertex_input)
-            .input_assembly_state(&input_assembly)
-            .viewport_state(&viewport)
-            .rasterization_state(&raster)
-            .multisample_state(&multisample)
-            .depth_stencil_state(&depth)
-            .color_blend_state(&blend)
-            .dynamic_state(&dynamic)
-            .layout(pipeline.objects.layout)
-            .push_next(&mut rendering);
-        // SAFETY: every pointer in `info` refers to locals alive for the call;
-        // modules, layout and cache are live objects of this device.
-        let result = unsafe { device.create_graphics_pipelines(cache, &[info], None) };
-        // One create info, so on failure nothing was made.
-        pipeline.raw = result.map_err(|(_, r)| r).vk("vkCreateGraphicsPipelines")?[0];
-        Ok(pipeline)
+        let mut parts = [create::Parts::new(ctx, desc)?];
+        create::create_all(&ctx.shared, cache, &mut parts)?;
+        let [parts] = parts;
+        Ok(parts.pipeline)
     }
 
     pub(crate) fn raw(&self) -> vk::Pipeline {

@@ -1,0 +1,226 @@
+//! Creating graphics pipelines, one or many in one
+//! `vkCreateGraphicsPipelines` call: everything derived and checked first
+//! ([`Parts::new`]), then the create infos of every pipeline built side by
+//! side and handed to the driver together ([`create_all`]).
+
+use std::ffi::CString;
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::{
+    derive, objects, specialize::StageSpecialization, GraphicsPipeline, GraphicsPipelineDesc,
+};
+use crate::context::{Context, Shared};
+use crate::error::{Error, Result, VkContext};
+use crate::shader::ShaderModule;
+
+/// One pipeline ready to be created: its derived state and its (not yet
+/// created) pipeline, which owns the layout objects, so that an error
+/// frees them.
+pub(crate) struct Parts<'d> {
+    desc: &'d GraphicsPipelineDesc<'d>,
+    topology: (vk::PrimitiveTopology, bool),
+    specialization: [StageSpecialization; 2],
+    pub pipeline: GraphicsPipeline,
+}
+
+impl<'d> Parts<'d> {
+    /// Derives and checks `desc` and makes its layout objects.
+    pub fn new(ctx: &Context, desc: &'d GraphicsPipelineDesc<'d>) -> Result<Self> {
+        let derived = derive(desc, ctx.device_info().list_restart)?;
+        let shared = ctx.shared.clone();
+        let limit = shared.info.limits.max_push_constants_size;
+        if let Some((offset, size, _)) = derived.resources.push_constants {
+            if offset + size > limit {
+                return Err(Error::Interface {
+                    pipeline: desc.name.to_string(),
+                    reason: format!(
+                        "push constants take bytes {offset}..{} but the device allows {limit}",
+                        offset + size
+                    ),
+                });
+            }
+        }
+        let objects = objects::LayoutObjects::new(&shared, &derived.resources)?;
+        Ok(Parts {
+            desc,
+            topology: derived.topology,
+            specialization: derived.specialization,
+            pipeline: GraphicsPipeline {
+                shared,
+                raw: vk::Pipeline::null(),
+                objects,
+                vertex_layout: derived.vertex_layout,
+                resources: derived.resources,
+                topology: desc.topology,
+                name: desc.name.to_string(),
+                color_formats: desc.color_formats.clone(),
+                depth_format: desc.depth_format,
+            },
+        })
+    }
+}
+
+fn entry(m: &ShaderModule) -> CString {
+    CString::new(m.reflection().entry_point.as_str()).unwrap_or_default()
+}
+
+/// Creates every pipeline of `parts` in one call through `cache`. On
+/// failure, the pipelines the driver did make are kept in their parts (and
+/// destroyed with them).
+pub(crate) fn create_all(
+    shared: &Arc<Shared>,
+    cache: vk::PipelineCache,
+    parts: &mut [Parts<'_>],
+) -> Result<()> {
+    if parts.is_empty() {
+        return Ok(());
+    }
+    // Everything the create infos point at, built first and kept in place.
+    let entries: Vec<[CString; 2]> = parts
+        .iter()
+        .map(|p| [entry(p.desc.vertex), entry(p.desc.fragment)])
+        .collect();
+    let spec_parts: Vec<[(Vec<vk::SpecializationMapEntry>, Vec<u8>); 2]> = parts
+        .iter()
+        .map(|p| p.specialization.each_ref().map(|s| s.info_parts()))
+        .collect();
+    let spec_infos: Vec<[vk::SpecializationInfo<'_>; 2]> = spec_parts
+        .iter()
+        .map(|stages| {
+            stages.each_ref().map(|(entries, data)| {
+                vk::SpecializationInfo::default()
+                    .map_entries(entries)
+                    .data(data)
+            })
+        })
+        .collect();
+    let stages: Vec<[vk::PipelineShaderStageCreateInfo<'_>; 2]> = parts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut stages = [
+                vk::PipelineShaderStageCreateInfo::default()
+                    .stage(vk::ShaderStageFlags::VERTEX)
+                    .module(p.desc.vertex.raw())
+                    .name(&entries[i][0]),
+                vk::PipelineShaderStageCreateInfo::default()
+                    .stage(vk::ShaderStageFlags::FRAGMENT)
+                    .module(p.desc.fragment.raw())
+                    .name(&entries[i][1]),
+            ];
+            for (k, stage) in stages.iter_mut().enumerate() {
+                if !spec_parts[i][k].0.is_empty() {
+                    *stage = stage.specialization_info(&spec_infos[i][k]);
+                }
+            }
+            stages
+        })
+        .collect();
+    let vertex_inputs: Vec<_> = parts
+        .iter()
+        .map(|p| {
+            vk::PipelineVertexInputStateCreateInfo::default()
+                .vertex_binding_descriptions(&p.pipeline.vertex_layout.bindings)
+                .vertex_attribute_descriptions(&p.pipeline.vertex_layout.attributes)
+        })
+        .collect();
+    let input_assembly: Vec<_> = parts
+        .iter()
+        .map(|p| {
+            vk::PipelineInputAssemblyStateCreateInfo::default()
+                .topology(p.topology.0)
+                .primitive_restart_enable(p.topology.1)
+        })
+        .collect();
+    let rasters: Vec<_> = parts
+        .iter()
+        .map(|p| {
+            vk::PipelineRasterizationStateCreateInfo::default()
+                .polygon_mode(vk::PolygonMode::FILL)
+                .cull_mode(p.desc.cull_mode)
+                .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+                .line_width(1.0)
+        })
+        .collect();
+    let depths: Vec<_> = parts
+        .iter()
+        .map(|p| {
+            let on = p.desc.depth_format.is_some();
+            vk::PipelineDepthStencilStateCreateInfo::default()
+                .depth_test_enable(on)
+                .depth_write_enable(on)
+                .depth_compare_op(vk::CompareOp::LESS)
+        })
+        .collect();
+    let blend_attachments: Vec<Vec<_>> = parts
+        .iter()
+        .map(|p| {
+            p.desc
+                .color_formats
+                .iter()
+                .map(|_| {
+                    vk::PipelineColorBlendAttachmentState::default()
+                        .color_write_mask(vk::ColorComponentFlags::RGBA)
+                })
+                .collect()
+        })
+        .collect();
+    let blends: Vec<_> = blend_attachments
+        .iter()
+        .map(|a| vk::PipelineColorBlendStateCreateInfo::default().attachments(a))
+        .collect();
+    let mut renderings: Vec<_> = parts
+        .iter()
+        .map(|p| {
+            vk::PipelineRenderingCreateInfo::default()
+                .color_attachment_formats(&p.desc.color_formats)
+                .depth_attachment_format(p.desc.depth_format.unwrap_or(vk::Format::UNDEFINED))
+        })
+        .collect();
+    let viewport = vk::PipelineViewportStateCreateInfo::default()
+        .viewport_count(1)
+        .scissor_count(1);
+    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+    let infos: Vec<vk::GraphicsPipelineCreateInfo<'_>> = renderings
+        .iter_mut()
+        .enumerate()
+        .map(|(i, rendering)| {
+            vk::GraphicsPipelineCreateInfo::default()
+                .stages(&stages[i])
+                .vertex_input_state(&vertex_inputs[i])
+                .input_assembly_state(&input_assembly[i])
+                .viewport_state(&viewport)
+                .rasterization_state(&rasters[i])
+                .multisample_state(&multisample)
+                .depth_stencil_state(&depths[i])
+                .color_blend_state(&blends[i])
+                .dynamic_state(&dynamic)
+                .layout(parts[i].pipeline.objects.layout)
+                .push_next(rendering)
+        })
+        .collect();
+    // SAFETY: every pointer in `infos` refers to the vectors above, alive
+    // for the call; modules, layouts and the cache are live objects of
+    // this device.
+    let result = unsafe {
+        shared
+            .device()
+            .create_graphics_pipelines(cache, &infos, None)
+    };
+    let (made, error) = match result {
+        Ok(made) => (made, None),
+        Err((made, e)) => (made, Some(e)),
+    };
+    for (p, raw) in parts.iter_mut().zip(made) {
+        p.pipeline.raw = raw;
+    }
+    match error {
+        Some(e) => Err(e).vk("vkCreateGraphicsPipelines"),
+        None => Ok(()),
+    }
+}
