@@ -54,11 +54,14 @@ pub fn run_lit_spheres(
             lit_spheres::material(),
         );
         lanterna_passes::lighting::variant::forward_spirv(
+            // The grid's instances are offsets alone, as Lanterna's variant
+            // is told.
             &lanterna_passes::lighting::variant::VariantDesc::forward(
                 &[light],
                 &ambient,
                 &material,
-            ),
+            )
+            .translated(true),
         )
         .map_err(|e| e.to_string())?
     } else {
@@ -149,7 +152,14 @@ pub fn run_lit_spheres(
     let color_aspect = vk::ImageAspectFlags::COLOR;
     let depth_aspect = vk::ImageAspectFlags::DEPTH;
 
-    let objects = Objects::new(d, sceneb, matb, cube.2, (&shaders.0, &shaders.1))?;
+    let objects = Objects::new(
+        d,
+        sceneb,
+        matb,
+        cube.2,
+        (&shaders.0, &shaders.1),
+        specialized,
+    )?;
     // SAFETY: every call below is a plain Vulkan call on handles created
     // above, with create infos that outlive the calls; all work is waited
     // for before anything is destroyed.

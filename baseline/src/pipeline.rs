@@ -28,6 +28,7 @@ impl Objects {
         matb: vk::Buffer,
         cube_view: vk::ImageView,
         (vs_words, fs_words): (&[u32], &[u32]),
+        specialized: bool,
     ) -> R<Self> {
         // SAFETY: plain Vulkan creation calls with create infos that outlive
         // them; the handles are destroyed by `destroy` after the device idles.
@@ -215,6 +216,12 @@ impl Objects {
                     offset: 16,
                 },
             ];
+            // Only the inputs the vertex shader declares: the specialized
+            // one reads no uv, scale or rotation (locations 2, 4, 5).
+            let vattr: Vec<_> = vattr
+                .into_iter()
+                .filter(|a| !specialized || [0, 1, 3].contains(&a.location))
+                .collect();
             let vinput = vk::PipelineVertexInputStateCreateInfo::default()
                 .vertex_binding_descriptions(&vbind)
                 .vertex_attribute_descriptions(&vattr);

@@ -6,6 +6,7 @@ use lanterna::glam::{Mat4, Vec3};
 use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
 use lanterna::{vk, Buffer, Context, Indices, Result, Topology};
 
+use crate::lighting::variant::VariantDesc;
 use crate::lighting::{
     Ambient, ForwardLighting, ForwardVariant, Instance, Light, Material, SceneUniform, Shading,
     Specular,
@@ -97,7 +98,10 @@ impl LitSpheres {
         let variant = match shading {
             Shading::Generic => None,
             Shading::Specialized => {
-                Some(forward.specialize(ctx, &[light()], &ambient(), &material(), None)?)
+                // The grid's instances are offsets alone.
+                let (lights, ambient, material) = ([light()], ambient(), material());
+                let desc = VariantDesc::forward(&lights, &ambient, &material).translated(true);
+                Some(forward.specialize_desc(ctx, &desc)?)
             }
         };
         let (v, i) = uv_sphere(RADIUS, 64, 32);

@@ -83,6 +83,18 @@ vec3 ambientLight(vec3 n) {
         scene.ambient[7].rgb, scene.ambient[8].rgb);
 }
 
+// clamp(...)^gamma of the specular term. A specialized variant whose
+// exponent is a whole number defines LANTERNA_POW as this function made of
+// multiplications (exponentiation by squaring), cheaper than pow's
+// exp2(gamma * log2(s)) and as exact.
+#ifdef LANTERNA_POW
+LANTERNA_POW
+#else
+float specularPower(float s, float gamma) {
+    return pow(s, gamma);
+}
+#endif
+
 // L_l * f_r of one light: `kind` 0 directional (`position` is the unit
 // vector toward it), 1 point, 2 spot; `w` the unit vector toward the eye.
 vec3 lightTerm(vec3 worldPos, vec3 n, vec3 w, uint kind, vec3 position, vec3 color, float range,
@@ -113,7 +125,7 @@ vec3 lightTerm(vec3 worldPos, vec3 n, vec3 w, uint kind, vec3 position, vec3 col
         vec3 r = 2.0 * n * dot(d, n) - d;
         s = clamp(dot(w, r), 0.0, 1.0);
     }
-    vec3 specular = mS * pow(s, gamma);
+    vec3 specular = mS * specularPower(s, gamma);
     return l * (diffuse + specular);
 }
 

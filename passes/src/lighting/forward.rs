@@ -159,6 +159,12 @@ pub struct Instance {
 }
 
 impl Instance {
+    /// Whether it only moves (scale 1, no rotation): what
+    /// [`VariantDesc::translated`] asks of every instance.
+    pub fn is_translation(&self) -> bool {
+        self.scale == 1.0 && self.rotation == Quat::IDENTITY
+    }
+
     /// An instance moved to `offset`, unrotated and unscaled.
     pub fn at(offset: Vec3) -> Self {
         Instance {
@@ -204,7 +210,7 @@ pub struct ForwardLighting {
     fragment: ShaderModule,
     textured_vertex: ShaderModule,
     textured_fragment: ShaderModule,
-    relative_vertex: Mutex<[Option<Arc<ShaderModule>>; 2]>,
+    relative_vertex: Mutex<[Option<Arc<ShaderModule>>; 3]>,
     variants: Mutex<HashMap<VariantKey, Arc<ShaderModule>>>,
     black_cube: Image,
     white: Image,
@@ -295,7 +301,7 @@ impl ForwardLighting {
                 "forward_textured.frag",
                 lanterna_shaders::FORWARD_TEXTURED_FRAG,
             )?,
-            relative_vertex: Mutex::new([None, None]),
+            relative_vertex: Mutex::new([None, None, None]),
             variants: Mutex::new(HashMap::new()),
             white: ctx.upload_rgba8("white", &pixel([255, 255, 255, 255]))?,
             flat_normal: ctx.upload_rgba8("flat normal", &pixel([128, 128, 255, 255]))?,
@@ -318,18 +324,37 @@ impl ForwardLighting {
         material: &Material,
         textures: Option<TextureSet>,
     ) -> Result<ForwardVariant> {
-        let desc = VariantDesc {
-            textures,
-            ..VariantDesc::forward(lights, ambient, material)
+        self.specialize_desc(
+            ctx,
+            &VariantDesc::forward(lights, ambient, material).textured(textures),
+        )
+    }
+
+    /// [`ForwardLighting::specialize`] from a whole [`VariantDesc`] (which
+    /// may also say that every instance is a translation alone). `desc`
+    /// must have a material.
+    pub fn specialize_desc(&self, ctx: &Context, desc: &VariantDesc<'_>) -> Result<ForwardVariant> {
+        if desc.material.is_none() {
+            return Err(lanterna::Error::InvalidInput {
+                what: "forward variant".to_string(),
+                why: "it needs the material (DeferredLighting::specialize makes variants \
+                      without one)"
+                    .to_string(),
+            });
+        }
+        let key = variant::defines(desc)?;
+        let textured = desc.textures.is_some();
+        let slot = if textured {
+            2
+        } else {
+            desc.translated as usize
         };
-        let key = variant::defines(&desc)?;
-        let textured = textures.is_some();
         let vertex = {
             let mut vs = self
                 .relative_vertex
                 .lock()
                 .unwrap_or_else(|p| p.into_inner());
-            match &vs[textured as usize] {
+            match &vs[slot] {
                 Some(v) => v.clone(),
                 None => {
                     let name = if textured {
@@ -340,9 +365,9 @@ impl ForwardLighting {
                     let v = Arc::new(ShaderModule::new(
                         ctx,
                         name,
-                        &variant::vertex_spirv(textured)?,
+                        &variant::vertex_spirv(textured, desc.translated)?,
                     )?);
-                    vs[textured as usize] = Some(v.clone());
+                    vs[slot] = Some(v.clone());
                     v
                 }
             }
@@ -359,7 +384,7 @@ impl ForwardLighting {
                 let f = Arc::new(ShaderModule::new(
                     ctx,
                     name,
-                    &variant::fragment_spirv(&desc)?,
+                    &variant::fragment_spirv(desc)?,
                 )?);
                 variants.insert(key, f.clone());
                 f

@@ -55,6 +55,9 @@ pub struct VariantDesc<'a> {
     pub material: Option<&'a Material>,
     /// For the textured forward shaders: which textures are sampled.
     pub textures: Option<TextureSet>,
+    /// Every instance drawn is a translation alone (scale 1, no rotation):
+    /// the untextured vertex shader then reads only the offset.
+    pub translated: bool,
 }
 
 impl<'a> VariantDesc<'a> {
@@ -65,7 +68,19 @@ impl<'a> VariantDesc<'a> {
             ambient,
             material: Some(material),
             textures: None,
+            translated: false,
         }
+    }
+
+    /// With textures sampled as `textures` says (`None`: untextured).
+    pub fn textured(self, textures: Option<TextureSet>) -> Self {
+        VariantDesc { textures, ..self }
+    }
+
+    /// Marks every instance as a translation alone (see
+    /// [`VariantDesc::translated`] and [`super::Instance::is_translation`]).
+    pub fn translated(self, translated: bool) -> Self {
+        VariantDesc { translated, ..self }
     }
 
     /// A variant of the deferred shading pass.
@@ -75,6 +90,7 @@ impl<'a> VariantDesc<'a> {
             ambient,
             material: None,
             textures: None,
+            translated: false,
         }
     }
 }
@@ -192,6 +208,9 @@ pub fn defines(desc: &VariantDesc<'_>) -> Result<Vec<(&'static str, String)>> {
         out.push(("LANTERNA_M_DIFFUSE", vec3(m.diffuse)?));
         out.push(("LANTERNA_M_SPECULAR", vec3(m.specular)?));
         out.push(("LANTERNA_M_EXPONENT", float(m.exponent)?));
+        if let Some(f) = power_by_squaring(m.exponent) {
+            out.push(("LANTERNA_POW", f));
+        }
         out.push(("LANTERNA_M_AMBIENT", vec3(m.ambient)?));
         out.push(("LANTERNA_M_EMISSION", vec3(m.emission)?));
         out.push((
@@ -211,6 +230,29 @@ pub fn defines(desc: &VariantDesc<'_>) -> Result<Vec<(&'static str, String)>> {
         }
     }
     Ok(out)
+}
+
+/// `specularPower` for a whole exponent from 1 to 4096: `s^n` as products
+/// of repeated squares (at most 24 multiplications); `None` otherwise.
+fn power_by_squaring(exponent: f32) -> Option<String> {
+    if exponent.fract() != 0.0 || !(1.0..=4096.0).contains(&exponent) {
+        return None;
+    }
+    let mut n = exponent as u32;
+    let mut body = String::from("float b = s; float r = 1.0; ");
+    loop {
+        if n & 1 == 1 {
+            body.push_str("r = r * b; ");
+        }
+        n >>= 1;
+        if n == 0 {
+            break;
+        }
+        body.push_str("b = b * b; ");
+    }
+    Some(format!(
+        "float specularPower(float s, float gamma) {{ {body}return r; }}"
+    ))
 }
 
 fn compile(
@@ -243,8 +285,9 @@ pub fn fragment_spirv(desc: &VariantDesc<'_>) -> Result<Vec<u32>> {
 }
 
 /// The vertex shader of specialized forward variants (positions relative
-/// to the eye): `forward.vert`, or `forward_textured.vert` when `textured`.
-pub fn vertex_spirv(textured: bool) -> Result<Vec<u32>> {
+/// to the eye): `forward.vert`, or `forward_textured.vert` when `textured`;
+/// `translated` (untextured only) reads the instances' offsets alone.
+pub fn vertex_spirv(textured: bool, translated: bool) -> Result<Vec<u32>> {
     use lanterna_shaders as s;
     let (source, name) = if textured {
         (
@@ -254,19 +297,18 @@ pub fn vertex_spirv(textured: bool) -> Result<Vec<u32>> {
     } else {
         (s::FORWARD_VERT_GLSL, "forward.vert (specialized)")
     };
-    compile(
-        source,
-        ShaderStage::Vertex,
-        name,
-        &[("LANTERNA_CAMERA_RELATIVE", String::new())],
-    )
+    let mut defines = vec![("LANTERNA_CAMERA_RELATIVE", String::new())];
+    if translated && !textured {
+        defines.push(("LANTERNA_TRANSLATED", String::new()));
+    }
+    compile(source, ShaderStage::Vertex, name, &defines)
 }
 
 /// Both shaders of a forward variant (vertex, fragment), as SPIR-V: what
 /// the raw-ash baseline draws with.
 pub fn forward_spirv(desc: &VariantDesc<'_>) -> Result<(Vec<u32>, Vec<u32>)> {
     Ok((
-        vertex_spirv(desc.textures.is_some())?,
+        vertex_spirv(desc.textures.is_some(), desc.translated)?,
         fragment_spirv(desc)?,
     ))
 }
@@ -284,6 +326,19 @@ mod tests {
         }
         assert!(float(f32::NAN).is_err());
         assert!(float(f32::INFINITY).is_err());
+    }
+
+    #[test]
+    fn whole_exponents_are_products_of_squares() {
+        let f = power_by_squaring(32.0).unwrap();
+        assert_eq!(f.matches("b = b * b").count(), 5, "{f}");
+        assert_eq!(f.matches("r = r * b").count(), 1, "{f}");
+        let f = power_by_squaring(13.0).unwrap();
+        // 13 = 1 + 4 + 8
+        assert_eq!(f.matches("r = r * b").count(), 3, "{f}");
+        assert!(power_by_squaring(2.5).is_none());
+        assert!(power_by_squaring(0.0).is_none());
+        assert!(power_by_squaring(10_000.0).is_none());
     }
 
     #[test]
@@ -331,15 +386,13 @@ mod tests {
             let n = i.min(lights.len());
             forward_spirv(&VariantDesc::forward(&lights[..n], a, &m)).unwrap();
             fragment_spirv(&VariantDesc::deferred(&lights[..n], a)).unwrap();
-            let textured = VariantDesc {
-                textures: Some(TextureSet {
-                    diffuse: i % 2 == 0,
-                    emission: i % 3 == 0,
-                    normal: i % 2 == 1,
-                }),
-                ..VariantDesc::forward(&lights, a, &m)
-            };
+            let textured = VariantDesc::forward(&lights, a, &m).textured(Some(TextureSet {
+                diffuse: i % 2 == 0,
+                emission: i % 3 == 0,
+                normal: i % 2 == 1,
+            }));
             forward_spirv(&textured).unwrap();
+            forward_spirv(&VariantDesc::forward(&lights, a, &m).translated(true)).unwrap();
         }
         let nine = [lights[0]; 9];
         let e = fragment_spirv(&VariantDesc::deferred(&nine, &ambients[0])).unwrap_err();

@@ -34,6 +34,8 @@ struct Prepared {
     /// Its values, which a specialized variant holds as constants.
     values: Material,
     textures: Option<(Option<Image>, Option<Image>)>,
+    /// Every instance of the mesh only moves (no scale, no rotation).
+    translated: bool,
     variant: Option<ForwardVariant>,
 }
 
@@ -140,6 +142,7 @@ impl SceneRenderer {
                         material,
                         values,
                         textures: None,
+                        translated: instances.iter().all(Instance::is_translation),
                         variant: None,
                     });
                 }
@@ -173,6 +176,7 @@ impl SceneRenderer {
                             material,
                             values,
                             textures,
+                            translated: instances.iter().all(Instance::is_translation),
                             variant: None,
                         });
                     }
@@ -187,24 +191,30 @@ impl SceneRenderer {
                     normal: false,
                 })
             };
+            fn desc<'p>(
+                lights: &'p [lanterna_passes::lighting::Light],
+                ambient: &'p Ambient,
+                p: &'p Prepared,
+                textures: Option<TextureSet>,
+            ) -> VariantDesc<'p> {
+                VariantDesc::forward(lights, ambient, &p.values)
+                    .textured(textures)
+                    .translated(p.translated)
+            }
             let mut keys = std::collections::HashSet::new();
             for p in &prepared {
-                let desc = VariantDesc {
-                    textures: texture_set(p),
-                    ..VariantDesc::forward(&scene.lights, &ambient, &p.values)
-                };
-                keys.insert(variant::defines(&desc)?);
+                keys.insert(variant::defines(&desc(
+                    &scene.lights,
+                    &ambient,
+                    p,
+                    texture_set(p),
+                ))?);
             }
             if keys.len() <= MAX_VARIANTS {
-                for p in &mut prepared {
-                    let textures = texture_set(p);
-                    p.variant = Some(forward.specialize(
-                        ctx,
-                        &scene.lights,
-                        &ambient,
-                        &p.values,
-                        textures,
-                    )?);
+                for p in prepared.iter_mut() {
+                    let v = forward
+                        .specialize_desc(ctx, &desc(&scene.lights, &ambient, p, texture_set(p)))?;
+                    p.variant = Some(v);
                 }
             } else {
                 progress(&format!(
