@@ -1,6 +1,8 @@
 //! `lanterna bench graph`: how long the render-graph compiler takes for
-//! chains and wide graphs of 10 to 10,000 passes, and what a cached plan
-//! costs a pass to execute.
+//! graphs of 10 to 10,000 passes of five shapes (a chain, one source read
+//! by all, many feeding one, a random DAG of aliasable transients, the
+//! deferred frame repeated), and what a cached plan costs a pass to
+//! execute.
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -43,6 +45,117 @@ fn wide(n: usize) -> RenderGraph<'static> {
     g
 }
 
+/// Fan-in: n - 1 passes each write a buffer of their own; one last pass
+/// reads them all.
+fn fan_in(n: usize) -> RenderGraph<'static> {
+    let mut g = RenderGraph::new();
+    let buffers: Vec<_> = (1..n)
+        .map(|i| {
+            let b = g.buffer(&format!("b{i}"), 256);
+            g.add_compute_pass(&format!("p{i}")).storage_write(b);
+            b
+        })
+        .collect();
+    let out = g.buffer("sum", 256);
+    let mut last = g.add_compute_pass("gather");
+    for &b in &buffers {
+        last = last.storage_read(b);
+    }
+    last.storage_write(out);
+    g.output(out, Output::Export(None));
+    g
+}
+
+/// A random DAG (fixed seed): each pass reads up to three resources made
+/// by earlier passes and writes a new transient image or buffer; a few are
+/// outputs, the rest die early and can share memory.
+fn random_dag(n: usize) -> RenderGraph<'static> {
+    let mut g = RenderGraph::new();
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move |m: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % m as u64) as usize
+    };
+    let mut made: Vec<lanterna::graph::Handle> = Vec::new();
+    for i in 0..n {
+        let image = next(2) == 0;
+        let reads: Vec<_> = if made.is_empty() {
+            Vec::new()
+        } else {
+            // Mostly recent resources, so lifetimes stay short.
+            (0..next(4))
+                .map(|_| made[made.len() - 1 - next(made.len().min(16))])
+                .collect()
+        };
+        let written: lanterna::graph::Handle = if image {
+            g.image(
+                &format!("t{i}"),
+                ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 256, 256),
+            )
+            .into()
+        } else {
+            g.buffer(&format!("t{i}"), 4096).into()
+        };
+        let mut p = g.add_compute_pass(&format!("p{i}"));
+        for r in reads {
+            p = p.storage_read(r);
+        }
+        p.storage_write(written);
+        if next(200) == 0 || i == n - 1 {
+            g.output(written, Output::Export(None));
+        }
+        made.push(written);
+    }
+    g
+}
+
+/// The deferred frame (G-buffer of three images and depth, lighting,
+/// tonemap) repeated, each copy's lighting also reading the last copy's
+/// result: four passes a copy.
+fn deferred(n: usize) -> RenderGraph<'static> {
+    let mut g = RenderGraph::new();
+    let info = |f| ImageInfo::new_2d(f, 320, 180);
+    let mut previous = None;
+    for k in 0..n.div_ceil(4) {
+        let albedo = g.image(&format!("albedo{k}"), info(vk::Format::R8G8B8A8_UNORM));
+        let normal = g.image(&format!("normal{k}"), info(vk::Format::R16G16B16A16_SFLOAT));
+        let position = g.image(
+            &format!("position{k}"),
+            info(vk::Format::R16G16B16A16_SFLOAT),
+        );
+        let depth = g.image(&format!("depth{k}"), info(vk::Format::D32_SFLOAT));
+        let hdr = g.image(&format!("hdr{k}"), info(vk::Format::R16G16B16A16_SFLOAT));
+        let ldr = g.image(&format!("ldr{k}"), info(vk::Format::R8G8B8A8_UNORM));
+        g.add_pass(&format!("gbuffer{k}"))
+            .write_color(albedo, LoadOp::Clear([0.0; 4]))
+            .write_color(normal, LoadOp::Clear([0.0; 4]))
+            .write_color(position, LoadOp::Clear([0.0; 4]))
+            .depth(depth, lanterna::graph::DepthLoad::Clear(1.0));
+        let lighting = g
+            .add_pass(&format!("lighting{k}"))
+            .read(albedo)
+            .read(normal)
+            .read(position)
+            .write_color(hdr, LoadOp::DontCare);
+        if let Some(p) = previous {
+            lighting.read(p);
+        }
+        g.add_pass(&format!("tonemap{k}"))
+            .read(hdr)
+            .write_color(ldr, LoadOp::DontCare);
+        g.add_pass(&format!("overlay{k}"))
+            .depth(depth, lanterna::graph::DepthLoad::Clear(1.0))
+            .write_color(ldr, LoadOp::Load);
+        previous = Some(ldr);
+    }
+    if let Some(p) = previous {
+        g.output(p, Output::Export(None));
+    }
+    g
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     v[v.len() / 2]
@@ -57,13 +170,16 @@ pub fn run(ctx: Option<&Context>) -> Result<String, String> {
     );
     let _ = writeln!(
         out,
-        "{:>7} {:>6} {:>12} {:>12}",
+        "{:>7} {:>8} {:>12} {:>12}",
         "passes", "shape", "compile µs", "µs / pass"
     );
     for n in [10usize, 100, 1000, 10000] {
         for (shape, make) in [
             ("chain", chain as fn(usize) -> RenderGraph<'static>),
             ("wide", wide),
+            ("fan-in", fan_in),
+            ("dag", random_dag),
+            ("deferred", deferred),
         ] {
             let repeats = if n >= 10000 { 5 } else { 25 };
             let mut times = Vec::new();
@@ -76,7 +192,7 @@ pub fn run(ctx: Option<&Context>) -> Result<String, String> {
                 std::hint::black_box(plan);
             }
             let m = median(times);
-            let _ = writeln!(out, "{n:>7} {shape:>6} {m:>12.1} {:>12.3}", m / n as f64);
+            let _ = writeln!(out, "{n:>7} {shape:>8} {m:>12.1} {:>12.3}", m / n as f64);
         }
     }
     if let Some(ctx) = ctx {

@@ -563,3 +563,55 @@ fn declaration_errors() {
         "{err}"
     );
 }
+
+/// Hundreds of transients alive at once (a fan-in) take the placement's
+/// fast path: still no two of overlapping lifetime share a byte, those that
+/// die early still share memory, and the gather pass has one barrier per
+/// input.
+#[test]
+fn many_transients_alive_at_once_never_share_bytes() {
+    let mut g = RenderGraph::new();
+    let mut inputs = Vec::new();
+    for i in 0..300 {
+        // Short-lived scratch before each input: its bytes can be reused.
+        let scratch = g.buffer(&format!("scratch{i}"), 4096);
+        let b = g.buffer(&format!("in{i}"), 1024 + 16 * i as u64);
+        g.add_compute_pass(&format!("scratch{i}"))
+            .storage_write(scratch);
+        g.add_compute_pass(&format!("make{i}"))
+            .storage_read(scratch)
+            .storage_write(b);
+        inputs.push(b);
+    }
+    let sum = g.buffer("sum", 256);
+    let mut gather = g.add_compute_pass("gather");
+    for &b in &inputs {
+        gather = gather.storage_read(b);
+    }
+    gather.storage_write(sum);
+    g.output(sum, Output::Export(None));
+    let plan = compile(g.desc()).unwrap();
+    let placed: Vec<_> = plan
+        .placements
+        .iter()
+        .enumerate()
+        .filter_map(|(r, p)| Some((r, (*p)?, plan.lifetimes[r]?)))
+        .collect();
+    assert_eq!(placed.len(), 601);
+    for (i, &(a, pa, la)) in placed.iter().enumerate() {
+        for &(b, pb, lb) in &placed[i + 1..] {
+            let live_together = la.first <= lb.last && lb.first <= la.last;
+            let share = pa.group == pb.group
+                && pa.offset < pb.offset + pb.size
+                && pb.offset < pa.offset + pa.size;
+            assert!(!(live_together && share), "resources {a} and {b} overlap");
+        }
+    }
+    assert!(
+        plan.memory.aliased_bytes < plan.memory.unaliased_bytes,
+        "{:?}",
+        plan.memory
+    );
+    let gather_at = plan.order.len() - 1;
+    assert_eq!(plan.barriers[gather_at].len(), 300);
+}

@@ -75,6 +75,36 @@ pub enum Access {
     TransferDst,
 }
 
+impl std::hash::Hash for Access {
+    /// Hashes the variant and its values (clear values by their bits), as a
+    /// plan's shape needs them, without formatting.
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        std::mem::discriminant(self).hash(state);
+        match *self {
+            Access::ColorAttachment(load) => match load {
+                LoadOp::Clear(c) => (0u8, c.map(f32::to_bits)).hash(state),
+                LoadOp::Load => 1u8.hash(state),
+                LoadOp::DontCare => 2u8.hash(state),
+            },
+            Access::DepthAttachment(load) => match load {
+                DepthLoad::Clear(d) => (0u8, d.to_bits()).hash(state),
+                DepthLoad::Load => 1u8.hash(state),
+                DepthLoad::DontCare => 2u8.hash(state),
+            },
+            Access::Sampled(u)
+            | Access::StorageRead(u)
+            | Access::StorageWrite(u)
+            | Access::StorageReadWrite(u)
+            | Access::Uniform(u) => u.hash(state),
+            Access::DepthRead
+            | Access::VertexBuffer
+            | Access::IndexBuffer
+            | Access::TransferSrc
+            | Access::TransferDst => {}
+        }
+    }
+}
+
 const DEPTH_STAGES: vk::PipelineStageFlags2 = vk::PipelineStageFlags2::from_raw(
     vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
         | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),

@@ -220,10 +220,18 @@ pub fn compute(
     // waits for them.
     let mut occupants_of: Vec<Vec<usize>> = vec![Vec::new(); desc.resources.len()];
     let mut per_pass = Vec::with_capacity(order.len());
+    // Reused by every pass.
+    let mut needs: Vec<(usize, usize, Need)> = Vec::new();
+    let mut keyed: Vec<(usize, usize, Key)> = Vec::new();
     for &p in order {
         let pass = &desc.passes[p];
-        // Combine this pass's uses per subresource.
-        let mut needs: Vec<(usize, usize, Need)> = Vec::new();
+        // Combine this pass's uses per subresource: a scan of the few so
+        // far, or, for a pass of many uses, a map (so thousands stay
+        // linear).
+        needs.clear();
+        let mut seen: std::collections::HashMap<(usize, usize), usize> =
+            std::collections::HashMap::new();
+        let many = pass.uses.len() > 16;
         for u in &pass.uses {
             let (mips, _, _) = dims[u.resource];
             for layer in u.range.base_layer..u.range.base_layer + u.range.layer_count {
@@ -236,10 +244,14 @@ pub fn compute(
                         reads: u.access.reads(),
                         writes: u.access.writes(),
                     };
-                    match needs
-                        .iter_mut()
-                        .find(|(r, s, _)| *r == u.resource && *s == sub)
-                    {
+                    let found = if many {
+                        seen.get(&(u.resource, sub)).copied()
+                    } else {
+                        needs
+                            .iter()
+                            .position(|(r, s, _)| *r == u.resource && *s == sub)
+                    };
+                    match found.map(|i| &mut needs[i]) {
                         Some((_, _, m)) => {
                             if dims[u.resource].2 && m.layout != n.layout {
                                 return Err(fail(format!(
@@ -253,12 +265,17 @@ pub fn compute(
                             m.reads |= n.reads;
                             m.writes |= n.writes;
                         }
-                        None => needs.push((u.resource, sub, n)),
+                        None => {
+                            if many {
+                                seen.insert((u.resource, sub), needs.len());
+                            }
+                            needs.push((u.resource, sub, n));
+                        }
                     }
                 }
             }
         }
-        let mut keyed: Vec<(usize, usize, Key)> = Vec::new();
+        keyed.clear();
         for (r, sub, need) in &needs {
             let is_image = dims[*r].2;
             let state = &mut states[*r][*sub];
@@ -303,7 +320,7 @@ pub fn compute(
                 },
             );
         }
-        per_pass.push(merge(&keyed, &dims));
+        per_pass.push(merge(&mut keyed, &dims));
     }
     // Outputs.
     let mut keyed = Vec::new();
@@ -348,21 +365,54 @@ pub fn compute(
             apply(state, &need, is_image);
         }
     }
-    Ok((per_pass, merge(&keyed, &dims)))
+    Ok((per_pass, merge(&mut keyed, &dims)))
 }
 
 /// Merges per-subresource barriers into ranges: runs of mips per layer,
 /// then equal runs over consecutive layers.
-fn merge(keyed: &[(usize, usize, Key)], dims: &[(u32, u32, bool)]) -> Vec<Barrier> {
-    let mut resources: Vec<usize> = keyed.iter().map(|k| k.0).collect();
-    resources.sort();
-    resources.dedup();
-    let mut out = Vec::new();
+fn merge(keyed: &mut [(usize, usize, Key)], dims: &[(u32, u32, bool)]) -> Vec<Barrier> {
+    let barrier = |r: usize, range: ImageRange, k: Key| Barrier {
+        resource: r,
+        range,
+        src_stage: k.0,
+        src_access: k.1,
+        dst_stage: k.2,
+        dst_access: k.3,
+        old_layout: k.4,
+        new_layout: k.5,
+    };
+    // By resource, then subresource: each resource's barriers are one run
+    // of `sorted`, found by binary search (a pass with thousands of
+    // barriers stays O(n log n)).
+    keyed.sort_unstable_by_key(|k| (k.0, k.1));
+    let sorted = &*keyed;
+    let mut out = Vec::with_capacity(sorted.len());
+    let mut resources: Vec<usize> = Vec::new();
+    for k in sorted.iter() {
+        if dims[k.0].0 == 1 && dims[k.0].1 == 1 {
+            // One subresource: nothing to merge.
+            let whole = ImageRange {
+                base_mip: 0,
+                mip_count: 1,
+                base_layer: 0,
+                layer_count: 1,
+            };
+            out.push(barrier(k.0, whole, k.2));
+        } else if resources.last() != Some(&k.0) {
+            resources.push(k.0);
+        }
+    }
+    if resources.is_empty() {
+        return out;
+    }
     for r in resources {
         let (mips, layers, _) = dims[r];
         let at = |mip: u32, layer: u32| {
             let sub = (layer * mips + mip) as usize;
-            keyed.iter().find(|k| k.0 == r && k.1 == sub).map(|k| k.2)
+            sorted
+                .binary_search_by_key(&(r, sub), |k| (k.0, k.1))
+                .ok()
+                .map(|i| sorted[i].2)
         };
         // (base_mip, count, key) runs per layer.
         let mut runs: Vec<Vec<(u32, u32, Key)>> = Vec::new();
@@ -393,22 +443,16 @@ fn merge(keyed: &[(usize, usize, Key)], dims: &[(u32, u32, bool)]) -> Vec<Barrie
         }
         open.sort_by_key(|o| (o.0, o.2));
         for (base_layer, layer_count, base_mip, mip_count, k) in open {
-            out.push(Barrier {
-                resource: r,
-                range: ImageRange {
-                    base_mip,
-                    mip_count,
-                    base_layer,
-                    layer_count,
-                },
-                src_stage: k.0,
-                src_access: k.1,
-                dst_stage: k.2,
-                dst_access: k.3,
-                old_layout: k.4,
-                new_layout: k.5,
-            });
+            let range = ImageRange {
+                base_mip,
+                mip_count,
+                base_layer,
+                layer_count,
+            };
+            out.push(barrier(r, range, k));
         }
     }
+    // Resource order, as before the fast path took the simple ones.
+    out.sort_by_key(|b| b.resource);
     out
 }

@@ -27,6 +27,8 @@ pub struct RenderGraph<'a> {
     pub(crate) draws: Vec<Vec<super::draw::Draw<'a>>>,
     pub(crate) imported: Vec<Option<Imported<'a>>>,
     after_names: Vec<(usize, String)>,
+    /// Pass names → the first pass of that name (declaring stays linear).
+    pass_names: std::collections::HashMap<String, usize>,
     errors: Vec<String>,
 }
 
@@ -76,6 +78,7 @@ impl<'a> RenderGraph<'a> {
             draws: Vec::new(),
             imported: Vec::new(),
             after_names: Vec::new(),
+            pass_names: std::collections::HashMap::new(),
             errors: Vec::new(),
         }
     }
@@ -218,8 +221,11 @@ impl<'a> RenderGraph<'a> {
     }
 
     fn new_pass(&mut self, name: &str, kind: PassKind) -> PassBuilder<'_, 'a> {
-        if self.desc.passes.iter().any(|p| p.name == name) {
+        let index = self.desc.passes.len();
+        if self.pass_names.contains_key(name) {
             self.errors.push(format!("two passes are named '{name}'"));
+        } else {
+            self.pass_names.insert(name.to_string(), index);
         }
         self.desc.passes.push(PassDesc {
             name: name.to_string(),
@@ -241,7 +247,7 @@ impl<'a> RenderGraph<'a> {
     /// Resolves `after` names and reports declaration errors.
     pub(crate) fn finish_declaration(&mut self) -> Result<()> {
         for (p, name) in std::mem::take(&mut self.after_names) {
-            match self.desc.passes.iter().position(|q| q.name == name) {
+            match self.pass_names.get(&name).copied() {
                 Some(q) => self.desc.passes[p].after.push(q),
                 None => self.errors.push(format!(
                     "pass '{}' is declared after '{name}', which is no pass of this graph",

@@ -204,7 +204,10 @@ impl<'a> GraphRunner<'a> {
     }
 
     fn plan_for(&mut self, desc: &GraphDesc) -> Result<Arc<Plan>> {
-        let shape = shape_hash(desc);
+        self.plan_of_shape(desc, shape_hash(desc))
+    }
+
+    fn plan_of_shape(&mut self, desc: &GraphDesc, shape: u64) -> Result<Arc<Plan>> {
         if let Some(p) = self.plans.get(&shape) {
             self.plan_hits += 1;
             return Ok(p.clone());
@@ -342,7 +345,8 @@ impl<'a> GraphRunner<'a> {
         present: Option<PresentSync>,
     ) -> Result<FrameOutput> {
         graph.finish_declaration()?;
-        let mut plan = self.plan_for(&graph.desc)?;
+        let shape = shape_hash(&graph.desc);
+        let mut plan = self.plan_of_shape(&graph.desc, shape)?;
         {
             let mut edited = (*plan).clone();
             edit(&mut edited);
@@ -350,7 +354,6 @@ impl<'a> GraphRunner<'a> {
                 plan = Arc::new(edited);
             }
         }
-        let shape = shape_hash(&graph.desc);
         let device = self.shared.device().clone();
         let index = self.next_slot();
         self.frame += 1;

@@ -108,10 +108,19 @@ pub fn lifetimes(desc: &GraphDesc, order: &[PassId]) -> Vec<Option<Lifetime>> {
     life
 }
 
+/// Overlapping lifetimes a placement looks at one by one; past this many
+/// (thousands of resources alive at once: a wide graph's outputs, a
+/// fan-in's inputs), it avoids every byte the group has placed instead,
+/// which is as safe, found in the group's merged ranges.
+const EXACT_OVERLAPS: usize = 32;
+
 /// Places every used transient: first fit by decreasing size, at the lowest
 /// aligned offset that overlaps no resource of overlapping lifetime in the
 /// same group. Overlapping lifetimes are found through an interval index
-/// over pass positions, so a long chain costs O(n log n).
+/// over pass positions, so a long chain costs O(n log n); a resource that
+/// overlaps more than [`EXACT_OVERLAPS`] others goes past every byte placed
+/// in its group (found in a merged range map), so that many resources alive
+/// at once cost O(n log n) too instead of O(n²).
 pub fn place(
     desc: &GraphDesc,
     lifetimes: &[Option<Lifetime>],
@@ -126,7 +135,7 @@ pub fn place(
         .filter_map(|(i, _)| lifetimes[i].map(|l| (i, need(i), l)))
         .collect();
     // Largest first; ties by first use, then id, for a stable result.
-    candidates.sort_by_key(|(i, n, l)| (std::cmp::Reverse(n.size), l.first, *i));
+    candidates.sort_unstable_by_key(|(i, n, l)| (std::cmp::Reverse(n.size), l.first, *i));
     let positions = lifetimes
         .iter()
         .flatten()
@@ -135,6 +144,11 @@ pub fn place(
         .unwrap_or(1);
     let mut groups: Vec<(u32, bool, u64)> = Vec::new();
     let mut index: Vec<LifetimeIndex> = Vec::new();
+    // Per group: every placed byte range, merged (start → end).
+    let mut used: Vec<std::collections::BTreeMap<u64, u64>> = Vec::new();
+    // Reused by every placement.
+    let mut busy: Vec<(u64, u64)> = Vec::new();
+    let mut stack = Vec::new();
     let mut report = MemoryReport::default();
     for (r, n, life) in candidates {
         report.unaliased_bytes += n.size;
@@ -146,25 +160,36 @@ pub fn place(
             None => {
                 groups.push((n.type_bits, n.linear, 0));
                 index.push(LifetimeIndex::new(positions));
+                used.push(Default::default());
                 groups.len() - 1
             }
         };
         // Busy byte ranges in this group during this lifetime, by offset.
-        let mut busy: Vec<(u64, u64)> = Vec::new();
-        index[group].overlapping(life, &mut |q| {
+        busy.clear();
+        let exact = index[group].overlapping(life, EXACT_OVERLAPS, &mut stack, &mut |q| {
             if let Some(p) = placements[q] {
                 busy.push((p.offset, p.offset + p.size));
             }
         });
-        busy.sort_unstable();
         let align = n.alignment.max(1);
         let mut offset = 0u64;
-        for (start, end) in busy {
-            if offset + n.size <= start {
-                break;
+        if exact {
+            busy.sort_unstable();
+            for &(start, end) in &busy {
+                if offset + n.size <= start {
+                    break;
+                }
+                offset = offset.max(end.div_ceil(align) * align);
             }
-            offset = offset.max(end.div_ceil(align) * align);
+        } else {
+            for (&start, &end) in &used[group] {
+                if offset + n.size <= start {
+                    break;
+                }
+                offset = offset.max(end.div_ceil(align) * align);
+            }
         }
+        merge_range(&mut used[group], offset, offset + n.size);
         let p = Placement {
             group,
             offset,
@@ -177,6 +202,22 @@ pub fn place(
     report.aliased_bytes = groups.iter().map(|g| g.2).sum();
     report.groups = groups;
     (placements, report)
+}
+
+/// Adds `[start, end)` to disjoint merged ranges.
+fn merge_range(map: &mut std::collections::BTreeMap<u64, u64>, mut start: u64, mut end: u64) {
+    if let Some((&s, &e)) = map.range(..=start).next_back() {
+        if e >= start {
+            start = s;
+            end = end.max(e);
+            map.remove(&s);
+        }
+    }
+    while let Some((&s, &e)) = map.range(start..=end).next() {
+        end = end.max(e);
+        map.remove(&s);
+    }
+    map.insert(start, end);
 }
 
 /// Lifetimes indexed by first position, with the latest `last` of every
@@ -208,10 +249,19 @@ impl LifetimeIndex {
         }
     }
 
-    /// Calls `f` with every indexed resource whose lifetime overlaps `life`.
-    fn overlapping(&self, life: Lifetime, f: &mut dyn FnMut(ResourceId)) {
+    /// Calls `f` with the indexed resources whose lifetime overlaps `life`,
+    /// at most `limit` of them; whether that was all.
+    fn overlapping(
+        &self,
+        life: Lifetime,
+        limit: usize,
+        stack: &mut Vec<(usize, usize, usize)>,
+        f: &mut dyn FnMut(ResourceId),
+    ) -> bool {
         // Lifetimes with first <= life.last and last >= life.first.
-        let mut stack = vec![(1usize, 0usize, self.size - 1)];
+        let mut found = 0;
+        stack.clear();
+        stack.push((1usize, 0usize, self.size - 1));
         while let Some((node, lo, hi)) = stack.pop() {
             if lo > life.last || self.max_last[node].is_none_or(|m| m < life.first) {
                 continue;
@@ -219,6 +269,10 @@ impl LifetimeIndex {
             if lo == hi {
                 for &(last, r) in &self.leaves[lo] {
                     if last >= life.first {
+                        if found == limit {
+                            return false;
+                        }
+                        found += 1;
                         f(r);
                     }
                 }
@@ -228,6 +282,7 @@ impl LifetimeIndex {
             stack.push((2 * node, lo, mid));
             stack.push((2 * node + 1, mid + 1, hi));
         }
+        true
     }
 }
 

@@ -143,7 +143,7 @@ pub fn dependencies(desc: &GraphDesc) -> Result<Vec<Edge>> {
             });
         }
     }
-    edges.sort_by_key(|e| (e.from, e.to, e.kind as u8));
+    edges.sort_unstable_by_key(|e| (e.from, e.to, e.kind as u8, e.resource));
     edges.dedup_by_key(|e| (e.from, e.to, e.kind as u8, e.resource));
     Ok(edges)
 }

@@ -53,9 +53,7 @@ pub fn shape_hash(desc: &GraphDesc) -> u64 {
     for p in &desc.passes {
         (&p.name, p.kind, &p.after).hash(&mut h);
         for u in &p.uses {
-            (u.resource, u.range).hash(&mut h);
-            // Access holds f32 clear values: hash their bits.
-            format!("{:?}", u.access).hash(&mut h);
+            (u.resource, u.range, u.access).hash(&mut h);
         }
     }
     h.finish()
