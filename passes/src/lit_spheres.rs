@@ -81,6 +81,7 @@ pub struct LitSpheres {
     material: Buffer,
     width: u32,
     height: u32,
+    startup: Vec<(&'static str, std::time::Duration)>,
 }
 
 impl LitSpheres {
@@ -94,7 +95,15 @@ impl LitSpheres {
     /// Like [`LitSpheres::new`], with the generic or the specialized
     /// shaders.
     pub fn with_shading(ctx: &Context, width: u32, height: u32, shading: Shading) -> Result<Self> {
+        let mut clock = std::time::Instant::now();
+        let mut startup = Vec::new();
+        let mut lap = |what: &'static str| {
+            let now = std::time::Instant::now();
+            startup.push((what, now - clock));
+            clock = now;
+        };
         let forward = ForwardLighting::new(ctx)?;
+        lap("lighting pass: shader modules, reflection, default textures");
         let variant = match shading {
             Shading::Generic => None,
             Shading::Specialized => {
@@ -104,6 +113,7 @@ impl LitSpheres {
                 Some(forward.specialize_desc(ctx, &desc)?)
             }
         };
+        lap("specialized variant: GLSL to SPIR-V (naga), reflection");
         let (v, i) = uv_sphere(RADIUS, 64, 32);
         let instances: Vec<Instance> = offsets().into_iter().map(Instance::at).collect();
         let mesh = Mesh::new(
@@ -119,6 +129,7 @@ impl LitSpheres {
             &SceneUniform::new(view_proj(width, height), EYE, &[light()], &ambient())?,
         )?;
         let material = forward.material_buffer(ctx, &material())?;
+        lap("uploads: sphere, instances, uniforms");
         Ok(LitSpheres {
             forward,
             variant,
@@ -127,7 +138,13 @@ impl LitSpheres {
             material,
             width,
             height,
+            startup,
         })
+    }
+
+    /// How long each step of [`LitSpheres::with_shading`] took, in order.
+    pub fn startup_timings(&self) -> &[(&'static str, std::time::Duration)] {
+        &self.startup
     }
 
     /// One frame: clear (0, 0, 0, 1), depth 1.0, the instanced draw. With

@@ -23,6 +23,23 @@ pub struct LitSpheresReport {
     pub frames: Vec<Duration>,
     /// Peak resident memory (VmHWM), in KiB, when known.
     pub peak_kib: Option<u64>,
+    /// Each pass's GPU time in the last frame, when profiled.
+    pub pass_times: Vec<lanterna::graph::PassTime>,
+    /// Where the time to the first frame went (Lanterna's path only).
+    pub startup: Vec<(String, Duration)>,
+}
+
+/// What `lanterna bench lit-spheres` runs.
+#[derive(Debug, Clone, Copy)]
+pub struct BenchOptions<'o> {
+    /// Frames timed after the warm-up.
+    pub frames: usize,
+    /// Where to write the last frame.
+    pub out: Option<&'o Path>,
+    /// Generic or specialized shaders.
+    pub shading: Shading,
+    /// Time each pass on the GPU.
+    pub profile: bool,
 }
 
 impl LitSpheresReport {
@@ -54,6 +71,28 @@ impl LitSpheresReport {
         )
     }
 
+    /// The start-up steps as a table, with their share of the time to the
+    /// first frame.
+    pub fn startup_text(&self) -> String {
+        let total = self.first_frame.as_secs_f64() * 1e3;
+        let mut out = format!("time to the first frame, {total:.1} ms after main():\n");
+        let mut sum = 0.0;
+        for (what, d) in &self.startup {
+            let ms = d.as_secs_f64() * 1e3;
+            sum += ms;
+            out.push_str(&format!(
+                "  {ms:>8.2} ms {:>5.1} %  {what}\n",
+                100.0 * ms / total.max(1e-9)
+            ));
+        }
+        out.push_str(&format!(
+            "  {:>8.2} ms {:>5.1} %  other (argument parsing, logging)\n",
+            total - sum,
+            100.0 * (total - sum) / total.max(1e-9)
+        ));
+        out
+    }
+
     /// As JSON.
     pub fn json(&self) -> String {
         let v = self.sorted();
@@ -67,6 +106,12 @@ impl LitSpheresReport {
             "min_ms": v.first(),
             "max_ms": v.last(),
             "peak_kib": self.peak_kib,
+            "startup_ms": self.startup.iter().map(|(w, d)| serde_json::json!({
+                "step": w, "ms": d.as_secs_f64() * 1e3,
+            })).collect::<Vec<_>>(),
+            "pass_gpu_ms": self.pass_times.iter().map(|t| serde_json::json!({
+                "pass": t.pass, "ms": t.gpu.as_secs_f64() * 1e3,
+            })).collect::<Vec<_>>(),
         })
         .to_string()
     }
@@ -80,30 +125,62 @@ pub fn peak_kib() -> Option<u64> {
 }
 
 /// Renders lit-spheres `frames` times after a warm-up; writes the last
-/// frame to `out` when given.
+/// frame to `out` when given. `context_time` is how long creating `ctx`
+/// took (its steps come from [`Context::startup_timings`]).
 pub fn run(
     ctx: &Context,
     started: Instant,
-    frames: usize,
-    out: Option<&Path>,
-    shading: Shading,
+    context_time: Duration,
+    options: BenchOptions<'_>,
 ) -> Result<LitSpheresReport, String> {
     let e = |e: lanterna::Error| e.to_string();
-    let scene = LitSpheres::with_shading(ctx, 1920, 1080, shading).map_err(e)?;
+    let mut startup: Vec<(String, Duration)> = ctx
+        .startup_timings()
+        .iter()
+        .map(|(w, d)| (format!("context: {w}"), *d))
+        .collect();
+    let listed: Duration = startup.iter().map(|(_, d)| *d).sum();
+    startup.push((
+        "context: the rest (queue, command pool)".to_string(),
+        context_time.saturating_sub(listed),
+    ));
+    let scene = LitSpheres::with_shading(ctx, 1920, 1080, options.shading).map_err(e)?;
+    startup.extend(
+        scene
+            .startup_timings()
+            .iter()
+            .map(|(w, d)| (w.to_string(), *d)),
+    );
+    let mut clock = Instant::now();
+    let mut lap = |what: &str, startup: &mut Vec<(String, Duration)>| {
+        let now = Instant::now();
+        startup.push((what.to_string(), now - clock));
+        clock = now;
+    };
     let mut runner = GraphRunner::new(ctx).map_err(e)?;
-    let (warm, _) = scene.frame(false);
+    if options.profile && !runner.set_profiling(true) {
+        eprintln!("lanterna: this device has no timestamps: no per-pass GPU times");
+    }
+    lap("graph runner (frame slots)", &mut startup);
+    let (mut warm, _) = scene.frame(false);
+    runner.prepare(&mut warm).map_err(e)?;
+    lap(
+        "plan and pipelines (one vkCreateGraphicsPipelines)",
+        &mut startup,
+    );
     runner.run(warm).map_err(e)?;
     runner.wait_idle().map_err(e)?;
+    lap("first frame: record, submit, render (the driver compiles its shaders here on lavapipe), wait", &mut startup);
     let first_frame = started.elapsed();
-    let mut times = Vec::with_capacity(frames);
-    for _ in 0..frames {
+    let mut times = Vec::with_capacity(options.frames);
+    for _ in 0..options.frames {
         let t = Instant::now();
         let (g, _) = scene.frame(false);
         runner.run(g).map_err(e)?;
         runner.wait_idle().map_err(e)?;
         times.push(t.elapsed());
     }
-    if let Some(path) = out {
+    if let Some(path) = options.out {
         let (g, color) = scene.frame(true);
         let image = runner.run(g).map_err(e)?.rgba8(color).map_err(e)?;
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -114,7 +191,7 @@ pub fn run(
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(LitSpheresReport {
-        renderer: match shading {
+        renderer: match options.shading {
             Shading::Specialized => "lanterna",
             Shading::Generic => "lanterna-generic",
         },
@@ -122,6 +199,8 @@ pub fn run(
         first_frame,
         frames: times,
         peak_kib: peak_kib(),
+        pass_times: runner.pass_times().map(<[_]>::to_vec).unwrap_or_default(),
+        startup,
     })
 }
 
@@ -149,5 +228,7 @@ pub fn run_baseline(
         first_frame: m.first_frame,
         frames: m.frames,
         peak_kib: peak_kib(),
+        pass_times: Vec::new(),
+        startup: Vec::new(),
     })
 }

@@ -2,7 +2,7 @@
 //! benchmark compares equal work: with the generic shaders and with the
 //! variant specialized for the scene, which agree within 1/255.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use lanterna_passes::lighting::Shading;
 
@@ -12,9 +12,29 @@ fn render(dir: &std::path::Path, shading: Shading) -> image::RgbaImage {
         dir.join(format!("raw-{shading:?}.png")),
     );
     let ctx = lanterna::Context::new().unwrap();
+    let options = lanterna_samples::bench_lit::BenchOptions {
+        frames: 1,
+        out: Some(&fw),
+        shading,
+        profile: true,
+    };
     let report =
-        lanterna_samples::bench_lit::run(&ctx, Instant::now(), 1, Some(&fw), shading).unwrap();
+        lanterna_samples::bench_lit::run(&ctx, Instant::now(), Duration::ZERO, options).unwrap();
     assert_eq!(report.frames.len(), 1);
+    // The one pass, timed on the device; the start-up steps, in order.
+    assert_eq!(report.pass_times.len(), 1, "{:?}", report.pass_times);
+    assert_eq!(report.pass_times[0].pass, "lit-spheres");
+    assert!(report.pass_times[0].gpu > Duration::ZERO);
+    let steps: Vec<&str> = report.startup.iter().map(|(s, _)| s.as_str()).collect();
+    assert!(steps[0].starts_with("context: instance"), "{steps:?}");
+    assert!(
+        steps.iter().any(|s| s.starts_with("plan and pipelines")),
+        "{steps:?}"
+    );
+    assert!(
+        steps.last().unwrap().starts_with("first frame"),
+        "{steps:?}"
+    );
     let log = ctx.validation_log();
     drop(ctx);
     log.check_clean().unwrap();

@@ -25,6 +25,9 @@ pub struct DeviceInfo {
     /// Whether primitive restart works on lists
     /// (VK_EXT_primitive_topology_list_restart, enabled when offered).
     pub list_restart: bool,
+    /// Valid bits of the queue's timestamps; 0: the queue has none (no
+    /// per-pass GPU times).
+    pub timestamp_bits: u32,
 }
 
 /// A physical device that fits, with its graphics+compute queue family.
@@ -171,6 +174,7 @@ fn check(
             device_id: props.device_id,
             pipeline_cache_uuid: props.pipeline_cache_uuid,
             list_restart,
+            timestamp_bits: families[queue_family].timestamp_valid_bits,
         },
     })
 }

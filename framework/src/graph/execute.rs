@@ -13,6 +13,7 @@ use super::builder::RenderGraph;
 use super::declare::{GraphDesc, Output, PassKind, ResourceId, ResourceKind};
 use super::pass_context::{FrameOutput, PassContext, Physical, Target};
 use super::plan::{compile_with, shape_hash, Plan};
+use super::profile::{PassTime, SlotProfile};
 use super::record::{prepare_pipelines, record_barriers, record_graphics, DrawEnv};
 use super::transients::{allocate, requirements, Owned, Transients};
 use crate::commands::Recorder;
@@ -42,6 +43,8 @@ struct FrameSlot {
     held: Vec<Arc<crate::memory::Image>>,
     /// Pipelines the slot's frame binds, held until it ends.
     pipelines: Vec<Arc<crate::pipeline::GraphicsPipeline>>,
+    /// Timestamp queries, when profiling.
+    profile: Option<super::profile::SlotProfile>,
 }
 
 /// The semaphores of a presented frame's submission.
@@ -65,6 +68,8 @@ pub struct GraphRunner<'a> {
     pipelines: PipelineCache,
     /// A swapchain frame was acquired and not yet presented.
     outstanding: bool,
+    /// Whether frames time their passes.
+    profiling: bool,
     _borrows: PhantomData<&'a ()>,
 }
 
@@ -96,6 +101,7 @@ impl<'a> GraphRunner<'a> {
             plan_misses: 0,
             pipelines: PipelineCache::new(ctx)?,
             outstanding: false,
+            profiling: false,
             _borrows: PhantomData,
         };
         let device = runner.shared.device().clone();
@@ -118,6 +124,7 @@ impl<'a> GraphRunner<'a> {
                 acquired: vk::Semaphore::null(),
                 held: Vec::new(),
                 pipelines: Vec::new(),
+                profile: None,
             };
             let made = Self::fill_slot(&device, &mut slot);
             runner.slots.push(slot);
@@ -142,6 +149,38 @@ impl<'a> GraphRunner<'a> {
                 .vk("vkCreateFence")?;
         }
         Ok(())
+    }
+
+    /// Times each pass of the frames run from now on with timestamp
+    /// queries (see [`GraphRunner::pass_times`]). Returns whether the device
+    /// can: a queue without timestamps logs why and leaves profiling off.
+    pub fn set_profiling(&mut self, on: bool) -> bool {
+        if on && self.shared.info.timestamp_bits == 0 {
+            log::warn!(
+                "lanterna: '{}' has no timestamps on its queue (timestampValidBits = 0): \
+                 per-pass GPU times are not available",
+                self.shared.info.name
+            );
+            self.profiling = false;
+            return false;
+        }
+        self.profiling = on;
+        true
+    }
+
+    /// Whether frames time their passes.
+    pub fn profiling(&self) -> bool {
+        self.profiling
+    }
+
+    /// The GPU time of each pass of the latest profiled frame that has
+    /// finished (in execution order); `None` before one has.
+    pub fn pass_times(&self) -> Option<&[PassTime]> {
+        self.slots
+            .iter()
+            .filter_map(|s| s.profile.as_ref()?.results.as_ref())
+            .max_by_key(|(frame, _)| *frame)
+            .map(|(_, times)| times.as_slice())
     }
 
     /// Plans answered from the shape cache, and plans compiled.
@@ -218,6 +257,28 @@ impl<'a> GraphRunner<'a> {
         let plan = Arc::new(compile_with(desc, &need)?);
         self.plans.insert(shape, plan.clone());
         Ok(plan)
+    }
+
+    /// Compiles `graph`'s plan (or finds it) and creates, in one
+    /// `vkCreateGraphicsPipelines` call, every pipeline its declared draws
+    /// need that the cache does not hold: what the first frame would
+    /// otherwise do while recording. Returns how many were created; the
+    /// graph can then be run.
+    pub fn prepare(&mut self, graph: &mut RenderGraph<'a>) -> Result<usize> {
+        graph.finish_declaration()?;
+        let plan = self.plan_for(&graph.desc)?;
+        let desc = &graph.desc;
+        let passes: Vec<_> = plan.order.iter().map(|&p| &desc.passes[p]).collect();
+        let pass_draws: Vec<&[super::draw::Draw<'_>]> = plan
+            .order
+            .iter()
+            .map(|&p| graph.draws[p].as_slice())
+            .collect();
+        let format_of = |r: ResourceId| match desc.resources[r].kind {
+            ResourceKind::Image(info) => Some(info.format),
+            ResourceKind::Buffer(_) => None,
+        };
+        prepare_pipelines(&self.pipelines, &passes, &pass_draws, &format_of)
     }
 
     /// Waits until every frame in flight has finished.
@@ -417,6 +478,34 @@ impl<'a> GraphRunner<'a> {
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         // SAFETY: the buffer was reset with its pool.
         unsafe { device.begin_command_buffer(slot.cmd, &begin) }.vk("vkBeginCommandBuffer")?;
+        if self.profiling {
+            let passes = plan.order.len();
+            if !slot.profile.as_ref().is_some_and(|p| p.fits(passes)) {
+                if let Some(old) = slot.profile.take() {
+                    old.destroy(&device);
+                }
+                slot.profile = Some(SlotProfile::new(
+                    &device,
+                    passes,
+                    shared.info.limits.timestamp_period,
+                    shared.info.timestamp_bits,
+                )?);
+            }
+            let names = plan
+                .order
+                .iter()
+                .map(|&p| desc.passes[p].name.clone())
+                .collect();
+            if let Some(profile) = &mut slot.profile {
+                profile.begin(&device, slot.cmd, self.frame, names);
+            }
+        }
+        let profile = if self.profiling {
+            slot.profile.as_ref()
+        } else {
+            None
+        };
+        let slot_cmd = slot.cmd;
         let mut rec = Recorder::new(&shared, slot.cmd);
         let mut records = std::mem::take(&mut graph.records);
         let mut draws = std::mem::take(&mut graph.draws);
@@ -428,7 +517,11 @@ impl<'a> GraphRunner<'a> {
             let passes: Vec<_> = plan.order.iter().map(|&p| &desc.passes[p]).collect();
             let pass_draws: Vec<&[super::draw::Draw<'_>]> =
                 plan.order.iter().map(|&p| draws[p].as_slice()).collect();
-            let _ = prepare_pipelines(pipelines, &passes, &pass_draws, &physical);
+            let format_of = |r: ResourceId| match physical[r] {
+                Physical::Image(img) => Some(img.format()),
+                _ => None,
+            };
+            let _ = prepare_pipelines(pipelines, &passes, &pass_draws, &format_of);
         }
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
         // The slot's list (emptied by the wait above) keeps its capacity.
@@ -438,6 +531,9 @@ impl<'a> GraphRunner<'a> {
                 let pass = &desc.passes[p];
                 rec.begin_label(&pass.name);
                 record_barriers(&mut rec, &plan.barriers[i], &physical, desc)?;
+                if let Some(profile) = profile {
+                    profile.stamp(&device, slot_cmd, i, false);
+                }
                 let record = records[p].take();
                 let result = match pass.kind {
                     PassKind::Graphics => {
@@ -472,6 +568,9 @@ impl<'a> GraphRunner<'a> {
                         None => Ok(()),
                     },
                 };
+                if let Some(profile) = profile {
+                    profile.stamp(&device, slot_cmd, i, true);
+                }
                 rec.end_label();
                 result.map_err(|e| match e {
                     Error::Graph { .. } => e,
@@ -570,6 +669,9 @@ impl Drop for GraphRunner<'_> {
             }
             slot.transients = None;
             slot.readbacks.clear();
+            if let Some(profile) = slot.profile.take() {
+                profile.destroy(&device);
+            }
             // SAFETY: nothing of this slot is pending any more.
             unsafe {
                 for pool in slot.retained.drain(..) {
@@ -594,6 +696,9 @@ fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
         // SAFETY: the fence is signaled and no longer in use.
         unsafe { device.reset_fences(&[slot.fence]) }.vk("vkResetFences")?;
         slot.pending = false;
+        if let Some(profile) = &mut slot.profile {
+            profile.collect(device);
+        }
     }
     slot.held.clear();
     slot.pipelines.clear();

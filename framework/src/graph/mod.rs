@@ -36,6 +36,7 @@ pub mod memory;
 pub mod order;
 mod pass_context;
 pub mod plan;
+mod profile;
 mod record;
 mod transients;
 
@@ -52,3 +53,4 @@ pub use execute::GraphRunner;
 pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
 pub use pass_context::{FrameOutput, PassContext};
 pub use plan::{compile, compile_with, shape_hash, Plan};
+pub use profile::{format_pass_times, PassTime};

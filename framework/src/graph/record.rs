@@ -101,18 +101,18 @@ fn draw_desc<'d>(
 /// renders to, as [`record_graphics`] binds them.
 fn attachment_formats(
     pass: &super::declare::PassDesc,
-    physical: &[Physical<'_>],
+    format_of: &dyn Fn(ResourceId) -> Option<vk::Format>,
 ) -> (Vec<vk::Format>, Option<vk::Format>) {
     let mut colors = Vec::new();
     let mut depth = None;
     for u in &pass.uses {
-        let Physical::Image(img) = physical[u.resource] else {
+        let Some(format) = format_of(u.resource) else {
             continue;
         };
         match u.access {
-            Access::ColorAttachment(_) => colors.push(img.format()),
+            Access::ColorAttachment(_) => colors.push(format),
             Access::DepthAttachment(_) | Access::DepthRead if depth.is_none() => {
-                depth = Some(img.format())
+                depth = Some(format)
             }
             _ => {}
         }
@@ -121,19 +121,20 @@ fn attachment_formats(
 }
 
 /// Creates, in one call, every pipeline the declared draws of `passes`
-/// need that `cache` does not hold yet.
+/// need that `cache` does not hold yet; `format_of` gives an image
+/// resource's format.
 pub(crate) fn prepare_pipelines(
     cache: &PipelineCache,
     passes: &[&super::declare::PassDesc],
     draws: &[&[Draw<'_>]],
-    physical: &[Physical<'_>],
+    format_of: &dyn Fn(ResourceId) -> Option<vk::Format>,
 ) -> Result<usize> {
     let mut descs = Vec::new();
     for (pass, draws) in passes.iter().zip(draws) {
         if draws.is_empty() {
             continue;
         }
-        let (colors, depth) = attachment_formats(pass, physical);
+        let (colors, depth) = attachment_formats(pass, format_of);
         for draw in draws.iter() {
             descs.push(draw_desc(pass, draw, &colors, depth));
         }

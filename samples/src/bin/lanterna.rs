@@ -57,6 +57,9 @@ enum Command {
         /// Write the frame's render graph (Graphviz dot) here.
         #[arg(long)]
         dot: Option<PathBuf>,
+        /// Print each pass's GPU time (timestamp queries) of the last frame.
+        #[arg(long)]
+        profile: bool,
         #[command(flatten)]
         window: lanterna_samples::window::WindowArgs,
     },
@@ -81,6 +84,12 @@ enum Command {
         /// specialized for the scene (lit-spheres, either renderer).
         #[arg(long)]
         generic: bool,
+        /// Print each pass's GPU time of the last frame (lit-spheres).
+        #[arg(long)]
+        profile: bool,
+        /// Print where the time to the first frame went (lit-spheres).
+        #[arg(long)]
+        startup: bool,
     },
 }
 
@@ -107,12 +116,20 @@ fn main() -> ExitCode {
             height,
             frames,
             dot,
+            profile,
             window,
         } => match if window.window {
             window_scene(&scene, width, height, frames, dot, &window)
         } else {
             let out = out.unwrap_or_default();
-            render_scene(&scene, &out, width, height, frames, dot.as_deref())
+            render_scene(
+                &scene,
+                &out,
+                (width, height),
+                frames,
+                dot.as_deref(),
+                profile,
+            )
         } {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -127,6 +144,8 @@ fn main() -> ExitCode {
             json,
             baseline,
             generic,
+            profile,
+            startup,
         } => match which.as_str() {
             "lit-spheres" => {
                 let shading = if generic {
@@ -142,21 +161,35 @@ fn main() -> ExitCode {
                         shading,
                     ),
                     Some(other) => Err(format!("unknown baseline '{other}' (known: raw-ash)")),
-                    None => lanterna::Context::with_desc(lanterna_samples::program_context_desc())
-                        .map_err(|e| e.to_string())
-                        .and_then(|ctx| {
-                            lanterna_samples::bench_lit::run(
-                                &ctx,
-                                started,
-                                frames,
-                                out.as_deref(),
-                                shading,
-                            )
-                        }),
+                    None => {
+                        let t = std::time::Instant::now();
+                        lanterna::Context::with_desc(lanterna_samples::program_context_desc())
+                            .map_err(|e| e.to_string())
+                            .and_then(|ctx| {
+                                let options = lanterna_samples::bench_lit::BenchOptions {
+                                    frames,
+                                    out: out.as_deref(),
+                                    shading,
+                                    profile,
+                                };
+                                lanterna_samples::bench_lit::run(
+                                    &ctx,
+                                    started,
+                                    t.elapsed(),
+                                    options,
+                                )
+                            })
+                    }
                 };
                 match result {
                     Ok(report) => {
                         println!("{}", if json { report.json() } else { report.text() });
+                        if startup && !json {
+                            print!("{}", report.startup_text());
+                        }
+                        if profile && !json && !report.pass_times.is_empty() {
+                            print!("{}", lanterna::graph::format_pass_times(&report.pass_times));
+                        }
                         ExitCode::SUCCESS
                     }
                     Err(e) => {
@@ -224,16 +257,26 @@ fn window_scene(
 fn render_scene(
     scene: &std::path::Path,
     out: &std::path::Path,
-    width: Option<u32>,
-    height: Option<u32>,
+    (width, height): (Option<u32>, Option<u32>),
     frames: usize,
     dot: Option<&std::path::Path>,
+    profile: bool,
 ) -> Result<(), String> {
     let s = load_scene(scene, width, height)?;
     let ctx = lanterna::Context::with_desc(lanterna_samples::program_context_desc())
         .map_err(|e| e.to_string())?;
-    let (image, stats) =
-        lanterna_samples::scene::render_frames(&ctx, &s, frames, dot).map_err(|e| e.to_string())?;
+    let (image, stats) = lanterna_samples::scene::render_frames_with(
+        &ctx,
+        &s,
+        frames,
+        dot,
+        lanterna_passes::lighting::Shading::Specialized,
+        profile,
+    )
+    .map_err(|e| e.to_string())?;
+    if profile && !stats.pass_times.is_empty() {
+        print!("{}", lanterna::graph::format_pass_times(&stats.pass_times));
+    }
     if !stats.frames.is_empty() {
         let mut ms: Vec<f64> = stats.frames.iter().map(|d| d.as_secs_f64() * 1e3).collect();
         ms.sort_by(|a, b| a.total_cmp(b));

@@ -26,6 +26,8 @@ use crate::gltf_model::Geometry;
 pub struct RenderStats {
     /// Wall time of each frame after the first, when several were asked for.
     pub frames: Vec<Duration>,
+    /// Each pass's GPU time in the last frame, when profiled.
+    pub pass_times: Vec<lanterna::graph::PassTime>,
 }
 
 struct Prepared {
@@ -301,7 +303,7 @@ pub fn render(ctx: &Context, scene: &Scene) -> Result<image::RgbaImage> {
 
 /// Renders `scene` headless with the generic or the specialized shaders.
 pub fn render_shaded(ctx: &Context, scene: &Scene, shading: Shading) -> Result<image::RgbaImage> {
-    Ok(render_frames_with(ctx, scene, 1, None, shading)?.0)
+    Ok(render_frames_with(ctx, scene, 1, None, shading, false)?.0)
 }
 
 /// Renders `scene` `frames` times (the graph rebuilt each frame), timing
@@ -314,21 +316,26 @@ pub fn render_frames(
     frames: usize,
     dot: Option<&Path>,
 ) -> Result<(image::RgbaImage, RenderStats)> {
-    render_frames_with(ctx, scene, frames, dot, Shading::Specialized)
+    render_frames_with(ctx, scene, frames, dot, Shading::Specialized, false)
 }
 
-/// [`render_frames`] with the generic or the specialized shaders.
+/// [`render_frames`] with the generic or the specialized shaders; with
+/// `profile`, each pass's GPU time of the last frame goes in the stats.
 pub fn render_frames_with(
     ctx: &Context,
     scene: &Scene,
     frames: usize,
     dot: Option<&Path>,
     shading: Shading,
+    profile: bool,
 ) -> Result<(image::RgbaImage, RenderStats)> {
     let progress = |what: &str| eprintln!("lanterna: {what}");
     // The renderer outlives the runner, whose frames borrow it.
     let renderer = SceneRenderer::with_shading(ctx, scene, FRAMES_IN_FLIGHT, shading)?;
     let mut runner = GraphRunner::with_frames(ctx, FRAMES_IN_FLIGHT)?;
+    if profile && !runner.set_profiling(true) {
+        progress("this device has no timestamps: no per-pass GPU times");
+    }
     let (w, h) = scene.size;
     let frame = |readback: bool, slot: usize| {
         let mut g = RenderGraph::new();
@@ -370,5 +377,6 @@ pub fn render_frames_with(
     if frames > 1 {
         stats.frames.push(t.elapsed());
     }
+    stats.pass_times = runner.pass_times().map(<[_]>::to_vec).unwrap_or_default();
     Ok((image, stats))
 }

@@ -207,11 +207,15 @@ pub fn run<S: WindowScene + ?Sized>(
     scene: &S,
     options: &WindowOptions,
 ) -> Result<WindowReport, SampleError> {
+    let mut runner = GraphRunner::new(ctx)?;
+    // The title shows each pass's GPU time, once a second.
+    runner.set_profiling(true);
     let mut app = App {
         ctx,
         scene,
         options,
-        runner: GraphRunner::new(ctx)?,
+        runner,
+        last_title: None,
         window: None,
         orbit: Orbit::new(scene.camera()),
         dragging: false,
@@ -261,6 +265,8 @@ struct App<'a, S: ?Sized> {
     frames: u64,
     resizes: u32,
     last_present: Option<Instant>,
+    /// When the title last showed the pass times.
+    last_title: Option<Instant>,
     times: Vec<Duration>,
     error: Option<SampleError>,
     /// Esc or the close button: one more frame (for the screenshot), then
@@ -390,6 +396,23 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
             self.times.push(now - t);
         }
         self.frames += 1;
+        if self
+            .last_title
+            .is_none_or(|t| now - t >= Duration::from_secs(1))
+        {
+            if let Some(times) = self.runner.pass_times() {
+                let passes: Vec<String> = times
+                    .iter()
+                    .map(|t| format!("{} {:.2} ms", t.pass, t.gpu.as_secs_f64() * 1e3))
+                    .collect();
+                open.window.set_title(&format!(
+                    "{} — GPU: {}",
+                    self.options.title,
+                    passes.join(", ")
+                ));
+                self.last_title = Some(now);
+            }
+        }
         if let (Some(buffer), Some(path)) = (shot, &self.options.screenshot) {
             let mut bytes = output
                 .buffer_bytes(buffer)
