@@ -18,7 +18,8 @@
 //!
 //! let lights = [Light::Directional { toward: Vec3::Y, color: Vec3::ONE }];
 //! let material = Material::diffuse(Vec3::new(0.8, 0.3, 0.2));
-//! let desc = variant::VariantDesc::forward(&lights, &Ambient::Constant(Vec3::splat(0.1)), &material);
+//! let ambient = Ambient::Constant(Vec3::splat(0.1));
+//! let desc = variant::VariantDesc::forward(&lights, &ambient, &material).translated(true);
 //! let (vs, fs) = variant::forward_spirv(&desc)?;
 //! assert_eq!((vs[0], fs[0]), (0x0723_0203, 0x0723_0203));
 //! # Ok::<(), lanterna::Error>(())
