@@ -82,34 +82,12 @@ impl SceneUniform {
             *slot = v4(p, 0.0);
         }
         for (slot, light) in u.lights.iter_mut().zip(lights) {
-            *slot = match *light {
-                Light::Directional { toward, color } => GpuLight {
-                    position: v4(toward.normalize(), 0.0),
-                    color: v4(color, 0.0),
-                    ..GpuLight::zeroed()
-                },
-                Light::Point {
-                    position,
-                    color,
-                    range,
-                } => GpuLight {
-                    position: v4(position, 1.0),
-                    color: v4(color, range),
-                    ..GpuLight::zeroed()
-                },
-                Light::Spot {
-                    position,
-                    direction,
-                    color,
-                    range,
-                    cos_inner,
-                    cos_outer,
-                } => GpuLight {
-                    position: v4(position, 2.0),
-                    color: v4(color, range),
-                    direction: v4(direction.normalize(), cos_inner),
-                    params: [cos_outer, 0.0, 0.0, 0.0],
-                },
+            let p = light.packed();
+            *slot = GpuLight {
+                position: v4(p.position, p.kind as f32),
+                color: v4(p.color, p.range),
+                direction: v4(p.direction, p.cos_inner),
+                params: [p.cos_outer, 0.0, 0.0, 0.0],
             };
         }
         Ok(u)

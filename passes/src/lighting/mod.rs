@@ -28,7 +28,7 @@ pub enum Shading {
     #[default]
     Specialized,
 }
-pub use spec::{Ambient, Light, Material, Specular};
+pub use spec::{Ambient, Light, Material, PackedLight, Specular};
 
 /// A 1×1 black cubemap in `SHADER_READ_ONLY_OPTIMAL`: what the lighting
 /// shaders sample when the scene's ambient model is not the cubemap (their

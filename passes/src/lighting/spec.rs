@@ -56,7 +56,75 @@ pub fn cone(cos_angle: f32, cos_inner: f32, cos_outer: f32) -> f32 {
     t * t
 }
 
+/// A light as the shaders take it, whichever way they get it (the scene
+/// uniform or a specialized variant's constants): zero where a value does
+/// not apply to its kind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackedLight {
+    /// 0 directional, 1 point, 2 spot.
+    pub kind: u32,
+    /// Position; for a directional light, the unit vector toward it.
+    pub position: Vec3,
+    /// Colour.
+    pub color: Vec3,
+    /// Range (point and spot).
+    pub range: f32,
+    /// Unit direction of a spot.
+    pub direction: Vec3,
+    /// Cosine of a spot's inner cone.
+    pub cos_inner: f32,
+    /// Cosine of a spot's outer cone.
+    pub cos_outer: f32,
+}
+
 impl Light {
+    /// The light as the shaders take it, directions normalized.
+    pub fn packed(&self) -> PackedLight {
+        let none = PackedLight {
+            kind: 0,
+            position: Vec3::ZERO,
+            color: Vec3::ZERO,
+            range: 0.0,
+            direction: Vec3::ZERO,
+            cos_inner: 0.0,
+            cos_outer: 0.0,
+        };
+        match *self {
+            Light::Directional { toward, color } => PackedLight {
+                position: toward.normalize(),
+                color,
+                ..none
+            },
+            Light::Point {
+                position,
+                color,
+                range,
+            } => PackedLight {
+                kind: 1,
+                position,
+                color,
+                range,
+                ..none
+            },
+            Light::Spot {
+                position,
+                direction,
+                color,
+                range,
+                cos_inner,
+                cos_outer,
+            } => PackedLight {
+                kind: 2,
+                position,
+                color,
+                range,
+                direction: direction.normalize(),
+                cos_inner,
+                cos_outer,
+            },
+        }
+    }
+
     /// `d_l` and `L_l` at `x`: the unit vector toward the light and its
     /// color there, attenuation and cone included.
     pub fn at(&self, x: Vec3) -> (Vec3, Vec3) {

@@ -139,42 +139,18 @@ pub fn defines(desc: &VariantDesc<'_>) -> Result<Vec<(&'static str, String)>> {
     let mut out: Vec<(&'static str, String)> = vec![("LANTERNA_SPECIALIZED", String::new())];
     let mut lights = String::new();
     for light in desc.lights {
-        // The same values SceneUniform::new packs, normalized alike.
-        let (kind, position, color, range, direction, cos_inner, cos_outer) = match *light {
-            Light::Directional { toward, color } => {
-                (0, toward.normalize(), color, 0.0, Vec3::ZERO, 0.0, 0.0)
-            }
-            Light::Point {
-                position,
-                color,
-                range,
-            } => (1, position, color, range, Vec3::ZERO, 0.0, 0.0),
-            Light::Spot {
-                position,
-                direction,
-                color,
-                range,
-                cos_inner,
-                cos_outer,
-            } => (
-                2,
-                position,
-                color,
-                range,
-                direction.normalize(),
-                cos_inner,
-                cos_outer,
-            ),
-        };
+        // The same values SceneUniform::new packs.
+        let p = light.packed();
         lights.push_str(&format!(
-            "sum = sum + lightTerm(worldPos, n, w, {kind}u, {}, {}, {}, {}, {}, {}, mD, mS, gamma, \
+            "sum = sum + lightTerm(worldPos, n, w, {}u, {}, {}, {}, {}, {}, {}, mD, mS, gamma, \
              blinn); ",
-            vec3(position)?,
-            vec3(color)?,
-            float(range)?,
-            vec3(direction)?,
-            float(cos_inner)?,
-            float(cos_outer)?,
+            p.kind,
+            vec3(p.position)?,
+            vec3(p.color)?,
+            float(p.range)?,
+            vec3(p.direction)?,
+            float(p.cos_inner)?,
+            float(p.cos_outer)?,
         ));
     }
     out.push(("LANTERNA_LIGHTS", lights));
