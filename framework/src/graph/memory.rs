@@ -118,7 +118,7 @@ const EXACT_OVERLAPS: usize = 32;
 /// aligned offset that overlaps no resource of overlapping lifetime in the
 /// same group. Overlapping lifetimes are found through an interval index
 /// over pass positions, so a long chain costs O(n log n); a resource that
-/// overlaps more than [`EXACT_OVERLAPS`] others goes past every byte placed
+/// overlaps more than `EXACT_OVERLAPS` (32) others goes past every byte placed
 /// in its group (found in a merged range map), so that many resources alive
 /// at once cost O(n log n) too instead of O(n²).
 pub fn place(
