@@ -14,8 +14,7 @@ const SCENE: &str = concat!(
     "/scenes/phong-ambient-emission.toml"
 );
 
-mod common;
-use common::XServer;
+use crate::common::XServer;
 
 fn images_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("window");

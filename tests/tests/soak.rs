@@ -2,9 +2,10 @@
 //! every frame, two frames in flight, with the validation layer on. After
 //! a warm-up of 1,000 frames nothing grows: resident memory stays within
 //! 1 %, and the live objects (handles on the device, allocations, retained
-//! descriptor pools) are the same at frame 1,000 and 10,000. Runs in
-//! release builds only (ci/test runs it with `--release`); a debug build
-//! would take minutes.
+//! descriptor pools) are the same at frame 1,000 and 10,000. A binary of
+//! its own, so that its resident memory is its alone; about 10 s in a
+//! debug build (the dependencies build optimized), so ci/test runs it with
+//! the other tests, without a release build of its own.
 
 use lanterna::graph::GraphRunner;
 use lanterna::Validation;
@@ -19,10 +20,6 @@ fn rss() -> u64 {
 }
 
 #[test]
-#[cfg_attr(
-    debug_assertions,
-    ignore = "release only: cargo test --release --test soak"
-)]
 fn ten_thousand_frames_grow_nothing() {
     let frames: u64 = std::env::var("LANTERNA_SOAK_FRAMES")
         .ok()

@@ -1,0 +1,28 @@
+//! Lanterna's end-to-end tests: one binary (linking thirty took most of
+//! ci/test's time), one module per subject. The release-mode soak test is a
+//! binary of its own (`--test soak`).
+
+mod caches;
+mod context;
+mod descriptors;
+mod environment;
+mod faults;
+mod fuzz_cases;
+mod graph_gpu;
+mod graph_plan;
+mod graph_random;
+mod ibl;
+mod lighting;
+mod lighting_goldens;
+mod lit_spheres;
+mod pipeline_cache_file;
+mod pipelines;
+mod profiling;
+mod reflect_corpus;
+mod reflection;
+mod shaders;
+mod specialization;
+mod textures;
+mod triangle;
+mod validation;
+mod vertex_layout;
