@@ -3,8 +3,8 @@
 //! counting global allocator) and `present_api` (winit allows one event
 //! loop per process).
 
-mod common;
 mod baseline;
+mod common;
 mod fuzz_inputs;
 mod gltf;
 mod reflect_cli;
