@@ -35,6 +35,7 @@ pub mod descriptors;
 mod error;
 pub mod fault;
 pub mod graph;
+mod layers;
 mod lru;
 pub mod memory;
 pub mod mesh;
@@ -48,7 +49,7 @@ pub mod testing;
 pub mod vertex;
 
 pub use ash::vk;
-pub use commands::{Compute, ImageState, Recorder, Rendering};
+pub use commands::{Compute, Recorder, Rendering, ResourceState};
 pub use context::{
     Context, ContextDesc, DeviceInfo, Severity, Validation, ValidationFailure, ValidationLog,
     ValidationMessage,

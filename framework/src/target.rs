@@ -3,7 +3,7 @@
 
 use ash::vk;
 
-use crate::commands::{ImageState, Rendering};
+use crate::commands::{Rendering, ResourceState};
 use crate::context::Context;
 use crate::error::Result;
 use crate::memory::{Image, ImageDesc};
@@ -20,7 +20,7 @@ pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub struct RenderTarget {
     color: Image,
     depth: Image,
-    color_state: ImageState,
+    color_state: ResourceState,
 }
 
 impl RenderTarget {
@@ -49,7 +49,7 @@ impl RenderTarget {
         Ok(RenderTarget {
             color,
             depth,
-            color_state: ImageState::UNDEFINED,
+            color_state: ResourceState::UNDEFINED,
         })
     }
 
@@ -70,15 +70,23 @@ impl RenderTarget {
         ctx.submit(|rec| {
             rec.begin_label("offscreen frame");
             // Both are cleared, so their old contents need not be kept.
-            rec.transition(color, ImageState::UNDEFINED, ImageState::COLOR_ATTACHMENT);
-            rec.transition(depth, ImageState::UNDEFINED, ImageState::DEPTH_ATTACHMENT);
+            rec.transition(
+                color,
+                ResourceState::UNDEFINED,
+                ResourceState::COLOR_ATTACHMENT,
+            );
+            rec.transition(
+                depth,
+                ResourceState::UNDEFINED,
+                ResourceState::DEPTH_ATTACHMENT,
+            );
             let mut rendering = rec.begin_rendering(color, clear, Some(depth));
             let drawn = draw(&mut rendering);
             drop(rendering);
             rec.end_label();
             drawn
         })?;
-        self.color_state = ImageState::COLOR_ATTACHMENT;
+        self.color_state = ResourceState::COLOR_ATTACHMENT;
         Ok(())
     }
 

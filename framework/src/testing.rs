@@ -33,7 +33,7 @@ pub const PROVOKED_VUID: &str = "VUID-VkBufferCreateInfo-size-00912";
 /// `SYNC-HAZARD-WRITE-AFTER-WRITE`. The commands themselves are valid, so
 /// without synchronization validation nothing is reported.
 pub fn provoke_sync_hazard(ctx: &Context) -> crate::Result<()> {
-    use crate::commands::ImageState;
+    use crate::commands::ResourceState;
     use crate::memory::{Image, ImageDesc};
 
     let image = Image::new(
@@ -46,13 +46,13 @@ pub fn provoke_sync_hazard(ctx: &Context) -> crate::Result<()> {
             vk::ImageUsageFlags::TRANSFER_DST,
         ),
     )?;
-    let general = ImageState {
+    let general = ResourceState {
         layout: vk::ImageLayout::GENERAL,
         stage: vk::PipelineStageFlags2::CLEAR,
         access: vk::AccessFlags2::TRANSFER_WRITE,
     };
     ctx.submit(|rec| {
-        rec.transition(&image, ImageState::UNDEFINED, general);
+        rec.transition(&image, ResourceState::UNDEFINED, general);
         let color = vk::ClearColorValue { float32: [1.0; 4] };
         let range = [image.full_range()];
         // SAFETY: valid commands on a live image in GENERAL layout; only the

@@ -12,8 +12,8 @@ use std::path::Path;
 
 use lanterna::glam::Vec3;
 use lanterna::{
-    vk, Buffer, BufferDesc, ComputePipeline, Context, Error, Image, ImageDesc, ImageState,
-    MemoryLocation, Result, Sampler, SamplerDesc, ShaderModule,
+    vk, Buffer, BufferDesc, ComputePipeline, Context, Error, Image, ImageDesc, MemoryLocation,
+    ResourceState, Result, Sampler, SamplerDesc, ShaderModule,
 };
 
 /// An equirectangular environment of linear RGB radiance.
@@ -251,8 +251,8 @@ pub struct Ibl {
 /// The cubemap resolution environments are resampled to before filtering.
 pub const SOURCE_FACE: u32 = 32;
 
-fn general() -> ImageState {
-    ImageState {
+fn general() -> ResourceState {
+    ResourceState {
         layout: vk::ImageLayout::GENERAL,
         stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
         access: vk::AccessFlags2::from_raw(
@@ -380,8 +380,8 @@ impl Ibl {
             .image("irradiance", &irradiance)?
             .build()?;
         ctx.submit(|rec| {
-            rec.transition(&source, ImageState::UNDEFINED, general());
-            rec.transition(&irradiance, ImageState::UNDEFINED, general());
+            rec.transition(&source, ResourceState::UNDEFINED, general());
+            rec.transition(&irradiance, ResourceState::UNDEFINED, general());
             {
                 let mut c = rec.compute(&self.to_cube);
                 c.bind_descriptor_set(&to_cube)?;
@@ -399,7 +399,7 @@ impl Ibl {
                 c.push_constants(0, &push)?;
                 c.dispatch(face.div_ceil(8), face.div_ceil(8), 6);
             }
-            rec.transition(&irradiance, general(), ImageState::SHADER_READ);
+            rec.transition(&irradiance, general(), ResourceState::SHADER_READ);
             Ok(())
         })?;
         drop((to_cube, filter));
@@ -407,7 +407,7 @@ impl Ibl {
     }
 
     /// The state [`Ibl::irradiance_cubemap`] leaves its image in.
-    pub fn cubemap_state() -> ImageState {
-        ImageState::SHADER_READ
+    pub fn cubemap_state() -> ResourceState {
+        ResourceState::SHADER_READ
     }
 }

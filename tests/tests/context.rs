@@ -3,7 +3,7 @@
 
 use lanterna::vk;
 use lanterna::{
-    Buffer, BufferDesc, Error, Image, ImageDesc, ImageState, MemoryLocation, RenderTarget,
+    Buffer, BufferDesc, Error, Image, ImageDesc, MemoryLocation, RenderTarget, ResourceState,
     ShaderModule,
 };
 use lanterna_tests::with_context;
@@ -139,7 +139,9 @@ fn readback_of_undefined_or_unsupported_images_is_an_error() {
                 vk::ImageUsageFlags::TRANSFER_SRC,
             ),
         )?;
-        let err = ctx.read_rgba8(&image, ImageState::UNDEFINED).unwrap_err();
+        let err = ctx
+            .read_rgba8(&image, ResourceState::UNDEFINED)
+            .unwrap_err();
         assert!(err.to_string().contains("undefined"), "{err}");
         let bc = Image::new(
             ctx,
@@ -151,7 +153,9 @@ fn readback_of_undefined_or_unsupported_images_is_an_error() {
                 vk::ImageUsageFlags::TRANSFER_SRC,
             ),
         )?;
-        let err = ctx.read_rgba8(&bc, ImageState::TRANSFER_SRC).unwrap_err();
+        let err = ctx
+            .read_rgba8(&bc, ResourceState::TRANSFER_SRC)
+            .unwrap_err();
         assert!(err.to_string().contains("read_image_bytes"), "{err}");
         Ok(())
     });

@@ -14,7 +14,7 @@ use lanterna::graph::{
 };
 use lanterna::{
     vk, Buffer, ComputePipeline, Context, ContextDesc, GraphicsPipeline, GraphicsPipelineDesc,
-    Image, ImageDesc, ImageState, Sampler, SamplerDesc, ShaderModule, Validation, ValidationLog,
+    Image, ImageDesc, ResourceState, Sampler, SamplerDesc, ShaderModule, Validation, ValidationLog,
 };
 use lanterna_shaders::{compile_glsl, ShaderStage};
 
@@ -172,7 +172,7 @@ impl Kit {
         )?;
         // Put the dummy in GENERAL once; the graphs import it from there.
         ctx.submit(|rec| {
-            rec.transition(&dummy_image, ImageState::UNDEFINED, general());
+            rec.transition(&dummy_image, ResourceState::UNDEFINED, general());
             Ok(())
         })?;
         Ok(Kit {
@@ -193,8 +193,8 @@ impl Kit {
     }
 }
 
-fn general() -> ImageState {
-    ImageState {
+fn general() -> ResourceState {
+    ResourceState {
         layout: vk::ImageLayout::GENERAL,
         stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
         access: vk::AccessFlags2::SHADER_STORAGE_READ,

@@ -10,10 +10,12 @@ use crate::error::{Error, Result};
 use crate::memory::{Buffer, Image};
 use crate::pipeline::ComputePipeline;
 
-/// Where an image stands for synchronization: its layout and the last stage
-/// and access that touched it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ImageState {
+/// Where an image or a buffer stands for synchronization: its layout
+/// (ignored for buffers) and the last stage and access that touched it.
+/// What a recorder's transitions take, and where an imported graph resource
+/// stands when its frame starts (and, for an export, is left).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ResourceState {
     /// The current layout.
     pub layout: vk::ImageLayout,
     /// The pipeline stages of the last access.
@@ -22,23 +24,23 @@ pub struct ImageState {
     pub access: vk::AccessFlags2,
 }
 
-impl ImageState {
+impl ResourceState {
     /// Contents undefined (freshly created, or about to be overwritten).
-    pub const UNDEFINED: ImageState = ImageState {
+    pub const UNDEFINED: ResourceState = ResourceState {
         layout: vk::ImageLayout::UNDEFINED,
         stage: vk::PipelineStageFlags2::NONE,
         access: vk::AccessFlags2::NONE,
     };
 
     /// Written as a color attachment.
-    pub const COLOR_ATTACHMENT: ImageState = ImageState {
+    pub const COLOR_ATTACHMENT: ResourceState = ResourceState {
         layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
         stage: vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
         access: vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
     };
 
     /// Read and written as a depth attachment.
-    pub const DEPTH_ATTACHMENT: ImageState = ImageState {
+    pub const DEPTH_ATTACHMENT: ResourceState = ResourceState {
         layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
         stage: vk::PipelineStageFlags2::from_raw(
             vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
@@ -51,14 +53,14 @@ impl ImageState {
     };
 
     /// Sampled by fragment shaders.
-    pub const SHADER_READ: ImageState = ImageState {
+    pub const SHADER_READ: ResourceState = ResourceState {
         layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
         stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
         access: vk::AccessFlags2::SHADER_SAMPLED_READ,
     };
 
     /// Source of a copy.
-    pub const TRANSFER_SRC: ImageState = ImageState {
+    pub const TRANSFER_SRC: ResourceState = ResourceState {
         layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
         stage: vk::PipelineStageFlags2::COPY,
         access: vk::AccessFlags2::TRANSFER_READ,
@@ -125,7 +127,7 @@ impl<'a> Recorder<'a> {
 
     /// Moves `image` (all of its mips and layers) from `from` to `to`: one
     /// synchronization2 barrier with the layout transition.
-    pub fn transition(&mut self, image: &Image, from: ImageState, to: ImageState) {
+    pub fn transition(&mut self, image: &Image, from: ResourceState, to: ResourceState) {
         let barrier = vk::ImageMemoryBarrier2::default()
             .src_stage_mask(from.stage)
             .src_access_mask(from.access)
@@ -344,7 +346,7 @@ impl<'a> Recorder<'a> {
     /// the color image. Rendering ends when the returned scope is dropped.
     ///
     /// Both images must already be in their attachment layouts
-    /// ([`ImageState::COLOR_ATTACHMENT`], [`ImageState::DEPTH_ATTACHMENT`]).
+    /// ([`ResourceState::COLOR_ATTACHMENT`], [`ResourceState::DEPTH_ATTACHMENT`]).
     pub fn begin_rendering<'r>(
         &'r mut self,
         color: &'r Image,
@@ -452,7 +454,9 @@ impl<'a> Recorder<'a> {
 }
 
 mod compute;
+mod oneshot;
 mod rendering;
+mod transfer;
 
 pub use compute::Compute;
 pub use rendering::Rendering;

@@ -9,7 +9,7 @@ use super::declare::{
     BufferHandle, GraphDesc, ImageHandle, ImageInfo, ImageRange, Origin, Output, PassDesc,
     PassKind, ResourceDesc, ResourceId, ResourceKind, ResourceState, Use,
 };
-use super::execute::{Imported, RecordFn};
+use super::pass_context::{Imported, RecordFn};
 use super::plan::{self, Plan};
 use crate::error::{Error, Result};
 use crate::memory::{Buffer, Image};
@@ -127,7 +127,7 @@ impl<'a> RenderGraph<'a> {
         image: &'a Image,
         state: ResourceState,
     ) -> ImageHandle {
-        let info = image.graph_info();
+        let info = ImageInfo::of(image);
         let id = self.add_resource(
             name,
             ResourceKind::Image(info),
@@ -141,7 +141,7 @@ impl<'a> RenderGraph<'a> {
     /// write it like any color attachment; the frame leaves it in
     /// `PRESENT_SRC_KHR`. Its old contents are discarded.
     pub fn import_swapchain(&mut self, frame: &crate::present::SwapchainFrame) -> ImageHandle {
-        let info = frame.image.graph_info();
+        let info = ImageInfo::of(&frame.image);
         // The acquire semaphore is waited for at ALL_COMMANDS, so the first
         // barrier (from this stage) is ordered after it.
         let state = ResourceState {

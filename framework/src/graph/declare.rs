@@ -42,6 +42,21 @@ pub struct ImageInfo {
 }
 
 impl ImageInfo {
+    /// The graph's description of an existing image (for imports).
+    pub fn of(image: &crate::memory::Image) -> Self {
+        let extent = image.extent_2d();
+        ImageInfo {
+            format: image.format(),
+            width: extent.width,
+            height: extent.height,
+            mip_levels: image.mip_levels(),
+            layers: image.array_layers(),
+            samples: 1,
+        }
+    }
+}
+
+impl ImageInfo {
     /// A single-level, single-layer 2D image.
     pub fn new_2d(format: vk::Format, width: u32, height: u32) -> Self {
         ImageInfo {
@@ -118,26 +133,7 @@ impl ImageRange {
     }
 }
 
-/// Where an imported resource stands when the frame starts (and, for an
-/// export, where it should be left).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct ResourceState {
-    /// Its layout (ignored for buffers).
-    pub layout: vk::ImageLayout,
-    /// The stages of its last use.
-    pub stage: vk::PipelineStageFlags2,
-    /// The access of its last use.
-    pub access: vk::AccessFlags2,
-}
-
-impl ResourceState {
-    /// Nothing defined: contents may be discarded.
-    pub const UNDEFINED: ResourceState = ResourceState {
-        layout: vk::ImageLayout::UNDEFINED,
-        stage: vk::PipelineStageFlags2::NONE,
-        access: vk::AccessFlags2::NONE,
-    };
-}
+pub use crate::commands::ResourceState;
 
 /// Whether the graph creates the resource or is given it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -709,4 +709,4 @@ fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
     Ok(())
 }
 
-pub(crate) use super::pass_context::{Imported, RecordFn};
+pub(crate) use super::pass_context::Imported;

@@ -7,7 +7,7 @@ use ash::vk;
 use super::access::{Access, DepthLoad, LoadOp};
 use super::declare::{GraphDesc, ResourceId};
 use super::draw::{Bound, Draw};
-use super::execute::RecordFn;
+use super::pass_context::RecordFn;
 use super::pass_context::{PassContext, Physical, Target};
 use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder, Rendering};
 use crate::context::Context;

@@ -346,16 +346,14 @@ impl Image {
         self.cube
     }
 
-    /// The render graph's description of this image.
-    pub fn graph_info(&self) -> crate::graph::ImageInfo {
-        crate::graph::ImageInfo {
-            format: self.format,
-            width: self.width,
-            height: self.height,
-            mip_levels: self.mip_levels,
-            layers: self.array_layers,
-            samples: 1,
-        }
+    /// Mip levels.
+    pub fn mip_levels(&self) -> u32 {
+        self.mip_levels
+    }
+
+    /// Array layers (6 for a cubemap).
+    pub fn array_layers(&self) -> u32 {
+        self.array_layers
     }
 
     /// Every mip level and layer of every aspect.

@@ -6,7 +6,6 @@ mod buffer;
 mod format;
 mod image;
 mod sampler;
-mod transfer;
 
 pub use block::MemoryBlock;
 pub use buffer::{Buffer, BufferDesc, MemoryLocation};

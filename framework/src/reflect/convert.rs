@@ -5,9 +5,8 @@ use spirq::ty::{ScalarType, Type};
 
 use super::types::{
     Descriptor, DescriptorKind, InterfaceVar, Member, PushConstants, Reflection, Scalar,
-    ScalarKind, ShaderType, SpecConstant,
+    ScalarKind, ShaderType, SpecConstant, Stage,
 };
-use crate::shader::Stage;
 
 /// Reflects every entry point with spirq. The caller has run the structural
 /// scan and catches panics.

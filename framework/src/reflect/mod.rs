@@ -24,7 +24,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub use scan::MAX_ID_BOUND;
 pub use types::{
     vertex_format, Descriptor, DescriptorKind, InterfaceVar, Member, PushConstants, Reflection,
-    Scalar, ScalarKind, ShaderType, SpecConstant, SpecValue,
+    Scalar, ScalarKind, ShaderType, SpecConstant, SpecValue, Stage,
 };
 
 use crate::error::{Error, Result};

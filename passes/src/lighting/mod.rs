@@ -34,7 +34,7 @@ pub use spec::{Ambient, Light, Material, PackedLight, Specular};
 /// shaders sample when the scene's ambient model is not the cubemap (their
 /// cubemap binding is statically used, so something must be bound).
 pub(crate) fn black_cube(ctx: &lanterna::Context) -> lanterna::Result<lanterna::Image> {
-    use lanterna::{vk, Image, ImageDesc, ImageState};
+    use lanterna::{vk, Image, ImageDesc, ResourceState};
     let cube = Image::new(
         ctx,
         &ImageDesc::new_cube(
@@ -45,14 +45,14 @@ pub(crate) fn black_cube(ctx: &lanterna::Context) -> lanterna::Result<lanterna::
         ),
     )?;
     ctx.submit(|rec| {
-        let dst = ImageState {
+        let dst = ResourceState {
             layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
             stage: vk::PipelineStageFlags2::CLEAR,
             access: vk::AccessFlags2::TRANSFER_WRITE,
         };
-        rec.transition(&cube, ImageState::UNDEFINED, dst);
+        rec.transition(&cube, ResourceState::UNDEFINED, dst);
         rec.clear_color_image(&cube, [0.0, 0.0, 0.0, 1.0]);
-        rec.transition(&cube, dst, ImageState::SHADER_READ);
+        rec.transition(&cube, dst, ResourceState::SHADER_READ);
         Ok(())
     })?;
     Ok(cube)

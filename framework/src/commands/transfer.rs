@@ -1,14 +1,14 @@
 //! Moving data between host and device: uploads through a staging buffer,
-//! readback of images into host memory.
+//! readback of images into host memory (on `Context`, recorded through a
+//! one-shot submission).
 
 use ash::vk;
 
-use super::buffer::{Buffer, BufferDesc, MemoryLocation};
-use super::format::texel_size;
-use super::image::Image;
-use crate::commands::ImageState;
+use super::ResourceState;
 use crate::context::Context;
 use crate::error::{Error, Result};
+use crate::memory::{texel_size, Buffer, BufferDesc, Image, MemoryLocation};
+use crate::vertex::{vertex_bytes, Vertex};
 
 impl Context {
     /// A device-local buffer holding `data`, copied through a staging buffer.
@@ -68,22 +68,18 @@ impl Context {
     }
 
     /// A device-local vertex buffer holding `vertices` (see
-    /// [`vertex_bytes`](crate::vertex::vertex_bytes)).
-    pub fn upload_vertices<T: crate::vertex::Vertex>(
-        &self,
-        name: &str,
-        vertices: &[T],
-    ) -> Result<Buffer> {
+    /// [`vertex_bytes`]).
+    pub fn upload_vertices<T: Vertex>(&self, name: &str, vertices: &[T]) -> Result<Buffer> {
         self.upload_buffer(
             name,
-            &crate::vertex::vertex_bytes(vertices),
+            &vertex_bytes(vertices),
             vk::BufferUsageFlags::VERTEX_BUFFER,
         )
     }
 
     /// A sampled `R8G8B8A8_UNORM` image holding `pixels`, uploaded through a
     /// staging buffer and left in `SHADER_READ_ONLY_OPTIMAL`, ready for
-    /// fragment shaders ([`ImageState::SHADER_READ`]).
+    /// fragment shaders ([`ResourceState::SHADER_READ`]).
     pub fn upload_rgba8(&self, name: &str, pixels: &image::RgbaImage) -> Result<Image> {
         self.upload_rgba8_with_usage(name, pixels, vk::ImageUsageFlags::SAMPLED)
     }
@@ -146,7 +142,7 @@ impl Context {
         }
         let image = Image::new(
             self,
-            &super::image::ImageDesc::new_2d(
+            &crate::memory::ImageDesc::new_2d(
                 name,
                 format,
                 width,
@@ -165,13 +161,13 @@ impl Context {
             },
         )?;
         staging.write(0, texels)?;
-        let dst = ImageState {
+        let dst = ResourceState {
             layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
             stage: vk::PipelineStageFlags2::COPY,
             access: vk::AccessFlags2::TRANSFER_WRITE,
         };
         self.submit(|rec| {
-            rec.transition(&image, ImageState::UNDEFINED, dst);
+            rec.transition(&image, ResourceState::UNDEFINED, dst);
             let region = vk::BufferImageCopy {
                 image_subresource: vk::ImageSubresourceLayers {
                     aspect_mask: vk::ImageAspectFlags::COLOR,
@@ -197,7 +193,7 @@ impl Context {
                     &[region],
                 )
             };
-            rec.transition(&image, dst, ImageState::SHADER_READ);
+            rec.transition(&image, dst, ResourceState::SHADER_READ);
             Ok(())
         })?;
         Ok(image)
@@ -206,7 +202,7 @@ impl Context {
     /// The texels of level 0, layer 0 of `image`, tightly packed row by row.
     /// `state` is where the image stands now; it is back in that layout when
     /// this returns.
-    pub fn read_image_bytes(&self, image: &Image, state: ImageState) -> Result<Vec<u8>> {
+    pub fn read_image_bytes(&self, image: &Image, state: ResourceState) -> Result<Vec<u8>> {
         self.read_image_layer_bytes(image, state, 0)
     }
 
@@ -215,7 +211,7 @@ impl Context {
     pub fn read_image_layer_bytes(
         &self,
         image: &Image,
-        state: ImageState,
+        state: ResourceState,
         layer: u32,
     ) -> Result<Vec<u8>> {
         if layer >= image.full_range().layer_count {
@@ -247,7 +243,7 @@ impl Context {
             },
         )?;
         self.submit(|rec| {
-            rec.transition(image, state, ImageState::TRANSFER_SRC);
+            rec.transition(image, state, ResourceState::TRANSFER_SRC);
             let region = vk::BufferImageCopy {
                 buffer_offset: 0,
                 buffer_row_length: 0,
@@ -284,7 +280,7 @@ impl Context {
             let dep = vk::DependencyInfo::default().memory_barriers(&to_host);
             // SAFETY: recording outside a render pass.
             unsafe { rec.device().cmd_pipeline_barrier2(rec.raw(), &dep) };
-            rec.transition(image, ImageState::TRANSFER_SRC, state);
+            rec.transition(image, ResourceState::TRANSFER_SRC, state);
             Ok(())
         })?;
         readback.read()
@@ -292,7 +288,7 @@ impl Context {
 
     /// Level 0 of an `R8G8B8A8` (or `B8G8R8A8`) image as an
     /// [`image::RgbaImage`]. See [`Context::read_image_bytes`] for `state`.
-    pub fn read_rgba8(&self, image: &Image, state: ImageState) -> Result<image::RgbaImage> {
+    pub fn read_rgba8(&self, image: &Image, state: ResourceState) -> Result<image::RgbaImage> {
         let swap_rb = match image.format() {
             vk::Format::R8G8B8A8_UNORM | vk::Format::R8G8B8A8_SRGB => false,
             vk::Format::B8G8R8A8_UNORM | vk::Format::B8G8R8A8_SRGB => true,

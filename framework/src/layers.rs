@@ -1,0 +1,210 @@
+//! The crate's layers, lowest first, and a test that holds the code to
+//! them: a module may `use crate::` only modules of lower rank, and the
+//! files of one directory may not import each other in a circle.
+//!
+//! | rank | modules | what |
+//! |---|---|---|
+//! | 0 | `error`, `lru`, `fault` | errors, a bounded map, fault injection |
+//! | 1 | `context`, `memory` | the device: instance, queue, allocator, buffers, images |
+//! | 2 | `reflect`, `shader`, `vertex`, `mesh`, `pipeline`, `descriptors` | shaders and pipelines |
+//! | 3 | `commands`, `target` | recording and submitting commands, uploads, offscreen targets |
+//! | 4 | `present`, `graph` | windows beside the render graph |
+//! | 5 | `testing` | test helpers |
+//!
+//! Within a rank the order of the table holds too (`shader` uses
+//! `reflect`, never the other way).
+
+/// Every top-level module in its order: a module may use those before it.
+#[cfg(test)]
+pub(crate) const ORDER: &[&str] = &[
+    "error",
+    "lru",
+    "fault",
+    "context",
+    "memory",
+    "reflect",
+    "shader",
+    "vertex",
+    "mesh",
+    "pipeline",
+    "descriptors",
+    "commands",
+    "target",
+    "present",
+    "graph",
+    "testing",
+];
+
+#[cfg(test)]
+mod tests {
+    use std::collections::{BTreeMap, BTreeSet};
+    use std::path::{Path, PathBuf};
+
+    use super::ORDER;
+
+    fn files(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                files(&p, out);
+            } else if p.extension().is_some_and(|e| e == "rs") {
+                out.push(p);
+            }
+        }
+    }
+
+    /// The paths a file's `use` statements (`pub` or not, over several
+    /// lines or one) bring in, one per name inside braces:
+    /// `use super::{a, b::c}` gives `super::a` and `super::b`.
+    fn uses(text: &str) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut current: Option<String> = None;
+        for line in text.lines() {
+            let l = line.trim_start();
+            if current.is_none() {
+                let l = l
+                    .strip_prefix("pub(crate) ")
+                    .or_else(|| l.strip_prefix("pub "))
+                    .unwrap_or(l);
+                if let Some(rest) = l.strip_prefix("use ") {
+                    current = Some(String::new());
+                    current.as_mut().unwrap().push_str(rest);
+                } else {
+                    continue;
+                }
+            } else if let Some(c) = current.as_mut() {
+                c.push_str(l);
+            }
+            if current.as_deref().is_some_and(|c| c.contains(';')) {
+                let stmt = current.take().unwrap();
+                let stmt = stmt.trim_end_matches(';').replace(' ', "");
+                match stmt.split_once("::{") {
+                    Some((root, inner)) => {
+                        let inner = inner.trim_end_matches('}');
+                        // Names at the top level of the braces.
+                        let mut depth = 0;
+                        let mut name = String::new();
+                        for ch in inner.chars().chain(std::iter::once(',')) {
+                            match ch {
+                                '{' => depth += 1,
+                                '}' => depth -= 1,
+                                ',' if depth == 0 => {
+                                    let first = name.split("::").next().unwrap_or("");
+                                    if !first.is_empty() {
+                                        out.push(format!("{root}::{first}"));
+                                    }
+                                    name.clear();
+                                    continue;
+                                }
+                                _ => {}
+                            }
+                            if depth == 0 {
+                                name.push(ch);
+                            }
+                        }
+                    }
+                    None => out.push(stmt),
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn modules_use_only_lower_layers_and_siblings_form_no_circle() {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut all = Vec::new();
+        files(&src, &mut all);
+        let rank = |m: &str| ORDER.iter().position(|o| *o == m);
+        let mut wrong = Vec::new();
+        // Per directory: file (module) → siblings it uses.
+        let mut siblings: BTreeMap<PathBuf, BTreeMap<String, BTreeSet<String>>> = BTreeMap::new();
+        for file in &all {
+            let rel = file.strip_prefix(&src).unwrap();
+            let top = rel
+                .components()
+                .next()
+                .unwrap()
+                .as_os_str()
+                .to_string_lossy()
+                .trim_end_matches(".rs")
+                .to_string();
+            let text = std::fs::read_to_string(file).unwrap();
+            for u in uses(&text) {
+                if let Some(rest) = u.strip_prefix("crate::") {
+                    let target: String = rest
+                        .chars()
+                        .take_while(|c| c.is_alphanumeric() || *c == '_')
+                        .collect();
+                    match (rank(&top), rank(&target)) {
+                        _ if top == target => {}
+                        (Some(a), Some(b)) if b < a => {}
+                        (None, _) => {} // lib.rs, layers.rs
+                        _ => wrong.push(format!("{}: use {u}", rel.display())),
+                    }
+                }
+                if let Some(rest) = u.strip_prefix("super::") {
+                    let target: String = rest
+                        .chars()
+                        .take_while(|c| c.is_alphanumeric() || *c == '_')
+                        .collect();
+                    let name = file.file_stem().unwrap().to_string_lossy().into_owned();
+                    let dir = file.parent().unwrap();
+                    let is_file =
+                        dir.join(format!("{target}.rs")).exists() || dir.join(&target).is_dir();
+                    if name == "mod" || !is_file {
+                        continue;
+                    }
+                    siblings
+                        .entry(file.parent().unwrap().to_path_buf())
+                        .or_default()
+                        .entry(name)
+                        .or_default()
+                        .insert(target);
+                }
+            }
+        }
+        assert!(
+            wrong.is_empty(),
+            "imports against the layers of layers.rs:\n{}",
+            wrong.join("\n")
+        );
+        // A circle among sibling files: depth-first search for a back edge.
+        for (dir, edges) in &siblings {
+            fn visit(
+                n: &str,
+                edges: &BTreeMap<String, BTreeSet<String>>,
+                path: &mut Vec<String>,
+                done: &mut BTreeSet<String>,
+            ) -> Option<Vec<String>> {
+                if let Some(i) = path.iter().position(|p| p == n) {
+                    let mut c = path[i..].to_vec();
+                    c.push(n.to_string());
+                    return Some(c);
+                }
+                if !done.insert(n.to_string()) {
+                    return None;
+                }
+                path.push(n.to_string());
+                for m in edges.get(n).into_iter().flatten() {
+                    if let Some(c) = visit(m, edges, path, done) {
+                        return Some(c);
+                    }
+                }
+                path.pop();
+                None
+            }
+            let mut done = BTreeSet::new();
+            for n in edges.keys() {
+                if let Some(c) = visit(n, edges, &mut Vec::new(), &mut done) {
+                    panic!(
+                        "files of {} import each other in a circle: {}",
+                        dir.display(),
+                        c.join(" → ")
+                    );
+                }
+            }
+        }
+        assert!(ORDER.len() >= 15, "the table lists every module");
+    }
+}
