@@ -35,7 +35,7 @@ impl std::fmt::Debug for ShaderModule {
 
 impl ShaderModule {
     /// Creates a module from SPIR-V words and reflects it. A malformed,
-    /// truncated or unsupported module is an [`Error::Reflect`] naming
+    /// truncated or unsupported module is an [`Error::Reflect`](crate::Error::Reflect) naming
     /// `name`; nothing reaches the driver then.
     pub fn new(ctx: &Context, name: &str, words: &[u32]) -> Result<Self> {
         let reflection = reflect::reflect_entry(words, name)?;

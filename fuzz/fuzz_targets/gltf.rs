@@ -3,5 +3,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = lanterna_samples::gltf_model::load_bytes(std::path::Path::new("fuzz.gltf"), data);
+    let _ = lanterna_scene::gltf_model::load_bytes(std::path::Path::new("fuzz.gltf"), data);
 });

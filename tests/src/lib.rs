@@ -22,6 +22,7 @@ pub mod golden;
 pub mod harness;
 pub mod raster;
 pub mod report;
+pub mod window;
 
 pub use compare::{Comparison, Tolerance};
 pub use golden::{assert_golden, assert_pixels, save_for_inspection, GoldenFailure, Goldens};

@@ -49,7 +49,7 @@ pub use declare::{
 };
 pub use dot::to_dot;
 pub use draw::{Draw, Mesh};
-pub use execute::GraphRunner;
+pub use execute::{GraphRunner, DEFAULT_PLAN_LIMIT};
 pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
 pub use pass_context::{FrameOutput, PassContext};
 pub use plan::{compile, compile_with, shape_hash, Plan};

@@ -33,7 +33,7 @@ use std::sync::Arc;
 use ash::vk;
 
 pub use crate::reflect::SpecValue;
-pub use cache::PipelineCache;
+pub use cache::{PipelineCache, DEFAULT_PIPELINE_LIMIT};
 pub use compute::ComputePipeline;
 pub use layout::{LayoutBinding, PushRange, ResourceLayout};
 pub use specialize::{SpecKey, Specialization, SpecializeError};

@@ -4,5 +4,5 @@
 //! `cargo run -p lanterna-samples --bin ambient -- --out out/ambient.png`
 
 fn main() -> std::process::ExitCode {
-    lanterna_samples::run_scene_sample(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/ambient.toml"))
+    lanterna_app::run_scene_sample(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/ambient.toml"))
 }

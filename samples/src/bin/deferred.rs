@@ -11,9 +11,9 @@
 use clap::Parser;
 use lanterna::graph::{GraphRunner, ImageHandle, RenderGraph};
 use lanterna::Context;
+use lanterna_app::window::{blit_to_window, WindowScene};
+use lanterna_app::{finish_sample, start, AppError, SampleArgs};
 use lanterna_passes::Deferred;
-use lanterna_samples::window::{blit_to_window, WindowScene};
-use lanterna_samples::{finish_sample, start, SampleArgs, SampleError};
 
 /// In a window, every frame is the same graph at the window's size, its
 /// tonemapped result blitted onto the swapchain image.
@@ -40,7 +40,7 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn run() -> Result<(), SampleError> {
+fn run() -> Result<(), AppError> {
     let args = SampleArgs::parse();
     let ctx = start(&args)?;
     // Pipelines and the mesh are made once; each frame is a fresh graph.
@@ -58,7 +58,7 @@ fn run() -> Result<(), SampleError> {
         100.0 * (1.0 - m.aliased_bytes as f64 / m.unaliased_bytes.max(1) as f64)
     );
     let dot_path = args.out_or("deferred.png").with_extension("dot");
-    lanterna_samples::write_dot(&graph.to_dot(&plan), &dot_path)?;
+    lanterna_app::write_dot(&graph.to_dot(&plan), &dot_path)?;
 
     let frame = runner.run(graph)?;
     let image = frame.rgba8(ldr)?;

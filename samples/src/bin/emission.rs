@@ -4,5 +4,5 @@
 //! `cargo run -p lanterna-samples --bin emission -- --out out/emission.png`
 
 fn main() -> std::process::ExitCode {
-    lanterna_samples::run_scene_sample(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/emission.toml"))
+    lanterna_app::run_scene_sample(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/emission.toml"))
 }

@@ -9,8 +9,9 @@
 use std::path::PathBuf;
 
 use clap::Parser;
-use lanterna_samples::gltf_model::{load, render, write_demo_model, View};
-use lanterna_samples::window::{self, WindowArgs};
+use lanterna_app::window::{self, WindowArgs};
+use lanterna_scene::gltf_model::{load, write_demo_model};
+use lanterna_scene::view::{render, View};
 
 #[derive(Parser)]
 struct Args {
@@ -29,15 +30,14 @@ struct Args {
     #[command(flatten)]
     window: WindowArgs,
     #[command(flatten)]
-    cache: lanterna_samples::CacheArgs,
+    cache: lanterna_app::CacheArgs,
 }
 
 fn main() -> std::process::ExitCode {
-    lanterna_samples::quiet_library_backtraces();
+    lanterna_app::quiet_library_backtraces();
     let args = Args::parse();
     args.cache.apply();
-    let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
-        .try_init();
+    lanterna_app::init_logging();
     let run = || -> Result<(), String> {
         let path = match &args.model {
             Some(p) => p.clone(),
@@ -58,12 +58,12 @@ fn main() -> std::process::ExitCode {
             window::show_scene(&scene, &options).map_err(|e| e.to_string())?;
             return Ok(());
         }
-        let ctx = lanterna::Context::with_desc(lanterna_samples::program_context_desc())
+        let ctx = lanterna::Context::with_desc(lanterna_app::program_context_desc())
             .map_err(|e| e.to_string())?;
         let image =
             render(&ctx, &model, &view, (args.width, args.height)).map_err(|e| e.to_string())?;
         let out = args.out.clone().unwrap_or_default();
-        lanterna_samples::finish(&ctx, &image, &out).map_err(|e| e.to_string())
+        lanterna_app::finish(&ctx, &image, &out).map_err(|e| e.to_string())
     };
     match run() {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -4,7 +4,7 @@
 //! `cargo run -p lanterna-samples --bin phong-ambient-emission -- --out out/phong-ambient-emission.png`
 
 fn main() -> std::process::ExitCode {
-    lanterna_samples::run_scene_sample(concat!(
+    lanterna_app::run_scene_sample(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/scenes/phong-ambient-emission.toml"
     ))

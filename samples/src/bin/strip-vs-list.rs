@@ -12,7 +12,7 @@ use lanterna::{
     vk, Context, GraphicsPipeline, GraphicsPipelineDesc, RenderTarget, ShaderModule, Topology,
     COLOR_FORMAT, DEPTH_FORMAT,
 };
-use lanterna_samples::{finish_sample, start, SampleArgs, SampleError};
+use lanterna_app::{finish_sample, start, AppError, SampleArgs};
 
 /// The seed's strip: {(0,0,0), (1,2,0), (4,0,0), (3,2,0), (7,2,0), (5,3,0)}.
 const SEED_STRIP: [[f32; 3]; 6] = [
@@ -35,7 +35,7 @@ fn draw(
     vertices: &[Vec3],
     indices: Option<&Indices>,
     size: u32,
-) -> Result<image::RgbaImage, SampleError> {
+) -> Result<image::RgbaImage, AppError> {
     let vs = ShaderModule::new(
         ctx,
         "vf_position3.vert",
@@ -80,7 +80,7 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn run() -> Result<(), SampleError> {
+fn run() -> Result<(), AppError> {
     let args = SampleArgs::parse();
     let ctx = start(&args)?;
     let size = args.height;

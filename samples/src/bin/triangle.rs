@@ -5,8 +5,8 @@
 
 use clap::Parser;
 use lanterna::RenderTarget;
+use lanterna_app::{finish_sample, start, AppError, SampleArgs};
 use lanterna_passes::TrianglePass;
-use lanterna_samples::{finish_sample, start, SampleArgs, SampleError};
 
 fn main() -> std::process::ExitCode {
     match run() {
@@ -18,7 +18,7 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn run() -> Result<(), SampleError> {
+fn run() -> Result<(), AppError> {
     let args = SampleArgs::parse();
     // The context: instance, validation layer, device, queue, allocator.
     let ctx = start(&args)?;

@@ -12,7 +12,7 @@ use lanterna::{
     Context, GraphicsPipeline, GraphicsPipelineDesc, RenderTarget, ShaderModule, Vertex,
     COLOR_FORMAT, DEPTH_FORMAT,
 };
-use lanterna_samples::{finish_sample, start, SampleArgs, SampleError};
+use lanterna_app::{finish_sample, start, AppError, SampleArgs};
 
 #[derive(Clone, Copy, Vertex)]
 #[repr(C)]
@@ -52,7 +52,7 @@ fn panel<V: Vertex>(
     shader: &[u32],
     vertices: &[V],
     size: u32,
-) -> Result<image::RgbaImage, SampleError> {
+) -> Result<image::RgbaImage, AppError> {
     let vs = ShaderModule::new(ctx, name, shader)?;
     let fs = ShaderModule::new(ctx, "vf_color.frag", lanterna_shaders::VF_COLOR_FRAG)?;
     let pipeline = GraphicsPipeline::new(
@@ -90,7 +90,7 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn run() -> Result<(), SampleError> {
+fn run() -> Result<(), AppError> {
     let args = SampleArgs::parse();
     let ctx = start(&args)?;
     let size = args.height;

@@ -5,7 +5,7 @@
 //! rendering into the swapchain image instead of an offscreen one.
 //!
 //! ```no_run
-//! use lanterna_samples::window::{self, WindowOptions, ShowImage};
+//! use lanterna_app::window::{self, WindowOptions, ShowImage};
 //!
 //! let event_loop = window::event_loop().unwrap();
 //! let ctx = window::context(&event_loop).unwrap();
@@ -29,7 +29,7 @@ use winit::event_loop::{ActiveEventLoop, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
-use crate::SampleError;
+use crate::error::AppError;
 
 mod orbit;
 mod scenes;
@@ -161,8 +161,8 @@ impl WindowReport {
 
 /// The event loop (one per process). Fails with a readable message when
 /// there is no display.
-pub fn event_loop() -> Result<EventLoop<()>, SampleError> {
-    EventLoop::new().map_err(|e| SampleError::Window {
+pub fn event_loop() -> Result<EventLoop<()>, AppError> {
+    EventLoop::new().map_err(|e| AppError::Window {
         reason: format!(
             "cannot open the display ({e}); set DISPLAY, or run under Xvfb \
              (xvfb-run), or leave out --window to render a PNG"
@@ -172,11 +172,10 @@ pub fn event_loop() -> Result<EventLoop<()>, SampleError> {
 
 /// A context (validation from the environment) that can present to the
 /// event loop's display.
-pub fn context(event_loop: &EventLoop<()>) -> Result<Context, SampleError> {
-    let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
-        .try_init();
+pub fn context(event_loop: &EventLoop<()>) -> Result<Context, AppError> {
+    crate::setup::init_logging();
     Ok(Context::with_desc(
-        crate::program_context_desc().presenting_to(event_loop)?,
+        crate::setup::program_context_desc().presenting_to(event_loop)?,
     )?)
 }
 
@@ -184,12 +183,13 @@ pub fn context(event_loop: &EventLoop<()>) -> Result<Context, SampleError> {
 /// scene's resources and an orbit camera starting at the scene's; prints
 /// the run's summary.
 pub fn show_scene(
-    scene: &crate::scene::Scene,
+    scene: &lanterna_scene::Scene,
     options: &WindowOptions,
-) -> Result<WindowReport, SampleError> {
+) -> Result<WindowReport, AppError> {
     let event_loop = event_loop()?;
     let ctx = context(&event_loop)?;
-    let renderer = crate::scene::SceneRenderer::new(&ctx, scene, crate::scene::FRAMES_IN_FLIGHT)?;
+    let renderer =
+        lanterna_scene::SceneRenderer::new(&ctx, scene, lanterna_scene::FRAMES_IN_FLIGHT)?;
     let shown = OrbitScene {
         renderer: &renderer,
         camera: scene.camera,
@@ -206,7 +206,7 @@ pub fn run<S: WindowScene + ?Sized>(
     event_loop: EventLoop<()>,
     scene: &S,
     options: &WindowOptions,
-) -> Result<WindowReport, SampleError> {
+) -> Result<WindowReport, AppError> {
     let mut runner = GraphRunner::new(ctx)?;
     // The title shows each pass's GPU time, once a second.
     runner.set_profiling(true);
@@ -228,11 +228,9 @@ pub fn run<S: WindowScene + ?Sized>(
         close_requested: false,
         closing: false,
     };
-    event_loop
-        .run_app(&mut app)
-        .map_err(|e| SampleError::Window {
-            reason: format!("the event loop failed: {e}"),
-        })?;
+    event_loop.run_app(&mut app).map_err(|e| AppError::Window {
+        reason: format!("the event loop failed: {e}"),
+    })?;
     let report = app.report();
     let error = app.error.take();
     // Frames in flight finish, then the swapchain, surface and window go.
@@ -268,7 +266,7 @@ struct App<'a, S: ?Sized> {
     /// When the title last showed the pass times.
     last_title: Option<Instant>,
     times: Vec<Duration>,
-    error: Option<SampleError>,
+    error: Option<AppError>,
     /// Esc or the close button: one more frame (for the screenshot), then
     /// the loop ends.
     close_requested: bool,
@@ -295,7 +293,7 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
         }
     }
 
-    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), SampleError> {
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), AppError> {
         let attributes = Window::default_attributes()
             .with_title(self.options.title.clone())
             .with_inner_size(PhysicalSize::new(self.options.width, self.options.height));
@@ -303,7 +301,7 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
             Arc::new(
                 event_loop
                     .create_window(attributes)
-                    .map_err(|e| SampleError::Window {
+                    .map_err(|e| AppError::Window {
                         reason: format!("cannot create the window: {e}"),
                     })?,
             );
@@ -334,7 +332,7 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
         self.frames + 1 >= n && self.resizes >= self.options.resize_test
     }
 
-    fn frame(&mut self) -> Result<(), SampleError> {
+    fn frame(&mut self) -> Result<(), AppError> {
         let last = self.last_frame();
         let Some(open) = self.window.as_mut() else {
             return Ok(());
@@ -378,7 +376,7 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
                 Some(buffer)
             }
             Some(_) if last => {
-                return Err(SampleError::Window {
+                return Err(AppError::Window {
                     reason: "the surface does not allow copying from its images: no screenshot"
                         .to_string(),
                 })
@@ -387,7 +385,7 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
         };
         if let (0, Some(path)) = (self.frames, &self.options.dot) {
             let plan = self.runner.plan(&mut g)?;
-            crate::write_dot(&g.to_dot(&plan), path)?;
+            crate::output::write_dot(&g.to_dot(&plan), path)?;
         }
         let format = frame.format();
         let output = self.runner.present(g, &frame, &mut open.swapchain)?;
@@ -416,7 +414,7 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
         if let (Some(buffer), Some(path)) = (shot, &self.options.screenshot) {
             let mut bytes = output
                 .buffer_bytes(buffer)
-                .ok_or_else(|| SampleError::Window {
+                .ok_or_else(|| AppError::Window {
                     reason: "the screenshot was not read back".to_string(),
                 })?
                 .to_vec();
@@ -426,11 +424,11 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
                 }
             }
             let image = image::RgbaImage::from_raw(extent.width, extent.height, bytes).ok_or_else(
-                || SampleError::Window {
+                || AppError::Window {
                     reason: "the screenshot has the wrong size".to_string(),
                 },
             )?;
-            crate::save_png(&image, path)?;
+            crate::output::save_png(&image, path)?;
             println!("wrote {}", path.display());
         }
         if last {

@@ -18,8 +18,8 @@ use lanterna_passes::lighting::{
 };
 use lanterna_passes::shapes::{cube, plane, torus, uv_sphere};
 
-use super::{AmbientModel, MeshShape, Scene, SceneMesh};
 use crate::gltf_model::Geometry;
+use crate::{AmbientModel, MeshShape, Scene, SceneMesh};
 
 /// What a render measured besides the image.
 #[derive(Debug, Clone, Default)]

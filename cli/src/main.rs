@@ -25,7 +25,7 @@ struct Cli {
     #[command(subcommand)]
     command: Command,
     #[command(flatten)]
-    cache: lanterna_samples::CacheArgs,
+    cache: lanterna_app::CacheArgs,
 }
 
 #[derive(Subcommand)]
@@ -61,7 +61,7 @@ enum Command {
         #[arg(long)]
         profile: bool,
         #[command(flatten)]
-        window: lanterna_samples::window::WindowArgs,
+        window: lanterna_app::window::WindowArgs,
     },
     /// Run a benchmark: `graph` (render-graph compile and execute costs) or
     /// `lit-spheres` (SCENES.md's standard scene).
@@ -95,11 +95,11 @@ enum Command {
 
 fn main() -> ExitCode {
     let started = std::time::Instant::now();
-    lanterna_samples::quiet_library_backtraces();
+    lanterna_app::quiet_library_backtraces();
     let cli = Cli::parse();
     cli.cache.apply();
     match cli.command {
-        Command::Reflect { file, json } => match lanterna_samples::reflect_cmd::run(&file, json) {
+        Command::Reflect { file, json } => match lanterna_cli::reflect_cmd::run(&file, json) {
             Ok(out) => {
                 println!("{}", out.trim_end());
                 ExitCode::SUCCESS
@@ -154,7 +154,7 @@ fn main() -> ExitCode {
                     lanterna_passes::lighting::Shading::Specialized
                 };
                 let result = match baseline.as_deref() {
-                    Some("raw-ash") => lanterna_samples::bench_lit::run_baseline(
+                    Some("raw-ash") => lanterna_cli::bench_lit::run_baseline(
                         started,
                         frames,
                         out.as_deref(),
@@ -163,21 +163,16 @@ fn main() -> ExitCode {
                     Some(other) => Err(format!("unknown baseline '{other}' (known: raw-ash)")),
                     None => {
                         let t = std::time::Instant::now();
-                        lanterna::Context::with_desc(lanterna_samples::program_context_desc())
+                        lanterna::Context::with_desc(lanterna_app::program_context_desc())
                             .map_err(|e| e.to_string())
                             .and_then(|ctx| {
-                                let options = lanterna_samples::bench_lit::BenchOptions {
+                                let options = lanterna_cli::bench_lit::BenchOptions {
                                     frames,
                                     out: out.as_deref(),
                                     shading,
                                     profile,
                                 };
-                                lanterna_samples::bench_lit::run(
-                                    &ctx,
-                                    started,
-                                    t.elapsed(),
-                                    options,
-                                )
+                                lanterna_cli::bench_lit::run(&ctx, started, t.elapsed(), options)
                             })
                     }
                 };
@@ -199,10 +194,10 @@ fn main() -> ExitCode {
                 }
             }
             "graph" => {
-                let ctx = lanterna::Context::with_desc(lanterna_samples::program_context_desc())
+                let ctx = lanterna::Context::with_desc(lanterna_app::program_context_desc())
                     .map_err(|e| eprintln!("no device, compile only: {e}"))
                     .ok();
-                match lanterna_samples::bench_graph::run(ctx.as_ref()) {
+                match lanterna_cli::bench_graph::run(ctx.as_ref()) {
                     Ok(table) => {
                         println!("{table}");
                         ExitCode::SUCCESS
@@ -227,8 +222,8 @@ fn load_scene(
     scene: &std::path::Path,
     width: Option<u32>,
     height: Option<u32>,
-) -> Result<lanterna_samples::scene::Scene, String> {
-    lanterna_samples::scene::load_sized(scene, width, height).map_err(|e| e.to_string())
+) -> Result<lanterna_scene::Scene, String> {
+    lanterna_scene::load_sized(scene, width, height).map_err(|e| e.to_string())
 }
 
 /// `render --window`: the scene in a window with an orbit camera.
@@ -238,7 +233,7 @@ fn window_scene(
     height: Option<u32>,
     frames: usize,
     dot: Option<PathBuf>,
-    args: &lanterna_samples::window::WindowArgs,
+    args: &lanterna_app::window::WindowArgs,
 ) -> Result<(), String> {
     let s = load_scene(scene, width, height)?;
     let mut options = args.options(
@@ -250,7 +245,7 @@ fn window_scene(
     if options.exit_after.is_none() && frames > 1 {
         options.exit_after = Some(frames as u64);
     }
-    lanterna_samples::window::show_scene(&s, &options).map_err(|e| e.to_string())?;
+    lanterna_app::window::show_scene(&s, &options).map_err(|e| e.to_string())?;
     Ok(())
 }
 
@@ -263,9 +258,9 @@ fn render_scene(
     profile: bool,
 ) -> Result<(), String> {
     let s = load_scene(scene, width, height)?;
-    let ctx = lanterna::Context::with_desc(lanterna_samples::program_context_desc())
+    let ctx = lanterna::Context::with_desc(lanterna_app::program_context_desc())
         .map_err(|e| e.to_string())?;
-    let (image, stats) = lanterna_samples::scene::render_frames_with(
+    let (image, stats) = lanterna_scene::render_frames_with(
         &ctx,
         &s,
         frames,
@@ -291,5 +286,5 @@ fn render_scene(
     if let Some(d) = dot {
         println!("wrote {}", d.display());
     }
-    lanterna_samples::finish(&ctx, &image, out).map_err(|e| e.to_string())
+    lanterna_app::finish(&ctx, &image, out).map_err(|e| e.to_string())
 }

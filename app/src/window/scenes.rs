@@ -5,7 +5,7 @@
 use lanterna::graph::{ImageHandle, RenderGraph};
 use lanterna::{vk, Context, Image};
 
-use crate::scene::{Camera, SceneRenderer};
+use lanterna_scene::{Camera, SceneRenderer};
 
 /// What a window shows: a frame declared into a render graph around the
 /// swapchain image.

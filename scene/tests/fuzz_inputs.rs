@@ -9,8 +9,8 @@
 
 use std::path::{Path, PathBuf};
 
-use lanterna_samples::gltf_model::{load_bytes, write_demo_model};
-use lanterna_samples::scene::parse;
+use lanterna_scene::gltf_model::{load_bytes, write_demo_model};
+use lanterna_scene::parse;
 
 fn scale() -> usize {
     std::env::var("LANTERNA_FUZZ_CASES")
@@ -102,7 +102,7 @@ fn mutate_scene(rng: &mut Lcg, text: &str) -> String {
 
 #[test]
 fn mutated_scene_files_are_loaded_or_refused_with_a_position() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/scenes");
     let mut seeds: Vec<(PathBuf, String)> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -258,5 +258,5 @@ fn the_fuzzed_gltf_crash_stays_fixed() {
         .join("../tests/fuzz-regressions/gltf-bad-uri-escape.gltf");
     let bytes = std::fs::read(&path).unwrap();
     assert!(load_bytes(&path, &bytes).is_err());
-    assert!(lanterna_samples::gltf_model::load(&path).is_err());
+    assert!(lanterna_scene::gltf_model::load(&path).is_err());
 }

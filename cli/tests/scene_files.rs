@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use lanterna_samples::scene::{parse, SceneError};
+use lanterna_scene::{parse, SceneError};
 
 const GOOD: &str = r#"[output]
 width = 64
@@ -197,12 +197,12 @@ fn lanterna_render_renders_a_good_scene_and_refuses_a_broken_one() {
 
 #[test]
 fn every_sample_scene_parses() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/scenes");
     let mut n = 0;
     for e in std::fs::read_dir(&dir).unwrap() {
         let p = e.unwrap().path();
         if p.extension().is_some_and(|x| x == "toml") {
-            lanterna_samples::scene::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            lanterna_scene::load(&p).unwrap_or_else(|e| panic!("{e}"));
             n += 1;
         }
     }
@@ -213,7 +213,7 @@ fn every_sample_scene_parses() {
 fn cubes_tori_and_gltf_meshes_with_frames_and_a_dot_file() {
     let dir = std::env::temp_dir().join(format!("lanterna-scenes-more-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    lanterna_samples::gltf_model::write_demo_model(&dir.join("demo.gltf")).unwrap();
+    lanterna_scene::gltf_model::write_demo_model(&dir.join("demo.gltf")).unwrap();
     let text = r#"[output]
 width = 96
 height = 64
@@ -344,7 +344,7 @@ size = 1.0
     let scene = parse(Path::new("instances.toml"), &text).unwrap();
     let ctx = lanterna::Context::new().unwrap();
     let log = ctx.validation_log();
-    let image = lanterna_samples::scene::render(&ctx, &scene).unwrap();
+    let image = lanterna_scene::render(&ctx, &scene).unwrap();
     assert_eq!(
         ctx.live_allocations(),
         0,
@@ -438,9 +438,9 @@ fn a_zero_scale_is_refused_where_it_stands() {
 #[test]
 fn one_size_override_keeps_the_other_and_the_aspect_follows() {
     let path = temp("sized.toml", GOOD);
-    let s = lanterna_samples::scene::load_sized(&path, Some(128), None).unwrap();
+    let s = lanterna_scene::load_sized(&path, Some(128), None).unwrap();
     assert_eq!(s.size, (128, 48));
-    let e = lanterna_samples::scene::load_sized(&path, Some(0), None).unwrap_err();
+    let e = lanterna_scene::load_sized(&path, Some(0), None).unwrap_err();
     assert!(
         e.to_string().contains("size 0x48, expected 1 to 8192 each"),
         "{e}"
@@ -461,7 +461,7 @@ fn one_size_override_keeps_the_other_and_the_aspect_follows() {
 #[test]
 fn sample_scenes_render_alike_generic_and_specialized() {
     use lanterna_passes::lighting::Shading;
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/scenes");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -475,13 +475,12 @@ fn sample_scenes_render_alike_generic_and_specialized() {
     .unwrap();
     let log = ctx.validation_log();
     for file in &files {
-        let scene = lanterna_samples::scene::load_sized(file, Some(96), Some(64))
-            .unwrap_or_else(|e| panic!("{e}"));
-        let generic = lanterna_samples::scene::render_shaded(&ctx, &scene, Shading::Generic)
+        let scene =
+            lanterna_scene::load_sized(file, Some(96), Some(64)).unwrap_or_else(|e| panic!("{e}"));
+        let generic = lanterna_scene::render_shaded(&ctx, &scene, Shading::Generic)
             .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
-        let specialized =
-            lanterna_samples::scene::render_shaded(&ctx, &scene, Shading::Specialized)
-                .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let specialized = lanterna_scene::render_shaded(&ctx, &scene, Shading::Specialized)
+            .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
         let worst = generic
             .pixels()
             .zip(specialized.pixels())

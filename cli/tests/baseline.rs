@@ -12,14 +12,14 @@ fn render(dir: &std::path::Path, shading: Shading) -> image::RgbaImage {
         dir.join(format!("raw-{shading:?}.png")),
     );
     let ctx = lanterna::Context::new().unwrap();
-    let options = lanterna_samples::bench_lit::BenchOptions {
+    let options = lanterna_cli::bench_lit::BenchOptions {
         frames: 1,
         out: Some(&fw),
         shading,
         profile: true,
     };
     let report =
-        lanterna_samples::bench_lit::run(&ctx, Instant::now(), Duration::ZERO, options).unwrap();
+        lanterna_cli::bench_lit::run(&ctx, Instant::now(), Duration::ZERO, options).unwrap();
     assert_eq!(report.frames.len(), 1);
     // The one pass, timed on the device; the start-up steps, in order.
     assert_eq!(report.pass_times.len(), 1, "{:?}", report.pass_times);
@@ -38,7 +38,7 @@ fn render(dir: &std::path::Path, shading: Shading) -> image::RgbaImage {
     let log = ctx.validation_log();
     drop(ctx);
     log.check_clean().unwrap();
-    lanterna_samples::bench_lit::run_baseline(Instant::now(), 1, Some(&raw), shading).unwrap();
+    lanterna_cli::bench_lit::run_baseline(Instant::now(), 1, Some(&raw), shading).unwrap();
     let a = image::open(&fw).unwrap().into_rgba8();
     let b = image::open(&raw).unwrap().into_rgba8();
     assert_eq!(a.dimensions(), (1920, 1080));

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 
 use lanterna::glam::{Mat4, Vec3, Vec4};
 use lanterna_passes::lighting::{Ambient, Light};
-use lanterna_samples::gltf_model::{base64, load, render, write_demo_model, Geometry, View};
+use lanterna_scene::gltf_model::{base64, load, write_demo_model, Geometry};
+use lanterna_scene::view::{render, View};
 use serde_json::json;
 
 /// The corners of a 2×2 quad at z = 0 facing +Z, with uvs.
@@ -119,7 +120,7 @@ const W: u32 = 32;
 fn view() -> View {
     View {
         // Only a window's orbit starts from it; the image uses view_proj.
-        camera: lanterna_samples::scene::Camera {
+        camera: lanterna_scene::Camera {
             eye: Vec3::new(0.0, 0.0, 100.0),
             target: Vec3::ZERO,
             up: Vec3::Y,

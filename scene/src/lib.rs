@@ -1,3 +1,16 @@
+//! `lanterna-scene`: what an application draws — scenes (camera, lights,
+//! ambient model, materials, meshes, instances) from TOML scene files or
+//! glTF 2.0 files ([`gltf_model`]), and [`SceneRenderer`], which draws one
+//! with the lighting passes on the render graph.
+//!
+//! ```no_run
+//! let scene = lanterna_scene::load(std::path::Path::new("samples/scenes/emission.toml"))?;
+//! let ctx = lanterna::Context::new()?;
+//! let image = lanterna_scene::render(&ctx, &scene)?;
+//! image.save("emission.png")?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! Scene files: a TOML description of camera, lights, ambient model,
 //! environment, materials, meshes and instances, checked whole before
 //! anything is rendered. Every error names the file, the line and the
@@ -31,8 +44,12 @@
 //! scale = 1.5                 # uniform; default 1
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod format;
+pub mod gltf_model;
 mod render;
+pub mod view;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -131,7 +148,7 @@ pub enum SceneMesh {
     /// Generated at render.
     Shape(MeshShape),
     /// Loaded (and checked) when the scene was read.
-    Gltf(crate::gltf_model::Model),
+    Gltf(gltf_model::Model),
 }
 
 /// A checked scene, ready to render.
@@ -534,7 +551,7 @@ fn parse_sized(
                 if !p.exists() {
                     return Err(c.error_at(path.span(), format!("glTF file {} does not exist", p.display())));
                 }
-                let model = crate::gltf_model::load(&p).map_err(|e| c.error_at(path.span(), e.to_string()))?;
+                let model = gltf_model::load(&p).map_err(|e| c.error_at(path.span(), e.to_string()))?;
                 meshes.insert(name.clone(), SceneMesh::Gltf(model));
                 continue;
             }

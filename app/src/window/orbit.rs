@@ -2,7 +2,7 @@
 
 use lanterna::glam::Vec3;
 
-use crate::scene::Camera;
+use lanterna_scene::Camera;
 
 /// An orbit around the camera's target.
 pub(super) struct Orbit {

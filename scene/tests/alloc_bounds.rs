@@ -80,7 +80,7 @@ fn claimed_lengths_do_not_allocate() {
 "buffers":[{"byteLength":100000000,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}]}"#,
     )
     .unwrap();
-    let (result, peak) = peak_during(|| lanterna_samples::gltf_model::load(&gltf));
+    let (result, peak) = peak_during(|| lanterna_scene::gltf_model::load(&gltf));
     let e = result.expect_err("a 12-byte buffer cannot hold 100 MB");
     println!("glTF buffer claiming 100 MB: '{e}' after {peak} bytes");
     assert!(peak < LIMIT, "glTF: {peak} bytes");
@@ -99,7 +99,7 @@ fn claimed_lengths_do_not_allocate() {
     glb.extend_from_slice(&[0u8; 16]);
     let path = dir.join("claims.glb");
     std::fs::write(&path, &glb).unwrap();
-    let (result, peak) = peak_during(|| lanterna_samples::gltf_model::load(&path));
+    let (result, peak) = peak_during(|| lanterna_scene::gltf_model::load(&path));
     let e = result.expect_err("a 16-byte chunk cannot hold 100 MB");
     println!("GLB chunk claiming 100 MB: '{e}' after {peak} bytes");
     assert!(peak < LIMIT, "GLB: {peak} bytes");

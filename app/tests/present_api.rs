@@ -3,8 +3,6 @@
 //! surface, a swapchain and a graph runner. One test: winit allows one event
 //! loop per process.
 
-mod common;
-
 use std::sync::Arc;
 
 use lanterna::graph::{GraphRunner, LoadOp, RenderGraph};
@@ -23,7 +21,7 @@ fn clear<'a>(frame: &lanterna::present::SwapchainFrame) -> RenderGraph<'a> {
 
 #[test]
 fn misuse_is_refused_and_use_is_clean() {
-    let x = common::XServer::start();
+    let x = lanterna_tests::window::XServer::start();
     // SAFETY (of set_var): the only test of this binary, set before any
     // thread that reads the environment starts.
     std::env::set_var("DISPLAY", &x.display);

@@ -1,0 +1,15 @@
+//! `lanterna-cli`: the `lanterna` command — `lanterna render SCENE.toml`,
+//! `lanterna reflect FILE.spv`, `lanterna bench graph|lit-spheres` — and the
+//! pieces it is made of, for tests and benchmarks to call.
+//!
+//! ```no_run
+//! let text = lanterna_cli::reflect_cmd::run(std::path::Path::new("shader.spv"), false)?;
+//! println!("{text}");
+//! # Ok::<(), String>(())
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod bench_graph;
+pub mod bench_lit;
+pub mod reflect_cmd;

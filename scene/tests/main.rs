@@ -1,0 +1,6 @@
+//! lanterna-scene's tests: glTF import and rendering, and the in-tree fuzz
+//! cases of scene and glTF files. `alloc_bounds` is a binary of its own
+//! (it installs a counting global allocator).
+
+mod fuzz_inputs;
+mod gltf;
