@@ -9,7 +9,7 @@
 //! | 2 | `reflect`, `shader`, `vertex`, `mesh`, `pipeline`, `descriptors` | shaders and pipelines |
 //! | 3 | `commands`, `target` | recording and submitting commands, uploads, offscreen targets |
 //! | 4 | `present`, `graph` | windows beside the render graph |
-//! | 5 | `testing` | test helpers |
+//! | 5 | `testing`, `prelude` | test helpers; what an application uses first |
 //!
 //! Within a rank the order of the table holds too (`shader` uses
 //! `reflect`, never the other way).
@@ -33,6 +33,7 @@ pub(crate) const ORDER: &[&str] = &[
     "present",
     "graph",
     "testing",
+    "prelude",
 ];
 
 #[cfg(test)]

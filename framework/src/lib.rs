@@ -1,27 +1,49 @@
 //! Lanterna: a render-graph framework over raw Vulkan.
 //!
-//! This crate holds the layer everything else stands on: the Vulkan
-//! [`Context`] (instance, validation, device, queue, allocator), device
-//! [`memory`] (buffers, images, staging uploads, readback), shader modules,
-//! graphics pipelines and offscreen render targets. Every `unsafe` Vulkan
-//! call of the project lives here, behind a safe API.
+//! A frame is a [`RenderGraph`]: passes say what they read and write, the
+//! graph orders them, culls what no output needs, places every barrier and
+//! layout transition, allocates (and aliases) its transient images, and a
+//! [`GraphRunner`] records and submits it. Pipelines come from SPIR-V
+//! reflection: a declared [`Draw`] names its shaders and mesh and binds its
+//! resources by name.
 //!
 //! ```
-//! use lanterna::{Context, RenderTarget};
+//! use lanterna::prelude::*;
+//! use lanterna::vk;
 //!
 //! # fn main() -> lanterna::Result<()> {
-//! // Validation follows LANTERNA_VALIDATION (on in debug builds).
-//! let ctx = Context::new()?;
-//! let mut target = RenderTarget::new(&ctx, 64, 32)?;
-//! // Clear to a color; a real frame binds a pipeline and draws inside.
-//! target.render(&ctx, [1.0, 0.5, 0.0, 1.0], |_rendering| Ok(()))?;
-//! let image = target.read_color(&ctx)?;
+//! let ctx = Context::new()?; // validation follows LANTERNA_VALIDATION
+//! let vs = ShaderModule::new(&ctx, "fullscreen.vert", lanterna_shaders::FULLSCREEN_VERT)?;
+//! let glsl = "#version 450
+//!     layout(location = 0) in vec2 uv;
+//!     layout(location = 0) out vec4 color;
+//!     void main() { color = vec4(uv, 0.0, 1.0); }";
+//! let words = lanterna_shaders::compile_glsl(glsl, lanterna_shaders::ShaderStage::Fragment, "uv.frag")
+//!     .expect("valid GLSL");
+//! let fs = ShaderModule::new(&ctx, "uv.frag", &words)?;
+//! let triangle = Mesh::procedural(3, Topology::TRIANGLE_LIST); // fullscreen
+//! let mut runner = GraphRunner::new(&ctx)?;
+//!
+//! let mut g = RenderGraph::new();
+//! let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 64, 32));
+//! g.add_pass("draw")
+//!     .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+//!     .draw(Draw::new(&vs, &fs, &triangle));
+//! g.output(color, Output::Readback);
+//! let image = runner.run(g)?.rgba8(color)?; // compiled, recorded, submitted, read back
 //! assert_eq!(image.dimensions(), (64, 32));
-//! assert_eq!(image.get_pixel(10, 10).0, [255, 128, 0, 255]);
+//! assert!(image.get_pixel(60, 2).0[0] > 200); // uv.x near 1 on the right
 //! assert_eq!(ctx.validation_log().problems(), 0);
 //! # Ok(())
 //! # }
 //! ```
+//!
+//! The layers, lowest first (`layers.rs` holds the code to them): the device
+//! ([`context`], [`memory`]), shaders and pipelines ([`reflect`],
+//! [`shader`], [`vertex`], [`mesh`], [`pipeline`], [`descriptors`]),
+//! recording ([`commands`], [`target`]), and the render [`graph`] with
+//! [`present`] beside it. Every `unsafe` Vulkan call of the project lives in
+//! this crate, behind a safe API.
 //!
 //! Environment variables: `LANTERNA_VALIDATION=0|1|sync` sets the validation
 //! level, `LANTERNA_DEVICE=substring` picks a device by name, and
@@ -40,6 +62,7 @@ mod lru;
 pub mod memory;
 pub mod mesh;
 pub mod pipeline;
+pub mod prelude;
 pub mod present;
 pub mod reflect;
 pub mod shader;
@@ -57,6 +80,7 @@ pub use context::{
 pub use descriptors::{BindableSet, DescriptorSet, FrameSet, Slot};
 pub use error::{Error, Result};
 pub use glam;
+pub use graph::{GraphRunner, RenderGraph};
 pub use memory::{
     Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation, Sampler, SamplerDesc,
 };

@@ -1,0 +1,14 @@
+//! What an application uses first, in one `use lanterna::prelude::*;`.
+
+pub use crate::context::{Context, ContextDesc, Validation};
+pub use crate::error::{Error, Result};
+pub use crate::graph::{
+    BufferHandle, DepthLoad, Draw, FrameOutput, GraphRunner, ImageHandle, ImageInfo, LoadOp, Mesh,
+    Output, RenderGraph,
+};
+pub use crate::memory::{Buffer, Image, Sampler, SamplerDesc};
+pub use crate::mesh::{Indices, Topology};
+pub use crate::pipeline::Specialization;
+pub use crate::present::{Surface, Swapchain, SwapchainDesc};
+pub use crate::shader::ShaderModule;
+pub use crate::vertex::Vertex;
