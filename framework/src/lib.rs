@@ -4,7 +4,7 @@
 //! graph orders them, culls what no output needs, places every barrier and
 //! layout transition, allocates (and aliases) its transient images, and a
 //! [`GraphRunner`] records and submits it. Pipelines come from SPIR-V
-//! reflection: a declared [`Draw`] names its shaders and mesh and binds its
+//! reflection: a declared [`Draw`](graph::Draw) names its shaders and mesh and binds its
 //! resources by name.
 //!
 //! ```
