@@ -68,7 +68,11 @@ fn misuse_is_refused_and_use_is_clean() {
         let e = runner
             .present(RenderGraph::new(), &frame, &mut swapchain)
             .unwrap_err();
-        assert!(e.to_string().contains("does not import the frame"), "{e}");
+        assert_eq!(
+            e.graph_error(),
+            Some(&lanterna::GraphError::FrameNotImported),
+            "{e}"
+        );
         // So is acquiring again before presenting.
         let e = runner.acquire(&mut swapchain).unwrap_err();
         assert!(e.to_string().contains("was not presented"), "{e}");

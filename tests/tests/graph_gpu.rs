@@ -376,11 +376,22 @@ fn a_declared_draw_binding_an_unknown_name_is_an_error() {
             .write_color(out, LoadOp::DontCare)
             .draw(Draw::new(&fvs, &tfs, &fullscreen).sampler("linear", &nearest));
         g.output(out, Output::Readback);
-        let err = runner.run(g).unwrap_err().to_string();
+        let err = runner.run(g).unwrap_err();
+        // The names the shaders declare, listed.
+        match err.graph_error() {
+            Some(lanterna::GraphError::UnknownBinding {
+                pass,
+                name,
+                declared,
+            }) => {
+                assert_eq!((pass.as_str(), name.as_str()), ("tonemap", "linear"));
+                assert!(declared.contains(&"hdr".to_string()), "{declared:?}");
+                assert!(declared.contains(&"nearest".to_string()), "{declared:?}");
+            }
+            other => panic!("{other:?}: {err}"),
+        }
         assert!(
-            err.contains(
-                "pass 'tonemap': the draw binds 'linear', which its shaders do not declare"
-            ),
+            err.to_string().contains("they declare hdr, nearest"),
             "{err}"
         );
 
@@ -389,9 +400,10 @@ fn a_declared_draw_binding_an_unknown_name_is_an_error() {
         g.add_compute_pass("c")
             .storage_write(b)
             .draw(Draw::new(&fvs, &tfs, &fullscreen));
-        let err = runner.run(g).unwrap_err().to_string();
-        assert!(
-            err.contains("pass 'c' is not a graphics pass: it cannot draw"),
+        let err = runner.run(g).unwrap_err();
+        assert_eq!(
+            err.graph_error(),
+            Some(&lanterna::GraphError::DrawOutsideGraphics { pass: "c".into() }),
             "{err}"
         );
         Ok(())
@@ -465,4 +477,36 @@ fn transfer_passes_clear_and_copy() {
         Tolerance::EXACT,
     );
     assert_eq!(bytes, Some(vec![7u8; 64]));
+}
+
+/// An error from inside a pass keeps its kind and gains the pass's name.
+#[test]
+fn an_error_inside_a_pass_keeps_its_kind_and_names_the_pass() {
+    sync(|ctx| {
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let b = g.buffer("b", 16);
+        g.add_compute_pass("fails").storage_write(b).record(|_| {
+            Err(lanterna::Error::InvalidInput {
+                what: "dispatch size".into(),
+                why: "zero groups".into(),
+            })
+        });
+        g.output(b, Output::Readback);
+        let err = runner.run(g).unwrap_err();
+        match &err {
+            lanterna::Error::InPass { pass, source } => {
+                assert_eq!(pass, "fails");
+                assert!(matches!(**source, lanterna::Error::InvalidInput { .. }));
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(err.root(), lanterna::Error::InvalidInput { .. }));
+        assert!(
+            err.to_string()
+                .starts_with("pass 'fails': invalid dispatch size"),
+            "{err}"
+        );
+        Ok(())
+    });
 }

@@ -6,6 +6,7 @@ use lanterna::graph::{
     PassDesc, PassKind, RenderGraph, ResourceDesc, ResourceKind, ResourceState, ShaderUse, Use,
 };
 use lanterna::vk;
+use lanterna::GraphError;
 use vk::AccessFlags2 as A;
 use vk::ImageLayout as L;
 use vk::PipelineStageFlags2 as S;
@@ -496,11 +497,17 @@ fn a_cycle_is_an_error_naming_the_passes() {
         .read(x)
         .write_color(y, LoadOp::DontCare);
     g.output(y, Output::Readback);
-    let err = g.compile().unwrap_err().to_string();
-    assert!(
-        err.contains("the passes 'first' → 'second' → 'first' form a cycle"),
+    let err = g.compile().unwrap_err();
+    assert_eq!(
+        err.graph_error(),
+        Some(&GraphError::Cycle {
+            passes: vec!["first".into(), "second".into(), "first".into()]
+        }),
         "{err}"
     );
+    assert!(err
+        .to_string()
+        .contains("the passes 'first' → 'second' → 'first' form a cycle"));
 }
 
 #[test]
@@ -513,8 +520,21 @@ fn reading_what_nothing_wrote_is_an_error_naming_pass_and_resource() {
         .write_color(out, LoadOp::DontCare);
     g.add_pass("geometry").write_color(x, LoadOp::DontCare);
     g.output(out, Output::Readback);
-    let err = g.compile().unwrap_err().to_string();
-    assert!(err.contains("pass 'lighting' reads 'gbuffer', which nothing writes before it and nothing imports ('geometry' writes it, but is declared after)"), "{err}");
+    let err = g.compile().unwrap_err();
+    assert_eq!(
+        err.graph_error(),
+        Some(&GraphError::ReadBeforeWrite {
+            pass: "lighting".into(),
+            resource: "gbuffer".into(),
+            written_by_later: Some("geometry".into()),
+        }),
+        "{err}"
+    );
+    assert!(
+        err.to_string()
+            .contains("('geometry' writes it, but is declared after)"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -527,9 +547,12 @@ fn declaration_errors() {
         .read(foreign)
         .write_color(out, LoadOp::DontCare);
     g.output(out, Output::Readback);
-    let err = g.compile().unwrap_err().to_string();
-    assert!(
-        err.contains("pass 'p': the handle belongs to another graph"),
+    let err = g.compile().unwrap_err();
+    assert_eq!(
+        err.graph_error(),
+        Some(&GraphError::ForeignHandle {
+            what: "pass 'p'".into()
+        }),
         "{err}"
     );
 
@@ -540,13 +563,22 @@ fn declaration_errors() {
         .read_mip(img, 0)
         .write_color_mip(img, 0, LoadOp::DontCare);
     g.add_pass("far").write_color_mip(img, 5, LoadOp::DontCare);
-    let err = g.compile().unwrap_err().to_string();
+    let err = g.compile().unwrap_err();
+    let Some(GraphError::Declaration(all)) = err.graph_error() else {
+        panic!("two mistakes, both reported: {err}");
+    };
     assert!(
-        err.contains("pass 'c' (Compute) cannot use 'img' as ColorAttachment"),
-        "{err}"
+        matches!(&all[0], GraphError::WrongAccess { pass, resource, access, .. }
+            if pass == "c" && resource == "img" && access.starts_with("ColorAttachment")),
+        "{all:?}"
     );
     assert!(
-        err.contains("pass 'far'") && err.contains("lies outside image 'img'"),
+        matches!(&all[1], GraphError::OutsideImage { pass, image, .. } if pass == "far" && image == "img"),
+        "{all:?}"
+    );
+    let err = err.to_string();
+    assert!(
+        err.contains("pass 'c' (Compute) cannot use 'img' as ColorAttachment"),
         "{err}"
     );
 
@@ -557,9 +589,10 @@ fn declaration_errors() {
         .read(img)
         .write_color(img, LoadOp::Load);
     g.output(img, Output::Readback);
-    let err = g.compile().unwrap_err().to_string();
+    let err = g.compile().unwrap_err();
     assert!(
-        err.contains("pass 'feedback' uses 'img' (mip 0, layer 0) in two layouts at once"),
+        matches!(err.graph_error(), Some(GraphError::TwoLayouts { pass, resource, mip: 0, layer: 0, .. })
+            if pass == "feedback" && resource == "img"),
         "{err}"
     );
 }

@@ -13,7 +13,7 @@ use ash::vk;
 
 use super::declare::{GraphDesc, ImageRange, Origin, Output, PassId, ResourceKind, ResourceState};
 use super::memory::{Lifetime, Occupancy, Placement};
-use super::order::fail;
+use crate::error::GraphError;
 use crate::error::Result;
 
 /// One barrier, exactly as it will be recorded.
@@ -254,11 +254,15 @@ pub fn compute(
                     match found.map(|i| &mut needs[i]) {
                         Some((_, _, m)) => {
                             if dims[u.resource].2 && m.layout != n.layout {
-                                return Err(fail(format!(
-                                    "pass '{}' uses '{}' (mip {mip}, layer {layer}) in two layouts at once \
-                                     ({:?} and {:?}): a pass cannot read and render to the same subresource",
-                                    pass.name, desc.resources[u.resource].name, m.layout, n.layout
-                                )));
+                                return Err(GraphError::TwoLayouts {
+                                    pass: pass.name.clone(),
+                                    resource: desc.resources[u.resource].name.clone(),
+                                    mip,
+                                    layer,
+                                    first: m.layout,
+                                    second: n.layout,
+                                }
+                                .into());
                             }
                             m.stage |= n.stage;
                             m.access |= n.access;

@@ -11,7 +11,7 @@ use super::declare::{
 };
 use super::pass_context::{Imported, RecordFn};
 use super::plan::{self, Plan};
-use crate::error::{Error, Result};
+use crate::error::{GraphError, Result};
 use crate::memory::{Buffer, Image};
 
 static NEXT_GRAPH: AtomicU64 = AtomicU64::new(1);
@@ -29,7 +29,7 @@ pub struct RenderGraph<'a> {
     after_names: Vec<(usize, String)>,
     /// Pass names → the first pass of that name (declaring stays linear).
     pass_names: std::collections::HashMap<String, usize>,
-    errors: Vec<String>,
+    errors: Vec<GraphError>,
 }
 
 impl Default for RenderGraph<'_> {
@@ -103,9 +103,10 @@ impl<'a> RenderGraph<'a> {
     /// A transient image, created (and perhaps aliased) by the graph.
     pub fn image(&mut self, name: &str, info: ImageInfo) -> ImageHandle {
         if info.width == 0 || info.height == 0 || info.mip_levels == 0 || info.layers == 0 {
-            self.errors.push(format!(
-                "image '{name}' has an empty extent, level or layer count: {info:?}"
-            ));
+            self.errors.push(GraphError::EmptyImage {
+                image: name.to_string(),
+                info: format!("{info:?}"),
+            });
         }
         let id = self.add_resource(name, ResourceKind::Image(info), Origin::Transient, None);
         ImageHandle { graph: self.id, id }
@@ -114,7 +115,9 @@ impl<'a> RenderGraph<'a> {
     /// A transient buffer of `size` bytes.
     pub fn buffer(&mut self, name: &str, size: u64) -> BufferHandle {
         if size == 0 {
-            self.errors.push(format!("buffer '{name}' has size 0"));
+            self.errors.push(GraphError::EmptyBuffer {
+                buffer: name.to_string(),
+            });
         }
         let id = self.add_resource(name, ResourceKind::Buffer(size), Origin::Transient, None);
         BufferHandle { graph: self.id, id }
@@ -190,8 +193,9 @@ impl<'a> RenderGraph<'a> {
     fn check(&mut self, handle: Handle, what: &str) -> Option<ResourceId> {
         let (graph, id) = handle.parts();
         if graph != self.id || id >= self.desc.resources.len() {
-            self.errors
-                .push(format!("{what}: the handle belongs to another graph"));
+            self.errors.push(GraphError::ForeignHandle {
+                what: what.to_string(),
+            });
             None
         } else {
             Some(id)
@@ -223,7 +227,9 @@ impl<'a> RenderGraph<'a> {
     fn new_pass(&mut self, name: &str, kind: PassKind) -> PassBuilder<'_, 'a> {
         let index = self.desc.passes.len();
         if self.pass_names.contains_key(name) {
-            self.errors.push(format!("two passes are named '{name}'"));
+            self.errors.push(GraphError::DuplicatePass {
+                pass: name.to_string(),
+            });
         } else {
             self.pass_names.insert(name.to_string(), index);
         }
@@ -249,18 +255,22 @@ impl<'a> RenderGraph<'a> {
         for (p, name) in std::mem::take(&mut self.after_names) {
             match self.pass_names.get(&name).copied() {
                 Some(q) => self.desc.passes[p].after.push(q),
-                None => self.errors.push(format!(
-                    "pass '{}' is declared after '{name}', which is no pass of this graph",
-                    self.desc.passes[p].name
-                )),
+                None => self.errors.push(GraphError::AfterUnknown {
+                    pass: self.desc.passes[p].name.clone(),
+                    after: name,
+                }),
             }
         }
         if self.errors.is_empty() {
             Ok(())
         } else {
-            Err(Error::Graph {
-                reason: self.errors.join("; "),
-            })
+            let mut errors = self.errors.clone();
+            Err(if errors.len() == 1 {
+                errors.remove(0)
+            } else {
+                GraphError::Declaration(errors)
+            }
+            .into())
         }
     }
 
@@ -316,18 +326,24 @@ impl<'a> PassBuilder<'_, 'a> {
         };
         if !ok || !fits_pass {
             let name = resource.name.clone();
-            self.graph.errors.push(format!(
-                "pass '{pass_name}' ({kind:?}) cannot use '{name}' as {access:?}"
-            ));
+            self.graph.errors.push(GraphError::WrongAccess {
+                pass: pass_name,
+                kind: format!("{kind:?}"),
+                resource: name,
+                access: format!("{access:?}"),
+            });
             return self;
         }
         let range = range.unwrap_or_else(|| self.graph.desc.full_range(id));
         if let ResourceKind::Image(info) = resource.kind {
             if !range.fits(&info) {
                 let name = resource.name.clone();
-                self.graph.errors.push(format!(
-                    "pass '{pass_name}': {range:?} lies outside image '{name}' ({info:?})"
-                ));
+                self.graph.errors.push(GraphError::OutsideImage {
+                    pass: pass_name,
+                    range: format!("{range:?}"),
+                    image: name,
+                    info: format!("{info:?}"),
+                });
                 return self;
             }
         }
@@ -446,9 +462,9 @@ impl<'a> PassBuilder<'_, 'a> {
     pub fn draw(mut self, draw: super::draw::Draw<'a>) -> Self {
         if self.kind() != PassKind::Graphics {
             let name = self.graph.desc.passes[self.index].name.clone();
-            self.graph.errors.push(format!(
-                "pass '{name}' is not a graphics pass: it cannot draw"
-            ));
+            self.graph
+                .errors
+                .push(GraphError::DrawOutsideGraphics { pass: name });
             return self;
         }
         for (_, bound) in &draw.bindings {

@@ -18,7 +18,7 @@ use super::record::{prepare_pipelines, record_barriers, record_graphics, DrawEnv
 use super::transients::{allocate, requirements, Owned, Transients};
 use crate::commands::Recorder;
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result, VkContext};
+use crate::error::{Error, GraphError, Result, VkContext};
 use crate::lru::Lru;
 use crate::memory::{Buffer, BufferDesc, MemoryLocation};
 use crate::pipeline::PipelineCache;
@@ -369,11 +369,7 @@ impl<'a> GraphRunner<'a> {
             _ => false,
         });
         if !imports_frame {
-            return Err(Error::Graph {
-                reason: "the graph presented does not import the frame \
-                         (RenderGraph::import_swapchain)"
-                    .to_string(),
-            });
+            return Err(GraphError::FrameNotImported.into());
         }
         let sync = PresentSync {
             wait: frame.acquired,
@@ -572,10 +568,13 @@ impl<'a> GraphRunner<'a> {
                     profile.stamp(&device, slot_cmd, i, true);
                 }
                 rec.end_label();
+                // Graph errors name their pass already; anything else
+                // keeps its kind and gains the pass.
                 result.map_err(|e| match e {
-                    Error::Graph { .. } => e,
-                    other => Error::Graph {
-                        reason: format!("pass '{}': {other}", pass.name),
+                    Error::Graph(_) | Error::InPass { .. } => e,
+                    other => Error::InPass {
+                        pass: pass.name.clone(),
+                        source: Box::new(other),
                     },
                 })?;
             }

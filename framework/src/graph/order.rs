@@ -9,7 +9,7 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use super::declare::{GraphDesc, Origin, PassId};
-use crate::error::{Error, Result};
+use crate::error::{GraphError, Result};
 
 /// Why one pass must run after another.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -37,10 +37,6 @@ pub struct Edge {
     pub resource: Option<usize>,
     /// Whether `to` needs `from`'s results (a read, or a partial write).
     pub needs: bool,
-}
-
-pub(crate) fn fail(reason: String) -> Error {
-    Error::Graph { reason }
 }
 
 /// Every dependency edge; an error for a read of something nothing wrote
@@ -107,12 +103,13 @@ pub fn dependencies(desc: &GraphDesc) -> Result<Vec<Edge>> {
                             .iter()
                             .any(|lu| lu.resource == r && lu.access.writes())
                     })
-                    .map(|lp| format!(" ('{}' writes it, but is declared after)", lp.name))
-                    .unwrap_or_default();
-                return Err(fail(format!(
-                    "pass '{}' reads '{}', which nothing writes before it and nothing imports{later}",
-                    pass.name, desc.resources[r].name
-                )));
+                    .map(|lp| lp.name.clone());
+                return Err(GraphError::ReadBeforeWrite {
+                    pass: pass.name.clone(),
+                    resource: desc.resources[r].name.clone(),
+                    written_by_later: later,
+                }
+                .into());
             }
             if tw {
                 // Writes this one covers need no edges from later uses.
@@ -129,10 +126,11 @@ pub fn dependencies(desc: &GraphDesc) -> Result<Vec<Edge>> {
         }
         for &a in &pass.after {
             if a >= desc.passes.len() {
-                return Err(fail(format!(
-                    "pass '{}' is declared after pass #{a}, which does not exist",
-                    pass.name
-                )));
+                return Err(GraphError::AfterIndex {
+                    pass: pass.name.clone(),
+                    index: a,
+                }
+                .into());
             }
             edges.push(Edge {
                 from: a,
@@ -183,14 +181,8 @@ pub fn topological_order(desc: &GraphDesc, edges: &[Edge], keep: &[bool]) -> Res
     let kept = keep.iter().filter(|&&k| k).count();
     if order.len() < kept {
         let cycle = find_cycle(&out, &indegree);
-        let names: Vec<String> = cycle
-            .iter()
-            .map(|&p| format!("'{}'", desc.passes[p].name))
-            .collect();
-        return Err(fail(format!(
-            "the passes {} form a cycle",
-            names.join(" → ")
-        )));
+        let passes = cycle.iter().map(|&p| desc.passes[p].name.clone()).collect();
+        return Err(GraphError::Cycle { passes }.into());
     }
     Ok(order)
 }

@@ -7,7 +7,7 @@ use ash::vk;
 use super::declare::{BufferHandle, ImageHandle, ResourceId, ResourceKind};
 use crate::commands::{Recorder, Rendering};
 use crate::descriptors::{DescriptorSet, FrameSet};
-use crate::error::{Error, Result};
+use crate::error::{Error, GraphError, Result};
 use crate::memory::{Buffer, Image};
 
 /// A resource the application gave the graph.
@@ -55,12 +55,10 @@ impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
     pub fn rendering(&mut self) -> Result<&mut Rendering<'r, 'a>> {
         match &mut self.target {
             Target::Rendering(r) => Ok(r),
-            Target::Commands(_) => Err(Error::Graph {
-                reason: format!(
-                    "pass '{}' is not a graphics pass: use commands()",
-                    self.name
-                ),
-            }),
+            Target::Commands(_) => Err(GraphError::NotGraphics {
+                pass: self.name.to_string(),
+            }
+            .into()),
         }
     }
 
@@ -68,9 +66,10 @@ impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
     pub fn commands(&mut self) -> Result<&mut Recorder<'a>> {
         match &mut self.target {
             Target::Commands(r) => Ok(r),
-            Target::Rendering(_) => Err(Error::Graph {
-                reason: format!("pass '{}' is a graphics pass: use rendering()", self.name),
-            }),
+            Target::Rendering(_) => Err(GraphError::NotCommands {
+                pass: self.name.to_string(),
+            }
+            .into()),
         }
     }
 
@@ -87,7 +86,7 @@ impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
     pub fn image(&self, handle: ImageHandle) -> Result<&'p Image> {
         match self.lookup(handle.graph, handle.id) {
             Physical::Image(i) => Ok(i),
-            _ => Err(self.not_here("image")),
+            _ => Err(self.not_here("an image")),
         }
     }
 
@@ -95,7 +94,7 @@ impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
     pub fn buffer(&self, handle: BufferHandle) -> Result<&'p Buffer> {
         match self.lookup(handle.graph, handle.id) {
             Physical::Buffer(b) => Ok(b),
-            _ => Err(self.not_here("buffer")),
+            _ => Err(self.not_here("a buffer")),
         }
     }
 
@@ -106,14 +105,12 @@ impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
         self.physical.get(id).copied().unwrap_or(Physical::Unused)
     }
 
-    fn not_here(&self, what: &str) -> Error {
-        Error::Graph {
-            reason: format!(
-                "pass '{}' asked for a{} {what} of another graph, or one no running pass uses",
-                self.name,
-                if what == "image" { "n" } else { "" }
-            ),
+    fn not_here(&self, what: &'static str) -> Error {
+        GraphError::NotInFrame {
+            pass: self.name.to_string(),
+            what,
         }
+        .into()
     }
 }
 
@@ -141,9 +138,7 @@ impl FrameOutput {
 
     /// A read-back `R8G8B8A8` or `B8G8R8A8` image.
     pub fn rgba8(&self, handle: ImageHandle) -> Result<image::RgbaImage> {
-        let missing = || Error::Graph {
-            reason: "no such read-back image in this frame (mark it Output::Readback)".to_string(),
-        };
+        let missing = || Error::from(GraphError::NotReadBack);
         if handle.graph != self.graph {
             return Err(missing());
         }
@@ -159,11 +154,7 @@ impl FrameOutput {
                     px.swap(0, 2);
                 }
             }
-            other => {
-                return Err(Error::Graph {
-                    reason: format!("image is {other:?}, not RGBA8: use image_bytes"),
-                })
-            }
+            other => return Err(GraphError::NotRgba8 { format: other }.into()),
         }
         image::RgbaImage::from_raw(info.width, info.height, bytes).ok_or_else(missing)
     }

@@ -11,7 +11,7 @@ use super::pass_context::RecordFn;
 use super::pass_context::{PassContext, Physical, Target};
 use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder, Rendering};
 use crate::context::Context;
-use crate::error::{Error, Result};
+use crate::error::{Error, GraphError, Result};
 use crate::pipeline::{GraphicsPipelineDesc, PipelineCache};
 
 pub(crate) fn record_barriers(
@@ -56,12 +56,10 @@ pub(crate) fn record_barriers(
                     .size(vk::WHOLE_SIZE),
             ),
             Physical::Unused => {
-                return Err(Error::Graph {
-                    reason: format!(
-                        "barrier for '{}', which has no physical resource",
-                        desc.resources[b.resource].name
-                    ),
-                })
+                return Err(GraphError::NoPhysical {
+                    resource: desc.resources[b.resource].name.clone(),
+                }
+                .into())
             }
         }
     }
@@ -163,12 +161,18 @@ fn record_draw(
     let layout = pipeline.resources();
     let mut sets: Vec<u32> = Vec::new();
     for (name, _) in &draw.bindings {
-        let (set, _) = layout.find(name).ok_or_else(|| Error::Graph {
-            reason: format!(
-                "pass '{}': the draw binds '{name}', which its shaders do not declare",
-                pass.name
-            ),
-        })?;
+        let (set, _) = layout
+            .find(name)
+            .ok_or_else(|| GraphError::UnknownBinding {
+                pass: pass.name.clone(),
+                name: name.clone(),
+                declared: layout
+                    .sets
+                    .iter()
+                    .flatten()
+                    .filter_map(|b| b.name.clone())
+                    .collect(),
+            })?;
         if !sets.contains(&set) {
             sets.push(set);
         }
@@ -221,12 +225,11 @@ fn record_draw(
 }
 
 fn foreign(pass: &super::declare::PassDesc, name: &str) -> Error {
-    Error::Graph {
-        reason: format!(
-            "pass '{}': '{name}' is bound to a handle of another graph",
-            pass.name
-        ),
+    GraphError::ForeignBinding {
+        pass: pass.name.clone(),
+        name: name.to_string(),
     }
+    .into()
 }
 
 /// Begins rendering over the pass's attachments, runs its closure, ends.
@@ -296,11 +299,8 @@ pub(crate) fn record_graphics(
             _ => {}
         }
     }
-    let extent = extent.ok_or_else(|| Error::Graph {
-        reason: format!(
-            "graphics pass '{}' has no color or depth attachment",
-            pass.name
-        ),
+    let extent = extent.ok_or_else(|| GraphError::NoAttachment {
+        pass: pass.name.clone(),
     })?;
     let mut rendering = rec.begin_rendering_with(&colors, depth, extent);
     let formats: Vec<vk::Format> = colors.iter().map(|c| c.format).collect();
