@@ -102,13 +102,8 @@ pub enum Error {
     },
 
     /// Two shader stages, or a shader and its attachments, disagree.
-    #[error("pipeline '{pipeline}': {reason}")]
-    Interface {
-        /// The pipeline.
-        pipeline: String,
-        /// What disagrees, naming both sides, the location and the types.
-        reason: String,
-    },
+    #[error(transparent)]
+    Interface(Box<InterfaceError>),
 
     /// A render graph could not be declared, compiled or executed.
     #[error("render graph: {0}")]
@@ -178,6 +173,18 @@ pub enum Error {
     },
 }
 
+impl From<InterfaceError> for Error {
+    fn from(e: InterfaceError) -> Self {
+        Error::Interface(Box::new(e))
+    }
+}
+
+impl From<Box<InterfaceError>> for Error {
+    fn from(e: Box<InterfaceError>) -> Self {
+        Error::Interface(e)
+    }
+}
+
 impl From<GraphError> for Error {
     fn from(e: GraphError) -> Self {
         Error::Graph(Box::new(e))
@@ -185,6 +192,14 @@ impl From<GraphError> for Error {
 }
 
 impl Error {
+    /// The interface error inside, through any [`Error::InPass`].
+    pub fn interface_error(&self) -> Option<&InterfaceError> {
+        match self.root() {
+            Error::Interface(e) => Some(e),
+            _ => None,
+        }
+    }
+
     /// The graph error inside, through any [`Error::InPass`].
     pub fn graph_error(&self) -> Option<&GraphError> {
         match self {
@@ -467,4 +482,143 @@ pub enum GraphError {
     /// A presented graph that does not render into the frame.
     #[error("the graph presented does not import the frame (RenderGraph::import_swapchain)")]
     FrameNotImported,
+}
+
+/// Why a pipeline's shaders do not fit each other, its attachments or the
+/// device. Every variant names the pipeline, the shaders and the location
+/// or binding, with both sides' types.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InterfaceError {
+    /// A shader of another stage where one stage was expected.
+    #[error("pipeline '{pipeline}': shader '{shader}' is a {found} shader, given as the {expected} shader")]
+    WrongStage {
+        /// The pipeline.
+        pipeline: String,
+        /// The shader.
+        shader: String,
+        /// Its stage.
+        found: crate::reflect::Stage,
+        /// The stage it was given as.
+        expected: crate::reflect::Stage,
+    },
+    /// A fragment input no vertex output writes.
+    #[error(
+        "pipeline '{pipeline}': Location[{location}] {input} of the fragment shader '{fragment}' \
+         is not provided by the previous stage outputs (vertex shader '{vertex}' writes \
+         locations {written:?})"
+    )]
+    MissingInput {
+        /// The pipeline.
+        pipeline: String,
+        /// The location.
+        location: u32,
+        /// The input: its name and type.
+        input: String,
+        /// The fragment shader.
+        fragment: String,
+        /// The vertex shader.
+        vertex: String,
+        /// The locations the vertex shader writes.
+        written: Vec<u32>,
+    },
+    /// A vertex output and a fragment input of different types.
+    #[error(
+        "pipeline '{pipeline}': Location[{location}]: the vertex shader '{vertex}' writes \
+         {written_type} {written} but the fragment shader '{fragment}' reads {read_type} {read}"
+    )]
+    TypeMismatch {
+        /// The pipeline.
+        pipeline: String,
+        /// The location.
+        location: u32,
+        /// The vertex shader.
+        vertex: String,
+        /// The output's type.
+        written_type: String,
+        /// The output: name and type.
+        written: String,
+        /// The fragment shader.
+        fragment: String,
+        /// The input's type.
+        read_type: String,
+        /// The input: name and type.
+        read: String,
+    },
+    /// A fragment output without a color attachment.
+    #[error(
+        "pipeline '{pipeline}': the fragment shader '{shader}' writes output {output} at location \
+         {location}, but the pipeline has {attachments} color attachment(s)"
+    )]
+    NoAttachment {
+        /// The pipeline.
+        pipeline: String,
+        /// The fragment shader.
+        shader: String,
+        /// The output: name and type.
+        output: String,
+        /// Its location.
+        location: u32,
+        /// The attachments there are.
+        attachments: usize,
+    },
+    /// A fragment output of another numeric kind than its attachment.
+    #[error(
+        "pipeline '{pipeline}': the fragment shader '{shader}' writes {ty} {output} to location \
+         {location}, but color attachment {location} is {format:?}, which holds {holds}"
+    )]
+    AttachmentKind {
+        /// The pipeline.
+        pipeline: String,
+        /// The fragment shader.
+        shader: String,
+        /// The output's type.
+        ty: String,
+        /// The output: name and type.
+        output: String,
+        /// Its location.
+        location: u32,
+        /// The attachment's format.
+        format: ash::vk::Format,
+        /// What that format holds.
+        holds: &'static str,
+    },
+    /// One binding declared as two different things by two stages.
+    #[error(
+        "pipeline '{pipeline}': set {set} binding {binding} is a {first} in the {first_stage} \
+         shader '{first_shader}' but a {second} in the {second_stage} shader '{second_shader}'"
+    )]
+    BindingConflict {
+        /// The pipeline.
+        pipeline: String,
+        /// The set.
+        set: u32,
+        /// The binding.
+        binding: u32,
+        /// What the first stage declares (kind and count).
+        first: String,
+        /// That stage.
+        first_stage: crate::reflect::Stage,
+        /// Its shader.
+        first_shader: String,
+        /// What the second stage declares.
+        second: String,
+        /// That stage.
+        second_stage: crate::reflect::Stage,
+        /// Its shader.
+        second_shader: String,
+    },
+    /// More push-constant bytes than the device allows.
+    #[error(
+        "pipeline '{pipeline}': push constants take bytes {offset}..{end} but the device allows {limit}"
+    )]
+    PushConstantsTooLarge {
+        /// The pipeline.
+        pipeline: String,
+        /// First byte.
+        offset: u32,
+        /// One past the last byte.
+        end: u32,
+        /// `maxPushConstantsSize`.
+        limit: u32,
+    },
 }

@@ -6,6 +6,7 @@ use lanterna::glam::{Vec2, Vec3, Vec4};
 use lanterna::mesh::{join_strips, Indices};
 use lanterna::vertex::vertex_bytes;
 use lanterna::vk;
+use lanterna::InterfaceError;
 use lanterna::{
     Context, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, RenderTarget, ShaderModule,
     Topology, Vertex, COLOR_FORMAT, DEPTH_FORMAT,
@@ -312,14 +313,17 @@ fn push_constants_reach_the_fragment_shader() {
     );
 }
 
-/// Builds a pipeline from GLSL bodies and returns its error text.
-fn pipeline_error(vs: &str, fs: &str, formats: &[vk::Format]) -> String {
+/// Builds a pipeline from GLSL bodies and returns its interface error.
+fn pipeline_error(vs: &str, fs: &str, formats: &[vk::Format]) -> InterfaceError {
     with_context(|ctx| {
         let vs = module(ctx, "a.vert", ShaderStage::Vertex, vs)?;
         let fs = module(ctx, "b.frag", ShaderStage::Fragment, fs)?;
         let mut desc = GraphicsPipelineDesc::new("broken", &vs, &fs);
         desc.color_formats = formats.to_vec();
-        Ok(GraphicsPipeline::new(ctx, &desc).unwrap_err().to_string())
+        let e = GraphicsPipeline::new(ctx, &desc).unwrap_err();
+        Ok(e.interface_error()
+            .unwrap_or_else(|| panic!("not an interface error: {e}"))
+            .clone())
     })
 }
 
@@ -328,13 +332,30 @@ const VS_UV: &str = "layout(location = 0) in vec2 p;\nlayout(location = 0) out v
 #[test]
 fn a_fragment_input_no_vertex_output_provides() {
     let err = pipeline_error(VS_UV, "layout(location = 1) in vec3 normal;\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(normal, 1.0); }", &[COLOR_FORMAT]);
+    assert_eq!(
+        err,
+        InterfaceError::MissingInput {
+            pipeline: "broken".into(),
+            location: 1,
+            input: "'normal' (vec3)".into(),
+            fragment: "b.frag".into(),
+            vertex: "a.vert".into(),
+            written: vec![0],
+        }
+    );
+    let err = err.to_string();
     assert!(err.contains("Location[1] 'normal' (vec3) of the fragment shader 'b.frag' is not provided by the previous stage outputs"), "{err}");
-    assert!(err.contains("vertex shader 'a.vert'"), "{err}");
 }
 
 #[test]
 fn a_type_mismatch_at_a_location_names_both_types() {
     let err = pipeline_error(VS_UV, "layout(location = 0) in vec3 color;\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(color, 1.0); }", &[COLOR_FORMAT]);
+    assert!(
+        matches!(&err, InterfaceError::TypeMismatch { location: 0, written_type, read_type, .. }
+            if written_type == "vec2" && read_type == "vec3"),
+        "{err:?}"
+    );
+    let err = err.to_string();
     assert!(err.contains("Location[0]: the vertex shader 'a.vert' writes vec2 'uv' (vec2) but the fragment shader 'b.frag' reads vec3 'color' (vec3)"), "{err}");
 }
 
@@ -379,14 +400,31 @@ fn fragment_outputs_must_fit_the_attachments() {
     let two = "layout(location = 0) out vec4 a;\nlayout(location = 1) out vec4 b;\nvoid main() { a = vec4(1.0); b = vec4(1.0); }";
     let err = pipeline_error(VS_UV, two, &[COLOR_FORMAT]);
     assert!(
-        err.contains(
-            "writes output 'b' (vec4) at location 1, but the pipeline has 1 color attachment(s)"
+        matches!(
+            err,
+            InterfaceError::NoAttachment {
+                location: 1,
+                attachments: 1,
+                ..
+            }
         ),
-        "{err}"
+        "{err:?}"
     );
     let err = pipeline_error(VS_UV, SOLID_FS, &[vk::Format::R32_UINT]);
     assert!(
-        err.contains("color attachment 0 is R32_UINT, which holds unsigned integers"),
+        matches!(
+            err,
+            InterfaceError::AttachmentKind {
+                format: vk::Format::R32_UINT,
+                holds: "unsigned integers",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string()
+            .contains("color attachment 0 is R32_UINT, which holds unsigned integers"),
         "{err}"
     );
 }
@@ -396,6 +434,12 @@ fn one_binding_with_two_types_names_both_stages() {
     let vs = "layout(location = 0) in vec2 p;\nlayout(set = 0, binding = 0) uniform UBO { mat4 m; } ubo;\nvoid main() { gl_Position = ubo.m * vec4(p, 0.0, 1.0); }";
     let fs = "layout(set = 0, binding = 0) buffer Data { vec4 c; } data;\nlayout(location = 0) out vec4 c;\nvoid main() { c = data.c; }";
     let err = pipeline_error(vs, fs, &[COLOR_FORMAT]);
+    assert!(
+        matches!(&err, InterfaceError::BindingConflict { set: 0, binding: 0, first, second, first_stage: lanterna::Stage::Vertex, .. }
+            if first == "uniform_buffer [1]" && second == "storage_buffer [1]"),
+        "{err:?}"
+    );
+    let err = err.to_string();
     assert!(err.contains("set 0 binding 0 is a uniform_buffer [1] in the vertex shader 'a.vert' but a storage_buffer [1] in the fragment shader 'b.frag'"), "{err}");
 }
 

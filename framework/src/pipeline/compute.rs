@@ -9,7 +9,7 @@ use super::objects::LayoutObjects;
 use super::specialize::{resolve, Specialization};
 use super::LayoutSource;
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result, VkContext};
+use crate::error::{InterfaceError, Result, VkContext};
 use crate::shader::{ShaderModule, Stage};
 
 /// A compute pipeline; its layout is derived from the shader.
@@ -47,13 +47,13 @@ impl ComputePipeline {
     ) -> Result<Self> {
         let r = shader.reflection();
         if r.stage != Stage::Compute {
-            return Err(Error::Interface {
+            return Err(InterfaceError::WrongStage {
                 pipeline: name.to_string(),
-                reason: format!(
-                    "shader '{}' is a {} shader, not a compute shader",
-                    r.module, r.stage
-                ),
-            });
+                shader: r.module.clone(),
+                found: r.stage,
+                expected: Stage::Compute,
+            }
+            .into());
         }
         let resources = ResourceLayout::merge(name, &[r])?;
         let resolved = resolve(name, spec, &[r])?.pop().unwrap_or_default();

@@ -12,7 +12,7 @@ use super::{
     derive, objects, specialize::StageSpecialization, GraphicsPipeline, GraphicsPipelineDesc,
 };
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result, VkContext};
+use crate::error::{InterfaceError, Result, VkContext};
 use crate::shader::ShaderModule;
 
 /// One pipeline ready to be created: its derived state and its (not yet
@@ -33,13 +33,13 @@ impl<'d> Parts<'d> {
         let limit = shared.info.limits.max_push_constants_size;
         if let Some((offset, size, _)) = derived.resources.push_constants {
             if offset + size > limit {
-                return Err(Error::Interface {
+                return Err(InterfaceError::PushConstantsTooLarge {
                     pipeline: desc.name.to_string(),
-                    reason: format!(
-                        "push constants take bytes {offset}..{} but the device allows {limit}",
-                        offset + size
-                    ),
-                });
+                    offset,
+                    end: offset + size,
+                    limit,
+                }
+                .into());
             }
         }
         let objects = objects::LayoutObjects::new(&shared, &derived.resources)?;

@@ -3,6 +3,7 @@
 
 use ash::vk;
 
+use crate::error::InterfaceError;
 use crate::reflect::{InterfaceVar, Reflection, ScalarKind, ShaderType};
 
 fn named(v: &InterfaceVar) -> String {
@@ -34,9 +35,10 @@ fn fits(out: &ShaderType, input: &ShaderType) -> bool {
 /// Every fragment input must be written by the vertex shader at its
 /// location, with a type that fits. Unused vertex outputs are fine.
 pub(crate) fn check_stage_interface(
+    pipeline: &str,
     vertex: &Reflection,
     fragment: &Reflection,
-) -> Result<(), String> {
+) -> Result<(), Box<InterfaceError>> {
     for input in &fragment.inputs {
         let out = vertex
             .outputs
@@ -44,32 +46,26 @@ pub(crate) fn check_stage_interface(
             .find(|o| o.location == input.location && o.component == input.component);
         match out {
             None => {
-                return Err(format!(
-                    "Location[{}] {} of the fragment shader '{}' is not provided by the previous \
-                     stage outputs (vertex shader '{}' writes locations {:?})",
-                    input.location,
-                    named(input),
-                    fragment.module,
-                    vertex.module,
-                    vertex
-                        .outputs
-                        .iter()
-                        .map(|o| o.location)
-                        .collect::<Vec<_>>()
-                ))
+                return Err(Box::new(InterfaceError::MissingInput {
+                    pipeline: pipeline.to_string(),
+                    location: input.location,
+                    input: named(input),
+                    fragment: fragment.module.clone(),
+                    vertex: vertex.module.clone(),
+                    written: vertex.outputs.iter().map(|o| o.location).collect(),
+                }))
             }
             Some(o) if !fits(&o.ty, &input.ty) => {
-                return Err(format!(
-                "Location[{}]: the vertex shader '{}' writes {} {} but the fragment shader '{}' \
-                     reads {} {}",
-                input.location,
-                vertex.module,
-                o.ty.glsl_name(),
-                named(o),
-                fragment.module,
-                input.ty.glsl_name(),
-                named(input)
-            ))
+                return Err(Box::new(InterfaceError::TypeMismatch {
+                    pipeline: pipeline.to_string(),
+                    location: input.location,
+                    vertex: vertex.module.clone(),
+                    written_type: o.ty.glsl_name(),
+                    written: named(o),
+                    fragment: fragment.module.clone(),
+                    read_type: input.ty.glsl_name(),
+                    read: named(input),
+                }))
             }
             Some(_) => {}
         }
@@ -99,37 +95,36 @@ fn format_kind(format: vk::Format) -> Option<ScalarKind> {
 /// Every fragment output needs a color attachment at its location, of the
 /// same numeric kind (float, signed or unsigned integer).
 pub(crate) fn check_color_outputs(
+    pipeline: &str,
     fragment: &Reflection,
     formats: &[vk::Format],
-) -> Result<(), String> {
+) -> Result<(), Box<InterfaceError>> {
     for out in &fragment.outputs {
         let Some(&format) = formats.get(out.location as usize) else {
-            return Err(format!(
-                "the fragment shader '{}' writes output {} at location {}, but the pipeline has \
-                 {} color attachment(s)",
-                fragment.module,
-                named(out),
-                out.location,
-                formats.len()
-            ));
+            return Err(Box::new(InterfaceError::NoAttachment {
+                pipeline: pipeline.to_string(),
+                shader: fragment.module.clone(),
+                output: named(out),
+                location: out.location,
+                attachments: formats.len(),
+            }));
         };
         let out_kind = out.ty.scalar().map(|s| s.kind);
         if out_kind != format_kind(format) {
-            return Err(format!(
-                "the fragment shader '{}' writes {} {} to location {}, but color attachment {} is \
-                 {format:?}, which holds {}",
-                fragment.module,
-                out.ty.glsl_name(),
-                named(out),
-                out.location,
-                out.location,
-                match format_kind(format) {
+            return Err(Box::new(InterfaceError::AttachmentKind {
+                pipeline: pipeline.to_string(),
+                shader: fragment.module.clone(),
+                ty: out.ty.glsl_name(),
+                output: named(out),
+                location: out.location,
+                format,
+                holds: match format_kind(format) {
                     Some(ScalarKind::Float) => "floating-point values",
                     Some(ScalarKind::SInt) => "signed integers",
                     Some(ScalarKind::UInt) => "unsigned integers",
                     _ => "no color values",
-                }
-            ));
+                },
+            }));
         }
     }
     Ok(())

@@ -3,7 +3,7 @@
 
 use ash::vk;
 
-use crate::error::{Error, Result};
+use crate::error::{InterfaceError, Result};
 use crate::reflect::{DescriptorKind, Reflection};
 use crate::shader::Stage;
 
@@ -41,10 +41,6 @@ impl ResourceLayout {
     /// Merges the resources of every stage. A binding declared with
     /// different types (or counts) in two stages is an error naming both.
     pub fn merge(pipeline: &str, stages: &[&Reflection]) -> Result<Self> {
-        let fail = |reason: String| Error::Interface {
-            pipeline: pipeline.to_string(),
-            reason,
-        };
         let mut layout = ResourceLayout::default();
         // Which stage (and module) first declared each (set, binding).
         let mut first: Vec<((u32, u32), Stage, String)> = Vec::new();
@@ -63,18 +59,18 @@ impl ResourceLayout {
                             .cloned()
                             .unwrap_or(((0, 0), r.stage, String::new()));
                         if b.kind != d.kind || b.count != d.count {
-                            return Err(fail(format!(
-                                "set {} binding {} is a {} [{}] in the {other_stage} shader \
-                                 '{other_module}' but a {} [{}] in the {} shader '{}'",
-                                d.set,
-                                d.binding,
-                                b.kind.name(),
-                                b.count,
-                                d.kind.name(),
-                                d.count,
-                                r.stage,
-                                r.module
-                            )));
+                            return Err(InterfaceError::BindingConflict {
+                                pipeline: pipeline.to_string(),
+                                set: d.set,
+                                binding: d.binding,
+                                first: format!("{} [{}]", b.kind.name(), b.count),
+                                first_stage: other_stage,
+                                first_shader: other_module,
+                                second: format!("{} [{}]", d.kind.name(), d.count),
+                                second_stage: r.stage,
+                                second_shader: r.module.clone(),
+                            }
+                            .into());
                         }
                         b.stages |= r.stage.to_vk();
                         if b.name.is_none() {

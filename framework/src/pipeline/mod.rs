@@ -39,7 +39,7 @@ pub use layout::{LayoutBinding, PushRange, ResourceLayout};
 pub use specialize::{SpecKey, Specialization, SpecializeError};
 
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result};
+use crate::error::{InterfaceError, Result};
 use crate::mesh::Topology;
 use crate::shader::{ShaderModule, Stage};
 use crate::vertex::{Vertex, VertexBinding, VertexLayout};
@@ -199,18 +199,17 @@ pub(crate) struct Derived {
 /// Derives and checks: vertex layout, stage interface, color outputs,
 /// resource layout, topology. Plain data; no device needed.
 pub(crate) fn derive(desc: &GraphicsPipelineDesc<'_>, list_restart: bool) -> Result<Derived> {
-    let fail = |reason: String| Error::Interface {
-        pipeline: desc.name.to_string(),
-        reason,
-    };
     let vs = desc.vertex.reflection();
     let fs = desc.fragment.reflection();
     for (r, stage) in [(vs, Stage::Vertex), (fs, Stage::Fragment)] {
         if r.stage != stage {
-            return Err(fail(format!(
-                "shader '{}' is a {} shader, given as the {stage} shader",
-                r.module, r.stage
-            )));
+            return Err(InterfaceError::WrongStage {
+                pipeline: desc.name.to_string(),
+                shader: r.module.clone(),
+                found: r.stage,
+                expected: stage,
+            }
+            .into());
         }
     }
     let vertex_layout = if desc.vertex_bindings.is_empty() {
@@ -218,8 +217,8 @@ pub(crate) fn derive(desc: &GraphicsPipelineDesc<'_>, list_restart: bool) -> Res
     } else {
         VertexLayout::derive(vs, &desc.vertex_bindings)?
     };
-    interface::check_stage_interface(vs, fs).map_err(fail)?;
-    interface::check_color_outputs(fs, &desc.color_formats).map_err(fail)?;
+    interface::check_stage_interface(desc.name, vs, fs)?;
+    interface::check_color_outputs(desc.name, fs, &desc.color_formats)?;
     let resources = ResourceLayout::merge(desc.name, &[vs, fs])?;
     let topology = desc.topology.to_vk(list_restart)?;
     let mut stages = specialize::resolve(desc.name, &desc.specialization, &[vs, fs])?;
