@@ -5,6 +5,7 @@
 use lanterna::reflect::{reflect_entry, InterfaceVar, Reflection, Scalar, ScalarKind, ShaderType};
 use lanterna::vertex::{Vertex, VertexBinding, VertexLayout};
 use lanterna::{vk, Stage};
+use lanterna::{Misfit, VertexLayoutError};
 use lanterna_shaders::{compile_glsl, ShaderStage};
 
 fn vertex_shader(inputs: &str) -> Reflection {
@@ -283,10 +284,20 @@ fn split_arrays_and_per_instance_bindings() {
     );
 }
 
-fn derive_err<T: Vertex>(inputs: &str) -> String {
-    VertexLayout::derive(&vertex_shader(inputs), &[VertexBinding::per_vertex::<T>(0)])
-        .unwrap_err()
-        .to_string()
+fn derive_err<T: Vertex>(inputs: &str) -> VertexLayoutError {
+    let e = VertexLayout::derive(&vertex_shader(inputs), &[VertexBinding::per_vertex::<T>(0)])
+        .unwrap_err();
+    e.vertex_layout_error()
+        .unwrap_or_else(|| panic!("not a vertex-layout error: {e}"))
+        .clone()
+}
+
+/// The misfit of a `VertexLayoutError::Misfit`.
+fn misfit(e: &VertexLayoutError) -> &Misfit {
+    match e {
+        VertexLayoutError::Misfit { misfit, .. } => misfit,
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
@@ -294,7 +305,16 @@ fn an_input_no_field_provides_is_named() {
     let err = derive_err::<Positions>(
         "layout(location = 0) in vec3 inPosition;\nlayout(location = 1) in vec3 inNormal;",
     );
-    assert!(err.contains("test.vert"), "{err}");
+    assert_eq!(
+        err,
+        VertexLayoutError::NoField {
+            shader: "test.vert".into(),
+            input: "input 'inNormal' (location 1, vec3)".into(),
+            location: 1,
+            types: vec!["Positions".into()],
+        }
+    );
+    let err = err.to_string();
     assert!(
         err.contains("'inNormal' (location 1, vec3) is provided by no field of Positions"),
         "{err}"
@@ -305,12 +325,16 @@ fn an_input_no_field_provides_is_named() {
 #[test]
 fn float_against_int_is_an_error() {
     let err = derive_err::<Positions>("layout(location = 0) in ivec3 inPosition;");
+    assert_eq!(
+        misfit(&err),
+        &Misfit::Kind {
+            field: "floating-point",
+            input: "signed integer"
+        }
+    );
+    let err = err.to_string();
     assert!(
         err.contains("field 'position' of Positions (vec3)"),
-        "{err}"
-    );
-    assert!(
-        err.contains("floating-point against signed integer"),
         "{err}"
     );
 }
@@ -323,7 +347,17 @@ fn thirty_two_against_sixty_four_bits_is_an_error() {
         position: [f64; 3],
     }
     let err = derive_err::<Doubles>("layout(location = 0) in vec3 inPosition;");
-    assert!(err.contains("64-bit components against 32-bit"), "{err}");
+    assert_eq!(
+        misfit(&err),
+        &Misfit::Bits {
+            field: 64,
+            input: 32
+        }
+    );
+    assert!(
+        err.to_string().contains("64-bit components against 32-bit"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -334,7 +368,11 @@ fn too_few_components_is_an_error() {
         position: [f32; 2],
     }
     let err = derive_err::<Flat>("layout(location = 0) in vec3 inPosition;");
-    assert!(err.contains("too few components, 2 against 3"), "{err}");
+    assert_eq!(misfit(&err), &Misfit::Components { field: 2, input: 3 });
+    assert!(
+        err.to_string().contains("too few components, 2 against 3"),
+        "{err}"
+    );
     // More components than the shader reads is fine (Vulkan drops the rest).
     let ok = VertexLayout::derive(
         &vertex_shader("layout(location = 0) in vec2 inPosition;"),
@@ -348,11 +386,9 @@ fn an_offset_past_the_stride_is_an_error() {
     let mut binding = VertexBinding::per_vertex::<Instance>(0);
     binding.stride = 16; // `tint` spans 8..24
     let r = vertex_shader("layout(location = 0) in vec2 inOffset;");
-    let err = VertexLayout::derive(&r, &[binding])
-        .unwrap_err()
-        .to_string();
+    let err = VertexLayout::derive(&r, &[binding]).unwrap_err();
     assert!(
-        err.contains("field 'tint' of Instance ends at byte 24, past the stride 16"),
+        matches!(err.vertex_layout_error(), Some(VertexLayoutError::PastStride { field, end: 24, stride: 16, .. }) if field == "tint"),
         "{err}"
     );
     let twice = VertexLayout::derive(
@@ -362,9 +398,14 @@ fn an_offset_past_the_stride_is_an_error() {
             VertexBinding::per_vertex::<Colors>(0),
         ],
     )
-    .unwrap_err()
-    .to_string();
-    assert!(twice.contains("binding 0 is given twice"), "{twice}");
+    .unwrap_err();
+    assert!(
+        matches!(
+            twice.vertex_layout_error(),
+            Some(VertexLayoutError::BindingTwice { binding: 0, .. })
+        ),
+        "{twice}"
+    );
 }
 
 #[test]

@@ -3,7 +3,7 @@
 use ash::vk;
 
 use super::{Vertex, VertexField};
-use crate::error::{Error, Result};
+use crate::error::{Error, Misfit, Result, VertexLayoutError};
 use crate::reflect::{vertex_format, InterfaceVar, Reflection, ScalarKind};
 
 /// The vertex input state: bindings and attributes, exactly as Vulkan takes
@@ -89,17 +89,15 @@ impl VertexLayout {
     /// The layout from the vertex shader alone: every input in location
     /// order, tightly packed into one interleaved binding 0.
     pub fn packed(shader: &Reflection) -> Result<Self> {
-        let fail = |reason: String| Error::VertexLayout {
-            shader: shader.module.clone(),
-            reason,
-        };
         let mut attributes = Vec::new();
         let mut offset = 0u32;
         for input in &shader.inputs {
-            let slots = input
-                .ty
-                .vertex_slots()
-                .ok_or_else(|| fail(format!("{} cannot be a vertex attribute", describe(input))))?;
+            let slots = input.ty.vertex_slots().ok_or_else(|| {
+                Error::from(VertexLayoutError::NotAnAttribute {
+                    shader: shader.module.clone(),
+                    input: describe(input),
+                })
+            })?;
             for (i, slot) in slots.iter().enumerate() {
                 if let Some((format, size)) = slot {
                     attributes.push(vk::VertexInputAttributeDescription {
@@ -135,23 +133,25 @@ impl VertexLayout {
     /// too few components, a matrix of other size), an offset past the
     /// stride, or two bindings with one number.
     pub fn derive(shader: &Reflection, bindings: &[VertexBinding]) -> Result<Self> {
-        let fail = |reason: String| Error::VertexLayout {
-            shader: shader.module.clone(),
-            reason,
-        };
+        let shader_name = || shader.module.clone();
         for (i, b) in bindings.iter().enumerate() {
             if bindings[..i].iter().any(|o| o.binding == b.binding) {
-                return Err(fail(format!("binding {} is given twice", b.binding)));
+                return Err(VertexLayoutError::BindingTwice {
+                    shader: shader_name(),
+                    binding: b.binding,
+                }
+                .into());
             }
             for f in &b.fields {
                 if f.offset + f.size() > b.stride {
-                    return Err(fail(format!(
-                        "field '{}' of {} ends at byte {}, past the stride {}",
-                        f.name,
-                        b.type_name,
-                        f.offset + f.size(),
-                        b.stride
-                    )));
+                    return Err(VertexLayoutError::PastStride {
+                        shader: shader_name(),
+                        field: f.name.to_string(),
+                        vertex_type: b.type_name.to_string(),
+                        end: f.offset + f.size(),
+                        stride: b.stride,
+                    }
+                    .into());
                 }
             }
         }
@@ -174,26 +174,34 @@ impl VertexLayout {
                 })
             };
             let (binding, field) = by_location.or_else(by_name).ok_or_else(|| {
-                let types: Vec<_> = bindings.iter().map(|b| b.type_name).collect();
-                fail(format!(
-                    "vertex shader {} is provided by no field of {}; add a field with its name \
-                     or mark one #[vertex(location = {})]",
-                    describe(input),
-                    if types.is_empty() {
-                        "the (empty) bindings".to_string()
-                    } else {
-                        types.join(", ")
-                    },
-                    input.location
-                ))
+                Error::from(VertexLayoutError::NoField {
+                    shader: shader_name(),
+                    input: describe(input),
+                    location: input.location,
+                    types: bindings.iter().map(|b| b.type_name.to_string()).collect(),
+                })
             })?;
-            check_fit(input, field, binding).map_err(fail)?;
+            check_fit(input, field, binding).map_err(|misfit| match misfit {
+                Some(misfit) => VertexLayoutError::Misfit {
+                    shader: shader_name(),
+                    field: field.name.to_string(),
+                    vertex_type: binding.type_name.to_string(),
+                    field_type: field.glsl.to_string(),
+                    input: describe(input),
+                    misfit,
+                },
+                None => VertexLayoutError::NotAnAttribute {
+                    shader: shader_name(),
+                    input: describe(input),
+                },
+            })?;
             for column in 0..field.columns {
                 let format = vertex_format(field.scalar, field.components).ok_or_else(|| {
-                    fail(format!(
-                        "field '{}' ({}) has no vertex format",
-                        field.name, field.glsl
-                    ))
+                    Error::from(VertexLayoutError::NoFormat {
+                        shader: shader_name(),
+                        field: field.name.to_string(),
+                        ty: field.glsl.to_string(),
+                    })
                 })?;
                 let double_wide = field.column_size() > 16;
                 attributes.push(vk::VertexInputAttributeDescription {
@@ -220,25 +228,14 @@ impl VertexLayout {
     }
 }
 
-/// Whether `field` can feed `input`.
+/// Whether `field` can feed `input`: how it differs if not (`None`: the
+/// input cannot be a vertex attribute at all).
 fn check_fit(
     input: &InterfaceVar,
     field: &VertexField,
-    binding: &VertexBinding,
-) -> Result<(), String> {
-    let input_scalar = input
-        .ty
-        .scalar()
-        .ok_or_else(|| format!("{} cannot be a vertex attribute", describe(input)))?;
-    let what = || {
-        format!(
-            "field '{}' of {} ({}) does not fit vertex shader {}",
-            field.name,
-            binding.type_name,
-            field.glsl,
-            describe(input)
-        )
-    };
+    _binding: &VertexBinding,
+) -> Result<(), Option<Misfit>> {
+    let input_scalar = input.ty.scalar().ok_or(None)?;
     let kind = |k: ScalarKind| match k {
         ScalarKind::Float => "floating-point",
         ScalarKind::SInt => "signed integer",
@@ -246,45 +243,34 @@ fn check_fit(
         ScalarKind::Bool => "boolean",
     };
     if input_scalar.kind != field.scalar.kind {
-        return Err(format!(
-            "{}: {} against {}",
-            what(),
-            kind(field.scalar.kind),
-            kind(input_scalar.kind)
-        ));
+        return Err(Some(Misfit::Kind {
+            field: kind(field.scalar.kind),
+            input: kind(input_scalar.kind),
+        }));
     }
     if input_scalar.bits != field.scalar.bits {
-        return Err(format!(
-            "{}: {}-bit components against {}-bit",
-            what(),
-            field.scalar.bits,
-            input_scalar.bits
-        ));
+        return Err(Some(Misfit::Bits {
+            field: field.scalar.bits,
+            input: input_scalar.bits,
+        }));
     }
     let (columns, rows) = match &input.ty {
         crate::reflect::ShaderType::Matrix { columns, rows, .. } => (*columns, *rows),
         crate::reflect::ShaderType::Vector { count, .. } => (1, *count),
         crate::reflect::ShaderType::Scalar(_) => (1, 1),
-        _ => {
-            return Err(format!(
-                "{}: arrays are fed by one field per element",
-                what()
-            ))
-        }
+        _ => return Err(Some(Misfit::Array)),
     };
     if field.columns != columns {
-        return Err(format!(
-            "{}: {} column(s) against {columns}",
-            what(),
-            field.columns
-        ));
+        return Err(Some(Misfit::Columns {
+            field: field.columns,
+            input: columns,
+        }));
     }
     if field.components < rows {
-        return Err(format!(
-            "{}: too few components, {} against {rows}",
-            what(),
-            field.components
-        ));
+        return Err(Some(Misfit::Components {
+            field: field.components,
+            input: rows,
+        }));
     }
     Ok(())
 }
