@@ -84,13 +84,8 @@ pub enum Error {
     },
 
     /// A SPIR-V module could not be reflected.
-    #[error("SPIR-V module '{module}': {reason}")]
-    Reflect {
-        /// The module's name (its file, usually).
-        module: String,
-        /// What is wrong with it.
-        reason: String,
-    },
+    #[error(transparent)]
+    Reflect(Box<ReflectError>),
 
     /// The vertex shader's inputs and the vertex types do not fit.
     #[error(transparent)]
@@ -168,6 +163,12 @@ pub enum Error {
     },
 }
 
+impl From<ReflectError> for Error {
+    fn from(e: ReflectError) -> Self {
+        Error::Reflect(Box::new(e))
+    }
+}
+
 impl From<VertexLayoutError> for Error {
     fn from(e: VertexLayoutError) -> Self {
         Error::VertexLayout(Box::new(e))
@@ -193,6 +194,14 @@ impl From<GraphError> for Error {
 }
 
 impl Error {
+    /// The reflection error inside, through any [`Error::InPass`].
+    pub fn reflect_error(&self) -> Option<&ReflectError> {
+        match self.root() {
+            Error::Reflect(e) => Some(e),
+            _ => None,
+        }
+    }
+
     /// The vertex-layout error inside, through any [`Error::InPass`].
     pub fn vertex_layout_error(&self) -> Option<&VertexLayoutError> {
         match self.root() {
@@ -753,5 +762,53 @@ pub enum Misfit {
         field: u32,
         /// The input's.
         input: u32,
+    },
+}
+
+/// Why a SPIR-V module was refused before any driver saw it. Every variant
+/// names the module (its file, usually).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReflectError {
+    /// Not a SPIR-V 1.0–1.6 module: the byte count, magic number, version,
+    /// id bound or reserved word.
+    #[error("SPIR-V module '{module}': {reason}")]
+    NotSpirv {
+        /// The module.
+        module: String,
+        /// What is wrong with its header.
+        reason: String,
+    },
+    /// An instruction that cannot be walked (a zero or too long word count,
+    /// an unknown opcode) or access chains based on themselves.
+    #[error("SPIR-V module '{module}': {reason}")]
+    Malformed {
+        /// The module.
+        module: String,
+        /// The word the instruction starts at (0 for a loop of chains).
+        word: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// No entry point.
+    #[error("SPIR-V module '{module}': the module has no OpEntryPoint")]
+    NoEntryPoint {
+        /// The module.
+        module: String,
+    },
+    /// The reflector refused what it read.
+    #[error("SPIR-V module '{module}': {reason}")]
+    Unsupported {
+        /// The module.
+        module: String,
+        /// The reflector's reason.
+        reason: String,
+    },
+    /// The reflector panicked on it (caught).
+    #[error("SPIR-V module '{module}': the reflector could not make sense of it ({what})")]
+    ReflectorPanicked {
+        /// The module.
+        module: String,
+        /// The panic's message.
+        what: String,
     },
 }

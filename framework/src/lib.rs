@@ -78,7 +78,9 @@ pub use context::{
     ValidationMessage,
 };
 pub use descriptors::{BindableSet, DescriptorSet, FrameSet, Slot};
-pub use error::{Error, GraphError, InterfaceError, Misfit, Result, VertexLayoutError};
+pub use error::{
+    Error, GraphError, InterfaceError, Misfit, ReflectError, Result, VertexLayoutError,
+};
 pub use glam;
 pub use graph::{GraphRunner, RenderGraph};
 pub use memory::{

@@ -134,6 +134,18 @@ fn mutated_modules_are_errors_or_reflections_never_panics() {
             Ok(_) => ok += 1,
             Err(e) => {
                 assert!(!e.to_string().is_empty(), "{name}: an empty error");
+                // Always a reflection error naming the module.
+                let module = match e.reflect_error() {
+                    Some(
+                        lanterna::ReflectError::NotSpirv { module, .. }
+                        | lanterna::ReflectError::Malformed { module, .. }
+                        | lanterna::ReflectError::NoEntryPoint { module }
+                        | lanterna::ReflectError::Unsupported { module, .. }
+                        | lanterna::ReflectError::ReflectorPanicked { module, .. },
+                    ) => module,
+                    None => panic!("{name}: not a reflection error: {e}"),
+                };
+                assert_eq!(module, &name);
                 refused += 1;
             }
         }
@@ -278,7 +290,30 @@ fn what_cargo_fuzz_found_stays_fixed() {
         .collect();
     let e = reflect(&words, "cycle.tesc").unwrap_err();
     assert!(
+        matches!(e.reflect_error(), Some(lanterna::ReflectError::Malformed { module, .. }) if module == "cycle.tesc"),
+        "{e}"
+    );
+    assert!(
         e.to_string().contains("through access chains, on itself"),
         "{e}"
+    );
+    // A module cut inside an instruction, and bytes that are no module.
+    let vert = lanterna_shaders::TRIANGLE_VERT;
+    let mut at = 5;
+    while (vert[at] >> 16) < 3 {
+        at += (vert[at] >> 16) as usize;
+    }
+    let cut = reflect(&vert[..at + 1], "cut.vert").unwrap_err();
+    assert!(
+        matches!(cut.reflect_error(), Some(lanterna::ReflectError::Malformed { word, .. }) if *word == at),
+        "{cut}"
+    );
+    let text = lanterna::reflect::reflect_bytes(b"not spir-v!!", "text.spv").unwrap_err();
+    assert!(
+        matches!(
+            text.reflect_error(),
+            Some(lanterna::ReflectError::NotSpirv { .. })
+        ),
+        "{text}"
     );
 }

@@ -4,7 +4,8 @@
 //! structural scan runs first (header, version, id bound, instruction
 //! lengths), then spirq reflects it, and whatever it finds is turned into
 //! Lanterna's plain types ([`Reflection`]). A malformed, truncated or
-//! unsupported module is an [`Error::Reflect`]: reflection never panics and
+//! unsupported module is an [`Error::Reflect`] ([`ReflectError`](crate::ReflectError)):
+//! reflection never panics and
 //! never aborts the process (spirq's rare panics are caught).
 //!
 //! ```
@@ -27,16 +28,28 @@ pub use types::{
     Scalar, ScalarKind, ShaderType, SpecConstant, SpecValue, Stage,
 };
 
-use crate::error::{Error, Result};
+use crate::error::{Error, ReflectError, Result};
+
+/// A failed structural scan of module `name`, as the error it is.
+fn scan_error(name: &str, e: scan::ScanError) -> Error {
+    let module = name.to_string();
+    match e {
+        scan::ScanError::Header(reason) => ReflectError::NotSpirv { module, reason },
+        scan::ScanError::Instruction { word, reason } => ReflectError::Malformed {
+            module,
+            word,
+            reason,
+        },
+        scan::ScanError::NoEntryPoint => ReflectError::NoEntryPoint { module },
+    }
+    .into()
+}
 
 /// Reflects every entry point of a module. `name` (a file name, usually)
 /// appears in errors.
 pub fn reflect(words: &[u32], name: &str) -> Result<Vec<Reflection>> {
-    let fail = |reason: String| Error::Reflect {
-        module: name.to_string(),
-        reason,
-    };
-    scan::scan(words).map_err(fail)?;
+    let module = || name.to_string();
+    scan::scan(words).map_err(|e| scan_error(name, e))?;
     let attempt = |words: &[u32]| {
         catch_unwind(AssertUnwindSafe(|| {
             convert::reflect_with_spirq(words, name)
@@ -55,18 +68,26 @@ pub fn reflect(words: &[u32], name: &str) -> Result<Vec<Reflection>> {
         }
     }
     match result {
-        Ok(Ok(reflections)) if reflections.is_empty() => Err(fail("no entry point".to_string())),
+        Ok(Ok(reflections)) if reflections.is_empty() => {
+            Err(ReflectError::NoEntryPoint { module: module() }.into())
+        }
         Ok(Ok(reflections)) => Ok(reflections),
-        Ok(Err(reason)) => Err(fail(reason)),
+        Ok(Err(reason)) => Err(ReflectError::Unsupported {
+            module: module(),
+            reason,
+        }
+        .into()),
         Err(panic) => {
             let what = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown".to_string());
-            Err(fail(format!(
-                "the reflector could not make sense of it ({what})"
-            )))
+            Err(ReflectError::ReflectorPanicked {
+                module: module(),
+                what,
+            }
+            .into())
         }
     }
 }
@@ -80,17 +101,11 @@ pub fn reflect_entry(words: &[u32], name: &str) -> Result<Reflection> {
 
 /// [`reflect`] for the bytes of a `.spv` file (either byte order).
 pub fn reflect_bytes(bytes: &[u8], name: &str) -> Result<Vec<Reflection>> {
-    let words = scan::words_from_bytes(bytes).map_err(|reason| Error::Reflect {
-        module: name.to_string(),
-        reason,
-    })?;
+    let words = scan::words_from_bytes(bytes).map_err(|e| scan_error(name, e))?;
     reflect(&words, name)
 }
 
 /// The words of a `.spv` file's bytes (either byte order).
 pub fn words_from_bytes(bytes: &[u8], name: &str) -> Result<Vec<u32>> {
-    scan::words_from_bytes(bytes).map_err(|reason| Error::Reflect {
-        module: name.to_string(),
-        reason,
-    })
+    scan::words_from_bytes(bytes).map_err(|e| scan_error(name, e))
 }

@@ -11,16 +11,38 @@ const MAGIC: u32 = 0x0723_0203;
 pub const MAX_ID_BOUND: u32 = 4_194_303;
 
 /// Why a module failed the structural check.
-pub(crate) type ScanError = String;
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum ScanError {
+    /// The bytes or header are not a SPIR-V 1.0–1.6 module's.
+    Header(String),
+    /// An instruction (at `word`) cannot be walked, or its ids loop.
+    Instruction {
+        /// Where it starts (0 for a loop among several).
+        word: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// No `OpEntryPoint`.
+    NoEntryPoint,
+}
+
+impl std::fmt::Display for ScanError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ScanError::Header(r) | ScanError::Instruction { reason: r, .. } => f.write_str(r),
+            ScanError::NoEntryPoint => f.write_str("the module has no OpEntryPoint"),
+        }
+    }
+}
 
 /// Words of a module given as bytes (a `.spv` file), in host order. Accepts
 /// both byte orders, as the SPIR-V specification asks.
 pub(crate) fn words_from_bytes(bytes: &[u8]) -> Result<Vec<u32>, ScanError> {
     if !bytes.len().is_multiple_of(4) {
-        return Err(format!(
+        return Err(ScanError::Header(format!(
             "{} bytes is not a whole number of 32-bit words",
             bytes.len()
-        ));
+        )));
     }
     let mut words: Vec<u32> = bytes
         .chunks_exact(4)
@@ -38,30 +60,35 @@ pub(crate) fn words_from_bytes(bytes: &[u8]) -> Result<Vec<u32>, ScanError> {
 /// version as (major, minor).
 pub(crate) fn scan(words: &[u32]) -> Result<(u8, u8), ScanError> {
     if words.len() < 5 {
-        return Err(format!(
+        return Err(ScanError::Header(format!(
             "{} words: a module has a five-word header at least",
             words.len()
-        ));
+        )));
     }
     if words[0] != MAGIC {
-        return Err(format!(
+        return Err(ScanError::Header(format!(
             "first word {:#010x} is not the SPIR-V magic number 0x07230203 (not a SPIR-V module)",
             words[0]
-        ));
+        )));
     }
     let version = words[1];
     let (major, minor) = ((version >> 16) & 0xff, (version >> 8) & 0xff);
     if version & 0xff00_00ff != 0 || major != 1 || minor > 6 {
-        return Err(format!(
+        return Err(ScanError::Header(format!(
             "version word {version:#010x}: only SPIR-V 1.0 to 1.6 are supported"
-        ));
+        )));
     }
     let bound = words[3];
     if bound == 0 || bound > MAX_ID_BOUND {
-        return Err(format!("id bound {bound} is outside 1..={MAX_ID_BOUND}"));
+        return Err(ScanError::Header(format!(
+            "id bound {bound} is outside 1..={MAX_ID_BOUND}"
+        )));
     }
     if words[4] != 0 {
-        return Err(format!("reserved header word is {} (must be 0)", words[4]));
+        return Err(ScanError::Header(format!(
+            "reserved header word is {} (must be 0)",
+            words[4]
+        )));
     }
     let mut i = 5;
     let mut entry_points = 0;
@@ -72,20 +99,29 @@ pub(crate) fn scan(words: &[u32]) -> Result<(u8, u8), ScanError> {
         let count = (words[i] >> 16) as usize;
         let opcode = words[i] & 0xffff;
         if count == 0 {
-            return Err(format!("instruction at word {i} has a word count of 0"));
+            return Err(ScanError::Instruction {
+                word: i,
+                reason: format!("instruction at word {i} has a word count of 0"),
+            });
         }
         if i + count > words.len() {
-            return Err(format!(
-                "instruction at word {i} (opcode {opcode}) claims {count} words, \
-                 but the module ends after {} (truncated?)",
-                words.len() - i
-            ));
+            return Err(ScanError::Instruction {
+                word: i,
+                reason: format!(
+                    "instruction at word {i} (opcode {opcode}) claims {count} words, \
+                     but the module ends after {} (truncated?)",
+                    words.len() - i
+                ),
+            });
         }
         if spirq::spirv::Op::from_u32(opcode).is_none() {
-            return Err(format!(
-                "instruction at word {i} has opcode {opcode}, which the reflector does not \
-                 know (an extension newer than SPIR-V 1.6 and spirq 1.3)"
-            ));
+            return Err(ScanError::Instruction {
+                word: i,
+                reason: format!(
+                    "instruction at word {i} has opcode {opcode}, which the reflector does not \
+                     know (an extension newer than SPIR-V 1.6 and spirq 1.3)"
+                ),
+            });
         }
         if opcode == 15 {
             entry_points += 1;
@@ -96,7 +132,7 @@ pub(crate) fn scan(words: &[u32]) -> Result<(u8, u8), ScanError> {
         i += count;
     }
     if entry_points == 0 {
-        return Err("the module has no OpEntryPoint".to_string());
+        return Err(ScanError::NoEntryPoint);
     }
     check_access_chains(&chains)?;
     Ok((major as u8, minor as u8))
@@ -208,9 +244,12 @@ fn check_access_chains(chains: &std::collections::HashMap<u32, u32>) -> Result<(
                 break;
             }
             if !seen.insert(id) {
-                return Err(format!(
-                    "OpAccessChain %{start} is based, through access chains, on itself (%{id})"
-                ));
+                return Err(ScanError::Instruction {
+                    word: 0,
+                    reason: format!(
+                        "OpAccessChain %{start} is based, through access chains, on itself (%{id})"
+                    ),
+                });
             }
             id = base;
         }
@@ -233,7 +272,11 @@ mod tests {
         assert!(scan(&w).is_ok());
         w.extend([(4 << 16) | 65, 1, 13, 10]); // %13 = chain of %10: a cycle
         let e = scan(&w).unwrap_err();
-        assert!(e.contains("based, through access chains, on itself"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("based, through access chains, on itself"),
+            "{e}"
+        );
     }
 
     fn header() -> Vec<u32> {
@@ -242,40 +285,49 @@ mod tests {
 
     #[test]
     fn rejects_short_foreign_and_future_modules() {
-        assert!(scan(&[MAGIC]).unwrap_err().contains("five-word header"));
+        assert!(scan(&[MAGIC])
+            .unwrap_err()
+            .to_string()
+            .contains("five-word header"));
         let mut w = header();
         w[0] = 0x1234_5678;
-        assert!(scan(&w).unwrap_err().contains("not a SPIR-V module"));
+        assert!(scan(&w)
+            .unwrap_err()
+            .to_string()
+            .contains("not a SPIR-V module"));
         let mut w = header();
         w[1] = 0x0001_0700;
-        assert!(scan(&w).unwrap_err().contains("1.0 to 1.6"));
+        assert!(scan(&w).unwrap_err().to_string().contains("1.0 to 1.6"));
         let mut w = header();
         w[3] = u32::MAX;
-        assert!(scan(&w).unwrap_err().contains("id bound"));
+        assert!(scan(&w).unwrap_err().to_string().contains("id bound"));
     }
 
     #[test]
     fn rejects_zero_length_and_overlong_instructions() {
         let mut w = header();
         w.push(0);
-        assert!(scan(&w).unwrap_err().contains("word count of 0"));
+        assert!(scan(&w)
+            .unwrap_err()
+            .to_string()
+            .contains("word count of 0"));
         let mut w = header();
         w.push((100 << 16) | 15);
-        assert!(scan(&w).unwrap_err().contains("truncated"));
+        assert!(scan(&w).unwrap_err().to_string().contains("truncated"));
     }
 
     #[test]
     fn rejects_unknown_opcodes() {
         let mut w = header();
         w.push((1 << 16) | 4470);
-        assert!(scan(&w).unwrap_err().contains("opcode 4470"));
+        assert!(scan(&w).unwrap_err().to_string().contains("opcode 4470"));
     }
 
     #[test]
     fn needs_an_entry_point() {
         let mut w = header();
         w.push(1 << 16); // OpNop
-        assert!(scan(&w).unwrap_err().contains("OpEntryPoint"));
+        assert!(scan(&w).unwrap_err().to_string().contains("OpEntryPoint"));
         let mut w = header();
         w.extend([(4 << 16) | 15, 0, 1, 0x6e69_616d]);
         assert_eq!(scan(&w), Ok((1, 3)));
@@ -290,6 +342,7 @@ mod tests {
         assert_eq!(words_from_bytes(&be).unwrap(), w);
         assert!(words_from_bytes(&le[..7])
             .unwrap_err()
+            .to_string()
             .contains("whole number"));
     }
 }
