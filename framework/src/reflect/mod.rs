@@ -4,7 +4,7 @@
 //! structural scan runs first (header, version, id bound, instruction
 //! lengths), then spirq reflects it, and whatever it finds is turned into
 //! Lanterna's plain types ([`Reflection`]). A malformed, truncated or
-//! unsupported module is an [`Error::Reflect`] ([`ReflectError`](crate::ReflectError)):
+//! unsupported module is an [`Error::Reflect`] ([`ReflectError`]):
 //! reflection never panics and
 //! never aborts the process (spirq's rare panics are caught).
 //!
