@@ -681,7 +681,8 @@ pub enum VertexLayoutError {
     /// An input no field provides.
     #[error(
         "vertex input of shader '{shader}': vertex shader {input} is provided by no field of {}; \
-         add a field with its name or mark one #[vertex(location = {location})]",
+         add a field with its name, mark one #[vertex(location = {location})], or feed it from \
+         another binding (per-instance data: Mesh::with_instances)",
         if .types.is_empty() { "the (empty) bindings".to_string() } else { .types.join(", ") }
     )]
     NoField {
