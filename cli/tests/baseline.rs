@@ -23,7 +23,7 @@ fn render(dir: &std::path::Path, shading: Shading) -> image::RgbaImage {
     assert_eq!(report.frames.len(), 1);
     // The one pass, timed on the device; the start-up steps, in order.
     assert_eq!(report.pass_times.len(), 1, "{:?}", report.pass_times);
-    assert_eq!(report.pass_times[0].pass, "lit-spheres");
+    assert_eq!(report.pass_times[0].pass, "forward");
     assert!(report.pass_times[0].gpu > Duration::ZERO);
     let steps: Vec<&str> = report.startup.iter().map(|(s, _)| s.as_str()).collect();
     assert!(steps[0].starts_with("context: instance"), "{steps:?}");

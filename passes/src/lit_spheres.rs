@@ -3,13 +3,13 @@
 //! defines it.
 
 use lanterna::glam::{Mat4, Vec3};
-use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::graph::{ImageHandle, ImageInfo, Mesh, Output, RenderGraph};
 use lanterna::{vk, Buffer, Context, Indices, Result, Topology};
 
 use crate::lighting::variant::VariantDesc;
 use crate::lighting::{
-    Ambient, ForwardLighting, ForwardVariant, Instance, Light, Material, SceneUniform, Shading,
-    Specular,
+    Ambient, ForwardInputs, ForwardLighting, ForwardObject, ForwardVariant, Instance, Light,
+    Material, SceneUniform, Shading, Specular,
 };
 use crate::shapes::uv_sphere;
 
@@ -147,7 +147,8 @@ impl LitSpheres {
         &self.startup
     }
 
-    /// One frame: clear (0, 0, 0, 1), depth 1.0, the instanced draw. With
+    /// One frame: the forward pass (clear (0, 0, 0, 1), depth 1.0, the
+    /// instanced draw). With
     /// `readback`, the color target is read back.
     pub fn frame(&self, readback: bool) -> (RenderGraph<'_>, ImageHandle) {
         let mut g = RenderGraph::new();
@@ -155,24 +156,20 @@ impl LitSpheres {
             "color",
             ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, self.width, self.height),
         );
-        let depth = g.image(
-            "depth",
-            ImageInfo::new_2d(vk::Format::D32_SFLOAT, self.width, self.height),
+        let mut object = ForwardObject::new(&self.mesh, &self.material);
+        if let Some(v) = &self.variant {
+            object = object.variant(v);
+        }
+        self.forward.declare(
+            &mut g,
+            ForwardInputs {
+                color,
+                clear: [0.0, 0.0, 0.0, 1.0],
+                scene: &self.scene,
+                irradiance: None,
+                objects: vec![object],
+            },
         );
-        g.add_pass("lit-spheres")
-            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
-            .depth(depth, DepthLoad::Clear(1.0))
-            .draw(match &self.variant {
-                Some(v) => self.forward.draw_variant(
-                    v,
-                    &self.mesh,
-                    &self.scene,
-                    &self.material,
-                    None,
-                    None,
-                ),
-                None => self.forward.draw(&self.mesh, &self.scene, &self.material),
-            });
         g.output(
             color,
             if readback {

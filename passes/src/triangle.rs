@@ -32,11 +32,16 @@ pub const TRIANGLE_VERTICES: [ColorVertex; 3] = [
     },
 ];
 
-/// Draws [`TRIANGLE_VERTICES`] into an offscreen target.
+/// Draws [`TRIANGLE_VERTICES`]: into an open rendering scope
+/// ([`TrianglePass::draw`]), or as a pass of a graph
+/// ([`TrianglePass::declare`]).
 #[derive(Debug)]
 pub struct TrianglePass {
     pipeline: GraphicsPipeline,
     vertices: Buffer,
+    vs: ShaderModule,
+    fs: ShaderModule,
+    mesh: lanterna::graph::Mesh,
 }
 
 impl TrianglePass {
@@ -56,7 +61,36 @@ impl TrianglePass {
             bytemuck::cast_slice(&TRIANGLE_VERTICES),
             vk::BufferUsageFlags::VERTEX_BUFFER,
         )?;
-        Ok(TrianglePass { pipeline, vertices })
+        let mesh = lanterna::graph::Mesh::new(
+            ctx,
+            "triangle",
+            &TRIANGLE_VERTICES,
+            None,
+            Topology::TRIANGLE_LIST,
+        )?;
+        Ok(TrianglePass {
+            pipeline,
+            vertices,
+            vs,
+            fs,
+            mesh,
+        })
+    }
+
+    /// Declares the pass into `graph`: `target` cleared to `clear`, the
+    /// triangle drawn over it (its pipeline built by reflection for the
+    /// target's format). Returns `target`.
+    pub fn declare<'a>(
+        &'a self,
+        graph: &mut lanterna::graph::RenderGraph<'a>,
+        target: lanterna::graph::ImageHandle,
+        clear: [f32; 4],
+    ) -> lanterna::graph::ImageHandle {
+        graph
+            .add_pass("triangle")
+            .write_color(target, lanterna::graph::LoadOp::Clear(clear))
+            .draw(lanterna::graph::Draw::new(&self.vs, &self.fs, &self.mesh));
+        target
     }
 
     /// Records the draw into an open rendering scope.

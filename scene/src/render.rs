@@ -6,15 +6,13 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use lanterna::glam::{Mat4, Vec3};
-use lanterna::graph::{
-    DepthLoad, GraphRunner, ImageHandle, ImageInfo, LoadOp, Mesh, Output, RenderGraph,
-};
+use lanterna::graph::{GraphRunner, ImageHandle, ImageInfo, Mesh, Output, RenderGraph};
 use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc, Topology};
 use lanterna_passes::ibl::Ibl;
 use lanterna_passes::lighting::variant::{self, VariantDesc};
 use lanterna_passes::lighting::{
-    Ambient, ForwardLighting, ForwardVariant, Instance, Material, MaterialTextures, SceneUniform,
-    Shading, TextureSet,
+    Ambient, ForwardInputs, ForwardLighting, ForwardObject, ForwardVariant, Instance, Material,
+    MaterialTextures, SceneUniform, Shading, TextureSet,
 };
 use lanterna_passes::shapes::{cube, plane, torus, uv_sphere};
 
@@ -249,50 +247,35 @@ impl SceneRenderer {
     /// `color` (any 8-bit UNORM color image, a swapchain image included)
     /// and a depth buffer of the same size, and draws every mesh.
     pub fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, color: ImageHandle) {
-        let (w, h) = g.image_extent(color);
-        let uniform = &self.uniforms[slot % self.uniforms.len()];
-        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
-        let mut pass = g
-            .add_pass("forward")
-            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
-            .depth(depth, DepthLoad::Clear(1.0));
-        let forward = &self.forward;
-        for p in &self.prepared {
-            let textures = p.textures.as_ref().map(|(d, e)| MaterialTextures {
-                diffuse: d.as_ref(),
-                emission: e.as_ref(),
-                normal: None,
-                sampler: &self.sampler,
-            });
-            if let Some(v) = &p.variant {
-                pass = pass.draw(forward.draw_variant(
-                    v,
-                    &p.mesh,
-                    uniform,
-                    &p.material,
-                    self.irradiance.as_ref(),
-                    textures,
-                ));
-                continue;
-            }
-            pass = pass.draw(match (&p.textures, &self.irradiance) {
-                (Some((d, e)), _) => forward.draw_textured(
-                    &p.mesh,
-                    uniform,
-                    &p.material,
-                    MaterialTextures {
+        let objects = self
+            .prepared
+            .iter()
+            .map(|p| {
+                let mut o = ForwardObject::new(&p.mesh, &p.material);
+                if let Some(v) = &p.variant {
+                    o = o.variant(v);
+                }
+                if let Some((d, e)) = &p.textures {
+                    o = o.textures(MaterialTextures {
                         diffuse: d.as_ref(),
                         emission: e.as_ref(),
                         normal: None,
                         sampler: &self.sampler,
-                    },
-                ),
-                (None, Some(cube)) => {
-                    forward.draw_with_irradiance(&p.mesh, uniform, &p.material, cube)
+                    });
                 }
-                (None, None) => forward.draw(&p.mesh, uniform, &p.material),
-            });
-        }
+                o
+            })
+            .collect();
+        self.forward.declare(
+            g,
+            ForwardInputs {
+                color,
+                clear: [0.0, 0.0, 0.0, 1.0],
+                scene: &self.uniforms[slot % self.uniforms.len()],
+                irradiance: self.irradiance.as_ref(),
+                objects,
+            },
+        );
     }
 }
 

@@ -102,3 +102,25 @@ fn the_frame_is_clean_under_synchronization_validation() {
     let image = render(128, 128, true);
     assert_eq!(image.get_pixel(0, 0).0, [13, 13, 13, 255]);
 }
+
+/// The pass in the passes' one shape, declared into a graph, draws the very
+/// image the rendering-scope lesson draws.
+#[test]
+fn the_declared_pass_draws_the_same_triangle() {
+    use lanterna::graph::{GraphRunner, ImageInfo, Output, RenderGraph};
+    let (w, h) = (64, 48);
+    let declared = with_context_sync(|ctx| {
+        let triangle = TrianglePass::new(ctx)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let color = g.image("color", ImageInfo::new_2d(lanterna::COLOR_FORMAT, w, h));
+        let lit = triangle.declare(&mut g, color, CLEAR);
+        g.output(lit, Output::Readback);
+        runner.run(g)?.rgba8(lit)
+    });
+    let scoped = render(w, h, false);
+    assert!(
+        declared == scoped,
+        "the graph's triangle differs from the lesson's"
+    );
+}

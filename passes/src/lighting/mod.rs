@@ -5,6 +5,7 @@
 
 pub mod deferred;
 pub mod forward;
+mod forward_pass;
 pub mod spec;
 pub mod variant;
 
@@ -13,6 +14,7 @@ pub use forward::{
     ForwardLighting, ForwardVariant, Instance, MaterialTextures, MaterialUniform, SceneUniform,
     TangentVertex, MAX_LIGHTS,
 };
+pub use forward_pass::{ForwardInputs, ForwardObject};
 pub use variant::TextureSet;
 
 /// Which shaders a lighting pass draws with: both compute SPEC.md's
