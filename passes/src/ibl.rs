@@ -11,9 +11,10 @@ use std::f32::consts::PI;
 use std::path::Path;
 
 use lanterna::glam::Vec3;
+use lanterna::graph::{BufferHandle, GraphRunner, ImageHandle, Output, RenderGraph};
 use lanterna::{
-    vk, Buffer, BufferDesc, ComputePipeline, Context, Error, Image, ImageDesc, MemoryLocation,
-    ResourceState, Result, Sampler, SamplerDesc, ShaderModule,
+    vk, ComputePipeline, Context, Error, Image, ImageDesc, ResourceState, Result, Sampler,
+    SamplerDesc, ShaderModule,
 };
 
 /// An equirectangular environment of linear RGB radiance.
@@ -251,17 +252,6 @@ pub struct Ibl {
 /// The cubemap resolution environments are resampled to before filtering.
 pub const SOURCE_FACE: u32 = 32;
 
-fn general() -> ResourceState {
-    ResourceState {
-        layout: vk::ImageLayout::GENERAL,
-        stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
-        access: vk::AccessFlags2::from_raw(
-            vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw()
-                | vk::AccessFlags2::SHADER_STORAGE_READ.as_raw(),
-        ),
-    }
-}
-
 impl Ibl {
     /// Builds the three compute pipelines.
     pub fn new(ctx: &Context) -> Result<Self> {
@@ -306,45 +296,119 @@ impl Ibl {
         )
     }
 
-    /// Projects the environment onto SH order 2 on the GPU (one workgroup's
-    /// reduction); the coefficients in the order of [`sh_basis`].
-    pub fn project_sh(&self, ctx: &Context, env: &Environment) -> Result<[Vec3; 9]> {
-        let image = self.upload(ctx, env)?;
-        let mut out = Buffer::new(
-            ctx,
-            &BufferDesc {
-                name: "sh coefficients",
-                size: 9 * 16,
-                usage: vk::BufferUsageFlags::STORAGE_BUFFER,
-                location: MemoryLocation::GpuToCpu,
-            },
-        )?;
-        out.write(0, &[0u8; 144])?;
-        let set = self
-            .project
-            .descriptor_set(ctx, 0)
-            .image("environment", &image)?
-            .buffer("result", &out)?
-            .build()?;
-        let push: Vec<u8> = [env.width, env.height]
+    /// Declares the SH projection of `environment` (a sampled
+    /// `R32G32B32A32_SFLOAT` image of `width`×`height`) as one compute pass
+    /// (one workgroup's reduction); returns the transient buffer of the nine
+    /// coefficients (`vec4` each, in the order of [`sh_basis`]), for the
+    /// caller to read back or use.
+    pub fn declare_sh<'a>(
+        &'a self,
+        ctx: &'a Context,
+        graph: &mut RenderGraph<'a>,
+        environment: ImageHandle,
+        (width, height): (u32, u32),
+    ) -> BufferHandle {
+        let result = graph.buffer("sh coefficients", 9 * 16);
+        let push: Vec<u8> = [width, height]
             .iter()
             .flat_map(|v| v.to_le_bytes())
             .collect();
-        ctx.submit(|rec| {
-            let mut c = rec.compute(&self.project);
-            c.bind_descriptor_set(&set)?;
-            c.push_constants(0, &push)?;
-            c.dispatch(1, 1, 1);
-            rec.memory_barrier(
-                vk::PipelineStageFlags2::COMPUTE_SHADER,
-                vk::AccessFlags2::SHADER_STORAGE_WRITE,
-                vk::PipelineStageFlags2::HOST,
-                vk::AccessFlags2::HOST_READ,
-            );
-            Ok(())
-        })?;
-        drop(set);
-        let bytes = out.read()?;
+        graph
+            .add_compute_pass("sh projection")
+            .read(environment)
+            .storage_write(result)
+            .record(move |cx| {
+                let set = self
+                    .project
+                    .descriptor_set(ctx, 0)
+                    .image("environment", cx.image(environment)?)?
+                    .buffer("result", cx.buffer(result)?)?
+                    .build()?;
+                let set = cx.retain(set);
+                let mut c = cx.commands()?.compute(&self.project);
+                c.bind_descriptor_set(&set)?;
+                c.push_constants(0, &push)?;
+                c.dispatch(1, 1, 1);
+                Ok(())
+            });
+        result
+    }
+
+    /// Declares the irradiance filtering of `environment` (a sampled
+    /// equirectangular image): one compute pass resamples it into `source`
+    /// (a [`SOURCE_FACE`] cube), another filters that into `target` (a cube
+    /// of any size); the graph places the barriers between them. Both
+    /// cubes are storage images the caller imports. Returns `target`.
+    pub fn declare_irradiance<'a>(
+        &'a self,
+        ctx: &'a Context,
+        graph: &mut RenderGraph<'a>,
+        environment: ImageHandle,
+        source: ImageHandle,
+        target: ImageHandle,
+    ) -> ImageHandle {
+        let (source_face, _) = graph.image_extent(source);
+        let (face, _) = graph.image_extent(target);
+        graph
+            .add_compute_pass("environment to cube")
+            .read(environment)
+            .storage_write(source)
+            .record(move |cx| {
+                let set = self
+                    .to_cube
+                    .descriptor_set(ctx, 0)
+                    .image("environment", cx.image(environment)?)?
+                    .sampler("linear", &self.linear)?
+                    .image("cube", cx.image(source)?)?
+                    .build()?;
+                let set = cx.retain(set);
+                let mut c = cx.commands()?.compute(&self.to_cube);
+                c.bind_descriptor_set(&set)?;
+                c.push_constants(0, &source_face.to_le_bytes())?;
+                c.dispatch(source_face.div_ceil(8), source_face.div_ceil(8), 6);
+                Ok(())
+            });
+        graph
+            .add_compute_pass("irradiance")
+            .storage_read(source)
+            .storage_write(target)
+            .record(move |cx| {
+                let set = self
+                    .filter
+                    .descriptor_set(ctx, 0)
+                    .image("source", cx.image(source)?)?
+                    .image("irradiance", cx.image(target)?)?
+                    .build()?;
+                let set = cx.retain(set);
+                let mut c = cx.commands()?.compute(&self.filter);
+                c.bind_descriptor_set(&set)?;
+                let push: Vec<u8> = [source_face, face]
+                    .iter()
+                    .flat_map(|v| v.to_le_bytes())
+                    .collect();
+                c.push_constants(0, &push)?;
+                c.dispatch(face.div_ceil(8), face.div_ceil(8), 6);
+                Ok(())
+            });
+        target
+    }
+
+    /// Projects the environment onto SH order 2 on the GPU: uploads it and
+    /// runs [`Ibl::declare_sh`] as a one-pass graph, waiting for it.
+    pub fn project_sh(&self, ctx: &Context, env: &Environment) -> Result<[Vec3; 9]> {
+        let image = self.upload(ctx, env)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let environment = g.import_image("environment", &image, ResourceState::SHADER_READ);
+        let result = self.declare_sh(ctx, &mut g, environment, (env.width, env.height));
+        g.output(result, Output::Readback);
+        let frame = runner.run(g)?;
+        let bytes = frame
+            .buffer_bytes(result)
+            .ok_or_else(|| lanterna::Error::InvalidInput {
+                what: "SH projection".to_string(),
+                why: "the coefficients were not read back".to_string(),
+            })?;
         let f = |k: usize| f32::from_le_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
         Ok(std::array::from_fn(|i| {
             Vec3::new(f(i * 16), f(i * 16 + 4), f(i * 16 + 8))
@@ -352,8 +416,8 @@ impl Ibl {
     }
 
     /// The irradiance cubemap (`face`×`face`, `R32G32B32A32_SFLOAT`) of the
-    /// environment: resampled into a [`SOURCE_FACE`] cubemap by one compute
-    /// pass, filtered by another. Left in `SHADER_READ_ONLY_OPTIMAL` for
+    /// environment, filtered on the GPU by [`Ibl::declare_irradiance`] run
+    /// as a graph (waited for). Left in `SHADER_READ_ONLY_OPTIMAL` for
     /// fragment shaders ([`Ibl::cubemap_state`]).
     pub fn irradiance_cubemap(&self, ctx: &Context, env: &Environment, face: u32) -> Result<Image> {
         let image = self.upload(ctx, env)?;
@@ -366,43 +430,17 @@ impl Ibl {
             &ImageDesc::new_cube("environment cube", fmt, SOURCE_FACE, usage),
         )?;
         let irradiance = Image::new(ctx, &ImageDesc::new_cube("irradiance", fmt, face, usage))?;
-        let to_cube = self
-            .to_cube
-            .descriptor_set(ctx, 0)
-            .image("environment", &image)?
-            .sampler("linear", &self.linear)?
-            .image("cube", &source)?
-            .build()?;
-        let filter = self
-            .filter
-            .descriptor_set(ctx, 0)
-            .image("source", &source)?
-            .image("irradiance", &irradiance)?
-            .build()?;
-        ctx.submit(|rec| {
-            rec.transition(&source, ResourceState::UNDEFINED, general());
-            rec.transition(&irradiance, ResourceState::UNDEFINED, general());
-            {
-                let mut c = rec.compute(&self.to_cube);
-                c.bind_descriptor_set(&to_cube)?;
-                c.push_constants(0, &SOURCE_FACE.to_le_bytes())?;
-                c.dispatch(SOURCE_FACE.div_ceil(8), SOURCE_FACE.div_ceil(8), 6);
-            }
-            rec.transition(&source, general(), general());
-            {
-                let mut c = rec.compute(&self.filter);
-                c.bind_descriptor_set(&filter)?;
-                let push: Vec<u8> = [SOURCE_FACE, face]
-                    .iter()
-                    .flat_map(|v| v.to_le_bytes())
-                    .collect();
-                c.push_constants(0, &push)?;
-                c.dispatch(face.div_ceil(8), face.div_ceil(8), 6);
-            }
-            rec.transition(&irradiance, general(), ResourceState::SHADER_READ);
-            Ok(())
-        })?;
-        drop((to_cube, filter));
+        {
+            let mut runner = GraphRunner::new(ctx)?;
+            let mut g = RenderGraph::new();
+            let environment = g.import_image("environment", &image, ResourceState::SHADER_READ);
+            let source = g.import_image("environment cube", &source, ResourceState::UNDEFINED);
+            let target = g.import_image("irradiance", &irradiance, ResourceState::UNDEFINED);
+            let target = self.declare_irradiance(ctx, &mut g, environment, source, target);
+            g.output(target, Output::Export(Some(ResourceState::SHADER_READ)));
+            runner.run(g)?;
+            runner.wait_idle()?;
+        }
         Ok(irradiance)
     }
 

@@ -486,6 +486,58 @@ fn culling_keeps_what_outputs_need_transitively_and_side_effects() {
 }
 
 #[test]
+fn an_image_imported_undefined_is_left_as_its_last_pass_left_it() {
+    // A scratch image imported UNDEFINED (its contents not wanted before
+    // or after) and not an output: no image may be transitioned to
+    // UNDEFINED, so the frame ends with no barrier for it, while an
+    // imported image with a defined state returns to that state.
+    let mut desc = GraphDesc::default();
+    let image = |name: &str, origin| ResourceDesc {
+        name: name.into(),
+        kind: ResourceKind::Image(ImageInfo::new_2d(RGBA8, 4, 4)),
+        origin,
+        output: None,
+    };
+    desc.resources
+        .push(image("scratch", Origin::Imported(ResourceState::UNDEFINED)));
+    desc.resources
+        .push(image("kept", Origin::Imported(ResourceState::SHADER_READ)));
+    let full = ImageRange::all(&ImageInfo::new_2d(RGBA8, 4, 4));
+    let pass = |name: &str, uses: Vec<(usize, Access)>| PassDesc {
+        name: name.into(),
+        kind: PassKind::Compute,
+        uses: uses
+            .into_iter()
+            .map(|(resource, access)| Use {
+                resource,
+                access,
+                range: full,
+            })
+            .collect(),
+        after: vec![],
+    };
+    desc.passes.push(pass(
+        "fill",
+        vec![(0, Access::StorageWrite(ShaderUse::Compute))],
+    ));
+    desc.passes.push(pass(
+        "filter",
+        vec![
+            (0, Access::StorageRead(ShaderUse::Compute)),
+            (1, Access::StorageWrite(ShaderUse::Compute)),
+        ],
+    ));
+    let plan = compile(&desc).unwrap();
+    assert_eq!(plan.order, vec![0, 1]);
+    assert_eq!(plan.final_barriers.len(), 1, "{:?}", plan.final_barriers);
+    let f = plan.final_barriers[0];
+    assert_eq!(
+        (f.resource, f.old_layout, f.new_layout),
+        (1, L::GENERAL, L::SHADER_READ_ONLY_OPTIMAL)
+    );
+}
+
+#[test]
 fn a_cycle_is_an_error_naming_the_passes() {
     let mut g = RenderGraph::new();
     let x = g.image("x", ImageInfo::new_2d(RGBA8, 4, 4));

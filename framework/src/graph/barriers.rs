@@ -345,7 +345,12 @@ pub fn compute(
             }),
             (Some(Output::Export(s)), _) => s,
             // An imported resource ends the frame as it was imported, so
-            // the next frame can import it the same way.
+            // the next frame can import it the same way; one imported as
+            // UNDEFINED (contents not wanted) stays where its last pass
+            // left it, since no image can be transitioned to UNDEFINED.
+            (None, Origin::Imported(s)) if dims[r].2 && s.layout == vk::ImageLayout::UNDEFINED => {
+                None
+            }
             (None, Origin::Imported(s)) => Some(s),
             (None, Origin::Transient) => None,
         };
