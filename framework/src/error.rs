@@ -397,6 +397,30 @@ pub enum GraphError {
         /// The pass.
         pass: String,
     },
+    /// A dispatch declared on a pass that is not a compute pass.
+    #[error("pass '{pass}' is not a compute pass: declare it with add_compute_pass to dispatch")]
+    DispatchOutsideCompute {
+        /// The pass.
+        pass: String,
+    },
+    /// A declared dispatch binds a name as another kind of resource than
+    /// its shader declares it.
+    #[error(
+        "pass '{pass}': the dispatch binds '{name}' as {given}, but pipeline '{pipeline}' \
+         declares it as {declared}; use the Dispatch method for {declared}"
+    )]
+    BindingKind {
+        /// The pass.
+        pass: String,
+        /// The pipeline.
+        pipeline: String,
+        /// The name bound.
+        name: String,
+        /// What the shader declares (`storage image`, `uniform buffer`, ...).
+        declared: String,
+        /// What the dispatch bound it as.
+        given: String,
+    },
     /// A read of something nothing wrote before and nothing imports.
     #[error(
         "pass '{pass}' reads '{resource}', which nothing writes before it and nothing imports{}",
@@ -472,7 +496,7 @@ pub enum GraphError {
     },
     /// A declared draw binds a name its shaders do not declare.
     #[error(
-        "pass '{pass}': the draw binds '{name}', which its shaders do not declare; they declare {}",
+        "pass '{pass}': the draw or dispatch binds '{name}', which its shaders do not declare; they declare {}",
         if .declared.is_empty() { "nothing".to_string() } else { .declared.join(", ") }
     )]
     UnknownBinding {

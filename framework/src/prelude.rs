@@ -3,8 +3,8 @@
 pub use crate::context::{Context, ContextDesc, Validation};
 pub use crate::error::{Error, Result};
 pub use crate::graph::{
-    BufferHandle, DepthLoad, Draw, FrameOutput, GraphRunner, ImageHandle, ImageInfo, LoadOp, Mesh,
-    Output, RenderGraph,
+    BufferHandle, DepthLoad, Dispatch, Draw, FrameOutput, GraphRunner, ImageHandle, ImageInfo,
+    LoadOp, Mesh, Output, RenderGraph,
 };
 pub use crate::memory::{Buffer, Image, Sampler, SamplerDesc};
 pub use crate::mesh::{Indices, Topology};
@@ -12,3 +12,5 @@ pub use crate::pipeline::Specialization;
 pub use crate::present::{Surface, Swapchain, SwapchainDesc};
 pub use crate::shader::ShaderModule;
 pub use crate::vertex::Vertex;
+pub use crate::pipeline::ComputePipeline;
+pub use ash::vk;

@@ -11,7 +11,7 @@ use std::f32::consts::PI;
 use std::path::Path;
 
 use lanterna::glam::Vec3;
-use lanterna::graph::{BufferHandle, GraphRunner, ImageHandle, Output, RenderGraph};
+use lanterna::graph::{BufferHandle, Dispatch, GraphRunner, ImageHandle, Output, RenderGraph};
 use lanterna::{
     vk, ComputePipeline, Context, Error, Image, ImageDesc, ResourceState, Result, Sampler,
     SamplerDesc, ShaderModule,
@@ -303,7 +303,6 @@ impl Ibl {
     /// caller to read back or use.
     pub fn declare_sh<'a>(
         &'a self,
-        ctx: &'a Context,
         graph: &mut RenderGraph<'a>,
         environment: ImageHandle,
         (width, height): (u32, u32),
@@ -313,24 +312,12 @@ impl Ibl {
             .iter()
             .flat_map(|v| v.to_le_bytes())
             .collect();
-        graph
-            .add_compute_pass("sh projection")
-            .read(environment)
-            .storage_write(result)
-            .record(move |cx| {
-                let set = self
-                    .project
-                    .descriptor_set(ctx, 0)
-                    .image("environment", cx.image(environment)?)?
-                    .buffer("result", cx.buffer(result)?)?
-                    .build()?;
-                let set = cx.retain(set);
-                let mut c = cx.commands()?.compute(&self.project);
-                c.bind_descriptor_set(&set)?;
-                c.push_constants(0, &push)?;
-                c.dispatch(1, 1, 1);
-                Ok(())
-            });
+        graph.add_compute_pass("sh projection").dispatch(
+            Dispatch::new(&self.project)
+                .texture("environment", environment)
+                .storage_buffer("result", result)
+                .push_constants(&push),
+        );
         result
     }
 
@@ -341,7 +328,6 @@ impl Ibl {
     /// cubes are storage images the caller imports. Returns `target`.
     pub fn declare_irradiance<'a>(
         &'a self,
-        ctx: &'a Context,
         graph: &mut RenderGraph<'a>,
         environment: ImageHandle,
         source: ImageHandle,
@@ -349,47 +335,25 @@ impl Ibl {
     ) -> ImageHandle {
         let (source_face, _) = graph.image_extent(source);
         let (face, _) = graph.image_extent(target);
-        graph
-            .add_compute_pass("environment to cube")
-            .read(environment)
-            .storage_write(source)
-            .record(move |cx| {
-                let set = self
-                    .to_cube
-                    .descriptor_set(ctx, 0)
-                    .image("environment", cx.image(environment)?)?
-                    .sampler("linear", &self.linear)?
-                    .image("cube", cx.image(source)?)?
-                    .build()?;
-                let set = cx.retain(set);
-                let mut c = cx.commands()?.compute(&self.to_cube);
-                c.bind_descriptor_set(&set)?;
-                c.push_constants(0, &source_face.to_le_bytes())?;
-                c.dispatch(source_face.div_ceil(8), source_face.div_ceil(8), 6);
-                Ok(())
-            });
-        graph
-            .add_compute_pass("irradiance")
-            .storage_read(source)
-            .storage_write(target)
-            .record(move |cx| {
-                let set = self
-                    .filter
-                    .descriptor_set(ctx, 0)
-                    .image("source", cx.image(source)?)?
-                    .image("irradiance", cx.image(target)?)?
-                    .build()?;
-                let set = cx.retain(set);
-                let mut c = cx.commands()?.compute(&self.filter);
-                c.bind_descriptor_set(&set)?;
-                let push: Vec<u8> = [source_face, face]
-                    .iter()
-                    .flat_map(|v| v.to_le_bytes())
-                    .collect();
-                c.push_constants(0, &push)?;
-                c.dispatch(face.div_ceil(8), face.div_ceil(8), 6);
-                Ok(())
-            });
+        graph.add_compute_pass("environment to cube").dispatch(
+            Dispatch::new(&self.to_cube)
+                .texture("environment", environment)
+                .sampler("linear", &self.linear)
+                .storage_image("cube", source)
+                .push_constants(&source_face.to_le_bytes())
+                .groups_for_3d(source_face, source_face, 6),
+        );
+        let push: Vec<u8> = [source_face, face]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        graph.add_compute_pass("irradiance").dispatch(
+            Dispatch::new(&self.filter)
+                .storage_image_read("source", source)
+                .storage_image("irradiance", target)
+                .push_constants(&push)
+                .groups_for_3d(face, face, 6),
+        );
         target
     }
 
@@ -400,7 +364,7 @@ impl Ibl {
         let mut runner = GraphRunner::new(ctx)?;
         let mut g = RenderGraph::new();
         let environment = g.import_image("environment", &image, ResourceState::SHADER_READ);
-        let result = self.declare_sh(ctx, &mut g, environment, (env.width, env.height));
+        let result = self.declare_sh(&mut g, environment, (env.width, env.height));
         g.output(result, Output::Readback);
         let frame = runner.run(g)?;
         let bytes = frame
@@ -436,7 +400,7 @@ impl Ibl {
             let environment = g.import_image("environment", &image, ResourceState::SHADER_READ);
             let source = g.import_image("environment cube", &source, ResourceState::UNDEFINED);
             let target = g.import_image("irradiance", &irradiance, ResourceState::UNDEFINED);
-            let target = self.declare_irradiance(ctx, &mut g, environment, source, target);
+            let target = self.declare_irradiance(&mut g, environment, source, target);
             g.output(target, Output::Export(Some(ResourceState::SHADER_READ)));
             runner.run(g)?;
             runner.wait_idle()?;

@@ -5,6 +5,7 @@
 mod caches;
 mod context;
 mod descriptors;
+mod dispatch;
 mod environment;
 mod faults;
 mod fuzz_cases;

@@ -250,3 +250,59 @@ fn descriptors_and_spec_constants_agree_with_spirv_cross() {
         "{compared} modules agree with spirv-cross on descriptors and specialization constants"
     );
 }
+
+#[test]
+fn workgroup_sizes_agree_with_spirv_cross() {
+    let mut compared = 0;
+    let mut disagreements = Vec::new();
+    for path in modules() {
+        let bytes = std::fs::read(&path).unwrap();
+        let Ok(reflection) = reflect_bytes(&bytes, &path.display().to_string()) else {
+            continue;
+        };
+        let r = &reflection[0];
+        if r.stage != lanterna::Stage::Compute {
+            assert_eq!(r.workgroup_size, None, "{}", path.display());
+            continue;
+        }
+        let out = Command::new("spirv-cross")
+            .arg(&path)
+            .arg("--reflect")
+            .output()
+            .unwrap();
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let ep = &json["entryPoints"][0];
+        let size: Vec<u64> = ep["workgroup_size"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|v| v.as_u64())
+            .collect();
+        let is_spec: Vec<bool> = ep["workgroup_size_is_spec_constant_id"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|v| v.as_bool())
+            .collect();
+        let w = r
+            .workgroup_size
+            .expect("a compute shader has a workgroup size");
+        // spirv-cross gives the constant_id where a component is one.
+        let ours: Vec<u64> = (0..3)
+            .map(|k| match (is_spec[k], w.spec_ids[k]) {
+                (true, Some(id)) => id as u64,
+                _ => w.size[k] as u64,
+            })
+            .collect();
+        compared += 1;
+        if ours != size {
+            disagreements.push(format!(
+                "{}: ours {ours:?}, theirs {size:?}",
+                path.display()
+            ));
+        }
+    }
+    assert!(disagreements.is_empty(), "{}", disagreements.join("\n"));
+    assert!(compared >= 10, "only {compared} compute shaders compared");
+    eprintln!("{compared} compute shaders' workgroup sizes agree with spirv-cross");
+}

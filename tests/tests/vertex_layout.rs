@@ -172,6 +172,7 @@ fn doubles_matrices_and_arrays_span_locations() {
         descriptors: vec![],
         push_constants: vec![],
         spec_constants: vec![],
+        workgroup_size: None,
     };
     assert_eq!(r.inputs[0].ty.glsl_name(), "dvec3");
     assert_eq!(r.inputs[2].ty.glsl_name(), "mat4");

@@ -180,6 +180,17 @@ impl<'a> Recorder<'a> {
         };
     }
 
+    /// Fills all of `buffer` with the 32-bit word `value` (a transfer
+    /// pass's `copy_dst`: zeroing counters, say).
+    pub fn fill_buffer(&mut self, buffer: &Buffer, value: u32) {
+        // SAFETY: the buffer is borrowed for the recording; WHOLE_SIZE
+        // rounds down to a multiple of 4 as vkCmdFillBuffer allows.
+        unsafe {
+            self.device()
+                .cmd_fill_buffer(self.cmd, buffer.raw(), 0, vk::WHOLE_SIZE, value)
+        };
+    }
+
     /// Copies all of `src` into `dst` (same size), both in transfer layouts.
     pub fn copy_buffer(&mut self, src: &Buffer, dst: &Buffer) -> Result<()> {
         if src.size() > dst.size() {

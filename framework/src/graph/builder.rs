@@ -25,6 +25,7 @@ pub struct RenderGraph<'a> {
     pub(crate) desc: GraphDesc,
     pub(crate) records: Vec<Option<RecordFn<'a>>>,
     pub(crate) draws: Vec<Vec<super::draw::Draw<'a>>>,
+    pub(crate) dispatches: Vec<Vec<super::dispatch::Dispatch<'a>>>,
     pub(crate) imported: Vec<Option<Imported<'a>>>,
     after_names: Vec<(usize, String)>,
     /// Pass names → the first pass of that name (declaring stays linear).
@@ -76,6 +77,7 @@ impl<'a> RenderGraph<'a> {
             desc: GraphDesc::default(),
             records: Vec::new(),
             draws: Vec::new(),
+            dispatches: Vec::new(),
             imported: Vec::new(),
             after_names: Vec::new(),
             pass_names: std::collections::HashMap::new(),
@@ -241,6 +243,7 @@ impl<'a> RenderGraph<'a> {
         });
         self.records.push(None);
         self.draws.push(Vec::new());
+        self.dispatches.push(Vec::new());
         let index = self.desc.passes.len() - 1;
         PassBuilder { graph: self, index }
     }
@@ -469,12 +472,38 @@ impl<'a> PassBuilder<'_, 'a> {
         }
         for (_, bound) in &draw.bindings {
             self = match *bound {
-                super::draw::Bound::GraphImage(h) => self.read(h),
-                super::draw::Bound::GraphBuffer(h) => self.storage_read(h),
+                super::bind::Bound::GraphImage(h) => self.read(h),
+                super::bind::Bound::GraphBuffer(h) => self.storage_read(h),
                 _ => self,
             };
         }
         self.graph.draws[self.index].push(draw);
+        self
+    }
+
+    /// Adds a declared dispatch (compute passes): its bindings are checked
+    /// by name against the pipeline's shader (an unknown name, or a name
+    /// bound as another kind, is a [`GraphError`] when the graph compiles),
+    /// become this pass's uses (so the graph places their barriers), and
+    /// are written into descriptor sets the runner keeps until the frame
+    /// ends. Dispatches run in order, before the record closure if any.
+    pub fn dispatch(mut self, dispatch: super::dispatch::Dispatch<'a>) -> Self {
+        let name = self.graph.desc.passes[self.index].name.clone();
+        if self.kind() != PassKind::Compute {
+            self.graph
+                .errors
+                .push(GraphError::DispatchOutsideCompute { pass: name });
+            return self;
+        }
+        match dispatch.uses(&name) {
+            Ok(uses) => {
+                for (handle, access) in uses {
+                    self = self.push(handle, access, None);
+                }
+                self.graph.dispatches[self.index].push(dispatch);
+            }
+            Err(e) => self.graph.errors.push(e),
+        }
         self
     }
 

@@ -4,6 +4,7 @@
 
 use ash::vk;
 
+use super::bind::Bound;
 use super::declare::{BufferHandle, ImageHandle};
 use crate::context::Context;
 use crate::error::Result;
@@ -92,21 +93,6 @@ impl Mesh {
         self.buffers.iter().map(|b| b.size()).sum::<u64>()
             + self.indices.as_ref().map_or(0, |i| i.0.size())
     }
-}
-
-/// What a named shader resource of a declared draw is bound to.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Bound<'a> {
-    /// A graph image, sampled.
-    GraphImage(ImageHandle),
-    /// A graph buffer (uniform or storage, read).
-    GraphBuffer(BufferHandle),
-    /// An image the application owns, sampled (in `SHADER_READ_ONLY_OPTIMAL`).
-    Image(&'a Image),
-    /// A buffer the application owns.
-    Buffer(&'a Buffer),
-    /// A sampler.
-    Sampler(&'a Sampler),
 }
 
 /// One declared draw; see [`PassBuilder::draw`](super::PassBuilder::draw).

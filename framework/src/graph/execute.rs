@@ -505,6 +505,7 @@ impl<'a> GraphRunner<'a> {
         let mut rec = Recorder::new(&shared, slot.cmd);
         let mut records = std::mem::take(&mut graph.records);
         let mut draws = std::mem::take(&mut graph.draws);
+        let dispatches = std::mem::take(&mut graph.dispatches);
         let pipelines = &self.pipelines;
         // The frame's new pipelines, created together before recording. A
         // failure here creates none; each draw then builds its own and
@@ -550,19 +551,31 @@ impl<'a> GraphRunner<'a> {
                             env,
                         )
                     }
-                    _ => match record {
-                        Some(f) => {
-                            let mut cx = PassContext {
-                                graph: graph.id,
-                                name: &pass.name,
-                                physical: &physical,
-                                target: Target::Commands(&mut rec),
-                                retained: &mut retained,
-                            };
-                            f(&mut cx)
+                    _ => (|| {
+                        for d in &dispatches[p] {
+                            d.record(
+                                &ctx,
+                                &mut rec,
+                                &pass.name,
+                                &physical,
+                                graph.id,
+                                &mut retained,
+                            )?;
                         }
-                        None => Ok(()),
-                    },
+                        match record {
+                            Some(f) => {
+                                let mut cx = PassContext {
+                                    graph: graph.id,
+                                    name: &pass.name,
+                                    physical: &physical,
+                                    target: Target::Commands(&mut rec),
+                                    retained: &mut retained,
+                                };
+                                f(&mut cx)
+                            }
+                            None => Ok(()),
+                        }
+                    })(),
                 };
                 if let Some(profile) = profile {
                     profile.stamp(&device, slot_cmd, i, true);

@@ -26,9 +26,11 @@
 
 pub mod access;
 pub mod barriers;
+mod bind;
 mod builder;
 pub mod cull;
 pub mod declare;
+mod dispatch;
 mod dot;
 mod draw;
 mod execute;
@@ -47,6 +49,7 @@ pub use declare::{
     BufferHandle, GraphDesc, ImageHandle, ImageInfo, ImageRange, Origin, Output, PassDesc, PassId,
     PassKind, ResourceDesc, ResourceId, ResourceKind, ResourceState, Use,
 };
+pub use dispatch::{Dispatch, Groups};
 pub use dot::to_dot;
 pub use draw::{Draw, Mesh};
 pub use execute::{GraphRunner, DEFAULT_PLAN_LIMIT};

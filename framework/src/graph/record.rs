@@ -6,12 +6,12 @@ use ash::vk;
 
 use super::access::{Access, DepthLoad, LoadOp};
 use super::declare::{GraphDesc, ResourceId};
-use super::draw::{Bound, Draw};
+use super::draw::Draw;
 use super::pass_context::RecordFn;
 use super::pass_context::{PassContext, Physical, Target};
 use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder, Rendering};
 use crate::context::Context;
-use crate::error::{Error, GraphError, Result};
+use crate::error::{GraphError, Result};
 use crate::pipeline::{GraphicsPipelineDesc, PipelineCache};
 
 pub(crate) fn record_barriers(
@@ -158,56 +158,17 @@ fn record_draw(
     let pipeline = env.cache.graphics(&desc)?;
     r.bind_pipeline(&pipeline)?;
     env.used.borrow_mut().push(pipeline.clone());
-    let layout = pipeline.resources();
-    let mut sets: Vec<u32> = Vec::new();
-    for (name, _) in &draw.bindings {
-        let (set, _) = layout
-            .find(name)
-            .ok_or_else(|| GraphError::UnknownBinding {
-                pass: pass.name.clone(),
-                name: name.clone(),
-                declared: layout
-                    .sets
-                    .iter()
-                    .flatten()
-                    .filter_map(|b| b.name.clone())
-                    .collect(),
-            })?;
-        if !sets.contains(&set) {
-            sets.push(set);
-        }
-    }
-    let lookup = |h_graph: u64, id: ResourceId| {
-        if h_graph == graph {
-            physical.get(id).copied()
-        } else {
-            None
-        }
-    };
-    for set in sets {
-        let mut builder = crate::descriptors::DescriptorSetBuilder::new(env.ctx, &*pipeline, set);
-        for (name, bound) in &draw.bindings {
-            if layout.find(name).map(|(s, _)| s) != Some(set) {
-                continue;
-            }
-            let name = name.as_str();
-            builder = match *bound {
-                Bound::GraphImage(h) => match lookup(h.graph, h.id) {
-                    Some(Physical::Image(img)) => builder.image(name, img)?,
-                    _ => return Err(foreign(pass, name)),
-                },
-                Bound::GraphBuffer(h) => match lookup(h.graph, h.id) {
-                    Some(Physical::Buffer(b)) => builder.buffer(name, b)?,
-                    _ => return Err(foreign(pass, name)),
-                },
-                Bound::Image(img) => builder.image(name, img)?,
-                Bound::Buffer(b) => builder.buffer(name, b)?,
-                Bound::Sampler(s) => builder.sampler(name, s)?,
-            };
-        }
-        let (pool, frame_set) = builder.build()?.detach();
-        retained.push(pool);
-        r.bind_descriptor_set(&frame_set)?;
+    let sets = super::bind::write_sets(
+        env.ctx,
+        &*pipeline,
+        &pass.name,
+        &draw.bindings,
+        physical,
+        graph,
+        retained,
+    )?;
+    for set in &sets {
+        r.bind_descriptor_set(set)?;
     }
     if !draw.push.is_empty() {
         r.push_constants(0, &draw.push)?;
@@ -222,14 +183,6 @@ fn record_draw(
         }
         None => r.draw(draw.mesh.vertex_count, draw.instances),
     }
-}
-
-fn foreign(pass: &super::declare::PassDesc, name: &str) -> Error {
-    GraphError::ForeignBinding {
-        pass: pass.name.clone(),
-        name: name.to_string(),
-    }
-    .into()
 }
 
 /// Begins rendering over the pass's attachments, runs its closure, ends.

@@ -19,6 +19,7 @@ pub struct ComputePipeline {
     objects: LayoutObjects,
     resources: ResourceLayout,
     name: String,
+    workgroup: [u32; 3],
 }
 
 impl std::fmt::Debug for ComputePipeline {
@@ -57,6 +58,18 @@ impl ComputePipeline {
         }
         let resources = ResourceLayout::merge(name, &[r])?;
         let resolved = resolve(name, spec, &[r])?.pop().unwrap_or_default();
+        let workgroup = r.workgroup_size.map_or([1, 1, 1], |w| {
+            let mut size = w.size;
+            for (s, id) in size.iter_mut().zip(w.spec_ids) {
+                let value = resolved.values.iter().find(|(i, _)| Some(*i) == id);
+                match value.map(|v| v.1) {
+                    Some(crate::reflect::SpecValue::U32(v)) => *s = v,
+                    Some(crate::reflect::SpecValue::I32(v)) => *s = v.max(1) as u32,
+                    _ => {}
+                }
+            }
+            size
+        });
         let (entries, data) = resolved.info_parts();
         let info = vk::SpecializationInfo::default()
             .map_entries(&entries)
@@ -68,6 +81,7 @@ impl ComputePipeline {
             objects: LayoutObjects::new(&shared, &resources)?,
             resources,
             name: name.to_string(),
+            workgroup,
         };
         let entry = std::ffi::CString::new(r.entry_point.as_str()).unwrap_or_default();
         let mut stage = vk::PipelineShaderStageCreateInfo::default()
@@ -93,6 +107,17 @@ impl ComputePipeline {
 
     pub(crate) fn raw(&self) -> vk::Pipeline {
         self.raw
+    }
+
+    /// The pipeline's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The shader's workgroup size (`local_size_x/y/z`), with its
+    /// specialization constants applied; `[1, 1, 1]` when it declares none.
+    pub fn workgroup_size(&self) -> [u32; 3] {
+        self.workgroup
     }
 
     /// The descriptor sets and push constants of its shader.

@@ -237,6 +237,7 @@ mod tests {
                     default: None,
                 })
                 .collect(),
+            workgroup_size: None,
         }
     }
 

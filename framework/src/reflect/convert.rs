@@ -21,12 +21,20 @@ pub(crate) fn reflect_with_spirq(words: &[u32], module: &str) -> Result<Vec<Refl
         .reflect()
         .map_err(|e| e.to_string())?;
     let defaults = super::scan::spec_defaults(words);
+    let functions = super::workgroup::entry_functions(words);
     entry_points
         .into_iter()
         .map(|ep| {
             let mut r = convert_entry_point(ep, module)?;
             for s in &mut r.spec_constants {
                 s.default = defaults.get(&s.id).copied();
+            }
+            if r.stage == Stage::Compute {
+                let function = functions
+                    .iter()
+                    .find(|(name, _)| *name == r.entry_point)
+                    .map(|f| f.1);
+                r.workgroup_size = super::workgroup::workgroup_size(words, function);
             }
             Ok(r)
         })
@@ -65,6 +73,7 @@ fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, Strin
         descriptors: Vec::new(),
         push_constants: Vec::new(),
         spec_constants: Vec::new(),
+        workgroup_size: None,
     };
     for var in ep.vars {
         match var {

@@ -19,6 +19,7 @@
 mod convert;
 mod scan;
 mod types;
+mod workgroup;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -27,6 +28,7 @@ pub use types::{
     vertex_format, Descriptor, DescriptorKind, InterfaceVar, Member, PushConstants, Reflection,
     Scalar, ScalarKind, ShaderType, SpecConstant, SpecValue, Stage,
 };
+pub use workgroup::WorkgroupSize;
 
 use crate::error::{Error, ReflectError, Result};
 
@@ -58,9 +60,13 @@ pub fn reflect(words: &[u32], name: &str) -> Result<Vec<Reflection>> {
     let mut result = attempt(words);
     // spirq evaluates specialization-constant expressions and gives up on
     // some it cannot (glslc writes `B ? 1.0 : 0.0` as OpSpecConstantOp
-    // Select). Their values matter to reflection only as array lengths, so
-    // the module is reflected again with them undefined.
-    if matches!(&result, Ok(Err(reason)) if reason.starts_with("cannot evaluate")) {
+    // Select, and reads `gl_WorkGroupSize.x` of a specialized workgroup as
+    // OpSpecConstantOp CompositeExtract, which spirq calls a "broken
+    // expression tree"). Their values matter to reflection only as array
+    // lengths, so the module is reflected again with them undefined.
+    if matches!(&result, Ok(Err(reason))
+        if reason.starts_with("cannot evaluate") || reason.starts_with("broken expression tree"))
+    {
         if let Some(plain) = scan::without_spec_constant_ops(words) {
             if let Ok(Ok(r)) = attempt(&plain) {
                 result = Ok(Ok(r));

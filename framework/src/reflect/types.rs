@@ -538,6 +538,8 @@ pub struct Reflection {
     pub push_constants: Vec<PushConstants>,
     /// Specialization constants, by id.
     pub spec_constants: Vec<SpecConstant>,
+    /// A compute entry point's workgroup size (`None` for other stages).
+    pub workgroup_size: Option<super::WorkgroupSize>,
 }
 
 impl Reflection {
