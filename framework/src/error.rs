@@ -820,6 +820,47 @@ pub enum ReflectError {
         /// The module.
         module: String,
     },
+    /// An instruction uses an id that nothing in the module defines (a
+    /// module cut short, or a broken compiler or tool).
+    #[error(
+        "SPIR-V module '{module}': {instruction} at word {word} uses %{id}, which the module \
+         never defines (truncated? spirv-val reports this as a forward reference to an \
+         undefined id)"
+    )]
+    UndefinedId {
+        /// The module.
+        module: String,
+        /// The first undefined id used.
+        id: u32,
+        /// The instruction using it (`OpFunctionCall`, ...).
+        instruction: String,
+        /// Where that instruction starts.
+        word: usize,
+    },
+    /// A function without its `OpFunctionEnd`.
+    #[error(
+        "SPIR-V module '{module}': function %{function} has no OpFunctionEnd (the module is \
+         truncated)"
+    )]
+    UnendedFunction {
+        /// The module.
+        module: String,
+        /// The function's id.
+        function: u32,
+    },
+    /// An entry point naming an id that is not a function.
+    #[error(
+        "SPIR-V module '{module}': entry point '{entry_point}' names %{id}, which is not an \
+         OpFunction"
+    )]
+    EntryPointNotFunction {
+        /// The module.
+        module: String,
+        /// The entry point's name.
+        entry_point: String,
+        /// The id it names.
+        id: u32,
+    },
     /// The reflector refused what it read.
     #[error("SPIR-V module '{module}': {reason}")]
     Unsupported {
@@ -836,4 +877,20 @@ pub enum ReflectError {
         /// The panic's message.
         what: String,
     },
+}
+
+impl ReflectError {
+    /// The module refused (as named to reflection).
+    pub fn module(&self) -> &str {
+        match self {
+            ReflectError::NotSpirv { module, .. }
+            | ReflectError::Malformed { module, .. }
+            | ReflectError::NoEntryPoint { module }
+            | ReflectError::UndefinedId { module, .. }
+            | ReflectError::UnendedFunction { module, .. }
+            | ReflectError::EntryPointNotFunction { module, .. }
+            | ReflectError::Unsupported { module, .. }
+            | ReflectError::ReflectorPanicked { module, .. } => module,
+        }
+    }
 }

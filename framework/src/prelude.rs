@@ -8,9 +8,9 @@ pub use crate::graph::{
 };
 pub use crate::memory::{Buffer, Image, Sampler, SamplerDesc};
 pub use crate::mesh::{Indices, Topology};
+pub use crate::pipeline::ComputePipeline;
 pub use crate::pipeline::Specialization;
 pub use crate::present::{Surface, Swapchain, SwapchainDesc};
 pub use crate::shader::ShaderModule;
 pub use crate::vertex::Vertex;
-pub use crate::pipeline::ComputePipeline;
 pub use ash::vk;

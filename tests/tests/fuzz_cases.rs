@@ -136,16 +136,10 @@ fn mutated_modules_are_errors_or_reflections_never_panics() {
                 assert!(!e.to_string().is_empty(), "{name}: an empty error");
                 // Always a reflection error naming the module.
                 let module = match e.reflect_error() {
-                    Some(
-                        lanterna::ReflectError::NotSpirv { module, .. }
-                        | lanterna::ReflectError::Malformed { module, .. }
-                        | lanterna::ReflectError::NoEntryPoint { module }
-                        | lanterna::ReflectError::Unsupported { module, .. }
-                        | lanterna::ReflectError::ReflectorPanicked { module, .. },
-                    ) => module,
+                    Some(r) => r.module(),
                     None => panic!("{name}: not a reflection error: {e}"),
                 };
-                assert_eq!(module, &name);
+                assert_eq!(module, name);
                 refused += 1;
             }
         }

@@ -25,5 +25,6 @@ mod shaders;
 mod specialization;
 mod textures;
 mod triangle;
+mod truncation;
 mod validation;
 mod vertex_layout;

@@ -136,13 +136,7 @@ impl<'a> Dispatch<'a> {
         }
     }
 
-    fn bind(
-        mut self,
-        name: &str,
-        bound: Bound<'a>,
-        want: Want,
-        access: Option<GraphUse>,
-    ) -> Self {
+    fn bind(mut self, name: &str, bound: Bound<'a>, want: Want, access: Option<GraphUse>) -> Self {
         self.bindings.push(Binding {
             name: name.to_string(),
             bound,

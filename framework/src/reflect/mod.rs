@@ -2,7 +2,10 @@
 //!
 //! Any SPIR-V 1.0–1.6 module is accepted, whichever compiler made it. A
 //! structural scan runs first (header, version, id bound, instruction
-//! lengths), then spirq reflects it, and whatever it finds is turned into
+//! lengths), then an id check (every id an instruction uses is defined,
+//! every function ends, each entry point names a function: a module cut
+//! short anywhere is refused), then spirq reflects it, and whatever it
+//! finds is turned into
 //! Lanterna's plain types ([`Reflection`]). A malformed, truncated or
 //! unsupported module is an [`Error::Reflect`] ([`ReflectError`]):
 //! reflection never panics and
@@ -17,6 +20,7 @@
 //! ```
 
 mod convert;
+mod ids;
 mod scan;
 mod types;
 mod workgroup;
@@ -47,11 +51,43 @@ fn scan_error(name: &str, e: scan::ScanError) -> Error {
     .into()
 }
 
+/// A failed id check of module `name`, as the error it is.
+fn id_error(name: &str, e: ids::IdError) -> Error {
+    let module = name.to_string();
+    match e {
+        ids::IdError::Undefined {
+            id,
+            instruction,
+            word,
+        } => ReflectError::UndefinedId {
+            module,
+            id,
+            instruction,
+            word,
+        },
+        ids::IdError::Unended { function } => ReflectError::UnendedFunction { module, function },
+        ids::IdError::EntryPointNotFunction { entry_point, id } => {
+            ReflectError::EntryPointNotFunction {
+                module,
+                entry_point,
+                id,
+            }
+        }
+        ids::IdError::Parse { reason } => ReflectError::Malformed {
+            module,
+            word: 0,
+            reason,
+        },
+    }
+    .into()
+}
+
 /// Reflects every entry point of a module. `name` (a file name, usually)
 /// appears in errors.
 pub fn reflect(words: &[u32], name: &str) -> Result<Vec<Reflection>> {
     let module = || name.to_string();
     scan::scan(words).map_err(|e| scan_error(name, e))?;
+    ids::check(words).map_err(|e| id_error(name, e))?;
     let attempt = |words: &[u32]| {
         catch_unwind(AssertUnwindSafe(|| {
             convert::reflect_with_spirq(words, name)
