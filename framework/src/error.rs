@@ -74,6 +74,25 @@ pub enum Error {
         source: gpu_allocator::AllocationError,
     },
 
+    /// Strict mode: the validation layer reported an error while this
+    /// submission was recorded or submitted. The work was submitted (and
+    /// its resources are kept until it ends); what it computed is not to be
+    /// trusted.
+    #[error(
+        "the validation layer reported {count} error(s) during {during}; the first: {vuid}: \
+         {message}"
+    )]
+    Validation {
+        /// What was being submitted (`Context::submit`, `graph frame`, ...).
+        during: String,
+        /// The first error's message id, usually a VUID.
+        vuid: String,
+        /// The first error's text.
+        message: String,
+        /// How many errors arrived.
+        count: u64,
+    },
+
     /// A value passed to the library is not valid.
     #[error("invalid {what}: {why}")]
     InvalidInput {

@@ -45,8 +45,9 @@
 //! [`present`] beside it. Every `unsafe` Vulkan call of the project lives in
 //! this crate, behind a safe API.
 //!
-//! Environment variables: `LANTERNA_VALIDATION=0|1|sync` sets the validation
-//! level, `LANTERNA_DEVICE=substring` picks a device by name, and
+//! Environment variables: `LANTERNA_VALIDATION=0|1|sync|strict` sets the
+//! validation level (`strict`: on, and a validation error during a
+//! submission is that submission's [`Error::Validation`]), `LANTERNA_DEVICE=substring` picks a device by name, and
 //! `LANTERNA_VULKAN_LIBRARY=path` loads another Vulkan loader.
 
 #![warn(missing_docs)]

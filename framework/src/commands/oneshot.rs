@@ -11,8 +11,18 @@ use crate::error::{Result, VkContext};
 impl Context {
     /// Records commands into a fresh command buffer, submits it to the queue
     /// and waits until the device has finished it. Everything `record`
-    /// borrows stays alive until then.
+    /// borrows stays alive until then. In strict mode
+    /// ([`ContextDesc::strict`](crate::ContextDesc::strict)), a validation
+    /// error while it is recorded or submitted is its
+    /// [`Error::Validation`](crate::Error::Validation).
     pub fn submit<R>(&self, record: impl FnOnce(&mut Recorder<'_>) -> Result<R>) -> Result<R> {
+        let mark = self.shared.strict_mark();
+        let value = self.submit_inner(record)?;
+        self.shared.strict_check(mark, "Context::submit")?;
+        Ok(value)
+    }
+
+    fn submit_inner<R>(&self, record: impl FnOnce(&mut Recorder<'_>) -> Result<R>) -> Result<R> {
         let shared = &*self.shared;
         let device = shared.device();
         let pool = shared

@@ -68,7 +68,15 @@ impl fmt::Display for ValidationMessage {
 pub struct ValidationLog {
     counts: [AtomicU64; 4],
     kept: Mutex<Vec<ValidationMessage>>,
+    /// Errors ever received (never reset), for strict mode's marks.
+    error_seq: AtomicU64,
+    /// The latest errors with their sequence numbers (at most
+    /// [`RECENT_ERRORS`]).
+    recent: Mutex<std::collections::VecDeque<(u64, ValidationMessage)>>,
 }
+
+/// How many of the latest errors the log keeps for strict mode.
+const RECENT_ERRORS: usize = 64;
 
 impl ValidationLog {
     /// How many messages of this severity arrived.
@@ -108,8 +116,39 @@ impl ValidationLog {
         }
     }
 
+    /// A mark: how many errors have ever arrived.
+    pub(crate) fn error_mark(&self) -> u64 {
+        self.error_seq.load(Ordering::SeqCst)
+    }
+
+    /// The errors that arrived after `mark` (the latest ones, at most
+    /// [`RECENT_ERRORS`]), and how many arrived in all.
+    pub(crate) fn errors_since(&self, mark: u64) -> (Vec<ValidationMessage>, u64) {
+        let total = self.error_mark().saturating_sub(mark);
+        let recent = self
+            .recent
+            .lock()
+            .map(|r| {
+                r.iter()
+                    .filter(|(seq, _)| *seq >= mark)
+                    .map(|(_, m)| m.clone())
+                    .collect()
+            })
+            .unwrap_or_default();
+        (recent, total)
+    }
+
     fn record(&self, message: ValidationMessage) {
         self.counts[message.severity.index()].fetch_add(1, Ordering::Relaxed);
+        if message.severity == Severity::Error {
+            if let Ok(mut recent) = self.recent.lock() {
+                let seq = self.error_seq.fetch_add(1, Ordering::SeqCst);
+                if recent.len() == RECENT_ERRORS {
+                    recent.pop_front();
+                }
+                recent.push_back((seq, message.clone()));
+            }
+        }
         let level = match message.severity {
             Severity::Error => log::Level::Error,
             Severity::Warning => log::Level::Warn,

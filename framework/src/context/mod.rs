@@ -37,7 +37,8 @@ pub enum Validation {
 }
 
 impl Validation {
-    /// The level from `LANTERNA_VALIDATION` (`0`, `1` or `sync`), if set;
+    /// The level from `LANTERNA_VALIDATION` (`0`, `1`, `sync`, or `strict`,
+    /// which is `1` plus [`ContextDesc::strict`](ContextDesc#structfield.strict)), if set;
     /// otherwise on in debug builds and off in release builds.
     pub fn from_env() -> Self {
         match std::env::var("LANTERNA_VALIDATION").ok().as_deref() {
@@ -69,6 +70,12 @@ pub struct ContextDesc {
     /// ends; `None` (the default): in memory only. Programs pass
     /// [`default_pipeline_cache_dir`].
     pub pipeline_cache_dir: Option<std::path::PathBuf>,
+    /// Strict mode: a validation error reported while a submission is
+    /// recorded or submitted ([`Context::submit`], a graph frame) makes
+    /// that call return [`Error::Validation`] naming the VUID, instead of
+    /// only logging it. Needs validation on; `LANTERNA_VALIDATION=strict`
+    /// turns both on.
+    pub strict: bool,
 }
 
 impl Default for ContextDesc {
@@ -83,6 +90,7 @@ impl Default for ContextDesc {
                 .filter(|s| !s.is_empty()),
             surface_extensions: Vec::new(),
             pipeline_cache_dir: None,
+            strict: std::env::var("LANTERNA_VALIDATION").as_deref() == Ok("strict"),
         }
     }
 }
@@ -91,6 +99,17 @@ impl ContextDesc {
     /// Sets the validation level.
     pub fn validation(mut self, validation: Validation) -> Self {
         self.validation = validation;
+        self
+    }
+
+    /// Strict mode (see [`ContextDesc::strict`](ContextDesc#structfield.strict)): validation
+    /// errors during a submission become its `Err`. Turns validation on if
+    /// it was off.
+    pub fn strict(mut self, strict: bool) -> Self {
+        self.strict = strict;
+        if strict && self.validation == Validation::Off {
+            self.validation = Validation::On;
+        }
         self
     }
 
@@ -147,6 +166,8 @@ pub(crate) struct Shared {
     pub pipeline_cache_file: Option<std::path::PathBuf>,
     /// How long each step of creating the context took.
     pub startup: Vec<(&'static str, std::time::Duration)>,
+    /// Strict mode: validation errors during a submission are its error.
+    pub strict: bool,
     pub allocator: Mutex<Allocator>,
     pub device: DeviceOwner,
     pub instance: InstanceOwner,
@@ -156,6 +177,29 @@ impl Shared {
     /// The logical device.
     pub fn device(&self) -> &ash::Device {
         &self.device.device
+    }
+
+    /// In strict mode, a mark to pass to [`Shared::strict_check`] after
+    /// the submission.
+    pub fn strict_mark(&self) -> Option<u64> {
+        self.strict.then(|| self.instance.log.error_mark())
+    }
+
+    /// In strict mode, the first validation error since `mark` as an
+    /// [`Error::Validation`] of `during`.
+    pub fn strict_check(&self, mark: Option<u64>, during: &str) -> Result<()> {
+        let Some(mark) = mark else { return Ok(()) };
+        let (errors, total) = self.instance.log.errors_since(mark);
+        if total == 0 {
+            return Ok(());
+        }
+        let first = errors.first();
+        Err(Error::Validation {
+            during: during.to_string(),
+            vuid: first.map(|m| m.id.clone()).unwrap_or_default(),
+            message: first.map(|m| m.text.clone()).unwrap_or_default(),
+            count: total,
+        })
     }
 
     /// The allocator, locked. A poisoned lock is recovered: the allocator's
@@ -385,6 +429,7 @@ impl Context {
                 swapchain_device,
                 pipeline_cache,
                 pipeline_cache_file,
+                strict: desc.strict && desc.validation != Validation::Off,
                 startup,
                 allocator: Mutex::new(allocator),
                 device,

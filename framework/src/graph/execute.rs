@@ -397,6 +397,18 @@ impl<'a> GraphRunner<'a> {
 
     fn run_edited(
         &mut self,
+        graph: RenderGraph<'a>,
+        edit: impl FnOnce(&mut Plan),
+        present: Option<PresentSync>,
+    ) -> Result<FrameOutput> {
+        let mark = self.shared.strict_mark();
+        let out = self.run_frame(graph, edit, present)?;
+        self.shared.strict_check(mark, "a graph frame")?;
+        Ok(out)
+    }
+
+    fn run_frame(
+        &mut self,
         mut graph: RenderGraph<'a>,
         edit: impl FnOnce(&mut Plan),
         present: Option<PresentSync>,
