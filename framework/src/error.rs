@@ -93,6 +93,11 @@ pub enum Error {
         count: u64,
     },
 
+    /// GLSL that did not compile (see [`ShaderModule::from_glsl`](crate::ShaderModule::from_glsl)):
+    /// the file, line and column, and naga's message.
+    #[error(transparent)]
+    Compile(Box<lanterna_glsl::CompileError>),
+
     /// A value passed to the library is not valid.
     #[error("invalid {what}: {why}")]
     InvalidInput {
@@ -911,5 +916,11 @@ impl ReflectError {
             | ReflectError::Unsupported { module, .. }
             | ReflectError::ReflectorPanicked { module, .. } => module,
         }
+    }
+}
+
+impl From<lanterna_glsl::CompileError> for Error {
+    fn from(e: lanterna_glsl::CompileError) -> Self {
+        Error::Compile(Box::new(e))
     }
 }

@@ -84,6 +84,10 @@ pub use error::{
 };
 pub use glam;
 pub use graph::{GraphRunner, RenderGraph};
+pub use image;
+/// GLSL → SPIR-V (naga) with `#include` and a build-script helper: the
+/// `lanterna-glsl` crate, for [`ShaderModule::from_glsl_with`] and build scripts.
+pub use lanterna_glsl as glsl;
 pub use memory::{
     Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation, Sampler, SamplerDesc,
 };

@@ -11,6 +11,23 @@ use crate::error::{Result, VkContext};
 use crate::reflect::{self, Reflection};
 
 pub use crate::reflect::Stage;
+use lanterna_glsl::{GlslOptions, ShaderStage};
+
+/// The GLSL stage of `stage`; naga compiles vertex, fragment and compute.
+fn glsl_stage(stage: Stage, name: &str) -> Result<ShaderStage> {
+    match stage {
+        Stage::Vertex => Ok(ShaderStage::Vertex),
+        Stage::Fragment => Ok(ShaderStage::Fragment),
+        Stage::Compute => Ok(ShaderStage::Compute),
+        other => Err(crate::Error::InvalidInput {
+            what: format!("GLSL stage of '{name}'"),
+            why: format!(
+                "naga compiles vertex, fragment and compute shaders, not {other:?}; compile it \
+                 with glslc and use ShaderModule::new"
+            ),
+        }),
+    }
+}
 
 /// The SPIR-V magic number, first word of every module.
 pub const SPIRV_MAGIC: u32 = 0x0723_0203;
@@ -54,6 +71,50 @@ impl ShaderModule {
             reflection,
             content_hash: h.finish(),
         })
+    }
+
+    /// Compiles GLSL 450 `source` for `stage` (vertex, fragment or compute)
+    /// with naga and creates the module; `name` (a file name, usually)
+    /// appears in errors. A compile error is an [`Error::Compile`](crate::Error::Compile) with
+    /// the file, line and column.
+    ///
+    /// ```no_run
+    /// # fn f(ctx: &lanterna::Context) -> lanterna::Result<()> {
+    /// let fs = lanterna::ShaderModule::from_glsl(
+    ///     ctx,
+    ///     "#version 450\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(1.0); }",
+    ///     lanterna::Stage::Fragment,
+    ///     "white.frag",
+    /// )?;
+    /// # Ok(()) }
+    /// ```
+    pub fn from_glsl(ctx: &Context, source: &str, stage: Stage, name: &str) -> Result<Self> {
+        Self::from_glsl_with(ctx, source, stage, name, &GlslOptions::default())
+    }
+
+    /// [`ShaderModule::from_glsl`] with options: the `#include` search path
+    /// and macros ([`GlslOptions`]).
+    pub fn from_glsl_with(
+        ctx: &Context,
+        source: &str,
+        stage: Stage,
+        name: &str,
+        options: &GlslOptions,
+    ) -> Result<Self> {
+        let words = lanterna_glsl::compile(source, glsl_stage(stage, name)?, name, options)?;
+        Self::new(ctx, name, &words)
+    }
+
+    /// Reads and compiles a GLSL file (its stage from the extension:
+    /// `.vert`, `.frag`, `.comp`); `#include "file"` looks beside it first,
+    /// then along `options.include_path`.
+    pub fn from_glsl_file(
+        ctx: &Context,
+        path: &std::path::Path,
+        options: &GlslOptions,
+    ) -> Result<Self> {
+        let words = lanterna_glsl::compile_file(path, options)?;
+        Self::new(ctx, &path.display().to_string(), &words)
     }
 
     /// What reflection found in the module (its first entry point).

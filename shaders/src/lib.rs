@@ -1,7 +1,7 @@
 //! Lanterna's shaders: the GLSL 450 sources under `shaders/glsl/`, compiled
 //! to SPIR-V 1.3 by naga when the crate builds and embedded as
-//! `&'static [u32]`, plus [`compile_glsl`] for GLSL that downstream code
-//! brings at run time.
+//! `&'static [u32]`, plus [`compile_glsl`] (from `lanterna-glsl`) for GLSL
+//! compiled at run time.
 //!
 //! ```
 //! use lanterna_shaders::{compile_glsl, ShaderStage, TRIANGLE_VERT};
@@ -29,22 +29,17 @@
 //! so, since naga cannot write `layout(constant_id)` as specialization
 //! constants.
 //!
-//! naga has no `#include`; the build script expands `#include "name.glsl"`
-//! lines itself (one level, from `shaders/glsl/`), so the lighting equation
-//! lives once in `lighting.glsl` for the forward and deferred passes. Line
-//! numbers in errors after an include count the included lines.
-//!
-//! What naga's GLSL front end accepts differs from glslang: it rejects
-//! combined `uniform sampler2D` (declare a `texture2D` and a `sampler`),
-//! `in mat4` vertex inputs, `#include` and `gl_VertexID`, and
-//! `gl_VertexIndex` is a `uint`.
+//! The build script compiles with [`lanterna_glsl`], which expands
+//! `#include "name.glsl"` (naga has none), so the lighting equation lives once
+//! in `lighting.glsl` for the forward and deferred passes; an error inside
+//! an included file names that file and its line. What naga's GLSL accepts
+//! is listed in [`lanterna_glsl`]'s docs.
 
 #![warn(missing_docs)]
 
-mod compile;
-
-pub use compile::{
-    compile_glsl, compile_glsl_with, CompileError, CompilePhase, ShaderStage, SPIRV_VERSION,
+pub use lanterna_glsl::{
+    compile, compile_glsl, compile_glsl_with, CompileError, CompilePhase, GlslOptions, ShaderStage,
+    SPIRV_VERSION,
 };
 
 /// A shader compiled into the crate.

@@ -9,6 +9,7 @@ mod dispatch;
 mod environment;
 mod faults;
 mod fuzz_cases;
+mod glsl;
 mod graph_gpu;
 mod graph_plan;
 mod graph_random;

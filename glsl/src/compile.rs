@@ -1,8 +1,10 @@
-//! GLSL → SPIR-V through naga, shared by the build script and the run-time
-//! [`compile_glsl`]. Depends on naga and std only, so that `build.rs` can
-//! include it with `#[path]`.
+//! GLSL → SPIR-V through naga, with `#include` expanded first and error
+//! positions mapped back to the file they are in.
 
 use std::fmt;
+use std::path::{Path, PathBuf};
+
+use crate::include::{expand, Expanded};
 
 /// A shader stage GLSL can be compiled for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -16,6 +18,13 @@ pub enum ShaderStage {
 }
 
 impl ShaderStage {
+    /// The stage of a file, from its extension (`.vert`, `.frag`, `.comp`).
+    pub fn of_path(path: &Path) -> Option<Self> {
+        path.extension()
+            .and_then(|e| e.to_str())
+            .and_then(Self::from_extension)
+    }
+
     /// The stage a file extension names: `vert`, `frag` or `comp`.
     pub fn from_extension(ext: &str) -> Option<Self> {
         match ext {
@@ -38,6 +47,8 @@ impl ShaderStage {
 /// Which step of the compilation failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CompilePhase {
+    /// Reading the file or expanding an `#include`.
+    Include,
     /// Parsing the GLSL (syntax, unknown names, unsupported constructs).
     Parse,
     /// naga's validation of the parsed module (types, uniformity, limits).
@@ -49,7 +60,8 @@ pub enum CompilePhase {
 /// A GLSL shader that did not compile, with the file and position.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CompileError {
-    /// The name given to the shader, usually its file name.
+    /// The file the error is in: the name given to the shader (usually
+    /// its file name), or the included file where the error lies.
     pub name: String,
     /// The stage it was compiled for.
     pub stage: ShaderStage,
@@ -77,6 +89,7 @@ impl fmt::Display for CompileError {
             ": {:?} shader failed to {}: {}",
             self.stage,
             match self.phase {
+                CompilePhase::Include => "include a file",
                 CompilePhase::Parse => "parse",
                 CompilePhase::Validate => "validate",
                 CompilePhase::Write => "write as SPIR-V",
@@ -113,20 +126,142 @@ pub fn compile_glsl_with(
     name: &str,
     defines: &[(&str, &str)],
 ) -> Result<Vec<u32>, CompileError> {
-    let fail = |phase, line: Option<u32>, column: Option<u32>, message: String| CompileError {
-        name: name.to_string(),
+    let options = GlslOptions {
+        defines: defines
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect(),
+        ..GlslOptions::default()
+    };
+    compile(source, stage, name, &options)
+}
+
+/// How GLSL is compiled: where `#include`s are looked for, and macros.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct GlslOptions {
+    /// Directories `#include "file"` (after the including file's own
+    /// directory) and `#include <file>` look in, in order.
+    pub include_path: Vec<PathBuf>,
+    /// The directory of the source, for `#include "file"` relative to it
+    /// (set by [`compile_file`]); `None`: the current directory.
+    pub dir: Option<PathBuf>,
+    /// Macros defined before the first line, as `#define NAME VALUE`.
+    pub defines: Vec<(String, String)>,
+}
+
+impl GlslOptions {
+    /// Adds a directory to the include path.
+    pub fn include_dir(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.include_path.push(dir.into());
+        self
+    }
+
+    /// Defines a macro.
+    pub fn define(mut self, name: &str, value: &str) -> Self {
+        self.defines.push((name.to_string(), value.to_string()));
+        self
+    }
+}
+
+/// Compiles GLSL 450 `source` (named `name` in errors) for `stage`, its
+/// `#include`s expanded against `options.include_path`; an error names the
+/// file (the included one, where the error is there) with line and column.
+pub fn compile(
+    source: &str,
+    stage: ShaderStage,
+    name: &str,
+    options: &GlslOptions,
+) -> Result<Vec<u32>, CompileError> {
+    compile_expanded(
+        &expand_source(source, stage, name, options)?,
         stage,
-        phase,
-        line,
-        column,
-        message,
+        name,
+        options,
+    )
+}
+
+/// Reads and compiles the GLSL file at `path`, its stage from its
+/// extension (`.vert`, `.frag`, `.comp`), includes relative to it first.
+pub fn compile_file(path: &Path, options: &GlslOptions) -> Result<Vec<u32>, CompileError> {
+    Ok(compile_file_expanded(path, options)?.0)
+}
+
+/// [`compile_file`], also giving the expanded source (with the files it
+/// read).
+pub fn compile_file_expanded(
+    path: &Path,
+    options: &GlslOptions,
+) -> Result<(Vec<u32>, Expanded), CompileError> {
+    let name = path.display().to_string();
+    let Some(stage) = ShaderStage::of_path(path) else {
+        return Err(CompileError {
+            name,
+            stage: ShaderStage::Vertex,
+            phase: CompilePhase::Include,
+            line: None,
+            column: None,
+            message: "the file's extension names no stage: use .vert, .frag or .comp".into(),
+        });
+    };
+    let source = std::fs::read_to_string(path).map_err(|e| CompileError {
+        name: name.clone(),
+        stage,
+        phase: CompilePhase::Include,
+        line: None,
+        column: None,
+        message: format!("cannot read it: {e}"),
+    })?;
+    let mut options = options.clone();
+    options.dir = path.parent().map(Path::to_path_buf);
+    let expanded = expand_source(&source, stage, &name, &options)?;
+    let words = compile_expanded(&expanded, stage, &name, &options)?;
+    Ok((words, expanded))
+}
+
+fn expand_source(
+    source: &str,
+    stage: ShaderStage,
+    name: &str,
+    options: &GlslOptions,
+) -> Result<Expanded, CompileError> {
+    expand(source, name, options.dir.as_deref(), &options.include_path).map_err(|e| CompileError {
+        name: e.file,
+        stage,
+        phase: CompilePhase::Include,
+        line: Some(e.line),
+        column: None,
+        message: e.message,
+    })
+}
+
+fn compile_expanded(
+    expanded: &Expanded,
+    stage: ShaderStage,
+    name: &str,
+    options: &GlslOptions,
+) -> Result<Vec<u32>, CompileError> {
+    let source = expanded.text.as_str();
+    // A position in the expanded text, as the file and line it came from.
+    let fail = |phase, line: Option<u32>, column: Option<u32>, message: String| {
+        let (file, line) = match line.and_then(|l| expanded.origin(l)) {
+            Some((f, l)) => (f.to_string(), Some(l)),
+            None => (name.to_string(), line),
+        };
+        CompileError {
+            name: file,
+            stage,
+            phase,
+            line,
+            column,
+            message,
+        }
     };
     let mut frontend = naga::front::glsl::Frontend::default();
-    let mut options = naga::front::glsl::Options::from(stage.to_naga());
-    for (k, v) in defines {
-        options.defines.insert(k.to_string(), v.to_string());
+    let mut naga_options = naga::front::glsl::Options::from(stage.to_naga());
+    for (k, v) in &options.defines {
+        naga_options.defines.insert(k.clone(), v.clone());
     }
-    let module = frontend.parse(&options, source).map_err(|errors| {
+    let module = frontend.parse(&naga_options, source).map_err(|errors| {
         let first = errors.errors.first();
         let loc = first.and_then(|e| {
             let span = e.meta;

@@ -1,0 +1,47 @@
+//! `lanterna-glsl`: GLSL 450 → SPIR-V 1.3 in pure Rust (naga), with what
+//! naga's front end lacks: `#include "file"` / `#include <file>` resolved
+//! against a search path, errors that name the file (the included one where
+//! the error is there) with line and column, and a build-script helper
+//! ([`build::Shaders`]) for crates that compile their shaders at build time.
+//! `lanterna` uses it for `ShaderModule::from_glsl`, and `lanterna-shaders`
+//! for its own shaders.
+//!
+//! ```
+//! use lanterna_glsl::{compile, GlslOptions, ShaderStage};
+//!
+//! let words = compile(
+//!     "#version 450\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(1.0); }",
+//!     ShaderStage::Fragment,
+//!     "white.frag",
+//!     &GlslOptions::default(),
+//! )
+//! .unwrap();
+//! assert_eq!(words[0], 0x0723_0203); // the SPIR-V magic number
+//!
+//! let err = compile(
+//!     "#version 450\nvoid main() { oops }",
+//!     ShaderStage::Fragment,
+//!     "bad.frag",
+//!     &GlslOptions::default(),
+//! )
+//! .unwrap_err();
+//! assert!(err.to_string().starts_with("bad.frag:2:"), "{err}");
+//! ```
+//!
+//! What naga's GLSL front end accepts differs from glslang: it rejects
+//! combined `uniform sampler2D` (declare a `texture2D` and a `sampler`),
+//! `in mat4` vertex inputs, atomics and `gl_VertexID`, cannot write
+//! `layout(constant_id)` as specialization constants, and `gl_VertexIndex`
+//! is a `uint`.
+
+#![warn(missing_docs)]
+
+pub mod build;
+mod compile;
+mod include;
+
+pub use compile::{
+    compile, compile_file, compile_file_expanded, compile_glsl, compile_glsl_with, CompileError,
+    CompilePhase, GlslOptions, ShaderStage, SPIRV_VERSION,
+};
+pub use include::{expand, Expanded, IncludeError};
