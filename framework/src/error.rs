@@ -796,6 +796,15 @@ pub enum Misfit {
     /// An array input (fed one field per element).
     #[error("arrays are fed by one field per element")]
     Array,
+    /// An 8- or 16-bit integer field against a float input.
+    #[error(
+        "a {bits}-bit integer field feeds a float input only normalized: mark the field \
+         #[vertex(normalized)] (0..max maps to 0.0..1.0), or declare the input uint / int"
+    )]
+    NotNormalized {
+        /// The field's component width.
+        bits: u32,
+    },
     /// A matrix of another column count.
     #[error("{field} column(s) against {input}")]
     Columns {

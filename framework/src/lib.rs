@@ -84,6 +84,8 @@ pub use error::{
 };
 pub use glam;
 pub use graph::{GraphRunner, RenderGraph};
+/// Half-precision floats (`half::f16`) for 16-bit vertex attributes.
+pub use half;
 pub use image;
 /// GLSL → SPIR-V (naga) with `#include` and a build-script helper: the
 /// `lanterna-glsl` crate, for [`ShaderModule::from_glsl_with`] and build scripts.
@@ -91,7 +93,7 @@ pub use lanterna_glsl as glsl;
 pub use memory::{
     Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation, Sampler, SamplerDesc,
 };
-pub use mesh::{Indices, Primitive, Topology};
+pub use mesh::{IndexBuffer, Indices, Mesh, Primitive, Topology};
 pub use pipeline::{ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};
 pub use shader::{ShaderModule, Stage};
 pub use target::{RenderTarget, COLOR_FORMAT, DEPTH_FORMAT};

@@ -1,7 +1,114 @@
-//! Meshes on the host: topology, index formats, list/strip conversion and
-//! memory accounting.
+//! Meshes: [`Mesh`] (geometry on the device, drawn by a graph's
+//! [`Draw`](crate::graph::Draw) or a [`Rendering`](crate::Rendering)'s
+//! `draw_mesh`), topology, index formats, list/strip conversion and memory
+//! accounting. Uploading a mesh (`Mesh::new`, `Context::upload_indices`)
+//! lives with the other uploads, in `commands/transfer.rs`.
 
 use crate::error::{Error, Result};
+use crate::memory::Buffer;
+use crate::vertex::VertexBinding;
+
+/// An index buffer on the device: the buffer, its index type and count
+/// ([`Context::upload_indices`](crate::Context::upload_indices)).
+#[derive(Debug)]
+pub struct IndexBuffer {
+    /// The buffer (`INDEX_BUFFER` usage).
+    pub buffer: Buffer,
+    /// `UINT16` or `UINT32`.
+    pub index_type: ash::vk::IndexType,
+    /// How many indices it holds.
+    pub count: u32,
+}
+
+/// Geometry on the device: vertex buffers with their Rust types, optional
+/// indices, and the topology. Made by `Mesh::new` (uploads), drawn in a
+/// render graph by [`Draw`](crate::graph::Draw) or inside a
+/// [`Rendering`](crate::Rendering) by `draw_mesh`, which checks it against
+/// the bound pipeline.
+#[derive(Debug)]
+pub struct Mesh {
+    pub(crate) name: String,
+    pub(crate) buffers: Vec<Buffer>,
+    pub(crate) bindings: Vec<VertexBinding>,
+    pub(crate) indices: Option<IndexBuffer>,
+    pub(crate) vertex_count: u32,
+    pub(crate) instance_count: u32,
+    pub(crate) topology: Topology,
+}
+
+impl Mesh {
+    /// A mesh of buffers already on the device: `vertices` for binding 0 as
+    /// `binding` describes it, `vertex_count` of them, and `indices`.
+    pub fn from_buffers(
+        name: &str,
+        vertices: Buffer,
+        binding: VertexBinding,
+        vertex_count: u32,
+        indices: Option<IndexBuffer>,
+        topology: Topology,
+    ) -> Self {
+        Mesh {
+            name: name.to_string(),
+            buffers: vec![vertices],
+            bindings: vec![binding],
+            indices,
+            vertex_count,
+            instance_count: 1,
+            topology,
+        }
+    }
+
+    /// A mesh without vertex buffers: the vertex shader makes `count`
+    /// vertices from `gl_VertexIndex` (a fullscreen triangle, say).
+    pub fn procedural(count: u32, topology: Topology) -> Self {
+        Mesh {
+            name: "procedural".to_string(),
+            buffers: Vec::new(),
+            bindings: Vec::new(),
+            indices: None,
+            vertex_count: count,
+            instance_count: 1,
+            topology,
+        }
+    }
+
+    /// Its name, for messages.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Its topology.
+    pub fn topology(&self) -> Topology {
+        self.topology
+    }
+
+    /// Its vertex buffer bindings (binding 0 per vertex, then instances).
+    pub fn bindings(&self) -> &[VertexBinding] {
+        &self.bindings
+    }
+
+    /// Vertices (per-vertex elements) it holds.
+    pub fn vertex_count(&self) -> u32 {
+        self.vertex_count
+    }
+
+    /// Instances a draw of it makes by default (1, or the per-instance
+    /// elements).
+    pub fn instance_count(&self) -> u32 {
+        self.instance_count
+    }
+
+    /// Its index buffer, when it is indexed.
+    pub fn indices(&self) -> Option<&IndexBuffer> {
+        self.indices.as_ref()
+    }
+
+    /// Bytes of vertex and index data on the device.
+    pub fn bytes(&self) -> u64 {
+        self.buffers.iter().map(|b| b.size()).sum::<u64>()
+            + self.indices.as_ref().map_or(0, |i| i.buffer.size())
+    }
+}
 
 /// The kind of primitive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -4,10 +4,10 @@ pub use crate::context::{Context, ContextDesc, Validation};
 pub use crate::error::{Error, Result};
 pub use crate::graph::{
     BufferHandle, DepthLoad, Dispatch, Draw, FrameOutput, GraphRunner, ImageHandle, ImageInfo,
-    LoadOp, Mesh, Output, RenderGraph,
+    LoadOp, Output, RenderGraph,
 };
 pub use crate::memory::{Buffer, Image, Sampler, SamplerDesc};
-pub use crate::mesh::{Indices, Topology};
+pub use crate::mesh::{Indices, Mesh, Topology};
 pub use crate::pipeline::ComputePipeline;
 pub use crate::pipeline::Specialization;
 pub use crate::present::{Surface, Swapchain, SwapchainDesc};

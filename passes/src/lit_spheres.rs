@@ -3,7 +3,8 @@
 //! defines it.
 
 use lanterna::glam::{Mat4, Vec3};
-use lanterna::graph::{ImageHandle, ImageInfo, Mesh, Output, RenderGraph};
+use lanterna::graph::{ImageHandle, ImageInfo, Output, RenderGraph};
+use lanterna::Mesh;
 use lanterna::{vk, Buffer, Context, Indices, Result, Topology};
 
 use crate::lighting::variant::VariantDesc;

@@ -41,7 +41,7 @@ pub struct TrianglePass {
     vertices: Buffer,
     vs: ShaderModule,
     fs: ShaderModule,
-    mesh: lanterna::graph::Mesh,
+    mesh: lanterna::Mesh,
 }
 
 impl TrianglePass {
@@ -61,7 +61,7 @@ impl TrianglePass {
             bytemuck::cast_slice(&TRIANGLE_VERTICES),
             vk::BufferUsageFlags::VERTEX_BUFFER,
         )?;
-        let mesh = lanterna::graph::Mesh::new(
+        let mesh = lanterna::Mesh::new(
             ctx,
             "triangle",
             &TRIANGLE_VERTICES,

@@ -6,7 +6,8 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use lanterna::glam::{Mat4, Vec3};
-use lanterna::graph::{GraphRunner, ImageHandle, ImageInfo, Mesh, Output, RenderGraph};
+use lanterna::graph::{GraphRunner, ImageHandle, ImageInfo, Output, RenderGraph};
+use lanterna::Mesh;
 use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc, Topology};
 use lanterna_passes::ibl::Ibl;
 use lanterna_passes::lighting::variant::{self, VariantDesc};

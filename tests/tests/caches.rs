@@ -3,7 +3,8 @@
 //! frame in flight still uses it lives until that frame ends
 //! (synchronization validation would report its destruction otherwise).
 
-use lanterna::graph::{Draw, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::graph::{Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
+use lanterna::Mesh;
 use lanterna::{vk, ShaderModule, Topology, Validation};
 use lanterna_shaders::{compile_glsl, ShaderStage};
 use lanterna_tests::try_with_context;

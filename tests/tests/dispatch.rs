@@ -3,8 +3,9 @@
 //! places every barrier), descriptor sets kept by the runner, and the
 //! dispatch sized from the shader's (specialized) workgroup size.
 
-use lanterna::graph::{Dispatch, Draw, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::graph::{Dispatch, Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::pipeline::Specialization;
+use lanterna::Mesh;
 use lanterna::{vk, ComputePipeline, GraphError, Sampler, SamplerDesc, ShaderModule, Validation};
 use lanterna_shaders::{compile_glsl, ShaderStage};
 use lanterna_tests::glslc::glslc;

@@ -6,7 +6,8 @@
 use std::path::PathBuf;
 
 use lanterna::glsl::{build::Shaders, CompilePhase, GlslOptions};
-use lanterna::graph::{Draw, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::graph::{Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
+use lanterna::Mesh;
 use lanterna::{vk, Error, ShaderModule, Stage};
 use lanterna_tests::with_context;
 

@@ -279,7 +279,8 @@ fn a_missing_barrier_is_caught_by_synchronization_validation() {
 /// equals the hand-recorded frame's, and later frames hit the cache.
 #[test]
 fn declared_draws_build_and_cache_their_pipelines() {
-    use lanterna::graph::{DepthLoad, Draw, Mesh};
+    use lanterna::graph::{DepthLoad, Draw};
+    use lanterna::Mesh;
     use lanterna_shaders as s;
     let (w, h) = (48, 48);
     let (declared, recorded, stats) = sync(|ctx| {
@@ -362,7 +363,8 @@ fn declared_draws_build_and_cache_their_pipelines() {
 
 #[test]
 fn a_declared_draw_binding_an_unknown_name_is_an_error() {
-    use lanterna::graph::{Draw, Mesh};
+    use lanterna::graph::Draw;
+    use lanterna::Mesh;
     use lanterna_shaders as s;
     sync(|ctx| {
         let fvs = ShaderModule::new(ctx, "fullscreen.vert", s::FULLSCREEN_VERT)?;

@@ -6,7 +6,8 @@
 //! agree within 1/255 at every pixel.
 
 use lanterna::glam::{Mat4, Vec3, Vec4};
-use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
+use lanterna::Mesh;
 use lanterna::{vk, Topology};
 use lanterna_passes::lighting::spec::shade;
 use lanterna_passes::lighting::{

@@ -2,7 +2,8 @@
 //! equation) on one shared scene: three spheres on a plane.
 
 use lanterna::glam::Vec3;
-use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
+use lanterna::Mesh;
 use lanterna::{vk, Indices, Topology};
 use lanterna_passes::lighting::{
     Ambient, ForwardLighting, Instance, Light, Material, SceneUniform, Specular,

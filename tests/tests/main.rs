@@ -17,6 +17,7 @@ mod ibl;
 mod lighting;
 mod lighting_goldens;
 mod lit_spheres;
+mod mesh_formats;
 mod pipeline_cache_file;
 mod pipelines;
 mod profiling;

@@ -3,9 +3,10 @@
 //! reflection, values by name and by id in graphics pipelines, declared
 //! draws and compute pipelines, the cache key, and every error.
 
-use lanterna::graph::{Draw, GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::graph::{Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::pipeline::{SpecValue, Specialization, SpecializeError};
 use lanterna::reflect::reflect_entry;
+use lanterna::Mesh;
 use lanterna::{
     vk, Buffer, BufferDesc, ComputePipeline, Error, GraphicsPipeline, GraphicsPipelineDesc,
     MemoryLocation, RenderTarget, ShaderModule, Topology, COLOR_FORMAT, DEPTH_FORMAT,

@@ -3,7 +3,8 @@
 //! against the CPU.
 
 use lanterna::glam::{Mat4, Vec2, Vec3, Vec4};
-use lanterna::graph::{GraphRunner, ImageInfo, LoadOp, Mesh, Output, RenderGraph};
+use lanterna::graph::{GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
+use lanterna::Mesh;
 use lanterna::{vk, Indices, Sampler, SamplerDesc, Topology};
 use lanterna_passes::lighting::spec::shade;
 use lanterna_passes::lighting::{

@@ -458,6 +458,7 @@ impl<'a> Recorder<'a> {
             bound: None,
             bound_sets: Vec::new(),
             index_bound: false,
+            bound_vertex: None,
             color_formats: colors.iter().map(|c| c.format).collect(),
             depth_format: depth.map(|d| d.format),
         }

@@ -7,6 +7,7 @@ use super::Recorder;
 use crate::descriptors::BindableSet;
 use crate::error::{Error, Result};
 use crate::memory::Buffer;
+use crate::mesh::{Mesh, Topology};
 use crate::pipeline::{GraphicsPipeline, LayoutBinding, LayoutSource, PushRange};
 
 /// How a color attachment starts.
@@ -50,6 +51,9 @@ pub struct Rendering<'r, 'a> {
     /// The bound pipeline's descriptor sets, to check sets against.
     pub(super) bound_sets: Vec<Vec<LayoutBinding>>,
     pub(super) index_bound: bool,
+    /// The bound pipeline's name, vertex bindings and topology, to check
+    /// meshes against.
+    pub(super) bound_vertex: Option<(String, Vec<vk::VertexInputBindingDescription>, Topology)>,
     pub(super) color_formats: Vec<vk::Format>,
     pub(super) depth_format: Option<vk::Format>,
 }
@@ -79,6 +83,11 @@ impl Rendering<'_, '_> {
         };
         self.bound = Some((pipeline.raw_layout(), pipeline.resources().push_constants));
         self.bound_sets = pipeline.resources().sets.clone();
+        self.bound_vertex = Some((
+            pipeline.name().to_string(),
+            pipeline.vertex_layout().bindings.clone(),
+            pipeline.topology(),
+        ));
         Ok(())
     }
 
@@ -195,6 +204,59 @@ impl Rendering<'_, '_> {
                 .cmd_draw(self.rec.raw(), vertex_count, instance_count, 0, 0)
         };
         Ok(())
+    }
+
+    /// Binds `mesh`'s vertex buffers and indices and draws it (its own
+    /// instance count). Fails when the bound pipeline was built for other
+    /// vertex bindings (stride, rate) or another topology.
+    pub fn draw_mesh(&mut self, mesh: &Mesh) -> Result<()> {
+        self.draw_mesh_instances(mesh, mesh.instance_count())
+    }
+
+    /// [`Rendering::draw_mesh`], `instances` times.
+    pub fn draw_mesh_instances(&mut self, mesh: &Mesh, instances: u32) -> Result<()> {
+        let Some((pipeline, bindings, topology)) = &self.bound_vertex else {
+            return Err(no_pipeline());
+        };
+        let mismatch = |why: String| Error::InvalidInput {
+            what: format!("mesh '{}' with pipeline '{pipeline}'", mesh.name()),
+            why,
+        };
+        if *topology != mesh.topology() {
+            return Err(mismatch(format!(
+                "the mesh is {:?}, the pipeline was built for {topology:?}",
+                mesh.topology()
+            )));
+        }
+        for b in bindings {
+            let ours = mesh.bindings().iter().find(|m| m.binding == b.binding);
+            match ours {
+                Some(m) if m.stride == b.stride && m.input_rate == b.input_rate => {}
+                Some(m) => {
+                    return Err(mismatch(format!(
+                        "binding {} is {} ({} bytes, {:?}) in the mesh, but the pipeline reads \
+                         {} bytes {:?}: build the pipeline with the mesh's vertex type",
+                        b.binding, m.type_name, m.stride, m.input_rate, b.stride, b.input_rate
+                    )))
+                }
+                None => {
+                    return Err(mismatch(format!(
+                        "the pipeline reads vertex binding {}, which the mesh does not have",
+                        b.binding
+                    )))
+                }
+            }
+        }
+        for (binding, buffer) in mesh.buffers.iter().enumerate() {
+            self.bind_vertex_buffer(binding as u32, buffer);
+        }
+        match mesh.indices() {
+            Some(i) => {
+                self.bind_index_buffer(&i.buffer, i.index_type);
+                self.draw_indexed(i.count, instances)
+            }
+            None => self.draw(mesh.vertex_count(), instances),
+        }
     }
 }
 

@@ -8,7 +8,8 @@ use super::ResourceState;
 use crate::context::Context;
 use crate::error::{Error, Result};
 use crate::memory::{texel_size, Buffer, BufferDesc, Image, MemoryLocation};
-use crate::vertex::{vertex_bytes, Vertex};
+use crate::mesh::{IndexBuffer, Indices, Mesh, Topology};
+use crate::vertex::{vertex_bytes, Vertex, VertexBinding};
 
 impl Context {
     /// A device-local buffer holding `data`, copied through a staging buffer.
@@ -75,6 +76,19 @@ impl Context {
             &vertex_bytes(vertices),
             vk::BufferUsageFlags::VERTEX_BUFFER,
         )
+    }
+
+    /// A device-local index buffer holding `indices` (16- or 32-bit).
+    pub fn upload_indices(&self, name: &str, indices: &Indices) -> Result<IndexBuffer> {
+        Ok(IndexBuffer {
+            buffer: self.upload_buffer(
+                name,
+                &indices.as_bytes(),
+                vk::BufferUsageFlags::INDEX_BUFFER,
+            )?,
+            index_type: indices.index_type(),
+            count: indices.len() as u32,
+        })
     }
 
     /// A sampled `R8G8B8A8_UNORM` image holding `pixels`, uploaded through a
@@ -316,5 +330,47 @@ impl Context {
                 expected: extent.width as u64 * extent.height as u64 * 4,
             }
         })
+    }
+}
+
+impl Mesh {
+    /// Uploads `vertices` (binding 0, per vertex) and `indices`.
+    pub fn new<V: Vertex>(
+        ctx: &Context,
+        name: &str,
+        vertices: &[V],
+        indices: Option<&Indices>,
+        topology: Topology,
+    ) -> Result<Self> {
+        let buffer = ctx.upload_vertices(&format!("{name} vertices"), vertices)?;
+        let indices = match indices {
+            Some(i) => Some(ctx.upload_indices(&format!("{name} indices"), i)?),
+            None => None,
+        };
+        Ok(Mesh::from_buffers(
+            name,
+            buffer,
+            VertexBinding::per_vertex::<V>(0),
+            vertices.len() as u32,
+            indices,
+            topology,
+        ))
+    }
+
+    /// Adds a per-instance binding fed from `instances` (the next binding
+    /// number); draws then default to one instance per element.
+    pub fn with_instances<I: Vertex>(
+        mut self,
+        ctx: &Context,
+        name: &str,
+        instances: &[I],
+    ) -> Result<Self> {
+        let binding = self.bindings.len() as u32;
+        self.buffers
+            .push(ctx.upload_vertices(&format!("{name} instances"), instances)?);
+        self.bindings
+            .push(VertexBinding::per_instance::<I>(binding));
+        self.instance_count = instances.len() as u32;
+        Ok(self)
     }
 }

@@ -6,94 +6,10 @@ use ash::vk;
 
 use super::bind::Bound;
 use super::declare::{BufferHandle, ImageHandle};
-use crate::context::Context;
-use crate::error::Result;
 use crate::memory::{Buffer, Image, Sampler};
-use crate::mesh::{Indices, Topology};
+use crate::mesh::Mesh;
 use crate::pipeline::{SpecKey, SpecValue, Specialization};
 use crate::shader::ShaderModule;
-use crate::vertex::{Vertex, VertexBinding};
-
-/// Geometry on the device: vertex buffers with their Rust types, optional
-/// indices, and the topology.
-#[derive(Debug)]
-pub struct Mesh {
-    pub(crate) buffers: Vec<Buffer>,
-    pub(crate) bindings: Vec<VertexBinding>,
-    pub(crate) indices: Option<(Buffer, vk::IndexType, u32)>,
-    pub(crate) vertex_count: u32,
-    pub(crate) instance_count: u32,
-    pub(crate) topology: Topology,
-}
-
-impl Mesh {
-    /// Uploads `vertices` (binding 0) and `indices`.
-    pub fn new<V: Vertex>(
-        ctx: &Context,
-        name: &str,
-        vertices: &[V],
-        indices: Option<&Indices>,
-        topology: Topology,
-    ) -> Result<Self> {
-        let buffer = ctx.upload_vertices(&format!("{name} vertices"), vertices)?;
-        let indices = match indices {
-            Some(i) => Some((
-                ctx.upload_buffer(
-                    &format!("{name} indices"),
-                    &i.as_bytes(),
-                    vk::BufferUsageFlags::INDEX_BUFFER,
-                )?,
-                i.index_type(),
-                i.len() as u32,
-            )),
-            None => None,
-        };
-        Ok(Mesh {
-            buffers: vec![buffer],
-            bindings: vec![VertexBinding::per_vertex::<V>(0)],
-            indices,
-            vertex_count: vertices.len() as u32,
-            instance_count: 1,
-            topology,
-        })
-    }
-
-    /// Adds a per-instance binding fed from `instances` (the next binding
-    /// number); draws then default to one instance per element.
-    pub fn with_instances<I: Vertex>(
-        mut self,
-        ctx: &Context,
-        name: &str,
-        instances: &[I],
-    ) -> Result<Self> {
-        let binding = self.bindings.len() as u32;
-        self.buffers
-            .push(ctx.upload_vertices(&format!("{name} instances"), instances)?);
-        self.bindings
-            .push(VertexBinding::per_instance::<I>(binding));
-        self.instance_count = instances.len() as u32;
-        Ok(self)
-    }
-
-    /// A mesh without vertex buffers: the vertex shader makes `count`
-    /// vertices from `gl_VertexIndex` (a fullscreen triangle, say).
-    pub fn procedural(count: u32, topology: Topology) -> Self {
-        Mesh {
-            buffers: Vec::new(),
-            bindings: Vec::new(),
-            indices: None,
-            vertex_count: count,
-            instance_count: 1,
-            topology,
-        }
-    }
-
-    /// Bytes of vertex and index data on the device.
-    pub fn bytes(&self) -> u64 {
-        self.buffers.iter().map(|b| b.size()).sum::<u64>()
-            + self.indices.as_ref().map_or(0, |i| i.0.size())
-    }
-}
 
 /// One declared draw; see [`PassBuilder::draw`](super::PassBuilder::draw).
 #[derive(Debug, Clone)]

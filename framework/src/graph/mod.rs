@@ -51,7 +51,7 @@ pub use declare::{
 };
 pub use dispatch::{Dispatch, Groups};
 pub use dot::to_dot;
-pub use draw::{Draw, Mesh};
+pub use draw::Draw;
 pub use execute::{GraphRunner, DEFAULT_PLAN_LIMIT};
 pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
 pub use pass_context::{FrameOutput, PassContext};

@@ -176,13 +176,7 @@ fn record_draw(
     for (binding, buffer) in draw.mesh.buffers.iter().enumerate() {
         r.bind_vertex_buffer(binding as u32, buffer);
     }
-    match &draw.mesh.indices {
-        Some((buffer, ty, count)) => {
-            r.bind_index_buffer(buffer, *ty);
-            r.draw_indexed(*count, draw.instances)
-        }
-        None => r.draw(draw.mesh.vertex_count, draw.instances),
-    }
+    r.draw_mesh_instances(draw.mesh, draw.instances)
 }
 
 /// Begins rendering over the pass's attachments, runs its closure, ends.

@@ -4,7 +4,7 @@ use ash::vk;
 
 use super::{Vertex, VertexField};
 use crate::error::{Error, Misfit, Result, VertexLayoutError};
-use crate::reflect::{vertex_format, InterfaceVar, Reflection, ScalarKind};
+use crate::reflect::{InterfaceVar, Reflection, ScalarKind};
 
 /// The vertex input state: bindings and attributes, exactly as Vulkan takes
 /// them.
@@ -196,7 +196,7 @@ impl VertexLayout {
                 },
             })?;
             for column in 0..field.columns {
-                let format = vertex_format(field.scalar, field.components).ok_or_else(|| {
+                let format = field.format().ok_or_else(|| {
                     Error::from(VertexLayoutError::NoFormat {
                         shader: shader_name(),
                         field: field.name.to_string(),
@@ -242,15 +242,26 @@ fn check_fit(
         ScalarKind::UInt => "unsigned integer",
         ScalarKind::Bool => "boolean",
     };
-    if input_scalar.kind != field.scalar.kind {
+    let reads = field.reads_as;
+    if input_scalar.kind != reads.kind {
+        // Small integers reach float inputs only normalized.
+        if input_scalar.kind == ScalarKind::Float && field.scalar.bits < 32 && !field.normalized {
+            return Err(Some(Misfit::NotNormalized {
+                bits: field.scalar.bits,
+            }));
+        }
         return Err(Some(Misfit::Kind {
-            field: kind(field.scalar.kind),
+            field: if field.normalized {
+                "normalized (floating-point)"
+            } else {
+                kind(reads.kind)
+            },
             input: kind(input_scalar.kind),
         }));
     }
-    if input_scalar.bits != field.scalar.bits {
+    if input_scalar.bits != reads.bits {
         return Err(Some(Misfit::Bits {
-            field: field.scalar.bits,
+            field: reads.bits,
             input: input_scalar.bits,
         }));
     }

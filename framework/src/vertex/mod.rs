@@ -30,7 +30,7 @@
 mod attribute;
 mod layout;
 
-pub use attribute::VertexAttribute;
+pub use attribute::{normalized_format, reads_as, Normalizable, VertexAttribute};
 
 pub use lanterna_derive::Vertex;
 pub use layout::{VertexBinding, VertexLayout};
@@ -54,6 +54,12 @@ pub struct VertexField {
     pub columns: u32,
     /// The field type in GLSL words, for messages.
     pub glsl: &'static str,
+    /// The component type the shader input must have (`float` for
+    /// normalized and half fields, 32-bit for 8- and 16-bit integers).
+    pub reads_as: Scalar,
+    /// Read normalized (`#[vertex(normalized)]`: a `UNORM` / `SNORM`
+    /// format).
+    pub normalized: bool,
 }
 
 impl VertexField {
@@ -71,6 +77,35 @@ impl VertexField {
             components: T::COMPONENTS,
             columns: T::COLUMNS,
             glsl: T::GLSL,
+            reads_as: T::READS_AS,
+            normalized: false,
+        }
+    }
+
+    /// The record of a normalized field (`#[vertex(normalized)]`): 8- or
+    /// 16-bit integers the shader reads as floats in [0, 1] (unsigned) or
+    /// [-1, 1] (signed).
+    pub fn normalized<T: Normalizable>(
+        name: &'static str,
+        location: Option<u32>,
+        offset: usize,
+    ) -> Self {
+        VertexField {
+            reads_as: crate::reflect::Scalar {
+                kind: crate::reflect::ScalarKind::Float,
+                bits: 32,
+            },
+            normalized: true,
+            ..Self::of::<T>(name, location, offset)
+        }
+    }
+
+    /// The Vulkan format the field is fetched with.
+    pub fn format(&self) -> Option<ash::vk::Format> {
+        if self.normalized {
+            normalized_format(self.scalar, self.components)
+        } else {
+            crate::reflect::vertex_format(self.scalar, self.components)
         }
     }
 

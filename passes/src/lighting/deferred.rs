@@ -2,7 +2,8 @@
 //! every material term to a G-buffer; a fullscreen pass evaluates the same
 //! equation as the forward pass (shaders/glsl/lighting.glsl) per pixel.
 
-use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, Mesh, RenderGraph};
+use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, RenderGraph};
+use lanterna::Mesh;
 use lanterna::{vk, Buffer, Context, Image, Result, Sampler, SamplerDesc, ShaderModule, Topology};
 
 /// G-buffer formats: position, normal, diffuse (+ Blinn flag), specular

@@ -3,7 +3,8 @@
 
 use bytemuck::{Pod, Zeroable};
 use lanterna::glam::{Mat4, Quat, Vec3};
-use lanterna::graph::{Draw, Mesh};
+use lanterna::graph::Draw;
+use lanterna::Mesh;
 use lanterna::{
     vk, Buffer, BufferDesc, Context, Image, MemoryLocation, Result, Sampler, SamplerDesc,
     ShaderModule, Vertex,

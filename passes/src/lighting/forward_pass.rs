@@ -2,7 +2,8 @@
 //! [`ForwardLighting::new`], declared into each frame's graph with
 //! [`ForwardLighting::declare`] — handles in, the lit image out.
 
-use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, Mesh, RenderGraph};
+use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, RenderGraph};
+use lanterna::Mesh;
 use lanterna::{vk, Buffer, Image};
 
 use super::forward::{ForwardLighting, ForwardVariant, MaterialTextures};
