@@ -1,0 +1,253 @@
+//! `heightfield`: a small application built on Lanterna the way a
+//! downstream crate would build on it, using only the public API.
+//!
+//! - Its shaders live in `shaders/` and are compiled to SPIR-V by its
+//!   `build.rs` (`lanterna_glsl::build::Shaders`), `#include`s and all.
+//! - Its own vertex type, [`Ground`] (`#[derive(Vertex)]`, uv as half
+//!   floats), drawn as one triangle strip per row with primitive restart.
+//! - One render graph a frame: a compute pass ([`Dispatch`]) fills a
+//!   palette image, the forward lighting pass of `lanterna-passes` lights
+//!   the heightfield, and a graphics pass of its own tints the lit image by
+//!   the palette; both images are read back.
+//!
+//! ```no_run
+//! let ctx = lanterna::Context::new()?;
+//! let app = heightfield::Heightfield::new(&ctx, 96, 96)?;
+//! let frame = app.render()?;
+//! frame.graded.save("heightfield.png").ok();
+//! # Ok::<(), lanterna::Error>(())
+//! ```
+
+use lanterna::glam::{Mat4, Vec3};
+use lanterna::graph::{Dispatch, Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
+use lanterna::half::f16;
+use lanterna::vertex::Vertex;
+use lanterna::{
+    vk, Buffer, ComputePipeline, Context, Indices, Mesh, Result, ShaderModule, Topology,
+};
+use lanterna_passes::lighting::spec::shade;
+use lanterna_passes::lighting::{
+    Ambient, ForwardInputs, ForwardLighting, ForwardObject, Instance, Light, Material, SceneUniform,
+};
+
+/// The SPIR-V of `shaders/`, compiled by build.rs.
+mod shaders {
+    include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
+}
+
+/// The application's vertex: position and normal as floats, uv as half
+/// floats (fed to the forward pass's `vec2 inUV`).
+#[derive(Clone, Copy, Debug, Vertex)]
+#[repr(C)]
+pub struct Ground {
+    /// World position.
+    pub position: [f32; 3],
+    /// Unit normal.
+    pub normal: [f32; 3],
+    /// Texture coordinate, 16-bit floats.
+    pub uv: [f16; 2],
+}
+
+/// Grid vertices along each side.
+pub const GRID: u32 = 64;
+
+/// The terrain: `0.15 sin(3x) cos(2z)` over `[-1, 1]²`.
+pub fn height(x: f32, z: f32) -> f32 {
+    0.15 * (3.0 * x).sin() * (2.0 * z).cos()
+}
+
+/// The terrain's unit normal at `(x, z)`.
+pub fn normal(x: f32, z: f32) -> Vec3 {
+    let dx = 0.45 * (3.0 * x).cos() * (2.0 * z).cos();
+    let dz = -0.3 * (3.0 * x).sin() * (2.0 * z).sin();
+    Vec3::new(-dx, 1.0, -dz).normalize()
+}
+
+/// The palette's checker at texel `(x, y)`, as `shaders/include/checker.glsl`.
+pub fn checker(x: u32, y: u32) -> [f32; 3] {
+    let r = if (x / 8).is_multiple_of(2) { 0.5 } else { 1.0 };
+    let g = if (y / 8).is_multiple_of(2) { 1.0 } else { 0.5 };
+    [r, g, 1.0]
+}
+
+/// The camera: straight down from y = 5, orthographic over the terrain.
+pub fn view_proj() -> Mat4 {
+    use lanterna::glam::camera::rh::{proj::vulkan, view};
+    vulkan::orthographic(-1.0, 1.0, -1.0, 1.0, 0.1, 20.0)
+        * view::look_at_mat4(eye(), Vec3::ZERO, Vec3::NEG_Z)
+}
+
+/// Where the eye is.
+pub fn eye() -> Vec3 {
+    Vec3::new(0.0, 5.0, 0.0)
+}
+
+/// The sun.
+pub fn light() -> Light {
+    Light::Directional {
+        toward: Vec3::new(0.5, 0.7, 0.3).normalize(),
+        color: Vec3::new(1.0, 0.95, 0.85),
+    }
+}
+
+/// Sky and ground light.
+pub fn ambient() -> Ambient {
+    Ambient::Hemispheric {
+        up: Vec3::new(0.15, 0.2, 0.3),
+        down: Vec3::new(0.05, 0.04, 0.03),
+        direction: Vec3::Y,
+    }
+}
+
+/// The terrain's material: diffuse only.
+pub fn material() -> Material {
+    Material::diffuse(Vec3::new(0.45, 0.6, 0.3))
+}
+
+/// The grid (`GRID`² vertices) and its strips, one a row, cut by the
+/// restart index.
+pub fn terrain() -> (Vec<Ground>, Indices) {
+    let n = GRID;
+    let at = |i: u32| i as f32 / (n - 1) as f32 * 2.0 - 1.0;
+    let mut vertices = Vec::with_capacity((n * n) as usize);
+    for j in 0..n {
+        for i in 0..n {
+            let (x, z) = (at(i), at(j));
+            vertices.push(Ground {
+                position: [x, height(x, z), z],
+                normal: normal(x, z).to_array(),
+                uv: [
+                    f16::from_f32(i as f32 / (n - 1) as f32),
+                    f16::from_f32(j as f32 / (n - 1) as f32),
+                ],
+            });
+        }
+    }
+    let mut indices = Vec::new();
+    for j in 0..n - 1 {
+        for i in 0..n {
+            indices.push(j * n + i);
+            indices.push((j + 1) * n + i);
+        }
+        indices.push(u32::MAX);
+    }
+    (vertices, Indices::U32(indices))
+}
+
+/// What a frame gives back.
+pub struct Frame {
+    /// The forward pass's lit terrain.
+    pub lit: lanterna::image::RgbaImage,
+    /// The lit terrain tinted by the palette.
+    pub graded: lanterna::image::RgbaImage,
+}
+
+/// Everything the application keeps on the device.
+pub struct Heightfield<'c> {
+    ctx: &'c Context,
+    width: u32,
+    height: u32,
+    palette: ComputePipeline,
+    grade_vs: ShaderModule,
+    grade_fs: ShaderModule,
+    fullscreen: Mesh,
+    forward: ForwardLighting,
+    terrain: Mesh,
+    scene: Buffer,
+    material: Buffer,
+}
+
+impl<'c> Heightfield<'c> {
+    /// Builds the pipelines from the shaders compiled at build time and
+    /// uploads the terrain, for `width`×`height` frames.
+    pub fn new(ctx: &'c Context, width: u32, height: u32) -> Result<Self> {
+        let palette = ShaderModule::new(ctx, "palette.comp", shaders::PALETTE_COMP)?;
+        let forward = ForwardLighting::new(ctx)?;
+        let (vertices, indices) = terrain();
+        let terrain = Mesh::new(
+            ctx,
+            "terrain",
+            &vertices,
+            Some(&indices),
+            Topology::TRIANGLE_STRIP_RESTART,
+        )?
+        .with_instances(ctx, "terrain instance", &[Instance::at(Vec3::ZERO)])?;
+        let scene = forward.scene_buffer(
+            ctx,
+            &SceneUniform::new(view_proj(), eye(), &[light()], &ambient())?,
+        )?;
+        let material = forward.material_buffer(ctx, &material())?;
+        Ok(Heightfield {
+            ctx,
+            width,
+            height,
+            palette: ComputePipeline::new(ctx, "palette", &palette)?,
+            grade_vs: ShaderModule::new(ctx, "grade.vert", shaders::GRADE_VERT)?,
+            grade_fs: ShaderModule::new(ctx, "grade.frag", shaders::GRADE_FRAG)?,
+            fullscreen: Mesh::procedural(3, Topology::TRIANGLE_LIST),
+            forward,
+            terrain,
+            scene,
+            material,
+        })
+    }
+
+    /// Runs one frame's graph and reads both images back.
+    pub fn render(&self) -> Result<Frame> {
+        let (w, h) = (self.width, self.height);
+        let rgba8 = |_name: &str| ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, w, h);
+        let mut runner = GraphRunner::new(self.ctx)?;
+        let mut g = RenderGraph::new();
+        let palette = g.image("palette", rgba8("palette"));
+        g.add_compute_pass("palette").dispatch(
+            Dispatch::new(&self.palette)
+                .storage_image("palette", palette)
+                .groups_for(w, h),
+        );
+        let lit = g.image("lit", rgba8("lit"));
+        let lit = self.forward.declare(
+            &mut g,
+            ForwardInputs {
+                color: lit,
+                clear: [0.0, 0.0, 0.0, 1.0],
+                scene: &self.scene,
+                irradiance: None,
+                objects: vec![ForwardObject::new(&self.terrain, &self.material)],
+            },
+        );
+        let graded = g.image("graded", rgba8("graded"));
+        g.add_pass("grade")
+            .write_color(graded, LoadOp::DontCare)
+            .draw(
+                Draw::new(&self.grade_vs, &self.grade_fs, &self.fullscreen)
+                    .texture("lit", lit)
+                    .texture("palette", palette),
+            );
+        g.output(lit, Output::Readback);
+        g.output(graded, Output::Readback);
+        let frame = runner.run(g)?;
+        Ok(Frame {
+            lit: frame.rgba8(lit)?,
+            graded: frame.rgba8(graded)?,
+        })
+    }
+}
+
+/// The CPU's lit color at pixel `(px, py)` of a `width`×`rows` frame:
+/// the surface point under the pixel's center (orthographic, straight
+/// down), shaded by SPEC.md's equation with the terrain's analytic normal.
+pub fn expected_lit(px: u32, py: u32, width: u32, rows: u32) -> Vec3 {
+    let ndc_x = (px as f32 + 0.5) / width as f32 * 2.0 - 1.0;
+    let ndc_y = (py as f32 + 0.5) / rows as f32 * 2.0 - 1.0;
+    let p = view_proj().inverse() * lanterna::glam::Vec4::new(ndc_x, ndc_y, 0.5, 1.0);
+    let (x, z) = (p.x / p.w, p.z / p.w);
+    let surface = Vec3::new(x, height(x, z), z);
+    shade(
+        surface,
+        normal(x, z),
+        eye(),
+        &[light()],
+        &material(),
+        &ambient(),
+    )
+}
