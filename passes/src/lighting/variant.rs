@@ -239,7 +239,8 @@ fn compile(
     defines: &[(&str, String)],
 ) -> Result<Vec<u32>> {
     let d: Vec<(&str, &str)> = defines.iter().map(|(k, v)| (*k, v.as_str())).collect();
-    compile_glsl_with(source, stage, name, &d).map_err(|e| bad(e.to_string()))
+    // A compile error keeps its file, line and column (Error::Compile).
+    Ok(compile_glsl_with(source, stage, name, &d)?)
 }
 
 /// The fragment shader of a variant: `forward.frag`, `forward_textured.frag`
