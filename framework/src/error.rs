@@ -693,6 +693,23 @@ pub enum InterfaceError {
 /// variant names the shader, the input (name, location, type) and the field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum VertexLayoutError {
+    /// A vertex format the device cannot fetch (3-component 8- and 16-bit
+    /// formats are often missing on desktop GPUs).
+    #[error(
+        "pipeline '{pipeline}': the device ({device}) cannot fetch vertex attributes of format \
+         {format:?} (location {location}); pad the field to 4 components (a [u8; 4] instead of \
+         a [u8; 3]) or use 32-bit floats"
+    )]
+    FormatUnsupported {
+        /// The pipeline.
+        pipeline: String,
+        /// The device's name.
+        device: String,
+        /// The attribute's location.
+        location: u32,
+        /// Its format.
+        format: ash::vk::Format,
+    },
     /// An input of a type vertex input cannot carry (a struct, a bool).
     #[error("vertex input of shader '{shader}': {input} cannot be a vertex attribute")]
     NotAnAttribute {

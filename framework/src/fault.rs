@@ -27,6 +27,9 @@ pub enum FaultPoint {
     Acquire,
     /// Presenting a swapchain image.
     Present,
+    /// The device's support of a pipeline's vertex format: the next
+    /// checked attribute is reported unsupported.
+    VertexFormat,
 }
 
 #[derive(Debug)]
@@ -105,6 +108,7 @@ fn parse(item: &str) -> Option<(FaultPoint, vk::Result, u32)> {
         "allocate" => FaultPoint::Allocate,
         "acquire" => FaultPoint::Acquire,
         "present" => FaultPoint::Present,
+        "vertex-format" => FaultPoint::VertexFormat,
         _ => return None,
     };
     let result = match result {
@@ -112,6 +116,7 @@ fn parse(item: &str) -> Option<(FaultPoint, vk::Result, u32)> {
         "out-of-device-memory" => vk::Result::ERROR_OUT_OF_DEVICE_MEMORY,
         "out-of-date" => vk::Result::ERROR_OUT_OF_DATE_KHR,
         "surface-lost" => vk::Result::ERROR_SURFACE_LOST_KHR,
+        "format-not-supported" => vk::Result::ERROR_FORMAT_NOT_SUPPORTED,
         _ => return None,
     };
     let nth: u32 = nth.parse().ok().filter(|n| *n >= 1)?;

@@ -5,7 +5,10 @@
 //! layout transition, allocates (and aliases) its transient images, and a
 //! [`GraphRunner`] records and submits it. Pipelines come from SPIR-V
 //! reflection: a declared [`Draw`](graph::Draw) names its shaders and mesh and binds its
-//! resources by name.
+//! resources by name, and a declared [`Dispatch`](graph::Dispatch) does the same for a
+//! compute pass, sized from the shader's workgroup size. GLSL compiles in
+//! the library ([`ShaderModule::from_glsl`], with `#include`) or at build time
+//! ([`glsl::build::Shaders`]); every module is checked before a driver sees it.
 //!
 //! ```
 //! use lanterna::prelude::*;
@@ -18,9 +21,7 @@
 //!     layout(location = 0) in vec2 uv;
 //!     layout(location = 0) out vec4 color;
 //!     void main() { color = vec4(uv, 0.0, 1.0); }";
-//! let words = lanterna_shaders::compile_glsl(glsl, lanterna_shaders::ShaderStage::Fragment, "uv.frag")
-//!     .expect("valid GLSL");
-//! let fs = ShaderModule::new(&ctx, "uv.frag", &words)?;
+//! let fs = ShaderModule::from_glsl(&ctx, glsl, Stage::Fragment, "uv.frag")?;
 //! let triangle = Mesh::procedural(3, Topology::TRIANGLE_LIST); // fullscreen
 //! let mut runner = GraphRunner::new(&ctx)?;
 //!

@@ -11,6 +11,6 @@ pub use crate::mesh::{Indices, Mesh, Topology};
 pub use crate::pipeline::ComputePipeline;
 pub use crate::pipeline::Specialization;
 pub use crate::present::{Surface, Swapchain, SwapchainDesc};
-pub use crate::shader::ShaderModule;
+pub use crate::shader::{ShaderModule, Stage};
 pub use crate::vertex::Vertex;
 pub use ash::vk;

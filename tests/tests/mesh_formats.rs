@@ -248,3 +248,39 @@ fn one_mesh_draws_through_a_rendering_and_in_a_graph() {
         }
     }
 }
+
+#[test]
+fn a_vertex_format_the_device_cannot_fetch_is_refused_before_the_driver() {
+    // lavapipe fetches every format Lanterna's attributes produce; the
+    // device's answer for the first attribute is faked here.
+    with_context(|ctx| {
+        let vs = ShaderModule::from_glsl(ctx, NARROW_VS, Stage::Vertex, "narrow.vert")?;
+        let fs = ShaderModule::from_glsl(ctx, NARROW_FS, Stage::Fragment, "narrow.frag")?;
+        let desc = GraphicsPipelineDesc::new("narrow", &vs, &fs)
+            .vertex::<Narrow>()
+            .color(COLOR_FORMAT)
+            .depth(DEPTH_FORMAT);
+        // Supported for real: every narrow format builds.
+        GraphicsPipeline::new(ctx, &desc)?;
+        ctx.inject_fault(
+            lanterna::fault::FaultPoint::VertexFormat,
+            2,
+            vk::Result::ERROR_FORMAT_NOT_SUPPORTED,
+        );
+        let err = GraphicsPipeline::new(ctx, &desc).unwrap_err();
+        match err.vertex_layout_error() {
+            Some(VertexLayoutError::FormatUnsupported {
+                pipeline,
+                location,
+                format,
+                ..
+            }) => {
+                assert_eq!((pipeline.as_str(), *location), ("narrow", 1));
+                assert_eq!(*format, vk::Format::R8G8B8A8_UNORM);
+            }
+            other => panic!("{other:?}: {err}"),
+        }
+        assert!(err.to_string().contains("pad the field"), "{err}");
+        Ok(())
+    });
+}

@@ -12,7 +12,7 @@ use super::{
     derive, objects, specialize::StageSpecialization, GraphicsPipeline, GraphicsPipelineDesc,
 };
 use crate::context::{Context, Shared};
-use crate::error::{InterfaceError, Result, VkContext};
+use crate::error::{InterfaceError, Result, VertexLayoutError, VkContext};
 use crate::shader::ShaderModule;
 
 /// One pipeline ready to be created: its derived state and its (not yet
@@ -30,6 +30,29 @@ impl<'d> Parts<'d> {
     pub fn new(ctx: &Context, desc: &'d GraphicsPipelineDesc<'d>) -> Result<Self> {
         let derived = derive(desc, ctx.device_info().list_restart)?;
         let shared = ctx.shared.clone();
+        for a in &derived.vertex_layout.attributes {
+            // SAFETY: a plain query of the context's physical device.
+            let features = unsafe {
+                shared
+                    .instance
+                    .instance
+                    .get_physical_device_format_properties(shared.physical, a.format)
+            }
+            .buffer_features;
+            let faulted = shared
+                .faults
+                .check(crate::fault::FaultPoint::VertexFormat)
+                .is_some();
+            if faulted || !features.contains(vk::FormatFeatureFlags::VERTEX_BUFFER) {
+                return Err(VertexLayoutError::FormatUnsupported {
+                    pipeline: desc.name.to_string(),
+                    device: shared.info.name.clone(),
+                    location: a.location,
+                    format: a.format,
+                }
+                .into());
+            }
+        }
         let limit = shared.info.limits.max_push_constants_size;
         if let Some((offset, size, _)) = derived.resources.push_constants {
             if offset + size > limit {
