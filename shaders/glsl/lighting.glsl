@@ -95,19 +95,24 @@ float specularPower(float s, float gamma) {
 }
 #endif
 
-// L_l * f_r of one light: `kind` 0 directional (`position` is the unit
-// vector toward it), 1 point, 2 spot; `w` the unit vector toward the eye.
-vec3 lightTerm(vec3 worldPos, vec3 n, vec3 w, uint kind, vec3 position, vec3 color, float range,
-    vec3 spotDirection, float cosInner, float cosOuter, vec3 mD, vec3 mS, float gamma,
-    bool blinn) {
-    vec3 d;
-    vec3 l = color;
+// The unit vector from `worldPos` toward a light: `kind` 0 directional
+// (`position` is that vector already), 1 point, 2 spot.
+vec3 lightDirection(vec3 worldPos, uint kind, vec3 position) {
     if (kind == 0u) {
-        d = position;
-    } else {
+        return position;
+    }
+    vec3 v = position - worldPos;
+    return v / length(v);
+}
+
+// A light's colour at `worldPos`: range attenuation and the spot cone.
+vec3 lightColorAt(vec3 worldPos, uint kind, vec3 position, vec3 color, float range,
+    vec3 spotDirection, float cosInner, float cosOuter) {
+    vec3 l = color;
+    if (kind != 0u) {
         vec3 v = position - worldPos;
         float dist = length(v);
-        d = v / dist;
+        vec3 d = v / dist;
         float r = pow(dist / range, 4.0);
         float window = clamp(1.0 - r, 0.0, 1.0);
         l = l * (window * window / max(dist * dist, 1e-8));
@@ -117,6 +122,17 @@ vec3 lightTerm(vec3 worldPos, vec3 n, vec3 w, uint kind, vec3 position, vec3 col
             l = l * (t * t);
         }
     }
+    return l;
+}
+
+// L_l * f_r of one light: `kind` 0 directional (`position` is the unit
+// vector toward it), 1 point, 2 spot; `w` the unit vector toward the eye.
+vec3 lightTerm(vec3 worldPos, vec3 n, vec3 w, uint kind, vec3 position, vec3 color, float range,
+    vec3 spotDirection, float cosInner, float cosOuter, vec3 mD, vec3 mS, float gamma,
+    bool blinn) {
+    vec3 d = lightDirection(worldPos, kind, position);
+    vec3 l = lightColorAt(worldPos, kind, position, color, range, spotDirection, cosInner,
+        cosOuter);
     vec3 diffuse = mD * clamp(dot(d, n), 0.0, 1.0);
     float s;
     if (blinn) {

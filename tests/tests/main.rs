@@ -18,6 +18,7 @@ mod lighting;
 mod lighting_goldens;
 mod lit_spheres;
 mod mesh_formats;
+mod pbr;
 mod pipeline_cache_file;
 mod pipelines;
 mod profiling;

@@ -248,7 +248,7 @@ pub struct MaterialTextures<'a> {
     pub sampler: &'a Sampler,
 }
 
-fn uniform(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
+pub(super) fn uniform(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
     let mut b = Buffer::new(
         ctx,
         &BufferDesc {

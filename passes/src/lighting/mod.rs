@@ -6,6 +6,8 @@
 pub mod deferred;
 pub mod forward;
 mod forward_pass;
+pub mod pbr;
+pub mod pbr_spec;
 pub mod spec;
 pub mod variant;
 
@@ -15,6 +17,8 @@ pub use forward::{
     TangentVertex, MAX_LIGHTS,
 };
 pub use forward_pass::{ForwardInputs, ForwardObject};
+pub use pbr::{PbrInputs, PbrLighting, PbrMaterialUniform};
+pub use pbr_spec::MetallicRoughness;
 pub use variant::TextureSet;
 
 /// Which shaders a lighting pass draws with: both compute SPEC.md's

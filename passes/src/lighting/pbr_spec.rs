@@ -1,0 +1,198 @@
+//! SPEC.md's metallic–roughness material (glTF 2.0, Appendix B) on the CPU:
+//! the BRDF, the split-sum table it is lit by in an environment, and the
+//! whole equation at a point, for tests to compare pixels against.
+//!
+//! `L = clamp(Σ_l L_l π f clamp(n·d_l) + o (E(n) c_diff + S(r, ρ) (f0 A + B)) + m_E)`
+
+use std::f32::consts::PI;
+
+use glam::Vec3;
+
+use super::spec::{Ambient, Light};
+
+/// A metallic–roughness material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetallicRoughness {
+    /// Base colour `b` (factor × texture × COLOR_0), linear RGB.
+    pub base_color: Vec3,
+    /// Metallic `m`, 0..1.
+    pub metallic: f32,
+    /// Perceptual roughness `ρ`, 0..1 (`α = ρ²`).
+    pub roughness: f32,
+    /// Occlusion `o` (1: none).
+    pub occlusion: f32,
+    /// Emission `m_E`.
+    pub emission: Vec3,
+}
+
+impl MetallicRoughness {
+    /// A material of base colour `b`, metallic `m` and roughness `ρ`,
+    /// without occlusion or emission.
+    pub fn new(base_color: Vec3, metallic: f32, roughness: f32) -> Self {
+        MetallicRoughness {
+            base_color,
+            metallic,
+            roughness,
+            occlusion: 1.0,
+            emission: Vec3::ZERO,
+        }
+    }
+
+    /// `c_diff = (1 − m) b`.
+    pub fn c_diff(&self) -> Vec3 {
+        (1.0 - self.metallic) * self.base_color
+    }
+
+    /// `f0 = 0.04 (1 − m) + m b`.
+    pub fn f0(&self) -> Vec3 {
+        Vec3::splat(0.04 * (1.0 - self.metallic)) + self.metallic * self.base_color
+    }
+}
+
+/// The Smith joint visibility term `Vis` of SPEC.md at `n·l`, `n·v`.
+pub fn visibility(n_l: f32, n_v: f32, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    let gl = n_l.abs() + (a2 + (1.0 - a2) * n_l * n_l).sqrt();
+    let gv = n_v.abs() + (a2 + (1.0 - a2) * n_v * n_v).sqrt();
+    1.0 / (gl * gv)
+}
+
+/// The Trowbridge–Reitz (GGX) distribution `D` at `n·h`.
+pub fn ggx(n_h: f32, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    let t = n_h * n_h * (a2 - 1.0) + 1.0;
+    a2 / (PI * t * t).max(1e-12)
+}
+
+/// `f = (1 − F) c_diff / π + F D Vis` for unit `n`, `d` (toward the
+/// light) and `w` (toward the eye).
+pub fn brdf(n: Vec3, d: Vec3, w: Vec3, m: &MetallicRoughness) -> Vec3 {
+    let alpha = m.roughness * m.roughness;
+    let h = (d + w).normalize();
+    let f0 = m.f0();
+    let fresnel = f0 + (Vec3::ONE - f0) * (1.0 - w.dot(h).abs()).powi(5);
+    let specular = fresnel * ggx(n.dot(h), alpha) * visibility(n.dot(d), n.dot(w), alpha);
+    (Vec3::ONE - fresnel) * m.c_diff() / PI + specular
+}
+
+/// The base-2 radical inverse of `i` (Hammersley's second coordinate).
+pub fn radical_inverse(i: u32) -> f32 {
+    let mut r = 0.0f32;
+    let mut f = 0.5f32;
+    let mut n = i;
+    while n != 0 {
+        if n & 1 == 1 {
+            r += f;
+        }
+        f *= 0.5;
+        n >>= 1;
+    }
+    r
+}
+
+/// The split-sum table `(A, B)` at `n·v` and roughness `ρ`: the
+/// environment's specular is `S (f0 A + B)`. Integrated over `samples`
+/// GGX-importance-sampled half vectors (Hammersley points), with
+/// `Vis` as in the BRDF.
+pub fn split_sum(n_v: f32, roughness: f32, samples: u32) -> (f32, f32) {
+    let alpha = roughness * roughness;
+    let n_v = n_v.max(1e-4);
+    let v = Vec3::new((1.0 - n_v * n_v).max(0.0).sqrt(), 0.0, n_v);
+    let (mut a, mut b) = (0.0f32, 0.0f32);
+    for i in 0..samples {
+        let (u1, u2) = ((i as f32 + 0.5) / samples as f32, radical_inverse(i));
+        let phi = 2.0 * PI * u2;
+        let cos_t = ((1.0 - u1) / (1.0 + (alpha * alpha - 1.0) * u1))
+            .max(0.0)
+            .sqrt();
+        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+        let h = Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
+        let l = 2.0 * v.dot(h) * h - v;
+        let (n_l, n_h, v_h) = (l.z, h.z, v.dot(h).max(0.0));
+        if n_l > 0.0 {
+            // F D Vis n·l over the pdf D n·h / (4 v·h).
+            let g = visibility(n_l, n_v, alpha) * 4.0 * v_h * n_l / n_h.max(1e-6);
+            let fc = (1.0 - v_h).powi(5);
+            a += (1.0 - fc) * g;
+            b += fc * g;
+        }
+    }
+    (a / samples as f32, b / samples as f32)
+}
+
+/// The samples per texel of the split-sum table, on the GPU and here.
+pub const SPLIT_SUM_SAMPLES: u32 = 256;
+
+/// The whole equation at `x` with unit normal `n`, seen from `eye`, with
+/// `S` the ambient model at `r` (no environment image) and `(A, B)` from
+/// [`split_sum`]. Returns the clamped colour.
+pub fn shade_pbr(
+    x: Vec3,
+    n: Vec3,
+    eye: Vec3,
+    lights: &[Light],
+    m: &MetallicRoughness,
+    ambient: &Ambient,
+) -> Vec3 {
+    let n = n.normalize();
+    let w = (eye - x).normalize();
+    let mut sum = Vec3::ZERO;
+    for light in lights {
+        let (d, l) = light.at(x);
+        sum += l * PI * brdf(n, d, w, m) * n.dot(d).clamp(0.0, 1.0);
+    }
+    let r = 2.0 * n * n.dot(w) - w;
+    let (a, b) = split_sum(n.dot(w).clamp(0.0, 1.0), m.roughness, SPLIT_SUM_SAMPLES);
+    let env = m.occlusion * (ambient.at(n) * m.c_diff() + ambient.at(r) * (m.f0() * a + b));
+    (sum + env + m.emission).clamp(Vec3::ZERO, Vec3::ONE)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_of_a_smooth_surface_seen_head_on_is_one_and_zero() {
+        let (a, b) = split_sum(1.0, 0.0, 1024);
+        assert!((a - 1.0).abs() < 1e-3 && b.abs() < 1e-3, "{a} {b}");
+    }
+
+    #[test]
+    fn spec_checks_in_a_constant_environment() {
+        let c = Vec3::new(0.5, 0.6, 0.7);
+        let env = Ambient::Constant(c);
+        let eye = Vec3::new(0.0, 0.0, 10.0);
+        // A smooth metal seen along its normal returns b c.
+        let metal = MetallicRoughness::new(Vec3::new(0.9, 0.6, 0.3), 1.0, 0.0);
+        let got = shade_pbr(Vec3::ZERO, Vec3::Z, eye, &[], &metal, &env);
+        assert!(
+            (got - metal.base_color * c).abs().max_element() < 2e-3,
+            "{got}"
+        );
+        // A white rough non-metal returns c (1 + 0.04 A + B).
+        let white = MetallicRoughness::new(Vec3::ONE, 0.0, 1.0);
+        let (a, b) = split_sum(1.0, 1.0, SPLIT_SUM_SAMPLES);
+        let got = shade_pbr(Vec3::ZERO, Vec3::Z, eye, &[], &white, &env);
+        assert!((got - c * (1.0 + 0.04 * a + b)).abs().max_element() < 1e-5);
+        assert!(got.x > c.x, "a little above c");
+    }
+
+    #[test]
+    fn a_white_rough_non_metal_facing_a_white_light_gives_about_one() {
+        let white = MetallicRoughness::new(Vec3::ONE, 0.0, 1.0);
+        let light = Light::Directional {
+            toward: Vec3::Z,
+            color: Vec3::ONE,
+        };
+        let eye = Vec3::new(0.0, 0.0, 10.0);
+        let got = shade_pbr(
+            Vec3::ZERO,
+            Vec3::Z,
+            eye,
+            &[light],
+            &white,
+            &Ambient::Constant(Vec3::ZERO),
+        );
+        assert!((got.x - 1.0).abs() < 0.1, "{got}");
+    }
+}
