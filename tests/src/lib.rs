@@ -22,6 +22,7 @@ pub mod golden;
 pub mod harness;
 pub mod raster;
 pub mod report;
+pub mod sphere;
 pub mod window;
 
 pub use compare::{Comparison, Tolerance};

@@ -7,7 +7,6 @@ use lanterna::graph::{Dispatch, Draw, GraphRunner, ImageInfo, LoadOp, Output, Re
 use lanterna::pipeline::Specialization;
 use lanterna::Mesh;
 use lanterna::{vk, ComputePipeline, GraphError, Sampler, SamplerDesc, ShaderModule, Validation};
-use lanterna_shaders::{compile_glsl, ShaderStage};
 use lanterna_tests::glslc::glslc;
 use lanterna_tests::try_with_context;
 
@@ -15,19 +14,6 @@ const FULLSCREEN_VS: &str = include_str!("../../shaders/glsl/fullscreen.vert");
 
 fn sync<T>(body: impl FnOnce(&lanterna::Context) -> lanterna::Result<T>) -> T {
     try_with_context(Validation::Sync, body).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn module(
-    ctx: &lanterna::Context,
-    name: &str,
-    stage: ShaderStage,
-    src: &str,
-) -> lanterna::Result<ShaderModule> {
-    ShaderModule::new(
-        ctx,
-        name,
-        &compile_glsl(src, stage, name).unwrap_or_else(|e| panic!("{e}")),
-    )
 }
 
 /// Writes a gradient of the texel's coordinates, and counts its
@@ -62,8 +48,13 @@ fn compute_then_graphics_then_readback_from_declared_dispatches() {
         let cs = ShaderModule::new(ctx, "gradient.comp", &glslc(GRADIENT_CS, "comp"))?;
         let gradient = ComputePipeline::new(ctx, "gradient", &cs)?;
         assert_eq!(gradient.workgroup_size(), [8, 8, 1]);
-        let vs = module(ctx, "fullscreen.vert", ShaderStage::Vertex, FULLSCREEN_VS)?;
-        let fs = module(ctx, "show.frag", ShaderStage::Fragment, SHOW_FS)?;
+        let vs = ShaderModule::from_glsl(
+            ctx,
+            FULLSCREEN_VS,
+            lanterna::Stage::Vertex,
+            "fullscreen.vert",
+        )?;
+        let fs = ShaderModule::from_glsl(ctx, SHOW_FS, lanterna::Stage::Fragment, "show.frag")?;
         let fullscreen = Mesh::procedural(3, lanterna::Topology::TRIANGLE_LIST);
         let nearest = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
         let mut runner = GraphRunner::new(ctx)?;

@@ -7,7 +7,6 @@ use lanterna::{
     ShaderModule, Validation,
 };
 use lanterna_passes::deferred::{expected_ldr, Deferred, SCENE_TRIANGLE};
-use lanterna_shaders::{compile_glsl, ShaderStage};
 
 const FULLSCREEN_VS: &str = include_str!("../../shaders/glsl/fullscreen.vert");
 use lanterna_tests::raster::{classify, unorm};
@@ -99,26 +98,18 @@ layout(set = 0, binding = 0) uniform texture2D field;
 layout(set = 0, binding = 1) uniform sampler nearest;
 void main() { color = texture(sampler2D(field, nearest), uv); }";
 
-fn module(
-    ctx: &lanterna::Context,
-    name: &str,
-    stage: ShaderStage,
-    src: &str,
-) -> lanterna::Result<ShaderModule> {
-    ShaderModule::new(
-        ctx,
-        name,
-        &compile_glsl(src, stage, name).unwrap_or_else(|e| panic!("{e}")),
-    )
-}
-
 #[test]
 fn compute_writes_a_storage_image_that_a_fragment_pass_samples() {
     let image = sync(|ctx| {
-        let cs = module(ctx, "field.comp", ShaderStage::Compute, COMPUTE_CS)?;
+        let cs = ShaderModule::from_glsl(ctx, COMPUTE_CS, lanterna::Stage::Compute, "field.comp")?;
         let compute = ComputePipeline::new(ctx, "field", &cs)?;
-        let vs = module(ctx, "fullscreen.vert", ShaderStage::Vertex, FULLSCREEN_VS)?;
-        let fs = module(ctx, "sample.frag", ShaderStage::Fragment, SAMPLE_FS)?;
+        let vs = ShaderModule::from_glsl(
+            ctx,
+            FULLSCREEN_VS,
+            lanterna::Stage::Vertex,
+            "fullscreen.vert",
+        )?;
+        let fs = ShaderModule::from_glsl(ctx, SAMPLE_FS, lanterna::Stage::Fragment, "sample.frag")?;
         let show = GraphicsPipeline::new(
             ctx,
             &GraphicsPipelineDesc::new("show", &vs, &fs).color(vk::Format::R8G8B8A8_UNORM),
@@ -188,8 +179,14 @@ void main() { color = texture(sampler2D(previous, linear), uv) * vec4(0.5, 1.0, 
 #[test]
 fn a_mip_chain_where_each_pass_reads_level_k_and_writes_level_k_plus_1() {
     let image = sync(|ctx| {
-        let vs = module(ctx, "fullscreen.vert", ShaderStage::Vertex, FULLSCREEN_VS)?;
-        let down_fs = module(ctx, "down.frag", ShaderStage::Fragment, DOWN_FS)?;
+        let vs = ShaderModule::from_glsl(
+            ctx,
+            FULLSCREEN_VS,
+            lanterna::Stage::Vertex,
+            "fullscreen.vert",
+        )?;
+        let down_fs =
+            ShaderModule::from_glsl(ctx, DOWN_FS, lanterna::Stage::Fragment, "down.frag")?;
         let fmt = vk::Format::R8G8B8A8_UNORM;
         let down = GraphicsPipeline::new(
             ctx,
@@ -418,7 +415,7 @@ fn a_declared_draw_binding_an_unknown_name_is_an_error() {
 fn transfer_passes_clear_and_copy() {
     let (image, bytes) = sync(|ctx| {
         let vs = ShaderModule::new(ctx, "fullscreen.vert", lanterna_shaders::FULLSCREEN_VERT)?;
-        let fs = module(ctx, "sample.frag", ShaderStage::Fragment, SAMPLE_FS)?;
+        let fs = ShaderModule::from_glsl(ctx, SAMPLE_FS, lanterna::Stage::Fragment, "sample.frag")?;
         let show = GraphicsPipeline::new(
             ctx,
             &GraphicsPipelineDesc::new("show", &vs, &fs).color(vk::Format::R8G8B8A8_UNORM),

@@ -5,32 +5,18 @@
 //! generic shaders and with the variant specialized for the scene, which
 //! agree within 1/255 at every pixel.
 
-use lanterna::glam::{Mat4, Vec3, Vec4};
+use lanterna::glam::Vec3;
 use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
-use lanterna::Mesh;
-use lanterna::{vk, Topology};
+use lanterna::vk;
 use lanterna_passes::lighting::spec::shade;
 use lanterna_passes::lighting::{
-    Ambient, ForwardLighting, Instance, Light, Material, SceneUniform, Shading, Specular,
+    Ambient, ForwardLighting, Light, Material, SceneUniform, Shading, Specular,
 };
-use lanterna_passes::shapes::uv_sphere;
 use lanterna_tests::raster::unorm;
+use lanterna_tests::sphere::{ortho, unit_sphere, EYE};
 use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
 
 const W: u32 = 96;
-const EYE: Vec3 = Vec3::new(0.0, 0.0, 100.0);
-
-/// World to clip: x right, y up (flipped for Vulkan), z toward the viewer
-/// mapped to depth 0.5 − z/4.
-fn ortho() -> Mat4 {
-    Mat4::from_cols(
-        Vec4::X,
-        -Vec4::Y,
-        Vec4::new(0.0, 0.0, -0.25, 0.0),
-        Vec4::new(0.0, 0.0, 0.5, 1.0),
-    )
-}
-
 fn render(
     lights: &[Light],
     material: &Material,
@@ -43,15 +29,7 @@ fn render(
             Shading::Generic => None,
             Shading::Specialized => Some(forward.specialize(ctx, lights, ambient, material, None)?),
         };
-        let (v, i) = uv_sphere(1.0, 256, 128);
-        let mesh = Mesh::new(
-            ctx,
-            "sphere",
-            &v,
-            Some(&lanterna::Indices::U32(i)),
-            Topology::TRIANGLE_LIST,
-        )?
-        .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])?;
+        let mesh = unit_sphere(ctx)?;
         let scene =
             forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, lights, ambient)?)?;
         let mat = forward.material_buffer(ctx, material)?;
@@ -85,14 +63,8 @@ fn assert_close(a: &image::RgbaImage, b: &image::RgbaImage) {
     assert_pixels(b, |x, y| Some(a.get_pixel(x, y).0), Tolerance::channel(1));
 }
 
-/// The sphere's point and normal under pixel (x, y), away from the
-/// silhouette.
 fn surface(x: u32, y: u32) -> Option<Vec3> {
-    let nx = (x as f32 + 0.5) / W as f32 * 2.0 - 1.0;
-    let ny = -((y as f32 + 0.5) / W as f32 * 2.0 - 1.0);
-    let r2 = nx * nx + ny * ny;
-    let margin = 1.0 - 2.5 / W as f32;
-    (r2 < margin * margin).then(|| Vec3::new(nx, ny, (1.0 - r2).sqrt()))
+    lanterna_tests::sphere::surface(x, y, W)
 }
 
 fn check(name: &str, lights: &[Light], material: Material, ambient: Ambient) {
@@ -289,15 +261,7 @@ fn irradiance_cubemap_ambient_of_a_sky_ground_environment() {
         let ibl = Ibl::new(ctx)?;
         let irradiance = ibl.irradiance_cubemap(ctx, &Environment::sky_ground(SKY, GROUND), 16)?;
         let forward = ForwardLighting::new(ctx)?;
-        let (v, i) = uv_sphere(1.0, 256, 128);
-        let mesh = Mesh::new(
-            ctx,
-            "sphere",
-            &v,
-            Some(&lanterna::Indices::U32(i)),
-            Topology::TRIANGLE_LIST,
-        )?
-        .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])?;
+        let mesh = unit_sphere(ctx)?;
         let ambient = Ambient::Cubemap(analytic);
         let scene = forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, &[], &ambient)?)?;
         let mat = forward.material_buffer(ctx, &material)?;
@@ -365,15 +329,7 @@ fn the_deferred_pass_matches_the_cpu_and_the_forward_pass() {
     let deferred_images = try_with_context(lanterna::Validation::Sync, |ctx| {
         let deferred = DeferredLighting::new(ctx)?;
         let forward = ForwardLighting::new(ctx)?;
-        let (v, i) = uv_sphere(1.0, 256, 128);
-        let mesh = Mesh::new(
-            ctx,
-            "sphere",
-            &v,
-            Some(&lanterna::Indices::U32(i)),
-            Topology::TRIANGLE_LIST,
-        )?
-        .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])?;
+        let mesh = unit_sphere(ctx)?;
         let scene =
             forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, &[sun], &ambient)?)?;
         let mat = forward.material_buffer(ctx, &material)?;

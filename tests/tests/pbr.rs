@@ -3,55 +3,31 @@
 //! an orthographic sphere (its normal known at every pixel) lit directly,
 //! in a white furnace, and as a smooth metal, compared pixel by pixel.
 
-use lanterna::glam::{Mat4, Vec3, Vec4};
+use lanterna::glam::Vec3;
 use lanterna::graph::{GraphRunner, ImageInfo, Output, RenderGraph};
-use lanterna::{vk, Mesh, ResourceState, Topology};
+use lanterna::{vk, ResourceState};
 use lanterna_passes::lighting::pbr_spec::{shade_pbr, split_sum, SPLIT_SUM_SAMPLES};
 use lanterna_passes::lighting::{
-    Ambient, Instance, Light, MetallicRoughness, PbrInputs, PbrLighting, SceneUniform,
+    Ambient, Light, MetallicRoughness, PbrInputs, PbrLighting, SceneUniform,
 };
-use lanterna_passes::shapes::uv_sphere;
 use lanterna_tests::raster::unorm;
+use lanterna_tests::sphere::{ortho, unit_sphere, EYE};
 use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
 
 const W: u32 = 96;
-const EYE: Vec3 = Vec3::new(0.0, 0.0, 100.0);
 
 fn sync<T>(body: impl FnOnce(&lanterna::Context) -> lanterna::Result<T>) -> T {
     try_with_context(lanterna::Validation::Sync, body).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// World to clip: x right, y up (flipped for Vulkan), z toward the viewer.
-fn ortho() -> Mat4 {
-    Mat4::from_cols(
-        Vec4::X,
-        -Vec4::Y,
-        Vec4::new(0.0, 0.0, -0.25, 0.0),
-        Vec4::new(0.0, 0.0, 0.5, 1.0),
-    )
-}
-
-/// The unit sphere's normal under pixel (x, y), away from the silhouette.
 fn surface(x: u32, y: u32) -> Option<Vec3> {
-    let nx = (x as f32 + 0.5) / W as f32 * 2.0 - 1.0;
-    let ny = -((y as f32 + 0.5) / W as f32 * 2.0 - 1.0);
-    let r2 = nx * nx + ny * ny;
-    let margin = 1.0 - 2.5 / W as f32;
-    (r2 < margin * margin).then(|| Vec3::new(nx, ny, (1.0 - r2).sqrt()))
+    lanterna_tests::sphere::surface(x, y, W)
 }
 
 fn render(lights: &[Light], m: &MetallicRoughness, ambient: &Ambient) -> image::RgbaImage {
     sync(|ctx| {
         let pbr = PbrLighting::new(ctx)?;
-        let (v, i) = uv_sphere(1.0, 256, 128);
-        let mesh = Mesh::new(
-            ctx,
-            "sphere",
-            &v,
-            Some(&lanterna::Indices::U32(i)),
-            Topology::TRIANGLE_LIST,
-        )?
-        .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])?;
+        let mesh = unit_sphere(ctx)?;
         let forward = lanterna_passes::lighting::ForwardLighting::new(ctx)?;
         let scene =
             forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, lights, ambient)?)?;

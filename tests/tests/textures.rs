@@ -2,7 +2,7 @@
 //! a tangent-space normal map, on a quad filling an orthographic view,
 //! against the CPU.
 
-use lanterna::glam::{Mat4, Vec2, Vec3, Vec4};
+use lanterna::glam::{Vec2, Vec3, Vec4};
 use lanterna::graph::{GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::Mesh;
 use lanterna::{vk, Indices, Sampler, SamplerDesc, Topology};
@@ -12,19 +12,11 @@ use lanterna_passes::lighting::{
     TangentVertex,
 };
 use lanterna_tests::raster::unorm;
+use lanterna_tests::sphere::ortho;
 use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
 
 const W: u32 = 64;
 const EYE: Vec3 = Vec3::new(0.0, 0.0, 100.0);
-
-fn ortho() -> Mat4 {
-    Mat4::from_cols(
-        Vec4::X,
-        -Vec4::Y,
-        Vec4::new(0.0, 0.0, -0.25, 0.0),
-        Vec4::new(0.0, 0.0, 0.5, 1.0),
-    )
-}
 
 /// A 4×4 texture of distinct colors.
 fn checker() -> image::RgbaImage {
