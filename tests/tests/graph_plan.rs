@@ -43,6 +43,34 @@ const DEPTH_RW: A = A::from_raw(
     A::DEPTH_STENCIL_ATTACHMENT_READ.as_raw() | A::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
 );
 
+/// A 4×4 RGBA8 image resource.
+fn image4(name: &str, origin: Origin) -> ResourceDesc {
+    ResourceDesc {
+        name: name.into(),
+        kind: ResourceKind::Image(ImageInfo::new_2d(RGBA8, 4, 4)),
+        origin,
+        output: None,
+    }
+}
+
+/// A pass of `kind` using whole 4×4 images.
+fn pass4(name: &str, kind: PassKind, uses: Vec<(usize, Access)>) -> PassDesc {
+    let full = ImageRange::all(&ImageInfo::new_2d(RGBA8, 4, 4));
+    PassDesc {
+        name: name.into(),
+        kind,
+        uses: uses
+            .into_iter()
+            .map(|(resource, access)| Use {
+                resource,
+                access,
+                range: full,
+            })
+            .collect(),
+        after: vec![],
+    }
+}
+
 #[test]
 fn gbuffer_lighting_tonemap_readback() {
     let mut g = RenderGraph::new();
@@ -417,12 +445,7 @@ fn buffers_get_buffer_barriers() {
 #[test]
 fn culling_keeps_what_outputs_need_transitively_and_side_effects() {
     let mut desc = GraphDesc::default();
-    let image = |name: &str, origin| ResourceDesc {
-        name: name.into(),
-        kind: ResourceKind::Image(ImageInfo::new_2d(RGBA8, 4, 4)),
-        origin,
-        output: None,
-    };
+    let image = image4;
     desc.resources.push(image("a", Origin::Transient));
     desc.resources.push(image("b", Origin::Transient));
     desc.resources.push(image("unused", Origin::Transient));
@@ -434,20 +457,7 @@ fn culling_keeps_what_outputs_need_transitively_and_side_effects() {
     desc.resources
         .push(image("history", Origin::Imported(history)));
     desc.resources[1].output = Some(Output::Present);
-    let full = ImageRange::all(&ImageInfo::new_2d(RGBA8, 4, 4));
-    let pass = |name: &str, uses: Vec<(usize, Access)>| PassDesc {
-        name: name.into(),
-        kind: PassKind::Graphics,
-        uses: uses
-            .into_iter()
-            .map(|(resource, access)| Use {
-                resource,
-                access,
-                range: full,
-            })
-            .collect(),
-        after: vec![],
-    };
+    let pass = |name: &str, uses| pass4(name, PassKind::Graphics, uses);
     desc.passes.push(pass(
         "make-a",
         vec![(0, Access::ColorAttachment(LoadOp::DontCare))],
@@ -492,30 +502,12 @@ fn an_image_imported_undefined_is_left_as_its_last_pass_left_it() {
     // UNDEFINED, so the frame ends with no barrier for it, while an
     // imported image with a defined state returns to that state.
     let mut desc = GraphDesc::default();
-    let image = |name: &str, origin| ResourceDesc {
-        name: name.into(),
-        kind: ResourceKind::Image(ImageInfo::new_2d(RGBA8, 4, 4)),
-        origin,
-        output: None,
-    };
+    let image = image4;
     desc.resources
         .push(image("scratch", Origin::Imported(ResourceState::UNDEFINED)));
     desc.resources
         .push(image("kept", Origin::Imported(ResourceState::SHADER_READ)));
-    let full = ImageRange::all(&ImageInfo::new_2d(RGBA8, 4, 4));
-    let pass = |name: &str, uses: Vec<(usize, Access)>| PassDesc {
-        name: name.into(),
-        kind: PassKind::Compute,
-        uses: uses
-            .into_iter()
-            .map(|(resource, access)| Use {
-                resource,
-                access,
-                range: full,
-            })
-            .collect(),
-        after: vec![],
-    };
+    let pass = |name: &str, uses| pass4(name, PassKind::Compute, uses);
     desc.passes.push(pass(
         "fill",
         vec![(0, Access::StorageWrite(ShaderUse::Compute))],
