@@ -28,6 +28,14 @@ pub enum AppError {
         /// What failed, and what to do.
         reason: String,
     },
+    /// An output path whose extension names no format this program writes.
+    #[error("cannot write {path}: {reason}")]
+    OutputFormat {
+        /// The path given.
+        path: PathBuf,
+        /// Which formats are written.
+        reason: String,
+    },
     /// The image could not be written.
     #[error("could not write {path}: {source}")]
     Save {

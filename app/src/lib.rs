@@ -25,7 +25,7 @@ mod setup;
 pub mod window;
 
 pub use error::AppError;
-pub use output::{finish, save_png, write_dot};
+pub use output::{check_output_path, finish, save_png, write_dot};
 pub use setup::{init_logging, program_context_desc, quiet_library_backtraces, CacheArgs};
 
 use std::path::{Path, PathBuf};
@@ -96,10 +96,10 @@ pub struct SceneSampleArgs {
     #[arg(long, short = 'o', required_unless_present = "window")]
     pub out: Option<PathBuf>,
     /// Width, instead of the scene's.
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
     pub width: Option<u32>,
     /// Height, instead of the scene's.
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
     pub height: Option<u32>,
     /// The window options.
     #[command(flatten)]
@@ -118,6 +118,9 @@ pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
     args.cache.apply();
     init_logging();
     let run = || -> Result<(), String> {
+        if let Some(out) = &args.out {
+            check_output_path(out).map_err(|e| e.to_string())?;
+        }
         let path = Path::new(scene);
         let s =
             lanterna_scene::load_sized(path, args.width, args.height).map_err(|e| e.to_string())?;

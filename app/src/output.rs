@@ -45,6 +45,24 @@ pub fn finish(ctx: &Context, image: &image::RgbaImage, out: &Path) -> Result<(),
     Ok(())
 }
 
+/// Refuses, before anything is rendered, an output path whose extension
+/// names no image format this program can write (PNG and Radiance HDR).
+pub fn check_output_path(out: &Path) -> Result<(), AppError> {
+    let refuse = |reason: String| AppError::OutputFormat {
+        path: out.to_path_buf(),
+        reason,
+    };
+    match image::ImageFormat::from_path(out) {
+        Ok(f) if f.writing_enabled() && f == image::ImageFormat::Png => Ok(()),
+        Ok(f) => Err(refuse(format!(
+            "{f:?} images are not written here; give a .png path"
+        ))),
+        Err(_) => Err(refuse(
+            "its extension names no image format; give a .png path".to_string(),
+        )),
+    }
+}
+
 /// Saves `image` as a PNG at `out`, creating its folder.
 pub fn save_png(image: &image::RgbaImage, out: &Path) -> Result<(), AppError> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {

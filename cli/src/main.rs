@@ -46,10 +46,10 @@ enum Command {
         #[arg(short = 'o', long = "out", required_unless_present = "window")]
         out: Option<PathBuf>,
         /// Override the scene's width.
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
         width: Option<u32>,
         /// Override the scene's height.
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
         height: Option<u32>,
         /// Render this many frames and report their times.
         #[arg(long, default_value_t = 1)]
@@ -122,14 +122,18 @@ fn main() -> ExitCode {
             window_scene(&scene, width, height, frames, dot, &window)
         } else {
             let out = out.unwrap_or_default();
-            render_scene(
-                &scene,
-                &out,
-                (width, height),
-                frames,
-                dot.as_deref(),
-                profile,
-            )
+            lanterna_app::check_output_path(&out)
+                .map_err(|e| e.to_string())
+                .and_then(|()| {
+                    render_scene(
+                        &scene,
+                        &out,
+                        (width, height),
+                        frames,
+                        dot.as_deref(),
+                        profile,
+                    )
+                })
         } {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {

@@ -554,3 +554,32 @@ fn lanterna_render_keeps_a_pipeline_cache_unless_told_not_to() {
     );
     let _ = std::fs::remove_dir_all(&cache_home);
 }
+
+#[test]
+fn lanterna_render_refuses_a_zero_size_and_an_unwritable_extension_before_rendering() {
+    let good = temp("sizes.toml", GOOD);
+    let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .arg("render")
+        .arg(&good)
+        .args(["--width", "0", "-o"])
+        .arg(good.with_extension("png"))
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--width"));
+    let jpg = good.with_extension("jpg");
+    let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .arg("render")
+        .arg(&good)
+        .arg("-o")
+        .arg(&jpg)
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    assert!(
+        String::from_utf8_lossy(&run.stderr).contains("give a .png path"),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(!jpg.exists());
+}

@@ -1,3 +1,4 @@
 //! The sample programs' tests: each opens a window.
 
+mod arguments;
 mod window;

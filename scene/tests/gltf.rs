@@ -316,6 +316,29 @@ fn malformed_files_are_errors() {
 }
 
 #[test]
+fn a_missing_image_is_named_with_the_gltf_that_refers_to_it() {
+    let path = write(
+        "lost-texture.gltf",
+        &Spec {
+            emissive_png: Some(Vec::new()),
+            ..quad(None)
+        },
+    );
+    // The image is a file beside the glTF that is not there.
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    doc["images"] = json!([{"uri": "textures/lost%20glow.png"}]);
+    std::fs::write(&path, doc.to_string()).unwrap();
+    let e = load(&path).unwrap_err();
+    assert!(e.file.ends_with("textures/lost glow.png"), "{e}");
+    let text = e.to_string();
+    assert!(
+        text.contains("images[0]") && text.contains("lost-texture.gltf"),
+        "{text}"
+    );
+}
+
+#[test]
 fn the_viewers_demo_model_loads_with_its_transforms() {
     let path = std::env::temp_dir().join(format!("lanterna-demo-{}.gltf", std::process::id()));
     write_demo_model(&path).unwrap();

@@ -21,11 +21,14 @@ struct Args {
     /// The glTF (.gltf or .glb) to show.
     #[arg(long)]
     model: Option<PathBuf>,
+    /// The glTF to show, given without --model.
+    #[arg(conflicts_with = "model")]
+    file: Option<PathBuf>,
     /// Width.
-    #[arg(long, default_value_t = 640)]
+    #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(1..=16384))]
     width: u32,
     /// Height.
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..=16384))]
     height: u32,
     #[command(flatten)]
     window: WindowArgs,
@@ -39,7 +42,10 @@ fn main() -> std::process::ExitCode {
     args.cache.apply();
     lanterna_app::init_logging();
     let run = || -> Result<(), String> {
-        let path = match &args.model {
+        if let Some(out) = &args.out {
+            lanterna_app::check_output_path(out).map_err(|e| e.to_string())?;
+        }
+        let path = match args.model.as_ref().or(args.file.as_ref()) {
             Some(p) => p.clone(),
             None => {
                 let out = args.out.clone().unwrap_or("out/gltf-viewer.png".into());

@@ -23,6 +23,9 @@ pub(super) fn import(
     let unchecked =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
     precheck(path, unchecked.document.as_json())?;
+    if let Some(base) = base {
+        check_files(path, base, unchecked.document.as_json())?;
+    }
     catch(path, move || {
         let document = gltf::Document::from_json(unchecked.document.into_json())?;
         let buffers = gltf::import_buffers(&document, base, unchecked.blob)?;
@@ -75,8 +78,44 @@ fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
     Ok(())
 }
 
-/// Whether `%XX` escapes in `uri` decode to valid UTF-8.
-fn percent_decodes_to_utf8(uri: &str) -> bool {
+/// Every buffer and image a relative URI names can be read: an error
+/// names that file (and the glTF that refers to it), not only the glTF, as
+/// the gltf crate's own error would.
+fn check_files(path: &Path, base: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
+    let uris = root
+        .buffers
+        .iter()
+        .enumerate()
+        .map(|(i, b)| ("buffers", i, b.uri.as_deref()))
+        .chain(
+            root.images
+                .iter()
+                .enumerate()
+                .map(|(i, im)| ("images", i, im.uri.as_deref())),
+        );
+    for (what, i, uri) in uris {
+        let Some(uri) = uri.filter(|u| !u.contains(':')) else {
+            continue;
+        };
+        let Some(relative) = percent_decode(uri) else {
+            continue; // refused by the precheck already
+        };
+        let file = base.join(relative);
+        if let Err(e) = std::fs::File::open(&file) {
+            return Err(GltfError {
+                file: file.clone(),
+                message: format!(
+                    "cannot read it ({e}); {what}[{i}] of {} refers to it as '{uri}'",
+                    path.display()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `uri` with its `%XX` escapes decoded, if that is valid UTF-8.
+fn percent_decode(uri: &str) -> Option<String> {
     let b = uri.as_bytes();
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
@@ -97,7 +136,12 @@ fn percent_decodes_to_utf8(uri: &str) -> bool {
             }
         }
     }
-    String::from_utf8(out).is_ok()
+    String::from_utf8(out).ok()
+}
+
+/// Whether `%XX` escapes in `uri` decode to valid UTF-8.
+fn percent_decodes_to_utf8(uri: &str) -> bool {
+    percent_decode(uri).is_some()
 }
 
 pub(super) type Imported = (
