@@ -42,24 +42,38 @@ impl View {
         }
     }
 
-    /// Frames the model's bounds from the front, with a key light from the
-    /// upper right and hemispheric ambient.
+    /// Frames the model's bounds in a three-quarter view (from above and
+    /// to the side, [`Orbit::default`]), the box filling 90 % of the image
+    /// along its tighter axis, with a key light from the upper right and
+    /// hemispheric ambient.
     pub fn framing(model: &Model, width: u32, height: u32) -> Self {
+        Self::framing_from(model, width, height, Orbit::default())
+    }
+
+    /// [`View::framing`] from the direction `orbit` gives (and its distance,
+    /// if given, instead of the fitted one).
+    pub fn framing_from(model: &Model, width: u32, height: u32, orbit: Orbit) -> Self {
         let (lo, hi) = model.bounds();
         let center = (lo + hi) / 2.0;
         let radius = ((hi - lo).length() / 2.0).max(1e-3);
-        let eye = center + Vec3::new(0.0, radius * 0.6, radius * 2.8);
+        let aspect = width as f32 / height.max(1) as f32;
+        let fov_y = 45f32.to_radians();
+        let dir = orbit.direction();
+        let distance = orbit
+            .distance
+            .unwrap_or_else(|| fit_distance(model.positions(), center, dir, fov_y, aspect, 0.9));
+        let eye = center + dir * distance;
         let camera = crate::Camera {
             eye,
             target: center,
             up: Vec3::Y,
-            fov_degrees: 45.0,
-            near: radius * 0.05,
-            far: radius * 20.0,
+            fov_degrees: fov_y.to_degrees(),
+            near: (distance - radius * 1.5).max(distance * 0.01).max(1e-4),
+            far: distance + radius * 4.0,
         };
         View {
             camera,
-            view_proj: camera.view_proj(width as f32 / height as f32),
+            view_proj: camera.view_proj(aspect),
             eye,
             lights: vec![lanterna_passes::lighting::Light::Directional {
                 toward: Vec3::new(0.4, 0.8, 0.6).normalize(),
@@ -72,6 +86,66 @@ impl View {
             },
         }
     }
+}
+
+/// Where the camera looks at a model from: degrees around the vertical
+/// (0 looks along −z, from +z; positive turns toward +x) and above the
+/// horizontal, and the distance from the box's centre (`None`: fitted).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Orbit {
+    /// Degrees around the vertical axis.
+    pub azimuth: f32,
+    /// Degrees above the horizontal.
+    pub elevation: f32,
+    /// Distance from the centre; `None`: as near as the box fits.
+    pub distance: Option<f32>,
+}
+
+impl Default for Orbit {
+    /// A three-quarter view: 35° to the side, 25° from above.
+    fn default() -> Self {
+        Orbit {
+            azimuth: 35.0,
+            elevation: 25.0,
+            distance: None,
+        }
+    }
+}
+
+impl Orbit {
+    /// The unit vector from the target toward the eye.
+    pub fn direction(&self) -> Vec3 {
+        let (az, el) = (self.azimuth.to_radians(), self.elevation.to_radians());
+        Vec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos())
+    }
+}
+
+/// The distance along `dir` from `center` at which every one of `points`
+/// projects within `fill` of the image's half-extent (perspective, vertical
+/// field of view `fov_y`, width/height `aspect`), looking at `center`: the
+/// model fills `fill` of the image along its tighter axis.
+pub fn fit_distance(
+    points: impl Iterator<Item = Vec3>,
+    center: Vec3,
+    dir: Vec3,
+    fov_y: f32,
+    aspect: f32,
+    fill: f32,
+) -> f32 {
+    let forward = -dir;
+    let right = forward.cross(Vec3::Y).try_normalize().unwrap_or(Vec3::X);
+    let up = right.cross(forward);
+    let tan_y = (fov_y / 2.0).tan() * fill;
+    let tan_x = tan_y * aspect;
+    let mut distance = 1e-3f32;
+    for point in points {
+        let p = point - center;
+        // Its depth toward the eye, and how far it lies off the axis.
+        let toward = p.dot(dir);
+        let needed = toward + (p.dot(right).abs() / tan_x).max(p.dot(up).abs() / tan_y);
+        distance = distance.max(needed);
+    }
+    distance
 }
 
 /// Renders every primitive of `model` with the forward pass, one pipeline

@@ -351,3 +351,87 @@ fn the_viewers_demo_model_loads_with_its_transforms() {
     );
     assert!(model.primitives.iter().any(|p| p.material.emission.z > 0.0));
 }
+
+/// The bounding box (x0, y0, x1, y1) of the pixels that are not the black
+/// background.
+fn drawn_box(image: &image::RgbaImage) -> (u32, u32, u32, u32) {
+    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
+    for (x, y, p) in image.enumerate_pixels() {
+        if p.0[..3].iter().any(|&c| c > 8) {
+            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+        }
+    }
+    (x0, y0, x1, y1)
+}
+
+#[test]
+fn the_automatic_view_is_a_three_quarter_view_that_fills_the_image() {
+    use lanterna_scene::view::Orbit;
+    let path = std::env::temp_dir().join(format!("lanterna-frame-{}.gltf", std::process::id()));
+    write_demo_model(&path).unwrap();
+    let model = load(&path).unwrap();
+    let (lo, hi) = model.bounds();
+    let center = (lo + hi) / 2.0;
+    let size = 96;
+    let ctx = lanterna::Context::with_desc(
+        lanterna::ContextDesc::default().validation(lanterna::Validation::Sync),
+    )
+    .unwrap();
+    let log = ctx.validation_log();
+    let mut boxes = Vec::new();
+    for orbit in [
+        Orbit::default(),
+        Orbit {
+            azimuth: 0.0,
+            elevation: 0.0,
+            distance: None,
+        },
+        Orbit {
+            azimuth: -60.0,
+            elevation: 70.0,
+            distance: None,
+        },
+    ] {
+        let view = View::framing_from(&model, size, size, orbit);
+        if orbit == Orbit::default() {
+            // From above and to the side.
+            assert!(
+                view.eye.y > center.y && view.eye.x > center.x,
+                "{:?}",
+                view.eye
+            );
+        }
+        let image = render(&ctx, &model, &view, (size, size)).unwrap();
+        let (x0, y0, x1, y1) = drawn_box(&image);
+        let span = (x1 - x0 + 1).max(y1 - y0 + 1);
+        assert!(
+            span * 10 >= size * 7,
+            "{orbit:?}: the model spans {span} of {size}"
+        );
+        assert!(
+            x0 > 0 && y0 > 0 && x1 < size - 1 && y1 < size - 1,
+            "{orbit:?}: the model touches the border: {:?}",
+            (x0, y0, x1, y1)
+        );
+        boxes.push(span);
+    }
+    // A given distance is kept: twice as far, about half as large.
+    let near = View::framing_from(&model, size, size, Orbit::default());
+    let d = (near.eye - center).length();
+    let far = View::framing_from(
+        &model,
+        size,
+        size,
+        Orbit {
+            distance: Some(2.0 * d),
+            ..Orbit::default()
+        },
+    );
+    assert!(((far.eye - center).length() - 2.0 * d).abs() < 1e-3);
+    let image = render(&ctx, &model, &far, (size, size)).unwrap();
+    let (x0, y0, x1, y1) = drawn_box(&image);
+    let span = (x1 - x0 + 1).max(y1 - y0 + 1);
+    assert!(span * 10 < boxes[0] * 7, "{span} against {}", boxes[0]);
+    drop(ctx);
+    log.check_clean().unwrap_or_else(|e| panic!("{e}"));
+}

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use clap::Parser;
 use lanterna_app::window::{self, WindowArgs};
 use lanterna_scene::gltf_model::{load, write_demo_model};
-use lanterna_scene::view::{render, View};
+use lanterna_scene::view::{render, Orbit, View};
 
 #[derive(Parser)]
 struct Args {
@@ -30,6 +30,17 @@ struct Args {
     /// Height.
     #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..=16384))]
     height: u32,
+    /// Degrees around the vertical axis the model is seen from (0: from +z,
+    /// the front; the default 35 is a three-quarter view).
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
+    azimuth: f32,
+    /// Degrees above the horizontal the model is seen from.
+    #[arg(long, default_value_t = 25.0, allow_negative_numbers = true)]
+    elevation: f32,
+    /// Distance of the eye from the model's centre (default: as near as the
+    /// model fits, filling 90 % of the image along the tighter side).
+    #[arg(long)]
+    distance: Option<f32>,
     #[command(flatten)]
     window: WindowArgs,
     #[command(flatten)]
@@ -56,7 +67,12 @@ fn main() -> std::process::ExitCode {
         };
         // Loading checks the whole file before anything touches the device.
         let model = load(&path).map_err(|e| e.to_string())?;
-        let view = View::framing(&model, args.width, args.height);
+        let orbit = Orbit {
+            azimuth: args.azimuth,
+            elevation: args.elevation,
+            distance: args.distance,
+        };
+        let view = View::framing_from(&model, args.width, args.height, orbit);
         if args.window.window {
             // The model as a one-instance scene, orbited in a window.
             let scene = view.scene(&model, (args.width, args.height));

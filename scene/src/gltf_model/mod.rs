@@ -73,19 +73,22 @@ pub struct Model {
 impl Model {
     /// The bounding box of every vertex: (min, max).
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        let mut lo = Vec3::splat(f32::MAX);
-        let mut hi = Vec3::splat(f32::MIN);
-        for p in &self.primitives {
-            let positions: Vec<Vec3> = match &p.geometry {
-                Geometry::Lit(v) => v.iter().map(|v| v.position).collect(),
-                Geometry::Tangent(v) => v.iter().map(|v| v.position).collect(),
-            };
-            for q in positions {
-                lo = lo.min(q);
-                hi = hi.max(q);
-            }
-        }
-        (lo, hi)
+        self.positions().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), q| (lo.min(q), hi.max(q)),
+        )
+    }
+
+    /// Every vertex position (node transforms applied).
+    pub fn positions(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.primitives
+            .iter()
+            .flat_map(|p| -> Box<dyn Iterator<Item = Vec3> + '_> {
+                match &p.geometry {
+                    Geometry::Lit(v) => Box::new(v.iter().map(|v| v.position)),
+                    Geometry::Tangent(v) => Box::new(v.iter().map(|v| v.position)),
+                }
+            })
     }
 }
 
