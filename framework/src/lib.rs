@@ -95,7 +95,7 @@ pub use memory::{
     Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation, Sampler, SamplerDesc,
 };
 pub use mesh::{IndexBuffer, Indices, Mesh, Primitive, Topology};
-pub use pipeline::{ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};
+pub use pipeline::{Blend, ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};
 pub use shader::{ShaderModule, Stage};
 pub use target::{RenderTarget, COLOR_FORMAT, DEPTH_FORMAT};
 pub use vertex::{Vertex, VertexBinding, VertexLayout};

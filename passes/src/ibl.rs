@@ -275,13 +275,7 @@ impl Ibl {
                 "irradiance",
                 &m("irradiance.comp", lanterna_shaders::IRRADIANCE_COMP)?,
             )?,
-            linear: Sampler::new(
-                ctx,
-                SamplerDesc {
-                    filter: vk::Filter::LINEAR,
-                    address_mode: vk::SamplerAddressMode::REPEAT,
-                },
-            )?,
+            linear: Sampler::new(ctx, SamplerDesc::LINEAR_REPEAT)?,
         })
     }
 

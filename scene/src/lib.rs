@@ -173,6 +173,10 @@ pub struct Scene {
     /// (mesh, material, transform) of every instance; no material: the
     /// glTF file's own.
     pub instances: Vec<(String, Option<String>, Instance)>,
+    /// The image is sRGB-encoded, as a viewer shows glTF models (`true` for
+    /// [`view::View::scene`]); `false`: the linear values as they are, as
+    /// SPEC.md's tests compare them (scene files).
+    pub srgb: bool,
 }
 
 /// A right-handed perspective camera in Vulkan clip space.
@@ -618,5 +622,6 @@ fn parse_sized(
         materials,
         meshes,
         instances,
+        srgb: false,
     })
 }

@@ -5,19 +5,25 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use std::cell::Cell;
+use std::collections::HashMap;
+
 use lanterna::glam::{Mat4, Vec3};
-use lanterna::graph::{GraphRunner, ImageHandle, ImageInfo, Output, RenderGraph};
+use lanterna::graph::{
+    DepthLoad, GraphRunner, ImageHandle, ImageInfo, LoadOp, Output, RenderGraph,
+};
 use lanterna::Mesh;
 use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc, Topology};
 use lanterna_passes::ibl::Ibl;
 use lanterna_passes::lighting::variant::{self, VariantDesc};
 use lanterna_passes::lighting::{
-    Ambient, ForwardInputs, ForwardLighting, ForwardObject, ForwardVariant, Instance, Material,
-    MaterialTextures, SceneUniform, Shading, TextureSet,
+    AlphaMode, Ambient, ForwardLighting, ForwardObject, ForwardVariant, Instance, Material,
+    MaterialTextures, PbrLighting, PbrMaterial, PbrTextures, Placement, SceneUniform, Shading,
+    Slot, TextureSet,
 };
-use lanterna_passes::shapes::{cube, plane, torus, uv_sphere};
+use lanterna_passes::shapes::{cube, plane, torus, uv_sphere, LitVertex};
 
-use crate::gltf_model::Geometry;
+use crate::gltf_model::Model;
 use crate::{AmbientModel, MeshShape, Scene, SceneMesh};
 
 /// What a render measured besides the image.
@@ -40,6 +46,113 @@ struct Prepared {
     variant: Option<ForwardVariant>,
 }
 
+/// A glTF primitive ready to draw with the metallic–roughness pass.
+struct PreparedGltf {
+    mesh: Mesh,
+    material: PbrMaterial,
+    buffer: Buffer,
+    /// (index into `images`, index into `samplers`) by slot.
+    textures: [Option<(usize, usize)>; 5],
+    mirrored: bool,
+    /// World-space centre (of its first instance), for back-to-front order.
+    center: Vec3,
+}
+
+/// The glTF side of a scene: the PBR pass, the primitives, and the images
+/// and samplers they share.
+struct GltfObjects {
+    pbr: PbrLighting,
+    prepared: Vec<PreparedGltf>,
+    images: Vec<Image>,
+    samplers: Vec<Sampler>,
+}
+
+impl GltfObjects {
+    fn new(ctx: &Context) -> Result<Self> {
+        Ok(GltfObjects {
+            pbr: PbrLighting::new(ctx)?,
+            prepared: Vec::new(),
+            images: Vec::new(),
+            samplers: Vec::new(),
+        })
+    }
+
+    /// Uploads `model`'s primitives, drawn at `instances`; images are
+    /// uploaded once per (image, colour space, mipmaps) and samplers made
+    /// once per description.
+    fn add(
+        &mut self,
+        ctx: &Context,
+        name: &str,
+        model: &Model,
+        instances: &[Instance],
+    ) -> Result<()> {
+        let mut images: HashMap<(usize, bool, bool), usize> = HashMap::new();
+        let mut samplers: HashMap<SamplerDesc, usize> = HashMap::new();
+        let first = instances
+            .first()
+            .copied()
+            .unwrap_or(Instance::at(Vec3::ZERO));
+        for p in &model.primitives {
+            let mesh = Mesh::new(ctx, name, &p.vertices, p.indices.as_ref(), p.topology)?
+                .with_instances(ctx, name, instances)?;
+            let mut textures = [None; 5];
+            let mut material = p.material;
+            for slot in Slot::ALL {
+                let Some(t) = p.textures[slot as usize] else {
+                    continue;
+                };
+                let Some(Some(pixels)) = model.images.get(t.image) else {
+                    // An image the gltf crate could not decode into one of
+                    // the formats handled: drawn without it.
+                    material.textures[slot as usize] = None;
+                    continue;
+                };
+                let key = (t.image, slot.is_srgb(), t.mipmaps());
+                let image = match images.get(&key) {
+                    Some(&k) => k,
+                    None => {
+                        let format = if slot.is_srgb() {
+                            vk::Format::R8G8B8A8_SRGB
+                        } else {
+                            vk::Format::R8G8B8A8_UNORM
+                        };
+                        let image = ctx.upload_texture(
+                            &format!("{name} image {}", t.image),
+                            format,
+                            pixels.dimensions(),
+                            pixels.as_raw(),
+                            t.mipmaps(),
+                        )?;
+                        self.images.push(image);
+                        images.insert(key, self.images.len() - 1);
+                        self.images.len() - 1
+                    }
+                };
+                let sampler = match samplers.get(&t.sampler) {
+                    Some(&k) => k,
+                    None => {
+                        self.samplers.push(Sampler::new(ctx, t.sampler)?);
+                        samplers.insert(t.sampler, self.samplers.len() - 1);
+                        self.samplers.len() - 1
+                    }
+                };
+                textures[slot as usize] = Some((image, sampler));
+            }
+            let buffer = self.pbr.gltf_material_buffer(ctx, &material)?;
+            self.prepared.push(PreparedGltf {
+                mesh,
+                material,
+                buffer,
+                textures,
+                mirrored: p.mirrored,
+                center: first.matrix().transform_point3(p.center),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// The most specialized variants a scene compiles; a scene that would need
 /// more (many materials) draws with the generic shaders, which start faster
 /// than that many pipelines.
@@ -54,6 +167,9 @@ pub const FRAMES_IN_FLIGHT: usize = 2;
 /// bytes a running frame reads).
 pub struct SceneRenderer {
     forward: ForwardLighting,
+    gltf: Option<GltfObjects>,
+    /// The eye of the last camera set (blended primitives sort by it).
+    eye: Cell<Vec3>,
     uniforms: Vec<Buffer>,
     sampler: Sampler,
     prepared: Vec<Prepared>,
@@ -108,6 +224,7 @@ impl SceneRenderer {
                 .push(*t);
         }
         let mut prepared = Vec::new();
+        let mut gltf: Option<GltfObjects> = None;
         for ((mesh_name, material_name), instances) in &groups {
             let override_material = material_name.as_ref().map(|m| &scene.materials[m]);
             match &scene.meshes[mesh_name] {
@@ -148,35 +265,44 @@ impl SceneRenderer {
                     });
                 }
                 SceneMesh::Gltf(model) => {
+                    let Some(values) = override_material.copied() else {
+                        // The file's own materials: metallic–roughness.
+                        if gltf.is_none() {
+                            gltf = Some(GltfObjects::new(ctx)?);
+                        }
+                        if let Some(g) = gltf.as_mut() {
+                            g.add(ctx, mesh_name, model, instances)?;
+                        }
+                        continue;
+                    };
+                    // A scene file's material over a glTF mesh: the
+                    // forward (Phong) pass, the primitives' triangles with
+                    // position, normal and uv.
                     for p in &model.primitives {
-                        let (mesh, textured) = match &p.geometry {
-                            Geometry::Lit(v) => (
-                                Mesh::new(ctx, mesh_name, v, p.indices.as_ref(), p.topology)?,
-                                false,
-                            ),
-                            Geometry::Tangent(v) => (
-                                Mesh::new(ctx, mesh_name, v, p.indices.as_ref(), p.topology)?,
-                                true,
-                            ),
-                        };
-                        let mesh = mesh.with_instances(ctx, mesh_name, instances)?;
-                        let upload = |i: &Option<image::RgbaImage>| {
-                            i.as_ref()
-                                .map(|img| ctx.upload_rgba8(mesh_name, img))
-                                .transpose()
-                        };
-                        let textures = if textured {
-                            Some((upload(&p.diffuse_texture)?, upload(&p.emission_texture)?))
-                        } else {
-                            None
-                        };
-                        let values = *override_material.unwrap_or(&p.material);
+                        use lanterna::Primitive as Kind;
+                        if !matches!(
+                            p.topology.primitive,
+                            Kind::TriangleList | Kind::TriangleStrip
+                        ) {
+                            continue;
+                        }
+                        let v: Vec<LitVertex> = p
+                            .vertices
+                            .iter()
+                            .map(|v| LitVertex {
+                                position: v.position.into(),
+                                normal: v.normal.into(),
+                                uv: v.uv0.into(),
+                            })
+                            .collect();
+                        let mesh = Mesh::new(ctx, mesh_name, &v, p.indices.as_ref(), p.topology)?
+                            .with_instances(ctx, mesh_name, instances)?;
                         let material = forward.material_buffer(ctx, &values)?;
                         prepared.push(Prepared {
                             mesh,
                             material,
                             values,
-                            textures,
+                            textures: None,
                             translated: instances.iter().all(Instance::is_translation),
                             variant: None,
                         });
@@ -227,6 +353,8 @@ impl SceneRenderer {
         }
         Ok(SceneRenderer {
             forward,
+            gltf,
+            eye: Cell::new(scene.eye),
             uniforms,
             sampler,
             prepared,
@@ -240,43 +368,75 @@ impl SceneRenderer {
     /// whose last frame must have finished (see `GraphRunner::acquire`).
     pub fn set_camera(&self, slot: usize, view_proj: Mat4, eye: Vec3) -> Result<()> {
         let uniform = SceneUniform::new(view_proj, eye, &self.lights, &self.ambient)?;
+        self.eye.set(eye);
         let buffer = &self.uniforms[slot % self.uniforms.len()];
         buffer.update(0, bytemuck::bytes_of(&uniform))
     }
 
     /// Declares the forward pass of frame slot `slot` into `g`: it clears
-    /// `color` (any 8-bit UNORM color image, a swapchain image included)
-    /// and a depth buffer of the same size, and draws every mesh.
+    /// `color` (any 8-bit colour image, a swapchain image included) and a
+    /// depth buffer of the same size, and draws the scene-file meshes, the
+    /// opaque and masked glTF primitives, then the blended ones back to
+    /// front (farthest centre first).
     pub fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, color: ImageHandle) {
-        let objects = self
-            .prepared
-            .iter()
-            .map(|p| {
-                let mut o = ForwardObject::new(&p.mesh, &p.material);
-                if let Some(v) = &p.variant {
-                    o = o.variant(v);
+        let scene = &self.uniforms[slot % self.uniforms.len()];
+        let (w, h) = g.image_extent(color);
+        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
+        let mut pass = g
+            .add_pass("forward")
+            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .depth(depth, DepthLoad::Clear(1.0));
+        for p in &self.prepared {
+            let mut o = ForwardObject::new(&p.mesh, &p.material);
+            if let Some(v) = &p.variant {
+                o = o.variant(v);
+            }
+            if let Some((d, e)) = &p.textures {
+                o = o.textures(MaterialTextures {
+                    diffuse: d.as_ref(),
+                    emission: e.as_ref(),
+                    normal: None,
+                    sampler: &self.sampler,
+                });
+            }
+            pass = pass.draw(
+                self.forward
+                    .object_draw(&o, scene, self.irradiance.as_ref()),
+            );
+        }
+        let Some(gl) = &self.gltf else { return };
+        let eye = self.eye.get();
+        let mut order: Vec<&PreparedGltf> = gl.prepared.iter().collect();
+        // Opaque and masked first (stable: file order), then blended from
+        // the farthest to the nearest.
+        order.sort_by(|a, b| {
+            let blended = |p: &PreparedGltf| p.material.alpha == AlphaMode::Blend;
+            blended(a).cmp(&blended(b)).then_with(|| {
+                if blended(a) {
+                    let d = |p: &PreparedGltf| p.center.distance_squared(eye);
+                    d(b).total_cmp(&d(a))
+                } else {
+                    std::cmp::Ordering::Equal
                 }
-                if let Some((d, e)) = &p.textures {
-                    o = o.textures(MaterialTextures {
-                        diffuse: d.as_ref(),
-                        emission: e.as_ref(),
-                        normal: None,
-                        sampler: &self.sampler,
-                    });
-                }
-                o
             })
-            .collect();
-        self.forward.declare(
-            g,
-            ForwardInputs {
-                color,
-                clear: [0.0, 0.0, 0.0, 1.0],
-                scene: &self.uniforms[slot % self.uniforms.len()],
-                irradiance: self.irradiance.as_ref(),
-                objects,
-            },
-        );
+        });
+        for p in order {
+            let mut textures = PbrTextures::default();
+            for (k, t) in p.textures.iter().enumerate() {
+                textures.slots[k] = t.map(|(i, s)| (&gl.images[i], &gl.samplers[s]));
+            }
+            pass = pass.draw(gl.pbr.draw_material(
+                &p.mesh,
+                scene,
+                &p.material,
+                &p.buffer,
+                &textures,
+                self.irradiance.as_ref(),
+                Placement {
+                    mirrored: p.mirrored,
+                },
+            ));
+        }
     }
 }
 
@@ -323,7 +483,12 @@ pub fn render_frames_with(
     let (w, h) = scene.size;
     let frame = |readback: bool, slot: usize| {
         let mut g = RenderGraph::new();
-        let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, w, h));
+        let format = if scene.srgb {
+            vk::Format::R8G8B8A8_SRGB
+        } else {
+            vk::Format::R8G8B8A8_UNORM
+        };
+        let color = g.image("color", ImageInfo::new_2d(format, w, h));
         renderer.declare(&mut g, slot, color);
         g.output(
             color,

@@ -39,6 +39,7 @@ impl View {
                 None,
                 lanterna_passes::lighting::Instance::at(Vec3::ZERO),
             )],
+            srgb: true,
         }
     }
 
@@ -71,9 +72,57 @@ impl View {
             near: (distance - radius * 1.5).max(distance * 0.01).max(1e-4),
             far: distance + radius * 4.0,
         };
+        View::lit(camera, camera.view_proj(aspect), eye)
+    }
+
+    /// The view of the file's camera `index` (in node order, as
+    /// [`Model::cameras`] lists them), with [`View::framing`]'s lights.
+    /// An index past the last camera is an error that says how many the
+    /// file has.
+    pub fn from_camera(
+        model: &Model,
+        index: usize,
+        width: u32,
+        height: u32,
+    ) -> Result<Self, String> {
+        let cam = model.cameras.get(index).ok_or_else(|| {
+            format!(
+                "there is no camera {index}: the scene has {} camera(s){}",
+                model.cameras.len(),
+                if model.cameras.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (0 to {})", model.cameras.len() - 1)
+                }
+            )
+        })?;
+        let aspect = width as f32 / height.max(1) as f32;
+        let eye = cam.eye();
+        let forward = cam.world.transform_vector3(-Vec3::Z).normalize_or_zero();
+        let (fov_y, near, far) = match cam.projection {
+            crate::gltf_model::Projection::Perspective {
+                yfov, znear, zfar, ..
+            } => (yfov, znear, zfar.unwrap_or(znear * 1e4)),
+            crate::gltf_model::Projection::Orthographic { znear, zfar, .. } => {
+                (45f32.to_radians(), znear.max(1e-3), zfar)
+            }
+        };
+        let camera = crate::Camera {
+            eye,
+            target: eye + forward,
+            up: cam.world.transform_vector3(Vec3::Y).normalize_or_zero(),
+            fov_degrees: fov_y.to_degrees(),
+            near,
+            far,
+        };
+        Ok(View::lit(camera, cam.view_proj(aspect), eye))
+    }
+
+    /// `camera` with the viewer's key light and hemispheric ambient.
+    fn lit(camera: crate::Camera, view_proj: Mat4, eye: Vec3) -> Self {
         View {
             camera,
-            view_proj: camera.view_proj(aspect),
+            view_proj,
             eye,
             lights: vec![lanterna_passes::lighting::Light::Directional {
                 toward: Vec3::new(0.4, 0.8, 0.6).normalize(),

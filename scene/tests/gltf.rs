@@ -5,8 +5,9 @@
 use std::path::PathBuf;
 
 use lanterna::glam::{Mat4, Vec3, Vec4};
-use lanterna_passes::lighting::{Ambient, Light};
-use lanterna_scene::gltf_model::{base64, load, write_demo_model, Geometry};
+use lanterna_passes::lighting::pbr_spec::shade_pbr;
+use lanterna_passes::lighting::{Ambient, Light, MetallicRoughness, Slot};
+use lanterna_scene::gltf_model::{base64, load, write_demo_model};
 use lanterna_scene::view::{render, View};
 use serde_json::json;
 
@@ -156,9 +157,43 @@ fn draw(path: &std::path::Path) -> image::RgbaImage {
     image
 }
 
-const RED: [u8; 4] = [204, 77, 51, 255];
+/// The sRGB encoding of a linear value, as an sRGB target stores it.
+fn encode(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    255.0
+        * if c <= 0.003_130_8 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        }
+}
 
-/// Equal within 1/255 per channel (0.3 · 255 = 76.5 rounds either way).
+/// The sRGB decoding of an 8-bit value, as an sRGB texture is sampled.
+fn decode(v: u8) -> f32 {
+    let c = v as f32 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// What [`view`] shows of a flat surface facing it with `material`:
+/// SPEC.md's metallic–roughness equation on the CPU, sRGB-encoded.
+fn expected(material: &MetallicRoughness) -> [f32; 3] {
+    let v = view();
+    let c = shade_pbr(Vec3::ZERO, Vec3::Z, v.eye, &v.lights, material, &v.ambient);
+    [encode(c.x), encode(c.y), encode(c.z)]
+}
+
+/// The test quad's material: base colour (0.8, 0.3, 0.2), rough, not metal,
+/// head-on in a white light.
+fn red() -> [u8; 4] {
+    let [r, g, b] = expected(&MetallicRoughness::new(Vec3::new(0.8, 0.3, 0.2), 0.0, 1.0));
+    [r.round() as u8, g.round() as u8, b.round() as u8, 255]
+}
+
+/// Equal within 1/255 per channel.
 fn close(got: [u8; 4], want: [u8; 4]) -> bool {
     got.iter().zip(want).all(|(a, b)| a.abs_diff(b) <= 1)
 }
@@ -167,20 +202,19 @@ fn close(got: [u8; 4], want: [u8; 4]) -> bool {
 fn no_normals_no_uvs_and_u8_indices() {
     let path = write("u8.gltf", &quad(Some((5121, vec![0, 1, 2, 0, 2, 3]))));
     let model = load(&path).unwrap();
-    let Geometry::Lit(v) = &model.primitives[0].geometry else {
-        panic!("no textures, no tangents: the 32-byte vertex")
-    };
+    let v = &model.primitives[0].vertices;
     assert!(
-        v.iter().all(|v| (v.normal - Vec3::Z).length() < 1e-6),
-        "computed normals face +Z"
+        v.iter()
+            .all(|v| (Vec3::from(v.normal) - Vec3::Z).length() < 1e-6),
+        "computed (flat) normals face +Z"
     );
     let image = draw(&path);
     assert!(
-        close(image.get_pixel(W / 2, W / 2).0, RED),
+        close(image.get_pixel(W / 2, W / 2).0, red()),
         "{:?}",
         image.get_pixel(W / 2, W / 2)
     );
-    assert!(close(image.get_pixel(3, 3).0, RED));
+    assert!(close(image.get_pixel(3, 3).0, red()));
 }
 
 #[test]
@@ -225,7 +259,7 @@ fn node_transforms_are_baked_in() {
         "left half is empty"
     );
     assert!(
-        close(image.get_pixel(3 * W / 4, W / 2).0, RED),
+        close(image.get_pixel(3 * W / 4, W / 2).0, red()),
         "the quad moved right"
     );
 }
@@ -250,14 +284,13 @@ fn an_emissive_texture_is_the_emission() {
     };
     let path = write("emissive.gltf", &spec);
     assert!(
-        matches!(
-            load(&path).unwrap().primitives[0].geometry,
-            Geometry::Tangent(_)
-        ),
-        "textured: the tangent vertex"
+        load(&path).unwrap().primitives[0].textures[Slot::Emissive as usize].is_some(),
+        "the emissive texture is the material's"
     );
     let image = draw(&path);
-    // The sampler filters linearly and repeats: the CPU does the same.
+    // The sampler filters the sRGB-decoded texels linearly and repeats; the
+    // CPU does the same, adds the (black, rough) surface's specular
+    // highlight and encodes the sum.
     let bilinear = |u: f32, v: f32| -> [f32; 3] {
         let (fx, fy) = (u * 2.0 - 0.5, v * 2.0 - 0.5);
         let (x0, y0) = (fx.floor(), fy.floor());
@@ -271,7 +304,7 @@ fn an_emissive_texture_is_the_emission() {
         };
         let mut out = [0.0; 3];
         for (c, o) in out.iter_mut().enumerate() {
-            let f = |x: f32, y: f32| at(x, y)[c] as f32;
+            let f = |x: f32, y: f32| decode(at(x, y)[c]);
             *o = (1.0 - ty) * ((1.0 - tx) * f(x0, y0) + tx * f(x0 + 1.0, y0))
                 + ty * ((1.0 - tx) * f(x0, y0 + 1.0) + tx * f(x0 + 1.0, y0 + 1.0));
         }
@@ -280,7 +313,12 @@ fn an_emissive_texture_is_the_emission() {
     for y in (1..W - 1).step_by(3) {
         for x in (1..W - 1).step_by(3) {
             let got = image.get_pixel(x, y).0;
-            let want = bilinear((x as f32 + 0.5) / W as f32, (y as f32 + 0.5) / W as f32);
+            let mut m = MetallicRoughness::new(Vec3::ZERO, 0.0, 1.0);
+            m.emission = Vec3::from(bilinear(
+                (x as f32 + 0.5) / W as f32,
+                (y as f32 + 0.5) / W as f32,
+            ));
+            let want = expected(&m);
             for c in 0..3 {
                 assert!(
                     (got[c] as f32 - want[c]).abs() <= 2.0,
@@ -304,15 +342,44 @@ fn malformed_files_are_errors() {
     let out_of_range = write("oob.gltf", &quad(Some((5121, vec![0, 1, 9]))));
     let e = load(&out_of_range).unwrap_err().to_string();
     assert!(e.contains("past its 4 vertices"), "{e}");
-    let points = write(
-        "points.gltf",
+}
+
+#[test]
+fn points_lines_loops_and_fans_load_with_their_topology() {
+    use lanterna::Primitive as Kind;
+    for (mode, kind, count) in [
+        (0, Kind::PointList, None),
+        (1, Kind::LineList, None),
+        (2, Kind::LineStrip, Some(5)), // the loop closed by its first index
+        (3, Kind::LineStrip, None),
+        (6, Kind::TriangleList, None), // a fan of 4 vertices: 2 triangles
+    ] {
+        let model = load(&write(
+            &format!("mode{mode}.gltf"),
+            &Spec { mode, ..quad(None) },
+        ))
+        .unwrap_or_else(|e| panic!("mode {mode}: {e}"));
+        let p = &model.primitives[0];
+        assert_eq!(p.topology.primitive, kind, "mode {mode}");
+        if let Some(n) = count {
+            assert_eq!(p.indices.as_ref().map(|i| i.len()), Some(n), "mode {mode}");
+        }
+        if mode == 6 {
+            // Without normals the fan's triangles are drawn unindexed with
+            // flat normals.
+            assert_eq!(p.vertices.len(), 6);
+        }
+    }
+    // A fan draws the quad the list draws.
+    let fan = draw(&write(
+        "fan.gltf",
         &Spec {
-            mode: 0,
+            mode: 6,
             ..quad(None)
         },
-    );
-    let e = load(&points).unwrap_err().to_string();
-    assert!(e.contains("Points is not supported"), "{e}");
+    ));
+    assert!(close(fan.get_pixel(W / 2, W / 2).0, red()));
+    assert!(close(fan.get_pixel(3, 3).0, red()));
 }
 
 #[test]
@@ -349,7 +416,7 @@ fn the_viewers_demo_model_loads_with_its_transforms() {
         (lo.x + 2.1).abs() < 1e-4 && (hi.x - 2.0).abs() < 1e-4,
         "{lo} {hi}"
     );
-    assert!(model.primitives.iter().any(|p| p.material.emission.z > 0.0));
+    assert!(model.primitives.iter().any(|p| p.material.emissive.z > 0.0));
 }
 
 /// The bounding box (x0, y0, x1, y1) of the pixels that are not the black

@@ -466,6 +466,8 @@ impl<'a> Recorder<'a> {
 }
 
 mod compute;
+mod mipmaps;
+pub use mipmaps::mip_count;
 mod oneshot;
 mod rendering;
 mod transfer;

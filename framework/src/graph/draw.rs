@@ -8,7 +8,7 @@ use super::bind::Bound;
 use super::declare::{BufferHandle, ImageHandle};
 use crate::memory::{Buffer, Image, Sampler};
 use crate::mesh::Mesh;
-use crate::pipeline::{SpecKey, SpecValue, Specialization};
+use crate::pipeline::{Blend, SpecKey, SpecValue, Specialization};
 use crate::shader::ShaderModule;
 
 /// One declared draw; see [`PassBuilder::draw`](super::PassBuilder::draw).
@@ -21,6 +21,9 @@ pub struct Draw<'a> {
     pub(crate) push: Vec<u8>,
     pub(crate) instances: u32,
     pub(crate) cull: vk::CullModeFlags,
+    pub(crate) front_face: vk::FrontFace,
+    pub(crate) blend: Blend,
+    pub(crate) depth_write: bool,
     pub(crate) specialization: Specialization,
 }
 
@@ -35,6 +38,9 @@ impl<'a> Draw<'a> {
             push: Vec::new(),
             instances: mesh.instance_count,
             cull: vk::CullModeFlags::NONE,
+            front_face: vk::FrontFace::COUNTER_CLOCKWISE,
+            blend: Blend::Opaque,
+            depth_write: true,
             specialization: Specialization::new(),
         }
     }
@@ -95,6 +101,27 @@ impl<'a> Draw<'a> {
     /// Face culling.
     pub fn cull(mut self, mode: vk::CullModeFlags) -> Self {
         self.cull = mode;
+        self
+    }
+
+    /// Which winding is the front face (clockwise for a mesh mirrored by a
+    /// transform with a negative determinant).
+    pub fn front_face(mut self, face: vk::FrontFace) -> Self {
+        self.front_face = face;
+        self
+    }
+
+    /// Blending; [`Blend::Alpha`] also turns depth writes off (the depth
+    /// test stays), as see-through surfaces drawn back to front want.
+    pub fn blend(mut self, blend: Blend) -> Self {
+        self.blend = blend;
+        self.depth_write = blend == Blend::Opaque;
+        self
+    }
+
+    /// Whether the draw writes depth (on by default).
+    pub fn depth_write(mut self, on: bool) -> Self {
+        self.depth_write = on;
         self
     }
 }

@@ -87,11 +87,14 @@ fn draw_desc<'d>(
 ) -> GraphicsPipelineDesc<'d> {
     let mut desc = GraphicsPipelineDesc::new(&pass.name, draw.vertex, draw.fragment)
         .topology(draw.mesh.topology)
-        .cull(draw.cull);
+        .cull(draw.cull)
+        .front_face(draw.front_face);
     desc.vertex_bindings = draw.mesh.bindings.clone();
     desc.color_formats = colors.to_vec();
     desc.depth_format = depth;
     desc.specialization = draw.specialization.clone();
+    desc.blend = draw.blend;
+    desc.depth_write = draw.depth_write;
     desc
 }
 

@@ -7,31 +7,50 @@ use ash::vk;
 use crate::context::{Context, Shared};
 use crate::error::{Result, VkContext};
 
-/// How a sampler filters and addresses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// How a sampler filters and addresses: glTF's sampler (separate
+/// magnification, minification and mip filters; wrap in u and v) maps onto
+/// it one to one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct SamplerDesc {
-    /// Magnification and minification filter.
-    pub filter: vk::Filter,
-    /// Addressing in u, v and w.
-    pub address_mode: vk::SamplerAddressMode,
+    /// Magnification filter.
+    pub mag_filter: vk::Filter,
+    /// Minification filter.
+    pub min_filter: vk::Filter,
+    /// Between mip levels; `None`: level 0 only (no mipmapping).
+    pub mipmap: Option<vk::SamplerMipmapMode>,
+    /// Addressing in u.
+    pub address_u: vk::SamplerAddressMode,
+    /// Addressing in v (and w).
+    pub address_v: vk::SamplerAddressMode,
 }
 
 impl SamplerDesc {
+    /// One filter (for magnification, minification and between mips, which
+    /// are used if the image has them) and one addressing mode.
+    pub const fn new(filter: vk::Filter, address: vk::SamplerAddressMode) -> Self {
+        let mipmap = if filter.as_raw() == vk::Filter::NEAREST.as_raw() {
+            vk::SamplerMipmapMode::NEAREST
+        } else {
+            vk::SamplerMipmapMode::LINEAR
+        };
+        SamplerDesc {
+            mag_filter: filter,
+            min_filter: filter,
+            mipmap: Some(mipmap),
+            address_u: address,
+            address_v: address,
+        }
+    }
+
     /// Linear filtering, clamped to the edge.
-    pub const LINEAR_CLAMP: SamplerDesc = SamplerDesc {
-        filter: vk::Filter::LINEAR,
-        address_mode: vk::SamplerAddressMode::CLAMP_TO_EDGE,
-    };
+    pub const LINEAR_CLAMP: SamplerDesc =
+        SamplerDesc::new(vk::Filter::LINEAR, vk::SamplerAddressMode::CLAMP_TO_EDGE);
     /// Nearest filtering, clamped to the edge.
-    pub const NEAREST_CLAMP: SamplerDesc = SamplerDesc {
-        filter: vk::Filter::NEAREST,
-        address_mode: vk::SamplerAddressMode::CLAMP_TO_EDGE,
-    };
+    pub const NEAREST_CLAMP: SamplerDesc =
+        SamplerDesc::new(vk::Filter::NEAREST, vk::SamplerAddressMode::CLAMP_TO_EDGE);
     /// Linear filtering, repeating.
-    pub const LINEAR_REPEAT: SamplerDesc = SamplerDesc {
-        filter: vk::Filter::LINEAR,
-        address_mode: vk::SamplerAddressMode::REPEAT,
-    };
+    pub const LINEAR_REPEAT: SamplerDesc =
+        SamplerDesc::new(vk::Filter::LINEAR, vk::SamplerAddressMode::REPEAT);
 }
 
 /// A `VkSampler`, destroyed when dropped.
@@ -47,21 +66,22 @@ impl std::fmt::Debug for Sampler {
 }
 
 impl Sampler {
-    /// Creates a sampler over every mip level.
+    /// Creates a sampler (over every mip level when `desc.mipmap` is set).
     pub fn new(ctx: &Context, desc: SamplerDesc) -> Result<Self> {
-        let mipmap = if desc.filter == vk::Filter::NEAREST {
-            vk::SamplerMipmapMode::NEAREST
-        } else {
-            vk::SamplerMipmapMode::LINEAR
-        };
+        // Without mipmapping, max_lod 0.25 keeps level 0 (the Vulkan
+        // spec's recommended way to turn mip selection off).
         let info = vk::SamplerCreateInfo::default()
-            .mag_filter(desc.filter)
-            .min_filter(desc.filter)
-            .mipmap_mode(mipmap)
-            .address_mode_u(desc.address_mode)
-            .address_mode_v(desc.address_mode)
-            .address_mode_w(desc.address_mode)
-            .max_lod(vk::LOD_CLAMP_NONE);
+            .mag_filter(desc.mag_filter)
+            .min_filter(desc.min_filter)
+            .mipmap_mode(desc.mipmap.unwrap_or(vk::SamplerMipmapMode::NEAREST))
+            .address_mode_u(desc.address_u)
+            .address_mode_v(desc.address_v)
+            .address_mode_w(desc.address_v)
+            .max_lod(if desc.mipmap.is_some() {
+                vk::LOD_CLAMP_NONE
+            } else {
+                0.25
+            });
         let shared = ctx.shared.clone();
         // SAFETY: valid create info on a live device.
         let raw = unsafe { shared.device().create_sampler(&info, None) }.vk("vkCreateSampler")?;

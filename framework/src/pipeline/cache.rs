@@ -242,6 +242,9 @@ fn key_of(desc: &GraphicsPipelineDesc<'_>) -> u64 {
     }
     desc.depth_format.map(|f| f.as_raw()).hash(&mut h);
     desc.cull_mode.as_raw().hash(&mut h);
+    desc.front_face.as_raw().hash(&mut h);
+    desc.blend.hash(&mut h);
+    desc.depth_write.hash(&mut h);
     let mut spec: Vec<_> = desc.specialization.entries().iter().collect();
     spec.sort_by(|a, b| a.0.cmp(&b.0));
     spec.hash(&mut h);

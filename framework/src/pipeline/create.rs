@@ -163,7 +163,7 @@ pub(crate) fn create_all(
             vk::PipelineRasterizationStateCreateInfo::default()
                 .polygon_mode(vk::PolygonMode::FILL)
                 .cull_mode(p.desc.cull_mode)
-                .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+                .front_face(p.desc.front_face)
                 .line_width(1.0)
         })
         .collect();
@@ -173,7 +173,7 @@ pub(crate) fn create_all(
             let on = p.desc.depth_format.is_some();
             vk::PipelineDepthStencilStateCreateInfo::default()
                 .depth_test_enable(on)
-                .depth_write_enable(on)
+                .depth_write_enable(on && p.desc.depth_write)
                 .depth_compare_op(vk::CompareOp::LESS)
         })
         .collect();
@@ -183,10 +183,7 @@ pub(crate) fn create_all(
             p.desc
                 .color_formats
                 .iter()
-                .map(|_| {
-                    vk::PipelineColorBlendAttachmentState::default()
-                        .color_write_mask(vk::ColorComponentFlags::RGBA)
-                })
+                .map(|_| blend_state(p.desc.blend))
                 .collect()
         })
         .collect();
@@ -245,5 +242,22 @@ pub(crate) fn create_all(
     match error {
         Some(e) => Err(e).vk("vkCreateGraphicsPipelines"),
         None => Ok(()),
+    }
+}
+
+/// The attachment blend state of `blend`.
+fn blend_state(blend: super::Blend) -> vk::PipelineColorBlendAttachmentState {
+    let state = vk::PipelineColorBlendAttachmentState::default()
+        .color_write_mask(vk::ColorComponentFlags::RGBA);
+    match blend {
+        super::Blend::Opaque => state,
+        super::Blend::Alpha => state
+            .blend_enable(true)
+            .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+            .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .color_blend_op(vk::BlendOp::ADD)
+            .src_alpha_blend_factor(vk::BlendFactor::ONE)
+            .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .alpha_blend_op(vk::BlendOp::ADD),
     }
 }

@@ -63,8 +63,16 @@ pub struct GraphicsPipelineDesc<'a> {
     /// Format of the depth attachment; when present, depth test (`LESS`)
     /// and write are on.
     pub depth_format: Option<vk::Format>,
-    /// Face culling (counter-clockwise faces are front faces).
+    /// Face culling (of the faces `front_face` does not name front).
     pub cull_mode: vk::CullModeFlags,
+    /// Which winding faces the camera: counter-clockwise unless a mirrored
+    /// transform (negative determinant) turned the mesh inside out.
+    pub front_face: vk::FrontFace,
+    /// How fragments combine with the colour attachments.
+    pub blend: Blend,
+    /// Whether depth is written (when a depth attachment is present; the
+    /// test is on either way). Off for blended, see-through surfaces.
+    pub depth_write: bool,
     /// Values of the shaders' specialization constants (by name or id);
     /// the others keep their defaults.
     pub specialization: Specialization,
@@ -82,6 +90,9 @@ impl<'a> GraphicsPipelineDesc<'a> {
             color_formats: Vec::new(),
             depth_format: None,
             cull_mode: vk::CullModeFlags::NONE,
+            front_face: vk::FrontFace::COUNTER_CLOCKWISE,
+            blend: Blend::Opaque,
+            depth_write: true,
             specialization: Specialization::new(),
         }
     }
@@ -133,6 +144,30 @@ impl<'a> GraphicsPipelineDesc<'a> {
         self.cull_mode = mode;
         self
     }
+
+    /// Sets which winding is the front face.
+    pub fn front_face(mut self, face: vk::FrontFace) -> Self {
+        self.front_face = face;
+        self
+    }
+
+    /// Sets blending, and depth writes off for [`Blend::Alpha`].
+    pub fn blend(mut self, blend: Blend) -> Self {
+        self.blend = blend;
+        self.depth_write = blend == Blend::Opaque;
+        self
+    }
+}
+
+/// How a pipeline's fragments combine with what the attachment holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Blend {
+    /// The fragment replaces the pixel.
+    #[default]
+    Opaque,
+    /// "Over" with straight (not premultiplied) alpha: colour
+    /// `a·src + (1 − a)·dst`, alpha `a + (1 − a)·dst_a` (glTF's BLEND).
+    Alpha,
 }
 
 /// A graphics pipeline for dynamic rendering (viewport and scissor are

@@ -2,7 +2,7 @@
 //! [`ForwardLighting::new`], declared into each frame's graph with
 //! [`ForwardLighting::declare`] — handles in, the lit image out.
 
-use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, RenderGraph};
+use lanterna::graph::{DepthLoad, Draw, ImageHandle, ImageInfo, LoadOp, RenderGraph};
 use lanterna::Mesh;
 use lanterna::{vk, Buffer, Image};
 
@@ -68,6 +68,25 @@ pub struct ForwardInputs<'a> {
 }
 
 impl ForwardLighting {
+    /// The declared draw of one object (its variant, textures and the
+    /// scene's irradiance cubemap, when given), back faces culled: what
+    /// [`ForwardLighting::declare`] adds to its pass, for a pass of one's own.
+    pub fn object_draw<'a>(
+        &'a self,
+        o: &ForwardObject<'a>,
+        scene: &'a Buffer,
+        irradiance: Option<&'a Image>,
+    ) -> Draw<'a> {
+        match (o.variant, o.textures, irradiance) {
+            (Some(v), t, irradiance) => {
+                self.draw_variant(v, o.mesh, scene, o.material, irradiance, t)
+            }
+            (None, Some(t), _) => self.draw_textured(o.mesh, scene, o.material, t),
+            (None, None, Some(cube)) => self.draw_with_irradiance(o.mesh, scene, o.material, cube),
+            (None, None, None) => self.draw(o.mesh, scene, o.material),
+        }
+    }
+
     /// Declares the forward pass into `graph`: a `D32_SFLOAT` depth buffer
     /// of `inputs.color`'s size (cleared to 1), every object drawn with
     /// back faces culled. Returns the lit image (`inputs.color`).
@@ -83,17 +102,7 @@ impl ForwardLighting {
             .write_color(inputs.color, LoadOp::Clear(inputs.clear))
             .depth(depth, DepthLoad::Clear(1.0));
         for o in &inputs.objects {
-            let draw = match (o.variant, o.textures, inputs.irradiance) {
-                (Some(v), t, irradiance) => {
-                    self.draw_variant(v, o.mesh, inputs.scene, o.material, irradiance, t)
-                }
-                (None, Some(t), _) => self.draw_textured(o.mesh, inputs.scene, o.material, t),
-                (None, None, Some(cube)) => {
-                    self.draw_with_irradiance(o.mesh, inputs.scene, o.material, cube)
-                }
-                (None, None, None) => self.draw(o.mesh, inputs.scene, o.material),
-            };
-            pass = pass.draw(draw);
+            pass = pass.draw(self.object_draw(o, inputs.scene, inputs.irradiance));
         }
         inputs.color
     }

@@ -7,6 +7,7 @@ pub mod deferred;
 pub mod forward;
 mod forward_pass;
 pub mod pbr;
+pub mod pbr_material;
 pub mod pbr_spec;
 pub mod spec;
 pub mod variant;
@@ -18,6 +19,9 @@ pub use forward::{
 };
 pub use forward_pass::{ForwardInputs, ForwardObject};
 pub use pbr::{PbrInputs, PbrLighting, PbrMaterialUniform};
+pub use pbr_material::{
+    AlphaMode, GltfVertex, PbrMaterial, PbrTextures, Placement, Slot, TextureUse,
+};
 pub use pbr_spec::MetallicRoughness;
 pub use variant::TextureSet;
 

@@ -65,9 +65,12 @@ pub struct PbrInputs<'a> {
 pub struct PbrLighting {
     vertex: ShaderModule,
     fragment: ShaderModule,
-    table: Image,
-    black_cube: Image,
-    linear: Sampler,
+    pub(super) gltf_vertex: ShaderModule,
+    pub(super) gltf_fragment: ShaderModule,
+    pub(super) table: Image,
+    pub(super) black_cube: Image,
+    pub(super) white: Image,
+    pub(super) linear: Sampler,
 }
 
 impl PbrLighting {
@@ -117,8 +120,17 @@ impl PbrLighting {
                 "forward_pbr.frag",
                 lanterna_shaders::FORWARD_PBR_FRAG,
             )?,
+            gltf_vertex: ShaderModule::new(ctx, "gltf.vert", lanterna_shaders::GLTF_VERT)?,
+            gltf_fragment: ShaderModule::new(ctx, "gltf.frag", lanterna_shaders::GLTF_FRAG)?,
             table,
             black_cube: super::black_cube(ctx)?,
+            white: ctx.upload_texture(
+                "white",
+                vk::Format::R8G8B8A8_UNORM,
+                (1, 1),
+                &[255; 4],
+                false,
+            )?,
             linear: Sampler::new(ctx, SamplerDesc::LINEAR_CLAMP)?,
         })
     }

@@ -1,16 +1,17 @@
-//! Lesson: glTF models. A glTF 2.0 file's meshes, node transforms and
-//! materials (mapped onto SPEC.md's: base color → m_D, emissive → m_E,
-//! roughness → m_S and γ) rendered with the forward lighting pass; one
-//! pipeline per vertex format, derived by reflection. Without `--model`, a
-//! demo model (two spheres) is written next to the output and shown.
+//! Lesson: glTF models. A glTF 2.0 file's meshes, node transforms,
+//! cameras and metallic–roughness materials (textures, alpha modes,
+//! double-sided surfaces, vertex colours, the common extensions) drawn with
+//! the PBR pass into an sRGB image, as viewers show them. Without a model,
+//! a demo model (two spheres) is written next to the output and shown.
+//! What the file uses that is not rendered is named on stderr.
 //!
-//! `cargo run -p lanterna-samples --bin gltf-viewer -- --out out/gltf-viewer.png [--model FILE.gltf]`
+//! `cargo run -p lanterna-samples --bin gltf-viewer -- --out out/gltf-viewer.png [FILE.gltf] [--scene N] [--camera N]`
 
 use std::path::PathBuf;
 
 use clap::Parser;
 use lanterna_app::window::{self, WindowArgs};
-use lanterna_scene::gltf_model::{load, write_demo_model};
+use lanterna_scene::gltf_model::{load_with, write_demo_model, LoadOptions};
 use lanterna_scene::view::{render, Orbit, View};
 
 #[derive(Parser)]
@@ -41,6 +42,13 @@ struct Args {
     /// model fits, filling 90 % of the image along the tighter side).
     #[arg(long)]
     distance: Option<f32>,
+    /// The file's scene to show (default: the file's `scene`, else the first).
+    #[arg(long)]
+    scene: Option<usize>,
+    /// View through the file's camera N (in node order) instead of framing
+    /// the model.
+    #[arg(long)]
+    camera: Option<usize>,
     #[command(flatten)]
     window: WindowArgs,
     #[command(flatten)]
@@ -66,13 +74,22 @@ fn main() -> std::process::ExitCode {
             }
         };
         // Loading checks the whole file before anything touches the device.
-        let model = load(&path).map_err(|e| e.to_string())?;
-        let orbit = Orbit {
-            azimuth: args.azimuth,
-            elevation: args.elevation,
-            distance: args.distance,
+        let model =
+            load_with(&path, LoadOptions { scene: args.scene }).map_err(|e| e.to_string())?;
+        for w in &model.warnings {
+            eprintln!("{w}");
+        }
+        let view = match args.camera {
+            Some(k) => View::from_camera(&model, k, args.width, args.height)?,
+            None => {
+                let orbit = Orbit {
+                    azimuth: args.azimuth,
+                    elevation: args.elevation,
+                    distance: args.distance,
+                };
+                View::framing_from(&model, args.width, args.height, orbit)
+            }
         };
-        let view = View::framing_from(&model, args.width, args.height, orbit);
         if args.window.window {
             // The model as a one-instance scene, orbited in a window.
             let scene = view.scene(&model, (args.width, args.height));

@@ -16,18 +16,20 @@ pub(super) fn import(
     bytes: &[u8],
     base: Option<&Path>,
 ) -> Result<Imported, GltfError> {
-    let fail = |message: String| GltfError {
-        file: path.to_path_buf(),
-        message,
-    };
+    let fail = |message: String| GltfError::new(path, message);
     let unchecked =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
     precheck(path, unchecked.document.as_json())?;
     if let Some(base) = base {
         check_files(path, base, unchecked.document.as_json())?;
     }
+    let mut json = unchecked.document.into_json();
+    // Lanterna reads quantized attributes itself; the gltf crate (1.4)
+    // refuses the extension when it is required.
+    json.extensions_required
+        .retain(|e| e != "KHR_mesh_quantization");
     catch(path, move || {
-        let document = gltf::Document::from_json(unchecked.document.into_json())?;
+        let document = gltf::Document::from_json(json)?;
         let buffers = gltf::import_buffers(&document, base, unchecked.blob)?;
         let images = gltf::import_images(&document, base, &buffers)?;
         Ok((document, buffers, images))
@@ -38,10 +40,7 @@ pub(super) fn import(
 /// primitive's POSITION accessor out of range panics inside its validation
 /// (found by fuzzing: fuzz_inputs.rs). Such files are refused here first.
 fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
-    let fail = |message: String| GltfError {
-        file: path.to_path_buf(),
-        message,
-    };
+    let fail = |message: String| GltfError::new(path, message);
     // A relative URI whose percent-escapes decode to invalid UTF-8 panics
     // in the importer (an unwrap; found by cargo fuzz).
     let uris = root
@@ -102,13 +101,13 @@ fn check_files(path: &Path, base: &Path, root: &gltf::json::Root) -> Result<(), 
         };
         let file = base.join(relative);
         if let Err(e) = std::fs::File::open(&file) {
-            return Err(GltfError {
-                file: file.clone(),
-                message: format!(
+            return Err(GltfError::new(
+                &file,
+                format!(
                     "cannot read it ({e}); {what}[{i}] of {} refers to it as '{uri}'",
                     path.display()
                 ),
-            });
+            ));
         }
     }
     Ok(())
@@ -156,10 +155,7 @@ fn catch(
     path: &Path,
     import: impl FnOnce() -> gltf::Result<Imported> + std::panic::UnwindSafe,
 ) -> Result<Imported, GltfError> {
-    let fail = |message: String| GltfError {
-        file: path.to_path_buf(),
-        message,
-    };
+    let fail = |message: String| GltfError::new(path, message);
     match std::panic::catch_unwind(import) {
         Ok(Ok(imported)) => Ok(imported),
         Ok(Err(e)) => Err(fail(e.to_string())),

@@ -1,73 +1,109 @@
-//! glTF 2.0 models (the gltf crate): meshes with positions, normals,
-//! tangents and uvs, indices of every width, triangle lists and strips,
-//! node transforms (baked into the vertices), and materials mapped onto
-//! SPEC.md's.
-//!
-//! Material mapping: base color factor → `m_D` and `m_A`; base color
-//! texture → the diffuse texture; emissive factor → `m_E`; emissive texture
-//! → the emission texture. Metal-roughness has no exact Phong equivalent;
-//! the documented choice is `m_S = 0.5 (1 − roughness)` and
-//! `γ = clamp(2 / roughness⁴ − 2, 1, 1024)` (the Blinn–Phong exponent of
-//! the same highlight width), with Blinn–Phong specular.
-//!
-//! Primitives with tangents or textures use the tangent vertex (64 bytes);
-//! the others the 32-byte position/normal/uv vertex: different vertex
-//! formats, so different pipelines, each derived by reflection. Missing
-//! normals are computed (area-weighted), missing uvs are zero.
+//! glTF 2.0 models (the gltf crate), as real files use them: every
+//! primitive mode (fans become lists, line loops strips), every attribute
+//! format (floats, and KHR_mesh_quantization's normalized and integer
+//! ones), sparse accessors, node transforms baked into the vertices (a
+//! mirroring one flips the winding), flat normals where the file has none,
+//! MikkTSpace tangents where a normal texture needs them, COLOR_0 and two uv
+//! sets, every core material property and the common extensions
+//! ([`PbrMaterial`], drawn with the metallic–roughness pass), samplers,
+//! images of every bit depth, cameras, and the file's `scene` (or another
+//! by index). What is not supported is refused or warned about
+//! ([`extensions`]).
 
 use std::path::{Path, PathBuf};
 
-use lanterna::glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
-use lanterna::mesh::{strip_to_list, Indices};
+use lanterna::glam::{Mat4, Vec3};
+use lanterna::mesh::Indices;
 use lanterna::Topology;
-use lanterna_passes::lighting::{Material, Specular, TangentVertex};
-use lanterna_passes::shapes::LitVertex;
+use lanterna_passes::lighting::{GltfVertex, PbrMaterial};
+use serde_json::Value;
 
+mod camera;
+pub mod extensions;
 mod guard;
+mod material;
+mod primitive;
+
+pub use camera::{ModelCamera, Projection};
+pub use material::TextureRef;
 
 use guard::Imported;
 
 /// A glTF file that cannot be used.
 #[derive(Debug, Clone, thiserror::Error)]
-#[error("{}: {message}", file.display())]
+#[error("{}", self.describe())]
 pub struct GltfError {
     /// The file.
     pub file: PathBuf,
     /// What is wrong.
     pub message: String,
+    /// The required extension that refused the file, if that is why.
+    pub extension: Option<String>,
 }
 
-/// Vertices in one of the two formats.
-#[derive(Debug, Clone)]
-pub enum Geometry {
-    /// Position, normal, uv.
-    Lit(Vec<LitVertex>),
-    /// Position, normal, tangent, uv.
-    Tangent(Vec<TangentVertex>),
+impl GltfError {
+    /// An error about `file`.
+    pub fn new(file: &Path, message: String) -> Self {
+        GltfError {
+            file: file.to_path_buf(),
+            message,
+            extension: None,
+        }
+    }
+
+    /// The file requires `extension`, which is not supported; `message`
+    /// starts with the extension's name.
+    pub fn extension(file: &Path, extension: &str, message: String) -> Self {
+        GltfError {
+            file: file.to_path_buf(),
+            message,
+            extension: Some(extension.to_string()),
+        }
+    }
+
+    fn describe(&self) -> String {
+        match &self.extension {
+            Some(_) => format!("{} ({})", self.message, self.file.display()),
+            None => format!("{}: {}", self.file.display(), self.message),
+        }
+    }
 }
 
 /// One drawable primitive, in world space.
 #[derive(Debug, Clone)]
 pub struct Primitive {
     /// Its vertices.
-    pub geometry: Geometry,
-    /// Its indices (u8 indices become u16).
+    pub vertices: Vec<GltfVertex>,
+    /// Its indices (u16 where they fit).
     pub indices: Option<Indices>,
-    /// List or strip.
+    /// Its topology: triangle list or strip, line list or strip, points.
     pub topology: Topology,
-    /// The mapped material.
-    pub material: Material,
-    /// Base color texture.
-    pub diffuse_texture: Option<image::RgbaImage>,
-    /// Emissive texture.
-    pub emission_texture: Option<image::RgbaImage>,
+    /// Its material's values.
+    pub material: PbrMaterial,
+    /// Its material's textures, by [`Slot`](lanterna_passes::lighting::Slot).
+    pub textures: [Option<TextureRef>; 5],
+    /// Its node transform has a negative determinant: the winding flips.
+    pub mirrored: bool,
+    /// The centre of its bounding box (blended primitives are drawn back to
+    /// front by it).
+    pub center: Vec3,
 }
 
-/// A loaded model: every primitive of the default scene.
+/// A loaded model: the primitives of one scene, the images they sample,
+/// the scene's cameras, and what the file uses that is not rendered.
 #[derive(Debug, Clone)]
 pub struct Model {
     /// The primitives.
     pub primitives: Vec<Primitive>,
+    /// Decoded images (RGBA8), by the file's image index.
+    pub images: Vec<Option<image::RgbaImage>>,
+    /// The cameras placed in the scene, in node order.
+    pub cameras: Vec<ModelCamera>,
+    /// One line each (`warning: FILE uses EXT (2 materials): ignored`):
+    /// what a program should print once.
+    pub warnings: Vec<String>,
+    /// The scene drawn (its index in the file).
+    pub scene: usize,
 }
 
 impl Model {
@@ -83,213 +119,122 @@ impl Model {
     pub fn positions(&self) -> impl Iterator<Item = Vec3> + '_ {
         self.primitives
             .iter()
-            .flat_map(|p| -> Box<dyn Iterator<Item = Vec3> + '_> {
-                match &p.geometry {
-                    Geometry::Lit(v) => Box::new(v.iter().map(|v| v.position)),
-                    Geometry::Tangent(v) => Box::new(v.iter().map(|v| v.position)),
-                }
-            })
+            .flat_map(|p| p.vertices.iter().map(|v| Vec3::from(v.position)))
     }
 }
 
-fn to_rgba(data: &gltf::image::Data) -> Option<image::RgbaImage> {
-    use gltf::image::Format;
-    let px: Vec<u8> = match data.format {
-        Format::R8G8B8A8 => data.pixels.clone(),
-        Format::R8G8B8 => data
-            .pixels
-            .chunks_exact(3)
-            .flat_map(|c| [c[0], c[1], c[2], 255])
-            .collect(),
-        Format::R8 => data.pixels.iter().flat_map(|&v| [v, v, v, 255]).collect(),
-        Format::R8G8 => data
-            .pixels
-            .chunks_exact(2)
-            .flat_map(|c| [c[0], c[1], 0, 255])
-            .collect(),
-        _ => return None,
-    };
-    image::RgbaImage::from_raw(data.width, data.height, px)
+/// Which parts of a file to load.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// The scene to draw; `None`: the file's `scene`, else its first.
+    pub scene: Option<usize>,
 }
 
-/// Loads `path` (`.gltf` with its buffers, or `.glb`).
+/// Loads `path` (`.gltf` with its buffers, or `.glb`), its default scene.
 pub fn load(path: &Path) -> Result<Model, GltfError> {
-    let bytes = std::fs::read(path).map_err(|e| GltfError {
-        file: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    load_with(path, LoadOptions::default())
+}
+
+/// Loads `path` with `options`.
+pub fn load_with(path: &Path, options: LoadOptions) -> Result<Model, GltfError> {
+    let bytes = std::fs::read(path).map_err(|e| GltfError::new(path, e.to_string()))?;
     let base = path.parent().unwrap_or(Path::new("./"));
-    from_import(path, guard::import(path, &bytes, Some(base))?)
+    load_from(path, &bytes, Some(base), options)
 }
 
 /// Loads a `.glb`, or a `.gltf` whose buffers and images are data URIs,
 /// from memory; `name` names it in errors.
 pub fn load_bytes(name: &Path, bytes: &[u8]) -> Result<Model, GltfError> {
-    from_import(name, guard::import(name, bytes, None)?)
+    load_from(name, bytes, None, LoadOptions::default())
 }
 
-fn from_import(path: &Path, (doc, buffers, images): Imported) -> Result<Model, GltfError> {
-    let fail = |message: String| GltfError {
-        file: path.to_path_buf(),
-        message,
+fn load_from(
+    path: &Path,
+    bytes: &[u8],
+    base: Option<&Path>,
+    options: LoadOptions,
+) -> Result<Model, GltfError> {
+    let raw = extensions::raw_json(bytes).unwrap_or(Value::Null);
+    let warnings = extensions::check(path, &raw)?;
+    let imported = guard::import(path, bytes, base)?;
+    from_import(path, imported, &raw, warnings, options)
+}
+
+fn from_import(
+    path: &Path,
+    (doc, buffers, images): Imported,
+    raw: &Value,
+    warnings: Vec<String>,
+    options: LoadOptions,
+) -> Result<Model, GltfError> {
+    let fail = |message: String| GltfError::new(path, message);
+    let scene = match options.scene {
+        Some(k) => doc.scenes().nth(k).ok_or_else(|| {
+            fail(format!(
+                "there is no scene {k}: the file has {} (0 to {})",
+                doc.scenes().len(),
+                doc.scenes().len().saturating_sub(1)
+            ))
+        })?,
+        None => doc
+            .default_scene()
+            .or_else(|| doc.scenes().next())
+            .ok_or_else(|| fail("the file has no scene".into()))?,
     };
-    let scene = doc
-        .default_scene()
-        .or_else(|| doc.scenes().next())
-        .ok_or_else(|| fail("the file has no scene".into()))?;
+    let raw_materials = raw.get("materials").and_then(Value::as_array);
     let mut primitives = Vec::new();
+    let mut cameras = Vec::new();
     let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    stack.reverse();
     while let Some((node, parent)) = stack.pop() {
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
-        for child in node.children() {
-            stack.push((child, world));
+        let first = stack.len();
+        stack.extend(node.children().map(|c| (c, world)));
+        stack[first..].reverse();
+        if let Some(c) = node.camera() {
+            cameras.push(camera::read(&c, world));
         }
         let Some(mesh) = node.mesh() else { continue };
+        let mesh_name = mesh.name().unwrap_or("?").to_string();
         for prim in mesh.primitives() {
-            let topology = match prim.mode() {
-                gltf::mesh::Mode::Triangles => Topology::TRIANGLE_LIST,
-                gltf::mesh::Mode::TriangleStrip => Topology::TRIANGLE_STRIP,
-                other => return Err(fail(format!("mesh '{}': primitive mode {other:?} is not supported (triangles and strips are)", mesh.name().unwrap_or("?")))),
+            let gm = prim.material();
+            let raw_material = gm.index().and_then(|i| raw_materials?.get(i));
+            let (material, textures) = material::read(&gm, raw_material);
+            let cx = primitive::ReadContext {
+                buffers: &buffers,
+                world,
+                needs_tangents: textures[lanterna_passes::lighting::Slot::Normal as usize]
+                    .is_some(),
             };
-            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-            let positions: Vec<Vec3> = reader
-                .read_positions()
-                .ok_or_else(|| {
-                    fail(format!(
-                        "mesh '{}' has a primitive without positions",
-                        mesh.name().unwrap_or("?")
-                    ))
-                })?
-                .map(Vec3::from)
-                .collect();
-            let indices = reader.read_indices().map(|i| match i {
-                gltf::mesh::util::ReadIndices::U8(it) => Indices::U16(it.map(u16::from).collect()),
-                gltf::mesh::util::ReadIndices::U16(it) => Indices::U16(it.collect()),
-                gltf::mesh::util::ReadIndices::U32(it) => Indices::U32(it.collect()),
-            });
-            if let Some(i) = &indices {
-                let max = match i {
-                    Indices::U16(v) => v.iter().map(|&x| x as usize).max(),
-                    Indices::U32(v) => v.iter().map(|&x| x as usize).max(),
-                };
-                if max.is_some_and(|m| m >= positions.len()) {
-                    return Err(fail(format!(
-                        "mesh '{}': an index is past its {} vertices",
-                        mesh.name().unwrap_or("?"),
-                        positions.len()
-                    )));
-                }
+            let geometry = primitive::read(&prim, &mesh_name, &cx).map_err(fail)?;
+            if geometry.vertices.is_empty() {
+                continue;
             }
-            let uvs: Vec<Vec2> = match reader.read_tex_coords(0) {
-                Some(t) => t.into_f32().map(Vec2::from).collect(),
-                None => vec![Vec2::ZERO; positions.len()],
-            };
-            let normals: Vec<Vec3> = match reader.read_normals() {
-                Some(n) => n.map(Vec3::from).collect(),
-                None => computed_normals(&positions, indices.as_ref(), topology),
-            };
-            let tangents: Option<Vec<Vec4>> =
-                reader.read_tangents().map(|t| t.map(Vec4::from).collect());
-            if normals.len() != positions.len() || uvs.len() != positions.len() {
-                return Err(fail(format!(
-                    "mesh '{}': attribute counts differ",
-                    mesh.name().unwrap_or("?")
-                )));
-            }
-            // Bake the node transform.
-            let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
-            let p: Vec<Vec3> = positions
-                .iter()
-                .map(|&q| world.transform_point3(q))
-                .collect();
-            let n: Vec<Vec3> = normals
-                .iter()
-                .map(|&q| (normal_matrix * q).normalize_or_zero())
-                .collect();
-
-            let pbr = prim.material().pbr_metallic_roughness();
-            let base = Vec4::from(pbr.base_color_factor()).truncate();
-            let roughness = pbr.roughness_factor().clamp(0.05, 1.0);
-            let material = Material {
-                diffuse: base,
-                specular: Vec3::splat(0.5 * (1.0 - roughness)),
-                exponent: (2.0 / roughness.powi(4) - 2.0).clamp(1.0, 1024.0),
-                ambient: base,
-                emission: Vec3::from(prim.material().emissive_factor()),
-                model: Specular::BlinnPhong,
-            };
-            let texture = |t: Option<gltf::texture::Texture>| {
-                t.and_then(|t| images.get(t.source().index()))
-                    .and_then(to_rgba)
-            };
-            let diffuse_texture = texture(pbr.base_color_texture().map(|i| i.texture()));
-            let emission_texture = texture(prim.material().emissive_texture().map(|i| i.texture()));
-            let geometry =
-                if tangents.is_some() || diffuse_texture.is_some() || emission_texture.is_some() {
-                    let t =
-                        tangents.unwrap_or_else(|| vec![Vec4::new(1.0, 0.0, 0.0, 1.0); p.len()]);
-                    let m3 = Mat3::from_mat4(world);
-                    Geometry::Tangent(
-                        (0..p.len())
-                            .map(|i| TangentVertex {
-                                position: p[i],
-                                normal: n[i],
-                                tangent: (m3 * t[i].truncate()).normalize_or_zero().extend(t[i].w),
-                                uv: uvs[i],
-                            })
-                            .collect(),
-                    )
-                } else {
-                    Geometry::Lit(
-                        (0..p.len())
-                            .map(|i| LitVertex {
-                                position: p[i],
-                                normal: n[i],
-                                uv: uvs[i],
-                            })
-                            .collect(),
-                    )
-                };
+            let (lo, hi) = geometry.vertices.iter().fold(
+                (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+                |(lo, hi), v| (lo.min(v.position.into()), hi.max(v.position.into())),
+            );
             primitives.push(Primitive {
-                geometry,
-                indices,
-                topology,
+                vertices: geometry.vertices,
+                indices: geometry.indices,
+                topology: geometry.topology,
                 material,
-                diffuse_texture,
-                emission_texture,
+                textures,
+                mirrored: world.determinant() < 0.0,
+                center: (lo + hi) / 2.0,
             });
         }
     }
     if primitives.is_empty() {
         return Err(fail("the scene has no mesh".into()));
     }
-    Ok(Model { primitives })
-}
-
-/// Area-weighted vertex normals of a triangle list or strip.
-fn computed_normals(p: &[Vec3], indices: Option<&Indices>, topology: Topology) -> Vec<Vec3> {
-    let idx: Vec<u32> = match indices {
-        Some(Indices::U16(v)) => v.iter().map(|&x| x as u32).collect(),
-        Some(Indices::U32(v)) => v.clone(),
-        None => (0..p.len() as u32).collect(),
-    };
-    let list = if topology.primitive == lanterna::Primitive::TriangleStrip {
-        match strip_to_list(&Indices::U32(idx)) {
-            Indices::U32(v) => v,
-            Indices::U16(v) => v.into_iter().map(u32::from).collect(),
-        }
-    } else {
-        idx
-    };
-    let mut n = vec![Vec3::ZERO; p.len()];
-    for t in list.chunks_exact(3) {
-        let (a, b, c) = (t[0] as usize, t[1] as usize, t[2] as usize);
-        let face = (p[b] - p[a]).cross(p[c] - p[a]);
-        for v in [a, b, c] {
-            n[v] += face;
-        }
-    }
-    n.into_iter().map(|v| v.normalize_or_zero()).collect()
+    Ok(Model {
+        primitives,
+        images: images.iter().map(material::to_rgba).collect(),
+        cameras,
+        warnings,
+        scene: scene.index(),
+    })
 }
 
 /// Standard base64 (with padding), for data URIs in written glTF files.

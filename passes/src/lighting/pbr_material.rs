@@ -1,0 +1,296 @@
+//! glTF 2.0 materials on the metallic–roughness pass: the vertex every glTF
+//! primitive is drawn with ([`GltfVertex`]), the material's factors, modes
+//! and texture slots ([`PbrMaterial`]), its uniform block, and the declared
+//! draw ([`PbrLighting::draw_material`]) with the pipeline state the
+//! material asks for (culling unless double-sided, the winding a mirrored
+//! transform flips, blending for BLEND).
+
+use lanterna::glam::{Mat3, Vec3, Vec4};
+use lanterna::graph::Draw;
+use lanterna::{vk, Blend, Buffer, Context, Image, Mesh, Result, Sampler, Vertex};
+
+use super::forward::uniform;
+use super::pbr::PbrLighting;
+
+/// The vertex of glTF primitives (72 bytes): position, normal, tangent
+/// (w: handedness), TEXCOORD_0, TEXCOORD_1 and COLOR_0. Feeds `gltf.vert`'s
+/// `inPosition`, `inNormal`, `inTangent`, `inUV0`, `inUV1`, `inColor`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Vertex)]
+pub struct GltfVertex {
+    /// Position (world space once node transforms are baked).
+    pub position: [f32; 3],
+    /// Unit normal.
+    pub normal: [f32; 3],
+    /// Unit tangent along +u, w = ±1 the bitangent's sign; zero when the
+    /// material has no normal texture.
+    pub tangent: [f32; 4],
+    /// TEXCOORD_0.
+    pub uv0: [f32; 2],
+    /// TEXCOORD_1.
+    pub uv1: [f32; 2],
+    /// COLOR_0 (white when absent).
+    pub color: [f32; 4],
+}
+
+/// glTF's `alphaMode`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum AlphaMode {
+    /// Alpha ignored.
+    #[default]
+    Opaque,
+    /// Fragments with alpha below the cutoff are discarded, the rest opaque.
+    Mask(f32),
+    /// Blended over what is behind ("over"), depth not written.
+    Blend,
+}
+
+/// The texture slots of a glTF material, in the shader's order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Slot {
+    /// Base colour (sRGB).
+    BaseColor = 0,
+    /// Metallic (B) and roughness (G), linear.
+    MetallicRoughness = 1,
+    /// Tangent-space normal, linear.
+    Normal = 2,
+    /// Occlusion (R), linear.
+    Occlusion = 3,
+    /// Emission (sRGB).
+    Emissive = 4,
+}
+
+impl Slot {
+    /// Every slot, in order.
+    pub const ALL: [Slot; 5] = [
+        Slot::BaseColor,
+        Slot::MetallicRoughness,
+        Slot::Normal,
+        Slot::Occlusion,
+        Slot::Emissive,
+    ];
+
+    /// Whether the slot's texels are sRGB-encoded colour (glTF: base
+    /// colour and emissive); the others hold linear data.
+    pub fn is_srgb(self) -> bool {
+        matches!(self, Slot::BaseColor | Slot::Emissive)
+    }
+
+    /// Its texture's binding name in `gltf.frag`.
+    pub fn texture_name(self) -> &'static str {
+        [
+            "baseColorTexture",
+            "metallicRoughnessTexture",
+            "normalTexture",
+            "occlusionTexture",
+            "emissiveTexture",
+        ][self as usize]
+    }
+
+    /// Its sampler's binding name in `gltf.frag`.
+    pub fn sampler_name(self) -> &'static str {
+        [
+            "baseColorSampler",
+            "metallicRoughnessSampler",
+            "normalSampler",
+            "occlusionSampler",
+            "emissiveSampler",
+        ][self as usize]
+    }
+}
+
+/// How a material reads one of its textures: the uv set (`texCoord`) and
+/// KHR_texture_transform's matrix (identity without it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TextureUse {
+    /// 0: TEXCOORD_0, 1: TEXCOORD_1.
+    pub tex_coord: u32,
+    /// uv' = transform · (u, v, 1).
+    pub transform: Mat3,
+}
+
+impl Default for TextureUse {
+    fn default() -> Self {
+        TextureUse {
+            tex_coord: 0,
+            transform: Mat3::IDENTITY,
+        }
+    }
+}
+
+/// A glTF 2.0 material's values (the textures themselves are bound at
+/// draw time, [`PbrTextures`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PbrMaterial {
+    /// `baseColorFactor` (linear RGBA).
+    pub base_color: Vec4,
+    /// `metallicFactor`.
+    pub metallic: f32,
+    /// `roughnessFactor`.
+    pub roughness: f32,
+    /// `emissiveFactor` × KHR_materials_emissive_strength.
+    pub emissive: Vec3,
+    /// `normalTexture.scale`.
+    pub normal_scale: f32,
+    /// `occlusionTexture.strength`.
+    pub occlusion_strength: f32,
+    /// `alphaMode` (with `alphaCutoff`).
+    pub alpha: AlphaMode,
+    /// `doubleSided`: no culling, back faces lit from behind.
+    pub double_sided: bool,
+    /// KHR_materials_unlit: base colour only.
+    pub unlit: bool,
+    /// How each slot's texture is read, when the material has one.
+    pub textures: [Option<TextureUse>; 5],
+}
+
+impl Default for PbrMaterial {
+    /// glTF's default material: white, fully metallic and rough, opaque,
+    /// single-sided.
+    fn default() -> Self {
+        PbrMaterial {
+            base_color: Vec4::ONE,
+            metallic: 1.0,
+            roughness: 1.0,
+            emissive: Vec3::ZERO,
+            normal_scale: 1.0,
+            occlusion_strength: 1.0,
+            alpha: AlphaMode::Opaque,
+            double_sided: false,
+            unlit: false,
+            textures: [None; 5],
+        }
+    }
+}
+
+/// The material block of `gltf.frag` (std140).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct PbrMaterialBlock {
+    base_color: [f32; 4],
+    emissive: [f32; 4],
+    params: [f32; 4],
+    alpha: [f32; 4],
+    tex_coord: [u32; 4],
+    more: [u32; 4],
+    transform: [[f32; 4]; 10],
+}
+
+impl From<&PbrMaterial> for PbrMaterialBlock {
+    fn from(m: &PbrMaterial) -> Self {
+        let (cutoff, mode) = match m.alpha {
+            AlphaMode::Opaque => (0.0, 0.0),
+            AlphaMode::Mask(c) => (c, 1.0),
+            AlphaMode::Blend => (0.0, 2.0),
+        };
+        let set = |s: Slot| m.textures[s as usize].map_or(0, |t| t.tex_coord);
+        let mut bits = 0u32;
+        let mut transform = [[0.0; 4]; 10];
+        for s in Slot::ALL {
+            let t = m.textures[s as usize].unwrap_or_default();
+            if m.textures[s as usize].is_some() {
+                bits |= 1 << s as u32;
+            }
+            // Rows of the 2×3 affine part (glam is column-major).
+            let c = t.transform.to_cols_array_2d();
+            transform[2 * s as usize] = [c[0][0], c[1][0], c[2][0], 0.0];
+            transform[2 * s as usize + 1] = [c[0][1], c[1][1], c[2][1], 0.0];
+        }
+        let e = m.emissive;
+        PbrMaterialBlock {
+            base_color: m.base_color.to_array(),
+            emissive: [e.x, e.y, e.z, 0.0],
+            params: [
+                m.metallic,
+                m.roughness,
+                m.normal_scale,
+                m.occlusion_strength,
+            ],
+            alpha: [
+                cutoff,
+                mode,
+                m.unlit as u32 as f32,
+                m.double_sided as u32 as f32,
+            ],
+            tex_coord: [
+                set(Slot::BaseColor),
+                set(Slot::MetallicRoughness),
+                set(Slot::Normal),
+                set(Slot::Occlusion),
+            ],
+            more: [set(Slot::Emissive), bits, 0, 0],
+            transform,
+        }
+    }
+}
+
+/// The images and samplers of a material's textures, by [`Slot`]; the
+/// images in `SHADER_READ_ONLY_OPTIMAL`, sRGB formats for the colour
+/// slots. A slot the material uses must have one.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PbrTextures<'a> {
+    /// By slot.
+    pub slots: [Option<(&'a Image, &'a Sampler)>; 5],
+}
+
+/// The pipeline state a draw of a primitive needs besides its material.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Placement {
+    /// Its node transform has a negative determinant (mirrored): the
+    /// front faces wind clockwise.
+    pub mirrored: bool,
+}
+
+impl PbrLighting {
+    /// A uniform buffer holding a glTF material's block.
+    pub fn gltf_material_buffer(&self, ctx: &Context, material: &PbrMaterial) -> Result<Buffer> {
+        uniform(
+            ctx,
+            "gltf material",
+            bytemuck::bytes_of(&PbrMaterialBlock::from(material)),
+        )
+    }
+
+    /// The declared draw of `mesh` ([`GltfVertex`] vertices with an
+    /// instance binding) with `material` (whose block is in
+    /// `material_buffer`): culling back faces unless double-sided, the
+    /// front face clockwise when `placement.mirrored`, alpha blending and
+    /// no depth writes for BLEND. Unused slots bind 1×1 white images.
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw_material<'a>(
+        &'a self,
+        mesh: &'a Mesh,
+        scene: &'a Buffer,
+        material: &PbrMaterial,
+        material_buffer: &'a Buffer,
+        textures: &PbrTextures<'a>,
+        irradiance: Option<&'a Image>,
+        placement: Placement,
+    ) -> Draw<'a> {
+        let mut draw = Draw::new(&self.gltf_vertex, &self.gltf_fragment, mesh)
+            .buffer("scene", scene)
+            .buffer("material", material_buffer)
+            .external_image("irradiance", irradiance.unwrap_or(&self.black_cube))
+            .external_image("splitSum", &self.table)
+            .sampler("linear", &self.linear);
+        for s in Slot::ALL {
+            let (image, sampler) = match textures.slots[s as usize] {
+                Some((i, sm)) if material.textures[s as usize].is_some() => (i, sm),
+                _ => (&self.white, &self.linear),
+            };
+            draw = draw
+                .external_image(s.texture_name(), image)
+                .sampler(s.sampler_name(), sampler);
+        }
+        if !material.double_sided {
+            draw = draw.cull(vk::CullModeFlags::BACK);
+        }
+        if placement.mirrored {
+            draw = draw.front_face(vk::FrontFace::CLOCKWISE);
+        }
+        if material.alpha == AlphaMode::Blend {
+            draw = draw.blend(Blend::Alpha);
+        }
+        draw
+    }
+}

@@ -1,0 +1,129 @@
+//! What Lanterna does with a file's extensions: the supported ones are
+//! applied; a required one that is not supported refuses the file with the
+//! extension's name as the first words; an optional one that is not is
+//! named once as a warning with where the file uses it. Animations and
+//! skins (not played) are warned about the same way: a file never renders
+//! silently wrong.
+
+use std::path::Path;
+
+use serde_json::Value;
+
+use super::GltfError;
+
+/// The extensions whose effect Lanterna renders.
+pub const SUPPORTED: &[&str] = &[
+    "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",
+    "KHR_mesh_quantization",
+    "KHR_texture_transform",
+];
+
+/// The file's JSON: a `.gltf` as it is, a `.glb`'s JSON chunk. `None`:
+/// neither parses (the gltf crate reports why).
+pub(super) fn raw_json(bytes: &[u8]) -> Option<Value> {
+    if bytes.starts_with(b"glTF") && bytes.len() >= 20 {
+        let len = u32::from_le_bytes(bytes[12..16].try_into().ok()?) as usize;
+        let chunk = bytes.get(20..20usize.checked_add(len)?)?;
+        return serde_json::from_slice(chunk).ok();
+    }
+    serde_json::from_slice(bytes).ok()
+}
+
+/// Refuses a file that requires an unsupported extension; returns the
+/// warnings for the rest (one line each, `warning: FILE uses ...`).
+pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> {
+    let names = |key: &str| -> Vec<String> {
+        raw.get(key)
+            .and_then(Value::as_array)
+            .map(|a| {
+                a.iter()
+                    .filter_map(|v| v.as_str().map(str::to_string))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let file = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |f| f.to_string_lossy().into(),
+    );
+    for name in names("extensionsRequired") {
+        if !SUPPORTED.contains(&name.as_str()) {
+            return Err(GltfError::extension(
+                path,
+                &name,
+                format!(
+                    "{name} is required by {file} and Lanterna does not support it \
+                     (supported: {}); re-export the file without it",
+                    SUPPORTED.join(", ")
+                ),
+            ));
+        }
+    }
+    let mut warnings = Vec::new();
+    let mut used = names("extensionsUsed");
+    used.sort();
+    used.dedup();
+    for name in used.iter().filter(|n| !SUPPORTED.contains(&n.as_str())) {
+        warnings.push(format!(
+            "warning: {file} uses {name} ({}): ignored",
+            where_used(raw, name)
+        ));
+    }
+    let count = |key: &str| raw.get(key).and_then(Value::as_array).map_or(0, Vec::len);
+    let (animations, skins) = (count("animations"), count("skins"));
+    if animations + skins > 0 {
+        warnings.push(format!(
+            "warning: {file} has {}: not played; drawn in its rest pose",
+            [(animations, "animation"), (skins, "skin")]
+                .iter()
+                .filter(|(n, _)| *n > 0)
+                .map(|(n, what)| plural(*n, what))
+                .collect::<Vec<_>>()
+                .join(" and ")
+        ));
+    }
+    Ok(warnings)
+}
+
+fn plural(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
+    }
+}
+
+/// Where `name` appears in an `extensions` object: "2 materials, 1 node"
+/// (top-level arrays by element), or "the file" for the root.
+fn where_used(raw: &Value, name: &str) -> String {
+    fn uses(v: &Value, name: &str) -> bool {
+        match v {
+            Value::Object(m) => {
+                m.get("extensions").and_then(|e| e.get(name)).is_some()
+                    || m.values().any(|x| uses(x, name))
+            }
+            Value::Array(a) => a.iter().any(|x| uses(x, name)),
+            _ => false,
+        }
+    }
+    let mut parts = Vec::new();
+    if let Some(root) = raw.as_object() {
+        if root.get("extensions").and_then(|e| e.get(name)).is_some() {
+            parts.push("the file".to_string());
+        }
+        for (key, value) in root {
+            if let Some(items) = value.as_array() {
+                let n = items.iter().filter(|x| uses(x, name)).count();
+                if n > 0 {
+                    parts.push(plural(n, key.trim_end_matches('s')));
+                }
+            }
+        }
+    }
+    if parts.is_empty() {
+        "declared, not used".to_string()
+    } else {
+        parts.join(", ")
+    }
+}

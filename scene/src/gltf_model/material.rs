@@ -1,0 +1,198 @@
+//! glTF materials, textures, samplers and images: every core material
+//! property onto [`PbrMaterial`], KHR_materials_emissive_strength,
+//! KHR_materials_unlit and KHR_texture_transform (read from the file's JSON,
+//! so that it applies to every texture slot, normal and occlusion
+//! included), glTF samplers onto [`SamplerDesc`], and decoded images of
+//! every format the gltf crate yields (8- and 16-bit, 1 to 4 channels)
+//! as RGBA8.
+
+use lanterna::glam::{Mat3, Vec2, Vec3, Vec4};
+use lanterna::{vk, SamplerDesc};
+use lanterna_passes::lighting::{AlphaMode, PbrMaterial, Slot, TextureUse};
+use serde_json::Value;
+
+/// A material's texture: which image, and how it is sampled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TextureRef {
+    /// Index into [`Model::images`](super::Model::images).
+    pub image: usize,
+    /// The glTF sampler (default: repeat, linear, mipmapped).
+    pub sampler: SamplerDesc,
+}
+
+impl TextureRef {
+    /// Whether the sampler's minification filter uses mipmaps (which are
+    /// then generated on the GPU).
+    pub fn mipmaps(&self) -> bool {
+        self.sampler.mipmap.is_some()
+    }
+}
+
+/// `material`'s values and texture references; `raw` is its JSON object.
+pub(super) fn read(
+    material: &gltf::Material,
+    raw: Option<&Value>,
+) -> (PbrMaterial, [Option<TextureRef>; 5]) {
+    let pbr = material.pbr_metallic_roughness();
+    let mut textures: [Option<TextureRef>; 5] = [None; 5];
+    let mut uses: [Option<TextureUse>; 5] = [None; 5];
+    let mut put = |slot: Slot, texture: Option<gltf::Texture>, key: &[&str]| {
+        let Some(t) = texture else { return };
+        textures[slot as usize] = Some(TextureRef {
+            image: t.source().index(),
+            sampler: sampler(&t.sampler()),
+        });
+        let info = raw
+            .and_then(|r| key.iter().try_fold(r, |v, k| v.get(k)))
+            .cloned()
+            .unwrap_or(Value::Null);
+        uses[slot as usize] = Some(texture_use(&info));
+    };
+    put(
+        Slot::BaseColor,
+        pbr.base_color_texture().map(|i| i.texture()),
+        &["pbrMetallicRoughness", "baseColorTexture"],
+    );
+    put(
+        Slot::MetallicRoughness,
+        pbr.metallic_roughness_texture().map(|i| i.texture()),
+        &["pbrMetallicRoughness", "metallicRoughnessTexture"],
+    );
+    put(
+        Slot::Normal,
+        material.normal_texture().map(|i| i.texture()),
+        &["normalTexture"],
+    );
+    put(
+        Slot::Occlusion,
+        material.occlusion_texture().map(|i| i.texture()),
+        &["occlusionTexture"],
+    );
+    put(
+        Slot::Emissive,
+        material.emissive_texture().map(|i| i.texture()),
+        &["emissiveTexture"],
+    );
+    let alpha = match material.alpha_mode() {
+        gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+        gltf::material::AlphaMode::Mask => AlphaMode::Mask(material.alpha_cutoff().unwrap_or(0.5)),
+        gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+    };
+    let strength = material.emissive_strength().unwrap_or(1.0);
+    let values = PbrMaterial {
+        base_color: Vec4::from(pbr.base_color_factor()),
+        metallic: pbr.metallic_factor(),
+        roughness: pbr.roughness_factor(),
+        emissive: Vec3::from(material.emissive_factor()) * strength,
+        normal_scale: material.normal_texture().map_or(1.0, |n| n.scale()),
+        occlusion_strength: material.occlusion_texture().map_or(1.0, |o| o.strength()),
+        alpha,
+        double_sided: material.double_sided(),
+        unlit: material.unlit(),
+        textures: uses,
+    };
+    (values, textures)
+}
+
+/// A texture info's `texCoord` and KHR_texture_transform (whose own
+/// `texCoord` overrides the info's): uv' = T · R · S · (u, v, 1).
+fn texture_use(info: &Value) -> TextureUse {
+    let number = |v: Option<&Value>, d: f32| v.and_then(Value::as_f64).map_or(d, |x| x as f32);
+    let pair = |v: Option<&Value>, d: Vec2| match v.and_then(Value::as_array) {
+        Some(a) if a.len() == 2 => Vec2::new(number(a.first(), d.x), number(a.get(1), d.y)),
+        _ => d,
+    };
+    let mut tex_coord = number(info.get("texCoord"), 0.0) as u32;
+    let mut transform = Mat3::IDENTITY;
+    if let Some(t) = info
+        .get("extensions")
+        .and_then(|e| e.get("KHR_texture_transform"))
+    {
+        let offset = pair(t.get("offset"), Vec2::ZERO);
+        let rotation = number(t.get("rotation"), 0.0);
+        let scale = pair(t.get("scale"), Vec2::ONE);
+        let (s, c) = rotation.sin_cos();
+        // The extension's matrices, written here by columns.
+        let translation = Mat3::from_cols(Vec3::X, Vec3::Y, offset.extend(1.0));
+        let rotation = Mat3::from_cols(Vec3::new(c, -s, 0.0), Vec3::new(s, c, 0.0), Vec3::Z);
+        let scale = Mat3::from_diagonal(scale.extend(1.0));
+        transform = translation * rotation * scale;
+        if let Some(k) = t.get("texCoord").and_then(Value::as_u64) {
+            tex_coord = k as u32;
+        }
+    }
+    TextureUse {
+        tex_coord: tex_coord.min(1),
+        transform,
+    }
+}
+
+/// A glTF sampler as a [`SamplerDesc`]: filters as given (linear where
+/// unset), mipmaps when the minification filter names a mip mode or is
+/// unset ("auto", as viewers do), wrap S and T.
+pub(super) fn sampler(s: &gltf::texture::Sampler) -> SamplerDesc {
+    use gltf::texture::{MagFilter, MinFilter, WrappingMode};
+    let wrap = |w: WrappingMode| match w {
+        WrappingMode::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+        WrappingMode::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+        WrappingMode::Repeat => vk::SamplerAddressMode::REPEAT,
+    };
+    let (l, n) = (vk::Filter::LINEAR, vk::Filter::NEAREST);
+    let (ml, mn) = (
+        vk::SamplerMipmapMode::LINEAR,
+        vk::SamplerMipmapMode::NEAREST,
+    );
+    let (min_filter, mipmap) = match s.min_filter() {
+        None => (l, Some(ml)),
+        Some(MinFilter::Nearest) => (n, None),
+        Some(MinFilter::Linear) => (l, None),
+        Some(MinFilter::NearestMipmapNearest) => (n, Some(mn)),
+        Some(MinFilter::LinearMipmapNearest) => (l, Some(mn)),
+        Some(MinFilter::NearestMipmapLinear) => (n, Some(ml)),
+        Some(MinFilter::LinearMipmapLinear) => (l, Some(ml)),
+    };
+    SamplerDesc {
+        mag_filter: match s.mag_filter() {
+            Some(MagFilter::Nearest) => n,
+            _ => l,
+        },
+        min_filter,
+        mipmap,
+        address_u: wrap(s.wrap_s()),
+        address_v: wrap(s.wrap_t()),
+    }
+}
+
+/// A decoded image as RGBA8: 16-bit channels rounded to 8 bits, missing
+/// channels filled as glTF reads them (grey → RGB, alpha 1). `None`: a
+/// format the gltf crate yields that is not an image of 1–4 channels.
+pub(super) fn to_rgba(data: &gltf::image::Data) -> Option<image::RgbaImage> {
+    use gltf::image::Format;
+    let px = &data.pixels;
+    let wide = |c: &[u8]| -> Vec<u8> {
+        c.chunks_exact(2)
+            .map(|b| ((u16::from_le_bytes([b[0], b[1]]) as u32 * 255 + 32767) / 65535) as u8)
+            .collect()
+    };
+    let (channels, bytes): (usize, Vec<u8>) = match data.format {
+        Format::R8 => (1, px.clone()),
+        Format::R8G8 => (2, px.clone()),
+        Format::R8G8B8 => (3, px.clone()),
+        Format::R8G8B8A8 => (4, px.clone()),
+        Format::R16 => (1, wide(px)),
+        Format::R16G16 => (2, wide(px)),
+        Format::R16G16B16 => (3, wide(px)),
+        Format::R16G16B16A16 => (4, wide(px)),
+        _ => return None,
+    };
+    let rgba: Vec<u8> = bytes
+        .chunks_exact(channels)
+        .flat_map(|c| match channels {
+            1 => [c[0], c[0], c[0], 255],
+            2 => [c[0], c[0], c[0], c[1]],
+            3 => [c[0], c[1], c[2], 255],
+            _ => [c[0], c[1], c[2], c[3]],
+        })
+        .collect();
+    image::RgbaImage::from_raw(data.width, data.height, rgba)
+}

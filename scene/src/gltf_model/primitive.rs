@@ -1,0 +1,272 @@
+//! One glTF primitive read into [`GltfVertex`]es: every attribute format
+//! (float, and KHR_mesh_quantization's normalized and integer ones), sparse
+//! accessors (the gltf crate's reader), every primitive mode (fans become
+//! lists, line loops strips), flat normals where the file has none, and
+//! MikkTSpace tangents where a normal texture needs them and the file has
+//! none.
+
+use lanterna::glam::{Mat3, Mat4, Vec3, Vec4};
+use lanterna::mesh::{strip_to_list, Indices};
+use lanterna::{Primitive as Kind, Topology};
+use lanterna_passes::lighting::GltfVertex;
+
+/// A primitive's geometry in world space.
+pub(super) struct Geometry {
+    pub vertices: Vec<GltfVertex>,
+    pub indices: Option<Indices>,
+    pub topology: Topology,
+}
+
+/// What a primitive's reading needs besides the primitive.
+pub(super) struct ReadContext<'a> {
+    pub buffers: &'a [gltf::buffer::Data],
+    pub world: Mat4,
+    pub needs_tangents: bool,
+}
+
+/// Reads `prim` (of mesh `mesh_name`); an error says what is wrong.
+pub(super) fn read(
+    prim: &gltf::Primitive,
+    mesh_name: &str,
+    cx: &ReadContext,
+) -> Result<Geometry, String> {
+    let buffers = cx.buffers;
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let positions: Vec<[f32; 3]> = attribute(prim, &gltf::Semantic::Positions, buffers)
+        .ok_or_else(|| format!("mesh '{mesh_name}' has a primitive without positions"))??;
+    let n = positions.len();
+    let normals = attribute::<3>(prim, &gltf::Semantic::Normals, buffers).transpose()?;
+    let tangents = attribute::<4>(prim, &gltf::Semantic::Tangents, buffers).transpose()?;
+    let uv0 = attribute::<2>(prim, &gltf::Semantic::TexCoords(0), buffers).transpose()?;
+    let uv1 = attribute::<2>(prim, &gltf::Semantic::TexCoords(1), buffers).transpose()?;
+    let colors: Option<Vec<[f32; 4]>> = reader.read_colors(0).map(|c| c.into_rgba_f32().collect());
+    for (what, len) in [
+        ("NORMAL", normals.as_ref().map(Vec::len)),
+        ("TANGENT", tangents.as_ref().map(Vec::len)),
+        ("TEXCOORD_0", uv0.as_ref().map(Vec::len)),
+        ("TEXCOORD_1", uv1.as_ref().map(Vec::len)),
+        ("COLOR_0", colors.as_ref().map(Vec::len)),
+    ] {
+        if len.is_some_and(|l| l != n) {
+            return Err(format!(
+                "mesh '{mesh_name}': {what} has {} elements, POSITION {n}",
+                len.unwrap_or(0)
+            ));
+        }
+    }
+    let indices: Option<Vec<u32>> = reader
+        .read_indices()
+        .map(|i| i.into_u32().collect::<Vec<u32>>());
+    if let Some(i) = &indices {
+        if let Some(&bad) = i.iter().find(|&&x| x as usize >= n) {
+            return Err(format!(
+                "mesh '{mesh_name}': index {bad} is past its {n} vertices"
+            ));
+        }
+    }
+    let mut vertices: Vec<GltfVertex> = (0..n)
+        .map(|k| GltfVertex {
+            position: positions[k],
+            normal: normals.as_ref().map_or([0.0; 3], |v| v[k]),
+            tangent: tangents.as_ref().map_or([0.0; 4], |v| v[k]),
+            uv0: uv0.as_ref().map_or([0.0; 2], |v| v[k]),
+            uv1: uv1.as_ref().map_or([0.0; 2], |v| v[k]),
+            color: colors.as_ref().map_or([1.0; 4], |v| v[k]),
+        })
+        .collect();
+    use gltf::mesh::Mode;
+    let order = || indices.clone().unwrap_or_else(|| (0..n as u32).collect());
+    let (mut indices, topology) = match prim.mode() {
+        Mode::Points => (indices, point_topology(Kind::PointList)),
+        Mode::Lines => (indices, point_topology(Kind::LineList)),
+        Mode::LineStrip => (indices, point_topology(Kind::LineStrip)),
+        Mode::LineLoop => {
+            let mut i = order();
+            if let Some(&first) = i.first() {
+                i.push(first);
+            }
+            (Some(i), point_topology(Kind::LineStrip))
+        }
+        Mode::Triangles => (indices, Topology::TRIANGLE_LIST),
+        Mode::TriangleStrip => (indices, Topology::TRIANGLE_STRIP),
+        Mode::TriangleFan => {
+            let i = order();
+            let list: Vec<u32> = (2..i.len()).flat_map(|k| [i[0], i[k - 1], i[k]]).collect();
+            (Some(list), Topology::TRIANGLE_LIST)
+        }
+    };
+    let triangles = matches!(topology.primitive, Kind::TriangleList | Kind::TriangleStrip);
+    let needs_normals = normals.is_none() && triangles;
+    let needs_tangents = tangents.is_none() && triangles && cx.needs_tangents;
+    if needs_normals || needs_tangents {
+        // Both are per face corner: draw the triangles unindexed.
+        let mut list = indices.take().unwrap_or_else(|| (0..n as u32).collect());
+        if topology.primitive == Kind::TriangleStrip {
+            list = match strip_to_list(&Indices::U32(list)) {
+                Indices::U32(v) => v,
+                Indices::U16(v) => v.into_iter().map(u32::from).collect(),
+            };
+        }
+        list.truncate(list.len() / 3 * 3);
+        vertices = list.iter().map(|&k| vertices[k as usize]).collect();
+        if needs_normals {
+            for tri in vertices.chunks_exact_mut(3) {
+                let p = |k: usize| Vec3::from(tri[k].position);
+                let face = (p(1) - p(0)).cross(p(2) - p(0)).normalize_or_zero();
+                for v in tri.iter_mut() {
+                    v.normal = face.to_array();
+                }
+            }
+        }
+        if needs_tangents {
+            let mut faces = Faces(&mut vertices);
+            if !mikktspace::generate_tangents(&mut faces) {
+                log::warn!("mesh '{mesh_name}': MikkTSpace could not generate tangents");
+            }
+        }
+        return Ok(Geometry {
+            vertices: transformed(vertices, cx.world),
+            indices: None,
+            topology: Topology::TRIANGLE_LIST,
+        });
+    }
+    Ok(Geometry {
+        vertices: transformed(vertices, cx.world),
+        indices: indices.map(narrow),
+        topology,
+    })
+}
+
+fn point_topology(primitive: Kind) -> Topology {
+    Topology {
+        primitive,
+        restart: false,
+    }
+}
+
+/// u16 indices where they fit.
+fn narrow(i: Vec<u32>) -> Indices {
+    if i.iter().all(|&x| x < u16::MAX as u32) {
+        Indices::U16(i.into_iter().map(|x| x as u16).collect())
+    } else {
+        Indices::U32(i)
+    }
+}
+
+/// The vertices with the node transform baked in: positions by `world`,
+/// normals by its inverse transpose, tangents by its upper 3×3.
+fn transformed(mut vertices: Vec<GltfVertex>, world: Mat4) -> Vec<GltfVertex> {
+    let m3 = Mat3::from_mat4(world);
+    let normal_matrix = m3.inverse().transpose();
+    for v in &mut vertices {
+        v.position = world.transform_point3(Vec3::from(v.position)).to_array();
+        v.normal = (normal_matrix * Vec3::from(v.normal))
+            .normalize_or_zero()
+            .to_array();
+        let t = Vec4::from(v.tangent);
+        v.tangent = (m3 * t.truncate())
+            .normalize_or_zero()
+            .extend(t.w)
+            .to_array();
+    }
+    vertices
+}
+
+/// An attribute as floats, from any component type the glTF 2.0 core or
+/// KHR_mesh_quantization allows: floats as they are, normalized integers
+/// mapped to [0, 1] or [−1, 1], other integers converted; sparse
+/// accessors applied. `None`: absent.
+fn attribute<const N: usize>(
+    prim: &gltf::Primitive,
+    semantic: &gltf::Semantic,
+    buffers: &[gltf::buffer::Data],
+) -> Option<Result<Vec<[f32; N]>, String>> {
+    let accessor = prim.get(semantic)?;
+    let m = accessor.dimensions().multiplicity();
+    if m < N || m > 4 {
+        return Some(Err(format!(
+            "accessor {} ({semantic:?}) has {:?} elements, {N} components needed",
+            accessor.index(),
+            accessor.dimensions()
+        )));
+    }
+    use gltf::accessor::DataType;
+    let norm = accessor.normalized();
+    let flat = match accessor.data_type() {
+        DataType::F32 => components::<f32>(&accessor, buffers, |x| x),
+        DataType::U8 if norm => components::<u8>(&accessor, buffers, |x| x as f32 / 255.0),
+        DataType::U16 if norm => components::<u16>(&accessor, buffers, |x| x as f32 / 65535.0),
+        DataType::I8 if norm => {
+            components::<i8>(&accessor, buffers, |x| (x as f32 / 127.0).max(-1.0))
+        }
+        DataType::I16 if norm => {
+            components::<i16>(&accessor, buffers, |x| (x as f32 / 32767.0).max(-1.0))
+        }
+        DataType::U8 => components::<u8>(&accessor, buffers, |x| x as f32),
+        DataType::U16 => components::<u16>(&accessor, buffers, |x| x as f32),
+        DataType::I8 => components::<i8>(&accessor, buffers, |x| x as f32),
+        DataType::I16 => components::<i16>(&accessor, buffers, |x| x as f32),
+        DataType::U32 => components::<u32>(&accessor, buffers, |x| x as f32),
+    };
+    Some(
+        flat.map(|f| {
+            f.chunks_exact(m)
+                .map(|c| std::array::from_fn(|k| c[k]))
+                .collect()
+        })
+        .ok_or_else(|| {
+            format!(
+                "accessor {} ({semantic:?}) cannot be read (its buffer view or buffer is missing)",
+                accessor.index()
+            )
+        }),
+    )
+}
+
+/// Every component of every element of `accessor`, converted by `f`.
+fn components<T: gltf::accessor::Item + Copy>(
+    accessor: &gltf::Accessor,
+    buffers: &[gltf::buffer::Data],
+    f: impl Fn(T) -> f32,
+) -> Option<Vec<f32>> {
+    use gltf::accessor::{Dimensions, Iter};
+    let get = |b: gltf::Buffer| buffers.get(b.index()).map(|d| &d.0[..]);
+    let a = accessor.clone();
+    Some(match accessor.dimensions() {
+        Dimensions::Scalar => Iter::<T>::new(a, get)?.map(f).collect(),
+        Dimensions::Vec2 => Iter::<[T; 2]>::new(a, get)?
+            .flat_map(|c| c.map(&f))
+            .collect(),
+        Dimensions::Vec3 => Iter::<[T; 3]>::new(a, get)?
+            .flat_map(|c| c.map(&f))
+            .collect(),
+        Dimensions::Vec4 => Iter::<[T; 4]>::new(a, get)?
+            .flat_map(|c| c.map(&f))
+            .collect(),
+        _ => return None,
+    })
+}
+
+/// Unindexed triangles for MikkTSpace.
+struct Faces<'a>(&'a mut [GltfVertex]);
+
+impl mikktspace::Geometry for Faces<'_> {
+    fn num_faces(&self) -> usize {
+        self.0.len() / 3
+    }
+    fn num_vertices_of_face(&self, _face: usize) -> usize {
+        3
+    }
+    fn position(&self, face: usize, vert: usize) -> [f32; 3] {
+        self.0[face * 3 + vert].position
+    }
+    fn normal(&self, face: usize, vert: usize) -> [f32; 3] {
+        self.0[face * 3 + vert].normal
+    }
+    fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
+        self.0[face * 3 + vert].uv0
+    }
+    fn set_tangent_encoded(&mut self, tangent: [f32; 4], face: usize, vert: usize) {
+        self.0[face * 3 + vert].tangent = tangent;
+    }
+}
