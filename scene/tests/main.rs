@@ -2,5 +2,6 @@
 //! cases of scene and glTF files. `alloc_bounds` is a binary of its own
 //! (it installs a counting global allocator).
 
+mod conformance;
 mod fuzz_inputs;
 mod gltf;
