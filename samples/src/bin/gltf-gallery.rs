@@ -85,11 +85,11 @@ fn run(args: &Args) -> Result<PathBuf, String> {
     let view = View::framing_from(&model, size, size, front);
     let picture = render(&ctx, &model, &view, (size, size)).map_err(|e| e.to_string())?;
     save(&picture, &images.join("sphere-grid.png"))?;
-    let _ = write!(
+    let _ = writeln!(
         rows,
         "<tr><td><h2>PBR sphere grid</h2><p>metallic 0 → 1 top to bottom, roughness 0 → 1 \
          left to right; base colour (0.9, 0.6, 0.2); the viewer's key light and hemispheric \
-         ambient</p></td><td><img src=\"gltf-gallery/sphere-grid.png\"></td><td></td></tr>\n"
+         ambient</p></td><td><img src=\"gltf-gallery/sphere-grid.png\"></td><td></td></tr>"
     );
     for dir in &folders {
         let name = dir
