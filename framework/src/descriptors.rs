@@ -63,6 +63,7 @@ enum Entry<'a> {
     Buffer(&'a Buffer),
     Image(&'a Image),
     View(vk::ImageView),
+    StorageView(vk::ImageView),
     Sampler(&'a Sampler),
     Combined(&'a Image, &'a Sampler),
 }
@@ -200,6 +201,33 @@ impl<'a> DescriptorSetBuilder<'a> {
         let kinds = [DescriptorKind::SampledImage, DescriptorKind::StorageImage];
         let b = self.resolve(slot.into(), &kinds, "an image")?;
         self.entries.push((b, Entry::Image(image)));
+        Ok(self)
+    }
+
+    /// One mip level (every layer: a cube is written as a 2D array) of a
+    /// storage image (layout `GENERAL`): what a dispatch that fills a mip
+    /// chain level by level binds.
+    pub fn storage_level(
+        mut self,
+        slot: impl Into<Slot<'a>>,
+        image: &'a Image,
+        level: u32,
+    ) -> Result<Self> {
+        let b = self.resolve(
+            slot.into(),
+            &[DescriptorKind::StorageImage],
+            "a storage image level",
+        )?;
+        if level >= image.full_range().level_count {
+            return Err(self.fail(format!("image '{}' has no mip level {level}", image.name())));
+        }
+        let range = vk::ImageSubresourceRange {
+            base_mip_level: level,
+            level_count: 1,
+            ..image.full_range()
+        };
+        let view = image.range_view(range)?;
+        self.entries.push((b, Entry::StorageView(view)));
         Ok(self)
     }
 
@@ -345,6 +373,14 @@ impl<'a> DescriptorSetBuilder<'a> {
                         sampler: vk::Sampler::null(),
                         image_view: *view,
                         image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                    },
+                )),
+                Entry::StorageView(view) => image_infos.push((
+                    b,
+                    vk::DescriptorImageInfo {
+                        sampler: vk::Sampler::null(),
+                        image_view: *view,
+                        image_layout: vk::ImageLayout::GENERAL,
                     },
                 )),
                 Entry::Sampler(s) => image_infos.push((

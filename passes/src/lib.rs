@@ -53,7 +53,9 @@ pub mod deferred;
 pub mod ibl;
 pub mod lighting;
 pub mod lit_spheres;
+pub mod prefilter;
 pub mod shapes;
+pub mod skybox;
 pub mod triangle;
 
 pub use deferred::Deferred;

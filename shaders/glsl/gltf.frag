@@ -116,6 +116,6 @@ void main() {
     vec3 f0 = vec3(0.04 * (1.0 - m)) + m * base.rgb;
     vec3 direct = directPbr(worldPos, n, w, cDiff, f0, alpha);
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
-    vec3 ambient = ambientPbr(n, w, cDiff, f0, ab, occlusion);
+    vec3 ambient = ambientPbr(n, w, cDiff, f0, ab, occlusion, roughness);
     outColor = vec4(clamp(direct + ambient + emission, vec3(0.0), vec3(1.0)), outAlpha);
 }

@@ -5,6 +5,10 @@
 
 const float PI = 3.14159265358979;
 
+// The prefiltered environment S(r, rho): scene.counts.z levels, level k of
+// roughness k / (levels - 1); none (0): S is the ambient model at r.
+layout(set = 0, binding = 15) uniform textureCube prefiltered;
+
 float visibility(float nl, float nv, float alpha) {
     float a2 = alpha * alpha;
     float gl = abs(nl) + sqrt(a2 + (1.0 - a2) * nl * nl);
@@ -42,9 +46,17 @@ vec3 directPbr(vec3 worldPos, vec3 n, vec3 w, vec3 cDiff, vec3 f0, float alpha) 
     return sum;
 }
 
-// o (E(n) c_diff + S(r) (f0 A + B)) with E and S the ambient model (at n
-// and at the reflection r) and (A, B) from the split-sum table `ab`.
-vec3 ambientPbr(vec3 n, vec3 w, vec3 cDiff, vec3 f0, vec2 ab, float occlusion) {
+// o (E(n) c_diff + S(r, rho) (f0 A + B)) with E the ambient model at n, S
+// the prefiltered environment at the reflection r (or the ambient model
+// there) and (A, B) from the split-sum table `ab`.
+vec3 ambientPbr(vec3 n, vec3 w, vec3 cDiff, vec3 f0, vec2 ab, float occlusion, float roughness) {
     vec3 r = 2.0 * n * dot(n, w) - w;
-    return occlusion * (ambientLight(n) * cDiff + ambientLight(r) * (f0 * ab.x + ab.y));
+    vec3 s;
+    uint levels = scene.counts.z;
+    if (levels > 0u) {
+        s = textureLod(samplerCube(prefiltered, linear), r, roughness * float(levels - 1u)).rgb;
+    } else {
+        s = ambientLight(r);
+    }
+    return occlusion * (ambientLight(n) * cDiff + s * (f0 * ab.x + ab.y));
 }

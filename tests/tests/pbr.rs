@@ -6,10 +6,12 @@
 use lanterna::glam::Vec3;
 use lanterna::graph::{GraphRunner, ImageInfo, Output, RenderGraph};
 use lanterna::{vk, ResourceState};
-use lanterna_passes::lighting::pbr_spec::{shade_pbr, split_sum, SPLIT_SUM_SAMPLES};
+use lanterna_passes::ibl::{cube_direction, Environment};
+use lanterna_passes::lighting::pbr_spec::{prefiltered, shade_pbr, split_sum, SPLIT_SUM_SAMPLES};
 use lanterna_passes::lighting::{
     Ambient, Light, MetallicRoughness, PbrInputs, PbrLighting, SceneUniform,
 };
+use lanterna_passes::prefilter::{level_roughness, Prefilter, FACE, LEVELS, SAMPLES};
 use lanterna_tests::raster::unorm;
 use lanterna_tests::sphere::{ortho, unit_sphere, EYE};
 use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
@@ -25,12 +27,29 @@ fn surface(x: u32, y: u32) -> Option<Vec3> {
 }
 
 fn render(lights: &[Light], m: &MetallicRoughness, ambient: &Ambient) -> image::RgbaImage {
+    render_in(lights, m, ambient, None)
+}
+
+/// [`render`], with `S` from the prefiltered maps of `environment` when
+/// given.
+fn render_in(
+    lights: &[Light],
+    m: &MetallicRoughness,
+    ambient: &Ambient,
+    environment: Option<&Environment>,
+) -> image::RgbaImage {
     sync(|ctx| {
         let pbr = PbrLighting::new(ctx)?;
         let mesh = unit_sphere(ctx)?;
         let forward = lanterna_passes::lighting::ForwardLighting::new(ctx)?;
-        let scene =
-            forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, lights, ambient)?)?;
+        let maps = environment
+            .map(|env| Prefilter::new(ctx)?.maps(ctx, env))
+            .transpose()?;
+        let levels = if maps.is_some() { LEVELS } else { 0 };
+        let scene = forward.scene_buffer(
+            ctx,
+            &SceneUniform::new(ortho(), EYE, lights, ambient)?.with_prefiltered(levels),
+        )?;
         let material = pbr.material_buffer(ctx, m)?;
         let mut runner = GraphRunner::new(ctx)?;
         let mut g = RenderGraph::new();
@@ -42,6 +61,7 @@ fn render(lights: &[Light], m: &MetallicRoughness, ambient: &Ambient) -> image::
                 clear: [0.0, 0.0, 0.0, 1.0],
                 scene: &scene,
                 irradiance: None,
+                prefiltered: maps.as_ref().map(|m| &m.prefiltered),
                 objects: vec![(&mesh, &material)],
             },
         );
@@ -161,4 +181,120 @@ fn a_smooth_metal_in_a_constant_environment_is_base_colour_times_environment_hea
     for k in 0..3 {
         assert!(p[k].abs_diff(unorm(b[k] * c[k])) <= 2, "{p:?}");
     }
+}
+
+/// A smooth environment: its prefiltered levels barely depend on how it
+/// was resampled into the sky cube.
+fn smooth(w: Vec3) -> Vec3 {
+    Vec3::new(0.5 + 0.4 * w.x, 0.5 + 0.3 * w.y * w.y, 0.4 - 0.3 * w.z)
+}
+
+#[test]
+fn the_prefiltered_environment_matches_a_cpu_integration_level_by_level() {
+    let env = Environment::from_fn(256, 128, smooth);
+    let levels: Vec<Vec<Vec<u8>>> = sync(|ctx| {
+        let maps = Prefilter::new(ctx)?.maps(ctx, &env)?;
+        (0..LEVELS)
+            .map(|level| {
+                (0..6)
+                    .map(|face| {
+                        ctx.read_image_level_bytes(
+                            &maps.prefiltered,
+                            ResourceState::SHADER_READ,
+                            face,
+                            level,
+                        )
+                    })
+                    .collect()
+            })
+            .collect()
+    });
+    let mut worst = 0.0f32;
+    for (level, faces) in levels.iter().enumerate() {
+        let size = (FACE >> level).max(1);
+        let rough = level_roughness(level as u32);
+        for (face, bytes) in faces.iter().enumerate() {
+            assert_eq!(bytes.len(), (size * size * 16) as usize);
+            for (i, j) in [(0, 0), (size / 2, size / 2), (size - 1, size / 3)] {
+                let k = ((j * size + i) * 16) as usize;
+                let got = Vec3::from_slice(&bytemuck_f32(&bytes[k..k + 12]));
+                let s = (i as f32 + 0.5) / size as f32 * 2.0 - 1.0;
+                let t = (j as f32 + 0.5) / size as f32 * 2.0 - 1.0;
+                let n = cube_direction(face as u32, s, t);
+                let want = prefiltered(smooth, n, rough, SAMPLES);
+                worst = worst.max((got - want).abs().max_element());
+            }
+        }
+    }
+    eprintln!("prefiltered environment: worst difference from the CPU {worst:.4}");
+    assert!(worst < 0.01, "worst {worst}");
+}
+
+fn bytemuck_f32(b: &[u8]) -> Vec<f32> {
+    b.chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect()
+}
+
+#[test]
+fn with_the_prefiltered_environment_the_furnace_and_the_smooth_metal_still_hold() {
+    let c = Vec3::new(0.5, 0.6, 0.7);
+    let env = Environment::constant(c);
+    // S is now the prefiltered constant environment (= c at every level).
+    for (name, m) in [
+        (
+            "pbr-prefiltered-furnace",
+            MetallicRoughness::new(Vec3::ONE, 0.0, 1.0),
+        ),
+        (
+            "pbr-prefiltered-metal",
+            MetallicRoughness::new(Vec3::new(0.9, 0.6, 0.3), 1.0, 0.0),
+        ),
+        (
+            "pbr-prefiltered-half-rough",
+            MetallicRoughness::new(Vec3::new(0.3, 0.8, 0.5), 0.5, 0.45),
+        ),
+    ] {
+        let ambient = Ambient::Constant(c);
+        let image = render_in(&[], &m, &ambient, Some(&env));
+        save_for_inspection(name, &image);
+        assert_pixels(
+            &image,
+            |x, y| {
+                let n = surface(x, y)?;
+                let v = shade_pbr(n, n, EYE, &[], &m, &ambient);
+                Some([unorm(v.x), unorm(v.y), unorm(v.z), 255])
+            },
+            Tolerance::channel(2),
+        );
+    }
+}
+
+#[test]
+fn a_smooth_metal_mirrors_the_environment_the_right_way_up() {
+    // Sky above, ground below: a mirror sphere seen head-on reflects the
+    // sky in its upper half and the ground in its lower half, each pixel
+    // b × env(r).
+    let (sky, ground) = (Vec3::new(0.3, 0.5, 0.9), Vec3::new(0.6, 0.4, 0.1));
+    let env = Environment::sky_ground(sky, ground);
+    let b = Vec3::new(0.9, 0.9, 0.9);
+    let m = MetallicRoughness::new(b, 1.0, 0.0);
+    let image = render_in(&[], &m, &Ambient::Constant(Vec3::ZERO), Some(&env));
+    save_for_inspection("pbr-mirror-sky-ground", &image);
+    assert_pixels(
+        &image,
+        |x, y| {
+            let n = surface(x, y)?;
+            let w = (EYE - n).normalize();
+            let r = 2.0 * n * n.dot(w) - w;
+            if r.y.abs() < 0.15 {
+                return None; // the horizon, blurred by the cube's texels
+            }
+            let e = if r.y > 0.0 { sky } else { ground };
+            let (a, bb) = split_sum(n.dot(w).clamp(0.0, 1.0), 0.0, SPLIT_SUM_SAMPLES);
+            let v = e * (b * a + Vec3::splat(bb));
+            Some([unorm(v.x), unorm(v.y), unorm(v.z), 255])
+        },
+        Tolerance::channel(3),
+    );
 }

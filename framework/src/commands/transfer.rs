@@ -228,6 +228,24 @@ impl Context {
         state: ResourceState,
         layer: u32,
     ) -> Result<Vec<u8>> {
+        self.read_image_level_bytes(image, state, layer, 0)
+    }
+
+    /// Like [`Context::read_image_layer_bytes`], for mip level `level` (its
+    /// size halved `level` times, at least 1).
+    pub fn read_image_level_bytes(
+        &self,
+        image: &Image,
+        state: ResourceState,
+        layer: u32,
+        level: u32,
+    ) -> Result<Vec<u8>> {
+        if level >= image.mip_levels() {
+            return Err(Error::InvalidInput {
+                what: format!("readback of image '{}' level {level}", image.name()),
+                why: format!("it has {} level(s)", image.mip_levels()),
+            });
+        }
         if layer >= image.full_range().layer_count {
             return Err(Error::InvalidInput {
                 what: format!("readback of image '{}' layer {layer}", image.name()),
@@ -244,7 +262,11 @@ impl Context {
                 why: "its contents are undefined (nothing has written it)".to_string(),
             });
         }
-        let extent = image.extent_2d();
+        let full = image.extent_2d();
+        let extent = vk::Extent2D {
+            width: (full.width >> level).max(1),
+            height: (full.height >> level).max(1),
+        };
         let size = extent.width as u64 * extent.height as u64 * texel as u64;
         let name = format!("{} (readback)", image.name());
         let readback = Buffer::new(
@@ -264,7 +286,7 @@ impl Context {
                 buffer_image_height: 0,
                 image_subresource: vk::ImageSubresourceLayers {
                     aspect_mask: image.full_range().aspect_mask,
-                    mip_level: 0,
+                    mip_level: level,
                     base_array_layer: layer,
                     layer_count: 1,
                 },
@@ -276,7 +298,8 @@ impl Context {
                 },
             };
             // SAFETY: the image is in TRANSFER_SRC_OPTIMAL and the buffer
-            // holds exactly one level-0 layer; both outlive the submission.
+            // holds exactly one layer of the level; both outlive the
+            // submission.
             unsafe {
                 rec.device().cmd_copy_image_to_buffer(
                     rec.raw(),

@@ -17,6 +17,8 @@ use crate::pipeline::{LayoutSource, ResourceLayout};
 pub(crate) enum Bound<'a> {
     /// A graph image (sampled or storage, as the shader declares it).
     GraphImage(ImageHandle),
+    /// One mip level of a graph image, as a storage image.
+    GraphImageLevel(ImageHandle, u32),
     /// A graph buffer (uniform or storage, read).
     GraphBuffer(BufferHandle),
     /// An image the application owns, sampled (in `SHADER_READ_ONLY_OPTIMAL`).
@@ -87,6 +89,10 @@ pub(crate) fn write_sets(
             builder = match *bound {
                 Bound::GraphImage(h) => match lookup(h.graph, h.id) {
                     Some(Physical::Image(img)) => builder.image(name, img)?,
+                    _ => return Err(foreign(name)),
+                },
+                Bound::GraphImageLevel(h, level) => match lookup(h.graph, h.id) {
+                    Some(Physical::Image(img)) => builder.storage_level(name, img, level)?,
                     _ => return Err(foreign(name)),
                 },
                 Bound::GraphBuffer(h) => match lookup(h.graph, h.id) {

@@ -497,8 +497,9 @@ impl<'a> PassBuilder<'_, 'a> {
         }
         match dispatch.uses(&name) {
             Ok(uses) => {
-                for (handle, access) in uses {
-                    self = self.push(handle, access, None);
+                for (handle, access, level) in uses {
+                    let range = level.and_then(|(image, l)| self.mip_range(image, l));
+                    self = self.push(handle, access, range);
                 }
                 self.graph.dispatches[self.index].push(dispatch);
             }

@@ -93,6 +93,8 @@ struct Binding<'a> {
     bound: Bound<'a>,
     want: Want,
     access: Option<GraphUse>,
+    /// The one mip level the use covers (a level of a storage image).
+    level: Option<(ImageHandle, u32)>,
 }
 
 /// One declared compute dispatch; see
@@ -137,13 +139,33 @@ impl<'a> Dispatch<'a> {
     }
 
     fn bind(mut self, name: &str, bound: Bound<'a>, want: Want, access: Option<GraphUse>) -> Self {
+        let level = match bound {
+            Bound::GraphImageLevel(h, l) => Some((h, l)),
+            _ => None,
+        };
         self.bindings.push(Binding {
             name: name.to_string(),
             bound,
             want,
             access,
+            level,
         });
         self
+    }
+
+    /// Mip level `level` of graph image `image` (every layer; a cube as a
+    /// 2D array) as the storage image named `name`, which the shader
+    /// writes: a mip chain filled level by level, one dispatch each. The
+    /// graph tracks the level alone, so the dispatches of different levels
+    /// need no barrier between them.
+    pub fn storage_image_level(self, name: &str, image: ImageHandle, level: u32) -> Self {
+        let access: fn(ShaderUse) -> Access = Access::StorageWrite;
+        self.bind(
+            name,
+            Bound::GraphImageLevel(image, level),
+            Want::StorageImage,
+            Some((image.into(), access)),
+        )
     }
 
     /// Graph image `image` as the storage image named `name`, which the
@@ -282,7 +304,7 @@ impl<'a> Dispatch<'a> {
     pub(crate) fn uses(
         &self,
         pass: &str,
-    ) -> std::result::Result<Vec<(Handle, Access)>, GraphError> {
+    ) -> std::result::Result<Vec<(Handle, Access, Option<(ImageHandle, u32)>)>, GraphError> {
         let layout = self.pipeline.resources();
         let mut uses = Vec::new();
         for b in &self.bindings {
@@ -308,7 +330,7 @@ impl<'a> Dispatch<'a> {
                 } else {
                     access(ShaderUse::Compute)
                 };
-                uses.push((handle, access));
+                uses.push((handle, access, b.level));
             }
         }
         Ok(uses)

@@ -44,7 +44,8 @@ pub struct SceneUniform {
     pub eye: [f32; 4],
     /// Ambient parameters, by model (see [`SceneUniform::new`]).
     pub ambient: [[f32; 4]; 9],
-    /// x: light count; y: ambient model (0 constant, 1 hemispheric, 2 SH1, 3 SH2).
+    /// x: light count; y: ambient model (0 constant, 1 hemispheric, 2 SH1,
+    /// 3 SH2, 4 cubemap); z: levels of the prefiltered environment (0: none).
     pub counts: [u32; 4],
     /// The lights.
     pub lights: [GpuLight; MAX_LIGHTS],
@@ -55,6 +56,13 @@ fn v4(v: Vec3, w: f32) -> [f32; 4] {
 }
 
 impl SceneUniform {
+    /// Says the metallic–roughness draws sample a prefiltered environment
+    /// of `levels` levels (0: none; `S` is then the ambient model at `r`).
+    pub fn with_prefiltered(mut self, levels: u32) -> Self {
+        self.counts[2] = levels;
+        self
+    }
+
     /// Packs a camera, up to [`MAX_LIGHTS`] lights and an ambient model.
     pub fn new(view_proj: Mat4, eye: Vec3, lights: &[Light], ambient: &Ambient) -> Result<Self> {
         if lights.len() > MAX_LIGHTS {

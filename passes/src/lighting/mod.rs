@@ -18,7 +18,7 @@ pub use forward::{
     TangentVertex, MAX_LIGHTS,
 };
 pub use forward_pass::{ForwardInputs, ForwardObject};
-pub use pbr::{PbrInputs, PbrLighting, PbrMaterialUniform};
+pub use pbr::{EnvironmentLight, PbrInputs, PbrLighting, PbrMaterialUniform};
 pub use pbr_material::{
     AlphaMode, GltfVertex, PbrMaterial, PbrTextures, Placement, Slot, TextureUse,
 };

@@ -44,6 +44,19 @@ impl From<&MetallicRoughness> for PbrMaterialUniform {
     }
 }
 
+/// The environment's images a metallic–roughness draw samples: the
+/// irradiance cubemap of the cubemap ambient model (`E`), and the
+/// prefiltered environment (`S`; the scene uniform's
+/// [`SceneUniform::with_prefiltered`](super::SceneUniform::with_prefiltered)
+/// says how many levels it has). Absent ones bind a black cube.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EnvironmentLight<'a> {
+    /// `E(n)` for the cubemap ambient model.
+    pub irradiance: Option<&'a Image>,
+    /// `S(r, ρ)`, from [`Prefilter`](crate::prefilter::Prefilter).
+    pub prefiltered: Option<&'a Image>,
+}
+
 /// What one frame's metallic–roughness pass takes.
 #[derive(Debug, Clone)]
 pub struct PbrInputs<'a> {
@@ -55,6 +68,9 @@ pub struct PbrInputs<'a> {
     pub scene: &'a Buffer,
     /// The irradiance cubemap of the cubemap ambient model.
     pub irradiance: Option<&'a Image>,
+    /// The prefiltered environment (with the scene uniform's
+    /// [`with_prefiltered`](super::SceneUniform::with_prefiltered)).
+    pub prefiltered: Option<&'a Image>,
     /// Meshes (with an [`Instance`](super::Instance) binding) and their
     /// [`PbrMaterialUniform`] buffers, drawn in order.
     pub objects: Vec<(&'a Mesh, &'a Buffer)>,
@@ -159,10 +175,30 @@ impl PbrLighting {
         material: &'a Buffer,
         irradiance: Option<&'a Image>,
     ) -> Draw<'a> {
+        self.draw_lit(
+            mesh,
+            scene,
+            material,
+            EnvironmentLight {
+                irradiance,
+                prefiltered: None,
+            },
+        )
+    }
+
+    /// [`PbrLighting::draw`] with the environment's images.
+    pub fn draw_lit<'a>(
+        &'a self,
+        mesh: &'a Mesh,
+        scene: &'a Buffer,
+        material: &'a Buffer,
+        light: EnvironmentLight<'a>,
+    ) -> Draw<'a> {
         Draw::new(&self.vertex, &self.fragment, mesh)
             .buffer("scene", scene)
             .buffer("material", material)
-            .external_image("irradiance", irradiance.unwrap_or(&self.black_cube))
+            .external_image("irradiance", light.irradiance.unwrap_or(&self.black_cube))
+            .external_image("prefiltered", light.prefiltered.unwrap_or(&self.black_cube))
             .external_image("splitSum", &self.table)
             .sampler("linear", &self.linear)
             .cull(vk::CullModeFlags::BACK)
@@ -183,7 +219,15 @@ impl PbrLighting {
             .write_color(inputs.color, LoadOp::Clear(inputs.clear))
             .depth(depth, DepthLoad::Clear(1.0));
         for (mesh, material) in &inputs.objects {
-            pass = pass.draw(self.draw(mesh, inputs.scene, material, inputs.irradiance));
+            pass = pass.draw(self.draw_lit(
+                mesh,
+                inputs.scene,
+                material,
+                EnvironmentLight {
+                    irradiance: inputs.irradiance,
+                    prefiltered: inputs.prefiltered,
+                },
+            ));
         }
         inputs.color
     }

@@ -10,7 +10,7 @@ use lanterna::graph::Draw;
 use lanterna::{vk, Blend, Buffer, Context, Image, Mesh, Result, Sampler, Vertex};
 
 use super::forward::uniform;
-use super::pbr::PbrLighting;
+use super::pbr::{EnvironmentLight, PbrLighting};
 
 /// The vertex of glTF primitives (72 bytes): position, normal, tangent
 /// (w: handedness), TEXCOORD_0, TEXCOORD_1 and COLOR_0. Feeds `gltf.vert`'s
@@ -264,13 +264,14 @@ impl PbrLighting {
         material: &PbrMaterial,
         material_buffer: &'a Buffer,
         textures: &PbrTextures<'a>,
-        irradiance: Option<&'a Image>,
+        light: EnvironmentLight<'a>,
         placement: Placement,
     ) -> Draw<'a> {
         let mut draw = Draw::new(&self.gltf_vertex, &self.gltf_fragment, mesh)
             .buffer("scene", scene)
             .buffer("material", material_buffer)
-            .external_image("irradiance", irradiance.unwrap_or(&self.black_cube))
+            .external_image("irradiance", light.irradiance.unwrap_or(&self.black_cube))
+            .external_image("prefiltered", light.prefiltered.unwrap_or(&self.black_cube))
             .external_image("splitSum", &self.table)
             .sampler("linear", &self.linear);
         for s in Slot::ALL {

@@ -123,6 +123,38 @@ pub fn split_sum(n_v: f32, roughness: f32, samples: u32) -> (f32, f32) {
 /// The samples per texel of the split-sum table, on the GPU and here.
 pub const SPLIT_SUM_SAMPLES: u32 = 256;
 
+/// The prefiltered environment `S(r, ρ)` at direction `n` (= v = r), as
+/// `prefilter.comp` computes it: `env` over `samples` GGX-importance-
+/// sampled half vectors (Hammersley points) of roughness `ρ`, each light
+/// direction `l = reflect(−n, h)` weighted by `n·l`; `ρ = 0`: `env(n)`.
+pub fn prefiltered(env: impl Fn(Vec3) -> Vec3, n: Vec3, roughness: f32, samples: u32) -> Vec3 {
+    let n = n.normalize();
+    if roughness <= 0.0 {
+        return env(n);
+    }
+    let alpha = roughness * roughness;
+    let up = if n.y.abs() < 0.999 { Vec3::Y } else { Vec3::X };
+    let tx = up.cross(n).normalize();
+    let ty = n.cross(tx);
+    let (mut sum, mut weight) = (Vec3::ZERO, 0.0);
+    for i in 0..samples {
+        let u1 = (i as f32 + 0.5) / samples as f32;
+        let phi = 2.0 * PI * radical_inverse(i);
+        let cos_t = ((1.0 - u1) / (1.0 + (alpha * alpha - 1.0) * u1))
+            .max(0.0)
+            .sqrt();
+        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+        let h = tx * (sin_t * phi.cos()) + ty * (sin_t * phi.sin()) + n * cos_t;
+        let l = 2.0 * n.dot(h) * h - n;
+        let nl = n.dot(l);
+        if nl > 0.0 {
+            sum += env(l) * nl;
+            weight += nl;
+        }
+    }
+    sum / weight.max(1e-6)
+}
+
 /// The whole equation at `x` with unit normal `n`, seen from `eye`, with
 /// `S` the ambient model at `r` (no environment image) and `(A, B)` from
 /// [`split_sum`]. Returns the clamped colour.

@@ -1,0 +1,143 @@
+//! The environment as the metallic–roughness pass's specular light and as a
+//! background: the environment resampled into a sky cubemap, and that
+//! filtered into the prefiltered environment `S(r, ρ)` of SPEC.md — one mip
+//! level a roughness step, GGX importance sampled — by compute passes on
+//! the graph, one dispatch a level ([`Prefilter::declare`]).
+
+use lanterna::graph::{Dispatch, GraphRunner, ImageHandle, Output, RenderGraph};
+use lanterna::{
+    vk, ComputePipeline, Context, Image, ImageDesc, ResourceState, Result, Sampler, SamplerDesc,
+    ShaderModule,
+};
+
+use crate::ibl::Environment;
+
+/// The prefiltered environment's levels: level k has roughness k / 5.
+pub const LEVELS: u32 = 6;
+/// Its level-0 face size.
+pub const FACE: u32 = 64;
+/// The sky cubemap's face size (the background and the filter's source).
+pub const SKY_FACE: u32 = 128;
+/// GGX samples per texel of the levels above 0.
+pub const SAMPLES: u32 = 128;
+
+/// The roughness level `level` holds.
+pub fn level_roughness(level: u32) -> f32 {
+    level as f32 / (LEVELS - 1) as f32
+}
+
+/// The sky cubemap and the prefiltered environment of one environment,
+/// both `R32G32B32A32_SFLOAT` cubes in `SHADER_READ_ONLY_OPTIMAL`.
+#[derive(Debug)]
+pub struct EnvironmentMaps {
+    /// The environment resampled into a [`SKY_FACE`] cube.
+    pub sky: Image,
+    /// `S(r, ρ)`: [`LEVELS`] levels from [`FACE`].
+    pub prefiltered: Image,
+}
+
+/// The resampling and prefiltering pipelines.
+#[derive(Debug)]
+pub struct Prefilter {
+    to_cube: ComputePipeline,
+    filter: ComputePipeline,
+    linear: Sampler,
+}
+
+impl Prefilter {
+    /// Builds the two compute pipelines.
+    pub fn new(ctx: &Context) -> Result<Self> {
+        let m = |name: &str, words: &[u32]| ShaderModule::new(ctx, name, words);
+        Ok(Prefilter {
+            to_cube: ComputePipeline::new(
+                ctx,
+                "environment to sky cube",
+                &m(
+                    "equirect_to_cube.comp",
+                    lanterna_shaders::EQUIRECT_TO_CUBE_COMP,
+                )?,
+            )?,
+            filter: ComputePipeline::new(
+                ctx,
+                "prefilter",
+                &m("prefilter.comp", lanterna_shaders::PREFILTER_COMP)?,
+            )?,
+            linear: Sampler::new(ctx, SamplerDesc::LINEAR_CLAMP)?,
+        })
+    }
+
+    /// Declares the resampling of `environment` (a sampled equirectangular
+    /// image) into `sky` (a storage and sampled cube) and the filtering of
+    /// `sky` into every level of `prefiltered` (a storage cube of
+    /// [`LEVELS`] levels): one compute pass for the sky, one a level, the
+    /// barriers the graph's. Returns `prefiltered`.
+    pub fn declare<'a>(
+        &'a self,
+        graph: &mut RenderGraph<'a>,
+        environment: ImageHandle,
+        sky: ImageHandle,
+        prefiltered: ImageHandle,
+    ) -> ImageHandle {
+        let (sky_face, _) = graph.image_extent(sky);
+        let (face, _) = graph.image_extent(prefiltered);
+        graph.add_compute_pass("sky cube").dispatch(
+            Dispatch::new(&self.to_cube)
+                .texture("environment", environment)
+                .sampler("linear", &self.linear)
+                .storage_image("cube", sky)
+                .push_constants(&sky_face.to_le_bytes())
+                .groups_for_3d(sky_face, sky_face, 6),
+        );
+        for level in 0..LEVELS {
+            let size = (face >> level).max(1);
+            let mut push = Vec::new();
+            push.extend(size.to_le_bytes());
+            push.extend(SAMPLES.to_le_bytes());
+            push.extend(level_roughness(level).to_le_bytes());
+            graph
+                .add_compute_pass(&format!("prefilter level {level}"))
+                .dispatch(
+                    Dispatch::new(&self.filter)
+                        .texture("environment", sky)
+                        .sampler("linear", &self.linear)
+                        .storage_image_level("prefiltered", prefiltered, level)
+                        .push_constants(&push)
+                        .groups_for_3d(size, size, 6),
+                );
+        }
+        prefiltered
+    }
+
+    /// Uploads `env` and runs [`Prefilter::declare`] as a graph (waited
+    /// for): the sky cube and the prefiltered environment.
+    pub fn maps(&self, ctx: &Context, env: &Environment) -> Result<EnvironmentMaps> {
+        let image = ctx.upload_texels(
+            "environment",
+            vk::Format::R32G32B32A32_SFLOAT,
+            env.width,
+            env.height,
+            &env.rgba32f_bytes(),
+        )?;
+        let usage = vk::ImageUsageFlags::STORAGE
+            | vk::ImageUsageFlags::SAMPLED
+            | vk::ImageUsageFlags::TRANSFER_SRC;
+        let fmt = vk::Format::R32G32B32A32_SFLOAT;
+        let sky = Image::new(ctx, &ImageDesc::new_cube("sky", fmt, SKY_FACE, usage))?;
+        let mut desc = ImageDesc::new_cube("prefiltered environment", fmt, FACE, usage);
+        desc.mip_levels = LEVELS;
+        let prefiltered = Image::new(ctx, &desc)?;
+        {
+            let mut runner = GraphRunner::new(ctx)?;
+            let mut g = RenderGraph::new();
+            let environment = g.import_image("environment", &image, ResourceState::SHADER_READ);
+            let s = g.import_image("sky", &sky, ResourceState::UNDEFINED);
+            let p = g.import_image("prefiltered", &prefiltered, ResourceState::UNDEFINED);
+            self.declare(&mut g, environment, s, p);
+            g.output(s, Output::Export(Some(ResourceState::SHADER_READ)));
+            g.output(p, Output::Export(Some(ResourceState::SHADER_READ)));
+            runner.run(g)?;
+            runner.wait_idle()?;
+        }
+        Ok(EnvironmentMaps { sky, prefiltered })
+    }
+}
