@@ -133,6 +133,8 @@ pub struct AmbientDesc {
     pub dz: Option<[f32; 3]>,
     /// The environment (sh2, cubemap).
     pub environment: Option<EnvironmentDesc>,
+    /// Draw the environment behind the scene (sh2, cubemap; default false).
+    pub background: Option<Spanned<bool>>,
 }
 
 /// An environment: `kind` is `file` (path, relative to the scene file;

@@ -177,6 +177,9 @@ pub struct Scene {
     /// [`view::View::scene`]); `false`: the linear values as they are, as
     /// SPEC.md's tests compare them (scene files).
     pub srgb: bool,
+    /// The environment (of the sh2 or cubemap ambient model) is drawn
+    /// behind the scene.
+    pub background: bool,
 }
 
 /// A right-handed perspective camera in Vulkan clip space.
@@ -472,6 +475,18 @@ fn parse_sized(
         });
     }
     let ambient = c.ambient(&desc.ambient)?;
+    let background = match &desc.ambient.background {
+        Some(b) if *b.get_ref() && matches!(ambient, AmbientModel::Plain(_)) => {
+            return Err(c.error_at(
+                b.span(),
+                "'background' shows the environment, which only the sh2 and cubemap \
+                 models have"
+                    .to_string(),
+            ))
+        }
+        Some(b) => *b.get_ref(),
+        None => false,
+    };
     let mut materials = BTreeMap::new();
     for (name, m) in &desc.materials {
         let exponent = c.range(
@@ -623,5 +638,6 @@ fn parse_sized(
         meshes,
         instances,
         srgb: false,
+        background,
     })
 }

@@ -14,14 +14,16 @@ use lanterna::graph::{
 };
 use lanterna::Mesh;
 use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc, Topology};
-use lanterna_passes::ibl::Ibl;
+use lanterna_passes::ibl::{Environment, Ibl};
 use lanterna_passes::lighting::variant::{self, VariantDesc};
 use lanterna_passes::lighting::{
-    AlphaMode, Ambient, ForwardLighting, ForwardObject, ForwardVariant, Instance, Material,
-    MaterialTextures, PbrLighting, PbrMaterial, PbrTextures, Placement, SceneUniform, Shading,
-    Slot, TextureSet,
+    AlphaMode, Ambient, EnvironmentLight, ForwardLighting, ForwardObject, ForwardVariant, Instance,
+    Material, MaterialTextures, PbrLighting, PbrMaterial, PbrTextures, Placement, SceneUniform,
+    Shading, Slot, TextureSet,
 };
+use lanterna_passes::prefilter::{EnvironmentMaps, Prefilter, LEVELS};
 use lanterna_passes::shapes::{cube, plane, torus, uv_sphere, LitVertex};
+use lanterna_passes::skybox::Skybox;
 
 use crate::gltf_model::Model;
 use crate::{AmbientModel, MeshShape, Scene, SceneMesh};
@@ -170,6 +172,13 @@ pub struct SceneRenderer {
     gltf: Option<GltfObjects>,
     /// The eye of the last camera set (blended primitives sort by it).
     eye: Cell<Vec3>,
+    /// The last camera's world to clip (the background's rays).
+    view_proj: Cell<Mat4>,
+    /// The environment's sky and prefiltered maps, when the scene has an
+    /// environment and something uses them (PBR materials, the background).
+    maps: Option<EnvironmentMaps>,
+    /// Draws the sky behind the scene.
+    skybox: Option<Skybox>,
     uniforms: Vec<Buffer>,
     sampler: Sampler,
     prepared: Vec<Prepared>,
@@ -351,9 +360,34 @@ impl SceneRenderer {
                 ));
             }
         }
+        let environment: Option<&Environment> = match &scene.ambient {
+            AmbientModel::Sh2(env) | AmbientModel::Cubemap(env) => Some(env),
+            AmbientModel::Plain(_) => None,
+        };
+        let maps = match environment {
+            Some(env) if gltf.is_some() || scene.background => {
+                progress("prefiltering the environment for specular light and the sky");
+                Some(Prefilter::new(ctx)?.maps(ctx, env)?)
+            }
+            _ => None,
+        };
+        let skybox = match &maps {
+            Some(_) if scene.background => Some(Skybox::new(ctx)?),
+            _ => None,
+        };
+        if maps.is_some() {
+            let levels = SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?
+                .with_prefiltered(LEVELS);
+            for u in &uniforms {
+                u.update(0, bytemuck::bytes_of(&levels))?;
+            }
+        }
         Ok(SceneRenderer {
             forward,
             gltf,
+            view_proj: Cell::new(scene.view_proj),
+            maps,
+            skybox,
             eye: Cell::new(scene.eye),
             uniforms,
             sampler,
@@ -367,8 +401,11 @@ impl SceneRenderer {
     /// Writes a new camera into the uniform buffer of frame slot `slot`,
     /// whose last frame must have finished (see `GraphRunner::acquire`).
     pub fn set_camera(&self, slot: usize, view_proj: Mat4, eye: Vec3) -> Result<()> {
-        let uniform = SceneUniform::new(view_proj, eye, &self.lights, &self.ambient)?;
+        let levels = if self.maps.is_some() { LEVELS } else { 0 };
+        let uniform = SceneUniform::new(view_proj, eye, &self.lights, &self.ambient)?
+            .with_prefiltered(levels);
         self.eye.set(eye);
+        self.view_proj.set(view_proj);
         let buffer = &self.uniforms[slot % self.uniforms.len()];
         buffer.update(0, bytemuck::bytes_of(&uniform))
     }
@@ -386,6 +423,9 @@ impl SceneRenderer {
             .add_pass("forward")
             .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
             .depth(depth, DepthLoad::Clear(1.0));
+        if let (Some(sky), Some(maps)) = (&self.skybox, &self.maps) {
+            pass = pass.draw(sky.draw(&maps.sky, self.view_proj.get(), self.eye.get()));
+        }
         for p in &self.prepared {
             let mut o = ForwardObject::new(&p.mesh, &p.material);
             if let Some(v) = &p.variant {
@@ -431,7 +471,10 @@ impl SceneRenderer {
                 &p.material,
                 &p.buffer,
                 &textures,
-                self.irradiance.as_ref(),
+                EnvironmentLight {
+                    irradiance: self.irradiance.as_ref(),
+                    prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
+                },
                 Placement {
                     mirrored: p.mirrored,
                 },

@@ -18,6 +18,10 @@ pub struct View {
     pub lights: Vec<lanterna_passes::lighting::Light>,
     /// Ambient model.
     pub ambient: lanterna_passes::lighting::Ambient,
+    /// An environment: when given, the ambient light (its irradiance
+    /// cubemap), the metallic–roughness specular (its prefiltered maps)
+    /// and the background, instead of `ambient`.
+    pub environment: Option<lanterna_passes::ibl::Environment>,
 }
 
 impl View {
@@ -25,13 +29,17 @@ impl View {
     /// the file's own materials): what a window shows with an orbit camera.
     pub fn scene(&self, model: &Model, size: (u32, u32)) -> crate::Scene {
         use crate::{AmbientModel, Scene, SceneMesh};
+        let ambient = match &self.environment {
+            Some(env) => AmbientModel::Cubemap(env.clone()),
+            None => AmbientModel::Plain(self.ambient),
+        };
         Scene {
             size,
             camera: self.camera,
             eye: self.eye,
             view_proj: self.view_proj,
             lights: self.lights.clone(),
-            ambient: AmbientModel::Plain(self.ambient),
+            ambient,
             materials: Default::default(),
             meshes: [("model".to_string(), SceneMesh::Gltf(model.clone()))].into(),
             instances: vec![(
@@ -40,6 +48,7 @@ impl View {
                 lanterna_passes::lighting::Instance::at(Vec3::ZERO),
             )],
             srgb: true,
+            background: self.environment.is_some(),
         }
     }
 
@@ -118,6 +127,15 @@ impl View {
         Ok(View::lit(camera, cam.view_proj(aspect), eye))
     }
 
+    /// This view lit by `environment` (ambient, specular and background)
+    /// instead of the key light and the hemispheric ambient: the
+    /// environment's own sun is the key light.
+    pub fn with_environment(mut self, environment: lanterna_passes::ibl::Environment) -> Self {
+        self.environment = Some(environment);
+        self.lights.clear();
+        self
+    }
+
     /// `camera` with the viewer's key light and hemispheric ambient.
     fn lit(camera: crate::Camera, view_proj: Mat4, eye: Vec3) -> Self {
         View {
@@ -133,8 +151,19 @@ impl View {
                 down: Vec3::new(0.15, 0.12, 0.1),
                 direction: Vec3::Y,
             },
+            environment: None,
         }
     }
+}
+
+/// The viewers' built-in environment: a blue sky over brown ground with a
+/// warm sun up and to the right.
+pub fn builtin_sky() -> lanterna_passes::ibl::Environment {
+    lanterna_passes::ibl::Environment::sunny_sky(
+        Vec3::new(0.5, 0.7, 0.5),
+        Vec3::new(24.0, 22.0, 19.0),
+        0.08,
+    )
 }
 
 /// Where the camera looks at a model from: degrees around the vertical

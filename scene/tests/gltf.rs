@@ -141,6 +141,7 @@ fn view() -> View {
             color: Vec3::ONE,
         }],
         ambient: Ambient::Constant(Vec3::ZERO),
+        environment: None,
     }
 }
 
@@ -501,4 +502,47 @@ fn the_automatic_view_is_a_three_quarter_view_that_fills_the_image() {
     assert!(span * 10 < boxes[0] * 7, "{span} against {}", boxes[0]);
     drop(ctx);
     log.check_clean().unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn an_environment_lights_the_model_and_shows_behind_it() {
+    use lanterna_passes::ibl::Environment;
+    use lanterna_scene::view::Orbit;
+    let path = write("env-quad.gltf", &quad(Some((5121, vec![0, 1, 2, 0, 2, 3]))));
+    let model = load(&path).unwrap();
+    let (sky, ground) = (Vec3::new(0.3, 0.5, 0.9), Vec3::new(0.6, 0.4, 0.1));
+    let front = Orbit {
+        azimuth: 0.0,
+        elevation: 0.0,
+        distance: Some(8.0),
+    };
+    let view = View::framing_from(&model, 64, 64, front)
+        .with_environment(Environment::sky_ground(sky, ground));
+    assert!(view.lights.is_empty(), "the environment is the light");
+    let ctx = lanterna::Context::with_desc(
+        lanterna::ContextDesc::default().validation(lanterna::Validation::Sync),
+    )
+    .unwrap();
+    let log = ctx.validation_log();
+    let image = render(&ctx, &model, &view, (64, 64)).unwrap();
+    drop(ctx);
+    log.check_clean().unwrap_or_else(|e| panic!("{e}"));
+    lanterna_tests::golden::save_for_inspection("gltf-environment", &image);
+    let want = |c: Vec3| [encode(c.x), encode(c.y), encode(c.z)];
+    // Looking level: the sky above the horizon, the ground below it, the
+    // quad (small at this distance) in the middle.
+    for (x, y, c) in [(2, 2, sky), (61, 8, sky), (2, 61, ground), (60, 55, ground)] {
+        let got = image.get_pixel(x, y).0;
+        let w = want(c);
+        for k in 0..3 {
+            assert!(
+                (got[k] as f32 - w[k]).abs() <= 2.0,
+                "({x}, {y}): {got:?} vs {w:?}"
+            );
+        }
+    }
+    // The quad faces the eye: lit by the irradiance of the environment's
+    // +Z hemisphere, half sky and half ground, not black.
+    let mid = image.get_pixel(32, 32).0;
+    assert!(mid[0] > 60 && mid[2] > 60, "{mid:?}");
 }

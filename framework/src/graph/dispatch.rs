@@ -85,6 +85,10 @@ fn describe_kind(kind: DescriptorKind) -> String {
 /// A graph resource a binding uses, and how (given the shader stage).
 type GraphUse = (Handle, fn(ShaderUse) -> Access);
 
+/// A use a dispatch registers: the resource, the access, and the one mip
+/// level it covers, if it covers one level only.
+pub(crate) type DispatchUse = (Handle, Access, Option<(ImageHandle, u32)>);
+
 /// One binding: its name, what it is bound to, what the shader must
 /// declare, and the graph use it registers (if any).
 #[derive(Debug, Clone)]
@@ -304,7 +308,7 @@ impl<'a> Dispatch<'a> {
     pub(crate) fn uses(
         &self,
         pass: &str,
-    ) -> std::result::Result<Vec<(Handle, Access, Option<(ImageHandle, u32)>)>, GraphError> {
+    ) -> std::result::Result<Vec<DispatchUse>, GraphError> {
         let layout = self.pipeline.resources();
         let mut uses = Vec::new();
         for b in &self.bindings {

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Parser;
 use lanterna_scene::gltf_model::{base64, load};
-use lanterna_scene::view::{render, Orbit, View};
+use lanterna_scene::view::{builtin_sky, render, Orbit, View};
 
 #[derive(Parser)]
 struct Args {
@@ -82,14 +82,15 @@ fn run(args: &Args) -> Result<PathBuf, String> {
     let grid = images.join("sphere-grid.gltf");
     write_sphere_grid(&grid).map_err(|e| format!("{}: {e}", grid.display()))?;
     let model = load(&grid).map_err(|e| e.to_string())?;
-    let view = View::framing_from(&model, size, size, front);
+    let sky = builtin_sky();
+    let view = View::framing_from(&model, size, size, front).with_environment(sky.clone());
     let picture = render(&ctx, &model, &view, (size, size)).map_err(|e| e.to_string())?;
     save(&picture, &images.join("sphere-grid.png"))?;
     let _ = writeln!(
         rows,
         "<tr><td><h2>PBR sphere grid</h2><p>metallic 0 → 1 top to bottom, roughness 0 → 1 \
-         left to right; base colour (0.9, 0.6, 0.2); the viewer's key light and hemispheric \
-         ambient</p></td><td><img src=\"gltf-gallery/sphere-grid.png\"></td><td></td></tr>"
+         left to right; base colour (0.9, 0.6, 0.2); in the built-in sky (irradiance, \
+         prefiltered specular, background)</p></td><td><img src=\"gltf-gallery/sphere-grid.png\"></td><td></td></tr>"
     );
     for dir in &folders {
         let name = dir
@@ -103,7 +104,8 @@ fn run(args: &Args) -> Result<PathBuf, String> {
         eprintln!("gltf-gallery: {name}");
         let (cell, notes) = match load(&file) {
             Ok(model) => {
-                let view = View::framing_from(&model, size, size, front);
+                let view =
+                    View::framing_from(&model, size, size, front).with_environment(sky.clone());
                 let picture =
                     render(&ctx, &model, &view, (size, size)).map_err(|e| e.to_string())?;
                 save(&picture, &images.join(format!("{name}.png")))?;
@@ -145,7 +147,7 @@ fn run(args: &Args) -> Result<PathBuf, String> {
         "<!doctype html><meta charset=\"utf-8\"><title>Lanterna glTF gallery</title>\n\
          <style>body{{font-family:sans-serif;background:#222;color:#ddd}}td{{vertical-align:top;\
          padding:6px}}img{{width:{size}px}}.notes{{color:#fb4}}</style>\n\
-         <h1>Lanterna glTF gallery</h1><p>Left: Lanterna on this device (front view, sRGB); \
+         <h1>Lanterna glTF gallery</h1><p>Left: Lanterna on this device (front view, sRGB, the built-in sky); \
          right: the reference screenshot that came with the model (another renderer, its own \
          camera and environment).</p>\n<table>\n{rows}</table>\n"
     );

@@ -3,6 +3,9 @@
 //! double-sided surfaces, vertex colours, the common extensions) drawn with
 //! the PBR pass into an sRGB image, as viewers show them. Without a model,
 //! a demo model (two spheres) is written next to the output and shown.
+//! Lit by an environment (the built-in sky, or `--environment FILE.hdr`):
+//! its irradiance for the diffuse light, its prefiltered maps for the
+//! specular, and itself as the background.
 //! What the file uses that is not rendered is named on stderr.
 //!
 //! `cargo run -p lanterna-samples --bin gltf-viewer -- --out out/gltf-viewer.png [FILE.gltf] [--scene N] [--camera N]`
@@ -49,6 +52,14 @@ struct Args {
     /// the model.
     #[arg(long)]
     camera: Option<usize>,
+    /// An equirectangular environment (.hdr) to light the model with and
+    /// show behind it (default: the built-in sky).
+    #[arg(long, conflicts_with = "no_environment")]
+    environment: Option<PathBuf>,
+    /// Light with a key light and hemispheric ambient instead of an
+    /// environment, on black.
+    #[arg(long)]
+    no_environment: bool,
     #[command(flatten)]
     window: WindowArgs,
     #[command(flatten)]
@@ -79,6 +90,13 @@ fn main() -> std::process::ExitCode {
         for w in &model.warnings {
             eprintln!("{w}");
         }
+        let environment = match (&args.environment, args.no_environment) {
+            (_, true) => None,
+            (Some(p), false) => {
+                Some(lanterna_passes::ibl::Environment::load(p).map_err(|e| e.to_string())?)
+            }
+            (None, false) => Some(lanterna_scene::view::builtin_sky()),
+        };
         let view = match args.camera {
             Some(k) => View::from_camera(&model, k, args.width, args.height)?,
             None => {
@@ -89,6 +107,10 @@ fn main() -> std::process::ExitCode {
                 };
                 View::framing_from(&model, args.width, args.height, orbit)
             }
+        };
+        let view = match environment {
+            Some(env) => view.with_environment(env),
+            None => view,
         };
         if args.window.window {
             // The model as a one-instance scene, orbited in a window.
