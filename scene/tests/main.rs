@@ -5,3 +5,4 @@
 mod conformance;
 mod fuzz_inputs;
 mod gltf;
+mod gltf_features;

@@ -198,3 +198,58 @@ fn a_normal_map_tilts_the_normal_in_tangent_space() {
         Tolerance::channel(2),
     );
 }
+
+#[test]
+fn mip_chains_are_generated_on_the_gpu_level_by_level() {
+    // An 8×4 texture: levels 8×4, 4×2, 2×1, 1×1, each the linear blit
+    // (the average of each 2×2, or 2×1, block) of the one above.
+    let w = 8;
+    let h = 4;
+    let texels: Vec<u8> = (0..w * h)
+        .flat_map(|i| {
+            [
+                (i * 37 % 251) as u8,
+                (i * 91 % 241) as u8,
+                (i * 13) as u8,
+                255,
+            ]
+        })
+        .collect();
+    let levels = try_with_context(lanterna::Validation::Sync, |ctx| {
+        let image =
+            ctx.upload_texture("mips", vk::Format::R8G8B8A8_UNORM, (w, h), &texels, true)?;
+        assert_eq!(image.mip_levels(), lanterna::commands::mip_count(w, h));
+        (0..image.mip_levels())
+            .map(|l| ctx.read_image_level_bytes(&image, lanterna::ResourceState::SHADER_READ, 0, l))
+            .collect::<lanterna::Result<Vec<_>>>()
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(levels.len(), 4);
+    assert_eq!(levels[0], texels);
+    for l in 1..levels.len() {
+        let (pw, ph) = ((w >> (l - 1)).max(1), (h >> (l - 1)).max(1));
+        let (cw, ch) = ((w >> l).max(1), (h >> l).max(1));
+        assert_eq!(levels[l].len(), (cw * ch * 4) as usize, "level {l}");
+        let above =
+            |x: u32, y: u32, c: usize| levels[l - 1][((y * pw + x) * 4) as usize + c] as f32;
+        for y in 0..ch {
+            for x in 0..cw {
+                for c in 0..4 {
+                    let xs = [2 * x, (2 * x + 1).min(pw - 1)];
+                    let ys = [2 * y, (2 * y + 1).min(ph - 1)];
+                    let mean = xs
+                        .iter()
+                        .flat_map(|&a| ys.iter().map(move |&b| (a, b)))
+                        .map(|(a, b)| above(a, b, c))
+                        .sum::<f32>()
+                        / 4.0;
+                    let got = levels[l][((y * cw + x) * 4) as usize + c] as f32;
+                    assert!(
+                        (got - mean).abs() <= 1.0,
+                        "level {l} ({x}, {y}) channel {c}: {got} vs {mean}"
+                    );
+                }
+            }
+        }
+    }
+}

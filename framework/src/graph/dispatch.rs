@@ -305,10 +305,7 @@ impl<'a> Dispatch<'a> {
 
     /// Checks every name against the pipeline's layout; returns the uses
     /// the pass registers (a uniform block read as `Uniform`).
-    pub(crate) fn uses(
-        &self,
-        pass: &str,
-    ) -> std::result::Result<Vec<DispatchUse>, GraphError> {
+    pub(crate) fn uses(&self, pass: &str) -> std::result::Result<Vec<DispatchUse>, GraphError> {
         let layout = self.pipeline.resources();
         let mut uses = Vec::new();
         for b in &self.bindings {

@@ -1,0 +1,308 @@
+//! glTF features the tests write small files for: extensions refused or
+//! warned about, KHR_mesh_quantization, 16-bit PNG and JPEG textures,
+//! double-sided surfaces lit from behind, and blended primitives drawn
+//! back to front.
+
+use std::path::PathBuf;
+
+use lanterna::glam::{Mat4, Vec3, Vec4};
+use lanterna_passes::lighting::{Ambient, Light};
+use lanterna_scene::gltf_model::{base64, load, Model};
+use lanterna_scene::view::{render, View};
+use serde_json::{json, Value};
+
+const W: u32 = 32;
+
+/// Bytes of little-endian values.
+fn le<T: Copy>(values: &[T], f: impl Fn(T) -> Vec<u8>) -> Vec<u8> {
+    values.iter().flat_map(|&v| f(v)).collect()
+}
+
+/// A document holding `bin` as its one buffer; `views` are (offset,
+/// length) pairs.
+fn doc(bin: &[u8], views: &[(usize, usize)]) -> Value {
+    json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(bin))}],
+        "bufferViews": views.iter().map(|&(o, l)| json!({"buffer": 0, "byteOffset": o, "byteLength": l})).collect::<Vec<_>>(),
+    })
+}
+
+/// A 2×2 quad at z = `z` facing +Z (float positions, normals, uvs), as
+/// mesh 0 with `material` 0.
+fn quad_doc(z: f32, material: Value) -> Value {
+    let p = [
+        [-1.0f32, -1.0, z],
+        [1.0, -1.0, z],
+        [1.0, 1.0, z],
+        [-1.0, 1.0, z],
+    ];
+    let n = [[0.0f32, 0.0, 1.0]; 4];
+    let uv = [[0.0f32, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+    let mut bin = le(&p.concat(), |f: f32| f.to_le_bytes().to_vec());
+    bin.extend(le(&n.concat(), |f: f32| f.to_le_bytes().to_vec()));
+    bin.extend(le(&uv.concat(), |f: f32| f.to_le_bytes().to_vec()));
+    bin.extend(le(&[0u16, 1, 2, 0, 2, 3], |i: u16| {
+        i.to_le_bytes().to_vec()
+    }));
+    let mut d = doc(&bin, &[(0, 48), (48, 48), (96, 32), (128, 12)]);
+    d["accessors"] = json!([
+        {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1.0, -1.0, z], "max": [1.0, 1.0, z]},
+        {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
+        {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
+        {"bufferView": 3, "componentType": 5123, "count": 6, "type": "SCALAR"}
+    ]);
+    d["meshes"] = json!([{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": 0}]}]);
+    d["materials"] = json!([material]);
+    d["nodes"] = json!([{"mesh": 0}]);
+    d["scenes"] = json!([{"nodes": [0]}]);
+    d
+}
+
+fn write(name: &str, doc: &Value) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lanterna-gltf-features-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, serde_json::to_string(doc).unwrap()).unwrap();
+    path
+}
+
+/// Orthographic down −Z from z = 100 (depth 0..1 over z 2..−2), a white
+/// light toward +Z, no ambient.
+fn view() -> View {
+    View {
+        camera: lanterna_scene::Camera {
+            eye: Vec3::new(0.0, 0.0, 100.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_degrees: 45.0,
+            near: 0.1,
+            far: 200.0,
+        },
+        view_proj: Mat4::from_cols(
+            Vec4::X,
+            -Vec4::Y,
+            Vec4::new(0.0, 0.0, -0.25, 0.0),
+            Vec4::new(0.0, 0.0, 0.5, 1.0),
+        ),
+        eye: Vec3::new(0.0, 0.0, 100.0),
+        lights: vec![Light::Directional {
+            toward: Vec3::Z,
+            color: Vec3::ONE,
+        }],
+        ambient: Ambient::Constant(Vec3::ZERO),
+        environment: None,
+    }
+}
+
+fn draw_model(model: &Model, view: &View) -> image::RgbaImage {
+    let ctx = lanterna::Context::with_desc(
+        lanterna::ContextDesc::default().validation(lanterna::Validation::Sync),
+    )
+    .unwrap();
+    let log = ctx.validation_log();
+    let image = render(&ctx, model, view, (W, W)).unwrap_or_else(|e| panic!("{e}"));
+    drop(ctx);
+    log.check_clean().unwrap_or_else(|e| panic!("{e}"));
+    image
+}
+
+fn draw(doc: &Value, name: &str) -> image::RgbaImage {
+    let model = load(&write(name, doc)).unwrap_or_else(|e| panic!("{e}"));
+    draw_model(&model, &view())
+}
+
+fn encode(c: f32) -> u8 {
+    let c = c.clamp(0.0, 1.0);
+    let e = if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    (e * 255.0).round() as u8
+}
+
+fn near(got: [u8; 4], want: [u8; 3], tolerance: u8) -> bool {
+    (0..3).all(|k| got[k].abs_diff(want[k]) <= tolerance)
+}
+
+const UNLIT: &str = "KHR_materials_unlit";
+
+#[test]
+fn a_required_unsupported_extension_refuses_the_file_with_its_name_first() {
+    let mut d = quad_doc(0.0, json!({}));
+    d["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
+    d["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
+    let e = load(&write("draco.gltf", &d)).unwrap_err();
+    assert_eq!(e.extension.as_deref(), Some("KHR_draco_mesh_compression"));
+    let text = e.to_string();
+    assert!(
+        text.starts_with("KHR_draco_mesh_compression is required by draco.gltf"),
+        "{text}"
+    );
+}
+
+#[test]
+fn optional_unsupported_extensions_are_warned_about_with_where_they_are_used() {
+    let mut d = quad_doc(
+        0.0,
+        json!({"extensions": {"KHR_materials_sheen": {"sheenColorFactor": [1.0, 1.0, 1.0]}}}),
+    );
+    d["extensionsUsed"] = json!(["KHR_materials_sheen", "KHR_texture_transform"]);
+    let model = load(&write("ToyCar.gltf", &d)).unwrap();
+    assert_eq!(
+        model.warnings,
+        vec!["warning: ToyCar.gltf uses KHR_materials_sheen (1 material): ignored".to_string()]
+    );
+}
+
+#[test]
+fn quantized_attributes_render_as_their_float_twins() {
+    // KHR_mesh_quantization: positions as signed shorts, normals as
+    // normalized bytes, uvs as normalized unsigned shorts.
+    let p: [i16; 12] = [-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0];
+    let n: [i8; 16] = [0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0];
+    let uv: [u16; 8] = [0, 65535, 65535, 65535, 65535, 0, 0, 0];
+    let mut bin = le(&p, |v: i16| v.to_le_bytes().to_vec());
+    bin.extend(le(&n, |v: i8| v.to_le_bytes().to_vec()));
+    bin.extend(le(&uv, |v: u16| v.to_le_bytes().to_vec()));
+    bin.extend(le(&[0u16, 1, 2, 0, 2, 3], |i: u16| {
+        i.to_le_bytes().to_vec()
+    }));
+    let mut d = doc(&bin, &[(0, 24), (24, 16), (40, 16), (56, 12)]);
+    d["bufferViews"][1]["byteStride"] = json!(4);
+    d["extensionsUsed"] = json!(["KHR_mesh_quantization"]);
+    d["extensionsRequired"] = json!(["KHR_mesh_quantization"]);
+    d["accessors"] = json!([
+        {"bufferView": 0, "componentType": 5122, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0]},
+        {"bufferView": 1, "componentType": 5120, "normalized": true, "count": 4, "type": "VEC3"},
+        {"bufferView": 2, "componentType": 5123, "normalized": true, "count": 4, "type": "VEC2"},
+        {"bufferView": 3, "componentType": 5123, "count": 6, "type": "SCALAR"}
+    ]);
+    let material = json!({"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.3, 0.2, 1.0], "metallicFactor": 0.0}});
+    d["meshes"] = json!([{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": 0}]}]);
+    d["materials"] = json!([material.clone()]);
+    d["nodes"] = json!([{"mesh": 0}]);
+    d["scenes"] = json!([{"nodes": [0]}]);
+    let model = load(&write("quantized.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
+    let v = &model.primitives[0].vertices;
+    assert_eq!(v[2].position, [1.0, 1.0, 0.0]);
+    assert_eq!(v[0].normal, [0.0, 0.0, 1.0]);
+    assert_eq!(v[0].uv0, [0.0, 1.0]);
+    let quantized = draw_model(&model, &view());
+    let float = draw(&quad_doc(0.0, material), "float-twin.gltf");
+    assert!(
+        quantized == float,
+        "the quantized quad draws as its float twin"
+    );
+    assert!(quantized.get_pixel(W / 2, W / 2).0[0] > 100);
+}
+
+/// A quad whose unlit base colour is the texture `image` (`mime`).
+fn textured(image_bytes: &[u8], mime: &str) -> Value {
+    let mut d = quad_doc(
+        0.0,
+        json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}, "extensions": {UNLIT: {}}}),
+    );
+    d["extensionsUsed"] = json!([UNLIT]);
+    d["samplers"] = json!([{"magFilter": 9728, "minFilter": 9728}]);
+    d["textures"] = json!([{"source": 0, "sampler": 0}]);
+    d["images"] = json!([{"uri": format!("data:{mime};base64,{}", base64(image_bytes))}]);
+    d
+}
+
+#[test]
+fn sixteen_bit_pngs_and_jpegs_are_base_colour_textures() {
+    // 16-bit: the 8-bit value nearest each 16-bit one, sampled as sRGB and
+    // written to the sRGB image: the texel's 8-bit value comes back.
+    let texel16 = [51400u16, 20000, 7000, 65535];
+    let png16 =
+        image::ImageBuffer::<image::Rgba<u16>, Vec<u16>>::from_pixel(2, 2, image::Rgba(texel16));
+    let mut bytes = Vec::new();
+    png16
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .unwrap();
+    let image = draw(&textured(&bytes, "image/png"), "png16.gltf");
+    let want = texel16.map(|v| ((v as u32 * 255 + 32767) / 65535) as u8);
+    let got = image.get_pixel(W / 2, W / 2).0;
+    assert!(
+        near(got, [want[0], want[1], want[2]], 1),
+        "{got:?} vs {want:?}"
+    );
+    // JPEG: a flat colour survives its compression within a few steps.
+    let rgb = image::RgbImage::from_pixel(8, 8, image::Rgb([40, 160, 220]));
+    let mut jpeg = Vec::new();
+    rgb.write_to(
+        &mut std::io::Cursor::new(&mut jpeg),
+        image::ImageFormat::Jpeg,
+    )
+    .unwrap();
+    let image = draw(&textured(&jpeg, "image/jpeg"), "jpeg.gltf");
+    let got = image.get_pixel(W / 2, W / 2).0;
+    assert!(near(got, [40, 160, 220], 4), "{got:?}");
+}
+
+#[test]
+fn a_double_sided_surface_is_lit_from_the_side_it_is_seen_from() {
+    // The quad faces away from the eye (normal −Z, wound clockwise as seen).
+    let mut d = quad_doc(
+        0.0,
+        json!({"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.3, 0.2, 1.0], "metallicFactor": 0.0}}),
+    );
+    let front = draw(&d, "front.gltf").get_pixel(W / 2, W / 2).0;
+    d["nodes"] = json!([{"mesh": 0, "rotation": [0.0, 1.0, 0.0, 0.0]}]); // 180° about Y
+    let culled = draw(&d, "single-sided-back.gltf").get_pixel(W / 2, W / 2).0;
+    assert_eq!(
+        culled,
+        [0, 0, 0, 255],
+        "single-sided: the back face is culled"
+    );
+    d["materials"][0]["doubleSided"] = json!(true);
+    let back = draw(&d, "double-sided-back.gltf").get_pixel(W / 2, W / 2).0;
+    assert!(
+        near(back, [front[0], front[1], front[2]], 1),
+        "{back:?} vs front {front:?}"
+    );
+}
+
+#[test]
+fn blended_primitives_are_drawn_back_to_front_over_the_opaque_ones() {
+    // Three quads: an opaque grey one behind, then, in file order, a green
+    // half-transparent one in front and a red one between them. Unlit, so
+    // the result is the "over" of their base colours, in linear light.
+    let unlit = |c: [f32; 4], blend: bool| {
+        let mut m =
+            json!({"pbrMetallicRoughness": {"baseColorFactor": c}, "extensions": {UNLIT: {}}});
+        if blend {
+            m["alphaMode"] = json!("BLEND");
+        }
+        m
+    };
+    let mut d = quad_doc(0.0, unlit([0.2, 0.2, 0.2, 1.0], false));
+    d["extensionsUsed"] = json!([UNLIT]);
+    d["materials"] = json!([
+        unlit([0.2, 0.2, 0.2, 1.0], false),
+        unlit([0.0, 1.0, 0.0, 0.5], true),
+        unlit([1.0, 0.0, 0.0, 0.5], true)
+    ]);
+    let prim = |m: u32| json!({"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": m});
+    d["meshes"] =
+        json!([{"primitives": [prim(0)]}, {"primitives": [prim(1)]}, {"primitives": [prim(2)]}]);
+    d["nodes"] = json!([
+        {"mesh": 0, "translation": [0.0, 0.0, -1.0]},
+        {"mesh": 1, "translation": [0.0, 0.0, 1.0]},
+        {"mesh": 2, "translation": [0.0, 0.0, 0.0]}
+    ]);
+    d["scenes"] = json!([{"nodes": [0, 1, 2]}]);
+    let got = draw(&d, "blend-order.gltf").get_pixel(W / 2, W / 2).0;
+    // Grey, then red over it, then green over that.
+    let grey = Vec3::splat(0.2);
+    let red = Vec3::X * 0.5 + grey * 0.5;
+    let want = Vec3::Y * 0.5 + red * 0.5;
+    let want = [encode(want.x), encode(want.y), encode(want.z)];
+    assert!(near(got, want, 2), "{got:?} vs {want:?}");
+}
