@@ -20,7 +20,7 @@ pub struct SceneFile {
     pub ambient: AmbientDesc,
     /// Materials by name.
     #[serde(default)]
-    pub materials: std::collections::BTreeMap<String, MaterialDesc>,
+    pub materials: std::collections::BTreeMap<String, Spanned<MaterialDesc>>,
     /// Meshes by name.
     #[serde(default)]
     pub meshes: std::collections::BTreeMap<String, MeshDesc>,
@@ -163,8 +163,18 @@ pub struct EnvironmentDesc {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialDesc {
-    /// `m_D`.
-    pub diffuse: [f32; 3],
+    /// `phong` (default: SPEC.md's Phong or Blinn–Phong material) or `pbr`
+    /// (glTF's metallic–roughness: `base_color`, `metallic`, `roughness`,
+    /// `emission`).
+    pub model: Option<Spanned<String>>,
+    /// `m_D` (phong; required).
+    pub diffuse: Option<[f32; 3]>,
+    /// Base colour `b` (pbr; required).
+    pub base_color: Option<[f32; 3]>,
+    /// Metallic, 0 to 1 (pbr; default 0).
+    pub metallic: Option<Spanned<f32>>,
+    /// Roughness, 0 to 1 (pbr; default 0.5).
+    pub roughness: Option<Spanned<f32>>,
     /// `m_S` (default 0).
     #[serde(default)]
     pub specular: [f32; 3],

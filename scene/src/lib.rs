@@ -33,6 +33,12 @@
 //! [materials.red]
 //! diffuse = [0.8, 0.3, 0.2]
 //!
+//! [materials.gold]            # glTF's metallic–roughness instead of Phong
+//! model = "pbr"
+//! base_color = [0.9, 0.6, 0.2]
+//! metallic = 1.0              # 0 to 1; default 0
+//! roughness = 0.4             # 0 to 1; default 0.5
+//!
 //! [meshes.ball]
 //! shape = "sphere"
 //!
@@ -166,8 +172,10 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Ambient model.
     pub ambient: AmbientModel,
-    /// Materials by name.
+    /// Phong and Blinn–Phong materials by name.
     pub materials: BTreeMap<String, Material>,
+    /// Metallic–roughness materials (`model = "pbr"`) by name.
+    pub pbr_materials: BTreeMap<String, lanterna_passes::lighting::PbrMaterial>,
     /// Meshes by name.
     pub meshes: BTreeMap<String, SceneMesh>,
     /// (mesh, material, transform) of every instance; no material: the
@@ -488,14 +496,84 @@ fn parse_sized(
         None => false,
     };
     let mut materials = BTreeMap::new();
-    for (name, m) in &desc.materials {
+    let mut pbr_materials = BTreeMap::new();
+    for (name, spanned) in &desc.materials {
+        let m = spanned.get_ref();
+        let model = m.model.as_ref().map_or("phong", |s| s.get_ref().as_str());
+        let phong_only = [
+            ("diffuse", m.diffuse.is_some()),
+            ("specular", m.specular != [0.0; 3]),
+            ("ambient", m.ambient.is_some()),
+        ];
+        match model {
+            "pbr" => {
+                if let Some((field, _)) = phong_only.iter().find(|(_, given)| *given) {
+                    return Err(c.error_at(
+                        spanned.span(),
+                        format!(
+                            "materials.{name}: '{field}' is a Phong field; a pbr material \
+                             takes base_color, metallic, roughness and emission"
+                        ),
+                    ));
+                }
+                let base = m.base_color.ok_or_else(|| {
+                    c.error_at(
+                        spanned.span(),
+                        format!("materials.{name}: a pbr material needs 'base_color'"),
+                    )
+                })?;
+                let unit = |v: &Option<Spanned<f32>>, d: f32, what: &str| match v {
+                    Some(v) => c.range(v, 0.0, 1.0, &format!("materials.{name}.{what}")),
+                    None => Ok(d),
+                };
+                pbr_materials.insert(
+                    name.clone(),
+                    lanterna_passes::lighting::PbrMaterial {
+                        base_color: Vec3::from(base).extend(1.0),
+                        metallic: unit(&m.metallic, 0.0, "metallic")?,
+                        roughness: unit(&m.roughness, 0.5, "roughness")?,
+                        emissive: Vec3::from(m.emission),
+                        ..Default::default()
+                    },
+                );
+                continue;
+            }
+            "phong" => {}
+            other => {
+                let at = m.model.as_ref().map_or(spanned.span(), |s| s.span());
+                return Err(c.error_at(
+                    at,
+                    format!("materials.{name}: unknown model '{other}', expected phong or pbr"),
+                ));
+            }
+        }
+        for (field, given) in [
+            ("base_color", m.base_color.is_some()),
+            ("metallic", m.metallic.is_some()),
+            ("roughness", m.roughness.is_some()),
+        ] {
+            if given {
+                return Err(c.error_at(
+                    spanned.span(),
+                    format!(
+                        "materials.{name}: '{field}' belongs to model = \"pbr\"; a Phong \
+                         material takes diffuse, specular, exponent, ambient and emission"
+                    ),
+                ));
+            }
+        }
+        let diffuse = Vec3::from(m.diffuse.ok_or_else(|| {
+            c.error_at(
+                spanned.span(),
+                format!("materials.{name}: a Phong material needs 'diffuse'"),
+            )
+        })?);
         let exponent = c.range(
             &m.exponent,
             1.0,
             10000.0,
             &format!("materials.{name}.exponent"),
         )?;
-        let diffuse = Vec3::from(m.diffuse);
         materials.insert(
             name.clone(),
             Material {
@@ -597,8 +675,13 @@ fn parse_sized(
         }
         let material = match &i.material {
             Some(m) => {
-                if !materials.contains_key(m.get_ref()) {
-                    let known: Vec<_> = materials.keys().cloned().collect();
+                if !materials.contains_key(m.get_ref()) && !pbr_materials.contains_key(m.get_ref())
+                {
+                    let known: Vec<_> = materials
+                        .keys()
+                        .chain(pbr_materials.keys())
+                        .cloned()
+                        .collect();
                     return Err(c.error_at(
                         m.span(),
                         format!(
@@ -635,6 +718,7 @@ fn parse_sized(
         lights,
         ambient,
         materials,
+        pbr_materials,
         meshes,
         instances,
         srgb: false,

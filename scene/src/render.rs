@@ -17,9 +17,9 @@ use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc
 use lanterna_passes::ibl::{Environment, Ibl};
 use lanterna_passes::lighting::variant::{self, VariantDesc};
 use lanterna_passes::lighting::{
-    AlphaMode, Ambient, EnvironmentLight, ForwardLighting, ForwardObject, ForwardVariant, Instance,
-    Material, MaterialTextures, PbrLighting, PbrMaterial, PbrTextures, Placement, SceneUniform,
-    Shading, Slot, TextureSet,
+    AlphaMode, Ambient, EnvironmentLight, ForwardLighting, ForwardObject, ForwardVariant,
+    GltfVertex, Instance, Material, MaterialTextures, PbrLighting, PbrMaterial, PbrTextures,
+    Placement, SceneUniform, Shading, Slot, TextureSet,
 };
 use lanterna_passes::prefilter::{EnvironmentMaps, Prefilter, LEVELS};
 use lanterna_passes::shapes::{cube, plane, torus, uv_sphere, LitVertex};
@@ -77,6 +77,41 @@ impl GltfObjects {
             images: Vec::new(),
             samplers: Vec::new(),
         })
+    }
+
+    /// Uploads one untextured mesh with `material`, drawn at `instances`.
+    #[allow(clippy::too_many_arguments)]
+    fn add_mesh(
+        &mut self,
+        ctx: &Context,
+        name: &str,
+        vertices: &[GltfVertex],
+        indices: Option<&Indices>,
+        topology: Topology,
+        mut material: PbrMaterial,
+        instances: &[Instance],
+    ) -> Result<()> {
+        material.textures = [None; 5];
+        let first = instances
+            .first()
+            .copied()
+            .unwrap_or(Instance::at(Vec3::ZERO));
+        let (lo, hi) = vertices.iter().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), v| (lo.min(v.position.into()), hi.max(v.position.into())),
+        );
+        let mesh = Mesh::new(ctx, name, vertices, indices, topology)?
+            .with_instances(ctx, name, instances)?;
+        let buffer = self.pbr.gltf_material_buffer(ctx, &material)?;
+        self.prepared.push(PreparedGltf {
+            mesh,
+            material,
+            buffer,
+            textures: [None; 5],
+            mirrored: false,
+            center: first.matrix().transform_point3((lo + hi) / 2.0),
+        });
+        Ok(())
     }
 
     /// Uploads `model`'s primitives, drawn at `instances`; images are
@@ -152,6 +187,55 @@ impl GltfObjects {
             });
         }
         Ok(())
+    }
+}
+
+/// A scene mesh's geometry as glTF vertices: a shape's triangles (white,
+/// no tangents), or a model's primitives.
+fn scene_mesh_geometry(mesh: &SceneMesh) -> Vec<(Vec<GltfVertex>, Option<Indices>, Topology)> {
+    match mesh {
+        SceneMesh::Shape(shape) => {
+            let (v, i) = shape_geometry(*shape);
+            let vertices = v
+                .iter()
+                .map(|v| GltfVertex {
+                    position: v.position.to_array(),
+                    normal: v.normal.to_array(),
+                    uv0: v.uv.to_array(),
+                    uv1: v.uv.to_array(),
+                    ..GltfVertex::default()
+                })
+                .map(|v| GltfVertex {
+                    color: [1.0; 4],
+                    ..v
+                })
+                .collect();
+            vec![(vertices, Some(Indices::U32(i)), Topology::TRIANGLE_LIST)]
+        }
+        SceneMesh::Gltf(model) => model
+            .primitives
+            .iter()
+            .map(|p| (p.vertices.clone(), p.indices.clone(), p.topology))
+            .collect(),
+    }
+}
+
+/// The vertices and triangle-list indices of a procedural shape.
+fn shape_geometry(shape: MeshShape) -> (Vec<LitVertex>, Vec<u32>) {
+    match shape {
+        MeshShape::Sphere {
+            radius,
+            segments,
+            rings,
+        } => uv_sphere(radius, segments, rings),
+        MeshShape::Plane { size } => plane(size, 0.0),
+        MeshShape::Cube { size } => cube(size),
+        MeshShape::Torus {
+            major,
+            minor,
+            segments,
+            sides,
+        } => torus(major, minor, segments, sides),
     }
 }
 
@@ -235,24 +319,33 @@ impl SceneRenderer {
         let mut prepared = Vec::new();
         let mut gltf: Option<GltfObjects> = None;
         for ((mesh_name, material_name), instances) in &groups {
-            let override_material = material_name.as_ref().map(|m| &scene.materials[m]);
+            let override_material = material_name.as_ref().and_then(|m| scene.materials.get(m));
+            let pbr_material = material_name
+                .as_ref()
+                .and_then(|m| scene.pbr_materials.get(m));
+            if let Some(pbr) = pbr_material {
+                // A metallic–roughness material from the scene file: the
+                // mesh's triangles drawn by the PBR pass.
+                let g = match gltf.as_mut() {
+                    Some(g) => g,
+                    None => gltf.insert(GltfObjects::new(ctx)?),
+                };
+                for (vertices, indices, topology) in scene_mesh_geometry(&scene.meshes[mesh_name]) {
+                    g.add_mesh(
+                        ctx,
+                        mesh_name,
+                        &vertices,
+                        indices.as_ref(),
+                        topology,
+                        *pbr,
+                        instances,
+                    )?;
+                }
+                continue;
+            }
             match &scene.meshes[mesh_name] {
                 SceneMesh::Shape(shape) => {
-                    let (v, i) = match *shape {
-                        MeshShape::Sphere {
-                            radius,
-                            segments,
-                            rings,
-                        } => uv_sphere(radius, segments, rings),
-                        MeshShape::Plane { size } => plane(size, 0.0),
-                        MeshShape::Cube { size } => cube(size),
-                        MeshShape::Torus {
-                            major,
-                            minor,
-                            segments,
-                            sides,
-                        } => torus(major, minor, segments, sides),
-                    };
+                    let (v, i) = shape_geometry(*shape);
                     let mesh = Mesh::new(
                         ctx,
                         mesh_name,

@@ -41,6 +41,7 @@ impl View {
             lights: self.lights.clone(),
             ambient,
             materials: Default::default(),
+            pbr_materials: Default::default(),
             meshes: [("model".to_string(), SceneMesh::Gltf(model.clone()))].into(),
             instances: vec![(
                 "model".to_string(),
