@@ -1,4 +1,5 @@
 //! The sample programs' tests: each opens a window.
 
 mod arguments;
+mod pictures;
 mod window;

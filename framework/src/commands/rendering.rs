@@ -206,6 +206,22 @@ impl Rendering<'_, '_> {
         Ok(())
     }
 
+    /// Draws `vertex_count` vertices starting at vertex `first` of the bound
+    /// vertex buffers, once: one triangle of a strip, say (`first` = k,
+    /// 3 vertices). Fails when no pipeline is bound.
+    pub fn draw_range(&mut self, first: u32, vertex_count: u32) -> Result<()> {
+        self.bound.ok_or_else(no_pipeline)?;
+        // SAFETY: inside a rendering scope with a bound pipeline; reading
+        // past the bound buffers' ends is the caller's range, which the
+        // validation layer checks.
+        unsafe {
+            self.rec
+                .device()
+                .cmd_draw(self.rec.raw(), vertex_count, 1, first, 0)
+        };
+        Ok(())
+    }
+
     /// Binds `mesh`'s vertex buffers and indices and draws it (its own
     /// instance count). Fails when the bound pipeline was built for other
     /// vertex bindings (stride, rate) or another topology.

@@ -1,0 +1,53 @@
+//! What the teaching samples show (issue 14, item 5): strip-vs-list colours
+//! each triangle and draws the strips' vertex order with the restart's cut.
+
+use std::process::Command;
+
+#[test]
+fn strip_vs_list_shows_every_triangle_and_the_restart_cut() {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("pictures");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = d.join("strip-vs-list.png");
+    let run = Command::new(env!("CARGO_BIN_EXE_strip-vs-list"))
+        .args(["--height", "128", "--out"])
+        .arg(&out)
+        .env("LANTERNA_VALIDATION", "1")
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let image = image::open(&out).unwrap().into_rgba8();
+    assert_eq!((image.width(), image.height()), (384, 128));
+    let colours = |x0: u32| {
+        let mut set = std::collections::HashSet::new();
+        let mut white = 0;
+        for y in 0..128 {
+            for x in x0..x0 + 128 {
+                let p = image.get_pixel(x, y).0;
+                if p[..3].iter().all(|&c| c > 240) {
+                    white += 1;
+                } else if p[..3].iter().any(|&c| c > 100) {
+                    set.insert([p[0] / 16, p[1] / 16, p[2] / 16]);
+                }
+            }
+        }
+        (set.len(), white)
+    };
+    // Strip and list: four triangles, four colours, white edges.
+    for panel in [0, 128] {
+        let (n, white) = colours(panel);
+        assert!(n >= 4, "panel at {panel}: {n} colours");
+        assert!(white > 50, "panel at {panel}: {white} edge pixels");
+    }
+    // The restart panel: two strips side by side, nothing drawn between
+    // them where the restart cut the line.
+    let gap = (256 + 62..256 + 66)
+        .flat_map(|x| (0..128).map(move |y| (x, y)))
+        .filter(|&(x, y)| image.get_pixel(x, y).0[..3].iter().any(|&c| c > 100))
+        .count();
+    assert_eq!(gap, 0, "the restart cuts the strips apart");
+    assert!(colours(256).0 >= 4);
+}
