@@ -33,7 +33,8 @@ fn model_path(name: &str) -> PathBuf {
 }
 
 fn load_model(name: &str, scene: Option<usize>) -> Model {
-    load_with(&model_path(name), LoadOptions { scene }).unwrap_or_else(|e| panic!("{e}"))
+    load_with(&model_path(name), LoadOptions { scene, time: None })
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Renders `model` with `view` under synchronization validation; a
@@ -313,7 +314,10 @@ fn multiple_scenes_shows_the_files_scene_and_another_on_request() {
     assert!((0.35..0.65).contains(&ratio), "{ratio}");
     let e = load_with(
         &model_path("MultipleScenes"),
-        LoadOptions { scene: Some(2) },
+        LoadOptions {
+            scene: Some(2),
+            time: None,
+        },
     )
     .unwrap_err();
     assert!(e.to_string().contains("there is no scene 2"), "{e}");

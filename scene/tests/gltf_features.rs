@@ -3,6 +3,7 @@
 //! double-sided surfaces lit from behind, and blended primitives drawn
 //! back to front.
 
+use std::f32::consts::FRAC_1_SQRT_2;
 use std::path::PathBuf;
 
 use lanterna::glam::{Mat4, Vec3, Vec4};
@@ -305,4 +306,206 @@ fn blended_primitives_are_drawn_back_to_front_over_the_opaque_ones() {
     let want = Vec3::Y * 0.5 + red * 0.5;
     let want = [encode(want.x), encode(want.y), encode(want.z)];
     assert!(near(got, want, 2), "{got:?} vs {want:?}");
+}
+
+/// A quad (mesh 0) on node 0, with `extra` accessors (f32 data, type)
+/// appended after the quad's, and the document edited by `edit` (given
+/// the first extra accessor's index).
+fn animated(extra: &[(&[f32], &str)], edit: impl FnOnce(&mut Value, usize)) -> Value {
+    let mut d = quad_doc(
+        0.0,
+        json!({"pbrMetallicRoughness": {"metallicFactor": 0.0}}),
+    );
+    let uri = d["buffers"][0]["uri"].as_str().unwrap().to_string();
+    let b64 = uri.split(',').nth(1).unwrap();
+    let mut bin = decode_base64(b64);
+    let first = d["accessors"].as_array().unwrap().len();
+    for (data, ty) in extra {
+        while !bin.len().is_multiple_of(4) {
+            bin.push(0);
+        }
+        let off = bin.len();
+        bin.extend(data.iter().flat_map(|f| f.to_le_bytes()));
+        let comps = match *ty {
+            "SCALAR" => 1,
+            "VEC3" => 3,
+            _ => 4,
+        };
+        let views = d["bufferViews"].as_array_mut().unwrap();
+        views.push(json!({"buffer": 0, "byteOffset": off, "byteLength": data.len() * 4}));
+        let view = views.len() - 1;
+        let mut acc = json!({"bufferView": view, "componentType": 5126, "count": data.len() / comps, "type": ty});
+        if *ty == "SCALAR" {
+            let (lo, hi) = data
+                .iter()
+                .fold((f32::MAX, f32::MIN), |(l, h), &x| (l.min(x), h.max(x)));
+            acc["min"] = json!([lo]);
+            acc["max"] = json!([hi]);
+        }
+        d["accessors"].as_array_mut().unwrap().push(acc);
+    }
+    d["buffers"][0] = json!({"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&bin))});
+    edit(&mut d, first);
+    d
+}
+
+fn decode_base64(s: &str) -> Vec<u8> {
+    const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = Vec::new();
+    let mut acc = 0u32;
+    let mut bits = 0;
+    for c in s.bytes().filter(|&c| c != b'=') {
+        acc = acc << 6 | T.iter().position(|&t| t == c).unwrap() as u32;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+        }
+    }
+    out
+}
+
+fn posed(doc: &Value, name: &str, time: Option<f32>) -> Model {
+    let options = lanterna_scene::gltf_model::LoadOptions { scene: None, time };
+    lanterna_scene::gltf_model::load_with(&write(name, doc), options)
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn center(model: &Model) -> Vec3 {
+    let (lo, hi) = model.bounds();
+    (lo + hi) / 2.0
+}
+
+#[test]
+fn node_animations_pose_the_model_at_a_time() {
+    for (interpolation, at_half) in [("LINEAR", 1.0), ("STEP", 0.0), ("CUBICSPLINE", 1.0)] {
+        let cubic = interpolation == "CUBICSPLINE";
+        // x goes 0 → 2 over one second; cubic keys carry zero tangents.
+        let values: Vec<f32> = if cubic {
+            vec![
+                0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 2., 0., 0., 0., 0., 0.,
+            ]
+        } else {
+            vec![0., 0., 0., 2., 0., 0.]
+        };
+        let d = animated(&[(&[0.0, 1.0], "SCALAR"), (&values, "VEC3")], |d, a| {
+            d["animations"] = json!([{
+                "samplers": [{"input": a, "output": a + 1, "interpolation": interpolation}],
+                "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]
+            }]);
+        });
+        let name = format!("move-{interpolation}.gltf");
+        let rest = posed(&d, &name, None);
+        assert!(center(&rest).length() < 1e-5, "rest pose unmoved");
+        assert!(
+            rest.warnings.iter().any(|w| w.contains("--time")),
+            "{:?}",
+            rest.warnings
+        );
+        let half = center(&posed(&d, &name, Some(0.5)));
+        assert!(
+            (half.x - at_half).abs() < 1e-4,
+            "{interpolation} at 0.5 s: {half}"
+        );
+        let late = center(&posed(&d, &name, Some(5.0)));
+        assert!(
+            (late.x - 2.0).abs() < 1e-4,
+            "{interpolation} clamps after the last key: {late}"
+        );
+    }
+    // Rotation: a quarter turn about Z, slerped: 45° at half time, so the
+    // quad's corner (1, 1) lies on the y axis at √2.
+    let d = animated(
+        &[
+            (&[0.0, 1.0], "SCALAR"),
+            (
+                &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2],
+                "VEC4",
+            ),
+        ],
+        |d, a| {
+            d["animations"] = json!([{
+                "samplers": [{"input": a, "output": a + 1}],
+                "channels": [{"sampler": 0, "target": {"node": 0, "path": "rotation"}}]
+            }]);
+        },
+    );
+    let model = posed(&d, "turn.gltf", Some(0.5));
+    let (_, hi) = model.bounds();
+    assert!((hi.y - 2f32.sqrt()).abs() < 1e-3, "{hi}");
+}
+
+#[test]
+fn skinned_vertices_follow_their_joints() {
+    // Joints: nodes 1 and 2 (identity inverse binds). The quad's bottom
+    // corners weigh on joint 0, its top corners on joint 1, which an
+    // animation lifts by 1 over one second.
+    let joints: [u8; 16] = [0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0];
+    let weights: [f32; 16] = [
+        1., 0., 0., 0., 1., 0., 0., 0., 1., 0., 0., 0., 1., 0., 0., 0.,
+    ];
+    let d = animated(
+        &[
+            (&weights, "VEC4"),
+            (&[0.0, 1.0], "SCALAR"),
+            (&[0.0, 0.0, 0.0, 0.0, 1.0, 0.0], "VEC3"),
+        ],
+        |d, a| {
+            // JOINTS_0 as unsigned bytes, in a view of their own.
+            let uri = d["buffers"][0]["uri"].as_str().unwrap().to_string();
+            let mut bin = decode_base64(uri.split(',').nth(1).unwrap());
+            let off = bin.len();
+            bin.extend_from_slice(&joints);
+            d["buffers"][0] = json!({"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&bin))});
+            d["bufferViews"]
+                .as_array_mut()
+                .unwrap()
+                .push(json!({"buffer": 0, "byteOffset": off, "byteLength": 16}));
+            let view = d["bufferViews"].as_array().unwrap().len() - 1;
+            d["accessors"].as_array_mut().unwrap().push(
+                json!({"bufferView": view, "componentType": 5121, "count": 4, "type": "VEC4"}),
+            );
+            let joints_accessor = d["accessors"].as_array().unwrap().len() - 1;
+            d["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = json!(joints_accessor);
+            d["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = json!(a);
+            // The skinned node's own transform is ignored (glTF 2.0).
+            d["nodes"] = json!([
+                {"mesh": 0, "skin": 0, "translation": [5.0, 0.0, 0.0]},
+                {"children": [2]},
+                {}
+            ]);
+            d["scenes"] = json!([{"nodes": [0, 1]}]);
+            d["skins"] = json!([{"joints": [1, 2]}]);
+            d["animations"] = json!([{
+                "samplers": [{"input": a + 1, "output": a + 2}],
+                "channels": [{"sampler": 0, "target": {"node": 2, "path": "translation"}}]
+            }]);
+        },
+    );
+    let ys = |m: &Model| -> Vec<f32> {
+        m.primitives[0]
+            .vertices
+            .iter()
+            .map(|v| v.position[1])
+            .collect()
+    };
+    let xs = |m: &Model| -> Vec<f32> {
+        m.primitives[0]
+            .vertices
+            .iter()
+            .map(|v| v.position[0])
+            .collect()
+    };
+    let rest = posed(&d, "skin.gltf", None);
+    assert_eq!(ys(&rest), vec![-1.0, -1.0, 1.0, 1.0]);
+    assert_eq!(
+        xs(&rest),
+        vec![-1.0, 1.0, 1.0, -1.0],
+        "the node's translation is not applied"
+    );
+    let lifted = posed(&d, "skin.gltf", Some(1.0));
+    assert_eq!(ys(&lifted), vec![-1.0, -1.0, 2.0, 2.0]);
+    // And it draws, validation-clean.
+    let image = draw_model(&lifted, &view());
+    assert!(image.get_pixel(W / 2, W / 2).0[0] > 30);
 }

@@ -45,6 +45,10 @@ struct Args {
     /// model fits, filling 90 % of the image along the tighter side).
     #[arg(long)]
     distance: Option<f32>,
+    /// Pose the model at this time, in seconds (its animations and skins;
+    /// default: the rest pose).
+    #[arg(long)]
+    time: Option<f32>,
     /// The file's scene to show (default: the file's `scene`, else the first).
     #[arg(long)]
     scene: Option<usize>,
@@ -85,8 +89,14 @@ fn main() -> std::process::ExitCode {
             }
         };
         // Loading checks the whole file before anything touches the device.
-        let model =
-            load_with(&path, LoadOptions { scene: args.scene }).map_err(|e| e.to_string())?;
+        let model = load_with(
+            &path,
+            LoadOptions {
+                scene: args.scene,
+                time: args.time,
+            },
+        )
+        .map_err(|e| e.to_string())?;
         for w in &model.warnings {
             eprintln!("{w}");
         }

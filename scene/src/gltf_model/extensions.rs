@@ -1,9 +1,9 @@
 //! What Lanterna does with a file's extensions: the supported ones are
 //! applied; a required one that is not supported refuses the file with the
 //! extension's name as the first words; an optional one that is not is
-//! named once as a warning with where the file uses it. Animations and
-//! skins (not played) are warned about the same way: a file never renders
-//! silently wrong.
+//! named once as a warning with where the file uses it. Morph targets (not
+//! applied) are warned about the same way: a file never renders silently
+//! wrong.
 
 use std::path::Path;
 
@@ -70,17 +70,21 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             where_used(raw, name)
         ));
     }
-    let count = |key: &str| raw.get(key).and_then(Value::as_array).map_or(0, Vec::len);
-    let (animations, skins) = (count("animations"), count("skins"));
-    if animations + skins > 0 {
-        warnings.push(format!(
-            "warning: {file} has {}: not played; drawn in its rest pose",
-            [(animations, "animation"), (skins, "skin")]
+    let morphs = raw
+        .get("meshes")
+        .and_then(Value::as_array)
+        .map_or(0, |meshes| {
+            meshes
                 .iter()
-                .filter(|(n, _)| *n > 0)
-                .map(|(n, what)| plural(*n, what))
-                .collect::<Vec<_>>()
-                .join(" and ")
+                .filter_map(|m| m.get("primitives").and_then(Value::as_array))
+                .flatten()
+                .filter(|p| p.get("targets").is_some())
+                .count()
+        });
+    if morphs > 0 {
+        warnings.push(format!(
+            "warning: {file} has morph targets ({}): drawn without them",
+            plural(morphs, "primitive")
         ));
     }
     Ok(warnings)

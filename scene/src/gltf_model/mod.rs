@@ -18,6 +18,7 @@ use lanterna::Topology;
 use lanterna_passes::lighting::{GltfVertex, PbrMaterial};
 use serde_json::Value;
 
+mod animation;
 mod camera;
 pub mod extensions;
 mod guard;
@@ -124,10 +125,13 @@ impl Model {
 }
 
 /// Which parts of a file to load.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LoadOptions {
     /// The scene to draw; `None`: the file's `scene`, else its first.
     pub scene: Option<usize>,
+    /// Pose the model at this time (seconds; every animation plays from
+    /// 0, clamped to its keys); `None`: the rest pose (skins still bind).
+    pub time: Option<f32>,
 }
 
 /// Loads `path` (`.gltf` with its buffers, or `.glb`), its default scene.
@@ -182,17 +186,36 @@ fn from_import(
             .ok_or_else(|| fail("the file has no scene".into()))?,
     };
     let raw_materials = raw.get("materials").and_then(Value::as_array);
+    let mut warnings = warnings;
+    let animations = doc.animations().len();
+    if animations > 0 && options.time.is_none() {
+        warnings.push(format!(
+            "note: {} has {animations} animation(s) of {:.2} s: drawn in its rest pose; \
+             --time SECONDS poses it",
+            path.file_name().unwrap_or_default().to_string_lossy(),
+            animation::duration(&doc)
+        ));
+    }
+    let pose = animation::pose(&doc, &buffers, scene.nodes(), options.time);
     let mut primitives = Vec::new();
     let mut cameras = Vec::new();
-    let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    let mut stack: Vec<gltf::Node> = scene.nodes().collect();
     stack.reverse();
-    while let Some((node, parent)) = stack.pop() {
-        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+    while let Some(node) = stack.pop() {
+        let mut world = pose.world[node.index()];
         let first = stack.len();
-        stack.extend(node.children().map(|c| (c, world)));
+        stack.extend(node.children());
         stack[first..].reverse();
+        // A skinned mesh's vertices go through its joints, not its node.
+        let joints = node
+            .skin()
+            .map(|skin| animation::joint_matrices(&skin, &buffers, &pose));
+        let camera_world = world;
+        if joints.is_some() {
+            world = Mat4::IDENTITY;
+        }
         if let Some(c) = node.camera() {
-            cameras.push(camera::read(&c, world));
+            cameras.push(camera::read(&c, camera_world));
         }
         let Some(mesh) = node.mesh() else { continue };
         let mesh_name = mesh.name().unwrap_or("?").to_string();
@@ -203,6 +226,7 @@ fn from_import(
             let cx = primitive::ReadContext {
                 buffers: &buffers,
                 world,
+                joints: joints.as_deref(),
                 needs_tangents: textures[lanterna_passes::lighting::Slot::Normal as usize]
                     .is_some(),
             };

@@ -21,6 +21,9 @@ pub(super) struct Geometry {
 pub(super) struct ReadContext<'a> {
     pub buffers: &'a [gltf::buffer::Data],
     pub world: Mat4,
+    /// A skinned primitive's joint matrices (its node's world is then
+    /// identity).
+    pub joints: Option<&'a [Mat4]>,
     pub needs_tangents: bool,
 }
 
@@ -74,6 +77,9 @@ pub(super) fn read(
             color: colors.as_ref().map_or([1.0; 4], |v| v[k]),
         })
         .collect();
+    if let Some(joints) = cx.joints {
+        skin(&reader, &mut vertices, joints, mesh_name)?;
+    }
     use gltf::mesh::Mode;
     let order = || indices.clone().unwrap_or_else(|| (0..n as u32).collect());
     let (mut indices, topology) = match prim.mode() {
@@ -135,6 +141,55 @@ pub(super) fn read(
         indices: indices.map(narrow),
         topology,
     })
+}
+
+/// Blends each vertex by its JOINTS_0 and WEIGHTS_0 over `joints`.
+fn skin<'a, 's, F>(
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    vertices: &mut [GltfVertex],
+    joints: &[Mat4],
+    mesh_name: &str,
+) -> Result<(), String>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let (Some(j), Some(w)) = (reader.read_joints(0), reader.read_weights(0)) else {
+        return Ok(()); // a skin on a mesh without weights: drawn unskinned
+    };
+    let j: Vec<[u16; 4]> = j.into_u16().collect();
+    let w: Vec<[f32; 4]> = w.into_f32().collect();
+    if j.len() != vertices.len() || w.len() != vertices.len() {
+        return Err(format!(
+            "mesh '{mesh_name}': JOINTS_0/WEIGHTS_0 have {}/{} elements, POSITION {}",
+            j.len(),
+            w.len(),
+            vertices.len()
+        ));
+    }
+    for (k, v) in vertices.iter_mut().enumerate() {
+        let mut m = Mat4::ZERO;
+        for c in 0..4 {
+            let joint = joints.get(j[k][c] as usize).ok_or_else(|| {
+                format!(
+                    "mesh '{mesh_name}': joint {} of vertex {k} is past the skin's {} joints",
+                    j[k][c],
+                    joints.len()
+                )
+            })?;
+            m += *joint * w[k][c];
+        }
+        let m3 = Mat3::from_mat4(m);
+        v.position = m.transform_point3(Vec3::from(v.position)).to_array();
+        v.normal = (m3.inverse().transpose() * Vec3::from(v.normal))
+            .normalize_or_zero()
+            .to_array();
+        let t = Vec4::from(v.tangent);
+        v.tangent = (m3 * t.truncate())
+            .normalize_or_zero()
+            .extend(t.w)
+            .to_array();
+    }
+    Ok(())
 }
 
 fn point_topology(primitive: Kind) -> Topology {
