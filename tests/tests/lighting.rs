@@ -366,3 +366,65 @@ fn the_deferred_pass_matches_the_cpu_and_the_forward_pass() {
         );
     }
 }
+
+/// Deferred shading with many lights: 40 coloured point lights (five times
+/// the Scene block's eight) around the orthographic sphere, every pixel
+/// against SPEC.md's equation on the CPU with all of them.
+#[test]
+fn deferred_shading_takes_dozens_of_point_lights() {
+    use lanterna_passes::lighting::{DeferredLighting, PointLight};
+    let material = Material {
+        diffuse: ALBEDO,
+        specular: Vec3::splat(0.3),
+        exponent: 16.0,
+        ambient: ALBEDO,
+        emission: Vec3::ZERO,
+        model: Specular::BlinnPhong,
+    };
+    let ambient = Ambient::Constant(Vec3::splat(0.05));
+    let points: Vec<PointLight> = (0..40)
+        .map(|k| {
+            let a = k as f32 * 0.61;
+            let y = (k as f32 / 39.0) * 2.0 - 1.0;
+            PointLight {
+                position: Vec3::new(1.6 * a.cos(), 1.6 * y, 1.2 + 0.4 * a.sin()),
+                color: Vec3::new(0.5 + 0.5 * a.sin(), 0.5 + 0.5 * (a * 1.7).cos(), 0.6) * 0.12,
+                range: 4.0,
+            }
+        })
+        .collect();
+    let lights: Vec<Light> = points
+        .iter()
+        .map(|p| Light::Point {
+            position: p.position,
+            color: p.color,
+            range: p.range,
+        })
+        .collect();
+    let image = try_with_context(lanterna::Validation::Sync, |ctx| {
+        let deferred = DeferredLighting::new(ctx)?;
+        let forward = ForwardLighting::new(ctx)?;
+        let mesh = unit_sphere(ctx)?;
+        let scene = forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, &[], &ambient)?)?;
+        let mat = forward.material_buffer(ctx, &material)?;
+        let buffer = deferred.point_lights(ctx, &points)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let lit = deferred.declare_many(&mut g, (W, W), &scene, &[(&mesh, &mat)], &buffer);
+        g.output(lit, Output::Readback);
+        runner.run(g)?.rgba8(lit)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    save_for_inspection("deferred-40-lights", &image);
+    assert_pixels(
+        &image,
+        |x, y| {
+            let n = surface(x, y)?;
+            let c = shade(n, n, EYE, &lights, &material, &ambient);
+            Some([unorm(c.x), unorm(c.y), unorm(c.z), 255])
+        },
+        Tolerance::channel(2),
+    );
+    // More lights than the Scene block holds are refused there, not here.
+    assert!(lights.len() > lanterna_passes::lighting::MAX_LIGHTS);
+}

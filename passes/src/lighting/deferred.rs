@@ -6,6 +6,21 @@ use lanterna::graph::{DepthLoad, ImageHandle, ImageInfo, LoadOp, RenderGraph};
 use lanterna::Mesh;
 use lanterna::{vk, Buffer, Context, Image, Result, Sampler, SamplerDesc, ShaderModule, Topology};
 
+/// The most point lights [`DeferredLighting::declare_many`] shades with.
+pub const MAX_POINT_LIGHTS: usize = 256;
+
+/// A point light of [`DeferredLighting::declare_many`]: SPEC.md's point
+/// light (range attenuation `clamp(1 − (d/range)⁴)² / d²`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointLight {
+    /// World position.
+    pub position: lanterna::glam::Vec3,
+    /// Colour (radiant intensity).
+    pub color: lanterna::glam::Vec3,
+    /// Range.
+    pub range: f32,
+}
+
 /// G-buffer formats: position, normal, diffuse (+ Blinn flag), specular
 /// (+ γ), ambient, emission.
 pub const GBUFFER_FORMATS: [vk::Format; 6] = [
@@ -40,6 +55,7 @@ pub struct DeferredLighting {
     geometry_fs: ShaderModule,
     fullscreen_vs: ShaderModule,
     shade_fs: ShaderModule,
+    many_fs: ShaderModule,
     fullscreen: Mesh,
     black_cube: Image,
     linear: Sampler,
@@ -55,6 +71,7 @@ impl DeferredLighting {
             geometry_fs: ShaderModule::new(ctx, "gbuffer_lit.frag", s::GBUFFER_LIT_FRAG)?,
             fullscreen_vs: ShaderModule::new(ctx, "fullscreen.vert", s::FULLSCREEN_VERT)?,
             shade_fs: ShaderModule::new(ctx, "deferred_shade.frag", s::DEFERRED_SHADE_FRAG)?,
+            many_fs: ShaderModule::new(ctx, "deferred_many.frag", s::DEFERRED_MANY_FRAG)?,
             fullscreen: Mesh::procedural(3, Topology::TRIANGLE_LIST),
             black_cube,
             linear: Sampler::new(ctx, SamplerDesc::LINEAR_CLAMP)?,
@@ -98,17 +115,80 @@ impl DeferredLighting {
         self.declare_with(None, graph, size, scene, objects, irradiance)
     }
 
-    /// [`DeferredLighting::declare`], shading with `variant` (from
-    /// [`DeferredLighting::specialize`]) or, with `None`, the generic shader.
-    pub fn declare_with<'a>(
+    /// A storage buffer of point lights for [`DeferredLighting::declare_many`]:
+    /// up to [`MAX_POINT_LIGHTS`] (the Scene block holds eight).
+    pub fn point_lights(&self, ctx: &Context, lights: &[PointLight]) -> Result<Buffer> {
+        if lights.len() > MAX_POINT_LIGHTS {
+            return Err(lanterna::Error::InvalidInput {
+                what: format!("{} point lights", lights.len()),
+                why: format!("the deferred shading pass takes at most {MAX_POINT_LIGHTS}"),
+            });
+        }
+        let mut bytes: Vec<u8> = Vec::with_capacity(16 + 32 * MAX_POINT_LIGHTS);
+        for v in [lights.len() as u32, 0, 0, 0] {
+            bytes.extend(v.to_le_bytes());
+        }
+        for l in lights {
+            let p = l.position;
+            let c = l.color;
+            for f in [p.x, p.y, p.z, l.range, c.x, c.y, c.z, 0.0] {
+                bytes.extend(f.to_le_bytes());
+            }
+        }
+        // The block's array is fixed-size (naga's GLSL front end cannot
+        // read a runtime-sized array beside other members).
+        bytes.resize(16 + 32 * MAX_POINT_LIGHTS, 0);
+        let mut b = lanterna::Buffer::new(
+            ctx,
+            &lanterna::BufferDesc {
+                name: "point lights",
+                size: bytes.len() as u64,
+                usage: vk::BufferUsageFlags::STORAGE_BUFFER,
+                location: lanterna::MemoryLocation::CpuToGpu,
+            },
+        )?;
+        b.write(0, &bytes)?;
+        Ok(b)
+    }
+
+    /// [`DeferredLighting::declare`] with the lights of `lights` (from
+    /// [`DeferredLighting::point_lights`]) instead of the Scene block's:
+    /// the shading pass loops over all of them per pixel; `scene` gives
+    /// the camera and the ambient model.
+    pub fn declare_many<'a>(
         &'a self,
-        variant: Option<&'a DeferredVariant>,
+        graph: &mut RenderGraph<'a>,
+        size: (u32, u32),
+        scene: &'a Buffer,
+        objects: &[(&'a Mesh, &'a Buffer)],
+        lights: &'a Buffer,
+    ) -> ImageHandle {
+        let (targets, lit) = self.geometry(graph, size, scene, objects);
+        let mut draw =
+            lanterna::graph::Draw::new(&self.fullscreen_vs, &self.many_fs, &self.fullscreen)
+                .buffer("scene", scene)
+                .buffer("many", lights)
+                .external_image("irradiance", &self.black_cube)
+                .sampler("linear", &self.linear);
+        for (name, &t) in NAMES.iter().zip(&targets) {
+            draw = draw.texture(name, t);
+        }
+        graph
+            .add_pass("deferred shading")
+            .write_color(lit, LoadOp::DontCare)
+            .draw(draw);
+        lit
+    }
+
+    /// The G-buffer targets, the geometry pass drawing `objects` into them,
+    /// and the lit image the shading pass will write.
+    fn geometry<'a>(
+        &'a self,
         graph: &mut RenderGraph<'a>,
         (width, height): (u32, u32),
         scene: &'a Buffer,
         objects: &[(&'a Mesh, &'a Buffer)],
-        irradiance: Option<&'a Image>,
-    ) -> ImageHandle {
+    ) -> (Vec<ImageHandle>, ImageHandle) {
         let targets: Vec<ImageHandle> = NAMES
             .iter()
             .zip(GBUFFER_FORMATS)
@@ -135,6 +215,21 @@ impl DeferredLighting {
                     .cull(vk::CullModeFlags::BACK),
             );
         }
+        (targets, lit)
+    }
+
+    /// [`DeferredLighting::declare`], shading with `variant` (from
+    /// [`DeferredLighting::specialize`]) or, with `None`, the generic shader.
+    pub fn declare_with<'a>(
+        &'a self,
+        variant: Option<&'a DeferredVariant>,
+        graph: &mut RenderGraph<'a>,
+        (width, height): (u32, u32),
+        scene: &'a Buffer,
+        objects: &[(&'a Mesh, &'a Buffer)],
+        irradiance: Option<&'a Image>,
+    ) -> ImageHandle {
+        let (targets, lit) = self.geometry(graph, (width, height), scene, objects);
         let shade_fs = variant.map_or(&self.shade_fs, |v| &*v.fragment);
         let declared = |name: &str| shade_fs.reflection().descriptor(name).is_some();
         let mut draw = lanterna::graph::Draw::new(&self.fullscreen_vs, shade_fs, &self.fullscreen)

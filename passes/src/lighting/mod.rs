@@ -12,7 +12,7 @@ pub mod pbr_spec;
 pub mod spec;
 pub mod variant;
 
-pub use deferred::{DeferredLighting, DeferredVariant};
+pub use deferred::{DeferredLighting, DeferredVariant, PointLight, MAX_POINT_LIGHTS};
 pub use forward::{
     ForwardLighting, ForwardVariant, Instance, MaterialTextures, MaterialUniform, SceneUniform,
     TangentVertex, MAX_LIGHTS,
