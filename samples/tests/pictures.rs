@@ -1,5 +1,6 @@
 //! What the teaching samples show (issue 14, item 5): strip-vs-list colours
-//! each triangle and draws the strips' vertex order with the restart's cut.
+//! each triangle and draws the strips' vertex order with the restart's cut;
+//! deferred lights its scene with dozens of coloured point lights.
 
 use std::process::Command;
 
@@ -50,4 +51,33 @@ fn strip_vs_list_shows_every_triangle_and_the_restart_cut() {
         .count();
     assert_eq!(gap, 0, "the restart cuts the strips apart");
     assert!(colours(256).0 >= 4);
+}
+
+#[test]
+fn deferred_lights_its_spheres_with_dozens_of_coloured_lights() {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("pictures");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = d.join("deferred.png");
+    let run = Command::new(env!("CARGO_BIN_EXE_deferred"))
+        .args(["--width", "160", "--height", "120", "--out"])
+        .arg(&out)
+        .env("LANTERNA_VALIDATION", "1")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(stdout.contains("48 point lights"), "{stdout}");
+    let image = image::open(&out).unwrap().into_rgba8();
+    // Light of many hues: pixels whose dominant channel differs, in
+    // several distinct mixes.
+    let mut hues = std::collections::HashSet::new();
+    for p in image.pixels().filter(|p| p.0[..3].iter().any(|&c| c > 60)) {
+        let max = *p.0[..3].iter().max().unwrap() as f32;
+        hues.insert([p[0], p[1], p[2]].map(|c| (c as f32 / max * 3.0).round() as u8));
+    }
+    assert!(hues.len() >= 8, "{} hues", hues.len());
 }
