@@ -81,3 +81,42 @@ fn deferred_lights_its_spheres_with_dozens_of_coloured_lights() {
     }
     assert!(hues.len() >= 8, "{} hues", hues.len());
 }
+
+#[test]
+fn the_showcase_sets_the_ambient_models_side_by_side_and_the_pbr_grid_below() {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("pictures");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = d.join("showcase.png");
+    let run = Command::new(env!("CARGO_BIN_EXE_showcase"))
+        .args(["--panel", "96", "--out"])
+        .arg(&out)
+        .env("LANTERNA_VALIDATION", "1")
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let image = image::open(&out).unwrap().into_rgba8();
+    assert_eq!((image.width(), image.height()), (384, 144));
+    // Top row: the constant and hemispheric panels are black above the
+    // floor; the SH and cubemap ones show their sky there.
+    let top = |panel: u32| image.get_pixel(panel * 96 + 48, 2).0;
+    for panel in [0, 1] {
+        assert!(top(panel)[..3].iter().all(|&c| c < 10), "{:?}", top(panel));
+    }
+    for panel in [2, 3] {
+        let p = top(panel);
+        assert!(p[2] > 120 && p[2] > p[0], "panel {panel}: {p:?}");
+    }
+    // Bottom row: the grid's spheres in their gold base colour.
+    let gold = (96..288)
+        .flat_map(|x| (72..144).map(move |y| (x, y)))
+        .filter(|&(x, y)| {
+            let p = image.get_pixel(x, y).0;
+            p[0] > 90 && p[1] > 50 && p[2] < p[1] && p[1] < p[0]
+        })
+        .count();
+    assert!(gold > 300, "{gold} gold pixels");
+}

@@ -1,0 +1,178 @@
+//! The showcase: the course's equation under each ambient model, side by
+//! side, and the metallic–roughness sphere grid. The top row is one scene
+//! (a floor and three spheres with a directional light, Phong specular and
+//! a little emission) under the constant, hemispheric, order-2 spherical
+//! harmonics and irradiance-cubemap ambient models (the last two from the
+//! same sunny sky, shown behind the scene); the bottom row, a 5 × 5 grid of
+//! `model = "pbr"` spheres — metallic 0 → 1 downwards, roughness 0 → 1
+//! across — in that sky, and the same grid under the hemispheric ambient.
+//!
+//! `cargo run -p lanterna-samples --bin showcase -- --out out/showcase.png`
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use clap::Parser;
+
+#[derive(Parser)]
+struct Args {
+    /// Where to write the PNG.
+    #[arg(long, short = 'o', default_value = "out/showcase.png")]
+    out: std::path::PathBuf,
+    /// Width of one panel (height: three quarters of it).
+    #[arg(long, default_value_t = 320, value_parser = clap::value_parser!(u32).range(16..=4096))]
+    panel: u32,
+    #[command(flatten)]
+    cache: lanterna_app::CacheArgs,
+}
+
+const SKY: &str = r#"environment = { kind = "sunny_sky", sun = [-0.5, 0.7, 0.4], radiance = [30.0, 28.0, 24.0], radius = 6.0 }"#;
+
+/// The four ambient models' `[ambient]` tables.
+fn ambients() -> [(&'static str, String); 4] {
+    [
+        (
+            "constant",
+            "model = \"constant\"\ncolor = [0.25, 0.25, 0.3]".to_string(),
+        ),
+        (
+            "hemispheric",
+            "model = \"hemispheric\"\nup = [0.3, 0.35, 0.5]\ndown = [0.15, 0.1, 0.05]".to_string(),
+        ),
+        ("sh2", format!("model = \"sh2\"\n{SKY}\nbackground = true")),
+        (
+            "cubemap",
+            format!("model = \"cubemap\"\n{SKY}\nbackground = true"),
+        ),
+    ]
+}
+
+fn spheres_scene(w: u32, h: u32, ambient: &str) -> String {
+    format!(
+        r#"[output]
+width = {w}
+height = {h}
+
+[camera]
+eye = [0.0, 2.0, 5.0]
+target = [0.0, 0.4, 0.0]
+
+[[lights]]
+type = "directional"
+toward = [0.3, 0.8, 0.5]
+color = [1.0, 0.95, 0.9]
+
+[ambient]
+{ambient}
+
+[materials.red]
+diffuse = [0.8, 0.3, 0.2]
+specular = [0.5, 0.5, 0.5]
+exponent = 32
+emission = [0.02, 0.02, 0.05]
+
+[materials.glow]
+diffuse = [0.2, 0.3, 0.6]
+specular = [0.3, 0.3, 0.3]
+emission = [0.1, 0.25, 0.5]
+
+[materials.grey]
+diffuse = [0.6, 0.6, 0.6]
+
+[meshes.ball]
+shape = "sphere"
+radius = 0.5
+
+[meshes.floor]
+shape = "plane"
+size = 6.0
+
+[[instances]]
+mesh = "floor"
+material = "grey"
+
+[[instances]]
+mesh = "ball"
+material = "red"
+translation = [-1.2, 0.5, 0.0]
+
+[[instances]]
+mesh = "ball"
+material = "glow"
+translation = [0.0, 0.5, 0.0]
+
+[[instances]]
+mesh = "ball"
+material = "red"
+translation = [1.2, 0.5, 0.0]
+"#
+    )
+}
+
+fn grid_scene(w: u32, h: u32, ambient: &str) -> String {
+    let mut s = format!(
+        "[output]\nwidth = {w}\nheight = {h}\n\n[camera]\neye = [0.0, 0.0, 7.0]\ntarget = [0.0, 0.0, 0.0]\n\n\
+         [[lights]]\ntype = \"directional\"\ntoward = [0.4, 0.6, 0.7]\ncolor = [0.8, 0.8, 0.8]\n\n\
+         [ambient]\n{ambient}\n\n[meshes.ball]\nshape = \"sphere\"\nradius = 0.42\nsegments = 48\nrings = 24\n\n"
+    );
+    for row in 0..5 {
+        for col in 0..5 {
+            let (m, r) = (row as f32 / 4.0, col as f32 / 4.0);
+            let _ = write!(
+                s,
+                "[materials.m{row}{col}]\nmodel = \"pbr\"\nbase_color = [0.9, 0.6, 0.2]\n\
+                 metallic = {m}\nroughness = {r}\n\n[[instances]]\nmesh = \"ball\"\n\
+                 material = \"m{row}{col}\"\ntranslation = [{}, {}, 0.0]\n\n",
+                (col as f32 - 2.0) * 1.0,
+                (2.0 - row as f32) * 1.0
+            );
+        }
+    }
+    s
+}
+
+fn main() -> std::process::ExitCode {
+    lanterna_app::quiet_library_backtraces();
+    let args = Args::parse();
+    args.cache.apply();
+    lanterna_app::init_logging();
+    let run = || -> Result<(), String> {
+        lanterna_app::check_output_path(&args.out).map_err(|e| e.to_string())?;
+        let (w, h) = (args.panel, args.panel * 3 / 4);
+        let ctx = lanterna::Context::with_desc(lanterna_app::program_context_desc())
+            .map_err(|e| e.to_string())?;
+        let render = |name: &str, text: &str| -> Result<image::RgbaImage, String> {
+            let scene = lanterna_scene::parse(Path::new(name), text).map_err(|e| e.to_string())?;
+            lanterna_scene::render(&ctx, &scene).map_err(|e| e.to_string())
+        };
+        let mut panels = Vec::new();
+        for (name, ambient) in ambients() {
+            println!("top row: {name}");
+            panels.push(render(
+                &format!("{name}.toml"),
+                &spheres_scene(w, h, &ambient),
+            )?);
+        }
+        println!("bottom row: PBR grid in the sky (cubemap), PBR grid under hemispheric ambient");
+        let [_, hemi, _, cube] = ambients();
+        panels.push(render("pbr-sky.toml", &grid_scene(w, h, &cube.1))?);
+        panels.push(render("pbr-hemispheric.toml", &grid_scene(w, h, &hemi.1))?);
+        let mut out = image::RgbaImage::from_pixel(4 * w, 2 * h, image::Rgba([16, 16, 16, 255]));
+        for (k, p) in panels.iter().enumerate() {
+            let (x, y) = if k < 4 {
+                (k as u32 * w, 0)
+            } else {
+                ((k - 3) as u32 * w, h)
+            };
+            image::imageops::replace(&mut out, p, x as i64, y as i64);
+        }
+        lanterna_app::finish(&ctx, &out, &args.out).map_err(|e| e.to_string())
+    };
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("showcase: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
