@@ -157,14 +157,24 @@ impl View {
     }
 }
 
-/// The viewers' built-in environment: a blue sky over brown ground with a
-/// warm sun up and to the right.
+/// The viewers' built-in environment: a blue sky fading to white at the
+/// horizon over a light grey-brown ground, with a warm sun up and to the
+/// right — bright enough to light a model from every side, as a studio
+/// environment does.
 pub fn builtin_sky() -> lanterna_passes::ibl::Environment {
-    lanterna_passes::ibl::Environment::sunny_sky(
-        Vec3::new(0.5, 0.7, 0.5),
-        Vec3::new(24.0, 22.0, 19.0),
-        0.08,
-    )
+    let sun = Vec3::new(0.5, 0.7, 0.5).normalize();
+    lanterna_passes::ibl::Environment::from_fn(256, 128, move |w| {
+        let base = if w.y >= 0.0 {
+            Vec3::new(0.3, 0.5, 0.9).lerp(Vec3::splat(0.8), (1.0 - w.y).powi(4))
+        } else {
+            Vec3::new(0.38, 0.34, 0.3).lerp(Vec3::splat(0.6), (1.0 + w.y).powi(8))
+        };
+        if w.dot(sun) > 0.08f32.cos() {
+            base + Vec3::new(24.0, 22.0, 19.0)
+        } else {
+            base
+        }
+    })
 }
 
 /// Where the camera looks at a model from: degrees around the vertical
