@@ -70,6 +70,7 @@ impl WindowArgs {
             resize_test: self.resize_test,
             screenshot: self.screenshot.clone(),
             dot: None,
+            srgb: false,
         }
     }
 }
@@ -93,6 +94,8 @@ pub struct WindowOptions {
     pub screenshot: Option<PathBuf>,
     /// Write the first frame's render graph (Graphviz dot) here.
     pub dot: Option<PathBuf>,
+    /// An sRGB swapchain (glTF models, as viewers show them).
+    pub srgb: bool,
 }
 
 impl WindowOptions {
@@ -107,6 +110,7 @@ impl WindowOptions {
             resize_test: 0,
             screenshot: None,
             dot: None,
+            srgb: false,
         }
     }
 }
@@ -194,7 +198,12 @@ pub fn show_scene(
         renderer: &renderer,
         camera: scene.camera,
     };
-    let report = run(&ctx, event_loop, &shown, options)?;
+    // The window encodes as the headless image does.
+    let options = WindowOptions {
+        srgb: scene.srgb,
+        ..options.clone()
+    };
+    let report = run(&ctx, event_loop, &shown, &options)?;
     println!("{}", report.summary());
     Ok(report)
 }
@@ -314,6 +323,7 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
                 width: size.width,
                 height: size.height,
                 vsync: self.options.vsync,
+                srgb: self.options.srgb,
             },
         )?;
         window.request_redraw();

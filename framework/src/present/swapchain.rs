@@ -43,6 +43,10 @@ pub struct SwapchainDesc {
     pub height: u32,
     /// Vsync on: FIFO. Off: mailbox, else immediate, else FIFO.
     pub vsync: bool,
+    /// sRGB images (the hardware encodes linear colour as it is written,
+    /// as a viewer of glTF models wants); else UNORM, which shows what a
+    /// headless render of SPEC.md's linear values writes to PNG.
+    pub srgb: bool,
 }
 
 impl SwapchainDesc {
@@ -52,6 +56,7 @@ impl SwapchainDesc {
             width,
             height,
             vsync: true,
+            srgb: false,
         }
     }
 }
@@ -244,7 +249,14 @@ impl Swapchain {
         let modes = unsafe { loader.get_physical_device_surface_present_modes(physical, surface) }
             .vk("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
 
-        let preferred = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM];
+        let unorm = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM];
+        let srgb = [
+            vk::Format::B8G8R8A8_SRGB,
+            vk::Format::R8G8B8A8_SRGB,
+            vk::Format::B8G8R8A8_UNORM,
+            vk::Format::R8G8B8A8_UNORM,
+        ];
+        let preferred: &[vk::Format] = if self.desc.srgb { &srgb } else { &unorm };
         let chosen = preferred
             .iter()
             .find_map(|f| formats.iter().find(|s| s.format == *f))
