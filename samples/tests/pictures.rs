@@ -4,13 +4,15 @@
 
 use std::process::Command;
 
-#[test]
-fn strip_vs_list_shows_every_triangle_and_the_restart_cut() {
+/// Runs sample `bin` with `args` and `--out` a PNG named `name`,
+/// validation on; returns the picture and what it printed.
+fn run_sample(bin: &str, args: &[&str], name: &str) -> (image::RgbaImage, String) {
     let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("pictures");
     std::fs::create_dir_all(&d).unwrap();
-    let out = d.join("strip-vs-list.png");
-    let run = Command::new(env!("CARGO_BIN_EXE_strip-vs-list"))
-        .args(["--height", "128", "--out"])
+    let out = d.join(name);
+    let run = Command::new(bin)
+        .args(args)
+        .arg("--out")
         .arg(&out)
         .env("LANTERNA_VALIDATION", "1")
         .output()
@@ -21,6 +23,16 @@ fn strip_vs_list_shows_every_triangle_and_the_restart_cut() {
         String::from_utf8_lossy(&run.stderr)
     );
     let image = image::open(&out).unwrap().into_rgba8();
+    (image, String::from_utf8_lossy(&run.stdout).into_owned())
+}
+
+#[test]
+fn strip_vs_list_shows_every_triangle_and_the_restart_cut() {
+    let (image, _) = run_sample(
+        env!("CARGO_BIN_EXE_strip-vs-list"),
+        &["--height", "128"],
+        "strip-vs-list.png",
+    );
     assert_eq!((image.width(), image.height()), (384, 128));
     let colours = |x0: u32| {
         let mut set = std::collections::HashSet::new();
@@ -55,23 +67,12 @@ fn strip_vs_list_shows_every_triangle_and_the_restart_cut() {
 
 #[test]
 fn deferred_lights_its_spheres_with_dozens_of_coloured_lights() {
-    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("pictures");
-    std::fs::create_dir_all(&d).unwrap();
-    let out = d.join("deferred.png");
-    let run = Command::new(env!("CARGO_BIN_EXE_deferred"))
-        .args(["--width", "160", "--height", "120", "--out"])
-        .arg(&out)
-        .env("LANTERNA_VALIDATION", "1")
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    let (image, stdout) = run_sample(
+        env!("CARGO_BIN_EXE_deferred"),
+        &["--width", "160", "--height", "120"],
+        "deferred.png",
     );
     assert!(stdout.contains("48 point lights"), "{stdout}");
-    let image = image::open(&out).unwrap().into_rgba8();
     // Light of many hues: pixels whose dominant channel differs, in
     // several distinct mixes.
     let mut hues = std::collections::HashSet::new();
@@ -84,21 +85,11 @@ fn deferred_lights_its_spheres_with_dozens_of_coloured_lights() {
 
 #[test]
 fn the_showcase_sets_the_ambient_models_side_by_side_and_the_pbr_grid_below() {
-    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("pictures");
-    std::fs::create_dir_all(&d).unwrap();
-    let out = d.join("showcase.png");
-    let run = Command::new(env!("CARGO_BIN_EXE_showcase"))
-        .args(["--panel", "96", "--out"])
-        .arg(&out)
-        .env("LANTERNA_VALIDATION", "1")
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    let (image, _) = run_sample(
+        env!("CARGO_BIN_EXE_showcase"),
+        &["--panel", "96"],
+        "showcase.png",
     );
-    let image = image::open(&out).unwrap().into_rgba8();
     assert_eq!((image.width(), image.height()), (384, 144));
     // Top row: the constant and hemispheric panels are black above the
     // floor; the SH and cubemap ones show their sky there.

@@ -4,11 +4,13 @@
 
 use std::path::PathBuf;
 
-use lanterna::glam::{Mat4, Vec3, Vec4};
+use lanterna::glam::Vec3;
 use lanterna_passes::lighting::pbr_spec::shade_pbr;
-use lanterna_passes::lighting::{Ambient, Light, MetallicRoughness, Slot};
+use lanterna_passes::lighting::{MetallicRoughness, Slot};
 use lanterna_scene::gltf_model::{base64, load, write_demo_model};
 use lanterna_scene::view::{render, View};
+
+use crate::support::view;
 use serde_json::json;
 
 /// The corners of a 2×2 quad at z = 0 facing +Z, with uvs.
@@ -116,34 +118,6 @@ fn quad(indices: Option<(u32, Vec<u32>)>) -> Spec {
 }
 
 const W: u32 = 32;
-
-/// Orthographic, looking down −Z; a white light along +Z; no ambient.
-fn view() -> View {
-    View {
-        // Only a window's orbit starts from it; the image uses view_proj.
-        camera: lanterna_scene::Camera {
-            eye: Vec3::new(0.0, 0.0, 100.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_degrees: 45.0,
-            near: 0.1,
-            far: 200.0,
-        },
-        view_proj: Mat4::from_cols(
-            Vec4::X,
-            -Vec4::Y,
-            Vec4::new(0.0, 0.0, -0.25, 0.0),
-            Vec4::new(0.0, 0.0, 0.5, 1.0),
-        ),
-        eye: Vec3::new(0.0, 0.0, 100.0),
-        lights: vec![Light::Directional {
-            toward: Vec3::Z,
-            color: Vec3::ONE,
-        }],
-        ambient: Ambient::Constant(Vec3::ZERO),
-        environment: None,
-    }
-}
 
 fn draw(path: &std::path::Path) -> image::RgbaImage {
     let ctx = lanterna::Context::with_desc(

@@ -6,10 +6,11 @@
 use std::f32::consts::FRAC_1_SQRT_2;
 use std::path::PathBuf;
 
-use lanterna::glam::{Mat4, Vec3, Vec4};
-use lanterna_passes::lighting::{Ambient, Light};
+use lanterna::glam::Vec3;
 use lanterna_scene::gltf_model::{base64, load, Model};
 use lanterna_scene::view::{render, View};
+
+use crate::support::view;
 use serde_json::{json, Value};
 
 const W: u32 = 32;
@@ -67,34 +68,6 @@ fn write(name: &str, doc: &Value) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, serde_json::to_string(doc).unwrap()).unwrap();
     path
-}
-
-/// Orthographic down −Z from z = 100 (depth 0..1 over z 2..−2), a white
-/// light toward +Z, no ambient.
-fn view() -> View {
-    View {
-        camera: lanterna_scene::Camera {
-            eye: Vec3::new(0.0, 0.0, 100.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_degrees: 45.0,
-            near: 0.1,
-            far: 200.0,
-        },
-        view_proj: Mat4::from_cols(
-            Vec4::X,
-            -Vec4::Y,
-            Vec4::new(0.0, 0.0, -0.25, 0.0),
-            Vec4::new(0.0, 0.0, 0.5, 1.0),
-        ),
-        eye: Vec3::new(0.0, 0.0, 100.0),
-        lights: vec![Light::Directional {
-            toward: Vec3::Z,
-            color: Vec3::ONE,
-        }],
-        ambient: Ambient::Constant(Vec3::ZERO),
-        environment: None,
-    }
 }
 
 fn draw_model(model: &Model, view: &View) -> image::RgbaImage {

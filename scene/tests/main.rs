@@ -6,3 +6,4 @@ mod conformance;
 mod fuzz_inputs;
 mod gltf;
 mod gltf_features;
+mod support;

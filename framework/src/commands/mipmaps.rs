@@ -28,6 +28,29 @@ impl Context {
         texels: &[u8],
         mipmaps: bool,
     ) -> Result<Image> {
+        self.upload_levels(
+            name,
+            format,
+            (width, height),
+            texels,
+            vk::ImageUsageFlags::SAMPLED,
+            mipmaps,
+        )
+    }
+
+    /// The one upload of texels: an image of `format` with `usage` (plus
+    /// the transfer usages it needs), level 0 copied from a staging buffer
+    /// and, when `mipmaps`, the rest of a full chain blitted from it; left
+    /// in `SHADER_READ_ONLY_OPTIMAL`.
+    pub(super) fn upload_levels(
+        &self,
+        name: &str,
+        format: vk::Format,
+        (width, height): (u32, u32),
+        texels: &[u8],
+        usage: vk::ImageUsageFlags,
+        mipmaps: bool,
+    ) -> Result<Image> {
         let texel = texel_size(format).ok_or_else(|| Error::InvalidInput {
             what: format!("upload of image '{name}'"),
             why: format!("format {format:?} cannot be uploaded"),
@@ -68,9 +91,13 @@ impl Context {
             format,
             width,
             height,
-            vk::ImageUsageFlags::SAMPLED
+            usage
                 | vk::ImageUsageFlags::TRANSFER_DST
-                | vk::ImageUsageFlags::TRANSFER_SRC,
+                | if levels > 1 {
+                    vk::ImageUsageFlags::TRANSFER_SRC
+                } else {
+                    vk::ImageUsageFlags::empty()
+                },
         );
         desc.mip_levels = levels;
         let image = Image::new(self, &desc)?;
@@ -185,27 +212,13 @@ impl Recorder<'_> {
         from: ResourceState,
         to: ResourceState,
     ) {
-        let barrier = vk::ImageMemoryBarrier2::default()
-            .src_stage_mask(from.stage)
-            .src_access_mask(from.access)
-            .dst_stage_mask(to.stage)
-            .dst_access_mask(to.access)
-            .old_layout(from.layout)
-            .new_layout(to.layout)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(image.raw())
-            .subresource_range(vk::ImageSubresourceRange {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                base_mip_level: base,
-                level_count: count,
-                base_array_layer: 0,
-                layer_count: 1,
-            });
-        let barriers = [barrier];
-        let dep = vk::DependencyInfo::default().image_memory_barriers(&barriers);
-        // SAFETY: recording outside a render pass instance; the image is
-        // borrowed for the recording.
-        unsafe { self.device().cmd_pipeline_barrier2(self.raw(), &dep) };
+        let range = vk::ImageSubresourceRange {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            base_mip_level: base,
+            level_count: count,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        self.transition_range(image, range, from, to);
     }
 }

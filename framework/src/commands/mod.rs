@@ -128,6 +128,19 @@ impl<'a> Recorder<'a> {
     /// Moves `image` (all of its mips and layers) from `from` to `to`: one
     /// synchronization2 barrier with the layout transition.
     pub fn transition(&mut self, image: &Image, from: ResourceState, to: ResourceState) {
+        self.transition_range(image, image.full_range(), from, to);
+    }
+
+    /// Moves subresources `range` of `image` from `from` to `to`: one
+    /// synchronization2 barrier with the layout transition (a mip chain
+    /// made level by level moves one level at a time).
+    pub fn transition_range(
+        &mut self,
+        image: &Image,
+        range: vk::ImageSubresourceRange,
+        from: ResourceState,
+        to: ResourceState,
+    ) {
         let barrier = vk::ImageMemoryBarrier2::default()
             .src_stage_mask(from.stage)
             .src_access_mask(from.access)
@@ -138,7 +151,7 @@ impl<'a> Recorder<'a> {
             .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .image(image.raw())
-            .subresource_range(image.full_range());
+            .subresource_range(range);
         let barriers = [barrier];
         let dep = vk::DependencyInfo::default().image_memory_barriers(&barriers);
         // SAFETY: `cmd` is recording outside a render pass instance; the image

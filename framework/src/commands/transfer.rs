@@ -138,79 +138,11 @@ impl Context {
         &self,
         name: &str,
         format: vk::Format,
-        (width, height): (u32, u32),
+        size: (u32, u32),
         texels: &[u8],
         usage: vk::ImageUsageFlags,
     ) -> Result<Image> {
-        let texel = texel_size(format).ok_or_else(|| Error::InvalidInput {
-            what: format!("upload of image '{name}'"),
-            why: format!("format {format:?} cannot be uploaded"),
-        })?;
-        let expected = width as u64 * height as u64 * texel as u64;
-        if texels.len() as u64 != expected {
-            return Err(Error::SizeMismatch {
-                what: format!("texels of image '{name}' ({width}x{height} {format:?})"),
-                given: texels.len() as u64,
-                expected,
-            });
-        }
-        let image = Image::new(
-            self,
-            &crate::memory::ImageDesc::new_2d(
-                name,
-                format,
-                width,
-                height,
-                usage | vk::ImageUsageFlags::TRANSFER_DST,
-            ),
-        )?;
-        let staging_name = format!("{name} (staging)");
-        let mut staging = Buffer::new(
-            self,
-            &BufferDesc {
-                name: &staging_name,
-                size: expected,
-                usage: vk::BufferUsageFlags::TRANSFER_SRC,
-                location: MemoryLocation::CpuToGpu,
-            },
-        )?;
-        staging.write(0, texels)?;
-        let dst = ResourceState {
-            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-            stage: vk::PipelineStageFlags2::COPY,
-            access: vk::AccessFlags2::TRANSFER_WRITE,
-        };
-        self.submit(|rec| {
-            rec.transition(&image, ResourceState::UNDEFINED, dst);
-            let region = vk::BufferImageCopy {
-                image_subresource: vk::ImageSubresourceLayers {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    mip_level: 0,
-                    base_array_layer: 0,
-                    layer_count: 1,
-                },
-                image_extent: vk::Extent3D {
-                    width,
-                    height,
-                    depth: 1,
-                },
-                ..Default::default()
-            };
-            // SAFETY: the image is in TRANSFER_DST_OPTIMAL; the buffer holds
-            // exactly its level 0; both outlive the submission.
-            unsafe {
-                rec.device().cmd_copy_buffer_to_image(
-                    rec.raw(),
-                    staging.raw(),
-                    image.raw(),
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &[region],
-                )
-            };
-            rec.transition(&image, dst, ResourceState::SHADER_READ);
-            Ok(())
-        })?;
-        Ok(image)
+        self.upload_levels(name, format, size, texels, usage, false)
     }
 
     /// The texels of level 0, layer 0 of `image`, tightly packed row by row.
