@@ -87,6 +87,16 @@ impl Mesh {
         &self.bindings
     }
 
+    /// The buffer feeding vertex binding `binding`, if there is one: a
+    /// host-visible one may be rewritten between frames (an animated
+    /// mesh, one buffer per frame in flight) with `Buffer::update`.
+    pub fn vertex_buffer(&self, binding: u32) -> Option<&Buffer> {
+        self.bindings
+            .iter()
+            .position(|b| b.binding == binding)
+            .and_then(|k| self.buffers.get(k))
+    }
+
     /// Vertices (per-vertex elements) it holds.
     pub fn vertex_count(&self) -> u32 {
         self.vertex_count

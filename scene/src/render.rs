@@ -25,7 +25,7 @@ use lanterna_passes::prefilter::{EnvironmentMaps, Prefilter, LEVELS};
 use lanterna_passes::shapes::{cube, plane, torus, uv_sphere, LitVertex};
 use lanterna_passes::skybox::Skybox;
 
-use crate::gltf_model::Model;
+use crate::gltf_model::{Animator, Model};
 use crate::{AmbientModel, MeshShape, Scene, SceneMesh};
 
 /// What a render measured besides the image.
@@ -50,7 +50,9 @@ struct Prepared {
 
 /// A glTF primitive ready to draw with the metallic–roughness pass.
 struct PreparedGltf {
-    mesh: Mesh,
+    /// One mesh, or one a frame slot for an animated model (host-visible
+    /// vertex buffers, rewritten with the pose of the slot's frame).
+    meshes: Vec<Mesh>,
     material: PbrMaterial,
     buffer: Buffer,
     /// (index into `images`, index into `samplers`) by slot.
@@ -67,16 +69,79 @@ struct GltfObjects {
     prepared: Vec<PreparedGltf>,
     images: Vec<Image>,
     samplers: Vec<Sampler>,
+    /// Frame slots (meshes of animated models are made once a slot).
+    slots: usize,
+    /// Animated models: their animator and their primitives' range in
+    /// `prepared`.
+    animated: Vec<(std::sync::Arc<Animator>, std::ops::Range<usize>)>,
+}
+
+/// A mesh whose vertex buffer is host-visible, so that a frame slot's pose
+/// can be written into it.
+fn host_mesh(
+    ctx: &Context,
+    name: &str,
+    vertices: &[GltfVertex],
+    indices: Option<&Indices>,
+    topology: Topology,
+    instances: &[Instance],
+) -> Result<Mesh> {
+    let bytes = lanterna::vertex::vertex_bytes(vertices);
+    let mut buffer = Buffer::new(
+        ctx,
+        &lanterna::BufferDesc {
+            name,
+            size: bytes.len().max(4) as u64,
+            usage: vk::BufferUsageFlags::VERTEX_BUFFER,
+            location: lanterna::MemoryLocation::CpuToGpu,
+        },
+    )?;
+    buffer.write(0, &bytes)?;
+    let indices = indices.map(|i| ctx.upload_indices(name, i)).transpose()?;
+    Mesh::from_buffers(
+        name,
+        buffer,
+        lanterna::VertexBinding::per_vertex::<GltfVertex>(0),
+        vertices.len() as u32,
+        indices,
+        topology,
+    )
+    .with_instances(ctx, name, instances)
 }
 
 impl GltfObjects {
-    fn new(ctx: &Context) -> Result<Self> {
+    fn new(ctx: &Context, slots: usize) -> Result<Self> {
         Ok(GltfObjects {
             pbr: PbrLighting::new(ctx)?,
             prepared: Vec::new(),
             images: Vec::new(),
             samplers: Vec::new(),
+            slots: slots.max(1),
+            animated: Vec::new(),
         })
+    }
+
+    /// Writes the pose of every animated model at `time` into the meshes
+    /// of frame slot `slot` (whose last frame must have finished).
+    fn set_time(&self, slot: usize, time: f32) -> Result<()> {
+        for (animator, range) in &self.animated {
+            let posed = animator
+                .pose(time)
+                .map_err(|why| lanterna::Error::InvalidInput {
+                    what: "the model's animation".to_string(),
+                    why,
+                })?;
+            for (p, vertices) in self.prepared[range.clone()].iter().zip(posed) {
+                let mesh = &p.meshes[slot % p.meshes.len()];
+                if vertices.len() as u32 != mesh.vertex_count() {
+                    continue; // a pose cannot change the vertex count; skip
+                }
+                if let Some(b) = mesh.vertex_buffer(0) {
+                    b.update(0, &lanterna::vertex::vertex_bytes(&vertices))?;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Uploads one untextured mesh with `material`, drawn at `instances`.
@@ -104,7 +169,7 @@ impl GltfObjects {
             .with_instances(ctx, name, instances)?;
         let buffer = self.pbr.gltf_material_buffer(ctx, &material)?;
         self.prepared.push(PreparedGltf {
-            mesh,
+            meshes: vec![mesh],
             material,
             buffer,
             textures: [None; 5],
@@ -130,9 +195,27 @@ impl GltfObjects {
             .first()
             .copied()
             .unwrap_or(Instance::at(Vec3::ZERO));
+        let first_prepared = self.prepared.len();
         for p in &model.primitives {
-            let mesh = Mesh::new(ctx, name, &p.vertices, p.indices.as_ref(), p.topology)?
-                .with_instances(ctx, name, instances)?;
+            let meshes = if model.animation.is_some() {
+                (0..self.slots)
+                    .map(|_| {
+                        host_mesh(
+                            ctx,
+                            name,
+                            &p.vertices,
+                            p.indices.as_ref(),
+                            p.topology,
+                            instances,
+                        )
+                    })
+                    .collect::<Result<Vec<_>>>()?
+            } else {
+                vec![
+                    Mesh::new(ctx, name, &p.vertices, p.indices.as_ref(), p.topology)?
+                        .with_instances(ctx, name, instances)?,
+                ]
+            };
             let mut textures = [None; 5];
             let mut material = p.material;
             for slot in Slot::ALL {
@@ -178,13 +261,17 @@ impl GltfObjects {
             }
             let buffer = self.pbr.gltf_material_buffer(ctx, &material)?;
             self.prepared.push(PreparedGltf {
-                mesh,
+                meshes,
                 material,
                 buffer,
                 textures,
                 mirrored: p.mirrored,
                 center: first.matrix().transform_point3(p.center),
             });
+        }
+        if let Some(animator) = &model.animation {
+            self.animated
+                .push((animator.clone(), first_prepared..self.prepared.len()));
         }
         Ok(())
     }
@@ -328,7 +415,7 @@ impl SceneRenderer {
                 // mesh's triangles drawn by the PBR pass.
                 let g = match gltf.as_mut() {
                     Some(g) => g,
-                    None => gltf.insert(GltfObjects::new(ctx)?),
+                    None => gltf.insert(GltfObjects::new(ctx, slots)?),
                 };
                 for (vertices, indices, topology) in scene_mesh_geometry(&scene.meshes[mesh_name]) {
                     g.add_mesh(
@@ -370,7 +457,7 @@ impl SceneRenderer {
                     let Some(values) = override_material.copied() else {
                         // The file's own materials: metallic–roughness.
                         if gltf.is_none() {
-                            gltf = Some(GltfObjects::new(ctx)?);
+                            gltf = Some(GltfObjects::new(ctx, slots)?);
                         }
                         if let Some(g) = gltf.as_mut() {
                             g.add(ctx, mesh_name, model, instances)?;
@@ -503,6 +590,22 @@ impl SceneRenderer {
         buffer.update(0, bytemuck::bytes_of(&uniform))
     }
 
+    /// Whether the scene holds animated glTF models ([`SceneRenderer::set_time`]
+    /// moves them).
+    pub fn is_animated(&self) -> bool {
+        self.gltf.as_ref().is_some_and(|g| !g.animated.is_empty())
+    }
+
+    /// Poses the animated glTF models at `time` seconds in frame slot
+    /// `slot`, whose last frame must have finished (see
+    /// `GraphRunner::acquire`): a window plays the animations so.
+    pub fn set_time(&self, slot: usize, time: f32) -> Result<()> {
+        match &self.gltf {
+            Some(g) => g.set_time(slot, time),
+            None => Ok(()),
+        }
+    }
+
     /// Declares the forward pass of frame slot `slot` into `g`: it clears
     /// `color` (any 8-bit colour image, a swapchain image included) and a
     /// depth buffer of the same size, and draws the scene-file meshes, the
@@ -559,7 +662,7 @@ impl SceneRenderer {
                 textures.slots[k] = t.map(|(i, s)| (&gl.images[i], &gl.samplers[s]));
             }
             pass = pass.draw(gl.pbr.draw_material(
-                &p.mesh,
+                &p.meshes[slot % p.meshes.len()],
                 scene,
                 &p.material,
                 &p.buffer,

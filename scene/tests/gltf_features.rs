@@ -482,3 +482,65 @@ fn skinned_vertices_follow_their_joints() {
     let image = draw_model(&lifted, &view());
     assert!(image.get_pixel(W / 2, W / 2).0[0] > 30);
 }
+
+#[test]
+fn a_renderer_plays_an_animation_frame_slot_by_frame_slot() {
+    use lanterna::graph::{GraphRunner, ImageInfo, Output, RenderGraph};
+    // The quad (−1..1, as wide as the view) moves from x = 0 to x = 1 over
+    // a second: at 1 s it covers only the right half.
+    let d = animated(
+        &[(&[0.0, 1.0], "SCALAR"), (&[0., 0., 0., 1., 0., 0.], "VEC3")],
+        |d, a| {
+            d["animations"] = json!([{
+                "samplers": [{"input": a, "output": a + 1}],
+                "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]
+            }]);
+        },
+    );
+    let model = posed(&d, "play.gltf", None);
+    assert!(model
+        .animation
+        .as_ref()
+        .is_some_and(|a| (a.duration - 1.0).abs() < 1e-6));
+    let scene = view().scene(&model, (W, W));
+    let ctx = lanterna::Context::with_desc(
+        lanterna::ContextDesc::default().validation(lanterna::Validation::Sync),
+    )
+    .unwrap();
+    let log = ctx.validation_log();
+    let renderer = lanterna_scene::SceneRenderer::new(&ctx, &scene, 2).unwrap();
+    assert!(renderer.is_animated());
+    let mut runner = GraphRunner::with_frames(&ctx, 2).unwrap();
+    let mut frame_at = |t: f32| {
+        let slot = runner.next_slot();
+        runner.wait_next_slot().unwrap();
+        renderer.set_time(slot, t).unwrap();
+        let mut g = RenderGraph::new();
+        let color = g.image(
+            "color",
+            ImageInfo::new_2d(lanterna::vk::Format::R8G8B8A8_SRGB, W, W),
+        );
+        renderer.declare(&mut g, slot, color);
+        g.output(color, Output::Readback);
+        runner.run(g).unwrap().rgba8(color).unwrap()
+    };
+    let lit = |img: &image::RgbaImage, x: u32| img.get_pixel(x, W / 2).0[0] > 30;
+    let start = frame_at(0.0);
+    let end = frame_at(1.0);
+    let back = frame_at(0.0);
+    assert!(
+        lit(&start, W / 4) && lit(&start, W / 2),
+        "at 0 s the quad is at the centre"
+    );
+    assert!(
+        !lit(&end, W / 4) && lit(&end, 3 * W / 4),
+        "at 1 s it has moved right: {:?} {:?}",
+        end.get_pixel(W / 4, W / 2),
+        end.get_pixel(3 * W / 4, W / 2)
+    );
+    assert!(start == back, "the same time draws the same frame");
+    drop(runner);
+    drop(renderer);
+    drop(ctx);
+    log.check_clean().unwrap_or_else(|e| panic!("{e}"));
+}

@@ -26,16 +26,25 @@ pub trait WindowScene {
     fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, target: ImageHandle);
 }
 
-/// A scene renderer with its starting camera.
+/// A scene renderer with its starting camera; its animated glTF models
+/// play from when the window opened (looping over their length).
 pub struct OrbitScene<'s> {
     /// The renderer.
     pub renderer: &'s SceneRenderer,
     /// Where the orbit starts.
     pub camera: Camera,
+    /// When the animations started; their length, to loop.
+    pub clock: (std::time::Instant, f32),
 }
 
 impl WindowScene for OrbitScene<'_> {
     fn set_camera(&self, slot: usize, camera: &Camera, aspect: f32) -> lanterna::Result<()> {
+        if self.renderer.is_animated() {
+            let (start, length) = self.clock;
+            let t = start.elapsed().as_secs_f32();
+            let t = if length > 0.0 { t % length } else { t };
+            self.renderer.set_time(slot, t)?;
+        }
         self.renderer
             .set_camera(slot, camera.view_proj(aspect), camera.eye)
     }

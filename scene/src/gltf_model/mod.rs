@@ -105,6 +105,8 @@ pub struct Model {
     pub warnings: Vec<String>,
     /// The scene drawn (its index in the file).
     pub scene: usize,
+    /// The file's animations, to pose it at other times; `None` without.
+    pub animation: Option<std::sync::Arc<Animator>>,
 }
 
 impl Model {
@@ -185,7 +187,6 @@ fn from_import(
             .or_else(|| doc.scenes().next())
             .ok_or_else(|| fail("the file has no scene".into()))?,
     };
-    let raw_materials = raw.get("materials").and_then(Value::as_array);
     let mut warnings = warnings;
     let animations = doc.animations().len();
     if animations > 0 && options.time.is_none() {
@@ -196,7 +197,44 @@ fn from_import(
             animation::duration(&doc)
         ));
     }
-    let pose = animation::pose(&doc, &buffers, scene.nodes(), options.time);
+    let scene_index = scene.index();
+    let (primitives, cameras) =
+        build(&doc, &buffers, raw, scene_index, options.time).map_err(fail)?;
+    if primitives.is_empty() {
+        return Err(fail("the scene has no mesh".into()));
+    }
+    let animation = (animations > 0).then(|| {
+        std::sync::Arc::new(Animator {
+            duration: animation::duration(&doc),
+            doc: doc.clone(),
+            buffers: buffers.clone(),
+            raw: raw.clone(),
+            scene: scene_index,
+        })
+    });
+    Ok(Model {
+        primitives,
+        images: images.iter().map(material::to_rgba).collect(),
+        cameras,
+        warnings,
+        scene: scene_index,
+        animation,
+    })
+}
+
+/// The primitives and cameras of scene `scene_index` posed at `time`.
+fn build(
+    doc: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    raw: &Value,
+    scene_index: usize,
+    time: Option<f32>,
+) -> Result<(Vec<Primitive>, Vec<ModelCamera>), String> {
+    let Some(scene) = doc.scenes().nth(scene_index) else {
+        return Err(format!("there is no scene {scene_index}"));
+    };
+    let raw_materials = raw.get("materials").and_then(Value::as_array);
+    let pose = animation::pose(doc, buffers, scene.nodes(), time);
     let mut primitives = Vec::new();
     let mut cameras = Vec::new();
     let mut stack: Vec<gltf::Node> = scene.nodes().collect();
@@ -209,7 +247,7 @@ fn from_import(
         // A skinned mesh's vertices go through its joints, not its node.
         let joints = node
             .skin()
-            .map(|skin| animation::joint_matrices(&skin, &buffers, &pose));
+            .map(|skin| animation::joint_matrices(&skin, buffers, &pose));
         let camera_world = world;
         if joints.is_some() {
             world = Mat4::IDENTITY;
@@ -224,13 +262,13 @@ fn from_import(
             let raw_material = gm.index().and_then(|i| raw_materials?.get(i));
             let (material, textures) = material::read(&gm, raw_material);
             let cx = primitive::ReadContext {
-                buffers: &buffers,
+                buffers,
                 world,
                 joints: joints.as_deref(),
                 needs_tangents: textures[lanterna_passes::lighting::Slot::Normal as usize]
                     .is_some(),
             };
-            let geometry = primitive::read(&prim, &mesh_name, &cx).map_err(fail)?;
+            let geometry = primitive::read(&prim, &mesh_name, &cx)?;
             if geometry.vertices.is_empty() {
                 continue;
             }
@@ -249,16 +287,35 @@ fn from_import(
             });
         }
     }
-    if primitives.is_empty() {
-        return Err(fail("the scene has no mesh".into()));
+    Ok((primitives, cameras))
+}
+
+/// A model's animations, kept to pose it again at other times (a window
+/// plays them): the document and its buffers.
+pub struct Animator {
+    doc: gltf::Document,
+    buffers: Vec<gltf::buffer::Data>,
+    raw: Value,
+    scene: usize,
+    /// The longest animation's length, seconds.
+    pub duration: f32,
+}
+
+impl std::fmt::Debug for Animator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Animator")
+            .field("duration", &self.duration)
+            .finish_non_exhaustive()
     }
-    Ok(Model {
-        primitives,
-        images: images.iter().map(material::to_rgba).collect(),
-        cameras,
-        warnings,
-        scene: scene.index(),
-    })
+}
+
+impl Animator {
+    /// Every primitive's vertices at `time` (seconds, clamped to the
+    /// keys), in the order and with the counts of [`Model::primitives`].
+    pub fn pose(&self, time: f32) -> Result<Vec<Vec<GltfVertex>>, String> {
+        let (primitives, _) = build(&self.doc, &self.buffers, &self.raw, self.scene, Some(time))?;
+        Ok(primitives.into_iter().map(|p| p.vertices).collect())
+    }
 }
 
 /// Standard base64 (with padding), for data URIs in written glTF files.
@@ -282,7 +339,8 @@ pub fn base64(data: &[u8]) -> String {
 
 /// Writes the viewer's demo model: a UV sphere (positions, normals, uvs,
 /// u32 indices) twice — one red and rough, one blue, shiny and glowing,
-/// moved and scaled by its node — in one self-contained `.gltf`.
+/// moved and scaled by its node and bobbing up and down (a two-second
+/// animation) — in one self-contained `.gltf`.
 pub fn write_demo_model(path: &Path) -> std::io::Result<()> {
     use serde_json::json;
     let (v, i) = lanterna_passes::shapes::uv_sphere(1.0, 48, 24);
@@ -308,6 +366,15 @@ pub fn write_demo_model(path: &Path) -> std::io::Result<()> {
     }
     let indices_at = bin.len();
     bin.extend(i.iter().flat_map(|x| x.to_le_bytes()));
+    // The blue sphere bobs: up 0.4 and back over two seconds.
+    let times_at = bin.len();
+    bin.extend([0.0f32, 1.0, 2.0].iter().flat_map(|f| f.to_le_bytes()));
+    let moves_at = bin.len();
+    bin.extend(
+        [1.2f32, 0.2, 0.0, 1.2, 0.6, 0.0, 1.2, 0.2, 0.0]
+            .iter()
+            .flat_map(|f| f.to_le_bytes()),
+    );
     let n = v.len();
     let doc = json!({
         "asset": {"version": "2.0", "generator": "lanterna-samples"},
@@ -330,14 +397,23 @@ pub fn write_demo_model(path: &Path) -> std::io::Result<()> {
             {"buffer": 0, "byteOffset": 0, "byteLength": normals_at},
             {"buffer": 0, "byteOffset": normals_at, "byteLength": uvs_at - normals_at},
             {"buffer": 0, "byteOffset": uvs_at, "byteLength": indices_at - uvs_at},
-            {"buffer": 0, "byteOffset": indices_at, "byteLength": bin.len() - indices_at}
+            {"buffer": 0, "byteOffset": indices_at, "byteLength": times_at - indices_at},
+            {"buffer": 0, "byteOffset": times_at, "byteLength": moves_at - times_at},
+            {"buffer": 0, "byteOffset": moves_at, "byteLength": bin.len() - moves_at}
         ],
         "accessors": [
             {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3", "min": [-1.0, -1.0, -1.0], "max": [1.0, 1.0, 1.0]},
             {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC3"},
             {"bufferView": 2, "componentType": 5126, "count": n, "type": "VEC2"},
-            {"bufferView": 3, "componentType": 5125, "count": i.len(), "type": "SCALAR"}
-        ]
+            {"bufferView": 3, "componentType": 5125, "count": i.len(), "type": "SCALAR"},
+            {"bufferView": 4, "componentType": 5126, "count": 3, "type": "SCALAR", "min": [0.0], "max": [2.0]},
+            {"bufferView": 5, "componentType": 5126, "count": 3, "type": "VEC3"}
+        ],
+        "animations": [{
+            "name": "bob",
+            "samplers": [{"input": 4, "output": 5}],
+            "channels": [{"sampler": 0, "target": {"node": 1, "path": "translation"}}]
+        }]
     });
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
