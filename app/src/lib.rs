@@ -124,6 +124,9 @@ pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
         let path = Path::new(scene);
         let s =
             lanterna_scene::load_sized(path, args.width, args.height).map_err(|e| e.to_string())?;
+        for w in s.warnings() {
+            eprintln!("{w}");
+        }
         if args.window.window {
             // The same scene in a window, orbited with the mouse.
             let title = path.file_stem().unwrap_or_default().to_string_lossy();

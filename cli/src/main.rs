@@ -227,7 +227,11 @@ fn load_scene(
     width: Option<u32>,
     height: Option<u32>,
 ) -> Result<lanterna_scene::Scene, String> {
-    lanterna_scene::load_sized(scene, width, height).map_err(|e| e.to_string())
+    let scene = lanterna_scene::load_sized(scene, width, height).map_err(|e| e.to_string())?;
+    for w in scene.warnings() {
+        eprintln!("{w}");
+    }
+    Ok(scene)
 }
 
 /// `render --window`: the scene in a window with an orbit camera.

@@ -279,6 +279,13 @@ mesh = "spheres"
         String::from_utf8_lossy(&run.stderr)
     );
     assert!(stdout.contains("3 frames: median"), "{stdout}");
+    // What the glTF uses that a still render does not show is said once.
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(
+        stderr.matches("note: demo.gltf has 1 animation(s)").count(),
+        1,
+        "{stderr}"
+    );
     assert!(std::fs::read_to_string(&dot)
         .unwrap()
         .starts_with("digraph lanterna"));

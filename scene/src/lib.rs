@@ -189,6 +189,21 @@ pub struct Scene {
     pub background: bool,
 }
 
+impl Scene {
+    /// What the scene's glTF meshes use that is not rendered, one line each
+    /// (their [`gltf_model::Model::warnings`]): what a program prints once.
+    pub fn warnings(&self) -> Vec<String> {
+        self.meshes
+            .values()
+            .filter_map(|m| match m {
+                SceneMesh::Gltf(model) => Some(model.warnings.iter().cloned()),
+                SceneMesh::Shape(_) => None,
+            })
+            .flatten()
+            .collect()
+    }
+}
+
 /// A right-handed perspective camera in Vulkan clip space.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Camera {
