@@ -208,16 +208,29 @@ impl<'a> DescriptorSetBuilder<'a> {
     /// storage image (layout `GENERAL`): what a dispatch that fills a mip
     /// chain level by level binds.
     pub fn storage_level(
-        mut self,
+        self,
         slot: impl Into<Slot<'a>>,
         image: &'a Image,
         level: u32,
     ) -> Result<Self> {
-        let b = self.resolve(
-            slot.into(),
-            &[DescriptorKind::StorageImage],
-            "a storage image level",
-        )?;
+        self.level(slot.into(), image, level, DescriptorKind::StorageImage)
+    }
+
+    /// One mip level of `image` bound as `kind` (a sampled or a storage
+    /// image), through a view of that level alone.
+    fn level(
+        mut self,
+        slot: Slot<'a>,
+        image: &'a Image,
+        level: u32,
+        kind: DescriptorKind,
+    ) -> Result<Self> {
+        let what = if kind == DescriptorKind::StorageImage {
+            "a storage image level"
+        } else {
+            "an image level"
+        };
+        let b = self.resolve(slot, &[kind], what)?;
         if level >= image.full_range().level_count {
             return Err(self.fail(format!("image '{}' has no mip level {level}", image.name())));
         }
@@ -227,34 +240,24 @@ impl<'a> DescriptorSetBuilder<'a> {
             ..image.full_range()
         };
         let view = image.range_view(range)?;
-        self.entries.push((b, Entry::StorageView(view)));
+        let entry = if kind == DescriptorKind::StorageImage {
+            Entry::StorageView(view)
+        } else {
+            Entry::View(view)
+        };
+        self.entries.push((b, entry));
         Ok(self)
     }
 
     /// One mip level of a sampled image (layout `SHADER_READ_ONLY_OPTIMAL`):
     /// what a pass that reads level k while rendering level k+1 binds.
     pub fn image_level(
-        mut self,
+        self,
         slot: impl Into<Slot<'a>>,
         image: &'a Image,
         level: u32,
     ) -> Result<Self> {
-        let b = self.resolve(
-            slot.into(),
-            &[DescriptorKind::SampledImage],
-            "an image level",
-        )?;
-        let range = vk::ImageSubresourceRange {
-            base_mip_level: level,
-            level_count: 1,
-            ..image.full_range()
-        };
-        if level >= image.full_range().level_count {
-            return Err(self.fail(format!("image '{}' has no mip level {level}", image.name())));
-        }
-        let view = image.range_view(range)?;
-        self.entries.push((b, Entry::View(view)));
-        Ok(self)
+        self.level(slot.into(), image, level, DescriptorKind::SampledImage)
     }
 
     /// A sampler.

@@ -240,6 +240,27 @@ pub fn face_coordinates(w: Vec3) -> (u32, f32, f32) {
     }
 }
 
+/// Declares the resampling of `environment` (a sampled equirectangular
+/// image) into every face of `cube` (a storage cube) by `equirect_to_cube.comp`
+/// (`pipeline`, with its linear `sampler`), as the compute pass `name`.
+pub fn declare_to_cube<'a>(
+    graph: &mut RenderGraph<'a>,
+    name: &str,
+    (pipeline, sampler): (&'a ComputePipeline, &'a Sampler),
+    environment: ImageHandle,
+    cube: ImageHandle,
+) {
+    let (face, _) = graph.image_extent(cube);
+    graph.add_compute_pass(name).dispatch(
+        Dispatch::new(pipeline)
+            .texture("environment", environment)
+            .sampler("linear", sampler)
+            .storage_image("cube", cube)
+            .push_constants(&face.to_le_bytes())
+            .groups_for_3d(face, face, 6),
+    );
+}
+
 /// The IBL compute pipelines.
 #[derive(Debug)]
 pub struct Ibl {
@@ -329,13 +350,12 @@ impl Ibl {
     ) -> ImageHandle {
         let (source_face, _) = graph.image_extent(source);
         let (face, _) = graph.image_extent(target);
-        graph.add_compute_pass("environment to cube").dispatch(
-            Dispatch::new(&self.to_cube)
-                .texture("environment", environment)
-                .sampler("linear", &self.linear)
-                .storage_image("cube", source)
-                .push_constants(&source_face.to_le_bytes())
-                .groups_for_3d(source_face, source_face, 6),
+        declare_to_cube(
+            graph,
+            "environment to cube",
+            (&self.to_cube, &self.linear),
+            environment,
+            source,
         );
         let push: Vec<u8> = [source_face, face]
             .iter()

@@ -78,15 +78,13 @@ impl Prefilter {
         sky: ImageHandle,
         prefiltered: ImageHandle,
     ) -> ImageHandle {
-        let (sky_face, _) = graph.image_extent(sky);
         let (face, _) = graph.image_extent(prefiltered);
-        graph.add_compute_pass("sky cube").dispatch(
-            Dispatch::new(&self.to_cube)
-                .texture("environment", environment)
-                .sampler("linear", &self.linear)
-                .storage_image("cube", sky)
-                .push_constants(&sky_face.to_le_bytes())
-                .groups_for_3d(sky_face, sky_face, 6),
+        crate::ibl::declare_to_cube(
+            graph,
+            "sky cube",
+            (&self.to_cube, &self.linear),
+            environment,
+            sky,
         );
         for level in 0..LEVELS {
             let size = (face >> level).max(1);
