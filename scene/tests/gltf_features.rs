@@ -129,6 +129,28 @@ fn optional_unsupported_extensions_are_warned_about_with_where_they_are_used() {
         model.warnings,
         vec!["warning: ToyCar.gltf uses KHR_materials_sheen (1 material): ignored".to_string()]
     );
+    // A third uv set, which the vertex does not carry, is said too.
+    let mut d = quad_doc(0.0, json!({"emissiveTexture": {"index": 0, "texCoord": 2}}));
+    d["textures"] = json!([{"source": 0}]);
+    let png = {
+        let mut bytes = Vec::new();
+        image::RgbaImage::from_pixel(1, 1, image::Rgba([255; 4]))
+            .write_to(
+                &mut std::io::Cursor::new(&mut bytes),
+                image::ImageFormat::Png,
+            )
+            .unwrap();
+        bytes
+    };
+    d["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(&png))}]);
+    let model = load(&write("uv2.gltf", &d)).unwrap();
+    assert_eq!(
+        model.warnings,
+        vec![
+            "warning: uv2.gltf reads TEXCOORD_2 or above (1 texture): read from TEXCOORD_1"
+                .to_string()
+        ]
+    );
 }
 
 #[test]

@@ -70,6 +70,27 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             where_used(raw, name)
         ));
     }
+    // Texture coordinate sets past TEXCOORD_1 (the vertex has two).
+    fn high_sets(v: &Value) -> usize {
+        match v {
+            Value::Object(m) => {
+                let here = m
+                    .get("texCoord")
+                    .and_then(Value::as_u64)
+                    .is_some_and(|k| k > 1) as usize;
+                here + m.values().map(high_sets).sum::<usize>()
+            }
+            Value::Array(a) => a.iter().map(high_sets).sum(),
+            _ => 0,
+        }
+    }
+    let high = raw.get("materials").map_or(0, high_sets);
+    if high > 0 {
+        warnings.push(format!(
+            "warning: {file} reads TEXCOORD_2 or above ({}): read from TEXCOORD_1",
+            plural(high, "texture")
+        ));
+    }
     let morphs = raw
         .get("meshes")
         .and_then(Value::as_array)
