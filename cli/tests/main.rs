@@ -3,6 +3,7 @@
 //! lit-spheres, and windows under Xvfb.
 
 mod baseline;
+mod pbr_scenes;
 mod reflect_cli;
 mod scene_files;
 mod window;

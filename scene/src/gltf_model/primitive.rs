@@ -178,16 +178,7 @@ where
             })?;
             m += *joint * w[k][c];
         }
-        let m3 = Mat3::from_mat4(m);
-        v.position = m.transform_point3(Vec3::from(v.position)).to_array();
-        v.normal = (m3.inverse().transpose() * Vec3::from(v.normal))
-            .normalize_or_zero()
-            .to_array();
-        let t = Vec4::from(v.tangent);
-        v.tangent = (m3 * t.truncate())
-            .normalize_or_zero()
-            .extend(t.w)
-            .to_array();
+        place(v, m);
     }
     Ok(())
 }
@@ -211,20 +202,25 @@ fn narrow(i: Vec<u32>) -> Indices {
 /// The vertices with the node transform baked in: positions by `world`,
 /// normals by its inverse transpose, tangents by its upper 3×3.
 fn transformed(mut vertices: Vec<GltfVertex>, world: Mat4) -> Vec<GltfVertex> {
-    let m3 = Mat3::from_mat4(world);
-    let normal_matrix = m3.inverse().transpose();
     for v in &mut vertices {
-        v.position = world.transform_point3(Vec3::from(v.position)).to_array();
-        v.normal = (normal_matrix * Vec3::from(v.normal))
-            .normalize_or_zero()
-            .to_array();
-        let t = Vec4::from(v.tangent);
-        v.tangent = (m3 * t.truncate())
-            .normalize_or_zero()
-            .extend(t.w)
-            .to_array();
+        place(v, world);
     }
     vertices
+}
+
+/// Moves one vertex by `m`: its position by `m`, its normal by the inverse
+/// transpose of the upper 3×3, its tangent by the 3×3 (handedness kept).
+fn place(v: &mut GltfVertex, m: Mat4) {
+    let m3 = Mat3::from_mat4(m);
+    v.position = m.transform_point3(Vec3::from(v.position)).to_array();
+    v.normal = (m3.inverse().transpose() * Vec3::from(v.normal))
+        .normalize_or_zero()
+        .to_array();
+    let t = Vec4::from(v.tangent);
+    v.tangent = (m3 * t.truncate())
+        .normalize_or_zero()
+        .extend(t.w)
+        .to_array();
 }
 
 /// An attribute as floats, from any component type the glTF 2.0 core or

@@ -115,10 +115,6 @@ impl SceneRenderer {
                 )
             }
         };
-        let uniform = SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?;
-        let uniforms = (0..slots.max(1))
-            .map(|_| forward.scene_buffer(ctx, &uniform))
-            .collect::<Result<Vec<_>>>()?;
         let sampler = Sampler::new(ctx, SamplerDesc::LINEAR_REPEAT)?;
         // One mesh (with its instances) per (mesh, material) pair.
         let mut groups: BTreeMap<(String, Option<String>), Vec<Instance>> = BTreeMap::new();
@@ -280,13 +276,12 @@ impl SceneRenderer {
             Some(_) if scene.background => Some(Skybox::new(ctx)?),
             _ => None,
         };
-        if maps.is_some() {
-            let levels = SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?
-                .with_prefiltered(LEVELS);
-            for u in &uniforms {
-                u.update(0, bytemuck::bytes_of(&levels))?;
-            }
-        }
+        let levels = if maps.is_some() { LEVELS } else { 0 };
+        let uniform = SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?
+            .with_prefiltered(levels);
+        let uniforms = (0..slots.max(1))
+            .map(|_| forward.scene_buffer(ctx, &uniform))
+            .collect::<Result<Vec<_>>>()?;
         Ok(SceneRenderer {
             forward,
             gltf,
