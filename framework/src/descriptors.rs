@@ -61,6 +61,9 @@ impl std::fmt::Display for Slot<'_> {
 
 enum Entry<'a> {
     Buffer(&'a Buffer),
+    /// A dynamic uniform buffer: the window of `range` bytes that each
+    /// draw's dynamic offset moves.
+    Dynamic(&'a Buffer, u64),
     Image(&'a Image),
     View(vk::ImageView),
     StorageView(vk::ImageView),
@@ -195,6 +198,30 @@ impl<'a> DescriptorSetBuilder<'a> {
         Ok(self)
     }
 
+    /// A dynamic uniform buffer (a block the pipeline was told to bind
+    /// with a dynamic offset): `range` bytes from the offset given when the
+    /// set is bound.
+    pub fn dynamic_buffer(
+        mut self,
+        slot: impl Into<Slot<'a>>,
+        buffer: &'a Buffer,
+        range: u64,
+    ) -> Result<Self> {
+        let kinds = [DescriptorKind::UniformBufferDynamic];
+        let b = self.resolve(slot.into(), &kinds, "a dynamic uniform buffer")?;
+        let need = b.block_size.map_or(1, u64::from).max(1);
+        if range < need || range > buffer.size() {
+            return Err(self.fail(format!(
+                "a window of {range} bytes of buffer '{}' ({} bytes) cannot hold the block of \
+                 {need} bytes",
+                buffer.name(),
+                buffer.size()
+            )));
+        }
+        self.entries.push((b, Entry::Dynamic(buffer, range)));
+        Ok(self)
+    }
+
     /// A sampled image (`texture2D`, layout `SHADER_READ_ONLY_OPTIMAL`) or a
     /// storage image (`image2D`, layout `GENERAL`).
     pub fn image(mut self, slot: impl Into<Slot<'a>>, image: &'a Image) -> Result<Self> {
@@ -283,30 +310,7 @@ impl<'a> DescriptorSetBuilder<'a> {
     /// Allocates the set and writes every resource. Every binding of the set
     /// must have been given.
     pub fn build(self) -> Result<DescriptorSet<'a>> {
-        let layout = self.pipeline.resources();
-        let declared = layout
-            .sets
-            .get(self.set as usize)
-            .cloned()
-            .unwrap_or_default();
-        if declared.is_empty() {
-            return Err(self.fail("the pipeline's shaders declare nothing in this set".to_string()));
-        }
-        let missing: Vec<String> = declared
-            .iter()
-            .filter(|d| !self.entries.iter().any(|(b, _)| b.binding == d.binding))
-            .map(|d| {
-                format!(
-                    "{} (binding {}, {})",
-                    d.name.as_deref().unwrap_or("-"),
-                    d.binding,
-                    d.kind.name()
-                )
-            })
-            .collect();
-        if !missing.is_empty() {
-            return Err(self.fail(format!("nothing was given for {}", missing.join(", "))));
-        }
+        let declared = self.complete()?;
         let shared = self.ctx.shared.clone();
         let device = shared.device();
         let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
@@ -340,7 +344,56 @@ impl<'a> DescriptorSetBuilder<'a> {
         // SAFETY: the pool was sized for exactly this layout.
         set.raw =
             unsafe { device.allocate_descriptor_sets(&alloc) }.vk("vkAllocateDescriptorSets")?[0];
+        self.write(set.raw)?;
+        Ok(set)
+    }
 
+    /// Checks that every binding of the set was given, allocates the set
+    /// with `allocate` (given the set's layout and bindings) and writes it:
+    /// what the render graph's persistent sets are made with. The set is
+    /// the caller's to free.
+    pub(crate) fn build_with(
+        self,
+        allocate: impl FnOnce(vk::DescriptorSetLayout, &[LayoutBinding]) -> Result<vk::DescriptorSet>,
+    ) -> Result<vk::DescriptorSet> {
+        let declared = self.complete()?;
+        let raw = allocate(self.pipeline.set_layout(self.set), &declared)?;
+        self.write(raw)?;
+        Ok(raw)
+    }
+
+    /// The set's declared bindings, once every one of them was given.
+    fn complete(&self) -> Result<Vec<LayoutBinding>> {
+        let layout = self.pipeline.resources();
+        let declared = layout
+            .sets
+            .get(self.set as usize)
+            .cloned()
+            .unwrap_or_default();
+        if declared.is_empty() {
+            return Err(self.fail("the pipeline's shaders declare nothing in this set".to_string()));
+        }
+        let missing: Vec<String> = declared
+            .iter()
+            .filter(|d| !self.entries.iter().any(|(b, _)| b.binding == d.binding))
+            .map(|d| {
+                format!(
+                    "{} (binding {}, {})",
+                    d.name.as_deref().unwrap_or("-"),
+                    d.binding,
+                    d.kind.name()
+                )
+            })
+            .collect();
+        if !missing.is_empty() {
+            return Err(self.fail(format!("nothing was given for {}", missing.join(", "))));
+        }
+        Ok(declared)
+    }
+
+    /// Writes every entry into `raw`, a set of this layout.
+    fn write(&self, raw: vk::DescriptorSet) -> Result<()> {
+        let device = self.ctx.shared.device();
         let mut buffer_infos = Vec::new();
         let mut image_infos = Vec::new();
         for (b, entry) in &self.entries {
@@ -351,6 +404,14 @@ impl<'a> DescriptorSetBuilder<'a> {
                         buffer: buf.raw(),
                         offset: 0,
                         range: vk::WHOLE_SIZE,
+                    },
+                )),
+                Entry::Dynamic(buf, range) => buffer_infos.push((
+                    b,
+                    vk::DescriptorBufferInfo {
+                        buffer: buf.raw(),
+                        offset: 0,
+                        range: *range,
                     },
                 )),
                 Entry::Image(img) => image_infos.push((
@@ -408,7 +469,7 @@ impl<'a> DescriptorSetBuilder<'a> {
         for (b, info) in &buffer_infos {
             writes.push(
                 vk::WriteDescriptorSet::default()
-                    .dst_set(set.raw)
+                    .dst_set(raw)
                     .dst_binding(b.binding)
                     .descriptor_type(b.kind.to_vk())
                     .buffer_info(std::slice::from_ref(info)),
@@ -417,7 +478,7 @@ impl<'a> DescriptorSetBuilder<'a> {
         for (b, info) in &image_infos {
             writes.push(
                 vk::WriteDescriptorSet::default()
-                    .dst_set(set.raw)
+                    .dst_set(raw)
                     .dst_binding(b.binding)
                     .descriptor_type(b.kind.to_vk())
                     .image_info(std::slice::from_ref(info)),
@@ -426,7 +487,7 @@ impl<'a> DescriptorSetBuilder<'a> {
         // SAFETY: every write targets a binding of this set's layout with
         // its declared type; the resources are borrowed for the set's life.
         unsafe { device.update_descriptor_sets(&writes, &[]) };
-        Ok(set)
+        Ok(())
     }
 }
 

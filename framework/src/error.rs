@@ -518,6 +518,18 @@ pub enum GraphError {
         /// The resource.
         resource: String,
     },
+    /// A pass binds a name (for all its draws) that none of its draws'
+    /// shaders declare.
+    #[error(
+        "pass '{pass}': '{name}' is bound for every draw of the pass, but no draw's shaders \
+         declare it: check the name, or bind it on the draw that uses it"
+    )]
+    UnusedPassBinding {
+        /// The pass.
+        pass: String,
+        /// The name bound.
+        name: String,
+    },
     /// A declared draw binds a name its shaders do not declare.
     #[error(
         "pass '{pass}': the draw or dispatch binds '{name}', which its shaders do not declare; they declare {}",
@@ -555,6 +567,21 @@ pub enum GraphError {
 /// or binding, with both sides' types.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum InterfaceError {
+    /// A name given to be bound with a dynamic offset that is no uniform
+    /// block of the pipeline's shaders.
+    #[error(
+        "pipeline '{pipeline}': '{name}' was asked to be a dynamic uniform buffer, but the \
+         shaders {}: per-draw uniform data needs a `uniform` block of that name",
+        match found { Some(k) => format!("declare it as a {k}"), None => "declare nothing of that name".to_string() }
+    )]
+    NotDynamic {
+        /// The pipeline.
+        pipeline: String,
+        /// The name asked for.
+        name: String,
+        /// What the shaders declare under that name, if anything.
+        found: Option<&'static str>,
+    },
     /// A shader of another stage where one stage was expected.
     #[error("pipeline '{pipeline}': shader '{shader}' is a {found} shader, given as the {expected} shader")]
     WrongStage {

@@ -37,6 +37,19 @@ pub struct Mesh {
 }
 
 impl Mesh {
+    /// Whether `other` feeds a pipeline exactly as this mesh does: the
+    /// same topology and vertex bindings (stride, rate and fields).
+    pub(crate) fn same_layout(&self, other: &Mesh) -> bool {
+        self.topology == other.topology
+            && self.bindings.len() == other.bindings.len()
+            && self.bindings.iter().zip(&other.bindings).all(|(a, b)| {
+                a.binding == b.binding
+                    && a.stride == b.stride
+                    && a.input_rate == b.input_rate
+                    && a.fields == b.fields
+            })
+    }
+
     /// A mesh of buffers already on the device: `vertices` for binding 0 as
     /// `binding` describes it, `vertex_count` of them, and `indices`.
     pub fn from_buffers(

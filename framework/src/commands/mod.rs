@@ -75,6 +75,8 @@ pub struct Recorder<'a> {
     shared: &'a Shared,
     cmd: vk::CommandBuffer,
     open_labels: u32,
+    /// What the buffer has bound at the graphics bind point.
+    pub(crate) graphics: BindState,
 }
 
 impl<'a> Recorder<'a> {
@@ -83,7 +85,14 @@ impl<'a> Recorder<'a> {
             shared,
             cmd,
             open_labels: 0,
+            graphics: BindState::default(),
         }
+    }
+
+    /// The graphics commands recorded so far, and the binds skipped
+    /// because they changed nothing.
+    pub fn counts(&self) -> CommandCounts {
+        self.graphics.counts
     }
 
     pub(crate) fn device(&self) -> &ash::Device {
@@ -461,11 +470,10 @@ impl<'a> Recorder<'a> {
         // SAFETY: `cmd` is recording; the attachment views belong to images
         // borrowed for longer than the recording, already in attachment
         // layouts.
-        unsafe {
-            self.device().cmd_begin_rendering(self.cmd, &info);
-            self.device().cmd_set_viewport(self.cmd, 0, &[viewport]);
-            self.device().cmd_set_scissor(self.cmd, 0, &[area]);
-        }
+        unsafe { self.device().cmd_begin_rendering(self.cmd, &info) };
+        let device = self.shared.device();
+        self.graphics.set_viewport(device, self.cmd, viewport);
+        self.graphics.set_scissor(device, self.cmd, area);
         Rendering {
             rec: self,
             bound: None,
@@ -483,7 +491,11 @@ mod mipmaps;
 pub use mipmaps::mip_count;
 mod oneshot;
 mod rendering;
+mod state;
 mod transfer;
+
+pub(crate) use state::BindState;
+pub use state::CommandCounts;
 
 pub use compute::Compute;
 pub use rendering::Rendering;

@@ -3,7 +3,7 @@
 
 use ash::vk;
 
-use super::Recorder;
+use super::{BindState, Recorder};
 use crate::descriptors::BindableSet;
 use crate::error::{Error, Result};
 use crate::memory::Buffer;
@@ -59,6 +59,16 @@ pub struct Rendering<'r, 'a> {
 }
 
 impl Rendering<'_, '_> {
+    /// The device, the command buffer and its bound state, for the render
+    /// graph's recording of compiled draws.
+    pub(crate) fn raw_state(&mut self) -> (&ash::Device, vk::CommandBuffer, &mut BindState) {
+        (
+            self.rec.shared.device(),
+            self.rec.cmd,
+            &mut self.rec.graphics,
+        )
+    }
+
     /// Binds a graphics pipeline. Fails when it was built for other
     /// attachment formats than this rendering's.
     pub fn bind_pipeline(&mut self, pipeline: &GraphicsPipeline) -> Result<()> {
@@ -73,14 +83,11 @@ impl Rendering<'_, '_> {
                 ),
             });
         }
-        // SAFETY: inside a rendering scope; the pipeline outlives the recording.
-        unsafe {
-            self.rec.device().cmd_bind_pipeline(
-                self.rec.raw(),
-                vk::PipelineBindPoint::GRAPHICS,
-                pipeline.raw(),
-            )
-        };
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec
+            .graphics
+            .bind_pipeline(device, cmd, pipeline.raw(), pipeline.raw_layout());
         self.bound = Some((pipeline.raw_layout(), pipeline.resources().push_constants));
         self.bound_sets = pipeline.resources().sets.clone();
         self.bound_vertex = Some((
@@ -94,7 +101,7 @@ impl Rendering<'_, '_> {
     /// Binds `set` at its set number for the bound pipeline. Fails without a
     /// pipeline, or when the set was written for another layout.
     pub fn bind_descriptor_set(&mut self, set: &impl BindableSet) -> Result<()> {
-        let (layout, _) = self.bound.ok_or_else(no_pipeline)?;
+        self.bound.ok_or_else(no_pipeline)?;
         let expected = self.bound_sets.get(set.index() as usize);
         if expected.map(Vec::as_slice) != Some(set.bindings()) {
             return Err(Error::InvalidInput {
@@ -102,36 +109,28 @@ impl Rendering<'_, '_> {
                 why: "it was written for a pipeline whose set has other bindings".to_string(),
             });
         }
-        // SAFETY: the set matches the bound layout at its index and borrows
-        // its resources for longer than the recording.
-        unsafe {
-            self.rec.device().cmd_bind_descriptor_sets(
-                self.rec.raw(),
-                vk::PipelineBindPoint::GRAPHICS,
-                layout,
-                set.index(),
-                &[set.raw()],
-                &[],
-            )
-        };
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec
+            .graphics
+            .bind_set(device, cmd, set.index(), set.raw(), &[]);
         Ok(())
     }
 
     /// Binds `buffer` as the index buffer (`UINT16` or `UINT32`).
     pub fn bind_index_buffer(&mut self, buffer: &Buffer, index_type: vk::IndexType) {
-        // SAFETY: the buffer outlives the recording.
-        unsafe {
-            self.rec
-                .device()
-                .cmd_bind_index_buffer(self.rec.raw(), buffer.raw(), 0, index_type)
-        };
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec
+            .graphics
+            .bind_index_buffer(device, cmd, buffer.raw(), 0, index_type);
         self.index_bound = true;
     }
 
     /// Sets push constants `data` at `offset` for every stage of the bound
     /// pipeline's range. Fails without a pipeline, or outside its range.
     pub fn push_constants(&mut self, offset: u32, data: &[u8]) -> Result<()> {
-        let (layout, range) = self.bound.ok_or_else(no_pipeline)?;
+        let (_, range) = self.bound.ok_or_else(no_pipeline)?;
         let end = offset as u64 + data.len() as u64;
         let Some((lo, size, stages)) = range.filter(|&(lo, size, _)| {
             offset >= lo
@@ -152,12 +151,11 @@ impl Rendering<'_, '_> {
             });
         };
         let _ = (lo, size);
-        // SAFETY: the range lies within the bound layout's push-constant range.
-        unsafe {
-            self.rec
-                .device()
-                .cmd_push_constants(self.rec.raw(), layout, stages, offset, data)
-        };
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec
+            .graphics
+            .push_constants(device, cmd, stages, offset, data);
         Ok(())
     }
 
@@ -171,38 +169,32 @@ impl Rendering<'_, '_> {
                 why: "no index buffer is bound: call bind_index_buffer first".to_string(),
             });
         }
-        // SAFETY: inside a rendering scope with a bound pipeline and indices.
-        unsafe {
-            self.rec
-                .device()
-                .cmd_draw_indexed(self.rec.raw(), index_count, instance_count, 0, 0, 0)
-        };
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec
+            .graphics
+            .draw_indexed(device, cmd, index_count, instance_count, 0, 0);
         Ok(())
     }
 
     /// Binds `buffer` as vertex binding `binding`.
     pub fn bind_vertex_buffer(&mut self, binding: u32, buffer: &Buffer) {
-        // SAFETY: the buffer outlives the recording.
-        unsafe {
-            self.rec.device().cmd_bind_vertex_buffers(
-                self.rec.raw(),
-                binding,
-                &[buffer.raw()],
-                &[0],
-            )
-        };
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec
+            .graphics
+            .bind_vertex_buffer(device, cmd, binding, buffer.raw(), 0);
     }
 
     /// Draws `vertex_count` vertices, `instance_count` times. Fails when no
     /// pipeline is bound.
     pub fn draw(&mut self, vertex_count: u32, instance_count: u32) -> Result<()> {
         self.bound.ok_or_else(no_pipeline)?;
-        // SAFETY: inside a rendering scope with a bound pipeline.
-        unsafe {
-            self.rec
-                .device()
-                .cmd_draw(self.rec.raw(), vertex_count, instance_count, 0, 0)
-        };
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec
+            .graphics
+            .draw(device, cmd, vertex_count, instance_count, 0);
         Ok(())
     }
 
@@ -211,14 +203,11 @@ impl Rendering<'_, '_> {
     /// 3 vertices). Fails when no pipeline is bound.
     pub fn draw_range(&mut self, first: u32, vertex_count: u32) -> Result<()> {
         self.bound.ok_or_else(no_pipeline)?;
-        // SAFETY: inside a rendering scope with a bound pipeline; reading
-        // past the bound buffers' ends is the caller's range, which the
-        // validation layer checks.
-        unsafe {
-            self.rec
-                .device()
-                .cmd_draw(self.rec.raw(), vertex_count, 1, first, 0)
-        };
+        // Reading past the bound buffers' ends is the caller's range, which
+        // the validation layer checks.
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec.graphics.draw(device, cmd, vertex_count, 1, first);
         Ok(())
     }
 

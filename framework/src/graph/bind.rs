@@ -5,6 +5,7 @@ use ash::vk;
 
 use super::declare::ResourceId;
 use super::declare::{BufferHandle, ImageHandle};
+use super::descriptor_cache::ResourceKey;
 use super::pass_context::Physical;
 use crate::context::Context;
 use crate::descriptors::{DescriptorSetBuilder, FrameSet};
@@ -12,9 +13,14 @@ use crate::error::{Error, GraphError, Result};
 use crate::memory::{Buffer, Image, Sampler};
 use crate::pipeline::{LayoutSource, ResourceLayout};
 
-/// What a named shader resource of a declared draw or dispatch is bound to.
+/// What a named shader resource of a declared draw, a pass's shared
+/// bindings ([`PassBuilder::bind`](super::PassBuilder::bind)) or a dispatch
+/// is bound to. Made from a `&Buffer`, `&Image`, `&Sampler` (the
+/// application's) or from a graph handle: an [`ImageHandle`] is sampled
+/// (or a storage image, as the shader declares it), a [`BufferHandle`] is
+/// read as a uniform or storage buffer.
 #[derive(Debug, Clone, Copy)]
-pub(crate) enum Bound<'a> {
+pub enum Bound<'a> {
     /// A graph image (sampled or storage, as the shader declares it).
     GraphImage(ImageHandle),
     /// One mip level of a graph image, as a storage image.
@@ -27,6 +33,120 @@ pub(crate) enum Bound<'a> {
     Buffer(&'a Buffer),
     /// A sampler.
     Sampler(&'a Sampler),
+}
+
+impl<'a> From<&'a Buffer> for Bound<'a> {
+    fn from(b: &'a Buffer) -> Self {
+        Bound::Buffer(b)
+    }
+}
+
+impl<'a> From<&'a Image> for Bound<'a> {
+    fn from(i: &'a Image) -> Self {
+        Bound::Image(i)
+    }
+}
+
+impl<'a> From<&'a Sampler> for Bound<'a> {
+    fn from(s: &'a Sampler) -> Self {
+        Bound::Sampler(s)
+    }
+}
+
+impl From<ImageHandle> for Bound<'_> {
+    fn from(h: ImageHandle) -> Self {
+        Bound::GraphImage(h)
+    }
+}
+
+impl From<BufferHandle> for Bound<'_> {
+    fn from(h: BufferHandle) -> Self {
+        Bound::GraphBuffer(h)
+    }
+}
+
+/// A binding with its graph handles resolved to this frame's resources.
+#[derive(Clone, Copy)]
+pub(crate) enum Resolved<'p> {
+    Image(&'p Image),
+    Level(&'p Image, u32),
+    Buffer(&'p Buffer),
+    /// A dynamic uniform buffer and the window its offsets move.
+    Dynamic(&'p Buffer, u64),
+    Sampler(&'p Sampler),
+}
+
+impl<'p> Resolved<'p> {
+    /// What the persistent descriptor cache keys it by.
+    pub(crate) fn key(&self) -> ResourceKey {
+        match *self {
+            Resolved::Image(i) => ResourceKey::Image(i.uid()),
+            Resolved::Level(i, l) => ResourceKey::Level(i.uid(), l),
+            Resolved::Buffer(b) => ResourceKey::Buffer(b.uid()),
+            Resolved::Dynamic(b, r) => ResourceKey::Dynamic(b.uid(), r),
+            Resolved::Sampler(s) => ResourceKey::Sampler(s.uid()),
+        }
+    }
+
+    /// Adds it to `builder` as `name`.
+    pub(crate) fn write<'b>(
+        &self,
+        builder: DescriptorSetBuilder<'b>,
+        name: &'b str,
+    ) -> Result<DescriptorSetBuilder<'b>>
+    where
+        'p: 'b,
+    {
+        match *self {
+            Resolved::Image(i) => builder.image(name, i),
+            Resolved::Level(i, l) => builder.storage_level(name, i, l),
+            Resolved::Buffer(b) => builder.buffer(name, b),
+            Resolved::Dynamic(b, r) => builder.dynamic_buffer(name, b, r),
+            Resolved::Sampler(s) => builder.sampler(name, s),
+        }
+    }
+}
+
+/// `bound`, with graph handles looked up in this frame's `physical`
+/// resources (of graph `graph`); `name` and `pass` for the error.
+pub(crate) fn resolve<'p>(
+    bound: &Bound<'p>,
+    physical: &[Physical<'p>],
+    graph: u64,
+    pass: &str,
+    name: &str,
+) -> Result<Resolved<'p>> {
+    let lookup = |h_graph: u64, id: ResourceId| {
+        if h_graph == graph {
+            physical.get(id).copied()
+        } else {
+            None
+        }
+    };
+    let foreign = || -> Error {
+        GraphError::ForeignBinding {
+            pass: pass.to_string(),
+            name: name.to_string(),
+        }
+        .into()
+    };
+    Ok(match *bound {
+        Bound::GraphImage(h) => match lookup(h.graph, h.id) {
+            Some(Physical::Image(img)) => Resolved::Image(img),
+            _ => return Err(foreign()),
+        },
+        Bound::GraphImageLevel(h, level) => match lookup(h.graph, h.id) {
+            Some(Physical::Image(img)) => Resolved::Level(img, level),
+            _ => return Err(foreign()),
+        },
+        Bound::GraphBuffer(h) => match lookup(h.graph, h.id) {
+            Some(Physical::Buffer(b)) => Resolved::Buffer(b),
+            _ => return Err(foreign()),
+        },
+        Bound::Image(img) => Resolved::Image(img),
+        Bound::Buffer(b) => Resolved::Buffer(b),
+        Bound::Sampler(s) => Resolved::Sampler(s),
+    })
 }
 
 /// The names `layout` declares, for an error that lists them.
@@ -64,20 +184,6 @@ pub(crate) fn write_sets(
             sets.push(set);
         }
     }
-    let lookup = |h_graph: u64, id: ResourceId| {
-        if h_graph == graph {
-            physical.get(id).copied()
-        } else {
-            None
-        }
-    };
-    let foreign = |name: &str| -> Error {
-        GraphError::ForeignBinding {
-            pass: pass.to_string(),
-            name: name.to_string(),
-        }
-        .into()
-    };
     let mut out = Vec::with_capacity(sets.len());
     for set in sets {
         let mut builder = DescriptorSetBuilder::new(ctx, source, set);
@@ -85,24 +191,7 @@ pub(crate) fn write_sets(
             if layout.find(name).map(|(s, _)| s) != Some(set) {
                 continue;
             }
-            let name = name.as_str();
-            builder = match *bound {
-                Bound::GraphImage(h) => match lookup(h.graph, h.id) {
-                    Some(Physical::Image(img)) => builder.image(name, img)?,
-                    _ => return Err(foreign(name)),
-                },
-                Bound::GraphImageLevel(h, level) => match lookup(h.graph, h.id) {
-                    Some(Physical::Image(img)) => builder.storage_level(name, img, level)?,
-                    _ => return Err(foreign(name)),
-                },
-                Bound::GraphBuffer(h) => match lookup(h.graph, h.id) {
-                    Some(Physical::Buffer(b)) => builder.buffer(name, b)?,
-                    _ => return Err(foreign(name)),
-                },
-                Bound::Image(img) => builder.image(name, img)?,
-                Bound::Buffer(b) => builder.buffer(name, b)?,
-                Bound::Sampler(s) => builder.sampler(name, s)?,
-            };
+            builder = resolve(bound, physical, graph, pass, name)?.write(builder, name)?;
         }
         let (pool, frame_set) = builder.build()?.detach();
         retained.push(pool);

@@ -26,6 +26,10 @@ pub struct RenderGraph<'a> {
     pub(crate) records: Vec<Option<RecordFn<'a>>>,
     pub(crate) draws: Vec<Vec<super::draw::Draw<'a>>>,
     pub(crate) dispatches: Vec<Vec<super::dispatch::Dispatch<'a>>>,
+    /// Each pass's bindings shared by all its declared draws.
+    pub(crate) pass_bindings: Vec<Vec<(String, super::bind::Bound<'a>)>>,
+    /// Passes whose declared draws keep their declaration order.
+    pub(crate) in_order: Vec<bool>,
     pub(crate) imported: Vec<Option<Imported<'a>>>,
     after_names: Vec<(usize, String)>,
     /// Pass names → the first pass of that name (declaring stays linear).
@@ -78,6 +82,8 @@ impl<'a> RenderGraph<'a> {
             records: Vec::new(),
             draws: Vec::new(),
             dispatches: Vec::new(),
+            pass_bindings: Vec::new(),
+            in_order: Vec::new(),
             imported: Vec::new(),
             after_names: Vec::new(),
             pass_names: std::collections::HashMap::new(),
@@ -244,6 +250,8 @@ impl<'a> RenderGraph<'a> {
         self.records.push(None);
         self.draws.push(Vec::new());
         self.dispatches.push(Vec::new());
+        self.pass_bindings.push(Vec::new());
+        self.in_order.push(false);
         let index = self.desc.passes.len() - 1;
         PassBuilder { graph: self, index }
     }
@@ -457,11 +465,43 @@ impl<'a> PassBuilder<'_, 'a> {
         self.push(resource.into(), access, range)
     }
 
+    /// Binds `name` for every declared draw of this pass whose shaders
+    /// declare it (the camera, the lights): written into a descriptor set
+    /// once for the pass, so that a draw names only what is its own (a
+    /// draw's binding of the same name wins). A graph image or buffer
+    /// becomes a read of this pass. A name that no draw's shaders declare
+    /// is a [`GraphError::UnusedPassBinding`].
+    pub fn bind(mut self, name: &str, resource: impl Into<super::bind::Bound<'a>>) -> Self {
+        let bound = resource.into();
+        self = match bound {
+            super::bind::Bound::GraphImage(h) => self.read(h),
+            super::bind::Bound::GraphBuffer(h) => self.storage_read(h),
+            _ => self,
+        };
+        let list = &mut self.graph.pass_bindings[self.index];
+        match list.iter_mut().find(|(n, _)| n == name) {
+            Some(entry) => entry.1 = bound,
+            None => list.push((name.to_string(), bound)),
+        }
+        self
+    }
+
+    /// Keeps this pass's declared draws in the order they were declared.
+    /// By default the graph orders the opaque draws that write depth (in
+    /// a pass with a depth attachment) by pipeline, descriptor sets and
+    /// mesh, so each is bound once; blended draws, draws that do not write
+    /// depth and draws of passes without depth always keep their place.
+    pub fn draw_in_order(self) -> Self {
+        self.graph.in_order[self.index] = true;
+        self
+    }
+
     /// Adds a declared draw: the graph builds its pipeline by reflection
     /// (attachment formats from this pass, vertex layout and topology from
     /// the mesh), caches it, writes its bindings by name and draws; graph
     /// textures and storage buffers it names become reads of this pass.
-    /// Draws run in order, before the record closure if there is one.
+    /// Draws run before the record closure if there is one, ordered as
+    /// [`PassBuilder::draw_in_order`] says.
     pub fn draw(mut self, draw: super::draw::Draw<'a>) -> Self {
         if self.kind() != PassKind::Graphics {
             let name = self.graph.desc.passes[self.index].name.clone();

@@ -19,6 +19,9 @@ pub struct Draw<'a> {
     pub(crate) mesh: &'a Mesh,
     pub(crate) bindings: Vec<(String, Bound<'a>)>,
     pub(crate) push: Vec<u8>,
+    /// Per-draw uniform data: the block's name and its bytes, written into
+    /// the frame's uniform arena.
+    pub(crate) uniform: Option<(&'a str, Vec<u8>)>,
     pub(crate) instances: u32,
     pub(crate) cull: vk::CullModeFlags,
     pub(crate) front_face: vk::FrontFace,
@@ -36,6 +39,7 @@ impl<'a> Draw<'a> {
             mesh,
             bindings: Vec::new(),
             push: Vec::new(),
+            uniform: None,
             instances: mesh.instance_count,
             cull: vk::CullModeFlags::NONE,
             front_face: vk::FrontFace::COUNTER_CLOCKWISE,
@@ -90,6 +94,39 @@ impl<'a> Draw<'a> {
     pub fn push_constants(mut self, data: &[u8]) -> Self {
         self.push = data.to_vec();
         self
+    }
+
+    /// This draw's own data for the uniform block named `name`: the bytes
+    /// go into one host-visible buffer a frame slot (a linear arena), bound
+    /// with a dynamic offset, so that a draw needs no buffer and no
+    /// descriptor set of its own; for data larger than push constants hold.
+    /// One block a draw (a second call replaces the first); the pipeline
+    /// binds `name` as `UNIFORM_BUFFER_DYNAMIC`.
+    pub fn uniform_data(mut self, name: &'a str, data: &[u8]) -> Self {
+        self.uniform = Some((name, data.to_vec()));
+        self
+    }
+
+    /// Whether `other` needs the same pipeline (shaders, vertex layout,
+    /// topology, fixed-function state, specialization, dynamic block):
+    /// consecutive draws that do share one pipeline lookup.
+    pub(crate) fn same_pipeline(&self, other: &Draw<'_>) -> bool {
+        std::ptr::eq(self.vertex, other.vertex)
+            && std::ptr::eq(self.fragment, other.fragment)
+            && self.cull == other.cull
+            && self.front_face == other.front_face
+            && self.blend == other.blend
+            && self.depth_write == other.depth_write
+            && self.uniform.as_ref().map(|u| u.0) == other.uniform.as_ref().map(|u| u.0)
+            && (std::ptr::eq(self.mesh, other.mesh) || self.mesh.same_layout(other.mesh))
+            && self.specialization == other.specialization
+    }
+
+    /// Whether the graph may reorder this draw among its neighbours (an
+    /// opaque draw that writes depth, in a pass with a depth attachment):
+    /// blended and depth-less draws keep their place.
+    pub(crate) fn reorderable(&self) -> bool {
+        self.blend == Blend::Opaque && self.depth_write
     }
 
     /// Draws `count` instances.

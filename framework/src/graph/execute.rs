@@ -11,12 +11,14 @@ use ash::vk;
 
 use super::builder::RenderGraph;
 use super::declare::{GraphDesc, Output, PassKind, ResourceId, ResourceKind};
+use super::descriptor_cache::{DescriptorCache, DescriptorStats};
+use super::draw_list::{arena_bytes, Compiler, DrawList};
 use super::pass_context::{FrameOutput, PassContext, Physical, Target};
 use super::plan::{compile_with, shape_hash, Plan};
 use super::profile::{PassTime, SlotProfile};
-use super::record::{prepare_pipelines, record_barriers, record_graphics, DrawEnv};
+use super::record::{attachment_formats, prepare_pipelines, record_barriers, record_graphics};
 use super::transients::{allocate, requirements, Owned, Transients};
-use crate::commands::Recorder;
+use crate::commands::{CommandCounts, Recorder};
 use crate::context::{Context, Shared};
 use crate::error::{Error, GraphError, Result, VkContext};
 use crate::lru::Lru;
@@ -45,6 +47,9 @@ struct FrameSlot {
     pipelines: Vec<Arc<crate::pipeline::GraphicsPipeline>>,
     /// Timestamp queries, when profiling.
     profile: Option<super::profile::SlotProfile>,
+    /// The slot's uniform arena: every declared draw's uniform data of its
+    /// frame, in one host-visible buffer (grown when a frame needs more).
+    arena: Option<Buffer>,
 }
 
 /// The semaphores of a presented frame's submission.
@@ -70,6 +75,15 @@ pub struct GraphRunner<'a> {
     outstanding: bool,
     /// Whether frames time their passes.
     profiling: bool,
+    /// Descriptor sets that persist across frames.
+    descriptors: DescriptorCache,
+    /// The last frame's compiled draws (kept for their capacity).
+    draw_list: DrawList,
+    /// What the last frame recorded.
+    counts: CommandCounts,
+    /// Uniform arena buffers allocated so far, and the bytes the last frame
+    /// wrote into its arena.
+    arena_stats: (u64, u64),
     _borrows: PhantomData<&'a ()>,
 }
 
@@ -102,6 +116,10 @@ impl<'a> GraphRunner<'a> {
             pipelines: PipelineCache::new(ctx)?,
             outstanding: false,
             profiling: false,
+            descriptors: DescriptorCache::new(ctx.shared.device()),
+            draw_list: DrawList::default(),
+            counts: CommandCounts::default(),
+            arena_stats: (0, 0),
             _borrows: PhantomData,
         };
         let device = runner.shared.device().clone();
@@ -125,6 +143,7 @@ impl<'a> GraphRunner<'a> {
                 held: Vec::new(),
                 pipelines: Vec::new(),
                 profile: None,
+                arena: None,
             };
             let made = Self::fill_slot(&device, &mut slot);
             runner.slots.push(slot);
@@ -228,6 +247,25 @@ impl<'a> GraphRunner<'a> {
     /// pass made and retained), freed as their frames end.
     pub fn retained_descriptor_pools(&self) -> usize {
         self.slots.iter().map(|s| s.retained.len()).sum()
+    }
+
+    /// The graphics commands the last frame recorded, by kind, and the
+    /// binds it skipped because they changed nothing.
+    pub fn command_counts(&self) -> CommandCounts {
+        self.counts
+    }
+
+    /// The persistent descriptor sets: how many were made, reused, freed
+    /// and are held.
+    pub fn descriptor_stats(&self) -> DescriptorStats {
+        self.descriptors.stats()
+    }
+
+    /// Uniform arena buffers allocated so far (one a frame slot, unless a
+    /// frame needed more than its slot's held), and the bytes of per-draw
+    /// uniform data the last frame wrote.
+    pub fn uniform_arena_stats(&self) -> (u64, u64) {
+        self.arena_stats
     }
 
     /// Frames run so far.
@@ -428,6 +466,7 @@ impl<'a> GraphRunner<'a> {
         self.frame += 1;
         let ctx = self.ctx.clone();
         let shared = self.shared.clone();
+        let in_flight = self.slots.len() as u64;
         let slot = &mut self.slots[index];
         wait_slot(&device, slot)?;
         slot.readbacks.clear();
@@ -479,6 +518,95 @@ impl<'a> GraphRunner<'a> {
             })
             .collect();
 
+        let mut records = std::mem::take(&mut graph.records);
+        let draws = std::mem::take(&mut graph.draws);
+        let dispatches = std::mem::take(&mut graph.dispatches);
+        let pipelines = &self.pipelines;
+        // The frame's new pipelines, created together before recording. A
+        // failure here creates none; each draw then builds its own and
+        // reports its error with its pass.
+        let format_of = |r: ResourceId| match physical[r] {
+            Physical::Image(img) => Some(img.format()),
+            _ => None,
+        };
+        {
+            let passes: Vec<_> = plan.order.iter().map(|&p| &desc.passes[p]).collect();
+            let pass_draws: Vec<&[super::draw::Draw<'_>]> =
+                plan.order.iter().map(|&p| draws[p].as_slice()).collect();
+            let _ = prepare_pipelines(pipelines, &passes, &pass_draws, &format_of);
+        }
+        // Declared draws compiled into plain commands, their uniform data
+        // into the slot's arena.
+        self.descriptors.evict(self.frame, in_flight);
+        let align = shared
+            .info
+            .limits
+            .min_uniform_buffer_offset_alignment
+            .max(16);
+        let need = arena_bytes(draws.iter().flatten(), align);
+        if need > 0 && slot.arena.as_ref().is_none_or(|a| a.size() < need) {
+            slot.arena = None;
+            slot.arena = Some(Buffer::new(
+                &ctx,
+                &BufferDesc {
+                    name: "uniform arena",
+                    size: need.next_power_of_two().max(64 * 1024),
+                    usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+                    location: MemoryLocation::CpuToGpu,
+                },
+            )?);
+            self.arena_stats.0 += 1;
+        }
+        // The slot's list (emptied by the wait above) keeps its capacity.
+        let mut used = std::mem::take(&mut slot.pipelines);
+        let mut list = std::mem::take(&mut self.draw_list);
+        list.cmds.clear();
+        list.push.clear();
+        list.uniform.clear();
+        let mut ranges = vec![0..0; plan.order.len()];
+        let compiled = (|| -> Result<()> {
+            let mut compiler = Compiler {
+                ctx: &ctx,
+                cache: pipelines,
+                descriptors: &mut self.descriptors,
+                used: &mut used,
+                frame: self.frame,
+                physical: &physical,
+                graph: graph.id,
+                arena: slot.arena.as_ref(),
+                align,
+                list: &mut list,
+                keys: Vec::new(),
+            };
+            for (i, &p) in plan.order.iter().enumerate() {
+                if draws[p].is_empty() {
+                    continue;
+                }
+                let pass = &desc.passes[p];
+                let (colors, depth) = attachment_formats(pass, &format_of);
+                ranges[i] = compiler
+                    .compile_pass(
+                        pass,
+                        &graph.pass_bindings[p],
+                        &draws[p],
+                        &colors,
+                        depth,
+                        graph.in_order[p],
+                    )
+                    .map_err(|e| in_pass(e, &pass.name))?;
+            }
+            if let (Some(arena), false) = (&slot.arena, list.uniform.is_empty()) {
+                arena.update(0, &list.uniform)?;
+            }
+            Ok(())
+        })();
+        self.arena_stats.1 = list.uniform.len() as u64;
+        if let Err(e) = compiled {
+            slot.pipelines = used;
+            self.draw_list = list;
+            return Err(e);
+        }
+
         // SAFETY: the slot's fence was waited for, so its pool is idle.
         unsafe { device.reset_command_pool(slot.pool, vk::CommandPoolResetFlags::empty()) }
             .vk("vkResetCommandPool")?;
@@ -515,26 +643,7 @@ impl<'a> GraphRunner<'a> {
         };
         let slot_cmd = slot.cmd;
         let mut rec = Recorder::new(&shared, slot.cmd);
-        let mut records = std::mem::take(&mut graph.records);
-        let mut draws = std::mem::take(&mut graph.draws);
-        let dispatches = std::mem::take(&mut graph.dispatches);
-        let pipelines = &self.pipelines;
-        // The frame's new pipelines, created together before recording. A
-        // failure here creates none; each draw then builds its own and
-        // reports its error with its pass.
-        {
-            let passes: Vec<_> = plan.order.iter().map(|&p| &desc.passes[p]).collect();
-            let pass_draws: Vec<&[super::draw::Draw<'_>]> =
-                plan.order.iter().map(|&p| draws[p].as_slice()).collect();
-            let format_of = |r: ResourceId| match physical[r] {
-                Physical::Image(img) => Some(img.format()),
-                _ => None,
-            };
-            let _ = prepare_pipelines(pipelines, &passes, &pass_draws, &format_of);
-        }
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
-        // The slot's list (emptied by the wait above) keeps its capacity.
-        let used = std::cell::RefCell::new(std::mem::take(&mut slot.pipelines));
         let recorded = (|| -> Result<()> {
             for (i, &p) in plan.order.iter().enumerate() {
                 let pass = &desc.passes[p];
@@ -545,24 +654,16 @@ impl<'a> GraphRunner<'a> {
                 }
                 let record = records[p].take();
                 let result = match pass.kind {
-                    PassKind::Graphics => {
-                        let env = DrawEnv {
-                            ctx: &ctx,
-                            cache: pipelines,
-                            draws: std::mem::take(&mut draws[p]),
-                            used: &used,
-                        };
-                        record_graphics(
-                            &mut rec,
-                            graph.id,
-                            pass,
-                            &physical,
-                            desc,
-                            record,
-                            &mut retained,
-                            env,
-                        )
-                    }
+                    PassKind::Graphics => record_graphics(
+                        &mut rec,
+                        graph.id,
+                        pass,
+                        &physical,
+                        desc,
+                        record,
+                        &mut retained,
+                        (&list, &list.cmds[ranges[i].clone()]),
+                    ),
                     _ => (|| {
                         for d in &dispatches[p] {
                             d.record(
@@ -593,15 +694,7 @@ impl<'a> GraphRunner<'a> {
                     profile.stamp(&device, slot_cmd, i, true);
                 }
                 rec.end_label();
-                // Graph errors name their pass already; anything else
-                // keeps its kind and gains the pass.
-                result.map_err(|e| match e {
-                    Error::Graph(_) | Error::InPass { .. } => e,
-                    other => Error::InPass {
-                        pass: pass.name.clone(),
-                        source: Box::new(other),
-                    },
-                })?;
+                result.map_err(|e| in_pass(e, &pass.name))?;
             }
             record_barriers(&mut rec, &plan.final_barriers, &physical, desc)?;
             for (r, buffer) in &readbacks {
@@ -622,6 +715,9 @@ impl<'a> GraphRunner<'a> {
             Ok(())
         })();
         rec.finish();
+        self.counts = rec.counts();
+        drop(draws);
+        self.draw_list = list;
         // Whatever happens below, the slot frees these after its next wait
         // (or when the runner is dropped).
         slot.retained.append(&mut retained);
@@ -656,7 +752,7 @@ impl<'a> GraphRunner<'a> {
             unsafe { device.queue_submit2(*queue, &submit, slot.fence) }.vk("vkQueueSubmit2")?;
         }
         slot.pending = true;
-        slot.pipelines = used.into_inner();
+        slot.pipelines = used;
         slot.held = graph
             .imported
             .iter()
@@ -685,8 +781,10 @@ impl<'a> GraphRunner<'a> {
 impl Drop for GraphRunner<'_> {
     fn drop(&mut self) {
         let device = self.shared.device().clone();
+        let mut idle = true;
         for slot in &mut self.slots {
             if wait_slot(&device, slot).is_err() {
+                idle = false;
                 // SAFETY: idling the device makes freeing below valid even
                 // when a fence wait failed.
                 let _ = unsafe { device.device_wait_idle() };
@@ -709,7 +807,25 @@ impl Drop for GraphRunner<'_> {
                 }
                 device.destroy_command_pool(slot.pool, None);
             }
+            slot.arena = None;
         }
+        if !idle {
+            // SAFETY: as above, nothing may be pending when the pools go.
+            let _ = unsafe { device.device_wait_idle() };
+        }
+        self.descriptors.destroy();
+    }
+}
+
+/// Graph errors name their pass already; anything else keeps its kind and
+/// gains the pass.
+fn in_pass(e: Error, pass: &str) -> Error {
+    match e {
+        Error::Graph(_) | Error::InPass { .. } => e,
+        other => Error::InPass {
+            pass: pass.to_string(),
+            source: Box::new(other),
+        },
     }
 }
 

@@ -30,9 +30,11 @@ mod bind;
 mod builder;
 pub mod cull;
 pub mod declare;
+mod descriptor_cache;
 mod dispatch;
 mod dot;
 mod draw;
+mod draw_list;
 mod execute;
 pub mod memory;
 pub mod order;
@@ -44,14 +46,17 @@ mod transients;
 
 pub use access::{Access, DepthLoad, LoadOp, ShaderUse};
 pub use barriers::Barrier;
+pub use bind::Bound;
 pub use builder::{Handle, PassBuilder, RenderGraph};
 pub use declare::{
     BufferHandle, GraphDesc, ImageHandle, ImageInfo, ImageRange, Origin, Output, PassDesc, PassId,
     PassKind, ResourceDesc, ResourceId, ResourceKind, ResourceState, Use,
 };
+pub use descriptor_cache::{DescriptorStats, EVICT_AFTER};
 pub use dispatch::{Dispatch, Groups};
 pub use dot::to_dot;
 pub use draw::Draw;
+pub use draw_list::{MAX_DRAW_SETS, MAX_DRAW_VERTEX_BUFFERS};
 pub use execute::{GraphRunner, DEFAULT_PLAN_LIMIT};
 pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
 pub use pass_context::{FrameOutput, PassContext};

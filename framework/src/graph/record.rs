@@ -7,12 +7,12 @@ use ash::vk;
 use super::access::{Access, DepthLoad, LoadOp};
 use super::declare::{GraphDesc, ResourceId};
 use super::draw::Draw;
+use super::draw_list::{draw_desc, record_draws, DrawCmd, DrawList};
 use super::pass_context::RecordFn;
 use super::pass_context::{PassContext, Physical, Target};
-use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder, Rendering};
-use crate::context::Context;
+use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder};
 use crate::error::{GraphError, Result};
-use crate::pipeline::{GraphicsPipelineDesc, PipelineCache};
+use crate::pipeline::PipelineCache;
 
 pub(crate) fn record_barriers(
     rec: &mut Recorder<'_>,
@@ -67,40 +67,9 @@ pub(crate) fn record_barriers(
     Ok(())
 }
 
-/// What declared draws need while a pass records.
-pub(crate) struct DrawEnv<'e, 'd> {
-    pub(crate) ctx: &'e Context,
-    pub(crate) cache: &'e PipelineCache,
-    pub(crate) draws: Vec<Draw<'d>>,
-    /// The pipelines the frame binds, held by its slot until it ends (the
-    /// cache may evict them meanwhile).
-    pub(crate) used: &'e std::cell::RefCell<Vec<std::sync::Arc<crate::pipeline::GraphicsPipeline>>>,
-}
-
-/// The pipeline a declared draw of `pass` needs, given the pass's
-/// attachment formats.
-fn draw_desc<'d>(
-    pass: &'d super::declare::PassDesc,
-    draw: &Draw<'d>,
-    colors: &[vk::Format],
-    depth: Option<vk::Format>,
-) -> GraphicsPipelineDesc<'d> {
-    let mut desc = GraphicsPipelineDesc::new(&pass.name, draw.vertex, draw.fragment)
-        .topology(draw.mesh.topology)
-        .cull(draw.cull)
-        .front_face(draw.front_face);
-    desc.vertex_bindings = draw.mesh.bindings.clone();
-    desc.color_formats = colors.to_vec();
-    desc.depth_format = depth;
-    desc.specialization = draw.specialization.clone();
-    desc.blend = draw.blend;
-    desc.depth_write = draw.depth_write;
-    desc
-}
-
 /// The color formats (in order) and the depth format a graphics pass
 /// renders to, as [`record_graphics`] binds them.
-fn attachment_formats(
+pub(crate) fn attachment_formats(
     pass: &super::declare::PassDesc,
     format_of: &dyn Fn(ResourceId) -> Option<vk::Format>,
 ) -> (Vec<vk::Format>, Option<vk::Format>) {
@@ -136,50 +105,15 @@ pub(crate) fn prepare_pipelines(
             continue;
         }
         let (colors, depth) = attachment_formats(pass, format_of);
-        for draw in draws.iter() {
+        for (i, draw) in draws.iter().enumerate() {
+            // A run of draws that share a pipeline asks for it once.
+            if i > 0 && draws[i - 1].same_pipeline(draw) {
+                continue;
+            }
             descs.push(draw_desc(pass, draw, &colors, depth));
         }
     }
     cache.graphics_batch(&descs)
-}
-
-/// Builds (or finds) a declared draw's pipeline, writes its bindings by
-/// name, and draws.
-#[allow(clippy::too_many_arguments)]
-fn record_draw(
-    r: &mut Rendering<'_, '_>,
-    pass: &super::declare::PassDesc,
-    draw: &Draw<'_>,
-    colors: &[vk::Format],
-    depth: Option<vk::Format>,
-    physical: &[Physical<'_>],
-    graph: u64,
-    retained: &mut Vec<vk::DescriptorPool>,
-    env: &DrawEnv<'_, '_>,
-) -> Result<()> {
-    let desc = draw_desc(pass, draw, colors, depth);
-    let pipeline = env.cache.graphics(&desc)?;
-    r.bind_pipeline(&pipeline)?;
-    env.used.borrow_mut().push(pipeline.clone());
-    let sets = super::bind::write_sets(
-        env.ctx,
-        &*pipeline,
-        &pass.name,
-        &draw.bindings,
-        physical,
-        graph,
-        retained,
-    )?;
-    for set in &sets {
-        r.bind_descriptor_set(set)?;
-    }
-    if !draw.push.is_empty() {
-        r.push_constants(0, &draw.push)?;
-    }
-    for (binding, buffer) in draw.mesh.buffers.iter().enumerate() {
-        r.bind_vertex_buffer(binding as u32, buffer);
-    }
-    r.draw_mesh_instances(draw.mesh, draw.instances)
 }
 
 /// Begins rendering over the pass's attachments, runs its closure, ends.
@@ -192,7 +126,7 @@ pub(crate) fn record_graphics(
     desc: &GraphDesc,
     record: Option<RecordFn<'_>>,
     retained: &mut Vec<vk::DescriptorPool>,
-    env: DrawEnv<'_, '_>,
+    draws: (&DrawList, &[DrawCmd]),
 ) -> Result<()> {
     let mut colors = Vec::new();
     let mut depth = None;
@@ -253,19 +187,9 @@ pub(crate) fn record_graphics(
         pass: pass.name.clone(),
     })?;
     let mut rendering = rec.begin_rendering_with(&colors, depth, extent);
-    let formats: Vec<vk::Format> = colors.iter().map(|c| c.format).collect();
-    for draw in &env.draws {
-        record_draw(
-            &mut rendering,
-            pass,
-            draw,
-            &formats,
-            depth.map(|d| d.format),
-            physical,
-            graph,
-            retained,
-            &env,
-        )?;
+    if !draws.1.is_empty() {
+        let (device, cmd, state) = rendering.raw_state();
+        record_draws(device, cmd, state, draws.0, draws.1);
     }
     let mut cx = PassContext {
         graph,

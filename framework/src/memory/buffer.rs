@@ -50,6 +50,7 @@ pub struct BufferDesc<'a> {
 pub struct Buffer {
     shared: Arc<Shared>,
     raw: vk::Buffer,
+    uid: u64,
     allocation: Option<Allocation>,
     size: u64,
     location: MemoryLocation,
@@ -115,6 +116,7 @@ impl Buffer {
         let mut buffer = Buffer {
             shared: shared.clone(),
             raw,
+            uid: super::next_uid(),
             allocation: None,
             size: desc.size,
             location: desc.location,
@@ -143,6 +145,11 @@ impl Buffer {
     }
 
     /// The Vulkan handle, for code inside the framework.
+    /// This buffer's identity, never shared with another buffer.
+    pub(crate) fn uid(&self) -> u64 {
+        self.uid
+    }
+
     pub(crate) fn raw(&self) -> vk::Buffer {
         self.raw
     }

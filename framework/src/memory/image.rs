@@ -81,6 +81,7 @@ impl<'a> ImageDesc<'a> {
 pub struct Image {
     shared: Arc<Shared>,
     raw: vk::Image,
+    uid: u64,
     view: vk::ImageView,
     allocation: Option<Allocation>,
     format: vk::Format,
@@ -193,6 +194,7 @@ impl Image {
         let mut image = Image {
             shared: shared.clone(),
             raw,
+            uid: super::next_uid(),
             view: vk::ImageView::null(),
             allocation: None,
             format: desc.format,
@@ -272,6 +274,7 @@ impl Image {
         let mut image = Image {
             shared: shared.clone(),
             raw,
+            uid: super::next_uid(),
             view: vk::ImageView::null(),
             allocation: None,
             format,
@@ -297,6 +300,11 @@ impl Image {
     }
 
     /// The Vulkan handle, for code inside the framework.
+    /// This image's identity, never shared with another image.
+    pub(crate) fn uid(&self) -> u64 {
+        self.uid
+    }
+
     pub(crate) fn raw(&self) -> vk::Image {
         self.raw
     }

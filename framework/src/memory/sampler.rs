@@ -57,6 +57,7 @@ impl SamplerDesc {
 pub struct Sampler {
     shared: Arc<Shared>,
     raw: vk::Sampler,
+    uid: u64,
 }
 
 impl std::fmt::Debug for Sampler {
@@ -85,7 +86,16 @@ impl Sampler {
         let shared = ctx.shared.clone();
         // SAFETY: valid create info on a live device.
         let raw = unsafe { shared.device().create_sampler(&info, None) }.vk("vkCreateSampler")?;
-        Ok(Sampler { shared, raw })
+        Ok(Sampler {
+            shared,
+            raw,
+            uid: super::next_uid(),
+        })
+    }
+
+    /// This sampler's identity, never shared with another sampler.
+    pub(crate) fn uid(&self) -> u64 {
+        self.uid
     }
 
     pub(crate) fn raw(&self) -> vk::Sampler {

@@ -248,5 +248,6 @@ fn key_of(desc: &GraphicsPipelineDesc<'_>) -> u64 {
     let mut spec: Vec<_> = desc.specialization.entries().iter().collect();
     spec.sort_by(|a, b| a.0.cmp(&b.0));
     spec.hash(&mut h);
+    desc.dynamic_uniforms.hash(&mut h);
     h.finish()
 }

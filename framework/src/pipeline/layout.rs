@@ -113,6 +113,33 @@ impl ResourceLayout {
         Ok(layout)
     }
 
+    /// Turns the uniform blocks named in `names` into dynamic uniform
+    /// buffers. A name that is not a uniform block is an error.
+    pub(crate) fn make_dynamic(&mut self, pipeline: &str, names: &[String]) -> Result<()> {
+        for name in names {
+            let found = self
+                .sets
+                .iter_mut()
+                .flatten()
+                .find(|b| b.name.as_deref() == Some(name.as_str()));
+            match found {
+                Some(b) if b.kind == DescriptorKind::UniformBuffer && b.count == 1 => {
+                    b.kind = DescriptorKind::UniformBufferDynamic
+                }
+                Some(b) if b.kind == DescriptorKind::UniformBufferDynamic => {}
+                other => {
+                    return Err(InterfaceError::NotDynamic {
+                        pipeline: pipeline.to_string(),
+                        name: name.clone(),
+                        found: other.map(|b| b.kind.name()),
+                    }
+                    .into())
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The set and binding of the resource named `name`.
     pub fn find(&self, name: &str) -> Option<(u32, &LayoutBinding)> {
         self.sets.iter().enumerate().find_map(|(s, bindings)| {

@@ -76,6 +76,9 @@ pub struct GraphicsPipelineDesc<'a> {
     /// Values of the shaders' specialization constants (by name or id);
     /// the others keep their defaults.
     pub specialization: Specialization,
+    /// Uniform blocks (by name) bound with a dynamic offset
+    /// (`UNIFORM_BUFFER_DYNAMIC`): per-draw data in one buffer.
+    pub dynamic_uniforms: Vec<String>,
 }
 
 impl<'a> GraphicsPipelineDesc<'a> {
@@ -94,7 +97,19 @@ impl<'a> GraphicsPipelineDesc<'a> {
             blend: Blend::Opaque,
             depth_write: true,
             specialization: Specialization::new(),
+            dynamic_uniforms: Vec::new(),
         }
+    }
+
+    /// Binds the uniform block named `name` with a dynamic offset
+    /// (`UNIFORM_BUFFER_DYNAMIC`), so that one buffer serves every draw's
+    /// data at its own offset. Naming a block the shaders do not declare
+    /// as a uniform block is an error when the pipeline is built.
+    pub fn dynamic_uniform(mut self, name: &str) -> Self {
+        if !self.dynamic_uniforms.iter().any(|n| n == name) {
+            self.dynamic_uniforms.push(name.to_string());
+        }
+        self
     }
 
     /// Sets the specialization constant named `key` (a `&str`) or numbered
@@ -254,7 +269,8 @@ pub(crate) fn derive(desc: &GraphicsPipelineDesc<'_>, list_restart: bool) -> Res
     };
     interface::check_stage_interface(desc.name, vs, fs)?;
     interface::check_color_outputs(desc.name, fs, &desc.color_formats)?;
-    let resources = ResourceLayout::merge(desc.name, &[vs, fs])?;
+    let mut resources = ResourceLayout::merge(desc.name, &[vs, fs])?;
+    resources.make_dynamic(desc.name, &desc.dynamic_uniforms)?;
     let topology = desc.topology.to_vk(list_restart)?;
     let mut stages = specialize::resolve(desc.name, &desc.specialization, &[vs, fs])?;
     let fs_spec = stages.pop().unwrap_or_default();

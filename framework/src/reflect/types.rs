@@ -326,6 +326,11 @@ pub enum DescriptorKind {
     InputAttachment,
     /// A ray-tracing acceleration structure.
     AccelerationStructure,
+    /// A uniform buffer bound with a dynamic offset. Reflection never
+    /// reports it (SPIR-V cannot tell); a pipeline layout makes a uniform
+    /// block dynamic when asked to
+    /// ([`GraphicsPipelineDesc::dynamic_uniform`](crate::pipeline::GraphicsPipelineDesc::dynamic_uniform)).
+    UniformBufferDynamic,
 }
 
 impl DescriptorKind {
@@ -343,6 +348,7 @@ impl DescriptorKind {
             DescriptorKind::StorageTexelBuffer => D::STORAGE_TEXEL_BUFFER,
             DescriptorKind::InputAttachment => D::INPUT_ATTACHMENT,
             DescriptorKind::AccelerationStructure => D::ACCELERATION_STRUCTURE_KHR,
+            DescriptorKind::UniformBufferDynamic => D::UNIFORM_BUFFER_DYNAMIC,
         }
     }
 
@@ -359,6 +365,7 @@ impl DescriptorKind {
             DescriptorKind::StorageTexelBuffer => "storage_texel_buffer",
             DescriptorKind::InputAttachment => "input_attachment",
             DescriptorKind::AccelerationStructure => "acceleration_structure",
+            DescriptorKind::UniformBufferDynamic => "uniform_buffer_dynamic",
         }
     }
 }
