@@ -31,7 +31,10 @@ pub struct Measured {
 }
 
 mod gpu;
+mod many_draws;
 mod pipeline;
+
+pub use many_draws::run_many_draws;
 
 use gpu::{barrier, range, vkr, Gpu, R};
 use pipeline::Objects;

@@ -1,5 +1,5 @@
 //! `lanterna-cli`: the `lanterna` command — `lanterna render SCENE.toml`,
-//! `lanterna reflect FILE.spv`, `lanterna bench graph|lit-spheres` — and the
+//! `lanterna reflect FILE.spv`, `lanterna bench graph|lit-spheres|many-draws` — and the
 //! pieces it is made of, for tests and benchmarks to call.
 //!
 //! ```no_run
@@ -12,4 +12,5 @@
 
 pub mod bench_graph;
 pub mod bench_lit;
+pub mod bench_many;
 pub mod reflect_cmd;

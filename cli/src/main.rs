@@ -63,8 +63,9 @@ enum Command {
         #[command(flatten)]
         window: lanterna_app::window::WindowArgs,
     },
-    /// Run a benchmark: `graph` (render-graph compile and execute costs) or
-    /// `lit-spheres` (SCENES.md's standard scene).
+    /// Run a benchmark: `graph` (render-graph compile and execute costs),
+    /// `lit-spheres` (SCENES.md's standard scene) or `many-draws` (N cubes,
+    /// each its own draw).
     Bench {
         /// Which benchmark.
         which: String,
@@ -90,6 +91,18 @@ enum Command {
         /// Print where the time to the first frame went (lit-spheres).
         #[arg(long)]
         startup: bool,
+        /// Draws a frame (many-draws).
+        #[arg(long, default_value_t = 1000)]
+        draws: usize,
+        /// Passes the draws are spread over (many-draws).
+        #[arg(long, default_value_t = 1)]
+        passes: usize,
+        /// How per-draw data is fed: declared, closure or uniform (many-draws).
+        #[arg(long, default_value = "declared")]
+        feed: String,
+        /// Threads recording declared draws (many-draws; default: the cores).
+        #[arg(long)]
+        threads: Option<usize>,
     },
 }
 
@@ -150,7 +163,50 @@ fn main() -> ExitCode {
             generic,
             profile,
             startup,
+            draws,
+            passes,
+            feed,
+            threads,
         } => match which.as_str() {
+            "many-draws" => {
+                let feed = match feed.as_str() {
+                    "declared" => lanterna_passes::many_draws::Feed::Declared,
+                    "closure" => lanterna_passes::many_draws::Feed::Closure,
+                    "uniform" => lanterna_passes::many_draws::Feed::Uniform,
+                    other => {
+                        eprintln!(
+                            "lanterna bench many-draws: unknown feed '{other}' (known: declared, \
+                             closure, uniform)"
+                        );
+                        return ExitCode::from(2);
+                    }
+                };
+                let options = lanterna_cli::bench_many::ManyOptions {
+                    draws,
+                    passes: passes.max(1),
+                    frames,
+                    feed,
+                    threads,
+                    out: out.as_deref(),
+                };
+                let result = match baseline.as_deref() {
+                    Some("raw-ash") => lanterna_cli::bench_many::run_baseline(started, options),
+                    Some(other) => Err(format!("unknown baseline '{other}' (known: raw-ash)")),
+                    None => lanterna::Context::with_desc(lanterna_app::program_context_desc())
+                        .map_err(|e| e.to_string())
+                        .and_then(|ctx| lanterna_cli::bench_many::run(&ctx, options)),
+                };
+                match result {
+                    Ok(report) => {
+                        println!("{}", if json { report.json() } else { report.text() });
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("lanterna bench many-draws: {e}");
+                        ExitCode::FAILURE
+                    }
+                }
+            }
             "lit-spheres" => {
                 let shading = if generic {
                     lanterna_passes::lighting::Shading::Generic
@@ -214,7 +270,7 @@ fn main() -> ExitCode {
             }
             other => {
                 eprintln!(
-                    "lanterna bench: unknown benchmark '{other}' (known: graph, lit-spheres)"
+                    "lanterna bench: unknown benchmark '{other}' (known: graph, lit-spheres, many-draws)"
                 );
                 ExitCode::from(2)
             }

@@ -74,7 +74,7 @@ pub mod testing;
 pub mod vertex;
 
 pub use ash::vk;
-pub use commands::{Compute, Recorder, Rendering, ResourceState};
+pub use commands::{CommandCounts, Compute, Recorder, Rendering, ResourceState};
 pub use context::{
     Context, ContextDesc, DeviceInfo, Severity, Validation, ValidationFailure, ValidationLog,
     ValidationMessage,

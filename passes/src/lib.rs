@@ -2,8 +2,8 @@
 //! lighting passes ([`lighting`]: SPEC.md's equation forward and deferred,
 //! generic or specialized for the scene), image-based lighting
 //! ([`ibl`]: environments, SH projection, irradiance cubemaps), shapes,
-//! the deferred sample frame, SCENES.md's lit-spheres, and the debug
-//! triangle.
+//! the deferred sample frame, SCENES.md's lit-spheres, the draw-heavy
+//! many-draws scene, and the debug triangle.
 //!
 //! ```
 //! use lanterna::glam::{Mat4, Vec3};
@@ -53,6 +53,7 @@ pub mod deferred;
 pub mod ibl;
 pub mod lighting;
 pub mod lit_spheres;
+pub mod many_draws;
 pub mod prefilter;
 pub mod shapes;
 pub mod skybox;

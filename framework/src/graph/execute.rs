@@ -29,6 +29,20 @@ use crate::present::{Swapchain, SwapchainFrame};
 /// Plans a runner keeps unless told otherwise.
 pub const DEFAULT_PLAN_LIMIT: usize = 64;
 
+/// The most threads a runner records on.
+pub const MAX_RECORDING_THREADS: usize = 8;
+
+/// Declared draws a frame needs before its recording is split over
+/// threads: below it, starting threads costs more than it saves.
+pub const PARALLEL_DRAWS: usize = 2048;
+
+/// The cores of this machine, at most [`MAX_RECORDING_THREADS`].
+fn default_recording_threads() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, MAX_RECORDING_THREADS)
+}
+
 struct FrameSlot {
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
@@ -84,6 +98,10 @@ pub struct GraphRunner<'a> {
     /// Uniform arena buffers allocated so far, and the bytes the last frame
     /// wrote into its arena.
     arena_stats: (u64, u64),
+    /// Threads that record declared draws (1: the calling thread alone).
+    recording_threads: usize,
+    /// How long the last frame spent compiling its draws and recording.
+    recording_time: std::time::Duration,
     _borrows: PhantomData<&'a ()>,
 }
 
@@ -120,6 +138,8 @@ impl<'a> GraphRunner<'a> {
             draw_list: DrawList::default(),
             counts: CommandCounts::default(),
             arena_stats: (0, 0),
+            recording_threads: default_recording_threads(),
+            recording_time: std::time::Duration::ZERO,
             _borrows: PhantomData,
         };
         let device = runner.shared.device().clone();
@@ -266,6 +286,28 @@ impl<'a> GraphRunner<'a> {
     /// uniform data the last frame wrote.
     pub fn uniform_arena_stats(&self) -> (u64, u64) {
         self.arena_stats
+    }
+
+    /// Records the declared draws of frames from now on on `threads`
+    /// threads (at least 1; 1 records on the calling thread alone). A frame
+    /// with at least [`PARALLEL_DRAWS`] declared draws splits its passes'
+    /// draws into chunks recorded in parallel into secondary command
+    /// buffers, executed in order: the same commands, the same images. The
+    /// default is the number of cores, at most [`MAX_RECORDING_THREADS`].
+    pub fn set_recording_threads(&mut self, threads: usize) {
+        self.recording_threads = threads.clamp(1, MAX_RECORDING_THREADS);
+    }
+
+    /// Threads that record declared draws.
+    pub fn recording_threads(&self) -> usize {
+        self.recording_threads
+    }
+
+    /// How long the last frame took to compile its declared draws and
+    /// record its command buffer (wall time on the calling thread, the
+    /// recording threads' work included; submission not).
+    pub fn recording_time(&self) -> std::time::Duration {
+        self.recording_time
     }
 
     /// Frames run so far.
@@ -518,6 +560,7 @@ impl<'a> GraphRunner<'a> {
             })
             .collect();
 
+        let recording_started = std::time::Instant::now();
         let mut records = std::mem::take(&mut graph.records);
         let draws = std::mem::take(&mut graph.draws);
         let dispatches = std::mem::take(&mut graph.dispatches);
@@ -716,6 +759,7 @@ impl<'a> GraphRunner<'a> {
         })();
         rec.finish();
         self.counts = rec.counts();
+        self.recording_time = recording_started.elapsed();
         drop(draws);
         self.draw_list = list;
         // Whatever happens below, the slot frees these after its next wait

@@ -57,7 +57,7 @@ pub use dispatch::{Dispatch, Groups};
 pub use dot::to_dot;
 pub use draw::Draw;
 pub use draw_list::{MAX_DRAW_SETS, MAX_DRAW_VERTEX_BUFFERS};
-pub use execute::{GraphRunner, DEFAULT_PLAN_LIMIT};
+pub use execute::{GraphRunner, DEFAULT_PLAN_LIMIT, MAX_RECORDING_THREADS, PARALLEL_DRAWS};
 pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
 pub use pass_context::{FrameOutput, PassContext};
 pub use plan::{compile, compile_with, shape_hash, Plan};

@@ -1,0 +1,485 @@
+//! The many-draws scene (lanterna-passes' `many_draws`) hand-written
+//! against ash: one pipeline, one camera set, the cube's buffers bound
+//! once a pass, then per draw its 80 bytes of push constants (vertex stage
+//! only) and `vkCmdDrawIndexed`; the same SPIR-V, objects and passes as
+//! Lanterna's path, with the barrier between passes Lanterna's graph
+//! places.
+
+use std::ffi::CStr;
+use std::time::{Duration, Instant};
+
+use ash::vk;
+use lanterna_passes::many_draws::{self, SIZE};
+use lanterna_passes::shapes::cube;
+
+use crate::gpu::{barrier, vkr, Gpu, R};
+use crate::Measured;
+
+/// Renders `n` draws over `passes` passes, `frames` times after one
+/// warm-up frame, each frame submitted and waited for; reads the last
+/// frame back when `readback`.
+pub fn run_many_draws(
+    started: Instant,
+    n: usize,
+    passes: usize,
+    frames: usize,
+    readback: bool,
+) -> R<Measured> {
+    let gpu = Gpu::new()?;
+    let d = &gpu.device;
+    let (vertices, indices) = cube(1.0);
+    let vbytes: Vec<u8> = vertices
+        .iter()
+        .flat_map(|v| {
+            [
+                v.position.x,
+                v.position.y,
+                v.position.z,
+                v.normal.x,
+                v.normal.y,
+                v.normal.z,
+                v.uv.x,
+                v.uv.y,
+            ]
+        })
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    let ibytes: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+    let camera: Vec<u8> = many_draws::view_proj()
+        .to_cols_array()
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    let mut owned = Vec::new();
+    let mut make = |usage, data: &[u8], size| -> R<vk::Buffer> {
+        let (b, m) = gpu.buffer(usage, data, size)?;
+        owned.push((b, m));
+        Ok(b)
+    };
+    let vb = make(vk::BufferUsageFlags::VERTEX_BUFFER, &vbytes, 0)?;
+    let ib = make(vk::BufferUsageFlags::INDEX_BUFFER, &ibytes, 0)?;
+    let camb = make(vk::BufferUsageFlags::UNIFORM_BUFFER, &camera, 0)?;
+    let readb = make(vk::BufferUsageFlags::TRANSFER_DST, &[], (SIZE * SIZE * 4) as u64)?;
+    let color = gpu.image(
+        vk::Format::R8G8B8A8_UNORM,
+        SIZE,
+        SIZE,
+        1,
+        vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+        false,
+    )?;
+    let depth = gpu.image(
+        vk::Format::D32_SFLOAT,
+        SIZE,
+        SIZE,
+        1,
+        vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+        false,
+    )?;
+    let (ca, da) = (vk::ImageAspectFlags::COLOR, vk::ImageAspectFlags::DEPTH);
+    let passes = passes.max(1);
+    // SAFETY: plain Vulkan calls on handles created here, with create infos
+    // that outlive the calls; all work is waited for before anything is
+    // destroyed.
+    unsafe {
+        let ubo = [vk::DescriptorSetLayoutBinding::default()
+            .binding(0)
+            .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+            .descriptor_count(1)
+            .stage_flags(vk::ShaderStageFlags::VERTEX)];
+        let set_layout = d
+            .create_descriptor_set_layout(
+                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&ubo),
+                None,
+            )
+            .map_err(vkr("vkCreateDescriptorSetLayout"))?;
+        let push = [vk::PushConstantRange {
+            stage_flags: vk::ShaderStageFlags::VERTEX,
+            offset: 0,
+            size: 80,
+        }];
+        let layouts = [set_layout];
+        let layout = d
+            .create_pipeline_layout(
+                &vk::PipelineLayoutCreateInfo::default()
+                    .set_layouts(&layouts)
+                    .push_constant_ranges(&push),
+                None,
+            )
+            .map_err(vkr("vkCreatePipelineLayout"))?;
+        let sizes = [vk::DescriptorPoolSize {
+            ty: vk::DescriptorType::UNIFORM_BUFFER,
+            descriptor_count: 1,
+        }];
+        let pool = d
+            .create_descriptor_pool(
+                &vk::DescriptorPoolCreateInfo::default()
+                    .max_sets(1)
+                    .pool_sizes(&sizes),
+                None,
+            )
+            .map_err(vkr("vkCreateDescriptorPool"))?;
+        let set = d
+            .allocate_descriptor_sets(
+                &vk::DescriptorSetAllocateInfo::default()
+                    .descriptor_pool(pool)
+                    .set_layouts(&layouts),
+            )
+            .map_err(vkr("vkAllocateDescriptorSets"))?[0];
+        let info = [vk::DescriptorBufferInfo {
+            buffer: camb,
+            offset: 0,
+            range: vk::WHOLE_SIZE,
+        }];
+        d.update_descriptor_sets(
+            &[vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(0)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .buffer_info(&info)],
+            &[],
+        );
+        let vs = d
+            .create_shader_module(
+                &vk::ShaderModuleCreateInfo::default().code(lanterna_shaders::MANY_DRAWS_VERT),
+                None,
+            )
+            .map_err(vkr("vkCreateShaderModule"))?;
+        let fs = d
+            .create_shader_module(
+                &vk::ShaderModuleCreateInfo::default().code(lanterna_shaders::MANY_DRAWS_FRAG),
+                None,
+            )
+            .map_err(vkr("vkCreateShaderModule"))?;
+        let main: &CStr = c"main";
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vs)
+                .name(main),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fs)
+                .name(main),
+        ];
+        let vbind = [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: 32,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }];
+        let vattr = [
+            vk::VertexInputAttributeDescription {
+                location: 0,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: 0,
+            },
+            vk::VertexInputAttributeDescription {
+                location: 1,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: 12,
+            },
+        ];
+        let vinput = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&vbind)
+            .vertex_attribute_descriptions(&vattr);
+        let ia = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let vp = vk::PipelineViewportStateCreateInfo::default()
+            .viewport_count(1)
+            .scissor_count(1);
+        let rs = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(vk::CullModeFlags::NONE)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let ms = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let ds = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(true)
+            .depth_write_enable(true)
+            .depth_compare_op(vk::CompareOp::LESS);
+        let att = [vk::PipelineColorBlendAttachmentState::default()
+            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let cb = vk::PipelineColorBlendStateCreateInfo::default().attachments(&att);
+        let dyn_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dyn_states);
+        let formats = [vk::Format::R8G8B8A8_UNORM];
+        let mut rendering = vk::PipelineRenderingCreateInfo::default()
+            .color_attachment_formats(&formats)
+            .depth_attachment_format(vk::Format::D32_SFLOAT);
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vinput)
+            .input_assembly_state(&ia)
+            .viewport_state(&vp)
+            .rasterization_state(&rs)
+            .multisample_state(&ms)
+            .depth_stencil_state(&ds)
+            .color_blend_state(&cb)
+            .dynamic_state(&dynamic)
+            .layout(layout)
+            .push_next(&mut rendering);
+        let pipeline = d
+            .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+            .map_err(|(_, e)| format!("vkCreateGraphicsPipelines: {e:?}"))?[0];
+
+        let cmd_pool = d
+            .create_command_pool(
+                &vk::CommandPoolCreateInfo::default()
+                    .queue_family_index(gpu.family)
+                    .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
+                None,
+            )
+            .map_err(vkr("vkCreateCommandPool"))?;
+        let cmd = d
+            .allocate_command_buffers(
+                &vk::CommandBufferAllocateInfo::default()
+                    .command_pool(cmd_pool)
+                    .command_buffer_count(1),
+            )
+            .map_err(vkr("vkAllocateCommandBuffers"))?[0];
+        let fence = d
+            .create_fence(&vk::FenceCreateInfo::default(), None)
+            .map_err(vkr("vkCreateFence"))?;
+
+        let none = (
+            vk::ImageLayout::UNDEFINED,
+            vk::PipelineStageFlags2::NONE,
+            vk::AccessFlags2::NONE,
+        );
+        let color_out = (
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE | vk::AccessFlags2::COLOR_ATTACHMENT_READ,
+        );
+        let depth_rw = (
+            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
+                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
+                | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+        );
+        let area = vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: vk::Extent2D {
+                width: SIZE,
+                height: SIZE,
+            },
+        };
+        // Frame 0 is the warm-up, 1..=frames the timed ones (as Lanterna's
+        // path numbers them), the last one read back when asked.
+        let frame = |frame_no: u64, copy: bool| -> R<()> {
+            d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
+                .map_err(vkr("vkResetCommandBuffer"))?;
+            d.begin_command_buffer(
+                cmd,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .map_err(vkr("vkBeginCommandBuffer"))?;
+            let before = [
+                barrier(color.0, ca, 1, none, color_out),
+                barrier(depth.0, da, 1, none, depth_rw),
+            ];
+            d.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&before),
+            );
+            for p in 0..passes {
+                if p > 0 {
+                    let between = [
+                        barrier(color.0, ca, 1, color_out, color_out),
+                        barrier(depth.0, da, 1, depth_rw, depth_rw),
+                    ];
+                    d.cmd_pipeline_barrier2(
+                        cmd,
+                        &vk::DependencyInfo::default().image_memory_barriers(&between),
+                    );
+                }
+                let (load, dload) = if p == 0 {
+                    (vk::AttachmentLoadOp::CLEAR, vk::AttachmentLoadOp::CLEAR)
+                } else {
+                    (vk::AttachmentLoadOp::LOAD, vk::AttachmentLoadOp::LOAD)
+                };
+                let color_att = [vk::RenderingAttachmentInfo::default()
+                    .image_view(color.2)
+                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    .load_op(load)
+                    .store_op(vk::AttachmentStoreOp::STORE)
+                    .clear_value(vk::ClearValue {
+                        color: vk::ClearColorValue {
+                            float32: [0.05, 0.05, 0.08, 1.0],
+                        },
+                    })];
+                let depth_att = vk::RenderingAttachmentInfo::default()
+                    .image_view(depth.2)
+                    .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                    .load_op(dload)
+                    .store_op(if p + 1 < passes {
+                        vk::AttachmentStoreOp::STORE
+                    } else {
+                        vk::AttachmentStoreOp::DONT_CARE
+                    })
+                    .clear_value(vk::ClearValue {
+                        depth_stencil: vk::ClearDepthStencilValue {
+                            depth: 1.0,
+                            stencil: 0,
+                        },
+                    });
+                d.cmd_begin_rendering(
+                    cmd,
+                    &vk::RenderingInfo::default()
+                        .render_area(area)
+                        .layer_count(1)
+                        .color_attachments(&color_att)
+                        .depth_attachment(&depth_att),
+                );
+                if p == 0 {
+                    d.cmd_set_viewport(
+                        cmd,
+                        0,
+                        &[vk::Viewport {
+                            x: 0.0,
+                            y: 0.0,
+                            width: SIZE as f32,
+                            height: SIZE as f32,
+                            min_depth: 0.0,
+                            max_depth: 1.0,
+                        }],
+                    );
+                    d.cmd_set_scissor(cmd, 0, &[area]);
+                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+                    d.cmd_bind_descriptor_sets(
+                        cmd,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        layout,
+                        0,
+                        &[set],
+                        &[],
+                    );
+                    d.cmd_bind_vertex_buffers(cmd, 0, &[vb], &[0]);
+                    d.cmd_bind_index_buffer(cmd, ib, 0, vk::IndexType::UINT32);
+                }
+                let (first, last) = many_draws::pass_range(p, passes, n);
+                for i in first..last {
+                    let o = many_draws::object(i, n, frame_no);
+                    d.cmd_push_constants(
+                        cmd,
+                        layout,
+                        vk::ShaderStageFlags::VERTEX,
+                        0,
+                        bytemuck::bytes_of(&o),
+                    );
+                    d.cmd_draw_indexed(cmd, indices.len() as u32, 1, 0, 0, 0);
+                }
+                d.cmd_end_rendering(cmd);
+            }
+            if copy {
+                let src = (
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    vk::PipelineStageFlags2::COPY,
+                    vk::AccessFlags2::TRANSFER_READ,
+                );
+                d.cmd_pipeline_barrier2(
+                    cmd,
+                    &vk::DependencyInfo::default().image_memory_barriers(&[barrier(
+                        color.0, ca, 1, color_out, src,
+                    )]),
+                );
+                let region = vk::BufferImageCopy {
+                    image_subresource: vk::ImageSubresourceLayers {
+                        aspect_mask: ca,
+                        mip_level: 0,
+                        base_array_layer: 0,
+                        layer_count: 1,
+                    },
+                    image_extent: vk::Extent3D {
+                        width: SIZE,
+                        height: SIZE,
+                        depth: 1,
+                    },
+                    ..Default::default()
+                };
+                d.cmd_copy_image_to_buffer(
+                    cmd,
+                    color.0,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    readb,
+                    &[region],
+                );
+                let host = [vk::MemoryBarrier2::default()
+                    .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                    .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                    .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+                    .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+                d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&host));
+            }
+            d.end_command_buffer(cmd)
+                .map_err(vkr("vkEndCommandBuffer"))?;
+            let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+            let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
+            d.queue_submit2(gpu.queue, &submit, fence)
+                .map_err(vkr("vkQueueSubmit2"))?;
+            d.wait_for_fences(&[fence], true, u64::MAX)
+                .map_err(vkr("vkWaitForFences"))?;
+            d.reset_fences(&[fence]).map_err(vkr("vkResetFences"))
+        };
+        frame(0, readback && frames == 0)?;
+        let first_frame = started.elapsed();
+        let mut times: Vec<Duration> = Vec::with_capacity(frames);
+        for f in 1..=frames {
+            let t = Instant::now();
+            frame(f as u64, readback && f == frames)?;
+            times.push(t.elapsed());
+        }
+        let image = if readback {
+            let mem = owned
+                .iter()
+                .find(|(b, _)| *b == readb)
+                .map(|(_, m)| *m)
+                .ok_or("readback buffer")?;
+            let ptr = d
+                .map_memory(mem, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+                .map_err(vkr("vkMapMemory"))?;
+            let bytes =
+                std::slice::from_raw_parts(ptr as *const u8, (SIZE * SIZE * 4) as usize).to_vec();
+            d.unmap_memory(mem);
+            image::RgbaImage::from_raw(SIZE, SIZE, bytes)
+        } else {
+            None
+        };
+        let props = gpu.instance.get_physical_device_properties(gpu.physical);
+        let device_name = props
+            .device_name_as_c_str()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        d.device_wait_idle().map_err(vkr("vkDeviceWaitIdle"))?;
+        d.destroy_fence(fence, None);
+        d.destroy_command_pool(cmd_pool, None);
+        d.destroy_pipeline(pipeline, None);
+        d.destroy_shader_module(vs, None);
+        d.destroy_shader_module(fs, None);
+        d.destroy_descriptor_pool(pool, None);
+        d.destroy_pipeline_layout(layout, None);
+        d.destroy_descriptor_set_layout(set_layout, None);
+        for (img, mem, view) in [color, depth] {
+            d.destroy_image_view(view, None);
+            d.destroy_image(img, None);
+            d.free_memory(mem, None);
+        }
+        for (b, m) in owned {
+            d.destroy_buffer(b, None);
+            d.free_memory(m, None);
+        }
+        d.destroy_device(None);
+        gpu.instance.destroy_instance(None);
+        Ok(Measured {
+            device: device_name,
+            first_frame,
+            frames: times,
+            image,
+        })
+    }
+}
