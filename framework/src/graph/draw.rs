@@ -11,6 +11,47 @@ use crate::mesh::Mesh;
 use crate::pipeline::{Blend, SpecKey, SpecValue, Specialization};
 use crate::shader::ShaderModule;
 
+/// Bytes held inline (push constants fit; a draw then allocates nothing).
+const INLINE: usize = 128;
+
+/// A draw's bytes: up to [`INLINE`] in place, more on the heap.
+#[derive(Clone)]
+pub(crate) enum Bytes {
+    Inline(u8, [u8; INLINE]),
+    Heap(Vec<u8>),
+}
+
+impl Default for Bytes {
+    fn default() -> Self {
+        Bytes::Inline(0, [0; INLINE])
+    }
+}
+
+impl Bytes {
+    fn new(data: &[u8]) -> Self {
+        if data.len() <= INLINE {
+            let mut inline = [0; INLINE];
+            inline[..data.len()].copy_from_slice(data);
+            Bytes::Inline(data.len() as u8, inline)
+        } else {
+            Bytes::Heap(data.to_vec())
+        }
+    }
+
+    pub(crate) fn as_slice(&self) -> &[u8] {
+        match self {
+            Bytes::Inline(len, data) => &data[..*len as usize],
+            Bytes::Heap(v) => v,
+        }
+    }
+}
+
+impl std::fmt::Debug for Bytes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} bytes", self.as_slice().len())
+    }
+}
+
 /// One declared draw; see [`PassBuilder::draw`](super::PassBuilder::draw).
 #[derive(Debug, Clone)]
 pub struct Draw<'a> {
@@ -18,7 +59,7 @@ pub struct Draw<'a> {
     pub(crate) fragment: &'a ShaderModule,
     pub(crate) mesh: &'a Mesh,
     pub(crate) bindings: Vec<(String, Bound<'a>)>,
-    pub(crate) push: Vec<u8>,
+    pub(crate) push: Bytes,
     /// Per-draw uniform data: the block's name and its bytes, written into
     /// the frame's uniform arena.
     pub(crate) uniform: Option<(&'a str, Vec<u8>)>,
@@ -38,7 +79,7 @@ impl<'a> Draw<'a> {
             fragment,
             mesh,
             bindings: Vec::new(),
-            push: Vec::new(),
+            push: Bytes::default(),
             uniform: None,
             instances: mesh.instance_count,
             cull: vk::CullModeFlags::NONE,
@@ -92,7 +133,7 @@ impl<'a> Draw<'a> {
 
     /// Push-constant bytes, from offset 0.
     pub fn push_constants(mut self, data: &[u8]) -> Self {
-        self.push = data.to_vec();
+        self.push = Bytes::new(data);
         self
     }
 

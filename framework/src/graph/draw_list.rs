@@ -176,7 +176,6 @@ impl<'p> Compiler<'_, 'p> {
             let Some((_, pipeline)) = &current else {
                 unreachable!("a pipeline was just found")
             };
-            let pipeline = pipeline.clone();
             let layout = pipeline.resources();
             let raw = pipeline.raw();
             let rank = match ranks.iter().position(|&p| p == raw) {
@@ -243,6 +242,15 @@ impl<'p> Compiler<'_, 'p> {
                     continue;
                 }
                 let s32 = s as u32;
+                let playout = pipeline.raw_layout();
+                if own_sets & (1 << s) == 0 {
+                    if let Some(&(_, _, set)) =
+                        shared.iter().find(|(l, n, _)| *l == playout && *n == s32)
+                    {
+                        sets[s] = set;
+                        continue;
+                    }
+                }
                 // The set's entries: the draw's own names first, then the
                 // pass's for the names the draw does not give.
                 let mut entries: Vec<(&str, Source<'_, '_>)> = Vec::new();
@@ -265,16 +273,7 @@ impl<'p> Compiler<'_, 'p> {
                         entries.push((name, Source::Bound(bound)));
                     }
                 }
-                let playout = pipeline.raw_layout();
-                if own_sets & (1 << s) == 0 {
-                    if let Some(&(_, _, set)) =
-                        shared.iter().find(|(l, n, _)| *l == playout && *n == s32)
-                    {
-                        sets[s] = set;
-                        continue;
-                    }
-                }
-                let set = self.set_for(&pipeline, pass, s32, &entries, &mut last_own[s])?;
+                let set = self.set_for(pipeline, pass, s32, &entries, &mut last_own[s])?;
                 if own_sets & (1 << s) == 0 {
                     shared.push((playout, s32, set));
                 }
@@ -283,15 +282,16 @@ impl<'p> Compiler<'_, 'p> {
             // Push constants, checked against the pipeline's range.
             let push_at = self.list.push.len() as u32;
             let mut push_stages = vk::ShaderStageFlags::empty();
-            if !draw.push.is_empty() {
+            let push = draw.push.as_slice();
+            if !push.is_empty() {
                 let fits = layout.push_constants.filter(|&(lo, size, _)| {
-                    lo == 0 && draw.push.len() as u64 <= size as u64 && draw.push.len() % 4 == 0
+                    lo == 0 && push.len() as u64 <= size as u64 && push.len() % 4 == 0
                 });
                 let Some((_, _, stages)) = fits else {
                     return Err(Error::InvalidInput {
                         what: format!(
                             "{} bytes of push constants for a draw in pass '{}'",
-                            draw.push.len(),
+                            push.len(),
                             pass.name
                         ),
                         why: match layout.push_constants {
@@ -305,7 +305,7 @@ impl<'p> Compiler<'_, 'p> {
                     });
                 };
                 push_stages = stages;
-                self.list.push.extend_from_slice(&draw.push);
+                self.list.push.extend_from_slice(push);
             }
             let mesh = draw.mesh;
             if mesh.buffers.len() > MAX_DRAW_VERTEX_BUFFERS {
@@ -333,7 +333,7 @@ impl<'p> Compiler<'_, 'p> {
                 push_stages,
                 sets,
                 offsets,
-                push: (push_at, draw.push.len() as u32),
+                push: (push_at, push.len() as u32),
                 vertex,
                 vertex_buffers: mesh.buffers.len() as u8,
                 index,
