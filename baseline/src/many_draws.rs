@@ -59,7 +59,11 @@ pub fn run_many_draws(
     let vb = make(vk::BufferUsageFlags::VERTEX_BUFFER, &vbytes, 0)?;
     let ib = make(vk::BufferUsageFlags::INDEX_BUFFER, &ibytes, 0)?;
     let camb = make(vk::BufferUsageFlags::UNIFORM_BUFFER, &camera, 0)?;
-    let readb = make(vk::BufferUsageFlags::TRANSFER_DST, &[], (SIZE * SIZE * 4) as u64)?;
+    let readb = make(
+        vk::BufferUsageFlags::TRANSFER_DST,
+        &[],
+        (SIZE * SIZE * 4) as u64,
+    )?;
     let color = gpu.image(
         vk::Format::R8G8B8A8_UNORM,
         SIZE,
@@ -384,9 +388,8 @@ pub fn run_many_draws(
                 );
                 d.cmd_pipeline_barrier2(
                     cmd,
-                    &vk::DependencyInfo::default().image_memory_barriers(&[barrier(
-                        color.0, ca, 1, color_out, src,
-                    )]),
+                    &vk::DependencyInfo::default()
+                        .image_memory_barriers(&[barrier(color.0, ca, 1, color_out, src)]),
                 );
                 let region = vk::BufferImageCopy {
                     image_subresource: vk::ImageSubresourceLayers {

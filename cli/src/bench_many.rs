@@ -43,9 +43,10 @@ pub struct ManyReport {
     pub threads: usize,
     /// Frame times, each frame submitted and waited for.
     pub frames: Vec<Duration>,
-    /// Time each frame spent compiling and recording its commands
-    /// (Lanterna only).
+    /// Time each frame spent recording its commands (Lanterna only).
     pub recording: Vec<Duration>,
+    /// Time each frame spent compiling its declared draws (Lanterna only).
+    pub compile: Vec<Duration>,
     /// What the last frame recorded (Lanterna only).
     pub counts: Option<CommandCounts>,
     /// Descriptor sets allocated, over the whole run (Lanterna only).
@@ -64,9 +65,14 @@ impl ManyReport {
         median(&self.frames)
     }
 
-    /// Median time compiling and recording a frame, ms.
+    /// Median time recording a frame's commands, ms.
     pub fn recording_ms(&self) -> f64 {
         median(&self.recording)
+    }
+
+    /// Median time compiling a frame's declared draws, ms.
+    pub fn compile_ms(&self) -> f64 {
+        median(&self.compile)
     }
 
     /// As text.
@@ -81,7 +87,11 @@ impl ManyReport {
             self.median_ms()
         );
         if !self.recording.is_empty() {
-            s.push_str(&format!(", recording {:.2} ms", self.recording_ms()));
+            s.push_str(&format!(
+                ", compiling draws {:.2} ms, recording {:.2} ms",
+                self.compile_ms(),
+                self.recording_ms()
+            ));
         }
         if let Some(c) = &self.counts {
             s.push_str(&format!(
@@ -113,6 +123,7 @@ impl ManyReport {
             "frames": self.frames.len(),
             "median_ms": self.median_ms(),
             "recording_ms": self.recording_ms(),
+            "compile_ms": self.compile_ms(),
             "draws_recorded": self.counts.map(|c| c.draws),
             "pipeline_binds": self.counts.map(|c| c.pipeline_binds),
             "sets_allocated": self.sets_allocated,
@@ -132,6 +143,7 @@ pub fn run(ctx: &Context, options: ManyOptions<'_>) -> Result<ManyReport, String
     }
     let mut frames = Vec::with_capacity(options.frames);
     let mut recording = Vec::with_capacity(options.frames);
+    let mut compile = Vec::with_capacity(options.frames);
     for f in 0..=options.frames {
         let last = f == options.frames;
         let t = Instant::now();
@@ -147,10 +159,13 @@ pub fn run(ctx: &Context, options: ManyOptions<'_>) -> Result<ManyReport, String
         if f > 0 {
             frames.push(t.elapsed());
             recording.push(runner.recording_time());
+            compile.push(runner.compile_time());
         }
         if let (true, Some(path)) = (last, options.out) {
             let image = out.rgba8(color).map_err(e)?;
-            image.save(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            image
+                .save(path)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
         }
     }
     Ok(ManyReport {
@@ -160,6 +175,7 @@ pub fn run(ctx: &Context, options: ManyOptions<'_>) -> Result<ManyReport, String
         threads: runner.recording_threads(),
         frames,
         recording,
+        compile,
         counts: Some(runner.command_counts()),
         sets_allocated: runner.descriptor_stats().allocated,
     })
@@ -175,7 +191,9 @@ pub fn run_baseline(started: Instant, options: ManyOptions<'_>) -> Result<ManyRe
         options.out.is_some(),
     )?;
     if let (Some(path), Some(image)) = (options.out, &m.image) {
-        image.save(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        image
+            .save(path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(ManyReport {
         renderer: "raw-ash".to_string(),
@@ -184,6 +202,7 @@ pub fn run_baseline(started: Instant, options: ManyOptions<'_>) -> Result<ManyRe
         threads: 1,
         frames: m.frames,
         recording: Vec::new(),
+        compile: Vec::new(),
         counts: None,
         sets_allocated: 0,
     })

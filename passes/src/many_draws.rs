@@ -13,7 +13,9 @@ use bytemuck::{Pod, Zeroable};
 use lanterna::glam::{Mat4, Quat, Vec3, Vec4};
 use lanterna::graph::{DepthLoad, Draw, ImageHandle, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::pipeline::{GraphicsPipeline, GraphicsPipelineDesc};
-use lanterna::{vk, Buffer, BufferDesc, Context, Indices, MemoryLocation, Mesh, Result, ShaderModule};
+use lanterna::{
+    vk, Buffer, BufferDesc, Context, Indices, MemoryLocation, Mesh, Result, ShaderModule,
+};
 use lanterna::{Topology, COLOR_FORMAT, DEPTH_FORMAT};
 
 use crate::shapes::{cube, LitVertex};
@@ -125,9 +127,16 @@ impl ManyDraws {
             "many_draws_uniform.vert",
             lanterna_shaders::MANY_DRAWS_UNIFORM_VERT,
         )?;
-        let fragment = ShaderModule::new(ctx, "many_draws.frag", lanterna_shaders::MANY_DRAWS_FRAG)?;
+        let fragment =
+            ShaderModule::new(ctx, "many_draws.frag", lanterna_shaders::MANY_DRAWS_FRAG)?;
         let (v, i) = cube(1.0);
-        let mesh = Mesh::new(ctx, "cube", &v, Some(&Indices::U32(i)), Topology::TRIANGLE_LIST)?;
+        let mesh = Mesh::new(
+            ctx,
+            "cube",
+            &v,
+            Some(&Indices::U32(i)),
+            Topology::TRIANGLE_LIST,
+        )?;
         let mut camera = Buffer::new(
             ctx,
             &BufferDesc {
@@ -174,7 +183,10 @@ impl ManyDraws {
         for p in 0..passes {
             let (first, last) = pass_range(p, passes, n);
             let (load, depth_load) = if p == 0 {
-                (LoadOp::Clear([0.05, 0.05, 0.08, 1.0]), DepthLoad::Clear(1.0))
+                (
+                    LoadOp::Clear([0.05, 0.05, 0.08, 1.0]),
+                    DepthLoad::Clear(1.0),
+                )
             } else {
                 (LoadOp::Load, DepthLoad::Load)
             };
@@ -210,7 +222,10 @@ impl ManyDraws {
                     let (pipeline, camera, mesh) = (&self.pipeline, &self.camera, &self.mesh);
                     let ctx = &self.ctx;
                     pass.record(move |cx| {
-                        let set = pipeline.descriptor_set(ctx, 0).buffer("camera", camera)?.build()?;
+                        let set = pipeline
+                            .descriptor_set(ctx, 0)
+                            .buffer("camera", camera)?
+                            .build()?;
                         let set = cx.retain(set);
                         let r = cx.rendering()?;
                         r.bind_pipeline(pipeline)?;

@@ -89,6 +89,27 @@ impl<'a> Recorder<'a> {
         }
     }
 
+    /// Executes `buffers` (secondary command buffers recorded for the open
+    /// rendering scope, begun with `secondary`), in order. The bound state
+    /// is undefined afterwards.
+    pub(crate) fn execute_secondaries(&mut self, buffers: &[vk::CommandBuffer]) {
+        if buffers.is_empty() {
+            return;
+        }
+        // SAFETY: the buffers are fully recorded secondaries that continue
+        // this rendering scope (formats inherited), and live until the
+        // frame has finished.
+        unsafe { self.device().cmd_execute_commands(self.cmd, buffers) };
+        self.graphics.forget();
+        self.graphics.counts.secondary_buffers += buffers.len() as u64;
+    }
+
+    /// Adds what other command buffers (secondaries this one executes)
+    /// recorded to this one's counts.
+    pub(crate) fn add_counts(&mut self, counts: CommandCounts) {
+        self.graphics.counts += counts;
+    }
+
     /// The graphics commands recorded so far, and the binds skipped
     /// because they changed nothing.
     pub fn counts(&self) -> CommandCounts {
@@ -397,16 +418,19 @@ impl<'a> Recorder<'a> {
             load: DepthLoadOp::Clear(1.0),
             store: false,
         });
-        self.begin_rendering_with(&colors, depth, color.extent_2d())
+        self.begin_rendering_with(&colors, depth, color.extent_2d(), false)
     }
 
     /// Begins dynamic rendering into any color attachments and a depth
-    /// attachment over `extent`; the render graph's entry point.
+    /// attachment over `extent`; the render graph's entry point. With
+    /// `secondary`, the scope's contents come from secondary command
+    /// buffers ([`Recorder::execute_secondaries`]) alone.
     pub(crate) fn begin_rendering_with<'r>(
         &'r mut self,
         colors: &[ColorTarget],
         depth: Option<DepthTarget>,
         extent: vk::Extent2D,
+        secondary: bool,
     ) -> Rendering<'r, 'a> {
         let color_att: Vec<_> = colors
             .iter()
@@ -456,6 +480,9 @@ impl<'a> Recorder<'a> {
             .render_area(area)
             .layer_count(1)
             .color_attachments(&color_att);
+        if secondary {
+            info = info.flags(vk::RenderingFlags::CONTENTS_SECONDARY_COMMAND_BUFFERS);
+        }
         if let Some(d) = depth_att.as_ref() {
             info = info.depth_attachment(d);
         }
@@ -467,13 +494,15 @@ impl<'a> Recorder<'a> {
             min_depth: 0.0,
             max_depth: 1.0,
         };
+        // Dynamic state, set before the scope (a scope whose contents are
+        // secondary command buffers takes no other commands).
+        let device = self.shared.device();
+        self.graphics.set_viewport(device, self.cmd, viewport);
+        self.graphics.set_scissor(device, self.cmd, area);
         // SAFETY: `cmd` is recording; the attachment views belong to images
         // borrowed for longer than the recording, already in attachment
         // layouts.
         unsafe { self.device().cmd_begin_rendering(self.cmd, &info) };
-        let device = self.shared.device();
-        self.graphics.set_viewport(device, self.cmd, viewport);
-        self.graphics.set_scissor(device, self.cmd, area);
         Rendering {
             rec: self,
             bound: None,

@@ -59,6 +59,12 @@ pub struct Rendering<'r, 'a> {
 }
 
 impl Rendering<'_, '_> {
+    /// Executes secondary command buffers recorded for this scope (begun
+    /// for secondary contents), in order.
+    pub(crate) fn execute_secondaries(&mut self, buffers: &[vk::CommandBuffer]) {
+        self.rec.execute_secondaries(buffers);
+    }
+
     /// The device, the command buffer and its bound state, for the render
     /// graph's recording of compiled draws.
     pub(crate) fn raw_state(&mut self) -> (&ash::Device, vk::CommandBuffer, &mut BindState) {

@@ -13,10 +13,13 @@ use super::builder::RenderGraph;
 use super::declare::{GraphDesc, Output, PassKind, ResourceId, ResourceKind};
 use super::descriptor_cache::{DescriptorCache, DescriptorStats};
 use super::draw_list::{arena_bytes, Compiler, DrawList};
+use super::parallel::{chunks_of, Workers};
 use super::pass_context::{FrameOutput, PassContext, Physical, Target};
 use super::plan::{compile_with, shape_hash, Plan};
 use super::profile::{PassTime, SlotProfile};
-use super::record::{attachment_formats, prepare_pipelines, record_barriers, record_graphics};
+use super::record::{
+    attachment_formats, prepare_pipelines, record_barriers, record_graphics, render_extent,
+};
 use super::transients::{allocate, requirements, Owned, Transients};
 use crate::commands::{CommandCounts, Recorder};
 use crate::context::{Context, Shared};
@@ -64,6 +67,8 @@ struct FrameSlot {
     /// The slot's uniform arena: every declared draw's uniform data of its
     /// frame, in one host-visible buffer (grown when a frame needs more).
     arena: Option<Buffer>,
+    /// The recording threads' command pools.
+    workers: Workers,
 }
 
 /// The semaphores of a presented frame's submission.
@@ -100,7 +105,9 @@ pub struct GraphRunner<'a> {
     arena_stats: (u64, u64),
     /// Threads that record declared draws (1: the calling thread alone).
     recording_threads: usize,
-    /// How long the last frame spent compiling its draws and recording.
+    /// How long the last frame spent compiling its declared draws, and
+    /// recording its commands.
+    compile_time: std::time::Duration,
     recording_time: std::time::Duration,
     _borrows: PhantomData<&'a ()>,
 }
@@ -139,6 +146,7 @@ impl<'a> GraphRunner<'a> {
             counts: CommandCounts::default(),
             arena_stats: (0, 0),
             recording_threads: default_recording_threads(),
+            compile_time: std::time::Duration::ZERO,
             recording_time: std::time::Duration::ZERO,
             _borrows: PhantomData,
         };
@@ -164,6 +172,7 @@ impl<'a> GraphRunner<'a> {
                 pipelines: Vec::new(),
                 profile: None,
                 arena: None,
+                workers: Workers::default(),
             };
             let made = Self::fill_slot(&device, &mut slot);
             runner.slots.push(slot);
@@ -303,11 +312,19 @@ impl<'a> GraphRunner<'a> {
         self.recording_threads
     }
 
-    /// How long the last frame took to compile its declared draws and
-    /// record its command buffer (wall time on the calling thread, the
-    /// recording threads' work included; submission not).
+    /// How long the last frame took to record its commands once its
+    /// declared draws were compiled: the recording threads' secondary
+    /// buffers and the primary buffer (wall time on the calling thread;
+    /// submission not included).
     pub fn recording_time(&self) -> std::time::Duration {
         self.recording_time
+    }
+
+    /// How long the last frame took to compile its declared draws into
+    /// commands (pipelines found, descriptor sets found or written, draws
+    /// ordered, uniform data copied to the arena), before recording.
+    pub fn compile_time(&self) -> std::time::Duration {
+        self.compile_time
     }
 
     /// Frames run so far.
@@ -511,6 +528,7 @@ impl<'a> GraphRunner<'a> {
         let in_flight = self.slots.len() as u64;
         let slot = &mut self.slots[index];
         wait_slot(&device, slot)?;
+        slot.workers.reset(&device)?;
         slot.readbacks.clear();
         if slot.transients.as_ref().map(|t| t.shape) != Some(shape) {
             // The old shape's transients go first, so their memory is free.
@@ -649,6 +667,51 @@ impl<'a> GraphRunner<'a> {
             self.draw_list = list;
             return Err(e);
         }
+        let compiled_at = std::time::Instant::now();
+        self.compile_time = compiled_at - recording_started;
+        // Enough draws: the passes without a record closure are recorded
+        // on the recording threads, into secondary command buffers.
+        let mut secondaries: Vec<Vec<vk::CommandBuffer>> = vec![Vec::new(); plan.order.len()];
+        let mut worker_counts = CommandCounts::default();
+        let threads = self.recording_threads;
+        if threads > 1 && list.cmds.len() >= PARALLEL_DRAWS {
+            let mut chunks = Vec::new();
+            for (i, &p) in plan.order.iter().enumerate() {
+                let pass = &desc.passes[p];
+                if ranges[i].is_empty() || records[p].is_some() {
+                    continue;
+                }
+                let Some(extent) = render_extent(pass, &physical) else {
+                    continue;
+                };
+                let (colors, depth) = attachment_formats(pass, &format_of);
+                chunks_of(
+                    i,
+                    ranges[i].clone(),
+                    threads,
+                    (&colors, depth),
+                    extent,
+                    &mut chunks,
+                );
+            }
+            if !chunks.is_empty() {
+                let recorded =
+                    slot.workers
+                        .record(&device, shared.queue_family, &list, &chunks, threads);
+                let (buffers, counts) = match recorded {
+                    Ok(r) => r,
+                    Err(e) => {
+                        slot.pipelines = used;
+                        self.draw_list = list;
+                        return Err(e);
+                    }
+                };
+                for (c, b) in chunks.iter().zip(buffers) {
+                    secondaries[c.pass].push(b);
+                }
+                worker_counts = counts;
+            }
+        }
 
         // SAFETY: the slot's fence was waited for, so its pool is idle.
         unsafe { device.reset_command_pool(slot.pool, vk::CommandPoolResetFlags::empty()) }
@@ -706,6 +769,7 @@ impl<'a> GraphRunner<'a> {
                         record,
                         &mut retained,
                         (&list, &list.cmds[ranges[i].clone()]),
+                        &secondaries[i],
                     ),
                     _ => (|| {
                         for d in &dispatches[p] {
@@ -758,8 +822,9 @@ impl<'a> GraphRunner<'a> {
             Ok(())
         })();
         rec.finish();
+        rec.add_counts(worker_counts);
         self.counts = rec.counts();
-        self.recording_time = recording_started.elapsed();
+        self.recording_time = compiled_at.elapsed();
         drop(draws);
         self.draw_list = list;
         // Whatever happens below, the slot frees these after its next wait
@@ -852,6 +917,7 @@ impl Drop for GraphRunner<'_> {
                 device.destroy_command_pool(slot.pool, None);
             }
             slot.arena = None;
+            slot.workers.destroy(&device);
         }
         if !idle {
             // SAFETY: as above, nothing may be pending when the pools go.

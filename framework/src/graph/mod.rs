@@ -38,6 +38,7 @@ mod draw_list;
 mod execute;
 pub mod memory;
 pub mod order;
+mod parallel;
 mod pass_context;
 pub mod plan;
 mod profile;

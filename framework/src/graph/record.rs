@@ -116,6 +116,29 @@ pub(crate) fn prepare_pipelines(
     cache.graphics_batch(&descs)
 }
 
+/// The extent a graphics pass renders (its first attachment's, at the
+/// mip level it renders), as [`record_graphics`] finds it.
+pub(crate) fn render_extent(
+    pass: &super::declare::PassDesc,
+    physical: &[Physical<'_>],
+) -> Option<vk::Extent2D> {
+    pass.uses.iter().find_map(|u| {
+        let Physical::Image(img) = physical[u.resource] else {
+            return None;
+        };
+        match u.access {
+            Access::ColorAttachment(_) | Access::DepthAttachment(_) | Access::DepthRead => {
+                let size = img.extent_2d();
+                Some(vk::Extent2D {
+                    width: (size.width >> u.range.base_mip).max(1),
+                    height: (size.height >> u.range.base_mip).max(1),
+                })
+            }
+            _ => None,
+        }
+    })
+}
+
 /// Begins rendering over the pass's attachments, runs its closure, ends.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record_graphics(
@@ -127,6 +150,7 @@ pub(crate) fn record_graphics(
     record: Option<RecordFn<'_>>,
     retained: &mut Vec<vk::DescriptorPool>,
     draws: (&DrawList, &[DrawCmd]),
+    secondaries: &[vk::CommandBuffer],
 ) -> Result<()> {
     let mut colors = Vec::new();
     let mut depth = None;
@@ -186,8 +210,11 @@ pub(crate) fn record_graphics(
     let extent = extent.ok_or_else(|| GraphError::NoAttachment {
         pass: pass.name.clone(),
     })?;
-    let mut rendering = rec.begin_rendering_with(&colors, depth, extent);
-    if !draws.1.is_empty() {
+    let mut rendering = rec.begin_rendering_with(&colors, depth, extent, !secondaries.is_empty());
+    if !secondaries.is_empty() {
+        // The draws were recorded on the recording threads.
+        rendering.execute_secondaries(secondaries);
+    } else if !draws.1.is_empty() {
         let (device, cmd, state) = rendering.raw_state();
         record_draws(device, cmd, state, draws.0, draws.1);
     }
