@@ -17,6 +17,7 @@ mod ibl;
 mod lighting;
 mod lighting_goldens;
 mod lit_spheres;
+mod many_draws;
 mod mesh_formats;
 mod pbr;
 mod pipeline_cache_file;
