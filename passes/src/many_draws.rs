@@ -93,7 +93,7 @@ pub fn object(i: usize, n: usize, frame: u64) -> Object {
         centre,
     );
     let h = i as f32 * 0.618_034;
-    let hue = |o: f32| 0.5 + 0.5 * (6.283_185 * (h + o)).cos();
+    let hue = |o: f32| 0.5 + 0.5 * (std::f32::consts::TAU * (h + o)).cos();
     Object {
         model: model.to_cols_array(),
         color: Vec4::new(hue(0.0), hue(0.33), hue(0.67), 1.0).to_array(),
@@ -240,7 +240,7 @@ impl ManyDraws {
                     continue;
                 }
             }
-            drop(pass);
+            let _ = pass;
         }
         g.output(
             color,

@@ -141,7 +141,7 @@ fn declared_draws_are_ordered_by_pipeline_unless_the_pass_keeps_their_order() {
                             .blend(blend),
                     );
                 }
-                drop(pass);
+                let _ = pass;
                 g.output(color, Output::Readback);
                 let image = runner.run(g)?.rgba8(color)?;
                 Ok((runner.command_counts(), image))
@@ -236,7 +236,7 @@ fn a_static_scene_allocates_no_descriptor_set_after_its_first_frame() {
                         .external_image("albedo", &textures[k % 3]),
                 );
             }
-            drop(pass);
+            let _ = pass;
             let readback = f == 0 || f == 99;
             g.output(
                 color,

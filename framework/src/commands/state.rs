@@ -233,11 +233,12 @@ impl BindState {
     ) {
         let lo = self.push_lo as usize;
         let at = offset as usize;
-        if at >= lo && at + data.len() <= lo + self.push.len() {
-            if &self.push[at - lo..at - lo + data.len()] == data {
-                self.counts.skipped += 1;
-                return;
-            }
+        if at >= lo
+            && at + data.len() <= lo + self.push.len()
+            && &self.push[at - lo..at - lo + data.len()] == data
+        {
+            self.counts.skipped += 1;
+            return;
         }
         // SAFETY: the caller checked the range against the bound layout's
         // push-constant range and its stages.

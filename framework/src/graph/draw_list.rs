@@ -130,6 +130,14 @@ pub(crate) fn draw_desc<'d>(
     desc
 }
 
+/// The set a draw before used at one set number: its pipeline layout, what
+/// it holds, and the set.
+type LastSet = (
+    vk::PipelineLayout,
+    Vec<(u32, ResourceKey)>,
+    vk::DescriptorSet,
+);
+
 /// Where a name of a draw's set comes from.
 #[derive(Clone, Copy)]
 enum Source<'b, 'a> {
@@ -157,13 +165,7 @@ impl<'p> Compiler<'_, 'p> {
         // Sets written from the pass's bindings alone: (layout, set, set).
         let mut shared: Vec<(vk::PipelineLayout, u32, vk::DescriptorSet)> = Vec::new();
         // The last draw's own set, by set number: its layout and resources.
-        let mut last_own: Vec<
-            Option<(
-                vk::PipelineLayout,
-                Vec<(u32, ResourceKey)>,
-                vk::DescriptorSet,
-            )>,
-        > = vec![None; MAX_DRAW_SETS];
+        let mut last_own: Vec<Option<LastSet>> = vec![None; MAX_DRAW_SETS];
         let mut pass_names_used = vec![false; bindings.len()];
         for (i, draw) in draws.iter().enumerate() {
             let reuse = matches!(&current, Some((j, _)) if draws[*j].same_pipeline(draw));
@@ -377,11 +379,7 @@ impl<'p> Compiler<'_, 'p> {
         pass: &PassDesc,
         set: u32,
         entries: &[(&str, Source<'_, '_>)],
-        last: &mut Option<(
-            vk::PipelineLayout,
-            Vec<(u32, ResourceKey)>,
-            vk::DescriptorSet,
-        )>,
+        last: &mut Option<LastSet>,
     ) -> Result<vk::DescriptorSet> {
         let layout = pipeline.resources();
         let arena = self.arena;
