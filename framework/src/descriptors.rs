@@ -544,6 +544,17 @@ pub struct FrameSet {
     bindings: Vec<LayoutBinding>,
 }
 
+impl FrameSet {
+    /// A set the render graph keeps (its persistent cache's).
+    pub(crate) fn new(raw: vk::DescriptorSet, index: u32, bindings: Vec<LayoutBinding>) -> Self {
+        FrameSet {
+            raw,
+            index,
+            bindings,
+        }
+    }
+}
+
 impl BindableSet for FrameSet {
     fn index(&self) -> u32 {
         self.index

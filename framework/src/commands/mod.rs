@@ -192,6 +192,9 @@ impl<'a> Recorder<'a> {
     /// Binds `pipeline` for dispatches; the returned scope binds sets, sets
     /// push constants and dispatches.
     pub fn compute<'r>(&'r mut self, pipeline: &'r ComputePipeline) -> Compute<'r, 'a> {
+        // Push constants pushed for compute may overlap the graphics
+        // pipeline's: forget what the graphics state knows of them.
+        self.graphics.forget_push();
         // SAFETY: recording outside a render pass; the pipeline outlives it.
         unsafe {
             self.device().cmd_bind_pipeline(

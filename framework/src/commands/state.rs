@@ -108,6 +108,11 @@ impl BindState {
         };
     }
 
+    /// Forgets the push-constant bytes (another bind point pushed).
+    pub(crate) fn forget_push(&mut self) {
+        self.push.clear();
+    }
+
     /// Binds `pipeline` (with `layout`) unless it is bound. A new layout
     /// forgets the sets and push constants bound with the old one.
     pub(crate) fn bind_pipeline(

@@ -1,11 +1,9 @@
 //! Writing a declared draw's or dispatch's bindings, by name, into
 //! descriptor sets of its pipeline's layout, kept until the frame ends.
 
-use ash::vk;
-
 use super::declare::ResourceId;
 use super::declare::{BufferHandle, ImageHandle};
-use super::descriptor_cache::ResourceKey;
+use super::descriptor_cache::{DescriptorCache, ResourceKey};
 use super::pass_context::Physical;
 use crate::context::Context;
 use crate::descriptors::{DescriptorSetBuilder, FrameSet};
@@ -159,16 +157,19 @@ pub(crate) fn declared_names(layout: &ResourceLayout) -> Vec<String> {
         .collect()
 }
 
-/// One descriptor set per set number the bindings name, written and
-/// detached (its pool goes to `retained`, freed when the frame has ended).
-pub(crate) fn write_sets(
+/// One descriptor set per set number the bindings name, from the
+/// runner's persistent cache (written when it holds none), marked used by
+/// `frame`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn cached_sets(
     ctx: &Context,
+    cache: &mut DescriptorCache,
+    frame: u64,
     source: &dyn LayoutSource,
     pass: &str,
     bindings: &[(String, Bound<'_>)],
     physical: &[Physical<'_>],
     graph: u64,
-    retained: &mut Vec<vk::DescriptorPool>,
 ) -> Result<Vec<FrameSet>> {
     let layout = source.resources();
     let mut sets: Vec<u32> = Vec::new();
@@ -186,16 +187,27 @@ pub(crate) fn write_sets(
     }
     let mut out = Vec::with_capacity(sets.len());
     for set in sets {
-        let mut builder = DescriptorSetBuilder::new(ctx, source, set);
+        let mut resolved = Vec::new();
+        let mut keys = Vec::new();
         for (name, bound) in bindings {
-            if layout.find(name).map(|(s, _)| s) != Some(set) {
-                continue;
+            match layout.find(name) {
+                Some((s, b)) if s == set => {
+                    let r = resolve(bound, physical, graph, pass, name)?;
+                    keys.push((b.binding, r.key()));
+                    resolved.push((name.as_str(), r));
+                }
+                _ => {}
             }
-            builder = resolve(bound, physical, graph, pass, name)?.write(builder, name)?;
         }
-        let (pool, frame_set) = builder.build()?.detach();
-        retained.push(pool);
-        out.push(frame_set);
+        let declared = &layout.sets[set as usize];
+        let raw = cache.get_or_write(declared, &keys, frame, |allocate| {
+            let mut builder = DescriptorSetBuilder::new(ctx, source, set);
+            for (name, r) in &resolved {
+                builder = r.write(builder, name)?;
+            }
+            builder.build_with(|set_layout, _| allocate(set_layout))
+        })?;
+        out.push(FrameSet::new(raw, set, declared.clone()));
     }
     Ok(out)
 }

@@ -3,12 +3,11 @@
 //! and keeps the descriptor sets, and sizes the dispatch from the shader's
 //! workgroup size.
 
-use ash::vk;
-
 use super::access::{Access, ShaderUse};
-use super::bind::{declared_names, write_sets, Bound};
+use super::bind::{cached_sets, declared_names, Bound};
 use super::builder::Handle;
 use super::declare::{BufferHandle, ImageHandle};
+use super::descriptor_cache::DescriptorCache;
 use super::pass_context::Physical;
 use crate::commands::Recorder;
 use crate::context::Context;
@@ -345,21 +344,22 @@ impl<'a> Dispatch<'a> {
         pass: &str,
         physical: &[Physical<'_>],
         graph: u64,
-        retained: &mut Vec<vk::DescriptorPool>,
+        (descriptors, frame): (&mut DescriptorCache, u64),
     ) -> Result<()> {
         let bindings: Vec<(String, Bound<'_>)> = self
             .bindings
             .iter()
             .map(|b| (b.name.clone(), b.bound))
             .collect();
-        let sets = write_sets(
+        let sets = cached_sets(
             ctx,
+            descriptors,
+            frame,
             self.pipeline,
             pass,
             &bindings,
             physical,
             graph,
-            retained,
         )?;
         let [x, y, z] = self.group_counts();
         let mut c = rec.compute(self.pipeline);

@@ -750,6 +750,8 @@ impl<'a> GraphRunner<'a> {
         let slot_cmd = slot.cmd;
         let mut rec = Recorder::new(&shared, slot.cmd);
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
+        let descriptors = &mut self.descriptors;
+        let frame_number = self.frame;
         let recorded = (|| -> Result<()> {
             for (i, &p) in plan.order.iter().enumerate() {
                 let pass = &desc.passes[p];
@@ -779,7 +781,7 @@ impl<'a> GraphRunner<'a> {
                                 &pass.name,
                                 &physical,
                                 graph.id,
-                                &mut retained,
+                                (&mut *descriptors, frame_number),
                             )?;
                         }
                         match record {
