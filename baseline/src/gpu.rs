@@ -224,3 +224,121 @@ pub(crate) fn barrier(
         .image(image)
         .subresource_range(range(aspect, layers))
 }
+
+/// Records the copy of the whole colour image `image` (last written as a
+/// colour attachment) into `buffer`, with the barriers before and after
+/// (the host reads it).
+///
+/// # Safety
+/// `cmd` is recording outside a rendering scope; the handles are live.
+pub(crate) unsafe fn record_readback(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    buffer: vk::Buffer,
+    (width, height): (u32, u32),
+) {
+    let color_out = (
+        vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+        vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+    );
+    let src = (
+        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        vk::PipelineStageFlags2::COPY,
+        vk::AccessFlags2::TRANSFER_READ,
+    );
+    let aspect = vk::ImageAspectFlags::COLOR;
+    // SAFETY: as the caller promises.
+    unsafe {
+        d.cmd_pipeline_barrier2(
+            cmd,
+            &vk::DependencyInfo::default()
+                .image_memory_barriers(&[barrier(image, aspect, 1, color_out, src)]),
+        );
+        let region = vk::BufferImageCopy {
+            image_subresource: vk::ImageSubresourceLayers {
+                aspect_mask: aspect,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            },
+            image_extent: vk::Extent3D {
+                width,
+                height,
+                depth: 1,
+            },
+            ..Default::default()
+        };
+        d.cmd_copy_image_to_buffer(
+            cmd,
+            image,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            buffer,
+            &[region],
+        );
+        let host = [vk::MemoryBarrier2::default()
+            .src_stage_mask(vk::PipelineStageFlags2::COPY)
+            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+            .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+        d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&host));
+    }
+}
+
+/// The RGBA8 image in the host-visible `memory` (of a finished copy).
+pub(crate) fn read_rgba8(
+    d: &ash::Device,
+    memory: vk::DeviceMemory,
+    (width, height): (u32, u32),
+) -> R<image::RgbaImage> {
+    // SAFETY: the memory is host-visible and coherent, at least
+    // width x height x 4 bytes, and no command writes it any more.
+    unsafe {
+        let ptr = d
+            .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+            .map_err(vkr("vkMapMemory"))?;
+        let bytes =
+            std::slice::from_raw_parts(ptr as *const u8, (width * height * 4) as usize).to_vec();
+        d.unmap_memory(memory);
+        image::RgbaImage::from_raw(width, height, bytes).ok_or_else(|| "readback size".to_string())
+    }
+}
+
+impl Gpu {
+    /// The device's name.
+    pub(crate) fn device_name(&self) -> String {
+        // SAFETY: a live physical device of this instance.
+        let props = unsafe { self.instance.get_physical_device_properties(self.physical) };
+        props
+            .device_name_as_c_str()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    }
+}
+
+/// A mesh's bytes as Lanterna uploads them: each vertex position, normal
+/// and uv as little-endian f32s (32 bytes), the indices as u32s.
+pub(crate) fn mesh_bytes(
+    vertices: &[lanterna_passes::shapes::LitVertex],
+    indices: &[u32],
+) -> (Vec<u8>, Vec<u8>) {
+    let v = vertices
+        .iter()
+        .flat_map(|v| {
+            [
+                v.position.x,
+                v.position.y,
+                v.position.z,
+                v.normal.x,
+                v.normal.y,
+                v.normal.z,
+                v.uv.x,
+                v.uv.y,
+            ]
+        })
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    let i = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+    (v, i)
+}

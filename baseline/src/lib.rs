@@ -36,7 +36,7 @@ mod pipeline;
 
 pub use many_draws::run_many_draws;
 
-use gpu::{barrier, range, vkr, Gpu, R};
+use gpu::{barrier, mesh_bytes, range, read_rgba8, record_readback, vkr, Gpu, R};
 use pipeline::Objects;
 
 /// Renders lit-spheres `frames` times after one warm-up frame, each frame
@@ -77,23 +77,7 @@ pub fn run_lit_spheres(
     let d = &gpu.device;
     // Data: exactly the bytes Lanterna's path uploads.
     let (vertices, indices) = uv_sphere(lit_spheres::RADIUS, 64, 32);
-    let vbytes: Vec<u8> = vertices
-        .iter()
-        .flat_map(|v| {
-            [
-                v.position.x,
-                v.position.y,
-                v.position.z,
-                v.normal.x,
-                v.normal.y,
-                v.normal.z,
-                v.uv.x,
-                v.uv.y,
-            ]
-        })
-        .flat_map(f32::to_le_bytes)
-        .collect();
-    let ibytes: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+    let (vbytes, ibytes) = mesh_bytes(&vertices, &indices);
     let inst: Vec<u8> = lit_spheres::offsets()
         .iter()
         // offset, scale 1, the identity rotation (x, y, z, w)
@@ -341,48 +325,7 @@ pub fn run_lit_spheres(
             d.cmd_draw_indexed(cmd, indices.len() as u32, 100, 0, 0, 0);
             d.cmd_end_rendering(cmd);
             if copy {
-                let src = (
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_READ,
-                );
-                d.cmd_pipeline_barrier2(
-                    cmd,
-                    &vk::DependencyInfo::default().image_memory_barriers(&[barrier(
-                        color.0,
-                        color_aspect,
-                        1,
-                        color_out,
-                        src,
-                    )]),
-                );
-                let region = vk::BufferImageCopy {
-                    image_subresource: vk::ImageSubresourceLayers {
-                        aspect_mask: color_aspect,
-                        mip_level: 0,
-                        base_array_layer: 0,
-                        layer_count: 1,
-                    },
-                    image_extent: vk::Extent3D {
-                        width: W,
-                        height: H,
-                        depth: 1,
-                    },
-                    ..Default::default()
-                };
-                d.cmd_copy_image_to_buffer(
-                    cmd,
-                    color.0,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    readb,
-                    &[region],
-                );
-                let host = [vk::MemoryBarrier2::default()
-                    .src_stage_mask(vk::PipelineStageFlags2::COPY)
-                    .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                    .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-                    .dst_access_mask(vk::AccessFlags2::HOST_READ)];
-                d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&host));
+                record_readback(d, cmd, color.0, readb, (W, H));
             }
             d.end_command_buffer(cmd)
                 .map_err(vkr("vkEndCommandBuffer"))?;
@@ -404,20 +347,11 @@ pub fn run_lit_spheres(
                 .find(|(b, _)| *b == readb)
                 .map(|(_, m)| *m)
                 .ok_or("readback buffer")?;
-            let ptr = d
-                .map_memory(mem, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
-                .map_err(vkr("vkMapMemory"))?;
-            let bytes = std::slice::from_raw_parts(ptr as *const u8, (W * H * 4) as usize).to_vec();
-            d.unmap_memory(mem);
-            image::RgbaImage::from_raw(W, H, bytes)
+            Some(read_rgba8(d, mem, (W, H))?)
         } else {
             None
         };
-        let props = gpu.instance.get_physical_device_properties(gpu.physical);
-        let device_name = props
-            .device_name_as_c_str()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let device_name = gpu.device_name();
 
         d.device_wait_idle().map_err(vkr("vkDeviceWaitIdle"))?;
         d.destroy_fence(fence, None);

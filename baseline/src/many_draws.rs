@@ -12,7 +12,8 @@ use ash::vk;
 use lanterna_passes::many_draws::{self, SIZE};
 use lanterna_passes::shapes::cube;
 
-use crate::gpu::{barrier, vkr, Gpu, R};
+use crate::gpu::{barrier, mesh_bytes, read_rgba8, record_readback, vkr, Gpu, R};
+use crate::pipeline::graphics_pipeline;
 use crate::Measured;
 
 /// Renders `n` draws over `passes` passes, `frames` times after one
@@ -28,23 +29,7 @@ pub fn run_many_draws(
     let gpu = Gpu::new()?;
     let d = &gpu.device;
     let (vertices, indices) = cube(1.0);
-    let vbytes: Vec<u8> = vertices
-        .iter()
-        .flat_map(|v| {
-            [
-                v.position.x,
-                v.position.y,
-                v.position.z,
-                v.normal.x,
-                v.normal.y,
-                v.normal.z,
-                v.uv.x,
-                v.uv.y,
-            ]
-        })
-        .flat_map(f32::to_le_bytes)
-        .collect();
-    let ibytes: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+    let (vbytes, ibytes) = mesh_bytes(&vertices, &indices);
     let camera: Vec<u8> = many_draws::view_proj()
         .to_cols_array()
         .iter()
@@ -188,46 +173,7 @@ pub fn run_many_draws(
         let vinput = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&vbind)
             .vertex_attribute_descriptions(&vattr);
-        let ia = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-        let vp = vk::PipelineViewportStateCreateInfo::default()
-            .viewport_count(1)
-            .scissor_count(1);
-        let rs = vk::PipelineRasterizationStateCreateInfo::default()
-            .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(vk::CullModeFlags::NONE)
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-            .line_width(1.0);
-        let ms = vk::PipelineMultisampleStateCreateInfo::default()
-            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
-        let ds = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(true)
-            .depth_write_enable(true)
-            .depth_compare_op(vk::CompareOp::LESS);
-        let att = [vk::PipelineColorBlendAttachmentState::default()
-            .color_write_mask(vk::ColorComponentFlags::RGBA)];
-        let cb = vk::PipelineColorBlendStateCreateInfo::default().attachments(&att);
-        let dyn_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dyn_states);
-        let formats = [vk::Format::R8G8B8A8_UNORM];
-        let mut rendering = vk::PipelineRenderingCreateInfo::default()
-            .color_attachment_formats(&formats)
-            .depth_attachment_format(vk::Format::D32_SFLOAT);
-        let info = vk::GraphicsPipelineCreateInfo::default()
-            .stages(&stages)
-            .vertex_input_state(&vinput)
-            .input_assembly_state(&ia)
-            .viewport_state(&vp)
-            .rasterization_state(&rs)
-            .multisample_state(&ms)
-            .depth_stencil_state(&ds)
-            .color_blend_state(&cb)
-            .dynamic_state(&dynamic)
-            .layout(layout)
-            .push_next(&mut rendering);
-        let pipeline = d
-            .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
-            .map_err(|(_, e)| format!("vkCreateGraphicsPipelines: {e:?}"))?[0];
+        let pipeline = graphics_pipeline(d, &stages, &vinput, layout, vk::CullModeFlags::NONE)?;
 
         let cmd_pool = d
             .create_command_pool(
@@ -381,43 +327,7 @@ pub fn run_many_draws(
                 d.cmd_end_rendering(cmd);
             }
             if copy {
-                let src = (
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_READ,
-                );
-                d.cmd_pipeline_barrier2(
-                    cmd,
-                    &vk::DependencyInfo::default()
-                        .image_memory_barriers(&[barrier(color.0, ca, 1, color_out, src)]),
-                );
-                let region = vk::BufferImageCopy {
-                    image_subresource: vk::ImageSubresourceLayers {
-                        aspect_mask: ca,
-                        mip_level: 0,
-                        base_array_layer: 0,
-                        layer_count: 1,
-                    },
-                    image_extent: vk::Extent3D {
-                        width: SIZE,
-                        height: SIZE,
-                        depth: 1,
-                    },
-                    ..Default::default()
-                };
-                d.cmd_copy_image_to_buffer(
-                    cmd,
-                    color.0,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    readb,
-                    &[region],
-                );
-                let host = [vk::MemoryBarrier2::default()
-                    .src_stage_mask(vk::PipelineStageFlags2::COPY)
-                    .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                    .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-                    .dst_access_mask(vk::AccessFlags2::HOST_READ)];
-                d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&host));
+                record_readback(d, cmd, color.0, readb, (SIZE, SIZE));
             }
             d.end_command_buffer(cmd)
                 .map_err(vkr("vkEndCommandBuffer"))?;
@@ -443,21 +353,11 @@ pub fn run_many_draws(
                 .find(|(b, _)| *b == readb)
                 .map(|(_, m)| *m)
                 .ok_or("readback buffer")?;
-            let ptr = d
-                .map_memory(mem, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
-                .map_err(vkr("vkMapMemory"))?;
-            let bytes =
-                std::slice::from_raw_parts(ptr as *const u8, (SIZE * SIZE * 4) as usize).to_vec();
-            d.unmap_memory(mem);
-            image::RgbaImage::from_raw(SIZE, SIZE, bytes)
+            Some(read_rgba8(d, mem, (SIZE, SIZE))?)
         } else {
             None
         };
-        let props = gpu.instance.get_physical_device_properties(gpu.physical);
-        let device_name = props
-            .device_name_as_c_str()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let device_name = gpu.device_name();
         d.device_wait_idle().map_err(vkr("vkDeviceWaitIdle"))?;
         d.destroy_fence(fence, None);
         d.destroy_command_pool(cmd_pool, None);

@@ -69,3 +69,54 @@ fn the_raw_ash_baseline_renders_the_same_lit_spheres_image() {
     assert!(worst <= 1, "specialized and generic differ by {worst}/255");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// many-draws: Lanterna's three ways of feeding per-draw data (declared
+/// draws with push constants, the record closure, per-draw uniforms), on
+/// one and on two recording threads, draw the raw-ash baseline's image
+/// byte for byte.
+#[test]
+fn the_raw_ash_baseline_renders_the_same_many_draws_image() {
+    use lanterna_cli::bench_many::{run, run_baseline, ManyOptions};
+    use lanterna_passes::many_draws::Feed;
+    let dir = std::env::temp_dir().join(format!("lanterna-many-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let raw = dir.join("raw.png");
+    fn options(feed: Feed, threads: usize, out: &std::path::Path) -> ManyOptions<'_> {
+        ManyOptions {
+            draws: 2500,
+            passes: 3,
+            frames: 2,
+            feed,
+            threads: Some(threads),
+            out: Some(out),
+        }
+    }
+    run_baseline(Instant::now(), options(Feed::Declared, 1, &raw)).unwrap();
+    let expected = image::open(&raw).unwrap().into_rgba8();
+    let lit = expected
+        .pixels()
+        .filter(|p| p.0 != [13, 13, 20, 255])
+        .count();
+    assert!(lit > 256 * 256 / 4, "cubes are drawn ({lit} lit pixels)");
+    let ctx = lanterna::Context::new().unwrap();
+    for (feed, threads) in [
+        (Feed::Declared, 1),
+        (Feed::Declared, 2),
+        (Feed::Closure, 1),
+        (Feed::Uniform, 2),
+    ] {
+        let path = dir.join(format!("{}-{threads}.png", feed.name()));
+        let report = run(&ctx, options(feed, threads, &path)).unwrap();
+        assert_eq!(report.counts.map(|c| c.draws), Some(2500));
+        let image = image::open(&path).unwrap().into_rgba8();
+        assert!(
+            image == expected,
+            "{} on {threads} thread(s) differs from the baseline",
+            feed.name()
+        );
+    }
+    let log = ctx.validation_log();
+    drop(ctx);
+    log.check_clean().unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+}

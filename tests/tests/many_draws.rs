@@ -109,15 +109,7 @@ fn declared_draws_are_ordered_by_pipeline_unless_the_pass_keeps_their_order() {
         let vs = ShaderModule::new(ctx, "many_draws.vert", lanterna_shaders::MANY_DRAWS_VERT)?;
         let lambert = ShaderModule::new(ctx, "many_draws.frag", lanterna_shaders::MANY_DRAWS_FRAG)?;
         let red = ShaderModule::from_glsl(ctx, RED_FRAG, Stage::Fragment, "red.frag")?;
-        let (v, i) = lanterna_passes::shapes::cube(1.0);
-        let mesh = lanterna::Mesh::new(
-            ctx,
-            "cube",
-            &v,
-            Some(&lanterna::Indices::U32(i)),
-            lanterna::Topology::TRIANGLE_LIST,
-        )?;
-        let camera = camera(ctx)?;
+        let (mesh, camera) = (cube_mesh(ctx)?, camera(ctx)?);
         let mut runner = GraphRunner::new(ctx)?;
         let mut frame =
             |in_order: bool, blend: Blend| -> lanterna::Result<(CommandCounts, image::RgbaImage)> {
@@ -164,6 +156,17 @@ fn declared_draws_are_ordered_by_pipeline_unless_the_pass_keeps_their_order() {
     );
 }
 
+fn cube_mesh(ctx: &Context) -> lanterna::Result<lanterna::Mesh> {
+    let (v, i) = lanterna_passes::shapes::cube(1.0);
+    lanterna::Mesh::new(
+        ctx,
+        "cube",
+        &v,
+        Some(&lanterna::Indices::U32(i)),
+        lanterna::Topology::TRIANGLE_LIST,
+    )
+}
+
 fn camera(ctx: &Context) -> lanterna::Result<lanterna::Buffer> {
     let mut b = lanterna::Buffer::new(
         ctx,
@@ -195,15 +198,7 @@ fn a_static_scene_allocates_no_descriptor_set_after_its_first_frame() {
     let (after_one, after_hundred, images_equal) = sync(|ctx| {
         let vs = ShaderModule::new(ctx, "many_draws.vert", lanterna_shaders::MANY_DRAWS_VERT)?;
         let fs = ShaderModule::from_glsl(ctx, TEXTURED_FRAG, Stage::Fragment, "textured.frag")?;
-        let (v, i) = lanterna_passes::shapes::cube(1.0);
-        let mesh = lanterna::Mesh::new(
-            ctx,
-            "cube",
-            &v,
-            Some(&lanterna::Indices::U32(i)),
-            lanterna::Topology::TRIANGLE_LIST,
-        )?;
-        let camera = camera(ctx)?;
+        let (mesh, camera) = (cube_mesh(ctx)?, camera(ctx)?);
         let sampler = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
         let textures: Vec<Image> = [[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255]]
             .iter()
@@ -332,15 +327,7 @@ fn pass_bindings_and_per_draw_data_are_checked() {
             lanterna_shaders::MANY_DRAWS_UNIFORM_VERT,
         )?;
         let fs = ShaderModule::new(ctx, "many_draws.frag", lanterna_shaders::MANY_DRAWS_FRAG)?;
-        let (v, i) = lanterna_passes::shapes::cube(1.0);
-        let mesh = lanterna::Mesh::new(
-            ctx,
-            "cube",
-            &v,
-            Some(&lanterna::Indices::U32(i)),
-            lanterna::Topology::TRIANGLE_LIST,
-        )?;
-        let camera = camera(ctx)?;
+        let (mesh, camera) = (cube_mesh(ctx)?, camera(ctx)?);
         let attempt = |draw: Draw<'_>, extra: Option<&str>| -> lanterna::Error {
             let mut runner = GraphRunner::new(ctx).expect("a runner");
             let mut g = RenderGraph::new();
