@@ -512,6 +512,7 @@ impl<'a> Recorder<'a> {
             bound_sets: Vec::new(),
             index_bound: false,
             bound_vertex: None,
+            mesh_checked: None,
             color_formats: colors.iter().map(|c| c.format).collect(),
             depth_format: depth.map(|d| d.format),
         }

@@ -54,6 +54,9 @@ pub struct Rendering<'r, 'a> {
     /// The bound pipeline's name, vertex bindings and topology, to check
     /// meshes against.
     pub(super) bound_vertex: Option<(String, Vec<vk::VertexInputBindingDescription>, Topology)>,
+    /// The mesh (its address and first buffer) last checked against the
+    /// bound pipeline: drawing it again skips the check.
+    pub(super) mesh_checked: Option<(usize, Option<vk::Buffer>, vk::Pipeline)>,
     pub(super) color_formats: Vec<vk::Format>,
     pub(super) depth_format: Option<vk::Format>,
 }
@@ -229,11 +232,42 @@ impl Rendering<'_, '_> {
         let Some((pipeline, bindings, topology)) = &self.bound_vertex else {
             return Err(no_pipeline());
         };
+        let checked = (
+            mesh as *const Mesh as usize,
+            mesh.buffers.first().map(|b| b.raw()),
+            self.rec.graphics.pipeline(),
+        );
+        if self.mesh_checked != Some(checked) {
+            self.check_mesh(mesh, pipeline, bindings, *topology)?;
+            self.mesh_checked = Some(checked);
+        }
+        for (binding, buffer) in mesh.buffers.iter().enumerate() {
+            self.bind_vertex_buffer(binding as u32, buffer);
+        }
+        match mesh.indices() {
+            Some(i) => {
+                self.bind_index_buffer(&i.buffer, i.index_type);
+                self.draw_indexed(i.count, instances)
+            }
+            None => self.draw(mesh.vertex_count(), instances),
+        }
+    }
+
+    /// Whether `mesh` feeds the bound pipeline (`pipeline`, reading
+    /// `bindings` as `topology`): the same topology, every binding the
+    /// pipeline reads with its stride and rate.
+    fn check_mesh(
+        &self,
+        mesh: &Mesh,
+        pipeline: &str,
+        bindings: &[vk::VertexInputBindingDescription],
+        topology: Topology,
+    ) -> Result<()> {
         let mismatch = |why: String| Error::InvalidInput {
             what: format!("mesh '{}' with pipeline '{pipeline}'", mesh.name()),
             why,
         };
-        if *topology != mesh.topology() {
+        if topology != mesh.topology() {
             return Err(mismatch(format!(
                 "the mesh is {:?}, the pipeline was built for {topology:?}",
                 mesh.topology()
@@ -258,16 +292,7 @@ impl Rendering<'_, '_> {
                 }
             }
         }
-        for (binding, buffer) in mesh.buffers.iter().enumerate() {
-            self.bind_vertex_buffer(binding as u32, buffer);
-        }
-        match mesh.indices() {
-            Some(i) => {
-                self.bind_index_buffer(&i.buffer, i.index_type);
-                self.draw_indexed(i.count, instances)
-            }
-            None => self.draw(mesh.vertex_count(), instances),
-        }
+        Ok(())
     }
 }
 

@@ -55,6 +55,10 @@ impl std::ops::AddAssign for CommandCounts {
 /// The most dynamic offsets one bound set carries.
 const MAX_DYNAMIC_OFFSETS: usize = 4;
 
+/// Push-constant bytes the tracker remembers (pushes past them are always
+/// recorded): every device's push constants fit in 256 bytes but a few.
+const PUSH_SHADOW: usize = 256;
+
 /// A bound descriptor set with its dynamic offsets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct BoundSet {
@@ -71,10 +75,11 @@ pub(crate) struct BindState {
     sets: Vec<Option<BoundSet>>,
     vertex: Vec<Option<(vk::Buffer, u64)>>,
     index: Option<(vk::Buffer, u64, vk::IndexType)>,
-    /// The bytes pushed at `push_lo..push_lo + push.len()` since the layout
-    /// was bound.
-    push: Vec<u8>,
+    /// The bytes pushed at `push_lo..push_hi` since the layout was bound
+    /// (none when `push_lo == push_hi`).
+    push: [u8; PUSH_SHADOW],
     push_lo: u32,
+    push_hi: u32,
     viewport: Option<[u32; 6]>,
     scissor: Option<vk::Rect2D>,
     pub(crate) counts: CommandCounts,
@@ -88,8 +93,9 @@ impl Default for BindState {
             sets: Vec::new(),
             vertex: Vec::new(),
             index: None,
-            push: Vec::new(),
+            push: [0; PUSH_SHADOW],
             push_lo: 0,
+            push_hi: 0,
             viewport: None,
             scissor: None,
             counts: CommandCounts::default(),
@@ -108,9 +114,14 @@ impl BindState {
         };
     }
 
+    /// The bound pipeline.
+    pub(crate) fn pipeline(&self) -> vk::Pipeline {
+        self.pipeline
+    }
+
     /// Forgets the push-constant bytes (another bind point pushed).
     pub(crate) fn forget_push(&mut self) {
-        self.push.clear();
+        self.push_hi = self.push_lo;
     }
 
     /// Binds `pipeline` (with `layout`) unless it is bound. A new layout
@@ -134,7 +145,7 @@ impl BindState {
         if layout != self.layout {
             self.layout = layout;
             self.sets.clear();
-            self.push.clear();
+            self.forget_push();
         }
     }
 
@@ -236,12 +247,9 @@ impl BindState {
         offset: u32,
         data: &[u8],
     ) {
-        let lo = self.push_lo as usize;
-        let at = offset as usize;
-        if at >= lo
-            && at + data.len() <= lo + self.push.len()
-            && &self.push[at - lo..at - lo + data.len()] == data
-        {
+        let (lo, hi) = (self.push_lo as usize, self.push_hi as usize);
+        let (at, end) = (offset as usize, offset as usize + data.len());
+        if at >= lo && end <= hi && self.push[at..end] == *data {
             self.counts.skipped += 1;
             return;
         }
@@ -249,17 +257,17 @@ impl BindState {
         // push-constant range and its stages.
         unsafe { device.cmd_push_constants(cmd, self.layout, stages, offset, data) };
         self.counts.push_constants += 1;
-        if self.push.is_empty() || at < lo || at > lo + self.push.len() {
-            // Not adjacent to what is known: remember only these bytes.
-            self.push.clear();
-            self.push_lo = offset;
+        if end > PUSH_SHADOW {
+            self.forget_push();
+            return;
         }
-        let lo = self.push_lo as usize;
-        let end = at + data.len() - lo;
-        if self.push.len() < end {
-            self.push.resize(end, 0);
+        self.push[at..end].copy_from_slice(data);
+        if lo == hi || at > hi || end < lo {
+            // Not touching what is known: remember only these bytes.
+            (self.push_lo, self.push_hi) = (at as u32, end as u32);
+        } else {
+            (self.push_lo, self.push_hi) = (lo.min(at) as u32, hi.max(end) as u32);
         }
-        self.push[at - lo..end].copy_from_slice(data);
     }
 
     /// Sets the viewport unless it is set.

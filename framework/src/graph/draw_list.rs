@@ -167,6 +167,8 @@ impl<'p> Compiler<'_, 'p> {
         // The last draw's own set, by set number: its layout and resources.
         let mut last_own: Vec<Option<LastSet>> = vec![None; MAX_DRAW_SETS];
         let mut pass_names_used = vec![false; bindings.len()];
+        // One list of a set's entries, refilled for each set of each draw.
+        let mut entries: Vec<(&str, Source<'_, '_>)> = Vec::new();
         for (i, draw) in draws.iter().enumerate() {
             let reuse = matches!(&current, Some((j, _)) if draws[*j].same_pipeline(draw));
             if !reuse {
@@ -255,7 +257,7 @@ impl<'p> Compiler<'_, 'p> {
                 }
                 // The set's entries: the draw's own names first, then the
                 // pass's for the names the draw does not give.
-                let mut entries: Vec<(&str, Source<'_, '_>)> = Vec::new();
+                entries.clear();
                 for (name, bound) in &draw.bindings {
                     if layout.find(name).map(|f| f.0) == Some(s32) {
                         entries.push((name, Source::Bound(bound)));
@@ -385,22 +387,14 @@ impl<'p> Compiler<'_, 'p> {
         let arena = self.arena;
         let mut keys = std::mem::take(&mut self.keys);
         keys.clear();
-        let mut resolved = Vec::with_capacity(entries.len());
+        let (physical, graph) = (self.physical, self.graph);
+        let resolve_entry = |name: &str, source| {
+            resolve_entry(name, source, physical, graph, &pass.name, arena, layout)
+        };
         for &(name, source) in entries {
             let binding = layout.find(name).map_or(0, |f| f.1.binding);
-            let r = match source {
-                Source::Bound(b) => resolve(b, self.physical, self.graph, &pass.name, name)?,
-                Source::Arena => {
-                    let arena = arena.ok_or_else(|| Error::InvalidInput {
-                        what: format!("uniform data '{name}' in pass '{}'", pass.name),
-                        why: "the frame has no uniform arena".to_string(),
-                    })?;
-                    let range = layout.find(name).and_then(|f| f.1.block_size).unwrap_or(1);
-                    Resolved::Dynamic(arena, range as u64)
-                }
-            };
+            let r = resolve_entry(name, source)?;
             keys.push((binding, r.key()));
-            resolved.push((name, r));
         }
         let playout = pipeline.raw_layout();
         if let Some((l, k, s)) = last.as_ref() {
@@ -417,8 +411,8 @@ impl<'p> Compiler<'_, 'p> {
             self.frame,
             |allocate| {
                 let mut builder = DescriptorSetBuilder::new(ctx, pipeline, set);
-                for (name, r) in &resolved {
-                    builder = r.write(builder, name)?;
+                for &(name, source) in entries {
+                    builder = resolve_entry(name, source)?.write(builder, name)?;
                 }
                 builder.build_with(|set_layout, _| allocate(set_layout))
             },
@@ -428,6 +422,29 @@ impl<'p> Compiler<'_, 'p> {
         self.keys = keys;
         Ok(found)
     }
+}
+
+/// The resource `source` gives the binding `name` of `layout`.
+fn resolve_entry<'r>(
+    name: &str,
+    source: Source<'_, 'r>,
+    physical: &[Physical<'r>],
+    graph: u64,
+    pass: &str,
+    arena: Option<&'r Buffer>,
+    layout: &crate::pipeline::ResourceLayout,
+) -> Result<Resolved<'r>> {
+    Ok(match source {
+        Source::Bound(b) => resolve(b, physical, graph, pass, name)?,
+        Source::Arena => {
+            let arena = arena.ok_or_else(|| Error::InvalidInput {
+                what: format!("uniform data '{name}' in pass '{pass}'"),
+                why: "the frame has no uniform arena".to_string(),
+            })?;
+            let range = layout.find(name).and_then(|f| f.1.block_size).unwrap_or(1);
+            Resolved::Dynamic(arena, range as u64)
+        }
+    })
 }
 
 /// Records `cmds` (of `list`) through `state`, which skips binds that
