@@ -685,14 +685,7 @@ impl<'a> GraphRunner<'a> {
                     continue;
                 };
                 let (colors, depth) = attachment_formats(pass, &format_of);
-                chunks_of(
-                    i,
-                    ranges[i].clone(),
-                    threads,
-                    (&colors, depth),
-                    extent,
-                    &mut chunks,
-                );
+                chunks_of(i, ranges[i].clone(), (&colors, depth), extent, &mut chunks);
             }
             if !chunks.is_empty() {
                 let recorded =

@@ -1,9 +1,9 @@
 //! Recording a frame's compiled draws on several threads. Each pass's
-//! draws are cut into chunks; the chunks, in frame order, are dealt to the
-//! threads in contiguous runs of about equal draw counts; each thread
-//! records its chunks into secondary command buffers from a command pool
-//! of its own (one a thread and frame slot, reset when the slot's frame
-//! has finished). The primary buffer then executes a pass's chunks in
+//! draws are cut into chunks of about [`CHUNK`] draws; each thread takes
+//! the next chunk not yet taken (so a thread that starts late or runs on a
+//! busy core takes fewer) and records it into a secondary command buffer
+//! from a command pool of its own (one a thread and frame slot, reset when
+//! the slot's frame has finished). The primary buffer then executes a pass's chunks in
 //! order inside its rendering scope: the same commands as one thread
 //! would record, so the same images.
 
@@ -15,8 +15,8 @@ use super::draw_list::{record_draws, DrawList};
 use crate::commands::{BindState, CommandCounts};
 use crate::error::{Error, Result, VkContext};
 
-/// Draws a chunk holds at least (fewer only when a pass has fewer).
-const MIN_CHUNK: usize = 256;
+/// Draws a chunk holds, about (a pass is cut into equal chunks).
+const CHUNK: usize = 256;
 
 /// One run of a pass's draws, recorded into one secondary buffer.
 #[derive(Debug, Clone)]
@@ -30,18 +30,17 @@ pub(crate) struct Chunk {
     pub(crate) extent: vk::Extent2D,
 }
 
-/// Cuts the draws `range` of pass `pass` into at most `threads` chunks of
-/// at least [`MIN_CHUNK`] draws each (one for a short pass).
+/// Cuts the draws `range` of pass `pass` into equal chunks of about
+/// [`CHUNK`] draws (one for a short pass).
 pub(crate) fn chunks_of(
     pass: usize,
     range: Range<usize>,
-    threads: usize,
     formats: (&[vk::Format], Option<vk::Format>),
     extent: vk::Extent2D,
     out: &mut Vec<Chunk>,
 ) {
     let len = range.len();
-    let pieces = threads.min(len.div_ceil(MIN_CHUNK)).max(1);
+    let pieces = len.div_ceil(CHUNK).max(1);
     for k in 0..pieces {
         let a = range.start + k * len / pieces;
         let b = range.start + (k + 1) * len / pieces;
@@ -98,25 +97,9 @@ impl Workers {
         threads: usize,
     ) -> Result<(Vec<vk::CommandBuffer>, CommandCounts)> {
         let threads = threads.clamp(1, chunks.len().max(1));
-        // Contiguous runs of chunks of about equal draw counts.
-        let total: usize = chunks.iter().map(|c| c.range.len()).sum();
-        let mut runs: Vec<Range<usize>> = Vec::with_capacity(threads);
-        let mut start = 0;
-        let mut done = 0;
-        for t in 0..threads {
-            let goal = total * (t + 1) / threads;
-            let mut end = start;
-            while end < chunks.len() && (done < goal || end == start) {
-                done += chunks[end].range.len();
-                end += 1;
-            }
-            if t + 1 == threads {
-                end = chunks.len();
-            }
-            runs.push(start..end);
-            start = end;
-        }
-        // Pools and buffers, made here, each used by one thread below.
+        // Each thread may take every chunk: as many buffers in each pool,
+        // made here (kept for the next frames), each pool used by one
+        // thread below.
         self.used = true;
         while self.pools.len() < threads {
             let info = vk::CommandPoolCreateInfo::default()
@@ -130,30 +113,32 @@ impl Workers {
                 buffers: Vec::new(),
             });
         }
-        for (run, pool) in runs.iter().zip(&mut self.pools) {
-            let need = run.len();
+        for pool in &mut self.pools[..threads] {
+            let need = chunks.len();
             if pool.buffers.len() < need {
                 let info = vk::CommandBufferAllocateInfo::default()
                     .command_pool(pool.pool)
                     .level(vk::CommandBufferLevel::SECONDARY)
                     .command_buffer_count((need - pool.buffers.len()) as u32);
-                // SAFETY: the pool is this thread's own and idle.
+                // SAFETY: the pool is idle (its frame finished, or new).
                 let more = unsafe { device.allocate_command_buffers(&info) }
                     .vk("vkAllocateCommandBuffers")?;
                 pool.buffers.extend(more);
             }
         }
-        let jobs: Vec<(&[Chunk], &[vk::CommandBuffer])> = runs
-            .iter()
-            .zip(&self.pools)
-            .map(|(run, pool)| (&chunks[run.clone()], &pool.buffers[..run.len()]))
-            .collect();
-        let results: Vec<Result<CommandCounts>> = std::thread::scope(|scope| {
-            let mut handles = Vec::new();
-            for &(chunks, buffers) in &jobs[1..] {
-                handles.push(scope.spawn(move || record_run(device, list, chunks, buffers)));
-            }
-            let mut results = vec![record_run(device, list, jobs[0].0, jobs[0].1)];
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let take = || next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let pools = &self.pools[..threads];
+        type Taken = Result<(Vec<(usize, vk::CommandBuffer)>, CommandCounts)>;
+        let results: Vec<Taken> = std::thread::scope(|scope| {
+            let take = &take;
+            let handles: Vec<_> = pools[1..]
+                .iter()
+                .map(|pool| {
+                    scope.spawn(move || record_taken(device, list, chunks, &pool.buffers, take))
+                })
+                .collect();
+            let mut results = vec![record_taken(device, list, chunks, &pools[0].buffers, take)];
             for h in handles {
                 results.push(h.join().unwrap_or_else(|_| {
                     Err(Error::InvalidInput {
@@ -165,10 +150,14 @@ impl Workers {
             results
         });
         let mut counts = CommandCounts::default();
+        let mut buffers = vec![vk::CommandBuffer::null(); chunks.len()];
         for r in results {
-            counts += r?;
+            let (taken, c) = r?;
+            counts += c;
+            for (chunk, buffer) in taken {
+                buffers[chunk] = buffer;
+            }
         }
-        let buffers = jobs.iter().flat_map(|(_, b)| b.iter().copied()).collect();
         Ok((buffers, counts))
     }
 
@@ -182,15 +171,36 @@ impl Workers {
     }
 }
 
-/// Records each chunk into its buffer.
-fn record_run(
+/// Takes chunks (by `take`) until none is left, recording each into the
+/// next of `buffers` (the thread's own); returns which chunk went where.
+fn record_taken(
     device: &ash::Device,
     list: &DrawList,
     chunks: &[Chunk],
     buffers: &[vk::CommandBuffer],
-) -> Result<CommandCounts> {
+    take: &dyn Fn() -> usize,
+) -> Result<(Vec<(usize, vk::CommandBuffer)>, CommandCounts)> {
     let mut counts = CommandCounts::default();
-    for (chunk, &cmd) in chunks.iter().zip(buffers) {
+    let mut taken = Vec::new();
+    loop {
+        let c = take();
+        let (Some(chunk), Some(&cmd)) = (chunks.get(c), buffers.get(taken.len())) else {
+            break;
+        };
+        counts += record_chunk(device, list, chunk, cmd)?;
+        taken.push((c, cmd));
+    }
+    Ok((taken, counts))
+}
+
+/// Records one chunk into `cmd`.
+fn record_chunk(
+    device: &ash::Device,
+    list: &DrawList,
+    chunk: &Chunk,
+    cmd: vk::CommandBuffer,
+) -> Result<CommandCounts> {
+    {
         let mut rendering = vk::CommandBufferInheritanceRenderingInfo::default()
             .color_attachment_formats(&chunk.colors)
             .depth_attachment_format(chunk.depth.unwrap_or(vk::Format::UNDEFINED))
@@ -237,7 +247,6 @@ fn record_run(
         );
         // SAFETY: recording is complete.
         unsafe { device.end_command_buffer(cmd) }.vk("vkEndCommandBuffer")?;
-        counts += state.counts;
+        Ok(state.counts)
     }
-    Ok(counts)
 }
