@@ -9,10 +9,14 @@ use lanterna::vertex::VertexLayout;
 use lanterna::Stage;
 use serde_json::{json, Value};
 
+/// The most bytes a SPIR-V file given to `lanterna reflect` may hold
+/// (64 MiB; the largest real module measured is under 2 MiB).
+pub const SPIRV_FILE_LIMIT: u64 = 64 << 20;
+
 /// Reflects `path`; the text (or JSON) to print, or a one-line error.
 pub fn run(path: &Path, as_json: bool) -> Result<String, String> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| format!("{name}: {e}"))?;
+    let bytes = lanterna::files::read_bounded(path, SPIRV_FILE_LIMIT).map_err(|e| e.to_string())?;
     let reflections = reflect_bytes(&bytes, &name).map_err(|e| e.to_string())?;
     let mut values = Vec::new();
     let mut text = String::new();

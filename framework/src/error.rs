@@ -93,6 +93,10 @@ pub enum Error {
         count: u64,
     },
 
+    /// An input file that is not a regular file, too large, or unreadable.
+    #[error(transparent)]
+    File(Box<crate::files::FileError>),
+
     /// GLSL that did not compile (see [`ShaderModule::from_glsl`](crate::ShaderModule::from_glsl)):
     /// the file, line and column, and naga's message.
     #[error(transparent)]
@@ -975,5 +979,11 @@ impl ReflectError {
 impl From<lanterna_glsl::CompileError> for Error {
     fn from(e: lanterna_glsl::CompileError) -> Self {
         Error::Compile(Box::new(e))
+    }
+}
+
+impl From<crate::files::FileError> for Error {
+    fn from(e: crate::files::FileError) -> Self {
+        Error::File(Box::new(e))
     }
 }

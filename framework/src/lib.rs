@@ -58,6 +58,7 @@ pub mod context;
 pub mod descriptors;
 mod error;
 pub mod fault;
+pub mod files;
 pub mod graph;
 mod layers;
 mod lru;

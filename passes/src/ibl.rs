@@ -92,10 +92,7 @@ impl Environment {
     /// Loads a Radiance `.hdr` (or any image the `image` crate reads) as an
     /// equirectangular environment.
     pub fn load(path: &Path) -> Result<Self> {
-        let img = image::open(path).map_err(|e| Error::InvalidInput {
-            what: format!("environment {}", path.display()),
-            why: e.to_string(),
-        })?;
+        let img = open_image(path, "environment")?;
         let rgb = img.into_rgb32f();
         Ok(Environment {
             width: rgb.width(),
@@ -132,14 +129,7 @@ impl Environment {
     pub fn load_faces(paths: &[&Path; 6]) -> Result<Self> {
         let mut faces = Vec::with_capacity(6);
         for p in paths {
-            faces.push(
-                image::open(p)
-                    .map_err(|e| Error::InvalidInput {
-                        what: format!("cube face {}", p.display()),
-                        why: e.to_string(),
-                    })?
-                    .into_rgb32f(),
-            );
+            faces.push(open_image(p, "cube face")?.into_rgb32f());
         }
         let faces: [image::Rgb32FImage; 6] = faces.try_into().map_err(|_| Error::InvalidInput {
             what: "cube faces".to_string(),
@@ -426,4 +416,21 @@ impl Ibl {
     pub fn cubemap_state() -> ResourceState {
         ResourceState::SHADER_READ
     }
+}
+
+/// The most bytes an environment image file may hold (512 MiB).
+pub const ENVIRONMENT_FILE_LIMIT: u64 = 512 << 20;
+
+/// Decodes the image file `path` (`what` names it in errors), read as a
+/// regular file of at most [`ENVIRONMENT_FILE_LIMIT`] bytes.
+fn open_image(path: &Path, what: &str) -> Result<image::DynamicImage> {
+    let bytes = lanterna::files::read_bounded(path, ENVIRONMENT_FILE_LIMIT)?;
+    let fail = |why: String| Error::InvalidInput {
+        what: format!("{what} {}", path.display()),
+        why,
+    };
+    let format = image::ImageFormat::from_path(path)
+        .or_else(|_| image::guess_format(&bytes))
+        .map_err(|e| fail(e.to_string()))?;
+    image::load_from_memory_with_format(&bytes, format).map_err(|e| fail(e.to_string()))
 }

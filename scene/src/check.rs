@@ -153,6 +153,20 @@ pub fn load(file: &Path) -> Result<Scene, SceneError> {
     load_sized(file, None, None)
 }
 
+/// The most bytes a scene file may hold (16 MiB): scene files are short
+/// text; a larger one is refused before it is read.
+pub const SCENE_FILE_LIMIT: u64 = 16 << 20;
+
+/// A file error's message without its leading path (the scene error names
+/// the file already).
+fn without_path(e: &lanterna::files::FileError) -> String {
+    let text = e.to_string();
+    let prefix = format!("{}: ", e.path().display());
+    text.strip_prefix(&prefix)
+        .map(str::to_string)
+        .unwrap_or(text)
+}
+
 /// Like [`load`], with the output width and/or height replaced (the
 /// camera's aspect follows): the file is read and checked once.
 pub fn load_sized(
@@ -160,12 +174,13 @@ pub fn load_sized(
     width: Option<u32>,
     height: Option<u32>,
 ) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(file).map_err(|e| SceneError {
-        file: file.to_path_buf(),
-        line: 0,
-        column: 0,
-        message: format!("cannot read the scene: {e}"),
-    })?;
+    let text =
+        lanterna::files::read_text_bounded(file, SCENE_FILE_LIMIT).map_err(|e| SceneError {
+            file: file.to_path_buf(),
+            line: 0,
+            column: 0,
+            message: format!("cannot read the scene: {}", without_path(&e)),
+        })?;
     parse_sized(file, &text, (width, height))
 }
 

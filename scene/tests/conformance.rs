@@ -33,8 +33,14 @@ fn model_path(name: &str) -> PathBuf {
 }
 
 fn load_model(name: &str, scene: Option<usize>) -> Model {
-    load_with(&model_path(name), LoadOptions { scene, time: None })
-        .unwrap_or_else(|e| panic!("{e}"))
+    load_with(
+        &model_path(name),
+        LoadOptions {
+            scene,
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Renders `model` with `view` under synchronization validation; a
@@ -316,7 +322,7 @@ fn multiple_scenes_shows_the_files_scene_and_another_on_request() {
         &model_path("MultipleScenes"),
         LoadOptions {
             scene: Some(2),
-            time: None,
+            ..LoadOptions::default()
         },
     )
     .unwrap_err();

@@ -361,7 +361,10 @@ fn decode_base64(s: &str) -> Vec<u8> {
 }
 
 fn posed(doc: &Value, name: &str, time: Option<f32>) -> Model {
-    let options = lanterna_scene::gltf_model::LoadOptions { scene: None, time };
+    let options = lanterna_scene::gltf_model::LoadOptions {
+        time,
+        ..Default::default()
+    };
     lanterna_scene::gltf_model::load_with(&write(name, doc), options)
         .unwrap_or_else(|e| panic!("{e}"))
 }

@@ -61,7 +61,7 @@ pub(crate) fn create(
     info: &DeviceInfo,
     file: Option<&Path>,
 ) -> Result<vk::PipelineCache> {
-    let data = file.and_then(|f| std::fs::read(f).ok()).unwrap_or_default();
+    let data = file.map(read_cache).unwrap_or_default();
     let data: &[u8] = if header_matches(info, &data) {
         &data
     } else {
@@ -77,6 +77,28 @@ pub(crate) fn create(
     // SAFETY: the initial data is empty or carries this device's header;
     // the driver validates the rest (and ignores what it cannot use).
     unsafe { device.create_pipeline_cache(&create_info, None) }.vk("vkCreatePipelineCache")
+}
+
+/// The most bytes a pipeline cache file may hold (256 MiB; lit-spheres'
+/// is under 1 MiB): a larger one is ignored, not read.
+pub const PIPELINE_CACHE_FILE_LIMIT: u64 = 256 << 20;
+
+/// The cache file's bytes; empty when it is missing, and (with a warning)
+/// when it is a link, not a regular file, larger than
+/// [`PIPELINE_CACHE_FILE_LIMIT`] or unreadable.
+pub(crate) fn read_cache(file: &Path) -> Vec<u8> {
+    match crate::files::read_bounded_nofollow(file, PIPELINE_CACHE_FILE_LIMIT) {
+        Ok(data) => data,
+        Err(crate::files::FileError::Io { source, .. })
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
+            Vec::new()
+        }
+        Err(e) => {
+            log::warn!("lanterna: ignoring the pipeline cache: {e}");
+            Vec::new()
+        }
+    }
 }
 
 /// Writes `cache`'s data to `file`: into a temporary file beside it, then

@@ -18,7 +18,8 @@ use raw_window_handle::HasDisplayHandle;
 pub use debug::{Severity, ValidationFailure, ValidationLog, ValidationMessage};
 pub use device::DeviceInfo;
 pub use disk_cache::default_pipeline_cache_dir;
-pub(crate) use disk_cache::header_matches;
+pub use disk_cache::PIPELINE_CACHE_FILE_LIMIT;
+pub(crate) use disk_cache::{header_matches, read_cache as read_cache_file};
 
 use crate::error::{Error, Result, VkContext};
 use device::DeviceOwner;

@@ -63,16 +63,7 @@ impl PipelineCache {
     /// [`PipelineCache::save`] writes it back.
     pub fn open(ctx: &Context, path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref().to_path_buf();
-        let data = match std::fs::read(&path) {
-            Ok(d) => d,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-            Err(e) => {
-                return Err(Error::InvalidInput {
-                    what: format!("pipeline cache file {}", path.display()),
-                    why: e.to_string(),
-                })
-            }
-        };
+        let data = crate::context::read_cache_file(&path);
         Self::with_data(ctx, &data, Some(path))
     }
 
@@ -199,6 +190,13 @@ impl PipelineCache {
             });
         };
         let data = self.data()?;
+        if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+            return Err(Error::InvalidInput {
+                what: format!("pipeline cache file {}", path.display()),
+                why: "it is a symbolic link, which a save would write through: give a file"
+                    .to_string(),
+            });
+        }
         std::fs::write(path, data).map_err(|e| Error::InvalidInput {
             what: format!("pipeline cache file {}", path.display()),
             why: e.to_string(),

@@ -64,6 +64,10 @@ struct Args {
     /// environment, on black.
     #[arg(long)]
     no_environment: bool,
+    /// Let the model's buffer and image URIs name files outside its folder
+    /// (absolute paths, file://, `..` that climbs out); refused otherwise.
+    #[arg(long)]
+    allow_outside_uris: bool,
     #[command(flatten)]
     window: WindowArgs,
     #[command(flatten)]
@@ -94,6 +98,8 @@ fn main() -> std::process::ExitCode {
             LoadOptions {
                 scene: args.scene,
                 time: args.time,
+                allow_outside_uris: args.allow_outside_uris,
+                max_file_bytes: None,
             },
         )
         .map_err(|e| e.to_string())?;

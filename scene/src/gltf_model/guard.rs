@@ -15,14 +15,13 @@ pub(super) fn import(
     path: &Path,
     bytes: &[u8],
     base: Option<&Path>,
+    options: &super::LoadOptions,
 ) -> Result<Imported, GltfError> {
     let fail = |message: String| GltfError::new(path, message);
     let unchecked =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
     precheck(path, unchecked.document.as_json())?;
-    if let Some(base) = base {
-        check_files(path, base, unchecked.document.as_json())?;
-    }
+    check_uris(path, base, unchecked.document.as_json(), options)?;
     let mut json = unchecked.document.into_json();
     // Lanterna reads quantized attributes itself; the gltf crate (1.4)
     // refuses the extension when it is required.
@@ -77,10 +76,21 @@ fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
     Ok(())
 }
 
-/// Every buffer and image a relative URI names can be read: an error
-/// names that file (and the glTF that refers to it), not only the glTF, as
-/// the gltf crate's own error would.
-fn check_files(path: &Path, base: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
+/// Every buffer and image URI is checked before the gltf crate reads
+/// anything: a URI with a scheme other than `data:` (`file://`, `http:`),
+/// an absolute path or one whose `..` climbs out of the model's folder is
+/// refused with its name unless [`LoadOptions::allow_outside_uris`]; the
+/// file a relative URI names must be a regular file within the size
+/// limit (a FIFO would block the read, `/dev/zero` would never end). An
+/// error names that file and the glTF that refers to it.
+///
+/// [`LoadOptions::allow_outside_uris`]: super::LoadOptions::allow_outside_uris
+fn check_uris(
+    path: &Path,
+    base: Option<&Path>,
+    root: &gltf::json::Root,
+    options: &super::LoadOptions,
+) -> Result<(), GltfError> {
     let uris = root
         .buffers
         .iter()
@@ -93,24 +103,93 @@ fn check_files(path: &Path, base: &Path, root: &gltf::json::Root) -> Result<(), 
                 .map(|(i, im)| ("images", i, im.uri.as_deref())),
         );
     for (what, i, uri) in uris {
-        let Some(uri) = uri.filter(|u| !u.contains(':')) else {
+        let Some(uri) = uri else {
             continue;
         };
-        let Some(relative) = percent_decode(uri) else {
-            continue; // refused by the precheck already
-        };
-        let file = base.join(relative);
-        if let Err(e) = std::fs::File::open(&file) {
-            return Err(GltfError::new(
-                &file,
+        if uri.starts_with("data:") {
+            continue;
+        }
+        let refuse = |why: &str| {
+            GltfError::new(
+                path,
                 format!(
-                    "cannot read it ({e}); {what}[{i}] of {} refers to it as '{uri}'",
-                    path.display()
+                    "{what}[{i}] has the uri '{uri}', which {why}: only files in the model's \
+                     folder are read (--allow-outside-uris to read it anyway)"
                 ),
-            ));
+            )
+        };
+        let relative = if let Some(scheme) = uri.split_once(':').map(|(s, _)| s).filter(|s| {
+            s.len() > 1
+                && s.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c))
+        }) {
+            if !options.allow_outside_uris {
+                return Err(refuse(&format!("uses the '{scheme}:' scheme")));
+            }
+            continue; // the gltf crate reads (or refuses) it
+        } else {
+            let Some(relative) = percent_decode(uri) else {
+                continue; // refused by the precheck already
+            };
+            relative
+        };
+        if !options.allow_outside_uris {
+            if relative.starts_with('/') || relative.starts_with('\\') {
+                return Err(refuse("is an absolute path"));
+            }
+            if climbs_out(&relative) {
+                return Err(refuse("climbs out of the model's folder"));
+            }
+        }
+        let Some(base) = base else {
+            continue;
+        };
+        let file = base.join(&relative);
+        match lanterna::files::open_regular(&file) {
+            Ok((_, size)) if size > options.file_limit() => {
+                return Err(GltfError::new(
+                    &file,
+                    format!(
+                        "holds {size} bytes, more than the limit of {} bytes; {what}[{i}] of {} \
+                         refers to it as '{uri}'",
+                        options.file_limit(),
+                        path.display()
+                    ),
+                ))
+            }
+            Ok(_) => {}
+            Err(e) => {
+                return Err(GltfError::new(
+                    &file,
+                    format!(
+                        "cannot read it ({}); {what}[{i}] of {} refers to it as '{uri}'",
+                        super::file_reason(&e),
+                        path.display()
+                    ),
+                ))
+            }
         }
     }
     Ok(())
+}
+
+/// Whether the relative path `p` leaves its starting folder at some point
+/// (`a/../../b`, `../x`).
+fn climbs_out(p: &str) -> bool {
+    let mut depth = 0i64;
+    for part in p.split(['/', '\\']) {
+        match part {
+            "" | "." => {}
+            ".." => {
+                depth -= 1;
+                if depth < 0 {
+                    return true;
+                }
+            }
+            _ => depth += 1,
+        }
+    }
+    false
 }
 
 /// `uri` with its `%XX` escapes decoded, if that is valid UTF-8.

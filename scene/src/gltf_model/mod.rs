@@ -134,6 +134,34 @@ pub struct LoadOptions {
     /// Pose the model at this time (seconds; every animation plays from
     /// 0, clamped to its keys); `None`: the rest pose (skins still bind).
     pub time: Option<f32>,
+    /// Let buffer and image URIs name files outside the model's folder
+    /// (absolute paths, `file://`, `..` that climbs out). Off: such a URI
+    /// is refused with its name, so a model cannot make a viewer read
+    /// other files on the machine.
+    pub allow_outside_uris: bool,
+    /// The most bytes the model file and each file it names may hold;
+    /// `None`: [`MODEL_FILE_LIMIT`].
+    pub max_file_bytes: Option<u64>,
+}
+
+/// The most bytes a glTF, `.glb` or a buffer or image file it names may
+/// hold unless [`LoadOptions::max_file_bytes`] says otherwise: 1 GiB.
+pub const MODEL_FILE_LIMIT: u64 = lanterna::files::DEFAULT_FILE_LIMIT;
+
+impl LoadOptions {
+    fn file_limit(&self) -> u64 {
+        self.max_file_bytes.unwrap_or(MODEL_FILE_LIMIT)
+    }
+}
+
+/// A file error's message without its leading path (a [`GltfError`]
+/// names the file already).
+pub(crate) fn file_reason(e: &lanterna::files::FileError) -> String {
+    let text = e.to_string();
+    let prefix = format!("{}: ", e.path().display());
+    text.strip_prefix(&prefix)
+        .map(str::to_string)
+        .unwrap_or(text)
 }
 
 /// Loads `path` (`.gltf` with its buffers, or `.glb`), its default scene.
@@ -143,7 +171,8 @@ pub fn load(path: &Path) -> Result<Model, GltfError> {
 
 /// Loads `path` with `options`.
 pub fn load_with(path: &Path, options: LoadOptions) -> Result<Model, GltfError> {
-    let bytes = std::fs::read(path).map_err(|e| GltfError::new(path, e.to_string()))?;
+    let bytes = lanterna::files::read_bounded(path, options.file_limit())
+        .map_err(|e| GltfError::new(path, file_reason(&e)))?;
     let base = path.parent().unwrap_or(Path::new("./"));
     load_from(path, &bytes, Some(base), options)
 }
@@ -162,7 +191,7 @@ fn load_from(
 ) -> Result<Model, GltfError> {
     let raw = extensions::raw_json(bytes).unwrap_or(Value::Null);
     let warnings = extensions::check(path, &raw)?;
-    let imported = guard::import(path, bytes, base)?;
+    let imported = guard::import(path, bytes, base, &options)?;
     from_import(path, imported, &raw, warnings, options)
 }
 
