@@ -96,6 +96,30 @@ fn bad_input_exits_2_with_one_line() {
     let out = lanterna(&["reflect", "/nonexistent/shader.spv"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/shader.spv"));
+    // A device, a FIFO and a directory: refused at once, nothing read.
+    let fifo = std::env::temp_dir().join(format!("lanterna-reflect-{}.spv", std::process::id()));
+    let _ = std::fs::remove_file(&fifo);
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let tmp = std::env::temp_dir();
+    for (path, what) in [
+        (Path::new("/dev/zero"), "character device"),
+        (fifo.as_path(), "FIFO"),
+        (tmp.as_path(), "directory"),
+    ] {
+        let out = lanterna(&["reflect", path.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(
+            stderr.contains(what) && stderr.contains(&path.display().to_string()),
+            "{stderr}"
+        );
+    }
+    let _ = std::fs::remove_file(&fifo);
 }
 
 fn corpus() -> Vec<PathBuf> {

@@ -6,4 +6,5 @@ mod conformance;
 mod fuzz_inputs;
 mod gltf;
 mod gltf_features;
+mod hostile_files;
 mod support;

@@ -84,6 +84,51 @@ fn the_file_is_written_at_the_end_and_read_by_the_next_context() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A cache file that is a link to /dev/zero, a FIFO or a directory is not
+/// read (nothing blocks, nothing is read without end): the context starts
+/// with an empty cache, and its save replaces the link or FIFO with a
+/// file rather than writing through it.
+#[test]
+fn a_cache_that_is_a_link_a_fifo_or_a_directory_is_not_read() {
+    let dir = temp_dir("hostile");
+    let (ctx, log) = context(Some(&dir));
+    let file = ctx.pipeline_cache_file().unwrap().to_path_buf();
+    let info = ctx.device_info().clone();
+    drop(ctx);
+    log.check_clean().unwrap();
+    type Make<'m> = &'m dyn Fn(&Path);
+    let make: [(&str, Make); 2] = [
+        ("a link to /dev/zero", &|f| {
+            std::os::unix::fs::symlink("/dev/zero", f).unwrap()
+        }),
+        ("a FIFO", &|f| {
+            assert!(std::process::Command::new("mkfifo")
+                .arg(f)
+                .status()
+                .unwrap()
+                .success())
+        }),
+    ];
+    for (what, make) in make {
+        let _ = std::fs::remove_file(&file);
+        make(&file);
+        let t = std::time::Instant::now();
+        let (ctx, log) = context(Some(&dir));
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(10),
+            "{what}: {:?}",
+            t.elapsed()
+        );
+        build(&ctx);
+        drop(ctx);
+        log.check_clean().unwrap_or_else(|e| panic!("{what}: {e}"));
+        let meta = std::fs::symlink_metadata(&file).unwrap();
+        assert!(meta.is_file(), "{what}: replaced by a regular file");
+        check_header(&std::fs::read(&file).unwrap(), &info);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_torn_or_foreign_file_is_ignored_and_replaced() {
     let dir = temp_dir("foreign");

@@ -1,0 +1,186 @@
+//! Issue 19's file cases, each input written by the test: a FIFO, a
+//! device or a directory given as the model, the scene file or a buffer
+//! is refused at once (nothing blocks, nothing is read without end); a
+//! file over the limit is refused before it is read; buffer and image URIs
+//! that leave the model's folder are refused with their names unless the
+//! loader is told to allow them.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use lanterna_scene::gltf_model::{load_with, LoadOptions};
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lanterna-hostile-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn fifo(path: &Path) {
+    let status = std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .unwrap();
+    assert!(status.success(), "mkfifo {}", path.display());
+}
+
+/// A triangle glTF whose one buffer has the uri `uri` (36 bytes of
+/// positions).
+fn triangle_with_buffer(uri: &str) -> String {
+    serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [1, 1, 0]}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}],
+        "buffers": [{"uri": uri, "byteLength": 36}],
+    })
+    .to_string()
+}
+
+fn triangle_bytes() -> Vec<u8> {
+    [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .collect()
+}
+
+/// `load_with` on `path`, which must fail within a few seconds; its
+/// message.
+fn refused(path: &Path, options: LoadOptions) -> String {
+    let t = Instant::now();
+    let e = load_with(path, options).expect_err("must be refused");
+    assert!(
+        t.elapsed() < Duration::from_secs(5),
+        "took {:?}",
+        t.elapsed()
+    );
+    e.to_string()
+}
+
+#[test]
+fn a_fifo_a_device_or_a_directory_as_the_model_is_refused_without_blocking() {
+    let d = dir("model");
+    let pipe = d.join("model.gltf");
+    fifo(&pipe);
+    let text = refused(&pipe, LoadOptions::default());
+    assert!(text.contains("is a FIFO, not a regular file"), "{text}");
+    let text = refused(Path::new("/dev/zero"), LoadOptions::default());
+    assert!(
+        text.contains("/dev/zero") && text.contains("character device"),
+        "{text}"
+    );
+    let text = refused(&d, LoadOptions::default());
+    assert!(text.contains("is a directory"), "{text}");
+    assert_eq!(text.lines().count(), 1, "{text}");
+}
+
+#[test]
+fn a_model_over_the_limit_is_refused_before_it_is_read() {
+    let d = dir("limit");
+    let path = d.join("triangle.gltf");
+    std::fs::write(d.join("triangle.bin"), triangle_bytes()).unwrap();
+    std::fs::write(&path, triangle_with_buffer("triangle.bin")).unwrap();
+    let small = LoadOptions {
+        max_file_bytes: Some(100),
+        ..LoadOptions::default()
+    };
+    let text = refused(&path, small);
+    assert!(text.contains("more than the limit of 100 bytes"), "{text}");
+    // Within the limit it loads; its buffer (36 bytes) is within it too.
+    let fits = LoadOptions {
+        max_file_bytes: Some(4096),
+        ..LoadOptions::default()
+    };
+    let model = load_with(&path, fits).unwrap();
+    assert_eq!(model.primitives.len(), 1);
+    // A buffer over the limit names the buffer's file and the glTF.
+    std::fs::write(d.join("triangle.bin"), vec![0u8; 8192]).unwrap();
+    let text = refused(&path, fits);
+    assert!(
+        text.contains("triangle.bin") && text.contains("buffers[0]") && text.contains("limit"),
+        "{text}"
+    );
+}
+
+#[test]
+fn buffer_uris_that_are_fifos_or_devices_are_refused_without_blocking() {
+    let d = dir("buffers");
+    fifo(&d.join("pipe.bin"));
+    let path = d.join("pipe.gltf");
+    std::fs::write(&path, triangle_with_buffer("pipe.bin")).unwrap();
+    let text = refused(&path, LoadOptions::default());
+    assert!(text.contains("pipe.bin") && text.contains("FIFO"), "{text}");
+    // /dev/zero through a link inside the folder is still a device.
+    std::os::unix::fs::symlink("/dev/zero", d.join("zero.bin")).unwrap();
+    let path = d.join("zero.gltf");
+    std::fs::write(&path, triangle_with_buffer("zero.bin")).unwrap();
+    let text = refused(&path, LoadOptions::default());
+    assert!(text.contains("character device"), "{text}");
+}
+
+#[test]
+fn uris_that_leave_the_models_folder_are_refused_unless_allowed() {
+    let d = dir("uris");
+    let inner = d.join("model");
+    std::fs::create_dir_all(inner.join("sub")).unwrap();
+    std::fs::write(d.join("outside.bin"), triangle_bytes()).unwrap();
+    std::fs::write(inner.join("sub/inside.bin"), triangle_bytes()).unwrap();
+    let outside = d.join("outside.bin");
+    let cases = [
+        ("../outside.bin", "climbs out of the model's folder"),
+        ("sub/../../outside.bin", "climbs out of the model's folder"),
+        (outside.to_str().unwrap(), "is an absolute path"),
+        (
+            &format!("file://{}", outside.display()),
+            "uses the 'file:' scheme",
+        ),
+        ("/etc/passwd", "is an absolute path"),
+    ];
+    for (k, (uri, why)) in cases.iter().enumerate() {
+        let path = inner.join(format!("case{k}.gltf"));
+        std::fs::write(&path, triangle_with_buffer(uri)).unwrap();
+        let text = refused(&path, LoadOptions::default());
+        assert!(
+            text.contains(&format!("buffers[0] has the uri '{uri}'")) && text.contains(why),
+            "{uri}: {text}"
+        );
+    }
+    // `..` that stays inside is a plain relative path.
+    let path = inner.join("inside.gltf");
+    std::fs::write(&path, triangle_with_buffer("sub/../sub/inside.bin")).unwrap();
+    load_with(&path, LoadOptions::default()).unwrap();
+    // Allowed, the file outside is read.
+    let path = inner.join("allowed.gltf");
+    std::fs::write(&path, triangle_with_buffer("../outside.bin")).unwrap();
+    let allowed = LoadOptions {
+        allow_outside_uris: true,
+        ..LoadOptions::default()
+    };
+    assert_eq!(load_with(&path, allowed).unwrap().primitives.len(), 1);
+}
+
+#[test]
+fn a_scene_file_that_is_a_fifo_or_a_device_is_refused_without_blocking() {
+    let d = dir("scenes");
+    let pipe = d.join("scene.toml");
+    fifo(&pipe);
+    for path in [pipe.as_path(), Path::new("/dev/zero"), d.as_path()] {
+        let t = Instant::now();
+        let e = lanterna_scene::load(path).expect_err("must be refused");
+        assert!(t.elapsed() < Duration::from_secs(5));
+        let text = e.to_string();
+        assert!(text.contains("not a regular file"), "{text}");
+        assert!(text.contains(&path.display().to_string()), "{text}");
+    }
+}
+
+#[test]
+fn an_environment_that_is_a_device_is_refused() {
+    let e = lanterna_passes::ibl::Environment::load(Path::new("/dev/zero")).unwrap_err();
+    assert!(e.to_string().contains("character device"), "{e}");
+}
