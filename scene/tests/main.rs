@@ -7,4 +7,5 @@ mod fuzz_inputs;
 mod gltf;
 mod gltf_features;
 mod hostile_files;
+mod hostile_gltf;
 mod support;

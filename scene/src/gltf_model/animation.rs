@@ -38,7 +38,7 @@ pub(super) fn pose<'a>(
     buffers: &[gltf::buffer::Data],
     roots: impl Iterator<Item = gltf::Node<'a>>,
     time: Option<f32>,
-) -> Pose {
+) -> Result<Pose, String> {
     let mut local: Vec<(Vec3, Quat, Vec3)> = doc
         .nodes()
         .map(|n| {
@@ -59,7 +59,7 @@ pub(super) fn pose<'a>(
         })
         .collect();
     if let Some(t) = time {
-        for track in tracks(doc, buffers) {
+        for track in tracks(doc, buffers)? {
             let Some(slot) = local.get_mut(track.node) else {
                 continue;
             };
@@ -83,11 +83,11 @@ pub(super) fn pose<'a>(
         world[k] = parent * m;
         stack.extend(node.children().map(|c| (c, world[k])));
     }
-    Pose { world }
+    Ok(Pose { world })
 }
 
 /// Every translation, rotation and scale channel of every animation.
-fn tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Vec<Track> {
+fn tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<Vec<Track>, String> {
     use gltf::animation::util::ReadOutputs;
     let mut out = Vec::new();
     for animation in doc.animations() {
@@ -98,6 +98,30 @@ fn tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Vec<Track> {
                 continue;
             };
             let times: Vec<f32> = inputs.collect();
+            let at = || {
+                format!(
+                    "animations[{}].samplers[{}] (channel {})",
+                    animation.index(),
+                    channel.sampler().index(),
+                    channel.index()
+                )
+            };
+            if let Some(k) = times.iter().position(|t| !t.is_finite()) {
+                return Err(format!(
+                    "{}: key time {k} is {}: key times must be finite",
+                    at(),
+                    times[k]
+                ));
+            }
+            if let Some(k) = times.windows(2).position(|w| w[1] <= w[0]) {
+                return Err(format!(
+                    "{}: key times must increase strictly, but key {} is {} after {}",
+                    at(),
+                    k + 1,
+                    times[k + 1],
+                    times[k]
+                ));
+            }
             let (kind, values): (Kind, Vec<Vec4>) = match outputs {
                 ReadOutputs::Translations(v) => (
                     Kind::Translation,
@@ -120,6 +144,9 @@ fn tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Vec<Track> {
             if times.is_empty() || values.len() < times.len() * per_key {
                 continue;
             }
+            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+                return Err(format!("{}: output value {k} is not finite", at()));
+            }
             out.push(Track {
                 node: channel.target().node().index(),
                 times,
@@ -129,7 +156,7 @@ fn tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Vec<Track> {
             });
         }
     }
-    out
+    Ok(out)
 }
 
 /// The track's value at `t`, clamped to its first and last keys.
@@ -145,13 +172,18 @@ fn sample(track: &Track, t: f32) -> Vec4 {
         }
     };
     let last = times.len() - 1;
-    if t <= times[0] {
+    if !t.is_finite() || t <= times[0] || last == 0 {
         return value(0);
     }
     if t >= times[last] {
         return value(last);
     }
-    let k = times.partition_point(|&x| x <= t) - 1;
+    // Finite, strictly increasing times (checked when read) and t between
+    // the first and the last: k is in 0..last. Saturated all the same.
+    let k = times
+        .partition_point(|&x| x <= t)
+        .saturating_sub(1)
+        .min(last.saturating_sub(1));
     let (t0, t1) = (times[k], times[k + 1]);
     let dt = (t1 - t0).max(1e-9);
     let u = (t - t0) / dt;

@@ -171,6 +171,12 @@ pub fn load(path: &Path) -> Result<Model, GltfError> {
 
 /// Loads `path` with `options`.
 pub fn load_with(path: &Path, options: LoadOptions) -> Result<Model, GltfError> {
+    if let Some(t) = options.time.filter(|t| !t.is_finite()) {
+        return Err(GltfError::new(
+            path,
+            format!("the time to pose it at is {t}: give a finite number of seconds"),
+        ));
+    }
     let bytes = lanterna::files::read_bounded(path, options.file_limit())
         .map_err(|e| GltfError::new(path, file_reason(&e)))?;
     let base = path.parent().unwrap_or(Path::new("./"));
@@ -263,7 +269,7 @@ fn build(
         return Err(format!("there is no scene {scene_index}"));
     };
     let raw_materials = raw.get("materials").and_then(Value::as_array);
-    let pose = animation::pose(doc, buffers, scene.nodes(), time);
+    let pose = animation::pose(doc, buffers, scene.nodes(), time)?;
     let mut primitives = Vec::new();
     let mut cameras = Vec::new();
     let mut stack: Vec<gltf::Node> = scene.nodes().collect();

@@ -1,0 +1,183 @@
+//! Issue 19's node and animation cases, each glTF written by the test:
+//! node cycles, a node with two parents, a scene that lists a child, a
+//! doubling DAG, animation channels aimed at nothing, non-finite and
+//! non-increasing key times and a NaN time are refused with the object
+//! named, in one line, at once: never a hang or a panic.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use lanterna_scene::gltf_model::{base64, load_with, LoadOptions};
+use serde_json::{json, Value};
+
+fn write(name: &str, doc: &Value) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lanterna-hostile-gltf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, doc.to_string()).unwrap();
+    path
+}
+
+/// A triangle on node 0 with `nodes` as the node list (node 0 keeps the
+/// mesh), the scene listing `roots`, and `animations`/extra buffer data.
+fn doc(nodes: Value, roots: Value, extra: &[f32], animations: Value) -> Value {
+    let mut data: Vec<f32> = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    data.extend_from_slice(extra);
+    let bytes: Vec<u8> = data.iter().flat_map(|f| f.to_le_bytes()).collect();
+    let mut accessors = vec![json!({"bufferView": 0, "componentType": 5126, "count": 3,
+        "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]})];
+    let mut views = vec![json!({"buffer": 0, "byteLength": 36})];
+    if !extra.is_empty() {
+        // Key times (the first half of `extra`) and VEC3 outputs after.
+        let keys = extra.len() / 4;
+        views.push(json!({"buffer": 0, "byteOffset": 36, "byteLength": keys * 4}));
+        views.push(json!({"buffer": 0, "byteOffset": 36 + keys * 4, "byteLength": keys * 12}));
+        accessors
+            .push(json!({"bufferView": 1, "componentType": 5126, "count": keys, "type": "SCALAR"}));
+        accessors
+            .push(json!({"bufferView": 2, "componentType": 5126, "count": keys, "type": "VEC3"}));
+    }
+    json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": roots}],
+        "nodes": nodes,
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{"byteLength": bytes.len(),
+                     "uri": format!("data:application/octet-stream;base64,{}", base64(&bytes))}],
+        "animations": animations,
+    })
+}
+
+fn refused(name: &str, d: &Value, options: LoadOptions) -> String {
+    let path = write(name, d);
+    let t = Instant::now();
+    let e = load_with(&path, options).expect_err("must be refused");
+    assert!(
+        t.elapsed() < Duration::from_secs(5),
+        "{name} took {:?}",
+        t.elapsed()
+    );
+    let text = e.to_string();
+    assert_eq!(text.lines().count(), 1, "{text}");
+    assert!(text.contains(name), "{text}");
+    text
+}
+
+#[test]
+fn node_cycles_and_second_parents_are_refused() {
+    let cases = [
+        (
+            "self.gltf",
+            json!([{"mesh": 0, "children": [0]}]),
+            json!([0]),
+            "nodes[0].children[0] is node 0 itself",
+        ),
+        (
+            "loop.gltf",
+            json!([{"mesh": 0}, {"children": [2]}, {"children": [1]}]),
+            json!([0]),
+            "is its own ancestor",
+        ),
+        (
+            "two-parents.gltf",
+            json!([{"mesh": 0}, {"children": [0]}, {"children": [0]}]),
+            json!([1, 2]),
+            "node 0 is a child of nodes[1] and of nodes[2]",
+        ),
+        (
+            "child-root.gltf",
+            json!([{"mesh": 0}, {"children": [0]}]),
+            json!([1, 0]),
+            "scenes[0].nodes[1] is node 0, a child of nodes[1]",
+        ),
+        (
+            "out-of-range.gltf",
+            json!([{"mesh": 0, "children": [7]}]),
+            json!([0]),
+            "nodes[0].children[0] is node 7, but the file has 1 nodes",
+        ),
+    ];
+    for (name, nodes, roots, why) in cases {
+        let text = refused(
+            name,
+            &doc(nodes, roots, &[], json!([])),
+            LoadOptions::default(),
+        );
+        assert!(text.contains(why), "{name}: {text}");
+    }
+    // A doubling DAG, 40 levels: each node lists the next twice.
+    let mut nodes = vec![json!({"mesh": 0})];
+    for k in 1..40 {
+        nodes.push(json!({"children": [k - 1, k - 1]}));
+    }
+    let text = refused(
+        "dag.gltf",
+        &doc(json!(nodes), json!([39]), &[], json!([])),
+        LoadOptions::default(),
+    );
+    assert!(
+        text.contains("a child of nodes[1] and of nodes[1]"),
+        "{text}"
+    );
+}
+
+fn animated(times: &[f32], target: Value) -> Value {
+    let mut extra = times.to_vec();
+    extra.extend(std::iter::repeat_n(0.0, times.len() * 3));
+    doc(
+        json!([{"mesh": 0}]),
+        json!([0]),
+        &extra,
+        json!([{"samplers": [{"input": 1, "output": 2}],
+                "channels": [{"sampler": 0, "target": target}]}]),
+    )
+}
+
+#[test]
+fn bad_animations_and_times_are_refused() {
+    let at = |t: f32| LoadOptions {
+        time: Some(t),
+        ..LoadOptions::default()
+    };
+    let ok = animated(&[0.0, 1.0], json!({"node": 0, "path": "translation"}));
+    // The valid file poses; NaN and infinite times are refused.
+    load_with(&write("ok.gltf", &ok), at(0.5)).unwrap();
+    for t in [f32::NAN, f32::INFINITY] {
+        let text = refused("ok.gltf", &ok, at(t));
+        assert!(text.contains("give a finite number of seconds"), "{text}");
+    }
+    let cases = [
+        (
+            "nan-key.gltf",
+            animated(&[0.0, f32::NAN], json!({"node": 0, "path": "translation"})),
+            "key time 1 is NaN",
+        ),
+        (
+            "back.gltf",
+            animated(&[0.0, 1.0, 0.5], json!({"node": 0, "path": "translation"})),
+            "key times must increase strictly, but key 2 is 0.5 after 1",
+        ),
+        (
+            "same.gltf",
+            animated(&[0.0, 0.0], json!({"node": 0, "path": "translation"})),
+            "key 1 is 0 after 0",
+        ),
+        (
+            "no-node.gltf",
+            animated(&[0.0, 1.0], json!({"node": 9, "path": "translation"})),
+            "animations[0].channels[0] targets node 9",
+        ),
+        (
+            "bad-path.gltf",
+            animated(&[0.0, 1.0], json!({"node": 0, "path": "colour"})),
+            "animations[0].channels[0]",
+        ),
+    ];
+    for (name, d, why) in cases {
+        let text = refused(name, &d, at(0.5));
+        assert!(text.contains(why), "{name}: {text}");
+    }
+}
