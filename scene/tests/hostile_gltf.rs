@@ -181,3 +181,136 @@ fn bad_animations_and_times_are_refused() {
         assert!(text.contains(why), "{name}: {text}");
     }
 }
+
+/// The triangle with one more attribute `name` read from a second
+/// accessor of `ty` and `component` (over 48 zero bytes), and optionally a
+/// stride on the position view.
+fn with_attribute(
+    name: &str,
+    ty: &str,
+    component: u32,
+    normalized: bool,
+    stride: Option<u32>,
+) -> Value {
+    let mut bytes: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    bytes.extend([0u8; 48]);
+    let mut position_view = json!({"buffer": 0, "byteLength": 36});
+    if let Some(s) = stride {
+        position_view["byteStride"] = json!(s);
+        position_view["byteLength"] = json!(36);
+    }
+    json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, name: 1}}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+             "min": [0, 0, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": component, "normalized": normalized,
+             "count": 3, "type": ty},
+        ],
+        "bufferViews": [position_view, {"buffer": 0, "byteOffset": 36, "byteLength": 48}],
+        "buffers": [{"byteLength": bytes.len(),
+                     "uri": format!("data:application/octet-stream;base64,{}", base64(&bytes))}],
+    })
+}
+
+#[test]
+fn attributes_of_a_type_the_spec_does_not_allow_are_refused() {
+    let cases = [
+        (
+            "color-vec2.gltf",
+            "COLOR_0",
+            "VEC2",
+            5126,
+            false,
+            "COLOR_n must be VEC3 or VEC4",
+        ),
+        (
+            "color-uint.gltf",
+            "COLOR_0",
+            "VEC4",
+            5125,
+            false,
+            "is U32 Vec4, but COLOR_n",
+        ),
+        (
+            "joints-float.gltf",
+            "JOINTS_0",
+            "VEC4",
+            5126,
+            false,
+            "JOINTS_n must be VEC4 of U8 (not normalized), U16 (not normalized)",
+        ),
+        (
+            "weights-short.gltf",
+            "WEIGHTS_0",
+            "VEC4",
+            5122,
+            true,
+            "WEIGHTS_n must be",
+        ),
+        (
+            "uv-int.gltf",
+            "TEXCOORD_0",
+            "VEC2",
+            5121,
+            false,
+            "is U8 Vec2, but TEXCOORD_n",
+        ),
+    ];
+    for (name, semantic, ty, component, normalized, why) in cases {
+        let d = with_attribute(semantic, ty, component, normalized, None);
+        let text = refused(name, &d, LoadOptions::default());
+        assert!(
+            text.contains(&format!(
+                "accessor 1 (meshes[0].primitives[0].attributes.{semantic})"
+            )) && text.contains(why),
+            "{name}: {text}"
+        );
+    }
+    // Allowed kinds load: normalized u8 colours, u16 joints with weights.
+    let ok = with_attribute("COLOR_0", "VEC4", 5121, true, None);
+    load_with(&write("color-ok.gltf", &ok), LoadOptions::default()).unwrap();
+}
+
+#[test]
+fn float_indices_and_short_strides_are_refused() {
+    // Accessor 1 is an application attribute (`_INDICES`, not checked)
+    // and the indices.
+    let mut d = with_attribute("_INDICES", "SCALAR", 5126, false, None);
+    d["meshes"][0]["primitives"][0]["indices"] = json!(1);
+    let text = refused("float-indices.gltf", &d, LoadOptions::default());
+    assert!(text.contains("accessor 1 (meshes[0].primitives[0].indices) is F32 Scalar, but indices must be SCALAR"), "{text}");
+    let d = with_attribute("COLOR_0", "VEC4", 5126, false, Some(4));
+    let text = refused("stride.gltf", &d, LoadOptions::default());
+    assert!(
+        text.contains("reads 12-byte elements through buffer view 0 whose byteStride is 4"),
+        "{text}"
+    );
+}
+
+#[test]
+fn animation_outputs_of_the_wrong_kind_are_refused() {
+    let mut d = animated(&[0.0, 1.0], json!({"node": 0, "path": "rotation"}));
+    d["accessors"][2]["type"] = json!("VEC4");
+    d["accessors"][2]["componentType"] = json!(5125);
+    let text = refused(
+        "rotation-uint.gltf",
+        &d,
+        LoadOptions {
+            time: Some(0.5),
+            ..LoadOptions::default()
+        },
+    );
+    assert!(
+        text.contains("animations[0].samplers[0].output")
+            && text.contains("rotations must be VEC4"),
+        "{text}"
+    );
+}

@@ -56,8 +56,6 @@ fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
             }
         }
     }
-    check_forest(path, root)?;
-    check_animation_targets(path, root)?;
     let count = root.accessors.len();
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, prim) in mesh.primitives.iter().enumerate() {
@@ -75,114 +73,7 @@ fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
             }
         }
     }
-    Ok(())
-}
-
-/// The glTF 2.0 rule for nodes: the hierarchy is a set of disjoint strict
-/// trees (every child index in range, no node its own child, at most one
-/// parent each, no cycle), and a scene lists only root nodes. Checked
-/// before anything walks it: a cycle would walk forever, a node listed
-/// twice at every level would be visited 2^depth times, and a node with
-/// two parents would be drawn twice.
-fn check_forest(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
-    let fail = |message: String| GltfError::new(path, message);
-    let n = root.nodes.len();
-    let mut parent: Vec<Option<usize>> = vec![None; n];
-    for (i, node) in root.nodes.iter().enumerate() {
-        for (k, c) in node.children.iter().flatten().enumerate() {
-            let c = c.value();
-            if c >= n {
-                return Err(fail(format!(
-                    "nodes[{i}].children[{k}] is node {c}, but the file has {n} nodes"
-                )));
-            }
-            if c == i {
-                return Err(fail(format!("nodes[{i}].children[{k}] is node {i} itself")));
-            }
-            if let Some(p) = parent[c] {
-                return Err(fail(format!(
-                    "node {c} is a child of nodes[{p}] and of nodes[{i}]: glTF nodes form \
-                     trees, each node with at most one parent"
-                )));
-            }
-            parent[c] = Some(i);
-        }
-    }
-    // One parent each: a cycle is a walk up that does not end.
-    for start in 0..n {
-        let (mut at, mut steps) = (start, 0);
-        while let Some(p) = parent[at] {
-            at = p;
-            steps += 1;
-            if steps > n {
-                return Err(fail(format!(
-                    "node {start} is its own ancestor (its parents' children lead back to it): \
-                     glTF nodes form trees, without cycles"
-                )));
-            }
-        }
-    }
-    for (s, scene) in root.scenes.iter().enumerate() {
-        for (k, node) in scene.nodes.iter().enumerate() {
-            let i = node.value();
-            if i >= n {
-                return Err(fail(format!(
-                    "scenes[{s}].nodes[{k}] is node {i}, but the file has {n} nodes"
-                )));
-            }
-            if let Some(p) = parent[i] {
-                return Err(fail(format!(
-                    "scenes[{s}].nodes[{k}] is node {i}, a child of nodes[{p}]: a scene lists \
-                     root nodes only"
-                )));
-            }
-        }
-    }
-    for (k, skin) in root.skins.iter().enumerate() {
-        for (j, joint) in skin.joints.iter().enumerate() {
-            if joint.value() >= n {
-                return Err(fail(format!(
-                    "skins[{k}].joints[{j}] is node {}, but the file has {n} nodes",
-                    joint.value()
-                )));
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Every animation channel targets a node that exists, through a sampler
-/// of its animation, along a path glTF defines.
-fn check_animation_targets(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
-    let fail = |message: String| GltfError::new(path, message);
-    for (a, animation) in root.animations.iter().enumerate() {
-        for (c, channel) in animation.channels.iter().enumerate() {
-            let at = format!("animations[{a}].channels[{c}]");
-            let node = channel.target.node.value();
-            if node >= root.nodes.len() {
-                return Err(fail(format!(
-                    "{at} targets node {node}, but the file has {} nodes",
-                    root.nodes.len()
-                )));
-            }
-            let sampler = channel.sampler.value();
-            if sampler >= animation.samplers.len() {
-                return Err(fail(format!(
-                    "{at} uses sampler {sampler}, but the animation has {}",
-                    animation.samplers.len()
-                )));
-            }
-            if matches!(
-                channel.target.path,
-                gltf::json::validation::Checked::Invalid
-            ) {
-                return Err(fail(format!(
-                    "{at}.target.path is none of translation, rotation, scale and weights"
-                )));
-            }
-        }
-    }
-    Ok(())
+    super::rules::check(path, root)
 }
 
 /// Every buffer and image URI is checked before the gltf crate reads

@@ -24,6 +24,7 @@ pub mod extensions;
 mod guard;
 mod material;
 mod primitive;
+mod rules;
 
 pub use camera::{ModelCamera, Projection};
 pub use material::TextureRef;
