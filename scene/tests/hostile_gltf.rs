@@ -299,9 +299,10 @@ fn float_indices_and_short_strides_are_refused() {
 fn animation_outputs_of_the_wrong_kind_are_refused() {
     let mut d = animated(&[0.0, 1.0], json!({"node": 0, "path": "rotation"}));
     d["accessors"][2]["type"] = json!("VEC4");
-    d["accessors"][2]["componentType"] = json!(5125);
+    // Unsigned bytes, not normalized (8 bytes: within the view).
+    d["accessors"][2]["componentType"] = json!(5121);
     let text = refused(
-        "rotation-uint.gltf",
+        "rotation-ubyte.gltf",
         &d,
         LoadOptions {
             time: Some(0.5),
@@ -311,6 +312,37 @@ fn animation_outputs_of_the_wrong_kind_are_refused() {
     assert!(
         text.contains("animations[0].samplers[0].output")
             && text.contains("rotations must be VEC4"),
+        "{text}"
+    );
+}
+
+#[test]
+fn accessors_past_their_views_and_huge_counts_are_refused() {
+    // A sparse accessor without a buffer view, 2e9 elements, in a tiny file.
+    let mut d = with_attribute("_HUGE", "VEC3", 5126, false, None);
+    d["accessors"][1] = json!({"componentType": 5126, "count": 2_000_000_000u64, "type": "VEC3",
+        "sparse": {"count": 1, "indices": {"bufferView": 1, "componentType": 5125},
+                   "values": {"bufferView": 1}}});
+    let text = refused("huge.gltf", &d, LoadOptions::default());
+    assert!(
+        text.contains("accessors[1] holds 2000000000 elements of 12 bytes"),
+        "{text}"
+    );
+    // More elements than the view holds.
+    let mut d = with_attribute("_LONG", "VEC4", 5126, false, None);
+    d["accessors"][1]["count"] = json!(5);
+    let text = refused("past-view.gltf", &d, LoadOptions::default());
+    assert!(
+        text.contains("accessors[1] needs 80 bytes of bufferViews[1]")
+            && text.contains("which holds 48"),
+        "{text}"
+    );
+    // A view past its buffer.
+    let mut d = with_attribute("_X", "VEC4", 5126, false, None);
+    d["bufferViews"][1]["byteLength"] = json!(4096);
+    let text = refused("past-buffer.gltf", &d, LoadOptions::default());
+    assert!(
+        text.contains("bufferViews[1] ends at byte 4132, past the 84 bytes of buffers[0]"),
         "{text}"
     );
 }

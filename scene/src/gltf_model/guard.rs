@@ -20,7 +20,7 @@ pub(super) fn import(
     let fail = |message: String| GltfError::new(path, message);
     let unchecked =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
-    precheck(path, unchecked.document.as_json())?;
+    precheck(path, unchecked.document.as_json(), options.file_limit())?;
     check_uris(path, base, unchecked.document.as_json(), options)?;
     let mut json = unchecked.document.into_json();
     // Lanterna reads quantized attributes itself; the gltf crate (1.4)
@@ -38,7 +38,7 @@ pub(super) fn import(
 /// What the gltf crate (1.4) does not check before it indexes: a
 /// primitive's POSITION accessor out of range panics inside its validation
 /// (found by fuzzing: fuzz_inputs.rs). Such files are refused here first.
-fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
+fn precheck(path: &Path, root: &gltf::json::Root, limit: u64) -> Result<(), GltfError> {
     let fail = |message: String| GltfError::new(path, message);
     // A relative URI whose percent-escapes decode to invalid UTF-8 panics
     // in the importer (an unwrap; found by cargo fuzz).
@@ -73,7 +73,7 @@ fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
             }
         }
     }
-    super::rules::check(path, root)
+    super::rules::check(path, root, limit)
 }
 
 /// Every buffer and image URI is checked before the gltf crate reads

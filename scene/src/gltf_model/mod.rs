@@ -150,7 +150,7 @@ pub struct LoadOptions {
 pub const MODEL_FILE_LIMIT: u64 = lanterna::files::DEFAULT_FILE_LIMIT;
 
 impl LoadOptions {
-    fn file_limit(&self) -> u64 {
+    pub(crate) fn file_limit(&self) -> u64 {
         self.max_file_bytes.unwrap_or(MODEL_FILE_LIMIT)
     }
 }

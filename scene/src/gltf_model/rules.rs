@@ -12,11 +12,96 @@ use gltf::json::validation::Checked;
 
 use super::GltfError;
 
-/// Every rule below, in order.
-pub(super) fn check(path: &Path, root: &gltf::json::Root) -> Result<(), GltfError> {
+/// Every rule below, in order; `limit` bounds the bytes an accessor may
+/// decode to.
+pub(super) fn check(path: &Path, root: &gltf::json::Root, limit: u64) -> Result<(), GltfError> {
     check_forest(path, root)?;
     check_animation_targets(path, root)?;
+    check_accessor_ranges(path, root, limit)?;
     check_accessor_kinds(path, root)
+}
+
+/// Every accessor's elements lie inside its buffer view (offset, stride,
+/// count), its view inside its buffer, and an accessor without a view
+/// (zeros, perhaps with sparse values) decodes to at most `limit` bytes:
+/// a count of 2e9 in a file of 1 KB would otherwise allocate until the
+/// process aborts. Sparse counts stay within the accessor's.
+fn check_accessor_ranges(
+    path: &Path,
+    root: &gltf::json::Root,
+    limit: u64,
+) -> Result<(), GltfError> {
+    let fail = |message: String| GltfError::new(path, message);
+    for (v, view) in root.buffer_views.iter().enumerate() {
+        let Some(buffer) = root.buffers.get(view.buffer.value()) else {
+            return Err(fail(format!(
+                "bufferViews[{v}] uses buffer {}, but the file has {}",
+                view.buffer.value(),
+                root.buffers.len()
+            )));
+        };
+        let end = view
+            .byte_offset
+            .map_or(0, |o| o.0)
+            .saturating_add(view.byte_length.0);
+        if end > buffer.byte_length.0 {
+            return Err(fail(format!(
+                "bufferViews[{v}] ends at byte {end}, past the {} bytes of buffers[{}]",
+                buffer.byte_length.0,
+                view.buffer.value()
+            )));
+        }
+    }
+    for (a, accessor) in root.accessors.iter().enumerate() {
+        let (Checked::Valid(ty), Checked::Valid(component)) =
+            (&accessor.type_, &accessor.component_type)
+        else {
+            continue; // the gltf crate's validation names it
+        };
+        let element = (component.0.size() * ty.multiplicity()) as u64;
+        let count = accessor.count.0;
+        let decoded = count.saturating_mul(element);
+        if decoded > limit {
+            return Err(fail(format!(
+                "accessors[{a}] holds {count} elements of {element} bytes, {decoded} bytes, more \
+                 than the limit of {limit} bytes"
+            )));
+        }
+        if let Some(view_index) = &accessor.buffer_view {
+            let Some(view) = root.buffer_views.get(view_index.value()) else {
+                return Err(fail(format!(
+                    "accessors[{a}] uses buffer view {}, but the file has {}",
+                    view_index.value(),
+                    root.buffer_views.len()
+                )));
+            };
+            let stride = view.byte_stride.map_or(element, |s| s.0 as u64);
+            let offset = accessor.byte_offset.map_or(0, |o| o.0);
+            let need = match count {
+                0 => 0,
+                n => offset
+                    .saturating_add((n - 1).saturating_mul(stride))
+                    .saturating_add(element),
+            };
+            if need > view.byte_length.0 {
+                return Err(fail(format!(
+                    "accessors[{a}] needs {need} bytes of bufferViews[{}] ({count} elements of \
+                     {element} bytes, stride {stride}, from byte {offset}), which holds {}",
+                    view_index.value(),
+                    view.byte_length.0
+                )));
+            }
+        }
+        if let Some(sparse) = &accessor.sparse {
+            if sparse.count.0 > count {
+                return Err(fail(format!(
+                    "accessors[{a}].sparse.count is {}, more than the accessor's {count} elements",
+                    sparse.count.0
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The glTF 2.0 rule for nodes: the hierarchy is a set of disjoint strict
