@@ -346,3 +346,79 @@ fn accessors_past_their_views_and_huge_counts_are_refused() {
         "{text}"
     );
 }
+
+#[test]
+fn cameras_materials_and_transforms_out_of_range_are_refused() {
+    let base = || doc(json!([{"mesh": 0}]), json!([0]), &[], json!([]));
+    type Edit = Box<dyn Fn(&mut Value)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
+        (
+            "yfov.gltf",
+            Box::new(|d| {
+                d["cameras"] =
+                    json!([{"type": "perspective", "perspective": {"yfov": 0.0, "znear": 0.1}}])
+            }),
+            "cameras[0].perspective.yfov is 0",
+        ),
+        (
+            "aspect.gltf",
+            Box::new(
+                |d| d["cameras"] = json!([{"type": "perspective", "perspective": {"yfov": 1.0, "aspectRatio": -1.0, "znear": 0.1}}]),
+            ),
+            "aspectRatio is -1",
+        ),
+        (
+            "znear.gltf",
+            Box::new(|d| {
+                d["cameras"] =
+                    json!([{"type": "perspective", "perspective": {"yfov": 1.0, "znear": 0.0}}])
+            }),
+            "znear is 0: it must be above 0",
+        ),
+        (
+            "zfar.gltf",
+            Box::new(
+                |d| d["cameras"] = json!([{"type": "perspective", "perspective": {"yfov": 1.0, "znear": 1.0, "zfar": 1.0}}]),
+            ),
+            "zfar is 1: it must be greater than znear",
+        ),
+        (
+            "xmag.gltf",
+            Box::new(
+                |d| d["cameras"] = json!([{"type": "orthographic", "orthographic": {"xmag": 0.0, "ymag": 1.0, "znear": 0.0, "zfar": 10.0}}]),
+            ),
+            "orthographic.xmag is 0",
+        ),
+        (
+            "base-color.gltf",
+            Box::new(|d| {
+                d["materials"] =
+                    json!([{"pbrMetallicRoughness": {"baseColorFactor": [-5.0, 0.0, 0.0, 1.0]}}])
+            }),
+            "materials[0].pbrMetallicRoughness.baseColorFactor",
+        ),
+        (
+            "metallic.gltf",
+            Box::new(|d| {
+                d["materials"] = json!([{"pbrMetallicRoughness": {"metallicFactor": -5.0}}])
+            }),
+            "metallicFactor is [-5.0]",
+        ),
+        (
+            "zero-rotation.gltf",
+            Box::new(|d| d["nodes"][0]["rotation"] = json!([0.0, 0.0, 0.0, 0.0])),
+            "nodes[0].rotation is [0.0, 0.0, 0.0, 0.0]",
+        ),
+        (
+            "huge-scale.gltf",
+            Box::new(|d| d["nodes"][0]["scale"] = json!([1e39, 1.0, 1.0])),
+            "nodes[0].scale",
+        ),
+    ];
+    for (name, edit, why) in cases {
+        let mut d = base();
+        edit(&mut d);
+        let text = refused(name, &d, LoadOptions::default());
+        assert!(text.contains(why), "{name}: {text}");
+    }
+}
