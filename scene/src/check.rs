@@ -50,7 +50,11 @@ impl Checker<'_> {
         what: &str,
     ) -> Result<T, SceneError> {
         let x = *v.get_ref();
-        if x < lo || x > hi {
+        // Written so that NaN, which compares neither way, fails too.
+        use std::cmp::Ordering::{Greater, Less};
+        let below = matches!(x.partial_cmp(&lo), Some(Less) | None);
+        let above = matches!(x.partial_cmp(&hi), Some(Greater) | None);
+        if below || above {
             return Err(self.error_at(v.span(), format!("{what} is {x}, expected {lo} to {hi}")));
         }
         Ok(x)
@@ -184,6 +188,46 @@ pub fn load_sized(
     parse_sized(file, &text, (width, height))
 }
 
+/// The first number in `v` that is NaN or infinite, with its path
+/// (`lights[0].color[1]`).
+fn non_finite(v: &toml::Value, at: String) -> Option<(String, f64)> {
+    match v {
+        toml::Value::Float(f) if !f.is_finite() => Some((at, *f)),
+        toml::Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(k, x)| non_finite(x, format!("{at}[{k}]"))),
+        toml::Value::Table(t) => t.iter().find_map(|(k, x)| {
+            let path = if at.is_empty() {
+                k.clone()
+            } else {
+                format!("{at}.{k}")
+            };
+            non_finite(x, path)
+        }),
+        _ => None,
+    }
+}
+
+/// Where the first `nan` or `inf` value stands in `text` (outside comments
+/// and strings, roughly), for the error's line and column.
+fn first_non_finite_token(text: &str) -> Option<usize> {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let code = line.split('#').next().unwrap_or("");
+        for token in ["nan", "inf"] {
+            if let Some(i) = code.find(token) {
+                let quoted = code[..i].matches('"').count() % 2 == 1;
+                if !quoted {
+                    return Some(offset + i);
+                }
+            }
+        }
+        offset += line.len();
+    }
+    None
+}
+
 /// Checks a scene given as text; `file` names it in errors and anchors
 /// relative paths.
 pub fn parse(file: &Path, text: &str) -> Result<Scene, SceneError> {
@@ -197,6 +241,16 @@ fn parse_sized(
     (new_width, new_height): (Option<u32>, Option<u32>),
 ) -> Result<Scene, SceneError> {
     let c = Checker { file, text };
+    if let Some((at, value)) = toml::from_str::<toml::Value>(text)
+        .ok()
+        .and_then(|v| non_finite(&v, String::new()))
+    {
+        let start = first_non_finite_token(text).unwrap_or(0);
+        return Err(c.error_at(
+            start..start + 1,
+            format!("{at} is {value}: every number in a scene file must be finite"),
+        ));
+    }
     let desc: SceneFile = toml::from_str(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
         let (line, column) = position(text, span.start);
@@ -219,13 +273,31 @@ fn parse_sized(
     let fov = c.range(&desc.camera.fov, 1.0, 179.0, "camera.fov")?;
     let near = c.range(&desc.camera.near, 1e-4, 1e6, "camera.near")?;
     let far = *desc.camera.far.get_ref();
-    if far <= near {
+    if far.partial_cmp(&near) != Some(std::cmp::Ordering::Greater) || !far.is_finite() {
         return Err(c.error_at(
             desc.camera.far.span(),
-            format!("camera.far is {far}, expected more than near ({near})"),
+            format!("camera.far is {far}, expected a finite number more than near ({near})"),
         ));
     }
     let eye = Vec3::from(desc.camera.eye);
+    let look = Vec3::from(desc.camera.target) - eye;
+    if look.length() < 1e-6 {
+        return Err(c.error_at(
+            0..0,
+            format!("camera.eye and camera.target are both {eye}: the camera looks nowhere"),
+        ));
+    }
+    let up = Vec3::from(desc.camera.up);
+    if up.cross(look).length() < 1e-6 * up.length().max(1.0) * look.length() {
+        return Err(c.error_at(
+            0..0,
+            format!(
+                "camera.up {up} is parallel to the view direction {}, or zero: give an up \
+                 that is not",
+                look.normalize()
+            ),
+        ));
+    }
     let camera = Camera {
         eye,
         target: Vec3::from(desc.camera.target),

@@ -184,3 +184,73 @@ fn an_environment_that_is_a_device_is_refused() {
     let e = lanterna_passes::ibl::Environment::load(Path::new("/dev/zero")).unwrap_err();
     assert!(e.to_string().contains("character device"), "{e}");
 }
+
+const SCENE: &str = r#"
+[output]
+width = 64
+height = 48
+
+[camera]
+eye = [0.0, 2.0, 5.0]
+target = [0.0, 0.4, 0.0]
+
+[ambient]
+model = "constant"
+color = [0.5, 0.55, 0.6]
+
+[materials.red]
+diffuse = [0.8, 0.3, 0.2]
+
+[meshes.ball]
+shape = "sphere"
+radius = 0.5
+
+[[instances]]
+mesh = "ball"
+material = "red"
+"#;
+
+/// NaN and Inf anywhere in a scene file, and cameras that see nothing,
+/// are refused with the field named (NaN passed every range check: it
+/// compares neither way).
+#[test]
+fn non_finite_numbers_and_degenerate_cameras_in_scene_files_are_refused() {
+    let file = Path::new("hostile.toml");
+    lanterna_scene::parse(file, SCENE).expect("the base scene is valid");
+    let cases = [
+        (
+            "color = [0.5, 0.55, 0.6]",
+            "color = [0.5, nan, 0.6]",
+            "ambient.color[1] is NaN",
+        ),
+        ("radius = 0.5", "radius = inf", "meshes.ball.radius is inf"),
+        (
+            "target = [0.0, 0.4, 0.0]",
+            "target = [0.0, 0.4, 0.0]\nfov = nan",
+            "camera.fov is NaN",
+        ),
+        (
+            "target = [0.0, 0.4, 0.0]",
+            "target = [0.0, 2.0, 5.0]",
+            "the camera looks nowhere",
+        ),
+        (
+            "target = [0.0, 0.4, 0.0]",
+            "target = [0.0, 7.0, 5.0]",
+            "is parallel to the view direction",
+        ),
+        (
+            "target = [0.0, 0.4, 0.0]",
+            "target = [0.0, 0.4, 0.0]\nfar = 1e39",
+            "camera.far is inf",
+        ),
+    ];
+    for (from, to, why) in cases {
+        let text = SCENE.replace(from, to);
+        let e = lanterna_scene::parse(file, &text).expect_err(to);
+        let message = e.to_string();
+        assert!(message.contains(why), "{to}: {message}");
+        assert!(message.contains("hostile.toml"), "{message}");
+        assert_eq!(message.lines().count(), 1, "{message}");
+    }
+}
