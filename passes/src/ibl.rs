@@ -94,12 +94,29 @@ impl Environment {
     pub fn load(path: &Path) -> Result<Self> {
         let img = open_image(path, "environment")?;
         let rgb = img.into_rgb32f();
+        if let Some((k, p)) = rgb
+            .pixels()
+            .enumerate()
+            .find(|(_, p)| !p.0.iter().all(|c| c.is_finite()))
+        {
+            return Err(Error::InvalidInput {
+                what: format!("environment {}", path.display()),
+                why: format!(
+                    "texel {k} (x {}, y {}) is {:?}: every radiance must be finite",
+                    k as u32 % rgb.width().max(1),
+                    k as u32 / rgb.width().max(1),
+                    p.0
+                ),
+            });
+        }
         Ok(Environment {
             width: rgb.width(),
             height: rgb.height(),
             texels: rgb
                 .pixels()
-                .map(|p| Vec3::new(p.0[0], p.0[1], p.0[2]))
+                .map(|p| {
+                    Vec3::new(p.0[0], p.0[1], p.0[2]).clamp(Vec3::ZERO, Vec3::splat(MAX_RADIANCE))
+                })
                 .collect(),
         })
     }
@@ -417,6 +434,12 @@ impl Ibl {
         ResourceState::SHADER_READ
     }
 }
+
+/// The largest radiance an environment texel keeps (half-float's
+/// largest): brighter texels (an .hdr holds up to about 1.7e38) are
+/// clamped to it, so sums and products in the filtering stay finite;
+/// negative ones become 0.
+pub const MAX_RADIANCE: f32 = 65504.0;
 
 /// The most bytes an environment image file may hold (512 MiB).
 pub const ENVIRONMENT_FILE_LIMIT: u64 = 512 << 20;

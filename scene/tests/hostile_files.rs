@@ -254,3 +254,22 @@ fn non_finite_numbers_and_degenerate_cameras_in_scene_files_are_refused() {
         assert_eq!(message.lines().count(), 1, "{message}");
     }
 }
+
+/// An .hdr at the largest RGBE value loads with its texels clamped to
+/// `MAX_RADIANCE`: the filtering's sums stay finite.
+#[test]
+fn the_brightest_hdr_texels_are_clamped() {
+    let d = dir("hdr");
+    let path = d.join("bright.hdr");
+    let mut bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 2\n".to_vec();
+    bytes.extend([255, 255, 255, 255, 128, 128, 128, 129]);
+    std::fs::write(&path, bytes).unwrap();
+    let env = lanterna_passes::ibl::Environment::load(&path).unwrap();
+    let max = lanterna_passes::ibl::MAX_RADIANCE;
+    let texels = &env.texels;
+    assert_eq!(texels[0], lanterna::glam::Vec3::splat(max), "{texels:?}");
+    assert!(
+        (texels[1].x - 1.0).abs() < 0.01,
+        "an ordinary texel stays: {texels:?}"
+    );
+}
