@@ -110,6 +110,9 @@ fn main() -> ExitCode {
     let started = std::time::Instant::now();
     lanterna_app::quiet_library_backtraces();
     let cli = Cli::parse();
+    // Warnings (a pipeline cache not saved, a glTF's ignored extensions)
+    // reach stderr as in the samples.
+    lanterna_app::init_logging();
     cli.cache.apply();
     match cli.command {
         Command::Reflect { file, json } => match lanterna_cli::reflect_cmd::run(&file, json) {

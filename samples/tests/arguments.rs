@@ -60,3 +60,43 @@ fn zero_sizes_and_unwritable_extensions_are_refused_before_rendering() {
         assert!(!path.with_extension("gltf").exists(), "{bad}");
     }
 }
+
+/// Bad input exits 2 with one line naming the file, as `lanterna` does
+/// (issue 19): a device, a FIFO, a directory and a model whose buffer
+/// climbs out of its folder.
+#[test]
+fn bad_models_exit_2_with_one_line() {
+    let d = dir();
+    let fifo = d.join("fifo.gltf");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let climbing = d.join("climbing.gltf");
+    std::fs::write(
+        &climbing,
+        r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"../../secret.bin","byteLength":4}]}"#,
+    )
+    .unwrap();
+    let out = d.join("bad.png");
+    for (model, what) in [
+        (std::path::PathBuf::from("/dev/zero"), "character device"),
+        (fifo.clone(), "FIFO"),
+        (d.clone(), "directory"),
+        (climbing, "climbs out of the model's folder"),
+    ] {
+        let run = Command::new(env!("CARGO_BIN_EXE_gltf-viewer"))
+            .arg(&model)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(what), "{stderr}");
+    }
+    let _ = std::fs::remove_file(&fifo);
+}

@@ -79,6 +79,9 @@ fn main() -> std::process::ExitCode {
     let args = Args::parse();
     args.cache.apply();
     lanterna_app::init_logging();
+    // Exit 2 for bad input (everything up to a view of the model), 1 for
+    // what fails after it (the device, the window, writing the image).
+    let code = std::cell::Cell::new(2u8);
     let run = || -> Result<(), String> {
         if let Some(out) = &args.out {
             lanterna_app::check_output_path(out).map_err(|e| e.to_string())?;
@@ -128,6 +131,7 @@ fn main() -> std::process::ExitCode {
             Some(env) => view.with_environment(env),
             None => view,
         };
+        code.set(1);
         if args.window.window {
             // The model as a one-instance scene, orbited in a window.
             let scene = view.scene(&model, (args.width, args.height));
@@ -146,7 +150,7 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("gltf-viewer: {e}");
-            std::process::ExitCode::FAILURE
+            std::process::ExitCode::from(code.get())
         }
     }
 }
