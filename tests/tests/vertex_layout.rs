@@ -429,3 +429,32 @@ fn explicit_locations_beat_names() {
         ]
     );
 }
+
+/// Issue 19: a vertex input `vec4 a[0xFFFFFFFF]` (or at a location near
+/// u32::MAX) is refused at once instead of collecting four billion slots
+/// or wrapping its locations to 0.
+#[test]
+fn huge_input_arrays_and_locations_that_wrap_are_refused() {
+    let mut r = vertex_shader("layout(location = 0) in vec4 a;");
+    let vec4 = r.inputs[0].ty.clone();
+    r.inputs[0].ty = ShaderType::Array {
+        element: Box::new(vec4.clone()),
+        count: Some(u32::MAX),
+        stride: None,
+    };
+    let t = std::time::Instant::now();
+    assert!(VertexLayout::packed(&r).is_err());
+    assert_eq!(r.inputs[0].ty.locations(), u32::MAX);
+    assert!(t.elapsed() < std::time::Duration::from_secs(1));
+    r.inputs[0].ty = ShaderType::Array {
+        element: Box::new(vec4),
+        count: Some(4),
+        stride: None,
+    };
+    r.inputs[0].location = u32::MAX - 1;
+    let e = VertexLayout::packed(&r).unwrap_err();
+    assert!(
+        e.to_string().contains("run past the largest location"),
+        "{e}"
+    );
+}

@@ -195,6 +195,11 @@ impl ShaderType {
             ShaderType::Array { element, count, .. } => {
                 let one = element.vertex_slots()?;
                 let n = (*count)?;
+                // No device has this many vertex attributes: refused (None)
+                // rather than collected (`vec4 a[0xFFFFFFFF]` took all memory).
+                if (n as u64).saturating_mul(one.len() as u64) > MAX_INTERFACE_SLOTS as u64 {
+                    return None;
+                }
                 Some((0..n).flat_map(|_| one.clone()).collect())
             }
             _ => None,
@@ -205,7 +210,14 @@ impl ShaderType {
     /// [`ShaderType::vertex_slots`]); 1 for structs' members summed.
     pub fn locations(&self) -> u32 {
         match self {
-            ShaderType::Struct { members, .. } => members.iter().map(|m| m.ty.locations()).sum(),
+            ShaderType::Struct { members, .. } => members
+                .iter()
+                .fold(0u32, |n, m| n.saturating_add(m.ty.locations())),
+            ShaderType::Array {
+                element,
+                count: Some(n),
+                ..
+            } => element.locations().saturating_mul(*n),
             other => other.vertex_slots().map(|s| s.len() as u32).unwrap_or(1),
         }
     }
@@ -222,6 +234,11 @@ fn slot(scalar: Scalar, count: u32) -> Option<Vec<Option<(vk::Format, u32)>>> {
         Some(vec![Some((format, size))])
     }
 }
+
+/// The most interface slots (locations) one shader input may take: far
+/// more than any device's vertex attributes (Vulkan guarantees 16; most
+/// give 32 or 64).
+pub const MAX_INTERFACE_SLOTS: u32 = 1024;
 
 /// The Vulkan format of a vertex attribute of `count` components of
 /// `scalar`, as SPEC.md gives them.

@@ -100,8 +100,18 @@ impl VertexLayout {
             })?;
             for (i, slot) in slots.iter().enumerate() {
                 if let Some((format, size)) = slot {
+                    let location = input.location.checked_add(i as u32).ok_or_else(|| {
+                        Error::InvalidInput {
+                            what: format!(
+                                "input {} of shader '{}'",
+                                describe(input),
+                                shader.module
+                            ),
+                            why: "its locations run past the largest location".to_string(),
+                        }
+                    })?;
                     attributes.push(vk::VertexInputAttributeDescription {
-                        location: input.location + i as u32,
+                        location,
                         binding: 0,
                         format: *format,
                         offset,
