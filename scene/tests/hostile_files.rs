@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use lanterna_scene::gltf_model::{load_with, LoadOptions};
+use serde_json::{json, Value};
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("lanterna-hostile-{}-{name}", std::process::id()));
@@ -271,5 +272,47 @@ fn the_brightest_hdr_texels_are_clamped() {
     assert!(
         (texels[1].x - 1.0).abs() < 0.01,
         "an ordinary texel stays: {texels:?}"
+    );
+}
+
+/// Images are measured from their headers before any is decoded: one
+/// wider than `MAX_IMAGE_SIDE`, or a set that would decode past the
+/// model's image limit, refuses the file.
+#[test]
+fn images_too_large_to_decode_are_refused_before_decoding() {
+    let d = dir("images");
+    let wide = d.join("wide.png");
+    image::RgbaImage::new(lanterna_scene::gltf_model::MAX_IMAGE_SIDE + 1, 1)
+        .save(&wide)
+        .unwrap();
+    image::RgbaImage::new(64, 64)
+        .save(d.join("small.png"))
+        .unwrap();
+    let model = |image: &str, count: usize| {
+        let images: Vec<Value> = (0..count).map(|_| json!({"uri": image})).collect();
+        let mut doc: Value = serde_json::from_str(&triangle_with_buffer("triangle.bin")).unwrap();
+        doc["images"] = json!(images);
+        doc.to_string()
+    };
+    std::fs::write(d.join("triangle.bin"), triangle_bytes()).unwrap();
+    let path = d.join("wide.gltf");
+    std::fs::write(&path, model("wide.png", 1)).unwrap();
+    let text = refused(&path, LoadOptions::default());
+    assert!(
+        text.contains("images[0] is 16385 x 1 texels, more than 16384 on a side"),
+        "{text}"
+    );
+    let path = d.join("many.gltf");
+    std::fs::write(&path, model("small.png", 24)).unwrap();
+    // 24 x 64 x 64 x 8 bytes = 786,432: within the default, past 100,000.
+    load_with(&path, LoadOptions::default()).unwrap();
+    let small = LoadOptions {
+        max_image_bytes: Some(100_000),
+        ..LoadOptions::default()
+    };
+    let text = refused(&path, small);
+    assert!(
+        text.contains("more than the limit of 100000 bytes (reached at images[3], 64 x 64)"),
+        "{text}"
     );
 }

@@ -103,6 +103,7 @@ fn main() -> std::process::ExitCode {
                 time: args.time,
                 allow_outside_uris: args.allow_outside_uris,
                 max_file_bytes: None,
+                max_image_bytes: None,
             },
         )
         .map_err(|e| e.to_string())?;

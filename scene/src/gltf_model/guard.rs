@@ -27,12 +27,18 @@ pub(super) fn import(
     // refuses the extension when it is required.
     json.extensions_required
         .retain(|e| e != "KHR_mesh_quantization");
-    catch(path, move || {
+    let (document, buffers) = catch(path, move || {
         let document = gltf::Document::from_json(json)?;
         let buffers = gltf::import_buffers(&document, base, unchecked.blob)?;
-        let images = gltf::import_images(&document, base, &buffers)?;
-        Ok((document, buffers, images))
-    })
+        Ok((document, buffers))
+    })?;
+    // Every image's size from its header, before any is decoded.
+    super::image_limits::check(path, &document, base, &buffers, options)?;
+    let images = catch(
+        path,
+        std::panic::AssertUnwindSafe(|| gltf::import_images(&document, base, &buffers)),
+    )?;
+    Ok((document, buffers, images))
 }
 
 /// What the gltf crate (1.4) does not check before it indexes: a
@@ -193,6 +199,11 @@ fn climbs_out(p: &str) -> bool {
 }
 
 /// `uri` with its `%XX` escapes decoded, if that is valid UTF-8.
+pub(super) fn percent_decoded(uri: &str) -> Option<String> {
+    percent_decode(uri)
+}
+
+/// `uri` with its `%XX` escapes decoded, if that is valid UTF-8.
 fn percent_decode(uri: &str) -> Option<String> {
     let b = uri.as_bytes();
     let mut out = Vec::with_capacity(b.len());
@@ -230,10 +241,10 @@ pub(super) type Imported = (
 
 /// Runs the gltf crate's import, turning its errors, and any panic inside
 /// it, into a [`GltfError`]: a broken file never takes the program down.
-fn catch(
+fn catch<T>(
     path: &Path,
-    import: impl FnOnce() -> gltf::Result<Imported> + std::panic::UnwindSafe,
-) -> Result<Imported, GltfError> {
+    import: impl FnOnce() -> gltf::Result<T> + std::panic::UnwindSafe,
+) -> Result<T, GltfError> {
     let fail = |message: String| GltfError::new(path, message);
     match std::panic::catch_unwind(import) {
         Ok(Ok(imported)) => Ok(imported),

@@ -22,6 +22,7 @@ mod animation;
 mod camera;
 pub mod extensions;
 mod guard;
+mod image_limits;
 mod material;
 mod primitive;
 mod rules;
@@ -143,7 +144,13 @@ pub struct LoadOptions {
     /// The most bytes the model file and each file it names may hold;
     /// `None`: [`MODEL_FILE_LIMIT`].
     pub max_file_bytes: Option<u64>,
+    /// The most bytes the model's images may decode to together (each
+    /// counted at 8 bytes a texel); `None`: [`IMAGE_BYTES_LIMIT`]. No
+    /// image may be wider or taller than [`MAX_IMAGE_SIDE`] either.
+    pub max_image_bytes: Option<u64>,
 }
+
+pub use image_limits::{IMAGE_BYTES_LIMIT, MAX_IMAGE_SIDE};
 
 /// The most bytes a glTF, `.glb` or a buffer or image file it names may
 /// hold unless [`LoadOptions::max_file_bytes`] says otherwise: 1 GiB.
