@@ -306,6 +306,35 @@ pub(crate) fn read_rgba8(
 }
 
 impl Gpu {
+    /// A command pool on the queue's family (buffers reset one by one),
+    /// one primary command buffer from it, and a fence.
+    pub(crate) fn command_objects(&self) -> R<(vk::CommandPool, vk::CommandBuffer, vk::Fence)> {
+        let d = &self.device;
+        // SAFETY: plain creation calls on a live device; the caller
+        // destroys the objects once the device is idle.
+        unsafe {
+            let pool = d
+                .create_command_pool(
+                    &vk::CommandPoolCreateInfo::default()
+                        .queue_family_index(self.family)
+                        .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
+                    None,
+                )
+                .map_err(vkr("vkCreateCommandPool"))?;
+            let cmd = d
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(pool)
+                        .command_buffer_count(1),
+                )
+                .map_err(vkr("vkAllocateCommandBuffers"))?[0];
+            let fence = d
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+                .map_err(vkr("vkCreateFence"))?;
+            Ok((pool, cmd, fence))
+        }
+    }
+
     /// The device's name.
     pub(crate) fn device_name(&self) -> String {
         // SAFETY: a live physical device of this instance.

@@ -175,24 +175,7 @@ pub fn run_many_draws(
             .vertex_attribute_descriptions(&vattr);
         let pipeline = graphics_pipeline(d, &stages, &vinput, layout, vk::CullModeFlags::NONE)?;
 
-        let cmd_pool = d
-            .create_command_pool(
-                &vk::CommandPoolCreateInfo::default()
-                    .queue_family_index(gpu.family)
-                    .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
-                None,
-            )
-            .map_err(vkr("vkCreateCommandPool"))?;
-        let cmd = d
-            .allocate_command_buffers(
-                &vk::CommandBufferAllocateInfo::default()
-                    .command_pool(cmd_pool)
-                    .command_buffer_count(1),
-            )
-            .map_err(vkr("vkAllocateCommandBuffers"))?[0];
-        let fence = d
-            .create_fence(&vk::FenceCreateInfo::default(), None)
-            .map_err(vkr("vkCreateFence"))?;
+        let (cmd_pool, cmd, fence) = gpu.command_objects()?;
 
         let none = (
             vk::ImageLayout::UNDEFINED,
