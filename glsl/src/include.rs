@@ -145,8 +145,13 @@ fn expand_into(
 mod tests {
     use super::*;
 
-    fn dir() -> PathBuf {
-        let d = std::env::temp_dir().join(format!("lanterna-glsl-include-{}", std::process::id()));
+    /// A folder of the test's own: tests run in parallel, and one writing
+    /// the files while another reads them read them torn.
+    fn dir(test: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!(
+            "lanterna-glsl-include-{}-{test}",
+            std::process::id()
+        ));
         std::fs::create_dir_all(d.join("lib")).unwrap();
         std::fs::write(d.join("lib/a.glsl"), "// a1\n#include \"b.glsl\"\n// a3\n").unwrap();
         std::fs::write(d.join("lib/b.glsl"), "// b1\n#include \"a.glsl\"\n").unwrap();
@@ -155,7 +160,7 @@ mod tests {
 
     #[test]
     fn nested_once_each_with_a_line_map() {
-        let d = dir();
+        let d = dir("nested");
         let e = expand(
             "// m1\n#include <a.glsl>\n#include <b.glsl>\n// m4\n",
             "main.frag",
@@ -177,7 +182,7 @@ mod tests {
 
     #[test]
     fn a_missing_include_names_the_line_and_where_it_looked() {
-        let d = dir();
+        let d = dir("missing");
         let err = expand("\n#include \"nope.glsl\"\n", "m.frag", Some(&d), &[]).unwrap_err();
         assert_eq!((err.file.as_str(), err.line), ("m.frag", 2));
         assert!(err.message.contains("nope.glsl"), "{}", err.message);
