@@ -161,6 +161,21 @@ pub fn load(file: &Path) -> Result<Scene, SceneError> {
 /// text; a larger one is refused before it is read.
 pub const SCENE_FILE_LIMIT: u64 = 16 << 20;
 
+/// The names a scene has, for an error: the first eight quoted, then how
+/// many more (a scene of 100,000 materials made a 10 MB line).
+fn some_names<'n>(names: impl Iterator<Item = &'n String>) -> String {
+    let names: Vec<&String> = names.collect();
+    let mut text: Vec<String> = names.iter().take(8).map(|n| format!("{n:?}")).collect();
+    if names.len() > 8 {
+        text.push(format!("and {} more", names.len() - 8));
+    }
+    if text.is_empty() {
+        "none".to_string()
+    } else {
+        text.join(", ")
+    }
+}
+
 /// A file error's message without its leading path (the scene error names
 /// the file already).
 fn without_path(e: &lanterna::files::FileError) -> String {
@@ -548,11 +563,11 @@ fn parse_sized(
     let mut instances = Vec::new();
     for i in &desc.instances {
         if !meshes.contains_key(i.mesh.get_ref()) {
-            let known: Vec<_> = meshes.keys().cloned().collect();
+            let known = some_names(meshes.keys());
             return Err(c.error_at(
                 i.mesh.span(),
                 format!(
-                    "no mesh named '{}' (the scene has {known:?})",
+                    "no mesh named '{}' (the scene has {known})",
                     i.mesh.get_ref()
                 ),
             ));
@@ -561,15 +576,11 @@ fn parse_sized(
             Some(m) => {
                 if !materials.contains_key(m.get_ref()) && !pbr_materials.contains_key(m.get_ref())
                 {
-                    let known: Vec<_> = materials
-                        .keys()
-                        .chain(pbr_materials.keys())
-                        .cloned()
-                        .collect();
+                    let known = some_names(materials.keys().chain(pbr_materials.keys()));
                     return Err(c.error_at(
                         m.span(),
                         format!(
-                            "no material named '{}' (the scene has {known:?})",
+                            "no material named '{}' (the scene has {known})",
                             m.get_ref()
                         ),
                     ));

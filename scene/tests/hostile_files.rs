@@ -316,3 +316,22 @@ fn images_too_large_to_decode_are_refused_before_decoding() {
         "{text}"
     );
 }
+
+/// An unknown name lists at most eight of the scene's names, not all of
+/// them on one line.
+#[test]
+fn an_unknown_material_lists_a_few_names() {
+    let mut text = SCENE.replace("material = \"red\"", "material = \"blue\"");
+    for k in 0..1000 {
+        text.push_str(&format!(
+            "\n[materials.m{k:04}]\ndiffuse = [0.5, 0.5, 0.5]\n"
+        ));
+    }
+    let e = lanterna_scene::parse(Path::new("names.toml"), &text).unwrap_err();
+    let message = e.to_string();
+    assert!(
+        message.contains("no material named 'blue'") && message.contains("and 993 more"),
+        "{message}"
+    );
+    assert!(message.len() < 300, "{message}");
+}
