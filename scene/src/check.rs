@@ -10,6 +10,7 @@ use lanterna_passes::ibl::Environment;
 use lanterna_passes::lighting::{Ambient, Instance, Light, Material, Specular};
 use toml::Spanned;
 
+use crate::check_text::{first_non_finite_token, non_finite, some_names, without_path};
 use crate::format::{AmbientDesc, EnvironmentDesc, SceneFile, SpecularModel};
 use crate::{gltf_model, AmbientModel, Camera, MeshShape, Scene, SceneError, SceneMesh};
 
@@ -161,31 +162,6 @@ pub fn load(file: &Path) -> Result<Scene, SceneError> {
 /// text; a larger one is refused before it is read.
 pub const SCENE_FILE_LIMIT: u64 = 16 << 20;
 
-/// The names a scene has, for an error: the first eight quoted, then how
-/// many more (a scene of 100,000 materials made a 10 MB line).
-fn some_names<'n>(names: impl Iterator<Item = &'n String>) -> String {
-    let names: Vec<&String> = names.collect();
-    let mut text: Vec<String> = names.iter().take(8).map(|n| format!("{n:?}")).collect();
-    if names.len() > 8 {
-        text.push(format!("and {} more", names.len() - 8));
-    }
-    if text.is_empty() {
-        "none".to_string()
-    } else {
-        text.join(", ")
-    }
-}
-
-/// A file error's message without its leading path (the scene error names
-/// the file already).
-fn without_path(e: &lanterna::files::FileError) -> String {
-    let text = e.to_string();
-    let prefix = format!("{}: ", e.path().display());
-    text.strip_prefix(&prefix)
-        .map(str::to_string)
-        .unwrap_or(text)
-}
-
 /// Like [`load`], with the output width and/or height replaced (the
 /// camera's aspect follows): the file is read and checked once.
 pub fn load_sized(
@@ -201,46 +177,6 @@ pub fn load_sized(
             message: format!("cannot read the scene: {}", without_path(&e)),
         })?;
     parse_sized(file, &text, (width, height))
-}
-
-/// The first number in `v` that is NaN or infinite, with its path
-/// (`lights[0].color[1]`).
-fn non_finite(v: &toml::Value, at: String) -> Option<(String, f64)> {
-    match v {
-        toml::Value::Float(f) if !f.is_finite() => Some((at, *f)),
-        toml::Value::Array(items) => items
-            .iter()
-            .enumerate()
-            .find_map(|(k, x)| non_finite(x, format!("{at}[{k}]"))),
-        toml::Value::Table(t) => t.iter().find_map(|(k, x)| {
-            let path = if at.is_empty() {
-                k.clone()
-            } else {
-                format!("{at}.{k}")
-            };
-            non_finite(x, path)
-        }),
-        _ => None,
-    }
-}
-
-/// Where the first `nan` or `inf` value stands in `text` (outside comments
-/// and strings, roughly), for the error's line and column.
-fn first_non_finite_token(text: &str) -> Option<usize> {
-    let mut offset = 0;
-    for line in text.split_inclusive('\n') {
-        let code = line.split('#').next().unwrap_or("");
-        for token in ["nan", "inf"] {
-            if let Some(i) = code.find(token) {
-                let quoted = code[..i].matches('"').count() % 2 == 1;
-                if !quoted {
-                    return Some(offset + i);
-                }
-            }
-        }
-        offset += line.len();
-    }
-    None
 }
 
 /// Checks a scene given as text; `file` names it in errors and anchors

@@ -53,6 +53,7 @@
 #![warn(missing_docs)]
 
 mod check;
+mod check_text;
 pub mod format;
 pub mod gltf_model;
 mod render;

@@ -11,23 +11,22 @@ use ash::vk;
 
 use super::builder::RenderGraph;
 use super::declare::{GraphDesc, Output, PassKind, ResourceId, ResourceKind};
-use super::descriptor_cache::{DescriptorCache, DescriptorStats};
+use super::descriptor_cache::DescriptorCache;
 use super::draw_list::{arena_bytes, Compiler, DrawList};
 use super::parallel::{chunks_of, Workers};
 use super::pass_context::{FrameOutput, PassContext, Physical, Target};
 use super::plan::{compile_with, shape_hash, Plan};
-use super::profile::{PassTime, SlotProfile};
+use super::profile::SlotProfile;
 use super::record::{
     attachment_formats, prepare_pipelines, record_barriers, record_graphics, render_extent,
 };
 use super::transients::{allocate, requirements, Owned, Transients};
 use crate::commands::{CommandCounts, Recorder};
 use crate::context::{Context, Shared};
-use crate::error::{Error, GraphError, Result, VkContext};
+use crate::error::{Error, Result, VkContext};
 use crate::lru::Lru;
 use crate::memory::{Buffer, BufferDesc, MemoryLocation};
 use crate::pipeline::PipelineCache;
-use crate::present::{Swapchain, SwapchainFrame};
 
 /// Plans a runner keeps unless told otherwise.
 pub const DEFAULT_PLAN_LIMIT: usize = 64;
@@ -46,35 +45,35 @@ fn default_recording_threads() -> usize {
         .clamp(1, MAX_RECORDING_THREADS)
 }
 
-struct FrameSlot {
-    pool: vk::CommandPool,
-    cmd: vk::CommandBuffer,
-    fence: vk::Fence,
-    pending: bool,
-    transients: Option<Transients>,
-    readbacks: Vec<(ResourceId, Buffer)>,
+pub(super) struct FrameSlot {
+    pub(super) pool: vk::CommandPool,
+    pub(super) cmd: vk::CommandBuffer,
+    pub(super) fence: vk::Fence,
+    pub(super) pending: bool,
+    pub(super) transients: Option<Transients>,
+    pub(super) readbacks: Vec<(ResourceId, Buffer)>,
     /// Descriptor pools of sets retained by the slot's frame.
-    retained: Vec<vk::DescriptorPool>,
+    pub(super) retained: Vec<vk::DescriptorPool>,
     /// Signalled by the swapchain acquire of this slot's frame (made on the
     /// first acquire).
-    acquired: vk::Semaphore,
+    pub(super) acquired: vk::Semaphore,
     /// Swapchain images the slot's frame renders to, held until it ends.
-    held: Vec<Arc<crate::memory::Image>>,
+    pub(super) held: Vec<Arc<crate::memory::Image>>,
     /// Pipelines the slot's frame binds, held until it ends.
-    pipelines: Vec<Arc<crate::pipeline::GraphicsPipeline>>,
+    pub(super) pipelines: Vec<Arc<crate::pipeline::GraphicsPipeline>>,
     /// Timestamp queries, when profiling.
-    profile: Option<super::profile::SlotProfile>,
+    pub(super) profile: Option<super::profile::SlotProfile>,
     /// The slot's uniform arena: every declared draw's uniform data of its
     /// frame, in one host-visible buffer (grown when a frame needs more).
-    arena: Option<Buffer>,
+    pub(super) arena: Option<Buffer>,
     /// The recording threads' command pools.
-    workers: Workers,
+    pub(super) workers: Workers,
 }
 
 /// The semaphores of a presented frame's submission.
-struct PresentSync {
-    wait: vk::Semaphore,
-    signal: vk::Semaphore,
+pub(super) struct PresentSync {
+    pub(super) wait: vk::Semaphore,
+    pub(super) signal: vk::Semaphore,
 }
 
 /// Compiles graphs (cached by shape) and executes them, with `frames`
@@ -82,34 +81,34 @@ struct PresentSync {
 /// so a frame may still run on the device when `run` returns; a frame with
 /// `Readback` outputs is waited for.
 pub struct GraphRunner<'a> {
-    ctx: Context,
-    shared: Arc<Shared>,
-    slots: Vec<FrameSlot>,
-    frame: u64,
-    plans: Lru<u64, Arc<Plan>>,
-    plan_hits: u64,
-    plan_misses: u64,
-    pipelines: PipelineCache,
+    pub(super) ctx: Context,
+    pub(super) shared: Arc<Shared>,
+    pub(super) slots: Vec<FrameSlot>,
+    pub(super) frame: u64,
+    pub(super) plans: Lru<u64, Arc<Plan>>,
+    pub(super) plan_hits: u64,
+    pub(super) plan_misses: u64,
+    pub(super) pipelines: PipelineCache,
     /// A swapchain frame was acquired and not yet presented.
-    outstanding: bool,
+    pub(super) outstanding: bool,
     /// Whether frames time their passes.
-    profiling: bool,
+    pub(super) profiling: bool,
     /// Descriptor sets that persist across frames.
-    descriptors: DescriptorCache,
+    pub(super) descriptors: DescriptorCache,
     /// The last frame's compiled draws (kept for their capacity).
-    draw_list: DrawList,
+    pub(super) draw_list: DrawList,
     /// What the last frame recorded.
-    counts: CommandCounts,
+    pub(super) counts: CommandCounts,
     /// Uniform arena buffers allocated so far, and the bytes the last frame
     /// wrote into its arena.
-    arena_stats: (u64, u64),
+    pub(super) arena_stats: (u64, u64),
     /// Threads that record declared draws (1: the calling thread alone).
-    recording_threads: usize,
+    pub(super) recording_threads: usize,
     /// How long the last frame spent compiling its declared draws, and
     /// recording its commands.
-    compile_time: std::time::Duration,
-    recording_time: std::time::Duration,
-    _borrows: PhantomData<&'a ()>,
+    pub(super) compile_time: std::time::Duration,
+    pub(super) recording_time: std::time::Duration,
+    pub(super) _borrows: PhantomData<&'a ()>,
 }
 
 impl std::fmt::Debug for GraphRunner<'_> {
@@ -199,70 +198,6 @@ impl<'a> GraphRunner<'a> {
         Ok(())
     }
 
-    /// Times each pass of the frames run from now on with timestamp
-    /// queries (see [`GraphRunner::pass_times`]). Returns whether the device
-    /// can: a queue without timestamps logs why and leaves profiling off.
-    pub fn set_profiling(&mut self, on: bool) -> bool {
-        if on && self.shared.info.timestamp_bits == 0 {
-            log::warn!(
-                "lanterna: '{}' has no timestamps on its queue (timestampValidBits = 0): \
-                 per-pass GPU times are not available",
-                self.shared.info.name
-            );
-            self.profiling = false;
-            return false;
-        }
-        self.profiling = on;
-        true
-    }
-
-    /// Whether frames time their passes.
-    pub fn profiling(&self) -> bool {
-        self.profiling
-    }
-
-    /// The GPU time of each pass of the latest profiled frame that has
-    /// finished (in execution order); `None` before one has.
-    pub fn pass_times(&self) -> Option<&[PassTime]> {
-        self.slots
-            .iter()
-            .filter_map(|s| s.profile.as_ref()?.results.as_ref())
-            .max_by_key(|(frame, _)| *frame)
-            .map(|(_, times)| times.as_slice())
-    }
-
-    /// Plans answered from the shape cache, and plans compiled.
-    pub fn plan_cache_stats(&self) -> (u64, u64) {
-        (self.plan_hits, self.plan_misses)
-    }
-
-    /// Keeps at most `limit` compiled plans (at least 1), evicting the least
-    /// recently used (default [`DEFAULT_PLAN_LIMIT`]).
-    pub fn set_plan_limit(&mut self, limit: usize) {
-        drop(self.plans.set_limit(limit));
-    }
-
-    /// Plans held, and plans evicted so far.
-    pub fn plan_cache_size(&self) -> (usize, u64) {
-        (self.plans.len(), self.plans.evictions())
-    }
-
-    /// The cache of the pipelines of declared draws.
-    pub fn pipeline_cache(&self) -> &PipelineCache {
-        &self.pipelines
-    }
-
-    /// The frame slot the next frame runs in (0 to frames in flight − 1):
-    /// the index of the per-frame buffers it may use.
-    pub fn next_slot(&self) -> usize {
-        (self.frame % self.slots.len() as u64) as usize
-    }
-
-    /// How many frames may be in flight at once.
-    pub fn frames_in_flight(&self) -> usize {
-        self.slots.len()
-    }
-
     /// Waits until the frame that last ran in [`GraphRunner::next_slot`] has
     /// finished, so its per-frame buffers may be updated (acquire does this
     /// too).
@@ -270,66 +205,6 @@ impl<'a> GraphRunner<'a> {
         let device = self.shared.device().clone();
         let index = self.next_slot();
         wait_slot(&device, &mut self.slots[index])
-    }
-
-    /// Descriptor pools held by frames in flight (one per descriptor set a
-    /// pass made and retained), freed as their frames end.
-    pub fn retained_descriptor_pools(&self) -> usize {
-        self.slots.iter().map(|s| s.retained.len()).sum()
-    }
-
-    /// The graphics commands the last frame recorded, by kind, and the
-    /// binds it skipped because they changed nothing.
-    pub fn command_counts(&self) -> CommandCounts {
-        self.counts
-    }
-
-    /// The persistent descriptor sets: how many were made, reused, freed
-    /// and are held.
-    pub fn descriptor_stats(&self) -> DescriptorStats {
-        self.descriptors.stats()
-    }
-
-    /// Uniform arena buffers allocated so far (one a frame slot, unless a
-    /// frame needed more than its slot's held), and the bytes of per-draw
-    /// uniform data the last frame wrote.
-    pub fn uniform_arena_stats(&self) -> (u64, u64) {
-        self.arena_stats
-    }
-
-    /// Records the declared draws of frames from now on on `threads`
-    /// threads (at least 1; 1 records on the calling thread alone). A frame
-    /// with at least [`PARALLEL_DRAWS`] declared draws splits its passes'
-    /// draws into chunks recorded in parallel into secondary command
-    /// buffers, executed in order: the same commands, the same images. The
-    /// default is the number of cores, at most [`MAX_RECORDING_THREADS`].
-    pub fn set_recording_threads(&mut self, threads: usize) {
-        self.recording_threads = threads.clamp(1, MAX_RECORDING_THREADS);
-    }
-
-    /// Threads that record declared draws.
-    pub fn recording_threads(&self) -> usize {
-        self.recording_threads
-    }
-
-    /// How long the last frame took to record its commands once its
-    /// declared draws were compiled: the recording threads' secondary
-    /// buffers and the primary buffer (wall time on the calling thread;
-    /// submission not included).
-    pub fn recording_time(&self) -> std::time::Duration {
-        self.recording_time
-    }
-
-    /// How long the last frame took to compile its declared draws into
-    /// commands (pipelines found, descriptor sets found or written, draws
-    /// ordered, uniform data copied to the arena), before recording.
-    pub fn compile_time(&self) -> std::time::Duration {
-        self.compile_time
-    }
-
-    /// Frames run so far.
-    pub fn frames(&self) -> u64 {
-        self.frame
     }
 
     /// Compiles `graph` (or reuses the plan of a graph of the same shape)
@@ -392,95 +267,6 @@ impl<'a> GraphRunner<'a> {
         self.run_edited(graph, |_| {}, None)
     }
 
-    /// Acquires the next image of `swapchain` for the frame this runner
-    /// runs next, after waiting for the frame that last used its slot. A
-    /// swapchain that was resized, or that the driver reported out of date
-    /// or suboptimal, is first recreated (after every frame in flight has
-    /// finished). `None`: the window has no area (minimized); skip the frame.
-    ///
-    /// The frame must be handed to [`GraphRunner::present`] before the next
-    /// acquire (an acquire before that is an error); a present that failed
-    /// may be retried with the same frame.
-    pub fn acquire(&mut self, swapchain: &mut Swapchain) -> Result<Option<SwapchainFrame>> {
-        if self.outstanding {
-            return Err(Error::Presentation {
-                reason: "the frame acquired before was not presented: present it (again, \
-                         after an error) before acquiring the next"
-                    .to_string(),
-            });
-        }
-        self.wait_next_slot()?;
-        let device = self.shared.device().clone();
-        let index = self.next_slot();
-        if self.slots[index].acquired == vk::Semaphore::null() {
-            // SAFETY: plain semaphore creation.
-            self.slots[index].acquired =
-                unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
-                    .vk("vkCreateSemaphore")?;
-        }
-        // Out of date twice in a row (a window being dragged) is possible;
-        // a third time is reported.
-        for _ in 0..3 {
-            if swapchain.is_stale() {
-                self.wait_idle()?;
-                swapchain.rebuild()?;
-            }
-            if !swapchain.has_images() {
-                return Ok(None);
-            }
-            if let Some(frame) = swapchain.acquire_raw(self.slots[index].acquired)? {
-                self.outstanding = true;
-                return Ok(Some(frame));
-            }
-        }
-        Err(Error::Presentation {
-            reason: "the swapchain stayed out of date after being recreated three times"
-                .to_string(),
-        })
-    }
-
-    /// Executes `graph`, which renders into `frame` (imported with
-    /// [`RenderGraph::import_swapchain`]), and presents it. A present that
-    /// finds the swapchain out of date or suboptimal marks it to be
-    /// recreated at the next [`GraphRunner::acquire`].
-    pub fn present(
-        &mut self,
-        graph: RenderGraph<'a>,
-        frame: &SwapchainFrame,
-        swapchain: &mut Swapchain,
-    ) -> Result<FrameOutput> {
-        if frame.presented.get() {
-            return Err(Error::Presentation {
-                reason: "this frame was presented already: acquire the next one".to_string(),
-            });
-        }
-        if frame.swapchain != swapchain.raw() {
-            return Err(Error::Presentation {
-                reason: "the frame was acquired from another swapchain, or before it was \
-                         recreated"
-                    .to_string(),
-            });
-        }
-        let imports_frame = graph.imported.iter().any(|i| match i {
-            Some(Imported::Swapchain(image)) => Arc::ptr_eq(image, &frame.image),
-            _ => false,
-        });
-        if !imports_frame {
-            return Err(GraphError::FrameNotImported.into());
-        }
-        let sync = PresentSync {
-            wait: frame.acquired,
-            signal: frame.render_done,
-        };
-        let output = self.run_edited(graph, |_| {}, Some(sync))?;
-        // Submitted: the acquire semaphore will be waited for, whatever the
-        // present below says.
-        frame.presented.set(true);
-        self.outstanding = false;
-        swapchain.present_raw(frame)?;
-        Ok(output)
-    }
-
     /// Like [`GraphRunner::run`], with the plan changed by `edit` first
     /// (tests remove barriers to prove the validator notices).
     #[cfg(feature = "testing")]
@@ -492,7 +278,7 @@ impl<'a> GraphRunner<'a> {
         self.run_edited(graph, edit, None)
     }
 
-    fn run_edited(
+    pub(super) fn run_edited(
         &mut self,
         graph: RenderGraph<'a>,
         edit: impl FnOnce(&mut Plan),
@@ -934,7 +720,7 @@ fn in_pass(e: Error, pass: &str) -> Error {
     }
 }
 
-fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
+pub(super) fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
     if slot.pending {
         // SAFETY: the fence was submitted with the slot's last frame.
         unsafe { device.wait_for_fences(&[slot.fence], true, u64::MAX) }.vk("vkWaitForFences")?;

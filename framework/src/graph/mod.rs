@@ -106,6 +106,8 @@ mod pass_context;
 pub mod plan;
 mod profile;
 mod record;
+mod runner_present;
+mod runner_settings;
 mod transients;
 
 pub use access::{Access, DepthLoad, LoadOp, ShaderUse};
