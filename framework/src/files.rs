@@ -61,6 +61,16 @@ pub enum FileError {
 }
 
 impl FileError {
+    /// The message without the leading path, for an error of a caller
+    /// that names the file itself.
+    pub fn reason(&self) -> String {
+        let text = self.to_string();
+        let prefix = format!("{}: ", self.path().display());
+        text.strip_prefix(&prefix)
+            .map(str::to_string)
+            .unwrap_or(text)
+    }
+
     /// The path the error is about.
     pub fn path(&self) -> &Path {
         match self {

@@ -10,7 +10,7 @@ use lanterna_passes::ibl::Environment;
 use lanterna_passes::lighting::{Ambient, Instance, Light, Material, Specular};
 use toml::Spanned;
 
-use crate::check_text::{first_non_finite_token, non_finite, some_names, without_path};
+use crate::check_text::{first_non_finite_token, non_finite, some_names};
 use crate::format::{AmbientDesc, EnvironmentDesc, SceneFile, SpecularModel};
 use crate::{gltf_model, AmbientModel, Camera, MeshShape, Scene, SceneError, SceneMesh};
 
@@ -174,7 +174,7 @@ pub fn load_sized(
             file: file.to_path_buf(),
             line: 0,
             column: 0,
-            message: format!("cannot read the scene: {}", without_path(&e)),
+            message: format!("cannot read the scene: {}", e.reason()),
         })?;
     parse_sized(file, &text, (width, height))
 }

@@ -1,6 +1,6 @@
 //! What scene-file checking reads off the text itself: the first number
 //! that is not finite (its path and where it stands), and short lists of
-//! names and file-error reasons for messages.
+//! names for messages.
 
 /// The names a scene has, for an error: the first eight quoted, then how
 /// many more (a scene of 100,000 materials made a 10 MB line).
@@ -15,16 +15,6 @@ pub(crate) fn some_names<'n>(names: impl Iterator<Item = &'n String>) -> String 
     } else {
         text.join(", ")
     }
-}
-
-/// A file error's message without its leading path (the scene error names
-/// the file already).
-pub(crate) fn without_path(e: &lanterna::files::FileError) -> String {
-    let text = e.to_string();
-    let prefix = format!("{}: ", e.path().display());
-    text.strip_prefix(&prefix)
-        .map(str::to_string)
-        .unwrap_or(text)
 }
 
 /// The first number in `v` that is NaN or infinite, with its path

@@ -170,15 +170,14 @@ impl<'p> Compiler<'_, 'p> {
         // One list of a set's entries, refilled for each set of each draw.
         let mut entries: Vec<(&str, Source<'_, '_>)> = Vec::new();
         for (i, draw) in draws.iter().enumerate() {
-            let reuse = matches!(&current, Some((j, _)) if draws[*j].same_pipeline(draw));
-            if !reuse {
-                let desc = draw_desc(pass, draw, colors, depth);
-                let p = self.cache.graphics(&desc)?;
-                self.used.push(p.clone());
-                current = Some((i, p));
-            }
-            let Some((_, pipeline)) = &current else {
-                unreachable!("a pipeline was just found")
+            let pipeline = match &mut current {
+                Some((j, p)) if draws[*j].same_pipeline(draw) => &*p,
+                slot => {
+                    let desc = draw_desc(pass, draw, colors, depth);
+                    let p = self.cache.graphics(&desc)?;
+                    self.used.push(p.clone());
+                    &slot.insert((i, p)).1
+                }
             };
             let layout = pipeline.resources();
             let raw = pipeline.raw();

@@ -169,7 +169,7 @@ fn check_uris(
                     &file,
                     format!(
                         "cannot read it ({}); {what}[{i}] of {} refers to it as '{uri}'",
-                        super::file_reason(&e),
+                        e.reason(),
                         path.display()
                     ),
                 ))

@@ -162,16 +162,6 @@ impl LoadOptions {
     }
 }
 
-/// A file error's message without its leading path (a [`GltfError`]
-/// names the file already).
-pub(crate) fn file_reason(e: &lanterna::files::FileError) -> String {
-    let text = e.to_string();
-    let prefix = format!("{}: ", e.path().display());
-    text.strip_prefix(&prefix)
-        .map(str::to_string)
-        .unwrap_or(text)
-}
-
 /// Loads `path` (`.gltf` with its buffers, or `.glb`), its default scene.
 pub fn load(path: &Path) -> Result<Model, GltfError> {
     load_with(path, LoadOptions::default())
@@ -186,7 +176,7 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Model, GltfError> 
         ));
     }
     let bytes = lanterna::files::read_bounded(path, options.file_limit())
-        .map_err(|e| GltfError::new(path, file_reason(&e)))?;
+        .map_err(|e| GltfError::new(path, e.reason()))?;
     let base = path.parent().unwrap_or(Path::new("./"));
     load_from(path, &bytes, Some(base), options)
 }
