@@ -13,6 +13,10 @@ use lanterna::graph::GraphRunner;
 use lanterna::Context;
 use lanterna_passes::many_draws::{Feed, ManyDraws};
 
+/// The most draws a frame of the benchmark takes (`--draws`): a million
+/// declared draws hold about half a gigabyte.
+pub const MAX_DRAWS: usize = 1_000_000;
+
 /// What `lanterna bench many-draws` runs.
 #[derive(Debug, Clone, Copy)]
 pub struct ManyOptions<'o> {

@@ -184,6 +184,13 @@ fn main() -> ExitCode {
                         return ExitCode::from(2);
                     }
                 };
+                if draws > lanterna_cli::bench_many::MAX_DRAWS {
+                    eprintln!(
+                        "lanterna bench many-draws: --draws {draws} is more than {}",
+                        lanterna_cli::bench_many::MAX_DRAWS
+                    );
+                    return ExitCode::from(2);
+                }
                 let options = lanterna_cli::bench_many::ManyOptions {
                     draws,
                     passes: passes.max(1),
