@@ -704,6 +704,28 @@ pub enum InterfaceError {
         /// Its shader.
         second_shader: String,
     },
+    /// A compute shader's workgroup size (after specialization) that is 0
+    /// in some dimension or past the device's limits.
+    #[error(
+        "pipeline '{pipeline}': shader '{shader}' has a workgroup size of {size:?}, but the \
+         device ({device}) takes 1 to {max_size:?} in each dimension and at most \
+         {max_invocations} invocations in all; set a smaller local_size (or its \
+         specialization constant)"
+    )]
+    WorkgroupSize {
+        /// The pipeline.
+        pipeline: String,
+        /// Its shader.
+        shader: String,
+        /// The workgroup size asked for.
+        size: [u32; 3],
+        /// The device's name.
+        device: String,
+        /// `maxComputeWorkGroupSize`.
+        max_size: [u32; 3],
+        /// `maxComputeWorkGroupInvocations`.
+        max_invocations: u32,
+    },
     /// More push-constant bytes than the device allows.
     #[error(
         "pipeline '{pipeline}': push constants take bytes {offset}..{end} but the device allows {limit}"
@@ -918,6 +940,41 @@ pub enum ReflectError {
         /// Where that instruction starts.
         word: usize,
     },
+    /// An instruction breaks a rule spirv-val enforces and reflection or
+    /// drivers rely on: an id at or above the header's bound or defined
+    /// twice, a type used before it is declared (a struct containing
+    /// itself), types nested deeper than
+    /// [`MAX_TYPE_DEPTH`](crate::reflect::MAX_TYPE_DEPTH), a vector or
+    /// matrix of a size SPIR-V has no such type for, a zero stride.
+    #[error(
+        "SPIR-V module '{module}': {instruction} at word {word}: {reason} (spirv-val refuses \
+         this module; rebuild it with a conforming compiler)"
+    )]
+    Invalid {
+        /// The module.
+        module: String,
+        /// The instruction breaking the rule (`OpTypeStruct`, ...).
+        instruction: String,
+        /// Where that instruction starts.
+        word: usize,
+        /// The rule broken, in words.
+        reason: String,
+    },
+    /// An entry point's interface breaks a rule spirv-val enforces:
+    /// vertex or fragment variables sharing a location component, or block
+    /// members that overlap.
+    #[error(
+        "SPIR-V module '{module}', entry point '{entry_point}': {reason} (spirv-val refuses \
+         this module; rebuild it with a conforming compiler)"
+    )]
+    Interface {
+        /// The module.
+        module: String,
+        /// The entry point.
+        entry_point: String,
+        /// The rule broken, in words.
+        reason: String,
+    },
     /// A function without its `OpFunctionEnd`.
     #[error(
         "SPIR-V module '{module}': function %{function} has no OpFunctionEnd (the module is \
@@ -968,6 +1025,8 @@ impl ReflectError {
             | ReflectError::Malformed { module, .. }
             | ReflectError::NoEntryPoint { module }
             | ReflectError::UndefinedId { module, .. }
+            | ReflectError::Invalid { module, .. }
+            | ReflectError::Interface { module, .. }
             | ReflectError::UnendedFunction { module, .. }
             | ReflectError::EntryPointNotFunction { module, .. }
             | ReflectError::Unsupported { module, .. }

@@ -27,6 +27,7 @@ mod reflect_corpus;
 mod reflection;
 mod shaders;
 mod specialization;
+mod spirv_rules;
 mod textures;
 mod triangle;
 mod truncation;

@@ -64,12 +64,34 @@ impl ComputePipeline {
                 let value = resolved.values.iter().find(|(i, _)| Some(*i) == id);
                 match value.map(|v| v.1) {
                     Some(crate::reflect::SpecValue::U32(v)) => *s = v,
-                    Some(crate::reflect::SpecValue::I32(v)) => *s = v.max(1) as u32,
+                    Some(crate::reflect::SpecValue::I32(v)) => *s = u32::try_from(v).unwrap_or(0),
                     _ => {}
                 }
             }
             size
         });
+        let limits = &ctx.shared.info.limits;
+        let (max_size, max_invocations) = (
+            limits.max_compute_work_group_size,
+            limits.max_compute_work_group_invocations,
+        );
+        let invocations = workgroup.iter().map(|&n| n as u64).product::<u64>();
+        if workgroup
+            .iter()
+            .zip(max_size)
+            .any(|(&n, max)| n == 0 || n > max)
+            || invocations > max_invocations as u64
+        {
+            return Err(InterfaceError::WorkgroupSize {
+                pipeline: name.to_string(),
+                shader: r.module.clone(),
+                size: workgroup,
+                device: ctx.shared.info.name.clone(),
+                max_size,
+                max_invocations,
+            }
+            .into());
+        }
         let (entries, data) = resolved.info_parts();
         let info = vk::SpecializationInfo::default()
             .map_entries(&entries)

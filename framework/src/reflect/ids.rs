@@ -1,7 +1,8 @@
 //! The id check, after the structural scan and before any reflector or
 //! driver sees a module: every id an instruction uses is defined somewhere
-//! in the module, every function ends, and each entry point names a
-//! function. A module cut at an instruction boundary passes the structural
+//! in the module, once, below the header's id bound; every function ends;
+//! each entry point names a function; and types follow the rules of
+//! [`type_check`](super::type_check). A module cut at an instruction boundary passes the structural
 //! scan, but fails here (spirv-val: "forward referenced IDs have not been
 //! defined").
 //!
@@ -13,6 +14,8 @@ use std::collections::HashMap;
 use rspirv::binary::{Consumer, ParseAction};
 use rspirv::dr::{Instruction, ModuleHeader, Operand};
 use rspirv::spirv::Op;
+
+use super::type_check::TypeRules;
 
 /// Why a module failed the id check.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,6 +42,16 @@ pub(crate) enum IdError {
         /// The id it names.
         id: u32,
     },
+    /// An instruction breaks a rule of the id or type check (an id at or
+    /// above the bound, an id defined twice, a type rule).
+    Invalid {
+        /// The instruction (`OpTypeStruct`, ...).
+        instruction: String,
+        /// Where it starts.
+        word: usize,
+        /// The rule broken, in words.
+        reason: String,
+    },
     /// The grammar-driven parse failed (operands the instruction cannot
     /// have).
     Parse {
@@ -57,6 +70,20 @@ struct Collect {
     entry_points: Vec<(String, u32)>,
     open_function: Option<u32>,
     error: Option<IdError>,
+    /// The header's id bound.
+    bound: u32,
+    types: TypeRules,
+}
+
+impl Collect {
+    fn fail(&mut self, op: Op, word: usize, reason: String) -> ParseAction {
+        self.error = Some(IdError::Invalid {
+            instruction: format!("Op{op:?}"),
+            word,
+            reason,
+        });
+        ParseAction::Stop
+    }
 }
 
 impl Consumer for Collect {
@@ -83,8 +110,21 @@ impl Consumer for Collect {
                 self.used.push((*id, op, word));
             }
         }
+        if let Err(reason) = self.types.check(&inst, &self.defined) {
+            return self.fail(op, word, reason);
+        }
         if let Some(id) = inst.result_id {
-            self.defined.insert(id, op);
+            if id == 0 || id >= self.bound {
+                let reason = format!(
+                    "it defines %{id}, outside the header's id bound (ids are 1 to {})",
+                    self.bound.saturating_sub(1)
+                );
+                return self.fail(op, word, reason);
+            }
+            if let Some(first) = self.defined.insert(id, op) {
+                let reason = format!("it defines %{id}, which Op{first:?} already defined");
+                return self.fail(op, word, reason);
+            }
         }
         match op {
             Op::EntryPoint => {
@@ -132,6 +172,8 @@ pub(crate) fn check(words: &[u32]) -> Result<(), IdError> {
         entry_points: Vec::new(),
         open_function: None,
         error: None,
+        bound: words.get(3).copied().unwrap_or(0),
+        types: TypeRules::default(),
     };
     let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         rspirv::binary::parse_words(words, &mut c).map_err(|e| e.to_string())

@@ -21,13 +21,16 @@
 
 mod convert;
 mod ids;
+mod rules;
 mod scan;
+mod type_check;
 mod types;
 mod workgroup;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use scan::MAX_ID_BOUND;
+pub use type_check::MAX_TYPE_DEPTH;
 pub use types::{
     vertex_format, Descriptor, DescriptorKind, InterfaceVar, Member, PushConstants, Reflection,
     Scalar, ScalarKind, ShaderType, SpecConstant, SpecValue, Stage,
@@ -73,6 +76,16 @@ fn id_error(name: &str, e: ids::IdError) -> Error {
                 id,
             }
         }
+        ids::IdError::Invalid {
+            instruction,
+            word,
+            reason,
+        } => ReflectError::Invalid {
+            module,
+            instruction,
+            word,
+            reason,
+        },
         ids::IdError::Parse { reason } => ReflectError::Malformed {
             module,
             word: 0,
@@ -113,7 +126,16 @@ pub fn reflect(words: &[u32], name: &str) -> Result<Vec<Reflection>> {
         Ok(Ok(reflections)) if reflections.is_empty() => {
             Err(ReflectError::NoEntryPoint { module: module() }.into())
         }
-        Ok(Ok(reflections)) => Ok(reflections),
+        Ok(Ok(reflections)) => {
+            for r in &reflections {
+                rules::check(r).map_err(|reason| ReflectError::Interface {
+                    module: module(),
+                    entry_point: r.entry_point.clone(),
+                    reason,
+                })?;
+            }
+            Ok(reflections)
+        }
         Ok(Err(reason)) => Err(ReflectError::Unsupported {
             module: module(),
             reason,
