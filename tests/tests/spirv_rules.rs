@@ -377,8 +377,9 @@ fn workgroup_sizes_past_the_device_limits() {
             ComputePipeline::new(ctx, "fine", &shader)?.workgroup_size(),
             [8, 8, 1]
         );
-        let side = (max[0].min(max[1]) as u64 + 1) / 2 + 1;
-        let square = side.min(max[0] as u64) as u32;
+        // Each side within the limits, their product past them.
+        let square = (limits.max_compute_work_group_invocations as f64).sqrt() as u32 + 1;
+        assert!(square <= max[0] && square <= max[1]);
         for (name, x, y) in [
             ("wg-zero", 0, 1),
             ("wg-huge", u32::MAX, 1),
