@@ -20,11 +20,13 @@
 #![warn(missing_docs)]
 
 mod error;
+mod model_limits;
 mod output;
 mod setup;
 pub mod window;
 
 pub use error::AppError;
+pub use model_limits::ModelLimitArgs;
 pub use output::{check_output_path, finish, save_png, write_dot};
 pub use setup::{init_logging, program_context_desc, quiet_library_backtraces, CacheArgs};
 

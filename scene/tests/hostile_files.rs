@@ -292,6 +292,15 @@ fn images_too_large_to_decode_are_refused_before_decoding() {
         let images: Vec<Value> = (0..count).map(|_| json!({"uri": image})).collect();
         let mut doc: Value = serde_json::from_str(&triangle_with_buffer("triangle.bin")).unwrap();
         doc["images"] = json!(images);
+        // Each image used (images no material samples are never decoded
+        // nor counted: hostile_data.rs).
+        doc["textures"] = json!((0..count).map(|k| json!({"source": k})).collect::<Vec<_>>());
+        doc["materials"] = json!((0..count)
+            .map(|k| json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": k}}}))
+            .collect::<Vec<_>>());
+        doc["meshes"] = json!([{"primitives": (0..count)
+            .map(|k| json!({"attributes": {"POSITION": 0}, "material": k}))
+            .collect::<Vec<_>>()}]);
         doc.to_string()
     };
     std::fs::write(d.join("triangle.bin"), triangle_bytes()).unwrap();

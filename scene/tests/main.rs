@@ -6,6 +6,7 @@ mod conformance;
 mod fuzz_inputs;
 mod gltf;
 mod gltf_features;
+mod hostile_data;
 mod hostile_files;
 mod hostile_gltf;
 mod support;

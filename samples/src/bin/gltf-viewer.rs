@@ -69,6 +69,8 @@ struct Args {
     #[arg(long)]
     allow_outside_uris: bool,
     #[command(flatten)]
+    limits: lanterna_app::ModelLimitArgs,
+    #[command(flatten)]
     window: WindowArgs,
     #[command(flatten)]
     cache: lanterna_app::CacheArgs,
@@ -98,13 +100,12 @@ fn main() -> std::process::ExitCode {
         // Loading checks the whole file before anything touches the device.
         let model = load_with(
             &path,
-            LoadOptions {
+            args.limits.apply(LoadOptions {
                 scene: args.scene,
                 time: args.time,
                 allow_outside_uris: args.allow_outside_uris,
-                max_file_bytes: None,
-                max_image_bytes: None,
-            },
+                ..LoadOptions::default()
+            }),
         )
         .map_err(|e| e.to_string())?;
         for w in &model.warnings {

@@ -141,11 +141,35 @@ fn tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<Vec<Tr
             } else {
                 1
             };
-            if times.is_empty() || values.len() < times.len() * per_key {
+            if times.is_empty() {
                 continue;
+            }
+            if values.len() != times.len() * per_key {
+                return Err(format!(
+                    "{}: {} key times need {} output values for {:?} interpolation, but the \
+                     output accessor has {}",
+                    at(),
+                    times.len(),
+                    times.len() * per_key,
+                    interpolation,
+                    values.len()
+                ));
             }
             if let Some(k) = values.iter().position(|v| !v.is_finite()) {
                 return Err(format!("{}: output value {k} is not finite", at()));
+            }
+            // A rotation key (not a cubic tangent) must be a unit
+            // quaternion; a zero one has no direction to normalize to.
+            let is_key = |k: usize| per_key == 1 || k % 3 == 1;
+            if kind == Kind::Rotation {
+                if let Some(k) = (0..values.len()).find(|&k| is_key(k) && values[k].length() < 1e-6)
+                {
+                    return Err(format!(
+                        "{}: rotation output {k} is {:?}: a rotation must be a unit quaternion",
+                        at(),
+                        values[k].to_array()
+                    ));
+                }
             }
             out.push(Track {
                 node: channel.target().node().index(),
@@ -224,17 +248,37 @@ fn sample(track: &Track, t: f32) -> Vec4 {
 }
 
 /// The joint matrices of `skin` under `pose`: joint world × inverse bind.
+/// glTF 2.0 requires at least one inverse bind matrix per joint when the
+/// skin has them, each finite.
 pub(super) fn joint_matrices(
     skin: &gltf::Skin,
     buffers: &[gltf::buffer::Data],
     pose: &Pose,
-) -> Vec<Mat4> {
+) -> Result<Vec<Mat4>, String> {
     let reader = skin.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-    let inverse: Vec<Mat4> = reader
+    let inverse: Option<Vec<Mat4>> = reader
         .read_inverse_bind_matrices()
-        .map(|m| m.map(|c| Mat4::from_cols_array_2d(&c)).collect())
-        .unwrap_or_default();
-    skin.joints()
+        .map(|m| m.map(|c| Mat4::from_cols_array_2d(&c)).collect());
+    let joints = skin.joints().len();
+    if let Some(inverse) = &inverse {
+        if inverse.len() < joints {
+            return Err(format!(
+                "skins[{}] has {joints} joints but {} inverse bind matrices: glTF requires one \
+                 for each joint",
+                skin.index(),
+                inverse.len()
+            ));
+        }
+        if let Some(k) = inverse.iter().position(|m| !m.is_finite()) {
+            return Err(format!(
+                "skins[{}]: inverse bind matrix {k} is not finite",
+                skin.index()
+            ));
+        }
+    }
+    let inverse = inverse.unwrap_or_default();
+    Ok(skin
+        .joints()
         .enumerate()
         .map(|(k, joint)| {
             let world = pose
@@ -244,7 +288,7 @@ pub(super) fn joint_matrices(
                 .unwrap_or(Mat4::IDENTITY);
             world * inverse.get(k).copied().unwrap_or(Mat4::IDENTITY)
         })
-        .collect()
+        .collect())
 }
 
 /// The duration of the file's longest animation, seconds (0 without any).

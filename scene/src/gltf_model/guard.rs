@@ -18,8 +18,7 @@ pub(super) fn import(
     options: &super::LoadOptions,
 ) -> Result<Imported, GltfError> {
     let fail = |message: String| GltfError::new(path, message);
-    let unchecked =
-        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
+    let unchecked = parse(bytes).map_err(|e| fail(e.to_string()))?;
     precheck(path, unchecked.document.as_json(), options.file_limit())?;
     check_uris(path, base, unchecked.document.as_json(), options)?;
     let mut json = unchecked.document.into_json();
@@ -32,13 +31,46 @@ pub(super) fn import(
         let buffers = gltf::import_buffers(&document, base, unchecked.blob)?;
         Ok((document, buffers))
     })?;
-    // Every image's size from its header, before any is decoded.
-    super::image_limits::check(path, &document, base, &buffers, options)?;
-    let images = catch(
-        path,
-        std::panic::AssertUnwindSafe(|| gltf::import_images(&document, base, &buffers)),
-    )?;
+    super::budget::check_sparse(path, document.as_json(), &buffers)?;
+    // Every used image's size from its header, before any is decoded;
+    // images no material samples are never decoded.
+    let used = super::image_limits::used(&document);
+    super::image_limits::check(path, &document, base, &buffers, options, &used)?;
+    let images = super::image_limits::decode(path, &document, base, &buffers, &used)?;
     Ok((document, buffers, images))
+}
+
+/// The file parsed without validation, as the gltf crate's
+/// `from_slice_without_validation`, but with every `extras` removed first:
+/// glTF allows extras of any JSON type, and the gltf crate (1.4, without
+/// its `extras` feature) refuses any but an object.
+fn parse(bytes: &[u8]) -> gltf::Result<gltf::Gltf> {
+    let (json, blob) = if bytes.starts_with(b"glTF") {
+        let glb = gltf::Glb::from_slice(bytes)?;
+        (glb.json, glb.bin.map(std::borrow::Cow::into_owned))
+    } else {
+        (std::borrow::Cow::Borrowed(bytes), None)
+    };
+    let mut value: serde_json::Value =
+        serde_json::from_slice(&json).map_err(gltf::Error::Deserialize)?;
+    drop_extras(&mut value);
+    let root: gltf::json::Root = serde_json::from_value(value).map_err(gltf::Error::Deserialize)?;
+    Ok(gltf::Gltf {
+        document: gltf::Document::from_json_without_validation(root),
+        blob,
+    })
+}
+
+/// Removes every `extras` member of every object in `value`.
+fn drop_extras(value: &mut serde_json::Value) {
+    match value {
+        serde_json::Value::Object(map) => {
+            map.remove("extras");
+            map.values_mut().for_each(drop_extras);
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(drop_extras),
+        _ => {}
+    }
 }
 
 /// What the gltf crate (1.4) does not check before it indexes: a
@@ -112,7 +144,22 @@ fn check_uris(
         let Some(uri) = uri else {
             continue;
         };
-        if uri.starts_with("data:") {
+        if let Some(data) = uri.strip_prefix("data:") {
+            if let Some((_, b64)) = data.split_once(";base64,") {
+                if let Some(k) = b64
+                    .bytes()
+                    .position(|c| !(c.is_ascii_alphanumeric() || b"+/=".contains(&c)))
+                {
+                    return Err(GltfError::new(
+                        path,
+                        format!(
+                            "{what}[{i}] has a data URI whose base64 text is broken at character \
+                             {k} ({:?})",
+                            b64[k..].chars().next().unwrap_or('?')
+                        ),
+                    ));
+                }
+            }
             continue;
         }
         let refuse = |why: &str| {
@@ -233,10 +280,12 @@ fn percent_decodes_to_utf8(uri: &str) -> bool {
     percent_decode(uri).is_some()
 }
 
+/// The document, its buffers, and its images (decoded where a material
+/// uses them).
 pub(super) type Imported = (
     gltf::Document,
     Vec<gltf::buffer::Data>,
-    Vec<gltf::image::Data>,
+    Vec<Option<gltf::image::Data>>,
 );
 
 /// Runs the gltf crate's import, turning its errors, and any panic inside

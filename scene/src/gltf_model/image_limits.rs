@@ -1,9 +1,10 @@
-//! Image sizes bounded before any image is decoded: the gltf crate
-//! decodes every image of a file, used or not, and a 1 MB PNG (or a 4 KB
-//! JPEG) can claim 10000 x 10000 texels; 24 images sharing it asked for
-//! gigabytes. Each image's width and height come from its header alone,
-//! and the file is refused when one exceeds [`MAX_IMAGE_SIDE`] or all of
-//! them together would decode to more than the model's image limit.
+//! Image sizes bounded before any image is decoded, and only the images a
+//! material uses decoded: the gltf crate decodes every image of a file,
+//! used or not, and a 1 MB PNG (or a 4 KB JPEG) can claim 10000 x 10000
+//! texels; 24 images sharing it asked for gigabytes. Each used image's
+//! width and height come from its header alone, and the file is refused
+//! when one exceeds [`MAX_IMAGE_SIDE`] or all of them together would decode
+//! to more than the model's image limit.
 
 use std::path::Path;
 
@@ -17,19 +18,83 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// [`LoadOptions::max_image_bytes`] says otherwise: 1 GiB.
 pub const IMAGE_BYTES_LIMIT: u64 = 1 << 30;
 
-/// Checks every image of `document` (its bytes from a buffer view, a data
-/// URI or a file beside the model under `base`).
+/// Which of `document`'s images a material of a mesh primitive samples
+/// (through the five texture slots Lanterna draws), by image index.
+pub(super) fn used(document: &gltf::Document) -> Vec<bool> {
+    let mut used = vec![false; document.images().len()];
+    let mut mark = |t: Option<gltf::Texture>| {
+        if let Some(u) = t.and_then(|t| used.get_mut(t.source().index())) {
+            *u = true;
+        }
+    };
+    for mesh in document.meshes() {
+        for prim in mesh.primitives() {
+            let m = prim.material();
+            let pbr = m.pbr_metallic_roughness();
+            mark(pbr.base_color_texture().map(|t| t.texture()));
+            mark(pbr.metallic_roughness_texture().map(|t| t.texture()));
+            mark(m.normal_texture().map(|t| t.texture()));
+            mark(m.occlusion_texture().map(|t| t.texture()));
+            mark(m.emissive_texture().map(|t| t.texture()));
+        }
+    }
+    used
+}
+
+/// Decodes the images marked in `used` (the others are `None`).
+pub(super) fn decode(
+    path: &Path,
+    document: &gltf::Document,
+    base: Option<&Path>,
+    buffers: &[gltf::buffer::Data],
+    used: &[bool],
+) -> Result<Vec<Option<gltf::image::Data>>, GltfError> {
+    let mut out = Vec::with_capacity(used.len());
+    for image in document.images() {
+        if !used.get(image.index()).copied().unwrap_or(false) {
+            out.push(None);
+            continue;
+        }
+        let i = image.index();
+        let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            gltf::image::Data::from_source(image.source(), base, buffers)
+        }));
+        match decoded {
+            Ok(Ok(data)) => out.push(Some(data)),
+            Ok(Err(e)) => {
+                return Err(GltfError::new(
+                    path,
+                    format!("images[{i}] cannot be decoded: {e}"),
+                ))
+            }
+            Err(_) => {
+                return Err(GltfError::new(
+                    path,
+                    format!("images[{i}] cannot be decoded (the image decoder failed)"),
+                ))
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Checks every image of `document` marked in `used` (its bytes from a
+/// buffer view, a data URI or a file beside the model under `base`).
 pub(super) fn check(
     path: &Path,
     document: &gltf::Document,
     base: Option<&Path>,
     buffers: &[gltf::buffer::Data],
     options: &LoadOptions,
+    used: &[bool],
 ) -> Result<(), GltfError> {
     let limit = options.max_image_bytes.unwrap_or(IMAGE_BYTES_LIMIT);
     let mut total: u64 = 0;
     for image in document.images() {
         let i = image.index();
+        if !used.get(i).copied().unwrap_or(false) {
+            continue;
+        }
         let bytes: Option<Vec<u8>> = match image.source() {
             gltf::image::Source::View { view, .. } => {
                 buffers.get(view.buffer().index()).and_then(|b| {

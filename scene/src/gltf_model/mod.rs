@@ -19,6 +19,7 @@ use lanterna_passes::lighting::{GltfVertex, PbrMaterial};
 use serde_json::Value;
 
 mod animation;
+mod budget;
 mod camera;
 pub mod extensions;
 mod guard;
@@ -98,7 +99,9 @@ pub struct Primitive {
 pub struct Model {
     /// The primitives.
     pub primitives: Vec<Primitive>,
-    /// Decoded images (RGBA8), by the file's image index.
+    /// Decoded images (RGBA8), by the file's image index; `None` for an
+    /// image no material samples (never decoded) or of a format that is
+    /// not read.
     pub images: Vec<Option<image::RgbaImage>>,
     /// The cameras placed in the scene, in node order.
     pub cameras: Vec<ModelCamera>,
@@ -148,8 +151,19 @@ pub struct LoadOptions {
     /// counted at 8 bytes a texel); `None`: [`IMAGE_BYTES_LIMIT`]. No
     /// image may be wider or taller than [`MAX_IMAGE_SIDE`] either.
     pub max_image_bytes: Option<u64>,
+    /// The most mesh primitives the scene may place (each node's mesh
+    /// counts its primitives); `None`: [`INSTANCE_LIMIT`].
+    pub max_instances: Option<u64>,
+    /// The most vertices the scene may build, summed over its instances
+    /// (node transforms are baked in, so every instance is a copy);
+    /// `None`: [`VERTEX_LIMIT`].
+    pub max_vertices: Option<u64>,
+    /// The most triangles the scene may hold, summed over its instances
+    /// (lines and points count one each); `None`: [`TRIANGLE_LIMIT`].
+    pub max_triangles: Option<u64>,
 }
 
+pub use budget::{INSTANCE_LIMIT, TRIANGLE_LIMIT, VERTEX_LIMIT};
 pub use image_limits::{IMAGE_BYTES_LIMIT, MAX_IMAGE_SIDE};
 
 /// The most bytes a glTF, `.glb` or a buffer or image file it names may
@@ -194,9 +208,34 @@ fn load_from(
     options: LoadOptions,
 ) -> Result<Model, GltfError> {
     let raw = extensions::raw_json(bytes).unwrap_or(Value::Null);
+    check_version(path, &raw)?;
     let warnings = extensions::check(path, &raw)?;
     let imported = guard::import(path, bytes, base, &options)?;
     from_import(path, imported, &raw, warnings, options)
+}
+
+/// glTF 2.0 only: a glTF 1.0 file (or one whose `minVersion` asks for
+/// more than 2.0) is named as such rather than failing on its first
+/// unfamiliar field.
+fn check_version(path: &Path, raw: &Value) -> Result<(), GltfError> {
+    let asset = raw.get("asset");
+    let field = |name: &str| asset.and_then(|a| a.get(name)).and_then(Value::as_str);
+    if let Some(v) = field("version").filter(|v| !v.starts_with("2.")) {
+        return Err(GltfError::new(
+            path,
+            format!(
+                "asset.version is '{v}': only glTF 2.0 files are read (convert a glTF 1.0 file \
+                 to 2.0 first, for example with gltf-pipeline)"
+            ),
+        ));
+    }
+    if let Some(v) = field("minVersion").filter(|v| *v != "2.0") {
+        return Err(GltfError::new(
+            path,
+            format!("asset.minVersion is '{v}': this loader reads glTF 2.0"),
+        ));
+    }
+    Ok(())
 }
 
 fn from_import(
@@ -230,6 +269,7 @@ fn from_import(
             animation::duration(&doc)
         ));
     }
+    budget::check_scene(path, &doc, &scene, &options)?;
     let scene_index = scene.index();
     let (primitives, cameras) =
         build(&doc, &buffers, raw, scene_index, options.time).map_err(fail)?;
@@ -247,7 +287,10 @@ fn from_import(
     });
     Ok(Model {
         primitives,
-        images: images.iter().map(material::to_rgba).collect(),
+        images: images
+            .iter()
+            .map(|i| i.as_ref().and_then(material::to_rgba))
+            .collect(),
         cameras,
         warnings,
         scene: scene_index,
@@ -280,7 +323,8 @@ fn build(
         // A skinned mesh's vertices go through its joints, not its node.
         let joints = node
             .skin()
-            .map(|skin| animation::joint_matrices(&skin, buffers, &pose));
+            .map(|skin| animation::joint_matrices(&skin, buffers, &pose))
+            .transpose()?;
         let camera_world = world;
         if joints.is_some() {
             world = Mat4::IDENTITY;
@@ -289,8 +333,15 @@ fn build(
             cameras.push(camera::read(&c, camera_world));
         }
         let Some(mesh) = node.mesh() else { continue };
-        let mesh_name = mesh.name().unwrap_or("?").to_string();
         for prim in mesh.primitives() {
+            let at = match mesh.name() {
+                Some(name) => format!(
+                    "meshes[{}] ('{name}').primitives[{}]",
+                    mesh.index(),
+                    prim.index()
+                ),
+                None => format!("meshes[{}].primitives[{}]", mesh.index(), prim.index()),
+            };
             let gm = prim.material();
             let raw_material = gm.index().and_then(|i| raw_materials?.get(i));
             let (material, textures) = material::read(&gm, raw_material);
@@ -301,7 +352,7 @@ fn build(
                 needs_tangents: textures[lanterna_passes::lighting::Slot::Normal as usize]
                     .is_some(),
             };
-            let geometry = primitive::read(&prim, &mesh_name, &cx)?;
+            let geometry = primitive::read(&prim, &at, &cx)?;
             if geometry.vertices.is_empty() {
                 continue;
             }

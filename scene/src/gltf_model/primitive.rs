@@ -27,22 +27,32 @@ pub(super) struct ReadContext<'a> {
     pub needs_tangents: bool,
 }
 
-/// Reads `prim` (of mesh `mesh_name`); an error says what is wrong.
-pub(super) fn read(
-    prim: &gltf::Primitive,
-    mesh_name: &str,
-    cx: &ReadContext,
-) -> Result<Geometry, String> {
+/// Reads `prim`; `at` names it in errors (`meshes[2] ('hull').primitives[0]`).
+/// Every number read must be finite, and the index count must suit the
+/// mode (a multiple of 3 for triangles, of 2 for lines, enough for a
+/// strip or fan), as glTF 2.0 requires.
+pub(super) fn read(prim: &gltf::Primitive, at: &str, cx: &ReadContext) -> Result<Geometry, String> {
+    let mesh_name = at;
     let buffers = cx.buffers;
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-    let positions: Vec<[f32; 3]> = attribute(prim, &gltf::Semantic::Positions, buffers)
-        .ok_or_else(|| format!("mesh '{mesh_name}' has a primitive without positions"))??;
+    let positions: Vec<[f32; 3]> = attribute(prim, &gltf::Semantic::Positions, buffers, at)
+        .ok_or_else(|| format!("{at} has no POSITION attribute"))??;
     let n = positions.len();
-    let normals = attribute::<3>(prim, &gltf::Semantic::Normals, buffers).transpose()?;
-    let tangents = attribute::<4>(prim, &gltf::Semantic::Tangents, buffers).transpose()?;
-    let uv0 = attribute::<2>(prim, &gltf::Semantic::TexCoords(0), buffers).transpose()?;
-    let uv1 = attribute::<2>(prim, &gltf::Semantic::TexCoords(1), buffers).transpose()?;
+    let normals = attribute::<3>(prim, &gltf::Semantic::Normals, buffers, at).transpose()?;
+    let tangents = attribute::<4>(prim, &gltf::Semantic::Tangents, buffers, at).transpose()?;
+    let uv0 = attribute::<2>(prim, &gltf::Semantic::TexCoords(0), buffers, at).transpose()?;
+    let uv1 = attribute::<2>(prim, &gltf::Semantic::TexCoords(1), buffers, at).transpose()?;
     let colors: Option<Vec<[f32; 4]>> = reader.read_colors(0).map(|c| c.into_rgba_f32().collect());
+    if let Some(k) = colors
+        .iter()
+        .flatten()
+        .position(|c| !c.iter().all(|x| x.is_finite()))
+    {
+        return Err(format!(
+            "{at}: COLOR_0 element {k} is {:?}: vertex data must be finite",
+            colors.as_ref().map(|c| c[k]).unwrap_or_default()
+        ));
+    }
     for (what, len) in [
         ("NORMAL", normals.as_ref().map(Vec::len)),
         ("TANGENT", tangents.as_ref().map(Vec::len)),
@@ -52,7 +62,7 @@ pub(super) fn read(
     ] {
         if len.is_some_and(|l| l != n) {
             return Err(format!(
-                "mesh '{mesh_name}': {what} has {} elements, POSITION {n}",
+                "{mesh_name}: {what} has {} elements, POSITION {n}",
                 len.unwrap_or(0)
             ));
         }
@@ -62,9 +72,7 @@ pub(super) fn read(
         .map(|i| i.into_u32().collect::<Vec<u32>>());
     if let Some(i) = &indices {
         if let Some(&bad) = i.iter().find(|&&x| x as usize >= n) {
-            return Err(format!(
-                "mesh '{mesh_name}': index {bad} is past its {n} vertices"
-            ));
+            return Err(format!("{mesh_name}: index {bad} is past its {n} vertices"));
         }
     }
     let mut vertices: Vec<GltfVertex> = (0..n)
@@ -81,6 +89,12 @@ pub(super) fn read(
         skin(&reader, &mut vertices, joints, mesh_name)?;
     }
     use gltf::mesh::Mode;
+    check_count(
+        prim.mode(),
+        indices.as_ref().map_or(n, Vec::len),
+        indices.is_some(),
+        at,
+    )?;
     let order = || indices.clone().unwrap_or_else(|| (0..n as u32).collect());
     let (mut indices, topology) = match prim.mode() {
         Mode::Points => (indices, point_topology(Kind::PointList)),
@@ -127,7 +141,7 @@ pub(super) fn read(
         if needs_tangents {
             let mut faces = Faces(&mut vertices);
             if !mikktspace::generate_tangents(&mut faces) {
-                log::warn!("mesh '{mesh_name}': MikkTSpace could not generate tangents");
+                log::warn!("{mesh_name}: MikkTSpace could not generate tangents");
             }
         }
         return Ok(Geometry {
@@ -160,18 +174,27 @@ where
     let w: Vec<[f32; 4]> = w.into_f32().collect();
     if j.len() != vertices.len() || w.len() != vertices.len() {
         return Err(format!(
-            "mesh '{mesh_name}': JOINTS_0/WEIGHTS_0 have {}/{} elements, POSITION {}",
+            "{mesh_name}: JOINTS_0/WEIGHTS_0 have {}/{} elements, POSITION {}",
             j.len(),
             w.len(),
             vertices.len()
         ));
+    }
+    for (k, weights) in w.iter().enumerate() {
+        if !weights.iter().all(|x| x.is_finite() && *x >= 0.0) || weights.iter().sum::<f32>() <= 0.0
+        {
+            return Err(format!(
+                "{mesh_name}: WEIGHTS_0 element {k} is {weights:?}: skin weights must be finite, \
+                 not negative, and not all 0"
+            ));
+        }
     }
     for (k, v) in vertices.iter_mut().enumerate() {
         let mut m = Mat4::ZERO;
         for c in 0..4 {
             let joint = joints.get(j[k][c] as usize).ok_or_else(|| {
                 format!(
-                    "mesh '{mesh_name}': joint {} of vertex {k} is past the skin's {} joints",
+                    "{mesh_name}: joint {} of vertex {k} is past the skin's {} joints",
                     j[k][c],
                     joints.len()
                 )
@@ -231,6 +254,7 @@ fn attribute<const N: usize>(
     prim: &gltf::Primitive,
     semantic: &gltf::Semantic,
     buffers: &[gltf::buffer::Data],
+    at: &str,
 ) -> Option<Result<Vec<[f32; N]>, String>> {
     let accessor = prim.get(semantic)?;
     let m = accessor.dimensions().multiplicity();
@@ -259,19 +283,53 @@ fn attribute<const N: usize>(
         DataType::I16 => components::<i16>(&accessor, buffers, |x| x as f32),
         DataType::U32 => components::<u32>(&accessor, buffers, |x| x as f32),
     };
-    Some(
-        flat.map(|f| {
-            f.chunks_exact(m)
-                .map(|c| std::array::from_fn(|k| c[k]))
-                .collect()
-        })
-        .ok_or_else(|| {
-            format!(
-                "accessor {} ({semantic:?}) cannot be read (its buffer view or buffer is missing)",
-                accessor.index()
-            )
-        }),
-    )
+    let Some(flat) = flat else {
+        return Some(Err(format!(
+            "{at}: accessors[{}] ({semantic:?}) cannot be read",
+            accessor.index()
+        )));
+    };
+    if let Some(k) = flat.iter().position(|x| !x.is_finite()) {
+        return Some(Err(format!(
+            "{at}: {} (accessors[{}]) element {} is {}: vertex data must be finite",
+            semantic.to_string(),
+            accessor.index(),
+            k / m,
+            flat[k]
+        )));
+    }
+    Some(Ok(flat
+        .chunks_exact(m)
+        .map(|c| std::array::from_fn(|k| c[k]))
+        .collect()))
+}
+
+/// glTF 2.0's rule for a primitive's vertex (or index) count by mode: a
+/// multiple of 3 for triangles and of 2 for lines, at least 2 for a line
+/// strip or loop and 3 for a triangle strip or fan (0 draws nothing).
+fn check_count(
+    mode: gltf::mesh::Mode,
+    count: usize,
+    indexed: bool,
+    at: &str,
+) -> Result<(), String> {
+    use gltf::mesh::Mode;
+    let what = if indexed { "indices" } else { "vertices" };
+    let (ok, rule) = match mode {
+        Mode::Points => (true, ""),
+        Mode::Lines => (count.is_multiple_of(2), "a multiple of 2 for LINES"),
+        Mode::LineStrip | Mode::LineLoop => (count != 1, "at least 2 for a line strip or loop"),
+        Mode::Triangles => (count.is_multiple_of(3), "a multiple of 3 for TRIANGLES"),
+        Mode::TriangleStrip | Mode::TriangleFan => (
+            count == 0 || count >= 3,
+            "at least 3 for a triangle strip or fan",
+        ),
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("{at} has {count} {what}; glTF requires {rule}"))
+    }
 }
 
 /// Every component of every element of `accessor`, converted by `f`.

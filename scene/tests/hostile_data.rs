@@ -1,0 +1,516 @@
+//! Issue 19's cases in what a glTF's buffers hold and what its scene
+//! builds, each file written by the test: non-finite vertex data, index
+//! counts the mode cannot draw, sparse indices out of order or range,
+//! animation outputs of the wrong count and zero rotations, skins with too
+//! few inverse binds or broken weights, scenes past the instance, vertex
+//! and triangle limits, images decoded only when a material uses them,
+//! glTF 1.0, broken base64 and extras of any type. Each is refused in one
+//! line naming the file and the object, or loads as the spec allows.
+
+use std::path::PathBuf;
+
+use lanterna_scene::gltf_model::{base64, load_with, LoadOptions};
+use serde_json::{json, Value};
+
+fn write(name: &str, doc: &Value) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lanterna-hostile-data-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, doc.to_string()).unwrap();
+    path
+}
+
+fn floats(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|f| f.to_le_bytes()).collect()
+}
+
+/// A triangle (positions in view 0, accessor 0) plus `extra` bytes after
+/// it (views and accessors of the caller's, from byte 36), with the
+/// caller's changes applied to the JSON.
+fn triangle(extra: &[u8], edit: impl FnOnce(&mut Value)) -> Value {
+    let mut bytes = floats(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    bytes.extend_from_slice(extra);
+    let mut doc = json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [1, 1, 0]}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}],
+        "buffers": [{"byteLength": bytes.len(),
+                     "uri": format!("data:application/octet-stream;base64,{}", base64(&bytes))}],
+    });
+    edit(&mut doc);
+    doc
+}
+
+fn push(doc: &mut Value, key: &str, item: Value) {
+    doc[key]
+        .as_array_mut()
+        .unwrap_or_else(|| panic!("{key}"))
+        .push(item);
+}
+
+fn refused_with(name: &str, doc: &Value, options: LoadOptions) -> String {
+    let path = write(name, doc);
+    let e = load_with(&path, options).expect_err("must be refused");
+    let text = e.to_string();
+    assert_eq!(text.lines().count(), 1, "{text}");
+    assert!(text.contains(name), "{text}");
+    text
+}
+
+fn refused(name: &str, doc: &Value) -> String {
+    refused_with(name, doc, LoadOptions::default())
+}
+
+#[test]
+fn the_triangle_itself_loads() {
+    let m = load_with(
+        &write("plain.gltf", &triangle(&[], |_| {})),
+        LoadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(m.primitives[0].vertices.len(), 3);
+}
+
+#[test]
+fn non_finite_vertex_data_is_refused() {
+    for (name, bad) in [("nan-pos.gltf", f32::NAN), ("inf-pos.gltf", f32::INFINITY)] {
+        let mut d = triangle(&[], |_| {});
+        let mut bytes = floats(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        bytes[16..20].copy_from_slice(&bad.to_le_bytes()); // vertex 1, y
+        d["buffers"][0]["uri"] = json!(format!(
+            "data:application/octet-stream;base64,{}",
+            base64(&bytes)
+        ));
+        let e = refused(name, &d);
+        assert!(e.contains("meshes[0].primitives[0]"), "{e}");
+        assert!(e.contains("POSITION (accessors[0]) element 1"), "{e}");
+        assert!(e.contains("must be finite"), "{e}");
+    }
+    // A NaN normal.
+    let normals = floats(&[0.0, 0.0, 1.0, 0.0, f32::NAN, 1.0, 0.0, 0.0, 1.0]);
+    let d = triangle(&normals, |d| {
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 36, "byteLength": 36}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3"}),
+        );
+        d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(1);
+    });
+    let e = refused("nan-normal.gltf", &d);
+    assert!(e.contains("NORMAL (accessors[1]) element 1 is NaN"), "{e}");
+}
+
+#[test]
+fn index_counts_the_mode_cannot_draw_are_refused() {
+    let indices: Vec<u8> = [0u16, 1].iter().flat_map(|i| i.to_le_bytes()).collect();
+    let d = triangle(&indices, |d| {
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 36, "byteLength": 4}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 1, "componentType": 5123, "count": 2, "type": "SCALAR"}),
+        );
+        d["meshes"][0]["primitives"][0]["indices"] = json!(1);
+    });
+    let e = refused("two-indices.gltf", &d);
+    assert!(
+        e.contains("has 2 indices; glTF requires a multiple of 3 for TRIANGLES"),
+        "{e}"
+    );
+    // Three vertices as LINES: odd.
+    let d = triangle(&[], |d| d["meshes"][0]["primitives"][0]["mode"] = json!(1));
+    let e = refused("odd-lines.gltf", &d);
+    assert!(
+        e.contains("has 3 vertices; glTF requires a multiple of 2 for LINES"),
+        "{e}"
+    );
+    // Points take any count.
+    let d = triangle(&[], |d| d["meshes"][0]["primitives"][0]["mode"] = json!(0));
+    load_with(&write("points.gltf", &d), LoadOptions::default()).unwrap();
+}
+
+#[test]
+fn sparse_indices_out_of_order_or_range_are_refused() {
+    // Sparse: 2 replacements of POSITION, indices then values.
+    let sparse = |idx: [u16; 2]| {
+        let mut extra: Vec<u8> = idx.iter().flat_map(|i| i.to_le_bytes()).collect();
+        extra.extend(floats(&[0.0, 0.0, 1.0, 0.0, 0.0, 2.0]));
+        triangle(&extra, |d| {
+            push(
+                d,
+                "bufferViews",
+                json!({"buffer": 0, "byteOffset": 36, "byteLength": 4}),
+            );
+            push(
+                d,
+                "bufferViews",
+                json!({"buffer": 0, "byteOffset": 40, "byteLength": 24}),
+            );
+            d["accessors"][0]["sparse"] = json!({"count": 2,
+                "indices": {"bufferView": 1, "componentType": 5123},
+                "values": {"bufferView": 2}});
+            d["accessors"][0]["max"] = json!([1, 1, 2]);
+        })
+    };
+    let m = load_with(
+        &write("sparse.gltf", &sparse([0, 2])),
+        LoadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(m.primitives[0].vertices[2].position, [0.0, 0.0, 2.0]);
+    let e = refused("sparse-order.gltf", &sparse([2, 0]));
+    assert!(
+        e.contains("accessors[0].sparse.indices[1] is 0 after 2"),
+        "{e}"
+    );
+    let e = refused("sparse-range.gltf", &sparse([0, 3]));
+    assert!(
+        e.contains("accessors[0].sparse.indices[1] is 3, but the accessor has 3"),
+        "{e}"
+    );
+}
+
+/// The triangle animated: key times (accessor 1) and outputs (accessor 2)
+/// along `path`.
+fn animated(times: &[f32], outputs: &[f32], ty: &str, path: &str, interpolation: &str) -> Value {
+    let mut extra = floats(times);
+    extra.extend(floats(outputs));
+    let per = match ty {
+        "VEC4" => 4,
+        _ => 3,
+    };
+    triangle(&extra, |d| {
+        let t = times.len() * 4;
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 36, "byteLength": t}),
+        );
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 36 + t, "byteLength": outputs.len() * 4}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 1, "componentType": 5126, "count": times.len(), "type": "SCALAR"}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 2, "componentType": 5126, "count": outputs.len() / per, "type": ty}),
+        );
+        d["animations"] = json!([{"samplers": [{"input": 1, "output": 2, "interpolation": interpolation}],
+            "channels": [{"sampler": 0, "target": {"node": 0, "path": path}}]}]);
+    })
+}
+
+#[test]
+fn animation_outputs_of_the_wrong_count_and_zero_rotations_are_refused() {
+    let options = LoadOptions {
+        time: Some(0.5),
+        ..LoadOptions::default()
+    };
+    let ok = animated(
+        &[0.0, 1.0],
+        &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+        "VEC3",
+        "translation",
+        "LINEAR",
+    );
+    let m = load_with(&write("moves.gltf", &ok), options).unwrap();
+    assert!((m.primitives[0].vertices[0].position[0] - 0.5).abs() < 1e-5);
+    let short = animated(
+        &[0.0, 1.0, 2.0],
+        &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+        "VEC3",
+        "translation",
+        "LINEAR",
+    );
+    let e = refused_with("short-outputs.gltf", &short, options);
+    assert!(e.contains("animations[0].samplers[0]"), "{e}");
+    assert!(e.contains("3 key times need 3 output values for Linear interpolation, but the output accessor has 2"), "{e}");
+    let cubic = animated(
+        &[0.0, 1.0],
+        &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+        "VEC3",
+        "translation",
+        "CUBICSPLINE",
+    );
+    let e = refused_with("cubic-outputs.gltf", &cubic, options);
+    assert!(e.contains("need 6 output values for CubicSpline"), "{e}");
+    let zero = animated(
+        &[0.0, 1.0],
+        &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        "VEC4",
+        "rotation",
+        "LINEAR",
+    );
+    let e = refused_with("zero-rotation.gltf", &zero, options);
+    assert!(
+        e.contains("rotation output 1 is [0.0, 0.0, 0.0, 0.0]"),
+        "{e}"
+    );
+}
+
+/// The triangle skinned to `joints` joint nodes with `inverse` inverse
+/// bind matrices and the given weights per vertex.
+fn skinned(joints: usize, inverse: usize, weights: [[f32; 4]; 3]) -> Value {
+    let mut extra: Vec<u8> = Vec::new();
+    for _ in 0..3 {
+        extra.extend([0u8, 0, 0, 0]); // JOINTS_0 (u8)
+    }
+    for w in weights {
+        extra.extend(floats(&w));
+    }
+    let identity = [
+        1.0f32, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+    ];
+    for _ in 0..inverse {
+        extra.extend(floats(&identity));
+    }
+    triangle(&extra, |d| {
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 36, "byteLength": 12}),
+        );
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 48, "byteLength": 48}),
+        );
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 96, "byteLength": (64 * inverse).max(64)}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 1, "componentType": 5121, "count": 3, "type": "VEC4"}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC4"}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 3, "componentType": 5126, "count": inverse, "type": "MAT4"}),
+        );
+        let attributes = &mut d["meshes"][0]["primitives"][0]["attributes"];
+        attributes["JOINTS_0"] = json!(1);
+        attributes["WEIGHTS_0"] = json!(2);
+        d["nodes"] = json!([{"mesh": 0, "skin": 0}]);
+        let mut roots = vec![json!(0)];
+        for k in 0..joints {
+            push(d, "nodes", json!({"name": format!("joint{k}")}));
+            roots.push(json!(k + 1));
+        }
+        d["scenes"][0]["nodes"] = json!(roots);
+        d["skins"] =
+            json!([{"joints": (1..=joints).collect::<Vec<_>>(), "inverseBindMatrices": 3}]);
+    })
+}
+
+#[test]
+fn broken_skins_are_refused() {
+    let one = [[1.0, 0.0, 0.0, 0.0]; 3];
+    // The last file's buffer must hold the inverse binds' view even when
+    // they are fewer; 64 bytes are always there.
+    load_with(
+        &write("skin.gltf", &skinned(2, 2, one)),
+        LoadOptions::default(),
+    )
+    .unwrap();
+    let e = refused("few-binds.gltf", &skinned(2, 1, one));
+    assert!(
+        e.contains("skins[0] has 2 joints but 1 inverse bind matrices"),
+        "{e}"
+    );
+    let mut nan = one;
+    nan[1][0] = f32::NAN;
+    let e = refused("nan-weight.gltf", &skinned(1, 1, nan));
+    assert!(e.contains("WEIGHTS_0 element 1 is [NaN"), "{e}");
+    let mut zero = one;
+    zero[2] = [0.0; 4];
+    let e = refused("zero-weights.gltf", &skinned(1, 1, zero));
+    assert!(e.contains("WEIGHTS_0 element 2"), "{e}");
+    assert!(e.contains("not all 0"), "{e}");
+}
+
+/// The triangle placed by `n` nodes.
+fn placed(n: usize) -> Value {
+    triangle(&[], |d| {
+        d["nodes"] = json!((0..n)
+            .map(|k| json!({"mesh": 0, "translation": [k as f32, 0.0, 0.0]}))
+            .collect::<Vec<_>>());
+        d["scenes"][0]["nodes"] = json!((0..n).collect::<Vec<_>>());
+    })
+}
+
+#[test]
+fn scenes_past_the_instance_vertex_and_triangle_limits_are_refused() {
+    let m = load_with(&write("placed.gltf", &placed(100)), LoadOptions::default()).unwrap();
+    assert_eq!(m.primitives.len(), 100);
+    for (what, options) in [
+        (
+            "mesh instances",
+            LoadOptions {
+                max_instances: Some(99),
+                ..LoadOptions::default()
+            },
+        ),
+        (
+            "vertices",
+            LoadOptions {
+                max_vertices: Some(299),
+                ..LoadOptions::default()
+            },
+        ),
+        (
+            "triangles",
+            LoadOptions {
+                max_triangles: Some(99),
+                ..LoadOptions::default()
+            },
+        ),
+    ] {
+        let e = refused_with("placed.gltf", &placed(100), options);
+        assert!(
+            e.contains(&format!("more than the limit of 99 {what}"))
+                || e.contains(&format!("more than the limit of 299 {what}")),
+            "{e}"
+        );
+        assert!(
+            e.contains("reached at nodes[") && e.contains("meshes[0]"),
+            "{e}"
+        );
+    }
+    // At the limits exactly: loaded.
+    let exact = LoadOptions {
+        max_instances: Some(100),
+        max_vertices: Some(300),
+        max_triangles: Some(100),
+        ..LoadOptions::default()
+    };
+    load_with(&write("placed.gltf", &placed(100)), exact).unwrap();
+}
+
+/// A PNG whose header claims `w` x `h` texels (its data is not a real
+/// image: only a decoder would notice).
+fn claimed_png(w: u32, h: u32) -> Vec<u8> {
+    let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend(w.to_be_bytes());
+    ihdr.extend(h.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]);
+    png.extend(13u32.to_be_bytes());
+    let crc = crc32(&ihdr);
+    png.extend(&ihdr);
+    png.extend(crc.to_be_bytes());
+    // An IDAT of nothing (a decoder fails on it; a header reader stops at
+    // it) and the end.
+    for chunk in [&b"IDAT"[..], &b"IEND"[..]] {
+        png.extend(0u32.to_be_bytes());
+        png.extend(chunk);
+        png.extend(crc32(chunk).to_be_bytes());
+    }
+    png
+}
+
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = 0xffff_ffffu32;
+    for &b in bytes {
+        c ^= b as u32;
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                0xedb8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+#[test]
+fn images_are_decoded_only_when_a_material_uses_them() {
+    let png = format!(
+        "data:image/png;base64,{}",
+        base64(&claimed_png(10_000, 10_000))
+    );
+    let images: Vec<Value> = (0..24).map(|_| json!({"uri": png})).collect();
+    // 24 unused images of 10000 x 10000: never decoded, the model loads.
+    let unused = triangle(&[], |d| d["images"] = json!(images.clone()));
+    let m = load_with(
+        &write("unused-images.gltf", &unused),
+        LoadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(m.images.len(), 24);
+    assert!(m.images.iter().all(Option::is_none));
+    // Used by a material: counted against the limit before any decode.
+    let used = triangle(&[], |d| {
+        d["images"] = json!(images.clone());
+        d["textures"] = json!((0..24).map(|k| json!({"source": k})).collect::<Vec<_>>());
+        d["materials"] = json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 23}}}]);
+        d["meshes"][0]["primitives"][0]["material"] = json!(0);
+    });
+    let small = LoadOptions {
+        max_image_bytes: Some(100_000_000),
+        ..LoadOptions::default()
+    };
+    let e = refused_with("used-images.gltf", &used, small);
+    assert!(e.contains("images[23]"), "{e}");
+    assert!(e.contains("more than the limit of 100000000 bytes"), "{e}");
+    // Within the limit, the broken image data is then named when decoded.
+    let e = refused("used-images.gltf", &used);
+    assert!(e.contains("images[23] cannot be decoded"), "{e}");
+}
+
+#[test]
+fn gltf_1_broken_base64_and_extras_of_any_type() {
+    let old = triangle(&[], |d| d["asset"]["version"] = json!("1.0"));
+    let e = refused("old.gltf", &old);
+    assert!(
+        e.contains("asset.version is '1.0': only glTF 2.0 files are read"),
+        "{e}"
+    );
+    let future = triangle(&[], |d| d["asset"]["minVersion"] = json!("2.1"));
+    let e = refused("future.gltf", &future);
+    assert!(e.contains("asset.minVersion is '2.1'"), "{e}");
+    let broken = triangle(&[], |d| {
+        d["buffers"][0]["uri"] = json!("data:application/octet-stream;base64,AAAA@AAA");
+    });
+    let e = refused("base64.gltf", &broken);
+    assert!(
+        e.contains("buffers[0] has a data URI whose base64 text is broken at character 4 ('@')"),
+        "{e}"
+    );
+    // glTF allows extras of any JSON type, anywhere.
+    let extras = triangle(&[], |d| {
+        d["extras"] = json!([1, 2]);
+        d["nodes"][0]["extras"] = json!("a string");
+        d["meshes"][0]["extras"] = json!(7);
+        d["asset"]["extras"] = json!(null);
+    });
+    load_with(&write("extras.gltf", &extras), LoadOptions::default()).unwrap();
+}
