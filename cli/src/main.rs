@@ -139,7 +139,7 @@ fn main() -> ExitCode {
         } else {
             let out = out.unwrap_or_default();
             lanterna_app::check_output_path(&out)
-                .map_err(|e| e.to_string())
+                .map_err(|e| Failed::input(e.to_string()))
                 .and_then(|()| {
                     render_scene(
                         &scene,
@@ -152,9 +152,9 @@ fn main() -> ExitCode {
                 })
         } {
             Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("lanterna render: {e}");
-                ExitCode::from(2)
+            Err(Failed { code, message }) => {
+                eprintln!("lanterna render: {message}");
+                ExitCode::from(code)
             }
         },
         Command::Bench {
@@ -288,12 +288,34 @@ fn main() -> ExitCode {
     }
 }
 
+/// Why `lanterna render` stopped: `code` 2 for bad input (the scene file,
+/// what it names, the options), 1 for what fails after the input was
+/// accepted (the device, the window, writing the image).
+struct Failed {
+    code: u8,
+    message: String,
+}
+
+impl Failed {
+    fn input(message: String) -> Self {
+        Failed { code: 2, message }
+    }
+
+    fn device(e: impl ToString) -> Self {
+        Failed {
+            code: 1,
+            message: e.to_string(),
+        }
+    }
+}
+
 fn load_scene(
     scene: &std::path::Path,
     width: Option<u32>,
     height: Option<u32>,
-) -> Result<lanterna_scene::Scene, String> {
-    let scene = lanterna_scene::load_sized(scene, width, height).map_err(|e| e.to_string())?;
+) -> Result<lanterna_scene::Scene, Failed> {
+    let scene = lanterna_scene::load_sized(scene, width, height)
+        .map_err(|e| Failed::input(e.to_string()))?;
     for w in scene.warnings() {
         eprintln!("{w}");
     }
@@ -308,7 +330,7 @@ fn window_scene(
     frames: usize,
     dot: Option<PathBuf>,
     args: &lanterna_app::window::WindowArgs,
-) -> Result<(), String> {
+) -> Result<(), Failed> {
     let s = load_scene(scene, width, height)?;
     let mut options = args.options(
         &format!("lanterna: {}", scene.display()),
@@ -319,7 +341,7 @@ fn window_scene(
     if options.exit_after.is_none() && frames > 1 {
         options.exit_after = Some(frames as u64);
     }
-    lanterna_app::window::show_scene(&s, &options).map_err(|e| e.to_string())?;
+    lanterna_app::window::show_scene(&s, &options).map_err(Failed::device)?;
     Ok(())
 }
 
@@ -330,10 +352,10 @@ fn render_scene(
     frames: usize,
     dot: Option<&std::path::Path>,
     profile: bool,
-) -> Result<(), String> {
+) -> Result<(), Failed> {
     let s = load_scene(scene, width, height)?;
     let ctx = lanterna::Context::with_desc(lanterna_app::program_context_desc())
-        .map_err(|e| e.to_string())?;
+        .map_err(Failed::device)?;
     let (image, stats) = lanterna_scene::render_frames_with(
         &ctx,
         &s,
@@ -342,7 +364,7 @@ fn render_scene(
         lanterna_passes::lighting::Shading::Specialized,
         profile,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(Failed::device)?;
     if profile && !stats.pass_times.is_empty() {
         print!("{}", lanterna::graph::format_pass_times(&stats.pass_times));
     }
@@ -360,5 +382,5 @@ fn render_scene(
     if let Some(d) = dot {
         println!("wrote {}", d.display());
     }
-    lanterna_app::finish(&ctx, &image, out).map_err(|e| e.to_string())
+    lanterna_app::finish(&ctx, &image, out).map_err(Failed::device)
 }

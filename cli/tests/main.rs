@@ -3,6 +3,7 @@
 //! lit-spheres, and windows under Xvfb.
 
 mod baseline;
+mod exit_codes;
 mod pbr_scenes;
 mod reflect_cli;
 mod scene_files;

@@ -218,7 +218,8 @@ fn no_display_is_an_error_with_advice() {
         .env_remove("WAYLAND_DISPLAY")
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
+    // Not the input's fault: exit 1.
+    assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.contains("DISPLAY") && stderr.contains("Xvfb"),
@@ -259,7 +260,8 @@ fn swapchain_and_device_faults_end_in_typed_errors_and_a_clean_teardown() {
     ] {
         let out = with_fault(&x, fault);
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{fault}: {stderr}");
+        // Exit 1: the input was fine, the device or the window failed.
+        assert_eq!(out.status.code(), Some(1), "{fault}: {stderr}");
         assert!(stderr.contains(says), "{fault}: {stderr}");
         for bad in ["VUID", "Validation", "still live", "panicked"] {
             assert!(!stderr.contains(bad), "{fault}: {stderr}");

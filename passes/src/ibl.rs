@@ -92,7 +92,16 @@ impl Environment {
     /// Loads a Radiance `.hdr` (or any image the `image` crate reads) as an
     /// equirectangular environment.
     pub fn load(path: &Path) -> Result<Self> {
-        let img = open_image(path, "environment")?;
+        let bytes = lanterna::files::read_bounded(path, ENVIRONMENT_FILE_LIMIT)?;
+        Self::decode(&bytes, path)
+    }
+
+    /// [`Environment::load`] for a file's bytes already read; `path` names
+    /// it in errors (and its extension picks the format, else the bytes
+    /// do). At most [`MAX_ENVIRONMENT_SIDE`] texels on a side, every texel
+    /// finite, each clamped to [0, [`MAX_RADIANCE`]].
+    pub fn decode(bytes: &[u8], path: &Path) -> Result<Self> {
+        let img = decode_image(bytes, path, "environment")?;
         let rgb = img.into_rgb32f();
         if let Some((k, p)) = rgb
             .pixels()
@@ -444,16 +453,43 @@ pub const MAX_RADIANCE: f32 = 65504.0;
 /// The most bytes an environment image file may hold (512 MiB).
 pub const ENVIRONMENT_FILE_LIMIT: u64 = 512 << 20;
 
+/// The widest or tallest environment image (texels): a 16K panorama, as
+/// large as viewers load. Its header is read before anything is decoded.
+pub const MAX_ENVIRONMENT_SIDE: u32 = 16384;
+
 /// Decodes the image file `path` (`what` names it in errors), read as a
 /// regular file of at most [`ENVIRONMENT_FILE_LIMIT`] bytes.
 fn open_image(path: &Path, what: &str) -> Result<image::DynamicImage> {
     let bytes = lanterna::files::read_bounded(path, ENVIRONMENT_FILE_LIMIT)?;
+    decode_image(&bytes, path, what)
+}
+
+/// Decodes `bytes` of image file `path`: its size from the header first
+/// (at most [`MAX_ENVIRONMENT_SIDE`] a side, not 0), then the texels.
+fn decode_image(bytes: &[u8], path: &Path, what: &str) -> Result<image::DynamicImage> {
     let fail = |why: String| Error::InvalidInput {
         what: format!("{what} {}", path.display()),
         why,
     };
     let format = image::ImageFormat::from_path(path)
-        .or_else(|_| image::guess_format(&bytes))
+        .or_else(|_| image::guess_format(bytes))
         .map_err(|e| fail(e.to_string()))?;
-    image::load_from_memory_with_format(&bytes, format).map_err(|e| fail(e.to_string()))
+    let reader = || {
+        let mut r = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
+        // The side limit bounds the decode; the crate's own default
+        // (512 MiB) would refuse a 16K panorama.
+        let mut limits = image::Limits::default();
+        limits.max_alloc = Some(MAX_ENVIRONMENT_SIDE as u64 * MAX_ENVIRONMENT_SIDE as u64 * 16);
+        r.limits(limits);
+        r
+    };
+    let (w, h) = reader()
+        .into_dimensions()
+        .map_err(|e| fail(e.to_string()))?;
+    if w == 0 || h == 0 || w > MAX_ENVIRONMENT_SIDE || h > MAX_ENVIRONMENT_SIDE {
+        return Err(fail(format!(
+            "the image is {w} x {h} texels; 1 to {MAX_ENVIRONMENT_SIDE} on a side are read"
+        )));
+    }
+    reader().decode().map_err(|e| fail(e.to_string()))
 }

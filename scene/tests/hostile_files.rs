@@ -275,6 +275,28 @@ fn the_brightest_hdr_texels_are_clamped() {
     );
 }
 
+/// An .hdr's size comes from its header before anything is decoded: one
+/// claiming 100,000 texels across (a few bytes of file) is refused with
+/// the limit, in one line naming the file; `decode` of the same bytes
+/// agrees.
+#[test]
+fn an_hdr_wider_than_the_side_limit_is_refused_before_decoding() {
+    let d = dir("hdr-wide");
+    let path = d.join("wide.hdr");
+    let mut bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 100000\n".to_vec();
+    bytes.extend([128, 128, 128, 129]);
+    std::fs::write(&path, &bytes).unwrap();
+    let e = lanterna_passes::ibl::Environment::load(&path).unwrap_err().to_string();
+    let side = lanterna_passes::ibl::MAX_ENVIRONMENT_SIDE;
+    assert!(
+        e.contains("wide.hdr") && e.contains(&format!("100000 x 100000 texels; 1 to {side}")),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1, "{e}");
+    let e = lanterna_passes::ibl::Environment::decode(&bytes, &path).unwrap_err();
+    assert!(e.to_string().contains("on a side"), "{e}");
+}
+
 /// Images are measured from their headers before any is decoded: one
 /// wider than `MAX_IMAGE_SIDE`, or a set that would decode past the
 /// model's image limit, refuses the file.

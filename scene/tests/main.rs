@@ -6,6 +6,8 @@ mod conformance;
 mod fuzz_inputs;
 mod gltf;
 mod gltf_features;
+mod gltf_mutation;
+mod gltf_properties;
 mod hostile_data;
 mod hostile_files;
 mod hostile_gltf;

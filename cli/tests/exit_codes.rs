@@ -1,0 +1,117 @@
+//! `lanterna render` exits 2 for bad input, in one line naming the file
+//! and the object, and 1 when the input was fine but the device failed:
+//! the convention every program follows (README, "Input files").
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+const SCENE: &str = r#"[output]
+width = 32
+height = 24
+
+[camera]
+eye = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+
+[ambient]
+model = "constant"
+color = [0.1, 0.1, 0.1]
+
+[materials.grey]
+diffuse = [0.5, 0.5, 0.5]
+
+[meshes.ball]
+shape = "sphere"
+radius = 1.0
+
+[[instances]]
+mesh = "ball"
+material = "grey"
+"#;
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lanterna-exit-codes-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn render(scene: &std::path::Path, fault: Option<&str>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_lanterna"));
+    c.arg("render")
+        .arg(scene)
+        .arg("-o")
+        .arg(scene.with_extension("png"))
+        .arg("--no-pipeline-cache");
+    if let Some(f) = fault {
+        c.env("LANTERNA_FAULT", f);
+    }
+    c.output().unwrap()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn bad_input_exits_2_in_one_line_and_device_failures_exit_1() {
+    let d = dir();
+    let good = d.join("good.toml");
+    std::fs::write(&good, SCENE).unwrap();
+    let out = render(&good, None);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+
+    // Bad input: each names the file and what is wrong, in one line.
+    let fifo = d.join("fifo.toml");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let nan = d.join("nan.toml");
+    std::fs::write(&nan, SCENE.replace("radius = 1.0", "radius = nan")).unwrap();
+    let cycle_gltf = d.join("cycle.gltf");
+    std::fs::write(
+        &cycle_gltf,
+        r#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"children":[0]}]}"#,
+    )
+    .unwrap();
+    let uses_cycle = d.join("cycle.toml");
+    std::fs::write(
+        &uses_cycle,
+        SCENE.replace(
+            "shape = \"sphere\"\nradius = 1.0",
+            "shape = \"gltf\"\npath = \"cycle.gltf\"",
+        ),
+    )
+    .unwrap();
+    let eye = d.join("eye.toml");
+    std::fs::write(
+        &eye,
+        SCENE.replace("eye = [0.0, 0.0, 5.0]", "eye = [0.0, 0.0, 0.0]"),
+    )
+    .unwrap();
+    for (scene, says) in [
+        (fifo.clone(), "is a FIFO"),
+        (PathBuf::from("/dev/zero"), "character device"),
+        (d.clone(), "is a directory"),
+        (nan.clone(), "nan.toml:"),
+        (uses_cycle.clone(), "cycle.gltf"),
+        (eye.clone(), "eye.toml:"),
+    ] {
+        let out = render(&scene, None);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{}: {e}", scene.display());
+        assert_eq!(e.trim_end().lines().count(), 1, "{}: {e}", scene.display());
+        assert!(e.contains(says), "{}: {e}", scene.display());
+        assert!(!e.contains("panicked"), "{e}");
+    }
+
+    // The device fails on a good scene: exit 1, and it says so.
+    let out = render(&good, Some("submit:device-lost@1"));
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(e.contains("device was lost"), "{e}");
+    let out = render(&good, Some("allocate:out-of-device-memory@1"));
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+}
