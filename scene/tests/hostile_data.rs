@@ -138,6 +138,23 @@ fn index_counts_the_mode_cannot_draw_are_refused() {
         e.contains("has 3 vertices; glTF requires a multiple of 2 for LINES"),
         "{e}"
     );
+    // An index accessor of none: glTF's minimum count is 1 (the gltf
+    // crate's reader underflowed on it), never an empty index buffer.
+    let d = triangle(&[], |d| {
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 0, "byteLength": 4}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 1, "componentType": 5123, "count": 0, "type": "SCALAR"}),
+        );
+        d["meshes"][0]["primitives"][0]["indices"] = json!(1);
+    });
+    let e = refused("no-indices.gltf", &d);
+    assert!(e.contains("accessors[1].count is 0"), "{e}");
     // Points take any count.
     let d = triangle(&[], |d| d["meshes"][0]["primitives"][0]["mode"] = json!(0));
     load_with(&write("points.gltf", &d), LoadOptions::default()).unwrap();
@@ -481,6 +498,16 @@ fn images_are_decoded_only_when_a_material_uses_them() {
     let e = refused_with("used-images.gltf", &used, small);
     assert!(e.contains("images[23]"), "{e}");
     assert!(e.contains("more than the limit of 100000000 bytes"), "{e}");
+    // A used image of 0 x 1 texels is named, not made into an empty image.
+    let empty = format!("data:image/png;base64,{}", base64(&claimed_png(0, 1)));
+    let zero = triangle(&[], |d| {
+        d["images"] = json!([{"uri": empty}]);
+        d["textures"] = json!([{"source": 0}]);
+        d["materials"] = json!([{"emissiveTexture": {"index": 0}}]);
+        d["meshes"][0]["primitives"][0]["material"] = json!(0);
+    });
+    let e = refused("zero-image.gltf", &zero);
+    assert!(e.contains("images[0]"), "{e}");
     // Within the limit, the broken image data is then named when decoded.
     let e = refused("used-images.gltf", &used);
     assert!(e.contains("images[23] cannot be decoded"), "{e}");

@@ -286,7 +286,9 @@ fn an_hdr_wider_than_the_side_limit_is_refused_before_decoding() {
     let mut bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 100000\n".to_vec();
     bytes.extend([128, 128, 128, 129]);
     std::fs::write(&path, &bytes).unwrap();
-    let e = lanterna_passes::ibl::Environment::load(&path).unwrap_err().to_string();
+    let e = lanterna_passes::ibl::Environment::load(&path)
+        .unwrap_err()
+        .to_string();
     let side = lanterna_passes::ibl::MAX_ENVIRONMENT_SIDE;
     assert!(
         e.contains("wide.hdr") && e.contains(&format!("100000 x 100000 texels; 1 to {side}")),

@@ -133,6 +133,12 @@ pub(super) fn check(
                 format!("images[{i}] is {w} x {h} texels, more than {MAX_IMAGE_SIDE} on a side"),
             ));
         }
+        if w == 0 || h == 0 {
+            return Err(GltfError::new(
+                path,
+                format!("images[{i}] is {w} x {h} texels: an image has at least one"),
+            ));
+        }
         // Decoded as 8-bit RGBA (16-bit images at twice that).
         total = total.saturating_add(w as u64 * h as u64 * 8);
         if total > limit {

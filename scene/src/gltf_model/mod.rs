@@ -353,7 +353,10 @@ fn build(
                     .is_some(),
             };
             let geometry = primitive::read(&prim, &at, &cx)?;
-            if geometry.vertices.is_empty() {
+            // Nothing to draw (no vertices, or an index list of none).
+            if geometry.vertices.is_empty()
+                || geometry.indices.as_ref().is_some_and(|i| i.is_empty())
+            {
                 continue;
             }
             let (lo, hi) = geometry.vertices.iter().fold(

@@ -197,6 +197,17 @@ fn check_accessor_ranges(
         };
         let element = (component.0.size() * ty.multiplicity()) as u64;
         let count = accessor.count.0;
+        // The spec's minimum; the gltf crate's reader underflows on 0.
+        if count == 0 {
+            return Err(fail(format!(
+                "accessors[{a}].count is 0: an accessor holds at least one element"
+            )));
+        }
+        if accessor.sparse.as_ref().is_some_and(|s| s.count.0 == 0) {
+            return Err(fail(format!(
+                "accessors[{a}].sparse.count is 0: a sparse accessor replaces at least one element"
+            )));
+        }
         let decoded = count.saturating_mul(element);
         if decoded > limit {
             return Err(fail(format!(
@@ -214,12 +225,9 @@ fn check_accessor_ranges(
             };
             let stride = view.byte_stride.map_or(element, |s| s.0 as u64);
             let offset = accessor.byte_offset.map_or(0, |o| o.0);
-            let need = match count {
-                0 => 0,
-                n => offset
-                    .saturating_add((n - 1).saturating_mul(stride))
-                    .saturating_add(element),
-            };
+            let need = offset
+                .saturating_add((count - 1).saturating_mul(stride))
+                .saturating_add(element);
             if need > view.byte_length.0 {
                 return Err(fail(format!(
                     "accessors[{a}] needs {need} bytes of bufferViews[{}] ({count} elements of \
