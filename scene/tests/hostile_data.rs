@@ -357,6 +357,13 @@ fn broken_skins_are_refused() {
         LoadOptions::default(),
     )
     .unwrap();
+    // A joint outside the drawn scene still moves the mesh (its own
+    // hierarchy's transform, not identity).
+    let mut outside = skinned(1, 1, one);
+    outside["scenes"][0]["nodes"] = json!([0]);
+    outside["nodes"][1]["translation"] = json!([2.0, 0.0, 0.0]);
+    let m = load_with(&write("outside-joint.gltf", &outside), LoadOptions::default()).unwrap();
+    assert_eq!(m.primitives[0].vertices[1].position, [3.0, 0.0, 0.0]);
     let e = refused("few-binds.gltf", &skinned(2, 1, one));
     assert!(
         e.contains("skins[0] has 2 joints but 1 inverse bind matrices"),

@@ -73,7 +73,33 @@ pub(super) fn pose<'a>(
         }
     }
     let mut world = vec![Mat4::IDENTITY; local.len()];
-    let mut stack: Vec<(gltf::Node, Mat4)> = roots.map(|n| (n, Mat4::IDENTITY)).collect();
+    // The scene's roots, then every other root of the forest: a skin's
+    // joints may lie outside the drawn scene, and they still need their
+    // world transforms (identity would collapse the mesh).
+    let mut has_parent = vec![false; local.len()];
+    for n in doc.nodes() {
+        for c in n.children() {
+            if let Some(p) = has_parent.get_mut(c.index()) {
+                *p = true;
+            }
+        }
+    }
+    let roots: Vec<gltf::Node> = roots.collect();
+    let mut listed = vec![false; local.len()];
+    for r in &roots {
+        if let Some(l) = listed.get_mut(r.index()) {
+            *l = true;
+        }
+    }
+    let others = doc
+        .nodes()
+        .filter(|n| !has_parent[n.index()] && !listed[n.index()]);
+    let mut stack: Vec<(gltf::Node, Mat4)> = roots
+        .iter()
+        .cloned()
+        .chain(others)
+        .map(|n| (n, Mat4::IDENTITY))
+        .collect();
     while let Some((node, parent)) = stack.pop() {
         let k = node.index();
         let m = matrix_nodes[k].unwrap_or_else(|| {
