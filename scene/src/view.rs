@@ -106,6 +106,17 @@ impl View {
                 }
             )
         })?;
+        let det = cam.world.determinant();
+        if !(det.is_finite() && det.abs() > 1e-12) {
+            return Err(format!(
+                "camera {index}{} sits on a node whose transform scales it to nothing \
+                 (determinant {det}): it looks nowhere; choose another camera or none",
+                cam.name
+                    .as_deref()
+                    .map(|n| format!(" ('{n}')"))
+                    .unwrap_or_default()
+            ));
+        }
         let aspect = width as f32 / height.max(1) as f32;
         let eye = cam.eye();
         let forward = cam.world.transform_vector3(-Vec3::Z).normalize_or_zero();

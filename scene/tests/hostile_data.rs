@@ -10,6 +10,7 @@
 use std::path::PathBuf;
 
 use lanterna_scene::gltf_model::{base64, load_with, LoadOptions};
+use lanterna_scene::view::View;
 use serde_json::{json, Value};
 
 fn write(name: &str, doc: &Value) -> PathBuf {
@@ -362,7 +363,11 @@ fn broken_skins_are_refused() {
     let mut outside = skinned(1, 1, one);
     outside["scenes"][0]["nodes"] = json!([0]);
     outside["nodes"][1]["translation"] = json!([2.0, 0.0, 0.0]);
-    let m = load_with(&write("outside-joint.gltf", &outside), LoadOptions::default()).unwrap();
+    let m = load_with(
+        &write("outside-joint.gltf", &outside),
+        LoadOptions::default(),
+    )
+    .unwrap();
     assert_eq!(m.primitives[0].vertices[1].position, [3.0, 0.0, 0.0]);
     let e = refused("few-binds.gltf", &skinned(2, 1, one));
     assert!(
@@ -547,4 +552,35 @@ fn gltf_1_broken_base64_and_extras_of_any_type() {
         d["asset"]["extras"] = json!(null);
     });
     load_with(&write("extras.gltf", &extras), LoadOptions::default()).unwrap();
+}
+
+/// A camera on a node scaled by 0 looks nowhere: choosing it is refused
+/// with the camera named (the file's other cameras stay usable).
+#[test]
+fn a_camera_scaled_to_nothing_is_refused_when_chosen() {
+    let d = triangle(&[], |d| {
+        d["cameras"] = json!([
+            {"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}},
+            {"name": "flat", "type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}
+        ]);
+        push(
+            d,
+            "nodes",
+            json!({"camera": 0, "translation": [0.0, 0.0, 3.0]}),
+        );
+        push(
+            d,
+            "nodes",
+            json!({"camera": 1, "translation": [0.0, 0.0, 3.0], "scale": [0.0, 0.0, 0.0]}),
+        );
+        d["scenes"][0]["nodes"] = json!([0, 1, 2]);
+    });
+    let m = load_with(&write("cameras.gltf", &d), LoadOptions::default()).unwrap();
+    assert_eq!(m.cameras.len(), 2);
+    View::from_camera(&m, 0, 64, 64).unwrap();
+    let e = View::from_camera(&m, 1, 64, 64).unwrap_err();
+    assert!(
+        e.contains("camera 1 ('flat')") && e.contains("scales it to nothing"),
+        "{e}"
+    );
 }

@@ -119,7 +119,8 @@ fn main() -> std::process::ExitCode {
             (None, false) => Some(lanterna_scene::view::builtin_sky()),
         };
         let view = match args.camera {
-            Some(k) => View::from_camera(&model, k, args.width, args.height)?,
+            Some(k) => View::from_camera(&model, k, args.width, args.height)
+                .map_err(|e| format!("{}: {e}", path.display()))?,
             None => {
                 let orbit = Orbit {
                     azimuth: args.azimuth,
