@@ -4,7 +4,7 @@
 //!
 //! | rank | modules | what |
 //! |---|---|---|
-//! | 0 | `files`, `error`, `lru`, `fault` | reading input files with a bound, errors, a bounded map, fault injection |
+//! | 0 | `files`, `stage`, `error`, `lru`, `fault` | reading input files with a bound, shader stages, errors, a bounded map, fault injection |
 //! | 1 | `context`, `memory` | the device: instance, queue, allocator, buffers, images |
 //! | 2 | `reflect`, `shader`, `vertex`, `mesh`, `pipeline`, `descriptors` | shaders and pipelines |
 //! | 3 | `commands`, `target` | recording and submitting commands, uploads, offscreen targets |
@@ -18,6 +18,7 @@
 #[cfg(test)]
 pub(crate) const ORDER: &[&str] = &[
     "files",
+    "stage",
     "error",
     "lru",
     "fault",

@@ -69,6 +69,7 @@ pub mod prelude;
 pub mod present;
 pub mod reflect;
 pub mod shader;
+mod stage;
 pub mod target;
 #[cfg(feature = "testing")]
 pub mod testing;

@@ -13,11 +13,9 @@ use lanterna::{
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
+pub use super::spec::MAX_LIGHTS;
 use super::spec::{Ambient, Light, Material, Specular};
 use super::variant::{self, TextureSet, VariantDesc};
-
-/// Lights one scene uniform holds.
-pub const MAX_LIGHTS: usize = 8;
 
 /// One light as the shader reads it (std140).
 #[repr(C)]

@@ -6,6 +6,10 @@
 
 use glam::Vec3;
 
+/// Lights one scene uniform holds (the forward and deferred variants'
+/// limit, checked where a scene is packed).
+pub const MAX_LIGHTS: usize = 8;
+
 /// A light.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Light {
