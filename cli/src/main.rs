@@ -106,6 +106,23 @@ enum Command {
     },
 }
 
+/// `println!` that stops quietly when stdout is closed (`lanterna reflect
+/// x.spv | head`) instead of panicking.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// `print!`, as [`say!`].
+macro_rules! say_raw {
+    ($($t:tt)*) => {{
+        use std::io::Write;
+        let _ = write!(std::io::stdout(), $($t)*);
+    }};
+}
+
 fn main() -> ExitCode {
     let started = std::time::Instant::now();
     lanterna_app::quiet_library_backtraces();
@@ -117,7 +134,7 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Reflect { file, json } => match lanterna_cli::reflect_cmd::run(&file, json) {
             Ok(out) => {
-                println!("{}", out.trim_end());
+                say!("{}", out.trim_end());
                 ExitCode::SUCCESS
             }
             Err(e) => {
@@ -208,7 +225,7 @@ fn main() -> ExitCode {
                 };
                 match result {
                     Ok(report) => {
-                        println!("{}", if json { report.json() } else { report.text() });
+                        say!("{}", if json { report.json() } else { report.text() });
                         ExitCode::SUCCESS
                     }
                     Err(e) => {
@@ -248,12 +265,12 @@ fn main() -> ExitCode {
                 };
                 match result {
                     Ok(report) => {
-                        println!("{}", if json { report.json() } else { report.text() });
+                        say!("{}", if json { report.json() } else { report.text() });
                         if startup && !json {
-                            print!("{}", report.startup_text());
+                            say_raw!("{}", report.startup_text());
                         }
                         if profile && !json && !report.pass_times.is_empty() {
-                            print!("{}", lanterna::graph::format_pass_times(&report.pass_times));
+                            say_raw!("{}", lanterna::graph::format_pass_times(&report.pass_times));
                         }
                         ExitCode::SUCCESS
                     }
@@ -269,7 +286,7 @@ fn main() -> ExitCode {
                     .ok();
                 match lanterna_cli::bench_graph::run(ctx.as_ref()) {
                     Ok(table) => {
-                        println!("{table}");
+                        say!("{table}");
                         ExitCode::SUCCESS
                     }
                     Err(e) => {
@@ -366,12 +383,12 @@ fn render_scene(
     )
     .map_err(Failed::device)?;
     if profile && !stats.pass_times.is_empty() {
-        print!("{}", lanterna::graph::format_pass_times(&stats.pass_times));
+        say_raw!("{}", lanterna::graph::format_pass_times(&stats.pass_times));
     }
     if !stats.frames.is_empty() {
         let mut ms: Vec<f64> = stats.frames.iter().map(|d| d.as_secs_f64() * 1e3).collect();
         ms.sort_by(|a, b| a.total_cmp(b));
-        println!(
+        say!(
             "{} frames: median {:.2} ms, min {:.2} ms, max {:.2} ms",
             ms.len(),
             ms[ms.len() / 2],
@@ -380,7 +397,7 @@ fn render_scene(
         );
     }
     if let Some(d) = dot {
-        println!("wrote {}", d.display());
+        say!("wrote {}", d.display());
     }
     lanterna_app::finish(&ctx, &image, out).map_err(Failed::device)
 }

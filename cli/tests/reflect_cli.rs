@@ -69,6 +69,30 @@ fn text_output_names_everything() {
     assert!(!text.contains("vertex input"), "{text}");
 }
 
+/// Output into a closed pipe (`lanterna reflect x.spv | head -1`) ends
+/// quietly, never a panic.
+#[test]
+fn a_closed_stdout_is_no_panic() {
+    let words = compile_glsl(
+        "#version 450\nlayout(location = 0) in vec3 p;\nvoid main() { gl_Position = vec4(p, 1.0); }\n",
+        ShaderStage::Vertex,
+        "pipe.vert",
+    )
+    .unwrap();
+    let path = temp_file("pipe.vert.spv", &spv(&words));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .args(["reflect", path.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away at once
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.status.success(), "{stderr}");
+}
+
 #[test]
 fn bad_input_exits_2_with_one_line() {
     let good = compile_glsl(

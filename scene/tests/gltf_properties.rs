@@ -57,6 +57,10 @@ fn the_seed_loads() {
     assert!(outcome(&mutated(&[2, 0, 0]))
         .unwrap_err()
         .contains("POSITION"));
+    // cargo fuzz's find: two huge but finite numbers whose product
+    // overflowed, loaded as a model of NaN vertices.
+    let e = outcome(&mutated(&[0x69, 0x0f, 0x2a, 0x6e, 0x6d, 0x20])).unwrap_err();
+    assert!(e.contains("past the range of 32-bit floats"), "{e}");
 }
 
 proptest! {

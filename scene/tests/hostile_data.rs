@@ -92,6 +92,18 @@ fn non_finite_vertex_data_is_refused() {
         assert!(e.contains("POSITION (accessors[0]) element 1"), "{e}");
         assert!(e.contains("must be finite"), "{e}");
     }
+    // Finite positions under finite scales that overflow together.
+    let d = triangle(&[], |d| {
+        d["nodes"] = json!([
+            {"children": [1], "scale": [1e30, 1e30, 1e30]},
+            {"mesh": 0, "scale": [1e30, 1e30, 1e30]}
+        ]);
+    });
+    let e = refused("overflow.gltf", &d);
+    assert!(
+        e.contains("vertex 0 is at [NaN") && e.contains("placed by nodes[1]"),
+        "{e}"
+    );
     // A NaN normal.
     let normals = floats(&[0.0, 0.0, 1.0, 0.0, f32::NAN, 1.0, 0.0, 0.0, 1.0]);
     let d = triangle(&normals, |d| {

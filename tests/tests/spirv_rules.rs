@@ -402,3 +402,25 @@ fn workgroup_sizes_past_the_device_limits() {
     })
     .unwrap();
 }
+
+/// `OpSpecConstantOp` may compute only the opcodes SPIR-V lists for it;
+/// another one (here OpConstant, from a cargo fuzz find) made the id
+/// check's parser panic.
+#[test]
+fn a_spec_constant_op_of_an_opcode_spirv_does_not_allow() {
+    let text = base_with(
+        "%uint_2 = OpConstant %uint 2",
+        "%uint_2 = OpConstant %uint 2\n%sum = OpSpecConstantOp %uint IAdd %uint_2 %uint_2",
+    );
+    let mut w = assemble("specop", &text);
+    assert!(spirv_val_accepts("specop", &w));
+    reflect(&w, "specop").unwrap();
+    let at = find(&w, 52)[0];
+    w[at + 3] = 43; // OpConstant
+    match refused("specop-bad", &w) {
+        ReflectError::Malformed { reason, .. } => {
+            assert!(reason.contains("does not allow"), "{reason}")
+        }
+        other => panic!("{other:?}"),
+    }
+}

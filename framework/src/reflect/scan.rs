@@ -126,6 +126,18 @@ pub(crate) fn scan(words: &[u32]) -> Result<(u8, u8), ScanError> {
         if opcode == 15 {
             entry_points += 1;
         }
+        if opcode == OP_SPEC_CONSTANT_OP && count >= 4 {
+            let inner = words[i + 3];
+            if !allowed_in_spec_constant_op(inner) {
+                return Err(ScanError::Instruction {
+                    word: i,
+                    reason: format!(
+                        "OpSpecConstantOp at word {i} computes opcode {inner}, which SPIR-V does \
+                         not allow in a specialization constant"
+                    ),
+                });
+            }
+        }
         if opcode == OP_ACCESS_CHAIN && count >= 4 {
             chains.insert(words[i + 2], words[i + 3]);
         }
@@ -139,13 +151,85 @@ pub(crate) fn scan(words: &[u32]) -> Result<(u8, u8), ScanError> {
 }
 
 const OP_ACCESS_CHAIN: u32 = 65;
+const OP_SPEC_CONSTANT_OP: u32 = 52;
+
+/// Whether SPIR-V allows `opcode` inside `OpSpecConstantOp` (the Shader
+/// list and the Kernel list of its definition). Any other made the id
+/// check's parser (rspirv) panic on operands it cannot read there (found
+/// by cargo fuzz).
+fn allowed_in_spec_constant_op(opcode: u32) -> bool {
+    use spirq::spirv::Op;
+    matches!(
+        Op::from_u32(opcode),
+        Some(
+            Op::SConvert
+                | Op::UConvert
+                | Op::FConvert
+                | Op::SNegate
+                | Op::Not
+                | Op::IAdd
+                | Op::ISub
+                | Op::IMul
+                | Op::UDiv
+                | Op::SDiv
+                | Op::UMod
+                | Op::SRem
+                | Op::SMod
+                | Op::ShiftRightLogical
+                | Op::ShiftRightArithmetic
+                | Op::ShiftLeftLogical
+                | Op::BitwiseOr
+                | Op::BitwiseXor
+                | Op::BitwiseAnd
+                | Op::VectorShuffle
+                | Op::CompositeExtract
+                | Op::CompositeInsert
+                | Op::LogicalOr
+                | Op::LogicalAnd
+                | Op::LogicalNot
+                | Op::LogicalEqual
+                | Op::LogicalNotEqual
+                | Op::Select
+                | Op::IEqual
+                | Op::INotEqual
+                | Op::ULessThan
+                | Op::SLessThan
+                | Op::UGreaterThan
+                | Op::SGreaterThan
+                | Op::ULessThanEqual
+                | Op::SLessThanEqual
+                | Op::UGreaterThanEqual
+                | Op::SGreaterThanEqual
+                | Op::QuantizeToF16
+                | Op::ConvertFToS
+                | Op::ConvertSToF
+                | Op::ConvertFToU
+                | Op::ConvertUToF
+                | Op::ConvertPtrToU
+                | Op::ConvertUToPtr
+                | Op::GenericCastToPtr
+                | Op::PtrCastToGeneric
+                | Op::Bitcast
+                | Op::FNegate
+                | Op::FAdd
+                | Op::FSub
+                | Op::FMul
+                | Op::FDiv
+                | Op::FRem
+                | Op::FMod
+                | Op::AccessChain
+                | Op::InBoundsAccessChain
+                | Op::PtrAccessChain
+                | Op::InBoundsPtrAccessChain
+        )
+    )
+}
 
 /// A copy of the module with every `OpSpecConstantOp` replaced by an
 /// `OpUndef` of the same type and id; `None` when it has none. The module
 /// has passed [`scan`].
 pub(crate) fn without_spec_constant_ops(words: &[u32]) -> Option<Vec<u32>> {
     const OP_UNDEF: u32 = 1;
-    const OP_SPEC_CONSTANT_OP: u32 = 52;
     let mut out = words[..5.min(words.len())].to_vec();
     let mut changed = false;
     let mut i = 5;

@@ -353,6 +353,20 @@ fn build(
                     .is_some(),
             };
             let geometry = primitive::read(&prim, &at, &cx)?;
+            // Finite data under finite transforms can still overflow
+            // (1e30 scaled by 1e30): refused, not drawn as nothing.
+            if let Some(k) = geometry
+                .vertices
+                .iter()
+                .position(|v| !v.position.iter().all(|x| x.is_finite()))
+            {
+                return Err(format!(
+                    "{at}: vertex {k} is at {:?} once placed by nodes[{}] (its transforms or \
+                     joints carry it past the range of 32-bit floats)",
+                    geometry.vertices[k].position,
+                    node.index()
+                ));
+            }
             // Nothing to draw (no vertices, or an index list of none).
             if geometry.vertices.is_empty()
                 || geometry.indices.as_ref().is_some_and(|i| i.is_empty())
