@@ -1,10 +1,12 @@
 #version 450
 // Forward lighting with the metallic-roughness material (SPEC.md, glTF 2.0
-// Appendix B): direct light L_l * pi * f * clamp(n.d) with GGX, Smith joint
-// visibility and Schlick Fresnel; ambient o (E(n) c_diff + S(r) (f0 A + B))
-// with E and S the scene's ambient model (at n and at the reflection r) and
-// (A, B) the split-sum table; plus emission. The lights and ambient models
-// are lighting.glsl's, the BRDF pbr.glsl's.
+// Appendix B, as the Khronos glTF Sample Renderer evaluates it): direct
+// light L_l * pi * f * clamp(n.d) with GGX, Smith joint visibility and
+// Schlick Fresnel, the dielectric and the metal mixed by metallic; ambient
+// the split sum with multiple-scattering compensation, the diffuse
+// Fresnel-weighted, with E and S the scene's ambient model (at n and at the
+// reflection r); plus emission. The lights and ambient models are
+// lighting.glsl's, the BRDF pbr.glsl's.
 
 #include "lighting.glsl"
 #include "pbr.glsl"
@@ -28,10 +30,8 @@ void main() {
     float m = material.params.x;
     float roughness = material.params.y;
     float alpha = roughness * roughness;
-    vec3 cDiff = (1.0 - m) * b;
-    vec3 f0 = vec3(0.04 * (1.0 - m)) + m * b;
-    vec3 sum = directPbr(worldPos, n, w, cDiff, f0, alpha);
+    vec3 sum = directPbr(worldPos, n, w, b, m, alpha);
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
-    vec3 ambient = ambientPbr(n, w, cDiff, f0, ab, material.params.z, roughness);
+    vec3 ambient = ambientPbr(n, w, b, m, ab, material.params.z, roughness);
     outColor = vec4(clamp(sum + ambient + material.emission.rgb, vec3(0.0), vec3(1.0)), 1.0);
 }

@@ -112,10 +112,8 @@ void main() {
     }
     vec3 w = normalize(scene.eye.xyz - worldPos);
     float alpha = roughness * roughness;
-    vec3 cDiff = (1.0 - m) * base.rgb;
-    vec3 f0 = vec3(0.04 * (1.0 - m)) + m * base.rgb;
-    vec3 direct = directPbr(worldPos, n, w, cDiff, f0, alpha);
+    vec3 direct = directPbr(worldPos, n, w, base.rgb, m, alpha);
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
-    vec3 ambient = ambientPbr(n, w, cDiff, f0, ab, occlusion, roughness);
+    vec3 ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness);
     outColor = vec4(clamp(direct + ambient + emission, vec3(0.0), vec3(1.0)), outAlpha);
 }

@@ -1,13 +1,16 @@
 //! The metallic–roughness material against SPEC.md on the CPU: the
 //! split-sum table computed on the GPU against a CPU integration (1 %), and
 //! an orthographic sphere (its normal known at every pixel) lit directly,
-//! in a white furnace, and as a smooth metal, compared pixel by pixel.
+//! in a white furnace (dielectric and metal), and as a smooth metal,
+//! compared pixel by pixel.
 
 use lanterna::glam::Vec3;
 use lanterna::graph::{GraphRunner, ImageInfo, Output, RenderGraph};
 use lanterna::{vk, ResourceState};
 use lanterna_passes::ibl::{cube_direction, Environment};
-use lanterna_passes::lighting::pbr_spec::{prefiltered, shade_pbr, split_sum, SPLIT_SUM_SAMPLES};
+use lanterna_passes::lighting::pbr_spec::{
+    ibl_fresnel, prefiltered, shade_pbr, split_sum, SPLIT_SUM_SAMPLES,
+};
 use lanterna_passes::lighting::{
     Ambient, Light, MetallicRoughness, PbrInputs, PbrLighting, SceneUniform,
 };
@@ -150,21 +153,36 @@ fn direct_light_on_a_rough_dielectric_and_a_metal_matches_the_cpu() {
     );
 }
 
+/// The white furnace: a white rough dielectric and a white rough metal in
+/// a constant environment `c` both return `c` at every pixel (within
+/// 2/255), grazing edges included; the multiple-scattering compensation
+/// conserves energy (without it the rough metal was 0.34-0.37x too dark
+/// against the Khronos renderer).
 #[test]
-fn a_white_rough_dielectric_in_a_white_furnace_returns_c_times_one_plus_0_04a_plus_b() {
+fn white_rough_dielectrics_and_metals_in_a_white_furnace_return_it() {
     let c = Vec3::new(0.5, 0.5, 0.5);
-    let image = check(
-        "pbr-furnace",
-        &[],
-        MetallicRoughness::new(Vec3::ONE, 0.0, 1.0),
-        Ambient::Constant(c),
-    );
-    // At the centre (n·v = 1) the formula itself, a little above c.
-    let (a, b) = split_sum(1.0, 1.0, SPLIT_SUM_SAMPLES);
-    let want = unorm(c.x * (1.0 + 0.04 * a + b));
-    let got = image.get_pixel(W / 2, W / 2).0[0];
-    assert!(got.abs_diff(want) <= 2, "{got} against {want}");
-    assert!(got > unorm(c.x), "above c");
+    for (name, metallic) in [("pbr-furnace", 0.0), ("pbr-furnace-metal", 1.0)] {
+        let image = check(
+            name,
+            &[],
+            MetallicRoughness::new(Vec3::ONE, metallic, 1.0),
+            Ambient::Constant(c),
+        );
+        let want = unorm(c.x);
+        for y in 0..W {
+            for x in 0..W {
+                if surface(x, y).is_some() {
+                    let got = image.get_pixel(x, y).0;
+                    for k in 0..3 {
+                        assert!(
+                            got[k].abs_diff(want) <= 2,
+                            "{name} at {x},{y}: {got:?} against {want}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
 
 #[test]
@@ -291,8 +309,9 @@ fn a_smooth_metal_mirrors_the_environment_the_right_way_up() {
                 return None; // the horizon, blurred by the cube's texels
             }
             let e = if r.y > 0.0 { sky } else { ground };
-            let (a, bb) = split_sum(n.dot(w).clamp(0.0, 1.0), 0.0, SPLIT_SUM_SAMPLES);
-            let v = e * (b * a + Vec3::splat(bb));
+            let n_w = n.dot(w).clamp(0.0, 1.0);
+            let ab = split_sum(n_w, 0.0, SPLIT_SUM_SAMPLES);
+            let v = e * ibl_fresnel(b, n_w, 0.0, ab);
             Some([unorm(v.x), unorm(v.y), unorm(v.z), 255])
         },
         Tolerance::channel(3),

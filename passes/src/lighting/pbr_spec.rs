@@ -1,8 +1,22 @@
-//! SPEC.md's metallic–roughness material (glTF 2.0, Appendix B) on the CPU:
-//! the BRDF, the split-sum table it is lit by in an environment, and the
-//! whole equation at a point, for tests to compare pixels against.
+//! The metallic–roughness material (glTF 2.0, Appendix B) on the CPU, as the
+//! Khronos glTF Sample Renderer evaluates it: the BRDF, the split-sum table
+//! it is lit by in an environment with multiple-scattering compensation
+//! (Fdez-Agüera 2019), and the whole equation at a point, for tests to
+//! compare pixels against.
 //!
-//! `L = clamp(Σ_l L_l π f clamp(n·d_l) + o (E(n) c_diff + S(r, ρ) (f0 A + B)) + m_E)`
+//! ```text
+//! F(f0, x)  = f0 + (1 − f0) (1 − x)^5
+//! f         = (1 − m) ((1 − F(0.04, v·h)) b / π + F(0.04, v·h) D Vis) + m F(b, v·h) D Vis
+//! F_ibl(f0) = FssEss + FmsEms, where
+//!     k_S    = f0 + (max(1 − ρ, f0) − f0) (1 − n·ω)^5,  FssEss = k_S A + B,
+//!     E_ms   = 1 − (A + B),  F_avg = f0 + (1 − f0) / 21,
+//!     FmsEms = E_ms FssEss F_avg / (1 − F_avg E_ms)
+//! ambient   = o ((1 − m) mix(E(n) b, S(r, ρ), F_ibl(0.04)) + m F_ibl(b) S(r, ρ))
+//! L         = clamp(Σ_l L_l π f clamp(n·d_l) + ambient + m_E)
+//! ```
+//!
+//! In a constant environment every white material returns it, rough or
+//! smooth, metal or not: the compensation conserves energy.
 
 use std::f32::consts::PI;
 
@@ -37,16 +51,6 @@ impl MetallicRoughness {
             emission: Vec3::ZERO,
         }
     }
-
-    /// `c_diff = (1 − m) b`.
-    pub fn c_diff(&self) -> Vec3 {
-        (1.0 - self.metallic) * self.base_color
-    }
-
-    /// `f0 = 0.04 (1 − m) + m b`.
-    pub fn f0(&self) -> Vec3 {
-        Vec3::splat(0.04 * (1.0 - self.metallic)) + self.metallic * self.base_color
-    }
 }
 
 /// The Smith joint visibility term `Vis` of SPEC.md at `n·l`, `n·v`.
@@ -64,15 +68,45 @@ pub fn ggx(n_h: f32, alpha: f32) -> f32 {
     a2 / (PI * t * t).max(1e-12)
 }
 
-/// `f = (1 − F) c_diff / π + F D Vis` for unit `n`, `d` (toward the
-/// light) and `w` (toward the eye).
+/// Schlick's Fresnel `F(f0, x) = f0 + (1 − f0) (1 − x)^5`.
+pub fn schlick(f0: Vec3, x: f32) -> Vec3 {
+    f0 + (Vec3::ONE - f0) * (1.0 - x).clamp(0.0, 1.0).powi(5)
+}
+
+/// The BRDF `f` of the module docs for unit `n`, `d` (toward the light)
+/// and `w` (toward the eye): the dielectric and the metal mixed by `m`.
 pub fn brdf(n: Vec3, d: Vec3, w: Vec3, m: &MetallicRoughness) -> Vec3 {
     let alpha = m.roughness * m.roughness;
     let h = (d + w).normalize();
-    let f0 = m.f0();
-    let fresnel = f0 + (Vec3::ONE - f0) * (1.0 - w.dot(h).abs()).powi(5);
-    let specular = fresnel * ggx(n.dot(h), alpha) * visibility(n.dot(d), n.dot(w), alpha);
-    (Vec3::ONE - fresnel) * m.c_diff() / PI + specular
+    let v_h = w.dot(h).abs();
+    let dv = ggx(n.dot(h), alpha) * visibility(n.dot(d), n.dot(w), alpha);
+    let fd = schlick(Vec3::splat(0.04), v_h);
+    let dielectric = (Vec3::ONE - fd) * m.base_color / PI + fd * dv;
+    let metal = schlick(m.base_color, v_h) * dv;
+    dielectric.lerp(metal, m.metallic)
+}
+
+/// `F_ibl(f0)` of the module docs: the split sum `(A, B)` at `n·ω`
+/// (`n_w`) and roughness `ρ` with multiple-scattering compensation.
+pub fn ibl_fresnel(f0: Vec3, n_w: f32, roughness: f32, (a, b): (f32, f32)) -> Vec3 {
+    let k_s =
+        f0 + ((Vec3::splat(1.0 - roughness)).max(f0) - f0) * (1.0 - n_w).clamp(0.0, 1.0).powi(5);
+    let fss_ess = k_s * a + Vec3::splat(b);
+    let e_ms = 1.0 - (a + b);
+    let f_avg = f0 + (Vec3::ONE - f0) / 21.0;
+    let fms_ems = e_ms * fss_ess * f_avg / (Vec3::ONE - f_avg * e_ms);
+    fss_ess + fms_ems
+}
+
+/// The ambient term of the module docs: `e` the ambient model at the
+/// normal (`E(n)`), `s` the prefiltered environment at the reflection
+/// (`S(r, ρ)`), `ab` the split-sum table at `n·ω` (`n_w`).
+pub fn ambient_pbr(m: &MetallicRoughness, e: Vec3, s: Vec3, n_w: f32, ab: (f32, f32)) -> Vec3 {
+    let fd = ibl_fresnel(Vec3::splat(0.04), n_w, m.roughness, ab);
+    let fm = ibl_fresnel(m.base_color, n_w, m.roughness, ab);
+    let dielectric = (e * m.base_color) * (Vec3::ONE - fd) + s * fd;
+    let metal = fm * s;
+    m.occlusion * dielectric.lerp(metal, m.metallic)
 }
 
 /// The base-2 radical inverse of `i` (Hammersley's second coordinate).
@@ -174,8 +208,9 @@ pub fn shade_pbr(
         sum += l * PI * brdf(n, d, w, m) * n.dot(d).clamp(0.0, 1.0);
     }
     let r = 2.0 * n * n.dot(w) - w;
-    let (a, b) = split_sum(n.dot(w).clamp(0.0, 1.0), m.roughness, SPLIT_SUM_SAMPLES);
-    let env = m.occlusion * (ambient.at(n) * m.c_diff() + ambient.at(r) * (m.f0() * a + b));
+    let n_w = n.dot(w).clamp(0.0, 1.0);
+    let ab = split_sum(n_w, m.roughness, SPLIT_SUM_SAMPLES);
+    let env = ambient_pbr(m, ambient.at(n), ambient.at(r), n_w, ab);
     (sum + env + m.emission).clamp(Vec3::ZERO, Vec3::ONE)
 }
 
@@ -201,12 +236,18 @@ mod tests {
             (got - metal.base_color * c).abs().max_element() < 2e-3,
             "{got}"
         );
-        // A white rough non-metal returns c (1 + 0.04 A + B).
-        let white = MetallicRoughness::new(Vec3::ONE, 0.0, 1.0);
-        let (a, b) = split_sum(1.0, 1.0, SPLIT_SUM_SAMPLES);
-        let got = shade_pbr(Vec3::ZERO, Vec3::Z, eye, &[], &white, &env);
-        assert!((got - c * (1.0 + 0.04 * a + b)).abs().max_element() < 1e-5);
-        assert!(got.x > c.x, "a little above c");
+        // White furnace: every white material returns c, whatever its
+        // roughness, metallic or viewing angle.
+        for (metallic, roughness) in [(0.0, 1.0), (1.0, 1.0), (0.0, 0.5), (1.0, 0.5), (0.5, 0.3)] {
+            let white = MetallicRoughness::new(Vec3::ONE, metallic, roughness);
+            for x in [Vec3::ZERO, Vec3::new(8.0, 0.0, 1.0)] {
+                let got = shade_pbr(x, Vec3::Z, eye, &[], &white, &env);
+                assert!(
+                    (got - c).abs().max_element() < 2e-3,
+                    "m {metallic} rho {roughness} at {x}: {got}"
+                );
+            }
+        }
     }
 
     #[test]
