@@ -4,8 +4,13 @@
 //! `E(n) = (1/π) ∫ L(ω) max(0, n·ω) dω` filtered on the GPU.
 //!
 //! Directions: texel (i, j) of a `w`×`h` equirectangular image looks along
-//! `(sin θ cos φ, cos θ, −sin θ sin φ)` with `φ = 2π (i + ½)/w`,
-//! `θ = π (j + ½)/h` (+Y up, θ from the zenith).
+//! `(sin θ cos φ, cos θ, sin θ sin φ)` with `φ = 2π (i + ½)/w − π/2`,
+//! `θ = π (j + ½)/h` (+Y up, θ from the zenith): the image's left edge
+//! looks along −Z, a quarter across along +X, the middle along +Z, three
+//! quarters along −X. This is how the Khronos glTF Sample Renderer maps a
+//! panorama at its default environment rotation of 90°
+//! ([`DEFAULT_ENVIRONMENT_ROTATION`]); [`Environment::rotated`] turns an
+//! environment about +Y as its rotation setting does.
 
 use std::f32::consts::PI;
 use std::path::Path;
@@ -28,14 +33,19 @@ pub struct Environment {
     pub texels: Vec<Vec3>,
 }
 
+/// The Khronos glTF Sample Renderer's default environment rotation
+/// (degrees about +Y), at which [`texel_direction`] maps a panorama as it
+/// does: viewers' `--environment-rotation` defaults to it.
+pub const DEFAULT_ENVIRONMENT_ROTATION: f32 = 90.0;
+
 /// The direction of texel (i, j) and its solid angle.
 pub fn texel_direction(i: u32, j: u32, width: u32, height: u32) -> (Vec3, f32) {
-    let phi = 2.0 * PI * (i as f32 + 0.5) / width as f32;
+    let phi = 2.0 * PI * (i as f32 + 0.5) / width as f32 - PI / 2.0;
     let theta = PI * (j as f32 + 0.5) / height as f32;
     let w = Vec3::new(
         theta.sin() * phi.cos(),
         theta.cos(),
-        -theta.sin() * phi.sin(),
+        theta.sin() * phi.sin(),
     );
     (
         w,
@@ -44,6 +54,35 @@ pub fn texel_direction(i: u32, j: u32, width: u32, height: u32) -> (Vec3, f32) {
 }
 
 impl Environment {
+    /// This environment turned about +Y by `degrees` more than it is, as
+    /// the Khronos Sample Renderer's environment rotation turns it (its
+    /// setting minus [`DEFAULT_ENVIRONMENT_ROTATION`]): a turn is a
+    /// circular shift of the columns, exact for multiples of `360 / width`
+    /// degrees and linear between columns otherwise.
+    pub fn rotated(&self, degrees: f32) -> Self {
+        let w = self.width as usize;
+        if w == 0 || !degrees.is_finite() {
+            return self.clone();
+        }
+        // Column u of the result is column u - degrees / 360 of this one.
+        let shift = (degrees / 360.0).rem_euclid(1.0) * w as f32;
+        let whole = shift.floor() as usize;
+        let t = shift - shift.floor();
+        let mut texels = Vec::with_capacity(self.texels.len());
+        for row in self.texels.chunks_exact(w) {
+            for i in 0..w {
+                let a = row[(i + 2 * w - whole) % w];
+                let b = row[(i + 2 * w - whole - 1) % w];
+                texels.push(a.lerp(b, t));
+            }
+        }
+        Environment {
+            width: self.width,
+            height: self.height,
+            texels,
+        }
+    }
+
     /// Radiance `f(direction)` sampled at every texel.
     pub fn from_fn(width: u32, height: u32, f: impl Fn(Vec3) -> Vec3) -> Self {
         let mut texels = Vec::with_capacity((width * height) as usize);

@@ -45,6 +45,26 @@ fn zero_sizes_and_unwritable_extensions_are_refused_before_rendering() {
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("--width") && err.contains('0'), "{err}");
 
+    // A rotation that is not a finite number of degrees in range.
+    let hdr = d.join("one.hdr");
+    std::fs::write(
+        &hdr,
+        b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 1\n\x80\x80\x80\x81",
+    )
+    .unwrap();
+    for wild in ["NaN", "1e9"] {
+        let run = Command::new(env!("CARGO_BIN_EXE_gltf-viewer"))
+            .args(["--environment-rotation", wild, "--environment"])
+            .arg(&hdr)
+            .arg("--out")
+            .arg(d.join("rot.png"))
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(2), "{wild}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains("--environment-rotation"), "{wild}: {err}");
+    }
+
     for bad in ["out.jpg", "out.bmp", "out"] {
         let path = d.join(bad);
         let run = Command::new(env!("CARGO_BIN_EXE_gltf-viewer"))

@@ -93,7 +93,25 @@ impl Checker<'_> {
                         format!("environment file {} does not exist", p.display()),
                     ));
                 }
-                Environment::load(&p).map_err(|e| self.error_at(path.span(), e.to_string()))?
+                let loaded =
+                    Environment::load(&p).map_err(|e| self.error_at(path.span(), e.to_string()))?;
+                let default = lanterna_passes::ibl::DEFAULT_ENVIRONMENT_ROTATION;
+                match &env.rotation {
+                    Some(r) => {
+                        let deg = *r.get_ref();
+                        if !(-3600.0..=3600.0).contains(&deg) {
+                            return Err(self.error_at(
+                                r.span(),
+                                format!(
+                                    "environment.rotation is {deg}, expected -3600 to 3600 \
+                                     degrees"
+                                ),
+                            ));
+                        }
+                        loaded.rotated(deg - default)
+                    }
+                    None => loaded,
+                }
             }
             "sky_ground" => Environment::sky_ground(
                 Vec3::from(self.need(env.sky, k, "sky")?),

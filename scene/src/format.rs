@@ -138,8 +138,10 @@ pub struct AmbientDesc {
 }
 
 /// An environment: `kind` is `file` (path, relative to the scene file;
-/// equirectangular, e.g. Radiance .hdr), `sky_ground` (sky, ground) or
-/// `sunny_sky` (sun, radiance, radius in degrees).
+/// equirectangular, e.g. Radiance .hdr; `rotation` in degrees about +Y,
+/// default 90, as the Khronos Sample Renderer's environment rotation),
+/// `sky_ground` (sky, ground) or `sunny_sky` (sun, radiance, radius in
+/// degrees).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvironmentDesc {
@@ -147,6 +149,9 @@ pub struct EnvironmentDesc {
     pub kind: Spanned<String>,
     /// Image path (file).
     pub path: Option<Spanned<String>>,
+    /// Turn about +Y in degrees (file; default 90, the Khronos Sample
+    /// Renderer's default environment rotation).
+    pub rotation: Option<Spanned<f32>>,
     /// Sky radiance (sky_ground).
     pub sky: Option<[f32; 3]>,
     /// Ground radiance (sky_ground).

@@ -368,3 +368,44 @@ fn an_unknown_material_lists_a_few_names() {
     );
     assert!(message.len() < 300, "{message}");
 }
+
+/// A scene's environment file turns by `rotation` (degrees, default 90, as
+/// the Khronos Sample Renderer's environment rotation): 180 is the loaded
+/// image turned by 90; a rotation past ±3600 is refused at its position.
+#[test]
+fn an_environment_rotation_turns_the_file_and_a_wild_one_is_refused() {
+    let d = dir("rotation");
+    let mut bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 4\n".to_vec();
+    // Four texels of rising red.
+    for r in [128u8, 160, 192, 224] {
+        bytes.extend([r, 0, 0, 129]);
+    }
+    std::fs::write(d.join("strip.hdr"), &bytes).unwrap();
+    let scene = |rotation: &str| {
+        let text = SCENE.replace(
+            "[ambient]\nmodel = \"constant\"\ncolor = [0.5, 0.55, 0.6]",
+            &format!(
+                "[ambient]\nmodel = \"cubemap\"\nenvironment = {{ kind = \"file\", path = \"strip.hdr\"{rotation} }}"
+            ),
+        );
+        std::fs::write(d.join("rot.toml"), text).unwrap();
+        lanterna_scene::load(&d.join("rot.toml"))
+    };
+    let env = |s: lanterna_scene::Scene| match s.ambient {
+        lanterna_scene::AmbientModel::Cubemap(e) => e,
+        other => panic!("{other:?}"),
+    };
+    let plain = env(scene("").unwrap());
+    assert_eq!(env(scene(", rotation = 90.0").unwrap()), plain);
+    assert_eq!(
+        env(scene(", rotation = 180.0").unwrap()),
+        plain.rotated(90.0)
+    );
+    assert_ne!(plain.rotated(90.0), plain);
+    let e = scene(", rotation = 5000.0").unwrap_err();
+    assert!(
+        e.to_string().contains("environment.rotation is 5000"),
+        "{e}"
+    );
+    assert!(e.to_string().contains("rot.toml:"), "{e}");
+}

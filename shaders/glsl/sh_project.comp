@@ -2,8 +2,8 @@
 // Projects an equirectangular environment onto the nine real spherical
 // harmonics of order <= 2: L_lm = sum L(w) Y_lm(w) dw, one workgroup,
 // 64 threads striding over the texels, then a reduction in shared memory.
-// Direction of texel (i, j): phi = 2 pi (i + .5) / w, theta = pi (j + .5) / h,
-// w = (sin theta cos phi, cos theta, -sin theta sin phi); dw = (2 pi / w)(pi / h) sin theta.
+// Direction of texel (i, j): phi = 2 pi (i + .5) / w - pi / 2, theta = pi (j + .5) / h,
+// w = (sin theta cos phi, cos theta, sin theta sin phi); dw = (2 pi / w)(pi / h) sin theta.
 layout(local_size_x = 64) in;
 layout(set = 0, binding = 0) uniform texture2D environment;
 // texelFetch needs no sampler; naga drops the one GLSL's syntax asks for.
@@ -23,9 +23,9 @@ void main() {
     for (uint p = t; p < count; p = p + 64u) {
         uint i = p % size.width;
         uint j = p / size.width;
-        float phi = (float(i) + 0.5) * dPhi;
+        float phi = (float(i) + 0.5) * dPhi - 1.57079632679;
         float theta = (float(j) + 0.5) * dTheta;
-        vec3 w = vec3(sin(theta) * cos(phi), cos(theta), -sin(theta) * sin(phi));
+        vec3 w = vec3(sin(theta) * cos(phi), cos(theta), sin(theta) * sin(phi));
         vec3 L = texelFetch(sampler2D(environment, unused), ivec2(int(i), int(j)), 0).rgb * (dPhi * dTheta * sin(theta));
         acc[0] = acc[0] + L * 0.282095;
         acc[1] = acc[1] + L * (0.488603 * w.y);

@@ -214,3 +214,39 @@ fn six_faces_and_radiance_hdr_files_load() {
     );
     let _ = std::fs::remove_file(&path);
 }
+
+/// `Environment::rotated` turns about +Y: a turn by `360 / width` degrees
+/// moves every column by one, exactly; a full turn gives the environment
+/// back; and the turned environment's radiance along a direction is the
+/// original's along that direction turned back (checked through
+/// `texel_direction` for a smooth environment).
+#[test]
+fn rotated_environments_turn_about_y() {
+    let f = |d: Vec3| Vec3::new(0.5 + 0.4 * d.x, 0.5 + 0.4 * d.z, 0.5 + 0.2 * d.y);
+    let env = Environment::from_fn(64, 32, f);
+    let one = env.rotated(360.0 / 64.0);
+    for j in 0..32 {
+        for i in 0..64 {
+            let k = (j * 64 + i) as usize;
+            let from = (j * 64 + (i + 63) % 64) as usize;
+            assert_eq!(one.texels[k], env.texels[from]);
+        }
+    }
+    assert!(max_diff(&env.rotated(360.0).texels, &env.texels) < 1e-6);
+    // Turned by 90°: what was along +X now shows along +Z, as the Khronos
+    // renderer's rotation turns it (rotateY(-90°) of each direction).
+    let turned = env.rotated(90.0);
+    for j in 0..32 {
+        for i in 0..64 {
+            let (d, _) = lanterna_passes::ibl::texel_direction(i, j, 64, 32);
+            // rotateY(+90°) of d: (d.z, d.y, -d.x).
+            let back = Vec3::new(d.z, d.y, -d.x);
+            let got = turned.texels[(j * 64 + i) as usize];
+            assert!(
+                (got - f(back)).abs().max_element() < 1e-4,
+                "{i},{j}: {got} vs {}",
+                f(back)
+            );
+        }
+    }
+}

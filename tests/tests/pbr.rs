@@ -317,3 +317,91 @@ fn a_smooth_metal_mirrors_the_environment_the_right_way_up() {
         Tolerance::channel(3),
     );
 }
+
+/// The panorama's orientation, as the Khronos glTF Sample Renderer maps it
+/// at its default environment rotation (90°): written here from its
+/// definition, not from `ibl::texel_direction`. Its panorama_to_cubemap
+/// reads cube direction `c` at `u = 0.5 + atan(c.z, c.x) / 2π`,
+/// `v = acos(c.y) / π`, and its lookups turn a world direction `d` into
+/// `c = rotateY(90°) d = (d.z, d.y, −d.x)`; so texel (u, v) shows the world
+/// direction `d = (−c.z, c.y, c.x)` with `c` at azimuth `2π (u − ½)`.
+fn khronos_direction(u: f32, v: f32) -> Vec3 {
+    let (beta, theta) = (
+        2.0 * std::f32::consts::PI * (u - 0.5),
+        std::f32::consts::PI * v,
+    );
+    let c = Vec3::new(
+        theta.sin() * beta.cos(),
+        theta.cos(),
+        theta.sin() * beta.sin(),
+    );
+    Vec3::new(-c.z, c.y, c.x)
+}
+
+/// A mirror ball under an .hdr with coloured markers at known directions
+/// (+X red, −X blue, +Z green, +Y white, and magenta 30° up between +X and
+/// +Z, which no rotation or reflection maps onto itself): each marker shows
+/// where the reflection points at it, as in the Khronos renderer. Turned
+/// by +90° (`Environment::rotated`, the Khronos setting 180°), red shows
+/// along +Z and green along −X, as that renderer turns it.
+#[test]
+fn a_mirror_ball_shows_each_panorama_marker_where_the_khronos_renderer_does() {
+    let (w, h) = (512u32, 256u32);
+    let markers = [
+        (Vec3::X, [0.8f32, 0.02, 0.02]),
+        (-Vec3::X, [0.02, 0.02, 0.8]),
+        (Vec3::Z, [0.02, 0.8, 0.02]),
+        (Vec3::Y, [0.8, 0.8, 0.8]),
+        (Vec3::new(0.6124, 0.5, 0.6124).normalize(), [0.8, 0.02, 0.8]),
+    ];
+    let mut hdr = image::Rgb32FImage::new(w, h);
+    for (i, j, p) in hdr.enumerate_pixels_mut() {
+        let d = khronos_direction((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
+        p.0 = [0.05, 0.05, 0.05];
+        for (m, c) in markers {
+            if d.dot(m) > 14f32.to_radians().cos() {
+                p.0 = c;
+            }
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("lanterna-markers-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("markers.hdr");
+    image::DynamicImage::ImageRgb32F(hdr).save(&path).unwrap();
+    let env = Environment::load(&path).unwrap();
+    let mirror = MetallicRoughness::new(Vec3::ONE, 1.0, 0.0);
+    let dark = Ambient::Constant(Vec3::ZERO);
+    // The pixel whose reflection points along m: its normal halves the
+    // way from the eye (+Z) to m.
+    let pixel = |m: Vec3| {
+        let n = (Vec3::Z + m).normalize();
+        let x = ((n.x + 1.0) / 2.0 * W as f32) as u32;
+        let y = ((1.0 - n.y) / 2.0 * W as f32) as u32;
+        (x.min(W - 1), y.min(W - 1))
+    };
+    let dominant =
+        |p: [u8; 4], c: [f32; 3]| (0..3).all(|k| if c[k] > 0.5 { p[k] > 120 } else { p[k] < 60 });
+    let image = render_in(&[], &mirror, &dark, Some(&env));
+    save_for_inspection("pbr-mirror-markers", &image);
+    for (m, c) in markers {
+        let (x, y) = pixel(m);
+        let p = image.get_pixel(x, y).0;
+        assert!(
+            dominant(p, c),
+            "marker {m} at pixel {x},{y}: {p:?}, expected {c:?}"
+        );
+    }
+    // Turned by +90° about +Y (the Khronos setting 180°): the marker that
+    // was along a direction d now shows along rotateY(−90°) d, so +X's red
+    // shows along +Z and +Z's green along −X.
+    let turned = render_in(&[], &mirror, &dark, Some(&env.rotated(90.0)));
+    save_for_inspection("pbr-mirror-markers-turned", &turned);
+    for (at, c) in [(Vec3::Z, markers[0].1), (-Vec3::X, markers[2].1)] {
+        let (x, y) = pixel(at);
+        let p = turned.get_pixel(x, y).0;
+        assert!(
+            dominant(p, c),
+            "turned: along {at} at {x},{y}: {p:?}, expected {c:?}"
+        );
+    }
+}

@@ -64,6 +64,12 @@ struct Args {
     /// environment, on black.
     #[arg(long)]
     no_environment: bool,
+    /// Turn the environment about +Y by this many degrees, as the Khronos
+    /// glTF Sample Renderer's environment rotation (its default, 90, maps
+    /// a panorama as it does).
+    #[arg(long, default_value_t = lanterna_passes::ibl::DEFAULT_ENVIRONMENT_ROTATION,
+          allow_negative_numbers = true, value_name = "DEG")]
+    environment_rotation: f32,
     /// Let the model's buffer and image URIs name files outside its folder
     /// (absolute paths, file://, `..` that climbs out); refused otherwise.
     #[arg(long)]
@@ -114,7 +120,14 @@ fn main() -> std::process::ExitCode {
         let environment = match (&args.environment, args.no_environment) {
             (_, true) => None,
             (Some(p), false) => {
-                Some(lanterna_passes::ibl::Environment::load(p).map_err(|e| e.to_string())?)
+                let rotation = args.environment_rotation;
+                if !(rotation.is_finite() && rotation.abs() <= 3600.0) {
+                    return Err(format!(
+                        "--environment-rotation {rotation}: give -3600 to 3600 degrees"
+                    ));
+                }
+                let env = lanterna_passes::ibl::Environment::load(p).map_err(|e| e.to_string())?;
+                Some(env.rotated(rotation - lanterna_passes::ibl::DEFAULT_ENVIRONMENT_ROTATION))
             }
             (None, false) => Some(lanterna_scene::view::builtin_sky()),
         };
