@@ -569,3 +569,99 @@ fn a_renderer_plays_an_animation_frame_slot_by_frame_slot() {
     drop(ctx);
     log.check_clean().unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// A quad facing +Z (uv (0,0) at its top left) with a uniform normal map
+/// that tilts every normal toward tangent-space `(x, y)`, with tangents
+/// from the file (`(1, 0, 0, 1)`: +u along +X) or generated (MikkTSpace).
+fn normal_mapped(tilt: [f32; 2], file_tangents: bool) -> Value {
+    let p = [
+        [-1.0f32, -1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [-1.0, 1.0, 0.0],
+    ];
+    let n = [[0.0f32, 0.0, 1.0]; 4];
+    let uv = [[0.0f32, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+    let t = [[1.0f32, 0.0, 0.0, 1.0]; 4];
+    let f = |v: &[f32]| le(v, |f: f32| f.to_le_bytes().to_vec());
+    let mut bin = f(&p.concat());
+    bin.extend(f(&n.concat()));
+    bin.extend(f(&uv.concat()));
+    bin.extend(le(&[0u16, 1, 2, 0, 2, 3], |i: u16| {
+        i.to_le_bytes().to_vec()
+    }));
+    bin.extend([0u8; 4]); // align the tangents to 4
+    bin.extend(f(&t.concat()));
+    let mut d = doc(&bin, &[(0, 48), (48, 48), (96, 32), (128, 12), (144, 64)]);
+    d["accessors"] = json!([
+        {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1.0, -1.0, 0.0], "max": [1.0, 1.0, 0.0]},
+        {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
+        {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
+        {"bufferView": 3, "componentType": 5123, "count": 6, "type": "SCALAR"},
+        {"bufferView": 4, "componentType": 5126, "count": 4, "type": "VEC4"}
+    ]);
+    let mut attributes = json!({"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2});
+    if file_tangents {
+        attributes["TANGENT"] = json!(4);
+    }
+    d["meshes"] =
+        json!([{"primitives": [{"attributes": attributes, "indices": 3, "material": 0}]}]);
+    d["materials"] = json!([{
+        "pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 1.0},
+        "normalTexture": {"index": 0}
+    }]);
+    d["nodes"] = json!([{"mesh": 0}]);
+    d["scenes"] = json!([{"nodes": [0]}]);
+    // Tangent-space normal (x, y, z) stored as (x + 1) / 2 per channel.
+    let z = (1.0 - tilt[0] * tilt[0] - tilt[1] * tilt[1]).sqrt();
+    let texel = [tilt[0], tilt[1], z].map(|c| ((c + 1.0) / 2.0 * 255.0).round() as u8);
+    let img = image::RgbImage::from_pixel(4, 4, image::Rgb(texel));
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    d["samplers"] = json!([{"magFilter": 9728, "minFilter": 9728}]);
+    d["textures"] = json!([{"source": 0, "sampler": 0}]);
+    d["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(&png))}]);
+    d
+}
+
+/// glTF's normal maps are right-handed with +Y toward the texture's top
+/// (`bitangent = cross(normal, tangent.xyz) * w`): a map tilted toward
+/// tangent +Y on a quad whose texture top is world +Y is lit brighter from
+/// above than from below, and one tilted toward +X brighter from the right,
+/// alike with the file's tangents and with generated (MikkTSpace) ones;
+/// the generated ones had the opposite sign, turning bumps into dents
+/// (NormalTangentTest).
+#[test]
+fn generated_and_file_tangents_tilt_normals_as_gltf_defines() {
+    let lit = |doc: &Value, name: &str, toward: Vec3| {
+        let model = load(&write(name, doc)).unwrap_or_else(|e| panic!("{e}"));
+        let mut v = view();
+        v.lights = vec![lanterna_passes::lighting::Light::Directional {
+            toward: toward.normalize(),
+            color: Vec3::ONE,
+        }];
+        v.ambient = lanterna_passes::lighting::Ambient::Constant(Vec3::ZERO);
+        v.environment = None;
+        draw_model(&model, &v).get_pixel(W / 2, W / 2).0[1] as i32
+    };
+    for (tilt, toward) in [([0.0, 0.6], Vec3::Y), ([0.6, 0.0], Vec3::X)] {
+        let mut readings = Vec::new();
+        for file_tangents in [true, false] {
+            let d = normal_mapped(tilt, file_tangents);
+            let name = format!("nm-{}-{}.gltf", tilt[0], file_tangents);
+            let toward_tilt = lit(&d, &name, toward * 0.6 + Vec3::Z * 0.8);
+            let away = lit(&d, &name, -toward * 0.6 + Vec3::Z * 0.8);
+            assert!(
+                toward_tilt > away + 60,
+                "tilt {tilt:?}, file tangents {file_tangents}: lit toward the tilt {toward_tilt}, away {away}"
+            );
+            readings.push((toward_tilt, away));
+        }
+        let ((a, b), (c, e)) = (readings[0], readings[1]);
+        assert!(
+            (a - c).abs() <= 2 && (b - e).abs() <= 2,
+            "file {readings:?} vs generated"
+        );
+    }
+}

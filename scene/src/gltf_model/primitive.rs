@@ -376,6 +376,11 @@ impl mikktspace::Geometry for Faces<'_> {
         self.0[face * 3 + vert].uv0
     }
     fn set_tangent_encoded(&mut self, tangent: [f32; 4], face: usize, vert: usize) {
-        self.0[face * 3 + vert].tangent = tangent;
+        // MikkTSpace's sign is for texture coordinates whose v grows
+        // upward; glTF's v grows downward, so the bitangent glTF defines
+        // (cross(normal, tangent.xyz) * w, as file tangents are read) needs
+        // the sign flipped, as the Khronos Sample Renderer flips it.
+        let [x, y, z, w] = tangent;
+        self.0[face * 3 + vert].tangent = [x, y, z, -w];
     }
 }
