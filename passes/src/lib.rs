@@ -57,6 +57,7 @@ pub mod many_draws;
 pub mod prefilter;
 pub mod shapes;
 pub mod skybox;
+pub mod tonemap;
 pub mod triangle;
 
 pub use deferred::Deferred;

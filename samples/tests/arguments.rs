@@ -65,6 +65,23 @@ fn zero_sizes_and_unwritable_extensions_are_refused_before_rendering() {
         assert!(err.contains("--environment-rotation"), "{wild}: {err}");
     }
 
+    // An unknown tone map (named with the known ones) and an exposure out
+    // of range.
+    for (args, says) in [
+        (["--tonemap", "filmic"], "neutral"),
+        (["--exposure", "0"], "--exposure"),
+    ] {
+        let run = Command::new(env!("CARGO_BIN_EXE_gltf-viewer"))
+            .args(args)
+            .arg("--out")
+            .arg(d.join("tone.png"))
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+
     for bad in ["out.jpg", "out.bmp", "out"] {
         let path = d.join(bad);
         let run = Command::new(env!("CARGO_BIN_EXE_gltf-viewer"))

@@ -239,6 +239,16 @@ fn parse_sized(
         }
         (width, height) = (w, h);
     }
+    let mut tone_mapping = lanterna_passes::tonemap::ToneMapping::default();
+    if let Some(t) = &desc.output.tonemap {
+        tone_mapping.operator = t
+            .get_ref()
+            .parse()
+            .map_err(|e: String| c.error_at(t.span(), format!("output.tonemap: {e}")))?;
+    }
+    if let Some(e) = &desc.output.exposure {
+        tone_mapping.exposure = c.range(e, 1e-4, 1e4, "output.exposure")?;
+    }
     let fov = c.range(&desc.camera.fov, 1.0, 179.0, "camera.fov")?;
     let near = c.range(&desc.camera.near, 1e-4, 1e6, "camera.near")?;
     let far = *desc.camera.far.get_ref();
@@ -572,5 +582,6 @@ fn parse_sized(
         instances,
         srgb: false,
         background,
+        tone_mapping,
     })
 }

@@ -29,7 +29,10 @@ pub struct SceneFile {
     pub instances: Vec<InstanceDesc>,
 }
 
-/// `[output]`: width and height in pixels (1 to 8192).
+/// `[output]`: width and height in pixels (1 to 8192), and the tone map
+/// (`none`, the default: the radiance clamped, as the seed's lessons
+/// compare it; `neutral`, `aces`, `aces-boost`) with its `exposure`
+/// (default 1).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputDesc {
@@ -37,6 +40,10 @@ pub struct OutputDesc {
     pub width: Spanned<u32>,
     /// Height.
     pub height: Spanned<u32>,
+    /// Tone map.
+    pub tonemap: Option<Spanned<String>>,
+    /// Exposure factor (1e-4 to 1e4).
+    pub exposure: Option<Spanned<f32>>,
 }
 
 impl Default for OutputDesc {
@@ -44,6 +51,8 @@ impl Default for OutputDesc {
         OutputDesc {
             width: Spanned::new(0..0, 512),
             height: Spanned::new(0..0, 512),
+            tonemap: None,
+            exposure: None,
         }
     }
 }

@@ -188,6 +188,9 @@ pub struct Scene {
     /// The environment (of the sh2 or cubemap ambient model) is drawn
     /// behind the scene.
     pub background: bool,
+    /// Tone mapping and exposure of the radiance (none: the radiance
+    /// clamped, drawn straight into the output).
+    pub tone_mapping: lanterna_passes::tonemap::ToneMapping,
 }
 
 impl Scene {

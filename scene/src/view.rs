@@ -22,6 +22,8 @@ pub struct View {
     /// cubemap), the metallic–roughness specular (its prefiltered maps)
     /// and the background, instead of `ambient`.
     pub environment: Option<lanterna_passes::ibl::Environment>,
+    /// Tone mapping and exposure (none by default: the radiance clamped).
+    pub tone_mapping: lanterna_passes::tonemap::ToneMapping,
 }
 
 impl View {
@@ -50,6 +52,7 @@ impl View {
             )],
             srgb: true,
             background: self.environment.is_some(),
+            tone_mapping: self.tone_mapping,
         }
     }
 
@@ -148,6 +151,15 @@ impl View {
         self
     }
 
+    /// This view with `tone_mapping`.
+    pub fn with_tone_mapping(
+        mut self,
+        tone_mapping: lanterna_passes::tonemap::ToneMapping,
+    ) -> Self {
+        self.tone_mapping = tone_mapping;
+        self
+    }
+
     /// `camera` with the viewer's key light and hemispheric ambient.
     fn lit(camera: crate::Camera, view_proj: Mat4, eye: Vec3) -> Self {
         View {
@@ -164,6 +176,7 @@ impl View {
                 direction: Vec3::Y,
             },
             environment: None,
+            tone_mapping: Default::default(),
         }
     }
 }

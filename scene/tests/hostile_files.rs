@@ -409,3 +409,31 @@ fn an_environment_rotation_turns_the_file_and_a_wild_one_is_refused() {
     );
     assert!(e.to_string().contains("rot.toml:"), "{e}");
 }
+
+/// `[output] tonemap` and `exposure`: a known operator is taken, an unknown
+/// one names the known ones at its position, an exposure out of range is
+/// refused; without them the scene stays linear (none at exposure 1).
+#[test]
+fn an_output_tone_map_is_read_and_checked() {
+    use lanterna_passes::tonemap::{ToneMap, ToneMapping};
+    let with = |extra: &str| {
+        let text = SCENE.replace("height = 48", &format!("height = 48\n{extra}"));
+        lanterna_scene::parse(Path::new("tone.toml"), &text)
+    };
+    assert_eq!(with("").unwrap().tone_mapping, ToneMapping::default());
+    let s = with("tonemap = \"neutral\"\nexposure = 2.0").unwrap();
+    assert_eq!(
+        s.tone_mapping,
+        ToneMapping {
+            operator: ToneMap::PbrNeutral,
+            exposure: 2.0
+        }
+    );
+    let e = with("tonemap = \"filmic\"").unwrap_err().to_string();
+    assert!(
+        e.starts_with("tone.toml:5:11:") && e.contains("unknown tone map 'filmic'"),
+        "{e}"
+    );
+    let e = with("exposure = 0.0").unwrap_err().to_string();
+    assert!(e.contains("output.exposure is 0"), "{e}");
+}

@@ -29,5 +29,6 @@ pub fn view() -> View {
         }],
         ambient: Ambient::Constant(Vec3::ZERO),
         environment: None,
+        tone_mapping: Default::default(),
     }
 }

@@ -115,5 +115,8 @@ void main() {
     vec3 direct = directPbr(worldPos, n, w, base.rgb, m, alpha);
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
     vec3 ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness);
-    outColor = vec4(clamp(direct + ambient + emission, vec3(0.0), vec3(1.0)), outAlpha);
+    // Unclamped into a linear HDR target (tone mapping follows); an 8-bit
+    // target clamps on write, before blending, as Vulkan clamps fixed-point
+    // attachments.
+    outColor = vec4(clamp(direct + ambient + emission, vec3(0.0), vec3(65504.0)), outAlpha);
 }

@@ -7,5 +7,7 @@ layout(location = 0) in vec3 ray;
 layout(location = 0) out vec4 outColor;
 void main() {
     vec3 c = textureLod(samplerCube(environment, linear), normalize(ray), 0.0).rgb;
-    outColor = vec4(clamp(c, vec3(0.0), vec3(1.0)), 1.0);
+    // Unclamped into a linear HDR target (tone mapping follows); an 8-bit
+    // target clamps on write.
+    outColor = vec4(clamp(c, vec3(0.0), vec3(65504.0)), 1.0);
 }

@@ -29,6 +29,7 @@ mod shaders;
 mod specialization;
 mod spirv_rules;
 mod textures;
+mod tonemap;
 mod triangle;
 mod truncation;
 mod validation;

@@ -70,6 +70,14 @@ struct Args {
     #[arg(long, default_value_t = lanterna_passes::ibl::DEFAULT_ENVIRONMENT_ROTATION,
           allow_negative_numbers = true, value_name = "DEG")]
     environment_rotation: f32,
+    /// The tone map: none (the radiance clamped), neutral (Khronos PBR
+    /// Neutral), aces (ACES filmic, Hill's fit) or aces-boost (the same of
+    /// the radiance / 0.6), as the Khronos glTF Sample Renderer has them.
+    #[arg(long, default_value = "neutral", value_name = "OPERATOR")]
+    tonemap: lanterna_passes::tonemap::ToneMap,
+    /// A factor on the radiance before the tone map.
+    #[arg(long, default_value_t = 1.0, value_name = "FACTOR")]
+    exposure: f32,
     /// Let the model's buffer and image URIs name files outside its folder
     /// (absolute paths, file://, `..` that climbs out); refused otherwise.
     #[arg(long)]
@@ -147,6 +155,16 @@ fn main() -> std::process::ExitCode {
             Some(env) => view.with_environment(env),
             None => view,
         };
+        if !(args.exposure.is_finite() && (1e-4..=1e4).contains(&args.exposure)) {
+            return Err(format!(
+                "--exposure {}: give a factor from 0.0001 to 10000",
+                args.exposure
+            ));
+        }
+        let view = view.with_tone_mapping(lanterna_passes::tonemap::ToneMapping {
+            operator: args.tonemap,
+            exposure: args.exposure,
+        });
         code.set(1);
         if args.window.window {
             // The model as a one-instance scene, orbited in a window.

@@ -24,6 +24,7 @@ use lanterna_passes::lighting::{
 use lanterna_passes::prefilter::{EnvironmentMaps, Prefilter, LEVELS};
 use lanterna_passes::shapes::LitVertex;
 use lanterna_passes::skybox::Skybox;
+use lanterna_passes::tonemap::{self, ToneMapping, TonemapPass};
 
 use crate::{AmbientModel, Scene, SceneMesh};
 
@@ -81,6 +82,9 @@ pub struct SceneRenderer {
     irradiance: Option<Image>,
     lights: Vec<lanterna_passes::lighting::Light>,
     ambient: Ambient,
+    /// The tone-mapping pass, when the scene maps its radiance (none at
+    /// exposure 1 draws straight into the output).
+    tonemap: Option<(TonemapPass, ToneMapping)>,
 }
 
 impl SceneRenderer {
@@ -295,6 +299,11 @@ impl SceneRenderer {
             irradiance,
             lights: scene.lights.clone(),
             ambient,
+            tonemap: if scene.tone_mapping.is_identity() {
+                None
+            } else {
+                Some((TonemapPass::new(ctx)?, scene.tone_mapping))
+            },
         })
     }
 
@@ -326,12 +335,28 @@ impl SceneRenderer {
         }
     }
 
-    /// Declares the forward pass of frame slot `slot` into `g`: it clears
-    /// `color` (any 8-bit colour image, a swapchain image included) and a
-    /// depth buffer of the same size, and draws the scene-file meshes, the
-    /// opaque and masked glTF primitives, then the blended ones back to
-    /// front (farthest centre first).
+    /// Declares the frame of slot `slot` into `g`: a forward pass that
+    /// clears `color` (any 8-bit colour image, a swapchain image included)
+    /// and a depth buffer of the same size, and draws the scene-file meshes,
+    /// the opaque and masked glTF primitives, then the blended ones back to
+    /// front (farthest centre first). With a tone map the forward pass
+    /// draws into a linear HDR image and a tone-mapping pass writes `color`.
     pub fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, color: ImageHandle) {
+        let (w, h) = g.image_extent(color);
+        match &self.tonemap {
+            None => self.declare_forward(g, slot, color),
+            Some((pass, mapping)) => {
+                // The lighting's radiance, unclamped, then mapped into the
+                // output.
+                let hdr = g.image("hdr", ImageInfo::new_2d(tonemap::HDR_FORMAT, w, h));
+                self.declare_forward(g, slot, hdr);
+                pass.declare(g, hdr, color, *mapping);
+            }
+        }
+    }
+
+    /// The forward pass of [`SceneRenderer::declare`], into `color`.
+    fn declare_forward<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, color: ImageHandle) {
         let scene = &self.uniforms[slot % self.uniforms.len()];
         let (w, h) = g.image_extent(color);
         let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
