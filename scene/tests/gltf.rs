@@ -95,7 +95,10 @@ fn write(name: &str, spec: &Spec) -> PathBuf {
             "emissiveFactor": [1.0, 1.0, 1.0],
             "emissiveTexture": {"index": 0}
         });
-        doc["textures"] = json!([{"source": 0}]);
+        // Linear without mipmaps: exact bilinear, no anisotropic footprint
+        // (which the glTF path gives mipmapped linear samplers).
+        doc["samplers"] = json!([{"magFilter": 9729, "minFilter": 9729}]);
+        doc["textures"] = json!([{"source": 0, "sampler": 0}]);
         doc["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(png))}]);
     }
     doc["materials"] = json!([material]);

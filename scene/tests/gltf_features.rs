@@ -665,3 +665,104 @@ fn generated_and_file_tangents_tilt_normals_as_gltf_defines() {
         );
     }
 }
+
+/// A floor of fine stripes (alternating across u) seen at a grazing
+/// angle: with the glTF path's 16x anisotropic filtering the far stripes
+/// keep their contrast, where isotropic mipmapping (the same sampler with
+/// anisotropy off) blurs them to grey.
+#[test]
+fn textures_at_grazing_angles_stay_sharp_with_anisotropic_filtering() {
+    // A floor in the XZ plane, 2 wide and 40 deep, the texture repeated
+    // 4 times across and 80 times along.
+    let p = [
+        [-1.0f32, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 0.0, -40.0],
+        [-1.0, 0.0, -40.0],
+    ];
+    let n = [[0.0f32, 1.0, 0.0]; 4];
+    let uv = [[0.0f32, 0.0], [4.0, 0.0], [4.0, 80.0], [0.0, 80.0]];
+    let f = |v: &[f32]| le(v, |f: f32| f.to_le_bytes().to_vec());
+    let mut bin = f(&p.concat());
+    bin.extend(f(&n.concat()));
+    bin.extend(f(&uv.concat()));
+    bin.extend(le(&[0u16, 2, 1, 0, 3, 2], |i: u16| {
+        i.to_le_bytes().to_vec()
+    }));
+    let mut d = doc(&bin, &[(0, 48), (48, 48), (96, 32), (128, 12)]);
+    d["accessors"] = json!([
+        {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1.0, 0.0, -40.0], "max": [1.0, 0.0, 0.0]},
+        {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
+        {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
+        {"bufferView": 3, "componentType": 5123, "count": 6, "type": "SCALAR"}
+    ]);
+    d["meshes"] = json!([{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": 0}]}]);
+    d["materials"] = json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}, "extensions": {UNLIT: {}}, "doubleSided": true}]);
+    d["extensionsUsed"] = json!([UNLIT]);
+    d["nodes"] = json!([{"mesh": 0}]);
+    d["scenes"] = json!([{"nodes": [0]}]);
+    let stripes = image::RgbImage::from_fn(64, 64, |x, _| {
+        if (x / 4) % 2 == 0 {
+            image::Rgb([255, 255, 255])
+        } else {
+            image::Rgb([0, 0, 0])
+        }
+    });
+    let mut png = Vec::new();
+    stripes
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    d["textures"] = json!([{"source": 0}]);
+    d["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(&png))}]);
+    let model = load(&write("stripes.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
+    let t = model.primitives[0].textures[lanterna_passes::lighting::Slot::BaseColor as usize]
+        .expect("a base colour texture");
+    assert_eq!(
+        t.sampler.max_anisotropy, 16,
+        "on by default in the glTF path"
+    );
+    let mut iso = model.clone();
+    iso.primitives[0].textures[lanterna_passes::lighting::Slot::BaseColor as usize]
+        .as_mut()
+        .unwrap()
+        .sampler
+        .max_anisotropy = 1;
+    let camera = lanterna_scene::Camera {
+        eye: Vec3::new(0.0, 0.25, 1.0),
+        target: Vec3::new(0.0, 0.0, -12.0),
+        up: Vec3::Y,
+        fov_degrees: 40.0,
+        near: 0.05,
+        far: 100.0,
+    };
+    let mut v = view();
+    v.camera = camera;
+    v.view_proj = camera.view_proj(1.0);
+    v.eye = camera.eye;
+    // Horizontal contrast over the floor (pairs of neighbours both on it,
+    // so its silhouette against the black does not count).
+    let contrast = |img: &image::RgbaImage| {
+        let (mut sum, mut count) = (0u32, 0u32);
+        for y in 0..W {
+            for x in (W / 4)..(3 * W / 4) {
+                let a = img.get_pixel(x, y).0[1] as i32;
+                let b = img.get_pixel(x + 1, y).0[1] as i32;
+                if a > 20 && b > 20 {
+                    sum += a.abs_diff(b);
+                    count += 1;
+                }
+            }
+        }
+        sum as f32 / count.max(1) as f32
+    };
+    let sharp_image = draw_model(&model, &v);
+    let blurred_image = draw_model(&iso, &v);
+    lanterna_tests::golden::save_for_inspection("anisotropic", &sharp_image);
+    lanterna_tests::golden::save_for_inspection("isotropic", &blurred_image);
+    let sharp = contrast(&sharp_image);
+    let blurred = contrast(&blurred_image);
+    assert!(
+        sharp > 2.0 * blurred.max(1.0),
+        "anisotropic {sharp:.1} against isotropic {blurred:.1} levels between neighbours"
+    );
+}

@@ -28,6 +28,9 @@ pub struct DeviceInfo {
     /// Valid bits of the queue's timestamps; 0: the queue has none (no
     /// per-pass GPU times).
     pub timestamp_bits: u32,
+    /// Whether samplers may filter anisotropically (`samplerAnisotropy`,
+    /// enabled when offered; up to `limits.max_sampler_anisotropy`).
+    pub sampler_anisotropy: bool,
 }
 
 /// A physical device that fits, with its graphics+compute queue family.
@@ -126,6 +129,7 @@ fn check(
     let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
     // SAFETY: as above; `f2` chains a valid 1.3 feature struct.
     unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+    let sampler_anisotropy = f2.features.sampler_anisotropy == vk::TRUE;
     let maintenance4 = f13.maintenance4 == vk::TRUE;
     // SAFETY: as above.
     let extensions =
@@ -175,6 +179,7 @@ fn check(
             pipeline_cache_uuid: props.pipeline_cache_uuid,
             list_restart,
             timestamp_bits: families[queue_family].timestamp_valid_bits,
+            sampler_anisotropy,
         },
     })
 }
@@ -200,8 +205,11 @@ impl DeviceOwner {
         if candidate.swapchain {
             extensions.push(ash::khr::swapchain::NAME.as_ptr());
         }
+        let features = vk::PhysicalDeviceFeatures::default()
+            .sampler_anisotropy(candidate.info.sampler_anisotropy);
         let mut info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
+            .enabled_features(&features)
             .push_next(&mut f13);
         if candidate.info.list_restart {
             extensions.push(ash::ext::primitive_topology_list_restart::NAME.as_ptr());

@@ -22,6 +22,10 @@ pub struct SamplerDesc {
     pub address_u: vk::SamplerAddressMode,
     /// Addressing in v (and w).
     pub address_v: vk::SamplerAddressMode,
+    /// The most anisotropic samples (1: off). Clamped to the device's
+    /// `maxSamplerAnisotropy`, and off where the device has no
+    /// `samplerAnisotropy`.
+    pub max_anisotropy: u8,
 }
 
 impl SamplerDesc {
@@ -39,7 +43,15 @@ impl SamplerDesc {
             mipmap: Some(mipmap),
             address_u: address,
             address_v: address,
+            max_anisotropy: 1,
         }
+    }
+
+    /// This sampler filtering with up to `samples` anisotropic samples
+    /// where the device can (16 is what viewers use).
+    pub const fn anisotropic(mut self, samples: u8) -> Self {
+        self.max_anisotropy = samples;
+        self
     }
 
     /// Linear filtering, clamped to the edge.
@@ -69,6 +81,12 @@ impl std::fmt::Debug for Sampler {
 impl Sampler {
     /// Creates a sampler (over every mip level when `desc.mipmap` is set).
     pub fn new(ctx: &Context, desc: SamplerDesc) -> Result<Self> {
+        let info = &ctx.shared.info;
+        let anisotropy = if info.sampler_anisotropy {
+            (desc.max_anisotropy.max(1) as f32).min(info.limits.max_sampler_anisotropy.max(1.0))
+        } else {
+            1.0
+        };
         // Without mipmapping, max_lod 0.25 keeps level 0 (the Vulkan
         // spec's recommended way to turn mip selection off).
         let info = vk::SamplerCreateInfo::default()
@@ -78,6 +96,8 @@ impl Sampler {
             .address_mode_u(desc.address_u)
             .address_mode_v(desc.address_v)
             .address_mode_w(desc.address_v)
+            .anisotropy_enable(anisotropy > 1.0)
+            .max_anisotropy(anisotropy)
             .max_lod(if desc.mipmap.is_some() {
                 vk::LOD_CLAMP_NONE
             } else {

@@ -129,7 +129,8 @@ fn texture_use(info: &Value) -> TextureUse {
 
 /// A glTF sampler as a [`SamplerDesc`]: filters as given (linear where
 /// unset), mipmaps when the minification filter names a mip mode or is
-/// unset ("auto", as viewers do), wrap S and T.
+/// unset ("auto", as viewers do), wrap S and T, and 16x anisotropic
+/// filtering for a linear, mipmapped minification.
 pub(super) fn sampler(s: &gltf::texture::Sampler) -> SamplerDesc {
     use gltf::texture::{MagFilter, MinFilter, WrappingMode};
     let wrap = |w: WrappingMode| match w {
@@ -160,8 +161,18 @@ pub(super) fn sampler(s: &gltf::texture::Sampler) -> SamplerDesc {
         mipmap,
         address_u: wrap(s.wrap_s()),
         address_v: wrap(s.wrap_t()),
+        // Textures at grazing angles stay sharp, as viewers draw them.
+        max_anisotropy: if mipmap.is_some() && min_filter == l {
+            GLTF_ANISOTROPY
+        } else {
+            1
+        },
     }
 }
+
+/// The anisotropic samples of a glTF texture's linear, mipmapped sampler
+/// (where the device filters anisotropically).
+pub const GLTF_ANISOTROPY: u8 = 16;
 
 /// A decoded image as RGBA8: 16-bit channels rounded to 8 bits, missing
 /// channels filled as glTF reads them (grey → RGB, alpha 1). `None`: a
