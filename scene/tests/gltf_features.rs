@@ -766,3 +766,103 @@ fn textures_at_grazing_angles_stay_sharp_with_anisotropic_filtering() {
         "anisotropic {sharp:.1} against isotropic {blurred:.1} levels between neighbours"
     );
 }
+
+/// KHR_materials_ior and the factors of KHR_materials_specular: the
+/// dielectric's f0 is `min(((ior − 1)/(ior + 1))² × specularColorFactor, 1)`
+/// and its Fresnel runs from f0 × specularFactor to specularFactor, as the
+/// Khronos renderer evaluates them. A rough dielectric quad head-on under a
+/// white light matches the CPU twin within 2/255 for each, and a higher
+/// ior reflects more; the extensions' numbers out of range are refused.
+#[test]
+fn ior_and_specular_change_the_dielectric_as_their_extensions_define() {
+    use lanterna_passes::lighting::pbr_spec::shade_pbr;
+    use lanterna_passes::lighting::{MetallicRoughness, PbrMaterial};
+    let material = |ext: Value| {
+        json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.3, 0.6, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.35},
+            "extensions": ext
+        })
+    };
+    let cases = [
+        ("ior-default.gltf", json!({}), 1.5, 1.0, Vec3::ONE),
+        (
+            "ior-2.5.gltf",
+            json!({"KHR_materials_ior": {"ior": 2.5}}),
+            2.5,
+            1.0,
+            Vec3::ONE,
+        ),
+        (
+            "specular.gltf",
+            json!({"KHR_materials_specular": {"specularFactor": 0.4, "specularColorFactor": [1.0, 0.5, 2.0]}}),
+            1.5,
+            0.4,
+            Vec3::new(1.0, 0.5, 2.0),
+        ),
+    ];
+    let mut greens = Vec::new();
+    for (name, ext, ior, specular, specular_color) in cases {
+        let mut d = quad_doc(0.0, material(ext));
+        d["extensionsUsed"] = json!(["KHR_materials_ior", "KHR_materials_specular"]);
+        let model = load(&write(name, &d)).unwrap_or_else(|e| panic!("{e}"));
+        let m = &model.primitives[0].material;
+        assert_eq!(
+            (m.ior, m.specular, m.specular_color),
+            (ior, specular, specular_color)
+        );
+        assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+        let want_values = PbrMaterial {
+            ior,
+            specular_color,
+            ..PbrMaterial::default()
+        };
+        let mut cpu = MetallicRoughness::new(Vec3::new(0.2, 0.3, 0.6), 0.0, 0.35);
+        cpu.f0_dielectric = want_values.f0_dielectric();
+        cpu.specular_weight = specular;
+        let v = view();
+        let c = shade_pbr(Vec3::ZERO, Vec3::Z, v.eye, &v.lights, &cpu, &v.ambient);
+        let want = [encode(c.x), encode(c.y), encode(c.z)];
+        let got = draw_model(&model, &v).get_pixel(W / 2, W / 2).0;
+        assert!(near(got, want, 2), "{name}: {got:?} against {want:?}");
+        greens.push(got[1]);
+    }
+    assert!(
+        greens[1] > greens[0] + 3,
+        "a higher ior reflects more: {greens:?}"
+    );
+    for (ext, says) in [
+        (
+            json!({"KHR_materials_ior": {"ior": 0.5}}),
+            "KHR_materials_ior.ior is 0.5",
+        ),
+        (
+            json!({"KHR_materials_specular": {"specularFactor": 2.0}}),
+            "specularFactor is 2.0",
+        ),
+        (
+            json!({"KHR_materials_specular": {"specularColorFactor": [1.0, -1.0, 1.0]}}),
+            "specularColorFactor",
+        ),
+    ] {
+        let e = load(&write("bad-ior.gltf", &quad_doc(0.0, material(ext)))).unwrap_err();
+        assert!(
+            e.to_string().contains(says) && e.to_string().contains("materials[0]"),
+            "{e}"
+        );
+    }
+    // Specular textures are not drawn: said once.
+    let mut d = quad_doc(
+        0.0,
+        material(json!({"KHR_materials_specular": {"specularTexture": {"index": 0}}})),
+    );
+    d["extensionsUsed"] = json!(["KHR_materials_specular"]);
+    let model = load(&write("specular-texture.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        model
+            .warnings
+            .iter()
+            .any(|w| w.contains("KHR_materials_specular textures")),
+        "{:?}",
+        model.warnings
+    );
+}

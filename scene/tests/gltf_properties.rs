@@ -64,7 +64,17 @@ fn the_seed_loads() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+    // A fixed seed, so ci/test is reproducible; LANTERNA_PROPTEST_CASES
+    // and a random seed (LANTERNA_PROPTEST_RANDOM=1) explore further.
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("LANTERNA_PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(512),
+        rng_seed: if std::env::var("LANTERNA_PROPTEST_RANDOM").as_deref() == Ok("1") {
+            proptest::test_runner::RngSeed::Random
+        } else {
+            proptest::test_runner::RngSeed::Fixed(19)
+        },
+        ..ProptestConfig::default()
+    })]
     #[test]
     fn mutated_models_load_plausibly_or_are_refused(ops in proptest::collection::vec(any::<u8>(), 0..48)) {
         let _ = outcome(&mutated(&ops));

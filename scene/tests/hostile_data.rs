@@ -381,6 +381,12 @@ fn broken_skins_are_refused() {
     )
     .unwrap();
     assert_eq!(m.primitives[0].vertices[1].position, [3.0, 0.0, 0.0]);
+    // Inverse bind matrices must be MAT4 floats (a proptest find: read as
+    // MAT4 from a VEC4 of bytes, the gltf crate's reader asserted).
+    let mut wrong = skinned(1, 1, one);
+    wrong["skins"][0]["inverseBindMatrices"] = json!(1);
+    let e = refused("bind-kind.gltf", &wrong);
+    assert!(e.contains("skins[0].inverseBindMatrices"), "{e}");
     let e = refused("few-binds.gltf", &skinned(2, 1, one));
     assert!(
         e.contains("skins[0] has 2 joints but 1 inverse bind matrices"),

@@ -30,8 +30,8 @@ void main() {
     float m = material.params.x;
     float roughness = material.params.y;
     float alpha = roughness * roughness;
-    vec3 sum = directPbr(worldPos, n, w, b, m, alpha);
+    vec3 sum = directPbr(worldPos, n, w, b, m, alpha, vec3(0.04), 1.0);
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
-    vec3 ambient = ambientPbr(n, w, b, m, ab, material.params.z, roughness);
+    vec3 ambient = ambientPbr(n, w, b, m, ab, material.params.z, roughness, vec3(0.04), 1.0);
     outColor = vec4(clamp(sum + ambient + material.emission.rgb, vec3(0.0), vec3(1.0)), 1.0);
 }

@@ -4,7 +4,8 @@
 // G rough); normal texture with scale; occlusion texture with strength;
 // emissive factor x texture x strength; alpha OPAQUE / MASK (cutoff) /
 // BLEND; double-sided surfaces lit from the side they are seen from;
-// KHR_texture_transform and texCoord per texture; KHR_materials_unlit.
+// KHR_texture_transform and texCoord per texture; KHR_materials_unlit;
+// KHR_materials_ior and the factors of KHR_materials_specular.
 // Textures absent from a material are 1x1 white (normal: flat) and their
 // flag bit is clear. Colour is linear; the target's format encodes it.
 
@@ -18,6 +19,7 @@ layout(set = 0, binding = 1) uniform Material {
     vec4 alpha;        // x cutoff, y mode (0 opaque, 1 mask, 2 blend), z unlit, w double-sided
     uvec4 texCoord;    // uv set of base colour, metallic-roughness, normal, occlusion
     uvec4 more;        // x uv set of emissive, y bits of the textures present
+    vec4 dielectric;   // rgb: the dielectric's f0 (KHR_materials_ior x _specular colour), a: specular weight
     vec4 transform[10]; // per texture (same order, emissive 5th) two rows of a 2x3 matrix
 } material;
 layout(set = 0, binding = 4) uniform texture2D splitSum;
@@ -112,9 +114,10 @@ void main() {
     }
     vec3 w = normalize(scene.eye.xyz - worldPos);
     float alpha = roughness * roughness;
-    vec3 direct = directPbr(worldPos, n, w, base.rgb, m, alpha);
+    vec3 direct = directPbr(worldPos, n, w, base.rgb, m, alpha, material.dielectric.rgb, material.dielectric.a);
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
-    vec3 ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness);
+    vec3 ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness, material.dielectric.rgb,
+        material.dielectric.a);
     // Unclamped into a linear HDR target (tone mapping follows); an 8-bit
     // target clamps on write, before blending, as Vulkan clamps fixed-point
     // attachments.

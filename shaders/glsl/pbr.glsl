@@ -22,23 +22,25 @@ vec3 schlick(vec3 f0, float x) {
 }
 
 // f of SPEC.md: n the normal, d toward the light, w toward the eye, b the
-// base colour, m metallic; the dielectric (f0 0.04) and the metal (f0 b)
-// mixed by m, as the Khronos glTF Sample Renderer mixes them.
-vec3 brdf(vec3 n, vec3 d, vec3 w, vec3 b, float m, float alpha) {
+// base colour, m metallic, f0d and sw the dielectric's reflectance and
+// specular weight (0.04 and 1; KHR_materials_ior and _specular change
+// them); the dielectric (Fresnel from f0d sw to sw) and the metal (from b
+// to 1) mixed by m, as the Khronos glTF Sample Renderer mixes them.
+vec3 brdf(vec3 n, vec3 d, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float sw) {
     vec3 h = normalize(d + w);
     float vh = abs(dot(w, h));
     float a2 = alpha * alpha;
     float nh = dot(n, h);
     float t = nh * nh * (a2 - 1.0) + 1.0;
     float dv = a2 / max(PI * t * t, 1e-12) * visibility(dot(n, d), dot(n, w), alpha);
-    vec3 fd = schlick(vec3(0.04), vh);
+    vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - vh, 0.0, 1.0), 5.0);
     vec3 dielectric = (vec3(1.0) - fd) * b / PI + fd * dv;
     vec3 metal = schlick(b, vh) * dv;
     return mix(dielectric, metal, m);
 }
 
 // Sum over the Scene block's lights of L_l * pi * f * clamp(n.d).
-vec3 directPbr(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha) {
+vec3 directPbr(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float sw) {
     vec3 sum = vec3(0.0);
     for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
         Light light = scene.lights[i];
@@ -50,28 +52,29 @@ vec3 directPbr(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha) {
         vec3 d = lightDirection(worldPos, kind, position);
         vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
             normalize(light.direction.xyz), light.direction.w, light.params.x);
-        sum = sum + l * PI * brdf(n, d, w, b, m, alpha) * clamp(dot(n, d), 0.0, 1.0);
+        sum = sum + l * PI * brdf(n, d, w, b, m, alpha, f0d, sw) * clamp(dot(n, d), 0.0, 1.0);
     }
     return sum;
 }
 
 // The split sum with multiple-scattering compensation (Fdez-Aguera 2019)
-// of SPEC.md: FssEss + FmsEms for reflectance f0 at n.w, roughness rho and
-// the table's (A, B).
-vec3 iblFresnel(vec3 f0, float nw, float roughness, vec2 ab) {
+// of SPEC.md: FssEss + FmsEms for reflectance f0 and specular weight sw at
+// n.w, roughness rho and the table's (A, B).
+vec3 iblFresnel(vec3 f0, float sw, float nw, float roughness, vec2 ab) {
     vec3 kS = f0 + (max(vec3(1.0 - roughness), f0) - f0) * pow(clamp(1.0 - nw, 0.0, 1.0), 5.0);
-    vec3 fssEss = kS * ab.x + ab.y;
+    vec3 fssEss = sw * (kS * ab.x + ab.y);
     float eMs = 1.0 - (ab.x + ab.y);
-    vec3 fAvg = f0 + (vec3(1.0) - f0) / 21.0;
+    vec3 fAvg = sw * (f0 + (vec3(1.0) - f0) / 21.0);
     vec3 fmsEms = eMs * fssEss * fAvg / (vec3(1.0) - fAvg * eMs);
     return fssEss + fmsEms;
 }
 
 // o ((1 - m) mix(E(n) b, S, F_d) + m F_m S) with E the ambient model at n,
 // S the prefiltered environment at the reflection r (or the ambient model
-// there), F the compensated split sum of the dielectric (f0 0.04) and of
-// the metal (f0 b), and (A, B) from the split-sum table `ab`.
-vec3 ambientPbr(vec3 n, vec3 w, vec3 b, float m, vec2 ab, float occlusion, float roughness) {
+// there), F the compensated split sum of the dielectric (f0d, weight sw)
+// and of the metal (f0 b), and (A, B) from the split-sum table `ab`.
+vec3 ambientPbr(vec3 n, vec3 w, vec3 b, float m, vec2 ab, float occlusion, float roughness,
+    vec3 f0d, float sw) {
     vec3 r = 2.0 * n * dot(n, w) - w;
     vec3 s;
     uint levels = scene.counts.z;
@@ -81,8 +84,8 @@ vec3 ambientPbr(vec3 n, vec3 w, vec3 b, float m, vec2 ab, float occlusion, float
         s = ambientLight(r);
     }
     float nw = clamp(dot(n, w), 0.0, 1.0);
-    vec3 fd = iblFresnel(vec3(0.04), nw, roughness, ab);
-    vec3 fm = iblFresnel(b, nw, roughness, ab);
+    vec3 fd = iblFresnel(f0d, sw, nw, roughness, ab);
+    vec3 fm = iblFresnel(b, 1.0, nw, roughness, ab);
     vec3 dielectric = mix(ambientLight(n) * b, s, fd);
     vec3 metal = fm * s;
     return occlusion * mix(dielectric, metal, m);

@@ -311,7 +311,7 @@ fn a_smooth_metal_mirrors_the_environment_the_right_way_up() {
             let e = if r.y > 0.0 { sky } else { ground };
             let n_w = n.dot(w).clamp(0.0, 1.0);
             let ab = split_sum(n_w, 0.0, SPLIT_SUM_SAMPLES);
-            let v = e * ibl_fresnel(b, n_w, 0.0, ab);
+            let v = e * ibl_fresnel(b, 1.0, n_w, 0.0, ab);
             Some([unorm(v.x), unorm(v.y), unorm(v.z), 255])
         },
         Tolerance::channel(3),

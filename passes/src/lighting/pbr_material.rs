@@ -140,6 +140,15 @@ pub struct PbrMaterial {
     pub double_sided: bool,
     /// KHR_materials_unlit: base colour only.
     pub unlit: bool,
+    /// KHR_materials_ior's index of refraction (1.5: the dielectric's f0 is
+    /// 0.04).
+    pub ior: f32,
+    /// KHR_materials_specular's `specularFactor` (the dielectric's specular
+    /// weight).
+    pub specular: f32,
+    /// KHR_materials_specular's `specularColorFactor` (linear RGB, scaling
+    /// the dielectric's f0).
+    pub specular_color: Vec3,
     /// How each slot's texture is read, when the material has one.
     pub textures: [Option<TextureUse>; 5],
 }
@@ -158,8 +167,21 @@ impl Default for PbrMaterial {
             alpha: AlphaMode::Opaque,
             double_sided: false,
             unlit: false,
+            ior: 1.5,
+            specular: 1.0,
+            specular_color: Vec3::ONE,
             textures: [None; 5],
         }
+    }
+}
+
+impl PbrMaterial {
+    /// The dielectric's reflectance at normal incidence:
+    /// `min(((ior − 1) / (ior + 1))² × specular colour, 1)`
+    /// (KHR_materials_ior, KHR_materials_specular).
+    pub fn f0_dielectric(&self) -> Vec3 {
+        let r = (self.ior - 1.0) / (self.ior + 1.0);
+        (Vec3::splat(r * r) * self.specular_color).min(Vec3::ONE)
     }
 }
 
@@ -173,6 +195,7 @@ pub struct PbrMaterialBlock {
     alpha: [f32; 4],
     tex_coord: [u32; 4],
     more: [u32; 4],
+    dielectric: [f32; 4],
     transform: [[f32; 4]; 10],
 }
 
@@ -219,6 +242,7 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 set(Slot::Occlusion),
             ],
             more: [set(Slot::Emissive), bits, 0, 0],
+            dielectric: m.f0_dielectric().extend(m.specular).to_array(),
             transform,
         }
     }

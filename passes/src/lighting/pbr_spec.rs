@@ -6,12 +6,13 @@
 //!
 //! ```text
 //! F(f0, x)  = f0 + (1 − f0) (1 − x)^5
-//! f         = (1 − m) ((1 − F(0.04, v·h)) b / π + F(0.04, v·h) D Vis) + m F(b, v·h) D Vis
-//! F_ibl(f0) = FssEss + FmsEms, where
-//!     k_S    = f0 + (max(1 − ρ, f0) − f0) (1 − n·ω)^5,  FssEss = k_S A + B,
-//!     E_ms   = 1 − (A + B),  F_avg = f0 + (1 − f0) / 21,
+//! F_d(x)    = f0_d s + (s − f0_d s) (1 − x)^5   (f0_d 0.04, specular weight s 1; KHR_materials_ior, _specular)
+//! f         = (1 − m) ((1 − F_d(v·h)) b / π + F_d(v·h) D Vis) + m F(b, v·h) D Vis
+//! F_ibl(f0, s) = FssEss + FmsEms, where
+//!     k_S    = f0 + (max(1 − ρ, f0) − f0) (1 − n·ω)^5,  FssEss = s (k_S A + B),
+//!     E_ms   = 1 − (A + B),  F_avg = s (f0 + (1 − f0) / 21),
 //!     FmsEms = E_ms FssEss F_avg / (1 − F_avg E_ms)
-//! ambient   = o ((1 − m) mix(E(n) b, S(r, ρ), F_ibl(0.04)) + m F_ibl(b) S(r, ρ))
+//! ambient   = o ((1 − m) mix(E(n) b, S(r, ρ), F_ibl(f0_d, s)) + m F_ibl(b, 1) S(r, ρ))
 //! L         = clamp(Σ_l L_l π f clamp(n·d_l) + ambient + m_E)
 //! ```
 //!
@@ -37,6 +38,12 @@ pub struct MetallicRoughness {
     pub occlusion: f32,
     /// Emission `m_E`.
     pub emission: Vec3,
+    /// The dielectric's reflectance at normal incidence `f0_d` (0.04;
+    /// KHR_materials_ior and _specular change it).
+    pub f0_dielectric: Vec3,
+    /// The dielectric's specular weight (1; KHR_materials_specular's
+    /// factor).
+    pub specular_weight: f32,
 }
 
 impl MetallicRoughness {
@@ -49,6 +56,8 @@ impl MetallicRoughness {
             roughness,
             occlusion: 1.0,
             emission: Vec3::ZERO,
+            f0_dielectric: Vec3::splat(0.04),
+            specular_weight: 1.0,
         }
     }
 }
@@ -80,20 +89,22 @@ pub fn brdf(n: Vec3, d: Vec3, w: Vec3, m: &MetallicRoughness) -> Vec3 {
     let h = (d + w).normalize();
     let v_h = w.dot(h).abs();
     let dv = ggx(n.dot(h), alpha) * visibility(n.dot(d), n.dot(w), alpha);
-    let fd = schlick(Vec3::splat(0.04), v_h);
+    let (f0, sw) = (m.f0_dielectric * m.specular_weight, m.specular_weight);
+    let fd = f0 + (Vec3::splat(sw) - f0) * (1.0 - v_h).clamp(0.0, 1.0).powi(5);
     let dielectric = (Vec3::ONE - fd) * m.base_color / PI + fd * dv;
     let metal = schlick(m.base_color, v_h) * dv;
     dielectric.lerp(metal, m.metallic)
 }
 
 /// `F_ibl(f0)` of the module docs: the split sum `(A, B)` at `n·ω`
-/// (`n_w`) and roughness `ρ` with multiple-scattering compensation.
-pub fn ibl_fresnel(f0: Vec3, n_w: f32, roughness: f32, (a, b): (f32, f32)) -> Vec3 {
+/// (`n_w`) and roughness `ρ` with multiple-scattering compensation, for
+/// specular weight `sw` (1 but for KHR_materials_specular's dielectric).
+pub fn ibl_fresnel(f0: Vec3, sw: f32, n_w: f32, roughness: f32, (a, b): (f32, f32)) -> Vec3 {
     let k_s =
         f0 + ((Vec3::splat(1.0 - roughness)).max(f0) - f0) * (1.0 - n_w).clamp(0.0, 1.0).powi(5);
-    let fss_ess = k_s * a + Vec3::splat(b);
+    let fss_ess = sw * (k_s * a + Vec3::splat(b));
     let e_ms = 1.0 - (a + b);
-    let f_avg = f0 + (Vec3::ONE - f0) / 21.0;
+    let f_avg = sw * (f0 + (Vec3::ONE - f0) / 21.0);
     let fms_ems = e_ms * fss_ess * f_avg / (Vec3::ONE - f_avg * e_ms);
     fss_ess + fms_ems
 }
@@ -102,8 +113,8 @@ pub fn ibl_fresnel(f0: Vec3, n_w: f32, roughness: f32, (a, b): (f32, f32)) -> Ve
 /// normal (`E(n)`), `s` the prefiltered environment at the reflection
 /// (`S(r, ρ)`), `ab` the split-sum table at `n·ω` (`n_w`).
 pub fn ambient_pbr(m: &MetallicRoughness, e: Vec3, s: Vec3, n_w: f32, ab: (f32, f32)) -> Vec3 {
-    let fd = ibl_fresnel(Vec3::splat(0.04), n_w, m.roughness, ab);
-    let fm = ibl_fresnel(m.base_color, n_w, m.roughness, ab);
+    let fd = ibl_fresnel(m.f0_dielectric, m.specular_weight, n_w, m.roughness, ab);
+    let fm = ibl_fresnel(m.base_color, 1.0, n_w, m.roughness, ab);
     let dielectric = (e * m.base_color) * (Vec3::ONE - fd) + s * fd;
     let metal = fm * s;
     m.occlusion * dielectric.lerp(metal, m.metallic)

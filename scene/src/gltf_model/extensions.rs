@@ -14,6 +14,8 @@ use super::GltfError;
 /// The extensions whose effect Lanterna renders.
 pub const SUPPORTED: &[&str] = &[
     "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
     "KHR_materials_unlit",
     "KHR_mesh_quantization",
     "KHR_texture_transform",
@@ -89,6 +91,86 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
         warnings.push(format!(
             "warning: {file} reads TEXCOORD_2 or above ({}): read from TEXCOORD_1",
             plural(high, "texture")
+        ));
+    }
+    // The numbers of KHR_materials_ior and KHR_materials_specular, in the
+    // ranges their specifications give (ior 0 is a mirror's f0 of 1).
+    for (k, m) in raw
+        .get("materials")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .enumerate()
+    {
+        let ext = |name: &str, key: &str| {
+            m.get("extensions")
+                .and_then(|e| e.get(name))
+                .and_then(|x| x.get(key))
+        };
+        let bad = |what: &str, v: &Value, rule: &str| {
+            GltfError::new(
+                path,
+                format!("materials[{k}].extensions.{what} is {v}: {rule}"),
+            )
+        };
+        if let Some(v) = ext("KHR_materials_ior", "ior") {
+            let ok = v
+                .as_f64()
+                .is_some_and(|x| x == 0.0 || (x >= 1.0 && x.is_finite()));
+            if !ok {
+                return Err(bad(
+                    "KHR_materials_ior.ior",
+                    v,
+                    "it must be 0 or at least 1",
+                ));
+            }
+        }
+        if let Some(v) = ext("KHR_materials_specular", "specularFactor") {
+            if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
+                return Err(bad(
+                    "KHR_materials_specular.specularFactor",
+                    v,
+                    "it must lie in [0, 1]",
+                ));
+            }
+        }
+        if let Some(v) = ext("KHR_materials_specular", "specularColorFactor") {
+            let ok = v.as_array().is_some_and(|a| {
+                a.len() == 3
+                    && a.iter()
+                        .all(|x| x.as_f64().is_some_and(|x| x >= 0.0 && x.is_finite()))
+            });
+            if !ok {
+                return Err(bad(
+                    "KHR_materials_specular.specularColorFactor",
+                    v,
+                    "it must be three numbers of 0 or more",
+                ));
+            }
+        }
+    }
+    // KHR_materials_specular's factors are drawn, its textures are not.
+    let specular_textures = raw
+        .get("materials")
+        .and_then(Value::as_array)
+        .map_or(0, |materials| {
+            materials
+                .iter()
+                .filter(|m| {
+                    m.get("extensions")
+                        .and_then(|e| e.get("KHR_materials_specular"))
+                        .is_some_and(|x| {
+                            x.get("specularTexture").is_some()
+                                || x.get("specularColorTexture").is_some()
+                        })
+                })
+                .count()
+        });
+    if specular_textures > 0 {
+        warnings.push(format!(
+            "warning: {file} uses KHR_materials_specular textures ({}): drawn with the factors \
+             alone",
+            plural(specular_textures, "material")
         ));
     }
     let morphs = raw

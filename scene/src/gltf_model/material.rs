@@ -79,6 +79,24 @@ pub(super) fn read(
         gltf::material::AlphaMode::Blend => AlphaMode::Blend,
     };
     let strength = material.emissive_strength().unwrap_or(1.0);
+    let extension = |name: &str, key: &str| {
+        raw.and_then(|r| r.get("extensions"))
+            .and_then(|e| e.get(name))
+            .and_then(|x| x.get(key))
+    };
+    let number = |v: Option<&Value>, d: f32| v.and_then(Value::as_f64).map_or(d, |x| x as f32);
+    let ior = number(extension("KHR_materials_ior", "ior"), 1.5);
+    let specular = number(extension("KHR_materials_specular", "specularFactor"), 1.0);
+    let specular_color = match extension("KHR_materials_specular", "specularColorFactor")
+        .and_then(Value::as_array)
+    {
+        Some(a) if a.len() == 3 => Vec3::new(
+            number(a.first(), 1.0),
+            number(a.get(1), 1.0),
+            number(a.get(2), 1.0),
+        ),
+        _ => Vec3::ONE,
+    };
     let values = PbrMaterial {
         base_color: Vec4::from(pbr.base_color_factor()),
         metallic: pbr.metallic_factor(),
@@ -89,6 +107,9 @@ pub(super) fn read(
         alpha,
         double_sided: material.double_sided(),
         unlit: material.unlit(),
+        ior,
+        specular,
+        specular_color,
         textures: uses,
     };
     (values, textures)

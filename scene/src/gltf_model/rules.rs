@@ -501,6 +501,19 @@ fn check_accessor_kinds(path: &Path, root: &gltf::json::Root) -> Result<(), Gltf
             ));
         }
     }
+    for (k, skin) in root.skins.iter().enumerate() {
+        if let Some(inverse) = &skin.inverse_bind_matrices {
+            uses.push((
+                inverse.value(),
+                format!("skins[{k}].inverseBindMatrices"),
+                Kind {
+                    what: "inverse bind matrices",
+                    types: &[Type::Mat4],
+                    components: FLOAT,
+                },
+            ));
+        }
+    }
     for (index, at, kind) in uses {
         let Some(accessor) = root.accessors.get(index) else {
             return Err(GltfError::new(
