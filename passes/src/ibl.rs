@@ -306,12 +306,38 @@ pub fn declare_to_cube<'a>(
     cube: ImageHandle,
 ) {
     let (face, _) = graph.image_extent(cube);
+    let mut push = face.to_le_bytes().to_vec();
+    push.extend(0f32.to_le_bytes());
     graph.add_compute_pass(name).dispatch(
         Dispatch::new(pipeline)
             .texture("environment", environment)
             .sampler("linear", sampler)
             .storage_image("cube", cube)
-            .push_constants(&face.to_le_bytes())
+            .push_constants(&push)
+            .groups_for_3d(face, face, 6),
+    );
+}
+
+/// [`declare_to_cube`] into mip level `level` of `cube`, reading
+/// `environment` (mipmapped) at level `lod`.
+pub fn declare_to_cube_level<'a>(
+    graph: &mut RenderGraph<'a>,
+    name: &str,
+    (pipeline, sampler): (&'a ComputePipeline, &'a Sampler),
+    environment: ImageHandle,
+    (cube, level): (ImageHandle, u32),
+    lod: f32,
+) {
+    let (face, _) = graph.image_extent(cube);
+    let face = (face >> level).max(1);
+    let mut push = face.to_le_bytes().to_vec();
+    push.extend(lod.to_le_bytes());
+    graph.add_compute_pass(name).dispatch(
+        Dispatch::new(pipeline)
+            .texture("environment", environment)
+            .sampler("linear", sampler)
+            .storage_image_level("cube", cube, level)
+            .push_constants(&push)
             .groups_for_3d(face, face, 6),
     );
 }

@@ -1,8 +1,10 @@
 //! The environment as the metallic–roughness pass's specular light and as a
 //! background: the environment resampled into a sky cubemap, and that
 //! filtered into the prefiltered environment `S(r, ρ)` of SPEC.md — one mip
-//! level a roughness step, GGX importance sampled — by compute passes on
-//! the graph, one dispatch a level ([`Prefilter::declare`]).
+//! level a roughness step, GGX importance sampled, each sample read from
+//! the sky's mip level that matches its solid angle (filtered importance
+//! sampling) — by compute passes on the graph, one dispatch a level
+//! ([`Prefilter::declare`]).
 
 use lanterna::graph::{Dispatch, GraphRunner, ImageHandle, Output, RenderGraph};
 use lanterna::{
@@ -15,9 +17,12 @@ use crate::ibl::Environment;
 /// The prefiltered environment's levels: level k has roughness k / 5.
 pub const LEVELS: u32 = 6;
 /// Its level-0 face size.
-pub const FACE: u32 = 64;
-/// The sky cubemap's face size (the background and the filter's source).
-pub const SKY_FACE: u32 = 128;
+pub const FACE: u32 = 256;
+/// The sky cubemap's face size (the background and the filter's source),
+/// with a full mip chain for filtered importance sampling.
+pub const SKY_FACE: u32 = 512;
+/// The sky cubemap's mip levels (512 down to 1).
+pub const SKY_LEVELS: u32 = 10;
 /// GGX samples per texel of the levels above 0.
 pub const SAMPLES: u32 = 128;
 
@@ -79,19 +84,31 @@ impl Prefilter {
         prefiltered: ImageHandle,
     ) -> ImageHandle {
         let (face, _) = graph.image_extent(prefiltered);
-        crate::ibl::declare_to_cube(
-            graph,
-            "sky cube",
-            (&self.to_cube, &self.linear),
-            environment,
-            sky,
-        );
+        let (env_width, _) = graph.image_extent(environment);
+        let (sky_face, _) = graph.image_extent(sky);
+        let sky_levels = graph_levels(graph, sky);
+        for level in 0..sky_levels {
+            // The environment's level whose texels match this cube level's
+            // (an equirectangular image is 4 faces wide).
+            let size = (sky_face >> level).max(1);
+            let lod = (env_width as f32 / (4.0 * size as f32)).log2().max(0.0);
+            crate::ibl::declare_to_cube_level(
+                graph,
+                &format!("sky cube level {level}"),
+                (&self.to_cube, &self.linear),
+                environment,
+                (sky, level),
+                lod,
+            );
+        }
         for level in 0..LEVELS {
             let size = (face >> level).max(1);
             let mut push = Vec::new();
             push.extend(size.to_le_bytes());
             push.extend(SAMPLES.to_le_bytes());
             push.extend(level_roughness(level).to_le_bytes());
+            push.extend(sky_face.to_le_bytes());
+            push.extend(sky_levels.to_le_bytes());
             graph
                 .add_compute_pass(&format!("prefilter level {level}"))
                 .dispatch(
@@ -109,18 +126,21 @@ impl Prefilter {
     /// Uploads `env` and runs [`Prefilter::declare`] as a graph (waited
     /// for): the sky cube and the prefiltered environment.
     pub fn maps(&self, ctx: &Context, env: &Environment) -> Result<EnvironmentMaps> {
-        let image = ctx.upload_texels(
-            "environment",
-            vk::Format::R32G32B32A32_SFLOAT,
-            env.width,
-            env.height,
-            &env.rgba32f_bytes(),
-        )?;
+        // Mipmapped, so that the sky cube's small levels read filtered
+        // texels (a device that cannot blit 32-bit floats linearly gets
+        // level 0 alone).
+        let bytes = env.rgba32f_bytes();
+        let fmt = vk::Format::R32G32B32A32_SFLOAT;
+        let image = ctx
+            .upload_texture("environment", fmt, (env.width, env.height), &bytes, true)
+            .or_else(|_| ctx.upload_texels("environment", fmt, env.width, env.height, &bytes))?;
         let usage = vk::ImageUsageFlags::STORAGE
             | vk::ImageUsageFlags::SAMPLED
             | vk::ImageUsageFlags::TRANSFER_SRC;
         let fmt = vk::Format::R32G32B32A32_SFLOAT;
-        let sky = Image::new(ctx, &ImageDesc::new_cube("sky", fmt, SKY_FACE, usage))?;
+        let mut sky_desc = ImageDesc::new_cube("sky", fmt, SKY_FACE, usage);
+        sky_desc.mip_levels = SKY_LEVELS;
+        let sky = Image::new(ctx, &sky_desc)?;
         let mut desc = ImageDesc::new_cube("prefiltered environment", fmt, FACE, usage);
         desc.mip_levels = LEVELS;
         let prefiltered = Image::new(ctx, &desc)?;
@@ -138,4 +158,9 @@ impl Prefilter {
         }
         Ok(EnvironmentMaps { sky, prefiltered })
     }
+}
+
+/// The mip levels of a declared image.
+fn graph_levels(graph: &RenderGraph, image: ImageHandle) -> u32 {
+    graph.image_info(image).map_or(1, |i| i.mip_levels.max(1))
 }

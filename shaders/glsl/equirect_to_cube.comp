@@ -7,7 +7,9 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 0) uniform texture2D environment;
 layout(set = 0, binding = 1) uniform sampler linear;
 layout(set = 0, binding = 2, rgba32f) uniform writeonly image2DArray cube;
-layout(push_constant) uniform Size { uint faceSize; } size;
+// lod: the environment's mip level to read (a smaller cube level reads a
+// blurrier one, so a mip chain of the cube is filtered, not aliased).
+layout(push_constant) uniform Size { uint faceSize; float lod; } size;
 
 vec3 faceDirection(uint face, vec2 st) {
     float s = st.x;
@@ -30,6 +32,6 @@ void main() {
     float theta = acos(clamp(w.y, -1.0, 1.0));
     float u = fract((atan(w.z, w.x) + 1.57079632679) / 6.28318530718);
     vec2 uv = vec2(u, theta / 3.14159265359);
-    vec4 c = textureLod(sampler2D(environment, linear), uv, 0.0);
+    vec4 c = textureLod(sampler2D(environment, linear), uv, size.lod);
     imageStore(cube, ivec3(int(id.x), int(id.y), int(id.z)), c);
 }

@@ -3,13 +3,24 @@
 // texel direction n = v = r, the environment integrated over GGX-importance-
 // sampled half vectors h of roughness rho (Hammersley points), each light
 // direction l = reflect(-v, h) weighted by n.l (the split-sum's usual
-// weighting), as lanterna_passes::lighting::pbr_spec::prefiltered. Roughness
-// 0 is the environment itself. Level k of L levels has roughness k / (L - 1).
+// weighting), as lanterna_passes::lighting::pbr_spec::prefiltered, each
+// sample read from the source cube's mip level that matches its solid angle
+// (filtered importance sampling, Krivanek and Colbert 2008: a small bright
+// sun leaves no speckle). Roughness 0 is the environment itself. Level k of
+// L levels has roughness k / (L - 1).
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 0) uniform textureCube environment;
 layout(set = 0, binding = 1) uniform sampler linear;
 layout(set = 0, binding = 2, rgba32f) uniform writeonly image2DArray prefiltered;
-layout(push_constant) uniform Push { uint faceSize; uint samples; float roughness; } push;
+// skyFace, skyLevels: the source cube's level-0 size and mip levels, for
+// filtered importance sampling.
+layout(push_constant) uniform Push {
+    uint faceSize;
+    uint samples;
+    float roughness;
+    uint skyFace;
+    uint skyLevels;
+} push;
 
 const float PI = 3.14159265358979;
 
@@ -67,7 +78,18 @@ void main() {
             vec3 l = 2.0 * dot(n, h) * h - n;
             float nl = dot(n, l);
             if (nl > 0.0) {
-                sum = sum + textureLod(samplerCube(environment, linear), l, 0.0).rgb * nl;
+                // pdf of l = D(n.h) (n.h) / (4 v.h), with v = n: D / 4.
+                float a2 = alpha * alpha;
+                float t = cosT * cosT * (a2 - 1.0) + 1.0;
+                float pdf = a2 / (PI * t * t) / 4.0;
+                float sampleAngle = 1.0 / (float(push.samples) * pdf + 1e-6);
+                float texelAngle = 4.0 * PI / (6.0 * float(push.skyFace) * float(push.skyFace));
+                // At most the level of 8-texel faces: coarser levels
+                // average away the lobe's own variation (a bias the CPU
+                // integration shows at roughness 0.8 and 1).
+                float lod = clamp(0.5 * log2(sampleAngle / texelAngle), 0.0,
+                    max(float(push.skyLevels) - 4.0, 0.0));
+                sum = sum + textureLod(samplerCube(environment, linear), l, lod).rgb * nl;
                 weight = weight + nl;
             }
         }

@@ -14,7 +14,7 @@ use lanterna_passes::lighting::pbr_spec::{
 use lanterna_passes::lighting::{
     Ambient, Light, MetallicRoughness, PbrInputs, PbrLighting, SceneUniform,
 };
-use lanterna_passes::prefilter::{level_roughness, Prefilter, FACE, LEVELS, SAMPLES};
+use lanterna_passes::prefilter::{level_roughness, Prefilter, FACE, LEVELS};
 use lanterna_tests::raster::unorm;
 use lanterna_tests::sphere::{ortho, unit_sphere, EYE};
 use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
@@ -239,7 +239,9 @@ fn the_prefiltered_environment_matches_a_cpu_integration_level_by_level() {
                 let s = (i as f32 + 0.5) / size as f32 * 2.0 - 1.0;
                 let t = (j as f32 + 0.5) / size as f32 * 2.0 - 1.0;
                 let n = cube_direction(face as u32, s, t);
-                let want = prefiltered(smooth, n, rough, SAMPLES);
+                // The integral itself (4,096 samples): the GPU's 128, each
+                // read from the sky's mip of its solid angle, land near it.
+                let want = prefiltered(smooth, n, rough, 4096);
                 worst = worst.max((got - want).abs().max_element());
             }
         }
@@ -404,4 +406,54 @@ fn a_mirror_ball_shows_each_panorama_marker_where_the_khronos_renderer_does() {
             "turned: along {at} at {x},{y}: {p:?}, expected {c:?}"
         );
     }
+}
+
+/// Filtered importance sampling: a small, very bright sun (2° wide, 4,000
+/// times the sky) filtered at roughness 0.4 gives a smooth highlight, each
+/// texel near its neighbours' mean; reading every sample from the sky's
+/// top level left a speckle of sample hits and misses.
+#[test]
+fn a_small_bright_sun_leaves_no_speckle_in_the_prefiltered_environment() {
+    // Toward +Z, 30° up: the middle of face 4 (+Z), above its centre.
+    let sun = Vec3::new(0.0, 0.5, 0.866);
+    let env = Environment::from_fn(1024, 512, |w| {
+        let sky = Vec3::new(0.3, 0.45, 0.8);
+        if w.dot(sun) > 1f32.to_radians().cos() {
+            sky + Vec3::splat(2000.0)
+        } else {
+            sky
+        }
+    });
+    let level = 2u32; // roughness 0.4
+    let size = (FACE >> level).max(1);
+    let bytes = sync(|ctx| {
+        let maps = Prefilter::new(ctx)?.maps(ctx, &env)?;
+        ctx.read_image_level_bytes(&maps.prefiltered, ResourceState::SHADER_READ, 4, level)
+    });
+    let at = |i: u32, j: u32| {
+        let k = ((j * size + i) * 16) as usize;
+        f32::from_le_bytes(bytes[k + 4..k + 8].try_into().unwrap())
+    };
+    // The brightest texel of the face and a window around it.
+    let (mut bi, mut bj, mut peak) = (0, 0, 0.0f32);
+    for j in 1..size - 1 {
+        for i in 1..size - 1 {
+            if at(i, j) > peak {
+                (bi, bj, peak) = (i, j, at(i, j));
+            }
+        }
+    }
+    assert!(peak > 1.0, "the sun's highlight is there: {peak}");
+    let mut worst = 0.0f32;
+    for j in bj.saturating_sub(8).max(1)..(bj + 8).min(size - 1) {
+        for i in bi.saturating_sub(8).max(1)..(bi + 8).min(size - 1) {
+            let mean = (at(i - 1, j) + at(i + 1, j) + at(i, j - 1) + at(i, j + 1)) / 4.0;
+            worst = worst.max((at(i, j) - mean).abs() / peak);
+        }
+    }
+    eprintln!("prefiltered sun: peak {peak:.1}, worst departure from the neighbours' mean {worst:.4} of the peak");
+    // Measured: 0.058 with filtered importance sampling, 0.98 with every
+    // sample read from the top level (one sample's hit made a texel 2.5x
+    // its neighbours).
+    assert!(worst < 0.1, "speckle: {worst}");
 }

@@ -170,6 +170,18 @@ impl<'a> RenderGraph<'a> {
         ImageHandle { graph: self.id, id }
     }
 
+    /// The description of a declared image (`None` for a handle of
+    /// another graph).
+    pub fn image_info(&self, image: ImageHandle) -> Option<ImageInfo> {
+        match self.desc.resources.get(image.id) {
+            Some(ResourceDesc {
+                kind: ResourceKind::Image(info),
+                ..
+            }) if image.graph == self.id => Some(*info),
+            _ => None,
+        }
+    }
+
     /// Width and height of a declared image (0×0 for a handle of another
     /// graph).
     pub fn image_extent(&self, image: ImageHandle) -> (u32, u32) {
