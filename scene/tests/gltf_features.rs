@@ -88,13 +88,7 @@ fn draw(doc: &Value, name: &str) -> image::RgbaImage {
 }
 
 fn encode(c: f32) -> u8 {
-    let c = c.clamp(0.0, 1.0);
-    let e = if c <= 0.003_130_8 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    };
-    (e * 255.0).round() as u8
+    lanterna_tests::raster::srgb8(c)
 }
 
 fn near(got: [u8; 4], want: [u8; 3], tolerance: u8) -> bool {

@@ -46,3 +46,15 @@ pub fn classify(
 pub fn unorm(v: f32) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0).round() as u8
 }
+
+/// A linear value in 0..1 encoded with the exact sRGB curve as 8 bits,
+/// rounded to nearest: what an `_SRGB` target stores.
+pub fn srgb8(c: f32) -> u8 {
+    let c = c.clamp(0.0, 1.0);
+    let e = if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    (e * 255.0).round() as u8
+}

@@ -9,6 +9,7 @@ use lanterna::glam::Vec3;
 use lanterna::graph::{GraphRunner, ImageInfo, Output, RenderGraph};
 use lanterna::{vk, ResourceState};
 use lanterna_passes::tonemap::{pbr_neutral, ToneMap, ToneMapping, TonemapPass};
+use lanterna_tests::raster::srgb8;
 use lanterna_tests::try_with_context;
 
 const W: u32 = 64;
@@ -26,16 +27,6 @@ fn ramp(i: u32, row: u32) -> Vec3 {
         Vec3::new(1.0, 0.7, 0.3),
     ][row as usize];
     tint * level
-}
-
-fn srgb(c: f32) -> u8 {
-    let c = c.clamp(0.0, 1.0);
-    let e = if c <= 0.003_130_8 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    };
-    (e * 255.0).round() as u8
 }
 
 #[test]
@@ -71,7 +62,7 @@ fn each_operator_maps_a_ramp_as_its_formula_does() {
                     let want = mapping.apply(ramp(i, row));
                     let got = image.get_pixel(i, row).0;
                     for k in 0..3 {
-                        worst = worst.max(got[k].abs_diff(srgb(want[k])));
+                        worst = worst.max(got[k].abs_diff(srgb8(want[k])));
                     }
                 }
             }
