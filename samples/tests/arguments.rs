@@ -70,6 +70,7 @@ fn zero_sizes_and_unwritable_extensions_are_refused_before_rendering() {
     for (args, says) in [
         (["--tonemap", "filmic"], "neutral"),
         (["--exposure", "0"], "--exposure"),
+        (["--msaa", "3"], "1, 2, 4 or 8"),
     ] {
         let run = Command::new(env!("CARGO_BIN_EXE_gltf-viewer"))
             .args(args)

@@ -583,5 +583,6 @@ fn parse_sized(
         srgb: false,
         background,
         tone_mapping,
+        msaa: 1,
     })
 }

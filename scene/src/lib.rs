@@ -191,6 +191,9 @@ pub struct Scene {
     /// Tone mapping and exposure of the radiance (none: the radiance
     /// clamped, drawn straight into the output).
     pub tone_mapping: lanterna_passes::tonemap::ToneMapping,
+    /// Samples a pixel (MSAA): 1 (none), 2, 4 or 8; the renderer uses the
+    /// most the device supports up to it.
+    pub msaa: u32,
 }
 
 impl Scene {

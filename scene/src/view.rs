@@ -24,6 +24,8 @@ pub struct View {
     pub environment: Option<lanterna_passes::ibl::Environment>,
     /// Tone mapping and exposure (none by default: the radiance clamped).
     pub tone_mapping: lanterna_passes::tonemap::ToneMapping,
+    /// Samples a pixel (1: no MSAA, the default).
+    pub msaa: u32,
 }
 
 impl View {
@@ -53,6 +55,7 @@ impl View {
             srgb: true,
             background: self.environment.is_some(),
             tone_mapping: self.tone_mapping,
+            msaa: self.msaa,
         }
     }
 
@@ -151,6 +154,12 @@ impl View {
         self
     }
 
+    /// This view drawn with `samples` samples a pixel (MSAA).
+    pub fn with_msaa(mut self, samples: u32) -> Self {
+        self.msaa = samples;
+        self
+    }
+
     /// This view with `tone_mapping`.
     pub fn with_tone_mapping(
         mut self,
@@ -177,6 +186,7 @@ impl View {
             },
             environment: None,
             tone_mapping: Default::default(),
+            msaa: 1,
         }
     }
 }

@@ -860,3 +860,27 @@ fn ior_and_specular_change_the_dielectric_as_their_extensions_define() {
         model.warnings
     );
 }
+
+/// The scene renderer with MSAA: a quad turned 30° about Z drawn with 4
+/// samples a pixel (a multisampled colour and depth resolved into the
+/// output, under synchronization validation) has edge pixels between the
+/// quad and the black around it, where one sample a pixel has none; its
+/// inside is the same in both.
+#[test]
+fn msaa_smooths_a_models_edges_and_keeps_its_inside() {
+    let mut d = quad_doc(
+        0.0,
+        json!({"pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0]}, "extensions": {UNLIT: {}}}),
+    );
+    d["extensionsUsed"] = json!([UNLIT]);
+    d["nodes"] =
+        json!([{"mesh": 0, "rotation": [0.0, 0.0, 0.2588, 0.9659], "scale": [0.6, 0.6, 1.0]}]);
+    let model = load(&write("msaa.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
+    let partial =
+        |img: &image::RgbaImage| img.pixels().filter(|p| p.0[1] > 5 && p.0[1] < 250).count();
+    let one = draw_model(&model, &view());
+    let four = draw_model(&model, &view().with_msaa(4));
+    assert_eq!(partial(&one), 0);
+    assert!(partial(&four) > 10, "{} edge pixels", partial(&four));
+    assert_eq!(one.get_pixel(W / 2, W / 2), four.get_pixel(W / 2, W / 2));
+}

@@ -30,5 +30,6 @@ pub fn view() -> View {
         ambient: Ambient::Constant(Vec3::ZERO),
         environment: None,
         tone_mapping: Default::default(),
+        msaa: 1,
     }
 }

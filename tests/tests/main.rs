@@ -19,6 +19,7 @@ mod lighting_goldens;
 mod lit_spheres;
 mod many_draws;
 mod mesh_formats;
+mod msaa;
 mod pbr;
 mod pipeline_cache_file;
 mod pipelines;

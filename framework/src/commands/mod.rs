@@ -414,6 +414,7 @@ impl<'a> Recorder<'a> {
             view: color.view(),
             format: color.format(),
             load: ColorLoad::Clear(clear),
+            resolve: None,
         }];
         let depth = depth.map(|d| DepthTarget {
             view: d.view(),
@@ -443,14 +444,23 @@ impl<'a> Recorder<'a> {
                     ColorLoad::Load => (vk::AttachmentLoadOp::LOAD, [0.0; 4]),
                     ColorLoad::DontCare => (vk::AttachmentLoadOp::DONT_CARE, [0.0; 4]),
                 };
-                vk::RenderingAttachmentInfo::default()
+                let info = vk::RenderingAttachmentInfo::default()
                     .image_view(c.view)
                     .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                     .load_op(load_op)
                     .store_op(vk::AttachmentStoreOp::STORE)
                     .clear_value(vk::ClearValue {
                         color: vk::ClearColorValue { float32: clear },
-                    })
+                    });
+                match c.resolve {
+                    // The average of the samples (colour formats are float
+                    // or normalized here).
+                    Some(view) => info
+                        .resolve_mode(vk::ResolveModeFlags::AVERAGE)
+                        .resolve_image_view(view)
+                        .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL),
+                    None => info,
+                }
             })
             .collect();
         let depth_att = depth.map(|d| {

@@ -32,6 +32,9 @@ pub(crate) struct ColorTarget {
     pub view: vk::ImageView,
     pub format: vk::Format,
     pub load: ColorLoad,
+    /// The single-sampled view this (multisampled) attachment resolves
+    /// into when rendering ends.
+    pub resolve: Option<vk::ImageView>,
 }
 
 /// The depth attachment of a rendering scope.

@@ -51,6 +51,9 @@ impl ShaderUse {
 pub enum Access {
     /// Rendered to as a color attachment.
     ColorAttachment(LoadOp),
+    /// Written by resolving the multisampled color attachment declared
+    /// just before it (its previous contents are discarded).
+    ResolveTarget,
     /// Depth-tested and written.
     DepthAttachment(DepthLoad),
     /// Depth-tested, not written.
@@ -97,6 +100,7 @@ impl std::hash::Hash for Access {
             | Access::StorageReadWrite(u)
             | Access::Uniform(u) => u.hash(state),
             Access::DepthRead
+            | Access::ResolveTarget
             | Access::VertexBuffer
             | Access::IndexBuffer
             | Access::TransferSrc
@@ -116,6 +120,7 @@ impl Access {
         !matches!(
             self,
             Access::ColorAttachment(LoadOp::Clear(_) | LoadOp::DontCare)
+                | Access::ResolveTarget
                 | Access::DepthAttachment(DepthLoad::Clear(_) | DepthLoad::DontCare)
                 | Access::StorageWrite(_)
                 | Access::TransferDst
@@ -127,6 +132,7 @@ impl Access {
         matches!(
             self,
             Access::ColorAttachment(_)
+                | Access::ResolveTarget
                 | Access::DepthAttachment(_)
                 | Access::StorageWrite(_)
                 | Access::StorageReadWrite(_)
@@ -140,6 +146,7 @@ impl Access {
         matches!(
             self,
             Access::ColorAttachment(LoadOp::Clear(_) | LoadOp::DontCare)
+                | Access::ResolveTarget
                 | Access::DepthAttachment(DepthLoad::Clear(_) | DepthLoad::DontCare)
         )
     }
@@ -148,7 +155,7 @@ impl Access {
     pub fn stage(self) -> vk::PipelineStageFlags2 {
         use vk::PipelineStageFlags2 as S;
         match self {
-            Access::ColorAttachment(_) => S::COLOR_ATTACHMENT_OUTPUT,
+            Access::ColorAttachment(_) | Access::ResolveTarget => S::COLOR_ATTACHMENT_OUTPUT,
             Access::DepthAttachment(_) | Access::DepthRead => DEPTH_STAGES,
             Access::Sampled(s)
             | Access::StorageRead(s)
@@ -168,7 +175,7 @@ impl Access {
             Access::ColorAttachment(LoadOp::Load) => {
                 A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE
             }
-            Access::ColorAttachment(_) => A::COLOR_ATTACHMENT_WRITE,
+            Access::ColorAttachment(_) | Access::ResolveTarget => A::COLOR_ATTACHMENT_WRITE,
             Access::DepthAttachment(_) => {
                 A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE
             }
@@ -189,7 +196,7 @@ impl Access {
     pub fn layout(self) -> vk::ImageLayout {
         use vk::ImageLayout as L;
         match self {
-            Access::ColorAttachment(_) => L::COLOR_ATTACHMENT_OPTIMAL,
+            Access::ColorAttachment(_) | Access::ResolveTarget => L::COLOR_ATTACHMENT_OPTIMAL,
             Access::DepthAttachment(_) => L::DEPTH_ATTACHMENT_OPTIMAL,
             Access::DepthRead => L::DEPTH_READ_ONLY_OPTIMAL,
             Access::Sampled(_) => L::SHADER_READ_ONLY_OPTIMAL,
@@ -206,7 +213,7 @@ impl Access {
     pub fn image_usage(self) -> vk::ImageUsageFlags {
         use vk::ImageUsageFlags as U;
         match self {
-            Access::ColorAttachment(_) => U::COLOR_ATTACHMENT,
+            Access::ColorAttachment(_) | Access::ResolveTarget => U::COLOR_ATTACHMENT,
             Access::DepthAttachment(_) | Access::DepthRead => U::DEPTH_STENCIL_ATTACHMENT,
             Access::Sampled(_) => U::SAMPLED,
             Access::StorageRead(_) | Access::StorageWrite(_) | Access::StorageReadWrite(_) => {
@@ -247,6 +254,7 @@ impl Access {
         !matches!(
             self,
             Access::ColorAttachment(_)
+                | Access::ResolveTarget
                 | Access::DepthAttachment(_)
                 | Access::DepthRead
                 | Access::Sampled(_)

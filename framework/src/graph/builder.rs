@@ -341,9 +341,10 @@ impl<'a> PassBuilder<'_, 'a> {
         };
         let kind = self.kind();
         let fits_pass = match access {
-            Access::ColorAttachment(_) | Access::DepthAttachment(_) | Access::DepthRead => {
-                kind == PassKind::Graphics
-            }
+            Access::ColorAttachment(_)
+            | Access::ResolveTarget
+            | Access::DepthAttachment(_)
+            | Access::DepthRead => kind == PassKind::Graphics,
             Access::TransferSrc | Access::TransferDst => kind == PassKind::Transfer,
             _ => kind != PassKind::Transfer,
         };
@@ -403,6 +404,21 @@ impl<'a> PassBuilder<'_, 'a> {
     /// Renders to `image` as the next color attachment.
     pub fn write_color(self, image: ImageHandle, load: LoadOp) -> Self {
         self.push(image.into(), Access::ColorAttachment(load), None)
+    }
+
+    /// Renders to `multisampled` (an image of 2 or more samples) as the
+    /// next color attachment and resolves it into `target` (one sample, the
+    /// same format and size) when the pass ends: MSAA. The multisampled
+    /// image is usually a transient the graph aliases; its depth
+    /// attachment must have as many samples.
+    pub fn write_color_resolved(
+        self,
+        multisampled: ImageHandle,
+        load: LoadOp,
+        target: ImageHandle,
+    ) -> Self {
+        self.push(multisampled.into(), Access::ColorAttachment(load), None)
+            .push(target.into(), Access::ResolveTarget, None)
     }
 
     /// Renders to one mip level of `image` as the next color attachment.

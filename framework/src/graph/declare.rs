@@ -37,11 +37,34 @@ pub struct ImageInfo {
     pub mip_levels: u32,
     /// Array layers.
     pub layers: u32,
-    /// Samples per texel (1 for now).
+    /// Samples per texel: 1, or 2, 4, 8 ... for a multisampled colour or
+    /// depth attachment (resolved into a single-sampled image by
+    /// [`PassBuilder::write_color_resolved`](super::PassBuilder::write_color_resolved)).
     pub samples: u32,
 }
 
+/// The Vulkan flag of a sample count (1 for anything that is not a power
+/// of two up to 64).
+pub(crate) fn sample_flag(samples: u32) -> vk::SampleCountFlags {
+    match samples {
+        2 => vk::SampleCountFlags::TYPE_2,
+        4 => vk::SampleCountFlags::TYPE_4,
+        8 => vk::SampleCountFlags::TYPE_8,
+        16 => vk::SampleCountFlags::TYPE_16,
+        32 => vk::SampleCountFlags::TYPE_32,
+        64 => vk::SampleCountFlags::TYPE_64,
+        _ => vk::SampleCountFlags::TYPE_1,
+    }
+}
+
 impl ImageInfo {
+    /// This image with `samples` samples a texel (a multisampled
+    /// attachment).
+    pub fn with_samples(mut self, samples: u32) -> Self {
+        self.samples = samples;
+        self
+    }
+
     /// The graph's description of an existing image (for imports).
     pub fn of(image: &crate::memory::Image) -> Self {
         let extent = image.extent_2d();

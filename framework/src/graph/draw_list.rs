@@ -107,12 +107,11 @@ pub(crate) struct Compiler<'c, 'p> {
 }
 
 /// The pipeline a declared draw of `pass` needs, given the pass's
-/// attachment formats.
+/// attachment formats and sample count.
 pub(crate) fn draw_desc<'d>(
     pass: &'d PassDesc,
     draw: &Draw<'d>,
-    colors: &[vk::Format],
-    depth: Option<vk::Format>,
+    (colors, depth, samples): (&[vk::Format], Option<vk::Format>, u32),
 ) -> GraphicsPipelineDesc<'d> {
     let mut desc = GraphicsPipelineDesc::new(&pass.name, draw.vertex, draw.fragment)
         .topology(draw.mesh.topology)
@@ -121,6 +120,7 @@ pub(crate) fn draw_desc<'d>(
     desc.vertex_bindings = draw.mesh.bindings.clone();
     desc.color_formats = colors.to_vec();
     desc.depth_format = depth;
+    desc.samples = super::declare::sample_flag(samples);
     desc.specialization = draw.specialization.clone();
     desc.blend = draw.blend;
     desc.depth_write = draw.depth_write;
@@ -155,8 +155,7 @@ impl<'p> Compiler<'_, 'p> {
         pass: &PassDesc,
         bindings: &[(String, Bound<'_>)],
         draws: &[Draw<'_>],
-        colors: &[vk::Format],
-        depth: Option<vk::Format>,
+        (colors, depth, samples): (&[vk::Format], Option<vk::Format>, u32),
         in_order: bool,
     ) -> Result<Range<usize>> {
         let start = self.list.cmds.len();
@@ -173,7 +172,7 @@ impl<'p> Compiler<'_, 'p> {
             let pipeline = match &mut current {
                 Some((j, p)) if draws[*j].same_pipeline(draw) => &*p,
                 slot => {
-                    let desc = draw_desc(pass, draw, colors, depth);
+                    let desc = draw_desc(pass, draw, (colors, depth, samples));
                     let p = self.cache.graphics(&desc)?;
                     self.used.push(p.clone());
                     &slot.insert((i, p)).1

@@ -247,7 +247,7 @@ impl<'a> GraphRunner<'a> {
             .map(|&p| graph.draws[p].as_slice())
             .collect();
         let format_of = |r: ResourceId| match desc.resources[r].kind {
-            ResourceKind::Image(info) => Some(info.format),
+            ResourceKind::Image(info) => Some((info.format, info.samples)),
             ResourceKind::Buffer(_) => None,
         };
         prepare_pipelines(&self.pipelines, &passes, &pass_draws, &format_of)
@@ -372,8 +372,8 @@ impl<'a> GraphRunner<'a> {
         // The frame's new pipelines, created together before recording. A
         // failure here creates none; each draw then builds its own and
         // reports its error with its pass.
-        let format_of = |r: ResourceId| match physical[r] {
-            Physical::Image(img) => Some(img.format()),
+        let format_of = |r: ResourceId| match (physical[r], &desc.resources[r].kind) {
+            (Physical::Image(img), ResourceKind::Image(info)) => Some((img.format(), info.samples)),
             _ => None,
         };
         {
@@ -430,14 +430,13 @@ impl<'a> GraphRunner<'a> {
                     continue;
                 }
                 let pass = &desc.passes[p];
-                let (colors, depth) = attachment_formats(pass, &format_of);
+                let (colors, depth, samples) = attachment_formats(pass, &format_of);
                 ranges[i] = compiler
                     .compile_pass(
                         pass,
                         &graph.pass_bindings[p],
                         &draws[p],
-                        &colors,
-                        depth,
+                        (&colors, depth, samples),
                         graph.in_order[p],
                     )
                     .map_err(|e| in_pass(e, &pass.name))?;
@@ -470,8 +469,14 @@ impl<'a> GraphRunner<'a> {
                 let Some(extent) = render_extent(pass, &physical) else {
                     continue;
                 };
-                let (colors, depth) = attachment_formats(pass, &format_of);
-                chunks_of(i, ranges[i].clone(), (&colors, depth), extent, &mut chunks);
+                let (colors, depth, samples) = attachment_formats(pass, &format_of);
+                chunks_of(
+                    i,
+                    ranges[i].clone(),
+                    (&colors, depth, samples),
+                    extent,
+                    &mut chunks,
+                );
             }
             if !chunks.is_empty() {
                 let recorded =

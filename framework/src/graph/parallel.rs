@@ -28,6 +28,8 @@ pub(crate) struct Chunk {
     pub(crate) colors: Vec<vk::Format>,
     pub(crate) depth: Option<vk::Format>,
     pub(crate) extent: vk::Extent2D,
+    /// The pass's samples a texel.
+    pub(crate) samples: u32,
 }
 
 /// Cuts the draws `range` of pass `pass` into equal chunks of about
@@ -35,7 +37,7 @@ pub(crate) struct Chunk {
 pub(crate) fn chunks_of(
     pass: usize,
     range: Range<usize>,
-    formats: (&[vk::Format], Option<vk::Format>),
+    formats: (&[vk::Format], Option<vk::Format>, u32),
     extent: vk::Extent2D,
     out: &mut Vec<Chunk>,
 ) {
@@ -49,6 +51,7 @@ pub(crate) fn chunks_of(
             range: a..b,
             colors: formats.0.to_vec(),
             depth: formats.1,
+            samples: formats.2,
             extent,
         });
     }
@@ -204,7 +207,7 @@ fn record_chunk(
         let mut rendering = vk::CommandBufferInheritanceRenderingInfo::default()
             .color_attachment_formats(&chunk.colors)
             .depth_attachment_format(chunk.depth.unwrap_or(vk::Format::UNDEFINED))
-            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+            .rasterization_samples(super::declare::sample_flag(chunk.samples));
         let inheritance = vk::CommandBufferInheritanceInfo::default().push_next(&mut rendering);
         let begin = vk::CommandBufferBeginInfo::default()
             .flags(

@@ -67,27 +67,33 @@ pub(crate) fn record_barriers(
     Ok(())
 }
 
-/// The color formats (in order) and the depth format a graphics pass
-/// renders to, as [`record_graphics`] binds them.
+/// The color formats (in order), the depth format and the sample count a
+/// graphics pass renders with, as [`record_graphics`] binds them;
+/// `format_of` gives an image resource's format and samples.
 pub(crate) fn attachment_formats(
     pass: &super::declare::PassDesc,
-    format_of: &dyn Fn(ResourceId) -> Option<vk::Format>,
-) -> (Vec<vk::Format>, Option<vk::Format>) {
+    format_of: &dyn Fn(ResourceId) -> Option<(vk::Format, u32)>,
+) -> (Vec<vk::Format>, Option<vk::Format>, u32) {
     let mut colors = Vec::new();
     let mut depth = None;
+    let mut samples = None;
     for u in &pass.uses {
-        let Some(format) = format_of(u.resource) else {
+        let Some((format, n)) = format_of(u.resource) else {
             continue;
         };
         match u.access {
-            Access::ColorAttachment(_) => colors.push(format),
+            Access::ColorAttachment(_) => {
+                colors.push(format);
+                samples.get_or_insert(n);
+            }
             Access::DepthAttachment(_) | Access::DepthRead if depth.is_none() => {
-                depth = Some(format)
+                depth = Some(format);
+                samples.get_or_insert(n);
             }
             _ => {}
         }
     }
-    (colors, depth)
+    (colors, depth, samples.unwrap_or(1))
 }
 
 /// Creates, in one call, every pipeline the declared draws of `passes`
@@ -97,20 +103,20 @@ pub(crate) fn prepare_pipelines(
     cache: &PipelineCache,
     passes: &[&super::declare::PassDesc],
     draws: &[&[Draw<'_>]],
-    format_of: &dyn Fn(ResourceId) -> Option<vk::Format>,
+    format_of: &dyn Fn(ResourceId) -> Option<(vk::Format, u32)>,
 ) -> Result<usize> {
     let mut descs = Vec::new();
     for (pass, draws) in passes.iter().zip(draws) {
         if draws.is_empty() {
             continue;
         }
-        let (colors, depth) = attachment_formats(pass, format_of);
+        let (colors, depth, samples) = attachment_formats(pass, format_of);
         for (i, draw) in draws.iter().enumerate() {
             // A run of draws that share a pipeline asks for it once.
             if i > 0 && draws[i - 1].same_pipeline(draw) {
                 continue;
             }
-            descs.push(draw_desc(pass, draw, &colors, depth));
+            descs.push(draw_desc(pass, draw, (&colors, depth, samples)));
         }
     }
     cache.graphics_batch(&descs)
@@ -181,8 +187,15 @@ pub(crate) fn record_graphics(
                         LoadOp::Load => ColorLoad::Load,
                         LoadOp::DontCare => ColorLoad::DontCare,
                     },
+                    resolve: None,
                 });
                 extent.get_or_insert(mip_extent);
+            }
+            Access::ResolveTarget => {
+                // The multisampled attachment declared just before.
+                if let Some(c) = colors.last_mut() {
+                    c.resolve = Some(img.range_view(range)?);
+                }
             }
             Access::DepthAttachment(_) | Access::DepthRead if depth.is_none() => {
                 let load = match u.access {

@@ -67,7 +67,7 @@ fn image_create_info(desc: &GraphDesc, r: ResourceId) -> Option<vk::ImageCreateI
             })
             .mip_levels(info.mip_levels)
             .array_layers(info.layers)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(super::declare::sample_flag(info.samples))
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(image_usage(desc, r))
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
@@ -150,6 +150,7 @@ pub(crate) fn allocate(
                             array_layers: info.layers,
                             usage: image_usage(desc, r),
                             cube: false,
+                            samples: super::declare::sample_flag(info.samples),
                         },
                         block,
                         place.offset,

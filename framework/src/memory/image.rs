@@ -32,6 +32,8 @@ pub struct ImageDesc<'a> {
     pub usage: vk::ImageUsageFlags,
     /// A cubemap: six layers, square, viewed as a cube.
     pub cube: bool,
+    /// Samples a texel (`TYPE_1` but for a multisampled attachment).
+    pub samples: vk::SampleCountFlags,
 }
 
 impl<'a> ImageDesc<'a> {
@@ -51,6 +53,7 @@ impl<'a> ImageDesc<'a> {
             array_layers: 6,
             usage,
             cube: true,
+            samples: vk::SampleCountFlags::TYPE_1,
         }
     }
 
@@ -71,6 +74,7 @@ impl<'a> ImageDesc<'a> {
             array_layers: 1,
             usage,
             cube: false,
+            samples: vk::SampleCountFlags::TYPE_1,
         }
     }
 }
@@ -184,7 +188,7 @@ impl Image {
             })
             .mip_levels(desc.mip_levels)
             .array_layers(desc.array_layers)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(desc.samples)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)

@@ -247,5 +247,6 @@ fn key_of(desc: &GraphicsPipelineDesc<'_>) -> u64 {
     spec.sort_by(|a, b| a.0.cmp(&b.0));
     spec.hash(&mut h);
     desc.dynamic_uniforms.hash(&mut h);
+    desc.samples.as_raw().hash(&mut h);
     h.finish()
 }

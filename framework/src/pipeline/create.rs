@@ -202,8 +202,12 @@ pub(crate) fn create_all(
     let viewport = vk::PipelineViewportStateCreateInfo::default()
         .viewport_count(1)
         .scissor_count(1);
-    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let multisamples: Vec<_> = parts
+        .iter()
+        .map(|p| {
+            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(p.desc.samples)
+        })
+        .collect();
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
     let infos: Vec<vk::GraphicsPipelineCreateInfo<'_>> = renderings
@@ -216,7 +220,7 @@ pub(crate) fn create_all(
                 .input_assembly_state(&input_assembly[i])
                 .viewport_state(&viewport)
                 .rasterization_state(&rasters[i])
-                .multisample_state(&multisample)
+                .multisample_state(&multisamples[i])
                 .depth_stencil_state(&depths[i])
                 .color_blend_state(&blends[i])
                 .dynamic_state(&dynamic)

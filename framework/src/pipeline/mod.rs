@@ -79,6 +79,8 @@ pub struct GraphicsPipelineDesc<'a> {
     /// Uniform blocks (by name) bound with a dynamic offset
     /// (`UNIFORM_BUFFER_DYNAMIC`): per-draw data in one buffer.
     pub dynamic_uniforms: Vec<String>,
+    /// Samples a texel of the attachments (`TYPE_1`: no multisampling).
+    pub samples: vk::SampleCountFlags,
 }
 
 impl<'a> GraphicsPipelineDesc<'a> {
@@ -98,6 +100,7 @@ impl<'a> GraphicsPipelineDesc<'a> {
             depth_write: true,
             specialization: Specialization::new(),
             dynamic_uniforms: Vec::new(),
+            samples: vk::SampleCountFlags::TYPE_1,
         }
     }
 

@@ -75,6 +75,10 @@ struct Args {
     /// the radiance / 0.6), as the Khronos glTF Sample Renderer has them.
     #[arg(long, default_value = "neutral", value_name = "OPERATOR")]
     tonemap: lanterna_passes::tonemap::ToneMap,
+    /// Samples a pixel (MSAA): 1, 2, 4 or 8; the most the device supports
+    /// up to it.
+    #[arg(long, default_value_t = 4, value_parser = msaa_samples)]
+    msaa: u32,
     /// A factor on the radiance before the tone map.
     #[arg(long, default_value_t = 1.0, value_name = "FACTOR")]
     exposure: f32,
@@ -88,6 +92,14 @@ struct Args {
     window: WindowArgs,
     #[command(flatten)]
     cache: lanterna_app::CacheArgs,
+}
+
+/// `--msaa`: 1, 2, 4 or 8.
+fn msaa_samples(s: &str) -> Result<u32, String> {
+    match s.parse::<u32>() {
+        Ok(n @ (1 | 2 | 4 | 8)) => Ok(n),
+        _ => Err(format!("'{s}': give 1, 2, 4 or 8 samples a pixel")),
+    }
 }
 
 fn main() -> std::process::ExitCode {
@@ -161,10 +173,12 @@ fn main() -> std::process::ExitCode {
                 args.exposure
             ));
         }
-        let view = view.with_tone_mapping(lanterna_passes::tonemap::ToneMapping {
-            operator: args.tonemap,
-            exposure: args.exposure,
-        });
+        let view = view
+            .with_tone_mapping(lanterna_passes::tonemap::ToneMapping {
+                operator: args.tonemap,
+                exposure: args.exposure,
+            })
+            .with_msaa(args.msaa);
         code.set(1);
         if args.window.window {
             // The model as a one-instance scene, orbited in a window.

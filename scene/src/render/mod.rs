@@ -85,6 +85,8 @@ pub struct SceneRenderer {
     /// The tone-mapping pass, when the scene maps its radiance (none at
     /// exposure 1 draws straight into the output).
     tonemap: Option<(TonemapPass, ToneMapping)>,
+    /// Samples a pixel: the scene's MSAA, as far as the device supports it.
+    msaa: u32,
 }
 
 impl SceneRenderer {
@@ -299,6 +301,7 @@ impl SceneRenderer {
             irradiance,
             lights: scene.lights.clone(),
             ambient,
+            msaa: supported_msaa(ctx, scene.msaa),
             tonemap: if scene.tone_mapping.is_identity() {
                 None
             } else {
@@ -355,15 +358,26 @@ impl SceneRenderer {
         }
     }
 
-    /// The forward pass of [`SceneRenderer::declare`], into `color`.
+    /// The forward pass of [`SceneRenderer::declare`], into `color` (with
+    /// MSAA: into a multisampled transient resolved into `color`).
     fn declare_forward<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, color: ImageHandle) {
         let scene = &self.uniforms[slot % self.uniforms.len()];
         let (w, h) = g.image_extent(color);
-        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
-        let mut pass = g
-            .add_pass("forward")
-            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
-            .depth(depth, DepthLoad::Clear(1.0));
+        let n = self.msaa;
+        let depth_info = ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h).with_samples(n);
+        let depth = g.image("depth", depth_info);
+        let clear = LoadOp::Clear([0.0, 0.0, 0.0, 1.0]);
+        let mut pass = match g.image_info(color) {
+            Some(info) if n > 1 => {
+                let ms = g.image(
+                    "color msaa",
+                    ImageInfo::new_2d(info.format, w, h).with_samples(n),
+                );
+                g.add_pass("forward").write_color_resolved(ms, clear, color)
+            }
+            _ => g.add_pass("forward").write_color(color, clear),
+        }
+        .depth(depth, DepthLoad::Clear(1.0));
         if let (Some(sky), Some(maps)) = (&self.skybox, &self.maps) {
             pass = pass.draw(sky.draw(&maps.sky, self.view_proj.get(), self.eye.get()));
         }
@@ -394,6 +408,17 @@ impl SceneRenderer {
             pass = pass.draw(draw);
         }
     }
+}
+
+/// The most samples a pixel up to `wanted` (1, 2, 4, 8) that the device
+/// renders colour (8-bit and half-float) and depth with.
+fn supported_msaa(ctx: &Context, wanted: u32) -> u32 {
+    let limits = &ctx.device_info().limits;
+    let both = limits.framebuffer_color_sample_counts & limits.framebuffer_depth_sample_counts;
+    [8u32, 4, 2]
+        .into_iter()
+        .find(|&n| n <= wanted && both.contains(lanterna::vk::SampleCountFlags::from_raw(n)))
+        .unwrap_or(1)
 }
 
 /// Renders `scene` headless and reads it back.
