@@ -884,3 +884,40 @@ fn msaa_smooths_a_models_edges_and_keeps_its_inside() {
     assert!(partial(&four) > 10, "{} edge pixels", partial(&four));
     assert_eq!(one.get_pixel(W / 2, W / 2), four.get_pixel(W / 2, W / 2));
 }
+
+/// Alpha-to-coverage: a MASK quad whose alpha ramps across it is cut at
+/// the cutoff; with one sample a pixel the cut is hard (every pixel white
+/// or black), under MSAA the renderer draws it with alpha-to-coverage and
+/// the pixels at the cut are in between.
+#[test]
+fn masked_cut_outs_are_smoothed_by_alpha_to_coverage_under_msaa() {
+    // Alpha rising along a diagonal, so the cut crosses pixels at every
+    // offset.
+    let ramp = image::RgbaImage::from_fn(64, 64, |x, y| {
+        image::Rgba([255, 255, 255, ((x + y) * 255 / 126) as u8])
+    });
+    let mut png = Vec::new();
+    ramp.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let mut d = quad_doc(
+        0.0,
+        json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}},
+               "alphaMode": "MASK", "alphaCutoff": 0.5, "extensions": {UNLIT: {}}}),
+    );
+    d["extensionsUsed"] = json!([UNLIT]);
+    d["samplers"] = json!([{"magFilter": 9729, "minFilter": 9729}]);
+    d["textures"] = json!([{"source": 0, "sampler": 0}]);
+    d["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(&png))}]);
+    let model = load(&write("a2c.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
+    let row = |img: &image::RgbaImage| -> Vec<u8> {
+        (0..W).map(|x| img.get_pixel(x, W / 2).0[1]).collect()
+    };
+    let hard = row(&draw_model(&model, &view()));
+    let soft = row(&draw_model(&model, &view().with_msaa(4)));
+    let between = |r: &[u8]| r.iter().filter(|&&v| v > 5 && v < 250).count();
+    assert_eq!(between(&hard), 0, "{hard:?}");
+    assert!(between(&soft) >= 1, "{soft:?}");
+    // The cut is at the same place: white from the middle on in both.
+    assert_eq!(hard[W as usize - 2], soft[W as usize - 2]);
+    assert_eq!(hard[1], soft[1]);
+}

@@ -18,7 +18,7 @@ layout(set = 0, binding = 1) uniform Material {
     vec4 params;       // x metallic, y roughness, z normal scale, w occlusion strength
     vec4 alpha;        // x cutoff, y mode (0 opaque, 1 mask, 2 blend), z unlit, w double-sided
     uvec4 texCoord;    // uv set of base colour, metallic-roughness, normal, occlusion
-    uvec4 more;        // x uv set of emissive, y bits of the textures present
+    uvec4 more;        // x uv set of emissive, y bits of the textures present, z alpha-to-coverage
     vec4 dielectric;   // rgb: the dielectric's f0 (KHR_materials_ior x _specular colour), a: specular weight
     vec4 transform[10]; // per texture (same order, emissive 5th) two rows of a 2x3 matrix
 } material;
@@ -61,10 +61,17 @@ void main() {
             uvOf(material.texCoord.x, 0u));
     }
     uint mode = uint(material.alpha.y);
-    if (mode == 1u && base.a < material.alpha.x) {
+    // MASK: cut at the cutoff (under alpha-to-coverage the coverage cuts
+    // instead, from the sharpened alpha below).
+    if (mode == 1u && material.more.z == 0u && base.a < material.alpha.x) {
         discard;
     }
     float outAlpha = mode == 2u ? base.a : 1.0;
+    if (mode == 1u && material.more.z == 1u) {
+        // Alpha-to-coverage under MSAA: coverage falls from full at the
+        // cutoff's inner side over about a pixel.
+        outAlpha = clamp((base.a - material.alpha.x) / max(fwidth(base.a), 1e-4) + 0.5, 0.0, 1.0);
+    }
     if (material.alpha.z > 0.5) {
         outColor = vec4(clamp(base.rgb, vec3(0.0), vec3(1.0)), outAlpha);
         return;

@@ -68,6 +68,7 @@ pub struct Draw<'a> {
     pub(crate) front_face: vk::FrontFace,
     pub(crate) blend: Blend,
     pub(crate) depth_write: bool,
+    pub(crate) alpha_to_coverage: bool,
     pub(crate) specialization: Specialization,
 }
 
@@ -86,6 +87,7 @@ impl<'a> Draw<'a> {
             front_face: vk::FrontFace::COUNTER_CLOCKWISE,
             blend: Blend::Opaque,
             depth_write: true,
+            alpha_to_coverage: false,
             specialization: Specialization::new(),
         }
     }
@@ -158,6 +160,7 @@ impl<'a> Draw<'a> {
             && self.front_face == other.front_face
             && self.blend == other.blend
             && self.depth_write == other.depth_write
+            && self.alpha_to_coverage == other.alpha_to_coverage
             && self.uniform.as_ref().map(|u| u.0) == other.uniform.as_ref().map(|u| u.0)
             && (std::ptr::eq(self.mesh, other.mesh) || self.mesh.same_layout(other.mesh))
             && self.specialization == other.specialization
@@ -200,6 +203,14 @@ impl<'a> Draw<'a> {
     /// Whether the draw writes depth (on by default).
     pub fn depth_write(mut self, on: bool) -> Self {
         self.depth_write = on;
+        self
+    }
+
+    /// Whether the fragment's alpha also sets its coverage in a
+    /// multisampled pass (alpha-to-coverage: cut-out edges are smoothed);
+    /// no effect with one sample a pixel.
+    pub fn alpha_to_coverage(mut self, on: bool) -> Self {
+        self.alpha_to_coverage = on;
         self
     }
 }

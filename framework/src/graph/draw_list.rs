@@ -121,6 +121,7 @@ pub(crate) fn draw_desc<'d>(
     desc.color_formats = colors.to_vec();
     desc.depth_format = depth;
     desc.samples = super::declare::sample_flag(samples);
+    desc.alpha_to_coverage = draw.alpha_to_coverage;
     desc.specialization = draw.specialization.clone();
     desc.blend = draw.blend;
     desc.depth_write = draw.depth_write;

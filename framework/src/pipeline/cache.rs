@@ -248,5 +248,6 @@ fn key_of(desc: &GraphicsPipelineDesc<'_>) -> u64 {
     spec.hash(&mut h);
     desc.dynamic_uniforms.hash(&mut h);
     desc.samples.as_raw().hash(&mut h);
+    desc.alpha_to_coverage.hash(&mut h);
     h.finish()
 }

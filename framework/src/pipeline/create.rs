@@ -205,7 +205,11 @@ pub(crate) fn create_all(
     let multisamples: Vec<_> = parts
         .iter()
         .map(|p| {
-            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(p.desc.samples)
+            vk::PipelineMultisampleStateCreateInfo::default()
+                .rasterization_samples(p.desc.samples)
+                .alpha_to_coverage_enable(
+                    p.desc.alpha_to_coverage && p.desc.samples != vk::SampleCountFlags::TYPE_1,
+                )
         })
         .collect();
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];

@@ -81,6 +81,8 @@ pub struct GraphicsPipelineDesc<'a> {
     pub dynamic_uniforms: Vec<String>,
     /// Samples a texel of the attachments (`TYPE_1`: no multisampling).
     pub samples: vk::SampleCountFlags,
+    /// Alpha-to-coverage (with more than one sample).
+    pub alpha_to_coverage: bool,
 }
 
 impl<'a> GraphicsPipelineDesc<'a> {
@@ -101,6 +103,7 @@ impl<'a> GraphicsPipelineDesc<'a> {
             specialization: Specialization::new(),
             dynamic_uniforms: Vec::new(),
             samples: vk::SampleCountFlags::TYPE_1,
+            alpha_to_coverage: false,
         }
     }
 

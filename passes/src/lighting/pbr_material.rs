@@ -151,6 +151,9 @@ pub struct PbrMaterial {
     pub specular_color: Vec3,
     /// How each slot's texture is read, when the material has one.
     pub textures: [Option<TextureUse>; 5],
+    /// Draw a MASK cut-out with alpha-to-coverage (set by a renderer that
+    /// draws with MSAA): its edges smoothed instead of cut per pixel.
+    pub alpha_to_coverage: bool,
 }
 
 impl Default for PbrMaterial {
@@ -171,6 +174,7 @@ impl Default for PbrMaterial {
             specular: 1.0,
             specular_color: Vec3::ONE,
             textures: [None; 5],
+            alpha_to_coverage: false,
         }
     }
 }
@@ -241,7 +245,12 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 set(Slot::Normal),
                 set(Slot::Occlusion),
             ],
-            more: [set(Slot::Emissive), bits, 0, 0],
+            more: [
+                set(Slot::Emissive),
+                bits,
+                (m.alpha_to_coverage && matches!(m.alpha, AlphaMode::Mask(_))) as u32,
+                0,
+            ],
             dielectric: m.f0_dielectric().extend(m.specular).to_array(),
             transform,
         }
@@ -313,8 +322,12 @@ impl PbrLighting {
         if placement.mirrored {
             draw = draw.front_face(vk::FrontFace::CLOCKWISE);
         }
-        if material.alpha == AlphaMode::Blend {
-            draw = draw.blend(Blend::Alpha);
+        match material.alpha {
+            AlphaMode::Blend => draw = draw.blend(Blend::Alpha),
+            // Cut-out edges smoothed under MSAA.
+            AlphaMode::Mask(_) if material.alpha_to_coverage => draw = draw.alpha_to_coverage(true),
+            AlphaMode::Mask(_) => {}
+            AlphaMode::Opaque => {}
         }
         draw
     }

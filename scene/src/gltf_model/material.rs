@@ -111,6 +111,7 @@ pub(super) fn read(
         specular,
         specular_color,
         textures: uses,
+        alpha_to_coverage: false,
     };
     (values, textures)
 }

@@ -40,6 +40,8 @@ pub(super) struct GltfObjects {
     samplers: Vec<Sampler>,
     /// Frame slots (meshes of animated models are made once a slot).
     slots: usize,
+    /// MASK materials drawn with alpha-to-coverage (the renderer uses MSAA).
+    alpha_to_coverage: bool,
     /// Animated models: their animator and their primitives' range in
     /// `prepared`.
     pub(super) animated: Vec<(std::sync::Arc<Animator>, std::ops::Range<usize>)>,
@@ -79,12 +81,13 @@ fn host_mesh(
 }
 
 impl GltfObjects {
-    pub(super) fn new(ctx: &Context, slots: usize) -> Result<Self> {
+    pub(super) fn new(ctx: &Context, slots: usize, alpha_to_coverage: bool) -> Result<Self> {
         Ok(GltfObjects {
             pbr: PbrLighting::new(ctx)?,
             prepared: Vec::new(),
             images: Vec::new(),
             samplers: Vec::new(),
+            alpha_to_coverage,
             slots: slots.max(1),
             animated: Vec::new(),
         })
@@ -136,6 +139,7 @@ impl GltfObjects {
         );
         let mesh = Mesh::new(ctx, name, vertices, indices, topology)?
             .with_instances(ctx, name, instances)?;
+        material.alpha_to_coverage = self.alpha_to_coverage;
         let buffer = self.pbr.gltf_material_buffer(ctx, &material)?;
         self.prepared.push(PreparedGltf {
             meshes: vec![mesh],
@@ -228,6 +232,7 @@ impl GltfObjects {
                 };
                 textures[slot as usize] = Some((image, sampler));
             }
+            material.alpha_to_coverage = self.alpha_to_coverage;
             let buffer = self.pbr.gltf_material_buffer(ctx, &material)?;
             self.prepared.push(PreparedGltf {
                 meshes,

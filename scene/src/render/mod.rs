@@ -142,7 +142,11 @@ impl SceneRenderer {
                 // mesh's triangles drawn by the PBR pass.
                 let g = match gltf.as_mut() {
                     Some(g) => g,
-                    None => gltf.insert(GltfObjects::new(ctx, slots)?),
+                    None => gltf.insert(GltfObjects::new(
+                        ctx,
+                        slots,
+                        supported_msaa(ctx, scene.msaa) > 1,
+                    )?),
                 };
                 for (vertices, indices, topology) in scene_mesh_geometry(&scene.meshes[mesh_name]) {
                     g.add_mesh(
@@ -184,7 +188,11 @@ impl SceneRenderer {
                     let Some(values) = override_material.copied() else {
                         // The file's own materials: metallic–roughness.
                         if gltf.is_none() {
-                            gltf = Some(GltfObjects::new(ctx, slots)?);
+                            gltf = Some(GltfObjects::new(
+                                ctx,
+                                slots,
+                                supported_msaa(ctx, scene.msaa) > 1,
+                            )?);
                         }
                         if let Some(g) = gltf.as_mut() {
                             g.add(ctx, mesh_name, model, instances)?;
