@@ -8,6 +8,7 @@ mod gltf;
 mod gltf_features;
 mod gltf_mutation;
 mod gltf_properties;
+mod gltf_shading;
 mod hostile_data;
 mod hostile_files;
 mod hostile_gltf;
