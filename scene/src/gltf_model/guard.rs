@@ -13,12 +13,12 @@ use super::GltfError;
 /// loaded by the gltf crate under `catch_unwind`.
 pub(super) fn import(
     path: &Path,
-    bytes: &[u8],
+    (bytes, raw): (&[u8], &serde_json::Value),
     base: Option<&Path>,
     options: &super::LoadOptions,
 ) -> Result<Imported, GltfError> {
     let fail = |message: String| GltfError::new(path, message);
-    let unchecked = parse(bytes).map_err(|e| fail(e.to_string()))?;
+    let unchecked = parse(bytes, raw).map_err(|e| fail(e.to_string()))?;
     precheck(path, unchecked.document.as_json(), options.file_limit())?;
     check_uris(path, base, unchecked.document.as_json(), options)?;
     let mut json = unchecked.document.into_json();
@@ -44,15 +44,20 @@ pub(super) fn import(
 /// `from_slice_without_validation`, but with every `extras` removed first:
 /// glTF allows extras of any JSON type, and the gltf crate (1.4, without
 /// its `extras` feature) refuses any but an object.
-fn parse(bytes: &[u8]) -> gltf::Result<gltf::Gltf> {
+/// `raw` is the file's JSON as the loader already parsed it (`Null` when
+/// it did not parse: then it is parsed again here for the error).
+fn parse(bytes: &[u8], raw: &serde_json::Value) -> gltf::Result<gltf::Gltf> {
     let (json, blob) = if bytes.starts_with(b"glTF") {
         let glb = gltf::Glb::from_slice(bytes)?;
         (glb.json, glb.bin.map(std::borrow::Cow::into_owned))
     } else {
         (std::borrow::Cow::Borrowed(bytes), None)
     };
-    let mut value: serde_json::Value =
-        serde_json::from_slice(&json).map_err(gltf::Error::Deserialize)?;
+    let mut value: serde_json::Value = if raw.is_null() {
+        serde_json::from_slice(&json).map_err(gltf::Error::Deserialize)?
+    } else {
+        raw.clone()
+    };
     drop_extras(&mut value);
     let root: gltf::json::Root = serde_json::from_value(value).map_err(gltf::Error::Deserialize)?;
     Ok(gltf::Gltf {

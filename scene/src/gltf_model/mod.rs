@@ -210,7 +210,7 @@ fn load_from(
     let raw = extensions::raw_json(bytes).unwrap_or(Value::Null);
     check_version(path, &raw)?;
     let warnings = extensions::check(path, &raw)?;
-    let imported = guard::import(path, bytes, base, &options)?;
+    let imported = guard::import(path, (bytes, &raw), base, &options)?;
     from_import(path, imported, &raw, warnings, options)
 }
 

@@ -122,6 +122,7 @@ impl SceneRenderer {
             }
         };
         let sampler = Sampler::new(ctx, SamplerDesc::LINEAR_REPEAT)?;
+        let msaa = supported_msaa(ctx, scene.msaa);
         // One mesh (with its instances) per (mesh, material) pair.
         let mut groups: BTreeMap<(String, Option<String>), Vec<Instance>> = BTreeMap::new();
         for (mesh, material, t) in &scene.instances {
@@ -142,11 +143,7 @@ impl SceneRenderer {
                 // mesh's triangles drawn by the PBR pass.
                 let g = match gltf.as_mut() {
                     Some(g) => g,
-                    None => gltf.insert(GltfObjects::new(
-                        ctx,
-                        slots,
-                        supported_msaa(ctx, scene.msaa) > 1,
-                    )?),
+                    None => gltf.insert(GltfObjects::new(ctx, slots, msaa > 1)?),
                 };
                 for (vertices, indices, topology) in scene_mesh_geometry(&scene.meshes[mesh_name]) {
                     g.add_mesh(
@@ -188,11 +185,7 @@ impl SceneRenderer {
                     let Some(values) = override_material.copied() else {
                         // The file's own materials: metallic–roughness.
                         if gltf.is_none() {
-                            gltf = Some(GltfObjects::new(
-                                ctx,
-                                slots,
-                                supported_msaa(ctx, scene.msaa) > 1,
-                            )?);
+                            gltf = Some(GltfObjects::new(ctx, slots, msaa > 1)?);
                         }
                         if let Some(g) = gltf.as_mut() {
                             g.add(ctx, mesh_name, model, instances)?;
@@ -309,7 +302,7 @@ impl SceneRenderer {
             irradiance,
             lights: scene.lights.clone(),
             ambient,
-            msaa: supported_msaa(ctx, scene.msaa),
+            msaa,
             tonemap: if scene.tone_mapping.is_identity() {
                 None
             } else {
