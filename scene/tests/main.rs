@@ -12,4 +12,5 @@ mod gltf_shading;
 mod hostile_data;
 mod hostile_files;
 mod hostile_gltf;
+mod hostile_skins;
 mod support;

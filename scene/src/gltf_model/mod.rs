@@ -25,6 +25,7 @@ pub mod extensions;
 mod guard;
 mod image_limits;
 mod material;
+mod number_rules;
 mod primitive;
 mod rules;
 
