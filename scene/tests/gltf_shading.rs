@@ -275,6 +275,15 @@ fn ior_and_specular_change_the_dielectric_as_their_extensions_define() {
             json!({"KHR_materials_ior": {"ior": 0.5}}),
             "KHR_materials_ior.ior is 0.5",
         ),
+        // Finite in JSON, infinite as the f32 the GPU reads.
+        (
+            json!({"KHR_materials_ior": {"ior": 1e39}}),
+            "KHR_materials_ior.ior is 1e+39",
+        ),
+        (
+            json!({"KHR_materials_specular": {"specularColorFactor": [1.0, 1e39, 1.0]}}),
+            "specularColorFactor",
+        ),
         (
             json!({"KHR_materials_specular": {"specularFactor": 2.0}}),
             "specularFactor is 2.0",

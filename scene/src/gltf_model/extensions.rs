@@ -116,12 +116,12 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
         if let Some(v) = ext("KHR_materials_ior", "ior") {
             let ok = v
                 .as_f64()
-                .is_some_and(|x| x == 0.0 || (x >= 1.0 && x.is_finite()));
+                .is_some_and(|x| x == 0.0 || (x >= 1.0 && (x as f32).is_finite()));
             if !ok {
                 return Err(bad(
                     "KHR_materials_ior.ior",
                     v,
-                    "it must be 0 or at least 1",
+                    "it must be 0, or at least 1 and within 32-bit floats",
                 ));
             }
         }
@@ -137,14 +137,16 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
         if let Some(v) = ext("KHR_materials_specular", "specularColorFactor") {
             let ok = v.as_array().is_some_and(|a| {
                 a.len() == 3
-                    && a.iter()
-                        .all(|x| x.as_f64().is_some_and(|x| x >= 0.0 && x.is_finite()))
+                    && a.iter().all(|x| {
+                        x.as_f64()
+                            .is_some_and(|x| x >= 0.0 && (x as f32).is_finite())
+                    })
             });
             if !ok {
                 return Err(bad(
                     "KHR_materials_specular.specularColorFactor",
                     v,
-                    "it must be three numbers of 0 or more",
+                    "it must be three numbers of 0 or more, within 32-bit floats",
                 ));
             }
         }
