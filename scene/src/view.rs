@@ -61,8 +61,10 @@ impl View {
 
     /// Frames the model's bounds in a three-quarter view (from above and
     /// to the side, [`Orbit::default`]), the box filling 90 % of the image
-    /// along its tighter axis, with a key light from the upper right and
-    /// hemispheric ambient.
+    /// along its tighter axis, lit by the file's KHR_lights_punctual
+    /// lights ([`Model::lights`]) or, in a file without any, by a key
+    /// light from the upper right ([`key_light`]), with hemispheric
+    /// ambient.
     pub fn framing(model: &Model, width: u32, height: u32) -> Self {
         Self::framing_from(model, width, height, Orbit::default())
     }
@@ -88,7 +90,7 @@ impl View {
             near: (distance - radius * 1.5).max(distance * 0.01).max(1e-4),
             far: distance + radius * 4.0,
         };
-        View::lit(camera, camera.view_proj(aspect), eye)
+        View::lit(model, camera, camera.view_proj(aspect), eye)
     }
 
     /// The view of the file's camera `index` (in node order, as
@@ -142,15 +144,16 @@ impl View {
             near,
             far,
         };
-        Ok(View::lit(camera, cam.view_proj(aspect), eye))
+        Ok(View::lit(model, camera, cam.view_proj(aspect), eye))
     }
 
     /// This view lit by `environment` (ambient, specular and background)
-    /// instead of the key light and the hemispheric ambient: the
-    /// environment's own sun is the key light.
+    /// instead of the viewer's key light and the hemispheric ambient: the
+    /// environment's own sun is the key light. The file's own lights stay,
+    /// as the Khronos renderer draws them beside its environment.
     pub fn with_environment(mut self, environment: lanterna_passes::ibl::Environment) -> Self {
         self.environment = Some(environment);
-        self.lights.clear();
+        self.lights.retain(|l| *l != key_light());
         self
     }
 
@@ -169,16 +172,18 @@ impl View {
         self
     }
 
-    /// `camera` with the viewer's key light and hemispheric ambient.
-    fn lit(camera: crate::Camera, view_proj: Mat4, eye: Vec3) -> Self {
+    /// `camera` with the file's lights (or the viewer's key light) and
+    /// hemispheric ambient.
+    fn lit(model: &Model, camera: crate::Camera, view_proj: Mat4, eye: Vec3) -> Self {
         View {
             camera,
             view_proj,
             eye,
-            lights: vec![lanterna_passes::lighting::Light::Directional {
-                toward: Vec3::new(0.4, 0.8, 0.6).normalize(),
-                color: Vec3::splat(0.9),
-            }],
+            lights: if model.lights.is_empty() {
+                vec![key_light()]
+            } else {
+                model.lights.clone()
+            },
             ambient: lanterna_passes::lighting::Ambient::Hemispheric {
                 up: Vec3::new(0.35, 0.4, 0.5),
                 down: Vec3::new(0.15, 0.12, 0.1),
@@ -188,6 +193,15 @@ impl View {
             tone_mapping: Default::default(),
             msaa: 1,
         }
+    }
+}
+
+/// The light a viewer shows a model without lights of its own by: white
+/// (0.9), from the upper right and in front.
+pub fn key_light() -> lanterna_passes::lighting::Light {
+    lanterna_passes::lighting::Light::Directional {
+        toward: Vec3::new(0.4, 0.8, 0.6).normalize(),
+        color: Vec3::splat(0.9),
     }
 }
 

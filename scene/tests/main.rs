@@ -6,6 +6,7 @@ mod conformance;
 mod fuzz_inputs;
 mod gltf;
 mod gltf_features;
+mod gltf_lights;
 mod gltf_mutation;
 mod gltf_properties;
 mod gltf_shading;

@@ -13,6 +13,7 @@ use super::GltfError;
 
 /// The extensions whose effect Lanterna renders.
 pub const SUPPORTED: &[&str] = &[
+    "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
     "KHR_materials_specular",

@@ -24,6 +24,7 @@ mod camera;
 pub mod extensions;
 mod guard;
 mod image_limits;
+mod lights;
 mod material;
 mod number_rules;
 mod primitive;
@@ -106,6 +107,11 @@ pub struct Model {
     pub images: Vec<Option<image::RgbaImage>>,
     /// The cameras placed in the scene, in node order.
     pub cameras: Vec<ModelCamera>,
+    /// The KHR_lights_punctual lights placed in the scene, in node order
+    /// (at most [`MAX_LIGHTS`](lanterna_passes::lighting::MAX_LIGHTS); a
+    /// warning names the rest), as the lighting passes take them: a
+    /// light's colour is its `color · intensity / π`.
+    pub lights: Vec<lanterna_passes::lighting::Light>,
     /// One line each (`warning: FILE uses EXT (2 materials): ignored`):
     /// what a program should print once.
     pub warnings: Vec<String>,
@@ -211,6 +217,7 @@ fn load_from(
     let raw = extensions::raw_json(bytes).unwrap_or(Value::Null);
     check_version(path, &raw)?;
     let warnings = extensions::check(path, &raw)?;
+    lights::check(path, &raw)?;
     let imported = guard::import(path, (bytes, &raw), base, &options)?;
     from_import(path, imported, &raw, warnings, options)
 }
@@ -272,8 +279,12 @@ fn from_import(
     }
     budget::check_scene(path, &doc, &scene, &options)?;
     let scene_index = scene.index();
-    let (primitives, cameras) =
-        build(&doc, &buffers, raw, scene_index, options.time).map_err(fail)?;
+    let Built {
+        primitives,
+        cameras,
+        mut lights,
+    } = build(&doc, &buffers, raw, scene_index, options.time).map_err(fail)?;
+    lights::limit(path, &mut lights, &mut warnings);
     if primitives.is_empty() {
         return Err(fail("the scene has no mesh".into()));
     }
@@ -293,20 +304,29 @@ fn from_import(
             .map(|i| i.as_ref().and_then(material::to_rgba))
             .collect(),
         cameras,
+        lights,
         warnings,
         scene: scene_index,
         animation,
     })
 }
 
-/// The primitives and cameras of scene `scene_index` posed at `time`.
+/// What a scene places: its primitives, cameras and lights, in node order.
+struct Built {
+    primitives: Vec<Primitive>,
+    cameras: Vec<ModelCamera>,
+    lights: Vec<lanterna_passes::lighting::Light>,
+}
+
+/// The primitives, cameras and lights of scene `scene_index` posed at
+/// `time`.
 fn build(
     doc: &gltf::Document,
     buffers: &[gltf::buffer::Data],
     raw: &Value,
     scene_index: usize,
     time: Option<f32>,
-) -> Result<(Vec<Primitive>, Vec<ModelCamera>), String> {
+) -> Result<Built, String> {
     let Some(scene) = doc.scenes().nth(scene_index) else {
         return Err(format!("there is no scene {scene_index}"));
     };
@@ -314,6 +334,7 @@ fn build(
     let pose = animation::pose(doc, buffers, scene.nodes(), time)?;
     let mut primitives = Vec::new();
     let mut cameras = Vec::new();
+    let mut lights = Vec::new();
     let mut stack: Vec<gltf::Node> = scene.nodes().collect();
     stack.reverse();
     while let Some(node) = stack.pop() {
@@ -326,12 +347,15 @@ fn build(
             .skin()
             .map(|skin| animation::joint_matrices(&skin, buffers, &pose))
             .transpose()?;
-        let camera_world = world;
+        let node_world = world;
         if joints.is_some() {
             world = Mat4::IDENTITY;
         }
         if let Some(c) = node.camera() {
-            cameras.push(camera::read(&c, camera_world));
+            cameras.push(camera::read(&c, node_world));
+        }
+        if let Some(l) = node.light() {
+            lights.push(lights::read(&l, node_world));
         }
         let Some(mesh) = node.mesh() else { continue };
         for prim in mesh.primitives() {
@@ -389,7 +413,11 @@ fn build(
             });
         }
     }
-    Ok((primitives, cameras))
+    Ok(Built {
+        primitives,
+        cameras,
+        lights,
+    })
 }
 
 /// A model's animations, kept to pose it again at other times (a window
@@ -415,8 +443,8 @@ impl Animator {
     /// Every primitive's vertices at `time` (seconds, clamped to the
     /// keys), in the order and with the counts of [`Model::primitives`].
     pub fn pose(&self, time: f32) -> Result<Vec<Vec<GltfVertex>>, String> {
-        let (primitives, _) = build(&self.doc, &self.buffers, &self.raw, self.scene, Some(time))?;
-        Ok(primitives.into_iter().map(|p| p.vertices).collect())
+        let built = build(&self.doc, &self.buffers, &self.raw, self.scene, Some(time))?;
+        Ok(built.primitives.into_iter().map(|p| p.vertices).collect())
     }
 }
 
