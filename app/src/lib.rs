@@ -22,6 +22,7 @@
 mod error;
 mod model_limits;
 mod output;
+pub mod reference;
 mod setup;
 pub mod window;
 

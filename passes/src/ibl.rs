@@ -68,6 +68,9 @@ impl Environment {
         let shift = (degrees / 360.0).rem_euclid(1.0) * w as f32;
         let whole = shift.floor() as usize;
         let t = shift - shift.floor();
+        if whole == 0 && t == 0.0 {
+            return self.clone();
+        }
         let mut texels = Vec::with_capacity(self.texels.len());
         for row in self.texels.chunks_exact(w) {
             for i in 0..w {
@@ -205,11 +208,11 @@ impl Environment {
 
     /// `R32G32B32A32_SFLOAT` texel bytes.
     pub fn rgba32f_bytes(&self) -> Vec<u8> {
-        self.texels
-            .iter()
-            .flat_map(|t| [t.x, t.y, t.z, 1.0])
-            .flat_map(|f| f.to_le_bytes())
-            .collect()
+        // One copy, no per-byte iterator chain (a 1024 x 512 panorama is
+        // 8 MiB, which the chain took a quarter of a second over in debug
+        // builds).
+        let texels: Vec<[f32; 4]> = self.texels.iter().map(|t| [t.x, t.y, t.z, 1.0]).collect();
+        bytemuck::cast_slice(&texels).to_vec()
     }
 
     /// The nine SH coefficients (L00, L1−1, L10, L11, L2−2, L2−1, L20, L21,

@@ -97,7 +97,7 @@ fn a_model_over_the_limit_is_refused_before_it_is_read() {
         max_file_bytes: Some(4096),
         ..LoadOptions::default()
     };
-    let model = load_with(&path, fits).unwrap();
+    let model = load_with(&path, fits.clone()).unwrap();
     assert_eq!(model.primitives.len(), 1);
     // A buffer over the limit names the buffer's file and the glTF.
     std::fs::write(d.join("triangle.bin"), vec![0u8; 8192]).unwrap();

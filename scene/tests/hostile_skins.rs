@@ -57,7 +57,7 @@ fn animation_outputs_of_the_wrong_count_and_zero_rotations_are_refused() {
         "translation",
         "LINEAR",
     );
-    let m = load_with(&write("moves.gltf", &ok), options).unwrap();
+    let m = load_with(&write("moves.gltf", &ok), options.clone()).unwrap();
     assert!((m.primitives[0].vertices[0].position[0] - 0.5).abs() < 1e-5);
     let short = animated(
         &[0.0, 1.0, 2.0],
@@ -66,7 +66,7 @@ fn animation_outputs_of_the_wrong_count_and_zero_rotations_are_refused() {
         "translation",
         "LINEAR",
     );
-    let e = refused_with("short-outputs.gltf", &short, options);
+    let e = refused_with("short-outputs.gltf", &short, options.clone());
     assert!(e.contains("animations[0].samplers[0]"), "{e}");
     assert!(e.contains("3 key times need 3 output values for Linear interpolation, but the output accessor has 2"), "{e}");
     let cubic = animated(
@@ -76,7 +76,7 @@ fn animation_outputs_of_the_wrong_count_and_zero_rotations_are_refused() {
         "translation",
         "CUBICSPLINE",
     );
-    let e = refused_with("cubic-outputs.gltf", &cubic, options);
+    let e = refused_with("cubic-outputs.gltf", &cubic, options.clone());
     assert!(e.contains("need 6 output values for CubicSpline"), "{e}");
     let zero = animated(
         &[0.0, 1.0],

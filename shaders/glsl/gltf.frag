@@ -5,7 +5,9 @@
 // emissive factor x texture x strength; alpha OPAQUE / MASK (cutoff) /
 // BLEND; double-sided surfaces lit from the side they are seen from;
 // KHR_texture_transform and texCoord per texture; KHR_materials_unlit;
-// KHR_materials_ior and the factors of KHR_materials_specular.
+// KHR_materials_ior, the factors of KHR_materials_specular and of
+// KHR_materials_clearcoat. Points and
+// lines without normals are drawn unlit (colour + emission).
 // Textures absent from a material are 1x1 white (normal: flat) and their
 // flag bit is clear. Colour is linear; the target's format encodes it.
 
@@ -20,6 +22,7 @@ layout(set = 0, binding = 1) uniform Material {
     uvec4 texCoord;    // uv set of base colour, metallic-roughness, normal, occlusion
     uvec4 more;        // x uv set of emissive, y bits of the textures present, z alpha-to-coverage
     vec4 dielectric;   // rgb: the dielectric's f0 (KHR_materials_ior x _specular colour), a: specular weight
+    vec4 clearcoat;    // KHR_materials_clearcoat: x factor, y roughness, z f0
     vec4 transform[10]; // per texture (same order, emissive 5th) two rows of a 2x3 matrix
 } material;
 layout(set = 0, binding = 4) uniform texture2D splitSum;
@@ -76,13 +79,26 @@ void main() {
         outColor = vec4(clamp(base.rgb, vec3(0.0), vec3(1.0)), outAlpha);
         return;
     }
-    // Points and lines without normals face the eye.
-    vec3 n = dot(normal, normal) > 1e-12 ? normalize(normal) : normalize(scene.eye.xyz - worldPos);
-    // Seen from behind (double-sided, or a line or point): lit from the
-    // side the eye is on.
+    vec3 emission = material.emissive.rgb;
+    if (has(4u)) {
+        emission = emission * texture(sampler2D(emissiveTexture, emissiveSampler),
+            uvOf(material.more.x, 4u)).rgb;
+    }
+    // Points and lines without normals (the loader gives them a zero
+    // normal; triangles get flat ones): no surface to light, so their
+    // colour plus emission, as the Khronos renderer draws them.
+    if (dot(normal, normal) <= 1e-12) {
+        outColor = vec4(clamp(base.rgb + emission, vec3(0.0), vec3(65504.0)), outAlpha);
+        return;
+    }
+    vec3 n = normalize(normal);
+    // Seen from behind (double-sided, or a line or point with normals):
+    // lit from the side the eye is on.
     if (!gl_FrontFacing) {
         n = -n;
     }
+    // The clearcoat layer lies on the geometric normal, not the normal map.
+    vec3 coatNormal = n;
     if (has(2u)) {
         vec3 t = tangent.xyz - n * dot(n, tangent.xyz);
         float tl = length(t);
@@ -114,17 +130,22 @@ void main() {
             uvOf(material.texCoord.w, 3u)).r;
         occlusion = 1.0 + material.params.w * (texel - 1.0);
     }
-    vec3 emission = material.emissive.rgb;
-    if (has(4u)) {
-        emission = emission * texture(sampler2D(emissiveTexture, emissiveSampler),
-            uvOf(material.more.x, 4u)).rgb;
-    }
     vec3 w = normalize(scene.eye.xyz - worldPos);
     float alpha = roughness * roughness;
     vec3 direct = directPbr(worldPos, n, w, base.rgb, m, alpha, material.dielectric.rgb, material.dielectric.a);
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
     vec3 ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness, material.dielectric.rgb,
         material.dielectric.a);
+    if (material.clearcoat.x > 0.0) {
+        // KHR_materials_clearcoat: a white GGX lobe mixed over the rest by
+        // its factor times its Fresnel, as the Khronos renderer layers it.
+        float coatRoughness = clamp(material.clearcoat.y, 0.0, 1.0);
+        float k = material.clearcoat.x
+            * schlick(vec3(material.clearcoat.z), clamp(dot(coatNormal, w), 0.0, 1.0)).x;
+        direct = mix(direct, directCoat(worldPos, coatNormal, w, coatRoughness * coatRoughness), k);
+        ambient = mix(ambient, occlusion * prefilteredAt(coatNormal, w, coatRoughness), k);
+        emission = emission * (1.0 - k);
+    }
     // Unclamped into a linear HDR target (tone mapping follows); an 8-bit
     // target clamps on write, before blending, as Vulkan clamps fixed-point
     // attachments.

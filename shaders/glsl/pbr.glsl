@@ -57,6 +57,41 @@ vec3 directPbr(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3
     return sum;
 }
 
+// S(r, rho): the prefiltered environment at the reflection of w about n
+// (or, without one, the ambient model there).
+vec3 prefilteredAt(vec3 n, vec3 w, float roughness) {
+    vec3 r = 2.0 * n * dot(n, w) - w;
+    uint levels = scene.counts.z;
+    if (levels > 0u) {
+        return textureLod(samplerCube(prefiltered, linear), r, roughness * float(levels - 1u)).rgb;
+    }
+    return ambientLight(r);
+}
+
+// Sum over the Scene block's lights of L_l * pi * D * Vis * clamp(n.d): a
+// white GGX lobe of roughness alpha (KHR_materials_clearcoat's layer).
+vec3 directCoat(vec3 worldPos, vec3 n, vec3 w, float alpha) {
+    vec3 sum = vec3(0.0);
+    float a2 = alpha * alpha;
+    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
+        Light light = scene.lights[i];
+        vec3 position = light.position.xyz;
+        uint kind = uint(light.position.w);
+        if (kind == 0u) {
+            position = normalize(position);
+        }
+        vec3 d = lightDirection(worldPos, kind, position);
+        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
+            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 h = normalize(d + w);
+        float nh = dot(n, h);
+        float t = nh * nh * (a2 - 1.0) + 1.0;
+        float dv = a2 / max(PI * t * t, 1e-12) * visibility(dot(n, d), dot(n, w), alpha);
+        sum = sum + l * PI * dv * clamp(dot(n, d), 0.0, 1.0);
+    }
+    return sum;
+}
+
 // The split sum with multiple-scattering compensation (Fdez-Aguera 2019)
 // of SPEC.md: FssEss + FmsEms for reflectance f0 and specular weight sw at
 // n.w, roughness rho and the table's (A, B).
@@ -75,14 +110,7 @@ vec3 iblFresnel(vec3 f0, float sw, float nw, float roughness, vec2 ab) {
 // and of the metal (f0 b), and (A, B) from the split-sum table `ab`.
 vec3 ambientPbr(vec3 n, vec3 w, vec3 b, float m, vec2 ab, float occlusion, float roughness,
     vec3 f0d, float sw) {
-    vec3 r = 2.0 * n * dot(n, w) - w;
-    vec3 s;
-    uint levels = scene.counts.z;
-    if (levels > 0u) {
-        s = textureLod(samplerCube(prefiltered, linear), r, roughness * float(levels - 1u)).rgb;
-    } else {
-        s = ambientLight(r);
-    }
+    vec3 s = prefilteredAt(n, w, roughness);
     float nw = clamp(dot(n, w), 0.0, 1.0);
     vec3 fd = iblFresnel(f0d, sw, nw, roughness, ab);
     vec3 fm = iblFresnel(b, 1.0, nw, roughness, ab);

@@ -149,6 +149,10 @@ pub struct PbrMaterial {
     /// KHR_materials_specular's `specularColorFactor` (linear RGB, scaling
     /// the dielectric's f0).
     pub specular_color: Vec3,
+    /// KHR_materials_clearcoat's `clearcoatFactor` (0: no layer).
+    pub clearcoat: f32,
+    /// KHR_materials_clearcoat's `clearcoatRoughnessFactor`.
+    pub clearcoat_roughness: f32,
     /// How each slot's texture is read, when the material has one.
     pub textures: [Option<TextureUse>; 5],
     /// Draw a MASK cut-out with alpha-to-coverage (set by a renderer that
@@ -173,6 +177,8 @@ impl Default for PbrMaterial {
             ior: 1.5,
             specular: 1.0,
             specular_color: Vec3::ONE,
+            clearcoat: 0.0,
+            clearcoat_roughness: 0.0,
             textures: [None; 5],
             alpha_to_coverage: false,
         }
@@ -187,6 +193,14 @@ impl PbrMaterial {
         let r = (self.ior - 1.0) / (self.ior + 1.0);
         (Vec3::splat(r * r) * self.specular_color).min(Vec3::ONE)
     }
+
+    /// The clearcoat layer's reflectance at normal incidence,
+    /// `((ior − 1) / (ior + 1))²` (KHR_materials_clearcoat with
+    /// KHR_materials_ior).
+    pub fn f0_clearcoat(&self) -> f32 {
+        let r = (self.ior - 1.0) / (self.ior + 1.0);
+        (r * r).min(1.0)
+    }
 }
 
 /// The material block of `gltf.frag` (std140).
@@ -200,6 +214,7 @@ pub struct PbrMaterialBlock {
     tex_coord: [u32; 4],
     more: [u32; 4],
     dielectric: [f32; 4],
+    clearcoat: [f32; 4],
     transform: [[f32; 4]; 10],
 }
 
@@ -252,6 +267,7 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 0,
             ],
             dielectric: m.f0_dielectric().extend(m.specular).to_array(),
+            clearcoat: [m.clearcoat, m.clearcoat_roughness, m.f0_clearcoat(), 0.0],
             transform,
         }
     }

@@ -16,6 +16,15 @@
 //! L         = clamp(Σ_l L_l π f clamp(n·d_l) + ambient + m_E)
 //! ```
 //!
+//! KHR_materials_clearcoat lays a second, white GGX lobe over it (factor
+//! `c`, roughness `ρ_c`, f0 `f0_c = ((ior − 1)/(ior + 1))²`, normal `n_c`,
+//! the geometric normal), mixed in by its Fresnel `F_c = F(f0_c, n_c·ω)`:
+//!
+//! ```text
+//! direct  = mix(Σ_l L_l π f clamp(n·d_l), Σ_l L_l π D_c Vis_c clamp(n_c·d_l), c F_c)
+//! ambient = mix(ambient, o S(r_c, ρ_c), c F_c),   m_E → m_E (1 − c F_c)
+//! ```
+//!
 //! In a constant environment every white material returns it, rough or
 //! smooth, metal or not: the compensation conserves energy.
 
@@ -44,6 +53,34 @@ pub struct MetallicRoughness {
     /// The dielectric's specular weight (1; KHR_materials_specular's
     /// factor).
     pub specular_weight: f32,
+    /// KHR_materials_clearcoat's layer, if any.
+    pub clearcoat: Option<Clearcoat>,
+}
+
+/// KHR_materials_clearcoat's layer: a white GGX lobe over the material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clearcoat {
+    /// `clearcoatFactor` `c` (× `clearcoatTexture`'s R).
+    pub factor: f32,
+    /// `clearcoatRoughnessFactor` `ρ_c` (× `clearcoatRoughnessTexture`'s G).
+    pub roughness: f32,
+    /// Its reflectance at normal incidence, `((ior − 1)/(ior + 1))²`.
+    pub f0: f32,
+}
+
+impl Clearcoat {
+    /// `c F_c`: how much of the layer shows at `n_c·ω` = `n_w`.
+    pub fn weight(&self, n_w: f32) -> f32 {
+        self.factor * schlick(Vec3::splat(self.f0), n_w).x
+    }
+
+    /// The layer's direct light for one light: `π D_c Vis_c clamp(n_c·d)`
+    /// per unit of `L_l`.
+    pub fn direct(&self, n: Vec3, d: Vec3, w: Vec3) -> f32 {
+        let alpha = self.roughness * self.roughness;
+        let h = (d + w).normalize();
+        PI * ggx(n.dot(h), alpha) * visibility(n.dot(d), n.dot(w), alpha) * n.dot(d).clamp(0.0, 1.0)
+    }
 }
 
 impl MetallicRoughness {
@@ -58,6 +95,7 @@ impl MetallicRoughness {
             emission: Vec3::ZERO,
             f0_dielectric: Vec3::splat(0.04),
             specular_weight: 1.0,
+            clearcoat: None,
         }
     }
 }
@@ -214,15 +252,29 @@ pub fn shade_pbr(
     let n = n.normalize();
     let w = (eye - x).normalize();
     let mut sum = Vec3::ZERO;
+    let mut coat = Vec3::ZERO;
     for light in lights {
         let (d, l) = light.at(x);
         sum += l * PI * brdf(n, d, w, m) * n.dot(d).clamp(0.0, 1.0);
+        if let Some(c) = &m.clearcoat {
+            coat += l * c.direct(n, d, w);
+        }
     }
     let r = 2.0 * n * n.dot(w) - w;
     let n_w = n.dot(w).clamp(0.0, 1.0);
     let ab = split_sum(n_w, m.roughness, SPLIT_SUM_SAMPLES);
-    let env = ambient_pbr(m, ambient.at(n), ambient.at(r), n_w, ab);
-    (sum + env + m.emission).clamp(Vec3::ZERO, Vec3::ONE)
+    let mut env = ambient_pbr(m, ambient.at(n), ambient.at(r), n_w, ab);
+    let mut emission = m.emission;
+    if let Some(c) = &m.clearcoat {
+        // The layer's normal is the geometric one (no clearcoat normal
+        // texture here); without an environment image S is the ambient
+        // model at the reflection.
+        let k = c.weight(n_w);
+        sum = sum.lerp(coat, k);
+        env = env.lerp(m.occlusion * ambient.at(r), k);
+        emission *= 1.0 - k;
+    }
+    (sum + env + emission).clamp(Vec3::ZERO, Vec3::ONE)
 }
 
 #[cfg(test)]

@@ -2,7 +2,10 @@
 //! viewer renders it (front view, sRGB), beside the reference screenshot
 //! that came with it, and a metallic × roughness sphere grid, in one HTML
 //! page a person can look through model by model. What a file uses that
-//! is not rendered is listed under its picture.
+//! is not rendered is listed under its picture. Then each model as the
+//! Khronos glTF Sample Renderer drew it (`--references`, the repository's
+//! tests/goldens/khronos: its camera, its sky, tone map none) beside
+//! Lanterna's render of the same view, with the FLIP between them.
 //!
 //! `cargo run -p lanterna-samples --bin gltf-gallery -- --models ../shared/gltf-conformance --out out`
 
@@ -21,6 +24,10 @@ struct Args {
     /// Where gltf-gallery.html and its gltf-gallery/ images go.
     #[arg(long, short = 'o', default_value = "out")]
     out: PathBuf,
+    /// The Khronos reference folder (views.json, sky.hdr.gz, NAME.png);
+    /// skipped when it does not exist.
+    #[arg(long, default_value = "tests/goldens/khronos")]
+    references: PathBuf,
     /// Side of each picture.
     #[arg(long, default_value_t = 320, value_parser = clap::value_parser!(u32).range(16..=4096))]
     size: u32,
@@ -139,20 +146,73 @@ fn run(args: &Args) -> Result<PathBuf, String> {
             escape(&file.file_name().unwrap_or_default().to_string_lossy())
         );
     }
+    let references = if args.references.join("views.json").exists() {
+        reference_rows(&ctx, args, &images)?
+    } else {
+        format!(
+            "<p>(no Khronos references: {} has no views.json)</p>",
+            escape(&args.references.display().to_string())
+        )
+    };
     ctx.validation_log()
         .check_clean()
         .map_err(|e| e.to_string())?;
     let page = args.out.join("gltf-gallery.html");
+    let wide = lanterna_app::reference::SIZE.0;
     let html = format!(
         "<!doctype html><meta charset=\"utf-8\"><title>Lanterna glTF gallery</title>\n\
          <style>body{{font-family:sans-serif;background:#222;color:#ddd}}td{{vertical-align:top;\
-         padding:6px}}img{{width:{size}px}}.notes{{color:#fb4}}</style>\n\
+         padding:6px}}img{{width:{size}px}}img.wide{{width:{wide}px}}.notes{{color:#fb4}}</style>\n\
          <h1>Lanterna glTF gallery</h1><p>Left: Lanterna on this device (front view, sRGB, the built-in sky); \
          right: the reference screenshot that came with the model (another renderer, its own \
-         camera and environment).</p>\n<table>\n{rows}</table>\n"
+         camera and environment).</p>\n<table>\n{rows}</table>\n{references}\n"
     );
     std::fs::write(&page, html).map_err(|e| format!("{}: {e}", page.display()))?;
     Ok(page)
+}
+
+/// Each reference view: Lanterna's render beside the Khronos renderer's
+/// image (re-encoded to the exact sRGB curve, as compared), and the FLIP
+/// between them.
+fn reference_rows(ctx: &lanterna::Context, args: &Args, images: &Path) -> Result<String, String> {
+    use lanterna_app::reference::{flip, gamma22_to_srgb, read_environment, read_views};
+    let views = read_views(&args.references).map_err(|e| e.to_string())?;
+    let sky = read_environment(&args.references)?;
+    let mut rows = String::new();
+    let mut flips = Vec::new();
+    for v in &views {
+        eprintln!("gltf-gallery: {} (the Khronos reference's view)", v.name);
+        let ours = v.render(ctx, &args.models, &sky)?;
+        let png = args.references.join(format!("{}.png", v.name));
+        let theirs = gamma22_to_srgb(
+            &image::open(&png)
+                .map_err(|e| format!("{}: {e}", png.display()))?
+                .to_rgba8(),
+        );
+        let f = flip(&theirs, &ours)?;
+        flips.push(f);
+        let name = &v.name;
+        save(
+            &ours,
+            &images.join(format!("{name}-lanterna-khronos-view.png")),
+        )?;
+        save(&theirs, &images.join(format!("{name}-khronos.png")))?;
+        let _ = writeln!(
+            rows,
+            "<tr><td><h2>{name}</h2><p>FLIP {f:.3}</p></td><td><img class=\"wide\" \
+             src=\"gltf-gallery/{name}-lanterna-khronos-view.png\"></td><td><img class=\"wide\" \
+             src=\"gltf-gallery/{name}-khronos.png\"></td></tr>"
+        );
+    }
+    flips.sort_by(f32::total_cmp);
+    let median = flips.get(flips.len() / 2).copied().unwrap_or(0.0);
+    let largest = flips.last().copied().unwrap_or(0.0);
+    Ok(format!(
+        "<h1>Against the Khronos glTF Sample Renderer</h1><p>Left: Lanterna; right: the Khronos \
+         glTF Sample Renderer (WebGL2), through the same camera, under the same sky, tone map \
+         none, 640 x 400. FLIP (0 = the same; both sRGB): median {median:.3}, largest \
+         {largest:.3}.</p>\n<table>\n{rows}</table>"
+    ))
 }
 
 fn save(image: &image::RgbaImage, path: &Path) -> Result<(), String> {

@@ -8,7 +8,7 @@
 //! specular, and itself as the background.
 //! What the file uses that is not rendered is named on stderr.
 //!
-//! `cargo run -p lanterna-samples --bin gltf-viewer -- --out out/gltf-viewer.png [FILE.gltf] [--scene N] [--camera N]`
+//! `cargo run -p lanterna-samples --bin gltf-viewer -- --out out/gltf-viewer.png [FILE.gltf] [--scene N] [--camera N] [--variant NAME]`
 
 use std::path::PathBuf;
 
@@ -56,6 +56,10 @@ struct Args {
     /// the model.
     #[arg(long)]
     camera: Option<usize>,
+    /// Draw the file's KHR_materials_variants variant NAME (default: its
+    /// default materials; the variants are named on stderr).
+    #[arg(long, value_name = "NAME")]
+    variant: Option<String>,
     /// An equirectangular environment (.hdr) to light the model with and
     /// show behind it (default: the built-in sky).
     #[arg(long, conflicts_with = "no_environment")]
@@ -129,6 +133,7 @@ fn main() -> std::process::ExitCode {
             args.limits.apply(LoadOptions {
                 scene: args.scene,
                 time: args.time,
+                variant: args.variant.clone(),
                 allow_outside_uris: args.allow_outside_uris,
                 ..LoadOptions::default()
             }),

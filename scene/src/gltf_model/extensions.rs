@@ -14,10 +14,12 @@ use super::GltfError;
 /// The extensions whose effect Lanterna renders.
 pub const SUPPORTED: &[&str] = &[
     "KHR_lights_punctual",
+    "KHR_materials_clearcoat",
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
     "KHR_materials_specular",
     "KHR_materials_unlit",
+    "KHR_materials_variants",
     "KHR_mesh_quantization",
     "KHR_texture_transform",
 ];
@@ -126,6 +128,17 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
                 ));
             }
         }
+        for key in ["clearcoatFactor", "clearcoatRoughnessFactor"] {
+            if let Some(v) = ext("KHR_materials_clearcoat", key) {
+                if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
+                    return Err(bad(
+                        &format!("KHR_materials_clearcoat.{key}"),
+                        v,
+                        "it must lie in [0, 1]",
+                    ));
+                }
+            }
+        }
         if let Some(v) = ext("KHR_materials_specular", "specularFactor") {
             if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
                 return Err(bad(
@@ -152,29 +165,41 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             }
         }
     }
-    // KHR_materials_specular's factors are drawn, its textures are not.
-    let specular_textures = raw
-        .get("materials")
-        .and_then(Value::as_array)
-        .map_or(0, |materials| {
-            materials
-                .iter()
-                .filter(|m| {
-                    m.get("extensions")
-                        .and_then(|e| e.get("KHR_materials_specular"))
-                        .is_some_and(|x| {
-                            x.get("specularTexture").is_some()
-                                || x.get("specularColorTexture").is_some()
-                        })
-                })
-                .count()
-        });
-    if specular_textures > 0 {
-        warnings.push(format!(
-            "warning: {file} uses KHR_materials_specular textures ({}): drawn with the factors \
-             alone",
-            plural(specular_textures, "material")
-        ));
+    // KHR_materials_specular's and _clearcoat's factors are drawn, their
+    // textures are not.
+    for (extension, keys) in [
+        (
+            "KHR_materials_specular",
+            &["specularTexture", "specularColorTexture"][..],
+        ),
+        (
+            "KHR_materials_clearcoat",
+            &[
+                "clearcoatTexture",
+                "clearcoatRoughnessTexture",
+                "clearcoatNormalTexture",
+            ][..],
+        ),
+    ] {
+        let textured = raw
+            .get("materials")
+            .and_then(Value::as_array)
+            .map_or(0, |materials| {
+                materials
+                    .iter()
+                    .filter(|m| {
+                        m.get("extensions")
+                            .and_then(|e| e.get(extension))
+                            .is_some_and(|x| keys.iter().any(|k| x.get(k).is_some()))
+                    })
+                    .count()
+            });
+        if textured > 0 {
+            warnings.push(format!(
+                "warning: {file} uses {extension} textures ({}): drawn with the factors alone",
+                plural(textured, "material")
+            ));
+        }
     }
     let morphs = raw
         .get("meshes")

@@ -18,7 +18,8 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// [`LoadOptions::max_image_bytes`] says otherwise: 1 GiB.
 pub const IMAGE_BYTES_LIMIT: u64 = 1 << 30;
 
-/// Which of `document`'s images a material of a mesh primitive samples
+/// Which of `document`'s images a material of a mesh primitive (its own or
+/// a variant's) samples
 /// (through the five texture slots Lanterna draws), by image index.
 pub(super) fn used(document: &gltf::Document) -> Vec<bool> {
     let mut used = vec![false; document.images().len()];
@@ -29,13 +30,15 @@ pub(super) fn used(document: &gltf::Document) -> Vec<bool> {
     };
     for mesh in document.meshes() {
         for prim in mesh.primitives() {
-            let m = prim.material();
-            let pbr = m.pbr_metallic_roughness();
-            mark(pbr.base_color_texture().map(|t| t.texture()));
-            mark(pbr.metallic_roughness_texture().map(|t| t.texture()));
-            mark(m.normal_texture().map(|t| t.texture()));
-            mark(m.occlusion_texture().map(|t| t.texture()));
-            mark(m.emissive_texture().map(|t| t.texture()));
+            // Its own material and those of its KHR_materials_variants.
+            for m in std::iter::once(prim.material()).chain(prim.mappings().map(|x| x.material())) {
+                let pbr = m.pbr_metallic_roughness();
+                mark(pbr.base_color_texture().map(|t| t.texture()));
+                mark(pbr.metallic_roughness_texture().map(|t| t.texture()));
+                mark(m.normal_texture().map(|t| t.texture()));
+                mark(m.occlusion_texture().map(|t| t.texture()));
+                mark(m.emissive_texture().map(|t| t.texture()));
+            }
         }
     }
     used

@@ -97,6 +97,11 @@ pub(super) fn read(
         ),
         _ => Vec3::ONE,
     };
+    let clearcoat = number(extension("KHR_materials_clearcoat", "clearcoatFactor"), 0.0);
+    let clearcoat_roughness = number(
+        extension("KHR_materials_clearcoat", "clearcoatRoughnessFactor"),
+        0.0,
+    );
     let values = PbrMaterial {
         base_color: Vec4::from(pbr.base_color_factor()),
         metallic: pbr.metallic_factor(),
@@ -110,6 +115,8 @@ pub(super) fn read(
         ior,
         specular,
         specular_color,
+        clearcoat,
+        clearcoat_roughness,
         textures: uses,
         alpha_to_coverage: false,
     };

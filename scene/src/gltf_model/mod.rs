@@ -29,6 +29,7 @@ mod material;
 mod number_rules;
 mod primitive;
 mod rules;
+mod variants;
 
 pub use camera::{ModelCamera, Projection};
 pub use material::TextureRef;
@@ -117,6 +118,12 @@ pub struct Model {
     pub warnings: Vec<String>,
     /// The scene drawn (its index in the file).
     pub scene: usize,
+    /// The file's KHR_materials_variants names, in its order (empty
+    /// without the extension).
+    pub variants: Vec<String>,
+    /// The variant drawn (an index into `variants`); `None`: the default
+    /// materials.
+    pub variant: Option<usize>,
     /// The file's animations, to pose it at other times; `None` without.
     pub animation: Option<std::sync::Arc<Animator>>,
 }
@@ -139,13 +146,18 @@ impl Model {
 }
 
 /// Which parts of a file to load.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct LoadOptions {
     /// The scene to draw; `None`: the file's `scene`, else its first.
     pub scene: Option<usize>,
     /// Pose the model at this time (seconds; every animation plays from
     /// 0, clamped to its keys); `None`: the rest pose (skins still bind).
     pub time: Option<f32>,
+    /// Draw the KHR_materials_variants variant of this name (each
+    /// primitive with its mapping for it, else its own material); `None`:
+    /// the default materials. A name the file does not have is an error
+    /// that lists the ones it has.
+    pub variant: Option<String>,
     /// Let buffer and image URIs name files outside the model's folder
     /// (absolute paths, `file://`, `..` that climbs out). Off: such a URI
     /// is refused with its name, so a model cannot make a viewer read
@@ -218,6 +230,7 @@ fn load_from(
     check_version(path, &raw)?;
     let warnings = extensions::check(path, &raw)?;
     lights::check(path, &raw)?;
+    variants::check(path, &raw)?;
     let imported = guard::import(path, (bytes, &raw), base, &options)?;
     from_import(path, imported, &raw, warnings, options)
 }
@@ -279,11 +292,30 @@ fn from_import(
     }
     budget::check_scene(path, &doc, &scene, &options)?;
     let scene_index = scene.index();
+    let variant_names = variants::names(raw);
+    let variant = options
+        .variant
+        .as_deref()
+        .map(|name| variants::choose(path, &variant_names, name))
+        .transpose()?;
+    if variant.is_none() && !variant_names.is_empty() {
+        warnings.push(format!(
+            "note: {} has {} material variant(s) ({}): drawn with its default materials; \
+             --variant NAME draws one",
+            path.file_name().unwrap_or_default().to_string_lossy(),
+            variant_names.len(),
+            variant_names
+                .iter()
+                .map(|n| format!("'{n}'"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
     let Built {
         primitives,
         cameras,
         mut lights,
-    } = build(&doc, &buffers, raw, scene_index, options.time).map_err(fail)?;
+    } = build(&doc, &buffers, raw, (scene_index, variant), options.time).map_err(fail)?;
     lights::limit(path, &mut lights, &mut warnings);
     if primitives.is_empty() {
         return Err(fail("the scene has no mesh".into()));
@@ -295,6 +327,7 @@ fn from_import(
             buffers: buffers.clone(),
             raw: raw.clone(),
             scene: scene_index,
+            variant,
         })
     });
     Ok(Model {
@@ -307,6 +340,8 @@ fn from_import(
         lights,
         warnings,
         scene: scene_index,
+        variants: variant_names,
+        variant,
         animation,
     })
 }
@@ -319,12 +354,12 @@ struct Built {
 }
 
 /// The primitives, cameras and lights of scene `scene_index` posed at
-/// `time`.
+/// `time`, its primitives drawn with material variant `variant`.
 fn build(
     doc: &gltf::Document,
     buffers: &[gltf::buffer::Data],
     raw: &Value,
-    scene_index: usize,
+    (scene_index, variant): (usize, Option<usize>),
     time: Option<f32>,
 ) -> Result<Built, String> {
     let Some(scene) = doc.scenes().nth(scene_index) else {
@@ -367,7 +402,7 @@ fn build(
                 ),
                 None => format!("meshes[{}].primitives[{}]", mesh.index(), prim.index()),
             };
-            let gm = prim.material();
+            let gm = variants::material(&prim, variant);
             let raw_material = gm.index().and_then(|i| raw_materials?.get(i));
             let (material, textures) = material::read(&gm, raw_material);
             let cx = primitive::ReadContext {
@@ -427,6 +462,7 @@ pub struct Animator {
     buffers: Vec<gltf::buffer::Data>,
     raw: Value,
     scene: usize,
+    variant: Option<usize>,
     /// The longest animation's length, seconds.
     pub duration: f32,
 }
@@ -443,7 +479,13 @@ impl Animator {
     /// Every primitive's vertices at `time` (seconds, clamped to the
     /// keys), in the order and with the counts of [`Model::primitives`].
     pub fn pose(&self, time: f32) -> Result<Vec<Vec<GltfVertex>>, String> {
-        let built = build(&self.doc, &self.buffers, &self.raw, self.scene, Some(time))?;
+        let built = build(
+            &self.doc,
+            &self.buffers,
+            &self.raw,
+            (self.scene, self.variant),
+            Some(time),
+        )?;
         Ok(built.primitives.into_iter().map(|p| p.vertices).collect())
     }
 }
