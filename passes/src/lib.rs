@@ -54,6 +54,7 @@ pub mod ibl;
 pub mod lighting;
 pub mod lit_spheres;
 pub mod many_draws;
+pub mod mip_chain;
 pub mod prefilter;
 pub mod shapes;
 pub mod skybox;

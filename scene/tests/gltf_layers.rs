@@ -1,10 +1,13 @@
 //! The layered KHR_materials extensions: KHR_materials_clearcoat's white
 //! GGX lobe over a sphere, every pixel checked against the CPU
 //! evaluation of the extension's layering (pbr_spec), and a clearcoat in a
-//! white furnace still returning the environment.
+//! white furnace still returning the environment; KHR_materials_transmission's
+//! thin wall over a red quad, checked the same way.
 
 use lanterna::glam::Vec3;
-use lanterna_passes::lighting::pbr_spec::{shade_pbr, Clearcoat, MetallicRoughness};
+use lanterna_passes::lighting::pbr_spec::{
+    shade_pbr, shade_pbr_over, Clearcoat, MetallicRoughness, Transmission,
+};
 use lanterna_passes::lighting::{Ambient, Light};
 use lanterna_scene::gltf_model::load;
 use serde_json::{json, Value};
@@ -169,4 +172,278 @@ fn clearcoat_factors_outside_zero_to_one_are_refused_and_its_textures_warned() {
         "{:?}",
         model.warnings
     );
+}
+
+#[test]
+fn a_transmissive_surface_shows_the_scene_behind_it_as_the_extension_defines() {
+    // A rough white transmissive quad at z = 0 over an unlit red one at
+    // z = -0.5 that fills the view.
+    let glass = json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.9, 0.9, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.4},
+        "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0}}
+    });
+    let mut d = crate::gltf_features::quad_doc(0.0, glass);
+    d["extensionsUsed"] = json!(["KHR_materials_transmission", crate::gltf_features::UNLIT]);
+    d["materials"].as_array_mut().unwrap().push(json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.0, 0.0, 1.0]},
+        "extensions": {crate::gltf_features::UNLIT: {}}
+    }));
+    let mut back = d["meshes"][0].clone();
+    back["primitives"][0]["material"] = json!(1);
+    d["meshes"].as_array_mut().unwrap().push(back);
+    d["nodes"] = json!([{"mesh": 0}, {"mesh": 1, "translation": [0.0, 0.0, -0.5]}]);
+    d["scenes"] = json!([{"nodes": [0, 1]}]);
+    let model = load(&write("transmission.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let lights = vec![
+        Light::Directional {
+            toward: Vec3::new(0.3, 0.2, -1.0).normalize(),
+            color: Vec3::splat(0.5),
+        },
+        Light::Directional {
+            toward: Vec3::new(0.2, 0.3, 1.0).normalize(),
+            color: Vec3::splat(0.3),
+        },
+    ];
+    let ambient = Ambient::Constant(Vec3::splat(0.2));
+    let mut v = view();
+    v.lights = lights.clone();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection("gltf-transmission", &image);
+    let mut m = MetallicRoughness::new(Vec3::splat(0.9), 0.0, 0.4);
+    m.transmission = Some(Transmission::thin(1.0, 1.5));
+    let off = |m: &MetallicRoughness| {
+        let mut worst = 0u8;
+        for j in 0..W {
+            for i in 0..W {
+                let x = Vec3::new(
+                    (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0,
+                    1.0 - (j as f32 + 0.5) / (W as f32 / 2.0),
+                    0.0,
+                );
+                let want = shade_pbr_over(x, Vec3::Z, v.eye, &lights, m, &ambient, Vec3::X);
+                let got = image.get_pixel(i, j).0;
+                for k in 0..3 {
+                    worst = worst.max(got[k].abs_diff(encode(want[k])));
+                }
+            }
+        }
+        worst
+    };
+    assert!(
+        off(&m) <= 2,
+        "transmission: {} levels from the CPU",
+        off(&m)
+    );
+    // Under MSAA the two passes continue one multisampled image: the same
+    // picture inside (the quads' edges lie outside the view).
+    let msaa = draw_model(&model, &v.clone().with_msaa(4));
+    let (a, b) = (image.get_pixel(16, 16).0, msaa.get_pixel(16, 16).0);
+    assert!((0..3).all(|k| a[k].abs_diff(b[k]) <= 1), "{a:?} {b:?}");
+    // Opaque, the same quad would hide the red: the test sees through.
+    let opaque = MetallicRoughness {
+        transmission: None,
+        ..m
+    };
+    assert!(off(&opaque) > 40);
+}
+
+/// A clear quad at z = 0 whose normals (returned) lean toward +x, 1 thick
+/// (attenuation distance 1, colour `attenuation`), over an unlit `left`
+/// half and `right` half at z = -1.5, with KHR_materials_dispersion's
+/// `dispersion` when more than 0.
+fn volume_doc(
+    attenuation: [f32; 3],
+    (left, right): ([f32; 3], [f32; 3]),
+    dispersion: f32,
+) -> (Value, Vec3) {
+    // A clear quad at z = 0 whose normals lean toward +x, 1 thick, over a
+    // red left half and a blue right half at z = -2.
+    let n = Vec3::new(0.5, 0.0, 1.0).normalize();
+    let mut glass = json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.0},
+        "extensions": {
+            "KHR_materials_transmission": {"transmissionFactor": 1.0},
+            "KHR_materials_volume": {"thicknessFactor": 1.0, "attenuationDistance": 1.0, "attenuationColor": attenuation}
+        }
+    });
+    if dispersion > 0.0 {
+        glass["extensions"]["KHR_materials_dispersion"] = json!({"dispersion": dispersion});
+    }
+    let mut d = crate::gltf_features::quad_doc(0.0, glass);
+    d["extensionsUsed"] = json!([
+        "KHR_materials_transmission",
+        "KHR_materials_volume",
+        "KHR_materials_dispersion",
+        crate::gltf_features::UNLIT
+    ]);
+    // The quad's normals (accessor 1, bufferView 1) lean: a second buffer.
+    let normals: Vec<u8> = (0..4)
+        .flat_map(|_| n.to_array())
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    let at = d["buffers"].as_array().unwrap().len();
+    d["buffers"].as_array_mut().unwrap().push(json!({
+        "byteLength": normals.len(),
+        "uri": format!("data:application/octet-stream;base64,{}", lanterna_scene::gltf_model::base64(&normals))
+    }));
+    d["bufferViews"][1] = json!({"buffer": at, "byteOffset": 0, "byteLength": normals.len()});
+    for rgb in [left, right] {
+        d["materials"].as_array_mut().unwrap().push(json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [rgb[0], rgb[1], rgb[2], 1.0]},
+            "extensions": {crate::gltf_features::UNLIT: {}}
+        }));
+    }
+    let mut meshes = vec![d["meshes"][0].clone()];
+    for k in [1, 2] {
+        let mut back = d["meshes"][0].clone();
+        back["primitives"][0]["material"] = json!(k);
+        meshes.push(back);
+    }
+    d["meshes"] = json!(meshes);
+    d["nodes"] = json!([
+        {"mesh": 0},
+        {"mesh": 1, "translation": [-0.5, 0.0, -1.5], "scale": [0.5, 1.0, 1.0]},
+        {"mesh": 2, "translation": [0.5, 0.0, -1.5], "scale": [0.5, 1.0, 1.0]}
+    ]);
+    d["scenes"] = json!([{"nodes": [0, 1, 2]}]);
+    (d, n)
+}
+
+#[test]
+fn a_volume_refracts_the_scene_behind_and_attenuates_it_by_beers_law() {
+    // A clear quad at z = 0 whose normals lean toward +x, 1 thick, over a
+    // red left half and a blue right half at z = -1.5.
+    let (d, n) = volume_doc([0.5, 1.0, 1.0], ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]), 0.0);
+    let model = load(&write("volume.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let ambient = Ambient::Constant(Vec3::splat(0.2));
+    let mut v = view();
+    v.lights.clear();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection("gltf-volume", &image);
+    let mut m = MetallicRoughness::new(Vec3::ONE, 0.0, 0.0);
+    let tr = Transmission {
+        thickness: 1.0,
+        attenuation_distance: 1.0,
+        attenuation_color: Vec3::new(0.5, 1.0, 1.0),
+        ..Transmission::thin(1.0, 1.5)
+    };
+    m.transmission = Some(tr);
+    let ray = tr.ray(n, Vec3::Z);
+    // Refracted toward -x: the exit lies ray.x to the side.
+    assert!(ray.x < -0.1, "{ray}");
+    let mut worst = 0u8;
+    let mut red_columns = 0usize;
+    for i in 0..W {
+        let x = (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0;
+        let exit = x + ray.x;
+        if exit < 0.0 && image.get_pixel(i, W / 2).0[0] > image.get_pixel(i, W / 2).0[2] {
+            red_columns += 1;
+        }
+        // Pixels whose exit is within a texel of the colours' border, or
+        // outside the image, sample a blend: skipped.
+        if exit.abs() < 1.5 / (W as f32 / 2.0) || exit.abs() > 1.0 - 1.0 / W as f32 {
+            continue;
+        }
+        let behind = if exit < 0.0 { Vec3::X } else { Vec3::Z };
+        for j in 0..W {
+            let y = 1.0 - (j as f32 + 0.5) / (W as f32 / 2.0);
+            let want = shade_pbr_over(Vec3::new(x, y, 0.0), n, v.eye, &[], &m, &ambient, behind);
+            let got = image.get_pixel(i, j).0;
+            for k in 0..3 {
+                worst = worst.max(got[k].abs_diff(encode(want[k])));
+            }
+        }
+    }
+    assert!(worst <= 2, "volume: {worst} levels from the CPU");
+    // Without refraction half the columns (16) would be red.
+    let want_red = (0..W)
+        .filter(|&i| (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0 + ray.x < 0.0)
+        .count();
+    // (The border column samples a blend of the two.)
+    assert!(
+        want_red >= 18 && red_columns.abs_diff(want_red) <= 1,
+        "{red_columns} red columns, want {want_red}"
+    );
+}
+
+#[test]
+fn dispersion_spreads_the_channels_through_a_volume_into_fringes() {
+    // White left, black right: through the volume each channel's border
+    // moves by its own index, so colour fringes appear only with
+    // dispersion.
+    let fringes = |dispersion: f32| {
+        let (d, _) = volume_doc(
+            [1.0, 1.0, 1.0],
+            ([1.0, 1.0, 1.0], [0.0, 0.0, 0.0]),
+            dispersion,
+        );
+        let name = format!("dispersion-{dispersion}.gltf");
+        let model = load(&write(&name, &d)).unwrap_or_else(|e| panic!("{e}"));
+        assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+        let mut v = view();
+        v.lights.clear();
+        v.ambient = Ambient::Constant(Vec3::splat(0.2));
+        let image = draw_model(&model, &v);
+        lanterna_tests::golden::save_for_inspection(
+            &format!("gltf-dispersion-{dispersion}"),
+            &image,
+        );
+        (0..W)
+            .filter(|&i| {
+                let p = image.get_pixel(i, W / 2).0;
+                p[0].abs_diff(p[2]) > 100
+            })
+            .count()
+    };
+    assert_eq!(fringes(0.0), 0);
+    // (ior - 1) 0.025 x 20 = 0.25: the red channel at 1.25, blue at 1.75.
+    assert!(fringes(20.0) >= 2, "{}", fringes(20.0));
+}
+
+#[test]
+fn volume_and_dispersion_numbers_outside_their_ranges_are_refused() {
+    for (k, (ext, value, said)) in [
+        (
+            "KHR_materials_volume",
+            json!({"thicknessFactor": -1.0}),
+            "thicknessFactor is -1.0",
+        ),
+        (
+            "KHR_materials_volume",
+            json!({"attenuationDistance": 0.0}),
+            "attenuationDistance is 0.0",
+        ),
+        (
+            "KHR_materials_volume",
+            json!({"attenuationColor": [2.0, 0.0, 0.0]}),
+            "attenuationColor",
+        ),
+        (
+            "KHR_materials_dispersion",
+            json!({"dispersion": -1.0}),
+            "dispersion is -1.0",
+        ),
+        (
+            "KHR_materials_transmission",
+            json!({"transmissionFactor": 2.0}),
+            "transmissionFactor is 2.0",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let d = sphere_doc(json!({"extensions": {ext: value}}));
+        let name = format!("bad-volume-{k}.gltf");
+        let e = load(&write(&name, &d)).unwrap_err().to_string();
+        assert!(
+            e.contains(&name)
+                && e.contains(&format!("materials[0].extensions.{ext}."))
+                && e.contains(said),
+            "{e}"
+        );
+    }
 }

@@ -5,8 +5,9 @@
 // emissive factor x texture x strength; alpha OPAQUE / MASK (cutoff) /
 // BLEND; double-sided surfaces lit from the side they are seen from;
 // KHR_texture_transform and texCoord per texture; KHR_materials_unlit;
-// KHR_materials_ior, the factors of KHR_materials_specular and of
-// KHR_materials_clearcoat. Points and
+// KHR_materials_ior, the factors of KHR_materials_specular, of
+// KHR_materials_clearcoat and of KHR_materials_transmission (a thin wall).
+// Points and
 // lines without normals are drawn unlit (colour + emission).
 // Textures absent from a material are 1x1 white (normal: flat) and their
 // flag bit is clear. Colour is linear; the target's format encodes it.
@@ -16,13 +17,17 @@
 
 layout(set = 0, binding = 1) uniform Material {
     vec4 baseColor;
-    vec4 emissive;     // rgb: factor x emissive strength
+    vec4 emissive;     // rgb: factor x emissive strength, a: KHR_materials_ior's ior
     vec4 params;       // x metallic, y roughness, z normal scale, w occlusion strength
     vec4 alpha;        // x cutoff, y mode (0 opaque, 1 mask, 2 blend), z unlit, w double-sided
     uvec4 texCoord;    // uv set of base colour, metallic-roughness, normal, occlusion
     uvec4 more;        // x uv set of emissive, y bits of the textures present, z alpha-to-coverage
     vec4 dielectric;   // rgb: the dielectric's f0 (KHR_materials_ior x _specular colour), a: specular weight
-    vec4 clearcoat;    // KHR_materials_clearcoat: x factor, y roughness, z f0
+    vec4 layers;       // KHR_materials_clearcoat: x factor, y roughness, z f0;
+                       // w: KHR_materials_transmission's factor
+    vec4 volume;       // KHR_materials_volume: x thickness (world units), y attenuation
+                       // distance (0: none); z KHR_materials_dispersion
+    vec4 attenuation;  // rgb: KHR_materials_volume's attenuation colour
     vec4 transform[10]; // per texture (same order, emissive 5th) two rows of a 2x3 matrix
 } material;
 layout(set = 0, binding = 4) uniform texture2D splitSum;
@@ -36,6 +41,9 @@ layout(set = 0, binding = 11) uniform sampler metallicRoughnessSampler;
 layout(set = 0, binding = 12) uniform sampler normalSampler;
 layout(set = 0, binding = 13) uniform sampler occlusionSampler;
 layout(set = 0, binding = 14) uniform sampler emissiveSampler;
+// The scene drawn before the transmissive surfaces, mipmapped, the size of
+// the target (KHR_materials_transmission).
+layout(set = 0, binding = 16) uniform texture2D transmitted;
 
 layout(location = 0) in vec3 worldPos;
 layout(location = 1) in vec3 normal;
@@ -55,6 +63,108 @@ vec2 uvOf(uint set, uint k) {
 
 bool has(uint k) {
     return (material.more.y & (1u << k)) != 0u;
+}
+
+// KHR_materials_transmission's roughness through a surface of index ior.
+float throughRoughness(float roughness, float ior) {
+    return roughness * clamp(ior * 2.0 - 2.0, 0.0, 1.0);
+}
+
+// The ray through a volume of the material's thickness (KHR_materials_volume)
+// refracted at index ior: zero for a thin wall.
+vec3 throughRay(vec3 n, vec3 w, float ior) {
+    float thickness = material.volume.x;
+    if (thickness <= 0.0) {
+        return vec3(0.0);
+    }
+    return normalize(refract(-w, n, 1.0 / ior)) * thickness;
+}
+
+// Beer's law over `distance` (KHR_materials_volume): the attenuation
+// colour to the power distance / attenuation distance.
+vec3 attenuated(vec3 radiance, float distance) {
+    float d = material.volume.y;
+    if (d <= 0.0) {
+        return radiance;
+    }
+    return radiance * pow(max(material.attenuation.rgb, vec3(1e-6)), vec3(distance / d));
+}
+
+// The scene behind, where the ray through the surface at index ior leaves
+// it (the pixel itself for a thin wall), blurred by the roughness.
+vec3 behindAt(vec3 n, vec3 w, float roughness, float ior) {
+    vec2 size = vec2(textureSize(transmitted, 0));
+    vec2 uv = gl_FragCoord.xy / size;
+    vec3 ray = throughRay(n, w, ior);
+    if (dot(ray, ray) > 0.0) {
+        vec4 clip = scene.viewProj * vec4(worldPos + ray, 1.0);
+        uv = clip.xy / clip.w * 0.5 + 0.5;
+    }
+    float lod = log2(size.x) * throughRoughness(roughness, ior);
+    return attenuated(textureLod(sampler2D(transmitted, linear), uv, lod).rgb, length(ray));
+}
+
+// How the direct light changes when `t` of the dielectric's diffuse is
+// light through the surface, as the Khronos renderer draws it: each
+// light's Lambert term replaced by (1 - F) b D Vis about the light
+// mirrored through the surface (seen from where the ray through the
+// volume leaves it, attenuated along it), weighted by the dielectric's
+// (1 - F).
+vec3 directThrough(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d,
+    float sw, float t, float ior) {
+    vec3 ray = throughRay(n, w, ior);
+    vec3 sum = vec3(0.0);
+    float at = throughRoughness(alpha, ior);
+    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
+        Light light = scene.lights[i];
+        vec3 position = light.position.xyz;
+        uint kind = uint(light.position.w);
+        if (kind == 0u) {
+            position = normalize(position);
+        }
+        vec3 d = lightDirection(worldPos, kind, position);
+        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
+            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 h = normalize(d + w);
+        vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - abs(dot(w, h)), 0.0, 1.0), 5.0);
+        vec3 toLight = kind == 0u ? position : position - worldPos;
+        vec3 dt = normalize(toLight - ray);
+        vec3 mirrored = normalize(dt - 2.0 * n * dot(dt, n));
+        vec3 hm = normalize(mirrored + w);
+        float nh = clamp(dot(n, hm), 0.0, 1.0);
+        float a2 = at * at;
+        float q = nh * nh * (a2 - 1.0) + 1.0;
+        float dv = a2 / max(PI * q * q, 1e-12)
+            * visibility(clamp(dot(n, mirrored), 0.0, 1.0), clamp(dot(n, w), 0.0, 1.0), at);
+        vec3 through = attenuated(
+            (vec3(1.0) - schlick(f0d, clamp(dot(w, hm), 0.0, 1.0))) * b * dv, length(ray));
+        vec3 lambert = b / PI * clamp(dot(n, d), 0.0, 1.0);
+        sum = sum + l * PI * (1.0 - m) * (vec3(1.0) - fd) * t * (through - lambert);
+    }
+    return sum;
+}
+
+// How the image-based light changes: the dielectric's diffuse E(n) b
+// replaced, by `t`, by the scene behind (sampled where this pixel is, the
+// blur of its roughness) times b and (1 - the split sum's specular).
+vec3 ambientThrough(vec3 n, vec3 w, vec3 b, float m, vec2 ab, float roughness, vec3 f0d, float sw,
+    float t, float ior) {
+    vec3 behind;
+    float dispersion = material.volume.z;
+    if (dispersion > 0.0 && material.volume.x > 0.0) {
+        // KHR_materials_dispersion: each channel through its own index,
+        // spread by (ior - 1) 0.025 dispersion about the material's.
+        float spread = (ior - 1.0) * 0.025 * dispersion;
+        behind = vec3(behindAt(n, w, roughness, ior - spread).r,
+            behindAt(n, w, roughness, ior).g,
+            behindAt(n, w, roughness, ior + spread).b);
+    } else {
+        behind = behindAt(n, w, roughness, ior);
+    }
+    float nw = clamp(dot(n, w), 0.0, 1.0);
+    vec3 through = (vec3(1.0) - (f0d * ab.x + vec3(ab.y))) * behind * b;
+    vec3 fd = iblFresnel(f0d, sw, nw, roughness, ab);
+    return (1.0 - m) * (vec3(1.0) - fd) * t * (through - ambientLight(n) * b);
 }
 
 void main() {
@@ -136,12 +246,20 @@ void main() {
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
     vec3 ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness, material.dielectric.rgb,
         material.dielectric.a);
-    if (material.clearcoat.x > 0.0) {
+    float t = material.layers.w;
+    if (t > 0.0) {
+        float ior = material.emissive.a;
+        direct += directThrough(worldPos, n, w, base.rgb, m, alpha, material.dielectric.rgb,
+            material.dielectric.a, t, ior);
+        ambient += occlusion * ambientThrough(n, w, base.rgb, m, ab, roughness,
+            material.dielectric.rgb, material.dielectric.a, t, ior);
+    }
+    if (material.layers.x > 0.0) {
         // KHR_materials_clearcoat: a white GGX lobe mixed over the rest by
         // its factor times its Fresnel, as the Khronos renderer layers it.
-        float coatRoughness = clamp(material.clearcoat.y, 0.0, 1.0);
-        float k = material.clearcoat.x
-            * schlick(vec3(material.clearcoat.z), clamp(dot(coatNormal, w), 0.0, 1.0)).x;
+        float coatRoughness = clamp(material.layers.y, 0.0, 1.0);
+        float k = material.layers.x
+            * schlick(vec3(material.layers.z), clamp(dot(coatNormal, w), 0.0, 1.0)).x;
         direct = mix(direct, directCoat(worldPos, coatNormal, w, coatRoughness * coatRoughness), k);
         ambient = mix(ambient, occlusion * prefilteredAt(coatNormal, w, coatRoughness), k);
         emission = emission * (1.0 - k);

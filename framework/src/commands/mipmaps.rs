@@ -203,6 +203,51 @@ impl Recorder<'_> {
         self.level_barrier(image, levels - 1, 1, TRANSFER_DST, to);
     }
 
+    /// Scales level `level − 1` of `image` (in `TRANSFER_SRC_OPTIMAL`) onto
+    /// level `level` (in `TRANSFER_DST_OPTIMAL`) with linear filtering: one
+    /// step of a mip chain, what a graph transfer pass that declares the
+    /// first level `TransferSrc` and the second `TransferDst` may record
+    /// (the graph then places the barriers between the steps).
+    pub fn blit_mip_level(&mut self, image: &Image, level: u32) -> crate::Result<()> {
+        if level == 0 || level >= image.mip_levels() {
+            return Err(crate::Error::InvalidInput {
+                what: format!("a blit into level {level} of '{}'", image.name()),
+                why: format!(
+                    "it has levels 0 to {}; level 1 or more is blitted from the one above",
+                    image.mip_levels().saturating_sub(1)
+                ),
+            });
+        }
+        let extent = image.extent_2d();
+        let size = |level: u32| vk::Offset3D {
+            x: (extent.width >> level).max(1) as i32,
+            y: (extent.height >> level).max(1) as i32,
+            z: 1,
+        };
+        let blit = vk::ImageBlit {
+            src_subresource: layers(level - 1),
+            src_offsets: [vk::Offset3D::default(), size(level - 1)],
+            dst_subresource: layers(level),
+            dst_offsets: [vk::Offset3D::default(), size(level)],
+        };
+        // SAFETY: the caller's pass declared level - 1 as a transfer source
+        // and level as a transfer destination, so the graph put them in
+        // those layouts; both lie within the image (checked above), which
+        // outlives the recording.
+        unsafe {
+            self.device().cmd_blit_image(
+                self.raw(),
+                image.raw(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                image.raw(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[blit],
+                vk::Filter::LINEAR,
+            )
+        };
+        Ok(())
+    }
+
     /// One barrier over levels `base..base + count` of a color image.
     fn level_barrier(
         &mut self,

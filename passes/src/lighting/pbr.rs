@@ -55,6 +55,10 @@ pub struct EnvironmentLight<'a> {
     pub irradiance: Option<&'a Image>,
     /// `S(r, ρ)`, from [`Prefilter`](crate::prefilter::Prefilter).
     pub prefiltered: Option<&'a Image>,
+    /// The scene drawn before the transmissive surfaces, mipmapped, the
+    /// size of the target: what KHR_materials_transmission sees through
+    /// (`None`: nothing is transmissive, or this is that first drawing).
+    pub transmitted: Option<lanterna::graph::ImageHandle>,
 }
 
 /// What one frame's metallic–roughness pass takes.
@@ -182,6 +186,7 @@ impl PbrLighting {
             EnvironmentLight {
                 irradiance,
                 prefiltered: None,
+                transmitted: None,
             },
         )
     }
@@ -226,6 +231,7 @@ impl PbrLighting {
                 EnvironmentLight {
                     irradiance: inputs.irradiance,
                     prefiltered: inputs.prefiltered,
+                    transmitted: None,
                 },
             ));
         }

@@ -153,6 +153,24 @@ pub struct PbrMaterial {
     pub clearcoat: f32,
     /// KHR_materials_clearcoat's `clearcoatRoughnessFactor`.
     pub clearcoat_roughness: f32,
+    /// KHR_materials_transmission's `transmissionFactor` (0: opaque): the
+    /// share of the dielectric's diffuse light replaced by light through
+    /// the surface (a thin wall: the scene behind, unrefracted).
+    pub transmission: f32,
+    /// KHR_materials_volume's `thicknessFactor`, in world units (the
+    /// loader scales the file's mesh-space thickness by its node's scale);
+    /// 0: a thin wall.
+    pub thickness: f32,
+    /// KHR_materials_volume's `attenuationDistance` (infinite: no
+    /// attenuation).
+    pub attenuation_distance: f32,
+    /// KHR_materials_volume's `attenuationColor` (linear RGB): what white
+    /// light becomes over the attenuation distance.
+    pub attenuation_color: Vec3,
+    /// KHR_materials_dispersion's `dispersion` (0: none): how far the
+    /// index of refraction spreads over the three channels of the light
+    /// through a volume.
+    pub dispersion: f32,
     /// How each slot's texture is read, when the material has one.
     pub textures: [Option<TextureUse>; 5],
     /// Draw a MASK cut-out with alpha-to-coverage (set by a renderer that
@@ -179,6 +197,11 @@ impl Default for PbrMaterial {
             specular_color: Vec3::ONE,
             clearcoat: 0.0,
             clearcoat_roughness: 0.0,
+            transmission: 0.0,
+            thickness: 0.0,
+            attenuation_distance: f32::INFINITY,
+            attenuation_color: Vec3::ONE,
+            dispersion: 0.0,
             textures: [None; 5],
             alpha_to_coverage: false,
         }
@@ -214,7 +237,9 @@ pub struct PbrMaterialBlock {
     tex_coord: [u32; 4],
     more: [u32; 4],
     dielectric: [f32; 4],
-    clearcoat: [f32; 4],
+    layers: [f32; 4],
+    volume: [f32; 4],
+    attenuation: [f32; 4],
     transform: [[f32; 4]; 10],
 }
 
@@ -241,7 +266,7 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
         let e = m.emissive;
         PbrMaterialBlock {
             base_color: m.base_color.to_array(),
-            emissive: [e.x, e.y, e.z, 0.0],
+            emissive: [e.x, e.y, e.z, m.ior],
             params: [
                 m.metallic,
                 m.roughness,
@@ -267,7 +292,23 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 0,
             ],
             dielectric: m.f0_dielectric().extend(m.specular).to_array(),
-            clearcoat: [m.clearcoat, m.clearcoat_roughness, m.f0_clearcoat(), 0.0],
+            layers: [
+                m.clearcoat,
+                m.clearcoat_roughness,
+                m.f0_clearcoat(),
+                m.transmission,
+            ],
+            volume: [
+                m.thickness,
+                if m.attenuation_distance.is_finite() {
+                    m.attenuation_distance
+                } else {
+                    0.0
+                },
+                m.dispersion,
+                0.0,
+            ],
+            attenuation: m.attenuation_color.extend(0.0).to_array(),
             transform,
         }
     }
@@ -323,6 +364,12 @@ impl PbrLighting {
             .external_image("prefiltered", light.prefiltered.unwrap_or(&self.black_cube))
             .external_image("splitSum", &self.table)
             .sampler("linear", &self.linear);
+        // What a transmissive surface sees through itself: the scene drawn
+        // before it (white where there is none: nothing samples it then).
+        draw = match light.transmitted {
+            Some(scene) if material.transmission > 0.0 => draw.texture("transmitted", scene),
+            _ => draw.external_image("transmitted", &self.white),
+        };
         for s in Slot::ALL {
             let (image, sampler) = match textures.slots[s as usize] {
                 Some((i, sm)) if material.textures[s as usize].is_some() => (i, sm),

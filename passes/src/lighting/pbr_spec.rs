@@ -25,6 +25,20 @@
 //! ambient = mix(ambient, o S(r_c, ρ_c), c F_c),   m_E → m_E (1 − c F_c)
 //! ```
 //!
+//! KHR_materials_transmission (factor `t`, a thin wall, as the Khronos
+//! renderer draws it) replaces the dielectric's diffuse by light through
+//! the surface: for each light, Lambert's `b/π clamp(n·d)` by
+//! `(1 − F(f0_d, ω·h_m)) b D Vis` about the light mirrored through the
+//! surface `d_m` (`h_m = normalize(d_m + ω)`, roughness
+//! `α_t = α clamp(2 ior − 2, 0, 1)`), and in the image-based light `E(n) b`
+//! by `(1 − (f0_d A + B)) T b`, `T` the scene behind the pixel (blurred by
+//! `ρ clamp(2 ior − 2, 0, 1)`):
+//!
+//! ```text
+//! diffuse_l = mix(b/π clamp(n·d), (1 − F) b D(α_t) Vis(α_t), t)
+//! E(n) b   → mix(E(n) b, (1 − (f0_d A + B)) T b, t)
+//! ```
+//!
 //! In a constant environment every white material returns it, rough or
 //! smooth, metal or not: the compensation conserves energy.
 
@@ -55,6 +69,60 @@ pub struct MetallicRoughness {
     pub specular_weight: f32,
     /// KHR_materials_clearcoat's layer, if any.
     pub clearcoat: Option<Clearcoat>,
+    /// KHR_materials_transmission's light through the surface, if it
+    /// transmits.
+    pub transmission: Option<Transmission>,
+}
+
+/// KHR_materials_transmission (with KHR_materials_volume's volume, if
+/// thick) as the Khronos renderer draws it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transmission {
+    /// `transmissionFactor` `t`.
+    pub factor: f32,
+    /// The index of refraction (KHR_materials_ior).
+    pub ior: f32,
+    /// KHR_materials_volume's thickness in world units (0: a thin wall).
+    pub thickness: f32,
+    /// KHR_materials_volume's attenuation distance (infinite: none).
+    pub attenuation_distance: f32,
+    /// KHR_materials_volume's attenuation colour.
+    pub attenuation_color: Vec3,
+}
+
+impl Transmission {
+    /// A thin wall transmitting `factor` at index `ior`.
+    pub fn thin(factor: f32, ior: f32) -> Self {
+        Transmission {
+            factor,
+            ior,
+            thickness: 0.0,
+            attenuation_distance: f32::INFINITY,
+            attenuation_color: Vec3::ONE,
+        }
+    }
+
+    /// The ray through the volume from the surface point seen along `w`
+    /// with normal `n`: `normalize(refract(−ω, n, 1/ior)) · thickness`.
+    pub fn ray(&self, n: Vec3, w: Vec3) -> Vec3 {
+        if self.thickness <= 0.0 {
+            return Vec3::ZERO;
+        }
+        (-w).refract(n, 1.0 / self.ior).normalize_or_zero() * self.thickness
+    }
+
+    /// `radiance` after `distance` through the volume (Beer's law:
+    /// `c^(d / attenuation distance)`).
+    pub fn attenuate(&self, radiance: Vec3, distance: f32) -> Vec3 {
+        if !self.attenuation_distance.is_finite() {
+            return radiance;
+        }
+        radiance
+            * self
+                .attenuation_color
+                .max(Vec3::splat(1e-6))
+                .powf(distance / self.attenuation_distance)
+    }
 }
 
 /// KHR_materials_clearcoat's layer: a white GGX lobe over the material.
@@ -96,6 +164,7 @@ impl MetallicRoughness {
             f0_dielectric: Vec3::splat(0.04),
             specular_weight: 1.0,
             clearcoat: None,
+            transmission: None,
         }
     }
 }
@@ -132,6 +201,47 @@ pub fn brdf(n: Vec3, d: Vec3, w: Vec3, m: &MetallicRoughness) -> Vec3 {
     let dielectric = (Vec3::ONE - fd) * m.base_color / PI + fd * dv;
     let metal = schlick(m.base_color, v_h) * dv;
     dielectric.lerp(metal, m.metallic)
+}
+
+/// KHR_materials_transmission's roughness through a surface of `ior`.
+pub fn through_roughness(roughness: f32, ior: f32) -> f32 {
+    roughness * (ior * 2.0 - 2.0).clamp(0.0, 1.0)
+}
+
+/// How one light's `L_l π f clamp(n·d)` changes, per unit of `L_l`, when
+/// `t` of the dielectric's diffuse is light through the surface (the
+/// module docs): `to_light` is the vector from the point to a point
+/// light, or the unit vector toward a directional one; the light is seen
+/// from where the ray through the volume leaves it, attenuated along it.
+pub fn through_direct(
+    n: Vec3,
+    to_light: Vec3,
+    w: Vec3,
+    m: &MetallicRoughness,
+    tr: &Transmission,
+) -> Vec3 {
+    let d = to_light.normalize();
+    let h = (d + w).normalize();
+    let (f0, sw) = (m.f0_dielectric * m.specular_weight, m.specular_weight);
+    let fd = f0 + (Vec3::splat(sw) - f0) * (1.0 - w.dot(h).abs()).clamp(0.0, 1.0).powi(5);
+    let ray = tr.ray(n, w);
+    let dt = (to_light - ray).normalize();
+    let mirrored = (dt - 2.0 * n * dt.dot(n)).normalize();
+    let hm = (mirrored + w).normalize();
+    let at = through_roughness(m.roughness * m.roughness, tr.ior);
+    let dv = ggx(n.dot(hm).clamp(0.0, 1.0), at)
+        * visibility(
+            n.dot(mirrored).clamp(0.0, 1.0),
+            n.dot(w).clamp(0.0, 1.0),
+            at,
+        );
+    let b = m.base_color;
+    let through = tr.attenuate(
+        (Vec3::ONE - schlick(m.f0_dielectric, w.dot(hm).clamp(0.0, 1.0))) * b * dv,
+        ray.length(),
+    );
+    let lambert = b / PI * n.dot(d).clamp(0.0, 1.0);
+    PI * (1.0 - m.metallic) * (Vec3::ONE - fd) * tr.factor * (through - lambert)
 }
 
 /// `F_ibl(f0)` of the module docs: the split sum `(A, B)` at `n·ω`
@@ -249,6 +359,22 @@ pub fn shade_pbr(
     m: &MetallicRoughness,
     ambient: &Ambient,
 ) -> Vec3 {
+    shade_pbr_over(x, n, eye, lights, m, ambient, Vec3::ZERO)
+}
+
+/// [`shade_pbr`] for a surface in front of `behind` (the radiance of the
+/// scene drawn before it where the ray through the surface leaves it,
+/// [`Transmission::ray`]: the pixel itself for a thin wall, which
+/// KHR_materials_transmission sees through).
+pub fn shade_pbr_over(
+    x: Vec3,
+    n: Vec3,
+    eye: Vec3,
+    lights: &[Light],
+    m: &MetallicRoughness,
+    ambient: &Ambient,
+    behind: Vec3,
+) -> Vec3 {
     let n = n.normalize();
     let w = (eye - x).normalize();
     let mut sum = Vec3::ZERO;
@@ -259,11 +385,26 @@ pub fn shade_pbr(
         if let Some(c) = &m.clearcoat {
             coat += l * c.direct(n, d, w);
         }
+        if let Some(tr) = &m.transmission {
+            let to_light = match light {
+                Light::Directional { .. } => d,
+                Light::Point { position, .. } | Light::Spot { position, .. } => *position - x,
+            };
+            sum += l * through_direct(n, to_light, w, m, tr);
+        }
     }
     let r = 2.0 * n * n.dot(w) - w;
     let n_w = n.dot(w).clamp(0.0, 1.0);
     let ab = split_sum(n_w, m.roughness, SPLIT_SUM_SAMPLES);
     let mut env = ambient_pbr(m, ambient.at(n), ambient.at(r), n_w, ab);
+    if let Some(tr) = &m.transmission {
+        let (b, t) = (m.base_color, tr.factor);
+        let behind = tr.attenuate(behind, tr.ray(n, w).length());
+        let through = (Vec3::ONE - (m.f0_dielectric * ab.0 + Vec3::splat(ab.1))) * behind * b;
+        let fd = ibl_fresnel(m.f0_dielectric, m.specular_weight, n_w, m.roughness, ab);
+        env +=
+            m.occlusion * (1.0 - m.metallic) * (Vec3::ONE - fd) * t * (through - ambient.at(n) * b);
+    }
     let mut emission = m.emission;
     if let Some(c) = &m.clearcoat {
         // The layer's normal is the geometric one (no clearcoat normal

@@ -15,11 +15,14 @@ use super::GltfError;
 pub const SUPPORTED: &[&str] = &[
     "KHR_lights_punctual",
     "KHR_materials_clearcoat",
+    "KHR_materials_dispersion",
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
     "KHR_materials_specular",
+    "KHR_materials_transmission",
     "KHR_materials_unlit",
     "KHR_materials_variants",
+    "KHR_materials_volume",
     "KHR_mesh_quantization",
     "KHR_texture_transform",
 ];
@@ -128,23 +131,56 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
                 ));
             }
         }
-        for key in ["clearcoatFactor", "clearcoatRoughnessFactor"] {
-            if let Some(v) = ext("KHR_materials_clearcoat", key) {
+        for (extension, key) in [
+            ("KHR_materials_clearcoat", "clearcoatFactor"),
+            ("KHR_materials_clearcoat", "clearcoatRoughnessFactor"),
+            ("KHR_materials_specular", "specularFactor"),
+            ("KHR_materials_transmission", "transmissionFactor"),
+        ] {
+            if let Some(v) = ext(extension, key) {
                 if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
                     return Err(bad(
-                        &format!("KHR_materials_clearcoat.{key}"),
+                        &format!("{extension}.{key}"),
                         v,
                         "it must lie in [0, 1]",
                     ));
                 }
             }
         }
-        if let Some(v) = ext("KHR_materials_specular", "specularFactor") {
-            if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
+        // Numbers of 0 or more (the attenuation distance: more than 0).
+        for (extension, key, zero) in [
+            ("KHR_materials_volume", "thicknessFactor", true),
+            ("KHR_materials_volume", "attenuationDistance", false),
+            ("KHR_materials_dispersion", "dispersion", true),
+        ] {
+            if let Some(v) = ext(extension, key) {
+                let ok = v
+                    .as_f64()
+                    .is_some_and(|x| (x > 0.0 || zero && x == 0.0) && (x as f32).is_finite());
+                if !ok {
+                    return Err(bad(
+                        &format!("{extension}.{key}"),
+                        v,
+                        if zero {
+                            "it must be 0 or more, within 32-bit floats"
+                        } else {
+                            "it must be more than 0, within 32-bit floats (leave it out for none)"
+                        },
+                    ));
+                }
+            }
+        }
+        if let Some(v) = ext("KHR_materials_volume", "attenuationColor") {
+            let ok = v.as_array().is_some_and(|a| {
+                a.len() == 3
+                    && a.iter()
+                        .all(|x| x.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)))
+            });
+            if !ok {
                 return Err(bad(
-                    "KHR_materials_specular.specularFactor",
+                    "KHR_materials_volume.attenuationColor",
                     v,
-                    "it must lie in [0, 1]",
+                    "it must be three numbers in [0, 1]",
                 ));
             }
         }
@@ -180,6 +216,8 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
                 "clearcoatNormalTexture",
             ][..],
         ),
+        ("KHR_materials_transmission", &["transmissionTexture"][..]),
+        ("KHR_materials_volume", &["thicknessTexture"][..]),
     ] {
         let textured = raw
             .get("materials")

@@ -102,6 +102,20 @@ pub(super) fn read(
         extension("KHR_materials_clearcoat", "clearcoatRoughnessFactor"),
         0.0,
     );
+    let transmission = number(
+        extension("KHR_materials_transmission", "transmissionFactor"),
+        0.0,
+    );
+    let volume = |key: &str, default: f32| number(extension("KHR_materials_volume", key), default);
+    let attenuation_color =
+        match extension("KHR_materials_volume", "attenuationColor").and_then(Value::as_array) {
+            Some(a) if a.len() == 3 => Vec3::new(
+                number(a.first(), 1.0),
+                number(a.get(1), 1.0),
+                number(a.get(2), 1.0),
+            ),
+            _ => Vec3::ONE,
+        };
     let values = PbrMaterial {
         base_color: Vec4::from(pbr.base_color_factor()),
         metallic: pbr.metallic_factor(),
@@ -117,6 +131,11 @@ pub(super) fn read(
         specular_color,
         clearcoat,
         clearcoat_roughness,
+        transmission,
+        thickness: volume("thicknessFactor", 0.0),
+        attenuation_distance: volume("attenuationDistance", f32::INFINITY),
+        attenuation_color,
+        dispersion: number(extension("KHR_materials_dispersion", "dispersion"), 0.0),
         textures: uses,
         alpha_to_coverage: false,
     };

@@ -404,7 +404,10 @@ fn build(
             };
             let gm = variants::material(&prim, variant);
             let raw_material = gm.index().and_then(|i| raw_materials?.get(i));
-            let (material, textures) = material::read(&gm, raw_material);
+            let (mut material, textures) = material::read(&gm, raw_material);
+            // KHR_materials_volume's thickness is in the mesh's space: in
+            // world units under the node's (mean) scale.
+            material.thickness *= world.determinant().abs().cbrt();
             let cx = primitive::ReadContext {
                 buffers,
                 world,

@@ -302,18 +302,49 @@ pub(super) fn shape_geometry(shape: MeshShape) -> (Vec<LitVertex>, Vec<u32>) {
     }
 }
 
+/// Which of a model's primitives a pass draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum DrawSet {
+    /// Every primitive.
+    All,
+    /// What a transmissive surface sees through: the opaque and masked
+    /// primitives that are not transmissive.
+    BeforeTransmission,
+    /// The rest, drawn over that: the transmissive primitives, then the
+    /// blended ones.
+    Transmission,
+}
+
 impl GltfObjects {
-    /// The draws of frame slot `slot`: the opaque and masked primitives in
-    /// file order, then the blended ones from the farthest centre (seen
-    /// from `eye`) to the nearest.
+    /// Whether a primitive is KHR_materials_transmission's (its scene
+    /// renderer then draws in two passes).
+    pub(super) fn has_transmission(&self) -> bool {
+        self.prepared.iter().any(|p| p.material.transmission > 0.0)
+    }
+
+    /// The draws of frame slot `slot` in `set`: the opaque and masked
+    /// primitives in file order, then the blended ones from the farthest
+    /// centre (seen from `eye`) to the nearest.
     pub(super) fn draws<'a>(
         &'a self,
         slot: usize,
         scene: &'a Buffer,
         light: EnvironmentLight<'a>,
         eye: Vec3,
+        set: DrawSet,
     ) -> Vec<Draw<'a>> {
-        let mut order: Vec<&PreparedGltf> = self.prepared.iter().collect();
+        let first = |p: &PreparedGltf| {
+            p.material.alpha != AlphaMode::Blend && p.material.transmission == 0.0
+        };
+        let mut order: Vec<&PreparedGltf> = self
+            .prepared
+            .iter()
+            .filter(|p| match set {
+                DrawSet::All => true,
+                DrawSet::BeforeTransmission => first(p),
+                DrawSet::Transmission => !first(p),
+            })
+            .collect();
         order.sort_by(|a, b| {
             let blended = |p: &PreparedGltf| p.material.alpha == AlphaMode::Blend;
             blended(a).cmp(&blended(b)).then_with(|| {

@@ -10,16 +10,13 @@ use std::time::{Duration, Instant};
 use std::cell::Cell;
 
 use lanterna::glam::{Mat4, Vec3};
-use lanterna::graph::{
-    DepthLoad, GraphRunner, ImageHandle, ImageInfo, LoadOp, Output, RenderGraph,
-};
+use lanterna::graph::{GraphRunner, ImageHandle, ImageInfo, Output, RenderGraph};
 use lanterna::Mesh;
 use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc, Topology};
 use lanterna_passes::ibl::{Environment, Ibl};
 use lanterna_passes::lighting::variant::{self, VariantDesc};
 use lanterna_passes::lighting::{
-    Ambient, EnvironmentLight, ForwardLighting, ForwardObject, ForwardVariant, Instance, Material,
-    MaterialTextures, SceneUniform, Shading, TextureSet,
+    Ambient, ForwardLighting, ForwardVariant, Instance, Material, SceneUniform, Shading, TextureSet,
 };
 use lanterna_passes::prefilter::{EnvironmentMaps, Prefilter, LEVELS};
 use lanterna_passes::shapes::LitVertex;
@@ -28,6 +25,7 @@ use lanterna_passes::tonemap::{self, ToneMapping, TonemapPass};
 
 use crate::{AmbientModel, Scene, SceneMesh};
 
+mod forward;
 mod gltf_objects;
 
 use gltf_objects::{scene_mesh_geometry, shape_geometry, GltfObjects};
@@ -356,57 +354,6 @@ impl SceneRenderer {
                 self.declare_forward(g, slot, hdr);
                 pass.declare(g, hdr, color, *mapping);
             }
-        }
-    }
-
-    /// The forward pass of [`SceneRenderer::declare`], into `color` (with
-    /// MSAA: into a multisampled transient resolved into `color`).
-    fn declare_forward<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, color: ImageHandle) {
-        let scene = &self.uniforms[slot % self.uniforms.len()];
-        let (w, h) = g.image_extent(color);
-        let n = self.msaa;
-        let depth_info = ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h).with_samples(n);
-        let depth = g.image("depth", depth_info);
-        let clear = LoadOp::Clear([0.0, 0.0, 0.0, 1.0]);
-        let mut pass = match g.image_info(color) {
-            Some(info) if n > 1 => {
-                let ms = g.image(
-                    "color msaa",
-                    ImageInfo::new_2d(info.format, w, h).with_samples(n),
-                );
-                g.add_pass("forward").write_color_resolved(ms, clear, color)
-            }
-            _ => g.add_pass("forward").write_color(color, clear),
-        }
-        .depth(depth, DepthLoad::Clear(1.0));
-        if let (Some(sky), Some(maps)) = (&self.skybox, &self.maps) {
-            pass = pass.draw(sky.draw(&maps.sky, self.view_proj.get(), self.eye.get()));
-        }
-        for p in &self.prepared {
-            let mut o = ForwardObject::new(&p.mesh, &p.material);
-            if let Some(v) = &p.variant {
-                o = o.variant(v);
-            }
-            if let Some((d, e)) = &p.textures {
-                o = o.textures(MaterialTextures {
-                    diffuse: d.as_ref(),
-                    emission: e.as_ref(),
-                    normal: None,
-                    sampler: &self.sampler,
-                });
-            }
-            pass = pass.draw(
-                self.forward
-                    .object_draw(&o, scene, self.irradiance.as_ref()),
-            );
-        }
-        let Some(gl) = &self.gltf else { return };
-        let light = EnvironmentLight {
-            irradiance: self.irradiance.as_ref(),
-            prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
-        };
-        for draw in gl.draws(slot, scene, light, self.eye.get()) {
-            pass = pass.draw(draw);
         }
     }
 }
