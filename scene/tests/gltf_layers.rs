@@ -17,7 +17,7 @@ use crate::support::view;
 
 /// A unit sphere (48 × 24, positions and normals) as mesh 0 with
 /// `material`.
-fn sphere_doc(material: Value) -> Value {
+pub(crate) fn sphere_doc(material: Value) -> Value {
     let (v, i) = lanterna_passes::shapes::uv_sphere(1.0, 96, 48);
     let positions: Vec<f32> = v.iter().flat_map(|q| q.position.to_array()).collect();
     let normals: Vec<f32> = v.iter().flat_map(|q| q.normal.to_array()).collect();

@@ -6,6 +6,7 @@ mod conformance;
 mod fuzz_inputs;
 mod gltf;
 mod gltf_features;
+mod gltf_film;
 mod gltf_layers;
 mod gltf_lights;
 mod gltf_mutation;

@@ -6,7 +6,8 @@
 // BLEND; double-sided surfaces lit from the side they are seen from;
 // KHR_texture_transform and texCoord per texture; KHR_materials_unlit;
 // KHR_materials_ior, the factors of KHR_materials_specular, of
-// KHR_materials_clearcoat and of KHR_materials_transmission (a thin wall).
+// KHR_materials_clearcoat, of KHR_materials_transmission with _volume and
+// _dispersion, and of KHR_materials_iridescence.
 // Points and
 // lines without normals are drawn unlit (colour + emission).
 // Textures absent from a material are 1x1 white (normal: flat) and their
@@ -14,6 +15,7 @@
 
 #include "lighting.glsl"
 #include "pbr.glsl"
+#include "thin_film.glsl"
 
 layout(set = 0, binding = 1) uniform Material {
     vec4 baseColor;
@@ -28,6 +30,7 @@ layout(set = 0, binding = 1) uniform Material {
     vec4 volume;       // KHR_materials_volume: x thickness (world units), y attenuation
                        // distance (0: none); z KHR_materials_dispersion
     vec4 attenuation;  // rgb: KHR_materials_volume's attenuation colour
+    vec4 iridescence;  // KHR_materials_iridescence: x factor, y film ior, z thickness (nm)
     vec4 transform[10]; // per texture (same order, emissive 5th) two rows of a 2x3 matrix
 } material;
 layout(set = 0, binding = 4) uniform texture2D splitSum;
@@ -68,6 +71,32 @@ bool has(uint k) {
 // KHR_materials_transmission's roughness through a surface of index ior.
 float throughRoughness(float roughness, float ior) {
     return roughness * clamp(ior * 2.0 - 2.0, 0.0, 1.0);
+}
+
+// Sum over the lights of L_l pi clamp(n.d) times the BRDF with a thin
+// film's Fresnel fd (the dielectric's) and fm (the metal's) in place of
+// Schlick's (KHR_materials_iridescence).
+vec3 directFilm(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 fd, vec3 fm) {
+    vec3 sum = vec3(0.0);
+    float a2 = alpha * alpha;
+    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
+        Light light = scene.lights[i];
+        vec3 position = light.position.xyz;
+        uint kind = uint(light.position.w);
+        if (kind == 0u) {
+            position = normalize(position);
+        }
+        vec3 d = lightDirection(worldPos, kind, position);
+        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
+            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 h = normalize(d + w);
+        float nh = dot(n, h);
+        float q = nh * nh * (a2 - 1.0) + 1.0;
+        float dv = a2 / max(PI * q * q, 1e-12) * visibility(dot(n, d), dot(n, w), alpha);
+        vec3 f = mix(rgbMix(b / PI, vec3(dv), fd), dv * fm, m);
+        sum = sum + l * PI * f * clamp(dot(n, d), 0.0, 1.0);
+    }
+    return sum;
 }
 
 // The ray through a volume of the material's thickness (KHR_materials_volume)
@@ -246,6 +275,20 @@ void main() {
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
     vec3 ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness, material.dielectric.rgb,
         material.dielectric.a);
+    float film = material.iridescence.x;
+    if (film > 0.0) {
+        // KHR_materials_iridescence: the BRDF and the image-based light
+        // with the film's Fresnel, mixed in by the factor.
+        float nw = clamp(dot(n, w), 0.0, 1.0);
+        float filmIor = material.iridescence.y;
+        float thickness = material.iridescence.z;
+        vec3 fd = thinFilmFresnel(1.0, filmIor, nw, thickness, material.dielectric.rgb);
+        vec3 fm = thinFilmFresnel(1.0, filmIor, nw, thickness, base.rgb);
+        direct = mix(direct, directFilm(worldPos, n, w, base.rgb, m, alpha, fd, fm), film);
+        vec3 s = prefilteredAt(n, w, roughness);
+        vec3 filmAmbient = occlusion * mix(rgbMix(ambientLight(n) * base.rgb, s, fd), s * fm, m);
+        ambient = mix(ambient, filmAmbient, film);
+    }
     float t = material.layers.w;
     if (t > 0.0) {
         float ior = material.emissive.a;

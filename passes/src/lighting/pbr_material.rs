@@ -171,6 +171,14 @@ pub struct PbrMaterial {
     /// index of refraction spreads over the three channels of the light
     /// through a volume.
     pub dispersion: f32,
+    /// KHR_materials_iridescence's `iridescenceFactor` (0: no film).
+    pub iridescence: f32,
+    /// KHR_materials_iridescence's `iridescenceIor`: the film's index.
+    pub iridescence_ior: f32,
+    /// The film's thickness in nanometres (KHR_materials_iridescence's
+    /// `iridescenceThicknessMaximum`, which holds where no thickness
+    /// texture says otherwise).
+    pub iridescence_thickness: f32,
     /// How each slot's texture is read, when the material has one.
     pub textures: [Option<TextureUse>; 5],
     /// Draw a MASK cut-out with alpha-to-coverage (set by a renderer that
@@ -202,6 +210,9 @@ impl Default for PbrMaterial {
             attenuation_distance: f32::INFINITY,
             attenuation_color: Vec3::ONE,
             dispersion: 0.0,
+            iridescence: 0.0,
+            iridescence_ior: 1.3,
+            iridescence_thickness: 400.0,
             textures: [None; 5],
             alpha_to_coverage: false,
         }
@@ -240,6 +251,7 @@ pub struct PbrMaterialBlock {
     layers: [f32; 4],
     volume: [f32; 4],
     attenuation: [f32; 4],
+    iridescence: [f32; 4],
     transform: [[f32; 4]; 10],
 }
 
@@ -309,6 +321,12 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 0.0,
             ],
             attenuation: m.attenuation_color.extend(0.0).to_array(),
+            iridescence: [
+                m.iridescence,
+                m.iridescence_ior,
+                m.iridescence_thickness,
+                0.0,
+            ],
             transform,
         }
     }

@@ -39,6 +39,16 @@
 //! E(n) b   → mix(E(n) b, (1 − (f0_d A + B)) T b, t)
 //! ```
 //!
+//! KHR_materials_iridescence (factor `i`) mixes in the same terms with a
+//! thin film's Fresnel ([`thin_film_fresnel`] at `n·ω`, `F_fd` over the
+//! dielectric's f0 and `F_fm` over `b`) in place of Schlick's and of the
+//! split sum, `rgb_mix(a, b, x) = (1 − max(x)) a + x b`:
+//!
+//! ```text
+//! f       → mix(f, mix(rgb_mix(b/π, D Vis, F_fd), D Vis F_fm, m), i)
+//! ambient → mix(ambient, o mix(rgb_mix(E(n) b, S, F_fd), S F_fm, m), i)
+//! ```
+//!
 //! In a constant environment every white material returns it, rough or
 //! smooth, metal or not: the compensation conserves energy.
 
@@ -72,6 +82,88 @@ pub struct MetallicRoughness {
     /// KHR_materials_transmission's light through the surface, if it
     /// transmits.
     pub transmission: Option<Transmission>,
+    /// KHR_materials_iridescence's film: its factor, index and thickness
+    /// (nm), if any.
+    pub iridescence: Option<(f32, f32, f32)>,
+}
+
+/// KHR_materials_iridescence's Fresnel of a thin film (index `film_ior`,
+/// `thickness` nm) over a base of reflectance `base_f0`, seen at cosine
+/// `cos1` from outside index `outside_ior`: Belcour and Barla's Airy sum
+/// to second order against the CIE sensitivities, in linear Rec. 709, as
+/// the Khronos glTF Sample Renderer evaluates it.
+pub fn thin_film_fresnel(
+    outside_ior: f32,
+    film_ior: f32,
+    cos1: f32,
+    thickness: f32,
+    base_f0: Vec3,
+) -> Vec3 {
+    let sq = |x: f32| x * x;
+    let t = (thickness / 0.03).clamp(0.0, 1.0);
+    let eta = outside_ior + (film_ior - outside_ior) * t * t * (3.0 - 2.0 * t);
+    let cos2_sq = 1.0 - sq(outside_ior / eta) * (1.0 - sq(cos1));
+    if cos2_sq < 0.0 {
+        return Vec3::ONE;
+    }
+    let cos2 = cos2_sq.sqrt();
+    let r12 = schlick(
+        Vec3::splat(sq((eta - outside_ior) / (eta + outside_ior))),
+        cos1,
+    )
+    .x;
+    let t121 = 1.0 - r12;
+    let phi12 = if eta < outside_ior { PI } else { 0.0 };
+    let phi21 = PI - phi12;
+    let f0 = base_f0.clamp(Vec3::ZERO, Vec3::splat(0.9999));
+    let s = Vec3::new(f0.x.sqrt(), f0.y.sqrt(), f0.z.sqrt());
+    let base_ior = (Vec3::ONE + s) / (Vec3::ONE - s);
+    let r1 = (base_ior - Vec3::splat(eta)) / (base_ior + Vec3::splat(eta));
+    let r23 = schlick(r1 * r1, cos2);
+    let shift = |x: f32| if x < eta { PI } else { 0.0 };
+    let phi23 = Vec3::new(shift(base_ior.x), shift(base_ior.y), shift(base_ior.z));
+    let opd = 2.0 * eta * thickness * cos2;
+    let phi = Vec3::splat(phi21) + phi23;
+    let r123 = (r12 * r23).clamp(Vec3::splat(1e-5), Vec3::splat(0.9999));
+    let r = Vec3::new(r123.x.sqrt(), r123.y.sqrt(), r123.z.sqrt());
+    let rs = sq(t121) * r23 / (Vec3::ONE - r123);
+    let mut sum = Vec3::splat(r12) + rs;
+    let mut cm = rs - Vec3::splat(t121);
+    for m in 1..=2 {
+        cm *= r;
+        sum += cm * 2.0 * film_sensitivity(m as f32 * opd, m as f32 * phi);
+    }
+    sum.max(Vec3::ZERO)
+}
+
+/// The CIE sensitivities' Fourier transform at optical path difference
+/// `opd` (nm) and phase `shift`, in linear Rec. 709.
+fn film_sensitivity(opd: f32, shift: Vec3) -> Vec3 {
+    let phase = 2.0 * PI * opd * 1.0e-9;
+    let val = Vec3::new(5.4856e-13, 4.4201e-13, 5.2481e-13);
+    let pos = Vec3::new(1.6810e+06, 1.7953e+06, 2.2084e+06);
+    let var = Vec3::new(4.3278e+09, 9.3046e+09, 6.6121e+09);
+    let each = |k: usize| {
+        val[k]
+            * (2.0 * PI * var[k]).sqrt()
+            * (pos[k] * phase + shift[k]).cos()
+            * (-phase * phase * var[k]).exp()
+    };
+    let mut xyz = Vec3::new(each(0), each(1), each(2));
+    xyz.x += 9.7470e-14
+        * (2.0 * PI * 4.5282e+09f32).sqrt()
+        * (2.2399e+06 * phase + shift.x).cos()
+        * (-4.5282e+09 * phase * phase).exp();
+    xyz /= 1.0685e-7;
+    glam::Mat3::from_cols_array(&[
+        3.2404542, -0.969_266, 0.0556434, -1.5371385, 1.8760108, -0.2040259, -0.4985314, 0.041_556,
+        1.0572252,
+    ]) * xyz
+}
+
+/// `(1 − max(x)) base + x layer`: a mix by a colour.
+fn rgb_mix(base: Vec3, layer: Vec3, x: Vec3) -> Vec3 {
+    (1.0 - x.max_element()) * base + x * layer
 }
 
 /// KHR_materials_transmission (with KHR_materials_volume's volume, if
@@ -165,6 +257,7 @@ impl MetallicRoughness {
             specular_weight: 1.0,
             clearcoat: None,
             transmission: None,
+            iridescence: None,
         }
     }
 }
@@ -379,9 +472,23 @@ pub fn shade_pbr_over(
     let w = (eye - x).normalize();
     let mut sum = Vec3::ZERO;
     let mut coat = Vec3::ZERO;
+    let n_w = n.dot(w).clamp(0.0, 1.0);
+    let film = m.iridescence.map(|(factor, ior, thickness)| {
+        let fd = thin_film_fresnel(1.0, ior, n_w, thickness, m.f0_dielectric);
+        let fm = thin_film_fresnel(1.0, ior, n_w, thickness, m.base_color);
+        (factor, fd, fm)
+    });
     for light in lights {
         let (d, l) = light.at(x);
-        sum += l * PI * brdf(n, d, w, m) * n.dot(d).clamp(0.0, 1.0);
+        let mut f = brdf(n, d, w, m);
+        if let Some((factor, fd, fm)) = film {
+            let alpha = m.roughness * m.roughness;
+            let h = (d + w).normalize();
+            let dv = Vec3::splat(ggx(n.dot(h), alpha) * visibility(n.dot(d), n.dot(w), alpha));
+            let filmed = rgb_mix(m.base_color / PI, dv, fd).lerp(dv * fm, m.metallic);
+            f = f.lerp(filmed, factor);
+        }
+        sum += l * PI * f * n.dot(d).clamp(0.0, 1.0);
         if let Some(c) = &m.clearcoat {
             coat += l * c.direct(n, d, w);
         }
@@ -394,9 +501,14 @@ pub fn shade_pbr_over(
         }
     }
     let r = 2.0 * n * n.dot(w) - w;
-    let n_w = n.dot(w).clamp(0.0, 1.0);
     let ab = split_sum(n_w, m.roughness, SPLIT_SUM_SAMPLES);
     let mut env = ambient_pbr(m, ambient.at(n), ambient.at(r), n_w, ab);
+    if let Some((factor, fd, fm)) = film {
+        let s = ambient.at(r);
+        let filmed =
+            m.occlusion * rgb_mix(ambient.at(n) * m.base_color, s, fd).lerp(s * fm, m.metallic);
+        env = env.lerp(filmed, factor);
+    }
     if let Some(tr) = &m.transmission {
         let (b, t) = (m.base_color, tr.factor);
         let behind = tr.attenuate(behind, tr.ray(n, w).length());

@@ -18,6 +18,7 @@ pub const SUPPORTED: &[&str] = &[
     "KHR_materials_dispersion",
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
+    "KHR_materials_iridescence",
     "KHR_materials_specular",
     "KHR_materials_transmission",
     "KHR_materials_unlit",
@@ -136,6 +137,7 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             ("KHR_materials_clearcoat", "clearcoatRoughnessFactor"),
             ("KHR_materials_specular", "specularFactor"),
             ("KHR_materials_transmission", "transmissionFactor"),
+            ("KHR_materials_iridescence", "iridescenceFactor"),
         ] {
             if let Some(v) = ext(extension, key) {
                 if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
@@ -152,6 +154,16 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             ("KHR_materials_volume", "thicknessFactor", true),
             ("KHR_materials_volume", "attenuationDistance", false),
             ("KHR_materials_dispersion", "dispersion", true),
+            (
+                "KHR_materials_iridescence",
+                "iridescenceThicknessMinimum",
+                true,
+            ),
+            (
+                "KHR_materials_iridescence",
+                "iridescenceThicknessMaximum",
+                true,
+            ),
         ] {
             if let Some(v) = ext(extension, key) {
                 let ok = v
@@ -168,6 +180,18 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
                         },
                     ));
                 }
+            }
+        }
+        if let Some(v) = ext("KHR_materials_iridescence", "iridescenceIor") {
+            if !v
+                .as_f64()
+                .is_some_and(|x| x >= 1.0 && (x as f32).is_finite())
+            {
+                return Err(bad(
+                    "KHR_materials_iridescence.iridescenceIor",
+                    v,
+                    "it must be at least 1, within 32-bit floats",
+                ));
             }
         }
         if let Some(v) = ext("KHR_materials_volume", "attenuationColor") {
@@ -218,6 +242,10 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
         ),
         ("KHR_materials_transmission", &["transmissionTexture"][..]),
         ("KHR_materials_volume", &["thicknessTexture"][..]),
+        (
+            "KHR_materials_iridescence",
+            &["iridescenceTexture", "iridescenceThicknessTexture"][..],
+        ),
     ] {
         let textured = raw
             .get("materials")

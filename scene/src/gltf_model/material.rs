@@ -136,11 +136,16 @@ pub(super) fn read(
         attenuation_distance: volume("attenuationDistance", f32::INFINITY),
         attenuation_color,
         dispersion: number(extension("KHR_materials_dispersion", "dispersion"), 0.0),
+        iridescence: number(extension(IRIDESCENCE, "iridescenceFactor"), 0.0),
+        iridescence_ior: number(extension(IRIDESCENCE, "iridescenceIor"), 1.3),
+        iridescence_thickness: number(extension(IRIDESCENCE, "iridescenceThicknessMaximum"), 400.0),
         textures: uses,
         alpha_to_coverage: false,
     };
     (values, textures)
 }
+
+const IRIDESCENCE: &str = "KHR_materials_iridescence";
 
 /// A texture info's `texCoord` and KHR_texture_transform (whose own
 /// `texCoord` overrides the info's): uv' = T · R · S · (u, v, 1).

@@ -1,0 +1,107 @@
+//! KHR_materials_iridescence: a thin film's Fresnel on a sphere, every
+//! pixel checked against the CPU evaluation of the extension as the
+//! Khronos renderer draws it; the film colouring the reflection by its
+//! thickness; its number ranges.
+
+use lanterna::glam::Vec3;
+use lanterna_passes::lighting::pbr_spec::{shade_pbr, thin_film_fresnel, MetallicRoughness};
+use lanterna_passes::lighting::{Ambient, Light};
+use lanterna_scene::gltf_model::load;
+use serde_json::json;
+
+use crate::gltf_features::{draw_model, encode, write, W};
+use crate::gltf_layers::sphere_doc;
+use crate::support::view;
+
+#[test]
+fn a_film_colours_the_reflection_by_its_thickness() {
+    // At normal incidence a 400 nm film's Fresnel differs by channel, and
+    // the colour moves with the thickness; no channel is negative.
+    let f = thin_film_fresnel(1.0, 1.3, 1.0, 400.0, Vec3::splat(0.04));
+    assert!(f.max_element() - f.min_element() > 0.02, "{f}");
+    let g = thin_film_fresnel(1.0, 1.3, 1.0, 250.0, Vec3::splat(0.04));
+    assert!((f - g).abs().max_element() > 0.02, "{f} {g}");
+    for d in [100.0, 300.0, 500.0, 800.0] {
+        for cos in [1.0, 0.5, 0.1] {
+            let h = thin_film_fresnel(1.0, 1.3, cos, d, Vec3::new(0.9, 0.6, 0.3));
+            assert!(h.min_element() >= 0.0 && h.is_finite(), "{d} {cos}: {h}");
+        }
+    }
+}
+
+#[test]
+fn an_iridescent_sphere_is_lit_as_the_extension_defines() {
+    let model = load(&write(
+        "iridescence.gltf",
+        &sphere_doc(json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.3, 0.3, 0.3, 1.0], "metallicFactor": 0.3, "roughnessFactor": 0.4},
+            "extensions": {"KHR_materials_iridescence": {"iridescenceFactor": 1.0, "iridescenceIor": 1.4, "iridescenceThicknessMaximum": 550.0}}
+        })),
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let lights = vec![Light::Directional {
+        toward: Vec3::new(0.3, 0.5, 0.8).normalize(),
+        color: Vec3::splat(0.8),
+    }];
+    let ambient = Ambient::Constant(Vec3::splat(0.3));
+    let mut v = view();
+    v.lights = lights.clone();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection("gltf-iridescence", &image);
+    let mut m = MetallicRoughness::new(Vec3::splat(0.3), 0.3, 0.4);
+    m.iridescence = Some((1.0, 1.4, 550.0));
+    let worst = |m: &MetallicRoughness| {
+        let mut worst = 0u8;
+        for j in 0..W {
+            for i in 0..W {
+                let x = (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0;
+                let y = 1.0 - (j as f32 + 0.5) / (W as f32 / 2.0);
+                let r2 = x * x + y * y;
+                if r2 > 0.8 * 0.8 {
+                    continue;
+                }
+                let n = Vec3::new(x, y, (1.0 - r2).sqrt());
+                let want = shade_pbr(n, n, v.eye, &lights, m, &ambient);
+                let got = image.get_pixel(i, j).0;
+                for k in 0..3 {
+                    worst = worst.max(got[k].abs_diff(encode(want[k])));
+                }
+            }
+        }
+        worst
+    };
+    assert!(
+        worst(&m) <= 3,
+        "iridescence: {} levels from the CPU",
+        worst(&m)
+    );
+    let plain = MetallicRoughness {
+        iridescence: None,
+        ..m
+    };
+    assert!(worst(&plain) > 10, "the film shows: {}", worst(&plain));
+}
+
+#[test]
+fn iridescence_numbers_outside_their_ranges_are_refused() {
+    for (k, (value, said)) in [
+        (
+            json!({"iridescenceFactor": 1.5}),
+            "iridescenceFactor is 1.5",
+        ),
+        (json!({"iridescenceIor": 0.5}), "iridescenceIor is 0.5"),
+        (
+            json!({"iridescenceThicknessMaximum": -1.0}),
+            "iridescenceThicknessMaximum is -1.0",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let d = sphere_doc(json!({"extensions": {"KHR_materials_iridescence": value}}));
+        let name = format!("bad-iridescence-{k}.gltf");
+        let e = load(&write(&name, &d)).unwrap_err().to_string();
+        assert!(e.contains(&name) && e.contains(said), "{e}");
+    }
+}
