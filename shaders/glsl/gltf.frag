@@ -7,7 +7,7 @@
 // KHR_texture_transform and texCoord per texture; KHR_materials_unlit;
 // KHR_materials_ior, the factors of KHR_materials_specular, of
 // KHR_materials_clearcoat, of KHR_materials_transmission with _volume and
-// _dispersion, and of KHR_materials_iridescence.
+// _dispersion, of KHR_materials_iridescence and of KHR_materials_anisotropy.
 // Points and
 // lines without normals are drawn unlit (colour + emission).
 // Textures absent from a material are 1x1 white (normal: flat) and their
@@ -31,6 +31,7 @@ layout(set = 0, binding = 1) uniform Material {
                        // distance (0: none); z KHR_materials_dispersion
     vec4 attenuation;  // rgb: KHR_materials_volume's attenuation colour
     vec4 iridescence;  // KHR_materials_iridescence: x factor, y film ior, z thickness (nm)
+    vec4 anisotropy;   // KHR_materials_anisotropy: x cos, y sin of the rotation, z strength
     vec4 transform[10]; // per texture (same order, emissive 5th) two rows of a 2x3 matrix
 } material;
 layout(set = 0, binding = 4) uniform texture2D splitSum;
@@ -97,6 +98,62 @@ vec3 directFilm(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec
         sum = sum + l * PI * f * clamp(dot(n, d), 0.0, 1.0);
     }
     return sum;
+}
+
+// KHR_materials_anisotropy's GGX, the Khronos renderer's: the distribution
+// and visibility stretched along t (roughness mix(alpha, 1, s^2)) and not
+// along b (alpha).
+float anisotropicDV(vec3 n, vec3 d, vec3 w, vec3 t, vec3 b, float alpha, float s) {
+    vec3 h = normalize(d + w);
+    float at = mix(alpha, 1.0, s * s);
+    float ab = clamp(alpha, 0.001, 1.0);
+    float nl = clamp(dot(n, d), 0.0, 1.0);
+    float nh = clamp(dot(n, h), 0.001, 1.0);
+    float nv = dot(n, w);
+    float a2 = at * ab;
+    vec3 f = vec3(ab * dot(t, h), at * dot(b, h), a2 * nh);
+    float w2 = a2 / dot(f, f);
+    float dist = a2 * w2 * w2 / PI;
+    float gv = nl * length(vec3(at * dot(t, w), ab * dot(b, w), nv));
+    float gl = nv * length(vec3(at * dot(t, d), ab * dot(b, d), nl));
+    float vis = clamp(0.5 / (gv + gl), 0.0, 1.0);
+    return vis * dist;
+}
+
+// directPbr with KHR_materials_anisotropy's specular lobe.
+vec3 directAnisotropic(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d,
+    float sw, vec3 t, vec3 bt, float s) {
+    vec3 sum = vec3(0.0);
+    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
+        Light light = scene.lights[i];
+        vec3 position = light.position.xyz;
+        uint kind = uint(light.position.w);
+        if (kind == 0u) {
+            position = normalize(position);
+        }
+        vec3 d = lightDirection(worldPos, kind, position);
+        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
+            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 h = normalize(d + w);
+        float vh = abs(dot(w, h));
+        float dv = anisotropicDV(n, d, w, t, bt, alpha, s);
+        vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - vh, 0.0, 1.0), 5.0);
+        vec3 dielectric = (vec3(1.0) - fd) * b / PI + fd * dv;
+        vec3 metal = schlick(b, vh) * dv;
+        sum = sum + l * PI * mix(dielectric, metal, m) * clamp(dot(n, d), 0.0, 1.0);
+    }
+    return sum;
+}
+
+// The prefiltered environment about KHR_materials_anisotropy's bent
+// normal: the normal leaned toward the grain `bt` as the lobe stretches.
+vec3 prefilteredAnisotropic(vec3 n, vec3 w, float roughness, float s, vec3 bt) {
+    vec3 across = cross(bt, w);
+    vec3 grainNormal = cross(across, bt);
+    float bend = 1.0 - s * (1.0 - roughness);
+    float bend4 = bend * bend * bend * bend;
+    vec3 bent = normalize(mix(grainNormal, n, bend4));
+    return prefilteredAt(bent, w, roughness);
 }
 
 // The ray through a volume of the material's thickness (KHR_materials_volume)
@@ -238,12 +295,21 @@ void main() {
     }
     // The clearcoat layer lies on the geometric normal, not the normal map.
     vec3 coatNormal = n;
-    if (has(2u)) {
+    // The tangent frame about the geometric normal (zero without tangents).
+    vec3 frameT = vec3(0.0);
+    vec3 frameB = vec3(0.0);
+    {
         vec3 t = tangent.xyz - n * dot(n, tangent.xyz);
-        float tl = length(t);
-        if (tl > 1e-6) {
-            t = t / tl;
-            vec3 b = cross(n, t) * (tangent.w < 0.0 ? -1.0 : 1.0);
+        if (length(t) > 1e-6) {
+            frameT = normalize(t);
+            frameB = cross(n, frameT) * (tangent.w < 0.0 ? -1.0 : 1.0);
+        }
+    }
+    vec3 geometric = n;
+    if (has(2u)) {
+        vec3 t = frameT;
+        if (dot(t, t) > 0.0) {
+            vec3 b = frameB;
             vec3 tn = texture(sampler2D(normalTexture, normalSampler),
                 uvOf(material.texCoord.z, 2u)).xyz * 2.0 - 1.0;
             tn = tn * vec3(material.params.z, material.params.z, 1.0);
@@ -271,10 +337,27 @@ void main() {
     }
     vec3 w = normalize(scene.eye.xyz - worldPos);
     float alpha = roughness * roughness;
-    vec3 direct = directPbr(worldPos, n, w, base.rgb, m, alpha, material.dielectric.rgb, material.dielectric.a);
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;
-    vec3 ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness, material.dielectric.rgb,
-        material.dielectric.a);
+    float strength = clamp(material.anisotropy.z, 0.0, 1.0);
+    vec3 direct;
+    vec3 ambient;
+    if (strength > 0.0 && dot(frameT, frameT) > 0.0) {
+        // KHR_materials_anisotropy: the grain along the tangent frame
+        // turned by the rotation (the mapped normal's frame, as the Khronos
+        // renderer takes it), its cross with the geometric normal.
+        vec3 grain = normalize(frameT * material.anisotropy.x + frameB * material.anisotropy.y);
+        vec3 across = cross(geometric, grain);
+        direct = directAnisotropic(worldPos, n, w, base.rgb, m, alpha, material.dielectric.rgb,
+            material.dielectric.a, grain, across, strength);
+        ambient = ambientPbrWith(n, w, base.rgb, m, ab, occlusion, roughness,
+            material.dielectric.rgb, material.dielectric.a,
+            prefilteredAnisotropic(n, w, roughness, strength, across));
+    } else {
+        direct = directPbr(worldPos, n, w, base.rgb, m, alpha, material.dielectric.rgb,
+            material.dielectric.a);
+        ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness, material.dielectric.rgb,
+            material.dielectric.a);
+    }
     float film = material.iridescence.x;
     if (film > 0.0) {
         // KHR_materials_iridescence: the BRDF and the image-based light

@@ -105,16 +105,22 @@ vec3 iblFresnel(vec3 f0, float sw, float nw, float roughness, vec2 ab) {
 }
 
 // o ((1 - m) mix(E(n) b, S, F_d) + m F_m S) with E the ambient model at n,
-// S the prefiltered environment at the reflection r (or the ambient model
-// there), F the compensated split sum of the dielectric (f0d, weight sw)
+// S given (the prefiltered environment at the reflection r, or the
+// ambient model there), F the compensated split sum of the dielectric (f0d, weight sw)
 // and of the metal (f0 b), and (A, B) from the split-sum table `ab`.
-vec3 ambientPbr(vec3 n, vec3 w, vec3 b, float m, vec2 ab, float occlusion, float roughness,
-    vec3 f0d, float sw) {
-    vec3 s = prefilteredAt(n, w, roughness);
+vec3 ambientPbrWith(vec3 n, vec3 w, vec3 b, float m, vec2 ab, float occlusion, float roughness,
+    vec3 f0d, float sw, vec3 s) {
     float nw = clamp(dot(n, w), 0.0, 1.0);
     vec3 fd = iblFresnel(f0d, sw, nw, roughness, ab);
     vec3 fm = iblFresnel(b, 1.0, nw, roughness, ab);
     vec3 dielectric = mix(ambientLight(n) * b, s, fd);
     vec3 metal = fm * s;
     return occlusion * mix(dielectric, metal, m);
+}
+
+// ambientPbrWith with S from the prefiltered environment at the reflection.
+vec3 ambientPbr(vec3 n, vec3 w, vec3 b, float m, vec2 ab, float occlusion, float roughness,
+    vec3 f0d, float sw) {
+    return ambientPbrWith(n, w, b, m, ab, occlusion, roughness, f0d, sw,
+        prefilteredAt(n, w, roughness));
 }

@@ -179,6 +179,11 @@ pub struct PbrMaterial {
     /// `iridescenceThicknessMaximum`, which holds where no thickness
     /// texture says otherwise).
     pub iridescence_thickness: f32,
+    /// KHR_materials_anisotropy's `anisotropyStrength` (0: isotropic).
+    pub anisotropy_strength: f32,
+    /// KHR_materials_anisotropy's `anisotropyRotation`: radians from the
+    /// tangent toward the bitangent.
+    pub anisotropy_rotation: f32,
     /// How each slot's texture is read, when the material has one.
     pub textures: [Option<TextureUse>; 5],
     /// Draw a MASK cut-out with alpha-to-coverage (set by a renderer that
@@ -213,6 +218,8 @@ impl Default for PbrMaterial {
             iridescence: 0.0,
             iridescence_ior: 1.3,
             iridescence_thickness: 400.0,
+            anisotropy_strength: 0.0,
+            anisotropy_rotation: 0.0,
             textures: [None; 5],
             alpha_to_coverage: false,
         }
@@ -252,6 +259,7 @@ pub struct PbrMaterialBlock {
     volume: [f32; 4],
     attenuation: [f32; 4],
     iridescence: [f32; 4],
+    anisotropy: [f32; 4],
     transform: [[f32; 4]; 10],
 }
 
@@ -325,6 +333,12 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 m.iridescence,
                 m.iridescence_ior,
                 m.iridescence_thickness,
+                0.0,
+            ],
+            anisotropy: [
+                m.anisotropy_rotation.cos(),
+                m.anisotropy_rotation.sin(),
+                m.anisotropy_strength,
                 0.0,
             ],
             transform,

@@ -49,6 +49,10 @@
 //! ambient → mix(ambient, o mix(rgb_mix(E(n) b, S, F_fd), S F_fm, m), i)
 //! ```
 //!
+//! KHR_materials_anisotropy (strength `s`, grain `t`, `b = n × t`) replaces
+//! `D Vis` by [`anisotropic_dv`] and looks `S` up about
+//! [`anisotropic_bent_normal`].
+//!
 //! In a constant environment every white material returns it, rough or
 //! smooth, metal or not: the compensation conserves energy.
 
@@ -85,6 +89,37 @@ pub struct MetallicRoughness {
     /// KHR_materials_iridescence's film: its factor, index and thickness
     /// (nm), if any.
     pub iridescence: Option<(f32, f32, f32)>,
+    /// KHR_materials_anisotropy's strength and the grain's direction (the
+    /// tangent turned by the rotation), if any.
+    pub anisotropy: Option<(f32, Vec3)>,
+}
+
+/// KHR_materials_anisotropy's `D Vis` (the Khronos renderer's): GGX
+/// stretched along the grain `t` (roughness `mix(α, 1, s²)`), `α` across
+/// it (`b`).
+pub fn anisotropic_dv(n: Vec3, d: Vec3, w: Vec3, (t, b): (Vec3, Vec3), alpha: f32, s: f32) -> f32 {
+    let h = (d + w).normalize();
+    let at = alpha + (1.0 - alpha) * s * s;
+    let ab = alpha.clamp(0.001, 1.0);
+    let nl = n.dot(d).clamp(0.0, 1.0);
+    let nh = n.dot(h).clamp(0.001, 1.0);
+    let nv = n.dot(w);
+    let a2 = at * ab;
+    let f = Vec3::new(ab * t.dot(h), at * b.dot(h), a2 * nh);
+    let w2 = a2 / f.dot(f);
+    let dist = a2 * w2 * w2 / PI;
+    let gv = nl * Vec3::new(at * t.dot(w), ab * b.dot(w), nv).length();
+    let gl = nv * Vec3::new(at * t.dot(d), ab * b.dot(d), nl).length();
+    (0.5 / (gv + gl)).clamp(0.0, 1.0) * dist
+}
+
+/// KHR_materials_anisotropy's bent normal, about which the image-based
+/// specular light is looked up: `n` leaned toward the normal of the grain
+/// plane (across it, `b`) as the lobe stretches.
+pub fn anisotropic_bent_normal(n: Vec3, w: Vec3, roughness: f32, s: f32, b: Vec3) -> Vec3 {
+    let grain_normal = b.cross(w).cross(b);
+    let bend = (1.0 - s * (1.0 - roughness)).powi(4);
+    grain_normal.lerp(n, bend).normalize()
 }
 
 /// KHR_materials_iridescence's Fresnel of a thin film (index `film_ior`,
@@ -258,6 +293,7 @@ impl MetallicRoughness {
             clearcoat: None,
             transmission: None,
             iridescence: None,
+            anisotropy: None,
         }
     }
 }
@@ -481,6 +517,16 @@ pub fn shade_pbr_over(
     for light in lights {
         let (d, l) = light.at(x);
         let mut f = brdf(n, d, w, m);
+        if let Some((s, t)) = m.anisotropy {
+            let alpha = m.roughness * m.roughness;
+            let h = (d + w).normalize();
+            let v_h = w.dot(h).abs();
+            let dv = anisotropic_dv(n, d, w, (t, n.cross(t)), alpha, s);
+            let (f0, sw) = (m.f0_dielectric * m.specular_weight, m.specular_weight);
+            let fd = f0 + (Vec3::splat(sw) - f0) * (1.0 - v_h).clamp(0.0, 1.0).powi(5);
+            let dielectric = (Vec3::ONE - fd) * m.base_color / PI + fd * dv;
+            f = dielectric.lerp(schlick(m.base_color, v_h) * dv, m.metallic);
+        }
         if let Some((factor, fd, fm)) = film {
             let alpha = m.roughness * m.roughness;
             let h = (d + w).normalize();
@@ -500,9 +546,14 @@ pub fn shade_pbr_over(
             sum += l * through_direct(n, to_light, w, m, tr);
         }
     }
+    let bent = match m.anisotropy {
+        Some((s, t)) => anisotropic_bent_normal(n, w, m.roughness, s, n.cross(t)),
+        None => n,
+    };
     let r = 2.0 * n * n.dot(w) - w;
+    let r_bent = 2.0 * bent * bent.dot(w) - w;
     let ab = split_sum(n_w, m.roughness, SPLIT_SUM_SAMPLES);
-    let mut env = ambient_pbr(m, ambient.at(n), ambient.at(r), n_w, ab);
+    let mut env = ambient_pbr(m, ambient.at(n), ambient.at(r_bent), n_w, ab);
     if let Some((factor, fd, fm)) = film {
         let s = ambient.at(r);
         let filmed =

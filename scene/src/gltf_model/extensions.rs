@@ -14,6 +14,7 @@ use super::GltfError;
 /// The extensions whose effect Lanterna renders.
 pub const SUPPORTED: &[&str] = &[
     "KHR_lights_punctual",
+    "KHR_materials_anisotropy",
     "KHR_materials_clearcoat",
     "KHR_materials_dispersion",
     "KHR_materials_emissive_strength",
@@ -138,6 +139,7 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             ("KHR_materials_specular", "specularFactor"),
             ("KHR_materials_transmission", "transmissionFactor"),
             ("KHR_materials_iridescence", "iridescenceFactor"),
+            ("KHR_materials_anisotropy", "anisotropyStrength"),
         ] {
             if let Some(v) = ext(extension, key) {
                 if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
@@ -180,6 +182,15 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
                         },
                     ));
                 }
+            }
+        }
+        if let Some(v) = ext("KHR_materials_anisotropy", "anisotropyRotation") {
+            if !v.as_f64().is_some_and(|x| (x as f32).is_finite()) {
+                return Err(bad(
+                    "KHR_materials_anisotropy.anisotropyRotation",
+                    v,
+                    "it must be a number of radians, within 32-bit floats",
+                ));
             }
         }
         if let Some(v) = ext("KHR_materials_iridescence", "iridescenceIor") {
@@ -246,6 +257,7 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             "KHR_materials_iridescence",
             &["iridescenceTexture", "iridescenceThicknessTexture"][..],
         ),
+        ("KHR_materials_anisotropy", &["anisotropyTexture"][..]),
     ] {
         let textured = raw
             .get("materials")

@@ -139,6 +139,8 @@ pub(super) fn read(
         iridescence: number(extension(IRIDESCENCE, "iridescenceFactor"), 0.0),
         iridescence_ior: number(extension(IRIDESCENCE, "iridescenceIor"), 1.3),
         iridescence_thickness: number(extension(IRIDESCENCE, "iridescenceThicknessMaximum"), 400.0),
+        anisotropy_strength: number(extension(ANISOTROPY, "anisotropyStrength"), 0.0),
+        anisotropy_rotation: number(extension(ANISOTROPY, "anisotropyRotation"), 0.0),
         textures: uses,
         alpha_to_coverage: false,
     };
@@ -146,6 +148,7 @@ pub(super) fn read(
 }
 
 const IRIDESCENCE: &str = "KHR_materials_iridescence";
+const ANISOTROPY: &str = "KHR_materials_anisotropy";
 
 /// A texture info's `texCoord` and KHR_texture_transform (whose own
 /// `texCoord` overrides the info's): uv' = T · R · S · (u, v, 1).

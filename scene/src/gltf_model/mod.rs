@@ -412,8 +412,11 @@ fn build(
                 buffers,
                 world,
                 joints: joints.as_deref(),
+                // A normal texture, and KHR_materials_anisotropy's grain,
+                // lie in the tangent frame.
                 needs_tangents: textures[lanterna_passes::lighting::Slot::Normal as usize]
-                    .is_some(),
+                    .is_some()
+                    || material.anisotropy_strength > 0.0,
             };
             let geometry = primitive::read(&prim, &at, &cx)?;
             // Finite data under finite transforms can still overflow

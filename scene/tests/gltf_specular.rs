@@ -1,7 +1,9 @@
-//! KHR_materials_iridescence: a thin film's Fresnel on a sphere, every
-//! pixel checked against the CPU evaluation of the extension as the
-//! Khronos renderer draws it; the film colouring the reflection by its
-//! thickness; its number ranges.
+//! The KHR_materials extensions that reshape the specular reflection:
+//! KHR_materials_iridescence's thin film on a sphere and
+//! KHR_materials_anisotropy's stretched lobe on a quad, every pixel checked
+//! against the CPU evaluation of the extension as the Khronos renderer
+//! draws it (the anisotropic grain's handedness included); the film
+//! colouring the reflection by its thickness; their number ranges.
 
 use lanterna::glam::Vec3;
 use lanterna_passes::lighting::pbr_spec::{shade_pbr, thin_film_fresnel, MetallicRoughness};
@@ -101,6 +103,94 @@ fn iridescence_numbers_outside_their_ranges_are_refused() {
     {
         let d = sphere_doc(json!({"extensions": {"KHR_materials_iridescence": value}}));
         let name = format!("bad-iridescence-{k}.gltf");
+        let e = load(&write(&name, &d)).unwrap_err().to_string();
+        assert!(e.contains(&name) && e.contains(said), "{e}");
+    }
+}
+
+#[test]
+fn an_anisotropic_metal_stretches_its_highlight_along_the_turned_tangent() {
+    // The quad's uvs run +x (u) and -y (v): its tangent is +x and its
+    // bitangent +y (glTF's points up the texture, toward smaller v), so the
+    // grain turned counter-clockwise by 0.5 rad is (cos 0.5, sin 0.5, 0).
+    let rotation = 0.5f32;
+    let doc = crate::gltf_features::quad_doc(
+        0.0,
+        json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.5},
+            "extensions": {"KHR_materials_anisotropy": {"anisotropyStrength": 0.8, "anisotropyRotation": rotation}}
+        }),
+    );
+    let model = load(&write("anisotropy.gltf", &doc)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let lights = vec![Light::Point {
+        position: Vec3::new(0.2, 0.1, 0.6),
+        color: Vec3::splat(0.15),
+        range: 100.0,
+    }];
+    let ambient = Ambient::Hemispheric {
+        up: Vec3::new(0.6, 0.5, 0.4),
+        down: Vec3::new(0.1, 0.1, 0.2),
+        direction: Vec3::X,
+    };
+    let mut v = view();
+    v.lights = lights.clone();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection("gltf-anisotropy", &image);
+    let mut m = MetallicRoughness::new(Vec3::splat(0.8), 1.0, 0.5);
+    m.anisotropy = Some((0.8, Vec3::new(rotation.cos(), rotation.sin(), 0.0)));
+    let worst = |m: &MetallicRoughness| {
+        let mut worst = 0u8;
+        for j in 0..W {
+            for i in 0..W {
+                let x = Vec3::new(
+                    (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0,
+                    1.0 - (j as f32 + 0.5) / (W as f32 / 2.0),
+                    0.0,
+                );
+                let want = shade_pbr(x, Vec3::Z, v.eye, &lights, m, &ambient);
+                let got = image.get_pixel(i, j).0;
+                for k in 0..3 {
+                    worst = worst.max(got[k].abs_diff(encode(want[k])));
+                }
+            }
+        }
+        worst
+    };
+    assert!(
+        worst(&m) <= 3,
+        "anisotropy: {} levels from the CPU",
+        worst(&m)
+    );
+    // The grain the other way round (the bitangent's sign flipped) is far
+    // off: the test sees the frame's handedness.
+    let mirrored = MetallicRoughness {
+        anisotropy: Some((0.8, Vec3::new(rotation.cos(), -rotation.sin(), 0.0))),
+        ..m
+    };
+    assert!(worst(&mirrored) > 10, "{}", worst(&mirrored));
+    let isotropic = MetallicRoughness {
+        anisotropy: None,
+        ..m
+    };
+    assert!(worst(&isotropic) > 10, "{}", worst(&isotropic));
+}
+
+#[test]
+fn anisotropy_numbers_outside_their_ranges_are_refused() {
+    for (k, (value, said)) in [
+        (
+            json!({"anisotropyStrength": 1.5}),
+            "anisotropyStrength is 1.5",
+        ),
+        (json!({"anisotropyRotation": 1e39}), "anisotropyRotation is"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let d = sphere_doc(json!({"extensions": {"KHR_materials_anisotropy": value}}));
+        let name = format!("bad-anisotropy-{k}.gltf");
         let e = load(&write(&name, &d)).unwrap_err().to_string();
         assert!(e.contains(&name) && e.contains(said), "{e}");
     }
