@@ -447,3 +447,67 @@ fn volume_and_dispersion_numbers_outside_their_ranges_are_refused() {
         );
     }
 }
+
+#[test]
+fn diffuse_transmission_lights_a_surface_from_behind_as_the_extension_defines() {
+    // A red quad that lets 0.7 of its diffuse light through, green, lit by
+    // a light behind it and one in front, under a sky brighter below.
+    let d = crate::gltf_features::quad_doc(
+        0.0,
+        json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.1, 0.1, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.6},
+            "extensions": {"KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 0.7, "diffuseTransmissionColorFactor": [0.2, 0.9, 0.3]}}
+        }),
+    );
+    let model = load(&write("diffuse-transmission.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
+    let lights = vec![
+        Light::Directional {
+            toward: Vec3::new(0.2, 0.1, -1.0).normalize(),
+            color: Vec3::splat(0.6),
+        },
+        Light::Directional {
+            toward: Vec3::new(-0.3, 0.2, 1.0).normalize(),
+            color: Vec3::splat(0.3),
+        },
+    ];
+    let ambient = Ambient::Hemispheric {
+        up: Vec3::new(0.1, 0.1, 0.2),
+        down: Vec3::new(0.5, 0.4, 0.3),
+        direction: Vec3::Z,
+    };
+    let mut v = view();
+    v.lights = lights.clone();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection("gltf-diffuse-transmission", &image);
+    let mut m = MetallicRoughness::new(Vec3::new(0.8, 0.1, 0.1), 0.0, 0.6);
+    m.diffuse_transmission = Some((0.7, Vec3::new(0.2, 0.9, 0.3)));
+    let worst = |m: &MetallicRoughness| {
+        let mut worst = 0u8;
+        for j in 0..W {
+            for i in 0..W {
+                let x = Vec3::new(
+                    (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0,
+                    1.0 - (j as f32 + 0.5) / (W as f32 / 2.0),
+                    0.0,
+                );
+                let want = shade_pbr(x, Vec3::Z, v.eye, &lights, m, &ambient);
+                let got = image.get_pixel(i, j).0;
+                for k in 0..3 {
+                    worst = worst.max(got[k].abs_diff(encode(want[k])));
+                }
+            }
+        }
+        worst
+    };
+    assert!(
+        worst(&m) <= 2,
+        "diffuse transmission: {} levels from the CPU",
+        worst(&m)
+    );
+    let opaque = MetallicRoughness {
+        diffuse_transmission: None,
+        ..m
+    };
+    assert!(worst(&opaque) > 20, "{}", worst(&opaque));
+}

@@ -7,7 +7,8 @@
 // KHR_texture_transform and texCoord per texture; KHR_materials_unlit;
 // KHR_materials_ior, the factors of KHR_materials_specular, of
 // KHR_materials_clearcoat, of KHR_materials_transmission with _volume and
-// _dispersion, of KHR_materials_iridescence and of KHR_materials_anisotropy.
+// _dispersion, of KHR_materials_diffuse_transmission, of
+// KHR_materials_iridescence and of KHR_materials_anisotropy.
 // Points and
 // lines without normals are drawn unlit (colour + emission).
 // Textures absent from a material are 1x1 white (normal: flat) and their
@@ -32,6 +33,7 @@ layout(set = 0, binding = 1) uniform Material {
     vec4 attenuation;  // rgb: KHR_materials_volume's attenuation colour
     vec4 iridescence;  // KHR_materials_iridescence: x factor, y film ior, z thickness (nm)
     vec4 anisotropy;   // KHR_materials_anisotropy: x cos, y sin of the rotation, z strength
+    vec4 diffuseThrough; // KHR_materials_diffuse_transmission: rgb colour, a factor
     vec4 transform[10]; // per texture (same order, emissive 5th) two rows of a 2x3 matrix
 } material;
 layout(set = 0, binding = 4) uniform texture2D splitSum;
@@ -230,6 +232,42 @@ vec3 directThrough(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, 
     return sum;
 }
 
+// How the direct light changes when `dt` of the dielectric's diffuse
+// passes through the surface, scattered (KHR_materials_diffuse_transmission):
+// each light's Lambert term replaced by Lambert's about -n with colour c,
+// attenuated through the volume's thickness.
+vec3 directDiffuseThrough(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, vec3 f0d, float sw,
+    float dt, vec3 c) {
+    vec3 sum = vec3(0.0);
+    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
+        Light light = scene.lights[i];
+        vec3 position = light.position.xyz;
+        uint kind = uint(light.position.w);
+        if (kind == 0u) {
+            position = normalize(position);
+        }
+        vec3 d = lightDirection(worldPos, kind, position);
+        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
+            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 h = normalize(d + w);
+        vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - abs(dot(w, h)), 0.0, 1.0), 5.0);
+        vec3 behind = attenuated(c / PI * clamp(dot(-n, d), 0.0, 1.0), material.volume.x);
+        vec3 lambert = b / PI * clamp(dot(n, d), 0.0, 1.0);
+        sum = sum + l * PI * (1.0 - m) * (vec3(1.0) - fd) * dt * (behind - lambert);
+    }
+    return sum;
+}
+
+// How the image-based light changes: E(n) b replaced, by `dt`, by the
+// light from behind, E(-n) c, attenuated through the volume's thickness.
+vec3 ambientDiffuseThrough(vec3 n, vec3 w, vec3 b, float m, vec2 ab, float roughness, vec3 f0d,
+    float sw, float dt, vec3 c) {
+    float nw = clamp(dot(n, w), 0.0, 1.0);
+    vec3 fd = iblFresnel(f0d, sw, nw, roughness, ab);
+    vec3 behind = attenuated(ambientLight(-n) * c, material.volume.x);
+    return (1.0 - m) * (vec3(1.0) - fd) * dt * (behind - ambientLight(n) * b);
+}
+
 // How the image-based light changes: the dielectric's diffuse E(n) b
 // replaced, by `t`, by the scene behind (sampled where this pixel is, the
 // blur of its roughness) times b and (1 - the split sum's specular).
@@ -373,6 +411,16 @@ void main() {
         ambient = mix(ambient, filmAmbient, film);
     }
     float t = material.layers.w;
+    float dt = material.diffuseThrough.a;
+    if (dt > 0.0) {
+        // KHR_materials_diffuse_transmission, under what the specular
+        // transmission leaves of the diffuse (1 - t).
+        vec3 c = material.diffuseThrough.rgb;
+        direct += (1.0 - t) * directDiffuseThrough(worldPos, n, w, base.rgb, m,
+            material.dielectric.rgb, material.dielectric.a, dt, c);
+        ambient += (1.0 - t) * occlusion * ambientDiffuseThrough(n, w, base.rgb, m, ab, roughness,
+            material.dielectric.rgb, material.dielectric.a, dt, c);
+    }
     if (t > 0.0) {
         float ior = material.emissive.a;
         direct += directThrough(worldPos, n, w, base.rgb, m, alpha, material.dielectric.rgb,

@@ -184,6 +184,13 @@ pub struct PbrMaterial {
     /// KHR_materials_anisotropy's `anisotropyRotation`: radians from the
     /// tangent toward the bitangent.
     pub anisotropy_rotation: f32,
+    /// KHR_materials_diffuse_transmission's `diffuseTransmissionFactor`
+    /// (0: none): the share of the diffuse light that passes through,
+    /// scattered.
+    pub diffuse_transmission: f32,
+    /// KHR_materials_diffuse_transmission's
+    /// `diffuseTransmissionColorFactor` (linear RGB).
+    pub diffuse_transmission_color: Vec3,
     /// How each slot's texture is read, when the material has one.
     pub textures: [Option<TextureUse>; 5],
     /// Draw a MASK cut-out with alpha-to-coverage (set by a renderer that
@@ -220,6 +227,8 @@ impl Default for PbrMaterial {
             iridescence_thickness: 400.0,
             anisotropy_strength: 0.0,
             anisotropy_rotation: 0.0,
+            diffuse_transmission: 0.0,
+            diffuse_transmission_color: Vec3::ONE,
             textures: [None; 5],
             alpha_to_coverage: false,
         }
@@ -260,6 +269,7 @@ pub struct PbrMaterialBlock {
     attenuation: [f32; 4],
     iridescence: [f32; 4],
     anisotropy: [f32; 4],
+    diffuse_through: [f32; 4],
     transform: [[f32; 4]; 10],
 }
 
@@ -341,6 +351,10 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 m.anisotropy_strength,
                 0.0,
             ],
+            diffuse_through: m
+                .diffuse_transmission_color
+                .extend(m.diffuse_transmission)
+                .to_array(),
             transform,
         }
     }

@@ -49,6 +49,11 @@
 //! ambient → mix(ambient, o mix(rgb_mix(E(n) b, S, F_fd), S F_fm, m), i)
 //! ```
 //!
+//! KHR_materials_diffuse_transmission (factor `dt`, colour `c`) replaces,
+//! under what the specular transmission leaves of the diffuse (`1 − t`),
+//! Lambert's `b/π clamp(n·d)` by `c/π clamp(−n·d)` and `E(n) b` by
+//! `E(−n) c`, each attenuated through the volume's thickness.
+//!
 //! KHR_materials_anisotropy (strength `s`, grain `t`, `b = n × t`) replaces
 //! `D Vis` by [`anisotropic_dv`] and looks `S` up about
 //! [`anisotropic_bent_normal`].
@@ -92,6 +97,10 @@ pub struct MetallicRoughness {
     /// KHR_materials_anisotropy's strength and the grain's direction (the
     /// tangent turned by the rotation), if any.
     pub anisotropy: Option<(f32, Vec3)>,
+    /// KHR_materials_diffuse_transmission's factor `dt` and colour `c`, if
+    /// any (attenuated by [`MetallicRoughness::transmission`]'s volume,
+    /// when it has one, over its thickness).
+    pub diffuse_transmission: Option<(f32, Vec3)>,
 }
 
 /// KHR_materials_anisotropy's `D Vis` (the Khronos renderer's): GGX
@@ -294,6 +303,7 @@ impl MetallicRoughness {
             transmission: None,
             iridescence: None,
             anisotropy: None,
+            diffuse_transmission: None,
         }
     }
 }
@@ -538,6 +548,24 @@ pub fn shade_pbr_over(
         if let Some(c) = &m.clearcoat {
             coat += l * c.direct(n, d, w);
         }
+        if let Some((dt, c)) = m.diffuse_transmission {
+            let t = m.transmission.map_or(0.0, |tr| tr.factor);
+            let h = (d + w).normalize();
+            let (f0, sw) = (m.f0_dielectric * m.specular_weight, m.specular_weight);
+            let fd = f0 + (Vec3::splat(sw) - f0) * (1.0 - w.dot(h).abs()).clamp(0.0, 1.0).powi(5);
+            let behind = c / PI * (-n).dot(d).clamp(0.0, 1.0);
+            let behind = m
+                .transmission
+                .map_or(behind, |tr| tr.attenuate(behind, tr.thickness));
+            let lambert = m.base_color / PI * n.dot(d).clamp(0.0, 1.0);
+            sum += l
+                * (1.0 - t)
+                * PI
+                * (1.0 - m.metallic)
+                * (Vec3::ONE - fd)
+                * dt
+                * (behind - lambert);
+        }
         if let Some(tr) = &m.transmission {
             let to_light = match light {
                 Light::Directional { .. } => d,
@@ -559,6 +587,20 @@ pub fn shade_pbr_over(
         let filmed =
             m.occlusion * rgb_mix(ambient.at(n) * m.base_color, s, fd).lerp(s * fm, m.metallic);
         env = env.lerp(filmed, factor);
+    }
+    if let Some((dt, c)) = m.diffuse_transmission {
+        let t = m.transmission.map_or(0.0, |tr| tr.factor);
+        let fd = ibl_fresnel(m.f0_dielectric, m.specular_weight, n_w, m.roughness, ab);
+        let behind = ambient.at(-n) * c;
+        let behind = m
+            .transmission
+            .map_or(behind, |tr| tr.attenuate(behind, tr.thickness));
+        env += (1.0 - t)
+            * m.occlusion
+            * (1.0 - m.metallic)
+            * (Vec3::ONE - fd)
+            * dt
+            * (behind - ambient.at(n) * m.base_color);
     }
     if let Some(tr) = &m.transmission {
         let (b, t) = (m.base_color, tr.factor);

@@ -16,6 +16,7 @@ pub const SUPPORTED: &[&str] = &[
     "KHR_lights_punctual",
     "KHR_materials_anisotropy",
     "KHR_materials_clearcoat",
+    "KHR_materials_diffuse_transmission",
     "KHR_materials_dispersion",
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
@@ -140,6 +141,10 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             ("KHR_materials_transmission", "transmissionFactor"),
             ("KHR_materials_iridescence", "iridescenceFactor"),
             ("KHR_materials_anisotropy", "anisotropyStrength"),
+            (
+                "KHR_materials_diffuse_transmission",
+                "diffuseTransmissionFactor",
+            ),
         ] {
             if let Some(v) = ext(extension, key) {
                 if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
@@ -205,7 +210,16 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
                 ));
             }
         }
-        if let Some(v) = ext("KHR_materials_volume", "attenuationColor") {
+        for (extension, key) in [
+            ("KHR_materials_volume", "attenuationColor"),
+            (
+                "KHR_materials_diffuse_transmission",
+                "diffuseTransmissionColorFactor",
+            ),
+        ] {
+            let Some(v) = ext(extension, key) else {
+                continue;
+            };
             let ok = v.as_array().is_some_and(|a| {
                 a.len() == 3
                     && a.iter()
@@ -213,7 +227,7 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             });
             if !ok {
                 return Err(bad(
-                    "KHR_materials_volume.attenuationColor",
+                    &format!("{extension}.{key}"),
                     v,
                     "it must be three numbers in [0, 1]",
                 ));
@@ -258,6 +272,13 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             &["iridescenceTexture", "iridescenceThicknessTexture"][..],
         ),
         ("KHR_materials_anisotropy", &["anisotropyTexture"][..]),
+        (
+            "KHR_materials_diffuse_transmission",
+            &[
+                "diffuseTransmissionTexture",
+                "diffuseTransmissionColorTexture",
+            ][..],
+        ),
     ] {
         let textured = raw
             .get("materials")

@@ -116,6 +116,19 @@ pub(super) fn read(
             ),
             _ => Vec3::ONE,
         };
+    let diffuse_transmission_color = match extension(
+        "KHR_materials_diffuse_transmission",
+        "diffuseTransmissionColorFactor",
+    )
+    .and_then(Value::as_array)
+    {
+        Some(a) if a.len() == 3 => Vec3::new(
+            number(a.first(), 1.0),
+            number(a.get(1), 1.0),
+            number(a.get(2), 1.0),
+        ),
+        _ => Vec3::ONE,
+    };
     let values = PbrMaterial {
         base_color: Vec4::from(pbr.base_color_factor()),
         metallic: pbr.metallic_factor(),
@@ -141,6 +154,14 @@ pub(super) fn read(
         iridescence_thickness: number(extension(IRIDESCENCE, "iridescenceThicknessMaximum"), 400.0),
         anisotropy_strength: number(extension(ANISOTROPY, "anisotropyStrength"), 0.0),
         anisotropy_rotation: number(extension(ANISOTROPY, "anisotropyRotation"), 0.0),
+        diffuse_transmission: number(
+            extension(
+                "KHR_materials_diffuse_transmission",
+                "diffuseTransmissionFactor",
+            ),
+            0.0,
+        ),
+        diffuse_transmission_color,
         textures: uses,
         alpha_to_coverage: false,
     };
