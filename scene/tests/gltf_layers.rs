@@ -511,3 +511,45 @@ fn diffuse_transmission_lights_a_surface_from_behind_as_the_extension_defines() 
     };
     assert!(worst(&opaque) > 20, "{}", worst(&opaque));
 }
+
+#[test]
+fn a_sheen_lays_the_charlie_lobe_over_a_sphere_and_takes_its_energy() {
+    use lanterna_passes::lighting::pbr_spec::sheen_albedo;
+    // The lobe's albedo is a fraction of the light, more at grazing.
+    for r in [0.2, 0.5, 1.0] {
+        let (head_on, grazing) = (sheen_albedo(1.0, r), sheen_albedo(0.1, r));
+        assert!(
+            (0.0..=1.0).contains(&head_on) && (0.0..=1.0).contains(&grazing) && grazing > head_on,
+            "r {r}: {head_on} {grazing}"
+        );
+    }
+    let model = load(&write(
+        "sheen.gltf",
+        &sphere_doc(json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.1, 0.1, 0.3, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8},
+            "extensions": {"KHR_materials_sheen": {"sheenColorFactor": [1.0, 0.6, 0.3], "sheenRoughnessFactor": 0.5}}
+        })),
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let lights = vec![Light::Directional {
+        toward: Vec3::new(-0.4, 0.5, 0.7).normalize(),
+        color: Vec3::splat(0.7),
+    }];
+    let ambient = Ambient::Hemispheric {
+        up: Vec3::new(0.3, 0.3, 0.35),
+        down: Vec3::new(0.1, 0.08, 0.05),
+        direction: Vec3::Y,
+    };
+    let mut v = view();
+    v.lights = lights.clone();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection("gltf-sheen", &image);
+    let mut m = MetallicRoughness::new(Vec3::new(0.1, 0.1, 0.3), 0.0, 0.8);
+    m.sheen = Some((Vec3::new(1.0, 0.6, 0.3), 0.5));
+    let off = worst(&image, &m, &lights, &ambient);
+    assert!(off <= 3, "sheen: {off} levels from the CPU");
+    let bare = MetallicRoughness { sheen: None, ..m };
+    assert!(worst(&image, &bare, &lights, &ambient) > 20);
+}

@@ -8,7 +8,8 @@
 // KHR_materials_ior, the factors of KHR_materials_specular, of
 // KHR_materials_clearcoat, of KHR_materials_transmission with _volume and
 // _dispersion, of KHR_materials_diffuse_transmission, of
-// KHR_materials_iridescence and of KHR_materials_anisotropy.
+// KHR_materials_iridescence, of KHR_materials_anisotropy and of
+// KHR_materials_sheen.
 // Points and
 // lines without normals are drawn unlit (colour + emission).
 // Textures absent from a material are 1x1 white (normal: flat) and their
@@ -34,6 +35,7 @@ layout(set = 0, binding = 1) uniform Material {
     vec4 iridescence;  // KHR_materials_iridescence: x factor, y film ior, z thickness (nm)
     vec4 anisotropy;   // KHR_materials_anisotropy: x cos, y sin of the rotation, z strength
     vec4 diffuseThrough; // KHR_materials_diffuse_transmission: rgb colour, a factor
+    vec4 sheen;        // KHR_materials_sheen: rgb colour, a roughness
     vec4 transform[10]; // per texture (same order, emissive 5th) two rows of a 2x3 matrix
 } material;
 layout(set = 0, binding = 4) uniform texture2D splitSum;
@@ -50,6 +52,9 @@ layout(set = 0, binding = 14) uniform sampler emissiveSampler;
 // The scene drawn before the transmissive surfaces, mipmapped, the size of
 // the target (KHR_materials_transmission).
 layout(set = 0, binding = 16) uniform texture2D transmitted;
+// KHR_materials_sheen's lobe albedo E(n.v, roughness) in r, texel centres
+// at (i, j) / (size - 1).
+layout(set = 0, binding = 17) uniform texture2D sheenAlbedo;
 
 layout(location = 0) in vec3 worldPos;
 layout(location = 1) in vec3 normal;
@@ -156,6 +161,72 @@ vec3 prefilteredAnisotropic(vec3 n, vec3 w, float roughness, float s, vec3 bt) {
     float bend4 = bend * bend * bend * bend;
     vec3 bent = normalize(mix(grainNormal, n, bend4));
     return prefilteredAt(bent, w, roughness);
+}
+
+// KHR_materials_sheen's Charlie distribution at n.h, sheen roughness r.
+float charlie(float r, float nh) {
+    float alpha = max(r, 1e-6) * max(r, 1e-6);
+    float inv = 1.0 / alpha;
+    float sin2 = max(1.0 - nh * nh, 0.0);
+    return (2.0 + inv) * pow(sin2, inv * 0.5) / (2.0 * PI);
+}
+
+float lambdaSheenFit(float x, float alpha) {
+    float t = (1.0 - alpha) * (1.0 - alpha);
+    float a = mix(21.5473, 25.3245, t);
+    float b = mix(3.82987, 3.32435, t);
+    float c = mix(0.19823, 0.16801, t);
+    float d = mix(-1.97760, -1.27393, t);
+    float e = mix(-4.32054, -4.85967, t);
+    return a / (1.0 + b * pow(x, c)) + d * x + e;
+}
+
+float lambdaSheen(float cosTheta, float alpha) {
+    if (abs(cosTheta) < 0.5) {
+        return exp(lambdaSheenFit(cosTheta, alpha));
+    }
+    return exp(2.0 * lambdaSheenFit(0.5, alpha) - lambdaSheenFit(1.0 - cosTheta, alpha));
+}
+
+// KHR_materials_sheen's visibility (Estevez and Kulla's fitted lambda).
+float sheenVisibility(float nl, float nv, float r) {
+    float alpha = max(r, 1e-6) * max(r, 1e-6);
+    float denominator = (1.0 + lambdaSheen(nv, alpha) + lambdaSheen(nl, alpha)) * (4.0 * nv * nl);
+    return denominator > 0.0 ? clamp(1.0 / denominator, 0.0, 1.0) : 1.0;
+}
+
+// The sheen lobe's albedo, bilinear between the table's texel centres.
+float sheenAlbedoAt(float nv, float r) {
+    vec2 size = vec2(textureSize(sheenAlbedo, 0));
+    vec2 uv = (vec2(clamp(nv, 0.0, 1.0), clamp(r, 0.0, 1.0)) * (size - 1.0) + 0.5) / size;
+    return texture(sampler2D(sheenAlbedo, linear), uv).r;
+}
+
+// How the direct light changes under KHR_materials_sheen: each light's
+// Charlie lobe added and its energy taken from the BRDF beneath.
+vec3 directSheen(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float sw,
+    vec3 color, float r) {
+    vec3 sum = vec3(0.0);
+    float nv = clamp(dot(n, w), 0.0, 1.0);
+    float cMax = max(color.r, max(color.g, color.b));
+    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
+        Light light = scene.lights[i];
+        vec3 position = light.position.xyz;
+        uint kind = uint(light.position.w);
+        if (kind == 0u) {
+            position = normalize(position);
+        }
+        vec3 d = lightDirection(worldPos, kind, position);
+        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
+            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        float nl = clamp(dot(n, d), 0.0, 1.0);
+        vec3 h = normalize(d + w);
+        vec3 lobe = color * charlie(r, clamp(dot(n, h), 0.0, 1.0)) * sheenVisibility(nl, nv, r);
+        float scaling = min(1.0 - cMax * sheenAlbedoAt(nv, r), 1.0 - cMax * sheenAlbedoAt(nl, r));
+        vec3 base = l * PI * brdf(n, d, w, b, m, alpha, f0d, sw) * nl;
+        sum = sum + l * PI * lobe * nl + (scaling - 1.0) * base;
+    }
+    return sum;
 }
 
 // The ray through a volume of the material's thickness (KHR_materials_volume)
@@ -427,6 +498,17 @@ void main() {
             material.dielectric.a, t, ior);
         ambient += occlusion * ambientThrough(n, w, base.rgb, m, ab, roughness,
             material.dielectric.rgb, material.dielectric.a, t, ior);
+    }
+    vec3 sheenColor = material.sheen.rgb;
+    if (max(sheenColor.r, max(sheenColor.g, sheenColor.b)) > 0.0) {
+        // KHR_materials_sheen over the rest (its image-based light from the
+        // prefiltered environment at the sheen's roughness).
+        float r = clamp(material.sheen.a, 0.0, 1.0);
+        direct += directSheen(worldPos, n, w, base.rgb, m, alpha, material.dielectric.rgb,
+            material.dielectric.a, sheenColor, r);
+        float e = sheenAlbedoAt(clamp(dot(n, w), 0.0, 1.0), r);
+        float cMax = max(sheenColor.r, max(sheenColor.g, sheenColor.b));
+        ambient = ambient * (1.0 - cMax * e) + occlusion * prefilteredAt(n, w, r) * sheenColor * e;
     }
     if (material.layers.x > 0.0) {
         // KHR_materials_clearcoat: a white GGX lobe mixed over the rest by

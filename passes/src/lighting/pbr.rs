@@ -88,6 +88,8 @@ pub struct PbrLighting {
     pub(super) gltf_vertex: ShaderModule,
     pub(super) gltf_fragment: ShaderModule,
     pub(super) table: Image,
+    /// KHR_materials_sheen's lobe albedo ([`super::pbr_spec::sheen_albedo_table`]).
+    pub(super) sheen_table: Image,
     pub(super) black_cube: Image,
     pub(super) white: Image,
     pub(super) linear: Sampler,
@@ -143,6 +145,20 @@ impl PbrLighting {
             gltf_vertex: ShaderModule::new(ctx, "gltf.vert", lanterna_shaders::GLTF_VERT)?,
             gltf_fragment: ShaderModule::new(ctx, "gltf.frag", lanterna_shaders::GLTF_FRAG)?,
             table,
+            sheen_table: {
+                let n = super::pbr_spec::SHEEN_TABLE_SIZE as u32;
+                let texels: Vec<[f32; 4]> = super::pbr_spec::sheen_albedo_table()
+                    .iter()
+                    .map(|&e| [e, 0.0, 0.0, 1.0])
+                    .collect();
+                ctx.upload_texels(
+                    "sheen albedo table",
+                    vk::Format::R32G32B32A32_SFLOAT,
+                    n,
+                    n,
+                    bytemuck::cast_slice(&texels),
+                )?
+            },
             black_cube: super::black_cube(ctx)?,
             white: ctx.upload_texture(
                 "white",

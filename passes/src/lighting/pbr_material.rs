@@ -191,6 +191,11 @@ pub struct PbrMaterial {
     /// KHR_materials_diffuse_transmission's
     /// `diffuseTransmissionColorFactor` (linear RGB).
     pub diffuse_transmission_color: Vec3,
+    /// KHR_materials_sheen's `sheenColorFactor` (linear RGB; black: no
+    /// sheen).
+    pub sheen_color: Vec3,
+    /// KHR_materials_sheen's `sheenRoughnessFactor`.
+    pub sheen_roughness: f32,
     /// How each slot's texture is read, when the material has one.
     pub textures: [Option<TextureUse>; 5],
     /// Draw a MASK cut-out with alpha-to-coverage (set by a renderer that
@@ -229,6 +234,8 @@ impl Default for PbrMaterial {
             anisotropy_rotation: 0.0,
             diffuse_transmission: 0.0,
             diffuse_transmission_color: Vec3::ONE,
+            sheen_color: Vec3::ZERO,
+            sheen_roughness: 0.0,
             textures: [None; 5],
             alpha_to_coverage: false,
         }
@@ -270,6 +277,7 @@ pub struct PbrMaterialBlock {
     iridescence: [f32; 4],
     anisotropy: [f32; 4],
     diffuse_through: [f32; 4],
+    sheen: [f32; 4],
     transform: [[f32; 4]; 10],
 }
 
@@ -355,6 +363,7 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 .diffuse_transmission_color
                 .extend(m.diffuse_transmission)
                 .to_array(),
+            sheen: m.sheen_color.extend(m.sheen_roughness).to_array(),
             transform,
         }
     }
@@ -409,6 +418,7 @@ impl PbrLighting {
             .external_image("irradiance", light.irradiance.unwrap_or(&self.black_cube))
             .external_image("prefiltered", light.prefiltered.unwrap_or(&self.black_cube))
             .external_image("splitSum", &self.table)
+            .external_image("sheenAlbedo", &self.sheen_table)
             .sampler("linear", &self.linear);
         // What a transmissive surface sees through itself: the scene drawn
         // before it (white where there is none: nothing samples it then).

@@ -54,6 +54,15 @@
 //! Lambert's `b/π clamp(n·d)` by `c/π clamp(−n·d)` and `E(n) b` by
 //! `E(−n) c`, each attenuated through the volume's thickness.
 //!
+//! KHR_materials_sheen (colour `c_s`, roughness `r_s`) lays the Charlie lobe
+//! over the rest and takes its energy from it (`E` the lobe's albedo,
+//! [`sheen_albedo`]):
+//!
+//! ```text
+//! L_l π f cos → L_l π (c_s D_C V_S) cos + min(1 − max(c_s) E(n·ω), 1 − max(c_s) E(n·d)) L_l π f cos
+//! ambient     → (1 − max(c_s) E(n·ω)) ambient + o S(r, r_s) c_s E(n·ω)
+//! ```
+//!
 //! KHR_materials_anisotropy (strength `s`, grain `t`, `b = n × t`) replaces
 //! `D Vis` by [`anisotropic_dv`] and looks `S` up about
 //! [`anisotropic_bent_normal`].
@@ -101,6 +110,108 @@ pub struct MetallicRoughness {
     /// any (attenuated by [`MetallicRoughness::transmission`]'s volume,
     /// when it has one, over its thickness).
     pub diffuse_transmission: Option<(f32, Vec3)>,
+    /// KHR_materials_sheen's colour and roughness, if any.
+    pub sheen: Option<(Vec3, f32)>,
+}
+
+/// The Charlie distribution of KHR_materials_sheen (Estevez and Kulla) at
+/// `n·h`, sheen roughness `r` (`α = r²`).
+pub fn charlie(r: f32, n_h: f32) -> f32 {
+    let alpha = r.max(1e-6) * r.max(1e-6);
+    let inv = 1.0 / alpha;
+    let sin2 = (1.0 - n_h * n_h).max(0.0);
+    (2.0 + inv) * sin2.powf(inv * 0.5) / (2.0 * PI)
+}
+
+fn lambda_sheen_fit(x: f32, alpha: f32) -> f32 {
+    let t = (1.0 - alpha) * (1.0 - alpha);
+    let mix = |a: f32, b: f32| a + (b - a) * t;
+    let (a, b, c) = (
+        mix(21.5473, 25.3245),
+        mix(3.82987, 3.32435),
+        mix(0.19823, 0.16801),
+    );
+    let (d, e) = (mix(-1.97760, -1.27393), mix(-4.32054, -4.85967));
+    a / (1.0 + b * x.powf(c)) + d * x + e
+}
+
+fn lambda_sheen(cos: f32, alpha: f32) -> f32 {
+    if cos.abs() < 0.5 {
+        lambda_sheen_fit(cos, alpha).exp()
+    } else {
+        (2.0 * lambda_sheen_fit(0.5, alpha) - lambda_sheen_fit(1.0 - cos, alpha)).exp()
+    }
+}
+
+/// KHR_materials_sheen's visibility (the Khronos renderer's, Estevez and
+/// Kulla's fitted Λ) at `n·l`, `n·v`, sheen roughness `r`.
+pub fn sheen_visibility(n_l: f32, n_v: f32, r: f32) -> f32 {
+    let alpha = r.max(1e-6) * r.max(1e-6);
+    let denominator =
+        (1.0 + lambda_sheen(n_v, alpha) + lambda_sheen(n_l, alpha)) * (4.0 * n_v * n_l);
+    if denominator > 0.0 {
+        (1.0 / denominator).clamp(0.0, 1.0)
+    } else {
+        1.0
+    }
+}
+
+/// The sheen lobe's directional albedo `E(n·v, r) = ∫ D V (n·l) dω` (a
+/// white sheen): what KHR_materials_sheen's energy scaling
+/// `1 − max(c) E` takes from the layers under it, integrated by the
+/// midpoint rule.
+pub fn sheen_albedo(n_v: f32, r: f32) -> f32 {
+    let (steps_t, steps_p) = (32, 32);
+    let n_v = n_v.clamp(1e-4, 1.0);
+    let v = Vec3::new((1.0 - n_v * n_v).sqrt(), 0.0, n_v);
+    let mut sum = 0.0;
+    for i in 0..steps_t {
+        let theta = (i as f32 + 0.5) / steps_t as f32 * PI / 2.0;
+        let (st, ct) = theta.sin_cos();
+        for j in 0..steps_p {
+            // Half the circle, doubled: the lobe is symmetric about the
+            // plane of v and n.
+            let phi = (j as f32 + 0.5) / steps_p as f32 * PI;
+            let l = Vec3::new(st * phi.cos(), st * phi.sin(), ct);
+            let h = (l + v).normalize();
+            let f = charlie(r, h.z) * sheen_visibility(ct, n_v, r) * ct;
+            sum += f * st;
+        }
+    }
+    sum * 2.0 * (PI / 2.0 / steps_t as f32) * (PI / steps_p as f32)
+}
+
+/// Texels of the sheen albedo table along `n·v` and along sheen roughness.
+pub const SHEEN_TABLE_SIZE: usize = 32;
+
+/// [`sheen_albedo`] at texel centres `(i, j)` ↦ `(n·v, r) = (i, j) / (N − 1)`,
+/// row by row (`r` down), computed once a process.
+pub fn sheen_albedo_table() -> &'static [f32] {
+    static TABLE: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let n = SHEEN_TABLE_SIZE;
+        let at = |k: usize| k as f32 / (n - 1) as f32;
+        (0..n * n)
+            .map(|k| sheen_albedo(at(k % n), at(k / n)))
+            .collect()
+    })
+}
+
+/// The sheen albedo table read as a GPU reads it, bilinearly between
+/// texel centres: what the shaders see.
+pub fn sheen_albedo_lookup(n_v: f32, r: f32) -> f32 {
+    let n = SHEEN_TABLE_SIZE;
+    let t = sheen_albedo_table();
+    let coord = |x: f32| {
+        let f = x.clamp(0.0, 1.0) * (n - 1) as f32;
+        let i = (f.floor() as usize).min(n - 2);
+        (i, f - i as f32)
+    };
+    let ((i, fx), (j, fy)) = (coord(n_v), coord(r));
+    let at = |i: usize, j: usize| t[j * n + i];
+    let top = at(i, j) + (at(i + 1, j) - at(i, j)) * fx;
+    let bottom = at(i, j + 1) + (at(i + 1, j + 1) - at(i, j + 1)) * fx;
+    top + (bottom - top) * fy
 }
 
 /// KHR_materials_anisotropy's `D Vis` (the Khronos renderer's): GGX
@@ -304,6 +415,7 @@ impl MetallicRoughness {
             iridescence: None,
             anisotropy: None,
             diffuse_transmission: None,
+            sheen: None,
         }
     }
 }
@@ -609,6 +721,22 @@ pub fn shade_pbr_over(
         let fd = ibl_fresnel(m.f0_dielectric, m.specular_weight, n_w, m.roughness, ab);
         env +=
             m.occlusion * (1.0 - m.metallic) * (Vec3::ONE - fd) * t * (through - ambient.at(n) * b);
+    }
+    if let Some((color, r_s)) = m.sheen {
+        // KHR_materials_sheen over the rest, its energy taken from it.
+        let c_max = color.max_element();
+        for light in lights {
+            let (d, l) = light.at(x);
+            let (n_l, h) = (n.dot(d).clamp(0.0, 1.0), (d + w).normalize());
+            let lobe =
+                color * charlie(r_s, n.dot(h).clamp(0.0, 1.0)) * sheen_visibility(n_l, n_w, r_s);
+            let scaling = (1.0 - c_max * sheen_albedo_lookup(n_w, r_s))
+                .min(1.0 - c_max * sheen_albedo_lookup(n_l, r_s));
+            let base = l * PI * brdf(n, d, w, m) * n_l;
+            sum += l * PI * lobe * n_l + (scaling - 1.0) * base;
+        }
+        let e = sheen_albedo_lookup(n_w, r_s);
+        env = env * (1.0 - c_max * e) + m.occlusion * ambient.at(r) * color * e;
     }
     let mut emission = m.emission;
     if let Some(c) = &m.clearcoat {

@@ -21,6 +21,7 @@ pub const SUPPORTED: &[&str] = &[
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
     "KHR_materials_iridescence",
+    "KHR_materials_sheen",
     "KHR_materials_specular",
     "KHR_materials_transmission",
     "KHR_materials_unlit",
@@ -145,6 +146,7 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
                 "KHR_materials_diffuse_transmission",
                 "diffuseTransmissionFactor",
             ),
+            ("KHR_materials_sheen", "sheenRoughnessFactor"),
         ] {
             if let Some(v) = ext(extension, key) {
                 if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
@@ -216,6 +218,7 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
                 "KHR_materials_diffuse_transmission",
                 "diffuseTransmissionColorFactor",
             ),
+            ("KHR_materials_sheen", "sheenColorFactor"),
         ] {
             let Some(v) = ext(extension, key) else {
                 continue;
@@ -272,6 +275,10 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             &["iridescenceTexture", "iridescenceThicknessTexture"][..],
         ),
         ("KHR_materials_anisotropy", &["anisotropyTexture"][..]),
+        (
+            "KHR_materials_sheen",
+            &["sheenColorTexture", "sheenRoughnessTexture"][..],
+        ),
         (
             "KHR_materials_diffuse_transmission",
             &[

@@ -129,6 +129,15 @@ pub(super) fn read(
         ),
         _ => Vec3::ONE,
     };
+    let sheen_color =
+        match extension("KHR_materials_sheen", "sheenColorFactor").and_then(Value::as_array) {
+            Some(a) if a.len() == 3 => Vec3::new(
+                number(a.first(), 0.0),
+                number(a.get(1), 0.0),
+                number(a.get(2), 0.0),
+            ),
+            _ => Vec3::ZERO,
+        };
     let values = PbrMaterial {
         base_color: Vec4::from(pbr.base_color_factor()),
         metallic: pbr.metallic_factor(),
@@ -162,6 +171,11 @@ pub(super) fn read(
             0.0,
         ),
         diffuse_transmission_color,
+        sheen_color,
+        sheen_roughness: number(
+            extension("KHR_materials_sheen", "sheenRoughnessFactor"),
+            0.0,
+        ),
         textures: uses,
         alpha_to_coverage: false,
     };
