@@ -290,3 +290,25 @@ fn an_animated_light_node_carries_its_light_to_the_time_posed() {
     assert!((at_time(0.5) - Vec3::new(1.0, 0.0, 1.0)).length() < 1e-5);
     assert!((at_time(1.0) - Vec3::new(2.0, 0.0, 1.0)).length() < 1e-5);
 }
+
+#[test]
+fn a_node_naming_a_light_the_file_does_not_have_is_refused_not_a_panic() {
+    for (k, lights) in [json!([{"type": "point"}]), Value::Null]
+        .into_iter()
+        .enumerate()
+    {
+        let mut doc = lit_quad(json!([{"type": "point"}]), &[(5, json!({}))]);
+        if lights.is_null() {
+            doc["extensions"] = json!({});
+        }
+        let name = format!("dangling-light-{k}.gltf");
+        let e = load(&write(&name, &doc)).expect_err(&name).to_string();
+        assert!(e.contains(&name), "{e}");
+    }
+    // A light of a type the extension does not define.
+    let doc = lit_quad(json!([{"type": "area"}]), &[(0, json!({}))]);
+    let e = load(&write("area-light.gltf", &doc))
+        .expect_err("area")
+        .to_string();
+    assert!(e.contains("area-light.gltf"), "{e}");
+}

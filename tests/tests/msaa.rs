@@ -100,3 +100,57 @@ fn a_resolved_four_sample_pass_smooths_the_edges_of_a_triangle() {
         assert_eq!(img.get_pixel(SIZE - 2, 1).0[0], 0);
     }
 }
+
+#[test]
+fn a_sample_count_the_device_does_not_render_is_a_typed_error_before_any_image() {
+    try_with_context(Validation::Sync, |ctx| {
+        // Not a power of two: refused as declared.
+        let mut g = RenderGraph::new();
+        let out = g.image(
+            "odd",
+            ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, SIZE, SIZE).with_samples(3),
+        );
+        g.add_pass("clear")
+            .write_color(out, LoadOp::Clear([0.0; 4]));
+        g.output(out, Output::Export(None));
+        let e = GraphRunner::new(ctx)?.run(g).unwrap_err().to_string();
+        assert!(e.contains("image 'odd' has 3 samples"), "{e}");
+        // More samples than the device renders colour with: named, with the
+        // counts it does (lavapipe: 1 and 4).
+        let counts = ctx.device_info().limits.framebuffer_color_sample_counts;
+        let unsupported = [64u32, 32, 16, 8, 2]
+            .into_iter()
+            .find(|&n| !counts.contains(vk::SampleCountFlags::from_raw(n)))
+            .expect("a device without some sample count");
+        let mut g = RenderGraph::new();
+        let out = g.image(
+            "out",
+            ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, SIZE, SIZE),
+        );
+        let ms = g.image(
+            "too many",
+            ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, SIZE, SIZE).with_samples(unsupported),
+        );
+        g.add_pass("clear")
+            .write_color_resolved(ms, LoadOp::Clear([0.0; 4]), out);
+        g.output(out, Output::Export(None));
+        let e = GraphRunner::new(ctx)?.run(g).unwrap_err();
+        match e {
+            lanterna::Error::Graph(ref g) => match **g {
+                lanterna::GraphError::UnsupportedSamples {
+                    ref image,
+                    samples,
+                    ref supported,
+                    ..
+                } => {
+                    assert_eq!((image.as_str(), samples), ("too many", unsupported));
+                    assert!(supported.contains(&1), "{supported:?}");
+                }
+                ref other => panic!("{other}"),
+            },
+            other => panic!("{other}"),
+        }
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+}

@@ -15,6 +15,30 @@ pub enum GraphError {
         /// Its description.
         info: String,
     },
+    /// An image whose sample count is not a power of two from 1 to 64.
+    #[error("image '{image}' has {samples} samples a texel: give 1, 2, 4, 8, 16, 32 or 64")]
+    InvalidSamples {
+        /// The image.
+        image: String,
+        /// The count given.
+        samples: u32,
+    },
+    /// A multisampled image of more samples than the device renders its
+    /// kind of attachment (colour or depth) with.
+    #[error(
+        "image '{image}' has {samples} samples a texel, which this device does not render {kind} \
+         with (it does {supported:?}): ask the device first (DeviceInfo's limits) or use fewer"
+    )]
+    UnsupportedSamples {
+        /// The image.
+        image: String,
+        /// The count declared.
+        samples: u32,
+        /// "colour attachments" or "depth attachments".
+        kind: String,
+        /// The counts the device supports for them.
+        supported: Vec<u32>,
+    },
     /// A buffer of zero bytes.
     #[error("buffer '{buffer}' has size 0")]
     EmptyBuffer {

@@ -116,6 +116,12 @@ impl<'a> RenderGraph<'a> {
                 info: format!("{info:?}"),
             });
         }
+        if !(info.samples.is_power_of_two() && info.samples <= 64) {
+            self.errors.push(GraphError::InvalidSamples {
+                image: name.to_string(),
+                samples: info.samples,
+            });
+        }
         let id = self.add_resource(name, ResourceKind::Image(info), Origin::Transient, None);
         ImageHandle { graph: self.id, id }
     }

@@ -224,6 +224,7 @@ impl<'a> GraphRunner<'a> {
             return Ok(p.clone());
         }
         self.plan_misses += 1;
+        super::transients::check_samples(&self.shared.info.limits, desc)?;
         let device = self.shared.device();
         let need = |r: ResourceId| requirements(device, desc, r);
         let plan = Arc::new(compile_with(desc, &need)?);

@@ -10,7 +10,7 @@ use super::declare::{GraphDesc, Origin, Output, ResourceId, ResourceKind};
 use super::memory::MemoryNeed;
 use super::plan::Plan;
 use crate::context::Context;
-use crate::error::Result;
+use crate::error::{GraphError, Result};
 use crate::memory::{Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation};
 
 /// Transients of one shape, in one frame slot.
@@ -105,6 +105,40 @@ pub(crate) fn requirements(device: &ash::Device, desc: &GraphDesc, r: ResourceId
         type_bits: m.memory_type_bits,
         linear: matches!(desc.resources[r].kind, ResourceKind::Buffer(_)),
     }
+}
+
+/// Refuses a multisampled transient of more samples than the device
+/// renders its kind of attachment with (before any image is created, which
+/// the validation layer would flag and a driver may refuse).
+pub(crate) fn check_samples(limits: &vk::PhysicalDeviceLimits, desc: &GraphDesc) -> Result<()> {
+    for res in &desc.resources {
+        let (ResourceKind::Image(info), Origin::Transient) = (res.kind, res.origin) else {
+            continue;
+        };
+        if info.samples <= 1 {
+            continue;
+        }
+        let depth = crate::memory::aspect_of(info.format)
+            .intersects(vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL);
+        let (counts, kind) = if depth {
+            (limits.framebuffer_depth_sample_counts, "depth attachments")
+        } else {
+            (limits.framebuffer_color_sample_counts, "colour attachments")
+        };
+        if !counts.contains(super::declare::sample_flag(info.samples)) {
+            return Err(GraphError::UnsupportedSamples {
+                image: res.name.clone(),
+                samples: info.samples,
+                kind: kind.to_string(),
+                supported: (0..7)
+                    .map(|k| 1u32 << k)
+                    .filter(|&n| counts.contains(super::declare::sample_flag(n)))
+                    .collect(),
+            }
+            .into());
+        }
+    }
+    Ok(())
 }
 
 /// Memory blocks for every aliasing group and the transients bound into
