@@ -115,13 +115,19 @@ fn a_required_unsupported_extension_refuses_the_file_with_its_name_first() {
 fn optional_unsupported_extensions_are_warned_about_with_where_they_are_used() {
     let mut d = quad_doc(
         0.0,
-        json!({"extensions": {"KHR_materials_sheen": {"sheenColorFactor": [1.0, 1.0, 1.0]}}}),
+        json!({"extensions": {"KHR_materials_pbrSpecularGlossiness": {"diffuseFactor": [1.0, 1.0, 1.0, 1.0]}}}),
     );
-    d["extensionsUsed"] = json!(["KHR_materials_sheen", "KHR_texture_transform"]);
-    let model = load(&write("ToyCar.gltf", &d)).unwrap();
+    d["extensionsUsed"] = json!([
+        "KHR_materials_pbrSpecularGlossiness",
+        "KHR_texture_transform"
+    ]);
+    let model = load(&write("Old.gltf", &d)).unwrap();
     assert_eq!(
         model.warnings,
-        vec!["warning: ToyCar.gltf uses KHR_materials_sheen (1 material): ignored".to_string()]
+        vec![
+            "warning: Old.gltf uses KHR_materials_pbrSpecularGlossiness (1 material): ignored"
+                .to_string()
+        ]
     );
     // A third uv set, which the vertex does not carry, is said too.
     let mut d = quad_doc(0.0, json!({"emissiveTexture": {"index": 0, "texCoord": 2}}));

@@ -138,7 +138,7 @@ fn a_white_clearcoated_material_in_a_white_furnace_returns_it() {
 }
 
 #[test]
-fn clearcoat_factors_outside_zero_to_one_are_refused_and_its_textures_warned() {
+fn clearcoat_factors_outside_zero_to_one_are_refused() {
     let bad = sphere_doc(json!({
         "extensions": {"KHR_materials_clearcoat": {"clearcoatFactor": 1.5}}
     }));
@@ -148,29 +148,6 @@ fn clearcoat_factors_outside_zero_to_one_are_refused_and_its_textures_warned() {
     assert!(
         e.contains("materials[0].extensions.KHR_materials_clearcoat.clearcoatFactor is 1.5"),
         "{e}"
-    );
-    let textured = sphere_doc(json!({
-        "extensions": {"KHR_materials_clearcoat": {"clearcoatFactor": 1.0, "clearcoatTexture": {"index": 0}}}
-    }));
-    let mut textured = textured;
-    textured["textures"] = json!([{"source": 0}]);
-    let mut png = Vec::new();
-    image::RgbaImage::new(1, 1)
-        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .unwrap();
-    textured["images"] = json!([{"uri": format!(
-        "data:image/png;base64,{}",
-        lanterna_scene::gltf_model::base64(&png)
-    )}]);
-    let model =
-        load(&write("clearcoat-textured.gltf", &textured)).unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        model
-            .warnings
-            .iter()
-            .any(|w| w.contains("KHR_materials_clearcoat textures (1 material)")),
-        "{:?}",
-        model.warnings
     );
 }
 

@@ -299,21 +299,6 @@ fn ior_and_specular_change_the_dielectric_as_their_extensions_define() {
             "{e}"
         );
     }
-    // Specular textures are not drawn: said once.
-    let mut d = quad_doc(
-        0.0,
-        material(json!({"KHR_materials_specular": {"specularTexture": {"index": 0}}})),
-    );
-    d["extensionsUsed"] = json!(["KHR_materials_specular"]);
-    let model = load(&write("specular-texture.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        model
-            .warnings
-            .iter()
-            .any(|w| w.contains("KHR_materials_specular textures")),
-        "{:?}",
-        model.warnings
-    );
 }
 
 /// The scene renderer with MSAA: a quad turned 30° about Z drawn with 4

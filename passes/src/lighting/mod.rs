@@ -10,6 +10,7 @@ pub mod pbr;
 pub mod pbr_material;
 pub mod pbr_spec;
 pub mod spec;
+mod texture_slot;
 pub mod variant;
 
 pub use deferred::{DeferredLighting, DeferredVariant, PointLight, MAX_POINT_LIGHTS};

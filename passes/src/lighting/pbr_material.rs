@@ -5,12 +5,13 @@
 //! material asks for (culling unless double-sided, the winding a mirrored
 //! transform flips, blending for BLEND).
 
-use lanterna::glam::{Mat3, Vec3, Vec4};
+use lanterna::glam::{Vec3, Vec4};
 use lanterna::graph::Draw;
 use lanterna::{vk, Blend, Buffer, Context, Image, Mesh, Result, Sampler, Vertex};
 
 use super::forward::uniform;
 use super::pbr::{EnvironmentLight, PbrLighting};
+pub use super::texture_slot::{Slot, TextureUse};
 
 /// The vertex of glTF primitives (72 bytes): position, normal, tangent
 /// (w: handedness), TEXCOORD_0, TEXCOORD_1 and COLOR_0. Feeds `gltf.vert`'s
@@ -43,79 +44,6 @@ pub enum AlphaMode {
     Mask(f32),
     /// Blended over what is behind ("over"), depth not written.
     Blend,
-}
-
-/// The texture slots of a glTF material, in the shader's order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Slot {
-    /// Base colour (sRGB).
-    BaseColor = 0,
-    /// Metallic (B) and roughness (G), linear.
-    MetallicRoughness = 1,
-    /// Tangent-space normal, linear.
-    Normal = 2,
-    /// Occlusion (R), linear.
-    Occlusion = 3,
-    /// Emission (sRGB).
-    Emissive = 4,
-}
-
-impl Slot {
-    /// Every slot, in order.
-    pub const ALL: [Slot; 5] = [
-        Slot::BaseColor,
-        Slot::MetallicRoughness,
-        Slot::Normal,
-        Slot::Occlusion,
-        Slot::Emissive,
-    ];
-
-    /// Whether the slot's texels are sRGB-encoded colour (glTF: base
-    /// colour and emissive); the others hold linear data.
-    pub fn is_srgb(self) -> bool {
-        matches!(self, Slot::BaseColor | Slot::Emissive)
-    }
-
-    /// Its texture's binding name in `gltf.frag`.
-    pub fn texture_name(self) -> &'static str {
-        [
-            "baseColorTexture",
-            "metallicRoughnessTexture",
-            "normalTexture",
-            "occlusionTexture",
-            "emissiveTexture",
-        ][self as usize]
-    }
-
-    /// Its sampler's binding name in `gltf.frag`.
-    pub fn sampler_name(self) -> &'static str {
-        [
-            "baseColorSampler",
-            "metallicRoughnessSampler",
-            "normalSampler",
-            "occlusionSampler",
-            "emissiveSampler",
-        ][self as usize]
-    }
-}
-
-/// How a material reads one of its textures: the uv set (`texCoord`) and
-/// KHR_texture_transform's matrix (identity without it).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TextureUse {
-    /// 0: TEXCOORD_0, 1: TEXCOORD_1.
-    pub tex_coord: u32,
-    /// uv' = transform · (u, v, 1).
-    pub transform: Mat3,
-}
-
-impl Default for TextureUse {
-    fn default() -> Self {
-        TextureUse {
-            tex_coord: 0,
-            transform: Mat3::IDENTITY,
-        }
-    }
 }
 
 /// A glTF 2.0 material's values (the textures themselves are bound at
@@ -153,6 +81,8 @@ pub struct PbrMaterial {
     pub clearcoat: f32,
     /// KHR_materials_clearcoat's `clearcoatRoughnessFactor`.
     pub clearcoat_roughness: f32,
+    /// KHR_materials_clearcoat's `clearcoatNormalTexture.scale`.
+    pub clearcoat_normal_scale: f32,
     /// KHR_materials_transmission's `transmissionFactor` (0: opaque): the
     /// share of the dielectric's diffuse light replaced by light through
     /// the surface (a thin wall: the scene behind, unrefracted).
@@ -179,6 +109,9 @@ pub struct PbrMaterial {
     /// `iridescenceThicknessMaximum`, which holds where no thickness
     /// texture says otherwise).
     pub iridescence_thickness: f32,
+    /// KHR_materials_iridescence's `iridescenceThicknessMinimum` (nm): the
+    /// thickness where the thickness texture reads 0.
+    pub iridescence_thickness_minimum: f32,
     /// KHR_materials_anisotropy's `anisotropyStrength` (0: isotropic).
     pub anisotropy_strength: f32,
     /// KHR_materials_anisotropy's `anisotropyRotation`: radians from the
@@ -197,7 +130,7 @@ pub struct PbrMaterial {
     /// KHR_materials_sheen's `sheenRoughnessFactor`.
     pub sheen_roughness: f32,
     /// How each slot's texture is read, when the material has one.
-    pub textures: [Option<TextureUse>; 5],
+    pub textures: [Option<TextureUse>; Slot::COUNT],
     /// Draw a MASK cut-out with alpha-to-coverage (set by a renderer that
     /// draws with MSAA): its edges smoothed instead of cut per pixel.
     pub alpha_to_coverage: bool,
@@ -222,6 +155,7 @@ impl Default for PbrMaterial {
             specular_color: Vec3::ONE,
             clearcoat: 0.0,
             clearcoat_roughness: 0.0,
+            clearcoat_normal_scale: 1.0,
             transmission: 0.0,
             thickness: 0.0,
             attenuation_distance: f32::INFINITY,
@@ -230,13 +164,14 @@ impl Default for PbrMaterial {
             iridescence: 0.0,
             iridescence_ior: 1.3,
             iridescence_thickness: 400.0,
+            iridescence_thickness_minimum: 100.0,
             anisotropy_strength: 0.0,
             anisotropy_rotation: 0.0,
             diffuse_transmission: 0.0,
             diffuse_transmission_color: Vec3::ONE,
             sheen_color: Vec3::ZERO,
             sheen_roughness: 0.0,
-            textures: [None; 5],
+            textures: [None; Slot::COUNT],
             alpha_to_coverage: false,
         }
     }
@@ -268,7 +203,6 @@ pub struct PbrMaterialBlock {
     emissive: [f32; 4],
     params: [f32; 4],
     alpha: [f32; 4],
-    tex_coord: [u32; 4],
     more: [u32; 4],
     dielectric: [f32; 4],
     layers: [f32; 4],
@@ -278,7 +212,8 @@ pub struct PbrMaterialBlock {
     anisotropy: [f32; 4],
     diffuse_through: [f32; 4],
     sheen: [f32; 4],
-    transform: [[f32; 4]; 10],
+    uv_sets: [[u32; 4]; 5],
+    transform: [[f32; 4]; 2 * Slot::COUNT],
 }
 
 impl From<&PbrMaterial> for PbrMaterialBlock {
@@ -288,14 +223,15 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
             AlphaMode::Mask(c) => (c, 1.0),
             AlphaMode::Blend => (0.0, 2.0),
         };
-        let set = |s: Slot| m.textures[s as usize].map_or(0, |t| t.tex_coord);
         let mut bits = 0u32;
-        let mut transform = [[0.0; 4]; 10];
+        let mut uv_sets = [[0u32; 4]; 5];
+        let mut transform = [[0.0; 4]; 2 * Slot::COUNT];
         for s in Slot::ALL {
             let t = m.textures[s as usize].unwrap_or_default();
             if m.textures[s as usize].is_some() {
                 bits |= 1 << s as u32;
             }
+            uv_sets[s as usize / 4][s as usize % 4] = t.tex_coord;
             // Rows of the 2×3 affine part (glam is column-major).
             let c = t.transform.to_cols_array_2d();
             transform[2 * s as usize] = [c[0][0], c[1][0], c[2][0], 0.0];
@@ -317,14 +253,8 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 m.unlit as u32 as f32,
                 m.double_sided as u32 as f32,
             ],
-            tex_coord: [
-                set(Slot::BaseColor),
-                set(Slot::MetallicRoughness),
-                set(Slot::Normal),
-                set(Slot::Occlusion),
-            ],
             more: [
-                set(Slot::Emissive),
+                0,
                 bits,
                 (m.alpha_to_coverage && matches!(m.alpha, AlphaMode::Mask(_))) as u32,
                 0,
@@ -344,14 +274,14 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                     0.0
                 },
                 m.dispersion,
-                0.0,
+                m.clearcoat_normal_scale,
             ],
             attenuation: m.attenuation_color.extend(0.0).to_array(),
             iridescence: [
                 m.iridescence,
                 m.iridescence_ior,
                 m.iridescence_thickness,
-                0.0,
+                m.iridescence_thickness_minimum,
             ],
             anisotropy: [
                 m.anisotropy_rotation.cos(),
@@ -364,6 +294,7 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
                 .extend(m.diffuse_transmission)
                 .to_array(),
             sheen: m.sheen_color.extend(m.sheen_roughness).to_array(),
+            uv_sets,
             transform,
         }
     }
@@ -375,7 +306,7 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PbrTextures<'a> {
     /// By slot.
-    pub slots: [Option<(&'a Image, &'a Sampler)>; 5],
+    pub slots: [Option<(&'a Image, &'a Sampler)>; Slot::COUNT],
 }
 
 /// The pipeline state a draw of a primitive needs besides its material.

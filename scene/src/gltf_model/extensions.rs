@@ -253,58 +253,40 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             }
         }
     }
-    // KHR_materials_specular's and _clearcoat's factors are drawn, their
-    // textures are not.
-    for (extension, keys) in [
-        (
-            "KHR_materials_specular",
-            &["specularTexture", "specularColorTexture"][..],
-        ),
-        (
-            "KHR_materials_clearcoat",
-            &[
-                "clearcoatTexture",
-                "clearcoatRoughnessTexture",
-                "clearcoatNormalTexture",
-            ][..],
-        ),
-        ("KHR_materials_transmission", &["transmissionTexture"][..]),
-        ("KHR_materials_volume", &["thicknessTexture"][..]),
-        (
-            "KHR_materials_iridescence",
-            &["iridescenceTexture", "iridescenceThicknessTexture"][..],
-        ),
-        ("KHR_materials_anisotropy", &["anisotropyTexture"][..]),
-        (
-            "KHR_materials_sheen",
-            &["sheenColorTexture", "sheenRoughnessTexture"][..],
-        ),
-        (
-            "KHR_materials_diffuse_transmission",
-            &[
-                "diffuseTransmissionTexture",
-                "diffuseTransmissionColorTexture",
-            ][..],
-        ),
-    ] {
-        let textured = raw
-            .get("materials")
-            .and_then(Value::as_array)
-            .map_or(0, |materials| {
-                materials
-                    .iter()
-                    .filter(|m| {
-                        m.get("extensions")
-                            .and_then(|e| e.get(extension))
-                            .is_some_and(|x| keys.iter().any(|k| x.get(k).is_some()))
-                    })
-                    .count()
-            });
-        if textured > 0 {
-            warnings.push(format!(
-                "warning: {file} uses {extension} textures ({}): drawn with the factors alone",
-                plural(textured, "material")
-            ));
+    // The extensions' texture infos name textures the file has.
+    let textures = raw
+        .get("textures")
+        .and_then(Value::as_array)
+        .map_or(0, Vec::len);
+    for (k, m) in raw
+        .get("materials")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .enumerate()
+    {
+        for &(_, extension, key) in super::material::EXTENSION_TEXTURES {
+            let Some(info) = m
+                .get("extensions")
+                .and_then(|e| e.get(extension))
+                .and_then(|x| x.get(key))
+            else {
+                continue;
+            };
+            let index = info.get("index");
+            if index
+                .and_then(Value::as_u64)
+                .is_none_or(|i| (i as usize) >= textures)
+            {
+                return Err(GltfError::new(
+                    path,
+                    format!(
+                        "materials[{k}].extensions.{extension}.{key}.index is {}: the file has \
+                         {textures} texture(s)",
+                        index.unwrap_or(&Value::Null)
+                    ),
+                ));
+            }
         }
     }
     let morphs = raw

@@ -34,7 +34,7 @@ pub(super) fn import(
     super::budget::check_sparse(path, document.as_json(), &buffers)?;
     // Every used image's size from its header, before any is decoded;
     // images no material samples are never decoded.
-    let used = super::image_limits::used(&document);
+    let used = super::image_limits::used(&document, raw);
     super::image_limits::check(path, &document, base, &buffers, options, &used)?;
     let images = super::image_limits::decode(path, &document, base, &buffers, &used)?;
     Ok((document, buffers, images))

@@ -21,7 +21,7 @@ pub const IMAGE_BYTES_LIMIT: u64 = 1 << 30;
 /// Which of `document`'s images a material of a mesh primitive (its own or
 /// a variant's) samples
 /// (through the five texture slots Lanterna draws), by image index.
-pub(super) fn used(document: &gltf::Document) -> Vec<bool> {
+pub(super) fn used(document: &gltf::Document, raw: &serde_json::Value) -> Vec<bool> {
     let mut used = vec![false; document.images().len()];
     let mut mark = |t: Option<gltf::Texture>| {
         if let Some(u) = t.and_then(|t| used.get_mut(t.source().index())) {
@@ -32,6 +32,12 @@ pub(super) fn used(document: &gltf::Document) -> Vec<bool> {
         for prim in mesh.primitives() {
             // Its own material and those of its KHR_materials_variants.
             for m in std::iter::once(prim.material()).chain(prim.mappings().map(|x| x.material())) {
+                let raw_material = m.index().and_then(|i| raw.get("materials")?.get(i));
+                for &(_, extension, key) in super::material::EXTENSION_TEXTURES {
+                    let index = raw_material
+                        .and_then(|r| super::material::extension_texture_index(r, extension, key));
+                    mark(index.and_then(|i| document.textures().nth(i as usize)));
+                }
                 let pbr = m.pbr_metallic_roughness();
                 mark(pbr.base_color_texture().map(|t| t.texture()));
                 mark(pbr.metallic_roughness_texture().map(|t| t.texture()));

@@ -28,14 +28,89 @@ impl TextureRef {
     }
 }
 
-/// `material`'s values and texture references; `raw` is its JSON object.
+/// The KHR_materials extensions' textures: each slot, its extension and
+/// the texture info's key in the extension's object.
+pub(super) const EXTENSION_TEXTURES: &[(Slot, &str, &str)] = &[
+    (
+        Slot::SpecularColor,
+        "KHR_materials_specular",
+        "specularColorTexture",
+    ),
+    (Slot::Specular, "KHR_materials_specular", "specularTexture"),
+    (
+        Slot::Clearcoat,
+        "KHR_materials_clearcoat",
+        "clearcoatTexture",
+    ),
+    (
+        Slot::ClearcoatRoughness,
+        "KHR_materials_clearcoat",
+        "clearcoatRoughnessTexture",
+    ),
+    (
+        Slot::ClearcoatNormal,
+        "KHR_materials_clearcoat",
+        "clearcoatNormalTexture",
+    ),
+    (
+        Slot::Transmission,
+        "KHR_materials_transmission",
+        "transmissionTexture",
+    ),
+    (Slot::Thickness, "KHR_materials_volume", "thicknessTexture"),
+    (Slot::SheenColor, "KHR_materials_sheen", "sheenColorTexture"),
+    (
+        Slot::SheenRoughness,
+        "KHR_materials_sheen",
+        "sheenRoughnessTexture",
+    ),
+    (
+        Slot::Iridescence,
+        "KHR_materials_iridescence",
+        "iridescenceTexture",
+    ),
+    (
+        Slot::IridescenceThickness,
+        "KHR_materials_iridescence",
+        "iridescenceThicknessTexture",
+    ),
+    (
+        Slot::Anisotropy,
+        "KHR_materials_anisotropy",
+        "anisotropyTexture",
+    ),
+    (
+        Slot::DiffuseTransmission,
+        "KHR_materials_diffuse_transmission",
+        "diffuseTransmissionTexture",
+    ),
+    (
+        Slot::DiffuseTransmissionColor,
+        "KHR_materials_diffuse_transmission",
+        "diffuseTransmissionColorTexture",
+    ),
+];
+
+/// The texture index the texture info `key` of `extension` in material
+/// JSON `raw` names, if it names one.
+pub(super) fn extension_texture_index(raw: &Value, extension: &str, key: &str) -> Option<u64> {
+    raw.get("extensions")?
+        .get(extension)?
+        .get(key)?
+        .get("index")?
+        .as_u64()
+}
+
+/// `material`'s values and texture references; `raw` is its JSON object
+/// (the extensions' textures are found through `doc`).
 pub(super) fn read(
+    doc: &gltf::Document,
     material: &gltf::Material,
     raw: Option<&Value>,
-) -> (PbrMaterial, [Option<TextureRef>; 5]) {
+) -> (PbrMaterial, [Option<TextureRef>; Slot::COUNT]) {
     let pbr = material.pbr_metallic_roughness();
-    let mut textures: [Option<TextureRef>; 5] = [None; 5];
-    let mut uses: [Option<TextureUse>; 5] = [None; 5];
+    let mut textures: [Option<TextureRef>; Slot::COUNT] = [None; Slot::COUNT];
+    let mut uses: [Option<TextureUse>; Slot::COUNT] = [None; Slot::COUNT];
     let mut put = |slot: Slot, texture: Option<gltf::Texture>, key: &[&str]| {
         let Some(t) = texture else { return };
         textures[slot as usize] = Some(TextureRef {
@@ -73,6 +148,12 @@ pub(super) fn read(
         material.emissive_texture().map(|i| i.texture()),
         &["emissiveTexture"],
     );
+    for &(slot, extension, key) in EXTENSION_TEXTURES {
+        let texture = raw
+            .and_then(|r| extension_texture_index(r, extension, key))
+            .and_then(|i| doc.textures().nth(i as usize));
+        put(slot, texture, &["extensions", extension, key]);
+    }
     let alpha = match material.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
         gltf::material::AlphaMode::Mask => AlphaMode::Mask(material.alpha_cutoff().unwrap_or(0.5)),
@@ -161,6 +242,15 @@ pub(super) fn read(
         iridescence: number(extension(IRIDESCENCE, "iridescenceFactor"), 0.0),
         iridescence_ior: number(extension(IRIDESCENCE, "iridescenceIor"), 1.3),
         iridescence_thickness: number(extension(IRIDESCENCE, "iridescenceThicknessMaximum"), 400.0),
+        iridescence_thickness_minimum: number(
+            extension(IRIDESCENCE, "iridescenceThicknessMinimum"),
+            100.0,
+        ),
+        clearcoat_normal_scale: number(
+            extension("KHR_materials_clearcoat", "clearcoatNormalTexture")
+                .and_then(|t| t.get("scale")),
+            1.0,
+        ),
         anisotropy_strength: number(extension(ANISOTROPY, "anisotropyStrength"), 0.0),
         anisotropy_rotation: number(extension(ANISOTROPY, "anisotropyRotation"), 0.0),
         diffuse_transmission: number(

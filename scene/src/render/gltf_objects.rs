@@ -25,7 +25,7 @@ pub(super) struct PreparedGltf {
     material: PbrMaterial,
     buffer: Buffer,
     /// (index into `images`, index into `samplers`) by slot.
-    textures: [Option<(usize, usize)>; 5],
+    textures: [Option<(usize, usize)>; Slot::COUNT],
     mirrored: bool,
     /// World-space centre (of its first instance), for back-to-front order.
     center: Vec3,
@@ -128,7 +128,7 @@ impl GltfObjects {
         mut material: PbrMaterial,
         instances: &[Instance],
     ) -> Result<()> {
-        material.textures = [None; 5];
+        material.textures = [None; Slot::COUNT];
         let first = instances
             .first()
             .copied()
@@ -145,7 +145,7 @@ impl GltfObjects {
             meshes: vec![mesh],
             material,
             buffer,
-            textures: [None; 5],
+            textures: [None; Slot::COUNT],
             mirrored: false,
             center: first.matrix().transform_point3((lo + hi) / 2.0),
         });
@@ -189,7 +189,7 @@ impl GltfObjects {
                         .with_instances(ctx, name, instances)?,
                 ]
             };
-            let mut textures = [None; 5];
+            let mut textures = [None; Slot::COUNT];
             let mut material = p.material;
             for slot in Slot::ALL {
                 let Some(t) = p.textures[slot as usize] else {
