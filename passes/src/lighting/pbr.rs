@@ -87,6 +87,8 @@ pub struct PbrLighting {
     fragment: ShaderModule,
     pub(super) gltf_vertex: ShaderModule,
     pub(super) gltf_fragment: ShaderModule,
+    /// `gltf_extended.frag`: the KHR_materials extensions' shader.
+    pub(super) gltf_fragment_extended: ShaderModule,
     pub(super) table: Image,
     /// KHR_materials_sheen's lobe albedo ([`super::pbr_spec::sheen_albedo_table`]).
     pub(super) sheen_table: Image,
@@ -144,6 +146,11 @@ impl PbrLighting {
             )?,
             gltf_vertex: ShaderModule::new(ctx, "gltf.vert", lanterna_shaders::GLTF_VERT)?,
             gltf_fragment: ShaderModule::new(ctx, "gltf.frag", lanterna_shaders::GLTF_FRAG)?,
+            gltf_fragment_extended: ShaderModule::new(
+                ctx,
+                "gltf_extended.frag",
+                lanterna_shaders::GLTF_EXTENDED_FRAG,
+            )?,
             table,
             sheen_table: {
                 let n = super::pbr_spec::SHEEN_TABLE_SIZE as u32;

@@ -186,6 +186,19 @@ impl PbrMaterial {
         (Vec3::splat(r * r) * self.specular_color).min(Vec3::ONE)
     }
 
+    /// Whether the material uses a KHR_materials extension that only
+    /// `gltf_extended.frag` draws: any but ior, the factors of specular,
+    /// emissive_strength and unlit.
+    pub fn uses_extensions(&self) -> bool {
+        self.clearcoat > 0.0
+            || self.transmission > 0.0
+            || self.diffuse_transmission > 0.0
+            || self.iridescence > 0.0
+            || self.anisotropy_strength > 0.0
+            || self.sheen_color.max_element() > 0.0
+            || self.textures[Slot::CORE..].iter().any(Option::is_some)
+    }
+
     /// The clearcoat layer's reflectance at normal incidence,
     /// `((ior − 1) / (ior + 1))²` (KHR_materials_clearcoat with
     /// KHR_materials_ior).
@@ -343,21 +356,37 @@ impl PbrLighting {
         light: EnvironmentLight<'a>,
         placement: Placement,
     ) -> Draw<'a> {
-        let mut draw = Draw::new(&self.gltf_vertex, &self.gltf_fragment, mesh)
+        // The extensions' shader only for the materials that use one: the
+        // smaller shader compiles and runs faster.
+        let extended = material.uses_extensions();
+        let fragment = if extended {
+            &self.gltf_fragment_extended
+        } else {
+            &self.gltf_fragment
+        };
+        let mut draw = Draw::new(&self.gltf_vertex, fragment, mesh)
             .buffer("scene", scene)
             .buffer("material", material_buffer)
             .external_image("irradiance", light.irradiance.unwrap_or(&self.black_cube))
             .external_image("prefiltered", light.prefiltered.unwrap_or(&self.black_cube))
             .external_image("splitSum", &self.table)
-            .external_image("sheenAlbedo", &self.sheen_table)
             .sampler("linear", &self.linear);
-        // What a transmissive surface sees through itself: the scene drawn
-        // before it (white where there is none: nothing samples it then).
-        draw = match light.transmitted {
-            Some(scene) if material.transmission > 0.0 => draw.texture("transmitted", scene),
-            _ => draw.external_image("transmitted", &self.white),
+        if extended {
+            // What a transmissive surface sees through itself: the scene
+            // drawn before it (white where there is none: nothing samples
+            // it then).
+            draw = match light.transmitted {
+                Some(scene) if material.transmission > 0.0 => draw.texture("transmitted", scene),
+                _ => draw.external_image("transmitted", &self.white),
+            };
+            draw = draw.external_image("sheenAlbedo", &self.sheen_table);
+        }
+        let slots = if extended {
+            &Slot::ALL[..]
+        } else {
+            &Slot::ALL[..Slot::CORE]
         };
-        for s in Slot::ALL {
+        for &s in slots {
             let (image, sampler) = match textures.slots[s as usize] {
                 Some((i, sm)) if material.textures[s as usize].is_some() => (i, sm),
                 _ => (&self.white, &self.linear),

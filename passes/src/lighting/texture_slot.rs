@@ -54,6 +54,10 @@ impl Slot {
     /// How many slots there are.
     pub const COUNT: usize = 19;
 
+    /// How many of them the core material has (the first five); the
+    /// others are the KHR_materials extensions'.
+    pub const CORE: usize = 5;
+
     /// Every slot, in order.
     pub const ALL: [Slot; Slot::COUNT] = [
         Slot::BaseColor,
