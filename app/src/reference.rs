@@ -138,11 +138,14 @@ impl ReferenceView {
     /// renders it as the reference was rendered: [`SIZE`], through the
     /// view's camera, lit by `environment` (and the file's own lights),
     /// [`MSAA`] samples a pixel, no tone map (radiance clamped, sRGB).
+    ///
+    /// `environment` is filtered once for every view that shares it
+    /// ([`lanterna_scene::FilteredEnvironment::new`]).
     pub fn render(
         &self,
         ctx: &lanterna::Context,
         models: &Path,
-        environment: &lanterna_passes::ibl::Environment,
+        environment: &std::sync::Arc<lanterna_scene::FilteredEnvironment>,
     ) -> Result<image::RgbaImage, String> {
         let path = models.join(&self.file);
         let model = lanterna_scene::gltf_model::load_with(
@@ -153,12 +156,18 @@ impl ReferenceView {
             },
         )
         .map_err(|e| e.to_string())?;
+        // The environment stands in for the filtered one: the view keeps
+        // its lights and background as with an environment.
         let view = self
             .view(&model, SIZE.0, SIZE.1)
             .map_err(|e| format!("{}: {e}", path.display()))?
-            .with_environment(environment.clone())
+            .with_environment(lanterna_passes::ibl::Environment::constant(
+                lanterna::glam::Vec3::ZERO,
+            ))
             .with_msaa(MSAA);
-        lanterna_scene::view::render(ctx, &model, &view, SIZE).map_err(|e| e.to_string())
+        let mut scene = view.scene(&model, SIZE);
+        scene.ambient = lanterna_scene::AmbientModel::Filtered(environment.clone());
+        lanterna_scene::render(ctx, &scene).map_err(|e| e.to_string())
     }
 
     /// `model` seen as the reference was: through this camera (as a file

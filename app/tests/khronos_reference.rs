@@ -22,11 +22,15 @@ fn conformance_models_match_the_khronos_sample_renderer_by_flip() {
     let models = workspace().join("../shared/gltf-conformance");
     let views = read_views(&folder).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(views.len(), 18, "one view per conformance model");
-    let sky = reference::read_environment(&folder).unwrap_or_else(|e| panic!("{e}"));
     let ctx = lanterna::Context::with_desc(
         lanterna::ContextDesc::default().validation(lanterna::Validation::On),
     )
     .unwrap();
+    let sky = lanterna_scene::FilteredEnvironment::new(
+        &ctx,
+        &reference::read_environment(&folder).unwrap_or_else(|e| panic!("{e}")),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let log = ctx.validation_log();
     let mut results = Vec::new();
     for v in &views {
@@ -45,6 +49,7 @@ fn conformance_models_match_the_khronos_sample_renderer_by_flip() {
         println!("{:<28} FLIP {flip:.4}  MAD {mad:.2}", v.name);
         results.push((v.name.clone(), flip));
     }
+    drop(sky);
     drop(ctx);
     log.check_clean().unwrap_or_else(|e| panic!("{e}"));
     let mut flips: Vec<f32> = results.iter().map(|r| r.1).collect();

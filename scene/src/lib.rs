@@ -68,8 +68,8 @@ use lanterna_passes::lighting::{Ambient, Instance, Light, Material};
 
 pub use check::{load, load_sized, parse};
 pub use render::{
-    render, render_frames, render_frames_with, render_shaded, RenderStats, SceneRenderer,
-    FRAMES_IN_FLIGHT, MAX_VARIANTS,
+    render, render_frames, render_frames_with, render_shaded, FilteredEnvironment, RenderStats,
+    SceneRenderer, FRAMES_IN_FLIGHT, MAX_VARIANTS,
 };
 
 /// A scene file that cannot be used, with where and why.
@@ -111,6 +111,10 @@ pub enum AmbientModel {
     Sh2(Environment),
     /// The irradiance cubemap of this environment (filtered at render).
     Cubemap(Environment),
+    /// The irradiance cubemap, prefiltered maps and sky of an environment
+    /// filtered once ([`FilteredEnvironment`]) for any number of
+    /// scenes on its context.
+    Filtered(std::sync::Arc<render::FilteredEnvironment>),
 }
 
 /// A mesh to build.

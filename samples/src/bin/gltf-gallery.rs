@@ -177,7 +177,8 @@ fn run(args: &Args) -> Result<PathBuf, String> {
 fn reference_rows(ctx: &lanterna::Context, args: &Args, images: &Path) -> Result<String, String> {
     use lanterna_app::reference::{flip, gamma22_to_srgb, read_environment, read_views};
     let views = read_views(&args.references).map_err(|e| e.to_string())?;
-    let sky = read_environment(&args.references)?;
+    let sky = lanterna_scene::FilteredEnvironment::new(ctx, &read_environment(&args.references)?)
+        .map_err(|e| e.to_string())?;
     let mut rows = String::new();
     let mut flips = Vec::new();
     for v in &views {

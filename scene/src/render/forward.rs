@@ -75,12 +75,12 @@ impl SceneRenderer {
             }
             pass = pass.draw(
                 self.forward
-                    .object_draw(&o, scene, self.irradiance.as_ref()),
+                    .object_draw(&o, scene, self.irradiance.as_deref()),
             );
         }
         let Some(gl) = &self.gltf else { return };
         let light = EnvironmentLight {
-            irradiance: self.irradiance.as_ref(),
+            irradiance: self.irradiance.as_deref(),
             prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
             transmitted: None,
         };

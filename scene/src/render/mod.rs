@@ -8,6 +8,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use std::cell::Cell;
+use std::sync::Arc;
 
 use lanterna::glam::{Mat4, Vec3};
 use lanterna::graph::{GraphRunner, ImageHandle, ImageInfo, Output, RenderGraph};
@@ -55,6 +56,34 @@ struct Prepared {
 /// than that many pipelines.
 pub const MAX_VARIANTS: usize = 16;
 
+/// An environment filtered once on a context: its irradiance cubemap, its
+/// prefiltered specular maps and its sky, for any number of scenes
+/// ([`AmbientModel::Filtered`]) — a viewer or a gallery that draws many
+/// models under one sky filters it once, not once a model.
+pub struct FilteredEnvironment {
+    irradiance: Arc<Image>,
+    maps: Arc<EnvironmentMaps>,
+}
+
+impl std::fmt::Debug for FilteredEnvironment {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FilteredEnvironment")
+            .finish_non_exhaustive()
+    }
+}
+
+impl FilteredEnvironment {
+    /// Filters `env` on `ctx` (waited for). Slow steps print progress on
+    /// stderr.
+    pub fn new(ctx: &Context, env: &Environment) -> Result<Arc<Self>> {
+        eprintln!("lanterna: filtering the environment into an irradiance cubemap");
+        let irradiance = Arc::new(Ibl::new(ctx)?.irradiance_cubemap(ctx, env, 16)?);
+        eprintln!("lanterna: prefiltering the environment for specular light and the sky");
+        let maps = Arc::new(Prefilter::new(ctx)?.maps(ctx, env)?);
+        Ok(Arc::new(FilteredEnvironment { irradiance, maps }))
+    }
+}
+
 /// Frames in flight of the scene renders (headless and windowed).
 pub const FRAMES_IN_FLIGHT: usize = 2;
 
@@ -71,13 +100,13 @@ pub struct SceneRenderer {
     view_proj: Cell<Mat4>,
     /// The environment's sky and prefiltered maps, when the scene has an
     /// environment and something uses them (PBR materials, the background).
-    maps: Option<EnvironmentMaps>,
+    maps: Option<Arc<EnvironmentMaps>>,
     /// Draws the sky behind the scene.
     skybox: Option<Skybox>,
     uniforms: Vec<Buffer>,
     sampler: Sampler,
     prepared: Vec<Prepared>,
-    irradiance: Option<Image>,
+    irradiance: Option<Arc<Image>>,
     lights: Vec<lanterna_passes::lighting::Light>,
     ambient: Ambient,
     /// The tone-mapping pass, when the scene maps its radiance (none at
@@ -115,8 +144,11 @@ impl SceneRenderer {
                 progress("filtering the environment into an irradiance cubemap");
                 (
                     Ambient::Cubemap(|_| Vec3::ZERO),
-                    Some(ibl.irradiance_cubemap(ctx, env, 16)?),
+                    Some(Arc::new(ibl.irradiance_cubemap(ctx, env, 16)?)),
                 )
+            }
+            AmbientModel::Filtered(f) => {
+                (Ambient::Cubemap(|_| Vec3::ZERO), Some(f.irradiance.clone()))
             }
         };
         let sampler = Sampler::new(ctx, SamplerDesc::LINEAR_REPEAT)?;
@@ -268,12 +300,13 @@ impl SceneRenderer {
         }
         let environment: Option<&Environment> = match &scene.ambient {
             AmbientModel::Sh2(env) | AmbientModel::Cubemap(env) => Some(env),
-            AmbientModel::Plain(_) => None,
+            AmbientModel::Plain(_) | AmbientModel::Filtered(_) => None,
         };
-        let maps = match environment {
-            Some(env) if gltf.is_some() || scene.background => {
+        let maps = match (environment, &scene.ambient) {
+            (_, AmbientModel::Filtered(f)) => Some(f.maps.clone()),
+            (Some(env), _) if gltf.is_some() || scene.background => {
                 progress("prefiltering the environment for specular light and the sky");
-                Some(Prefilter::new(ctx)?.maps(ctx, env)?)
+                Some(Arc::new(Prefilter::new(ctx)?.maps(ctx, env)?))
             }
             _ => None,
         };
