@@ -6,6 +6,25 @@
 /// or binding, with both sides' types.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum InterfaceError {
+    /// A stage that declares more descriptors of a kind than the device
+    /// binds to one stage (or more sets than it binds).
+    #[error(
+        "pipeline '{pipeline}': the {stage} stage declares {count} {kind}, and this device binds \
+         at most {limit}: declare fewer (share samplers, merge textures into arrays or atlases) \
+         or split the work over more passes"
+    )]
+    TooManyDescriptors {
+        /// The pipeline.
+        pipeline: String,
+        /// The stage ("every" for the set count).
+        stage: String,
+        /// What is counted: "sampled images", "samplers", ...
+        kind: String,
+        /// How many it declares.
+        count: u32,
+        /// The device's limit.
+        limit: u32,
+    },
     /// A name given to be bound with a dynamic offset that is no uniform
     /// block of the pipeline's shaders.
     #[error(

@@ -97,6 +97,7 @@ impl ComputePipeline {
             .map_entries(&entries)
             .data(&data);
         let shared = ctx.shared.clone();
+        super::limits::check(name, &resources, &shared.info.limits)?;
         let mut p = ComputePipeline {
             shared: shared.clone(),
             raw: vk::Pipeline::null(),

@@ -65,6 +65,7 @@ impl<'d> Parts<'d> {
                 .into());
             }
         }
+        super::limits::check(desc.name, &derived.resources, &shared.info.limits)?;
         let objects = objects::LayoutObjects::new(&shared, &derived.resources)?;
         Ok(Parts {
             desc,

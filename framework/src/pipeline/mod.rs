@@ -25,6 +25,7 @@ mod compute;
 mod create;
 mod interface;
 mod layout;
+mod limits;
 mod objects;
 mod specialize;
 
