@@ -91,6 +91,26 @@ pub(crate) fn encode(c: f32) -> u8 {
     lanterna_tests::raster::srgb8(c)
 }
 
+/// The largest channel difference, in levels, between `image` (the
+/// support view's [-1, 1] square, `W` pixels a side) and the sRGB encoding
+/// of `want` at each pixel centre `(x, y)`, over the pixels `want` gives a
+/// colour for.
+pub(crate) fn largest_off(image: &image::RgbaImage, want: impl Fn(f32, f32) -> Option<Vec3>) -> u8 {
+    let mut worst = 0;
+    for j in 0..W {
+        for i in 0..W {
+            let x = (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0;
+            let y = 1.0 - (j as f32 + 0.5) / (W as f32 / 2.0);
+            let Some(want) = want(x, y) else { continue };
+            let got = image.get_pixel(i, j).0;
+            for k in 0..3 {
+                worst = worst.max(got[k].abs_diff(encode(want[k])));
+            }
+        }
+    }
+    worst
+}
+
 pub(crate) fn near(got: [u8; 4], want: [u8; 3], tolerance: u8) -> bool {
     (0..3).all(|k| got[k].abs_diff(want[k]) <= tolerance)
 }

@@ -12,7 +12,7 @@ use lanterna_passes::lighting::{Ambient, Light};
 use lanterna_scene::gltf_model::load;
 use serde_json::{json, Value};
 
-use crate::gltf_features::{doc, draw_model, encode, le, write, W};
+use crate::gltf_features::{doc, draw_model, encode, largest_off, le, write, W};
 use crate::support::view;
 
 /// A unit sphere (48 × 24, positions and normals) as mesh 0 with
@@ -43,31 +43,22 @@ pub(crate) fn sphere_doc(material: Value) -> Value {
 /// `m` shaded on the CPU, over the pixels well inside its outline (the
 /// tessellated outline and its normals differ from a sphere's at the
 /// rim).
-fn worst(
+pub(crate) fn worst(
     image: &image::RgbaImage,
     m: &MetallicRoughness,
     lights: &[Light],
     ambient: &Ambient,
 ) -> u8 {
     let eye = view().eye;
-    let mut worst = 0;
-    for j in 0..W {
-        for i in 0..W {
-            let x = (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0;
-            let y = 1.0 - (j as f32 + 0.5) / (W as f32 / 2.0);
-            let r2 = x * x + y * y;
-            if r2 > 0.8 * 0.8 {
-                continue;
-            }
+    largest_off(image, |x, y| {
+        // Well inside the outline: the tessellated rim and its normals
+        // differ from a sphere's.
+        let r2 = x * x + y * y;
+        (r2 <= 0.8 * 0.8).then(|| {
             let n = Vec3::new(x, y, (1.0 - r2).sqrt());
-            let want = shade_pbr(n, n, eye, lights, m, ambient);
-            let got = image.get_pixel(i, j).0;
-            for k in 0..3 {
-                worst = worst.max(got[k].abs_diff(encode(want[k])));
-            }
-        }
-    }
-    worst
+            shade_pbr(n, n, eye, lights, m, ambient)
+        })
+    })
 }
 
 #[test]
@@ -191,22 +182,17 @@ fn a_transmissive_surface_shows_the_scene_behind_it_as_the_extension_defines() {
     let mut m = MetallicRoughness::new(Vec3::splat(0.9), 0.0, 0.4);
     m.transmission = Some(Transmission::thin(1.0, 1.5));
     let off = |m: &MetallicRoughness| {
-        let mut worst = 0u8;
-        for j in 0..W {
-            for i in 0..W {
-                let x = Vec3::new(
-                    (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0,
-                    1.0 - (j as f32 + 0.5) / (W as f32 / 2.0),
-                    0.0,
-                );
-                let want = shade_pbr_over(x, Vec3::Z, v.eye, &lights, m, &ambient, Vec3::X);
-                let got = image.get_pixel(i, j).0;
-                for k in 0..3 {
-                    worst = worst.max(got[k].abs_diff(encode(want[k])));
-                }
-            }
-        }
-        worst
+        largest_off(&image, |x, y| {
+            Some(shade_pbr_over(
+                Vec3::new(x, y, 0.0),
+                Vec3::Z,
+                v.eye,
+                &lights,
+                m,
+                &ambient,
+                Vec3::X,
+            ))
+        })
     };
     assert!(
         off(&m) <= 2,
@@ -460,22 +446,16 @@ fn diffuse_transmission_lights_a_surface_from_behind_as_the_extension_defines() 
     let mut m = MetallicRoughness::new(Vec3::new(0.8, 0.1, 0.1), 0.0, 0.6);
     m.diffuse_transmission = Some((0.7, Vec3::new(0.2, 0.9, 0.3)));
     let worst = |m: &MetallicRoughness| {
-        let mut worst = 0u8;
-        for j in 0..W {
-            for i in 0..W {
-                let x = Vec3::new(
-                    (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0,
-                    1.0 - (j as f32 + 0.5) / (W as f32 / 2.0),
-                    0.0,
-                );
-                let want = shade_pbr(x, Vec3::Z, v.eye, &lights, m, &ambient);
-                let got = image.get_pixel(i, j).0;
-                for k in 0..3 {
-                    worst = worst.max(got[k].abs_diff(encode(want[k])));
-                }
-            }
-        }
-        worst
+        largest_off(&image, |x, y| {
+            Some(shade_pbr(
+                Vec3::new(x, y, 0.0),
+                Vec3::Z,
+                v.eye,
+                &lights,
+                m,
+                &ambient,
+            ))
+        })
     };
     assert!(
         worst(&m) <= 2,

@@ -11,7 +11,7 @@ use lanterna_passes::lighting::{Ambient, Light};
 use lanterna_scene::gltf_model::load;
 use serde_json::json;
 
-use crate::gltf_features::{draw_model, encode, write, W};
+use crate::gltf_features::{draw_model, largest_off, write};
 use crate::gltf_layers::sphere_doc;
 use crate::support::view;
 
@@ -53,26 +53,7 @@ fn an_iridescent_sphere_is_lit_as_the_extension_defines() {
     lanterna_tests::golden::save_for_inspection("gltf-iridescence", &image);
     let mut m = MetallicRoughness::new(Vec3::splat(0.3), 0.3, 0.4);
     m.iridescence = Some((1.0, 1.4, 550.0));
-    let worst = |m: &MetallicRoughness| {
-        let mut worst = 0u8;
-        for j in 0..W {
-            for i in 0..W {
-                let x = (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0;
-                let y = 1.0 - (j as f32 + 0.5) / (W as f32 / 2.0);
-                let r2 = x * x + y * y;
-                if r2 > 0.8 * 0.8 {
-                    continue;
-                }
-                let n = Vec3::new(x, y, (1.0 - r2).sqrt());
-                let want = shade_pbr(n, n, v.eye, &lights, m, &ambient);
-                let got = image.get_pixel(i, j).0;
-                for k in 0..3 {
-                    worst = worst.max(got[k].abs_diff(encode(want[k])));
-                }
-            }
-        }
-        worst
-    };
+    let worst = |m: &MetallicRoughness| crate::gltf_layers::worst(&image, m, &lights, &ambient);
     assert!(
         worst(&m) <= 3,
         "iridescence: {} levels from the CPU",
@@ -141,22 +122,16 @@ fn an_anisotropic_metal_stretches_its_highlight_along_the_turned_tangent() {
     let mut m = MetallicRoughness::new(Vec3::splat(0.8), 1.0, 0.5);
     m.anisotropy = Some((0.8, Vec3::new(rotation.cos(), rotation.sin(), 0.0)));
     let worst = |m: &MetallicRoughness| {
-        let mut worst = 0u8;
-        for j in 0..W {
-            for i in 0..W {
-                let x = Vec3::new(
-                    (i as f32 + 0.5) / (W as f32 / 2.0) - 1.0,
-                    1.0 - (j as f32 + 0.5) / (W as f32 / 2.0),
-                    0.0,
-                );
-                let want = shade_pbr(x, Vec3::Z, v.eye, &lights, m, &ambient);
-                let got = image.get_pixel(i, j).0;
-                for k in 0..3 {
-                    worst = worst.max(got[k].abs_diff(encode(want[k])));
-                }
-            }
-        }
-        worst
+        largest_off(&image, |x, y| {
+            Some(shade_pbr(
+                Vec3::new(x, y, 0.0),
+                Vec3::Z,
+                v.eye,
+                &lights,
+                m,
+                &ambient,
+            ))
+        })
     };
     assert!(
         worst(&m) <= 3,

@@ -125,6 +125,19 @@ vec3 lightColorAt(vec3 worldPos, uint kind, vec3 position, vec3 color, float ran
     return l;
 }
 
+// Light i of the Scene block seen from `worldPos`: `d` the unit vector
+// toward it, `l` its colour there, `position` its position (for a
+// directional light, the unit vector toward it); returns its kind.
+uint sceneLight(uint i, vec3 worldPos, out vec3 d, out vec3 l, out vec3 position) {
+    Light light = scene.lights[i];
+    uint kind = uint(light.position.w);
+    position = kind == 0u ? normalize(light.position.xyz) : light.position.xyz;
+    d = lightDirection(worldPos, kind, position);
+    l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
+        normalize(light.direction.xyz), light.direction.w, light.params.x);
+    return kind;
+}
+
 // L_l * f_r of one light: `kind` 0 directional (`position` is the unit
 // vector toward it), 1 point, 2 spot; `w` the unit vector toward the eye.
 vec3 lightTerm(vec3 worldPos, vec3 n, vec3 w, uint kind, vec3 position, vec3 color, float range,

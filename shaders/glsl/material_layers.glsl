@@ -17,15 +17,10 @@ vec3 directFilm(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec
     vec3 sum = vec3(0.0);
     float a2 = alpha * alpha;
     for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        Light light = scene.lights[i];
-        vec3 position = light.position.xyz;
-        uint kind = uint(light.position.w);
-        if (kind == 0u) {
-            position = normalize(position);
-        }
-        vec3 d = lightDirection(worldPos, kind, position);
-        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
-            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 d;
+        vec3 l;
+        vec3 position;
+        uint kind = sceneLight(i, worldPos, d, l, position);
         vec3 h = normalize(d + w);
         float nh = dot(n, h);
         float q = nh * nh * (a2 - 1.0) + 1.0;
@@ -61,15 +56,10 @@ vec3 directAnisotropic(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alp
     float sw, vec3 t, vec3 bt, float s) {
     vec3 sum = vec3(0.0);
     for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        Light light = scene.lights[i];
-        vec3 position = light.position.xyz;
-        uint kind = uint(light.position.w);
-        if (kind == 0u) {
-            position = normalize(position);
-        }
-        vec3 d = lightDirection(worldPos, kind, position);
-        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
-            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 d;
+        vec3 l;
+        vec3 position;
+        uint kind = sceneLight(i, worldPos, d, l, position);
         vec3 h = normalize(d + w);
         float vh = abs(dot(w, h));
         float dv = anisotropicDV(n, d, w, t, bt, alpha, s);
@@ -139,15 +129,10 @@ vec3 directSheen(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, ve
     float nv = clamp(dot(n, w), 0.0, 1.0);
     float cMax = max(color.r, max(color.g, color.b));
     for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        Light light = scene.lights[i];
-        vec3 position = light.position.xyz;
-        uint kind = uint(light.position.w);
-        if (kind == 0u) {
-            position = normalize(position);
-        }
-        vec3 d = lightDirection(worldPos, kind, position);
-        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
-            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 d;
+        vec3 l;
+        vec3 position;
+        uint kind = sceneLight(i, worldPos, d, l, position);
         float nl = clamp(dot(n, d), 0.0, 1.0);
         vec3 h = normalize(d + w);
         vec3 lobe = color * charlie(r, clamp(dot(n, h), 0.0, 1.0)) * sheenVisibility(nl, nv, r);
@@ -208,15 +193,10 @@ vec3 directThrough(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, 
     vec3 sum = vec3(0.0);
     float at = throughRoughness(alpha, ior);
     for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        Light light = scene.lights[i];
-        vec3 position = light.position.xyz;
-        uint kind = uint(light.position.w);
-        if (kind == 0u) {
-            position = normalize(position);
-        }
-        vec3 d = lightDirection(worldPos, kind, position);
-        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
-            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 d;
+        vec3 l;
+        vec3 position;
+        uint kind = sceneLight(i, worldPos, d, l, position);
         vec3 h = normalize(d + w);
         vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - abs(dot(w, h)), 0.0, 1.0), 5.0);
         vec3 toLight = kind == 0u ? position : position - worldPos;
@@ -244,15 +224,10 @@ vec3 directDiffuseThrough(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, vec3 f
     float dt, vec3 c) {
     vec3 sum = vec3(0.0);
     for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        Light light = scene.lights[i];
-        vec3 position = light.position.xyz;
-        uint kind = uint(light.position.w);
-        if (kind == 0u) {
-            position = normalize(position);
-        }
-        vec3 d = lightDirection(worldPos, kind, position);
-        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
-            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 d;
+        vec3 l;
+        vec3 position;
+        uint kind = sceneLight(i, worldPos, d, l, position);
         vec3 h = normalize(d + w);
         vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - abs(dot(w, h)), 0.0, 1.0), 5.0);
         vec3 behind = attenuated(c / PI * clamp(dot(-n, d), 0.0, 1.0), volumeThickness);

@@ -43,15 +43,10 @@ vec3 brdf(vec3 n, vec3 d, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float 
 vec3 directPbr(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float sw) {
     vec3 sum = vec3(0.0);
     for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        Light light = scene.lights[i];
-        vec3 position = light.position.xyz;
-        uint kind = uint(light.position.w);
-        if (kind == 0u) {
-            position = normalize(position);
-        }
-        vec3 d = lightDirection(worldPos, kind, position);
-        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
-            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 d;
+        vec3 l;
+        vec3 position;
+        uint kind = sceneLight(i, worldPos, d, l, position);
         sum = sum + l * PI * brdf(n, d, w, b, m, alpha, f0d, sw) * clamp(dot(n, d), 0.0, 1.0);
     }
     return sum;
@@ -74,15 +69,10 @@ vec3 directCoat(vec3 worldPos, vec3 n, vec3 w, float alpha) {
     vec3 sum = vec3(0.0);
     float a2 = alpha * alpha;
     for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        Light light = scene.lights[i];
-        vec3 position = light.position.xyz;
-        uint kind = uint(light.position.w);
-        if (kind == 0u) {
-            position = normalize(position);
-        }
-        vec3 d = lightDirection(worldPos, kind, position);
-        vec3 l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
-            normalize(light.direction.xyz), light.direction.w, light.params.x);
+        vec3 d;
+        vec3 l;
+        vec3 position;
+        uint kind = sceneLight(i, worldPos, d, l, position);
         vec3 h = normalize(d + w);
         float nh = dot(n, h);
         float t = nh * nh * (a2 - 1.0) + 1.0;

@@ -163,12 +163,6 @@ impl Recorder<'_> {
     /// filtering, and leaves every level in `to`.
     pub fn generate_mipmaps(&mut self, image: &Image, to: ResourceState) {
         let levels = image.mip_levels();
-        let extent = image.extent_2d();
-        let size = |level: u32| vk::Offset3D {
-            x: (extent.width >> level).max(1) as i32,
-            y: (extent.height >> level).max(1) as i32,
-            z: 1,
-        };
         let src = ResourceState {
             layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
             stage: vk::PipelineStageFlags2::ALL_TRANSFER,
@@ -176,26 +170,9 @@ impl Recorder<'_> {
         };
         for level in 1..levels {
             self.level_barrier(image, level - 1, 1, TRANSFER_DST, src);
-            let blit = vk::ImageBlit {
-                src_subresource: layers(level - 1),
-                src_offsets: [vk::Offset3D::default(), size(level - 1)],
-                dst_subresource: layers(level),
-                dst_offsets: [vk::Offset3D::default(), size(level)],
-            };
-            // SAFETY: level - 1 is in TRANSFER_SRC_OPTIMAL and level in
-            // TRANSFER_DST_OPTIMAL (barriers above); the regions lie within
-            // them; the image outlives the recording.
-            unsafe {
-                self.device().cmd_blit_image(
-                    self.raw(),
-                    image.raw(),
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    image.raw(),
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &[blit],
-                    vk::Filter::LINEAR,
-                )
-            };
+            // Level - 1 is now in TRANSFER_SRC_OPTIMAL, level still in
+            // TRANSFER_DST_OPTIMAL.
+            self.blit_from_above(image, level);
         }
         if levels > 1 {
             self.level_barrier(image, 0, levels - 1, src, to);
@@ -218,6 +195,17 @@ impl Recorder<'_> {
                 ),
             });
         }
+        // The caller's pass declared level - 1 as a transfer source and
+        // level as a transfer destination, so the graph put them in those
+        // layouts.
+        self.blit_from_above(image, level);
+        Ok(())
+    }
+
+    /// Blits level `level − 1` of `image` onto level `level` (1 or more,
+    /// within the image), linearly; the levels must be in
+    /// `TRANSFER_SRC_OPTIMAL` and `TRANSFER_DST_OPTIMAL`.
+    fn blit_from_above(&mut self, image: &Image, level: u32) {
         let extent = image.extent_2d();
         let size = |level: u32| vk::Offset3D {
             x: (extent.width >> level).max(1) as i32,
@@ -230,10 +218,10 @@ impl Recorder<'_> {
             dst_subresource: layers(level),
             dst_offsets: [vk::Offset3D::default(), size(level)],
         };
-        // SAFETY: the caller's pass declared level - 1 as a transfer source
-        // and level as a transfer destination, so the graph put them in
-        // those layouts; both lie within the image (checked above), which
-        // outlives the recording.
+        // SAFETY: both callers put level - 1 in TRANSFER_SRC_OPTIMAL and
+        // level in TRANSFER_DST_OPTIMAL and keep level within the image;
+        // the regions lie within those levels; the image outlives the
+        // recording.
         unsafe {
             self.device().cmd_blit_image(
                 self.raw(),
@@ -245,7 +233,6 @@ impl Recorder<'_> {
                 vk::Filter::LINEAR,
             )
         };
-        Ok(())
     }
 
     /// One barrier over levels `base..base + count` of a color image.
