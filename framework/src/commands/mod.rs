@@ -226,6 +226,23 @@ impl<'a> Recorder<'a> {
         };
     }
 
+    /// Clears every level and layer of a depth (or depth-stencil) image, in
+    /// `TRANSFER_DST_OPTIMAL`, to `depth` (and stencil 0).
+    pub fn clear_depth_image(&mut self, image: &Image, depth: f32) {
+        let value = vk::ClearDepthStencilValue { depth, stencil: 0 };
+        // SAFETY: the image is borrowed for the recording and in
+        // TRANSFER_DST_OPTIMAL, as its caller's barrier left it.
+        unsafe {
+            self.device().cmd_clear_depth_stencil_image(
+                self.cmd,
+                image.raw(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &value,
+                &[image.full_range()],
+            )
+        };
+    }
+
     /// Fills all of `buffer` with the 32-bit word `value` (a transfer
     /// pass's `copy_dst`: zeroing counters, say).
     pub fn fill_buffer(&mut self, buffer: &Buffer, value: u32) {

@@ -51,6 +51,26 @@ pub enum GraphError {
         /// The name.
         pass: String,
     },
+    /// Two history images of one graph share a name.
+    #[error("two history images are named '{history}'; give each its own name (the runner keeps them by name)")]
+    DuplicateHistory {
+        /// The name.
+        history: String,
+    },
+    /// A pass writes last frame's image of a history pair.
+    #[error("pass '{pass}' writes '{resource}', last frame's image of a history pair, which is read only; write the pair's current image")]
+    HistoryWritten {
+        /// The pass.
+        pass: String,
+        /// The resource.
+        resource: String,
+    },
+    /// A history image is marked as an output.
+    #[error("history image '{resource}' is marked as an output; copy it into a graph image in a pass and mark that one")]
+    HistoryOutput {
+        /// The resource.
+        resource: String,
+    },
     /// `after` names no pass of the graph.
     #[error("pass '{pass}' is declared after '{after}', which is no pass of this graph")]
     AfterUnknown {

@@ -68,7 +68,8 @@ type Key = (
     vk::ImageLayout,
 );
 
-const WRITE_BITS: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
+/// Every access bit that writes.
+pub(crate) const WRITE_BITS: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
     vk::AccessFlags2::SHADER_WRITE.as_raw()
         | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw()
         | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw()
@@ -78,8 +79,9 @@ const WRITE_BITS: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
         | vk::AccessFlags2::MEMORY_WRITE.as_raw(),
 );
 
-fn initial(origin: Origin) -> SubState {
+fn initial(origin: Origin, history: &[ResourceState]) -> SubState {
     match origin {
+        Origin::History(pair, _) => initial(Origin::Imported(history[pair]), history),
         Origin::Transient => SubState {
             layout: vk::ImageLayout::UNDEFINED,
             write_stage: vk::PipelineStageFlags2::NONE,
@@ -190,12 +192,15 @@ fn apply(s: &mut SubState, need: &Need, is_image: bool) {
 }
 
 /// Per pass (in `order`), the barriers recorded before it; then the barriers
-/// that leave outputs where they go (readback, present, export).
+/// that leave outputs where they go (readback, present, export) and history
+/// images in their boundary state (`history`, per pair:
+/// [`history::boundary_states`](super::history::boundary_states)).
 pub fn compute(
     desc: &GraphDesc,
     order: &[PassId],
     lifetimes: &[Option<Lifetime>],
     placements: &[Option<Placement>],
+    history: &[ResourceState],
 ) -> Result<(Vec<Vec<Barrier>>, Vec<Barrier>)> {
     let dims: Vec<(u32, u32, bool)> = desc
         .resources
@@ -209,7 +214,7 @@ pub fn compute(
         .resources
         .iter()
         .zip(&dims)
-        .map(|(r, &(m, l, _))| vec![initial(r.origin); (m * l) as usize])
+        .map(|(r, &(m, l, _))| vec![initial(r.origin, history); (m * l) as usize])
         .collect();
     // The last use of each resource: its stages and the writes among them.
     let mut last_use: Vec<(vk::PipelineStageFlags2, vk::AccessFlags2)> =
@@ -352,6 +357,7 @@ pub fn compute(
                 None
             }
             (None, Origin::Imported(s)) => Some(s),
+            (_, Origin::History(pair, _)) => Some(history[pair]),
             (None, Origin::Transient) => None,
         };
         let Some(t) = target else { continue };

@@ -6,8 +6,9 @@ use ash::vk;
 
 use super::access::{Access, DepthLoad, LoadOp, ShaderUse};
 use super::declare::{
-    BufferHandle, GraphDesc, ImageHandle, ImageInfo, ImageRange, Origin, Output, PassDesc,
-    PassKind, ResourceDesc, ResourceId, ResourceKind, ResourceState, Use,
+    BufferHandle, GraphDesc, HistoryDesc, HistoryInit, HistoryRole, ImageHandle, ImageInfo,
+    ImageRange, Origin, Output, PassDesc, PassKind, ResourceDesc, ResourceId, ResourceKind,
+    ResourceState, Use,
 };
 use super::pass_context::{Imported, RecordFn};
 use super::plan::{self, Plan};
@@ -41,6 +42,15 @@ impl Default for RenderGraph<'_> {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// The two handles of a history image ([`RenderGraph::history_image`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct History {
+    /// This frame's image: write it.
+    pub current: ImageHandle,
+    /// Last frame's image: read it.
+    pub previous: ImageHandle,
 }
 
 /// Either kind of handle, for calls that take both.
@@ -124,6 +134,100 @@ impl<'a> RenderGraph<'a> {
         }
         let id = self.add_resource(name, ResourceKind::Image(info), Origin::Transient, None);
         ImageHandle { graph: self.id, id }
+    }
+
+    /// A history image: two images the runner keeps across frames and
+    /// swaps after each, so that a pass writes this frame's
+    /// ([`History::current`]) and reads last frame's
+    /// ([`History::previous`]): TAA, temporal accumulation, exposure
+    /// adaptation. They are never aliased; their layout and access carry
+    /// over from frame to frame, so a graph of one shape compiles to one
+    /// plan every frame. The first frame (and the first after `info`
+    /// changes: a resize) finds `previous` as `init` says. `previous` is
+    /// read only; neither image can be an output (copy `current` into one
+    /// in a pass).
+    ///
+    /// ```
+    /// use lanterna::graph::{GraphRunner, HistoryInit, ImageInfo, LoadOp, Output, RenderGraph};
+    /// use lanterna::{vk, Context};
+    ///
+    /// # fn main() -> lanterna::Result<()> {
+    /// let ctx = Context::new()?;
+    /// let mut runner = GraphRunner::new(&ctx)?;
+    /// for frame in 0..3 {
+    ///     let mut graph = RenderGraph::new();
+    ///     let info = ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 8, 8);
+    ///     let taa = graph.history_image("taa", info, HistoryInit::Clear([0.0; 4]));
+    ///     let shown = graph.image("shown", info);
+    ///     graph
+    ///         .add_transfer_pass("accumulate")
+    ///         .copy_src(taa.previous)
+    ///         .copy_dst(taa.current)
+    ///         .copy_dst(shown)
+    ///         .record(move |cx| {
+    ///             let (previous, current) = (cx.image(taa.previous)?, cx.image(taa.current)?);
+    ///             let shown = cx.image(shown)?;
+    ///             let valid = cx.history_valid(taa.previous);
+    ///             let rec = cx.commands()?;
+    ///             assert!(valid);
+    ///             rec.blit_image(previous, current)?;
+    ///             rec.blit_image(previous, shown)
+    ///         });
+    ///     graph.output(shown, Output::Readback);
+    ///     let out = runner.run(graph)?;
+    ///     assert_eq!(out.rgba8(shown)?.get_pixel(0, 0).0, [0, 0, 0, 0]);
+    /// }
+    /// # Ok(())
+    /// # }
+    /// ```
+    pub fn history_image(&mut self, name: &str, info: ImageInfo, init: HistoryInit) -> History {
+        if info.width == 0 || info.height == 0 || info.mip_levels == 0 || info.layers == 0 {
+            self.errors.push(GraphError::EmptyImage {
+                image: name.to_string(),
+                info: format!("{info:?}"),
+            });
+        }
+        if info.samples != 1 {
+            self.errors.push(GraphError::InvalidSamples {
+                image: name.to_string(),
+                samples: info.samples,
+            });
+        }
+        if self.desc.histories.iter().any(|h| h.name == name) {
+            self.errors.push(GraphError::DuplicateHistory {
+                history: name.to_string(),
+            });
+        }
+        let pair = self.desc.histories.len();
+        let kind = ResourceKind::Image(info);
+        let current = self.add_resource(
+            name,
+            kind,
+            Origin::History(pair, HistoryRole::Current),
+            None,
+        );
+        let previous = self.add_resource(
+            &format!("{name} (previous)"),
+            kind,
+            Origin::History(pair, HistoryRole::Previous),
+            None,
+        );
+        self.desc.histories.push(HistoryDesc {
+            name: name.to_string(),
+            current,
+            previous,
+            init,
+        });
+        History {
+            current: ImageHandle {
+                graph: self.id,
+                id: current,
+            },
+            previous: ImageHandle {
+                graph: self.id,
+                id: previous,
+            },
+        }
     }
 
     /// A transient buffer of `size` bytes.

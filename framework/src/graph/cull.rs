@@ -1,10 +1,11 @@
 //! Culling: the passes no marked output needs are removed.
 
-use super::declare::{GraphDesc, Origin};
+use super::declare::{GraphDesc, HistoryRole, Origin};
 use super::order::Edge;
 
 /// Which passes to keep: those that write an output (or an imported
-/// resource, a side effect), and every pass they need, transitively.
+/// resource, a side effect, or this frame's history image, which the next
+/// frame reads), and every pass they need, transitively.
 pub fn keep(desc: &GraphDesc, edges: &[Edge]) -> Vec<bool> {
     let n = desc.passes.len();
     let mut keep = vec![false; n];
@@ -12,7 +13,12 @@ pub fn keep(desc: &GraphDesc, edges: &[Edge]) -> Vec<bool> {
     for (p, pass) in desc.passes.iter().enumerate() {
         let root = pass.uses.iter().any(|u| {
             let r = &desc.resources[u.resource];
-            u.access.writes() && (r.output.is_some() || matches!(r.origin, Origin::Imported(_)))
+            u.access.writes()
+                && (r.output.is_some()
+                    || matches!(
+                        r.origin,
+                        Origin::Imported(_) | Origin::History(_, HistoryRole::Current)
+                    ))
         });
         if root {
             keep[p] = true;

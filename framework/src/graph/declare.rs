@@ -165,6 +165,51 @@ pub enum Origin {
     Transient,
     /// An existing image or buffer, in the given state.
     Imported(ResourceState),
+    /// One image of a history pair ([`GraphDesc::histories`], by index):
+    /// kept by the runner across frames, never aliased.
+    History(usize, HistoryRole),
+}
+
+/// Which image of a history pair a resource is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum HistoryRole {
+    /// This frame's image, written by the frame (and read next frame).
+    Current,
+    /// Last frame's image, read only.
+    Previous,
+}
+
+/// What a history image holds before any frame wrote it: in the first
+/// frame, and in the first after its size or format changed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum HistoryInit {
+    /// Cleared to this colour (a depth image: to the first component).
+    Clear([f32; 4]),
+    /// Undefined contents, which a pass tests with
+    /// [`PassContext::history_valid`](super::PassContext::history_valid).
+    Invalid,
+}
+
+impl std::hash::Hash for HistoryInit {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        match self {
+            HistoryInit::Clear(c) => (0u8, c.map(f32::to_bits)).hash(state),
+            HistoryInit::Invalid => 1u8.hash(state),
+        }
+    }
+}
+
+/// A declared history pair: two images that swap roles every frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HistoryDesc {
+    /// Its name: the runner keeps the images of this name across frames.
+    pub name: String,
+    /// This frame's image (written).
+    pub current: ResourceId,
+    /// Last frame's image (read).
+    pub previous: ResourceId,
+    /// What the first frame's `previous` holds.
+    pub init: HistoryInit,
 }
 
 /// What a marked output is for.
@@ -243,6 +288,8 @@ pub struct GraphDesc {
     pub resources: Vec<ResourceDesc>,
     /// Every pass, in declaration order.
     pub passes: Vec<PassDesc>,
+    /// Every history pair.
+    pub histories: Vec<HistoryDesc>,
 }
 
 impl GraphDesc {

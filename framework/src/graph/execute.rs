@@ -11,15 +11,18 @@ use ash::vk;
 
 use super::builder::RenderGraph;
 use super::declare::{GraphDesc, Output, PassKind, ResourceId, ResourceKind};
+use super::declare::{HistoryRole, Origin};
 use super::descriptor_cache::DescriptorCache;
 use super::draw_list::{arena_bytes, Compiler, DrawList};
-use super::parallel::{chunks_of, Workers};
+use super::frame_slot::{wait_slot, FrameSlot, PresentSync};
+use super::parallel::chunks_of;
 use super::pass_context::{FrameOutput, PassContext, Physical, Target};
 use super::plan::{compile_with, shape_hash, Plan};
 use super::profile::SlotProfile;
 use super::record::{
     attachment_formats, prepare_pipelines, record_barriers, record_graphics, render_extent,
 };
+use super::runner_history::{self, HistoryImages};
 use super::transients::{allocate, requirements, Owned, Transients};
 use crate::commands::{CommandCounts, Recorder};
 use crate::context::{Context, Shared};
@@ -43,37 +46,6 @@ fn default_recording_threads() -> usize {
     std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .clamp(1, MAX_RECORDING_THREADS)
-}
-
-pub(super) struct FrameSlot {
-    pub(super) pool: vk::CommandPool,
-    pub(super) cmd: vk::CommandBuffer,
-    pub(super) fence: vk::Fence,
-    pub(super) pending: bool,
-    pub(super) transients: Option<Transients>,
-    pub(super) readbacks: Vec<(ResourceId, Buffer)>,
-    /// Descriptor pools of sets retained by the slot's frame.
-    pub(super) retained: Vec<vk::DescriptorPool>,
-    /// Signalled by the swapchain acquire of this slot's frame (made on the
-    /// first acquire).
-    pub(super) acquired: vk::Semaphore,
-    /// Swapchain images the slot's frame renders to, held until it ends.
-    pub(super) held: Vec<Arc<crate::memory::Image>>,
-    /// Pipelines the slot's frame binds, held until it ends.
-    pub(super) pipelines: Vec<Arc<crate::pipeline::GraphicsPipeline>>,
-    /// Timestamp queries, when profiling.
-    pub(super) profile: Option<super::profile::SlotProfile>,
-    /// The slot's uniform arena: every declared draw's uniform data of its
-    /// frame, in one host-visible buffer (grown when a frame needs more).
-    pub(super) arena: Option<Buffer>,
-    /// The recording threads' command pools.
-    pub(super) workers: Workers,
-}
-
-/// The semaphores of a presented frame's submission.
-pub(super) struct PresentSync {
-    pub(super) wait: vk::Semaphore,
-    pub(super) signal: vk::Semaphore,
 }
 
 /// Compiles graphs (cached by shape) and executes them, with `frames`
@@ -108,6 +80,8 @@ pub struct GraphRunner<'a> {
     /// recording its commands.
     pub(super) compile_time: std::time::Duration,
     pub(super) recording_time: std::time::Duration,
+    /// History images by name.
+    pub(super) histories: HashMap<String, HistoryImages>,
     pub(super) _borrows: PhantomData<&'a ()>,
 }
 
@@ -147,55 +121,16 @@ impl<'a> GraphRunner<'a> {
             recording_threads: default_recording_threads(),
             compile_time: std::time::Duration::ZERO,
             recording_time: std::time::Duration::ZERO,
+            histories: HashMap::new(),
             _borrows: PhantomData,
         };
         let device = runner.shared.device().clone();
         for _ in 0..frames.max(1) {
-            let pool_info = vk::CommandPoolCreateInfo::default()
-                .queue_family_index(runner.shared.queue_family)
-                .flags(vk::CommandPoolCreateFlags::TRANSIENT);
-            // SAFETY: valid create info on a live device.
-            let pool = unsafe { device.create_command_pool(&pool_info, None) }
-                .vk("vkCreateCommandPool")?;
-            // Owned by the runner from here, so an error below frees it.
-            let mut slot = FrameSlot {
-                pool,
-                cmd: vk::CommandBuffer::null(),
-                fence: vk::Fence::null(),
-                pending: false,
-                transients: None,
-                readbacks: Vec::new(),
-                retained: Vec::new(),
-                acquired: vk::Semaphore::null(),
-                held: Vec::new(),
-                pipelines: Vec::new(),
-                profile: None,
-                arena: None,
-                workers: Workers::default(),
-            };
-            let made = Self::fill_slot(&device, &mut slot);
-            runner.slots.push(slot);
-            made?;
+            runner
+                .slots
+                .push(FrameSlot::new(&device, runner.shared.queue_family)?);
         }
         Ok(runner)
-    }
-
-    /// The slot's command buffer and fence.
-    fn fill_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
-        {
-            let pool = slot.pool;
-            let alloc = vk::CommandBufferAllocateInfo::default()
-                .command_pool(pool)
-                .level(vk::CommandBufferLevel::PRIMARY)
-                .command_buffer_count(1);
-            // SAFETY: the pool is this slot's own.
-            slot.cmd = unsafe { device.allocate_command_buffers(&alloc) }
-                .vk("vkAllocateCommandBuffers")?[0];
-            // SAFETY: plain fence creation.
-            slot.fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
-                .vk("vkCreateFence")?;
-        }
-        Ok(())
     }
 
     /// Waits until the frame that last ran in [`GraphRunner::next_slot`] has
@@ -308,6 +243,11 @@ impl<'a> GraphRunner<'a> {
             }
         }
         let device = self.shared.device().clone();
+        if runner_history::stale(&self.histories, &graph.desc) {
+            // Frames in flight may still use the images being replaced.
+            self.wait_idle()?;
+        }
+        runner_history::ensure(&self.ctx, &mut self.histories, &graph.desc)?;
         let index = self.next_slot();
         self.frame += 1;
         let ctx = self.ctx.clone();
@@ -354,14 +294,36 @@ impl<'a> GraphRunner<'a> {
                 )?,
             ));
         }
+        let histories = &self.histories;
+        let history_image = |pair: usize, role: HistoryRole| {
+            let (current, previous) = histories[&desc.histories[pair].name].pair();
+            match role {
+                HistoryRole::Current => Physical::Image(current),
+                HistoryRole::Previous => Physical::Image(previous),
+            }
+        };
+        let history_valid: Vec<bool> = desc
+            .resources
+            .iter()
+            .map(|res| match res.origin {
+                Origin::History(pair, HistoryRole::Previous) => {
+                    histories[&desc.histories[pair].name].valid
+                }
+                _ => true,
+            })
+            .collect();
         let physical: Vec<Physical<'_>> = (0..desc.resources.len())
-            .map(|r| match (&graph.imported[r], &transients.resources[r]) {
-                (Some(Imported::Image(i)), _) => Physical::Image(i),
-                (Some(Imported::Buffer(b)), _) => Physical::Buffer(b),
-                (Some(Imported::Swapchain(i)), _) => Physical::Image(i),
-                (None, Some(Owned::Image(i))) => Physical::Image(i),
-                (None, Some(Owned::Buffer(b))) => Physical::Buffer(b),
-                (None, None) => Physical::Unused,
+            .map(|r| {
+                let origin = desc.resources[r].origin;
+                match (origin, &graph.imported[r], &transients.resources[r]) {
+                    (Origin::History(pair, role), _, _) => history_image(pair, role),
+                    (_, Some(Imported::Image(i)), _) => Physical::Image(i),
+                    (_, Some(Imported::Buffer(b)), _) => Physical::Buffer(b),
+                    (_, Some(Imported::Swapchain(i)), _) => Physical::Image(i),
+                    (_, None, Some(Owned::Image(i))) => Physical::Image(i),
+                    (_, None, Some(Owned::Buffer(b))) => Physical::Buffer(b),
+                    (_, None, None) => Physical::Unused,
+                }
             })
             .collect();
 
@@ -534,6 +496,7 @@ impl<'a> GraphRunner<'a> {
         };
         let slot_cmd = slot.cmd;
         let mut rec = Recorder::new(&shared, slot.cmd);
+        runner_history::record_prologue(&mut rec, histories, desc, &plan.history_states);
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
         let descriptors = &mut self.descriptors;
         let frame_number = self.frame;
@@ -552,6 +515,7 @@ impl<'a> GraphRunner<'a> {
                         graph.id,
                         pass,
                         &physical,
+                        &history_valid,
                         desc,
                         record,
                         &mut retained,
@@ -575,6 +539,7 @@ impl<'a> GraphRunner<'a> {
                                     graph: graph.id,
                                     name: &pass.name,
                                     physical: &physical,
+                                    history_valid: &history_valid,
                                     target: Target::Commands(&mut rec),
                                     retained: &mut retained,
                                 };
@@ -648,6 +613,7 @@ impl<'a> GraphRunner<'a> {
             unsafe { device.queue_submit2(*queue, &submit, slot.fence) }.vk("vkQueueSubmit2")?;
         }
         slot.pending = true;
+        runner_history::advance(&mut self.histories, desc, &plan.history_states);
         slot.pipelines = used;
         slot.held = graph
             .imported
@@ -685,26 +651,7 @@ impl Drop for GraphRunner<'_> {
                 // when a fence wait failed.
                 let _ = unsafe { device.device_wait_idle() };
             }
-            slot.transients = None;
-            slot.readbacks.clear();
-            if let Some(profile) = slot.profile.take() {
-                profile.destroy(&device);
-            }
-            // SAFETY: nothing of this slot is pending any more.
-            unsafe {
-                for pool in slot.retained.drain(..) {
-                    device.destroy_descriptor_pool(pool, None);
-                }
-                if slot.fence != vk::Fence::null() {
-                    device.destroy_fence(slot.fence, None);
-                }
-                if slot.acquired != vk::Semaphore::null() {
-                    device.destroy_semaphore(slot.acquired, None);
-                }
-                device.destroy_command_pool(slot.pool, None);
-            }
-            slot.arena = None;
-            slot.workers.destroy(&device);
+            slot.destroy(&device);
         }
         if !idle {
             // SAFETY: as above, nothing may be pending when the pools go.
@@ -724,26 +671,6 @@ fn in_pass(e: Error, pass: &str) -> Error {
             source: Box::new(other),
         },
     }
-}
-
-pub(super) fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()> {
-    if slot.pending {
-        // SAFETY: the fence was submitted with the slot's last frame.
-        unsafe { device.wait_for_fences(&[slot.fence], true, u64::MAX) }.vk("vkWaitForFences")?;
-        // SAFETY: the fence is signaled and no longer in use.
-        unsafe { device.reset_fences(&[slot.fence]) }.vk("vkResetFences")?;
-        slot.pending = false;
-        if let Some(profile) = &mut slot.profile {
-            profile.collect(device);
-        }
-    }
-    slot.held.clear();
-    slot.pipelines.clear();
-    for pool in slot.retained.drain(..) {
-        // SAFETY: the frame that used the pool's set has finished.
-        unsafe { device.destroy_descriptor_pool(pool, None) };
-    }
-    Ok(())
 }
 
 pub(crate) use super::pass_context::Imported;

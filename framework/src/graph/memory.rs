@@ -85,7 +85,7 @@ pub struct MemoryReport {
 }
 
 /// Lifetimes of every resource used by the ordered passes (`None` when
-/// unused). Outputs live to the end of the frame.
+/// unused). Outputs and history images live to the end of the frame.
 pub fn lifetimes(desc: &GraphDesc, order: &[PassId]) -> Vec<Option<Lifetime>> {
     let mut life: Vec<Option<Lifetime>> = vec![None; desc.resources.len()];
     for (pos, &p) in order.iter().enumerate() {
@@ -99,7 +99,7 @@ pub fn lifetimes(desc: &GraphDesc, order: &[PassId]) -> Vec<Option<Lifetime>> {
     }
     let end = order.len().saturating_sub(1);
     for (r, res) in desc.resources.iter().enumerate() {
-        if res.output.is_some() {
+        if res.output.is_some() || matches!(res.origin, Origin::History(..)) {
             if let Some(l) = &mut life[r] {
                 l.last = end;
             }

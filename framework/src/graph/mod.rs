@@ -99,6 +99,8 @@ mod dot;
 mod draw;
 mod draw_list;
 mod execute;
+mod frame_slot;
+pub mod history;
 pub mod memory;
 pub mod order;
 mod parallel;
@@ -106,6 +108,7 @@ mod pass_context;
 pub mod plan;
 mod profile;
 mod record;
+mod runner_history;
 mod runner_present;
 mod runner_settings;
 mod transients;
@@ -113,10 +116,11 @@ mod transients;
 pub use access::{Access, DepthLoad, LoadOp, ShaderUse};
 pub use barriers::Barrier;
 pub use bind::Bound;
-pub use builder::{Handle, PassBuilder, RenderGraph};
+pub use builder::{Handle, History, PassBuilder, RenderGraph};
 pub use declare::{
-    BufferHandle, GraphDesc, ImageHandle, ImageInfo, ImageRange, Origin, Output, PassDesc, PassId,
-    PassKind, ResourceDesc, ResourceId, ResourceKind, ResourceState, Use,
+    BufferHandle, GraphDesc, HistoryDesc, HistoryInit, HistoryRole, ImageHandle, ImageInfo,
+    ImageRange, Origin, Output, PassDesc, PassId, PassKind, ResourceDesc, ResourceId, ResourceKind,
+    ResourceState, Use,
 };
 pub use descriptor_cache::{DescriptorStats, EVICT_AFTER};
 pub use dispatch::{Dispatch, Groups};

@@ -8,7 +8,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use super::declare::{GraphDesc, Origin, PassId};
+use super::declare::{GraphDesc, HistoryRole, Origin, PassId};
 use crate::error::{GraphError, Result};
 
 /// Why one pass must run after another.
@@ -42,6 +42,14 @@ pub struct Edge {
 /// Every dependency edge; an error for a read of something nothing wrote
 /// before and nothing imported.
 pub fn dependencies(desc: &GraphDesc) -> Result<Vec<Edge>> {
+    for res in &desc.resources {
+        if matches!(res.origin, Origin::History(..)) && res.output.is_some() {
+            return Err(GraphError::HistoryOutput {
+                resource: res.name.clone(),
+            }
+            .into());
+        }
+    }
     let mut edges = Vec::new();
     // Per resource: the writes not yet covered by a later write, and the
     // reads since the last write that covered everything.
@@ -51,6 +59,14 @@ pub fn dependencies(desc: &GraphDesc) -> Result<Vec<Edge>> {
         for (u, this) in pass.uses.iter().enumerate() {
             let r = this.resource;
             let (tw, tr) = (this.access.writes(), this.access.reads());
+            let origin = desc.resources[r].origin;
+            if tw && matches!(origin, Origin::History(_, HistoryRole::Previous)) {
+                return Err(GraphError::HistoryWritten {
+                    pass: pass.name.clone(),
+                    resource: desc.resources[r].name.clone(),
+                }
+                .into());
+            }
             let mut written_before = false;
             for &(q, v) in writes[r].iter().rev() {
                 let other = desc.passes[q].uses[v];
@@ -92,7 +108,11 @@ pub fn dependencies(desc: &GraphDesc) -> Result<Vec<Edge>> {
                     }
                 }
             }
-            let imported = matches!(desc.resources[r].origin, Origin::Imported(_));
+            // Last frame's history image holds last frame's writes.
+            let imported = matches!(
+                origin,
+                Origin::Imported(_) | Origin::History(_, HistoryRole::Previous)
+            );
             if tr && !written_before && !imported {
                 let later = desc
                     .passes

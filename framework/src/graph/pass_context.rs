@@ -41,6 +41,10 @@ pub struct PassContext<'p, 'r, 'a> {
     pub(crate) graph: u64,
     pub(crate) name: &'p str,
     pub(crate) physical: &'p [Physical<'p>],
+    /// Per resource: false for last frame's image of a history declared
+    /// [`HistoryInit::Invalid`](super::HistoryInit::Invalid) in its first
+    /// frame.
+    pub(crate) history_valid: &'p [bool],
     pub(crate) target: Target<'r, 'a>,
     pub(crate) retained: &'p mut Vec<vk::DescriptorPool>,
 }
@@ -88,6 +92,15 @@ impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
             Physical::Image(i) => Ok(i),
             _ => Err(self.not_here("an image")),
         }
+    }
+
+    /// Whether `previous`, last frame's image of a history pair, holds
+    /// defined contents: false only in the first frame of a history
+    /// declared [`HistoryInit::Invalid`](super::HistoryInit::Invalid) (and
+    /// the first after its size or format changed), where the pass should
+    /// write without reading it. True for any other image.
+    pub fn history_valid(&self, previous: ImageHandle) -> bool {
+        previous.graph != self.graph || self.history_valid.get(previous.id).copied().unwrap_or(true)
     }
 
     /// The buffer behind `handle`.

@@ -4,7 +4,8 @@
 
 use super::barriers::{self, Barrier};
 use super::cull;
-use super::declare::{GraphDesc, PassId, ResourceId};
+use super::declare::{GraphDesc, PassId, ResourceId, ResourceState};
+use super::history;
 use super::memory::{self, Lifetime, MemoryNeed, MemoryReport, Placement};
 use super::order::{self, Edge};
 use crate::error::Result;
@@ -29,6 +30,9 @@ pub struct Plan {
     pub barriers: Vec<Vec<Barrier>>,
     /// The barriers after the last pass that leave outputs in place.
     pub final_barriers: Vec<Barrier>,
+    /// Per history pair, the state both its images end every frame in and
+    /// start the next in ([`history::boundary_states`]).
+    pub history_states: Vec<ResourceState>,
 }
 
 impl Plan {
@@ -49,6 +53,9 @@ pub fn shape_hash(desc: &GraphDesc) -> u64 {
     let mut h = std::collections::hash_map::DefaultHasher::new();
     for r in &desc.resources {
         (&r.name, r.kind, r.origin, r.output).hash(&mut h);
+    }
+    for hist in &desc.histories {
+        (&hist.name, hist.init).hash(&mut h);
     }
     for p in &desc.passes {
         (&p.name, p.kind, &p.after).hash(&mut h);
@@ -73,7 +80,9 @@ pub fn compile_with(desc: &GraphDesc, need: &dyn Fn(ResourceId) -> MemoryNeed) -
     let culled = (0..desc.passes.len()).filter(|&p| !keep[p]).collect();
     let lifetimes = memory::lifetimes(desc, &order);
     let (placements, memory) = memory::place(desc, &lifetimes, need);
-    let (barriers, final_barriers) = barriers::compute(desc, &order, &lifetimes, &placements)?;
+    let history_states = history::boundary_states(desc, &order);
+    let (barriers, final_barriers) =
+        barriers::compute(desc, &order, &lifetimes, &placements, &history_states)?;
     Ok(Plan {
         order,
         culled,
@@ -83,5 +92,6 @@ pub fn compile_with(desc: &GraphDesc, need: &dyn Fn(ResourceId) -> MemoryNeed) -
         memory,
         barriers,
         final_barriers,
+        history_states,
     })
 }

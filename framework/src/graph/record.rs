@@ -152,6 +152,7 @@ pub(crate) fn record_graphics(
     graph: u64,
     pass: &super::declare::PassDesc,
     physical: &[Physical<'_>],
+    history_valid: &[bool],
     desc: &GraphDesc,
     record: Option<RecordFn<'_>>,
     retained: &mut Vec<vk::DescriptorPool>,
@@ -235,6 +236,7 @@ pub(crate) fn record_graphics(
         graph,
         name: &pass.name,
         physical,
+        history_valid,
         target: Target::Rendering(rendering),
         retained,
     };

@@ -2,7 +2,8 @@
 //! frame slot, and presenting the frame that renders into it.
 
 use super::builder::RenderGraph;
-use super::execute::{GraphRunner, Imported, PresentSync};
+use super::execute::{GraphRunner, Imported};
+use super::frame_slot::PresentSync;
 use super::pass_context::FrameOutput;
 use crate::error::{Error, GraphError, Result, VkContext};
 use crate::present::{Swapchain, SwapchainFrame};

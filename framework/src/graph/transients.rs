@@ -26,7 +26,7 @@ pub(crate) enum Owned {
 }
 
 /// Usage flags of a resource: every use's, plus readback's copy source.
-fn image_usage(desc: &GraphDesc, r: ResourceId) -> vk::ImageUsageFlags {
+pub(crate) fn image_usage(desc: &GraphDesc, r: ResourceId) -> vk::ImageUsageFlags {
     let mut usage = vk::ImageUsageFlags::empty();
     for p in &desc.passes {
         for u in p.uses.iter().filter(|u| u.resource == r) {
