@@ -23,7 +23,7 @@ const FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 
 /// One pass of a random graph, as generated.
 #[derive(Debug, Clone)]
-struct RandomPass {
+pub(crate) struct RandomPass {
     /// 0: compute → image, 1: compute → buffer, 2: graphics → image.
     kind: u8,
     /// Picks the output among resources of the right kind.
@@ -33,7 +33,7 @@ struct RandomPass {
     inputs: Vec<usize>,
 }
 
-fn strategy() -> impl Strategy<Value = (usize, usize, Vec<RandomPass>)> {
+pub(crate) fn strategy() -> impl Strategy<Value = (usize, usize, Vec<RandomPass>)> {
     let pass = (
         0u8..3,
         any::<usize>(),
@@ -48,7 +48,7 @@ fn strategy() -> impl Strategy<Value = (usize, usize, Vec<RandomPass>)> {
 }
 
 /// A normalized pass: output resource and input resources.
-struct Planned {
+pub(crate) struct Planned {
     kind: u8,
     output: usize,
     images_in: Vec<usize>,
@@ -58,7 +58,7 @@ struct Planned {
 
 /// Resources 0..n_images are images, the rest buffers. Inputs are only
 /// resources written by an earlier pass.
-fn normalize(n_images: usize, n_buffers: usize, passes: &[RandomPass]) -> Vec<Planned> {
+pub(crate) fn normalize(n_images: usize, n_buffers: usize, passes: &[RandomPass]) -> Vec<Planned> {
     let mut written = vec![false; n_images + n_buffers];
     let mut out = Vec::new();
     for (i, p) in passes.iter().enumerate() {
@@ -112,7 +112,7 @@ fn simulate(n: usize, passes: &[Planned]) -> Vec<Option<u32>> {
     value
 }
 
-struct Kit {
+pub(crate) struct Kit {
     image_out: ComputePipeline,
     buffer_out: ComputePipeline,
     graphics: GraphicsPipeline,
@@ -135,7 +135,7 @@ fn module(
 }
 
 impl Kit {
-    fn new(ctx: &Context) -> lanterna::Result<Self> {
+    pub(crate) fn new(ctx: &Context) -> lanterna::Result<Self> {
         let ci = module(
             ctx,
             "random_image.comp",
@@ -213,6 +213,19 @@ fn run_case(
     n_images: usize,
     n_buffers: usize,
     passes: &[Planned],
+) -> lanterna::Result<Vec<Option<u32>>> {
+    run_case_with(ctx, kit, n_images, n_buffers, passes, &mut |_, _| {})
+}
+
+/// [`run_case`] with the compiled plan handed to `edit` (with the graph it
+/// came from) before it runs: the verifier's tests mutate it.
+pub(crate) fn run_case_with(
+    ctx: &Context,
+    kit: &Kit,
+    n_images: usize,
+    n_buffers: usize,
+    passes: &[Planned],
+    edit: &mut dyn FnMut(&lanterna::graph::GraphDesc, &mut lanterna::graph::Plan),
 ) -> lanterna::Result<Vec<Option<u32>>> {
     let mut runner = GraphRunner::new(ctx)?;
     let mut g = RenderGraph::new();
@@ -336,7 +349,8 @@ fn run_case(
             }
         }
     }
-    let frame = runner.run(g)?;
+    let desc = g.desc().clone();
+    let frame = runner.run_with_plan_edit(g, |plan| edit(&desc, plan))?;
     Ok(res
         .iter()
         .enumerate()

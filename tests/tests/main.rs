@@ -14,6 +14,7 @@ mod graph_gpu;
 mod graph_plan;
 mod graph_random;
 mod graph_rules;
+mod graph_verify;
 mod history;
 mod ibl;
 mod lighting;

@@ -51,6 +51,20 @@ pub enum GraphError {
         /// The name.
         pass: String,
     },
+    /// A plan's barriers leave a hazard uncovered ([`Plan::verify`](crate::graph::Plan::verify)).
+    #[error("the plan leaves '{resource}' (mip {mip}, layer {layer}) unsynchronized {at}: {why}; this is a bug in Lanterna's barrier placement (or in a plan edited by hand), please report it with the graph")]
+    Unsynchronized {
+        /// The resource.
+        resource: String,
+        /// Its mip level.
+        mip: u32,
+        /// Its array layer.
+        layer: u32,
+        /// Where in the plan.
+        at: String,
+        /// Which access is not covered, and how.
+        why: String,
+    },
     /// Two history images of one graph share a name.
     #[error("two history images are named '{history}'; give each its own name (the runner keeps them by name)")]
     DuplicateHistory {

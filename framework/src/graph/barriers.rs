@@ -11,7 +11,9 @@
 
 use ash::vk;
 
-use super::declare::{GraphDesc, ImageRange, Origin, Output, PassId, ResourceKind, ResourceState};
+use super::declare::{
+    GraphDesc, HistoryRole, ImageRange, Origin, Output, PassId, ResourceKind, ResourceState,
+};
 use super::memory::{Lifetime, Occupancy, Placement};
 use crate::error::GraphError;
 use crate::error::Result;
@@ -47,6 +49,10 @@ struct SubState {
     /// Stages the last write has been made visible to.
     visible: vk::PipelineStageFlags2,
     defined: bool,
+    /// The stages that the last layout transition (by a read since the
+    /// last write) is ordered before: a later reader in another stage
+    /// waits for them too, or it could race the transition.
+    transition_chain: vk::PipelineStageFlags2,
 }
 
 /// What a pass needs of one subresource, all its uses of it combined.
@@ -89,6 +95,7 @@ fn initial(origin: Origin, history: &[ResourceState]) -> SubState {
             read_stages: vk::PipelineStageFlags2::NONE,
             visible: vk::PipelineStageFlags2::NONE,
             defined: false,
+            transition_chain: vk::PipelineStageFlags2::NONE,
         },
         Origin::Imported(s) => {
             let writes = s.access.intersects(WRITE_BITS);
@@ -107,6 +114,7 @@ fn initial(origin: Origin, history: &[ResourceState]) -> SubState {
                 },
                 visible: vk::PipelineStageFlags2::NONE,
                 defined: true,
+                transition_chain: vk::PipelineStageFlags2::NONE,
             }
         }
     }
@@ -134,6 +142,18 @@ fn barrier_for(s: &SubState, need: &Need, is_image: bool) -> Option<Key> {
     };
     if need.writes {
         if s.read_stages != vk::PipelineStageFlags2::NONE {
+            if need.reads && written && !s.visible.contains(need.stage) {
+                // A read-write after reads in other stages: its read needs
+                // the write visible, its write waits for the reads.
+                return Some((
+                    s.write_stage | s.read_stages | s.transition_chain,
+                    s.write_access,
+                    need.stage,
+                    need.access,
+                    layout,
+                    layout,
+                ));
+            }
             // Write after read: an execution dependency is enough.
             return Some((
                 s.read_stages,
@@ -158,7 +178,7 @@ fn barrier_for(s: &SubState, need: &Need, is_image: bool) -> Option<Key> {
     }
     if written && !s.visible.contains(need.stage) {
         return Some((
-            s.write_stage,
+            s.write_stage | s.transition_chain,
             s.write_access,
             need.stage,
             need.access,
@@ -180,10 +200,12 @@ fn apply(s: &mut SubState, need: &Need, is_image: bool) {
         s.write_access = need.access & WRITE_BITS;
         s.read_stages = vk::PipelineStageFlags2::NONE;
         s.visible = vk::PipelineStageFlags2::NONE;
+        s.transition_chain = vk::PipelineStageFlags2::NONE;
     } else {
         if layout_changed {
             // The transition is a write, made visible to this reader only.
             s.visible = need.stage;
+            s.transition_chain = need.stage;
         } else {
             s.visible |= need.stage;
         }
@@ -225,6 +247,11 @@ pub fn compute(
     // waits for them.
     let mut occupants_of: Vec<Vec<usize>> = vec![Vec::new(); desc.resources.len()];
     let mut per_pass = Vec::with_capacity(order.len());
+    let next_writes = if desc.histories.is_empty() {
+        Vec::new()
+    } else {
+        super::history::first_current_uses(desc, order)
+    };
     // Reused by every pass.
     let mut needs: Vec<(usize, usize, Need)> = Vec::new();
     let mut keyed: Vec<(usize, usize, Key)> = Vec::new();
@@ -374,7 +401,15 @@ pub fn compute(
                 reads: true,
                 writes: t.access.intersects(WRITE_BITS),
             };
-            if let Some(k) = barrier_for(state, &need, is_image) {
+            if let Some(mut k) = barrier_for(state, &need, is_image) {
+                if let (Origin::History(pair, HistoryRole::Previous), true) =
+                    (res.origin, k.4 != k.5)
+                {
+                    // This image is next frame's `current`: its first
+                    // write must not race the transition.
+                    k.2 |= next_writes[pair].0;
+                    k.3 |= next_writes[pair].1;
+                }
                 keyed.push((r, sub, k));
             }
             apply(state, &need, is_image);

@@ -163,6 +163,10 @@ impl<'a> GraphRunner<'a> {
         let device = self.shared.device();
         let need = |r: ResourceId| requirements(device, desc, r);
         let plan = Arc::new(compile_with(desc, &need)?);
+        if self.shared.strict && !cfg!(debug_assertions) {
+            // Debug builds verified it in compile_with already.
+            plan.verify(desc)?;
+        }
         self.plans.insert(shape, plan.clone());
         Ok(plan)
     }

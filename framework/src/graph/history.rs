@@ -54,3 +54,31 @@ pub fn boundary_states(desc: &GraphDesc, order: &[PassId]) -> Vec<ResourceState>
         })
         .collect()
 }
+
+/// Per history pair, the stages and accesses of the first use of
+/// `current` (the image that is `previous` now, next frame): a transition
+/// of `previous` back to the boundary layout at the frame's end is made
+/// visible to them too, so next frame's first write does not race it.
+pub fn first_current_uses(
+    desc: &GraphDesc,
+    order: &[PassId],
+) -> Vec<(vk::PipelineStageFlags2, vk::AccessFlags2)> {
+    desc.histories
+        .iter()
+        .map(|h| {
+            order
+                .iter()
+                .find_map(|&p| {
+                    let uses = desc.passes[p]
+                        .uses
+                        .iter()
+                        .filter(|u| u.resource == h.current);
+                    uses.fold(None, |acc: Option<(_, _)>, u| {
+                        let (s, a) = acc.unwrap_or_default();
+                        Some((s | u.access.stage(), a | u.access.access()))
+                    })
+                })
+                .unwrap_or_default()
+        })
+        .collect()
+}

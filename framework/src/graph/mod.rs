@@ -112,6 +112,7 @@ mod runner_history;
 mod runner_present;
 mod runner_settings;
 mod transients;
+pub mod verify;
 
 pub use access::{Access, DepthLoad, LoadOp, ShaderUse};
 pub use barriers::Barrier;

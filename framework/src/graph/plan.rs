@@ -83,7 +83,7 @@ pub fn compile_with(desc: &GraphDesc, need: &dyn Fn(ResourceId) -> MemoryNeed) -
     let history_states = history::boundary_states(desc, &order);
     let (barriers, final_barriers) =
         barriers::compute(desc, &order, &lifetimes, &placements, &history_states)?;
-    Ok(Plan {
+    let plan = Plan {
         order,
         culled,
         edges,
@@ -93,5 +93,10 @@ pub fn compile_with(desc: &GraphDesc, need: &dyn Fn(ResourceId) -> MemoryNeed) -
         barriers,
         final_barriers,
         history_states,
-    })
+    };
+    if cfg!(debug_assertions) {
+        // Debug builds prove every plan (release ones under strict mode).
+        super::verify::verify(desc, &plan)?;
+    }
+    Ok(plan)
 }

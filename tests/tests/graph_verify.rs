@@ -1,0 +1,450 @@
+//! The barrier verifier (`Plan::verify`): every plan the compiler makes
+//! passes it; every mutant of those plans (a barrier deleted, or one of its
+//! masks weakened by one bit) that is really wrong is flagged; a sample of
+//! the flagged mutants, executed on lavapipe, is reported by
+//! synchronization validation too.
+
+use lanterna::graph::verify::{verify_with, Chains};
+use lanterna::graph::{
+    Access, Barrier, DepthLoad, GraphDesc, HistoryInit, ImageHandle, ImageInfo, ImageRange, LoadOp,
+    Output, Plan, RenderGraph, ResourceState, ShaderUse,
+};
+use lanterna::vk;
+
+/// A small deterministic generator (no seed files to keep).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+    fn chance(&mut self, percent: u64) -> bool {
+        self.next() % 100 < percent
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Img {
+    handle: ImageHandle,
+    info: ImageInfo,
+    depth: bool,
+}
+
+/// A random graph of images (mips, layers, a depth image), buffers, graphics,
+/// compute and transfer passes, outputs of every kind, and sometimes a
+/// history image: plain data, compiled without a device.
+fn random_graph(seed: u64) -> RenderGraph<'static> {
+    let mut rng = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    let mut g = RenderGraph::new();
+    let rgba = vk::Format::R8G8B8A8_UNORM;
+    let mut images: Vec<Img> = Vec::new();
+    for i in 0..2 + rng.below(4) {
+        let info = ImageInfo::new_2d(rgba, 16, 16)
+            .mips(1 + rng.below(3) as u32)
+            .layers(1 + rng.below(2) as u32);
+        images.push(Img {
+            handle: g.image(&format!("image{i}"), info),
+            info,
+            depth: false,
+        });
+    }
+    let depth_info = ImageInfo::new_2d(vk::Format::D32_SFLOAT, 16, 16);
+    images.push(Img {
+        handle: g.image("depth", depth_info),
+        info: depth_info,
+        depth: true,
+    });
+    let buffers: Vec<_> = (0..1 + rng.below(3))
+        .map(|i| g.buffer(&format!("buffer{i}"), 256))
+        .collect();
+    let history = rng.chance(40).then(|| {
+        let info = ImageInfo::new_2d(rgba, 16, 16);
+        g.history_image("history", info, HistoryInit::Clear([0.0; 4]))
+    });
+    // Which subresources hold data (may be read).
+    let mut written_img: Vec<Vec<bool>> = images
+        .iter()
+        .map(|i| vec![false; i.info.mip_levels as usize])
+        .collect();
+    let mut written_buf = vec![false; buffers.len()];
+    let full = |i: &Img| ImageRange::all(&i.info);
+    for p in 0..6 + rng.below(14) {
+        let name = format!("pass{p}");
+        match rng.below(4) {
+            0 | 1 => {
+                // Graphics: a colour attachment (one level, or all of a
+                // one-level image), maybe depth, sampled inputs.
+                let colour: Vec<usize> = (0..images.len()).filter(|&i| !images[i].depth).collect();
+                let target = colour[rng.below(colour.len())];
+                let level = rng.below(images[target].info.mip_levels as usize) as u32;
+                let load = if written_img[target][level as usize] && rng.chance(50) {
+                    LoadOp::Load
+                } else {
+                    LoadOp::Clear([0.0; 4])
+                };
+                let mut b = g.add_pass(&name).access(
+                    images[target].handle,
+                    Access::ColorAttachment(load),
+                    Some(ImageRange::mip(level, &images[target].info)),
+                );
+                let depth = images.len() - 1;
+                if rng.chance(40) {
+                    let access = if written_img[depth][0] && rng.chance(40) {
+                        Access::DepthRead
+                    } else {
+                        Access::DepthAttachment(DepthLoad::Clear(1.0))
+                    };
+                    b = b.access(images[depth].handle, access, None);
+                    written_img[depth][0] |= access != Access::DepthRead;
+                }
+                for _ in 0..rng.below(3) {
+                    let i = rng.below(images.len());
+                    if i == target || i == depth || !written_img[i].iter().all(|&w| w) {
+                        continue;
+                    }
+                    b = b.access(images[i].handle, Access::Sampled(ShaderUse::Fragment), None);
+                }
+                if let Some(h) = history.filter(|_| rng.chance(30)) {
+                    b = b.access(h.previous, Access::Sampled(ShaderUse::Fragment), None);
+                }
+                if rng.chance(15) {
+                    if let Some(k) = (0..buffers.len()).find(|&k| written_buf[k]) {
+                        b = b.access(buffers[k], Access::VertexBuffer, None);
+                    }
+                }
+                let _ = b;
+                written_img[target][level as usize] = true;
+            }
+            2 => {
+                // Compute: storage reads and one write (image or buffer).
+                let mut b = g.add_compute_pass(&name);
+                let mut read = Vec::new();
+                for _ in 0..rng.below(3) {
+                    if rng.chance(50) {
+                        let k = rng.below(buffers.len());
+                        if written_buf[k] {
+                            b = b.access(buffers[k], Access::StorageRead(ShaderUse::Compute), None);
+                        }
+                    } else {
+                        let i = rng.below(images.len() - 1);
+                        if written_img[i].iter().all(|&w| w) {
+                            read.push(i);
+                            b = b.access(
+                                images[i].handle,
+                                Access::Sampled(ShaderUse::Compute),
+                                None,
+                            );
+                        }
+                    }
+                }
+                if let Some(h) = history.filter(|_| rng.chance(50)) {
+                    b = b
+                        .access(h.previous, Access::StorageRead(ShaderUse::Compute), None)
+                        .access(h.current, Access::StorageWrite(ShaderUse::Compute), None);
+                } else if rng.chance(50) || read.len() + 1 >= images.len() {
+                    let k = rng.below(buffers.len());
+                    let access = if written_buf[k] && rng.chance(50) {
+                        Access::StorageReadWrite(ShaderUse::Compute)
+                    } else {
+                        Access::StorageWrite(ShaderUse::Compute)
+                    };
+                    b = b.access(buffers[k], access, None);
+                    written_buf[k] = true;
+                } else {
+                    let free: Vec<usize> = (0..images.len() - 1)
+                        .filter(|i| !read.contains(i))
+                        .collect();
+                    let i = free[rng.below(free.len())];
+                    let level = rng.below(images[i].info.mip_levels as usize) as u32;
+                    b = b.access(
+                        images[i].handle,
+                        Access::StorageWrite(ShaderUse::Compute),
+                        Some(ImageRange::mip(level, &images[i].info)),
+                    );
+                    written_img[i][level as usize] = true;
+                }
+                let _ = b;
+            }
+            _ => {
+                // Transfer: a copy between two colour images, or into a
+                // buffer.
+                let src = rng.below(images.len() - 1);
+                let dst = rng.below(images.len() - 1);
+                if src == dst || !written_img[src].iter().all(|&w| w) {
+                    let k = rng.below(buffers.len());
+                    g.add_transfer_pass(&name)
+                        .access(buffers[k], Access::TransferDst, None);
+                    written_buf[k] = true;
+                    continue;
+                }
+                g.add_transfer_pass(&name)
+                    .access(images[src].handle, Access::TransferSrc, None)
+                    .access(
+                        images[dst].handle,
+                        Access::TransferDst,
+                        Some(full(&images[dst])),
+                    );
+                written_img[dst].iter_mut().for_each(|w| *w = true);
+            }
+        }
+    }
+    // Outputs of each kind, on what was written.
+    let done: Vec<usize> = (0..images.len() - 1)
+        .filter(|&i| written_img[i].iter().all(|&w| w))
+        .collect();
+    for (n, &i) in done.iter().enumerate() {
+        let output = match n % 3 {
+            0 => Output::Readback,
+            1 => Output::Export(None),
+            _ => Output::Export(Some(ResourceState {
+                layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+                access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+            })),
+        };
+        g.output(images[i].handle, output);
+    }
+    for (k, &b) in buffers.iter().enumerate() {
+        if written_buf[k] && k % 2 == 0 {
+            g.output(b, Output::Readback);
+        }
+    }
+    g
+}
+
+/// Every barrier of a plan, by place: `(Some(pass position), index)` or
+/// `(None, index)` for the final barriers.
+fn barrier_mut(plan: &mut Plan, at: (Option<usize>, usize)) -> &mut Barrier {
+    match at.0 {
+        Some(pos) => &mut plan.barriers[pos][at.1],
+        None => &mut plan.final_barriers[at.1],
+    }
+}
+
+fn places(plan: &Plan) -> Vec<(Option<usize>, usize)> {
+    let mut out = Vec::new();
+    for (pos, list) in plan.barriers.iter().enumerate() {
+        out.extend((0..list.len()).map(|i| (Some(pos), i)));
+    }
+    out.extend((0..plan.final_barriers.len()).map(|i| (None, i)));
+    out
+}
+
+/// One mutation: delete a barrier, or clear one bit of one of its masks.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Mutation {
+    Delete((Option<usize>, usize)),
+    SrcStage((Option<usize>, usize), u64),
+    SrcAccess((Option<usize>, usize), u64),
+    DstStage((Option<usize>, usize), u64),
+    DstAccess((Option<usize>, usize), u64),
+}
+
+impl Mutation {
+    pub(crate) fn apply(self, plan: &mut Plan) {
+        match self {
+            Mutation::Delete((pos, i)) => match pos {
+                Some(pos) => {
+                    plan.barriers[pos].remove(i);
+                }
+                None => {
+                    plan.final_barriers.remove(i);
+                }
+            },
+            Mutation::SrcStage(at, bit) => {
+                let b = barrier_mut(plan, at);
+                b.src_stage = vk::PipelineStageFlags2::from_raw(b.src_stage.as_raw() & !bit);
+            }
+            Mutation::SrcAccess(at, bit) => {
+                let b = barrier_mut(plan, at);
+                b.src_access = vk::AccessFlags2::from_raw(b.src_access.as_raw() & !bit);
+            }
+            Mutation::DstStage(at, bit) => {
+                let b = barrier_mut(plan, at);
+                b.dst_stage = vk::PipelineStageFlags2::from_raw(b.dst_stage.as_raw() & !bit);
+            }
+            Mutation::DstAccess(at, bit) => {
+                let b = barrier_mut(plan, at);
+                b.dst_access = vk::AccessFlags2::from_raw(b.dst_access.as_raw() & !bit);
+            }
+        }
+    }
+}
+
+/// Every mutant of a plan: each barrier deleted, and each set bit of each
+/// of its four masks cleared (the smallest weakening of each).
+pub(crate) fn mutations(plan: &Plan) -> Vec<Mutation> {
+    let bits = |raw: u64| (0..64).map(|k| 1u64 << k).filter(move |b| raw & b != 0);
+    let mut out = Vec::new();
+    for at in places(plan) {
+        out.push(Mutation::Delete(at));
+        let b = *barrier_mut(&mut plan.clone(), at);
+        out.extend(bits(b.src_stage.as_raw()).map(|k| Mutation::SrcStage(at, k)));
+        out.extend(bits(b.src_access.as_raw()).map(|k| Mutation::SrcAccess(at, k)));
+        out.extend(bits(b.dst_stage.as_raw()).map(|k| Mutation::DstStage(at, k)));
+        out.extend(bits(b.dst_access.as_raw()).map(|k| Mutation::DstAccess(at, k)));
+    }
+    out
+}
+
+/// Counts over a corpus.
+#[derive(Debug, Default)]
+pub(crate) struct Tally {
+    pub(crate) plans: usize,
+    pub(crate) mutants: usize,
+    /// Wrong under the reference (every barrier's execution dependency
+    /// credited).
+    pub(crate) wrong: usize,
+    /// Flagged by `Plan::verify`.
+    pub(crate) flagged: usize,
+    /// Flagged though the reference finds them right.
+    pub(crate) stricter: usize,
+}
+
+pub(crate) fn check_plan(desc: &GraphDesc, plan: &Plan, tally: &mut Tally) {
+    verify_with(desc, plan, Chains::Own).expect("the compiled plan verifies");
+    verify_with(desc, plan, Chains::Every).expect("the compiled plan verifies (reference)");
+    tally.plans += 1;
+    for m in mutations(plan) {
+        let mut mutant = plan.clone();
+        m.apply(&mut mutant);
+        let wrong = verify_with(desc, &mutant, Chains::Every).is_err();
+        let flagged = plan_flagged(desc, &mutant);
+        tally.mutants += 1;
+        tally.wrong += wrong as usize;
+        tally.flagged += flagged as usize;
+        tally.stricter += (flagged && !wrong) as usize;
+        assert!(
+            flagged || !wrong,
+            "mutant {m:?} of a plan is wrong but not flagged:\n{desc:#?}"
+        );
+    }
+}
+
+fn plan_flagged(desc: &GraphDesc, plan: &Plan) -> bool {
+    plan.verify(desc).is_err()
+}
+
+#[test]
+fn every_really_wrong_mutant_of_every_plan_is_flagged_and_no_compiled_plan_is() {
+    let mut tally = Tally::default();
+    for seed in 0..150 {
+        let mut g = random_graph(seed);
+        let plan = match g.compile() {
+            Ok(p) => p,
+            Err(e) => panic!("seed {seed}: {e}"),
+        };
+        check_plan(g.desc(), &plan, &mut tally);
+    }
+    eprintln!("verifier on 150 random plans: {tally:?}");
+    assert_eq!(tally.plans, 150);
+    assert!(tally.mutants > 5000, "{tally:?}");
+    // Most mutants of a plan with no redundant barrier are wrong.
+    assert!(tally.wrong * 2 > tally.mutants, "{tally:?}");
+}
+
+#[test]
+fn the_verifier_names_the_resource_the_pass_and_the_hazard() {
+    let mut g = RenderGraph::new();
+    let info = ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 8, 8);
+    let a = g.image("albedo", info);
+    let out = g.image("out", info);
+    g.add_pass("gbuffer")
+        .write_color(a, LoadOp::Clear([0.0; 4]));
+    g.add_pass("shade")
+        .read(a)
+        .write_color(out, LoadOp::DontCare);
+    g.output(out, Output::Readback);
+    let mut plan = g.compile().unwrap();
+    plan.barriers[1].retain(|b| b.resource != 0);
+    let err = plan.verify(g.desc()).unwrap_err().to_string();
+    assert!(
+        err.contains("'albedo'") && err.contains("pass 'shade'"),
+        "{err}"
+    );
+    assert!(err.contains("COLOR_ATTACHMENT_OPTIMAL"), "{err}");
+}
+
+/// A sample of the flagged mutants of executable random graphs, run on
+/// lavapipe under synchronization validation: the layer reports them too.
+#[test]
+fn flagged_mutants_executed_on_lavapipe_are_reported_by_synchronization_validation() {
+    use crate::graph_random::{normalize, run_case_with, strategy, Kit};
+    use lanterna::{Context, ContextDesc, Validation, ValidationLog};
+    use proptest::strategy::{Strategy, ValueTree};
+    use proptest::test_runner::TestRunner;
+    lanterna_tests::harness::init_logging();
+    let log = std::sync::Arc::new(ValidationLog::default());
+    let ctx = Context::with_log(
+        ContextDesc::default().validation(Validation::Sync),
+        log.clone(),
+    )
+    .unwrap();
+    let kit = Kit::new(&ctx).unwrap();
+    let mut gen = TestRunner::deterministic();
+    let (mut sampled, mut confirmed) = (0usize, 0usize);
+    let mut unconfirmed = Vec::new();
+    for case in 0..6 {
+        let (n_images, n_buffers, passes) = strategy().new_tree(&mut gen).unwrap().current();
+        let planned = normalize(n_images, n_buffers, &passes);
+        // The plan as compiled: clean.
+        let mut compiled = None;
+        run_case_with(&ctx, &kit, n_images, n_buffers, &planned, &mut |d, p| {
+            compiled = Some((d.clone(), p.clone()));
+        })
+        .unwrap();
+        assert!(
+            log.take().is_empty(),
+            "case {case}: the compiled plan is clean"
+        );
+        let (desc, plan) = compiled.expect("the plan was seen");
+        let flagged: Vec<Mutation> = mutations(&plan)
+            .into_iter()
+            .filter(|m| {
+                let mut mutant = plan.clone();
+                m.apply(&mut mutant);
+                verify_with(&desc, &mutant, Chains::Every).is_err()
+            })
+            .collect();
+        // Every seventh, so each kind of mutation is sampled.
+        for m in flagged.iter().step_by(7) {
+            sampled += 1;
+            let _ = run_case_with(&ctx, &kit, n_images, n_buffers, &planned, &mut |_, p| {
+                m.apply(p)
+            });
+            if log.take().is_empty() {
+                unconfirmed.push(*m);
+            } else {
+                confirmed += 1;
+            }
+        }
+    }
+    drop(kit);
+    drop(ctx);
+    let kind = |m: &Mutation| match m {
+        Mutation::Delete(_) => "deleted",
+        Mutation::SrcStage(..) => "src stage",
+        Mutation::SrcAccess(..) => "src access",
+        Mutation::DstStage(..) => "dst stage",
+        Mutation::DstAccess(..) => "dst access",
+    };
+    let mut missed: std::collections::BTreeMap<&str, usize> = Default::default();
+    for m in &unconfirmed {
+        *missed.entry(kind(m)).or_default() += 1;
+    }
+    eprintln!(
+        "layer on {sampled} sampled flagged mutants: {confirmed} reported; not seen, by kind: {missed:?}"
+    );
+    assert!(sampled >= 30, "{sampled}");
+    // The layer does not see every access-mask detail (measured: about
+    // two in three reported); most of what it misses are single access
+    // bits.
+    assert!(confirmed * 10 >= sampled * 6, "{confirmed} of {sampled}");
+}
