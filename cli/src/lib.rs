@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod bench_graph;
+pub mod bench_graph_sync;
 pub mod bench_lit;
 pub mod bench_many;
 pub mod reflect_cmd;

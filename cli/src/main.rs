@@ -284,7 +284,9 @@ fn main() -> ExitCode {
                 let ctx = lanterna::Context::with_desc(lanterna_app::program_context_desc())
                     .map_err(|e| eprintln!("no device, compile only: {e}"))
                     .ok();
-                match lanterna_cli::bench_graph::run(ctx.as_ref()) {
+                let tables = lanterna_cli::bench_graph::run(ctx.as_ref())
+                    .and_then(|a| Ok(a + &lanterna_cli::bench_graph_sync::run()?));
+                match tables {
                     Ok(table) => {
                         say!("{table}");
                         ExitCode::SUCCESS

@@ -265,6 +265,12 @@ fn many_transients_alive_at_once_never_share_bytes() {
         "{:?}",
         plan.memory
     );
+    // One barrier a read input, and the handover of the bytes `sum` takes
+    // over from an input no longer alive.
     let gather_at = plan.order.len() - 1;
-    assert_eq!(plan.barriers[gather_at].len(), 300);
+    assert_eq!(plan.barriers[gather_at].len(), 301);
+    let sum_id = plan.placements.len() - 1;
+    assert!(plan.barriers[gather_at]
+        .iter()
+        .any(|b| b.resource == sum_id && b.src_stage != vk::PipelineStageFlags2::NONE));
 }

@@ -40,7 +40,7 @@ struct Img {
 /// A random graph of images (mips, layers, a depth image), buffers, graphics,
 /// compute and transfer passes, outputs of every kind, and sometimes a
 /// history image: plain data, compiled without a device.
-fn random_graph(seed: u64) -> RenderGraph<'static> {
+pub(crate) fn random_graph(seed: u64) -> RenderGraph<'static> {
     let mut rng = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
     let mut g = RenderGraph::new();
     let rgba = vk::Format::R8G8B8A8_UNORM;

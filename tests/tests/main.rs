@@ -11,6 +11,7 @@ mod faults;
 mod fuzz_cases;
 mod glsl;
 mod graph_gpu;
+mod graph_memory;
 mod graph_plan;
 mod graph_random;
 mod graph_rules;

@@ -82,6 +82,8 @@ pub struct GraphRunner<'a> {
     pub(super) recording_time: std::time::Duration,
     /// History images by name.
     pub(super) histories: HashMap<String, HistoryImages>,
+    /// How plans order independent passes.
+    pub(super) order: super::order::Order,
     pub(super) _borrows: PhantomData<&'a ()>,
 }
 
@@ -122,6 +124,7 @@ impl<'a> GraphRunner<'a> {
             compile_time: std::time::Duration::ZERO,
             recording_time: std::time::Duration::ZERO,
             histories: HashMap::new(),
+            order: super::order::Order::Declaration,
             _borrows: PhantomData,
         };
         let device = runner.shared.device().clone();
@@ -150,7 +153,16 @@ impl<'a> GraphRunner<'a> {
     }
 
     fn plan_for(&mut self, desc: &GraphDesc) -> Result<Arc<Plan>> {
-        self.plan_of_shape(desc, shape_hash(desc))
+        self.plan_of_shape(desc, self.shape_of(desc))
+    }
+
+    /// The key of a graph's plan and transients: its shape, and the order
+    /// setting it was compiled under.
+    fn shape_of(&self, desc: &GraphDesc) -> u64 {
+        match self.order {
+            super::order::Order::Declaration => shape_hash(desc),
+            super::order::Order::MemorySaving => shape_hash(desc).rotate_left(1) ^ 0x9e37_79b9,
+        }
     }
 
     fn plan_of_shape(&mut self, desc: &GraphDesc, shape: u64) -> Result<Arc<Plan>> {
@@ -162,7 +174,7 @@ impl<'a> GraphRunner<'a> {
         super::transients::check_samples(&self.shared.info.limits, desc)?;
         let device = self.shared.device();
         let need = |r: ResourceId| requirements(device, desc, r);
-        let plan = Arc::new(compile_with(desc, &need)?);
+        let plan = Arc::new(compile_with(desc, &need, self.order)?);
         if self.shared.strict && !cfg!(debug_assertions) {
             // Debug builds verified it in compile_with already.
             plan.verify(desc)?;
@@ -237,7 +249,7 @@ impl<'a> GraphRunner<'a> {
         present: Option<PresentSync>,
     ) -> Result<FrameOutput> {
         graph.finish_declaration()?;
-        let shape = shape_hash(&graph.desc);
+        let shape = self.shape_of(&graph.desc);
         let mut plan = self.plan_of_shape(&graph.desc, shape)?;
         {
             let mut edited = (*plan).clone();

@@ -79,6 +79,11 @@ pub struct MemoryReport {
     pub aliased_bytes: u64,
     /// Bytes every transient would take on its own.
     pub unaliased_bytes: u64,
+    /// The most transient bytes alive at once at any pass of the order,
+    /// per allocation group, summed: the lower bound of any placement of
+    /// that order (`aliased_bytes` comes within 5 % of it on every graph
+    /// the tests build).
+    pub peak_live: u64,
     /// Each allocation group: memory-type bits, linear (buffers) or not,
     /// and size in bytes.
     pub groups: Vec<(u32, bool, u64)>,
@@ -126,7 +131,6 @@ pub fn place(
     lifetimes: &[Option<Lifetime>],
     need: &dyn Fn(ResourceId) -> MemoryNeed,
 ) -> (Vec<Option<Placement>>, MemoryReport) {
-    let mut placements: Vec<Option<Placement>> = vec![None; desc.resources.len()];
     let mut candidates: Vec<(ResourceId, MemoryNeed, Lifetime)> = desc
         .resources
         .iter()
@@ -134,14 +138,160 @@ pub fn place(
         .filter(|(_, r)| r.origin == Origin::Transient)
         .filter_map(|(i, _)| lifetimes[i].map(|l| (i, need(i), l)))
         .collect();
-    // Largest first; ties by first use, then id, for a stable result.
-    candidates.sort_unstable_by_key(|(i, n, l)| (std::cmp::Reverse(n.size), l.first, *i));
     let positions = lifetimes
         .iter()
         .flatten()
         .map(|l| l.last + 1)
         .max()
         .unwrap_or(1);
+    // Largest first; ties by first use, then id, for a stable result.
+    candidates.sort_unstable_by_key(|(i, n, l)| (std::cmp::Reverse(n.size), l.first, *i));
+    let mut best = place_in_order(
+        desc.resources.len(),
+        &candidates,
+        positions,
+        EXACT_OVERLAPS,
+        false,
+    );
+    // Past 5 % over the lower bound (many lifetimes overlapping, or an
+    // unlucky order), try exact overlaps and other orders, and keep the
+    // smallest: largest first, longest-lived first, largest area (bytes ×
+    // passes) first, each first fit and then best fit (the tightest gap).
+    let bound = best.1.peak_live;
+    if best.1.aliased_bytes * 100 > bound * 105 && candidates.len() <= RETRY_LIMIT {
+        let orders: [&OrderKey; 5] = [
+            &|(i, n, _)| (u64::MAX - n.size, 0, *i),
+            &|(i, n, l)| (l.first as u64, u64::MAX - n.size, *i),
+            &|(i, n, l)| (u64::MAX - l.last as u64, u64::MAX - n.size, *i),
+            &|(i, n, l)| (u64::MAX - (l.last - l.first) as u64, u64::MAX - n.size, *i),
+            &|(i, n, l)| (u64::MAX - n.size * (l.last - l.first + 1) as u64, 0, *i),
+        ];
+        'tries: for best_fit in [false, true] {
+            for key in orders {
+                let mut sorted = candidates.clone();
+                sorted.sort_by_key(|c| key(c));
+                let tried = place_in_order(
+                    desc.resources.len(),
+                    &sorted,
+                    positions,
+                    usize::MAX,
+                    best_fit,
+                );
+                if tried.1.aliased_bytes < best.1.aliased_bytes {
+                    best = tried;
+                }
+                if best.1.aliased_bytes * 100 <= bound * 105 {
+                    break 'tries;
+                }
+            }
+        }
+        // Then orders of sizes perturbed at random (deterministically),
+        // as many as a budget of about 2^26 overlap tests allows.
+        let n = candidates.len().max(1) as u64;
+        let tries = (1u64 << 26) / (n * n);
+        let mut seed = 0x2545_f491_4f6c_dd1du64 ^ n;
+        for _ in 0..tries.min(2048) {
+            if best.1.aliased_bytes * 100 <= bound * 105 {
+                break;
+            }
+            let mut sorted: Vec<(u64, (ResourceId, MemoryNeed, Lifetime))> = candidates
+                .iter()
+                .map(|c| {
+                    seed ^= seed << 13;
+                    seed ^= seed >> 7;
+                    seed ^= seed << 17;
+                    let jitter = 512 + seed % 1024; // ×0.5 … ×1.5
+                    (c.1.size.saturating_mul(jitter), *c)
+                })
+                .collect();
+            sorted.sort_by_key(|(k, c)| (std::cmp::Reverse(*k), c.0));
+            let sorted: Vec<_> = sorted.into_iter().map(|(_, c)| c).collect();
+            let tried = place_in_order(desc.resources.len(), &sorted, positions, usize::MAX, false);
+            if tried.1.aliased_bytes < best.1.aliased_bytes {
+                best = tried;
+            }
+        }
+        if best.1.aliased_bytes * 100 > bound * 105 {
+            compact(&mut best, &candidates);
+        }
+    }
+    best
+}
+
+/// Moves each transient, top of its group first, to the lowest offset that
+/// overlaps no other of overlapping lifetime, while that lowers anything
+/// (a few sweeps): what first fit left high after the others were placed.
+fn compact(
+    best: &mut (Vec<Option<Placement>>, MemoryReport),
+    candidates: &[(ResourceId, MemoryNeed, Lifetime)],
+) {
+    let (placements, report) = best;
+    for _ in 0..8 {
+        let mut moved = false;
+        let mut by_top: Vec<&(ResourceId, MemoryNeed, Lifetime)> = candidates.iter().collect();
+        by_top.sort_by_key(|(r, _, _)| {
+            std::cmp::Reverse(placements[*r].map_or(0, |p| p.offset + p.size))
+        });
+        for &&(r, n, life) in &by_top {
+            let Some(p) = placements[r] else { continue };
+            let mut busy: Vec<(u64, u64)> = candidates
+                .iter()
+                .filter(|(q, _, l)| *q != r && l.overlaps(&life))
+                .filter_map(|(q, _, _)| placements[*q])
+                .filter(|o| o.group == p.group)
+                .map(|o| (o.offset, o.offset + o.size))
+                .collect();
+            busy.sort_unstable();
+            let align = n.alignment.max(1);
+            let mut offset = 0u64;
+            for &(start, end) in &busy {
+                if offset + n.size <= start {
+                    break;
+                }
+                offset = offset.max(end.div_ceil(align) * align);
+            }
+            if offset < p.offset {
+                placements[r] = Some(Placement { offset, ..p });
+                moved = true;
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+    for g in report.groups.iter_mut().enumerate() {
+        let (index, group) = g;
+        group.2 = placements
+            .iter()
+            .flatten()
+            .filter(|p| p.group == index)
+            .map(|p| p.offset + p.size)
+            .max()
+            .unwrap_or(0);
+    }
+    report.aliased_bytes = report.groups.iter().map(|g| g.2).sum();
+}
+
+/// A transient to place: its id, memory and lifetime.
+type Candidate = (ResourceId, MemoryNeed, Lifetime);
+
+/// A sort key of candidates (smallest first).
+type OrderKey = dyn Fn(&Candidate) -> (u64, u64, usize);
+
+/// Transients up to which a placement past 5 % over `peak_live` is tried
+/// again in other orders with exact overlaps (each try O(n · overlaps)).
+const RETRY_LIMIT: usize = 1024;
+
+/// First fit (or best fit: the tightest gap that holds it) of
+/// `candidates` in their order.
+fn place_in_order(
+    resources: usize,
+    candidates: &[(ResourceId, MemoryNeed, Lifetime)],
+    positions: usize,
+    exact_overlaps: usize,
+    best_fit: bool,
+) -> (Vec<Option<Placement>>, MemoryReport) {
+    let mut placements: Vec<Option<Placement>> = vec![None; resources];
     let mut groups: Vec<(u32, bool, u64)> = Vec::new();
     let mut index: Vec<LifetimeIndex> = Vec::new();
     // Per group: every placed byte range, merged (start → end).
@@ -150,7 +300,9 @@ pub fn place(
     let mut busy: Vec<(u64, u64)> = Vec::new();
     let mut stack = Vec::new();
     let mut report = MemoryReport::default();
-    for (r, n, life) in candidates {
+    let mut lives = vec![None; resources];
+    for &(r, n, life) in candidates {
+        lives[r] = Some(life);
         report.unaliased_bytes += n.size;
         let group = match groups
             .iter()
@@ -166,14 +318,34 @@ pub fn place(
         };
         // Busy byte ranges in this group during this lifetime, by offset.
         busy.clear();
-        let exact = index[group].overlapping(life, EXACT_OVERLAPS, &mut stack, &mut |q| {
+        let exact = index[group].overlapping(life, exact_overlaps, &mut stack, &mut |q| {
             if let Some(p) = placements[q] {
                 busy.push((p.offset, p.offset + p.size));
             }
         });
         let align = n.alignment.max(1);
         let mut offset = 0u64;
-        if exact {
+        if exact && best_fit {
+            busy.sort_unstable();
+            // Gaps between busy ranges (and the open end); the tightest
+            // that holds it.
+            let mut tightest: Option<(u64, u64)> = None; // (gap, offset)
+            let mut cursor = 0u64;
+            for &(start, end) in &busy {
+                let at = cursor.div_ceil(align) * align;
+                if at + n.size <= start {
+                    let gap = start - at;
+                    if tightest.is_none_or(|(g, _)| gap < g) {
+                        tightest = Some((gap, at));
+                    }
+                }
+                cursor = cursor.max(end);
+            }
+            offset = match tightest {
+                Some((_, at)) => at,
+                None => cursor.div_ceil(align) * align,
+            };
+        } else if exact {
             busy.sort_unstable();
             for &(start, end) in &busy {
                 if offset + n.size <= start {
@@ -200,8 +372,34 @@ pub fn place(
         index[group].insert(life, r);
     }
     report.aliased_bytes = groups.iter().map(|g| g.2).sum();
+    report.peak_live = (0..groups.len())
+        .map(|g| peak_live(&placements, &lives, positions, g))
+        .sum();
     report.groups = groups;
     (placements, report)
+}
+
+/// The largest sum of bytes placed in `group` whose lifetimes share a
+/// pass.
+fn peak_live(
+    placements: &[Option<Placement>],
+    lifetimes: &[Option<Lifetime>],
+    positions: usize,
+    group: usize,
+) -> u64 {
+    let mut delta = vec![0i128; positions + 1];
+    for (p, l) in placements.iter().zip(lifetimes) {
+        if let (Some(p), Some(l)) = (p.filter(|p| p.group == group), l) {
+            delta[l.first] += p.size as i128;
+            delta[l.last + 1] -= p.size as i128;
+        }
+    }
+    let (mut live, mut peak) = (0i128, 0i128);
+    for d in delta {
+        live += d;
+        peak = peak.max(live);
+    }
+    peak as u64
 }
 
 /// Adds `[start, end)` to disjoint merged ranges.

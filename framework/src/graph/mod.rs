@@ -130,6 +130,7 @@ pub use draw::Draw;
 pub use draw_list::{MAX_DRAW_SETS, MAX_DRAW_VERTEX_BUFFERS};
 pub use execute::{GraphRunner, DEFAULT_PLAN_LIMIT, MAX_RECORDING_THREADS, PARALLEL_DRAWS};
 pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
+pub use order::Order;
 pub use pass_context::{FrameOutput, PassContext};
 pub use plan::{compile, compile_with, shape_hash, Plan};
 pub use profile::{format_pass_times, PassTime};

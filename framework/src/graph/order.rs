@@ -174,9 +174,40 @@ fn covers(outer: &super::declare::ImageRange, inner: &super::declare::ImageRange
         && outer.base_layer + outer.layer_count >= inner.base_layer + inner.layer_count
 }
 
+/// How the compiler orders passes that do not depend on each other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Order {
+    /// In declaration order.
+    #[default]
+    Declaration,
+    /// To cut the transient bytes alive at once
+    /// ([`MemoryReport::peak_live`](super::MemoryReport::peak_live)):
+    /// among the passes that may run next, the one that frees the most
+    /// transient bytes net of those it starts (declaration order among
+    /// equals). Transients that live to the frame's end (outputs) are not
+    /// counted: they are alive at the end whatever the order. Each step
+    /// looks at every ready pass, so a graph of `n` passes costs up to
+    /// O(n²); declaration order stays O(n log n).
+    MemorySaving,
+}
+
 /// A topological order of `passes` (those in `keep`) under `edges`,
 /// preferring declaration order; an error naming the passes of a cycle.
 pub fn topological_order(desc: &GraphDesc, edges: &[Edge], keep: &[bool]) -> Result<Vec<PassId>> {
+    ordered(desc, edges, keep, Order::Declaration, &|_| 0)
+}
+
+/// A topological order as `order` says; `size` gives a transient's bytes.
+pub fn ordered(
+    desc: &GraphDesc,
+    edges: &[Edge],
+    keep: &[bool],
+    order: Order,
+    size: &dyn Fn(usize) -> u64,
+) -> Result<Vec<PassId>> {
+    if order == Order::MemorySaving {
+        return memory_saving(desc, edges, keep, size);
+    }
     let n = desc.passes.len();
     let mut indegree = vec![0usize; n];
     let mut out: Vec<Vec<PassId>> = vec![Vec::new(); n];
@@ -228,4 +259,80 @@ fn find_cycle(out: &[Vec<PassId>], indegree: &[usize]) -> Vec<PassId> {
             None => return path,
         }
     }
+}
+
+/// [`Order::MemorySaving`]: list scheduling by net bytes started.
+fn memory_saving(
+    desc: &GraphDesc,
+    edges: &[Edge],
+    keep: &[bool],
+    size: &dyn Fn(usize) -> u64,
+) -> Result<Vec<PassId>> {
+    let n = desc.passes.len();
+    let mut indegree = vec![0usize; n];
+    let mut out: Vec<Vec<PassId>> = vec![Vec::new(); n];
+    for e in edges.iter().filter(|e| keep[e.from] && keep[e.to]) {
+        indegree[e.to] += 1;
+        out[e.from].push(e.to);
+    }
+    // Per transient that can end before the frame does: its size and the
+    // kept passes that use it, not yet ordered.
+    let counted: Vec<Option<u64>> = desc
+        .resources
+        .iter()
+        .enumerate()
+        .map(|(r, res)| (res.origin == Origin::Transient && res.output.is_none()).then(|| size(r)))
+        .collect();
+    let mut remaining = vec![0usize; desc.resources.len()];
+    let mut distinct: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (p, pass) in desc.passes.iter().enumerate().filter(|(p, _)| keep[*p]) {
+        for u in &pass.uses {
+            if !distinct[p].contains(&u.resource) {
+                distinct[p].push(u.resource);
+                remaining[u.resource] += 1;
+            }
+        }
+    }
+    let mut started = vec![false; desc.resources.len()];
+    let mut ready: Vec<PassId> = (0..n).filter(|&p| keep[p] && indegree[p] == 0).collect();
+    let mut order = Vec::with_capacity(n);
+    while !ready.is_empty() {
+        let score = |p: PassId| -> i128 {
+            let mut s = 0i128;
+            for &r in &distinct[p] {
+                let Some(bytes) = counted[r] else { continue };
+                if !started[r] {
+                    s += bytes as i128;
+                }
+                if remaining[r] == 1 {
+                    s -= bytes as i128;
+                }
+            }
+            s
+        };
+        let (at, &p) = ready
+            .iter()
+            .enumerate()
+            .min_by_key(|&(_, &p)| (score(p), p))
+            .expect("ready is not empty");
+        ready.swap_remove(at);
+        order.push(p);
+        for &r in &distinct[p] {
+            started[r] = true;
+            remaining[r] -= 1;
+        }
+        for &q in &out[p] {
+            indegree[q] -= 1;
+            if indegree[q] == 0 {
+                ready.push(q);
+            }
+        }
+    }
+    let kept = keep.iter().filter(|&&k| k).count();
+    if order.len() < kept {
+        let cycle = find_cycle(&out, &indegree);
+        let passes = cycle.iter().map(|&p| desc.passes[p].name.clone()).collect();
+        return Err(GraphError::Cycle { passes }.into());
+    }
+    Ok(order)
 }

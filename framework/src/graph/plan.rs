@@ -7,7 +7,7 @@ use super::cull;
 use super::declare::{GraphDesc, PassId, ResourceId, ResourceState};
 use super::history;
 use super::memory::{self, Lifetime, MemoryNeed, MemoryReport, Placement};
-use super::order::{self, Edge};
+use super::order::{self, Edge, Order};
 use crate::error::Result;
 
 /// A compiled graph: plain data, compared whole in tests.
@@ -69,14 +69,23 @@ pub fn shape_hash(desc: &GraphDesc) -> u64 {
 /// Compiles with the CPU estimate of each transient's memory
 /// ([`memory::estimate`]).
 pub fn compile(desc: &GraphDesc) -> Result<Plan> {
-    compile_with(desc, &|r| memory::estimate(&desc.resources[r]))
+    compile_with(
+        desc,
+        &|r| memory::estimate(&desc.resources[r]),
+        Order::Declaration,
+    )
 }
 
-/// Compiles with `need` giving each transient's real memory requirements.
-pub fn compile_with(desc: &GraphDesc, need: &dyn Fn(ResourceId) -> MemoryNeed) -> Result<Plan> {
+/// Compiles with `need` giving each transient's real memory requirements,
+/// independent passes ordered as `order` says.
+pub fn compile_with(
+    desc: &GraphDesc,
+    need: &dyn Fn(ResourceId) -> MemoryNeed,
+    order: Order,
+) -> Result<Plan> {
     let edges = order::dependencies(desc)?;
     let keep = cull::keep(desc, &edges);
-    let order = order::topological_order(desc, &edges, &keep)?;
+    let order = order::ordered(desc, &edges, &keep, order, &|r| need(r).size)?;
     let culled = (0..desc.passes.len()).filter(|&p| !keep[p]).collect();
     let lifetimes = memory::lifetimes(desc, &order);
     let (placements, memory) = memory::place(desc, &lifetimes, need);

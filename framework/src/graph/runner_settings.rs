@@ -107,6 +107,13 @@ impl GraphRunner<'_> {
         self.recording_threads = threads.clamp(1, MAX_RECORDING_THREADS);
     }
 
+    /// How later plans order independent passes
+    /// ([`Order::MemorySaving`](super::Order::MemorySaving) cuts the
+    /// transient memory alive at once). Plans are kept per order.
+    pub fn set_order(&mut self, order: super::Order) {
+        self.order = order;
+    }
+
     /// Threads that record declared draws.
     pub fn recording_threads(&self) -> usize {
         self.recording_threads
