@@ -34,6 +34,7 @@ fn b(resource: usize, r: ImageRange, src: S, sa: A, dst: S, da: A, old: L, new: 
         dst_access: da,
         old_layout: old,
         new_layout: new,
+        queue_families: None,
     }
 }
 
@@ -68,6 +69,7 @@ pub(crate) fn pass4(name: &str, kind: PassKind, uses: Vec<(usize, Access)>) -> P
             })
             .collect(),
         after: vec![],
+        async_queue: false,
     }
 }
 

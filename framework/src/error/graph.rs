@@ -65,6 +65,12 @@ pub enum GraphError {
         /// Which access is not covered, and how.
         why: String,
     },
+    /// A graphics pass asked for the async compute queue.
+    #[error("graphics pass '{pass}' asks for the async compute queue, which runs compute and transfer passes only; make it a compute pass or drop on_async_queue")]
+    AsyncGraphics {
+        /// The pass.
+        pass: String,
+    },
     /// Two history images of one graph share a name.
     #[error("two history images are named '{history}'; give each its own name (the runner keeps them by name)")]
     DuplicateHistory {

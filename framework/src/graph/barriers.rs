@@ -37,6 +37,10 @@ pub struct Barrier {
     pub old_layout: vk::ImageLayout,
     /// Layout after (images).
     pub new_layout: vk::ImageLayout,
+    /// For a queue-family ownership transfer (a release on the source
+    /// queue, or the matching acquire on the destination): the source and
+    /// destination families.
+    pub queue_families: Option<(u32, u32)>,
 }
 
 /// The tracked state of one subresource.
@@ -65,14 +69,7 @@ struct Need {
     writes: bool,
 }
 
-type Key = (
-    vk::PipelineStageFlags2,
-    vk::AccessFlags2,
-    vk::PipelineStageFlags2,
-    vk::AccessFlags2,
-    vk::ImageLayout,
-    vk::ImageLayout,
-);
+use super::queues::{Key, Lane, LaneTracker, Point, Queues};
 
 /// Every access bit that writes.
 pub(crate) const WRITE_BITS: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
@@ -133,6 +130,7 @@ fn barrier_for(s: &SubState, need: &Need, is_image: bool) -> Option<Key> {
             need.access,
             s.layout,
             need.layout,
+            None,
         ));
     }
     let layout = if is_image {
@@ -152,6 +150,7 @@ fn barrier_for(s: &SubState, need: &Need, is_image: bool) -> Option<Key> {
                     need.access,
                     layout,
                     layout,
+                    None,
                 ));
             }
             // Write after read: an execution dependency is enough.
@@ -162,6 +161,7 @@ fn barrier_for(s: &SubState, need: &Need, is_image: bool) -> Option<Key> {
                 vk::AccessFlags2::NONE,
                 layout,
                 layout,
+                None,
             ));
         }
         if written {
@@ -172,6 +172,7 @@ fn barrier_for(s: &SubState, need: &Need, is_image: bool) -> Option<Key> {
                 need.access,
                 layout,
                 layout,
+                None,
             ));
         }
         return None;
@@ -184,6 +185,7 @@ fn barrier_for(s: &SubState, need: &Need, is_image: bool) -> Option<Key> {
             need.access,
             layout,
             layout,
+            None,
         ));
     }
     None
@@ -217,13 +219,19 @@ fn apply(s: &mut SubState, need: &Need, is_image: bool) {
 /// that leave outputs where they go (readback, present, export) and history
 /// images in their boundary state (`history`, per pair:
 /// [`history::boundary_states`](super::history::boundary_states)).
+///
+/// With an async lane (`queues`, `lanes` per position), it also returns
+/// the dependencies that cross lanes and, between queue families, moves
+/// ownership: a release after the other lane's last use, an acquire in
+/// place of the barrier.
 pub fn compute(
     desc: &GraphDesc,
     order: &[PassId],
     lifetimes: &[Option<Lifetime>],
     placements: &[Option<Placement>],
     history: &[ResourceState],
-) -> Result<(Vec<Vec<Barrier>>, Vec<Barrier>)> {
+    (lanes, queues): (&[Lane], &Queues),
+) -> Result<Computed> {
     let dims: Vec<(u32, u32, bool)> = desc
         .resources
         .iter()
@@ -247,6 +255,8 @@ pub fn compute(
     // waits for them.
     let mut occupants_of: Vec<Vec<usize>> = vec![Vec::new(); desc.resources.len()];
     let mut per_pass = Vec::with_capacity(order.len());
+    let sub_counts: Vec<usize> = dims.iter().map(|&(m, l, _)| (m * l) as usize).collect();
+    let mut tracker = LaneTracker::new(desc, &sub_counts, order.len(), queues);
     let next_writes = if desc.histories.is_empty() {
         Vec::new()
     } else {
@@ -255,8 +265,9 @@ pub fn compute(
     // Reused by every pass.
     let mut needs: Vec<(usize, usize, Need)> = Vec::new();
     let mut keyed: Vec<(usize, usize, Key)> = Vec::new();
-    for &p in order {
+    for (pos, &p) in order.iter().enumerate() {
         let pass = &desc.passes[p];
+        let lane = lanes.get(pos).copied().unwrap_or_default();
         // Combine this pass's uses per subresource: a scan of the few so
         // far, or, for a pass of many uses, a map (so thousands stay
         // linear).
@@ -321,6 +332,7 @@ pub fn compute(
             if let (true, Some(place)) = (first_use, placements[*r]) {
                 started[*r] = true;
                 occupants_of[*r] = occupancy.take_over(*r, place);
+                tracker.handover(&occupants_of[*r], Point::Pass(pos), lane);
             }
             let occupants = &occupants_of[*r];
             let transient = desc.resources[*r].origin == Origin::Transient;
@@ -341,8 +353,13 @@ pub fn compute(
                     need.access,
                     vk::ImageLayout::UNDEFINED,
                     layout,
+                    None,
                 ));
             }
+            if key.is_none() && tracker.needs_transfer(*r, *sub, lane) {
+                key = Some(transfer_only(state, need, is_image));
+            }
+            let key = tracker.access((*r, *sub), Point::Pass(pos), lane, need.writes, key);
             if let Some(k) = key {
                 keyed.push((*r, *sub, k));
             }
@@ -401,7 +418,8 @@ pub fn compute(
                 reads: true,
                 writes: t.access.intersects(WRITE_BITS),
             };
-            if let Some(mut k) = barrier_for(state, &need, is_image) {
+            let mut key = barrier_for(state, &need, is_image);
+            if let Some(k) = &mut key {
                 if let (Origin::History(pair, HistoryRole::Previous), true) =
                     (res.origin, k.4 != k.5)
                 {
@@ -410,12 +428,65 @@ pub fn compute(
                     k.2 |= next_writes[pair].0;
                     k.3 |= next_writes[pair].1;
                 }
+            }
+            if key.is_none() && tracker.needs_transfer(r, sub, Lane::Main) {
+                key = Some(transfer_only(state, &need, is_image));
+            }
+            if let Some(k) = tracker.access((r, sub), Point::End, Lane::Main, need.writes, key) {
                 keyed.push((r, sub, k));
             }
             apply(state, &need, is_image);
         }
     }
-    Ok((per_pass, merge(&mut keyed, &dims)))
+    let final_barriers = merge(&mut keyed, &dims);
+    let releases = tracker
+        .releases
+        .iter_mut()
+        .map(|k| merge(k, &dims))
+        .collect();
+    let start_releases = merge(&mut tracker.start_releases, &dims);
+    Ok(Computed {
+        per_pass,
+        final_barriers,
+        releases,
+        start_releases,
+        deps: tracker.deps,
+    })
+}
+
+/// What [`compute`] finds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Computed {
+    /// Per position, the barriers before the pass.
+    pub per_pass: Vec<Vec<Barrier>>,
+    /// After the last pass, on the main lane.
+    pub final_barriers: Vec<Barrier>,
+    /// Per position, the ownership releases after the pass (empty without
+    /// an async lane of another family).
+    pub releases: Vec<Vec<Barrier>>,
+    /// Releases at the frame's start, on the main lane.
+    pub start_releases: Vec<Barrier>,
+    /// Dependencies between accesses on different lanes.
+    pub deps: Vec<(Point, Point)>,
+}
+
+/// The barrier an ownership transfer rides on when the use needed none:
+/// an execution dependency from the subresource's last accesses.
+fn transfer_only(s: &SubState, need: &Need, is_image: bool) -> Key {
+    let layout = if is_image {
+        s.layout
+    } else {
+        vk::ImageLayout::UNDEFINED
+    };
+    (
+        s.write_stage | s.read_stages,
+        s.write_access,
+        need.stage,
+        need.access,
+        layout,
+        layout,
+        None,
+    )
 }
 
 /// Merges per-subresource barriers into ranges: runs of mips per layer,
@@ -430,6 +501,7 @@ fn merge(keyed: &mut [(usize, usize, Key)], dims: &[(u32, u32, bool)]) -> Vec<Ba
         dst_access: k.3,
         old_layout: k.4,
         new_layout: k.5,
+        queue_families: k.6,
     };
     // By resource, then subresource: each resource's barriers are one run
     // of `sorted`, found by binary search (a pass with thousands of

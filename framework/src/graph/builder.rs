@@ -368,6 +368,7 @@ impl<'a> RenderGraph<'a> {
             kind,
             uses: Vec::new(),
             after: Vec::new(),
+            async_queue: false,
         });
         self.records.push(None);
         self.draws.push(Vec::new());
@@ -683,6 +684,27 @@ impl<'a> PassBuilder<'_, 'a> {
             }
             Err(e) => self.graph.errors.push(e),
         }
+        self
+    }
+
+    /// Runs this compute or transfer pass on the async compute queue when
+    /// the runner has one ([`GraphRunner::set_async_queue`](super::GraphRunner::set_async_queue)),
+    /// beside the main queue's passes: the plan splits the frame into
+    /// submissions of each queue, ordered by timeline semaphores where
+    /// they depend on each other, and moves queue-family ownership of what
+    /// crosses (a release on one queue, the acquire on the other). Without
+    /// an async queue it runs on the main queue, and the plan is the one
+    /// it would be without this call. A graphics pass cannot ask
+    /// ([`GraphError::AsyncGraphics`]).
+    pub fn on_async_queue(self) -> Self {
+        if self.kind() == PassKind::Graphics {
+            let name = self.graph.desc.passes[self.index].name.clone();
+            self.graph
+                .errors
+                .push(GraphError::AsyncGraphics { pass: name });
+            return self;
+        }
+        self.graph.desc.passes[self.index].async_queue = true;
         self
     }
 

@@ -279,6 +279,9 @@ pub struct PassDesc {
     pub uses: Vec<Use>,
     /// Passes it must run after, besides its data dependencies.
     pub after: Vec<PassId>,
+    /// Asks for the async compute queue
+    /// ([`PassBuilder::on_async_queue`](super::PassBuilder::on_async_queue)).
+    pub async_queue: bool,
 }
 
 /// A declared graph as plain data: what the compiler takes.
