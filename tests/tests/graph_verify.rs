@@ -41,7 +41,15 @@ struct Img {
 /// compute and transfer passes, outputs of every kind, and sometimes a
 /// history image: plain data, compiled without a device.
 pub(crate) fn random_graph(seed: u64) -> RenderGraph<'static> {
+    random_graph_async(seed, 0)
+}
+
+/// [`random_graph`] with `percent` of its compute and transfer passes
+/// asking for the async queue.
+pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static> {
     let mut rng = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    let mut to_async = Rng(seed ^ 0x5851_f42d_4c95_7f2d);
+    let mut lane = move || percent > 0 && to_async.chance(percent);
     let mut g = RenderGraph::new();
     let rgba = vk::Format::R8G8B8A8_UNORM;
     let mut images: Vec<Img> = Vec::new();
@@ -125,6 +133,9 @@ pub(crate) fn random_graph(seed: u64) -> RenderGraph<'static> {
             2 => {
                 // Compute: storage reads and one write (image or buffer).
                 let mut b = g.add_compute_pass(&name);
+                if lane() {
+                    b = b.on_async_queue();
+                }
                 let mut read = Vec::new();
                 for _ in 0..rng.below(3) {
                     if rng.chance(50) {
@@ -179,13 +190,15 @@ pub(crate) fn random_graph(seed: u64) -> RenderGraph<'static> {
                 let dst = rng.below(images.len() - 1);
                 if src == dst || !written_img[src].iter().all(|&w| w) {
                     let k = rng.below(buffers.len());
-                    g.add_transfer_pass(&name)
-                        .access(buffers[k], Access::TransferDst, None);
+                    let b = g.add_transfer_pass(&name);
+                    let b = if lane() { b.on_async_queue() } else { b };
+                    b.access(buffers[k], Access::TransferDst, None);
                     written_buf[k] = true;
                     continue;
                 }
-                g.add_transfer_pass(&name)
-                    .access(images[src].handle, Access::TransferSrc, None)
+                let b = g.add_transfer_pass(&name);
+                let b = if lane() { b.on_async_queue() } else { b };
+                b.access(images[src].handle, Access::TransferSrc, None)
                     .access(
                         images[dst].handle,
                         Access::TransferDst,
@@ -219,45 +232,63 @@ pub(crate) fn random_graph(seed: u64) -> RenderGraph<'static> {
     g
 }
 
-/// Every barrier of a plan, by place: `(Some(pass position), index)` or
-/// `(None, index)` for the final barriers.
-fn barrier_mut(plan: &mut Plan, at: (Option<usize>, usize)) -> &mut Barrier {
-    match at.0 {
-        Some(pos) => &mut plan.barriers[pos][at.1],
-        None => &mut plan.final_barriers[at.1],
+/// Where a barrier list of a plan lies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum List {
+    /// Before the pass at this position.
+    Before(usize),
+    /// The releases after the pass at this position.
+    After(usize),
+    /// The releases at the frame's start.
+    Start,
+    /// The final barriers.
+    Final,
+}
+
+fn list_mut(plan: &mut Plan, list: List) -> &mut Vec<Barrier> {
+    match list {
+        List::Before(pos) => &mut plan.barriers[pos],
+        List::After(pos) => &mut plan.releases[pos],
+        List::Start => &mut plan.start_releases,
+        List::Final => &mut plan.final_barriers,
     }
 }
 
-fn places(plan: &Plan) -> Vec<(Option<usize>, usize)> {
+fn barrier_mut(plan: &mut Plan, at: (List, usize)) -> &mut Barrier {
+    &mut list_mut(plan, at.0)[at.1]
+}
+
+fn places(plan: &Plan) -> Vec<(List, usize)> {
     let mut out = Vec::new();
     for (pos, list) in plan.barriers.iter().enumerate() {
-        out.extend((0..list.len()).map(|i| (Some(pos), i)));
+        out.extend((0..list.len()).map(|i| (List::Before(pos), i)));
     }
-    out.extend((0..plan.final_barriers.len()).map(|i| (None, i)));
+    for (pos, list) in plan.releases.iter().enumerate() {
+        out.extend((0..list.len()).map(|i| (List::After(pos), i)));
+    }
+    out.extend((0..plan.start_releases.len()).map(|i| (List::Start, i)));
+    out.extend((0..plan.final_barriers.len()).map(|i| (List::Final, i)));
     out
 }
 
-/// One mutation: delete a barrier, or clear one bit of one of its masks.
+/// One mutation: delete a barrier, clear one bit of one of its masks, or
+/// drop a submission's semaphore wait.
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Mutation {
-    Delete((Option<usize>, usize)),
-    SrcStage((Option<usize>, usize), u64),
-    SrcAccess((Option<usize>, usize), u64),
-    DstStage((Option<usize>, usize), u64),
-    DstAccess((Option<usize>, usize), u64),
+    Delete((List, usize)),
+    SrcStage((List, usize), u64),
+    SrcAccess((List, usize), u64),
+    DstStage((List, usize), u64),
+    DstAccess((List, usize), u64),
+    DropWait(usize),
 }
 
 impl Mutation {
     pub(crate) fn apply(self, plan: &mut Plan) {
         match self {
-            Mutation::Delete((pos, i)) => match pos {
-                Some(pos) => {
-                    plan.barriers[pos].remove(i);
-                }
-                None => {
-                    plan.final_barriers.remove(i);
-                }
-            },
+            Mutation::Delete((list, i)) => {
+                list_mut(plan, list).remove(i);
+            }
             Mutation::SrcStage(at, bit) => {
                 let b = barrier_mut(plan, at);
                 b.src_stage = vk::PipelineStageFlags2::from_raw(b.src_stage.as_raw() & !bit);
@@ -274,12 +305,14 @@ impl Mutation {
                 let b = barrier_mut(plan, at);
                 b.dst_access = vk::AccessFlags2::from_raw(b.dst_access.as_raw() & !bit);
             }
+            Mutation::DropWait(i) => plan.submissions[i].wait = None,
         }
     }
 }
 
-/// Every mutant of a plan: each barrier deleted, and each set bit of each
-/// of its four masks cleared (the smallest weakening of each).
+/// Every mutant of a plan: each barrier deleted, each set bit of each of
+/// its four masks cleared (the smallest weakening of each), and each
+/// semaphore wait dropped.
 pub(crate) fn mutations(plan: &Plan) -> Vec<Mutation> {
     let bits = |raw: u64| (0..64).map(|k| 1u64 << k).filter(move |b| raw & b != 0);
     let mut out = Vec::new();
@@ -290,6 +323,11 @@ pub(crate) fn mutations(plan: &Plan) -> Vec<Mutation> {
         out.extend(bits(b.src_access.as_raw()).map(|k| Mutation::SrcAccess(at, k)));
         out.extend(bits(b.dst_stage.as_raw()).map(|k| Mutation::DstStage(at, k)));
         out.extend(bits(b.dst_access.as_raw()).map(|k| Mutation::DstAccess(at, k)));
+    }
+    for (i, sub) in plan.submissions.iter().enumerate() {
+        if sub.wait.is_some() {
+            out.push(Mutation::DropWait(i));
+        }
     }
     out
 }
@@ -348,6 +386,35 @@ fn every_really_wrong_mutant_of_every_plan_is_flagged_and_no_compiled_plan_is() 
     assert!(tally.mutants > 5000, "{tally:?}");
     // Most mutants of a plan with no redundant barrier are wrong.
     assert!(tally.wrong * 2 > tally.mutants, "{tally:?}");
+}
+
+#[test]
+fn every_really_wrong_mutant_of_every_two_queue_plan_is_flagged() {
+    use lanterna::graph::{compile_with, memory, CompileOptions, Queues};
+    // The async lane on the main family (a second submission) and on a
+    // family of its own (ownership transfers).
+    for async_family in [0, 1] {
+        let mut tally = Tally::default();
+        let mut crossing = 0;
+        for seed in 0..80 {
+            let g = random_graph_async(seed, 50);
+            let desc = g.desc().clone();
+            let options = CompileOptions {
+                queues: Queues {
+                    main_family: 0,
+                    async_family: Some(async_family),
+                },
+                ..Default::default()
+            };
+            let plan = compile_with(&desc, &|r| memory::estimate(&desc.resources[r]), options)
+                .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+            crossing += (plan.submissions.len() > 1) as usize;
+            check_plan(&desc, &plan, &mut tally);
+        }
+        eprintln!("verifier on 80 two-queue plans (async family {async_family}): {tally:?}");
+        assert!(crossing >= 60, "{crossing} of 80 plans use both queues");
+        assert!(tally.wrong * 2 > tally.mutants, "{tally:?}");
+    }
 }
 
 #[test]
@@ -429,6 +496,7 @@ fn flagged_mutants_executed_on_lavapipe_are_reported_by_synchronization_validati
     drop(kit);
     drop(ctx);
     let kind = |m: &Mutation| match m {
+        Mutation::DropWait(_) => "wait dropped",
         Mutation::Delete(_) => "deleted",
         Mutation::SrcStage(..) => "src stage",
         Mutation::SrcAccess(..) => "src access",

@@ -10,6 +10,7 @@ mod environment;
 mod faults;
 mod fuzz_cases;
 mod glsl;
+mod graph_async;
 mod graph_gpu;
 mod graph_memory;
 mod graph_plan;

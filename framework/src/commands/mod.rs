@@ -104,12 +104,6 @@ impl<'a> Recorder<'a> {
         self.graphics.counts.secondary_buffers += buffers.len() as u64;
     }
 
-    /// Adds what other command buffers (secondaries this one executes)
-    /// recorded to this one's counts.
-    pub(crate) fn add_counts(&mut self, counts: CommandCounts) {
-        self.graphics.counts += counts;
-    }
-
     /// The graphics commands recorded so far, and the binds skipped
     /// because they changed nothing.
     pub fn counts(&self) -> CommandCounts {

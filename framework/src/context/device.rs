@@ -31,6 +31,10 @@ pub struct DeviceInfo {
     /// Whether samplers may filter anisotropically (`samplerAnisotropy`,
     /// enabled when offered; up to `limits.max_sampler_anisotropy`).
     pub sampler_anisotropy: bool,
+    /// A queue family with compute and no graphics, whose first queue the
+    /// context opens for render graphs' async lane; `None`: the device has
+    /// none (the async lane is then a second submission to the main queue).
+    pub compute_family: Option<u32>,
 }
 
 /// A physical device that fits, with its graphics+compute queue family.
@@ -164,6 +168,21 @@ fn check(
         .iter()
         .position(|f| f.queue_flags.contains(wanted) && f.queue_count > 0)
         .ok_or_else(|| format!("'{name}' (no graphics+compute queue)"))?;
+    let compute_family = families
+        .iter()
+        .position(|f| {
+            f.queue_flags.contains(vk::QueueFlags::COMPUTE)
+                && !f.queue_flags.contains(vk::QueueFlags::GRAPHICS)
+                && f.queue_count > 0
+        })
+        .map(|i| i as u32);
+    let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);
+    // SAFETY: as above; a valid 1.2 feature struct.
+    unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+    if f12.timeline_semaphore == vk::FALSE {
+        return Err(format!("'{name}' (no timelineSemaphore)"));
+    }
     Ok(Candidate {
         physical,
         queue_family: queue_family as u32,
@@ -180,6 +199,7 @@ fn check(
             list_restart,
             timestamp_bits: families[queue_family].timestamp_valid_bits,
             sampler_anisotropy,
+            compute_family,
         },
     })
 }
@@ -192,9 +212,17 @@ pub(crate) struct DeviceOwner {
 impl DeviceOwner {
     pub fn new(instance: &ash::Instance, candidate: &Candidate) -> Result<Self> {
         let priorities = [1.0f32];
-        let queues = [vk::DeviceQueueCreateInfo::default()
+        let mut queues = vec![vk::DeviceQueueCreateInfo::default()
             .queue_family_index(candidate.queue_family)
             .queue_priorities(&priorities)];
+        if let Some(family) = candidate.info.compute_family {
+            queues.push(
+                vk::DeviceQueueCreateInfo::default()
+                    .queue_family_index(family)
+                    .queue_priorities(&priorities),
+            );
+        }
+        let mut f12 = vk::PhysicalDeviceVulkan12Features::default().timeline_semaphore(true);
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true)
@@ -210,7 +238,8 @@ impl DeviceOwner {
         let mut info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
             .enabled_features(&features)
-            .push_next(&mut f13);
+            .push_next(&mut f13)
+            .push_next(&mut f12);
         if candidate.info.list_restart {
             extensions.push(ash::ext::primitive_topology_list_restart::NAME.as_ptr());
             info = info.push_next(&mut lr);

@@ -146,12 +146,21 @@ impl ContextDesc {
     }
 }
 
+/// A queue of the device's dedicated compute family (render graphs' async
+/// lane).
+pub(crate) struct AsyncQueue {
+    pub family: u32,
+    pub queue: Mutex<vk::Queue>,
+}
+
 /// Everything a live device needs, shared by the context and every object
 /// created from it. Fields drop in order: allocator, device, instance.
 pub(crate) struct Shared {
     pub command_pool: Mutex<vk::CommandPool>,
     pub queue: Mutex<vk::Queue>,
     pub queue_family: u32,
+    /// The dedicated compute family's queue, where the device has one.
+    pub async_queue: Option<AsyncQueue>,
     pub physical: vk::PhysicalDevice,
     pub info: DeviceInfo,
     pub debug_device: Option<ash::ext::debug_utils::Device>,
@@ -383,6 +392,11 @@ impl Context {
             unsafe { raw.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
         // SAFETY: queue 0 of this family was requested at device creation.
         let queue = unsafe { raw.get_device_queue(candidate.queue_family, 0) };
+        let async_queue = candidate.info.compute_family.map(|family| AsyncQueue {
+            family,
+            // SAFETY: queue 0 of the compute family was requested too.
+            queue: Mutex::new(unsafe { raw.get_device_queue(family, 0) }),
+        });
         let debug_device = instance
             .debug_utils
             .as_ref()
@@ -422,6 +436,7 @@ impl Context {
                 command_pool: Mutex::new(pool),
                 queue: Mutex::new(queue),
                 queue_family: candidate.queue_family,
+                async_queue,
                 physical: candidate.physical,
                 info: candidate.info,
                 debug_device,

@@ -356,14 +356,34 @@ pub fn compute(
                     None,
                 ));
             }
-            if key.is_none() && tracker.needs_transfer(*r, *sub, lane) {
-                key = Some(transfer_only(state, need, is_image));
+            if tracker.needs_transfer(*r, *sub, lane) {
+                // The acquire makes everything visible on the new queue.
+                key = Some(match key {
+                    Some(k) => (k.0, k.1, need.stage, need.access, k.4, k.5, k.6),
+                    None => transfer_only(state, need, is_image),
+                });
             }
-            let key = tracker.access((*r, *sub), Point::Pass(pos), lane, need.writes, key);
+            let pending = (
+                state.write_stage | state.read_stages | state.transition_chain,
+                state.write_access,
+            );
+            let key = tracker.access(
+                (*r, *sub),
+                Point::Pass(pos),
+                lane,
+                (need.writes, pending),
+                key,
+            );
             if let Some(k) = key {
                 keyed.push((*r, *sub, k));
             }
             apply(state, need, is_image);
+            if key.is_some_and(|k| k.6.is_some()) && !need.writes {
+                // On this queue the data arrived with the acquire, ordered
+                // before this use's stages only: later readers chain
+                // through them, as after a layout transition.
+                state.transition_chain |= need.stage;
+            }
             last_use[*r] = (
                 need.stage,
                 if need.writes {
@@ -429,10 +449,24 @@ pub fn compute(
                     k.3 |= next_writes[pair].1;
                 }
             }
-            if key.is_none() && tracker.needs_transfer(r, sub, Lane::Main) {
-                key = Some(transfer_only(state, &need, is_image));
+            if tracker.needs_transfer(r, sub, Lane::Main) {
+                key = Some(match key {
+                    Some(k) => (k.0, k.1, need.stage, need.access, k.4, k.5, k.6),
+                    None => transfer_only(state, &need, is_image),
+                });
             }
-            if let Some(k) = tracker.access((r, sub), Point::End, Lane::Main, need.writes, key) {
+            let pending = (
+                state.write_stage | state.read_stages | state.transition_chain,
+                state.write_access,
+            );
+            let key = tracker.access(
+                (r, sub),
+                Point::End,
+                Lane::Main,
+                (need.writes, pending),
+                key,
+            );
+            if let Some(k) = key {
                 keyed.push((r, sub, k));
             }
             apply(state, &need, is_image);

@@ -14,11 +14,12 @@ use super::declare::{GraphDesc, Output, PassKind, ResourceId, ResourceKind};
 use super::declare::{HistoryRole, Origin};
 use super::descriptor_cache::DescriptorCache;
 use super::draw_list::{arena_bytes, Compiler, DrawList};
-use super::frame_slot::{wait_slot, FrameSlot, PresentSync};
+use super::frame_slot::{submit_frame, wait_slot, FrameSlot, PresentSync};
 use super::parallel::chunks_of;
 use super::pass_context::{FrameOutput, PassContext, Physical, Target};
 use super::plan::{compile_with, shape_hash, Plan};
 use super::profile::SlotProfile;
+use super::queues::{Lane, Submission};
 use super::record::{
     attachment_formats, prepare_pipelines, record_barriers, record_graphics, render_extent,
 };
@@ -84,6 +85,12 @@ pub struct GraphRunner<'a> {
     pub(super) histories: HashMap<String, HistoryImages>,
     /// How plans order independent passes.
     pub(super) order: super::order::Order,
+    /// Whether compute passes that ask for it run on an async lane.
+    pub(super) async_lane: bool,
+    /// The main and async lanes' timeline semaphores (made with the first
+    /// frame of two lanes), and the last value each was signalled to.
+    pub(super) timelines: Option<[vk::Semaphore; 2]>,
+    pub(super) timeline_values: [u64; 2],
     pub(super) _borrows: PhantomData<&'a ()>,
 }
 
@@ -125,6 +132,9 @@ impl<'a> GraphRunner<'a> {
             recording_time: std::time::Duration::ZERO,
             histories: HashMap::new(),
             order: super::order::Order::Declaration,
+            async_lane: ctx.shared.async_queue.is_some(),
+            timelines: None,
+            timeline_values: [0, 0],
             _borrows: PhantomData,
         };
         let device = runner.shared.device().clone();
@@ -159,10 +169,59 @@ impl<'a> GraphRunner<'a> {
     /// The key of a graph's plan and transients: its shape, and the order
     /// setting it was compiled under.
     fn shape_of(&self, desc: &GraphDesc) -> u64 {
-        match self.order {
+        let shape = match self.order {
             super::order::Order::Declaration => shape_hash(desc),
             super::order::Order::MemorySaving => shape_hash(desc).rotate_left(1) ^ 0x9e37_79b9,
+        };
+        if self.async_lane {
+            shape.rotate_left(7) ^ 0x85eb_ca6b
+        } else {
+            shape
         }
+    }
+
+    /// The queues plans are compiled for: the async lane on the context's
+    /// dedicated compute family, or as a second submission to the main
+    /// queue where it has none.
+    pub(super) fn queues(&self) -> super::queues::Queues {
+        let main_family = self.shared.queue_family;
+        super::queues::Queues {
+            main_family,
+            async_family: self.async_lane.then(|| {
+                self.shared
+                    .async_queue
+                    .as_ref()
+                    .map_or(main_family, |q| q.family)
+            }),
+        }
+    }
+
+    /// The lanes' timeline semaphores, made on first use.
+    fn timelines(&mut self, device: &ash::Device) -> Result<[vk::Semaphore; 2]> {
+        if let Some(t) = self.timelines {
+            return Ok(t);
+        }
+        let mut made = [vk::Semaphore::null(); 2];
+        for m in &mut made {
+            let mut kind = vk::SemaphoreTypeCreateInfo::default()
+                .semaphore_type(vk::SemaphoreType::TIMELINE)
+                .initial_value(0);
+            let info = vk::SemaphoreCreateInfo::default().push_next(&mut kind);
+            // SAFETY: a valid create info; timelineSemaphore is enabled on
+            // every context.
+            match unsafe { device.create_semaphore(&info, None) } {
+                Ok(s) => *m = s,
+                Err(e) => {
+                    for s in made.iter().filter(|s| **s != vk::Semaphore::null()) {
+                        // SAFETY: made just now, never used.
+                        unsafe { device.destroy_semaphore(*s, None) };
+                    }
+                    return Err(e).vk("vkCreateSemaphore");
+                }
+            }
+        }
+        self.timelines = Some(made);
+        Ok(made)
     }
 
     fn plan_of_shape(&mut self, desc: &GraphDesc, shape: u64) -> Result<Arc<Plan>> {
@@ -174,7 +233,11 @@ impl<'a> GraphRunner<'a> {
         super::transients::check_samples(&self.shared.info.limits, desc)?;
         let device = self.shared.device();
         let need = |r: ResourceId| requirements(device, desc, r);
-        let plan = Arc::new(compile_with(desc, &need, self.order)?);
+        let options = super::plan::CompileOptions {
+            order: self.order,
+            queues: self.queues(),
+        };
+        let plan = Arc::new(compile_with(desc, &need, options)?);
         if self.shared.strict && !cfg!(debug_assertions) {
             // Debug builds verified it in compile_with already.
             plan.verify(desc)?;
@@ -264,6 +327,9 @@ impl<'a> GraphRunner<'a> {
             self.wait_idle()?;
         }
         runner_history::ensure(&self.ctx, &mut self.histories, &graph.desc)?;
+        if plan.submissions.len() > 1 {
+            self.timelines(&device)?;
+        }
         let index = self.next_slot();
         self.frame += 1;
         let ctx = self.ctx.clone();
@@ -273,6 +339,24 @@ impl<'a> GraphRunner<'a> {
         wait_slot(&device, slot)?;
         slot.workers.reset(&device)?;
         slot.readbacks.clear();
+        let single;
+        let submissions: &[Submission] = if plan.submissions.is_empty() {
+            single = [Submission {
+                lane: Lane::Main,
+                passes: 0..plan.order.len(),
+                wait: None,
+                value: 1,
+            }];
+            &single
+        } else {
+            &plan.submissions
+        };
+        // SAFETY: the slot's fence was waited for, so its pools are idle.
+        unsafe { device.reset_command_pool(slot.pool, vk::CommandPoolResetFlags::empty()) }
+            .vk("vkResetCommandPool")?;
+        let lane_families = plan.queues.async_family.map(|f| (shared.queue_family, f));
+        let cmds = slot.command_buffers(&device, submissions, lane_families)?;
+
         if slot.transients.as_ref().map(|t| t.shape) != Some(shape) {
             // The old shape's transients go first, so their memory is free.
             slot.transients = None;
@@ -476,13 +560,6 @@ impl<'a> GraphRunner<'a> {
             }
         }
 
-        // SAFETY: the slot's fence was waited for, so its pool is idle.
-        unsafe { device.reset_command_pool(slot.pool, vk::CommandPoolResetFlags::empty()) }
-            .vk("vkResetCommandPool")?;
-        let begin = vk::CommandBufferBeginInfo::default()
-            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: the buffer was reset with its pool.
-        unsafe { device.begin_command_buffer(slot.cmd, &begin) }.vk("vkBeginCommandBuffer")?;
         if self.profiling {
             let passes = plan.order.len();
             if !slot.profile.as_ref().is_some_and(|p| p.fits(passes)) {
@@ -496,138 +573,154 @@ impl<'a> GraphRunner<'a> {
                     shared.info.timestamp_bits,
                 )?);
             }
-            let names = plan
-                .order
-                .iter()
-                .map(|&p| desc.passes[p].name.clone())
-                .collect();
-            if let Some(profile) = &mut slot.profile {
-                profile.begin(&device, slot.cmd, self.frame, names);
-            }
         }
-        let profile = if self.profiling {
-            slot.profile.as_ref()
-        } else {
-            None
-        };
-        let slot_cmd = slot.cmd;
-        let mut rec = Recorder::new(&shared, slot.cmd);
-        runner_history::record_prologue(&mut rec, histories, desc, &plan.history_states);
+        let profile_names: Vec<String> = plan
+            .order
+            .iter()
+            .map(|&p| desc.passes[p].name.clone())
+            .collect();
+        let profiling = self.profiling;
+        let first_main = submissions.iter().position(|s| s.lane == Lane::Main);
+        let last_main = submissions.iter().rposition(|s| s.lane == Lane::Main);
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
         let descriptors = &mut self.descriptors;
         let frame_number = self.frame;
+        let mut counts = CommandCounts::default();
+        let mut begun: Vec<vk::CommandBuffer> = Vec::new();
+        let begin = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         let recorded = (|| -> Result<()> {
-            for (i, &p) in plan.order.iter().enumerate() {
-                let pass = &desc.passes[p];
-                rec.begin_label(&pass.name);
-                record_barriers(&mut rec, &plan.barriers[i], &physical, desc)?;
-                if let Some(profile) = profile {
-                    profile.stamp(&device, slot_cmd, i, false);
+            for (si, sub) in submissions.iter().enumerate() {
+                let cmd = cmds[si];
+                // SAFETY: the buffer was reset with its pool.
+                unsafe { device.begin_command_buffer(cmd, &begin) }.vk("vkBeginCommandBuffer")?;
+                begun.push(cmd);
+                if si == 0 && profiling {
+                    if let Some(profile) = &mut slot.profile {
+                        profile.begin(&device, cmd, frame_number, profile_names.clone());
+                    }
                 }
-                let record = records[p].take();
-                let result = match pass.kind {
-                    PassKind::Graphics => record_graphics(
-                        &mut rec,
-                        graph.id,
-                        pass,
-                        &physical,
-                        &history_valid,
-                        desc,
-                        record,
-                        &mut retained,
-                        (&list, &list.cmds[ranges[i].clone()]),
-                        &secondaries[i],
-                    ),
-                    _ => (|| {
-                        for d in &dispatches[p] {
-                            d.record(
-                                &ctx,
-                                &mut rec,
-                                &pass.name,
-                                &physical,
-                                graph.id,
-                                (&mut *descriptors, frame_number),
-                            )?;
-                        }
-                        match record {
-                            Some(f) => {
-                                let mut cx = PassContext {
-                                    graph: graph.id,
-                                    name: &pass.name,
-                                    physical: &physical,
-                                    history_valid: &history_valid,
-                                    target: Target::Commands(&mut rec),
-                                    retained: &mut retained,
-                                };
-                                f(&mut cx)
-                            }
-                            None => Ok(()),
-                        }
-                    })(),
+                let profile = if profiling {
+                    slot.profile.as_ref()
+                } else {
+                    None
                 };
-                if let Some(profile) = profile {
-                    profile.stamp(&device, slot_cmd, i, true);
+                let mut rec = Recorder::new(&shared, cmd);
+                if Some(si) == first_main {
+                    runner_history::record_prologue(
+                        &mut rec,
+                        histories,
+                        desc,
+                        &plan.history_states,
+                    );
+                    record_barriers(&mut rec, &plan.start_releases, &physical, desc)?;
                 }
-                rec.end_label();
-                result.map_err(|e| in_pass(e, &pass.name))?;
-            }
-            record_barriers(&mut rec, &plan.final_barriers, &physical, desc)?;
-            for (r, buffer) in &readbacks {
-                match physical[*r] {
-                    Physical::Image(img) => rec.copy_image_to_buffer(img, buffer),
-                    Physical::Buffer(b) => rec.copy_buffer(b, buffer)?,
-                    Physical::Unused => {}
+                for i in sub.passes.clone() {
+                    let p = plan.order[i];
+                    let pass = &desc.passes[p];
+                    rec.begin_label(&pass.name);
+                    record_barriers(&mut rec, &plan.barriers[i], &physical, desc)?;
+                    if let Some(profile) = profile {
+                        profile.stamp(&device, cmd, i, false);
+                    }
+                    let record = records[p].take();
+                    let result = match pass.kind {
+                        PassKind::Graphics => record_graphics(
+                            &mut rec,
+                            graph.id,
+                            pass,
+                            &physical,
+                            &history_valid,
+                            desc,
+                            record,
+                            &mut retained,
+                            (&list, &list.cmds[ranges[i].clone()]),
+                            &secondaries[i],
+                        ),
+                        _ => (|| {
+                            for d in &dispatches[p] {
+                                d.record(
+                                    &ctx,
+                                    &mut rec,
+                                    &pass.name,
+                                    &physical,
+                                    graph.id,
+                                    (&mut *descriptors, frame_number),
+                                )?;
+                            }
+                            match record {
+                                Some(f) => {
+                                    let mut cx = PassContext {
+                                        graph: graph.id,
+                                        name: &pass.name,
+                                        physical: &physical,
+                                        history_valid: &history_valid,
+                                        target: Target::Commands(&mut rec),
+                                        retained: &mut retained,
+                                    };
+                                    f(&mut cx)
+                                }
+                                None => Ok(()),
+                            }
+                        })(),
+                    };
+                    if let Some(profile) = profile {
+                        profile.stamp(&device, cmd, i, true);
+                    }
+                    rec.end_label();
+                    result.map_err(|e| in_pass(e, &pass.name))?;
+                    if let Some(releases) = plan.releases.get(i) {
+                        record_barriers(&mut rec, releases, &physical, desc)?;
+                    }
                 }
-            }
-            if !readbacks.is_empty() {
-                let to_host = [vk::MemoryBarrier2::default()
-                    .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
-                    .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                    .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-                    .dst_access_mask(vk::AccessFlags2::HOST_READ)];
-                rec.pipeline_barrier(&[], &[], &to_host);
+                if Some(si) == last_main {
+                    record_barriers(&mut rec, &plan.final_barriers, &physical, desc)?;
+                    for (r, buffer) in &readbacks {
+                        match physical[*r] {
+                            Physical::Image(img) => rec.copy_image_to_buffer(img, buffer),
+                            Physical::Buffer(b) => rec.copy_buffer(b, buffer)?,
+                            Physical::Unused => {}
+                        }
+                    }
+                    if !readbacks.is_empty() {
+                        let to_host = [vk::MemoryBarrier2::default()
+                            .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
+                            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+                            .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+                        rec.pipeline_barrier(&[], &[], &to_host);
+                    }
+                }
+                rec.finish();
+                counts += rec.counts();
             }
             Ok(())
         })();
-        rec.finish();
-        rec.add_counts(worker_counts);
-        self.counts = rec.counts();
+        counts += worker_counts;
+        self.counts = counts;
         self.recording_time = compiled_at.elapsed();
         drop(draws);
         self.draw_list = list;
         // Whatever happens below, the slot frees these after its next wait
         // (or when the runner is dropped).
         slot.retained.append(&mut retained);
-        // SAFETY: recording is over (also after an error, to reset later).
-        let ended = unsafe { device.end_command_buffer(slot.cmd) }.vk("vkEndCommandBuffer");
+        let mut ended = Ok(());
+        for &cmd in &begun {
+            // SAFETY: recording is over (also after an error, to reset
+            // later).
+            let e = unsafe { device.end_command_buffer(cmd) }.vk("vkEndCommandBuffer");
+            ended = ended.and(e);
+        }
         recorded?;
         ended?;
-        let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(slot.cmd)];
-        let mut waits = Vec::new();
-        let mut signals = Vec::new();
-        if let Some(sync) = &present {
-            waits.push(
-                vk::SemaphoreSubmitInfo::default()
-                    .semaphore(sync.wait)
-                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
-            );
-            signals.push(
-                vk::SemaphoreSubmitInfo::default()
-                    .semaphore(sync.signal)
-                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
-            );
-        }
-        let submit = [vk::SubmitInfo2::default()
-            .command_buffer_infos(&cmds)
-            .wait_semaphore_infos(&waits)
-            .signal_semaphore_infos(&signals)];
         shared.submit_fault("vkQueueSubmit2")?;
-        {
-            let queue = shared.queue.lock().unwrap_or_else(|p| p.into_inner());
-            // SAFETY: the queue is locked; the buffer is fully recorded; the
-            // fence is unsignaled (reset when last waited for).
-            unsafe { device.queue_submit2(*queue, &submit, slot.fence) }.vk("vkQueueSubmit2")?;
-        }
+        submit_frame(
+            &shared,
+            (submissions, &cmds),
+            present.as_ref(),
+            self.timelines.map(|t| (t, &mut self.timeline_values)),
+            slot.fence,
+        )?;
         slot.pending = true;
         runner_history::advance(&mut self.histories, desc, &plan.history_states);
         slot.pipelines = used;
@@ -674,6 +767,12 @@ impl Drop for GraphRunner<'_> {
             let _ = unsafe { device.device_wait_idle() };
         }
         self.descriptors.destroy();
+        if let Some(timelines) = self.timelines.take() {
+            for t in timelines {
+                // SAFETY: every frame has finished (waited above).
+                unsafe { device.destroy_semaphore(t, None) };
+            }
+        }
     }
 }
 

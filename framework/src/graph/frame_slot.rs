@@ -7,7 +7,9 @@ use ash::vk;
 
 use super::declare::ResourceId;
 use super::parallel::Workers;
+use super::queues::{Lane, Submission};
 use super::transients::Transients;
+use crate::context::Shared;
 use crate::error::{Result, VkContext};
 use crate::memory::Buffer;
 
@@ -34,6 +36,12 @@ pub(super) struct FrameSlot {
     pub(super) arena: Option<Buffer>,
     /// The recording threads' command pools.
     pub(super) workers: Workers,
+    /// Command buffers of the frame's later submissions (the first is
+    /// `cmd`), from `pool`, kept across frames.
+    pub(super) extra: Vec<vk::CommandBuffer>,
+    /// The async family's pool and buffers, when it is another family.
+    pub(super) async_pool: vk::CommandPool,
+    pub(super) async_cmds: Vec<vk::CommandBuffer>,
 }
 
 /// The semaphores of a presented frame's submission.
@@ -66,6 +74,9 @@ impl FrameSlot {
             profile: None,
             arena: None,
             workers: Workers::default(),
+            extra: Vec::new(),
+            async_pool: vk::CommandPool::null(),
+            async_cmds: Vec::new(),
         };
         Self::fill(device, &mut slot).inspect_err(|_| slot.destroy(device))?;
         Ok(slot)
@@ -87,6 +98,60 @@ impl FrameSlot {
                 .vk("vkCreateFence")?;
         }
         Ok(())
+    }
+
+    /// One primary command buffer a submission (reset with their pools):
+    /// `cmd` first, then the main pool's for the main lane and, when the
+    /// async lane is another family (`families`: main, async), that
+    /// family's pool's for it.
+    pub(super) fn command_buffers(
+        &mut self,
+        device: &ash::Device,
+        submissions: &[Submission],
+        families: Option<(u32, u32)>,
+    ) -> Result<Vec<vk::CommandBuffer>> {
+        let other_family = families.filter(|(m, a)| m != a).map(|(_, a)| a);
+        if let (Some(family), true) = (other_family, self.async_pool == vk::CommandPool::null()) {
+            let info = vk::CommandPoolCreateInfo::default()
+                .queue_family_index(family)
+                .flags(vk::CommandPoolCreateFlags::TRANSIENT);
+            // SAFETY: valid create info on a live device.
+            self.async_pool =
+                unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
+        } else if self.async_pool != vk::CommandPool::null() {
+            // SAFETY: the slot's frame has finished (its fence was waited).
+            unsafe {
+                device.reset_command_pool(self.async_pool, vk::CommandPoolResetFlags::empty())
+            }
+            .vk("vkResetCommandPool")?;
+        }
+        let mut out = Vec::with_capacity(submissions.len());
+        let (mut main_used, mut async_used) = (0usize, 0usize);
+        for (i, sub) in submissions.iter().enumerate() {
+            let own_pool = other_family.is_some() && sub.lane == Lane::Async;
+            let (pool, list, used) = if own_pool {
+                (self.async_pool, &mut self.async_cmds, &mut async_used)
+            } else if i == 0 {
+                out.push(self.cmd);
+                continue;
+            } else {
+                (self.pool, &mut self.extra, &mut main_used)
+            };
+            if *used == list.len() {
+                let alloc = vk::CommandBufferAllocateInfo::default()
+                    .command_pool(pool)
+                    .level(vk::CommandBufferLevel::PRIMARY)
+                    .command_buffer_count(1);
+                // SAFETY: the pool is this slot's own.
+                list.push(
+                    unsafe { device.allocate_command_buffers(&alloc) }
+                        .vk("vkAllocateCommandBuffers")?[0],
+                );
+            }
+            out.push(list[*used]);
+            *used += 1;
+        }
+        Ok(out)
     }
 
     /// Frees everything of the slot; nothing of it may be pending.
@@ -130,6 +195,89 @@ pub(super) fn wait_slot(device: &ash::Device, slot: &mut FrameSlot) -> Result<()
     for pool in slot.retained.drain(..) {
         // SAFETY: the frame that used the pool's set has finished.
         unsafe { device.destroy_descriptor_pool(pool, None) };
+    }
+    Ok(())
+}
+
+/// Submits a frame's command buffers (`cmds`, one a submission) in order:
+/// each waits for the other lane's timeline value it needs and signals its
+/// own; the first async one also waits for the previous frame's main lane
+/// (history images and imports cross frames); the first main one waits for
+/// the swapchain acquire and the last main one signals the present and the
+/// frame's fence. One submission and no timelines: today's single submit.
+pub(super) fn submit_frame(
+    shared: &Shared,
+    (submissions, cmds): (&[Submission], &[vk::CommandBuffer]),
+    present: Option<&PresentSync>,
+    timelines: Option<([vk::Semaphore; 2], &mut [u64; 2])>,
+    fence: vk::Fence,
+) -> Result<()> {
+    let device = shared.device();
+    let last_main = submissions.iter().rposition(|s| s.lane == Lane::Main);
+    let first_main = submissions.iter().position(|s| s.lane == Lane::Main);
+    let first_async = submissions.iter().position(|s| s.lane == Lane::Async);
+    let base = timelines.as_ref().map_or([0, 0], |(_, v)| **v);
+    for (i, (sub, &cmd)) in submissions.iter().zip(cmds).enumerate() {
+        let lane = (sub.lane == Lane::Async) as usize;
+        let mut waits = Vec::new();
+        let mut signals = Vec::new();
+        if let (true, Some(sync)) = (Some(i) == first_main, present) {
+            waits.push(
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(sync.wait)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
+            );
+        }
+        if let Some((t, _)) = &timelines {
+            let other = 1 - lane;
+            let mut wait = sub.wait.map(|v| base[other] + v);
+            if Some(i) == first_async && base[0] > 0 {
+                wait = Some(wait.map_or(base[0], |w| w.max(base[0])));
+            }
+            if let Some(value) = wait {
+                waits.push(
+                    vk::SemaphoreSubmitInfo::default()
+                        .semaphore(t[other])
+                        .value(value)
+                        .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
+                );
+            }
+            signals.push(
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(t[lane])
+                    .value(base[lane] + sub.value)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
+            );
+        }
+        let last = Some(i) == last_main;
+        if let (true, Some(sync)) = (last, present) {
+            signals.push(
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(sync.signal)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
+            );
+        }
+        let infos = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+        let submit = [vk::SubmitInfo2::default()
+            .command_buffer_infos(&infos)
+            .wait_semaphore_infos(&waits)
+            .signal_semaphore_infos(&signals)];
+        let queue = match (&shared.async_queue, sub.lane) {
+            (Some(q), Lane::Async) => &q.queue,
+            _ => &shared.queue,
+        };
+        let queue = queue.lock().unwrap_or_else(|p| p.into_inner());
+        let fence = if last { fence } else { vk::Fence::null() };
+        // SAFETY: the queue is locked; the buffer is fully recorded; waits
+        // name values signalled by earlier submissions (or frames); the
+        // fence is unsignaled (reset when last waited for).
+        unsafe { device.queue_submit2(*queue, &submit, fence) }.vk("vkQueueSubmit2")?;
+    }
+    if let Some((_, values)) = timelines {
+        for sub in submissions {
+            let lane = (sub.lane == Lane::Async) as usize;
+            values[lane] = values[lane].max(base[lane] + sub.value);
+        }
     }
     Ok(())
 }

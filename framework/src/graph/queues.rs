@@ -122,10 +122,16 @@ impl LaneTracker {
             .iter()
             .zip(subs)
             .map(|(r, &n)| {
+                // History images are made (first frame) and swapchain
+                // images acquired in the main lane's first submission:
+                // the async lane waits for it. Other imports finished
+                // with an earlier frame (the runner orders frames).
+                let made_at_start = matches!(r.origin, Origin::History(..))
+                    || r.output == Some(super::declare::Output::Present);
                 let start = match r.origin {
                     Origin::Transient => SubLanes::default(),
                     _ => SubLanes {
-                        write: Some((Lane::Main, Point::Start)),
+                        write: made_at_start.then_some((Lane::Main, Point::Start)),
                         reads: [None, None],
                         last: [Some(Point::Start), None],
                         owner: Some(Lane::Main),
@@ -172,12 +178,14 @@ impl LaneTracker {
     /// that needs `key` (a barrier, if any); returns the barrier to record
     /// before it, an acquire when ownership moves (its release recorded
     /// after the other lane's last use).
+    /// `pending` is what the subresource's pending accesses need a release
+    /// to wait for: their stages and the writes among them.
     pub(crate) fn access(
         &mut self,
         (r, sub): (usize, usize),
         at: Point,
         lane: Lane,
-        writes: bool,
+        (writes, pending): (bool, (vk::PipelineStageFlags2, vk::AccessFlags2)),
         key: Option<Key>,
     ) -> Option<Key> {
         if !self.active {
@@ -204,8 +212,8 @@ impl LaneTracker {
         if let (true, Some(k)) = (transfer, key) {
             let families = Some((self.families[other.index()], self.families[lane.index()]));
             let release = (
-                k.0,
-                k.1,
+                k.0 | pending.0,
+                k.1 | pending.1,
                 vk::PipelineStageFlags2::NONE,
                 vk::AccessFlags2::NONE,
                 k.4,

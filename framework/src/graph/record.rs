@@ -23,6 +23,9 @@ pub(crate) fn record_barriers(
     let mut images = Vec::new();
     let mut buffers = Vec::new();
     for b in barriers {
+        let (src_family, dst_family) = b
+            .queue_families
+            .unwrap_or((vk::QUEUE_FAMILY_IGNORED, vk::QUEUE_FAMILY_IGNORED));
         match physical[b.resource] {
             Physical::Image(img) => images.push(
                 vk::ImageMemoryBarrier2::default()
@@ -32,8 +35,8 @@ pub(crate) fn record_barriers(
                     .dst_access_mask(b.dst_access)
                     .old_layout(b.old_layout)
                     .new_layout(b.new_layout)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .src_queue_family_index(src_family)
+                    .dst_queue_family_index(dst_family)
                     .image(img.raw())
                     .subresource_range(vk::ImageSubresourceRange {
                         aspect_mask: img.full_range().aspect_mask,
@@ -49,8 +52,8 @@ pub(crate) fn record_barriers(
                     .src_access_mask(b.src_access)
                     .dst_stage_mask(b.dst_stage)
                     .dst_access_mask(b.dst_access)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .src_queue_family_index(src_family)
+                    .dst_queue_family_index(dst_family)
                     .buffer(buf.raw())
                     .offset(0)
                     .size(vk::WHOLE_SIZE),

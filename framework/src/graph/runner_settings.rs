@@ -114,6 +114,22 @@ impl GraphRunner<'_> {
         self.order = order;
     }
 
+    /// Whether passes that ask for the async compute queue
+    /// ([`PassBuilder::on_async_queue`](super::PassBuilder::on_async_queue))
+    /// get it: on the context's dedicated compute family where the device
+    /// has one (the default there), or else as a second submission to the
+    /// main queue, ordered by timeline semaphores (off by default: it
+    /// overlaps nothing, but tests the same plan). Plans are kept per
+    /// setting.
+    pub fn set_async_queue(&mut self, on: bool) {
+        self.async_lane = on;
+    }
+
+    /// Whether the async lane is on ([`GraphRunner::set_async_queue`]).
+    pub fn async_queue(&self) -> bool {
+        self.async_lane
+    }
+
     /// Threads that record declared draws.
     pub fn recording_threads(&self) -> usize {
         self.recording_threads

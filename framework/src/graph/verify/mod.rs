@@ -104,10 +104,18 @@ pub fn verify_with(desc: &GraphDesc, plan: &Plan, chains: Chains) -> Result<()> 
         .collect();
     let fresh = |r: usize, first_frame: bool| -> Vec<Sub> {
         let (m, l, _) = dims[r];
+        // A swapchain image is acquired, and a new history image made, by
+        // the main lane's first submission (value 1); other imports
+        // finished with an earlier frame (value 0).
         let sub = match desc.resources[r].origin {
             Origin::Transient => transient(),
+            Origin::Imported(s) if desc.resources[r].output == Some(Output::Present) => {
+                start(s).made_by_first_submission()
+            }
             Origin::Imported(s) => start(s),
-            Origin::History(pair, _) if first_frame => prepared(plan.history_states[pair].layout),
+            Origin::History(pair, _) if first_frame => {
+                prepared(plan.history_states[pair].layout).made_by_first_submission()
+            }
             Origin::History(pair, _) => start(plan.history_states[pair]),
         };
         vec![sub; (m * l) as usize]
@@ -161,17 +169,29 @@ fn replay_frame(
     };
     let first_main = submissions.iter().position(|s| s.lane == Lane::Main);
     let last_main = submissions.iter().rposition(|s| s.lane == Lane::Main);
+    // Per lane: the other's value it has waited for, its own value known
+    // complete, and per submission value what it knew of the other lane.
     let mut known = [0u64; 2];
+    let mut own_done = [0u64; 2];
+    let mut knew: [Vec<u64>; 2] = [vec![0], vec![0]];
     for (index, submission) in submissions.iter().enumerate() {
         let lane = submission.lane;
-        let k = &mut known[(lane == Lane::Async) as usize];
+        let (me, other) = if lane == Lane::Async { (1, 0) } else { (0, 1) };
         if let Some(w) = submission.wait {
-            *k = (*k).max(w);
+            known[me] = known[me].max(w);
+            let round_trip = knew[other].get(w as usize).copied().unwrap_or(0);
+            own_done[me] = own_done[me].max(round_trip);
         }
+        let v = submission.value as usize;
+        if knew[me].len() <= v {
+            knew[me].resize(v + 1, 0);
+        }
+        knew[me][v] = known[me];
         let q = Queue {
             lane,
             value: submission.value,
-            known: *k,
+            known: known[me],
+            own_done: own_done[me],
             families,
         };
         if Some(index) == first_main {

@@ -39,6 +39,10 @@ pub(super) struct Queue {
     pub(super) value: u64,
     /// The other lane's value this lane has waited for so far.
     pub(super) known: u64,
+    /// This lane's own value known complete through a round trip (it
+    /// waited for the other lane's submission that had waited for this
+    /// value).
+    pub(super) own_done: u64,
     /// Per lane, its queue family.
     pub(super) families: [u32; 2],
 }
@@ -63,7 +67,11 @@ impl Queue {
     /// barriers) never is; the other lane's is once a semaphore wait
     /// covered it.
     fn joined(&self, lane: Lane, value: u64) -> bool {
-        lane != self.lane && value <= self.known
+        if lane != self.lane {
+            value <= self.known
+        } else {
+            value <= self.own_done
+        }
     }
 }
 
@@ -356,7 +364,11 @@ pub(super) fn check_use(
         ));
     }
     let stages = meta(n.stage) & all_stages();
-    if let Some(w) = &s.write {
+    if let Some(w) = s
+        .write
+        .as_ref()
+        .filter(|w| !(w.lane == q.lane && q.joined(w.lane, w.value)))
+    {
         if w.lane != q.lane {
             if !q.joined(w.lane, w.value) {
                 return Err(format!(
@@ -407,7 +419,7 @@ pub(super) fn check_use(
     if n.writes {
         for r in &s.reads {
             let ordered = if r.lane == q.lane {
-                r.chain.contains(stages)
+                r.chain.contains(stages) || q.joined(r.lane, r.value)
             } else {
                 q.joined(r.lane, r.value)
             };
@@ -512,6 +524,17 @@ pub(super) fn transient() -> Sub {
 }
 
 impl Sub {
+    /// The start state as the main lane's first submission leaves it.
+    pub(super) fn made_by_first_submission(mut self) -> Sub {
+        if let Some(w) = &mut self.write {
+            w.value = 1;
+        }
+        for r in &mut self.reads {
+            r.value = 1;
+        }
+        self
+    }
+
     /// The start of the next frame: the previous frame's main-queue start
     /// accesses count as complete on every lane (the frame's fence and the
     /// next frame's first submission order them).
