@@ -516,3 +516,38 @@ fn flagged_mutants_executed_on_lavapipe_are_reported_by_synchronization_validati
     // bits.
     assert!(confirmed * 10 >= sampled * 6, "{confirmed} of {sampled}");
 }
+
+/// In debug builds, a pass's commands may only touch what it declared: the
+/// graph placed no barrier for anything else.
+#[test]
+fn a_pass_touching_an_undeclared_resource_is_a_typed_error_naming_both() {
+    use lanterna::graph::GraphRunner;
+    let err = lanterna_tests::try_with_context(lanterna::Validation::Sync, |ctx| {
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let info = ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 4, 4);
+        let a = g.image("albedo", info);
+        let b = g.image("secret", info);
+        g.add_transfer_pass("make").copy_dst(b).record(move |cx| {
+            let img = cx.image(b)?;
+            cx.commands()?.clear_color_image(img, [0.0; 4]);
+            Ok(())
+        });
+        g.add_transfer_pass("clear").copy_dst(a).record(move |cx| {
+            let _ = cx.image(a)?;
+            let _ = cx.image(b)?; // not declared by this pass
+            Ok(())
+        });
+        g.output(a, Output::Readback);
+        g.output(b, Output::Readback);
+        runner.run(g).map(|_| ())
+    })
+    .unwrap_err();
+    assert!(
+        matches!(
+            err.graph_error(),
+            Some(lanterna::GraphError::Undeclared { pass, resource }) if pass == "clear" && resource == "secret"
+        ),
+        "{err}"
+    );
+}

@@ -225,6 +225,15 @@ pub enum GraphError {
         /// `an image` or `a buffer`.
         what: &'static str,
     },
+    /// A pass's commands use a resource the pass did not declare (checked
+    /// in debug builds).
+    #[error("pass '{pass}' records commands on '{resource}', which it did not declare: declare the use (read, write_color, storage_read, copy_src, ...) so the graph places its barriers")]
+    Undeclared {
+        /// The pass.
+        pass: String,
+        /// The resource.
+        resource: String,
+    },
     /// A read-back the frame does not have.
     #[error("no such read-back image in this frame (mark it Output::Readback)")]
     NotReadBack,

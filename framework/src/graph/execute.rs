@@ -10,21 +10,21 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::builder::RenderGraph;
-use super::declare::{GraphDesc, Output, PassKind, ResourceId, ResourceKind};
 use super::declare::{HistoryRole, Origin};
+use super::declare::{Output, PassKind, ResourceId, ResourceKind};
 use super::descriptor_cache::DescriptorCache;
 use super::draw_list::{arena_bytes, Compiler, DrawList};
 use super::frame_slot::{submit_frame, wait_slot, FrameSlot, PresentSync};
 use super::parallel::chunks_of;
 use super::pass_context::{FrameOutput, PassContext, Physical, Target};
-use super::plan::{compile_with, shape_hash, Plan};
+use super::plan::Plan;
 use super::profile::SlotProfile;
 use super::queues::{Lane, Submission};
 use super::record::{
     attachment_formats, prepare_pipelines, record_barriers, record_graphics, render_extent,
 };
 use super::runner_history::{self, HistoryImages};
-use super::transients::{allocate, requirements, Owned, Transients};
+use super::transients::{allocate, Owned, Transients};
 use crate::commands::{CommandCounts, Recorder};
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
@@ -43,7 +43,7 @@ pub const MAX_RECORDING_THREADS: usize = 8;
 pub const PARALLEL_DRAWS: usize = 2048;
 
 /// The cores of this machine, at most [`MAX_RECORDING_THREADS`].
-fn default_recording_threads() -> usize {
+pub(super) fn default_recording_threads() -> usize {
     std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .clamp(1, MAX_RECORDING_THREADS)
@@ -105,178 +105,6 @@ impl std::fmt::Debug for GraphRunner<'_> {
 }
 
 impl<'a> GraphRunner<'a> {
-    /// A runner with two frames in flight.
-    pub fn new(ctx: &Context) -> Result<Self> {
-        Self::with_frames(ctx, 2)
-    }
-
-    /// A runner with `frames` (at least 1) frames in flight.
-    pub fn with_frames(ctx: &Context, frames: usize) -> Result<Self> {
-        let mut runner = GraphRunner {
-            ctx: ctx.clone(),
-            shared: ctx.shared.clone(),
-            slots: Vec::new(),
-            frame: 0,
-            plans: Lru::new(DEFAULT_PLAN_LIMIT),
-            plan_hits: 0,
-            plan_misses: 0,
-            pipelines: PipelineCache::new(ctx)?,
-            outstanding: false,
-            profiling: false,
-            descriptors: DescriptorCache::new(ctx.shared.device()),
-            draw_list: DrawList::default(),
-            counts: CommandCounts::default(),
-            arena_stats: (0, 0),
-            recording_threads: default_recording_threads(),
-            compile_time: std::time::Duration::ZERO,
-            recording_time: std::time::Duration::ZERO,
-            histories: HashMap::new(),
-            order: super::order::Order::Declaration,
-            async_lane: ctx.shared.async_queue.is_some(),
-            timelines: None,
-            timeline_values: [0, 0],
-            _borrows: PhantomData,
-        };
-        let device = runner.shared.device().clone();
-        for _ in 0..frames.max(1) {
-            runner
-                .slots
-                .push(FrameSlot::new(&device, runner.shared.queue_family)?);
-        }
-        Ok(runner)
-    }
-
-    /// Waits until the frame that last ran in [`GraphRunner::next_slot`] has
-    /// finished, so its per-frame buffers may be updated (acquire does this
-    /// too).
-    pub fn wait_next_slot(&mut self) -> Result<()> {
-        let device = self.shared.device().clone();
-        let index = self.next_slot();
-        wait_slot(&device, &mut self.slots[index])
-    }
-
-    /// Compiles `graph` (or reuses the plan of a graph of the same shape)
-    /// and returns the plan without running it.
-    pub fn plan(&mut self, graph: &mut RenderGraph<'a>) -> Result<Arc<Plan>> {
-        graph.finish_declaration()?;
-        self.plan_for(&graph.desc)
-    }
-
-    fn plan_for(&mut self, desc: &GraphDesc) -> Result<Arc<Plan>> {
-        self.plan_of_shape(desc, self.shape_of(desc))
-    }
-
-    /// The key of a graph's plan and transients: its shape, and the order
-    /// setting it was compiled under.
-    fn shape_of(&self, desc: &GraphDesc) -> u64 {
-        let shape = match self.order {
-            super::order::Order::Declaration => shape_hash(desc),
-            super::order::Order::MemorySaving => shape_hash(desc).rotate_left(1) ^ 0x9e37_79b9,
-        };
-        if self.async_lane {
-            shape.rotate_left(7) ^ 0x85eb_ca6b
-        } else {
-            shape
-        }
-    }
-
-    /// The queues plans are compiled for: the async lane on the context's
-    /// dedicated compute family, or as a second submission to the main
-    /// queue where it has none.
-    pub(super) fn queues(&self) -> super::queues::Queues {
-        let main_family = self.shared.queue_family;
-        super::queues::Queues {
-            main_family,
-            async_family: self.async_lane.then(|| {
-                self.shared
-                    .async_queue
-                    .as_ref()
-                    .map_or(main_family, |q| q.family)
-            }),
-        }
-    }
-
-    /// The lanes' timeline semaphores, made on first use.
-    fn timelines(&mut self, device: &ash::Device) -> Result<[vk::Semaphore; 2]> {
-        if let Some(t) = self.timelines {
-            return Ok(t);
-        }
-        let mut made = [vk::Semaphore::null(); 2];
-        for m in &mut made {
-            let mut kind = vk::SemaphoreTypeCreateInfo::default()
-                .semaphore_type(vk::SemaphoreType::TIMELINE)
-                .initial_value(0);
-            let info = vk::SemaphoreCreateInfo::default().push_next(&mut kind);
-            // SAFETY: a valid create info; timelineSemaphore is enabled on
-            // every context.
-            match unsafe { device.create_semaphore(&info, None) } {
-                Ok(s) => *m = s,
-                Err(e) => {
-                    for s in made.iter().filter(|s| **s != vk::Semaphore::null()) {
-                        // SAFETY: made just now, never used.
-                        unsafe { device.destroy_semaphore(*s, None) };
-                    }
-                    return Err(e).vk("vkCreateSemaphore");
-                }
-            }
-        }
-        self.timelines = Some(made);
-        Ok(made)
-    }
-
-    fn plan_of_shape(&mut self, desc: &GraphDesc, shape: u64) -> Result<Arc<Plan>> {
-        if let Some(p) = self.plans.get(&shape) {
-            self.plan_hits += 1;
-            return Ok(p.clone());
-        }
-        self.plan_misses += 1;
-        super::transients::check_samples(&self.shared.info.limits, desc)?;
-        let device = self.shared.device();
-        let need = |r: ResourceId| requirements(device, desc, r);
-        let options = super::plan::CompileOptions {
-            order: self.order,
-            queues: self.queues(),
-        };
-        let plan = Arc::new(compile_with(desc, &need, options)?);
-        if self.shared.strict && !cfg!(debug_assertions) {
-            // Debug builds verified it in compile_with already.
-            plan.verify(desc)?;
-        }
-        self.plans.insert(shape, plan.clone());
-        Ok(plan)
-    }
-
-    /// Compiles `graph`'s plan (or finds it) and creates, in one
-    /// `vkCreateGraphicsPipelines` call, every pipeline its declared draws
-    /// need that the cache does not hold: what the first frame would
-    /// otherwise do while recording. Returns how many were created; the
-    /// graph can then be run.
-    pub fn prepare(&mut self, graph: &mut RenderGraph<'a>) -> Result<usize> {
-        graph.finish_declaration()?;
-        let plan = self.plan_for(&graph.desc)?;
-        let desc = &graph.desc;
-        let passes: Vec<_> = plan.order.iter().map(|&p| &desc.passes[p]).collect();
-        let pass_draws: Vec<&[super::draw::Draw<'_>]> = plan
-            .order
-            .iter()
-            .map(|&p| graph.draws[p].as_slice())
-            .collect();
-        let format_of = |r: ResourceId| match desc.resources[r].kind {
-            ResourceKind::Image(info) => Some((info.format, info.samples)),
-            ResourceKind::Buffer(_) => None,
-        };
-        prepare_pipelines(&self.pipelines, &passes, &pass_draws, &format_of)
-    }
-
-    /// Waits until every frame in flight has finished.
-    pub fn wait_idle(&mut self) -> Result<()> {
-        let device = self.shared.device().clone();
-        for slot in &mut self.slots {
-            wait_slot(&device, slot)?;
-        }
-        Ok(())
-    }
-
     /// Compiles (cached by shape) and executes `graph` as one frame.
     pub fn run(&mut self, graph: RenderGraph<'a>) -> Result<FrameOutput> {
         self.run_edited(graph, |_| {}, None)
@@ -655,6 +483,8 @@ impl<'a> GraphRunner<'a> {
                                         name: &pass.name,
                                         physical: &physical,
                                         history_valid: &history_valid,
+                                        declared: &pass.uses,
+                                        resources: &desc.resources,
                                         target: Target::Commands(&mut rec),
                                         retained: &mut retained,
                                     };
@@ -746,33 +576,6 @@ impl<'a> GraphRunner<'a> {
         }
         slot.readbacks = readbacks;
         Ok(output)
-    }
-}
-
-impl Drop for GraphRunner<'_> {
-    fn drop(&mut self) {
-        let device = self.shared.device().clone();
-        let mut idle = true;
-        for slot in &mut self.slots {
-            if wait_slot(&device, slot).is_err() {
-                idle = false;
-                // SAFETY: idling the device makes freeing below valid even
-                // when a fence wait failed.
-                let _ = unsafe { device.device_wait_idle() };
-            }
-            slot.destroy(&device);
-        }
-        if !idle {
-            // SAFETY: as above, nothing may be pending when the pools go.
-            let _ = unsafe { device.device_wait_idle() };
-        }
-        self.descriptors.destroy();
-        if let Some(timelines) = self.timelines.take() {
-            for t in timelines {
-                // SAFETY: every frame has finished (waited above).
-                unsafe { device.destroy_semaphore(t, None) };
-            }
-        }
     }
 }
 

@@ -88,6 +88,7 @@
 //! [`Plan`] is compared whole in tests without a device.
 
 pub mod access;
+mod barrier;
 pub mod barriers;
 mod bind;
 mod builder;
@@ -105,12 +106,15 @@ pub mod memory;
 pub mod order;
 pub mod overlap;
 mod parallel;
+mod pass_builder;
 mod pass_context;
 pub mod plan;
 mod profile;
 pub mod queues;
 mod record;
 mod runner_history;
+mod runner_lifecycle;
+mod runner_plan;
 mod runner_present;
 mod runner_settings;
 mod transients;
@@ -119,7 +123,7 @@ pub mod verify;
 pub use access::{Access, DepthLoad, LoadOp, ShaderUse};
 pub use barriers::Barrier;
 pub use bind::Bound;
-pub use builder::{Handle, History, PassBuilder, RenderGraph};
+pub use builder::{Handle, History, RenderGraph};
 pub use declare::{
     BufferHandle, GraphDesc, HistoryDesc, HistoryInit, HistoryRole, ImageHandle, ImageInfo,
     ImageRange, Origin, Output, PassDesc, PassId, PassKind, ResourceDesc, ResourceId, ResourceKind,
@@ -134,6 +138,7 @@ pub use execute::{GraphRunner, DEFAULT_PLAN_LIMIT, MAX_RECORDING_THREADS, PARALL
 pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
 pub use order::Order;
 pub use overlap::Overlap;
+pub use pass_builder::PassBuilder;
 pub use pass_context::{FrameOutput, PassContext};
 pub use plan::{compile, compile_with, shape_hash, CompileOptions, Plan};
 pub use profile::{format_pass_times, PassTime};

@@ -45,6 +45,10 @@ pub struct PassContext<'p, 'r, 'a> {
     /// [`HistoryInit::Invalid`](super::HistoryInit::Invalid) in its first
     /// frame.
     pub(crate) history_valid: &'p [bool],
+    /// The pass's declared uses and the graph's resources: in debug
+    /// builds, a handle the pass did not declare is an error.
+    pub(crate) declared: &'p [super::declare::Use],
+    pub(crate) resources: &'p [super::declare::ResourceDesc],
     pub(crate) target: Target<'r, 'a>,
     pub(crate) retained: &'p mut Vec<vk::DescriptorPool>,
 }
@@ -86,8 +90,11 @@ impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
         frame_set
     }
 
-    /// The image behind `handle`.
+    /// The image behind `handle`. In debug builds, an image this pass did
+    /// not declare a use of is a [`GraphError::Undeclared`]: the graph
+    /// placed no barrier for it.
     pub fn image(&self, handle: ImageHandle) -> Result<&'p Image> {
+        self.check_declared(handle.graph, handle.id)?;
         match self.lookup(handle.graph, handle.id) {
             Physical::Image(i) => Ok(i),
             _ => Err(self.not_here("an image")),
@@ -103,12 +110,32 @@ impl<'p, 'r, 'a> PassContext<'p, 'r, 'a> {
         previous.graph != self.graph || self.history_valid.get(previous.id).copied().unwrap_or(true)
     }
 
-    /// The buffer behind `handle`.
+    /// The buffer behind `handle` (in debug builds, one the pass declared;
+    /// see [`PassContext::image`]).
     pub fn buffer(&self, handle: BufferHandle) -> Result<&'p Buffer> {
+        self.check_declared(handle.graph, handle.id)?;
         match self.lookup(handle.graph, handle.id) {
             Physical::Buffer(b) => Ok(b),
             _ => Err(self.not_here("a buffer")),
         }
+    }
+
+    fn check_declared(&self, graph: u64, id: ResourceId) -> Result<()> {
+        if !cfg!(debug_assertions) || graph != self.graph {
+            return Ok(());
+        }
+        if self.declared.iter().any(|u| u.resource == id) {
+            return Ok(());
+        }
+        let resource = self
+            .resources
+            .get(id)
+            .map_or_else(|| format!("#{id}"), |r| r.name.clone());
+        Err(GraphError::Undeclared {
+            pass: self.name.to_string(),
+            resource,
+        }
+        .into())
     }
 
     fn lookup(&self, graph: u64, id: ResourceId) -> Physical<'p> {

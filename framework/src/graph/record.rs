@@ -240,6 +240,8 @@ pub(crate) fn record_graphics(
         name: &pass.name,
         physical,
         history_valid,
+        declared: &pass.uses,
+        resources: &desc.resources,
         target: Target::Rendering(rendering),
         retained,
     };
