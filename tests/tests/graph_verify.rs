@@ -540,8 +540,9 @@ fn a_pass_touching_an_undeclared_resource_is_a_typed_error_naming_both() {
         });
         g.output(a, Output::Readback);
         g.output(b, Output::Readback);
-        runner.run(g).map(|_| ())
+        Ok(runner.run(g).map(|_| ()))
     })
+    .unwrap_or_else(|e| panic!("{e}"))
     .unwrap_err();
     assert!(
         matches!(
