@@ -58,6 +58,7 @@ pub mod mip_chain;
 pub mod prefilter;
 pub mod shapes;
 pub mod skybox;
+pub mod temporal;
 pub mod tonemap;
 pub mod triangle;
 

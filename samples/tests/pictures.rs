@@ -111,3 +111,31 @@ fn the_showcase_sets_the_ambient_models_side_by_side_and_the_pbr_grid_below() {
         .count();
     assert!(gold > 300, "{gold} gold pixels");
 }
+
+#[test]
+fn temporal_accumulation_converges_to_smoother_edges_than_its_first_frame() {
+    let (image, printed) = run_sample(
+        env!("CARGO_BIN_EXE_temporal"),
+        &["--width", "160", "--height", "120", "--frames", "16"],
+        "temporal.png",
+    );
+    assert_eq!((image.width(), image.height()), (160, 120));
+    // "… frame 1 0.0387, frame 16 0.0079 (20 % of frame 1's)"
+    let number_after = |key: &str| -> f64 {
+        let at = printed.find(key).unwrap_or_else(|| panic!("{printed}")) + key.len();
+        printed[at..]
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .find(|s| !s.is_empty())
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| panic!("{printed}"))
+    };
+    let (first, last) = (number_after("frame 1 "), number_after("frame 16 "));
+    assert!(first > 0.01, "frame 1 is aliased: {printed}");
+    assert!(last < 0.5 * first, "{printed}");
+    // Spheres were drawn: red dominates where they are.
+    let red = image
+        .pixels()
+        .filter(|p| p[0] > 100 && p[0] as u16 > 2 * p[2] as u16)
+        .count();
+    assert!(red > 2000, "{red} red pixels");
+}
