@@ -1,12 +1,13 @@
 //! `lanterna bench graph`, second part: what the barrier verifier costs
 //! (and that it grows linearly), what the memory-saving order saves, and
-//! what history images cost the compiler.
+//! what history images and the async lane cost the compiler.
 
 use std::fmt::Write as _;
 use std::time::Instant;
 
 use lanterna::graph::{
-    compile, compile_with, memory, HistoryInit, ImageInfo, LoadOp, Order, Output, RenderGraph,
+    compile, compile_with, memory, CompileOptions, HistoryInit, ImageInfo, LoadOp, Order, Output,
+    Queues, RenderGraph,
 };
 use lanterna::vk;
 
@@ -73,7 +74,8 @@ fn draw_blit_chains(chains: usize) -> RenderGraph<'static> {
 
 /// `passes` passes over 20 history images: each pass samples one
 /// history's last frame and a transient, and writes another transient;
-/// every history's current image is written once.
+/// every history's current image is written once; 30 passes spread over
+/// the graph ask for the async queue.
 fn with_histories(passes: usize) -> RenderGraph<'static> {
     let mut g = RenderGraph::new();
     let info = ImageInfo::new_2d(vk::Format::R16G16B16A16_SFLOAT, 128, 128);
@@ -90,6 +92,9 @@ fn with_histories(passes: usize) -> RenderGraph<'static> {
         }
         if i < 20 {
             p = p.storage_write(h.current);
+        }
+        if i % (passes / 30).max(1) == 1 {
+            p = p.on_async_queue();
         }
         let _ = p.storage_write(t);
         last = Some(t);
@@ -162,21 +167,40 @@ pub fn run() -> Result<String, String> {
             plan.memory.aliased_bytes / 1024
         );
     }
-    let _ = writeln!(out, "\ncompile with 20 history images (median)");
     let _ = writeln!(
         out,
-        "{:>7} {:>12} {:>12}",
-        "passes", "compile µs", "µs / pass"
+        "\ncompile with 20 history images and 30 async passes (median; async lane on another family)"
+    );
+    let _ = writeln!(
+        out,
+        "{:>7} {:>12} {:>12} {:>12} {:>9}",
+        "passes", "compile µs", "µs / pass", "submissions", "releases"
     );
     for passes in [100usize, 1000, 10000] {
         let g = with_histories(passes);
         let desc = g.desc().clone();
         let repeats = if passes >= 10000 { 5 } else { 25 };
+        let options = CompileOptions {
+            queues: Queues {
+                main_family: 0,
+                async_family: Some(1),
+            },
+            ..Default::default()
+        };
+        let need = |r| memory::estimate(&desc.resources[r]);
+        let mut plan = None;
         let m = time(repeats, || {
-            std::hint::black_box(compile(&desc).map_err(|e| e.to_string())?);
+            plan = Some(compile_with(&desc, &need, options).map_err(|e| e.to_string())?);
             Ok(())
         })?;
-        let _ = writeln!(out, "{passes:>7} {m:>12.1} {:>12.3}", m / passes as f64);
+        let plan = plan.ok_or("no plan")?;
+        let _ = writeln!(
+            out,
+            "{passes:>7} {m:>12.1} {:>12.3} {:>12} {:>9}",
+            m / passes as f64,
+            plan.submissions.len(),
+            plan.releases.iter().map(Vec::len).sum::<usize>() + plan.start_releases.len()
+        );
     }
     Ok(out)
 }
