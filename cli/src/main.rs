@@ -386,6 +386,15 @@ fn render_scene(
     .map_err(Failed::device)?;
     if profile && !stats.pass_times.is_empty() {
         say_raw!("{}", lanterna::graph::format_pass_times(&stats.pass_times));
+        if let Some(o) = stats.overlap {
+            say!(
+                "overlap bound: serial {:.3} ms, critical path {:.3} ms, with this plan's queues {:.3} ms (a second queue could save {:.0} % at best)",
+                o.serial,
+                o.critical_path,
+                o.with_lanes,
+                100.0 * (1.0 - o.critical_path / o.serial.max(1e-12))
+            );
+        }
     }
     if !stats.frames.is_empty() {
         let mut ms: Vec<f64> = stats.frames.iter().map(|d| d.as_secs_f64() * 1e3).collect();

@@ -38,6 +38,9 @@ pub struct RenderStats {
     pub frames: Vec<Duration>,
     /// Each pass's GPU time in the last frame, when profiled.
     pub pass_times: Vec<lanterna::graph::PassTime>,
+    /// The last frame's plan's overlap bound from those times: what a
+    /// second queue could save at best.
+    pub overlap: Option<lanterna::graph::Overlap>,
 }
 
 struct Prepared {
@@ -483,11 +486,20 @@ pub fn render_frames_with(
             why: e.to_string(),
         })?;
     }
+    let plan = runner.plan(&mut g)?;
     let t = Instant::now();
     let image = runner.run(g)?.rgba8(color)?;
     if frames > 1 {
         stats.frames.push(t.elapsed());
     }
     stats.pass_times = runner.pass_times().map(<[_]>::to_vec).unwrap_or_default();
+    if stats.pass_times.len() == plan.order.len() {
+        // Times are per position of the plan's order.
+        let mut ms = vec![0.0; plan.order.iter().max().map_or(0, |m| m + 1)];
+        for (t, &p) in stats.pass_times.iter().zip(&plan.order) {
+            ms[p] = t.gpu.as_secs_f64() * 1e3;
+        }
+        stats.overlap = Some(plan.overlap(&|p| ms[p]));
+    }
     Ok((image, stats))
 }
