@@ -42,6 +42,21 @@ pub fn view_proj(width: u32, height: u32) -> Mat4 {
         * view::look_at_mat4(EYE, Vec3::ZERO, Vec3::Y)
 }
 
+/// The grid's sphere: [`RADIUS`], `segments` around and half as many
+/// rings, instanced at [`offsets`].
+pub fn grid_mesh(ctx: &Context, segments: u32) -> Result<Mesh> {
+    let (v, i) = uv_sphere(RADIUS, segments, segments / 2);
+    let instances: Vec<Instance> = offsets().into_iter().map(Instance::at).collect();
+    Mesh::new(
+        ctx,
+        "sphere",
+        &v,
+        Some(&Indices::U32(i)),
+        Topology::TRIANGLE_LIST,
+    )?
+    .with_instances(ctx, "grid", &instances)
+}
+
 /// The light.
 pub fn light() -> Light {
     Light::Directional {
@@ -115,16 +130,7 @@ impl LitSpheres {
             }
         };
         lap("specialized variant: GLSL to SPIR-V (naga), reflection");
-        let (v, i) = uv_sphere(RADIUS, 64, 32);
-        let instances: Vec<Instance> = offsets().into_iter().map(Instance::at).collect();
-        let mesh = Mesh::new(
-            ctx,
-            "sphere",
-            &v,
-            Some(&Indices::U32(i)),
-            Topology::TRIANGLE_LIST,
-        )?
-        .with_instances(ctx, "grid", &instances)?;
+        let mesh = grid_mesh(ctx, 64)?;
         let scene = forward.scene_buffer(
             ctx,
             &SceneUniform::new(view_proj(width, height), EYE, &[light()], &ambient())?,

@@ -11,9 +11,8 @@
 
 use ash::vk;
 
-use super::declare::{GraphDesc, HistoryRole, Origin, Output, PassId, ResourceKind, ResourceState};
+use super::declare::{GraphDesc, HistoryRole, Origin, PassId, ResourceState};
 use super::memory::{Lifetime, Occupancy, Placement};
-use crate::error::GraphError;
 use crate::error::Result;
 
 /// The tracked state of one subresource.
@@ -32,15 +31,7 @@ struct SubState {
     transition_chain: vk::PipelineStageFlags2,
 }
 
-/// What a pass needs of one subresource, all its uses of it combined.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Need {
-    stage: vk::PipelineStageFlags2,
-    access: vk::AccessFlags2,
-    layout: vk::ImageLayout,
-    reads: bool,
-    writes: bool,
-}
+use super::needs::{self, Need};
 
 use super::barrier::merge;
 pub use super::barrier::Barrier;
@@ -207,14 +198,7 @@ pub fn compute(
     history: &[ResourceState],
     (lanes, queues): (&[Lane], &Queues),
 ) -> Result<Computed> {
-    let dims: Vec<(u32, u32, bool)> = desc
-        .resources
-        .iter()
-        .map(|r| match r.kind {
-            ResourceKind::Image(i) => (i.mip_levels, i.layers, true),
-            ResourceKind::Buffer(_) => (1, 1, false),
-        })
-        .collect();
+    let dims = needs::dims(desc);
     let mut states: Vec<Vec<SubState>> = desc
         .resources
         .iter()
@@ -239,64 +223,12 @@ pub fn compute(
     };
     // Reused by every pass.
     let mut needs: Vec<(usize, usize, Need)> = Vec::new();
+    let mut seen = std::collections::HashMap::new();
     let mut keyed: Vec<(usize, usize, Key)> = Vec::new();
     for (pos, &p) in order.iter().enumerate() {
         let pass = &desc.passes[p];
         let lane = lanes.get(pos).copied().unwrap_or_default();
-        // Combine this pass's uses per subresource: a scan of the few so
-        // far, or, for a pass of many uses, a map (so thousands stay
-        // linear).
-        needs.clear();
-        let mut seen: std::collections::HashMap<(usize, usize), usize> =
-            std::collections::HashMap::new();
-        let many = pass.uses.len() > 16;
-        for u in &pass.uses {
-            let (mips, _, _) = dims[u.resource];
-            for layer in u.range.base_layer..u.range.base_layer + u.range.layer_count {
-                for mip in u.range.base_mip..u.range.base_mip + u.range.mip_count {
-                    let sub = (layer * mips + mip) as usize;
-                    let n = Need {
-                        stage: u.access.stage(),
-                        access: u.access.access(),
-                        layout: u.access.layout(),
-                        reads: u.access.reads(),
-                        writes: u.access.writes(),
-                    };
-                    let found = if many {
-                        seen.get(&(u.resource, sub)).copied()
-                    } else {
-                        needs
-                            .iter()
-                            .position(|(r, s, _)| *r == u.resource && *s == sub)
-                    };
-                    match found.map(|i| &mut needs[i]) {
-                        Some((_, _, m)) => {
-                            if dims[u.resource].2 && m.layout != n.layout {
-                                return Err(GraphError::TwoLayouts {
-                                    pass: pass.name.clone(),
-                                    resource: desc.resources[u.resource].name.clone(),
-                                    mip,
-                                    layer,
-                                    first: m.layout,
-                                    second: n.layout,
-                                }
-                                .into());
-                            }
-                            m.stage |= n.stage;
-                            m.access |= n.access;
-                            m.reads |= n.reads;
-                            m.writes |= n.writes;
-                        }
-                        None => {
-                            if many {
-                                seen.insert((u.resource, sub), needs.len());
-                            }
-                            needs.push((u.resource, sub, n));
-                        }
-                    }
-                }
-            }
-        }
+        needs::per_subresource(desc, pass, &dims, &mut needs, &mut seen)?;
         keyed.clear();
         for (r, sub, need) in &needs {
             let is_image = dims[*r].2;
@@ -376,29 +308,7 @@ pub fn compute(
         if lifetimes[r].is_none() {
             continue;
         }
-        let target = match (res.output, res.origin) {
-            (Some(Output::Readback), _) => Some(ResourceState {
-                layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                stage: vk::PipelineStageFlags2::COPY,
-                access: vk::AccessFlags2::TRANSFER_READ,
-            }),
-            (Some(Output::Present), _) => Some(ResourceState {
-                layout: vk::ImageLayout::PRESENT_SRC_KHR,
-                stage: vk::PipelineStageFlags2::NONE,
-                access: vk::AccessFlags2::NONE,
-            }),
-            (Some(Output::Export(s)), _) => s,
-            // An imported resource ends the frame as it was imported, so
-            // the next frame can import it the same way; one imported as
-            // UNDEFINED (contents not wanted) stays where its last pass
-            // left it, since no image can be transitioned to UNDEFINED.
-            (None, Origin::Imported(s)) if dims[r].2 && s.layout == vk::ImageLayout::UNDEFINED => {
-                None
-            }
-            (None, Origin::Imported(s)) => Some(s),
-            (_, Origin::History(pair, _)) => Some(history[pair]),
-            (None, Origin::Transient) => None,
-        };
+        let target = needs::frame_end(desc, r, dims[r].2, history);
         let Some(t) = target else { continue };
         let is_image = dims[r].2;
         for (sub, state) in states[r].iter_mut().enumerate() {

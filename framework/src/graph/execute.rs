@@ -167,18 +167,8 @@ impl<'a> GraphRunner<'a> {
         wait_slot(&device, slot)?;
         slot.workers.reset(&device)?;
         slot.readbacks.clear();
-        let single;
-        let submissions: &[Submission] = if plan.submissions.is_empty() {
-            single = [Submission {
-                lane: Lane::Main,
-                passes: 0..plan.order.len(),
-                wait: None,
-                value: 1,
-            }];
-            &single
-        } else {
-            &plan.submissions
-        };
+        let submissions: &[Submission] = &plan.submissions;
+
         // SAFETY: the slot's fence was waited for, so its pools are idle.
         unsafe { device.reset_command_pool(slot.pool, vk::CommandPoolResetFlags::empty()) }
             .vk("vkResetCommandPool")?;

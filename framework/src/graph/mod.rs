@@ -103,6 +103,7 @@ mod execute;
 mod frame_slot;
 pub mod history;
 pub mod memory;
+mod needs;
 pub mod order;
 pub mod overlap;
 mod parallel;

@@ -209,12 +209,7 @@ pub fn ordered(
         return memory_saving(desc, edges, keep, size);
     }
     let n = desc.passes.len();
-    let mut indegree = vec![0usize; n];
-    let mut out: Vec<Vec<PassId>> = vec![Vec::new(); n];
-    for e in edges.iter().filter(|e| keep[e.from] && keep[e.to]) {
-        indegree[e.to] += 1;
-        out[e.from].push(e.to);
-    }
+    let (mut indegree, out) = kept_graph(n, edges, keep);
     let mut ready: BinaryHeap<Reverse<PassId>> = (0..n)
         .filter(|&p| keep[p] && indegree[p] == 0)
         .map(Reverse)
@@ -229,9 +224,30 @@ pub fn ordered(
             }
         }
     }
+    finished(desc, order, keep, (&out, &indegree))
+}
+
+/// The edges among kept passes: each pass's indegree and successors.
+fn kept_graph(n: usize, edges: &[Edge], keep: &[bool]) -> (Vec<usize>, Vec<Vec<PassId>>) {
+    let mut indegree = vec![0usize; n];
+    let mut out: Vec<Vec<PassId>> = vec![Vec::new(); n];
+    for e in edges.iter().filter(|e| keep[e.from] && keep[e.to]) {
+        indegree[e.to] += 1;
+        out[e.from].push(e.to);
+    }
+    (indegree, out)
+}
+
+/// The order, or the cycle that kept some kept pass out of it.
+fn finished(
+    desc: &GraphDesc,
+    order: Vec<PassId>,
+    keep: &[bool],
+    (out, indegree): (&[Vec<PassId>], &[usize]),
+) -> Result<Vec<PassId>> {
     let kept = keep.iter().filter(|&&k| k).count();
     if order.len() < kept {
-        let cycle = find_cycle(&out, &indegree);
+        let cycle = find_cycle(out, indegree);
         let passes = cycle.iter().map(|&p| desc.passes[p].name.clone()).collect();
         return Err(GraphError::Cycle { passes }.into());
     }
@@ -269,12 +285,7 @@ fn memory_saving(
     size: &dyn Fn(usize) -> u64,
 ) -> Result<Vec<PassId>> {
     let n = desc.passes.len();
-    let mut indegree = vec![0usize; n];
-    let mut out: Vec<Vec<PassId>> = vec![Vec::new(); n];
-    for e in edges.iter().filter(|e| keep[e.from] && keep[e.to]) {
-        indegree[e.to] += 1;
-        out[e.from].push(e.to);
-    }
+    let (mut indegree, out) = kept_graph(n, edges, keep);
     // Per transient that can end before the frame does: its size and the
     // kept passes that use it, not yet ordered.
     let counted: Vec<Option<u64>> = desc
@@ -328,11 +339,5 @@ fn memory_saving(
             }
         }
     }
-    let kept = keep.iter().filter(|&&k| k).count();
-    if order.len() < kept {
-        let cycle = find_cycle(&out, &indegree);
-        let passes = cycle.iter().map(|&p| desc.passes[p].name.clone()).collect();
-        return Err(GraphError::Cycle { passes }.into());
-    }
-    Ok(order)
+    finished(desc, order, keep, (&out, &indegree))
 }

@@ -14,13 +14,10 @@
 
 use clap::Parser;
 use lanterna::graph::{GraphRunner, ImageInfo, Output, RenderGraph};
-use lanterna::{vk, Context, Indices, Mesh, Topology};
+use lanterna::{vk, Context, Mesh};
 use lanterna_app::{finish_sample, start, AppError, SampleArgs};
-use lanterna_passes::lighting::{
-    ForwardInputs, ForwardLighting, ForwardObject, Instance, SceneUniform,
-};
-use lanterna_passes::lit_spheres::{ambient, light, material, offsets, view_proj, EYE, RADIUS};
-use lanterna_passes::shapes::uv_sphere;
+use lanterna_passes::lighting::{ForwardInputs, ForwardLighting, ForwardObject, SceneUniform};
+use lanterna_passes::lit_spheres::{ambient, grid_mesh, light, material, view_proj, EYE};
 use lanterna_passes::temporal::{jitter, jittered, Accumulation};
 
 /// The sample's options.
@@ -43,16 +40,7 @@ struct Grid {
 impl Grid {
     fn new(ctx: &Context) -> Result<Self, AppError> {
         let forward = ForwardLighting::new(ctx)?;
-        let (v, i) = uv_sphere(RADIUS, 32, 16);
-        let instances: Vec<Instance> = offsets().into_iter().map(Instance::at).collect();
-        let mesh = Mesh::new(
-            ctx,
-            "sphere",
-            &v,
-            Some(&Indices::U32(i)),
-            Topology::TRIANGLE_LIST,
-        )?
-        .with_instances(ctx, "grid", &instances)?;
+        let mesh = grid_mesh(ctx, 32)?;
         let material = forward.material_buffer(ctx, &material())?;
         Ok(Grid {
             forward,

@@ -23,11 +23,8 @@
 //! dependency that only another resource's barrier happens to provide is
 //! reported), so it is linear in the plan's size.
 
-use ash::vk;
-
-use super::access::Access;
 use super::barriers::{Barrier, WRITE_BITS};
-use super::declare::{GraphDesc, HistoryRole, Origin, Output, ResourceKind, ResourceState};
+use super::declare::{GraphDesc, HistoryRole, Origin, Output, ResourceKind};
 use super::memory::Occupancy;
 use super::plan::Plan;
 use crate::error::{GraphError, Result};
@@ -35,6 +32,7 @@ use crate::error::{GraphError, Result};
 mod scopes;
 mod state;
 
+use super::needs;
 use super::queues::{Lane, Submission};
 use scopes::{second_scope, Accesses, Stages};
 use state::{
@@ -94,14 +92,7 @@ pub fn verify(desc: &GraphDesc, plan: &Plan) -> Result<()> {
 
 /// [`verify`], crediting execution dependencies as `chains` says.
 pub fn verify_with(desc: &GraphDesc, plan: &Plan, chains: Chains) -> Result<()> {
-    let dims: Vec<(u32, u32, bool)> = desc
-        .resources
-        .iter()
-        .map(|r| match r.kind {
-            ResourceKind::Image(i) => (i.mip_levels, i.layers, true),
-            ResourceKind::Buffer(_) => (1, 1, false),
-        })
-        .collect();
+    let dims = needs::dims(desc);
     let fresh = |r: usize, first_frame: bool| -> Vec<Sub> {
         let (m, l, _) = dims[r];
         // A swapchain image is acquired, and a new history image made, by
@@ -155,18 +146,8 @@ fn replay_frame(
         plan.queues.main_family,
         plan.queues.async_family.unwrap_or(plan.queues.main_family),
     ];
-    let single;
-    let submissions: &[Submission] = if plan.submissions.is_empty() {
-        single = [Submission {
-            lane: Lane::Main,
-            passes: 0..plan.order.len(),
-            wait: None,
-            value: 1,
-        }];
-        &single
-    } else {
-        &plan.submissions
-    };
+    let submissions: &[Submission] = &plan.submissions;
+
     let first_main = submissions.iter().position(|s| s.lane == Lane::Main);
     let last_main = submissions.iter().rposition(|s| s.lane == Lane::Main);
     // Per lane: the other's value it has waited for, its own value known
@@ -241,39 +222,7 @@ fn replay_frame(
                 chains,
                 &q,
             )?;
-            needs.clear();
-            seen.clear();
-            let many = pass.uses.len() > 16;
-            for u in &pass.uses {
-                let (mips, _, _) = dims[u.resource];
-                for layer in u.range.base_layer..u.range.base_layer + u.range.layer_count {
-                    for mip in u.range.base_mip..u.range.base_mip + u.range.mip_count {
-                        let sub = (layer * mips + mip) as usize;
-                        let n = need_of(u.access);
-                        let found = if many {
-                            seen.get(&(u.resource, sub)).copied()
-                        } else {
-                            needs
-                                .iter()
-                                .position(|(r, s, _)| *r == u.resource && *s == sub)
-                        };
-                        match found.map(|i| &mut needs[i]) {
-                            Some((_, _, m)) => {
-                                m.stage |= n.stage;
-                                m.access |= n.access;
-                                m.reads |= n.reads;
-                                m.writes |= n.writes;
-                            }
-                            None => {
-                                if many {
-                                    seen.insert((u.resource, sub), needs.len());
-                                }
-                                needs.push((u.resource, sub, n));
-                            }
-                        }
-                    }
-                }
-            }
+            needs::per_subresource(desc, pass, dims, &mut needs, &mut seen)?;
             for &(r, sub, n) in &needs {
                 check_use(&mut states[r][sub], &n, By::Pass(pos), dims[r].2, &q)
                     .map_err(|why| unsynchronized(desc, plan, (r, sub), Where::In(pos), why))?;
@@ -322,25 +271,7 @@ fn end_of_frame(
         if plan.lifetimes[r].is_none() {
             continue;
         }
-        let end = match (res.output, res.origin) {
-            (Some(Output::Readback), _) => Some(ResourceState {
-                layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                stage: Stages::COPY,
-                access: Accesses::TRANSFER_READ,
-            }),
-            (Some(Output::Present), _) => Some(ResourceState {
-                layout: vk::ImageLayout::PRESENT_SRC_KHR,
-                stage: Stages::NONE,
-                access: Accesses::NONE,
-            }),
-            (Some(Output::Export(s)), _) => s,
-            (None, Origin::Imported(s)) if dims[r].2 && s.layout == vk::ImageLayout::UNDEFINED => {
-                None
-            }
-            (None, Origin::Imported(s)) => Some(s),
-            (_, Origin::History(pair, _)) => Some(plan.history_states[pair]),
-            (None, Origin::Transient) => None,
-        };
+        let end = needs::frame_end(desc, r, dims[r].2, &plan.history_states);
         let Some(end) = end else { continue };
         let is_image = dims[r].2;
         for (sub, s) in states[r].iter_mut().enumerate() {
@@ -477,16 +408,6 @@ fn barrier_on(
         }
     }
     Ok(())
-}
-
-fn need_of(a: Access) -> Need {
-    Need {
-        stage: a.stage(),
-        access: a.access(),
-        layout: a.layout(),
-        reads: a.reads(),
-        writes: a.writes(),
-    }
 }
 
 impl Plan {

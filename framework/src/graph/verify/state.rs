@@ -334,15 +334,7 @@ pub(super) fn by(b: By) -> String {
     }
 }
 
-/// A use (all of one pass's uses of the subresource combined).
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Need {
-    pub(super) stage: Stages,
-    pub(super) access: Accesses,
-    pub(super) layout: vk::ImageLayout,
-    pub(super) reads: bool,
-    pub(super) writes: bool,
-}
+pub(super) use super::super::needs::Need;
 
 pub(super) fn check_use(
     s: &mut Sub,
