@@ -94,3 +94,29 @@ pub fn leak_a_buffer(ctx: &Context) -> crate::Result<()> {
 
 /// The VUID the layer reports for an object left alive at vkDestroyDevice.
 pub const LEAK_VUID: &str = "VUID-vkDestroyDevice-device-00378";
+
+/// Plans compiled by any runner of this process while capturing is on,
+/// with the graphs they came from.
+static CAPTURED: std::sync::Mutex<Option<Vec<(crate::graph::GraphDesc, crate::graph::Plan)>>> =
+    std::sync::Mutex::new(None);
+
+/// Starts keeping every plan a [`GraphRunner`](crate::graph::GraphRunner)
+/// compiles (for tests that check every plan a program makes).
+pub fn capture_plans() {
+    let mut c = CAPTURED.lock().unwrap_or_else(|p| p.into_inner());
+    c.get_or_insert_with(Vec::new);
+}
+
+/// The plans kept since [`capture_plans`], which stops keeping them.
+pub fn captured_plans() -> Vec<(crate::graph::GraphDesc, crate::graph::Plan)> {
+    let mut c = CAPTURED.lock().unwrap_or_else(|p| p.into_inner());
+    c.take().unwrap_or_default()
+}
+
+/// Keeps a runner's newly compiled plan while capturing.
+pub(crate) fn record_plan(desc: &crate::graph::GraphDesc, plan: &crate::graph::Plan) {
+    let mut c = CAPTURED.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some(list) = c.as_mut() {
+        list.push((desc.clone(), plan.clone()));
+    }
+}

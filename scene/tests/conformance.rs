@@ -13,7 +13,7 @@ use lanterna_tests::golden::{assert_golden, save_for_inspection};
 const SIZE: u32 = 192;
 
 /// The model file of conformance folder `name`.
-fn model_path(name: &str) -> PathBuf {
+pub(crate) fn model_path(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../shared/gltf-conformance")
         .join(name);

@@ -19,4 +19,5 @@ mod hostile_data;
 mod hostile_files;
 mod hostile_gltf;
 mod hostile_skins;
+mod plan_mutations;
 mod support;

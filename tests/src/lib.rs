@@ -20,6 +20,7 @@ pub mod compare;
 pub mod glslc;
 pub mod golden;
 pub mod harness;
+pub mod mutation;
 pub mod raster;
 pub mod report;
 pub mod sphere;

@@ -99,6 +99,8 @@ impl<'a> GraphRunner<'a> {
             queues: self.queues(),
         };
         let plan = Arc::new(compile_with(desc, &need, options)?);
+        #[cfg(feature = "testing")]
+        crate::testing::record_plan(desc, &plan);
         if self.shared.strict && !cfg!(debug_assertions) {
             // Debug builds verified it in compile_with already.
             plan.verify(desc)?;
