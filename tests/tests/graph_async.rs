@@ -332,3 +332,76 @@ fn the_async_lane_as_a_second_submission_draws_what_one_lane_draws_hazard_free()
     let expected = h + 0.1 * (4.0 / 16.0);
     assert!((texel(&two[2], 4, 8, 0) - expected).abs() < 1e-5);
 }
+
+#[test]
+fn swapchain_and_history_images_crossing_to_the_async_family_go_and_come_back() {
+    use lanterna::graph::{Origin, ResourceState};
+    let mut g = RenderGraph::new();
+    let info = ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 8, 8);
+    let target = g.image("swapchain", info);
+    let taa = g.history_image("taa", info, HistoryInit::Invalid);
+    g.add_compute_pass("post")
+        .storage_read(taa.previous)
+        .storage_write(taa.current)
+        .storage_write(target)
+        .on_async_queue();
+    // As import_swapchain declares it: contents discarded, presented.
+    let mut desc = g.desc().clone();
+    let swapchain = target_id(&desc);
+    desc.resources[swapchain].origin = Origin::Imported(ResourceState {
+        layout: vk::ImageLayout::UNDEFINED,
+        stage: vk::PipelineStageFlags2::ALL_COMMANDS,
+        access: vk::AccessFlags2::NONE,
+    });
+    desc.resources[swapchain].output = Some(Output::Present);
+    let plan = compile(&desc, Some(1));
+    plan.verify(&desc).unwrap();
+    // The main lane starts the frame (the acquire, the history's
+    // making), the async lane runs the pass, the main lane presents.
+    let lanes: Vec<_> = plan.submissions.iter().map(|s| (s.lane, s.wait)).collect();
+    assert_eq!(
+        lanes,
+        vec![
+            (Lane::Main, None),
+            (Lane::Async, Some(1)),
+            (Lane::Main, Some(1))
+        ]
+    );
+    // Out at the start (swapchain and both history images), back after
+    // the pass: one release and one acquire each way a resource.
+    for r in [target_id(&desc), 1, 2] {
+        let out = plan
+            .start_releases
+            .iter()
+            .filter(|b| b.resource == r)
+            .count();
+        let back = plan.releases[0].iter().filter(|b| b.resource == r).count();
+        let acquired = plan.barriers[0]
+            .iter()
+            .filter(|b| b.resource == r && b.queue_families == Some((0, 1)))
+            .count();
+        let returned = plan
+            .final_barriers
+            .iter()
+            .filter(|b| b.resource == r && b.queue_families == Some((1, 0)))
+            .count();
+        assert_eq!(
+            (out, acquired, back, returned),
+            (1, 1, 1, 1),
+            "resource {r}: {plan:#?}"
+        );
+    }
+    let present = plan
+        .final_barriers
+        .iter()
+        .find(|b| b.resource == target_id(&desc))
+        .unwrap();
+    assert_eq!(present.new_layout, vk::ImageLayout::PRESENT_SRC_KHR);
+}
+
+fn target_id(desc: &GraphDesc) -> usize {
+    desc.resources
+        .iter()
+        .position(|r| r.name == "swapchain")
+        .unwrap()
+}

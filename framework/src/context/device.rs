@@ -168,14 +168,7 @@ fn check(
         .iter()
         .position(|f| f.queue_flags.contains(wanted) && f.queue_count > 0)
         .ok_or_else(|| format!("'{name}' (no graphics+compute queue)"))?;
-    let compute_family = families
-        .iter()
-        .position(|f| {
-            f.queue_flags.contains(vk::QueueFlags::COMPUTE)
-                && !f.queue_flags.contains(vk::QueueFlags::GRAPHICS)
-                && f.queue_count > 0
-        })
-        .map(|i| i as u32);
+    let compute_family = dedicated_compute_family(&families);
     let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
     let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);
     // SAFETY: as above; a valid 1.2 feature struct.
@@ -202,6 +195,51 @@ fn check(
             compute_family,
         },
     })
+}
+
+/// The first queue family with compute and without graphics (a dedicated
+/// compute family, for render graphs' async lane), if the device has one.
+pub(crate) fn dedicated_compute_family(families: &[vk::QueueFamilyProperties]) -> Option<u32> {
+    families
+        .iter()
+        .position(|f| {
+            f.queue_flags.contains(vk::QueueFlags::COMPUTE)
+                && !f.queue_flags.contains(vk::QueueFlags::GRAPHICS)
+                && f.queue_count > 0
+        })
+        .map(|i| i as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn family(flags: vk::QueueFlags, count: u32) -> vk::QueueFamilyProperties {
+        vk::QueueFamilyProperties {
+            queue_flags: flags,
+            queue_count: count,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_async_lane_takes_a_compute_family_without_graphics() {
+        use vk::QueueFlags as Q;
+        // A discrete GPU's usual layout: graphics+compute, compute only,
+        // transfer only.
+        let gpu = [
+            family(Q::GRAPHICS | Q::COMPUTE | Q::TRANSFER, 16),
+            family(Q::COMPUTE | Q::TRANSFER, 8),
+            family(Q::TRANSFER, 2),
+        ];
+        assert_eq!(dedicated_compute_family(&gpu), Some(1));
+        // lavapipe: one family of everything.
+        let one = [family(Q::GRAPHICS | Q::COMPUTE | Q::TRANSFER, 1)];
+        assert_eq!(dedicated_compute_family(&one), None);
+        // A compute family with no queues does not count.
+        let empty = [family(Q::GRAPHICS | Q::COMPUTE, 1), family(Q::COMPUTE, 0)];
+        assert_eq!(dedicated_compute_family(&empty), None);
+    }
 }
 
 /// Owns the logical device; destroys it when dropped.
