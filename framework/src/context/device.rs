@@ -210,38 +210,6 @@ pub(crate) fn dedicated_compute_family(families: &[vk::QueueFamilyProperties]) -
         .map(|i| i as u32)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn family(flags: vk::QueueFlags, count: u32) -> vk::QueueFamilyProperties {
-        vk::QueueFamilyProperties {
-            queue_flags: flags,
-            queue_count: count,
-            ..Default::default()
-        }
-    }
-
-    #[test]
-    fn the_async_lane_takes_a_compute_family_without_graphics() {
-        use vk::QueueFlags as Q;
-        // A discrete GPU's usual layout: graphics+compute, compute only,
-        // transfer only.
-        let gpu = [
-            family(Q::GRAPHICS | Q::COMPUTE | Q::TRANSFER, 16),
-            family(Q::COMPUTE | Q::TRANSFER, 8),
-            family(Q::TRANSFER, 2),
-        ];
-        assert_eq!(dedicated_compute_family(&gpu), Some(1));
-        // lavapipe: one family of everything.
-        let one = [family(Q::GRAPHICS | Q::COMPUTE | Q::TRANSFER, 1)];
-        assert_eq!(dedicated_compute_family(&one), None);
-        // A compute family with no queues does not count.
-        let empty = [family(Q::GRAPHICS | Q::COMPUTE, 1), family(Q::COMPUTE, 0)];
-        assert_eq!(dedicated_compute_family(&empty), None);
-    }
-}
-
 /// Owns the logical device; destroys it when dropped.
 pub(crate) struct DeviceOwner {
     pub device: ash::Device,
@@ -298,5 +266,37 @@ impl Drop for DeviceOwner {
         // SAFETY: every object created from this device was destroyed by the
         // owners dropped before this one, and the device is idle.
         unsafe { self.device.destroy_device(None) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn family(flags: vk::QueueFlags, count: u32) -> vk::QueueFamilyProperties {
+        vk::QueueFamilyProperties {
+            queue_flags: flags,
+            queue_count: count,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_async_lane_takes_a_compute_family_without_graphics() {
+        use vk::QueueFlags as Q;
+        // A discrete GPU's usual layout: graphics+compute, compute only,
+        // transfer only.
+        let gpu = [
+            family(Q::GRAPHICS | Q::COMPUTE | Q::TRANSFER, 16),
+            family(Q::COMPUTE | Q::TRANSFER, 8),
+            family(Q::TRANSFER, 2),
+        ];
+        assert_eq!(dedicated_compute_family(&gpu), Some(1));
+        // lavapipe: one family of everything.
+        let one = [family(Q::GRAPHICS | Q::COMPUTE | Q::TRANSFER, 1)];
+        assert_eq!(dedicated_compute_family(&one), None);
+        // A compute family with no queues does not count.
+        let empty = [family(Q::GRAPHICS | Q::COMPUTE, 1), family(Q::COMPUTE, 0)];
+        assert_eq!(dedicated_compute_family(&empty), None);
     }
 }
