@@ -207,7 +207,7 @@ enum Res {
     Buffer(BufferHandle),
 }
 
-fn run_case(
+pub(crate) fn run_case(
     ctx: &Context,
     kit: &Kit,
     n_images: usize,

@@ -306,7 +306,7 @@ fn the_verifier_names_the_resource_the_pass_and_the_hazard() {
 /// lavapipe under synchronization validation: the layer reports them too.
 #[test]
 fn flagged_mutants_executed_on_lavapipe_are_reported_by_synchronization_validation() {
-    use crate::graph_random::{normalize, run_case_with, strategy, Kit};
+    use crate::graph_random::{normalize, run_case, run_case_with, strategy, Kit};
     use lanterna::{Context, ContextDesc, Validation, ValidationLog};
     use proptest::strategy::{Strategy, ValueTree};
     use proptest::test_runner::TestRunner;
@@ -349,7 +349,12 @@ fn flagged_mutants_executed_on_lavapipe_are_reported_by_synchronization_validati
             let _ = run_case_with(&ctx, &kit, n_images, n_buffers, &planned, &mut |_, p| {
                 m.apply(p)
             });
-            if log.take().is_empty() {
+            let reported = !log.take().is_empty();
+            // A clean frame puts back what the mutant left wrong (the
+            // imported image's layout), so the next mutant is judged alone.
+            let _ = run_case(&ctx, &kit, n_images, n_buffers, &planned);
+            let _ = log.take();
+            if !reported {
                 unconfirmed.push(*m);
             } else {
                 confirmed += 1;
