@@ -266,6 +266,8 @@ fn run_frames(ctx: &lanterna::Context, asynchronous: bool) -> lanterna::Result<V
     )?;
     let mut runner = GraphRunner::new(ctx)?;
     runner.set_async_queue(asynchronous);
+    // Pass times across both lanes (reset from the host where it can).
+    let profiled = runner.set_profiling(true);
     let mut frames = Vec::new();
     for k in 0..3 {
         let mut g = RenderGraph::new();
@@ -309,6 +311,11 @@ fn run_frames(ctx: &lanterna::Context, asynchronous: bool) -> lanterna::Result<V
         let plan = runner.plan(&mut g)?;
         assert_eq!(plan.submissions.len() > 1, asynchronous, "{plan:#?}");
         frames.push(runner.run(g)?.image_bytes(out).expect("read back").to_vec());
+    }
+    if profiled {
+        let times = runner.pass_times().expect("the frames were timed");
+        let names: Vec<&str> = times.iter().map(|t| t.pass.as_str()).collect();
+        assert_eq!(names, ["sky", "filter", "raster", "combine"]);
     }
     Ok(frames)
 }

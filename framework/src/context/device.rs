@@ -31,6 +31,11 @@ pub struct DeviceInfo {
     /// Whether samplers may filter anisotropically (`samplerAnisotropy`,
     /// enabled when offered; up to `limits.max_sampler_anisotropy`).
     pub sampler_anisotropy: bool,
+    /// Whether queries can be reset from the host (`hostQueryReset`,
+    /// enabled when offered): pass timestamps are then reset before any
+    /// queue runs, so an async lane's submissions need not wait for the
+    /// main lane's first one to stamp.
+    pub host_query_reset: bool,
     /// A queue family with compute and no graphics, whose first queue the
     /// context opens for render graphs' async lane; `None`: the device has
     /// none (the async lane is then a second submission to the main queue).
@@ -192,6 +197,7 @@ fn check(
             list_restart,
             timestamp_bits: families[queue_family].timestamp_valid_bits,
             sampler_anisotropy,
+            host_query_reset: f12.host_query_reset == vk::TRUE,
             compute_family,
         },
     })
@@ -228,7 +234,9 @@ impl DeviceOwner {
                     .queue_priorities(&priorities),
             );
         }
-        let mut f12 = vk::PhysicalDeviceVulkan12Features::default().timeline_semaphore(true);
+        let mut f12 = vk::PhysicalDeviceVulkan12Features::default()
+            .timeline_semaphore(true)
+            .host_query_reset(candidate.info.host_query_reset);
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true)

@@ -415,7 +415,13 @@ impl<'a> GraphRunner<'a> {
                 begun.push(cmd);
                 if si == 0 && profiling {
                     if let Some(profile) = &mut slot.profile {
-                        profile.begin(&device, cmd, frame_number, profile_names.clone());
+                        let host_reset = shared.info.host_query_reset;
+                        profile.begin(
+                            &device,
+                            (host_reset, cmd),
+                            frame_number,
+                            profile_names.clone(),
+                        );
                     }
                 }
                 let profile = if profiling {

@@ -83,18 +83,27 @@ impl SlotProfile {
         2 * passes as u32 <= self.capacity
     }
 
-    /// Starts frame `frame` of `names`: resets the queries it will write.
+    /// Starts frame `frame` of `names`: resets the queries it will write,
+    /// from the host where the device allows (`host_reset`: before any of
+    /// the frame's submissions runs, whichever queue stamps first), else at
+    /// the start of `cmd`, the frame's first command buffer.
     pub fn begin(
         &mut self,
         device: &ash::Device,
-        cmd: vk::CommandBuffer,
+        (host_reset, cmd): (bool, vk::CommandBuffer),
         frame: u64,
         names: Vec<String>,
     ) {
-        // SAFETY: the slot's last frame finished (its fence was waited for),
-        // so none of these queries is in use; recording is outside any
-        // rendering scope.
-        unsafe { device.cmd_reset_query_pool(cmd, self.pool, 0, 2 * names.len() as u32) };
+        let count = 2 * names.len() as u32;
+        if host_reset {
+            // SAFETY: the slot's last frame finished (its fence was waited
+            // for), so none of these queries is in use; hostQueryReset is
+            // enabled.
+            unsafe { device.reset_query_pool(self.pool, 0, count) };
+        } else {
+            // SAFETY: as above; recording is outside any rendering scope.
+            unsafe { device.cmd_reset_query_pool(cmd, self.pool, 0, count) };
+        }
         self.pending = names;
         self.frame = frame;
     }
