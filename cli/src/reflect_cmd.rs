@@ -9,9 +9,7 @@ use lanterna::vertex::VertexLayout;
 use lanterna::Stage;
 use serde_json::{json, Value};
 
-/// The most bytes a SPIR-V file given to `lanterna reflect` may hold
-/// (64 MiB; the largest real module measured is under 2 MiB).
-pub const SPIRV_FILE_LIMIT: u64 = 64 << 20;
+use lanterna::shader::SPIRV_FILE_LIMIT;
 
 /// Reflects `path`; the text (or JSON) to print, or a one-line error.
 pub fn run(path: &Path, as_json: bool) -> Result<String, String> {

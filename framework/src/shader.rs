@@ -32,6 +32,11 @@ fn glsl_stage(stage: Stage, name: &str) -> Result<ShaderStage> {
 /// The SPIR-V magic number, first word of every module.
 pub const SPIRV_MAGIC: u32 = 0x0723_0203;
 
+/// The most bytes a `.spv` file may hold for [`ShaderModule::from_spv_file`]
+/// and `lanterna reflect` (64 MiB; the largest real module measured is
+/// under 2 MiB).
+pub const SPIRV_FILE_LIMIT: u64 = 64 << 20;
+
 /// A `VkShaderModule` with the name it is known by in error messages.
 pub struct ShaderModule {
     shared: Arc<Shared>,
@@ -71,6 +76,35 @@ impl ShaderModule {
             reflection,
             content_hash: h.finish(),
         })
+    }
+
+    /// Creates a module from the bytes of a `.spv` file (either byte
+    /// order, as SPIR-V allows) and reflects it; a length that is not whole
+    /// words, or a malformed module, is an
+    /// [`Error::Reflect`](crate::Error::Reflect) naming `name`.
+    ///
+    /// ```
+    /// # fn main() -> lanterna::Result<()> {
+    /// let ctx = lanterna::Context::new()?;
+    /// let bytes: Vec<u8> = lanterna_shaders::TRIANGLE_VERT.iter().flat_map(|w| w.to_le_bytes()).collect();
+    /// let module = lanterna::ShaderModule::from_spv(&ctx, "triangle.vert.spv", &bytes)?;
+    /// assert_eq!(module.reflection().stage, lanterna::Stage::Vertex);
+    /// # Ok(())
+    /// # }
+    /// ```
+    pub fn from_spv(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Self> {
+        let words = reflect::words_from_bytes(bytes, name)?;
+        Self::new(ctx, name, &words)
+    }
+
+    /// Reads a `.spv` file as hostile input (a regular file of at most
+    /// [`SPIRV_FILE_LIMIT`] bytes: a FIFO, a device or a directory is an
+    /// [`Error::File`](crate::Error::File) with its path) and creates the
+    /// module, named by the path.
+    pub fn from_spv_file(ctx: &Context, path: impl AsRef<std::path::Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let bytes = crate::files::read_bounded(path, SPIRV_FILE_LIMIT)?;
+        Self::from_spv(ctx, &path.display().to_string(), &bytes)
     }
 
     /// Compiles GLSL 450 `source` for `stage` (vertex, fragment or compute)

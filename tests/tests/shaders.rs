@@ -110,3 +110,58 @@ fn gl_vertex_index_compiles_as_uint() {
     let words = compile_glsl(source, ShaderStage::Vertex, "index.vert").unwrap();
     spirv_val(&words, "index_vert");
 }
+
+/// `.spv` files and bytes: a real module from the outside corpus loads by
+/// path; bytes of a compiled module load in either byte order; a FIFO or a
+/// device is refused with its path, odd bytes with the module's name.
+#[test]
+fn shader_modules_come_from_spv_bytes_and_files_and_hostile_paths_are_refused() {
+    let corpus = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/corpus/spirv-sascha-willems");
+    let file = walk(&corpus)
+        .into_iter()
+        .find(|p| p.extension().is_some_and(|x| x == "spv"))
+        .expect("a .spv file in the corpus");
+    lanterna_tests::with_context(|ctx| {
+        let module = lanterna::ShaderModule::from_spv_file(ctx, &file)?;
+        assert_eq!(module.name(), file.display().to_string());
+        let le: Vec<u8> = lanterna_shaders::TRIANGLE_FRAG
+            .iter()
+            .flat_map(|w| w.to_le_bytes())
+            .collect();
+        let be: Vec<u8> = lanterna_shaders::TRIANGLE_FRAG
+            .iter()
+            .flat_map(|w| w.to_be_bytes())
+            .collect();
+        for bytes in [&le, &be] {
+            let m = lanterna::ShaderModule::from_spv(ctx, "triangle.frag.spv", bytes)?;
+            assert_eq!(m.reflection().stage, lanterna::Stage::Fragment);
+        }
+        let odd =
+            lanterna::ShaderModule::from_spv(ctx, "odd.spv", &le[..le.len() - 1]).unwrap_err();
+        assert!(
+            matches!(odd, lanterna::Error::Reflect(_)) && odd.to_string().contains("odd.spv"),
+            "{odd}"
+        );
+        let dev = lanterna::ShaderModule::from_spv_file(ctx, "/dev/zero").unwrap_err();
+        assert!(
+            matches!(dev, lanterna::Error::File(_)) && dev.to_string().contains("/dev/zero"),
+            "{dev}"
+        );
+        Ok(())
+    });
+}
+
+fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out.sort();
+    out
+}
