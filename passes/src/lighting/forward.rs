@@ -391,7 +391,9 @@ impl ForwardLighting {
     /// generic draws bind, less what the variant does not read (`scene`
     /// supplies the camera; the material's and the lights' values are the
     /// variant's own). `irradiance` serves the cubemap ambient model,
-    /// `textures` a textured variant.
+    /// `textures` a textured variant. Vertex inputs, culling and winding
+    /// as [`ForwardLighting::draw`] (or [`ForwardLighting::draw_textured`]
+    /// for a textured variant).
     pub fn draw_variant<'a>(
         &'a self,
         variant: &'a ForwardVariant,
@@ -462,15 +464,34 @@ impl ForwardLighting {
         )
     }
 
-    /// The declared draw of `mesh` (position/normal/uv vertices with an
-    /// [`Instance`] binding) lit by `scene` with `material`. Add it to a
-    /// graphics pass with `PassBuilder::draw`.
+    /// The declared draw of `mesh` lit by `scene` with `material`. Add it
+    /// to a graphics pass with `PassBuilder::draw`.
+    ///
+    /// - **Vertex inputs** (`shaders/glsl/forward.vert`): binding 0 per
+    ///   vertex `vec3 inPosition` (location 0), `vec3 inNormal` (1),
+    ///   `vec2 inUV` (2), as [`LitVertex`](crate::shapes::LitVertex) lays
+    ///   them out; binding 1 per instance, [`Instance`]: `vec3 inOffset` (3),
+    ///   `float inScale` (4), `vec4 inRotation` (5, a quaternion). A mesh
+    ///   without an instance buffer is refused when the graph builds the
+    ///   pipeline, naming the missing inputs.
+    /// - **Culling and winding**: back faces are culled; front faces are
+    ///   counter-clockwise as the framebuffer sees them (Vulkan's y points
+    ///   down, so counter-clockwise seen from the camera with a projection
+    ///   that flips y, as glam's `vulkan::perspective` does). A floor wound
+    ///   the other way vanishes: give it the other winding, call
+    ///   `.front_face(vk::FrontFace::CLOCKWISE)` on the returned draw, or
+    ///   `.cull(vk::CullModeFlags::NONE)` to draw both faces (a back face
+    ///   is then lit with its front's normal, not flipped).
     pub fn draw<'a>(&'a self, mesh: &'a Mesh, scene: &'a Buffer, material: &'a Buffer) -> Draw<'a> {
         self.draw_with_irradiance(mesh, scene, material, &self.black_cube)
     }
 
     /// The declared draw of a mesh of [`TangentVertex`] vertices (with an
-    /// [`Instance`] binding) whose material has textures.
+    /// [`Instance`] binding) whose material has textures. Inputs
+    /// (`shaders/glsl/forward_textured.vert`): `vec3 inPosition` (0),
+    /// `vec3 inNormal` (1), `vec4 inTangent` (2), `vec2 inUV` (3), then the
+    /// instance's `vec3 inOffset` (4), `float inScale` (5), `vec4
+    /// inRotation` (6). Culling and winding as [`ForwardLighting::draw`].
     pub fn draw_textured<'a>(
         &'a self,
         mesh: &'a Mesh,
