@@ -85,3 +85,28 @@ fn each_pass_that_ran_has_its_gpu_time() {
     let table = format_pass_times(&times[1]);
     assert!(table.starts_with("pass") && table.contains("copy a to b") && table.contains("total"));
 }
+
+/// The first frame of a plan is marked as warm-up (one-time costs in its
+/// times); later frames of that plan are not, and the table says so.
+#[test]
+fn the_first_frame_of_a_plan_is_marked_warm_up() {
+    let marks = try_with_context(Validation::Off, |ctx| {
+        let mut runner = GraphRunner::new(ctx)?;
+        assert!(runner.set_profiling(true));
+        let mut marks = Vec::new();
+        for size in [64, 64, 32, 64] {
+            let (g, b) = frame(size);
+            runner.run(g)?.rgba8(b)?;
+            let times = runner.pass_times().expect("timed");
+            marks.push(times.iter().all(|t| t.warm_up));
+            let table = format_pass_times(times);
+            assert_eq!(
+                table.contains("first frame of its plan"),
+                *marks.last().unwrap()
+            );
+        }
+        Ok(marks)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(marks, [true, false, true, false]);
+}

@@ -85,6 +85,8 @@ pub struct GraphRunner<'a> {
     pub(super) histories: HashMap<String, HistoryImages>,
     /// How plans order independent passes.
     pub(super) order: super::order::Order,
+    /// Shapes this runner has run a frame of.
+    pub(super) warm: std::collections::HashSet<u64>,
     /// Whether compute passes that ask for it run on an async lane.
     pub(super) async_lane: bool,
     /// The main and async lanes' timeline semaphores (made with the first
@@ -142,6 +144,12 @@ impl<'a> GraphRunner<'a> {
         graph.finish_declaration()?;
         let shape = self.shape_of(&graph.desc);
         let mut plan = self.plan_of_shape(&graph.desc, shape)?;
+        // The first frame of a shape is a warm-up (pass times marked so).
+        // Bounded: a program of ever new shapes forgets them.
+        if self.warm.len() >= 4096 {
+            self.warm.clear();
+        }
+        let new_plan = self.warm.insert(shape);
         {
             let mut edited = (*plan).clone();
             edit(&mut edited);
@@ -419,7 +427,7 @@ impl<'a> GraphRunner<'a> {
                         profile.begin(
                             &device,
                             (host_reset, cmd),
-                            frame_number,
+                            (frame_number, new_plan),
                             profile_names.clone(),
                         );
                     }

@@ -15,6 +15,10 @@ pub struct PassTime {
     pub pass: String,
     /// From its first command to its last, on the device.
     pub gpu: Duration,
+    /// Whether the frame was the first its runner ran with this plan: its
+    /// times include one-time costs (a driver compiling pipelines on first
+    /// use, caches warming), so time a later frame to measure.
+    pub warm_up: bool,
 }
 
 /// The passes' times as a table: one line per pass (name, milliseconds),
@@ -35,6 +39,11 @@ pub fn format_pass_times(times: &[PassTime]) -> String {
         "total",
         total.as_secs_f64() * 1e3
     ));
+    if times.iter().any(|t| t.warm_up) {
+        out.push_str(
+            "(the first frame of its plan: one-time costs included; time a later frame)\n",
+        );
+    }
     out
 }
 
@@ -47,6 +56,8 @@ pub(crate) struct SlotProfile {
     /// The frame number and times of the slot's last finished frame.
     pub results: Option<(u64, Vec<PassTime>)>,
     frame: u64,
+    /// Whether the pending frame is the first of its plan.
+    warm_up: bool,
     /// Nanoseconds a tick.
     period_ns: f32,
     /// Valid bits of a timestamp.
@@ -73,6 +84,7 @@ impl SlotProfile {
             pending: Vec::new(),
             results: None,
             frame: 0,
+            warm_up: false,
             period_ns,
             valid_bits,
         })
@@ -91,7 +103,7 @@ impl SlotProfile {
         &mut self,
         device: &ash::Device,
         (host_reset, cmd): (bool, vk::CommandBuffer),
-        frame: u64,
+        (frame, warm_up): (u64, bool),
         names: Vec<String>,
     ) {
         let count = 2 * names.len() as u32;
@@ -106,6 +118,7 @@ impl SlotProfile {
         }
         self.pending = names;
         self.frame = frame;
+        self.warm_up = warm_up;
     }
 
     /// Writes the timestamp before (`end` false) or after pass `index`.
@@ -151,6 +164,7 @@ impl SlotProfile {
                 PassTime {
                     pass,
                     gpu: Duration::from_nanos((ticks as f64 * period_ns as f64) as u64),
+                    warm_up: self.warm_up,
                 }
             })
             .collect();

@@ -42,6 +42,7 @@ impl<'a> GraphRunner<'a> {
             recording_time: std::time::Duration::ZERO,
             histories: HashMap::new(),
             order: super::order::Order::Declaration,
+            warm: std::collections::HashSet::new(),
             async_lane: ctx.shared.async_queue.is_some(),
             timelines: None,
             timeline_values: [0, 0],
