@@ -17,7 +17,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::compile::{compile_file_expanded, CompileError, GlslOptions, ShaderStage};
+use crate::compile::{compile_file_as, CompileError, GlslOptions, ShaderStage};
 
 /// One shader compiled by [`Shaders::compile`].
 #[derive(Debug, Clone)]
@@ -43,6 +43,11 @@ pub struct Shaders {
     options: GlslOptions,
     output: String,
     embed_sources: bool,
+    /// Files left out.
+    excluded: Vec<String>,
+    /// Per file: its stage (for a file whose extension names none) and
+    /// defines of its own.
+    files: Vec<(String, Option<ShaderStage>, Vec<(String, String)>)>,
 }
 
 impl Shaders {
@@ -54,7 +59,47 @@ impl Shaders {
             options: GlslOptions::default(),
             output: "shaders.rs".to_string(),
             embed_sources: false,
+            excluded: Vec::new(),
+            files: Vec::new(),
         }
+    }
+
+    /// Leaves `file` (a name within the directory) out: one another tool
+    /// compiles, or one meant to be `#include`d only.
+    pub fn exclude(mut self, file: &str) -> Self {
+        self.excluded.push(file.to_string());
+        self
+    }
+
+    /// Compiles `file` as `stage` whatever its extension (`sky.glsl` as a
+    /// fragment shader, say), which also adds it when its extension names
+    /// no stage.
+    pub fn stage_of(mut self, file: &str, stage: ShaderStage) -> Self {
+        self.file_entry(file).1 = Some(stage);
+        self
+    }
+
+    /// Defines a macro for `file` alone (beside [`Shaders::define`]'s, which
+    /// every shader gets; the file's wins).
+    pub fn define_for(mut self, file: &str, name: &str, value: &str) -> Self {
+        self.file_entry(file)
+            .2
+            .push((name.to_string(), value.to_string()));
+        self
+    }
+
+    fn file_entry(
+        &mut self,
+        file: &str,
+    ) -> &mut (String, Option<ShaderStage>, Vec<(String, String)>) {
+        let at = match self.files.iter().position(|f| f.0 == file) {
+            Some(i) => i,
+            None => {
+                self.files.push((file.to_string(), None, Vec::new()));
+                self.files.len() - 1
+            }
+        };
+        &mut self.files[at]
     }
 
     /// Adds a directory for `#include` (the shader's own directory is
@@ -85,10 +130,19 @@ impl Shaders {
     /// Compiles every shader, in file-name order; every error, not just the
     /// first.
     pub fn compile(&self) -> Result<Vec<Compiled>, Vec<CompileError>> {
+        let name_of = |p: &Path| {
+            p.file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        };
+        let staged = |p: &Path| self.files.iter().find(|f| f.0 == name_of(p));
         let mut files: Vec<PathBuf> = match std::fs::read_dir(&self.dir) {
             Ok(entries) => entries
                 .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| ShaderStage::of_path(p).is_some())
+                .filter(|p| {
+                    ShaderStage::of_path(p).is_some() || staged(p).is_some_and(|f| f.1.is_some())
+                })
+                .filter(|p| !self.excluded.contains(&name_of(p)))
                 .collect(),
             Err(e) => {
                 return Err(vec![CompileError {
@@ -109,8 +163,19 @@ impl Shaders {
                 .file_name()
                 .map(|f| f.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            let stage = ShaderStage::of_path(&path).unwrap_or(ShaderStage::Vertex);
-            match compile_file_expanded(&path, &self.options) {
+            let own = staged(&path);
+            let stage = own
+                .and_then(|f| f.1)
+                .or_else(|| ShaderStage::of_path(&path))
+                .unwrap_or(ShaderStage::Vertex);
+            let mut options = self.options.clone();
+            if let Some(f) = own {
+                for (k, v) in &f.2 {
+                    options.defines.retain(|(name, _)| name != k);
+                    options.defines.push((k.clone(), v.clone()));
+                }
+            }
+            match compile_file_as(&path, stage, &options) {
                 Ok((words, expanded)) => {
                     let mut files = vec![path.clone()];
                     files.extend(expanded.files);
@@ -123,7 +188,7 @@ impl Shaders {
                         files,
                     })
                 }
-                Err(e) => errors.push(e),
+                Err(e) => errors.extend(e),
             }
         }
         if errors.is_empty() {
@@ -165,9 +230,10 @@ impl Shaders {
     }
 
     /// For `build.rs`: compiles, writes `OUT_DIR/<output>`, tells cargo
-    /// what to watch, and returns what was compiled; on errors prints each
-    /// as a cargo warning and panics with all of them (the build fails with
-    /// `file:line:column: message` lines).
+    /// what to watch, and returns what was compiled. On errors it reports
+    /// every one, of every file, as a `file:line:column: message` line
+    /// through cargo's error channel (`cargo::error=`), and ends the build
+    /// script with exit code 1: no panic, no backtrace.
     pub fn run(&self) -> Vec<Compiled> {
         self.run_with(|_| String::new())
     }
@@ -182,11 +248,10 @@ impl Shaders {
         let compiled = match self.compile() {
             Ok(c) => c,
             Err(errors) => {
-                for e in &errors {
-                    println!("cargo:warning={e}");
+                for line in report(&errors) {
+                    println!("cargo::error={line}");
                 }
-                let list: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
-                panic!("GLSL compilation failed:\n{}", list.join("\n"));
+                std::process::exit(1);
             }
         };
         for c in &compiled {
@@ -199,10 +264,27 @@ impl Shaders {
         let out_dir = std::env::var_os("OUT_DIR").expect("OUT_DIR is set for build scripts");
         let dest = Path::new(&out_dir).join(&self.output);
         if let Err(e) = std::fs::write(&dest, text) {
-            panic!("cannot write {}: {e}", dest.display());
+            println!("cargo::error=cannot write {}: {e}", dest.display());
+            std::process::exit(1);
         }
         compiled
     }
+}
+
+/// One line an error, as [`Shaders::run`] reports them: `file:line:column:
+/// message`, a multi-line message (naga's source excerpt) folded onto it.
+pub fn report(errors: &[CompileError]) -> Vec<String> {
+    errors
+        .iter()
+        .map(|e| {
+            e.to_string()
+                .lines()
+                .map(str::trim_end)
+                .filter(|l| !l.is_empty())
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .collect()
 }
 
 /// `sky-box.frag` → `SKY_BOX_FRAG`.

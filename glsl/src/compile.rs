@@ -203,18 +203,32 @@ pub fn compile_file_expanded(
             message: "the file's extension names no stage: use .vert, .frag or .comp".into(),
         });
     };
-    let source = std::fs::read_to_string(path).map_err(|e| CompileError {
-        name: name.clone(),
-        stage,
-        phase: CompilePhase::Include,
-        line: None,
-        column: None,
-        message: format!("cannot read it: {e}"),
+    compile_file_as(path, stage, options).map_err(merge)
+}
+
+/// Compiles the GLSL file at `path` as `stage` (whatever its extension),
+/// its `#include`s expanded; every error, each with its own file, line and
+/// column (naga reports several parse errors at once).
+pub fn compile_file_as(
+    path: &Path,
+    stage: ShaderStage,
+    options: &GlslOptions,
+) -> Result<(Vec<u32>, Expanded), Vec<CompileError>> {
+    let name = path.display().to_string();
+    let source = std::fs::read_to_string(path).map_err(|e| {
+        vec![CompileError {
+            name: name.clone(),
+            stage,
+            phase: CompilePhase::Include,
+            line: None,
+            column: None,
+            message: format!("cannot read it: {e}"),
+        }]
     })?;
     let mut options = options.clone();
     options.dir = path.parent().map(Path::to_path_buf);
-    let expanded = expand_source(&source, stage, &name, &options)?;
-    let words = compile_expanded(&expanded, stage, &name, &options)?;
+    let expanded = expand_source(&source, stage, &name, &options).map_err(|e| vec![e])?;
+    let words = compile_expanded_all(&expanded, stage, &name, &options)?;
     Ok((words, expanded))
 }
 
@@ -240,6 +254,24 @@ fn compile_expanded(
     name: &str,
     options: &GlslOptions,
 ) -> Result<Vec<u32>, CompileError> {
+    compile_expanded_all(expanded, stage, name, options).map_err(merge)
+}
+
+/// Errors as one: the first's place, every message (what the one-error
+/// functions report).
+fn merge(mut errors: Vec<CompileError>) -> CompileError {
+    let messages: Vec<String> = errors.iter().map(|e| e.message.clone()).collect();
+    let mut first = errors.remove(0);
+    first.message = messages.join("; ");
+    first
+}
+
+fn compile_expanded_all(
+    expanded: &Expanded,
+    stage: ShaderStage,
+    name: &str,
+    options: &GlslOptions,
+) -> Result<Vec<u32>, Vec<CompileError>> {
     let source = expanded.text.as_str();
     // A position in the expanded text, as the file and line it came from.
     let fail = |phase, line: Option<u32>, column: Option<u32>, message: String| {
@@ -262,26 +294,25 @@ fn compile_expanded(
         naga_options.defines.insert(k.clone(), v.clone());
     }
     let module = frontend.parse(&naga_options, source).map_err(|errors| {
-        let first = errors.errors.first();
-        let loc = first.and_then(|e| {
-            let span = e.meta;
-            // Spans that fall outside the source carry no position.
-            span.to_range()
-                .filter(|r| r.start <= source.len() && source.is_char_boundary(r.start))
-                .map(|_| span.location(source))
-        });
-        let message = errors
+        // Every error, each at its own place.
+        errors
             .errors
             .iter()
-            .map(|e| e.kind.to_string())
+            .map(|e| {
+                let span = e.meta;
+                // Spans that fall outside the source carry no position.
+                let loc = span
+                    .to_range()
+                    .filter(|r| r.start <= source.len() && source.is_char_boundary(r.start))
+                    .map(|_| span.location(source));
+                fail(
+                    CompilePhase::Parse,
+                    loc.map(|l| l.line_number),
+                    loc.map(|l| l.line_position),
+                    e.kind.to_string(),
+                )
+            })
             .collect::<Vec<_>>()
-            .join("; ");
-        fail(
-            CompilePhase::Parse,
-            loc.map(|l| l.line_number),
-            loc.map(|l| l.line_position),
-            message,
-        )
     })?;
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
@@ -298,12 +329,12 @@ fn compile_expanded(
                     .is_some_and(|r| r.start <= source.len() && source.is_char_boundary(r.start))
             })
             .map(|s| s.location(source));
-        fail(
+        vec![fail(
             CompilePhase::Validate,
             loc.map(|l| l.line_number),
             loc.map(|l| l.line_position),
             error_chain(&e),
-        )
+        )]
     })?;
     let mut spv_options = naga::back::spv::Options {
         lang_version: SPIRV_VERSION,
@@ -320,7 +351,7 @@ fn compile_expanded(
         entry_point: "main".to_string(),
     };
     naga::back::spv::write_vec(&module, &info, &spv_options, Some(&pipeline))
-        .map_err(|e| fail(CompilePhase::Write, None, None, e.to_string()))
+        .map_err(|e| vec![fail(CompilePhase::Write, None, None, e.to_string())])
 }
 
 /// The error and its sources, joined with ": ".

@@ -41,7 +41,7 @@ mod compile;
 mod include;
 
 pub use compile::{
-    compile, compile_file, compile_file_expanded, compile_glsl, compile_glsl_with, CompileError,
-    CompilePhase, GlslOptions, ShaderStage, SPIRV_VERSION,
+    compile, compile_file, compile_file_as, compile_file_expanded, compile_glsl, compile_glsl_with,
+    CompileError, CompilePhase, GlslOptions, ShaderStage, SPIRV_VERSION,
 };
 pub use include::{expand, Expanded, IncludeError};

@@ -164,3 +164,45 @@ fn the_build_helper_compiles_a_directory_and_reports_every_error() {
     assert!(shown[0].contains("x.vert:2:"), "{shown:?}");
     assert!(shown[1].contains("y.frag:3:"), "{shown:?}");
 }
+
+/// The build helper's per-file options (a file left out, a file of another
+/// extension given its stage, a define for one file) and its errors: every
+/// error of every file (as many as naga reports for each), each at its own
+/// line and column, one line apiece.
+#[test]
+fn the_build_helper_takes_per_file_options_and_reports_every_error() {
+    let good = "#version 450\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(1.0); }\n";
+    let needs_define =
+        "#version 450\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(TINT); }\n";
+    let broken = "#version 450\nlayout(location = 0) out vec4 c;\nvoid main() {\n    c = undefined_one;\n}\n";
+    let broken_too = "#version 450\nlayout(location = 0) out vec4 c;\nvoid main() {\n\n    c = vec4(1.0) +;\n}\n";
+    let dir = tree(
+        "build-options",
+        &[
+            ("a.frag", broken),
+            ("b.frag", broken_too),
+            ("c.frag", needs_define),
+            ("sky.glsl", good),
+            ("other.frag", "not glsl at all"),
+        ],
+    );
+    let shaders = Shaders::new(&dir)
+        .exclude("other.frag")
+        .stage_of("sky.glsl", lanterna::glsl::ShaderStage::Fragment)
+        .define_for("c.frag", "TINT", "0.5");
+    let errors = shaders.compile().unwrap_err();
+    let lines = lanterna::glsl::build::report(&errors);
+    // Both files' errors, at their lines; nothing of the excluded file.
+    assert_eq!(lines.len(), 2, "{lines:#?}");
+    assert!(lines[0].contains("a.frag:4:"), "{lines:#?}");
+    assert!(lines[1].contains("b.frag:5:"), "{lines:#?}");
+    assert!(lines.iter().all(|l| !l.contains('\n')));
+    // Fixed, everything else compiles: sky.glsl as a fragment shader,
+    // c.frag with its own define.
+    std::fs::write(dir.join("a.frag"), good).unwrap();
+    std::fs::write(dir.join("b.frag"), good).unwrap();
+    let compiled = shaders.compile().unwrap_or_else(|e| panic!("{e:?}"));
+    let files: Vec<&str> = compiled.iter().map(|c| c.file.as_str()).collect();
+    assert_eq!(files, ["a.frag", "b.frag", "c.frag", "sky.glsl"]);
+    assert_eq!(compiled[3].ident, "SKY_GLSL");
+}
