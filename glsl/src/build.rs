@@ -47,8 +47,11 @@ pub struct Shaders {
     excluded: Vec<String>,
     /// Per file: its stage (for a file whose extension names none) and
     /// defines of its own.
-    files: Vec<(String, Option<ShaderStage>, Vec<(String, String)>)>,
+    files: Vec<FileOptions>,
 }
+
+/// One file's own options: its name, its stage, its defines.
+type FileOptions = (String, Option<ShaderStage>, Vec<(String, String)>);
 
 impl Shaders {
     /// Every `.vert`, `.frag` and `.comp` file of `dir` (relative to the
