@@ -1,4 +1,4 @@
-//! The benchmark baseline: SCENES.md's lit-spheres written directly against
+//! The benchmark baseline: docs/scenes.md's lit-spheres written directly against
 //! ash — the same SPIR-V, the same vertex, index, instance and uniform
 //! bytes as Lanterna's path, and nothing of Lanterna's Vulkan layer in
 //! between (its crates only supply the CPU-side data). `lanterna bench

@@ -1,4 +1,4 @@
-//! `lanterna bench lit-spheres`: SCENES.md's lit-spheres through the render
+//! `lanterna bench lit-spheres`: docs/scenes.md's lit-spheres through the render
 //! graph and the forward lighting pass, timed as the scene prescribes (one
 //! warm-up frame, then each frame submitted and waited for).
 

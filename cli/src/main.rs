@@ -12,7 +12,7 @@
 //!
 //! `lanterna bench graph` prints the render graph's compile and execute
 //! costs; `lanterna bench lit-spheres [--frames 60] [--out PNG] [--json]`
-//! times SCENES.md's standard scene.
+//! times docs/scenes.md's standard scene.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -64,7 +64,7 @@ enum Command {
         window: lanterna_app::window::WindowArgs,
     },
     /// Run a benchmark: `graph` (render-graph compile and execute costs),
-    /// `lit-spheres` (SCENES.md's standard scene) or `many-draws` (N cubes,
+    /// `lit-spheres` (docs/scenes.md's standard scene) or `many-draws` (N cubes,
     /// each its own draw).
     Bench {
         /// Which benchmark.

@@ -1,5 +1,5 @@
 //! Scene files with metallic–roughness materials (`model = "pbr"`):
-//! shaded as SPEC.md writes it, and misplaced fields refused where they
+//! shaded as docs/lighting.md writes it, and misplaced fields refused where they
 //! stand.
 
 use std::path::Path;
@@ -50,7 +50,7 @@ material = "gold"
 #[test]
 fn a_pbr_material_in_a_scene_file_is_shaded_as_spec_md_writes_it() {
     use lanterna::glam::Vec3;
-    use lanterna_passes::lighting::pbr_spec::shade_pbr;
+    use lanterna_passes::lighting::pbr_equations::shade_pbr;
     use lanterna_passes::lighting::{Ambient, Light, MetallicRoughness};
     let scene = parse(Path::new("pbr.toml"), PBR).unwrap();
     assert!(scene.pbr_materials.contains_key("gold") && scene.materials.contains_key("matte"));

@@ -1,8 +1,8 @@
 //! Lanterna's passes, built on the safe API of the `lanterna` crate: the
-//! lighting passes ([`lighting`]: SPEC.md's equation forward and deferred,
+//! lighting passes ([`lighting`]: docs/lighting.md's equation forward and deferred,
 //! generic or specialized for the scene), image-based lighting
 //! ([`ibl`]: environments, SH projection, irradiance cubemaps), shapes,
-//! the deferred sample frame, SCENES.md's lit-spheres, the draw-heavy
+//! the deferred sample frame, docs/scenes.md's lit-spheres, the draw-heavy
 //! many-draws scene, and the debug triangle.
 //!
 //! ```

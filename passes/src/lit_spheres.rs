@@ -1,4 +1,4 @@
-//! SCENES.md's "lit-spheres": 100 instanced UV spheres lit by one
+//! docs/scenes.md's "lit-spheres": 100 instanced UV spheres lit by one
 //! directional light with hemispheric ambient, every number as the scene
 //! defines it.
 

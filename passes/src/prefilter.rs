@@ -1,6 +1,6 @@
 //! The environment as the metallic–roughness pass's specular light and as a
 //! background: the environment resampled into a sky cubemap, and that
-//! filtered into the prefiltered environment `S(r, ρ)` of SPEC.md — one mip
+//! filtered into the prefiltered environment `S(r, ρ)` of docs/lighting.md — one mip
 //! level a roughness step, GGX importance sampled, each sample read from
 //! the sky's mip level that matches its solid angle (filtered importance
 //! sampling) — by compute passes on the graph, one dispatch a level

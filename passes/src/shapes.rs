@@ -1,4 +1,4 @@
-//! Procedural meshes: UV spheres (as SCENES.md defines them), planes,
+//! Procedural meshes: UV spheres (as docs/scenes.md defines them), planes,
 //! cubes and tori.
 
 use lanterna::glam::{Vec2, Vec3};
@@ -19,7 +19,7 @@ pub struct LitVertex {
 /// A UV sphere of `radius`: `rings + 1` rows pole to pole of `segments + 1`
 /// vertices (the seam duplicated), indexed as a triangle list without the
 /// degenerate triangles at the poles, counter-clockwise seen from outside.
-/// SCENES.md's lit-spheres sphere is `uv_sphere(0.5, 64, 32)`: 2145
+/// docs/scenes.md's lit-spheres sphere is `uv_sphere(0.5, 64, 32)`: 2145
 /// vertices, 3968 triangles, 11904 indices.
 pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> (Vec<LitVertex>, Vec<u32>) {
     let mut vertices = Vec::with_capacity(((rings + 1) * (segments + 1)) as usize);

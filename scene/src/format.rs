@@ -177,7 +177,7 @@ pub struct EnvironmentDesc {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialDesc {
-    /// `phong` (default: SPEC.md's Phong or Blinn–Phong material) or `pbr`
+    /// `phong` (default: docs/lighting.md's Phong or Blinn–Phong material) or `pbr`
     /// (glTF's metallic–roughness: `base_color`, `metallic`, `roughness`,
     /// `emission`).
     pub model: Option<Spanned<String>>,

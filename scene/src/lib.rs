@@ -187,7 +187,7 @@ pub struct Scene {
     pub instances: Vec<(String, Option<String>, Instance)>,
     /// The image is sRGB-encoded, as a viewer shows glTF models (`true` for
     /// [`view::View::scene`]); `false`: the linear values as they are, as
-    /// SPEC.md's tests compare them (scene files).
+    /// docs/lighting.md's tests compare them (scene files).
     pub srgb: bool,
     /// The environment (of the sh2 or cubemap ambient model) is drawn
     /// behind the scene.

@@ -387,12 +387,12 @@ fn mesh_primitive_modes_draws_points_lines_and_triangles() {
 
 #[test]
 fn normal_maps_change_the_shading_with_generated_and_given_tangents() {
-    use lanterna_passes::lighting::Slot;
+    use lanterna_passes::lighting::TextureSlot;
     for name in ["NormalTangentTest", "NormalTangentMirrorTest"] {
         let (model, image) = golden(name);
         let mut flat = model.clone();
         for p in &mut flat.primitives {
-            p.material.textures[Slot::Normal as usize] = None;
+            p.material.textures[TextureSlot::Normal as usize] = None;
         }
         let plain = draw(&flat);
         let changed = image

@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 
 use lanterna::glam::Vec3;
-use lanterna_passes::lighting::pbr_spec::shade_pbr;
-use lanterna_passes::lighting::{MetallicRoughness, Slot};
+use lanterna_passes::lighting::pbr_equations::shade_pbr;
+use lanterna_passes::lighting::{MetallicRoughness, TextureSlot};
 use lanterna_scene::gltf_model::{base64, load, write_demo_model};
 use lanterna_scene::view::{render, View};
 
@@ -157,7 +157,7 @@ fn decode(v: u8) -> f32 {
 }
 
 /// What [`view`] shows of a flat surface facing it with `material`:
-/// SPEC.md's metallic–roughness equation on the CPU, sRGB-encoded.
+/// docs/lighting.md's metallic–roughness equation on the CPU, sRGB-encoded.
 fn expected(material: &MetallicRoughness) -> [f32; 3] {
     let v = view();
     let c = shade_pbr(Vec3::ZERO, Vec3::Z, v.eye, &v.lights, material, &v.ambient);
@@ -262,7 +262,7 @@ fn an_emissive_texture_is_the_emission() {
     };
     let path = write("emissive.gltf", &spec);
     assert!(
-        load(&path).unwrap().primitives[0].textures[Slot::Emissive as usize].is_some(),
+        load(&path).unwrap().primitives[0].textures[TextureSlot::Emissive as usize].is_some(),
         "the emissive texture is the material's"
     );
     let image = draw(&path);

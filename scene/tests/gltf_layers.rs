@@ -1,11 +1,11 @@
 //! The layered KHR_materials extensions: KHR_materials_clearcoat's white
 //! GGX lobe over a sphere, every pixel checked against the CPU
-//! evaluation of the extension's layering (pbr_spec), and a clearcoat in a
+//! evaluation of the extension's layering (pbr_equations), and a clearcoat in a
 //! white furnace still returning the environment; KHR_materials_transmission's
 //! thin wall over a red quad, checked the same way.
 
 use lanterna::glam::Vec3;
-use lanterna_passes::lighting::pbr_spec::{
+use lanterna_passes::lighting::pbr_equations::{
     shade_pbr, shade_pbr_over, Clearcoat, MetallicRoughness, Transmission,
 };
 use lanterna_passes::lighting::{Ambient, Light};
@@ -471,7 +471,7 @@ fn diffuse_transmission_lights_a_surface_from_behind_as_the_extension_defines() 
 
 #[test]
 fn a_sheen_lays_the_charlie_lobe_over_a_sphere_and_takes_its_energy() {
-    use lanterna_passes::lighting::pbr_spec::sheen_albedo;
+    use lanterna_passes::lighting::pbr_equations::sheen_albedo;
     // The lobe's albedo is a fraction of the light, more at grazing.
     for r in [0.2, 0.5, 1.0] {
         let (head_on, grazing) = (sheen_albedo(1.0, r), sheen_albedo(0.1, r));

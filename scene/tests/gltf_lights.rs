@@ -7,7 +7,7 @@
 use std::f32::consts::PI;
 
 use lanterna::glam::Vec3;
-use lanterna_passes::lighting::pbr_spec::{shade_pbr, MetallicRoughness};
+use lanterna_passes::lighting::pbr_equations::{shade_pbr, MetallicRoughness};
 use lanterna_passes::lighting::{Ambient, Light, MAX_LIGHTS};
 use lanterna_scene::gltf_model::{load, load_with, LoadOptions};
 use lanterna_scene::view::{builtin_sky, key_light, View};

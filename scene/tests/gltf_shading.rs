@@ -155,14 +155,15 @@ fn textures_at_grazing_angles_stay_sharp_with_anisotropic_filtering() {
     d["textures"] = json!([{"source": 0}]);
     d["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(&png))}]);
     let model = load(&write("stripes.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
-    let t = model.primitives[0].textures[lanterna_passes::lighting::Slot::BaseColor as usize]
+    let t = model.primitives[0].textures
+        [lanterna_passes::lighting::TextureSlot::BaseColor as usize]
         .expect("a base colour texture");
     assert_eq!(
         t.sampler.max_anisotropy, 16,
         "on by default in the glTF path"
     );
     let mut iso = model.clone();
-    iso.primitives[0].textures[lanterna_passes::lighting::Slot::BaseColor as usize]
+    iso.primitives[0].textures[lanterna_passes::lighting::TextureSlot::BaseColor as usize]
         .as_mut()
         .unwrap()
         .sampler
@@ -215,7 +216,7 @@ fn textures_at_grazing_angles_stay_sharp_with_anisotropic_filtering() {
 /// ior reflects more; the extensions' numbers out of range are refused.
 #[test]
 fn ior_and_specular_change_the_dielectric_as_their_extensions_define() {
-    use lanterna_passes::lighting::pbr_spec::shade_pbr;
+    use lanterna_passes::lighting::pbr_equations::shade_pbr;
     use lanterna_passes::lighting::{MetallicRoughness, PbrMaterial};
     let material = |ext: Value| {
         json!({

@@ -6,7 +6,7 @@
 //! colouring the reflection by its thickness; their number ranges.
 
 use lanterna::glam::Vec3;
-use lanterna_passes::lighting::pbr_spec::{shade_pbr, thin_film_fresnel, MetallicRoughness};
+use lanterna_passes::lighting::pbr_equations::{shade_pbr, thin_film_fresnel, MetallicRoughness};
 use lanterna_passes::lighting::{Ambient, Light};
 use lanterna_scene::gltf_model::load;
 use serde_json::json;

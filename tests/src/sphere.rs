@@ -1,5 +1,5 @@
 //! The orthographic unit sphere the lighting tests render: its normal is
-//! known at every pixel, so each pixel can be checked against SPEC.md on
+//! known at every pixel, so each pixel can be checked against docs/lighting.md on
 //! the CPU.
 
 use lanterna::glam::{Mat4, Vec3, Vec4};

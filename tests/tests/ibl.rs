@@ -5,7 +5,7 @@
 use lanterna::glam::Vec3;
 use lanterna::Validation;
 use lanterna_passes::ibl::{cube_direction, Environment, Ibl};
-use lanterna_passes::lighting::spec::sh2_irradiance;
+use lanterna_passes::lighting::equations::sh2_irradiance;
 use lanterna_tests::try_with_context;
 
 fn max_diff(a: &[Vec3], b: &[Vec3]) -> f32 {

@@ -1,4 +1,4 @@
-//! The forward lighting pass against SPEC.md evaluated on the CPU: an
+//! The forward lighting pass against docs/lighting.md evaluated on the CPU: an
 //! orthographic unit sphere, whose normal is known at every pixel, rendered
 //! on lavapipe and compared pixel by pixel (2/255) for every ambient model,
 //! both specular models, every light type and emission; each with the
@@ -8,7 +8,7 @@
 use lanterna::glam::Vec3;
 use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::vk;
-use lanterna_passes::lighting::spec::shade;
+use lanterna_passes::lighting::equations::shade;
 use lanterna_passes::lighting::{
     Ambient, ForwardLighting, Light, Material, SceneUniform, Shading, Specular,
 };
@@ -369,7 +369,7 @@ fn the_deferred_pass_matches_the_cpu_and_the_forward_pass() {
 
 /// Deferred shading with many lights: 40 coloured point lights (five times
 /// the Scene block's eight) around the orthographic sphere, every pixel
-/// against SPEC.md's equation on the CPU with all of them.
+/// against docs/lighting.md's equation on the CPU with all of them.
 #[test]
 fn deferred_shading_takes_dozens_of_point_lights() {
     use lanterna_passes::lighting::{DeferredLighting, PointLight};

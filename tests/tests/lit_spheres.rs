@@ -5,7 +5,7 @@
 
 use lanterna::glam::{Vec3, Vec4};
 use lanterna::graph::GraphRunner;
-use lanterna_passes::lighting::spec::shade;
+use lanterna_passes::lighting::equations::shade;
 use lanterna_passes::lit_spheres::{self, LitSpheres, EYE, RADIUS};
 use lanterna_passes::shapes::{uv_sphere, LitVertex};
 use lanterna_tests::raster::unorm;

@@ -1,4 +1,4 @@
-//! The metallic–roughness material against SPEC.md on the CPU: the
+//! The metallic–roughness material against docs/lighting.md on the CPU: the
 //! split-sum table computed on the GPU against a CPU integration (1 %), and
 //! an orthographic sphere (its normal known at every pixel) lit directly,
 //! in a white furnace (dielectric and metal), and as a smooth metal,
@@ -8,7 +8,7 @@ use lanterna::glam::Vec3;
 use lanterna::graph::{GraphRunner, ImageInfo, Output, RenderGraph};
 use lanterna::{vk, ResourceState};
 use lanterna_passes::ibl::{cube_direction, Environment};
-use lanterna_passes::lighting::pbr_spec::{
+use lanterna_passes::lighting::pbr_equations::{
     ibl_fresnel, prefiltered, shade_pbr, split_sum, SPLIT_SUM_SAMPLES,
 };
 use lanterna_passes::lighting::{

@@ -6,7 +6,7 @@ use lanterna::glam::{Vec2, Vec3, Vec4};
 use lanterna::graph::{GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::Mesh;
 use lanterna::{vk, Indices, Sampler, SamplerDesc, Topology};
-use lanterna_passes::lighting::spec::shade;
+use lanterna_passes::lighting::equations::shade;
 use lanterna_passes::lighting::{
     Ambient, ForwardLighting, Instance, Light, Material, MaterialTextures, SceneUniform,
     TangentVertex,

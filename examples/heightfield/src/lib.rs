@@ -25,7 +25,7 @@ use lanterna::vertex::Vertex;
 use lanterna::{
     vk, Buffer, ComputePipeline, Context, Indices, Mesh, Result, ShaderModule, Topology,
 };
-use lanterna_passes::lighting::spec::shade;
+use lanterna_passes::lighting::equations::shade;
 use lanterna_passes::lighting::{
     Ambient, ForwardInputs, ForwardLighting, ForwardObject, Instance, Light, Material, SceneUniform,
 };
@@ -235,7 +235,7 @@ impl<'c> Heightfield<'c> {
 
 /// The CPU's lit color at pixel `(px, py)` of a `width`×`rows` frame:
 /// the surface point under the pixel's center (orthographic, straight
-/// down), shaded by SPEC.md's equation with the terrain's analytic normal.
+/// down), shaded by docs/lighting.md's equation with the terrain's analytic normal.
 pub fn expected_lit(px: u32, py: u32, width: u32, rows: u32) -> Vec3 {
     let ndc_x = (px as f32 + 0.5) / width as f32 * 2.0 - 1.0;
     let ndc_y = (py as f32 + 0.5) / rows as f32 * 2.0 - 1.0;

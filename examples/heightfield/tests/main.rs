@@ -1,5 +1,5 @@
 //! The downstream example, run as a user runs it and checked by pixels:
-//! the lit terrain against SPEC.md's equation on the CPU, the tint against
+//! the lit terrain against docs/lighting.md's equation on the CPU, the tint against
 //! the palette's formula, and the binary's PNG against the library's frame,
 //! all under synchronization validation.
 

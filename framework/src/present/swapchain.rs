@@ -45,7 +45,7 @@ pub struct SwapchainDesc {
     pub vsync: bool,
     /// sRGB images (the hardware encodes linear colour as it is written,
     /// as a viewer of glTF models wants); else UNORM, which shows what a
-    /// headless render of SPEC.md's linear values writes to PNG.
+    /// headless render of docs/lighting.md's linear values writes to PNG.
     pub srgb: bool,
 }
 

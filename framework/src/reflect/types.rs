@@ -243,7 +243,7 @@ fn slot(scalar: Scalar, count: u32) -> Option<Vec<Option<(vk::Format, u32)>>> {
 pub const MAX_INTERFACE_SLOTS: u32 = 1024;
 
 /// The Vulkan format of a vertex attribute of `count` components of
-/// `scalar`, as SPEC.md gives them.
+/// `scalar`, as docs/lighting.md gives them.
 pub fn vertex_format(scalar: Scalar, count: u32) -> Option<vk::Format> {
     use vk::Format as F;
     use ScalarKind::*;

@@ -9,7 +9,7 @@ use lanterna::{vk, Buffer, Context, Image, Result, Sampler, SamplerDesc, ShaderM
 /// The most point lights [`DeferredLighting::declare_many`] shades with.
 pub const MAX_POINT_LIGHTS: usize = 256;
 
-/// A point light of [`DeferredLighting::declare_many`]: SPEC.md's point
+/// A point light of [`DeferredLighting::declare_many`]: docs/lighting.md's point
 /// light (range attenuation `clamp(1 − (d/range)⁴)² / d²`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointLight {

@@ -1,5 +1,5 @@
 //! The forward lighting pass: every light, the scene's ambient model and
-//! the material's emission, per fragment, as SPEC.md writes them.
+//! the material's emission, per fragment, as docs/lighting.md writes them.
 
 use bytemuck::{Pod, Zeroable};
 use lanterna::glam::{Mat4, Quat, Vec3};
@@ -13,8 +13,8 @@ use lanterna::{
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-pub use super::spec::MAX_LIGHTS;
-use super::spec::{Ambient, Light, Material, Specular};
+pub use super::equations::MAX_LIGHTS;
+use super::equations::{Ambient, Light, Material, Specular};
 use super::variant::{self, TextureSet, VariantDesc};
 
 /// One light as the shader reads it (std140).

@@ -1,15 +1,15 @@
-//! The lighting passes: SPEC.md's direct light (Lambert + Phong or
+//! The lighting passes: docs/lighting.md's direct light (Lambert + Phong or
 //! Blinn–Phong) + ambient (constant, hemispheric, spherical harmonics of
 //! order 1 and 2, irradiance cubemap) + emission, on the GPU ([`forward`],
-//! [`deferred`]) and on the CPU ([`spec`]) for tests.
+//! [`deferred`]) and on the CPU ([`equations`]) for tests.
 
 pub mod deferred;
+pub mod equations;
 pub mod forward;
 mod forward_pass;
 pub mod pbr;
+pub mod pbr_equations;
 pub mod pbr_material;
-pub mod pbr_spec;
-pub mod spec;
 mod texture_slot;
 pub mod variant;
 
@@ -20,13 +20,13 @@ pub use forward::{
 };
 pub use forward_pass::{ForwardInputs, ForwardObject};
 pub use pbr::{EnvironmentLight, PbrInputs, PbrLighting, PbrMaterialUniform};
+pub use pbr_equations::MetallicRoughness;
 pub use pbr_material::{
-    AlphaMode, GltfVertex, PbrMaterial, PbrTextures, Placement, Slot, TextureUse,
+    AlphaMode, GltfVertex, Orientation, PbrMaterial, PbrTextures, TextureSlot, TextureUse,
 };
-pub use pbr_spec::MetallicRoughness;
 pub use variant::TextureSet;
 
-/// Which shaders a lighting pass draws with: both compute SPEC.md's
+/// Which shaders a lighting pass draws with: both compute docs/lighting.md's
 /// equation (tests hold them within 1/255 of each other).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Shading {
@@ -39,7 +39,7 @@ pub enum Shading {
     #[default]
     Specialized,
 }
-pub use spec::{Ambient, Light, Material, PackedLight, Specular};
+pub use equations::{Ambient, Light, Material, PackedLight, Specular};
 
 /// A 1×1 black cubemap in `SHADER_READ_ONLY_OPTIMAL`: what the lighting
 /// shaders sample when the scene's ambient model is not the cubemap (their

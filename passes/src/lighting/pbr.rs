@@ -1,8 +1,8 @@
-//! The forward pass with the metallic–roughness material (SPEC.md, glTF
+//! The forward pass with the metallic–roughness material (docs/lighting.md, glTF
 //! 2.0 Appendix B): made once with [`PbrLighting::new`], which computes the
 //! split-sum table on the GPU (a compute pass on the graph), and declared
 //! into each frame's graph with [`PbrLighting::declare`]. Direct light as
-//! SPEC.md writes it; the environment term with `E` and `S` from the
+//! docs/lighting.md writes it; the environment term with `E` and `S` from the
 //! scene's ambient model (at `n` and at the reflection `r`) until a
 //! prefiltered environment cubemap exists.
 
@@ -15,7 +15,7 @@ use lanterna::{
 };
 
 use super::forward::uniform;
-use super::pbr_spec::{MetallicRoughness, SPLIT_SUM_SAMPLES};
+use super::pbr_equations::{MetallicRoughness, SPLIT_SUM_SAMPLES};
 
 /// The material block of `forward_pbr.frag`.
 #[repr(C)]
@@ -90,7 +90,7 @@ pub struct PbrLighting {
     /// `gltf_extended.frag`: the KHR_materials extensions' shader.
     pub(super) gltf_fragment_extended: ShaderModule,
     pub(super) table: Image,
-    /// KHR_materials_sheen's lobe albedo ([`super::pbr_spec::sheen_albedo_table`]).
+    /// KHR_materials_sheen's lobe albedo ([`super::pbr_equations::sheen_albedo_table`]).
     pub(super) sheen_table: Image,
     pub(super) black_cube: Image,
     pub(super) white: Image,
@@ -153,8 +153,8 @@ impl PbrLighting {
             )?,
             table,
             sheen_table: {
-                let n = super::pbr_spec::SHEEN_TABLE_SIZE as u32;
-                let texels: Vec<[f32; 4]> = super::pbr_spec::sheen_albedo_table()
+                let n = super::pbr_equations::SHEEN_TABLE_SIZE as u32;
+                let texels: Vec<[f32; 4]> = super::pbr_equations::sheen_albedo_table()
                     .iter()
                     .map(|&e| [e, 0.0, 0.0, 1.0])
                     .collect();

@@ -11,7 +11,7 @@ use lanterna::{vk, Blend, Buffer, Context, Image, Mesh, Result, Sampler, Vertex}
 
 use super::forward::uniform;
 use super::pbr::{EnvironmentLight, PbrLighting};
-pub use super::texture_slot::{Slot, TextureUse};
+pub use super::texture_slot::{TextureSlot, TextureUse};
 
 /// The vertex of glTF primitives (72 bytes): position, normal, tangent
 /// (w: handedness), TEXCOORD_0, TEXCOORD_1 and COLOR_0. Feeds `gltf.vert`'s
@@ -130,7 +130,7 @@ pub struct PbrMaterial {
     /// KHR_materials_sheen's `sheenRoughnessFactor`.
     pub sheen_roughness: f32,
     /// How each slot's texture is read, when the material has one.
-    pub textures: [Option<TextureUse>; Slot::COUNT],
+    pub textures: [Option<TextureUse>; TextureSlot::COUNT],
     /// Draw a MASK cut-out with alpha-to-coverage (set by a renderer that
     /// draws with MSAA): its edges smoothed instead of cut per pixel.
     pub alpha_to_coverage: bool,
@@ -171,7 +171,7 @@ impl Default for PbrMaterial {
             diffuse_transmission_color: Vec3::ONE,
             sheen_color: Vec3::ZERO,
             sheen_roughness: 0.0,
-            textures: [None; Slot::COUNT],
+            textures: [None; TextureSlot::COUNT],
             alpha_to_coverage: false,
         }
     }
@@ -196,7 +196,9 @@ impl PbrMaterial {
             || self.iridescence > 0.0
             || self.anisotropy_strength > 0.0
             || self.sheen_color.max_element() > 0.0
-            || self.textures[Slot::CORE..].iter().any(Option::is_some)
+            || self.textures[TextureSlot::CORE..]
+                .iter()
+                .any(Option::is_some)
     }
 
     /// The clearcoat layer's reflectance at normal incidence,
@@ -226,7 +228,7 @@ pub struct PbrMaterialBlock {
     diffuse_through: [f32; 4],
     sheen: [f32; 4],
     uv_sets: [[u32; 4]; 5],
-    transform: [[f32; 4]; 2 * Slot::COUNT],
+    transform: [[f32; 4]; 2 * TextureSlot::COUNT],
 }
 
 impl From<&PbrMaterial> for PbrMaterialBlock {
@@ -238,8 +240,8 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
         };
         let mut bits = 0u32;
         let mut uv_sets = [[0u32; 4]; 5];
-        let mut transform = [[0.0; 4]; 2 * Slot::COUNT];
-        for s in Slot::ALL {
+        let mut transform = [[0.0; 4]; 2 * TextureSlot::COUNT];
+        for s in TextureSlot::ALL {
             let t = m.textures[s as usize].unwrap_or_default();
             if m.textures[s as usize].is_some() {
                 bits |= 1 << s as u32;
@@ -313,18 +315,18 @@ impl From<&PbrMaterial> for PbrMaterialBlock {
     }
 }
 
-/// The images and samplers of a material's textures, by [`Slot`]; the
+/// The images and samplers of a material's textures, by [`TextureSlot`]; the
 /// images in `SHADER_READ_ONLY_OPTIMAL`, sRGB formats for the colour
 /// slots. A slot the material uses must have one.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PbrTextures<'a> {
     /// By slot.
-    pub slots: [Option<(&'a Image, &'a Sampler)>; Slot::COUNT],
+    pub slots: [Option<(&'a Image, &'a Sampler)>; TextureSlot::COUNT],
 }
 
 /// The pipeline state a draw of a primitive needs besides its material.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Placement {
+pub struct Orientation {
     /// Its node transform has a negative determinant (mirrored): the
     /// front faces wind clockwise.
     pub mirrored: bool,
@@ -343,7 +345,7 @@ impl PbrLighting {
     /// The declared draw of `mesh` ([`GltfVertex`] vertices with an
     /// instance binding) with `material` (whose block is in
     /// `material_buffer`): culling back faces unless double-sided, the
-    /// front face clockwise when `placement.mirrored`, alpha blending and
+    /// front face clockwise when `orientation.mirrored`, alpha blending and
     /// no depth writes for BLEND. Unused slots bind 1×1 white images.
     #[allow(clippy::too_many_arguments)]
     pub fn draw_material<'a>(
@@ -354,7 +356,7 @@ impl PbrLighting {
         material_buffer: &'a Buffer,
         textures: &PbrTextures<'a>,
         light: EnvironmentLight<'a>,
-        placement: Placement,
+        orientation: Orientation,
     ) -> Draw<'a> {
         // The extensions' shader only for the materials that use one: the
         // smaller shader compiles and runs faster.
@@ -382,9 +384,9 @@ impl PbrLighting {
             draw = draw.external_image("sheenAlbedo", &self.sheen_table);
         }
         let slots = if extended {
-            &Slot::ALL[..]
+            &TextureSlot::ALL[..]
         } else {
-            &Slot::ALL[..Slot::CORE]
+            &TextureSlot::ALL[..TextureSlot::CORE]
         };
         for &s in slots {
             let (image, sampler) = match textures.slots[s as usize] {
@@ -398,7 +400,7 @@ impl PbrLighting {
         if !material.double_sided {
             draw = draw.cull(vk::CullModeFlags::BACK);
         }
-        if placement.mirrored {
+        if orientation.mirrored {
             draw = draw.front_face(vk::FrontFace::CLOCKWISE);
         }
         match material.alpha {

@@ -1,7 +1,7 @@
 //! The texture slots of a glTF material: the five of the core material and
 //! those of the KHR_materials extensions, in the shader's order, and how a
 //! material reads each ([`TextureUse`]). `gltf.frag` binds slot `k`'s texture
-//! and sampler by the names [`Slot::texture_name`] and [`Slot::sampler_name`]
+//! and sampler by the names [`TextureSlot::texture_name`] and [`TextureSlot::sampler_name`]
 //! give (the core's at bindings 5 + k and 10 + k, the extensions' at
 //! 15 + k and 35 + k).
 
@@ -9,7 +9,7 @@ use lanterna::glam::Mat3;
 
 /// The texture slots of a glTF material, in the shader's order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Slot {
+pub enum TextureSlot {
     /// Base colour (sRGB).
     BaseColor = 0,
     /// Metallic (B) and roughness (G), linear.
@@ -50,7 +50,7 @@ pub enum Slot {
     DiffuseTransmissionColor = 18,
 }
 
-impl Slot {
+impl TextureSlot {
     /// How many slots there are.
     pub const COUNT: usize = 19;
 
@@ -59,26 +59,26 @@ impl Slot {
     pub const CORE: usize = 5;
 
     /// Every slot, in order.
-    pub const ALL: [Slot; Slot::COUNT] = [
-        Slot::BaseColor,
-        Slot::MetallicRoughness,
-        Slot::Normal,
-        Slot::Occlusion,
-        Slot::Emissive,
-        Slot::SpecularColor,
-        Slot::Specular,
-        Slot::Clearcoat,
-        Slot::ClearcoatRoughness,
-        Slot::ClearcoatNormal,
-        Slot::Transmission,
-        Slot::Thickness,
-        Slot::SheenColor,
-        Slot::SheenRoughness,
-        Slot::Iridescence,
-        Slot::IridescenceThickness,
-        Slot::Anisotropy,
-        Slot::DiffuseTransmission,
-        Slot::DiffuseTransmissionColor,
+    pub const ALL: [TextureSlot; TextureSlot::COUNT] = [
+        TextureSlot::BaseColor,
+        TextureSlot::MetallicRoughness,
+        TextureSlot::Normal,
+        TextureSlot::Occlusion,
+        TextureSlot::Emissive,
+        TextureSlot::SpecularColor,
+        TextureSlot::Specular,
+        TextureSlot::Clearcoat,
+        TextureSlot::ClearcoatRoughness,
+        TextureSlot::ClearcoatNormal,
+        TextureSlot::Transmission,
+        TextureSlot::Thickness,
+        TextureSlot::SheenColor,
+        TextureSlot::SheenRoughness,
+        TextureSlot::Iridescence,
+        TextureSlot::IridescenceThickness,
+        TextureSlot::Anisotropy,
+        TextureSlot::DiffuseTransmission,
+        TextureSlot::DiffuseTransmissionColor,
     ];
 
     /// Whether the slot's texels are sRGB-encoded colour (glTF: base
@@ -87,11 +87,11 @@ impl Slot {
     pub fn is_srgb(self) -> bool {
         matches!(
             self,
-            Slot::BaseColor
-                | Slot::Emissive
-                | Slot::SpecularColor
-                | Slot::SheenColor
-                | Slot::DiffuseTransmissionColor
+            TextureSlot::BaseColor
+                | TextureSlot::Emissive
+                | TextureSlot::SpecularColor
+                | TextureSlot::SheenColor
+                | TextureSlot::DiffuseTransmissionColor
         )
     }
 

@@ -29,7 +29,7 @@ use lanterna::glam::Vec3;
 use lanterna::{Error, Result};
 use lanterna_shaders::{compile_glsl_with, ShaderStage};
 
-use super::spec::{Ambient, Light, Material, Specular, MAX_LIGHTS};
+use super::equations::{Ambient, Light, Material, Specular, MAX_LIGHTS};
 
 /// Which material textures a textured variant samples (the others are
 /// not read).

@@ -8,7 +8,7 @@
 
 use lanterna::glam::{Mat3, Vec2, Vec3, Vec4};
 use lanterna::{vk, SamplerDesc};
-use lanterna_passes::lighting::{AlphaMode, PbrMaterial, Slot, TextureUse};
+use lanterna_passes::lighting::{AlphaMode, PbrMaterial, TextureSlot, TextureUse};
 use serde_json::Value;
 
 /// A material's texture: which image, and how it is sampled.
@@ -30,62 +30,74 @@ impl TextureRef {
 
 /// The KHR_materials extensions' textures: each slot, its extension and
 /// the texture info's key in the extension's object.
-pub(super) const EXTENSION_TEXTURES: &[(Slot, &str, &str)] = &[
+pub(super) const EXTENSION_TEXTURES: &[(TextureSlot, &str, &str)] = &[
     (
-        Slot::SpecularColor,
+        TextureSlot::SpecularColor,
         "KHR_materials_specular",
         "specularColorTexture",
     ),
-    (Slot::Specular, "KHR_materials_specular", "specularTexture"),
     (
-        Slot::Clearcoat,
+        TextureSlot::Specular,
+        "KHR_materials_specular",
+        "specularTexture",
+    ),
+    (
+        TextureSlot::Clearcoat,
         "KHR_materials_clearcoat",
         "clearcoatTexture",
     ),
     (
-        Slot::ClearcoatRoughness,
+        TextureSlot::ClearcoatRoughness,
         "KHR_materials_clearcoat",
         "clearcoatRoughnessTexture",
     ),
     (
-        Slot::ClearcoatNormal,
+        TextureSlot::ClearcoatNormal,
         "KHR_materials_clearcoat",
         "clearcoatNormalTexture",
     ),
     (
-        Slot::Transmission,
+        TextureSlot::Transmission,
         "KHR_materials_transmission",
         "transmissionTexture",
     ),
-    (Slot::Thickness, "KHR_materials_volume", "thicknessTexture"),
-    (Slot::SheenColor, "KHR_materials_sheen", "sheenColorTexture"),
     (
-        Slot::SheenRoughness,
+        TextureSlot::Thickness,
+        "KHR_materials_volume",
+        "thicknessTexture",
+    ),
+    (
+        TextureSlot::SheenColor,
+        "KHR_materials_sheen",
+        "sheenColorTexture",
+    ),
+    (
+        TextureSlot::SheenRoughness,
         "KHR_materials_sheen",
         "sheenRoughnessTexture",
     ),
     (
-        Slot::Iridescence,
+        TextureSlot::Iridescence,
         "KHR_materials_iridescence",
         "iridescenceTexture",
     ),
     (
-        Slot::IridescenceThickness,
+        TextureSlot::IridescenceThickness,
         "KHR_materials_iridescence",
         "iridescenceThicknessTexture",
     ),
     (
-        Slot::Anisotropy,
+        TextureSlot::Anisotropy,
         "KHR_materials_anisotropy",
         "anisotropyTexture",
     ),
     (
-        Slot::DiffuseTransmission,
+        TextureSlot::DiffuseTransmission,
         "KHR_materials_diffuse_transmission",
         "diffuseTransmissionTexture",
     ),
     (
-        Slot::DiffuseTransmissionColor,
+        TextureSlot::DiffuseTransmissionColor,
         "KHR_materials_diffuse_transmission",
         "diffuseTransmissionColorTexture",
     ),
@@ -107,11 +119,11 @@ pub(super) fn read(
     doc: &gltf::Document,
     material: &gltf::Material,
     raw: Option<&Value>,
-) -> (PbrMaterial, [Option<TextureRef>; Slot::COUNT]) {
+) -> (PbrMaterial, [Option<TextureRef>; TextureSlot::COUNT]) {
     let pbr = material.pbr_metallic_roughness();
-    let mut textures: [Option<TextureRef>; Slot::COUNT] = [None; Slot::COUNT];
-    let mut uses: [Option<TextureUse>; Slot::COUNT] = [None; Slot::COUNT];
-    let mut put = |slot: Slot, texture: Option<gltf::Texture>, key: &[&str]| {
+    let mut textures: [Option<TextureRef>; TextureSlot::COUNT] = [None; TextureSlot::COUNT];
+    let mut uses: [Option<TextureUse>; TextureSlot::COUNT] = [None; TextureSlot::COUNT];
+    let mut put = |slot: TextureSlot, texture: Option<gltf::Texture>, key: &[&str]| {
         let Some(t) = texture else { return };
         textures[slot as usize] = Some(TextureRef {
             image: t.source().index(),
@@ -124,27 +136,27 @@ pub(super) fn read(
         uses[slot as usize] = Some(texture_use(&info));
     };
     put(
-        Slot::BaseColor,
+        TextureSlot::BaseColor,
         pbr.base_color_texture().map(|i| i.texture()),
         &["pbrMetallicRoughness", "baseColorTexture"],
     );
     put(
-        Slot::MetallicRoughness,
+        TextureSlot::MetallicRoughness,
         pbr.metallic_roughness_texture().map(|i| i.texture()),
         &["pbrMetallicRoughness", "metallicRoughnessTexture"],
     );
     put(
-        Slot::Normal,
+        TextureSlot::Normal,
         material.normal_texture().map(|i| i.texture()),
         &["normalTexture"],
     );
     put(
-        Slot::Occlusion,
+        TextureSlot::Occlusion,
         material.occlusion_texture().map(|i| i.texture()),
         &["occlusionTexture"],
     );
     put(
-        Slot::Emissive,
+        TextureSlot::Emissive,
         material.emissive_texture().map(|i| i.texture()),
         &["emissiveTexture"],
     );

@@ -80,7 +80,7 @@ impl GltfError {
 
 /// One drawable primitive, in world space.
 #[derive(Debug, Clone)]
-pub struct Primitive {
+pub struct GltfPrimitive {
     /// Its vertices.
     pub vertices: Vec<GltfVertex>,
     /// Its indices (u16 where they fit).
@@ -89,8 +89,8 @@ pub struct Primitive {
     pub topology: Topology,
     /// Its material's values.
     pub material: PbrMaterial,
-    /// Its material's textures, by [`Slot`](lanterna_passes::lighting::Slot).
-    pub textures: [Option<TextureRef>; lanterna_passes::lighting::Slot::COUNT],
+    /// Its material's textures, by [`TextureSlot`](lanterna_passes::lighting::TextureSlot).
+    pub textures: [Option<TextureRef>; lanterna_passes::lighting::TextureSlot::COUNT],
     /// Its node transform has a negative determinant: the winding flips.
     pub mirrored: bool,
     /// The centre of its bounding box (blended primitives are drawn back to
@@ -103,7 +103,7 @@ pub struct Primitive {
 #[derive(Debug, Clone)]
 pub struct Model {
     /// The primitives.
-    pub primitives: Vec<Primitive>,
+    pub primitives: Vec<GltfPrimitive>,
     /// Decoded images (RGBA8), by the file's image index; `None` for an
     /// image no material samples (never decoded) or of a format that is
     /// not read.
@@ -350,7 +350,7 @@ fn from_import(
 
 /// What a scene places: its primitives, cameras and lights, in node order.
 struct Built {
-    primitives: Vec<Primitive>,
+    primitives: Vec<GltfPrimitive>,
     cameras: Vec<ModelCamera>,
     lights: Vec<lanterna_passes::lighting::Light>,
 }
@@ -417,9 +417,9 @@ fn build(
                 // Normal textures (the clearcoat's too) and
                 // KHR_materials_anisotropy's grain lie in the tangent frame.
                 needs_tangents: {
-                    use lanterna_passes::lighting::Slot;
-                    textures[Slot::Normal as usize].is_some()
-                        || textures[Slot::ClearcoatNormal as usize].is_some()
+                    use lanterna_passes::lighting::TextureSlot;
+                    textures[TextureSlot::Normal as usize].is_some()
+                        || textures[TextureSlot::ClearcoatNormal as usize].is_some()
                         || material.anisotropy_strength > 0.0
                 },
             };
@@ -448,7 +448,7 @@ fn build(
                 (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
                 |(lo, hi), v| (lo.min(v.position.into()), hi.max(v.position.into())),
             );
-            primitives.push(Primitive {
+            primitives.push(GltfPrimitive {
                 vertices: geometry.vertices,
                 indices: geometry.indices,
                 topology: geometry.topology,

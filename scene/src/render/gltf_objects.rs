@@ -9,8 +9,8 @@ use lanterna::glam::Vec3;
 use lanterna::graph::Draw;
 use lanterna::{vk, Buffer, Context, Image, Indices, Mesh, Result, Sampler, SamplerDesc, Topology};
 use lanterna_passes::lighting::{
-    AlphaMode, EnvironmentLight, GltfVertex, Instance, PbrLighting, PbrMaterial, PbrTextures,
-    Placement, Slot,
+    AlphaMode, EnvironmentLight, GltfVertex, Instance, Orientation, PbrLighting, PbrMaterial,
+    PbrTextures, TextureSlot,
 };
 use lanterna_passes::shapes::{cube, plane, torus, uv_sphere, LitVertex};
 
@@ -25,7 +25,7 @@ pub(super) struct PreparedGltf {
     material: PbrMaterial,
     buffer: Buffer,
     /// (index into `images`, index into `samplers`) by slot.
-    textures: [Option<(usize, usize)>; Slot::COUNT],
+    textures: [Option<(usize, usize)>; TextureSlot::COUNT],
     mirrored: bool,
     /// World-space centre (of its first instance), for back-to-front order.
     center: Vec3,
@@ -128,7 +128,7 @@ impl GltfObjects {
         mut material: PbrMaterial,
         instances: &[Instance],
     ) -> Result<()> {
-        material.textures = [None; Slot::COUNT];
+        material.textures = [None; TextureSlot::COUNT];
         let first = instances
             .first()
             .copied()
@@ -145,7 +145,7 @@ impl GltfObjects {
             meshes: vec![mesh],
             material,
             buffer,
-            textures: [None; Slot::COUNT],
+            textures: [None; TextureSlot::COUNT],
             mirrored: false,
             center: first.matrix().transform_point3((lo + hi) / 2.0),
         });
@@ -189,9 +189,9 @@ impl GltfObjects {
                         .with_instances(ctx, name, instances)?,
                 ]
             };
-            let mut textures = [None; Slot::COUNT];
+            let mut textures = [None; TextureSlot::COUNT];
             let mut material = p.material;
-            for slot in Slot::ALL {
+            for slot in TextureSlot::ALL {
                 let Some(t) = p.textures[slot as usize] else {
                     continue;
                 };
@@ -370,7 +370,7 @@ impl GltfObjects {
                     &p.buffer,
                     &textures,
                     light,
-                    Placement {
+                    Orientation {
                         mirrored: p.mirrored,
                     },
                 )

@@ -1,4 +1,4 @@
-//! SPEC.md's equation on the CPU, in plain Rust: what the lighting passes
+//! docs/lighting.md's equation on the CPU, in plain Rust: what the lighting passes
 //! compute, for tests to compare every pixel against.
 //!
 //! `L(x, ω_r) = clamp(Σ_l L_l * f_r(x, d_l, ω_r) + l_A(x) * m_A + m_E)` with

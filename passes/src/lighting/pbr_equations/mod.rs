@@ -74,7 +74,7 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 
-use super::spec::{Ambient, Light};
+use super::equations::{Ambient, Light};
 
 mod layers;
 
@@ -140,7 +140,7 @@ impl MetallicRoughness {
     }
 }
 
-/// The Smith joint visibility term `Vis` of SPEC.md at `n·l`, `n·v`.
+/// The Smith joint visibility term `Vis` of docs/lighting.md at `n·l`, `n·v`.
 pub fn visibility(n_l: f32, n_v: f32, alpha: f32) -> f32 {
     let a2 = alpha * alpha;
     let gl = n_l.abs() + (a2 + (1.0 - a2) * n_l * n_l).sqrt();
