@@ -44,12 +44,11 @@ fn render_in(
     sync(|ctx| {
         let pbr = PbrLighting::new(ctx)?;
         let mesh = unit_sphere(ctx)?;
-        let forward = lanterna_passes::lighting::ForwardLighting::new(ctx)?;
         let maps = environment
             .map(|env| Prefilter::new(ctx)?.maps(ctx, env))
             .transpose()?;
         let levels = if maps.is_some() { LEVELS } else { 0 };
-        let scene = forward.scene_buffer(
+        let scene = pbr.scene_buffer(
             ctx,
             &SceneUniform::new(ortho(), EYE, lights, ambient)?.with_prefiltered(levels),
         )?;

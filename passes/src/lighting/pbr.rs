@@ -14,7 +14,7 @@ use lanterna::{
     SamplerDesc, ShaderModule,
 };
 
-use super::forward::uniform;
+use super::forward::{uniform, SceneUniform};
 use super::pbr_equations::{MetallicRoughness, SPLIT_SUM_SAMPLES};
 
 /// The material block of `forward_pbr.frag`.
@@ -184,6 +184,13 @@ impl PbrLighting {
         &self.table
     }
 
+    /// A uniform buffer holding `scene` (the camera, the lights, the
+    /// ambient model: the same block the forward pass reads), for this
+    /// pass's draws.
+    pub fn scene_buffer(&self, ctx: &Context, scene: &SceneUniform) -> Result<Buffer> {
+        uniform(ctx, "scene", bytemuck::bytes_of(scene))
+    }
+
     /// A uniform buffer holding `material`.
     pub fn material_buffer(&self, ctx: &Context, material: &MetallicRoughness) -> Result<Buffer> {
         uniform(
@@ -193,8 +200,10 @@ impl PbrLighting {
         )
     }
 
-    /// The declared draw of `mesh` (position/normal/uv vertices with an
-    /// instance binding) lit by `scene` with `material`.
+    /// The declared draw of `mesh` lit by `scene` with `material`. Vertex
+    /// inputs, culling (back faces) and winding are the forward pass's
+    /// (`shaders/glsl/forward.vert`; see
+    /// [`ForwardLighting::draw`](super::ForwardLighting::draw)).
     pub fn draw<'a>(
         &'a self,
         mesh: &'a Mesh,
