@@ -47,7 +47,7 @@ impl From<&MetallicRoughness> for PbrMaterialUniform {
 /// The environment's images a metallic–roughness draw samples: the
 /// irradiance cubemap of the cubemap ambient model (`E`), and the
 /// prefiltered environment (`S`; the scene uniform's
-/// [`SceneUniform::with_prefiltered`](super::SceneUniform::with_prefiltered)
+/// [`SceneUniform::with_prefiltered`](SceneUniform::with_prefiltered)
 /// says how many levels it has). Absent ones bind a black cube.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct EnvironmentLight<'a> {
@@ -68,12 +68,12 @@ pub struct PbrInputs<'a> {
     pub color: ImageHandle,
     /// The clear colour.
     pub clear: [f32; 4],
-    /// The [`SceneUniform`](super::SceneUniform) buffer.
+    /// The [`SceneUniform`] buffer.
     pub scene: &'a Buffer,
     /// The irradiance cubemap of the cubemap ambient model.
     pub irradiance: Option<&'a Image>,
     /// The prefiltered environment (with the scene uniform's
-    /// [`with_prefiltered`](super::SceneUniform::with_prefiltered)).
+    /// [`with_prefiltered`](SceneUniform::with_prefiltered)).
     pub prefiltered: Option<&'a Image>,
     /// Meshes (with an [`Instance`](super::Instance) binding) and their
     /// [`PbrMaterialUniform`] buffers, drawn in order.
