@@ -37,6 +37,12 @@ pub struct Compiled {
 }
 
 /// The shaders of one directory, compiled for a build script.
+///
+/// naga cannot write specialization constants: a shader declaring
+/// `layout(constant_id = N)` fails with "overrides should not be present",
+/// naming the file. Give such a value per file with
+/// [`Shaders::define_for`], or [`Shaders::exclude`] the file and compile it
+/// with `glslc`, which keeps the constants for `Draw::specialize`.
 #[derive(Debug, Clone)]
 pub struct Shaders {
     dir: PathBuf,

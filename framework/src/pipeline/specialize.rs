@@ -56,6 +56,15 @@ impl std::fmt::Display for SpecKey {
 /// Values for a pipeline's specialization constants. Setting a constant
 /// twice keeps the last value. Checked when the pipeline is built: every
 /// key must name a constant of one of its shaders, with the value's type.
+///
+/// The constants must be in the SPIR-V: a shader compiled by `glslc` (or
+/// any compiler that writes `OpSpecConstant`) keeps its `layout(constant_id
+/// = N)` declarations. Lanterna's own GLSL path (naga: `lanterna-glsl`,
+/// [`ShaderModule::from_glsl`](crate::ShaderModule::from_glsl),
+/// `build::Shaders`) cannot write them yet — naga refuses the module with
+/// "overrides should not be present", naming the file — so there, give the
+/// value as a `#define` (`Shaders::define_for` a file, or
+/// `GlslOptions::defines`) instead.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
 pub struct Specialization {
     entries: Vec<(SpecKey, SpecValue)>,
