@@ -228,16 +228,21 @@ impl<'a> GraphRunner<'a> {
                 HistoryRole::Previous => Physical::Image(previous),
             }
         };
-        let history_valid: Vec<bool> = desc
-            .resources
-            .iter()
-            .map(|res| match res.origin {
-                Origin::History(pair, HistoryRole::Previous) => {
-                    histories[&desc.histories[pair].name].valid
-                }
-                _ => true,
-            })
-            .collect();
+        // Empty without histories: PassContext reads a missing entry as
+        // valid, so most frames allocate nothing here.
+        let history_valid: Vec<bool> = if desc.histories.is_empty() {
+            Vec::new()
+        } else {
+            desc.resources
+                .iter()
+                .map(|res| match res.origin {
+                    Origin::History(pair, HistoryRole::Previous) => {
+                        histories[&desc.histories[pair].name].valid
+                    }
+                    _ => true,
+                })
+                .collect()
+        };
         let physical: Vec<Physical<'_>> = (0..desc.resources.len())
             .map(|r| {
                 let origin = desc.resources[r].origin;
@@ -400,12 +405,16 @@ impl<'a> GraphRunner<'a> {
                 )?);
             }
         }
-        let profile_names: Vec<String> = plan
-            .order
-            .iter()
-            .map(|&p| desc.passes[p].name.clone())
-            .collect();
         let profiling = self.profiling;
+        // Only a profiled frame names its passes (not a per-frame cost).
+        let mut profile_names: Vec<String> = if profiling {
+            plan.order
+                .iter()
+                .map(|&p| desc.passes[p].name.clone())
+                .collect()
+        } else {
+            Vec::new()
+        };
         let first_main = submissions.iter().position(|s| s.lane == Lane::Main);
         let last_main = submissions.iter().rposition(|s| s.lane == Lane::Main);
         let mut retained: Vec<vk::DescriptorPool> = Vec::new();
@@ -428,7 +437,7 @@ impl<'a> GraphRunner<'a> {
                             &device,
                             (host_reset, cmd),
                             (frame_number, new_plan),
-                            profile_names.clone(),
+                            std::mem::take(&mut profile_names),
                         );
                     }
                 }

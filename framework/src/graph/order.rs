@@ -321,11 +321,13 @@ fn memory_saving(
             }
             s
         };
-        let (at, &p) = ready
+        let Some((at, &p)) = ready
             .iter()
             .enumerate()
             .min_by_key(|&(_, &p)| (score(p), p))
-            .expect("ready is not empty");
+        else {
+            break;
+        };
         ready.swap_remove(at);
         order.push(p);
         for &r in &distinct[p] {
