@@ -12,7 +12,8 @@
 //!
 //! `lanterna bench graph` prints the render graph's compile and execute
 //! costs; `lanterna bench lit-spheres [--frames 60] [--out PNG] [--json]`
-//! times docs/scenes.md's standard scene.
+//! times docs/scenes.md's standard scene; `lanterna bench spec` what
+//! specialization constants cost on the GLSL path.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -280,6 +281,20 @@ fn main() -> ExitCode {
                     }
                 }
             }
+            "spec" => {
+                let table = lanterna::Context::with_desc(lanterna_app::program_context_desc())
+                    .and_then(|ctx| lanterna_cli::bench_spec::run(&ctx));
+                match table {
+                    Ok(table) => {
+                        say!("{table}");
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("lanterna bench spec: {e}");
+                        ExitCode::FAILURE
+                    }
+                }
+            }
             "graph" => {
                 let ctx = lanterna::Context::with_desc(lanterna_app::program_context_desc())
                     .map_err(|e| eprintln!("no device, compile only: {e}"))
@@ -299,7 +314,7 @@ fn main() -> ExitCode {
             }
             other => {
                 eprintln!(
-                    "lanterna bench: unknown benchmark '{other}' (known: graph, lit-spheres, many-draws)"
+                    "lanterna bench: unknown benchmark '{other}' (known: graph, lit-spheres, many-draws, spec)"
                 );
                 ExitCode::from(2)
             }

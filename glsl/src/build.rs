@@ -10,14 +10,15 @@
 //!
 //! and in the crate, `include!(concat!(env!("OUT_DIR"), "/shaders.rs"));`,
 //! which defines one `pub static NAME_STAGE: &[u32]` a shader (`sky.frag`
-//! → `SKY_FRAG`). A shader that does not compile fails the build with its
+//! → `SKY_FRAG`), or a [`GlslSource`](crate::GlslSource) for a shader
+//! with specialization constants. A shader that does not compile fails the build with its
 //! `file:line:column: message`, as rustc's own errors read, and cargo
 //! rebuilds when any shader or included file changes.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::compile::{compile_file_as, CompileError, GlslOptions, ShaderStage};
+use crate::compile::{CompileError, GlslOptions, ShaderStage};
 
 /// One shader compiled by [`Shaders::compile`].
 #[derive(Debug, Clone)]
@@ -34,15 +35,23 @@ pub struct Compiled {
     pub source: String,
     /// Every file it read (itself and its includes).
     pub files: Vec<PathBuf>,
+    /// Its specialization constants (`layout(constant_id = N)`). A shader
+    /// with any is written as a `GlslSource`, not as words (`words` holds
+    /// its defaults).
+    pub constants: Vec<crate::Constant>,
+    /// The macros it was compiled with.
+    pub defines: Vec<(String, String)>,
 }
 
 /// The shaders of one directory, compiled for a build script.
 ///
-/// naga cannot write specialization constants: a shader declaring
-/// `layout(constant_id = N)` fails with "overrides should not be present",
-/// naming the file. Give such a value per file with
-/// [`Shaders::define_for`], or [`Shaders::exclude`] the file and compile it
-/// with `glslc`, which keeps the constants for `Draw::specialize`.
+/// A shader that declares specialization constants (`layout(constant_id =
+/// N) const ...`) keeps them: naga cannot write `OpSpecConstant`, so such a
+/// file becomes a `pub static NAME: lanterna::glsl::GlslSource` (checked
+/// here, parsed again at run time by `ShaderModule::from_glsl_source`),
+/// whose pipelines get words written for their values — `Draw::specialize`
+/// and `ComputePipeline::specialized` work on it as on glslc's modules.
+/// Every other file is `pub static NAME: &[u32]`.
 #[derive(Debug, Clone)]
 pub struct Shaders {
     dir: PathBuf,
@@ -51,6 +60,8 @@ pub struct Shaders {
     embed_sources: bool,
     /// Files left out.
     excluded: Vec<String>,
+    /// The path the generated code names `GlslSource` by.
+    glsl_path: String,
     /// Per file: its stage (for a file whose extension names none) and
     /// defines of its own.
     files: Vec<FileOptions>,
@@ -70,7 +81,18 @@ impl Shaders {
             embed_sources: false,
             excluded: Vec::new(),
             files: Vec::new(),
+            glsl_path: "lanterna::glsl".to_string(),
         }
+    }
+
+    /// The path the generated code reaches this crate by, for the
+    /// `GlslSource` of shaders with specialization constants:
+    /// `lanterna::glsl` (the default, for crates that depend on
+    /// `lanterna`) or `lanterna_glsl` (for one that depends on this crate
+    /// directly).
+    pub fn glsl_path(mut self, path: &str) -> Self {
+        self.glsl_path = path.to_string();
+        self
     }
 
     /// Leaves `file` (a name within the directory) out: one another tool
@@ -184,17 +206,21 @@ impl Shaders {
                     options.defines.push((k.clone(), v.clone()));
                 }
             }
-            match compile_file_as(&path, stage, &options) {
-                Ok((words, expanded)) => {
+            let compiled = crate::GlslModule::parse_file(&path, stage, &options)
+                .and_then(|m| m.spirv(&[]).map(|w| (w, m)).map_err(|e| vec![e]));
+            match compiled {
+                Ok((words, module)) => {
                     let mut files = vec![path.clone()];
-                    files.extend(expanded.files);
+                    files.extend(module.expanded().files.iter().cloned());
                     out.push(Compiled {
                         ident: ident(&file),
                         file,
                         stage,
                         words,
-                        source: expanded.text,
+                        source: module.expanded().text.clone(),
                         files,
+                        constants: module.constants().to_vec(),
+                        defines: options.defines.clone(),
                     })
                 }
                 Err(e) => errors.extend(e),
@@ -211,6 +237,35 @@ impl Shaders {
     pub fn rust_source(&self, compiled: &[Compiled]) -> String {
         let mut out = String::new();
         for c in compiled {
+            if !c.constants.is_empty() {
+                let names: Vec<String> = c
+                    .constants
+                    .iter()
+                    .map(|k| format!("{} (id {})", k.name.as_deref().unwrap_or("?"), k.id))
+                    .collect();
+                let _ = writeln!(
+                    out,
+                    "/// `{}`, its specialization constants kept: {}. Create it with\n\
+                     /// `ShaderModule::from_glsl_source`.",
+                    c.file,
+                    names.join(", ")
+                );
+                let _ = writeln!(
+                    out,
+                    "pub static {}: {path}::GlslSource = {path}::GlslSource {{\n    name: {:?},\n    \
+                     stage: {path}::ShaderStage::{:?},\n    text: {:?},\n    defines: &{:?},\n}};\n",
+                    c.ident,
+                    c.file,
+                    c.stage,
+                    c.source,
+                    c.defines
+                        .iter()
+                        .map(|(k, v)| (k.as_str(), v.as_str()))
+                        .collect::<Vec<_>>(),
+                    path = self.glsl_path,
+                );
+                continue;
+            }
             let _ = writeln!(
                 out,
                 "/// `{}` compiled to SPIR-V {}.{} ({} words).",

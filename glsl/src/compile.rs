@@ -35,7 +35,7 @@ impl ShaderStage {
         }
     }
 
-    fn to_naga(self) -> naga::ShaderStage {
+    pub(crate) fn to_naga(self) -> naga::ShaderStage {
         match self {
             ShaderStage::Vertex => naga::ShaderStage::Vertex,
             ShaderStage::Fragment => naga::ShaderStage::Fragment,
@@ -100,6 +100,14 @@ impl fmt::Display for CompileError {
 }
 
 impl std::error::Error for CompileError {}
+
+impl CompileError {
+    /// Several errors as one: the first's place, every message joined with
+    /// "; " (what the one-error functions report).
+    pub fn join(errors: Vec<CompileError>) -> CompileError {
+        merge(errors)
+    }
+}
 
 /// The SPIR-V version Lanterna's shaders are written as.
 pub const SPIRV_VERSION: (u8, u8) = (1, 3);
@@ -232,7 +240,7 @@ pub fn compile_file_as(
     Ok((words, expanded))
 }
 
-fn expand_source(
+pub(crate) fn expand_source(
     source: &str,
     stage: ShaderStage,
     name: &str,
@@ -260,6 +268,16 @@ fn compile_expanded(
 /// Errors as one: the first's place, every message (what the one-error
 /// functions report).
 fn merge(mut errors: Vec<CompileError>) -> CompileError {
+    if errors.is_empty() {
+        return CompileError {
+            name: String::new(),
+            stage: ShaderStage::Vertex,
+            phase: CompilePhase::Parse,
+            line: None,
+            column: None,
+            message: "no error was given".into(),
+        };
+    }
     let messages: Vec<String> = errors.iter().map(|e| e.message.clone()).collect();
     let mut first = errors.remove(0);
     first.message = messages.join("; ");
@@ -272,9 +290,43 @@ fn compile_expanded_all(
     name: &str,
     options: &GlslOptions,
 ) -> Result<Vec<u32>, Vec<CompileError>> {
-    let source = expanded.text.as_str();
-    // A position in the expanded text, as the file and line it came from.
-    let fail = |phase, line: Option<u32>, column: Option<u32>, message: String| {
+    let (module, info) = parse_validate(expanded, stage, name, options)?;
+    if !module.overrides.is_empty() {
+        let first = module.overrides.iter().next().map(|(_, o)| o);
+        let what = first
+            .and_then(|o| o.name.clone())
+            .unwrap_or_else(|| "a constant".to_string());
+        return Err(vec![CompileError {
+            name: name.to_string(),
+            stage,
+            phase: CompilePhase::Write,
+            line: None,
+            column: None,
+            message: format!(
+                "it declares specialization constants ({what}, layout(constant_id)), which plain \
+                 SPIR-V words cannot keep: compile it with GlslModule (lanterna's \
+                 ShaderModule::from_glsl does), which writes the words for each pipeline's values"
+            ),
+        }]);
+    }
+    write_spirv(&module, &info, stage).map_err(|e| {
+        vec![fail_at(expanded, stage, name)(
+            CompilePhase::Write,
+            None,
+            None,
+            e,
+        )]
+    })
+}
+
+/// A closure that makes an error at a position of the expanded text, as
+/// the file and line it came from.
+pub(crate) fn fail_at<'a>(
+    expanded: &'a Expanded,
+    stage: ShaderStage,
+    name: &'a str,
+) -> impl Fn(CompilePhase, Option<u32>, Option<u32>, String) -> CompileError + 'a {
+    move |phase, line: Option<u32>, column: Option<u32>, message: String| {
         let (file, line) = match line.and_then(|l| expanded.origin(l)) {
             Some((f, l)) => (f.to_string(), Some(l)),
             None => (name.to_string(), line),
@@ -287,7 +339,19 @@ fn compile_expanded_all(
             column,
             message,
         }
-    };
+    }
+}
+
+/// Parses and validates the expanded source: naga's module and its
+/// validation info.
+pub(crate) fn parse_validate(
+    expanded: &Expanded,
+    stage: ShaderStage,
+    name: &str,
+    options: &GlslOptions,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), Vec<CompileError>> {
+    let source = expanded.text.as_str();
+    let fail = fail_at(expanded, stage, name);
     let mut frontend = naga::front::glsl::Frontend::default();
     let mut naga_options = naga::front::glsl::Options::from(stage.to_naga());
     for (k, v) in &options.defines {
@@ -314,12 +378,7 @@ fn compile_expanded_all(
             })
             .collect::<Vec<_>>()
     })?;
-    let info = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::all(),
-    )
-    .validate(&module)
-    .map_err(|e| {
+    let info = validator().validate(&module).map_err(|e| {
         let loc = e
             .spans()
             .next()
@@ -336,6 +395,22 @@ fn compile_expanded_all(
             error_chain(&e),
         )]
     })?;
+    Ok((module, info))
+}
+
+pub(crate) fn validator() -> naga::valid::Validator {
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+}
+
+/// Writes a module without overrides as SPIR-V 1.3 words.
+pub(crate) fn write_spirv(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+    stage: ShaderStage,
+) -> Result<Vec<u32>, String> {
     let mut spv_options = naga::back::spv::Options {
         lang_version: SPIRV_VERSION,
         ..Default::default()
@@ -350,12 +425,12 @@ fn compile_expanded_all(
         shader_stage: stage.to_naga(),
         entry_point: "main".to_string(),
     };
-    naga::back::spv::write_vec(&module, &info, &spv_options, Some(&pipeline))
-        .map_err(|e| vec![fail(CompilePhase::Write, None, None, e.to_string())])
+    naga::back::spv::write_vec(module, info, &spv_options, Some(&pipeline))
+        .map_err(|e| e.to_string())
 }
 
 /// The error and its sources, joined with ": ".
-fn error_chain(e: &dyn std::error::Error) -> String {
+pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
     let mut s = e.to_string();
     let mut source = e.source();
     while let Some(inner) = source {

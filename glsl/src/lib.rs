@@ -30,18 +30,22 @@
 //!
 //! What naga's GLSL front end accepts differs from glslang: it rejects
 //! combined `uniform sampler2D` (declare a `texture2D` and a `sampler`),
-//! `in mat4` vertex inputs, atomics and `gl_VertexID`, cannot write
-//! `layout(constant_id)` as specialization constants, and `gl_VertexIndex`
-//! is a `uint`.
+//! `in mat4` vertex inputs, atomics and `gl_VertexID`, and `gl_VertexIndex`
+//! is a `uint`. naga's SPIR-V writer cannot write `OpSpecConstant`: a
+//! shader with `layout(constant_id = N)` constants is a [`GlslModule`],
+//! whose words are written for each set of values
+//! ([`GlslModule::spirv`]); [`compile`] refuses it, saying so.
 
 #![warn(missing_docs)]
 
 pub mod build;
 mod compile;
 mod include;
+mod module;
 
 pub use compile::{
     compile, compile_file, compile_file_as, compile_file_expanded, compile_glsl, compile_glsl_with,
     CompileError, CompilePhase, GlslOptions, ShaderStage, SPIRV_VERSION,
 };
 pub use include::{expand, Expanded, IncludeError};
+pub use module::{Constant, ConstantType, GlslModule, GlslSource};

@@ -26,8 +26,8 @@
 //! Each shader's source (includes expanded) is embedded too, as
 //! `NAME_GLSL`, for variants compiled at run time with preprocessor macros
 //! ([`compile_glsl_with`]): lanterna-passes specializes its lighting shaders
-//! so, since naga cannot write `layout(constant_id)` as specialization
-//! constants.
+//! so. (Shaders with `layout(constant_id)` constants keep them on the
+//! GLSL path too, as `lanterna_glsl::GlslModule`s; none of these does.)
 //!
 //! The build script compiles with [`lanterna_glsl`], which expands
 //! `#include "name.glsl"` (naga has none), so the lighting equation lives once

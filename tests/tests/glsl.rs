@@ -206,3 +206,86 @@ fn the_build_helper_takes_per_file_options_and_reports_every_error() {
     assert_eq!(files, ["a.frag", "b.frag", "c.frag", "sky.glsl"]);
     assert_eq!(compiled[3].ident, "SKY_GLSL");
 }
+
+/// A shader with specialization constants keeps them through the build: it
+/// is written as a `GlslSource` (with its includes expanded and its own
+/// defines), which the run time parses again and specializes. The others
+/// stay SPIR-V words.
+#[test]
+fn the_build_helper_keeps_specialization_constants_as_sources() {
+    let dir = tree(
+        "build-constants",
+        &[
+            (
+                "inc/scale.glsl",
+                "float scaled(float v) { return v * SCALE; }\n",
+            ),
+            (
+                "fill.comp",
+                "#version 450\nlayout(constant_id = 2) const float SCALE = 1.0;\n\
+                 #include \"inc/scale.glsl\"\nlayout(local_size_x = 4) in;\n\
+                 layout(set = 0, binding = 0) buffer Out { float v[]; } out_;\n\
+                 void main() { out_.v[gl_GlobalInvocationID.x] = scaled(BASE); }\n",
+            ),
+            (
+                "plain.frag",
+                "#version 450\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+            ),
+        ],
+    );
+    let shaders = Shaders::new(&dir).define_for("fill.comp", "BASE", "3.0");
+    let compiled = shaders.compile().unwrap_or_else(|e| panic!("{e:?}"));
+    assert_eq!(compiled[0].file, "fill.comp");
+    let c = &compiled[0].constants;
+    assert_eq!(
+        (c.len(), c[0].name.as_deref(), c[0].id),
+        (1, Some("SCALE"), 2)
+    );
+    assert!(compiled[1].constants.is_empty());
+    let rust = shaders.rust_source(&compiled);
+    assert!(
+        rust.contains("pub static FILL_COMP: lanterna::glsl::GlslSource"),
+        "{rust}"
+    );
+    assert!(rust.contains("defines: &[(\"BASE\", \"3.0\")]"), "{rust}");
+    assert!(rust.contains("pub static PLAIN_FRAG: &[u32]"), "{rust}");
+    // What the generated static holds, parsed again and specialized.
+    let text: &'static str = Box::leak(compiled[0].source.clone().into_boxed_str());
+    let source = lanterna::glsl::GlslSource {
+        name: "fill.comp",
+        stage: lanterna::glsl::ShaderStage::Compute,
+        text,
+        defines: &[("BASE", "3.0")],
+    };
+    let values = with_context(|ctx| {
+        let module = ShaderModule::from_glsl_source(ctx, &source)?;
+        let spec = lanterna::pipeline::Specialization::new().set("SCALE", 0.5f32);
+        let pipeline = lanterna::ComputePipeline::specialized(ctx, "fill", &module, &spec)?;
+        let mut buffer = lanterna::Buffer::new(
+            ctx,
+            &lanterna::BufferDesc {
+                name: "out",
+                size: 16,
+                usage: vk::BufferUsageFlags::STORAGE_BUFFER,
+                location: lanterna::MemoryLocation::CpuToGpu,
+            },
+        )?;
+        buffer.write(0, &[0; 16])?;
+        let set = pipeline
+            .descriptor_set(ctx, 0)
+            .buffer((0u32, 0u32), &buffer)?
+            .build()?;
+        ctx.submit(|rec| {
+            let mut c = rec.compute(&pipeline);
+            c.bind_descriptor_set(&set)?;
+            c.dispatch(1, 1, 1);
+            Ok(())
+        })?;
+        let bytes = buffer.read()?;
+        Ok(bytes
+            .chunks(4)
+            .map(|c| f32::from_ne_bytes([c[0], c[1], c[2], c[3]]))
+            .collect::<Vec<_>>())
+    });
+    assert_eq!(values, [1.5; 4]);
+}

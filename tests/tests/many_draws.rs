@@ -18,10 +18,10 @@ fn sync<T>(body: impl FnOnce(&Context) -> lanterna::Result<T>) -> T {
 
 /// Runs `frames` frames of the scene (each posed as frame 0: a static
 /// scene) and returns the last one's image and what it recorded.
-fn run_scene<'a>(
+fn run_scene(
     ctx: &Context,
-    runner: &mut GraphRunner<'a>,
-    scene: &'a ManyDraws,
+    runner: &mut GraphRunner,
+    scene: &ManyDraws,
     (n, passes, frames): (usize, usize, u64),
     feed: Feed,
 ) -> lanterna::Result<(image::RgbaImage, CommandCounts)> {

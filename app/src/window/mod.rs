@@ -271,7 +271,7 @@ struct App<'a, S: ?Sized> {
     ctx: &'a Context,
     scene: &'a S,
     options: &'a WindowOptions,
-    runner: GraphRunner<'a>,
+    runner: GraphRunner,
     window: Option<Open>,
     orbit: Orbit,
     /// The left button is down.

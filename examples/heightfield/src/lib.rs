@@ -1,8 +1,12 @@
 //! `heightfield`: a small application built on Lanterna the way a
 //! downstream crate would build on it, using only the public API.
 //!
-//! - Its shaders live in `shaders/` and are compiled to SPIR-V by its
-//!   `build.rs` (`lanterna_glsl::build::Shaders`), `#include`s and all.
+//! - Its shaders live in `shaders/` and are compiled by its `build.rs`
+//!   (`lanterna_glsl::build::Shaders`), `#include`s and all; the palette's
+//!   checker size is a specialization constant the build keeps and the
+//!   application sets ([`CHECKER_CELL`]).
+//! - One [`GraphRunner`] for the application's life, kept in
+//!   [`Heightfield`]: graphs borrow resources for one frame only.
 //! - Its own vertex type, [`Ground`] (`#[derive(Vertex)]`, uv as half
 //!   floats), drawn as one triangle strip per row with primitive restart.
 //! - One render graph a frame: a compute pass ([`Dispatch`]) fills a
@@ -12,7 +16,7 @@
 //!
 //! ```no_run
 //! let ctx = lanterna::Context::new()?;
-//! let app = heightfield::Heightfield::new(&ctx, 96, 96)?;
+//! let mut app = heightfield::Heightfield::new(&ctx, 96, 96)?;
 //! let frame = app.render()?;
 //! frame.graded.save("heightfield.png").ok();
 //! # Ok::<(), lanterna::Error>(())
@@ -21,6 +25,7 @@
 use lanterna::glam::{Mat4, Vec3};
 use lanterna::graph::{Dispatch, Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::half::f16;
+use lanterna::pipeline::Specialization;
 use lanterna::vertex::Vertex;
 use lanterna::{
     vk, Buffer, ComputePipeline, Context, Indices, Mesh, Result, ShaderModule, Topology,
@@ -63,10 +68,23 @@ pub fn normal(x: f32, z: f32) -> Vec3 {
     Vec3::new(-dx, 1.0, -dz).normalize()
 }
 
-/// The palette's checker at texel `(x, y)`, as `shaders/include/checker.glsl`.
+/// The palette's checker cell, in texels: the value the application gives
+/// `palette.comp`'s specialization constant `CELL` (whose default is 8).
+pub const CHECKER_CELL: u32 = 12;
+
+/// The palette's checker at texel `(x, y)`, as `shaders/include/checker.glsl`
+/// with [`CHECKER_CELL`].
 pub fn checker(x: u32, y: u32) -> [f32; 3] {
-    let r = if (x / 8).is_multiple_of(2) { 0.5 } else { 1.0 };
-    let g = if (y / 8).is_multiple_of(2) { 1.0 } else { 0.5 };
+    let r = if (x / CHECKER_CELL).is_multiple_of(2) {
+        0.5
+    } else {
+        1.0
+    };
+    let g = if (y / CHECKER_CELL).is_multiple_of(2) {
+        1.0
+    } else {
+        0.5
+    };
     [r, g, 1.0]
 }
 
@@ -142,9 +160,10 @@ pub struct Frame {
     pub graded: lanterna::image::RgbaImage,
 }
 
-/// Everything the application keeps on the device.
-pub struct Heightfield<'c> {
-    ctx: &'c Context,
+/// Everything the application keeps on the device, and the one runner
+/// that renders every frame.
+pub struct Heightfield {
+    runner: GraphRunner,
     width: u32,
     height: u32,
     palette: ComputePipeline,
@@ -157,11 +176,14 @@ pub struct Heightfield<'c> {
     material: Buffer,
 }
 
-impl<'c> Heightfield<'c> {
+impl Heightfield {
     /// Builds the pipelines from the shaders compiled at build time and
     /// uploads the terrain, for `width`×`height` frames.
-    pub fn new(ctx: &'c Context, width: u32, height: u32) -> Result<Self> {
-        let palette = ShaderModule::new(ctx, "palette.comp", shaders::PALETTE_COMP)?;
+    pub fn new(ctx: &Context, width: u32, height: u32) -> Result<Self> {
+        // The build kept palette.comp's specialization constant: parsed
+        // again here, it is set when the pipeline is built.
+        let palette = ShaderModule::from_glsl_source(ctx, &shaders::PALETTE_COMP)?;
+        let cell = Specialization::new().set("CELL", CHECKER_CELL as i32);
         let forward = ForwardLighting::new(ctx)?;
         let (vertices, indices) = terrain();
         let terrain = Mesh::new(
@@ -178,10 +200,10 @@ impl<'c> Heightfield<'c> {
         )?;
         let material = forward.material_buffer(ctx, &material())?;
         Ok(Heightfield {
-            ctx,
+            runner: GraphRunner::new(ctx)?,
             width,
             height,
-            palette: ComputePipeline::new(ctx, "palette", &palette)?,
+            palette: ComputePipeline::specialized(ctx, "palette", &palette, &cell)?,
             grade_vs: ShaderModule::new(ctx, "grade.vert", shaders::GRADE_VERT)?,
             grade_fs: ShaderModule::new(ctx, "grade.frag", shaders::GRADE_FRAG)?,
             fullscreen: Mesh::procedural(3, Topology::TRIANGLE_LIST),
@@ -192,11 +214,11 @@ impl<'c> Heightfield<'c> {
         })
     }
 
-    /// Runs one frame's graph and reads both images back.
-    pub fn render(&self) -> Result<Frame> {
+    /// Runs one frame's graph on the application's runner and reads both
+    /// images back.
+    pub fn render(&mut self) -> Result<Frame> {
         let (w, h) = (self.width, self.height);
         let rgba8 = |_name: &str| ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, w, h);
-        let mut runner = GraphRunner::new(self.ctx)?;
         let mut g = RenderGraph::new();
         let palette = g.image("palette", rgba8("palette"));
         g.add_compute_pass("palette").dispatch(
@@ -225,7 +247,7 @@ impl<'c> Heightfield<'c> {
             );
         g.output(lit, Output::Readback);
         g.output(graded, Output::Readback);
-        let frame = runner.run(g)?;
+        let frame = self.runner.run(g)?;
         Ok(Frame {
             lit: frame.rgba8(lit)?,
             graded: frame.rgba8(graded)?,

@@ -33,7 +33,7 @@ fn main() -> ExitCode {
         }
     };
     let log = ctx.validation_log();
-    let result = heightfield::Heightfield::new(&ctx, size, size).and_then(|app| app.render());
+    let result = heightfield::Heightfield::new(&ctx, size, size).and_then(|mut app| app.render());
     drop(ctx);
     match result {
         Ok(frame) => {

@@ -8,8 +8,17 @@ use lanterna_tests::with_context_sync;
 
 const SIZE: u32 = 96;
 
+/// Three frames on the application's one runner; they must agree.
 fn frame() -> heightfield::Frame {
-    with_context_sync(|ctx| Heightfield::new(ctx, SIZE, SIZE)?.render())
+    with_context_sync(|ctx| {
+        let mut app = Heightfield::new(ctx, SIZE, SIZE)?;
+        let first = app.render()?;
+        for _ in 0..2 {
+            let again = app.render()?;
+            assert_eq!(again.graded, first.graded, "a later frame differs");
+        }
+        Ok(first)
+    })
 }
 
 #[test]

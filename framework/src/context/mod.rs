@@ -4,6 +4,7 @@
 mod debug;
 mod device;
 mod disk_cache;
+mod frames;
 mod instance;
 
 use std::ffi::CStr;
@@ -178,6 +179,8 @@ pub(crate) struct Shared {
     pub startup: Vec<(&'static str, std::time::Duration)>,
     /// Strict mode: validation errors during a submission are its error.
     pub strict: bool,
+    /// The frame timeline resources wait on when they are dropped.
+    pub frames: frames::FrameSerials,
     pub allocator: Mutex<Allocator>,
     pub device: DeviceOwner,
     pub instance: InstanceOwner,
@@ -187,6 +190,18 @@ impl Shared {
     /// The logical device.
     pub fn device(&self) -> &ash::Device {
         &self.device.device
+    }
+
+    /// The serial of the newest frame submitted, for a resource made now.
+    pub fn born(&self) -> u64 {
+        self.frames.submitted()
+    }
+
+    /// For a resource made at serial `born` that is about to be destroyed
+    /// or overwritten: waits for the frames submitted since, which may use
+    /// it.
+    pub fn wait_frames_since(&self, born: u64) {
+        self.frames.wait_since(self.device(), born)
     }
 
     /// In strict mode, a mark to pass to [`Shared::strict_check`] after
@@ -298,6 +313,7 @@ impl Drop for Shared {
             let _ = self.device().device_wait_idle();
             self.device().destroy_command_pool(pool, None);
         }
+        self.frames.destroy(self.device());
         if let Some(file) = &self.pipeline_cache_file {
             if let Err(e) = disk_cache::save(self.device(), self.pipeline_cache, file) {
                 log::warn!("lanterna: the pipeline cache was not saved: {e}");
@@ -423,6 +439,17 @@ impl Context {
                     return Err(e);
                 }
             };
+        let frames = match frames::FrameSerials::new(raw) {
+            Ok(f) => f,
+            Err(e) => {
+                // SAFETY: nothing was made from the pool or the cache yet.
+                unsafe {
+                    raw.destroy_pipeline_cache(pipeline_cache, None);
+                    raw.destroy_command_pool(pool, None);
+                }
+                return Err(e);
+            }
+        };
         lap("pipeline cache");
 
         log::info!(
@@ -447,6 +474,7 @@ impl Context {
                 pipeline_cache_file,
                 strict: desc.strict && desc.validation != Validation::Off,
                 startup,
+                frames,
                 allocator: Mutex::new(allocator),
                 device,
                 instance,

@@ -299,6 +299,7 @@ impl<'a> DescriptorSetBuilder<'a> {
         let pool = unsafe { device.create_descriptor_pool(&pool_info, None) }
             .vk("vkCreateDescriptorPool")?;
         let mut set = DescriptorSet {
+            born: shared.born(),
             shared: shared.clone(),
             pool,
             raw: vk::DescriptorSet::null(),
@@ -464,6 +465,8 @@ impl<'a> DescriptorSetBuilder<'a> {
 /// they outlive every use. Destroyed (with its pool) when dropped.
 pub struct DescriptorSet<'a> {
     shared: Arc<Shared>,
+    /// The frame serial when it was made (see `context::frames`).
+    born: u64,
     pool: vk::DescriptorPool,
     raw: vk::DescriptorSet,
     index: u32,
@@ -562,7 +565,10 @@ impl DescriptorSet<'_> {
 
 impl Drop for DescriptorSet<'_> {
     fn drop(&mut self) {
-        // SAFETY: submissions complete before `submit` returns; destroying
+        // Frames submitted since it was made may still use it.
+        self.shared.wait_frames_since(self.born);
+        // SAFETY: one-shot submissions complete before `submit` returns, the
+        // frames that could use it were waited for above; destroying
         // the pool frees the set.
         unsafe {
             self.shared

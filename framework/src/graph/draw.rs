@@ -95,14 +95,13 @@ impl<'a> Draw<'a> {
     /// Sets a specialization constant of its shaders, by name (`&str`) or
     /// constant_id (`u32`); the value is part of the pipeline's cache key.
     ///
-    /// The constants must be in the SPIR-V: a shader compiled by `glslc` (or
-    /// any compiler that writes `OpSpecConstant`) keeps its `layout(constant_id
-    /// = N)` declarations. Lanterna's own GLSL path (naga: `lanterna-glsl`,
-    /// [`ShaderModule::from_glsl`](crate::ShaderModule::from_glsl),
-    /// `build::Shaders`) cannot write them yet — naga refuses the module with
-    /// "overrides should not be present", naming the file — so there, give the
-    /// value as a `#define` (`Shaders::define_for` a file, or
-    /// `GlslOptions::defines`) instead.
+    /// Both ways of getting `layout(constant_id = N)` constants work: SPIR-V
+    /// that keeps them (glslc's, any `OpSpecConstant`) gets a
+    /// `VkSpecializationInfo`; Lanterna's own GLSL path
+    /// ([`ShaderModule::from_glsl`](crate::ShaderModule::from_glsl), and
+    /// [`ShaderModule::from_glsl_source`](crate::ShaderModule::from_glsl_source)
+    /// for `build::Shaders`' output) keeps naga's module and writes words with
+    /// the values applied, once per set of values.
     pub fn specialize(mut self, key: impl Into<SpecKey>, value: impl Into<SpecValue>) -> Self {
         self.specialization.insert(key, value);
         self

@@ -4,7 +4,6 @@
 //! graphics passes, debug labels, frames in flight, readback.
 
 use std::collections::HashMap;
-use std::marker::PhantomData;
 use std::sync::Arc;
 
 use ash::vk;
@@ -50,10 +49,13 @@ pub(super) fn default_recording_threads() -> usize {
 }
 
 /// Compiles graphs (cached by shape) and executes them, with `frames`
-/// frames in flight. Resources the graphs borrow (`'a`) outlive the runner,
-/// so a frame may still run on the device when `run` returns; a frame with
-/// `Readback` outputs is waited for.
-pub struct GraphRunner<'a> {
+/// frames in flight. A graph borrows its resources for one
+/// [`run`](GraphRunner::run) only, so one runner can live as long as the
+/// application: a frame may still run on the device when `run` returns,
+/// and a resource it uses that is dropped (or written with
+/// [`Buffer::write`](crate::Buffer::write)) meanwhile first waits for it.
+/// A frame with `Readback` outputs is waited for.
+pub struct GraphRunner {
     pub(super) ctx: Context,
     pub(super) shared: Arc<Shared>,
     pub(super) slots: Vec<FrameSlot>,
@@ -93,10 +95,9 @@ pub struct GraphRunner<'a> {
     /// frame of two lanes), and the last value each was signalled to.
     pub(super) timelines: Option<[vk::Semaphore; 2]>,
     pub(super) timeline_values: [u64; 2],
-    pub(super) _borrows: PhantomData<&'a ()>,
 }
 
-impl std::fmt::Debug for GraphRunner<'_> {
+impl std::fmt::Debug for GraphRunner {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("GraphRunner")
             .field("frames_in_flight", &self.slots.len())
@@ -106,16 +107,16 @@ impl std::fmt::Debug for GraphRunner<'_> {
     }
 }
 
-impl<'a> GraphRunner<'a> {
+impl GraphRunner {
     /// Compiles (cached by shape) and executes `graph` as one frame.
-    pub fn run(&mut self, graph: RenderGraph<'a>) -> Result<FrameOutput> {
+    pub fn run<'a>(&mut self, graph: RenderGraph<'a>) -> Result<FrameOutput> {
         self.run_edited(graph, |_| {}, None)
     }
 
     /// Like [`GraphRunner::run`], with the plan changed by `edit` first
     /// (tests remove barriers to prove the validator notices).
     #[cfg(feature = "testing")]
-    pub fn run_with_plan_edit(
+    pub fn run_with_plan_edit<'a>(
         &mut self,
         graph: RenderGraph<'a>,
         edit: impl FnOnce(&mut Plan),
@@ -123,7 +124,7 @@ impl<'a> GraphRunner<'a> {
         self.run_edited(graph, edit, None)
     }
 
-    pub(super) fn run_edited(
+    pub(super) fn run_edited<'a>(
         &mut self,
         graph: RenderGraph<'a>,
         edit: impl FnOnce(&mut Plan),
@@ -135,7 +136,7 @@ impl<'a> GraphRunner<'a> {
         Ok(out)
     }
 
-    fn run_frame(
+    fn run_frame<'a>(
         &mut self,
         mut graph: RenderGraph<'a>,
         edit: impl FnOnce(&mut Plan),

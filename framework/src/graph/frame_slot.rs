@@ -250,6 +250,22 @@ pub(super) fn submit_frame(
             );
         }
         let last = Some(i) == last_main;
+        let queue = match (&shared.async_queue, sub.lane) {
+            (Some(q), Lane::Async) => &q.queue,
+            _ => &shared.queue,
+        };
+        let queue = queue.lock().unwrap_or_else(|p| p.into_inner());
+        // The frame timeline's next serial, taken under the main queue's
+        // lock so serials reach the queue in order.
+        let serial = last.then(|| shared.frames.next());
+        if let Some((semaphore, value)) = serial {
+            signals.push(
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(semaphore)
+                    .value(value)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
+            );
+        }
         if let (true, Some(sync)) = (last, present) {
             signals.push(
                 vk::SemaphoreSubmitInfo::default()
@@ -262,16 +278,14 @@ pub(super) fn submit_frame(
             .command_buffer_infos(&infos)
             .wait_semaphore_infos(&waits)
             .signal_semaphore_infos(&signals)];
-        let queue = match (&shared.async_queue, sub.lane) {
-            (Some(q), Lane::Async) => &q.queue,
-            _ => &shared.queue,
-        };
-        let queue = queue.lock().unwrap_or_else(|p| p.into_inner());
         let fence = if last { fence } else { vk::Fence::null() };
         // SAFETY: the queue is locked; the buffer is fully recorded; waits
         // name values signalled by earlier submissions (or frames); the
         // fence is unsignaled (reset when last waited for).
         unsafe { device.queue_submit2(*queue, &submit, fence) }.vk("vkQueueSubmit2")?;
+        if let Some((_, value)) = serial {
+            shared.frames.mark_submitted(value);
+        }
     }
     if let Some((_, values)) = timelines {
         for sub in submissions {

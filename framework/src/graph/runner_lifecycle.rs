@@ -2,7 +2,6 @@
 //! everything freed once the device has finished with it.
 
 use std::collections::HashMap;
-use std::marker::PhantomData;
 
 use super::descriptor_cache::DescriptorCache;
 use super::draw_list::DrawList;
@@ -14,7 +13,7 @@ use crate::error::Result;
 use crate::lru::Lru;
 use crate::pipeline::PipelineCache;
 
-impl<'a> GraphRunner<'a> {
+impl GraphRunner {
     /// A runner with two frames in flight.
     pub fn new(ctx: &Context) -> Result<Self> {
         Self::with_frames(ctx, 2)
@@ -46,7 +45,6 @@ impl<'a> GraphRunner<'a> {
             async_lane: ctx.shared.async_queue.is_some(),
             timelines: None,
             timeline_values: [0, 0],
-            _borrows: PhantomData,
         };
         let device = runner.shared.device().clone();
         for _ in 0..frames.max(1) {
@@ -76,7 +74,7 @@ impl<'a> GraphRunner<'a> {
     }
 }
 
-impl Drop for GraphRunner<'_> {
+impl Drop for GraphRunner {
     fn drop(&mut self) {
         let device = self.shared.device().clone();
         let mut idle = true;

@@ -15,10 +15,10 @@ use super::record::prepare_pipelines;
 use super::transients::requirements;
 use crate::error::{Result, VkContext};
 
-impl<'a> GraphRunner<'a> {
+impl GraphRunner {
     /// Compiles `graph` (or reuses the plan of a graph of the same shape)
     /// and returns the plan without running it.
-    pub fn plan(&mut self, graph: &mut RenderGraph<'a>) -> Result<Arc<Plan>> {
+    pub fn plan<'a>(&mut self, graph: &mut RenderGraph<'a>) -> Result<Arc<Plan>> {
         graph.finish_declaration()?;
         self.plan_for(&graph.desc)
     }
@@ -114,7 +114,7 @@ impl<'a> GraphRunner<'a> {
     /// need that the cache does not hold: what the first frame would
     /// otherwise do while recording. Returns how many were created; the
     /// graph can then be run.
-    pub fn prepare(&mut self, graph: &mut RenderGraph<'a>) -> Result<usize> {
+    pub fn prepare<'a>(&mut self, graph: &mut RenderGraph<'a>) -> Result<usize> {
         graph.finish_declaration()?;
         let plan = self.plan_for(&graph.desc)?;
         let desc = &graph.desc;

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-impl<'a> GraphRunner<'a> {
+impl GraphRunner {
     /// Acquires the next image of `swapchain` for the frame this runner
     /// runs next, after waiting for the frame that last used its slot. A
     /// swapchain that was resized, or that the driver reported out of date
@@ -63,7 +63,7 @@ impl<'a> GraphRunner<'a> {
     /// [`RenderGraph::import_swapchain`]), and presents it. A present that
     /// finds the swapchain out of date or suboptimal marks it to be
     /// recreated at the next [`GraphRunner::acquire`].
-    pub fn present(
+    pub fn present<'a>(
         &mut self,
         graph: RenderGraph<'a>,
         frame: &SwapchainFrame,

@@ -7,7 +7,7 @@ use super::profile::PassTime;
 use crate::commands::CommandCounts;
 use crate::pipeline::PipelineCache;
 
-impl GraphRunner<'_> {
+impl GraphRunner {
     /// Times each pass of the frames run from now on with timestamp
     /// queries (see [`GraphRunner::pass_times`]). Returns whether the device
     /// can: a queue without timestamps logs why and leaves profiling off.

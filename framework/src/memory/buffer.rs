@@ -49,6 +49,8 @@ pub struct BufferDesc<'a> {
 /// dropped.
 pub struct Buffer {
     shared: Arc<Shared>,
+    /// The frame serial when it was made (see `context::frames`).
+    born: u64,
     raw: vk::Buffer,
     uid: u64,
     allocation: Option<Allocation>,
@@ -114,6 +116,7 @@ impl Buffer {
         let raw = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
         // From here on, dropping `buffer` cleans up whatever was made.
         let mut buffer = Buffer {
+            born: shared.born(),
             shared: shared.clone(),
             raw,
             uid: super::next_uid(),
@@ -165,8 +168,14 @@ impl Buffer {
     }
 
     /// Writes `data` at `offset` into a host-visible buffer.
+    ///
+    /// When a frame submitted since the buffer was made may still read it,
+    /// this waits for that frame first (so a buffer written every frame
+    /// stalls the frames in flight: give per-frame data with
+    /// [`Draw::uniform_data`](crate::graph::Draw::uniform_data), or keep one
+    /// buffer a frame slot and [`Buffer::update`] it).
     pub fn write(&mut self, offset: u64, data: &[u8]) -> Result<()> {
-        // Exclusive access makes the frame rule of `update` moot here.
+        self.shared.wait_frames_since(self.born);
         self.update(offset, data)
     }
 
@@ -279,8 +288,10 @@ fn not_mapped(name: &str) -> Error {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
-        // SAFETY: submissions are waited for before `submit` returns, so the
-        // device no longer uses the buffer.
+        // Frames submitted since it was made may still use it.
+        self.shared.wait_frames_since(self.born);
+        // SAFETY: one-shot submissions are waited for before `submit`
+        // returns, and the frames that could use it were waited for above.
         unsafe { self.shared.device().destroy_buffer(self.raw, None) };
         if let Some(allocation) = self.allocation.take() {
             if let Err(e) = self.shared.allocator().free(allocation) {

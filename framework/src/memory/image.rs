@@ -84,6 +84,8 @@ impl<'a> ImageDesc<'a> {
 /// and its memory freed, when dropped.
 pub struct Image {
     shared: Arc<Shared>,
+    /// The frame serial when it was made (see `context::frames`).
+    born: u64,
     raw: vk::Image,
     uid: u64,
     view: vk::ImageView,
@@ -196,6 +198,7 @@ impl Image {
         // SAFETY: valid create info on a live device.
         let raw = unsafe { device.create_image(&info, None) }.vk("vkCreateImage")?;
         let mut image = Image {
+            born: shared.born(),
             shared: shared.clone(),
             raw,
             uid: super::next_uid(),
@@ -276,6 +279,7 @@ impl Image {
         name: String,
     ) -> Result<Self> {
         let mut image = Image {
+            born: shared.born(),
             shared: shared.clone(),
             raw,
             uid: super::next_uid(),
@@ -400,8 +404,10 @@ impl Image {
 
 impl Drop for Image {
     fn drop(&mut self) {
-        // SAFETY: submissions are waited for before `submit` returns, so the
-        // device no longer uses the image or its view.
+        // Frames submitted since it was made may still use it.
+        self.shared.wait_frames_since(self.born);
+        // SAFETY: one-shot submissions are waited for before `submit`
+        // returns, and the frames that could use it were waited for above.
         unsafe {
             let views = self
                 .range_views

@@ -68,6 +68,8 @@ impl SamplerDesc {
 /// A `VkSampler`, destroyed when dropped.
 pub struct Sampler {
     shared: Arc<Shared>,
+    /// The frame serial when it was made (see `context::frames`).
+    born: u64,
     raw: vk::Sampler,
     uid: u64,
 }
@@ -107,6 +109,7 @@ impl Sampler {
         // SAFETY: valid create info on a live device.
         let raw = unsafe { shared.device().create_sampler(&info, None) }.vk("vkCreateSampler")?;
         Ok(Sampler {
+            born: shared.born(),
             shared,
             raw,
             uid: super::next_uid(),
@@ -125,7 +128,10 @@ impl Sampler {
 
 impl Drop for Sampler {
     fn drop(&mut self) {
-        // SAFETY: submissions complete before `submit` returns.
+        // Frames submitted since it was made may still use it.
+        self.shared.wait_frames_since(self.born);
+        // SAFETY: one-shot submissions complete before `submit` returns, and
+        // the frames that could use it were waited for above.
         unsafe { self.shared.device().destroy_sampler(self.raw, None) };
     }
 }

@@ -15,6 +15,8 @@ use crate::shader::{ShaderModule, Stage};
 /// A compute pipeline; its layout is derived from the shader.
 pub struct ComputePipeline {
     shared: Arc<Shared>,
+    /// The frame serial when it was made (see `context::frames`).
+    born: u64,
     raw: vk::Pipeline,
     objects: LayoutObjects,
     resources: ResourceLayout,
@@ -99,6 +101,7 @@ impl ComputePipeline {
         let shared = ctx.shared.clone();
         super::limits::check(name, &resources, &shared.info.limits)?;
         let mut p = ComputePipeline {
+            born: shared.born(),
             shared: shared.clone(),
             raw: vk::Pipeline::null(),
             objects: LayoutObjects::new(&shared, &resources)?,
@@ -107,11 +110,12 @@ impl ComputePipeline {
             workgroup,
         };
         let entry = std::ffi::CString::new(r.entry_point.as_str()).unwrap_or_default();
+        let (module, with_info) = shader.raw_for(&resolved.values)?;
         let mut stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
-            .module(shader.raw())
+            .module(module)
             .name(&entry);
-        if !entries.is_empty() {
+        if with_info && !entries.is_empty() {
             stage = stage.specialization_info(&info);
         }
         let info = vk::ComputePipelineCreateInfo::default()
@@ -166,6 +170,8 @@ impl LayoutSource for ComputePipeline {
 
 impl Drop for ComputePipeline {
     fn drop(&mut self) {
+        // Frames submitted since it was made may still use it.
+        self.shared.wait_frames_since(self.born);
         if self.raw != vk::Pipeline::null() {
             // SAFETY: submissions complete before their frame's resources go;
             // the layouts go with `objects`.

@@ -72,6 +72,7 @@ impl<'d> Parts<'d> {
             topology: derived.topology,
             specialization: derived.specialization,
             pipeline: GraphicsPipeline {
+                born: shared.born(),
                 shared,
                 raw: vk::Pipeline::null(),
                 objects,
@@ -120,22 +121,34 @@ pub(crate) fn create_all(
             })
         })
         .collect();
+    // Each stage's module for its values (a GLSL module with constants has
+    // words written for them) and whether the values still go in a
+    // specialization info.
+    let modules: Vec<[(vk::ShaderModule, bool); 2]> = parts
+        .iter()
+        .map(|p| {
+            Ok([
+                p.desc.vertex.raw_for(&p.specialization[0].values)?,
+                p.desc.fragment.raw_for(&p.specialization[1].values)?,
+            ])
+        })
+        .collect::<Result<_>>()?;
     let stages: Vec<[vk::PipelineShaderStageCreateInfo<'_>; 2]> = parts
         .iter()
         .enumerate()
-        .map(|(i, p)| {
+        .map(|(i, _)| {
             let mut stages = [
                 vk::PipelineShaderStageCreateInfo::default()
                     .stage(vk::ShaderStageFlags::VERTEX)
-                    .module(p.desc.vertex.raw())
+                    .module(modules[i][0].0)
                     .name(&entries[i][0]),
                 vk::PipelineShaderStageCreateInfo::default()
                     .stage(vk::ShaderStageFlags::FRAGMENT)
-                    .module(p.desc.fragment.raw())
+                    .module(modules[i][1].0)
                     .name(&entries[i][1]),
             ];
             for (k, stage) in stages.iter_mut().enumerate() {
-                if !spec_parts[i][k].0.is_empty() {
+                if modules[i][k].1 && !spec_parts[i][k].0.is_empty() {
                     *stage = stage.specialization_info(&spec_infos[i][k]);
                 }
             }

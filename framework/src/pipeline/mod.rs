@@ -196,6 +196,8 @@ pub enum Blend {
 /// dynamic), with its derived vertex layout and resource layout.
 pub struct GraphicsPipeline {
     shared: Arc<Shared>,
+    /// The frame serial when it was made (see `context::frames`).
+    born: u64,
     raw: vk::Pipeline,
     objects: objects::LayoutObjects,
     vertex_layout: VertexLayout,
@@ -339,7 +341,10 @@ impl GraphicsPipeline {
 
 impl Drop for GraphicsPipeline {
     fn drop(&mut self) {
-        // SAFETY: submissions complete before `submit` returns, so no command
+        // Frames submitted since it was made may still use it.
+        self.shared.wait_frames_since(self.born);
+        // SAFETY: one-shot submissions complete before `submit` returns and
+        // the frames that could use it were waited for above, so no command
         // buffer in flight uses the pipeline (its layouts go with `objects`).
         unsafe {
             if self.raw != vk::Pipeline::null() {
