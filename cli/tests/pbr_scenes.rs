@@ -51,7 +51,7 @@ material = "gold"
 fn a_pbr_material_in_a_scene_file_is_shaded_as_spec_md_writes_it() {
     use lanterna::glam::Vec3;
     use lanterna_passes::lighting::pbr_equations::shade_pbr;
-    use lanterna_passes::lighting::{Ambient, Light, MetallicRoughness};
+    use lanterna_passes::lighting::{Ambient, Light, PbrSurface};
     let scene = parse(Path::new("pbr.toml"), PBR).unwrap();
     assert!(scene.pbr_materials.contains_key("gold") && scene.materials.contains_key("matte"));
     let ctx = lanterna::Context::new().unwrap();
@@ -59,7 +59,7 @@ fn a_pbr_material_in_a_scene_file_is_shaded_as_spec_md_writes_it() {
     let image = lanterna_scene::render(&ctx, &scene).unwrap();
     drop(ctx);
     log.check_clean().unwrap();
-    let m = MetallicRoughness::new(Vec3::new(0.9, 0.6, 0.2), 1.0, 0.4);
+    let m = PbrSurface::new(Vec3::new(0.9, 0.6, 0.2), 1.0, 0.4);
     let lights = [Light::Directional {
         toward: Vec3::new(0.3, 0.4, 0.866).normalize(),
         color: Vec3::ONE,

@@ -56,6 +56,7 @@ mod check;
 mod check_text;
 pub mod format;
 pub mod gltf_model;
+pub mod gpu_model;
 mod render;
 pub mod view;
 
@@ -67,6 +68,7 @@ use lanterna_passes::ibl::Environment;
 use lanterna_passes::lighting::{Ambient, Instance, Light, Material};
 
 pub use check::{load, load_sized, parse};
+pub use gpu_model::{GpuModel, GpuModelOptions, ModelFrame};
 pub use render::{
     render, render_frames, render_frames_with, render_shaded, FilteredEnvironment, RenderStats,
     SceneRenderer, FRAMES_IN_FLIGHT, MAX_VARIANTS,

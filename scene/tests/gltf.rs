@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use lanterna::glam::Vec3;
 use lanterna_passes::lighting::pbr_equations::shade_pbr;
-use lanterna_passes::lighting::{MetallicRoughness, TextureSlot};
+use lanterna_passes::lighting::{PbrSurface, TextureSlot};
 use lanterna_scene::gltf_model::{base64, load, write_demo_model};
 use lanterna_scene::view::{render, View};
 
@@ -158,7 +158,7 @@ fn decode(v: u8) -> f32 {
 
 /// What [`view`] shows of a flat surface facing it with `material`:
 /// docs/lighting.md's metallic–roughness equation on the CPU, sRGB-encoded.
-fn expected(material: &MetallicRoughness) -> [f32; 3] {
+fn expected(material: &PbrSurface) -> [f32; 3] {
     let v = view();
     let c = shade_pbr(Vec3::ZERO, Vec3::Z, v.eye, &v.lights, material, &v.ambient);
     [encode(c.x), encode(c.y), encode(c.z)]
@@ -167,7 +167,7 @@ fn expected(material: &MetallicRoughness) -> [f32; 3] {
 /// The test quad's material: base colour (0.8, 0.3, 0.2), rough, not metal,
 /// head-on in a white light.
 fn red() -> [u8; 4] {
-    let [r, g, b] = expected(&MetallicRoughness::new(Vec3::new(0.8, 0.3, 0.2), 0.0, 1.0));
+    let [r, g, b] = expected(&PbrSurface::new(Vec3::new(0.8, 0.3, 0.2), 0.0, 1.0));
     [r.round() as u8, g.round() as u8, b.round() as u8, 255]
 }
 
@@ -291,7 +291,7 @@ fn an_emissive_texture_is_the_emission() {
     for y in (1..W - 1).step_by(3) {
         for x in (1..W - 1).step_by(3) {
             let got = image.get_pixel(x, y).0;
-            let mut m = MetallicRoughness::new(Vec3::ZERO, 0.0, 1.0);
+            let mut m = PbrSurface::new(Vec3::ZERO, 0.0, 1.0);
             m.emission = Vec3::from(bilinear(
                 (x as f32 + 0.5) / W as f32,
                 (y as f32 + 0.5) / W as f32,

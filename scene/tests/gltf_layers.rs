@@ -6,7 +6,7 @@
 
 use lanterna::glam::Vec3;
 use lanterna_passes::lighting::pbr_equations::{
-    shade_pbr, shade_pbr_over, Clearcoat, MetallicRoughness, Transmission,
+    shade_pbr, shade_pbr_over, Clearcoat, PbrSurface, Transmission,
 };
 use lanterna_passes::lighting::{Ambient, Light};
 use lanterna_scene::gltf_model::load;
@@ -45,7 +45,7 @@ pub(crate) fn sphere_doc(material: Value) -> Value {
 /// rim).
 pub(crate) fn worst(
     image: &image::RgbaImage,
-    m: &MetallicRoughness,
+    m: &PbrSurface,
     lights: &[Light],
     ambient: &Ambient,
 ) -> u8 {
@@ -81,7 +81,7 @@ fn a_clearcoat_layers_a_white_lobe_over_the_material_by_its_fresnel() {
     v.ambient = ambient;
     let image = draw_model(&model, &v);
     lanterna_tests::golden::save_for_inspection("gltf-clearcoat", &image);
-    let mut m = MetallicRoughness::new(Vec3::new(0.2, 0.4, 0.8), 0.0, 0.7);
+    let mut m = PbrSurface::new(Vec3::new(0.2, 0.4, 0.8), 0.0, 0.7);
     m.clearcoat = Some(Clearcoat {
         factor: 1.0,
         roughness: 0.3,
@@ -90,7 +90,7 @@ fn a_clearcoat_layers_a_white_lobe_over_the_material_by_its_fresnel() {
     let off = worst(&image, &m, &lights, &ambient);
     assert!(off <= 3, "clearcoat: {off} levels from the CPU");
     // Without the layer the CPU is far off: the test sees the coat.
-    let bare = MetallicRoughness {
+    let bare = PbrSurface {
         clearcoat: None,
         ..m
     };
@@ -179,9 +179,9 @@ fn a_transmissive_surface_shows_the_scene_behind_it_as_the_extension_defines() {
     v.ambient = ambient;
     let image = draw_model(&model, &v);
     lanterna_tests::golden::save_for_inspection("gltf-transmission", &image);
-    let mut m = MetallicRoughness::new(Vec3::splat(0.9), 0.0, 0.4);
+    let mut m = PbrSurface::new(Vec3::splat(0.9), 0.0, 0.4);
     m.transmission = Some(Transmission::thin(1.0, 1.5));
-    let off = |m: &MetallicRoughness| {
+    let off = |m: &PbrSurface| {
         largest_off(&image, |x, y| {
             Some(shade_pbr_over(
                 Vec3::new(x, y, 0.0),
@@ -205,7 +205,7 @@ fn a_transmissive_surface_shows_the_scene_behind_it_as_the_extension_defines() {
     let (a, b) = (image.get_pixel(16, 16).0, msaa.get_pixel(16, 16).0);
     assert!((0..3).all(|k| a[k].abs_diff(b[k]) <= 1), "{a:?} {b:?}");
     // Opaque, the same quad would hide the red: the test sees through.
-    let opaque = MetallicRoughness {
+    let opaque = PbrSurface {
         transmission: None,
         ..m
     };
@@ -287,7 +287,7 @@ fn a_volume_refracts_the_scene_behind_and_attenuates_it_by_beers_law() {
     v.ambient = ambient;
     let image = draw_model(&model, &v);
     lanterna_tests::golden::save_for_inspection("gltf-volume", &image);
-    let mut m = MetallicRoughness::new(Vec3::ONE, 0.0, 0.0);
+    let mut m = PbrSurface::new(Vec3::ONE, 0.0, 0.0);
     let tr = Transmission {
         thickness: 1.0,
         attenuation_distance: 1.0,
@@ -443,9 +443,9 @@ fn diffuse_transmission_lights_a_surface_from_behind_as_the_extension_defines() 
     v.ambient = ambient;
     let image = draw_model(&model, &v);
     lanterna_tests::golden::save_for_inspection("gltf-diffuse-transmission", &image);
-    let mut m = MetallicRoughness::new(Vec3::new(0.8, 0.1, 0.1), 0.0, 0.6);
+    let mut m = PbrSurface::new(Vec3::new(0.8, 0.1, 0.1), 0.0, 0.6);
     m.diffuse_transmission = Some((0.7, Vec3::new(0.2, 0.9, 0.3)));
-    let worst = |m: &MetallicRoughness| {
+    let worst = |m: &PbrSurface| {
         largest_off(&image, |x, y| {
             Some(shade_pbr(
                 Vec3::new(x, y, 0.0),
@@ -462,7 +462,7 @@ fn diffuse_transmission_lights_a_surface_from_behind_as_the_extension_defines() 
         "diffuse transmission: {} levels from the CPU",
         worst(&m)
     );
-    let opaque = MetallicRoughness {
+    let opaque = PbrSurface {
         diffuse_transmission: None,
         ..m
     };
@@ -503,10 +503,10 @@ fn a_sheen_lays_the_charlie_lobe_over_a_sphere_and_takes_its_energy() {
     v.ambient = ambient;
     let image = draw_model(&model, &v);
     lanterna_tests::golden::save_for_inspection("gltf-sheen", &image);
-    let mut m = MetallicRoughness::new(Vec3::new(0.1, 0.1, 0.3), 0.0, 0.8);
+    let mut m = PbrSurface::new(Vec3::new(0.1, 0.1, 0.3), 0.0, 0.8);
     m.sheen = Some((Vec3::new(1.0, 0.6, 0.3), 0.5));
     let off = worst(&image, &m, &lights, &ambient);
     assert!(off <= 3, "sheen: {off} levels from the CPU");
-    let bare = MetallicRoughness { sheen: None, ..m };
+    let bare = PbrSurface { sheen: None, ..m };
     assert!(worst(&image, &bare, &lights, &ambient) > 20);
 }

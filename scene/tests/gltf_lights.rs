@@ -7,7 +7,7 @@
 use std::f32::consts::PI;
 
 use lanterna::glam::Vec3;
-use lanterna_passes::lighting::pbr_equations::{shade_pbr, MetallicRoughness};
+use lanterna_passes::lighting::pbr_equations::{shade_pbr, PbrSurface};
 use lanterna_passes::lighting::{Ambient, Light, MAX_LIGHTS};
 use lanterna_scene::gltf_model::{load, load_with, LoadOptions};
 use lanterna_scene::view::{builtin_sky, key_light, View};
@@ -45,7 +45,7 @@ fn check_lit(name: &str, doc: &Value, expected: &[Light]) -> image::RgbaImage {
     let mut v = view();
     v.lights = model.lights.clone();
     let image = draw_model(&model, &v);
-    let white = MetallicRoughness::new(Vec3::ONE, 0.0, 1.0);
+    let white = PbrSurface::new(Vec3::ONE, 0.0, 1.0);
     let mut worst = (0u8, 0, 0);
     for j in 0..W {
         for i in 0..W {

@@ -217,7 +217,7 @@ fn textures_at_grazing_angles_stay_sharp_with_anisotropic_filtering() {
 #[test]
 fn ior_and_specular_change_the_dielectric_as_their_extensions_define() {
     use lanterna_passes::lighting::pbr_equations::shade_pbr;
-    use lanterna_passes::lighting::{MetallicRoughness, PbrMaterial};
+    use lanterna_passes::lighting::{PbrMaterial, PbrSurface};
     let material = |ext: Value| {
         json!({
             "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.3, 0.6, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.35},
@@ -257,7 +257,7 @@ fn ior_and_specular_change_the_dielectric_as_their_extensions_define() {
             specular_color,
             ..PbrMaterial::default()
         };
-        let mut cpu = MetallicRoughness::new(Vec3::new(0.2, 0.3, 0.6), 0.0, 0.35);
+        let mut cpu = PbrSurface::new(Vec3::new(0.2, 0.3, 0.6), 0.0, 0.35);
         cpu.f0_dielectric = want_values.f0_dielectric();
         cpu.specular_weight = specular;
         let v = view();

@@ -6,7 +6,7 @@
 //! colouring the reflection by its thickness; their number ranges.
 
 use lanterna::glam::Vec3;
-use lanterna_passes::lighting::pbr_equations::{shade_pbr, thin_film_fresnel, MetallicRoughness};
+use lanterna_passes::lighting::pbr_equations::{shade_pbr, thin_film_fresnel, PbrSurface};
 use lanterna_passes::lighting::{Ambient, Light};
 use lanterna_scene::gltf_model::load;
 use serde_json::json;
@@ -51,15 +51,15 @@ fn an_iridescent_sphere_is_lit_as_the_extension_defines() {
     v.ambient = ambient;
     let image = draw_model(&model, &v);
     lanterna_tests::golden::save_for_inspection("gltf-iridescence", &image);
-    let mut m = MetallicRoughness::new(Vec3::splat(0.3), 0.3, 0.4);
+    let mut m = PbrSurface::new(Vec3::splat(0.3), 0.3, 0.4);
     m.iridescence = Some((1.0, 1.4, 550.0));
-    let worst = |m: &MetallicRoughness| crate::gltf_layers::worst(&image, m, &lights, &ambient);
+    let worst = |m: &PbrSurface| crate::gltf_layers::worst(&image, m, &lights, &ambient);
     assert!(
         worst(&m) <= 3,
         "iridescence: {} levels from the CPU",
         worst(&m)
     );
-    let plain = MetallicRoughness {
+    let plain = PbrSurface {
         iridescence: None,
         ..m
     };
@@ -119,9 +119,9 @@ fn an_anisotropic_metal_stretches_its_highlight_along_the_turned_tangent() {
     v.ambient = ambient;
     let image = draw_model(&model, &v);
     lanterna_tests::golden::save_for_inspection("gltf-anisotropy", &image);
-    let mut m = MetallicRoughness::new(Vec3::splat(0.8), 1.0, 0.5);
+    let mut m = PbrSurface::new(Vec3::splat(0.8), 1.0, 0.5);
     m.anisotropy = Some((0.8, Vec3::new(rotation.cos(), rotation.sin(), 0.0)));
-    let worst = |m: &MetallicRoughness| {
+    let worst = |m: &PbrSurface| {
         largest_off(&image, |x, y| {
             Some(shade_pbr(
                 Vec3::new(x, y, 0.0),
@@ -140,12 +140,12 @@ fn an_anisotropic_metal_stretches_its_highlight_along_the_turned_tangent() {
     );
     // The grain the other way round (the bitangent's sign flipped) is far
     // off: the test sees the frame's handedness.
-    let mirrored = MetallicRoughness {
+    let mirrored = PbrSurface {
         anisotropy: Some((0.8, Vec3::new(rotation.cos(), -rotation.sin(), 0.0))),
         ..m
     };
     assert!(worst(&mirrored) > 10, "{}", worst(&mirrored));
-    let isotropic = MetallicRoughness {
+    let isotropic = PbrSurface {
         anisotropy: None,
         ..m
     };

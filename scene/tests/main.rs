@@ -15,6 +15,7 @@ mod gltf_properties;
 mod gltf_shading;
 mod gltf_specular;
 mod gltf_variants;
+mod gpu_model;
 mod hostile_data;
 mod hostile_files;
 mod hostile_gltf;

@@ -1,5 +1,5 @@
 #version 450
-// The split-sum table of the metallic-roughness material (SPEC.md): texel
+// The split-sum table of the metallic-roughness material (docs/lighting.md): texel
 // (i, j) holds (A, B) at n.v = (i + 0.5) / size, roughness = (j + 0.5) /
 // size, integrated over `samples` GGX-importance-sampled half vectors
 // (Hammersley points), as lanterna_passes::lighting::pbr_spec::split_sum.

@@ -1,7 +1,7 @@
 #version 450
 // Deferred lighting with many point lights: the G-buffer of the geometry
 // pass shaded per pixel by every light of a storage buffer (as many as it
-// holds, up to 256, not the Scene block's eight), each SPEC.md's point light through
+// holds, up to 256, not the Scene block's eight), each docs/lighting.md's point light through
 // lighting.glsl's lightTerm, plus the scene's ambient model and emission.
 // What deferred shading is for: the cost is lights x pixels, not
 // lights x pixels x overdraw.

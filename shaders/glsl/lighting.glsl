@@ -1,4 +1,4 @@
-// SPEC.md's equation, shared by the forward pass and the deferred shading
+// docs/lighting.md's equation, shared by the forward pass and the deferred shading
 // pass (#include'd by the build script; naga has no #include).
 //   L = clamp(sum_l L_l * f_r + l_A(n) * m_A + m_E),
 //   f_r = m_D * clamp(d.n) + m_S * clamp(w.r)^gamma   (Phong, r = 2n(d.n) - d)

@@ -1,7 +1,7 @@
-// The glTF 2.0 metallic-roughness BRDF (SPEC.md, glTF 2.0 Appendix B):
+// The glTF 2.0 metallic-roughness BRDF (docs/lighting.md, glTF 2.0 Appendix B):
 // Trowbridge-Reitz/GGX distribution, Smith joint masking-shadowing
 // (the height-correlated visibility term) and Schlick Fresnel. Included by
-// forward_pbr.frag and gltf.frag after lighting.glsl.
+// gltf.frag and gltf_extended.frag after lighting.glsl.
 
 const float PI = 3.14159265358979;
 
@@ -21,7 +21,7 @@ vec3 schlick(vec3 f0, float x) {
     return f0 + (vec3(1.0) - f0) * pow(clamp(1.0 - x, 0.0, 1.0), 5.0);
 }
 
-// f of SPEC.md: n the normal, d toward the light, w toward the eye, b the
+// f of docs/lighting.md: n the normal, d toward the light, w toward the eye, b the
 // base colour, m metallic, f0d and sw the dielectric's reflectance and
 // specular weight (0.04 and 1; KHR_materials_ior and _specular change
 // them); the dielectric (Fresnel from f0d sw to sw) and the metal (from b
@@ -83,7 +83,7 @@ vec3 directCoat(vec3 worldPos, vec3 n, vec3 w, float alpha) {
 }
 
 // The split sum with multiple-scattering compensation (Fdez-Aguera 2019)
-// of SPEC.md: FssEss + FmsEms for reflectance f0 and specular weight sw at
+// of docs/lighting.md: FssEss + FmsEms for reflectance f0 and specular weight sw at
 // n.w, roughness rho and the table's (A, B).
 vec3 iblFresnel(vec3 f0, float sw, float nw, float roughness, vec2 ab) {
     vec3 kS = f0 + (max(vec3(1.0 - roughness), f0) - f0) * pow(clamp(1.0 - nw, 0.0, 1.0), 5.0);

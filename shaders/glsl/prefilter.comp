@@ -1,5 +1,5 @@
 #version 450
-// One mip level of the prefiltered environment cubemap (SPEC.md's S(r, rho)):
+// One mip level of the prefiltered environment cubemap (docs/lighting.md's S(r, rho)):
 // texel direction n = v = r, the environment integrated over GGX-importance-
 // sampled half vectors h of roughness rho (Hammersley points), each light
 // direction l = reflect(-v, h) weighted by n.l (the split-sum's usual

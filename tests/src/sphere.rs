@@ -45,3 +45,29 @@ pub fn unit_sphere(ctx: &Context) -> Result<Mesh> {
     )?
     .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])
 }
+
+/// [`unit_sphere`] with glTF vertices (white, no tangents), for the
+/// metallic–roughness pass.
+pub fn unit_sphere_gltf(ctx: &Context) -> Result<Mesh> {
+    use lanterna_passes::lighting::GltfVertex;
+    let (v, i) = uv_sphere(1.0, 256, 128);
+    let v: Vec<GltfVertex> = v
+        .iter()
+        .map(|v| GltfVertex {
+            position: v.position.to_array(),
+            normal: v.normal.to_array(),
+            uv0: v.uv.to_array(),
+            uv1: v.uv.to_array(),
+            color: [1.0; 4],
+            ..GltfVertex::default()
+        })
+        .collect();
+    Mesh::new(
+        ctx,
+        "sphere",
+        &v,
+        Some(&Indices::U32(i)),
+        Topology::TRIANGLE_LIST,
+    )?
+    .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])
+}

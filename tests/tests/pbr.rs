@@ -5,18 +5,19 @@
 //! compared pixel by pixel.
 
 use lanterna::glam::Vec3;
-use lanterna::graph::{GraphRunner, ImageInfo, Output, RenderGraph};
+use lanterna::graph::{DepthLoad, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::{vk, ResourceState};
 use lanterna_passes::ibl::{cube_direction, Environment};
 use lanterna_passes::lighting::pbr_equations::{
     ibl_fresnel, prefiltered, shade_pbr, split_sum, SPLIT_SUM_SAMPLES,
 };
 use lanterna_passes::lighting::{
-    Ambient, Light, MetallicRoughness, PbrInputs, PbrLighting, SceneUniform,
+    Ambient, EnvironmentLight, Light, Orientation, PbrLighting, PbrMaterial, PbrSurface,
+    PbrTextures, SceneUniform,
 };
 use lanterna_passes::prefilter::{level_roughness, Prefilter, FACE, LEVELS};
 use lanterna_tests::raster::unorm;
-use lanterna_tests::sphere::{ortho, unit_sphere, EYE};
+use lanterna_tests::sphere::{ortho, unit_sphere_gltf, EYE};
 use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
 
 const W: u32 = 96;
@@ -29,7 +30,7 @@ fn surface(x: u32, y: u32) -> Option<Vec3> {
     lanterna_tests::sphere::surface(x, y, W)
 }
 
-fn render(lights: &[Light], m: &MetallicRoughness, ambient: &Ambient) -> image::RgbaImage {
+fn render(lights: &[Light], m: &PbrSurface, ambient: &Ambient) -> image::RgbaImage {
     render_in(lights, m, ambient, None)
 }
 
@@ -37,13 +38,13 @@ fn render(lights: &[Light], m: &MetallicRoughness, ambient: &Ambient) -> image::
 /// given.
 fn render_in(
     lights: &[Light],
-    m: &MetallicRoughness,
+    m: &PbrSurface,
     ambient: &Ambient,
     environment: Option<&Environment>,
 ) -> image::RgbaImage {
     sync(|ctx| {
         let pbr = PbrLighting::new(ctx)?;
-        let mesh = unit_sphere(ctx)?;
+        let mesh = unit_sphere_gltf(ctx)?;
         let maps = environment
             .map(|env| Prefilter::new(ctx)?.maps(ctx, env))
             .transpose()?;
@@ -52,27 +53,41 @@ fn render_in(
             ctx,
             &SceneUniform::new(ortho(), EYE, lights, ambient)?.with_prefiltered(levels),
         )?;
-        let material = pbr.material_buffer(ctx, m)?;
+        // The one material type: these tests' surfaces are untextured
+        // factors (PbrSurface::of gives them back).
+        let material = PbrMaterial::new(m.base_color, m.metallic, m.roughness);
+        let back = PbrSurface::of(&material);
+        assert!((back.f0_dielectric - m.f0_dielectric).abs().max_element() < 1e-6);
+        assert_eq!(
+            (back.base_color, back.metallic, back.roughness),
+            (m.base_color, m.metallic, m.roughness)
+        );
+        let buffer = pbr.material_buffer(ctx, &material)?;
         let mut runner = GraphRunner::new(ctx)?;
         let mut g = RenderGraph::new();
         let color = g.image("color", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, W, W));
-        let color = pbr.declare(
-            &mut g,
-            PbrInputs {
-                color,
-                clear: [0.0, 0.0, 0.0, 1.0],
-                scene: &scene,
-                irradiance: None,
-                prefiltered: maps.as_ref().map(|m| &m.prefiltered),
-                objects: vec![(&mesh, &material)],
-            },
-        );
+        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, W, W));
+        g.add_pass("pbr")
+            .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .depth(depth, DepthLoad::Clear(1.0))
+            .draw(pbr.draw(
+                &mesh,
+                &scene,
+                &material,
+                &buffer,
+                &PbrTextures::default(),
+                EnvironmentLight {
+                    prefiltered: maps.as_ref().map(|m| &m.prefiltered),
+                    ..EnvironmentLight::default()
+                },
+                Orientation::default(),
+            ));
         g.output(color, Output::Readback);
         runner.run(g)?.rgba8(color)
     })
 }
 
-fn check(name: &str, lights: &[Light], m: MetallicRoughness, ambient: Ambient) -> image::RgbaImage {
+fn check(name: &str, lights: &[Light], m: PbrSurface, ambient: Ambient) -> image::RgbaImage {
     let image = render(lights, &m, &ambient);
     save_for_inspection(name, &image);
     assert_pixels(
@@ -141,13 +156,13 @@ fn direct_light_on_a_rough_dielectric_and_a_metal_matches_the_cpu() {
     check(
         "pbr-direct-dielectric",
         &lights,
-        MetallicRoughness::new(Vec3::new(0.8, 0.3, 0.2), 0.0, 0.5),
+        PbrSurface::new(Vec3::new(0.8, 0.3, 0.2), 0.0, 0.5),
         dark,
     );
     check(
         "pbr-direct-metal",
         &lights,
-        MetallicRoughness::new(Vec3::new(0.95, 0.75, 0.4), 1.0, 0.3),
+        PbrSurface::new(Vec3::new(0.95, 0.75, 0.4), 1.0, 0.3),
         dark,
     );
 }
@@ -164,7 +179,7 @@ fn white_rough_dielectrics_and_metals_in_a_white_furnace_return_it() {
         let image = check(
             name,
             &[],
-            MetallicRoughness::new(Vec3::ONE, metallic, 1.0),
+            PbrSurface::new(Vec3::ONE, metallic, 1.0),
             Ambient::Constant(c),
         );
         let want = unorm(c.x);
@@ -191,7 +206,7 @@ fn a_smooth_metal_in_a_constant_environment_is_base_colour_times_environment_hea
     let image = check(
         "pbr-metal-environment",
         &[],
-        MetallicRoughness::new(b, 1.0, 0.0),
+        PbrSurface::new(b, 1.0, 0.0),
         Ambient::Constant(c),
     );
     let p = image.get_pixel(W / 2, W / 2).0;
@@ -263,15 +278,15 @@ fn with_the_prefiltered_environment_the_furnace_and_the_smooth_metal_still_hold(
     for (name, m) in [
         (
             "pbr-prefiltered-furnace",
-            MetallicRoughness::new(Vec3::ONE, 0.0, 1.0),
+            PbrSurface::new(Vec3::ONE, 0.0, 1.0),
         ),
         (
             "pbr-prefiltered-metal",
-            MetallicRoughness::new(Vec3::new(0.9, 0.6, 0.3), 1.0, 0.0),
+            PbrSurface::new(Vec3::new(0.9, 0.6, 0.3), 1.0, 0.0),
         ),
         (
             "pbr-prefiltered-half-rough",
-            MetallicRoughness::new(Vec3::new(0.3, 0.8, 0.5), 0.5, 0.45),
+            PbrSurface::new(Vec3::new(0.3, 0.8, 0.5), 0.5, 0.45),
         ),
     ] {
         let ambient = Ambient::Constant(c);
@@ -297,7 +312,7 @@ fn a_smooth_metal_mirrors_the_environment_the_right_way_up() {
     let (sky, ground) = (Vec3::new(0.3, 0.5, 0.9), Vec3::new(0.6, 0.4, 0.1));
     let env = Environment::sky_ground(sky, ground);
     let b = Vec3::new(0.9, 0.9, 0.9);
-    let m = MetallicRoughness::new(b, 1.0, 0.0);
+    let m = PbrSurface::new(b, 1.0, 0.0);
     let image = render_in(&[], &m, &Ambient::Constant(Vec3::ZERO), Some(&env));
     save_for_inspection("pbr-mirror-sky-ground", &image);
     assert_pixels(
@@ -370,7 +385,7 @@ fn a_mirror_ball_shows_each_panorama_marker_where_the_khronos_renderer_does() {
     let path = dir.join("markers.hdr");
     image::DynamicImage::ImageRgb32F(hdr).save(&path).unwrap();
     let env = Environment::load(&path).unwrap();
-    let mirror = MetallicRoughness::new(Vec3::ONE, 1.0, 0.0);
+    let mirror = PbrSurface::new(Vec3::ONE, 1.0, 0.0);
     let dark = Ambient::Constant(Vec3::ZERO);
     // The pixel whose reflection points along m: its normal halves the
     // way from the eye (+Z) to m.

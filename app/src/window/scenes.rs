@@ -54,7 +54,7 @@ impl WindowScene for OrbitScene<'_> {
     }
 
     fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, target: ImageHandle) {
-        self.renderer.declare(g, slot, target)
+        self.renderer.declare(g, slot, target);
     }
 }
 

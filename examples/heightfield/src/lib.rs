@@ -9,10 +9,14 @@
 //!   [`Heightfield`]: graphs borrow resources for one frame only.
 //! - Its own vertex type, [`Ground`] (`#[derive(Vertex)]`, uv as half
 //!   floats), drawn as one triangle strip per row with primitive restart.
+//! - A glTF model (the Khronos "Box Vertex Colors", `assets/`) uploaded
+//!   once as a [`GpuModel`] and drawn into the application's own lit pass,
+//!   depth-tested against the terrain ([`model_place`]).
 //! - One render graph a frame: a compute pass ([`Dispatch`]) fills a
-//!   palette image, the forward lighting pass of `lanterna-passes` lights
-//!   the heightfield, and a graphics pass of its own tints the lit image by
-//!   the palette; both images are read back.
+//!   palette image, a pass of its own lights the terrain (the forward
+//!   pass's draw) and the model (the metallic–roughness pass's draws) with
+//!   one depth buffer, and a graphics pass tints the lit image by the
+//!   palette; both images are read back.
 //!
 //! ```no_run
 //! let ctx = lanterna::Context::new()?;
@@ -22,8 +26,12 @@
 //! # Ok::<(), lanterna::Error>(())
 //! ```
 
-use lanterna::glam::{Mat4, Vec3};
-use lanterna::graph::{Dispatch, Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
+use std::sync::Arc;
+
+use lanterna::glam::{Mat4, Quat, Vec3};
+use lanterna::graph::{
+    DepthLoad, Dispatch, Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph,
+};
 use lanterna::half::f16;
 use lanterna::pipeline::Specialization;
 use lanterna::vertex::Vertex;
@@ -32,8 +40,40 @@ use lanterna::{
 };
 use lanterna_passes::lighting::equations::shade;
 use lanterna_passes::lighting::{
-    Ambient, ForwardInputs, ForwardLighting, ForwardObject, Instance, Light, Material, SceneUniform,
+    Ambient, ForwardLighting, Instance, Light, Material, PbrLighting, SceneUniform,
 };
+use lanterna_scene::{gltf_model, GpuModel, ModelFrame};
+
+/// The model drawn on the terrain: the Khronos sample "Box Vertex Colors"
+/// (CC0), a unit cube from 0 to 1 with vertex colours.
+pub const MODEL_GLB: &[u8] = include_bytes!("../assets/BoxVertexColors.glb");
+
+/// Where the model stands: a 0.4-wide box, its corner at (0.15, −0.05,
+/// 0.15), turned 30° about +y.
+pub fn model_place() -> Instance {
+    Instance::new(
+        Vec3::new(0.15, -0.05, 0.15),
+        Quat::from_rotation_y(30f32.to_radians()),
+        0.4,
+    )
+}
+
+/// The model's footprint in world x and z (min, max): the box's corners
+/// placed by [`model_place`].
+pub fn model_footprint() -> ([f32; 2], [f32; 2]) {
+    let m = model_place().matrix();
+    let mut lo = [f32::MAX; 2];
+    let mut hi = [f32::MIN; 2];
+    for i in 0..8u32 {
+        let c = Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32);
+        let p = m.transform_point3(c);
+        for (k, v) in [p.x, p.z].into_iter().enumerate() {
+            lo[k] = lo[k].min(v);
+            hi[k] = hi[k].max(v);
+        }
+    }
+    (lo, hi)
+}
 
 /// The SPIR-V of `shaders/`, compiled by build.rs.
 mod shaders {
@@ -174,6 +214,7 @@ pub struct Heightfield {
     terrain: Mesh,
     scene: Buffer,
     material: Buffer,
+    model: GpuModel,
 }
 
 impl Heightfield {
@@ -199,6 +240,15 @@ impl Heightfield {
             &SceneUniform::new(view_proj(), eye(), &[light()], &ambient())?,
         )?;
         let material = forward.material_buffer(ctx, &material())?;
+        // The model, uploaded once: meshes, material buffers (and textures
+        // and samplers, had it any) for the metallic–roughness pass.
+        let loaded = gltf_model::load_bytes(std::path::Path::new("BoxVertexColors.glb"), MODEL_GLB)
+            .map_err(|e| lanterna::Error::InvalidInput {
+                what: "the embedded model".into(),
+                why: e.to_string(),
+            })?;
+        let pbr = Arc::new(PbrLighting::new(ctx)?);
+        let model = GpuModel::new(ctx, &pbr, &loaded, &[model_place()])?;
         Ok(Heightfield {
             runner: GraphRunner::new(ctx)?,
             width,
@@ -211,6 +261,7 @@ impl Heightfield {
             terrain,
             scene,
             material,
+            model,
         })
     }
 
@@ -227,15 +278,19 @@ impl Heightfield {
                 .groups_for(w, h),
         );
         let lit = g.image("lit", rgba8("lit"));
-        let lit = self.forward.declare(
-            &mut g,
-            ForwardInputs {
-                color: lit,
-                clear: [0.0, 0.0, 0.0, 1.0],
-                scene: &self.scene,
-                irradiance: None,
-                objects: vec![ForwardObject::new(&self.terrain, &self.material)],
-            },
+        let depth = g.image("depth", ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h));
+        // One pass of the application's, one depth buffer: the model first,
+        // so that the depth test (not the order) hides what is behind it.
+        let pass = g
+            .add_pass("lit")
+            .write_color(lit, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .depth(depth, DepthLoad::Clear(1.0));
+        let pass = self
+            .model
+            .declare(pass, &ModelFrame::new(&self.scene, eye()));
+        pass.draw(
+            self.forward
+                .draw(&self.terrain, &self.scene, &self.material),
         );
         let graded = g.image("graded", rgba8("graded"));
         g.add_pass("grade")
@@ -253,6 +308,15 @@ impl Heightfield {
             graded: frame.rgba8(graded)?,
         })
     }
+}
+
+/// The world (x, z) under the centre of pixel `(px, py)` of a
+/// `width`×`rows` frame (the camera looks straight down).
+pub fn pixel_ground(px: u32, py: u32, width: u32, rows: u32) -> (f32, f32) {
+    let ndc_x = (px as f32 + 0.5) / width as f32 * 2.0 - 1.0;
+    let ndc_y = (py as f32 + 0.5) / rows as f32 * 2.0 - 1.0;
+    let p = view_proj().inverse() * lanterna::glam::Vec4::new(ndc_x, ndc_y, 0.5, 1.0);
+    (p.x / p.w, p.z / p.w)
 }
 
 /// The CPU's lit color at pixel `(px, py)` of a `width`×`rows` frame:

@@ -3,7 +3,7 @@
 //! the palette's formula, and the binary's PNG against the library's frame,
 //! all under synchronization validation.
 
-use heightfield::{checker, expected_lit, Heightfield};
+use heightfield::{checker, expected_lit, model_footprint, pixel_ground, Heightfield};
 use lanterna_tests::with_context_sync;
 
 const SIZE: u32 = 96;
@@ -27,10 +27,29 @@ fn the_lit_terrain_matches_the_cpu_and_the_tint_matches_the_palette() {
     let mut worst = 0.0f32;
     let mut sum = 0.0f32;
     let mut off = 0;
+    let (lo, hi) = model_footprint();
+    // Where the model stands (with a pixel's margin for its edges) the CPU's
+    // terrain does not apply; well inside, the model must show.
+    let margin = 2.0 * 2.0 / SIZE as f32;
+    let (mut on_model, mut model_pixels, mut terrain_pixels) = (0, 0, 0);
     for y in 0..SIZE {
         for x in 0..SIZE {
             let got = frame.lit.get_pixel(x, y).0;
             let want = expected_lit(x, y, SIZE, SIZE);
+            let (gx, gz) = pixel_ground(x, y, SIZE, SIZE);
+            let inside =
+                |m: f32| gx > lo[0] - m && gx < hi[0] + m && gz > lo[1] - m && gz < hi[1] + m;
+            let err_now = (0..3)
+                .map(|c| (got[c] as f32 / 255.0 - want[c]).abs())
+                .fold(0.0, f32::max);
+            if inside(margin) {
+                if inside(-margin) {
+                    model_pixels += 1;
+                    on_model += (err_now > 4.0 / 255.0) as u32;
+                }
+                continue;
+            }
+            terrain_pixels += 1;
             // The mesh interpolates normals between 64×64 vertices; the CPU
             // uses the terrain's exact normal (measured: worst 0.55/255).
             let err = (0..3)
@@ -55,7 +74,15 @@ fn the_lit_terrain_matches_the_cpu_and_the_tint_matches_the_palette() {
             assert_eq!(graded[3], 255);
         }
     }
-    let mean = sum / (SIZE * SIZE) as f32;
+    let mean = sum / terrain_pixels as f32;
+    // The box's footprint is turned, so its bounding rectangle's corners are
+    // terrain: most of it, not all, is the model.
+    eprintln!("model: {on_model} of the {model_pixels} pixels inside its footprint show it");
+    assert!(model_pixels > 50, "{model_pixels}");
+    assert!(
+        on_model * 10 > model_pixels * 6,
+        "{on_model} of {model_pixels}"
+    );
     eprintln!(
         "lit terrain against the CPU: worst {:.2}/255, mean {:.3}/255, {off} pixels past 2/255",
         worst * 255.0,

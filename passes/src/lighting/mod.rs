@@ -19,8 +19,8 @@ pub use forward::{
     TangentVertex, MAX_LIGHTS,
 };
 pub use forward_pass::{ForwardInputs, ForwardObject};
-pub use pbr::{EnvironmentLight, PbrInputs, PbrLighting, PbrMaterialUniform};
-pub use pbr_equations::MetallicRoughness;
+pub use pbr::{EnvironmentLight, PbrLighting};
+pub use pbr_equations::PbrSurface;
 pub use pbr_material::{
     AlphaMode, GltfVertex, Orientation, PbrMaterial, PbrTextures, TextureSlot, TextureUse,
 };

@@ -1,7 +1,7 @@
 //! glTF 2.0 materials on the metallic–roughness pass: the vertex every glTF
 //! primitive is drawn with ([`GltfVertex`]), the material's factors, modes
 //! and texture slots ([`PbrMaterial`]), its uniform block, and the declared
-//! draw ([`PbrLighting::draw_material`]) with the pipeline state the
+//! draw ([`PbrLighting::draw`]) with the pipeline state the
 //! material asks for (culling unless double-sided, the winding a mirrored
 //! transform flips, blending for BLEND).
 
@@ -178,6 +178,18 @@ impl Default for PbrMaterial {
 }
 
 impl PbrMaterial {
+    /// An opaque, single-sided material of base colour `base_color`
+    /// (linear RGB), `metallic` and `roughness`, untextured, with glTF's
+    /// defaults for everything else (ior 1.5: `f0` 0.04).
+    pub fn new(base_color: Vec3, metallic: f32, roughness: f32) -> Self {
+        PbrMaterial {
+            base_color: base_color.extend(1.0),
+            metallic,
+            roughness,
+            ..PbrMaterial::default()
+        }
+    }
+
     /// The dielectric's reflectance at normal incidence:
     /// `min(((ior − 1) / (ior + 1))² × specular colour, 1)`
     /// (KHR_materials_ior, KHR_materials_specular).
@@ -213,7 +225,7 @@ impl PbrMaterial {
 /// The material block of `gltf.frag` (std140).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct PbrMaterialBlock {
+pub(crate) struct PbrMaterialBlock {
     base_color: [f32; 4],
     emissive: [f32; 4],
     params: [f32; 4],
@@ -333,8 +345,8 @@ pub struct Orientation {
 }
 
 impl PbrLighting {
-    /// A uniform buffer holding a glTF material's block.
-    pub fn gltf_material_buffer(&self, ctx: &Context, material: &PbrMaterial) -> Result<Buffer> {
+    /// A uniform buffer holding `material`'s block, for [`PbrLighting::draw`].
+    pub fn material_buffer(&self, ctx: &Context, material: &PbrMaterial) -> Result<Buffer> {
         uniform(
             ctx,
             "gltf material",
@@ -348,7 +360,7 @@ impl PbrLighting {
     /// front face clockwise when `orientation.mirrored`, alpha blending and
     /// no depth writes for BLEND. Unused slots bind 1×1 white images.
     #[allow(clippy::too_many_arguments)]
-    pub fn draw_material<'a>(
+    pub fn draw<'a>(
         &'a self,
         mesh: &'a Mesh,
         scene: &'a Buffer,

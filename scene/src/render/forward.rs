@@ -7,14 +7,14 @@
 //! blended primitives, sampling the copy.
 
 use lanterna::graph::{
-    Access, DepthLoad, ImageHandle, ImageInfo, ImageRange, LoadOp, PassBuilder, RenderGraph,
+    Access, DepthLoad, Draw, ImageHandle, ImageInfo, ImageRange, LoadOp, PassBuilder, RenderGraph,
 };
 use lanterna::vk;
 use lanterna_passes::lighting::{EnvironmentLight, ForwardObject, MaterialTextures};
 use lanterna_passes::mip_chain;
 
-use super::gltf_objects::DrawSet;
 use super::SceneRenderer;
+use crate::gpu_model::DrawSet;
 
 /// A forward pass named `name` drawing into `color` (through the
 /// multisampled `msaa`, resolved into `color`, when given) and `depth`.
@@ -41,7 +41,7 @@ impl SceneRenderer {
         g: &mut RenderGraph<'a>,
         slot: usize,
         color: ImageHandle,
-    ) {
+    ) -> ImageHandle {
         let scene = &self.uniforms[slot % self.uniforms.len()];
         let (w, h) = g.image_extent(color);
         let n = self.msaa;
@@ -57,28 +57,10 @@ impl SceneRenderer {
         let targets = (color, msaa, depth);
         let clear = LoadOp::Clear([0.0, 0.0, 0.0, 1.0]);
         let mut pass = forward_pass(g, "forward", targets, clear, DepthLoad::Clear(1.0));
-        if let (Some(sky), Some(maps)) = (&self.skybox, &self.maps) {
-            pass = pass.draw(sky.draw(&maps.sky, self.view_proj.get(), self.eye.get()));
+        for draw in self.forward_draws(slot) {
+            pass = pass.draw(draw);
         }
-        for p in &self.prepared {
-            let mut o = ForwardObject::new(&p.mesh, &p.material);
-            if let Some(v) = &p.variant {
-                o = o.variant(v);
-            }
-            if let Some((d, e)) = &p.textures {
-                o = o.textures(MaterialTextures {
-                    diffuse: d.as_ref(),
-                    emission: e.as_ref(),
-                    normal: None,
-                    sampler: &self.sampler,
-                });
-            }
-            pass = pass.draw(
-                self.forward
-                    .object_draw(&o, scene, self.irradiance.as_deref()),
-            );
-        }
-        let Some(gl) = &self.gltf else { return };
+        let Some(gl) = &self.gltf else { return depth };
         let light = EnvironmentLight {
             irradiance: self.irradiance.as_deref(),
             prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
@@ -89,7 +71,7 @@ impl SceneRenderer {
             for draw in gl.draws(slot, scene, light, eye, DrawSet::All) {
                 pass = pass.draw(draw);
             }
-            return;
+            return depth;
         };
         for draw in gl.draws(slot, scene, light, eye, DrawSet::BeforeTransmission) {
             pass = pass.draw(draw);
@@ -120,5 +102,63 @@ impl SceneRenderer {
         for draw in gl.draws(slot, scene, light, eye, DrawSet::Transmission) {
             pass = pass.draw(draw);
         }
+        depth
+    }
+
+    /// The sky's and the scene-file meshes' draws of frame slot `slot`
+    /// (the forward pass's, before the glTF primitives).
+    fn forward_draws(&self, slot: usize) -> Vec<Draw<'_>> {
+        let scene = &self.uniforms[slot % self.uniforms.len()];
+        let mut draws = Vec::new();
+        if let (Some(sky), Some(maps)) = (&self.skybox, &self.maps) {
+            draws.push(sky.draw(&maps.sky, self.view_proj.get(), self.eye.get()));
+        }
+        for p in &self.prepared {
+            let mut o = ForwardObject::new(&p.mesh, &p.material);
+            if let Some(v) = &p.variant {
+                o = o.variant(v);
+            }
+            if let Some((d, e)) = &p.textures {
+                o = o.textures(MaterialTextures {
+                    diffuse: d.as_ref(),
+                    emission: e.as_ref(),
+                    normal: None,
+                    sampler: &self.sampler,
+                });
+            }
+            draws.push(
+                self.forward
+                    .object_draw(&o, scene, self.irradiance.as_deref()),
+            );
+        }
+        draws
+    }
+
+    /// Adds the whole scene's draws of frame slot `slot` to `pass`, a pass
+    /// the application declared with its own colour and depth attachments
+    /// (and sample count): the sky, the scene-file meshes, the glTF
+    /// primitives, the blended ones last, farthest first. Within one pass
+    /// a transmissive primitive sees nothing behind it (black), and no
+    /// tone map is applied: [`SceneRenderer::declare`] does both.
+    pub fn declare_into<'g, 'a>(
+        &'a self,
+        mut pass: PassBuilder<'g, 'a>,
+        slot: usize,
+    ) -> PassBuilder<'g, 'a> {
+        for draw in self.forward_draws(slot) {
+            pass = pass.draw(draw);
+        }
+        if let Some(gl) = &self.gltf {
+            let light = EnvironmentLight {
+                irradiance: self.irradiance.as_deref(),
+                prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
+                transmitted: None,
+            };
+            let scene = &self.uniforms[slot % self.uniforms.len()];
+            for draw in gl.draws(slot, scene, light, self.eye.get(), DrawSet::All) {
+                pass = pass.draw(draw);
+            }
+        }
+        pass
     }
 }

@@ -221,7 +221,7 @@ impl SceneRenderer {
                             gltf = Some(GltfObjects::new(ctx, slots, msaa > 1)?);
                         }
                         if let Some(g) = gltf.as_mut() {
-                            g.add(ctx, mesh_name, model, instances)?;
+                            g.add(ctx, model, instances)?;
                         }
                         continue;
                     };
@@ -360,7 +360,7 @@ impl SceneRenderer {
     /// Whether the scene holds animated glTF models ([`SceneRenderer::set_time`]
     /// moves them).
     pub fn is_animated(&self) -> bool {
-        self.gltf.as_ref().is_some_and(|g| !g.animated.is_empty())
+        self.gltf.as_ref().is_some_and(|g| g.is_animated())
     }
 
     /// Poses the animated glTF models at `time` seconds in frame slot
@@ -379,7 +379,17 @@ impl SceneRenderer {
     /// the opaque and masked glTF primitives, then the blended ones back to
     /// front (farthest centre first). With a tone map the forward pass
     /// draws into a linear HDR image and a tone-mapping pass writes `color`.
-    pub fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, color: ImageHandle) {
+    ///
+    /// Returns the depth buffer (`D32_SFLOAT`, with the scene's sample
+    /// count): a later pass of the application may load it to depth-test
+    /// its own draws against the scene. To draw into a pass of your own
+    /// instead, use [`SceneRenderer::declare_into`].
+    pub fn declare<'a>(
+        &'a self,
+        g: &mut RenderGraph<'a>,
+        slot: usize,
+        color: ImageHandle,
+    ) -> ImageHandle {
         let (w, h) = g.image_extent(color);
         match &self.tonemap {
             None => self.declare_forward(g, slot, color),
@@ -387,8 +397,9 @@ impl SceneRenderer {
                 // The lighting's radiance, unclamped, then mapped into the
                 // output.
                 let hdr = g.image("hdr", ImageInfo::new_2d(tonemap::HDR_FORMAT, w, h));
-                self.declare_forward(g, slot, hdr);
+                let depth = self.declare_forward(g, slot, hdr);
                 pass.declare(g, hdr, color, *mapping);
+                depth
             }
         }
     }

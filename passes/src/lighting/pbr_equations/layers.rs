@@ -9,7 +9,7 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 
-use super::{ggx, schlick, visibility, MetallicRoughness};
+use super::{ggx, schlick, visibility, PbrSurface};
 
 /// The Charlie distribution of KHR_materials_sheen (Estevez and Kulla) at
 /// `n·h`, sheen roughness `r` (`α = r²`).
@@ -305,13 +305,7 @@ pub fn through_roughness(roughness: f32, ior: f32) -> f32 {
 /// module docs): `to_light` is the vector from the point to a point
 /// light, or the unit vector toward a directional one; the light is seen
 /// from where the ray through the volume leaves it, attenuated along it.
-pub fn through_direct(
-    n: Vec3,
-    to_light: Vec3,
-    w: Vec3,
-    m: &MetallicRoughness,
-    tr: &Transmission,
-) -> Vec3 {
+pub fn through_direct(n: Vec3, to_light: Vec3, w: Vec3, m: &PbrSurface, tr: &Transmission) -> Vec3 {
     let d = to_light.normalize();
     let h = (d + w).normalize();
     let (f0, sw) = (m.f0_dielectric * m.specular_weight, m.specular_weight);

@@ -80,9 +80,12 @@ mod layers;
 
 pub use layers::*;
 
-/// A metallic–roughness material.
+/// The metallic–roughness material's values at one surface point, as the
+/// CPU equations take them: a [`PbrMaterial`](super::PbrMaterial)'s
+/// factors after its textures and vertex colour are applied (for an
+/// untextured material, [`PbrSurface::of`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MetallicRoughness {
+pub struct PbrSurface {
     /// Base colour `b` (factor × texture × COLOR_0), linear RGB.
     pub base_color: Vec3,
     /// Metallic `m`, 0..1.
@@ -111,18 +114,34 @@ pub struct MetallicRoughness {
     /// tangent turned by the rotation), if any.
     pub anisotropy: Option<(f32, Vec3)>,
     /// KHR_materials_diffuse_transmission's factor `dt` and colour `c`, if
-    /// any (attenuated by [`MetallicRoughness::transmission`]'s volume,
+    /// any (attenuated by [`PbrSurface::transmission`]'s volume,
     /// when it has one, over its thickness).
     pub diffuse_transmission: Option<(f32, Vec3)>,
     /// KHR_materials_sheen's colour and roughness, if any.
     pub sheen: Option<(Vec3, f32)>,
 }
 
-impl MetallicRoughness {
+impl PbrSurface {
+    /// The values of an untextured `material` (white vertex colour): base
+    /// colour, metallic, roughness, emission and the dielectric's `f0` and
+    /// specular weight; the layers' extensions are not carried over.
+    pub fn of(material: &super::PbrMaterial) -> Self {
+        PbrSurface {
+            emission: material.emissive,
+            f0_dielectric: material.f0_dielectric(),
+            specular_weight: material.specular,
+            ..PbrSurface::new(
+                material.base_color.truncate(),
+                material.metallic,
+                material.roughness,
+            )
+        }
+    }
+
     /// A material of base colour `b`, metallic `m` and roughness `ρ`,
     /// without occlusion or emission.
     pub fn new(base_color: Vec3, metallic: f32, roughness: f32) -> Self {
-        MetallicRoughness {
+        PbrSurface {
             base_color,
             metallic,
             roughness,
@@ -162,7 +181,7 @@ pub fn schlick(f0: Vec3, x: f32) -> Vec3 {
 
 /// The BRDF `f` of the module docs for unit `n`, `d` (toward the light)
 /// and `w` (toward the eye): the dielectric and the metal mixed by `m`.
-pub fn brdf(n: Vec3, d: Vec3, w: Vec3, m: &MetallicRoughness) -> Vec3 {
+pub fn brdf(n: Vec3, d: Vec3, w: Vec3, m: &PbrSurface) -> Vec3 {
     let alpha = m.roughness * m.roughness;
     let h = (d + w).normalize();
     let v_h = w.dot(h).abs();
@@ -190,7 +209,7 @@ pub fn ibl_fresnel(f0: Vec3, sw: f32, n_w: f32, roughness: f32, (a, b): (f32, f3
 /// The ambient term of the module docs: `e` the ambient model at the
 /// normal (`E(n)`), `s` the prefiltered environment at the reflection
 /// (`S(r, ρ)`), `ab` the split-sum table at `n·ω` (`n_w`).
-pub fn ambient_pbr(m: &MetallicRoughness, e: Vec3, s: Vec3, n_w: f32, ab: (f32, f32)) -> Vec3 {
+pub fn ambient_pbr(m: &PbrSurface, e: Vec3, s: Vec3, n_w: f32, ab: (f32, f32)) -> Vec3 {
     let fd = ibl_fresnel(m.f0_dielectric, m.specular_weight, n_w, m.roughness, ab);
     let fm = ibl_fresnel(m.base_color, 1.0, n_w, m.roughness, ab);
     let dielectric = (e * m.base_color) * (Vec3::ONE - fd) + s * fd;
@@ -286,7 +305,7 @@ pub fn shade_pbr(
     n: Vec3,
     eye: Vec3,
     lights: &[Light],
-    m: &MetallicRoughness,
+    m: &PbrSurface,
     ambient: &Ambient,
 ) -> Vec3 {
     shade_pbr_over(x, n, eye, lights, m, ambient, Vec3::ZERO)
@@ -301,7 +320,7 @@ pub fn shade_pbr_over(
     n: Vec3,
     eye: Vec3,
     lights: &[Light],
-    m: &MetallicRoughness,
+    m: &PbrSurface,
     ambient: &Ambient,
     behind: Vec3,
 ) -> Vec3 {
@@ -446,7 +465,7 @@ mod tests {
         let env = Ambient::Constant(c);
         let eye = Vec3::new(0.0, 0.0, 10.0);
         // A smooth metal seen along its normal returns b c.
-        let metal = MetallicRoughness::new(Vec3::new(0.9, 0.6, 0.3), 1.0, 0.0);
+        let metal = PbrSurface::new(Vec3::new(0.9, 0.6, 0.3), 1.0, 0.0);
         let got = shade_pbr(Vec3::ZERO, Vec3::Z, eye, &[], &metal, &env);
         assert!(
             (got - metal.base_color * c).abs().max_element() < 2e-3,
@@ -455,7 +474,7 @@ mod tests {
         // White furnace: every white material returns c, whatever its
         // roughness, metallic or viewing angle.
         for (metallic, roughness) in [(0.0, 1.0), (1.0, 1.0), (0.0, 0.5), (1.0, 0.5), (0.5, 0.3)] {
-            let white = MetallicRoughness::new(Vec3::ONE, metallic, roughness);
+            let white = PbrSurface::new(Vec3::ONE, metallic, roughness);
             for x in [Vec3::ZERO, Vec3::new(8.0, 0.0, 1.0)] {
                 let got = shade_pbr(x, Vec3::Z, eye, &[], &white, &env);
                 assert!(
@@ -468,7 +487,7 @@ mod tests {
 
     #[test]
     fn a_white_rough_non_metal_facing_a_white_light_gives_about_one() {
-        let white = MetallicRoughness::new(Vec3::ONE, 0.0, 1.0);
+        let white = PbrSurface::new(Vec3::ONE, 0.0, 1.0);
         let light = Light::Directional {
             toward: Vec3::Z,
             color: Vec3::ONE,
