@@ -104,6 +104,10 @@ pub struct SceneSampleArgs {
     /// Height, instead of the scene's.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
     pub height: Option<u32>,
+    /// With --window: load the scene file again whenever it (or a file
+    /// beside it) changes; edit it and watch.
+    #[arg(long, requires = "window")]
+    pub watch: bool,
     /// The window options.
     #[command(flatten)]
     pub window: window::WindowArgs,
@@ -134,7 +138,12 @@ pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
             // The same scene in a window, orbited with the mouse.
             let title = path.file_stem().unwrap_or_default().to_string_lossy();
             let options = args.window.options(&title, s.size.0, s.size.1);
-            window::show_scene(&s, &options).map_err(|e| e.to_string())?;
+            if args.watch {
+                window::show_scene_watched(path, (args.width, args.height), &s, &options)
+                    .map_err(|e| e.to_string())?;
+            } else {
+                window::show_scene(&s, &options).map_err(|e| e.to_string())?;
+            }
             return Ok(());
         }
         let ctx = Context::with_desc(program_context_desc()).map_err(|e| e.to_string())?;
@@ -150,32 +159,38 @@ pub fn run_scene_sample(scene: &str) -> std::process::ExitCode {
     }
 }
 
+/// The event loop [`start`] opened for a `--window` run, for a sample that
+/// runs its own window loop ([`window::run`]) instead of
+/// [`finish_sample`].
+pub fn take_event_loop() -> Result<winit::event_loop::EventLoop<()>, AppError> {
+    EVENT_LOOP
+        .with(|e| e.borrow_mut().take())
+        .ok_or_else(|| AppError::Window {
+            reason: "start() did not open the display (run with --window)".to_string(),
+        })
+}
+
 /// The end of a sample: with `--window`, shows `scene` in a window until it
 /// is closed; otherwise writes `image` (the headless render) to `--out`.
 /// Either way, fails if the validation layer reported anything.
 pub fn finish_sample(
     ctx: &Context,
     image: &image::RgbaImage,
-    scene: Option<&dyn window::WindowScene>,
+    scene: Option<&mut dyn window::WindowScene>,
     args: &SampleArgs,
     title: &str,
 ) -> Result<(), AppError> {
     if !args.window.window {
         return finish(ctx, image, &args.out_or(&format!("{title}.png")));
     }
-    let event_loop =
-        EVENT_LOOP
-            .with(|e| e.borrow_mut().take())
-            .ok_or_else(|| AppError::Window {
-                reason: "start() did not open the display".to_string(),
-            })?;
+    let event_loop = take_event_loop()?;
     let options = args.window.options(title, args.width, args.height);
     let report = match scene {
         Some(scene) => window::run(ctx, event_loop, scene, &options)?,
         None => window::run(
             ctx,
             event_loop,
-            &window::ShowImage::new(ctx, image)?,
+            &mut window::ShowImage::new(ctx, image)?,
             &options,
         )?,
     };

@@ -8,7 +8,8 @@
 //! `lanterna render SCENE.toml -o out.png [--width W --height H]` renders a
 //! scene file headless; `--window` shows it in a window instead (drag to
 //! orbit, wheel to zoom, Esc to quit; `--vsync off`, `--exit-after N`,
-//! `--screenshot PNG`).
+//! `--screenshot PNG`; `--watch` loads the scene again whenever it or a
+//! file beside it is saved).
 //!
 //! `lanterna bench graph` prints the render graph's compile and execute
 //! costs; `lanterna bench lit-spheres [--frames 60] [--out PNG] [--json]`
@@ -61,6 +62,11 @@ enum Command {
         /// Print each pass's GPU time (timestamp queries) of the last frame.
         #[arg(long)]
         profile: bool,
+        /// With --window: load the scene again when it or a file beside it
+        /// changes (a broken edit is printed once; the last good scene
+        /// stays).
+        #[arg(long, requires = "window")]
+        watch: bool,
         #[command(flatten)]
         window: lanterna_app::window::WindowArgs,
     },
@@ -151,9 +157,10 @@ fn main() -> ExitCode {
             frames,
             dot,
             profile,
+            watch,
             window,
         } => match if window.window {
-            window_scene(&scene, width, height, frames, dot, &window)
+            window_scene(&scene, (width, height), frames, dot, &window, watch)
         } else {
             let out = out.unwrap_or_default();
             lanterna_app::check_output_path(&out)
@@ -359,11 +366,11 @@ fn load_scene(
 /// `render --window`: the scene in a window with an orbit camera.
 fn window_scene(
     scene: &std::path::Path,
-    width: Option<u32>,
-    height: Option<u32>,
+    (width, height): (Option<u32>, Option<u32>),
     frames: usize,
     dot: Option<PathBuf>,
     args: &lanterna_app::window::WindowArgs,
+    watch: bool,
 ) -> Result<(), Failed> {
     let s = load_scene(scene, width, height)?;
     let mut options = args.options(
@@ -375,7 +382,12 @@ fn window_scene(
     if options.exit_after.is_none() && frames > 1 {
         options.exit_after = Some(frames as u64);
     }
-    lanterna_app::window::show_scene(&s, &options).map_err(Failed::device)?;
+    if watch {
+        lanterna_app::window::show_scene_watched(scene, (width, height), &s, &options)
+            .map_err(Failed::device)?;
+    } else {
+        lanterna_app::window::show_scene(&s, &options).map_err(Failed::device)?;
+    }
     Ok(())
 }
 

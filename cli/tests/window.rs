@@ -268,3 +268,107 @@ fn swapchain_and_device_faults_end_in_typed_errors_and_a_clean_teardown() {
         }
     }
 }
+
+/// `--watch`: the scene file edited while the window shows it. A broken
+/// edit is printed once, with the file and line, and the last good scene
+/// stays; the fixed file (now a green sphere) replaces it at the next
+/// frame. Validation-clean throughout.
+#[test]
+fn a_watched_scene_reloads_survives_a_broken_edit_and_recovers() {
+    use std::io::BufRead;
+    let x = XServer::start();
+    let dir = images_dir().join(format!("watch-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("watched.toml");
+    let text = |diffuse: &str| {
+        format!(
+            "[output]\nwidth = 160\nheight = 120\n\n[camera]\neye = [0.0, 0.0, 3.0]\n\
+             target = [0.0, 0.0, 0.0]\n\n[[lights]]\ntype = \"directional\"\n\
+             toward = [0.0, 0.0, 1.0]\ncolor = [1.0, 1.0, 1.0]\n\n[ambient]\n\
+             model = \"constant\"\ncolor = [0.2, 0.2, 0.2]\n\n[materials.ball]\n\
+             diffuse = {diffuse}\n\n[meshes.ball]\nshape = \"sphere\"\nradius = 1.0\n\n\
+             [[instances]]\nmesh = \"ball\"\nmaterial = \"ball\"\n"
+        )
+    };
+    std::fs::write(&scene, text("[0.8, 0.1, 0.1]")).unwrap();
+    let shot = dir.join("watched.png");
+    let mut child = x
+        .command(env!("CARGO_BIN_EXE_lanterna"))
+        .arg("render")
+        .arg(&scene)
+        .args(["--window", "--watch", "--screenshot"])
+        .arg(&shot)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    let reader = std::thread::spawn(move || {
+        let mut all = String::new();
+        for line in std::io::BufReader::new(stderr)
+            .lines()
+            .map_while(Result::ok)
+        {
+            all.push_str(&line);
+            all.push('\n');
+            let _ = tx.send(line);
+        }
+        all
+    });
+    let wait_for = |what: &str| -> String {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match rx.recv_timeout(left) {
+                Ok(line) if line.contains(what) => return line,
+                Ok(_) => {}
+                Err(_) => panic!("no line with '{what}' within 60 s"),
+            }
+        }
+    };
+    wait_for("lanterna: watching");
+    std::thread::sleep(Duration::from_millis(500));
+    // Broken: a number where a list goes.
+    std::fs::write(&scene, text("0.5")).unwrap();
+    let broken = wait_for("the last good scene stays");
+    assert!(broken.contains("watched.toml:"), "{broken}");
+    std::thread::sleep(Duration::from_millis(300));
+    std::fs::write(&scene, text("[0.1, 0.8, 0.1]")).unwrap();
+    wait_for("lanterna: reloaded");
+    std::thread::sleep(Duration::from_millis(500));
+    let xdotool = |a: &[&str]| {
+        let s = x.command("xdotool").args(a).output().unwrap();
+        String::from_utf8_lossy(&s.stdout).trim().to_string()
+    };
+    let id = xdotool(&["search", "--sync", "--name", "watched.toml"]);
+    let id = id.lines().next().unwrap().to_string();
+    xdotool(&["windowfocus", "--sync", &id]);
+    xdotool(&["key", "Escape"]);
+    let status = child.wait().unwrap();
+    let mut stdout = String::new();
+    std::io::Read::read_to_string(&mut child.stdout.take().unwrap(), &mut stdout).unwrap();
+    let stderr = reader.join().unwrap();
+    let out = Output {
+        status,
+        stdout: stdout.clone().into_bytes(),
+        stderr: stderr.clone().into_bytes(),
+    };
+    check_clean(&out, "lanterna render --window --watch");
+    assert!(stdout.contains("(1 reloads)"), "{stdout}");
+    assert_eq!(
+        stderr.matches("the last good scene stays").count(),
+        1,
+        "the broken edit is printed once:\n{stderr}"
+    );
+    // The sphere is green now.
+    let img = image::open(&shot).unwrap().to_rgba8();
+    let (mut green, mut red) = (0, 0);
+    for p in img.pixels() {
+        let [r, g, b, _] = p.0.map(|c| c as i32);
+        green += (g > r + 60 && g > b + 60) as u32;
+        red += (r > g + 60 && r > b + 60) as u32;
+    }
+    assert!(green > 1000 && red == 0, "green {green}, red {red}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -26,6 +26,7 @@ pub(crate) const ORDER: &[&str] = &[
     "memory",
     "reflect",
     "shader",
+    "reload",
     "vertex",
     "mesh",
     "pipeline",

@@ -68,6 +68,7 @@ pub mod pipeline;
 pub mod prelude;
 pub mod present;
 pub mod reflect;
+pub mod reload;
 pub mod shader;
 mod stage;
 pub mod target;

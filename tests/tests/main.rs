@@ -18,6 +18,7 @@ mod graph_random;
 mod graph_rules;
 mod graph_verify;
 mod history;
+mod hot_reload;
 mod ibl;
 mod lighting;
 mod lighting_goldens;

@@ -10,8 +10,8 @@
 //! let event_loop = window::event_loop().unwrap();
 //! let ctx = window::context(&event_loop).unwrap();
 //! let picture = image::RgbaImage::new(64, 64);
-//! let scene = ShowImage::new(&ctx, &picture).unwrap();
-//! let report = window::run(&ctx, event_loop, &scene, &WindowOptions::new("demo", 640, 480)).unwrap();
+//! let mut scene = ShowImage::new(&ctx, &picture).unwrap();
+//! let report = window::run(&ctx, event_loop, &mut scene, &WindowOptions::new("demo", 640, 480)).unwrap();
 //! println!("{}", report.summary());
 //! ```
 
@@ -33,9 +33,11 @@ use crate::error::AppError;
 
 mod orbit;
 mod scenes;
+mod watch;
 
 use orbit::Orbit;
 pub use scenes::{blit_to_window, OrbitScene, ShowImage, WindowScene};
+pub use watch::{WatchedScene, WATCHED_FILES};
 
 /// The window options every sample takes (flattened into its arguments).
 #[derive(Debug, Clone, clap::Args)]
@@ -202,7 +204,7 @@ pub fn show_scene(
             lanterna_scene::SceneMesh::Shape(_) => None,
         })
         .fold(0.0f32, f32::max);
-    let shown = OrbitScene {
+    let mut shown = OrbitScene {
         renderer: &renderer,
         camera: scene.camera,
         clock: (std::time::Instant::now(), length),
@@ -212,8 +214,33 @@ pub fn show_scene(
         srgb: scene.srgb,
         ..options.clone()
     };
-    let report = run(&ctx, event_loop, &shown, &options)?;
+    let report = run(&ctx, event_loop, &mut shown, &options)?;
     println!("{}", report.summary());
+    Ok(report)
+}
+
+/// [`show_scene`] for a scene file that is loaded again when it, or a file
+/// beside it, changes (`lanterna render --window --watch`): see
+/// [`WatchedScene`]. `size` overrides the file's width and height.
+pub fn show_scene_watched(
+    path: &std::path::Path,
+    size: (Option<u32>, Option<u32>),
+    scene: &lanterna_scene::Scene,
+    options: &WindowOptions,
+) -> Result<WindowReport, AppError> {
+    let event_loop = event_loop()?;
+    let ctx = context(&event_loop)?;
+    let mut shown = WatchedScene::new(&ctx, path, size, scene)?;
+    let options = WindowOptions {
+        srgb: scene.srgb,
+        ..options.clone()
+    };
+    eprintln!(
+        "lanterna: watching {} and the files beside it",
+        path.display()
+    );
+    let report = run(&ctx, event_loop, &mut shown, &options)?;
+    println!("{} ({} reloads)", report.summary(), shown.reloads());
     Ok(report)
 }
 
@@ -222,12 +249,13 @@ pub fn show_scene(
 pub fn run<S: WindowScene + ?Sized>(
     ctx: &Context,
     event_loop: EventLoop<()>,
-    scene: &S,
+    scene: &mut S,
     options: &WindowOptions,
 ) -> Result<WindowReport, AppError> {
     let mut runner = GraphRunner::new(ctx)?;
     // The title shows each pass's GPU time, once a second.
     runner.set_profiling(true);
+    let orbit = Orbit::new(scene.camera());
     let mut app = App {
         ctx,
         scene,
@@ -235,7 +263,7 @@ pub fn run<S: WindowScene + ?Sized>(
         runner,
         last_title: None,
         window: None,
-        orbit: Orbit::new(scene.camera()),
+        orbit,
         dragging: false,
         drag: None,
         frames: 0,
@@ -269,7 +297,7 @@ struct Open {
 
 struct App<'a, S: ?Sized> {
     ctx: &'a Context,
-    scene: &'a S,
+    scene: &'a mut S,
     options: &'a WindowOptions,
     runner: GraphRunner,
     window: Option<Open>,
@@ -373,6 +401,8 @@ impl<S: WindowScene + ?Sized> App<'_, S> {
         };
         let extent = frame.extent();
         let slot = self.runner.next_slot();
+        // Between frames: what the scene watches (files edited meanwhile).
+        self.scene.poll(self.ctx)?;
         if let Some(camera) = self.orbit.camera() {
             self.scene
                 .set_camera(slot, &camera, extent.width as f32 / extent.height as f32)?;

@@ -21,6 +21,14 @@ pub trait WindowScene {
         None
     }
 
+    /// Called between frames, before [`WindowScene::set_camera`]: a scene
+    /// that watches files (`--watch`) reloads what changed here. An error
+    /// ends the window; a broken edit that the scene reports and survives
+    /// is not one.
+    fn poll(&mut self, _ctx: &Context) -> lanterna::Result<()> {
+        Ok(())
+    }
+
     /// Declares the frame: passes that write `target`, the swapchain image
     /// (B8G8R8A8 or R8G8B8A8 UNORM, the window's size).
     fn declare<'a>(&'a self, g: &mut RenderGraph<'a>, slot: usize, target: ImageHandle);

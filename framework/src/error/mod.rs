@@ -123,6 +123,17 @@ pub enum Error {
         why: String,
     },
 
+    /// A watched shader's new source was not taken
+    /// ([`WatchedShader::poll`](crate::reload::WatchedShader::poll)): the
+    /// old one stays in use.
+    #[error("reloading '{file}': {why}")]
+    Reload {
+        /// The shader file.
+        file: String,
+        /// What is wrong with the new source.
+        why: String,
+    },
+
     /// A SPIR-V module could not be reflected.
     #[error(transparent)]
     Reflect(Box<ReflectError>),

@@ -190,7 +190,7 @@ fn main() -> std::process::ExitCode {
 fn run() -> Result<(), AppError> {
     let args = SampleArgs::parse();
     let ctx = start(&args)?;
-    let scene = Scene::new(&ctx, args.width as f32 / args.height as f32)?;
+    let mut scene = Scene::new(&ctx, args.width as f32 / args.height as f32)?;
     let _ = &scene.forward;
     let mut runner = GraphRunner::new(&ctx)?;
     let mut graph = RenderGraph::new();
@@ -213,5 +213,5 @@ fn run() -> Result<(), AppError> {
     let frame = runner.run(graph)?;
     let image = frame.rgba8(lit)?;
     drop(runner);
-    finish_sample(&ctx, &image, Some(&scene), &args, "deferred")
+    finish_sample(&ctx, &image, Some(&mut scene), &args, "deferred")
 }

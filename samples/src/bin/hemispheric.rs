@@ -1,5 +1,6 @@
 //! Lesson: see samples/scenes/hemispheric.toml, whose comments carry the lesson;
-//! this program only renders it. Change the file and run again:
+//! this program only renders it. Change the file and run again, or keep
+//! it open and watch each save (`-- --window --watch`):
 //!
 //! `cargo run -p lanterna-samples --bin hemispheric -- --out out/hemispheric.png`
 

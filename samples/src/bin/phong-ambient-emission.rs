@@ -1,5 +1,6 @@
 //! Lesson: see samples/scenes/phong-ambient-emission.toml, whose comments carry the lesson;
-//! this program only renders it. Change the file and run again:
+//! this program only renders it. Change the file and run again, or keep
+//! it open and watch each save (`-- --window --watch`):
 //!
 //! `cargo run -p lanterna-samples --bin phong-ambient-emission -- --out out/phong-ambient-emission.png`
 
