@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use lanterna_tests::window::{check_clean, summary, XServer};
+use lanterna_tests::window::{check_clean, summary, Watching, XServer};
 
 const SCENE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -275,7 +275,6 @@ fn swapchain_and_device_faults_end_in_typed_errors_and_a_clean_teardown() {
 /// frame. Validation-clean throughout.
 #[test]
 fn a_watched_scene_reloads_survives_a_broken_edit_and_recovers() {
-    use std::io::BufRead;
     let x = XServer::start();
     let dir = images_dir().join(format!("watch-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -292,68 +291,25 @@ fn a_watched_scene_reloads_survives_a_broken_edit_and_recovers() {
     };
     std::fs::write(&scene, text("[0.8, 0.1, 0.1]")).unwrap();
     let shot = dir.join("watched.png");
-    let mut child = x
-        .command(env!("CARGO_BIN_EXE_lanterna"))
-        .arg("render")
+    let mut cmd = x.command(env!("CARGO_BIN_EXE_lanterna"));
+    cmd.arg("render")
         .arg(&scene)
         .args(["--window", "--watch", "--screenshot"])
-        .arg(&shot)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stderr = child.stderr.take().unwrap();
-    let (tx, rx) = std::sync::mpsc::channel::<String>();
-    let reader = std::thread::spawn(move || {
-        let mut all = String::new();
-        for line in std::io::BufReader::new(stderr)
-            .lines()
-            .map_while(Result::ok)
-        {
-            all.push_str(&line);
-            all.push('\n');
-            let _ = tx.send(line);
-        }
-        all
-    });
-    let wait_for = |what: &str| -> String {
-        let deadline = Instant::now() + Duration::from_secs(60);
-        loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            match rx.recv_timeout(left) {
-                Ok(line) if line.contains(what) => return line,
-                Ok(_) => {}
-                Err(_) => panic!("no line with '{what}' within 60 s"),
-            }
-        }
-    };
-    wait_for("lanterna: watching");
+        .arg(&shot);
+    let run = Watching::start(&x, cmd);
+    run.wait_for("lanterna: watching");
     std::thread::sleep(Duration::from_millis(500));
     // Broken: a number where a list goes.
     std::fs::write(&scene, text("0.5")).unwrap();
-    let broken = wait_for("the last good scene stays");
+    let broken = run.wait_for("the last good scene stays");
     assert!(broken.contains("watched.toml:"), "{broken}");
     std::thread::sleep(Duration::from_millis(300));
     std::fs::write(&scene, text("[0.1, 0.8, 0.1]")).unwrap();
-    wait_for("lanterna: reloaded");
+    run.wait_for("lanterna: reloaded");
     std::thread::sleep(Duration::from_millis(500));
-    let xdotool = |a: &[&str]| {
-        let s = x.command("xdotool").args(a).output().unwrap();
-        String::from_utf8_lossy(&s.stdout).trim().to_string()
-    };
-    let id = xdotool(&["search", "--sync", "--name", "watched.toml"]);
-    let id = id.lines().next().unwrap().to_string();
-    xdotool(&["windowfocus", "--sync", &id]);
-    xdotool(&["key", "Escape"]);
-    let status = child.wait().unwrap();
-    let mut stdout = String::new();
-    std::io::Read::read_to_string(&mut child.stdout.take().unwrap(), &mut stdout).unwrap();
-    let stderr = reader.join().unwrap();
-    let out = Output {
-        status,
-        stdout: stdout.clone().into_bytes(),
-        stderr: stderr.clone().into_bytes(),
-    };
+    let out = run.close("watched.toml");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     check_clean(&out, "lanterna render --window --watch");
     assert!(stdout.contains("(1 reloads)"), "{stdout}");
     assert_eq!(

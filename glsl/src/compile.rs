@@ -222,22 +222,32 @@ pub fn compile_file_as(
     stage: ShaderStage,
     options: &GlslOptions,
 ) -> Result<(Vec<u32>, Expanded), Vec<CompileError>> {
-    let name = path.display().to_string();
-    let source = std::fs::read_to_string(path).map_err(|e| {
-        vec![CompileError {
-            name: name.clone(),
+    let module = crate::GlslModule::parse_file(path, stage, options)?;
+    if let Some(c) = module.constants().first() {
+        return Err(vec![with_constants(
+            &path.display().to_string(),
             stage,
-            phase: CompilePhase::Include,
-            line: None,
-            column: None,
-            message: format!("cannot read it: {e}"),
-        }]
-    })?;
-    let mut options = options.clone();
-    options.dir = path.parent().map(Path::to_path_buf);
-    let expanded = expand_source(&source, stage, &name, &options).map_err(|e| vec![e])?;
-    let words = compile_expanded_all(&expanded, stage, &name, &options)?;
-    Ok((words, expanded))
+            c.name.as_deref().unwrap_or("a constant"),
+        )]);
+    }
+    let words = module.spirv(&[]).map_err(|e| vec![e])?;
+    Ok((words, module.expanded().clone()))
+}
+
+/// The error of a plain compile of a shader with specialization constants.
+fn with_constants(name: &str, stage: ShaderStage, what: &str) -> CompileError {
+    CompileError {
+        name: name.to_string(),
+        stage,
+        phase: CompilePhase::Write,
+        line: None,
+        column: None,
+        message: format!(
+            "it declares specialization constants ({what}, layout(constant_id)), which plain \
+             SPIR-V words cannot keep: compile it with GlslModule (lanterna's \
+             ShaderModule::from_glsl does), which writes the words for each pipeline's values"
+        ),
+    }
 }
 
 pub(crate) fn expand_source(
@@ -291,23 +301,9 @@ fn compile_expanded_all(
     options: &GlslOptions,
 ) -> Result<Vec<u32>, Vec<CompileError>> {
     let (module, info) = parse_validate(expanded, stage, name, options)?;
-    if !module.overrides.is_empty() {
-        let first = module.overrides.iter().next().map(|(_, o)| o);
-        let what = first
-            .and_then(|o| o.name.clone())
-            .unwrap_or_else(|| "a constant".to_string());
-        return Err(vec![CompileError {
-            name: name.to_string(),
-            stage,
-            phase: CompilePhase::Write,
-            line: None,
-            column: None,
-            message: format!(
-                "it declares specialization constants ({what}, layout(constant_id)), which plain \
-                 SPIR-V words cannot keep: compile it with GlslModule (lanterna's \
-                 ShaderModule::from_glsl does), which writes the words for each pipeline's values"
-            ),
-        }]);
+    if let Some((_, o)) = module.overrides.iter().next() {
+        let what = o.name.as_deref().unwrap_or("a constant");
+        return Err(vec![with_constants(name, stage, what)]);
     }
     write_spirv(&module, &info, stage).map_err(|e| {
         vec![fail_at(expanded, stage, name)(

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use lanterna_tests::window::{check_clean, summary, XServer};
+use lanterna_tests::window::{check_clean, summary, Watching, XServer};
 
 fn images_dir() -> PathBuf {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("window");
@@ -60,9 +60,7 @@ fn every_sample_opens_a_window() {
 /// keeps drawing; validation-clean.
 #[test]
 fn the_hot_reload_sample_follows_edits_of_its_shader() {
-    use std::io::BufRead;
-    use std::process::Stdio;
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
     let x = XServer::start();
     let dir = images_dir().join(format!("hot-reload-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -73,48 +71,20 @@ fn the_hot_reload_sample_follows_edits_of_its_shader() {
     let shader = dir.join("hot-reload.frag");
     let original = std::fs::read_to_string(&shader).unwrap();
     let shot = dir.join("shot.png");
-    let mut child = x
-        .command(env!("CARGO_BIN_EXE_hot-reload"))
-        .args(["--window", "--watch", "--width", "160", "--height", "120"])
+    let mut cmd = x.command(env!("CARGO_BIN_EXE_hot-reload"));
+    cmd.args(["--window", "--watch", "--width", "160", "--height", "120"])
         .arg("--shader")
         .arg(&shader)
         .arg("--screenshot")
-        .arg(&shot)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stderr = child.stderr.take().unwrap();
-    let (tx, rx) = std::sync::mpsc::channel::<String>();
-    let reader = std::thread::spawn(move || {
-        let mut all = String::new();
-        for line in std::io::BufReader::new(stderr)
-            .lines()
-            .map_while(Result::ok)
-        {
-            all.push_str(&line);
-            all.push('\n');
-            let _ = tx.send(line);
-        }
-        all
-    });
-    let wait_for = |what: &str| -> String {
-        let deadline = Instant::now() + Duration::from_secs(60);
-        loop {
-            match rx.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
-                Ok(line) if line.contains(what) => return line,
-                Ok(_) => {}
-                Err(_) => panic!("no line with '{what}' within 60 s"),
-            }
-        }
-    };
-    wait_for("hot-reload: watching");
+        .arg(&shot);
+    let run = Watching::start(&x, cmd);
+    run.wait_for("hot-reload: watching");
     std::thread::sleep(Duration::from_millis(500));
     // A typo in main(): line 16 of the file (the include expanded above it
     // does not move the line the error names).
     let broken = original.replace("float r = rings(", "float r = ringz(");
     std::fs::write(&shader, &broken).unwrap();
-    let line = wait_for("the last good shader stays");
+    let line = run.wait_for("the last good shader stays");
     assert!(line.contains("hot-reload.frag:16:"), "{line}");
     std::thread::sleep(Duration::from_millis(300));
     // Good again, and plain green.
@@ -124,25 +94,10 @@ fn the_hot_reload_sample_follows_edits_of_its_shader() {
     );
     assert_ne!(green, original);
     std::fs::write(&shader, &green).unwrap();
-    wait_for("hot-reload: reloaded");
+    run.wait_for("hot-reload: reloaded");
     std::thread::sleep(Duration::from_millis(500));
-    let xdotool = |a: &[&str]| {
-        let s = x.command("xdotool").args(a).output().unwrap();
-        String::from_utf8_lossy(&s.stdout).trim().to_string()
-    };
-    let id = xdotool(&["search", "--sync", "--name", "hot-reload"]);
-    let id = id.lines().next().unwrap().to_string();
-    xdotool(&["windowfocus", "--sync", &id]);
-    xdotool(&["key", "Escape"]);
-    let status = child.wait().unwrap();
-    let mut stdout = String::new();
-    std::io::Read::read_to_string(&mut child.stdout.take().unwrap(), &mut stdout).unwrap();
-    let stderr = reader.join().unwrap();
-    let out = std::process::Output {
-        status,
-        stdout: stdout.into_bytes(),
-        stderr: stderr.clone().into_bytes(),
-    };
+    let out = run.close("hot-reload");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     check_clean(&out, "hot-reload --window --watch");
     assert_eq!(
         stderr.matches("the last good shader stays").count(),

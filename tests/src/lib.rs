@@ -17,6 +17,7 @@
 #![warn(missing_docs)]
 
 pub mod compare;
+pub mod compute;
 pub mod glslc;
 pub mod golden;
 pub mod harness;

@@ -36,14 +36,7 @@ pub fn surface(x: u32, y: u32, size: u32) -> Option<Vec3> {
 /// binding the lighting passes draw with.
 pub fn unit_sphere(ctx: &Context) -> Result<Mesh> {
     let (v, i) = uv_sphere(1.0, 256, 128);
-    Mesh::new(
-        ctx,
-        "sphere",
-        &v,
-        Some(&Indices::U32(i)),
-        Topology::TRIANGLE_LIST,
-    )?
-    .with_instances(ctx, "origin", &[Instance::at(Vec3::ZERO)])
+    sphere_mesh(ctx, &v, i)
 }
 
 /// [`unit_sphere`] with glTF vertices (white, no tangents), for the
@@ -51,21 +44,15 @@ pub fn unit_sphere(ctx: &Context) -> Result<Mesh> {
 pub fn unit_sphere_gltf(ctx: &Context) -> Result<Mesh> {
     use lanterna_passes::lighting::GltfVertex;
     let (v, i) = uv_sphere(1.0, 256, 128);
-    let v: Vec<GltfVertex> = v
-        .iter()
-        .map(|v| GltfVertex {
-            position: v.position.to_array(),
-            normal: v.normal.to_array(),
-            uv0: v.uv.to_array(),
-            uv1: v.uv.to_array(),
-            color: [1.0; 4],
-            ..GltfVertex::default()
-        })
-        .collect();
+    let v: Vec<GltfVertex> = v.iter().map(GltfVertex::from).collect();
+    sphere_mesh(ctx, &v, i)
+}
+
+fn sphere_mesh<V: lanterna::Vertex>(ctx: &Context, v: &[V], i: Vec<u32>) -> Result<Mesh> {
     Mesh::new(
         ctx,
         "sphere",
-        &v,
+        v,
         Some(&Indices::U32(i)),
         Topology::TRIANGLE_LIST,
     )?

@@ -95,3 +95,88 @@ pub fn summary(stdout: &str) -> (u64, u64, u64, (u32, u32), String) {
         mode,
     )
 }
+
+/// A windowed program run with its stderr read line by line as it comes:
+/// what the `--watch` tests drive (edit a file, wait for the line that
+/// says the program saw it, close the window with Esc).
+pub struct Watching<'x> {
+    x: &'x XServer,
+    child: Child,
+    lines: std::sync::mpsc::Receiver<String>,
+    reader: std::thread::JoinHandle<String>,
+}
+
+impl<'x> Watching<'x> {
+    /// Starts `cmd` (made with [`XServer::command`]) with stdout and stderr
+    /// piped.
+    pub fn start(x: &'x XServer, mut cmd: Command) -> Watching<'x> {
+        use std::io::BufRead;
+        let mut child = cmd
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let stderr = child.stderr.take().unwrap();
+        let (tx, lines) = std::sync::mpsc::channel::<String>();
+        let reader = std::thread::spawn(move || {
+            let mut all = String::new();
+            for line in std::io::BufReader::new(stderr)
+                .lines()
+                .map_while(Result::ok)
+            {
+                all.push_str(&line);
+                all.push('\n');
+                let _ = tx.send(line);
+            }
+            all
+        });
+        Watching {
+            x,
+            child,
+            lines,
+            reader,
+        }
+    }
+
+    /// Waits (60 s at most) for a stderr line containing `what`, and
+    /// returns it.
+    pub fn wait_for(&self, what: &str) -> String {
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        loop {
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            match self.lines.recv_timeout(left) {
+                Ok(line) if line.contains(what) => return line,
+                Ok(_) => {}
+                Err(_) => panic!("no line with '{what}' within 60 s"),
+            }
+        }
+    }
+
+    /// Presses Esc in the window whose title contains `title`, waits for
+    /// the program to end and returns its whole output (stderr: every
+    /// line).
+    pub fn close(mut self, title: &str) -> Output {
+        let xdotool = |a: &[&str]| {
+            let s =
+                self.x.command("xdotool").args(a).output().expect(
+                    "xdotool is not installed: apt-get install xdotool (ci/setup installs it)",
+                );
+            String::from_utf8_lossy(&s.stdout).trim().to_string()
+        };
+        let id = xdotool(&["search", "--sync", "--name", title]);
+        let id = id.lines().next().unwrap_or_default().to_string();
+        xdotool(&["windowfocus", "--sync", &id]);
+        xdotool(&["key", "Escape"]);
+        let status = self.child.wait().unwrap();
+        let mut stdout = Vec::new();
+        if let Some(mut out) = self.child.stdout.take() {
+            std::io::Read::read_to_end(&mut out, &mut stdout).unwrap();
+        }
+        let stderr = self.reader.join().unwrap();
+        Output {
+            status,
+            stdout,
+            stderr: stderr.into_bytes(),
+        }
+    }
+}

@@ -261,31 +261,8 @@ fn the_build_helper_keeps_specialization_constants_as_sources() {
         let module = ShaderModule::from_glsl_source(ctx, &source)?;
         let spec = lanterna::pipeline::Specialization::new().set("SCALE", 0.5f32);
         let pipeline = lanterna::ComputePipeline::specialized(ctx, "fill", &module, &spec)?;
-        let mut buffer = lanterna::Buffer::new(
-            ctx,
-            &lanterna::BufferDesc {
-                name: "out",
-                size: 16,
-                usage: vk::BufferUsageFlags::STORAGE_BUFFER,
-                location: lanterna::MemoryLocation::CpuToGpu,
-            },
-        )?;
-        buffer.write(0, &[0; 16])?;
-        let set = pipeline
-            .descriptor_set(ctx, 0)
-            .buffer((0u32, 0u32), &buffer)?
-            .build()?;
-        ctx.submit(|rec| {
-            let mut c = rec.compute(&pipeline);
-            c.bind_descriptor_set(&set)?;
-            c.dispatch(1, 1, 1);
-            Ok(())
-        })?;
-        let bytes = buffer.read()?;
-        Ok(bytes
-            .chunks(4)
-            .map(|c| f32::from_ne_bytes([c[0], c[1], c[2], c[3]]))
-            .collect::<Vec<_>>())
+        let out = lanterna_tests::compute::run_on_buffer(ctx, &pipeline, &[0; 16], 1)?;
+        Ok(lanterna_tests::compute::words::<f32>(&out))
     });
     assert_eq!(values, [1.5; 4]);
 }

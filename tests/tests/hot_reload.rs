@@ -9,15 +9,8 @@ use std::path::Path;
 
 use lanterna::graph::{Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::reload::{Reload, WatchedShader};
-use lanterna::{vk, Error, Mesh, ShaderModule, Stage, Topology};
+use lanterna::{vk, Error, Mesh, ShaderModule, Topology};
 use lanterna_tests::{assert_pixels, with_context_sync, Tolerance};
-
-const FULLSCREEN: &str = "#version 450
-void main() {
-    uint i = gl_VertexIndex;
-    vec2 p = vec2(float((i << 1u) & 2u), float(i & 2u));
-    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}";
 
 /// The shader: its colour from the include, scaled by a specialization
 /// constant the draw sets to 0.5.
@@ -50,7 +43,7 @@ fn an_edited_fragment_shader_changes_the_picture_survives_broken_edits_and_recov
     write(&dir, "color.glsl", &color("1.0, 0.0, 0.0"));
     write(&dir, "tint.frag", &shader(""));
     let (pictures, reports, misses, generation) = with_context_sync(|ctx| {
-        let vs = ShaderModule::from_glsl(ctx, FULLSCREEN, Stage::Vertex, "fullscreen.vert")?;
+        let vs = ShaderModule::new(ctx, "fullscreen.vert", lanterna_shaders::FULLSCREEN_VERT)?;
         let mut fs = WatchedShader::new(ctx, dir.join("tint.frag"), &Default::default())?;
         // This loop writes the files itself, whole, before it polls.
         fs.set_settle(std::time::Duration::ZERO);
@@ -188,7 +181,7 @@ fn saves_caught_half_written_are_never_reported() {
             }
         }
         writer.join().unwrap();
-        let vs = ShaderModule::from_glsl(ctx, FULLSCREEN, Stage::Vertex, "fullscreen.vert")?;
+        let vs = ShaderModule::new(ctx, "fullscreen.vert", lanterna_shaders::FULLSCREEN_VERT)?;
         let mesh = Mesh::procedural(3, Topology::TRIANGLE_LIST);
         let mut runner = GraphRunner::new(ctx)?;
         let mut g = RenderGraph::new();

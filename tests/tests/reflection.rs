@@ -116,3 +116,38 @@ fn specialization_constants_from_glslang() {
         Some(DescriptorKind::CombinedImageSampler)
     );
 }
+
+/// An anonymous GLSL block (`uniform Tint { ... };`, no instance name) is
+/// known by its block name on both compilers: glslang names the block
+/// struct, naga wraps the named struct in an unnamed one.
+#[test]
+fn an_anonymous_block_is_known_by_its_block_name_on_both_compilers() {
+    let source = "#version 450
+layout(set = 0, binding = 0) uniform Tint { vec4 rgba; };
+layout(push_constant) uniform Push { float scale; };
+layout(location = 0) out vec4 color;
+void main() { color = rgba * scale; }";
+    let naga = lanterna::glsl::compile(
+        source,
+        lanterna::glsl::ShaderStage::Fragment,
+        "anon.frag",
+        &Default::default(),
+    )
+    .unwrap();
+    let glslc = lanterna_tests::glslc::glslc(source, "frag");
+    for (who, words) in [("naga", naga), ("glslc", glslc)] {
+        let r = lanterna::reflect::reflect_entry(&words, "anon.frag").unwrap();
+        assert_eq!(
+            r.descriptor("Tint").map(|d| (d.set, d.binding)),
+            Some((0, 0)),
+            "{who}: {:?}",
+            r.descriptors
+        );
+        assert_eq!(
+            r.push_constants[0].name.as_deref(),
+            Some("Push"),
+            "{who}: {:?}",
+            r.push_constants
+        );
+    }
+}

@@ -12,13 +12,6 @@ use lanterna::{
 };
 use lanterna_tests::{assert_pixels, with_context_sync, Tolerance};
 
-const FULLSCREEN: &str = "#version 450
-void main() {
-    uint i = gl_VertexIndex;
-    vec2 p = vec2(float((i << 1u) & 2u), float(i & 2u));
-    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}";
-
 const TINT: &str = "#version 450
 layout(set = 0, binding = 0) uniform Tint { vec4 rgba; } tint;
 layout(location = 0) out vec4 color;
@@ -82,7 +75,7 @@ fn a_runner_outlives_the_resources_of_its_frames() {
             // Shaders, a uniform buffer and (through the runner's cache) a
             // pipeline of this frame alone, dropped as soon as `run`
             // returns, with the frame still in flight.
-            let vs = ShaderModule::from_glsl(ctx, FULLSCREEN, Stage::Vertex, "fullscreen.vert")?;
+            let vs = ShaderModule::new(ctx, "fullscreen.vert", lanterna_shaders::FULLSCREEN_VERT)?;
             let fs = ShaderModule::from_glsl(ctx, TINT, Stage::Fragment, "tint.frag")?;
             let tint = tint_buffer(ctx, [i as f32 / 8.0, 0.5, 0.25, 1.0])?;
             last = frame(&mut runner, &vs, &fs, &mesh, &tint, i == 7)?;
@@ -102,7 +95,7 @@ fn a_runner_outlives_the_resources_of_its_frames() {
 fn writing_a_buffer_a_frame_in_flight_reads_waits_for_that_frame() {
     let (images, serials) = with_context_sync(|ctx| {
         let mut runner = GraphRunner::new(ctx)?;
-        let vs = ShaderModule::from_glsl(ctx, FULLSCREEN, Stage::Vertex, "fullscreen.vert")?;
+        let vs = ShaderModule::new(ctx, "fullscreen.vert", lanterna_shaders::FULLSCREEN_VERT)?;
         let fs = ShaderModule::from_glsl(ctx, TINT, Stage::Fragment, "tint.frag")?;
         let mesh = Mesh::procedural(3, Topology::TRIANGLE_LIST);
         let mut tint = tint_buffer(ctx, [0.0, 0.0, 0.0, 1.0])?;

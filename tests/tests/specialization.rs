@@ -8,13 +8,14 @@ use lanterna::pipeline::{SpecValue, Specialization, SpecializeError};
 use lanterna::reflect::reflect_entry;
 use lanterna::Mesh;
 use lanterna::{
-    vk, Buffer, BufferDesc, ComputePipeline, Error, GraphicsPipeline, GraphicsPipelineDesc,
-    MemoryLocation, RenderTarget, ShaderModule, Topology, COLOR_FORMAT, DEPTH_FORMAT,
+    vk, ComputePipeline, Error, GraphicsPipeline, GraphicsPipelineDesc, RenderTarget, ShaderModule,
+    Topology, COLOR_FORMAT, DEPTH_FORMAT,
 };
+use lanterna_tests::compute::{run_on_buffer, words};
 use lanterna_tests::glslc::glslc;
 use lanterna_tests::{assert_pixels, save_for_inspection, with_context, Tolerance};
 
-const FULLSCREEN: &str = "#version 450
+pub(crate) const FULLSCREEN: &str = "#version 450
 layout(constant_id = 4) const float DEPTH = 0.0;
 void main() {
     vec2 p = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2);
@@ -22,7 +23,7 @@ void main() {
 }";
 
 /// The colour is made from four constants of four types.
-const COLOR: &str = "#version 450
+pub(crate) const COLOR: &str = "#version 450
 layout(constant_id = 0) const uint MODE = 0u;
 layout(constant_id = 1) const float RED = 0.25;
 layout(constant_id = 2) const bool GREEN = false;
@@ -267,32 +268,8 @@ fn compute_pipelines_of_the_corpus_take_values() {
         )?;
         let run = |spec: Specialization| -> lanterna::Result<Vec<u32>> {
             let pipeline = ComputePipeline::specialized(ctx, "fibonacci", &cs, &spec)?;
-            let mut buffer = Buffer::new(
-                ctx,
-                &BufferDesc {
-                    name: "values",
-                    size: 32 * 4,
-                    usage: vk::BufferUsageFlags::STORAGE_BUFFER,
-                    location: MemoryLocation::CpuToGpu,
-                },
-            )?;
             let input: Vec<u8> = (0..32u32).flat_map(|v| v.to_ne_bytes()).collect();
-            buffer.write(0, &input)?;
-            let set = pipeline
-                .descriptor_set(ctx, 0)
-                .buffer((0u32, 0u32), &buffer)?
-                .build()?;
-            ctx.submit(|rec| {
-                let mut c = rec.compute(&pipeline);
-                c.bind_descriptor_set(&set)?;
-                c.dispatch(32, 1, 1);
-                Ok(())
-            })?;
-            Ok(buffer
-                .read()?
-                .chunks(4)
-                .map(|c| u32::from_ne_bytes([c[0], c[1], c[2], c[3]]))
-                .collect())
+            Ok(words(&run_on_buffer(ctx, &pipeline, &input, 32)?))
         };
         Ok((
             run(Specialization::new())?,

@@ -9,34 +9,14 @@ use lanterna::pipeline::{Specialization, SpecializeError};
 use lanterna::reflect::reflect_entry;
 use lanterna::Mesh;
 use lanterna::{
-    vk, Buffer, BufferDesc, ComputePipeline, Error, GraphicsPipeline, GraphicsPipelineDesc,
-    MemoryLocation, RenderTarget, ShaderModule, Stage, Topology, COLOR_FORMAT, DEPTH_FORMAT,
+    vk, ComputePipeline, Error, GraphicsPipeline, GraphicsPipelineDesc, RenderTarget, ShaderModule,
+    Stage, Topology, COLOR_FORMAT, DEPTH_FORMAT,
 };
+use lanterna_tests::compute::{run_on_buffer, words};
 use lanterna_tests::glslc::glslc;
 use lanterna_tests::{assert_pixels, save_for_inspection, with_context, Tolerance};
 
-const FULLSCREEN: &str = "#version 450
-layout(constant_id = 4) const float DEPTH = 0.0;
-void main() {
-    vec2 p = vec2(float((gl_VertexIndex << 1) & 2), float(gl_VertexIndex & 2));
-    gl_Position = vec4(p * 2.0 - 1.0, DEPTH, 1.0);
-}";
-
-/// The colour is made from four constants of four types.
-const COLOR: &str = "#version 450
-layout(constant_id = 0) const uint MODE = 0u;
-layout(constant_id = 1) const float RED = 0.25;
-layout(constant_id = 2) const bool GREEN = false;
-layout(constant_id = 7) const int BLUE_STEPS = 1;
-layout(location = 0) out vec4 color;
-void main() {
-    float blue = float(BLUE_STEPS) * 0.125;
-    if (MODE == 1u) {
-        color = vec4(1.0 - RED, GREEN ? 1.0 : 0.0, blue, 1.0);
-    } else {
-        color = vec4(RED, GREEN ? 1.0 : 0.0, blue, 1.0);
-    }
-}";
+use crate::specialization::{COLOR, FULLSCREEN};
 
 /// Both compilers' modules of the two shaders.
 fn modules(ctx: &lanterna::Context) -> lanterna::Result<[ShaderModule; 4]> {
@@ -194,31 +174,7 @@ void main() {
                 .set("COUNT", 8u32)
                 .set("SCALE", 2.5f32),
         )?;
-        let mut buffer = Buffer::new(
-            ctx,
-            &BufferDesc {
-                name: "values",
-                size: 32 * 4,
-                usage: vk::BufferUsageFlags::STORAGE_BUFFER,
-                location: MemoryLocation::CpuToGpu,
-            },
-        )?;
-        buffer.write(0, &[0u8; 32 * 4])?;
-        let set = pipeline
-            .descriptor_set(ctx, 0)
-            .buffer((0u32, 0u32), &buffer)?
-            .build()?;
-        ctx.submit(|rec| {
-            let mut c = rec.compute(&pipeline);
-            c.bind_descriptor_set(&set)?;
-            c.dispatch(1, 1, 1);
-            Ok(())
-        })?;
-        let computed: Vec<f32> = buffer
-            .read()?
-            .chunks(4)
-            .map(|c| f32::from_ne_bytes([c[0], c[1], c[2], c[3]]))
-            .collect();
+        let computed: Vec<f32> = words(&run_on_buffer(ctx, &pipeline, &[0u8; 32 * 4], 1)?);
         Ok((images.0, images.1, misses, computed))
     });
     assert_eq!(misses, 2);

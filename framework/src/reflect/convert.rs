@@ -97,7 +97,7 @@ fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, Strin
                 nbind,
             } => {
                 let block_name = match &ty {
-                    Type::Struct(s) => s.name.clone(),
+                    Type::Struct(s) => s.name.clone().or_else(|| wrapped_name(s)),
                     _ => None,
                 };
                 let members = block_members(convert_type(&ty));
@@ -126,7 +126,7 @@ fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, Strin
                 let offset = if offset == u32::MAX { 0 } else { offset };
                 let members = block_members(convert_type(&ty));
                 let block_name = match &ty {
-                    Type::Struct(s) => s.name.clone(),
+                    Type::Struct(s) => s.name.clone().or_else(|| wrapped_name(s)),
                     _ => None,
                 };
                 r.push_constants.push(PushConstants {
@@ -253,5 +253,19 @@ fn convert_descriptor(d: &DescriptorType) -> DescriptorKind {
         DescriptorType::StorageBuffer(_) => DescriptorKind::StorageBuffer,
         DescriptorType::InputAttachment(_) => DescriptorKind::InputAttachment,
         DescriptorType::AccelStruct() => DescriptorKind::AccelerationStructure,
+    }
+}
+
+/// The name of the one struct an unnamed block wraps: naga writes an
+/// anonymous GLSL block (`uniform Tint { vec4 rgba; };`, no instance name)
+/// as an unnamed `Block` struct around the named struct `Tint`, so the
+/// block is known by `Tint`, as glslang's modules name it.
+fn wrapped_name(s: &spirq::ty::StructType) -> Option<String> {
+    match s.members.as_slice() {
+        [only] if only.name.is_none() => match &only.ty {
+            Type::Struct(inner) => inner.name.clone(),
+            _ => None,
+        },
+        _ => None,
     }
 }

@@ -104,6 +104,13 @@ impl DeferredLighting {
     /// pass into `graph`; returns the lit `R8G8B8A8_UNORM` image. `scene` is
     /// a [`SceneUniform`](super::SceneUniform) buffer; `irradiance` serves the
     /// cubemap ambient model.
+    ///
+    /// The geometry pass draws with `shaders/glsl/forward.vert`: the vertex
+    /// inputs of [`ForwardLighting::draw`](super::ForwardLighting::draw)
+    /// (`vec3 inPosition` 0, `vec3 inNormal` 1, `vec2 inUV` 2, then the
+    /// instance's 3–5), back faces culled, front faces counter-clockwise. A
+    /// two-sided surface needs both windings in its mesh, or the forward
+    /// pass, whose draw takes `.cull(vk::CullModeFlags::NONE)`.
     pub fn declare<'a>(
         &'a self,
         graph: &mut RenderGraph<'a>,

@@ -34,6 +34,21 @@ pub struct GltfVertex {
     pub color: [f32; 4],
 }
 
+impl From<&crate::shapes::LitVertex> for GltfVertex {
+    /// A procedural shape's vertex drawn by the metallic–roughness pass:
+    /// white, both uv sets the shape's, no tangent.
+    fn from(v: &crate::shapes::LitVertex) -> Self {
+        GltfVertex {
+            position: v.position.to_array(),
+            normal: v.normal.to_array(),
+            uv0: v.uv.to_array(),
+            uv1: v.uv.to_array(),
+            color: [1.0; 4],
+            ..GltfVertex::default()
+        }
+    }
+}
+
 /// glTF's `alphaMode`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum AlphaMode {
@@ -354,11 +369,24 @@ impl PbrLighting {
         )
     }
 
-    /// The declared draw of `mesh` ([`GltfVertex`] vertices with an
-    /// instance binding) with `material` (whose block is in
-    /// `material_buffer`): culling back faces unless double-sided, the
-    /// front face clockwise when `orientation.mirrored`, alpha blending and
-    /// no depth writes for BLEND. Unused slots bind 1×1 white images.
+    /// The declared draw of `mesh` with `material` (whose block is in
+    /// `material_buffer`). Add it to a graphics pass with a depth
+    /// attachment.
+    ///
+    /// - **Vertex inputs** (`shaders/glsl/gltf.vert`): binding 0 per vertex,
+    ///   [`GltfVertex`]: `vec3 inPosition` (location 0), `vec3 inNormal`
+    ///   (1), `vec4 inTangent` (2), `vec2 inUV0` (3), `vec2 inUV1` (4),
+    ///   `vec4 inColor` (5); binding 1 per instance,
+    ///   [`Instance`](super::Instance): `vec3 inOffset` (6), `float
+    ///   inScale` (7), `vec4 inRotation` (8).
+    /// - **Culling and winding:** back faces culled, front faces
+    ///   counter-clockwise (clockwise when `orientation.mirrored`); a
+    ///   `double_sided` material culls nothing and lights back faces from
+    ///   behind. The returned [`Draw`]'s `.cull(..)` / `.front_face(..)`
+    ///   override either.
+    /// - **Blending:** BLEND blends "over" and writes no depth; MASK
+    ///   discards below the cutoff (alpha-to-coverage when the material
+    ///   asks). Unused texture slots bind 1×1 white images.
     #[allow(clippy::too_many_arguments)]
     pub fn draw<'a>(
         &'a self,

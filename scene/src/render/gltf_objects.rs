@@ -128,20 +128,7 @@ pub(super) fn scene_mesh_geometry(
     match mesh {
         SceneMesh::Shape(shape) => {
             let (v, i) = shape_geometry(*shape);
-            let vertices = v
-                .iter()
-                .map(|v| GltfVertex {
-                    position: v.position.to_array(),
-                    normal: v.normal.to_array(),
-                    uv0: v.uv.to_array(),
-                    uv1: v.uv.to_array(),
-                    ..GltfVertex::default()
-                })
-                .map(|v| GltfVertex {
-                    color: [1.0; 4],
-                    ..v
-                })
-                .collect();
+            let vertices = v.iter().map(GltfVertex::from).collect();
             vec![(vertices, Some(Indices::U32(i)), Topology::TRIANGLE_LIST)]
         }
         SceneMesh::Gltf(model) => model
