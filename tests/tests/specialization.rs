@@ -90,7 +90,7 @@ fn reflection_gives_names_ids_types_and_defaults() {
     );
 }
 
-fn draw_fullscreen(
+pub(crate) fn draw_fullscreen(
     ctx: &lanterna::Context,
     vs: &ShaderModule,
     fs: &ShaderModule,

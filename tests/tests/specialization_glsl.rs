@@ -8,15 +8,12 @@ use lanterna::graph::{Draw, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph}
 use lanterna::pipeline::{Specialization, SpecializeError};
 use lanterna::reflect::reflect_entry;
 use lanterna::Mesh;
-use lanterna::{
-    vk, ComputePipeline, Error, GraphicsPipeline, GraphicsPipelineDesc, RenderTarget, ShaderModule,
-    Stage, Topology, COLOR_FORMAT, DEPTH_FORMAT,
-};
+use lanterna::{vk, ComputePipeline, Error, ShaderModule, Stage, Topology};
 use lanterna_tests::compute::{run_on_buffer, words};
 use lanterna_tests::glslc::glslc;
 use lanterna_tests::{assert_pixels, save_for_inspection, with_context, Tolerance};
 
-use crate::specialization::{COLOR, FULLSCREEN};
+use crate::specialization::{draw_fullscreen, COLOR, FULLSCREEN};
 
 /// Both compilers' modules of the two shaders.
 fn modules(ctx: &lanterna::Context) -> lanterna::Result<[ShaderModule; 4]> {
@@ -26,25 +23,6 @@ fn modules(ctx: &lanterna::Context) -> lanterna::Result<[ShaderModule; 4]> {
         ShaderModule::new(ctx, "fullscreen.vert", &glslc(FULLSCREEN, "vert"))?,
         ShaderModule::new(ctx, "color.frag", &glslc(COLOR, "frag"))?,
     ])
-}
-
-fn draw_fullscreen(
-    ctx: &lanterna::Context,
-    vs: &ShaderModule,
-    fs: &ShaderModule,
-    spec: &Specialization,
-) -> lanterna::Result<image::RgbaImage> {
-    let mut desc = GraphicsPipelineDesc::new("color", vs, fs)
-        .color(COLOR_FORMAT)
-        .depth(DEPTH_FORMAT);
-    desc.specialization = spec.clone();
-    let pipeline = GraphicsPipeline::new(ctx, &desc)?;
-    let mut target = RenderTarget::new(ctx, 16, 16)?;
-    target.render(ctx, [0.0, 0.0, 0.0, 1.0], |r| {
-        r.bind_pipeline(&pipeline)?;
-        r.draw(3, 1)
-    })?;
-    target.read_color(ctx)
 }
 
 #[test]
@@ -78,11 +56,11 @@ fn values_by_name_and_by_id_give_glslcs_pictures() {
         let mut naga = Vec::new();
         let mut reference = Vec::new();
         for spec in &specs {
-            naga.push(draw_fullscreen(ctx, &vs, &fs, spec)?);
-            reference.push(draw_fullscreen(ctx, &vs_ref, &fs_ref, spec)?);
+            naga.push(draw_fullscreen(ctx, &vs, &fs, spec.clone())?);
+            reference.push(draw_fullscreen(ctx, &vs_ref, &fs_ref, spec.clone())?);
         }
         // The same values again reuse the words written the first time.
-        draw_fullscreen(ctx, &vs, &fs, &specs[1])?;
+        draw_fullscreen(ctx, &vs, &fs, specs[1].clone())?;
         Ok((naga, reference, (vs.variant_count(), fs.variant_count())))
     });
     save_for_inspection("specialization-glsl-named", &naga[1]);
@@ -105,7 +83,7 @@ fn values_by_name_and_by_id_give_glslcs_pictures() {
 fn mistakes_are_the_same_typed_errors_as_for_glslc_modules() {
     let errors = with_context(|ctx| {
         let [vs, fs, ..] = modules(ctx)?;
-        let attempt = |spec: Specialization| match draw_fullscreen(ctx, &vs, &fs, &spec) {
+        let attempt = |spec: Specialization| match draw_fullscreen(ctx, &vs, &fs, spec) {
             Err(Error::Specialize(e)) => Ok(*e),
             Err(other) => Err(other),
             Ok(_) => panic!("a wrong specialization built a pipeline"),
