@@ -73,6 +73,8 @@ pub struct GlslModule {
     info: naga::valid::ModuleInfo,
     constants: Vec<Constant>,
     expanded: Expanded,
+    /// The words with every constant at its default, written once.
+    defaults: Vec<u32>,
 }
 
 impl GlslModule {
@@ -166,17 +168,18 @@ impl GlslModule {
         }
         constants.sort_by_key(|c| c.id);
         drop(fail);
-        let out = GlslModule {
+        let mut out = GlslModule {
             name: name.to_string(),
             stage,
             module,
             info,
             constants,
             expanded,
+            defaults: Vec::new(),
         };
         // Written once with the defaults, so that a module that cannot be
         // written fails here, where the file is named, not at a pipeline.
-        out.spirv(&[]).map_err(|e| vec![e])?;
+        out.defaults = out.write(&[]).map_err(|e| vec![e])?;
         Ok(out)
     }
 
@@ -206,6 +209,13 @@ impl GlslModule {
     /// range. An id the module lacks, or a value that does not fit, is a
     /// [`CompilePhase::Write`] error naming the file.
     pub fn spirv(&self, values: &[(u32, f64)]) -> Result<Vec<u32>, CompileError> {
+        if values.is_empty() {
+            return Ok(self.defaults.clone());
+        }
+        self.write(values)
+    }
+
+    fn write(&self, values: &[(u32, f64)]) -> Result<Vec<u32>, CompileError> {
         let fail = |message: String| CompileError {
             name: self.name.clone(),
             stage: self.stage,

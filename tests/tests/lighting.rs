@@ -428,3 +428,58 @@ fn deferred_shading_takes_dozens_of_point_lights() {
     // More lights than the Scene block holds are refused there, not here.
     assert!(lights.len() > lanterna_passes::lighting::MAX_LIGHTS);
 }
+
+/// The deferred geometry pass culls back faces by default; `set_cull`
+/// changes it. Culling front faces instead shows the sphere's far half
+/// (its normals face away from the light and the eye: another picture);
+/// culling none draws both halves and the depth test keeps the near one
+/// (the default picture again).
+#[test]
+fn the_deferred_geometry_pass_culls_as_set() {
+    use lanterna::vk;
+    use lanterna_passes::lighting::DeferredLighting;
+    let sun = Light::Directional {
+        toward: Vec3::new(0.3, 0.8, 0.5).normalize(),
+        color: Vec3::ONE,
+    };
+    let ambient = Ambient::Constant(Vec3::splat(0.05));
+    let images = try_with_context(lanterna::Validation::Sync, |ctx| {
+        let mut deferred = DeferredLighting::new(ctx)?;
+        let forward = ForwardLighting::new(ctx)?;
+        let mesh = unit_sphere(ctx)?;
+        let scene =
+            forward.scene_buffer(ctx, &SceneUniform::new(ortho(), EYE, &[sun], &ambient)?)?;
+        let mat = forward.material_buffer(ctx, &Material::diffuse(ALBEDO))?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut images = Vec::new();
+        for cull in [
+            vk::CullModeFlags::BACK,
+            vk::CullModeFlags::FRONT,
+            vk::CullModeFlags::NONE,
+        ] {
+            deferred.set_cull(cull);
+            let mut g = RenderGraph::new();
+            let lit = deferred.declare(&mut g, (W, W), &scene, &[(&mesh, &mat)], None);
+            g.output(lit, Output::Readback);
+            images.push(runner.run(g)?.rgba8(lit)?);
+        }
+        Ok(images)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let differing = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        a.pixels()
+            .zip(b.pixels())
+            .filter(|(p, q)| (0..3).any(|c| p.0[c].abs_diff(q.0[c]) > 8))
+            .count()
+    };
+    let n = (W * W) as usize;
+    assert!(
+        differing(&images[0], &images[1]) > n / 4,
+        "FRONT culling changed nothing"
+    );
+    assert_eq!(
+        differing(&images[0], &images[2]),
+        0,
+        "NONE keeps the near half"
+    );
+}

@@ -59,9 +59,19 @@ pub struct DeferredLighting {
     fullscreen: Mesh,
     black_cube: Image,
     linear: Sampler,
+    /// The geometry pass's face culling.
+    cull: vk::CullModeFlags,
 }
 
 impl DeferredLighting {
+    /// The geometry pass's face culling: `BACK` (the default), or `NONE`
+    /// for surfaces seen from both sides (a back face is then lit with its
+    /// front's normal: give a two-sided surface both windings in its mesh
+    /// for light on both sides).
+    pub fn set_cull(&mut self, cull: vk::CullModeFlags) {
+        self.cull = cull;
+    }
+
     /// Loads the shaders.
     pub fn new(ctx: &Context) -> Result<Self> {
         use lanterna_shaders as s;
@@ -75,6 +85,7 @@ impl DeferredLighting {
             fullscreen: Mesh::procedural(3, Topology::TRIANGLE_LIST),
             black_cube,
             linear: Sampler::new(ctx, SamplerDesc::LINEAR_CLAMP)?,
+            cull: vk::CullModeFlags::BACK,
         })
     }
 
@@ -108,9 +119,8 @@ impl DeferredLighting {
     /// The geometry pass draws with `shaders/glsl/forward.vert`: the vertex
     /// inputs of [`ForwardLighting::draw`](super::ForwardLighting::draw)
     /// (`vec3 inPosition` 0, `vec3 inNormal` 1, `vec2 inUV` 2, then the
-    /// instance's 3–5), back faces culled, front faces counter-clockwise. A
-    /// two-sided surface needs both windings in its mesh, or the forward
-    /// pass, whose draw takes `.cull(vk::CullModeFlags::NONE)`.
+    /// instance's 3–5), back faces culled (see [`DeferredLighting::set_cull`]),
+    /// front faces counter-clockwise.
     pub fn declare<'a>(
         &'a self,
         graph: &mut RenderGraph<'a>,
@@ -219,7 +229,7 @@ impl DeferredLighting {
                 lanterna::graph::Draw::new(&self.geometry_vs, &self.geometry_fs, mesh)
                     .buffer("scene", scene)
                     .buffer("material", material)
-                    .cull(vk::CullModeFlags::BACK),
+                    .cull(self.cull),
             );
         }
         (targets, lit)
