@@ -196,14 +196,7 @@ pub fn show_scene(
     let ctx = context(&event_loop)?;
     let renderer =
         lanterna_scene::SceneRenderer::new(&ctx, scene, lanterna_scene::FRAMES_IN_FLIGHT)?;
-    let length = scene
-        .meshes
-        .values()
-        .filter_map(|m| match m {
-            lanterna_scene::SceneMesh::Gltf(model) => model.animation.as_ref().map(|a| a.duration),
-            lanterna_scene::SceneMesh::Shape(_) => None,
-        })
-        .fold(0.0f32, f32::max);
+    let length = scenes::animation_length(scene);
     let mut shown = OrbitScene {
         renderer: &renderer,
         camera: scene.camera,

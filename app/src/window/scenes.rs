@@ -45,16 +45,39 @@ pub struct OrbitScene<'s> {
     pub clock: (std::time::Instant, f32),
 }
 
+/// The longest animation of the scene's glTF models, in seconds (0: none).
+pub(super) fn animation_length(scene: &lanterna_scene::Scene) -> f32 {
+    scene
+        .meshes
+        .values()
+        .filter_map(|m| match m {
+            lanterna_scene::SceneMesh::Gltf(model) => model.animation.as_ref().map(|a| a.duration),
+            lanterna_scene::SceneMesh::Shape(_) => None,
+        })
+        .fold(0.0f32, f32::max)
+}
+
+/// Poses `renderer`'s animated models at the clock's time (looping over
+/// `length`) in `slot`, then writes the camera: what a window does before
+/// each frame.
+pub(super) fn pose_and_aim(
+    renderer: &SceneRenderer,
+    (start, length): (std::time::Instant, f32),
+    slot: usize,
+    camera: &Camera,
+    aspect: f32,
+) -> lanterna::Result<()> {
+    if renderer.is_animated() {
+        let t = start.elapsed().as_secs_f32();
+        let t = if length > 0.0 { t % length } else { t };
+        renderer.set_time(slot, t)?;
+    }
+    renderer.set_camera(slot, camera.view_proj(aspect), camera.eye)
+}
+
 impl WindowScene for OrbitScene<'_> {
     fn set_camera(&self, slot: usize, camera: &Camera, aspect: f32) -> lanterna::Result<()> {
-        if self.renderer.is_animated() {
-            let (start, length) = self.clock;
-            let t = start.elapsed().as_secs_f32();
-            let t = if length > 0.0 { t % length } else { t };
-            self.renderer.set_time(slot, t)?;
-        }
-        self.renderer
-            .set_camera(slot, camera.view_proj(aspect), camera.eye)
+        pose_and_aim(self.renderer, self.clock, slot, camera, aspect)
     }
 
     fn camera(&self) -> Option<Camera> {

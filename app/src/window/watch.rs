@@ -2,7 +2,8 @@
 //! a file beside it: the glTF models, buffers and environment images a
 //! scene names usually sit there) changes. A broken edit is printed once
 //! (the scene error's `file:line:column`) and the last good scene stays on
-//! screen; the next good save replaces it.
+//! screen; the next good save replaces it. Animated glTF models play, as
+//! in [`show_scene`](super::show_scene).
 
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
@@ -54,6 +55,8 @@ pub struct WatchedScene {
     size: (Option<u32>, Option<u32>),
     renderer: SceneRenderer,
     camera: Camera,
+    /// When the animations started, and their length (they loop).
+    clock: (std::time::Instant, f32),
     stamps: Stamps,
     /// A hash of the error last printed (printed once).
     failed: Option<u64>,
@@ -78,6 +81,10 @@ impl WatchedScene {
             size,
             renderer: SceneRenderer::new(ctx, scene, FRAMES_IN_FLIGHT)?,
             camera: scene.camera,
+            clock: (
+                std::time::Instant::now(),
+                super::scenes::animation_length(scene),
+            ),
             stamps: stamps(path),
             failed: None,
             pending: None,
@@ -93,8 +100,7 @@ impl WatchedScene {
 
 impl WindowScene for WatchedScene {
     fn set_camera(&self, slot: usize, camera: &Camera, aspect: f32) -> lanterna::Result<()> {
-        self.renderer
-            .set_camera(slot, camera.view_proj(aspect), camera.eye)
+        super::scenes::pose_and_aim(&self.renderer, self.clock, slot, camera, aspect)
     }
 
     fn camera(&self) -> Option<Camera> {
@@ -151,6 +157,7 @@ impl WindowScene for WatchedScene {
                 // The old renderer's resources wait for the frames in
                 // flight that use them as they go.
                 self.renderer = renderer;
+                self.clock.1 = super::scenes::animation_length(&s);
                 self.failed = None;
                 self.pending = None;
                 self.reloads += 1;
