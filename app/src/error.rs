@@ -63,7 +63,7 @@ impl AppError {
     pub fn exit_code(&self) -> u8 {
         match self {
             AppError::Gltf(_) | AppError::Scene(_) => 2,
-            AppError::Lanterna(lanterna::Error::File(_)) => 2,
+            AppError::Lanterna(lanterna::Error::File(_) | lanterna::Error::Compile(_)) => 2,
             _ => 1,
         }
     }

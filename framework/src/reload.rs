@@ -56,8 +56,9 @@ pub enum Reload {
     Failed(Error),
 }
 
-/// One file a watched shader read: what it looked like when last read.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// One file: what it looked like (modification time and size) when last
+/// looked at.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 struct Stamp {
     path: PathBuf,
     modified: Option<SystemTime>,
@@ -75,13 +76,68 @@ impl Stamp {
     }
 }
 
+/// Files and what each looked like when last looked at (one `stat` a
+/// file): how a watcher notices a save. [`WatchedShader`] and the
+/// window's watched scene both keep one.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
+pub struct FileStamps(Vec<Stamp>);
+
+impl FileStamps {
+    /// The files at `paths` as they are now (each once, in order).
+    pub fn of<P: AsRef<Path>>(paths: impl IntoIterator<Item = P>) -> Self {
+        let mut out: Vec<Stamp> = Vec::new();
+        for p in paths {
+            let p = p.as_ref();
+            if !out.iter().any(|s| s.path == p) {
+                out.push(Stamp::of(p));
+            }
+        }
+        FileStamps(out)
+    }
+
+    /// The files, in order.
+    pub fn paths(&self) -> impl Iterator<Item = &Path> {
+        self.0.iter().map(|s| s.path.as_path())
+    }
+
+    /// The same files as they are now.
+    pub fn now(&self) -> Self {
+        Self::of(self.paths())
+    }
+
+    /// Whether one of them changed (size or modification time) since.
+    pub fn changed(&self) -> bool {
+        self.now() != *self
+    }
+
+    /// Whether one of them was modified less than `settle` ago (or, by the
+    /// clock, in the future): a save that may still be being written.
+    pub fn settling(&self, settle: Duration) -> bool {
+        let now = SystemTime::now();
+        self.0.iter().any(|s| {
+            s.modified
+                .is_some_and(|m| now.duration_since(m).map_or(true, |age| age < settle))
+        })
+    }
+
+    /// These files and, after them, those of `other` not among them.
+    fn with(mut self, other: &FileStamps) -> Self {
+        for s in &other.0 {
+            if !self.0.iter().any(|t| t.path == s.path) {
+                self.0.push(Stamp::of(&s.path));
+            }
+        }
+        self
+    }
+}
+
 /// A GLSL shader file, recompiled when it or one of its includes changes.
 pub struct WatchedShader {
     path: PathBuf,
     stage: ShaderStage,
     options: GlslOptions,
     module: ShaderModule,
-    files: Vec<Stamp>,
+    files: FileStamps,
     /// A hash of the expanded source now in use, and of the last one that
     /// failed (reported once).
     in_use: u64,
@@ -120,22 +176,18 @@ fn parse(
     path: &Path,
     stage: ShaderStage,
     options: &GlslOptions,
-) -> (Result<GlslModule>, Vec<Stamp>) {
+) -> (Result<GlslModule>, FileStamps) {
     match GlslModule::parse_file(path, stage, options) {
         Ok(m) => {
-            let mut files = vec![Stamp::of(path)];
-            for f in &m.expanded().files {
-                if !files.iter().any(|s| s.path == *f) {
-                    files.push(Stamp::of(f));
-                }
-            }
+            let files = FileStamps::of(
+                std::iter::once(path).chain(m.expanded().files.iter().map(PathBuf::as_path)),
+            );
             (Ok(m), files)
         }
-        // A broken file: watch it and, failing better knowledge, the files
-        // read last time (an include may be what broke).
+        // A broken file names only itself.
         Err(e) => (
             Err(lanterna_glsl::CompileError::join(e).into()),
-            vec![Stamp::of(path)],
+            FileStamps::of([path]),
         ),
     }
 }
@@ -186,10 +238,7 @@ impl WatchedShader {
     /// along `options.include_path`. The first compile must succeed.
     pub fn new(ctx: &Context, path: impl AsRef<Path>, options: &GlslOptions) -> Result<Self> {
         let path = path.as_ref().to_path_buf();
-        let stage = ShaderStage::of_path(&path).ok_or_else(|| Error::InvalidInput {
-            what: format!("GLSL stage of '{}'", path.display()),
-            why: "the file's extension names no stage: use .vert, .frag or .comp".into(),
-        })?;
+        let stage = ShaderStage::of_file(&path)?;
         let (glsl, files) = parse(&path, stage, options);
         let glsl = glsl?;
         let in_use = hash_of(&glsl.expanded().text);
@@ -228,13 +277,13 @@ impl WatchedShader {
 
     /// The files it watches: the shader and the includes it read.
     pub fn files(&self) -> impl Iterator<Item = &Path> {
-        self.files.iter().map(|s| s.path.as_path())
+        self.files.paths()
     }
 
     /// Whether a watched file's size or modification time changed since
     /// it was last read (cheap: one `stat` a file).
     pub fn changed(&self) -> bool {
-        self.files.iter().any(|s| Stamp::of(&s.path) != *s)
+        self.files.changed()
     }
 
     /// Checks the files and, when one changed, compiles the shader again:
@@ -251,42 +300,27 @@ impl WatchedShader {
             }
             return Reload::Unchanged;
         }
-        // A file still being written: look again at a later poll. (Stat
-        // first, then read the clock: a time after `now` is recent too.)
-        let before: Vec<Stamp> = self.files.iter().map(|s| Stamp::of(&s.path)).collect();
-        let now = SystemTime::now();
-        let recent = before.iter().any(|s| {
-            s.modified
-                .is_some_and(|m| now.duration_since(m).map_or(true, |age| age < self.settle))
-        });
-        if recent {
+        // A file still being written: look again at a later poll.
+        let before = self.files.now();
+        if before.settling(self.settle) {
             return Reload::Unchanged;
         }
         let (glsl, files) = parse(&self.path, self.stage, &self.options);
         // Written to while it was read: what was read may be half of it.
-        let during = self
-            .files
-            .iter()
-            .zip(&before)
-            .any(|(s, b)| Stamp::of(&s.path) != *b);
-        if during {
+        if before.changed() {
             return Reload::Unchanged;
         }
         let glsl = match glsl {
             Ok(g) => g,
             Err(e) => {
-                // The file as it is now, so that one broken save is one
-                // report; a failed parse names only the shader's own file,
-                // so keep watching the includes read before too.
-                let text = std::fs::read_to_string(&self.path).unwrap_or_default();
-                let mut stamps = files;
-                for s in &self.files {
-                    if !stamps.iter().any(|t| t.path == s.path) {
-                        stamps.push(Stamp::of(&s.path));
-                    }
-                }
-                self.files = stamps;
-                return self.failing(hash_of(&text) ^ hash_of(&e.to_string()), e);
+                // Keep watching the includes read before too (a failed
+                // parse names only the shader's own file). One report a
+                // broken save: the key is the error and the files' stamps.
+                self.files = files.with(&before);
+                let mut h = DefaultHasher::new();
+                e.to_string().hash(&mut h);
+                self.files.hash(&mut h);
+                return self.failing(h.finish(), e);
             }
         };
         self.files = files;

@@ -233,13 +233,7 @@ impl ShaderModule {
         path: &std::path::Path,
         options: &GlslOptions,
     ) -> Result<Self> {
-        let name = path.display().to_string();
-        let Some(stage) = ShaderStage::of_path(path) else {
-            return Err(crate::Error::InvalidInput {
-                what: format!("GLSL stage of '{name}'"),
-                why: "the file's extension names no stage: use .vert, .frag or .comp".into(),
-            });
-        };
+        let stage = ShaderStage::of_file(path)?;
         let glsl = lanterna_glsl::GlslModule::parse_file(path, stage, options)
             .map_err(lanterna_glsl::CompileError::join)?;
         Self::from_glsl_module(ctx, glsl)

@@ -25,6 +25,19 @@ impl ShaderStage {
             .and_then(Self::from_extension)
     }
 
+    /// [`ShaderStage::of_path`], or the error naming the file that says
+    /// which extensions name a stage.
+    pub fn of_file(path: &Path) -> Result<Self, CompileError> {
+        Self::of_path(path).ok_or_else(|| CompileError {
+            name: path.display().to_string(),
+            stage: ShaderStage::Vertex,
+            phase: CompilePhase::Include,
+            line: None,
+            column: None,
+            message: "the file's extension names no stage: use .vert, .frag or .comp".into(),
+        })
+    }
+
     /// The stage a file extension names: `vert`, `frag` or `comp`.
     pub fn from_extension(ext: &str) -> Option<Self> {
         match ext {
@@ -200,17 +213,7 @@ pub fn compile_file_expanded(
     path: &Path,
     options: &GlslOptions,
 ) -> Result<(Vec<u32>, Expanded), CompileError> {
-    let name = path.display().to_string();
-    let Some(stage) = ShaderStage::of_path(path) else {
-        return Err(CompileError {
-            name,
-            stage: ShaderStage::Vertex,
-            phase: CompilePhase::Include,
-            line: None,
-            column: None,
-            message: "the file's extension names no stage: use .vert, .frag or .comp".into(),
-        });
-    };
+    let stage = ShaderStage::of_file(path)?;
     compile_file_as(path, stage, options).map_err(merge)
 }
 

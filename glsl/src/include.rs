@@ -132,13 +132,41 @@ fn expand_into(
             out.lines.push((name.to_string(), i as u32 + 1));
             continue;
         }
-        let text = std::fs::read_to_string(path)
+        let text = read_source(path)
             .map_err(|e| at(format!("cannot read \"{}\": {e}", path.display())))?;
         out.files.push(canonical);
         let shown = path.display().to_string();
         expand_into(&text, &shown, path.parent(), search_path, out, depth + 1)?;
     }
     Ok(())
+}
+
+/// The most bytes a GLSL file (or an included one) may hold: 16 MiB.
+pub const SOURCE_FILE_LIMIT: u64 = 16 << 20;
+
+/// Reads a GLSL file as hostile input: a regular file (a FIFO, a device
+/// or a directory is refused at once, never read) of at most
+/// [`SOURCE_FILE_LIMIT`] bytes, in UTF-8. The error says why.
+pub fn read_source(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("it is not a regular file (a FIFO, a device or a directory)".into());
+    }
+    if meta.len() > SOURCE_FILE_LIMIT {
+        return Err(format!(
+            "it holds {} bytes, more than the {SOURCE_FILE_LIMIT} a GLSL file may",
+            meta.len()
+        ));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(SOURCE_FILE_LIMIT + 1).read_to_end(&mut bytes))
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > SOURCE_FILE_LIMIT {
+        return Err(format!("it grew past {SOURCE_FILE_LIMIT} bytes while read"));
+    }
+    String::from_utf8(bytes).map_err(|_| "it is not UTF-8 text".to_string())
 }
 
 #[cfg(test)]

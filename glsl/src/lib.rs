@@ -47,5 +47,5 @@ pub use compile::{
     compile, compile_file, compile_file_as, compile_file_expanded, compile_glsl, compile_glsl_with,
     CompileError, CompilePhase, GlslOptions, ShaderStage, SPIRV_VERSION,
 };
-pub use include::{expand, Expanded, IncludeError};
+pub use include::{expand, read_source, Expanded, IncludeError, SOURCE_FILE_LIMIT};
 pub use module::{Constant, ConstantType, GlslModule, GlslSource};

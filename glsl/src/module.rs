@@ -98,7 +98,7 @@ impl GlslModule {
         options: &GlslOptions,
     ) -> Result<Self, Vec<CompileError>> {
         let name = path.display().to_string();
-        let source = std::fs::read_to_string(path).map_err(|e| {
+        let source = crate::include::read_source(path).map_err(|e| {
             vec![CompileError {
                 name: name.clone(),
                 stage,

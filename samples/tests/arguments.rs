@@ -138,3 +138,46 @@ fn bad_models_exit_2_with_one_line() {
     }
     let _ = std::fs::remove_file(&fifo);
 }
+
+/// The hot-reload lesson's `--shader` is hostile input: a FIFO, /dev/zero,
+/// a directory, a missing file, a file of NUL bytes or one that does not
+/// compile is exit code 2 with one line naming it, before anything
+/// renders (a FIFO is never opened: it would block).
+#[test]
+fn the_hot_reload_shader_path_is_checked_as_hostile_input() {
+    let d = dir();
+    let fifo = d.join("fifo.frag");
+    let _ = std::fs::remove_file(&fifo);
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let nul = d.join("nul.frag");
+    std::fs::write(&nul, [0u8; 64]).unwrap();
+    let broken = d.join("broken.frag");
+    std::fs::write(&broken, "#version 450\nvoid main() { nope }\n").unwrap();
+    let missing = d.join("missing.frag");
+    let dir_frag = d.join("dir.frag");
+    std::fs::create_dir_all(&dir_frag).unwrap();
+    let cases: [(std::path::PathBuf, &str); 6] = [
+        (fifo.clone(), "not a regular file"),
+        ("/dev/zero".into(), "/dev/zero: "),
+        (dir_frag.clone(), "not a regular file"),
+        (missing, "missing.frag"),
+        (nul, "nul.frag"),
+        (broken, "broken.frag:2:"),
+    ];
+    for (path, says) in cases {
+        let run = Command::new(env!("CARGO_BIN_EXE_hot-reload"))
+            .arg("--shader")
+            .arg(&path)
+            .args(["--width", "16", "--height", "16", "--out"])
+            .arg(d.join("never.png"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{}: {err}", path.display());
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(says), "{}: {err}", path.display());
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let _ = std::fs::remove_file(&fifo);
+}

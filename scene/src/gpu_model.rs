@@ -213,14 +213,23 @@ impl GpuModel {
         model: &Model,
         instances: &[Instance],
     ) -> Result<Self> {
-        Self::with_options(ctx, pbr, model, instances, GpuModelOptions::default())
+        Self::with_options(
+            ctx,
+            pbr,
+            "model",
+            model,
+            instances,
+            GpuModelOptions::default(),
+        )
     }
 
-    /// [`GpuModel::new`] with options. Images are uploaded once per (image,
+    /// [`GpuModel::new`] with options; `name` names its meshes and images
+    /// in errors and debug labels. Images are uploaded once per (image,
     /// colour space, mipmaps) and samplers made once per description.
     pub fn with_options(
         ctx: &Context,
         pbr: &Arc<PbrLighting>,
+        name: &str,
         model: &Model,
         instances: &[Instance],
         options: GpuModelOptions,
@@ -232,7 +241,6 @@ impl GpuModel {
             samplers: Vec::new(),
             animator: model.animation.clone(),
         };
-        let name = "model";
         let mut images: HashMap<(usize, bool, bool), usize> = HashMap::new();
         let mut samplers: HashMap<SamplerDesc, usize> = HashMap::new();
         let first = instances

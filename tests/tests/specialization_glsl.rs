@@ -110,6 +110,25 @@ fn mistakes_are_the_same_typed_errors_as_for_glslc_modules() {
         errors[2],
         SpecializeError::UnknownId { id: 3, .. }
     ));
+    // NaN and infinity: naga writes no word for them, so the pipeline is
+    // refused with the file named (glslc's modules pass the bits on).
+    let refused = with_context(|ctx| {
+        let [vs, fs, ..] = modules(ctx)?;
+        let mut out = Vec::new();
+        for v in [f32::NAN, f32::INFINITY] {
+            let spec = Specialization::new().set("RED", v);
+            out.push(
+                draw_fullscreen(ctx, &vs, &fs, spec)
+                    .map(|_| ())
+                    .unwrap_err(),
+            );
+        }
+        Ok(out)
+    });
+    for e in refused {
+        assert!(matches!(e, Error::Compile(_)), "{e}");
+        assert!(e.to_string().contains("color.frag"), "{e}");
+    }
 }
 
 #[test]

@@ -37,7 +37,7 @@ mod watch;
 
 use orbit::Orbit;
 pub use scenes::{blit_to_window, OrbitScene, ShowImage, WindowScene};
-pub use watch::{WatchedScene, WATCHED_FILES};
+pub use watch::{WatchedScene, POLL_INTERVAL, WATCHED_FILES};
 
 /// The window options every sample takes (flattened into its arguments).
 #[derive(Debug, Clone, clap::Args)]

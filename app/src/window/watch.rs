@@ -8,9 +8,10 @@
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
-use std::time::SystemTime;
+use std::time::{Duration, Instant};
 
 use lanterna::graph::{ImageHandle, RenderGraph};
+use lanterna::reload::{FileStamps, SETTLE};
 use lanterna::Context;
 use lanterna_scene::{Camera, Scene, SceneRenderer, FRAMES_IN_FLIGHT};
 
@@ -20,33 +21,26 @@ use super::WindowScene;
 /// name); the scene file itself always is.
 pub const WATCHED_FILES: usize = 256;
 
-/// What the watched files looked like: (path, modification time, size).
-type Stamps = Vec<(PathBuf, Option<SystemTime>, u64)>;
+/// How often the files are looked at: a scan of the folder is not a cost
+/// every frame should pay.
+pub const POLL_INTERVAL: Duration = Duration::from_millis(100);
 
-fn stamps(scene: &Path) -> Stamps {
-    let stamp = |p: &Path| {
-        let meta = std::fs::metadata(p).ok();
-        (
-            p.to_path_buf(),
-            meta.as_ref().and_then(|m| m.modified().ok()),
-            meta.map_or(u64::MAX, |m| m.len()),
-        )
-    };
-    let mut out = vec![stamp(scene)];
+/// The scene file and the files beside it (at most [`WATCHED_FILES`]).
+fn watched_files(scene: &Path) -> FileStamps {
     let dir = scene.parent().filter(|d| !d.as_os_str().is_empty());
     let dir = dir.unwrap_or(Path::new("."));
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        let mut beside: Vec<PathBuf> = entries
+    let mut beside: Vec<PathBuf> = match std::fs::read_dir(dir) {
+        Ok(entries) => entries
             .filter_map(|e| e.ok())
             .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
             .map(|e| e.path())
             .filter(|p| p.file_name() != scene.file_name())
-            .collect();
-        beside.sort();
-        beside.truncate(WATCHED_FILES);
-        out.extend(beside.iter().map(|p| stamp(p)));
-    }
-    out
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    beside.sort();
+    beside.truncate(WATCHED_FILES);
+    FileStamps::of(std::iter::once(scene.to_path_buf()).chain(beside))
 }
 
 /// A scene file in a window, reloaded when its files change.
@@ -56,8 +50,10 @@ pub struct WatchedScene {
     renderer: SceneRenderer,
     camera: Camera,
     /// When the animations started, and their length (they loop).
-    clock: (std::time::Instant, f32),
-    stamps: Stamps,
+    clock: (Instant, f32),
+    stamps: FileStamps,
+    /// When the files were last looked at.
+    looked: Instant,
     /// A hash of the error last printed (printed once).
     failed: Option<u64>,
     /// An error not printed yet, and when it was seen: printed once the
@@ -81,11 +77,9 @@ impl WatchedScene {
             size,
             renderer: SceneRenderer::new(ctx, scene, FRAMES_IN_FLIGHT)?,
             camera: scene.camera,
-            clock: (
-                std::time::Instant::now(),
-                super::scenes::animation_length(scene),
-            ),
-            stamps: stamps(path),
+            clock: (Instant::now(), super::scenes::animation_length(scene)),
+            stamps: watched_files(path),
+            looked: Instant::now(),
             failed: None,
             pending: None,
             reloads: 0,
@@ -108,10 +102,14 @@ impl WindowScene for WatchedScene {
     }
 
     fn poll(&mut self, ctx: &Context) -> lanterna::Result<()> {
-        let now = stamps(&self.path);
+        if self.looked.elapsed() < POLL_INTERVAL {
+            return Ok(());
+        }
+        self.looked = Instant::now();
+        let now = watched_files(&self.path);
         if now == self.stamps {
             if let Some((message, since)) = self.pending.take() {
-                if since.elapsed() < lanterna::reload::SETTLE {
+                if since.elapsed() < SETTLE {
                     self.pending = Some((message, since));
                 } else {
                     let mut h = DefaultHasher::new();
@@ -126,21 +124,13 @@ impl WindowScene for WatchedScene {
             return Ok(());
         }
         // A file still being written (a save truncates, then writes): look
-        // again at a later frame.
-        let clock = SystemTime::now();
-        let settling = now.iter().any(|(_, modified, _)| {
-            modified.is_some_and(|m| {
-                clock
-                    .duration_since(m)
-                    .map_or(true, |age| age < lanterna::reload::SETTLE)
-            })
-        });
-        if settling {
+        // again later.
+        if now.settling(SETTLE) {
             return Ok(());
         }
         let loaded = lanterna_scene::load_sized(&self.path, self.size.0, self.size.1);
-        // Written to while it was read: look again at a later frame.
-        if stamps(&self.path) != now {
+        // Written to while it was read: look again later.
+        if now.changed() {
             return Ok(());
         }
         self.stamps = now;
@@ -163,7 +153,7 @@ impl WindowScene for WatchedScene {
                 self.reloads += 1;
                 eprintln!("lanterna: reloaded {}", self.path.display());
             }
-            Err(message) => self.pending = Some((message, std::time::Instant::now())),
+            Err(message) => self.pending = Some((message, Instant::now())),
         }
         Ok(())
     }

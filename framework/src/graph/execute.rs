@@ -10,7 +10,7 @@ use ash::vk;
 
 use super::builder::RenderGraph;
 use super::declare::{HistoryRole, Origin};
-use super::declare::{Output, PassKind, ResourceId, ResourceKind};
+use super::declare::{PassKind, ResourceId, ResourceKind};
 use super::descriptor_cache::DescriptorCache;
 use super::draw_list::{arena_bytes, Compiler, DrawList};
 use super::frame_slot::{submit_frame, wait_slot, FrameSlot, PresentSync};
@@ -19,6 +19,7 @@ use super::pass_context::{FrameOutput, PassContext, Physical, Target};
 use super::plan::Plan;
 use super::profile::SlotProfile;
 use super::queues::{Lane, Submission};
+use super::readback::readback_buffers;
 use super::record::{
     attachment_formats, prepare_pipelines, record_barriers, record_graphics, render_extent,
 };
@@ -193,34 +194,7 @@ impl GraphRunner {
             empty => empty.insert(allocate(&ctx, &graph.desc, &plan, shape)?),
         };
         let desc = &graph.desc;
-        // Readback buffers for this frame.
-        let mut readbacks = Vec::new();
-        for (r, res) in desc.resources.iter().enumerate() {
-            if res.output != Some(Output::Readback) || plan.lifetimes[r].is_none() {
-                continue;
-            }
-            let size = match res.kind {
-                ResourceKind::Image(info) => {
-                    info.width as u64
-                        * info.height as u64
-                        * crate::memory::texel_size(info.format).unwrap_or(4) as u64
-                }
-                ResourceKind::Buffer(size) => size,
-            };
-            let name = format!("{} (readback)", res.name);
-            readbacks.push((
-                r,
-                Buffer::new(
-                    &ctx,
-                    &BufferDesc {
-                        name: &name,
-                        size,
-                        usage: vk::BufferUsageFlags::TRANSFER_DST,
-                        location: MemoryLocation::GpuToCpu,
-                    },
-                )?,
-            ));
-        }
+        let readbacks = readback_buffers(&ctx, desc, &plan)?;
         let histories = &self.histories;
         let history_image = |pair: usize, role: HistoryRole| {
             let (current, previous) = histories[&desc.histories[pair].name].pair();

@@ -112,6 +112,7 @@ mod pass_context;
 pub mod plan;
 mod profile;
 pub mod queues;
+mod readback;
 mod record;
 mod runner_history;
 mod runner_lifecycle;

@@ -82,8 +82,10 @@ fn main() -> std::process::ExitCode {
     match run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
+            // One line; 2 for a shader file that is missing, not a regular
+            // file, too large or does not compile.
             eprintln!("hot-reload: {e}");
-            std::process::ExitCode::FAILURE
+            std::process::ExitCode::from(e.exit_code())
         }
     }
 }

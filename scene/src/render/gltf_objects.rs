@@ -70,16 +70,18 @@ impl GltfObjects {
         Ok(())
     }
 
-    /// Uploads `model`, drawn at `instances`.
+    /// Uploads `model` (named `name`), drawn at `instances`.
     pub(super) fn add(
         &mut self,
         ctx: &Context,
+        name: &str,
         model: &Model,
         instances: &[Instance],
     ) -> Result<()> {
         self.models.push(GpuModel::with_options(
             ctx,
             &self.pbr,
+            name,
             model,
             instances,
             self.options,

@@ -221,7 +221,7 @@ impl SceneRenderer {
                             gltf = Some(GltfObjects::new(ctx, slots, msaa > 1)?);
                         }
                         if let Some(g) = gltf.as_mut() {
-                            g.add(ctx, model, instances)?;
+                            g.add(ctx, mesh_name, model, instances)?;
                         }
                         continue;
                     };
