@@ -79,8 +79,8 @@ pub mod vertex;
 pub use ash::vk;
 pub use commands::{CommandCounts, Compute, Recorder, Rendering, ResourceState};
 pub use context::{
-    Context, ContextDesc, DeviceInfo, Severity, Validation, ValidationFailure, ValidationLog,
-    ValidationMessage,
+    Context, ContextDesc, DeviceInfo, Feature, Features, Severity, Validation, ValidationFailure,
+    ValidationLog, ValidationMessage,
 };
 pub use descriptors::{BindableSet, DescriptorSet, FrameSet, Slot};
 pub use error::{

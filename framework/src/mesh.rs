@@ -184,7 +184,7 @@ impl Topology {
 
     /// The Vulkan topology and `primitiveRestartEnable`. Restart on a list
     /// is an error unless the device has `primitiveTopologyListRestart`
-    /// (`list_restart`, from [`DeviceInfo`](crate::DeviceInfo)).
+    /// ([`Feature::ListRestart`](crate::Feature::ListRestart) in [`Context::features`](crate::Context::features)).
     pub fn to_vk(self, list_restart: bool) -> Result<(ash::vk::PrimitiveTopology, bool)> {
         use ash::vk::PrimitiveTopology as T;
         if self.restart && !self.primitive.is_strip() && !list_restart {

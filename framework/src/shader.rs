@@ -72,9 +72,23 @@ impl std::fmt::Debug for ShaderModule {
 impl ShaderModule {
     /// Creates a module from SPIR-V words and reflects it. A malformed,
     /// truncated or unsupported module is an [`Error::Reflect`](crate::Error::Reflect) naming
-    /// `name`; nothing reaches the driver then.
+    /// `name`; a module whose capabilities need a feature the context lacks
+    /// (a runtime descriptor array without descriptor indexing, say) is an
+    /// [`Error::ShaderNeedsFeature`](crate::Error::ShaderNeedsFeature).
+    /// Nothing reaches the driver then.
     pub fn new(ctx: &Context, name: &str, words: &[u32]) -> Result<Self> {
         let reflection = reflect::reflect_entry(words, name)?;
+        if let Some((capability, feature)) = reflect::needed_features(words)
+            .into_iter()
+            .find(|(_, f)| !ctx.features().contains(*f))
+        {
+            return Err(crate::Error::ShaderNeedsFeature {
+                module: name.to_string(),
+                capability,
+                feature,
+                device: ctx.device_info().name.clone(),
+            });
+        }
         let info = vk::ShaderModuleCreateInfo::default().code(words);
         let shared = ctx.shared.clone();
         // SAFETY: `words` passed the structural scan and reflection; the

@@ -102,9 +102,7 @@ impl Goldens {
         check_name(name)?;
         let golden_path = self.dir.join(format!("{name}.png"));
         if self.update {
-            save(image, &golden_path)?;
-            eprintln!("golden {} updated", golden_path.display());
-            return Ok(());
+            return self.update_golden(name, &golden_path, image, tolerance);
         }
         if !golden_path.exists() {
             let actual = self.diff_dir.join(format!("{name}-actual.png"));
@@ -133,6 +131,37 @@ impl Goldens {
             });
         }
         self.compare_and_record(name, &golden, image, None, tolerance)
+    }
+
+    /// `LANTERNA_UPDATE_GOLDENS=1`: rewrites the golden only where the
+    /// image no longer passes against it (a new driver re-blesses only the
+    /// pictures it changed), keeping the old one beside the diff images as
+    /// `NAME-old.png` to look at side by side.
+    fn update_golden(
+        &self,
+        name: &str,
+        golden_path: &Path,
+        image: &RgbaImage,
+        tolerance: Tolerance,
+    ) -> Result<(), GoldenFailure> {
+        let old = image::open(golden_path).ok().map(|i| i.into_rgba8());
+        let why = match &old {
+            None => "new".to_string(),
+            Some(old) if old.dimensions() != image.dimensions() => "its size changed".to_string(),
+            Some(old) => {
+                let result = compare(old, image, None, tolerance);
+                if result.passed {
+                    return Ok(());
+                }
+                result.summary
+            }
+        };
+        if let Some(old) = &old {
+            save(old, &self.diff_dir.join(format!("{name}-old.png")))?;
+        }
+        save(image, golden_path)?;
+        eprintln!("golden {} updated: {why}", golden_path.display());
+        Ok(())
     }
 
     /// Checks every pixel of `image` against `expected(x, y)`; `None` means

@@ -55,9 +55,18 @@ pub fn try_with_context<T>(
     validation: Validation,
     body: impl FnOnce(&Context) -> lanterna::Result<T>,
 ) -> Result<T, HarnessFailure> {
+    try_with_desc(ContextDesc::default().validation(validation), body)
+}
+
+/// [`try_with_context`] with a context made from `desc` (which sets its own
+/// validation level): a context that requires features, or acts as if some
+/// were absent.
+pub fn try_with_desc<T>(
+    desc: ContextDesc,
+    body: impl FnOnce(&Context) -> lanterna::Result<T>,
+) -> Result<T, HarnessFailure> {
     init_logging();
     let log = Arc::new(ValidationLog::default());
-    let desc = ContextDesc::default().validation(validation);
     let ctx = Context::with_log(desc, log.clone())?;
     let value = body(&ctx);
     let (handles, allocations) = (ctx.live_handles(), ctx.live_allocations());

@@ -29,4 +29,6 @@ pub mod window;
 
 pub use compare::{Comparison, Tolerance};
 pub use golden::{assert_golden, assert_pixels, save_for_inspection, GoldenFailure, Goldens};
-pub use harness::{try_with_context, with_context, with_context_sync, HarnessFailure};
+pub use harness::{
+    try_with_context, try_with_desc, with_context, with_context_sync, HarnessFailure,
+};

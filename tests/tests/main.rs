@@ -8,6 +8,7 @@ mod descriptors;
 mod dispatch;
 mod environment;
 mod faults;
+mod features;
 mod fuzz_cases;
 mod glsl;
 mod graph_async;

@@ -435,9 +435,9 @@ fn restart_on_a_list_follows_the_device_feature() {
             .color(COLOR_FORMAT)
             .depth(DEPTH_FORMAT);
         match GraphicsPipeline::new(ctx, &desc) {
-            Ok(_) => assert!(ctx.device_info().list_restart),
+            Ok(_) => assert!(ctx.features().contains(lanterna::Feature::ListRestart)),
             Err(e) => {
-                assert!(!ctx.device_info().list_restart);
+                assert!(!ctx.features().contains(lanterna::Feature::ListRestart));
                 assert!(
                     e.to_string().contains("primitiveTopologyListRestart"),
                     "{e}"

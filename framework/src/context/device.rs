@@ -2,6 +2,7 @@
 
 use ash::vk;
 
+use super::features::{self, Feature, FeatureChain, Features};
 use super::instance::version_string;
 use crate::error::{Error, Result, VkContext};
 
@@ -14,6 +15,10 @@ pub struct DeviceInfo {
     pub device_type: vk::PhysicalDeviceType,
     /// The Vulkan version the device supports.
     pub api_version: u32,
+    /// The driver's name, e.g. `llvmpipe` (VkPhysicalDeviceDriverProperties).
+    pub driver_name: String,
+    /// The driver's own version text, e.g. `Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)`.
+    pub driver_info: String,
     /// The device's limits.
     pub limits: vk::PhysicalDeviceLimits,
     /// PCI vendor id.
@@ -22,20 +27,14 @@ pub struct DeviceInfo {
     pub device_id: u32,
     /// The UUID pipeline cache data must carry to be reused.
     pub pipeline_cache_uuid: [u8; 16],
-    /// Whether primitive restart works on lists
-    /// (VK_EXT_primitive_topology_list_restart, enabled when offered).
-    pub list_restart: bool,
     /// Valid bits of the queue's timestamps; 0: the queue has none (no
     /// per-pass GPU times).
     pub timestamp_bits: u32,
-    /// Whether samplers may filter anisotropically (`samplerAnisotropy`,
-    /// enabled when offered; up to `limits.max_sampler_anisotropy`).
-    pub sampler_anisotropy: bool,
-    /// Whether queries can be reset from the host (`hostQueryReset`,
-    /// enabled when offered): pass timestamps are then reset before any
-    /// queue runs, so an async lane's submissions need not wait for the
-    /// main lane's first one to stamp.
-    pub host_query_reset: bool,
+    /// The optional features the context enabled: what the device offers
+    /// and everything each builds on, less what
+    /// `ContextDesc::act_as_if_absent` took out (see
+    /// [`Context::features`](crate::Context::features)).
+    pub features: Features,
     /// A queue family with compute and no graphics, whose first queue the
     /// context opens for render graphs' async lane; `None`: the device has
     /// none (the async lane is then a second submission to the main queue).
@@ -64,14 +63,25 @@ fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
     }
 }
 
-/// Picks the best device: discrete, then integrated, virtual, CPU. With a
-/// `name_filter`, only devices whose name contains it (case-insensitive).
-/// With `presenting`, only devices that offer VK_KHR_swapchain.
-pub(crate) fn pick(
-    instance: &ash::Instance,
-    name_filter: Option<&str>,
-    presenting: bool,
-) -> Result<Candidate> {
+/// What a context asks of its device besides Vulkan 1.3.
+pub(crate) struct Wanted<'a> {
+    /// Only devices whose name contains this (case-insensitive).
+    pub name_filter: Option<&'a str>,
+    /// Only devices that offer VK_KHR_swapchain.
+    pub presenting: bool,
+    /// Only devices that offer these features.
+    pub required: Features,
+    /// Features treated as not offered (testing the fallbacks).
+    pub absent: Features,
+}
+
+/// Picks the best device: discrete, then integrated, virtual, CPU, among
+/// those that fit `wanted`. When devices fit but for a required feature,
+/// [`Error::MissingFeatures`] names what the best of them lacks.
+pub(crate) fn pick(instance: &ash::Instance, wanted: &Wanted<'_>) -> Result<Candidate> {
+    let name_filter = wanted.name_filter;
+    // Lanterna's frames need timeline semaphores on every device.
+    let required = wanted.required.with(Feature::TimelineSemaphore);
     // SAFETY: the instance is live.
     let physicals = match unsafe { instance.enumerate_physical_devices() } {
         Ok(p) => p,
@@ -92,7 +102,7 @@ pub(crate) fn pick(
     let mut rejected = Vec::new();
     let mut fits = Vec::new();
     for physical in physicals {
-        match check(instance, physical, presenting) {
+        match check(instance, physical, wanted.presenting, wanted.absent) {
             Ok(c) => {
                 let wanted = name_filter
                     .is_none_or(|f| c.info.name.to_lowercase().contains(&f.to_lowercase()));
@@ -110,17 +120,29 @@ pub(crate) fn pick(
         }
     }
     fits.sort_by_key(|c| type_rank(c.info.device_type));
-    fits.into_iter().next().ok_or_else(|| Error::NoDevice {
-        details: format!("passed over {}", rejected.join("; ")),
-    })
+    if let Some(best) = fits.first() {
+        if !fits.iter().any(|c| c.info.features.contains_all(required)) {
+            return Err(Error::MissingFeatures {
+                device: best.info.name.clone(),
+                missing: required.difference(best.info.features),
+            });
+        }
+    }
+    fits.into_iter()
+        .find(|c| c.info.features.contains_all(required))
+        .ok_or_else(|| Error::NoDevice {
+            details: format!("passed over {}", rejected.join("; ")),
+        })
 }
 
-/// Whether a device has Vulkan 1.3, dynamic rendering, synchronization2 and a
-/// graphics+compute queue; `Err` says which is missing.
+/// Whether a device has Vulkan 1.3, dynamic rendering, synchronization2
+/// and a graphics+compute queue; `Err` says which is
+/// missing. The candidate's features are what it offers less `absent`.
 fn check(
     instance: &ash::Instance,
     physical: vk::PhysicalDevice,
     presenting: bool,
+    absent: Features,
 ) -> Result<Candidate, String> {
     // SAFETY: `physical` was enumerated from this instance.
     let props = unsafe { instance.get_physical_device_properties(physical) };
@@ -134,30 +156,30 @@ fn check(
             version_string(props.api_version)
         ));
     }
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    // SAFETY: as above; a Vulkan 1.2 core struct on a 1.3 device.
+    unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
+    let text = |s: Result<&std::ffi::CStr, _>| {
+        s.map(|n: &std::ffi::CStr| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let (driver_name, driver_info) = (
+        text(driver.driver_name_as_c_str()),
+        text(driver.driver_info_as_c_str()),
+    );
     let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
     let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
     // SAFETY: as above; `f2` chains a valid 1.3 feature struct.
     unsafe { instance.get_physical_device_features2(physical, &mut f2) };
-    let sampler_anisotropy = f2.features.sampler_anisotropy == vk::TRUE;
     let maintenance4 = f13.maintenance4 == vk::TRUE;
     // SAFETY: as above.
     let extensions =
         unsafe { instance.enumerate_device_extension_properties(physical) }.unwrap_or_default();
-    let list_restart_ext = extensions.iter().any(|e| {
-        e.extension_name_as_c_str()
-            .is_ok_and(|n| n == ash::ext::primitive_topology_list_restart::NAME)
-    });
-    let list_restart = list_restart_ext && {
-        let mut lr = vk::PhysicalDevicePrimitiveTopologyListRestartFeaturesEXT::default();
-        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut lr);
-        // SAFETY: the extension is offered, so its feature struct is known.
-        unsafe { instance.get_physical_device_features2(physical, &mut f2) };
-        lr.primitive_topology_list_restart == vk::TRUE
-    };
-    let has_swapchain = extensions.iter().any(|e| {
-        e.extension_name_as_c_str()
-            .is_ok_and(|n| n == ash::khr::swapchain::NAME)
-    });
+    let features = features::query(instance, physical, &extensions)
+        .difference(absent)
+        .usable();
+    let has_swapchain = features::has_extension(&extensions, ash::khr::swapchain::NAME);
     if presenting && !has_swapchain {
         return Err(format!("'{name}' (no VK_KHR_swapchain, cannot present)"));
     }
@@ -174,13 +196,6 @@ fn check(
         .position(|f| f.queue_flags.contains(wanted) && f.queue_count > 0)
         .ok_or_else(|| format!("'{name}' (no graphics+compute queue)"))?;
     let compute_family = dedicated_compute_family(&families);
-    let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
-    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);
-    // SAFETY: as above; a valid 1.2 feature struct.
-    unsafe { instance.get_physical_device_features2(physical, &mut f2) };
-    if f12.timeline_semaphore == vk::FALSE {
-        return Err(format!("'{name}' (no timelineSemaphore)"));
-    }
     Ok(Candidate {
         physical,
         queue_family: queue_family as u32,
@@ -190,14 +205,14 @@ fn check(
             name,
             device_type: props.device_type,
             api_version: props.api_version,
+            driver_name,
+            driver_info,
             limits: props.limits,
             vendor_id: props.vendor_id,
             device_id: props.device_id,
             pipeline_cache_uuid: props.pipeline_cache_uuid,
-            list_restart,
             timestamp_bits: families[queue_family].timestamp_valid_bits,
-            sampler_anisotropy,
-            host_query_reset: f12.host_query_reset == vk::TRUE,
+            features,
             compute_family,
         },
     })
@@ -234,31 +249,22 @@ impl DeviceOwner {
                     .queue_priorities(&priorities),
             );
         }
-        let mut f12 = vk::PhysicalDeviceVulkan12Features::default()
-            .timeline_semaphore(true)
-            .host_query_reset(candidate.info.host_query_reset);
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
-            .dynamic_rendering(true)
-            .synchronization2(true)
-            .maintenance4(candidate.maintenance4);
-        let mut lr = vk::PhysicalDevicePrimitiveTopologyListRestartFeaturesEXT::default()
-            .primitive_topology_list_restart(true);
-        let mut extensions = Vec::new();
+        let enabled = candidate.info.features;
+        let (mut chain, core) = FeatureChain::enable(enabled, candidate.maintenance4);
+        let mut f2 = chain.link(|f| enabled.contains(f));
+        f2.features = core;
+        let mut extensions: Vec<*const std::ffi::c_char> = enabled
+            .iter()
+            .flat_map(|f| f.extensions())
+            .map(|n| n.as_ptr())
+            .collect();
         if candidate.swapchain {
             extensions.push(ash::khr::swapchain::NAME.as_ptr());
         }
-        let features = vk::PhysicalDeviceFeatures::default()
-            .sampler_anisotropy(candidate.info.sampler_anisotropy);
-        let mut info = vk::DeviceCreateInfo::default()
+        let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
-            .enabled_features(&features)
-            .push_next(&mut f13)
-            .push_next(&mut f12);
-        if candidate.info.list_restart {
-            extensions.push(ash::ext::primitive_topology_list_restart::NAME.as_ptr());
-            info = info.push_next(&mut lr);
-        }
-        info = info.enabled_extension_names(&extensions);
+            .enabled_extension_names(&extensions)
+            .push_next(&mut f2);
         let guard = super::instance::lifecycle();
         // SAFETY: `candidate` was checked to support these features and queue.
         let device = unsafe { instance.create_device(candidate.physical, &info, None) }

@@ -4,6 +4,7 @@
 mod debug;
 mod device;
 mod disk_cache;
+mod features;
 mod frames;
 mod instance;
 
@@ -21,6 +22,7 @@ pub use device::DeviceInfo;
 pub use disk_cache::default_pipeline_cache_dir;
 pub use disk_cache::PIPELINE_CACHE_FILE_LIMIT;
 pub(crate) use disk_cache::{header_matches, read_cache as read_cache_file};
+pub use features::{Feature, Features};
 
 use crate::error::{Error, Result, VkContext};
 use device::DeviceOwner;
@@ -78,6 +80,17 @@ pub struct ContextDesc {
     /// only logging it. Needs validation on; `LANTERNA_VALIDATION=strict`
     /// turns both on.
     pub strict: bool,
+    /// Features the program cannot run without: only devices that offer
+    /// them are chosen, and when none does the context fails with
+    /// [`Error::MissingFeatures`] (see [`ContextDesc::require`]). The
+    /// context enables every other feature the device offers too.
+    pub required: Features,
+    /// Features the context treats as absent even where the device offers
+    /// them: neither enabled nor reported, so a program's fallbacks can be
+    /// tested on a device that has everything. Set with
+    /// `ContextDesc::act_as_if_absent` (the `testing` feature) or
+    /// `LANTERNA_ABSENT_FEATURES`; empty otherwise.
+    pub(crate) absent: Features,
 }
 
 impl Default for ContextDesc {
@@ -93,8 +106,36 @@ impl Default for ContextDesc {
             surface_extensions: Vec::new(),
             pipeline_cache_dir: None,
             strict: std::env::var("LANTERNA_VALIDATION").as_deref() == Ok("strict"),
+            required: Features::NONE,
+            absent: absent_from_env(),
         }
     }
+}
+
+/// With the `testing` feature, the features `LANTERNA_ABSENT_FEATURES` (a
+/// comma-separated list of [`Feature::name`]s, or `all`) names; an unknown
+/// name is warned about and skipped. Without it, none.
+fn absent_from_env() -> Features {
+    if !cfg!(feature = "testing") {
+        return Features::NONE;
+    }
+    let Ok(list) = std::env::var("LANTERNA_ABSENT_FEATURES") else {
+        return Features::NONE;
+    };
+    if list.trim() == "all" {
+        return Features::all();
+    }
+    list.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .filter_map(|s| {
+            let f = Feature::from_name(s);
+            if f.is_none() {
+                log::warn!("lanterna: LANTERNA_ABSENT_FEATURES names no feature '{s}'");
+            }
+            f
+        })
+        .collect()
 }
 
 impl ContextDesc {
@@ -113,6 +154,39 @@ impl ContextDesc {
             self.validation = Validation::On;
         }
         self
+    }
+
+    /// Requires `features` (one [`Feature`] or a [`Features`] set) besides
+    /// any required before: a device without them is passed over, and when
+    /// no device has them the context fails with
+    /// [`Error::MissingFeatures`] naming what the best device lacks.
+    ///
+    /// ```no_run
+    /// use lanterna::{Context, ContextDesc, Feature};
+    /// let ctx = Context::with_desc(ContextDesc::default().require(Feature::DescriptorIndexing))?;
+    /// assert!(ctx.features().contains(Feature::DescriptorIndexing));
+    /// # Ok::<(), lanterna::Error>(())
+    /// ```
+    pub fn require(mut self, features: impl Into<Features>) -> Self {
+        self.required = self.required.union(features.into());
+        self
+    }
+
+    /// Makes the context act as if the device lacked `features`: they are
+    /// neither enabled nor in [`Context::features`], and requiring one
+    /// fails as on a device without it. For testing fallbacks on a device
+    /// that has everything; `LANTERNA_ABSENT_FEATURES=ray-query,...` does
+    /// the same for every context of a test run.
+    #[cfg(feature = "testing")]
+    pub fn act_as_if_absent(mut self, features: impl Into<Features>) -> Self {
+        self.absent = self.absent.union(features.into());
+        self
+    }
+
+    /// The features this context will treat as absent (see
+    /// `act_as_if_absent`, `testing` feature).
+    pub fn absent(&self) -> Features {
+        self.absent
     }
 
     /// Keeps the pipeline cache in `dir` (see
@@ -380,7 +454,15 @@ impl Context {
             log,
         )?;
         let presenting = !desc.surface_extensions.is_empty();
-        let candidate = device::pick(&instance.instance, desc.device_name.as_deref(), presenting)?;
+        let candidate = device::pick(
+            &instance.instance,
+            &device::Wanted {
+                name_filter: desc.device_name.as_deref(),
+                presenting,
+                required: desc.required,
+                absent: desc.absent,
+            },
+        )?;
         let device = DeviceOwner::new(&instance.instance, &candidate)?;
         let raw = &device.device;
         lap("instance and device");
@@ -390,7 +472,12 @@ impl Context {
             device: raw.clone(),
             physical_device: candidate.physical,
             debug_settings: Default::default(),
-            buffer_device_address: false,
+            // Memory for buffers with device addresses (ray tracing's
+            // builds, bindless rows) needs the allocation flag.
+            buffer_device_address: candidate
+                .info
+                .features
+                .contains(Feature::BufferDeviceAddress),
             allocation_sizes: Default::default(),
         })
         .map_err(|source| Error::Allocation {
@@ -453,10 +540,11 @@ impl Context {
         lap("pipeline cache");
 
         log::info!(
-            "lanterna: device '{}' ({:?}), validation {:?}",
+            "lanterna: device '{}' ({:?}), validation {:?}, features: {}",
             candidate.info.name,
             candidate.info.device_type,
-            desc.validation
+            desc.validation,
+            candidate.info.features
         );
         Ok(Context {
             shared: Arc::new(Shared {
@@ -485,6 +573,15 @@ impl Context {
     /// The chosen device.
     pub fn device_info(&self) -> &DeviceInfo {
         &self.shared.info
+    }
+
+    /// The optional features this context enabled: what the device offers
+    /// of those Lanterna knows, each with what it builds on, less any the
+    /// context was told to treat as absent. A program checks here before it
+    /// takes a path that needs one, and falls back (or fails with a typed
+    /// error) where it is missing.
+    pub fn features(&self) -> Features {
+        self.shared.info.features
     }
 
     /// How long each step of creating the context took, in order.

@@ -65,6 +65,40 @@ pub enum Error {
         details: String,
     },
 
+    /// The device lacks a feature the program required
+    /// ([`ContextDesc::require`](crate::ContextDesc::require)).
+    #[error(
+        "the Vulkan device '{device}' lacks {missing}, which this program requires \
+         ({vulkan}); run it on a device or driver that offers it (lavapipe of Mesa 25 \
+         offers every feature Lanterna knows: ci/setup installs it)",
+        vulkan = .missing.iter().map(|f| f.vulkan_name()).collect::<Vec<_>>().join("; ")
+    )]
+    MissingFeatures {
+        /// The device that fit best otherwise.
+        device: String,
+        /// What it lacks of the required features.
+        missing: crate::context::Features,
+    },
+
+    /// A shader module declares a SPIR-V capability that needs a device
+    /// feature the context did not enable.
+    #[error(
+        "shader '{module}' declares the SPIR-V capability {capability}, which needs the \
+         device feature {feature} ({vulkan}); the device '{device}' lacks it. Check \
+         Context::features() before taking this path, or run on a device that offers it",
+        vulkan = .feature.vulkan_name()
+    )]
+    ShaderNeedsFeature {
+        /// The module's name.
+        module: String,
+        /// The capability, as SPIR-V names it.
+        capability: &'static str,
+        /// The feature it needs.
+        feature: crate::context::Feature,
+        /// The device.
+        device: String,
+    },
+
     /// A Vulkan call failed.
     #[error("{call} failed: {result:?}")]
     Vulkan {

@@ -407,7 +407,10 @@ impl GraphRunner {
                 begun.push(cmd);
                 if si == 0 && profiling {
                     if let Some(profile) = &mut slot.profile {
-                        let host_reset = shared.info.host_query_reset;
+                        let host_reset = shared
+                            .info
+                            .features
+                            .contains(crate::Feature::HostQueryReset);
                         profile.begin(
                             &device,
                             (host_reset, cmd),

@@ -84,7 +84,7 @@ impl Sampler {
     /// Creates a sampler (over every mip level when `desc.mipmap` is set).
     pub fn new(ctx: &Context, desc: SamplerDesc) -> Result<Self> {
         let info = &ctx.shared.info;
-        let anisotropy = if info.sampler_anisotropy {
+        let anisotropy = if info.features.contains(crate::Feature::SamplerAnisotropy) {
             (desc.max_anisotropy.max(1) as f32).min(info.limits.max_sampler_anisotropy.max(1.0))
         } else {
             1.0

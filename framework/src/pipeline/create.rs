@@ -28,7 +28,7 @@ pub(crate) struct Parts<'d> {
 impl<'d> Parts<'d> {
     /// Derives and checks `desc` and makes its layout objects.
     pub fn new(ctx: &Context, desc: &'d GraphicsPipelineDesc<'d>) -> Result<Self> {
-        let derived = derive(desc, ctx.device_info().list_restart)?;
+        let derived = derive(desc, ctx.features().contains(crate::Feature::ListRestart))?;
         let shared = ctx.shared.clone();
         for a in &derived.vertex_layout.attributes {
             // SAFETY: a plain query of the context's physical device.

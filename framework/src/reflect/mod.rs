@@ -163,6 +163,38 @@ pub fn reflect_entry(words: &[u32], name: &str) -> Result<Reflection> {
     Ok(all.swap_remove(0))
 }
 
+/// The `OpCapability` operands of a module that passed [`reflect`]'s
+/// structural scan, in order (they open every module, before its
+/// extensions).
+pub fn capabilities(words: &[u32]) -> Vec<u32> {
+    let mut out = Vec::new();
+    let mut at = 5;
+    while at < words.len() {
+        let (len, opcode) = ((words[at] >> 16) as usize, words[at] & 0xffff);
+        if opcode != 17 || len < 2 || at + len > words.len() {
+            break;
+        }
+        out.push(words[at + 1]);
+        at += len;
+    }
+    out
+}
+
+/// The device features a module's capabilities need, each with the first
+/// capability that needs it (see [`Feature::of_capability`](crate::Feature::of_capability)).
+pub fn needed_features(words: &[u32]) -> Vec<(&'static str, crate::Feature)> {
+    let mut out: Vec<(&'static str, crate::Feature)> = Vec::new();
+    for (capability, feature) in capabilities(words)
+        .into_iter()
+        .filter_map(crate::Feature::of_capability)
+    {
+        if !out.iter().any(|(_, f)| *f == feature) {
+            out.push((capability, feature));
+        }
+    }
+    out
+}
+
 /// [`reflect`] for the bytes of a `.spv` file (either byte order).
 pub fn reflect_bytes(bytes: &[u8], name: &str) -> Result<Vec<Reflection>> {
     let words = scan::words_from_bytes(bytes).map_err(|e| scan_error(name, e))?;
