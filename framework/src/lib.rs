@@ -58,6 +58,7 @@ pub mod context;
 pub mod descriptors;
 mod error;
 pub mod fault;
+mod file_circles;
 pub mod files;
 pub mod graph;
 mod layers;

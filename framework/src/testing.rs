@@ -105,16 +105,18 @@ static CAPTURED: std::sync::Mutex<Option<Vec<(crate::graph::GraphDesc, crate::gr
 pub fn capture_plans() {
     let mut c = CAPTURED.lock().unwrap_or_else(|p| p.into_inner());
     c.get_or_insert_with(Vec::new);
+    crate::graph::set_plan_observer(Some(record_plan));
 }
 
 /// The plans kept since [`capture_plans`], which stops keeping them.
 pub fn captured_plans() -> Vec<(crate::graph::GraphDesc, crate::graph::Plan)> {
     let mut c = CAPTURED.lock().unwrap_or_else(|p| p.into_inner());
+    crate::graph::set_plan_observer(None);
     c.take().unwrap_or_default()
 }
 
 /// Keeps a runner's newly compiled plan while capturing.
-pub(crate) fn record_plan(desc: &crate::graph::GraphDesc, plan: &crate::graph::Plan) {
+fn record_plan(desc: &crate::graph::GraphDesc, plan: &crate::graph::Plan) {
     let mut c = CAPTURED.lock().unwrap_or_else(|p| p.into_inner());
     if let Some(list) = c.as_mut() {
         list.push((desc.clone(), plan.clone()));

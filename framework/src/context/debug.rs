@@ -232,3 +232,30 @@ fn cstr_or_empty(ptr: *const std::ffi::c_char) -> String {
             .into_owned()
     }
 }
+
+/// Whether the Khronos validation layer runs under this context.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Validation {
+    /// No layer: the release default.
+    Off,
+    /// `VK_LAYER_KHRONOS_validation` with its default checks: the debug-build
+    /// default.
+    On,
+    /// The layer plus synchronization validation (VK_EXT_validation_features).
+    Sync,
+}
+
+impl Validation {
+    /// The level from `LANTERNA_VALIDATION` (`0`, `1`, `sync`, or `strict`,
+    /// which is `1` plus [`ContextDesc::strict`](ContextDesc#structfield.strict)), if set;
+    /// otherwise on in debug builds and off in release builds.
+    pub fn from_env() -> Self {
+        match std::env::var("LANTERNA_VALIDATION").ok().as_deref() {
+            Some("0") | Some("off") => Validation::Off,
+            Some("sync") => Validation::Sync,
+            Some(_) => Validation::On,
+            None if cfg!(debug_assertions) => Validation::On,
+            None => Validation::Off,
+        }
+    }
+}

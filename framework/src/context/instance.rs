@@ -5,8 +5,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::debug::{self, ValidationLog};
-use super::Validation;
+use super::debug::{self, Validation, ValidationLog};
 use crate::error::{Error, Result, VkContext};
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";

@@ -17,7 +17,7 @@ use gpu_allocator::vulkan::{
 };
 use raw_window_handle::HasDisplayHandle;
 
-pub use debug::{Severity, ValidationFailure, ValidationLog, ValidationMessage};
+pub use debug::{Severity, Validation, ValidationFailure, ValidationLog, ValidationMessage};
 pub use device::DeviceInfo;
 pub use disk_cache::default_pipeline_cache_dir;
 pub use disk_cache::PIPELINE_CACHE_FILE_LIMIT;
@@ -27,33 +27,6 @@ pub use features::{Feature, Features};
 use crate::error::{Error, Result, VkContext};
 use device::DeviceOwner;
 use instance::InstanceOwner;
-
-/// Whether the Khronos validation layer runs under this context.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Validation {
-    /// No layer: the release default.
-    Off,
-    /// `VK_LAYER_KHRONOS_validation` with its default checks: the debug-build
-    /// default.
-    On,
-    /// The layer plus synchronization validation (VK_EXT_validation_features).
-    Sync,
-}
-
-impl Validation {
-    /// The level from `LANTERNA_VALIDATION` (`0`, `1`, `sync`, or `strict`,
-    /// which is `1` plus [`ContextDesc::strict`](ContextDesc#structfield.strict)), if set;
-    /// otherwise on in debug builds and off in release builds.
-    pub fn from_env() -> Self {
-        match std::env::var("LANTERNA_VALIDATION").ok().as_deref() {
-            Some("0") | Some("off") => Validation::Off,
-            Some("sync") => Validation::Sync,
-            Some(_) => Validation::On,
-            None if cfg!(debug_assertions) => Validation::On,
-            None => Validation::Off,
-        }
-    }
-}
 
 /// How to create a [`Context`]. `ContextDesc::default()` reads the
 /// environment: `LANTERNA_VALIDATION`, `LANTERNA_DEVICE` (a substring of the

@@ -4,12 +4,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use ash::vk;
 
+use super::compiler;
 use super::declare::{
-    BufferHandle, GraphDesc, HistoryDesc, HistoryInit, HistoryRole, ImageHandle, ImageInfo, Origin,
-    Output, ResourceDesc, ResourceId, ResourceKind, ResourceState,
+    BufferHandle, GraphDesc, Handle, HistoryDesc, HistoryInit, HistoryRole, ImageHandle, ImageInfo,
+    Origin, Output, ResourceDesc, ResourceId, ResourceKind, ResourceState,
 };
 use super::pass_context::{Imported, RecordFn};
-use super::plan::{self, Plan};
+use super::plan::Plan;
 use crate::error::{GraphError, Result};
 use crate::memory::{Buffer, Image};
 
@@ -49,36 +50,6 @@ pub struct History {
     pub current: ImageHandle,
     /// Last frame's image: read it.
     pub previous: ImageHandle,
-}
-
-/// Either kind of handle, for calls that take both.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Handle {
-    /// An image.
-    Image(ImageHandle),
-    /// A buffer.
-    Buffer(BufferHandle),
-}
-
-impl From<ImageHandle> for Handle {
-    fn from(h: ImageHandle) -> Self {
-        Handle::Image(h)
-    }
-}
-
-impl From<BufferHandle> for Handle {
-    fn from(h: BufferHandle) -> Self {
-        Handle::Buffer(h)
-    }
-}
-
-impl Handle {
-    fn parts(self) -> (u64, ResourceId) {
-        match self {
-            Handle::Image(h) => (h.graph, h.id),
-            Handle::Buffer(h) => (h.graph, h.id),
-        }
-    }
 }
 
 impl<'a> RenderGraph<'a> {
@@ -369,7 +340,7 @@ impl<'a> RenderGraph<'a> {
     /// Compiles the graph to a plan with the CPU memory estimate.
     pub fn compile(&mut self) -> Result<Plan> {
         self.finish_declaration()?;
-        plan::compile(&self.desc)
+        compiler::compile(&self.desc)
     }
 
     /// The dot graph of `plan`.

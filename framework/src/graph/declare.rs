@@ -309,3 +309,33 @@ impl GraphDesc {
         }
     }
 }
+
+/// Either kind of handle, for calls that take both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Handle {
+    /// An image.
+    Image(ImageHandle),
+    /// A buffer.
+    Buffer(BufferHandle),
+}
+
+impl From<ImageHandle> for Handle {
+    fn from(h: ImageHandle) -> Self {
+        Handle::Image(h)
+    }
+}
+
+impl From<BufferHandle> for Handle {
+    fn from(h: BufferHandle) -> Self {
+        Handle::Buffer(h)
+    }
+}
+
+impl Handle {
+    pub(crate) fn parts(self) -> (u64, ResourceId) {
+        match self {
+            Handle::Image(h) => (h.graph, h.id),
+            Handle::Buffer(h) => (h.graph, h.id),
+        }
+    }
+}

@@ -5,8 +5,7 @@
 
 use super::access::{Access, ShaderUse};
 use super::bind::{cached_sets, declared_names, Bound};
-use super::builder::Handle;
-use super::declare::{BufferHandle, ImageHandle};
+use super::declare::{BufferHandle, Handle, ImageHandle};
 use super::descriptor_cache::DescriptorCache;
 use super::pass_context::Physical;
 use crate::commands::Recorder;

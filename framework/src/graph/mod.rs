@@ -92,6 +92,7 @@ mod barrier;
 pub mod barriers;
 mod bind;
 mod builder;
+mod compiler;
 pub mod cull;
 pub mod declare;
 mod descriptor_cache;
@@ -125,9 +126,10 @@ pub mod verify;
 pub use access::{Access, DepthLoad, LoadOp, ShaderUse};
 pub use barriers::Barrier;
 pub use bind::Bound;
-pub use builder::{Handle, History, RenderGraph};
+pub use builder::{History, RenderGraph};
+pub use compiler::{compile, compile_with, CompileOptions};
 pub use declare::{
-    BufferHandle, GraphDesc, HistoryDesc, HistoryInit, HistoryRole, ImageHandle, ImageInfo,
+    BufferHandle, GraphDesc, Handle, HistoryDesc, HistoryInit, HistoryRole, ImageHandle, ImageInfo,
     ImageRange, Origin, Output, PassDesc, PassId, PassKind, ResourceDesc, ResourceId, ResourceKind,
     ResourceState, Use,
 };
@@ -142,6 +144,8 @@ pub use order::Order;
 pub use overlap::Overlap;
 pub use pass_builder::PassBuilder;
 pub use pass_context::{FrameOutput, PassContext};
-pub use plan::{compile, compile_with, shape_hash, CompileOptions, Plan};
+pub use plan::{shape_hash, Plan};
 pub use profile::{format_pass_times, PassTime};
 pub use queues::{Lane, Queues, Submission};
+#[cfg(feature = "testing")]
+pub(crate) use runner_plan::set_plan_observer;

@@ -2,7 +2,8 @@
 //! dispatches, its queue, and its commands.
 
 use super::access::{Access, DepthLoad, LoadOp, ShaderUse};
-use super::builder::{Handle, RenderGraph};
+use super::builder::RenderGraph;
+use super::declare::Handle;
 use super::declare::{
     BufferHandle, ImageHandle, ImageRange, PassDesc, PassKind, ResourceKind, Use,
 };

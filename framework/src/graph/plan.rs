@@ -1,15 +1,12 @@
-//! The compiler: declared graph in, plan out, each stage a function from one
-//! plain value to the next (dependencies → order and culling → lifetimes →
-//! memory placement → barriers).
+//! The plan: what compiling a graph gives (order, culled passes, lifetimes,
+//! placements, barriers, lanes and submissions), plain data compared whole
+//! in tests, and the shape hash plans are cached by.
 
-use super::barriers::{self, Barrier};
-use super::cull;
-use super::declare::{GraphDesc, PassId, ResourceId, ResourceState};
-use super::history;
-use super::memory::{self, Lifetime, MemoryNeed, MemoryReport, Placement};
-use super::order::{self, Edge, Order};
-use super::queues::{self, Lane, Queues, Submission};
-use crate::error::Result;
+use super::barriers::Barrier;
+use super::declare::{GraphDesc, PassId, ResourceState};
+use super::memory::{Lifetime, MemoryReport, Placement};
+use super::order::Edge;
+use super::queues::{Lane, Queues, Submission};
 
 /// A compiled graph: plain data, compared whole in tests.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,24 +50,6 @@ pub struct Plan {
     pub async_candidates: Vec<PassId>,
 }
 
-/// How to compile: the order of independent passes and the queues.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct CompileOptions {
-    /// How independent passes are ordered.
-    pub order: Order,
-    /// The queues the plan runs on.
-    pub queues: Queues,
-}
-
-impl From<Order> for CompileOptions {
-    fn from(order: Order) -> Self {
-        CompileOptions {
-            order,
-            ..Default::default()
-        }
-    }
-}
-
 impl Plan {
     /// The barriers before pass `pass` (by declaration id), if it runs.
     pub fn barriers_of(&self, pass: PassId) -> Option<&[Barrier]> {
@@ -100,66 +79,4 @@ pub fn shape_hash(desc: &GraphDesc) -> u64 {
         }
     }
     h.finish()
-}
-
-/// Compiles with the CPU estimate of each transient's memory
-/// ([`memory::estimate`]).
-pub fn compile(desc: &GraphDesc) -> Result<Plan> {
-    compile_with(
-        desc,
-        &|r| memory::estimate(&desc.resources[r]),
-        Order::Declaration,
-    )
-}
-
-/// Compiles with `need` giving each transient's real memory requirements,
-/// independent passes ordered and queues used as `options` says (an
-/// [`Order`] alone is options with one queue).
-pub fn compile_with(
-    desc: &GraphDesc,
-    need: &dyn Fn(ResourceId) -> MemoryNeed,
-    options: impl Into<CompileOptions>,
-) -> Result<Plan> {
-    let options = options.into();
-    let edges = order::dependencies(desc)?;
-    let keep = cull::keep(desc, &edges);
-    let order = order::ordered(desc, &edges, &keep, options.order, &|r| need(r).size)?;
-    let culled = (0..desc.passes.len()).filter(|&p| !keep[p]).collect();
-    let lifetimes = memory::lifetimes(desc, &order);
-    let (placements, memory) = memory::place(desc, &lifetimes, need);
-    let history_states = history::boundary_states(desc, &order);
-    let lanes = queues::lanes(desc, &order, &options.queues);
-    let computed = barriers::compute(
-        desc,
-        &order,
-        &lifetimes,
-        &placements,
-        &history_states,
-        (&lanes, &options.queues),
-    )?;
-    let submissions =
-        queues::submissions(&lanes, &computed.deps, !computed.start_releases.is_empty());
-    let async_candidates = super::overlap::async_candidates(desc, &order, &edges, &lanes);
-    let plan = Plan {
-        order,
-        culled,
-        edges,
-        lifetimes,
-        placements,
-        memory,
-        barriers: computed.per_pass,
-        final_barriers: computed.final_barriers,
-        history_states,
-        queues: options.queues,
-        lanes,
-        submissions,
-        releases: computed.releases,
-        start_releases: computed.start_releases,
-        async_candidates,
-    };
-    if cfg!(debug_assertions) {
-        // Debug builds prove every plan (release ones under strict mode).
-        super::verify::verify(desc, &plan)?;
-    }
-    Ok(plan)
 }

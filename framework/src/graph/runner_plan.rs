@@ -8,12 +8,37 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::builder::RenderGraph;
+use super::compiler::compile_with;
 use super::declare::{GraphDesc, ResourceId, ResourceKind};
 use super::execute::GraphRunner;
-use super::plan::{compile_with, shape_hash, Plan};
+use super::plan::{shape_hash, Plan};
 use super::record::prepare_pipelines;
 use super::transients::requirements;
 use crate::error::{Result, VkContext};
+
+/// A function every newly compiled plan is shown to, with its graph.
+#[cfg(feature = "testing")]
+pub(crate) type PlanObserver = fn(&GraphDesc, &Plan);
+
+/// The observer set by [`set_plan_observer`], if any.
+#[cfg(feature = "testing")]
+static PLAN_OBSERVER: std::sync::RwLock<Option<PlanObserver>> = std::sync::RwLock::new(None);
+
+/// Shows every plan any runner of this process compiles from now on to
+/// `observer` (`None`: to nobody). The `testing` module's plan capture
+/// sets it; the graph knows nothing of what the observer does.
+#[cfg(feature = "testing")]
+pub(crate) fn set_plan_observer(observer: Option<PlanObserver>) {
+    *PLAN_OBSERVER.write().unwrap_or_else(|p| p.into_inner()) = observer;
+}
+
+#[cfg(feature = "testing")]
+fn observe_plan(desc: &GraphDesc, plan: &Plan) {
+    let observer = *PLAN_OBSERVER.read().unwrap_or_else(|p| p.into_inner());
+    if let Some(observe) = observer {
+        observe(desc, plan);
+    }
+}
 
 impl GraphRunner {
     /// Compiles `graph` (or reuses the plan of a graph of the same shape)
@@ -94,13 +119,13 @@ impl GraphRunner {
         super::transients::check_samples(&self.shared.info.limits, desc)?;
         let device = self.shared.device();
         let need = |r: ResourceId| requirements(device, desc, r);
-        let options = super::plan::CompileOptions {
+        let options = super::compiler::CompileOptions {
             order: self.order,
             queues: self.queues(),
         };
         let plan = Arc::new(compile_with(desc, &need, options)?);
         #[cfg(feature = "testing")]
-        crate::testing::record_plan(desc, &plan);
+        observe_plan(desc, &plan);
         if self.shared.strict && !cfg!(debug_assertions) {
             // Debug builds verified it in compile_with already.
             plan.verify(desc)?;

@@ -92,7 +92,7 @@ fn precheck(path: &Path, root: &gltf::json::Root, limit: u64) -> Result<(), Gltf
         .chain(root.images.iter().map(|i| ("image", i.uri.as_deref())));
     for (k, (what, uri)) in uris.enumerate() {
         if let Some(uri) = uri.filter(|u| !u.contains(':')) {
-            if !percent_decodes_to_utf8(uri) {
+            if super::uri::percent_decode(uri).is_none() {
                 return Err(fail(format!(
                     "{what} uri '{uri}' (entry {k}) is not valid percent-encoded UTF-8"
                 )));
@@ -186,7 +186,7 @@ fn check_uris(
             }
             continue; // the gltf crate reads (or refuses) it
         } else {
-            let Some(relative) = percent_decode(uri) else {
+            let Some(relative) = super::uri::percent_decode(uri) else {
                 continue; // refused by the precheck already
             };
             relative
@@ -248,41 +248,6 @@ fn climbs_out(p: &str) -> bool {
         }
     }
     false
-}
-
-/// `uri` with its `%XX` escapes decoded, if that is valid UTF-8.
-pub(super) fn percent_decoded(uri: &str) -> Option<String> {
-    percent_decode(uri)
-}
-
-/// `uri` with its `%XX` escapes decoded, if that is valid UTF-8.
-fn percent_decode(uri: &str) -> Option<String> {
-    let b = uri.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        let hex = |c: u8| (c as char).to_digit(16);
-        match (
-            b[i],
-            b.get(i + 1).copied().and_then(hex),
-            b.get(i + 2).copied().and_then(hex),
-        ) {
-            (b'%', Some(h), Some(l)) => {
-                out.push((h * 16 + l) as u8);
-                i += 3;
-            }
-            (c, ..) => {
-                out.push(c);
-                i += 1;
-            }
-        }
-    }
-    String::from_utf8(out).ok()
-}
-
-/// Whether `%XX` escapes in `uri` decode to valid UTF-8.
-fn percent_decodes_to_utf8(uri: &str) -> bool {
-    percent_decode(uri).is_some()
 }
 
 /// The document, its buffers, and its images (decoded where a material

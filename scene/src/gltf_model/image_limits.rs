@@ -118,7 +118,7 @@ pub(super) fn check(
                 } else if let Some(base) = base {
                     // The file was checked to be regular and within the
                     // file limit; its header is all that is read.
-                    let file = base.join(super::guard::percent_decoded(uri).unwrap_or_default());
+                    let file = base.join(super::uri::percent_decode(uri).unwrap_or_default());
                     lanterna::files::read_bounded(&file, options.file_limit()).ok()
                 } else {
                     None

@@ -10,7 +10,7 @@
 //! by index). What is not supported is refused or warned about
 //! ([`extensions`]).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use lanterna::glam::{Mat4, Vec3};
 use lanterna::mesh::Indices;
@@ -22,61 +22,26 @@ mod animation;
 mod budget;
 mod camera;
 mod demo;
+mod error;
 pub mod extensions;
 mod guard;
 mod image_limits;
 mod lights;
 mod material;
 mod number_rules;
+mod options;
 mod primitive;
 mod rules;
+mod uri;
 mod variants;
 
 pub use camera::{ModelCamera, Projection};
 pub use demo::{base64, write_demo_model};
 pub use material::TextureRef;
 
+pub use error::GltfError;
 use guard::Imported;
-
-/// A glTF file that cannot be used.
-#[derive(Debug, Clone, thiserror::Error)]
-#[error("{}", self.describe())]
-pub struct GltfError {
-    /// The file.
-    pub file: PathBuf,
-    /// What is wrong.
-    pub message: String,
-    /// The required extension that refused the file, if that is why.
-    pub extension: Option<String>,
-}
-
-impl GltfError {
-    /// An error about `file`.
-    pub fn new(file: &Path, message: String) -> Self {
-        GltfError {
-            file: file.to_path_buf(),
-            message,
-            extension: None,
-        }
-    }
-
-    /// The file requires `extension`, which is not supported; `message`
-    /// starts with the extension's name.
-    pub fn extension(file: &Path, extension: &str, message: String) -> Self {
-        GltfError {
-            file: file.to_path_buf(),
-            message,
-            extension: Some(extension.to_string()),
-        }
-    }
-
-    fn describe(&self) -> String {
-        match &self.extension {
-            Some(_) => format!("{} ({})", self.message, self.file.display()),
-            None => format!("{}: {}", self.file.display(), self.message),
-        }
-    }
-}
+pub use options::{LoadOptions, MODEL_FILE_LIMIT};
 
 /// One drawable primitive, in world space.
 #[derive(Debug, Clone)]
@@ -147,55 +112,8 @@ impl Model {
     }
 }
 
-/// Which parts of a file to load.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct LoadOptions {
-    /// The scene to draw; `None`: the file's `scene`, else its first.
-    pub scene: Option<usize>,
-    /// Pose the model at this time (seconds; every animation plays from
-    /// 0, clamped to its keys); `None`: the rest pose (skins still bind).
-    pub time: Option<f32>,
-    /// Draw the KHR_materials_variants variant of this name (each
-    /// primitive with its mapping for it, else its own material); `None`:
-    /// the default materials. A name the file does not have is an error
-    /// that lists the ones it has.
-    pub variant: Option<String>,
-    /// Let buffer and image URIs name files outside the model's folder
-    /// (absolute paths, `file://`, `..` that climbs out). Off: such a URI
-    /// is refused with its name, so a model cannot make a viewer read
-    /// other files on the machine.
-    pub allow_outside_uris: bool,
-    /// The most bytes the model file and each file it names may hold;
-    /// `None`: [`MODEL_FILE_LIMIT`].
-    pub max_file_bytes: Option<u64>,
-    /// The most bytes the model's images may decode to together (each
-    /// counted at 8 bytes a texel); `None`: [`IMAGE_BYTES_LIMIT`]. No
-    /// image may be wider or taller than [`MAX_IMAGE_SIDE`] either.
-    pub max_image_bytes: Option<u64>,
-    /// The most mesh primitives the scene may place (each node's mesh
-    /// counts its primitives); `None`: [`INSTANCE_LIMIT`].
-    pub max_instances: Option<u64>,
-    /// The most vertices the scene may build, summed over its instances
-    /// (node transforms are baked in, so every instance is a copy);
-    /// `None`: [`VERTEX_LIMIT`].
-    pub max_vertices: Option<u64>,
-    /// The most triangles the scene may hold, summed over its instances
-    /// (lines and points count one each); `None`: [`TRIANGLE_LIMIT`].
-    pub max_triangles: Option<u64>,
-}
-
 pub use budget::{INSTANCE_LIMIT, TRIANGLE_LIMIT, VERTEX_LIMIT};
 pub use image_limits::{IMAGE_BYTES_LIMIT, MAX_IMAGE_SIDE};
-
-/// The most bytes a glTF, `.glb` or a buffer or image file it names may
-/// hold unless [`LoadOptions::max_file_bytes`] says otherwise: 1 GiB.
-pub const MODEL_FILE_LIMIT: u64 = lanterna::files::DEFAULT_FILE_LIMIT;
-
-impl LoadOptions {
-    pub(crate) fn file_limit(&self) -> u64 {
-        self.max_file_bytes.unwrap_or(MODEL_FILE_LIMIT)
-    }
-}
 
 /// Loads `path` (`.gltf` with its buffers, or `.glb`), its default scene.
 pub fn load(path: &Path) -> Result<Model, GltfError> {
