@@ -247,7 +247,7 @@ pub enum Validation {
 
 impl Validation {
     /// The level from `LANTERNA_VALIDATION` (`0`, `1`, `sync`, or `strict`,
-    /// which is `1` plus [`ContextDesc::strict`](ContextDesc#structfield.strict)), if set;
+    /// which is `1` plus [`ContextDesc::strict`](super::ContextDesc#structfield.strict)), if set;
     /// otherwise on in debug builds and off in release builds.
     pub fn from_env() -> Self {
         match std::env::var("LANTERNA_VALIDATION").ok().as_deref() {

@@ -29,7 +29,7 @@ pub struct Plan {
     /// The barriers after the last pass that leave outputs in place.
     pub final_barriers: Vec<Barrier>,
     /// Per history pair, the state both its images end every frame in and
-    /// start the next in ([`history::boundary_states`]).
+    /// start the next in ([`history::boundary_states`](super::history::boundary_states)).
     pub history_states: Vec<ResourceState>,
     /// The queues it was compiled for.
     pub queues: Queues,
