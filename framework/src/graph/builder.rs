@@ -4,13 +4,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use ash::vk;
 
-use super::compiler;
 use super::declare::{
     BufferHandle, GraphDesc, Handle, HistoryDesc, HistoryInit, HistoryRole, ImageHandle, ImageInfo,
     Origin, Output, ResourceDesc, ResourceId, ResourceKind, ResourceState,
 };
 use super::pass_context::{Imported, RecordFn};
-use super::plan::Plan;
 use crate::error::{GraphError, Result};
 use crate::memory::{Buffer, Image};
 
@@ -27,7 +25,7 @@ pub struct RenderGraph<'a> {
     pub(crate) draws: Vec<Vec<super::draw::Draw<'a>>>,
     pub(crate) dispatches: Vec<Vec<super::dispatch::Dispatch<'a>>>,
     /// Each pass's bindings shared by all its declared draws.
-    pub(crate) pass_bindings: Vec<Vec<(String, super::bind::Bound<'a>)>>,
+    pub(crate) pass_bindings: Vec<Vec<(String, super::bound::Bound<'a>)>>,
     /// Passes whose declared draws keep their declaration order.
     pub(crate) in_order: Vec<bool>,
     pub(crate) imported: Vec<Option<Imported<'a>>>,
@@ -336,15 +334,5 @@ impl<'a> RenderGraph<'a> {
             .into())
         }
     }
-
-    /// Compiles the graph to a plan with the CPU memory estimate.
-    pub fn compile(&mut self) -> Result<Plan> {
-        self.finish_declaration()?;
-        compiler::compile(&self.desc)
-    }
-
-    /// The dot graph of `plan`.
-    pub fn to_dot(&self, plan: &Plan) -> String {
-        super::dot::to_dot(&self.desc, plan)
-    }
 }
+

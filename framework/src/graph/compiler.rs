@@ -3,6 +3,7 @@
 //! submissions, async candidates) into a [`Plan`], proven in debug builds.
 
 use super::barriers;
+use super::builder::RenderGraph;
 use super::cull;
 use super::declare::{GraphDesc, ResourceId};
 use super::history;
@@ -90,4 +91,12 @@ pub fn compile_with(
         super::verify::verify(desc, &plan)?;
     }
     Ok(plan)
+}
+
+impl RenderGraph<'_> {
+    /// Compiles the graph to a plan with the CPU memory estimate.
+    pub fn compile(&mut self) -> Result<Plan> {
+        self.finish_declaration()?;
+        compile(&self.desc)
+    }
 }

@@ -4,13 +4,9 @@
 //! workgroup size.
 
 use super::access::{Access, ShaderUse};
-use super::bind::{cached_sets, declared_names, Bound};
+use super::bound::{declared_names, Bound};
 use super::declare::{BufferHandle, Handle, ImageHandle};
-use super::descriptor_cache::DescriptorCache;
-use super::pass_context::Physical;
-use crate::commands::Recorder;
-use crate::context::Context;
-use crate::error::{GraphError, Result};
+use crate::error::GraphError;
 use crate::memory::{Buffer, Image, Sampler};
 use crate::pipeline::ComputePipeline;
 use crate::reflect::DescriptorKind;
@@ -90,9 +86,9 @@ pub(crate) type DispatchUse = (Handle, Access, Option<(ImageHandle, u32)>);
 /// One binding: its name, what it is bound to, what the shader must
 /// declare, and the graph use it registers (if any).
 #[derive(Debug, Clone)]
-struct Binding<'a> {
-    name: String,
-    bound: Bound<'a>,
+pub(crate) struct Binding<'a> {
+    pub(crate) name: String,
+    pub(crate) bound: Bound<'a>,
     want: Want,
     access: Option<GraphUse>,
     /// The one mip level the use covers (a level of a storage image).
@@ -123,9 +119,9 @@ struct Binding<'a> {
 #[derive(Debug, Clone)]
 pub struct Dispatch<'a> {
     pub(crate) pipeline: &'a ComputePipeline,
-    bindings: Vec<Binding<'a>>,
-    push: Vec<u8>,
-    groups: Groups,
+    pub(crate) bindings: Vec<Binding<'a>>,
+    pub(crate) push: Vec<u8>,
+    pub(crate) groups: Groups,
 }
 
 impl<'a> Dispatch<'a> {
@@ -333,42 +329,5 @@ impl<'a> Dispatch<'a> {
             }
         }
         Ok(uses)
-    }
-
-    /// Binds the pipeline, writes and binds the sets, pushes, dispatches.
-    pub(crate) fn record(
-        &self,
-        ctx: &Context,
-        rec: &mut Recorder<'_>,
-        pass: &str,
-        physical: &[Physical<'_>],
-        graph: u64,
-        (descriptors, frame): (&mut DescriptorCache, u64),
-    ) -> Result<()> {
-        let bindings: Vec<(String, Bound<'_>)> = self
-            .bindings
-            .iter()
-            .map(|b| (b.name.clone(), b.bound))
-            .collect();
-        let sets = cached_sets(
-            ctx,
-            descriptors,
-            frame,
-            self.pipeline,
-            pass,
-            &bindings,
-            physical,
-            graph,
-        )?;
-        let [x, y, z] = self.group_counts();
-        let mut c = rec.compute(self.pipeline);
-        for set in &sets {
-            c.bind_descriptor_set(set)?;
-        }
-        if !self.push.is_empty() {
-            c.push_constants(0, &self.push)?;
-        }
-        c.dispatch(x, y, z);
-        Ok(())
     }
 }

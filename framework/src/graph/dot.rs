@@ -90,3 +90,10 @@ pub fn to_dot(desc: &GraphDesc, plan: &Plan) -> String {
     s.push_str("}\n");
     s
 }
+
+impl super::builder::RenderGraph<'_> {
+    /// The dot graph of `plan`.
+    pub fn to_dot(&self, plan: &Plan) -> String {
+        to_dot(&self.desc, plan)
+    }
+}

@@ -4,7 +4,7 @@
 
 use ash::vk;
 
-use super::bind::Bound;
+use super::bound::Bound;
 use super::declare::{BufferHandle, ImageHandle};
 use crate::memory::{Buffer, Image, Sampler};
 use crate::mesh::Mesh;

@@ -12,7 +12,8 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::bind::{declared_names, resolve, Bound, Resolved};
+use super::bind::{resolve, Resolved};
+use super::bound::{declared_names, Bound};
 use super::declare::PassDesc;
 use super::descriptor_cache::{DescriptorCache, ResourceKey};
 use super::draw::Draw;

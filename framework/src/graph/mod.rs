@@ -91,12 +91,14 @@ pub mod access;
 mod barrier;
 pub mod barriers;
 mod bind;
+mod bound;
 mod builder;
 mod compiler;
 pub mod cull;
 pub mod declare;
 mod descriptor_cache;
 mod dispatch;
+mod dispatch_record;
 mod dot;
 mod draw;
 mod draw_list;
@@ -125,7 +127,7 @@ pub mod verify;
 
 pub use access::{Access, DepthLoad, LoadOp, ShaderUse};
 pub use barriers::Barrier;
-pub use bind::Bound;
+pub use bound::Bound;
 pub use builder::{History, RenderGraph};
 pub use compiler::{compile, compile_with, CompileOptions};
 pub use declare::{

@@ -241,11 +241,11 @@ impl<'a> PassBuilder<'_, 'a> {
     /// draw's binding of the same name wins). A graph image or buffer
     /// becomes a read of this pass. A name that no draw's shaders declare
     /// is a [`GraphError::UnusedPassBinding`].
-    pub fn bind(mut self, name: &str, resource: impl Into<super::bind::Bound<'a>>) -> Self {
+    pub fn bind(mut self, name: &str, resource: impl Into<super::bound::Bound<'a>>) -> Self {
         let bound = resource.into();
         self = match bound {
-            super::bind::Bound::GraphImage(h) => self.read(h),
-            super::bind::Bound::GraphBuffer(h) => self.storage_read(h),
+            super::bound::Bound::GraphImage(h) => self.read(h),
+            super::bound::Bound::GraphBuffer(h) => self.storage_read(h),
             _ => self,
         };
         let list = &mut self.graph.pass_bindings[self.index];
@@ -282,8 +282,8 @@ impl<'a> PassBuilder<'_, 'a> {
         }
         for (_, bound) in &draw.bindings {
             self = match *bound {
-                super::bind::Bound::GraphImage(h) => self.read(h),
-                super::bind::Bound::GraphBuffer(h) => self.storage_read(h),
+                super::bound::Bound::GraphImage(h) => self.read(h),
+                super::bound::Bound::GraphBuffer(h) => self.storage_read(h),
                 _ => self,
             };
         }
