@@ -13,6 +13,17 @@
 //!
 //! Within a rank the order of the table holds too (`shader` uses
 //! `reflect`, never the other way).
+//!
+//! The render graph's folders are its phases, one way too:
+//! `graph/declare/` (what the application says) ← `graph/compile/` (the
+//! plan) ← `graph/run/` (the device). A file of one may name only its own
+//! phase and those before it, by their real paths (`crate::graph::declare::…`),
+//! never the graph's root re-exports.
+
+/// The render graph's phase folders in their order: a file of one may use
+/// those before it.
+#[cfg(test)]
+pub(crate) const GRAPH_PHASES: &[&str] = &["declare", "compile", "run"];
 
 /// Every top-level module in its order: a module may use those before it.
 #[cfg(test)]
@@ -112,6 +123,64 @@ mod tests {
             }
         }
         out
+    }
+
+    #[test]
+    fn the_graphs_phases_import_one_way() {
+        use super::GRAPH_PHASES;
+        let graph = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/graph");
+        let mut wrong = Vec::new();
+        let mut seen = 0;
+        for (rank, phase) in GRAPH_PHASES.iter().enumerate() {
+            let mut all = Vec::new();
+            files(&graph.join(phase), &mut all);
+            assert!(!all.is_empty(), "graph/{phase}/ has files");
+            for file in &all {
+                seen += 1;
+                let text = std::fs::read_to_string(file).unwrap();
+                for (n, line) in text.lines().enumerate() {
+                    let code = line.split("//").next().unwrap_or("");
+                    let mut rest = code;
+                    while let Some(i) = rest.find("crate::graph::") {
+                        let after = &rest[i + "crate::graph::".len()..];
+                        let name: String = after
+                            .chars()
+                            .take_while(|c| c.is_alphanumeric() || *c == '_')
+                            .collect();
+                        match GRAPH_PHASES.iter().position(|p| *p == name) {
+                            Some(r) if r <= rank => {}
+                            Some(_) => wrong.push(format!(
+                                "{}:{}: graph/{phase}/ uses the later phase {name}",
+                                file.display(),
+                                n + 1
+                            )),
+                            None => wrong.push(format!(
+                                "{}:{}: graph/{phase}/ uses the graph's root (crate::graph::{name}); \
+                                 name the phase folder's module",
+                                file.display(),
+                                n + 1
+                            )),
+                        }
+                        rest = after;
+                    }
+                    // `super::super::` from a phase's own file reaches the root.
+                    if file.parent() == Some(&graph.join(phase)) && code.contains("super::super::")
+                    {
+                        wrong.push(format!(
+                            "{}:{}: reaches the graph's root",
+                            file.display(),
+                            n + 1
+                        ));
+                    }
+                }
+            }
+        }
+        assert!(seen > 30, "the graph's files were found ({seen})");
+        assert!(
+            wrong.is_empty(),
+            "imports against the graph's phases:\n{}",
+            wrong.join("\n")
+        );
     }
 
     #[test]

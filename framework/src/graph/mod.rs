@@ -87,67 +87,36 @@
 //! cycles), [`cull`], [`memory`] (lifetimes, placement), [`barriers`]; the
 //! [`Plan`] is compared whole in tests without a device.
 
-pub mod access;
-mod barrier;
-pub mod barriers;
-mod bind;
-mod bound;
-mod builder;
-mod compiler;
-pub mod cull;
+mod compile;
 pub mod declare;
-mod descriptor_cache;
-mod dispatch;
-mod dispatch_record;
-mod dot;
-mod draw;
-mod draw_list;
-mod execute;
-mod frame_slot;
-pub mod history;
-pub mod memory;
-mod needs;
-pub mod order;
-pub mod overlap;
-mod parallel;
-mod pass_builder;
-mod pass_context;
-pub mod plan;
-mod profile;
-pub mod queues;
-mod readback;
-mod record;
-mod runner_history;
-mod runner_lifecycle;
-mod runner_plan;
-mod runner_present;
-mod runner_settings;
-mod transients;
-pub mod verify;
+mod run;
 
-pub use access::{Access, DepthLoad, LoadOp, ShaderUse};
-pub use barriers::Barrier;
-pub use bound::Bound;
-pub use builder::{History, RenderGraph};
-pub use compiler::{compile, compile_with, CompileOptions};
-pub use declare::{
+pub use compile::{barriers, cull, history, memory, order, overlap, plan, queues, verify};
+pub use declare::access;
+
+pub use compile::barriers::Barrier;
+pub use compile::compiler::{compile, compile_with, CompileOptions};
+pub use compile::dot::to_dot;
+pub use compile::memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
+pub use compile::order::Order;
+pub use compile::overlap::Overlap;
+pub use compile::plan::{shape_hash, Plan};
+pub use compile::queues::{Lane, Queues, Submission};
+pub use declare::access::{Access, DepthLoad, LoadOp, ShaderUse};
+pub use declare::bound::Bound;
+pub use declare::builder::{History, RenderGraph};
+pub use declare::desc::{
     BufferHandle, GraphDesc, Handle, HistoryDesc, HistoryInit, HistoryRole, ImageHandle, ImageInfo,
     ImageRange, Origin, Output, PassDesc, PassId, PassKind, ResourceDesc, ResourceId, ResourceKind,
     ResourceState, Use,
 };
-pub use descriptor_cache::{DescriptorStats, EVICT_AFTER};
-pub use dispatch::{Dispatch, Groups};
-pub use dot::to_dot;
-pub use draw::Draw;
-pub use draw_list::{MAX_DRAW_SETS, MAX_DRAW_VERTEX_BUFFERS};
-pub use execute::{GraphRunner, DEFAULT_PLAN_LIMIT, MAX_RECORDING_THREADS, PARALLEL_DRAWS};
-pub use memory::{Lifetime, MemoryNeed, MemoryReport, Placement};
-pub use order::Order;
-pub use overlap::Overlap;
-pub use pass_builder::PassBuilder;
-pub use pass_context::{FrameOutput, PassContext};
-pub use plan::{shape_hash, Plan};
-pub use profile::{format_pass_times, PassTime};
-pub use queues::{Lane, Queues, Submission};
+pub use declare::dispatch::{Dispatch, Groups};
+pub use declare::draw::Draw;
+pub use declare::pass_builder::PassBuilder;
+pub use declare::pass_context::{FrameOutput, PassContext};
+pub use run::descriptor_cache::{DescriptorStats, EVICT_AFTER};
+pub use run::draw_list::{MAX_DRAW_SETS, MAX_DRAW_VERTEX_BUFFERS};
+pub use run::execute::{GraphRunner, DEFAULT_PLAN_LIMIT, MAX_RECORDING_THREADS, PARALLEL_DRAWS};
 #[cfg(feature = "testing")]
-pub(crate) use runner_plan::set_plan_observer;
+pub(crate) use run::plans::set_plan_observer;
+pub use run::profile::{format_pass_times, PassTime};

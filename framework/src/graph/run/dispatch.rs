@@ -1,0 +1,50 @@
+//! Recording a declared dispatch: its sets written (or found in the
+//! runner's cache) from its bindings, then bind, push and dispatch.
+
+use crate::commands::Recorder;
+use crate::context::Context;
+use crate::error::Result;
+use crate::graph::declare::bound::Bound;
+use crate::graph::declare::dispatch::Dispatch;
+use crate::graph::declare::pass_context::Physical;
+use crate::graph::run::bind::cached_sets;
+use crate::graph::run::descriptor_cache::DescriptorCache;
+
+impl Dispatch<'_> {
+    /// Binds the pipeline, writes and binds the sets, pushes, dispatches.
+    pub(crate) fn record(
+        &self,
+        ctx: &Context,
+        rec: &mut Recorder<'_>,
+        pass: &str,
+        physical: &[Physical<'_>],
+        graph: u64,
+        (descriptors, frame): (&mut DescriptorCache, u64),
+    ) -> Result<()> {
+        let bindings: Vec<(String, Bound<'_>)> = self
+            .bindings
+            .iter()
+            .map(|b| (b.name.clone(), b.bound))
+            .collect();
+        let sets = cached_sets(
+            ctx,
+            descriptors,
+            frame,
+            self.pipeline,
+            pass,
+            &bindings,
+            physical,
+            graph,
+        )?;
+        let [x, y, z] = self.group_counts();
+        let mut c = rec.compute(self.pipeline);
+        for set in &sets {
+            c.bind_descriptor_set(set)?;
+        }
+        if !self.push.is_empty() {
+            c.push_constants(0, &self.push)?;
+        }
+        c.dispatch(x, y, z);
+        Ok(())
+    }
+}

@@ -1,0 +1,487 @@
+//! A frame's declared draws compiled, before anything is recorded, into
+//! plain bind-and-draw commands: each draw's pipeline (one cache lookup a
+//! run of draws that share it), its descriptor sets (the pass's shared
+//! bindings written once, the draw's own from the persistent cache), its
+//! push constants and per-draw uniform bytes, its buffers. Opaque draws
+//! that write depth are then ordered by pipeline, sets and mesh, so the
+//! recorder (which skips binds that change nothing) binds each once.
+//! Recording a list is a loop over plain data that any thread can run.
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::commands::BindState;
+use crate::context::Context;
+use crate::descriptors::DescriptorSetBuilder;
+use crate::error::{Error, GraphError, Result};
+use crate::graph::declare::bound::{declared_names, Bound};
+use crate::graph::declare::desc::PassDesc;
+use crate::graph::declare::draw::Draw;
+use crate::graph::declare::pass_context::Physical;
+use crate::graph::run::bind::{resolve, Resolved};
+use crate::graph::run::descriptor_cache::{DescriptorCache, ResourceKey};
+use crate::memory::Buffer;
+use crate::pipeline::{GraphicsPipeline, GraphicsPipelineDesc, LayoutSource, PipelineCache};
+
+/// The most descriptor sets a declared draw's pipeline may use (Vulkan's
+/// guaranteed `maxBoundDescriptorSets`).
+pub const MAX_DRAW_SETS: usize = 4;
+/// The most vertex buffers a declared draw's mesh may have.
+pub const MAX_DRAW_VERTEX_BUFFERS: usize = 4;
+
+const NO_OFFSET: u32 = u32::MAX;
+
+/// One draw, ready to record.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DrawCmd {
+    pipeline: vk::Pipeline,
+    layout: vk::PipelineLayout,
+    /// The pipeline's order of first appearance in its pass (sort key).
+    rank: u32,
+    push_stages: vk::ShaderStageFlags,
+    sets: [vk::DescriptorSet; MAX_DRAW_SETS],
+    offsets: [u32; MAX_DRAW_SETS],
+    /// Push-constant bytes: a range of [`DrawList::push`], pushed at 0.
+    push: (u32, u32),
+    vertex: [vk::Buffer; MAX_DRAW_VERTEX_BUFFERS],
+    vertex_buffers: u8,
+    index: Option<(vk::Buffer, vk::IndexType)>,
+    count: u32,
+    instances: u32,
+    reorderable: bool,
+}
+
+impl DrawCmd {
+    fn key(
+        &self,
+    ) -> (
+        u32,
+        [vk::DescriptorSet; MAX_DRAW_SETS],
+        vk::Buffer,
+        Option<vk::Buffer>,
+    ) {
+        (
+            self.rank,
+            self.sets,
+            self.vertex[0],
+            self.index.map(|i| i.0),
+        )
+    }
+}
+
+/// A frame's compiled draws.
+#[derive(Debug, Default)]
+pub(crate) struct DrawList {
+    pub(crate) cmds: Vec<DrawCmd>,
+    pub(crate) push: Vec<u8>,
+    /// The bytes of the frame's uniform arena, as they are uploaded.
+    pub(crate) uniform: Vec<u8>,
+}
+
+/// Bytes a frame's per-draw uniform data takes in the arena, each draw's
+/// window aligned to `align`.
+pub(crate) fn arena_bytes<'d>(draws: impl Iterator<Item = &'d Draw<'d>>, align: u64) -> u64 {
+    draws
+        .filter_map(|d| d.uniform.as_ref())
+        .map(|(_, data)| (data.len() as u64).div_ceil(align) * align)
+        .sum()
+}
+
+/// What compiling a frame's draws uses.
+pub(crate) struct Compiler<'c, 'p> {
+    pub(crate) ctx: &'c Context,
+    pub(crate) cache: &'c PipelineCache,
+    pub(crate) descriptors: &'c mut DescriptorCache,
+    /// The pipelines the frame binds, held until it ends.
+    pub(crate) used: &'c mut Vec<Arc<GraphicsPipeline>>,
+    pub(crate) frame: u64,
+    pub(crate) physical: &'c [Physical<'p>],
+    pub(crate) graph: u64,
+    /// The frame slot's uniform arena and the offset alignment.
+    pub(crate) arena: Option<&'c Buffer>,
+    pub(crate) align: u64,
+    pub(crate) list: &'c mut DrawList,
+    /// Scratch: resources of the set being looked up.
+    pub(crate) keys: Vec<(u32, ResourceKey)>,
+}
+
+/// The pipeline a declared draw of `pass` needs, given the pass's
+/// attachment formats and sample count.
+pub(crate) fn draw_desc<'d>(
+    pass: &'d PassDesc,
+    draw: &Draw<'d>,
+    (colors, depth, samples): (&[vk::Format], Option<vk::Format>, u32),
+) -> GraphicsPipelineDesc<'d> {
+    let mut desc = GraphicsPipelineDesc::new(&pass.name, draw.vertex, draw.fragment)
+        .topology(draw.mesh.topology)
+        .cull(draw.cull)
+        .front_face(draw.front_face);
+    desc.vertex_bindings = draw.mesh.bindings.clone();
+    desc.color_formats = colors.to_vec();
+    desc.depth_format = depth;
+    desc.samples = crate::graph::declare::desc::sample_flag(samples);
+    desc.alpha_to_coverage = draw.alpha_to_coverage;
+    desc.specialization = draw.specialization.clone();
+    desc.blend = draw.blend;
+    desc.depth_write = draw.depth_write;
+    if let Some((name, _)) = &draw.uniform {
+        desc.dynamic_uniforms.push(name.to_string());
+    }
+    desc
+}
+
+/// The set a draw before used at one set number: its pipeline layout, what
+/// it holds, and the set.
+type LastSet = (
+    vk::PipelineLayout,
+    Vec<(u32, ResourceKey)>,
+    vk::DescriptorSet,
+);
+
+/// Where a name of a draw's set comes from.
+#[derive(Clone, Copy)]
+enum Source<'b, 'a> {
+    Bound(&'b Bound<'a>),
+    /// The draw's uniform data (in the frame's arena).
+    Arena,
+}
+
+impl<'p> Compiler<'_, 'p> {
+    /// Compiles `draws` of `pass` (with the pass's shared `bindings`) onto
+    /// the list; returns their range. `in_order`: keep declaration order.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn compile_pass(
+        &mut self,
+        pass: &PassDesc,
+        bindings: &[(String, Bound<'_>)],
+        draws: &[Draw<'_>],
+        (colors, depth, samples): (&[vk::Format], Option<vk::Format>, u32),
+        in_order: bool,
+    ) -> Result<Range<usize>> {
+        let start = self.list.cmds.len();
+        let mut current: Option<(usize, Arc<GraphicsPipeline>)> = None;
+        let mut ranks: Vec<vk::Pipeline> = Vec::new();
+        // Sets written from the pass's bindings alone: (layout, set, set).
+        let mut shared: Vec<(vk::PipelineLayout, u32, vk::DescriptorSet)> = Vec::new();
+        // The last draw's own set, by set number: its layout and resources.
+        let mut last_own: Vec<Option<LastSet>> = vec![None; MAX_DRAW_SETS];
+        let mut pass_names_used = vec![false; bindings.len()];
+        // One list of a set's entries, refilled for each set of each draw.
+        let mut entries: Vec<(&str, Source<'_, '_>)> = Vec::new();
+        for (i, draw) in draws.iter().enumerate() {
+            let pipeline = match &mut current {
+                Some((j, p)) if draws[*j].same_pipeline(draw) => &*p,
+                slot => {
+                    let desc = draw_desc(pass, draw, (colors, depth, samples));
+                    let p = self.cache.graphics(&desc)?;
+                    self.used.push(p.clone());
+                    &slot.insert((i, p)).1
+                }
+            };
+            let layout = pipeline.resources();
+            let raw = pipeline.raw();
+            let rank = match ranks.iter().position(|&p| p == raw) {
+                Some(r) => r as u32,
+                None => {
+                    ranks.push(raw);
+                    ranks.len() as u32 - 1
+                }
+            };
+            if layout.sets.len() > MAX_DRAW_SETS {
+                return Err(Error::InvalidInput {
+                    what: format!("a declared draw of pass '{}'", pass.name),
+                    why: format!(
+                        "its shaders use {} descriptor sets; a declared draw binds at most \
+                         {MAX_DRAW_SETS} (merge sets, or record the draw in the pass's closure)",
+                        layout.sets.len()
+                    ),
+                });
+            }
+            // Which sets the draw's own bindings (and uniform data) touch.
+            let mut own_sets = 0u32;
+            for (name, _) in &draw.bindings {
+                let (set, _) = layout
+                    .find(name)
+                    .ok_or_else(|| GraphError::UnknownBinding {
+                        pass: pass.name.clone(),
+                        name: name.clone(),
+                        declared: declared_names(layout),
+                    })?;
+                own_sets |= 1 << set;
+            }
+            let mut arena_at = None;
+            if let Some((name, data)) = &draw.uniform {
+                let (set, binding) =
+                    layout
+                        .find(name)
+                        .ok_or_else(|| GraphError::UnknownBinding {
+                            pass: pass.name.clone(),
+                            name: name.to_string(),
+                            declared: declared_names(layout),
+                        })?;
+                let block = binding.block_size.map_or(data.len() as u64, u64::from);
+                if data.len() as u64 != block {
+                    return Err(Error::SizeMismatch {
+                        what: format!(
+                            "uniform data for block '{name}' of a draw in pass '{}'",
+                            pass.name
+                        ),
+                        given: data.len() as u64,
+                        expected: block,
+                    });
+                }
+                let at = self.list.uniform.len() as u64;
+                self.list.uniform.extend_from_slice(data);
+                let end = (self.list.uniform.len() as u64).div_ceil(self.align) * self.align;
+                self.list.uniform.resize(end as usize, 0);
+                arena_at = Some((name, set, at));
+                own_sets |= 1 << set;
+            }
+            let mut sets = [vk::DescriptorSet::null(); MAX_DRAW_SETS];
+            let mut offsets = [NO_OFFSET; MAX_DRAW_SETS];
+            for (s, set_bindings) in layout.sets.iter().enumerate() {
+                if set_bindings.is_empty() {
+                    continue;
+                }
+                let s32 = s as u32;
+                let playout = pipeline.raw_layout();
+                if own_sets & (1 << s) == 0 {
+                    if let Some(&(_, _, set)) =
+                        shared.iter().find(|(l, n, _)| *l == playout && *n == s32)
+                    {
+                        sets[s] = set;
+                        continue;
+                    }
+                }
+                // The set's entries: the draw's own names first, then the
+                // pass's for the names the draw does not give.
+                entries.clear();
+                for (name, bound) in &draw.bindings {
+                    if layout.find(name).map(|f| f.0) == Some(s32) {
+                        entries.push((name, Source::Bound(bound)));
+                    }
+                }
+                if let Some((name, set, at)) = arena_at {
+                    if set == s32 {
+                        entries.push((name, Source::Arena));
+                        offsets[s] = at as u32;
+                    }
+                }
+                for (k, (name, bound)) in bindings.iter().enumerate() {
+                    if layout.find(name).map(|f| f.0) == Some(s32)
+                        && !entries.iter().any(|(n, _)| n == name)
+                    {
+                        pass_names_used[k] = true;
+                        entries.push((name, Source::Bound(bound)));
+                    }
+                }
+                let set = self.set_for(pipeline, pass, s32, &entries, &mut last_own[s])?;
+                if own_sets & (1 << s) == 0 {
+                    shared.push((playout, s32, set));
+                }
+                sets[s] = set;
+            }
+            // Push constants, checked against the pipeline's range.
+            let push_at = self.list.push.len() as u32;
+            let mut push_stages = vk::ShaderStageFlags::empty();
+            let push = draw.push.as_slice();
+            if !push.is_empty() {
+                let fits = layout.push_constants.filter(|&(lo, size, _)| {
+                    lo == 0 && push.len() as u64 <= size as u64 && push.len() % 4 == 0
+                });
+                let Some((_, _, stages)) = fits else {
+                    return Err(Error::InvalidInput {
+                        what: format!(
+                            "{} bytes of push constants for a draw in pass '{}'",
+                            push.len(),
+                            pass.name
+                        ),
+                        why: match layout.push_constants {
+                            Some((lo, size, _)) => format!(
+                                "the pipeline's push-constant range is {lo}..{} (a draw's \
+                                 bytes start at 0, in multiples of 4)",
+                                lo + size
+                            ),
+                            None => "the pipeline's shaders declare no push constants".to_string(),
+                        },
+                    });
+                };
+                push_stages = stages;
+                self.list.push.extend_from_slice(push);
+            }
+            let mesh = draw.mesh;
+            if mesh.buffers.len() > MAX_DRAW_VERTEX_BUFFERS {
+                return Err(Error::InvalidInput {
+                    what: format!("mesh '{}' of a draw in pass '{}'", mesh.name, pass.name),
+                    why: format!(
+                        "it has {} vertex buffers; a declared draw binds at most \
+                         {MAX_DRAW_VERTEX_BUFFERS}",
+                        mesh.buffers.len()
+                    ),
+                });
+            }
+            let mut vertex = [vk::Buffer::null(); MAX_DRAW_VERTEX_BUFFERS];
+            for (v, b) in vertex.iter_mut().zip(&mesh.buffers) {
+                *v = b.raw();
+            }
+            let (index, count) = match &mesh.indices {
+                Some(i) => (Some((i.buffer.raw(), i.index_type)), i.count),
+                None => (None, mesh.vertex_count),
+            };
+            self.list.cmds.push(DrawCmd {
+                pipeline: raw,
+                layout: pipeline.raw_layout(),
+                rank,
+                push_stages,
+                sets,
+                offsets,
+                push: (push_at, push.len() as u32),
+                vertex,
+                vertex_buffers: mesh.buffers.len() as u8,
+                index,
+                count,
+                instances: draw.instances,
+                reorderable: !in_order && depth.is_some() && draw.reorderable(),
+            });
+        }
+        if !draws.is_empty() {
+            if let Some(k) = pass_names_used.iter().position(|u| !u) {
+                return Err(GraphError::UnusedPassBinding {
+                    pass: pass.name.clone(),
+                    name: bindings[k].0.clone(),
+                }
+                .into());
+            }
+        }
+        // Runs of reorderable draws, each sorted (stably) by state.
+        let cmds = &mut self.list.cmds[start..];
+        let mut i = 0;
+        while i < cmds.len() {
+            if !cmds[i].reorderable {
+                i += 1;
+                continue;
+            }
+            let mut j = i;
+            while j < cmds.len() && cmds[j].reorderable {
+                j += 1;
+            }
+            cmds[i..j].sort_by_key(DrawCmd::key);
+            i = j;
+        }
+        Ok(start..self.list.cmds.len())
+    }
+
+    /// The set `set` of `pipeline` holding `entries`, from the cache (or
+    /// the draw before's, when it held the same).
+    fn set_for(
+        &mut self,
+        pipeline: &GraphicsPipeline,
+        pass: &PassDesc,
+        set: u32,
+        entries: &[(&str, Source<'_, '_>)],
+        last: &mut Option<LastSet>,
+    ) -> Result<vk::DescriptorSet> {
+        let layout = pipeline.resources();
+        let arena = self.arena;
+        let mut keys = std::mem::take(&mut self.keys);
+        keys.clear();
+        let (physical, graph) = (self.physical, self.graph);
+        let resolve_entry = |name: &str, source| {
+            resolve_entry(name, source, physical, graph, &pass.name, arena, layout)
+        };
+        for &(name, source) in entries {
+            let binding = layout.find(name).map_or(0, |f| f.1.binding);
+            let r = resolve_entry(name, source)?;
+            keys.push((binding, r.key()));
+        }
+        let playout = pipeline.raw_layout();
+        if let Some((l, k, s)) = last.as_ref() {
+            if *l == playout && *k == keys {
+                let s = *s;
+                self.keys = keys;
+                return Ok(s);
+            }
+        }
+        let ctx = self.ctx;
+        let found = self.descriptors.get_or_write(
+            &layout.sets[set as usize],
+            &keys,
+            self.frame,
+            |allocate| {
+                let mut builder = DescriptorSetBuilder::new(ctx, pipeline, set);
+                for &(name, source) in entries {
+                    builder = resolve_entry(name, source)?.write(builder, name)?;
+                }
+                builder.build_with(|set_layout, _| allocate(set_layout))
+            },
+        );
+        let found = found?;
+        *last = Some((playout, keys.clone(), found));
+        self.keys = keys;
+        Ok(found)
+    }
+}
+
+/// The resource `source` gives the binding `name` of `layout`.
+fn resolve_entry<'r>(
+    name: &str,
+    source: Source<'_, 'r>,
+    physical: &[Physical<'r>],
+    graph: u64,
+    pass: &str,
+    arena: Option<&'r Buffer>,
+    layout: &crate::pipeline::ResourceLayout,
+) -> Result<Resolved<'r>> {
+    Ok(match source {
+        Source::Bound(b) => resolve(b, physical, graph, pass, name)?,
+        Source::Arena => {
+            let arena = arena.ok_or_else(|| Error::InvalidInput {
+                what: format!("uniform data '{name}' in pass '{pass}'"),
+                why: "the frame has no uniform arena".to_string(),
+            })?;
+            let range = layout.find(name).and_then(|f| f.1.block_size).unwrap_or(1);
+            Resolved::Dynamic(arena, range as u64)
+        }
+    })
+}
+
+/// Records `cmds` (of `list`) through `state`, which skips binds that
+/// change nothing.
+pub(crate) fn record_draws(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    state: &mut BindState,
+    list: &DrawList,
+    cmds: &[DrawCmd],
+) {
+    for c in cmds {
+        state.bind_pipeline(device, cmd, c.pipeline, c.layout);
+        for (s, &set) in c.sets.iter().enumerate() {
+            if set == vk::DescriptorSet::null() {
+                continue;
+            }
+            let offsets: &[u32] = if c.offsets[s] == NO_OFFSET {
+                &[]
+            } else {
+                std::slice::from_ref(&c.offsets[s])
+            };
+            state.bind_set(device, cmd, s as u32, set, offsets);
+        }
+        if c.push.1 > 0 {
+            let bytes = &list.push[c.push.0 as usize..(c.push.0 + c.push.1) as usize];
+            state.push_constants(device, cmd, c.push_stages, 0, bytes);
+        }
+        for (b, &buffer) in c.vertex[..c.vertex_buffers as usize].iter().enumerate() {
+            state.bind_vertex_buffer(device, cmd, b as u32, buffer, 0);
+        }
+        match c.index {
+            Some((buffer, index_type)) => {
+                state.bind_index_buffer(device, cmd, buffer, 0, index_type);
+                state.draw_indexed(device, cmd, c.count, c.instances, 0, 0);
+            }
+            None => state.draw(device, cmd, c.count, c.instances, 0),
+        }
+    }
+}

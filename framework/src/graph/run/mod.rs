@@ -1,0 +1,21 @@
+//! Run: executing plans on the device. The runner and its settings, the
+//! plans it caches, the frame's steps (transients, history images,
+//! readbacks, draw compilation, recording on threads, submission,
+//! presenting) and the profiler. Imports compile/ and declare/.
+
+pub(crate) mod bind;
+pub(crate) mod descriptor_cache;
+pub(crate) mod dispatch;
+pub(crate) mod draw_list;
+pub(crate) mod execute;
+pub(crate) mod frame_slot;
+pub(crate) mod history;
+pub(crate) mod lifecycle;
+pub(crate) mod parallel;
+pub(crate) mod plans;
+pub(crate) mod present;
+pub(crate) mod profile;
+pub(crate) mod readback;
+pub(crate) mod record;
+pub(crate) mod settings;
+pub(crate) mod transients;
