@@ -80,6 +80,15 @@ pub(crate) struct DrawList {
     pub(crate) uniform: Vec<u8>,
 }
 
+impl DrawList {
+    /// Empties the list, keeping its capacity.
+    pub(crate) fn clear(&mut self) {
+        self.cmds.clear();
+        self.push.clear();
+        self.uniform.clear();
+    }
+}
+
 /// Bytes a frame's per-draw uniform data takes in the arena, each draw's
 /// window aligned to `align`.
 pub(crate) fn arena_bytes<'d>(draws: impl Iterator<Item = &'d Draw<'d>>, align: u64) -> u64 {
