@@ -157,6 +157,104 @@ enum Source<'b, 'a> {
     Arena,
 }
 
+/// A draw's uniform data once in the arena's bytes: its block name, set
+/// and offset.
+type ArenaAt<'d> = (&'d str, u32, u64);
+
+/// What compiling a pass's draws keeps from one draw to the next.
+struct PassScratch<'d, 'a> {
+    /// The pass's pipelines in order of first appearance (the sort rank).
+    ranks: Vec<vk::Pipeline>,
+    /// Sets written from the pass's bindings alone: (layout, set, set).
+    shared: Vec<(vk::PipelineLayout, u32, vk::DescriptorSet)>,
+    /// The last draw's own set, by set number: its layout and resources.
+    last_own: Vec<Option<LastSet>>,
+    /// Which of the pass's bindings some draw used.
+    pass_names_used: Vec<bool>,
+    /// One list of a set's entries, refilled for each set of each draw.
+    entries: Vec<(&'d str, Source<'d, 'a>)>,
+}
+
+impl PassScratch<'_, '_> {
+    /// The pipeline's rank in the pass: its order of first appearance.
+    #[inline]
+    fn rank_of(&mut self, raw: vk::Pipeline) -> u32 {
+        match self.ranks.iter().position(|&p| p == raw) {
+            Some(r) => r as u32,
+            None => {
+                self.ranks.push(raw);
+                self.ranks.len() as u32 - 1
+            }
+        }
+    }
+}
+
+/// A declared draw binds at most [`MAX_DRAW_SETS`] sets.
+#[inline]
+fn check_set_count(layout: &crate::pipeline::ResourceLayout, pass: &PassDesc) -> Result<()> {
+    if layout.sets.len() > MAX_DRAW_SETS {
+        return Err(Error::InvalidInput {
+            what: format!("a declared draw of pass '{}'", pass.name),
+            why: format!(
+                "its shaders use {} descriptor sets; a declared draw binds at most \
+                 {MAX_DRAW_SETS} (merge sets, or record the draw in the pass's closure)",
+                layout.sets.len()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The draw's mesh as vertex buffers (at most [`MAX_DRAW_VERTEX_BUFFERS`]),
+/// index buffer and count.
+type VertexInput = (
+    [vk::Buffer; MAX_DRAW_VERTEX_BUFFERS],
+    Option<(vk::Buffer, vk::IndexType)>,
+    u32,
+);
+
+/// The draw's vertex and index buffers and its count.
+#[inline]
+fn vertex_input(draw: &Draw<'_>, pass: &PassDesc) -> Result<VertexInput> {
+    let mesh = draw.mesh;
+    if mesh.buffers.len() > MAX_DRAW_VERTEX_BUFFERS {
+        return Err(Error::InvalidInput {
+            what: format!("mesh '{}' of a draw in pass '{}'", mesh.name, pass.name),
+            why: format!(
+                "it has {} vertex buffers; a declared draw binds at most \
+                 {MAX_DRAW_VERTEX_BUFFERS}",
+                mesh.buffers.len()
+            ),
+        });
+    }
+    let mut vertex = [vk::Buffer::null(); MAX_DRAW_VERTEX_BUFFERS];
+    for (v, b) in vertex.iter_mut().zip(&mesh.buffers) {
+        *v = b.raw();
+    }
+    let (index, count) = match &mesh.indices {
+        Some(i) => (Some((i.buffer.raw(), i.index_type)), i.count),
+        None => (None, mesh.vertex_count),
+    };
+    Ok((vertex, index, count))
+}
+
+/// Sorts each run of reorderable draws (stably) by state.
+fn sort_reorderable_runs(cmds: &mut [DrawCmd]) {
+    let mut i = 0;
+    while i < cmds.len() {
+        if !cmds[i].reorderable {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j < cmds.len() && cmds[j].reorderable {
+            j += 1;
+        }
+        cmds[i..j].sort_by_key(DrawCmd::key);
+        i = j;
+    }
+}
+
 impl<'p> Compiler<'_, 'p> {
     /// Compiles `draws` of `pass` (with the pass's shared `bindings`) onto
     /// the list; returns their range. `in_order`: keep declaration order.
@@ -171,14 +269,13 @@ impl<'p> Compiler<'_, 'p> {
     ) -> Result<Range<usize>> {
         let start = self.list.cmds.len();
         let mut current: Option<(usize, Arc<GraphicsPipeline>)> = None;
-        let mut ranks: Vec<vk::Pipeline> = Vec::new();
-        // Sets written from the pass's bindings alone: (layout, set, set).
-        let mut shared: Vec<(vk::PipelineLayout, u32, vk::DescriptorSet)> = Vec::new();
-        // The last draw's own set, by set number: its layout and resources.
-        let mut last_own: Vec<Option<LastSet>> = vec![None; MAX_DRAW_SETS];
-        let mut pass_names_used = vec![false; bindings.len()];
-        // One list of a set's entries, refilled for each set of each draw.
-        let mut entries: Vec<(&str, Source<'_, '_>)> = Vec::new();
+        let mut scratch = PassScratch {
+            ranks: Vec::new(),
+            shared: Vec::new(),
+            last_own: vec![None; MAX_DRAW_SETS],
+            pass_names_used: vec![false; bindings.len()],
+            entries: Vec::new(),
+        };
         for (i, draw) in draws.iter().enumerate() {
             let pipeline = match &mut current {
                 Some((j, p)) if draws[*j].same_pipeline(draw) => &*p,
@@ -190,165 +287,28 @@ impl<'p> Compiler<'_, 'p> {
                 }
             };
             let layout = pipeline.resources();
-            let raw = pipeline.raw();
-            let rank = match ranks.iter().position(|&p| p == raw) {
-                Some(r) => r as u32,
-                None => {
-                    ranks.push(raw);
-                    ranks.len() as u32 - 1
-                }
-            };
-            if layout.sets.len() > MAX_DRAW_SETS {
-                return Err(Error::InvalidInput {
-                    what: format!("a declared draw of pass '{}'", pass.name),
-                    why: format!(
-                        "its shaders use {} descriptor sets; a declared draw binds at most \
-                         {MAX_DRAW_SETS} (merge sets, or record the draw in the pass's closure)",
-                        layout.sets.len()
-                    ),
-                });
-            }
-            // Which sets the draw's own bindings (and uniform data) touch.
-            let mut own_sets = 0u32;
-            for (name, _) in &draw.bindings {
-                let (set, _) = layout
-                    .find(name)
-                    .ok_or_else(|| GraphError::UnknownBinding {
-                        pass: pass.name.clone(),
-                        name: name.clone(),
-                        declared: declared_names(layout),
-                    })?;
-                own_sets |= 1 << set;
-            }
-            let mut arena_at = None;
-            if let Some((name, data)) = &draw.uniform {
-                let (set, binding) =
-                    layout
-                        .find(name)
-                        .ok_or_else(|| GraphError::UnknownBinding {
-                            pass: pass.name.clone(),
-                            name: name.to_string(),
-                            declared: declared_names(layout),
-                        })?;
-                let block = binding.block_size.map_or(data.len() as u64, u64::from);
-                if data.len() as u64 != block {
-                    return Err(Error::SizeMismatch {
-                        what: format!(
-                            "uniform data for block '{name}' of a draw in pass '{}'",
-                            pass.name
-                        ),
-                        given: data.len() as u64,
-                        expected: block,
-                    });
-                }
-                let at = self.list.uniform.len() as u64;
-                self.list.uniform.extend_from_slice(data);
-                let end = (self.list.uniform.len() as u64).div_ceil(self.align) * self.align;
-                self.list.uniform.resize(end as usize, 0);
-                arena_at = Some((name, set, at));
-                own_sets |= 1 << set;
-            }
-            let mut sets = [vk::DescriptorSet::null(); MAX_DRAW_SETS];
-            let mut offsets = [NO_OFFSET; MAX_DRAW_SETS];
-            for (s, set_bindings) in layout.sets.iter().enumerate() {
-                if set_bindings.is_empty() {
-                    continue;
-                }
-                let s32 = s as u32;
-                let playout = pipeline.raw_layout();
-                if own_sets & (1 << s) == 0 {
-                    if let Some(&(_, _, set)) =
-                        shared.iter().find(|(l, n, _)| *l == playout && *n == s32)
-                    {
-                        sets[s] = set;
-                        continue;
-                    }
-                }
-                // The set's entries: the draw's own names first, then the
-                // pass's for the names the draw does not give.
-                entries.clear();
-                for (name, bound) in &draw.bindings {
-                    if layout.find(name).map(|f| f.0) == Some(s32) {
-                        entries.push((name, Source::Bound(bound)));
-                    }
-                }
-                if let Some((name, set, at)) = arena_at {
-                    if set == s32 {
-                        entries.push((name, Source::Arena));
-                        offsets[s] = at as u32;
-                    }
-                }
-                for (k, (name, bound)) in bindings.iter().enumerate() {
-                    if layout.find(name).map(|f| f.0) == Some(s32)
-                        && !entries.iter().any(|(n, _)| n == name)
-                    {
-                        pass_names_used[k] = true;
-                        entries.push((name, Source::Bound(bound)));
-                    }
-                }
-                let set = self.set_for(pipeline, pass, s32, &entries, &mut last_own[s])?;
-                if own_sets & (1 << s) == 0 {
-                    shared.push((playout, s32, set));
-                }
-                sets[s] = set;
-            }
-            // Push constants, checked against the pipeline's range.
-            let push_at = self.list.push.len() as u32;
-            let mut push_stages = vk::ShaderStageFlags::empty();
-            let push = draw.push.as_slice();
-            if !push.is_empty() {
-                let fits = layout.push_constants.filter(|&(lo, size, _)| {
-                    lo == 0 && push.len() as u64 <= size as u64 && push.len() % 4 == 0
-                });
-                let Some((_, _, stages)) = fits else {
-                    return Err(Error::InvalidInput {
-                        what: format!(
-                            "{} bytes of push constants for a draw in pass '{}'",
-                            push.len(),
-                            pass.name
-                        ),
-                        why: match layout.push_constants {
-                            Some((lo, size, _)) => format!(
-                                "the pipeline's push-constant range is {lo}..{} (a draw's \
-                                 bytes start at 0, in multiples of 4)",
-                                lo + size
-                            ),
-                            None => "the pipeline's shaders declare no push constants".to_string(),
-                        },
-                    });
-                };
-                push_stages = stages;
-                self.list.push.extend_from_slice(push);
-            }
-            let mesh = draw.mesh;
-            if mesh.buffers.len() > MAX_DRAW_VERTEX_BUFFERS {
-                return Err(Error::InvalidInput {
-                    what: format!("mesh '{}' of a draw in pass '{}'", mesh.name, pass.name),
-                    why: format!(
-                        "it has {} vertex buffers; a declared draw binds at most \
-                         {MAX_DRAW_VERTEX_BUFFERS}",
-                        mesh.buffers.len()
-                    ),
-                });
-            }
-            let mut vertex = [vk::Buffer::null(); MAX_DRAW_VERTEX_BUFFERS];
-            for (v, b) in vertex.iter_mut().zip(&mesh.buffers) {
-                *v = b.raw();
-            }
-            let (index, count) = match &mesh.indices {
-                Some(i) => (Some((i.buffer.raw(), i.index_type)), i.count),
-                None => (None, mesh.vertex_count),
-            };
+            let rank = scratch.rank_of(pipeline.raw());
+            check_set_count(layout, pass)?;
+            let (own_sets, arena_at) = self.own_sets(layout, pass, draw)?;
+            let (sets, offsets) = self.draw_sets(
+                pipeline,
+                pass,
+                (draw, bindings),
+                (own_sets, arena_at),
+                &mut scratch,
+            )?;
+            let (push, push_stages) = self.push_constants(layout, pass, draw)?;
+            let (vertex, index, count) = vertex_input(draw, pass)?;
             self.list.cmds.push(DrawCmd {
-                pipeline: raw,
+                pipeline: pipeline.raw(),
                 layout: pipeline.raw_layout(),
                 rank,
                 push_stages,
                 sets,
                 offsets,
-                push: (push_at, push.len() as u32),
+                push,
                 vertex,
-                vertex_buffers: mesh.buffers.len() as u8,
+                vertex_buffers: draw.mesh.buffers.len() as u8,
                 index,
                 count,
                 instances: draw.instances,
@@ -356,7 +316,7 @@ impl<'p> Compiler<'_, 'p> {
             });
         }
         if !draws.is_empty() {
-            if let Some(k) = pass_names_used.iter().position(|u| !u) {
+            if let Some(k) = scratch.pass_names_used.iter().position(|u| !u) {
                 return Err(GraphError::UnusedPassBinding {
                     pass: pass.name.clone(),
                     name: bindings[k].0.clone(),
@@ -364,22 +324,151 @@ impl<'p> Compiler<'_, 'p> {
                 .into());
             }
         }
-        // Runs of reorderable draws, each sorted (stably) by state.
-        let cmds = &mut self.list.cmds[start..];
-        let mut i = 0;
-        while i < cmds.len() {
-            if !cmds[i].reorderable {
-                i += 1;
+        sort_reorderable_runs(&mut self.list.cmds[start..]);
+        Ok(start..self.list.cmds.len())
+    }
+
+    /// Which sets the draw's own bindings and uniform data touch (a bit a
+    /// set), with its uniform data's block name, set and offset once
+    /// written into the arena's bytes (its window aligned).
+    #[inline]
+    fn own_sets<'d>(
+        &mut self,
+        layout: &crate::pipeline::ResourceLayout,
+        pass: &PassDesc,
+        draw: &'d Draw<'_>,
+    ) -> Result<(u32, Option<ArenaAt<'d>>)> {
+        let unknown = |name: &str| GraphError::UnknownBinding {
+            pass: pass.name.clone(),
+            name: name.to_string(),
+            declared: declared_names(layout),
+        };
+        let mut own_sets = 0u32;
+        for (name, _) in &draw.bindings {
+            let (set, _) = layout.find(name).ok_or_else(|| unknown(name))?;
+            own_sets |= 1 << set;
+        }
+        let Some((name, data)) = &draw.uniform else {
+            return Ok((own_sets, None));
+        };
+        let (set, binding) = layout.find(name).ok_or_else(|| unknown(name))?;
+        let block = binding.block_size.map_or(data.len() as u64, u64::from);
+        if data.len() as u64 != block {
+            return Err(Error::SizeMismatch {
+                what: format!(
+                    "uniform data for block '{name}' of a draw in pass '{}'",
+                    pass.name
+                ),
+                given: data.len() as u64,
+                expected: block,
+            });
+        }
+        let at = self.list.uniform.len() as u64;
+        self.list.uniform.extend_from_slice(data);
+        let end = (self.list.uniform.len() as u64).div_ceil(self.align) * self.align;
+        self.list.uniform.resize(end as usize, 0);
+        Ok((own_sets | 1 << set, Some((name, set, at))))
+    }
+
+    /// The draw's descriptor set of each set number its layout has, with
+    /// the arena offset of the set holding its uniform data: a set only the
+    /// pass's bindings fill is written once a pass and layout; one the
+    /// draw's own bindings touch takes the draw's names first, then the
+    /// pass's for the names it does not give.
+    #[inline]
+    fn draw_sets<'d, 'a>(
+        &mut self,
+        pipeline: &GraphicsPipeline,
+        pass: &PassDesc,
+        (draw, bindings): (&'d Draw<'a>, &'d [(String, Bound<'a>)]),
+        (own_sets, arena_at): (u32, Option<ArenaAt<'d>>),
+        scratch: &mut PassScratch<'d, 'a>,
+    ) -> Result<([vk::DescriptorSet; MAX_DRAW_SETS], [u32; MAX_DRAW_SETS])> {
+        let layout = pipeline.resources();
+        let mut sets = [vk::DescriptorSet::null(); MAX_DRAW_SETS];
+        let mut offsets = [NO_OFFSET; MAX_DRAW_SETS];
+        for (s, set_bindings) in layout.sets.iter().enumerate() {
+            if set_bindings.is_empty() {
                 continue;
             }
-            let mut j = i;
-            while j < cmds.len() && cmds[j].reorderable {
-                j += 1;
+            let s32 = s as u32;
+            let playout = pipeline.raw_layout();
+            if own_sets & (1 << s) == 0 {
+                if let Some(&(_, _, set)) = scratch
+                    .shared
+                    .iter()
+                    .find(|(l, n, _)| *l == playout && *n == s32)
+                {
+                    sets[s] = set;
+                    continue;
+                }
             }
-            cmds[i..j].sort_by_key(DrawCmd::key);
-            i = j;
+            let entries = &mut scratch.entries;
+            entries.clear();
+            for (name, bound) in &draw.bindings {
+                if layout.find(name).map(|f| f.0) == Some(s32) {
+                    entries.push((name, Source::Bound(bound)));
+                }
+            }
+            if let Some((name, set, at)) = arena_at {
+                if set == s32 {
+                    entries.push((name, Source::Arena));
+                    offsets[s] = at as u32;
+                }
+            }
+            for (k, (name, bound)) in bindings.iter().enumerate() {
+                if layout.find(name).map(|f| f.0) == Some(s32)
+                    && !entries.iter().any(|(n, _)| n == name)
+                {
+                    scratch.pass_names_used[k] = true;
+                    entries.push((name, Source::Bound(bound)));
+                }
+            }
+            let set = self.set_for(pipeline, pass, s32, entries, &mut scratch.last_own[s])?;
+            if own_sets & (1 << s) == 0 {
+                scratch.shared.push((playout, s32, set));
+            }
+            sets[s] = set;
         }
-        Ok(start..self.list.cmds.len())
+        Ok((sets, offsets))
+    }
+
+    /// The draw's push constants appended to the list, checked against the
+    /// pipeline's range: their (offset, length) in the list and stages.
+    #[inline]
+    fn push_constants(
+        &mut self,
+        layout: &crate::pipeline::ResourceLayout,
+        pass: &PassDesc,
+        draw: &Draw<'_>,
+    ) -> Result<((u32, u32), vk::ShaderStageFlags)> {
+        let push_at = self.list.push.len() as u32;
+        let push = draw.push.as_slice();
+        if push.is_empty() {
+            return Ok(((push_at, 0), vk::ShaderStageFlags::empty()));
+        }
+        let fits = layout.push_constants.filter(|&(lo, size, _)| {
+            lo == 0 && push.len() as u64 <= size as u64 && push.len().is_multiple_of(4)
+        });
+        let Some((_, _, stages)) = fits else {
+            return Err(Error::InvalidInput {
+                what: format!(
+                    "{} bytes of push constants for a draw in pass '{}'",
+                    push.len(),
+                    pass.name
+                ),
+                why: match layout.push_constants {
+                    Some((lo, size, _)) => format!(
+                        "the pipeline's push-constant range is {lo}..{} (a draw's \
+                         bytes start at 0, in multiples of 4)",
+                        lo + size
+                    ),
+                    None => "the pipeline's shaders declare no push constants".to_string(),
+                },
+            });
+        };
+        self.list.push.extend_from_slice(push);
+        Ok(((push_at, push.len() as u32), stages))
     }
 
     /// The set `set` of `pipeline` holding `entries`, from the cache (or
