@@ -53,7 +53,10 @@
 #![warn(missing_docs)]
 
 mod check;
+mod check_objects;
 mod check_text;
+mod check_view;
+mod checker;
 pub mod format;
 pub mod gltf_model;
 pub mod gpu_model;

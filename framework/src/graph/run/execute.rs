@@ -10,7 +10,7 @@ use ash::vk;
 
 use crate::commands::CommandCounts;
 use crate::context::{Context, Shared};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::graph::compile::plan::Plan;
 use crate::graph::declare::builder::RenderGraph;
 use crate::graph::declare::desc::ResourceId;
@@ -30,10 +30,6 @@ pub const DEFAULT_PLAN_LIMIT: usize = 64;
 
 /// The most threads a runner records on.
 pub const MAX_RECORDING_THREADS: usize = 8;
-
-/// Declared draws a frame needs before its recording is split over
-/// threads: below it, starting threads costs more than it saves.
-pub const PARALLEL_DRAWS: usize = 2048;
 
 /// The cores of this machine, at most [`MAX_RECORDING_THREADS`].
 pub(in crate::graph) fn default_recording_threads() -> usize {
@@ -254,18 +250,6 @@ impl GraphRunner {
         slot.pipelines = used;
         slot.held = frame::swapchain_images(&graph.imported);
         frame::read_back(&device, slot, desc, graph.id, readbacks)
-    }
-}
-
-/// Graph errors name their pass already; anything else keeps its kind and
-/// gains the pass.
-pub(in crate::graph) fn in_pass(e: Error, pass: &str) -> Error {
-    match e {
-        Error::Graph(_) | Error::InPass { .. } => e,
-        other => Error::InPass {
-            pass: pass.to_string(),
-            source: Box::new(other),
-        },
     }
 }
 

@@ -24,12 +24,13 @@ use crate::graph::declare::draw::Draw;
 use crate::graph::declare::pass_context::{FrameOutput, Imported, Physical, RecordFn};
 use crate::graph::run::descriptor_cache::DescriptorCache;
 use crate::graph::run::draw_list::{arena_bytes, Compiler, DrawList};
-use crate::graph::run::execute::{in_pass, GraphRunner, PARALLEL_DRAWS};
 use crate::graph::run::frame_slot::{submit_frame, wait_slot, FrameSlot, PresentSync};
-use crate::graph::run::history::{self, HistoryImages};
+use crate::graph::run::history::HistoryImages;
 use crate::graph::run::parallel::chunks_of;
 use crate::graph::run::parallel::Workers;
+use crate::graph::run::parallel::PARALLEL_DRAWS;
 use crate::graph::run::profile::SlotProfile;
+use crate::graph::run::record::in_pass;
 use crate::graph::run::record::{attachment_formats, prepare_pipelines, render_extent};
 use crate::graph::run::transients::{allocate, Owned, Transients};
 use crate::memory::{Buffer, BufferDesc, MemoryLocation};
@@ -37,54 +38,6 @@ use crate::pipeline::{GraphicsPipeline, PipelineCache};
 
 /// A resource's image format and sample count, for attachment formats.
 pub(in crate::graph) type FormatOf<'f> = dyn Fn(ResourceId) -> Option<(vk::Format, u32)> + 'f;
-
-impl GraphRunner {
-    /// The frame's plan: `graph` declared to the end, its plan found by
-    /// shape or compiled, then `edit`ed (tests); with the shape and whether
-    /// this runner runs a frame of it for the first time (a warm-up).
-    pub(in crate::graph) fn frame_plan(
-        &mut self,
-        graph: &mut RenderGraph<'_>,
-        edit: impl FnOnce(&mut Plan),
-    ) -> Result<(Arc<Plan>, u64, bool)> {
-        graph.finish_declaration()?;
-        let shape = self.shape_of(&graph.desc);
-        let mut plan = self.plan_of_shape(&graph.desc, shape)?;
-        // The first frame of a shape is a warm-up (pass times marked so).
-        // Bounded: a program of ever new shapes forgets them.
-        if self.warm.len() >= 4096 {
-            self.warm.clear();
-        }
-        let new_plan = self.warm.insert(shape);
-        let mut edited = (*plan).clone();
-        edit(&mut edited);
-        if edited != *plan {
-            plan = Arc::new(edited);
-        }
-        Ok((plan, shape, new_plan))
-    }
-
-    /// The history images `desc` names (made again when their
-    /// descriptions changed, after the frames that use the old ones), and
-    /// the lanes' timeline semaphores when the plan has several
-    /// submissions.
-    pub(in crate::graph) fn prepare_histories_and_lanes(
-        &mut self,
-        device: &ash::Device,
-        desc: &GraphDesc,
-        plan: &Plan,
-    ) -> Result<()> {
-        if history::stale(&self.histories, desc) {
-            // Frames in flight may still use the images being replaced.
-            self.wait_idle()?;
-        }
-        history::ensure(&self.ctx, &mut self.histories, desc)?;
-        if plan.submissions.len() > 1 {
-            self.timelines(device)?;
-        }
-        Ok(())
-    }
-}
 
 /// Makes `slot` ready for a new frame: waits for its last one, resets its
 /// pools and readbacks, and returns a command buffer per submission.

@@ -15,6 +15,10 @@ use crate::commands::{BindState, CommandCounts};
 use crate::error::{Error, Result, VkContext};
 use crate::graph::run::draw_list::{record_draws, DrawList};
 
+/// Declared draws a frame needs before its recording is split over
+/// threads: below it, starting threads costs more than it saves.
+pub const PARALLEL_DRAWS: usize = 2048;
+
 /// Draws a chunk holds, about (a pass is cut into equal chunks).
 const CHUNK: usize = 256;
 

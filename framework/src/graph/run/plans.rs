@@ -13,6 +13,7 @@ use crate::graph::compile::plan::{shape_hash, Plan};
 use crate::graph::declare::builder::RenderGraph;
 use crate::graph::declare::desc::{GraphDesc, ResourceId, ResourceKind};
 use crate::graph::run::execute::GraphRunner;
+use crate::graph::run::history;
 use crate::graph::run::record::prepare_pipelines;
 use crate::graph::run::transients::requirements;
 
@@ -163,5 +164,53 @@ impl GraphRunner {
             ResourceKind::Buffer(_) => None,
         };
         prepare_pipelines(&self.pipelines, &passes, &pass_draws, &format_of)
+    }
+}
+
+impl GraphRunner {
+    /// The frame's plan: `graph` declared to the end, its plan found by
+    /// shape or compiled, then `edit`ed (tests); with the shape and whether
+    /// this runner runs a frame of it for the first time (a warm-up).
+    pub(in crate::graph) fn frame_plan(
+        &mut self,
+        graph: &mut RenderGraph<'_>,
+        edit: impl FnOnce(&mut Plan),
+    ) -> Result<(Arc<Plan>, u64, bool)> {
+        graph.finish_declaration()?;
+        let shape = self.shape_of(&graph.desc);
+        let mut plan = self.plan_of_shape(&graph.desc, shape)?;
+        // The first frame of a shape is a warm-up (pass times marked so).
+        // Bounded: a program of ever new shapes forgets them.
+        if self.warm.len() >= 4096 {
+            self.warm.clear();
+        }
+        let new_plan = self.warm.insert(shape);
+        let mut edited = (*plan).clone();
+        edit(&mut edited);
+        if edited != *plan {
+            plan = Arc::new(edited);
+        }
+        Ok((plan, shape, new_plan))
+    }
+
+    /// The history images `desc` names (made again when their
+    /// descriptions changed, after the frames that use the old ones), and
+    /// the lanes' timeline semaphores when the plan has several
+    /// submissions.
+    pub(in crate::graph) fn prepare_histories_and_lanes(
+        &mut self,
+        device: &ash::Device,
+        desc: &GraphDesc,
+        plan: &Plan,
+    ) -> Result<()> {
+        if history::stale(&self.histories, desc) {
+            // Frames in flight may still use the images being replaced.
+            self.wait_idle()?;
+        }
+        history::ensure(&self.ctx, &mut self.histories, desc)?;
+        if plan.submissions.len() > 1 {
+            self.timelines(device)?;
+        }
+        Ok(())
     }
 }

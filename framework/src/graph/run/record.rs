@@ -5,7 +5,7 @@
 use ash::vk;
 
 use crate::commands::{ColorLoad, ColorTarget, DepthLoadOp, DepthTarget, Recorder};
-use crate::error::{GraphError, Result};
+use crate::error::{Error, GraphError, Result};
 use crate::graph::declare::access::{Access, DepthLoad, LoadOp};
 use crate::graph::declare::desc::{GraphDesc, ResourceId};
 use crate::graph::declare::draw::Draw;
@@ -248,5 +248,17 @@ pub(crate) fn record_graphics(
     match record {
         Some(f) => f(&mut cx),
         None => Ok(()),
+    }
+}
+
+/// Graph errors name their pass already; anything else keeps its kind and
+/// gains the pass.
+pub(in crate::graph) fn in_pass(e: Error, pass: &str) -> Error {
+    match e {
+        Error::Graph(_) | Error::InPass { .. } => e,
+        other => Error::InPass {
+            pass: pass.to_string(),
+            source: Box::new(other),
+        },
     }
 }

@@ -20,10 +20,9 @@ use crate::graph::declare::dispatch::Dispatch;
 use crate::graph::declare::pass_context::{PassContext, Physical, RecordFn, Target};
 use crate::graph::run::descriptor_cache::DescriptorCache;
 use crate::graph::run::draw_list::DrawList;
-use crate::graph::run::execute::in_pass;
 use crate::graph::run::history::{self, HistoryImages};
 use crate::graph::run::profile::SlotProfile;
-use crate::graph::run::record::{record_barriers, record_graphics};
+use crate::graph::run::record::{in_pass, record_barriers, record_graphics};
 use crate::memory::Buffer;
 
 /// Everything recording a frame's submissions reads: the plan and its

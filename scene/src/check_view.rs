@@ -1,0 +1,281 @@
+//! Checking what frames and lights a scene: its output (size, tone
+//! mapping), camera, lights, ambient model and environment, and whether
+//! the environment shows behind it.
+
+use std::path::Path;
+
+use lanterna::glam::{Mat4, Vec3};
+use lanterna_passes::ibl::Environment;
+use lanterna_passes::lighting::{Ambient, Light};
+use lanterna_passes::tonemap::ToneMapping;
+
+use crate::checker::Checker;
+use crate::format::{AmbientDesc, CameraDesc, EnvironmentDesc, LightDesc, OutputDesc};
+use crate::{AmbientModel, Camera, SceneError};
+
+impl Checker<'_> {
+    /// The output's size (`new_size`, when given, replaces the file's) and
+    /// tone mapping.
+    pub(crate) fn output(
+        &self,
+        output: &OutputDesc,
+        (new_width, new_height): (Option<u32>, Option<u32>),
+    ) -> Result<((u32, u32), ToneMapping), SceneError> {
+        let c = self;
+        let mut width = c.range(&output.width, 1, 8192, "output.width")?;
+        let mut height = c.range(&output.height, 1, 8192, "output.height")?;
+        if new_width.is_some() || new_height.is_some() {
+            let (w, h) = (new_width.unwrap_or(width), new_height.unwrap_or(height));
+            if w == 0 || h == 0 || w > 8192 || h > 8192 {
+                return Err(c.error_at(0..0, format!("size {w}x{h}, expected 1 to 8192 each")));
+            }
+            (width, height) = (w, h);
+        }
+        let mut tone_mapping = ToneMapping::default();
+        if let Some(t) = &output.tonemap {
+            tone_mapping.operator = t
+                .get_ref()
+                .parse()
+                .map_err(|e: String| c.error_at(t.span(), format!("output.tonemap: {e}")))?;
+        }
+        if let Some(e) = &output.exposure {
+            tone_mapping.exposure = c.range(e, 1e-4, 1e4, "output.exposure")?;
+        }
+        Ok(((width, height), tone_mapping))
+    }
+
+    /// The camera, checked (a finite far plane beyond near, an eye that is
+    /// not its target, an up not along the view), with its eye and the
+    /// view-projection for an image of `width` x `height`.
+    pub(crate) fn camera(
+        &self,
+        camera: &CameraDesc,
+        (width, height): (u32, u32),
+    ) -> Result<(Camera, Vec3, Mat4), SceneError> {
+        let c = self;
+        let fov = c.range(&camera.fov, 1.0, 179.0, "camera.fov")?;
+        let near = c.range(&camera.near, 1e-4, 1e6, "camera.near")?;
+        let far = *camera.far.get_ref();
+        if far.partial_cmp(&near) != Some(std::cmp::Ordering::Greater) || !far.is_finite() {
+            return Err(c.error_at(
+                camera.far.span(),
+                format!("camera.far is {far}, expected a finite number more than near ({near})"),
+            ));
+        }
+        let eye = Vec3::from(camera.eye);
+        let look = Vec3::from(camera.target) - eye;
+        if look.length() < 1e-6 {
+            return Err(c.error_at(
+                0..0,
+                format!("camera.eye and camera.target are both {eye}: the camera looks nowhere"),
+            ));
+        }
+        let up = Vec3::from(camera.up);
+        if up.cross(look).length() < 1e-6 * up.length().max(1.0) * look.length() {
+            return Err(c.error_at(
+                0..0,
+                format!(
+                    "camera.up {up} is parallel to the view direction {}, or zero: give an up \
+                     that is not",
+                    look.normalize()
+                ),
+            ));
+        }
+        let checked = Camera {
+            eye,
+            target: Vec3::from(camera.target),
+            up: Vec3::from(camera.up),
+            fov_degrees: fov,
+            near,
+            far,
+        };
+        let view_proj = checked.view_proj(width as f32 / height as f32);
+        Ok((checked, eye, view_proj))
+    }
+
+    /// The lights, at most `MAX_LIGHTS`.
+    pub(crate) fn lights(&self, lights: &[LightDesc]) -> Result<Vec<Light>, SceneError> {
+        let c = self;
+        if lights.len() > lanterna_passes::lighting::MAX_LIGHTS {
+            return Err(c.error_at(
+                0..0,
+                format!(
+                    "{} lights, expected at most {}",
+                    lights.len(),
+                    lanterna_passes::lighting::MAX_LIGHTS
+                ),
+            ));
+        }
+        let mut checked = Vec::new();
+        for l in lights {
+            let k = &l.kind;
+            let color = Vec3::from(l.color);
+            let range = |c: &Checker| -> Result<f32, SceneError> {
+                let r = l.range.as_ref().ok_or_else(|| {
+                    c.error_at(
+                        k.span(),
+                        format!("'{}' needs the field 'range'", k.get_ref()),
+                    )
+                })?;
+                c.range(r, 1e-4, 1e9, "light range")
+            };
+            checked.push(match k.get_ref().as_str() {
+                "directional" => Light::Directional {
+                    toward: Vec3::from(c.need(l.toward, k, "toward")?).normalize(),
+                    color,
+                },
+                "point" => Light::Point {
+                    position: Vec3::from(c.need(l.position, k, "position")?),
+                    color,
+                    range: range(c)?,
+                },
+                "spot" => {
+                    let inner = l.inner.as_ref().ok_or_else(|| {
+                        c.error_at(k.span(), "'spot' needs the field 'inner'".to_string())
+                    })?;
+                    let outer = l.outer.as_ref().ok_or_else(|| {
+                        c.error_at(k.span(), "'spot' needs the field 'outer'".to_string())
+                    })?;
+                    let i = c.range(inner, 0.0, 89.0, "spot inner angle")?;
+                    let o = c.range(outer, i, 89.9, "spot outer angle")?;
+                    Light::Spot {
+                        position: Vec3::from(c.need(l.position, k, "position")?),
+                        direction: Vec3::from(c.need(l.direction, k, "direction")?).normalize(),
+                        color,
+                        range: range(c)?,
+                        cos_inner: i.to_radians().cos(),
+                        cos_outer: o.to_radians().cos(),
+                    }
+                }
+                other => {
+                    return Err(c.error_at(
+                        k.span(),
+                        format!(
+                            "unknown light type '{other}', expected directional, point or spot"
+                        ),
+                    ))
+                }
+            });
+        }
+        Ok(checked)
+    }
+
+    /// Whether the environment shows behind the scene (only the sh2 and
+    /// cubemap models have one).
+    pub(crate) fn background(
+        &self,
+        a: &AmbientDesc,
+        ambient: &AmbientModel,
+    ) -> Result<bool, SceneError> {
+        let c = self;
+        Ok(match &a.background {
+            Some(b) if *b.get_ref() && matches!(ambient, AmbientModel::Plain(_)) => {
+                return Err(c.error_at(
+                    b.span(),
+                    "'background' shows the environment, which only the sh2 and cubemap \
+                     models have"
+                        .to_string(),
+                ))
+            }
+            Some(b) => *b.get_ref(),
+            None => false,
+        })
+    }
+
+    /// An environment: a file's panorama, or a made-up sky.
+    fn environment(&self, env: &EnvironmentDesc) -> Result<Environment, SceneError> {
+        let k = &env.kind;
+        Ok(match k.get_ref().as_str() {
+            "file" => {
+                let path = env.path.as_ref().ok_or_else(|| {
+                    self.error_at(k.span(), "'file' needs the field 'path'".to_string())
+                })?;
+                let p = self
+                    .file
+                    .parent()
+                    .unwrap_or(Path::new("."))
+                    .join(path.get_ref());
+                if !p.exists() {
+                    return Err(self.error_at(
+                        path.span(),
+                        format!("environment file {} does not exist", p.display()),
+                    ));
+                }
+                let loaded =
+                    Environment::load(&p).map_err(|e| self.error_at(path.span(), e.to_string()))?;
+                let default = lanterna_passes::ibl::DEFAULT_ENVIRONMENT_ROTATION;
+                match &env.rotation {
+                    Some(r) => {
+                        let deg = *r.get_ref();
+                        if !(-3600.0..=3600.0).contains(&deg) {
+                            return Err(self.error_at(
+                                r.span(),
+                                format!(
+                                    "environment.rotation is {deg}, expected -3600 to 3600 \
+                                     degrees"
+                                ),
+                            ));
+                        }
+                        loaded.rotated(deg - default)
+                    }
+                    None => loaded,
+                }
+            }
+            "sky_ground" => Environment::sky_ground(
+                Vec3::from(self.need(env.sky, k, "sky")?),
+                Vec3::from(self.need(env.ground, k, "ground")?),
+            ),
+            "sunny_sky" => Environment::sunny_sky(
+                Vec3::from(self.need(env.sun, k, "sun")?),
+                Vec3::from(self.need(env.radiance, k, "radiance")?),
+                env.radius.unwrap_or(5.0).to_radians(),
+            ),
+            other => {
+                return Err(self.error_at(
+                    k.span(),
+                    format!(
+                    "unknown environment kind '{other}', expected file, sky_ground or sunny_sky"
+                ),
+                ))
+            }
+        })
+    }
+
+    /// The ambient model and its parameters (an environment's loaded).
+    pub(crate) fn ambient(&self, a: &AmbientDesc) -> Result<AmbientModel, SceneError> {
+        let m = &a.model;
+        let env = |c: &Self| -> Result<Environment, SceneError> {
+            let e = a.environment.as_ref().ok_or_else(|| {
+                c.error_at(
+                    m.span(),
+                    format!("'{}' needs the field 'environment'", m.get_ref()),
+                )
+            })?;
+            c.environment(e)
+        };
+        Ok(match m.get_ref().as_str() {
+            "constant" => AmbientModel::Plain(Ambient::Constant(Vec3::from(self.need(a.color, m, "color")?))),
+            "hemispheric" => AmbientModel::Plain(Ambient::Hemispheric {
+                up: Vec3::from(self.need(a.up, m, "up")?),
+                down: Vec3::from(self.need(a.down, m, "down")?),
+                direction: Vec3::from(a.direction.unwrap_or([0.0, 1.0, 0.0])).normalize(),
+            }),
+            "sh1" => AmbientModel::Plain(Ambient::Sh1 {
+                base: Vec3::from(self.need(a.base, m, "base")?),
+                delta: [
+                    Vec3::from(self.need(a.dx, m, "dx")?),
+                    Vec3::from(self.need(a.dy, m, "dy")?),
+                    Vec3::from(self.need(a.dz, m, "dz")?),
+                ],
+            }),
+            "sh2" => AmbientModel::Sh2(env(self)?),
+            "cubemap" => AmbientModel::Cubemap(env(self)?),
+            other => {
+                return Err(self.error_at(
+                    m.span(),
+                    format!("unknown ambient model '{other}', expected constant, hemispheric, sh1, sh2 or cubemap"),
+                ))
+            }
+        })
+    }
+}
