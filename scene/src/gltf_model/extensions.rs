@@ -42,24 +42,60 @@ pub(super) fn raw_json(bytes: &[u8]) -> Option<Value> {
     serde_json::from_slice(bytes).ok()
 }
 
-/// Refuses a file that requires an unsupported extension; returns the
+/// Refuses a file that requires an unsupported extension, or whose
+/// extensions' numbers or texture indices are out of range; returns the
 /// warnings for the rest (one line each, `warning: FILE uses ...`).
 pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> {
-    let names = |key: &str| -> Vec<String> {
-        raw.get(key)
-            .and_then(Value::as_array)
-            .map(|a| {
-                a.iter()
-                    .filter_map(|v| v.as_str().map(str::to_string))
-                    .collect()
-            })
-            .unwrap_or_default()
-    };
     let file = path.file_name().map_or_else(
         || path.display().to_string(),
         |f| f.to_string_lossy().into(),
     );
-    for name in names("extensionsRequired") {
+    check_required(path, raw, &file)?;
+    let mut warnings = unsupported_used(raw, &file);
+    let high = raw.get("materials").map_or(0, high_sets);
+    if high > 0 {
+        warnings.push(format!(
+            "warning: {file} reads TEXCOORD_2 or above ({}): read from TEXCOORD_1",
+            plural(high, "texture")
+        ));
+    }
+    for (k, m) in materials(raw).enumerate() {
+        super::extension_numbers::check(path, k, m)?;
+    }
+    check_texture_indices(path, raw)?;
+    let morphs = morph_primitives(raw);
+    if morphs > 0 {
+        warnings.push(format!(
+            "warning: {file} has morph targets ({}): drawn without them",
+            plural(morphs, "primitive")
+        ));
+    }
+    Ok(warnings)
+}
+
+/// The strings of the array `key` of the file's root.
+fn names(raw: &Value, key: &str) -> Vec<String> {
+    raw.get(key)
+        .and_then(Value::as_array)
+        .map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The file's materials, as JSON.
+fn materials(raw: &Value) -> impl Iterator<Item = &Value> {
+    raw.get("materials")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+}
+
+/// Every extension the file requires is supported.
+fn check_required(path: &Path, raw: &Value, file: &str) -> Result<(), GltfError> {
+    for name in names(raw, "extensionsRequired") {
         if !SUPPORTED.contains(&name.as_str()) {
             return Err(GltfError::extension(
                 path,
@@ -72,199 +108,48 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             ));
         }
     }
-    let mut warnings = Vec::new();
-    let mut used = names("extensionsUsed");
+    Ok(())
+}
+
+/// A warning for each unsupported extension the file uses (and where).
+fn unsupported_used(raw: &Value, file: &str) -> Vec<String> {
+    let mut used = names(raw, "extensionsUsed");
     used.sort();
     used.dedup();
-    for name in used.iter().filter(|n| !SUPPORTED.contains(&n.as_str())) {
-        warnings.push(format!(
-            "warning: {file} uses {name} ({}): ignored",
-            where_used(raw, name)
-        ));
-    }
-    // Texture coordinate sets past TEXCOORD_1 (the vertex has two).
-    fn high_sets(v: &Value) -> usize {
-        match v {
-            Value::Object(m) => {
-                let here = m
-                    .get("texCoord")
-                    .and_then(Value::as_u64)
-                    .is_some_and(|k| k > 1) as usize;
-                here + m.values().map(high_sets).sum::<usize>()
-            }
-            Value::Array(a) => a.iter().map(high_sets).sum(),
-            _ => 0,
-        }
-    }
-    let high = raw.get("materials").map_or(0, high_sets);
-    if high > 0 {
-        warnings.push(format!(
-            "warning: {file} reads TEXCOORD_2 or above ({}): read from TEXCOORD_1",
-            plural(high, "texture")
-        ));
-    }
-    // The numbers of KHR_materials_ior and KHR_materials_specular, in the
-    // ranges their specifications give (ior 0 is a mirror's f0 of 1).
-    for (k, m) in raw
-        .get("materials")
-        .and_then(Value::as_array)
-        .into_iter()
-        .flatten()
-        .enumerate()
-    {
-        let ext = |name: &str, key: &str| {
-            m.get("extensions")
-                .and_then(|e| e.get(name))
-                .and_then(|x| x.get(key))
-        };
-        let bad = |what: &str, v: &Value, rule: &str| {
-            GltfError::new(
-                path,
-                format!("materials[{k}].extensions.{what} is {v}: {rule}"),
+    used.iter()
+        .filter(|n| !SUPPORTED.contains(&n.as_str()))
+        .map(|name| {
+            format!(
+                "warning: {file} uses {name} ({}): ignored",
+                where_used(raw, name)
             )
-        };
-        if let Some(v) = ext("KHR_materials_ior", "ior") {
-            let ok = v
-                .as_f64()
-                .is_some_and(|x| x == 0.0 || (x >= 1.0 && (x as f32).is_finite()));
-            if !ok {
-                return Err(bad(
-                    "KHR_materials_ior.ior",
-                    v,
-                    "it must be 0, or at least 1 and within 32-bit floats",
-                ));
-            }
+        })
+        .collect()
+}
+
+/// Texture coordinate sets past TEXCOORD_1 (the vertex has two) that `v`
+/// reads.
+fn high_sets(v: &Value) -> usize {
+    match v {
+        Value::Object(m) => {
+            let here = m
+                .get("texCoord")
+                .and_then(Value::as_u64)
+                .is_some_and(|k| k > 1) as usize;
+            here + m.values().map(high_sets).sum::<usize>()
         }
-        for (extension, key) in [
-            ("KHR_materials_clearcoat", "clearcoatFactor"),
-            ("KHR_materials_clearcoat", "clearcoatRoughnessFactor"),
-            ("KHR_materials_specular", "specularFactor"),
-            ("KHR_materials_transmission", "transmissionFactor"),
-            ("KHR_materials_iridescence", "iridescenceFactor"),
-            ("KHR_materials_anisotropy", "anisotropyStrength"),
-            (
-                "KHR_materials_diffuse_transmission",
-                "diffuseTransmissionFactor",
-            ),
-            ("KHR_materials_sheen", "sheenRoughnessFactor"),
-        ] {
-            if let Some(v) = ext(extension, key) {
-                if !v.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)) {
-                    return Err(bad(
-                        &format!("{extension}.{key}"),
-                        v,
-                        "it must lie in [0, 1]",
-                    ));
-                }
-            }
-        }
-        // Numbers of 0 or more (the attenuation distance: more than 0).
-        for (extension, key, zero) in [
-            ("KHR_materials_volume", "thicknessFactor", true),
-            ("KHR_materials_volume", "attenuationDistance", false),
-            ("KHR_materials_dispersion", "dispersion", true),
-            (
-                "KHR_materials_iridescence",
-                "iridescenceThicknessMinimum",
-                true,
-            ),
-            (
-                "KHR_materials_iridescence",
-                "iridescenceThicknessMaximum",
-                true,
-            ),
-        ] {
-            if let Some(v) = ext(extension, key) {
-                let ok = v
-                    .as_f64()
-                    .is_some_and(|x| (x > 0.0 || zero && x == 0.0) && (x as f32).is_finite());
-                if !ok {
-                    return Err(bad(
-                        &format!("{extension}.{key}"),
-                        v,
-                        if zero {
-                            "it must be 0 or more, within 32-bit floats"
-                        } else {
-                            "it must be more than 0, within 32-bit floats (leave it out for none)"
-                        },
-                    ));
-                }
-            }
-        }
-        if let Some(v) = ext("KHR_materials_anisotropy", "anisotropyRotation") {
-            if !v.as_f64().is_some_and(|x| (x as f32).is_finite()) {
-                return Err(bad(
-                    "KHR_materials_anisotropy.anisotropyRotation",
-                    v,
-                    "it must be a number of radians, within 32-bit floats",
-                ));
-            }
-        }
-        if let Some(v) = ext("KHR_materials_iridescence", "iridescenceIor") {
-            if !v
-                .as_f64()
-                .is_some_and(|x| x >= 1.0 && (x as f32).is_finite())
-            {
-                return Err(bad(
-                    "KHR_materials_iridescence.iridescenceIor",
-                    v,
-                    "it must be at least 1, within 32-bit floats",
-                ));
-            }
-        }
-        for (extension, key) in [
-            ("KHR_materials_volume", "attenuationColor"),
-            (
-                "KHR_materials_diffuse_transmission",
-                "diffuseTransmissionColorFactor",
-            ),
-            ("KHR_materials_sheen", "sheenColorFactor"),
-        ] {
-            let Some(v) = ext(extension, key) else {
-                continue;
-            };
-            let ok = v.as_array().is_some_and(|a| {
-                a.len() == 3
-                    && a.iter()
-                        .all(|x| x.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)))
-            });
-            if !ok {
-                return Err(bad(
-                    &format!("{extension}.{key}"),
-                    v,
-                    "it must be three numbers in [0, 1]",
-                ));
-            }
-        }
-        if let Some(v) = ext("KHR_materials_specular", "specularColorFactor") {
-            let ok = v.as_array().is_some_and(|a| {
-                a.len() == 3
-                    && a.iter().all(|x| {
-                        x.as_f64()
-                            .is_some_and(|x| x >= 0.0 && (x as f32).is_finite())
-                    })
-            });
-            if !ok {
-                return Err(bad(
-                    "KHR_materials_specular.specularColorFactor",
-                    v,
-                    "it must be three numbers of 0 or more, within 32-bit floats",
-                ));
-            }
-        }
+        Value::Array(a) => a.iter().map(high_sets).sum(),
+        _ => 0,
     }
-    // The extensions' texture infos name textures the file has.
+}
+
+/// The extensions' texture infos name textures the file has.
+fn check_texture_indices(path: &Path, raw: &Value) -> Result<(), GltfError> {
     let textures = raw
         .get("textures")
         .and_then(Value::as_array)
         .map_or(0, Vec::len);
-    for (k, m) in raw
-        .get("materials")
-        .and_then(Value::as_array)
-        .into_iter()
-        .flatten()
-        .enumerate()
-    {
+    for (k, m) in materials(raw).enumerate() {
         for &(_, extension, key) in super::material::EXTENSION_TEXTURES {
             let Some(info) = m
                 .get("extensions")
@@ -289,8 +174,12 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
             }
         }
     }
-    let morphs = raw
-        .get("meshes")
+    Ok(())
+}
+
+/// How many primitives have morph targets.
+fn morph_primitives(raw: &Value) -> usize {
+    raw.get("meshes")
         .and_then(Value::as_array)
         .map_or(0, |meshes| {
             meshes
@@ -299,14 +188,7 @@ pub(super) fn check(path: &Path, raw: &Value) -> Result<Vec<String>, GltfError> 
                 .flatten()
                 .filter(|p| p.get("targets").is_some())
                 .count()
-        });
-    if morphs > 0 {
-        warnings.push(format!(
-            "warning: {file} has morph targets ({}): drawn without them",
-            plural(morphs, "primitive")
-        ));
-    }
-    Ok(warnings)
+        })
 }
 
 fn plural(n: usize, what: &str) -> String {

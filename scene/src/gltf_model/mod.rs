@@ -23,6 +23,7 @@ mod budget;
 mod camera;
 mod demo;
 mod error;
+mod extension_numbers;
 pub mod extensions;
 mod guard;
 mod image_limits;
