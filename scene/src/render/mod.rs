@@ -3,7 +3,6 @@
 //! metallic–roughness pass ([`gltf_objects`]), and the environment's sky
 //! behind them.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -12,24 +11,21 @@ use std::sync::Arc;
 
 use lanterna::glam::{Mat4, Vec3};
 use lanterna::graph::{GraphRunner, ImageHandle, ImageInfo, Output, RenderGraph};
-use lanterna::Mesh;
-use lanterna::{vk, Buffer, Context, Image, Indices, Result, Sampler, SamplerDesc, Topology};
+use lanterna::{vk, Buffer, Context, Image, Result, Sampler, SamplerDesc};
 use lanterna_passes::ibl::{Environment, Ibl};
-use lanterna_passes::lighting::variant::{self, VariantDesc};
-use lanterna_passes::lighting::{
-    Ambient, ForwardLighting, ForwardVariant, Instance, Material, SceneUniform, Shading, TextureSet,
-};
+use lanterna_passes::lighting::{Ambient, ForwardLighting, SceneUniform, Shading};
 use lanterna_passes::prefilter::{EnvironmentMaps, Prefilter, LEVELS};
-use lanterna_passes::shapes::LitVertex;
 use lanterna_passes::skybox::Skybox;
 use lanterna_passes::tonemap::{self, ToneMapping, TonemapPass};
 
-use crate::{AmbientModel, Scene, SceneMesh};
+use crate::Scene;
 
 mod forward;
 mod gltf_objects;
+mod prepare;
 
-use gltf_objects::{scene_mesh_geometry, shape_geometry, GltfObjects};
+use gltf_objects::GltfObjects;
+use prepare::Prepared;
 
 /// What a render measured besides the image.
 #[derive(Debug, Clone, Default)]
@@ -43,25 +39,11 @@ pub struct RenderStats {
     pub overlap: Option<lanterna::graph::Overlap>,
 }
 
-struct Prepared {
-    mesh: Mesh,
-    material: Buffer,
-    /// Its values, which a specialized variant holds as constants.
-    values: Material,
-    textures: Option<(Option<Image>, Option<Image>)>,
-    /// Every instance of the mesh only moves (no scale, no rotation).
-    translated: bool,
-    variant: Option<ForwardVariant>,
-}
-
-/// The most specialized variants a scene compiles; a scene that would need
-/// more (many materials) draws with the generic shaders, which start faster
-/// than that many pipelines.
-pub const MAX_VARIANTS: usize = 16;
+pub use prepare::MAX_VARIANTS;
 
 /// An environment filtered once on a context: its irradiance cubemap, its
 /// prefiltered specular maps and its sky, for any number of scenes
-/// ([`AmbientModel::Filtered`]) — a viewer or a gallery that draws many
+/// ([`AmbientModel::Filtered`](crate::AmbientModel::Filtered)) — a viewer or a gallery that draws many
 /// models under one sky filters it once, not once a model.
 pub struct FilteredEnvironment {
     irradiance: Arc<Image>,
@@ -135,188 +117,14 @@ impl SceneRenderer {
         shading: Shading,
     ) -> Result<Self> {
         let forward = ForwardLighting::new(ctx)?;
-        let ibl = Ibl::new(ctx)?;
-        let progress = |what: &str| eprintln!("lanterna: {what}");
-        let (ambient, irradiance) = match &scene.ambient {
-            AmbientModel::Plain(a) => (*a, None),
-            AmbientModel::Sh2(env) => {
-                progress("projecting the environment onto spherical harmonics");
-                (Ambient::Sh2(ibl.project_sh(ctx, env)?), None)
-            }
-            AmbientModel::Cubemap(env) => {
-                progress("filtering the environment into an irradiance cubemap");
-                (
-                    Ambient::Cubemap(|_| Vec3::ZERO),
-                    Some(Arc::new(ibl.irradiance_cubemap(ctx, env, 16)?)),
-                )
-            }
-            AmbientModel::Filtered(f) => {
-                (Ambient::Cubemap(|_| Vec3::ZERO), Some(f.irradiance.clone()))
-            }
-        };
+        let (ambient, irradiance) = prepare::ambient_of(ctx, &scene.ambient)?;
         let sampler = Sampler::new(ctx, SamplerDesc::LINEAR_REPEAT)?;
         let msaa = supported_msaa(ctx, scene.msaa);
-        // One mesh (with its instances) per (mesh, material) pair.
-        let mut groups: BTreeMap<(String, Option<String>), Vec<Instance>> = BTreeMap::new();
-        for (mesh, material, t) in &scene.instances {
-            groups
-                .entry((mesh.clone(), material.clone()))
-                .or_default()
-                .push(*t);
-        }
-        let mut prepared = Vec::new();
-        let mut gltf: Option<GltfObjects> = None;
-        for ((mesh_name, material_name), instances) in &groups {
-            let override_material = material_name.as_ref().and_then(|m| scene.materials.get(m));
-            let pbr_material = material_name
-                .as_ref()
-                .and_then(|m| scene.pbr_materials.get(m));
-            if let Some(pbr) = pbr_material {
-                // A metallic–roughness material from the scene file: the
-                // mesh's triangles drawn by the PBR pass.
-                let g = match gltf.as_mut() {
-                    Some(g) => g,
-                    None => gltf.insert(GltfObjects::new(ctx, slots, msaa > 1)?),
-                };
-                for (vertices, indices, topology) in scene_mesh_geometry(&scene.meshes[mesh_name]) {
-                    g.add_mesh(
-                        ctx,
-                        mesh_name,
-                        &vertices,
-                        indices.as_ref(),
-                        topology,
-                        *pbr,
-                        instances,
-                    )?;
-                }
-                continue;
-            }
-            match &scene.meshes[mesh_name] {
-                SceneMesh::Shape(shape) => {
-                    let (v, i) = shape_geometry(*shape);
-                    let mesh = Mesh::new(
-                        ctx,
-                        mesh_name,
-                        &v,
-                        Some(&Indices::U32(i)),
-                        Topology::TRIANGLE_LIST,
-                    )?
-                    .with_instances(ctx, mesh_name, instances)?;
-                    let values = *override_material
-                        .expect("procedural instances have a material (checked at load)");
-                    let material = forward.material_buffer(ctx, &values)?;
-                    prepared.push(Prepared {
-                        mesh,
-                        material,
-                        values,
-                        textures: None,
-                        translated: instances.iter().all(Instance::is_translation),
-                        variant: None,
-                    });
-                }
-                SceneMesh::Gltf(model) => {
-                    let Some(values) = override_material.copied() else {
-                        // The file's own materials: metallic–roughness.
-                        if gltf.is_none() {
-                            gltf = Some(GltfObjects::new(ctx, slots, msaa > 1)?);
-                        }
-                        if let Some(g) = gltf.as_mut() {
-                            g.add(ctx, mesh_name, model, instances)?;
-                        }
-                        continue;
-                    };
-                    // A scene file's material over a glTF mesh: the
-                    // forward (Phong) pass, the primitives' triangles with
-                    // position, normal and uv.
-                    for p in &model.primitives {
-                        use lanterna::Primitive as Kind;
-                        if !matches!(
-                            p.topology.primitive,
-                            Kind::TriangleList | Kind::TriangleStrip
-                        ) {
-                            continue;
-                        }
-                        let v: Vec<LitVertex> = p
-                            .vertices
-                            .iter()
-                            .map(|v| LitVertex {
-                                position: v.position.into(),
-                                normal: v.normal.into(),
-                                uv: v.uv0.into(),
-                            })
-                            .collect();
-                        let mesh = Mesh::new(ctx, mesh_name, &v, p.indices.as_ref(), p.topology)?
-                            .with_instances(ctx, mesh_name, instances)?;
-                        let material = forward.material_buffer(ctx, &values)?;
-                        prepared.push(Prepared {
-                            mesh,
-                            material,
-                            values,
-                            textures: None,
-                            translated: instances.iter().all(Instance::is_translation),
-                            variant: None,
-                        });
-                    }
-                }
-            }
-        }
+        let (mut prepared, gltf) = prepare::objects(ctx, &forward, scene, (slots, msaa))?;
         if shading == Shading::Specialized {
-            let texture_set = |p: &Prepared| {
-                p.textures.as_ref().map(|(d, e)| TextureSet {
-                    diffuse: d.is_some(),
-                    emission: e.is_some(),
-                    normal: false,
-                })
-            };
-            fn desc<'p>(
-                lights: &'p [lanterna_passes::lighting::Light],
-                ambient: &'p Ambient,
-                p: &'p Prepared,
-                textures: Option<TextureSet>,
-            ) -> VariantDesc<'p> {
-                VariantDesc::forward(lights, ambient, &p.values)
-                    .textured(textures)
-                    .translated(p.translated)
-            }
-            let mut keys = std::collections::HashSet::new();
-            for p in &prepared {
-                keys.insert(variant::defines(&desc(
-                    &scene.lights,
-                    &ambient,
-                    p,
-                    texture_set(p),
-                ))?);
-            }
-            if keys.len() <= MAX_VARIANTS {
-                for p in prepared.iter_mut() {
-                    let v = forward
-                        .specialize_desc(ctx, &desc(&scene.lights, &ambient, p, texture_set(p)))?;
-                    p.variant = Some(v);
-                }
-            } else {
-                progress(&format!(
-                    "{} distinct materials, more than {MAX_VARIANTS} specialized variants: \
-                     drawing with the generic shaders",
-                    keys.len()
-                ));
-            }
+            prepare::specialize(ctx, &forward, (&scene.lights, &ambient), &mut prepared)?;
         }
-        let environment: Option<&Environment> = match &scene.ambient {
-            AmbientModel::Sh2(env) | AmbientModel::Cubemap(env) => Some(env),
-            AmbientModel::Plain(_) | AmbientModel::Filtered(_) => None,
-        };
-        let maps = match (environment, &scene.ambient) {
-            (_, AmbientModel::Filtered(f)) => Some(f.maps.clone()),
-            (Some(env), _) if gltf.is_some() || scene.background => {
-                progress("prefiltering the environment for specular light and the sky");
-                Some(Arc::new(Prefilter::new(ctx)?.maps(ctx, env)?))
-            }
-            _ => None,
-        };
-        let skybox = match &maps {
-            Some(_) if scene.background => Some(Skybox::new(ctx)?),
-            _ => None,
-        };
+        let (maps, skybox) = prepare::environment_maps(ctx, scene, gltf.is_some())?;
         let levels = if maps.is_some() { LEVELS } else { 0 };
         let uniform = SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?
             .with_prefiltered(levels);
