@@ -452,54 +452,23 @@ mod tests {
         out
     }
 
-    /// Knots of files that import each other which are known and still to
-    /// be untied (each is one step of the house's tidying): the test fails
-    /// on any other knot, and on a listed one that is gone, so this list
-    /// only shrinks and always says what is left.
-    const KNOWN_KNOTS: &[&[&str]] = &[
-        &["glsl/src/compile.rs", "glsl/src/module.rs"],
-        &[
-            "passes/src/lighting/pbr.rs",
-            "passes/src/lighting/pbr_equations/mod.rs",
-            "passes/src/lighting/pbr_material.rs",
-        ],
-    ];
-
     #[test]
     fn no_files_import_each_other_in_any_crate() {
         let dirs = crate_dirs();
-        assert!(!dirs.is_empty());
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-        let mut found = Vec::new();
-        for src in &dirs {
-            found.extend(knots(&edges(src), root));
-        }
-        let known: Vec<Vec<String>> = KNOWN_KNOTS
-            .iter()
-            .map(|k| k.iter().map(|s| s.to_string()).collect())
-            .collect();
-        let new: Vec<String> = found
-            .iter()
-            .filter(|k| !known.contains(k))
-            .map(|k| k.join(" ↔ "))
-            .collect();
         assert!(
-            new.is_empty(),
-            "files that import each other:\n{}",
-            new.join("\n")
+            dirs.len() > 5,
+            "the workspace's crates were found: {dirs:?}"
         );
-        // A file list is only checked where its crate is (a packaged crate
-        // has no siblings).
-        let untied: Vec<String> = known
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        let found: Vec<String> = dirs
             .iter()
-            .filter(|k| dirs.iter().any(|d| root.join(&k[0]).starts_with(d)))
-            .filter(|k| !found.contains(k))
+            .flat_map(|src| knots(&edges(src), root))
             .map(|k| k.join(" ↔ "))
             .collect();
         assert!(
-            untied.is_empty(),
-            "these knots are untied now: take them off KNOWN_KNOTS:\n{}",
-            untied.join("\n")
+            found.is_empty(),
+            "files that import each other (move what both need below both):\n{}",
+            found.join("\n")
         );
     }
 

@@ -164,7 +164,7 @@ pub struct GlslOptions {
     /// directory) and `#include <file>` look in, in order.
     pub include_path: Vec<PathBuf>,
     /// The directory of the source, for `#include "file"` relative to it
-    /// (set by [`compile_file`]); `None`: the current directory.
+    /// (set by [`compile_file`](crate::compile_file)); `None`: the current directory.
     pub dir: Option<PathBuf>,
     /// Macros defined before the first line, as `#define NAME VALUE`.
     pub defines: Vec<(String, String)>,
@@ -201,44 +201,8 @@ pub fn compile(
     )
 }
 
-/// Reads and compiles the GLSL file at `path`, its stage from its
-/// extension (`.vert`, `.frag`, `.comp`), includes relative to it first.
-pub fn compile_file(path: &Path, options: &GlslOptions) -> Result<Vec<u32>, CompileError> {
-    Ok(compile_file_expanded(path, options)?.0)
-}
-
-/// [`compile_file`], also giving the expanded source (with the files it
-/// read).
-pub fn compile_file_expanded(
-    path: &Path,
-    options: &GlslOptions,
-) -> Result<(Vec<u32>, Expanded), CompileError> {
-    let stage = ShaderStage::of_file(path)?;
-    compile_file_as(path, stage, options).map_err(merge)
-}
-
-/// Compiles the GLSL file at `path` as `stage` (whatever its extension),
-/// its `#include`s expanded; every error, each with its own file, line and
-/// column (naga reports several parse errors at once).
-pub fn compile_file_as(
-    path: &Path,
-    stage: ShaderStage,
-    options: &GlslOptions,
-) -> Result<(Vec<u32>, Expanded), Vec<CompileError>> {
-    let module = crate::GlslModule::parse_file(path, stage, options)?;
-    if let Some(c) = module.constants().first() {
-        return Err(vec![with_constants(
-            &path.display().to_string(),
-            stage,
-            c.name.as_deref().unwrap_or("a constant"),
-        )]);
-    }
-    let words = module.spirv(&[]).map_err(|e| vec![e])?;
-    Ok((words, module.expanded().clone()))
-}
-
 /// The error of a plain compile of a shader with specialization constants.
-fn with_constants(name: &str, stage: ShaderStage, what: &str) -> CompileError {
+pub(crate) fn with_constants(name: &str, stage: ShaderStage, what: &str) -> CompileError {
     CompileError {
         name: name.to_string(),
         stage,
@@ -280,7 +244,7 @@ fn compile_expanded(
 
 /// Errors as one: the first's place, every message (what the one-error
 /// functions report).
-fn merge(mut errors: Vec<CompileError>) -> CompileError {
+pub(crate) fn merge(mut errors: Vec<CompileError>) -> CompileError {
     if errors.is_empty() {
         return CompileError {
             name: String::new(),

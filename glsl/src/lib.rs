@@ -40,12 +40,14 @@
 
 pub mod build;
 mod compile;
+mod file;
 mod include;
 mod module;
 
 pub use compile::{
-    compile, compile_file, compile_file_as, compile_file_expanded, compile_glsl, compile_glsl_with,
-    CompileError, CompilePhase, GlslOptions, ShaderStage, SPIRV_VERSION,
+    compile, compile_glsl, compile_glsl_with, CompileError, CompilePhase, GlslOptions, ShaderStage,
+    SPIRV_VERSION,
 };
+pub use file::{compile_file, compile_file_as, compile_file_expanded};
 pub use include::{expand, read_source, Expanded, IncludeError, SOURCE_FILE_LIMIT};
 pub use module::{Constant, ConstantType, GlslModule, GlslSource};

@@ -8,6 +8,7 @@ pub mod equations;
 pub mod forward;
 mod forward_pass;
 pub mod pbr;
+mod pbr_draw;
 pub mod pbr_equations;
 pub mod pbr_material;
 mod texture_slot;

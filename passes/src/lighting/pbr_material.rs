@@ -1,16 +1,12 @@
 //! glTF 2.0 materials on the metallic–roughness pass: the vertex every glTF
 //! primitive is drawn with ([`GltfVertex`]), the material's factors, modes
-//! and texture slots ([`PbrMaterial`]), its uniform block, and the declared
-//! draw ([`PbrLighting::draw`]) with the pipeline state the
-//! material asks for (culling unless double-sided, the winding a mirrored
-//! transform flips, blending for BLEND).
+//! and texture slots ([`PbrMaterial`]) and its uniform block; the declared
+//! draw with the pipeline state the material asks for is
+//! [`PbrLighting::draw`](super::PbrLighting::draw) (`pbr_draw.rs`).
 
 use lanterna::glam::{Vec3, Vec4};
-use lanterna::graph::Draw;
-use lanterna::{vk, Blend, Buffer, Context, Image, Mesh, Result, Sampler, Vertex};
+use lanterna::{Image, Sampler, Vertex};
 
-use super::forward::uniform;
-use super::pbr::{EnvironmentLight, PbrLighting};
 pub use super::texture_slot::{TextureSlot, TextureUse};
 
 /// The vertex of glTF primitives (72 bytes): position, normal, tangent
@@ -357,99 +353,4 @@ pub struct Orientation {
     /// Its node transform has a negative determinant (mirrored): the
     /// front faces wind clockwise.
     pub mirrored: bool,
-}
-
-impl PbrLighting {
-    /// A uniform buffer holding `material`'s block, for [`PbrLighting::draw`].
-    pub fn material_buffer(&self, ctx: &Context, material: &PbrMaterial) -> Result<Buffer> {
-        uniform(
-            ctx,
-            "gltf material",
-            bytemuck::bytes_of(&PbrMaterialBlock::from(material)),
-        )
-    }
-
-    /// The declared draw of `mesh` with `material` (whose block is in
-    /// `material_buffer`). Add it to a graphics pass with a depth
-    /// attachment.
-    ///
-    /// - **Vertex inputs** (`shaders/glsl/gltf.vert`): binding 0 per vertex,
-    ///   [`GltfVertex`]: `vec3 inPosition` (location 0), `vec3 inNormal`
-    ///   (1), `vec4 inTangent` (2), `vec2 inUV0` (3), `vec2 inUV1` (4),
-    ///   `vec4 inColor` (5); binding 1 per instance,
-    ///   [`Instance`](super::Instance): `vec3 inOffset` (6), `float
-    ///   inScale` (7), `vec4 inRotation` (8).
-    /// - **Culling and winding:** back faces culled, front faces
-    ///   counter-clockwise (clockwise when `orientation.mirrored`); a
-    ///   `double_sided` material culls nothing and lights back faces from
-    ///   behind. The returned [`Draw`]'s `.cull(..)` / `.front_face(..)`
-    ///   override either.
-    /// - **Blending:** BLEND blends "over" and writes no depth; MASK
-    ///   discards below the cutoff (alpha-to-coverage when the material
-    ///   asks). Unused texture slots bind 1×1 white images.
-    #[allow(clippy::too_many_arguments)]
-    pub fn draw<'a>(
-        &'a self,
-        mesh: &'a Mesh,
-        scene: &'a Buffer,
-        material: &PbrMaterial,
-        material_buffer: &'a Buffer,
-        textures: &PbrTextures<'a>,
-        light: EnvironmentLight<'a>,
-        orientation: Orientation,
-    ) -> Draw<'a> {
-        // The extensions' shader only for the materials that use one: the
-        // smaller shader compiles and runs faster.
-        let extended = material.uses_extensions();
-        let fragment = if extended {
-            &self.gltf_fragment_extended
-        } else {
-            &self.gltf_fragment
-        };
-        let mut draw = Draw::new(&self.gltf_vertex, fragment, mesh)
-            .buffer("scene", scene)
-            .buffer("material", material_buffer)
-            .external_image("irradiance", light.irradiance.unwrap_or(&self.black_cube))
-            .external_image("prefiltered", light.prefiltered.unwrap_or(&self.black_cube))
-            .external_image("splitSum", &self.table)
-            .sampler("linear", &self.linear);
-        if extended {
-            // What a transmissive surface sees through itself: the scene
-            // drawn before it (white where there is none: nothing samples
-            // it then).
-            draw = match light.transmitted {
-                Some(scene) if material.transmission > 0.0 => draw.texture("transmitted", scene),
-                _ => draw.external_image("transmitted", &self.white),
-            };
-            draw = draw.external_image("sheenAlbedo", &self.sheen_table);
-        }
-        let slots = if extended {
-            &TextureSlot::ALL[..]
-        } else {
-            &TextureSlot::ALL[..TextureSlot::CORE]
-        };
-        for &s in slots {
-            let (image, sampler) = match textures.slots[s as usize] {
-                Some((i, sm)) if material.textures[s as usize].is_some() => (i, sm),
-                _ => (&self.white, &self.linear),
-            };
-            draw = draw
-                .external_image(s.texture_name(), image)
-                .sampler(s.sampler_name(), sampler);
-        }
-        if !material.double_sided {
-            draw = draw.cull(vk::CullModeFlags::BACK);
-        }
-        if orientation.mirrored {
-            draw = draw.front_face(vk::FrontFace::CLOCKWISE);
-        }
-        match material.alpha {
-            AlphaMode::Blend => draw = draw.blend(Blend::Alpha),
-            // Cut-out edges smoothed under MSAA.
-            AlphaMode::Mask(_) if material.alpha_to_coverage => draw = draw.alpha_to_coverage(true),
-            AlphaMode::Mask(_) => {}
-            AlphaMode::Opaque => {}
-        }
-        draw
-    }
 }
