@@ -1,6 +1,7 @@
 //! The crate's layers, lowest first, and a test that holds the code to
 //! them: a module may `use crate::` only modules of lower rank, and the
-//! files of one directory may not import each other in a circle.
+//! files of one directory may not import each other in a circle
+//! (`file_circles.rs` checks that for every file of every crate).
 //!
 //! | rank | modules | what |
 //! |---|---|---|
@@ -52,7 +53,6 @@ pub(crate) const ORDER: &[&str] = &[
 
 #[cfg(test)]
 mod tests {
-    use std::collections::{BTreeMap, BTreeSet};
     use std::path::{Path, PathBuf};
 
     use super::ORDER;
@@ -184,14 +184,12 @@ mod tests {
     }
 
     #[test]
-    fn modules_use_only_lower_layers_and_siblings_form_no_circle() {
+    fn modules_use_only_lower_layers() {
         let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
         let mut all = Vec::new();
         files(&src, &mut all);
         let rank = |m: &str| ORDER.iter().position(|o| *o == m);
         let mut wrong = Vec::new();
-        // Per directory: file (module) → siblings it uses.
-        let mut siblings: BTreeMap<PathBuf, BTreeMap<String, BTreeSet<String>>> = BTreeMap::new();
         for file in &all {
             let rel = file.strip_prefix(&src).unwrap();
             let top = rel
@@ -216,25 +214,6 @@ mod tests {
                         _ => wrong.push(format!("{}: use {u}", rel.display())),
                     }
                 }
-                if let Some(rest) = u.strip_prefix("super::") {
-                    let target: String = rest
-                        .chars()
-                        .take_while(|c| c.is_alphanumeric() || *c == '_')
-                        .collect();
-                    let name = file.file_stem().unwrap().to_string_lossy().into_owned();
-                    let dir = file.parent().unwrap();
-                    let is_file =
-                        dir.join(format!("{target}.rs")).exists() || dir.join(&target).is_dir();
-                    if name == "mod" || !is_file {
-                        continue;
-                    }
-                    siblings
-                        .entry(file.parent().unwrap().to_path_buf())
-                        .or_default()
-                        .entry(name)
-                        .or_default()
-                        .insert(target);
-                }
             }
         }
         assert!(
@@ -242,42 +221,6 @@ mod tests {
             "imports against the layers of layers.rs:\n{}",
             wrong.join("\n")
         );
-        // A circle among sibling files: depth-first search for a back edge.
-        for (dir, edges) in &siblings {
-            fn visit(
-                n: &str,
-                edges: &BTreeMap<String, BTreeSet<String>>,
-                path: &mut Vec<String>,
-                done: &mut BTreeSet<String>,
-            ) -> Option<Vec<String>> {
-                if let Some(i) = path.iter().position(|p| p == n) {
-                    let mut c = path[i..].to_vec();
-                    c.push(n.to_string());
-                    return Some(c);
-                }
-                if !done.insert(n.to_string()) {
-                    return None;
-                }
-                path.push(n.to_string());
-                for m in edges.get(n).into_iter().flatten() {
-                    if let Some(c) = visit(m, edges, path, done) {
-                        return Some(c);
-                    }
-                }
-                path.pop();
-                None
-            }
-            let mut done = BTreeSet::new();
-            for n in edges.keys() {
-                if let Some(c) = visit(n, edges, &mut Vec::new(), &mut done) {
-                    panic!(
-                        "files of {} import each other in a circle: {}",
-                        dir.display(),
-                        c.join(" → ")
-                    );
-                }
-            }
-        }
         assert!(ORDER.len() >= 15, "the table lists every module");
     }
 }

@@ -39,6 +39,28 @@ pub(super) struct Prepared {
     pub(super) variant: Option<ForwardVariant>,
 }
 
+impl Prepared {
+    /// `mesh` with its instances under the scene material `values`, on the
+    /// forward pass (untextured, generic until specialized).
+    fn forward(
+        ctx: &Context,
+        forward: &ForwardLighting,
+        mesh: Mesh,
+        values: Material,
+        instances: &[Instance],
+    ) -> Result<Self> {
+        Ok(Prepared {
+            material: forward.material_buffer(ctx, &values)?,
+            mesh,
+            values,
+            textures: None,
+            translated: instances.iter().all(Instance::is_translation),
+            variant: None,
+        })
+    }
+}
+
+/// Says a slow step on stderr.
 fn progress(what: &str) {
     eprintln!("lanterna: {what}");
 }
@@ -125,15 +147,7 @@ pub(super) fn objects(
                 .with_instances(ctx, mesh_name, instances)?;
                 let values = *override_material
                     .expect("procedural instances have a material (checked at load)");
-                let material = forward.material_buffer(ctx, &values)?;
-                prepared.push(Prepared {
-                    mesh,
-                    material,
-                    values,
-                    textures: None,
-                    translated: instances.iter().all(Instance::is_translation),
-                    variant: None,
-                });
+                prepared.push(Prepared::forward(ctx, forward, mesh, values, instances)?);
             }
             SceneMesh::Gltf(model) => {
                 let Some(values) = override_material.copied() else {
@@ -168,15 +182,7 @@ pub(super) fn objects(
                         .collect();
                     let mesh = Mesh::new(ctx, mesh_name, &v, p.indices.as_ref(), p.topology)?
                         .with_instances(ctx, mesh_name, instances)?;
-                    let material = forward.material_buffer(ctx, &values)?;
-                    prepared.push(Prepared {
-                        mesh,
-                        material,
-                        values,
-                        textures: None,
-                        translated: instances.iter().all(Instance::is_translation),
-                        variant: None,
-                    });
+                    prepared.push(Prepared::forward(ctx, forward, mesh, values, instances)?);
                 }
             }
         }
