@@ -201,10 +201,11 @@ fn main() -> ExitCode {
                     "declared" => lanterna_passes::many_draws::Feed::Declared,
                     "closure" => lanterna_passes::many_draws::Feed::Closure,
                     "uniform" => lanterna_passes::many_draws::Feed::Uniform,
+                    "named" => lanterna_passes::many_draws::Feed::Named,
                     other => {
                         eprintln!(
                             "lanterna bench many-draws: unknown feed '{other}' (known: declared, \
-                             closure, uniform)"
+                             closure, uniform, named)"
                         );
                         return ExitCode::from(2);
                     }

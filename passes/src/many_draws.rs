@@ -54,6 +54,9 @@ pub enum Feed {
     Closure,
     /// N declared draws, each with [`Draw::uniform_data`] (256 bytes).
     Uniform,
+    /// N declared [`Draw`]s as a new user writes them: each names the
+    /// camera itself ([`Draw::buffer`]) and pushes its data.
+    Named,
 }
 
 impl Feed {
@@ -63,6 +66,7 @@ impl Feed {
             Feed::Declared => "declared",
             Feed::Closure => "closure",
             Feed::Uniform => "uniform",
+            Feed::Named => "named",
         }
     }
 }
@@ -201,6 +205,16 @@ impl ManyDraws {
                         let o = object(i, n, frame);
                         pass = pass.draw(
                             Draw::new(&self.vertex, &self.fragment, &self.mesh)
+                                .push_constants(bytemuck::bytes_of(&o)),
+                        );
+                    }
+                }
+                Feed::Named => {
+                    for i in first..last {
+                        let o = object(i, n, frame);
+                        pass = pass.draw(
+                            Draw::new(&self.vertex, &self.fragment, &self.mesh)
+                                .buffer("camera", &self.camera)
                                 .push_constants(bytemuck::bytes_of(&o)),
                         );
                     }

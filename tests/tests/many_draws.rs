@@ -376,3 +376,17 @@ fn pass_bindings_and_per_draw_data_are_checked() {
         text[2]
     );
 }
+
+#[test]
+fn a_runner_on_a_cpu_device_records_on_one_thread_by_default() {
+    let (threads, device) = sync(|ctx| {
+        let runner = GraphRunner::new(ctx)?;
+        Ok((runner.recording_threads(), ctx.device_info().device_type))
+    });
+    if device == vk::PhysicalDeviceType::CPU {
+        // Its rasterizer runs on the same cores: more threads only compete.
+        assert_eq!(threads, 1);
+    } else {
+        assert!(threads >= 1);
+    }
+}

@@ -6,6 +6,63 @@ use crate::graph::declare::desc::{BufferHandle, ImageHandle};
 use crate::memory::{Buffer, Image, Sampler};
 use crate::pipeline::ResourceLayout;
 
+/// A binding's shader-resource name: in place up to 23 bytes (no
+/// allocation, as every name Lanterna's shaders use), on the heap past that.
+pub(crate) type BindingName = smol_str::SmolStr;
+
+/// A named binding: the shader resource's name and what it is bound to.
+pub(crate) type Named<'a> = (BindingName, Bound<'a>);
+
+/// A declared draw's bindings: two in place, more on the heap (an enum
+/// over `ArrayVec`, not a `SmallVec`, so that a graph stays covariant in
+/// the lifetime of what it borrows).
+#[derive(Debug, Clone)]
+pub(crate) enum DrawBindings<'a> {
+    Inline(arrayvec::ArrayVec<Named<'a>, 2>),
+    Heap(Vec<Named<'a>>),
+}
+
+impl<'a> DrawBindings<'a> {
+    /// No bindings.
+    pub(crate) fn new() -> Self {
+        DrawBindings::Inline(arrayvec::ArrayVec::new())
+    }
+
+    /// Adds one, moving to the heap past two.
+    pub(crate) fn push(&mut self, named: Named<'a>) {
+        match self {
+            DrawBindings::Inline(inline) => {
+                if let Err(full) = inline.try_push(named) {
+                    let mut heap: Vec<Named<'a>> = inline.drain(..).collect();
+                    heap.push(full.element());
+                    *self = DrawBindings::Heap(heap);
+                }
+            }
+            DrawBindings::Heap(heap) => heap.push(named),
+        }
+    }
+}
+
+impl<'s, 'a> IntoIterator for &'s DrawBindings<'a> {
+    type Item = &'s Named<'a>;
+    type IntoIter = std::slice::Iter<'s, Named<'a>>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+impl<'a> std::ops::Deref for DrawBindings<'a> {
+    type Target = [Named<'a>];
+
+    fn deref(&self) -> &Self::Target {
+        match self {
+            DrawBindings::Inline(inline) => inline,
+            DrawBindings::Heap(heap) => heap,
+        }
+    }
+}
+
 /// What a named shader resource of a declared draw, a pass's shared
 /// bindings ([`PassBuilder::bind`](crate::graph::PassBuilder::bind)) or a dispatch
 /// is bound to. Made from a `&Buffer`, `&Image`, `&Sampler` (the

@@ -25,7 +25,7 @@ pub struct RenderGraph<'a> {
     pub(crate) draws: Vec<Vec<crate::graph::declare::draw::Draw<'a>>>,
     pub(crate) dispatches: Vec<Vec<crate::graph::declare::dispatch::Dispatch<'a>>>,
     /// Each pass's bindings shared by all its declared draws.
-    pub(crate) pass_bindings: Vec<Vec<(String, crate::graph::declare::bound::Bound<'a>)>>,
+    pub(crate) pass_bindings: Vec<Vec<crate::graph::declare::bound::Named<'a>>>,
     /// Passes whose declared draws keep their declaration order.
     pub(crate) in_order: Vec<bool>,
     pub(crate) imported: Vec<Option<Imported<'a>>>,

@@ -4,7 +4,7 @@
 
 use ash::vk;
 
-use crate::graph::declare::bound::Bound;
+use crate::graph::declare::bound::{BindingName, Bound, DrawBindings};
 use crate::graph::declare::desc::{BufferHandle, ImageHandle};
 use crate::memory::{Buffer, Image, Sampler};
 use crate::mesh::Mesh;
@@ -58,7 +58,7 @@ pub struct Draw<'a> {
     pub(crate) vertex: &'a ShaderModule,
     pub(crate) fragment: &'a ShaderModule,
     pub(crate) mesh: &'a Mesh,
-    pub(crate) bindings: Vec<(String, Bound<'a>)>,
+    pub(crate) bindings: DrawBindings<'a>,
     pub(crate) push: Bytes,
     /// Per-draw uniform data: the block's name and its bytes, written into
     /// the frame's uniform arena.
@@ -79,7 +79,7 @@ impl<'a> Draw<'a> {
             vertex,
             fragment,
             mesh,
-            bindings: Vec::new(),
+            bindings: DrawBindings::new(),
             push: Bytes::default(),
             uniform: None,
             instances: mesh.instance_count,
@@ -110,34 +110,35 @@ impl<'a> Draw<'a> {
     /// Samples graph image `image` as the texture named `name`.
     pub fn texture(mut self, name: &str, image: ImageHandle) -> Self {
         self.bindings
-            .push((name.to_string(), Bound::GraphImage(image)));
+            .push((BindingName::new(name), Bound::GraphImage(image)));
         self
     }
 
     /// Reads graph buffer `buffer` as the storage buffer named `name`.
     pub fn storage(mut self, name: &str, buffer: BufferHandle) -> Self {
         self.bindings
-            .push((name.to_string(), Bound::GraphBuffer(buffer)));
+            .push((BindingName::new(name), Bound::GraphBuffer(buffer)));
         self
     }
 
     /// Binds an application image (already in `SHADER_READ_ONLY_OPTIMAL`).
     pub fn external_image(mut self, name: &str, image: &'a Image) -> Self {
-        self.bindings.push((name.to_string(), Bound::Image(image)));
+        self.bindings
+            .push((BindingName::new(name), Bound::Image(image)));
         self
     }
 
     /// Binds an application buffer (uniform or storage) by name.
     pub fn buffer(mut self, name: &str, buffer: &'a Buffer) -> Self {
         self.bindings
-            .push((name.to_string(), Bound::Buffer(buffer)));
+            .push((BindingName::new(name), Bound::Buffer(buffer)));
         self
     }
 
     /// Binds a sampler by name.
     pub fn sampler(mut self, name: &str, sampler: &'a Sampler) -> Self {
         self.bindings
-            .push((name.to_string(), Bound::Sampler(sampler)));
+            .push((BindingName::new(name), Bound::Sampler(sampler)));
         self
     }
 

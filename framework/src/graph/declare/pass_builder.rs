@@ -255,7 +255,7 @@ impl<'a> PassBuilder<'_, 'a> {
         let list = &mut self.graph.pass_bindings[self.index];
         match list.iter_mut().find(|(n, _)| n == name) {
             Some(entry) => entry.1 = bound,
-            None => list.push((name.to_string(), bound)),
+            None => list.push((name.into(), bound)),
         }
         self
     }

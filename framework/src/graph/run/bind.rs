@@ -4,7 +4,7 @@
 use crate::context::Context;
 use crate::descriptors::{DescriptorSetBuilder, FrameSet};
 use crate::error::{Error, GraphError, Result};
-use crate::graph::declare::bound::{declared_names, Bound};
+use crate::graph::declare::bound::{declared_names, Bound, Named};
 use crate::graph::declare::desc::ResourceId;
 use crate::graph::declare::pass_context::Physical;
 use crate::graph::run::descriptor_cache::{DescriptorCache, ResourceKey};
@@ -105,7 +105,7 @@ pub(crate) fn cached_sets(
     frame: u64,
     source: &dyn LayoutSource,
     pass: &str,
-    bindings: &[(String, Bound<'_>)],
+    bindings: &[Named<'_>],
     physical: &[Physical<'_>],
     graph: u64,
 ) -> Result<Vec<FrameSet>> {
@@ -116,7 +116,7 @@ pub(crate) fn cached_sets(
             .find(name)
             .ok_or_else(|| GraphError::UnknownBinding {
                 pass: pass.to_string(),
-                name: name.clone(),
+                name: name.to_string(),
                 declared: declared_names(layout),
             })?;
         if !sets.contains(&set) {

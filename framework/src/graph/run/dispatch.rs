@@ -4,7 +4,7 @@
 use crate::commands::Recorder;
 use crate::context::Context;
 use crate::error::Result;
-use crate::graph::declare::bound::Bound;
+use crate::graph::declare::bound::Named;
 use crate::graph::declare::dispatch::Dispatch;
 use crate::graph::declare::pass_context::Physical;
 use crate::graph::run::bind::cached_sets;
@@ -21,10 +21,10 @@ impl Dispatch<'_> {
         graph: u64,
         (descriptors, frame): (&mut DescriptorCache, u64),
     ) -> Result<()> {
-        let bindings: Vec<(String, Bound<'_>)> = self
+        let bindings: Vec<Named<'_>> = self
             .bindings
             .iter()
-            .map(|b| (b.name.clone(), b.bound))
+            .map(|b| (b.name.as_str().into(), b.bound))
             .collect();
         let sets = cached_sets(
             ctx,

@@ -16,7 +16,7 @@ use crate::commands::BindState;
 use crate::context::Context;
 use crate::descriptors::DescriptorSetBuilder;
 use crate::error::{Error, GraphError, Result};
-use crate::graph::declare::bound::{declared_names, Bound};
+use crate::graph::declare::bound::{declared_names, Bound, Named};
 use crate::graph::declare::desc::PassDesc;
 use crate::graph::declare::draw::Draw;
 use crate::graph::declare::pass_context::Physical;
@@ -262,7 +262,7 @@ impl<'p> Compiler<'_, 'p> {
     pub(crate) fn compile_pass(
         &mut self,
         pass: &PassDesc,
-        bindings: &[(String, Bound<'_>)],
+        bindings: &[Named<'_>],
         draws: &[Draw<'_>],
         (colors, depth, samples): (&[vk::Format], Option<vk::Format>, u32),
         in_order: bool,
@@ -319,7 +319,7 @@ impl<'p> Compiler<'_, 'p> {
             if let Some(k) = scratch.pass_names_used.iter().position(|u| !u) {
                 return Err(GraphError::UnusedPassBinding {
                     pass: pass.name.clone(),
-                    name: bindings[k].0.clone(),
+                    name: bindings[k].0.to_string(),
                 }
                 .into());
             }
@@ -380,7 +380,7 @@ impl<'p> Compiler<'_, 'p> {
         &mut self,
         pipeline: &GraphicsPipeline,
         pass: &PassDesc,
-        (draw, bindings): (&'d Draw<'a>, &'d [(String, Bound<'a>)]),
+        (draw, bindings): (&'d Draw<'a>, &'d [Named<'a>]),
         (own_sets, arena_at): (u32, Option<ArenaAt<'d>>),
         scratch: &mut PassScratch<'d, 'a>,
     ) -> Result<([vk::DescriptorSet; MAX_DRAW_SETS], [u32; MAX_DRAW_SETS])> {

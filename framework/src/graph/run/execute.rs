@@ -31,8 +31,15 @@ pub const DEFAULT_PLAN_LIMIT: usize = 64;
 /// The most threads a runner records on.
 pub const MAX_RECORDING_THREADS: usize = 8;
 
-/// The cores of this machine, at most [`MAX_RECORDING_THREADS`].
-pub(in crate::graph) fn default_recording_threads() -> usize {
+/// The recording threads a runner starts with: the cores of this machine
+/// (at most [`MAX_RECORDING_THREADS`]), but 1 on a CPU device, whose
+/// rasterizer runs on those same cores: on lavapipe (Mesa 25, 2 cores) a
+/// second recording thread made every frame of 10,000 to 100,000 draws
+/// over 8 passes slower, recording and frame alike.
+pub(in crate::graph) fn default_recording_threads(device: vk::PhysicalDeviceType) -> usize {
+    if device == vk::PhysicalDeviceType::CPU {
+        return 1;
+    }
     std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .clamp(1, MAX_RECORDING_THREADS)

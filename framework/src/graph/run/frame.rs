@@ -28,7 +28,7 @@ use crate::graph::run::frame_slot::{submit_frame, wait_slot, FrameSlot, PresentS
 use crate::graph::run::history::HistoryImages;
 use crate::graph::run::parallel::chunks_of;
 use crate::graph::run::parallel::Workers;
-use crate::graph::run::parallel::PARALLEL_DRAWS;
+use crate::graph::run::parallel::{DRAWS_PER_THREAD, PARALLEL_DRAWS};
 use crate::graph::run::profile::SlotProfile;
 use crate::graph::run::record::in_pass;
 use crate::graph::run::record::{attachment_formats, prepare_pipelines, render_extent};
@@ -326,6 +326,9 @@ pub(in crate::graph) fn record_on_threads(
     threads: usize,
 ) -> Result<(Vec<Vec<vk::CommandBuffer>>, CommandCounts)> {
     let mut secondaries: Vec<Vec<vk::CommandBuffer>> = vec![Vec::new(); plan.order.len()];
+    // As many threads as the work fills: each records DRAWS_PER_THREAD
+    // draws at least.
+    let threads = threads.min(list.cmds.len().div_ceil(DRAWS_PER_THREAD));
     if threads <= 1 || list.cmds.len() < PARALLEL_DRAWS {
         return Ok((secondaries, CommandCounts::default()));
     }

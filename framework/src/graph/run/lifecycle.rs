@@ -36,7 +36,7 @@ impl GraphRunner {
             draw_list: DrawList::default(),
             counts: CommandCounts::default(),
             arena_stats: (0, 0),
-            recording_threads: default_recording_threads(),
+            recording_threads: default_recording_threads(ctx.shared.info.device_type),
             compile_time: std::time::Duration::ZERO,
             recording_time: std::time::Duration::ZERO,
             histories: HashMap::new(),

@@ -19,6 +19,10 @@ use crate::graph::run::draw_list::{record_draws, DrawList};
 /// threads: below it, starting threads costs more than it saves.
 pub const PARALLEL_DRAWS: usize = 2048;
 
+/// The fewest draws a recording thread is given: a frame records on as many
+/// of the runner's threads as its draws fill this way.
+pub(in crate::graph) const DRAWS_PER_THREAD: usize = 1024;
+
 /// Draws a chunk holds, about (a pass is cut into equal chunks).
 const CHUNK: usize = 256;
 

@@ -101,8 +101,12 @@ impl GraphRunner {
     /// threads (at least 1; 1 records on the calling thread alone). A frame
     /// with at least [`PARALLEL_DRAWS`](crate::graph::PARALLEL_DRAWS) declared draws splits its passes'
     /// draws into chunks recorded in parallel into secondary command
-    /// buffers, executed in order: the same commands, the same images. The
-    /// default is the number of cores, at most [`MAX_RECORDING_THREADS`].
+    /// buffers, executed in order: the same commands, the same images; it
+    /// uses as many of the threads as its draws fill (1,024 draws a thread
+    /// at least). The default is the number of cores, at most
+    /// [`MAX_RECORDING_THREADS`], but 1 on a CPU device such as lavapipe,
+    /// whose rasterizer runs on those cores (a second recording thread
+    /// made frames slower there).
     pub fn set_recording_threads(&mut self, threads: usize) {
         self.recording_threads = threads.clamp(1, MAX_RECORDING_THREADS);
     }
