@@ -125,7 +125,14 @@ pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static
                 }
                 if rng.chance(15) {
                     if let Some(k) = (0..buffers.len()).find(|&k| written_buf[k]) {
-                        b = b.access(buffers[k], Access::VertexBuffer, None);
+                        // Vertices or indirect commands, alike to the barriers
+                        // but for their stage (and not drawing the rng again).
+                        let read = if k % 2 == 0 {
+                            Access::VertexBuffer
+                        } else {
+                            Access::IndirectRead
+                        };
+                        b = b.access(buffers[k], read, None);
                     }
                 }
                 let _ = b;

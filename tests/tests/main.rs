@@ -21,6 +21,7 @@ mod graph_verify;
 mod history;
 mod hot_reload;
 mod ibl;
+mod indirect;
 mod lighting;
 mod lighting_goldens;
 mod lit_spheres;

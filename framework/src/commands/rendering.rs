@@ -189,6 +189,91 @@ impl Rendering<'_, '_> {
         Ok(())
     }
 
+    /// Draws `count` commands (`VkDrawIndirectCommand`, 16 bytes each,
+    /// `stride` apart) read from `buffer` at `offset` on the device: a GPU
+    /// pass can write them (declare that pass's buffer as
+    /// [`PassBuilder::indirect_read`](crate::graph::PassBuilder::indirect_read)
+    /// here, so the graph places the barrier). More than one command needs
+    /// [`Feature::MultiDrawIndirect`](crate::Feature::MultiDrawIndirect), a
+    /// command's `firstInstance` other than 0 needs it too (the device
+    /// reads the commands; Lanterna cannot check them).
+    pub fn draw_indirect(
+        &mut self,
+        buffer: &Buffer,
+        offset: u64,
+        count: u32,
+        stride: u32,
+    ) -> Result<()> {
+        self.indirect(false, buffer, (offset, count, stride))
+    }
+
+    /// [`Rendering::draw_indirect`] of `VkDrawIndexedIndirectCommand`s (20
+    /// bytes each) with the bound index buffer.
+    pub fn draw_indexed_indirect(
+        &mut self,
+        buffer: &Buffer,
+        offset: u64,
+        count: u32,
+        stride: u32,
+    ) -> Result<()> {
+        if !self.index_bound {
+            return Err(Error::InvalidInput {
+                what: "draw_indexed_indirect".to_string(),
+                why: "no index buffer is bound: call bind_index_buffer first".to_string(),
+            });
+        }
+        self.indirect(true, buffer, (offset, count, stride))
+    }
+
+    fn indirect(
+        &mut self,
+        indexed: bool,
+        buffer: &Buffer,
+        (offset, count, stride): (u64, u32, u32),
+    ) -> Result<()> {
+        self.bound.ok_or_else(no_pipeline)?;
+        let what = || format!("an indirect draw from buffer '{}'", buffer.name());
+        let command = if indexed { 20u64 } else { 16 };
+        if !buffer
+            .usage()
+            .contains(vk::BufferUsageFlags::INDIRECT_BUFFER)
+        {
+            return Err(Error::InvalidInput {
+                what: what(),
+                why: "the buffer was not created with INDIRECT_BUFFER usage (a graph buffer \
+                      gets it when a pass declares indirect_read)"
+                    .to_string(),
+            });
+        }
+        if count > 1 && ((stride as u64) < command || stride % 4 != 0) {
+            return Err(Error::InvalidInput {
+                what: what(),
+                why: format!("stride {stride}: it must be a multiple of 4 and at least {command}"),
+            });
+        }
+        let end = offset + (count.max(1) as u64 - 1) * stride as u64 + command;
+        if offset % 4 != 0 || (count > 0 && end > buffer.size()) {
+            return Err(Error::SizeMismatch {
+                what: format!("{} ({count} commands at offset {offset})", what()),
+                given: buffer.size(),
+                expected: end,
+            });
+        }
+        let features = self.rec.shared.info.features;
+        if count > 1 && !features.contains(crate::Feature::MultiDrawIndirect) {
+            return Err(Error::MissingFeatures {
+                device: self.rec.shared.info.name.clone(),
+                missing: crate::Feature::MultiDrawIndirect.into(),
+            });
+        }
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec
+            .graphics
+            .draw_indirect(device, cmd, indexed, buffer.raw(), offset, count, stride);
+        Ok(())
+    }
+
     /// Binds `buffer` as vertex binding `binding`.
     pub fn bind_vertex_buffer(&mut self, binding: u32, buffer: &Buffer) {
         let device = self.rec.shared.device();

@@ -341,6 +341,32 @@ impl BindState {
         self.counts.draws += 1;
     }
 
+    /// Records `vkCmdDrawIndirect` (`indexed`: `vkCmdDrawIndexedIndirect`)
+    /// of `count` commands from `buffer` at `offset`, `stride` bytes apart.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn draw_indirect(
+        &mut self,
+        device: &ash::Device,
+        cmd: vk::CommandBuffer,
+        indexed: bool,
+        buffer: vk::Buffer,
+        offset: u64,
+        count: u32,
+        stride: u32,
+    ) {
+        // SAFETY: the caller checked the pipeline (and indices), the
+        // buffer's usage and range, and the multi-draw feature, inside a
+        // rendering scope.
+        unsafe {
+            if indexed {
+                device.cmd_draw_indexed_indirect(cmd, buffer, offset, count, stride);
+            } else {
+                device.cmd_draw_indirect(cmd, buffer, offset, count, stride);
+            }
+        };
+        self.counts.draws += count as u64;
+    }
+
     /// Records `vkCmdDraw`.
     pub(crate) fn draw(
         &mut self,

@@ -55,6 +55,7 @@ pub struct Buffer {
     uid: u64,
     allocation: Option<Allocation>,
     size: u64,
+    usage: vk::BufferUsageFlags,
     location: MemoryLocation,
     name: String,
     _block: Option<Arc<MemoryBlock>>,
@@ -122,6 +123,7 @@ impl Buffer {
             uid: super::next_uid(),
             allocation: None,
             size: desc.size,
+            usage: desc.usage,
             location: desc.location,
             name: desc.name.to_string(),
             _block: block.map(|(b, _)| b.clone()),
@@ -160,6 +162,11 @@ impl Buffer {
     /// Size in bytes.
     pub fn size(&self) -> u64 {
         self.size
+    }
+
+    /// How the buffer may be used (what it was created with).
+    pub fn usage(&self) -> vk::BufferUsageFlags {
+        self.usage
     }
 
     /// The name given at creation.

@@ -72,6 +72,8 @@ pub enum Access {
     VertexBuffer,
     /// An index buffer.
     IndexBuffer,
+    /// Indirect draw or dispatch commands (and counts), read by the device.
+    IndirectRead,
     /// Source of a copy or blit.
     TransferSrc,
     /// Destination of a copy, blit or clear.
@@ -103,6 +105,7 @@ impl std::hash::Hash for Access {
             | Access::ResolveTarget
             | Access::VertexBuffer
             | Access::IndexBuffer
+            | Access::IndirectRead
             | Access::TransferSrc
             | Access::TransferDst => {}
         }
@@ -164,6 +167,7 @@ impl Access {
             | Access::Uniform(s) => s.stage(),
             Access::VertexBuffer => S::VERTEX_ATTRIBUTE_INPUT,
             Access::IndexBuffer => S::INDEX_INPUT,
+            Access::IndirectRead => S::DRAW_INDIRECT,
             Access::TransferSrc | Access::TransferDst => S::ALL_TRANSFER,
         }
     }
@@ -187,6 +191,7 @@ impl Access {
             Access::Uniform(_) => A::UNIFORM_READ,
             Access::VertexBuffer => A::VERTEX_ATTRIBUTE_READ,
             Access::IndexBuffer => A::INDEX_READ,
+            Access::IndirectRead => A::INDIRECT_COMMAND_READ,
             Access::TransferSrc => A::TRANSFER_READ,
             Access::TransferDst => A::TRANSFER_WRITE,
         }
@@ -205,7 +210,10 @@ impl Access {
             }
             Access::TransferSrc => L::TRANSFER_SRC_OPTIMAL,
             Access::TransferDst => L::TRANSFER_DST_OPTIMAL,
-            Access::Uniform(_) | Access::VertexBuffer | Access::IndexBuffer => L::UNDEFINED,
+            Access::Uniform(_)
+            | Access::VertexBuffer
+            | Access::IndexBuffer
+            | Access::IndirectRead => L::UNDEFINED,
         }
     }
 
@@ -235,6 +243,7 @@ impl Access {
             Access::Uniform(_) => U::UNIFORM_BUFFER,
             Access::VertexBuffer => U::VERTEX_BUFFER,
             Access::IndexBuffer => U::INDEX_BUFFER,
+            Access::IndirectRead => U::INDIRECT_BUFFER,
             Access::TransferSrc => U::TRANSFER_SRC,
             Access::TransferDst => U::TRANSFER_DST,
             _ => U::empty(),
@@ -245,7 +254,7 @@ impl Access {
     pub fn fits_image(self) -> bool {
         !matches!(
             self,
-            Access::Uniform(_) | Access::VertexBuffer | Access::IndexBuffer
+            Access::Uniform(_) | Access::VertexBuffer | Access::IndexBuffer | Access::IndirectRead
         )
     }
 

@@ -215,6 +215,14 @@ impl<'a> PassBuilder<'_, 'a> {
         self.push(buffer.into(), Access::IndexBuffer, None)
     }
 
+    /// Reads `buffer` as indirect commands (`Rendering::draw_indirect`,
+    /// `draw_indexed_indirect`, or an indirect dispatch): the graph orders it
+    /// after the pass that wrote them, with the DRAW_INDIRECT stage's
+    /// barrier, and gives a graph buffer INDIRECT_BUFFER usage.
+    pub fn indirect_read(self, buffer: BufferHandle) -> Self {
+        self.push(buffer.into(), Access::IndirectRead, None)
+    }
+
     /// The source of a copy or blit (transfer passes).
     pub fn copy_src(self, resource: impl Into<Handle>) -> Self {
         self.push(resource.into(), Access::TransferSrc, None)

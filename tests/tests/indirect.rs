@@ -1,0 +1,210 @@
+//! Indirect draws whose commands a compute pass writes on the device: the
+//! graph orders the draw after the dispatch with the DRAW_INDIRECT barrier
+//! (`PassBuilder::indirect_read`), under synchronization validation; four
+//! commands with their own `firstInstance` draw the picture the direct
+//! draw of four instances does, byte for byte; and the mistakes are typed
+//! errors (a buffer without INDIRECT_BUFFER usage, a range past its end,
+//! several commands without multi-draw indirect).
+
+use lanterna::graph::{Dispatch, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
+use lanterna::{
+    vk, Buffer, BufferDesc, ComputePipeline, ContextDesc, Error, Feature, GraphicsPipeline,
+    GraphicsPipelineDesc, MemoryLocation, ShaderModule, Stage, Validation,
+};
+use lanterna_tests::{save_for_inspection, try_with_context, try_with_desc};
+
+/// A quad a cell of a 2 × 2 grid, chosen (and coloured) by the instance.
+const QUADS_VS: &str = "#version 450
+layout(location = 0) out vec3 color;
+void main() {
+    int v = int(gl_VertexIndex); // two triangles: (0,0) (1,0) (0,1), (1,0) (1,1) (0,1)
+    vec2 corner = vec2(v == 1 || v == 3 || v == 4 ? 1.0 : 0.0, v == 2 || v == 4 || v == 5 ? 1.0 : 0.0);
+    int i = int(gl_InstanceIndex);
+    vec2 cell = vec2(float(i % 2), float(i / 2));
+    gl_Position = vec4(cell - 0.9 + corner * 0.8, 0.0, 1.0);
+    color = vec3(float(i == 0 || i == 3), float(i == 1 || i == 3), float(i >= 2));
+}";
+
+const COLOR_FS: &str = "#version 450
+layout(location = 0) in vec3 color;
+layout(location = 0) out vec4 outColor;
+void main() { outColor = vec4(color, 1.0); }";
+
+/// Writes `VkDrawIndirectCommand` i = {6 vertices, 1 instance, first vertex
+/// 0, first instance i}.
+const COMMANDS_CS: &str = "#version 450
+layout(local_size_x = 4) in;
+layout(set = 0, binding = 0) buffer Commands { uint words[]; };
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    words[i * 4u + 0u] = 6u;
+    words[i * 4u + 1u] = 1u;
+    words[i * 4u + 2u] = 0u;
+    words[i * 4u + 3u] = i;
+}";
+
+const SIZE: u32 = 32;
+
+struct Shaders {
+    vs: ShaderModule,
+    fs: ShaderModule,
+    cs: ShaderModule,
+}
+
+fn shaders(ctx: &lanterna::Context) -> lanterna::Result<Shaders> {
+    Ok(Shaders {
+        vs: ShaderModule::from_glsl(ctx, QUADS_VS, Stage::Vertex, "quads.vert")?,
+        fs: ShaderModule::from_glsl(ctx, COLOR_FS, Stage::Fragment, "color.frag")?,
+        cs: ShaderModule::from_glsl(ctx, COMMANDS_CS, Stage::Compute, "commands.comp")?,
+    })
+}
+
+/// The quads drawn from commands a compute pass writes (`indirect`), or
+/// directly as four instances.
+fn draw(ctx: &lanterna::Context, indirect: bool) -> lanterna::Result<image::RgbaImage> {
+    let s = shaders(ctx)?;
+    let quads = GraphicsPipeline::new(
+        ctx,
+        &GraphicsPipelineDesc::new("quads", &s.vs, &s.fs).color(vk::Format::R8G8B8A8_UNORM),
+    )?;
+    let commands = ComputePipeline::new(ctx, "commands", &s.cs)?;
+    let mut runner = GraphRunner::new(ctx)?;
+    let mut g = RenderGraph::new();
+    let out = g.image(
+        "out",
+        ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, SIZE, SIZE),
+    );
+    let quads = &quads;
+    if indirect {
+        let cmds = g.buffer("commands", 4 * 16);
+        g.add_compute_pass("write commands").dispatch(
+            Dispatch::new(&commands)
+                .storage_buffer("Commands", cmds)
+                .groups(1, 1, 1),
+        );
+        g.add_pass("draw")
+            .write_color(out, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .indirect_read(cmds)
+            .record(move |cx| {
+                let b = cx.buffer(cmds)?;
+                let r = cx.rendering()?;
+                r.bind_pipeline(quads)?;
+                r.draw_indirect(b, 0, 4, 16)
+            });
+    } else {
+        g.add_pass("draw")
+            .write_color(out, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .record(move |cx| {
+                let r = cx.rendering()?;
+                r.bind_pipeline(quads)?;
+                r.draw(6, 4)
+            });
+    }
+    g.output(out, Output::Readback);
+    runner.run(g)?.rgba8(out)
+}
+
+#[test]
+fn commands_a_compute_pass_writes_draw_what_direct_draws_do() {
+    let (indirect, direct) = try_with_context(Validation::Sync, |ctx| {
+        Ok((draw(ctx, true)?, draw(ctx, false)?))
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    save_for_inspection("indirect-quads", &indirect);
+    assert!(
+        indirect == direct,
+        "the indirect draws drew another picture"
+    );
+    // Four quads of four colours (not an empty picture twice).
+    let at = |x, y| indirect.get_pixel(x, y).0;
+    assert_eq!(at(8, 8), [255, 0, 0, 255]);
+    assert_eq!(at(24, 8), [0, 255, 0, 255]);
+    assert_eq!(at(8, 24), [0, 0, 255, 255]);
+    assert_eq!(at(24, 24), [255, 255, 255, 255]);
+    assert_eq!(at(16, 16), [0, 0, 0, 255]);
+}
+
+/// The error an indirect draw of `count` commands from `buffer` gives.
+fn indirect_error(ctx: &lanterna::Context, buffer: &Buffer, count: u32) -> lanterna::Result<Error> {
+    let s = shaders(ctx)?;
+    let quads = GraphicsPipeline::new(
+        ctx,
+        &GraphicsPipelineDesc::new("quads", &s.vs, &s.fs).color(vk::Format::R8G8B8A8_UNORM),
+    )?;
+    let mut runner = GraphRunner::new(ctx)?;
+    let mut g = RenderGraph::new();
+    let out = g.image(
+        "out",
+        ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, SIZE, SIZE),
+    );
+    let quads = &quads;
+    g.add_pass("draw")
+        .write_color(out, LoadOp::Clear([0.0; 4]))
+        .record(move |cx| {
+            let r = cx.rendering()?;
+            r.bind_pipeline(quads)?;
+            r.draw_indirect(buffer, 0, count, 16)
+        });
+    g.output(out, Output::Readback);
+    Ok(runner.run(g).expect_err("the indirect draw was recorded"))
+}
+
+fn host_buffer(
+    ctx: &lanterna::Context,
+    size: u64,
+    usage: vk::BufferUsageFlags,
+) -> lanterna::Result<Buffer> {
+    let mut b = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name: "commands",
+            size,
+            usage,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )?;
+    let words: Vec<u8> = [6u32, 1, 0, 0]
+        .repeat((size / 16) as usize)
+        .iter()
+        .flat_map(|w| w.to_le_bytes())
+        .collect();
+    b.write(0, &words)?;
+    Ok(b)
+}
+
+#[test]
+fn indirect_mistakes_are_typed_errors() {
+    let errors = try_with_context(Validation::On, |ctx| {
+        let no_usage = host_buffer(ctx, 64, vk::BufferUsageFlags::STORAGE_BUFFER)?;
+        let short = host_buffer(ctx, 32, vk::BufferUsageFlags::INDIRECT_BUFFER)?;
+        Ok((
+            indirect_error(ctx, &no_usage, 1)?,
+            indirect_error(ctx, &short, 4)?,
+        ))
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let (usage, range) = (errors.0.to_string(), errors.1.to_string());
+    assert!(usage.contains("INDIRECT_BUFFER"), "{usage}");
+    assert!(
+        matches!(&errors.1, Error::InPass { .. } | Error::SizeMismatch { .. }),
+        "{range}"
+    );
+    assert!(
+        range.contains("given 32") || range.contains("32"),
+        "{range}"
+    );
+    // Several commands on a device without multi-draw indirect (switched
+    // off): the typed error, where one command still draws.
+    let desc = ContextDesc::default()
+        .validation(Validation::On)
+        .act_as_if_absent(Feature::MultiDrawIndirect);
+    let missing = try_with_desc(desc, |ctx| {
+        let b = host_buffer(ctx, 64, vk::BufferUsageFlags::INDIRECT_BUFFER)?;
+        indirect_error(ctx, &b, 4)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        missing.to_string().contains("multi-draw-indirect"),
+        "{missing}"
+    );
+}
