@@ -4,7 +4,8 @@
 //! commands with their own `firstInstance` draw the picture the direct
 //! draw of four instances does, byte for byte; and the mistakes are typed
 //! errors (a buffer without INDIRECT_BUFFER usage, a range past its end,
-//! several commands without multi-draw indirect).
+//! several commands without multi-draw indirect). With a count the pass
+//! writes too (`draw_indirect_count`), that many are drawn.
 
 use lanterna::graph::{Dispatch, GraphRunner, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::{
@@ -31,17 +32,30 @@ layout(location = 0) out vec4 outColor;
 void main() { outColor = vec4(color, 1.0); }";
 
 /// Writes `VkDrawIndirectCommand` i = {6 vertices, 1 instance, first vertex
-/// 0, first instance i}.
+/// 0, first instance i}, and a draw count of 3.
 const COMMANDS_CS: &str = "#version 450
 layout(local_size_x = 4) in;
 layout(set = 0, binding = 0) buffer Commands { uint words[]; };
+layout(set = 0, binding = 1) buffer Count { uint drawn; };
 void main() {
     uint i = gl_GlobalInvocationID.x;
     words[i * 4u + 0u] = 6u;
     words[i * 4u + 1u] = 1u;
     words[i * 4u + 2u] = 0u;
     words[i * 4u + 3u] = i;
+    if (i == 0u) { drawn = 3u; }
 }";
+
+/// How the quads are drawn.
+#[derive(Clone, Copy)]
+enum Mode {
+    /// `draw(6, n)`: n instances directly.
+    Direct(u32),
+    /// Four commands a compute pass writes.
+    Indirect,
+    /// Up to four of them, as many as the count the pass writes (3).
+    IndirectCount,
+}
 
 const SIZE: u32 = 32;
 
@@ -59,9 +73,8 @@ fn shaders(ctx: &lanterna::Context) -> lanterna::Result<Shaders> {
     })
 }
 
-/// The quads drawn from commands a compute pass writes (`indirect`), or
-/// directly as four instances.
-fn draw(ctx: &lanterna::Context, indirect: bool) -> lanterna::Result<image::RgbaImage> {
+/// The quads drawn as `mode` says.
+fn draw(ctx: &lanterna::Context, mode: Mode) -> lanterna::Result<image::RgbaImage> {
     let s = shaders(ctx)?;
     let quads = GraphicsPipeline::new(
         ctx,
@@ -75,30 +88,41 @@ fn draw(ctx: &lanterna::Context, indirect: bool) -> lanterna::Result<image::Rgba
         ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, SIZE, SIZE),
     );
     let quads = &quads;
-    if indirect {
+    if let Mode::Direct(n) = mode {
+        g.add_pass("draw")
+            .write_color(out, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+            .record(move |cx| {
+                let r = cx.rendering()?;
+                r.bind_pipeline(quads)?;
+                r.draw(6, n)
+            });
+    } else {
         let cmds = g.buffer("commands", 4 * 16);
+        let count = g.buffer("count", 4);
         g.add_compute_pass("write commands").dispatch(
             Dispatch::new(&commands)
                 .storage_buffer("Commands", cmds)
+                .storage_buffer("Count", count)
                 .groups(1, 1, 1),
         );
-        g.add_pass("draw")
+        let pass = g
+            .add_pass("draw")
             .write_color(out, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
-            .indirect_read(cmds)
-            .record(move |cx| {
+            .indirect_read(cmds);
+        match mode {
+            Mode::IndirectCount => pass.indirect_read(count).record(move |cx| {
+                let (b, c) = (cx.buffer(cmds)?, cx.buffer(count)?);
+                let r = cx.rendering()?;
+                r.bind_pipeline(quads)?;
+                r.draw_indirect_count((b, 0), (c, 0), 4, 16)
+            }),
+            _ => pass.record(move |cx| {
                 let b = cx.buffer(cmds)?;
                 let r = cx.rendering()?;
                 r.bind_pipeline(quads)?;
                 r.draw_indirect(b, 0, 4, 16)
-            });
-    } else {
-        g.add_pass("draw")
-            .write_color(out, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
-            .record(move |cx| {
-                let r = cx.rendering()?;
-                r.bind_pipeline(quads)?;
-                r.draw(6, 4)
-            });
+            }),
+        };
     }
     g.output(out, Output::Readback);
     runner.run(g)?.rgba8(out)
@@ -106,10 +130,22 @@ fn draw(ctx: &lanterna::Context, indirect: bool) -> lanterna::Result<image::Rgba
 
 #[test]
 fn commands_a_compute_pass_writes_draw_what_direct_draws_do() {
-    let (indirect, direct) = try_with_context(Validation::Sync, |ctx| {
-        Ok((draw(ctx, true)?, draw(ctx, false)?))
+    let [indirect, direct, counted, three] = try_with_context(Validation::Sync, |ctx| {
+        Ok([
+            draw(ctx, Mode::Indirect)?,
+            draw(ctx, Mode::Direct(4))?,
+            draw(ctx, Mode::IndirectCount)?,
+            draw(ctx, Mode::Direct(3))?,
+        ])
     })
     .unwrap_or_else(|e| panic!("{e}"));
+    // The count a GPU pass wrote (3 of 4) decides how many are drawn.
+    assert!(counted == three, "the counted draws drew another picture");
+    assert_eq!(
+        counted.get_pixel(24, 24).0,
+        [0, 0, 0, 255],
+        "the fourth was drawn"
+    );
     save_for_inspection("indirect-quads", &indirect);
     assert!(
         indirect == direct,
@@ -124,8 +160,14 @@ fn commands_a_compute_pass_writes_draw_what_direct_draws_do() {
     assert_eq!(at(16, 16), [0, 0, 0, 255]);
 }
 
-/// The error an indirect draw of `count` commands from `buffer` gives.
-fn indirect_error(ctx: &lanterna::Context, buffer: &Buffer, count: u32) -> lanterna::Result<Error> {
+/// The error an indirect draw of `count` commands from `buffer` gives
+/// (`counted`: with the draw count read from `buffer`'s last word too).
+fn indirect_error(
+    ctx: &lanterna::Context,
+    buffer: &Buffer,
+    count: u32,
+    counted: bool,
+) -> lanterna::Result<Error> {
     let s = shaders(ctx)?;
     let quads = GraphicsPipeline::new(
         ctx,
@@ -143,7 +185,11 @@ fn indirect_error(ctx: &lanterna::Context, buffer: &Buffer, count: u32) -> lante
         .record(move |cx| {
             let r = cx.rendering()?;
             r.bind_pipeline(quads)?;
-            r.draw_indirect(buffer, 0, count, 16)
+            if counted {
+                r.draw_indirect_count((buffer, 0), (buffer, buffer.size() - 4), count, 16)
+            } else {
+                r.draw_indirect(buffer, 0, count, 16)
+            }
         });
     g.output(out, Output::Readback);
     Ok(runner.run(g).expect_err("the indirect draw was recorded"))
@@ -178,8 +224,8 @@ fn indirect_mistakes_are_typed_errors() {
         let no_usage = host_buffer(ctx, 64, vk::BufferUsageFlags::STORAGE_BUFFER)?;
         let short = host_buffer(ctx, 32, vk::BufferUsageFlags::INDIRECT_BUFFER)?;
         Ok((
-            indirect_error(ctx, &no_usage, 1)?,
-            indirect_error(ctx, &short, 4)?,
+            indirect_error(ctx, &no_usage, 1, false)?,
+            indirect_error(ctx, &short, 4, false)?,
         ))
     })
     .unwrap_or_else(|e| panic!("{e}"));
@@ -189,10 +235,7 @@ fn indirect_mistakes_are_typed_errors() {
         matches!(&errors.1, Error::InPass { .. } | Error::SizeMismatch { .. }),
         "{range}"
     );
-    assert!(
-        range.contains("given 32") || range.contains("32"),
-        "{range}"
-    );
+    assert!(range.contains("32"), "{range}");
     // Several commands on a device without multi-draw indirect (switched
     // off): the typed error, where one command still draws.
     let desc = ContextDesc::default()
@@ -200,11 +243,24 @@ fn indirect_mistakes_are_typed_errors() {
         .act_as_if_absent(Feature::MultiDrawIndirect);
     let missing = try_with_desc(desc, |ctx| {
         let b = host_buffer(ctx, 64, vk::BufferUsageFlags::INDIRECT_BUFFER)?;
-        indirect_error(ctx, &b, 4)
+        indirect_error(ctx, &b, 4, false)
     })
     .unwrap_or_else(|e| panic!("{e}"));
     assert!(
         missing.to_string().contains("multi-draw-indirect"),
+        "{missing}"
+    );
+    // A draw count on a device without drawIndirectCount (switched off).
+    let desc = ContextDesc::default()
+        .validation(Validation::On)
+        .act_as_if_absent(Feature::DrawIndirectCount);
+    let missing = try_with_desc(desc, |ctx| {
+        let b = host_buffer(ctx, 64, vk::BufferUsageFlags::INDIRECT_BUFFER)?;
+        indirect_error(ctx, &b, 2, true)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        missing.to_string().contains("draw-indirect-count"),
         "{missing}"
     );
 }

@@ -225,8 +225,112 @@ impl Rendering<'_, '_> {
         self.indirect(true, buffer, (offset, count, stride))
     }
 
+    /// [`Rendering::draw_indirect`] of as many commands as the `u32` at
+    /// `count_offset` of `count` says, at most `max`: a GPU pass (culling,
+    /// say) writes both. Needs
+    /// [`Feature::DrawIndirectCount`](crate::Feature::DrawIndirectCount).
+    pub fn draw_indirect_count(
+        &mut self,
+        (commands, offset): (&Buffer, u64),
+        (count, count_offset): (&Buffer, u64),
+        max: u32,
+        stride: u32,
+    ) -> Result<()> {
+        self.indirect_count(
+            false,
+            (commands, offset),
+            (count, count_offset),
+            (max, stride),
+        )
+    }
+
+    /// [`Rendering::draw_indirect_count`] of `VkDrawIndexedIndirectCommand`s
+    /// with the bound index buffer.
+    pub fn draw_indexed_indirect_count(
+        &mut self,
+        (commands, offset): (&Buffer, u64),
+        (count, count_offset): (&Buffer, u64),
+        max: u32,
+        stride: u32,
+    ) -> Result<()> {
+        if !self.index_bound {
+            return Err(Error::InvalidInput {
+                what: "draw_indexed_indirect_count".to_string(),
+                why: "no index buffer is bound: call bind_index_buffer first".to_string(),
+            });
+        }
+        self.indirect_count(
+            true,
+            (commands, offset),
+            (count, count_offset),
+            (max, stride),
+        )
+    }
+
     fn indirect(
         &mut self,
+        indexed: bool,
+        buffer: &Buffer,
+        (offset, count, stride): (u64, u32, u32),
+    ) -> Result<()> {
+        self.check_indirect(indexed, buffer, (offset, count, stride))?;
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec
+            .graphics
+            .draw_indirect(device, cmd, indexed, buffer.raw(), offset, count, stride);
+        Ok(())
+    }
+
+    fn indirect_count(
+        &mut self,
+        indexed: bool,
+        (commands, offset): (&Buffer, u64),
+        (count, count_offset): (&Buffer, u64),
+        (max, stride): (u32, u32),
+    ) -> Result<()> {
+        self.check_indirect(indexed, commands, (offset, max, stride))?;
+        let info = &self.rec.shared.info;
+        if !info.features.contains(crate::Feature::DrawIndirectCount) {
+            return Err(Error::MissingFeatures {
+                device: info.name.clone(),
+                missing: crate::Feature::DrawIndirectCount.into(),
+            });
+        }
+        let what = || format!("the draw count in buffer '{}'", count.name());
+        if !count
+            .usage()
+            .contains(vk::BufferUsageFlags::INDIRECT_BUFFER)
+        {
+            return Err(Error::InvalidInput {
+                what: what(),
+                why: "the buffer was not created with INDIRECT_BUFFER usage".to_string(),
+            });
+        }
+        if count_offset % 4 != 0 || count_offset + 4 > count.size() {
+            return Err(Error::SizeMismatch {
+                what: format!("{} at offset {count_offset}", what()),
+                given: count.size(),
+                expected: count_offset + 4,
+            });
+        }
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        self.rec.graphics.draw_indirect_count(
+            (device, cmd),
+            indexed,
+            (commands.raw(), offset),
+            (count.raw(), count_offset),
+            (max, stride),
+        );
+        Ok(())
+    }
+
+    /// A pipeline is bound, and `count` commands at `offset`, `stride`
+    /// apart, fit `buffer`, which has INDIRECT_BUFFER usage; more than one
+    /// needs multi-draw indirect.
+    fn check_indirect(
+        &self,
         indexed: bool,
         buffer: &Buffer,
         (offset, count, stride): (u64, u32, u32),
@@ -266,11 +370,6 @@ impl Rendering<'_, '_> {
                 missing: crate::Feature::MultiDrawIndirect.into(),
             });
         }
-        let device = self.rec.shared.device();
-        let cmd = self.rec.cmd;
-        self.rec
-            .graphics
-            .draw_indirect(device, cmd, indexed, buffer.raw(), offset, count, stride);
         Ok(())
     }
 

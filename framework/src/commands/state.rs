@@ -367,6 +367,45 @@ impl BindState {
         self.counts.draws += count as u64;
     }
 
+    /// Records `vkCmdDrawIndirectCount` (`indexed`:
+    /// `vkCmdDrawIndexedIndirectCount`): at most `max` commands from
+    /// `commands`, as many as the u32 in `count` says.
+    pub(crate) fn draw_indirect_count(
+        &mut self,
+        (device, cmd): (&ash::Device, vk::CommandBuffer),
+        indexed: bool,
+        (commands, offset): (vk::Buffer, u64),
+        (count, count_offset): (vk::Buffer, u64),
+        (max, stride): (u32, u32),
+    ) {
+        // SAFETY: as for draw_indirect, and the count buffer's usage and
+        // range and the drawIndirectCount feature were checked.
+        unsafe {
+            if indexed {
+                device.cmd_draw_indexed_indirect_count(
+                    cmd,
+                    commands,
+                    offset,
+                    count,
+                    count_offset,
+                    max,
+                    stride,
+                );
+            } else {
+                device.cmd_draw_indirect_count(
+                    cmd,
+                    commands,
+                    offset,
+                    count,
+                    count_offset,
+                    max,
+                    stride,
+                );
+            }
+        };
+        self.counts.draws += 1;
+    }
+
     /// Records `vkCmdDraw`.
     pub(crate) fn draw(
         &mut self,
