@@ -236,31 +236,21 @@ fn indirect_mistakes_are_typed_errors() {
         "{range}"
     );
     assert!(range.contains("32"), "{range}");
-    // Several commands on a device without multi-draw indirect (switched
-    // off): the typed error, where one command still draws.
-    let desc = ContextDesc::default()
-        .validation(Validation::On)
-        .act_as_if_absent(Feature::MultiDrawIndirect);
-    let missing = try_with_desc(desc, |ctx| {
-        let b = host_buffer(ctx, 64, vk::BufferUsageFlags::INDIRECT_BUFFER)?;
-        indirect_error(ctx, &b, 4, false)
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        missing.to_string().contains("multi-draw-indirect"),
-        "{missing}"
-    );
-    // A draw count on a device without drawIndirectCount (switched off).
-    let desc = ContextDesc::default()
-        .validation(Validation::On)
-        .act_as_if_absent(Feature::DrawIndirectCount);
-    let missing = try_with_desc(desc, |ctx| {
-        let b = host_buffer(ctx, 64, vk::BufferUsageFlags::INDIRECT_BUFFER)?;
-        indirect_error(ctx, &b, 2, true)
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        missing.to_string().contains("draw-indirect-count"),
-        "{missing}"
-    );
+    // Several commands on a device without multi-draw indirect, and a
+    // draw count without drawIndirectCount (each switched off): the typed
+    // errors.
+    for (feature, counted, name) in [
+        (Feature::MultiDrawIndirect, false, "multi-draw-indirect"),
+        (Feature::DrawIndirectCount, true, "draw-indirect-count"),
+    ] {
+        let desc = ContextDesc::default()
+            .validation(Validation::On)
+            .act_as_if_absent(feature);
+        let missing = try_with_desc(desc, |ctx| {
+            let b = host_buffer(ctx, 64, vk::BufferUsageFlags::INDIRECT_BUFFER)?;
+            indirect_error(ctx, &b, 2, counted)
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert!(missing.to_string().contains(name), "{missing}");
+    }
 }

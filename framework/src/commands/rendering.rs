@@ -175,12 +175,7 @@ impl Rendering<'_, '_> {
     /// pipeline or an index buffer.
     pub fn draw_indexed(&mut self, index_count: u32, instance_count: u32) -> Result<()> {
         self.bound.ok_or_else(no_pipeline)?;
-        if !self.index_bound {
-            return Err(Error::InvalidInput {
-                what: "draw_indexed".to_string(),
-                why: "no index buffer is bound: call bind_index_buffer first".to_string(),
-            });
-        }
+        self.need_indices("draw_indexed")?;
         let device = self.rec.shared.device();
         let cmd = self.rec.cmd;
         self.rec
@@ -216,12 +211,7 @@ impl Rendering<'_, '_> {
         count: u32,
         stride: u32,
     ) -> Result<()> {
-        if !self.index_bound {
-            return Err(Error::InvalidInput {
-                what: "draw_indexed_indirect".to_string(),
-                why: "no index buffer is bound: call bind_index_buffer first".to_string(),
-            });
-        }
+        self.need_indices("draw_indexed_indirect")?;
         self.indirect(true, buffer, (offset, count, stride))
     }
 
@@ -253,12 +243,7 @@ impl Rendering<'_, '_> {
         max: u32,
         stride: u32,
     ) -> Result<()> {
-        if !self.index_bound {
-            return Err(Error::InvalidInput {
-                what: "draw_indexed_indirect_count".to_string(),
-                why: "no index buffer is bound: call bind_index_buffer first".to_string(),
-            });
-        }
+        self.need_indices("draw_indexed_indirect_count")?;
         self.indirect_count(
             true,
             (commands, offset),
@@ -480,6 +465,19 @@ impl Rendering<'_, '_> {
             }
         }
         Ok(())
+    }
+}
+
+impl Rendering<'_, '_> {
+    /// An index buffer is bound, for the indexed draw `what`.
+    fn need_indices(&self, what: &str) -> Result<()> {
+        if self.index_bound {
+            return Ok(());
+        }
+        Err(Error::InvalidInput {
+            what: what.to_string(),
+            why: "no index buffer is bound: call bind_index_buffer first".to_string(),
+        })
     }
 }
 
