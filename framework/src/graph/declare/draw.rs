@@ -223,3 +223,41 @@ impl<'a> Draw<'a> {
         self
     }
 }
+
+thread_local! {
+    /// Emptied per-pass draw lists of this thread's finished frames, kept
+    /// for their capacity: a program that declares 10,000 draws a frame
+    /// grows its lists once, not every frame (each doubling copied every
+    /// draw declared so far).
+    static DRAW_LISTS: std::cell::RefCell<Vec<Vec<Draw<'static>>>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The most emptied lists a thread keeps.
+const KEPT_DRAW_LISTS: usize = 64;
+
+/// An empty draw list for a new pass, with the capacity a finished frame's
+/// list had where one is kept.
+pub(crate) fn recycled_draw_list<'a>() -> Vec<Draw<'a>> {
+    DRAW_LISTS
+        .with(|lists| lists.borrow_mut().pop())
+        .unwrap_or_default()
+}
+
+/// Keeps `lists` (a finished frame's), emptied, for the passes of later
+/// graphs.
+pub(crate) fn recycle_draw_lists(lists: Vec<Vec<Draw<'_>>>) {
+    DRAW_LISTS.with(|kept| {
+        let mut kept = kept.borrow_mut();
+        for mut list in lists {
+            if kept.len() >= KEPT_DRAW_LISTS || list.capacity() == 0 {
+                continue;
+            }
+            list.clear();
+            // Empty, so no borrow outlives its frame: the same allocation
+            // (collected in place), as a list of any lifetime.
+            let empty: Vec<Draw<'static>> = list.into_iter().map(|_| unreachable!()).collect();
+            kept.push(empty);
+        }
+    });
+}

@@ -42,7 +42,8 @@ impl<'a> RenderGraph<'a> {
             async_queue: false,
         });
         self.records.push(None);
-        self.draws.push(Vec::new());
+        self.draws
+            .push(crate::graph::declare::draw::recycled_draw_list());
         self.dispatches.push(Vec::new());
         self.pass_bindings.push(Vec::new());
         self.in_order.push(false);
