@@ -1,9 +1,8 @@
 //! Declared draws allocate nothing per draw in a steady state: a counting
 //! global allocator (this binary's own) counts the allocations of a frame
 //! of 1,000 and of 10,000 declared draws, each naming a buffer and pushing
-//! 80 bytes, after the runner has warmed up on them. A frame allocates a
-//! few times (its graph, its passes), as many at 10,000 draws as at 1,000:
-//! the per-pass draw lists of finished frames are reused.
+//! 80 bytes, after the runner has warmed up on them. A frame may allocate a
+//! few times (its graph, its passes), never once a draw.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -59,10 +58,10 @@ fn declared_draws_naming_a_buffer_allocate_nothing_per_draw() {
     let small = allocations_of_a_frame(1_000, Feed::Named);
     let large = allocations_of_a_frame(10_000, Feed::Named);
     eprintln!("allocations a frame: {small} at 1,000 draws, {large} at 10,000");
-    // 9,000 more draws, no more allocations: the lists of the frames before
-    // are reused with their capacity (give or take a list that grows).
+    // 9,000 more draws: no more allocations than the growth of the frame's
+    // lists (a handful of doublings), nowhere near one a draw.
     assert!(
-        large <= small + 2,
+        large <= small + 16,
         "{large} allocations at 10,000 draws against {small} at 1,000: something allocates a draw"
     );
     assert!(large < 200, "{large} allocations a frame");

@@ -42,8 +42,7 @@ impl<'a> RenderGraph<'a> {
             async_queue: false,
         });
         self.records.push(None);
-        self.draws
-            .push(crate::graph::declare::draw::recycled_draw_list());
+        self.draws.push(Vec::new());
         self.dispatches.push(Vec::new());
         self.pass_bindings.push(Vec::new());
         self.in_order.push(false);

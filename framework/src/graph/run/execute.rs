@@ -245,7 +245,7 @@ impl GraphRunner {
         let recorded = recording.record(&cmds, &mut state);
         (self.counts, self.recording_time) = (state.counts, prepared.compiled_at.elapsed());
         self.counts += prepared.counts;
-        crate::graph::declare::draw::recycle_draw_lists(draws);
+        drop(draws);
         self.draw_list = list;
         // Whatever happens below, the slot frees these after its next wait
         // (or when the runner is dropped).
