@@ -73,13 +73,18 @@ fn shaders(ctx: &lanterna::Context) -> lanterna::Result<Shaders> {
     })
 }
 
+/// The quads' pipeline.
+fn quads_pipeline(ctx: &lanterna::Context, s: &Shaders) -> lanterna::Result<GraphicsPipeline> {
+    GraphicsPipeline::new(
+        ctx,
+        &GraphicsPipelineDesc::new("quads", &s.vs, &s.fs).color(vk::Format::R8G8B8A8_UNORM),
+    )
+}
+
 /// The quads drawn as `mode` says.
 fn draw(ctx: &lanterna::Context, mode: Mode) -> lanterna::Result<image::RgbaImage> {
     let s = shaders(ctx)?;
-    let quads = GraphicsPipeline::new(
-        ctx,
-        &GraphicsPipelineDesc::new("quads", &s.vs, &s.fs).color(vk::Format::R8G8B8A8_UNORM),
-    )?;
+    let quads = quads_pipeline(ctx, &s)?;
     let commands = ComputePipeline::new(ctx, "commands", &s.cs)?;
     let mut runner = GraphRunner::new(ctx)?;
     let mut g = RenderGraph::new();
@@ -169,10 +174,7 @@ fn indirect_error(
     counted: bool,
 ) -> lanterna::Result<Error> {
     let s = shaders(ctx)?;
-    let quads = GraphicsPipeline::new(
-        ctx,
-        &GraphicsPipelineDesc::new("quads", &s.vs, &s.fs).color(vk::Format::R8G8B8A8_UNORM),
-    )?;
+    let quads = quads_pipeline(ctx, &s)?;
     let mut runner = GraphRunner::new(ctx)?;
     let mut g = RenderGraph::new();
     let out = g.image(
