@@ -21,6 +21,12 @@ pub(crate) struct Gpu {
 
 impl Gpu {
     pub(crate) fn new() -> R<Self> {
+        Self::with_indirect(false)
+    }
+
+    /// A device with, when `indirect`, multi-draw indirect, a first
+    /// instance in indirect commands and indirect counts enabled.
+    pub(crate) fn with_indirect(indirect: bool) -> R<Self> {
         // SAFETY: loading the system loader and creating an instance and a
         // device with valid create infos; every handle is destroyed in Drop.
         unsafe {
@@ -48,12 +54,18 @@ impl Gpu {
             let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
                 .dynamic_rendering(true)
                 .synchronization2(true);
+            let mut f12 = vk::PhysicalDeviceVulkan12Features::default().draw_indirect_count(indirect);
+            let f10 = vk::PhysicalDeviceFeatures::default()
+                .multi_draw_indirect(indirect)
+                .draw_indirect_first_instance(indirect);
             let device = instance
                 .create_device(
                     physical,
                     &vk::DeviceCreateInfo::default()
                         .queue_create_infos(&queues)
-                        .push_next(&mut f13),
+                        .enabled_features(&f10)
+                        .push_next(&mut f13)
+                        .push_next(&mut f12),
                     None,
                 )
                 .map_err(vkr("vkCreateDevice"))?;

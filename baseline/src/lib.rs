@@ -28,13 +28,33 @@ pub struct Measured {
     pub frames: Vec<Duration>,
     /// The last frame, when asked for.
     pub image: Option<image::RgbaImage>,
+    /// Per frame, the CPU time from its first write to its submission
+    /// returning (many-draws only).
+    pub cpu: Vec<Duration>,
+}
+
+/// One many-draws run of a raw-ash twin.
+#[derive(Debug, Clone, Copy)]
+pub struct ManyRun {
+    /// Objects a frame.
+    pub draws: usize,
+    /// Passes the per-draw twin spreads them over.
+    pub passes: usize,
+    /// Timed frames after the warm-up.
+    pub frames: usize,
+    /// Read the last frame back.
+    pub readback: bool,
+    /// The camera's view-projection, column-major.
+    pub view_proj: [f32; 16],
 }
 
 mod gpu;
 mod many_draws;
+mod many_indirect;
 mod pipeline;
 
 pub use many_draws::run_many_draws;
+pub use many_indirect::run_many_indirect;
 
 use gpu::{barrier, mesh_bytes, range, read_rgba8, record_readback, vkr, Gpu, R};
 use pipeline::Objects;
@@ -356,6 +376,7 @@ pub fn run_lit_spheres(
             first_frame,
             frames: times,
             image,
+            cpu: Vec::new(),
         })
     }
 }

@@ -19,19 +19,14 @@ use crate::Measured;
 /// Renders `n` draws over `passes` passes, `frames` times after one
 /// warm-up frame, each frame submitted and waited for; reads the last
 /// frame back when `readback`.
-pub fn run_many_draws(
-    started: Instant,
-    n: usize,
-    passes: usize,
-    frames: usize,
-    readback: bool,
-) -> R<Measured> {
+pub fn run_many_draws(started: Instant, run: &crate::ManyRun) -> R<Measured> {
+    let (n, passes, frames, readback) = (run.draws, run.passes, run.frames, run.readback);
     let gpu = Gpu::new()?;
     let d = &gpu.device;
     let (vertices, indices) = cube(1.0);
     let (vbytes, ibytes) = mesh_bytes(&vertices, &indices);
-    let camera: Vec<u8> = many_draws::view_proj()
-        .to_cols_array()
+    let camera: Vec<u8> = run
+        .view_proj
         .iter()
         .flat_map(|f| f.to_le_bytes())
         .collect();
@@ -203,7 +198,7 @@ pub fn run_many_draws(
         };
         // Frame 0 is the warm-up, 1..=frames the timed ones (as Lanterna's
         // path numbers them), the last one read back when asked.
-        let frame = |frame_no: u64, copy: bool| -> R<()> {
+        let frame = |frame_no: u64, copy: bool, t: Instant| -> R<Duration> {
             d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
                 .map_err(vkr("vkResetCommandBuffer"))?;
             d.begin_command_buffer(
@@ -316,18 +311,23 @@ pub fn run_many_draws(
                 .map_err(vkr("vkEndCommandBuffer"))?;
             let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
+            // lavapipe runs the work inside vkQueueSubmit2: the CPU time
+            // to record ends before it.
+            let submitted = t.elapsed();
             d.queue_submit2(gpu.queue, &submit, fence)
                 .map_err(vkr("vkQueueSubmit2"))?;
             d.wait_for_fences(&[fence], true, u64::MAX)
                 .map_err(vkr("vkWaitForFences"))?;
-            d.reset_fences(&[fence]).map_err(vkr("vkResetFences"))
+            d.reset_fences(&[fence]).map_err(vkr("vkResetFences"))?;
+            Ok(submitted)
         };
-        frame(0, readback && frames == 0)?;
+        frame(0, readback && frames == 0, Instant::now())?;
         let first_frame = started.elapsed();
         let mut times: Vec<Duration> = Vec::with_capacity(frames);
+        let mut cpu = Vec::with_capacity(frames);
         for f in 1..=frames {
             let t = Instant::now();
-            frame(f as u64, readback && f == frames)?;
+            cpu.push(frame(f as u64, readback && f == frames, t)?);
             times.push(t.elapsed());
         }
         let image = if readback {
@@ -366,6 +366,7 @@ pub fn run_many_draws(
             first_frame,
             frames: times,
             image,
+            cpu,
         })
     }
 }

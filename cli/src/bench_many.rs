@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use lanterna::commands::CommandCounts;
 use lanterna::graph::GraphRunner;
 use lanterna::Context;
-use lanterna_passes::many_draws::{Feed, ManyDraws};
+use lanterna_passes::many_draws::{Feed, ManyDraws, View};
 
 /// The most draws a frame of the benchmark takes (`--draws`): a million
 /// declared draws hold about half a gigabyte.
@@ -28,6 +28,8 @@ pub struct ManyOptions<'o> {
     pub frames: usize,
     /// How the per-draw data is fed (Lanterna only).
     pub feed: Feed,
+    /// What the camera sees.
+    pub view: View,
     /// Recording threads (Lanterna only; `None`: the runner's default).
     pub threads: Option<usize>,
     /// Where to write the last frame.
@@ -51,6 +53,10 @@ pub struct ManyReport {
     pub recording: Vec<Duration>,
     /// Time each frame spent compiling its declared draws (Lanterna only).
     pub compile: Vec<Duration>,
+    /// CPU time of the calling thread for each frame, from building the
+    /// frame's data (rows, commands, graph) to its submission (lavapipe
+    /// executes the frame inside `vkQueueSubmit`, so not counting that).
+    pub cpu: Vec<Duration>,
     /// What the last frame recorded (Lanterna only).
     pub counts: Option<CommandCounts>,
     /// Descriptor sets allocated, over the whole run (Lanterna only).
@@ -74,6 +80,11 @@ impl ManyReport {
         median(&self.recording)
     }
 
+    /// Median CPU time to build and submit a frame, ms.
+    pub fn cpu_ms(&self) -> f64 {
+        median(&self.cpu)
+    }
+
     /// Median time compiling a frame's declared draws, ms.
     pub fn compile_ms(&self) -> f64 {
         median(&self.compile)
@@ -82,13 +93,15 @@ impl ManyReport {
     /// As text.
     pub fn text(&self) -> String {
         let mut s = format!(
-            "many-draws {} draws over {} passes, {}, {} recording thread(s): {} frames, median {:.2} ms",
+            "many-draws {} draws over {} passes, {}, {} recording thread(s): {} frames, median {:.2} ms, \
+             CPU to submit {:.3} ms",
             self.draws,
             self.passes,
             self.renderer,
             self.threads,
             self.frames.len(),
-            self.median_ms()
+            self.median_ms(),
+            self.cpu_ms()
         );
         if !self.recording.is_empty() {
             s.push_str(&format!(
@@ -126,6 +139,7 @@ impl ManyReport {
             "threads": self.threads,
             "frames": self.frames.len(),
             "median_ms": self.median_ms(),
+            "cpu_ms": self.cpu_ms(),
             "recording_ms": self.recording_ms(),
             "compile_ms": self.compile_ms(),
             "draws_recorded": self.counts.map(|c| c.draws),
@@ -140,7 +154,8 @@ impl ManyReport {
 /// `frames` timed ones.
 pub fn run(ctx: &Context, options: ManyOptions<'_>) -> Result<ManyReport, String> {
     let e = |e: lanterna::Error| e.to_string();
-    let scene = ManyDraws::new(ctx).map_err(e)?;
+    let mut scene = ManyDraws::new(ctx).map_err(e)?;
+    scene.set_view(options.view).map_err(e)?;
     let mut runner = GraphRunner::new(ctx).map_err(e)?;
     if let Some(t) = options.threads {
         runner.set_recording_threads(t);
@@ -148,9 +163,11 @@ pub fn run(ctx: &Context, options: ManyOptions<'_>) -> Result<ManyReport, String
     let mut frames = Vec::with_capacity(options.frames);
     let mut recording = Vec::with_capacity(options.frames);
     let mut compile = Vec::with_capacity(options.frames);
+    let mut cpu = Vec::with_capacity(options.frames);
     for f in 0..=options.frames {
         let last = f == options.frames;
         let t = Instant::now();
+        let built = std::time::Instant::now();
         let (graph, color) = scene.frame(
             options.draws,
             options.passes,
@@ -158,9 +175,12 @@ pub fn run(ctx: &Context, options: ManyOptions<'_>) -> Result<ManyReport, String
             options.feed,
             last && options.out.is_some(),
         );
+        let built = built.elapsed();
         let out = runner.run(graph).map_err(e)?;
+        let submitted = built + runner.cpu_time();
         runner.wait_idle().map_err(e)?;
         if f > 0 {
+            cpu.push(submitted);
             frames.push(t.elapsed());
             recording.push(runner.recording_time());
             compile.push(runner.compile_time());
@@ -180,33 +200,69 @@ pub fn run(ctx: &Context, options: ManyOptions<'_>) -> Result<ManyReport, String
         frames,
         recording,
         compile,
+        cpu,
         counts: Some(runner.command_counts()),
         sets_allocated: runner.descriptor_stats().allocated,
     })
 }
 
-/// The same scene through the raw-ash baseline.
-pub fn run_baseline(started: Instant, options: ManyOptions<'_>) -> Result<ManyReport, String> {
-    let m = lanterna_baseline::run_many_draws(
-        started,
-        options.draws,
-        options.passes,
-        options.frames,
-        options.out.is_some(),
-    )?;
+/// Which raw-ash twin draws the scene (`--baseline`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Twin {
+    /// A push and a `vkCmdDrawIndexed` a draw.
+    RawAsh,
+    /// Rows in a storage buffer, one `vkCmdDrawIndexedIndirect`.
+    Indirect,
+    /// The same after a culling dispatch, one `vkCmdDrawIndexedIndirectCount`.
+    IndirectFrustum,
+}
+
+impl Twin {
+    /// Every twin.
+    pub const ALL: [Twin; 3] = [Twin::RawAsh, Twin::Indirect, Twin::IndirectFrustum];
+
+    /// The name `--baseline` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Twin::RawAsh => "raw-ash",
+            Twin::Indirect => "raw-ash-indirect",
+            Twin::IndirectFrustum => "raw-ash-indirect-frustum",
+        }
+    }
+}
+
+/// The same scene through a raw-ash baseline.
+pub fn run_baseline(
+    started: Instant,
+    options: ManyOptions<'_>,
+    twin: Twin,
+) -> Result<ManyReport, String> {
+    let run = lanterna_baseline::ManyRun {
+        draws: options.draws,
+        passes: options.passes,
+        frames: options.frames,
+        readback: options.out.is_some(),
+        view_proj: options.view.view_proj().to_cols_array(),
+    };
+    let m = match twin {
+        Twin::RawAsh => lanterna_baseline::run_many_draws(started, &run)?,
+        Twin::Indirect => lanterna_baseline::run_many_indirect(started, &run, false)?,
+        Twin::IndirectFrustum => lanterna_baseline::run_many_indirect(started, &run, true)?,
+    };
     if let (Some(path), Some(image)) = (options.out, &m.image) {
         image
             .save(path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(ManyReport {
-        renderer: "raw-ash".to_string(),
+        renderer: twin.name().to_string(),
         draws: options.draws,
         passes: options.passes,
         threads: 1,
         frames: m.frames,
         recording: Vec::new(),
         compile: Vec::new(),
+        cpu: m.cpu,
         counts: None,
         sets_allocated: 0,
     })

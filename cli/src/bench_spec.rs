@@ -36,7 +36,7 @@ pub fn run(ctx: &Context) -> lanterna::Result<String> {
     );
     for s in lanterna_shaders::ALL
         .iter()
-        .filter(|s| s.stage == ShaderStage::Compute)
+        .filter(|s| s.stage == ShaderStage::Compute && !s.file.ends_with(".wgsl"))
     {
         // One constant, used, so the variant really substitutes it.
         let source = s.source.replacen(

@@ -104,9 +104,13 @@ enum Command {
         /// Passes the draws are spread over (many-draws).
         #[arg(long, default_value_t = 1)]
         passes: usize,
-        /// How per-draw data is fed: declared, closure or uniform (many-draws).
+        /// How per-draw data is fed: declared, closure, uniform, named,
+        /// indirect or indirect-frustum (many-draws).
         #[arg(long, default_value = "declared")]
         feed: String,
+        /// What the camera sees: all of the grid, or a quarter (many-draws).
+        #[arg(long, default_value = "all")]
+        view: String,
         /// Threads recording declared draws (many-draws; default: the cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -194,21 +198,25 @@ fn main() -> ExitCode {
             draws,
             passes,
             feed,
+            view,
             threads,
         } => match which.as_str() {
             "many-draws" => {
-                let feed = match feed.as_str() {
-                    "declared" => lanterna_passes::many_draws::Feed::Declared,
-                    "closure" => lanterna_passes::many_draws::Feed::Closure,
-                    "uniform" => lanterna_passes::many_draws::Feed::Uniform,
-                    "named" => lanterna_passes::many_draws::Feed::Named,
-                    other => {
-                        eprintln!(
-                            "lanterna bench many-draws: unknown feed '{other}' (known: declared, \
-                             closure, uniform, named)"
-                        );
-                        return ExitCode::from(2);
-                    }
+                use lanterna_passes::many_draws::{Feed, View};
+                let Some(feed) = Feed::ALL.into_iter().find(|f| f.name() == feed) else {
+                    let known: Vec<_> = Feed::ALL.iter().map(|f| f.name()).collect();
+                    eprintln!(
+                        "lanterna bench many-draws: unknown feed '{feed}' (known: {})",
+                        known.join(", ")
+                    );
+                    return ExitCode::from(2);
+                };
+                let Some(view) = [View::All, View::Quarter].into_iter().find(|v| v.name() == view)
+                else {
+                    eprintln!(
+                        "lanterna bench many-draws: unknown view '{view}' (known: all, quarter)"
+                    );
+                    return ExitCode::from(2);
                 };
                 if draws > lanterna_cli::bench_many::MAX_DRAWS {
                     eprintln!(
@@ -222,12 +230,18 @@ fn main() -> ExitCode {
                     passes: passes.max(1),
                     frames,
                     feed,
+                    view,
                     threads,
                     out: out.as_deref(),
                 };
-                let result = match baseline.as_deref() {
-                    Some("raw-ash") => lanterna_cli::bench_many::run_baseline(started, options),
-                    Some(other) => Err(format!("unknown baseline '{other}' (known: raw-ash)")),
+                let twin = baseline
+                    .as_deref()
+                    .map(|b| lanterna_cli::bench_many::Twin::ALL.into_iter().find(|t| t.name() == b).ok_or(b));
+                let result = match twin {
+                    Some(Ok(twin)) => lanterna_cli::bench_many::run_baseline(started, options, twin),
+                    Some(Err(other)) => Err(format!(
+                        "unknown baseline '{other}' (known: raw-ash, raw-ash-indirect, raw-ash-indirect-frustum)"
+                    )),
                     None => lanterna::Context::with_desc(lanterna_app::program_context_desc())
                         .map_err(|e| e.to_string())
                         .and_then(|ctx| lanterna_cli::bench_many::run(&ctx, options)),

@@ -65,6 +65,7 @@ mod layers;
 mod lru;
 pub mod memory;
 pub mod mesh;
+pub mod mesh_pool;
 pub mod pipeline;
 pub mod prelude;
 pub mod present;
@@ -99,6 +100,7 @@ pub use memory::{
     Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation, Sampler, SamplerDesc,
 };
 pub use mesh::{IndexBuffer, Indices, Mesh, Primitive, Topology};
+pub use mesh_pool::{MeshPool, MeshSlice, MAX_POOL_ELEMENTS};
 pub use pipeline::{Blend, ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};
 pub use shader::{ShaderModule, Stage};
 pub use target::{RenderTarget, COLOR_FORMAT, DEPTH_FORMAT};

@@ -71,7 +71,9 @@ pub struct Shaders {
 type FileOptions = (String, Option<ShaderStage>, Vec<(String, String)>);
 
 impl Shaders {
-    /// Every `.vert`, `.frag` and `.comp` file of `dir` (relative to the
+    /// Every `.vert`, `.frag` and `.comp` file of `dir` (and every
+    /// `NAME.vert.wgsl`, `NAME.frag.wgsl`, `NAME.comp.wgsl`, compiled as
+    /// WGSL by [`compile_wgsl`](crate::compile_wgsl)) (relative to the
     /// crate's root, where build scripts run).
     pub fn new(dir: impl Into<PathBuf>) -> Self {
         Shaders {
@@ -171,7 +173,9 @@ impl Shaders {
             Ok(entries) => entries
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|p| {
-                    ShaderStage::of_path(p).is_some() || staged(p).is_some_and(|f| f.1.is_some())
+                    ShaderStage::of_path(p).is_some()
+                        || crate::wgsl_stage_of(&name_of(p)).is_some()
+                        || staged(p).is_some_and(|f| f.1.is_some())
                 })
                 .filter(|p| !self.excluded.contains(&name_of(p)))
                 .collect(),
@@ -195,10 +199,19 @@ impl Shaders {
                 .map(|f| f.to_string_lossy().into_owned())
                 .unwrap_or_default();
             let own = staged(&path);
+            let wgsl = crate::wgsl_stage_of(&file);
             let stage = own
                 .and_then(|f| f.1)
+                .or(wgsl)
                 .or_else(|| ShaderStage::of_path(&path))
                 .unwrap_or(ShaderStage::Vertex);
+            if wgsl.is_some() {
+                match compile_wgsl_file(&path, &file, stage) {
+                    Ok(c) => out.push(c),
+                    Err(e) => errors.push(e),
+                }
+                continue;
+            }
             let mut options = self.options.clone();
             if let Some(f) = own {
                 for (k, v) in &f.2 {
@@ -352,6 +365,29 @@ pub fn report(errors: &[CompileError]) -> Vec<String> {
 }
 
 /// `sky-box.frag` → `SKY_BOX_FRAG`.
+/// A WGSL file compiled (it has no includes, defines or constants).
+fn compile_wgsl_file(path: &Path, file: &str, stage: ShaderStage) -> Result<Compiled, CompileError> {
+    let source = std::fs::read_to_string(path).map_err(|e| CompileError {
+        name: path.display().to_string(),
+        stage,
+        phase: crate::CompilePhase::Include,
+        line: None,
+        column: None,
+        message: format!("cannot read the shader: {e}"),
+    })?;
+    let words = crate::compile_wgsl(&source, stage, file)?;
+    Ok(Compiled {
+        file: file.to_string(),
+        stage,
+        ident: ident(file),
+        words,
+        source,
+        files: vec![path.to_path_buf()],
+        constants: Vec::new(),
+        defines: Vec::new(),
+    })
+}
+
 fn ident(file: &str) -> String {
     file.chars()
         .map(|c| {

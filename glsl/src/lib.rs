@@ -30,7 +30,9 @@
 //!
 //! What naga's GLSL front end accepts differs from glslang: it rejects
 //! combined `uniform sampler2D` (declare a `texture2D` and a `sampler`),
-//! `in mat4` vertex inputs, atomics and `gl_VertexID`, and `gl_VertexIndex`
+//! `in mat4` vertex inputs, atomics and `gl_VertexID` (write such a
+//! shader in WGSL: [`compile_wgsl`], and `NAME.comp.wgsl` files in
+//! [`build::Shaders`]), and `gl_VertexIndex`
 //! is a `uint`. naga's SPIR-V writer cannot write `OpSpecConstant`: a
 //! shader with `layout(constant_id = N)` constants is a [`GlslModule`],
 //! whose words are written for each set of values
@@ -43,6 +45,7 @@ mod compile;
 mod file;
 mod include;
 mod module;
+mod wgsl;
 
 pub use compile::{
     compile, compile_glsl, compile_glsl_with, CompileError, CompilePhase, GlslOptions, ShaderStage,
@@ -51,3 +54,4 @@ pub use compile::{
 pub use file::{compile_file, compile_file_as, compile_file_expanded};
 pub use include::{expand, read_source, Expanded, IncludeError, SOURCE_FILE_LIMIT};
 pub use module::{Constant, ConstantType, GlslModule, GlslSource};
+pub use wgsl::{compile_wgsl, wgsl_stage_of};

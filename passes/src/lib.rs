@@ -49,6 +49,7 @@
 
 #![warn(missing_docs)]
 
+pub mod culling;
 pub mod deferred;
 pub mod ibl;
 pub mod lighting;

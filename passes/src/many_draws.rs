@@ -4,18 +4,28 @@
 //! on a 256² target so that a draw's CPU cost dominates. The draws are
 //! spread over one or more passes that render into the same images.
 //!
-//! Three ways to feed the per-draw data, each a [`Feed`]: declared
-//! [`Draw`]s with push constants, the pass's record closure pushing them
-//! itself, and declared draws with a 256-byte uniform block in the frame's
-//! uniform arena. `lanterna-baseline` draws the same scene in raw ash.
+//! Ways to feed the per-draw data, each a [`Feed`]: declared [`Draw`]s
+//! with push constants, the pass's record closure pushing them itself,
+//! declared draws with a 256-byte uniform block in the frame's uniform
+//! arena; and GPU-driven (issue 30): every object's data a row of a
+//! storage buffer the frame uploads, the cube a slice of a [`MeshPool`],
+//! all drawn by one `vkCmdDrawIndexedIndirect`, or culled on the GPU
+//! first ([`crate::culling`]) and drawn by one indirect-count draw. A
+//! [`View`] picks the camera: all of the grid, or a quarter of it.
+//! `lanterna-baseline` draws the same scene in raw ash.
 
 use bytemuck::{Pod, Zeroable};
 use lanterna::glam::{Mat4, Quat, Vec3, Vec4};
-use lanterna::graph::{DepthLoad, Draw, ImageHandle, ImageInfo, LoadOp, Output, RenderGraph};
+use lanterna::graph::{
+    Access, DepthLoad, Draw, ImageHandle, ImageInfo, LoadOp, Output, RenderGraph, ShaderUse,
+};
 use lanterna::pipeline::{GraphicsPipeline, GraphicsPipelineDesc};
 use lanterna::{
-    vk, Buffer, BufferDesc, Context, Indices, MemoryLocation, Mesh, Result, ShaderModule,
+    vk, Buffer, BufferDesc, Context, Indices, MemoryLocation, Mesh, MeshPool, MeshSlice, Result,
+    ShaderModule,
 };
+
+use crate::culling::{CullObject, FrustumCulling};
 use lanterna::{Topology, COLOR_FORMAT, DEPTH_FORMAT};
 
 use crate::shapes::{cube, LitVertex};
@@ -57,6 +67,25 @@ pub enum Feed {
     /// N declared [`Draw`]s as a new user writes them: each names the
     /// camera itself ([`Draw::buffer`]) and pushes its data.
     Named,
+    /// GPU-driven: the objects' rows uploaded ([`RenderGraph::upload`]),
+    /// with N indirect commands written on the CPU, drawn by one
+    /// `vkCmdDrawIndexedIndirect` (the passes argument is ignored).
+    Indirect,
+    /// [`Feed::Indirect`] culled first: a compute pass tests each object's
+    /// bounding sphere against the view and writes the survivors'
+    /// commands and count, drawn by one `vkCmdDrawIndexedIndirectCount`.
+    IndirectFrustum,
+}
+
+/// What the camera sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum View {
+    /// The whole grid.
+    #[default]
+    All,
+    /// The grid's middle quarter (half its width and height): about three
+    /// quarters of the objects lie outside the view.
+    Quarter,
 }
 
 impl Feed {
@@ -67,6 +96,36 @@ impl Feed {
             Feed::Closure => "closure",
             Feed::Uniform => "uniform",
             Feed::Named => "named",
+            Feed::Indirect => "indirect",
+            Feed::IndirectFrustum => "indirect-frustum",
+        }
+    }
+
+    /// Every feed, in the order `--feed` lists them.
+    pub const ALL: [Feed; 6] = [
+        Feed::Declared,
+        Feed::Closure,
+        Feed::Uniform,
+        Feed::Named,
+        Feed::Indirect,
+        Feed::IndirectFrustum,
+    ];
+}
+
+impl View {
+    /// The name `lanterna bench many-draws --view` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            View::All => "all",
+            View::Quarter => "quarter",
+        }
+    }
+
+    /// The camera's view-projection.
+    pub fn view_proj(self) -> Mat4 {
+        match self {
+            View::All => view_proj(),
+            View::Quarter => view_proj() * Mat4::from_scale(Vec3::new(2.0, 2.0, 1.0)),
         }
     }
 }
@@ -83,13 +142,27 @@ pub fn view_proj() -> Mat4 {
     )
 }
 
-/// Draw `i` of `n` in frame `frame`: a cube on a square grid filling the
-/// view, turned by the frame number, in a colour of its own.
-pub fn object(i: usize, n: usize, frame: u64) -> Object {
+/// The centre of cube `i` of `n` and its cell's side: a square grid
+/// filling [-1, 1]².
+fn grid_cell(i: usize, n: usize) -> (Vec3, f32) {
     let side = (n as f32).sqrt().ceil().max(1.0);
     let cell = 2.0 / side;
     let (x, y) = ((i as f32 % side), (i as f32 / side).floor());
     let centre = Vec3::new(-1.0 + cell * (x + 0.5), -1.0 + cell * (y + 0.5), 0.0);
+    (centre, cell)
+}
+
+/// The bounding sphere of cube `i` of `n` (whatever its turn): its centre
+/// and the half-diagonal of the scaled unit cube.
+pub fn bounds(i: usize, n: usize) -> ([f32; 3], f32) {
+    let (centre, cell) = grid_cell(i, n);
+    (centre.to_array(), cell * 0.55 * 0.5 * 3f32.sqrt())
+}
+
+/// Draw `i` of `n` in frame `frame`: a cube on a square grid filling the
+/// view, turned by the frame number, in a colour of its own.
+pub fn object(i: usize, n: usize, frame: u64) -> Object {
+    let (centre, cell) = grid_cell(i, n);
     let angle = frame as f32 * 0.05 + i as f32 * 0.37;
     let model = Mat4::from_scale_rotation_translation(
         Vec3::splat(cell * 0.55),
@@ -120,6 +193,14 @@ pub struct ManyDraws {
     camera: Buffer,
     /// The record closure's pipeline (the same one the declared draws get).
     pipeline: GraphicsPipeline,
+    /// The indirect feeds': the cube as a slice of a mesh pool, the
+    /// pipeline that reads rows, and the culling pass.
+    pool: MeshPool,
+    cube: MeshSlice,
+    _vertex_rows: ShaderModule,
+    rows_pipeline: GraphicsPipeline,
+    culling: FrustumCulling,
+    view: View,
 }
 
 impl ManyDraws {
@@ -138,7 +219,7 @@ impl ManyDraws {
             ctx,
             "cube",
             &v,
-            Some(&Indices::U32(i)),
+            Some(&Indices::U32(i.clone())),
             Topology::TRIANGLE_LIST,
         )?;
         let mut camera = Buffer::new(
@@ -158,6 +239,20 @@ impl ManyDraws {
                 .color(COLOR_FORMAT)
                 .depth(DEPTH_FORMAT),
         )?;
+        let mut pool = MeshPool::new::<LitVertex>(ctx, "many-draws", Topology::TRIANGLE_LIST)?;
+        let cube = pool.add(ctx, &v, &i)?;
+        let vertex_rows = ShaderModule::new(
+            ctx,
+            "many_draws_rows.vert",
+            lanterna_shaders::MANY_DRAWS_ROWS_VERT,
+        )?;
+        let rows_pipeline = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc::new("many-draws rows", &vertex_rows, &fragment)
+                .vertex::<LitVertex>()
+                .color(COLOR_FORMAT)
+                .depth(DEPTH_FORMAT),
+        )?;
         Ok(ManyDraws {
             ctx: ctx.clone(),
             vertex,
@@ -166,7 +261,21 @@ impl ManyDraws {
             mesh,
             camera,
             pipeline,
+            pool,
+            cube,
+            _vertex_rows: vertex_rows,
+            rows_pipeline,
+            culling: FrustumCulling::new(ctx)?,
+            view: View::All,
         })
+    }
+
+    /// Points the camera as `view` says (all of the grid by default).
+    pub fn set_view(&mut self, view: View) -> Result<()> {
+        let m = view.view_proj().to_cols_array();
+        self.camera.write(0, bytemuck::bytes_of(&m))?;
+        self.view = view;
+        Ok(())
     }
 
     /// One frame of `n` draws over `passes` passes (at least 1), fed as
@@ -183,7 +292,14 @@ impl ManyDraws {
         let mut g = RenderGraph::new();
         let color = g.image("color", ImageInfo::new_2d(COLOR_FORMAT, SIZE, SIZE));
         let depth = g.image("depth", ImageInfo::new_2d(DEPTH_FORMAT, SIZE, SIZE));
-        let passes = passes.max(1);
+        if matches!(feed, Feed::Indirect | Feed::IndirectFrustum) {
+            self.indirect_pass(&mut g, (color, depth), n, frame, feed);
+        }
+        let passes = if matches!(feed, Feed::Indirect | Feed::IndirectFrustum) {
+            0
+        } else {
+            passes.max(1)
+        };
         for p in 0..passes {
             let (first, last) = pass_range(p, passes, n);
             let (load, depth_load) = if p == 0 {
@@ -253,6 +369,7 @@ impl ManyDraws {
                     });
                     continue;
                 }
+                Feed::Indirect | Feed::IndirectFrustum => unreachable!("drawn above"),
             }
             let _ = pass;
         }
@@ -265,5 +382,83 @@ impl ManyDraws {
             },
         );
         (g, color)
+    }
+}
+
+impl ManyDraws {
+    /// The GPU-driven feeds: the rows uploaded, then one indirect draw of
+    /// all N commands (written here), or of those the culling pass keeps.
+    fn indirect_pass<'a>(
+        &'a self,
+        g: &mut RenderGraph<'a>,
+        (color, depth): (ImageHandle, ImageHandle),
+        n: usize,
+        frame: u64,
+        feed: Feed,
+    ) {
+        let count = n as u32;
+        let mut rows = Vec::with_capacity(n * std::mem::size_of::<Object>());
+        for i in 0..n {
+            rows.extend_from_slice(bytemuck::bytes_of(&object(i, n, frame)));
+        }
+        let rows = g.upload("rows", rows);
+        let slice = (self.cube.index_count, self.cube.first_index, self.cube.vertex_offset);
+        let (pipeline, camera, pool, ctx) = (&self.rows_pipeline, &self.camera, &self.pool, &self.ctx);
+        if feed == Feed::IndirectFrustum {
+            let mut objects = Vec::with_capacity(n * std::mem::size_of::<CullObject>());
+            for i in 0..n {
+                let (centre, radius) = bounds(i, n);
+                let o = CullObject::new(centre, radius, slice, i as u32);
+                objects.extend_from_slice(bytemuck::bytes_of(&o));
+            }
+            let objects = g.upload("cull objects", objects);
+            let culled = self.culling.add(g, objects, count, self.view.view_proj());
+            let pass = g
+                .add_pass("cubes")
+                .write_color(color, LoadOp::Clear([0.05, 0.05, 0.08, 1.0]))
+                .depth(depth, DepthLoad::Clear(1.0))
+                .access(rows, Access::StorageRead(ShaderUse::Vertex), None);
+            culled.read_by(pass).record(move |cx| {
+                let set = pipeline
+                    .descriptor_set(ctx, 0)
+                    .buffer("camera", camera)?
+                    .buffer("Rows", cx.buffer(rows)?)?
+                    .build()?;
+                let set = cx.retain(set);
+                let r = cx.rendering()?;
+                r.bind_pipeline(pipeline)?;
+                r.bind_descriptor_set(&set)?;
+                r.bind_mesh(pool.mesh())?;
+                culled.draw(cx)
+            });
+            return;
+        }
+        let mut commands = Vec::with_capacity(n * 20);
+        for i in 0..count {
+            let c = self.cube.command(1, i);
+            for w in [c.index_count, c.instance_count, c.first_index, c.vertex_offset as u32, c.first_instance] {
+                commands.extend_from_slice(&w.to_le_bytes());
+            }
+        }
+        let commands = g.upload("commands", commands);
+        let pass = g
+            .add_pass("cubes")
+            .write_color(color, LoadOp::Clear([0.05, 0.05, 0.08, 1.0]))
+            .depth(depth, DepthLoad::Clear(1.0))
+            .access(rows, Access::StorageRead(ShaderUse::Vertex), None);
+        pass.indirect_read(commands).record(move |cx| {
+            let set = pipeline
+                .descriptor_set(ctx, 0)
+                .buffer("camera", camera)?
+                .buffer("Rows", cx.buffer(rows)?)?
+                .build()?;
+            let set = cx.retain(set);
+            let b = cx.buffer(commands)?;
+            let r = cx.rendering()?;
+            r.bind_pipeline(pipeline)?;
+            r.bind_descriptor_set(&set)?;
+            r.bind_mesh(pool.mesh())?;
+            r.draw_indexed_indirect(b, 0, count, 20)
+        });
     }
 }

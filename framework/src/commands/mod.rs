@@ -270,6 +270,36 @@ impl<'a> Recorder<'a> {
         Ok(())
     }
 
+    /// Copies `size` bytes of `src` at `src_offset` into `dst` at
+    /// `dst_offset` (`(src_offset, dst_offset, size)`); a range past either
+    /// buffer's end is an error.
+    pub fn copy_region(&mut self, src: &Buffer, dst: &Buffer, (from, to, size): (u64, u64, u64)) -> Result<()> {
+        for (b, at) in [(src, from), (dst, to)] {
+            if at.checked_add(size).is_none_or(|end| end > b.size()) {
+                return Err(Error::SizeMismatch {
+                    what: format!("copy of {size} bytes at offset {at} of buffer '{}'", b.name()),
+                    given: b.size(),
+                    expected: at.saturating_add(size),
+                });
+            }
+        }
+        if size == 0 {
+            return Ok(());
+        }
+        let region = vk::BufferCopy {
+            src_offset: from,
+            dst_offset: to,
+            size,
+        };
+        // SAFETY: both buffers are borrowed for the recording; the ranges
+        // were checked against their sizes.
+        unsafe {
+            self.device()
+                .cmd_copy_buffer(self.cmd, src.raw(), dst.raw(), &[region])
+        };
+        Ok(())
+    }
+
     /// A global memory barrier: `src` work and writes finish and become
     /// visible to `dst` (for work outside the render graph, such as a
     /// compute result read by the host).

@@ -180,7 +180,28 @@ impl Rendering<'_, '_> {
         let cmd = self.rec.cmd;
         self.rec
             .graphics
-            .draw_indexed(device, cmd, index_count, instance_count, 0, 0);
+            .draw_indexed(device, cmd, index_count, instance_count, (0, 0, 0));
+        Ok(())
+    }
+
+    /// Draws one slice of a [`MeshPool`](crate::MeshPool) (its pool bound
+    /// with [`Rendering::bind_mesh`]), `instance_count` times from instance
+    /// `first_instance` (a row index the shader reads at
+    /// `gl_InstanceIndex`). Fails without a pipeline or an index buffer.
+    pub fn draw_slice(
+        &mut self,
+        slice: &crate::MeshSlice,
+        instance_count: u32,
+        first_instance: u32,
+    ) -> Result<()> {
+        self.bound.ok_or_else(no_pipeline)?;
+        self.need_indices("draw_slice")?;
+        let device = self.rec.shared.device();
+        let cmd = self.rec.cmd;
+        let at = (slice.first_index, slice.vertex_offset, first_instance);
+        self.rec
+            .graphics
+            .draw_indexed(device, cmd, slice.index_count, instance_count, at);
         Ok(())
     }
 
@@ -413,15 +434,33 @@ impl Rendering<'_, '_> {
             self.check_mesh(mesh, pipeline, bindings, *topology)?;
             self.mesh_checked = Some(checked);
         }
+        self.bind_mesh_buffers(mesh);
+        match mesh.indices() {
+            Some(i) => self.draw_indexed(i.count, instances),
+            None => self.draw(mesh.vertex_count(), instances),
+        }
+    }
+
+    /// Binds `mesh`'s vertex buffers and indices without drawing (for
+    /// [`Rendering::draw_slice`] and indirect draws of a
+    /// [`MeshPool`](crate::MeshPool)'s [`MeshPool::mesh`](crate::MeshPool::mesh)).
+    /// Fails as [`Rendering::draw_mesh`] does when the bound pipeline reads
+    /// other vertex bindings or another topology.
+    pub fn bind_mesh(&mut self, mesh: &Mesh) -> Result<()> {
+        let Some((pipeline, bindings, topology)) = &self.bound_vertex else {
+            return Err(no_pipeline());
+        };
+        self.check_mesh(mesh, pipeline, bindings, *topology)?;
+        self.bind_mesh_buffers(mesh);
+        Ok(())
+    }
+
+    fn bind_mesh_buffers(&mut self, mesh: &Mesh) {
         for (binding, buffer) in mesh.buffers.iter().enumerate() {
             self.bind_vertex_buffer(binding as u32, buffer);
         }
-        match mesh.indices() {
-            Some(i) => {
-                self.bind_index_buffer(&i.buffer, i.index_type);
-                self.draw_indexed(i.count, instances)
-            }
-            None => self.draw(mesh.vertex_count(), instances),
+        if let Some(i) = mesh.indices() {
+            self.bind_index_buffer(&i.buffer, i.index_type);
         }
     }
 

@@ -323,8 +323,7 @@ impl BindState {
         cmd: vk::CommandBuffer,
         index_count: u32,
         instance_count: u32,
-        first_index: u32,
-        vertex_offset: i32,
+        (first_index, vertex_offset, first_instance): (u32, i32, u32),
     ) {
         // SAFETY: the caller checked that a pipeline and indices are bound
         // inside a rendering scope.
@@ -335,7 +334,7 @@ impl BindState {
                 instance_count,
                 first_index,
                 vertex_offset,
-                0,
+                first_instance,
             )
         };
         self.counts.draws += 1;

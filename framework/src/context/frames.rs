@@ -42,6 +42,13 @@ impl FrameSerials {
         self.submitted.load(Ordering::Acquire)
     }
 
+    /// The serial of the newest frame the device has finished (0: none, or
+    /// a lost device).
+    pub fn completed(&self, device: &ash::Device) -> u64 {
+        // SAFETY: the semaphore is a live timeline of this device.
+        unsafe { device.get_semaphore_counter_value(self.semaphore) }.unwrap_or(0)
+    }
+
     /// The semaphore and value the next frame's last submission signals.
     /// Called with the main queue locked, and followed by
     /// [`FrameSerials::mark_submitted`] under the same lock, so the values

@@ -78,6 +78,12 @@ impl Shared {
         self.frames.submitted()
     }
 
+    /// The serial of the newest frame the device has finished: what was
+    /// last used by frames up to it may be reused.
+    pub fn completed(&self) -> u64 {
+        self.frames.completed(self.device())
+    }
+
     /// For a resource made at serial `born` that is about to be destroyed
     /// or overwritten: waits for the frames submitted since, which may use
     /// it.

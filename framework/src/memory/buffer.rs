@@ -159,6 +159,12 @@ impl Buffer {
         self.raw
     }
 
+    /// The newest frame serial submitted now: frames up to it may have
+    /// read the buffer.
+    pub(crate) fn born_now(&self) -> u64 {
+        self.shared.born()
+    }
+
     /// Size in bytes.
     pub fn size(&self) -> u64 {
         self.size

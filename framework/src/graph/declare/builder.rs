@@ -208,6 +208,44 @@ impl<'a> RenderGraph<'a> {
         BufferHandle { graph: self.id, id }
     }
 
+    /// A buffer holding `data` when the frame starts: the frame's
+    /// per-object rows, indirect commands written on the CPU, a counter
+    /// starting at zero. The bytes go into a host-visible buffer of the
+    /// frame slot (kept and grown across frames, like the uniform arena),
+    /// so the application owns nothing and never overwrites bytes a frame
+    /// in flight still reads. Passes read it (storage, uniform, vertex,
+    /// index or indirect) or write it like any buffer; its size is
+    /// `data.len()`, and an empty `data` is an error.
+    ///
+    /// ```
+    /// # use lanterna::graph::RenderGraph;
+    /// let rows: Vec<u8> = vec![0; 80 * 100];
+    /// let mut g = RenderGraph::new();
+    /// let rows = g.upload("rows", &rows[..]);
+    /// let count = g.upload("count", vec![0u8; 4]);
+    /// # let _ = (rows, count);
+    /// ```
+    pub fn upload(&mut self, name: &str, data: impl Into<std::borrow::Cow<'a, [u8]>>) -> BufferHandle {
+        let data = data.into();
+        if data.is_empty() {
+            self.errors.push(GraphError::EmptyBuffer {
+                buffer: name.to_string(),
+            });
+        }
+        let state = ResourceState {
+            layout: vk::ImageLayout::UNDEFINED,
+            stage: vk::PipelineStageFlags2::HOST,
+            access: vk::AccessFlags2::HOST_WRITE,
+        };
+        let id = self.add_resource(
+            name,
+            ResourceKind::Buffer(data.len() as u64),
+            Origin::Imported(state),
+            Some(Imported::Upload(data)),
+        );
+        BufferHandle { graph: self.id, id }
+    }
+
     /// An existing image, in `state` when the frame starts.
     pub fn import_image(
         &mut self,

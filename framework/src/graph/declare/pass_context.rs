@@ -16,6 +16,10 @@ pub(crate) enum Imported<'a> {
     Buffer(&'a Buffer),
     /// A swapchain image: the frame holds it until it has finished.
     Swapchain(std::sync::Arc<Image>),
+    /// Bytes the frame uploads ([`RenderGraph::upload`](crate::graph::RenderGraph::upload)):
+    /// written into one of the frame slot's host-visible buffers before
+    /// the frame is recorded.
+    Upload(std::borrow::Cow<'a, [u8]>),
 }
 
 /// A pass's record closure.

@@ -577,7 +577,7 @@ pub(crate) fn record_draws(
         match c.index {
             Some((buffer, index_type)) => {
                 state.bind_index_buffer(device, cmd, buffer, 0, index_type);
-                state.draw_indexed(device, cmd, c.count, c.instances, 0, 0);
+                state.draw_indexed(device, cmd, c.count, c.instances, (0, 0, 0));
             }
             None => state.draw(device, cmd, c.count, c.instances, 0),
         }

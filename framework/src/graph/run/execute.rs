@@ -80,6 +80,8 @@ pub struct GraphRunner {
     /// recording its commands.
     pub(in crate::graph) compile_time: std::time::Duration,
     pub(in crate::graph) recording_time: std::time::Duration,
+    /// From `run` to the submission, on the calling thread.
+    pub(in crate::graph) cpu_time: std::time::Duration,
     /// History images by name.
     pub(in crate::graph) histories: HashMap<String, HistoryImages>,
     /// How plans order independent passes.
@@ -144,6 +146,7 @@ impl GraphRunner {
         edit: impl FnOnce(&mut Plan),
         present: Option<PresentSync>,
     ) -> Result<FrameOutput> {
+        let entered = std::time::Instant::now();
         let (plan, shape, new_plan) = self.frame_plan(&mut graph, edit)?;
         let device = self.shared.device().clone();
         self.prepare_histories_and_lanes(&device, &graph.desc, &plan)?;
@@ -159,8 +162,14 @@ impl GraphRunner {
         let readbacks = readback_buffers(&ctx, &graph.desc, &plan)?;
         let histories = &self.histories;
         let history_valid = frame::history_validity(&graph.desc, histories);
-        let physical =
-            frame::physical_resources(&graph.desc, &graph.imported, transients, histories);
+        frame::write_uploads(&ctx, &mut slot.uploads, &graph.imported, &mut self.arena_stats.0)?;
+        let physical = frame::physical_resources(
+            &graph.desc,
+            &graph.imported,
+            transients,
+            &slot.uploads,
+            histories,
+        );
 
         let recording_started = std::time::Instant::now();
         let mut records = std::mem::take(&mut graph.records);
@@ -251,6 +260,7 @@ impl GraphRunner {
         // (or when the runner is dropped).
         slot.retained.append(&mut retained);
         submissions::end_buffers(&device, &begun, recorded)?;
+        self.cpu_time = entered.elapsed();
         let timelines = self.timelines.map(|t| (t, &mut self.timeline_values));
         frame::submit(&shared, (&plan, &cmds), present.as_ref(), timelines, slot)?;
         history::advance(&mut self.histories, desc, &plan.history_states);

@@ -105,8 +105,10 @@ pub(in crate::graph) fn physical_resources<'p>(
     desc: &GraphDesc,
     imported: &'p [Option<Imported<'_>>],
     transients: &'p Transients,
+    uploads: &'p [Buffer],
     histories: &'p HashMap<String, HistoryImages>,
 ) -> Vec<Physical<'p>> {
+    let mut upload = uploads.iter();
     let history_image = |pair: usize, role: HistoryRole| {
         let (current, previous) = histories[&desc.histories[pair].name].pair();
         match role {
@@ -122,6 +124,9 @@ pub(in crate::graph) fn physical_resources<'p>(
                 (_, Some(Imported::Image(i)), _) => Physical::Image(i),
                 (_, Some(Imported::Buffer(b)), _) => Physical::Buffer(b),
                 (_, Some(Imported::Swapchain(i)), _) => Physical::Image(i),
+                (_, Some(Imported::Upload(_)), _) => {
+                    upload.next().map_or(Physical::Unused, Physical::Buffer)
+                }
                 (_, None, Some(Owned::Image(i))) => Physical::Image(i),
                 (_, None, Some(Owned::Buffer(b))) => Physical::Buffer(b),
                 (_, None, None) => Physical::Unused,
@@ -144,6 +149,56 @@ pub(in crate::graph) fn pipelines_ahead(
     let pass_draws: Vec<&[Draw<'_>]> = plan.order.iter().map(|&p| draws[p].as_slice()).collect();
     let _ = prepare_pipelines(cache, &passes, &pass_draws, format_of);
 }
+
+/// Writes the frame's uploads into the slot's upload buffers (the slot's
+/// last frame has finished, so none is in use), each grown to a power of
+/// two when its bytes do not fit; counts each new buffer in `allocated`.
+pub(in crate::graph) fn write_uploads(
+    ctx: &Context,
+    uploads: &mut Vec<Buffer>,
+    imported: &[Option<Imported<'_>>],
+    allocated: &mut u64,
+) -> Result<()> {
+    let mut k = 0;
+    for data in imported.iter().filter_map(|i| match i {
+        Some(Imported::Upload(d)) => Some(d),
+        _ => None,
+    }) {
+        let need = (data.len() as u64).max(4);
+        if uploads.get(k).is_none_or(|b| b.size() < need) {
+            let buffer = Buffer::new(
+                ctx,
+                &BufferDesc {
+                    name: "upload",
+                    size: need.next_power_of_two().max(256),
+                    usage: UPLOAD_USAGE,
+                    location: MemoryLocation::CpuToGpu,
+                },
+            )?;
+            *allocated += 1;
+            if k < uploads.len() {
+                uploads[k] = buffer;
+            } else {
+                uploads.push(buffer);
+            }
+        }
+        uploads[k].update(0, data)?;
+        k += 1;
+    }
+    Ok(())
+}
+
+/// What an upload buffer may be used as: anything a pass reads or writes
+/// a buffer as.
+const UPLOAD_USAGE: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
+    vk::BufferUsageFlags::STORAGE_BUFFER.as_raw()
+        | vk::BufferUsageFlags::UNIFORM_BUFFER.as_raw()
+        | vk::BufferUsageFlags::VERTEX_BUFFER.as_raw()
+        | vk::BufferUsageFlags::INDEX_BUFFER.as_raw()
+        | vk::BufferUsageFlags::INDIRECT_BUFFER.as_raw()
+        | vk::BufferUsageFlags::TRANSFER_SRC.as_raw()
+        | vk::BufferUsageFlags::TRANSFER_DST.as_raw(),
+);
 
 /// Grows the slot's uniform arena to hold `need` bytes (counting each new
 /// buffer in `allocated`).

@@ -34,6 +34,9 @@ pub(in crate::graph) struct FrameSlot {
     /// The slot's uniform arena: every declared draw's uniform data of its
     /// frame, in one host-visible buffer (grown when a frame needs more).
     pub(in crate::graph) arena: Option<Buffer>,
+    /// The buffers of the frame's uploads (`RenderGraph::upload`), in
+    /// declaration order, kept and grown across frames.
+    pub(in crate::graph) uploads: Vec<Buffer>,
     /// The recording threads' command pools.
     pub(in crate::graph) workers: Workers,
     /// Command buffers of the frame's later submissions (the first is
@@ -73,6 +76,7 @@ impl FrameSlot {
             pipelines: Vec::new(),
             profile: None,
             arena: None,
+            uploads: Vec::new(),
             workers: Workers::default(),
             extra: Vec::new(),
             async_pool: vk::CommandPool::null(),

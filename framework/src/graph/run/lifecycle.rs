@@ -39,6 +39,7 @@ impl GraphRunner {
             recording_threads: default_recording_threads(ctx.shared.info.device_type),
             compile_time: std::time::Duration::ZERO,
             recording_time: std::time::Duration::ZERO,
+            cpu_time: std::time::Duration::ZERO,
             histories: HashMap::new(),
             order: crate::graph::compile::order::Order::Declaration,
             warm: std::collections::HashSet::new(),

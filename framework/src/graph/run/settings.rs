@@ -147,6 +147,14 @@ impl GraphRunner {
         self.recording_time
     }
 
+    /// How long the last `run` took on the calling thread before it
+    /// submitted the frame: the plan found, uploads written, draws
+    /// compiled and recorded, buffers ended. (lavapipe executes a frame
+    /// inside `vkQueueSubmit`, so the time after it is the device's.)
+    pub fn cpu_time(&self) -> std::time::Duration {
+        self.cpu_time
+    }
+
     /// How long the last frame took to compile its declared draws into
     /// commands (pipelines found, descriptor sets found or written, draws
     /// ordered, uniform data copied to the arena), before recording.
