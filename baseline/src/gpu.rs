@@ -54,7 +54,8 @@ impl Gpu {
             let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
                 .dynamic_rendering(true)
                 .synchronization2(true);
-            let mut f12 = vk::PhysicalDeviceVulkan12Features::default().draw_indirect_count(indirect);
+            let mut f12 =
+                vk::PhysicalDeviceVulkan12Features::default().draw_indirect_count(indirect);
             let f10 = vk::PhysicalDeviceFeatures::default()
                 .multi_draw_indirect(indirect)
                 .draw_indirect_first_instance(indirect);

@@ -25,11 +25,7 @@ pub fn run_many_draws(started: Instant, run: &crate::ManyRun) -> R<Measured> {
     let d = &gpu.device;
     let (vertices, indices) = cube(1.0);
     let (vbytes, ibytes) = mesh_bytes(&vertices, &indices);
-    let camera: Vec<u8> = run
-        .view_proj
-        .iter()
-        .flat_map(|f| f.to_le_bytes())
-        .collect();
+    let camera: Vec<u8> = run.view_proj.iter().flat_map(|f| f.to_le_bytes()).collect();
     let mut owned = Vec::new();
     let mut make = |usage, data: &[u8], size| -> R<vk::Buffer> {
         let (b, m) = gpu.buffer(usage, data, size)?;

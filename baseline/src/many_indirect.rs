@@ -74,7 +74,11 @@ fn storage(binding: u32, stage: vk::ShaderStageFlags) -> vk::DescriptorSetLayout
 
 /// Writes of whole buffers into `set`, binding i the i-th buffer, of the
 /// given descriptor types.
-fn write_set(d: &ash::Device, set: vk::DescriptorSet, buffers: &[(vk::Buffer, vk::DescriptorType)]) {
+fn write_set(
+    d: &ash::Device,
+    set: vk::DescriptorSet,
+    buffers: &[(vk::Buffer, vk::DescriptorType)],
+) {
     let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
         .iter()
         .map(|(b, _)| {
@@ -127,9 +131,15 @@ impl Pipelines {
         let c = vk::ShaderStageFlags::COMPUTE;
         let cull_bindings = [storage(0, c), storage(1, c), storage(2, c)];
         let mut set_layouts = [vk::DescriptorSetLayout::null(); 2];
-        for (i, b) in [&draw_bindings[..], &cull_bindings[..]].into_iter().enumerate() {
+        for (i, b) in [&draw_bindings[..], &cull_bindings[..]]
+            .into_iter()
+            .enumerate()
+        {
             set_layouts[i] = d
-                .create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(b), None)
+                .create_descriptor_set_layout(
+                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(b),
+                    None,
+                )
                 .map_err(vkr("vkCreateDescriptorSetLayout"))?;
         }
         let push = [vk::PushConstantRange {
@@ -163,7 +173,9 @@ impl Pipelines {
         ];
         let pool = d
             .create_descriptor_pool(
-                &vk::DescriptorPoolCreateInfo::default().max_sets(2).pool_sizes(&sizes),
+                &vk::DescriptorPoolCreateInfo::default()
+                    .max_sets(2)
+                    .pool_sizes(&sizes),
                 None,
             )
             .map_err(vkr("vkCreateDescriptorPool"))?;
@@ -266,15 +278,24 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
         owned.push((b, m));
         Ok(b)
     };
-    let storage_indirect = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::INDIRECT_BUFFER;
+    let storage_indirect =
+        vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::INDIRECT_BUFFER;
     let vb = make(vk::BufferUsageFlags::VERTEX_BUFFER, &vbytes, 0)?;
     let ib = make(vk::BufferUsageFlags::INDEX_BUFFER, &ibytes, 0)?;
     let camb = make(vk::BufferUsageFlags::UNIFORM_BUFFER, &camera, 0)?;
-    let readb = make(vk::BufferUsageFlags::TRANSFER_DST, &[], u64::from(SIZE * SIZE * 4))?;
+    let readb = make(
+        vk::BufferUsageFlags::TRANSFER_DST,
+        &[],
+        u64::from(SIZE * SIZE * 4),
+    )?;
     let culled = make(storage_indirect, &[], n.max(1) as u64 * 20)?;
     let rows = Mapped::new(&gpu, vk::BufferUsageFlags::STORAGE_BUFFER, n as u64 * 80)?;
     // The commands written on the CPU, or the culling pass's objects.
-    let input = Mapped::new(&gpu, storage_indirect, n as u64 * if cull { 32 } else { 20 })?;
+    let input = Mapped::new(
+        &gpu,
+        storage_indirect,
+        n as u64 * if cull { 32 } else { 20 },
+    )?;
     let count = Mapped::new(&gpu, storage_indirect, 4)?;
     let color = gpu.image(
         vk::Format::R8G8B8A8_UNORM,
@@ -304,9 +325,16 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
     // destroyed.
     unsafe {
         let p = Pipelines::new(d)?;
-        let (ub, sb) = (vk::DescriptorType::UNIFORM_BUFFER, vk::DescriptorType::STORAGE_BUFFER);
+        let (ub, sb) = (
+            vk::DescriptorType::UNIFORM_BUFFER,
+            vk::DescriptorType::STORAGE_BUFFER,
+        );
         write_set(d, p.sets[0], &[(camb, ub), (rows.buffer, sb)]);
-        write_set(d, p.sets[1], &[(input.buffer, sb), (culled, sb), (count.buffer, sb)]);
+        write_set(
+            d,
+            p.sets[1],
+            &[(input.buffer, sb), (culled, sb), (count.buffer, sb)],
+        );
         let (cmd_pool, cmd, fence) = gpu.command_objects()?;
         let none = (
             vk::ImageLayout::UNDEFINED,
@@ -357,7 +385,14 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
             .map_err(vkr("vkBeginCommandBuffer"))?;
             if cull {
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, p.cull);
-                d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, p.layouts[1], 0, &p.sets[1..], &[]);
+                d.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::COMPUTE,
+                    p.layouts[1],
+                    0,
+                    &p.sets[1..],
+                    &[],
+                );
                 d.cmd_push_constants(cmd, p.layouts[1], vk::ShaderStageFlags::COMPUTE, 0, &push);
                 d.cmd_dispatch(cmd, (n as u32).max(1).div_ceil(64), 1, 1);
                 let after = [vk::MemoryBarrier2::default()
@@ -365,13 +400,19 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
                     .src_access_mask(vk::AccessFlags2::SHADER_STORAGE_WRITE)
                     .dst_stage_mask(vk::PipelineStageFlags2::DRAW_INDIRECT)
                     .dst_access_mask(vk::AccessFlags2::INDIRECT_COMMAND_READ)];
-                d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&after));
+                d.cmd_pipeline_barrier2(
+                    cmd,
+                    &vk::DependencyInfo::default().memory_barriers(&after),
+                );
             }
             let before = [
                 barrier(color.0, ca, 1, none, color_out),
                 barrier(depth.0, da, 1, none, depth_rw),
             ];
-            d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&before));
+            d.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&before),
+            );
             let color_att = [vk::RenderingAttachmentInfo::default()
                 .image_view(color.2)
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
@@ -415,7 +456,14 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
             );
             d.cmd_set_scissor(cmd, 0, &[area]);
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.draw);
-            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layouts[0], 0, &p.sets[..1], &[]);
+            d.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                p.layouts[0],
+                0,
+                &p.sets[..1],
+                &[],
+            );
             d.cmd_bind_vertex_buffers(cmd, 0, &[vb], &[0]);
             d.cmd_bind_index_buffer(cmd, ib, 0, vk::IndexType::UINT32);
             if cull {
@@ -427,7 +475,8 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
             if copy {
                 record_readback(d, cmd, color.0, readb, (SIZE, SIZE));
             }
-            d.end_command_buffer(cmd).map_err(vkr("vkEndCommandBuffer"))?;
+            d.end_command_buffer(cmd)
+                .map_err(vkr("vkEndCommandBuffer"))?;
             let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
             // lavapipe runs the work inside vkQueueSubmit2: the CPU time
@@ -442,7 +491,10 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
         };
         frame(0, run.readback && run.frames == 0, Instant::now())?;
         let first_frame = started.elapsed();
-        let (mut times, mut cpu) = (Vec::with_capacity(run.frames), Vec::with_capacity(run.frames));
+        let (mut times, mut cpu) = (
+            Vec::with_capacity(run.frames),
+            Vec::with_capacity(run.frames),
+        );
         for f in 1..=run.frames {
             let t = Instant::now();
             cpu.push(frame(f as u64, run.readback && f == run.frames, t)?);

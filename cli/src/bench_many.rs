@@ -112,10 +112,11 @@ impl ManyReport {
         }
         if let Some(c) = &self.counts {
             s.push_str(&format!(
-                "; recorded {} draws, {} pipeline binds, {} set binds, {} vertex-buffer binds, \
+                "; recorded {} draws, {} indirect draws, {} pipeline binds, {} set binds, {} vertex-buffer binds, \
                  {} index-buffer binds, {} pushes, {} secondary buffers, {} binds skipped; {} \
                  descriptor sets allocated",
                 c.draws,
+                c.indirect_draws,
                 c.pipeline_binds,
                 c.descriptor_set_binds,
                 c.vertex_buffer_binds,
@@ -143,6 +144,7 @@ impl ManyReport {
             "recording_ms": self.recording_ms(),
             "compile_ms": self.compile_ms(),
             "draws_recorded": self.counts.map(|c| c.draws),
+            "indirect_draws_recorded": self.counts.map(|c| c.indirect_draws),
             "pipeline_binds": self.counts.map(|c| c.pipeline_binds),
             "sets_allocated": self.sets_allocated,
         })

@@ -211,7 +211,9 @@ fn main() -> ExitCode {
                     );
                     return ExitCode::from(2);
                 };
-                let Some(view) = [View::All, View::Quarter].into_iter().find(|v| v.name() == view)
+                let Some(view) = [View::All, View::Quarter]
+                    .into_iter()
+                    .find(|v| v.name() == view)
                 else {
                     eprintln!(
                         "lanterna bench many-draws: unknown view '{view}' (known: all, quarter)"
@@ -234,9 +236,12 @@ fn main() -> ExitCode {
                     threads,
                     out: out.as_deref(),
                 };
-                let twin = baseline
-                    .as_deref()
-                    .map(|b| lanterna_cli::bench_many::Twin::ALL.into_iter().find(|t| t.name() == b).ok_or(b));
+                let twin = baseline.as_deref().map(|b| {
+                    lanterna_cli::bench_many::Twin::ALL
+                        .into_iter()
+                        .find(|t| t.name() == b)
+                        .ok_or(b)
+                });
                 let result = match twin {
                     Some(Ok(twin)) => lanterna_cli::bench_many::run_baseline(started, options, twin),
                     Some(Err(other)) => Err(format!(

@@ -76,8 +76,8 @@ fn the_raw_ash_baseline_renders_the_same_lit_spheres_image() {
 /// byte for byte.
 #[test]
 fn the_raw_ash_baseline_renders_the_same_many_draws_image() {
-    use lanterna_cli::bench_many::{run, run_baseline, ManyOptions};
-    use lanterna_passes::many_draws::Feed;
+    use lanterna_cli::bench_many::{run, run_baseline, ManyOptions, Twin};
+    use lanterna_passes::many_draws::{Feed, View};
     let dir = std::env::temp_dir().join(format!("lanterna-many-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let raw = dir.join("raw.png");
@@ -87,11 +87,17 @@ fn the_raw_ash_baseline_renders_the_same_many_draws_image() {
             passes: 3,
             frames: 2,
             feed,
+            view: View::All,
             threads: Some(threads),
             out: Some(out),
         }
     }
-    run_baseline(Instant::now(), options(Feed::Declared, 1, &raw)).unwrap();
+    run_baseline(
+        Instant::now(),
+        options(Feed::Declared, 1, &raw),
+        Twin::RawAsh,
+    )
+    .unwrap();
     let expected = image::open(&raw).unwrap().into_rgba8();
     let lit = expected
         .pixels()
@@ -113,6 +119,49 @@ fn the_raw_ash_baseline_renders_the_same_many_draws_image() {
             image == expected,
             "{} on {threads} thread(s) differs from the baseline",
             feed.name()
+        );
+    }
+    // GPU-driven (issue 30), in the view of a quarter of the grid: the
+    // raw-ash indirect twins and Lanterna's indirect feeds draw the
+    // per-draw twin's picture.
+    fn quarter(feed: Feed, out: &std::path::Path) -> ManyOptions<'_> {
+        ManyOptions {
+            view: View::Quarter,
+            ..options(feed, 1, out)
+        }
+    }
+    let per_draw = dir.join("raw-quarter.png");
+    run_baseline(
+        Instant::now(),
+        quarter(Feed::Declared, &per_draw),
+        Twin::RawAsh,
+    )
+    .unwrap();
+    let expected = image::open(&per_draw).unwrap().into_rgba8();
+    for twin in [Twin::Indirect, Twin::IndirectFrustum] {
+        let path = dir.join(format!("{}.png", twin.name()));
+        run_baseline(Instant::now(), quarter(Feed::Declared, &path), twin).unwrap();
+        let image = image::open(&path).unwrap().into_rgba8();
+        assert!(
+            image == expected,
+            "{} differs from the per-draw twin",
+            twin.name()
+        );
+    }
+    for feed in [Feed::Indirect, Feed::IndirectFrustum] {
+        let path = dir.join(format!("{}-quarter.png", feed.name()));
+        let report = run(&ctx, quarter(feed, &path)).unwrap();
+        let image = image::open(&path).unwrap().into_rgba8();
+        assert!(
+            image == expected,
+            "{} differs from the baseline",
+            feed.name()
+        );
+        let c = report.counts.unwrap();
+        assert_eq!(
+            (c.draws, c.indirect_draws),
+            (0, 1),
+            "one indirect draw: {c:?}"
         );
     }
     let log = ctx.validation_log();

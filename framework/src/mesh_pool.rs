@@ -367,7 +367,12 @@ impl MeshPool {
         let slot = if vertex {
             &mut self.mesh.buffers[0]
         } else {
-            &mut self.mesh.indices.as_mut().expect("a pool has indices").buffer
+            &mut self
+                .mesh
+                .indices
+                .as_mut()
+                .expect("a pool has indices")
+                .buffer
         };
         if used > 0 {
             let old = &*slot;
@@ -404,7 +409,12 @@ impl MeshPool {
         )?;
         staging.write(0, vertices.0)?;
         staging.write(vlen, indices.0)?;
-        let index_buffer = &self.mesh.indices.as_ref().expect("a pool has indices").buffer;
+        let index_buffer = &self
+            .mesh
+            .indices
+            .as_ref()
+            .expect("a pool has indices")
+            .buffer;
         ctx.submit(|rec| {
             rec.copy_region(&staging, &self.mesh.buffers[0], (0, vertices.1, vlen))?;
             rec.copy_region(&staging, index_buffer, (vlen, indices.1, ilen))?;
@@ -420,7 +430,13 @@ impl MeshPool {
 }
 
 /// A device-local buffer of `capacity` elements of `stride` bytes.
-fn pool_buffer(ctx: &Context, pool: &str, what: &str, stride: u32, capacity: u32) -> Result<Buffer> {
+fn pool_buffer(
+    ctx: &Context,
+    pool: &str,
+    what: &str,
+    stride: u32,
+    capacity: u32,
+) -> Result<Buffer> {
     let usage = vk::BufferUsageFlags::TRANSFER_SRC
         | vk::BufferUsageFlags::TRANSFER_DST
         | vk::BufferUsageFlags::STORAGE_BUFFER
@@ -448,7 +464,10 @@ mod tests {
     fn ranges_fit_first_and_merge_when_freed() {
         let mut r = Ranges::default();
         r.grow_to(10);
-        assert_eq!((r.alloc(4), r.alloc(4), r.alloc(4)), (Some(0), Some(4), None));
+        assert_eq!(
+            (r.alloc(4), r.alloc(4), r.alloc(4)),
+            (Some(0), Some(4), None)
+        );
         r.release(0..4);
         assert_eq!(r.alloc(3), Some(0));
         r.release(4..8);

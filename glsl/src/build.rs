@@ -366,7 +366,11 @@ pub fn report(errors: &[CompileError]) -> Vec<String> {
 
 /// `sky-box.frag` → `SKY_BOX_FRAG`.
 /// A WGSL file compiled (it has no includes, defines or constants).
-fn compile_wgsl_file(path: &Path, file: &str, stage: ShaderStage) -> Result<Compiled, CompileError> {
+fn compile_wgsl_file(
+    path: &Path,
+    file: &str,
+    stage: ShaderStage,
+) -> Result<Compiled, CompileError> {
     let source = std::fs::read_to_string(path).map_err(|e| CompileError {
         name: path.display().to_string(),
         stage,

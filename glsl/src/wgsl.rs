@@ -3,7 +3,9 @@
 //! compacts the surviving draws with `atomicAdd`). The entry point is
 //! `main`; errors carry the file, line and column as GLSL errors do.
 
-use crate::compile::{error_chain, validator, write_spirv, CompileError, CompilePhase, ShaderStage};
+use crate::compile::{
+    error_chain, validator, write_spirv, CompileError, CompilePhase, ShaderStage,
+};
 
 /// Compiles WGSL `source`, whose entry point `main` is a `stage` shader,
 /// to SPIR-V 1.3 words (debug names kept, no Y flip). `name` appears in
@@ -83,8 +85,12 @@ mod tests {
 }";
         let words = compile_wgsl(ok, ShaderStage::Compute, "count.comp.wgsl").unwrap();
         assert_eq!(words[0], 0x0723_0203);
-        let err = compile_wgsl("fn main() {\n  let x = ;\n}", ShaderStage::Compute, "bad.comp.wgsl")
-            .unwrap_err();
+        let err = compile_wgsl(
+            "fn main() {\n  let x = ;\n}",
+            ShaderStage::Compute,
+            "bad.comp.wgsl",
+        )
+        .unwrap_err();
         assert!(err.to_string().starts_with("bad.comp.wgsl:2:"), "{err}");
         let err = compile_wgsl(ok, ShaderStage::Fragment, "count.frag.wgsl").unwrap_err();
         assert!(err.message.contains("not a Fragment"), "{err}");

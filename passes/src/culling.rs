@@ -144,8 +144,12 @@ impl Culled {
     /// sets and the shared vertex and index buffers bound.
     pub fn draw(&self, cx: &mut PassContext<'_, '_, '_>) -> Result<()> {
         let (commands, count) = (cx.buffer(self.commands)?, cx.buffer(self.count)?);
-        cx.rendering()?
-            .draw_indexed_indirect_count((commands, 0), (count, 0), self.max, COMMAND_BYTES)
+        cx.rendering()?.draw_indexed_indirect_count(
+            (commands, 0),
+            (count, 0),
+            self.max,
+            COMMAND_BYTES,
+        )
     }
 }
 
@@ -215,11 +219,20 @@ mod tests {
         let planes = frustum_planes(Mat4::IDENTITY);
         let at = |c: [f32; 3], r: f32| CullObject::new(c, r, (0, 0, 0), 0);
         assert!(sphere_visible(&planes, &at([0.0, 0.0, 0.5], 0.1)));
-        assert!(sphere_visible(&planes, &at([1.05, 0.0, 0.5], 0.1)), "touching");
+        assert!(
+            sphere_visible(&planes, &at([1.05, 0.0, 0.5], 0.1)),
+            "touching"
+        );
         assert!(!sphere_visible(&planes, &at([1.2, 0.0, 0.5], 0.1)));
         assert!(!sphere_visible(&planes, &at([0.0, -1.2, 0.5], 0.1)));
-        assert!(!sphere_visible(&planes, &at([0.0, 0.0, -0.2], 0.1)), "behind the near plane");
-        assert!(!sphere_visible(&planes, &at([0.0, 0.0, 1.2], 0.1)), "past the far plane");
+        assert!(
+            !sphere_visible(&planes, &at([0.0, 0.0, -0.2], 0.1)),
+            "behind the near plane"
+        );
+        assert!(
+            !sphere_visible(&planes, &at([0.0, 0.0, 1.2], 0.1)),
+            "past the far plane"
+        );
         assert_eq!(std::mem::size_of::<CullObject>(), 32);
         assert_eq!(std::mem::size_of::<CullPush>(), 112);
     }

@@ -402,8 +402,13 @@ impl ManyDraws {
             rows.extend_from_slice(bytemuck::bytes_of(&object(i, n, frame)));
         }
         let rows = g.upload("rows", rows);
-        let slice = (self.cube.index_count, self.cube.first_index, self.cube.vertex_offset);
-        let (pipeline, camera, pool, ctx) = (&self.rows_pipeline, &self.camera, &self.pool, &self.ctx);
+        let slice = (
+            self.cube.index_count,
+            self.cube.first_index,
+            self.cube.vertex_offset,
+        );
+        let (pipeline, camera, pool, ctx) =
+            (&self.rows_pipeline, &self.camera, &self.pool, &self.ctx);
         if feed == Feed::IndirectFrustum {
             let mut objects = Vec::with_capacity(n * std::mem::size_of::<CullObject>());
             for i in 0..n {
@@ -436,7 +441,13 @@ impl ManyDraws {
         let mut commands = Vec::with_capacity(n * 20);
         for i in 0..count {
             let c = self.cube.command(1, i);
-            for w in [c.index_count, c.instance_count, c.first_index, c.vertex_offset as u32, c.first_instance] {
+            for w in [
+                c.index_count,
+                c.instance_count,
+                c.first_index,
+                c.vertex_offset as u32,
+                c.first_instance,
+            ] {
                 commands.extend_from_slice(&w.to_le_bytes());
             }
         }

@@ -11,6 +11,7 @@ mod faults;
 mod features;
 mod fuzz_cases;
 mod glsl;
+mod gpu_driven;
 mod graph_async;
 mod graph_gpu;
 mod graph_memory;

@@ -273,11 +273,19 @@ impl<'a> Recorder<'a> {
     /// Copies `size` bytes of `src` at `src_offset` into `dst` at
     /// `dst_offset` (`(src_offset, dst_offset, size)`); a range past either
     /// buffer's end is an error.
-    pub fn copy_region(&mut self, src: &Buffer, dst: &Buffer, (from, to, size): (u64, u64, u64)) -> Result<()> {
+    pub fn copy_region(
+        &mut self,
+        src: &Buffer,
+        dst: &Buffer,
+        (from, to, size): (u64, u64, u64),
+    ) -> Result<()> {
         for (b, at) in [(src, from), (dst, to)] {
             if at.checked_add(size).is_none_or(|end| end > b.size()) {
                 return Err(Error::SizeMismatch {
-                    what: format!("copy of {size} bytes at offset {at} of buffer '{}'", b.name()),
+                    what: format!(
+                        "copy of {size} bytes at offset {at} of buffer '{}'",
+                        b.name()
+                    ),
                     given: b.size(),
                     expected: at.saturating_add(size),
                 });

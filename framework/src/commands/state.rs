@@ -31,6 +31,9 @@ pub struct CommandCounts {
     pub scissors: u64,
     /// `vkCmdDraw` and `vkCmdDrawIndexed`.
     pub draws: u64,
+    /// `vkCmdDraw(Indexed)Indirect(Count)`: one a call, however many
+    /// commands it reads.
+    pub indirect_draws: u64,
     /// `vkCmdExecuteCommands`, one a secondary command buffer.
     pub secondary_buffers: u64,
     /// Binds (of any kind above) not recorded because they changed nothing.
@@ -47,6 +50,7 @@ impl std::ops::AddAssign for CommandCounts {
         self.viewports += o.viewports;
         self.scissors += o.scissors;
         self.draws += o.draws;
+        self.indirect_draws += o.indirect_draws;
         self.secondary_buffers += o.secondary_buffers;
         self.skipped += o.skipped;
     }
@@ -363,7 +367,7 @@ impl BindState {
                 device.cmd_draw_indirect(cmd, buffer, offset, count, stride);
             }
         };
-        self.counts.draws += count as u64;
+        self.counts.indirect_draws += 1;
     }
 
     /// Records `vkCmdDrawIndirectCount` (`indexed`:
@@ -402,7 +406,7 @@ impl BindState {
                 );
             }
         };
-        self.counts.draws += 1;
+        self.counts.indirect_draws += 1;
     }
 
     /// Records `vkCmdDraw`.

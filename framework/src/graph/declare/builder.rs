@@ -225,7 +225,11 @@ impl<'a> RenderGraph<'a> {
     /// let count = g.upload("count", vec![0u8; 4]);
     /// # let _ = (rows, count);
     /// ```
-    pub fn upload(&mut self, name: &str, data: impl Into<std::borrow::Cow<'a, [u8]>>) -> BufferHandle {
+    pub fn upload(
+        &mut self,
+        name: &str,
+        data: impl Into<std::borrow::Cow<'a, [u8]>>,
+    ) -> BufferHandle {
         let data = data.into();
         if data.is_empty() {
             self.errors.push(GraphError::EmptyBuffer {

@@ -162,7 +162,12 @@ impl GraphRunner {
         let readbacks = readback_buffers(&ctx, &graph.desc, &plan)?;
         let histories = &self.histories;
         let history_valid = frame::history_validity(&graph.desc, histories);
-        frame::write_uploads(&ctx, &mut slot.uploads, &graph.imported, &mut self.arena_stats.0)?;
+        frame::write_uploads(
+            &ctx,
+            &mut slot.uploads,
+            &graph.imported,
+            &mut self.arena_stats.0,
+        )?;
         let physical = frame::physical_resources(
             &graph.desc,
             &graph.imported,

@@ -159,11 +159,11 @@ pub(in crate::graph) fn write_uploads(
     imported: &[Option<Imported<'_>>],
     allocated: &mut u64,
 ) -> Result<()> {
-    let mut k = 0;
-    for data in imported.iter().filter_map(|i| match i {
+    let datas = imported.iter().filter_map(|i| match i {
         Some(Imported::Upload(d)) => Some(d),
         _ => None,
-    }) {
+    });
+    for (k, data) in datas.enumerate() {
         let need = (data.len() as u64).max(4);
         if uploads.get(k).is_none_or(|b| b.size() < need) {
             let buffer = Buffer::new(
@@ -183,7 +183,6 @@ pub(in crate::graph) fn write_uploads(
             }
         }
         uploads[k].update(0, data)?;
-        k += 1;
     }
     Ok(())
 }

@@ -203,7 +203,8 @@ impl FrameRecording<'_, '_> {
         for (r, buffer) in self.readbacks {
             match self.physical[*r] {
                 Physical::Image(img) => rec.copy_image_to_buffer(img, buffer),
-                Physical::Buffer(b) => rec.copy_buffer(b, buffer)?,
+                // An upload's buffer may be bigger than the declared size.
+                Physical::Buffer(b) => rec.copy_region(b, buffer, (0, 0, buffer.size()))?,
                 Physical::Unused => {}
             }
         }
