@@ -170,13 +170,15 @@ pub fn run(ctx: &Context, options: ManyOptions<'_>) -> Result<ManyReport, String
         let last = f == options.frames;
         let t = Instant::now();
         let built = std::time::Instant::now();
-        let (graph, color) = scene.frame(
-            options.draws,
-            options.passes,
-            f as u64,
-            options.feed,
-            last && options.out.is_some(),
-        );
+        let (graph, color) = scene
+            .frame_mut(
+                options.draws,
+                options.passes,
+                f as u64,
+                options.feed,
+                last && options.out.is_some(),
+            )
+            .map_err(e)?;
         let built = built.elapsed();
         let out = runner.run(graph).map_err(e)?;
         let submitted = built + runner.cpu_time();

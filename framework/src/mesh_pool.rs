@@ -16,12 +16,10 @@
 //! # fn main() -> lanterna::Result<()> {
 //! let ctx = Context::new()?;
 //! let mut pool = MeshPool::new::<[f32; 3]>(&ctx, "shapes", Topology::TRIANGLE_LIST)?;
-//! let triangle = pool.add(&ctx, &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
-//! let quad = pool.add(
-//!     &ctx,
-//!     &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
-//!     &[0, 1, 2, 0, 2, 3],
-//! )?;
+//! let tri: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+//! let quad: [[f32; 3]; 4] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+//! let triangle = pool.add(&ctx, &tri, &[0, 1, 2])?;
+//! let quad = pool.add(&ctx, &quad, &[0, 1, 2, 0, 2, 3])?;
 //! assert_eq!((quad.first_index, quad.vertex_offset), (3, 3));
 //! pool.remove(triangle)?;
 //! assert_eq!(pool.live(), 1);

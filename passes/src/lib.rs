@@ -51,6 +51,7 @@
 
 pub mod culling;
 pub mod deferred;
+pub mod draw_set;
 pub mod ibl;
 pub mod lighting;
 pub mod lit_spheres;

@@ -26,6 +26,7 @@ use lanterna::{
 };
 
 use crate::culling::{CullObject, FrustumCulling};
+use crate::draw_set::DrawSet;
 use lanterna::{Topology, COLOR_FORMAT, DEPTH_FORMAT};
 
 use crate::shapes::{cube, LitVertex};
@@ -75,6 +76,10 @@ pub enum Feed {
     /// bounding sphere against the view and writes the survivors'
     /// commands and count, drawn by one `vkCmdDrawIndexedIndirectCount`.
     IndirectFrustum,
+    /// [`Feed::IndirectFrustum`] from a retained [`DrawSet`]: the objects,
+    /// posed once (as frame 0), stay on the device; a frame uploads
+    /// nothing ([`ManyDraws::frame_mut`] draws it).
+    Retained,
 }
 
 /// What the camera sees.
@@ -98,17 +103,19 @@ impl Feed {
             Feed::Named => "named",
             Feed::Indirect => "indirect",
             Feed::IndirectFrustum => "indirect-frustum",
+            Feed::Retained => "retained",
         }
     }
 
     /// Every feed, in the order `--feed` lists them.
-    pub const ALL: [Feed; 6] = [
+    pub const ALL: [Feed; 7] = [
         Feed::Declared,
         Feed::Closure,
         Feed::Uniform,
         Feed::Named,
         Feed::Indirect,
         Feed::IndirectFrustum,
+        Feed::Retained,
     ];
 }
 
@@ -201,6 +208,8 @@ pub struct ManyDraws {
     rows_pipeline: GraphicsPipeline,
     culling: FrustumCulling,
     view: View,
+    /// The retained feed's set, made on its first frame.
+    retained: Option<DrawSet>,
 }
 
 impl ManyDraws {
@@ -267,6 +276,7 @@ impl ManyDraws {
             rows_pipeline,
             culling: FrustumCulling::new(ctx)?,
             view: View::All,
+            retained: None,
         })
     }
 
@@ -292,6 +302,12 @@ impl ManyDraws {
         let mut g = RenderGraph::new();
         let color = g.image("color", ImageInfo::new_2d(COLOR_FORMAT, SIZE, SIZE));
         let depth = g.image("depth", ImageInfo::new_2d(DEPTH_FORMAT, SIZE, SIZE));
+        // Through `&self` the retained feed's picture is the culled feed's
+        // of frame 0 (`frame_mut` keeps the set on the device).
+        let (feed, frame) = match feed {
+            Feed::Retained => (Feed::IndirectFrustum, 0),
+            other => (other, frame),
+        };
         if matches!(feed, Feed::Indirect | Feed::IndirectFrustum) {
             self.indirect_pass(&mut g, (color, depth), n, frame, feed);
         }
@@ -369,7 +385,9 @@ impl ManyDraws {
                     });
                     continue;
                 }
-                Feed::Indirect | Feed::IndirectFrustum => unreachable!("drawn above"),
+                Feed::Indirect | Feed::IndirectFrustum | Feed::Retained => {
+                    unreachable!("drawn above")
+                }
             }
             let _ = pass;
         }
@@ -471,5 +489,90 @@ impl ManyDraws {
             r.bind_mesh(pool.mesh())?;
             r.draw_indexed_indirect(b, 0, count, 20)
         });
+    }
+}
+
+impl ManyDraws {
+    /// [`ManyDraws::frame`] for any feed: [`Feed::Retained`] needs the
+    /// scene mutable (its set is made, posed as frame 0, on the first
+    /// frame of `n` objects, and uploaded then only).
+    pub fn frame_mut(
+        &mut self,
+        n: usize,
+        passes: usize,
+        frame: u64,
+        feed: Feed,
+        readback: bool,
+    ) -> Result<(RenderGraph<'_>, ImageHandle)> {
+        if feed != Feed::Retained {
+            return Ok(self.frame(n, passes, frame, feed, readback));
+        }
+        if self.retained.as_ref().map(|s| s.len() as usize) != Some(n) {
+            let mut set = DrawSet::new(
+                &self.ctx,
+                "objects",
+                std::mem::size_of::<Object>(),
+                n.max(1) as u32,
+            )?;
+            let slice = (
+                self.cube.index_count,
+                self.cube.first_index,
+                self.cube.vertex_offset,
+            );
+            for i in 0..n {
+                let (centre, radius) = bounds(i, n);
+                set.push(
+                    bytemuck::bytes_of(&object(i, n, 0)),
+                    CullObject::new(centre, radius, slice, 0),
+                )?;
+            }
+            self.retained = Some(set);
+        }
+        let mut g = RenderGraph::new();
+        let color = g.image("color", ImageInfo::new_2d(COLOR_FORMAT, SIZE, SIZE));
+        let depth = g.image("depth", ImageInfo::new_2d(DEPTH_FORMAT, SIZE, SIZE));
+        let (pipeline, camera, pool, ctx) =
+            (&self.rows_pipeline, &self.camera, &self.pool, &self.ctx);
+        let set = self.retained.as_mut().expect("made above").prepare(&mut g);
+        let culled = self
+            .culling
+            .add(&mut g, set.objects, set.len, self.view.view_proj());
+        let pass = g
+            .add_pass("cubes")
+            .write_color(color, LoadOp::Clear([0.05, 0.05, 0.08, 1.0]))
+            .depth(depth, DepthLoad::Clear(1.0))
+            .access(set.rows, Access::StorageRead(ShaderUse::Vertex), None);
+        culled.read_by(pass).record(move |cx| {
+            let set = pipeline
+                .descriptor_set(ctx, 0)
+                .buffer("camera", camera)?
+                .buffer("Rows", cx.buffer(set.rows)?)?
+                .build()?;
+            let set = cx.retain(set);
+            let r = cx.rendering()?;
+            r.bind_pipeline(pipeline)?;
+            r.bind_descriptor_set(&set)?;
+            r.bind_mesh(pool.mesh())?;
+            culled.draw(cx)
+        });
+        g.output(
+            color,
+            if readback {
+                Output::Readback
+            } else {
+                Output::Export(None)
+            },
+        );
+        Ok((g, color))
+    }
+
+    /// The retained feed's set, once a frame of it was made.
+    pub fn retained_set(&self) -> Option<&DrawSet> {
+        self.retained.as_ref()
+    }
+
+    /// The retained feed's set, to move or hide its objects.
+    pub fn retained_set_mut(&mut self) -> Option<&mut DrawSet> {
+        self.retained.as_mut()
     }
 }

@@ -83,6 +83,71 @@ fn indirect_and_culled_feeds_draw_the_per_draw_picture() {
     }
 }
 
+#[test]
+fn a_retained_set_uploads_only_what_changed() {
+    let n = 400;
+    let (pictures, uploads, culled) = sync(|ctx| {
+        let mut scene = ManyDraws::new(ctx)?;
+        scene.set_view(View::Quarter)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let (g, color) = scene.frame(n, 1, 0, Feed::IndirectFrustum, true);
+        let culled = runner.run(g)?.rgba8(color)?;
+        let mut shot = |scene: &mut ManyDraws| -> lanterna::Result<(image::RgbaImage, u64)> {
+            let mut last = None;
+            for f in 0..2 {
+                let (g, color) = scene.frame_mut(n, 1, 7, Feed::Retained, f == 1)?;
+                let out = runner.run(g)?;
+                if f == 1 {
+                    last = Some(out.rgba8(color)?);
+                }
+            }
+            let uploaded = scene.retained_set().map_or(0, |s| s.uploaded());
+            Ok((last.expect("two frames"), uploaded))
+        };
+        let (still, first) = shot(&mut scene)?;
+        // Object 210 (row 10, column 10: in the quarter view) hidden, then
+        // shown again where it was.
+        let (centre, radius) = many_draws::bounds(210, n);
+        let row = many_draws::object(210, n, 0);
+        let set = scene.retained_set_mut().expect("made by the first frame");
+        set.hide(210)?;
+        let (hidden, second) = shot(&mut scene)?;
+        let set = scene.retained_set_mut().expect("made by the first frame");
+        set.set(
+            210,
+            bytemuck::bytes_of(&row),
+            CullObject::new(centre, radius, (36, 0, 0), 0),
+        )?;
+        let (shown, third) = shot(&mut scene)?;
+        Ok(([still, hidden, shown], [first, second, third], culled))
+    });
+    let [still, hidden, shown] = &pictures;
+    assert!(
+        still == &culled,
+        "the retained set drew another picture than the culled feed"
+    );
+    assert!(hidden != still, "hiding an object changed nothing");
+    assert!(shown == still, "the object shown again is not where it was");
+    assert_eq!(
+        uploads,
+        [400, 401, 402],
+        "only the changed object is uploaded"
+    );
+    let (centre, _) = many_draws::bounds(210, n);
+    let px = |v: f32| ((v * 2.0 + 1.0) * 0.5 * SIZE as f32) as u32; // the quarter view's x2 zoom
+    let (x, y) = (px(centre[0]), SIZE - 1 - px(centre[1]));
+    assert_ne!(
+        still.get_pixel(x, y).0,
+        [13, 13, 20, 255],
+        "object 210 is at ({x}, {y})"
+    );
+    assert_eq!(
+        hidden.get_pixel(x, y).0,
+        [13, 13, 20, 255],
+        "hidden object 210 still drawn"
+    );
+}
+
 /// A small deterministic generator (no dependency, same spheres each run).
 struct Lcg(u64);
 impl Lcg {

@@ -270,6 +270,62 @@ impl<'a> Recorder<'a> {
         Ok(())
     }
 
+    /// Copies each `(src_offset, dst_offset, size)` region of `src` into
+    /// `dst` in one `vkCmdCopyBuffer`. A region past either buffer's end,
+    /// or destinations that overlap, are errors.
+    pub fn copy_regions(
+        &mut self,
+        src: &Buffer,
+        dst: &Buffer,
+        regions: &[(u64, u64, u64)],
+    ) -> Result<()> {
+        let mut at: Vec<(u64, u64)> = Vec::with_capacity(regions.len());
+        for &(from, to, size) in regions {
+            for (b, o) in [(src, from), (dst, to)] {
+                if o.checked_add(size).is_none_or(|end| end > b.size()) {
+                    return Err(Error::SizeMismatch {
+                        what: format!(
+                            "copy of {size} bytes at offset {o} of buffer '{}'",
+                            b.name()
+                        ),
+                        given: b.size(),
+                        expected: o.saturating_add(size),
+                    });
+                }
+            }
+            at.push((to, to + size));
+        }
+        at.sort_unstable();
+        if let Some(w) = at.windows(2).find(|w| w[0].1 > w[1].0) {
+            return Err(Error::InvalidInput {
+                what: format!("copy into buffer '{}'", dst.name()),
+                why: format!(
+                    "regions {}..{} and {}..{} overlap: each destination byte is written once",
+                    w[0].0, w[0].1, w[1].0, w[1].1
+                ),
+            });
+        }
+        let copies: Vec<vk::BufferCopy> = regions
+            .iter()
+            .filter(|r| r.2 > 0)
+            .map(|&(src_offset, dst_offset, size)| vk::BufferCopy {
+                src_offset,
+                dst_offset,
+                size,
+            })
+            .collect();
+        if copies.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: both buffers are borrowed for the recording; every region
+        // was checked against both sizes, and the destinations are disjoint.
+        unsafe {
+            self.device()
+                .cmd_copy_buffer(self.cmd, src.raw(), dst.raw(), &copies)
+        };
+        Ok(())
+    }
+
     /// Copies `size` bytes of `src` at `src_offset` into `dst` at
     /// `dst_offset` (`(src_offset, dst_offset, size)`); a range past either
     /// buffer's end is an error.
