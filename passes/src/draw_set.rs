@@ -59,7 +59,7 @@ impl DrawSet {
     /// `row_bytes` (a multiple of 16, as std430 arrays of structs of
     /// vectors are laid out).
     pub fn new(ctx: &Context, name: &str, row_bytes: usize, capacity: u32) -> Result<Self> {
-        if row_bytes == 0 || row_bytes % 16 != 0 || capacity == 0 {
+        if row_bytes == 0 || !row_bytes.is_multiple_of(16) || capacity == 0 {
             return Err(Error::InvalidInput {
                 what: format!("draw set '{name}'"),
                 why: format!(
