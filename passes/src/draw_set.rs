@@ -186,26 +186,31 @@ impl DrawSet {
         self.set(index, &row, hidden)
     }
 
-    /// Imports the set into `g` and, when objects changed, adds the
-    /// transfer pass that copies them into place. Passes that read the
-    /// returned handles (the culling pass, the draw) come after it.
-    pub fn prepare<'a>(&'a mut self, g: &mut RenderGraph<'a>) -> DrawSetHandles {
+    /// Imports the set into `g` as it stands on the device, through `&self`
+    /// (a window scene declares its frames so): updates not yet prepared
+    /// are not in it. [`DrawSet::prepare`] is this and the updates.
+    pub fn import<'a>(&'a self, g: &mut RenderGraph<'a>) -> DrawSetHandles {
         // Frames before this one read both buffers in these stages.
         let read = ResourceState {
             layout: vk::ImageLayout::UNDEFINED,
             stage: vk::PipelineStageFlags2::COMPUTE_SHADER | vk::PipelineStageFlags2::VERTEX_SHADER,
             access: vk::AccessFlags2::SHADER_STORAGE_READ,
         };
-        let rows = g.import_buffer(&format!("{} rows", self.name), &self.rows, read);
-        let objects = g.import_buffer(&format!("{} objects", self.name), &self.objects, read);
-        let handles = DrawSetHandles {
-            rows,
-            objects,
+        DrawSetHandles {
+            rows: g.import_buffer(&format!("{} rows", self.name), &self.rows, read),
+            objects: g.import_buffer(&format!("{} objects", self.name), &self.objects, read),
             len: self.len,
-        };
-        if self.pending.is_empty() {
-            return handles;
         }
+    }
+
+    /// Imports the set into `g` and, when objects changed, adds the
+    /// transfer pass that copies them into place. Passes that read the
+    /// returned handles (the culling pass, the draw) come after it.
+    pub fn prepare<'a>(&'a mut self, g: &mut RenderGraph<'a>) -> DrawSetHandles {
+        if self.pending.is_empty() {
+            return self.import(g);
+        }
+
         let n = self.pending.len();
         self.uploaded += n as u64;
         // Regions: runs of consecutive objects whose updates are
@@ -230,14 +235,13 @@ impl DrawSet {
             self.pending_slot[i as usize] = NONE;
         }
         self.pending.clear();
-        let new_rows = g.upload(
-            &format!("{} row updates", self.name),
-            std::mem::take(&mut self.pending_rows),
-        );
-        let new_objects = g.upload(
-            &format!("{} object updates", self.name),
-            bytemuck::cast_slice(&std::mem::take(&mut self.pending_objects)).to_vec(),
-        );
+        let row_bytes = std::mem::take(&mut self.pending_rows);
+        let object_bytes: Vec<u8> =
+            bytemuck::cast_slice(&std::mem::take(&mut self.pending_objects)).to_vec();
+        let handles = self.import(g);
+        let (rows, objects) = (handles.rows, handles.objects);
+        let new_rows = g.upload(&format!("{} row updates", self.name), row_bytes);
+        let new_objects = g.upload(&format!("{} object updates", self.name), object_bytes);
         g.add_transfer_pass(&format!("{} updates", self.name))
             .copy_src(new_rows)
             .copy_src(new_objects)
