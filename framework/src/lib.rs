@@ -84,7 +84,9 @@ pub use context::{
     Context, ContextDesc, DeviceInfo, Feature, Features, Severity, Validation, ValidationFailure,
     ValidationLog, ValidationMessage,
 };
-pub use descriptors::{BindableSet, DescriptorSet, FrameSet, Slot};
+pub use descriptors::{
+    BindableSet, BindlessHeap, DescriptorSet, FrameSet, HeapIndex, Slot, HEAP_CAPACITY,
+};
 pub use error::{
     Error, GraphError, InterfaceError, Misfit, ReflectError, Result, VertexLayoutError,
 };

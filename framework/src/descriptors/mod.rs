@@ -24,8 +24,11 @@ use crate::memory::{Buffer, Image, Sampler};
 use crate::pipeline::{ComputePipeline, GraphicsPipeline, LayoutBinding, LayoutSource};
 use crate::reflect::DescriptorKind;
 
+mod heap;
 mod slot;
 
+pub(crate) use heap::HEAP_BINDING_FLAGS;
+pub use heap::{BindlessHeap, HeapIndex, HEAP_CAPACITY};
 pub use slot::Slot;
 
 enum Entry<'a> {
@@ -127,6 +130,13 @@ impl<'a> DescriptorSetBuilder<'a> {
         };
         if set != self.set {
             return Err(self.fail(format!("{slot} is in set {set}, not set {}", self.set)));
+        }
+        if binding.count == 0 {
+            return Err(self.fail(format!(
+                "{slot} is a runtime-sized array: its set is a bindless heap's (make a \
+                 BindlessHeap for set {} of the pipeline)",
+                self.set
+            )));
         }
         if !kinds.contains(&binding.kind) {
             return Err(self.fail(format!(

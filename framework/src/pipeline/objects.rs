@@ -35,11 +35,36 @@ impl LayoutObjects {
                     vk::DescriptorSetLayoutBinding::default()
                         .binding(b.binding)
                         .descriptor_type(b.kind.to_vk())
-                        .descriptor_count(b.count.max(1))
+                        .descriptor_count(if b.count == 0 {
+                            crate::descriptors::HEAP_CAPACITY
+                        } else {
+                            b.count
+                        })
                         .stage_flags(b.stages)
                 })
                 .collect();
-            let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+            // A set with a runtime-sized array is a bindless heap's: its
+            // arrays are partially bound and written after binding (while
+            // frames in flight read other elements).
+            let bindless = set.iter().any(|b| b.count == 0);
+            let flags: Vec<_> = set
+                .iter()
+                .map(|b| {
+                    if b.count == 0 {
+                        crate::descriptors::HEAP_BINDING_FLAGS
+                    } else {
+                        vk::DescriptorBindingFlags::empty()
+                    }
+                })
+                .collect();
+            let mut binding_flags =
+                vk::DescriptorSetLayoutBindingFlagsCreateInfo::default().binding_flags(&flags);
+            let mut info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+            if bindless {
+                info = info
+                    .flags(vk::DescriptorSetLayoutCreateFlags::UPDATE_AFTER_BIND_POOL)
+                    .push_next(&mut binding_flags);
+            }
             // SAFETY: valid bindings on a live device.
             let set_layout =
                 unsafe { device.create_descriptor_set_layout(&info, None) }.map_err(|result| {

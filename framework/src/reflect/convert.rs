@@ -102,6 +102,7 @@ fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, Strin
                 };
                 let members = block_members(convert_type(&ty));
                 r.descriptors.push(Descriptor {
+                    non_uniform: false,
                     set: desc_bind.set(),
                     binding: desc_bind.bind(),
                     name: non_empty(name).or(non_empty(block_name)),

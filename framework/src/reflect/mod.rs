@@ -21,6 +21,7 @@
 
 mod convert;
 mod ids;
+mod nonuniform;
 mod rules;
 mod scan;
 mod type_check;
@@ -126,7 +127,14 @@ pub fn reflect(words: &[u32], name: &str) -> Result<Vec<Reflection>> {
         Ok(Ok(reflections)) if reflections.is_empty() => {
             Err(ReflectError::NoEntryPoint { module: module() }.into())
         }
-        Ok(Ok(reflections)) => {
+        Ok(Ok(mut reflections)) => {
+            let nonuniform = nonuniform::nonuniform_bindings(words);
+            for d in reflections
+                .iter_mut()
+                .flat_map(|r| r.descriptors.iter_mut())
+            {
+                d.non_uniform = nonuniform.contains(&(d.set, d.binding));
+            }
             for r in &reflections {
                 rules::check(r).map_err(|reason| ReflectError::Interface {
                     module: module(),

@@ -407,6 +407,9 @@ pub struct Descriptor {
     pub block_size: Option<u32>,
     /// Block members with their offsets, for buffers.
     pub members: Vec<Member>,
+    /// Whether the shader indexes the array non-uniformly
+    /// (`nonuniformEXT`): each invocation may pick another element.
+    pub non_uniform: bool,
 }
 
 /// A push-constant block.
