@@ -187,6 +187,26 @@ fn a_heap_of_textures_bound_once_shows_each_quad_its_own() {
         let fifth = heap.add_texture("textures", &textures[4], &sampler)?;
         let second = draw(&mut runner, &heap)?;
         assert_eq!(heap.live("textures"), 4);
+        // Declared draws: the pass binds the heap once (bind_set); without
+        // it, the draw's error says so.
+        let declared =
+            |bind: bool, runner: &mut GraphRunner| -> lanterna::Result<image::RgbaImage> {
+                let mut g = RenderGraph::new();
+                let out = g.image("out", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 32, 32));
+                let mut pass = g
+                    .add_pass("declared")
+                    .write_color(out, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]));
+                if bind {
+                    pass = pass.bind_set(&heap);
+                }
+                let _ = pass.draw(lanterna::graph::Draw::new(&vs, &fs, &mesh));
+                g.output(out, Output::Readback);
+                runner.run(g)?.rgba8(out)
+            };
+        let via_pass = declared(true, &mut runner)?;
+        assert!(via_pass == second, "the declared draw drew another picture");
+        let unbound = declared(false, &mut runner).unwrap_err().to_string();
+        assert!(unbound.contains("bind_set"), "{unbound}");
         Ok((first, second, fifth.get()))
     })
     .unwrap_or_else(|e| panic!("{e}"));

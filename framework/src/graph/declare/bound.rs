@@ -13,6 +13,16 @@ pub(crate) type BindingName = smol_str::SmolStr;
 /// A named binding: the shader resource's name and what it is bound to.
 pub(crate) type Named<'a> = (BindingName, Bound<'a>);
 
+/// A whole descriptor set a pass binds for its declared draws by set
+/// number ([`PassBuilder::bind_set`](crate::graph::PassBuilder::bind_set)):
+/// a bindless heap, bound once a pass.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PassSet<'a> {
+    pub index: u32,
+    pub raw: ash::vk::DescriptorSet,
+    pub bindings: &'a [crate::pipeline::LayoutBinding],
+}
+
 /// A declared draw's bindings: two in place, more on the heap (an enum
 /// over `ArrayVec`, not a `SmallVec`, so that a graph stays covariant in
 /// the lifetime of what it borrows).

@@ -26,6 +26,8 @@ pub struct RenderGraph<'a> {
     pub(crate) dispatches: Vec<Vec<crate::graph::declare::dispatch::Dispatch<'a>>>,
     /// Each pass's bindings shared by all its declared draws.
     pub(crate) pass_bindings: Vec<Vec<crate::graph::declare::bound::Named<'a>>>,
+    /// Per pass: whole sets its declared draws bind (bindless heaps).
+    pub(crate) pass_sets: Vec<Vec<crate::graph::declare::bound::PassSet<'a>>>,
     /// Passes whose declared draws keep their declaration order.
     pub(crate) in_order: Vec<bool>,
     pub(crate) imported: Vec<Option<Imported<'a>>>,
@@ -60,6 +62,7 @@ impl<'a> RenderGraph<'a> {
             draws: Vec::new(),
             dispatches: Vec::new(),
             pass_bindings: Vec::new(),
+            pass_sets: Vec::new(),
             in_order: Vec::new(),
             imported: Vec::new(),
             after_names: Vec::new(),

@@ -45,6 +45,7 @@ impl<'a> RenderGraph<'a> {
         self.draws.push(Vec::new());
         self.dispatches.push(Vec::new());
         self.pass_bindings.push(Vec::new());
+        self.pass_sets.push(Vec::new());
         self.in_order.push(false);
         let index = self.desc.passes.len() - 1;
         PassBuilder { graph: self, index }
@@ -265,6 +266,23 @@ impl<'a> PassBuilder<'_, 'a> {
             Some(entry) => entry.1 = bound,
             None => list.push((name.into(), bound)),
         }
+        self
+    }
+
+    /// Binds a whole descriptor set — a [`BindlessHeap`](crate::BindlessHeap)
+    /// — for every declared draw of this pass whose pipeline declares set
+    /// `set.index()` with the same bindings: bound once for the pass, not
+    /// written per draw. A draw whose pipeline has a heap's set (a
+    /// runtime-sized array) and no such set here is an error at run.
+    pub fn bind_set(self, set: &'a impl crate::descriptors::BindableSet) -> Self {
+        let entry = crate::graph::declare::bound::PassSet {
+            index: set.index(),
+            raw: set.raw(),
+            bindings: set.bindings(),
+        };
+        let list = &mut self.graph.pass_sets[self.index];
+        list.retain(|s| s.index != entry.index);
+        list.push(entry);
         self
     }
 

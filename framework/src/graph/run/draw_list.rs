@@ -16,6 +16,7 @@ use crate::commands::BindState;
 use crate::context::Context;
 use crate::descriptors::DescriptorSetBuilder;
 use crate::error::{Error, GraphError, Result};
+use crate::graph::declare::bound::PassSet;
 use crate::graph::declare::bound::{declared_names, Bound, Named};
 use crate::graph::declare::desc::PassDesc;
 use crate::graph::declare::draw::Draw;
@@ -262,7 +263,7 @@ impl<'p> Compiler<'_, 'p> {
     pub(crate) fn compile_pass(
         &mut self,
         pass: &PassDesc,
-        bindings: &[Named<'_>],
+        (bindings, pass_sets): (&[Named<'_>], &[PassSet<'_>]),
         draws: &[Draw<'_>],
         (colors, depth, samples): (&[vk::Format], Option<vk::Format>, u32),
         in_order: bool,
@@ -293,7 +294,7 @@ impl<'p> Compiler<'_, 'p> {
             let (sets, offsets) = self.draw_sets(
                 pipeline,
                 pass,
-                (draw, bindings),
+                (draw, bindings, pass_sets),
                 (own_sets, arena_at),
                 &mut scratch,
             )?;
@@ -380,7 +381,7 @@ impl<'p> Compiler<'_, 'p> {
         &mut self,
         pipeline: &GraphicsPipeline,
         pass: &PassDesc,
-        (draw, bindings): (&'d Draw<'a>, &'d [Named<'a>]),
+        (draw, bindings, pass_sets): (&'d Draw<'a>, &'d [Named<'a>], &[PassSet<'_>]),
         (own_sets, arena_at): (u32, Option<ArenaAt<'d>>),
         scratch: &mut PassScratch<'d, 'a>,
     ) -> Result<([vk::DescriptorSet; MAX_DRAW_SETS], [u32; MAX_DRAW_SETS])> {
@@ -392,6 +393,30 @@ impl<'p> Compiler<'_, 'p> {
                 continue;
             }
             let s32 = s as u32;
+            // A whole set the pass binds (a bindless heap), when it fits.
+            let whole = pass_sets.iter().find(|p| p.index == s32);
+            if let Some(p) = whole.filter(|p| p.bindings == set_bindings.as_slice()) {
+                sets[s] = p.raw;
+                continue;
+            }
+            if set_bindings.iter().any(|b| b.count == 0) {
+                return Err(Error::InvalidInput {
+                    what: format!(
+                        "a draw in pass '{}' with pipeline '{}'",
+                        pass.name,
+                        pipeline.name()
+                    ),
+                    why: format!(
+                        "its set {s} is a bindless heap's (a runtime-sized array){}: bind the \
+                         heap for the pass with PassBuilder::bind_set",
+                        if whole.is_some() {
+                            ", and the set the pass binds there has other bindings"
+                        } else {
+                            ""
+                        }
+                    ),
+                });
+            }
             let playout = pipeline.raw_layout();
             if own_sets & (1 << s) == 0 {
                 if let Some(&(_, _, set)) = scratch

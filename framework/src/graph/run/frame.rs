@@ -270,7 +270,7 @@ pub(in crate::graph) fn compile_draws(
         ranges[i] = compiler
             .compile_pass(
                 pass,
-                &graph.pass_bindings[p],
+                (&graph.pass_bindings[p], &graph.pass_sets[p]),
                 &input.draws[p],
                 (&colors, depth, samples),
                 graph.in_order[p],
