@@ -211,12 +211,9 @@ fn main() -> ExitCode {
                     );
                     return ExitCode::from(2);
                 };
-                let Some(view) = [View::All, View::Quarter]
-                    .into_iter()
-                    .find(|v| v.name() == view)
-                else {
+                let Some(view) = View::ALL.into_iter().find(|v| v.name() == view) else {
                     eprintln!(
-                        "lanterna bench many-draws: unknown view '{view}' (known: all, quarter)"
+                        "lanterna bench many-draws: unknown view '{view}' (known: all, quarter, walled)"
                     );
                     return ExitCode::from(2);
                 };

@@ -57,6 +57,7 @@ pub mod lighting;
 pub mod lit_spheres;
 pub mod many_draws;
 pub mod mip_chain;
+pub mod occlusion;
 pub mod prefilter;
 pub mod shapes;
 pub mod skybox;

@@ -148,6 +148,57 @@ fn a_retained_set_uploads_only_what_changed() {
     );
 }
 
+#[test]
+fn occlusion_culling_draws_the_unculled_picture_and_skips_what_the_wall_hides() {
+    let n = 400;
+    let (occluded, unculled, visible) = sync(|ctx| {
+        let mut scene = ManyDraws::new(ctx)?;
+        scene.set_view(View::Walled)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut last = None;
+        // The first frame draws everything late; the third draws what the
+        // second saw early and tests the rest.
+        for f in 0..4 {
+            let (g, color) = scene.frame_mut(n, 1, 5, Feed::IndirectOccluded, f == 3)?;
+            let out = runner.run(g)?;
+            if f == 3 {
+                last = Some(out.rgba8(color)?);
+            }
+        }
+        let visible = scene.occlusion_state().expect("made").visible(ctx)?;
+        let (g, color) = scene.frame(n, 1, 5, Feed::Indirect, true);
+        let unculled = runner.run(g)?.rgba8(color)?;
+        Ok((last.expect("four frames"), unculled, visible))
+    });
+    save_for_inspection("many-draws-occluded", &occluded);
+    assert!(
+        occluded == unculled,
+        "the occlusion-culled picture differs from the unculled one"
+    );
+    assert_eq!(visible.len(), n + 1, "the cubes and the wall");
+    assert!(visible[n], "the wall is visible");
+    // The CPU reference: a cube whose bounding sphere lies wholly above the
+    // wall's top edge (y = 0.8) is seen; the GPU must keep every one.
+    let mut seen = 0;
+    for (i, &kept) in visible[..n].iter().enumerate() {
+        let (c, r) = many_draws::bounds(i, n);
+        if c[1] - r > 0.8 {
+            seen += 1;
+            assert!(
+                kept,
+                "cube {i} (centre y {}) is in view above the wall, but culled",
+                c[1]
+            );
+        }
+    }
+    let kept = visible.iter().filter(|v| **v).count();
+    assert!(seen > 10, "{seen} cubes above the wall: a weak test");
+    assert!(
+        kept * 5 < n,
+        "{kept} of {n} kept: the wall hides 90 % of the grid"
+    );
+}
+
 /// A small deterministic generator (no dependency, same spheres each run).
 struct Lcg(u64);
 impl Lcg {

@@ -166,6 +166,19 @@ impl<'a> Dispatch<'a> {
         )
     }
 
+    /// Mip level `level` of graph image `image` as the storage image named
+    /// `name`, read only: the level above, when a chain is reduced level
+    /// by level (a depth pyramid).
+    pub fn storage_image_level_read(self, name: &str, image: ImageHandle, level: u32) -> Self {
+        let access: fn(ShaderUse) -> Access = Access::StorageRead;
+        self.bind(
+            name,
+            Bound::GraphImageLevel(image, level),
+            Want::StorageImage,
+            Some((image.into(), access)),
+        )
+    }
+
     /// Graph image `image` as the storage image named `name`, which the
     /// shader writes (all of it, or what it does not write is undefined).
     pub fn storage_image(self, name: &str, image: ImageHandle) -> Self {

@@ -16,17 +16,18 @@
 
 use bytemuck::{Pod, Zeroable};
 use lanterna::glam::{Mat4, Quat, Vec3, Vec4};
-use lanterna::graph::{
-    Access, DepthLoad, Draw, ImageHandle, ImageInfo, LoadOp, Output, RenderGraph, ShaderUse,
-};
+use lanterna::graph::{DepthLoad, Draw, ImageHandle, ImageInfo, LoadOp, Output, RenderGraph};
 use lanterna::pipeline::{GraphicsPipeline, GraphicsPipelineDesc};
 use lanterna::{
     vk, Buffer, BufferDesc, Context, Indices, MemoryLocation, Mesh, MeshPool, MeshSlice, Result,
     ShaderModule,
 };
 
-use crate::culling::{CullObject, FrustumCulling};
+use crate::culling::FrustumCulling;
 use crate::draw_set::DrawSet;
+use crate::occlusion::{OcclusionCulling, OcclusionState};
+
+mod gpu_driven;
 use lanterna::{Topology, COLOR_FORMAT, DEPTH_FORMAT};
 
 use crate::shapes::{cube, LitVertex};
@@ -80,6 +81,11 @@ pub enum Feed {
     /// posed once (as frame 0), stay on the device; a frame uploads
     /// nothing ([`ManyDraws::frame_mut`] draws it).
     Retained,
+    /// Two-phase occlusion culling ([`crate::occlusion`]): what was
+    /// visible last frame drawn first, a depth pyramid built from it, the
+    /// rest tested against it and what is newly visible drawn
+    /// ([`ManyDraws::frame_mut`] draws it).
+    IndirectOccluded,
 }
 
 /// What the camera sees.
@@ -91,6 +97,9 @@ pub enum View {
     /// The grid's middle quarter (half its width and height): about three
     /// quarters of the objects lie outside the view.
     Quarter,
+    /// All of the grid behind a wall (one more object, drawn last) that
+    /// hides 90 % of it: the occlusion scene.
+    Walled,
 }
 
 impl Feed {
@@ -104,11 +113,12 @@ impl Feed {
             Feed::Indirect => "indirect",
             Feed::IndirectFrustum => "indirect-frustum",
             Feed::Retained => "retained",
+            Feed::IndirectOccluded => "indirect-occluded",
         }
     }
 
     /// Every feed, in the order `--feed` lists them.
-    pub const ALL: [Feed; 7] = [
+    pub const ALL: [Feed; 8] = [
         Feed::Declared,
         Feed::Closure,
         Feed::Uniform,
@@ -116,6 +126,7 @@ impl Feed {
         Feed::Indirect,
         Feed::IndirectFrustum,
         Feed::Retained,
+        Feed::IndirectOccluded,
     ];
 }
 
@@ -125,13 +136,17 @@ impl View {
         match self {
             View::All => "all",
             View::Quarter => "quarter",
+            View::Walled => "walled",
         }
     }
+
+    /// Every view.
+    pub const ALL: [View; 3] = [View::All, View::Quarter, View::Walled];
 
     /// The camera's view-projection.
     pub fn view_proj(self) -> Mat4 {
         match self {
-            View::All => view_proj(),
+            View::All | View::Walled => view_proj(),
             View::Quarter => view_proj() * Mat4::from_scale(Vec3::new(2.0, 2.0, 1.0)),
         }
     }
@@ -184,6 +199,40 @@ pub fn object(i: usize, n: usize, frame: u64) -> Object {
     }
 }
 
+/// Objects a frame of `n` cubes draws in `view`: the cubes, and the wall.
+pub fn total(view: View, n: usize) -> usize {
+    n + usize::from(view == View::Walled)
+}
+
+/// The wall of [`View::Walled`]: the unit cube made 2 × 1.8 × 0.1, in
+/// front of the grid (z = 1.5), its top edge 0.2 below the view's.
+fn wall() -> (Mat4, Vec3) {
+    let centre = Vec3::new(0.0, -0.1, 1.5);
+    let model = Mat4::from_translation(centre) * Mat4::from_scale(Vec3::new(2.0, 1.8, 0.1));
+    (model, centre)
+}
+
+/// Object `i` of a frame of `n` cubes in `view`: cube `i`, or (`i == n`)
+/// the wall.
+pub fn object_in(view: View, i: usize, n: usize, frame: u64) -> Object {
+    if view == View::Walled && i == n {
+        return Object {
+            model: wall().0.to_cols_array(),
+            color: [0.6, 0.6, 0.62, 1.0],
+        };
+    }
+    object(i, n, frame)
+}
+
+/// The bounding sphere of object `i` of `n` in `view`.
+pub fn bounds_in(view: View, i: usize, n: usize) -> ([f32; 3], f32) {
+    if view == View::Walled && i == n {
+        let half = Vec3::new(1.0, 0.9, 0.05);
+        return (wall().1.to_array(), half.length());
+    }
+    bounds(i, n)
+}
+
 /// The first and one-past-last draw of pass `pass` of `passes` over `n`.
 pub fn pass_range(pass: usize, passes: usize, n: usize) -> (usize, usize) {
     (pass * n / passes, (pass + 1) * n / passes)
@@ -207,9 +256,12 @@ pub struct ManyDraws {
     _vertex_rows: ShaderModule,
     rows_pipeline: GraphicsPipeline,
     culling: FrustumCulling,
+    occlusion: OcclusionCulling,
     view: View,
     /// The retained feed's set, made on its first frame.
     retained: Option<DrawSet>,
+    /// What the occluded feed saw last frame.
+    occlusion_state: Option<OcclusionState>,
 }
 
 impl ManyDraws {
@@ -275,8 +327,10 @@ impl ManyDraws {
             _vertex_rows: vertex_rows,
             rows_pipeline,
             culling: FrustumCulling::new(ctx)?,
+            occlusion: OcclusionCulling::new(ctx)?,
             view: View::All,
             retained: None,
+            occlusion_state: None,
         })
     }
 
@@ -299,6 +353,7 @@ impl ManyDraws {
         feed: Feed,
         readback: bool,
     ) -> (RenderGraph<'_>, ImageHandle) {
+        let view = self.view;
         let mut g = RenderGraph::new();
         let color = g.image("color", ImageInfo::new_2d(COLOR_FORMAT, SIZE, SIZE));
         let depth = g.image("depth", ImageInfo::new_2d(DEPTH_FORMAT, SIZE, SIZE));
@@ -306,6 +361,7 @@ impl ManyDraws {
         // of frame 0 (`frame_mut` keeps the set on the device).
         let (feed, frame) = match feed {
             Feed::Retained => (Feed::IndirectFrustum, 0),
+            Feed::IndirectOccluded => (Feed::IndirectFrustum, frame),
             other => (other, frame),
         };
         if matches!(feed, Feed::Indirect | Feed::IndirectFrustum) {
@@ -317,7 +373,7 @@ impl ManyDraws {
             passes.max(1)
         };
         for p in 0..passes {
-            let (first, last) = pass_range(p, passes, n);
+            let (first, last) = pass_range(p, passes, total(self.view, n));
             let (load, depth_load) = if p == 0 {
                 (
                     LoadOp::Clear([0.05, 0.05, 0.08, 1.0]),
@@ -334,7 +390,7 @@ impl ManyDraws {
                 Feed::Declared => {
                     pass = pass.bind("camera", &self.camera);
                     for i in first..last {
-                        let o = object(i, n, frame);
+                        let o = object_in(view, i, n, frame);
                         pass = pass.draw(
                             Draw::new(&self.vertex, &self.fragment, &self.mesh)
                                 .push_constants(bytemuck::bytes_of(&o)),
@@ -343,7 +399,7 @@ impl ManyDraws {
                 }
                 Feed::Named => {
                     for i in first..last {
-                        let o = object(i, n, frame);
+                        let o = object_in(view, i, n, frame);
                         pass = pass.draw(
                             Draw::new(&self.vertex, &self.fragment, &self.mesh)
                                 .buffer("camera", &self.camera)
@@ -355,7 +411,7 @@ impl ManyDraws {
                     pass = pass.bind("camera", &self.camera);
                     for i in first..last {
                         let block = ObjectBlock {
-                            object: object(i, n, frame),
+                            object: object_in(view, i, n, frame),
                             extra: [[0.0; 4]; 11],
                         };
                         pass = pass.draw(
@@ -377,7 +433,7 @@ impl ManyDraws {
                         r.bind_pipeline(pipeline)?;
                         r.bind_descriptor_set(&set)?;
                         for i in first..last {
-                            let o = object(i, n, frame);
+                            let o = object_in(view, i, n, frame);
                             r.push_constants(0, bytemuck::bytes_of(&o))?;
                             r.draw_mesh(mesh)?;
                         }
@@ -385,7 +441,10 @@ impl ManyDraws {
                     });
                     continue;
                 }
-                Feed::Indirect | Feed::IndirectFrustum | Feed::Retained => {
+                Feed::Indirect
+                | Feed::IndirectFrustum
+                | Feed::Retained
+                | Feed::IndirectOccluded => {
                     unreachable!("drawn above")
                 }
             }
@@ -400,179 +459,5 @@ impl ManyDraws {
             },
         );
         (g, color)
-    }
-}
-
-impl ManyDraws {
-    /// The GPU-driven feeds: the rows uploaded, then one indirect draw of
-    /// all N commands (written here), or of those the culling pass keeps.
-    fn indirect_pass<'a>(
-        &'a self,
-        g: &mut RenderGraph<'a>,
-        (color, depth): (ImageHandle, ImageHandle),
-        n: usize,
-        frame: u64,
-        feed: Feed,
-    ) {
-        let count = n as u32;
-        let mut rows = Vec::with_capacity(n * std::mem::size_of::<Object>());
-        for i in 0..n {
-            rows.extend_from_slice(bytemuck::bytes_of(&object(i, n, frame)));
-        }
-        let rows = g.upload("rows", rows);
-        let slice = (
-            self.cube.index_count,
-            self.cube.first_index,
-            self.cube.vertex_offset,
-        );
-        let (pipeline, camera, pool, ctx) =
-            (&self.rows_pipeline, &self.camera, &self.pool, &self.ctx);
-        if feed == Feed::IndirectFrustum {
-            let mut objects = Vec::with_capacity(n * std::mem::size_of::<CullObject>());
-            for i in 0..n {
-                let (centre, radius) = bounds(i, n);
-                let o = CullObject::new(centre, radius, slice, i as u32);
-                objects.extend_from_slice(bytemuck::bytes_of(&o));
-            }
-            let objects = g.upload("cull objects", objects);
-            let culled = self.culling.add(g, objects, count, self.view.view_proj());
-            let pass = g
-                .add_pass("cubes")
-                .write_color(color, LoadOp::Clear([0.05, 0.05, 0.08, 1.0]))
-                .depth(depth, DepthLoad::Clear(1.0))
-                .access(rows, Access::StorageRead(ShaderUse::Vertex), None);
-            culled.read_by(pass).record(move |cx| {
-                let set = pipeline
-                    .descriptor_set(ctx, 0)
-                    .buffer("camera", camera)?
-                    .buffer("Rows", cx.buffer(rows)?)?
-                    .build()?;
-                let set = cx.retain(set);
-                let r = cx.rendering()?;
-                r.bind_pipeline(pipeline)?;
-                r.bind_descriptor_set(&set)?;
-                r.bind_mesh(pool.mesh())?;
-                culled.draw(cx)
-            });
-            return;
-        }
-        let mut commands = Vec::with_capacity(n * 20);
-        for i in 0..count {
-            let c = self.cube.command(1, i);
-            for w in [
-                c.index_count,
-                c.instance_count,
-                c.first_index,
-                c.vertex_offset as u32,
-                c.first_instance,
-            ] {
-                commands.extend_from_slice(&w.to_le_bytes());
-            }
-        }
-        let commands = g.upload("commands", commands);
-        let pass = g
-            .add_pass("cubes")
-            .write_color(color, LoadOp::Clear([0.05, 0.05, 0.08, 1.0]))
-            .depth(depth, DepthLoad::Clear(1.0))
-            .access(rows, Access::StorageRead(ShaderUse::Vertex), None);
-        pass.indirect_read(commands).record(move |cx| {
-            let set = pipeline
-                .descriptor_set(ctx, 0)
-                .buffer("camera", camera)?
-                .buffer("Rows", cx.buffer(rows)?)?
-                .build()?;
-            let set = cx.retain(set);
-            let b = cx.buffer(commands)?;
-            let r = cx.rendering()?;
-            r.bind_pipeline(pipeline)?;
-            r.bind_descriptor_set(&set)?;
-            r.bind_mesh(pool.mesh())?;
-            r.draw_indexed_indirect(b, 0, count, 20)
-        });
-    }
-}
-
-impl ManyDraws {
-    /// [`ManyDraws::frame`] for any feed: [`Feed::Retained`] needs the
-    /// scene mutable (its set is made, posed as frame 0, on the first
-    /// frame of `n` objects, and uploaded then only).
-    pub fn frame_mut(
-        &mut self,
-        n: usize,
-        passes: usize,
-        frame: u64,
-        feed: Feed,
-        readback: bool,
-    ) -> Result<(RenderGraph<'_>, ImageHandle)> {
-        if feed != Feed::Retained {
-            return Ok(self.frame(n, passes, frame, feed, readback));
-        }
-        if self.retained.as_ref().map(|s| s.len() as usize) != Some(n) {
-            let mut set = DrawSet::new(
-                &self.ctx,
-                "objects",
-                std::mem::size_of::<Object>(),
-                n.max(1) as u32,
-            )?;
-            let slice = (
-                self.cube.index_count,
-                self.cube.first_index,
-                self.cube.vertex_offset,
-            );
-            for i in 0..n {
-                let (centre, radius) = bounds(i, n);
-                set.push(
-                    bytemuck::bytes_of(&object(i, n, 0)),
-                    CullObject::new(centre, radius, slice, 0),
-                )?;
-            }
-            self.retained = Some(set);
-        }
-        let mut g = RenderGraph::new();
-        let color = g.image("color", ImageInfo::new_2d(COLOR_FORMAT, SIZE, SIZE));
-        let depth = g.image("depth", ImageInfo::new_2d(DEPTH_FORMAT, SIZE, SIZE));
-        let (pipeline, camera, pool, ctx) =
-            (&self.rows_pipeline, &self.camera, &self.pool, &self.ctx);
-        let set = self.retained.as_mut().expect("made above").prepare(&mut g);
-        let culled = self
-            .culling
-            .add(&mut g, set.objects, set.len, self.view.view_proj());
-        let pass = g
-            .add_pass("cubes")
-            .write_color(color, LoadOp::Clear([0.05, 0.05, 0.08, 1.0]))
-            .depth(depth, DepthLoad::Clear(1.0))
-            .access(set.rows, Access::StorageRead(ShaderUse::Vertex), None);
-        culled.read_by(pass).record(move |cx| {
-            let set = pipeline
-                .descriptor_set(ctx, 0)
-                .buffer("camera", camera)?
-                .buffer("Rows", cx.buffer(set.rows)?)?
-                .build()?;
-            let set = cx.retain(set);
-            let r = cx.rendering()?;
-            r.bind_pipeline(pipeline)?;
-            r.bind_descriptor_set(&set)?;
-            r.bind_mesh(pool.mesh())?;
-            culled.draw(cx)
-        });
-        g.output(
-            color,
-            if readback {
-                Output::Readback
-            } else {
-                Output::Export(None)
-            },
-        );
-        Ok((g, color))
-    }
-
-    /// The retained feed's set, once a frame of it was made.
-    pub fn retained_set(&self) -> Option<&DrawSet> {
-        self.retained.as_ref()
-    }
-
-    /// The retained feed's set, to move or hide its objects.
-    pub fn retained_set_mut(&mut self) -> Option<&mut DrawSet> {
-        self.retained.as_mut()
     }
 }

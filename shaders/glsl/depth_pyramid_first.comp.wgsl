@@ -1,0 +1,30 @@
+// Level 0 of a depth pyramid (lanterna-passes' `occlusion`): each texel
+// the farthest depth of the 2 × 2 depth texels it covers (a third row or
+// column at an odd edge), so a level's texel never holds a depth nearer
+// than anything under it: occlusion tests against it are conservative.
+
+@group(0) @binding(0) var depth: texture_depth_2d;
+@group(0) @binding(1) var pyramid: texture_storage_2d<r32float, write>;
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let out = textureDimensions(pyramid);
+    if (id.x >= out.x || id.y >= out.y) {
+        return;
+    }
+    let size = vec2<i32>(textureDimensions(depth));
+    let base = vec2<i32>(id.xy) * 2;
+    // An odd source edge folds its last row or column into the last texel.
+    let last = vec2<i32>(out) - 1;
+    var reach = vec2<i32>(1, 1);
+    if (i32(id.x) == last.x && size.x % 2 == 1) { reach.x = 2; }
+    if (i32(id.y) == last.y && size.y % 2 == 1) { reach.y = 2; }
+    var far = 0.0;
+    for (var dy = 0; dy <= reach.y; dy = dy + 1) {
+        for (var dx = 0; dx <= reach.x; dx = dx + 1) {
+            let p = min(base + vec2<i32>(dx, dy), size - 1);
+            far = max(far, textureLoad(depth, p, 0));
+        }
+    }
+    textureStore(pyramid, vec2<i32>(id.xy), vec4<f32>(far, 0.0, 0.0, 0.0));
+}
