@@ -91,6 +91,8 @@ fn to_json(r: &Reflection, layout: Option<&VertexLayout>) -> Value {
                 "name": d.name,
                 "type": d.kind.name(),
                 "count": d.count,
+                "runtime_array": d.count == 0,
+                "non_uniform": d.non_uniform,
                 "size": d.block_size,
             })
         })
@@ -161,12 +163,21 @@ fn to_text(r: &Reflection, layout: Option<&VertexLayout>) -> String {
             .unwrap_or_default();
         let _ = writeln!(
             t,
-            "  set {} binding {} {} [{}] {}{size}",
+            "  set {} binding {} {} [{}] {}{size}{}",
             d.set,
             d.binding,
             d.kind.name(),
-            d.count,
-            name(&d.name)
+            if d.count == 0 {
+                "runtime".to_string()
+            } else {
+                d.count.to_string()
+            },
+            name(&d.name),
+            if d.non_uniform {
+                " (indexed non-uniformly)"
+            } else {
+                ""
+            }
         );
     }
     let _ = writeln!(t, "push constants:");
