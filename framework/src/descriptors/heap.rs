@@ -29,21 +29,8 @@ use super::{BindableSet, Slot};
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
 use crate::memory::{Buffer, Image, Sampler};
-use crate::pipeline::{LayoutBinding, LayoutSource};
+use crate::pipeline::{LayoutBinding, LayoutSource, HEAP_CAPACITY};
 use crate::reflect::DescriptorKind;
-
-/// Elements of each runtime-sized array of a heap (the Vulkan minimum of
-/// the update-after-bind limits of a device with descriptor indexing is
-/// 500,000; this keeps the pool small).
-pub const HEAP_CAPACITY: u32 = 4096;
-
-/// The flags of a heap's runtime-sized arrays.
-pub(crate) const HEAP_BINDING_FLAGS: vk::DescriptorBindingFlags =
-    vk::DescriptorBindingFlags::from_raw(
-        vk::DescriptorBindingFlags::PARTIALLY_BOUND.as_raw()
-            | vk::DescriptorBindingFlags::UPDATE_AFTER_BIND.as_raw()
-            | vk::DescriptorBindingFlags::UPDATE_UNUSED_WHILE_PENDING.as_raw(),
-    );
 
 /// Where a resource sits in a heap: the number its shader indexes the
 /// array with ([`HeapIndex::get`]), tied to its array and its heap.

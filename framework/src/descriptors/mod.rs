@@ -27,8 +27,8 @@ use crate::reflect::DescriptorKind;
 mod heap;
 mod slot;
 
-pub(crate) use heap::HEAP_BINDING_FLAGS;
-pub use heap::{BindlessHeap, HeapIndex, HEAP_CAPACITY};
+pub use crate::pipeline::HEAP_CAPACITY;
+pub use heap::{BindlessHeap, HeapIndex};
 pub use slot::Slot;
 
 enum Entry<'a> {

@@ -227,6 +227,34 @@ impl Buffer {
         self.sync_host(false)
     }
 
+    /// Lets `write` fill the first `len` bytes of a host-visible buffer in
+    /// place (what [`Buffer::update`] copies, without the copy). Frames in
+    /// flight must not read them, as for `update`.
+    pub(crate) fn update_with(&self, len: u64, write: impl FnOnce(&mut [u8])) -> Result<()> {
+        self.check_host_access()?;
+        if len > self.size {
+            return Err(Error::SizeMismatch {
+                what: format!("write into buffer '{}'", self.name),
+                given: len,
+                expected: self.size,
+            });
+        }
+        let ptr = self
+            .allocation
+            .as_ref()
+            .and_then(|a| a.mapped_ptr())
+            .ok_or_else(|| not_mapped(&self.name))?;
+        let _host = self.host.lock().unwrap_or_else(|p| p.into_inner());
+        // SAFETY: the mapping covers `size` >= `len` bytes; while the host
+        // lock is held no other Rust reference into the mapping exists (reads
+        // and writes take the same lock), and the device does not read
+        // these bytes now (the caller's contract).
+        let bytes =
+            unsafe { std::slice::from_raw_parts_mut(ptr.as_ptr() as *mut u8, len as usize) };
+        write(bytes);
+        self.sync_host(false)
+    }
+
     /// The contents of a host-visible buffer.
     pub fn read(&self) -> Result<Vec<u8>> {
         self.check_host_access()?;

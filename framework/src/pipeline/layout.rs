@@ -7,6 +7,19 @@ use crate::error::{InterfaceError, Result};
 use crate::reflect::{DescriptorKind, Reflection};
 use crate::shader::Stage;
 
+/// Elements of each runtime-sized array of a heap (the Vulkan minimum of
+/// the update-after-bind limits of a device with descriptor indexing is
+/// 500,000; this keeps the pool small).
+pub const HEAP_CAPACITY: u32 = 4096;
+
+/// The flags of a heap's runtime-sized arrays.
+pub(crate) const HEAP_BINDING_FLAGS: vk::DescriptorBindingFlags =
+    vk::DescriptorBindingFlags::from_raw(
+        vk::DescriptorBindingFlags::PARTIALLY_BOUND.as_raw()
+            | vk::DescriptorBindingFlags::UPDATE_AFTER_BIND.as_raw()
+            | vk::DescriptorBindingFlags::UPDATE_UNUSED_WHILE_PENDING.as_raw(),
+    );
+
 /// One binding of a descriptor set, merged over stages.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LayoutBinding {

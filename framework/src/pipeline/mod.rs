@@ -36,7 +36,7 @@ use ash::vk;
 pub use crate::reflect::SpecValue;
 pub use cache::{PipelineCache, DEFAULT_PIPELINE_LIMIT};
 pub use compute::ComputePipeline;
-pub use layout::{LayoutBinding, PushRange, ResourceLayout};
+pub use layout::{LayoutBinding, PushRange, ResourceLayout, HEAP_CAPACITY};
 pub use specialize::{SpecKey, Specialization, SpecializeError};
 
 use crate::context::{Context, Shared};

@@ -36,7 +36,7 @@ impl LayoutObjects {
                         .binding(b.binding)
                         .descriptor_type(b.kind.to_vk())
                         .descriptor_count(if b.count == 0 {
-                            crate::descriptors::HEAP_CAPACITY
+                            super::layout::HEAP_CAPACITY
                         } else {
                             b.count
                         })
@@ -51,7 +51,7 @@ impl LayoutObjects {
                 .iter()
                 .map(|b| {
                     if b.count == 0 {
-                        crate::descriptors::HEAP_BINDING_FLAGS
+                        super::layout::HEAP_BINDING_FLAGS
                     } else {
                         vk::DescriptorBindingFlags::empty()
                     }

@@ -29,31 +29,34 @@ enum Commands {
 }
 
 impl ManyDraws {
-    /// The rows of the scene's objects in frame `frame` (and the wall's).
-    fn rows(&self, n: usize, frame: u64) -> Vec<u8> {
-        let total = total(self.view, n);
-        let mut rows = Vec::with_capacity(total * std::mem::size_of::<Object>());
-        for i in 0..total {
-            rows.extend_from_slice(bytemuck::bytes_of(&object_in(self.view, i, n, frame)));
-        }
-        rows
+    /// The rows of the scene's objects in frame `frame` (and the wall's),
+    /// written straight into the frame's upload.
+    fn rows(&self, g: &mut RenderGraph<'_>, n: usize, frame: u64) -> BufferHandle {
+        let (view, size) = (self.view, std::mem::size_of::<Object>());
+        let len = (total(view, n) * size) as u64;
+        g.upload_with("rows", len, move |bytes| {
+            for (i, row) in bytes.chunks_exact_mut(size).enumerate() {
+                row.copy_from_slice(bytemuck::bytes_of(&object_in(view, i, n, frame)));
+            }
+        })
     }
 
-    /// The culling rows of the scene's objects.
-    fn cull_objects(&self, n: usize) -> Vec<u8> {
+    /// The culling rows of the scene's objects, uploaded.
+    fn cull_objects(&self, g: &mut RenderGraph<'_>, n: usize) -> BufferHandle {
         let slice = (
             self.cube.index_count,
             self.cube.first_index,
             self.cube.vertex_offset,
         );
-        let total = total(self.view, n);
-        let mut objects = Vec::with_capacity(total * std::mem::size_of::<CullObject>());
-        for i in 0..total {
-            let (centre, radius) = bounds_in(self.view, i, n);
-            let o = CullObject::new(centre, radius, slice, i as u32);
-            objects.extend_from_slice(bytemuck::bytes_of(&o));
-        }
-        objects
+        let (view, size) = (self.view, std::mem::size_of::<CullObject>());
+        let len = (total(view, n) * size) as u64;
+        g.upload_with("cull objects", len, move |bytes| {
+            for (i, row) in bytes.chunks_exact_mut(size).enumerate() {
+                let (centre, radius) = bounds_in(view, i, n);
+                let o = CullObject::new(centre, radius, slice, i as u32);
+                row.copy_from_slice(bytemuck::bytes_of(&o));
+            }
+        })
     }
 
     /// A pass drawing `commands` with the rows pipeline into colour and
@@ -116,29 +119,28 @@ impl ManyDraws {
         feed: Feed,
     ) {
         let count = total(self.view, n) as u32;
-        let rows = g.upload("rows", self.rows(n, frame));
+        let rows = self.rows(g, n, frame);
         let target = ("cubes", color, depth, true);
         if feed == Feed::IndirectFrustum {
-            let objects = g.upload("cull objects", self.cull_objects(n));
+            let objects = self.cull_objects(g, n);
             let culled = self.culling.add(g, objects, count, self.view.view_proj());
             self.draw_pass(g, target, rows, Commands::Culled(culled));
             return;
         }
-        let mut commands = Vec::with_capacity(count as usize * 20);
-        for i in 0..count {
-            let c = self.cube.command(1, i);
-            let words = [
-                c.index_count,
-                c.instance_count,
-                c.first_index,
-                c.vertex_offset as u32,
-                c.first_instance,
-            ];
-            for w in words {
-                commands.extend_from_slice(&w.to_le_bytes());
+        let cube = self.cube;
+        let commands = g.upload_with("commands", u64::from(count) * 20, move |bytes| {
+            for (i, out) in bytes.chunks_exact_mut(20).enumerate() {
+                let c = cube.command(1, i as u32);
+                let words = [
+                    c.index_count,
+                    c.instance_count,
+                    c.first_index,
+                    c.vertex_offset as u32,
+                    c.first_instance,
+                ];
+                out.copy_from_slice(bytemuck::cast_slice(&words));
             }
-        }
-        let commands = g.upload("commands", commands);
+        });
         self.draw_pass(g, target, rows, Commands::All(commands, count));
     }
 
@@ -231,8 +233,8 @@ impl ManyDraws {
         let this: &ManyDraws = self;
         let mut g = RenderGraph::new();
         let (color, depth) = Self::targets(&mut g);
-        let rows = g.upload("rows", this.rows(n, frame));
-        let objects = g.upload("cull objects", this.cull_objects(n));
+        let rows = this.rows(&mut g, n, frame);
+        let objects = this.cull_objects(&mut g, n);
         let state = this.occlusion_state.as_ref().expect("made above");
         let early = this.occlusion.early(
             &mut g,

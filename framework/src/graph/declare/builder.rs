@@ -253,6 +253,49 @@ impl<'a> RenderGraph<'a> {
         BufferHandle { graph: self.id, id }
     }
 
+    /// [`RenderGraph::upload`] of `len` bytes that `write` fills in place
+    /// when the frame runs, straight into the frame slot's host-visible
+    /// buffer: no copy of the bytes, and no allocation for them (100,000
+    /// objects' rows, say). `write` receives exactly `len` bytes, zeroed or
+    /// left from an earlier frame; it should only write them (the memory
+    /// may be write-combined, slow to read).
+    ///
+    /// ```
+    /// # use lanterna::graph::RenderGraph;
+    /// let mut g = RenderGraph::new();
+    /// let rows = g.upload_with("rows", 16 * 1000, |bytes| {
+    ///     for (i, row) in bytes.chunks_exact_mut(16).enumerate() {
+    ///         row[..4].copy_from_slice(&(i as f32).to_le_bytes());
+    ///     }
+    /// });
+    /// # let _ = rows;
+    /// ```
+    pub fn upload_with(
+        &mut self,
+        name: &str,
+        len: u64,
+        write: impl FnOnce(&mut [u8]) + 'a,
+    ) -> BufferHandle {
+        if len == 0 {
+            self.errors.push(GraphError::EmptyBuffer {
+                buffer: name.to_string(),
+            });
+        }
+        let state = ResourceState {
+            layout: vk::ImageLayout::UNDEFINED,
+            stage: vk::PipelineStageFlags2::HOST,
+            access: vk::AccessFlags2::HOST_WRITE,
+        };
+        let writer: crate::graph::declare::pass_context::UploadWriter<'a> = Box::new(write);
+        let id = self.add_resource(
+            name,
+            ResourceKind::Buffer(len),
+            Origin::Imported(state),
+            Some(Imported::UploadWith(len, Some(writer))),
+        );
+        BufferHandle { graph: self.id, id }
+    }
+
     /// An existing image, in `state` when the frame starts.
     pub fn import_image(
         &mut self,

@@ -28,6 +28,7 @@ impl Default for Bytes {
 }
 
 impl Bytes {
+    #[inline]
     fn new(data: &[u8]) -> Self {
         if data.len() <= INLINE {
             let mut inline = [0; INLINE];
@@ -74,6 +75,7 @@ pub struct Draw<'a> {
 
 impl<'a> Draw<'a> {
     /// Draws `mesh` with these shaders, once.
+    #[inline]
     pub fn new(vertex: &'a ShaderModule, fragment: &'a ShaderModule, mesh: &'a Mesh) -> Self {
         Draw {
             vertex,
@@ -108,6 +110,7 @@ impl<'a> Draw<'a> {
     }
 
     /// Samples graph image `image` as the texture named `name`.
+    #[inline]
     pub fn texture(mut self, name: &str, image: ImageHandle) -> Self {
         self.bindings
             .push((BindingName::new(name), Bound::GraphImage(image)));
@@ -115,6 +118,7 @@ impl<'a> Draw<'a> {
     }
 
     /// Reads graph buffer `buffer` as the storage buffer named `name`.
+    #[inline]
     pub fn storage(mut self, name: &str, buffer: BufferHandle) -> Self {
         self.bindings
             .push((BindingName::new(name), Bound::GraphBuffer(buffer)));
@@ -122,6 +126,7 @@ impl<'a> Draw<'a> {
     }
 
     /// Binds an application image (already in `SHADER_READ_ONLY_OPTIMAL`).
+    #[inline]
     pub fn external_image(mut self, name: &str, image: &'a Image) -> Self {
         self.bindings
             .push((BindingName::new(name), Bound::Image(image)));
@@ -129,6 +134,7 @@ impl<'a> Draw<'a> {
     }
 
     /// Binds an application buffer (uniform or storage) by name.
+    #[inline]
     pub fn buffer(mut self, name: &str, buffer: &'a Buffer) -> Self {
         self.bindings
             .push((BindingName::new(name), Bound::Buffer(buffer)));
@@ -136,6 +142,7 @@ impl<'a> Draw<'a> {
     }
 
     /// Binds a sampler by name.
+    #[inline]
     pub fn sampler(mut self, name: &str, sampler: &'a Sampler) -> Self {
         self.bindings
             .push((BindingName::new(name), Bound::Sampler(sampler)));
@@ -143,6 +150,7 @@ impl<'a> Draw<'a> {
     }
 
     /// Push-constant bytes, from offset 0.
+    #[inline]
     pub fn push_constants(mut self, data: &[u8]) -> Self {
         self.push = Bytes::new(data);
         self
@@ -154,6 +162,7 @@ impl<'a> Draw<'a> {
     /// descriptor set of its own; for data larger than push constants hold.
     /// One block a draw (a second call replaces the first); the pipeline
     /// binds `name` as `UNIFORM_BUFFER_DYNAMIC`.
+    #[inline]
     pub fn uniform_data(mut self, name: &'a str, data: &[u8]) -> Self {
         self.uniform = Some((name, data.to_vec()));
         self

@@ -302,6 +302,7 @@ impl<'a> PassBuilder<'_, 'a> {
     /// textures and storage buffers it names become reads of this pass.
     /// Draws run before the record closure if there is one, ordered as
     /// [`PassBuilder::draw_in_order`] says.
+    #[inline]
     pub fn draw(mut self, draw: crate::graph::declare::draw::Draw<'a>) -> Self {
         if self.kind() != PassKind::Graphics {
             let name = self.graph.desc.passes[self.index].name.clone();

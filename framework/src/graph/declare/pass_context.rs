@@ -20,7 +20,13 @@ pub(crate) enum Imported<'a> {
     /// written into one of the frame slot's host-visible buffers before
     /// the frame is recorded.
     Upload(std::borrow::Cow<'a, [u8]>),
+    /// `len` bytes a closure writes straight into the slot's buffer
+    /// ([`RenderGraph::upload_with`](crate::graph::RenderGraph::upload_with)).
+    UploadWith(u64, Option<UploadWriter<'a>>),
 }
+
+/// What writes an upload's bytes in place.
+pub(crate) type UploadWriter<'a> = Box<dyn FnOnce(&mut [u8]) + 'a>;
 
 /// A pass's record closure.
 pub(crate) type RecordFn<'a> = Box<dyn FnOnce(&mut PassContext<'_, '_, '_>) -> Result<()> + 'a>;

@@ -165,7 +165,7 @@ impl GraphRunner {
         frame::write_uploads(
             &ctx,
             &mut slot.uploads,
-            &graph.imported,
+            &mut graph.imported,
             &mut self.arena_stats.0,
         )?;
         let physical = frame::physical_resources(

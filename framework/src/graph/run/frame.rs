@@ -124,7 +124,7 @@ pub(in crate::graph) fn physical_resources<'p>(
                 (_, Some(Imported::Image(i)), _) => Physical::Image(i),
                 (_, Some(Imported::Buffer(b)), _) => Physical::Buffer(b),
                 (_, Some(Imported::Swapchain(i)), _) => Physical::Image(i),
-                (_, Some(Imported::Upload(_)), _) => {
+                (_, Some(Imported::Upload(_) | Imported::UploadWith(..)), _) => {
                     upload.next().map_or(Physical::Unused, Physical::Buffer)
                 }
                 (_, None, Some(Owned::Image(i))) => Physical::Image(i),
@@ -156,15 +156,16 @@ pub(in crate::graph) fn pipelines_ahead(
 pub(in crate::graph) fn write_uploads(
     ctx: &Context,
     uploads: &mut Vec<Buffer>,
-    imported: &[Option<Imported<'_>>],
+    imported: &mut [Option<Imported<'_>>],
     allocated: &mut u64,
 ) -> Result<()> {
-    let datas = imported.iter().filter_map(|i| match i {
-        Some(Imported::Upload(d)) => Some(d),
+    let uploads_of = imported.iter_mut().filter_map(|i| match i {
+        Some(Imported::Upload(d)) => Some((d.len() as u64, Some(&**d), None)),
+        Some(Imported::UploadWith(len, writer)) => Some((*len, None, writer.take())),
         _ => None,
     });
-    for (k, data) in datas.enumerate() {
-        let need = (data.len() as u64).max(4);
+    for (k, (len, data, writer)) in uploads_of.enumerate() {
+        let need = len.max(4);
         if uploads.get(k).is_none_or(|b| b.size() < need) {
             let buffer = Buffer::new(
                 ctx,
@@ -182,7 +183,11 @@ pub(in crate::graph) fn write_uploads(
                 uploads.push(buffer);
             }
         }
-        uploads[k].update(0, data)?;
+        match (data, writer) {
+            (Some(data), _) => uploads[k].update(0, data)?,
+            (None, Some(write)) => uploads[k].update_with(len, write)?,
+            (None, None) => {}
+        }
     }
     Ok(())
 }
