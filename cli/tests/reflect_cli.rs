@@ -41,7 +41,7 @@ fn json_of_a_vertex_shader() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let expected = r#"{"stage":"vertex","entry_point":"main","inputs":[{"location":0,"name":"inPosition","type":"vec3","format":"R32G32B32_SFLOAT"}],"vertex_input":{"bindings":[{"binding":0,"stride":12,"input_rate":"vertex"}],"attributes":[{"location":0,"binding":0,"format":"R32G32B32_SFLOAT","offset":0}]},"descriptors":[{"set":0,"binding":0,"name":"ubo","type":"uniform_buffer","count":1,"size":192}],"push_constants":[{"offset":0,"size":64}],"outputs":[{"location":0,"name":"fragColor","type":"vec3"}]}"#;
+    let expected = r#"{"stage":"vertex","entry_point":"main","inputs":[{"location":0,"name":"inPosition","type":"vec3","format":"R32G32B32_SFLOAT"}],"vertex_input":{"bindings":[{"binding":0,"stride":12,"input_rate":"vertex"}],"attributes":[{"location":0,"binding":0,"format":"R32G32B32_SFLOAT","offset":0}]},"descriptors":[{"set":0,"binding":0,"name":"ubo","type":"uniform_buffer","count":1,"runtime_array":false,"non_uniform":false,"size":192}],"push_constants":[{"offset":0,"size":64}],"outputs":[{"location":0,"name":"fragColor","type":"vec3"}]}"#;
     assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), expected);
 }
 
