@@ -199,6 +199,171 @@ fn occlusion_culling_draws_the_unculled_picture_and_skips_what_the_wall_hides() 
     );
 }
 
+/// Frames of `n` cubes over two passes, fed `feed`, on a context with
+/// multi-draw indirect switched off when `single`.
+fn rows_picture(n: usize, feed: Feed, single: bool) -> (image::RgbaImage, lanterna::CommandCounts) {
+    let mut desc = lanterna::ContextDesc::default().validation(Validation::Sync);
+    if single {
+        desc = desc.act_as_if_absent(lanterna::Feature::MultiDrawIndirect);
+    }
+    lanterna_tests::try_with_desc(desc, |ctx| {
+        let scene = ManyDraws::new(ctx)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        runner.set_recording_threads(1);
+        let (mut last, mut counts) = (None, None);
+        for f in 0..2 {
+            let (g, color) = scene.frame(n, 2, 9, feed, f == 1);
+            let out = runner.run(g)?;
+            if f == 1 {
+                last = Some(out.rgba8(color)?);
+                counts = Some(runner.command_counts());
+            }
+        }
+        Ok((last.expect("two frames"), counts.expect("two frames")))
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn declared_draws_with_rows_batch_into_one_indirect_draw_a_pass() {
+    let n = 500;
+    let (declared, _) = rows_picture(n, Feed::Declared, false);
+    let (rows, counts) = rows_picture(n, Feed::Rows, false);
+    let (single, single_counts) = rows_picture(n, Feed::Rows, true);
+    assert!(
+        rows == declared,
+        "the batched rows drew another picture than push constants"
+    );
+    assert!(
+        single == declared,
+        "the rows drawn one by one drew another picture"
+    );
+    assert_eq!(
+        (counts.draws, counts.indirect_draws, counts.push_constants),
+        (0, 2, 0),
+        "{counts:?}"
+    );
+    assert_eq!(counts.pipeline_binds, 1, "{counts:?}");
+    // Without multi-draw indirect: a draw each, each its row's firstInstance.
+    assert_eq!(
+        (single_counts.draws, single_counts.indirect_draws),
+        (n as u64, 0),
+        "{single_counts:?}"
+    );
+}
+
+#[test]
+fn rows_of_different_slices_of_a_pool_batch_and_mistakes_are_errors() {
+    let sizes = [0.3f32, 0.5, 0.7, 0.9];
+    let (pooled, separate, counts, errors) = sync(|ctx| {
+        let vs = ShaderModule::new(
+            ctx,
+            "many_draws_rows.vert",
+            lanterna_shaders::MANY_DRAWS_ROWS_VERT,
+        )?;
+        let fs = ShaderModule::new(ctx, "many_draws.frag", lanterna_shaders::MANY_DRAWS_FRAG)?;
+        let mut camera = lanterna::Buffer::new(
+            ctx,
+            &lanterna::BufferDesc {
+                name: "camera",
+                size: 64,
+                usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+                location: lanterna::MemoryLocation::CpuToGpu,
+            },
+        )?;
+        camera.write(
+            0,
+            bytemuck::bytes_of(&many_draws::view_proj().to_cols_array()),
+        )?;
+        let mut pool = MeshPool::new::<LitVertex>(ctx, "cubes", Topology::TRIANGLE_LIST)?;
+        let mut slices = Vec::new();
+        let mut meshes = Vec::new();
+        for &s in &sizes {
+            let (v, i) = cube(s);
+            slices.push(pool.add(ctx, &v, &i)?);
+            meshes.push(Mesh::new(
+                ctx,
+                "cube",
+                &v,
+                Some(&Indices::U32(i)),
+                Topology::TRIANGLE_LIST,
+            )?);
+        }
+        let row = |k: usize| many_draws::Object {
+            model: Mat4::from_translation(Vec3::new(
+                if k % 2 == 0 { -0.5 } else { 0.5 },
+                if k < 2 { -0.5 } else { 0.5 },
+                0.0,
+            ))
+            .to_cols_array(),
+            color: [1.0, 0.3 + 0.2 * k as f32, 0.2, 1.0],
+        };
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut picture =
+            |pooled: bool| -> lanterna::Result<(image::RgbaImage, lanterna::CommandCounts)> {
+                let mut g = RenderGraph::new();
+                let color = g.image("color", ImageInfo::new_2d(COLOR_FORMAT, 64, 64));
+                let depth = g.image("depth", ImageInfo::new_2d(DEPTH_FORMAT, 64, 64));
+                let mut pass = g
+                    .add_pass("cubes")
+                    .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+                    .depth(depth, lanterna::graph::DepthLoad::Clear(1.0))
+                    .bind("camera", &camera);
+                for k in 0..4 {
+                    let o = row(k);
+                    let draw = if pooled {
+                        lanterna::graph::Draw::new(&vs, &fs, pool.mesh()).slice(&slices[k])
+                    } else {
+                        lanterna::graph::Draw::new(&vs, &fs, &meshes[k])
+                    };
+                    pass = pass.draw(draw.row("Rows", bytemuck::bytes_of(&o)));
+                }
+                let _ = pass;
+                g.output(color, Output::Readback);
+                let image = runner.run(g)?.rgba8(color)?;
+                Ok((image, runner.command_counts()))
+            };
+        let (pooled, counts) = picture(true)?;
+        let (separate, _) = picture(false)?;
+        // A row for a block the shader lacks, and a row with instances.
+        let mut errors = Vec::new();
+        for bad in [0, 1] {
+            let mut g = RenderGraph::new();
+            let color = g.image("color", ImageInfo::new_2d(COLOR_FORMAT, 8, 8));
+            let o = row(0);
+            let draw = lanterna::graph::Draw::new(&vs, &fs, &meshes[0]);
+            let draw = if bad == 0 {
+                draw.row("Nope", bytemuck::bytes_of(&o))
+            } else {
+                draw.row("Rows", bytemuck::bytes_of(&o)).instances(2)
+            };
+            g.add_pass("bad")
+                .write_color(color, LoadOp::Clear([0.0; 4]))
+                .bind("camera", &camera)
+                .draw(draw);
+            g.output(color, Output::Readback);
+            errors.push(runner.run(g).unwrap_err().to_string());
+        }
+        Ok((pooled, separate, counts, errors))
+    });
+    assert!(
+        pooled == separate,
+        "the pool's batched slices drew another picture"
+    );
+    assert_ne!(
+        pooled.get_pixel(16, 48).0,
+        [0, 0, 0, 255],
+        "a cube in a quadrant"
+    );
+    assert_eq!(
+        (counts.draws, counts.indirect_draws),
+        (0, 1),
+        "four meshes, one indirect draw: {counts:?}"
+    );
+    assert!(errors[0].contains("no storage block"), "{}", errors[0]);
+    assert!(errors[1].contains("draws one"), "{}", errors[1]);
+}
+
 /// A small deterministic generator (no dependency, same spheres each run).
 struct Lcg(u64);
 impl Lcg {

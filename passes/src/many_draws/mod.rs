@@ -69,6 +69,10 @@ pub enum Feed {
     /// N declared [`Draw`]s as a new user writes them: each names the
     /// camera itself ([`Draw::buffer`]) and pushes its data.
     Named,
+    /// N declared [`Draw`]s, each with its row ([`Draw::row`]) instead of
+    /// push constants: the graph batches them into one
+    /// `vkCmdDrawIndexedIndirect` a pass (the camera bound once).
+    Rows,
     /// GPU-driven: the objects' rows uploaded ([`RenderGraph::upload`]),
     /// with N indirect commands written on the CPU, drawn by one
     /// `vkCmdDrawIndexedIndirect` (the passes argument is ignored).
@@ -110,6 +114,7 @@ impl Feed {
             Feed::Closure => "closure",
             Feed::Uniform => "uniform",
             Feed::Named => "named",
+            Feed::Rows => "rows",
             Feed::Indirect => "indirect",
             Feed::IndirectFrustum => "indirect-frustum",
             Feed::Retained => "retained",
@@ -118,11 +123,12 @@ impl Feed {
     }
 
     /// Every feed, in the order `--feed` lists them.
-    pub const ALL: [Feed; 8] = [
+    pub const ALL: [Feed; 9] = [
         Feed::Declared,
         Feed::Closure,
         Feed::Uniform,
         Feed::Named,
+        Feed::Rows,
         Feed::Indirect,
         Feed::IndirectFrustum,
         Feed::Retained,
@@ -253,7 +259,7 @@ pub struct ManyDraws {
     /// pipeline that reads rows, and the culling pass.
     pool: MeshPool,
     cube: MeshSlice,
-    _vertex_rows: ShaderModule,
+    vertex_rows: ShaderModule,
     rows_pipeline: GraphicsPipeline,
     culling: FrustumCulling,
     occlusion: OcclusionCulling,
@@ -324,7 +330,7 @@ impl ManyDraws {
             pipeline,
             pool,
             cube,
-            _vertex_rows: vertex_rows,
+            vertex_rows,
             rows_pipeline,
             culling: FrustumCulling::new(ctx)?,
             occlusion: OcclusionCulling::new(ctx)?,
@@ -394,6 +400,16 @@ impl ManyDraws {
                         pass = pass.draw(
                             Draw::new(&self.vertex, &self.fragment, &self.mesh)
                                 .push_constants(bytemuck::bytes_of(&o)),
+                        );
+                    }
+                }
+                Feed::Rows => {
+                    pass = pass.bind("camera", &self.camera);
+                    for i in first..last {
+                        let o = object_in(view, i, n, frame);
+                        pass = pass.draw(
+                            Draw::new(&self.vertex_rows, &self.fragment, &self.mesh)
+                                .row("Rows", bytemuck::bytes_of(&o)),
                         );
                     }
                 }

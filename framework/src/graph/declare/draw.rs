@@ -64,6 +64,12 @@ pub struct Draw<'a> {
     /// Per-draw uniform data: the block's name and its bytes, written into
     /// the frame's uniform arena.
     pub(crate) uniform: Option<(&'a str, Vec<u8>)>,
+    /// Its row of a storage block the shader indexes by `gl_InstanceIndex`
+    /// (the block's name and the row's bytes), in the frame's row arena.
+    pub(crate) row: Option<(&'a str, Bytes)>,
+    /// A slice of a [`MeshPool`](crate::MeshPool)'s mesh: index count,
+    /// first index, vertex offset.
+    pub(crate) slice: Option<(u32, u32, i32)>,
     pub(crate) instances: u32,
     pub(crate) cull: vk::CullModeFlags,
     pub(crate) front_face: vk::FrontFace,
@@ -84,6 +90,8 @@ impl<'a> Draw<'a> {
             bindings: DrawBindings::new(),
             push: Bytes::default(),
             uniform: None,
+            row: None,
+            slice: None,
             instances: mesh.instance_count,
             cull: vk::CullModeFlags::NONE,
             front_face: vk::FrontFace::COUNTER_CLOCKWISE,
@@ -153,6 +161,31 @@ impl<'a> Draw<'a> {
     #[inline]
     pub fn push_constants(mut self, data: &[u8]) -> Self {
         self.push = Bytes::new(data);
+        self
+    }
+
+    /// This draw's row of the storage block named `name`, a runtime-sized
+    /// array its vertex shader indexes by `gl_InstanceIndex`
+    /// (`readonly buffer Rows { Object rows[]; }`, `rows[gl_InstanceIndex]`):
+    /// the row goes into the frame's row arena, and the draw is drawn with
+    /// its row's index as `firstInstance`. Draws of a pass that share a
+    /// pipeline, sets and mesh buffers and push nothing are drawn together,
+    /// by one `vkCmdDrawIndexedIndirect` (one a run, with multi-draw
+    /// indirect; a draw each without it), drawing what the draws one by
+    /// one would. A draw with a row draws one instance.
+    #[inline]
+    pub fn row(mut self, name: &'a str, data: &[u8]) -> Self {
+        self.row = Some((name, Bytes::new(data)));
+        self
+    }
+
+    /// Draws one slice of a [`MeshPool`](crate::MeshPool) (whose
+    /// [`MeshPool::mesh`](crate::MeshPool::mesh) is this draw's mesh):
+    /// draws of different slices share the pool's buffers, so draws with
+    /// rows batch across meshes.
+    #[inline]
+    pub fn slice(mut self, slice: &crate::MeshSlice) -> Self {
+        self.slice = Some((slice.index_count, slice.first_index, slice.vertex_offset));
         self
     }
 

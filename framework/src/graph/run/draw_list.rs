@@ -52,6 +52,14 @@ pub(crate) struct DrawCmd {
     count: u32,
     instances: u32,
     reorderable: bool,
+    /// First index, vertex offset (a mesh pool's slice) and first instance
+    /// (a draw's row).
+    at: (u32, i32, u32),
+    /// A draw with a row and no push constants: batched with its like.
+    batchable: bool,
+    /// Drawn by `vkCmdDrawIndexedIndirect` of this many commands at this
+    /// offset of the row arena (a batch), instead of one draw.
+    indirect: Option<(u64, u32)>,
 }
 
 impl DrawCmd {
@@ -79,6 +87,12 @@ pub(crate) struct DrawList {
     pub(crate) push: Vec<u8>,
     /// The bytes of the frame's uniform arena, as they are uploaded.
     pub(crate) uniform: Vec<u8>,
+    /// The rows of draws with rows, as uploaded at the row arena's start.
+    pub(crate) rows: Vec<u8>,
+    /// The batches' indirect commands, uploaded after the rows.
+    pub(crate) indirect: Vec<u8>,
+    /// The row arena the batches' commands are read from.
+    pub(crate) rows_buffer: vk::Buffer,
 }
 
 impl DrawList {
@@ -87,7 +101,22 @@ impl DrawList {
         self.cmds.clear();
         self.push.clear();
         self.uniform.clear();
+        self.rows.clear();
+        self.indirect.clear();
     }
+}
+
+/// Bytes the frame's rows and batches take in the row arena: (rows, at
+/// most, each row aligned to its own size; indirect commands, at most).
+pub(crate) fn row_bytes<'d>(draws: impl Iterator<Item = &'d Draw<'d>>) -> (u64, u64) {
+    let (mut rows, mut commands) = (0u64, 0u64);
+    for d in draws {
+        if let Some((_, row)) = &d.row {
+            rows += 2 * row.as_slice().len() as u64;
+            commands += 20;
+        }
+    }
+    (rows.div_ceil(16) * 16, commands)
 }
 
 /// Bytes a frame's per-draw uniform data takes in the arena, each draw's
@@ -112,6 +141,10 @@ pub(crate) struct Compiler<'c, 'p> {
     /// The frame slot's uniform arena and the offset alignment.
     pub(crate) arena: Option<&'c Buffer>,
     pub(crate) align: u64,
+    /// The frame slot's row arena (rows, then indirect commands from the
+    /// offset given), and whether batches may be multi-draw.
+    pub(crate) rows: Option<(&'c Buffer, u64)>,
+    pub(crate) multi_draw: bool,
     pub(crate) list: &'c mut DrawList,
     /// Scratch: resources of the set being looked up.
     pub(crate) keys: Vec<(u32, ResourceKey)>,
@@ -156,6 +189,8 @@ enum Source<'b, 'a> {
     Bound(&'b Bound<'a>),
     /// The draw's uniform data (in the frame's arena).
     Arena,
+    /// The frame's row arena (a draw's row block).
+    Rows,
 }
 
 /// A draw's uniform data once in the arena's bytes: its block name, set
@@ -291,15 +326,24 @@ impl<'p> Compiler<'_, 'p> {
             let rank = scratch.rank_of(pipeline.raw());
             check_set_count(layout, pass)?;
             let (own_sets, arena_at) = self.own_sets(layout, pass, draw)?;
+            let (own_sets, row_set, row_at) = self.row_of(layout, pass, draw, own_sets)?;
             let (sets, offsets) = self.draw_sets(
                 pipeline,
                 pass,
                 (draw, bindings, pass_sets),
-                (own_sets, arena_at),
+                (own_sets, arena_at, row_set),
                 &mut scratch,
             )?;
             let (push, push_stages) = self.push_constants(layout, pass, draw)?;
-            let (vertex, index, count) = vertex_input(draw, pass)?;
+            let (vertex, index, mut count) = vertex_input(draw, pass)?;
+            let (mut first_index, mut vertex_offset) = (0, 0);
+            if let Some((n, first, offset)) = draw.slice {
+                (count, first_index, vertex_offset) = (n, first, offset);
+            }
+            let first_instance = match row_at {
+                Some(row) => row,
+                None => 0,
+            };
             self.list.cmds.push(DrawCmd {
                 pipeline: pipeline.raw(),
                 layout: pipeline.raw_layout(),
@@ -314,6 +358,9 @@ impl<'p> Compiler<'_, 'p> {
                 count,
                 instances: draw.instances,
                 reorderable: !in_order && depth.is_some() && draw.reorderable(),
+                at: (first_index, vertex_offset, first_instance),
+                batchable: row_at.is_some() && push.1 == 0 && index.is_some(),
+                indirect: None,
             });
         }
         if !draws.is_empty() {
@@ -326,7 +373,71 @@ impl<'p> Compiler<'_, 'p> {
             }
         }
         sort_reorderable_runs(&mut self.list.cmds[start..]);
+        if let Some((buffer, base)) = self.rows {
+            self.list.rows_buffer = buffer.raw();
+            if self.multi_draw {
+                batch(&mut self.list.cmds, start, &mut self.list.indirect, base);
+            }
+        }
         Ok(start..self.list.cmds.len())
+    }
+
+    /// The draw's row appended to the frame's rows (its offset a multiple
+    /// of its size): the row block's set added to `own_sets`, that block's
+    /// name and set, and the row's index (its first instance).
+    #[inline]
+    fn row_of<'d>(
+        &mut self,
+        layout: &crate::pipeline::ResourceLayout,
+        pass: &PassDesc,
+        draw: &'d Draw<'_>,
+        own_sets: u32,
+    ) -> Result<(u32, Option<(&'d str, u32)>, Option<u32>)> {
+        let Some((name, row)) = &draw.row else {
+            return Ok((own_sets, None, None));
+        };
+        let what = || {
+            format!(
+                "the row of block '{name}' of a draw in pass '{}'",
+                pass.name
+            )
+        };
+        let found = layout.find(name).filter(|(_, b)| {
+            b.kind == crate::reflect::DescriptorKind::StorageBuffer && b.count == 1
+        });
+        let Some((set, _)) = found else {
+            return Err(Error::InvalidInput {
+                what: what(),
+                why: "the draw's shaders declare no storage block of that name (a row is an \
+                      element of `buffer NAME { T rows[]; }`)"
+                    .into(),
+            });
+        };
+        let bytes = row.as_slice();
+        if bytes.is_empty() || draw.instances != 1 || self.rows.is_none() {
+            return Err(Error::InvalidInput {
+                what: what(),
+                why: if bytes.is_empty() {
+                    "it is empty".into()
+                } else if draw.instances != 1 {
+                    format!(
+                        "the draw draws {} instances; a draw with a row draws one",
+                        draw.instances
+                    )
+                } else {
+                    "the frame has no row arena".into()
+                },
+            });
+        }
+        let size = bytes.len();
+        let at = self.list.rows.len().div_ceil(size) * size;
+        self.list.rows.resize(at, 0);
+        self.list.rows.extend_from_slice(bytes);
+        Ok((
+            own_sets | 1 << set,
+            Some((name, set)),
+            Some((at / size) as u32),
+        ))
     }
 
     /// Which sets the draw's own bindings and uniform data touch (a bit a
@@ -382,7 +493,7 @@ impl<'p> Compiler<'_, 'p> {
         pipeline: &GraphicsPipeline,
         pass: &PassDesc,
         (draw, bindings, pass_sets): (&'d Draw<'a>, &'d [Named<'a>], &[PassSet<'_>]),
-        (own_sets, arena_at): (u32, Option<ArenaAt<'d>>),
+        (own_sets, arena_at, row_set): (u32, Option<ArenaAt<'d>>, Option<(&'d str, u32)>),
         scratch: &mut PassScratch<'d, 'a>,
     ) -> Result<([vk::DescriptorSet; MAX_DRAW_SETS], [u32; MAX_DRAW_SETS])> {
         let layout = pipeline.resources();
@@ -439,6 +550,11 @@ impl<'p> Compiler<'_, 'p> {
                 if set == s32 {
                     entries.push((name, Source::Arena));
                     offsets[s] = at as u32;
+                }
+            }
+            if let Some((name, set)) = row_set {
+                if set == s32 {
+                    entries.push((name, Source::Rows));
                 }
             }
             for (k, (name, bound)) in bindings.iter().enumerate() {
@@ -507,12 +623,12 @@ impl<'p> Compiler<'_, 'p> {
         last: &mut Option<LastSet>,
     ) -> Result<vk::DescriptorSet> {
         let layout = pipeline.resources();
-        let arena = self.arena;
+        let arenas = (self.arena, self.rows.map(|r| r.0));
         let mut keys = std::mem::take(&mut self.keys);
         keys.clear();
         let (physical, graph) = (self.physical, self.graph);
         let resolve_entry = |name: &str, source| {
-            resolve_entry(name, source, physical, graph, &pass.name, arena, layout)
+            resolve_entry(name, source, physical, graph, &pass.name, arenas, layout)
         };
         for &(name, source) in entries {
             let binding = layout.find(name).map_or(0, |f| f.1.binding);
@@ -554,7 +670,7 @@ fn resolve_entry<'r>(
     physical: &[Physical<'r>],
     graph: u64,
     pass: &str,
-    arena: Option<&'r Buffer>,
+    (arena, rows): (Option<&'r Buffer>, Option<&'r Buffer>),
     layout: &crate::pipeline::ResourceLayout,
 ) -> Result<Resolved<'r>> {
     Ok(match source {
@@ -567,7 +683,62 @@ fn resolve_entry<'r>(
             let range = layout.find(name).and_then(|f| f.1.block_size).unwrap_or(1);
             Resolved::Dynamic(arena, range as u64)
         }
+        Source::Rows => match rows {
+            Some(b) => Resolved::Buffer(b),
+            None => {
+                return Err(Error::InvalidInput {
+                    what: format!("the rows of block '{name}' in pass '{pass}'"),
+                    why: "the frame has no row arena".to_string(),
+                })
+            }
+        },
     })
+}
+
+/// Replaces each run of two or more batchable draws of `cmds[start..]`
+/// that bind the same state by one indirect draw of their commands
+/// (appended to `indirect`, which lies at `base` in the row arena).
+fn batch(cmds: &mut Vec<DrawCmd>, start: usize, indirect: &mut Vec<u8>, base: u64) {
+    let same = |a: &DrawCmd, b: &DrawCmd| {
+        a.pipeline == b.pipeline
+            && a.layout == b.layout
+            && a.sets == b.sets
+            && a.offsets == b.offsets
+            && a.vertex == b.vertex
+            && a.vertex_buffers == b.vertex_buffers
+            && a.index == b.index
+    };
+    let mut out = start;
+    let mut i = start;
+    while i < cmds.len() {
+        let mut j = i + 1;
+        if cmds[i].batchable {
+            while j < cmds.len() && cmds[j].batchable && same(&cmds[i], &cmds[j]) {
+                j += 1;
+            }
+        }
+        let mut c = cmds[i];
+        if j - i > 1 {
+            let offset = base + indirect.len() as u64;
+            for d in &cmds[i..j] {
+                let (first_index, vertex_offset, first_instance) = d.at;
+                for w in [
+                    d.count,
+                    d.instances,
+                    first_index,
+                    vertex_offset as u32,
+                    first_instance,
+                ] {
+                    indirect.extend_from_slice(&w.to_le_bytes());
+                }
+            }
+            c.indirect = Some((offset, (j - i) as u32));
+        }
+        cmds[out] = c;
+        out += 1;
+        i = j;
+    }
+    cmds.truncate(out);
 }
 
 /// Records `cmds` (of `list`) through `state`, which skips binds that
@@ -579,6 +750,7 @@ pub(crate) fn record_draws(
     list: &DrawList,
     cmds: &[DrawCmd],
 ) {
+    let rows = list.rows_buffer;
     for c in cmds {
         state.bind_pipeline(device, cmd, c.pipeline, c.layout);
         for (s, &set) in c.sets.iter().enumerate() {
@@ -599,12 +771,16 @@ pub(crate) fn record_draws(
         for (b, &buffer) in c.vertex[..c.vertex_buffers as usize].iter().enumerate() {
             state.bind_vertex_buffer(device, cmd, b as u32, buffer, 0);
         }
-        match c.index {
-            Some((buffer, index_type)) => {
+        match (c.index, c.indirect) {
+            (Some((buffer, index_type)), Some((offset, n))) => {
                 state.bind_index_buffer(device, cmd, buffer, 0, index_type);
-                state.draw_indexed(device, cmd, c.count, c.instances, (0, 0, 0));
+                state.draw_indirect(device, cmd, true, rows, offset, n, 20);
             }
-            None => state.draw(device, cmd, c.count, c.instances, 0),
+            (Some((buffer, index_type)), None) => {
+                state.bind_index_buffer(device, cmd, buffer, 0, index_type);
+                state.draw_indexed(device, cmd, c.count, c.instances, c.at);
+            }
+            (None, _) => state.draw(device, cmd, c.count, c.instances, 0),
         }
     }
 }

@@ -188,6 +188,7 @@ impl GraphRunner {
         self.descriptors.evict(self.frame, in_flight);
         let arena = (&mut slot.arena, &mut self.arena_stats.0);
         let align = frame::arena_for(&ctx, &shared.info, &draws, arena.0, arena.1)?;
+        let rows = frame::rows_for(&ctx, &draws, &mut slot.rows, &mut self.arena_stats.0)?;
         // The slot's list (emptied by the wait above) keeps its capacity.
         let mut used = std::mem::take(&mut slot.pipelines);
         let mut list = std::mem::take(&mut self.draw_list);
@@ -202,6 +203,7 @@ impl GraphRunner {
             plan: &plan,
             arena: slot.arena.as_ref(),
             align,
+            rows,
             format_of: &format_of,
         };
         let prepared = frame::compile_and_split(

@@ -239,6 +239,8 @@ pub(in crate::graph) struct DrawInputs<'i, 'p> {
     pub plan: &'i Plan,
     pub arena: Option<&'i Buffer>,
     pub align: u64,
+    /// The row arena and where its indirect commands start.
+    pub rows: Option<(&'i Buffer, u64)>,
     pub format_of: &'i FormatOf<'i>,
 }
 
@@ -263,6 +265,11 @@ pub(in crate::graph) fn compile_draws(
         graph: graph.id,
         arena: input.arena,
         align: input.align,
+        rows: input.rows,
+        multi_draw: input
+            .ctx
+            .features()
+            .contains(crate::Feature::MultiDrawIndirect),
         list,
         keys: Vec::new(),
     };
@@ -284,6 +291,12 @@ pub(in crate::graph) fn compile_draws(
     }
     if let (Some(arena), false) = (input.arena, list.uniform.is_empty()) {
         arena.update(0, &list.uniform)?;
+    }
+    if let (Some((arena, base)), false) = (input.rows, list.rows.is_empty()) {
+        arena.update(0, &list.rows)?;
+        if !list.indirect.is_empty() {
+            arena.update(base, &list.indirect)?;
+        }
     }
     Ok(ranges)
 }
@@ -346,6 +359,36 @@ pub(in crate::graph) fn arena_for(
     let need = arena_bytes(draws.iter().flatten(), align);
     ensure_arena(ctx, arena, need, allocated)?;
     Ok(align)
+}
+
+/// The slot's row arena grown for `draws`' rows and their batches'
+/// commands (counting each new buffer in `allocated`); returns where the
+/// commands start. `None` without rows.
+pub(in crate::graph) fn rows_for<'r>(
+    ctx: &Context,
+    draws: &[Vec<Draw<'_>>],
+    rows: &'r mut Option<Buffer>,
+    allocated: &mut u64,
+) -> Result<Option<(&'r Buffer, u64)>> {
+    let (bytes, commands) = crate::graph::run::draw_list::row_bytes(draws.iter().flatten());
+    if bytes == 0 {
+        return Ok(None);
+    }
+    let need = bytes + commands;
+    if rows.as_ref().is_none_or(|b| b.size() < need) {
+        *rows = None;
+        *rows = Some(Buffer::new(
+            ctx,
+            &BufferDesc {
+                name: "row arena",
+                size: need.next_power_of_two().max(64 * 1024),
+                usage: vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::INDIRECT_BUFFER,
+                location: MemoryLocation::CpuToGpu,
+            },
+        )?);
+        *allocated += 1;
+    }
+    Ok(rows.as_ref().map(|b| (b, bytes)))
 }
 
 /// Submits the frame's command buffers (`cmds`, one a submission) on

@@ -37,6 +37,9 @@ pub(in crate::graph) struct FrameSlot {
     /// The buffers of the frame's uploads (`RenderGraph::upload`), in
     /// declaration order, kept and grown across frames.
     pub(in crate::graph) uploads: Vec<Buffer>,
+    /// The slot's row arena: declared draws' rows, then their batches'
+    /// indirect commands (grown when a frame needs more).
+    pub(in crate::graph) rows: Option<Buffer>,
     /// The recording threads' command pools.
     pub(in crate::graph) workers: Workers,
     /// Command buffers of the frame's later submissions (the first is
@@ -77,6 +80,7 @@ impl FrameSlot {
             profile: None,
             arena: None,
             uploads: Vec::new(),
+            rows: None,
             workers: Workers::default(),
             extra: Vec::new(),
             async_pool: vk::CommandPool::null(),
