@@ -193,6 +193,10 @@ enum Source<'b, 'a> {
     Rows,
 }
 
+/// A draw's row once in the frame's rows: the sets its own data touches,
+/// the row block's name and set, and the row's index.
+type RowOf<'d> = (u32, Option<(&'d str, u32)>, Option<u32>);
+
 /// A draw's uniform data once in the arena's bytes: its block name, set
 /// and offset.
 type ArenaAt<'d> = (&'d str, u32, u64);
@@ -340,10 +344,7 @@ impl<'p> Compiler<'_, 'p> {
             if let Some((n, first, offset)) = draw.slice {
                 (count, first_index, vertex_offset) = (n, first, offset);
             }
-            let first_instance = match row_at {
-                Some(row) => row,
-                None => 0,
-            };
+            let first_instance: u32 = row_at.unwrap_or_default();
             self.list.cmds.push(DrawCmd {
                 pipeline: pipeline.raw(),
                 layout: pipeline.raw_layout(),
@@ -392,7 +393,7 @@ impl<'p> Compiler<'_, 'p> {
         pass: &PassDesc,
         draw: &'d Draw<'_>,
         own_sets: u32,
-    ) -> Result<(u32, Option<(&'d str, u32)>, Option<u32>)> {
+    ) -> Result<RowOf<'d>> {
         let Some((name, row)) = &draw.row else {
             return Ok((own_sets, None, None));
         };
