@@ -291,7 +291,7 @@ fn rows_of_different_slices_of_a_pool_batch_and_mistakes_are_errors() {
         }
         let row = |k: usize| many_draws::Object {
             model: Mat4::from_translation(Vec3::new(
-                if k % 2 == 0 { -0.5 } else { 0.5 },
+                if k.is_multiple_of(2) { -0.5 } else { 0.5 },
                 if k < 2 { -0.5 } else { 0.5 },
                 0.0,
             ))
@@ -502,9 +502,9 @@ fn quadrants(
             let r = cx.rendering()?;
             r.bind_pipeline(pipeline)?;
             r.bind_descriptor_set(&set)?;
-            for k in 0..4 {
+            for k in 0..4usize {
                 let at = Vec3::new(
-                    if k % 2 == 0 { -0.5 } else { 0.5 },
+                    if k.is_multiple_of(2) { -0.5 } else { 0.5 },
                     if k < 2 { -0.5 } else { 0.5 },
                     0.0,
                 );

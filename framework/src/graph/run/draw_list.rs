@@ -12,7 +12,6 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use crate::commands::BindState;
 use crate::context::Context;
 use crate::descriptors::DescriptorSetBuilder;
 use crate::error::{Error, GraphError, Result};
@@ -32,52 +31,34 @@ pub const MAX_DRAW_SETS: usize = 4;
 /// The most vertex buffers a declared draw's mesh may have.
 pub const MAX_DRAW_VERTEX_BUFFERS: usize = 4;
 
-const NO_OFFSET: u32 = u32::MAX;
+pub(crate) const NO_OFFSET: u32 = u32::MAX;
 
 /// One draw, ready to record.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct DrawCmd {
-    pipeline: vk::Pipeline,
-    layout: vk::PipelineLayout,
+    pub(crate) pipeline: vk::Pipeline,
+    pub(crate) layout: vk::PipelineLayout,
     /// The pipeline's order of first appearance in its pass (sort key).
-    rank: u32,
-    push_stages: vk::ShaderStageFlags,
-    sets: [vk::DescriptorSet; MAX_DRAW_SETS],
-    offsets: [u32; MAX_DRAW_SETS],
+    pub(crate) rank: u32,
+    pub(crate) push_stages: vk::ShaderStageFlags,
+    pub(crate) sets: [vk::DescriptorSet; MAX_DRAW_SETS],
+    pub(crate) offsets: [u32; MAX_DRAW_SETS],
     /// Push-constant bytes: a range of [`DrawList::push`], pushed at 0.
-    push: (u32, u32),
-    vertex: [vk::Buffer; MAX_DRAW_VERTEX_BUFFERS],
-    vertex_buffers: u8,
-    index: Option<(vk::Buffer, vk::IndexType)>,
-    count: u32,
-    instances: u32,
-    reorderable: bool,
+    pub(crate) push: (u32, u32),
+    pub(crate) vertex: [vk::Buffer; MAX_DRAW_VERTEX_BUFFERS],
+    pub(crate) vertex_buffers: u8,
+    pub(crate) index: Option<(vk::Buffer, vk::IndexType)>,
+    pub(crate) count: u32,
+    pub(crate) instances: u32,
+    pub(crate) reorderable: bool,
     /// First index, vertex offset (a mesh pool's slice) and first instance
     /// (a draw's row).
-    at: (u32, i32, u32),
+    pub(crate) at: (u32, i32, u32),
     /// A draw with a row and no push constants: batched with its like.
-    batchable: bool,
+    pub(crate) batchable: bool,
     /// Drawn by `vkCmdDrawIndexedIndirect` of this many commands at this
     /// offset of the row arena (a batch), instead of one draw.
-    indirect: Option<(u64, u32)>,
-}
-
-impl DrawCmd {
-    fn key(
-        &self,
-    ) -> (
-        u32,
-        [vk::DescriptorSet; MAX_DRAW_SETS],
-        vk::Buffer,
-        Option<vk::Buffer>,
-    ) {
-        (
-            self.rank,
-            self.sets,
-            self.vertex[0],
-            self.index.map(|i| i.0),
-        )
-    }
+    pub(crate) indirect: Option<(u64, u32)>,
 }
 
 /// A frame's compiled draws.
@@ -104,19 +85,6 @@ impl DrawList {
         self.rows.clear();
         self.indirect.clear();
     }
-}
-
-/// Bytes the frame's rows and batches take in the row arena: (rows, at
-/// most, each row aligned to its own size; indirect commands, at most).
-pub(crate) fn row_bytes<'d>(draws: impl Iterator<Item = &'d Draw<'d>>) -> (u64, u64) {
-    let (mut rows, mut commands) = (0u64, 0u64);
-    for d in draws {
-        if let Some((_, row)) = &d.row {
-            rows += 2 * row.as_slice().len() as u64;
-            commands += 20;
-        }
-    }
-    (rows.div_ceil(16) * 16, commands)
 }
 
 /// Bytes a frame's per-draw uniform data takes in the arena, each draw's
@@ -192,10 +160,6 @@ enum Source<'b, 'a> {
     /// The frame's row arena (a draw's row block).
     Rows,
 }
-
-/// A draw's row once in the frame's rows: the sets its own data touches,
-/// the row block's name and set, and the row's index.
-type RowOf<'d> = (u32, Option<(&'d str, u32)>, Option<u32>);
 
 /// A draw's uniform data once in the arena's bytes: its block name, set
 /// and offset.
@@ -278,23 +242,6 @@ fn vertex_input(draw: &Draw<'_>, pass: &PassDesc) -> Result<VertexInput> {
     Ok((vertex, index, count))
 }
 
-/// Sorts each run of reorderable draws (stably) by state.
-fn sort_reorderable_runs(cmds: &mut [DrawCmd]) {
-    let mut i = 0;
-    while i < cmds.len() {
-        if !cmds[i].reorderable {
-            i += 1;
-            continue;
-        }
-        let mut j = i;
-        while j < cmds.len() && cmds[j].reorderable {
-            j += 1;
-        }
-        cmds[i..j].sort_by_key(DrawCmd::key);
-        i = j;
-    }
-}
-
 impl<'p> Compiler<'_, 'p> {
     /// Compiles `draws` of `pass` (with the pass's shared `bindings`) onto
     /// the list; returns their range. `in_order`: keep declaration order.
@@ -373,72 +320,10 @@ impl<'p> Compiler<'_, 'p> {
                 .into());
             }
         }
-        sort_reorderable_runs(&mut self.list.cmds[start..]);
-        if let Some((buffer, base)) = self.rows {
+        if let Some((buffer, _)) = self.rows {
             self.list.rows_buffer = buffer.raw();
-            if self.multi_draw {
-                batch(&mut self.list.cmds, start, &mut self.list.indirect, base);
-            }
         }
         Ok(start..self.list.cmds.len())
-    }
-
-    /// The draw's row appended to the frame's rows (its offset a multiple
-    /// of its size): the row block's set added to `own_sets`, that block's
-    /// name and set, and the row's index (its first instance).
-    #[inline]
-    fn row_of<'d>(
-        &mut self,
-        layout: &crate::pipeline::ResourceLayout,
-        pass: &PassDesc,
-        draw: &'d Draw<'_>,
-        own_sets: u32,
-    ) -> Result<RowOf<'d>> {
-        let Some((name, row)) = &draw.row else {
-            return Ok((own_sets, None, None));
-        };
-        let what = || {
-            format!(
-                "the row of block '{name}' of a draw in pass '{}'",
-                pass.name
-            )
-        };
-        let found = layout.find(name).filter(|(_, b)| {
-            b.kind == crate::reflect::DescriptorKind::StorageBuffer && b.count == 1
-        });
-        let Some((set, _)) = found else {
-            return Err(Error::InvalidInput {
-                what: what(),
-                why: "the draw's shaders declare no storage block of that name (a row is an \
-                      element of `buffer NAME { T rows[]; }`)"
-                    .into(),
-            });
-        };
-        let bytes = row.as_slice();
-        if bytes.is_empty() || draw.instances != 1 || self.rows.is_none() {
-            return Err(Error::InvalidInput {
-                what: what(),
-                why: if bytes.is_empty() {
-                    "it is empty".into()
-                } else if draw.instances != 1 {
-                    format!(
-                        "the draw draws {} instances; a draw with a row draws one",
-                        draw.instances
-                    )
-                } else {
-                    "the frame has no row arena".into()
-                },
-            });
-        }
-        let size = bytes.len();
-        let at = self.list.rows.len().div_ceil(size) * size;
-        self.list.rows.resize(at, 0);
-        self.list.rows.extend_from_slice(bytes);
-        Ok((
-            own_sets | 1 << set,
-            Some((name, set)),
-            Some((at / size) as u32),
-        ))
     }
 
     /// Which sets the draw's own bindings and uniform data touch (a bit a
@@ -694,94 +579,4 @@ fn resolve_entry<'r>(
             }
         },
     })
-}
-
-/// Replaces each run of two or more batchable draws of `cmds[start..]`
-/// that bind the same state by one indirect draw of their commands
-/// (appended to `indirect`, which lies at `base` in the row arena).
-fn batch(cmds: &mut Vec<DrawCmd>, start: usize, indirect: &mut Vec<u8>, base: u64) {
-    let same = |a: &DrawCmd, b: &DrawCmd| {
-        a.pipeline == b.pipeline
-            && a.layout == b.layout
-            && a.sets == b.sets
-            && a.offsets == b.offsets
-            && a.vertex == b.vertex
-            && a.vertex_buffers == b.vertex_buffers
-            && a.index == b.index
-    };
-    let mut out = start;
-    let mut i = start;
-    while i < cmds.len() {
-        let mut j = i + 1;
-        if cmds[i].batchable {
-            while j < cmds.len() && cmds[j].batchable && same(&cmds[i], &cmds[j]) {
-                j += 1;
-            }
-        }
-        let mut c = cmds[i];
-        if j - i > 1 {
-            let offset = base + indirect.len() as u64;
-            for d in &cmds[i..j] {
-                let (first_index, vertex_offset, first_instance) = d.at;
-                for w in [
-                    d.count,
-                    d.instances,
-                    first_index,
-                    vertex_offset as u32,
-                    first_instance,
-                ] {
-                    indirect.extend_from_slice(&w.to_le_bytes());
-                }
-            }
-            c.indirect = Some((offset, (j - i) as u32));
-        }
-        cmds[out] = c;
-        out += 1;
-        i = j;
-    }
-    cmds.truncate(out);
-}
-
-/// Records `cmds` (of `list`) through `state`, which skips binds that
-/// change nothing.
-pub(crate) fn record_draws(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    state: &mut BindState,
-    list: &DrawList,
-    cmds: &[DrawCmd],
-) {
-    let rows = list.rows_buffer;
-    for c in cmds {
-        state.bind_pipeline(device, cmd, c.pipeline, c.layout);
-        for (s, &set) in c.sets.iter().enumerate() {
-            if set == vk::DescriptorSet::null() {
-                continue;
-            }
-            let offsets: &[u32] = if c.offsets[s] == NO_OFFSET {
-                &[]
-            } else {
-                std::slice::from_ref(&c.offsets[s])
-            };
-            state.bind_set(device, cmd, s as u32, set, offsets);
-        }
-        if c.push.1 > 0 {
-            let bytes = &list.push[c.push.0 as usize..(c.push.0 + c.push.1) as usize];
-            state.push_constants(device, cmd, c.push_stages, 0, bytes);
-        }
-        for (b, &buffer) in c.vertex[..c.vertex_buffers as usize].iter().enumerate() {
-            state.bind_vertex_buffer(device, cmd, b as u32, buffer, 0);
-        }
-        match (c.index, c.indirect) {
-            (Some((buffer, index_type)), Some((offset, n))) => {
-                state.bind_index_buffer(device, cmd, buffer, 0, index_type);
-                state.draw_indirect(device, cmd, true, rows, offset, n, 20);
-            }
-            (Some((buffer, index_type)), None) => {
-                state.bind_index_buffer(device, cmd, buffer, 0, index_type);
-                state.draw_indexed(device, cmd, c.count, c.instances, c.at);
-            }
-            (None, _) => state.draw(device, cmd, c.count, c.instances, 0),
-        }
-    }
 }

@@ -22,6 +22,7 @@ use crate::graph::declare::desc::{GraphDesc, HistoryRole, Origin};
 use crate::graph::declare::desc::{ResourceId, ResourceKind};
 use crate::graph::declare::draw::Draw;
 use crate::graph::declare::pass_context::{FrameOutput, Imported, Physical, RecordFn};
+use crate::graph::run::batch::{batch, sort_reorderable_runs};
 use crate::graph::run::descriptor_cache::DescriptorCache;
 use crate::graph::run::draw_list::{arena_bytes, Compiler, DrawList};
 use crate::graph::run::frame_slot::{submit_frame, wait_slot, FrameSlot, PresentSync};
@@ -288,6 +289,14 @@ pub(in crate::graph) fn compile_draws(
                 graph.in_order[p],
             )
             .map_err(|e| in_pass(e, &pass.name))?;
+        // Ordered by state; then runs of draws with rows that bind the
+        // same state become one indirect draw each.
+        let list = &mut *compiler.list;
+        sort_reorderable_runs(&mut list.cmds[ranges[i].clone()]);
+        if let (Some((_, base)), true) = (input.rows, compiler.multi_draw) {
+            batch(&mut list.cmds, ranges[i].start, &mut list.indirect, base);
+            ranges[i].end = list.cmds.len();
+        }
     }
     if let (Some(arena), false) = (input.arena, list.uniform.is_empty()) {
         arena.update(0, &list.uniform)?;
@@ -370,7 +379,7 @@ pub(in crate::graph) fn rows_for<'r>(
     rows: &'r mut Option<Buffer>,
     allocated: &mut u64,
 ) -> Result<Option<(&'r Buffer, u64)>> {
-    let (bytes, commands) = crate::graph::run::draw_list::row_bytes(draws.iter().flatten());
+    let (bytes, commands) = crate::graph::run::batch::row_bytes(draws.iter().flatten());
     if bytes == 0 {
         return Ok(None);
     }

@@ -3,10 +3,12 @@
 //! readbacks, draw compilation, recording on threads, submission,
 //! presenting) and the profiler. Imports compile/ and declare/.
 
+pub(crate) mod batch;
 pub(crate) mod bind;
 pub(crate) mod descriptor_cache;
 pub(crate) mod dispatch;
 pub(crate) mod draw_list;
+pub(crate) mod draw_record;
 pub(crate) mod execute;
 pub(crate) mod frame;
 pub(crate) mod frame_slot;

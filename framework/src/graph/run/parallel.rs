@@ -13,7 +13,8 @@ use ash::vk;
 
 use crate::commands::{BindState, CommandCounts};
 use crate::error::{Error, Result, VkContext};
-use crate::graph::run::draw_list::{record_draws, DrawList};
+use crate::graph::run::draw_list::DrawList;
+use crate::graph::run::draw_record::record_draws;
 
 /// Declared draws a frame needs before its recording is split over
 /// threads: below it, starting threads costs more than it saves.
