@@ -59,52 +59,14 @@ impl ManyDraws {
         })
     }
 
-    /// A pass drawing `commands` with the rows pipeline into colour and
-    /// depth (cleared, or loaded after an earlier pass).
-    fn draw_pass<'a>(
-        &'a self,
-        g: &mut RenderGraph<'a>,
-        (name, color, depth, clear): (&str, ImageHandle, ImageHandle, bool),
-        rows: BufferHandle,
-        commands: Commands,
-    ) {
-        let (load, depth_load) = if clear {
-            (LoadOp::Clear(CLEAR), DepthLoad::Clear(1.0))
-        } else {
-            (LoadOp::Load, DepthLoad::Load)
-        };
-        let pass: PassBuilder<'_, 'a> = g
-            .add_pass(name)
-            .write_color(color, load)
-            .depth(depth, depth_load)
-            .access(rows, Access::StorageRead(ShaderUse::Vertex), None);
-        let pass = match commands {
-            Commands::All(b, _) => pass.indirect_read(b),
-            Commands::Culled(c) => c.read_by(pass),
-        };
-        let (pipeline, camera, pool, ctx) =
-            (&self.rows_pipeline, &self.camera, &self.pool, &self.ctx);
-        pass.record(move |cx| {
-            let set = pipeline
-                .descriptor_set(ctx, 0)
-                .buffer("camera", camera)?
-                .buffer("Rows", cx.buffer(rows)?)?
-                .build()?;
-            let set = cx.retain(set);
-            let all = match commands {
-                Commands::All(b, count) => Some((cx.buffer(b)?, count)),
-                Commands::Culled(_) => None,
-            };
-            let r = cx.rendering()?;
-            r.bind_pipeline(pipeline)?;
-            r.bind_descriptor_set(&set)?;
-            r.bind_mesh(pool.mesh())?;
-            match (all, commands) {
-                (Some((b, count)), _) => r.draw_indexed_indirect(b, 0, count, 20),
-                (None, Commands::Culled(c)) => c.draw(cx),
-                (None, Commands::All(..)) => unreachable!("fetched above"),
-            }
-        });
+    /// What the draw passes borrow.
+    fn parts(&self) -> Parts<'_> {
+        Parts {
+            pipeline: &self.rows_pipeline,
+            camera: &self.camera,
+            pool: &self.pool,
+            ctx: &self.ctx,
+        }
     }
 
     /// [`Feed::Indirect`] and [`Feed::IndirectFrustum`]: the rows (and the
@@ -124,7 +86,7 @@ impl ManyDraws {
         if feed == Feed::IndirectFrustum {
             let objects = self.cull_objects(g, n);
             let culled = self.culling.add(g, objects, count, self.view.view_proj());
-            self.draw_pass(g, target, rows, Commands::Culled(culled));
+            draw_pass(self.parts(), g, target, rows, Commands::Culled(culled));
             return;
         }
         let cube = self.cube;
@@ -141,7 +103,13 @@ impl ManyDraws {
                 out.copy_from_slice(bytemuck::cast_slice(&words));
             }
         });
-        self.draw_pass(g, target, rows, Commands::All(commands, count));
+        draw_pass(
+            self.parts(),
+            g,
+            target,
+            rows,
+            Commands::All(commands, count),
+        );
     }
 
     /// [`ManyDraws::frame`] for any feed: [`Feed::Retained`] and
@@ -208,7 +176,8 @@ impl ManyDraws {
             pool: &self.pool,
             ctx: &self.ctx,
         };
-        draw_with(parts, &mut g, (color, depth), set.rows, culled);
+        let target = ("cubes", color, depth, true);
+        draw_pass(parts, &mut g, target, set.rows, Commands::Culled(culled));
         g.output(
             color,
             if readback {
@@ -243,14 +212,16 @@ impl ManyDraws {
             this.view.view_proj(),
             (SIZE, SIZE),
         );
-        this.draw_pass(
+        draw_pass(
+            this.parts(),
             &mut g,
             ("cubes early", color, depth, true),
             rows,
             Commands::Culled(early.culled),
         );
         let late = this.occlusion.late(&mut g, &early, depth);
-        this.draw_pass(
+        draw_pass(
+            this.parts(),
             &mut g,
             ("cubes late", color, depth, false),
             rows,
@@ -283,8 +254,8 @@ impl ManyDraws {
     }
 }
 
-/// What the draw pass of the retained feed borrows (the set is borrowed
-/// mutably beside it).
+/// What a draw pass borrows (apart from the retained set, which the
+/// retained feed borrows mutably beside it).
 struct Parts<'a> {
     pipeline: &'a lanterna::GraphicsPipeline,
     camera: &'a lanterna::Buffer,
@@ -292,36 +263,54 @@ struct Parts<'a> {
     ctx: &'a lanterna::Context,
 }
 
-/// The retained feed's draw: the culled commands over the set's rows.
-fn draw_with<'a>(
+/// A pass drawing `commands` with the rows pipeline into colour and
+/// depth (cleared, or loaded after an earlier pass).
+fn draw_pass<'a>(
     parts: Parts<'a>,
     g: &mut RenderGraph<'a>,
-    (color, depth): (ImageHandle, ImageHandle),
+    (name, color, depth, clear): (&str, ImageHandle, ImageHandle, bool),
     rows: BufferHandle,
-    culled: Culled,
+    commands: Commands,
 ) {
-    let pass = g
-        .add_pass("cubes")
-        .write_color(color, LoadOp::Clear(CLEAR))
-        .depth(depth, DepthLoad::Clear(1.0))
+    let (load, depth_load) = if clear {
+        (LoadOp::Clear(CLEAR), DepthLoad::Clear(1.0))
+    } else {
+        (LoadOp::Load, DepthLoad::Load)
+    };
+    let pass: PassBuilder<'_, 'a> = g
+        .add_pass(name)
+        .write_color(color, load)
+        .depth(depth, depth_load)
         .access(rows, Access::StorageRead(ShaderUse::Vertex), None);
+    let pass = match commands {
+        Commands::All(b, _) => pass.indirect_read(b),
+        Commands::Culled(c) => c.read_by(pass),
+    };
     let Parts {
         pipeline,
         camera,
         pool,
         ctx,
     } = parts;
-    culled.read_by(pass).record(move |cx| {
+    pass.record(move |cx| {
         let set = pipeline
             .descriptor_set(ctx, 0)
             .buffer("camera", camera)?
             .buffer("Rows", cx.buffer(rows)?)?
             .build()?;
         let set = cx.retain(set);
+        let all = match commands {
+            Commands::All(b, count) => Some((cx.buffer(b)?, count)),
+            Commands::Culled(_) => None,
+        };
         let r = cx.rendering()?;
         r.bind_pipeline(pipeline)?;
         r.bind_descriptor_set(&set)?;
         r.bind_mesh(pool.mesh())?;
-        culled.draw(cx)
+        match (all, commands) {
+            (Some((b, count)), _) => r.draw_indexed_indirect(b, 0, count, 20),
+            (None, Commands::Culled(c)) => c.draw(cx),
+            (None, Commands::All(..)) => unreachable!("fetched above"),
+        }
     });
 }
