@@ -307,8 +307,8 @@ pub fn run_many_draws(started: Instant, run: &crate::ManyRun) -> R<Measured> {
                 .map_err(vkr("vkEndCommandBuffer"))?;
             let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
-            // lavapipe runs the work inside vkQueueSubmit2: the CPU time
-            // to record ends before it.
+            // The CPU time to build and record ends at the submission (the
+            // device's work, on lavapipe the same cores', is not counted).
             let submitted = t.elapsed();
             d.queue_submit2(gpu.queue, &submit, fence)
                 .map_err(vkr("vkQueueSubmit2"))?;

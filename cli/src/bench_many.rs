@@ -54,8 +54,8 @@ pub struct ManyReport {
     /// Time each frame spent compiling its declared draws (Lanterna only).
     pub compile: Vec<Duration>,
     /// CPU time of the calling thread for each frame, from building the
-    /// frame's data (rows, commands, graph) to its submission (lavapipe
-    /// executes the frame inside `vkQueueSubmit`, so not counting that).
+    /// frame's data (rows, commands, graph) to its submission, the
+    /// device's work not counted (lavapipe does it on the same cores).
     pub cpu: Vec<Duration>,
     /// What the last frame recorded (Lanterna only).
     pub counts: Option<CommandCounts>,

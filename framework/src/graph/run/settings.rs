@@ -149,8 +149,9 @@ impl GraphRunner {
 
     /// How long the last `run` took on the calling thread before it
     /// submitted the frame: the plan found, uploads written, draws
-    /// compiled and recorded, buffers ended. (lavapipe executes a frame
-    /// inside `vkQueueSubmit`, so the time after it is the device's.)
+    /// compiled and recorded, buffers ended: the CPU a frame costs the
+    /// application, apart from the device's work (which a CPU device
+    /// such as lavapipe does on the same cores).
     pub fn cpu_time(&self) -> std::time::Duration {
         self.cpu_time
     }
