@@ -384,3 +384,123 @@ pub(crate) fn mesh_bytes(
     let i = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
     (v, i)
 }
+
+/// An image's layout, stage and access, for [`barrier`].
+pub(crate) type ImageState = (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2);
+
+/// Nothing yet: contents undefined.
+pub(crate) const UNDEFINED: ImageState = (
+    vk::ImageLayout::UNDEFINED,
+    vk::PipelineStageFlags2::NONE,
+    vk::AccessFlags2::NONE,
+);
+
+/// A colour attachment being written (and blended).
+pub(crate) const COLOR_OUT: ImageState = (
+    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+    vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+    vk::AccessFlags2::from_raw(
+        vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw()
+            | vk::AccessFlags2::COLOR_ATTACHMENT_READ.as_raw(),
+    ),
+);
+
+/// A depth attachment tested and written.
+pub(crate) const DEPTH_RW: ImageState = (
+    vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+    vk::PipelineStageFlags2::from_raw(
+        vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
+            | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),
+    ),
+    vk::AccessFlags2::from_raw(
+        vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
+            | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
+    ),
+);
+
+/// The whole of a `width` × `height` target.
+pub(crate) fn full_area(width: u32, height: u32) -> vk::Rect2D {
+    vk::Rect2D {
+        offset: vk::Offset2D::default(),
+        extent: vk::Extent2D { width, height },
+    }
+}
+
+/// Begins rendering into the colour and depth views over `area`: both
+/// cleared (the colour to `clear`) or, with `None`, loaded; the depth
+/// stored only when `store_depth`.
+///
+/// # Safety
+/// `cmd` is recording outside a rendering scope; the views are live and in
+/// their attachment layouts.
+pub(crate) unsafe fn begin_rendering(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    (color, depth): (vk::ImageView, vk::ImageView),
+    area: vk::Rect2D,
+    clear: Option<[f32; 4]>,
+    store_depth: bool,
+) {
+    let load = if clear.is_some() {
+        vk::AttachmentLoadOp::CLEAR
+    } else {
+        vk::AttachmentLoadOp::LOAD
+    };
+    let color_att = [vk::RenderingAttachmentInfo::default()
+        .image_view(color)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(load)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(vk::ClearValue {
+            color: vk::ClearColorValue {
+                float32: clear.unwrap_or_default(),
+            },
+        })];
+    let depth_att = vk::RenderingAttachmentInfo::default()
+        .image_view(depth)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(load)
+        .store_op(if store_depth {
+            vk::AttachmentStoreOp::STORE
+        } else {
+            vk::AttachmentStoreOp::DONT_CARE
+        })
+        .clear_value(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
+            },
+        });
+    d.cmd_begin_rendering(
+        cmd,
+        &vk::RenderingInfo::default()
+            .render_area(area)
+            .layer_count(1)
+            .color_attachments(&color_att)
+            .depth_attachment(&depth_att),
+    );
+}
+
+/// Sets the viewport (depth 0..1) and scissor to `area`.
+///
+/// # Safety
+/// `cmd` is recording.
+pub(crate) unsafe fn set_viewport_and_scissor(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    area: vk::Rect2D,
+) {
+    d.cmd_set_viewport(
+        cmd,
+        0,
+        &[vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: area.extent.width as f32,
+            height: area.extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        }],
+    );
+    d.cmd_set_scissor(cmd, 0, &[area]);
+}

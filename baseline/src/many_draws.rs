@@ -12,7 +12,10 @@ use ash::vk;
 use lanterna_passes::many_draws::{self, SIZE};
 use lanterna_passes::shapes::cube;
 
-use crate::gpu::{barrier, mesh_bytes, read_rgba8, record_readback, vkr, Gpu, R};
+use crate::gpu::{
+    barrier, begin_rendering, full_area, mesh_bytes, read_rgba8, record_readback,
+    set_viewport_and_scissor, vkr, Gpu, COLOR_OUT, DEPTH_RW, R, UNDEFINED,
+};
 use crate::pipeline::graphics_pipeline;
 use crate::Measured;
 
@@ -168,30 +171,8 @@ pub fn run_many_draws(started: Instant, run: &crate::ManyRun) -> R<Measured> {
 
         let (cmd_pool, cmd, fence) = gpu.command_objects()?;
 
-        let none = (
-            vk::ImageLayout::UNDEFINED,
-            vk::PipelineStageFlags2::NONE,
-            vk::AccessFlags2::NONE,
-        );
-        let color_out = (
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE | vk::AccessFlags2::COLOR_ATTACHMENT_READ,
-        );
-        let depth_rw = (
-            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
-                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
-            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
-                | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
-        );
-        let area = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent: vk::Extent2D {
-                width: SIZE,
-                height: SIZE,
-            },
-        };
+        let (none, color_out, depth_rw) = (UNDEFINED, COLOR_OUT, DEPTH_RW);
+        let area = full_area(SIZE, SIZE);
         // Frame 0 is the warm-up, 1..=frames the timed ones (as Lanterna's
         // path numbers them), the last one read back when asked.
         let frame = |frame_no: u64, copy: bool, t: Instant| -> R<Duration> {
@@ -222,58 +203,10 @@ pub fn run_many_draws(started: Instant, run: &crate::ManyRun) -> R<Measured> {
                         &vk::DependencyInfo::default().image_memory_barriers(&between),
                     );
                 }
-                let (load, dload) = if p == 0 {
-                    (vk::AttachmentLoadOp::CLEAR, vk::AttachmentLoadOp::CLEAR)
-                } else {
-                    (vk::AttachmentLoadOp::LOAD, vk::AttachmentLoadOp::LOAD)
-                };
-                let color_att = [vk::RenderingAttachmentInfo::default()
-                    .image_view(color.2)
-                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                    .load_op(load)
-                    .store_op(vk::AttachmentStoreOp::STORE)
-                    .clear_value(vk::ClearValue {
-                        color: vk::ClearColorValue {
-                            float32: [0.05, 0.05, 0.08, 1.0],
-                        },
-                    })];
-                let depth_att = vk::RenderingAttachmentInfo::default()
-                    .image_view(depth.2)
-                    .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-                    .load_op(dload)
-                    .store_op(if p + 1 < passes {
-                        vk::AttachmentStoreOp::STORE
-                    } else {
-                        vk::AttachmentStoreOp::DONT_CARE
-                    })
-                    .clear_value(vk::ClearValue {
-                        depth_stencil: vk::ClearDepthStencilValue {
-                            depth: 1.0,
-                            stencil: 0,
-                        },
-                    });
-                d.cmd_begin_rendering(
-                    cmd,
-                    &vk::RenderingInfo::default()
-                        .render_area(area)
-                        .layer_count(1)
-                        .color_attachments(&color_att)
-                        .depth_attachment(&depth_att),
-                );
+                let clear = (p == 0).then_some([0.05, 0.05, 0.08, 1.0]);
+                begin_rendering(d, cmd, (color.2, depth.2), area, clear, p + 1 < passes);
                 if p == 0 {
-                    d.cmd_set_viewport(
-                        cmd,
-                        0,
-                        &[vk::Viewport {
-                            x: 0.0,
-                            y: 0.0,
-                            width: SIZE as f32,
-                            height: SIZE as f32,
-                            min_depth: 0.0,
-                            max_depth: 1.0,
-                        }],
-                    );
-                    d.cmd_set_scissor(cmd, 0, &[area]);
+                    set_viewport_and_scissor(d, cmd, area);
                     d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
                     d.cmd_bind_descriptor_sets(
                         cmd,

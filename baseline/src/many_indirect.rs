@@ -16,7 +16,10 @@ use lanterna_passes::culling::{frustum_planes_of, CullObject};
 use lanterna_passes::many_draws::{self, SIZE};
 use lanterna_passes::shapes::cube;
 
-use crate::gpu::{barrier, mesh_bytes, read_rgba8, record_readback, vkr, Gpu, R};
+use crate::gpu::{
+    barrier, begin_rendering, full_area, mesh_bytes, read_rgba8, record_readback,
+    set_viewport_and_scissor, vkr, Gpu, COLOR_OUT, DEPTH_RW, R, UNDEFINED,
+};
 use crate::pipeline::graphics_pipeline;
 use crate::{ManyRun, Measured};
 
@@ -336,30 +339,8 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
             &[(input.buffer, sb), (culled, sb), (count.buffer, sb)],
         );
         let (cmd_pool, cmd, fence) = gpu.command_objects()?;
-        let none = (
-            vk::ImageLayout::UNDEFINED,
-            vk::PipelineStageFlags2::NONE,
-            vk::AccessFlags2::NONE,
-        );
-        let color_out = (
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE | vk::AccessFlags2::COLOR_ATTACHMENT_READ,
-        );
-        let depth_rw = (
-            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
-                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
-            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
-                | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
-        );
-        let area = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent: vk::Extent2D {
-                width: SIZE,
-                height: SIZE,
-            },
-        };
+        let (none, color_out, depth_rw) = (UNDEFINED, COLOR_OUT, DEPTH_RW);
+        let area = full_area(SIZE, SIZE);
         let slice = (cube_indices, 0, 0);
         let frame = |frame_no: u64, copy: bool, t: Instant| -> R<Duration> {
             for i in 0..n {
@@ -413,48 +394,15 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
                 cmd,
                 &vk::DependencyInfo::default().image_memory_barriers(&before),
             );
-            let color_att = [vk::RenderingAttachmentInfo::default()
-                .image_view(color.2)
-                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(vk::ClearValue {
-                    color: vk::ClearColorValue {
-                        float32: [0.05, 0.05, 0.08, 1.0],
-                    },
-                })];
-            let depth_att = vk::RenderingAttachmentInfo::default()
-                .image_view(depth.2)
-                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::DONT_CARE)
-                .clear_value(vk::ClearValue {
-                    depth_stencil: vk::ClearDepthStencilValue {
-                        depth: 1.0,
-                        stencil: 0,
-                    },
-                });
-            d.cmd_begin_rendering(
+            begin_rendering(
+                d,
                 cmd,
-                &vk::RenderingInfo::default()
-                    .render_area(area)
-                    .layer_count(1)
-                    .color_attachments(&color_att)
-                    .depth_attachment(&depth_att),
+                (color.2, depth.2),
+                area,
+                Some([0.05, 0.05, 0.08, 1.0]),
+                false,
             );
-            d.cmd_set_viewport(
-                cmd,
-                0,
-                &[vk::Viewport {
-                    x: 0.0,
-                    y: 0.0,
-                    width: SIZE as f32,
-                    height: SIZE as f32,
-                    min_depth: 0.0,
-                    max_depth: 1.0,
-                }],
-            );
-            d.cmd_set_scissor(cmd, 0, &[area]);
+            set_viewport_and_scissor(d, cmd, area);
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.draw);
             d.cmd_bind_descriptor_sets(
                 cmd,
