@@ -64,9 +64,10 @@ pub struct Draw<'a> {
     /// Per-draw uniform data: the block's name and its bytes, written into
     /// the frame's uniform arena.
     pub(crate) uniform: Option<(&'a str, Vec<u8>)>,
-    /// Its row of a storage block the shader indexes by `gl_InstanceIndex`
-    /// (the block's name and the row's bytes), in the frame's row arena.
-    pub(crate) row: Option<(&'a str, Bytes)>,
+    /// The storage block its row is an element of (the shader indexes it
+    /// by `gl_InstanceIndex`); the row's bytes are `push`'s (a draw with a
+    /// row pushes nothing), so a `Draw` stays as small as it was.
+    pub(crate) row: Option<&'a str>,
     /// A slice of a [`MeshPool`](crate::MeshPool)'s mesh: index count,
     /// first index, vertex offset.
     pub(crate) slice: Option<(u32, u32, i32)>,
@@ -157,9 +158,11 @@ impl<'a> Draw<'a> {
         self
     }
 
-    /// Push-constant bytes, from offset 0.
+    /// Push-constant bytes, from offset 0 (in place of a row given before:
+    /// see [`Draw::row`]).
     #[inline]
     pub fn push_constants(mut self, data: &[u8]) -> Self {
+        self.row = None;
         self.push = Bytes::new(data);
         self
     }
@@ -172,10 +175,13 @@ impl<'a> Draw<'a> {
     /// pipeline, sets and mesh buffers and push nothing are drawn together,
     /// by one `vkCmdDrawIndexedIndirect` (one a run, with multi-draw
     /// indirect; a draw each without it), drawing what the draws one by
-    /// one would. A draw with a row draws one instance.
+    /// one would. A draw with a row draws one instance and pushes no
+    /// constants: the row and [`Draw::push_constants`] share the draw's
+    /// bytes (the last call wins).
     #[inline]
     pub fn row(mut self, name: &'a str, data: &[u8]) -> Self {
-        self.row = Some((name, Bytes::new(data)));
+        self.row = Some(name);
+        self.push = Bytes::new(data);
         self
     }
 

@@ -22,8 +22,8 @@ pub(crate) type RowOf<'d> = (u32, Option<(&'d str, u32)>, Option<u32>);
 pub(crate) fn row_bytes<'d>(draws: impl Iterator<Item = &'d Draw<'d>>) -> (u64, u64) {
     let (mut rows, mut commands) = (0u64, 0u64);
     for d in draws {
-        if let Some((_, row)) = &d.row {
-            rows += 2 * row.as_slice().len() as u64;
+        if d.row.is_some() {
+            rows += 2 * d.push.as_slice().len() as u64;
             commands += 20;
         }
     }
@@ -42,7 +42,7 @@ impl Compiler<'_, '_> {
         draw: &'d Draw<'_>,
         own_sets: u32,
     ) -> Result<RowOf<'d>> {
-        let Some((name, row)) = &draw.row else {
+        let Some(name) = draw.row else {
             return Ok((own_sets, None, None));
         };
         let what = || {
@@ -62,7 +62,7 @@ impl Compiler<'_, '_> {
                     .into(),
             });
         };
-        let bytes = row.as_slice();
+        let bytes = draw.push.as_slice();
         if bytes.is_empty() || draw.instances != 1 || self.rows.is_none() {
             return Err(Error::InvalidInput {
                 what: what(),

@@ -470,7 +470,12 @@ impl<'p> Compiler<'_, 'p> {
         draw: &Draw<'_>,
     ) -> Result<((u32, u32), vk::ShaderStageFlags)> {
         let push_at = self.list.push.len() as u32;
-        let push = draw.push.as_slice();
+        // A draw with a row keeps its row's bytes where pushes go.
+        let push = if draw.row.is_some() {
+            &[]
+        } else {
+            draw.push.as_slice()
+        };
         if push.is_empty() {
             return Ok(((push_at, 0), vk::ShaderStageFlags::empty()));
         }
