@@ -364,6 +364,22 @@ fn rows_of_different_slices_of_a_pool_batch_and_mistakes_are_errors() {
     assert!(errors[1].contains("draws one"), "{}", errors[1]);
 }
 
+#[test]
+fn without_draw_indirect_count_the_culled_draw_is_a_typed_error() {
+    let desc = lanterna::ContextDesc::default()
+        .validation(Validation::On)
+        .act_as_if_absent(lanterna::Feature::DrawIndirectCount);
+    let err = lanterna_tests::try_with_desc(desc, |ctx| {
+        let scene = ManyDraws::new(ctx)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let (g, _) = scene.frame(100, 1, 0, Feed::IndirectFrustum, false);
+        Ok(runner.run(g).err())
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+    .expect("the culled draw ran without drawIndirectCount");
+    assert!(err.to_string().contains("draw-indirect-count"), "{err}");
+}
+
 /// A small deterministic generator (no dependency, same spheres each run).
 struct Lcg(u64);
 impl Lcg {
