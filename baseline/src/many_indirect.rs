@@ -265,6 +265,86 @@ impl Pipelines {
     }
 }
 
+/// Writes frame `frame_no`'s rows of `n` objects, and their commands
+/// (or, with `cull`, their culling rows), and zeroes the count.
+fn write_objects(
+    (rows, input, count): (&Mapped, &Mapped, &Mapped),
+    n: usize,
+    frame_no: u64,
+    (cull, slice): (bool, (u32, u32, i32)),
+) {
+    for i in 0..n {
+        let o = many_draws::object(i, n, frame_no);
+        rows.write(i * 80, bytemuck::bytes_of(&o));
+        if cull {
+            let (centre, radius) = many_draws::bounds(i, n);
+            let c = CullObject::new(centre, radius, slice, i as u32);
+            input.write(i * 32, bytemuck::bytes_of(&c));
+        } else {
+            let words = [slice.0, 1, 0, 0, i as u32];
+            input.write(i * 20, bytemuck::cast_slice(&words));
+        }
+    }
+    count.write(0, &0u32.to_le_bytes());
+}
+
+/// The culling dispatch over `n` objects, and the barrier that makes its
+/// commands visible to the indirect draw.
+///
+/// # Safety
+/// `cmd` is recording outside a rendering scope; the pipelines' sets are
+/// written.
+unsafe fn record_cull(d: &ash::Device, cmd: vk::CommandBuffer, p: &Pipelines, push: &[u8], n: u32) {
+    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, p.cull);
+    d.cmd_bind_descriptor_sets(
+        cmd,
+        vk::PipelineBindPoint::COMPUTE,
+        p.layouts[1],
+        0,
+        &p.sets[1..],
+        &[],
+    );
+    d.cmd_push_constants(cmd, p.layouts[1], vk::ShaderStageFlags::COMPUTE, 0, push);
+    d.cmd_dispatch(cmd, n.max(1).div_ceil(64), 1, 1);
+    let after = [vk::MemoryBarrier2::default()
+        .src_stage_mask(vk::PipelineStageFlags2::COMPUTE_SHADER)
+        .src_access_mask(vk::AccessFlags2::SHADER_STORAGE_WRITE)
+        .dst_stage_mask(vk::PipelineStageFlags2::DRAW_INDIRECT)
+        .dst_access_mask(vk::AccessFlags2::INDIRECT_COMMAND_READ)];
+    d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&after));
+}
+
+/// The draw: the pipeline, its set and the cube bound, then one
+/// multi-draw-indirect of `n` commands from `commands.0`, or (with a
+/// count buffer) one indirect-count draw of at most `n`.
+///
+/// # Safety
+/// `cmd` is recording inside a rendering scope; the buffers are live.
+unsafe fn record_draw(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    p: &Pipelines,
+    (vb, ib): (vk::Buffer, vk::Buffer),
+    commands: (vk::Buffer, Option<vk::Buffer>),
+    n: u32,
+) {
+    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.draw);
+    d.cmd_bind_descriptor_sets(
+        cmd,
+        vk::PipelineBindPoint::GRAPHICS,
+        p.layouts[0],
+        0,
+        &p.sets[..1],
+        &[],
+    );
+    d.cmd_bind_vertex_buffers(cmd, 0, &[vb], &[0]);
+    d.cmd_bind_index_buffer(cmd, ib, 0, vk::IndexType::UINT32);
+    match commands {
+        (buffer, Some(count)) => d.cmd_draw_indexed_indirect_count(cmd, buffer, 0, count, 0, n, 20),
+        (buffer, None) => d.cmd_draw_indexed_indirect(cmd, buffer, 0, n, 20),
+    }
+}
+
 /// Renders `run.draws` objects GPU-driven (culled first when `cull`),
 /// `run.frames` times after one warm-up frame, each frame submitted and
 /// waited for.
@@ -343,19 +423,7 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
         let area = full_area(SIZE, SIZE);
         let slice = (cube_indices, 0, 0);
         let frame = |frame_no: u64, copy: bool, t: Instant| -> R<Duration> {
-            for i in 0..n {
-                let o = many_draws::object(i, n, frame_no);
-                rows.write(i * 80, bytemuck::bytes_of(&o));
-                if cull {
-                    let (centre, radius) = many_draws::bounds(i, n);
-                    let c = CullObject::new(centre, radius, slice, i as u32);
-                    input.write(i * 32, bytemuck::bytes_of(&c));
-                } else {
-                    let words = [cube_indices, 1, 0, 0, i as u32];
-                    input.write(i * 20, bytemuck::cast_slice(&words));
-                }
-            }
-            count.write(0, &0u32.to_le_bytes());
+            write_objects((&rows, &input, &count), n, frame_no, (cull, slice));
             d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
                 .map_err(vkr("vkResetCommandBuffer"))?;
             d.begin_command_buffer(
@@ -365,26 +433,7 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
             )
             .map_err(vkr("vkBeginCommandBuffer"))?;
             if cull {
-                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, p.cull);
-                d.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::COMPUTE,
-                    p.layouts[1],
-                    0,
-                    &p.sets[1..],
-                    &[],
-                );
-                d.cmd_push_constants(cmd, p.layouts[1], vk::ShaderStageFlags::COMPUTE, 0, &push);
-                d.cmd_dispatch(cmd, (n as u32).max(1).div_ceil(64), 1, 1);
-                let after = [vk::MemoryBarrier2::default()
-                    .src_stage_mask(vk::PipelineStageFlags2::COMPUTE_SHADER)
-                    .src_access_mask(vk::AccessFlags2::SHADER_STORAGE_WRITE)
-                    .dst_stage_mask(vk::PipelineStageFlags2::DRAW_INDIRECT)
-                    .dst_access_mask(vk::AccessFlags2::INDIRECT_COMMAND_READ)];
-                d.cmd_pipeline_barrier2(
-                    cmd,
-                    &vk::DependencyInfo::default().memory_barriers(&after),
-                );
+                record_cull(d, cmd, &p, &push, n as u32);
             }
             let before = [
                 barrier(color.0, ca, 1, none, color_out),
@@ -403,22 +452,12 @@ pub fn run_many_indirect(started: Instant, run: &ManyRun, cull: bool) -> R<Measu
                 false,
             );
             set_viewport_and_scissor(d, cmd, area);
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.draw);
-            d.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                p.layouts[0],
-                0,
-                &p.sets[..1],
-                &[],
-            );
-            d.cmd_bind_vertex_buffers(cmd, 0, &[vb], &[0]);
-            d.cmd_bind_index_buffer(cmd, ib, 0, vk::IndexType::UINT32);
-            if cull {
-                d.cmd_draw_indexed_indirect_count(cmd, culled, 0, count.buffer, 0, n as u32, 20);
+            let commands = if cull {
+                (culled, Some(count.buffer))
             } else {
-                d.cmd_draw_indexed_indirect(cmd, input.buffer, 0, n as u32, 20);
-            }
+                (input.buffer, None)
+            };
+            record_draw(d, cmd, &p, (vb, ib), commands, n as u32);
             d.cmd_end_rendering(cmd);
             if copy {
                 record_readback(d, cmd, color.0, readb, (SIZE, SIZE));
