@@ -315,12 +315,14 @@ pub(crate) fn parse_validate(
 ) -> Result<(naga::Module, naga::valid::ModuleInfo), Vec<CompileError>> {
     let source = expanded.text.as_str();
     let fail = fail_at(expanded, stage, name);
+    let plain = crate::binding_arrays::drop_nonuniform(source);
+    let parsed = plain.as_deref().unwrap_or(source);
     let mut frontend = naga::front::glsl::Frontend::default();
     let mut naga_options = naga::front::glsl::Options::from(stage.to_naga());
     for (k, v) in &options.defines {
         naga_options.defines.insert(k.clone(), v.clone());
     }
-    let module = frontend.parse(&naga_options, source).map_err(|errors| {
+    let mut module = frontend.parse(&naga_options, parsed).map_err(|errors| {
         // Every error, each at its own place.
         errors
             .errors
@@ -341,6 +343,7 @@ pub(crate) fn parse_validate(
             })
             .collect::<Vec<_>>()
     })?;
+    crate::binding_arrays::retype(&mut module);
     let info = validator().validate(&module).map_err(|e| {
         let loc = e
             .spans()
@@ -388,8 +391,10 @@ pub(crate) fn write_spirv(
         shader_stage: stage.to_naga(),
         entry_point: "main".to_string(),
     };
-    naga::back::spv::write_vec(module, info, &spv_options, Some(&pipeline))
-        .map_err(|e| e.to_string())
+    let mut words = naga::back::spv::write_vec(module, info, &spv_options, Some(&pipeline))
+        .map_err(|e| e.to_string())?;
+    crate::binding_arrays::declare_capabilities(module, &mut words);
+    Ok(words)
 }
 
 /// The error and its sources, joined with ": ".

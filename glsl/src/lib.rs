@@ -37,9 +37,19 @@
 //! shader with `layout(constant_id = N)` constants is a [`GlslModule`],
 //! whose words are written for each set of values
 //! ([`GlslModule::spirv`]); [`compile`] refuses it, saying so.
+//!
+//! Descriptor arrays work as in glslang: `uniform texture2D textures[];`
+//! and `uniform sampler samplers[N];` become binding arrays (naga's parser
+//! types them as plain arrays, which its validator refuses), indexed with
+//! or without `nonuniformEXT` (naga decorates non-uniform indices itself),
+//! and the words declare `RuntimeDescriptorArray` and
+//! `SampledImageArrayNonUniformIndexing` where Vulkan needs them (naga's
+//! writer leaves them out). A bindless shader — a heap of textures indexed
+//! by a material's number — can so be GLSL.
 
 #![warn(missing_docs)]
 
+mod binding_arrays;
 pub mod build;
 mod compile;
 mod file;
