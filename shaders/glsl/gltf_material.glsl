@@ -20,7 +20,16 @@
 #include "thin_film.glsl"
 #endif
 
+// Bindless (gltf_bindless.frag, gltf_bindless_extended.frag): every
+// primitive's material in one storage buffer, its textures and samplers
+// numbers into the heap of set 1; the vertex stage passes the primitive's
+// material number (flat). Draws of different materials then share every
+// binding, and one indirect call draws them.
+#ifdef BINDLESS
+struct MaterialData {
+#else
 layout(set = 0, binding = 1) uniform Material {
+#endif
     vec4 baseColor;
     vec4 emissive;     // rgb: factor x emissive strength, a: KHR_materials_ior's ior
     vec4 params;       // x metallic, y roughness, z normal scale, w occlusion strength
@@ -40,8 +49,61 @@ layout(set = 0, binding = 1) uniform Material {
     vec4 sheen;        // KHR_materials_sheen: rgb colour, a roughness
     uvec4 uvSets[5];   // the uv set of slot k at [k / 4][k % 4]
     vec4 transform[38]; // per slot two rows of a 2x3 matrix
+#ifdef BINDLESS
+    uvec4 textureIndex[5]; // slot k's image in textures[] at [k / 4][k % 4]
+    uvec4 samplerIndex[5]; // and its sampler in samplers[]
+};
+layout(set = 0, binding = 1) readonly buffer Materials {
+    MaterialData materials[];
+};
+layout(set = 1, binding = 0) uniform texture2D textures[];
+layout(set = 1, binding = 1) uniform sampler samplers[];
+layout(location = 6) flat in uint materialIndex;
+#define material materials[materialIndex]
+#define SLOT_TEXTURE(k) textures[nonuniformEXT(material.textureIndex[(k) / 4u][(k) % 4u])]
+#define SLOT_SAMPLER(k) samplers[nonuniformEXT(material.samplerIndex[(k) / 4u][(k) % 4u])]
+#define baseColorTexture SLOT_TEXTURE(0u)
+#define baseColorSampler SLOT_SAMPLER(0u)
+#define metallicRoughnessTexture SLOT_TEXTURE(1u)
+#define metallicRoughnessSampler SLOT_SAMPLER(1u)
+#define normalTexture SLOT_TEXTURE(2u)
+#define normalSampler SLOT_SAMPLER(2u)
+#define occlusionTexture SLOT_TEXTURE(3u)
+#define occlusionSampler SLOT_SAMPLER(3u)
+#define emissiveTexture SLOT_TEXTURE(4u)
+#define emissiveSampler SLOT_SAMPLER(4u)
+#ifdef KHR_MATERIALS_EXTENSIONS
+#define specularColorTexture SLOT_TEXTURE(5u)
+#define specularColorSampler SLOT_SAMPLER(5u)
+#define specularTexture SLOT_TEXTURE(6u)
+#define specularSampler SLOT_SAMPLER(6u)
+#define clearcoatTexture SLOT_TEXTURE(7u)
+#define clearcoatSampler SLOT_SAMPLER(7u)
+#define clearcoatRoughnessTexture SLOT_TEXTURE(8u)
+#define clearcoatRoughnessSampler SLOT_SAMPLER(8u)
+#define clearcoatNormalTexture SLOT_TEXTURE(9u)
+#define clearcoatNormalSampler SLOT_SAMPLER(9u)
+#define transmissionTexture SLOT_TEXTURE(10u)
+#define transmissionSampler SLOT_SAMPLER(10u)
+#define thicknessTexture SLOT_TEXTURE(11u)
+#define thicknessSampler SLOT_SAMPLER(11u)
+#define sheenColorTexture SLOT_TEXTURE(12u)
+#define sheenColorSampler SLOT_SAMPLER(12u)
+#define sheenRoughnessTexture SLOT_TEXTURE(13u)
+#define sheenRoughnessSampler SLOT_SAMPLER(13u)
+#define iridescenceTexture SLOT_TEXTURE(14u)
+#define iridescenceSampler SLOT_SAMPLER(14u)
+#define iridescenceThicknessTexture SLOT_TEXTURE(15u)
+#define iridescenceThicknessSampler SLOT_SAMPLER(15u)
+#define anisotropyTexture SLOT_TEXTURE(16u)
+#define anisotropySampler SLOT_SAMPLER(16u)
+#define diffuseTransmissionTexture SLOT_TEXTURE(17u)
+#define diffuseTransmissionSampler SLOT_SAMPLER(17u)
+#define diffuseTransmissionColorTexture SLOT_TEXTURE(18u)
+#define diffuseTransmissionColorSampler SLOT_SAMPLER(18u)
+#endif
+#else
 } material;
-layout(set = 0, binding = 4) uniform texture2D splitSum;
 layout(set = 0, binding = 5) uniform texture2D baseColorTexture;
 layout(set = 0, binding = 6) uniform texture2D metallicRoughnessTexture;
 layout(set = 0, binding = 7) uniform texture2D normalTexture;
@@ -83,6 +145,10 @@ layout(set = 0, binding = 50) uniform sampler iridescenceThicknessSampler;
 layout(set = 0, binding = 51) uniform sampler anisotropySampler;
 layout(set = 0, binding = 52) uniform sampler diffuseTransmissionSampler;
 layout(set = 0, binding = 53) uniform sampler diffuseTransmissionColorSampler;
+#endif
+#endif
+layout(set = 0, binding = 4) uniform texture2D splitSum;
+#ifdef KHR_MATERIALS_EXTENSIONS
 // The scene drawn before the transmissive surfaces, mipmapped, the size of
 // the target (KHR_materials_transmission).
 layout(set = 0, binding = 16) uniform texture2D transmitted;

@@ -76,8 +76,14 @@ pub struct BindlessHeap<'r> {
     pipeline: String,
     bindings: Vec<LayoutBinding>,
     arrays: Vec<Array>,
+    /// What the `*_shared` calls handed over, kept until the heap drops.
+    held: Vec<Held>,
     _resources: PhantomData<&'r ()>,
 }
+
+/// A resource a heap owns a share of (see
+/// [`BindlessHeap::add_image_shared`]), held only to be dropped with it.
+type Held = Arc<dyn std::any::Any + Send + Sync>;
 
 impl std::fmt::Debug for BindlessHeap<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -159,6 +165,7 @@ impl<'r> BindlessHeap<'r> {
                 })
                 .collect(),
             bindings,
+            held: Vec::new(),
             _resources: PhantomData,
         };
         let layouts = [pipeline.set_layout(set)];
@@ -279,6 +286,66 @@ impl<'r> BindlessHeap<'r> {
             DescriptorKind::StorageBuffer,
             Written::Buffer(buffer),
         )
+    }
+
+    /// [`BindlessHeap::add_image`] of an image the heap keeps a share of
+    /// until it drops, so that an owner of both (a model with its textures)
+    /// needs no borrow between them: the heap can then be
+    /// `BindlessHeap<'static>`. Removing the element does not drop it
+    /// before the heap.
+    pub fn add_image_shared<'s>(
+        &mut self,
+        array: impl Into<Slot<'s>>,
+        image: &Arc<Image>,
+    ) -> Result<HeapIndex> {
+        let index = self.add(
+            array.into(),
+            DescriptorKind::SampledImage,
+            Written::Image(image),
+        )?;
+        self.held.push(image.clone());
+        Ok(index)
+    }
+
+    /// [`BindlessHeap::add_sampler`] of a sampler the heap keeps a share of
+    /// (as [`BindlessHeap::add_image_shared`]).
+    pub fn add_sampler_shared<'s>(
+        &mut self,
+        array: impl Into<Slot<'s>>,
+        sampler: &Arc<Sampler>,
+    ) -> Result<HeapIndex> {
+        let index = self.add(
+            array.into(),
+            DescriptorKind::Sampler,
+            Written::Sampler(sampler),
+        )?;
+        self.held.push(sampler.clone());
+        Ok(index)
+    }
+
+    /// [`BindlessHeap::buffer`] of a buffer the heap keeps a share of (as
+    /// [`BindlessHeap::add_image_shared`]).
+    pub fn buffer_shared<'s>(
+        &mut self,
+        slot: impl Into<Slot<'s>>,
+        buffer: &Arc<Buffer>,
+    ) -> Result<()> {
+        let b = self.binding(slot.into())?.clone();
+        let ok = matches!(
+            b.kind,
+            DescriptorKind::UniformBuffer | DescriptorKind::StorageBuffer
+        ) && b.count == 1;
+        if !ok {
+            return Err(self.fail(format!(
+                "binding {} is a {} [{}], not one buffer",
+                b.binding,
+                b.kind.name(),
+                b.count
+            )));
+        }
+        self.write(b.binding, 0, b.kind, Written::Buffer(buffer));
+        self.held.push(buffer.clone());
+        Ok(())
     }
 
     /// Removes the element `index`: reused once the frames submitted so far
