@@ -155,8 +155,7 @@ struct Primitive {
 pub struct GpuModel {
     pbr: Arc<PbrLighting>,
     primitives: Vec<Primitive>,
-    images: Vec<Image>,
-    samplers: Vec<Sampler>,
+    textures: ModelTextures,
     animator: Option<Arc<Animator>>,
 }
 
@@ -164,8 +163,8 @@ impl std::fmt::Debug for GpuModel {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("GpuModel")
             .field("primitives", &self.primitives.len())
-            .field("images", &self.images.len())
-            .field("samplers", &self.samplers.len())
+            .field("images", &self.textures.images.len())
+            .field("samplers", &self.textures.samplers.len())
             .field("animated", &self.animator.is_some())
             .finish()
     }
@@ -237,12 +236,9 @@ impl GpuModel {
         let mut out = GpuModel {
             pbr: pbr.clone(),
             primitives: Vec::new(),
-            images: Vec::new(),
-            samplers: Vec::new(),
+            textures: ModelTextures::default(),
             animator: model.animation.clone(),
         };
-        let mut images: HashMap<(usize, bool, bool), usize> = HashMap::new();
-        let mut samplers: HashMap<SamplerDesc, usize> = HashMap::new();
         let first = instances
             .first()
             .copied()
@@ -267,49 +263,8 @@ impl GpuModel {
                         .with_instances(ctx, name, instances)?,
                 ]
             };
-            let mut textures = [None; TextureSlot::COUNT];
-            let mut material = p.material;
-            for slot in TextureSlot::ALL {
-                let Some(t) = p.textures[slot as usize] else {
-                    continue;
-                };
-                let Some(Some(pixels)) = model.images.get(t.image) else {
-                    // An image the gltf crate could not decode into one of
-                    // the formats handled: drawn without it.
-                    material.textures[slot as usize] = None;
-                    continue;
-                };
-                let key = (t.image, slot.is_srgb(), t.mipmaps());
-                let image = match images.get(&key) {
-                    Some(&k) => k,
-                    None => {
-                        let format = if slot.is_srgb() {
-                            vk::Format::R8G8B8A8_SRGB
-                        } else {
-                            vk::Format::R8G8B8A8_UNORM
-                        };
-                        let image = ctx.upload_texture(
-                            &format!("{name} image {}", t.image),
-                            format,
-                            pixels.dimensions(),
-                            pixels.as_raw(),
-                            t.mipmaps(),
-                        )?;
-                        out.images.push(image);
-                        images.insert(key, out.images.len() - 1);
-                        out.images.len() - 1
-                    }
-                };
-                let sampler = match samplers.get(&t.sampler) {
-                    Some(&k) => k,
-                    None => {
-                        out.samplers.push(Sampler::new(ctx, t.sampler)?);
-                        samplers.insert(t.sampler, out.samplers.len() - 1);
-                        out.samplers.len() - 1
-                    }
-                };
-                textures[slot as usize] = Some((image, sampler));
-            }
+            let (material, textures) = out.textures.of(ctx, name, model, p)?;
+            let mut material = material;
             material.alpha_to_coverage = options.alpha_to_coverage;
             let buffer = pbr.material_buffer(ctx, &material)?;
             out.primitives.push(Primitive {
@@ -362,8 +317,7 @@ impl GpuModel {
                 mirrored: false,
                 center: first.matrix().transform_point3((lo + hi) / 2.0),
             }],
-            images: Vec::new(),
-            samplers: Vec::new(),
+            textures: ModelTextures::default(),
             animator: None,
         })
     }
@@ -428,7 +382,8 @@ impl GpuModel {
             .map(|p| {
                 let mut textures = PbrTextures::default();
                 for (k, t) in p.textures.iter().enumerate() {
-                    textures.slots[k] = t.map(|(i, s)| (&self.images[i], &self.samplers[s]));
+                    textures.slots[k] =
+                        t.map(|(i, s)| (&*self.textures.images[i], &*self.textures.samplers[s]));
                 }
                 ModelDraw {
                     draw: self.pbr.draw(
@@ -464,5 +419,77 @@ impl GpuModel {
             pass = pass.draw(d.draw);
         }
         pass
+    }
+}
+
+/// Per texture slot: (image, sampler) numbers into a [`ModelTextures`].
+pub(crate) type SlotTextures = [Option<(usize, usize)>; TextureSlot::COUNT];
+
+/// A model's images and samplers, each uploaded once: images by (image,
+/// colour space, mipmaps), samplers by description.
+#[derive(Default)]
+pub(crate) struct ModelTextures {
+    pub(crate) images: Vec<Arc<Image>>,
+    pub(crate) samplers: Vec<Arc<Sampler>>,
+    image_of: HashMap<(usize, bool, bool), usize>,
+    sampler_of: HashMap<SamplerDesc, usize>,
+}
+
+impl ModelTextures {
+    /// Primitive `p`'s material and its slots' (image, sampler) numbers
+    /// into `images` and `samplers`, uploading what is not there yet
+    /// (`name` names the images). A slot whose image could not be decoded
+    /// is drawn without its texture.
+    pub(crate) fn of(
+        &mut self,
+        ctx: &Context,
+        name: &str,
+        model: &Model,
+        p: &crate::gltf_model::GltfPrimitive,
+    ) -> Result<(PbrMaterial, SlotTextures)> {
+        let mut textures = [None; TextureSlot::COUNT];
+        let mut material = p.material;
+        for slot in TextureSlot::ALL {
+            let Some(t) = p.textures[slot as usize] else {
+                continue;
+            };
+            let Some(Some(pixels)) = model.images.get(t.image) else {
+                // An image the gltf crate could not decode into one of
+                // the formats handled: drawn without it.
+                material.textures[slot as usize] = None;
+                continue;
+            };
+            let key = (t.image, slot.is_srgb(), t.mipmaps());
+            let image = match self.image_of.get(&key) {
+                Some(&k) => k,
+                None => {
+                    let format = if slot.is_srgb() {
+                        vk::Format::R8G8B8A8_SRGB
+                    } else {
+                        vk::Format::R8G8B8A8_UNORM
+                    };
+                    let image = ctx.upload_texture(
+                        &format!("{name} image {}", t.image),
+                        format,
+                        pixels.dimensions(),
+                        pixels.as_raw(),
+                        t.mipmaps(),
+                    )?;
+                    self.images.push(Arc::new(image));
+                    self.image_of.insert(key, self.images.len() - 1);
+                    self.images.len() - 1
+                }
+            };
+            let sampler = match self.sampler_of.get(&t.sampler) {
+                Some(&k) => k,
+                None => {
+                    self.samplers.push(Arc::new(Sampler::new(ctx, t.sampler)?));
+                    self.sampler_of.insert(t.sampler, self.samplers.len() - 1);
+                    self.samplers.len() - 1
+                }
+            };
+            textures[slot as usize] = Some((image, sampler));
+        }
+        Ok((material, textures))
     }
 }

@@ -60,6 +60,7 @@ mod checker;
 pub mod format;
 pub mod gltf_model;
 pub mod gpu_model;
+pub mod packed_model;
 mod render;
 pub mod view;
 
@@ -72,6 +73,7 @@ use lanterna_passes::lighting::{Ambient, Instance, Light, Material};
 
 pub use check::{load, load_sized, parse};
 pub use gpu_model::{GpuModel, GpuModelOptions, ModelFrame};
+pub use packed_model::PackedModel;
 pub use render::{
     render, render_frames, render_frames_with, render_shaded, FilteredEnvironment, RenderStats,
     SceneRenderer, FRAMES_IN_FLIGHT, MAX_VARIANTS,

@@ -5,6 +5,7 @@
 mod conformance;
 mod fuzz_inputs;
 mod gltf;
+mod gltf_bindless;
 mod gltf_ext_textures;
 mod gltf_features;
 mod gltf_layers;

@@ -8,6 +8,7 @@ pub mod equations;
 pub mod forward;
 mod forward_pass;
 pub mod pbr;
+pub mod pbr_bindless;
 mod pbr_draw;
 pub mod pbr_equations;
 pub mod pbr_material;
@@ -21,6 +22,7 @@ pub use forward::{
 };
 pub use forward_pass::{ForwardInputs, ForwardObject};
 pub use pbr::{EnvironmentLight, PbrLighting};
+pub use pbr_bindless::{BindlessMaterial, BindlessMaterials, ObjectRow};
 pub use pbr_equations::PbrSurface;
 pub use pbr_material::{
     AlphaMode, GltfVertex, Orientation, PbrMaterial, PbrTextures, TextureSlot, TextureUse,

@@ -59,23 +59,10 @@ impl PbrLighting {
         } else {
             &self.gltf_fragment
         };
-        let mut draw = Draw::new(&self.gltf_vertex, fragment, mesh)
+        let draw = Draw::new(&self.gltf_vertex, fragment, mesh)
             .buffer("scene", scene)
-            .buffer("material", material_buffer)
-            .external_image("irradiance", light.irradiance.unwrap_or(&self.black_cube))
-            .external_image("prefiltered", light.prefiltered.unwrap_or(&self.black_cube))
-            .external_image("splitSum", &self.table)
-            .sampler("linear", &self.linear);
-        if extended {
-            // What a transmissive surface sees through itself: the scene
-            // drawn before it (white where there is none: nothing samples
-            // it then).
-            draw = match light.transmitted {
-                Some(scene) if material.transmission > 0.0 => draw.texture("transmitted", scene),
-                _ => draw.external_image("transmitted", &self.white),
-            };
-            draw = draw.external_image("sheenAlbedo", &self.sheen_table);
-        }
+            .buffer("material", material_buffer);
+        let mut draw = self.environment_bindings(draw, material, light, extended);
         let slots = if extended {
             &TextureSlot::ALL[..]
         } else {
@@ -102,6 +89,35 @@ impl PbrLighting {
             AlphaMode::Mask(_) if material.alpha_to_coverage => draw = draw.alpha_to_coverage(true),
             AlphaMode::Mask(_) => {}
             AlphaMode::Opaque => {}
+        }
+        draw
+    }
+
+    /// The bindings every glTF draw shares besides its material: the
+    /// environment's images, the split-sum table and the linear sampler;
+    /// with the extensions' shader, the scene behind transmissive
+    /// surfaces and the sheen table.
+    pub(super) fn environment_bindings<'a>(
+        &'a self,
+        draw: Draw<'a>,
+        material: &PbrMaterial,
+        light: EnvironmentLight<'a>,
+        extended: bool,
+    ) -> Draw<'a> {
+        let mut draw = draw
+            .external_image("irradiance", light.irradiance.unwrap_or(&self.black_cube))
+            .external_image("prefiltered", light.prefiltered.unwrap_or(&self.black_cube))
+            .external_image("splitSum", &self.table)
+            .sampler("linear", &self.linear);
+        if extended {
+            // What a transmissive surface sees through itself: the scene
+            // drawn before it (white where there is none: nothing samples
+            // it then).
+            draw = match light.transmitted {
+                Some(scene) if material.transmission > 0.0 => draw.texture("transmitted", scene),
+                _ => draw.external_image("transmitted", &self.white),
+            };
+            draw = draw.external_image("sheenAlbedo", &self.sheen_table);
         }
         draw
     }

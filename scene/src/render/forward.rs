@@ -68,11 +68,13 @@ impl SceneRenderer {
         };
         let eye = self.eye.get();
         let (Some(format), true) = (format, gl.has_transmission()) else {
+            pass = gl.bind(pass);
             for draw in gl.draws(slot, scene, light, eye, DrawSet::All) {
                 pass = pass.draw(draw);
             }
             return depth;
         };
+        pass = gl.bind(pass);
         for draw in gl.draws(slot, scene, light, eye, DrawSet::BeforeTransmission) {
             pass = pass.draw(draw);
         }
@@ -99,6 +101,7 @@ impl SceneRenderer {
             transmitted: Some(behind),
             ..light
         };
+        pass = gl.bind(pass);
         for draw in gl.draws(slot, scene, light, eye, DrawSet::Transmission) {
             pass = pass.draw(draw);
         }
@@ -155,6 +158,7 @@ impl SceneRenderer {
                 transmitted: None,
             };
             let scene = &self.uniforms[slot % self.uniforms.len()];
+            pass = gl.bind(pass);
             for draw in gl.draws(slot, scene, light, self.eye.get(), DrawSet::All) {
                 pass = pass.draw(draw);
             }

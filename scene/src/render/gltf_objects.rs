@@ -1,31 +1,51 @@
-//! The glTF side of the scene renderer: its models as [`GpuModel`]s
-//! sharing one metallic–roughness pass, and the frame's draws of all of
-//! them in the order blending needs.
+//! The glTF side of the scene renderer: its models sharing one
+//! metallic–roughness pass, and the frame's draws of all of them in the
+//! order blending needs. Where the device has descriptor indexing the
+//! models are [`PackedModel`]s in one [`BindlessMaterials`] (the opaque
+//! draws of a pipeline batch into one indirect call); animated models, and
+//! every model on a device without it, are [`GpuModel`]s drawn per
+//! material.
 
 use std::sync::Arc;
 
 use lanterna::glam::Vec3;
 use lanterna::graph::Draw;
 use lanterna::{Buffer, Context, Indices, Result, Topology};
-use lanterna_passes::lighting::{EnvironmentLight, GltfVertex, Instance, PbrLighting, PbrMaterial};
+use lanterna_passes::lighting::{
+    BindlessMaterials, EnvironmentLight, GltfVertex, Instance, PbrLighting, PbrMaterial,
+};
 use lanterna_passes::shapes::{cube, plane, torus, uv_sphere, LitVertex};
 
 use crate::gltf_model::Model;
 use crate::gpu_model::{sort_for_blending, DrawSet, GpuModel, GpuModelOptions, ModelFrame};
+use crate::packed_model::PackedModel;
 use crate::{MeshShape, SceneMesh};
 
 /// The glTF side of a scene: the PBR pass and the models.
 pub(super) struct GltfObjects {
     pbr: Arc<PbrLighting>,
+    /// Per material (animated, or no descriptor indexing).
     pub(super) models: Vec<GpuModel>,
+    /// Packed into `bindless`.
+    packed: Vec<PackedModel>,
+    bindless: Option<BindlessMaterials>,
     options: GpuModelOptions,
 }
 
 impl GltfObjects {
     pub(super) fn new(ctx: &Context, slots: usize, alpha_to_coverage: bool) -> Result<Self> {
+        // Without descriptor indexing: per material, the documented
+        // fallback.
+        let bindless = match BindlessMaterials::new(ctx) {
+            Ok(b) => Some(b),
+            Err(lanterna::Error::MissingFeatures { .. }) => None,
+            Err(e) => return Err(e),
+        };
         Ok(GltfObjects {
             pbr: Arc::new(PbrLighting::new(ctx)?),
             models: Vec::new(),
+            packed: Vec::new(),
+            bindless,
             options: GpuModelOptions {
                 frame_slots: slots.max(1),
                 alpha_to_coverage,
@@ -56,6 +76,19 @@ impl GltfObjects {
         material: PbrMaterial,
         instances: &[Instance],
     ) -> Result<()> {
+        if let Some(b) = self.bindless.as_mut() {
+            self.packed.push(PackedModel::from_mesh(
+                ctx,
+                b,
+                vertices,
+                indices,
+                topology,
+                material,
+                instances,
+                self.options,
+            )?);
+            return Ok(());
+        }
         self.models.push(GpuModel::from_mesh(
             ctx,
             &self.pbr,
@@ -78,6 +111,11 @@ impl GltfObjects {
         model: &Model,
         instances: &[Instance],
     ) -> Result<()> {
+        if let (Some(b), None) = (self.bindless.as_mut(), &model.animation) {
+            let packed = PackedModel::new(ctx, b, name, model, instances, self.options)?;
+            self.packed.push(packed);
+            return Ok(());
+        }
         self.models.push(GpuModel::with_options(
             ctx,
             &self.pbr,
@@ -93,6 +131,19 @@ impl GltfObjects {
     /// renderer then draws in two passes).
     pub(super) fn has_transmission(&self) -> bool {
         self.models.iter().any(GpuModel::has_transmission)
+            || self.packed.iter().any(PackedModel::has_transmission)
+    }
+
+    /// Binds the heap of the packed models' materials on `pass` (what
+    /// their draws read), when there are any.
+    pub(super) fn bind<'g, 'a>(
+        &'a self,
+        pass: lanterna::graph::PassBuilder<'g, 'a>,
+    ) -> lanterna::graph::PassBuilder<'g, 'a> {
+        match (&self.bindless, self.packed.is_empty()) {
+            (Some(b), false) => b.bind(pass),
+            _ => pass,
+        }
     }
 
     /// The draws of frame slot `slot` in `set` of every model: the opaque
@@ -117,6 +168,15 @@ impl GltfObjects {
             .iter()
             .flat_map(|m| m.draws(&frame, set))
             .collect();
+        if let Some(b) = &self.bindless {
+            for m in &self.packed {
+                match m.draws(&self.pbr, b, &frame, set) {
+                    Ok(d) => draws.extend(d),
+                    // Unreachable: every packed model was packed into `b`.
+                    Err(e) => log::error!("a packed model's draws: {e}"),
+                }
+            }
+        }
         sort_for_blending(&mut draws);
         draws.into_iter().map(|d| d.draw).collect()
     }
