@@ -181,7 +181,10 @@ fn a_heap_of_textures_bound_once_shows_each_quad_its_own() {
         };
         let first = draw(&mut runner, &heap)?;
         // Texture 1 removed; its index is reused (the frame that read it
-        // has finished) by a fifth texture, which quad 1 then shows.
+        // has finished) by a fifth texture, which quad 1 then shows. The
+        // readback's fence may signal before the frame's timeline value
+        // is seen (lavapipe signals them one after the other): wait for it.
+        runner.wait_idle()?;
         heap.remove(indices[1])?;
         assert!(heap.remove(indices[1]).is_err(), "removed twice");
         let fifth = heap.add_texture("textures", &textures[4], &sampler)?;
