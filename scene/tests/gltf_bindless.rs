@@ -36,9 +36,10 @@ fn models() -> Vec<String> {
 
 /// Renders model `name` from the front on a context of its own made with
 /// `desc` (under synchronization validation; a message fails the test).
-/// (One context for all the models reports a write-after-read hazard on
-/// the readback buffer from the tenth renderer on, on either path: a
-/// finding of this test, left for its own issue.)
+/// (One context for all the models reported, in two runs of four, a
+/// write-after-read hazard on the readback buffer at the eleventh
+/// renderer, on either path: a finding of this test, left for its own
+/// issue.)
 fn render_on(name: &str, desc: ContextDesc) -> (image::RgbaImage, CommandCounts) {
     let ctx = Context::with_desc(desc.validation(Validation::Sync)).unwrap();
     let log = ctx.validation_log();
