@@ -159,7 +159,7 @@ impl PackedModel {
 
     /// The draws of `set` for `frame`: one per (primitive, instance), each
     /// with its place in the blending order
-    /// ([`sort_for_blending`](crate::sort_for_blending)). `bindless` must
+    /// ([`sort_for_blending`](crate::gpu_model::sort_for_blending)). `bindless` must
     /// be the one the model was packed into, and the pass must bind its
     /// heap ([`BindlessMaterials::bind`]).
     pub fn draws<'a>(
