@@ -79,7 +79,10 @@ pub mod testing;
 pub mod vertex;
 
 pub use ash::vk;
-pub use commands::{CommandCounts, Compute, Recorder, Rendering, ResourceState};
+pub use commands::{
+    AccelerationInstance, CommandCounts, Compute, Recorder, Rendering, ResourceState,
+    MAX_ACCELERATION_PRIMITIVES,
+};
 pub use context::{
     Context, ContextDesc, DeviceInfo, Feature, Features, Severity, Validation, ValidationFailure,
     ValidationLog, ValidationMessage,
@@ -99,7 +102,8 @@ pub use image;
 /// `lanterna-glsl` crate, for [`ShaderModule::from_glsl_with`] and build scripts.
 pub use lanterna_glsl as glsl;
 pub use memory::{
-    Buffer, BufferDesc, Image, ImageDesc, MemoryBlock, MemoryLocation, Sampler, SamplerDesc,
+    AccelerationLevel, AccelerationStructure, Buffer, BufferDesc, Image, ImageDesc, MemoryBlock,
+    MemoryLocation, Sampler, SamplerDesc,
 };
 pub use mesh::{IndexBuffer, Indices, Mesh, Primitive, Topology};
 pub use mesh_pool::{MeshPool, MeshSlice, MAX_POOL_ELEMENTS};

@@ -35,6 +35,7 @@ mod pipeline_cache_file;
 mod pipeline_errors;
 mod pipelines;
 mod profiling;
+mod ray_query;
 mod reflect_corpus;
 mod reflection;
 mod runner_lifetime;

@@ -634,6 +634,8 @@ impl<'a> Recorder<'a> {
     }
 }
 
+mod acceleration_build;
+pub use acceleration_build::{AccelerationInstance, MAX_ACCELERATION_PRIMITIVES};
 mod compute;
 mod mipmaps;
 pub use mipmaps::mip_count;

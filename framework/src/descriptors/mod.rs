@@ -20,7 +20,7 @@ use ash::vk;
 
 use crate::context::{Context, Shared};
 use crate::error::{Error, Result, VkContext};
-use crate::memory::{Buffer, Image, Sampler};
+use crate::memory::{AccelerationLevel, AccelerationStructure, Buffer, Image, Sampler};
 use crate::pipeline::{ComputePipeline, GraphicsPipeline, LayoutBinding, LayoutSource};
 use crate::reflect::DescriptorKind;
 
@@ -41,6 +41,7 @@ enum Entry<'a> {
     StorageView(vk::ImageView),
     Sampler(&'a Sampler),
     Combined(&'a Image, &'a Sampler),
+    Acceleration(&'a AccelerationStructure),
 }
 
 /// Collects the resources of one descriptor set; see the module example.
@@ -158,6 +159,26 @@ impl<'a> DescriptorSetBuilder<'a> {
             return Err(self.fail(format!("{slot} is given twice")));
         }
         Ok(binding)
+    }
+
+    /// A top-level acceleration structure (`accelerationStructureEXT`,
+    /// WGSL's `acceleration_structure`): what the shader's ray queries
+    /// trace.
+    pub fn acceleration_structure(
+        mut self,
+        slot: impl Into<Slot<'a>>,
+        structure: &'a AccelerationStructure,
+    ) -> Result<Self> {
+        let kinds = [DescriptorKind::AccelerationStructure];
+        let b = self.resolve(slot.into(), &kinds, "an acceleration structure")?;
+        if structure.level() != AccelerationLevel::Top {
+            return Err(self.fail(format!(
+                "'{}' is a bottom level: shaders trace top levels (AccelerationStructure::top_level)",
+                structure.name()
+            )));
+        }
+        self.entries.push((b, Entry::Acceleration(structure)));
+        Ok(self)
     }
 
     /// A uniform or storage buffer.
@@ -378,6 +399,20 @@ impl<'a> DescriptorSetBuilder<'a> {
         let mut image_infos = Vec::new();
         for (b, entry) in &self.entries {
             match entry {
+                Entry::Acceleration(a) => {
+                    let handles = [a.raw()];
+                    let mut info = vk::WriteDescriptorSetAccelerationStructureKHR::default()
+                        .acceleration_structures(&handles);
+                    let write = vk::WriteDescriptorSet::default()
+                        .dst_set(raw)
+                        .dst_binding(b.binding)
+                        .descriptor_type(b.kind.to_vk())
+                        .descriptor_count(1)
+                        .push_next(&mut info);
+                    // SAFETY: the binding is this layout's acceleration
+                    // structure; the structure is borrowed for the set's life.
+                    unsafe { device.update_descriptor_sets(&[write], &[]) };
+                }
                 Entry::Buffer(buf) => buffer_infos.push((
                     b,
                     vk::DescriptorBufferInfo {

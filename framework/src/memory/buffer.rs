@@ -165,6 +165,20 @@ impl Buffer {
         self.shared.born()
     }
 
+    /// The buffer's device address (`vkGetBufferDeviceAddress`), for a
+    /// buffer made with `SHADER_DEVICE_ADDRESS` on a device with buffer
+    /// device addresses.
+    pub fn device_address(&self) -> u64 {
+        // SAFETY: a live buffer of this device; its memory is bound. A
+        // buffer made without SHADER_DEVICE_ADDRESS is a validation error
+        // (the callers inside Lanterna ask for it).
+        unsafe {
+            self.shared
+                .device()
+                .get_buffer_device_address(&vk::BufferDeviceAddressInfo::default().buffer(self.raw))
+        }
+    }
+
     /// Size in bytes.
     pub fn size(&self) -> u64 {
         self.size

@@ -1,6 +1,7 @@
 //! Device memory: buffers and images allocated through gpu-allocator, uploads
 //! through a staging buffer and readback to the host.
 
+mod acceleration;
 mod block;
 mod buffer;
 mod format;
@@ -15,6 +16,7 @@ pub(crate) fn next_uid() -> u64 {
     NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
+pub use acceleration::{AccelerationLevel, AccelerationStructure};
 pub use block::MemoryBlock;
 pub use buffer::{Buffer, BufferDesc, MemoryLocation};
 pub use format::{aspect_of, texel_size};

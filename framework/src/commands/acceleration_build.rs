@@ -1,0 +1,360 @@
+//! Building acceleration structures (issue 31): a bottom level from
+//! triangles, a top level from instances of bottom levels, each built on
+//! the device in a one-shot submission that ends with the barrier every
+//! later trace needs. (Builds as graph passes, refits and compaction come
+//! next.)
+
+use std::sync::Arc;
+
+use ash::vk;
+use glam::Mat4;
+
+use crate::context::{Context, Feature};
+use crate::error::{Error, Result, VkContext};
+use crate::memory::{AccelerationLevel, AccelerationStructure, Buffer, BufferDesc, MemoryLocation};
+
+/// One instance of a bottom level in a top level.
+#[derive(Debug, Clone)]
+pub struct AccelerationInstance {
+    /// The bottom level it places.
+    pub blas: Arc<AccelerationStructure>,
+    /// Its transform (affine: the last row is ignored).
+    pub transform: Mat4,
+    /// `gl_InstanceCustomIndexEXT` / the committed instance's custom index
+    /// (24 bits).
+    pub custom_index: u32,
+    /// The mask a ray's cull mask is ANDed with (0xff: every ray).
+    pub mask: u8,
+}
+
+impl AccelerationInstance {
+    /// `blas` placed by `transform`, custom index 0, seen by every ray.
+    pub fn new(blas: &Arc<AccelerationStructure>, transform: Mat4) -> Self {
+        AccelerationInstance {
+            blas: blas.clone(),
+            transform,
+            custom_index: 0,
+            mask: 0xff,
+        }
+    }
+}
+
+/// The most triangles, and the most instances, one build takes (2²⁴, the
+/// custom index's width, bounds the instances; triangles share the bound).
+pub const MAX_ACCELERATION_PRIMITIVES: usize = 1 << 24;
+
+fn loader(ctx: &Context) -> Result<ash::khr::acceleration_structure::Device> {
+    if !ctx.features().contains(Feature::AccelerationStructure) {
+        return Err(Error::MissingFeatures {
+            device: ctx.device_info().name.clone(),
+            missing: Feature::AccelerationStructure.into(),
+        });
+    }
+    let shared = &ctx.shared;
+    Ok(ash::khr::acceleration_structure::Device::new(
+        &shared.instance.instance,
+        shared.device(),
+    ))
+}
+
+/// A device-local buffer holding `bytes` that a build reads by address.
+fn build_input(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
+    ctx.upload_buffer(
+        name,
+        bytes,
+        vk::BufferUsageFlags::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR
+            | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
+    )
+}
+
+impl AccelerationStructure {
+    /// A bottom level of the triangles `indices` (three a triangle) make
+    /// of `positions`, built now (waited for). `opaque` geometry skips any
+    /// any-hit work (what shadows and occlusion want). Errors: no
+    /// acceleration-structure support ([`Error::MissingFeatures`]), no
+    /// triangles, an index out of range, a coordinate that is not finite.
+    pub fn bottom_level(
+        ctx: &Context,
+        name: &str,
+        positions: &[[f32; 3]],
+        indices: &[u32],
+        opaque: bool,
+    ) -> Result<Arc<Self>> {
+        let loader = loader(ctx)?;
+        let what = || format!("bottom-level acceleration structure '{name}'");
+        let triangles = indices.len() / 3;
+        let why = triangles_problem(positions, indices);
+        if let Some(why) = why {
+            return Err(Error::InvalidInput { what: what(), why });
+        }
+        let position_bytes: Vec<u8> = positions
+            .iter()
+            .flatten()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        let index_bytes: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+        let vertices = build_input(ctx, name, &position_bytes)?;
+        let index_buffer = build_input(ctx, name, &index_bytes)?;
+        let triangles_data = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
+            .vertex_format(vk::Format::R32G32B32_SFLOAT)
+            .vertex_data(vk::DeviceOrHostAddressConstKHR {
+                device_address: vertices.device_address(),
+            })
+            .vertex_stride(12)
+            .max_vertex(positions.len().saturating_sub(1) as u32)
+            .index_type(vk::IndexType::UINT32)
+            .index_data(vk::DeviceOrHostAddressConstKHR {
+                device_address: index_buffer.device_address(),
+            });
+        let geometry = vk::AccelerationStructureGeometryKHR::default()
+            .geometry_type(vk::GeometryTypeKHR::TRIANGLES)
+            .geometry(vk::AccelerationStructureGeometryDataKHR {
+                triangles: triangles_data,
+            })
+            .flags(if opaque {
+                vk::GeometryFlagsKHR::OPAQUE
+            } else {
+                vk::GeometryFlagsKHR::empty()
+            });
+        build(
+            ctx,
+            loader,
+            (name, AccelerationLevel::Bottom),
+            geometry,
+            triangles as u32,
+            Vec::new(),
+        )
+    }
+
+    /// A top level of `instances`, built now (waited for); it keeps its
+    /// bottom levels alive. Errors: no acceleration-structure support, no
+    /// instance, a transform that is not finite, a custom index past 24
+    /// bits.
+    pub fn top_level(
+        ctx: &Context,
+        name: &str,
+        instances: &[AccelerationInstance],
+    ) -> Result<Arc<Self>> {
+        let loader = loader(ctx)?;
+        let what = || format!("top-level acceleration structure '{name}'");
+        let why = instances_problem(instances);
+        if let Some(why) = why {
+            return Err(Error::InvalidInput { what: what(), why });
+        }
+        let raw: Vec<vk::AccelerationStructureInstanceKHR> = instances
+            .iter()
+            .map(|i| {
+                // Row-major 3×4: the transform's first three rows.
+                let m = i.transform.transpose().to_cols_array();
+                let mut matrix = [0.0; 12];
+                matrix.copy_from_slice(&m[..12]);
+                vk::AccelerationStructureInstanceKHR {
+                    transform: vk::TransformMatrixKHR { matrix },
+                    instance_custom_index_and_mask: vk::Packed24_8::new(i.custom_index, i.mask),
+                    instance_shader_binding_table_record_offset_and_flags: vk::Packed24_8::new(
+                        0,
+                        vk::GeometryInstanceFlagsKHR::TRIANGLE_FACING_CULL_DISABLE.as_raw() as u8,
+                    ),
+                    acceleration_structure_reference: vk::AccelerationStructureReferenceKHR {
+                        device_handle: i.blas.device_address(),
+                    },
+                }
+            })
+            .collect();
+        // SAFETY: the instance struct is plain data (no padding: 64 bytes
+        // of words and addresses), read as bytes for the upload.
+        let bytes = unsafe {
+            std::slice::from_raw_parts(
+                raw.as_ptr().cast::<u8>(),
+                std::mem::size_of_val(raw.as_slice()),
+            )
+        };
+        let instance_buffer = build_input(ctx, name, bytes)?;
+        let geometry = vk::AccelerationStructureGeometryKHR::default()
+            .geometry_type(vk::GeometryTypeKHR::INSTANCES)
+            .geometry(vk::AccelerationStructureGeometryDataKHR {
+                instances: vk::AccelerationStructureGeometryInstancesDataKHR::default().data(
+                    vk::DeviceOrHostAddressConstKHR {
+                        device_address: instance_buffer.device_address(),
+                    },
+                ),
+            });
+        build(
+            ctx,
+            loader,
+            (name, AccelerationLevel::Top),
+            geometry,
+            instances.len() as u32,
+            instances.iter().map(|i| i.blas.clone()).collect(),
+        )
+    }
+}
+
+/// Sizes, allocates, creates and builds one structure of `geometry`
+/// (`count` triangles or instances), waiting for the build.
+fn build(
+    ctx: &Context,
+    loader: ash::khr::acceleration_structure::Device,
+    (name, level): (&str, AccelerationLevel),
+    geometry: vk::AccelerationStructureGeometryKHR<'_>,
+    count: u32,
+    keep: Vec<Arc<AccelerationStructure>>,
+) -> Result<Arc<AccelerationStructure>> {
+    let ty = match level {
+        AccelerationLevel::Bottom => vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL,
+        AccelerationLevel::Top => vk::AccelerationStructureTypeKHR::TOP_LEVEL,
+    };
+    let geometries = [geometry];
+    let mut info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
+        .ty(ty)
+        .flags(vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_TRACE)
+        .mode(vk::BuildAccelerationStructureModeKHR::BUILD)
+        .geometries(&geometries);
+    let mut sizes = vk::AccelerationStructureBuildSizesInfoKHR::default();
+    // SAFETY: the build info describes valid geometry on a device with
+    // acceleration structures; `sizes` is written.
+    unsafe {
+        loader.get_acceleration_structure_build_sizes(
+            vk::AccelerationStructureBuildTypeKHR::DEVICE,
+            &info,
+            &[count],
+            &mut sizes,
+        )
+    };
+    let storage = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name,
+            size: sizes.acceleration_structure_size.max(1),
+            usage: vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR
+                | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
+            location: MemoryLocation::GpuOnly,
+        },
+    )?;
+    let create = vk::AccelerationStructureCreateInfoKHR::default()
+        .buffer(storage.raw())
+        .size(sizes.acceleration_structure_size)
+        .ty(ty);
+    // SAFETY: the buffer is live, of the size the device asked for.
+    let raw = unsafe { loader.create_acceleration_structure(&create, None) }
+        .vk("vkCreateAccelerationStructureKHR")?;
+    // SAFETY: `raw` was just created on this device.
+    let address = unsafe {
+        loader.get_acceleration_structure_device_address(
+            &vk::AccelerationStructureDeviceAddressInfoKHR::default().acceleration_structure(raw),
+        )
+    };
+    let structure = Arc::new(AccelerationStructure {
+        shared: ctx.shared.clone(),
+        loader: loader.clone(),
+        raw,
+        _storage: storage,
+        address,
+        level,
+        name: name.to_string(),
+        _instances: keep,
+        born: ctx.shared.born(),
+    });
+    let align = u64::from(scratch_alignment(ctx).max(1));
+    let scratch = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name: "acceleration structure scratch",
+            size: sizes.build_scratch_size.max(1) + align,
+            usage: vk::BufferUsageFlags::STORAGE_BUFFER
+                | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
+            location: MemoryLocation::GpuOnly,
+        },
+    )?;
+    let scratch_address = scratch.device_address().div_ceil(align) * align;
+    info = info
+        .dst_acceleration_structure(raw)
+        .scratch_data(vk::DeviceOrHostAddressKHR {
+            device_address: scratch_address,
+        });
+    let range = [vk::AccelerationStructureBuildRangeInfoKHR::default().primitive_count(count)];
+    ctx.submit(|rec| {
+        // SAFETY: the destination, scratch and inputs are live until the
+        // submission is waited for (this function's locals).
+        unsafe {
+            loader.cmd_build_acceleration_structures(
+                rec.raw(),
+                std::slice::from_ref(&info),
+                &[&range[..]],
+            )
+        };
+        rec.memory_barrier(
+            vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_BUILD_KHR,
+            vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
+            vk::PipelineStageFlags2::ALL_COMMANDS,
+            vk::AccessFlags2::ACCELERATION_STRUCTURE_READ_KHR | vk::AccessFlags2::SHADER_READ,
+        );
+        Ok(())
+    })?;
+    Ok(structure)
+}
+
+/// `minAccelerationStructureScratchOffsetAlignment`.
+fn scratch_alignment(ctx: &Context) -> u32 {
+    let shared = &ctx.shared;
+    let mut accel = vk::PhysicalDeviceAccelerationStructurePropertiesKHR::default();
+    let mut props = vk::PhysicalDeviceProperties2::default().push_next(&mut accel);
+    // SAFETY: the physical device is this context's; the chain is valid.
+    unsafe {
+        shared
+            .instance
+            .instance
+            .get_physical_device_properties2(shared.physical, &mut props)
+    };
+    accel.min_acceleration_structure_scratch_offset_alignment
+}
+
+/// What is wrong with triangles `indices` of `positions`, if anything.
+fn triangles_problem(positions: &[[f32; 3]], indices: &[u32]) -> Option<String> {
+    let triangles = indices.len() / 3;
+    if triangles == 0 || !indices.len().is_multiple_of(3) {
+        return Some(format!(
+            "it has {} indices: give three a triangle, at least one triangle",
+            indices.len()
+        ));
+    }
+    if triangles > MAX_ACCELERATION_PRIMITIVES {
+        return Some(format!(
+            "{triangles} triangles, more than {MAX_ACCELERATION_PRIMITIVES}"
+        ));
+    }
+    if let Some(i) = indices.iter().find(|&&i| i as usize >= positions.len()) {
+        return Some(format!(
+            "index {i} is past its {} positions",
+            positions.len()
+        ));
+    }
+    positions
+        .iter()
+        .find(|p| p.iter().any(|c| !c.is_finite()))
+        .map(|p| format!("position {p:?} is not finite"))
+}
+
+/// What is wrong with a top level's `instances`, if anything.
+fn instances_problem(instances: &[AccelerationInstance]) -> Option<String> {
+    if instances.is_empty() || instances.len() > MAX_ACCELERATION_PRIMITIVES {
+        return Some(format!(
+            "it has {} instances: give 1 to {MAX_ACCELERATION_PRIMITIVES}",
+            instances.len()
+        ));
+    }
+    for (k, i) in instances.iter().enumerate() {
+        if !i.transform.is_finite() {
+            return Some(format!("instance {k}'s transform is not finite"));
+        }
+        if i.custom_index >= 1 << 24 {
+            return Some(format!("instance {k}'s custom index is past 24 bits"));
+        }
+        if i.blas.level() != AccelerationLevel::Bottom {
+            return Some(format!(
+                "instance {k} names a top level: instances place bottom levels"
+            ));
+        }
+    }
+    None
+}

@@ -1,0 +1,78 @@
+//! Ray-tracing acceleration structures (issue 31) as resources: a
+//! `VkAccelerationStructureKHR` in a buffer of its own, destroyed when
+//! dropped once the frames that may trace it have finished (as buffers
+//! are). Building one records commands, so the constructors live with the
+//! commands ([`AccelerationStructure::bottom_level`],
+//! [`AccelerationStructure::top_level`]).
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::context::Shared;
+use crate::memory::Buffer;
+
+/// A bottom level (triangles) or a top level (instances of bottom levels).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum AccelerationLevel {
+    /// Geometry: triangles in the structure's own space.
+    Bottom,
+    /// Instances of bottom levels, each with a transform: what a shader
+    /// traces (`accelerationStructureEXT`).
+    Top,
+}
+
+/// A built acceleration structure; see the module documentation.
+pub struct AccelerationStructure {
+    pub(crate) shared: Arc<Shared>,
+    pub(crate) loader: ash::khr::acceleration_structure::Device,
+    pub(crate) raw: vk::AccelerationStructureKHR,
+    /// The storage the structure lives in (dropped after it).
+    pub(crate) _storage: Buffer,
+    pub(crate) address: u64,
+    pub(crate) level: AccelerationLevel,
+    pub(crate) name: String,
+    /// Bottom levels an instance of a top level names: kept alive with it.
+    pub(crate) _instances: Vec<Arc<AccelerationStructure>>,
+    pub(crate) born: u64,
+}
+
+impl std::fmt::Debug for AccelerationStructure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AccelerationStructure")
+            .field("name", &self.name)
+            .field("level", &self.level)
+            .finish_non_exhaustive()
+    }
+}
+
+impl AccelerationStructure {
+    /// The Vulkan handle.
+    pub fn raw(&self) -> vk::AccelerationStructureKHR {
+        self.raw
+    }
+
+    /// Its device address (what a top level's instances name).
+    pub fn device_address(&self) -> u64 {
+        self.address
+    }
+
+    /// Bottom or top.
+    pub fn level(&self) -> AccelerationLevel {
+        self.level
+    }
+
+    /// The name given when it was built.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl Drop for AccelerationStructure {
+    fn drop(&mut self) {
+        // Frames submitted since it was built may still trace it.
+        self.shared.wait_frames_since(self.born);
+        // SAFETY: no frame in flight reads it any more; the handle is ours.
+        unsafe { self.loader.destroy_acceleration_structure(self.raw, None) };
+    }
+}

@@ -1,0 +1,253 @@
+//! Ray queries against acceleration structures (issue 31), under
+//! synchronization validation: a sphere's triangles in a bottom level,
+//! placed by a top level's instance, and a compute shader (WGSL, naga's
+//! ray queries) that casts a shadow ray from each point of a grid on the
+//! plane below toward a light. The shadow it finds equals a CPU ray-cast
+//! of the same triangles (Möller–Trumbore), texel for texel except where
+//! a ray grazes an edge.
+
+use std::sync::Arc;
+
+use lanterna::glam::{Mat4, Vec3};
+use lanterna::{
+    AccelerationInstance, AccelerationStructure, Buffer, BufferDesc, ComputePipeline, ContextDesc,
+    Feature, MemoryLocation, ShaderModule, Validation,
+};
+use lanterna_passes::shapes::uv_sphere;
+use lanterna_tests::{save_for_inspection, try_with_context, try_with_desc};
+
+const N: u32 = 64;
+const LIGHT: [f32; 3] = [0.3, 0.2, 1.0];
+/// Where the sphere's instance puts it.
+const CENTRE: [f32; 3] = [0.2, -0.1, 1.2];
+
+const SHADOW: &str = "enable wgpu_ray_query;
+@group(0) @binding(0) var scene: acceleration_structure;
+@group(0) @binding(1) var<storage, read_write> shadow: array<u32>;
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x >= 64u || id.y >= 64u) {
+        return;
+    }
+    let p = vec3<f32>(-2.0 + 4.0 * (f32(id.x) + 0.5) / 64.0, -2.0 + 4.0 * (f32(id.y) + 0.5) / 64.0, 0.0);
+    let toward = normalize(vec3<f32>(0.3, 0.2, 1.0));
+    var rq: ray_query;
+    // 4: terminate on the first hit (a shadow needs any).
+    rayQueryInitialize(&rq, scene, RayDesc(4u, 0xFFu, 0.001, 100.0, p, toward));
+    rayQueryProceed(&rq);
+    let hit = rayQueryGetCommittedIntersection(&rq);
+    shadow[id.y * 64u + id.x] = select(0u, 1u, hit.kind != 0u);
+}
+";
+
+/// The sphere's triangles, in its own space.
+fn sphere() -> (Vec<[f32; 3]>, Vec<u32>) {
+    let (v, i) = uv_sphere(0.8, 24, 16);
+    (v.iter().map(|v| v.position.to_array()).collect(), i)
+}
+
+/// Whether the ray from `o` along `d` hits triangle `t` past `t_min`, and
+/// how far from the triangle's edges it passes (barycentric margin).
+fn hit(o: Vec3, d: Vec3, t: [Vec3; 3]) -> (bool, f32) {
+    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-12 {
+        return (false, f32::MAX);
+    }
+    let s = o - t[0];
+    let u = s.dot(p) / det;
+    let q = s.cross(e1);
+    let v = d.dot(q) / det;
+    let dist = e2.dot(q) / det;
+    let margin = u.min(v).min(1.0 - u - v);
+    (margin >= 0.0 && dist > 0.001, margin.abs())
+}
+
+/// The CPU's shadow of the grid: (in shadow, a ray grazes an edge).
+fn reference() -> Vec<(bool, bool)> {
+    let (positions, indices) = sphere();
+    let centre = Vec3::from(CENTRE);
+    let tris: Vec<[Vec3; 3]> = indices
+        .chunks_exact(3)
+        .map(|t| [0, 1, 2].map(|k| Vec3::from(positions[t[k] as usize]) + centre))
+        .collect();
+    let d = Vec3::from(LIGHT).normalize();
+    let mut out = Vec::new();
+    for y in 0..N {
+        for x in 0..N {
+            let o = Vec3::new(
+                -2.0 + 4.0 * (x as f32 + 0.5) / N as f32,
+                -2.0 + 4.0 * (y as f32 + 0.5) / N as f32,
+                0.0,
+            );
+            let mut shadowed = false;
+            let mut grazes = false;
+            for t in &tris {
+                let (h, margin) = hit(o, d, *t);
+                shadowed |= h;
+                grazes |= margin < 1e-3;
+            }
+            out.push((shadowed, grazes));
+        }
+    }
+    out
+}
+
+#[test]
+fn shadow_rays_through_a_top_level_match_a_cpu_ray_cast() {
+    let gpu = try_with_context(Validation::Sync, |ctx| {
+        let (positions, indices) = sphere();
+        let blas = AccelerationStructure::bottom_level(ctx, "sphere", &positions, &indices, true)?;
+        let place = Mat4::from_translation(Vec3::from(CENTRE));
+        let tlas = AccelerationStructure::top_level(
+            ctx,
+            "scene",
+            &[AccelerationInstance::new(&blas, place)],
+        )?;
+        let words = lanterna::glsl::compile_wgsl(
+            SHADOW,
+            lanterna::glsl::ShaderStage::Compute,
+            "shadow.comp.wgsl",
+        )
+        .map_err(|e| lanterna::Error::InvalidInput {
+            what: "shadow.comp.wgsl".into(),
+            why: e.to_string(),
+        })?;
+        let module = ShaderModule::new(ctx, "shadow.comp.wgsl", &words)?;
+        let pipeline = ComputePipeline::new(ctx, "shadow rays", &module)?;
+        let out = Buffer::new(
+            ctx,
+            &BufferDesc {
+                name: "shadow",
+                size: u64::from(N * N) * 4,
+                usage: lanterna::vk::BufferUsageFlags::STORAGE_BUFFER,
+                location: MemoryLocation::GpuToCpu,
+            },
+        )?;
+        let set = pipeline
+            .descriptor_set(ctx, 0)
+            .acceleration_structure("scene", &tlas)?
+            .buffer("shadow", &out)?
+            .build()?;
+        // A bottom level is no descriptor: the error says what is.
+        let refused = pipeline
+            .descriptor_set(ctx, 0)
+            .acceleration_structure("scene", &blas)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(refused.contains("bottom level"), "{refused}");
+        ctx.submit(|rec| {
+            let mut c = rec.compute(&pipeline);
+            c.bind_descriptor_set(&set)?;
+            c.dispatch(N / 8, N / 8, 1);
+            Ok(())
+        })?;
+        let bytes = out.read()?;
+        drop(set);
+        Ok::<_, lanterna::Error>(
+            bytemuck::cast_slice::<u8, u32>(&bytes[..(N * N * 4) as usize]).to_vec(),
+        )
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let picture = image::RgbaImage::from_fn(N, N, |x, y| {
+        // y up, as the plane's coordinates.
+        let lit = gpu[((N - 1 - y) * N + x) as usize] == 0;
+        image::Rgba(if lit {
+            [230, 220, 190, 255]
+        } else {
+            [40, 40, 60, 255]
+        })
+    });
+    save_for_inspection("ray-query-shadow", &picture);
+    let cpu = reference();
+    let shadowed = cpu.iter().filter(|c| c.0).count();
+    assert!(
+        shadowed > 100 && shadowed < (N * N) as usize / 2,
+        "the scene should shadow part of the plane: {shadowed}"
+    );
+    let wrong: Vec<usize> = (0..cpu.len())
+        .filter(|&k| (gpu[k] == 1) != cpu[k].0 && !cpu[k].1)
+        .collect();
+    assert!(
+        wrong.is_empty(),
+        "{} texels differ from the CPU ray-cast: {wrong:?}",
+        wrong.len()
+    );
+    // The shadow of a sphere is an ellipse about its centre's shadow: the
+    // centre moved along the light down to the plane.
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for k in (0..gpu.len()).filter(|&k| gpu[k] == 1) {
+        let (x, y) = ((k as u32 % N) as f32, (k as u32 / N) as f32);
+        sx += -2.0 + 4.0 * (x + 0.5) / N as f32;
+        sy += -2.0 + 4.0 * (y + 0.5) / N as f32;
+    }
+    let n = gpu.iter().filter(|&&v| v == 1).count() as f32;
+    let centroid = Vec3::new(sx / n, sy / n, 0.0);
+    let c = Vec3::from(CENTRE);
+    let l = Vec3::from(LIGHT);
+    let expected = c - l * (c.z / l.z);
+    assert!(
+        (centroid - expected).length() < 0.05,
+        "the shadow's centre {centroid} is not the sphere's shadow {expected}"
+    );
+    let grazing = cpu.iter().filter(|c| c.1).count();
+    eprintln!(
+        "{shadowed} of {} texels in shadow about {centroid}; {grazing} rays graze an edge",
+        N * N
+    );
+}
+
+#[test]
+fn without_acceleration_structures_a_build_is_a_typed_error() {
+    let desc = ContextDesc::default()
+        .validation(Validation::Sync)
+        .act_as_if_absent(Feature::AccelerationStructure);
+    let err = try_with_desc(desc, |ctx| {
+        let (positions, indices) = sphere();
+        match AccelerationStructure::bottom_level(ctx, "sphere", &positions, &indices, true) {
+            Err(lanterna::Error::MissingFeatures { missing, .. }) => {
+                assert!(missing.contains(Feature::AccelerationStructure));
+                Ok(())
+            }
+            other => panic!("{other:?}"),
+        }
+    });
+    err.unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// Positions, indices, and what the error must say.
+type Case<'a> = (&'a [[f32; 3]], &'a [u32], &'a str);
+
+#[test]
+fn hostile_geometry_is_refused_with_the_reason() {
+    try_with_context(Validation::Sync, |ctx| {
+        let tri = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let cases: [Case<'_>; 3] = [
+            (&tri, &[0, 1], "three a triangle"),
+            (&tri, &[0, 1, 3], "past its 3 positions"),
+            (
+                &[[0.0, 0.0, 0.0], [f32::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                &[0, 1, 2],
+                "not finite",
+            ),
+        ];
+        for (p, i, why) in cases {
+            let e = AccelerationStructure::bottom_level(ctx, "bad", p, i, true).unwrap_err();
+            assert!(e.to_string().contains(why), "{e}");
+        }
+        let blas = AccelerationStructure::bottom_level(ctx, "ok", &tri, &[0, 1, 2], true)?;
+        let nan = Mat4::from_translation(Vec3::new(f32::NAN, 0.0, 0.0));
+        let e =
+            AccelerationStructure::top_level(ctx, "bad", &[AccelerationInstance::new(&blas, nan)])
+                .unwrap_err();
+        assert!(e.to_string().contains("not finite"), "{e}");
+        let e = AccelerationStructure::top_level(ctx, "empty", &[]).unwrap_err();
+        assert!(e.to_string().contains("0 instances"), "{e}");
+        let _: &Arc<AccelerationStructure> = &blas;
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+}
