@@ -76,13 +76,23 @@ fn render(ctx: &Context, name: &str) -> lanterna::Result<(image::RgbaImage, Comm
     Ok((image, counts))
 }
 
-#[test]
-fn conformance_models_draw_their_opaque_primitives_in_one_indirect_call_a_pipeline() {
+/// Checks every model of the conformance folder whose place in the sorted
+/// list is `half` modulo 2 (the two halves run as two tests, in
+/// parallel). A model of one primitive draws once on either path (the
+/// conformance tests render those on the packed path against goldens), so
+/// only models of several are rendered here, twice each.
+fn check_half(half: usize) {
     let mut report = Vec::new();
-    for name in models() {
-        let (packed, counts) = render_on(&name, ContextDesc::default());
+    let names: Vec<String> = models().into_iter().skip(half).step_by(2).collect();
+    for name in &names {
+        let model = load(&model_path(name)).unwrap_or_else(|e| panic!("{e}"));
+        if model.primitives.len() < 2 {
+            report.push(format!("{name}: one primitive, one draw"));
+            continue;
+        }
+        let (packed, counts) = render_on(name, ContextDesc::default());
         let without = ContextDesc::default().act_as_if_absent(Feature::DescriptorIndexing);
-        let (per_material, plain) = render_on(&name, without);
+        let (per_material, plain) = render_on(name, without);
         let commands = counts.draws + counts.indirect_draws;
         let plain_commands = plain.draws + plain.indirect_draws;
         report.push(format!(
@@ -117,5 +127,15 @@ fn conformance_models_draw_their_opaque_primitives_in_one_indirect_call_a_pipeli
         );
     }
     eprintln!("{}", report.join("\n"));
-    assert!(report.len() >= 18, "{report:?}");
+    assert!(report.len() >= 9, "{report:?}");
+}
+
+#[test]
+fn conformance_models_draw_their_opaque_primitives_in_one_indirect_call_a_pipeline() {
+    check_half(0);
+}
+
+#[test]
+fn conformance_models_draw_in_one_indirect_call_a_pipeline_the_other_half() {
+    check_half(1);
 }
