@@ -251,3 +251,107 @@ fn hostile_geometry_is_refused_with_the_reason() {
     })
     .unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// Ambient occlusion of a grid on the plane under the sphere: 256
+/// stratified cosine-weighted rays a point (16 × 16 strata, each ray
+/// through its stratum's centre), the fraction that escapes.
+const AO: &str = "enable wgpu_ray_query;
+@group(0) @binding(0) var scene: acceleration_structure;
+@group(0) @binding(1) var<storage, read_write> ao: array<f32>;
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x >= 32u || id.y >= 32u) {
+        return;
+    }
+    let p = vec3<f32>(-2.0 + 4.0 * (f32(id.x) + 0.5) / 32.0, -2.0 + 4.0 * (f32(id.y) + 0.5) / 32.0, 0.0);
+    var open = 0.0;
+    for (var i = 0u; i < 16u; i++) {
+        for (var j = 0u; j < 16u; j++) {
+            let u = (f32(i) + 0.5) / 16.0;
+            let v = (f32(j) + 0.5) / 16.0;
+            let r = sqrt(u);
+            let phi = 6.28318530718 * v;
+            let d = vec3<f32>(r * cos(phi), r * sin(phi), sqrt(1.0 - u));
+            var rq: ray_query;
+            rayQueryInitialize(&rq, scene, RayDesc(4u, 0xFFu, 0.001, 1000.0, p, d));
+            rayQueryProceed(&rq);
+            if (rayQueryGetCommittedIntersection(&rq).kind == 0u) {
+                open += 1.0;
+            }
+        }
+    }
+    ao[id.y * 32u + id.x] = open / 256.0;
+}
+";
+
+#[test]
+fn ambient_occlusion_under_a_sphere_converges_to_the_closed_form() {
+    const M: u32 = 32;
+    let gpu = try_with_context(Validation::Sync, |ctx| {
+        // Finer than the shadow test's: the occluded solid angle of the
+        // inscribed polygon approaches the sphere's.
+        let (v, indices) = uv_sphere(0.8, 96, 64);
+        let positions: Vec<[f32; 3]> = v.iter().map(|v| v.position.to_array()).collect();
+        let blas = AccelerationStructure::bottom_level(ctx, "sphere", &positions, &indices, true)?;
+        let place = Mat4::from_translation(Vec3::from(CENTRE));
+        let tlas = AccelerationStructure::top_level(
+            ctx,
+            "scene",
+            &[AccelerationInstance::new(&blas, place)],
+        )?;
+        let words =
+            lanterna::glsl::compile_wgsl(AO, lanterna::glsl::ShaderStage::Compute, "ao.comp.wgsl")
+                .map_err(|e| lanterna::Error::InvalidInput {
+                    what: "ao.comp.wgsl".into(),
+                    why: e.to_string(),
+                })?;
+        let module = ShaderModule::new(ctx, "ao.comp.wgsl", &words)?;
+        let pipeline = ComputePipeline::new(ctx, "ambient occlusion", &module)?;
+        // A declared dispatch on the graph: the structure bound by name.
+        let mut runner = lanterna::graph::GraphRunner::new(ctx)?;
+        let mut g = lanterna::graph::RenderGraph::new();
+        let out = g.buffer("ao", u64::from(M * M) * 4);
+        g.add_compute_pass("ambient occlusion").dispatch(
+            lanterna::graph::Dispatch::new(&pipeline)
+                .acceleration_structure("scene", &tlas)
+                .storage_buffer("ao", out)
+                .groups_for(M, M),
+        );
+        g.output(out, lanterna::graph::Output::Readback);
+        let frame = runner.run(g)?;
+        let bytes = frame.buffer_bytes(out).expect("read back").to_vec();
+        Ok::<_, lanterna::Error>(bytemuck::cast_slice::<u8, f32>(&bytes).to_vec())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    // The sphere (radius r, centre c) lies wholly above every point's
+    // horizon, so the cosine-weighted fraction it hides is its form
+    // factor, (r / d)² cos θ, d the distance to its centre and θ the
+    // centre's angle from the normal.
+    let (c, r) = (Vec3::from(CENTRE), 0.8f32);
+    let mut error = 0.0;
+    let mut worst: f32 = 0.0;
+    for y in 0..M {
+        for x in 0..M {
+            let p = Vec3::new(
+                -2.0 + 4.0 * (x as f32 + 0.5) / M as f32,
+                -2.0 + 4.0 * (y as f32 + 0.5) / M as f32,
+                0.0,
+            );
+            let d = c.distance(p);
+            let exact = 1.0 - (r / d).powi(2) * (c.z - p.z) / d;
+            let e = (gpu[(y * M + x) as usize] - exact).abs();
+            error += e;
+            worst = worst.max(e);
+        }
+    }
+    let picture = image::RgbaImage::from_fn(M, M, |x, y| {
+        let v = (gpu[((M - 1 - y) * M + x) as usize].clamp(0.0, 1.0) * 255.0) as u8;
+        image::Rgba([v, v, v, 255])
+    });
+    save_for_inspection("ray-query-ambient-occlusion", &picture);
+    let mean = error / (M * M) as f32;
+    eprintln!("ambient occlusion: mean error {mean:.4}, worst {worst:.4}");
+    assert!(mean <= 0.01, "mean error {mean} against the closed form");
+    assert!(worst <= 0.05, "worst error {worst} against the closed form");
+}

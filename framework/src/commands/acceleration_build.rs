@@ -254,6 +254,7 @@ fn build(
         name: name.to_string(),
         _instances: keep,
         born: ctx.shared.born(),
+        uid: crate::memory::next_uid(),
     });
     let align = u64::from(scratch_alignment(ctx).max(1));
     let scratch = Buffer::new(

@@ -35,6 +35,8 @@ pub struct AccelerationStructure {
     /// Bottom levels an instance of a top level names: kept alive with it.
     pub(crate) _instances: Vec<Arc<AccelerationStructure>>,
     pub(crate) born: u64,
+    /// Distinct for every structure made (descriptor caches key by it).
+    pub(crate) uid: u64,
 }
 
 impl std::fmt::Debug for AccelerationStructure {
@@ -60,6 +62,11 @@ impl AccelerationStructure {
     /// Bottom or top.
     pub fn level(&self) -> AccelerationLevel {
         self.level
+    }
+
+    /// Distinct for every structure made, never reused.
+    pub fn uid(&self) -> u64 {
+        self.uid
     }
 
     /// The name given when it was built.

@@ -3,7 +3,7 @@
 //! that list them).
 
 use crate::graph::declare::desc::{BufferHandle, ImageHandle};
-use crate::memory::{Buffer, Image, Sampler};
+use crate::memory::{AccelerationStructure, Buffer, Image, Sampler};
 use crate::pipeline::ResourceLayout;
 
 /// A binding's shader-resource name: in place up to 23 bytes (no
@@ -93,6 +93,8 @@ pub enum Bound<'a> {
     Buffer(&'a Buffer),
     /// A sampler.
     Sampler(&'a Sampler),
+    /// A top-level acceleration structure (ray queries trace it).
+    Acceleration(&'a AccelerationStructure),
 }
 
 impl<'a> From<&'a Buffer> for Bound<'a> {

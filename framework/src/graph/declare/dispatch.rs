@@ -280,6 +280,17 @@ impl<'a> Dispatch<'a> {
         self.bind(name, Bound::Sampler(sampler), Want::Any, None)
     }
 
+    /// Binds a top-level acceleration structure by name (what the
+    /// shader's ray queries trace). Built before the frame (its build
+    /// waited for), it needs no barrier.
+    pub fn acceleration_structure(
+        self,
+        name: &str,
+        structure: &'a crate::memory::AccelerationStructure,
+    ) -> Self {
+        self.bind(name, Bound::Acceleration(structure), Want::Any, None)
+    }
+
     /// Push-constant bytes, from offset 0.
     pub fn push_constants(mut self, data: &[u8]) -> Self {
         self.push = data.to_vec();

@@ -150,6 +150,20 @@ impl<'a> Draw<'a> {
         self
     }
 
+    /// Binds a top-level acceleration structure by name (a fragment
+    /// shader's ray queries trace it; built before the frame, it needs no
+    /// barrier).
+    #[inline]
+    pub fn acceleration_structure(
+        mut self,
+        name: &str,
+        structure: &'a crate::memory::AccelerationStructure,
+    ) -> Self {
+        self.bindings
+            .push((BindingName::new(name), Bound::Acceleration(structure)));
+        self
+    }
+
     /// Binds a sampler by name.
     #[inline]
     pub fn sampler(mut self, name: &str, sampler: &'a Sampler) -> Self {

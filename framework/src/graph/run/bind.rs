@@ -8,7 +8,7 @@ use crate::graph::declare::bound::{declared_names, Bound, Named};
 use crate::graph::declare::desc::ResourceId;
 use crate::graph::declare::pass_context::Physical;
 use crate::graph::run::descriptor_cache::{DescriptorCache, ResourceKey};
-use crate::memory::{Buffer, Image, Sampler};
+use crate::memory::{AccelerationStructure, Buffer, Image, Sampler};
 use crate::pipeline::LayoutSource;
 
 /// A binding with its graph handles resolved to this frame's resources.
@@ -20,6 +20,7 @@ pub(crate) enum Resolved<'p> {
     /// A dynamic uniform buffer and the window its offsets move.
     Dynamic(&'p Buffer, u64),
     Sampler(&'p Sampler),
+    Acceleration(&'p AccelerationStructure),
 }
 
 impl<'p> Resolved<'p> {
@@ -31,6 +32,7 @@ impl<'p> Resolved<'p> {
             Resolved::Buffer(b) => ResourceKey::Buffer(b.uid()),
             Resolved::Dynamic(b, r) => ResourceKey::Dynamic(b.uid(), r),
             Resolved::Sampler(s) => ResourceKey::Sampler(s.uid()),
+            Resolved::Acceleration(a) => ResourceKey::Acceleration(a.uid()),
         }
     }
 
@@ -49,6 +51,7 @@ impl<'p> Resolved<'p> {
             Resolved::Buffer(b) => builder.buffer(name, b),
             Resolved::Dynamic(b, r) => builder.dynamic_buffer(name, b, r),
             Resolved::Sampler(s) => builder.sampler(name, s),
+            Resolved::Acceleration(a) => builder.acceleration_structure(name, a),
         }
     }
 }
@@ -92,6 +95,7 @@ pub(crate) fn resolve<'p>(
         Bound::Image(img) => Resolved::Image(img),
         Bound::Buffer(b) => Resolved::Buffer(b),
         Bound::Sampler(s) => Resolved::Sampler(s),
+        Bound::Acceleration(a) => Resolved::Acceleration(a),
     })
 }
 

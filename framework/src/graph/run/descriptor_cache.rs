@@ -34,6 +34,8 @@ pub(crate) enum ResourceKey {
     Level(u64, u32),
     /// A sampler.
     Sampler(u64),
+    /// An acceleration structure.
+    Acceleration(u64),
 }
 
 /// A set's identity: its layout (binding, type, count, stages) and what
