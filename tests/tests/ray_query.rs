@@ -65,10 +65,10 @@ fn hit(o: Vec3, d: Vec3, t: [Vec3; 3]) -> (bool, f32) {
     (margin >= 0.0 && dist > 0.001, margin.abs())
 }
 
-/// The CPU's shadow of the grid: (in shadow, a ray grazes an edge).
-fn reference() -> Vec<(bool, bool)> {
+/// The CPU's shadow of the grid with the sphere at `centre`: (in shadow,
+/// a ray grazes an edge).
+fn reference_at(centre: Vec3) -> Vec<(bool, bool)> {
     let (positions, indices) = sphere();
-    let centre = Vec3::from(CENTRE);
     let tris: Vec<[Vec3; 3]> = indices
         .chunks_exact(3)
         .map(|t| [0, 1, 2].map(|k| Vec3::from(positions[t[k] as usize]) + centre))
@@ -162,7 +162,7 @@ fn shadow_rays_through_a_top_level_match_a_cpu_ray_cast() {
         })
     });
     save_for_inspection("ray-query-shadow", &picture);
-    let cpu = reference();
+    let cpu = reference_at(Vec3::from(CENTRE));
     let shadowed = cpu.iter().filter(|c| c.0).count();
     assert!(
         shadowed > 100 && shadowed < (N * N) as usize / 2,
@@ -354,4 +354,116 @@ fn ambient_occlusion_under_a_sphere_converges_to_the_closed_form() {
     eprintln!("ambient occlusion: mean error {mean:.4}, worst {worst:.4}");
     assert!(mean <= 0.01, "mean error {mean} against the closed form");
     assert!(worst <= 0.05, "worst error {worst} against the closed form");
+}
+
+/// The shadow shader's pipeline (and its module).
+fn shadow_pipeline(ctx: &lanterna::Context) -> lanterna::Result<(ShaderModule, ComputePipeline)> {
+    let words = lanterna::glsl::compile_wgsl(
+        SHADOW,
+        lanterna::glsl::ShaderStage::Compute,
+        "shadow.comp.wgsl",
+    )
+    .map_err(|e| lanterna::Error::InvalidInput {
+        what: "shadow.comp.wgsl".into(),
+        why: e.to_string(),
+    })?;
+    let module = ShaderModule::new(ctx, "shadow.comp.wgsl", &words)?;
+    let pipeline = ComputePipeline::new(ctx, "shadow rays", &module)?;
+    Ok((module, pipeline))
+}
+
+/// The shadow of `tlas` on the grid, traced by a declared dispatch.
+fn trace(
+    ctx: &lanterna::Context,
+    pipeline: &ComputePipeline,
+    tlas: &AccelerationStructure,
+) -> lanterna::Result<Vec<u32>> {
+    let mut runner = lanterna::graph::GraphRunner::new(ctx)?;
+    let mut g = lanterna::graph::RenderGraph::new();
+    let out = g.buffer("shadow", u64::from(N * N) * 4);
+    g.add_compute_pass("shadow rays").dispatch(
+        lanterna::graph::Dispatch::new(pipeline)
+            .acceleration_structure("scene", tlas)
+            .storage_buffer("shadow", out)
+            .groups_for(N, N),
+    );
+    g.output(out, lanterna::graph::Output::Readback);
+    let frame = runner.run(g)?;
+    let bytes = frame.buffer_bytes(out).expect("read back").to_vec();
+    Ok(bytemuck::cast_slice::<u8, u32>(&bytes).to_vec())
+}
+
+/// Texels where `gpu` and the CPU's shadow at `centre` differ, rays that
+/// graze an edge aside; and how many the CPU shadows.
+fn differences(gpu: &[u32], centre: Vec3) -> (Vec<usize>, usize) {
+    let cpu = reference_at(centre);
+    let wrong = (0..cpu.len())
+        .filter(|&k| (gpu[k] == 1) != cpu[k].0 && !cpu[k].1)
+        .collect();
+    (wrong, cpu.iter().filter(|c| c.0).count())
+}
+
+#[test]
+fn a_refitted_top_level_casts_the_moved_shadow() {
+    let moved = Vec3::new(-0.5, 0.4, 1.0);
+    let (before, after) = try_with_context(Validation::Sync, |ctx| {
+        let (positions, indices) = sphere();
+        let blas = AccelerationStructure::bottom_level(ctx, "sphere", &positions, &indices, true)?;
+        let at = |c: Vec3| [AccelerationInstance::new(&blas, Mat4::from_translation(c))];
+        let tlas = AccelerationStructure::top_level(ctx, "scene", &at(Vec3::from(CENTRE)))?;
+        let (_module, pipeline) = shadow_pipeline(ctx)?;
+        let before = trace(ctx, &pipeline, &tlas)?;
+        tlas.refit(ctx, &at(moved))?;
+        let after = trace(ctx, &pipeline, &tlas)?;
+        // A refit keeps the count and the bottom levels; the errors say so.
+        let two = [at(moved)[0].clone(), at(moved)[0].clone()];
+        let e = tlas.refit(ctx, &two).unwrap_err().to_string();
+        assert!(e.contains("keeps the count"), "{e}");
+        let other = AccelerationStructure::bottom_level(ctx, "other", &positions, &indices, true)?;
+        let swapped = [AccelerationInstance::new(&other, Mat4::IDENTITY)];
+        let e = tlas.refit(ctx, &swapped).unwrap_err().to_string();
+        assert!(e.contains("another bottom level"), "{e}");
+        let e = blas.refit(ctx, &at(moved)).unwrap_err().to_string();
+        assert!(e.contains("bottom level"), "{e}");
+        Ok((before, after))
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let (wrong, _) = differences(&before, Vec3::from(CENTRE));
+    assert!(wrong.is_empty(), "before the refit: {wrong:?}");
+    let (wrong, shadowed) = differences(&after, moved);
+    assert!(wrong.is_empty(), "after the refit: {wrong:?}");
+    assert!(shadowed > 100, "{shadowed}");
+    assert_ne!(before, after, "the shadow moved with the sphere");
+}
+
+#[test]
+fn a_compacted_bottom_level_is_smaller_and_traces_the_same() {
+    let (full, compact, sizes) = try_with_context(Validation::Sync, |ctx| {
+        let (positions, indices) = sphere();
+        let blas = AccelerationStructure::bottom_level(ctx, "sphere", &positions, &indices, true)?;
+        let small = blas.compacted(ctx)?;
+        let place = Mat4::from_translation(Vec3::from(CENTRE));
+        let (_module, pipeline) = shadow_pipeline(ctx)?;
+        let full = AccelerationStructure::top_level(
+            ctx,
+            "full",
+            &[AccelerationInstance::new(&blas, place)],
+        )?;
+        let compact = AccelerationStructure::top_level(
+            ctx,
+            "compact",
+            &[AccelerationInstance::new(&small, place)],
+        )?;
+        let e = full.compacted(ctx).unwrap_err().to_string();
+        assert!(e.contains("top level"), "{e}");
+        Ok((
+            trace(ctx, &pipeline, &full)?,
+            trace(ctx, &pipeline, &compact)?,
+            (blas.storage_size(), small.storage_size()),
+        ))
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    eprintln!("bottom level {} bytes, compacted {}", sizes.0, sizes.1);
+    assert!(sizes.1 > 0 && sizes.1 <= sizes.0, "{sizes:?}");
+    assert_eq!(full, compact, "the compacted copy traces another shadow");
 }

@@ -43,7 +43,7 @@ impl AccelerationInstance {
 /// custom index's width, bounds the instances; triangles share the bound).
 pub const MAX_ACCELERATION_PRIMITIVES: usize = 1 << 24;
 
-fn loader(ctx: &Context) -> Result<ash::khr::acceleration_structure::Device> {
+pub(crate) fn loader(ctx: &Context) -> Result<ash::khr::acceleration_structure::Device> {
     if !ctx.features().contains(Feature::AccelerationStructure) {
         return Err(Error::MissingFeatures {
             device: ctx.device_info().name.clone(),
@@ -58,7 +58,7 @@ fn loader(ctx: &Context) -> Result<ash::khr::acceleration_structure::Device> {
 }
 
 /// A device-local buffer holding `bytes` that a build reads by address.
-fn build_input(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
+pub(crate) fn build_input(ctx: &Context, name: &str, bytes: &[u8]) -> Result<Buffer> {
     ctx.upload_buffer(
         name,
         bytes,
@@ -141,44 +141,8 @@ impl AccelerationStructure {
         if let Some(why) = why {
             return Err(Error::InvalidInput { what: what(), why });
         }
-        let raw: Vec<vk::AccelerationStructureInstanceKHR> = instances
-            .iter()
-            .map(|i| {
-                // Row-major 3×4: the transform's first three rows.
-                let m = i.transform.transpose().to_cols_array();
-                let mut matrix = [0.0; 12];
-                matrix.copy_from_slice(&m[..12]);
-                vk::AccelerationStructureInstanceKHR {
-                    transform: vk::TransformMatrixKHR { matrix },
-                    instance_custom_index_and_mask: vk::Packed24_8::new(i.custom_index, i.mask),
-                    instance_shader_binding_table_record_offset_and_flags: vk::Packed24_8::new(
-                        0,
-                        vk::GeometryInstanceFlagsKHR::TRIANGLE_FACING_CULL_DISABLE.as_raw() as u8,
-                    ),
-                    acceleration_structure_reference: vk::AccelerationStructureReferenceKHR {
-                        device_handle: i.blas.device_address(),
-                    },
-                }
-            })
-            .collect();
-        // SAFETY: the instance struct is plain data (no padding: 64 bytes
-        // of words and addresses), read as bytes for the upload.
-        let bytes = unsafe {
-            std::slice::from_raw_parts(
-                raw.as_ptr().cast::<u8>(),
-                std::mem::size_of_val(raw.as_slice()),
-            )
-        };
-        let instance_buffer = build_input(ctx, name, bytes)?;
-        let geometry = vk::AccelerationStructureGeometryKHR::default()
-            .geometry_type(vk::GeometryTypeKHR::INSTANCES)
-            .geometry(vk::AccelerationStructureGeometryDataKHR {
-                instances: vk::AccelerationStructureGeometryInstancesDataKHR::default().data(
-                    vk::DeviceOrHostAddressConstKHR {
-                        device_address: instance_buffer.device_address(),
-                    },
-                ),
-            });
+        let instance_buffer = instance_buffer(ctx, name, instances)?;
+        let geometry = instance_geometry(&instance_buffer);
         build(
             ctx,
             loader,
@@ -188,6 +152,57 @@ impl AccelerationStructure {
             instances.iter().map(|i| i.blas.clone()).collect(),
         )
     }
+}
+
+/// The instances as `VkAccelerationStructureInstanceKHR`s in a buffer a
+/// build reads.
+pub(crate) fn instance_buffer(
+    ctx: &Context,
+    name: &str,
+    instances: &[AccelerationInstance],
+) -> Result<Buffer> {
+    let raw: Vec<vk::AccelerationStructureInstanceKHR> = instances
+        .iter()
+        .map(|i| {
+            // Row-major 3×4: the transform's first three rows.
+            let m = i.transform.transpose().to_cols_array();
+            let mut matrix = [0.0; 12];
+            matrix.copy_from_slice(&m[..12]);
+            vk::AccelerationStructureInstanceKHR {
+                transform: vk::TransformMatrixKHR { matrix },
+                instance_custom_index_and_mask: vk::Packed24_8::new(i.custom_index, i.mask),
+                instance_shader_binding_table_record_offset_and_flags: vk::Packed24_8::new(
+                    0,
+                    vk::GeometryInstanceFlagsKHR::TRIANGLE_FACING_CULL_DISABLE.as_raw() as u8,
+                ),
+                acceleration_structure_reference: vk::AccelerationStructureReferenceKHR {
+                    device_handle: i.blas.device_address(),
+                },
+            }
+        })
+        .collect();
+    // SAFETY: the instance struct is plain data (no padding: 64 bytes of
+    // words and addresses), read as bytes for the upload.
+    let bytes = unsafe {
+        std::slice::from_raw_parts(
+            raw.as_ptr().cast::<u8>(),
+            std::mem::size_of_val(raw.as_slice()),
+        )
+    };
+    build_input(ctx, name, bytes)
+}
+
+/// The geometry of a top level whose instances `buffer` holds.
+pub(crate) fn instance_geometry(buffer: &Buffer) -> vk::AccelerationStructureGeometryKHR<'static> {
+    vk::AccelerationStructureGeometryKHR::default()
+        .geometry_type(vk::GeometryTypeKHR::INSTANCES)
+        .geometry(vk::AccelerationStructureGeometryDataKHR {
+            instances: vk::AccelerationStructureGeometryInstancesDataKHR::default().data(
+                vk::DeviceOrHostAddressConstKHR {
+                    device_address: buffer.device_address(),
+                },
+            ),
+        })
 }
 
 /// Sizes, allocates, creates and builds one structure of `geometry`
@@ -207,7 +222,7 @@ fn build(
     let geometries = [geometry];
     let mut info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
         .ty(ty)
-        .flags(vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_TRACE)
+        .flags(flags_of(level))
         .mode(vk::BuildAccelerationStructureModeKHR::BUILD)
         .geometries(&geometries);
     let mut sizes = vk::AccelerationStructureBuildSizesInfoKHR::default();
@@ -253,6 +268,8 @@ fn build(
         level,
         name: name.to_string(),
         _instances: keep,
+        count,
+        update_scratch: sizes.update_scratch_size,
         born: ctx.shared.born(),
         uid: crate::memory::next_uid(),
     });
@@ -296,7 +313,7 @@ fn build(
 }
 
 /// `minAccelerationStructureScratchOffsetAlignment`.
-fn scratch_alignment(ctx: &Context) -> u32 {
+pub(crate) fn scratch_alignment(ctx: &Context) -> u32 {
     let shared = &ctx.shared;
     let mut accel = vk::PhysicalDeviceAccelerationStructurePropertiesKHR::default();
     let mut props = vk::PhysicalDeviceProperties2::default().push_next(&mut accel);
@@ -358,4 +375,15 @@ fn instances_problem(instances: &[AccelerationInstance]) -> Option<String> {
         }
     }
     None
+}
+
+/// How a level is built: fast to trace; a bottom level can be compacted
+/// ([`AccelerationStructure::compacted`]), a top level refitted
+/// ([`AccelerationStructure::refit`]).
+pub(crate) fn flags_of(level: AccelerationLevel) -> vk::BuildAccelerationStructureFlagsKHR {
+    use vk::BuildAccelerationStructureFlagsKHR as F;
+    match level {
+        AccelerationLevel::Bottom => F::PREFER_FAST_TRACE | F::ALLOW_COMPACTION,
+        AccelerationLevel::Top => F::PREFER_FAST_TRACE | F::ALLOW_UPDATE,
+    }
 }

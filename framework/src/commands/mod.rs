@@ -635,6 +635,7 @@ impl<'a> Recorder<'a> {
 }
 
 mod acceleration_build;
+mod acceleration_update;
 pub use acceleration_build::{AccelerationInstance, MAX_ACCELERATION_PRIMITIVES};
 mod compute;
 mod mipmaps;

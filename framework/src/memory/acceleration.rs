@@ -34,6 +34,10 @@ pub struct AccelerationStructure {
     pub(crate) name: String,
     /// Bottom levels an instance of a top level names: kept alive with it.
     pub(crate) _instances: Vec<Arc<AccelerationStructure>>,
+    /// Triangles or instances it was built of.
+    pub(crate) count: u32,
+    /// Scratch bytes a refit needs.
+    pub(crate) update_scratch: u64,
     pub(crate) born: u64,
     /// Distinct for every structure made (descriptor caches key by it).
     pub(crate) uid: u64,
@@ -57,6 +61,11 @@ impl AccelerationStructure {
     /// Its device address (what a top level's instances name).
     pub fn device_address(&self) -> u64 {
         self.address
+    }
+
+    /// How many triangles (bottom) or instances (top) it holds.
+    pub fn primitive_count(&self) -> u32 {
+        self.count
     }
 
     /// Bottom or top.

@@ -1,0 +1,219 @@
+//! Changing built acceleration structures (issue 31): refitting a top
+//! level to moved instances (a refit keeps the tree and moves its boxes:
+//! cheaper than a build, for animation), and compacting a bottom level into
+//! the bytes it needs. Both run now, in one-shot submissions; a refit
+//! first waits for the frames that may trace the structure (a refit every
+//! frame belongs in a graph pass, the issue's next step).
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::commands::acceleration_build::{
+    flags_of, instance_buffer, instance_geometry, loader, scratch_alignment, AccelerationInstance,
+};
+use crate::context::Context;
+use crate::error::{Error, Result, VkContext};
+use crate::memory::{AccelerationLevel, AccelerationStructure, Buffer, BufferDesc, MemoryLocation};
+
+/// A scratch buffer of at least `size` bytes and its address, aligned as
+/// builds need.
+fn scratch(ctx: &Context, size: u64) -> Result<(Buffer, u64)> {
+    let align = u64::from(scratch_alignment(ctx).max(1));
+    let buffer = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name: "acceleration structure scratch",
+            size: size.max(1) + align,
+            usage: vk::BufferUsageFlags::STORAGE_BUFFER
+                | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
+            location: MemoryLocation::GpuOnly,
+        },
+    )?;
+    let address = buffer.device_address().div_ceil(align) * align;
+    Ok((buffer, address))
+}
+
+/// The barrier after a build, refit or copy: what later traces and builds
+/// need.
+fn after_build(rec: &mut crate::commands::Recorder<'_>) {
+    rec.memory_barrier(
+        vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_BUILD_KHR
+            | vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_COPY_KHR,
+        vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
+        vk::PipelineStageFlags2::ALL_COMMANDS,
+        vk::AccessFlags2::ACCELERATION_STRUCTURE_READ_KHR | vk::AccessFlags2::SHADER_READ,
+    );
+}
+
+impl AccelerationStructure {
+    /// Refits this top level to `instances`: as many as it was built with,
+    /// each placing the same bottom level as before (only transforms,
+    /// custom indices and masks change). Waits for the frames that may be
+    /// tracing it first, then refits on the device (waited for).
+    pub fn refit(&self, ctx: &Context, instances: &[AccelerationInstance]) -> Result<()> {
+        let loader = loader(ctx)?;
+        let fail = |why: String| Error::InvalidInput {
+            what: format!("refitting acceleration structure '{}'", self.name()),
+            why,
+        };
+        if self.level() != AccelerationLevel::Top {
+            return Err(fail(
+                "it is a bottom level: refit top levels (rebuild a bottom level)".into(),
+            ));
+        }
+        if instances.len() != self.count as usize {
+            return Err(fail(format!(
+                "{} instances, but it was built with {}: a refit keeps the count (build a new \
+                 top level)",
+                instances.len(),
+                self.count
+            )));
+        }
+        for (k, (new, old)) in instances.iter().zip(&self._instances).enumerate() {
+            if !Arc::ptr_eq(&new.blas, old) {
+                return Err(fail(format!(
+                    "instance {k} places another bottom level than it did: a refit keeps them"
+                )));
+            }
+            if !new.transform.is_finite() || new.custom_index >= 1 << 24 {
+                return Err(fail(format!(
+                    "instance {k}'s transform is not finite or its custom index is past 24 bits"
+                )));
+            }
+        }
+        // No frame may trace it while it changes.
+        self.shared.wait_frames_since(self.born);
+        let input = instance_buffer(ctx, self.name(), instances)?;
+        let geometries = [instance_geometry(&input)];
+        let (_scratch, address) = scratch(ctx, self.update_scratch)?;
+        let info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
+            .ty(vk::AccelerationStructureTypeKHR::TOP_LEVEL)
+            .flags(flags_of(AccelerationLevel::Top))
+            .mode(vk::BuildAccelerationStructureModeKHR::UPDATE)
+            .src_acceleration_structure(self.raw)
+            .dst_acceleration_structure(self.raw)
+            .geometries(&geometries)
+            .scratch_data(vk::DeviceOrHostAddressKHR {
+                device_address: address,
+            });
+        let range =
+            [vk::AccelerationStructureBuildRangeInfoKHR::default().primitive_count(self.count)];
+        ctx.submit(|rec| {
+            // SAFETY: the structure was built with ALLOW_UPDATE and as many
+            // instances; no frame traces it (waited for above); the inputs
+            // and scratch live until this submission is waited for.
+            unsafe {
+                loader.cmd_build_acceleration_structures(
+                    rec.raw(),
+                    std::slice::from_ref(&info),
+                    &[&range[..]],
+                )
+            };
+            after_build(rec);
+            Ok(())
+        })
+    }
+
+    /// A compacted copy of this bottom level: the same triangles in the
+    /// bytes the device says they need (often half). The original can be
+    /// dropped once the copy replaces it in the top levels built after.
+    pub fn compacted(&self, ctx: &Context) -> Result<Arc<AccelerationStructure>> {
+        let loader = loader(ctx)?;
+        if self.level() != AccelerationLevel::Bottom {
+            return Err(Error::InvalidInput {
+                what: format!("compacting acceleration structure '{}'", self.name()),
+                why: "it is a top level: compact bottom levels".into(),
+            });
+        }
+        let device = ctx.shared.device();
+        let pool_info = vk::QueryPoolCreateInfo::default()
+            .query_type(vk::QueryType::ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR)
+            .query_count(1);
+        // SAFETY: a plain query pool on a device with acceleration structures.
+        let pool = unsafe { device.create_query_pool(&pool_info, None) }
+            .vk("vkCreateQueryPool (compacted size)")?;
+        let queried = ctx.submit(|rec| {
+            // SAFETY: the pool is fresh; the structure is built (its build's
+            // barrier precedes this submission).
+            unsafe {
+                device.cmd_reset_query_pool(rec.raw(), pool, 0, 1);
+                loader.cmd_write_acceleration_structures_properties(
+                    rec.raw(),
+                    &[self.raw],
+                    vk::QueryType::ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR,
+                    pool,
+                    0,
+                )
+            };
+            Ok(())
+        });
+        let mut size = [0u64];
+        let read = queried.and_then(|()| {
+            // SAFETY: the query was written by the submission waited for.
+            unsafe {
+                device.get_query_pool_results(pool, 0, &mut size, vk::QueryResultFlags::TYPE_64)
+            }
+            .vk("vkGetQueryPoolResults (compacted size)")
+        });
+        // SAFETY: the submission that used the pool was waited for.
+        unsafe { device.destroy_query_pool(pool, None) };
+        read?;
+        let name = format!("{} (compacted)", self.name());
+        let storage = Buffer::new(
+            ctx,
+            &BufferDesc {
+                name: &name,
+                size: size[0].max(1),
+                usage: vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR
+                    | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
+                location: MemoryLocation::GpuOnly,
+            },
+        )?;
+        let create = vk::AccelerationStructureCreateInfoKHR::default()
+            .buffer(storage.raw())
+            .size(size[0])
+            .ty(vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL);
+        // SAFETY: the buffer is live, of the compacted size the device gave.
+        let raw = unsafe { loader.create_acceleration_structure(&create, None) }
+            .vk("vkCreateAccelerationStructureKHR (compacted)")?;
+        // SAFETY: `raw` was just created on this device.
+        let address = unsafe {
+            loader.get_acceleration_structure_device_address(
+                &vk::AccelerationStructureDeviceAddressInfoKHR::default()
+                    .acceleration_structure(raw),
+            )
+        };
+        let compact = Arc::new(AccelerationStructure {
+            shared: ctx.shared.clone(),
+            loader: loader.clone(),
+            raw,
+            _storage: storage,
+            address,
+            level: AccelerationLevel::Bottom,
+            name,
+            _instances: Vec::new(),
+            count: self.count,
+            update_scratch: 0,
+            born: ctx.shared.born(),
+            uid: crate::memory::next_uid(),
+        });
+        let copy = vk::CopyAccelerationStructureInfoKHR::default()
+            .src(self.raw)
+            .dst(raw)
+            .mode(vk::CopyAccelerationStructureModeKHR::COMPACT);
+        ctx.submit(|rec| {
+            // SAFETY: the source was built with ALLOW_COMPACTION; the
+            // destination has the compacted size.
+            unsafe { loader.cmd_copy_acceleration_structure(rec.raw(), &copy) };
+            after_build(rec);
+            Ok(())
+        })?;
+        Ok(compact)
+    }
+
+    /// The bytes its storage takes (compare a [`compacted`](Self::compacted) copy).
+    pub fn storage_size(&self) -> u64 {
+        self._storage.size()
+    }
+}
