@@ -149,7 +149,14 @@ pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static
                     if rng.chance(50) {
                         let k = rng.below(buffers.len());
                         if written_buf[k] {
-                            b = b.access(buffers[k], Access::StorageRead(ShaderUse::Compute), None);
+                            // Buffer 2 stands for an acceleration
+                            // structure: traced, and refitted below.
+                            let read = if k == 2 {
+                                Access::AccelerationRead(ShaderUse::Compute)
+                            } else {
+                                Access::StorageRead(ShaderUse::Compute)
+                            };
+                            b = b.access(buffers[k], read, None);
                         }
                     } else {
                         let i = rng.below(images.len() - 1);
@@ -170,7 +177,11 @@ pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static
                 } else if rng.chance(50) || read.len() + 1 >= images.len() {
                     let k = rng.below(buffers.len());
                     let access = if written_buf[k] && rng.chance(50) {
-                        Access::StorageReadWrite(ShaderUse::Compute)
+                        if k == 2 {
+                            Access::AccelerationBuild
+                        } else {
+                            Access::StorageReadWrite(ShaderUse::Compute)
+                        }
                     } else {
                         Access::StorageWrite(ShaderUse::Compute)
                     };

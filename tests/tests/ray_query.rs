@@ -467,3 +467,106 @@ fn a_compacted_bottom_level_is_smaller_and_traces_the_same() {
     assert!(sizes.1 > 0 && sizes.1 <= sizes.0, "{sizes:?}");
     assert_eq!(full, compact, "the compacted copy traces another shadow");
 }
+
+/// A frame that refits `tlas` to the sphere at `centre` in a graph pass
+/// (its instances uploaded with the frame) and traces its shadow in the
+/// next, the graph placing the barrier between; read back when asked.
+fn refit_and_trace<'a>(
+    tlas: &'a AccelerationStructure,
+    blas: &Arc<AccelerationStructure>,
+    pipeline: &'a ComputePipeline,
+    centre: Vec3,
+) -> lanterna::Result<(
+    lanterna::graph::RenderGraph<'a>,
+    lanterna::graph::BufferHandle,
+)> {
+    use lanterna::graph::{Access, Dispatch, RenderGraph};
+    let mut g = RenderGraph::new();
+    let place = [AccelerationInstance::new(
+        blas,
+        Mat4::from_translation(centre),
+    )];
+    let instances = g.upload("instances", tlas.refit_input(&place)?);
+    let scene = g.import_acceleration_structure("scene", tlas);
+    g.add_compute_pass("refit")
+        .access(instances, Access::AccelerationBuildInput, None)
+        .access(scene, Access::AccelerationBuild, None)
+        .record(move |cx| {
+            let input = cx.buffer(instances)?;
+            tlas.record_refit(cx.commands()?, input)
+        });
+    let out = g.buffer("shadow", u64::from(N * N) * 4);
+    g.add_compute_pass("shadow rays").dispatch(
+        Dispatch::new(pipeline)
+            .trace("scene", tlas, scene)
+            .storage_buffer("shadow", out)
+            .groups_for(N, N),
+    );
+    Ok((g, out))
+}
+
+#[test]
+fn refits_on_the_graph_move_the_shadow_frame_by_frame() {
+    let path = |f: usize| Vec3::new(-0.6 + 0.3 * f as f32, 0.5 - 0.2 * f as f32, 1.1);
+    let frames = try_with_context(Validation::Sync, |ctx| {
+        let (positions, indices) = sphere();
+        let blas = AccelerationStructure::bottom_level(ctx, "sphere", &positions, &indices, true)?;
+        let start = [AccelerationInstance::new(&blas, Mat4::IDENTITY)];
+        let tlas = AccelerationStructure::top_level(ctx, "scene", &start)?;
+        let (_module, pipeline) = shadow_pipeline(ctx)?;
+        let mut runner = lanterna::graph::GraphRunner::new(ctx)?;
+        // The plan: the trace waits for the refit's write of the structure.
+        let (mut g, out) = refit_and_trace(&tlas, &blas, &pipeline, path(0))?;
+        g.output(out, lanterna::graph::Output::Export(None));
+        let plan = runner.plan(&mut g)?;
+        assert_eq!(plan.order.len(), 2, "the refit and the trace both run");
+        let before_trace = &plan.barriers[1];
+        use lanterna::vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
+        assert!(
+            before_trace.iter().any(|b| {
+                b.src_stage.contains(S::ACCELERATION_STRUCTURE_BUILD_KHR)
+                    && b.src_access.contains(A::ACCELERATION_STRUCTURE_WRITE_KHR)
+                    && b.dst_stage.contains(S::COMPUTE_SHADER)
+                    && b.dst_access.contains(A::ACCELERATION_STRUCTURE_READ_KHR)
+            }),
+            "{before_trace:?}"
+        );
+        plan.verify(g.desc())?;
+        let mut shadows = Vec::new();
+        // Frames in flight back to back (the refit of one while the one
+        // before may still trace), each fifth one read back.
+        for f in 0..10 {
+            let (mut g, out) = refit_and_trace(&tlas, &blas, &pipeline, path(f))?;
+            let read = f % 5 == 4;
+            // What the frame is for (a frame that is not read back still
+            // exports the shadow, so that nothing is culled).
+            g.output(
+                out,
+                if read {
+                    lanterna::graph::Output::Readback
+                } else {
+                    lanterna::graph::Output::Export(None)
+                },
+            );
+            let frame = runner.run(g)?;
+            if read {
+                let bytes = frame.buffer_bytes(out).expect("read back").to_vec();
+                shadows.push((f, bytemuck::cast_slice::<u8, u32>(&bytes).to_vec()));
+            }
+        }
+        runner.wait_idle()?;
+        Ok(shadows)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(frames.len(), 2);
+    for (f, gpu) in &frames {
+        let (wrong, shadowed) = differences(gpu, path(*f));
+        assert!(shadowed > 100, "frame {f}: {shadowed}");
+        assert!(
+            wrong.is_empty(),
+            "frame {f}: {} texels differ: {wrong:?}",
+            wrong.len()
+        );
+    }
+    assert_ne!(frames[0].1, frames[1].1);
+}

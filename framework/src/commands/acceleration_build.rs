@@ -161,6 +161,11 @@ pub(crate) fn instance_buffer(
     name: &str,
     instances: &[AccelerationInstance],
 ) -> Result<Buffer> {
+    build_input(ctx, name, &instance_bytes(instances))
+}
+
+/// The instances as the bytes of `VkAccelerationStructureInstanceKHR`s.
+pub(crate) fn instance_bytes(instances: &[AccelerationInstance]) -> Vec<u8> {
     let raw: Vec<vk::AccelerationStructureInstanceKHR> = instances
         .iter()
         .map(|i| {
@@ -189,7 +194,7 @@ pub(crate) fn instance_buffer(
             std::mem::size_of_val(raw.as_slice()),
         )
     };
-    build_input(ctx, name, bytes)
+    bytes.to_vec()
 }
 
 /// The geometry of a top level whose instances `buffer` holds.
@@ -270,6 +275,13 @@ fn build(
         _instances: keep,
         count,
         update_scratch: sizes.update_scratch_size,
+        refit_scratch: match level {
+            AccelerationLevel::Top => Some(crate::commands::acceleration_update::scratch(
+                ctx,
+                sizes.update_scratch_size,
+            )?),
+            AccelerationLevel::Bottom => None,
+        },
         born: ctx.shared.born(),
         uid: crate::memory::next_uid(),
     });

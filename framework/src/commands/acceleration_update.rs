@@ -10,7 +10,8 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::commands::acceleration_build::{
-    flags_of, instance_buffer, instance_geometry, loader, scratch_alignment, AccelerationInstance,
+    flags_of, instance_buffer, instance_bytes, instance_geometry, loader, scratch_alignment,
+    AccelerationInstance,
 };
 use crate::context::Context;
 use crate::error::{Error, Result, VkContext};
@@ -18,7 +19,7 @@ use crate::memory::{AccelerationLevel, AccelerationStructure, Buffer, BufferDesc
 
 /// A scratch buffer of at least `size` bytes and its address, aligned as
 /// builds need.
-fn scratch(ctx: &Context, size: u64) -> Result<(Buffer, u64)> {
+pub(crate) fn scratch(ctx: &Context, size: u64) -> Result<(Buffer, u64)> {
     let align = u64::from(scratch_alignment(ctx).max(1));
     let buffer = Buffer::new(
         ctx,
@@ -53,35 +54,7 @@ impl AccelerationStructure {
     /// tracing it first, then refits on the device (waited for).
     pub fn refit(&self, ctx: &Context, instances: &[AccelerationInstance]) -> Result<()> {
         let loader = loader(ctx)?;
-        let fail = |why: String| Error::InvalidInput {
-            what: format!("refitting acceleration structure '{}'", self.name()),
-            why,
-        };
-        if self.level() != AccelerationLevel::Top {
-            return Err(fail(
-                "it is a bottom level: refit top levels (rebuild a bottom level)".into(),
-            ));
-        }
-        if instances.len() != self.count as usize {
-            return Err(fail(format!(
-                "{} instances, but it was built with {}: a refit keeps the count (build a new \
-                 top level)",
-                instances.len(),
-                self.count
-            )));
-        }
-        for (k, (new, old)) in instances.iter().zip(&self._instances).enumerate() {
-            if !Arc::ptr_eq(&new.blas, old) {
-                return Err(fail(format!(
-                    "instance {k} places another bottom level than it did: a refit keeps them"
-                )));
-            }
-            if !new.transform.is_finite() || new.custom_index >= 1 << 24 {
-                return Err(fail(format!(
-                    "instance {k}'s transform is not finite or its custom index is past 24 bits"
-                )));
-            }
-        }
+        self.check_refit(instances)?;
         // No frame may trace it while it changes.
         self.shared.wait_frames_since(self.born);
         let input = instance_buffer(ctx, self.name(), instances)?;
@@ -113,6 +86,118 @@ impl AccelerationStructure {
             after_build(rec);
             Ok(())
         })
+    }
+
+    /// Whether `instances` can refit this top level: as many as it was
+    /// built with, the same bottom levels, finite transforms.
+    fn check_refit(&self, instances: &[AccelerationInstance]) -> Result<()> {
+        let fail = |why: String| Error::InvalidInput {
+            what: format!("refitting acceleration structure '{}'", self.name()),
+            why,
+        };
+        if self.level() != AccelerationLevel::Top {
+            return Err(fail(
+                "it is a bottom level: refit top levels (rebuild a bottom level)".into(),
+            ));
+        }
+        if instances.len() != self.count as usize {
+            return Err(fail(format!(
+                "{} instances, but it was built with {}: a refit keeps the count (build a new \
+                 top level)",
+                instances.len(),
+                self.count
+            )));
+        }
+        for (k, (new, old)) in instances.iter().zip(&self._instances).enumerate() {
+            if !Arc::ptr_eq(&new.blas, old) {
+                return Err(fail(format!(
+                    "instance {k} places another bottom level than it did: a refit keeps them"
+                )));
+            }
+            if !new.transform.is_finite() || new.custom_index >= 1 << 24 {
+                return Err(fail(format!(
+                    "instance {k}'s transform is not finite or its custom index is past 24 bits"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The bytes a refit recorded in a graph pass reads: `instances`,
+    /// checked as [`AccelerationStructure::refit`] checks them, as
+    /// `VkAccelerationStructureInstanceKHR`s (upload them with the frame:
+    /// [`RenderGraph::upload`](crate::graph::RenderGraph::upload)).
+    pub fn refit_input(&self, instances: &[AccelerationInstance]) -> Result<Vec<u8>> {
+        self.check_refit(instances)?;
+        Ok(instance_bytes(instances))
+    }
+
+    /// Records a refit of this top level from `instances` (a buffer holding
+    /// [`AccelerationStructure::refit_input`]'s bytes) in a graph pass that
+    /// declares the structure's
+    /// [`Access::AccelerationBuild`](crate::graph::Access::AccelerationBuild)
+    /// and the input's
+    /// [`Access::AccelerationBuildInput`](crate::graph::Access::AccelerationBuildInput).
+    /// The refit's scratch is the structure's own, ordered after every
+    /// earlier command (a frame in flight may be refitting it).
+    pub fn record_refit(
+        &self,
+        rec: &mut crate::commands::Recorder<'_>,
+        instances: &Buffer,
+    ) -> Result<()> {
+        let fail = |why: String| Error::InvalidInput {
+            what: format!(
+                "a recorded refit of acceleration structure '{}'",
+                self.name()
+            ),
+            why,
+        };
+        let Some((_, scratch)) = &self.refit_scratch else {
+            return Err(fail("it is a bottom level: refit top levels".into()));
+        };
+        let need = u64::from(self.count) * 64;
+        if instances.size() < need {
+            return Err(fail(format!(
+                "its instances buffer '{}' holds {} bytes; {} instances need {need}",
+                instances.name(),
+                instances.size(),
+                self.count
+            )));
+        }
+        let geometries = [instance_geometry(instances)];
+        let info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
+            .ty(vk::AccelerationStructureTypeKHR::TOP_LEVEL)
+            .flags(flags_of(AccelerationLevel::Top))
+            .mode(vk::BuildAccelerationStructureModeKHR::UPDATE)
+            .src_acceleration_structure(self.raw)
+            .dst_acceleration_structure(self.raw)
+            .geometries(&geometries)
+            .scratch_data(vk::DeviceOrHostAddressKHR {
+                device_address: *scratch,
+            });
+        let range =
+            [vk::AccelerationStructureBuildRangeInfoKHR::default().primitive_count(self.count)];
+        // The scratch is the structure's own: an earlier frame's refit may
+        // still use it.
+        rec.memory_barrier(
+            vk::PipelineStageFlags2::ALL_COMMANDS,
+            vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
+            vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_BUILD_KHR,
+            vk::AccessFlags2::ACCELERATION_STRUCTURE_READ_KHR
+                | vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
+        );
+        // SAFETY: built with ALLOW_UPDATE and this many instances; the
+        // graph orders this frame's traces after the pass, the barrier
+        // above orders it after earlier frames' use of the scratch, and the
+        // input buffer holds the instances.
+        unsafe {
+            self.loader.cmd_build_acceleration_structures(
+                rec.raw(),
+                std::slice::from_ref(&info),
+                &[&range[..]],
+            )
+        };
+        Ok(())
     }
 
     /// A compacted copy of this bottom level: the same triangles in the
@@ -195,6 +280,7 @@ impl AccelerationStructure {
             _instances: Vec::new(),
             count: self.count,
             update_scratch: 0,
+            refit_scratch: None,
             born: ctx.shared.born(),
             uid: crate::memory::next_uid(),
         });

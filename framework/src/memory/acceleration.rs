@@ -38,6 +38,9 @@ pub struct AccelerationStructure {
     pub(crate) count: u32,
     /// Scratch bytes a refit needs.
     pub(crate) update_scratch: u64,
+    /// A top level's scratch for refits recorded in graph passes, and its
+    /// aligned address.
+    pub(crate) refit_scratch: Option<(Buffer, u64)>,
     pub(crate) born: u64,
     /// Distinct for every structure made (descriptor caches key by it).
     pub(crate) uid: u64,
@@ -76,6 +79,12 @@ impl AccelerationStructure {
     /// Distinct for every structure made, never reused.
     pub fn uid(&self) -> u64 {
         self.uid
+    }
+
+    /// The buffer it lives in (what the graph orders its builds and traces
+    /// by).
+    pub fn storage(&self) -> &Buffer {
+        &self._storage
     }
 
     /// The name given when it was built.

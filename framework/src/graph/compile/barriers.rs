@@ -45,6 +45,7 @@ pub(crate) const WRITE_BITS: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
         | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw()
         | vk::AccessFlags2::TRANSFER_WRITE.as_raw()
         | vk::AccessFlags2::HOST_WRITE.as_raw()
+        | vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR.as_raw()
         | vk::AccessFlags2::MEMORY_WRITE.as_raw(),
 );
 

@@ -78,6 +78,13 @@ pub enum Access {
     TransferSrc,
     /// Destination of a copy, blit or clear.
     TransferDst,
+    /// An acceleration structure built or refitted (its storage buffer:
+    /// a refit reads the old tree and writes the new).
+    AccelerationBuild,
+    /// What a build reads: instances or geometry, by device address.
+    AccelerationBuildInput,
+    /// An acceleration structure traced by a shader's ray queries.
+    AccelerationRead(ShaderUse),
 }
 
 impl std::hash::Hash for Access {
@@ -100,14 +107,17 @@ impl std::hash::Hash for Access {
             | Access::StorageRead(u)
             | Access::StorageWrite(u)
             | Access::StorageReadWrite(u)
-            | Access::Uniform(u) => u.hash(state),
+            | Access::Uniform(u)
+            | Access::AccelerationRead(u) => u.hash(state),
             Access::DepthRead
             | Access::ResolveTarget
             | Access::VertexBuffer
             | Access::IndexBuffer
             | Access::IndirectRead
             | Access::TransferSrc
-            | Access::TransferDst => {}
+            | Access::TransferDst
+            | Access::AccelerationBuild
+            | Access::AccelerationBuildInput => {}
         }
     }
 }
@@ -140,6 +150,7 @@ impl Access {
                 | Access::StorageWrite(_)
                 | Access::StorageReadWrite(_)
                 | Access::TransferDst
+                | Access::AccelerationBuild
         )
     }
 
@@ -169,6 +180,10 @@ impl Access {
             Access::IndexBuffer => S::INDEX_INPUT,
             Access::IndirectRead => S::DRAW_INDIRECT,
             Access::TransferSrc | Access::TransferDst => S::ALL_TRANSFER,
+            Access::AccelerationBuild | Access::AccelerationBuildInput => {
+                S::ACCELERATION_STRUCTURE_BUILD_KHR
+            }
+            Access::AccelerationRead(s) => s.stage(),
         }
     }
 
@@ -194,6 +209,11 @@ impl Access {
             Access::IndirectRead => A::INDIRECT_COMMAND_READ,
             Access::TransferSrc => A::TRANSFER_READ,
             Access::TransferDst => A::TRANSFER_WRITE,
+            Access::AccelerationBuild => {
+                A::ACCELERATION_STRUCTURE_READ_KHR | A::ACCELERATION_STRUCTURE_WRITE_KHR
+            }
+            Access::AccelerationBuildInput => A::SHADER_READ,
+            Access::AccelerationRead(_) => A::ACCELERATION_STRUCTURE_READ_KHR,
         }
     }
 
@@ -213,7 +233,10 @@ impl Access {
             Access::Uniform(_)
             | Access::VertexBuffer
             | Access::IndexBuffer
-            | Access::IndirectRead => L::UNDEFINED,
+            | Access::IndirectRead
+            | Access::AccelerationBuild
+            | Access::AccelerationBuildInput
+            | Access::AccelerationRead(_) => L::UNDEFINED,
         }
     }
 
@@ -244,6 +267,12 @@ impl Access {
             Access::VertexBuffer => U::VERTEX_BUFFER,
             Access::IndexBuffer => U::INDEX_BUFFER,
             Access::IndirectRead => U::INDIRECT_BUFFER,
+            Access::AccelerationBuild | Access::AccelerationRead(_) => {
+                U::ACCELERATION_STRUCTURE_STORAGE_KHR | U::SHADER_DEVICE_ADDRESS
+            }
+            Access::AccelerationBuildInput => {
+                U::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR | U::SHADER_DEVICE_ADDRESS
+            }
             Access::TransferSrc => U::TRANSFER_SRC,
             Access::TransferDst => U::TRANSFER_DST,
             _ => U::empty(),

@@ -375,6 +375,26 @@ impl<'a> RenderGraph<'a> {
         BufferHandle { graph: self.id, id }
     }
 
+    /// An acceleration structure's storage, as a graph buffer: a pass
+    /// that refits it declares [`Access::AccelerationBuild`](crate::graph::Access::AccelerationBuild)
+    /// ([`AccelerationStructure::record_refit`](crate::AccelerationStructure::record_refit)),
+    /// one that traces it binds it with
+    /// [`Dispatch::trace`](crate::graph::Dispatch::trace), and the graph
+    /// places the barriers between them. At the frame's start it may have
+    /// been built or traced by anything before (its state says so).
+    pub fn import_acceleration_structure(
+        &mut self,
+        name: &str,
+        structure: &'a crate::memory::AccelerationStructure,
+    ) -> BufferHandle {
+        let state = ResourceState {
+            layout: ash::vk::ImageLayout::UNDEFINED,
+            stage: ash::vk::PipelineStageFlags2::ALL_COMMANDS,
+            access: ash::vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
+        };
+        self.import_buffer(name, structure.storage(), state)
+    }
+
     pub(crate) fn check(&mut self, handle: Handle, what: &str) -> Option<ResourceId> {
         let (graph, id) = handle.parts();
         if graph != self.id || id >= self.desc.resources.len() {

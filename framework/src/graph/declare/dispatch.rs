@@ -291,6 +291,25 @@ impl<'a> Dispatch<'a> {
         self.bind(name, Bound::Acceleration(structure), Want::Any, None)
     }
 
+    /// Binds a top-level acceleration structure by name and traces it as
+    /// `handle` ([`RenderGraph::import_acceleration_structure`](crate::graph::RenderGraph::import_acceleration_structure)):
+    /// the graph orders this pass after the pass that refits it, with the
+    /// barrier between.
+    pub fn trace(
+        self,
+        name: &str,
+        structure: &'a crate::memory::AccelerationStructure,
+        handle: BufferHandle,
+    ) -> Self {
+        let access: fn(ShaderUse) -> Access = Access::AccelerationRead;
+        self.bind(
+            name,
+            Bound::Acceleration(structure),
+            Want::Any,
+            Some((handle.into(), access)),
+        )
+    }
+
     /// Push-constant bytes, from offset 0.
     pub fn push_constants(mut self, data: &[u8]) -> Self {
         self.push = data.to_vec();

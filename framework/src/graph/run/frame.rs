@@ -173,7 +173,7 @@ pub(in crate::graph) fn write_uploads(
                 &BufferDesc {
                     name: "upload",
                     size: need.next_power_of_two().max(256),
-                    usage: UPLOAD_USAGE,
+                    usage: upload_usage(ctx),
                     location: MemoryLocation::CpuToGpu,
                 },
             )?;
@@ -204,6 +204,21 @@ const UPLOAD_USAGE: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
         | vk::BufferUsageFlags::TRANSFER_SRC.as_raw()
         | vk::BufferUsageFlags::TRANSFER_DST.as_raw(),
 );
+
+/// [`UPLOAD_USAGE`], and what an acceleration-structure build reads from
+/// (instances) where the device builds them.
+fn upload_usage(ctx: &Context) -> vk::BufferUsageFlags {
+    if ctx
+        .features()
+        .contains(crate::context::Feature::AccelerationStructure)
+    {
+        UPLOAD_USAGE
+            | vk::BufferUsageFlags::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR
+            | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS
+    } else {
+        UPLOAD_USAGE
+    }
+}
 
 /// Grows the slot's uniform arena to hold `need` bytes (counting each new
 /// buffer in `allocated`).

@@ -38,7 +38,12 @@ pub(super) fn graphics_stages() -> Stages {
 
 /// Every stage bit the verifier knows.
 pub(super) fn all_stages() -> Stages {
-    graphics_stages() | Stages::COMPUTE_SHADER | TRANSFER | Stages::HOST
+    graphics_stages()
+        | Stages::COMPUTE_SHADER
+        | TRANSFER
+        | Stages::HOST
+        | Stages::ACCELERATION_STRUCTURE_BUILD_KHR
+        | Stages::ACCELERATION_STRUCTURE_COPY_KHR
 }
 
 /// Meta stages replaced by the stages they stand for (access scopes use
@@ -119,6 +124,7 @@ pub(super) const READ_BITS: Accesses = Accesses::from_raw(
         | Accesses::COLOR_ATTACHMENT_READ.as_raw()
         | Accesses::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
         | Accesses::TRANSFER_READ.as_raw()
+        | Accesses::ACCELERATION_STRUCTURE_READ_KHR.as_raw()
         | Accesses::HOST_READ.as_raw(),
 );
 
