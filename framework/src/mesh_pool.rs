@@ -283,6 +283,69 @@ impl MeshPool {
         })
     }
 
+    /// A bottom-level acceleration structure of `slice`'s triangles, read
+    /// in place from the pool's buffers (the build copies them: the pool
+    /// may grow or free the slice after). The pool's vertex type must
+    /// start with its position as three `f32`s, and the pool draw triangle
+    /// lists. Errors: another pool's slice, another layout or topology, a
+    /// device without acceleration structures.
+    pub fn bottom_level(
+        &self,
+        ctx: &Context,
+        name: &str,
+        slice: &MeshSlice,
+        opaque: bool,
+    ) -> Result<std::sync::Arc<crate::memory::AccelerationStructure>> {
+        let fail = |why: String| Error::InvalidInput {
+            what: format!("a bottom level of mesh pool '{}'", self.mesh.name()),
+            why,
+        };
+        if slice.pool != self.uid {
+            return Err(fail("the slice is another pool's".into()));
+        }
+        if self.mesh.topology != Topology::TRIANGLE_LIST || !slice.index_count.is_multiple_of(3) {
+            return Err(fail(format!(
+                "it draws {:?} ({} indices): bottom levels are of triangle lists",
+                self.mesh.topology.primitive, slice.index_count
+            )));
+        }
+        let binding = &self.mesh.bindings[0];
+        let position = binding.fields.first().filter(|f| {
+            f.scalar.kind == crate::reflect::ScalarKind::Float
+                && f.scalar.bits == 32
+                && f.components == 3
+                && f.columns == 1
+        });
+        let Some(position) = position else {
+            return Err(fail(format!(
+                "its vertex type {} does not start with a position of three f32s",
+                binding.type_name
+            )));
+        };
+        let indices = &self
+            .mesh
+            .indices
+            .as_ref()
+            .expect("a pool has indices")
+            .buffer;
+        let stride = u64::from(binding.stride);
+        let first_vertex = u64::try_from(slice.vertex_offset).unwrap_or(0);
+        crate::commands::acceleration_build::build_triangles(
+            ctx,
+            name,
+            crate::commands::acceleration_build::Triangles {
+                vertices: self.mesh.buffers[0].device_address()
+                    + first_vertex * stride
+                    + u64::from(position.offset),
+                stride: binding.stride,
+                max_vertex: slice.vertex_count.saturating_sub(1),
+                indices: indices.device_address() + u64::from(slice.first_index) * 4,
+                count: slice.index_count / 3,
+            },
+            opaque,
+        )
+    }
+
     /// Frees `slice`. Its ranges are reused once the frames submitted so
     /// far (which may draw it) have finished. A slice of another pool, or
     /// one already freed, is an error.
@@ -435,7 +498,19 @@ fn pool_buffer(
     stride: u32,
     capacity: u32,
 ) -> Result<Buffer> {
-    let usage = vk::BufferUsageFlags::TRANSFER_SRC
+    // Where the device builds acceleration structures, a slice's
+    // triangles are read in place by one (MeshPool::bottom_level).
+    let traced = if ctx
+        .features()
+        .contains(crate::context::Feature::AccelerationStructure)
+    {
+        vk::BufferUsageFlags::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR
+            | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS
+    } else {
+        vk::BufferUsageFlags::empty()
+    };
+    let usage = traced
+        | vk::BufferUsageFlags::TRANSFER_SRC
         | vk::BufferUsageFlags::TRANSFER_DST
         | vk::BufferUsageFlags::STORAGE_BUFFER
         | if what == "indices" {

@@ -570,3 +570,33 @@ fn refits_on_the_graph_move_the_shadow_frame_by_frame() {
     }
     assert_ne!(frames[0].1, frames[1].1);
 }
+
+#[test]
+fn a_bottom_level_of_a_mesh_pool_slice_traces_as_its_triangles() {
+    let gpu = try_with_context(Validation::Sync, |ctx| {
+        let mut pool = lanterna::MeshPool::new::<lanterna_passes::shapes::LitVertex>(
+            ctx,
+            "shapes",
+            lanterna::Topology::TRIANGLE_LIST,
+        )?;
+        // Another mesh first, so the sphere's slice starts past 0.
+        let (cube_v, cube_i) = lanterna_passes::shapes::cube(0.3);
+        let _cube = pool.add(ctx, &cube_v, &cube_i)?;
+        let (v, i) = uv_sphere(0.8, 24, 16);
+        let slice = pool.add(ctx, &v, &i)?;
+        assert!(slice.vertex_offset > 0 && slice.first_index > 0);
+        let blas = pool.bottom_level(ctx, "sphere slice", &slice, true)?;
+        let place = Mat4::from_translation(Vec3::from(CENTRE));
+        let tlas = AccelerationStructure::top_level(
+            ctx,
+            "scene",
+            &[AccelerationInstance::new(&blas, place)],
+        )?;
+        let (_module, pipeline) = shadow_pipeline(ctx)?;
+        trace(ctx, &pipeline, &tlas)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let (wrong, shadowed) = differences(&gpu, Vec3::from(CENTRE));
+    assert!(shadowed > 100, "{shadowed}");
+    assert!(wrong.is_empty(), "{} texels differ: {wrong:?}", wrong.len());
+}

@@ -80,7 +80,8 @@ impl AccelerationStructure {
         indices: &[u32],
         opaque: bool,
     ) -> Result<Arc<Self>> {
-        let loader = loader(ctx)?;
+        // The feature first: no upload for a device that cannot build.
+        loader(ctx)?;
         let what = || format!("bottom-level acceleration structure '{name}'");
         let triangles = indices.len() / 3;
         let why = triangles_problem(positions, indices);
@@ -95,34 +96,17 @@ impl AccelerationStructure {
         let index_bytes: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
         let vertices = build_input(ctx, name, &position_bytes)?;
         let index_buffer = build_input(ctx, name, &index_bytes)?;
-        let triangles_data = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
-            .vertex_format(vk::Format::R32G32B32_SFLOAT)
-            .vertex_data(vk::DeviceOrHostAddressConstKHR {
-                device_address: vertices.device_address(),
-            })
-            .vertex_stride(12)
-            .max_vertex(positions.len().saturating_sub(1) as u32)
-            .index_type(vk::IndexType::UINT32)
-            .index_data(vk::DeviceOrHostAddressConstKHR {
-                device_address: index_buffer.device_address(),
-            });
-        let geometry = vk::AccelerationStructureGeometryKHR::default()
-            .geometry_type(vk::GeometryTypeKHR::TRIANGLES)
-            .geometry(vk::AccelerationStructureGeometryDataKHR {
-                triangles: triangles_data,
-            })
-            .flags(if opaque {
-                vk::GeometryFlagsKHR::OPAQUE
-            } else {
-                vk::GeometryFlagsKHR::empty()
-            });
-        build(
+        build_triangles(
             ctx,
-            loader,
-            (name, AccelerationLevel::Bottom),
-            geometry,
-            triangles as u32,
-            Vec::new(),
+            name,
+            Triangles {
+                vertices: vertices.device_address(),
+                stride: 12,
+                max_vertex: positions.len().saturating_sub(1) as u32,
+                indices: index_buffer.device_address(),
+                count: triangles as u32,
+            },
+            opaque,
         )
     }
 
@@ -152,6 +136,54 @@ impl AccelerationStructure {
             instances.iter().map(|i| i.blas.clone()).collect(),
         )
     }
+}
+
+/// Triangles a build reads in place: `R32G32B32_SFLOAT` positions every
+/// `stride` bytes from `vertices` and `count` triangles of u32 indices
+/// from `indices` (device addresses).
+pub(crate) struct Triangles {
+    pub vertices: u64,
+    pub stride: u32,
+    pub max_vertex: u32,
+    pub indices: u64,
+    pub count: u32,
+}
+
+/// A bottom level of `triangles`, built now (waited for).
+pub(crate) fn build_triangles(
+    ctx: &Context,
+    name: &str,
+    triangles: Triangles,
+    opaque: bool,
+) -> Result<Arc<AccelerationStructure>> {
+    let loader = loader(ctx)?;
+    let data = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
+        .vertex_format(vk::Format::R32G32B32_SFLOAT)
+        .vertex_data(vk::DeviceOrHostAddressConstKHR {
+            device_address: triangles.vertices,
+        })
+        .vertex_stride(u64::from(triangles.stride))
+        .max_vertex(triangles.max_vertex)
+        .index_type(vk::IndexType::UINT32)
+        .index_data(vk::DeviceOrHostAddressConstKHR {
+            device_address: triangles.indices,
+        });
+    let geometry = vk::AccelerationStructureGeometryKHR::default()
+        .geometry_type(vk::GeometryTypeKHR::TRIANGLES)
+        .geometry(vk::AccelerationStructureGeometryDataKHR { triangles: data })
+        .flags(if opaque {
+            vk::GeometryFlagsKHR::OPAQUE
+        } else {
+            vk::GeometryFlagsKHR::empty()
+        });
+    build(
+        ctx,
+        loader,
+        (name, AccelerationLevel::Bottom),
+        geometry,
+        triangles.count,
+        Vec::new(),
+    )
 }
 
 /// The instances as `VkAccelerationStructureInstanceKHR`s in a buffer a

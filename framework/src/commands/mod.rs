@@ -634,7 +634,7 @@ impl<'a> Recorder<'a> {
     }
 }
 
-mod acceleration_build;
+pub(crate) mod acceleration_build;
 mod acceleration_update;
 pub use acceleration_build::{AccelerationInstance, MAX_ACCELERATION_PRIMITIVES};
 mod compute;
