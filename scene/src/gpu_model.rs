@@ -300,10 +300,7 @@ impl GpuModel {
             .first()
             .copied()
             .unwrap_or(Instance::at(Vec3::ZERO));
-        let (lo, hi) = vertices.iter().fold(
-            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
-            |(lo, hi), v| (lo.min(v.position.into()), hi.max(v.position.into())),
-        );
+        let centre = bounds_centre(vertices);
         let mesh = Mesh::new(ctx, name, vertices, indices, topology)?
             .with_instances(ctx, name, instances)?;
         let buffer = pbr.material_buffer(ctx, &material)?;
@@ -315,7 +312,7 @@ impl GpuModel {
                 buffer,
                 textures: [None; TextureSlot::COUNT],
                 mirrored: false,
-                center: first.matrix().transform_point3((lo + hi) / 2.0),
+                center: first.matrix().transform_point3(centre),
             }],
             textures: ModelTextures::default(),
             animator: None,
@@ -420,6 +417,16 @@ impl GpuModel {
         }
         pass
     }
+}
+
+/// The centre of the box around `vertices` (what blended primitives are
+/// ordered by).
+pub(crate) fn bounds_centre(vertices: &[GltfVertex]) -> Vec3 {
+    let (lo, hi) = vertices.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(lo, hi), v| (lo.min(v.position.into()), hi.max(v.position.into())),
+    );
+    (lo + hi) / 2.0
 }
 
 /// Per texture slot: (image, sampler) numbers into a [`ModelTextures`].

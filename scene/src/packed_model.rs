@@ -125,20 +125,14 @@ impl PackedModel {
     ) -> Result<Self> {
         material.textures = [None; TextureSlot::COUNT];
         material.alpha_to_coverage = options.alpha_to_coverage;
-        let (lo, hi) = vertices.iter().fold(
-            (
-                lanterna::glam::Vec3::splat(f32::MAX),
-                lanterna::glam::Vec3::splat(f32::MIN),
-            ),
-            |(lo, hi), v| (lo.min(v.position.into()), hi.max(v.position.into())),
-        );
+
         let indices = indices_of(vertices.len(), indices);
         Ok(PackedModel {
             primitives: vec![PackedPrimitive {
                 mesh: bindless.add_mesh(ctx, vertices, &indices, topology)?,
                 material: bindless.add_material(ctx, &material, &[None; TextureSlot::COUNT])?,
                 mirrored: false,
-                center: (lo + hi) / 2.0,
+                center: crate::gpu_model::bounds_centre(vertices),
             }],
             instances: instances.to_vec(),
             textures: ModelTextures::default(),

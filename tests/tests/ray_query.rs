@@ -106,17 +106,7 @@ fn shadow_rays_through_a_top_level_match_a_cpu_ray_cast() {
             "scene",
             &[AccelerationInstance::new(&blas, place)],
         )?;
-        let words = lanterna::glsl::compile_wgsl(
-            SHADOW,
-            lanterna::glsl::ShaderStage::Compute,
-            "shadow.comp.wgsl",
-        )
-        .map_err(|e| lanterna::Error::InvalidInput {
-            what: "shadow.comp.wgsl".into(),
-            why: e.to_string(),
-        })?;
-        let module = ShaderModule::new(ctx, "shadow.comp.wgsl", &words)?;
-        let pipeline = ComputePipeline::new(ctx, "shadow rays", &module)?;
+        let (_module, pipeline) = shadow_pipeline(ctx)?;
         let out = Buffer::new(
             ctx,
             &BufferDesc {
@@ -300,14 +290,7 @@ fn ambient_occlusion_under_a_sphere_converges_to_the_closed_form() {
             "scene",
             &[AccelerationInstance::new(&blas, place)],
         )?;
-        let words =
-            lanterna::glsl::compile_wgsl(AO, lanterna::glsl::ShaderStage::Compute, "ao.comp.wgsl")
-                .map_err(|e| lanterna::Error::InvalidInput {
-                    what: "ao.comp.wgsl".into(),
-                    why: e.to_string(),
-                })?;
-        let module = ShaderModule::new(ctx, "ao.comp.wgsl", &words)?;
-        let pipeline = ComputePipeline::new(ctx, "ambient occlusion", &module)?;
+        let (_module, pipeline) = wgsl_pipeline(ctx, AO, "ao.comp.wgsl")?;
         // A declared dispatch on the graph: the structure bound by name.
         let mut runner = lanterna::graph::GraphRunner::new(ctx)?;
         let mut g = lanterna::graph::RenderGraph::new();
@@ -358,17 +341,22 @@ fn ambient_occlusion_under_a_sphere_converges_to_the_closed_form() {
 
 /// The shadow shader's pipeline (and its module).
 fn shadow_pipeline(ctx: &lanterna::Context) -> lanterna::Result<(ShaderModule, ComputePipeline)> {
-    let words = lanterna::glsl::compile_wgsl(
-        SHADOW,
-        lanterna::glsl::ShaderStage::Compute,
-        "shadow.comp.wgsl",
-    )
-    .map_err(|e| lanterna::Error::InvalidInput {
-        what: "shadow.comp.wgsl".into(),
-        why: e.to_string(),
-    })?;
-    let module = ShaderModule::new(ctx, "shadow.comp.wgsl", &words)?;
-    let pipeline = ComputePipeline::new(ctx, "shadow rays", &module)?;
+    wgsl_pipeline(ctx, SHADOW, "shadow.comp.wgsl")
+}
+
+/// A compute pipeline of WGSL `source` (and its module).
+fn wgsl_pipeline(
+    ctx: &lanterna::Context,
+    source: &str,
+    name: &str,
+) -> lanterna::Result<(ShaderModule, ComputePipeline)> {
+    let words = lanterna::glsl::compile_wgsl(source, lanterna::glsl::ShaderStage::Compute, name)
+        .map_err(|e| lanterna::Error::InvalidInput {
+            what: name.into(),
+            why: e.to_string(),
+        })?;
+    let module = ShaderModule::new(ctx, name, &words)?;
+    let pipeline = ComputePipeline::new(ctx, name, &module)?;
     Ok((module, pipeline))
 }
 

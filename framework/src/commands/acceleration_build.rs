@@ -273,29 +273,8 @@ fn build(
             &mut sizes,
         )
     };
-    let storage = Buffer::new(
-        ctx,
-        &BufferDesc {
-            name,
-            size: sizes.acceleration_structure_size.max(1),
-            usage: vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR
-                | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
-            location: MemoryLocation::GpuOnly,
-        },
-    )?;
-    let create = vk::AccelerationStructureCreateInfoKHR::default()
-        .buffer(storage.raw())
-        .size(sizes.acceleration_structure_size)
-        .ty(ty);
-    // SAFETY: the buffer is live, of the size the device asked for.
-    let raw = unsafe { loader.create_acceleration_structure(&create, None) }
-        .vk("vkCreateAccelerationStructureKHR")?;
-    // SAFETY: `raw` was just created on this device.
-    let address = unsafe {
-        loader.get_acceleration_structure_device_address(
-            &vk::AccelerationStructureDeviceAddressInfoKHR::default().acceleration_structure(raw),
-        )
-    };
+    let (raw, storage, address) =
+        create(ctx, &loader, name, ty, sizes.acceleration_structure_size)?;
     let structure = Arc::new(AccelerationStructure {
         shared: ctx.shared.clone(),
         loader: loader.clone(),
@@ -308,52 +287,110 @@ fn build(
         count,
         update_scratch: sizes.update_scratch_size,
         refit_scratch: match level {
-            AccelerationLevel::Top => Some(crate::commands::acceleration_update::scratch(
-                ctx,
-                sizes.update_scratch_size,
-            )?),
+            AccelerationLevel::Top => Some(scratch(ctx, sizes.update_scratch_size)?),
             AccelerationLevel::Bottom => None,
         },
         born: ctx.shared.born(),
         uid: crate::memory::next_uid(),
     });
-    let align = u64::from(scratch_alignment(ctx).max(1));
-    let scratch = Buffer::new(
-        ctx,
-        &BufferDesc {
-            name: "acceleration structure scratch",
-            size: sizes.build_scratch_size.max(1) + align,
-            usage: vk::BufferUsageFlags::STORAGE_BUFFER
-                | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
-            location: MemoryLocation::GpuOnly,
-        },
-    )?;
-    let scratch_address = scratch.device_address().div_ceil(align) * align;
+    let (_scratch, scratch_address) = scratch(ctx, sizes.build_scratch_size)?;
     info = info
         .dst_acceleration_structure(raw)
         .scratch_data(vk::DeviceOrHostAddressKHR {
             device_address: scratch_address,
         });
+    submit_build(ctx, &loader, &info, count)?;
+    Ok(structure)
+}
+
+/// Records the build (or refit) `info` of `count` triangles or instances
+/// and the barrier after it, submits and waits. The caller keeps what
+/// `info` names alive until this returns.
+pub(crate) fn submit_build(
+    ctx: &Context,
+    loader: &ash::khr::acceleration_structure::Device,
+    info: &vk::AccelerationStructureBuildGeometryInfoKHR<'_>,
+    count: u32,
+) -> Result<()> {
     let range = [vk::AccelerationStructureBuildRangeInfoKHR::default().primitive_count(count)];
     ctx.submit(|rec| {
         // SAFETY: the destination, scratch and inputs are live until the
-        // submission is waited for (this function's locals).
+        // submission is waited for (the caller's).
         unsafe {
             loader.cmd_build_acceleration_structures(
                 rec.raw(),
-                std::slice::from_ref(&info),
+                std::slice::from_ref(info),
                 &[&range[..]],
             )
         };
-        rec.memory_barrier(
-            vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_BUILD_KHR,
-            vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
-            vk::PipelineStageFlags2::ALL_COMMANDS,
-            vk::AccessFlags2::ACCELERATION_STRUCTURE_READ_KHR | vk::AccessFlags2::SHADER_READ,
-        );
+        after_build(rec);
         Ok(())
-    })?;
-    Ok(structure)
+    })
+}
+
+/// A structure of type `ty` in a storage buffer of `size` bytes, created
+/// (not built): its handle, its storage and its device address.
+pub(crate) fn create(
+    ctx: &Context,
+    loader: &ash::khr::acceleration_structure::Device,
+    name: &str,
+    ty: vk::AccelerationStructureTypeKHR,
+    size: u64,
+) -> Result<(vk::AccelerationStructureKHR, Buffer, u64)> {
+    let storage = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name,
+            size: size.max(1),
+            usage: vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR
+                | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
+            location: MemoryLocation::GpuOnly,
+        },
+    )?;
+    let info = vk::AccelerationStructureCreateInfoKHR::default()
+        .buffer(storage.raw())
+        .size(size)
+        .ty(ty);
+    // SAFETY: the buffer is live, of the size the device asked for.
+    let raw = unsafe { loader.create_acceleration_structure(&info, None) }
+        .vk("vkCreateAccelerationStructureKHR")?;
+    // SAFETY: `raw` was just created on this device.
+    let address = unsafe {
+        loader.get_acceleration_structure_device_address(
+            &vk::AccelerationStructureDeviceAddressInfoKHR::default().acceleration_structure(raw),
+        )
+    };
+    Ok((raw, storage, address))
+}
+
+/// A scratch buffer of at least `size` bytes and its address, aligned as
+/// builds need.
+pub(crate) fn scratch(ctx: &Context, size: u64) -> Result<(Buffer, u64)> {
+    let align = u64::from(scratch_alignment(ctx).max(1));
+    let buffer = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name: "acceleration structure scratch",
+            size: size.max(1) + align,
+            usage: vk::BufferUsageFlags::STORAGE_BUFFER
+                | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
+            location: MemoryLocation::GpuOnly,
+        },
+    )?;
+    let address = buffer.device_address().div_ceil(align) * align;
+    Ok((buffer, address))
+}
+
+/// The barrier after a build, refit or copy: what later traces and builds
+/// need.
+pub(crate) fn after_build(rec: &mut crate::commands::Recorder<'_>) {
+    rec.memory_barrier(
+        vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_BUILD_KHR
+            | vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_COPY_KHR,
+        vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
+        vk::PipelineStageFlags2::ALL_COMMANDS,
+        vk::AccessFlags2::ACCELERATION_STRUCTURE_READ_KHR | vk::AccessFlags2::SHADER_READ,
+    );
 }
 
 /// `minAccelerationStructureScratchOffsetAlignment`.

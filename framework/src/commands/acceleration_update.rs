@@ -10,42 +10,12 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::commands::acceleration_build::{
-    flags_of, instance_buffer, instance_bytes, instance_geometry, loader, scratch_alignment,
-    AccelerationInstance,
+    after_build, create, flags_of, instance_buffer, instance_bytes, instance_geometry, loader,
+    scratch, submit_build, AccelerationInstance,
 };
 use crate::context::Context;
 use crate::error::{Error, Result, VkContext};
-use crate::memory::{AccelerationLevel, AccelerationStructure, Buffer, BufferDesc, MemoryLocation};
-
-/// A scratch buffer of at least `size` bytes and its address, aligned as
-/// builds need.
-pub(crate) fn scratch(ctx: &Context, size: u64) -> Result<(Buffer, u64)> {
-    let align = u64::from(scratch_alignment(ctx).max(1));
-    let buffer = Buffer::new(
-        ctx,
-        &BufferDesc {
-            name: "acceleration structure scratch",
-            size: size.max(1) + align,
-            usage: vk::BufferUsageFlags::STORAGE_BUFFER
-                | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
-            location: MemoryLocation::GpuOnly,
-        },
-    )?;
-    let address = buffer.device_address().div_ceil(align) * align;
-    Ok((buffer, address))
-}
-
-/// The barrier after a build, refit or copy: what later traces and builds
-/// need.
-fn after_build(rec: &mut crate::commands::Recorder<'_>) {
-    rec.memory_barrier(
-        vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_BUILD_KHR
-            | vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_COPY_KHR,
-        vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
-        vk::PipelineStageFlags2::ALL_COMMANDS,
-        vk::AccessFlags2::ACCELERATION_STRUCTURE_READ_KHR | vk::AccessFlags2::SHADER_READ,
-    );
-}
+use crate::memory::{AccelerationLevel, AccelerationStructure, Buffer};
 
 impl AccelerationStructure {
     /// Refits this top level to `instances`: as many as it was built with,
@@ -60,32 +30,29 @@ impl AccelerationStructure {
         let input = instance_buffer(ctx, self.name(), instances)?;
         let geometries = [instance_geometry(&input)];
         let (_scratch, address) = scratch(ctx, self.update_scratch)?;
-        let info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
+        let info = self.update_info(&geometries, address);
+        // Built with ALLOW_UPDATE and as many instances; no frame traces
+        // it (waited for above).
+        submit_build(ctx, &loader, &info, self.count)
+    }
+
+    /// The build info of a refit of this top level in place, reading
+    /// `geometries` and using the scratch at `scratch`.
+    fn update_info<'g>(
+        &self,
+        geometries: &'g [vk::AccelerationStructureGeometryKHR<'g>],
+        scratch: u64,
+    ) -> vk::AccelerationStructureBuildGeometryInfoKHR<'g> {
+        vk::AccelerationStructureBuildGeometryInfoKHR::default()
             .ty(vk::AccelerationStructureTypeKHR::TOP_LEVEL)
             .flags(flags_of(AccelerationLevel::Top))
             .mode(vk::BuildAccelerationStructureModeKHR::UPDATE)
             .src_acceleration_structure(self.raw)
             .dst_acceleration_structure(self.raw)
-            .geometries(&geometries)
+            .geometries(geometries)
             .scratch_data(vk::DeviceOrHostAddressKHR {
-                device_address: address,
-            });
-        let range =
-            [vk::AccelerationStructureBuildRangeInfoKHR::default().primitive_count(self.count)];
-        ctx.submit(|rec| {
-            // SAFETY: the structure was built with ALLOW_UPDATE and as many
-            // instances; no frame traces it (waited for above); the inputs
-            // and scratch live until this submission is waited for.
-            unsafe {
-                loader.cmd_build_acceleration_structures(
-                    rec.raw(),
-                    std::slice::from_ref(&info),
-                    &[&range[..]],
-                )
-            };
-            after_build(rec);
-            Ok(())
-        })
+                device_address: scratch,
+            })
     }
 
     /// Whether `instances` can refit this top level: as many as it was
@@ -165,16 +132,7 @@ impl AccelerationStructure {
             )));
         }
         let geometries = [instance_geometry(instances)];
-        let info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
-            .ty(vk::AccelerationStructureTypeKHR::TOP_LEVEL)
-            .flags(flags_of(AccelerationLevel::Top))
-            .mode(vk::BuildAccelerationStructureModeKHR::UPDATE)
-            .src_acceleration_structure(self.raw)
-            .dst_acceleration_structure(self.raw)
-            .geometries(&geometries)
-            .scratch_data(vk::DeviceOrHostAddressKHR {
-                device_address: *scratch,
-            });
+        let info = self.update_info(&geometries, *scratch);
         let range =
             [vk::AccelerationStructureBuildRangeInfoKHR::default().primitive_count(self.count)];
         // The scratch is the structure's own: an earlier frame's refit may
@@ -245,30 +203,13 @@ impl AccelerationStructure {
         unsafe { device.destroy_query_pool(pool, None) };
         read?;
         let name = format!("{} (compacted)", self.name());
-        let storage = Buffer::new(
+        let (raw, storage, address) = create(
             ctx,
-            &BufferDesc {
-                name: &name,
-                size: size[0].max(1),
-                usage: vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR
-                    | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
-                location: MemoryLocation::GpuOnly,
-            },
+            &loader,
+            &name,
+            vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL,
+            size[0],
         )?;
-        let create = vk::AccelerationStructureCreateInfoKHR::default()
-            .buffer(storage.raw())
-            .size(size[0])
-            .ty(vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL);
-        // SAFETY: the buffer is live, of the compacted size the device gave.
-        let raw = unsafe { loader.create_acceleration_structure(&create, None) }
-            .vk("vkCreateAccelerationStructureKHR (compacted)")?;
-        // SAFETY: `raw` was just created on this device.
-        let address = unsafe {
-            loader.get_acceleration_structure_device_address(
-                &vk::AccelerationStructureDeviceAddressInfoKHR::default()
-                    .acceleration_structure(raw),
-            )
-        };
         let compact = Arc::new(AccelerationStructure {
             shared: ctx.shared.clone(),
             loader: loader.clone(),

@@ -216,7 +216,13 @@ impl<'r> BindlessHeap<'r> {
     /// Writes the set's plain (not runtime-sized) buffer binding `slot`.
     /// Write every such binding before the heap is first bound.
     pub fn buffer<'s>(&mut self, slot: impl Into<Slot<'s>>, buffer: &'r Buffer) -> Result<()> {
-        let b = self.binding(slot.into())?.clone();
+        self.write_buffer(slot.into(), buffer)
+    }
+
+    /// Writes the plain buffer binding `slot` (one uniform or storage
+    /// buffer).
+    fn write_buffer(&mut self, slot: Slot<'_>, buffer: &Buffer) -> Result<()> {
+        let b = self.binding(slot)?.clone();
         let ok = matches!(
             b.kind,
             DescriptorKind::UniformBuffer | DescriptorKind::StorageBuffer
@@ -330,20 +336,7 @@ impl<'r> BindlessHeap<'r> {
         slot: impl Into<Slot<'s>>,
         buffer: &Arc<Buffer>,
     ) -> Result<()> {
-        let b = self.binding(slot.into())?.clone();
-        let ok = matches!(
-            b.kind,
-            DescriptorKind::UniformBuffer | DescriptorKind::StorageBuffer
-        ) && b.count == 1;
-        if !ok {
-            return Err(self.fail(format!(
-                "binding {} is a {} [{}], not one buffer",
-                b.binding,
-                b.kind.name(),
-                b.count
-            )));
-        }
-        self.write(b.binding, 0, b.kind, Written::Buffer(buffer));
+        self.write_buffer(slot.into(), buffer)?;
         self.held.push(buffer.clone());
         Ok(())
     }
