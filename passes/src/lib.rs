@@ -49,6 +49,7 @@
 
 #![warn(missing_docs)]
 
+pub mod ambient_occlusion;
 pub mod culling;
 pub mod deferred;
 pub mod draw_set;

@@ -2,6 +2,7 @@
 //! ci/test's time), one module per subject. The release-mode soak test is a
 //! binary of its own (`--test soak`).
 
+mod ambient_occlusion;
 mod bindless;
 mod caches;
 mod context;

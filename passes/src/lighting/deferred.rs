@@ -55,6 +55,8 @@ pub struct DeferredLighting {
     geometry_fs: ShaderModule,
     fullscreen_vs: ShaderModule,
     shade_fs: ShaderModule,
+    /// `deferred_shade_occluded.frag`: the ambient term times occlusion.
+    shade_occluded_fs: ShaderModule,
     many_fs: ShaderModule,
     fullscreen: Mesh,
     black_cube: Image,
@@ -81,6 +83,11 @@ impl DeferredLighting {
             geometry_fs: ShaderModule::new(ctx, "gbuffer_lit.frag", s::GBUFFER_LIT_FRAG)?,
             fullscreen_vs: ShaderModule::new(ctx, "fullscreen.vert", s::FULLSCREEN_VERT)?,
             shade_fs: ShaderModule::new(ctx, "deferred_shade.frag", s::DEFERRED_SHADE_FRAG)?,
+            shade_occluded_fs: ShaderModule::new(
+                ctx,
+                "deferred_shade_occluded.frag",
+                s::DEFERRED_SHADE_OCCLUDED_FRAG,
+            )?,
             many_fs: ShaderModule::new(ctx, "deferred_many.frag", s::DEFERRED_MANY_FRAG)?,
             fullscreen: Mesh::procedural(3, Topology::TRIANGLE_LIST),
             black_cube,
@@ -248,6 +255,51 @@ impl DeferredLighting {
     ) -> ImageHandle {
         let (targets, lit) = self.geometry(graph, (width, height), scene, objects);
         let shade_fs = variant.map_or(&self.shade_fs, |v| &*v.fragment);
+        self.shade(graph, (&targets, lit), shade_fs, (scene, irradiance), None);
+        lit
+    }
+
+    /// [`DeferredLighting::declare`] with ray-traced ambient occlusion: the
+    /// G-buffer's surfaces traced in `tlas` (imported as `tlas_handle`) by
+    /// `occlusion` with `settings`, and the ambient term of the shading
+    /// (every ambient model's) multiplied by what reaches each pixel.
+    /// Returns the lit image and the occlusion image.
+    #[allow(clippy::too_many_arguments)]
+    pub fn declare_occluded<'a>(
+        &'a self,
+        graph: &mut RenderGraph<'a>,
+        size: (u32, u32),
+        (scene, irradiance): (&'a Buffer, Option<&'a Image>),
+        objects: &[(&'a Mesh, &'a Buffer)],
+        occlusion: &'a crate::ambient_occlusion::AmbientOcclusion,
+        tlas: (
+            &'a lanterna::AccelerationStructure,
+            lanterna::graph::BufferHandle,
+        ),
+        settings: crate::ambient_occlusion::OcclusionSettings,
+    ) -> Result<(ImageHandle, ImageHandle)> {
+        let (targets, lit) = self.geometry(graph, size, scene, objects);
+        let ao = occlusion.declare(graph, (targets[0], targets[1]), tlas, settings)?;
+        self.shade(
+            graph,
+            (&targets, lit),
+            &self.shade_occluded_fs,
+            (scene, irradiance),
+            Some(ao),
+        );
+        Ok((lit, ao))
+    }
+
+    /// The shading pass: `shade_fs` over the G-buffer `targets` into
+    /// `lit`, the ambient term times `occlusion` when given.
+    fn shade<'a>(
+        &'a self,
+        graph: &mut RenderGraph<'a>,
+        (targets, lit): (&[ImageHandle], ImageHandle),
+        shade_fs: &'a ShaderModule,
+        (scene, irradiance): (&'a Buffer, Option<&'a Image>),
+        occlusion: Option<ImageHandle>,
+    ) {
         let declared = |name: &str| shade_fs.reflection().descriptor(name).is_some();
         let mut draw = lanterna::graph::Draw::new(&self.fullscreen_vs, shade_fs, &self.fullscreen)
             .buffer("scene", scene);
@@ -256,13 +308,15 @@ impl DeferredLighting {
                 .external_image("irradiance", irradiance.unwrap_or(&self.black_cube))
                 .sampler("linear", &self.linear);
         }
-        for (name, &t) in NAMES.iter().zip(&targets) {
+        for (name, &t) in NAMES.iter().zip(targets) {
             draw = draw.texture(name, t);
+        }
+        if let Some(ao) = occlusion {
+            draw = draw.texture("occlusion", ao);
         }
         graph
             .add_pass("deferred shading")
             .write_color(lit, LoadOp::DontCare)
             .draw(draw);
-        lit
     }
 }

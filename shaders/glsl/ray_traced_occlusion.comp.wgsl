@@ -1,0 +1,58 @@
+enable wgpu_ray_query;
+// Ray-traced ambient occlusion of a G-buffer (issue 31): for each pixel
+// with a surface (position.w = 1), strata x strata cosine-weighted rays
+// about its normal, each through its stratum's centre turned by the
+// frame's rotation, traced up to `radius`; the fraction that escapes is
+// what the ambient term keeps (1 where there is no surface).
+
+@group(0) @binding(0) var scene: acceleration_structure;
+@group(0) @binding(1) var gPosition: texture_2d<f32>;
+@group(0) @binding(2) var gNormal: texture_2d<f32>;
+@group(0) @binding(3) var occlusion: texture_storage_2d<r32float, write>;
+
+struct Settings {
+    size: vec2<u32>,
+    strata: u32,
+    radius: f32,
+    // Turns the pattern (radians), for frames that accumulate.
+    rotation: f32,
+};
+var<immediate> settings: Settings;
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x >= settings.size.x || id.y >= settings.size.y) {
+        return;
+    }
+    let p = vec2<i32>(id.xy);
+    let position = textureLoad(gPosition, p, 0);
+    if (position.w < 0.5) {
+        textureStore(occlusion, p, vec4<f32>(1.0, 0.0, 0.0, 1.0));
+        return;
+    }
+    let n = normalize(textureLoad(gNormal, p, 0).xyz);
+    let a = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(n.x) > 0.5);
+    let t = normalize(cross(a, n));
+    let b = cross(n, t);
+    // Off the surface by more than a half-float position's error.
+    let origin = position.xyz + n * 0.01;
+    let m = max(settings.strata, 1u);
+    var open = 0.0;
+    for (var i = 0u; i < m; i++) {
+        for (var j = 0u; j < m; j++) {
+            let u = (f32(i) + 0.5) / f32(m);
+            let v = (f32(j) + 0.5) / f32(m);
+            let r = sqrt(u);
+            let phi = 6.28318530718 * v + settings.rotation;
+            let d = t * (r * cos(phi)) + b * (r * sin(phi)) + n * sqrt(1.0 - u);
+            var rq: ray_query;
+            // 4: terminate on the first hit (occlusion needs any).
+            rayQueryInitialize(&rq, scene, RayDesc(4u, 0xFFu, 0.0, settings.radius, origin, d));
+            rayQueryProceed(&rq);
+            if (rayQueryGetCommittedIntersection(&rq).kind == 0u) {
+                open += 1.0;
+            }
+        }
+    }
+    textureStore(occlusion, p, vec4<f32>(open / f32(m * m), 0.0, 0.0, 1.0));
+}

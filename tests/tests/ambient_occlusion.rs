@@ -1,0 +1,241 @@
+//! Ray-traced ambient occlusion in the deferred lighting pass (issue 31),
+//! under synchronization validation: a plane under a sphere, lit only by
+//! a constant ambient light of 1 with an ambient reflection of 1, so each
+//! pixel of the shaded image is the occlusion the pass traced. On the
+//! plane it converges to the closed form: the sphere (radius r, centre c)
+//! lies above every point's horizon, so it hides the cosine-weighted
+//! fraction (r / d)² cos θ, d the distance to its centre and θ its angle
+//! from the normal.
+
+use lanterna::glam::{Mat4, Vec3, Vec4};
+use lanterna::graph::{GraphRunner, Output, RenderGraph};
+use lanterna::{
+    AccelerationInstance, AccelerationStructure, ContextDesc, Feature, Indices, Mesh, Topology,
+    Validation,
+};
+use lanterna_passes::ambient_occlusion::{AmbientOcclusion, OcclusionSettings};
+use lanterna_passes::lighting::{
+    Ambient, DeferredLighting, ForwardLighting, Instance, Material, SceneUniform, Specular,
+};
+use lanterna_passes::shapes::{plane, uv_sphere};
+use lanterna_tests::{save_for_inspection, try_with_context, try_with_desc};
+
+const SIZE: u32 = 64;
+const CENTRE: [f32; 3] = [0.2, 1.2, -0.1];
+const RADIUS: f32 = 0.8;
+
+/// Looking straight down at the plane y = 0 over [-2, 2]² (orthographic:
+/// x across, z down the image, depth (10 − y) / 20).
+fn view_proj() -> Mat4 {
+    Mat4::from_cols(
+        Vec4::new(0.5, 0.0, 0.0, 0.0),
+        Vec4::new(0.0, 0.0, -0.05, 0.0),
+        Vec4::new(0.0, 0.5, 0.0, 0.0),
+        Vec4::new(0.0, 0.0, 0.5, 1.0),
+    )
+}
+
+/// The plane point pixel (x, y) sees.
+fn plane_point(x: u32, y: u32) -> Vec3 {
+    let inv = view_proj().inverse();
+    let ndc = |z: f32| {
+        Vec4::new(
+            (x as f32 + 0.5) / SIZE as f32 * 2.0 - 1.0,
+            (y as f32 + 0.5) / SIZE as f32 * 2.0 - 1.0,
+            z,
+            1.0,
+        )
+    };
+    let (a, b) = (inv * ndc(0.0), inv * ndc(1.0));
+    let (a, b) = (a.truncate() / a.w, b.truncate() / b.w);
+    a + (b - a) * (a.y / (a.y - b.y))
+}
+
+/// Renders the scene (with the sphere, or the plane alone) with
+/// occlusion traced by `strata`² rays a pixel, or without occlusion.
+fn render(with_sphere: bool, occlusion: Option<u32>) -> image::RgbaImage {
+    try_with_context(Validation::Sync, |ctx| {
+        let forward = ForwardLighting::new(ctx)?;
+        let mut deferred = DeferredLighting::new(ctx)?;
+        deferred.set_cull(lanterna::vk::CullModeFlags::NONE);
+        let white = Material {
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            exponent: 1.0,
+            ambient: Vec3::ONE,
+            emission: Vec3::ZERO,
+            model: Specular::Phong,
+        };
+        let material = forward.material_buffer(ctx, &white)?;
+        let uniform = SceneUniform::new(
+            view_proj(),
+            Vec3::new(0.0, 10.0, 0.0),
+            &[],
+            &Ambient::Constant(Vec3::ONE),
+        )?;
+        let scene = forward.scene_buffer(ctx, &uniform)?;
+        let (pv, pi) = plane(6.0, 0.0);
+        let (sv, si) = uv_sphere(RADIUS, 96, 64);
+        let place = Instance::at(Vec3::from(CENTRE));
+        let plane_mesh = Mesh::new(
+            ctx,
+            "plane",
+            &pv,
+            Some(&Indices::U32(pi.clone())),
+            Topology::TRIANGLE_LIST,
+        )?
+        .with_instances(ctx, "plane", &[Instance::at(Vec3::ZERO)])?;
+        let sphere_mesh = Mesh::new(
+            ctx,
+            "sphere",
+            &sv,
+            Some(&Indices::U32(si.clone())),
+            Topology::TRIANGLE_LIST,
+        )?
+        .with_instances(ctx, "sphere", &[place])?;
+        let positions = |v: &[lanterna_passes::shapes::LitVertex]| -> Vec<[f32; 3]> {
+            v.iter().map(|v| v.position.to_array()).collect()
+        };
+        let plane_blas =
+            AccelerationStructure::bottom_level(ctx, "plane", &positions(&pv), &pi, true)?;
+        let sphere_blas =
+            AccelerationStructure::bottom_level(ctx, "sphere", &positions(&sv), &si, true)?;
+        let mut instances = vec![AccelerationInstance::new(&plane_blas, Mat4::IDENTITY)];
+        let mut objects = vec![(&plane_mesh, &material)];
+        if with_sphere {
+            instances.push(AccelerationInstance::new(&sphere_blas, place.matrix()));
+            objects.push((&sphere_mesh, &material));
+        }
+        let tlas = AccelerationStructure::top_level(ctx, "scene", &instances)?;
+        let ao = AmbientOcclusion::new(ctx)?;
+        let mut runner = GraphRunner::new(ctx)?;
+        let mut g = RenderGraph::new();
+        let lit = match occlusion {
+            Some(strata) => {
+                let handle = g.import_acceleration_structure("scene", &tlas);
+                let settings = OcclusionSettings {
+                    strata,
+                    radius: f32::INFINITY,
+                    rotation: 0.0,
+                };
+                deferred
+                    .declare_occluded(
+                        &mut g,
+                        (SIZE, SIZE),
+                        (&scene, None),
+                        &objects,
+                        &ao,
+                        (&tlas, handle),
+                        settings,
+                    )?
+                    .0
+            }
+            None => deferred.declare(&mut g, (SIZE, SIZE), &scene, &objects, None),
+        };
+        g.output(lit, Output::Readback);
+        runner.run(g)?.rgba8(lit)
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn occlusion_on_the_plane_under_a_sphere_is_the_closed_form() {
+    let image = render(true, Some(16));
+    save_for_inspection("ambient-occlusion-deferred", &image);
+    let c = Vec3::from(CENTRE);
+    let (mut error, mut n, mut worst) = (0.0f32, 0, 0.0f32);
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            let p = plane_point(x, y);
+            // Where the sphere covers the plane (and a pixel around its
+            // silhouette), the pixel is the sphere's.
+            let across = Vec3::new(p.x - c.x, 0.0, p.z - c.z).length();
+            if across < RADIUS + 4.0 * 4.0 / SIZE as f32 {
+                continue;
+            }
+            let d = c.distance(p);
+            let exact = 1.0 - (RADIUS / d).powi(2) * (c.y - p.y) / d;
+            let gpu = f32::from(image.get_pixel(x, y).0[0]) / 255.0;
+            let e = (gpu - exact).abs();
+            error += e;
+            worst = worst.max(e);
+            n += 1;
+        }
+    }
+    let mean = error / n as f32;
+    eprintln!("ambient occlusion on {n} plane pixels: mean error {mean:.4}, worst {worst:.4}");
+    assert!(n > 2000, "{n}");
+    assert!(mean <= 0.01, "mean error {mean}");
+    assert!(worst <= 0.05, "worst error {worst}");
+}
+
+#[test]
+fn with_nothing_to_occlude_the_picture_is_the_unoccluded_one() {
+    let occluded = render(false, Some(4));
+    let plain = render(false, None);
+    assert!(occluded == plain, "occlusion changed an unoccluded picture");
+    // The plane under a constant ambient light of 1: white.
+    assert_eq!(plain.get_pixel(SIZE / 2, SIZE / 2).0, [255, 255, 255, 255]);
+}
+
+#[test]
+fn without_ray_queries_the_pass_is_a_typed_error() {
+    let desc = ContextDesc::default()
+        .validation(Validation::Sync)
+        .act_as_if_absent(Feature::RayQuery);
+    try_with_desc(desc, |ctx| {
+        match AmbientOcclusion::new(ctx) {
+            Err(lanterna::Error::MissingFeatures { missing, .. }) => {
+                assert!(missing.contains(Feature::RayQuery));
+            }
+            other => panic!("{other:?}"),
+        }
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn settings_out_of_range_are_refused() {
+    try_with_context(Validation::Sync, |ctx| {
+        let ao = AmbientOcclusion::new(ctx)?;
+        let (pv, pi) = plane(1.0, 0.0);
+        let positions: Vec<[f32; 3]> = pv.iter().map(|v| v.position.to_array()).collect();
+        let blas = AccelerationStructure::bottom_level(ctx, "plane", &positions, &pi, true)?;
+        let tlas = AccelerationStructure::top_level(
+            ctx,
+            "scene",
+            &[AccelerationInstance::new(&blas, Mat4::IDENTITY)],
+        )?;
+        for settings in [
+            OcclusionSettings {
+                strata: 0,
+                ..Default::default()
+            },
+            OcclusionSettings {
+                strata: 65,
+                ..Default::default()
+            },
+            OcclusionSettings {
+                radius: f32::NAN,
+                ..Default::default()
+            },
+            OcclusionSettings {
+                radius: -1.0,
+                ..Default::default()
+            },
+        ] {
+            let mut g = RenderGraph::new();
+            let info =
+                lanterna::graph::ImageInfo::new_2d(lanterna::vk::Format::R16G16B16A16_SFLOAT, 8, 8);
+            let (p, n) = (g.image("p", info), g.image("n", info));
+            let handle = g.import_acceleration_structure("scene", &tlas);
+            let e = ao
+                .declare(&mut g, (p, n), (&tlas, handle), settings)
+                .unwrap_err();
+            assert!(e.to_string().contains("strata"), "{e}");
+        }
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+}
