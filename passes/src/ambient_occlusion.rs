@@ -7,13 +7,14 @@
 //!
 //! A device without ray queries gets [`lanterna::Error::MissingFeatures`]
 //! from [`AmbientOcclusion::new`]; a caller that wants today's picture
-//! there draws without occlusion (the scene renderers will say so in one
-//! line).
+//! there draws without occlusion.
 
 use lanterna::graph::{BufferHandle, Dispatch, ImageHandle, ImageInfo, RenderGraph};
 use lanterna::{
     vk, AccelerationStructure, ComputePipeline, Context, Error, Feature, Result, ShaderModule,
 };
+
+use crate::temporal::Accumulation;
 
 /// The occlusion image's format (one float a pixel, 1 = unoccluded).
 pub const OCCLUSION_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
@@ -27,9 +28,25 @@ pub struct OcclusionSettings {
     /// How far an occluder counts (world units; `f32::INFINITY`: any
     /// distance, the closed form's).
     pub radius: f32,
-    /// Turns the pattern about the normal (radians): frames that
-    /// accumulate occlusion turn it each frame.
-    pub rotation: f32,
+    /// Shifts every sample in the unit square of the hemisphere's
+    /// parameters (wrapped; each in `[0, 1)`): frames that accumulate
+    /// shift it each frame ([`OcclusionSettings::for_frame`]).
+    pub offset: [f32; 2],
+}
+
+impl OcclusionSettings {
+    /// These settings with the offset of frame `frame` of an accumulation
+    /// (the Halton sequence in bases 2 and 3), so that the frames' samples
+    /// fill each stratum.
+    pub fn for_frame(self, frame: u32) -> Self {
+        OcclusionSettings {
+            offset: [
+                crate::temporal::halton(frame + 1, 2),
+                crate::temporal::halton(frame + 1, 3),
+            ],
+            ..self
+        }
+    }
 }
 
 impl Default for OcclusionSettings {
@@ -37,9 +54,27 @@ impl Default for OcclusionSettings {
         OcclusionSettings {
             strata: 8,
             radius: 1.0,
-            rotation: 0.0,
+            offset: [0.0, 0.0],
         }
     }
+}
+
+/// What a lighting pass traces its occlusion with
+/// ([`DeferredLighting::declare_occluded`](crate::lighting::DeferredLighting::declare_occluded)).
+#[derive(Debug, Clone, Copy)]
+pub struct Occluded<'a> {
+    /// The occlusion pass.
+    pub pass: &'a AmbientOcclusion,
+    /// The scene's top level, and its handle in this frame's graph
+    /// ([`RenderGraph::import_acceleration_structure`]).
+    pub tlas: (&'a AccelerationStructure, BufferHandle),
+    /// Rays and radius.
+    pub settings: OcclusionSettings,
+    /// Averages the frames since the last reset: the accumulation pass
+    /// and this frame's number since then (0 restarts it: give 0 when the
+    /// camera or the scene moved). Each frame shifts its rays
+    /// ([`OcclusionSettings::for_frame`]), so the average converges.
+    pub accumulate: Option<(&'a Accumulation, u32)>,
 }
 
 /// The most strata a side (4,096 rays a pixel).
@@ -89,13 +124,16 @@ impl AmbientOcclusion {
     ) -> Result<ImageHandle> {
         let ok = (1..=MAX_STRATA).contains(&settings.strata)
             && settings.radius > 0.0
-            && settings.rotation.is_finite();
+            && settings
+                .offset
+                .iter()
+                .all(|o| o.is_finite() && (0.0..1.0).contains(o));
         if !ok {
             return Err(Error::InvalidInput {
                 what: "ambient occlusion settings".into(),
                 why: format!(
-                    "{settings:?}: give 1 to {MAX_STRATA} strata, a positive radius and a \
-                     finite rotation"
+                    "{settings:?}: give 1 to {MAX_STRATA} strata, a positive radius and an \
+                     offset in [0, 1)²"
                 ),
             });
         }
@@ -106,14 +144,15 @@ impl AmbientOcclusion {
         } else {
             f32::MAX
         };
-        // The shader's Settings: size (vec2<u32>), strata, radius,
-        // rotation (20 bytes of push constants).
-        let mut push = Vec::with_capacity(20);
+        // The shader's Settings: size (vec2<u32>), strata, radius, offset
+        // (vec2<f32>, at 16): 24 bytes of push constants.
+        let mut push = Vec::with_capacity(24);
         for word in [w, h, settings.strata] {
             push.extend_from_slice(&word.to_le_bytes());
         }
-        push.extend_from_slice(&radius.to_le_bytes());
-        push.extend_from_slice(&settings.rotation.to_le_bytes());
+        for f in [radius, settings.offset[0], settings.offset[1]] {
+            push.extend_from_slice(&f.to_le_bytes());
+        }
         g.add_compute_pass("ray-traced occlusion").dispatch(
             Dispatch::new(&self.pipeline)
                 .trace("scene", tlas, tlas_handle)
@@ -124,5 +163,27 @@ impl AmbientOcclusion {
                 .groups_for(w, h),
         );
         Ok(out)
+    }
+
+    /// The occlusion `occluded` asks for of the G-buffer surfaces
+    /// `position` and `normal`: this frame's ([`AmbientOcclusion::declare`]),
+    /// or the running average of the frames since the last reset (its
+    /// history's current image, [`crate::temporal::HISTORY_FORMAT`], the
+    /// occlusion in r).
+    pub fn declare_for<'a>(
+        g: &mut RenderGraph<'a>,
+        gbuffer: (ImageHandle, ImageHandle),
+        occluded: Occluded<'a>,
+    ) -> Result<ImageHandle> {
+        let Some((accumulation, frame)) = occluded.accumulate else {
+            return occluded
+                .pass
+                .declare(g, gbuffer, occluded.tlas, occluded.settings);
+        };
+        let settings = occluded.settings.for_frame(frame);
+        let this_frame = occluded.pass.declare(g, gbuffer, occluded.tlas, settings)?;
+        Ok(accumulation
+            .declare(g, "occlusion history", this_frame, frame)
+            .current)
     }
 }

@@ -1,9 +1,10 @@
 enable wgpu_ray_query;
 // Ray-traced ambient occlusion of a G-buffer (issue 31): for each pixel
 // with a surface (position.w = 1), strata x strata cosine-weighted rays
-// about its normal, each through its stratum's centre turned by the
-// frame's rotation, traced up to `radius`; the fraction that escapes is
-// what the ambient term keeps (1 where there is no surface).
+// about its normal, one in each stratum of the unit square (its centre
+// shifted by the frame's offset, wrapped: frames that accumulate shift it
+// each frame), traced up to `radius`; the fraction that escapes is what
+// the ambient term keeps (1 where there is no surface).
 
 @group(0) @binding(0) var scene: acceleration_structure;
 @group(0) @binding(1) var gPosition: texture_2d<f32>;
@@ -14,8 +15,9 @@ struct Settings {
     size: vec2<u32>,
     strata: u32,
     radius: f32,
-    // Turns the pattern (radians), for frames that accumulate.
-    rotation: f32,
+    // Shifts every sample in the unit square (wrapped), for frames that
+    // accumulate.
+    offset: vec2<f32>,
 };
 var<immediate> settings: Settings;
 
@@ -40,10 +42,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var open = 0.0;
     for (var i = 0u; i < m; i++) {
         for (var j = 0u; j < m; j++) {
-            let u = (f32(i) + 0.5) / f32(m);
-            let v = (f32(j) + 0.5) / f32(m);
+            let u = fract((f32(i) + 0.5) / f32(m) + settings.offset.x);
+            let v = fract((f32(j) + 0.5) / f32(m) + settings.offset.y);
             let r = sqrt(u);
-            let phi = 6.28318530718 * v + settings.rotation;
+            let phi = 6.28318530718 * v;
             let d = t * (r * cos(phi)) + b * (r * sin(phi)) + n * sqrt(1.0 - u);
             var rq: ray_query;
             // 4: terminate on the first hit (occlusion needs any).

@@ -13,11 +13,12 @@ use lanterna::{
     AccelerationInstance, AccelerationStructure, ContextDesc, Feature, Indices, Mesh, Topology,
     Validation,
 };
-use lanterna_passes::ambient_occlusion::{AmbientOcclusion, OcclusionSettings};
+use lanterna_passes::ambient_occlusion::{AmbientOcclusion, Occluded, OcclusionSettings};
 use lanterna_passes::lighting::{
     Ambient, DeferredLighting, ForwardLighting, Instance, Material, SceneUniform, Specular,
 };
 use lanterna_passes::shapes::{plane, uv_sphere};
+use lanterna_passes::temporal::Accumulation;
 use lanterna_tests::{save_for_inspection, try_with_context, try_with_desc};
 
 const SIZE: u32 = 64;
@@ -52,8 +53,9 @@ fn plane_point(x: u32, y: u32) -> Vec3 {
 }
 
 /// Renders the scene (with the sphere, or the plane alone) with
-/// occlusion traced by `strata`² rays a pixel, or without occlusion.
-fn render(with_sphere: bool, occlusion: Option<u32>) -> image::RgbaImage {
+/// occlusion traced by `strata`² rays a pixel averaged over `frames`
+/// frames, or without occlusion; the last frame's picture.
+fn render(with_sphere: bool, occlusion: Option<(u32, u32)>) -> image::RgbaImage {
     try_with_context(Validation::Sync, |ctx| {
         let forward = ForwardLighting::new(ctx)?;
         let mut deferred = DeferredLighting::new(ctx)?;
@@ -108,40 +110,53 @@ fn render(with_sphere: bool, occlusion: Option<u32>) -> image::RgbaImage {
         }
         let tlas = AccelerationStructure::top_level(ctx, "scene", &instances)?;
         let ao = AmbientOcclusion::new(ctx)?;
+        let accumulation = Accumulation::new(ctx)?;
         let mut runner = GraphRunner::new(ctx)?;
-        let mut g = RenderGraph::new();
-        let lit = match occlusion {
-            Some(strata) => {
-                let handle = g.import_acceleration_structure("scene", &tlas);
-                let settings = OcclusionSettings {
-                    strata,
-                    radius: f32::INFINITY,
-                    rotation: 0.0,
-                };
-                deferred
-                    .declare_occluded(
-                        &mut g,
-                        (SIZE, SIZE),
-                        (&scene, None),
-                        &objects,
-                        &ao,
-                        (&tlas, handle),
-                        settings,
-                    )?
-                    .0
+        let frames = occlusion.map_or(1, |(_, frames)| frames);
+        let mut last = None;
+        for frame in 0..frames {
+            let mut g = RenderGraph::new();
+            let lit = match occlusion {
+                Some((strata, frames)) => {
+                    let handle = g.import_acceleration_structure("scene", &tlas);
+                    let occluded = Occluded {
+                        pass: &ao,
+                        tlas: (&tlas, handle),
+                        settings: OcclusionSettings {
+                            strata,
+                            radius: f32::INFINITY,
+                            offset: [0.0, 0.0],
+                        },
+                        accumulate: (frames > 1).then_some((&accumulation, frame)),
+                    };
+                    deferred
+                        .declare_occluded(&mut g, (SIZE, SIZE), (&scene, None), &objects, occluded)?
+                        .0
+                }
+                None => deferred.declare(&mut g, (SIZE, SIZE), &scene, &objects, None),
+            };
+            let read = frame + 1 == frames;
+            g.output(
+                lit,
+                if read {
+                    Output::Readback
+                } else {
+                    Output::Export(None)
+                },
+            );
+            let out = runner.run(g)?;
+            if read {
+                last = Some(out.rgba8(lit)?);
             }
-            None => deferred.declare(&mut g, (SIZE, SIZE), &scene, &objects, None),
-        };
-        g.output(lit, Output::Readback);
-        runner.run(g)?.rgba8(lit)
+        }
+        Ok(last.expect("one frame at least"))
     })
     .unwrap_or_else(|e| panic!("{e}"))
 }
 
-#[test]
-fn occlusion_on_the_plane_under_a_sphere_is_the_closed_form() {
-    let image = render(true, Some(16));
-    save_for_inspection("ambient-occlusion-deferred", &image);
+/// The mean and worst difference of the plane's pixels from the closed
+/// form, and how many pixels were compared.
+fn against_closed_form(image: &image::RgbaImage) -> (f32, f32, usize) {
     let c = Vec3::from(CENTRE);
     let (mut error, mut n, mut worst) = (0.0f32, 0, 0.0f32);
     for y in 0..SIZE {
@@ -162,16 +177,41 @@ fn occlusion_on_the_plane_under_a_sphere_is_the_closed_form() {
             n += 1;
         }
     }
-    let mean = error / n as f32;
-    eprintln!("ambient occlusion on {n} plane pixels: mean error {mean:.4}, worst {worst:.4}");
+    (error / n as f32, worst, n)
+}
+
+#[test]
+fn occlusion_on_the_plane_under_a_sphere_is_the_closed_form() {
+    let image = render(true, Some((16, 1)));
+    save_for_inspection("ambient-occlusion-deferred", &image);
+    let (mean, worst, n) = against_closed_form(&image);
+    eprintln!("256 rays a pixel, {n} plane pixels: mean error {mean:.4}, worst {worst:.4}");
     assert!(n > 2000, "{n}");
     assert!(mean <= 0.01, "mean error {mean}");
     assert!(worst <= 0.05, "worst error {worst}");
 }
 
 #[test]
+fn four_rays_a_frame_accumulated_over_64_frames_converge_to_the_closed_form() {
+    let one = render(true, Some((2, 1)));
+    let image = render(true, Some((2, 64)));
+    save_for_inspection("ambient-occlusion-accumulated", &image);
+    let (first, _, _) = against_closed_form(&one);
+    let (mean, worst, n) = against_closed_form(&image);
+    eprintln!(
+        "4 rays a frame: one frame {first:.4}; 64 frames accumulated: mean error {mean:.4}, \
+         worst {worst:.4} on {n} pixels"
+    );
+    assert!(mean <= 0.01, "mean error {mean} after 64 frames");
+    assert!(
+        mean < first / 2.0,
+        "accumulating did not converge: {first} -> {mean}"
+    );
+}
+
+#[test]
 fn with_nothing_to_occlude_the_picture_is_the_unoccluded_one() {
-    let occluded = render(false, Some(4));
+    let occluded = render(false, Some((4, 1)));
     let plain = render(false, None);
     assert!(occluded == plain, "occlusion changed an unoccluded picture");
     // The plane under a constant ambient light of 1: white.

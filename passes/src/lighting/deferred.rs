@@ -260,26 +260,24 @@ impl DeferredLighting {
     }
 
     /// [`DeferredLighting::declare`] with ray-traced ambient occlusion: the
-    /// G-buffer's surfaces traced in `tlas` (imported as `tlas_handle`) by
-    /// `occlusion` with `settings`, and the ambient term of the shading
-    /// (every ambient model's) multiplied by what reaches each pixel.
-    /// Returns the lit image and the occlusion image.
-    #[allow(clippy::too_many_arguments)]
+    /// G-buffer's surfaces traced as `occluded` says (this frame's rays,
+    /// or the average of the frames since the last reset), and the ambient
+    /// term of the shading (every ambient model's) multiplied by what
+    /// reaches each pixel. Returns the lit image and the occlusion image.
     pub fn declare_occluded<'a>(
         &'a self,
         graph: &mut RenderGraph<'a>,
         size: (u32, u32),
         (scene, irradiance): (&'a Buffer, Option<&'a Image>),
         objects: &[(&'a Mesh, &'a Buffer)],
-        occlusion: &'a crate::ambient_occlusion::AmbientOcclusion,
-        tlas: (
-            &'a lanterna::AccelerationStructure,
-            lanterna::graph::BufferHandle,
-        ),
-        settings: crate::ambient_occlusion::OcclusionSettings,
+        occluded: crate::ambient_occlusion::Occluded<'a>,
     ) -> Result<(ImageHandle, ImageHandle)> {
         let (targets, lit) = self.geometry(graph, size, scene, objects);
-        let ao = occlusion.declare(graph, (targets[0], targets[1]), tlas, settings)?;
+        let ao = crate::ambient_occlusion::AmbientOcclusion::declare_for(
+            graph,
+            (targets[0], targets[1]),
+            occluded,
+        )?;
         self.shade(
             graph,
             (&targets, lit),
