@@ -2,7 +2,7 @@
 //! G-buffer's world positions and normals and, for each pixel, traces
 //! cosine-weighted rays about the normal through a top-level acceleration
 //! structure; the fraction that escapes within a radius is what the
-//! ambient term keeps. [`DeferredLighting::declare_occluded`](crate::lighting::DeferredLighting::declare_occluded)
+//! ambient term keeps. [`DeferredLighting::declare_traced`](crate::lighting::DeferredLighting::declare_traced)
 //! multiplies the ambient term of every ambient model by it.
 //!
 //! A device without ray queries gets [`lanterna::Error::MissingFeatures`]
@@ -60,7 +60,7 @@ impl Default for OcclusionSettings {
 }
 
 /// What a lighting pass traces its occlusion with
-/// ([`DeferredLighting::declare_occluded`](crate::lighting::DeferredLighting::declare_occluded)).
+/// ([`DeferredLighting::declare_traced`](crate::lighting::DeferredLighting::declare_traced)).
 #[derive(Debug, Clone, Copy)]
 pub struct Occluded<'a> {
     /// The occlusion pass.

@@ -60,6 +60,7 @@ pub mod many_draws;
 pub mod mip_chain;
 pub mod occlusion;
 pub mod prefilter;
+pub mod shadows;
 pub mod shapes;
 pub mod skybox;
 pub mod temporal;

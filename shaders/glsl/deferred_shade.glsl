@@ -3,7 +3,8 @@
 // A specialized variant (LANTERNA_SPECIALIZED) has the scene's lights and
 // ambient model as constants; the material comes from the G-buffer. With
 // LANTERNA_OCCLUSION (deferred_shade_occluded.frag) the ambient term is
-// scaled by a ray-traced occlusion image.
+// scaled by a ray-traced occlusion image; with LANTERNA_SHADOWS
+// (deferred_shade_shadowed.frag) each light counts only where it is seen.
 
 #include "lighting.glsl"
 
@@ -17,6 +18,11 @@ layout(set = 1, binding = 6) uniform sampler gSampler;
 #ifdef LANTERNA_OCCLUSION
 // What of the ambient light reaches each pixel (ray_traced_occlusion.comp.wgsl).
 layout(set = 1, binding = 7) uniform texture2D occlusion;
+#endif
+#ifdef LANTERNA_SHADOWS
+// Which lights each pixel sees, as bits stored in a float
+// (ray_traced_shadows.comp.wgsl).
+layout(set = 1, binding = 8) uniform texture2D visibility;
 #endif
 
 layout(location = 0) in vec2 uv;
@@ -35,6 +41,9 @@ void main() {
     vec3 ambient = texelFetch(sampler2D(gAmbient, gSampler), p, 0).rgb;
 #ifdef LANTERNA_OCCLUSION
     ambient = ambient * texelFetch(sampler2D(occlusion, gSampler), p, 0).r;
+#endif
+#ifdef LANTERNA_SHADOWS
+    lightsSeen = uint(texelFetch(sampler2D(visibility, gSampler), p, 0).r);
 #endif
     vec3 emission = texelFetch(sampler2D(gEmission, gSampler), p, 0).rgb;
     vec3 c = shade(position.xyz, scene.eye.xyz - position.xyz, n, diffuse.rgb, specular.rgb, specular.a, ambient, emission, diffuse.a > 0.5);

@@ -160,6 +160,12 @@ vec3 lightTerm(vec3 worldPos, vec3 n, vec3 w, uint kind, vec3 position, vec3 col
 
 // The equation at `worldPos`; `toEye` points from it to the eye (any
 // length).
+#ifdef LANTERNA_SHADOWS
+// Which of the Scene block's lights this fragment sees (bit i: light i),
+// set by the shader before shade() (ray_traced_shadows.comp.wgsl).
+uint lightsSeen = 0xFFu;
+#endif
+
 vec3 shade(vec3 worldPos, vec3 toEye, vec3 n, vec3 mD, vec3 mS, float gamma, vec3 mA, vec3 mE,
     bool blinn) {
     vec3 w = normalize(toEye);
@@ -175,6 +181,11 @@ vec3 shade(vec3 worldPos, vec3 toEye, vec3 n, vec3 mD, vec3 mS, float gamma, vec
         if (kind == 0u) {
             position = normalize(position);
         }
+#ifdef LANTERNA_SHADOWS
+        if ((lightsSeen & (1u << i)) == 0u) {
+            continue;
+        }
+#endif
         sum = sum + lightTerm(worldPos, n, w, kind, position, light.color.rgb, light.color.a,
             normalize(light.direction.xyz), light.direction.w, light.params.x, mD, mS, gamma,
             blinn);

@@ -2,7 +2,6 @@
 //! ci/test's time), one module per subject. The release-mode soak test is a
 //! binary of its own (`--test soak`).
 
-mod ambient_occlusion;
 mod bindless;
 mod caches;
 mod context;
@@ -37,6 +36,7 @@ mod pipeline_errors;
 mod pipelines;
 mod profiling;
 mod ray_query;
+mod ray_traced_lighting;
 mod reflect_corpus;
 mod reflection;
 mod runner_lifetime;

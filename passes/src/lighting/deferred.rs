@@ -41,6 +41,27 @@ const NAMES: [&str; 6] = [
     "gEmission",
 ];
 
+/// What [`DeferredLighting::declare_traced`] traces: occlusion, shadows,
+/// either or both.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Traced<'a> {
+    /// Ray-traced ambient occlusion.
+    pub occlusion: Option<crate::ambient_occlusion::Occluded<'a>>,
+    /// Ray-traced hard shadows.
+    pub shadows: Option<crate::shadows::Shadowed<'a>>,
+}
+
+/// The images of [`DeferredLighting::declare_traced`].
+#[derive(Debug, Clone, Copy)]
+pub struct Lit {
+    /// The shaded picture (`R8G8B8A8_UNORM`).
+    pub lit: ImageHandle,
+    /// The occlusion it was shaded with, when traced.
+    pub occlusion: Option<ImageHandle>,
+    /// The lights' visibility it was shaded with, when traced.
+    pub visibility: Option<ImageHandle>,
+}
+
 /// A deferred shading shader compiled for one scene's lights and ambient
 /// model; see [`DeferredLighting::specialize`].
 #[derive(Debug, Clone)]
@@ -55,8 +76,11 @@ pub struct DeferredLighting {
     geometry_fs: ShaderModule,
     fullscreen_vs: ShaderModule,
     shade_fs: ShaderModule,
-    /// `deferred_shade_occluded.frag`: the ambient term times occlusion.
+    /// `deferred_shade_occluded.frag`, `_shadowed.frag`, `_traced.frag`:
+    /// the ambient term times occlusion, lights where seen, both.
     shade_occluded_fs: ShaderModule,
+    shade_shadowed_fs: ShaderModule,
+    shade_traced_fs: ShaderModule,
     many_fs: ShaderModule,
     fullscreen: Mesh,
     black_cube: Image,
@@ -87,6 +111,16 @@ impl DeferredLighting {
                 ctx,
                 "deferred_shade_occluded.frag",
                 s::DEFERRED_SHADE_OCCLUDED_FRAG,
+            )?,
+            shade_shadowed_fs: ShaderModule::new(
+                ctx,
+                "deferred_shade_shadowed.frag",
+                s::DEFERRED_SHADE_SHADOWED_FRAG,
+            )?,
+            shade_traced_fs: ShaderModule::new(
+                ctx,
+                "deferred_shade_traced.frag",
+                s::DEFERRED_SHADE_TRACED_FRAG,
             )?,
             many_fs: ShaderModule::new(ctx, "deferred_many.frag", s::DEFERRED_MANY_FRAG)?,
             fullscreen: Mesh::procedural(3, Topology::TRIANGLE_LIST),
@@ -255,37 +289,57 @@ impl DeferredLighting {
     ) -> ImageHandle {
         let (targets, lit) = self.geometry(graph, (width, height), scene, objects);
         let shade_fs = variant.map_or(&self.shade_fs, |v| &*v.fragment);
-        self.shade(graph, (&targets, lit), shade_fs, (scene, irradiance), None);
+        self.shade(
+            graph,
+            (&targets, lit),
+            shade_fs,
+            (scene, irradiance),
+            (None, None),
+        );
         lit
     }
 
-    /// [`DeferredLighting::declare`] with ray-traced ambient occlusion: the
-    /// G-buffer's surfaces traced as `occluded` says (this frame's rays,
-    /// or the average of the frames since the last reset), and the ambient
-    /// term of the shading (every ambient model's) multiplied by what
-    /// reaches each pixel. Returns the lit image and the occlusion image.
-    pub fn declare_occluded<'a>(
+    /// [`DeferredLighting::declare`] with ray tracing: ambient occlusion
+    /// (the ambient term of every ambient model times what reaches each
+    /// pixel; this frame's rays, or the average since the last reset) and
+    /// hard shadows (each light counted only where it is seen), either or
+    /// both. Returns the lit image and the occlusion and visibility images
+    /// traced.
+    pub fn declare_traced<'a>(
         &'a self,
         graph: &mut RenderGraph<'a>,
         size: (u32, u32),
         (scene, irradiance): (&'a Buffer, Option<&'a Image>),
         objects: &[(&'a Mesh, &'a Buffer)],
-        occluded: crate::ambient_occlusion::Occluded<'a>,
-    ) -> Result<(ImageHandle, ImageHandle)> {
+        traced: Traced<'a>,
+    ) -> Result<Lit> {
         let (targets, lit) = self.geometry(graph, size, scene, objects);
-        let ao = crate::ambient_occlusion::AmbientOcclusion::declare_for(
-            graph,
-            (targets[0], targets[1]),
-            occluded,
-        )?;
+        let gbuffer = (targets[0], targets[1]);
+        let occlusion = traced
+            .occlusion
+            .map(|o| crate::ambient_occlusion::AmbientOcclusion::declare_for(graph, gbuffer, o))
+            .transpose()?;
+        let visibility = traced
+            .shadows
+            .map(|s| s.pass.declare(graph, gbuffer, s.tlas, scene));
+        let shade_fs = match (occlusion.is_some(), visibility.is_some()) {
+            (true, true) => &self.shade_traced_fs,
+            (true, false) => &self.shade_occluded_fs,
+            (false, true) => &self.shade_shadowed_fs,
+            (false, false) => &self.shade_fs,
+        };
         self.shade(
             graph,
             (&targets, lit),
-            &self.shade_occluded_fs,
+            shade_fs,
             (scene, irradiance),
-            Some(ao),
+            (occlusion, visibility),
         );
-        Ok((lit, ao))
+        Ok(Lit {
+            lit,
+            occlusion,
+            visibility,
+        })
     }
 
     /// The shading pass: `shade_fs` over the G-buffer `targets` into
@@ -296,7 +350,7 @@ impl DeferredLighting {
         (targets, lit): (&[ImageHandle], ImageHandle),
         shade_fs: &'a ShaderModule,
         (scene, irradiance): (&'a Buffer, Option<&'a Image>),
-        occlusion: Option<ImageHandle>,
+        (occlusion, visibility): (Option<ImageHandle>, Option<ImageHandle>),
     ) {
         let declared = |name: &str| shade_fs.reflection().descriptor(name).is_some();
         let mut draw = lanterna::graph::Draw::new(&self.fullscreen_vs, shade_fs, &self.fullscreen)
@@ -311,6 +365,9 @@ impl DeferredLighting {
         }
         if let Some(ao) = occlusion {
             draw = draw.texture("occlusion", ao);
+        }
+        if let Some(seen) = visibility {
+            draw = draw.texture("visibility", seen);
         }
         graph
             .add_pass("deferred shading")

@@ -15,7 +15,7 @@ pub mod pbr_material;
 mod texture_slot;
 pub mod variant;
 
-pub use deferred::{DeferredLighting, DeferredVariant, PointLight, MAX_POINT_LIGHTS};
+pub use deferred::{DeferredLighting, DeferredVariant, Lit, PointLight, Traced, MAX_POINT_LIGHTS};
 pub use forward::{
     ForwardLighting, ForwardVariant, Instance, MaterialTextures, MaterialUniform, SceneUniform,
     TangentVertex, MAX_LIGHTS,

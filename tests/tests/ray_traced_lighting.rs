@@ -1,11 +1,13 @@
-//! Ray-traced ambient occlusion in the deferred lighting pass (issue 31),
-//! under synchronization validation: a plane under a sphere, lit only by
-//! a constant ambient light of 1 with an ambient reflection of 1, so each
-//! pixel of the shaded image is the occlusion the pass traced. On the
-//! plane it converges to the closed form: the sphere (radius r, centre c)
-//! lies above every point's horizon, so it hides the cosine-weighted
-//! fraction (r / d)² cos θ, d the distance to its centre and θ its angle
-//! from the normal.
+//! Ray-traced lighting in the deferred lighting pass (issue 31), under
+//! synchronization validation, on a plane under a sphere.
+//! - Ambient occlusion: lit only by a constant ambient light of 1 with an
+//!   ambient reflection of 1, each pixel of the shaded image is the
+//!   occlusion the pass traced. On the plane it converges to the closed
+//!   form: the sphere (radius r, centre c) lies above every point's
+//!   horizon, so it hides the cosine-weighted fraction (r / d)² cos θ, d
+//!   the distance to its centre and θ its angle from the normal.
+//! - Shadows: lit by one directional light, the plane is dark exactly
+//!   where a ray toward the light meets the sphere.
 
 use lanterna::glam::{Mat4, Vec3, Vec4};
 use lanterna::graph::{GraphRunner, Output, RenderGraph};
@@ -15,8 +17,10 @@ use lanterna::{
 };
 use lanterna_passes::ambient_occlusion::{AmbientOcclusion, Occluded, OcclusionSettings};
 use lanterna_passes::lighting::{
-    Ambient, DeferredLighting, ForwardLighting, Instance, Material, SceneUniform, Specular,
+    Ambient, DeferredLighting, ForwardLighting, Instance, Light, Material, SceneUniform, Specular,
+    Traced,
 };
+use lanterna_passes::shadows::{RayTracedShadows, Shadowed};
 use lanterna_passes::shapes::{plane, uv_sphere};
 use lanterna_passes::temporal::Accumulation;
 use lanterna_tests::{save_for_inspection, try_with_context, try_with_desc};
@@ -56,12 +60,26 @@ fn plane_point(x: u32, y: u32) -> Vec3 {
 /// occlusion traced by `strata`² rays a pixel averaged over `frames`
 /// frames, or without occlusion; the last frame's picture.
 fn render(with_sphere: bool, occlusion: Option<(u32, u32)>) -> image::RgbaImage {
+    render_lit(with_sphere, occlusion, None)
+}
+
+/// [`render`], lit by `light` (a directional light, traced for shadows)
+/// instead of the ambient light when given.
+fn render_lit(
+    with_sphere: bool,
+    occlusion: Option<(u32, u32)>,
+    light: Option<Vec3>,
+) -> image::RgbaImage {
     try_with_context(Validation::Sync, |ctx| {
         let forward = ForwardLighting::new(ctx)?;
         let mut deferred = DeferredLighting::new(ctx)?;
         deferred.set_cull(lanterna::vk::CullModeFlags::NONE);
         let white = Material {
-            diffuse: Vec3::ZERO,
+            diffuse: if light.is_some() {
+                Vec3::ONE
+            } else {
+                Vec3::ZERO
+            },
             specular: Vec3::ZERO,
             exponent: 1.0,
             ambient: Vec3::ONE,
@@ -72,8 +90,19 @@ fn render(with_sphere: bool, occlusion: Option<(u32, u32)>) -> image::RgbaImage 
         let uniform = SceneUniform::new(
             view_proj(),
             Vec3::new(0.0, 10.0, 0.0),
-            &[],
-            &Ambient::Constant(Vec3::ONE),
+            &light
+                .map(|toward| {
+                    vec![Light::Directional {
+                        toward,
+                        color: Vec3::ONE,
+                    }]
+                })
+                .unwrap_or_default(),
+            &Ambient::Constant(if light.is_some() {
+                Vec3::ZERO
+            } else {
+                Vec3::ONE
+            }),
         )?;
         let scene = forward.scene_buffer(ctx, &uniform)?;
         let (pv, pi) = plane(6.0, 0.0);
@@ -110,30 +139,36 @@ fn render(with_sphere: bool, occlusion: Option<(u32, u32)>) -> image::RgbaImage 
         }
         let tlas = AccelerationStructure::top_level(ctx, "scene", &instances)?;
         let ao = AmbientOcclusion::new(ctx)?;
+        let shadows = RayTracedShadows::new(ctx)?;
         let accumulation = Accumulation::new(ctx)?;
         let mut runner = GraphRunner::new(ctx)?;
         let frames = occlusion.map_or(1, |(_, frames)| frames);
         let mut last = None;
         for frame in 0..frames {
             let mut g = RenderGraph::new();
-            let lit = match occlusion {
-                Some((strata, frames)) => {
-                    let handle = g.import_acceleration_structure("scene", &tlas);
-                    let occluded = Occluded {
-                        pass: &ao,
-                        tlas: (&tlas, handle),
-                        settings: OcclusionSettings {
-                            strata,
-                            radius: f32::INFINITY,
-                            offset: [0.0, 0.0],
-                        },
-                        accumulate: (frames > 1).then_some((&accumulation, frame)),
-                    };
-                    deferred
-                        .declare_occluded(&mut g, (SIZE, SIZE), (&scene, None), &objects, occluded)?
-                        .0
-                }
-                None => deferred.declare(&mut g, (SIZE, SIZE), &scene, &objects, None),
+            let handle = g.import_acceleration_structure("scene", &tlas);
+            let traced = Traced {
+                occlusion: occlusion.map(|(strata, frames)| Occluded {
+                    pass: &ao,
+                    tlas: (&tlas, handle),
+                    settings: OcclusionSettings {
+                        strata,
+                        radius: f32::INFINITY,
+                        offset: [0.0, 0.0],
+                    },
+                    accumulate: (frames > 1).then_some((&accumulation, frame)),
+                }),
+                shadows: light.map(|_| Shadowed {
+                    pass: &shadows,
+                    tlas: (&tlas, handle),
+                }),
+            };
+            let lit = if occlusion.is_some() || light.is_some() {
+                deferred
+                    .declare_traced(&mut g, (SIZE, SIZE), (&scene, None), &objects, traced)?
+                    .lit
+            } else {
+                deferred.declare(&mut g, (SIZE, SIZE), &scene, &objects, None)
             };
             let read = frame + 1 == frames;
             g.output(
@@ -275,6 +310,62 @@ fn settings_out_of_range_are_refused() {
                 .unwrap_err();
             assert!(e.to_string().contains("strata"), "{e}");
         }
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn the_plane_is_dark_exactly_where_the_sphere_blocks_the_light() {
+    let toward = Vec3::new(1.0, 0.8, 0.5).normalize();
+    let lit = render_lit(true, None, Some(toward));
+    let unshadowed = render_lit(false, None, Some(toward));
+    save_for_inspection("ray-traced-shadow-deferred", &lit);
+    let c = Vec3::from(CENTRE);
+    let bright = (toward.y * 255.0).round() as u8;
+    let (mut shadowed, mut checked) = (0, 0);
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            let p = plane_point(x, y);
+            let across = Vec3::new(p.x - c.x, 0.0, p.z - c.z).length();
+            if across < RADIUS + 4.0 * 4.0 / SIZE as f32 {
+                continue; // the sphere's own pixels
+            }
+            // The ray toward the light passes the centre at this distance.
+            let to_centre = c - p;
+            let along = to_centre.dot(toward);
+            let miss = (to_centre - toward * along).length();
+            if along < 0.0 || (miss - RADIUS).abs() < 0.05 {
+                continue; // behind, or grazing the silhouette
+            }
+            let dark = miss < RADIUS;
+            let pixel = lit.get_pixel(x, y).0[0];
+            assert_eq!(
+                pixel,
+                if dark { 0 } else { bright },
+                "pixel ({x}, {y}) at {p}: {}",
+                if dark { "in shadow" } else { "lit" }
+            );
+            shadowed += usize::from(dark);
+            checked += 1;
+        }
+    }
+    eprintln!("shadows: {shadowed} of {checked} plane pixels in the sphere's shadow");
+    assert!(shadowed > 200 && checked > 2000, "{shadowed} of {checked}");
+    // Without the sphere nothing is shadowed: the plane is lit evenly.
+    assert_eq!(unshadowed.get_pixel(5, 5).0[0], bright);
+}
+
+#[test]
+fn without_ray_queries_the_shadow_pass_is_a_typed_error() {
+    let desc = ContextDesc::default()
+        .validation(Validation::Sync)
+        .act_as_if_absent(Feature::RayQuery);
+    try_with_desc(desc, |ctx| {
+        assert!(matches!(
+            RayTracedShadows::new(ctx),
+            Err(lanterna::Error::MissingFeatures { .. })
+        ));
         Ok(())
     })
     .unwrap_or_else(|e| panic!("{e}"));
