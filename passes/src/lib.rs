@@ -65,6 +65,7 @@ pub mod shapes;
 pub mod skybox;
 pub mod temporal;
 pub mod tonemap;
+pub mod traced_meshes;
 pub mod triangle;
 
 pub use deferred::Deferred;

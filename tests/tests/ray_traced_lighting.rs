@@ -11,10 +11,7 @@
 
 use lanterna::glam::{Mat4, Vec3, Vec4};
 use lanterna::graph::{GraphRunner, Output, RenderGraph};
-use lanterna::{
-    AccelerationInstance, AccelerationStructure, ContextDesc, Feature, Indices, Mesh, Topology,
-    Validation,
-};
+use lanterna::{AccelerationInstance, AccelerationStructure, ContextDesc, Feature, Validation};
 use lanterna_passes::ambient_occlusion::{AmbientOcclusion, Occluded, OcclusionSettings};
 use lanterna_passes::lighting::{
     Ambient, DeferredLighting, ForwardLighting, Instance, Light, Material, SceneUniform, Specular,
@@ -23,6 +20,7 @@ use lanterna_passes::lighting::{
 use lanterna_passes::shadows::{RayTracedShadows, Shadowed};
 use lanterna_passes::shapes::{plane, uv_sphere};
 use lanterna_passes::temporal::Accumulation;
+use lanterna_passes::traced_meshes::{TracedMeshes, TracedPart};
 use lanterna_tests::{save_for_inspection, try_with_context, try_with_desc};
 
 const SIZE: u32 = 64;
@@ -107,37 +105,15 @@ fn render_lit(
         let scene = forward.scene_buffer(ctx, &uniform)?;
         let (pv, pi) = plane(6.0, 0.0);
         let (sv, si) = uv_sphere(RADIUS, 96, 64);
-        let place = Instance::at(Vec3::from(CENTRE));
-        let plane_mesh = Mesh::new(
-            ctx,
-            "plane",
-            &pv,
-            Some(&Indices::U32(pi.clone())),
-            Topology::TRIANGLE_LIST,
-        )?
-        .with_instances(ctx, "plane", &[Instance::at(Vec3::ZERO)])?;
-        let sphere_mesh = Mesh::new(
-            ctx,
-            "sphere",
-            &sv,
-            Some(&Indices::U32(si.clone())),
-            Topology::TRIANGLE_LIST,
-        )?
-        .with_instances(ctx, "sphere", &[place])?;
-        let positions = |v: &[lanterna_passes::shapes::LitVertex]| -> Vec<[f32; 3]> {
-            v.iter().map(|v| v.position.to_array()).collect()
-        };
-        let plane_blas =
-            AccelerationStructure::bottom_level(ctx, "plane", &positions(&pv), &pi, true)?;
-        let sphere_blas =
-            AccelerationStructure::bottom_level(ctx, "sphere", &positions(&sv), &si, true)?;
-        let mut instances = vec![AccelerationInstance::new(&plane_blas, Mat4::IDENTITY)];
-        let mut objects = vec![(&plane_mesh, &material)];
+        let floor = [Instance::at(Vec3::ZERO)];
+        let ball = [Instance::at(Vec3::from(CENTRE))];
+        let mut parts: Vec<TracedPart<'_>> = vec![("plane", &pv, &pi, &floor)];
         if with_sphere {
-            instances.push(AccelerationInstance::new(&sphere_blas, place.matrix()));
-            objects.push((&sphere_mesh, &material));
+            parts.push(("sphere", &sv, &si, &ball));
         }
-        let tlas = AccelerationStructure::top_level(ctx, "scene", &instances)?;
+        let traced = TracedMeshes::new(ctx, &parts)?;
+        let objects: Vec<_> = traced.meshes().iter().map(|m| (m, &material)).collect();
+        let tlas = traced.tlas();
         let ao = AmbientOcclusion::new(ctx)?;
         let shadows = RayTracedShadows::new(ctx)?;
         let accumulation = Accumulation::new(ctx)?;
@@ -146,11 +122,11 @@ fn render_lit(
         let mut last = None;
         for frame in 0..frames {
             let mut g = RenderGraph::new();
-            let handle = g.import_acceleration_structure("scene", &tlas);
+            let handle = g.import_acceleration_structure("scene", tlas);
             let traced = Traced {
                 occlusion: occlusion.map(|(strata, frames)| Occluded {
                     pass: &ao,
-                    tlas: (&tlas, handle),
+                    tlas: (tlas, handle),
                     settings: OcclusionSettings {
                         strata,
                         radius: f32::INFINITY,
@@ -160,7 +136,7 @@ fn render_lit(
                 }),
                 shadows: light.map(|_| Shadowed {
                     pass: &shadows,
-                    tlas: (&tlas, handle),
+                    tlas: (tlas, handle),
                 }),
             };
             let lit = if occlusion.is_some() || light.is_some() {
