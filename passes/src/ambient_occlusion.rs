@@ -10,9 +10,7 @@
 //! there draws without occlusion.
 
 use lanterna::graph::{BufferHandle, Dispatch, ImageHandle, ImageInfo, RenderGraph};
-use lanterna::{
-    vk, AccelerationStructure, ComputePipeline, Context, Error, Feature, Result, ShaderModule,
-};
+use lanterna::{vk, AccelerationStructure, ComputePipeline, Context, Error, Result, ShaderModule};
 
 use crate::temporal::Accumulation;
 
@@ -90,18 +88,11 @@ pub struct AmbientOcclusion {
 impl AmbientOcclusion {
     /// The pass's pipeline; [`Error::MissingFeatures`] without ray queries.
     pub fn new(ctx: &Context) -> Result<Self> {
-        if !ctx.features().contains(Feature::RayQuery) {
-            return Err(Error::MissingFeatures {
-                device: ctx.device_info().name.clone(),
-                missing: Feature::RayQuery.into(),
-            });
-        }
-        let module = ShaderModule::new(
+        let (module, pipeline) = crate::ray_query::ray_query_pipeline(
             ctx,
             "ray_traced_occlusion.comp.wgsl",
             lanterna_shaders::RAY_TRACED_OCCLUSION_COMP_WGSL,
         )?;
-        let pipeline = ComputePipeline::new(ctx, "ray-traced occlusion", &module)?;
         Ok(AmbientOcclusion {
             pipeline,
             _module: module,

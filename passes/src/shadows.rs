@@ -10,10 +10,7 @@
 //! from [`RayTracedShadows::new`].
 
 use lanterna::graph::{BufferHandle, Dispatch, ImageHandle, ImageInfo, RenderGraph};
-use lanterna::{
-    vk, AccelerationStructure, Buffer, ComputePipeline, Context, Error, Feature, Result,
-    ShaderModule,
-};
+use lanterna::{vk, AccelerationStructure, Buffer, ComputePipeline, Context, Result, ShaderModule};
 
 /// The visibility image's format: per pixel, the bits of the lights it
 /// sees (bit i: light i), as a float.
@@ -37,20 +34,13 @@ pub struct Shadowed<'a> {
 }
 
 impl RayTracedShadows {
-    /// The pass's pipeline; [`Error::MissingFeatures`] without ray queries.
+    /// The pass's pipeline; [`lanterna::Error::MissingFeatures`] without ray queries.
     pub fn new(ctx: &Context) -> Result<Self> {
-        if !ctx.features().contains(Feature::RayQuery) {
-            return Err(Error::MissingFeatures {
-                device: ctx.device_info().name.clone(),
-                missing: Feature::RayQuery.into(),
-            });
-        }
-        let module = ShaderModule::new(
+        let (module, pipeline) = crate::ray_query::ray_query_pipeline(
             ctx,
             "ray_traced_shadows.comp.wgsl",
             lanterna_shaders::RAY_TRACED_SHADOWS_COMP_WGSL,
         )?;
-        let pipeline = ComputePipeline::new(ctx, "ray-traced shadows", &module)?;
         Ok(RayTracedShadows {
             pipeline,
             _module: module,
