@@ -12,6 +12,7 @@ mod faults;
 mod features;
 mod fuzz_cases;
 mod glsl;
+mod gpu_building_blocks;
 mod gpu_driven;
 mod graph_async;
 mod graph_gpu;
