@@ -107,7 +107,10 @@ pub use memory::{
 };
 pub use mesh::{IndexBuffer, Indices, Mesh, Primitive, Topology};
 pub use mesh_pool::{MeshPool, MeshSlice, MAX_POOL_ELEMENTS};
-pub use pipeline::{Blend, ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache};
+pub use pipeline::{
+    Blend, ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, HitGroup, PipelineCache,
+    RayTracingPipeline, RayTracingPipelineDesc,
+};
 pub use shader::{ShaderModule, Stage};
 pub use target::{RenderTarget, COLOR_FORMAT, DEPTH_FORMAT};
 pub use vertex::{Vertex, VertexBinding, VertexLayout};

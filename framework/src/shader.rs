@@ -74,10 +74,22 @@ impl ShaderModule {
     /// truncated or unsupported module is an [`Error::Reflect`](crate::Error::Reflect) naming
     /// `name`; a module whose capabilities need a feature the context lacks
     /// (a runtime descriptor array without descriptor indexing, say) is an
-    /// [`Error::ShaderNeedsFeature`](crate::Error::ShaderNeedsFeature).
+    /// [`Error::ShaderNeedsFeature`](crate::Error::ShaderNeedsFeature); one
+    /// whose capabilities need a feature Lanterna never enables (64-bit
+    /// floats, say) is an [`Error::UnsupportedCapability`](crate::Error::UnsupportedCapability).
     /// Nothing reaches the driver then.
     pub fn new(ctx: &Context, name: &str, words: &[u32]) -> Result<Self> {
         let reflection = reflect::reflect_entry(words, name)?;
+        if let Some((capability, needs)) = reflect::capabilities(words)
+            .into_iter()
+            .find_map(crate::Feature::never_enabled)
+        {
+            return Err(crate::Error::UnsupportedCapability {
+                module: name.to_string(),
+                capability,
+                needs,
+            });
+        }
         if let Some((capability, feature)) = reflect::needed_features(words)
             .into_iter()
             .find(|(_, f)| !ctx.features().contains(*f))

@@ -15,6 +15,15 @@ pub enum ShaderStage {
     Fragment,
     /// Compute shader (`.comp`).
     Compute,
+    /// Ray-generation shader of a ray-tracing pipeline (`.rgen.wgsl`; WGSL
+    /// only: naga's GLSL front end has no ray-tracing stages).
+    RayGeneration,
+    /// Miss shader of a ray-tracing pipeline (`.rmiss.wgsl`).
+    Miss,
+    /// Closest-hit shader of a ray-tracing pipeline (`.rchit.wgsl`).
+    ClosestHit,
+    /// Any-hit shader of a ray-tracing pipeline (`.rahit.wgsl`).
+    AnyHit,
 }
 
 impl ShaderStage {
@@ -34,18 +43,48 @@ impl ShaderStage {
             phase: CompilePhase::Include,
             line: None,
             column: None,
-            message: "the file's extension names no stage: use .vert, .frag or .comp".into(),
+            message: "the file's extension names no stage: use .vert, .frag or .comp (or .rgen, .rmiss, .rchit, .rahit for WGSL)".into(),
         })
     }
 
-    /// The stage a file extension names: `vert`, `frag` or `comp`.
+    /// The stage a file extension names: `vert`, `frag` or `comp`, and
+    /// glslang's `rgen`, `rmiss`, `rchit` and `rahit` for the ray-tracing
+    /// stages (WGSL only).
     pub fn from_extension(ext: &str) -> Option<Self> {
         match ext {
             "vert" => Some(ShaderStage::Vertex),
             "frag" => Some(ShaderStage::Fragment),
             "comp" => Some(ShaderStage::Compute),
+            "rgen" => Some(ShaderStage::RayGeneration),
+            "rmiss" => Some(ShaderStage::Miss),
+            "rchit" => Some(ShaderStage::ClosestHit),
+            "rahit" => Some(ShaderStage::AnyHit),
             _ => None,
         }
+    }
+
+    /// The file extension that names it (`vert`, ..., `rahit`).
+    pub fn extension(self) -> &'static str {
+        match self {
+            ShaderStage::Vertex => "vert",
+            ShaderStage::Fragment => "frag",
+            ShaderStage::Compute => "comp",
+            ShaderStage::RayGeneration => "rgen",
+            ShaderStage::Miss => "rmiss",
+            ShaderStage::ClosestHit => "rchit",
+            ShaderStage::AnyHit => "rahit",
+        }
+    }
+
+    /// Whether it is a stage of a ray-tracing pipeline.
+    pub fn is_ray_tracing(self) -> bool {
+        matches!(
+            self,
+            ShaderStage::RayGeneration
+                | ShaderStage::Miss
+                | ShaderStage::ClosestHit
+                | ShaderStage::AnyHit
+        )
     }
 
     pub(crate) fn to_naga(self) -> naga::ShaderStage {
@@ -53,6 +92,10 @@ impl ShaderStage {
             ShaderStage::Vertex => naga::ShaderStage::Vertex,
             ShaderStage::Fragment => naga::ShaderStage::Fragment,
             ShaderStage::Compute => naga::ShaderStage::Compute,
+            ShaderStage::RayGeneration => naga::ShaderStage::RayGeneration,
+            ShaderStage::Miss => naga::ShaderStage::Miss,
+            ShaderStage::ClosestHit => naga::ShaderStage::ClosestHit,
+            ShaderStage::AnyHit => naga::ShaderStage::AnyHit,
         }
     }
 }
@@ -315,6 +358,20 @@ pub(crate) fn parse_validate(
 ) -> Result<(naga::Module, naga::valid::ModuleInfo), Vec<CompileError>> {
     let source = expanded.text.as_str();
     let fail = fail_at(expanded, stage, name);
+    if stage.is_ray_tracing() {
+        return Err(vec![CompileError {
+            name: name.to_string(),
+            stage,
+            phase: CompilePhase::Parse,
+            line: None,
+            column: None,
+            message: format!(
+                "naga's GLSL front end has no {stage:?} stage: write the shader in WGSL \
+                 (NAME.{}.wgsl) or compile it with glslc",
+                stage.extension()
+            ),
+        }]);
+    }
     let plain = crate::binding_arrays::drop_nonuniform(source);
     let parsed = plain.as_deref().unwrap_or(source);
     let mut frontend = naga::front::glsl::Frontend::default();
@@ -378,7 +435,13 @@ pub(crate) fn write_spirv(
     stage: ShaderStage,
 ) -> Result<Vec<u32>, String> {
     let mut spv_options = naga::back::spv::Options {
-        lang_version: SPIRV_VERSION,
+        // VK_KHR_ray_tracing_pipeline's modules are SPIR-V 1.4 (its
+        // VK_KHR_spirv_1_4 dependency); every other stage stays at 1.3.
+        lang_version: if stage.is_ray_tracing() {
+            (1, 4)
+        } else {
+            SPIRV_VERSION
+        },
         ..Default::default()
     };
     spv_options

@@ -45,7 +45,7 @@ pub fn compile_wgsl(
                 CompilePhase::Validate,
                 None,
                 format!(
-                    "its entry point main is a {:?} shader, not a {stage:?} one: name the file for its stage (.vert.wgsl, .frag.wgsl, .comp.wgsl)",
+                    "its entry point main is a {:?} shader, not a {stage:?} one: name the file for its stage (.vert.wgsl, .frag.wgsl, .comp.wgsl, .rgen.wgsl, .rmiss.wgsl, .rchit.wgsl, .rahit.wgsl)",
                     e.stage
                 ),
             ))

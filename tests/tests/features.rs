@@ -33,6 +33,9 @@ fn lavapipe_features(driver_name: &str, driver_info: &str) -> Option<Features> {
             Feature::SamplerAnisotropy,
             Feature::ListRestart,
             Feature::DrawParameters,
+            // shaderInt64: llvmpipe has had it since Mesa 20 (added to
+            // this list later, not measured again on 22.3.6).
+            Feature::Int64,
         ]));
     }
     None

@@ -139,7 +139,13 @@ pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static
                 written_img[target][level as usize] = true;
             }
             2 => {
-                // Compute: storage reads and one write (image or buffer).
+                // Compute: storage reads and one write (image or buffer);
+                // every third a ray-tracing pipeline's (its own stage).
+                let shader = if p % 3 == 0 {
+                    ShaderUse::RayTracing
+                } else {
+                    ShaderUse::Compute
+                };
                 let mut b = g.add_compute_pass(&name);
                 if lane() {
                     b = b.on_async_queue();
@@ -152,9 +158,9 @@ pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static
                             // Buffer 2 stands for an acceleration
                             // structure: traced, and refitted below.
                             let read = if k == 2 {
-                                Access::AccelerationRead(ShaderUse::Compute)
+                                Access::AccelerationRead(shader)
                             } else {
-                                Access::StorageRead(ShaderUse::Compute)
+                                Access::StorageRead(shader)
                             };
                             b = b.access(buffers[k], read, None);
                         }
@@ -162,28 +168,24 @@ pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static
                         let i = rng.below(images.len() - 1);
                         if written_img[i].iter().all(|&w| w) {
                             read.push(i);
-                            b = b.access(
-                                images[i].handle,
-                                Access::Sampled(ShaderUse::Compute),
-                                None,
-                            );
+                            b = b.access(images[i].handle, Access::Sampled(shader), None);
                         }
                     }
                 }
                 if let Some(h) = history.filter(|_| rng.chance(50)) {
                     b = b
-                        .access(h.previous, Access::StorageRead(ShaderUse::Compute), None)
-                        .access(h.current, Access::StorageWrite(ShaderUse::Compute), None);
+                        .access(h.previous, Access::StorageRead(shader), None)
+                        .access(h.current, Access::StorageWrite(shader), None);
                 } else if rng.chance(50) || read.len() + 1 >= images.len() {
                     let k = rng.below(buffers.len());
                     let access = if written_buf[k] && rng.chance(50) {
                         if k == 2 {
                             Access::AccelerationBuild
                         } else {
-                            Access::StorageReadWrite(ShaderUse::Compute)
+                            Access::StorageReadWrite(shader)
                         }
                     } else {
-                        Access::StorageWrite(ShaderUse::Compute)
+                        Access::StorageWrite(shader)
                     };
                     b = b.access(buffers[k], access, None);
                     written_buf[k] = true;
@@ -195,7 +197,7 @@ pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static
                     let level = rng.below(images[i].info.mip_levels as usize) as u32;
                     b = b.access(
                         images[i].handle,
-                        Access::StorageWrite(ShaderUse::Compute),
+                        Access::StorageWrite(shader),
                         Some(ImageRange::mip(level, &images[i].info)),
                     );
                     written_img[i][level as usize] = true;

@@ -38,6 +38,7 @@ mod pipelines;
 mod profiling;
 mod ray_query;
 mod ray_traced_lighting;
+mod ray_tracing_pipeline;
 mod reflect_corpus;
 mod reflection;
 mod runner_lifetime;

@@ -25,6 +25,11 @@ pub struct AccelerationInstance {
     pub custom_index: u32,
     /// The mask a ray's cull mask is ANDed with (0xff: every ray).
     pub mask: u8,
+    /// The hit group its hits run in a ray-tracing pipeline: its record
+    /// offset in the shader binding table's hit region, to which a trace
+    /// adds its own offset (and the geometry index times its stride);
+    /// 24 bits. Ray queries ignore it.
+    pub hit_group: u32,
 }
 
 impl AccelerationInstance {
@@ -35,6 +40,7 @@ impl AccelerationInstance {
             transform,
             custom_index: 0,
             mask: 0xff,
+            hit_group: 0,
         }
     }
 }
@@ -209,7 +215,7 @@ pub(crate) fn instance_bytes(instances: &[AccelerationInstance]) -> Vec<u8> {
                 transform: vk::TransformMatrixKHR { matrix },
                 instance_custom_index_and_mask: vk::Packed24_8::new(i.custom_index, i.mask),
                 instance_shader_binding_table_record_offset_and_flags: vk::Packed24_8::new(
-                    0,
+                    i.hit_group,
                     vk::GeometryInstanceFlagsKHR::TRIANGLE_FACING_CULL_DISABLE.as_raw() as u8,
                 ),
                 acceleration_structure_reference: vk::AccelerationStructureReferenceKHR {
@@ -448,6 +454,9 @@ fn instances_problem(instances: &[AccelerationInstance]) -> Option<String> {
         }
         if i.custom_index >= 1 << 24 {
             return Some(format!("instance {k}'s custom index is past 24 bits"));
+        }
+        if i.hit_group >= 1 << 24 {
+            return Some(format!("instance {k}'s hit group is past 24 bits"));
         }
         if i.blas.level() != AccelerationLevel::Bottom {
             return Some(format!(

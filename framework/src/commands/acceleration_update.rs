@@ -81,9 +81,11 @@ impl AccelerationStructure {
                     "instance {k} places another bottom level than it did: a refit keeps them"
                 )));
             }
-            if !new.transform.is_finite() || new.custom_index >= 1 << 24 {
+            if !new.transform.is_finite() || new.custom_index >= 1 << 24 || new.hit_group >= 1 << 24
+            {
                 return Err(fail(format!(
-                    "instance {k}'s transform is not finite or its custom index is past 24 bits"
+                    "instance {k}'s transform is not finite or its custom index or hit group \
+                     is past 24 bits"
                 )));
             }
         }

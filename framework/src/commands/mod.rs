@@ -7,7 +7,7 @@ use ash::vk;
 
 use crate::context::Shared;
 use crate::memory::Image;
-use crate::pipeline::ComputePipeline;
+use crate::pipeline::{ComputePipeline, RayTracingPipeline};
 
 /// Where an image or a buffer stands for synchronization: its layout
 /// (ignored for buffers) and the last stage and access that touched it.
@@ -197,6 +197,25 @@ impl<'a> Recorder<'a> {
             )
         };
         Compute {
+            rec: self,
+            pipeline,
+        }
+    }
+
+    /// Binds ray-tracing `pipeline`; the scope binds its sets, pushes and
+    /// traces rays.
+    pub fn ray_tracing<'r>(&'r mut self, pipeline: &'r RayTracingPipeline) -> Tracing<'r, 'a> {
+        // Push constants pushed here may overlap the graphics pipeline's.
+        self.graphics.forget_push();
+        // SAFETY: recording outside a render pass; the pipeline outlives it.
+        unsafe {
+            self.device().cmd_bind_pipeline(
+                self.cmd,
+                vk::PipelineBindPoint::RAY_TRACING_KHR,
+                pipeline.raw(),
+            )
+        };
+        Tracing {
             rec: self,
             pipeline,
         }
@@ -412,6 +431,8 @@ mod copies;
 mod mipmaps;
 pub use mipmaps::mip_count;
 mod oneshot;
+mod ray_tracing;
+pub use ray_tracing::Tracing;
 mod rendering;
 mod state;
 mod transfer;

@@ -213,13 +213,26 @@ pub(crate) unsafe extern "system" fn callback(
         let (data, log) = unsafe { (&*data, &*(user_data as *const ValidationLog)) };
         let id = cstr_or_empty(data.p_message_id_name);
         let text = cstr_or_empty(data.p_message);
-        log.record(ValidationMessage {
-            severity: Severity::from_vk(severity),
-            id,
-            text,
-        });
+        let severity = demoted(Severity::from_vk(severity), &id, &text);
+        log.record(ValidationMessage { severity, id, text });
     });
     vk::FALSE
+}
+
+/// A driver's remark on a valid module, which is no problem of the
+/// program's, kept as information rather than a warning. One so far:
+/// Mesa's SPIR-V parser (`vk_nir.c`) warns "Location must be on input,
+/// output, uniform, sampler or image variable" for ray payloads and
+/// callable data that glslang decorates with their GLSL `location`, which
+/// SPV_KHR_ray_tracing allows and spirv-val accepts.
+pub(crate) fn demoted(severity: Severity, id: &str, text: &str) -> Severity {
+    let mesa_payload_location = (id.contains("vk_nir.c") || text.contains("vk_nir.c"))
+        && text.contains("Location must be on input, output, uniform, sampler or image variable");
+    if severity == Severity::Warning && mesa_payload_location {
+        Severity::Info
+    } else {
+        severity
+    }
 }
 
 fn cstr_or_empty(ptr: *const std::ffi::c_char) -> String {
@@ -257,5 +270,26 @@ impl Validation {
             None if cfg!(debug_assertions) => Validation::On,
             None => Validation::Off,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_mesas_payload_location_remark_is_demoted() {
+        let text = "../src/vulkan/runtime/vk_nir.c:58: SPIR-V offset 264: SPIR-V WARNING:\n    \
+                    Location must be on input, output, uniform, sampler or image variable";
+        assert_eq!(demoted(Severity::Warning, "", text), Severity::Info);
+        assert_eq!(demoted(Severity::Error, "", text), Severity::Error);
+        let other = "../src/vulkan/runtime/vk_nir.c:58: SPIR-V WARNING: something else";
+        assert_eq!(demoted(Severity::Warning, "", other), Severity::Warning);
+        let layer = "Location must be on input, output, uniform, sampler or image variable";
+        assert_eq!(
+            demoted(Severity::Warning, "VUID-x", layer),
+            Severity::Warning,
+            "the layer's own message stays a warning"
+        );
     }
 }

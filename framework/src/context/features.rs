@@ -63,11 +63,14 @@ pub enum Feature {
     /// shaders (Vulkan 1.1's `shaderDrawParameters`), which batched
     /// indirect draws index their rows by.
     DrawParameters,
+    /// 64-bit integers in shaders (`shaderInt64`): the address arithmetic
+    /// of buffer references, 64-bit atomics' operands.
+    Int64,
 }
 
 impl Feature {
     /// Every feature, in a fixed order (the order sets list them in).
-    pub const ALL: [Feature; 14] = [
+    pub const ALL: [Feature; 15] = [
         Feature::DescriptorIndexing,
         Feature::BufferDeviceAddress,
         Feature::MultiDrawIndirect,
@@ -82,6 +85,7 @@ impl Feature {
         Feature::RayTracingPipeline,
         Feature::DescriptorBuffer,
         Feature::DrawParameters,
+        Feature::Int64,
     ];
 
     /// The feature's name in messages and in `LANTERNA_ABSENT_FEATURES`,
@@ -102,6 +106,7 @@ impl Feature {
             Feature::RayTracingPipeline => "ray-tracing-pipeline",
             Feature::DescriptorBuffer => "descriptor-buffer",
             Feature::DrawParameters => "draw-parameters",
+            Feature::Int64 => "int64",
         }
     }
 
@@ -133,6 +138,7 @@ impl Feature {
             Feature::RayTracingPipeline => "VK_KHR_ray_tracing_pipeline rayTracingPipeline",
             Feature::DescriptorBuffer => "VK_EXT_descriptor_buffer descriptorBuffer",
             Feature::DrawParameters => "Vulkan 1.1 shaderDrawParameters",
+            Feature::Int64 => "shaderInt64",
         }
     }
 
@@ -169,11 +175,34 @@ impl Feature {
         }
     }
 
+    /// For a SPIR-V capability that needs a device feature Lanterna never
+    /// enables: the capability's name and that feature, as Vulkan names it.
+    /// A module declaring one is refused before the driver sees it.
+    pub fn never_enabled(capability: u32) -> Option<(&'static str, &'static str)> {
+        Some(match capability {
+            9 => ("Float16", "Vulkan 1.2 shaderFloat16"),
+            10 => ("Float64", "shaderFloat64"),
+            12 => ("Int64Atomics", "Vulkan 1.2 shaderBufferInt64Atomics"),
+            22 => ("Int16", "shaderInt16"),
+            39 => ("Int8", "Vulkan 1.2 shaderInt8"),
+            5336 => (
+                "RayTracingPositionFetchKHR",
+                "VK_KHR_ray_tracing_position_fetch rayTracingPositionFetch",
+            ),
+            5391 => (
+                "RayQueryPositionFetchKHR",
+                "VK_KHR_ray_tracing_position_fetch rayTracingPositionFetch",
+            ),
+            _ => return None,
+        })
+    }
+
     /// The feature a SPIR-V capability needs enabled, with the
     /// capability's name, for those capabilities that need one of Lanterna's
     /// features (others need none, or a feature Lanterna does not enable).
     pub fn of_capability(capability: u32) -> Option<(&'static str, Feature)> {
         Some(match capability {
+            11 => ("Int64", Feature::Int64),
             4427 => ("DrawParameters", Feature::DrawParameters),
             4472 => ("RayQueryKHR", Feature::RayQuery),
             4479 => ("RayTracingKHR", Feature::RayTracingPipeline),
@@ -417,6 +446,7 @@ impl FeatureChain {
             sampler_anisotropy: on(Feature::SamplerAnisotropy),
             multi_draw_indirect: on(Feature::MultiDrawIndirect),
             draw_indirect_first_instance: on(Feature::MultiDrawIndirect),
+            shader_int64: on(Feature::Int64),
             ..Default::default()
         };
         (chain, core)
@@ -507,6 +537,7 @@ impl FeatureChain {
                 t(self.descriptor_buffer.descriptor_buffer),
             ),
             (Feature::DrawParameters, t(self.v11.shader_draw_parameters)),
+            (Feature::Int64, t(core.shader_int64)),
         ];
         bits.into_iter()
             .filter(|(_, on)| *on)

@@ -194,4 +194,40 @@ pub enum InterfaceError {
         /// `maxPushConstantsSize`.
         limit: u32,
     },
+    /// A ray-tracing pipeline asked to nest traces deeper than the device
+    /// allows (or not at all: depth 0).
+    #[error(
+        "ray-tracing pipeline '{pipeline}': a recursion depth of {depth} was asked for, and the \
+         device ({device}) takes 1 to {limit}: trace secondary rays from the ray-generation \
+         shader in a loop instead of from hit shaders"
+    )]
+    RecursionDepth {
+        /// The pipeline.
+        pipeline: String,
+        /// The depth asked for.
+        depth: u32,
+        /// The device's name.
+        device: String,
+        /// `maxRayRecursionDepth`.
+        limit: u32,
+    },
+    /// A trace of more rays than the device launches at once.
+    #[error(
+        "ray-tracing pipeline '{pipeline}': a trace of {size:?} rays is past the device's \
+         ({device}) limits ({max_size:?} in each dimension, {max_invocations} in all): split \
+         it into several traces"
+    )]
+    TraceSize {
+        /// The pipeline.
+        pipeline: String,
+        /// The trace's width, height and depth.
+        size: [u32; 3],
+        /// The device's name.
+        device: String,
+        /// The most rays in each dimension (`maxComputeWorkGroupCount` ×
+        /// `maxComputeWorkGroupSize`).
+        max_size: [u64; 3],
+        /// `maxRayDispatchInvocationCount`.
+        max_invocations: u32,
+    },
 }

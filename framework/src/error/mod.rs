@@ -99,6 +99,21 @@ pub enum Error {
         device: String,
     },
 
+    /// A shader declares a capability whose device feature Lanterna never
+    /// enables.
+    #[error(
+        "shader '{module}' declares the SPIR-V capability {capability}, which needs {needs}: \
+         Lanterna does not enable that feature; rewrite the shader without it"
+    )]
+    UnsupportedCapability {
+        /// The module's name.
+        module: String,
+        /// The capability, as SPIR-V names it.
+        capability: &'static str,
+        /// The device feature it needs, as Vulkan names it.
+        needs: &'static str,
+    },
+
     /// A Vulkan call failed.
     #[error("{call} failed: {result:?}")]
     Vulkan {

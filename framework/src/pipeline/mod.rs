@@ -20,6 +20,7 @@
 //! # }
 //! ```
 
+mod binding_table;
 mod cache;
 mod compute;
 mod create;
@@ -27,6 +28,7 @@ mod interface;
 mod layout;
 mod limits;
 mod objects;
+mod ray_tracing;
 mod specialize;
 
 use std::sync::Arc;
@@ -34,9 +36,11 @@ use std::sync::Arc;
 use ash::vk;
 
 pub use crate::reflect::SpecValue;
+pub use binding_table::{RayTracingProperties, ShaderBindingTable, TableLayout, TableRegion};
 pub use cache::{PipelineCache, DEFAULT_PIPELINE_LIMIT};
 pub use compute::ComputePipeline;
 pub use layout::{LayoutBinding, PushRange, ResourceLayout, HEAP_CAPACITY};
+pub use ray_tracing::{HitGroup, RayTracingPipeline, RayTracingPipelineDesc};
 pub use specialize::{SpecKey, Specialization, SpecializeError};
 
 use crate::context::{Context, Shared};

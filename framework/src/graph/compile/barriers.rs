@@ -144,7 +144,11 @@ fn barrier_for(s: &SubState, need: &Need, is_image: bool) -> Option<Key> {
         }
         return None;
     }
-    if written && !s.visible.contains(need.stage) {
+    // A layout transition by a read since the last write is a write too:
+    // a reader in another stage waits for it (a compute read's transition
+    // to GENERAL, then a ray-tracing read in GENERAL).
+    let transitioned = s.transition_chain != vk::PipelineStageFlags2::NONE;
+    if (written || transitioned) && !s.visible.contains(need.stage) {
         return Some((
             s.write_stage | s.transition_chain,
             s.write_access,
@@ -289,8 +293,10 @@ pub fn compute(
             if key.is_some_and(|k| k.6.is_some()) && !need.writes {
                 // On this queue the data arrived with the acquire, ordered
                 // before this use's stages only: later readers chain
-                // through them, as after a layout transition.
+                // through them, as after a layout transition; what the
+                // other queue's readers saw is not visible here.
                 state.transition_chain |= need.stage;
+                state.visible = need.stage;
             }
             last_use[*r] = (
                 need.stage,

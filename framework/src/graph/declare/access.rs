@@ -34,6 +34,8 @@ pub enum ShaderUse {
     Fragment,
     /// A compute shader.
     Compute,
+    /// The shaders of a ray-tracing pipeline.
+    RayTracing,
 }
 
 impl ShaderUse {
@@ -42,6 +44,7 @@ impl ShaderUse {
             ShaderUse::Vertex => vk::PipelineStageFlags2::VERTEX_SHADER,
             ShaderUse::Fragment => vk::PipelineStageFlags2::FRAGMENT_SHADER,
             ShaderUse::Compute => vk::PipelineStageFlags2::COMPUTE_SHADER,
+            ShaderUse::RayTracing => vk::PipelineStageFlags2::RAY_TRACING_SHADER_KHR,
         }
     }
 }

@@ -1,15 +1,50 @@
 //! Declared dispatches: a compute pass names its pipeline's resources by
 //! name, the graph registers the uses (so it places the barriers), writes
 //! and keeps the descriptor sets, and sizes the dispatch from the shader's
-//! workgroup size.
+//! workgroup size. A ray-tracing pipeline's trace is declared the same way
+//! ([`Dispatch::ray_tracing`]).
 
 use crate::error::GraphError;
 use crate::graph::declare::access::{Access, ShaderUse};
 use crate::graph::declare::bound::{declared_names, Bound};
 use crate::graph::declare::desc::{BufferHandle, Handle, ImageHandle};
 use crate::memory::{Buffer, Image, Sampler};
-use crate::pipeline::ComputePipeline;
+use crate::pipeline::{ComputePipeline, LayoutSource, RayTracingPipeline};
 use crate::reflect::DescriptorKind;
+
+/// What a dispatch runs: a compute pipeline's workgroups or a ray-tracing
+/// pipeline's rays.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Dispatched<'a> {
+    /// Workgroups of a compute shader.
+    Compute(&'a ComputePipeline),
+    /// Rays of a ray-generation shader.
+    Rays(&'a RayTracingPipeline),
+}
+
+impl<'a> Dispatched<'a> {
+    pub(crate) fn layout(self) -> &'a dyn LayoutSource {
+        match self {
+            Dispatched::Compute(p) => p,
+            Dispatched::Rays(p) => p,
+        }
+    }
+
+    fn workgroup_size(self) -> [u32; 3] {
+        match self {
+            Dispatched::Compute(p) => p.workgroup_size(),
+            Dispatched::Rays(_) => [1, 1, 1],
+        }
+    }
+
+    /// The stage its shaders' uses are in.
+    fn shader_use(self) -> ShaderUse {
+        match self {
+            Dispatched::Compute(_) => ShaderUse::Compute,
+            Dispatched::Rays(_) => ShaderUse::RayTracing,
+        }
+    }
+}
 
 /// How many workgroups a dispatch runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -118,7 +153,7 @@ pub(crate) struct Binding<'a> {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Dispatch<'a> {
-    pub(crate) pipeline: &'a ComputePipeline,
+    pub(crate) pipeline: Dispatched<'a>,
     pub(crate) bindings: Vec<Binding<'a>>,
     pub(crate) push: Vec<u8>,
     pub(crate) groups: Groups,
@@ -129,11 +164,49 @@ impl<'a> Dispatch<'a> {
     /// [`Dispatch::groups_for`] says otherwise.
     pub fn new(pipeline: &'a ComputePipeline) -> Self {
         Dispatch {
-            pipeline,
+            pipeline: Dispatched::Compute(pipeline),
             bindings: Vec::new(),
             push: Vec::new(),
             groups: Groups::Count([1, 1, 1]),
         }
+    }
+
+    /// Traces rays of ray-tracing `pipeline` (one ray until
+    /// [`Dispatch::trace_rays`] says how many), through its shader binding
+    /// table. Its bindings are named as a compute dispatch's are, and its
+    /// uses are in the ray-tracing stage. Declare it on a compute pass.
+    ///
+    /// ```no_run
+    /// # use lanterna::prelude::*;
+    /// # use lanterna::pipeline::RayTracingPipeline;
+    /// # fn f(ctx: &Context, rt: &RayTracingPipeline, tlas: &lanterna::memory::AccelerationStructure) -> lanterna::Result<()> {
+    /// let mut graph = RenderGraph::new();
+    /// let picture = graph.image("picture", ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, 320, 240));
+    /// graph.add_compute_pass("trace").dispatch(
+    ///     Dispatch::ray_tracing(rt)
+    ///         .acceleration_structure("scene", tlas)
+    ///         .storage_image("target_image", picture)
+    ///         .trace_rays(320, 240, 1),
+    /// );
+    /// graph.output(picture, Output::Readback);
+    /// GraphRunner::new(ctx)?.run(graph)?;
+    /// # Ok(()) }
+    /// ```
+    pub fn ray_tracing(pipeline: &'a RayTracingPipeline) -> Self {
+        Dispatch {
+            pipeline: Dispatched::Rays(pipeline),
+            bindings: Vec::new(),
+            push: Vec::new(),
+            groups: Groups::Count([1, 1, 1]),
+        }
+    }
+
+    /// Launches `width`×`height`×`depth` rays (a ray-tracing dispatch; on
+    /// a compute one, that many workgroups). The size is checked against
+    /// the device's limits when recorded.
+    pub fn trace_rays(mut self, width: u32, height: u32, depth: u32) -> Self {
+        self.groups = Groups::Count([width, height, depth]);
+        self
     }
 
     fn bind(mut self, name: &str, bound: Bound<'a>, want: Want, access: Option<GraphUse>) -> Self {
@@ -335,7 +408,8 @@ impl<'a> Dispatch<'a> {
         self
     }
 
-    /// The workgroup counts this dispatch records.
+    /// The workgroup counts this dispatch records (the rays of a
+    /// ray-tracing dispatch).
     pub fn group_counts(&self) -> [u32; 3] {
         self.groups.counts(self.pipeline.workgroup_size())
     }
@@ -343,7 +417,8 @@ impl<'a> Dispatch<'a> {
     /// Checks every name against the pipeline's layout; returns the uses
     /// the pass registers (a uniform block read as `Uniform`).
     pub(crate) fn uses(&self, pass: &str) -> std::result::Result<Vec<DispatchUse>, GraphError> {
-        let layout = self.pipeline.resources();
+        let layout = self.pipeline.layout().resources();
+        let stage = self.pipeline.shader_use();
         let mut uses = Vec::new();
         for b in &self.bindings {
             let Some((_, declared)) = layout.find(&b.name) else {
@@ -356,7 +431,7 @@ impl<'a> Dispatch<'a> {
             if !b.want.fits(declared.kind) {
                 return Err(GraphError::BindingKind {
                     pass: pass.to_string(),
-                    pipeline: self.pipeline.name().to_string(),
+                    pipeline: self.pipeline.layout().pipeline_name().to_string(),
                     name: b.name.clone(),
                     declared: describe_kind(declared.kind),
                     given: b.want.describe().to_string(),
@@ -364,9 +439,9 @@ impl<'a> Dispatch<'a> {
             }
             if let Some((handle, access)) = b.access {
                 let access = if declared.kind == DescriptorKind::UniformBuffer {
-                    Access::Uniform(ShaderUse::Compute)
+                    Access::Uniform(stage)
                 } else {
-                    access(ShaderUse::Compute)
+                    access(stage)
                 };
                 uses.push((handle, access, b.level));
             }

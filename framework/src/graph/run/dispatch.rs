@@ -1,11 +1,12 @@
 //! Recording a declared dispatch: its sets written (or found in the
-//! runner's cache) from its bindings, then bind, push and dispatch.
+//! runner's cache) from its bindings, then bind, push and dispatch (or
+//! trace rays).
 
 use crate::commands::Recorder;
 use crate::context::Context;
 use crate::error::Result;
 use crate::graph::declare::bound::Named;
-use crate::graph::declare::dispatch::Dispatch;
+use crate::graph::declare::dispatch::{Dispatch, Dispatched};
 use crate::graph::declare::pass_context::Physical;
 use crate::graph::run::bind::cached_sets;
 use crate::graph::run::descriptor_cache::DescriptorCache;
@@ -30,21 +31,35 @@ impl Dispatch<'_> {
             ctx,
             descriptors,
             frame,
-            self.pipeline,
+            self.pipeline.layout(),
             pass,
             &bindings,
             physical,
             graph,
         )?;
         let [x, y, z] = self.group_counts();
-        let mut c = rec.compute(self.pipeline);
-        for set in &sets {
-            c.bind_descriptor_set(set)?;
+        match self.pipeline {
+            Dispatched::Compute(p) => {
+                let mut c = rec.compute(p);
+                for set in &sets {
+                    c.bind_descriptor_set(set)?;
+                }
+                if !self.push.is_empty() {
+                    c.push_constants(0, &self.push)?;
+                }
+                c.dispatch(x, y, z);
+            }
+            Dispatched::Rays(p) => {
+                let mut t = rec.ray_tracing(p);
+                for set in &sets {
+                    t.bind_descriptor_set(set)?;
+                }
+                if !self.push.is_empty() {
+                    t.push_constants(0, &self.push)?;
+                }
+                t.trace_rays(x, y, z)?;
+            }
         }
-        if !self.push.is_empty() {
-            c.push_constants(0, &self.push)?;
-        }
-        c.dispatch(x, y, z);
         Ok(())
     }
 }

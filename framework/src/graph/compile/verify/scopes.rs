@@ -40,6 +40,7 @@ pub(super) fn graphics_stages() -> Stages {
 pub(super) fn all_stages() -> Stages {
     graphics_stages()
         | Stages::COMPUTE_SHADER
+        | Stages::RAY_TRACING_SHADER_KHR
         | TRANSFER
         | Stages::HOST
         | Stages::ACCELERATION_STRUCTURE_BUILD_KHR
@@ -86,7 +87,7 @@ pub(super) fn first_scope(s: Stages) -> Stages {
             }
         }
     }
-    if m.intersects(Stages::COMPUTE_SHADER) {
+    if m.intersects(Stages::COMPUTE_SHADER | Stages::RAY_TRACING_SHADER_KHR) {
         out |= Stages::DRAW_INDIRECT;
     }
     out
@@ -108,7 +109,7 @@ pub(super) fn second_scope(s: Stages) -> Stages {
         }
     }
     if m.intersects(Stages::DRAW_INDIRECT) {
-        out |= Stages::COMPUTE_SHADER;
+        out |= Stages::COMPUTE_SHADER | Stages::RAY_TRACING_SHADER_KHR;
     }
     out
 }
