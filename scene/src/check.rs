@@ -79,6 +79,7 @@ fn parse_sized(
     let (materials, pbr_materials) = c.materials(&desc.materials)?;
     let meshes = c.meshes(&desc.meshes)?;
     let instances = c.instances(&desc.instances, &meshes, (&materials, &pbr_materials))?;
+    let ray_tracing = c.ray_tracing(&desc.ray_tracing)?;
     Ok(Scene {
         size: (width, height),
         camera,
@@ -94,5 +95,6 @@ fn parse_sized(
         background,
         tone_mapping,
         msaa: 1,
+        ray_tracing,
     })
 }

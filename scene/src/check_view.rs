@@ -10,8 +10,11 @@ use lanterna_passes::lighting::{Ambient, Light};
 use lanterna_passes::tonemap::ToneMapping;
 
 use crate::checker::Checker;
-use crate::format::{AmbientDesc, CameraDesc, EnvironmentDesc, LightDesc, OutputDesc};
+use crate::format::{
+    AmbientDesc, CameraDesc, EnvironmentDesc, LightDesc, OutputDesc, RayTracingDesc,
+};
 use crate::{AmbientModel, Camera, SceneError};
+use lanterna_passes::ambient_occlusion::{OcclusionSettings, MAX_STRATA};
 
 impl Checker<'_> {
     /// The output's size (`new_size`, when given, replaces the file's) and
@@ -42,6 +45,35 @@ impl Checker<'_> {
             tone_mapping.exposure = c.range(e, 1e-4, 1e4, "output.exposure")?;
         }
         Ok(((width, height), tone_mapping))
+    }
+
+    /// The ray-traced light asked for, its numbers range-checked.
+    pub(crate) fn ray_tracing(
+        &self,
+        desc: &RayTracingDesc,
+    ) -> Result<crate::RayTracedLighting, SceneError> {
+        let c = self;
+        let mut settings = OcclusionSettings::default();
+        if let Some(r) = &desc.occlusion_radius {
+            settings.radius = c.range(r, 1e-6, 1e6, "ray_tracing.occlusion_radius")?;
+        }
+        settings.strata = 4;
+        if let Some(n) = &desc.occlusion_strata {
+            settings.strata = c.range(n, 1, MAX_STRATA, "ray_tracing.occlusion_strata")?;
+        }
+        let asked = desc.occlusion_radius.is_some() || desc.occlusion_strata.is_some();
+        if asked && !desc.ambient_occlusion {
+            return Err(c.error_at(
+                0..0,
+                "ray_tracing: occlusion_radius and occlusion_strata set without \
+                 ambient_occlusion = true"
+                    .to_string(),
+            ));
+        }
+        Ok(crate::RayTracedLighting {
+            shadows: desc.shadows,
+            ambient_occlusion: desc.ambient_occlusion.then_some(settings),
+        })
     }
 
     /// The camera, checked (a finite far plane beyond near, an eye that is

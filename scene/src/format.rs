@@ -27,6 +27,30 @@ pub struct SceneFile {
     /// What is drawn: a mesh with a material, translated.
     #[serde(default)]
     pub instances: Vec<InstanceDesc>,
+    /// Ray-traced shadows and ambient occlusion (none by default).
+    #[serde(default)]
+    pub ray_tracing: RayTracingDesc,
+}
+
+/// `[ray_tracing]`: `shadows = true` for hard shadows of every light;
+/// `ambient_occlusion = true` for ambient occlusion of the ambient and
+/// image-based terms, with `occlusion_radius` (world units, above 0;
+/// default 1) and `occlusion_strata` (strata² rays a pixel, 1 to 64;
+/// default 4). Only glTF and `model = "pbr"` triangles cast and receive;
+/// a device without ray queries draws without, after a warning.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RayTracingDesc {
+    /// Hard shadows.
+    #[serde(default)]
+    pub shadows: bool,
+    /// Ambient occlusion.
+    #[serde(default)]
+    pub ambient_occlusion: bool,
+    /// How far an occluder counts.
+    pub occlusion_radius: Option<Spanned<f32>>,
+    /// Strata a side of the rays.
+    pub occlusion_strata: Option<Spanned<u32>>,
 }
 
 /// `[output]`: width and height in pixels (1 to 8192), and the tone map

@@ -401,6 +401,26 @@ impl GpuModel {
             .collect()
     }
 
+    /// The surface draws of the primitives that are neither blended nor
+    /// transmissive ([`PbrLighting::surface_draw`]): what ray-traced
+    /// shadows and occlusion are traced from.
+    pub fn surface_draws<'a>(&'a self, frame: &ModelFrame<'a>) -> Vec<Draw<'a>> {
+        self.primitives
+            .iter()
+            .filter(|p| p.material.alpha != AlphaMode::Blend && p.material.transmission == 0.0)
+            .map(|p| {
+                self.pbr.surface_draw(
+                    &p.meshes[frame.slot % p.meshes.len()],
+                    frame.scene,
+                    &p.material,
+                    Orientation {
+                        mirrored: p.mirrored,
+                    },
+                )
+            })
+            .collect()
+    }
+
     /// Adds every primitive's draw to `pass` (a pass the application
     /// declared, with its colour and depth attachments), the blended ones
     /// last, farthest first. A transmissive primitive sees only what

@@ -60,6 +60,7 @@ mod checker;
 pub mod format;
 pub mod gltf_model;
 pub mod gpu_model;
+pub mod model_acceleration;
 pub mod packed_model;
 mod render;
 pub mod view;
@@ -75,8 +76,8 @@ pub use check::{load, load_sized, parse};
 pub use gpu_model::{GpuModel, GpuModelOptions, ModelFrame};
 pub use packed_model::PackedModel;
 pub use render::{
-    render, render_frames, render_frames_with, render_shaded, FilteredEnvironment, RenderStats,
-    SceneRenderer, FRAMES_IN_FLIGHT, MAX_VARIANTS,
+    render, render_frames, render_frames_with, render_shaded, FilteredEnvironment,
+    RayTracedLighting, RenderStats, SceneRenderer, FRAMES_IN_FLIGHT, MAX_VARIANTS,
 };
 
 /// A scene file that cannot be used, with where and why.
@@ -205,6 +206,8 @@ pub struct Scene {
     /// Samples a pixel (MSAA): 1 (none), 2, 4 or 8; the renderer uses the
     /// most the device supports up to it.
     pub msaa: u32,
+    /// Ray-traced shadows and ambient occlusion (none by default).
+    pub ray_tracing: RayTracedLighting,
 }
 
 impl Scene {

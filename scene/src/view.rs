@@ -26,6 +26,8 @@ pub struct View {
     pub tone_mapping: lanterna_passes::tonemap::ToneMapping,
     /// Samples a pixel (1: no MSAA, the default).
     pub msaa: u32,
+    /// Ray-traced shadows and ambient occlusion (none by default).
+    pub ray_tracing: crate::RayTracedLighting,
 }
 
 impl View {
@@ -56,6 +58,7 @@ impl View {
             background: self.environment.is_some(),
             tone_mapping: self.tone_mapping,
             msaa: self.msaa,
+            ray_tracing: self.ray_tracing,
         }
     }
 
@@ -157,7 +160,14 @@ impl View {
         self
     }
 
-    /// This view drawn with `samples` samples a pixel (MSAA).
+    /// This view with ray-traced shadows and ambient occlusion as
+    /// `ray_tracing` asks.
+    pub fn with_ray_tracing(mut self, ray_tracing: crate::RayTracedLighting) -> Self {
+        self.ray_tracing = ray_tracing;
+        self
+    }
+
+    /// This view with `samples` samples a pixel (MSAA).
     pub fn with_msaa(mut self, samples: u32) -> Self {
         self.msaa = samples;
         self
@@ -192,6 +202,7 @@ impl View {
             environment: None,
             tone_mapping: Default::default(),
             msaa: 1,
+            ray_tracing: Default::default(),
         }
     }
 }

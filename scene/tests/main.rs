@@ -22,4 +22,5 @@ mod hostile_files;
 mod hostile_gltf;
 mod hostile_skins;
 mod plan_mutations;
+mod ray_traced_scene;
 mod support;

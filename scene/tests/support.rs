@@ -31,5 +31,6 @@ pub fn view() -> View {
         environment: None,
         tone_mapping: Default::default(),
         msaa: 1,
+        ray_tracing: Default::default(),
     }
 }

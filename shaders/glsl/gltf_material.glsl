@@ -13,7 +13,14 @@
 // are drawn unlit (colour + emission).
 // Textures absent from a material are 1x1 white (normal: flat) and their
 // flag bit is clear. Colour is linear; the target's format encodes it.
+// With LANTERNA_TRACED (gltf_traced.frag, gltf_extended_traced.frag) the
+// lights a ray-traced shadow pass found hidden send nothing, and a
+// ray-traced ambient occlusion scales every image-based term with the
+// material's occlusion, both read at this pixel.
 
+#ifdef LANTERNA_TRACED
+#define LANTERNA_SHADOWS
+#endif
 #include "lighting.glsl"
 #include "pbr.glsl"
 #ifdef KHR_MATERIALS_EXTENSIONS
@@ -155,6 +162,14 @@ layout(set = 0, binding = 16) uniform texture2D transmitted;
 // KHR_materials_sheen's lobe albedo E(n.v, roughness) in r, texel centres
 // at (i, j) / (size - 1).
 layout(set = 0, binding = 17) uniform texture2D sheenAlbedo;
+#endif
+
+#ifdef LANTERNA_TRACED
+// Per pixel of the target: what of the ambient light reaches the surface
+// (ray_traced_occlusion.comp.wgsl), and the bits of the lights it sees
+// (ray_traced_shadows.comp.wgsl); 1x1 (all light) when one is not traced.
+layout(set = 0, binding = 60) uniform texture2D tracedOcclusion;
+layout(set = 0, binding = 61) uniform texture2D tracedVisibility;
 #endif
 
 layout(location = 0) in vec3 worldPos;
@@ -322,6 +337,19 @@ void main() {
             uvOf(3u)).r;
         occlusion = 1.0 + material.params.w * (texel - 1.0);
     }
+#ifdef LANTERNA_TRACED
+    {
+        // This pixel's texels, clamped to the images (a 1x1 stand-in
+        // reads its one).
+        ivec2 pixel = ivec2(gl_FragCoord.xy);
+        ivec2 lastO = textureSize(sampler2D(tracedOcclusion, linear), 0) - ivec2(1);
+        ivec2 lastV = textureSize(sampler2D(tracedVisibility, linear), 0) - ivec2(1);
+        occlusion = occlusion
+            * texelFetch(sampler2D(tracedOcclusion, linear), clamp(pixel, ivec2(0), lastO), 0).r;
+        lightsSeen = uint(texelFetch(sampler2D(tracedVisibility, linear),
+            clamp(pixel, ivec2(0), lastV), 0).r);
+    }
+#endif
     vec3 w = normalize(scene.eye.xyz - worldPos);
     float alpha = roughness * roughness;
     vec2 ab = texture(sampler2D(splitSum, linear), vec2(clamp(dot(n, w), 0.0, 1.0), roughness)).rg;

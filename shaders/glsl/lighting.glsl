@@ -128,6 +128,12 @@ vec3 lightColorAt(vec3 worldPos, uint kind, vec3 position, vec3 color, float ran
 // Light i of the Scene block seen from `worldPos`: `d` the unit vector
 // toward it, `l` its colour there, `position` its position (for a
 // directional light, the unit vector toward it); returns its kind.
+#ifdef LANTERNA_SHADOWS
+// Which of the Scene block's lights this fragment sees (bit i: light i),
+// set by the shader before it lights (ray_traced_shadows.comp.wgsl).
+uint lightsSeen = 0xFFu;
+#endif
+
 uint sceneLight(uint i, vec3 worldPos, out vec3 d, out vec3 l, out vec3 position) {
     Light light = scene.lights[i];
     uint kind = uint(light.position.w);
@@ -135,6 +141,12 @@ uint sceneLight(uint i, vec3 worldPos, out vec3 d, out vec3 l, out vec3 position
     d = lightDirection(worldPos, kind, position);
     l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
         normalize(light.direction.xyz), light.direction.w, light.params.x);
+#ifdef LANTERNA_SHADOWS
+    // In the light's shadow: none of its radiance arrives.
+    if ((lightsSeen & (1u << i)) == 0u) {
+        l = vec3(0.0);
+    }
+#endif
     return kind;
 }
 
@@ -160,12 +172,6 @@ vec3 lightTerm(vec3 worldPos, vec3 n, vec3 w, uint kind, vec3 position, vec3 col
 
 // The equation at `worldPos`; `toEye` points from it to the eye (any
 // length).
-#ifdef LANTERNA_SHADOWS
-// Which of the Scene block's lights this fragment sees (bit i: light i),
-// set by the shader before shade() (ray_traced_shadows.comp.wgsl).
-uint lightsSeen = 0xFFu;
-#endif
-
 vec3 shade(vec3 worldPos, vec3 toEye, vec3 n, vec3 mD, vec3 mS, float gamma, vec3 mA, vec3 mE,
     bool blinn) {
     vec3 w = normalize(toEye);

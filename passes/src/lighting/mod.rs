@@ -21,7 +21,7 @@ pub use forward::{
     TangentVertex, MAX_LIGHTS,
 };
 pub use forward_pass::{ForwardInputs, ForwardObject};
-pub use pbr::{EnvironmentLight, PbrLighting};
+pub use pbr::{EnvironmentLight, PbrLighting, TracedLight};
 pub use pbr_bindless::{BindlessMaterial, BindlessMaterials, ObjectRow};
 pub use pbr_equations::PbrSurface;
 pub use pbr_material::{

@@ -32,6 +32,25 @@ pub struct EnvironmentLight<'a> {
     /// size of the target: what KHR_materials_transmission sees through
     /// (`None`: nothing is transmissive, or this is that first drawing).
     pub transmitted: Option<lanterna::graph::ImageHandle>,
+    /// Ray-traced light at each pixel of the target, when the frame
+    /// traces it: the opaque and masked surfaces then draw with the traced
+    /// shader (blended and transmissive ones, whose pixel the images do not
+    /// describe, without).
+    pub traced: Option<TracedLight>,
+}
+
+/// What ray-traced passes found at each pixel of the target, read by the
+/// glTF draws ([`EnvironmentLight::traced`]): an image absent is all light.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TracedLight {
+    /// What of the ambient light reaches the surface, in r
+    /// ([`AmbientOcclusion`](crate::ambient_occlusion::AmbientOcclusion)):
+    /// it scales every image-based term, with the material's occlusion.
+    pub occlusion: Option<lanterna::graph::ImageHandle>,
+    /// The bits of the lights the surface sees, as a float
+    /// ([`RayTracedShadows`](crate::shadows::RayTracedShadows)): a hidden
+    /// light sends nothing.
+    pub visibility: Option<lanterna::graph::ImageHandle>,
 }
 
 /// The metallic–roughness forward pass and its split-sum table.
@@ -41,6 +60,14 @@ pub struct PbrLighting {
     pub(super) gltf_fragment: ShaderModule,
     /// `gltf_extended.frag`: the KHR_materials extensions' shader.
     pub(super) gltf_fragment_extended: ShaderModule,
+    /// `gltf_traced.frag` and `gltf_extended_traced.frag`: the two with
+    /// ray-traced shadows and occlusion.
+    pub(super) gltf_traced: [ShaderModule; 2],
+    /// `gltf_surface.frag`: world positions and normals for the traced
+    /// passes.
+    pub(super) gltf_surface: ShaderModule,
+    /// 1×1, 255 in r: every light seen (a visibility not traced).
+    pub(super) all_seen: Image,
     pub(super) table: Image,
     /// KHR_materials_sheen's lobe albedo ([`super::pbr_equations::sheen_albedo_table`]).
     pub(super) sheen_table: Image,
@@ -96,6 +123,26 @@ impl PbrLighting {
                 ctx,
                 "gltf_extended.frag",
                 lanterna_shaders::GLTF_EXTENDED_FRAG,
+            )?,
+            gltf_traced: [
+                ShaderModule::new(ctx, "gltf_traced.frag", lanterna_shaders::GLTF_TRACED_FRAG)?,
+                ShaderModule::new(
+                    ctx,
+                    "gltf_extended_traced.frag",
+                    lanterna_shaders::GLTF_EXTENDED_TRACED_FRAG,
+                )?,
+            ],
+            gltf_surface: ShaderModule::new(
+                ctx,
+                "gltf_surface.frag",
+                lanterna_shaders::GLTF_SURFACE_FRAG,
+            )?,
+            all_seen: ctx.upload_texels(
+                "every light seen",
+                vk::Format::R32G32B32A32_SFLOAT,
+                1,
+                1,
+                bytemuck::cast_slice(&[255.0f32, 0.0, 0.0, 1.0]),
             )?,
             table,
             sheen_table: {

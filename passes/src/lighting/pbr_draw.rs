@@ -54,14 +54,28 @@ impl PbrLighting {
         // The extensions' shader only for the materials that use one: the
         // smaller shader compiles and runs faster.
         let extended = material.uses_extensions();
-        let fragment = if extended {
-            &self.gltf_fragment_extended
-        } else {
-            &self.gltf_fragment
+        // Traced light describes the nearest opaque surface of a pixel:
+        // not a blended or transmissive one drawn over it.
+        let see_through = material.alpha == AlphaMode::Blend || material.transmission > 0.0;
+        let traced = light.traced.filter(|_| !see_through);
+        let fragment = match (traced.is_some(), extended) {
+            (true, e) => &self.gltf_traced[usize::from(e)],
+            (false, true) => &self.gltf_fragment_extended,
+            (false, false) => &self.gltf_fragment,
         };
-        let draw = Draw::new(&self.gltf_vertex, fragment, mesh)
+        let mut draw = Draw::new(&self.gltf_vertex, fragment, mesh)
             .buffer("scene", scene)
             .buffer("material", material_buffer);
+        if let Some(t) = traced {
+            draw = match t.occlusion {
+                Some(h) => draw.texture("tracedOcclusion", h),
+                None => draw.external_image("tracedOcclusion", &self.white),
+            };
+            draw = match t.visibility {
+                Some(h) => draw.texture("tracedVisibility", h),
+                None => draw.external_image("tracedVisibility", &self.all_seen),
+            };
+        }
         let mut draw = self.environment_bindings(draw, material, light, extended);
         let slots = if extended {
             &TextureSlot::ALL[..]
@@ -89,6 +103,29 @@ impl PbrLighting {
             AlphaMode::Mask(_) if material.alpha_to_coverage => draw = draw.alpha_to_coverage(true),
             AlphaMode::Mask(_) => {}
             AlphaMode::Opaque => {}
+        }
+        draw
+    }
+
+    /// The draw of `mesh`'s surfaces for the ray-traced passes
+    /// (`gltf_surface.frag`): world positions (w = 1) into colour
+    /// attachment 0 and normals turned toward the eye into 1, culled and
+    /// wound as [`PbrLighting::draw`] culls and winds `material`. Add it to
+    /// a pass with two float colour attachments and a depth attachment.
+    pub fn surface_draw<'a>(
+        &'a self,
+        mesh: &'a Mesh,
+        scene: &'a Buffer,
+        material: &PbrMaterial,
+        orientation: Orientation,
+    ) -> Draw<'a> {
+        let mut draw =
+            Draw::new(&self.gltf_vertex, &self.gltf_surface, mesh).buffer("scene", scene);
+        if !material.double_sided {
+            draw = draw.cull(vk::CullModeFlags::BACK);
+        }
+        if orientation.mirrored {
+            draw = draw.front_face(vk::FrontFace::CLOCKWISE);
         }
         draw
     }

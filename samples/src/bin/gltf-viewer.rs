@@ -86,6 +86,22 @@ struct Args {
     /// A factor on the radiance before the tone map.
     #[arg(long, default_value_t = 1.0, value_name = "FACTOR")]
     exposure: f32,
+    /// Ray-traced hard shadows of every light (the file's KHR_lights_punctual
+    /// lights or the key light); a device without ray queries draws
+    /// without, after a warning.
+    #[arg(long)]
+    shadows: bool,
+    /// Ray-traced ambient occlusion of the image-based and ambient light.
+    #[arg(long)]
+    ao: bool,
+    /// How far an occluder counts for --ao, in the model's units (default:
+    /// a quarter of its bounding radius).
+    #[arg(long, requires = "ao", value_name = "DISTANCE")]
+    ao_radius: Option<f32>,
+    /// Rays a pixel for --ao: STRATA² (1 to 64; default 4: 16 rays).
+    #[arg(long, requires = "ao", default_value_t = 4,
+          value_parser = clap::value_parser!(u32).range(1..=64), value_name = "STRATA")]
+    ao_strata: u32,
     /// Let the model's buffer and image URIs name files outside its folder
     /// (absolute paths, file://, `..` that climbs out); refused otherwise.
     #[arg(long)]
@@ -178,7 +194,26 @@ fn main() -> std::process::ExitCode {
                 args.exposure
             ));
         }
+        let radius = {
+            let (lo, hi) = model.bounds();
+            ((hi - lo).length() / 2.0).max(1e-3)
+        };
+        let ao_radius = args.ao_radius.unwrap_or(radius / 4.0);
+        if !(ao_radius.is_finite() && ao_radius > 0.0) {
+            return Err(format!("--ao-radius {ao_radius}: give a positive distance"));
+        }
+        let ray_tracing = lanterna_scene::RayTracedLighting {
+            shadows: args.shadows,
+            ambient_occlusion: args.ao.then_some(
+                lanterna_passes::ambient_occlusion::OcclusionSettings {
+                    strata: args.ao_strata,
+                    radius: ao_radius,
+                    offset: [0.0, 0.0],
+                },
+            ),
+        };
         let view = view
+            .with_ray_tracing(ray_tracing)
             .with_tone_mapping(lanterna_passes::tonemap::ToneMapping {
                 operator: args.tonemap,
                 exposure: args.exposure,

@@ -55,6 +55,19 @@ impl SceneRenderer {
             _ => None,
         };
         let targets = (color, msaa, depth);
+        // Ray-traced light first: surfaces, shadows, occlusion.
+        let eye = self.eye.get();
+        let traced = match (&self.traced, &self.gltf) {
+            (Some(t), Some(gl)) => match t.declare(g, gl, (slot, scene, eye), (w, h)) {
+                Ok(light) => Some(light),
+                Err(e) => {
+                    // Unreachable: the settings were checked with the scene.
+                    log::error!("ray-traced light: {e}");
+                    None
+                }
+            },
+            _ => None,
+        };
         let clear = LoadOp::Clear([0.0, 0.0, 0.0, 1.0]);
         let mut pass = forward_pass(g, "forward", targets, clear, DepthLoad::Clear(1.0));
         for draw in self.forward_draws(slot) {
@@ -65,8 +78,8 @@ impl SceneRenderer {
             irradiance: self.irradiance.as_deref(),
             prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
             transmitted: None,
+            traced,
         };
-        let eye = self.eye.get();
         let (Some(format), true) = (format, gl.has_transmission()) else {
             pass = gl.bind(pass);
             for draw in gl.draws(slot, scene, light, eye, DrawSet::All) {
@@ -152,10 +165,13 @@ impl SceneRenderer {
             pass = pass.draw(draw);
         }
         if let Some(gl) = &self.gltf {
+            // Ray-traced light needs passes of its own before: not in
+            // the application's pass.
             let light = EnvironmentLight {
                 irradiance: self.irradiance.as_deref(),
                 prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
                 transmitted: None,
+                traced: None,
             };
             let scene = &self.uniforms[slot % self.uniforms.len()];
             pass = gl.bind(pass);

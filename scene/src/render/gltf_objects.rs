@@ -4,7 +4,8 @@
 //! models are [`PackedModel`]s in one [`BindlessMaterials`] (the opaque
 //! draws of a pipeline batch into one indirect call); animated models, and
 //! every model on a device without it, are [`GpuModel`]s drawn per
-//! material.
+//! material, as are all models of a scene with ray-traced light (whose
+//! bottom levels it keeps, [`ModelAcceleration`]).
 
 use std::sync::Arc;
 
@@ -18,6 +19,7 @@ use lanterna_passes::shapes::{cube, plane, torus, uv_sphere, LitVertex};
 
 use crate::gltf_model::Model;
 use crate::gpu_model::{sort_for_blending, DrawSet, GpuModel, GpuModelOptions, ModelFrame};
+use crate::model_acceleration::ModelAcceleration;
 use crate::packed_model::PackedModel;
 use crate::{MeshShape, SceneMesh};
 
@@ -30,13 +32,22 @@ pub(super) struct GltfObjects {
     packed: Vec<PackedModel>,
     bindless: Option<BindlessMaterials>,
     options: GpuModelOptions,
+    /// Each model's bottom levels, when the scene traces its light.
+    accelerations: Option<Vec<ModelAcceleration>>,
 }
 
 impl GltfObjects {
-    pub(super) fn new(ctx: &Context, slots: usize, alpha_to_coverage: bool) -> Result<Self> {
+    pub(super) fn new(
+        ctx: &Context,
+        slots: usize,
+        alpha_to_coverage: bool,
+        traced: bool,
+    ) -> Result<Self> {
         // Without descriptor indexing: per material, the documented
-        // fallback.
+        // fallback; with traced light, per material too (the traced
+        // shader has no bindless variant).
         let bindless = match BindlessMaterials::new(ctx) {
+            Ok(_) if traced => None,
             Ok(b) => Some(b),
             Err(lanterna::Error::MissingFeatures { .. }) => None,
             Err(e) => return Err(e),
@@ -50,6 +61,7 @@ impl GltfObjects {
                 frame_slots: slots.max(1),
                 alpha_to_coverage,
             },
+            accelerations: traced.then(Vec::new),
         })
     }
 
@@ -76,6 +88,15 @@ impl GltfObjects {
         material: PbrMaterial,
         instances: &[Instance],
     ) -> Result<()> {
+        if let Some(a) = self.accelerations.as_mut() {
+            let part = (vertices, indices, topology);
+            a.push(ModelAcceleration::from_geometry(
+                ctx,
+                name,
+                [part],
+                instances,
+            )?);
+        }
         if let Some(b) = self.bindless.as_mut() {
             self.packed.push(PackedModel::from_mesh(
                 ctx,
@@ -111,6 +132,9 @@ impl GltfObjects {
         model: &Model,
         instances: &[Instance],
     ) -> Result<()> {
+        if let Some(a) = self.accelerations.as_mut() {
+            a.push(ModelAcceleration::new(ctx, name, model, instances)?);
+        }
         if let (Some(b), None) = (self.bindless.as_mut(), &model.animation) {
             let packed = PackedModel::new(ctx, b, name, model, instances, self.options)?;
             self.packed.push(packed);
@@ -144,6 +168,33 @@ impl GltfObjects {
             (Some(b), false) => b.bind(pass),
             _ => pass,
         }
+    }
+
+    /// Every model's primitives at every instance, for the scene's top
+    /// level (empty unless the scene traces its light).
+    pub(super) fn acceleration_instances(&self) -> Vec<lanterna::AccelerationInstance> {
+        let all = self.accelerations.iter().flatten();
+        all.flat_map(|a| a.instances().iter().cloned()).collect()
+    }
+
+    /// The surface draws of frame slot `slot` of every model's opaque and
+    /// masked primitives (what ray-traced light is traced from).
+    pub(super) fn surface_draws<'a>(
+        &'a self,
+        slot: usize,
+        scene: &'a Buffer,
+        eye: Vec3,
+    ) -> Vec<Draw<'a>> {
+        let frame = ModelFrame {
+            slot,
+            scene,
+            light: EnvironmentLight::default(),
+            eye,
+        };
+        self.models
+            .iter()
+            .flat_map(|m| m.surface_draws(&frame))
+            .collect()
     }
 
     /// The draws of frame slot `slot` in `set` of every model: the opaque

@@ -23,9 +23,11 @@ use crate::Scene;
 mod forward;
 mod gltf_objects;
 mod prepare;
+mod traced;
 
 use gltf_objects::GltfObjects;
 use prepare::Prepared;
+pub use traced::RayTracedLighting;
 
 /// What a render measured besides the image.
 #[derive(Debug, Clone, Default)]
@@ -99,6 +101,9 @@ pub struct SceneRenderer {
     tonemap: Option<(TonemapPass, ToneMapping)>,
     /// Samples a pixel: the scene's MSAA, as far as the device supports it.
     msaa: u32,
+    /// The ray-traced passes and the scene's top level, when the scene
+    /// traces its light and the device can.
+    traced: Option<traced::Traced>,
 }
 
 impl SceneRenderer {
@@ -125,6 +130,7 @@ impl SceneRenderer {
             prepare::specialize(ctx, &forward, (&scene.lights, &ambient), &mut prepared)?;
         }
         let (maps, skybox) = prepare::environment_maps(ctx, scene, gltf.is_some())?;
+        let traced = traced::Traced::new(ctx, &scene.ray_tracing, gltf.as_ref())?;
         let levels = if maps.is_some() { LEVELS } else { 0 };
         let uniform = SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?
             .with_prefiltered(levels);
@@ -145,6 +151,7 @@ impl SceneRenderer {
             lights: scene.lights.clone(),
             ambient,
             msaa,
+            traced,
             tonemap: if scene.tone_mapping.is_identity() {
                 None
             } else {

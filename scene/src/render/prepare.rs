@@ -119,7 +119,12 @@ pub(super) fn objects(
             // mesh's triangles drawn by the PBR pass.
             let g = match gltf.as_mut() {
                 Some(g) => g,
-                None => gltf.insert(GltfObjects::new(ctx, slots, msaa > 1)?),
+                None => gltf.insert(GltfObjects::new(
+                    ctx,
+                    slots,
+                    msaa > 1,
+                    scene.ray_tracing.is_on(),
+                )?),
             };
             for (vertices, indices, topology) in scene_mesh_geometry(&scene.meshes[mesh_name]) {
                 g.add_mesh(
@@ -153,7 +158,12 @@ pub(super) fn objects(
                 let Some(values) = override_material.copied() else {
                     // The file's own materials: metallic–roughness.
                     if gltf.is_none() {
-                        gltf = Some(GltfObjects::new(ctx, slots, msaa > 1)?);
+                        gltf = Some(GltfObjects::new(
+                            ctx,
+                            slots,
+                            msaa > 1,
+                            scene.ray_tracing.is_on(),
+                        )?);
                     }
                     if let Some(g) = gltf.as_mut() {
                         g.add(ctx, mesh_name, model, instances)?;

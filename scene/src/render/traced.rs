@@ -1,0 +1,143 @@
+//! Ray-traced light in the scene renderer (issue 31): the glTF and
+//! `model = "pbr"` primitives' surfaces drawn first (world positions and
+//! normals), then hard shadows of every light and ambient occlusion traced
+//! from them through one top level of all their primitives, read by the
+//! forward pass's metallic–roughness draws at each pixel.
+//!
+//! What is traced: the opaque and masked glTF and PBR primitives, which
+//! both cast and receive (a masked primitive's cut-out parts cast too).
+//! Scene-file Phong meshes neither cast nor receive, and blended and
+//! transmissive primitives receive none (the pixel's traced light is of the
+//! surface behind them). An animated model is traced in its first pose. A
+//! device without ray queries draws today's picture after one line on
+//! stderr.
+
+use std::sync::Arc;
+
+use lanterna::graph::{DepthLoad, ImageInfo, LoadOp, RenderGraph};
+use lanterna::{vk, AccelerationStructure, Buffer, Context, Feature, Result};
+use lanterna_passes::ambient_occlusion::{AmbientOcclusion, OcclusionSettings};
+use lanterna_passes::lighting::TracedLight;
+use lanterna_passes::shadows::RayTracedShadows;
+
+use super::gltf_objects::GltfObjects;
+
+/// The ray-traced light a scene is drawn with: none by default; a scene
+/// file's `shadows` and `ambient_occlusion`, `gltf-viewer`'s `--shadows`
+/// and `--ao`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RayTracedLighting {
+    /// Hard shadows of every light (directional, point, spot).
+    pub shadows: bool,
+    /// Ambient occlusion of the ambient and image-based terms, with its
+    /// rays and radius.
+    pub ambient_occlusion: Option<OcclusionSettings>,
+}
+
+impl RayTracedLighting {
+    /// Whether anything is traced.
+    pub fn is_on(&self) -> bool {
+        self.shadows || self.ambient_occlusion.is_some()
+    }
+}
+
+/// The traced passes, the scene's top level and its surfaces' formats.
+pub(super) struct Traced {
+    shadows: Option<RayTracedShadows>,
+    occlusion: Option<(AmbientOcclusion, OcclusionSettings)>,
+    tlas: Arc<AccelerationStructure>,
+}
+
+/// The surfaces' world positions and normals.
+const POSITION_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+const NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+
+impl Traced {
+    /// The passes `settings` asks for and the top level of `gltf`'s
+    /// primitives; `None` (after one line on stderr) when the device has no
+    /// ray queries, or nothing casts.
+    pub(super) fn new(
+        ctx: &Context,
+        settings: &RayTracedLighting,
+        gltf: Option<&GltfObjects>,
+    ) -> Result<Option<Self>> {
+        if !settings.is_on() {
+            return Ok(None);
+        }
+        if !ctx.features().contains(Feature::RayQuery) {
+            eprintln!(
+                "lanterna: warning: this device ({}) has no ray queries: the scene is drawn \
+                 without ray-traced shadows and ambient occlusion",
+                ctx.device_info().name
+            );
+            return Ok(None);
+        }
+        let instances = gltf.map(GltfObjects::acceleration_instances);
+        let Some(instances) = instances.filter(|i| !i.is_empty()) else {
+            eprintln!(
+                "lanterna: warning: nothing in the scene casts ray-traced light (only glTF and \
+                 model = \"pbr\" triangles do): drawn without it"
+            );
+            return Ok(None);
+        };
+        if gltf.is_some_and(GltfObjects::is_animated) {
+            eprintln!("lanterna: note: animated models cast ray-traced light in their first pose");
+        }
+        let tlas = AccelerationStructure::top_level(ctx, "scene", &instances)?;
+        Ok(Some(Traced {
+            shadows: settings
+                .shadows
+                .then(|| RayTracedShadows::new(ctx))
+                .transpose()?,
+            occlusion: settings
+                .ambient_occlusion
+                .map(|s| AmbientOcclusion::new(ctx).map(|p| (p, s)))
+                .transpose()?,
+            tlas,
+        }))
+    }
+
+    /// Declares frame slot `slot`'s surfaces of `gltf` (seen through
+    /// `scene`, the frame's scene uniform), and the shadow and occlusion
+    /// passes over them, at `size`; returns what the forward draws read.
+    pub(super) fn declare<'a>(
+        &'a self,
+        g: &mut RenderGraph<'a>,
+        gltf: &'a GltfObjects,
+        (slot, scene, eye): (usize, &'a Buffer, lanterna::glam::Vec3),
+        (w, h): (u32, u32),
+    ) -> Result<TracedLight> {
+        let position = g.image("traced position", ImageInfo::new_2d(POSITION_FORMAT, w, h));
+        let normal = g.image("traced normal", ImageInfo::new_2d(NORMAL_FORMAT, w, h));
+        let depth = g.image(
+            "traced depth",
+            ImageInfo::new_2d(vk::Format::D32_SFLOAT, w, h),
+        );
+        let clear = LoadOp::Clear([0.0; 4]);
+        let mut pass = g
+            .add_pass("traced surfaces")
+            .write_color(position, clear)
+            .write_color(normal, clear)
+            .depth(depth, DepthLoad::Clear(1.0));
+        for draw in gltf.surface_draws(slot, scene, eye) {
+            pass = pass.draw(draw);
+        }
+        let tlas = (
+            &*self.tlas,
+            g.import_acceleration_structure("scene", &self.tlas),
+        );
+        let surfaces = (position, normal);
+        let visibility = self
+            .shadows
+            .as_ref()
+            .map(|s| s.declare(g, surfaces, tlas, scene));
+        let occlusion = match &self.occlusion {
+            Some((pass, settings)) => Some(pass.declare(g, surfaces, tlas, *settings)?),
+            None => None,
+        };
+        Ok(TracedLight {
+            occlusion,
+            visibility,
+        })
+    }
+}
