@@ -194,7 +194,7 @@ impl<'a> RayTracingPipelineDesc<'a> {
 
 /// A ray-tracing pipeline, its layout derived from every stage, with its
 /// shader binding table. Trace with
-/// [`Dispatch::rays`](crate::graph::Dispatch::rays) in a graph or
+/// [`Dispatch::ray_tracing`](crate::graph::Dispatch::ray_tracing) in a graph or
 /// [`Recorder::ray_tracing`](crate::commands::Recorder::ray_tracing).
 pub struct RayTracingPipeline {
     shared: Arc<Shared>,
