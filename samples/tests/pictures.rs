@@ -84,13 +84,13 @@ fn deferred_lights_its_spheres_with_dozens_of_coloured_lights() {
 }
 
 #[test]
-fn the_showcase_sets_the_ambient_models_side_by_side_and_the_pbr_grid_below() {
+fn the_showcase_sets_the_ambient_models_side_by_side_the_pbr_grid_and_ray_traced_light_below() {
     let (image, _) = run_sample(
         env!("CARGO_BIN_EXE_showcase"),
         &["--panel", "96"],
         "showcase.png",
     );
-    assert_eq!((image.width(), image.height()), (384, 144));
+    assert_eq!((image.width(), image.height()), (384, 216));
     // Top row: the constant and hemispheric panels are black above the
     // floor; the SH and cubemap ones show their sky there.
     let top = |panel: u32| image.get_pixel(panel * 96 + 48, 2).0;
@@ -110,6 +110,28 @@ fn the_showcase_sets_the_ambient_models_side_by_side_and_the_pbr_grid_below() {
         })
         .count();
     assert!(gold > 300, "{gold} gold pixels");
+    // Third row: ray-traced shadows and occlusion only take light away,
+    // and take some (the floor under and beside the balls).
+    let luma = |x: u32, y: u32| {
+        image.get_pixel(x, y).0[..3]
+            .iter()
+            .map(|&c| u32::from(c))
+            .sum::<u32>()
+    };
+    for panel in [1, 2, 3] {
+        let (mut darker, mut lighter) = (0, 0);
+        for y in 144..216 {
+            for x in 0..96 {
+                let (plain, traced) = (luma(x, y), luma(panel * 96 + x, y));
+                darker += usize::from(traced + 9 < plain);
+                lighter += usize::from(traced > plain + 9);
+            }
+        }
+        assert!(
+            darker > 40 && lighter == 0,
+            "panel {panel}: {darker} darker, {lighter} lighter"
+        );
+    }
 }
 
 #[test]

@@ -5,7 +5,10 @@
 //! harmonics and irradiance-cubemap ambient models (the last two from the
 //! same sunny sky, shown behind the scene); the bottom row, a 5 × 5 grid of
 //! `model = "pbr"` spheres — metallic 0 → 1 downwards, roughness 0 → 1
-//! across — in that sky, and the same grid under the hemispheric ambient.
+//! across — in that sky, and the same grid under the hemispheric ambient;
+//! the third row, metallic–roughness balls and a ring on a floor without
+//! ray tracing, with ray-traced shadows, with ray-traced ambient occlusion,
+//! and with both (on a device without ray queries, all four alike).
 //!
 //! `cargo run -p lanterna-samples --bin showcase -- --out out/showcase.png`
 
@@ -131,6 +134,97 @@ fn grid_scene(w: u32, h: u32, ambient: &str) -> String {
     s
 }
 
+/// The third row's scene: `model = "pbr"` balls and a ring on a floor
+/// under hemispheric ambient and a sun, with the `[ray_tracing]` table's
+/// lines `traced`.
+fn traced_scene(w: u32, h: u32, traced: &str) -> String {
+    format!(
+        r#"[output]
+width = {w}
+height = {h}
+
+[camera]
+eye = [0.0, 2.6, 4.6]
+target = [0.0, 0.3, 0.0]
+
+[[lights]]
+type = "directional"
+toward = [-0.5, 1.0, 0.4]
+color = [0.6, 0.57, 0.54]
+
+[ambient]
+model = "hemispheric"
+up = [0.3, 0.33, 0.4]
+down = [0.1, 0.08, 0.06]
+
+[materials.floor]
+model = "pbr"
+base_color = [0.7, 0.7, 0.68]
+roughness = 0.9
+
+[materials.red]
+model = "pbr"
+base_color = [0.85, 0.25, 0.2]
+roughness = 0.4
+
+[materials.gold]
+model = "pbr"
+base_color = [0.95, 0.7, 0.3]
+metallic = 1.0
+roughness = 0.35
+
+[meshes.ball]
+shape = "sphere"
+radius = 0.5
+
+[meshes.ring]
+shape = "torus"
+major = 0.45
+minor = 0.15
+
+[meshes.floor]
+shape = "plane"
+size = 6.0
+
+[[instances]]
+mesh = "floor"
+material = "floor"
+
+[[instances]]
+mesh = "ball"
+material = "red"
+translation = [-1.0, 0.5, 0.0]
+
+[[instances]]
+mesh = "ball"
+material = "gold"
+translation = [0.6, 0.5, -0.5]
+
+[[instances]]
+mesh = "ring"
+material = "red"
+translation = [0.5, 0.15, 0.8]
+
+[ray_tracing]
+{traced}
+"#
+    )
+}
+
+/// The third row's `[ray_tracing]` tables.
+const TRACED: [(&str, &str); 4] = [
+    ("no ray tracing", ""),
+    ("shadows", "shadows = true"),
+    (
+        "occlusion",
+        "ambient_occlusion = true\nocclusion_radius = 1.0",
+    ),
+    (
+        "shadows and occlusion",
+        "shadows = true\nambient_occlusion = true\nocclusion_radius = 1.0",
+    ),
+];
+
 fn main() -> std::process::ExitCode {
     lanterna_app::quiet_library_backtraces();
     let args = Args::parse();
@@ -157,12 +251,16 @@ fn main() -> std::process::ExitCode {
         let [_, hemi, _, cube] = ambients();
         panels.push(render("pbr-sky.toml", &grid_scene(w, h, &cube.1))?);
         panels.push(render("pbr-hemispheric.toml", &grid_scene(w, h, &hemi.1))?);
-        let mut out = image::RgbaImage::from_pixel(4 * w, 2 * h, image::Rgba([16, 16, 16, 255]));
+        for (name, traced) in TRACED {
+            println!("third row: {name}");
+            panels.push(render("traced.toml", &traced_scene(w, h, traced))?);
+        }
+        let mut out = image::RgbaImage::from_pixel(4 * w, 3 * h, image::Rgba([16, 16, 16, 255]));
         for (k, p) in panels.iter().enumerate() {
-            let (x, y) = if k < 4 {
-                (k as u32 * w, 0)
-            } else {
-                ((k - 3) as u32 * w, h)
+            let (x, y) = match k {
+                0..4 => (k as u32 * w, 0),
+                4 | 5 => ((k - 3) as u32 * w, h),
+                _ => ((k - 6) as u32 * w, 2 * h),
             };
             image::imageops::replace(&mut out, p, x as i64, y as i64);
         }
