@@ -23,6 +23,7 @@ pub mod golden;
 pub mod harness;
 pub mod mutation;
 pub mod raster;
+pub mod raycast;
 pub mod report;
 pub mod sphere;
 pub mod window;

@@ -47,22 +47,13 @@ fn sphere() -> (Vec<[f32; 3]>, Vec<u32>) {
     (v.iter().map(|v| v.position.to_array()).collect(), i)
 }
 
-/// Whether the ray from `o` along `d` hits triangle `t` past `t_min`, and
+/// Whether the ray from `o` along `d` hits triangle `t` past 0.001, and
 /// how far from the triangle's edges it passes (barycentric margin).
 fn hit(o: Vec3, d: Vec3, t: [Vec3; 3]) -> (bool, f32) {
-    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-12 {
-        return (false, f32::MAX);
+    match lanterna_tests::raycast::triangle(o, d, t) {
+        Some(h) => (h.inside_past(0.001), h.margin.abs()),
+        None => (false, f32::MAX),
     }
-    let s = o - t[0];
-    let u = s.dot(p) / det;
-    let q = s.cross(e1);
-    let v = d.dot(q) / det;
-    let dist = e2.dot(q) / det;
-    let margin = u.min(v).min(1.0 - u - v);
-    (margin >= 0.0 && dist > 0.001, margin.abs())
 }
 
 /// The CPU's shadow of the grid with the sphere at `centre`: (in shadow,

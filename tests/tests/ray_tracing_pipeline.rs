@@ -72,22 +72,37 @@ fn camera_ray(x: u32, y: u32) -> (Vec3, Vec3) {
     (origin.truncate(), direction.truncate())
 }
 
-/// Möller–Trumbore: the barycentrics (of the second and third corner) of
-/// the ray's hit past 0.001, and how far inside the edges it passes.
+/// A frame tracing `pipeline` through `tlas` into a `W`×`H` picture (read
+/// back) with the camera uploaded, bound by the shaders' names for the
+/// top level, the picture and the camera.
+fn trace_graph<'a>(
+    pipeline: &'a RayTracingPipeline,
+    tlas: &'a AccelerationStructure,
+    [scene, image, camera]: [&str; 3],
+) -> (RenderGraph<'a>, lanterna::graph::ImageHandle) {
+    let mut g = RenderGraph::new();
+    let picture = g.image(
+        "picture",
+        ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, W, H),
+    );
+    let cam = g.upload("camera", camera_bytes());
+    g.add_compute_pass("trace").dispatch(
+        Dispatch::ray_tracing(pipeline)
+            .acceleration_structure(scene, tlas)
+            .storage_image(image, picture)
+            .buffer(camera, cam)
+            .trace_rays(W, H, 1),
+    );
+    g.output(picture, Output::Readback);
+    (g, picture)
+}
+
+/// The barycentrics (of the second and third corner) of the ray's hit of
+/// `t` past 0.001, and how far inside the edges it passes.
 fn hit(o: Vec3, d: Vec3, t: [Vec3; 3]) -> Option<(f32, f32, f32)> {
-    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-12 {
-        return None;
-    }
-    let s = o - t[0];
-    let u = s.dot(p) / det;
-    let q = s.cross(e1);
-    let v = d.dot(q) / det;
-    let dist = e2.dot(q) / det;
-    let margin = u.min(v).min(1.0 - u - v);
-    (margin >= 0.0 && dist > 0.001).then_some((u, v, margin))
+    lanterna_tests::raycast::triangle(o, d, t)
+        .filter(|h| h.inside_past(0.001))
+        .map(|h| (h.u, h.v, h.margin))
 }
 
 /// Compares `gpu` with `expected` (per pixel: the colour, or `None` where
@@ -158,20 +173,7 @@ fn a_corpus_pipeline_traces_the_triangle_a_cpu_ray_cast_sees() {
             "scene",
             &[AccelerationInstance::new(&blas, Mat4::IDENTITY)],
         )?;
-        let mut g = RenderGraph::new();
-        let picture = g.image(
-            "picture",
-            ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, W, H),
-        );
-        let cam = g.upload("camera", camera_bytes());
-        g.add_compute_pass("trace").dispatch(
-            Dispatch::ray_tracing(&pipeline)
-                .acceleration_structure("topLevelAS", &tlas)
-                .storage_image("image", picture)
-                .buffer("cam", cam)
-                .trace_rays(W, H, 1),
-        );
-        g.output(picture, Output::Readback);
+        let (mut g, picture) = trace_graph(&pipeline, &tlas, ["topLevelAS", "image", "cam"]);
         let mut runner = GraphRunner::new(ctx)?;
         // The trace's uses are in the ray-tracing stage: the picture's
         // transition before it waits for nothing and is seen by it.
@@ -281,20 +283,7 @@ fn instances_select_their_hit_groups_through_the_table() {
             "scene",
             &[AccelerationInstance::new(&blas, left), second],
         )?;
-        let mut g = RenderGraph::new();
-        let picture = g.image(
-            "picture",
-            ImageInfo::new_2d(vk::Format::R8G8B8A8_UNORM, W, H),
-        );
-        let cam = g.upload("camera", camera_bytes());
-        g.add_compute_pass("trace").dispatch(
-            Dispatch::ray_tracing(&pipeline)
-                .acceleration_structure("scene", &tlas)
-                .storage_image("picture", picture)
-                .buffer("camera", cam)
-                .trace_rays(W, H, 1),
-        );
-        g.output(picture, Output::Readback);
+        let (g, picture) = trace_graph(&pipeline, &tlas, ["scene", "picture", "camera"]);
         let picture = GraphRunner::new(ctx)?.run(g)?.rgba8(picture)?;
         Ok::<_, lanterna::Error>(picture)
     })

@@ -7,7 +7,6 @@ use ash::vk;
 use super::layout::ResourceLayout;
 use super::objects::LayoutObjects;
 use super::specialize::{resolve, Specialization};
-use super::LayoutSource;
 use crate::context::{Context, Shared};
 use crate::error::{InterfaceError, Result, VkContext};
 use crate::shader::{ShaderModule, Stage};
@@ -153,29 +152,10 @@ impl ComputePipeline {
     }
 }
 
-impl LayoutSource for ComputePipeline {
-    fn resources(&self) -> &ResourceLayout {
-        &self.resources
-    }
-    fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout {
-        self.objects.set_layout(set)
-    }
-    fn pipeline_name(&self) -> &str {
-        &self.name
-    }
-    fn raw_layout(&self) -> vk::PipelineLayout {
-        self.objects.layout
-    }
-}
+super::objects::layout_source!(ComputePipeline);
 
 impl Drop for ComputePipeline {
     fn drop(&mut self) {
-        // Frames submitted since it was made may still use it.
-        self.shared.wait_frames_since(self.born);
-        if self.raw != vk::Pipeline::null() {
-            // SAFETY: submissions complete before their frame's resources go;
-            // the layouts go with `objects`.
-            unsafe { self.shared.device().destroy_pipeline(self.raw, None) };
-        }
+        super::objects::destroy_pipeline(&self.shared, self.born, self.raw);
     }
 }

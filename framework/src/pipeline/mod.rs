@@ -235,20 +235,7 @@ pub trait LayoutSource {
     fn raw_layout(&self) -> vk::PipelineLayout;
 }
 
-impl LayoutSource for GraphicsPipeline {
-    fn resources(&self) -> &ResourceLayout {
-        &self.resources
-    }
-    fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout {
-        self.objects.set_layout(set)
-    }
-    fn pipeline_name(&self) -> &str {
-        &self.name
-    }
-    fn raw_layout(&self) -> vk::PipelineLayout {
-        self.objects.layout
-    }
-}
+objects::layout_source!(GraphicsPipeline);
 
 /// Everything derived from a description before any Vulkan object is made.
 pub(crate) struct Derived {
@@ -345,15 +332,6 @@ impl GraphicsPipeline {
 
 impl Drop for GraphicsPipeline {
     fn drop(&mut self) {
-        // Frames submitted since it was made may still use it.
-        self.shared.wait_frames_since(self.born);
-        // SAFETY: one-shot submissions complete before `submit` returns and
-        // the frames that could use it were waited for above, so no command
-        // buffer in flight uses the pipeline (its layouts go with `objects`).
-        unsafe {
-            if self.raw != vk::Pipeline::null() {
-                self.shared.device().destroy_pipeline(self.raw, None);
-            }
-        }
+        objects::destroy_pipeline(&self.shared, self.born, self.raw);
     }
 }

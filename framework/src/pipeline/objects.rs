@@ -1,5 +1,6 @@
 //! A pipeline layout and its descriptor set layouts, made from a merged
-//! resource layout and destroyed together: what graphics and compute
+//! resource layout and destroyed together, and a pipeline's destruction
+//! once its frames are done: what graphics, compute and ray-tracing
 //! pipelines share.
 
 use std::sync::Arc;
@@ -9,6 +10,41 @@ use ash::vk;
 use super::layout::ResourceLayout;
 use crate::context::Shared;
 use crate::error::{Error, Result};
+
+/// Destroys pipeline `raw` (made at frame serial `born`) after the frames
+/// submitted since, which may still use it.
+pub(crate) fn destroy_pipeline(shared: &Shared, born: u64, raw: vk::Pipeline) {
+    shared.wait_frames_since(born);
+    if raw != vk::Pipeline::null() {
+        // SAFETY: one-shot submissions complete before `submit` returns and
+        // the frames that could use it were waited for above, so no command
+        // buffer in flight uses the pipeline (its layouts go with its
+        // `LayoutObjects`, after it).
+        unsafe { shared.device().destroy_pipeline(raw, None) };
+    }
+}
+
+/// `LayoutSource` for a pipeline type with `resources`, `objects` and
+/// `name` fields.
+macro_rules! layout_source {
+    ($pipeline:ty) => {
+        impl $crate::pipeline::LayoutSource for $pipeline {
+            fn resources(&self) -> &$crate::pipeline::ResourceLayout {
+                &self.resources
+            }
+            fn set_layout(&self, set: u32) -> ash::vk::DescriptorSetLayout {
+                self.objects.set_layout(set)
+            }
+            fn pipeline_name(&self) -> &str {
+                &self.name
+            }
+            fn raw_layout(&self) -> ash::vk::PipelineLayout {
+                self.objects.layout
+            }
+        }
+    };
+}
+pub(crate) use layout_source;
 
 /// The Vulkan layout objects of one pipeline.
 pub(crate) struct LayoutObjects {

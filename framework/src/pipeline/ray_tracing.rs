@@ -11,7 +11,6 @@ use super::binding_table::{RayTracingProperties, ShaderBindingTable};
 use super::layout::ResourceLayout;
 use super::objects::LayoutObjects;
 use super::specialize::{resolve, Specialization};
-use super::LayoutSource;
 use crate::context::{Context, Feature, Shared};
 use crate::error::{Error, InterfaceError, Result, VkContext};
 use crate::shader::{ShaderModule, Stage};
@@ -389,29 +388,10 @@ pub(crate) fn loader(ctx: &Context) -> ash::khr::ray_tracing_pipeline::Device {
     ash::khr::ray_tracing_pipeline::Device::new(&ctx.shared.instance.instance, ctx.shared.device())
 }
 
-impl LayoutSource for RayTracingPipeline {
-    fn resources(&self) -> &ResourceLayout {
-        &self.resources
-    }
-    fn set_layout(&self, set: u32) -> vk::DescriptorSetLayout {
-        self.objects.set_layout(set)
-    }
-    fn pipeline_name(&self) -> &str {
-        &self.name
-    }
-    fn raw_layout(&self) -> vk::PipelineLayout {
-        self.objects.layout
-    }
-}
+super::objects::layout_source!(RayTracingPipeline);
 
 impl Drop for RayTracingPipeline {
     fn drop(&mut self) {
-        // Frames submitted since it was made may still use it.
-        self.shared.wait_frames_since(self.born);
-        if self.raw != vk::Pipeline::null() {
-            // SAFETY: submissions complete before their frame's resources go;
-            // the layouts go with `objects`, the table with `table`.
-            unsafe { self.shared.device().destroy_pipeline(self.raw, None) };
-        }
+        super::objects::destroy_pipeline(&self.shared, self.born, self.raw);
     }
 }
