@@ -206,7 +206,7 @@ fn every_sample_scene_parses() {
             n += 1;
         }
     }
-    assert_eq!(n, 6);
+    assert_eq!(n, 7);
 }
 
 #[test]

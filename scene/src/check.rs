@@ -79,7 +79,7 @@ fn parse_sized(
     let (materials, pbr_materials) = c.materials(&desc.materials)?;
     let meshes = c.meshes(&desc.meshes)?;
     let instances = c.instances(&desc.instances, &meshes, (&materials, &pbr_materials))?;
-    let ray_tracing = c.ray_tracing(&desc.ray_tracing)?;
+    let ray_tracing = c.ray_tracing(&desc.ray_tracing, &desc.lights)?;
     Ok(Scene {
         size: (width, height),
         camera,

@@ -15,6 +15,7 @@ use crate::format::{
 };
 use crate::{AmbientModel, Camera, SceneError};
 use lanterna_passes::ambient_occlusion::{OcclusionSettings, MAX_STRATA};
+use lanterna_passes::shadows::{ShadowSettings, MAX_SHADOW_STRATA};
 
 impl Checker<'_> {
     /// The output's size (`new_size`, when given, replaces the file's) and
@@ -51,8 +52,46 @@ impl Checker<'_> {
     pub(crate) fn ray_tracing(
         &self,
         desc: &RayTracingDesc,
+        lights: &[LightDesc],
     ) -> Result<crate::RayTracedLighting, SceneError> {
         let c = self;
+        let mut shadows = ShadowSettings::default();
+        if let Some(n) = &desc.shadow_strata {
+            shadows.strata = c.range(n, 1, MAX_SHADOW_STRATA, "ray_tracing.shadow_strata")?;
+        }
+        for (k, l) in lights.iter().enumerate() {
+            let directional = l.kind.get_ref() == "directional";
+            let radius = match (&l.radius, &l.angular_radius) {
+                (Some(_), Some(a)) => {
+                    return Err(c.error_at(
+                        a.span(),
+                        "a light takes radius (point, spot) or angular_radius (directional), \
+                         not both"
+                            .to_string(),
+                    ))
+                }
+                (Some(r), None) if !directional => c.range(r, 0.0, 1e6, "light radius")?,
+                (None, Some(a)) if directional => {
+                    c.range(a, 0.0, 45.0, "light angular_radius")?.to_radians()
+                }
+                (Some(r), None) => {
+                    return Err(c.error_at(
+                        r.span(),
+                        "a directional light's size is its angular_radius (degrees)".to_string(),
+                    ))
+                }
+                (None, Some(a)) => {
+                    return Err(c.error_at(
+                        a.span(),
+                        "a point or spot light's size is its radius (world units)".to_string(),
+                    ))
+                }
+                (None, None) => 0.0,
+            };
+            if let Some(slot) = shadows.radii.get_mut(k) {
+                *slot = radius;
+            }
+        }
         let mut settings = OcclusionSettings::default();
         if let Some(r) = &desc.occlusion_radius {
             settings.radius = c.range(r, 1e-6, 1e6, "ray_tracing.occlusion_radius")?;
@@ -71,7 +110,7 @@ impl Checker<'_> {
             ));
         }
         Ok(crate::RayTracedLighting {
-            shadows: desc.shadows,
+            shadows: desc.shadows.then_some(shadows),
             ambient_occlusion: desc.ambient_occlusion.then_some(settings),
         })
     }

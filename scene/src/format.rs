@@ -32,7 +32,9 @@ pub struct SceneFile {
     pub ray_tracing: RayTracingDesc,
 }
 
-/// `[ray_tracing]`: `shadows = true` for hard shadows of every light;
+/// `[ray_tracing]`: `shadows = true` for shadows of every light (hard, or
+/// soft for a light with a `radius` or `angular_radius`, with
+/// `shadow_strata`² rays a pixel, 1 to 16, default 4);
 /// `ambient_occlusion = true` for ambient occlusion of the ambient and
 /// image-based terms, with `occlusion_radius` (world units, above 0;
 /// default 1) and `occlusion_strata` (strata² rays a pixel, 1 to 64;
@@ -41,9 +43,11 @@ pub struct SceneFile {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RayTracingDesc {
-    /// Hard shadows.
+    /// Shadows.
     #[serde(default)]
     pub shadows: bool,
+    /// Strata a side of a soft shadow's rays.
+    pub shadow_strata: Option<Spanned<u32>>,
     /// Ambient occlusion.
     #[serde(default)]
     pub ambient_occlusion: bool,
@@ -118,7 +122,9 @@ fn far() -> Spanned<f32> {
 
 /// `[[lights]]`: `type` is `directional` (toward, color), `point`
 /// (position, color, range) or `spot` (position, direction, color, range,
-/// inner, outer in degrees).
+/// inner, outer in degrees). With `[ray_tracing] shadows = true`, a point
+/// or spot light's `radius` or a directional light's `angular_radius`
+/// (degrees) makes its shadow soft.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightDesc {
@@ -139,6 +145,12 @@ pub struct LightDesc {
     pub inner: Option<Spanned<f32>>,
     /// Outer cone angle, degrees (spot; more than inner, under 90).
     pub outer: Option<Spanned<f32>>,
+    /// The ball it is (point, spot; world units, default 0: a point): its
+    /// ray-traced shadow is soft.
+    pub radius: Option<Spanned<f32>>,
+    /// The disc it is (directional; degrees, 0 to 45, default 0): its
+    /// ray-traced shadow is soft.
+    pub angular_radius: Option<Spanned<f32>>,
 }
 
 /// `[ambient]`: `model` is `constant` (color), `hemispheric` (up, down,

@@ -212,7 +212,7 @@ fn a_khronos_model_draws_with_both_and_hostile_settings_are_refused() {
     let loaded = lanterna_scene::gltf_model::load(&model).unwrap();
     let view = lanterna_scene::view::View::framing(&loaded, W, H);
     let on = lanterna_scene::RayTracedLighting {
-        shadows: true,
+        shadows: Some(Default::default()),
         ambient_occlusion: Some(lanterna_passes::ambient_occlusion::OcclusionSettings {
             strata: 4,
             radius: 0.5,
@@ -256,9 +256,38 @@ fn a_khronos_model_draws_with_both_and_hostile_settings_are_refused() {
         ("occlusion_radius = 2.0", "without ambient_occlusion"),
         ("shadows = 1", "expected a boolean"),
         ("soft_shadows = true", "soft_shadows"),
+        ("shadows = true\nshadow_strata = 17", "shadow_strata"),
     ] {
         let path = scene_file("hostile", true, 0.2, lines);
         let e = lanterna_scene::load(&path).unwrap_err().to_string();
         assert!(e.contains(needle), "{lines}: {e}");
     }
+    // A light's size: the sun's is an angle (degrees, up to 45), a point
+    // light's a radius; each refused by line when wrong.
+    let sun = scene_file("sized", true, 0.2, "shadows = true");
+    let text = std::fs::read_to_string(&sun).unwrap();
+    for (line, needle) in [
+        ("radius = 0.5", "angular_radius"),
+        ("angular_radius = 50.0", "angular_radius"),
+        ("angular_radius = -1.0", "angular_radius"),
+    ] {
+        let sized = text.replacen(
+            "color = [1.0, 1.0, 1.0]\n",
+            &format!("color = [1.0, 1.0, 1.0]\n{line}\n"),
+            1,
+        );
+        let e = lanterna_scene::parse(&sun, &sized).unwrap_err().to_string();
+        assert!(
+            e.contains(needle) && e.contains("sized.toml:"),
+            "{line}: {e}"
+        );
+    }
+    let sized = text.replacen(
+        "color = [1.0, 1.0, 1.0]\n",
+        "color = [1.0, 1.0, 1.0]\nangular_radius = 2.0\n",
+        1,
+    );
+    let scene = lanterna_scene::parse(&sun, &sized).unwrap_or_else(|e| panic!("{e}"));
+    let radius = scene.ray_tracing.shadows.map(|s| s.radii[0]);
+    assert_eq!(radius, Some(2f32.to_radians()));
 }

@@ -4,7 +4,8 @@
 // ambient model as constants; the material comes from the G-buffer. With
 // LANTERNA_OCCLUSION (deferred_shade_occluded.frag) the ambient term is
 // scaled by a ray-traced occlusion image; with LANTERNA_SHADOWS
-// (deferred_shade_shadowed.frag) each light counts only where it is seen.
+// (deferred_shade_shadowed.frag) each light counts as much as reaches the
+// pixel.
 
 #include "lighting.glsl"
 
@@ -20,9 +21,10 @@ layout(set = 1, binding = 6) uniform sampler gSampler;
 layout(set = 1, binding = 7) uniform texture2D occlusion;
 #endif
 #ifdef LANTERNA_SHADOWS
-// Which lights each pixel sees, as bits stored in a float
+// What of lights 0-3 and 4-7 reaches each pixel
 // (ray_traced_shadows.comp.wgsl).
 layout(set = 1, binding = 8) uniform texture2D visibility;
+layout(set = 1, binding = 9) uniform texture2D visibility2;
 #endif
 
 layout(location = 0) in vec2 uv;
@@ -43,7 +45,8 @@ void main() {
     ambient = ambient * texelFetch(sampler2D(occlusion, gSampler), p, 0).r;
 #endif
 #ifdef LANTERNA_SHADOWS
-    lightsSeen = uint(texelFetch(sampler2D(visibility, gSampler), p, 0).r);
+    lightsSeenLow = texelFetch(sampler2D(visibility, gSampler), p, 0);
+    lightsSeenHigh = texelFetch(sampler2D(visibility2, gSampler), p, 0);
 #endif
     vec3 emission = texelFetch(sampler2D(gEmission, gSampler), p, 0).rgb;
     vec3 c = shade(position.xyz, scene.eye.xyz - position.xyz, n, diffuse.rgb, specular.rgb, specular.a, ambient, emission, diffuse.a > 0.5);

@@ -166,10 +166,12 @@ layout(set = 0, binding = 17) uniform texture2D sheenAlbedo;
 
 #ifdef LANTERNA_TRACED
 // Per pixel of the target: what of the ambient light reaches the surface
-// (ray_traced_occlusion.comp.wgsl), and the bits of the lights it sees
-// (ray_traced_shadows.comp.wgsl); 1x1 (all light) when one is not traced.
+// (ray_traced_occlusion.comp.wgsl), and what of lights 0-3 and 4-7
+// reaches it (ray_traced_shadows.comp.wgsl); 1x1 (all light) when one is
+// not traced.
 layout(set = 0, binding = 60) uniform texture2D tracedOcclusion;
 layout(set = 0, binding = 61) uniform texture2D tracedVisibility;
+layout(set = 0, binding = 62) uniform texture2D tracedVisibility2;
 #endif
 
 layout(location = 0) in vec3 worldPos;
@@ -346,8 +348,10 @@ void main() {
         ivec2 lastV = textureSize(sampler2D(tracedVisibility, linear), 0) - ivec2(1);
         occlusion = occlusion
             * texelFetch(sampler2D(tracedOcclusion, linear), clamp(pixel, ivec2(0), lastO), 0).r;
-        lightsSeen = uint(texelFetch(sampler2D(tracedVisibility, linear),
-            clamp(pixel, ivec2(0), lastV), 0).r);
+        lightsSeenLow = texelFetch(sampler2D(tracedVisibility, linear),
+            clamp(pixel, ivec2(0), lastV), 0);
+        lightsSeenHigh = texelFetch(sampler2D(tracedVisibility2, linear),
+            clamp(pixel, ivec2(0), lastV), 0);
     }
 #endif
     vec3 w = normalize(scene.eye.xyz - worldPos);

@@ -129,9 +129,17 @@ vec3 lightColorAt(vec3 worldPos, uint kind, vec3 position, vec3 color, float ran
 // toward it, `l` its colour there, `position` its position (for a
 // directional light, the unit vector toward it); returns its kind.
 #ifdef LANTERNA_SHADOWS
-// Which of the Scene block's lights this fragment sees (bit i: light i),
-// set by the shader before it lights (ray_traced_shadows.comp.wgsl).
-uint lightsSeen = 0xFFu;
+// What of each of the Scene block's lights reaches this fragment (lights
+// 0-3 in the first, 4-7 in the second; 0 in its shadow), set by the shader
+// before it lights (ray_traced_shadows.comp.wgsl).
+vec4 lightsSeenLow = vec4(1.0);
+vec4 lightsSeenHigh = vec4(1.0);
+
+float lightSeen(uint i) {
+    vec4 v = i < 4u ? lightsSeenLow : lightsSeenHigh;
+    uint k = i % 4u;
+    return k == 0u ? v.x : (k == 1u ? v.y : (k == 2u ? v.z : v.w));
+}
 #endif
 
 uint sceneLight(uint i, vec3 worldPos, out vec3 d, out vec3 l, out vec3 position) {
@@ -142,10 +150,8 @@ uint sceneLight(uint i, vec3 worldPos, out vec3 d, out vec3 l, out vec3 position
     l = lightColorAt(worldPos, kind, position, light.color.rgb, light.color.a,
         normalize(light.direction.xyz), light.direction.w, light.params.x);
 #ifdef LANTERNA_SHADOWS
-    // In the light's shadow: none of its radiance arrives.
-    if ((lightsSeen & (1u << i)) == 0u) {
-        l = vec3(0.0);
-    }
+    // In the light's shadow: only what reaches past the occluders arrives.
+    l = l * lightSeen(i);
 #endif
     return kind;
 }
@@ -188,11 +194,14 @@ vec3 shade(vec3 worldPos, vec3 toEye, vec3 n, vec3 mD, vec3 mS, float gamma, vec
             position = normalize(position);
         }
 #ifdef LANTERNA_SHADOWS
-        if ((lightsSeen & (1u << i)) == 0u) {
+        float seen = lightSeen(i);
+        if (seen <= 0.0) {
             continue;
         }
+#else
+        float seen = 1.0;
 #endif
-        sum = sum + lightTerm(worldPos, n, w, kind, position, light.color.rgb, light.color.a,
+        sum = sum + seen * lightTerm(worldPos, n, w, kind, position, light.color.rgb, light.color.a,
             normalize(light.direction.xyz), light.direction.w, light.params.x, mD, mS, gamma,
             blinn);
     }

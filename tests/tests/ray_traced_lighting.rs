@@ -8,6 +8,10 @@
 //!   the distance to its centre and θ its angle from the normal.
 //! - Shadows: lit by one directional light, the plane is dark exactly
 //!   where a ray toward the light meets the sphere.
+//! - Soft shadows: a directional light of an angular radius, 16 rays a
+//!   pixel a frame averaged over 32 frames: the plane's light is the
+//!   fraction of the light's disc the sphere leaves open, as a CPU
+//!   ray-cast of 4,096 rays a point finds it.
 
 use lanterna::glam::{Mat4, Vec3, Vec4};
 use lanterna::graph::{GraphRunner, Output, RenderGraph};
@@ -17,7 +21,7 @@ use lanterna_passes::lighting::{
     Ambient, DeferredLighting, ForwardLighting, Instance, Light, Material, SceneUniform, Specular,
     Traced,
 };
-use lanterna_passes::shadows::{RayTracedShadows, Shadowed};
+use lanterna_passes::shadows::{RayTracedShadows, ShadowSettings, Shadowed};
 use lanterna_passes::shapes::{plane, uv_sphere};
 use lanterna_passes::temporal::Accumulation;
 use lanterna_passes::traced_meshes::{TracedMeshes, TracedPart};
@@ -61,13 +65,36 @@ fn render(with_sphere: bool, occlusion: Option<(u32, u32)>) -> image::RgbaImage 
     render_lit(with_sphere, occlusion, None)
 }
 
-/// [`render`], lit by `light` (a directional light, traced for shadows)
-/// instead of the ambient light when given.
+/// A directional light traced for shadows: toward it, its angular radius
+/// (radians), the strata of its rays and the frames averaged.
+#[derive(Clone, Copy)]
+struct Sun {
+    toward: Vec3,
+    angular_radius: f32,
+    strata: u32,
+    frames: u32,
+}
+
+impl Sun {
+    /// A point-like sun: hard shadows, one frame.
+    fn hard(toward: Vec3) -> Self {
+        Sun {
+            toward,
+            angular_radius: 0.0,
+            strata: 1,
+            frames: 1,
+        }
+    }
+}
+
+/// [`render`], lit by `sun` (traced for shadows) instead of the ambient
+/// light when given.
 fn render_lit(
     with_sphere: bool,
     occlusion: Option<(u32, u32)>,
-    light: Option<Vec3>,
+    sun: Option<Sun>,
 ) -> image::RgbaImage {
+    let light = sun.map(|s| s.toward);
     try_with_context(Validation::Sync, |ctx| {
         let forward = ForwardLighting::new(ctx)?;
         let mut deferred = DeferredLighting::new(ctx)?;
@@ -118,7 +145,9 @@ fn render_lit(
         let shadows = RayTracedShadows::new(ctx)?;
         let accumulation = Accumulation::new(ctx)?;
         let mut runner = GraphRunner::new(ctx)?;
-        let frames = occlusion.map_or(1, |(_, frames)| frames);
+        let frames = occlusion
+            .map_or(1, |(_, frames)| frames)
+            .max(sun.map_or(1, |s| s.frames));
         let mut last = None;
         for frame in 0..frames {
             let mut g = RenderGraph::new();
@@ -134,9 +163,15 @@ fn render_lit(
                     },
                     accumulate: (frames > 1).then_some((&accumulation, frame)),
                 }),
-                shadows: light.map(|_| Shadowed {
+                shadows: sun.map(|s| Shadowed {
                     pass: &shadows,
                     tlas: (tlas, handle),
+                    settings: ShadowSettings {
+                        radii: [s.angular_radius, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                        strata: s.strata,
+                        offset: [0.0, 0.0],
+                    },
+                    accumulate: (s.frames > 1).then_some((&accumulation, frame)),
                 }),
             };
             let lit = if occlusion.is_some() || light.is_some() {
@@ -286,6 +321,43 @@ fn settings_out_of_range_are_refused() {
                 .unwrap_err();
             assert!(e.to_string().contains("strata"), "{e}");
         }
+        // Shadows: a NaN or negative radius, no strata or too many, an
+        // offset of 1.
+        let shadows = RayTracedShadows::new(ctx)?;
+        let scene = ForwardLighting::new(ctx)?.scene_buffer(
+            ctx,
+            &SceneUniform::new(view_proj(), Vec3::Y, &[], &Ambient::Constant(Vec3::ONE))?,
+        )?;
+        let mut nan = ShadowSettings::default();
+        nan.radii[3] = f32::NAN;
+        let mut negative = ShadowSettings::default();
+        negative.radii[0] = -0.1;
+        for settings in [
+            nan,
+            negative,
+            ShadowSettings {
+                strata: 0,
+                ..Default::default()
+            },
+            ShadowSettings {
+                strata: 17,
+                ..Default::default()
+            },
+            ShadowSettings {
+                offset: [1.0, 0.0],
+                ..Default::default()
+            },
+        ] {
+            let mut g = RenderGraph::new();
+            let info =
+                lanterna::graph::ImageInfo::new_2d(lanterna::vk::Format::R16G16B16A16_SFLOAT, 8, 8);
+            let (p, n) = (g.image("p", info), g.image("n", info));
+            let handle = g.import_acceleration_structure("scene", &tlas);
+            let e = shadows
+                .declare(&mut g, (p, n), (&tlas, handle), &scene, settings)
+                .unwrap_err();
+            assert!(e.to_string().contains("shadow settings"), "{e}");
+        }
         Ok(())
     })
     .unwrap_or_else(|e| panic!("{e}"));
@@ -294,8 +366,8 @@ fn settings_out_of_range_are_refused() {
 #[test]
 fn the_plane_is_dark_exactly_where_the_sphere_blocks_the_light() {
     let toward = Vec3::new(1.0, 0.8, 0.5).normalize();
-    let lit = render_lit(true, None, Some(toward));
-    let unshadowed = render_lit(false, None, Some(toward));
+    let lit = render_lit(true, None, Some(Sun::hard(toward)));
+    let unshadowed = render_lit(false, None, Some(Sun::hard(toward)));
     save_for_inspection("ray-traced-shadow-deferred", &lit);
     let c = Vec3::from(CENTRE);
     let bright = (toward.y * 255.0).round() as u8;
@@ -345,4 +417,75 @@ fn without_ray_queries_the_shadow_pass_is_a_typed_error() {
         Ok(())
     })
     .unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// The fraction of the disc of directions the shadow pass samples (radius
+/// tan `angle` across `toward` at distance 1, uniform by area) whose rays
+/// from `p` miss the sphere: 64 × 64 stratified rays.
+fn open_fraction(p: Vec3, toward: Vec3, angle: f32) -> f32 {
+    let c = Vec3::from(CENTRE);
+    let a = if toward.x.abs() > 0.5 {
+        Vec3::Y
+    } else {
+        Vec3::X
+    };
+    let t = a.cross(toward).normalize();
+    let b = toward.cross(t);
+    let spread = angle.tan();
+    let origin = p + Vec3::Y * 0.01;
+    let n = 64;
+    let mut open = 0;
+    for i in 0..n {
+        for j in 0..n {
+            let (u, v) = ((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+            let (r, phi) = (u.sqrt() * spread, std::f32::consts::TAU * v);
+            let d = (toward + t * (r * phi.cos()) + b * (r * phi.sin())).normalize();
+            let oc = origin - c;
+            let along = oc.dot(d);
+            let hits = along < 0.0 && oc.length_squared() - along * along < RADIUS * RADIUS;
+            open += usize::from(!hits);
+        }
+    }
+    open as f32 / (n * n) as f32
+}
+
+#[test]
+fn a_soft_shadow_averaged_over_frames_is_the_open_fraction_of_the_light() {
+    let sun = Sun {
+        toward: Vec3::new(1.0, 0.8, 0.5).normalize(),
+        angular_radius: 0.15,
+        strata: 4,
+        frames: 32,
+    };
+    let lit = render_lit(true, None, Some(sun));
+    save_for_inspection("ray-traced-soft-shadow-deferred", &lit);
+    let c = Vec3::from(CENTRE);
+    let (mut sum, mut n, mut worst, mut penumbra) = (0.0f32, 0, 0.0f32, 0);
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            let p = plane_point(x, y);
+            let across = Vec3::new(p.x - c.x, 0.0, p.z - c.z).length();
+            if across < RADIUS + 4.0 * 4.0 / SIZE as f32 {
+                continue; // the sphere's own pixels
+            }
+            let open = open_fraction(p, sun.toward, sun.angular_radius);
+            let gpu = f32::from(lit.get_pixel(x, y).0[0]) / 255.0 / sun.toward.y;
+            let e = (gpu - open).abs();
+            sum += e;
+            worst = worst.max(e);
+            n += 1;
+            penumbra += usize::from(open > 0.05 && open < 0.95);
+        }
+    }
+    let mean = sum / n as f32;
+    eprintln!(
+        "soft shadow, 16 rays x 32 frames: mean error {mean:.4}, worst {worst:.4} over {n} \
+         plane pixels ({penumbra} in the penumbra)"
+    );
+    assert!(
+        penumbra > 100,
+        "{penumbra} penumbra pixels: the shadow is not soft"
+    );
+    assert!(mean <= 0.01, "mean error {mean}");
+    assert!(worst <= 0.1, "worst error {worst}");
 }

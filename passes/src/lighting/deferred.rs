@@ -47,7 +47,7 @@ const NAMES: [&str; 6] = [
 pub struct Traced<'a> {
     /// Ray-traced ambient occlusion.
     pub occlusion: Option<crate::ambient_occlusion::Occluded<'a>>,
-    /// Ray-traced hard shadows.
+    /// Ray-traced shadows, hard or soft.
     pub shadows: Option<crate::shadows::Shadowed<'a>>,
 }
 
@@ -59,7 +59,7 @@ pub struct Lit {
     /// The occlusion it was shaded with, when traced.
     pub occlusion: Option<ImageHandle>,
     /// The lights' visibility it was shaded with, when traced.
-    pub visibility: Option<ImageHandle>,
+    pub visibility: Option<crate::shadows::Visibility>,
 }
 
 /// A deferred shading shader compiled for one scene's lights and ambient
@@ -302,7 +302,7 @@ impl DeferredLighting {
     /// [`DeferredLighting::declare`] with ray tracing: ambient occlusion
     /// (the ambient term of every ambient model times what reaches each
     /// pixel; this frame's rays, or the average since the last reset) and
-    /// hard shadows (each light counted only where it is seen), either or
+    /// shadows (each light counted as much as reaches the pixel), either or
     /// both. Returns the lit image and the occlusion and visibility images
     /// traced.
     pub fn declare_traced<'a>(
@@ -321,7 +321,8 @@ impl DeferredLighting {
             .transpose()?;
         let visibility = traced
             .shadows
-            .map(|s| s.pass.declare(graph, gbuffer, s.tlas, scene));
+            .map(|s| crate::shadows::RayTracedShadows::declare_for(graph, gbuffer, s, scene))
+            .transpose()?;
         let shade_fs = match (occlusion.is_some(), visibility.is_some()) {
             (true, true) => &self.shade_traced_fs,
             (true, false) => &self.shade_occluded_fs,
@@ -350,7 +351,7 @@ impl DeferredLighting {
         (targets, lit): (&[ImageHandle], ImageHandle),
         shade_fs: &'a ShaderModule,
         (scene, irradiance): (&'a Buffer, Option<&'a Image>),
-        (occlusion, visibility): (Option<ImageHandle>, Option<ImageHandle>),
+        (occlusion, visibility): (Option<ImageHandle>, Option<crate::shadows::Visibility>),
     ) {
         let declared = |name: &str| shade_fs.reflection().descriptor(name).is_some();
         let mut draw = lanterna::graph::Draw::new(&self.fullscreen_vs, shade_fs, &self.fullscreen)
@@ -367,7 +368,9 @@ impl DeferredLighting {
             draw = draw.texture("occlusion", ao);
         }
         if let Some(seen) = visibility {
-            draw = draw.texture("visibility", seen);
+            draw = draw
+                .texture("visibility", seen.low)
+                .texture("visibility2", seen.high);
         }
         graph
             .add_pass("deferred shading")

@@ -47,10 +47,10 @@ pub struct TracedLight {
     /// ([`AmbientOcclusion`](crate::ambient_occlusion::AmbientOcclusion)):
     /// it scales every image-based term, with the material's occlusion.
     pub occlusion: Option<lanterna::graph::ImageHandle>,
-    /// The bits of the lights the surface sees, as a float
+    /// What of each light reaches the surface
     /// ([`RayTracedShadows`](crate::shadows::RayTracedShadows)): a hidden
     /// light sends nothing.
-    pub visibility: Option<lanterna::graph::ImageHandle>,
+    pub visibility: Option<crate::shadows::Visibility>,
 }
 
 /// The metallic–roughness forward pass and its split-sum table.
@@ -66,8 +66,6 @@ pub struct PbrLighting {
     /// `gltf_surface.frag`: world positions and normals for the traced
     /// passes.
     pub(super) gltf_surface: ShaderModule,
-    /// 1×1, 255 in r: every light seen (a visibility not traced).
-    pub(super) all_seen: Image,
     pub(super) table: Image,
     /// KHR_materials_sheen's lobe albedo ([`super::pbr_equations::sheen_albedo_table`]).
     pub(super) sheen_table: Image,
@@ -136,13 +134,6 @@ impl PbrLighting {
                 ctx,
                 "gltf_surface.frag",
                 lanterna_shaders::GLTF_SURFACE_FRAG,
-            )?,
-            all_seen: ctx.upload_texels(
-                "every light seen",
-                vk::Format::R32G32B32A32_SFLOAT,
-                1,
-                1,
-                bytemuck::cast_slice(&[255.0f32, 0.0, 0.0, 1.0]),
             )?,
             table,
             sheen_table: {

@@ -72,8 +72,13 @@ impl PbrLighting {
                 None => draw.external_image("tracedOcclusion", &self.white),
             };
             draw = match t.visibility {
-                Some(h) => draw.texture("tracedVisibility", h),
-                None => draw.external_image("tracedVisibility", &self.all_seen),
+                Some(v) => draw
+                    .texture("tracedVisibility", v.low)
+                    .texture("tracedVisibility2", v.high),
+                // White: every light reaches every pixel.
+                None => draw
+                    .external_image("tracedVisibility", &self.white)
+                    .external_image("tracedVisibility2", &self.white),
             };
         }
         let mut draw = self.environment_bindings(draw, material, light, extended);

@@ -86,7 +86,7 @@ struct Args {
     /// A factor on the radiance before the tone map.
     #[arg(long, default_value_t = 1.0, value_name = "FACTOR")]
     exposure: f32,
-    /// Ray-traced hard shadows of every light (the file's KHR_lights_punctual
+    /// Ray-traced (hard) shadows of every light (the file's KHR_lights_punctual
     /// lights or the key light); a device without ray queries draws
     /// without, after a warning.
     #[arg(long)]
@@ -203,7 +203,10 @@ fn main() -> std::process::ExitCode {
             return Err(format!("--ao-radius {ao_radius}: give a positive distance"));
         }
         let ray_tracing = lanterna_scene::RayTracedLighting {
-            shadows: args.shadows,
+            // KHR_lights_punctual lights are points: hard shadows.
+            shadows: args
+                .shadows
+                .then(lanterna_passes::shadows::ShadowSettings::default),
             ambient_occlusion: args.ao.then_some(
                 lanterna_passes::ambient_occlusion::OcclusionSettings {
                     strata: args.ao_strata,

@@ -58,7 +58,8 @@ impl SceneRenderer {
         // Ray-traced light first: surfaces, shadows, occlusion.
         let eye = self.eye.get();
         let traced = match (&self.traced, &self.gltf) {
-            (Some(t), Some(gl)) => match t.declare(g, gl, (slot, scene, eye), (w, h)) {
+            (Some(t), Some(gl)) => match t.declare(g, gl, (slot, scene, eye), (w, h), self.still())
+            {
                 Ok(light) => Some(light),
                 Err(e) => {
                     // Unreachable: the settings were checked with the scene.
@@ -119,6 +120,20 @@ impl SceneRenderer {
             pass = pass.draw(draw);
         }
         depth
+    }
+
+    /// This frame's number among the frames in a row with its camera (0
+    /// when it moved, or the scene is animated), counting this one.
+    fn still(&self) -> u32 {
+        let (camera, frames) = self.still.get();
+        let view_proj = self.view_proj.get();
+        let frame = if camera == view_proj && !self.is_animated() {
+            frames
+        } else {
+            0
+        };
+        self.still.set((view_proj, frame.saturating_add(1)));
+        frame
     }
 
     /// The sky's and the scene-file meshes' draws of frame slot `slot`

@@ -104,6 +104,10 @@ pub struct SceneRenderer {
     /// The ray-traced passes and the scene's top level, when the scene
     /// traces its light and the device can.
     traced: Option<traced::Traced>,
+    /// The camera of the last frame declared and how many frames in a row
+    /// had it: traced light averages those frames (restarting when the
+    /// camera moves, or every frame of an animated scene).
+    still: Cell<(Mat4, u32)>,
 }
 
 impl SceneRenderer {
@@ -152,6 +156,7 @@ impl SceneRenderer {
             ambient,
             msaa,
             traced,
+            still: Cell::new((scene.view_proj, 0)),
             tonemap: if scene.tone_mapping.is_identity() {
                 None
             } else {

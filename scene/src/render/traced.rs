@@ -1,8 +1,9 @@
 //! Ray-traced light in the scene renderer (issue 31): the glTF and
 //! `model = "pbr"` primitives' surfaces drawn first (world positions and
-//! normals), then hard shadows of every light and ambient occlusion traced
-//! from them through one top level of all their primitives, read by the
-//! forward pass's metallic–roughness draws at each pixel.
+//! normals), then shadows of every light (soft for a light with a radius)
+//! and ambient occlusion traced from them through one top level of all
+//! their primitives, averaged over the frames since the camera last moved,
+//! read by the forward pass's metallic–roughness draws at each pixel.
 //!
 //! What is traced: the opaque and masked glTF and PBR primitives, which
 //! both cast and receive (a masked primitive's cut-out parts cast too).
@@ -16,9 +17,10 @@ use std::sync::Arc;
 
 use lanterna::graph::{DepthLoad, ImageInfo, LoadOp, RenderGraph};
 use lanterna::{vk, AccelerationStructure, Buffer, Context, Feature, Result};
-use lanterna_passes::ambient_occlusion::{AmbientOcclusion, OcclusionSettings};
+use lanterna_passes::ambient_occlusion::{AmbientOcclusion, Occluded, OcclusionSettings};
 use lanterna_passes::lighting::TracedLight;
-use lanterna_passes::shadows::RayTracedShadows;
+use lanterna_passes::shadows::{RayTracedShadows, ShadowSettings, Shadowed};
+use lanterna_passes::temporal::Accumulation;
 
 use super::gltf_objects::GltfObjects;
 
@@ -27,8 +29,9 @@ use super::gltf_objects::GltfObjects;
 /// and `--ao`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RayTracedLighting {
-    /// Hard shadows of every light (directional, point, spot).
-    pub shadows: bool,
+    /// Shadows of every light (directional, point, spot): hard, or soft
+    /// for the lights [`ShadowSettings::radii`] gives a radius.
+    pub shadows: Option<ShadowSettings>,
     /// Ambient occlusion of the ambient and image-based terms, with its
     /// rays and radius.
     pub ambient_occlusion: Option<OcclusionSettings>,
@@ -37,14 +40,15 @@ pub struct RayTracedLighting {
 impl RayTracedLighting {
     /// Whether anything is traced.
     pub fn is_on(&self) -> bool {
-        self.shadows || self.ambient_occlusion.is_some()
+        self.shadows.is_some() || self.ambient_occlusion.is_some()
     }
 }
 
 /// The traced passes, the scene's top level and its surfaces' formats.
 pub(super) struct Traced {
-    shadows: Option<RayTracedShadows>,
+    shadows: Option<(RayTracedShadows, ShadowSettings)>,
     occlusion: Option<(AmbientOcclusion, OcclusionSettings)>,
+    accumulation: Accumulation,
     tlas: Arc<AccelerationStructure>,
 }
 
@@ -87,25 +91,29 @@ impl Traced {
         Ok(Some(Traced {
             shadows: settings
                 .shadows
-                .then(|| RayTracedShadows::new(ctx))
+                .map(|s| RayTracedShadows::new(ctx).map(|p| (p, s)))
                 .transpose()?,
             occlusion: settings
                 .ambient_occlusion
                 .map(|s| AmbientOcclusion::new(ctx).map(|p| (p, s)))
                 .transpose()?,
+            accumulation: Accumulation::new(ctx)?,
             tlas,
         }))
     }
 
     /// Declares frame slot `slot`'s surfaces of `gltf` (seen through
     /// `scene`, the frame's scene uniform), and the shadow and occlusion
-    /// passes over them, at `size`; returns what the forward draws read.
+    /// passes over them, at `size`, averaged with the frames before since
+    /// frame 0 of `still` (the frames since the camera or the scene last
+    /// moved); returns what the forward draws read.
     pub(super) fn declare<'a>(
         &'a self,
         g: &mut RenderGraph<'a>,
         gltf: &'a GltfObjects,
         (slot, scene, eye): (usize, &'a Buffer, lanterna::glam::Vec3),
         (w, h): (u32, u32),
+        still: u32,
     ) -> Result<TracedLight> {
         let position = g.image("traced position", ImageInfo::new_2d(POSITION_FORMAT, w, h));
         let normal = g.image("traced normal", ImageInfo::new_2d(NORMAL_FORMAT, w, h));
@@ -127,12 +135,32 @@ impl Traced {
             g.import_acceleration_structure("scene", &self.tlas),
         );
         let surfaces = (position, normal);
-        let visibility = self
-            .shadows
-            .as_ref()
-            .map(|s| s.declare(g, surfaces, tlas, scene));
+        let accumulate = Some((&self.accumulation, still));
+        let visibility = match &self.shadows {
+            Some((pass, settings)) => Some(RayTracedShadows::declare_for(
+                g,
+                surfaces,
+                Shadowed {
+                    pass,
+                    tlas,
+                    settings: *settings,
+                    accumulate,
+                },
+                scene,
+            )?),
+            None => None,
+        };
         let occlusion = match &self.occlusion {
-            Some((pass, settings)) => Some(pass.declare(g, surfaces, tlas, *settings)?),
+            Some((pass, settings)) => Some(AmbientOcclusion::declare_for(
+                g,
+                surfaces,
+                Occluded {
+                    pass,
+                    tlas,
+                    settings: *settings,
+                    accumulate,
+                },
+            )?),
             None => None,
         };
         Ok(TracedLight {
