@@ -27,6 +27,17 @@ impl Gpu {
     /// A device with, when `indirect`, multi-draw indirect, a first
     /// instance in indirect commands and indirect counts enabled.
     pub(crate) fn with_indirect(indirect: bool) -> R<Self> {
+        Self::with_features(indirect, false)
+    }
+
+    /// A device with buffer device addresses, acceleration structures and
+    /// ray queries enabled (VK_KHR_acceleration_structure,
+    /// VK_KHR_deferred_host_operations, VK_KHR_ray_query).
+    pub(crate) fn with_ray_queries() -> R<Self> {
+        Self::with_features(false, true)
+    }
+
+    fn with_features(indirect: bool, ray_queries: bool) -> R<Self> {
         // SAFETY: loading the system loader and creating an instance and a
         // device with valid create infos; every handle is destroyed in Drop.
         unsafe {
@@ -54,21 +65,33 @@ impl Gpu {
             let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
                 .dynamic_rendering(true)
                 .synchronization2(true);
-            let mut f12 =
-                vk::PhysicalDeviceVulkan12Features::default().draw_indirect_count(indirect);
+            let mut f12 = vk::PhysicalDeviceVulkan12Features::default()
+                .draw_indirect_count(indirect)
+                .buffer_device_address(ray_queries);
             let f10 = vk::PhysicalDeviceFeatures::default()
                 .multi_draw_indirect(indirect)
                 .draw_indirect_first_instance(indirect);
+            let mut accel = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default()
+                .acceleration_structure(true);
+            let mut query = vk::PhysicalDeviceRayQueryFeaturesKHR::default().ray_query(true);
+            let extensions = [
+                ash::khr::acceleration_structure::NAME.as_ptr(),
+                ash::khr::deferred_host_operations::NAME.as_ptr(),
+                ash::khr::ray_query::NAME.as_ptr(),
+            ];
+            let mut info = vk::DeviceCreateInfo::default()
+                .queue_create_infos(&queues)
+                .enabled_features(&f10)
+                .push_next(&mut f13)
+                .push_next(&mut f12);
+            if ray_queries {
+                info = info
+                    .enabled_extension_names(&extensions)
+                    .push_next(&mut accel)
+                    .push_next(&mut query);
+            }
             let device = instance
-                .create_device(
-                    physical,
-                    &vk::DeviceCreateInfo::default()
-                        .queue_create_infos(&queues)
-                        .enabled_features(&f10)
-                        .push_next(&mut f13)
-                        .push_next(&mut f12),
-                    None,
-                )
+                .create_device(physical, &info, None)
                 .map_err(vkr("vkCreateDevice"))?;
             let queue = device.get_device_queue(family, 0);
             let memory = instance.get_physical_device_memory_properties(physical);

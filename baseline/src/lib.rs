@@ -52,9 +52,11 @@ mod gpu;
 mod many_draws;
 mod many_indirect;
 mod pipeline;
+mod ray_traced;
 
 pub use many_draws::run_many_draws;
 pub use many_indirect::run_many_indirect;
+pub use ray_traced::{refit_pose, rt_scene, run_rt, RtMeasured, RtRun, RtScene};
 
 use gpu::{barrier, mesh_bytes, range, read_rgba8, record_readback, vkr, Gpu, R};
 use pipeline::Objects;

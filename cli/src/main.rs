@@ -114,6 +114,21 @@ enum Command {
         /// Threads recording declared draws (many-draws; default: the cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Spheres in the top level (rt).
+        #[arg(long, default_value_t = 1000,
+              value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+        instances: u32,
+        /// The occlusion image's side (rt).
+        #[arg(long, default_value_t = 128,
+              value_parser = clap::value_parser!(u32).range(8..=4096))]
+        size: u32,
+        /// Occlusion rays a pixel: STRATA² (rt).
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=64))]
+        strata: u32,
+        /// What rt times: `refit` (the top level refitted `--frames` times),
+        /// `occlusion` (`--frames` occlusion frames) or `both`.
+        #[arg(long, default_value = "both")]
+        part: String,
     },
 }
 
@@ -200,6 +215,10 @@ fn main() -> ExitCode {
             feed,
             view,
             threads,
+            instances,
+            size,
+            strata,
+            part,
         } => match which.as_str() {
             "many-draws" => {
                 use lanterna_passes::many_draws::{Feed, View};
@@ -305,6 +324,43 @@ fn main() -> ExitCode {
                     }
                 }
             }
+            "rt" => {
+                let (refits, occlusion) = match part.as_str() {
+                    "refit" => (frames, 0),
+                    "occlusion" => (0, frames),
+                    "both" => (frames, frames),
+                    other => {
+                        eprintln!(
+                            "lanterna bench rt: unknown part '{other}' (known: refit, occlusion, both)"
+                        );
+                        return ExitCode::from(2);
+                    }
+                };
+                let run = lanterna_baseline::RtRun {
+                    instances: instances as usize,
+                    refits,
+                    frames: occlusion,
+                    size,
+                    strata,
+                };
+                let report = match baseline.as_deref() {
+                    Some("raw-ash") => lanterna_cli::bench_rt::run_raw(&run),
+                    Some(other) => Err(format!("unknown baseline '{other}' (known: raw-ash)")),
+                    None => lanterna::Context::with_desc(lanterna_app::program_context_desc())
+                        .and_then(|ctx| lanterna_cli::bench_rt::run(&ctx, &run))
+                        .map_err(|e| e.to_string()),
+                };
+                match report {
+                    Ok(r) => {
+                        say!("{}", r.json());
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("lanterna bench rt: {e}");
+                        ExitCode::FAILURE
+                    }
+                }
+            }
             "spec" => {
                 let table = lanterna::Context::with_desc(lanterna_app::program_context_desc())
                     .and_then(|ctx| lanterna_cli::bench_spec::run(&ctx));
@@ -338,7 +394,7 @@ fn main() -> ExitCode {
             }
             other => {
                 eprintln!(
-                    "lanterna bench: unknown benchmark '{other}' (known: graph, lit-spheres, many-draws, spec)"
+                    "lanterna bench: unknown benchmark '{other}' (known: graph, lit-spheres, many-draws, rt, spec)"
                 );
                 ExitCode::from(2)
             }
