@@ -454,7 +454,7 @@ fn refit_and_trace<'a>(
     tlas: &'a AccelerationStructure,
     blas: &Arc<AccelerationStructure>,
     pipeline: &'a ComputePipeline,
-    centre: Vec3,
+    (centre, graph_scratch): (Vec3, bool),
 ) -> lanterna::Result<(
     lanterna::graph::RenderGraph<'a>,
     lanterna::graph::BufferHandle,
@@ -467,13 +467,26 @@ fn refit_and_trace<'a>(
     )];
     let instances = g.upload("instances", tlas.refit_input(&place)?);
     let scene = g.import_acceleration_structure("scene", tlas);
-    g.add_compute_pass("refit")
+    // The refit's scratch: a transient of the frame's, or the
+    // structure's own.
+    let scratch = graph_scratch.then(|| g.buffer("refit scratch", tlas.refit_scratch_size()));
+    let mut refit = g
+        .add_compute_pass("refit")
         .access(instances, Access::AccelerationBuildInput, None)
-        .access(scene, Access::AccelerationBuild, None)
-        .record(move |cx| {
-            let input = cx.buffer(instances)?;
-            tlas.record_refit(cx.commands()?, input)
-        });
+        .access(scene, Access::AccelerationBuild, None);
+    if let Some(s) = scratch {
+        refit = refit.access(s, Access::AccelerationScratch, None);
+    }
+    refit.record(move |cx| {
+        let input = cx.buffer(instances)?;
+        match scratch {
+            Some(s) => {
+                let scratch = cx.buffer(s)?;
+                tlas.record_refit_with(cx.commands()?, input, scratch)
+            }
+            None => tlas.record_refit(cx.commands()?, input),
+        }
+    });
     let out = g.buffer("shadow", u64::from(N * N) * 4);
     g.add_compute_pass("shadow rays").dispatch(
         Dispatch::new(pipeline)
@@ -495,7 +508,7 @@ fn refits_on_the_graph_move_the_shadow_frame_by_frame() {
         let (_module, pipeline) = shadow_pipeline(ctx)?;
         let mut runner = lanterna::graph::GraphRunner::new(ctx)?;
         // The plan: the trace waits for the refit's write of the structure.
-        let (mut g, out) = refit_and_trace(&tlas, &blas, &pipeline, path(0))?;
+        let (mut g, out) = refit_and_trace(&tlas, &blas, &pipeline, (path(0), true))?;
         g.output(out, lanterna::graph::Output::Export(None));
         let plan = runner.plan(&mut g)?;
         assert_eq!(plan.order.len(), 2, "the refit and the trace both run");
@@ -515,7 +528,9 @@ fn refits_on_the_graph_move_the_shadow_frame_by_frame() {
         // Frames in flight back to back (the refit of one while the one
         // before may still trace), each fifth one read back.
         for f in 0..10 {
-            let (mut g, out) = refit_and_trace(&tlas, &blas, &pipeline, path(f))?;
+            // Even frames refit with a transient scratch, odd ones with the
+            // structure's own (frames 4 and 9 are read back).
+            let (mut g, out) = refit_and_trace(&tlas, &blas, &pipeline, (path(f), f % 2 == 0))?;
             let read = f % 5 == 4;
             // What the frame is for (a frame that is not read back still
             // exports the shadow, so that nothing is culled).
@@ -533,6 +548,32 @@ fn refits_on_the_graph_move_the_shadow_frame_by_frame() {
                 shadows.push((f, bytemuck::cast_slice::<u8, u32>(&bytes).to_vec()));
             }
         }
+        runner.wait_idle()?;
+        // A transient scratch smaller than the refit needs is refused
+        // when recorded, with the size to give.
+        let mut g = lanterna::graph::RenderGraph::new();
+        let input = g.upload("instances", tlas.refit_input(&start)?);
+        let scene = g.import_acceleration_structure("scene", &tlas);
+        let small = g.buffer("small scratch", 16);
+        {
+            use lanterna::graph::Access;
+            let tlas = &tlas;
+            g.add_compute_pass("refit")
+                .access(input, Access::AccelerationBuildInput, None)
+                .access(scene, Access::AccelerationBuild, None)
+                .access(small, Access::AccelerationScratch, None)
+                .record(move |cx| {
+                    let (i, s) = (cx.buffer(input)?, cx.buffer(small)?);
+                    tlas.record_refit_with(cx.commands()?, i, s)
+                });
+        }
+        g.output(scene, lanterna::graph::Output::Export(None));
+        let refused = runner
+            .run(g)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(refused.contains("refit_scratch_size"), "{refused}");
         runner.wait_idle()?;
         Ok(shadows)
     })

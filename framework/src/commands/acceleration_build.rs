@@ -292,6 +292,7 @@ fn build(
         _instances: keep,
         count,
         update_scratch: sizes.update_scratch_size,
+        scratch_alignment: u64::from(scratch_alignment(ctx).max(1)),
         refit_scratch: match level {
             AccelerationLevel::Top => Some(scratch(ctx, sizes.update_scratch_size)?),
             AccelerationLevel::Bottom => None,

@@ -124,21 +124,38 @@ impl AccelerationStructure {
         let Some((_, scratch)) = &self.refit_scratch else {
             return Err(fail("it is a bottom level: refit top levels".into()));
         };
+        self.record_update(rec, instances, *scratch)
+    }
+
+    /// Records the update build from `instances` with the scratch at
+    /// `scratch` (checked by the callers), after every earlier command.
+    fn record_update(
+        &self,
+        rec: &mut crate::commands::Recorder<'_>,
+        instances: &Buffer,
+        scratch: u64,
+    ) -> Result<()> {
         let need = u64::from(self.count) * 64;
         if instances.size() < need {
-            return Err(fail(format!(
-                "its instances buffer '{}' holds {} bytes; {} instances need {need}",
-                instances.name(),
-                instances.size(),
-                self.count
-            )));
+            return Err(Error::InvalidInput {
+                what: format!(
+                    "a recorded refit of acceleration structure '{}'",
+                    self.name()
+                ),
+                why: format!(
+                    "its instances buffer '{}' holds {} bytes; {} instances need {need}",
+                    instances.name(),
+                    instances.size(),
+                    self.count
+                ),
+            });
         }
         let geometries = [instance_geometry(instances)];
-        let info = self.update_info(&geometries, *scratch);
+        let info = self.update_info(&geometries, scratch);
         let range =
             [vk::AccelerationStructureBuildRangeInfoKHR::default().primitive_count(self.count)];
-        // The scratch is the structure's own: an earlier frame's refit may
-        // still use it.
+        // The structure (and its own scratch) may be in use by an earlier
+        // frame's trace or refit.
         rec.memory_barrier(
             vk::PipelineStageFlags2::ALL_COMMANDS,
             vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
@@ -158,6 +175,49 @@ impl AccelerationStructure {
             )
         };
         Ok(())
+    }
+
+    /// The bytes a refit's scratch takes: a graph buffer of this size
+    /// declared [`Access::AccelerationScratch`](crate::graph::Access::AccelerationScratch)
+    /// serves [`AccelerationStructure::record_refit_with`] (its start
+    /// aligned within it).
+    pub fn refit_scratch_size(&self) -> u64 {
+        self.update_scratch + self.scratch_alignment
+    }
+
+    /// [`AccelerationStructure::record_refit`] with the scratch a graph
+    /// pass declares ([`Access::AccelerationScratch`](crate::graph::Access::AccelerationScratch),
+    /// [`refit_scratch_size`](AccelerationStructure::refit_scratch_size)
+    /// bytes): a transient the graph aliases with others, instead of the
+    /// structure's own. The pass must also declare the structure's
+    /// [`Access::AccelerationBuild`](crate::graph::Access::AccelerationBuild)
+    /// and the input's
+    /// [`Access::AccelerationBuildInput`](crate::graph::Access::AccelerationBuildInput).
+    pub fn record_refit_with(
+        &self,
+        rec: &mut crate::commands::Recorder<'_>,
+        instances: &Buffer,
+        scratch: &Buffer,
+    ) -> Result<()> {
+        let align = self.scratch_alignment.max(1);
+        let address = scratch.device_address().div_ceil(align) * align;
+        let end = address + self.update_scratch;
+        if self.refit_scratch.is_none() || end > scratch.device_address() + scratch.size() {
+            return Err(Error::InvalidInput {
+                what: format!(
+                    "a recorded refit of acceleration structure '{}'",
+                    self.name()
+                ),
+                why: format!(
+                    "its scratch '{}' holds {} bytes; a refit needs {} (refit_scratch_size), \
+                     and only top levels refit",
+                    scratch.name(),
+                    scratch.size(),
+                    self.refit_scratch_size()
+                ),
+            });
+        }
+        self.record_update(rec, instances, address)
     }
 
     /// A compacted copy of this bottom level: the same triangles in the
@@ -223,6 +283,7 @@ impl AccelerationStructure {
             _instances: Vec::new(),
             count: self.count,
             update_scratch: 0,
+            scratch_alignment: self.scratch_alignment,
             refit_scratch: None,
             born: ctx.shared.born(),
             uid: crate::memory::next_uid(),

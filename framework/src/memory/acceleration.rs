@@ -38,6 +38,8 @@ pub struct AccelerationStructure {
     pub(crate) count: u32,
     /// Scratch bytes a refit needs.
     pub(crate) update_scratch: u64,
+    /// `minAccelerationStructureScratchOffsetAlignment`.
+    pub(crate) scratch_alignment: u64,
     /// A top level's scratch for refits recorded in graph passes, and its
     /// aligned address.
     pub(crate) refit_scratch: Option<(Buffer, u64)>,

@@ -86,6 +86,9 @@ pub enum Access {
     AccelerationBuild,
     /// What a build reads: instances or geometry, by device address.
     AccelerationBuildInput,
+    /// A build's or refit's scratch memory, written and read by it alone
+    /// (a transient: the graph aliases it like any other).
+    AccelerationScratch,
     /// An acceleration structure traced by a shader's ray queries.
     AccelerationRead(ShaderUse),
 }
@@ -120,7 +123,8 @@ impl std::hash::Hash for Access {
             | Access::TransferSrc
             | Access::TransferDst
             | Access::AccelerationBuild
-            | Access::AccelerationBuildInput => {}
+            | Access::AccelerationBuildInput
+            | Access::AccelerationScratch => {}
         }
     }
 }
@@ -140,6 +144,7 @@ impl Access {
                 | Access::DepthAttachment(DepthLoad::Clear(_) | DepthLoad::DontCare)
                 | Access::StorageWrite(_)
                 | Access::TransferDst
+                | Access::AccelerationScratch
         )
     }
 
@@ -154,6 +159,7 @@ impl Access {
                 | Access::StorageReadWrite(_)
                 | Access::TransferDst
                 | Access::AccelerationBuild
+                | Access::AccelerationScratch
         )
     }
 
@@ -165,6 +171,7 @@ impl Access {
             Access::ColorAttachment(LoadOp::Clear(_) | LoadOp::DontCare)
                 | Access::ResolveTarget
                 | Access::DepthAttachment(DepthLoad::Clear(_) | DepthLoad::DontCare)
+                | Access::AccelerationScratch
         )
     }
 
@@ -183,9 +190,9 @@ impl Access {
             Access::IndexBuffer => S::INDEX_INPUT,
             Access::IndirectRead => S::DRAW_INDIRECT,
             Access::TransferSrc | Access::TransferDst => S::ALL_TRANSFER,
-            Access::AccelerationBuild | Access::AccelerationBuildInput => {
-                S::ACCELERATION_STRUCTURE_BUILD_KHR
-            }
+            Access::AccelerationBuild
+            | Access::AccelerationBuildInput
+            | Access::AccelerationScratch => S::ACCELERATION_STRUCTURE_BUILD_KHR,
             Access::AccelerationRead(s) => s.stage(),
         }
     }
@@ -212,7 +219,7 @@ impl Access {
             Access::IndirectRead => A::INDIRECT_COMMAND_READ,
             Access::TransferSrc => A::TRANSFER_READ,
             Access::TransferDst => A::TRANSFER_WRITE,
-            Access::AccelerationBuild => {
+            Access::AccelerationBuild | Access::AccelerationScratch => {
                 A::ACCELERATION_STRUCTURE_READ_KHR | A::ACCELERATION_STRUCTURE_WRITE_KHR
             }
             Access::AccelerationBuildInput => A::SHADER_READ,
@@ -239,6 +246,7 @@ impl Access {
             | Access::IndirectRead
             | Access::AccelerationBuild
             | Access::AccelerationBuildInput
+            | Access::AccelerationScratch
             | Access::AccelerationRead(_) => L::UNDEFINED,
         }
     }
@@ -276,6 +284,7 @@ impl Access {
             Access::AccelerationBuildInput => {
                 U::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR | U::SHADER_DEVICE_ADDRESS
             }
+            Access::AccelerationScratch => U::STORAGE_BUFFER | U::SHADER_DEVICE_ADDRESS,
             Access::TransferSrc => U::TRANSFER_SRC,
             Access::TransferDst => U::TRANSFER_DST,
             _ => U::empty(),
@@ -286,7 +295,11 @@ impl Access {
     pub fn fits_image(self) -> bool {
         !matches!(
             self,
-            Access::Uniform(_) | Access::VertexBuffer | Access::IndexBuffer | Access::IndirectRead
+            Access::Uniform(_)
+                | Access::VertexBuffer
+                | Access::IndexBuffer
+                | Access::IndirectRead
+                | Access::AccelerationScratch
         )
     }
 
