@@ -281,6 +281,21 @@ fn without_ray_queries_the_pass_is_a_typed_error() {
     .unwrap_or_else(|e| panic!("{e}"));
 }
 
+/// A graph with an 8 × 8 G-buffer's two images and `tlas` imported.
+fn gbuffer_graph(
+    tlas: &AccelerationStructure,
+) -> (
+    RenderGraph<'_>,
+    (lanterna::graph::ImageHandle, lanterna::graph::ImageHandle),
+    lanterna::graph::BufferHandle,
+) {
+    let mut g = RenderGraph::new();
+    let info = lanterna::graph::ImageInfo::new_2d(lanterna::vk::Format::R16G16B16A16_SFLOAT, 8, 8);
+    let (p, n) = (g.image("p", info), g.image("n", info));
+    let handle = g.import_acceleration_structure("scene", tlas);
+    (g, (p, n), handle)
+}
+
 #[test]
 fn settings_out_of_range_are_refused() {
     try_with_context(Validation::Sync, |ctx| {
@@ -311,13 +326,9 @@ fn settings_out_of_range_are_refused() {
                 ..Default::default()
             },
         ] {
-            let mut g = RenderGraph::new();
-            let info =
-                lanterna::graph::ImageInfo::new_2d(lanterna::vk::Format::R16G16B16A16_SFLOAT, 8, 8);
-            let (p, n) = (g.image("p", info), g.image("n", info));
-            let handle = g.import_acceleration_structure("scene", &tlas);
+            let (mut g, gbuffer, handle) = gbuffer_graph(&tlas);
             let e = ao
-                .declare(&mut g, (p, n), (&tlas, handle), settings)
+                .declare(&mut g, gbuffer, (&tlas, handle), settings)
                 .unwrap_err();
             assert!(e.to_string().contains("strata"), "{e}");
         }
@@ -348,13 +359,9 @@ fn settings_out_of_range_are_refused() {
                 ..Default::default()
             },
         ] {
-            let mut g = RenderGraph::new();
-            let info =
-                lanterna::graph::ImageInfo::new_2d(lanterna::vk::Format::R16G16B16A16_SFLOAT, 8, 8);
-            let (p, n) = (g.image("p", info), g.image("n", info));
-            let handle = g.import_acceleration_structure("scene", &tlas);
+            let (mut g, gbuffer, handle) = gbuffer_graph(&tlas);
             let e = shadows
-                .declare(&mut g, (p, n), (&tlas, handle), &scene, settings)
+                .declare(&mut g, gbuffer, (&tlas, handle), &scene, settings)
                 .unwrap_err();
             assert!(e.to_string().contains("shadow settings"), "{e}");
         }
