@@ -85,19 +85,16 @@ pub fn run(ctx: &Context, run: &RtRun) -> lanterna::Result<RtReport> {
         );
         all
     };
-    // The instances, kept: each frame moves them (as a program keeps its
-    // scene's), the bottom levels they place unchanged.
-    let mut placed = place(&scene.spheres);
-    let tlas = AccelerationStructure::top_level(ctx, "scene", &placed)?;
+    let tlas = AccelerationStructure::top_level(ctx, "scene", &place(&scene.spheres))?;
     let mut runner = GraphRunner::new(ctx)?;
     let mut refits = Vec::new();
     for k in (0..=run.refits).filter(|_| run.refits > 0) {
         let t = Instant::now();
-        for (instance, m) in placed[1..].iter_mut().zip(refit_pose(&scene, k)) {
-            instance.transform = m;
-        }
+        // The instances as built, moved: the plane stays, the spheres move.
+        let mut transforms = vec![lanterna::glam::Mat4::IDENTITY];
+        transforms.extend(refit_pose(&scene, k));
         let mut g = RenderGraph::new();
-        let instances = g.upload("instances", tlas.refit_input(&placed)?);
+        let instances = g.upload("instances", tlas.moved_input(&transforms)?);
         let handle = g.import_acceleration_structure("scene", &tlas);
         let tlas = &tlas;
         g.add_compute_pass("refit")

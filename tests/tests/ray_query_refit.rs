@@ -221,3 +221,39 @@ fn refits_on_the_graph_move_the_shadow_frame_by_frame() {
     }
     assert_ne!(frames[0].1, frames[1].1);
 }
+
+#[test]
+fn moved_instances_are_the_refit_input_of_the_same_transforms() {
+    try_with_context(Validation::Sync, |ctx| {
+        let (positions, indices) = sphere();
+        let blas = AccelerationStructure::bottom_level(ctx, "sphere", &positions, &indices, true)?;
+        let mut second = AccelerationInstance::new(&blas, Mat4::IDENTITY);
+        (second.custom_index, second.mask, second.hit_group) = (7, 0x0f, 2);
+        let built = [AccelerationInstance::new(&blas, Mat4::IDENTITY), second];
+        let tlas = AccelerationStructure::top_level(ctx, "scene", &built)?;
+        let moves = [
+            Mat4::from_translation(Vec3::new(0.5, -0.25, 2.0)),
+            Mat4::from_scale_rotation_translation(
+                Vec3::splat(0.5),
+                lanterna::glam::Quat::from_rotation_y(0.7),
+                Vec3::X,
+            ),
+        ];
+        let mut moved = built.clone();
+        for (i, m) in moved.iter_mut().zip(moves) {
+            i.transform = m;
+        }
+        assert_eq!(tlas.moved_input(&moves)?, tlas.refit_input(&moved)?);
+        // One transform short, or not finite: refused, naming it.
+        let e = tlas.moved_input(&moves[..1]).unwrap_err().to_string();
+        assert!(e.contains("1 transforms"), "{e}");
+        let nan = [
+            moves[0],
+            Mat4::from_translation(Vec3::new(f32::NAN, 0.0, 0.0)),
+        ];
+        let e = tlas.moved_input(&nan).unwrap_err().to_string();
+        assert!(e.contains("transform 1 is not finite"), "{e}");
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+}

@@ -131,7 +131,8 @@ impl AccelerationStructure {
         if let Some(why) = why {
             return Err(Error::InvalidInput { what: what(), why });
         }
-        let instance_buffer = instance_buffer(ctx, name, instances)?;
+        let template = instance_bytes(instances);
+        let instance_buffer = build_input(ctx, name, &template)?;
         let geometry = instance_geometry(&instance_buffer);
         build(
             ctx,
@@ -139,7 +140,7 @@ impl AccelerationStructure {
             (name, AccelerationLevel::Top),
             geometry,
             instances.len() as u32,
-            instances.iter().map(|i| i.blas.clone()).collect(),
+            (instances.iter().map(|i| i.blas.clone()).collect(), template),
         )
     }
 }
@@ -188,7 +189,7 @@ pub(crate) fn build_triangles(
         (name, AccelerationLevel::Bottom),
         geometry,
         triangles.count,
-        Vec::new(),
+        (Vec::new(), Vec::new()),
     )
 }
 
@@ -256,7 +257,7 @@ fn build(
     (name, level): (&str, AccelerationLevel),
     geometry: vk::AccelerationStructureGeometryKHR<'_>,
     count: u32,
-    keep: Vec<Arc<AccelerationStructure>>,
+    (keep, template): (Vec<Arc<AccelerationStructure>>, Vec<u8>),
 ) -> Result<Arc<AccelerationStructure>> {
     let ty = match level {
         AccelerationLevel::Bottom => vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL,
@@ -290,6 +291,7 @@ fn build(
         level,
         name: name.to_string(),
         _instances: keep,
+        template,
         count,
         update_scratch: sizes.update_scratch_size,
         scratch_alignment: u64::from(scratch_alignment(ctx).max(1)),

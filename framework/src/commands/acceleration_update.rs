@@ -8,6 +8,7 @@
 use std::sync::Arc;
 
 use ash::vk;
+use glam::Mat4;
 
 use crate::commands::acceleration_build::{
     after_build, create, flags_of, instance_buffer, instance_bytes, instance_geometry, loader,
@@ -90,6 +91,47 @@ impl AccelerationStructure {
             }
         }
         Ok(())
+    }
+
+    /// The bytes a refit recorded in a graph pass reads when only the
+    /// instances' transforms change: the instances this top level was
+    /// built with (their bottom levels, custom indices, masks and hit
+    /// groups), each placed by its transform in `transforms` instead (one
+    /// an instance, affine: the last row is ignored). Cheaper than
+    /// [`AccelerationStructure::refit_input`] for a scene whose objects
+    /// only move.
+    pub fn moved_input(&self, transforms: &[Mat4]) -> Result<Vec<u8>> {
+        let fail = |why: String| Error::InvalidInput {
+            what: format!(
+                "moving the instances of acceleration structure '{}'",
+                self.name()
+            ),
+            why,
+        };
+        if self.level() != AccelerationLevel::Top || transforms.len() != self.count as usize {
+            return Err(fail(format!(
+                "{} transforms for a {:?} level of {}: give one a top level's instance",
+                transforms.len(),
+                self.level(),
+                self.count
+            )));
+        }
+        let mut bytes = self.template.clone();
+        for (k, (m, instance)) in transforms
+            .iter()
+            .zip(bytes.chunks_exact_mut(64))
+            .enumerate()
+        {
+            // Row-major 3×4: the transform's first three rows.
+            let rows = m.transpose().to_cols_array();
+            if !rows[..12].iter().all(|f| f.is_finite()) {
+                return Err(fail(format!("transform {k} is not finite")));
+            }
+            for (to, from) in instance[..48].chunks_exact_mut(4).zip(&rows[..12]) {
+                to.copy_from_slice(&from.to_ne_bytes());
+            }
+        }
+        Ok(bytes)
     }
 
     /// The bytes a refit recorded in a graph pass reads: `instances`,
@@ -283,6 +325,7 @@ impl AccelerationStructure {
             _instances: Vec::new(),
             count: self.count,
             update_scratch: 0,
+            template: Vec::new(),
             scratch_alignment: self.scratch_alignment,
             refit_scratch: None,
             born: ctx.shared.born(),

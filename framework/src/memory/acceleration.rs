@@ -36,6 +36,9 @@ pub struct AccelerationStructure {
     pub(crate) _instances: Vec<Arc<AccelerationStructure>>,
     /// Triangles or instances it was built of.
     pub(crate) count: u32,
+    /// A top level's instances as built, as `VkAccelerationStructureInstanceKHR`
+    /// bytes: what [`AccelerationStructure::moved_input`] moves.
+    pub(crate) template: Vec<u8>,
     /// Scratch bytes a refit needs.
     pub(crate) update_scratch: u64,
     /// `minAccelerationStructureScratchOffsetAlignment`.
