@@ -93,8 +93,11 @@ pub fn run(ctx: &Context, run: &RtRun) -> lanterna::Result<RtReport> {
         // The instances as built, moved: the plane stays, the spheres move.
         let mut transforms = vec![lanterna::glam::Mat4::IDENTITY];
         transforms.extend(refit_pose(&scene, k));
+        let moved = tlas.moved(&transforms)?;
         let mut g = RenderGraph::new();
-        let instances = g.upload("instances", tlas.moved_input(&transforms)?);
+        let instances = g.upload_with("instances", moved.len(), move |bytes| {
+            moved.write_into(bytes)
+        });
         let handle = g.import_acceleration_structure("scene", &tlas);
         let tlas = &tlas;
         g.add_compute_pass("refit")

@@ -93,14 +93,14 @@ impl AccelerationStructure {
         Ok(())
     }
 
-    /// The bytes a refit recorded in a graph pass reads when only the
-    /// instances' transforms change: the instances this top level was
-    /// built with (their bottom levels, custom indices, masks and hit
-    /// groups), each placed by its transform in `transforms` instead (one
-    /// an instance, affine: the last row is ignored). Cheaper than
-    /// [`AccelerationStructure::refit_input`] for a scene whose objects
-    /// only move.
-    pub fn moved_input(&self, transforms: &[Mat4]) -> Result<Vec<u8>> {
+    /// The instances this top level was built with (their bottom levels,
+    /// custom indices, masks and hit groups), each placed by its transform
+    /// in `transforms` instead (one an instance, affine: the last row is
+    /// ignored), checked: what a refit reads when only the instances move.
+    /// Write them straight into the frame's upload
+    /// ([`Moved::write_into`] in [`RenderGraph::upload_with`](crate::graph::RenderGraph::upload_with)),
+    /// or take their bytes ([`AccelerationStructure::moved_input`]).
+    pub fn moved(&self, transforms: &[Mat4]) -> Result<Moved<'_>> {
         let fail = |why: String| Error::InvalidInput {
             what: format!(
                 "moving the instances of acceleration structure '{}'",
@@ -116,21 +116,30 @@ impl AccelerationStructure {
                 self.count
             )));
         }
-        let mut bytes = self.template.clone();
-        for (k, (m, instance)) in transforms
-            .iter()
-            .zip(bytes.chunks_exact_mut(64))
-            .enumerate()
-        {
+        let mut rows = Vec::with_capacity(transforms.len());
+        for (k, m) in transforms.iter().enumerate() {
             // Row-major 3×4: the transform's first three rows.
-            let rows = m.transpose().to_cols_array();
-            if !rows[..12].iter().all(|f| f.is_finite()) {
+            let t = m.transpose().to_cols_array();
+            let mut row = [0.0f32; 12];
+            row.copy_from_slice(&t[..12]);
+            if !row.iter().all(|f| f.is_finite()) {
                 return Err(fail(format!("transform {k} is not finite")));
             }
-            for (to, from) in instance[..48].chunks_exact_mut(4).zip(&rows[..12]) {
-                to.copy_from_slice(&from.to_ne_bytes());
-            }
+            rows.push(row);
         }
+        Ok(Moved {
+            structure: self,
+            rows,
+        })
+    }
+
+    /// [`AccelerationStructure::moved`]'s bytes: byte for byte the
+    /// [`refit_input`](AccelerationStructure::refit_input) of the built
+    /// instances with these transforms.
+    pub fn moved_input(&self, transforms: &[Mat4]) -> Result<Vec<u8>> {
+        let moved = self.moved(transforms)?;
+        let mut bytes = vec![0; moved.len() as usize];
+        moved.write_into(&mut bytes);
         Ok(bytes)
     }
 
@@ -348,5 +357,40 @@ impl AccelerationStructure {
     /// The bytes its storage takes (compare a [`compacted`](Self::compacted) copy).
     pub fn storage_size(&self) -> u64 {
         self._storage.size()
+    }
+}
+
+/// A top level's instances as built, moved to checked transforms
+/// ([`AccelerationStructure::moved`]).
+#[derive(Debug)]
+pub struct Moved<'a> {
+    structure: &'a AccelerationStructure,
+    /// Each instance's transform, row-major 3×4.
+    rows: Vec<[f32; 12]>,
+}
+
+impl Moved<'_> {
+    /// Bytes the instances take (64 an instance).
+    pub fn len(&self) -> u64 {
+        self.structure.template.len() as u64
+    }
+
+    /// Whether there are no instances (never, for a built top level).
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Writes the instances as `VkAccelerationStructureInstanceKHR`s into
+    /// `out` (as many bytes as [`Moved::len`]; a shorter `out` takes the
+    /// instances that fit).
+    pub fn write_into(&self, out: &mut [u8]) {
+        let template = &self.structure.template;
+        let n = out.len().min(template.len());
+        out[..n].copy_from_slice(&template[..n]);
+        for (instance, row) in out[..n].chunks_exact_mut(64).zip(&self.rows) {
+            for (to, f) in instance[..48].chunks_exact_mut(4).zip(row) {
+                to.copy_from_slice(&f.to_ne_bytes());
+            }
+        }
     }
 }

@@ -426,6 +426,7 @@ impl<'a> Recorder<'a> {
 pub(crate) mod acceleration_build;
 mod acceleration_update;
 pub use acceleration_build::{AccelerationInstance, MAX_ACCELERATION_PRIMITIVES};
+pub use acceleration_update::Moved;
 mod compute;
 mod copies;
 mod mipmaps;
