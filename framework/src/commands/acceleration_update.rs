@@ -96,7 +96,8 @@ impl AccelerationStructure {
     /// The instances this top level was built with (their bottom levels,
     /// custom indices, masks and hit groups), each placed by its transform
     /// in `transforms` instead (one an instance, affine: the last row is
-    /// ignored), checked: what a refit reads when only the instances move.
+    /// ignored; every element finite), checked: what a refit reads when
+    /// only the instances move.
     /// Write them straight into the frame's upload
     /// ([`Moved::write_into`] in [`RenderGraph::upload_with`](crate::graph::RenderGraph::upload_with)),
     /// or take their bytes ([`AccelerationStructure::moved_input`]).
@@ -116,17 +117,18 @@ impl AccelerationStructure {
                 self.count
             )));
         }
-        let mut rows = Vec::with_capacity(transforms.len());
-        for (k, m) in transforms.iter().enumerate() {
-            // Row-major 3×4: the transform's first three rows.
-            let t = m.transpose().to_cols_array();
-            let mut row = [0.0f32; 12];
-            row.copy_from_slice(&t[..12]);
-            if !row.iter().all(|f| f.is_finite()) {
-                return Err(fail(format!("transform {k} is not finite")));
-            }
-            rows.push(row);
+        if let Some(k) = transforms.iter().position(|m| !m.is_finite()) {
+            return Err(fail(format!("transform {k} is not finite")));
         }
+        let rows = transforms
+            .iter()
+            .map(|m| {
+                // Row-major 3×4: the transform's first three rows.
+                let t = m.transpose();
+                let (x, y, z) = (t.x_axis, t.y_axis, t.z_axis);
+                [x.x, x.y, x.z, x.w, y.x, y.y, y.z, y.w, z.x, z.y, z.z, z.w]
+            })
+            .collect();
         Ok(Moved {
             structure: self,
             rows,
