@@ -14,6 +14,27 @@ use crate::reflect::{self, Reflection, Scalar, ScalarKind, ShaderType, SpecConst
 pub use crate::reflect::Stage;
 use lanterna_glsl::{GlslOptions, ShaderStage};
 
+/// SPIR-V's `ShaderRecordBufferKHR` storage class.
+const SHADER_RECORD_BUFFER: u32 = 5343;
+
+/// Whether a module that passed the structural scan declares an
+/// `OpVariable` of storage class `class`.
+fn declares_storage_class(words: &[u32], class: u32) -> bool {
+    let mut at = 5;
+    while at < words.len() {
+        let (len, opcode) = ((words[at] >> 16) as usize, words[at] & 0xffff);
+        if len == 0 || at + len > words.len() {
+            return false;
+        }
+        // OpVariable: result type, result id, storage class.
+        if opcode == 59 && len >= 4 && words[at + 3] == class {
+            return true;
+        }
+        at += len;
+    }
+    false
+}
+
 /// The GLSL stage of `stage`; naga compiles vertex, fragment and compute.
 fn glsl_stage(stage: Stage, name: &str) -> Result<ShaderStage> {
     match stage {
@@ -45,6 +66,9 @@ pub struct ShaderModule {
     name: String,
     reflection: Reflection,
     content_hash: u64,
+    /// It declares shader-record data (`shaderRecordEXT`, a
+    /// `ShaderRecordBufferKHR` variable).
+    shader_record: bool,
     /// For GLSL with specialization constants: naga's module, and the
     /// modules written for each set of values pipelines asked for.
     variants: Option<Box<Variants>>,
@@ -115,8 +139,14 @@ impl ShaderModule {
             name: name.to_string(),
             reflection,
             content_hash: h.finish(),
+            shader_record: declares_storage_class(words, SHADER_RECORD_BUFFER),
             variants: None,
         })
+    }
+
+    /// Whether it declares shader-record data (`shaderRecordEXT`).
+    pub(crate) fn declares_shader_record(&self) -> bool {
+        self.shader_record
     }
 
     /// Creates a module from a parsed GLSL module. Without specialization

@@ -406,8 +406,8 @@ fn mistakes_in_a_ray_tracing_pipeline_are_typed_errors() {
 /// Every ray-tracing sample of the corpus (glslang's SPIR-V of Sascha
 /// Willems' examples) builds a pipeline: its stages' declarations merge
 /// into one layout, its groups into one table; the one that needs a
-/// feature Lanterna does not enable is refused by name before the device
-/// sees it.
+/// feature Lanterna does not enable, and the one whose shaders read
+/// shader-record data, are refused by name before the device sees them.
 #[test]
 fn every_corpus_ray_tracing_sample_builds_a_pipeline() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -496,6 +496,16 @@ fn every_corpus_ray_tracing_sample_builds_a_pipeline() {
         e.contains("RayTracingPositionFetchKHR") && e.contains("closesthit"),
         "{e}"
     );
+    // raytracingsbtdata's shaders read their records' data, which the
+    // table does not hold: refused, not drawn with garbage.
+    let sbt = outcomes
+        .iter()
+        .find(|(s, _)| s == "raytracingsbtdata")
+        .map(|(_, o)| o.clone());
+    let Some(Err(e)) = sbt else {
+        panic!("shader-record data: {sbt:?}")
+    };
+    assert!(e.contains("shaderRecordEXT"), "{e}");
     let built_all = outcomes.iter().filter(|(_, o)| o.is_ok()).count();
-    assert_eq!(built_all, samples.len() - 1, "{outcomes:?}");
+    assert_eq!(built_all, samples.len() - 2, "{outcomes:?}");
 }

@@ -221,8 +221,9 @@ impl std::fmt::Debug for RayTracingPipeline {
 impl RayTracingPipeline {
     /// Builds the pipeline and its shader binding table. Fails with a typed
     /// error when the device has no ray-tracing pipelines, a shader's stage
-    /// is not its slot's, a hit group is empty, the recursion depth is
-    /// past the device's, or the stages' declarations conflict.
+    /// is not its slot's, a shader reads shader-record data (the table
+    /// holds group handles only), a hit group is empty, the recursion depth
+    /// is past the device's, or the stages' declarations conflict.
     pub fn new(ctx: &Context, desc: &RayTracingPipelineDesc<'_>) -> Result<Self> {
         let name = desc.name;
         if !ctx.features().contains(Feature::RayTracingPipeline) {
@@ -243,6 +244,18 @@ impl RayTracingPipeline {
                 }
                 .into());
             }
+        }
+        if let Some((shader, _)) = slots.iter().find(|(s, _)| s.declares_shader_record()) {
+            return Err(Error::InvalidInput {
+                what: format!(
+                    "shader '{}' of ray-tracing pipeline '{name}'",
+                    shader.reflection().module
+                ),
+                why: "it reads shader-record data (shaderRecordEXT), and Lanterna's binding \
+                      table holds group handles only: pass the data in a storage buffer \
+                      indexed by gl_InstanceCustomIndexEXT (or the hit group's index)"
+                    .into(),
+            });
         }
         if let Some(i) = desc.hit_groups.iter().position(|g| {
             g.closest_hit.is_none() && g.any_hit.is_none() && g.intersection.is_none()
