@@ -56,7 +56,10 @@ mod ray_traced;
 
 pub use many_draws::run_many_draws;
 pub use many_indirect::run_many_indirect;
-pub use ray_traced::{refit_pose, rt_scene, run_rt, RtMeasured, RtRun, RtScene};
+pub use ray_traced::{
+    half_to_f32, refit_pose, rt_scene, run_rt, shadow_lights, shadow_scene_bytes, RtMeasured,
+    RtRun, RtScene, TracedPass,
+};
 
 use gpu::{barrier, mesh_bytes, range, read_rgba8, record_readback, vkr, Gpu, R};
 use pipeline::Objects;

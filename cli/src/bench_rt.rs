@@ -10,8 +10,11 @@ use std::time::{Duration, Instant};
 
 use lanterna::graph::{Access, GraphRunner, Output, RenderGraph};
 use lanterna::{vk, AccelerationInstance, AccelerationStructure, Context, ResourceState};
-use lanterna_baseline::{refit_pose, rt_scene, RtRun};
+use lanterna_baseline::{
+    half_to_f32, refit_pose, rt_scene, shadow_lights, shadow_scene_bytes, RtRun, TracedPass,
+};
 use lanterna_passes::ambient_occlusion::{AmbientOcclusion, OcclusionSettings};
+use lanterna_passes::shadows::{RayTracedShadows, ShadowSettings};
 
 /// What one run measured, Lanterna's or the twin's.
 #[derive(Debug, Clone)]
@@ -24,10 +27,10 @@ pub struct RtReport {
     pub instances: usize,
     /// Each timed refit frame.
     pub refits: Vec<Duration>,
-    /// Each timed occlusion frame.
+    /// Each timed frame of the traced pass.
     pub frames: Vec<Duration>,
-    /// The last frame's occlusion, row by row.
-    pub occlusion: Vec<f32>,
+    /// The last frame's (first) image, row by row, channel by channel.
+    pub traced: Vec<f32>,
 }
 
 impl RtReport {
@@ -40,10 +43,10 @@ impl RtReport {
                 .collect();
             format!("[{}]", v.join(","))
         };
-        let mean = self.occlusion.iter().map(|&f| f64::from(f)).sum::<f64>()
-            / self.occlusion.len().max(1) as f64;
+        let mean = self.traced.iter().map(|&f| f64::from(f)).sum::<f64>()
+            / self.traced.len().max(1) as f64;
         format!(
-            "{{\"renderer\":\"{}\",\"device\":\"{}\",\"instances\":{},\"refit_ms\":{},\"frame_ms\":{},\"mean_occlusion\":{mean:.5}}}",
+            "{{\"renderer\":\"{}\",\"device\":\"{}\",\"instances\":{},\"refit_ms\":{},\"frame_ms\":{},\"mean_traced\":{mean:.5}}}",
             self.renderer,
             self.device.replace('"', "'"),
             self.instances,
@@ -62,7 +65,7 @@ pub fn run_raw(run: &RtRun) -> Result<RtReport, String> {
         instances: run.instances + 1,
         refits: m.refits,
         frames: m.frames,
-        occlusion: m.occlusion,
+        traced: m.traced,
     })
 }
 
@@ -121,13 +124,30 @@ pub fn run(ctx: &Context, run: &RtRun) -> lanterna::Result<RtReport> {
     let position = ctx.upload_texels("gPosition", format, n, n, &texels(&scene.gbuffer.0))?;
     let normal = ctx.upload_texels("gNormal", format, n, n, &texels(&scene.gbuffer.1))?;
     let ao = AmbientOcclusion::new(ctx)?;
+    let shadows = RayTracedShadows::new(ctx)?;
     let settings = OcclusionSettings {
         strata: run.strata,
         radius: f32::INFINITY,
         offset: [0.0, 0.0],
     };
+    let shadow_settings = ShadowSettings {
+        radii: shadow_lights().1,
+        strata: run.strata,
+        offset: [0.0, 0.0],
+    };
+    let scene_bytes = shadow_scene_bytes();
+    let scene_buffer = lanterna::Buffer::new(
+        ctx,
+        &lanterna::BufferDesc {
+            name: "scene",
+            size: scene_bytes.len() as u64,
+            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+            location: lanterna::MemoryLocation::CpuToGpu,
+        },
+    )?;
+    scene_buffer.update(0, &scene_bytes)?;
     let mut frames = Vec::new();
-    let mut occlusion = Vec::new();
+    let mut traced = Vec::new();
     for k in (0..=run.frames).filter(|_| run.frames > 0) {
         let t = Instant::now();
         let last = k == run.frames;
@@ -135,7 +155,20 @@ pub fn run(ctx: &Context, run: &RtRun) -> lanterna::Result<RtReport> {
         let p = g.import_image("gPosition", &position, ResourceState::SHADER_READ);
         let nrm = g.import_image("gNormal", &normal, ResourceState::SHADER_READ);
         let handle = g.import_acceleration_structure("scene", &tlas);
-        let out = ao.declare(&mut g, (p, nrm), (&tlas, handle), settings)?;
+        let out = match run.pass {
+            TracedPass::Occlusion => ao.declare(&mut g, (p, nrm), (&tlas, handle), settings)?,
+            TracedPass::Shadows => {
+                shadows
+                    .declare(
+                        &mut g,
+                        (p, nrm),
+                        (&tlas, handle),
+                        &scene_buffer,
+                        shadow_settings,
+                    )?
+                    .low
+            }
+        };
         g.output(
             out,
             if last {
@@ -147,10 +180,16 @@ pub fn run(ctx: &Context, run: &RtRun) -> lanterna::Result<RtReport> {
         let done = runner.run(g)?;
         if last {
             let bytes = done.image_bytes(out).unwrap_or_default();
-            occlusion = bytes
-                .chunks_exact(4)
-                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                .collect();
+            traced = match run.pass {
+                TracedPass::Occlusion => bytes
+                    .chunks_exact(4)
+                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                    .collect(),
+                TracedPass::Shadows => bytes
+                    .chunks_exact(2)
+                    .map(|b| half_to_f32(u16::from_le_bytes([b[0], b[1]])))
+                    .collect(),
+            };
         }
         runner.wait_idle()?;
         if k > 0 {
@@ -163,6 +202,6 @@ pub fn run(ctx: &Context, run: &RtRun) -> lanterna::Result<RtReport> {
         instances: run.instances + 1,
         refits,
         frames,
-        occlusion,
+        traced,
     })
 }

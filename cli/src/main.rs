@@ -126,7 +126,8 @@ enum Command {
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=64))]
         strata: u32,
         /// What rt times: `refit` (the top level refitted `--frames` times),
-        /// `occlusion` (`--frames` occlusion frames) or `both`.
+        /// `occlusion` or `shadows` (`--frames` frames of that pass) or
+        /// `both` (refits and occlusion).
         #[arg(long, default_value = "both")]
         part: String,
     },
@@ -325,13 +326,15 @@ fn main() -> ExitCode {
                 }
             }
             "rt" => {
-                let (refits, occlusion) = match part.as_str() {
-                    "refit" => (frames, 0),
-                    "occlusion" => (0, frames),
-                    "both" => (frames, frames),
+                use lanterna_baseline::TracedPass as P;
+                let (refits, traced, pass) = match part.as_str() {
+                    "refit" => (frames, 0, P::Occlusion),
+                    "occlusion" => (0, frames, P::Occlusion),
+                    "shadows" => (0, frames, P::Shadows),
+                    "both" => (frames, frames, P::Occlusion),
                     other => {
                         eprintln!(
-                            "lanterna bench rt: unknown part '{other}' (known: refit, occlusion, both)"
+                            "lanterna bench rt: unknown part '{other}' (known: refit, occlusion, shadows, both)"
                         );
                         return ExitCode::from(2);
                     }
@@ -339,7 +342,8 @@ fn main() -> ExitCode {
                 let run = lanterna_baseline::RtRun {
                     instances: instances as usize,
                     refits,
-                    frames: occlusion,
+                    frames: traced,
+                    pass,
                     size,
                     strata,
                 };

@@ -17,7 +17,9 @@ mod occlusion;
 mod scene;
 mod structures;
 
-pub use scene::{refit_pose, rt_scene, RtScene};
+pub use scene::{
+    half_to_f32, refit_pose, rt_scene, shadow_lights, shadow_scene_bytes, RtScene, TracedPass,
+};
 use structures::{instance_bytes, instances_geometry, Addressed, Twin};
 
 /// One run of the twin.
@@ -27,8 +29,10 @@ pub struct RtRun {
     pub instances: usize,
     /// Timed refits after one warm-up refit (0: none at all).
     pub refits: usize,
-    /// Timed occlusion frames after one warm-up frame (0: none at all).
+    /// Timed frames of `pass` after one warm-up frame (0: none at all).
     pub frames: usize,
+    /// What the frames trace.
+    pub pass: TracedPass,
     /// The occlusion image's side.
     pub size: u32,
     /// Occlusion rays a pixel: `strata`².
@@ -42,15 +46,16 @@ pub struct RtMeasured {
     pub device: String,
     /// Each timed refit, from writing the instances to the wait's end.
     pub refits: Vec<Duration>,
-    /// Each timed occlusion frame, from recording to the wait's end.
+    /// Each timed frame, from recording to the wait's end.
     pub frames: Vec<Duration>,
-    /// The last frame's occlusion, row by row.
-    pub occlusion: Vec<f32>,
+    /// The last frame's (first) image, row by row, channel by channel:
+    /// the occlusion, or what of lights 0–3 reaches each texel.
+    pub traced: Vec<f32>,
 }
 
 /// Runs the twin: builds the scene, refits the top level `run.refits`
-/// times after one warm-up refit, then traces `run.frames` occlusion
-/// frames after one warm-up frame.
+/// times after one warm-up refit, then traces `run.frames` frames of
+/// `run.pass` after one warm-up frame.
 pub fn run_rt(started: Instant, run: &RtRun) -> R<RtMeasured> {
     let _ = started;
     let gpu = Gpu::with_ray_queries()?;
@@ -132,7 +137,7 @@ pub fn run_rt(started: Instant, run: &RtRun) -> R<RtMeasured> {
         }
     }
     let ao = if run.frames > 0 {
-        occlusion::occlusion_frames(&twin, &scene, tlas.raw, run, &mut out)
+        occlusion::traced_frames(&twin, &scene, tlas.raw, run, &mut out)
     } else {
         Ok(())
     };

@@ -1,18 +1,18 @@
-//! The twin's ambient occlusion frames: the G-buffer uploaded, the pass's
-//! pipeline and set written out as Lanterna derives them, each frame one
-//! dispatch submitted and waited for.
+//! The twin's ray-query frames, of ambient occlusion or of shadows: the
+//! G-buffer uploaded, the pass's pipeline and set written out as Lanterna
+//! derives them, each frame one dispatch submitted and waited for.
 
 use std::time::Instant;
 
 use ash::vk;
 
-use super::scene::RtScene;
+use super::scene::{half_to_f32, shadow_lights, shadow_scene_bytes, RtScene, TracedPass};
 use super::structures::Twin;
 use super::{RtMeasured, RtRun};
 use crate::gpu::{barrier, vkr, R};
 
-/// The occlusion pass's frames into `out`.
-pub(super) fn occlusion_frames(
+/// The frames of `run.pass` into `out`.
+pub(super) fn traced_frames(
     twin: &Twin<'_>,
     scene: &RtScene,
     tlas: vk::AccelerationStructureKHR,
@@ -27,7 +27,21 @@ pub(super) fn occlusion_frames(
     let position = gpu.image(format, n, n, 1, sampled, false)?;
     let normal = gpu.image(format, n, n, 1, sampled, false)?;
     let storage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
-    let occlusion = gpu.image(vk::Format::R32_SFLOAT, n, n, 1, storage, false)?;
+    // Occlusion: one R32F image; shadows: lights 0-3 and 4-7 in two
+    // RGBA16F ones.
+    let (out_format, texel, count) = match run.pass {
+        TracedPass::Occlusion => (vk::Format::R32_SFLOAT, 4, 1),
+        TracedPass::Shadows => (vk::Format::R16G16B16A16_SFLOAT, 8, 2),
+    };
+    let outputs = (0..count)
+        .map(|_| gpu.image(out_format, n, n, 1, storage, false))
+        .collect::<R<Vec<_>>>()?;
+    let occlusion = outputs[0];
+    let uniform = gpu.buffer(
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+        &shadow_scene_bytes(),
+        0,
+    )?;
     let texels =
         |t: &[[f32; 4]]| -> Vec<u8> { t.iter().flatten().flat_map(|f| f.to_le_bytes()).collect() };
     let (pb, pm) = gpu.buffer(
@@ -43,7 +57,7 @@ pub(super) fn occlusion_frames(
     let (rb, rm) = gpu.buffer(
         vk::BufferUsageFlags::TRANSFER_DST,
         &[],
-        u64::from(n * n * 4),
+        u64::from(n * n) * texel,
     )?;
     let color = vk::ImageAspectFlags::COLOR;
     let undefined = (
@@ -83,11 +97,15 @@ pub(super) fn occlusion_frames(
     twin.submit(|cmd| {
         // SAFETY: the images and staging buffers are live until the wait.
         unsafe {
-            let to_dst = [
+            let mut to_dst = vec![
                 barrier(position.0, color, 1, undefined, dst),
                 barrier(normal.0, color, 1, undefined, dst),
-                barrier(occlusion.0, color, 1, undefined, general),
             ];
+            to_dst.extend(
+                outputs
+                    .iter()
+                    .map(|o| barrier(o.0, color, 1, undefined, general)),
+            );
             d.cmd_pipeline_barrier2(
                 cmd,
                 &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
@@ -111,13 +129,28 @@ pub(super) fn occlusion_frames(
             );
         }
     })?;
-    let objects = OcclusionObjects::new(d, tlas, (position.2, normal.2, occlusion.2))?;
-    let mut push = Vec::with_capacity(24);
-    for w in [n, n, run.strata] {
-        push.extend_from_slice(&w.to_le_bytes());
-    }
-    for f in [f32::MAX, 0.0, 0.0] {
-        push.extend_from_slice(&f.to_le_bytes());
+    let views: Vec<vk::ImageView> = outputs.iter().map(|o| o.2).collect();
+    let objects = PassObjects::new(d, run.pass, tlas, (position.2, normal.2, &views), uniform.0)?;
+    let mut push = Vec::with_capacity(64);
+    match run.pass {
+        TracedPass::Occlusion => {
+            // size, strata, radius (unbounded), offset.
+            for w in [n, n, run.strata] {
+                push.extend_from_slice(&w.to_le_bytes());
+            }
+            for f in [f32::MAX, 0.0, 0.0] {
+                push.extend_from_slice(&f.to_le_bytes());
+            }
+        }
+        TracedPass::Shadows => {
+            // size, strata, a pad, offset, a pad, the radii.
+            for w in [n, n, run.strata, 0] {
+                push.extend_from_slice(&w.to_le_bytes());
+            }
+            for f in [0.0f32; 4].into_iter().chain(shadow_lights().1) {
+                push.extend_from_slice(&f.to_le_bytes());
+            }
+        }
     }
     let result = (|| -> R<()> {
         for k in 0..=run.frames {
@@ -193,14 +226,24 @@ pub(super) fn occlusion_frames(
                 out.frames.push(t.elapsed());
             }
         }
-        // SAFETY: host-visible coherent memory of n² floats, written by the
-        // finished copy.
+        // SAFETY: host-visible coherent memory of n² texels, written by
+        // the finished copy.
         unsafe {
             let ptr = d
                 .map_memory(rm, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
                 .map_err(vkr("vkMapMemory"))?;
-            let floats = std::slice::from_raw_parts(ptr as *const f32, (n * n) as usize);
-            out.occlusion = floats.to_vec();
+            let bytes =
+                std::slice::from_raw_parts(ptr as *const u8, (u64::from(n * n) * texel) as usize);
+            out.traced = match run.pass {
+                TracedPass::Occlusion => bytes
+                    .chunks_exact(4)
+                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                    .collect(),
+                TracedPass::Shadows => bytes
+                    .chunks_exact(2)
+                    .map(|b| half_to_f32(u16::from_le_bytes([b[0], b[1]])))
+                    .collect(),
+            };
             d.unmap_memory(rm);
         }
         Ok(())
@@ -209,12 +252,12 @@ pub(super) fn occlusion_frames(
     unsafe {
         d.device_wait_idle().map_err(vkr("vkDeviceWaitIdle"))?;
         objects.destroy(d);
-        for (image, memory, view) in [position, normal, occlusion] {
+        for (image, memory, view) in [position, normal].into_iter().chain(outputs) {
             d.destroy_image_view(view, None);
             d.destroy_image(image, None);
             d.free_memory(memory, None);
         }
-        for (b, m) in [(pb, pm), (nb, nm), (rb, rm)] {
+        for (b, m) in [(pb, pm), (nb, nm), (rb, rm), uniform] {
             d.destroy_buffer(b, None);
             d.free_memory(m, None);
         }
@@ -222,10 +265,12 @@ pub(super) fn occlusion_frames(
     result
 }
 
-/// The occlusion pass's pipeline and set, written out as Lanterna derives
-/// them: set 0 = the top level, the two G-buffer textures, the occlusion
-/// storage image; 24 bytes of push constants.
-struct OcclusionObjects {
+/// A ray-query pass's pipeline and set, written out as Lanterna derives
+/// them: set 0 = the top level (0), the two G-buffer textures (1, 2), the
+/// first output storage image (3); for shadows also the scene uniform (4)
+/// and the second output (5); 24 bytes of push constants for occlusion, 64
+/// for shadows.
+struct PassObjects {
     module: vk::ShaderModule,
     set_layout: vk::DescriptorSetLayout,
     layout: vk::PipelineLayout,
@@ -234,12 +279,15 @@ struct OcclusionObjects {
     pipeline: vk::Pipeline,
 }
 
-impl OcclusionObjects {
+impl PassObjects {
     fn new(
         d: &ash::Device,
+        pass: TracedPass,
         tlas: vk::AccelerationStructureKHR,
-        (position, normal, occlusion): (vk::ImageView, vk::ImageView, vk::ImageView),
+        (position, normal, outputs): (vk::ImageView, vk::ImageView, &[vk::ImageView]),
+        uniform: vk::Buffer,
     ) -> R<Self> {
+        use vk::DescriptorType as T;
         let binding = |b: u32, ty| {
             vk::DescriptorSetLayoutBinding::default()
                 .binding(b)
@@ -247,16 +295,25 @@ impl OcclusionObjects {
                 .descriptor_count(1)
                 .stage_flags(vk::ShaderStageFlags::COMPUTE)
         };
-        let bindings = [
-            binding(0, vk::DescriptorType::ACCELERATION_STRUCTURE_KHR),
-            binding(1, vk::DescriptorType::SAMPLED_IMAGE),
-            binding(2, vk::DescriptorType::SAMPLED_IMAGE),
-            binding(3, vk::DescriptorType::STORAGE_IMAGE),
+        let shadows = pass == TracedPass::Shadows;
+        let mut bindings = vec![
+            binding(0, T::ACCELERATION_STRUCTURE_KHR),
+            binding(1, T::SAMPLED_IMAGE),
+            binding(2, T::SAMPLED_IMAGE),
+            binding(3, T::STORAGE_IMAGE),
         ];
+        if shadows {
+            bindings.push(binding(4, T::UNIFORM_BUFFER));
+            bindings.push(binding(5, T::STORAGE_IMAGE));
+        }
+        let (words, push_size) = if shadows {
+            (lanterna_shaders::RAY_TRACED_SHADOWS_COMP_WGSL, 64)
+        } else {
+            (lanterna_shaders::RAY_TRACED_OCCLUSION_COMP_WGSL, 24)
+        };
         // SAFETY: plain creation calls with infos that outlive them; the
         // handles are destroyed by `destroy` once the device idles.
         unsafe {
-            let words = lanterna_shaders::RAY_TRACED_OCCLUSION_COMP_WGSL;
             let module = d
                 .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(words), None)
                 .map_err(vkr("vkCreateShaderModule"))?;
@@ -268,7 +325,7 @@ impl OcclusionObjects {
                 .map_err(vkr("vkCreateDescriptorSetLayout"))?;
             let push = [vk::PushConstantRange::default()
                 .stage_flags(vk::ShaderStageFlags::COMPUTE)
-                .size(24)];
+                .size(push_size)];
             let layouts = [set_layout];
             let layout = d
                 .create_pipeline_layout(
@@ -278,16 +335,12 @@ impl OcclusionObjects {
                     None,
                 )
                 .map_err(vkr("vkCreatePipelineLayout"))?;
+            let size = |ty, n| vk::DescriptorPoolSize::default().ty(ty).descriptor_count(n);
             let sizes = [
-                vk::DescriptorPoolSize::default()
-                    .ty(vk::DescriptorType::ACCELERATION_STRUCTURE_KHR)
-                    .descriptor_count(1),
-                vk::DescriptorPoolSize::default()
-                    .ty(vk::DescriptorType::SAMPLED_IMAGE)
-                    .descriptor_count(2),
-                vk::DescriptorPoolSize::default()
-                    .ty(vk::DescriptorType::STORAGE_IMAGE)
-                    .descriptor_count(1),
+                size(T::ACCELERATION_STRUCTURE_KHR, 1),
+                size(T::SAMPLED_IMAGE, 2),
+                size(T::STORAGE_IMAGE, 2),
+                size(T::UNIFORM_BUFFER, 1),
             ];
             let pool = d
                 .create_descriptor_pool(
@@ -312,28 +365,55 @@ impl OcclusionObjects {
                     .image_view(view)
                     .image_layout(layout)]
             };
-            let (pi, ni, oi) = (
-                image(position, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
-                image(normal, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
-                image(occlusion, vk::ImageLayout::GENERAL),
-            );
+            let images: Vec<(u32, T, [vk::DescriptorImageInfo; 1])> = [
+                (
+                    1,
+                    T::SAMPLED_IMAGE,
+                    image(position, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
+                ),
+                (
+                    2,
+                    T::SAMPLED_IMAGE,
+                    image(normal, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
+                ),
+                (
+                    3,
+                    T::STORAGE_IMAGE,
+                    image(outputs[0], vk::ImageLayout::GENERAL),
+                ),
+            ]
+            .into_iter()
+            .chain(
+                outputs
+                    .get(1)
+                    .map(|&v| (5, T::STORAGE_IMAGE, image(v, vk::ImageLayout::GENERAL))),
+            )
+            .collect();
+            let buffer = [vk::DescriptorBufferInfo::default()
+                .buffer(uniform)
+                .range(vk::WHOLE_SIZE)];
             let mut writes = vec![vk::WriteDescriptorSet::default()
                 .dst_set(set)
                 .dst_binding(0)
                 .descriptor_count(1)
-                .descriptor_type(vk::DescriptorType::ACCELERATION_STRUCTURE_KHR)
+                .descriptor_type(T::ACCELERATION_STRUCTURE_KHR)
                 .push_next(&mut as_write)];
-            for (b, ty, info) in [
-                (1, vk::DescriptorType::SAMPLED_IMAGE, &pi),
-                (2, vk::DescriptorType::SAMPLED_IMAGE, &ni),
-                (3, vk::DescriptorType::STORAGE_IMAGE, &oi),
-            ] {
+            for (b, ty, info) in &images {
                 writes.push(
                     vk::WriteDescriptorSet::default()
                         .dst_set(set)
-                        .dst_binding(b)
-                        .descriptor_type(ty)
+                        .dst_binding(*b)
+                        .descriptor_type(*ty)
                         .image_info(info),
+                );
+            }
+            if shadows {
+                writes.push(
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(set)
+                        .dst_binding(4)
+                        .descriptor_type(T::UNIFORM_BUFFER)
+                        .buffer_info(&buffer),
                 );
             }
             d.update_descriptor_sets(&writes, &[]);
@@ -351,7 +431,7 @@ impl OcclusionObjects {
                     None,
                 )
                 .map_err(|(_, e)| format!("vkCreateComputePipelines: {e:?}"))?[0];
-            Ok(OcclusionObjects {
+            Ok(PassObjects {
                 module,
                 set_layout,
                 layout,

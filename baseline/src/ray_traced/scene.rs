@@ -88,3 +88,69 @@ pub fn refit_pose(scene: &RtScene, k: usize) -> Vec<Mat4> {
         .map(|m| Mat4::from_translation(Vec3::new(0.0, lift, 0.0)) * *m)
         .collect()
 }
+
+/// Which ray-query pass a run's frames trace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TracedPass {
+    /// Ambient occlusion (ray_traced_occlusion.comp.wgsl).
+    Occlusion,
+    /// Shadows of [`shadow_lights`] (ray_traced_shadows.comp.wgsl).
+    Shadows,
+}
+
+/// The shadow frames' lights: a hard sun and a soft point light (radius
+/// 0.3), and each light's radius as the shadow pass takes them.
+pub fn shadow_lights() -> (Vec<lanterna_passes::lighting::Light>, [f32; 8]) {
+    use lanterna_passes::lighting::Light;
+    let lights = vec![
+        Light::Directional {
+            toward: Vec3::new(0.4, 1.0, 0.3).normalize(),
+            color: Vec3::ONE,
+        },
+        Light::Point {
+            position: Vec3::new(1.5, 2.5, 0.5),
+            color: Vec3::ONE,
+            range: 100.0,
+        },
+    ];
+    (lights, [0.0, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+}
+
+/// The scene uniform the shadow pass reads: [`shadow_lights`], no ambient.
+pub fn shadow_scene_bytes() -> Vec<u8> {
+    use lanterna_passes::lighting::{Ambient, SceneUniform};
+    let (lights, _) = shadow_lights();
+    SceneUniform::new(
+        Mat4::IDENTITY,
+        Vec3::new(0.0, 10.0, 0.0),
+        &lights,
+        &Ambient::Constant(Vec3::ZERO),
+    )
+    .map(|u| bytemuck::bytes_of(&u).to_vec())
+    .unwrap_or_default()
+}
+
+/// A half float's value.
+pub fn half_to_f32(h: u16) -> f32 {
+    let (sign, exp, frac) = (
+        (h >> 15) as u32,
+        ((h >> 10) & 0x1f) as u32,
+        (h & 0x3ff) as u32,
+    );
+    let magnitude = match exp {
+        0 => frac as f32 * 2f32.powi(-24),
+        31 => {
+            if frac == 0 {
+                f32::INFINITY
+            } else {
+                f32::NAN
+            }
+        }
+        e => f32::from_bits(((e + 112) << 23) | (frac << 13)),
+    };
+    if sign == 1 {
+        -magnitude
+    } else {
+        magnitude
+    }
+}
