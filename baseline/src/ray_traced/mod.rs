@@ -2,9 +2,10 @@
 //! rt`): the same spheres on a plane in the same bottom and top levels
 //! ([`scene`]), the top level refitted as a frame would (its instances
 //! written into a host-visible buffer, an update build, waited for), and
-//! the ambient occlusion pass's frame (the same SPIR-V, `lanterna_shaders`'
-//! ray_traced_occlusion.comp.wgsl, over the same G-buffer; [`occlusion`]),
-//! each frame submitted and waited for. The structures' Vulkan calls are
+//! frames of the ambient occlusion or the shadow pass (the same SPIR-V,
+//! `lanterna_shaders`' ray_traced_occlusion.comp.wgsl and
+//! ray_traced_shadows.comp.wgsl, over the same G-buffer; [`frames`]), each
+//! frame submitted and waited for. The structures' Vulkan calls are
 //! [`structures`].
 
 use std::time::{Duration, Instant};
@@ -13,7 +14,7 @@ use ash::vk;
 
 use crate::gpu::{vkr, Gpu, R};
 
-mod occlusion;
+mod frames;
 mod scene;
 mod structures;
 
@@ -137,7 +138,7 @@ pub fn run_rt(started: Instant, run: &RtRun) -> R<RtMeasured> {
         }
     }
     let ao = if run.frames > 0 {
-        occlusion::traced_frames(&twin, &scene, tlas.raw, run, &mut out)
+        frames::traced_frames(&twin, &scene, tlas.raw, run, &mut out)
     } else {
         Ok(())
     };
