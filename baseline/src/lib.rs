@@ -57,7 +57,7 @@ mod ray_traced;
 pub use many_draws::run_many_draws;
 pub use many_indirect::run_many_indirect;
 pub use ray_traced::{
-    half_to_f32, refit_pose, rt_scene, run_rt, shadow_lights, shadow_scene_bytes, RtMeasured,
+    refit_pose, rt_scene, run_rt, shadow_lights, shadow_scene_bytes, traced_texels, RtMeasured,
     RtRun, RtScene, TracedPass,
 };
 

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use lanterna::graph::{Access, GraphRunner, Output, RenderGraph};
 use lanterna::{vk, AccelerationInstance, AccelerationStructure, Context, ResourceState};
 use lanterna_baseline::{
-    half_to_f32, refit_pose, rt_scene, shadow_lights, shadow_scene_bytes, RtRun, TracedPass,
+    refit_pose, rt_scene, shadow_lights, shadow_scene_bytes, traced_texels, RtRun, TracedPass,
 };
 use lanterna_passes::ambient_occlusion::{AmbientOcclusion, OcclusionSettings};
 use lanterna_passes::shadows::{RayTracedShadows, ShadowSettings};
@@ -180,16 +180,7 @@ pub fn run(ctx: &Context, run: &RtRun) -> lanterna::Result<RtReport> {
         let done = runner.run(g)?;
         if last {
             let bytes = done.image_bytes(out).unwrap_or_default();
-            traced = match run.pass {
-                TracedPass::Occlusion => bytes
-                    .chunks_exact(4)
-                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                    .collect(),
-                TracedPass::Shadows => bytes
-                    .chunks_exact(2)
-                    .map(|b| half_to_f32(u16::from_le_bytes([b[0], b[1]])))
-                    .collect(),
-            };
+            traced = traced_texels(run.pass, bytes);
         }
         runner.wait_idle()?;
         if k > 0 {

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use ash::vk;
 
-use super::scene::{half_to_f32, shadow_lights, shadow_scene_bytes, RtScene, TracedPass};
+use super::scene::{shadow_lights, shadow_scene_bytes, traced_texels, RtScene, TracedPass};
 use super::structures::Twin;
 use super::{RtMeasured, RtRun};
 use crate::gpu::{barrier, vkr, R};
@@ -234,16 +234,7 @@ pub(super) fn traced_frames(
                 .map_err(vkr("vkMapMemory"))?;
             let bytes =
                 std::slice::from_raw_parts(ptr as *const u8, (u64::from(n * n) * texel) as usize);
-            out.traced = match run.pass {
-                TracedPass::Occlusion => bytes
-                    .chunks_exact(4)
-                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                    .collect(),
-                TracedPass::Shadows => bytes
-                    .chunks_exact(2)
-                    .map(|b| half_to_f32(u16::from_le_bytes([b[0], b[1]])))
-                    .collect(),
-            };
+            out.traced = traced_texels(run.pass, bytes);
             d.unmap_memory(rm);
         }
         Ok(())

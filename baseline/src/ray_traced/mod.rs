@@ -19,7 +19,7 @@ mod scene;
 mod structures;
 
 pub use scene::{
-    half_to_f32, refit_pose, rt_scene, shadow_lights, shadow_scene_bytes, RtScene, TracedPass,
+    refit_pose, rt_scene, shadow_lights, shadow_scene_bytes, traced_texels, RtScene, TracedPass,
 };
 use structures::{instance_bytes, instances_geometry, Addressed, Twin};
 

@@ -130,8 +130,23 @@ pub fn shadow_scene_bytes() -> Vec<u8> {
     .unwrap_or_default()
 }
 
+/// The texels of a pass's (first) image, as floats: the occlusion's R32F,
+/// or the shadows' RGBA16F channel by channel.
+pub fn traced_texels(pass: TracedPass, bytes: &[u8]) -> Vec<f32> {
+    match pass {
+        TracedPass::Occlusion => bytes
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect(),
+        TracedPass::Shadows => bytes
+            .chunks_exact(2)
+            .map(|b| half_to_f32(u16::from_le_bytes([b[0], b[1]])))
+            .collect(),
+    }
+}
+
 /// A half float's value.
-pub fn half_to_f32(h: u16) -> f32 {
+fn half_to_f32(h: u16) -> f32 {
     let (sign, exp, frac) = (
         (h >> 15) as u32,
         ((h >> 10) & 0x1f) as u32,
