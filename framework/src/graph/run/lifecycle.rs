@@ -65,12 +65,18 @@ impl GraphRunner {
         wait_slot(&device, &mut self.slots[index])
     }
 
-    /// Waits until every frame in flight has finished.
+    /// Waits until every frame in flight has finished: their fences and
+    /// their frame serials, so that what those frames retired (a bindless
+    /// heap's removed indices, say) is free to reuse after it.
     pub fn wait_idle(&mut self) -> Result<()> {
         let device = self.shared.device().clone();
         for slot in &mut self.slots {
             wait_slot(&device, slot)?;
         }
+        // A fence may signal before the frame's timeline value is seen
+        // (lavapipe signals them one after the other): wait for the serials
+        // too, so that what those frames retired is free after this.
+        self.shared.wait_frames_since(0);
         Ok(())
     }
 }
