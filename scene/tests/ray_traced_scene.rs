@@ -291,3 +291,33 @@ fn a_khronos_model_draws_with_both_and_hostile_settings_are_refused() {
     let radius = scene.ray_tracing.shadows.map(|s| s.radii[0]);
     assert_eq!(radius, Some(2f32.to_radians()));
 }
+
+#[test]
+fn without_ray_queries_the_scene_is_todays_picture() {
+    // The fallback: a device without ray queries draws the scene as if it
+    // traced nothing (after one line on stderr).
+    let traced = lanterna_scene::load(&scene_file(
+        "fallback",
+        true,
+        0.2,
+        "shadows = true\nambient_occlusion = true",
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let plain = lanterna_scene::load(&scene_file("fallback-plain", true, 0.2, ""))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let desc = lanterna::ContextDesc::default()
+        .validation(Validation::Sync)
+        .act_as_if_absent(lanterna::Feature::RayQuery);
+    let (a, b) = lanterna_tests::try_with_desc(desc, |ctx| {
+        assert!(!ctx.features().contains(lanterna::Feature::RayQuery));
+        Ok((
+            lanterna_scene::render(ctx, &traced)?,
+            lanterna_scene::render(ctx, &plain)?,
+        ))
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        a == b,
+        "the fallback drew another picture than the untraced scene"
+    );
+}

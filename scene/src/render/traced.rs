@@ -144,7 +144,8 @@ impl Traced {
                     pass,
                     tlas,
                     settings: *settings,
-                    accumulate,
+                    // Hard shadows are exact each frame: nothing to average.
+                    accumulate: accumulate.filter(|_| settings.is_soft()),
                 },
                 scene,
             )?),
