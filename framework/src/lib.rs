@@ -80,8 +80,8 @@ pub mod vertex;
 
 pub use ash::vk;
 pub use commands::{
-    AccelerationInstance, CommandCounts, Compute, Recorder, Rendering, ResourceState,
-    MAX_ACCELERATION_PRIMITIVES,
+    AccelerationFlags, AccelerationInstance, CommandCounts, Compute, Recorder, Rendering,
+    ResourceState, TriangleInput, MAX_ACCELERATION_PRIMITIVES,
 };
 pub use context::{
     Context, ContextDesc, DeviceInfo, Feature, Features, Severity, Validation, ValidationFailure,

@@ -285,10 +285,10 @@ impl MeshPool {
 
     /// A bottom-level acceleration structure of `slice`'s triangles, read
     /// in place from the pool's buffers (the build copies them: the pool
-    /// may grow or free the slice after). The pool's vertex type must
-    /// start with its position as three `f32`s, and the pool draw triangle
-    /// lists. Errors: another pool's slice, another layout or topology, a
-    /// device without acceleration structures.
+    /// may grow or free the slice after), built now. The pool's vertex
+    /// type must start with its position as three `f32`s, and the pool
+    /// draw triangle lists. Errors: another pool's slice, another layout
+    /// or topology, a device without acceleration structures.
     pub fn bottom_level(
         &self,
         ctx: &Context,
@@ -296,6 +296,26 @@ impl MeshPool {
         slice: &MeshSlice,
         opaque: bool,
     ) -> Result<std::sync::Arc<crate::memory::AccelerationStructure>> {
+        let input = self.triangle_input(slice)?;
+        crate::commands::acceleration_build::build_triangles(
+            ctx,
+            name,
+            crate::commands::acceleration_build::Triangles {
+                vertices: input.vertices.device_address() + input.vertex_offset,
+                stride: input.stride,
+                max_vertex: input.vertex_count.saturating_sub(1),
+                indices: input.indices.device_address() + input.index_offset,
+                count: input.triangle_count,
+            },
+            opaque,
+        )
+    }
+
+    /// Where `slice`'s triangles are in the pool's buffers, for a build
+    /// recorded in a graph pass
+    /// ([`RenderGraph::import_triangles`](crate::graph::RenderGraph::import_triangles)).
+    /// Errors as [`MeshPool::bottom_level`]'s.
+    pub fn triangle_input(&self, slice: &MeshSlice) -> Result<crate::commands::TriangleInput<'_>> {
         let fail = |why: String| Error::InvalidInput {
             what: format!("a bottom level of mesh pool '{}'", self.mesh.name()),
             why,
@@ -322,28 +342,20 @@ impl MeshPool {
                 binding.type_name
             )));
         };
-        let indices = &self
-            .mesh
-            .indices
-            .as_ref()
-            .expect("a pool has indices")
-            .buffer;
+        let Some(indices) = self.mesh.indices.as_ref() else {
+            return Err(fail("it has no index buffer".into()));
+        };
         let stride = u64::from(binding.stride);
         let first_vertex = u64::try_from(slice.vertex_offset).unwrap_or(0);
-        crate::commands::acceleration_build::build_triangles(
-            ctx,
-            name,
-            crate::commands::acceleration_build::Triangles {
-                vertices: self.mesh.buffers[0].device_address()
-                    + first_vertex * stride
-                    + u64::from(position.offset),
-                stride: binding.stride,
-                max_vertex: slice.vertex_count.saturating_sub(1),
-                indices: indices.device_address() + u64::from(slice.first_index) * 4,
-                count: slice.index_count / 3,
-            },
-            opaque,
-        )
+        Ok(crate::commands::TriangleInput {
+            vertices: &self.mesh.buffers[0],
+            vertex_offset: first_vertex * stride + u64::from(position.offset),
+            stride: binding.stride,
+            vertex_count: slice.vertex_count,
+            indices: &indices.buffer,
+            index_offset: u64::from(slice.first_index) * 4,
+            triangle_count: slice.index_count / 3,
+        })
     }
 
     /// Frees `slice`. Its ranges are reused once the frames submitted so

@@ -188,6 +188,13 @@ pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static
                         Access::StorageWrite(shader)
                     };
                     b = b.access(buffers[k], access, None);
+                    let bottom = (0..2.min(k)).find(|&j| written_buf[j]);
+                    if let (2, Some(j)) = (k, bottom) {
+                        // A written buffer 0 or 1 stands for a bottom level
+                        // that buffer 2's build (or the pass writing it)
+                        // reads (not drawing the rng).
+                        b = b.access(buffers[j], Access::AccelerationBuildRead, None);
+                    }
                     written_buf[k] = true;
                 } else {
                     let free: Vec<usize> = (0..images.len() - 1)
@@ -256,6 +263,7 @@ pub(crate) fn random_graph_async(seed: u64, percent: u64) -> RenderGraph<'static
 #[test]
 fn every_really_wrong_mutant_of_every_plan_is_flagged_and_no_compiled_plan_is() {
     let mut tally = Tally::default();
+    let mut builds_read = 0;
     for seed in 0..150 {
         let mut g = random_graph(seed);
         let plan = match g.compile() {
@@ -263,8 +271,19 @@ fn every_really_wrong_mutant_of_every_plan_is_flagged_and_no_compiled_plan_is() 
             Err(e) => panic!("seed {seed}: {e}"),
         };
         check_plan(g.desc(), &plan, &mut tally);
+        builds_read += g
+            .desc()
+            .passes
+            .iter()
+            .flat_map(|p| &p.uses)
+            .filter(|u| u.access == Access::AccelerationBuildRead)
+            .count();
     }
-    eprintln!("verifier on 150 random plans: {tally:?}");
+    eprintln!("verifier on 150 random plans: {tally:?}; {builds_read} build reads");
+    assert!(
+        builds_read >= 10,
+        "top-level builds that read a bottom level: {builds_read}"
+    );
     assert_eq!(tally.plans, 150);
     assert!(tally.mutants > 5000, "{tally:?}");
     // Most mutants of a plan with no redundant barrier are wrong.
@@ -320,6 +339,52 @@ fn the_verifier_names_the_resource_the_pass_and_the_hazard() {
         "{err}"
     );
     assert!(err.contains("COLOR_ATTACHMENT_OPTIMAL"), "{err}");
+}
+
+/// A transient read in two stages after its write (no barrier between
+/// two reads), whose bytes another takes over: the aliasing barrier waits
+/// for both reads, not only the later one (seed 133 of the random graphs
+/// found it once the bottom-level reads of acceleration-structure builds
+/// joined them).
+#[test]
+fn a_transient_taking_over_bytes_waits_for_every_read_since_the_last_write() {
+    use lanterna::graph::compile;
+    let mut g = RenderGraph::new();
+    let old = g.buffer("old", 256);
+    let (seen, built, new) = (
+        g.buffer("seen", 256),
+        g.buffer("built", 256),
+        g.buffer("new", 256),
+    );
+    g.add_transfer_pass("fill")
+        .access(old, Access::TransferDst, None);
+    g.add_compute_pass("read in compute")
+        .access(old, Access::StorageRead(ShaderUse::Compute), None)
+        .access(seen, Access::StorageWrite(ShaderUse::Compute), None);
+    g.add_compute_pass("read by a build")
+        .access(old, Access::AccelerationBuildRead, None)
+        .access(built, Access::StorageWrite(ShaderUse::Compute), None);
+    g.add_transfer_pass("overwrite")
+        .access(new, Access::TransferDst, None);
+    for h in [seen, built, new] {
+        g.output(h, Output::Readback);
+    }
+    let plan = compile(g.desc()).unwrap();
+    let (p_old, p_new) = (plan.placements[0].unwrap(), plan.placements[3].unwrap());
+    assert_eq!(
+        (p_old.group, p_old.offset),
+        (p_new.group, p_new.offset),
+        "'new' reuses 'old'"
+    );
+    let last = plan.order.iter().position(|&p| p == 3).unwrap();
+    let handover = plan.barriers[last]
+        .iter()
+        .find(|b| b.resource == 3)
+        .unwrap();
+    let both = vk::PipelineStageFlags2::COMPUTE_SHADER
+        | vk::PipelineStageFlags2::ACCELERATION_STRUCTURE_BUILD_KHR;
+    assert!(handover.src_stage.contains(both), "{handover:?}");
+    plan.verify(g.desc()).unwrap();
 }
 
 /// A sample of the flagged mutants of executable random graphs, run on

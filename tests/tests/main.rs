@@ -37,6 +37,7 @@ mod pipeline_errors;
 mod pipelines;
 mod profiling;
 mod ray_query;
+mod ray_query_graph_builds;
 mod ray_query_refit;
 mod ray_traced_lighting;
 mod ray_tracing_pipeline;

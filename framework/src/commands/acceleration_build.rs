@@ -1,8 +1,9 @@
-//! Building acceleration structures (issue 31): a bottom level from
-//! triangles, a top level from instances of bottom levels, each built on
-//! the device in a one-shot submission that ends with the barrier every
-//! later trace needs. (Builds as graph passes, refits and compaction come
-//! next.)
+//! Building acceleration structures at once (issue 31): a bottom level
+//! from triangles, a top level from instances of bottom levels, each built
+//! on the device in a one-shot submission that ends with the barrier every
+//! later trace needs; and what every structure is made with (its sizes,
+//! storage and scratch). Builds recorded in graph passes are in
+//! `acceleration_record`.
 
 use std::sync::Arc;
 
@@ -133,7 +134,7 @@ impl AccelerationStructure {
         }
         let template = instance_bytes(instances);
         let instance_buffer = build_input(ctx, name, &template)?;
-        let geometry = instance_geometry(&instance_buffer);
+        let geometry = instances_at(instance_buffer.device_address());
         build(
             ctx,
             loader,
@@ -164,25 +165,15 @@ pub(crate) fn build_triangles(
     opaque: bool,
 ) -> Result<Arc<AccelerationStructure>> {
     let loader = loader(ctx)?;
-    let data = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
-        .vertex_format(vk::Format::R32G32B32_SFLOAT)
-        .vertex_data(vk::DeviceOrHostAddressConstKHR {
-            device_address: triangles.vertices,
-        })
-        .vertex_stride(u64::from(triangles.stride))
-        .max_vertex(triangles.max_vertex)
-        .index_type(vk::IndexType::UINT32)
-        .index_data(vk::DeviceOrHostAddressConstKHR {
-            device_address: triangles.indices,
-        });
-    let geometry = vk::AccelerationStructureGeometryKHR::default()
-        .geometry_type(vk::GeometryTypeKHR::TRIANGLES)
-        .geometry(vk::AccelerationStructureGeometryDataKHR { triangles: data })
-        .flags(if opaque {
-            vk::GeometryFlagsKHR::OPAQUE
-        } else {
-            vk::GeometryFlagsKHR::empty()
-        });
+    let geometry = triangle_geometry(
+        &TriangleAddresses {
+            vertices: triangles.vertices,
+            stride: triangles.stride,
+            max_vertex: triangles.max_vertex,
+            indices: triangles.indices,
+        },
+        opaque,
+    );
     build(
         ctx,
         loader,
@@ -236,17 +227,121 @@ pub(crate) fn instance_bytes(instances: &[AccelerationInstance]) -> Vec<u8> {
     bytes.to_vec()
 }
 
-/// The geometry of a top level whose instances `buffer` holds.
-pub(crate) fn instance_geometry(buffer: &Buffer) -> vk::AccelerationStructureGeometryKHR<'static> {
-    vk::AccelerationStructureGeometryKHR::default()
-        .geometry_type(vk::GeometryTypeKHR::INSTANCES)
-        .geometry(vk::AccelerationStructureGeometryDataKHR {
-            instances: vk::AccelerationStructureGeometryInstancesDataKHR::default().data(
-                vk::DeviceOrHostAddressConstKHR {
-                    device_address: buffer.device_address(),
-                },
-            ),
-        })
+/// What a structure is made of before it is built: its name and level,
+/// the geometry its storage is sized for (`capacity` triangles or
+/// instances), its build flags and, for a bottom level, its geometry's
+/// flags and most vertices.
+pub(crate) struct Shape<'g> {
+    pub name: &'g str,
+    pub level: AccelerationLevel,
+    pub geometry: vk::AccelerationStructureGeometryKHR<'g>,
+    pub capacity: u32,
+    pub flags: vk::BuildAccelerationStructureFlagsKHR,
+    pub max_vertices: u32,
+    /// Whether recorded builds write its compacted size (a query pool).
+    pub compaction_query: bool,
+}
+
+/// The Vulkan type of a level.
+pub(crate) fn type_of(level: AccelerationLevel) -> vk::AccelerationStructureTypeKHR {
+    match level {
+        AccelerationLevel::Bottom => vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL,
+        AccelerationLevel::Top => vk::AccelerationStructureTypeKHR::TOP_LEVEL,
+    }
+}
+
+/// Sizes the build of `shape`, allocates and creates the structure (not
+/// built: its contents say so).
+pub(crate) fn create_sized(
+    ctx: &Context,
+    loader: &ash::khr::acceleration_structure::Device,
+    shape: &Shape<'_>,
+) -> Result<Arc<AccelerationStructure>> {
+    let geometries = [shape.geometry];
+    let info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
+        .ty(type_of(shape.level))
+        .flags(shape.flags)
+        .mode(vk::BuildAccelerationStructureModeKHR::BUILD)
+        .geometries(&geometries);
+    let mut sizes = vk::AccelerationStructureBuildSizesInfoKHR::default();
+    // SAFETY: the build info describes valid geometry on a device with
+    // acceleration structures; `sizes` is written.
+    unsafe {
+        loader.get_acceleration_structure_build_sizes(
+            vk::AccelerationStructureBuildTypeKHR::DEVICE,
+            &info,
+            &[shape.capacity],
+            &mut sizes,
+        )
+    };
+    create_with_sizes(ctx, loader, shape, &sizes)
+}
+
+/// Allocates and creates a structure of `shape` with the sizes given (a
+/// build's, or a compacted copy's), not built.
+pub(crate) fn create_with_sizes(
+    ctx: &Context,
+    loader: &ash::khr::acceleration_structure::Device,
+    shape: &Shape<'_>,
+    sizes: &vk::AccelerationStructureBuildSizesInfoKHR<'_>,
+) -> Result<Arc<AccelerationStructure>> {
+    let ty = type_of(shape.level);
+    let (raw, storage, address) = create(
+        ctx,
+        loader,
+        shape.name,
+        ty,
+        sizes.acceleration_structure_size,
+    )?;
+    let refit = shape.level == AccelerationLevel::Top
+        && shape
+            .flags
+            .contains(vk::BuildAccelerationStructureFlagsKHR::ALLOW_UPDATE);
+    let refit_scratch = if refit {
+        Some(scratch(ctx, sizes.update_scratch_size)?)
+    } else {
+        None
+    };
+    let compaction = if shape.compaction_query {
+        Some(compaction_query(ctx)?)
+    } else {
+        None
+    };
+    Ok(Arc::new(AccelerationStructure {
+        shared: ctx.shared.clone(),
+        loader: loader.clone(),
+        raw,
+        _storage: storage,
+        address,
+        level: shape.level,
+        name: shape.name.to_string(),
+        flags: shape.flags,
+        capacity: shape.capacity,
+        opaque: shape.geometry.flags.contains(vk::GeometryFlagsKHR::OPAQUE),
+        max_vertices: shape.max_vertices,
+        contents: Default::default(),
+        build_scratch: sizes.build_scratch_size,
+        update_scratch: sizes.update_scratch_size,
+        scratch_alignment: u64::from(scratch_alignment(ctx).max(1)),
+        refit_scratch,
+        compaction,
+        born: ctx.shared.born(),
+        uid: crate::memory::next_uid(),
+    }))
+}
+
+/// A one-query pool for a compacted size.
+fn compaction_query(ctx: &Context) -> Result<crate::memory::CompactionQuery> {
+    let info = vk::QueryPoolCreateInfo::default()
+        .query_type(vk::QueryType::ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR)
+        .query_count(1);
+    // SAFETY: a plain query pool on a device with acceleration structures.
+    let pool = unsafe { ctx.shared.device().create_query_pool(&info, None) }
+        .vk("vkCreateQueryPool (compacted size)")?;
+    Ok(crate::memory::CompactionQuery {
+        pool,
+        written_at: Default::default(),
+    })
 }
 
 /// Sizes, allocates, creates and builds one structure of `geometry`
@@ -259,56 +354,38 @@ fn build(
     count: u32,
     (keep, template): (Vec<Arc<AccelerationStructure>>, Vec<u8>),
 ) -> Result<Arc<AccelerationStructure>> {
-    let ty = match level {
-        AccelerationLevel::Bottom => vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL,
-        AccelerationLevel::Top => vk::AccelerationStructureTypeKHR::TOP_LEVEL,
-    };
-    let geometries = [geometry];
-    let mut info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
-        .ty(ty)
-        .flags(flags_of(level))
-        .mode(vk::BuildAccelerationStructureModeKHR::BUILD)
-        .geometries(&geometries);
-    let mut sizes = vk::AccelerationStructureBuildSizesInfoKHR::default();
-    // SAFETY: the build info describes valid geometry on a device with
-    // acceleration structures; `sizes` is written.
-    unsafe {
-        loader.get_acceleration_structure_build_sizes(
-            vk::AccelerationStructureBuildTypeKHR::DEVICE,
-            &info,
-            &[count],
-            &mut sizes,
-        )
-    };
-    let (raw, storage, address) =
-        create(ctx, &loader, name, ty, sizes.acceleration_structure_size)?;
-    let structure = Arc::new(AccelerationStructure {
-        shared: ctx.shared.clone(),
-        loader: loader.clone(),
-        raw,
-        _storage: storage,
-        address,
-        level,
-        name: name.to_string(),
-        _instances: keep,
-        template,
-        count,
-        update_scratch: sizes.update_scratch_size,
-        scratch_alignment: u64::from(scratch_alignment(ctx).max(1)),
-        refit_scratch: match level {
-            AccelerationLevel::Top => Some(scratch(ctx, sizes.update_scratch_size)?),
-            AccelerationLevel::Bottom => None,
+    let flags = flags_of(level);
+    let structure = create_sized(
+        ctx,
+        &loader,
+        &Shape {
+            name,
+            level,
+            geometry,
+            capacity: count,
+            flags,
+            max_vertices: 0,
+            compaction_query: false,
         },
-        born: ctx.shared.born(),
-        uid: crate::memory::next_uid(),
-    });
-    let (_scratch, scratch_address) = scratch(ctx, sizes.build_scratch_size)?;
-    info = info
-        .dst_acceleration_structure(raw)
+    )?;
+    let (_scratch, scratch_address) = scratch(ctx, structure.build_scratch)?;
+    let geometries = [geometry];
+    let info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
+        .ty(type_of(level))
+        .flags(flags)
+        .mode(vk::BuildAccelerationStructureModeKHR::BUILD)
+        .geometries(&geometries)
+        .dst_acceleration_structure(structure.raw)
         .scratch_data(vk::DeviceOrHostAddressKHR {
             device_address: scratch_address,
         });
     submit_build(ctx, &loader, &info, count)?;
+    *structure.contents() = crate::memory::Contents {
+        built: true,
+        count,
+        instances: keep,
+        template: Arc::new(template),
+    };
     Ok(structure)
 }
 
@@ -444,7 +521,7 @@ fn triangles_problem(positions: &[[f32; 3]], indices: &[u32]) -> Option<String> 
 }
 
 /// What is wrong with a top level's `instances`, if anything.
-fn instances_problem(instances: &[AccelerationInstance]) -> Option<String> {
+pub(crate) fn instances_problem(instances: &[AccelerationInstance]) -> Option<String> {
     if instances.is_empty() || instances.len() > MAX_ACCELERATION_PRIMITIVES {
         return Some(format!(
             "it has {} instances: give 1 to {MAX_ACCELERATION_PRIMITIVES}",
@@ -479,4 +556,51 @@ pub(crate) fn flags_of(level: AccelerationLevel) -> vk::BuildAccelerationStructu
         AccelerationLevel::Bottom => F::PREFER_FAST_TRACE | F::ALLOW_COMPACTION,
         AccelerationLevel::Top => F::PREFER_FAST_TRACE | F::ALLOW_UPDATE,
     }
+}
+
+/// Triangles' device addresses, for a build or a sizing.
+pub(crate) struct TriangleAddresses {
+    pub vertices: u64,
+    pub stride: u32,
+    pub max_vertex: u32,
+    pub indices: u64,
+}
+
+/// The geometry of triangles at `at`.
+pub(crate) fn triangle_geometry(
+    at: &TriangleAddresses,
+    opaque: bool,
+) -> vk::AccelerationStructureGeometryKHR<'static> {
+    let data = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
+        .vertex_format(vk::Format::R32G32B32_SFLOAT)
+        .vertex_data(vk::DeviceOrHostAddressConstKHR {
+            device_address: at.vertices,
+        })
+        .vertex_stride(u64::from(at.stride))
+        .max_vertex(at.max_vertex)
+        .index_type(vk::IndexType::UINT32)
+        .index_data(vk::DeviceOrHostAddressConstKHR {
+            device_address: at.indices,
+        });
+    vk::AccelerationStructureGeometryKHR::default()
+        .geometry_type(vk::GeometryTypeKHR::TRIANGLES)
+        .geometry(vk::AccelerationStructureGeometryDataKHR { triangles: data })
+        .flags(if opaque {
+            vk::GeometryFlagsKHR::OPAQUE
+        } else {
+            vk::GeometryFlagsKHR::empty()
+        })
+}
+
+/// The geometry of a top level whose instances are at `address`.
+pub(crate) fn instances_at(address: u64) -> vk::AccelerationStructureGeometryKHR<'static> {
+    vk::AccelerationStructureGeometryKHR::default()
+        .geometry_type(vk::GeometryTypeKHR::INSTANCES)
+        .geometry(vk::AccelerationStructureGeometryDataKHR {
+            instances: vk::AccelerationStructureGeometryInstancesDataKHR::default().data(
+                vk::DeviceOrHostAddressConstKHR {
+                    device_address: address,
+                },
+            ),
+        })
 }

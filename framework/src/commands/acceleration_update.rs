@@ -11,8 +11,8 @@ use ash::vk;
 use glam::Mat4;
 
 use crate::commands::acceleration_build::{
-    after_build, create, flags_of, instance_buffer, instance_bytes, instance_geometry, loader,
-    scratch, submit_build, AccelerationInstance,
+    after_build, instance_buffer, instance_bytes, instances_at, loader, scratch, submit_build,
+    AccelerationInstance,
 };
 use crate::context::Context;
 use crate::error::{Error, Result, VkContext};
@@ -29,12 +29,14 @@ impl AccelerationStructure {
         // No frame may trace it while it changes.
         self.shared.wait_frames_since(self.born);
         let input = instance_buffer(ctx, self.name(), instances)?;
-        let geometries = [instance_geometry(&input)];
+        let geometries = [instances_at(input.device_address())];
         let (_scratch, address) = scratch(ctx, self.update_scratch)?;
         let info = self.update_info(&geometries, address);
         // Built with ALLOW_UPDATE and as many instances; no frame traces
         // it (waited for above).
-        submit_build(ctx, &loader, &info, self.count)
+        submit_build(ctx, &loader, &info, instances.len() as u32)?;
+        self.contents().template = Arc::new(instance_bytes(instances));
+        Ok(())
     }
 
     /// The build info of a refit of this top level in place, reading
@@ -46,7 +48,7 @@ impl AccelerationStructure {
     ) -> vk::AccelerationStructureBuildGeometryInfoKHR<'g> {
         vk::AccelerationStructureBuildGeometryInfoKHR::default()
             .ty(vk::AccelerationStructureTypeKHR::TOP_LEVEL)
-            .flags(flags_of(AccelerationLevel::Top))
+            .flags(self.flags)
             .mode(vk::BuildAccelerationStructureModeKHR::UPDATE)
             .src_acceleration_structure(self.raw)
             .dst_acceleration_structure(self.raw)
@@ -63,20 +65,26 @@ impl AccelerationStructure {
             what: format!("refitting acceleration structure '{}'", self.name()),
             why,
         };
-        if self.level() != AccelerationLevel::Top {
+        if self.level() != AccelerationLevel::Top || self.refit_scratch.is_none() {
             return Err(fail(
-                "it is a bottom level: refit top levels (rebuild a bottom level)".into(),
+                "it is a bottom level, or a top level built without updates: refit top levels \
+                 built to allow them (rebuild a bottom level)"
+                    .into(),
             ));
         }
-        if instances.len() != self.count as usize {
+        let contents = self.contents();
+        if !contents.built {
+            return Err(fail("it is not built yet: build it first".into()));
+        }
+        if instances.len() != contents.count as usize {
             return Err(fail(format!(
                 "{} instances, but it was built with {}: a refit keeps the count (build a new \
                  top level)",
                 instances.len(),
-                self.count
+                contents.count
             )));
         }
-        for (k, (new, old)) in instances.iter().zip(&self._instances).enumerate() {
+        for (k, (new, old)) in instances.iter().zip(&contents.instances).enumerate() {
             if !Arc::ptr_eq(&new.blas, old) {
                 return Err(fail(format!(
                     "instance {k} places another bottom level than it did: a refit keeps them"
@@ -109,12 +117,12 @@ impl AccelerationStructure {
             ),
             why,
         };
-        if self.level() != AccelerationLevel::Top || transforms.len() != self.count as usize {
+        let count = self.primitive_count();
+        if self.level() != AccelerationLevel::Top || transforms.len() != count as usize {
             return Err(fail(format!(
-                "{} transforms for a {:?} level of {}: give one a top level's instance",
+                "{} transforms for a {:?} level of {count}: give one a top level's instance",
                 transforms.len(),
                 self.level(),
-                self.count
             )));
         }
         if let Some(k) = transforms.iter().position(|m| !m.is_finite()) {
@@ -130,7 +138,8 @@ impl AccelerationStructure {
             })
             .collect();
         Ok(Moved {
-            structure: self,
+            template: self.contents().template.clone(),
+            structure: std::marker::PhantomData,
             rows,
         })
     }
@@ -188,25 +197,29 @@ impl AccelerationStructure {
         instances: &Buffer,
         scratch: u64,
     ) -> Result<()> {
-        let need = u64::from(self.count) * 64;
-        if instances.size() < need {
+        let (count, built) = {
+            let c = self.contents();
+            (c.count, c.built)
+        };
+        let need = u64::from(count) * 64;
+        if !built || instances.size() < need {
             return Err(Error::InvalidInput {
                 what: format!(
                     "a recorded refit of acceleration structure '{}'",
                     self.name()
                 ),
                 why: format!(
-                    "its instances buffer '{}' holds {} bytes; {} instances need {need}",
+                    "it must be built, and its instances buffer '{}' holds {} bytes; {} \
+                     instances need {need}",
                     instances.name(),
                     instances.size(),
-                    self.count
+                    count
                 ),
             });
         }
-        let geometries = [instance_geometry(instances)];
+        let geometries = [instances_at(instances.device_address())];
         let info = self.update_info(&geometries, scratch);
-        let range =
-            [vk::AccelerationStructureBuildRangeInfoKHR::default().primitive_count(self.count)];
+        let range = [vk::AccelerationStructureBuildRangeInfoKHR::default().primitive_count(count)];
         // The structure (and its own scratch) may be in use by an earlier
         // frame's trace or refit.
         rec.memory_barrier(
@@ -318,30 +331,8 @@ impl AccelerationStructure {
         unsafe { device.destroy_query_pool(pool, None) };
         read?;
         let name = format!("{} (compacted)", self.name());
-        let (raw, storage, address) = create(
-            ctx,
-            &loader,
-            &name,
-            vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL,
-            size[0],
-        )?;
-        let compact = Arc::new(AccelerationStructure {
-            shared: ctx.shared.clone(),
-            loader: loader.clone(),
-            raw,
-            _storage: storage,
-            address,
-            level: AccelerationLevel::Bottom,
-            name,
-            _instances: Vec::new(),
-            count: self.count,
-            update_scratch: 0,
-            template: Vec::new(),
-            scratch_alignment: self.scratch_alignment,
-            refit_scratch: None,
-            born: ctx.shared.born(),
-            uid: crate::memory::next_uid(),
-        });
+        let compact = self.compaction_copy(ctx, &loader, &name, size[0])?;
+        let raw = compact.raw;
         let copy = vk::CopyAccelerationStructureInfoKHR::default()
             .src(self.raw)
             .dst(raw)
@@ -353,6 +344,7 @@ impl AccelerationStructure {
             after_build(rec);
             Ok(())
         })?;
+        compact.contents().built = true;
         Ok(compact)
     }
 
@@ -366,7 +358,9 @@ impl AccelerationStructure {
 /// ([`AccelerationStructure::moved`]).
 #[derive(Debug)]
 pub struct Moved<'a> {
-    structure: &'a AccelerationStructure,
+    /// The instances as built (their bytes).
+    template: Arc<Vec<u8>>,
+    structure: std::marker::PhantomData<&'a AccelerationStructure>,
     /// Each instance's transform, row-major 3×4.
     rows: Vec<[f32; 12]>,
 }
@@ -374,7 +368,7 @@ pub struct Moved<'a> {
 impl Moved<'_> {
     /// Bytes the instances take (64 an instance).
     pub fn len(&self) -> u64 {
-        self.structure.template.len() as u64
+        self.template.len() as u64
     }
 
     /// Whether there are no instances (never, for a built top level).
@@ -386,7 +380,7 @@ impl Moved<'_> {
     /// `out` (as many bytes as [`Moved::len`]; a shorter `out` takes the
     /// instances that fit).
     pub fn write_into(&self, out: &mut [u8]) {
-        let template = &self.structure.template;
+        let template = &self.template;
         let n = out.len().min(template.len());
         out[..n].copy_from_slice(&template[..n]);
         for (instance, row) in out[..n].chunks_exact_mut(64).zip(&self.rows) {

@@ -424,8 +424,10 @@ impl<'a> Recorder<'a> {
 }
 
 pub(crate) mod acceleration_build;
+mod acceleration_record;
 mod acceleration_update;
 pub use acceleration_build::{AccelerationInstance, MAX_ACCELERATION_PRIMITIVES};
+pub use acceleration_record::{AccelerationFlags, TriangleInput};
 pub use acceleration_update::Moved;
 mod compute;
 mod copies;

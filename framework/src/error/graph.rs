@@ -167,6 +167,20 @@ pub enum GraphError {
         /// What the dispatch bound it as.
         given: String,
     },
+    /// A pass uses an acceleration structure that is not built, and no
+    /// pass of the graph builds it before.
+    #[error(
+        "pass '{pass}' uses acceleration structure '{structure}', which is not built: build it \
+         in this graph before the pass (RenderGraph::build_bottom_levels or build_top_level, \
+         and trace it through the handle those return), or at once \
+         (AccelerationStructure::bottom_level or top_level)"
+    )]
+    AccelerationNotBuilt {
+        /// The pass.
+        pass: String,
+        /// The structure.
+        structure: String,
+    },
     /// A read of something nothing wrote before and nothing imports.
     #[error(
         "pass '{pass}' reads '{resource}', which nothing writes before it and nothing imports{}",

@@ -102,6 +102,7 @@ pub use compile::order::Order;
 pub use compile::overlap::Overlap;
 pub use compile::plan::{shape_hash, Plan};
 pub use compile::queues::{Lane, Queues, Submission};
+pub use declare::acceleration::GraphTriangles;
 pub use declare::access::{Access, DepthLoad, LoadOp, ShaderUse};
 pub use declare::bound::Bound;
 pub use declare::builder::{History, RenderGraph};

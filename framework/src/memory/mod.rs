@@ -17,6 +17,7 @@ pub(crate) fn next_uid() -> u64 {
 }
 
 pub use acceleration::{AccelerationLevel, AccelerationStructure};
+pub(crate) use acceleration::{CompactionQuery, Contents};
 pub use block::MemoryBlock;
 pub use buffer::{Buffer, BufferDesc, MemoryLocation};
 pub use format::{aspect_of, texel_size};

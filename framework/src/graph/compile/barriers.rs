@@ -298,14 +298,20 @@ pub fn compute(
                 state.transition_chain |= need.stage;
                 state.visible = need.stage;
             }
-            last_use[*r] = (
-                need.stage,
-                if need.writes {
-                    need.access & WRITE_BITS
-                } else {
-                    vk::AccessFlags2::NONE
-                },
-            );
+            // What a transient taking over these bytes waits for: the last
+            // write (the reads before it are ordered before it), or every
+            // read since it, whatever its stage (the first read is ordered
+            // after the write, so its stage covers the write; reads in two
+            // stages need no barrier between them, so the later one's
+            // stage alone would not cover the earlier).
+            let (stages, writes) = last_use[*r];
+            last_use[*r] = if need.writes {
+                (need.stage, need.access & WRITE_BITS)
+            } else if writes.is_empty() {
+                (stages | need.stage, vk::AccessFlags2::NONE)
+            } else {
+                (need.stage, vk::AccessFlags2::NONE)
+            };
         }
         per_pass.push(merge(&mut keyed, &dims));
     }

@@ -86,6 +86,9 @@ pub enum Access {
     AccelerationBuild,
     /// What a build reads: instances or geometry, by device address.
     AccelerationBuildInput,
+    /// An acceleration structure a build or copy reads: a bottom level a
+    /// top-level build instances, a compaction's source.
+    AccelerationBuildRead,
     /// A build's or refit's scratch memory, written and read by it alone
     /// (a transient: the graph aliases it like any other).
     AccelerationScratch,
@@ -124,6 +127,7 @@ impl std::hash::Hash for Access {
             | Access::TransferDst
             | Access::AccelerationBuild
             | Access::AccelerationBuildInput
+            | Access::AccelerationBuildRead
             | Access::AccelerationScratch => {}
         }
     }
@@ -192,6 +196,7 @@ impl Access {
             Access::TransferSrc | Access::TransferDst => S::ALL_TRANSFER,
             Access::AccelerationBuild
             | Access::AccelerationBuildInput
+            | Access::AccelerationBuildRead
             | Access::AccelerationScratch => S::ACCELERATION_STRUCTURE_BUILD_KHR,
             Access::AccelerationRead(s) => s.stage(),
         }
@@ -223,7 +228,9 @@ impl Access {
                 A::ACCELERATION_STRUCTURE_READ_KHR | A::ACCELERATION_STRUCTURE_WRITE_KHR
             }
             Access::AccelerationBuildInput => A::SHADER_READ,
-            Access::AccelerationRead(_) => A::ACCELERATION_STRUCTURE_READ_KHR,
+            Access::AccelerationBuildRead | Access::AccelerationRead(_) => {
+                A::ACCELERATION_STRUCTURE_READ_KHR
+            }
         }
     }
 
@@ -246,6 +253,7 @@ impl Access {
             | Access::IndirectRead
             | Access::AccelerationBuild
             | Access::AccelerationBuildInput
+            | Access::AccelerationBuildRead
             | Access::AccelerationScratch
             | Access::AccelerationRead(_) => L::UNDEFINED,
         }
@@ -278,7 +286,9 @@ impl Access {
             Access::VertexBuffer => U::VERTEX_BUFFER,
             Access::IndexBuffer => U::INDEX_BUFFER,
             Access::IndirectRead => U::INDIRECT_BUFFER,
-            Access::AccelerationBuild | Access::AccelerationRead(_) => {
+            Access::AccelerationBuild
+            | Access::AccelerationBuildRead
+            | Access::AccelerationRead(_) => {
                 U::ACCELERATION_STRUCTURE_STORAGE_KHR | U::SHADER_DEVICE_ADDRESS
             }
             Access::AccelerationBuildInput => {
@@ -299,7 +309,11 @@ impl Access {
                 | Access::VertexBuffer
                 | Access::IndexBuffer
                 | Access::IndirectRead
+                | Access::AccelerationBuild
+                | Access::AccelerationBuildInput
+                | Access::AccelerationBuildRead
                 | Access::AccelerationScratch
+                | Access::AccelerationRead(_)
         )
     }
 

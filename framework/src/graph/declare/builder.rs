@@ -34,6 +34,11 @@ pub struct RenderGraph<'a> {
     pub(crate) after_names: Vec<(usize, String)>,
     /// Pass names → the first pass of that name (declaring stays linear).
     pub(crate) pass_names: std::collections::HashMap<String, usize>,
+    /// Acceleration structures imported: uid, handle, and whether it was
+    /// built when imported.
+    pub(crate) structures: Vec<(u64, BufferHandle, bool)>,
+    /// Buffers imported as acceleration-structure build inputs.
+    pub(crate) build_inputs: Vec<(vk::Buffer, BufferHandle)>,
     pub(crate) errors: Vec<GraphError>,
 }
 
@@ -67,6 +72,8 @@ impl<'a> RenderGraph<'a> {
             imported: Vec::new(),
             after_names: Vec::new(),
             pass_names: std::collections::HashMap::new(),
+            structures: Vec::new(),
+            build_inputs: Vec::new(),
             errors: Vec::new(),
         }
     }
@@ -381,18 +388,81 @@ impl<'a> RenderGraph<'a> {
     /// one that traces it binds it with
     /// [`Dispatch::trace`](crate::graph::Dispatch::trace), and the graph
     /// places the barriers between them. At the frame's start it may have
-    /// been built or traced by anything before (its state says so).
+    /// been built or traced by anything before (its state says so). One
+    /// structure imported twice is one resource (the first name holds). A
+    /// structure that is not built yet must be built by the graph's first
+    /// pass that uses it ([`GraphError::AccelerationNotBuilt`]).
     pub fn import_acceleration_structure(
         &mut self,
         name: &str,
         structure: &'a crate::memory::AccelerationStructure,
     ) -> BufferHandle {
+        if let Some(h) = self.structure_handle(structure) {
+            return h;
+        }
         let state = ResourceState {
             layout: ash::vk::ImageLayout::UNDEFINED,
             stage: ash::vk::PipelineStageFlags2::ALL_COMMANDS,
             access: ash::vk::AccessFlags2::ACCELERATION_STRUCTURE_WRITE_KHR,
         };
-        self.import_buffer(name, structure.storage(), state)
+        let h = self.import_buffer(name, structure.storage(), state);
+        self.structures
+            .push((structure.uid(), h, structure.is_built()));
+        h
+    }
+
+    /// The handle `structure` was imported as in this graph, if it was.
+    pub fn structure_handle(
+        &self,
+        structure: &crate::memory::AccelerationStructure,
+    ) -> Option<BufferHandle> {
+        let uid = structure.uid();
+        self.structures
+            .iter()
+            .find(|(u, _, _)| *u == uid)
+            .map(|&(_, h, _)| h)
+    }
+
+    /// An error where pass `pass` binds an acceleration structure that is
+    /// not built and that this graph does not import (so cannot build
+    /// first).
+    pub(crate) fn check_bound_structure(
+        &mut self,
+        pass: usize,
+        bound: &crate::graph::declare::bound::Bound<'a>,
+    ) {
+        if let crate::graph::declare::bound::Bound::Acceleration(a) = bound {
+            if !a.is_built() && self.structure_handle(a).is_none() {
+                self.errors.push(GraphError::AccelerationNotBuilt {
+                    pass: self.desc.passes[pass].name.clone(),
+                    structure: a.name().to_string(),
+                });
+            }
+        }
+    }
+
+    /// An error for each structure imported unbuilt whose first use is
+    /// not a build.
+    fn check_unbuilt(&mut self) {
+        for &(_, h, built) in &self.structures {
+            if built {
+                continue;
+            }
+            let first = self.desc.passes.iter().find_map(|p| {
+                p.uses
+                    .iter()
+                    .find(|u| u.resource == h.id)
+                    .map(|u| (p, u.access))
+            });
+            if let Some((pass, access)) = first {
+                if access != crate::graph::declare::access::Access::AccelerationBuild {
+                    self.errors.push(GraphError::AccelerationNotBuilt {
+                        pass: pass.name.clone(),
+                        structure: self.desc.resources[h.id].name.clone(),
+                    });
+                }
+            }
+        }
     }
 
     pub(crate) fn check(&mut self, handle: Handle, what: &str) -> Option<ResourceId> {
@@ -421,6 +491,7 @@ impl<'a> RenderGraph<'a> {
 
     /// Resolves `after` names and reports declaration errors.
     pub(crate) fn finish_declaration(&mut self) -> Result<()> {
+        self.check_unbuilt();
         for (p, name) in std::mem::take(&mut self.after_names) {
             match self.pass_names.get(&name).copied() {
                 Some(q) => self.desc.passes[p].after.push(q),

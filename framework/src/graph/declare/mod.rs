@@ -4,6 +4,7 @@
 //! plain description ([`GraphDesc`]) the compiler reads. Imports nothing of
 //! compile/ or run/.
 
+pub(crate) mod acceleration;
 pub mod access;
 pub(crate) mod bound;
 pub(crate) mod builder;

@@ -256,6 +256,7 @@ impl<'a> PassBuilder<'_, 'a> {
         resource: impl Into<crate::graph::declare::bound::Bound<'a>>,
     ) -> Self {
         let bound = resource.into();
+        self.graph.check_bound_structure(self.index, &bound);
         self = match bound {
             crate::graph::declare::bound::Bound::GraphImage(h) => self.read(h),
             crate::graph::declare::bound::Bound::GraphBuffer(h) => self.storage_read(h),
@@ -312,6 +313,7 @@ impl<'a> PassBuilder<'_, 'a> {
             return self;
         }
         for (_, bound) in &draw.bindings {
+            self.graph.check_bound_structure(self.index, bound);
             self = match *bound {
                 crate::graph::declare::bound::Bound::GraphImage(h) => self.read(h),
                 crate::graph::declare::bound::Bound::GraphBuffer(h) => self.storage_read(h),
@@ -335,6 +337,9 @@ impl<'a> PassBuilder<'_, 'a> {
                 .errors
                 .push(GraphError::DispatchOutsideCompute { pass: name });
             return self;
+        }
+        for b in &dispatch.bindings {
+            self.graph.check_bound_structure(self.index, &b.bound);
         }
         match dispatch.uses(&name) {
             Ok(uses) => {
