@@ -6,11 +6,11 @@
 //! places the barriers between a bottom level's build, the top-level
 //! build that instances it, and the traces of that.
 //!
-//! ```no_run
+//! ```
 //! # fn main() -> lanterna::Result<()> {
 //! use lanterna::graph::{GraphRunner, Output, RenderGraph};
 //! use lanterna::{AccelerationFlags, AccelerationInstance, AccelerationStructure, Context};
-//! # let ctx = Context::headless()?;
+//! # let ctx = Context::new()?;
 //! # let (positions, indices): (Vec<[f32; 3]>, Vec<u32>) = (vec![[0.0; 3]; 3], vec![0, 1, 2]);
 //! let blas = AccelerationStructure::for_triangles(
 //!     &ctx, "mesh", (1, 3), true, AccelerationFlags::STATIC)?;
