@@ -68,8 +68,10 @@ pub mod mesh;
 pub mod mesh_pool;
 pub mod pipeline;
 pub mod prelude;
+#[cfg(feature = "window")]
 pub mod present;
 pub mod reflect;
+#[cfg(feature = "glsl")]
 pub mod reload;
 pub mod shader;
 mod stage;
@@ -100,6 +102,7 @@ pub use half;
 pub use image;
 /// GLSL → SPIR-V (naga) with `#include` and a build-script helper: the
 /// `lanterna-glsl` crate, for [`ShaderModule::from_glsl_with`] and build scripts.
+#[cfg(feature = "glsl")]
 pub use lanterna_glsl as glsl;
 pub use memory::{
     AccelerationLevel, AccelerationStructure, Buffer, BufferDesc, Image, ImageDesc, MemoryBlock,

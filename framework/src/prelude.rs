@@ -10,6 +10,7 @@ pub use crate::memory::{Buffer, Image, Sampler, SamplerDesc};
 pub use crate::mesh::{Indices, Mesh, Topology};
 pub use crate::pipeline::ComputePipeline;
 pub use crate::pipeline::Specialization;
+#[cfg(feature = "window")]
 pub use crate::present::{Surface, Swapchain, SwapchainDesc};
 pub use crate::shader::{ShaderModule, Stage};
 pub use crate::vertex::Vertex;

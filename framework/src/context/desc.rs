@@ -4,10 +4,12 @@
 
 use std::ffi::CStr;
 
+#[cfg(feature = "window")]
 use raw_window_handle::HasDisplayHandle;
 
 use super::debug::Validation;
 use super::features::{Feature, Features};
+#[cfg(feature = "window")]
 use crate::error::{Error, Result};
 
 /// How to create a [`Context`](super::Context). `ContextDesc::default()` reads the
@@ -155,6 +157,7 @@ impl ContextDesc {
     /// event loop or window): the instance gets the surface extensions of
     /// that kind of display, and only devices that offer VK_KHR_swapchain
     /// are chosen.
+    #[cfg(feature = "window")]
     pub fn presenting_to(mut self, display: &impl HasDisplayHandle) -> Result<Self> {
         let handle = display.display_handle().map_err(|e| Error::Presentation {
             reason: format!("the display gives no handle: {e}"),

@@ -24,11 +24,13 @@ pub(crate) fn lifecycle() -> std::sync::MutexGuard<'static, ()> {
 /// messenger, then the instance, when dropped.
 pub(crate) struct InstanceOwner {
     /// The loader library, loaded as long as the instance lives.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
     pub entry: ash::Entry,
     pub instance: ash::Instance,
     /// Present when VK_EXT_debug_utils is enabled (labels, object names).
     pub debug_utils: Option<ash::ext::debug_utils::Instance>,
     /// VK_KHR_surface's functions, when the instance can present.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
     pub surface: Option<ash::khr::surface::Instance>,
     messenger: vk::DebugUtilsMessengerEXT,
     /// Kept alive here: the messenger's user data points into it.

@@ -51,6 +51,7 @@ pub(crate) struct Shared {
     /// The device's memory heaps (for out-of-memory reports).
     pub memory: vk::PhysicalDeviceMemoryProperties,
     /// VK_KHR_swapchain's functions, on a presenting context.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
     pub swapchain_device: Option<ash::khr::swapchain::Device>,
     /// The cache every pipeline of the context is created through.
     pub pipeline_cache: vk::PipelineCache,
@@ -122,6 +123,7 @@ impl Shared {
 
     /// Waits until the device is idle, holding the queue (which
     /// vkDeviceWaitIdle must not race with a submission on).
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
     pub fn wait_idle(&self) -> Result<()> {
         let _queue = self.queue.lock().unwrap_or_else(|p| p.into_inner());
         // SAFETY: the queue is locked, so nothing is submitted meanwhile.

@@ -160,6 +160,7 @@ pub enum Error {
 
     /// GLSL that did not compile (see [`ShaderModule::from_glsl`](crate::ShaderModule::from_glsl)):
     /// the file, line and column, and naga's message.
+    #[cfg(feature = "glsl")]
     #[error(transparent)]
     Compile(Box<lanterna_glsl::CompileError>),
 
@@ -360,6 +361,7 @@ impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
     }
 }
 
+#[cfg(feature = "glsl")]
 impl From<lanterna_glsl::CompileError> for Error {
     fn from(e: lanterna_glsl::CompileError) -> Self {
         Error::Compile(Box::new(e))

@@ -271,6 +271,7 @@ impl Image {
 
     /// Wraps an image of a swapchain (which owns it and its memory) with a
     /// 2D view of it.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
     pub(crate) fn from_swapchain(
         shared: &Arc<Shared>,
         raw: vk::Image,

@@ -323,6 +323,7 @@ impl<'a> RenderGraph<'a> {
     /// The image of an acquired swapchain frame, to be presented: passes
     /// write it like any color attachment; the frame leaves it in
     /// `PRESENT_SRC_KHR`. Its old contents are discarded.
+    #[cfg(feature = "window")]
     pub fn import_swapchain(&mut self, frame: &crate::present::SwapchainFrame) -> ImageHandle {
         let info = ImageInfo::of(&frame.image);
         // The acquire semaphore is waited for at ALL_COMMANDS, so the first

@@ -15,6 +15,7 @@ pub(crate) enum Imported<'a> {
     Image(&'a Image),
     Buffer(&'a Buffer),
     /// A swapchain image: the frame holds it until it has finished.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
     Swapchain(std::sync::Arc<Image>),
     /// Bytes the frame uploads ([`RenderGraph::upload`](crate::graph::RenderGraph::upload)):
     /// written into one of the frame slot's host-visible buffers before

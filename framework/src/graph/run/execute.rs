@@ -62,6 +62,7 @@ pub struct GraphRunner {
     pub(in crate::graph) plan_misses: u64,
     pub(in crate::graph) pipelines: PipelineCache,
     /// A swapchain frame was acquired and not yet presented.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
     pub(in crate::graph) outstanding: bool,
     /// Whether frames time their passes.
     pub(in crate::graph) profiling: bool,
@@ -277,4 +278,5 @@ impl GraphRunner {
     }
 }
 
+#[cfg(feature = "window")]
 pub(crate) use crate::graph::declare::pass_context::Imported;

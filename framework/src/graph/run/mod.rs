@@ -16,6 +16,7 @@ pub(crate) mod history;
 pub(crate) mod lifecycle;
 pub(crate) mod parallel;
 pub(crate) mod plans;
+#[cfg(feature = "window")]
 pub(crate) mod present;
 pub(crate) mod profile;
 pub(crate) mod readback;
