@@ -37,6 +37,8 @@ use lanterna::Context;
 
 /// Options every sample takes.
 #[derive(Debug, Clone, clap::Parser)]
+// Each sample is its own program: this doc is no about text of theirs.
+#[command(about = None, long_about = None)]
 pub struct SampleArgs {
     /// Where to write the rendered image (PNG); required without --window.
     #[arg(long, short = 'o', required_unless_present = "window")]
@@ -47,7 +49,7 @@ pub struct SampleArgs {
     /// Height of the image, in pixels.
     #[arg(long, default_value_t = 512)]
     pub height: u32,
-    /// The window options (`--window` and what goes with it).
+    /// The window options (--window and what goes with it).
     #[command(flatten)]
     pub window: window::WindowArgs,
     /// The pipeline cache.
@@ -94,6 +96,8 @@ pub fn start(args: &SampleArgs) -> Result<Context, AppError> {
 /// Options of the scene samples: the output, and an optional size that
 /// overrides the scene file's.
 #[derive(Debug, Clone, clap::Parser)]
+// Each sample is its own program: this doc is no about text of theirs.
+#[command(about = None, long_about = None)]
 pub struct SceneSampleArgs {
     /// Where to write the rendered image (PNG); required without --window.
     #[arg(long, short = 'o', required_unless_present = "window")]

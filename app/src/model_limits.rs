@@ -3,9 +3,9 @@
 
 use lanterna_scene::gltf_model::LoadOptions;
 
-/// `--max-file-bytes`, `--max-image-bytes`, `--max-instances`,
-/// `--max-vertices`, `--max-triangles`: raise (or lower) the loader's
-/// limits ([`LoadOptions`]); each defaults to the documented constant.
+/// --max-file-bytes, --max-image-bytes, --max-instances,
+/// --max-vertices, --max-triangles: raise (or lower) the loader's
+/// limits (LoadOptions); each defaults to the documented constant.
 #[derive(Debug, Clone, Copy, Default, clap::Args)]
 pub struct ModelLimitArgs {
     /// The most bytes the model file and each file it names may hold

@@ -6,6 +6,8 @@ static NO_PIPELINE_CACHE: std::sync::atomic::AtomicBool = std::sync::atomic::Ato
 /// `--no-pipeline-cache`: the programs keep their pipeline cache in
 /// [`lanterna::context::default_pipeline_cache_dir`] unless given this.
 #[derive(Debug, Clone, Copy, Default, clap::Args)]
+// Flattened into every program: its doc is not the program's about text.
+#[command(about = None, long_about = None)]
 pub struct CacheArgs {
     /// Do not read or write the pipeline cache file (under
     /// $XDG_CACHE_HOME/lanterna or ~/.cache/lanterna).

@@ -70,8 +70,8 @@ enum Command {
         #[command(flatten)]
         window: lanterna_app::window::WindowArgs,
     },
-    /// Run a benchmark: `graph` (render-graph compile and execute costs),
-    /// `lit-spheres` (docs/scenes.md's standard scene) or `many-draws` (N cubes,
+    /// Run a benchmark: graph (render-graph compile and execute costs),
+    /// lit-spheres (docs/scenes.md's standard scene) or many-draws (N cubes,
     /// each its own draw).
     Bench {
         /// Which benchmark.
@@ -85,7 +85,7 @@ enum Command {
         /// Print JSON (lit-spheres).
         #[arg(long)]
         json: bool,
-        /// Run the hand-written baseline instead: `raw-ash` (lit-spheres).
+        /// Run the hand-written baseline instead: raw-ash (lit-spheres).
         #[arg(long)]
         baseline: Option<String>,
         /// Draw with the generic lighting shaders instead of the variant
@@ -125,9 +125,9 @@ enum Command {
         /// Occlusion rays a pixel: STRATA² (rt).
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=64))]
         strata: u32,
-        /// What rt times: `refit` (the top level refitted `--frames` times),
-        /// `occlusion` or `shadows` (`--frames` frames of that pass) or
-        /// `both` (refits and occlusion).
+        /// What rt times: refit (the top level refitted --frames times),
+        /// occlusion or shadows (--frames frames of that pass) or
+        /// both (refits and occlusion).
         #[arg(long, default_value = "both")]
         part: String,
     },

@@ -115,3 +115,30 @@ fn bad_input_exits_2_in_one_line_and_device_failures_exit_1() {
     let out = render(&good, Some("allocate:out-of-device-memory@1"));
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
 }
+
+#[test]
+fn every_subcommands_help_is_plain_text() {
+    let exe = env!("CARGO_BIN_EXE_lanterna");
+    for args in [
+        &["--help"][..],
+        &["render", "--help"],
+        &["reflect", "--help"],
+        &["bench", "--help"],
+    ] {
+        let run = Command::new(exe).args(args).output().unwrap();
+        assert!(
+            run.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let help = String::from_utf8_lossy(&run.stdout);
+        let bad: Vec<&str> = help
+            .lines()
+            .filter(|l| l.contains('`') || l.contains("]("))
+            .collect();
+        assert!(
+            bad.is_empty(),
+            "lanterna {args:?} carries rustdoc syntax: {bad:#?}"
+        );
+    }
+}

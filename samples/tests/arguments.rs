@@ -181,3 +181,59 @@ fn the_hot_reload_shader_path_is_checked_as_hostile_input() {
     }
     let _ = std::fs::remove_file(&fifo);
 }
+
+/// What rustdoc writes and a terminal does not: code spans and links.
+pub(crate) fn rustdoc_syntax(help: &str) -> Vec<&str> {
+    help.lines()
+        .filter(|l| l.contains('`') || l.contains("[`") || l.contains("]("))
+        .collect()
+}
+
+#[test]
+fn every_programs_help_is_plain_text() {
+    for (name, exe) in [
+        ("ambient", env!("CARGO_BIN_EXE_ambient")),
+        ("deferred", env!("CARGO_BIN_EXE_deferred")),
+        ("emission", env!("CARGO_BIN_EXE_emission")),
+        (
+            "ray-traced-shadows",
+            env!("CARGO_BIN_EXE_ray-traced-shadows"),
+        ),
+        ("gltf-viewer", env!("CARGO_BIN_EXE_gltf-viewer")),
+        ("gltf-gallery", env!("CARGO_BIN_EXE_gltf-gallery")),
+        ("gpu-culling", env!("CARGO_BIN_EXE_gpu-culling")),
+        ("hot-reload", env!("CARGO_BIN_EXE_hot-reload")),
+        ("hemispheric", env!("CARGO_BIN_EXE_hemispheric")),
+        (
+            "image-based-lighting",
+            env!("CARGO_BIN_EXE_image-based-lighting"),
+        ),
+        (
+            "phong-ambient-emission",
+            env!("CARGO_BIN_EXE_phong-ambient-emission"),
+        ),
+        ("showcase", env!("CARGO_BIN_EXE_showcase")),
+        (
+            "spherical-harmonics",
+            env!("CARGO_BIN_EXE_spherical-harmonics"),
+        ),
+        ("strip-vs-list", env!("CARGO_BIN_EXE_strip-vs-list")),
+        ("temporal", env!("CARGO_BIN_EXE_temporal")),
+        ("triangle", env!("CARGO_BIN_EXE_triangle")),
+        ("vertex-formats", env!("CARGO_BIN_EXE_vertex-formats")),
+    ] {
+        let run = Command::new(exe).arg("--help").output().unwrap();
+        assert!(
+            run.status.success(),
+            "{name} --help: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let help = String::from_utf8_lossy(&run.stdout);
+        assert!(help.contains("Usage:"), "{name}: {help}");
+        let bad = rustdoc_syntax(&help);
+        assert!(
+            bad.is_empty(),
+            "{name} --help carries rustdoc syntax: {bad:#?}"
+        );
+    }
+}

@@ -45,7 +45,7 @@ pub struct WindowArgs {
     /// Open a window instead of writing a PNG.
     #[arg(long)]
     pub window: bool,
-    /// Vsync in the window: `on` (FIFO) or `off` (mailbox or immediate).
+    /// Vsync in the window: on (FIFO) or off (mailbox or immediate).
     #[arg(long, default_value = "on", value_parser = ["on", "off"])]
     pub vsync: String,
     /// Close the window after this many frames (default: when closed).

@@ -31,6 +31,7 @@ use lanterna_passes::traced_meshes::TracedMeshes;
 
 /// The sample's options.
 #[derive(Parser)]
+#[command(about = "The ambient lesson with ray-traced ambient occlusion, side by side")]
 struct Args {
     #[command(flatten)]
     sample: SampleArgs,

@@ -17,6 +17,9 @@ use lanterna_scene::gltf_model::{base64, load};
 use lanterna_scene::view::{builtin_sky, render, Orbit, View};
 
 #[derive(Parser)]
+#[command(
+    about = "Renders every Khronos conformance model beside its reference screenshot, into an HTML gallery"
+)]
 struct Args {
     /// The folder of model folders (each with glTF*/ and screenshot/).
     #[arg(long, default_value = "../shared/gltf-conformance")]

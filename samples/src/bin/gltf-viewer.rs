@@ -18,6 +18,9 @@ use lanterna_scene::gltf_model::{load_with, write_demo_model, LoadOptions};
 use lanterna_scene::view::{render, Orbit, View};
 
 #[derive(Parser)]
+#[command(
+    about = "Shows a glTF 2.0 model lit as the Khronos glTF Sample Renderer lights it, headless to a PNG or in a window"
+)]
 struct Args {
     /// Where to write the PNG (required without --window).
     #[arg(long, short = 'o', required_unless_present = "window")]
@@ -49,7 +52,7 @@ struct Args {
     /// default: the rest pose).
     #[arg(long)]
     time: Option<f32>,
-    /// The file's scene to show (default: the file's `scene`, else the first).
+    /// The file's scene to show (default: the file's scene, else the first).
     #[arg(long)]
     scene: Option<usize>,
     /// View through the file's camera N (in node order) instead of framing
@@ -103,7 +106,7 @@ struct Args {
           value_parser = clap::value_parser!(u32).range(1..=64), value_name = "STRATA")]
     ao_strata: u32,
     /// Let the model's buffer and image URIs name files outside its folder
-    /// (absolute paths, file://, `..` that climbs out); refused otherwise.
+    /// (absolute paths, file://, .. that climbs out); refused otherwise.
     #[arg(long)]
     allow_outside_uris: bool,
     #[command(flatten)]

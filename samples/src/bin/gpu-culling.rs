@@ -33,6 +33,9 @@ use lanterna_passes::shapes::{cube, LitVertex};
 
 /// The sample's options.
 #[derive(Parser)]
+#[command(
+    about = "100,000 cubes culled against the view on the GPU and drawn by one indirect call"
+)]
 struct Args {
     #[command(flatten)]
     sample: SampleArgs,

@@ -21,6 +21,7 @@ use lanterna_app::window::{self, WindowScene};
 use lanterna_app::{finish, start, AppError, SampleArgs};
 
 #[derive(Parser)]
+#[command(about = "A shader that reloads while the program runs: edit it and watch")]
 struct Args {
     #[command(flatten)]
     sample: SampleArgs,

@@ -18,6 +18,9 @@ use std::path::Path;
 use clap::Parser;
 
 #[derive(Parser)]
+#[command(
+    about = "Renders the showcase: the ambient models, the metallic × roughness grid and the ray-traced rows, in one PNG"
+)]
 struct Args {
     /// Where to write the PNG.
     #[arg(long, short = 'o', default_value = "out/showcase.png")]

@@ -22,6 +22,9 @@ use lanterna_passes::temporal::{jitter, jittered, Accumulation};
 
 /// The sample's options.
 #[derive(Parser)]
+#[command(
+    about = "History images: jittered frames averaged into a history image (temporal accumulation)"
+)]
 struct Args {
     #[command(flatten)]
     sample: SampleArgs,
