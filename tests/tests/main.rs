@@ -52,5 +52,6 @@ mod textures;
 mod tonemap;
 mod triangle;
 mod truncation;
+mod user_mistakes;
 mod validation;
 mod vertex_layout;

@@ -242,11 +242,9 @@ impl Heightfield {
         let material = forward.material_buffer(ctx, &material())?;
         // The model, uploaded once: meshes, material buffers (and textures
         // and samplers, had it any) for the metallic–roughness pass.
-        let loaded = gltf_model::load_bytes(std::path::Path::new("BoxVertexColors.glb"), MODEL_GLB)
-            .map_err(|e| lanterna::Error::InvalidInput {
-                what: "the embedded model".into(),
-                why: e.to_string(),
-            })?;
+        // A GltfError converts into lanterna::Error, so `?` takes it.
+        let loaded =
+            gltf_model::load_bytes(std::path::Path::new("BoxVertexColors.glb"), MODEL_GLB)?;
         let pbr = Arc::new(PbrLighting::new(ctx)?);
         let model = GpuModel::new(ctx, &pbr, &loaded, &[model_place()])?;
         Ok(Heightfield {

@@ -228,8 +228,29 @@ impl<'a> DescriptorSetBuilder<'a> {
     pub fn image(mut self, slot: impl Into<Slot<'a>>, image: &'a Image) -> Result<Self> {
         let kinds = [DescriptorKind::SampledImage, DescriptorKind::StorageImage];
         let b = self.resolve(slot.into(), &kinds, "an image")?;
+        self.check_format(&b, image)?;
         self.entries.push((b, Entry::Image(image)));
         Ok(self)
+    }
+
+    /// A storage image whose shader declares its format (`layout(rgba8)`)
+    /// takes an image of that format: another is read and written as the
+    /// declared one, reinterpreted.
+    fn check_format(&self, b: &LayoutBinding, image: &Image) -> Result<()> {
+        match b.format {
+            Some(declared)
+                if b.kind == DescriptorKind::StorageImage && declared != image.format() =>
+            {
+                Err(self.fail(format!(
+                    "storage image '{}' is declared {declared:?} by the shader, but image '{}' \
+                     is {:?}: make the image {declared:?}, or change the shader's layout format",
+                    b.name.as_deref().unwrap_or("-"),
+                    image.name(),
+                    image.format()
+                )))
+            }
+            _ => Ok(()),
+        }
     }
 
     /// One mip level (every layer: a cube is written as a 2D array) of a
@@ -259,6 +280,7 @@ impl<'a> DescriptorSetBuilder<'a> {
             "an image level"
         };
         let b = self.resolve(slot, &[kind], what)?;
+        self.check_format(&b, image)?;
         if level >= image.full_range().level_count {
             return Err(self.fail(format!("image '{}' has no mip level {level}", image.name())));
         }

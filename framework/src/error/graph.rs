@@ -85,6 +85,40 @@ pub enum GraphError {
         /// The resource.
         resource: String,
     },
+    /// A pass reads this frame's image of a history pair before anything
+    /// wrote it this frame (last frame's contents are in `previous`).
+    #[error(
+        "pass '{pass}' reads '{resource}', this frame's image of a history pair, before anything \
+         wrote it this frame; last frame's image is '{previous}': read the pair's `previous` \
+         handle and write `current`"
+    )]
+    HistoryCurrentRead {
+        /// The pass.
+        pass: String,
+        /// This frame's image.
+        resource: String,
+        /// Last frame's image (the resource to read).
+        previous: String,
+    },
+    /// Two attachments of one pass with different sample counts.
+    #[error(
+        "pass '{pass}' renders to '{first}' ({first_samples} samples a pixel) and '{second}' \
+         ({second_samples}): a pass's colour and depth attachments take one sample count; make \
+         the depth image with ImageInfo::with_samples({first_samples}) (and resolve the colour \
+         with write_color_resolved)"
+    )]
+    SampleCountMismatch {
+        /// The pass.
+        pass: String,
+        /// The attachment declared first.
+        first: String,
+        /// Its samples a pixel.
+        first_samples: u32,
+        /// The attachment that differs.
+        second: String,
+        /// Its samples a pixel.
+        second_samples: u32,
+    },
     /// A history image is marked as an output.
     #[error("history image '{resource}' is marked as an output; copy it into a graph image in a pass and mark that one")]
     HistoryOutput {

@@ -35,6 +35,8 @@ pub struct LayoutBinding {
     pub name: Option<String>,
     /// Block size in bytes, for buffers.
     pub block_size: Option<u32>,
+    /// A storage image's declared format, if a stage declares one.
+    pub format: Option<vk::Format>,
 }
 
 /// A push-constant range: offset, size and the stages that see it.
@@ -90,6 +92,7 @@ impl ResourceLayout {
                             b.name = d.name.clone();
                         }
                         b.block_size = b.block_size.max(d.block_size);
+                        b.format = b.format.or(d.format);
                     }
                     None => {
                         first.push(((d.set, d.binding), r.stage, r.module.clone()));
@@ -100,6 +103,7 @@ impl ResourceLayout {
                             stages: r.stage.to_vk(),
                             name: d.name.clone(),
                             block_size: d.block_size,
+                            format: d.format,
                         });
                     }
                 }

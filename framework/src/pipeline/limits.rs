@@ -114,6 +114,7 @@ mod tests {
             stages: vk::ShaderStageFlags::FRAGMENT,
             name: None,
             block_size: None,
+            format: None,
         }
     }
 

@@ -101,8 +101,13 @@ fn convert_entry_point(ep: EntryPoint, module: &str) -> Result<Reflection, Strin
                     _ => None,
                 };
                 let members = block_members(convert_type(&ty));
+                let format = match &ty {
+                    Type::StorageImage(s) => storage_format(s.fmt),
+                    _ => None,
+                };
                 r.descriptors.push(Descriptor {
                     non_uniform: false,
+                    format,
                     set: desc_bind.set(),
                     binding: desc_bind.bind(),
                     name: non_empty(name).or(non_empty(block_name)),
@@ -240,6 +245,57 @@ fn convert_type(ty: &Type) -> ShaderType {
         },
         _ => opaque(),
     }
+}
+
+/// The Vulkan format of a storage image's declared SPIR-V format
+/// (`None` for `Unknown`, written without one).
+fn storage_format(f: spirq::spirv::ImageFormat) -> Option<ash::vk::Format> {
+    use ash::vk::Format as V;
+    use spirq::spirv::ImageFormat as I;
+    Some(match f {
+        I::Rgba32f => V::R32G32B32A32_SFLOAT,
+        I::Rgba16f => V::R16G16B16A16_SFLOAT,
+        I::R32f => V::R32_SFLOAT,
+        I::Rgba8 => V::R8G8B8A8_UNORM,
+        I::Rgba8Snorm => V::R8G8B8A8_SNORM,
+        I::Rg32f => V::R32G32_SFLOAT,
+        I::Rg16f => V::R16G16_SFLOAT,
+        I::R11fG11fB10f => V::B10G11R11_UFLOAT_PACK32,
+        I::R16f => V::R16_SFLOAT,
+        I::Rgba16 => V::R16G16B16A16_UNORM,
+        I::Rgb10A2 => V::A2B10G10R10_UNORM_PACK32,
+        I::Rg16 => V::R16G16_UNORM,
+        I::Rg8 => V::R8G8_UNORM,
+        I::R16 => V::R16_UNORM,
+        I::R8 => V::R8_UNORM,
+        I::Rgba16Snorm => V::R16G16B16A16_SNORM,
+        I::Rg16Snorm => V::R16G16_SNORM,
+        I::Rg8Snorm => V::R8G8_SNORM,
+        I::R16Snorm => V::R16_SNORM,
+        I::R8Snorm => V::R8_SNORM,
+        I::Rgba32i => V::R32G32B32A32_SINT,
+        I::Rgba16i => V::R16G16B16A16_SINT,
+        I::Rgba8i => V::R8G8B8A8_SINT,
+        I::R32i => V::R32_SINT,
+        I::Rg32i => V::R32G32_SINT,
+        I::Rg16i => V::R16G16_SINT,
+        I::Rg8i => V::R8G8_SINT,
+        I::R16i => V::R16_SINT,
+        I::R8i => V::R8_SINT,
+        I::Rgba32ui => V::R32G32B32A32_UINT,
+        I::Rgba16ui => V::R16G16B16A16_UINT,
+        I::Rgba8ui => V::R8G8B8A8_UINT,
+        I::R32ui => V::R32_UINT,
+        I::Rgb10a2ui => V::A2B10G10R10_UINT_PACK32,
+        I::Rg32ui => V::R32G32_UINT,
+        I::Rg16ui => V::R16G16_UINT,
+        I::Rg8ui => V::R8G8_UINT,
+        I::R16ui => V::R16_UINT,
+        I::R8ui => V::R8_UINT,
+        I::R64ui => V::R64_UINT,
+        I::R64i => V::R64_SINT,
+        _ => return None,
+    })
 }
 
 fn convert_descriptor(d: &DescriptorType) -> DescriptorKind {

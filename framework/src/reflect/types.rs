@@ -410,6 +410,9 @@ pub struct Descriptor {
     /// Whether the shader indexes the array non-uniformly
     /// (`nonuniformEXT`): each invocation may pick another element.
     pub non_uniform: bool,
+    /// A storage image's declared format (`layout(rgba8)`), if it declares
+    /// one (`None`: written without a format).
+    pub format: Option<ash::vk::Format>,
 }
 
 /// A push-constant block.

@@ -42,3 +42,39 @@ impl GltfError {
         }
     }
 }
+
+/// A glTF error where a program works in [`lanterna::Result`]: an
+/// [`Error::InvalidInput`](lanterna::Error::InvalidInput) naming the file
+/// (and the extension that refused it), its message unchanged, so that `?`
+/// works in a function that also builds pipelines and runs graphs.
+impl From<GltfError> for lanterna::Error {
+    fn from(e: GltfError) -> Self {
+        lanterna::Error::InvalidInput {
+            what: match &e.extension {
+                Some(x) => format!("glTF file {} (extension {x})", e.file.display()),
+                None => format!("glTF file {}", e.file.display()),
+            },
+            why: e.message,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gltf_error_converts_into_lanterna_error_keeping_the_file_and_message() {
+        fn load() -> lanterna::Result<()> {
+            Err(GltfError::new(
+                Path::new("models/box.gltf"),
+                "meshes[0]: no primitives".into(),
+            ))?
+        }
+        let e = load().unwrap_err().to_string();
+        assert!(
+            e.contains("models/box.gltf") && e.contains("meshes[0]: no primitives"),
+            "{e}"
+        );
+    }
+}

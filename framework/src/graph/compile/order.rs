@@ -113,6 +113,16 @@ pub fn dependencies(desc: &GraphDesc) -> Result<Vec<Edge>> {
                 origin,
                 Origin::Imported(_) | Origin::History(_, HistoryRole::Previous)
             );
+            if let (true, false, Origin::History(pair, HistoryRole::Current)) =
+                (tr, written_before, origin)
+            {
+                return Err(GraphError::HistoryCurrentRead {
+                    pass: pass.name.clone(),
+                    resource: desc.resources[r].name.clone(),
+                    previous: desc.resources[desc.histories[pair].previous].name.clone(),
+                }
+                .into());
+            }
             if tr && !written_before && !imported {
                 let later = desc
                     .passes

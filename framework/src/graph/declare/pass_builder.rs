@@ -114,12 +114,48 @@ impl<'a> PassBuilder<'_, 'a> {
                 return self;
             }
         }
+        if let Some(e) = self.sample_mismatch(id, access) {
+            self.graph.errors.push(e);
+            return self;
+        }
         self.graph.desc.passes[self.index].uses.push(Use {
             resource: id,
             access,
             range,
         });
         self
+    }
+
+    /// An error where attachment `id` has another sample count than an
+    /// attachment this pass already renders to (colour and depth
+    /// attachments of one rendering share theirs).
+    fn sample_mismatch(&self, id: usize, access: Access) -> Option<GraphError> {
+        let attachment = |a: Access| {
+            matches!(
+                a,
+                Access::ColorAttachment(_) | Access::DepthAttachment(_) | Access::DepthRead
+            )
+        };
+        if !attachment(access) {
+            return None;
+        }
+        let resources = &self.graph.desc.resources;
+        let samples = |r: usize| match resources[r].kind {
+            ResourceKind::Image(info) => info.samples,
+            ResourceKind::Buffer(_) => 1,
+        };
+        let pass = &self.graph.desc.passes[self.index];
+        let other = pass
+            .uses
+            .iter()
+            .find(|u| attachment(u.access) && samples(u.resource) != samples(id))?;
+        Some(GraphError::SampleCountMismatch {
+            pass: pass.name.clone(),
+            first: resources[other.resource].name.clone(),
+            first_samples: samples(other.resource),
+            second: resources[id].name.clone(),
+            second_samples: samples(id),
+        })
     }
 
     /// Samples `image` (all of it) in the pass's shader stage.

@@ -479,8 +479,9 @@ impl<'p> Compiler<'_, 'p> {
         if push.is_empty() {
             return Ok(((push_at, 0), vk::ShaderStageFlags::empty()));
         }
+        // All of the block: bytes past a shorter push would be undefined.
         let fits = layout.push_constants.filter(|&(lo, size, _)| {
-            lo == 0 && push.len() as u64 <= size as u64 && push.len().is_multiple_of(4)
+            lo == 0 && push.len() as u64 == size as u64 && push.len().is_multiple_of(4)
         });
         let Some((_, _, stages)) = fits else {
             return Err(Error::InvalidInput {
@@ -491,8 +492,9 @@ impl<'p> Compiler<'_, 'p> {
                 ),
                 why: match layout.push_constants {
                     Some((lo, size, _)) => format!(
-                        "the pipeline's push-constant range is {lo}..{} (a draw's \
-                         bytes start at 0, in multiples of 4)",
+                        "the pipeline's push-constant range is {lo}..{}: give all {size} \
+                         bytes of the block (a draw's bytes start at 0; fewer would leave the \
+                         rest undefined)",
                         lo + size
                     ),
                     None => "the pipeline's shaders declare no push constants".to_string(),
