@@ -47,9 +47,24 @@ pub fn texel_direction(i: u32, j: u32, width: u32, height: u32) -> (Vec3, f32) {
         theta.cos(),
         theta.sin() * phi.sin(),
     );
+    // The texel's exact solid angle, Δφ (cos θ0 − cos θ1): the midpoint
+    // rule's sin θ Δθ Δφ counts 2π² for a panorama one texel high.
+    let (t0, t1) = (
+        PI * j as f32 / height as f32,
+        PI * (j + 1) as f32 / height as f32,
+    );
+    (w, (2.0 * PI / width as f32) * (t0.cos() - t1.cos()))
+}
+
+/// How many cells a texel of a `width`×`height` panorama is split into
+/// along each axis for the SH projection and the CPU irradiance: enough
+/// that the cells form at least a 64×32 grid, so a panorama of one
+/// texel, one row or one column is integrated over its area, as a
+/// texel's colour covers it, not at one direction.
+pub fn projection_cells(width: u32, height: u32) -> (u32, u32) {
     (
-        w,
-        (2.0 * PI / width as f32) * (PI / height as f32) * theta.sin(),
+        64u32.div_ceil(width.max(1)).max(1),
+        32u32.div_ceil(height.max(1)).max(1),
     )
 }
 
@@ -163,12 +178,10 @@ impl Environment {
         Ok(Environment {
             width: rgb.width(),
             height: rgb.height(),
-            texels: rgb
-                .pixels()
-                .map(|p| {
-                    Vec3::new(p.0[0], p.0[1], p.0[2]).clamp(Vec3::ZERO, Vec3::splat(MAX_RADIANCE))
-                })
-                .collect(),
+            texels: clamped(
+                rgb.pixels().map(|p| Vec3::new(p.0[0], p.0[1], p.0[2])),
+                path,
+            ),
         })
     }
 
@@ -219,29 +232,35 @@ impl Environment {
     /// L22), on the CPU.
     pub fn project_sh(&self) -> [Vec3; 9] {
         let mut l = [Vec3::ZERO; 9];
-        for j in 0..self.height {
-            for i in 0..self.width {
-                let (w, dw) = texel_direction(i, j, self.width, self.height);
-                let c = self.texels[(j * self.width + i) as usize] * dw;
-                let y = sh_basis(w);
-                for (acc, b) in l.iter_mut().zip(y) {
-                    *acc += c * b;
-                }
+        self.for_each_cell(|w, c| {
+            for (acc, b) in l.iter_mut().zip(sh_basis(w)) {
+                *acc += c * b;
+            }
+        });
+        l
+    }
+
+    /// Calls `f` with the direction and the radiance times solid angle of
+    /// every cell ([`projection_cells`] a texel).
+    fn for_each_cell(&self, mut f: impl FnMut(Vec3, Vec3)) {
+        let (sx, sy) = projection_cells(self.width, self.height);
+        let (cw, ch) = (self.width * sx, self.height * sy);
+        for j in 0..ch {
+            for i in 0..cw {
+                let (w, dw) = texel_direction(i, j, cw, ch);
+                f(
+                    w,
+                    self.texels[((j / sy) * self.width + i / sx) as usize] * dw,
+                );
             }
         }
-        l
     }
 
     /// `E(n) = (1/π) Σ L(ω) max(0, n·ω) dω` over every texel, on the CPU.
     pub fn irradiance(&self, n: Vec3) -> Vec3 {
         let n = n.normalize();
         let mut sum = Vec3::ZERO;
-        for j in 0..self.height {
-            for i in 0..self.width {
-                let (w, dw) = texel_direction(i, j, self.width, self.height);
-                sum += self.texels[(j * self.width + i) as usize] * (n.dot(w).max(0.0) * dw);
-            }
-        }
+        self.for_each_cell(|w, c| sum += c * n.dot(w).max(0.0));
         sum / PI
     }
 }
@@ -407,7 +426,8 @@ impl Ibl {
         (width, height): (u32, u32),
     ) -> BufferHandle {
         let result = graph.buffer("sh coefficients", 9 * 16);
-        let push: Vec<u8> = [width, height]
+        let (sx, sy) = projection_cells(width, height);
+        let push: Vec<u8> = [width, height, sx, sy]
             .iter()
             .flat_map(|v| v.to_le_bytes())
             .collect();
@@ -517,6 +537,40 @@ impl Ibl {
 /// clamped to it, so sums and products in the filtering stay finite;
 /// negative ones become 0.
 pub const MAX_RADIANCE: f32 = 65504.0;
+
+/// `texels` clamped to [0, [`MAX_RADIANCE`]], and one warning (naming
+/// `path` and how many) when any was out of that range: a panorama of
+/// 1.7e38 texels draws white, and says why.
+fn clamped(texels: impl Iterator<Item = Vec3>, path: &Path) -> Vec<Vec3> {
+    let (mut bright, mut negative) = (0usize, 0usize);
+    let out: Vec<Vec3> = texels
+        .map(|t| {
+            bright += usize::from(t.max_element() > MAX_RADIANCE);
+            negative += usize::from(t.min_element() < 0.0);
+            t.clamp(Vec3::ZERO, Vec3::splat(MAX_RADIANCE))
+        })
+        .collect();
+    if bright + negative > 0 {
+        log::warn!(
+            "{}: {bright} texels brighter than {MAX_RADIANCE} were clamped to it and {negative} \
+             negative ones to 0",
+            path.display()
+        );
+        CLAMPED.with(|c| c.set(c.get() + bright + negative));
+    }
+    out
+}
+
+thread_local! {
+    /// Texels [`Environment::decode`] clamped on this thread (for tests).
+    static CLAMPED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// How many texels the environments decoded on this thread had clamped
+/// (what the warning reports), for tests.
+pub fn clamped_texels() -> usize {
+    CLAMPED.with(|c| c.get())
+}
 
 /// The most bytes an environment image file may hold (512 MiB).
 pub const ENVIRONMENT_FILE_LIMIT: u64 = 512 << 20;

@@ -5,7 +5,11 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use lanterna::glam::Vec3;
+/// How far from the origin a scene file may place an instance, in each
+/// coordinate: far enough for any scene, near enough that its transformed
+/// vertices stay finite through projection.
+pub const POSITION_LIMIT: f32 = 1e6;
+
 use lanterna_passes::lighting::{Instance, Material, PbrMaterial, Specular};
 use toml::Spanned;
 
@@ -33,6 +37,24 @@ impl Checker<'_> {
         for (name, spanned) in descs {
             let m = spanned.get_ref();
             let model = m.model.as_ref().map_or("phong", |s| s.get_ref().as_str());
+            // Reflectances are fractions of the light; emission is a
+            // radiance.
+            let reflectance = |v: [f32; 3], field: &str| {
+                c.vec_range(
+                    v,
+                    spanned.span(),
+                    (0.0, 1.0),
+                    &format!("materials.{name}.{field}"),
+                )
+            };
+            let emissive = |v: [f32; 3]| {
+                c.vec_range(
+                    v,
+                    spanned.span(),
+                    crate::check_view::RADIANCE,
+                    &format!("materials.{name}.emission"),
+                )
+            };
             let phong_only = [
                 ("diffuse", m.diffuse.is_some()),
                 ("specular", m.specular != [0.0; 3]),
@@ -55,6 +77,8 @@ impl Checker<'_> {
                             format!("materials.{name}: a pbr material needs 'base_color'"),
                         )
                     })?;
+                    let base = reflectance(base, "base_color")?;
+                    let emission = emissive(m.emission)?;
                     let unit = |v: &Option<Spanned<f32>>, d: f32, what: &str| match v {
                         Some(v) => c.range(v, 0.0, 1.0, &format!("materials.{name}.{what}")),
                         None => Ok(d),
@@ -62,10 +86,10 @@ impl Checker<'_> {
                     pbr_materials.insert(
                         name.clone(),
                         PbrMaterial {
-                            base_color: Vec3::from(base).extend(1.0),
+                            base_color: base.extend(1.0),
                             metallic: unit(&m.metallic, 0.0, "metallic")?,
                             roughness: unit(&m.roughness, 0.5, "roughness")?,
-                            emissive: Vec3::from(m.emission),
+                            emissive: emission,
                             ..Default::default()
                         },
                     );
@@ -95,12 +119,15 @@ impl Checker<'_> {
                     ));
                 }
             }
-            let diffuse = Vec3::from(m.diffuse.ok_or_else(|| {
-                c.error_at(
-                    spanned.span(),
-                    format!("materials.{name}: a Phong material needs 'diffuse'"),
-                )
-            })?);
+            let diffuse = reflectance(
+                m.diffuse.ok_or_else(|| {
+                    c.error_at(
+                        spanned.span(),
+                        format!("materials.{name}: a Phong material needs 'diffuse'"),
+                    )
+                })?,
+                "diffuse",
+            )?;
             let exponent = c.range(
                 &m.exponent,
                 1.0,
@@ -111,10 +138,13 @@ impl Checker<'_> {
                 name.clone(),
                 Material {
                     diffuse,
-                    specular: Vec3::from(m.specular),
+                    specular: reflectance(m.specular, "specular")?,
                     exponent,
-                    ambient: m.ambient.map(Vec3::from).unwrap_or(diffuse),
-                    emission: Vec3::from(m.emission),
+                    ambient: match m.ambient {
+                        Some(a) => reflectance(a, "ambient")?,
+                        None => diffuse,
+                    },
+                    emission: emissive(m.emission)?,
                     model: match m.specular_model {
                         SpecularModel::Phong => Specular::Phong,
                         SpecularModel::BlinnPhong => Specular::BlinnPhong,
@@ -252,14 +282,26 @@ impl Checker<'_> {
                 }
             };
             let scale = c.range(&i.scale, 1e-4, 1e4, "instances.scale")?;
-            let [rx, ry, rz] = i.rotation.map(f32::to_radians);
+            let [rx, ry, rz] = c
+                .vec_range(i.rotation, i.mesh.span(), (-1e4, 1e4), "instances.rotation")?
+                .to_array()
+                .map(f32::to_radians);
             // X first, then Y, then Z: Z·Y·X applied to the vertex.
             let rotation =
                 lanterna::glam::Quat::from_euler(lanterna::glam::EulerRot::ZYX, rz, ry, rx);
             instances.push((
                 i.mesh.get_ref().clone(),
                 material,
-                Instance::new(Vec3::from(i.translation), rotation, scale),
+                Instance::new(
+                    c.vec_range(
+                        i.translation,
+                        i.mesh.span(),
+                        (-POSITION_LIMIT, POSITION_LIMIT),
+                        "instances.translation",
+                    )?,
+                    rotation,
+                    scale,
+                ),
             ));
         }
         Ok(instances)

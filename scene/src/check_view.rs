@@ -4,6 +4,11 @@
 
 use std::path::Path;
 
+/// The range of a scene file's radiances and light colours (each
+/// component): non-negative, and small enough that a sum of lights stays
+/// finite in 32-bit floats.
+pub(crate) const RADIANCE: (f32, f32) = (0.0, 1e6);
+
 use lanterna::glam::{Mat4, Vec3};
 use lanterna_passes::ibl::Environment;
 use lanterna_passes::lighting::{Ambient, Light};
@@ -180,7 +185,7 @@ impl Checker<'_> {
         let mut checked = Vec::new();
         for l in lights {
             let k = &l.kind;
-            let color = Vec3::from(l.color);
+            let color = c.vec_range(l.color, k.span(), RADIANCE, "a light's color")?;
             let range = |c: &Checker| -> Result<f32, SceneError> {
                 let r = l.range.as_ref().ok_or_else(|| {
                     c.error_at(
@@ -192,7 +197,7 @@ impl Checker<'_> {
             };
             checked.push(match k.get_ref().as_str() {
                 "directional" => Light::Directional {
-                    toward: Vec3::from(c.need(l.toward, k, "toward")?).normalize(),
+                    toward: c.direction(c.need(l.toward, k, "toward")?, k.span(), "toward")?,
                     color,
                 },
                 "point" => Light::Point {
@@ -211,7 +216,11 @@ impl Checker<'_> {
                     let o = c.range(outer, i, 89.9, "spot outer angle")?;
                     Light::Spot {
                         position: Vec3::from(c.need(l.position, k, "position")?),
-                        direction: Vec3::from(c.need(l.direction, k, "direction")?).normalize(),
+                        direction: c.direction(
+                            c.need(l.direction, k, "direction")?,
+                            k.span(),
+                            "a spot's direction",
+                        )?,
                         color,
                         range: range(c)?,
                         cos_inner: i.to_radians().cos(),
@@ -293,12 +302,22 @@ impl Checker<'_> {
                 }
             }
             "sky_ground" => Environment::sky_ground(
-                Vec3::from(self.need(env.sky, k, "sky")?),
-                Vec3::from(self.need(env.ground, k, "ground")?),
+                self.vec_range(self.need(env.sky, k, "sky")?, k.span(), RADIANCE, "sky")?,
+                self.vec_range(
+                    self.need(env.ground, k, "ground")?,
+                    k.span(),
+                    RADIANCE,
+                    "ground",
+                )?,
             ),
             "sunny_sky" => Environment::sunny_sky(
-                Vec3::from(self.need(env.sun, k, "sun")?),
-                Vec3::from(self.need(env.radiance, k, "radiance")?),
+                self.direction(self.need(env.sun, k, "sun")?, k.span(), "sun")?,
+                self.vec_range(
+                    self.need(env.radiance, k, "radiance")?,
+                    k.span(),
+                    RADIANCE,
+                    "the sun's radiance",
+                )?,
                 env.radius.unwrap_or(5.0).to_radians(),
             ),
             other => {
@@ -315,6 +334,15 @@ impl Checker<'_> {
     /// The ambient model and its parameters (an environment's loaded).
     pub(crate) fn ambient(&self, a: &AmbientDesc) -> Result<AmbientModel, SceneError> {
         let m = &a.model;
+        let radiance = |v: Option<[f32; 3]>, field: &str| {
+            let v = self.need(v, m, field)?;
+            self.vec_range(v, m.span(), RADIANCE, &format!("ambient {field}"))
+        };
+        let delta = |v: Option<[f32; 3]>, field: &str| {
+            let v = self.need(v, m, field)?;
+            let (lo, hi) = RADIANCE;
+            self.vec_range(v, m.span(), (-hi, hi.max(lo)), &format!("ambient {field}"))
+        };
         let env = |c: &Self| -> Result<Environment, SceneError> {
             let e = a.environment.as_ref().ok_or_else(|| {
                 c.error_at(
@@ -325,18 +353,22 @@ impl Checker<'_> {
             c.environment(e)
         };
         Ok(match m.get_ref().as_str() {
-            "constant" => AmbientModel::Plain(Ambient::Constant(Vec3::from(self.need(a.color, m, "color")?))),
+            "constant" => AmbientModel::Plain(Ambient::Constant(radiance(a.color, "color")?)),
             "hemispheric" => AmbientModel::Plain(Ambient::Hemispheric {
-                up: Vec3::from(self.need(a.up, m, "up")?),
-                down: Vec3::from(self.need(a.down, m, "down")?),
-                direction: Vec3::from(a.direction.unwrap_or([0.0, 1.0, 0.0])).normalize(),
+                up: radiance(a.up, "up")?,
+                down: radiance(a.down, "down")?,
+                direction: self.direction(
+                    a.direction.unwrap_or([0.0, 1.0, 0.0]),
+                    m.span(),
+                    "the hemisphere's direction",
+                )?,
             }),
             "sh1" => AmbientModel::Plain(Ambient::Sh1 {
-                base: Vec3::from(self.need(a.base, m, "base")?),
+                base: radiance(a.base, "base")?,
                 delta: [
-                    Vec3::from(self.need(a.dx, m, "dx")?),
-                    Vec3::from(self.need(a.dy, m, "dy")?),
-                    Vec3::from(self.need(a.dz, m, "dz")?),
+                    delta(a.dx, "dx")?,
+                    delta(a.dy, "dy")?,
+                    delta(a.dz, "dz")?,
                 ],
             }),
             "sh2" => AmbientModel::Sh2(env(self)?),

@@ -59,6 +59,43 @@ impl Checker<'_> {
         Ok(x)
     }
 
+    /// `v` when every component lies in `lo..=hi` (NaN does not), else an
+    /// error at `span` naming `what`.
+    pub(crate) fn vec_range(
+        &self,
+        v: [f32; 3],
+        span: std::ops::Range<usize>,
+        (lo, hi): (f32, f32),
+        what: &str,
+    ) -> Result<lanterna::glam::Vec3, SceneError> {
+        if v.iter().all(|x| (lo..=hi).contains(x)) {
+            return Ok(lanterna::glam::Vec3::from(v));
+        }
+        Err(self.error_at(
+            span,
+            format!("{what} is {v:?}, expected each component {lo} to {hi}"),
+        ))
+    }
+
+    /// `v` as a unit direction, when it is finite and not zero (or too
+    /// small to point anywhere), else an error at `span` naming `what`.
+    pub(crate) fn direction(
+        &self,
+        v: [f32; 3],
+        span: std::ops::Range<usize>,
+        what: &str,
+    ) -> Result<lanterna::glam::Vec3, SceneError> {
+        let d = lanterna::glam::Vec3::from(v);
+        let length = d.length();
+        if d.is_finite() && length.is_finite() && length > 1e-6 {
+            return Ok(d / length);
+        }
+        Err(self.error_at(
+            span,
+            format!("{what} is {v:?}, which points nowhere: give a non-zero, finite direction"),
+        ))
+    }
+
     /// `v`, which the kind named at `at` needs as `field`.
     pub(crate) fn need<T: Copy>(
         &self,

@@ -372,6 +372,18 @@ fn gltf_1_broken_base64_and_extras_of_any_type() {
         e.contains("buffers[0] has a data URI whose base64 text is broken at character 4 ('@')"),
         "{e}"
     );
+    // A data URI that is not base64 says so (it read "Invalid byte 44,
+    // offset 0"; issue 34). Long names are cut in every
+    // message (gltf_model::names, its unit test).
+    let plain = triangle(&[], |d| {
+        d["buffers"][0]["uri"] = json!("data:application/octet-stream,AAAA");
+    });
+    let e = refused("plain-data.gltf", &plain);
+    assert!(
+        e.contains("buffers[0] has a data URI without ';base64'")
+            && e.contains("'data:application/octet-stream'"),
+        "{e}"
+    );
     // glTF allows extras of any JSON type, anywhere.
     let extras = triangle(&[], |d| {
         d["extras"] = json!([1, 2]);

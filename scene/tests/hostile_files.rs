@@ -256,6 +256,68 @@ fn non_finite_numbers_and_degenerate_cameras_in_scene_files_are_refused() {
     }
 }
 
+/// Finite but absurd numbers (issue 34): a negative or huge colour, a
+/// zero direction, a translation past the documented limit are refused at
+/// their file:line:column with the field named, as one line.
+#[test]
+fn finite_but_absurd_numbers_and_zero_directions_in_scene_files_are_refused() {
+    let file = Path::new("absurd.toml");
+    let light =
+        "\n[[lights]]\ntype = \"directional\"\ntoward = [0.0, 1.0, 0.0]\ncolor = [1.0, 1.0, 1.0]\n";
+    let with_light = format!("{SCENE}{light}");
+    lanterna_scene::parse(file, &with_light).expect("the base scene is valid");
+    let hemisphere = "model = \"hemispheric\"\nup = [0.5, 0.5, 0.6]\ndown = [0.1, 0.1, 0.1]\ndirection = [0.0, 0.0, 0.0]";
+    let cases = [
+        (
+            "diffuse = [0.8, 0.3, 0.2]",
+            "diffuse = [-100.0, 0.0, 0.0]",
+            "materials.red.diffuse is [-100.0, 0.0, 0.0]",
+        ),
+        (
+            "diffuse = [0.8, 0.3, 0.2]",
+            "diffuse = [0.8, 0.3, 0.2]\nemission = [1e30, 0.0, 0.0]",
+            "materials.red.emission",
+        ),
+        (
+            "color = [0.5, 0.55, 0.6]",
+            "color = [0.5, 3e38, 0.6]",
+            "ambient color",
+        ),
+        (
+            "toward = [0.0, 1.0, 0.0]",
+            "toward = [0.0, 0.0, 0.0]",
+            "toward is [0.0, 0.0, 0.0], which points nowhere",
+        ),
+        (
+            "color = [1.0, 1.0, 1.0]",
+            "color = [-1.0, 1.0, 1.0]",
+            "a light's color",
+        ),
+        (
+            "model = \"constant\"\ncolor = [0.5, 0.55, 0.6]",
+            hemisphere,
+            "the hemisphere's direction",
+        ),
+        (
+            "material = \"red\"",
+            "material = \"red\"\ntranslation = [3e38, 0.0, 0.0]",
+            "instances.translation",
+        ),
+    ];
+    for (from, to, why) in cases {
+        assert!(with_light.contains(from), "{from}");
+        let text = with_light.replacen(from, to, 1);
+        let e = lanterna_scene::parse(file, &text).expect_err(to);
+        let message = e.to_string();
+        assert!(message.contains(why), "{to}: {message}");
+        assert!(
+            message.starts_with("absurd.toml:") && e.line > 0,
+            "{message}"
+        );
+        assert_eq!(message.lines().count(), 1, "{message}");
+    }
+}
+
 /// An .hdr at the largest RGBE value loads with its texels clamped to
 /// `MAX_RADIANCE`: the filtering's sums stay finite.
 #[test]
@@ -265,7 +327,10 @@ fn the_brightest_hdr_texels_are_clamped() {
     let mut bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 2\n".to_vec();
     bytes.extend([255, 255, 255, 255, 128, 128, 128, 129]);
     std::fs::write(&path, bytes).unwrap();
+    let before = lanterna_passes::ibl::clamped_texels();
     let env = lanterna_passes::ibl::Environment::load(&path).unwrap();
+    // Said once, with the count (a warning on the log): one texel here.
+    assert_eq!(lanterna_passes::ibl::clamped_texels() - before, 1);
     let max = lanterna_passes::ibl::MAX_RADIANCE;
     let texels = &env.texels;
     assert_eq!(texels[0], lanterna::glam::Vec3::splat(max), "{texels:?}");

@@ -250,3 +250,83 @@ fn rotated_environments_turn_about_y() {
         }
     }
 }
+
+/// `env`'s texels repeated `sx`×`sy` times each: the same picture at a
+/// size the projection needs no cells for.
+fn upsampled(env: &Environment, sx: u32, sy: u32) -> Environment {
+    let (w, h) = (env.width * sx, env.height * sy);
+    let texels = (0..h)
+        .flat_map(|j| (0..w).map(move |i| (i, j)))
+        .map(|(i, j)| env.texels[((j / sy) * env.width + i / sx) as usize])
+        .collect();
+    Environment {
+        width: w,
+        height: h,
+        texels,
+    }
+}
+
+#[test]
+fn sh_of_a_panorama_of_one_texel_row_or_column_is_its_area_integral() {
+    // Issue 34: a 1×1 or 1×N panorama under sh2 lit the scene saturated
+    // white, N×1 too bright (the midpoint rule counted 2π² steradians
+    // for one row, and one direction for a whole column's ring).
+    let c = Vec3::new(0.2, 0.4, 0.6);
+    let band = |w: u32, h: u32| {
+        // Sky over ground, varying around too: columns and rows differ.
+        Environment {
+            width: w,
+            height: h,
+            texels: (0..w * h)
+                .map(|k| {
+                    let (i, j) = (k % w, k / w);
+                    let up = (j as f32 + 0.5) / h as f32;
+                    let around = (i as f32 + 0.5) / w as f32;
+                    Vec3::new(1.0 - up, 0.5 + 0.4 * around, up)
+                })
+                .collect(),
+        }
+    };
+    let sizes = [(1, 1), (1, 4096), (4096, 1), (1, 7), (9, 1), (64, 32)];
+    let panoramas: Vec<Environment> = sizes
+        .iter()
+        .map(|&(w, h)| band(w, h))
+        .chain(sizes.iter().map(|&(w, h)| Environment {
+            width: w,
+            height: h,
+            texels: vec![c; (w * h) as usize],
+        }))
+        .collect();
+    let gpu: Vec<[Vec3; 9]> = try_with_context(Validation::Sync, |ctx| {
+        let ibl = Ibl::new(ctx)?;
+        panoramas.iter().map(|p| ibl.project_sh(ctx, p)).collect()
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    for (p, gpu) in panoramas.iter().zip(&gpu) {
+        let size = (p.width, p.height);
+        let cpu = p.project_sh();
+        // The same picture at a size of at least 64×32 texels, where every
+        // texel is integrated at its centre.
+        let big = upsampled(p, 64u32.div_ceil(p.width), 32u32.div_ceil(p.height));
+        let reference = big.project_sh();
+        assert!(
+            max_diff(&cpu, &reference) < 1e-3,
+            "{size:?}: {cpu:?} {reference:?}"
+        );
+        assert!(
+            max_diff(gpu, &cpu) < 2e-3,
+            "{size:?}: gpu {gpu:?} cpu {cpu:?}"
+        );
+        if p.texels.iter().all(|&t| t == c) {
+            for n in [
+                Vec3::Y,
+                -Vec3::Y,
+                Vec3::X,
+                Vec3::new(0.3, -0.5, 0.8).normalize(),
+            ] {
+                let e = sh2_irradiance(gpu, n);
+                assert!((e - c).abs().max_element() < 3e-3, "{size:?} at {n}: {e}");
+            }
+        }
+    }
+}

@@ -20,7 +20,7 @@ impl GltfError {
     pub fn new(file: &Path, message: String) -> Self {
         GltfError {
             file: file.to_path_buf(),
-            message,
+            message: super::names::shorten_runs(&message),
             extension: None,
         }
     }
@@ -30,7 +30,7 @@ impl GltfError {
     pub fn extension(file: &Path, extension: &str, message: String) -> Self {
         GltfError {
             file: file.to_path_buf(),
-            message,
+            message: super::names::shorten_runs(&message),
             extension: Some(extension.to_string()),
         }
     }

@@ -164,6 +164,18 @@ fn check_uris(
                         ),
                     ));
                 }
+            } else {
+                // glTF's data URIs are base64 (RFC 2397's percent-encoded
+                // form is not): say so, not "Invalid byte 44, offset 0".
+                let media = data.split(',').next().unwrap_or("");
+                return Err(GltfError::new(
+                    path,
+                    format!(
+                        "{what}[{i}] has a data URI without ';base64' ('data:{}', ...): glTF \
+                         embeds data as base64, 'data:<type>;base64,<text>'",
+                        super::names::shortened(media)
+                    ),
+                ));
             }
             continue;
         }

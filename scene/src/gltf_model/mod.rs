@@ -29,6 +29,7 @@ mod guard;
 mod image_limits;
 mod lights;
 mod material;
+pub mod names;
 mod number_rules;
 mod options;
 mod primitive;

@@ -1,0 +1,57 @@
+//! Names in messages, cut to a length a person reads: a glTF file's
+//! names, URIs and other strings are the file's, of any length (a 10 MB
+//! material name once made a 10,000,085-character line).
+
+/// The most characters of one name (or any other unbroken run) a message
+/// shows.
+pub const NAME_LIMIT: usize = 80;
+
+/// `name` itself when it has at most [`NAME_LIMIT`] characters, else its
+/// start and how long it was.
+pub fn shortened(name: &str) -> String {
+    let count = name.chars().count();
+    if count <= NAME_LIMIT {
+        return name.to_string();
+    }
+    let start: String = name.chars().take(NAME_LIMIT - 3).collect();
+    format!("{start}... ({count} characters)")
+}
+
+/// `message` with every run of characters without whitespace longer than
+/// [`NAME_LIMIT`] [`shortened`].
+pub fn shorten_runs(message: &str) -> String {
+    if message.len() <= NAME_LIMIT {
+        return message.to_string();
+    }
+    let mut out = String::with_capacity(message.len().min(4096));
+    let mut run = String::new();
+    for c in message.chars() {
+        if c.is_whitespace() {
+            out.push_str(&shortened(&run));
+            run.clear();
+            out.push(c);
+        } else {
+            run.push(c);
+        }
+    }
+    out.push_str(&shortened(&run));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_names_are_cut_and_short_ones_kept() {
+        assert_eq!(shortened("box"), "box");
+        let long = "m".repeat(10_000_000);
+        let cut = shorten_runs(&format!("materials[0] ('{long}') is broken"));
+        assert!(cut.len() < 200, "{}", cut.len());
+        assert!(
+            cut.starts_with("materials[0] ('mmm")
+                && cut.ends_with("(10000004 characters) is broken"),
+            "{cut}"
+        );
+    }
+}
