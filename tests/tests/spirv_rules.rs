@@ -11,7 +11,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-use lanterna::reflect::{reflect, MAX_TYPE_DEPTH};
+use lanterna::reflect::{reflect, MAX_STRUCT_DEPTH, MAX_TYPE_DEPTH};
 use lanterna::{ComputePipeline, Error, InterfaceError, ReflectError, ShaderModule, Validation};
 use lanterna_tests::try_with_context;
 
@@ -245,13 +245,49 @@ fn types_nested_too_deep() {
     let w = assemble("shallow", &nest(8));
     assert!(spirv_val_accepts("shallow", &w));
     reflect(&w, "shallow").unwrap();
-    // Past it: refused (spirv-val accepts any depth; the limit is ours, and
-    // documented).
-    let w = assemble("deep", &nest(MAX_TYPE_DEPTH + 1));
-    match reflect(&w, "deep") {
+    // Structs nest as deep as SPIR-V allows (255), and no deeper: spirv-val
+    // refuses 256, and so does reflection, saying so.
+    let w = assemble("structs-255", &nest(MAX_STRUCT_DEPTH - 1));
+    reflect(&w, "structs-255").unwrap();
+    let w = assemble("structs-256", &nest(MAX_STRUCT_DEPTH + 1));
+    match reflect(&w, "structs-256") {
         Err(Error::Reflect(e)) => {
             let (_, reason) = invalid_reason(*e);
-            assert!(reason.contains("types deep"), "{reason}");
+            assert!(reason.contains("SPIR-V allows at most 255"), "{reason}");
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+    // Arrays nest deeper (spirv-val has no limit for them): 61 and 2,500
+    // deep reflect, past MAX_TYPE_DEPTH is a resource limit that says so
+    // and does not claim spirv-val refuses the module.
+    let arrays = |depth: u32| {
+        let mut types = String::from("%a0 = OpTypeArray %vec4 %uint_2\n");
+        for i in 1..depth {
+            types.push_str(&format!("%a{i} = OpTypeArray %a{} %uint_2\n", i - 1));
+        }
+        let top = depth - 1;
+        base_with(
+            "%Block = OpTypeStruct %vec4 %arr",
+            &format!("{types}%Block = OpTypeStruct %vec4 %a{top}"),
+        )
+    };
+    for depth in [61, 2500] {
+        let name = format!("arrays-{depth}");
+        let w = assemble(&name, &arrays(depth));
+        let started = std::time::Instant::now();
+        reflect(&w, &name).unwrap_or_else(|e| panic!("{name}: {e}"));
+        eprintln!("{name}: reflected in {:?}", started.elapsed());
+    }
+    let w = assemble("arrays-deep", &arrays(MAX_TYPE_DEPTH + 1));
+    match reflect(&w, "arrays-deep") {
+        Err(Error::Reflect(e)) => {
+            let text = e.to_string();
+            assert!(
+                matches!(*e, lanterna::ReflectError::TooDeep { .. })
+                    && text.contains("resource limit")
+                    && !text.contains("spirv-val refuses"),
+                "{text}"
+            );
         }
         other => panic!("expected a refusal, got {other:?}"),
     }

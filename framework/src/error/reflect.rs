@@ -50,8 +50,7 @@ pub enum ReflectError {
     /// An instruction breaks a rule spirv-val enforces and reflection or
     /// drivers rely on: an id at or above the header's bound or defined
     /// twice, a type used before it is declared (a struct containing
-    /// itself), types nested deeper than
-    /// [`MAX_TYPE_DEPTH`](crate::reflect::MAX_TYPE_DEPTH), a vector or
+    /// itself), structs nested deeper than SPIR-V's 255, a vector or
     /// matrix of a size SPIR-V has no such type for, a zero stride.
     #[error(
         "SPIR-V module '{module}': {instruction} at word {word}: {reason} (spirv-val refuses \
@@ -66,6 +65,27 @@ pub enum ReflectError {
         word: usize,
         /// The rule broken, in words.
         reason: String,
+    },
+    /// Types nested past Lanterna's resource limit
+    /// ([`MAX_TYPE_DEPTH`](crate::reflect::MAX_TYPE_DEPTH)): not a SPIR-V
+    /// rule (spirv-val accepts the module), a bound on reflection's time
+    /// and memory.
+    #[error(
+        "SPIR-V module '{module}': {instruction} at word {word}: types nest {depth} deep, past \
+         Lanterna's resource limit of {limit} (reflection's time and memory grow with the \
+         depth; the module is valid SPIR-V, but no compiler writes such nesting)"
+    )]
+    TooDeep {
+        /// The module.
+        module: String,
+        /// The type instruction past the limit.
+        instruction: String,
+        /// Where it starts.
+        word: usize,
+        /// Its depth.
+        depth: u32,
+        /// The limit.
+        limit: u32,
     },
     /// An entry point's interface breaks a rule spirv-val enforces:
     /// vertex or fragment variables sharing a location component, or block
@@ -133,6 +153,7 @@ impl ReflectError {
             | ReflectError::NoEntryPoint { module }
             | ReflectError::UndefinedId { module, .. }
             | ReflectError::Invalid { module, .. }
+            | ReflectError::TooDeep { module, .. }
             | ReflectError::Interface { module, .. }
             | ReflectError::UnendedFunction { module, .. }
             | ReflectError::EntryPointNotFunction { module, .. }

@@ -52,6 +52,15 @@ pub(crate) enum IdError {
         /// The rule broken, in words.
         reason: String,
     },
+    /// Types nested past [`MAX_TYPE_DEPTH`](super::MAX_TYPE_DEPTH).
+    TooDeep {
+        /// The instruction (`OpTypeArray`, ...).
+        instruction: String,
+        /// Where it starts.
+        word: usize,
+        /// The depth reached.
+        depth: u32,
+    },
     /// The grammar-driven parse failed (operands the instruction cannot
     /// have).
     Parse {
@@ -110,8 +119,17 @@ impl Consumer for Collect {
                 self.used.push((*id, op, word));
             }
         }
-        if let Err(reason) = self.types.check(&inst, &self.defined) {
-            return self.fail(op, word, reason);
+        match self.types.check(&inst, &self.defined) {
+            Ok(()) => {}
+            Err(super::type_check::TypeError::Rule(reason)) => return self.fail(op, word, reason),
+            Err(super::type_check::TypeError::TooDeep { depth }) => {
+                self.error = Some(IdError::TooDeep {
+                    instruction: format!("Op{op:?}"),
+                    word,
+                    depth,
+                });
+                return ParseAction::Stop;
+            }
         }
         if let Some(id) = inst.result_id {
             if id == 0 || id >= self.bound {

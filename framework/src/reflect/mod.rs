@@ -31,7 +31,7 @@ mod workgroup;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use scan::MAX_ID_BOUND;
-pub use type_check::MAX_TYPE_DEPTH;
+pub use type_check::{MAX_STRUCT_DEPTH, MAX_TYPE_DEPTH};
 pub use types::{
     vertex_format, Descriptor, DescriptorKind, InterfaceVar, Member, PushConstants, Reflection,
     Scalar, ScalarKind, ShaderType, SpecConstant, SpecValue, Stage,
@@ -86,6 +86,17 @@ fn id_error(name: &str, e: ids::IdError) -> Error {
             instruction,
             word,
             reason,
+        },
+        ids::IdError::TooDeep {
+            instruction,
+            word,
+            depth,
+        } => ReflectError::TooDeep {
+            module,
+            instruction,
+            word,
+            depth,
+            limit: MAX_TYPE_DEPTH,
         },
         ids::IdError::Parse { reason } => ReflectError::Malformed {
             module,

@@ -89,7 +89,11 @@ fn locations(vars: &[InterfaceVar], what: &str) -> Result<(), String> {
 fn size(ty: &ShaderType) -> u64 {
     match ty {
         ShaderType::Scalar(s) => s.bytes() as u64,
-        ShaderType::Vector { scalar, count } => scalar.bytes() as u64 * *count as u64,
+        // Saturating: a hostile module's counts multiply past u64 (arrays
+        // of two nested 64 deep are 2^64 elements).
+        ShaderType::Vector { scalar, count } => {
+            (scalar.bytes() as u64).saturating_mul(*count as u64)
+        }
         ShaderType::Matrix {
             scalar,
             columns,
@@ -98,8 +102,12 @@ fn size(ty: &ShaderType) -> u64 {
         } => {
             // Column- or row-major is not kept: the smaller of the two.
             let k = (*columns).min(*rows) as u64;
-            let packed = scalar.bytes() as u64 * k;
-            stride.map_or(packed * k, |s| s as u64 * (k - 1) + packed)
+            let packed = (scalar.bytes() as u64).saturating_mul(k);
+            stride.map_or(packed.saturating_mul(k), |s| {
+                (s as u64)
+                    .saturating_mul(k.saturating_sub(1))
+                    .saturating_add(packed)
+            })
         }
         ShaderType::Array {
             element,
@@ -107,13 +115,15 @@ fn size(ty: &ShaderType) -> u64 {
             stride,
         } => match (count, stride) {
             (Some(0), _) => 0,
-            (Some(n), Some(s)) => *s as u64 * (*n as u64 - 1) + size(element),
-            (Some(n), None) => size(element) * *n as u64,
+            (Some(n), Some(s)) => (*s as u64)
+                .saturating_mul(*n as u64 - 1)
+                .saturating_add(size(element)),
+            (Some(n), None) => size(element).saturating_mul(*n as u64),
             (None, _) => size(element),
         },
         ShaderType::Struct { members, .. } => members
             .iter()
-            .map(|m| m.offset.unwrap_or(0) as u64 + size(&m.ty))
+            .map(|m| (m.offset.unwrap_or(0) as u64).saturating_add(size(&m.ty)))
             .max()
             .unwrap_or(0),
         ShaderType::Opaque(_) => 0,

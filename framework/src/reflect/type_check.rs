@@ -11,16 +11,44 @@ use rspirv::dr::{Instruction, Operand};
 use rspirv::spirv::{Decoration, Op};
 
 /// The deepest nesting of types accepted (a struct of an array of a
-/// struct ... counts one level each). glslang and naga write a few levels;
-/// a module nested 20,000 deep made reflection quadratic in time and
-/// memory.
-pub const MAX_TYPE_DEPTH: u32 = 64;
+/// struct ... counts one level each): a resource limit of Lanterna's, not
+/// a SPIR-V rule (spirv-val accepts any depth of arrays). glslang and naga
+/// write a few levels; reflection's time and memory grow with the square
+/// of the depth (a module nested 20,000 deep took minutes), and at this
+/// depth one module takes about 0.5 s and 200 MB to reflect (measured in a
+/// debug build: `tests/tests/spirv_rules.rs`).
+pub const MAX_TYPE_DEPTH: u32 = 2560;
+
+/// The deepest nesting of structs SPIR-V allows (its universal limit, which
+/// spirv-val enforces).
+pub const MAX_STRUCT_DEPTH: u32 = 255;
+
+/// A type rule broken, or the depth limit passed.
+#[derive(Debug)]
+pub(crate) enum TypeError {
+    /// A rule of SPIR-V's (spirv-val refuses the module), in words.
+    Rule(String),
+    /// Types nested deeper than [`MAX_TYPE_DEPTH`].
+    TooDeep {
+        /// The depth of the type.
+        depth: u32,
+    },
+}
+
+impl From<String> for TypeError {
+    fn from(s: String) -> Self {
+        TypeError::Rule(s)
+    }
+}
 
 /// Tracks declared types while the module is walked in order.
 #[derive(Default)]
 pub(crate) struct TypeRules {
     /// Nesting depth of each declared type.
     depth: HashMap<u32, u32>,
+    /// Nesting depth of structs in each declared type (an array passes its
+    /// element's on).
+    struct_depth: HashMap<u32, u32>,
     /// Pointer types declared ahead by `OpTypeForwardPointer`.
     forward: HashSet<u32>,
 }
@@ -32,7 +60,7 @@ impl TypeRules {
         &mut self,
         inst: &Instruction,
         defined: &HashMap<u32, V>,
-    ) -> Result<(), String> {
+    ) -> Result<(), TypeError> {
         let op = inst.class.opcode;
         match op {
             Op::TypeForwardPointer => {
@@ -41,7 +69,7 @@ impl TypeRules {
                 }
                 return Ok(());
             }
-            Op::Decorate | Op::MemberDecorate => return zero_stride(inst),
+            Op::Decorate | Op::MemberDecorate => return Ok(zero_stride(inst)?),
             _ => {}
         }
         if !inst.class.opname.starts_with("Type") {
@@ -49,19 +77,21 @@ impl TypeRules {
         }
         let result = inst.result_id.unwrap_or(0);
         let mut depth = 1u32;
+        let mut structs = 0u32;
         for operand in &inst.operands {
             let Operand::IdRef(id) = operand else {
                 continue;
             };
             if *id == result {
-                return Err(format!("type %{result} contains itself"));
+                return Err(format!("type %{result} contains itself").into());
             }
             let declared_ahead = self.forward.contains(id);
             if !defined.contains_key(id) && !declared_ahead {
                 return Err(format!(
                     "type %{result} uses %{id} before it is declared (types must be declared \
                      before use; a struct that contains itself is refused)"
-                ));
+                )
+                .into());
             }
             let inner = if declared_ahead && !self.depth.contains_key(id) {
                 1
@@ -69,11 +99,23 @@ impl TypeRules {
                 self.depth.get(id).copied().unwrap_or(0)
             };
             depth = depth.max(inner.saturating_add(1));
+            // A pointer's pointee does not nest in it.
+            if op != Op::TypePointer {
+                structs = structs.max(self.struct_depth.get(id).copied().unwrap_or(0));
+            }
+        }
+        if op == Op::TypeStruct {
+            structs += 1;
+            if structs > MAX_STRUCT_DEPTH {
+                return Err(format!(
+                    "structs nest {structs} deep in type %{result}; SPIR-V allows at most \
+                     {MAX_STRUCT_DEPTH}"
+                )
+                .into());
+            }
         }
         if depth > MAX_TYPE_DEPTH {
-            return Err(format!(
-                "type %{result} nests {depth} types deep; at most {MAX_TYPE_DEPTH} are accepted"
-            ));
+            return Err(TypeError::TooDeep { depth });
         }
         let literal = |n: usize| match inst.operands.get(n) {
             Some(Operand::LiteralBit32(v)) => Some(*v),
@@ -83,16 +125,20 @@ impl TypeRules {
             (Op::TypeVector, Some(n)) if ![2, 3, 4, 8, 16].contains(&n) => {
                 return Err(format!(
                     "vector type %{result} has {n} components (2, 3, 4, 8 or 16 are allowed)"
-                ));
+                )
+                .into());
             }
             (Op::TypeMatrix, Some(n)) if !(2..=4).contains(&n) => {
-                return Err(format!(
-                    "matrix type %{result} has {n} columns (2 to 4 are allowed)"
-                ));
+                return Err(
+                    format!("matrix type %{result} has {n} columns (2 to 4 are allowed)").into(),
+                );
             }
             _ => {}
         }
         self.depth.insert(result, depth);
+        if structs > 0 {
+            self.struct_depth.insert(result, structs);
+        }
         Ok(())
     }
 }
