@@ -13,6 +13,7 @@
 pub mod bench_graph;
 pub mod bench_graph_sync;
 pub mod bench_lit;
+pub mod bench_load;
 pub mod bench_many;
 pub mod bench_rt;
 pub mod bench_spec;

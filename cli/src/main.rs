@@ -71,8 +71,9 @@ enum Command {
         window: lanterna_app::window::WindowArgs,
     },
     /// Run a benchmark: graph (render-graph compile and execute costs),
-    /// lit-spheres (docs/scenes.md's standard scene) or many-draws (N cubes,
-    /// each its own draw).
+    /// lit-spheres (docs/scenes.md's standard scene), many-draws (N cubes,
+    /// each its own draw), rt, spec or gltf-chain (loading a chain of
+    /// nodes).
     Bench {
         /// Which benchmark.
         which: String,
@@ -379,6 +380,16 @@ fn main() -> ExitCode {
                     }
                 }
             }
+            "gltf-chain" => match lanterna_cli::bench_load::run() {
+                Ok(table) => {
+                    say!("{table}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("lanterna bench gltf-chain: {e}");
+                    ExitCode::FAILURE
+                }
+            },
             "graph" => {
                 let ctx = lanterna::Context::with_desc(lanterna_app::program_context_desc())
                     .map_err(|e| eprintln!("no device, compile only: {e}"))

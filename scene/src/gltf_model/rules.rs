@@ -143,19 +143,34 @@ pub(super) fn check_forest(path: &Path, root: &gltf::json::Root) -> Result<(), G
             parent[c] = Some(i);
         }
     }
-    // One parent each: a cycle is a walk up that does not end.
+    // One parent each: a cycle is a walk up that comes back to itself.
+    // Each node is walked over once (a walk stops at a node an earlier walk
+    // finished), so a chain of N nodes is checked in O(N), not O(N²).
+    const UNSEEN: u8 = 0;
+    const ON_PATH: u8 = 1;
+    const DONE: u8 = 2;
+    let mut state = vec![UNSEEN; n];
+    let mut path = Vec::new();
     for start in 0..n {
-        let (mut at, mut steps) = (start, 0);
-        while let Some(p) = parent[at] {
-            at = p;
-            steps += 1;
-            if steps > n {
-                return Err(fail(format!(
-                    "node {start} is its own ancestor (its parents' children lead back to it): \
-                     glTF nodes form trees, without cycles"
-                )));
+        let mut at = start;
+        while state[at] == UNSEEN {
+            state[at] = ON_PATH;
+            path.push(at);
+            match parent[at] {
+                Some(p) => at = p,
+                None => break,
             }
         }
+        if state[at] == ON_PATH && parent[at].is_some() {
+            return Err(fail(format!(
+                "node {at} is its own ancestor (its parents' children lead back to it): \
+                 glTF nodes form trees, without cycles"
+            )));
+        }
+        for &k in &path {
+            state[k] = DONE;
+        }
+        path.clear();
     }
     for (s, scene) in root.scenes.iter().enumerate() {
         for (k, node) in scene.nodes.iter().enumerate() {
