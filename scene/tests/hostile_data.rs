@@ -122,6 +122,70 @@ fn non_finite_vertex_data_is_refused() {
     assert!(e.contains("NORMAL (accessors[1]) element 1 is NaN"), "{e}");
 }
 
+/// Finite but absurd numbers (issue 34): each drew garbage with exit 0.
+#[test]
+fn finite_but_absurd_numbers_are_refused_naming_the_object() {
+    // One vertex at 3e38: the model vanished into one flat colour.
+    let mut bytes = floats(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    bytes[12..16].copy_from_slice(&3e38f32.to_le_bytes());
+    let d = triangle(&[], |d| {
+        d["buffers"][0]["uri"] = json!(format!(
+            "data:application/octet-stream;base64,{}",
+            base64(&bytes)
+        ));
+    });
+    let e = refused("far-vertex.gltf", &d);
+    assert!(
+        e.contains("POSITION (accessors[0]) element 1") && e.contains("within"),
+        "{e}"
+    );
+    // A COLOR_0 of 1e30 drew the primitive black.
+    let colours = floats(&[1e30, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0]);
+    let d = triangle(&colours, |d| {
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 36, "byteLength": 48}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC4"}),
+        );
+        d["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = json!(1);
+    });
+    let e = refused("bright-colour.gltf", &d);
+    assert!(
+        e.contains("COLOR_0 element 0") && e.contains("linear multipliers"),
+        "{e}"
+    );
+    // A negative emissiveStrength (the extension requires >= 0) drew black.
+    let d = triangle(&[], |d| {
+        d["materials"] = json!([{"emissiveFactor": [1, 1, 1],
+            "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": -2.0}}}]);
+        d["extensionsUsed"] = json!(["KHR_materials_emissive_strength"]);
+        d["meshes"][0]["primitives"][0]["material"] = json!(0);
+    });
+    let e = refused("negative-strength.gltf", &d);
+    assert!(
+        e.contains("emissiveStrength is -2.0") && e.contains("0 or more"),
+        "{e}"
+    );
+    // A texture transform of 1e39: a JSON number, infinite as a float.
+    let d = triangle(&[], |d| {
+        d["materials"] = json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0,
+            "extensions": {"KHR_texture_transform": {"scale": [1e39, 1.0]}}}}}]);
+        d["extensionsUsed"] = json!(["KHR_texture_transform"]);
+        d["meshes"][0]["primitives"][0]["material"] = json!(0);
+    });
+    let e = refused("wild-transform.gltf", &d);
+    assert!(
+        e.contains("baseColorTexture.extensions.KHR_texture_transform.scale")
+            && e.contains("within 32-bit floats"),
+        "{e}"
+    );
+}
+
 #[test]
 fn index_counts_the_mode_cannot_draw_are_refused() {
     let indices: Vec<u8> = [0u16, 1].iter().flat_map(|i| i.to_le_bytes()).collect();

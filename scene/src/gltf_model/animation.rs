@@ -181,8 +181,16 @@ fn tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<Vec<Tr
                     values.len()
                 ));
             }
-            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-                return Err(format!("{}: output value {k} is not finite", at()));
+            if let Some(k) = values.iter().position(|v| {
+                !(v.is_finite() && v.abs().max_element() <= super::primitive::MAX_VERTEX_COORDINATE)
+            }) {
+                return Err(format!(
+                    "{}: output value {k} is {}: it must be finite and within ±{:e} (a cubic \
+                     tangent past that overflows the interpolation)",
+                    at(),
+                    values[k],
+                    super::primitive::MAX_VERTEX_COORDINATE
+                ));
             }
             // A rotation key (not a cubic tangent) must be a unit
             // quaternion; a zero one has no direction to normalize to.

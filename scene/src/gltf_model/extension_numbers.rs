@@ -41,7 +41,59 @@ pub(super) fn check(path: &Path, index: usize, json: &Value) -> Result<(), GltfE
     check_unit_factors(&m)?;
     check_non_negative(&m)?;
     check_angles_and_iors(&m)?;
-    check_colors(&m)
+    check_colors(&m)?;
+    check_texture_transforms(path, index, json, "")
+}
+
+/// Every KHR_texture_transform of the material (on any texture info, in
+/// the core material or an extension): offset, rotation and scale finite
+/// as 32-bit floats (1e39 is a JSON number, but infinite as a float).
+fn check_texture_transforms(
+    path: &Path,
+    index: usize,
+    json: &Value,
+    at: &str,
+) -> Result<(), GltfError> {
+    match json {
+        Value::Object(map) => {
+            for (key, v) in map {
+                let here = if at.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{at}.{key}")
+                };
+                if key == "KHR_texture_transform" {
+                    for field in ["offset", "rotation", "scale"] {
+                        let Some(f) = v.get(field) else { continue };
+                        let numbers: Vec<&Value> = match f {
+                            Value::Array(a) => a.iter().collect(),
+                            other => vec![other],
+                        };
+                        let ok = numbers
+                            .iter()
+                            .all(|n| n.as_f64().is_some_and(|x| (x as f32).is_finite()));
+                        if !ok {
+                            return Err(GltfError::new(
+                                path,
+                                format!(
+                                    "materials[{index}].{here}.{field} is {f}: it must be numbers \
+                                     within 32-bit floats"
+                                ),
+                            ));
+                        }
+                    }
+                }
+                check_texture_transforms(path, index, v, &here)?;
+            }
+        }
+        Value::Array(items) => {
+            for (k, v) in items.iter().enumerate() {
+                check_texture_transforms(path, index, v, &format!("{at}[{k}]"))?;
+            }
+        }
+        _ => {}
+    }
+    Ok(())
 }
 
 /// KHR_materials_ior's ior: 0 (a mirror's f0 of 1), or at least 1.
@@ -92,6 +144,7 @@ fn check_non_negative(m: &Material<'_>) -> Result<(), GltfError> {
         ("KHR_materials_volume", "thicknessFactor", true),
         ("KHR_materials_volume", "attenuationDistance", false),
         ("KHR_materials_dispersion", "dispersion", true),
+        ("KHR_materials_emissive_strength", "emissiveStrength", true),
         (
             "KHR_materials_iridescence",
             "iridescenceThicknessMinimum",

@@ -17,24 +17,37 @@ pub fn shortened(name: &str) -> String {
     format!("{start}... ({count} characters)")
 }
 
+/// The longest run of characters without whitespace a message keeps
+/// whole: a JSON path such as
+/// `materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform.scale`
+/// is not cut; a name past this is.
+pub const RUN_LIMIT: usize = 2 * NAME_LIMIT;
+
 /// `message` with every run of characters without whitespace longer than
-/// [`NAME_LIMIT`] [`shortened`].
+/// [`RUN_LIMIT`] [`shortened`] (to [`NAME_LIMIT`]).
 pub fn shorten_runs(message: &str) -> String {
-    if message.len() <= NAME_LIMIT {
+    if message.len() <= RUN_LIMIT {
         return message.to_string();
     }
     let mut out = String::with_capacity(message.len().min(4096));
     let mut run = String::new();
+    let cut = |run: &str| {
+        if run.chars().count() > RUN_LIMIT {
+            shortened(run)
+        } else {
+            run.to_string()
+        }
+    };
     for c in message.chars() {
         if c.is_whitespace() {
-            out.push_str(&shortened(&run));
+            out.push_str(&cut(&run));
             run.clear();
             out.push(c);
         } else {
             run.push(c);
         }
     }
-    out.push_str(&shortened(&run));
+    out.push_str(&cut(&run));
     out
 }
 

@@ -27,6 +27,16 @@ pub(super) struct ReadContext<'a> {
     pub needs_tangents: bool,
 }
 
+/// The largest magnitude of a vertex attribute's number (a position, a
+/// normal, a texture coordinate): squared, as projection and lighting
+/// square them, it stays within 32-bit floats.
+pub const MAX_VERTEX_COORDINATE: f32 = 1e15;
+
+/// The largest vertex colour component: a linear multiplier of the base
+/// colour (as the Khronos renderer draws it: above 1 brightens), not past
+/// half floats' range.
+pub const MAX_VERTEX_COLOR: f32 = 65504.0;
+
 /// Reads `prim`; `at` names it in errors (`meshes[2] ('hull').primitives[0]`).
 /// Every number read must be finite, and the index count must suit the
 /// mode (a multiple of 3 for triangles, of 2 for lines, enough for a
@@ -46,10 +56,11 @@ pub(super) fn read(prim: &gltf::Primitive, at: &str, cx: &ReadContext) -> Result
     if let Some(k) = colors
         .iter()
         .flatten()
-        .position(|c| !c.iter().all(|x| x.is_finite()))
+        .position(|c| !c.iter().all(|x| (0.0..=MAX_VERTEX_COLOR).contains(x)))
     {
         return Err(format!(
-            "{at}: COLOR_0 element {k} is {:?}: vertex data must be finite",
+            "{at}: COLOR_0 element {k} is {:?}: vertex colours are linear multipliers, 0 to \
+             {MAX_VERTEX_COLOR}",
             colors.as_ref().map(|c| c[k]).unwrap_or_default()
         ));
     }
@@ -180,14 +191,27 @@ where
             vertices.len()
         ));
     }
-    for (k, weights) in w.iter().enumerate() {
-        if !weights.iter().all(|x| x.is_finite() && *x >= 0.0) || weights.iter().sum::<f32>() <= 0.0
-        {
+    let mut w = w;
+    let mut unnormalized = 0usize;
+    for (k, weights) in w.iter_mut().enumerate() {
+        let sum: f32 = weights.iter().sum();
+        if !weights.iter().all(|x| x.is_finite() && *x >= 0.0) || !(sum > 0.0 && sum.is_finite()) {
             return Err(format!(
                 "{mesh_name}: WEIGHTS_0 element {k} is {weights:?}: skin weights must be finite, \
-                 not negative, and not all 0"
+                 not negative, not all 0, and sum to a finite number"
             ));
         }
+        // glTF: the weights of a vertex sum to 1 (glTF-Validator reports
+        // others); normalized here, with one warning a mesh.
+        if (sum - 1.0).abs() > 2e-3 {
+            unnormalized += 1;
+            weights.iter_mut().for_each(|x| *x /= sum);
+        }
+    }
+    if unnormalized > 0 {
+        log::warn!(
+            "{mesh_name}: the WEIGHTS_0 of {unnormalized} vertices do not sum to 1: normalized"
+        );
     }
     for (k, v) in vertices.iter_mut().enumerate() {
         let mut m = Mat4::ZERO;
@@ -289,9 +313,13 @@ fn attribute<const N: usize>(
             accessor.index()
         )));
     };
-    if let Some(k) = flat.iter().position(|x| !x.is_finite()) {
+    if let Some(k) = flat
+        .iter()
+        .position(|x| !(x.is_finite() && x.abs() <= MAX_VERTEX_COORDINATE))
+    {
         return Some(Err(format!(
-            "{at}: {} (accessors[{}]) element {} is {}: vertex data must be finite",
+            "{at}: {} (accessors[{}]) element {} is {}: vertex data must be finite and within \
+             ±{MAX_VERTEX_COORDINATE:e} (past that, projection overflows 32-bit floats)",
             semantic.to_string(),
             accessor.index(),
             k / m,
