@@ -69,6 +69,18 @@ enum Command {
         watch: bool,
         #[command(flatten)]
         window: lanterna_app::window::WindowArgs,
+        /// The most instances the scene may place (default 1,048,576; a
+        /// glTF mesh's primitives count one each).
+        #[arg(long, value_name = "N")]
+        max_instances: Option<u64>,
+        /// The most vertices the scene may build over all instances
+        /// (default 33,554,432).
+        #[arg(long, value_name = "N")]
+        max_vertices: Option<u64>,
+        /// The most triangles the scene may build over all instances
+        /// (default 16,777,216).
+        #[arg(long, value_name = "N")]
+        max_triangles: Option<u64>,
     },
     /// Run a benchmark: graph (render-graph compile and execute costs),
     /// lit-spheres (docs/scenes.md's standard scene), many-draws (N cubes,
@@ -180,29 +192,40 @@ fn main() -> ExitCode {
             profile,
             watch,
             window,
-        } => match if window.window {
-            window_scene(&scene, (width, height), frames, dot, &window, watch)
-        } else {
-            let out = out.unwrap_or_default();
-            lanterna_app::check_output_path(&out)
-                .map_err(|e| Failed::input(e.to_string()))
-                .and_then(|()| {
-                    render_scene(
-                        &scene,
-                        &out,
-                        (width, height),
-                        frames,
-                        dot.as_deref(),
-                        profile,
-                    )
-                })
-        } {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(Failed { code, message }) => {
-                eprintln!("lanterna render: {message}");
-                ExitCode::from(code)
+            max_instances,
+            max_vertices,
+            max_triangles,
+        } => {
+            let _ = BUDGET.set(lanterna_scene::SceneBudget {
+                max_instances,
+                max_vertices,
+                max_triangles,
+            });
+            let done = if window.window {
+                window_scene(&scene, (width, height), frames, dot, &window, watch)
+            } else {
+                let out = out.unwrap_or_default();
+                lanterna_app::check_output_path(&out)
+                    .map_err(|e| Failed::input(e.to_string()))
+                    .and_then(|()| {
+                        render_scene(
+                            &scene,
+                            &out,
+                            (width, height),
+                            frames,
+                            dot.as_deref(),
+                            profile,
+                        )
+                    })
+            };
+            match done {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(Failed { code, message }) => {
+                    eprintln!("lanterna render: {message}");
+                    ExitCode::from(code)
+                }
             }
-        },
+        }
         Command::Bench {
             which,
             frames,
@@ -438,12 +461,19 @@ impl Failed {
     }
 }
 
+/// The scene budget `render` was given (its --max-* options).
+static BUDGET: std::sync::OnceLock<lanterna_scene::SceneBudget> = std::sync::OnceLock::new();
+
 fn load_scene(
     scene: &std::path::Path,
     width: Option<u32>,
     height: Option<u32>,
 ) -> Result<lanterna_scene::Scene, Failed> {
-    let scene = lanterna_scene::load_sized(scene, width, height)
+    let path = scene;
+    let scene = lanterna_scene::load_sized(path, width, height)
+        .map_err(|e| Failed::input(e.to_string()))?;
+    scene
+        .check_budget(path, &BUDGET.get().copied().unwrap_or_default())
         .map_err(|e| Failed::input(e.to_string()))?;
     for w in scene.warnings() {
         eprintln!("{w}");

@@ -142,3 +142,51 @@ fn every_subcommands_help_is_plain_text() {
         );
     }
 }
+
+/// A scene past the budget (issue 34: 10,000 instances of a 1024×1024
+/// sphere ran past two minutes) is refused before anything is built, with
+/// the count, the limit and the option; the option raises it.
+#[test]
+fn a_scene_past_its_budget_is_refused_and_the_option_raises_it() {
+    let d = dir();
+    let big = SCENE.replace(
+        "radius = 1.0",
+        "radius = 1.0\nsegments = 1024\nrings = 1024",
+    ) + &"[[instances]]\nmesh = \"ball\"\nmaterial = \"grey\"\n".repeat(40);
+    let path = d.join("budget.toml");
+    std::fs::write(&path, big).unwrap();
+    let started = std::time::Instant::now();
+    let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .arg("render")
+        .arg(&path)
+        .arg("-o")
+        .arg(d.join("budget.png"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("budget.toml")
+            && err.contains("41 instances build")
+            && err.contains("vertices, more than the limit of 33554432")
+            && err.contains("--max-vertices"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    eprintln!("refused in {:?}", started.elapsed());
+    // A lower limit refuses the base scene too: the option is read.
+    let small = d.join("small.toml");
+    std::fs::write(&small, SCENE).unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_lanterna"))
+        .args(["render", "--max-triangles", "10", "-o"])
+        .arg(d.join("small.png"))
+        .arg(&small)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("more than the limit of 10 (--max-triangles"),
+        "{err}"
+    );
+}

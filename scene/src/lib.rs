@@ -52,6 +52,7 @@
 
 #![warn(missing_docs)]
 
+mod budget;
 mod check;
 mod check_objects;
 mod check_text;
@@ -72,6 +73,7 @@ use lanterna::glam::{Mat4, Vec3};
 use lanterna_passes::ibl::Environment;
 use lanterna_passes::lighting::{Ambient, Instance, Light, Material};
 
+pub use budget::SceneBudget;
 pub use check::{load, load_sized, parse};
 pub use gpu_model::{GpuModel, GpuModelOptions, ModelFrame};
 pub use packed_model::PackedModel;

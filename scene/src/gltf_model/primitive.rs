@@ -195,7 +195,8 @@ where
     let mut unnormalized = 0usize;
     for (k, weights) in w.iter_mut().enumerate() {
         let sum: f32 = weights.iter().sum();
-        if !weights.iter().all(|x| x.is_finite() && *x >= 0.0) || !(sum > 0.0 && sum.is_finite()) {
+        let usable = weights.iter().all(|x| x.is_finite() && *x >= 0.0) && sum > 0.0;
+        if !(usable && sum.is_finite()) {
             return Err(format!(
                 "{mesh_name}: WEIGHTS_0 element {k} is {weights:?}: skin weights must be finite, \
                  not negative, not all 0, and sum to a finite number"
