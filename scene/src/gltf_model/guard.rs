@@ -36,7 +36,7 @@ pub(super) fn import(
     // images no material samples are never decoded.
     let used = super::image_limits::used(&document, raw);
     super::image_limits::check(path, &document, base, &buffers, options, &used)?;
-    let images = super::image_limits::decode(path, &document, base, &buffers, &used)?;
+    let images = super::image_limits::decode(path, &document, base, &buffers, (&used, options))?;
     Ok((document, buffers, images))
 }
 
@@ -267,7 +267,7 @@ fn climbs_out(p: &str) -> bool {
 pub(super) type Imported = (
     gltf::Document,
     Vec<gltf::buffer::Data>,
-    Vec<Option<gltf::image::Data>>,
+    Vec<Option<image::RgbaImage>>,
 );
 
 /// Runs the gltf crate's import, turning its errors, and any panic inside

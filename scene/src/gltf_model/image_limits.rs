@@ -50,14 +50,18 @@ pub(super) fn used(document: &gltf::Document, raw: &serde_json::Value) -> Vec<bo
     used
 }
 
-/// Decodes the images marked in `used` (the others are `None`).
+/// Decodes the images marked in `used` (the others are `None`) straight
+/// into RGBA8, each into one buffer of its final size: 8-bit images are
+/// decoded into its first bytes and spread out in place, so a 10000²
+/// image peaks at its 400 MB and its file, not at several copies
+/// (issue 34: 1.77 GB).
 pub(super) fn decode(
     path: &Path,
     document: &gltf::Document,
     base: Option<&Path>,
     buffers: &[gltf::buffer::Data],
-    used: &[bool],
-) -> Result<Vec<Option<gltf::image::Data>>, GltfError> {
+    (used, options): (&[bool], &LoadOptions),
+) -> Result<Vec<Option<image::RgbaImage>>, GltfError> {
     let mut out = Vec::with_capacity(used.len());
     for image in document.images() {
         if !used.get(image.index()).copied().unwrap_or(false) {
@@ -65,26 +69,97 @@ pub(super) fn decode(
             continue;
         }
         let i = image.index();
-        let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            gltf::image::Data::from_source(image.source(), base, buffers)
-        }));
+        let fail =
+            |why: String| GltfError::new(path, format!("images[{i}] cannot be decoded: {why}"));
+        let owned;
+        let bytes: &[u8] = match image.source() {
+            gltf::image::Source::View { view, .. } => buffers
+                .get(view.buffer().index())
+                .and_then(|b| {
+                    b.0.get(view.offset()..view.offset().saturating_add(view.length()))
+                })
+                .ok_or_else(|| fail("its buffer view lies outside its buffer".into()))?,
+            gltf::image::Source::Uri { uri, .. } => {
+                owned = if let Some(data) = uri.strip_prefix("data:") {
+                    data.split_once(";base64,")
+                        .and_then(|(_, b64)| decode_base64(b64))
+                        .ok_or_else(|| fail("its data URI is not base64".into()))?
+                } else {
+                    let base = base.ok_or_else(|| {
+                        fail("it names a file, and the model has no folder".into())
+                    })?;
+                    let name = super::uri::percent_decode(uri)
+                        .ok_or_else(|| fail(format!("its uri '{uri}' has a broken escape")))?;
+                    lanterna::files::read_bounded(&base.join(name), options.file_limit())
+                        .map_err(|e| fail(e.to_string()))?
+                };
+                &owned
+            }
+        };
+        let decoded = std::panic::catch_unwind(|| decode_rgba(bytes));
         match decoded {
-            Ok(Ok(data)) => out.push(Some(data)),
-            Ok(Err(e)) => {
-                return Err(GltfError::new(
-                    path,
-                    format!("images[{i}] cannot be decoded: {e}"),
-                ))
-            }
-            Err(_) => {
-                return Err(GltfError::new(
-                    path,
-                    format!("images[{i}] cannot be decoded (the image decoder failed)"),
-                ))
-            }
+            Ok(Ok(rgba)) => out.push(Some(rgba)),
+            Ok(Err(e)) => return Err(fail(e)),
+            Err(_) => return Err(fail("the image decoder failed".into())),
         }
     }
     Ok(out)
+}
+
+/// `bytes` (a PNG or JPEG, by their signature) decoded into RGBA8 as glTF
+/// reads images: grey fills RGB, a missing alpha is 1, 16-bit channels are
+/// rounded to 8 bits.
+fn decode_rgba(bytes: &[u8]) -> Result<image::RgbaImage, String> {
+    use image::{ColorType, ImageDecoder};
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| e.to_string())?;
+    let decoder = reader.into_decoder().map_err(|e| e.to_string())?;
+    let (w, h) = decoder.dimensions();
+    let texels = w as usize * h as usize;
+    let color = decoder.color_type();
+    let channels = usize::from(color.channel_count());
+    let mut rgba = vec![0u8; texels * 4];
+    match color {
+        ColorType::L8 | ColorType::La8 | ColorType::Rgb8 | ColorType::Rgba8 => {
+            decoder
+                .read_image(&mut rgba[..texels * channels])
+                .map_err(|e| e.to_string())?;
+            spread(&mut rgba, channels, texels);
+        }
+        ColorType::L16 | ColorType::La16 | ColorType::Rgb16 | ColorType::Rgba16 => {
+            let mut wide = vec![0u8; texels * channels * 2];
+            decoder.read_image(&mut wide).map_err(|e| e.to_string())?;
+            for (k, c) in wide.chunks_exact(2).enumerate() {
+                let v = u16::from_ne_bytes([c[0], c[1]]);
+                rgba[k] = ((u32::from(v) * 255 + 32767) / 65535) as u8;
+            }
+            spread(&mut rgba, channels, texels);
+        }
+        _ => {
+            let image = image::DynamicImage::from_decoder(decoder).map_err(|e| e.to_string())?;
+            return Ok(image.to_rgba8());
+        }
+    }
+    image::RgbaImage::from_raw(w, h, rgba).ok_or_else(|| "its size overflows".to_string())
+}
+
+/// `buf`'s first `texels · channels` bytes (grey, grey and alpha, RGB or
+/// RGBA) spread out in place into RGBA8, from the last texel back, so no
+/// texel is overwritten before it is read.
+fn spread(buf: &mut [u8], channels: usize, texels: usize) {
+    if channels == 4 {
+        return;
+    }
+    for k in (0..texels).rev() {
+        let c = &buf[k * channels..k * channels + channels];
+        let px = match channels {
+            1 => [c[0], c[0], c[0], 255],
+            2 => [c[0], c[0], c[0], c[1]],
+            _ => [c[0], c[1], c[2], 255],
+        };
+        buf[k * 4..k * 4 + 4].copy_from_slice(&px);
+    }
 }
 
 /// Checks every image of `document` marked in `used` (its bytes from a
@@ -104,22 +179,25 @@ pub(super) fn check(
         if !used.get(i).copied().unwrap_or(false) {
             continue;
         }
-        let bytes: Option<Vec<u8>> = match image.source() {
+        let bytes: Option<std::borrow::Cow<[u8]>> = match image.source() {
             gltf::image::Source::View { view, .. } => {
                 buffers.get(view.buffer().index()).and_then(|b| {
                     b.0.get(view.offset()..view.offset().saturating_add(view.length()))
-                        .map(<[u8]>::to_vec)
+                        .map(std::borrow::Cow::Borrowed)
                 })
             }
             gltf::image::Source::Uri { uri, .. } => {
                 if let Some(data) = uri.strip_prefix("data:") {
                     data.split_once(";base64,")
                         .and_then(|(_, b64)| decode_base64(b64))
+                        .map(std::borrow::Cow::Owned)
                 } else if let Some(base) = base {
                     // The file was checked to be regular and within the
                     // file limit; its header is all that is read.
                     let file = base.join(super::uri::percent_decode(uri).unwrap_or_default());
-                    lanterna::files::read_bounded(&file, options.file_limit()).ok()
+                    lanterna::files::read_bounded(&file, options.file_limit())
+                        .ok()
+                        .map(std::borrow::Cow::Owned)
                 } else {
                     None
                 }
@@ -129,7 +207,7 @@ pub(super) fn check(
             continue; // the importer reports what it cannot read
         };
         let Ok(reader) =
-            image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format()
+            image::ImageReader::new(std::io::Cursor::new(&bytes[..])).with_guessed_format()
         else {
             continue;
         };

@@ -366,37 +366,3 @@ pub(super) fn sampler(s: &gltf::texture::Sampler) -> SamplerDesc {
 /// The anisotropic samples of a glTF texture's linear, mipmapped sampler
 /// (where the device filters anisotropically).
 pub const GLTF_ANISOTROPY: u8 = 16;
-
-/// A decoded image as RGBA8: 16-bit channels rounded to 8 bits, missing
-/// channels filled as glTF reads them (grey → RGB, alpha 1). `None`: a
-/// format the gltf crate yields that is not an image of 1–4 channels.
-pub(super) fn to_rgba(data: &gltf::image::Data) -> Option<image::RgbaImage> {
-    use gltf::image::Format;
-    let px = &data.pixels;
-    let wide = |c: &[u8]| -> Vec<u8> {
-        c.chunks_exact(2)
-            .map(|b| ((u16::from_le_bytes([b[0], b[1]]) as u32 * 255 + 32767) / 65535) as u8)
-            .collect()
-    };
-    let (channels, bytes): (usize, Vec<u8>) = match data.format {
-        Format::R8 => (1, px.clone()),
-        Format::R8G8 => (2, px.clone()),
-        Format::R8G8B8 => (3, px.clone()),
-        Format::R8G8B8A8 => (4, px.clone()),
-        Format::R16 => (1, wide(px)),
-        Format::R16G16 => (2, wide(px)),
-        Format::R16G16B16 => (3, wide(px)),
-        Format::R16G16B16A16 => (4, wide(px)),
-        _ => return None,
-    };
-    let rgba: Vec<u8> = bytes
-        .chunks_exact(channels)
-        .flat_map(|c| match channels {
-            1 => [c[0], c[0], c[0], 255],
-            2 => [c[0], c[0], c[0], c[1]],
-            3 => [c[0], c[1], c[2], 255],
-            _ => [c[0], c[1], c[2], c[3]],
-        })
-        .collect();
-    image::RgbaImage::from_raw(data.width, data.height, rgba)
-}

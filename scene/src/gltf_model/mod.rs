@@ -254,10 +254,7 @@ fn from_import(
     });
     Ok(Model {
         primitives,
-        images: images
-            .iter()
-            .map(|i| i.as_ref().and_then(material::to_rgba))
-            .collect(),
+        images,
         cameras,
         lights,
         warnings,
