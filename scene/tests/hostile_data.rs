@@ -488,3 +488,97 @@ fn a_camera_scaled_to_nothing_is_refused_when_chosen() {
         "{e}"
     );
 }
+
+/// `json` and `bin` as a GLB: header, JSON chunk (space-padded), BIN
+/// chunk (zero-padded), then `extra` raw bytes appended, the header's
+/// length `length` or, `None`, the file's.
+fn glb(json: &[u8], bin: &[u8], extra: &[u8], length: Option<u32>) -> Vec<u8> {
+    let pad = |b: &[u8], with: u8| {
+        let mut v = b.to_vec();
+        while v.len() % 4 != 0 {
+            v.push(with);
+        }
+        v
+    };
+    let (j, b) = (pad(json, b' '), pad(bin, 0));
+    let mut out = b"glTF".to_vec();
+    out.extend(2u32.to_le_bytes());
+    out.extend(0u32.to_le_bytes());
+    out.extend((j.len() as u32).to_le_bytes());
+    out.extend(0x4E4F_534Au32.to_le_bytes());
+    out.extend(&j);
+    out.extend((b.len() as u32).to_le_bytes());
+    out.extend(0x004E_4942u32.to_le_bytes());
+    out.extend(&b);
+    out.extend(extra);
+    let total = length.unwrap_or(out.len() as u32);
+    out[8..12].copy_from_slice(&total.to_le_bytes());
+    out
+}
+
+/// The spec's MUST rules a file broke with nothing said (issue 34).
+#[test]
+fn glb_containers_roots_matrices_and_weights_that_break_the_spec_are_refused() {
+    let dir = std::env::temp_dir().join(format!("lanterna-spec-rules-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let positions = floats(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    let mut doc = triangle(&[], |_| {});
+    doc["buffers"] = json!([{"byteLength": 36}]);
+    let json = serde_json::to_vec(&doc).unwrap();
+    let load_glb = |name: &str, bytes: Vec<u8>| {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        load_with(&path, LoadOptions::default())
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    load_glb("good.glb", glb(&json, &positions, &[], None)).expect("the GLB itself loads");
+    let e = load_glb("long.glb", glb(&json, &positions, &[], Some(4096))).unwrap_err();
+    assert!(
+        e.contains("its header says 4096 bytes, but the file has"),
+        "{e}"
+    );
+    let second_bin = [8u32.to_le_bytes(), 0x004E_4942u32.to_le_bytes()].concat();
+    let e = load_glb(
+        "two-bins.glb",
+        glb(&json, &positions, &[second_bin, vec![0; 8]].concat(), None),
+    )
+    .unwrap_err();
+    assert!(e.contains("chunk 2 is a BIN chunk"), "{e}");
+    // A chunk of an unknown type is ignored, as glTF requires.
+    let other = [4u32.to_le_bytes(), 0x1234_5678u32.to_le_bytes(), [0; 4]].concat();
+    load_glb("other-chunk.glb", glb(&json, &positions, &other, None)).expect("ignored");
+    // A scene listing one root twice.
+    let twice = triangle(&[], |d| d["scenes"][0]["nodes"] = json!([0, 0]));
+    let e = refused("twice.gltf", &twice);
+    assert!(e.contains("scenes[0].nodes[1] lists node 0 again"), "{e}");
+    // An all-zero node matrix.
+    let zero = triangle(&[], |d| d["nodes"][0]["matrix"] = json!(vec![0.0; 16]));
+    let e = refused("zero-matrix.gltf", &zero);
+    assert!(
+        e.contains("nodes[0].matrix") && e.contains("translation, rotation and scale"),
+        "{e}"
+    );
+    // A weights channel on a mesh without morph targets.
+    let times = floats(&[0.0, 1.0]);
+    let weights = triangle(&times, |d| {
+        push(
+            d,
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": 36, "byteLength": 8}),
+        );
+        push(
+            d,
+            "accessors",
+            json!({"bufferView": 1, "componentType": 5126, "count": 2, "type": "SCALAR",
+                   "min": [0.0], "max": [1.0]}),
+        );
+        d["animations"] = json!([{"samplers": [{"input": 1, "output": 1}],
+            "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}]}]);
+    });
+    let e = refused("weights.gltf", &weights);
+    assert!(
+        e.contains("animates the weights of node 0, whose mesh has no morph targets"),
+        "{e}"
+    );
+}

@@ -18,6 +18,7 @@ pub(super) fn import(
     options: &super::LoadOptions,
 ) -> Result<Imported, GltfError> {
     let fail = |message: String| GltfError::new(path, message);
+    super::spec_rules::check_glb(path, bytes)?;
     let unchecked = parse(bytes, raw).map_err(|e| fail(e.to_string()))?;
     precheck(path, unchecked.document.as_json(), options.file_limit())?;
     check_uris(path, base, unchecked.document.as_json(), options)?;

@@ -34,6 +34,7 @@ mod number_rules;
 mod options;
 mod primitive;
 mod rules;
+mod spec_rules;
 mod uri;
 mod variants;
 

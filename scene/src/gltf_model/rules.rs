@@ -19,7 +19,8 @@ pub(super) fn check(path: &Path, root: &gltf::json::Root, limit: u64) -> Result<
     check_animation_targets(path, root)?;
     check_accessor_ranges(path, root, limit)?;
     check_accessor_kinds(path, root)?;
-    super::number_rules::check_numbers(path, root)
+    super::number_rules::check_numbers(path, root)?;
+    super::spec_rules::check(path, root)
 }
 
 /// Every accessor's elements lie inside its buffer view (offset, stride,
