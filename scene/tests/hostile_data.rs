@@ -495,7 +495,7 @@ fn a_camera_scaled_to_nothing_is_refused_when_chosen() {
 fn glb(json: &[u8], bin: &[u8], extra: &[u8], length: Option<u32>) -> Vec<u8> {
     let pad = |b: &[u8], with: u8| {
         let mut v = b.to_vec();
-        while v.len() % 4 != 0 {
+        while !v.len().is_multiple_of(4) {
             v.push(with);
         }
         v
