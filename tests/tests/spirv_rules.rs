@@ -460,3 +460,29 @@ fn a_spec_constant_op_of_an_opcode_spirv_does_not_allow() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Two spec-invalid modules reflection accepted (issue 34), refused as
+/// spirv-val refuses them: a constant composite that holds itself, and a
+/// block member at Offset 0xFFFFFFFF.
+#[test]
+fn a_constant_holding_itself_and_a_member_past_4_gib() {
+    let w = assemble(
+        "self-constant",
+        &base_with(
+            "%uint_2 = OpConstant %uint 2",
+            "%uint_2 = OpConstant %uint 2\n%self = OpConstantComposite %vec4 %self %self %self %self",
+        ),
+    );
+    let (instruction, reason) = invalid_reason(refused("self-constant", &w));
+    assert_eq!(instruction, "OpConstantComposite");
+    assert!(reason.contains("before it is defined"), "{reason}");
+    let w = assemble(
+        "far-offset",
+        &BASE.replace(
+            "OpMemberDecorate %Block 1 Offset 16",
+            "OpMemberDecorate %Block 1 Offset 4294967295",
+        ),
+    );
+    let e = refused("far-offset", &w).to_string();
+    assert!(e.contains("no member fits below 4 GiB"), "{e}");
+}

@@ -146,6 +146,18 @@ fn members(list: &[Member], what: &str) -> Result<(), String> {
         .filter_map(|(i, m)| m.offset.map(|o| (o as u64, size(&m.ty), i)))
         .collect();
     placed.sort_unstable();
+    // An Offset so near 4 GiB that not even one 32-bit scalar fits below
+    // it (0xFFFFFFFF, which spirv-val reads as no Offset at all). Large
+    // arrays past 4 GiB are valid SPIR-V, and stay accepted.
+    if let Some(&(o, _, i)) = placed
+        .iter()
+        .find(|(o, _, _)| o.saturating_add(4) > u64::from(u32::MAX))
+    {
+        return Err(format!(
+            "in {what}, member {} has Offset {o}, where no member fits below 4 GiB",
+            member_name(&list[i], i)
+        ));
+    }
     for pair in placed.windows(2) {
         let ((a, a_size, ai), (b, _, bi)) = (pair[0], pair[1]);
         if a + a_size > b {

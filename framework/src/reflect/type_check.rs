@@ -72,6 +72,11 @@ impl TypeRules {
             Op::Decorate | Op::MemberDecorate => return Ok(zero_stride(inst)?),
             _ => {}
         }
+        if inst.class.opname.starts_with("Constant")
+            || inst.class.opname.starts_with("SpecConstant")
+        {
+            return constant_operands(inst, defined);
+        }
         if !inst.class.opname.starts_with("Type") {
             return Ok(());
         }
@@ -141,6 +146,24 @@ impl TypeRules {
         }
         Ok(())
     }
+}
+
+/// A constant's operands are ids defined before it: a composite that holds
+/// itself (spirv-val: "has not been defined") is refused.
+fn constant_operands<V>(inst: &Instruction, defined: &HashMap<u32, V>) -> Result<(), TypeError> {
+    let result = inst.result_id.unwrap_or(0);
+    for operand in &inst.operands {
+        if let Operand::IdRef(id) = operand {
+            if *id == result || !defined.contains_key(id) {
+                return Err(format!(
+                    "constant %{result} uses %{id} before it is defined (a constant holds only \
+                     constants declared before it)"
+                )
+                .into());
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `ArrayStride 0` or `MatrixStride 0`: elements or columns on top of each
