@@ -486,3 +486,71 @@ fn a_constant_holding_itself_and_a_member_past_4_gib() {
     let e = refused("far-offset", &w).to_string();
     assert!(e.contains("no member fits below 4 GiB"), "{e}");
 }
+
+/// A compute module with a location output (valid SPIR-V) and, from SPIR-V
+/// 1.4, the same output listed three times in its interface (spirv-val
+/// refuses that): the repeats are refused by reflection, the output by the
+/// compute pipeline (issue 34).
+#[test]
+fn a_repeated_interface_and_a_compute_shader_with_outputs() {
+    let compute = |interface: &str| {
+        format!(
+            "OpCapability Shader\nOpMemoryModel Logical GLSL450\n\
+             OpEntryPoint GLCompute %main \"main\" {interface}\n\
+             OpExecutionMode %main LocalSize 1 1 1\nOpDecorate %out Location 0\n\
+             %void = OpTypeVoid\n%fn = OpTypeFunction %void\n%float = OpTypeFloat 32\n\
+             %vec4 = OpTypeVector %float 4\n%p_out = OpTypePointer Output %vec4\n\
+             %out = OpVariable %p_out Output\n%main = OpFunction %void None %fn\n\
+             %entry = OpLabel\nOpReturn\nOpFunctionEnd\n"
+        )
+    };
+    let assemble_as = |name: &str, text: &str, env: &str| {
+        let dir = scratch(name);
+        let (src, out) = (dir.join("m.spvasm"), dir.join("m.spv"));
+        std::fs::write(&src, text).unwrap();
+        assert!(Command::new("spirv-as")
+            .args(["--target-env", env])
+            .arg(&src)
+            .arg("-o")
+            .arg(&out)
+            .status()
+            .unwrap()
+            .success());
+        let bytes = std::fs::read(&out).unwrap();
+        bytes
+            .chunks_exact(4)
+            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect::<Vec<u32>>()
+    };
+    let repeated = assemble_as("repeated-1.4", &compute("%out %out %out"), "spv1.4");
+    match reflect(&repeated, "repeated-1.4") {
+        Err(Error::Reflect(e)) => {
+            let (instruction, reason) = invalid_reason(*e);
+            assert_eq!(instruction, "OpEntryPoint");
+            assert!(
+                reason.contains("lists %") && reason.contains("twice"),
+                "{reason}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    // Before 1.4 the interface lists inputs and outputs only, and a repeat
+    // is allowed: reflected.
+    let words = assemble_as("repeated-1.0", &compute("%out %out"), "spv1.0");
+    reflect(&words, "repeated-1.0").unwrap();
+    try_with_context(Validation::Sync, |ctx| {
+        let module = ShaderModule::new(ctx, "outputs.comp", &words)?;
+        match ComputePipeline::new(ctx, "outputs", &module) {
+            Err(Error::Interface(e)) => {
+                let text = e.to_string();
+                assert!(
+                    text.contains("compute shader 'outputs.comp' declares the output Location[0]"),
+                    "{text}"
+                );
+            }
+            other => panic!("{:?}", other.map(|_| ())),
+        }
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+}

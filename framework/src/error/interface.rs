@@ -52,6 +52,27 @@ pub enum InterfaceError {
         /// The stage it was given as.
         expected: crate::stage::Stage,
     },
+    /// A compute shader that declares location inputs or outputs: compute
+    /// has no stage before or after it to pass them (valid SPIR-V, but
+    /// nothing reads or writes them).
+    #[error(
+        "pipeline '{pipeline}': compute shader '{shader}' declares the {direction} \
+         Location[{location}]{}: compute shaders have none; write through a storage buffer or \
+         image",
+        .name.as_ref().map(|n| format!(" '{n}'")).unwrap_or_default()
+    )]
+    ComputeInterface {
+        /// The pipeline.
+        pipeline: String,
+        /// The shader.
+        shader: String,
+        /// `input` or `output`.
+        direction: &'static str,
+        /// Its location.
+        location: u32,
+        /// Its name, if the module kept it.
+        name: Option<String>,
+    },
     /// A fragment input no vertex output writes.
     #[error(
         "pipeline '{pipeline}': Location[{location}] {input} of the fragment shader '{fragment}' \

@@ -57,6 +57,19 @@ impl ComputePipeline {
             }
             .into());
         }
+        let located = (r.inputs.iter().map(|v| ("input", v)))
+            .chain(r.outputs.iter().map(|v| ("output", v)))
+            .next();
+        if let Some((direction, v)) = located {
+            return Err(InterfaceError::ComputeInterface {
+                pipeline: name.to_string(),
+                shader: r.module.clone(),
+                direction,
+                location: v.location,
+                name: v.name.clone(),
+            }
+            .into());
+        }
         let resources = ResourceLayout::merge(name, &[r])?;
         let resolved = resolve(name, spec, &[r])?.pop().unwrap_or_default();
         let workgroup = r.workgroup_size.map_or([1, 1, 1], |w| {

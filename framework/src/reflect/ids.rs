@@ -81,6 +81,8 @@ struct Collect {
     error: Option<IdError>,
     /// The header's id bound.
     bound: u32,
+    /// The module's SPIR-V version (major, minor).
+    version: (u8, u8),
     types: TypeRules,
 }
 
@@ -102,7 +104,8 @@ impl Consumer for Collect {
     fn finalize(&mut self) -> ParseAction {
         ParseAction::Continue
     }
-    fn consume_header(&mut self, _: ModuleHeader) -> ParseAction {
+    fn consume_header(&mut self, header: ModuleHeader) -> ParseAction {
+        self.version = header.version();
         ParseAction::Continue
     }
     fn consume_instruction(&mut self, inst: Instruction) -> ParseAction {
@@ -151,6 +154,24 @@ impl Consumer for Collect {
                 {
                     self.entry_points.push((name.clone(), *f));
                 }
+                // From SPIR-V 1.4 the interface lists every global the
+                // entry point uses, each once (spirv-val: "Non-unique
+                // OpEntryPoint interface"); a list of 5,000 repeats was
+                // accepted.
+                if self.version >= (1, 4) {
+                    let mut seen = std::collections::HashSet::new();
+                    for operand in inst.operands.iter().skip(3) {
+                        if let Operand::IdRef(id) = operand {
+                            if !seen.insert(*id) {
+                                let reason = format!(
+                                    "its interface lists %{id} twice (SPIR-V 1.4 and later: \
+                                     each global once)"
+                                );
+                                return self.fail(op, word, reason);
+                            }
+                        }
+                    }
+                }
             }
             Op::Function => {
                 if let Some(open) = self.open_function {
@@ -191,6 +212,7 @@ pub(crate) fn check(words: &[u32]) -> Result<(), IdError> {
         open_function: None,
         error: None,
         bound: words.get(3).copied().unwrap_or(0),
+        version: (1, 0),
         types: TypeRules::default(),
     };
     let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
