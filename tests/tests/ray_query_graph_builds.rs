@@ -37,6 +37,18 @@ fn shadow_of<'a>(
     out
 }
 
+/// The message of the error `g` fails with on `runner` (after waiting for
+/// what it submitted).
+fn refusal(runner: &mut GraphRunner, g: RenderGraph<'_>) -> lanterna::Result<String> {
+    let e = runner
+        .run(g)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    runner.wait_idle()?;
+    Ok(e)
+}
+
 fn texels(frame: &lanterna::graph::FrameOutput, out: lanterna::graph::BufferHandle) -> Vec<u32> {
     let bytes = frame.buffer_bytes(out).expect("read back");
     bytemuck::cast_slice::<u8, u32>(bytes).to_vec()
@@ -170,8 +182,7 @@ fn a_mesh_pool_slice_builds_on_the_graph_from_the_pools_buffers() {
             true,
             AccelerationFlags::STATIC,
         )?;
-        // The cube's slice is too many vertices for the sphere's? No: it is
-        // fewer; a build of more triangles than sized for is refused.
+        // A structure sized for one triangle: the cube's twelve are refused.
         let small = AccelerationStructure::for_triangles(
             ctx,
             "small",
@@ -192,13 +203,8 @@ fn a_mesh_pool_slice_builds_on_the_graph_from_the_pools_buffers() {
             let t = g.import_triangles(&pool.triangle_input(&cube)?);
             let h = g.build_bottom_levels("build small", &[(&small, t)]);
             g.output(h[0], Output::Export(None));
-            let e = runner
-                .run(g)
-                .err()
-                .map(|e| e.to_string())
-                .unwrap_or_default();
+            let e = refusal(&mut runner, g)?;
             assert!(e.contains("sized for 1 to 1"), "{e}");
-            runner.wait_idle()?;
         }
         let mut g = RenderGraph::new();
         let t = g.import_triangles(&input);
@@ -244,13 +250,8 @@ fn a_bottom_level_refitted_to_moved_vertices_casts_their_shadow() {
             let t = g.upload_triangles("sphere", &positions, &indices);
             let h = g.refit_bottom_levels("refit sphere", &[(&blas, t)]);
             g.output(h[0], Output::Export(None));
-            let e = runner
-                .run(g)
-                .err()
-                .map(|e| e.to_string())
-                .unwrap_or_default();
+            let e = refusal(&mut runner, g)?;
             assert!(e.contains("a refit needs a structure built before"), "{e}");
-            runner.wait_idle()?;
         }
         let mut frame_of = |vertices: &[[f32; 3]], refit: bool| -> lanterna::Result<Vec<u32>> {
             let mut g = RenderGraph::new();

@@ -149,33 +149,46 @@ void main() {
     imageStore(shown, p, mixed);
 }";
 
+impl World {
+    /// This frame's graph: the lit image blended into the history image
+    /// `average` (a quarter of it a frame) on the async compute queue, and
+    /// the blend's copy of it (a history image stays with the runner: the
+    /// frame reads back the copy), whose handle it returns.
+    fn average<'a>(
+        &'a self,
+        g: &mut RenderGraph<'a>,
+        blend: &'a ComputePipeline,
+    ) -> lanterna::graph::ImageHandle {
+        let lit = self.lit(g);
+        let info = ImageInfo::new_2d(vk::Format::R16G16B16A16_SFLOAT, SIZE, SIZE);
+        let average = g.history_image(
+            "average",
+            info,
+            lanterna::graph::HistoryInit::Clear([0.0; 4]),
+        );
+        let shown = g.image("shown", info);
+        g.add_compute_pass("blend").on_async_queue().dispatch(
+            Dispatch::new(blend)
+                .storage_image_read("lit", lit)
+                .storage_image_read("previous", average.previous)
+                .storage_image("current", average.current)
+                .storage_image("shown", shown)
+                .groups_for(SIZE, SIZE),
+        );
+        g.output(shown, Output::Readback);
+        shown
+    }
+}
+
 impl App {
-    /// `frames` frames, each blending the lit image into a history image
-    /// (a quarter of it a frame) on the async compute queue.
+    /// `frames` frames of [`World::average`]: the centre texel after the
+    /// last.
     fn render_average(&mut self, blend: &ComputePipeline, frames: u32) -> Result<[f32; 4]> {
         self.runner.set_async_queue(true);
-        let info = ImageInfo::new_2d(vk::Format::R16G16B16A16_SFLOAT, SIZE, SIZE);
         let mut centre = [0.0; 4];
         for _ in 0..frames {
             let mut g = RenderGraph::new();
-            let lit = self.world.lit(&mut g);
-            let average = g.history_image(
-                "average",
-                info,
-                lanterna::graph::HistoryInit::Clear([0.0; 4]),
-            );
-            let shown = g.image("shown", info);
-            g.add_compute_pass("blend").on_async_queue().dispatch(
-                Dispatch::new(blend)
-                    .storage_image_read("lit", lit)
-                    .storage_image_read("previous", average.previous)
-                    .storage_image("current", average.current)
-                    .storage_image("shown", shown)
-                    .groups_for(SIZE, SIZE),
-            );
-            // A history image stays with the runner: what the frame reads
-            // back is the copy the blend also writes.
-            g.output(shown, Output::Readback);
+            let shown = self.world.average(&mut g, blend);
             let frame = self.runner.run(g)?;
             // Half floats, four a texel: the centre texel's.
             let bytes = frame.image_bytes(shown).unwrap_or_default();
@@ -196,23 +209,7 @@ impl App {
 fn ownership_transfers(app: &App, blend: &ComputePipeline) -> Result<usize> {
     use lanterna::graph::{compile_with, memory, CompileOptions, Queues};
     let mut g = RenderGraph::new();
-    let lit = app.world.lit(&mut g);
-    let info = ImageInfo::new_2d(vk::Format::R16G16B16A16_SFLOAT, SIZE, SIZE);
-    let average = g.history_image(
-        "average",
-        info,
-        lanterna::graph::HistoryInit::Clear([0.0; 4]),
-    );
-    let shown = g.image("shown", info);
-    g.add_compute_pass("blend").on_async_queue().dispatch(
-        Dispatch::new(blend)
-            .storage_image_read("lit", lit)
-            .storage_image_read("previous", average.previous)
-            .storage_image("current", average.current)
-            .storage_image("shown", shown)
-            .groups_for(SIZE, SIZE),
-    );
-    g.output(shown, Output::Readback);
+    app.world.average(&mut g, blend);
     let desc = g.desc().clone();
     let options = CompileOptions {
         queues: Queues {
