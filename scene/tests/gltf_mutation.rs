@@ -121,6 +121,10 @@ pub fn mutated(data: &[u8]) -> String {
         json!(2_000_000_000u64),
         json!(0.5),
         json!(-0.0),
+        // Finite extremes (issue 34): near f32's largest, and subnormal.
+        json!(3e38),
+        json!(-3e38),
+        json!(1e-40),
     ];
     for op in data.chunks(3).take(16) {
         let (a, b, c) = (
@@ -135,10 +139,21 @@ pub fn mutated(data: &[u8]) -> String {
                     *n = replacements[c as usize % replacements.len()].clone();
                 }
             }
-            // A buffer float set to NaN, infinity, a huge or a negative value.
+            // A buffer float set to NaN, infinity, a huge, a negative, a
+            // near-largest or a subnormal value.
             2 => {
                 let at = (b * 4) % (bin.len() - 3);
-                let f = [f32::NAN, f32::INFINITY, -1.0e30, -1.0, 0.0][c as usize % 5];
+                let f = [
+                    f32::NAN,
+                    f32::INFINITY,
+                    -1.0e30,
+                    -1.0,
+                    0.0,
+                    3.0e38,
+                    -3.0e38,
+                    1.0e30,
+                    f32::MIN_POSITIVE / 4.0,
+                ][c as usize % 9];
                 bin[at..at + 4].copy_from_slice(&f.to_le_bytes());
             }
             // A node made a child of another (cycles, second parents).

@@ -60,9 +60,9 @@ fn the_seed_loads() {
     // cargo fuzz's find: two huge but finite numbers whose product
     // overflowed, loaded as a model of NaN vertices (now the huge vertex is
     // refused first, by the magnitude rule of issue 34).
-    let e = outcome(&mutated(&[0x69, 0x0f, 0x2a, 0x6e, 0x6d, 0x20])).unwrap_err();
+    let e = outcome(&mutated(&[0x69, 0x0f, 0x06, 0x6e, 0x6d, 0x02])).unwrap_err();
     assert!(
-        e.contains("past the range of 32-bit floats") || e.contains("within ±1e15"),
+        e.contains("where projection overflows") || e.contains("within ±1e15"),
         "{e}"
     );
 }

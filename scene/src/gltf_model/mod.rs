@@ -343,15 +343,17 @@ fn build(
             };
             let geometry = primitive::read(&prim, &at, &cx)?;
             // Finite data under finite transforms can still overflow
-            // (1e30 scaled by 1e30): refused, not drawn as nothing.
-            if let Some(k) = geometry
-                .vertices
-                .iter()
-                .position(|v| !v.position.iter().all(|x| x.is_finite()))
-            {
+            // (1e30 scaled by 1e30), or land where projection does (a
+            // translation of 3e38): refused, not drawn as nothing.
+            let placed = primitive::MAX_VERTEX_COORDINATE;
+            if let Some(k) = geometry.vertices.iter().position(|v| {
+                !v.position
+                    .iter()
+                    .all(|x| x.is_finite() && x.abs() <= placed)
+            }) {
                 return Err(format!(
                     "{at}: vertex {k} is at {:?} once placed by nodes[{}] (its transforms or \
-                     joints carry it past the range of 32-bit floats)",
+                     joints carry it past ±{placed:e}, where projection overflows 32-bit floats)",
                     geometry.vertices[k].position,
                     node.index()
                 ));
