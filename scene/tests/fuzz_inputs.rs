@@ -38,6 +38,13 @@ const VALUES: &[&str] = &[
     "0",
     "1e39",
     "-1e39",
+    // Finite extremes (issue 34): they pass the finiteness rule.
+    "3e38",
+    "-3e38",
+    "1e-40",
+    "[3e38, 0.0, 0.0]",
+    "[-100.0, 0.0, 0.0]",
+    "[0.0, 0.0, 0.0]",
     "nan",
     "inf",
     "\"text\"",
@@ -100,6 +107,46 @@ fn mutate_scene(rng: &mut Lcg, text: &str) -> String {
     lines.join("\n")
 }
 
+/// What a scene that loaded may hold: every number within the ranges the
+/// checker documents (a finite extreme that passed would draw garbage).
+fn plausible(scene: &lanterna_scene::Scene, case: usize, text: &str) {
+    use lanterna_passes::lighting::Light;
+    let within = |v: lanterna::glam::Vec3, lo: f32, hi: f32| {
+        v.cmpge(lanterna::glam::Vec3::splat(lo)).all()
+            && v.cmple(lanterna::glam::Vec3::splat(hi)).all()
+    };
+    for l in &scene.lights {
+        let (color, ok) = match l {
+            Light::Directional { toward, color } => (*color, toward.is_normalized()),
+            Light::Point {
+                position, color, ..
+            } => (*color, position.is_finite()),
+            Light::Spot {
+                direction, color, ..
+            } => (*color, direction.is_normalized()),
+        };
+        assert!(
+            ok && within(color, 0.0, 1e6),
+            "case {case}: a light {l:?} loaded from\n{text}"
+        );
+    }
+    for m in scene.materials.values() {
+        assert!(
+            within(m.diffuse, 0.0, 1.0)
+                && within(m.specular, 0.0, 1.0)
+                && within(m.emission, 0.0, 1e6),
+            "case {case}: a material {m:?} loaded from\n{text}"
+        );
+    }
+    for (_, _, i) in &scene.instances {
+        let t = i.matrix().w_axis.truncate();
+        assert!(
+            within(t, -1e6, 1e6),
+            "case {case}: an instance at {t} loaded from\n{text}"
+        );
+    }
+}
+
 #[test]
 fn mutated_scene_files_are_loaded_or_refused_with_a_position() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/scenes");
@@ -124,7 +171,10 @@ fn mutated_scene_files_are_loaded_or_refused_with_a_position() {
             t = mutate_scene(&mut rng, &t);
         }
         match parse(path, &t) {
-            Ok(_) => loaded += 1,
+            Ok(scene) => {
+                loaded += 1;
+                plausible(&scene, case, &t);
+            }
             Err(e) => {
                 refused += 1;
                 let lines = t.lines().count().max(1);
