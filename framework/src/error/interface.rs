@@ -73,6 +73,28 @@ pub enum InterfaceError {
         /// Its name, if the module kept it.
         name: Option<String>,
     },
+    /// An interface location past what the device has (valid SPIR-V: the
+    /// limit is the device's).
+    #[error(
+        "pipeline '{pipeline}': the {what} {variable} of shader '{shader}' is at Location \
+         {location}, past this device's {limit_name} ({limit}): use a lower location"
+    )]
+    LocationPastLimit {
+        /// The pipeline.
+        pipeline: String,
+        /// The shader.
+        shader: String,
+        /// `vertex input`, `fragment output`, ...
+        what: &'static str,
+        /// The variable, as named in messages.
+        variable: String,
+        /// Its location.
+        location: u32,
+        /// The device's limit.
+        limit: u32,
+        /// The limit's Vulkan name.
+        limit_name: &'static str,
+    },
     /// A fragment input no vertex output writes.
     #[error(
         "pipeline '{pipeline}': Location[{location}] {input} of the fragment shader '{fragment}' \

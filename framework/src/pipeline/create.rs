@@ -29,6 +29,11 @@ impl<'d> Parts<'d> {
     /// Derives and checks `desc` and makes its layout objects.
     pub fn new(ctx: &Context, desc: &'d GraphicsPipelineDesc<'d>) -> Result<Self> {
         let derived = derive(desc, ctx.features().contains(crate::Feature::ListRestart))?;
+        super::interface::check_locations(
+            desc.name,
+            (desc.vertex.reflection(), desc.fragment.reflection()),
+            &ctx.shared.info.limits,
+        )?;
         let shared = ctx.shared.clone();
         for a in &derived.vertex_layout.attributes {
             // SAFETY: a plain query of the context's physical device.

@@ -32,6 +32,63 @@ fn fits(out: &ShaderType, input: &ShaderType) -> bool {
     }
 }
 
+/// Every interface location within the device's limits: vertex inputs
+/// below `maxVertexInputAttributes`, vertex outputs and fragment inputs
+/// below a quarter of `maxVertexOutputComponents` /
+/// `maxFragmentInputComponents`, fragment outputs below
+/// `maxColorAttachments` (a Location of 0xFFFFFFFF is valid SPIR-V, and
+/// no device's).
+pub(crate) fn check_locations(
+    pipeline: &str,
+    (vertex, fragment): (&Reflection, &Reflection),
+    limits: &vk::PhysicalDeviceLimits,
+) -> Result<(), Box<InterfaceError>> {
+    let checks = [
+        (
+            vertex,
+            &vertex.inputs,
+            "vertex input",
+            limits.max_vertex_input_attributes,
+            "maxVertexInputAttributes",
+        ),
+        (
+            vertex,
+            &vertex.outputs,
+            "vertex output",
+            limits.max_vertex_output_components / 4,
+            "maxVertexOutputComponents / 4",
+        ),
+        (
+            fragment,
+            &fragment.inputs,
+            "fragment input",
+            limits.max_fragment_input_components / 4,
+            "maxFragmentInputComponents / 4",
+        ),
+        (
+            fragment,
+            &fragment.outputs,
+            "fragment output",
+            limits.max_color_attachments,
+            "maxColorAttachments",
+        ),
+    ];
+    for (shader, vars, what, limit, name) in checks {
+        if let Some(v) = vars.iter().find(|v| v.location >= limit) {
+            return Err(Box::new(InterfaceError::LocationPastLimit {
+                pipeline: pipeline.to_string(),
+                shader: shader.module.clone(),
+                what,
+                variable: named(v),
+                location: v.location,
+                limit,
+                limit_name: name,
+            }));
+        }
+    }
+    Ok(())
+}
+
 /// Every fragment input must be written by the vertex shader at its
 /// location, with a type that fits. Unused vertex outputs are fine.
 pub(crate) fn check_stage_interface(
