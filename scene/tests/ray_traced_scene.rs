@@ -126,17 +126,18 @@ fn channels_within(a: [u8; 4], b: [u8; 4], tolerance: u8) -> bool {
     (0..3).all(|c| a[c].abs_diff(b[c]) <= tolerance)
 }
 
-#[test]
-fn a_traced_shadow_is_the_floor_without_the_sun_exactly_where_the_sun_is_hidden() {
-    let (scene, shadowed) = render(&scene_file("shadows", true, 0.2, "shadows = true"));
-    let (_, plain) = render(&scene_file("plain", true, 0.2, ""));
-    let (_, dark) = render(&scene_file("dark", false, 0.2, ""));
-    save_for_inspection("ray-traced-scene-shadows", &shadowed);
+/// Each floor pixel of `shadowed`: where the ray toward the sun meets the
+/// ball, exactly `dark` (the floor without the sun); where it clears it,
+/// exactly `plain` (without shadows); within 2/255, away from the edge.
+fn assert_shadowed(
+    scene: &lanterna_scene::Scene,
+    (shadowed, plain, dark): (&image::RgbaImage, &image::RgbaImage, &image::RgbaImage),
+) {
     let toward = Vec3::new(0.4, 1.0, 0.2).normalize();
     let (mut in_shadow, mut lit) = (0, 0);
     for y in 0..H {
         for x in 0..W {
-            let Some(p) = floor_point(&scene, x, y) else {
+            let Some(p) = floor_point(scene, x, y) else {
                 continue;
             };
             // The shadow's edge: the ray toward the sun passes near the
@@ -165,6 +166,40 @@ fn a_traced_shadow_is_the_floor_without_the_sun_exactly_where_the_sun_is_hidden(
         in_shadow > 150 && lit > 5000,
         "{in_shadow} shadowed, {lit} lit"
     );
+}
+
+#[test]
+fn a_traced_shadow_is_the_floor_without_the_sun_exactly_where_the_sun_is_hidden() {
+    let (scene, shadowed) = render(&scene_file("shadows", true, 0.2, "shadows = true"));
+    let (_, plain) = render(&scene_file("plain", true, 0.2, ""));
+    let (_, dark) = render(&scene_file("dark", false, 0.2, ""));
+    save_for_inspection("ray-traced-scene-shadows", &shadowed);
+    assert_shadowed(&scene, (&shadowed, &plain, &dark));
+}
+
+/// The same ball with a Phong material (a scene file's `diffuse`) casts
+/// the same shadow on the metallic–roughness floor: Phong shapes cast
+/// (they receive none: the forward pass reads no traced light).
+#[test]
+fn a_phong_ball_casts_its_shadow_on_a_traced_floor() {
+    let phong = |path: PathBuf| {
+        let text = std::fs::read_to_string(&path).unwrap().replace(
+            "[materials.ball]\nmodel = \"pbr\"\nbase_color = [0.9, 0.3, 0.2]\nroughness = 0.6",
+            "[materials.ball]\ndiffuse = [0.9, 0.3, 0.2]",
+        );
+        assert!(text.contains("diffuse"), "the ball is Phong");
+        let p = path.with_file_name(format!(
+            "phong-{}",
+            path.file_name().unwrap().to_string_lossy()
+        ));
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let (scene, shadowed) = render(&phong(scene_file("shadows", true, 0.2, "shadows = true")));
+    let (_, plain) = render(&phong(scene_file("plain", true, 0.2, "")));
+    let (_, dark) = render(&phong(scene_file("dark", false, 0.2, "")));
+    save_for_inspection("ray-traced-scene-phong-caster", &shadowed);
+    assert_shadowed(&scene, (&shadowed, &plain, &dark));
 }
 
 #[test]

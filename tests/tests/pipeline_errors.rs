@@ -172,7 +172,8 @@ fn stages_sharing_a_binding_are_merged_and_found_by_name() {
 /// location and the limit (issue 34: Location 0xFFFFFFFF was accepted).
 #[test]
 fn a_location_past_the_devices_limits() {
-    let far_input = "layout(location = 4000) in vec2 p;\nvoid main() { gl_Position = vec4(p, 0.0, 1.0); }";
+    let far_input =
+        "layout(location = 4000) in vec2 p;\nvoid main() { gl_Position = vec4(p, 0.0, 1.0); }";
     match pipeline_error(far_input, SOLID_FS, &[COLOR_FORMAT]) {
         InterfaceError::LocationPastLimit {
             what,

@@ -134,7 +134,8 @@ impl SceneRenderer {
             prepare::specialize(ctx, &forward, (&scene.lights, &ambient), &mut prepared)?;
         }
         let (maps, skybox) = prepare::environment_maps(ctx, scene, gltf.is_some())?;
-        let traced = traced::Traced::new(ctx, &scene.ray_tracing, gltf.as_ref())?;
+        let casters = traced::phong_casters(ctx, scene)?;
+        let traced = traced::Traced::new(ctx, &scene.ray_tracing, (gltf.as_ref(), &casters))?;
         let levels = if maps.is_some() { LEVELS } else { 0 };
         let uniform = SceneUniform::new(scene.view_proj, scene.eye, &scene.lights, &ambient)?
             .with_prefiltered(levels);

@@ -7,7 +7,9 @@
 //!
 //! What is traced: the opaque and masked glTF and PBR primitives, which
 //! both cast and receive (a masked primitive's cut-out parts cast too).
-//! Scene-file Phong meshes neither cast nor receive, and blended and
+//! Scene-file Phong shapes cast onto them but receive none (the forward
+//! Phong pass reads no traced light); Phong materials over glTF meshes
+//! neither cast nor receive, and blended and
 //! transmissive primitives receive none (the pixel's traced light is of the
 //! surface behind them). An animated model is traced in its first pose. A
 //! device without ray queries draws today's picture after one line on
@@ -23,6 +25,44 @@ use lanterna_passes::shadows::{RayTracedShadows, ShadowSettings, Shadowed};
 use lanterna_passes::temporal::Accumulation;
 
 use super::gltf_objects::GltfObjects;
+
+/// The scene file's Phong shapes as casters of ray-traced light: a bottom
+/// level a shape (opaque), placed at each of its instances. Empty unless
+/// the scene traces its light (and the device has ray queries).
+pub(super) fn phong_casters(
+    ctx: &Context,
+    scene: &crate::Scene,
+) -> Result<Vec<lanterna::AccelerationInstance>> {
+    if !scene.ray_tracing.is_on() || !ctx.features().contains(Feature::RayQuery) {
+        return Ok(Vec::new());
+    }
+    let mut levels: std::collections::BTreeMap<&str, Arc<AccelerationStructure>> =
+        std::collections::BTreeMap::new();
+    let mut out = Vec::new();
+    for (mesh, material, instance) in &scene.instances {
+        let phong = material
+            .as_ref()
+            .is_some_and(|m| scene.materials.contains_key(m));
+        let Some(crate::SceneMesh::Shape(shape)) = scene.meshes.get(mesh).filter(|_| phong) else {
+            continue;
+        };
+        let blas = match levels.get(mesh.as_str()) {
+            Some(b) => b.clone(),
+            None => {
+                let (v, i) = super::gltf_objects::shape_geometry(*shape);
+                let positions: Vec<[f32; 3]> = v.iter().map(|v| v.position.to_array()).collect();
+                let b = AccelerationStructure::bottom_level(ctx, mesh, &positions, &i, true)?;
+                levels.insert(mesh.as_str(), b.clone());
+                b
+            }
+        };
+        out.push(lanterna::AccelerationInstance::new(
+            &blas,
+            instance.matrix(),
+        ));
+    }
+    Ok(out)
+}
 
 /// The ray-traced light a scene is drawn with: none by default; a scene
 /// file's `shadows` and `ambient_occlusion`, `gltf-viewer`'s `--shadows`
@@ -63,7 +103,7 @@ impl Traced {
     pub(super) fn new(
         ctx: &Context,
         settings: &RayTracedLighting,
-        gltf: Option<&GltfObjects>,
+        (gltf, phong_casters): (Option<&GltfObjects>, &[lanterna::AccelerationInstance]),
     ) -> Result<Option<Self>> {
         if !settings.is_on() {
             return Ok(None);
@@ -76,11 +116,15 @@ impl Traced {
             );
             return Ok(None);
         }
-        let instances = gltf.map(GltfObjects::acceleration_instances);
-        let Some(instances) = instances.filter(|i| !i.is_empty()) else {
+        let mut instances = gltf
+            .map(GltfObjects::acceleration_instances)
+            .unwrap_or_default();
+        let receivers = !instances.is_empty();
+        instances.extend_from_slice(phong_casters);
+        let Some(instances) = Some(instances).filter(|i| receivers && !i.is_empty()) else {
             eprintln!(
-                "lanterna: warning: nothing in the scene casts ray-traced light (only glTF and \
-                 model = \"pbr\" triangles do): drawn without it"
+                "lanterna: warning: nothing in the scene receives ray-traced light (only glTF \
+                 and model = \"pbr\" surfaces do): drawn without it"
             );
             return Ok(None);
         };
