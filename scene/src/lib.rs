@@ -75,6 +75,7 @@ use lanterna_passes::lighting::{Ambient, Instance, Light, Material};
 
 pub use budget::SceneBudget;
 pub use check::{load, load_sized, parse};
+pub use check_objects::POSITION_LIMIT;
 pub use gpu_model::{GpuModel, GpuModelOptions, ModelFrame};
 pub use packed_model::PackedModel;
 pub use render::{

@@ -117,6 +117,7 @@ impl Model {
 
 pub use budget::{INSTANCE_LIMIT, TRIANGLE_LIMIT, VERTEX_LIMIT};
 pub use image_limits::{IMAGE_BYTES_LIMIT, MAX_IMAGE_SIDE};
+pub use primitive::{MAX_VERTEX_COLOR, MAX_VERTEX_COORDINATE};
 
 /// Loads `path` (`.gltf` with its buffers, or `.glb`), its default scene.
 pub fn load(path: &Path) -> Result<Model, GltfError> {
