@@ -6,18 +6,22 @@
 //!
 //! ```no_run
 //! use lanterna_app::{SampleArgs, finish_sample};
-//! use clap::Parser;
+//! use lanterna_app::clap::Parser; // the argument parser, re-exported
 //!
 //! let args = SampleArgs::parse();
 //! // With --window, a context that can present to the display.
 //! let ctx = lanterna_app::start(&args).unwrap();
 //! // ... render into `image` ...
-//! # let image = image::RgbaImage::new(1, 1);
+//! # let image = lanterna::image::RgbaImage::new(1, 1);
 //! // Writes the PNG, or shows the image in a window; checks validation.
 //! finish_sample(&ctx, &image, None, &args, "my-sample").unwrap();
 //! ```
 
 #![warn(missing_docs)]
+
+/// clap, whose `Parser` the programs' argument types derive: re-exported so
+/// that a program needs no clap dependency of its own to parse them.
+pub use clap;
 
 mod error;
 mod model_limits;

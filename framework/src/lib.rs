@@ -16,7 +16,12 @@
 //!
 //! # fn main() -> lanterna::Result<()> {
 //! let ctx = Context::new()?; // validation follows LANTERNA_VALIDATION
-//! let vs = ShaderModule::new(&ctx, "fullscreen.vert", lanterna_shaders::FULLSCREEN_VERT)?;
+//! let vs = ShaderModule::from_glsl(&ctx, "#version 450
+//!     layout(location = 0) out vec2 uv;
+//!     void main() {
+//!         uv = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2);
+//!         gl_Position = vec4(uv * 2.0 - 1.0, 0.0, 1.0);
+//!     }", Stage::Vertex, "fullscreen.vert")?;
 //! let glsl = "#version 450
 //!     layout(location = 0) in vec2 uv;
 //!     layout(location = 0) out vec4 color;
@@ -38,6 +43,13 @@
 //! # Ok(())
 //! # }
 //! ```
+//!
+//! Features, both on by default: `glsl` (GLSL and WGSL compiled in the
+//! program by naga: [`ShaderModule::from_glsl`] and its kin, [`reload`],
+//! [`glsl`]; the example above needs it) and `window` ([`present`],
+//! [`ContextDesc::presenting_to`]). With `default-features = false` a
+//! program is headless and takes SPIR-V ([`ShaderModule::new`],
+//! [`ShaderModule::from_spv`]).
 //!
 //! The layers, lowest first (`layers.rs` holds the code to them): the device
 //! ([`context`], [`memory`]), shaders and pipelines ([`reflect`],
