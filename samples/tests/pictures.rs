@@ -101,15 +101,18 @@ fn the_showcase_sets_the_ambient_models_side_by_side_the_pbr_grid_and_ray_traced
         let p = top(panel);
         assert!(p[2] > 120 && p[2] > p[0], "panel {panel}: {p:?}");
     }
-    // Bottom row: the grid's spheres in their gold base colour.
-    let gold = (96..288)
-        .flat_map(|x| (72..144).map(move |y| (x, y)))
-        .filter(|&(x, y)| {
-            let p = image.get_pixel(x, y).0;
-            p[0] > 90 && p[1] > 50 && p[2] < p[1] && p[1] < p[0]
-        })
-        .count();
-    assert!(gold > 300, "{gold} gold pixels");
+    // Middle row: the grid's spheres in their gold base colour, in every
+    // panel (one an ambient model: no cell is left empty).
+    for panel in 0..4u32 {
+        let gold = (panel * 96..panel * 96 + 96)
+            .flat_map(|x| (72..144).map(move |y| (x, y)))
+            .filter(|&(x, y)| {
+                let p = image.get_pixel(x, y).0;
+                p[0] > 90 && p[1] > 50 && p[2] < p[1] && p[1] < p[0]
+            })
+            .count();
+        assert!(gold > 100, "panel {panel}: {gold} gold pixels");
+    }
     // Third row: ray-traced shadows and occlusion only take light away,
     // and take some (the floor under and beside the balls).
     let luma = |x: u32, y: u32| {

@@ -3,9 +3,9 @@
 //! (a floor and three spheres with a directional light, Phong specular and
 //! a little emission) under the constant, hemispheric, order-2 spherical
 //! harmonics and irradiance-cubemap ambient models (the last two from the
-//! same sunny sky, shown behind the scene); the bottom row, a 5 × 5 grid of
+//! same sunny sky, shown behind the scene); the middle row, a 5 × 5 grid of
 //! `model = "pbr"` spheres — metallic 0 → 1 downwards, roughness 0 → 1
-//! across — in that sky, and the same grid under the hemispheric ambient;
+//! across — under the same four ambient models, column by column;
 //! the third row, metallic–roughness balls and a ring on a floor without
 //! ray tracing, with ray-traced shadows, with ray-traced ambient occlusion,
 //! and with both (on a device without ray queries, all four alike).
@@ -250,21 +250,22 @@ fn main() -> std::process::ExitCode {
                 &spheres_scene(w, h, &ambient),
             )?);
         }
-        println!("bottom row: PBR grid in the sky (cubemap), PBR grid under hemispheric ambient");
-        let [_, hemi, _, cube] = ambients();
-        panels.push(render("pbr-sky.toml", &grid_scene(w, h, &cube.1))?);
-        panels.push(render("pbr-hemispheric.toml", &grid_scene(w, h, &hemi.1))?);
+        for (name, ambient) in ambients() {
+            println!("middle row: the PBR grid under {name}");
+            panels.push(render(
+                &format!("pbr-{name}.toml"),
+                &grid_scene(w, h, &ambient),
+            )?);
+        }
         for (name, traced) in TRACED {
             println!("third row: {name}");
             panels.push(render("traced.toml", &traced_scene(w, h, traced))?);
         }
         let mut out = image::RgbaImage::from_pixel(4 * w, 3 * h, image::Rgba([16, 16, 16, 255]));
         for (k, p) in panels.iter().enumerate() {
-            let (x, y) = match k {
-                0..4 => (k as u32 * w, 0),
-                4 | 5 => ((k - 3) as u32 * w, h),
-                _ => ((k - 6) as u32 * w, 2 * h),
-            };
+            // Four panels a row: the ambient models, their grids, the
+            // ray-traced light.
+            let (x, y) = ((k % 4) as u32 * w, (k / 4) as u32 * h);
             image::imageops::replace(&mut out, p, x as i64, y as i64);
         }
         lanterna_app::finish(&ctx, &out, &args.out).map_err(|e| e.to_string())
