@@ -23,8 +23,24 @@ pub const FACE: u32 = 256;
 pub const SKY_FACE: u32 = 512;
 /// The sky cubemap's mip levels (512 down to 1).
 pub const SKY_LEVELS: u32 = 10;
-/// GGX samples per texel of the levels above 0.
+/// GGX samples per texel of the levels above 0 ([`samples_at`]).
 pub const SAMPLES: u32 = 128;
+
+/// The GGX samples per texel of `level`: [`SAMPLES`], and for the two
+/// roughest levels (roughness 0.8 and 1, whose lobes reach across a
+/// horizon) four and eight times as many: with 128 they came out blotched
+/// over a hard horizon (5 % off the integral; 2.3 % now, issue 34). Those
+/// levels have 1/256 and 1/1024 of the first level's texels, so the cost is
+/// a few percent. The finer levels keep 128: more samples there read
+/// sharper mips (filtered importance sampling), and a small bright sun
+/// speckles.
+pub fn samples_at(level: u32) -> u32 {
+    match LEVELS.saturating_sub(level) {
+        1 => SAMPLES * 8,
+        2 => SAMPLES * 4,
+        _ => SAMPLES,
+    }
+}
 
 /// The roughness level `level` holds.
 pub fn level_roughness(level: u32) -> f32 {
@@ -105,7 +121,7 @@ impl Prefilter {
             let size = (face >> level).max(1);
             let mut push = Vec::new();
             push.extend(size.to_le_bytes());
-            push.extend(SAMPLES.to_le_bytes());
+            push.extend(samples_at(level).to_le_bytes());
             push.extend(level_roughness(level).to_le_bytes());
             push.extend(sky_face.to_le_bytes());
             push.extend(sky_levels.to_le_bytes());

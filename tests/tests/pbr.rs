@@ -264,6 +264,57 @@ fn the_prefiltered_environment_matches_a_cpu_integration_level_by_level() {
     assert!(worst < 0.01, "worst {worst}");
 }
 
+/// The roughest levels over a hard horizon (issue 34: the showcase's
+/// roughest metals were mottled): a sky over a darker ground, at every
+/// texel of the two roughest levels against the CPU's 4,096-sample
+/// integral.
+#[test]
+fn the_roughest_levels_match_the_integral_over_a_hard_horizon() {
+    let (sky, ground) = (Vec3::new(0.4, 0.6, 1.0), Vec3::new(0.15, 0.1, 0.05));
+    let hard = move |w: Vec3| if w.y > 0.0 { sky } else { ground };
+    let env = Environment::from_fn(512, 256, hard);
+    let rough_levels = [LEVELS - 2, LEVELS - 1];
+    let levels: Vec<Vec<Vec<u8>>> = sync(|ctx| {
+        let maps = Prefilter::new(ctx)?.maps(ctx, &env)?;
+        rough_levels
+            .iter()
+            .map(|&level| {
+                (0..6)
+                    .map(|face| {
+                        ctx.read_image_level_bytes(
+                            &maps.prefiltered,
+                            ResourceState::SHADER_READ,
+                            face,
+                            level,
+                        )
+                    })
+                    .collect()
+            })
+            .collect()
+    });
+    let mut worst = 0.0f32;
+    for (faces, &level) in levels.iter().zip(&rough_levels) {
+        let size = (FACE >> level).max(1);
+        let rough = level_roughness(level);
+        for (face, bytes) in faces.iter().enumerate() {
+            for j in 0..size {
+                for i in 0..size {
+                    let k = ((j * size + i) * 16) as usize;
+                    let got = Vec3::from_slice(&bytemuck_f32(&bytes[k..k + 12]));
+                    let s = (i as f32 + 0.5) / size as f32 * 2.0 - 1.0;
+                    let t = (j as f32 + 0.5) / size as f32 * 2.0 - 1.0;
+                    let n = cube_direction(face as u32, s, t);
+                    let want = prefiltered(hard, n, rough, 4096);
+                    worst =
+                        worst.max(((got - want).abs() / want.max(Vec3::splat(0.05))).max_element());
+                }
+            }
+        }
+    }
+    eprintln!("roughest levels over a hard horizon: worst relative difference {worst:.4}");
+    assert!(worst < 0.025, "worst relative difference {worst}");
+}
+
 fn bytemuck_f32(b: &[u8]) -> Vec<f32> {
     b.chunks_exact(4)
         .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
