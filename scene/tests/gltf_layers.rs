@@ -510,3 +510,57 @@ fn a_sheen_lays_the_charlie_lobe_over_a_sphere_and_takes_its_energy() {
     let bare = PbrSurface { sheen: None, ..m };
     assert!(worst(&image, &bare, &lights, &ambient) > 20);
 }
+
+/// Layers together, not only each alone (issue 34): a sheen and a
+/// clearcoat on one material, every pixel against the CPU twin's layering
+/// of both; dropping either layer on the CPU is far off.
+#[test]
+fn a_sheen_under_a_clearcoat_matches_the_cpu_layering_of_both() {
+    let model = load(&write(
+        "sheen-clearcoat.gltf",
+        &sphere_doc(json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.3, 0.1, 0.1, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.7},
+            "extensions": {
+                "KHR_materials_sheen": {"sheenColorFactor": [0.4, 0.8, 0.6], "sheenRoughnessFactor": 0.4},
+                "KHR_materials_clearcoat": {"clearcoatFactor": 0.8, "clearcoatRoughnessFactor": 0.25}
+            }
+        })),
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let lights = vec![Light::Directional {
+        toward: Vec3::new(0.5, 0.4, 0.75).normalize(),
+        color: Vec3::splat(0.9),
+    }];
+    let ambient = Ambient::Constant(Vec3::splat(0.2));
+    let mut v = view();
+    v.lights = lights.clone();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection("gltf-sheen-clearcoat", &image);
+    let mut m = PbrSurface::new(Vec3::new(0.3, 0.1, 0.1), 0.0, 0.7);
+    m.sheen = Some((Vec3::new(0.4, 0.8, 0.6), 0.4));
+    m.clearcoat = Some(Clearcoat {
+        factor: 0.8,
+        roughness: 0.25,
+        f0: 0.04,
+    });
+    let off = worst(&image, &m, &lights, &ambient);
+    assert!(off <= 3, "sheen under clearcoat: {off} levels from the CPU");
+    for (name, partial) in [
+        ("without the sheen", PbrSurface { sheen: None, ..m }),
+        (
+            "without the clearcoat",
+            PbrSurface {
+                clearcoat: None,
+                ..m
+            },
+        ),
+    ] {
+        let off = worst(&image, &partial, &lights, &ambient);
+        assert!(
+            off > 10,
+            "{name}: only {off} levels off, the test does not see that layer"
+        );
+    }
+}
