@@ -60,6 +60,7 @@ pub mod many_draws;
 pub mod mip_chain;
 pub mod occlusion;
 pub mod prefilter;
+mod radiance_clamp;
 mod ray_query;
 pub mod shadows;
 pub mod shapes;

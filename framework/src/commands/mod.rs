@@ -424,6 +424,8 @@ impl<'a> Recorder<'a> {
 }
 
 pub(crate) mod acceleration_build;
+mod acceleration_compact;
+mod acceleration_geometry;
 mod acceleration_record;
 mod acceleration_update;
 pub use acceleration_build::{AccelerationInstance, MAX_ACCELERATION_PRIMITIVES};
