@@ -58,11 +58,14 @@ fn declared_draws_naming_a_buffer_allocate_nothing_per_draw() {
     let small = allocations_of_a_frame(1_000, Feed::Named);
     let large = allocations_of_a_frame(10_000, Feed::Named);
     eprintln!("allocations a frame: {small} at 1,000 draws, {large} at 10,000");
-    // 9,000 more draws: no more allocations than the growth of the frame's
-    // lists (a handful of doublings), nowhere near one a draw.
+    // 9,000 more draws: the same allocations. The frame's lists (the
+    // declared draws', the compiled commands', the push bytes') are kept
+    // from one frame to the next, so none grows in a steady state (58 and
+    // 58 when this was written; 67 and 71 before the declared draws' lists
+    // were kept).
     assert!(
-        large <= small + 16,
-        "{large} allocations at 10,000 draws against {small} at 1,000: something allocates a draw"
+        large <= small + 2,
+        "{large} allocations at 10,000 draws against {small} at 1,000: something allocates a draw, or a list grows each frame"
     );
     assert!(large < 200, "{large} allocations a frame");
 }

@@ -260,6 +260,75 @@ fn a_static_scene_allocates_no_descriptor_set_after_its_first_frame() {
     assert!(images_equal);
 }
 
+/// Draws binding what the draw before them bound take its sets without
+/// resolving them again; a draw binding something else must not.
+#[test]
+fn a_draw_binding_what_the_draw_before_bound_shares_its_set_and_no_other_does() {
+    let (runs, alternating, colours, sets) = sync(|ctx| {
+        let vs = ShaderModule::new(ctx, "many_draws.vert", lanterna_shaders::MANY_DRAWS_VERT)?;
+        let fs = ShaderModule::from_glsl(ctx, TEXTURED_FRAG, Stage::Fragment, "textured.frag")?;
+        let (mesh, camera) = (cube_mesh(ctx)?, camera(ctx)?);
+        let sampler = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
+        let textures: Vec<Image> = [[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255]]
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                ctx.upload_rgba8(
+                    &format!("texture {k}"),
+                    &image::RgbaImage::from_pixel(2, 2, image::Rgba(*c)),
+                )
+            })
+            .collect::<lanterna::Result<_>>()?;
+        let mut runner = GraphRunner::new(ctx)?;
+        // Cube k shows texture k / 3, declared in `order`.
+        let mut frame = |order: &[usize]| -> lanterna::Result<image::RgbaImage> {
+            let mut g = RenderGraph::new();
+            let color = g.image("color", ImageInfo::new_2d(COLOR_FORMAT, 64, 64));
+            let depth = g.image("depth", ImageInfo::new_2d(DEPTH_FORMAT, 64, 64));
+            let mut pass = g
+                .add_pass("textured")
+                .write_color(color, LoadOp::Clear([0.0, 0.0, 0.0, 1.0]))
+                .depth(depth, DepthLoad::Clear(1.0))
+                .bind("smp", &sampler);
+            for &k in order {
+                let o = many_draws::object(k, 9, 0);
+                pass = pass.draw(
+                    Draw::new(&vs, &fs, &mesh)
+                        .push_constants(bytemuck::bytes_of(&o))
+                        .buffer("camera", &camera)
+                        .external_image("albedo", &textures[k / 3]),
+                );
+            }
+            let _ = pass;
+            g.output(color, Output::Readback);
+            runner.run(g)?.rgba8(color)
+        };
+        // Runs of three draws binding one texture (the second and third of
+        // each take the first's sets), then no two neighbours alike (every
+        // draw resolves its own).
+        let runs = frame(&[0, 1, 2, 3, 4, 5, 6, 7, 8])?;
+        let alternating = frame(&[0, 3, 6, 1, 4, 7, 2, 5, 8])?;
+        let mut colours = [0usize; 3];
+        for p in runs.pixels() {
+            for (c, n) in colours.iter_mut().enumerate() {
+                if p[c] > 200 && p.0.iter().take(3).filter(|&&v| v > 50).count() == 1 {
+                    *n += 1;
+                }
+            }
+        }
+        Ok((runs, alternating, colours, runner.descriptor_stats()))
+    });
+    // Each texture covers its three cubes: none took a neighbour's set.
+    let (lo, hi) = (colours.iter().min().unwrap(), colours.iter().max().unwrap());
+    assert!(*lo > 30, "red, green and blue pixels: {colours:?}");
+    assert!(hi - lo <= hi / 4, "three cubes a colour: {colours:?}");
+    // The cubes do not overlap, so the declaration order changes no pixel.
+    assert!(runs == alternating, "runs and alternating orders differ");
+    // The camera and the sampler with each texture: three sets, reused by
+    // the second frame.
+    assert!(sets.allocated <= 4, "{sets:?}");
+}
+
 #[test]
 fn ten_thousand_draws_with_256_byte_uniforms_use_one_arena_a_frame_slot() {
     let (arena, image_uniform, image_push, counts) = sync(|ctx| {

@@ -97,6 +97,24 @@ pub enum Bound<'a> {
     Acceleration(&'a AccelerationStructure),
 }
 
+impl Bound<'_> {
+    /// Whether both name one resource (the same object, not an equal one).
+    #[inline]
+    pub(crate) fn same_resource(&self, other: &Bound<'_>) -> bool {
+        use std::ptr::eq;
+        match (self, other) {
+            (Bound::GraphImage(a), Bound::GraphImage(b)) => a == b,
+            (Bound::GraphImageLevel(a, l), Bound::GraphImageLevel(b, m)) => a == b && l == m,
+            (Bound::GraphBuffer(a), Bound::GraphBuffer(b)) => a == b,
+            (Bound::Image(a), Bound::Image(b)) => eq(*a, *b),
+            (Bound::Buffer(a), Bound::Buffer(b)) => eq(*a, *b),
+            (Bound::Sampler(a), Bound::Sampler(b)) => eq(*a, *b),
+            (Bound::Acceleration(a), Bound::Acceleration(b)) => eq(*a, *b),
+            _ => false,
+        }
+    }
+}
+
 impl<'a> From<&'a Buffer> for Bound<'a> {
     fn from(b: &'a Buffer) -> Self {
         Bound::Buffer(b)

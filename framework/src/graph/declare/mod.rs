@@ -11,6 +11,7 @@ pub(crate) mod builder;
 pub(crate) mod desc;
 pub(crate) mod dispatch;
 pub(crate) mod draw;
+pub(crate) mod draw_storage;
 pub(crate) mod pass_builder;
 pub(crate) mod pass_context;
 

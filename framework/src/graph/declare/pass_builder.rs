@@ -356,7 +356,11 @@ impl<'a> PassBuilder<'_, 'a> {
                 _ => self,
             };
         }
-        self.graph.draws[self.index].push(draw);
+        let list = &mut self.graph.draws[self.index];
+        if list.capacity() == 0 {
+            *list = crate::graph::declare::draw_storage::take();
+        }
+        list.push(draw);
         self
     }
 

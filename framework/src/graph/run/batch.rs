@@ -166,7 +166,13 @@ pub(crate) fn sort_reorderable_runs(cmds: &mut [DrawCmd]) {
         while j < cmds.len() && cmds[j].reorderable {
             j += 1;
         }
-        cmds[i..j].sort_by_key(DrawCmd::key);
+        // A run already in order (one pipeline, one mesh: the common
+        // case) is left as it is: checking costs a comparison a draw,
+        // where the stable sort would allocate and move every draw.
+        let run = &mut cmds[i..j];
+        if !run.is_sorted_by_key(DrawCmd::key) {
+            run.sort_by_key(DrawCmd::key);
+        }
         i = j;
     }
 }

@@ -209,6 +209,23 @@ fn check_set_count(layout: &crate::pipeline::ResourceLayout, pass: &PassDesc) ->
     Ok(())
 }
 
+/// Whether `draw` fills its sets as `before` did: neither has uniform
+/// data or a row, and both bind the same names to the same resources, in
+/// order.
+#[inline]
+fn same_sets_source(before: &Draw<'_>, draw: &Draw<'_>) -> bool {
+    before.uniform.is_none()
+        && draw.uniform.is_none()
+        && before.row.is_none()
+        && draw.row.is_none()
+        && before.bindings.len() == draw.bindings.len()
+        && before
+            .bindings
+            .iter()
+            .zip(draw.bindings.iter())
+            .all(|((a, x), (b, y))| x.same_resource(y) && a == b)
+}
+
 /// The draw's mesh as vertex buffers (at most [`MAX_DRAW_VERTEX_BUFFERS`]),
 /// index buffer and count.
 type VertexInput = (
@@ -276,15 +293,30 @@ impl<'p> Compiler<'_, 'p> {
             let layout = pipeline.resources();
             let rank = scratch.rank_of(pipeline.raw());
             check_set_count(layout, pass)?;
-            let (own_sets, arena_at) = self.own_sets(layout, pass, draw)?;
-            let (own_sets, row_set, row_at) = self.row_of(layout, pass, draw, own_sets)?;
-            let (sets, offsets) = self.draw_sets(
-                pipeline,
-                pass,
-                (draw, bindings, pass_sets),
-                (own_sets, arena_at, row_set),
-                &mut scratch,
-            )?;
+            // A draw binding what the draw before it bound, through the
+            // same pipeline, with no uniform data or row of its own, takes
+            // that draw's sets as they are (the common case: every draw
+            // naming the camera).
+            let before = self.list.cmds.last().filter(|c| {
+                i > 0
+                    && self.list.cmds.len() > start
+                    && c.pipeline == pipeline.raw()
+                    && same_sets_source(&draws[i - 1], draw)
+            });
+            let (sets, offsets, row_at) = if let Some(c) = before {
+                (c.sets, c.offsets, None)
+            } else {
+                let (own_sets, arena_at) = self.own_sets(layout, pass, draw)?;
+                let (own_sets, row_set, row_at) = self.row_of(layout, pass, draw, own_sets)?;
+                let (sets, offsets) = self.draw_sets(
+                    pipeline,
+                    pass,
+                    (draw, bindings, pass_sets),
+                    (own_sets, arena_at, row_set),
+                    &mut scratch,
+                )?;
+                (sets, offsets, row_at)
+            };
             let (push, push_stages) = self.push_constants(layout, pass, draw)?;
             let (vertex, index, mut count) = vertex_input(draw, pass)?;
             let (mut first_index, mut vertex_offset) = (0, 0);

@@ -262,7 +262,7 @@ impl GraphRunner {
         let recorded = recording.record(&cmds, &mut state);
         (self.counts, self.recording_time) = (state.counts, prepared.compiled_at.elapsed());
         self.counts += prepared.counts;
-        drop(draws);
+        crate::graph::declare::draw_storage::give_back(draws);
         self.draw_list = list;
         // Whatever happens below, the slot frees these after its next wait
         // (or when the runner is dropped).
