@@ -4,7 +4,10 @@
 //! level a roughness step, GGX importance sampled, each sample read from
 //! the sky's mip level that matches its solid angle (filtered importance
 //! sampling) — by compute passes on the graph, one dispatch a level
-//! ([`Prefilter::declare`]).
+//! ([`Prefilter::declare`]); and the same levels filtered with
+//! KHR_materials_sheen's Charlie distribution, the light a sheen reflects
+//! ([`Prefilter::declare_sheen`]), as the Khronos glTF Sample Renderer
+//! filters it.
 
 use lanterna::graph::{Dispatch, GraphRunner, ImageHandle, Output, RenderGraph};
 use lanterna::{
@@ -25,6 +28,18 @@ pub const SKY_FACE: u32 = 512;
 pub const SKY_LEVELS: u32 = 10;
 /// GGX samples per texel of the levels above 0 ([`samples_at`]).
 pub const SAMPLES: u32 = 128;
+
+/// Charlie samples per texel of the sheen environment's levels. The
+/// Khronos renderer takes 64; over a sky with a small bright sun those
+/// come out blotched (a few samples of the wide lobe fall on the sun), and
+/// 512 are smooth.
+pub const SHEEN_SAMPLES: u32 = 512;
+/// The sheen environment's level-0 face size: half the prefiltered
+/// environment's. Its lobes are wide (each sample reads a coarse level of
+/// the sky) and its level 0 is black, so the finer texels would hold
+/// nothing more; its levels match the prefiltered environment's
+/// roughness for roughness.
+pub const SHEEN_FACE: u32 = FACE / 2;
 
 /// The GGX samples per texel of `level`: [`SAMPLES`], and for the two
 /// roughest levels (roughness 0.8 and 1, whose lobes reach across a
@@ -55,6 +70,11 @@ pub struct EnvironmentMaps {
     pub sky: Image,
     /// `S(r, ρ)`: [`LEVELS`] levels from [`FACE`].
     pub prefiltered: Image,
+    /// The sky filtered with the Charlie distribution: the image-based
+    /// light of a sheen of roughness `k / (LEVELS − 1)` at level `k`, as
+    /// [`prefiltered`](Self::prefiltered) is of GGX: [`LEVELS`] levels from
+    /// [`SHEEN_FACE`].
+    pub sheen: Image,
 }
 
 /// The resampling and prefiltering pipelines.
@@ -99,7 +119,6 @@ impl Prefilter {
         sky: ImageHandle,
         prefiltered: ImageHandle,
     ) -> ImageHandle {
-        let (face, _) = graph.image_extent(prefiltered);
         let (env_width, _) = graph.image_extent(environment);
         let (sky_face, _) = graph.image_extent(sky);
         let sky_levels = graph_levels(graph, sky);
@@ -117,26 +136,64 @@ impl Prefilter {
                 lod,
             );
         }
+        self.declare_levels(graph, sky, prefiltered, Distribution::Ggx);
+        prefiltered
+    }
+
+    /// Declares the filtering of `sky` (the cube [`Prefilter::declare`]
+    /// resampled) into every level of `sheen` (a storage cube of
+    /// [`LEVELS`] levels) with the Charlie distribution, one compute pass
+    /// a level. Returns `sheen`.
+    pub fn declare_sheen<'a>(
+        &'a self,
+        graph: &mut RenderGraph<'a>,
+        sky: ImageHandle,
+        sheen: ImageHandle,
+    ) -> ImageHandle {
+        self.declare_levels(graph, sky, sheen, Distribution::Charlie);
+        sheen
+    }
+
+    /// One compute pass a level of `target`, filtering `sky` with
+    /// `distribution`.
+    fn declare_levels<'a>(
+        &'a self,
+        graph: &mut RenderGraph<'a>,
+        sky: ImageHandle,
+        target: ImageHandle,
+        distribution: Distribution,
+    ) {
+        let (face, _) = graph.image_extent(target);
+        let (sky_face, _) = graph.image_extent(sky);
+        let sky_levels = graph_levels(graph, sky);
+        let (what, code) = match distribution {
+            Distribution::Ggx => ("prefilter", 0u32),
+            Distribution::Charlie => ("sheen filter", 1),
+        };
         for level in 0..LEVELS {
             let size = (face >> level).max(1);
+            let samples = match distribution {
+                Distribution::Ggx => samples_at(level),
+                Distribution::Charlie => SHEEN_SAMPLES,
+            };
             let mut push = Vec::new();
             push.extend(size.to_le_bytes());
-            push.extend(samples_at(level).to_le_bytes());
+            push.extend(samples.to_le_bytes());
             push.extend(level_roughness(level).to_le_bytes());
             push.extend(sky_face.to_le_bytes());
             push.extend(sky_levels.to_le_bytes());
+            push.extend(code.to_le_bytes());
             graph
-                .add_compute_pass(&format!("prefilter level {level}"))
+                .add_compute_pass(&format!("{what} level {level}"))
                 .dispatch(
                     Dispatch::new(&self.filter)
                         .texture("environment", sky)
                         .sampler("linear", &self.linear)
-                        .storage_image_level("prefiltered", prefiltered, level)
+                        .storage_image_level("prefiltered", target, level)
                         .push_constants(&push)
                         .groups_for_3d(size, size, 6),
                 );
         }
-        prefiltered
     }
 
     /// Uploads `env` and runs [`Prefilter::declare`] as a graph (waited
@@ -160,20 +217,39 @@ impl Prefilter {
         let mut desc = ImageDesc::new_cube("prefiltered environment", fmt, FACE, usage);
         desc.mip_levels = LEVELS;
         let prefiltered = Image::new(ctx, &desc)?;
+        let mut desc = ImageDesc::new_cube("sheen environment", fmt, SHEEN_FACE, usage);
+        desc.mip_levels = LEVELS;
+        let sheen = Image::new(ctx, &desc)?;
         {
             let mut runner = GraphRunner::new(ctx)?;
             let mut g = RenderGraph::new();
             let environment = g.import_image("environment", &image, ResourceState::SHADER_READ);
             let s = g.import_image("sky", &sky, ResourceState::UNDEFINED);
             let p = g.import_image("prefiltered", &prefiltered, ResourceState::UNDEFINED);
+            let c = g.import_image("sheen", &sheen, ResourceState::UNDEFINED);
             self.declare(&mut g, environment, s, p);
+            self.declare_sheen(&mut g, s, c);
             g.output(s, Output::Export(Some(ResourceState::SHADER_READ)));
             g.output(p, Output::Export(Some(ResourceState::SHADER_READ)));
+            g.output(c, Output::Export(Some(ResourceState::SHADER_READ)));
             runner.run(g)?;
             runner.wait_idle()?;
         }
-        Ok(EnvironmentMaps { sky, prefiltered })
+        Ok(EnvironmentMaps {
+            sky,
+            prefiltered,
+            sheen,
+        })
     }
+}
+
+/// The microfacet distribution a filter samples its half vectors from.
+#[derive(Debug, Clone, Copy)]
+enum Distribution {
+    /// The metallic–roughness BRDF's (GGX).
+    Ggx,
+    /// KHR_materials_sheen's (Charlie).
+    Charlie,
 }
 
 /// The mip levels of a declared image.

@@ -159,9 +159,13 @@ layout(set = 0, binding = 4) uniform texture2D splitSum;
 // The scene drawn before the transmissive surfaces, mipmapped, the size of
 // the target (KHR_materials_transmission).
 layout(set = 0, binding = 16) uniform texture2D transmitted;
-// KHR_materials_sheen's lobe albedo E(n.v, roughness) in r, texel centres
-// at (i, j) / (size - 1).
+// KHR_materials_sheen's lobe albedo E(n.v, roughness) in r, and in g the
+// Khronos renderer's table for the light of the Charlie-filtered
+// environment; texel centres at (i, j) / (size - 1).
 layout(set = 0, binding = 17) uniform texture2D sheenAlbedo;
+// The environment filtered with the Charlie distribution, the levels as
+// the prefiltered environment's (black when there is none).
+layout(set = 0, binding = 18) uniform textureCube sheenEnvironment;
 #endif
 
 #ifdef LANTERNA_TRACED
@@ -441,12 +445,15 @@ void main() {
     }
     if (max(sheenColor.r, max(sheenColor.g, sheenColor.b)) > 0.0) {
         // KHR_materials_sheen over the rest (its image-based light from the
-        // prefiltered environment at the sheen's roughness).
+        // Charlie-filtered environment at the sheen's roughness, as the
+        // Khronos renderer reads it).
         float r = sheenRoughness;
         direct += directSheen(worldPos, n, w, base.rgb, m, alpha, f0d, sw, sheenColor, r);
-        float e = sheenAlbedoAt(clamp(dot(n, w), 0.0, 1.0), r);
+        float nw = clamp(dot(n, w), 0.0, 1.0);
+        float e = sheenAlbedoAt(nw, r);
         float cMax = max(sheenColor.r, max(sheenColor.g, sheenColor.b));
-        ambient = ambient * (1.0 - cMax * e) + occlusion * prefilteredAt(n, w, r) * sheenColor * e;
+        ambient = ambient * (1.0 - cMax * e)
+            + occlusion * sheenLightAt(n, w, r) * sheenColor * sheenIblAt(nw, r);
     }
     if (coatFactor > 0.0) {
         // KHR_materials_clearcoat: a white GGX lobe mixed over the rest by

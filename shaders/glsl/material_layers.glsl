@@ -121,6 +121,27 @@ float sheenAlbedoAt(float nv, float r) {
     return texture(sampler2D(sheenAlbedo, linear), uv).r;
 }
 
+// The Khronos renderer's table for sheen's image-based light at n.v and
+// sheen roughness r (the g of the albedo table).
+float sheenIblAt(float nv, float r) {
+    vec2 size = vec2(textureSize(sheenAlbedo, 0));
+    vec2 uv = (vec2(clamp(nv, 0.0, 1.0), clamp(r, 0.0, 1.0)) * (size - 1.0) + 0.5) / size;
+    return texture(sampler2D(sheenAlbedo, linear), uv).g;
+}
+
+// The light a sheen of roughness r reflects toward w: the Charlie-filtered
+// environment at the reflection, or the ambient model there without an
+// environment image.
+vec3 sheenLightAt(vec3 n, vec3 w, float r) {
+    vec3 reflected = 2.0 * n * dot(n, w) - w;
+    uint levels = scene.counts.z;
+    if (levels > 0u) {
+        return textureLod(samplerCube(sheenEnvironment, linear), reflected,
+            r * float(levels - 1u)).rgb;
+    }
+    return ambientLight(reflected);
+}
+
 // How the direct light changes under KHR_materials_sheen: each light's
 // Charlie lobe added and its energy taken from the BRDF beneath.
 vec3 directSheen(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float sw,

@@ -15,7 +15,7 @@ use lanterna_passes::lighting::{
     Ambient, EnvironmentLight, Light, Orientation, PbrLighting, PbrMaterial, PbrSurface,
     PbrTextures, SceneUniform,
 };
-use lanterna_passes::prefilter::{level_roughness, Prefilter, FACE, LEVELS};
+use lanterna_passes::prefilter::{level_roughness, Prefilter, FACE, LEVELS, SHEEN_FACE};
 use lanterna_tests::raster::unorm;
 use lanterna_tests::sphere::{ortho, unit_sphere_gltf, EYE};
 use lanterna_tests::{assert_pixels, save_for_inspection, try_with_context, Tolerance};
@@ -78,6 +78,7 @@ fn render_in(
                 &PbrTextures::default(),
                 EnvironmentLight {
                     prefiltered: maps.as_ref().map(|m| &m.prefiltered),
+                    sheen: maps.as_ref().map(|m| &m.sheen),
                     ..EnvironmentLight::default()
                 },
                 Orientation::default(),
@@ -313,6 +314,83 @@ fn the_roughest_levels_match_the_integral_over_a_hard_horizon() {
     }
     eprintln!("roughest levels over a hard horizon: worst relative difference {worst:.4}");
     assert!(worst < 0.025, "worst relative difference {worst}");
+}
+
+/// Every level of a cube, each face's texels as colours.
+fn cube_levels(
+    ctx: &lanterna::Context,
+    image: &lanterna::Image,
+) -> lanterna::Result<Vec<Vec<Vec3>>> {
+    (0..LEVELS)
+        .map(|level| {
+            let mut texels = Vec::new();
+            for face in 0..6 {
+                let bytes =
+                    ctx.read_image_level_bytes(image, ResourceState::SHADER_READ, face, level)?;
+                texels.extend(
+                    bytemuck_f32(&bytes)
+                        .chunks_exact(4)
+                        .map(|c| Vec3::new(c[0], c[1], c[2])),
+                );
+            }
+            Ok(texels)
+        })
+        .collect()
+}
+
+/// The sheen environment (issue 34), the sky filtered with the Charlie
+/// distribution as the Khronos renderer filters it. Its samples read the
+/// sky's coarse mip levels (its first, h = n, the sky's mean), so a
+/// point-sampled CPU filter is no reference; what holds: a constant sky
+/// stays that constant at every level but the first (black at roughness
+/// 0, as in that renderer), and a varying sky comes out between its least
+/// and greatest values and flatter than the GGX-prefiltered levels (the
+/// sheen's lobe is the wider).
+#[test]
+fn the_sheen_environment_keeps_a_constant_sky_and_blurs_a_varying_one_more_than_ggx() {
+    let c = Vec3::new(0.5, 0.6, 0.7);
+    let (constant, sheen, ggx) = sync(|ctx| {
+        let prefilter = Prefilter::new(ctx)?;
+        let flat = prefilter.maps(ctx, &Environment::constant(c))?;
+        let varying = prefilter.maps(ctx, &Environment::from_fn(256, 128, smooth))?;
+        Ok((
+            cube_levels(ctx, &flat.sheen)?,
+            cube_levels(ctx, &varying.sheen)?,
+            cube_levels(ctx, &varying.prefiltered)?,
+        ))
+    });
+    for (level, texels) in constant.iter().enumerate() {
+        let size = (SHEEN_FACE >> level).max(1) as usize;
+        assert_eq!(texels.len(), 6 * size * size);
+        let want = if level == 0 { Vec3::ZERO } else { c };
+        let worst = texels
+            .iter()
+            .map(|t| (*t - want).abs().max_element())
+            .fold(0.0, f32::max);
+        assert!(
+            worst < 0.005,
+            "constant sky, level {level}: {worst} off {want}"
+        );
+    }
+    let spread = |t: &[Vec3]| {
+        let (lo, hi) = t.iter().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), v| (lo.min(*v), hi.max(*v)),
+        );
+        (lo, hi)
+    };
+    let (sky_lo, sky_hi) = (Vec3::new(0.1, 0.5, 0.1), Vec3::new(0.9, 0.8, 0.7));
+    for level in 1..LEVELS as usize {
+        let (lo, hi) = spread(&sheen[level]);
+        assert!(
+            lo.cmpge(sky_lo - 0.01).all() && hi.cmple(sky_hi + 0.01).all(),
+            "level {level}: {lo}..{hi} outside the sky's {sky_lo}..{sky_hi}"
+        );
+        let (glo, ghi) = spread(&ggx[level]);
+        let (s, g) = ((hi - lo).max_element(), (ghi - glo).max_element());
+        eprintln!("level {level}: sheen spread {s:.3}, GGX spread {g:.3}");
+        assert!(s < g, "level {level}: the sheen spreads {s}, GGX {g}");
+    }
 }
 
 fn bytemuck_f32(b: &[u8]) -> Vec<f32> {

@@ -28,6 +28,9 @@ pub struct EnvironmentLight<'a> {
     pub irradiance: Option<&'a Image>,
     /// `S(r, ρ)`, from [`Prefilter`](crate::prefilter::Prefilter).
     pub prefiltered: Option<&'a Image>,
+    /// The environment filtered with the Charlie distribution, the light
+    /// a KHR_materials_sheen reflects ([`EnvironmentMaps::sheen`](crate::prefilter::EnvironmentMaps::sheen)).
+    pub sheen: Option<&'a Image>,
     /// The scene drawn before the transmissive surfaces, mipmapped, the
     /// size of the target: what KHR_materials_transmission sees through
     /// (`None`: nothing is transmissive, or this is that first drawing).
@@ -138,9 +141,12 @@ impl PbrLighting {
             table,
             sheen_table: {
                 let n = super::pbr_equations::SHEEN_TABLE_SIZE as u32;
+                // r: the lobe's albedo; g: the Khronos renderer's table for
+                // the light of the Charlie-filtered environment.
                 let texels: Vec<[f32; 4]> = super::pbr_equations::sheen_albedo_table()
                     .iter()
-                    .map(|&e| [e, 0.0, 0.0, 1.0])
+                    .zip(super::pbr_equations::sheen_ibl_table())
+                    .map(|(&e, &b)| [e, b, 0.0, 1.0])
                     .collect();
                 ctx.upload_texels(
                     "sheen albedo table",

@@ -159,7 +159,9 @@ impl PbrLighting {
                 Some(scene) if material.transmission > 0.0 => draw.texture("transmitted", scene),
                 _ => draw.external_image("transmitted", &self.white),
             };
-            draw = draw.external_image("sheenAlbedo", &self.sheen_table);
+            draw = draw
+                .external_image("sheenAlbedo", &self.sheen_table)
+                .external_image("sheenEnvironment", light.sheen.unwrap_or(&self.black_cube));
         }
         draw
     }

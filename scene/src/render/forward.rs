@@ -78,6 +78,7 @@ impl SceneRenderer {
         let light = EnvironmentLight {
             irradiance: self.irradiance.as_deref(),
             prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
+            sheen: self.maps.as_ref().map(|m| &m.sheen),
             transmitted: None,
             traced,
         };
@@ -185,6 +186,7 @@ impl SceneRenderer {
             let light = EnvironmentLight {
                 irradiance: self.irradiance.as_deref(),
                 prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
+                sheen: self.maps.as_ref().map(|m| &m.sheen),
                 transmitted: None,
                 traced: None,
             };

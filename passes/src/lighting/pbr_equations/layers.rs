@@ -9,7 +9,7 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 
-use super::{ggx, schlick, visibility, PbrSurface};
+use super::{ggx, radical_inverse, schlick, visibility, PbrSurface};
 
 /// The Charlie distribution of KHR_materials_sheen (Estevez and Kulla) at
 /// `n·h`, sheen roughness `r` (`α = r²`).
@@ -97,14 +97,79 @@ pub fn sheen_albedo_table() -> &'static [f32] {
 /// The sheen albedo table read as a GPU reads it, bilinearly between
 /// texel centres: what the shaders see.
 pub fn sheen_albedo_lookup(n_v: f32, r: f32) -> f32 {
+    bilinear(sheen_albedo_table(), n_v, r)
+}
+
+/// Samples of [`sheen_ibl_brdf`] (the Khronos renderer's count for its
+/// look-up tables).
+const SHEEN_IBL_SAMPLES: u32 = 512;
+
+/// The Khronos renderer's table for sheen's image-based light, at `n·v`
+/// and sheen roughness `r`: what the light of the Charlie-filtered
+/// environment is multiplied by (with the sheen's colour). As that
+/// renderer computes it: Hammersley points `(φ, θ)` with the half vector
+/// drawn as its Charlie filter draws it (`sin θ = u^(a/(2a + 1))`,
+/// `a = r²`), and `8π/N Σ V_A D (n·l)(v·h)` over the samples with `n·l > 0`,
+/// where `V_A` is Ashikhmin's visibility `1 / (4 (n·l + n·v − n·l n·v))`
+/// (clamped to 1) and `D` the Charlie distribution with parameter `r`
+/// itself (that renderer's filtering shader does not square it).
+pub fn sheen_ibl_brdf(n_v: f32, r: f32) -> f32 {
+    let n_v = n_v.clamp(0.0, 1.0);
+    let v = Vec3::new((1.0 - n_v * n_v).max(0.0).sqrt(), 0.0, n_v);
+    let a = r * r;
+    let exponent = a / (2.0 * a + 1.0);
+    let d_param = r.max(1e-6);
+    let mut sum = 0.0;
+    for i in 0..SHEEN_IBL_SAMPLES {
+        let phi = 2.0 * PI * i as f32 / SHEEN_IBL_SAMPLES as f32;
+        let sin_t = radical_inverse(i).powf(exponent);
+        let cos_t = (1.0 - sin_t * sin_t).max(0.0).sqrt();
+        let h = Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
+        let l = 2.0 * v.dot(h) * h - v;
+        let (n_l, n_h, v_h) = (
+            l.z.clamp(0.0, 1.0),
+            h.z.clamp(0.0, 1.0),
+            v.dot(h).clamp(0.0, 1.0),
+        );
+        if n_l > 0.0 {
+            let vis = (1.0 / (4.0 * (n_l + n_v - n_l * n_v))).clamp(0.0, 1.0);
+            let sin2 = (1.0 - n_h * n_h).max(0.0);
+            let d = (2.0 + 1.0 / d_param) * sin2.powf(0.5 / d_param) / (2.0 * PI);
+            sum += vis * d * n_l * v_h;
+        }
+    }
+    8.0 * PI * sum / SHEEN_IBL_SAMPLES as f32
+}
+
+/// [`sheen_ibl_brdf`] at the albedo table's texel centres, row by row
+/// (`r` down), computed once a process: the table's second channel.
+pub fn sheen_ibl_table() -> &'static [f32] {
+    static TABLE: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let n = SHEEN_TABLE_SIZE;
+        let at = |k: usize| k as f32 / (n - 1) as f32;
+        (0..n * n)
+            .map(|k| sheen_ibl_brdf(at(k % n), at(k / n)))
+            .collect()
+    })
+}
+
+/// [`sheen_ibl_table`] read as a GPU reads it (bilinearly between texel
+/// centres).
+pub fn sheen_ibl_lookup(n_v: f32, r: f32) -> f32 {
+    bilinear(sheen_ibl_table(), n_v, r)
+}
+
+/// `t` (a [`SHEEN_TABLE_SIZE`]² table, row by row) at `(x, y)` in
+/// [0, 1]², bilinearly between texel centres.
+fn bilinear(t: &[f32], x: f32, y: f32) -> f32 {
     let n = SHEEN_TABLE_SIZE;
-    let t = sheen_albedo_table();
     let coord = |x: f32| {
         let f = x.clamp(0.0, 1.0) * (n - 1) as f32;
         let i = (f.floor() as usize).min(n - 2);
         (i, f - i as f32)
     };
-    let ((i, fx), (j, fy)) = (coord(n_v), coord(r));
+    let ((i, fx), (j, fy)) = (coord(x), coord(y));
     let at = |i: usize, j: usize| t[j * n + i];
     let top = at(i, j) + (at(i + 1, j) - at(i, j)) * fx;
     let bottom = at(i, j + 1) + (at(i + 1, j + 1) - at(i, j + 1)) * fx;
@@ -328,4 +393,42 @@ pub fn through_direct(n: Vec3, to_light: Vec3, w: Vec3, m: &PbrSurface, tr: &Tra
     );
     let lambert = b / PI * n.dot(d).clamp(0.0, 1.0);
     PI * (1.0 - m.metallic) * (Vec3::ONE - fd) * tr.factor * (through - lambert)
+}
+
+#[cfg(test)]
+mod sheen_ibl_tests {
+    use super::*;
+
+    #[test]
+    fn the_sheen_light_table_is_zero_when_smooth_and_grows_toward_grazing() {
+        // Roughness 0: every Charlie half vector lies in the surface, so no
+        // light is reflected (the Khronos renderer's table is 0 there too).
+        for nv in [0.05, 0.5, 1.0] {
+            assert_eq!(sheen_ibl_brdf(nv, 0.0), 0.0);
+        }
+        for r in [0.25f32, 0.5, 0.75, 1.0] {
+            let (grazing, head_on) = (sheen_ibl_brdf(0.05, r), sheen_ibl_brdf(1.0, r));
+            assert!(
+                grazing > head_on,
+                "r {r}: {grazing} at grazing, {head_on} head on"
+            );
+            assert!(head_on >= 0.0 && grazing.is_finite());
+        }
+        // Head on, the table follows the lobe's albedo (both integrate the
+        // same lobe where its visibility terms agree), within 0.02.
+        for r in [0.5f32, 0.75, 1.0] {
+            let (b, e) = (sheen_ibl_brdf(1.0, r), sheen_albedo(1.0, r));
+            assert!((b - e).abs() < 0.02, "r {r}: table {b}, albedo {e}");
+        }
+    }
+
+    #[test]
+    fn the_lookup_returns_the_table_at_its_texel_centres() {
+        let n = SHEEN_TABLE_SIZE;
+        for (i, j) in [(0, 0), (5, 17), (n - 1, n - 1), (n - 1, 3)] {
+            let (x, y) = (i as f32 / (n - 1) as f32, j as f32 / (n - 1) as f32);
+            let want = sheen_ibl_brdf(x, y);
+            assert!((sheen_ibl_lookup(x, y) - want).abs() < 1e-5, "({i}, {j})");
+        }
+    }
 }

@@ -56,11 +56,13 @@
 //!
 //! KHR_materials_sheen (colour `c_s`, roughness `r_s`) lays the Charlie lobe
 //! over the rest and takes its energy from it (`E` the lobe's albedo,
-//! [`sheen_albedo`]):
+//! [`sheen_albedo`]; `C` the environment filtered with the Charlie
+//! distribution, and `B` the Khronos renderer's table for it,
+//! [`sheen_ibl_brdf`]):
 //!
 //! ```text
 //! L_l π f cos → L_l π (c_s D_C V_S) cos + min(1 − max(c_s) E(n·ω), 1 − max(c_s) E(n·d)) L_l π f cos
-//! ambient     → (1 − max(c_s) E(n·ω)) ambient + o S(r, r_s) c_s E(n·ω)
+//! ambient     → (1 − max(c_s) E(n·ω)) ambient + o C(r, r_s) c_s B(n·ω, r_s)
 //! ```
 //!
 //! KHR_materials_anisotropy (strength `s`, grain `t`, `b = n × t`) replaces
@@ -433,8 +435,12 @@ pub fn shade_pbr_over(
             let base = l * PI * brdf(n, d, w, m) * n_l;
             sum += l * PI * lobe * n_l + (scaling - 1.0) * base;
         }
+        // The light it reflects: the Charlie-filtered environment (here
+        // the ambient model at the reflection) times the Khronos
+        // renderer's table for it.
         let e = sheen_albedo_lookup(n_w, r_s);
-        env = env * (1.0 - c_max * e) + m.occlusion * ambient.at(r) * color * e;
+        let brdf = sheen_ibl_lookup(n_w, r_s);
+        env = env * (1.0 - c_max * e) + m.occlusion * ambient.at(r) * color * brdf;
     }
     let mut emission = m.emission;
     if let Some(c) = &m.clearcoat {
