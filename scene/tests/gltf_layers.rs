@@ -564,3 +564,72 @@ fn a_sheen_under_a_clearcoat_matches_the_cpu_layering_of_both() {
         );
     }
 }
+
+/// Three layers on one sphere, in the Khronos renderer's order: a thin
+/// film on the base, a sheen over it, a clearcoat over both; each
+/// dropped on the CPU is seen.
+#[test]
+fn a_film_a_sheen_and_a_clearcoat_together_match_the_cpu_layering_of_all_three() {
+    let model = load(&write(
+        "film-sheen-clearcoat.gltf",
+        &sphere_doc(json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.3, 0.5, 1.0], "metallicFactor": 0.4, "roughnessFactor": 0.45},
+            "extensions": {
+                "KHR_materials_iridescence": {"iridescenceFactor": 0.9, "iridescenceIor": 1.4, "iridescenceThicknessMaximum": 480.0},
+                "KHR_materials_sheen": {"sheenColorFactor": [0.7, 0.5, 0.3], "sheenRoughnessFactor": 0.6},
+                "KHR_materials_clearcoat": {"clearcoatFactor": 0.6, "clearcoatRoughnessFactor": 0.2}
+            }
+        })),
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let lights = vec![
+        Light::Directional {
+            toward: Vec3::new(0.4, 0.5, 0.75).normalize(),
+            color: Vec3::splat(0.8),
+        },
+        Light::Directional {
+            toward: Vec3::new(-0.7, -0.2, 0.6).normalize(),
+            color: Vec3::new(0.2, 0.3, 0.4),
+        },
+    ];
+    let ambient = Ambient::Constant(Vec3::splat(0.25));
+    let mut v = view();
+    v.lights = lights.clone();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection("gltf-film-sheen-clearcoat", &image);
+    let mut m = PbrSurface::new(Vec3::new(0.2, 0.3, 0.5), 0.4, 0.45);
+    m.iridescence = Some((0.9, 1.4, 480.0));
+    m.sheen = Some((Vec3::new(0.7, 0.5, 0.3), 0.6));
+    m.clearcoat = Some(Clearcoat {
+        factor: 0.6,
+        roughness: 0.2,
+        f0: 0.04,
+    });
+    let off = worst(&image, &m, &lights, &ambient);
+    assert!(off <= 3, "film, sheen and clearcoat: {off} levels from the CPU");
+    for (name, partial) in [
+        (
+            "without the film",
+            PbrSurface {
+                iridescence: None,
+                ..m
+            },
+        ),
+        ("without the sheen", PbrSurface { sheen: None, ..m }),
+        (
+            "without the clearcoat",
+            PbrSurface {
+                clearcoat: None,
+                ..m
+            },
+        ),
+    ] {
+        let off = worst(&image, &partial, &lights, &ambient);
+        assert!(
+            off > 10,
+            "{name}: only {off} levels off, the test does not see that layer"
+        );
+    }
+}
