@@ -608,7 +608,10 @@ fn a_film_a_sheen_and_a_clearcoat_together_match_the_cpu_layering_of_all_three()
         f0: 0.04,
     });
     let off = worst(&image, &m, &lights, &ambient);
-    assert!(off <= 3, "film, sheen and clearcoat: {off} levels from the CPU");
+    assert!(
+        off <= 3,
+        "film, sheen and clearcoat: {off} levels from the CPU"
+    );
     for (name, partial) in [
         (
             "without the film",
@@ -632,4 +635,65 @@ fn a_film_a_sheen_and_a_clearcoat_together_match_the_cpu_layering_of_all_three()
             "{name}: only {off} levels off, the test does not see that layer"
         );
     }
+}
+
+/// A sheen takes its energy from every layer beneath it, light by light,
+/// as the Khronos renderer sums them in one loop: over a quad letting
+/// light through from behind, the light behind is dimmed by the sheen's
+/// scaling too (scaling only the quad's own BRDF, as the layers were once
+/// summed one at a time, leaves it undimmed and is far off).
+#[test]
+fn a_sheen_over_diffuse_transmission_dims_the_light_from_behind_too() {
+    let d = crate::gltf_features::quad_doc(
+        0.0,
+        json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.2, 0.2, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.6},
+            "extensions": {
+                "KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 0.8, "diffuseTransmissionColorFactor": [0.3, 0.9, 0.4]},
+                "KHR_materials_sheen": {"sheenColorFactor": [1.0, 1.0, 1.0], "sheenRoughnessFactor": 0.5}
+            }
+        }),
+    );
+    let model =
+        load(&write("sheen-diffuse-transmission.gltf", &d)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    // A strong light behind the quad, a weak one in front.
+    let lights = vec![
+        Light::Directional {
+            toward: Vec3::new(0.3, 0.2, -1.0).normalize(),
+            color: Vec3::splat(0.9),
+        },
+        Light::Directional {
+            toward: Vec3::new(-0.2, 0.3, 1.0).normalize(),
+            color: Vec3::splat(0.2),
+        },
+    ];
+    let ambient = Ambient::Constant(Vec3::splat(0.05));
+    let mut v = view();
+    v.lights = lights.clone();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection("gltf-sheen-diffuse-transmission", &image);
+    let mut m = PbrSurface::new(Vec3::new(0.7, 0.2, 0.2), 0.0, 0.6);
+    m.diffuse_transmission = Some((0.8, Vec3::new(0.3, 0.9, 0.4)));
+    m.sheen = Some((Vec3::ONE, 0.5));
+    let worst = |m: &PbrSurface| {
+        largest_off(&image, |x, y| {
+            Some(shade_pbr(
+                Vec3::new(x, y, 0.0),
+                Vec3::Z,
+                v.eye,
+                &lights,
+                m,
+                &ambient,
+            ))
+        })
+    };
+    let off = worst(&m);
+    assert!(
+        off <= 2,
+        "sheen over diffuse transmission: {off} levels from the CPU"
+    );
+    let bare = PbrSurface { sheen: None, ..m };
+    assert!(worst(&bare) > 10, "the sheen shows: {}", worst(&bare));
 }

@@ -399,70 +399,95 @@ void main() {
     float dt = material.diffuseThrough.a * (has(17u) ? diffuseTransmissionTexel().a : 1.0);
     vec3 dtColor = material.diffuseThrough.rgb
         * (has(18u) ? diffuseTransmissionColorTexel().rgb : vec3(1.0));
-    vec3 direct;
+    // The image-based light, layer over layer in the Khronos renderer's
+    // order; the lights below, each through every layer in one loop.
     vec3 ambient;
-    if (strength > 0.0 && dot(frameT, frameT) > 0.0 && dot(grainDirection, grainDirection) > 0.0) {
+    bool anisotropic = strength > 0.0 && dot(frameT, frameT) > 0.0
+        && dot(grainDirection, grainDirection) > 0.0;
+    vec3 grain = vec3(0.0);
+    vec3 across = vec3(0.0);
+    if (anisotropic) {
         // KHR_materials_anisotropy: the grain along the tangent frame
         // (its texture's direction) turned by the rotation, its cross with
         // the geometric normal.
         vec2 c = vec2(material.anisotropy.x, material.anisotropy.y);
         vec2 d = vec2(c.x * grainDirection.x - c.y * grainDirection.y,
             c.y * grainDirection.x + c.x * grainDirection.y);
-        vec3 grain = normalize(frameT * d.x + frameB * d.y);
-        vec3 across = cross(geometric, grain);
-        direct = directAnisotropic(worldPos, n, w, base.rgb, m, alpha, f0d, sw, grain, across,
-            strength);
+        grain = normalize(frameT * d.x + frameB * d.y);
+        across = cross(geometric, grain);
         ambient = ambientPbrWith(n, w, base.rgb, m, ab, occlusion, roughness, f0d, sw,
             prefilteredAnisotropic(n, w, roughness, strength, across));
     } else {
-        direct = directPbr(worldPos, n, w, base.rgb, m, alpha, f0d, sw);
         ambient = ambientPbr(n, w, base.rgb, m, ab, occlusion, roughness, f0d, sw);
     }
+    float nw = clamp(dot(n, w), 0.0, 1.0);
+    vec3 filmFd = vec3(0.0);
+    vec3 filmFm = vec3(0.0);
     if (film > 0.0) {
         // KHR_materials_iridescence: the BRDF and the image-based light
         // with the film's Fresnel, mixed in by the factor.
-        float nw = clamp(dot(n, w), 0.0, 1.0);
         float filmIor = material.iridescence.y;
-        vec3 fd = thinFilmFresnel(1.0, filmIor, nw, filmThickness, f0d);
-        vec3 fm = thinFilmFresnel(1.0, filmIor, nw, filmThickness, base.rgb);
-        direct = mix(direct, directFilm(worldPos, n, w, base.rgb, m, alpha, fd, fm), film);
+        filmFd = thinFilmFresnel(1.0, filmIor, nw, filmThickness, f0d);
+        filmFm = thinFilmFresnel(1.0, filmIor, nw, filmThickness, base.rgb);
         vec3 s = prefilteredAt(n, w, roughness);
-        vec3 filmAmbient = occlusion * mix(rgbMix(ambientLight(n) * base.rgb, s, fd), s * fm, m);
+        vec3 filmAmbient = occlusion
+            * mix(rgbMix(ambientLight(n) * base.rgb, s, filmFd), s * filmFm, m);
         ambient = mix(ambient, filmAmbient, film);
     }
     if (dt > 0.0) {
         // KHR_materials_diffuse_transmission, under what the specular
         // transmission leaves of the diffuse (1 - t).
-        direct += (1.0 - t) * directDiffuseThrough(worldPos, n, w, base.rgb, m, f0d, sw, dt,
-            dtColor);
         ambient += (1.0 - t) * occlusion * ambientDiffuseThrough(n, w, base.rgb, m, ab, roughness,
             f0d, sw, dt, dtColor);
     }
+    float ior = material.emissive.a;
     if (t > 0.0) {
-        float ior = material.emissive.a;
-        direct += directThrough(worldPos, n, w, base.rgb, m, alpha, f0d, sw, t, ior);
         ambient += occlusion * ambientThrough(n, w, base.rgb, m, ab, roughness, f0d, sw, t, ior);
     }
-    if (max(sheenColor.r, max(sheenColor.g, sheenColor.b)) > 0.0) {
+    bool sheen = max(sheenColor.r, max(sheenColor.g, sheenColor.b)) > 0.0;
+    if (sheen) {
         // KHR_materials_sheen over the rest (its image-based light from the
         // Charlie-filtered environment at the sheen's roughness, as the
         // Khronos renderer reads it).
-        float r = sheenRoughness;
-        direct += directSheen(worldPos, n, w, base.rgb, m, alpha, f0d, sw, sheenColor, r);
-        float nw = clamp(dot(n, w), 0.0, 1.0);
-        float e = sheenAlbedoAt(nw, r);
+        float e = sheenAlbedoAt(nw, sheenRoughness);
         float cMax = max(sheenColor.r, max(sheenColor.g, sheenColor.b));
-        ambient = ambient * (1.0 - cMax * e)
-            + occlusion * sheenLightAt(n, w, r) * sheenColor * sheenIblAt(nw, r);
+        ambient = ambient * (1.0 - cMax * e) + occlusion * sheenLightAt(n, w, sheenRoughness)
+            * sheenColor * sheenIblAt(nw, sheenRoughness);
     }
-    if (coatFactor > 0.0) {
-        // KHR_materials_clearcoat: a white GGX lobe mixed over the rest by
-        // its factor times its Fresnel, as the Khronos renderer layers it.
-        float k = coatFactor
-            * schlick(vec3(material.layers.z), clamp(dot(coatNormal, w), 0.0, 1.0)).x;
-        direct = mix(direct, directCoat(worldPos, coatNormal, w, coatRoughness * coatRoughness), k);
+    // KHR_materials_clearcoat: a white GGX lobe mixed over the rest by its
+    // factor times its Fresnel, as the Khronos renderer layers it.
+    float k = coatFactor > 0.0
+        ? coatFactor * schlick(vec3(material.layers.z), clamp(dot(coatNormal, w), 0.0, 1.0)).x
+        : 0.0;
+    if (k > 0.0) {
         ambient = mix(ambient, occlusion * prefilteredAt(coatNormal, w, coatRoughness), k);
         emission = emission * (1.0 - k);
+    }
+    vec3 direct = vec3(0.0);
+    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
+        vec3 d;
+        vec3 l;
+        vec3 position;
+        uint kind = sceneLight(i, worldPos, d, l, position);
+        vec3 c = anisotropic
+            ? lightAnisotropic(d, l, n, w, base.rgb, m, alpha, f0d, sw, grain, across, strength)
+            : lightPbr(d, l, n, w, base.rgb, m, alpha, f0d, sw);
+        if (film > 0.0) {
+            c = mix(c, lightFilm(d, l, n, w, base.rgb, m, alpha, filmFd, filmFm), film);
+        }
+        if (dt > 0.0) {
+            c += (1.0 - t) * lightDiffuseThrough(d, l, n, w, base.rgb, m, f0d, sw, dt, dtColor);
+        }
+        if (t > 0.0) {
+            c += lightThrough(d, l, position, kind, n, w, base.rgb, m, alpha, f0d, sw, t, ior);
+        }
+        if (sheen) {
+            c = lightSheen(d, l, n, w, c, sheenColor, sheenRoughness);
+        }
+        if (k > 0.0) {
+            c = mix(c, lightCoat(d, l, coatNormal, w, coatRoughness * coatRoughness), k);
+        }
+        direct += c;
     }
 #else
     vec3 f0d = material.dielectric.rgb;

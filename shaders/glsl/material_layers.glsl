@@ -10,25 +10,17 @@ float throughRoughness(float roughness, float ior) {
     return roughness * clamp(ior * 2.0 - 2.0, 0.0, 1.0);
 }
 
-// Sum over the lights of L_l pi clamp(n.d) times the BRDF with a thin
-// film's Fresnel fd (the dielectric's) and fm (the metal's) in place of
+// One light's L_l pi clamp(n.d) times the BRDF with a thin film's
+// Fresnel fd (the dielectric's) and fm (the metal's) in place of
 // Schlick's (KHR_materials_iridescence).
-vec3 directFilm(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 fd, vec3 fm) {
-    vec3 sum = vec3(0.0);
+vec3 lightFilm(vec3 d, vec3 l, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 fd, vec3 fm) {
     float a2 = alpha * alpha;
-    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        vec3 d;
-        vec3 l;
-        vec3 position;
-        uint kind = sceneLight(i, worldPos, d, l, position);
-        vec3 h = normalize(d + w);
-        float nh = dot(n, h);
-        float q = nh * nh * (a2 - 1.0) + 1.0;
-        float dv = a2 / max(PI * q * q, 1e-12) * visibility(dot(n, d), dot(n, w), alpha);
-        vec3 f = mix(rgbMix(b / PI, vec3(dv), fd), dv * fm, m);
-        sum = sum + l * PI * f * clamp(dot(n, d), 0.0, 1.0);
-    }
-    return sum;
+    vec3 h = normalize(d + w);
+    float nh = dot(n, h);
+    float q = nh * nh * (a2 - 1.0) + 1.0;
+    float dv = a2 / max(PI * q * q, 1e-12) * visibility(dot(n, d), dot(n, w), alpha);
+    vec3 f = mix(rgbMix(b / PI, vec3(dv), fd), dv * fm, m);
+    return l * PI * f * clamp(dot(n, d), 0.0, 1.0);
 }
 
 // KHR_materials_anisotropy's GGX, the Khronos renderer's: the distribution
@@ -51,24 +43,16 @@ float anisotropicDV(vec3 n, vec3 d, vec3 w, vec3 t, vec3 b, float alpha, float s
     return vis * dist;
 }
 
-// directPbr with KHR_materials_anisotropy's specular lobe.
-vec3 directAnisotropic(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d,
+// lightPbr with KHR_materials_anisotropy's specular lobe.
+vec3 lightAnisotropic(vec3 d, vec3 l, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d,
     float sw, vec3 t, vec3 bt, float s) {
-    vec3 sum = vec3(0.0);
-    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        vec3 d;
-        vec3 l;
-        vec3 position;
-        uint kind = sceneLight(i, worldPos, d, l, position);
-        vec3 h = normalize(d + w);
-        float vh = abs(dot(w, h));
-        float dv = anisotropicDV(n, d, w, t, bt, alpha, s);
-        vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - vh, 0.0, 1.0), 5.0);
-        vec3 dielectric = (vec3(1.0) - fd) * b / PI + fd * dv;
-        vec3 metal = schlick(b, vh) * dv;
-        sum = sum + l * PI * mix(dielectric, metal, m) * clamp(dot(n, d), 0.0, 1.0);
-    }
-    return sum;
+    vec3 h = normalize(d + w);
+    float vh = abs(dot(w, h));
+    float dv = anisotropicDV(n, d, w, t, bt, alpha, s);
+    vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - vh, 0.0, 1.0), 5.0);
+    vec3 dielectric = (vec3(1.0) - fd) * b / PI + fd * dv;
+    vec3 metal = schlick(b, vh) * dv;
+    return l * PI * mix(dielectric, metal, m) * clamp(dot(n, d), 0.0, 1.0);
 }
 
 // The prefiltered environment about KHR_materials_anisotropy's bent
@@ -142,26 +126,17 @@ vec3 sheenLightAt(vec3 n, vec3 w, float r) {
     return ambientLight(reflected);
 }
 
-// How the direct light changes under KHR_materials_sheen: each light's
-// Charlie lobe added and its energy taken from the BRDF beneath.
-vec3 directSheen(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float sw,
-    vec3 color, float r) {
-    vec3 sum = vec3(0.0);
+// One light under KHR_materials_sheen, as the Khronos renderer layers it:
+// the Charlie lobe added to `under` (the light's term of every layer
+// beneath), scaled by the energy the lobe takes.
+vec3 lightSheen(vec3 d, vec3 l, vec3 n, vec3 w, vec3 under, vec3 color, float r) {
     float nv = clamp(dot(n, w), 0.0, 1.0);
     float cMax = max(color.r, max(color.g, color.b));
-    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        vec3 d;
-        vec3 l;
-        vec3 position;
-        uint kind = sceneLight(i, worldPos, d, l, position);
-        float nl = clamp(dot(n, d), 0.0, 1.0);
-        vec3 h = normalize(d + w);
-        vec3 lobe = color * charlie(r, clamp(dot(n, h), 0.0, 1.0)) * sheenVisibility(nl, nv, r);
-        float scaling = min(1.0 - cMax * sheenAlbedoAt(nv, r), 1.0 - cMax * sheenAlbedoAt(nl, r));
-        vec3 base = l * PI * brdf(n, d, w, b, m, alpha, f0d, sw) * nl;
-        sum = sum + l * PI * lobe * nl + (scaling - 1.0) * base;
-    }
-    return sum;
+    float nl = clamp(dot(n, d), 0.0, 1.0);
+    vec3 h = normalize(d + w);
+    vec3 lobe = color * charlie(r, clamp(dot(n, h), 0.0, 1.0)) * sheenVisibility(nl, nv, r);
+    float scaling = min(1.0 - cMax * sheenAlbedoAt(nv, r), 1.0 - cMax * sheenAlbedoAt(nl, r));
+    return l * PI * lobe * nl + under * scaling;
 }
 
 // KHR_materials_volume's thickness here (its factor times its texture),
@@ -202,60 +177,44 @@ vec3 behindAt(vec3 n, vec3 w, float roughness, float ior) {
     return attenuated(textureLod(sampler2D(transmitted, linear), uv, lod).rgb, length(ray));
 }
 
-// How the direct light changes when `t` of the dielectric's diffuse is
+// How one light changes when `t` of the dielectric's diffuse is
 // light through the surface, as the Khronos renderer draws it: each
 // light's Lambert term replaced by (1 - F) b D Vis about the light
 // mirrored through the surface (seen from where the ray through the
 // volume leaves it, attenuated along it), weighted by the dielectric's
 // (1 - F).
-vec3 directThrough(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d,
-    float sw, float t, float ior) {
+vec3 lightThrough(vec3 d, vec3 l, vec3 position, uint kind, vec3 n, vec3 w, vec3 b, float m,
+    float alpha, vec3 f0d, float sw, float t, float ior) {
     vec3 ray = throughRay(n, w, ior);
-    vec3 sum = vec3(0.0);
     float at = throughRoughness(alpha, ior);
-    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        vec3 d;
-        vec3 l;
-        vec3 position;
-        uint kind = sceneLight(i, worldPos, d, l, position);
-        vec3 h = normalize(d + w);
-        vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - abs(dot(w, h)), 0.0, 1.0), 5.0);
-        vec3 toLight = kind == 0u ? position : position - worldPos;
-        vec3 dt = normalize(toLight - ray);
-        vec3 mirrored = normalize(dt - 2.0 * n * dot(dt, n));
-        vec3 hm = normalize(mirrored + w);
-        float nh = clamp(dot(n, hm), 0.0, 1.0);
-        float a2 = at * at;
-        float q = nh * nh * (a2 - 1.0) + 1.0;
-        float dv = a2 / max(PI * q * q, 1e-12)
-            * visibility(clamp(dot(n, mirrored), 0.0, 1.0), clamp(dot(n, w), 0.0, 1.0), at);
-        vec3 through = attenuated(
-            (vec3(1.0) - schlick(f0d, clamp(dot(w, hm), 0.0, 1.0))) * b * dv, length(ray));
-        vec3 lambert = b / PI * clamp(dot(n, d), 0.0, 1.0);
-        sum = sum + l * PI * (1.0 - m) * (vec3(1.0) - fd) * t * (through - lambert);
-    }
-    return sum;
+    vec3 h = normalize(d + w);
+    vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - abs(dot(w, h)), 0.0, 1.0), 5.0);
+    vec3 toLight = kind == 0u ? position : position - worldPos;
+    vec3 dt = normalize(toLight - ray);
+    vec3 mirrored = normalize(dt - 2.0 * n * dot(dt, n));
+    vec3 hm = normalize(mirrored + w);
+    float nh = clamp(dot(n, hm), 0.0, 1.0);
+    float a2 = at * at;
+    float q = nh * nh * (a2 - 1.0) + 1.0;
+    float dv = a2 / max(PI * q * q, 1e-12)
+        * visibility(clamp(dot(n, mirrored), 0.0, 1.0), clamp(dot(n, w), 0.0, 1.0), at);
+    vec3 through = attenuated(
+        (vec3(1.0) - schlick(f0d, clamp(dot(w, hm), 0.0, 1.0))) * b * dv, length(ray));
+    vec3 lambert = b / PI * clamp(dot(n, d), 0.0, 1.0);
+    return l * PI * (1.0 - m) * (vec3(1.0) - fd) * t * (through - lambert);
 }
 
-// How the direct light changes when `dt` of the dielectric's diffuse
+// How one light changes when `dt` of the dielectric's diffuse
 // passes through the surface, scattered (KHR_materials_diffuse_transmission):
 // each light's Lambert term replaced by Lambert's about -n with colour c,
 // attenuated through the volume's thickness.
-vec3 directDiffuseThrough(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, vec3 f0d, float sw,
+vec3 lightDiffuseThrough(vec3 d, vec3 l, vec3 n, vec3 w, vec3 b, float m, vec3 f0d, float sw,
     float dt, vec3 c) {
-    vec3 sum = vec3(0.0);
-    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        vec3 d;
-        vec3 l;
-        vec3 position;
-        uint kind = sceneLight(i, worldPos, d, l, position);
-        vec3 h = normalize(d + w);
-        vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - abs(dot(w, h)), 0.0, 1.0), 5.0);
-        vec3 behind = attenuated(c / PI * clamp(dot(-n, d), 0.0, 1.0), volumeThickness);
-        vec3 lambert = b / PI * clamp(dot(n, d), 0.0, 1.0);
-        sum = sum + l * PI * (1.0 - m) * (vec3(1.0) - fd) * dt * (behind - lambert);
-    }
-    return sum;
+    vec3 h = normalize(d + w);
+    vec3 fd = f0d * sw + (vec3(sw) - f0d * sw) * pow(clamp(1.0 - abs(dot(w, h)), 0.0, 1.0), 5.0);
+    vec3 behind = attenuated(c / PI * clamp(dot(-n, d), 0.0, 1.0), volumeThickness);
+    vec3 lambert = b / PI * clamp(dot(n, d), 0.0, 1.0);
+    return l * PI * (1.0 - m) * (vec3(1.0) - fd) * dt * (behind - lambert);
 }
 
 // How the image-based light changes: E(n) b replaced, by `dt`, by the

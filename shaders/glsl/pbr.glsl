@@ -39,6 +39,11 @@ vec3 brdf(vec3 n, vec3 d, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float 
     return mix(dielectric, metal, m);
 }
 
+// One light's L_l * pi * f * clamp(n.d), its direction d and radiance l.
+vec3 lightPbr(vec3 d, vec3 l, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float sw) {
+    return l * PI * brdf(n, d, w, b, m, alpha, f0d, sw) * clamp(dot(n, d), 0.0, 1.0);
+}
+
 // Sum over the Scene block's lights of L_l * pi * f * clamp(n.d).
 vec3 directPbr(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3 f0d, float sw) {
     vec3 sum = vec3(0.0);
@@ -47,7 +52,7 @@ vec3 directPbr(vec3 worldPos, vec3 n, vec3 w, vec3 b, float m, float alpha, vec3
         vec3 l;
         vec3 position;
         uint kind = sceneLight(i, worldPos, d, l, position);
-        sum = sum + l * PI * brdf(n, d, w, b, m, alpha, f0d, sw) * clamp(dot(n, d), 0.0, 1.0);
+        sum = sum + lightPbr(d, l, n, w, b, m, alpha, f0d, sw);
     }
     return sum;
 }
@@ -63,23 +68,15 @@ vec3 prefilteredAt(vec3 n, vec3 w, float roughness) {
     return ambientLight(r);
 }
 
-// Sum over the Scene block's lights of L_l * pi * D * Vis * clamp(n.d): a
-// white GGX lobe of roughness alpha (KHR_materials_clearcoat's layer).
-vec3 directCoat(vec3 worldPos, vec3 n, vec3 w, float alpha) {
-    vec3 sum = vec3(0.0);
+// One light's L_l * pi * D * Vis * clamp(n.d): a white GGX lobe of
+// roughness alpha (KHR_materials_clearcoat's layer).
+vec3 lightCoat(vec3 d, vec3 l, vec3 n, vec3 w, float alpha) {
     float a2 = alpha * alpha;
-    for (uint i = 0u; i < scene.counts.x; i = i + 1u) {
-        vec3 d;
-        vec3 l;
-        vec3 position;
-        uint kind = sceneLight(i, worldPos, d, l, position);
-        vec3 h = normalize(d + w);
-        float nh = dot(n, h);
-        float t = nh * nh * (a2 - 1.0) + 1.0;
-        float dv = a2 / max(PI * t * t, 1e-12) * visibility(dot(n, d), dot(n, w), alpha);
-        sum = sum + l * PI * dv * clamp(dot(n, d), 0.0, 1.0);
-    }
-    return sum;
+    vec3 h = normalize(d + w);
+    float nh = dot(n, h);
+    float t = nh * nh * (a2 - 1.0) + 1.0;
+    float dv = a2 / max(PI * t * t, 1e-12) * visibility(dot(n, d), dot(n, w), alpha);
+    return l * PI * dv * clamp(dot(n, d), 0.0, 1.0);
 }
 
 // The split sum with multiple-scattering compensation (Fdez-Aguera 2019)

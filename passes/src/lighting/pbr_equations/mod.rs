@@ -61,9 +61,15 @@
 //! [`sheen_ibl_brdf`]):
 //!
 //! ```text
-//! L_l π f cos → L_l π (c_s D_C V_S) cos + min(1 − max(c_s) E(n·ω), 1 − max(c_s) E(n·d)) L_l π f cos
-//! ambient     → (1 − max(c_s) E(n·ω)) ambient + o C(r, r_s) c_s B(n·ω, r_s)
+//! c_l     → L_l π (c_s D_C V_S) cos + min(1 − max(c_s) E(n·ω), 1 − max(c_s) E(n·d)) c_l
+//! ambient → (1 − max(c_s) E(n·ω)) ambient + o C(r, r_s) c_s B(n·ω, r_s)
 //! ```
+//!
+//! where `c_l` is light `l`'s term through every layer beneath (the BRDF,
+//! the film, the light through the surface): each light goes through the
+//! layers in one loop, in the Khronos renderer's order (the base, the
+//! film, diffuse and specular transmission, the sheen, the clearcoat), so
+//! the sheen takes its energy from all of them.
 //!
 //! KHR_materials_anisotropy (strength `s`, grain `t`, `b = n × t`) replaces
 //! `D Vis` by [`anisotropic_dv`] and looks `S` up about
@@ -356,7 +362,8 @@ pub fn shade_pbr_over(
             let filmed = rgb_mix(m.base_color / PI, dv, fd).lerp(dv * fm, m.metallic);
             f = f.lerp(filmed, factor);
         }
-        sum += l * PI * f * n.dot(d).clamp(0.0, 1.0);
+        // This light through every layer, as the Khronos renderer sums it.
+        let mut light_sum = l * PI * f * n.dot(d).clamp(0.0, 1.0);
         if let Some(c) = &m.clearcoat {
             coat += l * c.direct(n, d, w);
         }
@@ -370,7 +377,7 @@ pub fn shade_pbr_over(
                 .transmission
                 .map_or(behind, |tr| tr.attenuate(behind, tr.thickness));
             let lambert = m.base_color / PI * n.dot(d).clamp(0.0, 1.0);
-            sum += l
+            light_sum += l
                 * (1.0 - t)
                 * PI
                 * (1.0 - m.metallic)
@@ -383,8 +390,20 @@ pub fn shade_pbr_over(
                 Light::Directional { .. } => d,
                 Light::Point { position, .. } | Light::Spot { position, .. } => *position - x,
             };
-            sum += l * through_direct(n, to_light, w, m, tr);
+            light_sum += l * through_direct(n, to_light, w, m, tr);
         }
+        if let Some((color, r_s)) = m.sheen {
+            // KHR_materials_sheen over the layers beneath, its energy taken
+            // from them.
+            let c_max = color.max_element();
+            let (n_l, h) = (n.dot(d).clamp(0.0, 1.0), (d + w).normalize());
+            let lobe =
+                color * charlie(r_s, n.dot(h).clamp(0.0, 1.0)) * sheen_visibility(n_l, n_w, r_s);
+            let scaling = (1.0 - c_max * sheen_albedo_lookup(n_w, r_s))
+                .min(1.0 - c_max * sheen_albedo_lookup(n_l, r_s));
+            light_sum = l * PI * lobe * n_l + light_sum * scaling;
+        }
+        sum += light_sum;
     }
     let bent = match m.anisotropy {
         Some((s, t)) => anisotropic_bent_normal(n, w, m.roughness, s, n.cross(t)),
@@ -423,18 +442,7 @@ pub fn shade_pbr_over(
             m.occlusion * (1.0 - m.metallic) * (Vec3::ONE - fd) * t * (through - ambient.at(n) * b);
     }
     if let Some((color, r_s)) = m.sheen {
-        // KHR_materials_sheen over the rest, its energy taken from it.
         let c_max = color.max_element();
-        for light in lights {
-            let (d, l) = light.at(x);
-            let (n_l, h) = (n.dot(d).clamp(0.0, 1.0), (d + w).normalize());
-            let lobe =
-                color * charlie(r_s, n.dot(h).clamp(0.0, 1.0)) * sheen_visibility(n_l, n_w, r_s);
-            let scaling = (1.0 - c_max * sheen_albedo_lookup(n_w, r_s))
-                .min(1.0 - c_max * sheen_albedo_lookup(n_l, r_s));
-            let base = l * PI * brdf(n, d, w, m) * n_l;
-            sum += l * PI * lobe * n_l + (scaling - 1.0) * base;
-        }
         // The light it reflects: the Charlie-filtered environment (here
         // the ambient model at the reflection) times the Khronos
         // renderer's table for it.
