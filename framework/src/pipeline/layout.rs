@@ -53,6 +53,37 @@ pub struct ResourceLayout {
 }
 
 impl ResourceLayout {
+    /// The stages that see the push constants, when `len` bytes are all of
+    /// the block (pushed at offset 0, a whole number of words); otherwise
+    /// an error naming `what` (the draw or dispatch) and `pipeline`: a
+    /// shorter push would leave the rest of the block undefined, a longer
+    /// one does not fit.
+    pub(crate) fn whole_push(
+        &self,
+        len: usize,
+        what: impl FnOnce() -> String,
+        pipeline: &str,
+    ) -> Result<vk::ShaderStageFlags> {
+        let fits = self
+            .push_constants
+            .filter(|&(lo, size, _)| lo == 0 && len == size as usize && len.is_multiple_of(4));
+        if let Some((_, _, stages)) = fits {
+            return Ok(stages);
+        }
+        Err(crate::error::Error::InvalidInput {
+            what: format!("{len} bytes of push constants for {}", what()),
+            why: match self.push_constants {
+                Some((lo, size, _)) => format!(
+                    "pipeline '{pipeline}' declares the push-constant range {lo}..{}: give all \
+                     {size} bytes of the block (they are pushed at offset 0; fewer would leave \
+                     the rest undefined)",
+                    lo + size
+                ),
+                None => format!("pipeline '{pipeline}' declares no push constants"),
+            },
+        })
+    }
+
     /// Merges the resources of every stage. A binding declared with
     /// different types (or counts) in two stages is an error naming both.
     pub fn merge(pipeline: &str, stages: &[&Reflection]) -> Result<Self> {

@@ -12,35 +12,21 @@ use crate::graph::run::bind::cached_sets;
 use crate::graph::run::descriptor_cache::DescriptorCache;
 
 impl Dispatch<'_> {
-    /// Push constants given are all of the block: a shorter push would
-    /// leave the rest undefined (and a longer one does not fit).
+    /// Push constants given are all of the block
+    /// ([`ResourceLayout::whole_push`](crate::pipeline::ResourceLayout)).
     fn check_push(&self, pass: &str) -> Result<()> {
         if self.push.is_empty() {
             return Ok(());
         }
         let layout = self.pipeline.layout();
-        let range = layout.resources().push_constants;
-        if range.is_some_and(|(lo, size, _)| lo == 0 && self.push.len() == size as usize) {
-            return Ok(());
-        }
-        Err(crate::error::Error::InvalidInput {
-            what: format!(
-                "{} bytes of push constants for the dispatch in pass '{pass}'",
-                self.push.len()
-            ),
-            why: match range {
-                Some((lo, size, _)) => format!(
-                    "pipeline '{}' declares the push-constant range {lo}..{}: give all {size} \
-                     bytes of the block",
-                    layout.pipeline_name(),
-                    lo + size
-                ),
-                None => format!(
-                    "pipeline '{}' declares no push constants",
-                    layout.pipeline_name()
-                ),
-            },
-        })
+        layout
+            .resources()
+            .whole_push(
+                self.push.len(),
+                || format!("the dispatch in pass '{pass}'"),
+                layout.pipeline_name(),
+            )
+            .map(|_| ())
     }
 
     /// Binds the pipeline, writes and binds the sets, pushes, dispatches.

@@ -317,7 +317,7 @@ impl<'p> Compiler<'_, 'p> {
                 )?;
                 (sets, offsets, row_at)
             };
-            let (push, push_stages) = self.push_constants(layout, pass, draw)?;
+            let (push, push_stages) = self.push_constants((layout, pipeline.name()), pass, draw)?;
             let (vertex, index, mut count) = vertex_input(draw, pass)?;
             let (mut first_index, mut vertex_offset) = (0, 0);
             if let Some((n, first, offset)) = draw.slice {
@@ -497,7 +497,7 @@ impl<'p> Compiler<'_, 'p> {
     #[inline]
     fn push_constants(
         &mut self,
-        layout: &crate::pipeline::ResourceLayout,
+        (layout, pipeline_name): (&crate::pipeline::ResourceLayout, &str),
         pass: &PassDesc,
         draw: &Draw<'_>,
     ) -> Result<((u32, u32), vk::ShaderStageFlags)> {
@@ -511,28 +511,11 @@ impl<'p> Compiler<'_, 'p> {
         if push.is_empty() {
             return Ok(((push_at, 0), vk::ShaderStageFlags::empty()));
         }
-        // All of the block: bytes past a shorter push would be undefined.
-        let fits = layout.push_constants.filter(|&(lo, size, _)| {
-            lo == 0 && push.len() as u64 == size as u64 && push.len().is_multiple_of(4)
-        });
-        let Some((_, _, stages)) = fits else {
-            return Err(Error::InvalidInput {
-                what: format!(
-                    "{} bytes of push constants for a draw in pass '{}'",
-                    push.len(),
-                    pass.name
-                ),
-                why: match layout.push_constants {
-                    Some((lo, size, _)) => format!(
-                        "the pipeline's push-constant range is {lo}..{}: give all {size} \
-                         bytes of the block (a draw's bytes start at 0; fewer would leave the \
-                         rest undefined)",
-                        lo + size
-                    ),
-                    None => "the pipeline's shaders declare no push constants".to_string(),
-                },
-            });
-        };
+        let stages = layout.whole_push(
+            push.len(),
+            || format!("a draw in pass '{}'", pass.name),
+            pipeline_name,
+        )?;
         self.list.push.extend_from_slice(push);
         Ok(((push_at, push.len() as u32), stages))
     }
