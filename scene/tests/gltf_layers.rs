@@ -514,30 +514,42 @@ fn a_sheen_lays_the_charlie_lobe_over_a_sphere_and_takes_its_energy() {
 /// Layers together, not only each alone (issue 34): a sheen and a
 /// clearcoat on one material, every pixel against the CPU twin's layering
 /// of both; dropping either layer on the CPU is far off.
+/// Draws a sphere of `material` (the glTF JSON) under `lights` and
+/// `ambient`, and checks it against `m` shaded on the CPU (within 3 levels
+/// inside the outline) and against each of `partials` (`m` with one layer
+/// dropped: more than 10 levels off, so the test sees that layer).
+fn check_layered_sphere(
+    name: &str,
+    material: Value,
+    (lights, ambient): (&[Light], Ambient),
+    m: &PbrSurface,
+    partials: &[(&str, PbrSurface)],
+) {
+    let model = load(&write(&format!("{name}.gltf"), &sphere_doc(material)))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let mut v = view();
+    v.lights = lights.to_vec();
+    v.ambient = ambient;
+    let image = draw_model(&model, &v);
+    lanterna_tests::golden::save_for_inspection(&format!("gltf-{name}"), &image);
+    let off = worst(&image, m, lights, &ambient);
+    assert!(off <= 3, "{name}: {off} levels from the CPU");
+    for (what, partial) in partials {
+        let off = worst(&image, partial, lights, &ambient);
+        assert!(
+            off > 10,
+            "{name} {what}: only {off} levels off, the test does not see that layer"
+        );
+    }
+}
+
 #[test]
 fn a_sheen_under_a_clearcoat_matches_the_cpu_layering_of_both() {
-    let model = load(&write(
-        "sheen-clearcoat.gltf",
-        &sphere_doc(json!({
-            "pbrMetallicRoughness": {"baseColorFactor": [0.3, 0.1, 0.1, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.7},
-            "extensions": {
-                "KHR_materials_sheen": {"sheenColorFactor": [0.4, 0.8, 0.6], "sheenRoughnessFactor": 0.4},
-                "KHR_materials_clearcoat": {"clearcoatFactor": 0.8, "clearcoatRoughnessFactor": 0.25}
-            }
-        })),
-    ))
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
-    let lights = vec![Light::Directional {
+    let lights = [Light::Directional {
         toward: Vec3::new(0.5, 0.4, 0.75).normalize(),
         color: Vec3::splat(0.9),
     }];
-    let ambient = Ambient::Constant(Vec3::splat(0.2));
-    let mut v = view();
-    v.lights = lights.clone();
-    v.ambient = ambient;
-    let image = draw_model(&model, &v);
-    lanterna_tests::golden::save_for_inspection("gltf-sheen-clearcoat", &image);
     let mut m = PbrSurface::new(Vec3::new(0.3, 0.1, 0.1), 0.0, 0.7);
     m.sheen = Some((Vec3::new(0.4, 0.8, 0.6), 0.4));
     m.clearcoat = Some(Clearcoat {
@@ -545,24 +557,28 @@ fn a_sheen_under_a_clearcoat_matches_the_cpu_layering_of_both() {
         roughness: 0.25,
         f0: 0.04,
     });
-    let off = worst(&image, &m, &lights, &ambient);
-    assert!(off <= 3, "sheen under clearcoat: {off} levels from the CPU");
-    for (name, partial) in [
-        ("without the sheen", PbrSurface { sheen: None, ..m }),
-        (
-            "without the clearcoat",
-            PbrSurface {
-                clearcoat: None,
-                ..m
-            },
-        ),
-    ] {
-        let off = worst(&image, &partial, &lights, &ambient);
-        assert!(
-            off > 10,
-            "{name}: only {off} levels off, the test does not see that layer"
-        );
-    }
+    check_layered_sphere(
+        "sheen-clearcoat",
+        json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.3, 0.1, 0.1, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.7},
+            "extensions": {
+                "KHR_materials_sheen": {"sheenColorFactor": [0.4, 0.8, 0.6], "sheenRoughnessFactor": 0.4},
+                "KHR_materials_clearcoat": {"clearcoatFactor": 0.8, "clearcoatRoughnessFactor": 0.25}
+            }
+        }),
+        (&lights, Ambient::Constant(Vec3::splat(0.2))),
+        &m,
+        &[
+            ("without the sheen", PbrSurface { sheen: None, ..m }),
+            (
+                "without the clearcoat",
+                PbrSurface {
+                    clearcoat: None,
+                    ..m
+                },
+            ),
+        ],
+    );
 }
 
 /// Three layers on one sphere, in the Khronos renderer's order: a thin
@@ -570,20 +586,7 @@ fn a_sheen_under_a_clearcoat_matches_the_cpu_layering_of_both() {
 /// dropped on the CPU is seen.
 #[test]
 fn a_film_a_sheen_and_a_clearcoat_together_match_the_cpu_layering_of_all_three() {
-    let model = load(&write(
-        "film-sheen-clearcoat.gltf",
-        &sphere_doc(json!({
-            "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.3, 0.5, 1.0], "metallicFactor": 0.4, "roughnessFactor": 0.45},
-            "extensions": {
-                "KHR_materials_iridescence": {"iridescenceFactor": 0.9, "iridescenceIor": 1.4, "iridescenceThicknessMaximum": 480.0},
-                "KHR_materials_sheen": {"sheenColorFactor": [0.7, 0.5, 0.3], "sheenRoughnessFactor": 0.6},
-                "KHR_materials_clearcoat": {"clearcoatFactor": 0.6, "clearcoatRoughnessFactor": 0.2}
-            }
-        })),
-    ))
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
-    let lights = vec![
+    let lights = [
         Light::Directional {
             toward: Vec3::new(0.4, 0.5, 0.75).normalize(),
             color: Vec3::splat(0.8),
@@ -593,12 +596,6 @@ fn a_film_a_sheen_and_a_clearcoat_together_match_the_cpu_layering_of_all_three()
             color: Vec3::new(0.2, 0.3, 0.4),
         },
     ];
-    let ambient = Ambient::Constant(Vec3::splat(0.25));
-    let mut v = view();
-    v.lights = lights.clone();
-    v.ambient = ambient;
-    let image = draw_model(&model, &v);
-    lanterna_tests::golden::save_for_inspection("gltf-film-sheen-clearcoat", &image);
     let mut m = PbrSurface::new(Vec3::new(0.2, 0.3, 0.5), 0.4, 0.45);
     m.iridescence = Some((0.9, 1.4, 480.0));
     m.sheen = Some((Vec3::new(0.7, 0.5, 0.3), 0.6));
@@ -607,34 +604,36 @@ fn a_film_a_sheen_and_a_clearcoat_together_match_the_cpu_layering_of_all_three()
         roughness: 0.2,
         f0: 0.04,
     });
-    let off = worst(&image, &m, &lights, &ambient);
-    assert!(
-        off <= 3,
-        "film, sheen and clearcoat: {off} levels from the CPU"
+    check_layered_sphere(
+        "film-sheen-clearcoat",
+        json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.3, 0.5, 1.0], "metallicFactor": 0.4, "roughnessFactor": 0.45},
+            "extensions": {
+                "KHR_materials_iridescence": {"iridescenceFactor": 0.9, "iridescenceIor": 1.4, "iridescenceThicknessMaximum": 480.0},
+                "KHR_materials_sheen": {"sheenColorFactor": [0.7, 0.5, 0.3], "sheenRoughnessFactor": 0.6},
+                "KHR_materials_clearcoat": {"clearcoatFactor": 0.6, "clearcoatRoughnessFactor": 0.2}
+            }
+        }),
+        (&lights, Ambient::Constant(Vec3::splat(0.25))),
+        &m,
+        &[
+            (
+                "without the film",
+                PbrSurface {
+                    iridescence: None,
+                    ..m
+                },
+            ),
+            ("without the sheen", PbrSurface { sheen: None, ..m }),
+            (
+                "without the clearcoat",
+                PbrSurface {
+                    clearcoat: None,
+                    ..m
+                },
+            ),
+        ],
     );
-    for (name, partial) in [
-        (
-            "without the film",
-            PbrSurface {
-                iridescence: None,
-                ..m
-            },
-        ),
-        ("without the sheen", PbrSurface { sheen: None, ..m }),
-        (
-            "without the clearcoat",
-            PbrSurface {
-                clearcoat: None,
-                ..m
-            },
-        ),
-    ] {
-        let off = worst(&image, &partial, &lights, &ambient);
-        assert!(
-            off > 10,
-            "{name}: only {off} levels off, the test does not see that layer"
-        );
-    }
 }
 
 /// A sheen takes its energy from every layer beneath it, light by light,

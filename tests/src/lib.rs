@@ -26,6 +26,7 @@ pub mod raster;
 pub mod raycast;
 pub mod report;
 pub mod sphere;
+pub mod textures;
 pub mod window;
 
 pub use compare::{Comparison, Tolerance};

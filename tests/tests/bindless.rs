@@ -126,16 +126,7 @@ fn a_heap_of_textures_bound_once_shows_each_quad_its_own() {
         let refused = pipeline.descriptor_set(ctx, 0).image("textures", &one);
         let refused = refused.err().map(|e| e.to_string()).unwrap_or_default();
         assert!(refused.contains("BindlessHeap"), "{refused}");
-        let textures: Vec<lanterna::Image> = COLORS
-            .iter()
-            .enumerate()
-            .map(|(k, c)| {
-                ctx.upload_rgba8(
-                    &format!("texture {k}"),
-                    &image::RgbaImage::from_pixel(2, 2, image::Rgba(*c)),
-                )
-            })
-            .collect::<lanterna::Result<_>>()?;
+        let textures = lanterna_tests::textures::solid_textures(ctx, &COLORS)?;
         let sampler = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
         let mut matrices = Buffer::new(
             ctx,

@@ -200,16 +200,10 @@ fn a_static_scene_allocates_no_descriptor_set_after_its_first_frame() {
         let fs = ShaderModule::from_glsl(ctx, TEXTURED_FRAG, Stage::Fragment, "textured.frag")?;
         let (mesh, camera) = (cube_mesh(ctx)?, camera(ctx)?);
         let sampler = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
-        let textures: Vec<Image> = [[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255]]
-            .iter()
-            .enumerate()
-            .map(|(k, c)| {
-                ctx.upload_rgba8(
-                    &format!("texture {k}"),
-                    &image::RgbaImage::from_pixel(2, 2, image::Rgba(*c)),
-                )
-            })
-            .collect::<lanterna::Result<_>>()?;
+        let textures: Vec<Image> = lanterna_tests::textures::solid_textures(
+            ctx,
+            &[[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255]],
+        )?;
         let mut runner = GraphRunner::new(ctx)?;
         let mut stats = Vec::new();
         let mut images = Vec::new();
@@ -269,16 +263,10 @@ fn a_draw_binding_what_the_draw_before_bound_shares_its_set_and_no_other_does() 
         let fs = ShaderModule::from_glsl(ctx, TEXTURED_FRAG, Stage::Fragment, "textured.frag")?;
         let (mesh, camera) = (cube_mesh(ctx)?, camera(ctx)?);
         let sampler = Sampler::new(ctx, SamplerDesc::NEAREST_CLAMP)?;
-        let textures: Vec<Image> = [[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255]]
-            .iter()
-            .enumerate()
-            .map(|(k, c)| {
-                ctx.upload_rgba8(
-                    &format!("texture {k}"),
-                    &image::RgbaImage::from_pixel(2, 2, image::Rgba(*c)),
-                )
-            })
-            .collect::<lanterna::Result<_>>()?;
+        let textures: Vec<Image> = lanterna_tests::textures::solid_textures(
+            ctx,
+            &[[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255]],
+        )?;
         let mut runner = GraphRunner::new(ctx)?;
         // Cube k shows texture k / 3, declared in `order`.
         let mut frame = |order: &[usize]| -> lanterna::Result<image::RgbaImage> {

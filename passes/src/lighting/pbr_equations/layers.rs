@@ -85,13 +85,15 @@ pub const SHEEN_TABLE_SIZE: usize = 32;
 /// row by row (`r` down), computed once a process.
 pub fn sheen_albedo_table() -> &'static [f32] {
     static TABLE: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
-    TABLE.get_or_init(|| {
-        let n = SHEEN_TABLE_SIZE;
-        let at = |k: usize| k as f32 / (n - 1) as f32;
-        (0..n * n)
-            .map(|k| sheen_albedo(at(k % n), at(k / n)))
-            .collect()
-    })
+    TABLE.get_or_init(|| at_texel_centres(sheen_albedo))
+}
+
+/// `f(n·v, r)` at a [`SHEEN_TABLE_SIZE`]² table's texel centres `(i, j)` ↦
+/// `(i, j) / (N − 1)`, row by row (`r` down).
+fn at_texel_centres(f: fn(f32, f32) -> f32) -> Vec<f32> {
+    let n = SHEEN_TABLE_SIZE;
+    let at = |k: usize| k as f32 / (n - 1) as f32;
+    (0..n * n).map(|k| f(at(k % n), at(k / n))).collect()
 }
 
 /// The sheen albedo table read as a GPU reads it, bilinearly between
@@ -145,13 +147,7 @@ pub fn sheen_ibl_brdf(n_v: f32, r: f32) -> f32 {
 /// (`r` down), computed once a process: the table's second channel.
 pub fn sheen_ibl_table() -> &'static [f32] {
     static TABLE: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
-    TABLE.get_or_init(|| {
-        let n = SHEEN_TABLE_SIZE;
-        let at = |k: usize| k as f32 / (n - 1) as f32;
-        (0..n * n)
-            .map(|k| sheen_ibl_brdf(at(k % n), at(k / n)))
-            .collect()
-    })
+    TABLE.get_or_init(|| at_texel_centres(sheen_ibl_brdf))
 }
 
 /// [`sheen_ibl_table`] read as a GPU reads it (bilinearly between texel
