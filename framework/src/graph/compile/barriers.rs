@@ -204,173 +204,31 @@ pub fn compute(
     (lanes, queues): (&[Lane], &Queues),
 ) -> Result<Computed> {
     let dims = needs::dims(desc);
-    let mut states: Vec<Vec<SubState>> = desc
-        .resources
-        .iter()
-        .zip(&dims)
-        .map(|(r, &(m, l, _))| vec![initial(r.origin, history); (m * l) as usize])
-        .collect();
-    // The last use of each resource: its stages and the writes among them.
-    let mut last_use: Vec<(vk::PipelineStageFlags2, vk::AccessFlags2)> =
-        vec![(vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE); desc.resources.len()];
-    let mut occupancy = Occupancy::default();
-    let mut started = vec![false; desc.resources.len()];
-    // Per transient, whose bytes it reuses: every subresource's first use
-    // waits for them.
-    let mut occupants_of: Vec<Vec<usize>> = vec![Vec::new(); desc.resources.len()];
-    let mut per_pass = Vec::with_capacity(order.len());
-    let sub_counts: Vec<usize> = dims.iter().map(|&(m, l, _)| (m * l) as usize).collect();
-    let mut tracker = LaneTracker::new(desc, &sub_counts, order.len(), queues);
+    let mut walk = Walk::new(desc, &dims, history, order.len(), queues);
     let next_writes = if desc.histories.is_empty() {
         Vec::new()
     } else {
         crate::graph::compile::history::first_current_uses(desc, order)
     };
+    let mut per_pass = Vec::with_capacity(order.len());
     // Reused by every pass.
     let mut needs: Vec<(usize, usize, Need)> = Vec::new();
     let mut seen = std::collections::HashMap::new();
     let mut keyed: Vec<(usize, usize, Key)> = Vec::new();
     for (pos, &p) in order.iter().enumerate() {
-        let pass = &desc.passes[p];
         let lane = lanes.get(pos).copied().unwrap_or_default();
-        needs::per_subresource(desc, pass, &dims, &mut needs, &mut seen)?;
+        needs::per_subresource(desc, &desc.passes[p], &dims, &mut needs, &mut seen)?;
         keyed.clear();
         for (r, sub, need) in &needs {
-            let is_image = dims[*r].2;
-            let state = &mut states[*r][*sub];
-            let mut key = barrier_for(state, need, is_image);
-            // First use of a transient that reuses another's bytes.
-            let first_use = !started[*r] && desc.resources[*r].origin == Origin::Transient;
-            if let (true, Some(place)) = (first_use, placements[*r]) {
-                started[*r] = true;
-                occupants_of[*r] = occupancy.take_over(*r, place);
-                tracker.handover(&occupants_of[*r], Point::Pass(pos), lane);
-            }
-            let occupants = &occupants_of[*r];
-            let transient = desc.resources[*r].origin == Origin::Transient;
-            if !state.defined && transient && !occupants.is_empty() {
-                let (stage, access) = occupants.iter().fold(
-                    (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE),
-                    |(s, a), &q| (s | last_use[q].0, a | last_use[q].1),
-                );
-                let layout = if is_image {
-                    need.layout
-                } else {
-                    vk::ImageLayout::UNDEFINED
-                };
-                key = Some((
-                    stage,
-                    access,
-                    need.stage,
-                    need.access,
-                    vk::ImageLayout::UNDEFINED,
-                    layout,
-                    None,
-                ));
-            }
-            if tracker.needs_transfer(*r, *sub, lane) {
-                // The acquire makes everything visible on the new queue.
-                key = Some(match key {
-                    Some(k) => (k.0, k.1, need.stage, need.access, k.4, k.5, k.6),
-                    None => transfer_only(state, need, is_image),
-                });
-            }
-            let pending = (
-                state.write_stage | state.read_stages | state.transition_chain,
-                state.write_access,
-            );
-            let key = tracker.access(
-                (*r, *sub),
-                Point::Pass(pos),
-                lane,
-                (need.writes, pending),
-                key,
-            );
-            if let Some(k) = key {
+            if let Some(k) = walk.pass_use((*r, *sub), need, (pos, lane), placements[*r]) {
                 keyed.push((*r, *sub, k));
             }
-            apply(state, need, is_image);
-            if key.is_some_and(|k| k.6.is_some()) && !need.writes {
-                // On this queue the data arrived with the acquire, ordered
-                // before this use's stages only: later readers chain
-                // through them, as after a layout transition; what the
-                // other queue's readers saw is not visible here.
-                state.transition_chain |= need.stage;
-                state.visible = need.stage;
-            }
-            // What a transient taking over these bytes waits for: the last
-            // write (the reads before it are ordered before it), or every
-            // read since it, whatever its stage (the first read is ordered
-            // after the write, so its stage covers the write; reads in two
-            // stages need no barrier between them, so the later one's
-            // stage alone would not cover the earlier).
-            let (stages, writes) = last_use[*r];
-            last_use[*r] = if need.writes {
-                (need.stage, need.access & WRITE_BITS)
-            } else if writes.is_empty() {
-                (stages | need.stage, vk::AccessFlags2::NONE)
-            } else {
-                (need.stage, vk::AccessFlags2::NONE)
-            };
         }
         per_pass.push(merge(&mut keyed, &dims));
     }
-    // Outputs.
-    let mut keyed = Vec::new();
-    for (r, res) in desc.resources.iter().enumerate() {
-        if lifetimes[r].is_none() {
-            continue;
-        }
-        let target = needs::frame_end(desc, r, dims[r].2, history);
-        let Some(t) = target else { continue };
-        let is_image = dims[r].2;
-        for (sub, state) in states[r].iter_mut().enumerate() {
-            let need = Need {
-                stage: t.stage,
-                access: t.access,
-                layout: if is_image {
-                    t.layout
-                } else {
-                    vk::ImageLayout::UNDEFINED
-                },
-                reads: true,
-                writes: t.access.intersects(WRITE_BITS),
-            };
-            let mut key = barrier_for(state, &need, is_image);
-            if let Some(k) = &mut key {
-                if let (Origin::History(pair, HistoryRole::Previous), true) =
-                    (res.origin, k.4 != k.5)
-                {
-                    // This image is next frame's `current`: its first
-                    // write must not race the transition.
-                    k.2 |= next_writes[pair].0;
-                    k.3 |= next_writes[pair].1;
-                }
-            }
-            if tracker.needs_transfer(r, sub, Lane::Main) {
-                key = Some(match key {
-                    Some(k) => (k.0, k.1, need.stage, need.access, k.4, k.5, k.6),
-                    None => transfer_only(state, &need, is_image),
-                });
-            }
-            let pending = (
-                state.write_stage | state.read_stages | state.transition_chain,
-                state.write_access,
-            );
-            let key = tracker.access(
-                (r, sub),
-                Point::End,
-                Lane::Main,
-                (need.writes, pending),
-                key,
-            );
-            if let Some(k) = key {
-                keyed.push((r, sub, k));
-            }
-            apply(state, &need, is_image);
-        }
-    }
+    let mut keyed = walk.frame_end(lifetimes, history, &next_writes);
     let final_barriers = merge(&mut keyed, &dims);
+    let mut tracker = walk.tracker;
     let releases = tracker
         .releases
         .iter_mut()
@@ -384,6 +242,207 @@ pub fn compute(
         start_releases,
         deps: tracker.deps,
     })
+}
+
+/// The walk over the order: every subresource's state, what each
+/// resource's last use was, whose bytes each transient took over, and the
+/// lanes' ownership.
+struct Walk<'d> {
+    desc: &'d GraphDesc,
+    /// Per resource: mip levels, array layers, whether an image.
+    dims: &'d [(u32, u32, bool)],
+    states: Vec<Vec<SubState>>,
+    /// The last use of each resource: its stages and the writes among them.
+    last_use: Vec<(vk::PipelineStageFlags2, vk::AccessFlags2)>,
+    occupancy: Occupancy,
+    started: Vec<bool>,
+    /// Per transient, whose bytes it reuses: every subresource's first use
+    /// waits for them.
+    occupants_of: Vec<Vec<usize>>,
+    tracker: LaneTracker,
+}
+
+impl<'d> Walk<'d> {
+    fn new(
+        desc: &'d GraphDesc,
+        dims: &'d [(u32, u32, bool)],
+        history: &[ResourceState],
+        passes: usize,
+        queues: &Queues,
+    ) -> Self {
+        let states = desc
+            .resources
+            .iter()
+            .zip(dims)
+            .map(|(r, &(m, l, _))| vec![initial(r.origin, history); (m * l) as usize])
+            .collect();
+        let sub_counts: Vec<usize> = dims.iter().map(|&(m, l, _)| (m * l) as usize).collect();
+        let n = desc.resources.len();
+        Walk {
+            desc,
+            dims,
+            states,
+            last_use: vec![(vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE); n],
+            occupancy: Occupancy::default(),
+            started: vec![false; n],
+            occupants_of: vec![Vec::new(); n],
+            tracker: LaneTracker::new(desc, &sub_counts, passes, queues),
+        }
+    }
+
+    /// The barrier before the pass at `pos` (on `lane`) uses subresource
+    /// `(r, sub)` as `need`, if one is needed; the state moves on.
+    fn pass_use(
+        &mut self,
+        (r, sub): (usize, usize),
+        need: &Need,
+        (pos, lane): (usize, Lane),
+        placement: Option<Placement>,
+    ) -> Option<Key> {
+        let is_image = self.dims[r].2;
+        let transient = self.desc.resources[r].origin == Origin::Transient;
+        // First use of a transient that reuses another's bytes.
+        if let (true, Some(place)) = (!self.started[r] && transient, placement) {
+            self.started[r] = true;
+            self.occupants_of[r] = self.occupancy.take_over(r, place);
+            self.tracker
+                .handover(&self.occupants_of[r], Point::Pass(pos), lane);
+        }
+        let state = &self.states[r][sub];
+        let mut key = barrier_for(state, need, is_image);
+        if !state.defined && transient && !self.occupants_of[r].is_empty() {
+            key = Some(self.takeover(r, need, is_image));
+        }
+        let key = self.transfer_and_track((r, sub), need, (Point::Pass(pos), lane), key);
+        let state = &mut self.states[r][sub];
+        apply(state, need, is_image);
+        if key.is_some_and(|k| k.6.is_some()) && !need.writes {
+            // On this queue the data arrived with the acquire, ordered
+            // before this use's stages only: later readers chain through
+            // them, as after a layout transition; what the other queue's
+            // readers saw is not visible here.
+            state.transition_chain |= need.stage;
+            state.visible = need.stage;
+        }
+        // What a transient taking over these bytes waits for: the last
+        // write (the reads before it are ordered before it), or every read
+        // since it, whatever its stage (the first read is ordered after the
+        // write, so its stage covers the write; reads in two stages need no
+        // barrier between them, so the later one's stage alone would not
+        // cover the earlier).
+        let (stages, writes) = self.last_use[r];
+        self.last_use[r] = if need.writes {
+            (need.stage, need.access & WRITE_BITS)
+        } else if writes.is_empty() {
+            (stages | need.stage, vk::AccessFlags2::NONE)
+        } else {
+            (need.stage, vk::AccessFlags2::NONE)
+        };
+        key
+    }
+
+    /// The aliasing barrier of transient `r`'s first use: from the last
+    /// uses of every resource whose bytes it took over, out of
+    /// `UNDEFINED`.
+    fn takeover(&self, r: usize, need: &Need, is_image: bool) -> Key {
+        let (stage, access) = self.occupants_of[r].iter().fold(
+            (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE),
+            |(s, a), &q| (s | self.last_use[q].0, a | self.last_use[q].1),
+        );
+        let layout = if is_image {
+            need.layout
+        } else {
+            vk::ImageLayout::UNDEFINED
+        };
+        (
+            stage,
+            access,
+            need.stage,
+            need.access,
+            vk::ImageLayout::UNDEFINED,
+            layout,
+            None,
+        )
+    }
+
+    /// `key` with a queue-family acquire where `(r, sub)` changes lanes
+    /// (the acquire makes everything visible on the new queue), passed
+    /// through the lane tracker (which records cross-lane dependencies and
+    /// releases).
+    fn transfer_and_track(
+        &mut self,
+        (r, sub): (usize, usize),
+        need: &Need,
+        (point, lane): (Point, Lane),
+        key: Option<Key>,
+    ) -> Option<Key> {
+        let state = &self.states[r][sub];
+        let mut key = key;
+        if self.tracker.needs_transfer(r, sub, lane) {
+            key = Some(match key {
+                Some(k) => (k.0, k.1, need.stage, need.access, k.4, k.5, k.6),
+                None => transfer_only(state, need, self.dims[r].2),
+            });
+        }
+        let pending = (
+            state.write_stage | state.read_stages | state.transition_chain,
+            state.write_access,
+        );
+        self.tracker
+            .access((r, sub), point, lane, (need.writes, pending), key)
+    }
+
+    /// The barriers after the last pass that leave each live resource in
+    /// its frame-end state (outputs where they go, history images in their
+    /// boundary state; `next_writes`: each history pair's first write of
+    /// `current` next frame).
+    fn frame_end(
+        &mut self,
+        lifetimes: &[Option<Lifetime>],
+        history: &[ResourceState],
+        next_writes: &[(vk::PipelineStageFlags2, vk::AccessFlags2)],
+    ) -> Vec<(usize, usize, Key)> {
+        let mut keyed = Vec::new();
+        for (r, res) in self.desc.resources.iter().enumerate() {
+            if lifetimes[r].is_none() {
+                continue;
+            }
+            let is_image = self.dims[r].2;
+            let Some(t) = needs::frame_end(self.desc, r, is_image, history) else {
+                continue;
+            };
+            let need = Need {
+                stage: t.stage,
+                access: t.access,
+                layout: if is_image {
+                    t.layout
+                } else {
+                    vk::ImageLayout::UNDEFINED
+                },
+                reads: true,
+                writes: t.access.intersects(WRITE_BITS),
+            };
+            for sub in 0..self.states[r].len() {
+                let mut key = barrier_for(&self.states[r][sub], &need, is_image);
+                if let Some(k) = &mut key {
+                    if let (Origin::History(pair, HistoryRole::Previous), true) =
+                        (res.origin, k.4 != k.5)
+                    {
+                        // This image is next frame's `current`: its first
+                        // write must not race the transition.
+                        k.2 |= next_writes[pair].0;
+                        k.3 |= next_writes[pair].1;
+                    }
+                }
+                let key = self.transfer_and_track((r, sub), &need, (Point::End, Lane::Main), key);
+                if let Some(k) = key {
+                    keyed.push((r, sub, k));
+                }
+                apply(&mut self.states[r][sub], &need, is_image);
+            }
+        }
+        keyed
+    }
 }
 
 /// What [`compute`] finds.
