@@ -138,64 +138,10 @@ pub(crate) fn create_all(
             ])
         })
         .collect::<Result<_>>()?;
-    let stages: Vec<[vk::PipelineShaderStageCreateInfo<'_>; 2]> = parts
-        .iter()
-        .enumerate()
-        .map(|(i, _)| {
-            let mut stages = [
-                vk::PipelineShaderStageCreateInfo::default()
-                    .stage(vk::ShaderStageFlags::VERTEX)
-                    .module(modules[i][0].0)
-                    .name(&entries[i][0]),
-                vk::PipelineShaderStageCreateInfo::default()
-                    .stage(vk::ShaderStageFlags::FRAGMENT)
-                    .module(modules[i][1].0)
-                    .name(&entries[i][1]),
-            ];
-            for (k, stage) in stages.iter_mut().enumerate() {
-                if modules[i][k].1 && !spec_parts[i][k].0.is_empty() {
-                    *stage = stage.specialization_info(&spec_infos[i][k]);
-                }
-            }
-            stages
-        })
+    let stages: Vec<[vk::PipelineShaderStageCreateInfo<'_>; 2]> = (0..parts.len())
+        .map(|i| shader_stages(&entries[i], &modules[i], &spec_parts[i], &spec_infos[i]))
         .collect();
-    let vertex_inputs: Vec<_> = parts
-        .iter()
-        .map(|p| {
-            vk::PipelineVertexInputStateCreateInfo::default()
-                .vertex_binding_descriptions(&p.pipeline.vertex_layout.bindings)
-                .vertex_attribute_descriptions(&p.pipeline.vertex_layout.attributes)
-        })
-        .collect();
-    let input_assembly: Vec<_> = parts
-        .iter()
-        .map(|p| {
-            vk::PipelineInputAssemblyStateCreateInfo::default()
-                .topology(p.topology.0)
-                .primitive_restart_enable(p.topology.1)
-        })
-        .collect();
-    let rasters: Vec<_> = parts
-        .iter()
-        .map(|p| {
-            vk::PipelineRasterizationStateCreateInfo::default()
-                .polygon_mode(vk::PolygonMode::FILL)
-                .cull_mode(p.desc.cull_mode)
-                .front_face(p.desc.front_face)
-                .line_width(1.0)
-        })
-        .collect();
-    let depths: Vec<_> = parts
-        .iter()
-        .map(|p| {
-            let on = p.desc.depth_format.is_some();
-            vk::PipelineDepthStencilStateCreateInfo::default()
-                .depth_test_enable(on)
-                .depth_write_enable(on && p.desc.depth_write)
-                .depth_compare_op(vk::CompareOp::LESS)
-        })
-        .collect();
+    let fixed: Vec<FixedFunction<'_>> = parts.iter().map(FixedFunction::of).collect();
     let blend_attachments: Vec<Vec<_>> = parts
         .iter()
         .map(|p| {
@@ -221,16 +167,6 @@ pub(crate) fn create_all(
     let viewport = vk::PipelineViewportStateCreateInfo::default()
         .viewport_count(1)
         .scissor_count(1);
-    let multisamples: Vec<_> = parts
-        .iter()
-        .map(|p| {
-            vk::PipelineMultisampleStateCreateInfo::default()
-                .rasterization_samples(p.desc.samples)
-                .alpha_to_coverage_enable(
-                    p.desc.alpha_to_coverage && p.desc.samples != vk::SampleCountFlags::TYPE_1,
-                )
-        })
-        .collect();
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
     let infos: Vec<vk::GraphicsPipelineCreateInfo<'_>> = renderings
@@ -239,12 +175,12 @@ pub(crate) fn create_all(
         .map(|(i, rendering)| {
             vk::GraphicsPipelineCreateInfo::default()
                 .stages(&stages[i])
-                .vertex_input_state(&vertex_inputs[i])
-                .input_assembly_state(&input_assembly[i])
+                .vertex_input_state(&fixed[i].vertex_input)
+                .input_assembly_state(&fixed[i].input_assembly)
                 .viewport_state(&viewport)
-                .rasterization_state(&rasters[i])
-                .multisample_state(&multisamples[i])
-                .depth_stencil_state(&depths[i])
+                .rasterization_state(&fixed[i].raster)
+                .multisample_state(&fixed[i].multisample)
+                .depth_stencil_state(&fixed[i].depth)
                 .color_blend_state(&blends[i])
                 .dynamic_state(&dynamic)
                 .layout(parts[i].pipeline.objects.layout)
@@ -269,6 +205,70 @@ pub(crate) fn create_all(
     match error {
         Some(e) => Err(e).vk("vkCreateGraphicsPipelines"),
         None => Ok(()),
+    }
+}
+
+/// A pipeline's vertex and fragment stages: each stage's module (written
+/// for its constants, or with `spec_info` when its values still go in a
+/// specialization info) and entry point.
+fn shader_stages<'a>(
+    entries: &'a [CString; 2],
+    modules: &[(vk::ShaderModule, bool); 2],
+    spec_parts: &[(Vec<vk::SpecializationMapEntry>, Vec<u8>); 2],
+    spec_info: &'a [vk::SpecializationInfo<'_>; 2],
+) -> [vk::PipelineShaderStageCreateInfo<'a>; 2] {
+    let mut stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(modules[0].0)
+            .name(&entries[0]),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(modules[1].0)
+            .name(&entries[1]),
+    ];
+    for (k, stage) in stages.iter_mut().enumerate() {
+        if modules[k].1 && !spec_parts[k].0.is_empty() {
+            *stage = stage.specialization_info(&spec_info[k]);
+        }
+    }
+    stages
+}
+
+/// One pipeline's fixed-function states, from its description.
+struct FixedFunction<'a> {
+    vertex_input: vk::PipelineVertexInputStateCreateInfo<'a>,
+    input_assembly: vk::PipelineInputAssemblyStateCreateInfo<'a>,
+    raster: vk::PipelineRasterizationStateCreateInfo<'a>,
+    depth: vk::PipelineDepthStencilStateCreateInfo<'a>,
+    multisample: vk::PipelineMultisampleStateCreateInfo<'a>,
+}
+
+impl<'a> FixedFunction<'a> {
+    fn of(p: &'a Parts<'_>) -> Self {
+        let on = p.desc.depth_format.is_some();
+        FixedFunction {
+            vertex_input: vk::PipelineVertexInputStateCreateInfo::default()
+                .vertex_binding_descriptions(&p.pipeline.vertex_layout.bindings)
+                .vertex_attribute_descriptions(&p.pipeline.vertex_layout.attributes),
+            input_assembly: vk::PipelineInputAssemblyStateCreateInfo::default()
+                .topology(p.topology.0)
+                .primitive_restart_enable(p.topology.1),
+            raster: vk::PipelineRasterizationStateCreateInfo::default()
+                .polygon_mode(vk::PolygonMode::FILL)
+                .cull_mode(p.desc.cull_mode)
+                .front_face(p.desc.front_face)
+                .line_width(1.0),
+            depth: vk::PipelineDepthStencilStateCreateInfo::default()
+                .depth_test_enable(on)
+                .depth_write_enable(on && p.desc.depth_write)
+                .depth_compare_op(vk::CompareOp::LESS),
+            multisample: vk::PipelineMultisampleStateCreateInfo::default()
+                .rasterization_samples(p.desc.samples)
+                .alpha_to_coverage_enable(
+                    p.desc.alpha_to_coverage && p.desc.samples != vk::SampleCountFlags::TYPE_1,
+                ),
+        }
     }
 }
 
