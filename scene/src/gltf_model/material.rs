@@ -121,51 +121,7 @@ pub(super) fn read(
     raw: Option<&Value>,
 ) -> (PbrMaterial, [Option<TextureRef>; TextureSlot::COUNT]) {
     let pbr = material.pbr_metallic_roughness();
-    let mut textures: [Option<TextureRef>; TextureSlot::COUNT] = [None; TextureSlot::COUNT];
-    let mut uses: [Option<TextureUse>; TextureSlot::COUNT] = [None; TextureSlot::COUNT];
-    let mut put = |slot: TextureSlot, texture: Option<gltf::Texture>, key: &[&str]| {
-        let Some(t) = texture else { return };
-        textures[slot as usize] = Some(TextureRef {
-            image: t.source().index(),
-            sampler: sampler(&t.sampler()),
-        });
-        let info = raw
-            .and_then(|r| key.iter().try_fold(r, |v, k| v.get(k)))
-            .cloned()
-            .unwrap_or(Value::Null);
-        uses[slot as usize] = Some(texture_use(&info));
-    };
-    put(
-        TextureSlot::BaseColor,
-        pbr.base_color_texture().map(|i| i.texture()),
-        &["pbrMetallicRoughness", "baseColorTexture"],
-    );
-    put(
-        TextureSlot::MetallicRoughness,
-        pbr.metallic_roughness_texture().map(|i| i.texture()),
-        &["pbrMetallicRoughness", "metallicRoughnessTexture"],
-    );
-    put(
-        TextureSlot::Normal,
-        material.normal_texture().map(|i| i.texture()),
-        &["normalTexture"],
-    );
-    put(
-        TextureSlot::Occlusion,
-        material.occlusion_texture().map(|i| i.texture()),
-        &["occlusionTexture"],
-    );
-    put(
-        TextureSlot::Emissive,
-        material.emissive_texture().map(|i| i.texture()),
-        &["emissiveTexture"],
-    );
-    for &(slot, extension, key) in EXTENSION_TEXTURES {
-        let texture = raw
-            .and_then(|r| extension_texture_index(r, extension, key))
-            .and_then(|i| doc.textures().nth(i as usize));
-        put(slot, texture, &["extensions", extension, key]);
-    }
+    let (textures, uses) = texture_refs(doc, material, raw);
     let alpha = match material.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
         gltf::material::AlphaMode::Mask => AlphaMode::Mask(material.alpha_cutoff().unwrap_or(0.5)),
@@ -180,16 +136,10 @@ pub(super) fn read(
     let number = |v: Option<&Value>, d: f32| v.and_then(Value::as_f64).map_or(d, |x| x as f32);
     let ior = number(extension("KHR_materials_ior", "ior"), 1.5);
     let specular = number(extension("KHR_materials_specular", "specularFactor"), 1.0);
-    let specular_color = match extension("KHR_materials_specular", "specularColorFactor")
-        .and_then(Value::as_array)
-    {
-        Some(a) if a.len() == 3 => Vec3::new(
-            number(a.first(), 1.0),
-            number(a.get(1), 1.0),
-            number(a.get(2), 1.0),
-        ),
-        _ => Vec3::ONE,
-    };
+    let specular_color = colour(
+        extension("KHR_materials_specular", "specularColorFactor"),
+        Vec3::ONE,
+    );
     let clearcoat = number(extension("KHR_materials_clearcoat", "clearcoatFactor"), 0.0);
     let clearcoat_roughness = number(
         extension("KHR_materials_clearcoat", "clearcoatRoughnessFactor"),
@@ -200,37 +150,21 @@ pub(super) fn read(
         0.0,
     );
     let volume = |key: &str, default: f32| number(extension("KHR_materials_volume", key), default);
-    let attenuation_color =
-        match extension("KHR_materials_volume", "attenuationColor").and_then(Value::as_array) {
-            Some(a) if a.len() == 3 => Vec3::new(
-                number(a.first(), 1.0),
-                number(a.get(1), 1.0),
-                number(a.get(2), 1.0),
-            ),
-            _ => Vec3::ONE,
-        };
-    let diffuse_transmission_color = match extension(
-        "KHR_materials_diffuse_transmission",
-        "diffuseTransmissionColorFactor",
-    )
-    .and_then(Value::as_array)
-    {
-        Some(a) if a.len() == 3 => Vec3::new(
-            number(a.first(), 1.0),
-            number(a.get(1), 1.0),
-            number(a.get(2), 1.0),
+    let attenuation_color = colour(
+        extension("KHR_materials_volume", "attenuationColor"),
+        Vec3::ONE,
+    );
+    let diffuse_transmission_color = colour(
+        extension(
+            "KHR_materials_diffuse_transmission",
+            "diffuseTransmissionColorFactor",
         ),
-        _ => Vec3::ONE,
-    };
-    let sheen_color =
-        match extension("KHR_materials_sheen", "sheenColorFactor").and_then(Value::as_array) {
-            Some(a) if a.len() == 3 => Vec3::new(
-                number(a.first(), 0.0),
-                number(a.get(1), 0.0),
-                number(a.get(2), 0.0),
-            ),
-            _ => Vec3::ZERO,
-        };
+        Vec3::ONE,
+    );
+    let sheen_color = colour(
+        extension("KHR_materials_sheen", "sheenColorFactor"),
+        Vec3::ZERO,
+    );
     let values = PbrMaterial {
         base_color: Vec4::from(pbr.base_color_factor()),
         metallic: pbr.metallic_factor(),
@@ -282,6 +216,80 @@ pub(super) fn read(
         alpha_to_coverage: false,
     };
     (values, textures)
+}
+
+/// A colour factor (three numbers), or `default` when absent or not
+/// three numbers (the validators refuse those before this reads them).
+fn colour(v: Option<&Value>, default: Vec3) -> Vec3 {
+    let number = |v: Option<&Value>, d: f32| v.and_then(Value::as_f64).map_or(d, |x| x as f32);
+    match v.and_then(Value::as_array) {
+        Some(a) if a.len() == 3 => Vec3::new(
+            number(a.first(), default.x),
+            number(a.get(1), default.y),
+            number(a.get(2), default.z),
+        ),
+        _ => default,
+    }
+}
+
+/// `material`'s texture references and their uses (texture coordinates
+/// and transforms), slot by slot: the core textures and the extensions'
+/// (found through `doc` from the JSON object `raw`).
+fn texture_refs(
+    doc: &gltf::Document,
+    material: &gltf::Material,
+    raw: Option<&Value>,
+) -> (
+    [Option<TextureRef>; TextureSlot::COUNT],
+    [Option<TextureUse>; TextureSlot::COUNT],
+) {
+    let pbr = material.pbr_metallic_roughness();
+    let mut textures: [Option<TextureRef>; TextureSlot::COUNT] = [None; TextureSlot::COUNT];
+    let mut uses: [Option<TextureUse>; TextureSlot::COUNT] = [None; TextureSlot::COUNT];
+    let mut put = |slot: TextureSlot, texture: Option<gltf::Texture>, key: &[&str]| {
+        let Some(t) = texture else { return };
+        textures[slot as usize] = Some(TextureRef {
+            image: t.source().index(),
+            sampler: sampler(&t.sampler()),
+        });
+        let info = raw
+            .and_then(|r| key.iter().try_fold(r, |v, k| v.get(k)))
+            .cloned()
+            .unwrap_or(Value::Null);
+        uses[slot as usize] = Some(texture_use(&info));
+    };
+    put(
+        TextureSlot::BaseColor,
+        pbr.base_color_texture().map(|i| i.texture()),
+        &["pbrMetallicRoughness", "baseColorTexture"],
+    );
+    put(
+        TextureSlot::MetallicRoughness,
+        pbr.metallic_roughness_texture().map(|i| i.texture()),
+        &["pbrMetallicRoughness", "metallicRoughnessTexture"],
+    );
+    put(
+        TextureSlot::Normal,
+        material.normal_texture().map(|i| i.texture()),
+        &["normalTexture"],
+    );
+    put(
+        TextureSlot::Occlusion,
+        material.occlusion_texture().map(|i| i.texture()),
+        &["occlusionTexture"],
+    );
+    put(
+        TextureSlot::Emissive,
+        material.emissive_texture().map(|i| i.texture()),
+        &["emissiveTexture"],
+    );
+    for &(slot, extension, key) in EXTENSION_TEXTURES {
+        let texture = raw
+            .and_then(|r| extension_texture_index(r, extension, key))
+            .and_then(|i| doc.textures().nth(i as usize));
+        put(slot, texture, &["extensions", extension, key]);
+    }
+    (textures, uses)
 }
 
 const IRIDESCENCE: &str = "KHR_materials_iridescence";
