@@ -343,67 +343,9 @@ pub fn shade_pbr_over(
         (factor, fd, fm)
     });
     for light in lights {
-        let (d, l) = light.at(x);
-        let mut f = brdf(n, d, w, m);
-        if let Some((s, t)) = m.anisotropy {
-            let alpha = m.roughness * m.roughness;
-            let h = (d + w).normalize();
-            let v_h = w.dot(h).abs();
-            let dv = anisotropic_dv(n, d, w, (t, n.cross(t)), alpha, s);
-            let (f0, sw) = (m.f0_dielectric * m.specular_weight, m.specular_weight);
-            let fd = f0 + (Vec3::splat(sw) - f0) * (1.0 - v_h).clamp(0.0, 1.0).powi(5);
-            let dielectric = (Vec3::ONE - fd) * m.base_color / PI + fd * dv;
-            f = dielectric.lerp(schlick(m.base_color, v_h) * dv, m.metallic);
-        }
-        if let Some((factor, fd, fm)) = film {
-            let alpha = m.roughness * m.roughness;
-            let h = (d + w).normalize();
-            let dv = Vec3::splat(ggx(n.dot(h), alpha) * visibility(n.dot(d), n.dot(w), alpha));
-            let filmed = rgb_mix(m.base_color / PI, dv, fd).lerp(dv * fm, m.metallic);
-            f = f.lerp(filmed, factor);
-        }
-        // This light through every layer, as the Khronos renderer sums it.
-        let mut light_sum = l * PI * f * n.dot(d).clamp(0.0, 1.0);
-        if let Some(c) = &m.clearcoat {
-            coat += l * c.direct(n, d, w);
-        }
-        if let Some((dt, c)) = m.diffuse_transmission {
-            let t = m.transmission.map_or(0.0, |tr| tr.factor);
-            let h = (d + w).normalize();
-            let (f0, sw) = (m.f0_dielectric * m.specular_weight, m.specular_weight);
-            let fd = f0 + (Vec3::splat(sw) - f0) * (1.0 - w.dot(h).abs()).clamp(0.0, 1.0).powi(5);
-            let behind = c / PI * (-n).dot(d).clamp(0.0, 1.0);
-            let behind = m
-                .transmission
-                .map_or(behind, |tr| tr.attenuate(behind, tr.thickness));
-            let lambert = m.base_color / PI * n.dot(d).clamp(0.0, 1.0);
-            light_sum += l
-                * (1.0 - t)
-                * PI
-                * (1.0 - m.metallic)
-                * (Vec3::ONE - fd)
-                * dt
-                * (behind - lambert);
-        }
-        if let Some(tr) = &m.transmission {
-            let to_light = match light {
-                Light::Directional { .. } => d,
-                Light::Point { position, .. } | Light::Spot { position, .. } => *position - x,
-            };
-            light_sum += l * through_direct(n, to_light, w, m, tr);
-        }
-        if let Some((color, r_s)) = m.sheen {
-            // KHR_materials_sheen over the layers beneath, its energy taken
-            // from them.
-            let c_max = color.max_element();
-            let (n_l, h) = (n.dot(d).clamp(0.0, 1.0), (d + w).normalize());
-            let lobe =
-                color * charlie(r_s, n.dot(h).clamp(0.0, 1.0)) * sheen_visibility(n_l, n_w, r_s);
-            let scaling = (1.0 - c_max * sheen_albedo_lookup(n_w, r_s))
-                .min(1.0 - c_max * sheen_albedo_lookup(n_l, r_s));
-            light_sum = l * PI * lobe * n_l + light_sum * scaling;
-        }
-        sum += light_sum;
+        let (through, coated) = light_through_layers(light, (x, n, w), m, film);
+        sum += through;
+        coat += coated;
     }
     let bent = match m.anisotropy {
         Some((s, t)) => anisotropic_bent_normal(n, w, m.roughness, s, n.cross(t)),
@@ -461,6 +403,75 @@ pub fn shade_pbr_over(
         emission *= 1.0 - k;
     }
     (sum + env + emission).clamp(Vec3::ZERO, Vec3::ONE)
+}
+
+/// One light's term through every layer of `m` (at `x`, normal `n`, toward
+/// `w`), as the Khronos renderer sums it: the BRDF (or the anisotropic
+/// one), the film mixed in, the light through the surface, the sheen over
+/// all of them; and the clearcoat's own lobe, mixed over the sum later.
+fn light_through_layers(
+    light: &Light,
+    (x, n, w): (Vec3, Vec3, Vec3),
+    m: &PbrSurface,
+    film: Option<(f32, Vec3, Vec3)>,
+) -> (Vec3, Vec3) {
+    let n_w = n.dot(w).clamp(0.0, 1.0);
+    let (d, l) = light.at(x);
+    let mut f = brdf(n, d, w, m);
+    if let Some((s, t)) = m.anisotropy {
+        let alpha = m.roughness * m.roughness;
+        let h = (d + w).normalize();
+        let v_h = w.dot(h).abs();
+        let dv = anisotropic_dv(n, d, w, (t, n.cross(t)), alpha, s);
+        let (f0, sw) = (m.f0_dielectric * m.specular_weight, m.specular_weight);
+        let fd = f0 + (Vec3::splat(sw) - f0) * (1.0 - v_h).clamp(0.0, 1.0).powi(5);
+        let dielectric = (Vec3::ONE - fd) * m.base_color / PI + fd * dv;
+        f = dielectric.lerp(schlick(m.base_color, v_h) * dv, m.metallic);
+    }
+    if let Some((factor, fd, fm)) = film {
+        let alpha = m.roughness * m.roughness;
+        let h = (d + w).normalize();
+        let dv = Vec3::splat(ggx(n.dot(h), alpha) * visibility(n.dot(d), n.dot(w), alpha));
+        let filmed = rgb_mix(m.base_color / PI, dv, fd).lerp(dv * fm, m.metallic);
+        f = f.lerp(filmed, factor);
+    }
+    // This light through every layer, as the Khronos renderer sums it.
+    let mut light_sum = l * PI * f * n.dot(d).clamp(0.0, 1.0);
+    let coat = m
+        .clearcoat
+        .as_ref()
+        .map_or(Vec3::ZERO, |c| l * c.direct(n, d, w));
+    if let Some((dt, c)) = m.diffuse_transmission {
+        let t = m.transmission.map_or(0.0, |tr| tr.factor);
+        let h = (d + w).normalize();
+        let (f0, sw) = (m.f0_dielectric * m.specular_weight, m.specular_weight);
+        let fd = f0 + (Vec3::splat(sw) - f0) * (1.0 - w.dot(h).abs()).clamp(0.0, 1.0).powi(5);
+        let behind = c / PI * (-n).dot(d).clamp(0.0, 1.0);
+        let behind = m
+            .transmission
+            .map_or(behind, |tr| tr.attenuate(behind, tr.thickness));
+        let lambert = m.base_color / PI * n.dot(d).clamp(0.0, 1.0);
+        light_sum +=
+            l * (1.0 - t) * PI * (1.0 - m.metallic) * (Vec3::ONE - fd) * dt * (behind - lambert);
+    }
+    if let Some(tr) = &m.transmission {
+        let to_light = match light {
+            Light::Directional { .. } => d,
+            Light::Point { position, .. } | Light::Spot { position, .. } => *position - x,
+        };
+        light_sum += l * through_direct(n, to_light, w, m, tr);
+    }
+    if let Some((color, r_s)) = m.sheen {
+        // KHR_materials_sheen over the layers beneath, its energy taken
+        // from them.
+        let c_max = color.max_element();
+        let (n_l, h) = (n.dot(d).clamp(0.0, 1.0), (d + w).normalize());
+        let lobe = color * charlie(r_s, n.dot(h).clamp(0.0, 1.0)) * sheen_visibility(n_l, n_w, r_s);
+        let scaling = (1.0 - c_max * sheen_albedo_lookup(n_w, r_s))
+            .min(1.0 - c_max * sheen_albedo_lookup(n_l, r_s));
+        light_sum = l * PI * lobe * n_l + light_sum * scaling;
+    }
+    (light_sum, coat)
 }
 
 #[cfg(test)]
