@@ -8,6 +8,7 @@ mod gltf;
 mod gltf_bindless;
 mod gltf_ext_textures;
 mod gltf_features;
+mod gltf_layer_combinations;
 mod gltf_layers;
 mod gltf_lights;
 mod gltf_mutation;
