@@ -16,8 +16,15 @@ fn workspace() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-#[test]
-fn conformance_models_match_the_khronos_sample_renderer_by_flip() {
+/// Each half's FLIP per model, for the median over all 18 (checked by
+/// whichever half ends last).
+static RESULTS: std::sync::Mutex<Vec<(String, f32)>> = std::sync::Mutex::new(Vec::new());
+
+/// Renders the models whose place in the views' list is `half` modulo 2
+/// (the halves run as two tests, in parallel, on contexts of their own)
+/// and checks each within 0.06; the half that ends second checks the
+/// median of all within 0.035.
+fn check_half(half: usize) {
     let folder = workspace().join("tests/goldens/khronos");
     let models = workspace().join("../shared/gltf-conformance");
     let views = read_views(&folder).unwrap_or_else(|e| panic!("{e}"));
@@ -33,7 +40,7 @@ fn conformance_models_match_the_khronos_sample_renderer_by_flip() {
     .unwrap_or_else(|e| panic!("{e}"));
     let log = ctx.validation_log();
     let mut results = Vec::new();
-    for v in &views {
+    for v in views.iter().skip(half).step_by(2) {
         let ours = v
             .render(&ctx, &models, &sky)
             .unwrap_or_else(|e| panic!("{}: {e}", v.name));
@@ -52,16 +59,33 @@ fn conformance_models_match_the_khronos_sample_renderer_by_flip() {
     drop(sky);
     drop(ctx);
     log.check_clean().unwrap_or_else(|e| panic!("{e}"));
-    let mut flips: Vec<f32> = results.iter().map(|r| r.1).collect();
-    flips.sort_by(f32::total_cmp);
-    let median = flips[flips.len() / 2];
-    println!(
-        "median FLIP {median:.4}, largest {:.4}",
-        flips[flips.len() - 1]
-    );
     let over: Vec<_> = results.iter().filter(|r| r.1 > 0.06).collect();
     assert!(over.is_empty(), "FLIP over 0.06: {over:?}");
-    assert!(median <= 0.035, "median FLIP {median} over 0.035");
+    let all = {
+        let mut all = RESULTS.lock().unwrap_or_else(|e| e.into_inner());
+        all.extend(results);
+        all.clone()
+    };
+    if all.len() == views.len() {
+        let mut flips: Vec<f32> = all.iter().map(|r| r.1).collect();
+        flips.sort_by(f32::total_cmp);
+        let median = flips[flips.len() / 2];
+        println!(
+            "median FLIP {median:.4}, largest {:.4}",
+            flips[flips.len() - 1]
+        );
+        assert!(median <= 0.035, "median FLIP {median} over 0.035");
+    }
+}
+
+#[test]
+fn conformance_models_match_the_khronos_sample_renderer_by_flip() {
+    check_half(0);
+}
+
+#[test]
+fn conformance_models_match_the_khronos_sample_renderer_by_flip_the_other_half() {
+    check_half(1);
 }
 
 #[test]

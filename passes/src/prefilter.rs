@@ -73,8 +73,9 @@ pub struct EnvironmentMaps {
     /// The sky filtered with the Charlie distribution: the image-based
     /// light of a sheen of roughness `k / (LEVELS − 1)` at level `k`, as
     /// [`prefiltered`](Self::prefiltered) is of GGX: [`LEVELS`] levels from
-    /// [`SHEEN_FACE`].
-    pub sheen: Image,
+    /// [`SHEEN_FACE`]. `None` when made without it
+    /// ([`Prefilter::maps_with`]).
+    pub sheen: Option<Image>,
 }
 
 /// The resampling and prefiltering pipelines.
@@ -196,9 +197,21 @@ impl Prefilter {
         }
     }
 
-    /// Uploads `env` and runs [`Prefilter::declare`] as a graph (waited
-    /// for): the sky cube and the prefiltered environment.
+    /// Uploads `env` and runs [`Prefilter::declare`] and
+    /// [`Prefilter::declare_sheen`] as a graph (waited for): the sky cube,
+    /// the prefiltered environment and the sheen environment.
     pub fn maps(&self, ctx: &Context, env: &Environment) -> Result<EnvironmentMaps> {
+        self.maps_with(ctx, env, true)
+    }
+
+    /// [`Prefilter::maps`], with the sheen environment only if `sheen` (a
+    /// scene whose materials have no sheen skips its filtering).
+    pub fn maps_with(
+        &self,
+        ctx: &Context,
+        env: &Environment,
+        sheen: bool,
+    ) -> Result<EnvironmentMaps> {
         // Mipmapped, so that the sky cube's small levels read filtered
         // texels (a device that cannot blit 32-bit floats linearly gets
         // level 0 alone).
@@ -219,19 +232,21 @@ impl Prefilter {
         let prefiltered = Image::new(ctx, &desc)?;
         let mut desc = ImageDesc::new_cube("sheen environment", fmt, SHEEN_FACE, usage);
         desc.mip_levels = LEVELS;
-        let sheen = Image::new(ctx, &desc)?;
+        let sheen = sheen.then(|| Image::new(ctx, &desc)).transpose()?;
         {
             let mut runner = GraphRunner::new(ctx)?;
             let mut g = RenderGraph::new();
             let environment = g.import_image("environment", &image, ResourceState::SHADER_READ);
             let s = g.import_image("sky", &sky, ResourceState::UNDEFINED);
             let p = g.import_image("prefiltered", &prefiltered, ResourceState::UNDEFINED);
-            let c = g.import_image("sheen", &sheen, ResourceState::UNDEFINED);
             self.declare(&mut g, environment, s, p);
-            self.declare_sheen(&mut g, s, c);
+            if let Some(sheen) = &sheen {
+                let c = g.import_image("sheen", sheen, ResourceState::UNDEFINED);
+                self.declare_sheen(&mut g, s, c);
+                g.output(c, Output::Export(Some(ResourceState::SHADER_READ)));
+            }
             g.output(s, Output::Export(Some(ResourceState::SHADER_READ)));
             g.output(p, Output::Export(Some(ResourceState::SHADER_READ)));
-            g.output(c, Output::Export(Some(ResourceState::SHADER_READ)));
             runner.run(g)?;
             runner.wait_idle()?;
         }

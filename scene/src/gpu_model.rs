@@ -337,6 +337,14 @@ impl GpuModel {
             .any(|p| p.material.transmission > 0.0)
     }
 
+    /// Whether a primitive's material has a KHR_materials_sheen (its
+    /// image-based light reads the Charlie-filtered environment).
+    pub fn has_sheen(&self) -> bool {
+        self.primitives
+            .iter()
+            .any(|p| p.material.sheen_color.max_element() > 0.0)
+    }
+
     /// Writes the pose at `time` seconds into the meshes of frame slot
     /// `slot`, whose last frame must have finished (see
     /// `GraphRunner::acquire`). A still model ignores it.

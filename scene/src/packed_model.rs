@@ -151,6 +151,13 @@ impl PackedModel {
             .any(|p| p.material.material.transmission > 0.0)
     }
 
+    /// Whether a primitive's material has a KHR_materials_sheen.
+    pub fn has_sheen(&self) -> bool {
+        self.primitives
+            .iter()
+            .any(|p| p.material.material.sheen_color.max_element() > 0.0)
+    }
+
     /// The draws of `set` for `frame`: one per (primitive, instance), each
     /// with its place in the blending order
     /// ([`sort_for_blending`](crate::gpu_model::sort_for_blending)). `bindless` must

@@ -78,7 +78,7 @@ fn render_in(
                 &PbrTextures::default(),
                 EnvironmentLight {
                     prefiltered: maps.as_ref().map(|m| &m.prefiltered),
-                    sheen: maps.as_ref().map(|m| &m.sheen),
+                    sheen: maps.as_ref().and_then(|m| m.sheen.as_ref()),
                     ..EnvironmentLight::default()
                 },
                 Orientation::default(),
@@ -354,8 +354,8 @@ fn the_sheen_environment_keeps_a_constant_sky_and_blurs_a_varying_one_more_than_
         let flat = prefilter.maps(ctx, &Environment::constant(c))?;
         let varying = prefilter.maps(ctx, &Environment::from_fn(256, 128, smooth))?;
         Ok((
-            cube_levels(ctx, &flat.sheen)?,
-            cube_levels(ctx, &varying.sheen)?,
+            cube_levels(ctx, flat.sheen.as_ref().expect("made with it"))?,
+            cube_levels(ctx, varying.sheen.as_ref().expect("made with it"))?,
             cube_levels(ctx, &varying.prefiltered)?,
         ))
     });

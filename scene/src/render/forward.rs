@@ -78,7 +78,7 @@ impl SceneRenderer {
         let light = EnvironmentLight {
             irradiance: self.irradiance.as_deref(),
             prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
-            sheen: self.maps.as_ref().map(|m| &m.sheen),
+            sheen: self.maps.as_ref().and_then(|m| m.sheen.as_ref()),
             transmitted: None,
             traced,
         };
@@ -186,7 +186,7 @@ impl SceneRenderer {
             let light = EnvironmentLight {
                 irradiance: self.irradiance.as_deref(),
                 prefiltered: self.maps.as_ref().map(|m| &m.prefiltered),
-                sheen: self.maps.as_ref().map(|m| &m.sheen),
+                sheen: self.maps.as_ref().and_then(|m| m.sheen.as_ref()),
                 transmitted: None,
                 traced: None,
             };

@@ -158,6 +158,13 @@ impl GltfObjects {
             || self.packed.iter().any(PackedModel::has_transmission)
     }
 
+    /// Whether a primitive's material has a KHR_materials_sheen (the
+    /// environment's Charlie-filtered cube is made only then).
+    pub(super) fn has_sheen(&self) -> bool {
+        self.models.iter().any(GpuModel::has_sheen)
+            || self.packed.iter().any(PackedModel::has_sheen)
+    }
+
     /// Binds the heap of the packed models' materials on `pass` (what
     /// their draws read), when there are any.
     pub(super) fn bind<'g, 'a>(

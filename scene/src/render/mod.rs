@@ -133,7 +133,8 @@ impl SceneRenderer {
         if shading == Shading::Specialized {
             prepare::specialize(ctx, &forward, (&scene.lights, &ambient), &mut prepared)?;
         }
-        let (maps, skybox) = prepare::environment_maps(ctx, scene, gltf.is_some())?;
+        let sheen = gltf.as_ref().is_some_and(GltfObjects::has_sheen);
+        let (maps, skybox) = prepare::environment_maps(ctx, scene, (gltf.is_some(), sheen))?;
         let casters = traced::phong_casters(ctx, scene)?;
         let traced = traced::Traced::new(ctx, &scene.ray_tracing, (gltf.as_ref(), &casters))?;
         let levels = if maps.is_some() { LEVELS } else { 0 };

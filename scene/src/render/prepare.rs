@@ -246,11 +246,12 @@ pub(super) fn specialize(
 }
 
 /// The environment's prefiltered maps (for PBR materials and the sky) and
-/// the skybox, where the scene has an environment and something uses them.
+/// the skybox, where the scene has an environment and something uses them;
+/// the sheen's Charlie-filtered cube only where a material has a sheen.
 pub(super) fn environment_maps(
     ctx: &Context,
     scene: &Scene,
-    has_gltf: bool,
+    (has_gltf, sheen): (bool, bool),
 ) -> Result<(Option<Arc<EnvironmentMaps>>, Option<Skybox>)> {
     let environment: Option<&Environment> = match &scene.ambient {
         AmbientModel::Sh2(env) | AmbientModel::Cubemap(env) => Some(env),
@@ -260,7 +261,7 @@ pub(super) fn environment_maps(
         (_, AmbientModel::Filtered(f)) => Some(f.maps.clone()),
         (Some(env), _) if has_gltf || scene.background => {
             progress("prefiltering the environment for specular light and the sky");
-            Some(Arc::new(Prefilter::new(ctx)?.maps(ctx, env)?))
+            Some(Arc::new(Prefilter::new(ctx)?.maps_with(ctx, env, sheen)?))
         }
         _ => None,
     };
