@@ -30,6 +30,8 @@ pub struct EnvironmentLight<'a> {
     pub prefiltered: Option<&'a Image>,
     /// The environment filtered with the Charlie distribution, the light
     /// a KHR_materials_sheen reflects ([`EnvironmentMaps::sheen`](crate::prefilter::EnvironmentMaps::sheen)).
+    /// `None` with a `prefiltered` environment: that one stands in (the
+    /// sheen's light approximated by the GGX lobe's).
     pub sheen: Option<&'a Image>,
     /// The scene drawn before the transmissive surfaces, mipmapped, the
     /// size of the target: what KHR_materials_transmission sees through

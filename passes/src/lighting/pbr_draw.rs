@@ -161,7 +161,16 @@ impl PbrLighting {
             };
             draw = draw
                 .external_image("sheenAlbedo", &self.sheen_table)
-                .external_image("sheenEnvironment", light.sheen.unwrap_or(&self.black_cube));
+                .external_image(
+                    "sheenEnvironment",
+                    // Without a Charlie-filtered cube (maps made without
+                    // one), the GGX-prefiltered environment stands in:
+                    // the sheen's light approximated, never black.
+                    light
+                        .sheen
+                        .or(light.prefiltered)
+                        .unwrap_or(&self.black_cube),
+                );
         }
         draw
     }
