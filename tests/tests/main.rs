@@ -35,6 +35,7 @@ mod pbr;
 mod pipeline_cache_file;
 mod pipeline_errors;
 mod pipelines;
+mod prefilter;
 mod profiling;
 mod ray_query;
 mod ray_query_graph_builds;

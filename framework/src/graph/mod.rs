@@ -116,7 +116,7 @@ pub use declare::draw::Draw;
 pub use declare::pass_builder::PassBuilder;
 pub use declare::pass_context::{FrameOutput, PassContext};
 pub use run::descriptor_cache::{DescriptorStats, EVICT_AFTER};
-pub use run::draw_list::{MAX_DRAW_SETS, MAX_DRAW_VERTEX_BUFFERS};
+pub use run::draw_inputs::{MAX_DRAW_SETS, MAX_DRAW_VERTEX_BUFFERS};
 pub use run::execute::{GraphRunner, DEFAULT_PLAN_LIMIT, MAX_RECORDING_THREADS};
 pub use run::parallel::PARALLEL_DRAWS;
 #[cfg(feature = "testing")]

@@ -11,7 +11,8 @@ use crate::graph::declare::desc::PassDesc;
 use crate::graph::declare::draw::Draw;
 use ash::vk;
 
-use crate::graph::run::draw_list::{Compiler, DrawCmd, MAX_DRAW_SETS};
+use crate::graph::run::draw_inputs::MAX_DRAW_SETS;
+use crate::graph::run::draw_list::{Compiler, DrawCmd};
 
 /// A draw's row once in the frame's rows: the sets its own data touches,
 /// the row block's name and set, and the row's index.

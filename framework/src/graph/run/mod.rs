@@ -7,6 +7,7 @@ pub(crate) mod batch;
 pub(crate) mod bind;
 pub(crate) mod descriptor_cache;
 pub(crate) mod dispatch;
+pub(crate) mod draw_inputs;
 pub(crate) mod draw_list;
 pub(crate) mod draw_record;
 pub(crate) mod execute;

@@ -11,7 +11,8 @@ use crate::graph::declare::desc::{GraphDesc, ResourceId};
 use crate::graph::declare::draw::Draw;
 use crate::graph::declare::pass_context::RecordFn;
 use crate::graph::declare::pass_context::{PassContext, Physical, Target};
-use crate::graph::run::draw_list::{draw_desc, DrawCmd, DrawList};
+use crate::graph::run::draw_inputs::draw_desc;
+use crate::graph::run::draw_list::{DrawCmd, DrawList};
 use crate::graph::run::draw_record::record_draws;
 use crate::pipeline::PipelineCache;
 
