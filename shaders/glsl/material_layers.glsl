@@ -98,19 +98,23 @@ float sheenVisibility(float nl, float nv, float r) {
     return denominator > 0.0 ? clamp(1.0 / denominator, 0.0, 1.0) : 1.0;
 }
 
-// The sheen lobe's albedo, bilinear between the table's texel centres.
-float sheenAlbedoAt(float nv, float r) {
+// The sheen table at n.v and sheen roughness r, bilinear between its texel
+// centres: r the lobe's albedo, g the Khronos renderer's table for the
+// light of the Charlie-filtered environment.
+vec2 sheenTableAt(float nv, float r) {
     vec2 size = vec2(textureSize(sheenAlbedo, 0));
     vec2 uv = (vec2(clamp(nv, 0.0, 1.0), clamp(r, 0.0, 1.0)) * (size - 1.0) + 0.5) / size;
-    return texture(sampler2D(sheenAlbedo, linear), uv).r;
+    return texture(sampler2D(sheenAlbedo, linear), uv).rg;
 }
 
-// The Khronos renderer's table for sheen's image-based light at n.v and
-// sheen roughness r (the g of the albedo table).
+// The sheen lobe's albedo.
+float sheenAlbedoAt(float nv, float r) {
+    return sheenTableAt(nv, r).x;
+}
+
+// The Khronos renderer's table for sheen's image-based light.
 float sheenIblAt(float nv, float r) {
-    vec2 size = vec2(textureSize(sheenAlbedo, 0));
-    vec2 uv = (vec2(clamp(nv, 0.0, 1.0), clamp(r, 0.0, 1.0)) * (size - 1.0) + 0.5) / size;
-    return texture(sampler2D(sheenAlbedo, linear), uv).g;
+    return sheenTableAt(nv, r).y;
 }
 
 // The light a sheen of roughness r reflects toward w: the Charlie-filtered
